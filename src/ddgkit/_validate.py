@@ -1,0 +1,578 @@
+"""Input validation, run once at every public boundary (STYLE.md 4.3).
+
+Validators accept array-likes, return fresh C-contiguous ``float64`` / ``int64``
+arrays and raise a :mod:`ddgkit.errors` exception that names the first
+offending element. Internal helpers (names starting with ``_``) trust their
+inputs; public functions call these first. Never ``assert``.
+
+The vertex count is always ``V.shape[0]`` (or an explicit ``n_vertices``); it
+is never inferred from ``F``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ._typing import ArrayLike, FloatArray, IndexArray
+from .errors import CurveError, MeshError, ParameterError
+
+__all__ = [
+    "as_vertices",
+    "as_faces",
+    "as_mesh",
+    "as_polyline",
+    "as_lengths",
+    "as_indices",
+    "as_vertex_values",
+    "as_option",
+    "as_positive",
+    "as_nonnegative",
+    "as_count",
+]
+
+_INT64_MAX = np.iinfo(np.int64).max
+
+
+def _to_array(x: ArrayLike, name: str, error: type[Exception]) -> np.ndarray:
+    try:
+        a = np.asarray(x)
+    except (ValueError, TypeError) as exc:  # ragged lists, odd objects
+        raise error(f"`{name}` is not a rectangular numeric array ({exc})") from None
+    if a.dtype == object:
+        raise error(f"`{name}` is not a rectangular numeric array (ragged rows or objects)")
+    return a
+
+
+def as_vertices(
+    V: ArrayLike,
+    *,
+    name: str = "V",
+    pad_2d: bool = True,
+    require_finite: bool = True,
+) -> FloatArray:
+    """Validate vertex positions and return them as a ``(n, 3)`` float64 array.
+
+    Parameters
+    ----------
+    V : (n, 3) or (n, 2) array_like of float
+        Vertex positions. With ``pad_2d`` a 2-D point set gets a zero ``z``.
+    name : str
+        The argument's name, used in messages.
+    pad_2d : bool
+        Accept ``(n, 2)`` input and pad it with zeros.
+    require_finite : bool
+        Reject NaN and infinite coordinates, naming the row. Mesh functions
+        pass ``False`` here and check only the vertices that faces use (see
+        :func:`as_mesh`).
+
+    Returns
+    -------
+    V : (n, 3) numpy.ndarray of float64
+        A new C-contiguous array (the input is never modified).
+
+    Raises
+    ------
+    MeshError
+        On a wrong shape, a non-numeric dtype or a non-finite row.
+
+    Examples
+    --------
+    >>> as_vertices([[0, 0], [1, 0]])
+    array([[0., 0., 0.],
+           [1., 0., 0.]])
+    """
+    a = _to_array(V, name, MeshError)
+    if a.dtype.kind not in "biuf":
+        raise MeshError(f"`{name}` must be numeric, got dtype {a.dtype}")
+    if a.ndim != 2 or a.shape[1] not in ((2, 3) if pad_2d else (3,)):
+        want = "(n, 3) or (n, 2)" if pad_2d else "(n, 3)"
+        raise MeshError(f"`{name}` must have shape {want}, got {a.shape}")
+    out = np.array(a, dtype=np.float64, order="C", copy=True)
+    if out.shape[1] == 2:
+        out = np.ascontiguousarray(np.hstack([out, np.zeros((out.shape[0], 1))]))
+    if require_finite:
+        bad = ~np.isfinite(out).all(axis=1)
+        if bad.any():
+            v = int(np.flatnonzero(bad)[0])
+            raise MeshError(
+                f"`{name}` row {v} is not finite ({out[v].tolist()})", vertex=v
+            )
+    return out
+
+
+def as_faces(
+    F: ArrayLike,
+    n_vertices: int,
+    *,
+    name: str = "F",
+) -> IndexArray:
+    """Validate triangle indices and return them as a ``(m, 3)`` int64 array.
+
+    Parameters
+    ----------
+    F : (m, 3) array_like of int
+        Triangles as indices into the vertex array. Any integer dtype works,
+        as do floats holding whole numbers. An empty sequence means no faces.
+    n_vertices : int
+        The number of vertices ``n``; indices must lie in ``[0, n)``. It is
+        never inferred from ``F``.
+    name : str
+        The argument's name, used in messages.
+
+    Returns
+    -------
+    F : (m, 3) numpy.ndarray of int64
+        A new C-contiguous array.
+
+    Raises
+    ------
+    MeshError
+        On a wrong shape (with a hint for quads and polygons), a non-integral
+        entry, or a negative or out-of-range index; the message names the face
+        and the vertex index, and ``.face`` / ``.vertex`` hold them.
+
+    Examples
+    --------
+    >>> as_faces([[0, 1, 2]], n_vertices=3)
+    array([[0, 1, 2]])
+    >>> as_faces([[0, 1, 3]], n_vertices=3)
+    Traceback (most recent call last):
+    ...
+    ddgkit.errors.MeshError: `F` face 0 refers to vertex 3, but `V` has 3 vertices
+    """
+    n = as_count(n_vertices, "n_vertices")
+    a = _to_array(F, name, MeshError)
+    if a.size == 0 and a.ndim <= 2 and (a.ndim < 2 or a.shape[-1] in (0, 3)):
+        return np.zeros((0, 3), dtype=np.int64)
+    if a.ndim != 2 or a.shape[1] != 3:
+        hint = ""
+        if a.ndim == 2 and a.shape[1] == 4:
+            hint = (
+                "; ddgkit works on triangles: these look like quads, split them with "
+                "ddgkit.triangulate_polygons or read the file with triangulate=True"
+            )
+        elif a.ndim == 2 and a.shape[1] > 4:
+            hint = "; polygons must be triangulated first (triangulate=True when reading)"
+        elif a.ndim == 1 and a.shape[0] == 3:
+            hint = "; a single triangle is written [[i, j, k]]"
+        raise MeshError(f"`{name}` must have shape (m, 3), got {a.shape}{hint}")
+    if a.dtype.kind == "b" or a.dtype.kind not in "iuf":
+        raise MeshError(f"`{name}` must hold integer indices, got dtype {a.dtype}")
+    if a.dtype.kind == "f":
+        bad = ~(np.isfinite(a) & (np.floor(a) == a))
+        if bad.any():
+            f, k = (int(x) for x in np.argwhere(bad)[0])
+            raise MeshError(
+                f"`{name}` face {f} holds {a[f, k]!r}, which is not a whole vertex index",
+                face=f,
+            )
+    if a.dtype.kind == "u" and a.dtype.itemsize == 8:
+        big = a > _INT64_MAX
+        if big.any():
+            f = int(np.argwhere(big)[0][0])
+            raise MeshError(
+                f"`{name}` face {f} refers to vertex {int(a[big][0])}, but `V` has {n} vertices",
+                face=f,
+                vertex=int(a[big][0]),
+            )
+    if a.dtype.kind == "f":
+        lo_bad = a < 0
+        hi_bad = a >= n
+        out_f = a
+    else:
+        out_f = a
+        lo_bad = a < 0 if a.dtype.kind == "i" else np.zeros(a.shape, dtype=bool)
+        hi_bad = a >= n
+    bad = lo_bad | hi_bad
+    if bad.any():
+        f, k = (int(x) for x in np.argwhere(bad)[0])
+        v = out_f[f, k]
+        v = int(v)
+        raise MeshError(
+            f"`{name}` face {f} refers to vertex {v}, but `V` has {n} vertices"
+            + (" (negative indices are not allowed)" if v < 0 else ""),
+            face=f,
+            vertex=v,
+        )
+    return np.ascontiguousarray(a, dtype=np.int64)
+
+
+def as_mesh(V: ArrayLike, F: ArrayLike) -> tuple[FloatArray, IndexArray]:
+    """Validate a triangle mesh ``(V, F)``.
+
+    Only the vertices that some face uses must be finite; an unreferenced
+    vertex may hold anything (per-vertex outputs give it documented values).
+
+    Parameters
+    ----------
+    V : (n, 3) or (n, 2) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+
+    Returns
+    -------
+    V : (n, 3) numpy.ndarray of float64
+    F : (m, 3) numpy.ndarray of int64
+
+    Raises
+    ------
+    MeshError
+        See :func:`as_vertices` and :func:`as_faces`; a non-finite vertex used
+        by a face is named with the face.
+
+    Examples
+    --------
+    >>> V, F = as_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    >>> V.dtype, F.dtype
+    (dtype('float64'), dtype('int64'))
+    """
+    Vv = as_vertices(V, require_finite=False)
+    Ff = as_faces(F, Vv.shape[0])
+    finite_rows = np.isfinite(Vv).all(axis=1)
+    if not finite_rows.all():
+        used_bad = ~finite_rows[Ff]
+        if used_bad.any():
+            f, k = (int(x) for x in np.argwhere(used_bad)[0])
+            v = int(Ff[f, k])
+            raise MeshError(
+                f"`V` row {v} is not finite ({Vv[v].tolist()}) and face {f} uses it",
+                vertex=v,
+                face=f,
+            )
+    return Vv, Ff
+
+
+def as_polyline(
+    P: ArrayLike,
+    *,
+    closed: bool,
+    dims: Sequence[int] = (2, 3),
+    min_points: int | None = None,
+    name: str = "P",
+) -> FloatArray:
+    """Validate a polyline and return it as a ``(k, d)`` float64 array.
+
+    Parameters
+    ----------
+    P : (k, d) array_like of float
+        Points in order, ``d`` in ``dims``. A closed curve does not repeat its
+        first point at the end.
+    closed : bool
+        Whether the last point joins the first.
+    dims : sequence of int
+        Allowed ambient dimensions.
+    min_points : int, optional
+        Minimum number of points (default 2 open, 3 closed).
+    name : str
+        The argument's name, used in messages.
+
+    Returns
+    -------
+    P : (k, d) numpy.ndarray of float64
+
+    Raises
+    ------
+    CurveError
+        On a wrong shape, too few points, or a non-finite point (``.index``).
+
+    Examples
+    --------
+    >>> as_polyline([[0, 0], [1, 0], [1, 1]], closed=True).shape
+    (3, 2)
+    """
+    if not isinstance(closed, bool | np.bool_):
+        raise ParameterError(f"`closed` must be True or False, got {closed!r}", parameter="closed")
+    a = _to_array(P, name, CurveError)
+    if a.dtype.kind not in "biuf":
+        raise CurveError(f"`{name}` must be numeric, got dtype {a.dtype}")
+    if a.ndim != 2 or a.shape[1] not in tuple(dims):
+        want = " or ".join(f"(k, {d})" for d in dims)
+        raise CurveError(f"`{name}` must have shape {want}, got {a.shape}")
+    need = min_points if min_points is not None else (3 if closed else 2)
+    if a.shape[0] < need:
+        kind = "closed" if closed else "open"
+        raise CurveError(f"`{name}` has {a.shape[0]} points; a {kind} curve needs at least {need}")
+    out = np.array(a, dtype=np.float64, order="C", copy=True)
+    bad = ~np.isfinite(out).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise CurveError(f"`{name}` point {i} is not finite ({out[i].tolist()})", index=i)
+    return out
+
+
+def as_lengths(lengths: ArrayLike, F: ArrayLike, n_vertices: int) -> tuple[FloatArray, IndexArray]:
+    """Validate per-face edge lengths against a face array.
+
+    Parameters
+    ----------
+    lengths : (m, 3) array_like of float
+        Column ``k`` is the length of the edge opposite corner ``k``.
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices.
+
+    Returns
+    -------
+    lengths : (m, 3) numpy.ndarray of float64
+    F : (m, 3) numpy.ndarray of int64
+
+    Raises
+    ------
+    MeshError
+        On a shape mismatch or a negative or non-finite length (names the face).
+
+    Examples
+    --------
+    >>> l, F = as_lengths([[1, 1, 1]], [[0, 1, 2]], 3)
+    >>> l.tolist()
+    [[1.0, 1.0, 1.0]]
+    """
+    Ff = as_faces(F, n_vertices)
+    a = _to_array(lengths, "lengths", MeshError)
+    if a.dtype.kind not in "biuf":
+        raise MeshError(f"`lengths` must be numeric, got dtype {a.dtype}")
+    if a.size == 0 and Ff.shape[0] == 0:
+        return np.zeros((0, 3)), Ff
+    if a.shape != Ff.shape:
+        raise MeshError(f"`lengths` must have shape {Ff.shape} like `F`, got {a.shape}")
+    out = np.array(a, dtype=np.float64, order="C", copy=True)
+    bad = ~(np.isfinite(out) & (out >= 0)).all(axis=1)
+    if bad.any():
+        f = int(np.flatnonzero(bad)[0])
+        raise MeshError(f"`lengths` of face {f} are invalid ({out[f].tolist()})", face=f)
+    return out, Ff
+
+
+def as_indices(
+    idx: ArrayLike, n: int, *, name: str = "vertices", element: str = "vertex"
+) -> IndexArray:
+    """Validate a scalar or 1-D list of element indices in ``[0, n)``.
+
+    Parameters
+    ----------
+    idx : int or (s,) array_like of int
+        Indices (for example source vertices).
+    n : int
+        Number of elements.
+    name : str
+        The argument's name, used in messages.
+    element : str
+        What is indexed ("vertex", "face", ...), used in messages.
+
+    Returns
+    -------
+    idx : (s,) numpy.ndarray of int64
+
+    Raises
+    ------
+    ParameterError
+        On a non-integer, negative or out-of-range index, or an empty list.
+
+    Examples
+    --------
+    >>> as_indices(2, 5)
+    array([2])
+    """
+    a = _to_array(idx, name, ParameterError)
+    a = np.atleast_1d(a)
+    if a.ndim != 1:
+        raise ParameterError(f"`{name}` must be an index or a 1-D list of indices", parameter=name)
+    if a.size == 0:
+        raise ParameterError(f"`{name}` is empty", parameter=name)
+    if a.dtype.kind == "f" and np.all(np.isfinite(a) & (np.floor(a) == a)):
+        a = a.astype(np.int64)
+    if a.dtype.kind not in "iu" or a.dtype.kind == "b":
+        raise ParameterError(f"`{name}` must hold integers, got {a.dtype}", parameter=name)
+    bad = (a < 0) | (a >= n)
+    if bad.any():
+        v = int(a[bad][0])
+        raise ParameterError(
+            f"`{name}` holds {element} {v}, outside [0, {n})", parameter=name, **{
+                "vertex" if element == "vertex" else "index": v
+            }
+        )
+    return np.ascontiguousarray(a, dtype=np.int64)
+
+
+def as_vertex_values(u: ArrayLike, n: int, *, name: str = "u") -> FloatArray:
+    """Validate a per-vertex scalar or vector field with ``n`` rows.
+
+    Parameters
+    ----------
+    u : (n,) or (n, c) array_like of float
+        Values at the vertices.
+    n : int
+        Number of vertices.
+    name : str
+        The argument's name, used in messages.
+
+    Returns
+    -------
+    u : (n,) or (n, c) numpy.ndarray of float64
+
+    Raises
+    ------
+    ParameterError
+        On a wrong length or a non-finite value (names the vertex).
+
+    Examples
+    --------
+    >>> as_vertex_values([1, 2, 3], 3)
+    array([1., 2., 3.])
+    """
+    a = _to_array(u, name, ParameterError)
+    if a.dtype.kind not in "biuf":
+        raise ParameterError(f"`{name}` must be numeric, got dtype {a.dtype}", parameter=name)
+    if a.ndim not in (1, 2) or a.shape[0] != n:
+        raise ParameterError(
+            f"`{name}` must have {n} rows (one per vertex), got shape {a.shape}", parameter=name
+        )
+    out = np.array(a, dtype=np.float64, order="C", copy=True)
+    fin = np.isfinite(out) if out.ndim == 1 else np.isfinite(out).all(axis=1)
+    if not fin.all():
+        v = int(np.flatnonzero(~fin)[0])
+        raise ParameterError(f"`{name}` at vertex {v} is not finite", parameter=name, vertex=v)
+    return out
+
+
+def as_option(value: Any, choices: Sequence[str], name: str) -> str:
+    """Check that ``value`` is one of ``choices``; the error lists them.
+
+    Parameters
+    ----------
+    value : str
+        The option given.
+    choices : sequence of str
+        The allowed values.
+    name : str
+        The parameter's name.
+
+    Returns
+    -------
+    value : str
+
+    Raises
+    ------
+    ParameterError
+        If ``value`` is not one of ``choices``.
+
+    Examples
+    --------
+    >>> as_option("voronoi", ("voronoi", "barycentric"), "kind")
+    'voronoi'
+    """
+    if not isinstance(value, str) or value not in choices:
+        opts = ", ".join(repr(c) for c in choices)
+        raise ParameterError(f"`{name}` must be one of {opts}; got {value!r}", parameter=name)
+    return value
+
+
+def _as_real(x: Any, name: str) -> float:
+    if isinstance(x, bool | np.bool_):
+        raise ParameterError(f"`{name}` must be a number, got {x!r}", parameter=name)
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        raise ParameterError(f"`{name}` must be a number, got {x!r}", parameter=name) from None
+    if not np.isfinite(v):
+        raise ParameterError(f"`{name}` must be finite, got {v}", parameter=name)
+    return v
+
+
+def as_positive(x: Any, name: str) -> float:
+    """Return ``x`` as a finite float ``> 0`` or raise :class:`ParameterError`.
+
+    Parameters
+    ----------
+    x : float
+        The value.
+    name : str
+        The parameter's name.
+
+    Returns
+    -------
+    x : float
+
+    Raises
+    ------
+    ParameterError
+        If ``x`` is not a finite positive number.
+
+    Examples
+    --------
+    >>> as_positive(0.5, "dt")
+    0.5
+    """
+    v = _as_real(x, name)
+    if v <= 0:
+        raise ParameterError(f"`{name}` must be positive, got {v}", parameter=name)
+    return v
+
+
+def as_nonnegative(x: Any, name: str) -> float:
+    """Return ``x`` as a finite float ``>= 0`` or raise :class:`ParameterError`.
+
+    Parameters
+    ----------
+    x : float
+        The value.
+    name : str
+        The parameter's name.
+
+    Returns
+    -------
+    x : float
+
+    Raises
+    ------
+    ParameterError
+        If ``x`` is negative or not finite.
+
+    Examples
+    --------
+    >>> as_nonnegative(0, "weight")
+    0.0
+    """
+    v = _as_real(x, name)
+    if v < 0:
+        raise ParameterError(f"`{name}` must be non-negative, got {v}", parameter=name)
+    return v
+
+
+def as_count(x: Any, name: str, *, minimum: int = 0) -> int:
+    """Return ``x`` as a Python int ``>= minimum`` or raise :class:`ParameterError`.
+
+    Parameters
+    ----------
+    x : int
+        The value (any integer type; whole floats are refused).
+    name : str
+        The parameter's name.
+    minimum : int
+        The smallest allowed value.
+
+    Returns
+    -------
+    x : int
+
+    Raises
+    ------
+    ParameterError
+        If ``x`` is not an integer or is below ``minimum``.
+
+    Examples
+    --------
+    >>> as_count(3, "steps", minimum=1)
+    3
+    """
+    if isinstance(x, bool | np.bool_) or not isinstance(x, int | np.integer):
+        raise ParameterError(f"`{name}` must be an integer, got {x!r}", parameter=name)
+    v = int(x)
+    if v < minimum:
+        raise ParameterError(f"`{name}` must be at least {minimum}, got {v}", parameter=name)
+    return v

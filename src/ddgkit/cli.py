@@ -1,0 +1,82 @@
+"""The ``ddgkit`` command line: a thin argparse front end over the public API.
+
+Each subcommand lives in ``ddgkit.commands.<name>`` and provides
+``register(subparsers)``, which adds its parser and sets ``func`` to a
+function ``run(args) -> int``. Exit codes: 0 on success, 1 on a
+:class:`~ddgkit.errors.DDGError` (its one-line message goes to stderr), 2 on a
+usage error (argparse).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from . import __version__
+from .errors import DDGError
+
+__all__ = ["main", "build_parser"]
+
+#: subcommand modules under ddgkit.commands, in the order ``--help`` lists them
+COMMANDS: tuple[str, ...] = (
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Build the top-level parser with every subcommand registered.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+
+    Examples
+    --------
+    >>> build_parser().prog
+    'ddgkit'
+    """
+    parser = argparse.ArgumentParser(
+        prog="ddgkit",
+        description="Discrete differential geometry of curves and triangle meshes.",
+    )
+    parser.add_argument("--version", action="version", version=f"ddgkit {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    for name in COMMANDS:
+        importlib.import_module(f"ddgkit.commands.{name}").register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line and return its exit code.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Arguments without the program name (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        0 on success, 1 on a ddgkit error; argparse exits with 2 on bad usage.
+
+    Examples
+    --------
+    >>> main(["--version"])  # doctest: +SKIP
+    ddgkit 0.1.0
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except DDGError as exc:
+        print(f"ddgkit {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:  # missing file, permission denied, disk full
+        print(f"ddgkit {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Subcommands of the ``ddgkit`` command line, one module each (see ``ddgkit.cli``)."""

@@ -1,0 +1,1 @@
+"""ddgkit.mesh."""

@@ -1,0 +1,257 @@
+"""Global edge numbering and edge-face incidence (SCOPE S2, S3).
+
+This module owns edge numbering and orientation for all of ddgkit
+(``docs/conventions.md``):
+
+* the edges are the unique unordered vertex pairs that faces use, stored as
+  ``(lo, hi)`` with ``lo < hi`` and sorted lexicographically, so the numbering
+  depends only on ``F`` and never on face order;
+* edge ``e`` is oriented from ``E[e, 0]`` to ``E[e, 1]`` (low to high index);
+  ``d0[e, hi] = +1`` and ``d0[e, lo] = -1``;
+* inside face ``f``, column ``k`` of per-face edge data refers to the edge
+  *opposite corner k*, i.e. the pair ``(F[f, k+1], F[f, k+2])`` (indices mod 3).
+
+Everything is computed with one sort of the ``3m`` half-edge keys, so the cost
+is ``O(m log m)`` with no Python loop over faces.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .._typing import ArrayLike, BoolArray, IndexArray
+from .._validate import as_count, as_faces
+
+__all__ = [
+    "EdgeTopology",
+    "edges",
+    "face_edges",
+    "edge_face_adjacency",
+    "boundary_edges",
+    "boundary_vertex_mask",
+    "edge_topology",
+]
+
+
+class EdgeTopology(NamedTuple):
+    """Edge numbering of a face array (see :func:`edge_topology`)."""
+
+    E: IndexArray
+    """(e, 2) unique edges, ``E[:, 0] < E[:, 1]``, lexicographic order."""
+    FE: IndexArray
+    """(m, 3) edge opposite each corner."""
+    FE_sign: IndexArray
+    """(m, 3) +1 where the face traverses its edge from low to high, else -1."""
+    edge_face_count: IndexArray
+    """(e,) number of faces incident to each edge (1 boundary, 2 interior, >2 non-manifold)."""
+
+
+def _edge_topology(F: IndexArray, n: int) -> EdgeTopology:
+    # half-edge opposite corner k runs F[:, k+1] -> F[:, k+2]
+    tail = np.roll(F, -1, axis=1)
+    head = np.roll(F, -2, axis=1)
+    lo = np.minimum(tail, head).ravel()
+    hi = np.maximum(tail, head).ravel()
+    key = lo * np.int64(max(n, 1)) + hi
+    uniq, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
+    nn = np.int64(max(n, 1))
+    E = np.stack([uniq // nn, uniq % nn], axis=1)
+    FE = inverse.reshape(F.shape).astype(np.int64)
+    sign = np.where(tail < head, 1, -1).astype(np.int64)
+    return EdgeTopology(E, FE, sign, counts.astype(np.int64))
+
+
+def edge_topology(F: ArrayLike, *, n_vertices: int) -> EdgeTopology:
+    """Edges, face-to-edge map, orientation signs and edge valences, in one pass.
+
+    Parameters
+    ----------
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices ``n`` (never inferred from ``F``).
+
+    Returns
+    -------
+    EdgeTopology
+        ``E`` (e, 2), ``FE`` (m, 3), ``FE_sign`` (m, 3) and
+        ``edge_face_count`` (e,), as described in the module docstring.
+
+    Raises
+    ------
+    MeshError
+        If ``F`` is malformed or refers to a vertex outside ``[0, n)``.
+
+    Examples
+    --------
+    >>> t = edge_topology([[0, 1, 2], [0, 2, 3]], n_vertices=4)
+    >>> t.E.tolist()
+    [[0, 1], [0, 2], [0, 3], [1, 2], [2, 3]]
+    >>> t.FE.tolist()        # column k is the edge opposite corner k
+    [[3, 1, 0], [4, 2, 1]]
+    >>> t.edge_face_count.tolist()
+    [1, 2, 1, 1, 1]
+    """
+    n = as_count(n_vertices, "n_vertices")
+    return _edge_topology(as_faces(F, n), n)
+
+
+def edges(F: ArrayLike, *, n_vertices: int) -> IndexArray:
+    """Unique undirected edges, oriented low to high, in lexicographic order.
+
+    Parameters
+    ----------
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices ``n``.
+
+    Returns
+    -------
+    E : (e, 2) numpy.ndarray of int64
+        ``E[:, 0] < E[:, 1]``; rows sorted lexicographically.
+
+    Raises
+    ------
+    MeshError
+        If ``F`` is malformed.
+
+    Examples
+    --------
+    >>> edges([[0, 1, 2]], n_vertices=3).tolist()
+    [[0, 1], [0, 2], [1, 2]]
+    """
+    return edge_topology(F, n_vertices=n_vertices).E
+
+
+def face_edges(F: ArrayLike, *, n_vertices: int) -> IndexArray:
+    """Index of the edge opposite each corner of each face.
+
+    Parameters
+    ----------
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices ``n``.
+
+    Returns
+    -------
+    FE : (m, 3) numpy.ndarray of int64
+        ``FE[f, k]`` is the row of :func:`edges` joining ``F[f, k+1]`` and
+        ``F[f, k+2]``.
+
+    Raises
+    ------
+    MeshError
+        If ``F`` is malformed.
+
+    Examples
+    --------
+    >>> face_edges([[0, 1, 2]], n_vertices=3).tolist()
+    [[2, 1, 0]]
+    """
+    return edge_topology(F, n_vertices=n_vertices).FE
+
+
+def edge_face_adjacency(F: ArrayLike, *, n_vertices: int) -> IndexArray:
+    """The (up to) two faces on either side of each edge.
+
+    Parameters
+    ----------
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices ``n``.
+
+    Returns
+    -------
+    EF : (e, 2) numpy.ndarray of int64
+        ``EF[e, 0]`` is the face that traverses edge ``e`` from low to high
+        (it has the edge on its left), ``EF[e, 1]`` the face that traverses it
+        from high to low; ``-1`` where there is none (a boundary edge, or an
+        inconsistently oriented pair). On a non-manifold edge (more than two
+        faces) the first face in each direction is kept; use
+        :func:`ddgkit.check_manifold` to find such edges.
+
+    Raises
+    ------
+    MeshError
+        If ``F`` is malformed.
+
+    Examples
+    --------
+    >>> edge_face_adjacency([[0, 1, 2], [0, 2, 3]], n_vertices=4).tolist()
+    [[0, -1], [1, 0], [-1, 1], [0, -1], [1, -1]]
+    """
+    n = as_count(n_vertices, "n_vertices")
+    Ff = as_faces(F, n)
+    t = _edge_topology(Ff, n)
+    EF = np.full((t.E.shape[0], 2), -1, dtype=np.int64)
+    faces = np.repeat(np.arange(Ff.shape[0], dtype=np.int64), 3)
+    e = t.FE.ravel()
+    side = (t.FE_sign.ravel() < 0).astype(np.int64)
+    # reversed assignment so that the first occurrence wins
+    EF[e[::-1], side[::-1]] = faces[::-1]
+    return EF
+
+
+def boundary_edges(F: ArrayLike, *, n_vertices: int) -> IndexArray:
+    """Indices (into :func:`edges`) of the edges that lie in exactly one face.
+
+    Parameters
+    ----------
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices ``n``.
+
+    Returns
+    -------
+    b : (nb,) numpy.ndarray of int64
+        Sorted edge indices.
+
+    Raises
+    ------
+    MeshError
+        If ``F`` is malformed.
+
+    Examples
+    --------
+    >>> boundary_edges([[0, 1, 2], [0, 2, 3]], n_vertices=4).tolist()
+    [0, 2, 3, 4]
+    """
+    t = edge_topology(F, n_vertices=n_vertices)
+    return np.flatnonzero(t.edge_face_count == 1).astype(np.int64)
+
+
+def boundary_vertex_mask(F: ArrayLike, *, n_vertices: int) -> BoolArray:
+    """Mask of the vertices that lie on a boundary edge.
+
+    Parameters
+    ----------
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices ``n``; the mask has this length (unreferenced
+        vertices are ``False``).
+
+    Returns
+    -------
+    mask : (n,) numpy.ndarray of bool
+
+    Raises
+    ------
+    MeshError
+        If ``F`` is malformed.
+
+    Examples
+    --------
+    >>> boundary_vertex_mask([[0, 1, 2], [0, 2, 3]], n_vertices=5).tolist()
+    [True, True, True, True, False]
+    """
+    t = edge_topology(F, n_vertices=n_vertices)
+    mask = np.zeros(n_vertices, dtype=bool)
+    mask[t.E[t.edge_face_count == 1].ravel()] = True
+    return mask

@@ -31,6 +31,30 @@ from .mesh.edges import (
 )
 # --- end mesh ---
 
+# --- geometry (metric, areas, angles, cotangents) ---
+from .geometry.angles import corner_angles, corner_angles_intrinsic
+from .geometry.areas import (
+    face_areas,
+    face_areas_intrinsic,
+    total_area,
+    vertex_areas,
+    vertex_areas_intrinsic,
+)
+from .geometry.cotan import corner_cotangents, corner_cotangents_intrinsic
+from .geometry.metric import (
+    check_triangle_inequality,
+    edge_lengths,
+    face_edge_lengths,
+    mollify_lengths,
+    triangle_inequality_violations,
+)
+# --- end geometry ---
+
+# --- operators ---
+from .operators.laplacian import cotan_laplacian, cotan_laplacian_intrinsic
+from .operators.mass import mass_matrix, mass_matrix_intrinsic
+# --- end operators ---
+
 # --- shapes ---
 from .shapes import (
     circle,
@@ -63,6 +87,28 @@ __all__ = [
     "boundary_edges",
     "boundary_vertex_mask",
     # end mesh
+    # geometry
+    "face_edge_lengths",
+    "edge_lengths",
+    "triangle_inequality_violations",
+    "check_triangle_inequality",
+    "mollify_lengths",
+    "face_areas",
+    "face_areas_intrinsic",
+    "total_area",
+    "vertex_areas",
+    "vertex_areas_intrinsic",
+    "corner_angles",
+    "corner_angles_intrinsic",
+    "corner_cotangents",
+    "corner_cotangents_intrinsic",
+    # end geometry
+    # operators
+    "cotan_laplacian",
+    "cotan_laplacian_intrinsic",
+    "mass_matrix",
+    "mass_matrix_intrinsic",
+    # end operators
     # shapes
     "icosphere",
     "uv_sphere",

@@ -1,0 +1,280 @@
+"""Face areas, total area and vertex (dual cell) areas (SCOPE S6, S8)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import as_count, as_lengths, as_mesh, as_option
+from .metric import Degenerate, Metric, _metric, _metric_intrinsic, _twice_area_unit
+
+__all__ = [
+    "face_areas",
+    "face_areas_intrinsic",
+    "total_area",
+    "vertex_areas",
+    "vertex_areas_intrinsic",
+    "VertexAreaKind",
+]
+
+VertexAreaKind = Literal["voronoi", "barycentric"]
+_KINDS = ("voronoi", "barycentric")
+
+
+def _face_areas(m: Metric) -> FloatArray:
+    A = 0.5 * _twice_area_unit(m.lengths) * (m.scale * m.scale)
+    A[~m.keep] = 0.0
+    return A
+
+
+def _corner_areas(m: Metric, kind: str) -> FloatArray:
+    """(m, 3) share of each face's area given to each of its corners (unit frame)."""
+    l = m.lengths
+    A = 0.5 * _twice_area_unit(l)
+    A[~m.keep] = 0.0
+    if kind == "barycentric":
+        return np.repeat(A[:, None] / 3.0, 3, axis=1)
+    # mixed Voronoi areas (Meyer, Desbrun, Schroeder, Barr 2003)
+    l2 = l * l
+    dots = 0.5 * (np.roll(l2, -1, axis=1) + np.roll(l2, -2, axis=1) - l2)  # |a||b|cos at corner k
+    twice = 2 * A
+    safe = np.where(twice > 0, twice, 1.0)
+    cot = dots / safe[:, None]
+    # Voronoi part at corner k: (l_{k+1}^2 cot_{k+1} + l_{k+2}^2 cot_{k+2}) / 8
+    lc = l2 * cot
+    vor = (np.roll(lc, -1, axis=1) + np.roll(lc, -2, axis=1)) / 8.0
+    obtuse = dots < 0  # obtuse corner
+    any_obtuse = obtuse.any(axis=1)
+    out = np.where(any_obtuse[:, None], np.where(obtuse, A[:, None] / 2, A[:, None] / 4), vor)
+    out[twice <= 0] = 0.0
+    return out
+
+
+def _scatter_vertex(values: FloatArray, F: IndexArray, n: int) -> FloatArray:
+    return np.bincount(F.ravel(), weights=values.ravel(), minlength=n).astype(np.float64)
+
+
+def face_areas(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
+    r"""Area of every triangle (integrated: units of length squared).
+
+    .. math:: A_f = \tfrac12 \lVert (p_1 - p_0) \times (p_2 - p_0) \rVert,
+
+    evaluated from the side lengths with Kahan's stable form of Heron's
+    formula, so that the extrinsic and intrinsic routes agree to rounding.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces (see :mod:`ddgkit.geometry.metric`).
+        With the default, a mesh with no near-degenerate face gets its exact
+        areas; with ``"drop"`` degenerate faces get area 0.
+
+    Returns
+    -------
+    A : (m,) numpy.ndarray of float64
+        Non-negative.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
+
+    See Also
+    --------
+    face_areas_intrinsic, total_area, vertex_areas
+
+    Examples
+    --------
+    >>> face_areas([[0, 0, 0], [3, 0, 0], [0, 4, 0]], [[0, 1, 2]]).tolist()
+    [6.0]
+    """
+    Vv, Ff = as_mesh(V, F)
+    return _face_areas(_metric(Vv, Ff, degenerate))
+
+
+def face_areas_intrinsic(
+    lengths: ArrayLike, F: ArrayLike, *, n_vertices: int, degenerate: Degenerate = "mollify"
+) -> FloatArray:
+    """Triangle areas from side lengths (Heron), integrated.
+
+    Parameters
+    ----------
+    lengths : (m, 3) array_like of float
+        Column ``k`` is the side opposite corner ``k``.
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for faces that (nearly) violate the triangle inequality.
+
+    Returns
+    -------
+    A : (m,) numpy.ndarray of float64
+
+    Raises
+    ------
+    MeshError
+        If the arrays are malformed.
+    DegenerateError
+        With ``degenerate="raise"``.
+
+    Examples
+    --------
+    >>> face_areas_intrinsic([[5, 4, 3]], [[0, 1, 2]], n_vertices=3).tolist()
+    [6.0]
+    """
+    n = as_count(n_vertices, "n_vertices")
+    l, _ = as_lengths(lengths, F, n)
+    return _face_areas(_metric_intrinsic(l, degenerate))
+
+
+def total_area(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> float:
+    """Total surface area, the sum of :func:`face_areas`.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces.
+
+    Returns
+    -------
+    area : float
+        Units of length squared.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+
+    Examples
+    --------
+    >>> total_area([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 3]])
+    1.0
+    """
+    return float(np.sum(face_areas(V, F, degenerate=degenerate)))
+
+
+def vertex_areas(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    kind: VertexAreaKind = "voronoi",
+    degenerate: Degenerate = "mollify",
+) -> FloatArray:
+    r"""Area of each vertex's dual cell (integrated; the lumped mass).
+
+    ``kind="voronoi"`` gives the *mixed* Voronoi area of Meyer et al.: in a
+    non-obtuse triangle, corner ``i`` gets its Voronoi region
+
+    .. math:: A_i^f = \tfrac18 \left( l_{ij}^2 \cot\theta_k + l_{ik}^2 \cot\theta_j \right),
+
+    and in an obtuse triangle the obtuse corner gets ``A_f / 2`` and the other
+    two ``A_f / 4``. ``kind="barycentric"`` gives each corner ``A_f / 3``.
+    Either way the cells tile the surface: ``sum(vertex_areas) == total_area``.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    kind : {"voronoi", "barycentric"}
+        Which dual cells.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces.
+
+    Returns
+    -------
+    A : (n,) numpy.ndarray of float64
+        Non-negative; 0 at vertices no face uses. Units of length squared.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    ParameterError
+        On an unknown ``kind``.
+
+    Notes
+    -----
+    On an icosphere, pointwise quantities divided by the mixed Voronoi area
+    converge (second order for mean curvature); divided by barycentric areas
+    they do not (a 13-15 % error that does not shrink). See STYLE.md 4.9.
+
+    References
+    ----------
+    .. [1] M. Meyer, M. Desbrun, P. Schroeder, A. H. Barr. Discrete
+           differential-geometry operators for triangulated 2-manifolds.
+           Visualization and Mathematics III, 2003.
+
+    Examples
+    --------
+    >>> V = [[0, 0, 0], [2, 0, 0], [0, 2, 0]]    # right angle at vertex 0
+    >>> vertex_areas(V, [[0, 1, 2]]).tolist()
+    [1.0, 0.5, 0.5]
+    >>> vertex_areas(V, [[0, 1, 2]], kind="barycentric").round(6).tolist()
+    [0.666667, 0.666667, 0.666667]
+    """
+    as_option(kind, _KINDS, "kind")
+    Vv, Ff = as_mesh(V, F)
+    m = _metric(Vv, Ff, degenerate)
+    return _scatter_vertex(_corner_areas(m, kind), Ff, Vv.shape[0]) * (m.scale * m.scale)
+
+
+def vertex_areas_intrinsic(
+    lengths: ArrayLike,
+    F: ArrayLike,
+    *,
+    n_vertices: int,
+    kind: VertexAreaKind = "voronoi",
+    degenerate: Degenerate = "mollify",
+) -> FloatArray:
+    """Vertex dual-cell areas from edge lengths alone (see :func:`vertex_areas`).
+
+    Parameters
+    ----------
+    lengths : (m, 3) array_like of float
+        Column ``k`` is the side opposite corner ``k``.
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices ``n`` (the output length).
+    kind : {"voronoi", "barycentric"}
+        Which dual cells.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for degenerate faces.
+
+    Returns
+    -------
+    A : (n,) numpy.ndarray of float64
+
+    Raises
+    ------
+    MeshError
+        If the arrays are malformed.
+    ParameterError
+        On an unknown ``kind``.
+
+    Examples
+    --------
+    >>> vertex_areas_intrinsic([[2.0 ** 1.5, 2, 2]], [[0, 1, 2]], n_vertices=3).round(12).tolist()
+    [1.0, 0.5, 0.5]
+    """
+    as_option(kind, _KINDS, "kind")
+    n = as_count(n_vertices, "n_vertices")
+    l, Ff = as_lengths(lengths, F, n)
+    m = _metric_intrinsic(l, degenerate)
+    return _scatter_vertex(_corner_areas(m, kind), Ff, n) * (m.scale * m.scale)

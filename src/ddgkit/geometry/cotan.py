@@ -1,0 +1,108 @@
+"""Cotangents of corner angles, from positions or from edge lengths (SCOPE S10, S11)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._typing import ArrayLike, FloatArray
+from .._validate import as_count, as_lengths, as_mesh
+from .metric import Degenerate, Metric, _metric, _metric_intrinsic, _twice_area_unit
+
+__all__ = ["corner_cotangents", "corner_cotangents_intrinsic"]
+
+
+def _cotangents(m: Metric) -> FloatArray:
+    l = m.lengths
+    l2 = l * l
+    # |a||b| cos(angle at k) = (l_{k+1}^2 + l_{k+2}^2 - l_k^2) / 2 ;  |a||b| sin = 2 A
+    num = 0.5 * (np.roll(l2, -1, axis=1) + np.roll(l2, -2, axis=1) - l2)
+    twice = _twice_area_unit(l)
+    cot = np.zeros_like(l)
+    ok = m.keep & (twice > 0)
+    cot[ok] = num[ok] / twice[ok, None]
+    return cot
+
+
+def corner_cotangents(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
+    r"""Cotangent of the interior angle at every corner of every triangle.
+
+    .. math::
+
+        \cot\theta_k = \frac{l_{k+1}^2 + l_{k+2}^2 - l_k^2}{4 A_f}
+
+    with ``l_k`` the side opposite corner ``k`` and ``A_f`` the face area
+    (Heron). The value is dimensionless.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces (see :mod:`ddgkit.geometry.metric`).
+        ``"drop"`` gives dropped faces cotangent 0.
+
+    Returns
+    -------
+    cot : (m, 3) numpy.ndarray of float64
+        Column ``k`` is corner ``k``. Negative at obtuse corners. Finite.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
+
+    See Also
+    --------
+    corner_cotangents_intrinsic : The same from edge lengths.
+
+    Examples
+    --------
+    >>> V = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]    # right angle at corner 0
+    >>> (np.round(corner_cotangents(V, [[0, 1, 2]]), 12) + 0.0).tolist()
+    [[0.0, 1.0, 1.0]]
+    """
+    Vv, Ff = as_mesh(V, F)
+    return _cotangents(_metric(Vv, Ff, degenerate))
+
+
+def corner_cotangents_intrinsic(
+    lengths: ArrayLike, F: ArrayLike, *, n_vertices: int, degenerate: Degenerate = "mollify"
+) -> FloatArray:
+    """Corner cotangents from per-face edge lengths alone.
+
+    Parameters
+    ----------
+    lengths : (m, 3) array_like of float
+        Column ``k`` is the side opposite corner ``k`` (as returned by
+        :func:`ddgkit.face_edge_lengths`).
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for faces that (nearly) violate the triangle inequality.
+
+    Returns
+    -------
+    cot : (m, 3) numpy.ndarray of float64
+        Dimensionless.
+
+    Raises
+    ------
+    MeshError
+        If the arrays are malformed.
+    DegenerateError
+        With ``degenerate="raise"``, naming the first degenerate face.
+
+    Examples
+    --------
+    >>> np.round(corner_cotangents_intrinsic([[5, 4, 3]], [[0, 1, 2]], n_vertices=3), 12).tolist()
+    [[0.0, 0.75, 1.333333333333]]
+    """
+    n = as_count(n_vertices, "n_vertices")
+    l, _ = as_lengths(lengths, F, n)
+    return _cotangents(_metric_intrinsic(l, degenerate))

@@ -1,0 +1,384 @@
+"""Intrinsic geometry from edge lengths (SCOPE S11) and the degenerate-input policy.
+
+Everything in ddgkit that depends only on the metric (areas, angles,
+cotangents, the cotan Laplacian, angle defects) is computed from the per-face
+edge lengths ``l`` of shape ``(m, 3)``, column ``k`` being the length of the
+edge opposite corner ``k``. The ``(V, F)`` functions are thin wrappers that
+measure ``l`` first, so the extrinsic and intrinsic routes agree to rounding.
+
+Scale. Lengths are measured in a frame scaled by an exact power of two
+(``_unit_lengths``), so squaring never overflows or underflows for
+coordinates anywhere from 1e-300 to 1e300; dimensionless results (angles,
+cotangents) are then bit-for-bit those of a unit-size copy of the mesh.
+
+Degenerate triangles. A triangle whose lengths (nearly) violate the triangle
+inequality has no well-defined angles or cotangents. Every metric function
+takes ``degenerate=``:
+
+``"mollify"`` (default)
+    Intrinsic mollification (Sharp and Crane 2020): add the smallest
+    ``delta >= 0`` to *every* edge length so that each triangle satisfies
+    ``l_i + l_j - l_k >= eps`` with ``eps = 1e-6 *`` mean edge length (here:
+    ``DEFAULT_MOLLIFY_FACTOR``). When no triangle is that close to degenerate
+    ``delta = 0`` and the mesh is left exactly unchanged.
+``"raise"``
+    Raise :class:`~ddgkit.errors.DegenerateError` naming the first face
+    whose area is zero to within rounding.
+``"drop"``
+    Treat degenerate faces as absent: they contribute nothing (zero area,
+    zero cotangent weight, no angle).
+"""
+
+from __future__ import annotations
+
+from typing import Literal, NamedTuple
+
+import numpy as np
+
+from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
+from .._validate import as_lengths, as_mesh, as_option, as_positive
+from ..errors import DegenerateError
+from ..mesh.edges import _edge_topology
+
+__all__ = [
+    "Degenerate",
+    "DEGENERATE_CHOICES",
+    "DEFAULT_MOLLIFY_FACTOR",
+    "face_edge_lengths",
+    "edge_lengths",
+    "triangle_inequality_violations",
+    "check_triangle_inequality",
+    "mollify_lengths",
+    "mollification_delta",
+]
+
+Degenerate = Literal["mollify", "raise", "drop"]
+DEGENERATE_CHOICES: tuple[str, ...] = ("mollify", "raise", "drop")
+#: mollification threshold, relative to the mean edge length (Sharp and Crane use 1e-6)
+DEFAULT_MOLLIFY_FACTOR = 1e-6
+#: a face counts as degenerate for ``"raise"``/``"drop"`` when its area is below
+#: this fraction of its squared longest edge (a sliver of ~1e-12 rad)
+_ZERO_AREA_RTOL = 1e-12
+
+
+class Metric(NamedTuple):
+    """Per-face lengths in a unit frame (internal)."""
+
+    lengths: FloatArray
+    """(m, 3) lengths divided by ``scale`` (after the degenerate policy)."""
+    scale: float
+    """Exact power of two; physical length = ``lengths * scale``."""
+    keep: BoolArray
+    """(m,) False for faces dropped by ``degenerate="drop"``."""
+
+
+def _pow2_scale(x: float) -> float:
+    if not np.isfinite(x) or x <= 0:
+        return 1.0
+    return float(2.0 ** np.round(np.log2(x)))
+
+
+def _unit_lengths(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float]:
+    """(m, 3) side lengths in a frame scaled by an exact power of two."""
+    if F.shape[0] == 0:
+        return np.zeros((0, 3)), 1.0
+    P = V[F]  # (m, 3, 3)
+    D = np.roll(P, -2, axis=1) - np.roll(P, -1, axis=1)  # opposite corner k: p[k+2] - p[k+1]
+    s = _pow2_scale(float(np.max(np.abs(D))))
+    D = D / s  # exact: s is a power of two
+    return np.sqrt(np.einsum("mkd,mkd->mk", D, D)), s
+
+
+def _twice_area_unit(l: FloatArray) -> FloatArray:
+    """Twice the triangle area from side lengths, Kahan's stable Heron formula.
+
+    Non-negative; zero where the lengths violate the triangle inequality.
+    """
+    a = np.sort(l, axis=1)[:, ::-1]  # a >= b >= c
+    a, b, c = a[:, 0], a[:, 1], a[:, 2]
+    prod = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c))
+    return 0.5 * np.sqrt(np.maximum(prod, 0.0))
+
+
+def _degenerate_mask(l: FloatArray) -> BoolArray:
+    twice = _twice_area_unit(l)
+    big = np.max(l, axis=1) if l.size else np.zeros(0)
+    return twice <= 2 * _ZERO_AREA_RTOL * big * big
+
+
+def mollification_delta(lengths: FloatArray, factor: float = DEFAULT_MOLLIFY_FACTOR) -> float:
+    """The uniform length increment of intrinsic mollification (Sharp and Crane 2020).
+
+    ``delta = max(0, max_f max_k (eps - (l_{k+1} + l_{k+2} - l_k)))`` with
+    ``eps = factor * mean(l)``: adding ``delta`` to every length makes every
+    triangle satisfy the strict triangle inequality by at least ``eps``.
+
+    Parameters
+    ----------
+    lengths : (m, 3) numpy.ndarray of float
+        Per-face edge lengths (already validated).
+    factor : float
+        ``eps`` relative to the mean edge length.
+
+    Returns
+    -------
+    delta : float
+        Zero when no triangle is within ``eps`` of degenerate.
+
+    Examples
+    --------
+    >>> mollification_delta(np.array([[1.0, 1.0, 1.0]]))
+    0.0
+    >>> mollification_delta(np.array([[2.0, 1.0, 1.0]])) > 0
+    True
+    """
+    if lengths.size == 0:
+        return 0.0
+    eps = factor * float(np.mean(lengths))
+    slack = np.roll(lengths, -1, axis=1) + np.roll(lengths, -2, axis=1) - lengths
+    return float(max(0.0, eps - float(slack.min())))
+
+
+def _apply_policy(l: FloatArray, degenerate: str) -> tuple[FloatArray, BoolArray]:
+    keep = np.ones(l.shape[0], dtype=bool)
+    if l.shape[0] == 0:
+        return l, keep
+    if degenerate == "mollify":
+        delta = mollification_delta(l)
+        if delta > 0:
+            l = l + delta
+        return l, keep
+    bad = _degenerate_mask(l)
+    if degenerate == "raise":
+        if bad.any():
+            f = int(np.flatnonzero(bad)[0])
+            raise DegenerateError(
+                f"face {f} has zero area (side lengths {l[f].tolist()} in units of the mesh "
+                "scale); its angles and cotangents are undefined. Use degenerate='mollify' "
+                "(the default) or 'drop'",
+                face=f,
+            )
+        return l, keep
+    # drop
+    return l, ~bad
+
+
+def _metric(V: FloatArray, F: IndexArray, degenerate: str) -> Metric:
+    """Validated (V, F) -> unit-frame lengths with the degenerate policy applied."""
+    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
+    l, s = _unit_lengths(V, F)
+    l, keep = _apply_policy(l, degenerate)
+    return Metric(l, s, keep)
+
+
+def _metric_intrinsic(lengths: FloatArray, degenerate: str) -> Metric:
+    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
+    s = _pow2_scale(float(lengths.max())) if lengths.size else 1.0
+    l, keep = _apply_policy(lengths / s, degenerate)
+    return Metric(l, s, keep)
+
+
+def face_edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
+    """Lengths of the three sides of every triangle.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+
+    Returns
+    -------
+    lengths : (m, 3) numpy.ndarray of float64
+        ``lengths[f, k]`` is the length of the side opposite corner ``k``,
+        ``|V[F[f, k+2]] - V[F[f, k+1]]|``. Units of ``V``. This is the input
+        of every ``*_intrinsic`` function.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed (names the face or vertex).
+
+    Examples
+    --------
+    >>> V = [[0, 0, 0], [3, 0, 0], [0, 4, 0]]
+    >>> face_edge_lengths(V, [[0, 1, 2]]).tolist()
+    [[5.0, 4.0, 3.0]]
+    """
+    Vv, Ff = as_mesh(V, F)
+    l, s = _unit_lengths(Vv, Ff)
+    return l * s
+
+
+def edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
+    """Length of every edge, in the global edge order of :func:`ddgkit.edges`.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+
+    Returns
+    -------
+    lengths : (e,) numpy.ndarray of float64
+        Units of ``V``.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+
+    Examples
+    --------
+    >>> V = [[0, 0, 0], [3, 0, 0], [0, 4, 0]]
+    >>> edge_lengths(V, [[0, 1, 2]]).tolist()   # edges (0,1), (0,2), (1,2)
+    [3.0, 4.0, 5.0]
+    """
+    Vv, Ff = as_mesh(V, F)
+    t = _edge_topology(Ff, Vv.shape[0])
+    if t.E.shape[0] == 0:
+        return np.zeros(0)
+    D = Vv[t.E[:, 1]] - Vv[t.E[:, 0]]
+    s = _pow2_scale(float(np.max(np.abs(D))))
+    D = D / s
+    return np.sqrt(np.einsum("ed,ed->e", D, D)) * s
+
+
+def triangle_inequality_violations(
+    lengths: ArrayLike, F: ArrayLike, *, n_vertices: int
+) -> IndexArray:
+    """Faces whose side lengths fail the strict triangle inequality.
+
+    Parameters
+    ----------
+    lengths : (m, 3) array_like of float
+        Column ``k`` is the side opposite corner ``k``.
+    F : (m, 3) array_like of int
+        Triangles (checked against ``n_vertices``).
+    n_vertices : int
+        Number of vertices.
+
+    Returns
+    -------
+    faces : (k,) numpy.ndarray of int64
+        Indices of faces with ``l_i >= l_j + l_k`` for some side (zero area
+        to within rounding), in increasing order.
+
+    Raises
+    ------
+    MeshError
+        If the arrays are malformed or a length is negative or not finite.
+
+    Examples
+    --------
+    >>> triangle_inequality_violations([[1, 1, 1], [2, 1, 1]], [[0, 1, 2], [0, 2, 3]],
+    ...                                n_vertices=4).tolist()
+    [1]
+    """
+    l, _ = as_lengths(lengths, F, n_vertices)
+    if l.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    s = _pow2_scale(float(l.max()))
+    return np.flatnonzero(_degenerate_mask(l / s)).astype(np.int64)
+
+
+def check_triangle_inequality(lengths: ArrayLike, F: ArrayLike, *, n_vertices: int) -> None:
+    """Raise if some face's side lengths fail the strict triangle inequality.
+
+    Parameters
+    ----------
+    lengths : (m, 3) array_like of float
+        Column ``k`` is the side opposite corner ``k``.
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    DegenerateError
+        Naming the first violating face (``.face``) and its lengths.
+
+    Examples
+    --------
+    >>> check_triangle_inequality([[3, 4, 5]], [[0, 1, 2]], n_vertices=3)
+    >>> check_triangle_inequality([[1, 1, 3]], [[0, 1, 2]], n_vertices=3)
+    Traceback (most recent call last):
+    ...
+    ddgkit.errors.DegenerateError: face 0 violates the triangle inequality: lengths [1.0, 1.0, 3.0]
+    """
+    l, _ = as_lengths(lengths, F, n_vertices)
+    bad = triangle_inequality_violations(l, F, n_vertices=n_vertices)
+    if bad.size:
+        f = int(bad[0])
+        raise DegenerateError(
+            f"face {f} violates the triangle inequality: lengths {l[f].tolist()}", face=f
+        )
+
+
+def mollify_lengths(
+    lengths: ArrayLike,
+    F: ArrayLike,
+    *,
+    n_vertices: int,
+    factor: float = DEFAULT_MOLLIFY_FACTOR,
+) -> tuple[FloatArray, float]:
+    r"""Intrinsic mollification of edge lengths (Sharp and Crane 2020).
+
+    .. math::
+
+        \tilde l = l + \delta, \qquad
+        \delta = \max\Bigl(0,\ \max_{f,k}\ \varepsilon - (l_{k+1} + l_{k+2} - l_k)\Bigr),
+        \qquad \varepsilon = \text{factor} \cdot \bar l .
+
+    Adding one constant to every edge keeps the per-face lengths of a shared
+    edge equal, so the result is again a valid discrete metric.
+
+    Parameters
+    ----------
+    lengths : (m, 3) array_like of float
+        Per-face side lengths, column ``k`` opposite corner ``k``.
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices.
+    factor : float
+        ``eps`` relative to the mean length ``l-bar`` (default ``1e-6``).
+
+    Returns
+    -------
+    lengths : (m, 3) numpy.ndarray of float64
+        Mollified lengths (the input, copied, when ``delta == 0``).
+    delta : float
+        The increment added, in units of the lengths.
+
+    Raises
+    ------
+    MeshError
+        If the arrays are malformed.
+
+    References
+    ----------
+    .. [1] N. Sharp, K. Crane. A Laplacian for nonmanifold triangle meshes.
+           Computer Graphics Forum 39(5), 2020 (Sec. 4.5).
+
+    Examples
+    --------
+    >>> l, d = mollify_lengths([[3, 4, 5]], [[0, 1, 2]], n_vertices=3)
+    >>> d
+    0.0
+    >>> l, d = mollify_lengths([[1, 1, 2]], [[0, 1, 2]], n_vertices=3)
+    >>> bool(d > 0 and l[0, 0] + l[0, 1] > l[0, 2])
+    True
+    """
+    l, _ = as_lengths(lengths, F, n_vertices)
+    fac = as_positive(factor, "factor")
+    d = mollification_delta(l, fac)
+    return (l + d if d > 0 else l), d

@@ -1,0 +1,155 @@
+"""Laplace-Beltrami operators on triangle meshes (thesis Sec. 3.6.2; SCOPE S15)."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import as_count, as_lengths, as_mesh
+from ..geometry.cotan import _cotangents
+from ..geometry.metric import Degenerate, _metric, _metric_intrinsic
+
+__all__ = ["cotan_laplacian", "cotan_laplacian_intrinsic"]
+
+
+def _assemble_cotan(cot: FloatArray, F: IndexArray, n: int) -> sp.csr_array:
+    # The cotangent at corner k weights the edge opposite it, which joins
+    # corners k+1 and k+2. COO sums the duplicates that interior edges produce.
+    i = np.roll(F, -1, axis=1).ravel()
+    j = np.roll(F, -2, axis=1).ravel()
+    w = 0.5 * cot.ravel()
+    rows = np.concatenate([i, j, i, j])
+    cols = np.concatenate([j, i, i, j])
+    vals = np.concatenate([-w, -w, w, w])
+    W = sp.coo_array((vals, (rows, cols)), shape=(n, n)).tocsr()
+    W.sum_duplicates()
+    return W
+
+
+def cotan_laplacian(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> sp.csr_array:
+    r"""Cotangent stiffness matrix ``W`` (integrated, positive semi-definite).
+
+    For values ``u`` at the vertices,
+
+    .. math::
+
+        (W u)_i = \frac12 \sum_{j \in N(i)} (\cot\alpha_{ij} + \cot\beta_{ij})\,(u_i - u_j),
+
+    where :math:`\alpha_{ij}, \beta_{ij}` are the angles opposite edge ``ij``
+    (only one on a boundary edge). ``(W @ u)[i]`` approximates
+    :math:`-\int_{C_i} \Delta u \, dA` over the dual cell of vertex ``i``; the
+    pointwise operator is ``L = A^{-1} W`` with ``A = mass_matrix(V, F)``.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces (see :mod:`ddgkit.geometry.metric`):
+        mollify (default; leaves a mesh with no near-degenerate face exactly
+        unchanged), raise naming the face, or drop the face's contribution.
+
+    Returns
+    -------
+    W : (n, n) scipy.sparse.csr_array of float64
+        Symmetric, positive semi-definite on Delaunay meshes; each row sums
+        to zero. Off-diagonal entries are ``-(cot a + cot b) / 2`` and become
+        positive across non-Delaunay edges (see
+        :func:`ddgkit.intrinsic_delaunay_laplacian` for a route with
+        non-negative weights). Dimensionless: scaling ``V`` leaves ``W``
+        unchanged. Rows of unreferenced vertices are zero.
+
+    Raises
+    ------
+    MeshError
+        If ``F`` is not (m, 3) or holds an index outside ``[0, n)``; the
+        message names the face and the index.
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
+
+    See Also
+    --------
+    cotan_laplacian_intrinsic : The same matrix from edge lengths alone.
+    mass_matrix : The ``A`` in ``L = A^{-1} W``.
+
+    Notes
+    -----
+    Sign: geometry-central, gpytoolbox and potpourri3d also return ``W``;
+    libigl's ``cotmatrix`` and PMP's ``laplace_matrix`` return ``-W``.
+
+    Thesis: Sec. 3.6.2, Def. 3.6.6 writes ``Δf = 2HN`` with
+    ``Δf_i = (1/2A_i) Σ (cot α + cot β)(f_j - f_i)``, i.e. ``Δf = -A^{-1} W f``.
+    ddgkit pins ``A^{-1} W V = 2 H N`` with ``N`` the *outward* normal and
+    ``H = (k1 + k2) / 2 > 0`` on a sphere.
+
+    References
+    ----------
+    .. [1] U. Pinkall, K. Polthier. Computing discrete minimal surfaces and
+           their conjugates. Experimental Mathematics 2(1), 1993.
+    .. [2] M. Meyer, M. Desbrun, P. Schroeder, A. H. Barr. Discrete
+           differential-geometry operators for triangulated 2-manifolds.
+           Visualization and Mathematics III, 2003.
+
+    Examples
+    --------
+    Every angle of an equilateral triangle is 60 degrees, so every edge
+    weight is ``cot(60) / 2 = 1 / (2 sqrt 3)``:
+
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [0.5, np.sqrt(3) / 2, 0]])
+    >>> W = cotan_laplacian(V, [[0, 1, 2]])
+    >>> np.round(W.toarray() * 2 * np.sqrt(3), 12)
+    array([[ 2., -1., -1.],
+           [-1.,  2., -1.],
+           [-1., -1.,  2.]])
+    """
+    Vv, Ff = as_mesh(V, F)
+    return _assemble_cotan(_cotangents(_metric(Vv, Ff, degenerate)), Ff, Vv.shape[0])
+
+
+def cotan_laplacian_intrinsic(
+    lengths: ArrayLike, F: ArrayLike, *, n_vertices: int, degenerate: Degenerate = "mollify"
+) -> sp.csr_array:
+    """Cotangent stiffness matrix ``W`` from edge lengths alone (integrated, PSD).
+
+    The same matrix as :func:`cotan_laplacian`, with the cotangents computed
+    from the side lengths by the law of cosines and Heron's formula.
+
+    Parameters
+    ----------
+    lengths : (m, 3) array_like of float
+        Column ``k`` is the side opposite corner ``k``.
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices ``n`` (never inferred from ``F``).
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for faces that (nearly) violate the triangle inequality.
+
+    Returns
+    -------
+    W : (n, n) scipy.sparse.csr_array of float64
+        Symmetric, rows sum to zero; see :func:`cotan_laplacian`.
+
+    Raises
+    ------
+    MeshError
+        If the arrays are malformed.
+    DegenerateError
+        With ``degenerate="raise"``.
+
+    Notes
+    -----
+    Sign: libigl's ``cotmatrix`` returns ``-W``.
+
+    Examples
+    --------
+    >>> W = cotan_laplacian_intrinsic([[1, 1, 1]], [[0, 1, 2]], n_vertices=3)
+    >>> np.round(W.toarray() * 2 * np.sqrt(3), 12)[0].tolist()
+    [2.0, -1.0, -1.0]
+    """
+    n = as_count(n_vertices, "n_vertices")
+    l, Ff = as_lengths(lengths, F, n)
+    return _assemble_cotan(_cotangents(_metric_intrinsic(l, degenerate)), Ff, n)

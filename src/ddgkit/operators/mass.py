@@ -1,0 +1,136 @@
+"""Mass matrices: lumped (diagonal) and consistent (Galerkin) (SCOPE S8, S15)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+import scipy.sparse as sp
+
+from .._typing import ArrayLike, IndexArray
+from .._validate import as_count, as_lengths, as_mesh, as_option
+from ..geometry.areas import _corner_areas, _face_areas, _scatter_vertex
+from ..geometry.metric import Degenerate, Metric, _metric, _metric_intrinsic
+
+__all__ = ["mass_matrix", "mass_matrix_intrinsic", "MassKind"]
+
+MassKind = Literal["voronoi", "barycentric", "consistent"]
+_KINDS = ("voronoi", "barycentric", "consistent")
+
+
+def _mass(m: Metric, F: IndexArray, n: int, kind: str) -> sp.csr_array:
+    if kind == "consistent":
+        A = _face_areas(m) / 12.0
+        i = np.repeat(F, 3, axis=1).ravel()
+        j = np.tile(F, (1, 3)).ravel()
+        w = np.where(i == j, 2.0, 1.0) * np.repeat(A, 9)
+        M = sp.coo_array((w, (i, j)), shape=(n, n)).tocsr()
+        M.sum_duplicates()
+        return M
+    d = _scatter_vertex(_corner_areas(m, kind), F, n) * (m.scale * m.scale)
+    return sp.diags_array(d, offsets=0, shape=(n, n), format="csr", dtype=np.float64)
+
+
+def mass_matrix(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    kind: MassKind = "voronoi",
+    degenerate: Degenerate = "mollify",
+) -> sp.csr_array:
+    r"""Mass matrix ``A`` (integrated: entries in units of area).
+
+    ``kind="voronoi"`` (default) and ``"barycentric"`` give the *lumped*
+    diagonal matrix ``diag(vertex_areas(V, F, kind=kind))``.
+    ``kind="consistent"`` gives the Galerkin mass matrix of piecewise-linear
+    hat functions, :math:`A_{ij} = \int \phi_i \phi_j \, dA`, i.e. per face
+
+    .. math:: \frac{A_f}{12} \begin{pmatrix} 2&1&1\\1&2&1\\1&1&2 \end{pmatrix}.
+
+    Every kind satisfies ``1 @ A @ 1 == total_area``.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    kind : {"voronoi", "barycentric", "consistent"}
+        Which mass matrix.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces.
+
+    Returns
+    -------
+    A : (n, n) scipy.sparse.csr_array of float64
+        Symmetric positive semi-definite (definite when every vertex is used).
+        Rows of unreferenced vertices are zero.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    ParameterError
+        On an unknown ``kind``.
+
+    See Also
+    --------
+    vertex_areas, cotan_laplacian
+
+    Examples
+    --------
+    >>> V = [[0, 0, 0], [2, 0, 0], [0, 2, 0]]
+    >>> mass_matrix(V, [[0, 1, 2]]).diagonal().tolist()
+    [1.0, 0.5, 0.5]
+    >>> (mass_matrix(V, [[0, 1, 2]], kind="consistent").toarray() * 6).tolist()
+    [[2.0, 1.0, 1.0], [1.0, 2.0, 1.0], [1.0, 1.0, 2.0]]
+    """
+    as_option(kind, _KINDS, "kind")
+    Vv, Ff = as_mesh(V, F)
+    return _mass(_metric(Vv, Ff, degenerate), Ff, Vv.shape[0], kind)
+
+
+def mass_matrix_intrinsic(
+    lengths: ArrayLike,
+    F: ArrayLike,
+    *,
+    n_vertices: int,
+    kind: MassKind = "voronoi",
+    degenerate: Degenerate = "mollify",
+) -> sp.csr_array:
+    """Mass matrix from edge lengths alone (see :func:`mass_matrix`).
+
+    Parameters
+    ----------
+    lengths : (m, 3) array_like of float
+        Column ``k`` is the side opposite corner ``k``.
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices ``n``.
+    kind : {"voronoi", "barycentric", "consistent"}
+        Which mass matrix.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for degenerate faces.
+
+    Returns
+    -------
+    A : (n, n) scipy.sparse.csr_array of float64
+
+    Raises
+    ------
+    MeshError
+        If the arrays are malformed.
+    ParameterError
+        On an unknown ``kind``.
+
+    Examples
+    --------
+    >>> mass_matrix_intrinsic([[1, 1, 1]], [[0, 1, 2]], n_vertices=3,
+    ...                       kind="barycentric").diagonal().round(6).tolist()
+    [0.144338, 0.144338, 0.144338]
+    """
+    as_option(kind, _KINDS, "kind")
+    n = as_count(n_vertices, "n_vertices")
+    l, Ff = as_lengths(lengths, F, n)
+    return _mass(_metric_intrinsic(l, degenerate), Ff, n, kind)

@@ -166,7 +166,7 @@ def as_faces(
         if bad.any():
             f, k = (int(x) for x in np.argwhere(bad)[0])
             raise MeshError(
-                f"`{name}` face {f} holds {a[f, k]!r}, which is not a whole vertex index",
+                f"`{name}` face {f} holds {float(a[f, k])}, which is not a whole vertex index",
                 face=f,
             )
     if a.dtype.kind == "u" and a.dtype.itemsize == 8:

@@ -1,0 +1,247 @@
+"""Tests for ddgkit.solvers (SPDSolver, DirichletSPDSolver)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import ddgkit as ddg
+from ddgkit.errors import DDGError, ParameterError
+from ddgkit.solvers import DirichletSPDSolver, SPDSolver, cholmod_available
+
+BACKENDS = ["superlu"] + (["cholmod"] if cholmod_available() else [])
+
+
+def _sphere_system(t=1e-2, sub=2):
+    V, F = ddg.icosphere(radius=1.0, subdivisions=sub)
+    W = ddg.cotan_laplacian(V, F)
+    A = ddg.mass_matrix(V, F)
+    return V, F, W, A, sp.csr_array(A + t * W)
+
+
+# -- by hand --------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_two_by_two_by_hand(backend):
+    # [[4,1],[1,3]]^-1 = [[3,-1],[-1,4]] / 11
+    M = sp.csr_array(np.array([[4.0, 1.0], [1.0, 3.0]]))
+    s = SPDSolver(M, backend=backend)
+    np.testing.assert_allclose(s.solve([1.0, 0.0]), [3 / 11, -1 / 11], rtol=0, atol=1e-15)
+    assert s.backend == backend and s.n == 2
+
+
+def test_dense_input_is_accepted():
+    x = SPDSolver(np.diag([2.0, 4.0]), backend="superlu").solve([2.0, 2.0])
+    np.testing.assert_allclose(x, [1.0, 0.5], rtol=0, atol=1e-15)
+
+
+# -- residuals, shapes, many right-hand sides -------------------------------------
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_residual_vector_and_matrix_rhs(backend, rng):
+    *_, M = _sphere_system()
+    s = SPDSolver(M, backend=backend)
+    b1 = rng.normal(size=M.shape[0])
+    b3 = rng.normal(size=(M.shape[0], 3))
+    x1, x3 = s.solve(b1), s.solve(b3)
+    assert x1.shape == b1.shape and x3.shape == b3.shape
+    assert np.abs(M @ x1 - b1).max() <= 1e-12 * np.abs(b1).max()
+    assert np.abs(M @ x3 - b3).max() <= 1e-12 * np.abs(b3).max()
+    # columns are independent systems
+    np.testing.assert_allclose(x3[:, 1], s.solve(b3[:, 1]), rtol=0, atol=1e-13)
+
+
+@pytest.mark.skipif(not cholmod_available(), reason="cholespy not installed")
+def test_backends_agree_to_rounding(rng):
+    *_, M = _sphere_system(sub=3)
+    b = rng.normal(size=(M.shape[0], 2))
+    x_lu = SPDSolver(M, backend="superlu").solve(b)
+    x_ch = SPDSolver(M, backend="cholmod").solve(b)
+    assert np.abs(x_lu - x_ch).max() <= 1e-12 * np.abs(x_lu).max()
+
+
+def test_auto_backend_choice():
+    s = SPDSolver(sp.eye_array(3, format="csr"))
+    assert s.backend == ("cholmod" if cholmod_available() else "superlu")
+
+
+def test_attributes_are_read_only():
+    *_, M = _sphere_system()
+    s = SPDSolver(M, backend="superlu")
+    with pytest.raises(AttributeError):
+        s.M = M  # type: ignore[misc]
+    with pytest.raises(ValueError):
+        s.M.data[0] = 1.0
+    o = s.ordering
+    assert o is not None and np.array_equal(np.sort(o), np.arange(M.shape[0]))
+    o[0] = -5  # a copy: the solver keeps its own
+    assert s.ordering[0] != -5
+
+
+def test_input_matrix_not_modified():
+    *_, M = _sphere_system()
+    before = M.copy()
+    SPDSolver(M, nullspace="none")
+    assert abs(M - before).max() == 0
+
+
+# -- reuse of the elimination order ------------------------------------------------
+
+
+def test_reused_ordering_gives_the_same_solution(rng):
+    V, F, W, A, M = _sphere_system()
+    first = SPDSolver(M, backend="superlu")
+    second = SPDSolver(sp.csr_array(A + 5.0 * W), backend="superlu", ordering=first.ordering)
+    ref = SPDSolver(sp.csr_array(A + 5.0 * W), backend="superlu")
+    b = rng.normal(size=len(V))
+    np.testing.assert_allclose(second.solve(b), ref.solve(b), rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(second.ordering, first.ordering)
+
+
+def test_bad_ordering_is_refused():
+    with pytest.raises(ParameterError, match="ordering"):
+        SPDSolver(sp.eye_array(3, format="csr"), backend="superlu", ordering=[0, 0, 1])
+    with pytest.raises(ParameterError, match="ordering"):
+        SPDSolver(sp.eye_array(3, format="csr"), backend="superlu", ordering=[0, 1])
+
+
+# -- the constant null space of W ----------------------------------------------------
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_nullspace_constant_on_closed_mesh(backend, rng):
+    V, F, W, A, _ = _sphere_system()
+    a = A.diagonal()
+    s = SPDSolver(W, nullspace="constant", weights=a, backend=backend)
+    b = rng.normal(size=len(V))
+    x = s.solve(b)
+    b_proj = b - b.mean()
+    assert np.abs(W @ x - b_proj).max() <= 1e-10 * np.abs(b).max()
+    assert abs(a @ x) <= 1e-12 * np.abs(x).max() * a.sum()      # zero mean integral
+    assert s.pinned.tolist() == [0] and np.all(s.components == 0)
+
+
+def test_nullspace_constant_per_component(rng):
+    # two disjoint spheres: one pinned vertex and one zero mean in each
+    V1, F1 = ddg.icosphere(radius=1.0, subdivisions=1)
+    V = np.vstack([V1, V1 + 5.0])
+    F = np.vstack([F1, F1 + len(V1)])
+    W = ddg.cotan_laplacian(V, F)
+    s = SPDSolver(W, nullspace="constant", backend="superlu")
+    assert s.pinned.tolist() == [0, len(V1)]
+    b = rng.normal(size=(len(V), 2))
+    x = s.solve(b)
+    half = len(V1)
+    for sl in (slice(0, half), slice(half, None)):
+        np.testing.assert_allclose(x[sl].mean(axis=0), 0.0, atol=1e-13)
+        bp = b[sl] - b[sl].mean(axis=0)
+        assert np.abs((W @ x)[sl] - bp).max() <= 1e-10
+
+
+def test_nullspace_constant_needs_zero_row_sums():
+    *_, M = _sphere_system()
+    with pytest.raises(ParameterError, match="row 0 sums"):
+        SPDSolver(M, nullspace="constant")
+
+
+def test_weights_only_with_nullspace():
+    with pytest.raises(ParameterError, match="weights"):
+        SPDSolver(sp.eye_array(2, format="csr"), weights=[1.0, 1.0])
+
+
+# -- failures with clear messages -----------------------------------------------------
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_singular_laplacian_without_nullspace_raises(backend):
+    _, _, W, *_ = _sphere_system()
+    with pytest.raises(DDGError, match="singular|not positive definite"):
+        SPDSolver(W, backend=backend)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_indefinite_raises(backend):
+    _, _, W, A, _ = _sphere_system()
+    with pytest.raises(DDGError, match="indefinite|not positive definite"):
+        SPDSolver(sp.csr_array(W - 3.0 * A), backend=backend)
+
+
+def test_indefinite_names_a_row():
+    M = sp.diags_array([1.0, 2.0, -3.0, 4.0], dtype=np.float64, format="csr")
+    with pytest.raises(DDGError, match="row 2") as info:
+        SPDSolver(M, backend="superlu")
+    assert info.value.index == 2
+
+
+def test_non_square_raises():
+    with pytest.raises(ParameterError, match="square"):
+        SPDSolver(sp.csr_array(np.ones((2, 3))))
+
+
+def test_non_symmetric_raises():
+    with pytest.raises(ParameterError, match="not symmetric"):
+        SPDSolver(sp.csr_array(np.array([[2.0, 1.0], [0.0, 2.0]])))
+
+
+def test_non_finite_raises():
+    with pytest.raises(ParameterError, match="row 1"):
+        SPDSolver(sp.csr_array(np.array([[2.0, 0.0], [0.0, np.nan]])))
+
+
+def test_bad_rhs_raises():
+    s = SPDSolver(sp.eye_array(3, format="csr"))
+    with pytest.raises(ParameterError, match="3 rows"):
+        s.solve(np.ones(4))
+    with pytest.raises(ParameterError, match="vertex 1"):
+        s.solve([0.0, np.inf, 0.0])
+
+
+def test_unknown_backend_lists_choices():
+    with pytest.raises(ParameterError, match="superlu"):
+        SPDSolver(sp.eye_array(2, format="csr"), backend="pardiso")
+
+
+# -- Dirichlet ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_dirichlet_linear_precision_on_flat_grid(backend, flat_grid):
+    # W reproduces linear functions: pin the boundary to x + 2y, the harmonic
+    # interpolant is x + 2y at every interior vertex
+    V, F = flat_grid
+    W = ddg.cotan_laplacian(V, F)
+    bnd = np.flatnonzero(ddg.boundary_vertex_mask(F, n_vertices=len(V)))
+    g = V[:, 0] + 2 * V[:, 1]
+    s = DirichletSPDSolver(W, bnd, backend=backend)
+    x = s.solve(np.zeros(len(V)), g[bnd])
+    np.testing.assert_allclose(x, g, rtol=0, atol=1e-12)
+    X = s.solve(np.zeros((len(V), 2)), V[bnd, :2])     # both coordinates at once
+    np.testing.assert_allclose(X, V[:, :2], rtol=0, atol=1e-12)
+
+
+def test_dirichlet_is_the_constrained_minimiser(rng):
+    # the free rows of M x = b hold, the fixed rows hold the values
+    V, F, W, A, M = _sphere_system()
+    fixed = np.array([3, 7, 11])
+    s = DirichletSPDSolver(W, fixed)
+    b = rng.normal(size=len(V))
+    x = s.solve(b, [1.0, -2.0, 0.5])
+    np.testing.assert_allclose(x[fixed], [1.0, -2.0, 0.5], rtol=0, atol=0)
+    assert np.abs((W @ x - b)[s.free]).max() <= 1e-10
+    assert s.free.size + s.fixed.size == len(V)
+
+
+def test_dirichlet_errors():
+    L = sp.csr_array(np.array([[1.0, -1, 0], [-1, 2, -1], [0, -1, 1]]))
+    with pytest.raises(ParameterError, match="vertex 5"):
+        DirichletSPDSolver(L, [5])
+    with pytest.raises(ParameterError, match="every unknown"):
+        DirichletSPDSolver(L, [0, 1, 2])
+    s = DirichletSPDSolver(L, [0])
+    with pytest.raises(ParameterError, match="fixed_values"):
+        s.solve(np.zeros(3), [1.0, 2.0])
+    with pytest.raises(ParameterError, match="fixed_values"):
+        s.solve(np.zeros(3), np.nan)

@@ -1,0 +1,191 @@
+"""Format-independent mesh reading and writing (SCOPE S1)."""
+
+from __future__ import annotations
+
+import os
+
+from .._typing import ArrayLike, FloatArray, IndexArray
+from ..errors import ParameterError
+from ._common import PathLike, as_flag, as_path, fail, merge_coincident
+from .obj import read_obj, write_obj
+from .off import read_off, write_off
+from .ply import read_ply, write_ply
+from .stl import read_stl, write_stl
+
+__all__ = ["read_mesh", "write_mesh", "MESH_FORMATS"]
+
+#: the formats ddgkit reads and writes, by file extension
+MESH_FORMATS = ("off", "obj", "ply", "stl")
+
+
+def _format(path: str, fmt: str | None) -> str:
+    if fmt is not None:
+        if not isinstance(fmt, str) or fmt.lower().lstrip(".") not in MESH_FORMATS:
+            raise ParameterError(f"`format` must be one of {', '.join(map(repr, MESH_FORMATS))}; "
+                                 f"got {fmt!r}", parameter="format")
+        return fmt.lower().lstrip(".")
+    ext = os.path.splitext(path)[1].lower().lstrip(".")
+    if ext not in MESH_FORMATS:
+        fail(path, f"unknown mesh file extension {ext and '.' + ext or '(none)'!r}; expected "
+             f"{', '.join('.' + f for f in MESH_FORMATS)} (or pass format=)")
+    return ext
+
+
+def read_mesh(
+    path: PathLike,
+    *,
+    triangulate: bool = False,
+    merge_vertices: bool = False,
+    format: str | None = None,
+) -> tuple[FloatArray, IndexArray]:
+    r"""Vertices and triangles of a mesh file (OFF, OBJ, PLY or STL).
+
+    The format comes from the extension (case-insensitive) unless ``format``
+    is given, and the file is read by :func:`read_off`, :func:`read_obj`,
+    :func:`read_ply` or :func:`read_stl`. The result is a triangle mesh
+
+    .. math::
+
+        V \in \mathbb{R}^{n \times 3}, \qquad F \in \{0, \dots, n-1\}^{m \times 3}.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to read.
+    triangulate : bool
+        Fan-triangulate polygons (see :func:`triangulate_polygons`). Without
+        it a face with more than three corners is an error naming its line;
+        polygons are never triangulated silently. STL holds only triangles.
+    merge_vertices : bool
+        Merge vertices with exactly equal coordinates (first occurrence kept,
+        in order of appearance). Mostly useful for STL, which stores three
+        vertices per facet.
+    format : {'off', 'obj', 'ply', 'stl'}, optional
+        Override the extension.
+
+    Returns
+    -------
+    V : (n, 3) numpy.ndarray of float64
+        Vertex positions.
+    F : (m, 3) numpy.ndarray of int64
+        Triangles as 0-based indices into ``V``.
+
+    Raises
+    ------
+    FileFormatError
+        For an unknown extension, or a file that cannot be parsed; the
+        message starts with ``path:line:`` (text) or ``path: byte N:``
+        (binary) and ``.path``, ``.line``, ``.offset`` are set.
+    ParameterError
+        For an unknown ``format`` or a non-bool flag.
+    OSError
+        If the file cannot be opened.
+
+    See Also
+    --------
+    write_mesh, read_off, read_obj, read_ply, read_stl
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tet.PLY"
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    >>> F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    >>> write_mesh(path, V, F)
+    >>> V2, F2 = read_mesh(path)
+    >>> bool(np.array_equal(V, V2) and np.array_equal(F, F2))
+    True
+    """
+    p = as_path(path)
+    fmt = _format(p, format)
+    triangulate = as_flag(triangulate, "triangulate")
+    merge_vertices = as_flag(merge_vertices, "merge_vertices")
+    if fmt == "stl":
+        return read_stl(p, merge_vertices=merge_vertices)
+    reader = {"off": read_off, "obj": read_obj, "ply": read_ply}[fmt]
+    V, F = reader(p, triangulate=triangulate, merge_vertices=False)
+    if merge_vertices:
+        V, F = merge_coincident(V, F)
+    return V, F
+
+
+def write_mesh(
+    path: PathLike,
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    binary: bool | None = None,
+    format: str | None = None,
+) -> None:
+    r"""Write a triangle mesh as OFF, OBJ, PLY or STL, chosen by extension.
+
+    The format comes from the extension (case-insensitive) unless ``format``
+    is given; the file is written by :func:`write_off`, :func:`write_obj`,
+    :func:`write_ply` or :func:`write_stl`, which store
+
+    .. math::
+
+        V \in \mathbb{R}^{n \times 3}, \qquad F \in \{0, \dots, n-1\}^{m \times 3}.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write (overwritten).
+    V : (n, 3) array_like of float
+        Vertex positions; must be finite.
+    F : (m, 3) array_like of int
+        Triangles as 0-based indices into ``V``.
+    binary : bool, optional
+        ``None`` (default) uses the format's usual form: ASCII for OFF and
+        OBJ, binary for PLY (little-endian) and STL. ``True`` asks for binary
+        (an error for OFF and OBJ), ``False`` for ASCII.
+    format : {'off', 'obj', 'ply', 'stl'}, optional
+        Override the extension.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed, ``V`` is not finite, or ``F`` refers
+        to a vertex that does not exist.
+    FileFormatError
+        For an unknown extension.
+    ParameterError
+        For an unknown ``format``, or ``binary=True`` with OFF or OBJ.
+
+    See Also
+    --------
+    read_mesh
+
+    Notes
+    -----
+    OFF, OBJ, PLY and ASCII STL are lossless for float64 coordinates; binary
+    STL rounds them to float32 and, like ASCII STL, does not store shared
+    vertices (see :func:`read_stl`).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tri.off"
+    >>> write_mesh(path, [[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    >>> path.read_text().splitlines()[:2]
+    ['OFF', '3 1 0']
+    """
+    p = as_path(path)
+    fmt = _format(p, format)
+    if binary is not None:
+        binary = as_flag(binary, "binary")
+    if fmt in ("off", "obj"):
+        if binary:
+            raise ParameterError(f"ddgkit writes {fmt.upper()} as ASCII only; use binary=None "
+                                 "or False, or write PLY or STL for a binary file",
+                                 parameter="binary")
+        (write_off if fmt == "off" else write_obj)(p, V, F)
+    elif fmt == "ply":
+        write_ply(p, V, F, binary=True if binary is None else binary)
+    else:
+        write_stl(p, V, F, binary=True if binary is None else binary)

@@ -1,0 +1,681 @@
+"""Stanford PLY reading and writing, ASCII and binary (SCOPE S1)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._typing import ArrayLike, FloatArray, IndexArray
+from ..errors import MeshError
+from ._common import (
+    PathLike,
+    Text,
+    as_flag,
+    as_path,
+    fail,
+    fan,
+    format_floats,
+    merge_coincident,
+    read_bytes,
+    write_bytes,
+)
+from .polygons import validate_for_writing
+
+__all__ = ["read_ply", "write_ply"]
+
+#: PLY type names (both the original and the sized spellings) -> NumPy codes
+_TYPES = {
+    "char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1",
+    "short": "i2", "int16": "i2", "ushort": "u2", "uint16": "u2",
+    "int": "i4", "int32": "i4", "uint": "u4", "uint32": "u4",
+    "float": "f4", "float32": "f4", "double": "f8", "float64": "f8",
+}
+_FORMATS = {"ascii": None, "binary_little_endian": "<", "binary_big_endian": ">"}
+_INDEX_NAMES = ("vertex_indices", "vertex_index")
+
+
+@dataclass
+class _Prop:
+    name: str
+    code: str  # NumPy type code of the value (or of the list items)
+    count_code: str | None  # NumPy type code of the list length; None for scalars
+    line: int
+
+
+@dataclass
+class _Element:
+    name: str
+    count: int
+    line: int
+    props: list[_Prop] = field(default_factory=list)
+
+    def find(self, names: tuple[str, ...]) -> int | None:
+        for i, p in enumerate(self.props):
+            if p.name in names:
+                return i
+        return None
+
+
+def read_ply(
+    path: PathLike, *, triangulate: bool = False, merge_vertices: bool = False
+) -> tuple[FloatArray, IndexArray]:
+    r"""Vertices and triangles of a Stanford PLY file (ASCII or binary).
+
+    The ``vertex`` element gives ``V`` from its ``x``, ``y`` and ``z``
+    properties; the ``face`` element's list property ``vertex_indices`` (or
+    ``vertex_index``) and the ``tristrips`` element give ``F``. A triangle
+    strip :math:`(s_0, s_1, \dots)` with ``-1`` restarts yields, for
+    :math:`t = 0, 1, \dots`,
+
+    .. math::
+
+        (s_t, s_{t+1}, s_{t+2}) \text{ for even } t, \qquad
+        (s_{t+1}, s_t, s_{t+2}) \text{ for odd } t,
+
+    so that every triangle keeps the strip's orientation.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to read.
+    triangulate : bool
+        Fan-triangulate faces with more than three corners (see
+        :func:`triangulate_polygons`). Without it such a face is an error.
+    merge_vertices : bool
+        Merge vertices with exactly equal coordinates (first occurrence kept,
+        in order of appearance).
+
+    Returns
+    -------
+    V : (n, 3) numpy.ndarray of float64
+        Vertex positions, in file order.
+    F : (m, 3) numpy.ndarray of int64
+        Triangles as 0-based indices into ``V``: the faces in file order,
+        then the triangles of the strips.
+
+    Raises
+    ------
+    FileFormatError
+        Header problems name ``path:line:`` (missing ``ply`` magic, unknown
+        format, keyword or type, no ``x``/``y``/``z``, counts that need more
+        lines or bytes than the file has, checked before allocating). Body
+        problems name ``path:line:`` (ASCII) or ``path: byte N:`` (binary):
+        a truncated or malformed row, a negative list length, a non-finite
+        coordinate, a face with fewer than 3 corners, a polygon without
+        ``triangulate=True``, or an index out of range (``.face``,
+        ``.vertex``).
+    OSError
+        If the file cannot be opened.
+
+    See Also
+    --------
+    write_ply, read_mesh
+
+    Notes
+    -----
+    Properties may have any PLY type, in either spelling (``uchar`` or
+    ``uint8``, ``float`` or ``float32``, ...); list lengths may have any
+    integer type, and indices any integer type or a float type holding whole
+    numbers. Other properties and other elements (including ones with list
+    properties) are skipped. ``comment`` and ``obj_info`` lines are ignored.
+    An ASCII file holds one element row per line. Degenerate strip triangles
+    (two equal corners, used to join strips) are dropped. Bytes that are all
+    whitespace after the last element are ignored.
+
+    References
+    ----------
+    .. [1] G. Turk. The PLY polygon file format. Stanford University, 1994.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tri.ply"
+    >>> _ = path.write_text("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+    ...     "property float y\nproperty float z\nproperty uchar red\nelement face 1\n"
+    ...     "property list uchar int vertex_indices\nend_header\n"
+    ...     "0 0 0 255\n1 0 0 0\n0 1 0 7\n3 0 1 2\n")
+    >>> V, F = read_ply(path)
+    >>> V.tolist(), F.tolist()
+    ([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [[0, 1, 2]])
+    """
+    p = as_path(path)
+    triangulate = as_flag(triangulate, "triangulate")
+    merge_vertices = as_flag(merge_vertices, "merge_vertices")
+    V, F = _parse_ply(read_bytes(p), p, triangulate)
+    if merge_vertices:
+        V, F = merge_coincident(V, F)
+    return V, F
+
+
+# -- header ---------------------------------------------------------------------
+
+
+def _parse_header(data: bytes, path: str) -> tuple[str, list[_Element], int, int]:
+    """Format, elements, offset of the body and line number of ``end_header``."""
+    start = 3 if data.startswith(b"\xef\xbb\xbf") else 0
+    if data[start:start + 3] != b"ply" or data[start + 3:start + 4] not in (b"\n", b"\r", b" "):
+        fail(path, "not a PLY file: it does not start with the line 'ply'", line=1)
+    # find the line 'end_header'; an earlier comment may mention the word
+    pos = start
+    while True:
+        k = data.find(b"end_header", pos)
+        if k < 0:
+            fail(path, "the header has no 'end_header' line", line=data.count(b"\n") + 1)
+        before = data[k - 1:k] if k else b"\n"
+        after = data[k + 10:k + 11]
+        if before in (b"\n", b"\r") and after in (b"\n", b"\r", b"", b" "):
+            break
+        pos = k + 10
+    tail = k + 10
+    while data[tail:tail + 1] == b" ":
+        tail += 1
+    if data[tail:tail + 2] == b"\r\n":
+        body = tail + 2
+    elif data[tail:tail + 1] in (b"\n", b"\r"):
+        body = tail + 1
+    else:
+        body = tail
+    lines = data[start:k].decode("latin-1").splitlines()
+    end_line = len(lines) + 1
+    fmt: str | None = None
+    elements: list[_Element] = []
+    for no, raw in enumerate(lines, start=1):
+        words = raw.split()
+        if no == 1 or not words or words[0] in ("comment", "obj_info"):
+            continue
+        key = words[0]
+        if key == "format":
+            if len(words) != 3 or words[1] not in _FORMATS:
+                fail(path, f"unknown PLY format {raw.strip()!r}; expected 'format ascii 1.0', "
+                     "'format binary_little_endian 1.0' or 'format binary_big_endian 1.0'",
+                     line=no)
+            fmt = words[1]
+        elif key == "element":
+            if len(words) != 3 or not (words[2].isascii() and words[2].isdigit()):
+                fail(path, f"expected 'element <name> <count>', found {raw.strip()!r}", line=no)
+            elements.append(_Element(words[1], int(words[2]), no))
+        elif key == "property":
+            if not elements:
+                fail(path, "a property comes before any element", line=no)
+            if len(words) == 3 and words[1] != "list":
+                code = _type(words[1], path, no)
+                elements[-1].props.append(_Prop(words[2], code, None, no))
+            elif len(words) == 5 and words[1] == "list":
+                ccode = _type(words[2], path, no)
+                if ccode[0] == "f":
+                    fail(path, f"list length type {words[2]!r} is not an integer type", line=no)
+                elements[-1].props.append(_Prop(words[4], _type(words[3], path, no), ccode, no))
+            else:
+                fail(path, f"expected 'property <type> <name>' or 'property list <count type> "
+                     f"<type> <name>', found {raw.strip()!r}", line=no)
+        else:
+            fail(path, f"unknown header keyword {key!r}", line=no)
+    if fmt is None:
+        fail(path, "the header has no 'format' line", line=2)
+    return fmt, elements, body, end_line
+
+
+def _type(name: str, path: str, line: int) -> str:
+    if name not in _TYPES:
+        fail(path, f"unknown property type {name!r}; expected one of {', '.join(_TYPES)}",
+             line=line)
+    return _TYPES[name]
+
+
+# -- the whole file -------------------------------------------------------------------
+
+
+def _parse_ply(data: bytes, path: str, triangulate: bool) -> tuple[FloatArray, IndexArray]:
+    fmt, elements, body, end_line = _parse_header(data, path)
+    vert = next((e for e in elements if e.name == "vertex"), None)
+    if vert is None:
+        fail(path, "the header declares no 'vertex' element", line=end_line)
+    xyz = [vert.find((c,)) for c in "xyz"]
+    for c, i in zip("xyz", xyz, strict=True):
+        if i is None or vert.props[i].count_code is not None:
+            fail(path, f"the 'vertex' element has no scalar property {c!r}", line=vert.line)
+    for e in elements:
+        if e.name in ("face", "tristrips"):
+            i = e.find(_INDEX_NAMES)
+            if i is None or e.props[i].count_code is None:
+                fail(path, f"the {e.name!r} element has no list property 'vertex_indices'",
+                     line=e.line)
+    if fmt == "ascii":
+        rows = _AsciiBody(data, path, elements, body, end_line)
+    else:
+        rows = _BinaryBody(data, path, elements, body, _FORMATS[fmt])
+    V = np.zeros((0, 3))
+    faces: list[tuple] = []
+    for e in elements:
+        if e.name == "vertex" and e is vert:
+            V = rows.vertices(e, xyz)
+        elif e.name in ("face", "tristrips"):
+            flat, counts, where = rows.lists(e, e.find(_INDEX_NAMES))
+            faces.append((e.name, flat, counts, where))
+        else:
+            rows.skip(e)
+    rows.finish()
+    n = V.shape[0]
+    F_parts = []
+    for name, flat, counts, where in sorted(faces, key=lambda f: f[0] != "face"):
+        if name == "face":
+            F_parts.append(_faces(flat, counts, where, n, triangulate))
+        else:
+            F_parts.append(_strips(flat, counts, where, n))
+    F = np.concatenate(F_parts) if F_parts else np.zeros((0, 3), dtype=np.int64)
+    return V, np.ascontiguousarray(F, dtype=np.int64)
+
+
+Where = Callable[[int], dict]
+
+
+def _faces(flat: np.ndarray, k: np.ndarray, where: Where, nv: int,
+           triangulate: bool) -> IndexArray:
+    few = np.flatnonzero(k < 3)
+    if few.size:
+        r = int(few[0])
+        _fail_at(where, r, f"face {r} has {int(k[r])} corners; a face needs at least 3", face=r)
+    if not triangulate:
+        poly = np.flatnonzero(k != 3)
+        if poly.size:
+            r = int(poly[0])
+            _fail_at(where, r, f"face {r} has {int(k[r])} corners, but ddgkit reads triangles; "
+                     "pass triangulate=True to fan-triangulate polygons", face=r)
+    bad = (flat < 0) | (flat >= nv)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        r = int(np.searchsorted(np.cumsum(k), i, side="right"))
+        _fail_at(where, r, f"face {r} refers to vertex {int(flat[i])}, but the file has "
+                 f"{nv} vertices", face=r, vertex=int(flat[i]))
+    if np.all(k == 3):
+        return flat.reshape(-1, 3)
+    return fan(flat, k)[0]
+
+
+def _strips(flat: np.ndarray, k: np.ndarray, where: Where, nv: int) -> IndexArray:
+    if flat.size == 0:
+        return np.zeros((0, 3), dtype=np.int64)
+    row_of = np.repeat(np.arange(k.size), k)
+    bad = ((flat < 0) & (flat != -1)) | (flat >= nv)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        r = int(row_of[i])
+        _fail_at(where, r, f"triangle strip {r} refers to vertex {int(flat[i])}, but the file "
+                 f"has {nv} vertices", face=r, vertex=int(flat[i]))
+    pos = np.arange(flat.size)
+    begins = np.zeros(flat.size, dtype=bool)
+    row_starts = np.concatenate([[0], np.cumsum(k)[:-1]])
+    begins[row_starts[k > 0]] = True
+    begins[1:] |= flat[:-1] == -1
+    last_begin = np.maximum.accumulate(np.where(begins, pos, 0))
+    t = pos - last_begin - 2  # triangle number within its strip
+    end = np.flatnonzero((t >= 0) & (flat != -1))
+    # a restart inside the last three entries would have reset last_begin,
+    # so flat[end-2], flat[end-1] belong to the same strip and are not -1
+    odd = (t[end] % 2) == 1
+    a, b, c = flat[end - 2], flat[end - 1], flat[end]
+    F = np.stack([np.where(odd, b, a), np.where(odd, a, b), c], axis=1)
+    keep = (F[:, 0] != F[:, 1]) & (F[:, 1] != F[:, 2]) & (F[:, 0] != F[:, 2])
+    return np.ascontiguousarray(F[keep], dtype=np.int64)
+
+
+def _fail_at(where: Where, row: int, text: str, **fields: object) -> None:
+    path, loc = where(row)
+    fail(path, text, **loc, **fields)
+
+
+def _as_indices(values: np.ndarray, code: str, report: Callable[[int, str], None]) -> np.ndarray:
+    if code[0] == "f":
+        whole = np.isfinite(values) & (np.floor(values) == values)
+        if not whole.all():
+            i = int(np.flatnonzero(~whole)[0])
+            report(i, f"vertex index {values[i]!r} is not a whole number")
+    if code == "u4":  # a restart written as unsigned -1
+        values = np.where(values == 0xFFFFFFFF, -1, values)
+    return values.astype(np.int64)
+
+
+# -- ASCII body ------------------------------------------------------------------------
+
+
+class _AsciiBody:
+    """Rows of an ASCII body, one per non-blank line."""
+
+    def __init__(self, data: bytes, path: str, elements: list[_Element], body: int,
+                 end_line: int) -> None:
+        self.path = path
+        self.text = Text(data, path, comments=False)
+        lines = self.text.nonblank()
+        self.lines = lines[self.text.starts[lines] >= body]
+        total = 0
+        for e in elements:
+            total += e.count
+            if total > self.lines.size:
+                fail(path, f"the header declares {e.count} {e.name!r} rows (line {e.line}), but "
+                     f"only {self.lines.size} lines follow the header in all", line=end_line)
+        self.next = 0
+
+    def _take(self, e: _Element):
+        el = self.lines[self.next:self.next + e.count]
+        self.next += e.count
+        return el
+
+    def skip(self, e: _Element) -> None:
+        self._take(e)
+
+    def finish(self) -> None:
+        if self.next < self.lines.size:
+            self.text.fail_line(int(self.lines[self.next]),
+                                "unexpected data after the last element the header declares")
+
+    def _rows(self, e: _Element):
+        """Tokens, parsed values and per-property token positions of an element."""
+        el = self._take(e)
+        tok = self.text.tokens(el, self.text.first[el])
+        vals = tok.parse(None, np.float64, f"{e.name!r} value") if el.size else np.zeros(0)
+        cur = np.zeros(el.size, dtype=np.int64)
+        where_prop: list[tuple[np.ndarray, np.ndarray | None]] = []
+        for p in e.props:
+            short = np.flatnonzero(cur >= tok.count)
+            if short.size:
+                r = int(short[0])
+                tok.fail_row(r, f"{e.name!r} row {r} has {int(tok.count[r])} values; "
+                             f"property {p.name!r} is missing")
+            g = tok.row_first + cur
+            if p.count_code is None:
+                where_prop.append((g, None))
+                cur += 1
+            else:
+                n = vals[g]
+                bad = np.flatnonzero((n < 0) | (np.floor(n) != n))
+                if bad.size:
+                    r = int(bad[0])
+                    tok.fail_token(int(g[r]), f"list length {n[r]!r} of {p.name!r} is not a "
+                                   "non-negative integer")
+                n = n.astype(np.int64)
+                where_prop.append((g + 1, n))
+                cur += 1 + n
+        extra = np.flatnonzero(cur != tok.count)
+        if extra.size:
+            r = int(extra[0])
+            tok.fail_row(r, f"{e.name!r} row {r} has {int(tok.count[r])} values; the header "
+                         f"declares {int(cur[r])}")
+        return tok, vals, where_prop
+
+    def vertices(self, e: _Element, xyz: list[int]) -> FloatArray:
+        tok, vals, wp = self._rows(e)
+        V = np.stack([vals[wp[i][0]] for i in xyz], axis=1) if e.count else np.zeros((0, 3))
+        bad = ~np.isfinite(V).all(axis=1)
+        if bad.any():
+            r = int(np.flatnonzero(bad)[0])
+            tok.fail_row(r, f"vertex {r} has a non-finite coordinate ({V[r].tolist()})",
+                         vertex=r)
+        return np.ascontiguousarray(V)
+
+    def lists(self, e: _Element, i: int):
+        tok, vals, wp = self._rows(e)
+        first, k = wp[i]
+        total = int(k.sum())
+        row = np.repeat(np.arange(k.size), k)
+        starts = np.concatenate([[0], np.cumsum(k)[:-1]]).astype(np.int64)
+        g = np.repeat(first, k) + (np.arange(total) - starts[row])
+        flat = _as_indices(vals[g], e.props[i].code,
+                           lambda j, msg: tok.fail_token(int(g[j]), msg))
+
+        def where(r: int) -> tuple[str, dict]:
+            return self.path, {"line": self.text.line_of(int(tok.lines[r]))}
+        return flat, k, where
+
+
+# -- binary body ------------------------------------------------------------------------
+
+
+def _gather(buf: np.ndarray, offsets: np.ndarray, dtype: np.dtype) -> np.ndarray:
+    size = dtype.itemsize
+    if size == 1:
+        return buf[offsets].view(dtype)
+    return np.ascontiguousarray(buf[offsets[:, None] + np.arange(size)]).view(dtype).ravel()
+
+
+class _BinaryBody:
+    """Rows of a binary body, element after element."""
+
+    def __init__(self, data: bytes, path: str, elements: list[_Element], body: int,
+                 order: str) -> None:
+        self.data, self.path, self.order, self.off = data, path, order, body
+        self.buf = np.frombuffer(data, dtype=np.uint8)
+        need = 0
+        for e in elements:
+            need += e.count * self._min_row(e)
+            if need > len(data) - body:
+                fail(path, f"the header declares {e.count} {e.name!r} rows (line {e.line}), "
+                     f"which need at least {need} bytes, but the body has "
+                     f"{len(data) - body}", offset=body)
+
+    def _dt(self, code: str) -> np.dtype:
+        return np.dtype(self.order + code)
+
+    def _min_row(self, e: _Element) -> int:
+        return sum(np.dtype(p.count_code or p.code).itemsize for p in e.props)
+
+    def _truncated(self, e: _Element, row: int, at: int) -> None:
+        fail(self.path, f"the file ends inside {e.name!r} row {row} of {e.count} "
+             f"(file size {len(self.data)} bytes)", offset=at)
+
+    def _layout(self, e: _Element) -> tuple[np.ndarray, np.ndarray]:
+        """Start offset of every row and the length of each list property."""
+        lists = [j for j, p in enumerate(e.props) if p.count_code is not None]
+        n, size = e.count, len(self.data)
+        if not lists:
+            row = self._min_row(e)
+            avail = (size - self.off) // row if row else n
+            if avail < n:
+                self._truncated(e, avail, self.off + avail * row)
+            starts = self.off + row * np.arange(n, dtype=np.int64)
+            self.off += row * n
+            return starts, np.zeros((n, 0), dtype=np.int64)
+        # guess that every row has the shape of the first one, verify in a window
+        # of rows, and start again where a row differs (mixed triangles and quads)
+        starts_parts, lens_parts = [], []
+        done, window, breaks = 0, 1024, 0
+        while done < n and breaks <= 64:
+            lens, row = self._walk(e, self.off, done)
+            rel = self._count_offsets(e, lens)
+            w = min(n - done, (size - self.off) // row, window)
+            rs = self.off + row * np.arange(w, dtype=np.int64)
+            good = w
+            for j, (li, ro) in enumerate(zip(lists, rel, strict=True)):
+                c = _gather(self.buf, rs + ro, self._dt(e.props[li].count_code))
+                mism = np.flatnonzero(c != lens[j])
+                if mism.size:
+                    good = min(good, int(mism[0]))
+            starts_parts.append(rs[:good])
+            lens_parts.append(np.broadcast_to(np.array(lens, dtype=np.int64), (good, len(lens))))
+            done += good
+            self.off += good * row
+            if good == w:
+                window *= 2
+            else:
+                breaks += 1
+        if done < n:  # many changes of shape: walk the remaining rows one by one
+            rs_list, lens_list = [], []
+            for r in range(done, n):
+                lens, row = self._walk(e, self.off, r)
+                rs_list.append(self.off)
+                lens_list.append(lens)
+                self.off += row
+            starts_parts.append(np.array(rs_list, dtype=np.int64))
+            lens_parts.append(np.array(lens_list, dtype=np.int64).reshape(-1, len(lists)))
+        return np.concatenate(starts_parts), np.concatenate(lens_parts)
+
+    def _count_offsets(self, e: _Element, lens: list[int]) -> list[int]:
+        rel, pos, j = [], 0, 0
+        for p in e.props:
+            if p.count_code is None:
+                pos += np.dtype(p.code).itemsize
+            else:
+                rel.append(pos)
+                pos += np.dtype(p.count_code).itemsize + lens[j] * np.dtype(p.code).itemsize
+                j += 1
+        return rel
+
+    def _walk(self, e: _Element, at: int, row: int) -> tuple[list[int], int]:
+        """List lengths and byte size of the row starting at ``at``."""
+        data, pos, lens = self.data, at, []
+        for p in e.props:
+            if p.count_code is None:
+                pos += np.dtype(p.code).itemsize
+                continue
+            cdt = self._dt(p.count_code)
+            if pos + cdt.itemsize > len(data):
+                self._truncated(e, row, pos)
+            c = int(np.frombuffer(data, cdt, 1, pos)[0])
+            if c < 0:
+                fail(self.path, f"{e.name!r} row {row}: list {p.name!r} has negative length {c}",
+                     offset=pos)
+            lens.append(c)
+            pos += cdt.itemsize + c * np.dtype(p.code).itemsize
+        if pos > len(data):
+            self._truncated(e, row, at)
+        return lens, pos - at
+
+    def _prop_offsets(self, e: _Element, starts: np.ndarray, lens: np.ndarray, i: int) -> np.ndarray:
+        acc = starts.copy()
+        j = 0
+        for p in e.props[:i]:
+            if p.count_code is None:
+                acc += np.dtype(p.code).itemsize
+            else:
+                acc += np.dtype(p.count_code).itemsize + lens[:, j] * np.dtype(p.code).itemsize
+                j += 1
+        return acc
+
+    def skip(self, e: _Element) -> None:
+        self._layout(e)
+
+    def finish(self) -> None:
+        rest = self.data[self.off:]
+        if rest.strip():
+            fail(self.path, f"{len(rest)} unexpected bytes after the last element the header "
+                 "declares", offset=self.off)
+
+    def vertices(self, e: _Element, xyz: list[int]) -> FloatArray:
+        at = self.off
+        starts, lens = self._layout(e)
+        if lens.shape[1] == 0:
+            dt = np.dtype({"names": [f"p{i}" for i in range(len(e.props))],
+                           "formats": [self._dt(p.code) for p in e.props]})
+            rows = np.frombuffer(self.data, dt, e.count, at)
+            V = np.stack([rows[f"p{i}"].astype(np.float64) for i in xyz], axis=1)
+        else:
+            V = np.stack([_gather(self.buf, self._prop_offsets(e, starts, lens, i),
+                                  self._dt(e.props[i].code)).astype(np.float64)
+                          for i in xyz], axis=1)
+        V = V.reshape(-1, 3)
+        bad = ~np.isfinite(V).all(axis=1)
+        if bad.any():
+            r = int(np.flatnonzero(bad)[0])
+            fail(self.path, f"vertex {r} has a non-finite coordinate ({V[r].tolist()})",
+                 offset=int(starts[r]), vertex=r)
+        return np.ascontiguousarray(V)
+
+    def lists(self, e: _Element, i: int):
+        starts, lens = self._layout(e)
+        p = e.props[i]
+        j = sum(1 for q in e.props[:i] if q.count_code is not None)
+        k = lens[:, j] if lens.size else np.zeros(e.count, dtype=np.int64)
+        first = self._prop_offsets(e, starts, lens, i) + np.dtype(p.count_code).itemsize
+        isz = np.dtype(p.code).itemsize
+        total = int(k.sum())
+        row = np.repeat(np.arange(k.size), k)
+        cs = np.concatenate([[0], np.cumsum(k)[:-1]]).astype(np.int64)
+        pos = np.repeat(first, k) + (np.arange(total) - cs[row]) * isz
+        vals = _gather(self.buf, pos, self._dt(p.code))
+
+        def report(t: int, msg: str) -> None:
+            fail(self.path, msg, offset=int(pos[t]))
+        flat = _as_indices(vals, p.code, report)
+
+        def where(r: int) -> tuple[str, dict]:
+            return self.path, {"offset": int(starts[r])}
+        return flat, k, where
+
+
+# -- writer --------------------------------------------------------------------------------
+
+
+def write_ply(path: PathLike, V: ArrayLike, F: ArrayLike, *, binary: bool = True) -> None:
+    r"""Write a triangle mesh as a PLY file (binary little-endian or ASCII).
+
+    The file declares
+
+    .. math::
+
+        \texttt{element vertex } n:\ (x, y, z) \in \texttt{double}^3, \qquad
+        \texttt{element face } m:\ \texttt{list uchar int vertex\_indices}.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write (overwritten).
+    V : (n, 3) array_like of float
+        Vertex positions; must be finite.
+    F : (m, 3) array_like of int
+        Triangles as 0-based indices into ``V``.
+    binary : bool
+        ``True`` (default) writes ``binary_little_endian``, ``False`` ASCII.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed, ``V`` is not finite, ``F`` refers to a
+        vertex that does not exist, or there are more vertices than a 32-bit
+        ``int`` index can address.
+
+    See Also
+    --------
+    read_ply, write_mesh
+
+    Notes
+    -----
+    Both forms are lossless: binary stores float64, and ASCII writes the
+    shortest decimal that reads back to the same float64.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tri.ply"
+    >>> write_ply(path, [[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], binary=False)
+    >>> print(path.read_text().split("end_header\n")[1], end="")
+    0.0 0.0 0.0
+    1.0 0.0 0.0
+    0.0 1.0 0.0
+    3 0 1 2
+    """
+    p = as_path(path)
+    binary = as_flag(binary, "binary")
+    V, F = validate_for_writing(V, F)
+    if V.shape[0] > np.iinfo(np.int32).max:
+        raise MeshError(f"PLY 'int' indices address at most {np.iinfo(np.int32).max} vertices, "
+                        f"got {V.shape[0]}")
+    fmt = "binary_little_endian" if binary else "ascii"
+    header = (f"ply\nformat {fmt} 1.0\ncomment written by ddgkit\n"
+              f"element vertex {V.shape[0]}\nproperty double x\nproperty double y\n"
+              f"property double z\nelement face {F.shape[0]}\n"
+              "property list uchar int vertex_indices\nend_header\n").encode("ascii")
+    if binary:
+        rows = np.zeros(F.shape[0], dtype=[("k", "u1"), ("i", "<i4", (3,))])
+        rows["k"] = 3
+        rows["i"] = F
+        body = V.astype("<f8").tobytes() + rows.tobytes()
+    else:
+        body = (("%s %s %s\n" * V.shape[0]) % tuple(format_floats(V))
+                + ("3 %d %d %d\n" * F.shape[0]) % tuple(F.ravel().tolist())).encode("ascii")
+    write_bytes(p, header + body)
+

@@ -71,6 +71,13 @@ class Halfedges:
     n_edges: int
     """Number of undirected edges ``e``."""
 
+    def __repr__(self) -> str:
+        b = int((self.twin < 0).sum())
+        return (
+            f"Halfedges(h={self.twin.shape[0]}, n_vertices={self.n_vertices}, "
+            f"n_edges={self.n_edges}, boundary_halfedges={b})"
+        )
+
     @property
     def head(self) -> IndexArray:
         """(h,) the head (tip) vertex of each half-edge, ``vertex[next]``."""
@@ -383,6 +390,8 @@ def halfedges(F: ArrayLike, *, n_vertices: int) -> Halfedges:
     [-1, 5, -1, -1, -1, 1]
     >>> he.next[:3].tolist(), he.face.tolist()
     ([1, 2, 0], [0, 0, 0, 1, 1, 1])
+    >>> he
+    Halfedges(h=6, n_vertices=4, n_edges=5, boundary_halfedges=4)
     """
     n = as_count(n_vertices, "n_vertices")
     return _halfedges(as_faces(F, n), n)

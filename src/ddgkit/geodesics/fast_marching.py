@@ -1,0 +1,242 @@
+"""Fast marching on triangle meshes (Kimmel and Sethian 1998; SCOPE A8).
+
+The marching loop is compiled with numba (``@njit(cache=True)``) in the
+private module ``_fmm_kernels``, which is imported only when
+:func:`fast_marching_distance` is first called, so ``import ddgkit`` stays
+free of numba. The first call in a fresh environment compiles the kernels
+(a few seconds, cached on disk afterwards); later calls and later processes
+reuse the cache.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import as_indices, as_mesh
+from ..geometry.metric import _metric
+
+__all__ = ["fast_marching_distance", "FastMarchingDistanceSolver"]
+
+
+def _csr_by(keys: IndexArray, n: int) -> tuple[IndexArray, IndexArray]:
+    """CSR grouping of positions ``0..len(keys)-1`` by key in ``[0, n)``."""
+    order = np.argsort(keys, kind="stable").astype(np.int64)
+    ptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(keys, minlength=n), out=ptr[1:])
+    return ptr, order
+
+
+def fast_marching_distance(V: ArrayLike, F: ArrayLike, sources: ArrayLike) -> FloatArray:
+    r"""Geodesic distance from the nearest source by fast marching (pointwise).
+
+    Solves the eikonal equation :math:`\lVert \nabla d \rVert = 1`,
+    :math:`d = 0` at the sources, with the upwind scheme of Kimmel and
+    Sethian on the triangles: a vertex ``w`` of a triangle ``(w, a, b)``
+    whose corners ``a`` and ``b`` are accepted gets
+
+    .. math::
+
+        d_w = \lVert w - s \rVert, \qquad
+        \lVert s - a \rVert = d_a,\ \lVert s - b \rVert = d_b,
+
+    the distance to the virtual planar source ``s`` unfolded beyond side
+    ``ab``, when the ray from ``s`` to ``w`` crosses ``ab`` (otherwise the
+    smaller of the two edge updates ``d_a + |wa|``, ``d_b + |wb|``).
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles (need not be manifold; unfolding stops at boundary and
+        non-manifold edges).
+    sources : int or (s,) array_like of int
+        Source vertices; with several, the distance to the nearest one.
+
+    Returns
+    -------
+    d : (n,) numpy.ndarray of float64
+        Distance in units of ``V``; exactly 0 at the sources. ``+inf`` at
+        vertices not connected to any source through faces (the one
+        non-finite value ddgkit returns on purpose).
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    ParameterError
+        If a source is out of range (names ``sources``).
+
+    See Also
+    --------
+    FastMarchingDistanceSolver : Preprocesses once for many queries.
+    dijkstra_distance : Distance along edges (an upper bound).
+    heat_method_distance : Distance from a heat flow, factorised once.
+
+    Notes
+    -----
+    Obtuse triangles. At an obtuse corner the upwind update is not causal
+    (the characteristic can miss the opposite side). Following Kimmel and
+    Sethian, the triangles beyond that side are unfolded into the plane,
+    one at a time (at most 16), until a vertex ``c`` lies in the section of
+    directions making an acute angle with both sides at the corner; the
+    corner then uses the two virtual acute triangles ``(w, a, c)`` and
+    ``(w, c, b)``. The search is done once per call, before marching.
+
+    Accuracy: first order in the mean edge length on smooth surfaces
+    (about 1 % mean relative error on a 4-times subdivided unit icosphere,
+    falling by roughly 2x per subdivision; see
+    ``benchmarks/geodesic_accuracy.py``). It is exact for a planar source
+    front on flat meshes and exact along straight edge chains near a point
+    source, and it is not symmetric in general
+    (``d(a, b) != d(b, a)`` to first order). Lengths come from the mollified
+    metric (``degenerate="mollify"``, see :mod:`ddgkit.geometry.metric`), so
+    zero-area faces do not produce NaN.
+
+    Speed: about 0.1-0.3 s per call on a mesh of 270k faces after
+    compilation (numba); the first call in a fresh environment also compiles
+    the kernels (cached on disk afterwards).
+
+    Thesis: SCOPE A8.
+
+    References
+    ----------
+    .. [1] R. Kimmel, J. A. Sethian. Computing geodesic paths on manifolds.
+           Proceedings of the National Academy of Sciences 95(15), 1998.
+    .. [2] J. A. Sethian. A fast marching level set method for monotonically
+           advancing fronts. PNAS 93(4), 1996.
+
+    Examples
+    --------
+    A flat strip of two triangles: fast marching crosses the faces, so the
+    far corner gets the Euclidean distance, not the edge path.
+
+    >>> V = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
+    >>> F = [[0, 1, 3], [1, 2, 3]]
+    >>> d = fast_marching_distance(V, F, 0)
+    >>> d.round(6).tolist()
+    [0.0, 1.0, 1.414214, 1.0]
+    """
+    return FastMarchingDistanceSolver(V, F).distance(sources)
+
+
+class FastMarchingDistanceSolver:
+    """Fast marching with the mesh preprocessing done once.
+
+    The constructor validates the mesh, measures the (mollified) edge
+    lengths, builds the vertex-face and face-face adjacency and unfolds
+    every obtuse corner (Kimmel and Sethian 1998); :meth:`distance` then
+    only marches. See :func:`fast_marching_distance` for the method.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+
+    Attributes
+    ----------
+    n_obtuse : int
+        Number of obtuse corners.
+    n_unfolded : int
+        How many of them found an acute split by unfolding (the others use
+        the plain update with its causality check).
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+
+    See Also
+    --------
+    fast_marching_distance : One-off wrapper.
+
+    Examples
+    --------
+    >>> V = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
+    >>> solver = FastMarchingDistanceSolver(V, [[0, 1, 3], [1, 2, 3]])
+    >>> solver.distance(2).round(6).tolist()
+    [1.414214, 1.0, 0.0, 1.0]
+    """
+
+    def __init__(self, V: ArrayLike, F: ArrayLike) -> None:
+        Vv, Ff = as_mesh(V, F)
+        n = Vv.shape[0]
+        m = Ff.shape[0]
+        self._n = n
+        self._F = Ff
+        from . import _fmm_kernels as K  # lazy: numba is imported here, not by `import ddgkit`
+
+        self._K = K
+        if m == 0:
+            self._L = np.zeros((0, 3))
+        else:
+            met = _metric(Vv, Ff, "mollify")
+            self._L = np.ascontiguousarray(met.lengths * met.scale)
+        self._vf_ptr, self._vf_idx, nbr = K.build_adjacency(Ff, n)
+        self._split_c = np.full((m, 3), -1, dtype=np.int64)
+        self._split_l = np.zeros((3, m, 3))
+        K.unfold_obtuse(
+            Ff, self._L, nbr, self._split_c, self._split_l[0], self._split_l[1],
+            self._split_l[2], K.MAX_UNFOLD,
+        )
+        L2 = self._L * self._L
+        cos_num = np.roll(L2, -1, axis=1) + np.roll(L2, -2, axis=1) - L2
+        self._n_obtuse = int(np.count_nonzero(cos_num < 0))
+        has = self._split_c.ravel() >= 0
+        self._n_unfolded = int(np.count_nonzero(has))
+        self._dep_ptr, dep_order = _csr_by(self._split_c.ravel()[has], n)
+        hidx = np.flatnonzero(has)[dep_order]
+        self._dep_face = hidx // 3
+        self._dep_corner = hidx % 3
+
+    @property
+    def n_obtuse(self) -> int:
+        """Number of obtuse corners of the mesh."""
+        return self._n_obtuse
+
+    @property
+    def n_unfolded(self) -> int:
+        """Number of obtuse corners split by unfolding."""
+        return self._n_unfolded
+
+    def __repr__(self) -> str:
+        return f"FastMarchingDistanceSolver(n={self._n}, m={self._F.shape[0]})"
+
+    def distance(self, sources: ArrayLike) -> FloatArray:
+        """Geodesic distance from the nearest of ``sources`` (pointwise).
+
+        Parameters
+        ----------
+        sources : int or (s,) array_like of int
+            Source vertices.
+
+        Returns
+        -------
+        d : (n,) numpy.ndarray of float64
+            As :func:`fast_marching_distance`.
+
+        Raises
+        ------
+        ParameterError
+            If a source is out of range (names ``sources``).
+
+        Examples
+        --------
+        >>> V = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5]]   # vertex 3 is unused
+        >>> FastMarchingDistanceSolver(V, [[0, 1, 2]]).distance(0).tolist()
+        [0.0, 1.0, 1.0, inf]
+        """
+        src = np.unique(as_indices(sources, self._n, name="sources"))
+        d = np.full(self._n, np.inf)
+        if self._F.shape[0] == 0:
+            d[src] = 0.0
+            return d
+        self._K.march(
+            self._F, self._L, self._vf_ptr, self._vf_idx, self._dep_ptr, self._dep_face,
+            self._dep_corner, self._split_c, self._split_l[0], self._split_l[1],
+            self._split_l[2], src, d,
+        )
+        return d

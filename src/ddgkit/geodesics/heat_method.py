@@ -1,0 +1,497 @@
+r"""Geodesic distance by the heat method (Crane, Weischedel and Wardetzky; SCOPE A8).
+
+Three steps, each a sparse linear-algebra operation:
+
+1. heat flow for a short time ``t``: :math:`(A + tW)\,u = \delta_S`;
+2. the normalised negative gradient per face: :math:`X = -\nabla u / \lVert\nabla u\rVert`;
+3. a Poisson equation for the potential whose gradient best matches ``X``:
+   :math:`W\phi = -\operatorname{div} X` (integrated divergence), then shift.
+
+``W`` is the positive semi-definite cotan matrix and ``A`` the lumped mass
+matrix; both (and their factorisations) are built once by
+:class:`HeatMethodDistanceSolver`.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+import scipy.sparse as sp
+
+from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
+from .._validate import as_indices, as_mesh, as_option, as_positive
+from ..geometry.metric import _metric, _twice_area_unit
+from ..mesh.edges import _edge_topology
+from ..mesh.topology import _components
+from ..operators.fem import divergence_operator, gradient_operator
+from ..operators.laplacian import cotan_laplacian, cotan_laplacian_intrinsic
+from ..operators.mass import mass_matrix, mass_matrix_intrinsic
+from ..solvers import DirichletSPDSolver, SPDSolver
+
+__all__ = ["HeatMethodDistanceSolver", "heat_method_distance", "HeatBoundary"]
+
+HeatBoundary = Literal["neumann", "dirichlet", "average"]
+_BOUNDARIES = ("neumann", "dirichlet", "average")
+
+
+# ---------------------------------------------------------------------------
+# intrinsic gradient and divergence (edge lengths only)
+# ---------------------------------------------------------------------------
+
+
+def _intrinsic_hat_gradients(l: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Hat-function gradients in a planar layout of every face, from side lengths.
+
+    Face ``f`` is laid out with corner 0 at the origin, corner 1 on the
+    positive x axis and corner 2 above it. Returns the (m, 3, 2) gradients
+    (units 1 / length) and the (m,) face areas; zero-area faces get zeros.
+    """
+    l0, l1, l2 = l[:, 0], l[:, 1], l[:, 2]
+    twice = _twice_area_unit(l)
+    ok = (twice > 0) & (l2 > 0)
+    safe_l2 = np.where(ok, l2, 1.0)
+    x2 = (l2 * l2 + l1 * l1 - l0 * l0) / (2.0 * safe_l2)
+    y2 = twice / safe_l2
+    P = np.zeros((l.shape[0], 3, 2))
+    P[:, 1, 0] = l2
+    P[:, 2, 0] = x2
+    P[:, 2, 1] = y2
+    E = np.roll(P, -2, axis=1) - np.roll(P, -1, axis=1)  # side opposite corner k, ccw
+    Jx = np.stack([-E[..., 1], E[..., 0]], axis=-1)  # rotate by +90 degrees: points to k
+    safe = np.where(ok, twice, 1.0)
+    G = Jx / safe[:, None, None]
+    G[~ok] = 0.0
+    return G, 0.5 * twice
+
+
+class _IntrinsicFEM:
+    """Gradient and integrated divergence on a triangulation given by lengths."""
+
+    def __init__(self, l: FloatArray, F: IndexArray, n: int) -> None:
+        self.F = F
+        self.n = n
+        self.G, self.area = _intrinsic_hat_gradients(l)
+
+    def gradient(self, u: FloatArray) -> FloatArray:
+        return np.einsum("mk,mkd->md", u[self.F], self.G)
+
+    def divergence(self, X: FloatArray) -> FloatArray:
+        # (div X)_i = -sum_f A_f grad(phi_i)|_f . X_f   (integrated; Crane's cot formula)
+        per = -self.area[:, None] * np.einsum("mkd,md->mk", self.G, X)
+        return np.bincount(self.F.ravel(), weights=per.ravel(), minlength=self.n)
+
+
+class _ExtrinsicFEM:
+    """The shared (V, F) operators of :mod:`ddgkit.operators.fem`."""
+
+    def __init__(self, V: FloatArray, F: IndexArray) -> None:
+        self.m = F.shape[0]
+        self.Gop = gradient_operator(V, F)
+        self.Dop = divergence_operator(V, F)
+
+    def gradient(self, u: FloatArray) -> FloatArray:
+        return (self.Gop @ u).reshape(self.m, 3)
+
+    def divergence(self, X: FloatArray) -> FloatArray:
+        return self.Dop @ X.ravel()
+
+
+def _intrinsic_delaunay(V: FloatArray, F: IndexArray):
+    """Intrinsic Delaunay triangulation (faces, lengths) if the operators module has one."""
+    try:
+        from ..operators import intrinsic_delaunay as idt  # written concurrently
+    except ImportError:
+        return None
+    fn = getattr(idt, "intrinsic_delaunay_triangulation", None)
+    if fn is None:
+        return None
+    res = fn(V, F)
+    return np.asarray(res[0], dtype=np.int64), np.asarray(res[1], dtype=np.float64)
+
+
+def _mean_edge_length(V: FloatArray, F: IndexArray) -> float:
+    E = _edge_topology(F, V.shape[0]).E
+    if E.shape[0] == 0:
+        return 0.0
+    return float(np.mean(np.linalg.norm(V[E[:, 1]] - V[E[:, 0]], axis=1)))
+
+
+class HeatMethodDistanceSolver:
+    r"""Geodesic distance by the heat method, with both factorisations reused.
+
+    For sources ``S`` each query solves
+
+    .. math::
+
+        (A + tW)\,u = \delta_S, \qquad
+        X_f = -\frac{\nabla u|_f}{\lVert \nabla u|_f \rVert}, \qquad
+        W \phi = -\operatorname{div} X,
+
+    with ``W`` the PSD cotan matrix, ``A`` the lumped (Voronoi) mass matrix,
+    :math:`(\operatorname{div} X)_i = \tfrac12 \sum_{f \ni i} \cot\theta_1\,
+    e_1\cdot X_f + \cot\theta_2\, e_2 \cdot X_f` the *integrated* divergence
+    and :math:`\delta_S` the indicator of the sources. The distance is
+    :math:`\phi` shifted so that its minimum over the sources is 0.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    t : float, optional
+        Diffusion time (units of length squared). Default ``h**2`` with ``h``
+        the mean edge length of the input mesh (Crane et al.'s
+        recommendation, also potpourri3d's default).
+    robust : bool
+        Default ``True``: build ``W``, ``A``, the gradient and the
+        divergence from the *intrinsically mollified* edge lengths (Sharp and
+        Crane 2020) and, when ``ddgkit.operators.intrinsic_delaunay``
+        provides a triangulation, on its intrinsic Delaunay triangulation.
+        ``False``: the plain cotan operators of the input triangulation.
+    boundary : {"neumann", "dirichlet", "average"}
+        Boundary condition of the heat step on meshes with boundary (it is
+        irrelevant on closed meshes). ``"dirichlet"`` sets ``u = 0`` on
+        boundary vertices that are not sources; ``"average"`` uses the mean
+        of the Neumann and Dirichlet heat (Crane et al. 2013, Sec. 3.3), which
+        is the most accurate near the boundary. The Poisson step always uses
+        the natural (Neumann) condition.
+
+    Attributes
+    ----------
+    W : (n, n) scipy.sparse.csr_array
+        Cotan stiffness matrix used (PSD).
+    A : (n, n) scipy.sparse.csr_array
+        Lumped mass matrix used.
+    t : float
+        Diffusion time.
+    robust : bool
+        Whether the robust operators are used.
+    boundary : str
+        The boundary condition.
+    intrinsic_delaunay : bool
+        Whether an intrinsic Delaunay triangulation was used.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    ParameterError
+        If ``t`` is not positive (names ``t``) or ``boundary`` is unknown.
+
+    See Also
+    --------
+    heat_method_distance : One-off wrapper.
+    fast_marching_distance, dijkstra_distance : Other distances.
+    ddgkit.solvers.SPDSolver : The factorisations.
+
+    Notes
+    -----
+    Null space: ``W`` is singular (constants on every connected component).
+    The Poisson step uses :class:`~ddgkit.solvers.SPDSolver` with
+    ``nullspace="constant"``, which pins one vertex per component and removes
+    the per-component mean of the right-hand side; the result is then shifted
+    per component so that the smallest value over its sources is 0. Vertices
+    of a component without a source (and vertices used by no face) get
+    ``+inf``, found with ``scipy.sparse.csgraph.connected_components``.
+
+    Sign: the heat method solves :math:`\Delta\phi = \nabla\cdot X` with
+    the (negative semi-definite) Laplace-Beltrami operator; in ddgkit's
+    integrated, PSD form that is ``W phi = -div X``, so that ``phi`` grows
+    away from the sources, since ``X`` points away from them.
+
+    Erratum: the thesis writes the Poisson step with ``A div X`` on the
+    right-hand side; the divergence of Crane et al. is already integrated
+    over the dual cell, so no mass matrix multiplies it (SCOPE errata).
+
+    Accuracy: first order in ``h`` at best, and smoothed over a width of
+    about ``sqrt(t)``; the error is largest at the sources and at cut loci.
+    Slightly negative values can occur next to a source on coarse meshes.
+    See ``benchmarks/geodesic_accuracy.py`` for measured figures.
+
+    Cost: ``A + tW`` and ``W`` are factorised once in the constructor; each
+    :meth:`distance` call is two back-substitutions plus two sparse
+    products. ``"dirichlet"``/``"average"`` with a source on the boundary
+    refactorises ``A + tW`` for that query (the source is left free).
+
+    Thesis: SCOPE A8.
+
+    References
+    ----------
+    .. [1] K. Crane, C. Weischedel, M. Wardetzky. Geodesics in heat: a new
+           approach to computing distance based on heat flow. ACM
+           Transactions on Graphics 32(5), 2013.
+    .. [2] K. Crane, C. Weischedel, M. Wardetzky. The heat method for
+           distance computation. Communications of the ACM 60(11), 2017.
+    .. [3] N. Sharp, K. Crane. A Laplacian for nonmanifold triangle meshes.
+           Computer Graphics Forum 39(5), 2020.
+
+    Examples
+    --------
+    On a unit icosphere the distance to the antipode is close to pi:
+
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=3)
+    >>> solver = HeatMethodDistanceSolver(V, F)
+    >>> d = solver.distance(0)
+    >>> far = int(np.argmin(V @ V[0]))
+    >>> bool(abs(d[far] - np.pi) < 0.1), float(d[0])
+    (True, 0.0)
+    """
+
+    def __init__(
+        self,
+        V: ArrayLike,
+        F: ArrayLike,
+        *,
+        t: float | None = None,
+        robust: bool = True,
+        boundary: HeatBoundary = "neumann",
+    ) -> None:
+        Vv, Ff = as_mesh(V, F)
+        n = Vv.shape[0]
+        if t is None:
+            h = _mean_edge_length(Vv, Ff)
+            tt = h * h if h > 0 else 1.0
+        else:
+            tt = as_positive(t, "t")
+        self._boundary = as_option(boundary, _BOUNDARIES, "boundary")
+        self._robust = bool(robust)
+        self._n = n
+        self._t = tt
+        self._idt = False
+
+        Fi = Ff
+        if self._robust:
+            tri = _intrinsic_delaunay(Vv, Ff)
+            if tri is not None:
+                Fi, l = tri
+                self._idt = True
+            else:
+                met = _metric(Vv, Ff, "mollify")
+                l = met.lengths * met.scale
+            self._W = cotan_laplacian_intrinsic(l, Fi, n_vertices=n)
+            self._A = mass_matrix_intrinsic(l, Fi, n_vertices=n)
+            self._fem: _IntrinsicFEM | _ExtrinsicFEM = _IntrinsicFEM(l, Fi, n)
+        else:
+            self._W = cotan_laplacian(Vv, Ff)
+            self._A = mass_matrix(Vv, Ff)
+            self._fem = _ExtrinsicFEM(Vv, Ff)
+        self._F = Fi
+
+        comps = _components(Ff, n)
+        self._labels = comps.vertex_labels  # -1: vertex used by no face
+        self._ncomp = comps.count
+        self._unused = np.flatnonzero(self._labels < 0)
+        self._bmask: BoolArray = np.zeros(n, dtype=bool)
+        if self._boundary != "neumann":
+            topo = _edge_topology(Ff, n)
+            be = topo.E[topo.edge_face_count == 1]
+            self._bmask[be.ravel()] = True
+
+        self._heat = self._heat_solver(self._unused)
+        self._heat_d = None
+        if self._boundary != "neumann" and self._bmask.any():
+            fixed = np.union1d(np.flatnonzero(self._bmask), self._unused)
+            self._heat_d = self._heat_solver(fixed)
+        self._poisson = SPDSolver(self._W, nullspace="constant")
+
+    def _heat_solver(self, fixed: IndexArray) -> SPDSolver | DirichletSPDSolver:
+        M = sp.csr_array(self._A + self._t * self._W)
+        if fixed.size == 0:
+            return SPDSolver(M)
+        return DirichletSPDSolver(M, fixed)
+
+    # read-only views -------------------------------------------------------
+    @property
+    def W(self) -> sp.csr_array:
+        """The cotan stiffness matrix used (PSD)."""
+        return self._W
+
+    @property
+    def A(self) -> sp.csr_array:
+        """The lumped mass matrix used."""
+        return self._A
+
+    @property
+    def t(self) -> float:
+        """The diffusion time."""
+        return self._t
+
+    @property
+    def robust(self) -> bool:
+        """Whether the robust (mollified / intrinsic) operators are used."""
+        return self._robust
+
+    @property
+    def boundary(self) -> str:
+        """The boundary condition of the heat step."""
+        return self._boundary
+
+    @property
+    def intrinsic_delaunay(self) -> bool:
+        """Whether an intrinsic Delaunay triangulation was used."""
+        return self._idt
+
+    def __repr__(self) -> str:
+        return (
+            f"HeatMethodDistanceSolver(n={self._n}, t={self._t:.4g}, robust={self._robust}, "
+            f"boundary={self._boundary!r})"
+        )
+
+    # queries ---------------------------------------------------------------
+    def _solve_heat(self, solver: SPDSolver | DirichletSPDSolver, rhs: FloatArray) -> FloatArray:
+        if isinstance(solver, DirichletSPDSolver):
+            return solver.solve(rhs, 0.0)
+        return solver._solve(rhs)
+
+    def _heat_dirichlet(self, src: IndexArray, rhs: FloatArray) -> FloatArray:
+        on_boundary = self._bmask[src]
+        if on_boundary.any():
+            fixed = np.setdiff1d(
+                np.union1d(np.flatnonzero(self._bmask), self._unused), src[on_boundary]
+            )
+            solver: SPDSolver | DirichletSPDSolver = self._heat_solver(fixed)
+        else:
+            assert self._heat_d is not None
+            solver = self._heat_d
+        return self._solve_heat(solver, rhs)
+
+    def distance(self, sources: ArrayLike) -> FloatArray:
+        r"""Geodesic distance from the nearest of ``sources`` (pointwise).
+
+        Parameters
+        ----------
+        sources : int or (s,) array_like of int
+            Source vertices.
+
+        Returns
+        -------
+        d : (n,) numpy.ndarray of float64
+            Distance in units of ``V``; its minimum over the sources of each
+            component is 0. ``+inf`` at vertices not connected to any source.
+
+        Raises
+        ------
+        ParameterError
+            If a source is out of range (names ``sources``).
+
+        Examples
+        --------
+        >>> import ddgkit as ddg
+        >>> V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+        >>> s = HeatMethodDistanceSolver(V, F)
+        >>> d = s.distance([0, 5])
+        >>> bool(d.min() == 0.0 and d.max() < 3.2)
+        True
+        """
+        src = np.unique(as_indices(sources, self._n, name="sources"))
+        rhs = np.zeros(self._n)
+        rhs[src] = 1.0
+        u = None
+        if self._boundary in ("neumann", "average") or self._heat_d is None:
+            u = self._solve_heat(self._heat, rhs)
+        if self._heat_d is not None:
+            ud = self._heat_dirichlet(src, rhs)
+            u = ud if self._boundary == "dirichlet" else 0.5 * (u + ud)
+        assert u is not None
+        g = self._fem.gradient(u)
+        norm = np.linalg.norm(g, axis=1)
+        tiny = np.finfo(np.float64).tiny
+        X = np.where(norm[:, None] > tiny, -g / np.maximum(norm, tiny)[:, None], 0.0)
+        phi = self._poisson._solve(-self._fem.divergence(X))
+        return self._shift(phi, src)
+
+    def _shift(self, phi: FloatArray, src: IndexArray) -> FloatArray:
+        lab = self._labels
+        d = np.full(self._n, np.inf)
+        # isolated source vertices (used by no face) are at distance 0 from themselves
+        d[src[lab[src] < 0]] = 0.0
+        s = src[lab[src] >= 0]
+        if s.size == 0:
+            return d
+        low = np.full(self._ncomp, np.inf)
+        np.minimum.at(low, lab[s], phi[s])
+        reach = (lab >= 0) & np.isfinite(low[np.maximum(lab, 0)])
+        d[reach] = phi[reach] - low[lab[reach]]
+        return d
+
+
+def heat_method_distance(
+    V: ArrayLike,
+    F: ArrayLike,
+    sources: ArrayLike,
+    *,
+    t: float | None = None,
+    robust: bool = True,
+    boundary: HeatBoundary = "neumann",
+) -> FloatArray:
+    r"""Geodesic distance by the heat method, one-off (pointwise).
+
+    Builds a :class:`HeatMethodDistanceSolver` and answers one query: the
+    heat flow :math:`(A + tW)u = \delta_S`, the field
+    :math:`X = -\nabla u / \lVert\nabla u\rVert` and the Poisson equation
+    :math:`W\phi = -\operatorname{div}X` (integrated divergence). For several
+    queries on one mesh, keep the solver instead.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    sources : int or (s,) array_like of int
+        Source vertices.
+    t : float, optional
+        Diffusion time; default (mean edge length) squared.
+    robust : bool
+        Mollified / intrinsic operators (default) or the plain cotan ones.
+    boundary : {"neumann", "dirichlet", "average"}
+        Boundary condition of the heat step.
+
+    Returns
+    -------
+    d : (n,) numpy.ndarray of float64
+        Distance in units of ``V``; 0 at the nearest source, ``+inf`` where
+        no source is reachable.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    ParameterError
+        If a source is out of range, ``t`` is not positive or ``boundary``
+        is unknown (each names its argument).
+
+    See Also
+    --------
+    HeatMethodDistanceSolver : Factorises once for many queries (Notes there:
+        sign, null space, erratum).
+
+    Notes
+    -----
+    Erratum: the Poisson right-hand side is the integrated divergence, not
+    ``A div X`` as the thesis writes (SCOPE errata); the sign is chosen so
+    that the distance grows away from the sources.
+
+    References
+    ----------
+    .. [1] K. Crane, C. Weischedel, M. Wardetzky. Geodesics in heat: a new
+           approach to computing distance based on heat flow. ACM
+           Transactions on Graphics 32(5), 2013.
+
+    Examples
+    --------
+    On a flat square the distance from a corner to its neighbours along
+    the sides is close to the side length:
+
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.grid(11, 11)
+    >>> d = heat_method_distance(V, F, 0)
+    >>> float(d[0]), bool(d.max() > 0)
+    (0.0, True)
+    """
+    solver = HeatMethodDistanceSolver(V, F, t=t, robust=robust, boundary=boundary)
+    return solver.distance(sources)
+

@@ -1,0 +1,1007 @@
+r"""Surface smoothing by Laplacian flows and energy fairing (SCOPE A2, A6; thesis Sec. 4.1.2).
+
+Every method here moves the vertices ``V`` (or smooths any per-vertex field)
+with the stiffness matrix ``W`` and a lumped mass ``A``:
+
+* :func:`explicit_smoothing` -- forward Euler ``u <- u - dt A^{-1} W u``;
+* :class:`ImplicitSmoothingSolver` / :func:`implicit_smoothing` -- backward
+  Euler ``(A + dt W) u_{k+1} = A u_k`` with one factorisation reused;
+* :func:`mean_curvature_flow` -- the same step with the operators rebuilt
+  from the current surface every step (Desbrun et al. 1999), or the
+  conformalised variant of Kazhdan, Solomon and Ben-Chen 2012 (``W`` frozen,
+  only ``A`` rebuilt);
+* :class:`FairingSolver` / :func:`fairing` -- the minimiser of
+  :math:`\|L u\|_A^2 + w \|u - u_0\|_A^2`;
+* :func:`constrained_fairing` -- the bi-Laplacian energy minimised inside a
+  region with everything outside it held fixed.
+
+Two Laplacians are offered, ``laplacian="cotan"`` (``W`` from
+:func:`~ddgkit.cotan_laplacian`, ``A`` the mixed-Voronoi lumped mass) and
+``laplacian="uniform"`` (``W = D - Adj`` the graph Laplacian of the edge
+graph, ``A = D`` the vertex degrees, so ``A^{-1} W u`` is ``u`` minus the
+mean of its neighbours, the "umbrella" operator). With the cotan Laplacian
+``dt`` has units of length squared; with the uniform one it is dimensionless.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+import scipy.sparse as sp
+
+from ._typing import ArrayLike, BoolArray, FloatArray, IndexArray
+from ._validate import as_count, as_indices, as_mesh, as_option, as_positive, as_vertex_values
+from .errors import MeshError, ParameterError
+from .mesh.edges import _edge_topology
+from .operators.laplacian import cotan_laplacian
+from .operators.mass import mass_matrix
+from .solvers import Backend, DirichletSPDSolver, SPDSolver
+
+__all__ = [
+    "LaplacianKind",
+    "explicit_smoothing",
+    "explicit_time_step_limit",
+    "ImplicitSmoothingSolver",
+    "implicit_smoothing",
+    "mean_curvature_flow",
+    "FairingSolver",
+    "fairing",
+    "constrained_fairing",
+    "enclosed_volume",
+]
+
+LaplacianKind = Literal["cotan", "uniform"]
+_LAPLACIANS = ("cotan", "uniform")
+
+
+# -- shared internal helpers (also used by denoise, spectral, heat) ----------------
+
+
+def _uniform_operators(F: IndexArray, n: int) -> tuple[sp.csr_array, FloatArray]:
+    """Graph Laplacian ``D - Adj`` of the edge graph and the degrees ``D``."""
+    E = _edge_topology(F, n).E
+    i = np.concatenate([E[:, 0], E[:, 1], E[:, 0], E[:, 1]])
+    j = np.concatenate([E[:, 1], E[:, 0], E[:, 0], E[:, 1]])
+    ones = np.ones(E.shape[0])
+    v = np.concatenate([-ones, -ones, ones, ones])
+    W = sp.coo_array((v, (i, j)), shape=(n, n)).tocsr()
+    W.sum_duplicates()
+    deg = np.bincount(E.ravel(), minlength=n).astype(np.float64)
+    return W, deg
+
+
+def _operators(V: FloatArray, F: IndexArray, laplacian: str) -> tuple[sp.csr_array, FloatArray]:
+    """(W, a) for validated input: stiffness matrix and lumped mass diagonal.
+
+    Unreferenced vertices have a zero row in ``W``; they get mass 1 so the
+    systems stay definite (their values never change).
+    """
+    n = V.shape[0]
+    if laplacian == "uniform":
+        W, a = _uniform_operators(F, n)
+    else:
+        W = cotan_laplacian(V, F)
+        a = mass_matrix(V, F).diagonal()
+    a = np.where(a > 0, a, 1.0)
+    return W, a
+
+
+def _diag(a: FloatArray) -> sp.csr_array:
+    return sp.diags_array(a, offsets=0, shape=(a.size, a.size), format="csr", dtype=np.float64)
+
+
+def _signed_volume(V: FloatArray, F: IndexArray) -> float:
+    P = V[F]
+    return float(np.einsum("ij,ij->i", P[:, 0], np.cross(P[:, 1], P[:, 2])).sum() / 6.0)
+
+
+def _require_closed(F: IndexArray, n: int, what: str) -> None:
+    counts = _edge_topology(F, n).edge_face_count
+    if F.shape[0] == 0 or (counts != 2).any():
+        e = int(np.flatnonzero(counts != 2)[0]) if F.shape[0] else 0
+        raise MeshError(
+            f"{what} needs a closed mesh (every edge in two faces); edge {e} is in "
+            f"{int(counts[e]) if F.shape[0] else 0} face(s)",
+            edge=e,
+        )
+
+
+def _volume_rescale(U: FloatArray, F: IndexArray, a: FloatArray, target: float) -> FloatArray:
+    """Scale ``U`` about its mass-weighted centroid to enclose ``target`` volume."""
+    vol = _signed_volume(U, F)
+    if vol == 0.0 or np.sign(vol) != np.sign(target):
+        return U
+    c = (a[:, None] * U).sum(axis=0) / a.sum()
+    s = (target / vol) ** (1.0 / 3.0)
+    return c + s * (U - c)
+
+
+def _as_field(U: ArrayLike, n: int, name: str) -> FloatArray:
+    return as_vertex_values(U, n, name=name)
+
+
+def _lambda_max(W: sp.csr_array, a: FloatArray) -> float:
+    """Largest eigenvalue of ``A^{-1} W`` (Lanczos on ``A^{-1/2} W A^{-1/2}``)."""
+    from scipy.sparse.linalg import ArpackNoConvergence, eigsh
+
+    n = a.size
+    g = _gershgorin(W, a)
+    if n <= 3:
+        s = 1.0 / np.sqrt(a)
+        return float(np.linalg.eigvalsh((s[:, None] * W.toarray()) * s[None, :]).max())
+    d = _diag(1.0 / np.sqrt(a))
+    S = sp.csr_array(d @ W @ d)
+    try:
+        lam = eigsh(S, k=1, which="LA", tol=1e-4, maxiter=max(200, n), return_eigenvectors=False,
+                    v0=np.ones(n) / np.sqrt(n) + np.linspace(0.0, 1e-3, n))
+        return float(lam[0])
+    except ArpackNoConvergence:  # pragma: no cover - fall back to the safe bound
+        return g
+
+
+def _gershgorin(W: sp.csr_array, a: FloatArray) -> float:
+    return float(np.max((abs(W) @ np.ones(a.size)) / a))
+
+
+# -- explicit --------------------------------------------------------------------------
+
+
+def explicit_time_step_limit(V: ArrayLike, F: ArrayLike, *, laplacian: LaplacianKind = "cotan") -> float:
+    r"""Largest stable forward-Euler step ``2 / lambda_max(A^{-1} W)`` (length\ :sup:`2` for cotan).
+
+    Forward Euler multiplies the component of ``u`` along the eigenvector
+    of eigenvalue :math:`\lambda` by :math:`1 - dt\,\lambda`, so it is stable
+    (no mode grows) exactly when
+
+    .. math:: dt \le \frac{2}{\lambda_{\max}(A^{-1} W)}.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    laplacian : {"cotan", "uniform"}
+        Which operator (see the module notes).
+
+    Returns
+    -------
+    dt_max : float
+        The limit, with :math:`\lambda_{\max}` computed by a few Lanczos
+        iterations (relative accuracy about 1e-4). For the uniform
+        Laplacian it is at least 1. Units: length squared (cotan) or
+        dimensionless (uniform).
+
+    Raises
+    ------
+    MeshError
+        If the mesh is malformed.
+    ParameterError
+        On an unknown ``laplacian``.
+
+    See Also
+    --------
+    explicit_smoothing
+
+    Notes
+    -----
+    The cheap Gershgorin bound :math:`\lambda_{\max} \le \max_i \sum_j
+    |W_{ij}| / A_i` is at most twice the true value on a Delaunay mesh;
+    ddgkit uses the Lanczos value so that steps between the two limits are
+    not refused.
+
+    Examples
+    --------
+    On a unit icosphere with 2 subdivisions ``lambda_max`` is about 73.8:
+
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    >>> round(explicit_time_step_limit(V, F), 4)
+    0.0271
+    """
+    as_option(laplacian, _LAPLACIANS, "laplacian")
+    Vv, Ff = as_mesh(V, F)
+    W, a = _operators(Vv, Ff, laplacian)
+    lam = _lambda_max(W, a)
+    return float(np.inf) if lam <= 0 else 2.0 / lam
+
+
+def explicit_smoothing(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    dt: float,
+    steps: int = 1,
+    laplacian: LaplacianKind = "cotan",
+    rebuild: bool = False,
+    preserve_volume: bool = False,
+    allow_unstable: bool = False,
+) -> FloatArray:
+    r"""Vertex positions after ``steps`` forward-Euler steps of Laplacian flow.
+
+    .. math:: V^{k+1} = V^k - dt\, A^{-1} W\, V^k,
+
+    the explicit discretisation of :math:`\partial_t x = \Delta x = -2 H N`
+    (thesis eq. 4.3, with ``L = -A^{-1} W``).
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    dt : float
+        Time step, ``> 0``; length squared for the cotan Laplacian.
+    steps : int
+        Number of steps, ``>= 1``.
+    laplacian : {"cotan", "uniform"}
+        Which operator.
+    rebuild : bool
+        Rebuild ``W`` and ``A`` from the current positions every step
+        (explicit mean-curvature flow) instead of using those of ``V``.
+    preserve_volume : bool
+        After every step rescale about the centroid to the initial enclosed
+        volume (closed meshes only).
+    allow_unstable : bool
+        Skip the stability check below.
+
+    Returns
+    -------
+    U : (n, 3) numpy.ndarray of float64
+        The smoothed positions (a new array; ``V`` is not modified).
+
+    Raises
+    ------
+    ParameterError
+        If ``dt <= 0``, ``steps < 1``, on an unknown ``laplacian``, or if
+        ``dt`` exceeds the stability limit ``2 / lambda_max(A^{-1} W)`` of
+        the initial mesh and ``allow_unstable`` is false.
+    MeshError
+        If the mesh is malformed, or ``preserve_volume`` is set on an open
+        mesh (names a boundary edge).
+
+    See Also
+    --------
+    explicit_time_step_limit, implicit_smoothing
+
+    Notes
+    -----
+    Stability: the check uses the operator of the initial mesh; with
+    ``rebuild=True`` the limit can shrink as the surface shrinks, so later
+    steps are not checked. Forward Euler needs many small steps; the
+    implicit solver is unconditionally stable and usually cheaper.
+
+    Thesis: Sec. 4.1.2, eq. 4.3.
+
+    References
+    ----------
+    .. [1] M. Desbrun, M. Meyer, P. Schroeder, A. H. Barr. Implicit fairing of
+           irregular meshes using diffusion and curvature flow. SIGGRAPH 1999.
+
+    Examples
+    --------
+    A noisy flat grid becomes flatter:
+
+    >>> import numpy as np, ddgkit as ddg
+    >>> V, F = ddg.grid(8, 8)
+    >>> V[:, 2] = np.random.default_rng(0).normal(scale=0.01, size=len(V))
+    >>> U = explicit_smoothing(V, F, dt=0.2, steps=5, laplacian="uniform")
+    >>> bool(U[:, 2].std() < V[:, 2].std())
+    True
+    """
+    as_option(laplacian, _LAPLACIANS, "laplacian")
+    dt = as_positive(dt, "dt")
+    steps = as_count(steps, "steps", minimum=1)
+    Vv, Ff = as_mesh(V, F)
+    n = Vv.shape[0]
+    W, a = _operators(Vv, Ff, laplacian)
+    if not allow_unstable:
+        if dt > 2.0 / _gershgorin(W, a):  # only then is the Lanczos estimate needed
+            limit = 2.0 / _lambda_max(W, a)
+            if dt > limit:
+                raise ParameterError(
+                    f"`dt` = {dt:g} exceeds the forward-Euler stability limit {limit:.4g} "
+                    "(2 / lambda_max of A^-1 W); use a smaller dt, implicit_smoothing, or "
+                    "allow_unstable=True",
+                    parameter="dt",
+                )
+    if preserve_volume:
+        _require_closed(Ff, n, "preserve_volume")
+        vol0 = _signed_volume(Vv, Ff)
+    U = Vv.copy()
+    for k in range(steps):
+        if rebuild and k > 0:
+            W, a = _operators(U, Ff, laplacian)
+        U = U - dt * (W @ U) / a[:, None]
+        if preserve_volume:
+            U = _volume_rescale(U, Ff, a, vol0)
+    return U
+
+
+# -- implicit --------------------------------------------------------------------------
+
+
+class ImplicitSmoothingSolver:
+    r"""Backward-Euler Laplacian smoothing with ``A + dt W`` factorised once.
+
+    Each step solves
+
+    .. math:: (A + dt\, W)\, u^{k+1} = A\, u^k
+
+    for any per-vertex field ``u`` (positions ``(n, 3)``, or scalars), with
+    ``W`` and ``A`` those of the mesh given to the constructor (the linear
+    "implicit fairing" of Desbrun et al. 1999). The step is unconditionally
+    stable; it damps the eigenmode of eigenvalue :math:`\lambda` by
+    :math:`1 / (1 + dt\,\lambda)`.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions defining the operators.
+    F : (m, 3) array_like of int
+        Triangles.
+    dt : float
+        Time step ``> 0`` (length squared for the cotan Laplacian).
+    laplacian : {"cotan", "uniform"}
+        Which operator (ignored when ``W`` and ``A`` are given).
+    W, A : (n, n) sparse matrix, optional
+        Prebuilt stiffness and *diagonal* mass matrices to use instead.
+    backend : {"auto", "superlu", "cholmod"}
+        Factorisation backend (:class:`~ddgkit.solvers.SPDSolver`).
+
+    Attributes
+    ----------
+    V, F : numpy.ndarray
+        Read-only copies of the mesh.
+    W, A : scipy.sparse.csr_array
+        The operators used.
+    dt : float
+        The time step.
+    laplacian : str
+        ``"cotan"``, ``"uniform"`` or ``"given"``.
+    solver : SPDSolver
+        The factorisation of ``A + dt W``.
+
+    Raises
+    ------
+    ParameterError
+        If ``dt <= 0``, on an unknown option, or if ``W``/``A`` have the
+        wrong shape or ``A`` is not diagonal and positive.
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    implicit_smoothing : One-off version.
+    mean_curvature_flow : With the operators rebuilt every step.
+    HeatSolver : The same step for heat diffusion, with time series.
+
+    Notes
+    -----
+    Erratum: thesis eq. 4.4 writes ``(A - dt W) u = A u0``; with ``W``
+    positive semi-definite the backward-Euler step is ``(A + dt W) u = A u0``
+    (which the thesis itself uses later, Sec. 4.2). ddgkit implements the
+    latter.
+
+    Thesis: Sec. 4.1.2, eq. 4.4 (corrected).
+
+    References
+    ----------
+    .. [1] M. Desbrun, M. Meyer, P. Schroeder, A. H. Barr. Implicit fairing of
+           irregular meshes using diffusion and curvature flow. SIGGRAPH 1999.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    >>> smoother = ImplicitSmoothingSolver(V, F, dt=1e-2)
+    >>> U = smoother.step(V, steps=3)
+    >>> bool(np.linalg.norm(U, axis=1).max() < 1.0)   # the sphere shrinks
+    True
+    """
+
+    def __init__(
+        self,
+        V: ArrayLike,
+        F: ArrayLike,
+        *,
+        dt: float,
+        laplacian: LaplacianKind = "cotan",
+        W: sp.sparray | None = None,
+        A: sp.sparray | None = None,
+        backend: Backend = "auto",
+    ) -> None:
+        as_option(laplacian, _LAPLACIANS, "laplacian")
+        self._dt = as_positive(dt, "dt")
+        Vv, Ff = as_mesh(V, F)
+        n = Vv.shape[0]
+        if (W is None) != (A is None):
+            raise ParameterError("give both `W` and `A` or neither", parameter="W" if W is None else "A")
+        if W is not None:
+            Wm, a = _given_operators(W, A, n)
+            self._laplacian = "given"
+        else:
+            Wm, a = _operators(Vv, Ff, laplacian)
+            self._laplacian = laplacian
+        self._a = a
+        self._W = Wm
+        self._A = _diag(a)
+        self._solver = SPDSolver(sp.csr_array(self._A + self._dt * Wm), backend=backend)
+        Vv.flags.writeable = False
+        Ff.flags.writeable = False
+        self._V, self._F = Vv, Ff
+
+    V = property(lambda self: self._V, doc="Vertex positions the operators came from (read-only).")
+    F = property(lambda self: self._F, doc="Triangles (read-only).")
+    W = property(lambda self: self._W, doc="Stiffness matrix used.")
+    A = property(lambda self: self._A, doc="Lumped (diagonal) mass matrix used.")
+    dt = property(lambda self: self._dt, doc="Time step.")
+    laplacian = property(lambda self: self._laplacian, doc="Which operator.")
+    solver = property(lambda self: self._solver, doc="The SPDSolver of ``A + dt W``.")
+
+    def __repr__(self) -> str:
+        return (f"ImplicitSmoothingSolver(n={self._V.shape[0]}, dt={self._dt:g}, "
+                f"laplacian={self._laplacian!r})")
+
+    def step(self, U: ArrayLike, steps: int = 1, *, preserve_volume: bool = False) -> FloatArray:
+        """Field after ``steps`` backward-Euler steps.
+
+        Parameters
+        ----------
+        U : (n,) or (n, c) array_like of float
+            The field to smooth (often the positions ``V``).
+        steps : int
+            Number of steps, ``>= 1``.
+        preserve_volume : bool
+            Treat ``U`` as positions ``(n, 3)`` and rescale about the centroid
+            to the volume ``U`` enclosed before the first step (closed mesh).
+
+        Returns
+        -------
+        U : (n,) or (n, c) numpy.ndarray of float64
+            A new array.
+
+        Raises
+        ------
+        ParameterError
+            If ``U`` has the wrong length, ``steps < 1``, or
+            ``preserve_volume`` is used with a field that is not ``(n, 3)``.
+        MeshError
+            If ``preserve_volume`` is set on an open mesh.
+
+        Examples
+        --------
+        >>> import ddgkit as ddg
+        >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+        >>> s = ImplicitSmoothingSolver(V, F, dt=0.1)
+        >>> U = s.step(V, steps=2, preserve_volume=True)
+        >>> bool(abs(enclosed_volume(U, F) - enclosed_volume(V, F)) < 1e-12)
+        True
+        """
+        steps = as_count(steps, "steps", minimum=1)
+        n = self._V.shape[0]
+        u = _as_field(U, n, "U")
+        if preserve_volume:
+            if u.shape != (n, 3):
+                raise ParameterError("`preserve_volume` needs positions of shape (n, 3)",
+                                     parameter="preserve_volume")
+            _require_closed(self._F, n, "preserve_volume")
+            vol0 = _signed_volume(u, self._F)
+        a = self._a if u.ndim == 1 else self._a[:, None]
+        for _ in range(steps):
+            u = self._solver._solve(a * u)
+            if preserve_volume:
+                u = _volume_rescale(u, self._F, self._a, vol0)
+        return u
+
+
+def _given_operators(W: object, A: object, n: int) -> tuple[sp.csr_array, FloatArray]:
+    Wm = sp.csr_array(W, dtype=np.float64) if sp.issparse(W) else sp.csr_array(np.asarray(W, float))
+    Am = sp.csr_array(A, dtype=np.float64) if sp.issparse(A) else sp.csr_array(np.asarray(A, float))
+    if Wm.shape != (n, n):
+        raise ParameterError(f"`W` must be ({n}, {n}), got {Wm.shape}", parameter="W")
+    if Am.shape != (n, n):
+        raise ParameterError(f"`A` must be ({n}, {n}), got {Am.shape}", parameter="A")
+    a = Am.diagonal()
+    if abs(Am - _diag(a)).max() if Am.nnz else 0.0:
+        raise ParameterError("`A` must be a lumped (diagonal) mass matrix", parameter="A")
+    if not (np.isfinite(a).all() and (a > 0).all()):
+        raise ParameterError("`A` must have a positive finite diagonal", parameter="A")
+    return Wm, a
+
+
+def implicit_smoothing(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    dt: float,
+    steps: int = 1,
+    laplacian: LaplacianKind = "cotan",
+    preserve_volume: bool = False,
+) -> FloatArray:
+    r"""Vertex positions after backward-Euler Laplacian smoothing (one-off).
+
+    .. math:: (A + dt\, W)\, V^{k+1} = A\, V^k,
+
+    with ``W`` and ``A`` of the input mesh, factorised once. See
+    :class:`ImplicitSmoothingSolver`, which this builds and discards.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    dt : float
+        Time step ``> 0``.
+    steps : int
+        Number of steps ``>= 1``.
+    laplacian : {"cotan", "uniform"}
+        Which operator.
+    preserve_volume : bool
+        Rescale to the initial enclosed volume after each step (closed mesh).
+
+    Returns
+    -------
+    U : (n, 3) numpy.ndarray of float64
+        The smoothed positions.
+
+    Raises
+    ------
+    ParameterError
+        If ``dt <= 0``, ``steps < 1`` or an option is unknown.
+    MeshError
+        If the mesh is malformed (or open with ``preserve_volume``).
+
+    See Also
+    --------
+    ImplicitSmoothingSolver, mean_curvature_flow, explicit_smoothing
+
+    Notes
+    -----
+    Erratum: thesis eq. 4.4 has ``A - dt W``; the correct step (``W``
+    positive semi-definite) is ``A + dt W``.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    >>> U = implicit_smoothing(V, F, dt=0.1, steps=2)
+    >>> U.shape
+    (42, 3)
+    """
+    steps = as_count(steps, "steps", minimum=1)
+    solver = ImplicitSmoothingSolver(V, F, dt=dt, laplacian=laplacian)
+    return solver.step(solver.V, steps=steps, preserve_volume=preserve_volume)
+
+
+def mean_curvature_flow(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    dt: float,
+    steps: int = 1,
+    laplacian: LaplacianKind = "cotan",
+    conformalized: bool = False,
+    preserve_volume: bool = False,
+    backend: Backend = "auto",
+) -> FloatArray:
+    r"""Vertex positions after semi-implicit mean-curvature flow.
+
+    Every step solves
+
+    .. math:: (A^k + dt\, W^k)\, V^{k+1} = A^k\, V^k,
+
+    with :math:`W^k, A^k` rebuilt from the current positions :math:`V^k`, a
+    discretisation of :math:`\partial_t x = -2 H N` (Desbrun et al. 1999).
+    With ``conformalized=True`` the stiffness matrix stays that of the input
+    mesh and only the mass is rebuilt (Kazhdan, Solomon and Ben-Chen 2012),
+    which avoids the neck pinches and degenerate triangles of the plain
+    flow.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    dt : float
+        Time step ``> 0`` (length squared for cotan).
+    steps : int
+        Number of steps ``>= 1``.
+    laplacian : {"cotan", "uniform"}
+        Which operator. With ``"uniform"`` the graph Laplacian does not
+        depend on positions, so only a conformalised run differs from
+        :func:`implicit_smoothing` in nothing: use cotan for a true flow.
+    conformalized : bool
+        Freeze ``W`` (cMCF).
+    preserve_volume : bool
+        Rescale to the initial enclosed volume after each step (closed mesh).
+    backend : {"auto", "superlu", "cholmod"}
+        Factorisation backend.
+
+    Returns
+    -------
+    U : (n, 3) numpy.ndarray of float64
+        The positions after the flow.
+
+    Raises
+    ------
+    ParameterError
+        If ``dt <= 0``, ``steps < 1`` or an option is unknown.
+    MeshError
+        If the mesh is malformed (or open with ``preserve_volume``).
+
+    See Also
+    --------
+    implicit_smoothing : The same step with fixed operators.
+
+    Notes
+    -----
+    The matrix changes every step, so it is factorised ``steps`` times (the
+    fill-reducing order of the first factorisation is reused with the
+    SuperLU backend). A sphere of radius ``r`` stays a sphere and shrinks by
+    :math:`r^2(t) = r_0^2 - 4t`, up to discretisation error.
+
+    References
+    ----------
+    .. [1] M. Desbrun, M. Meyer, P. Schroeder, A. H. Barr. Implicit fairing of
+           irregular meshes using diffusion and curvature flow. SIGGRAPH 1999.
+    .. [2] M. Kazhdan, J. Solomon, M. Ben-Chen. Can mean-curvature flow be
+           modified to be non-singular? Computer Graphics Forum 31(5), 2012.
+
+    Examples
+    --------
+    The radius of a unit sphere after time ``t = 0.05`` is close to
+    ``sqrt(1 - 4 t) = 0.8944`` (backward Euler lags by ``O(dt)``):
+
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=3)
+    >>> U = mean_curvature_flow(V, F, dt=0.001, steps=50)
+    >>> round(float(np.linalg.norm(U, axis=1).mean()), 3)
+    0.895
+    """
+    as_option(laplacian, _LAPLACIANS, "laplacian")
+    dt = as_positive(dt, "dt")
+    steps = as_count(steps, "steps", minimum=1)
+    Vv, Ff = as_mesh(V, F)
+    n = Vv.shape[0]
+    if preserve_volume:
+        _require_closed(Ff, n, "preserve_volume")
+        vol0 = _signed_volume(Vv, Ff)
+    W0, a = _operators(Vv, Ff, laplacian)
+    U = Vv.copy()
+    ordering = None
+    for k in range(steps):
+        if k > 0:
+            W, a = _operators(U, Ff, laplacian)
+            if conformalized:
+                W = W0
+        else:
+            W = W0
+        s = SPDSolver(sp.csr_array(_diag(a) + dt * W), backend=backend, ordering=ordering)
+        if ordering is None and s.backend == "superlu":
+            ordering = s.ordering
+        U = s._solve(a[:, None] * U)
+        if preserve_volume:
+            U = _volume_rescale(U, Ff, a, vol0)
+    return U
+
+
+def enclosed_volume(V: ArrayLike, F: ArrayLike) -> float:
+    r"""Signed volume enclosed by a closed, consistently oriented mesh.
+
+    .. math:: \mathrm{vol} = \frac16 \sum_{f=(i,j,k)} x_i \cdot (x_j \times x_k),
+
+    positive when the faces are oriented outward (counter-clockwise seen
+    from outside).
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles of a closed mesh.
+
+    Returns
+    -------
+    volume : float
+        In units of length cubed. On an open mesh the sum depends on the
+        origin and is not a volume (no check is made here).
+
+    Raises
+    ------
+    MeshError
+        If the mesh is malformed.
+
+    Examples
+    --------
+    >>> V = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    >>> F = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
+    >>> round(enclosed_volume(V, F), 12)
+    0.166666666667
+    """
+    Vv, Ff = as_mesh(V, F)
+    return _signed_volume(Vv, Ff)
+
+
+# -- fairing ---------------------------------------------------------------------------
+
+
+def _bilaplacian(W: sp.csr_array, a: FloatArray) -> sp.csr_array:
+    B = sp.csr_array(W @ _diag(1.0 / a) @ W)
+    B = sp.csr_array(0.5 * (B + B.T))
+    B.sum_duplicates()
+    return B
+
+
+class FairingSolver:
+    r"""Energy fairing: the minimiser of ``||L u||_A^2 + w ||u - u0||_A^2``, factorised once.
+
+    With ``L = A^{-1} W`` and lumped ``A`` the energy
+
+    .. math:: E(u) = u^T W A^{-1} W u + w\,(u - u_0)^T A\, (u - u_0)
+
+    is minimised by the solution of
+
+    .. math:: (W A^{-1} W + w A)\, u = w A\, u_0,
+
+    whose matrix is factorised in the constructor.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions defining the operators.
+    F : (m, 3) array_like of int
+        Triangles.
+    weight : float
+        Fidelity weight ``w > 0`` (units 1/length^4 for cotan: large ``w``
+        keeps ``u`` close to ``u0``).
+    laplacian : {"cotan", "uniform"}
+        Which operator.
+    backend : {"auto", "superlu", "cholmod"}
+        Factorisation backend.
+
+    Attributes
+    ----------
+    W, A : scipy.sparse.csr_array
+        Operators used.
+    weight : float
+        The fidelity weight.
+    solver : SPDSolver
+        Factorisation of ``W A^{-1} W + w A``.
+
+    Raises
+    ------
+    ParameterError
+        If ``weight <= 0`` or an option is unknown.
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    fairing : One-off version.
+    constrained_fairing : Hard constraints instead of the fidelity term.
+
+    Notes
+    -----
+    The thesis (Sec. 4.1.2, eqs. 4.7-4.9) writes the normal equations as
+    ``L^T M L u + w M (u - u0) = 0``; with ``L = A^{-1} W`` and ``M = A``
+    this is the system above. The mode of eigenvalue :math:`\lambda` is
+    multiplied by :math:`w / (w + \lambda^2)`.
+
+    Examples
+    --------
+    On a unit sphere the coordinates are eigenfunctions with
+    :math:`\lambda \approx 2`, so fairing scales the sphere by about
+    ``w / (w + 4)``:
+
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    >>> U = FairingSolver(V, F, weight=100.0).solve(V)
+    >>> round(float(np.linalg.norm(U, axis=1).mean()), 3), round(100 / 104, 3)
+    (0.962, 0.962)
+    """
+
+    def __init__(
+        self,
+        V: ArrayLike,
+        F: ArrayLike,
+        *,
+        weight: float,
+        laplacian: LaplacianKind = "cotan",
+        backend: Backend = "auto",
+    ) -> None:
+        as_option(laplacian, _LAPLACIANS, "laplacian")
+        self._w = as_positive(weight, "weight")
+        Vv, Ff = as_mesh(V, F)
+        W, a = _operators(Vv, Ff, laplacian)
+        self._W, self._a, self._A = W, a, _diag(a)
+        self._solver = SPDSolver(sp.csr_array(_bilaplacian(W, a) + self._w * self._A), backend=backend)
+        self._n = Vv.shape[0]
+
+    W = property(lambda self: self._W, doc="Stiffness matrix used.")
+    A = property(lambda self: self._A, doc="Lumped mass matrix used.")
+    weight = property(lambda self: self._w, doc="Fidelity weight.")
+    solver = property(lambda self: self._solver, doc="SPDSolver of the fairing matrix.")
+
+    def solve(self, U0: ArrayLike) -> FloatArray:
+        """Faired field for the data ``U0``.
+
+        Parameters
+        ----------
+        U0 : (n,) or (n, c) array_like of float
+            The data (positions or any per-vertex field).
+
+        Returns
+        -------
+        U : (n,) or (n, c) numpy.ndarray of float64
+
+        Raises
+        ------
+        ParameterError
+            If ``U0`` has the wrong length.
+
+        Examples
+        --------
+        >>> import ddgkit as ddg
+        >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+        >>> FairingSolver(V, F, weight=1.0).solve(np.ones(len(V))).round(12).max()
+        np.float64(1.0)
+        """
+        u0 = _as_field(U0, self._n, "U0")
+        a = self._a if u0.ndim == 1 else self._a[:, None]
+        return self._solver._solve(self._w * a * u0)
+
+
+def fairing(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    weight: float,
+    laplacian: LaplacianKind = "cotan",
+) -> FloatArray:
+    r"""Vertex positions minimising ``||L V||_A^2 + w ||V - V0||_A^2`` (one-off).
+
+    Solves :math:`(W A^{-1} W + w A)\, U = w A\, V` once (see
+    :class:`FairingSolver`).
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions (the data ``V0``).
+    F : (m, 3) array_like of int
+        Triangles.
+    weight : float
+        Fidelity weight ``w > 0``.
+    laplacian : {"cotan", "uniform"}
+        Which operator.
+
+    Returns
+    -------
+    U : (n, 3) numpy.ndarray of float64
+        The faired positions.
+
+    Raises
+    ------
+    ParameterError
+        If ``weight <= 0`` or an option is unknown.
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    FairingSolver, constrained_fairing
+
+    Notes
+    -----
+    Thesis: Sec. 4.1.2, eqs. 4.6-4.9 (SCOPE A6).
+
+    Examples
+    --------
+    A flat grid is left exactly where it is (``L V`` vanishes inside):
+
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.grid(5, 5)
+    >>> bool(np.abs(fairing(V, F, weight=1.0)[:, 2]).max() == 0)
+    True
+    """
+    solver = FairingSolver(V, F, weight=weight, laplacian=laplacian)
+    return solver.solve(as_mesh(V, F)[0])
+
+
+def constrained_fairing(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    region: ArrayLike | None = None,
+    fixed: ArrayLike | None = None,
+    laplacian: LaplacianKind = "cotan",
+) -> FloatArray:
+    r"""Vertex positions minimising the bi-Laplacian energy with vertices held fixed.
+
+    Minimises the thin-plate energy
+
+    .. math:: E(U) = \|L U\|_A^2 = U^T W A^{-1} W U
+
+    over the free vertices with the others held at their positions, i.e.
+    solves :math:`(W A^{-1} W)_{ff}\, U_f = -(W A^{-1} W)_{fc}\, V_c`. The
+    result is a discrete biharmonic patch that joins the fixed part with
+    continuous position and (because two rings are held) tangent plane.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    region : (n,) array_like of bool, optional
+        Vertices to re-fair; all others are fixed.
+    fixed : int or (c,) array_like of int, optional
+        Alternatively, the indices of the fixed vertices. Give exactly one
+        of ``region`` and ``fixed``.
+    laplacian : {"cotan", "uniform"}
+        Which operator (of the input mesh).
+
+    Returns
+    -------
+    U : (n, 3) numpy.ndarray of float64
+        Positions; ``U[fixed] == V[fixed]`` exactly.
+
+    Raises
+    ------
+    ParameterError
+        If neither or both of ``region`` and ``fixed`` are given, if
+        ``region`` is not a boolean mask of length ``n``, if ``fixed`` holds
+        an index out of range, or if every vertex is fixed.
+    DDGError
+        If some connected component has no fixed vertex (the energy then
+        has a null space).
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    fairing, DirichletSPDSolver
+
+    Notes
+    -----
+    A plane is reproduced exactly when the free vertices stay at least two
+    rings away from the mesh boundary (linear precision of ``W``).
+
+    References
+    ----------
+    .. [1] M. Botsch, L. Kobbelt. An intuitive framework for real-time
+           freeform modeling. SIGGRAPH 2004.
+
+    Examples
+    --------
+    A bump in the middle of a flat grid is faired away:
+
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.grid(9, 9)
+    >>> region = np.hypot(V[:, 0] - 0.5, V[:, 1] - 0.5) < 0.25
+    >>> V[region, 2] = 0.1
+    >>> U = constrained_fairing(V, F, region=region)
+    >>> float(np.abs(U[:, 2]).max().round(12))
+    0.0
+    """
+    as_option(laplacian, _LAPLACIANS, "laplacian")
+    Vv, Ff = as_mesh(V, F)
+    n = Vv.shape[0]
+    if (region is None) == (fixed is None):
+        raise ParameterError("give exactly one of `region` and `fixed`", parameter="region")
+    if region is not None:
+        r = np.asarray(region)
+        if r.shape != (n,) or r.dtype != np.bool_:
+            raise ParameterError(f"`region` must be a boolean mask of shape ({n},)", parameter="region")
+        idx = np.flatnonzero(~r)
+        if idx.size == 0:
+            raise ParameterError("`region` covers every vertex; nothing is held fixed",
+                                 parameter="region")
+    else:
+        idx = as_indices(fixed, n, name="fixed")
+    W, a = _operators(Vv, Ff, laplacian)
+    solver = DirichletSPDSolver(_bilaplacian(W, a), idx)
+    return solver.solve(np.zeros((n, 3)), Vv[solver.fixed])

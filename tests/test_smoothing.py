@@ -1,0 +1,314 @@
+"""Tests for ddgkit.smoothing (SCOPE A2, A6)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import ddgkit as ddg
+from ddgkit.errors import MeshError, ParameterError
+from ddgkit.smoothing import (
+    FairingSolver,
+    ImplicitSmoothingSolver,
+    constrained_fairing,
+    enclosed_volume,
+    explicit_smoothing,
+    explicit_time_step_limit,
+    fairing,
+    implicit_smoothing,
+    mean_curvature_flow,
+)
+
+
+def _noisy_sphere(seed=0, sub=2, sigma=0.02):
+    V, F = ddg.icosphere(radius=1.0, subdivisions=sub)
+    rng = np.random.default_rng(seed)
+    return V + sigma * rng.normal(size=V.shape), F
+
+
+def _roughness(V, F):
+    # pointwise |A^-1 W V| deviation from its mean: zero on a perfect sphere
+    W = ddg.cotan_laplacian(V, F)
+    a = ddg.vertex_areas(V, F)
+    hn = np.linalg.norm(W @ V, axis=1) / a
+    return float(np.std(hn))
+
+
+# -- explicit ----------------------------------------------------------------------------
+
+
+def test_explicit_uniform_is_the_umbrella_operator_by_hand():
+    # one step with dt = 1 moves every vertex of a closed mesh to the mean of its neighbours
+    V, F = ddg.icosphere(radius=1.0, subdivisions=0)
+    U = explicit_smoothing(V, F, dt=1.0, steps=1, laplacian="uniform", allow_unstable=True)
+    nbrs = [set() for _ in range(len(V))]
+    for f in F:
+        for k in range(3):
+            nbrs[f[k]].update({f[(k + 1) % 3], f[(k + 2) % 3]})
+    expected = np.array([V[sorted(s)].mean(axis=0) for s in nbrs])
+    np.testing.assert_allclose(U, expected, rtol=0, atol=1e-14)
+
+
+def test_explicit_reduces_noise():
+    V, F = _noisy_sphere()
+    limit = explicit_time_step_limit(V, F)
+    U = explicit_smoothing(V, F, dt=0.5 * limit, steps=20)
+    assert _roughness(U, F) < 0.5 * _roughness(V, F)
+
+
+def test_time_step_limit_matches_dense_eigenvalue():
+    import scipy.linalg as sl
+
+    V, F = _noisy_sphere(sub=1)
+    W = ddg.cotan_laplacian(V, F).toarray()
+    a = ddg.vertex_areas(V, F)
+    lam = sl.eigh(W, np.diag(a), eigvals_only=True)[-1]
+    assert explicit_time_step_limit(V, F) == pytest.approx(2 / lam, rel=1e-3)
+    # the uniform operator I - D^-1 Adj has spectrum in [0, 2]
+    assert explicit_time_step_limit(V, F, laplacian="uniform") >= 1.0 - 1e-9
+
+
+def test_explicit_refuses_unstable_step_and_blows_up_when_allowed():
+    V, F = _noisy_sphere()
+    limit = explicit_time_step_limit(V, F)
+    with pytest.raises(ParameterError, match="dt.*stability limit"):
+        explicit_smoothing(V, F, dt=1.5 * limit, steps=1)
+    U = explicit_smoothing(V, F, dt=1.5 * limit, steps=60, allow_unstable=True)
+    assert np.abs(U).max() > 10.0          # the highest mode grows like |1 - 1.5*2|^60
+    explicit_smoothing(V, F, dt=0.99 * limit, steps=1)   # just below: accepted
+
+
+def test_explicit_and_implicit_agree_for_small_steps():
+    # both are first-order in dt towards exp(-t A^-1 W) V
+    V, F = _noisy_sphere()
+    t = 2e-3
+    diffs = []
+    for k in (4, 8):
+        Ue = explicit_smoothing(V, F, dt=t / k, steps=k)
+        Ui = implicit_smoothing(V, F, dt=t / k, steps=k)
+        diffs.append(np.abs(Ue - Ui).max())
+    moved = np.abs(implicit_smoothing(V, F, dt=t, steps=1) - V).max()
+    assert diffs[1] < 0.1 * moved
+    assert 1.7 < diffs[0] / diffs[1] < 2.3
+
+
+# -- implicit ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("dt", [1e-3, 1e-2, 1e-1])
+def test_implicit_shrinks_sphere_by_the_eigenvalue_factor(dt):
+    # the coordinates of a sphere are eigenfunctions with lambda ~= 2 / r^2,
+    # so each step divides the radius by 1 + 2 dt (erratum: A + dt W, not A - dt W)
+    V, F = ddg.icosphere(radius=1.0, subdivisions=3)
+    U = implicit_smoothing(V, F, dt=dt, steps=3)
+    r = np.linalg.norm(U, axis=1)
+    np.testing.assert_allclose(r, (1 + 2 * dt) ** -3, rtol=2e-3)
+
+
+def test_solver_matches_one_off_and_exposes_operators():
+    V, F = _noisy_sphere()
+    s = ImplicitSmoothingSolver(V, F, dt=1e-2)
+    np.testing.assert_allclose(s.step(V, steps=4), implicit_smoothing(V, F, dt=1e-2, steps=4),
+                               rtol=0, atol=1e-13)
+    np.testing.assert_allclose(s.step(s.step(V, steps=2), steps=2), s.step(V, steps=4),
+                               rtol=0, atol=1e-13)
+    assert s.dt == 1e-2 and s.laplacian == "cotan"
+    assert abs(s.W - ddg.cotan_laplacian(V, F)).max() == 0
+    np.testing.assert_allclose(s.A.diagonal(), ddg.vertex_areas(V, F), rtol=1e-15)
+    with pytest.raises(AttributeError):
+        s.dt = 2.0  # type: ignore[misc]
+    with pytest.raises(ValueError):
+        s.V[0, 0] = 1.0
+
+
+def test_given_operators_match_built_ones():
+    V, F = _noisy_sphere()
+    s0 = ImplicitSmoothingSolver(V, F, dt=1e-2)
+    s1 = ImplicitSmoothingSolver(V, F, dt=1e-2, W=ddg.cotan_laplacian(V, F), A=ddg.mass_matrix(V, F))
+    assert s1.laplacian == "given"
+    np.testing.assert_allclose(s0.step(V), s1.step(V), rtol=0, atol=1e-14)
+    with pytest.raises(ParameterError, match="diagonal"):
+        ImplicitSmoothingSolver(V, F, dt=1e-2, W=ddg.cotan_laplacian(V, F),
+                                A=ddg.mass_matrix(V, F, kind="consistent"))
+    with pytest.raises(ParameterError, match="both"):
+        ImplicitSmoothingSolver(V, F, dt=1e-2, W=ddg.cotan_laplacian(V, F))
+
+
+def test_implicit_scalar_field_keeps_its_integral():
+    # 1^T A u is conserved by (A + dt W) u1 = A u0 since W 1 = 0
+    V, F = _noisy_sphere()
+    u = np.random.default_rng(3).normal(size=len(V))
+    s = ImplicitSmoothingSolver(V, F, dt=0.05)
+    a = s.A.diagonal()
+    assert a @ s.step(u, steps=5) == pytest.approx(a @ u, rel=1e-12, abs=1e-12)
+
+
+def test_uniform_laplacian_smoothing_of_flat_grid_stays_flat():
+    V, F = ddg.grid(6, 6)
+    U = implicit_smoothing(V, F, dt=0.5, steps=3, laplacian="uniform")
+    np.testing.assert_allclose(U[:, 2], 0.0, atol=0)
+
+
+@pytest.mark.parametrize("method", ["explicit", "implicit", "mcf"])
+def test_preserve_volume(method):
+    V, F = _noisy_sphere()
+    vol0 = enclosed_volume(V, F)
+    if method == "explicit":
+        U = explicit_smoothing(V, F, dt=1e-3, steps=5, preserve_volume=True)
+    elif method == "implicit":
+        U = implicit_smoothing(V, F, dt=1e-2, steps=5, preserve_volume=True)
+    else:
+        U = mean_curvature_flow(V, F, dt=1e-2, steps=5, preserve_volume=True)
+    assert enclosed_volume(U, F) == pytest.approx(vol0, rel=1e-12)
+    assert _roughness(U, F) < _roughness(V, F)
+
+
+def test_preserve_volume_on_open_mesh_names_an_edge():
+    V, F = ddg.grid(4, 4)
+    with pytest.raises(MeshError, match="closed mesh.*edge") as info:
+        implicit_smoothing(V, F, dt=1e-2, preserve_volume=True)
+    assert info.value.edge is not None
+
+
+def test_enclosed_volume_of_sphere():
+    # an inscribed polyhedron: always a little less than the ball
+    V, F = ddg.icosphere(radius=2.0, subdivisions=4)
+    vol = enclosed_volume(V, F)
+    assert 0.997 * (4 / 3 * np.pi * 8) < vol < 4 / 3 * np.pi * 8
+    assert enclosed_volume(V, F[:, ::-1]) == pytest.approx(-vol, rel=1e-14)
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), scale=st.floats(0.1, 10.0))
+def test_implicit_smoothing_commutes_with_rigid_motion_and_scaling(seed, scale):
+    # W is scale-invariant and A scales by s^2, so dt must scale by s^2
+    V, F = _noisy_sphere(sub=1)
+    rng = np.random.default_rng(seed)
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    t = rng.normal(size=3)
+    U0 = implicit_smoothing(V, F, dt=1e-2, steps=2)
+    U1 = implicit_smoothing(scale * V @ Q.T + t, F, dt=1e-2 * scale**2, steps=2)
+    np.testing.assert_allclose(U1, scale * U0 @ Q.T + t, rtol=0, atol=1e-10 * scale)
+
+
+# -- mean-curvature flow -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("conformalized", [False, True])
+def test_mcf_sphere_radius_follows_the_closed_form(conformalized):
+    # r(t)^2 = 1 - 4 t; backward Euler is first order, so dt = 2e-3 lands within 0.5 %
+    V, F = ddg.icosphere(radius=1.0, subdivisions=3)
+    U = mean_curvature_flow(V, F, dt=2e-3, steps=25, conformalized=conformalized)
+    assert np.linalg.norm(U, axis=1).mean() == pytest.approx(np.sqrt(1 - 4 * 0.05), rel=5e-3)
+
+
+def test_mcf_differs_from_fixed_operator_smoothing():
+    V, F = ddg.torus(major=2.0, minor=0.7, n_major=24, n_minor=12)
+    a = mean_curvature_flow(V, F, dt=0.05, steps=3)
+    b = implicit_smoothing(V, F, dt=0.05, steps=3)
+    c = mean_curvature_flow(V, F, dt=0.05, steps=1)
+    np.testing.assert_allclose(c, implicit_smoothing(V, F, dt=0.05, steps=1), rtol=0, atol=1e-12)
+    assert np.abs(a - b).max() > 1e-4
+
+
+# -- fairing -----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("w", [1.0, 10.0, 100.0])
+def test_fairing_scales_a_sphere_by_w_over_w_plus_lambda_squared(w):
+    V, F = ddg.icosphere(radius=1.0, subdivisions=3)
+    U = fairing(V, F, weight=w)
+    np.testing.assert_allclose(np.linalg.norm(U, axis=1), w / (w + 4.0), rtol=3e-3)
+
+
+def test_fairing_solver_matches_one_off_and_minimises_energy(rng):
+    V, F = _noisy_sphere()
+    s = FairingSolver(V, F, weight=5.0)
+    U = fairing(V, F, weight=5.0)
+    np.testing.assert_allclose(s.solve(V), U, rtol=0, atol=1e-13)
+    W, A = s.W, s.A
+    Ainv = 1 / A.diagonal()
+
+    def energy(X):
+        LX = W @ X
+        return float(np.sum(LX * (Ainv[:, None] * LX)) + 5.0 * np.sum((X - V) * (A @ (X - V))))
+
+    e0 = energy(U)
+    for _ in range(3):
+        assert energy(U + 1e-3 * rng.normal(size=U.shape)) > e0
+
+
+def test_fairing_reduces_noise():
+    V, F = _noisy_sphere()
+    assert _roughness(fairing(V, F, weight=50.0), F) < 0.5 * _roughness(V, F)
+
+
+def test_constrained_fairing_leaves_a_plane_in_place():
+    # linear precision of the cotan W: on a planar, irregular (jittered) mesh the
+    # coordinates are discrete harmonic inside, so a region 2+ rings from the border
+    # is already biharmonic and nothing moves
+    V, F = ddg.grid(13, 13, jitter=0.3, seed=4)
+    Q, _ = np.linalg.qr(np.random.default_rng(2).normal(size=(3, 3)))
+    V = V @ Q.T                                       # a tilted plane
+    c = V.mean(axis=0)
+    region = np.linalg.norm(V - c, axis=1) < 0.3 * np.ptp(V, axis=0).max()
+    U = constrained_fairing(V, F, region=region)
+    np.testing.assert_allclose(U, V, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(U[~region], V[~region])
+    # the umbrella operator has no linear precision on an irregular mesh
+    Uu = constrained_fairing(V, F, region=region, laplacian="uniform")
+    assert np.abs(Uu - V).max() > 1e-4
+
+
+def test_constrained_fairing_removes_a_bump():
+    V, F = ddg.grid(11, 11)
+    region = np.linalg.norm(V - V.mean(axis=0), axis=1) < 0.3 * np.ptp(V[:, 0])
+    V[region, 2] = 0.1
+    U = constrained_fairing(V, F, region=region)
+    np.testing.assert_allclose(U[:, 2], 0.0, rtol=0, atol=1e-14)
+
+
+def test_constrained_fairing_with_fixed_indices_equals_region():
+    V, F = _noisy_sphere()
+    region = V[:, 2] > 0.5
+    a = constrained_fairing(V, F, region=region)
+    b = constrained_fairing(V, F, fixed=np.flatnonzero(~region))
+    np.testing.assert_allclose(a, b, rtol=0, atol=1e-14)
+    assert _roughness(a, F) < _roughness(V, F)
+
+
+def test_constrained_fairing_errors():
+    V, F = ddg.grid(4, 4)
+    with pytest.raises(ParameterError, match="exactly one"):
+        constrained_fairing(V, F)
+    with pytest.raises(ParameterError, match="region"):
+        constrained_fairing(V, F, region=np.ones(3, dtype=bool))
+    with pytest.raises(ParameterError, match="every vertex"):
+        constrained_fairing(V, F, region=np.ones(len(V), dtype=bool))
+    with pytest.raises(ParameterError, match="vertex 99"):
+        constrained_fairing(V, F, fixed=[99])
+
+
+# -- bad arguments -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "call, name",
+    [
+        (lambda V, F: explicit_smoothing(V, F, dt=-1.0), "dt"),
+        (lambda V, F: explicit_smoothing(V, F, dt=1e-3, steps=0), "steps"),
+        (lambda V, F: implicit_smoothing(V, F, dt=0.0), "dt"),
+        (lambda V, F: implicit_smoothing(V, F, dt=1e-3, steps=0), "steps"),
+        (lambda V, F: implicit_smoothing(V, F, dt=1e-3, laplacian="graph"), "laplacian"),
+        (lambda V, F: mean_curvature_flow(V, F, dt=-1e-3), "dt"),
+        (lambda V, F: fairing(V, F, weight=-1.0), "weight"),
+        (lambda V, F: ImplicitSmoothingSolver(V, F, dt=1e-3).step(V[:3]), "U"),
+    ],
+)
+def test_bad_arguments_name_the_parameter(call, name):
+    V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    with pytest.raises(ParameterError, match=f"`{name}`") as info:
+        call(V, F)
+    assert info.value.parameter == name

@@ -1,0 +1,132 @@
+"""``ddgkit render MESH -o out.png``: a PNG picture of a mesh, optionally coloured by a field.
+
+The field is either one that ddgkit computes (``--field``, see
+:data:`ddgkit.commands.view.FIELD_SOURCES`) or an array saved with
+``numpy.save`` (``--values FILE.npy``, one value per vertex or per face).
+Rendering uses only NumPy (:func:`ddgkit.render.render_mesh`).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..errors import ParameterError
+from ..render.camera import VIEWS
+from ..render.colormaps import COLORMAPS
+from .view import FIELD_SOURCES, _parse_limits, default_fields, load_mesh, load_values
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``render`` subcommand.
+
+    Parameters
+    ----------
+    subparsers : argparse subparsers action
+        From ``ArgumentParser.add_subparsers``.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> import argparse
+    >>> p = argparse.ArgumentParser(); register(p.add_subparsers())
+    >>> p.parse_args(["render", "spot", "-o", "s.png", "--views", "front", "iso"]).views
+    ['front', 'iso']
+    """
+    p = subparsers.add_parser(
+        "render",
+        help="render a mesh (optionally coloured by a field) to a PNG image",
+        description="Render MESH to a PNG with a software z-buffer (no GPU or display needed).",
+    )
+    p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl) or 'spot'")
+    p.add_argument("-o", "--output", required=True, help="output .png file")
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--field", choices=list(FIELD_SOURCES), help="a field ddgkit computes")
+    src.add_argument("--values", metavar="FILE.npy",
+                     help="per-vertex or per-face values saved with numpy.save")
+    p.add_argument("--per", choices=("auto", "vertex", "face"), default="auto",
+                   help="where --values lives (default: by its length)")
+    p.add_argument("--views", nargs="+", default=["front"], choices=list(VIEWS),
+                   help="views to tile into one image (default: front)")
+    p.add_argument("--cmap", choices=list(COLORMAPS), help="colour map")
+    p.add_argument("--limits", default="robust",
+                   help="colour limits: 'robust' (2-98 percentile, default), 'minmax' or LO,HI "
+                   "(write --limits=LO,HI when LO is negative)")
+    p.add_argument("--diverging", action="store_true", help="centre the limits on zero")
+    p.add_argument("--isolines", type=int, metavar="K", help="draw K isolines")
+    p.add_argument("--wireframe", action="store_true", help="draw triangle edges")
+    p.add_argument("--width", type=int, default=1024)
+    p.add_argument("--height", type=int, default=768)
+    p.add_argument("--supersample", type=int, default=2, help="anti-aliasing factor (1 = off)")
+    p.add_argument("--label", help="colour-bar caption (default: the field's name and units)")
+    p.add_argument("--background", default="white",
+                   choices=("white", "black", "transparent"))
+    p.add_argument("--no-colorbar", action="store_true", help="leave out the colour bar")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``ddgkit render``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of the ``render`` subcommand.
+
+    Returns
+    -------
+    int
+        0 on success.
+
+    Raises
+    ------
+    DDGError
+        On a bad mesh, unavailable field, values file or option.
+
+    Examples
+    --------
+    >>> import argparse, os, tempfile
+    >>> p = argparse.ArgumentParser(); register(p.add_subparsers())
+    >>> out = os.path.join(tempfile.mkdtemp(), "spot.png")
+    >>> run(p.parse_args(["render", "spot", "-o", out, "--width", "96", "--height", "64"]))
+    ... # doctest: +ELLIPSIS
+    wrote ...spot.png
+    0
+    """
+    from ..render.raster import render_mesh_png
+
+    V, F = load_mesh(args.mesh)
+    scalars, per, label = None, "vertex", args.label or ""
+    if args.field is not None:
+        notes: list[str] = []
+        fields = default_fields(V, F, [args.field], errors=notes)
+        if args.field not in fields:
+            why = f" ({notes[0]})" if notes else " (not available in this build)"
+            raise ParameterError(f"cannot compute field {args.field!r}{why}", parameter="field")
+        scalars, default_label = fields[args.field]
+        label = args.label or default_label
+    elif args.values is not None:
+        name, scalars = load_values(
+            f"{Path(args.values).stem}={args.values}",
+            {"vertices": V.shape[0], "faces": F.shape[0]},
+        )
+        label = args.label or name
+        if args.per == "auto":
+            per = "vertex" if scalars.shape[0] == V.shape[0] else "face"
+        else:
+            per = args.per
+    out = render_mesh_png(
+        args.output, V, F, scalars, per=per, cmap=args.cmap,
+        limits=_parse_limits(args.limits) if scalars is not None else None,
+        diverging=args.diverging, isolines=args.isolines, wireframe=args.wireframe,
+        views=tuple(args.views), width=args.width, height=args.height,
+        supersample=args.supersample, label=label, background=args.background,
+        colorbar=None if not args.no_colorbar else False,
+    )
+    print(f"wrote {out}")
+    return 0

@@ -1,0 +1,286 @@
+"""``ddgkit view MESH``: write an interactive viewer page of a mesh and its fields.
+
+The fields come from :func:`default_fields`, which asks the public API for
+every per-vertex quantity it can compute (curvatures, ...) through the table
+:data:`FIELD_SOURCES`; extend that table to add fields to the viewer and to
+``ddgkit render --field``. Arrays saved with ``numpy.save`` can be added with
+``--values NAME=FILE.npy``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._typing import FloatArray, IndexArray
+from ..errors import DDGError, FileFormatError, ParameterError
+
+__all__ = ["FIELD_SOURCES", "default_fields", "load_mesh", "load_values", "register", "run"]
+
+
+def _api(name: str) -> Callable[..., Any] | None:
+    """A public ddgkit function by name, or None while it does not exist yet."""
+    import ddgkit
+
+    return getattr(ddgkit, name, None)
+
+
+def _call(name: str, *args: Any, **kwargs: Any) -> Any:
+    fn = _api(name)
+    return None if fn is None else fn(*args, **kwargs)
+
+
+def _principal(V: FloatArray, F: IndexArray, memo: dict[str, Any], which: int) -> Any:
+    if "principal" not in memo:
+        memo["principal"] = _call("principal_curvatures", V, F)
+    pc = memo["principal"]
+    return None if pc is None else pc[which]
+
+
+#: name -> (colour-bar label, function (V, F, memo) -> (n,) array or None when
+#: the quantity is not available in this build). ``memo`` lets sources share
+#: one computation (both principal curvatures come from one call).
+FIELD_SOURCES: dict[str, tuple[str, Callable[[FloatArray, IndexArray, dict[str, Any]], Any]]] = {
+    "gaussian curvature": (
+        "K (1/length^2)", lambda V, F, memo: _call("gaussian_curvature", V, F)),
+    "mean curvature": (
+        "H (1/length)", lambda V, F, memo: _call("mean_curvature", V, F)),
+    "k1": ("k1 (1/length)", lambda V, F, memo: _principal(V, F, memo, 0)),
+    "k2": ("k2 (1/length)", lambda V, F, memo: _principal(V, F, memo, 1)),
+}
+
+
+def default_fields(
+    V: FloatArray,
+    F: IndexArray,
+    names: Sequence[str] | None = None,
+    *,
+    errors: list[str] | None = None,
+) -> dict[str, tuple[FloatArray, str]]:
+    """Per-vertex fields the public API can compute on a mesh, by name.
+
+    Parameters
+    ----------
+    V : (n, 3) numpy.ndarray of float
+        Vertex positions.
+    F : (m, 3) numpy.ndarray of int
+        Triangles.
+    names : sequence of str, optional
+        Compute only these (names of :data:`FIELD_SOURCES`); default all.
+    errors : list of str, optional
+        If given, a message is appended for each field whose computation
+        raised a :class:`~ddgkit.errors.DDGError` (the field is left out).
+
+    Returns
+    -------
+    fields : dict of str to ((n,) numpy.ndarray, str)
+        Values and colour-bar label of each available field, in table order.
+        Quantities that this build of ddgkit does not provide are left out.
+
+    Raises
+    ------
+    ParameterError
+        If ``names`` holds a name that is not in :data:`FIELD_SOURCES`.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(1.0, 1)
+    >>> fields = default_fields(V, F)
+    >>> all(v.shape == (len(V),) for v, _ in fields.values())
+    True
+    """
+    wanted = list(FIELD_SOURCES) if names is None else list(names)
+    unknown = [w for w in wanted if w not in FIELD_SOURCES]
+    if unknown:
+        opts = ", ".join(repr(k) for k in FIELD_SOURCES)
+        raise ParameterError(f"unknown field {unknown[0]!r}; available: {opts}",
+                             parameter="field")
+    memo: dict[str, Any] = {}
+    out: dict[str, tuple[FloatArray, str]] = {}
+    for name in wanted:
+        label, source = FIELD_SOURCES[name]
+        try:
+            values = source(V, F, memo)
+        except DDGError as exc:
+            if errors is not None:
+                errors.append(f"{name}: {exc}")
+            continue
+        if values is None:
+            continue
+        values = np.asarray(values, dtype=np.float64)
+        if values.shape == (V.shape[0],):
+            out[name] = (values, label)
+    return out
+
+
+def load_mesh(path: str) -> tuple[FloatArray, IndexArray]:
+    """Read a mesh file (``ddgkit.read_mesh`` when available) or the built-in ``spot``.
+
+    Parameters
+    ----------
+    path : str
+        A mesh file, or ``"spot"`` for the bundled spot mesh.
+
+    Returns
+    -------
+    V : (n, 3) numpy.ndarray of float
+    F : (m, 3) numpy.ndarray of int
+
+    Raises
+    ------
+    FileFormatError
+        If the format is not supported or the file is malformed.
+    OSError
+        If the file cannot be read.
+
+    Examples
+    --------
+    >>> V, F = load_mesh("spot")
+    >>> V.shape[1], F.shape[1]
+    (3, 3)
+    """
+    if path == "spot":
+        loader = _api("load_spot")
+        if loader is not None:
+            out = loader()
+            return out[0], out[1]
+        path = str(Path(__file__).resolve().parents[1] / "datasets" / "spot.obj")
+    reader = _api("read_mesh")
+    if reader is not None:
+        return reader(path)
+    suffix = Path(path).suffix.lower().lstrip(".")
+    if not Path(path).is_file():
+        raise FileNotFoundError(f"no such file: {path}")
+    try:  # until ddgkit.read_mesh exists: the per-format readers of ddgkit.io
+        module = importlib.import_module(f"ddgkit.io.{suffix}")
+        read = getattr(module, f"read_{suffix}")
+    except (ImportError, AttributeError):
+        raise FileFormatError(f"{path}: unsupported mesh format {suffix!r}", path=path) from None
+    return read(path)
+
+
+def load_values(spec: str, sizes: Mapping[str, int]) -> tuple[str, FloatArray]:
+    """Parse ``NAME=FILE.npy`` and load the array, checking its length against ``sizes``."""
+    name, sep, file = spec.partition("=")
+    if not sep or not name or not file:
+        raise ParameterError(f"--values expects NAME=FILE.npy, got {spec!r}", parameter="values")
+    try:
+        a = np.load(file, allow_pickle=False)
+    except ValueError as exc:
+        raise FileFormatError(f"{file}: not a NumPy .npy array ({exc})", path=file) from None
+    a = np.asarray(a)
+    if a.ndim != 1 or a.shape[0] not in sizes.values() or a.dtype.kind not in "biuf":
+        want = " or ".join(f"{v} ({k})" for k, v in sizes.items())
+        raise ParameterError(
+            f"--values {name}: {file} must be a 1-D numeric array of length {want}; "
+            f"got shape {a.shape}", parameter="values")
+    return name, a.astype(np.float64)
+
+
+def _parse_limits(text: str | None) -> None | str | tuple[float, float]:
+    if text is None or text == "minmax":
+        return None
+    if text == "robust":
+        return "robust"
+    try:
+        lo, hi = (float(x) for x in text.split(","))
+    except ValueError:
+        raise ParameterError(
+            f"--limits must be 'robust', 'minmax' or LO,HI; got {text!r}", parameter="limits"
+        ) from None
+    return lo, hi
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``view`` subcommand.
+
+    Parameters
+    ----------
+    subparsers : argparse subparsers action
+        From ``ArgumentParser.add_subparsers``.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> import argparse
+    >>> p = argparse.ArgumentParser(); register(p.add_subparsers())
+    >>> p.parse_args(["view", "spot", "-o", "s.html"]).output
+    's.html'
+    """
+    p = subparsers.add_parser(
+        "view",
+        help="write an interactive 3-D viewer page (one self-contained HTML file)",
+        description="Write one HTML file (no network needed) showing MESH coloured by each "
+        "computed field, with orbit, zoom, a field selector, colour bar and isolines.",
+    )
+    p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl) or 'spot'")
+    p.add_argument("-o", "--output", help="output .html file (default: MESH stem + '.html')")
+    p.add_argument("--field", action="append", metavar="NAME",
+                   help=f"computed field to include (repeatable; default all of: "
+                   f"{', '.join(FIELD_SOURCES)})")
+    p.add_argument("--values", action="append", default=[], metavar="NAME=FILE.npy",
+                   help="add a per-vertex field from a .npy file (repeatable)")
+    p.add_argument("--title", help="page title (default: the mesh file name)")
+    p.add_argument("--isolines", type=int, default=10, metavar="K",
+                   help="number of isolines when switched on (default 10)")
+    p.add_argument("--limits", default="robust",
+                   help="colour limits: 'robust' (2-98 percentile, default), 'minmax' or LO,HI "
+                   "(write --limits=LO,HI when LO is negative)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``ddgkit view``: load the mesh, compute fields, write the page.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of the ``view`` subcommand.
+
+    Returns
+    -------
+    int
+        0 on success.
+
+    Raises
+    ------
+    DDGError
+        On a bad mesh, field name or values file.
+
+    Examples
+    --------
+    >>> import argparse, os, tempfile
+    >>> p = argparse.ArgumentParser(); register(p.add_subparsers())
+    >>> out = os.path.join(tempfile.mkdtemp(), "spot.html")
+    >>> run(p.parse_args(["view", "spot", "-o", out]))  # doctest: +ELLIPSIS
+    wrote ...spot.html
+    0
+    """
+    from ..render.viewer import write_viewer
+
+    V, F = load_mesh(args.mesh)
+    notes: list[str] = []
+    computed = default_fields(V, F, args.field, errors=notes)
+    for note in notes:
+        print(f"ddgkit view: skipped {note}", file=sys.stderr)
+    fields = {name: values for name, (values, _) in computed.items()}
+    labels = {name: label for name, (_, label) in computed.items()}
+    for spec in args.values:
+        name, values = load_values(spec, {"vertices": V.shape[0]})
+        fields[name] = values
+    out = Path(args.output) if args.output else Path(Path(args.mesh).stem + ".html")
+    title = args.title or Path(args.mesh).name
+    write_viewer(out, V, F, fields, title=title, labels=labels, isolines=args.isolines,
+                 limits=_parse_limits(args.limits))
+    print(f"wrote {out}")
+    return 0

@@ -169,10 +169,11 @@ def edge_face_adjacency(F: ArrayLike, *, n_vertices: int) -> IndexArray:
     -------
     EF : (e, 2) numpy.ndarray of int64
         ``EF[e, 0]`` is the face that traverses edge ``e`` from low to high
-        (it has the edge on its left), ``EF[e, 1]`` the face that traverses it
+        (it lies on the left of the edge oriented low to high, seen from the
+        side its normal points to), ``EF[e, 1]`` the face that traverses it
         from high to low; ``-1`` where there is none (a boundary edge, or an
         inconsistently oriented pair). On a non-manifold edge (more than two
-        faces) the first face in each direction is kept; use
+        faces) the lowest-numbered face in each direction is kept; use
         :func:`ddgkit.check_manifold` to find such edges.
 
     Raises
@@ -192,8 +193,11 @@ def edge_face_adjacency(F: ArrayLike, *, n_vertices: int) -> IndexArray:
     faces = np.repeat(np.arange(Ff.shape[0], dtype=np.int64), 3)
     e = t.FE.ravel()
     side = (t.FE_sign.ravel() < 0).astype(np.int64)
-    # reversed assignment so that the first occurrence wins
-    EF[e[::-1], side[::-1]] = faces[::-1]
+    # keep the lowest-numbered face for each (edge, direction); NumPy does not
+    # specify which of several duplicate fancy-index assignments wins, so pick
+    # the first occurrence explicitly
+    key, first = np.unique(e * 2 + side, return_index=True)
+    EF[key // 2, key % 2] = faces[first]
     return EF
 
 

@@ -136,7 +136,7 @@ def _parse_off(data: bytes, path: str, triangulate: bool) -> tuple[FloatArray, I
         if not queue:
             li += 1
             if li >= lines.size:
-                fail(path, "the file ends inside the OFF header", line=text.lineno(len(data)))
+                text.fail_line(int(lines[-1]), "the file ends inside the OFF header")
             queue = text.line_tokens(int(lines[li]))
 
     dim = 3

@@ -327,14 +327,15 @@ def _fail_at(where: Where, row: int, text: str, **fields: object) -> None:
 
 
 def _as_indices(values: np.ndarray, code: str, report: Callable[[int, str], None]) -> np.ndarray:
-    if code[0] == "f":
+    if values.dtype.kind == "f":  # float-typed indices, and every ASCII value
         whole = np.isfinite(values) & (np.floor(values) == values)
         if not whole.all():
             i = int(np.flatnonzero(~whole)[0])
-            report(i, f"vertex index {values[i]!r} is not a whole number")
-    if code == "u4":  # a restart written as unsigned -1
-        values = np.where(values == 0xFFFFFFFF, -1, values)
-    return values.astype(np.int64)
+            report(i, f"vertex index {float(values[i])!r} is not a whole number")
+    out = values.astype(np.int64)
+    if code == "u4":  # a strip restart written as unsigned -1
+        out[out == 0xFFFFFFFF] = -1
+    return out
 
 
 # -- ASCII body ------------------------------------------------------------------------
@@ -392,7 +393,7 @@ class _AsciiBody:
                 bad = np.flatnonzero((n < 0) | (np.floor(n) != n))
                 if bad.size:
                     r = int(bad[0])
-                    tok.fail_token(int(g[r]), f"list length {n[r]!r} of {p.name!r} is not a "
+                    tok.fail_token(int(g[r]), f"list length {float(n[r])!r} of {p.name!r} is not a "
                                    "non-negative integer")
                 n = n.astype(np.int64)
                 where_prop.append((g + 1, n))

@@ -1,0 +1,185 @@
+"""Tests for ddgkit.io.obj (SCOPE S1)."""
+
+import numpy as np
+import pytest
+
+from ddgkit.errors import FileFormatError, MeshError
+from ddgkit.io import read_obj, write_obj
+from ddgkit.shapes import icosphere, torus
+
+TRI_V = [[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]
+
+
+def put(tmp_path, text, name="m.obj"):
+    p = tmp_path / name
+    p.write_bytes(text.encode("latin-1") if isinstance(text, str) else text)
+    return p
+
+
+# -- by hand ---------------------------------------------------------------------
+
+
+def test_single_triangle(tmp_path):
+    V, F = read_obj(put(tmp_path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"))
+    assert V.dtype == np.float64 and F.dtype == np.int64
+    assert V.flags.c_contiguous and F.flags.c_contiguous
+    np.testing.assert_array_equal(V, TRI_V)
+    np.testing.assert_array_equal(F, [[0, 1, 2]])
+
+
+@pytest.mark.parametrize("corner", ["{i}", "{i}/{i}", "{i}//{i}", "{i}/{i}/{i}", "{i}/7/9"])
+def test_face_corner_forms(tmp_path, corner):
+    face = " ".join(corner.format(i=i) for i in (3, 1, 2))
+    V, F = read_obj(put(tmp_path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf " + face))
+    np.testing.assert_array_equal(F, [[2, 0, 1]])
+
+
+def test_mixed_corner_forms_in_one_file(tmp_path):
+    src = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1/1/1 2//2 3\nf 2/5 4/6/1 3//9\n"
+    _, F = read_obj(put(tmp_path, src))
+    np.testing.assert_array_equal(F, [[0, 1, 2], [1, 3, 2]])
+
+
+def test_negative_indices_count_back_from_the_latest_vertex(tmp_path):
+    # -1 is the last vertex defined *before* the face, not the last in the file
+    src = ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n"
+           "v 5 0 0\nv 0 5 0\nf -5/1 -2//1 -1/1/1\n")
+    V, F = read_obj(put(tmp_path, src))
+    assert V.shape == (5, 3)
+    np.testing.assert_array_equal(F, [[0, 1, 2], [0, 3, 4]])
+
+
+def test_other_statements_are_ignored(tmp_path):
+    src = """# header comment
+mtllib cube.mtl
+o thing
+g group1 group2
+s 1
+usemtl red
+v 0 0 0
+vt 0.5 0.5
+vn 0 0 1
+vp 0.1 0.2
+v 1 0 0 # trailing comment
+v 0 1 0
+l 1 2
+p 1
+f 1 2 3   # comment after a face
+"""
+    V, F = read_obj(put(tmp_path, src))
+    np.testing.assert_array_equal(V, TRI_V)
+    np.testing.assert_array_equal(F, [[0, 1, 2]])
+
+
+def test_w_and_colour_columns_are_ignored(tmp_path):
+    src = "v 0 0 0 1\nv 1 0 0 0.2 0.3 0.4\nv 0 1 0 0.5 0.5 0.5 1.0\nf 1 2 3\n"
+    V, _ = read_obj(put(tmp_path, src))
+    np.testing.assert_array_equal(V, TRI_V)
+
+
+def test_line_continuation(tmp_path):
+    src = "v 0 \\\n 0 0\nv 1 0 0\nv 0 1 0\nf 1 \\\n2 \\\n 3\nv 1 1\n"
+    with pytest.raises(FileFormatError, match=r"m\.obj:8: .*3 coordinates, found 2"):
+        # the error after two continuations still names the physical line
+        read_obj(put(tmp_path, src))
+    V, F = read_obj(put(tmp_path, src.replace("v 1 1\n", "v 1 1 1\n")))
+    np.testing.assert_array_equal(V[:3], TRI_V)
+    np.testing.assert_array_equal(F, [[0, 1, 2]])
+
+
+def test_indented_lines_and_blank_lines(tmp_path):
+    src = "\n\n   v 0 0 0\n" + " " * 40 + "v 1 0 0\n\t v 0 1 0\n\n\n  f 1 2 3\n\n"
+    V, F = read_obj(put(tmp_path, src))
+    np.testing.assert_array_equal(V, TRI_V)
+    np.testing.assert_array_equal(F, [[0, 1, 2]])
+
+
+def test_number_formats(tmp_path):
+    src = "v 1e3 -2.5E-1 +.5\nv 5. -0 1E+2\nv 0.1 0.30000000000000004 5e-324\nf 1 2 3"
+    V, _ = read_obj(put(tmp_path, src))
+    assert V.tolist() == [[1000.0, -0.25, 0.5], [5.0, -0.0, 100.0],
+                          [0.1, 0.30000000000000004, 5e-324]]
+
+
+def test_empty_and_point_only_files(tmp_path):
+    V, F = read_obj(put(tmp_path, "# nothing\n"))
+    assert V.shape == (0, 3) and F.shape == (0, 3)
+    V, F = read_obj(put(tmp_path, "v 1 2 3\n"))
+    assert V.shape == (1, 3) and F.shape == (0, 3)
+
+
+def test_polygons_need_triangulate(tmp_path):
+    src = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 2 3 4\nf 2 5 3 4 1\n"
+    p = put(tmp_path, src)
+    with pytest.raises(FileFormatError, match=r"m\.obj:7: face 1 has 4 corners.*triangulate=True"):
+        read_obj(p)
+    _, F = read_obj(p, triangulate=True)
+    np.testing.assert_array_equal(
+        F, [[0, 1, 2], [0, 1, 2], [0, 2, 3], [1, 4, 2], [1, 2, 3], [1, 3, 0]])
+
+
+def test_merge_vertices(tmp_path):
+    src = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 4 6 5\n"
+    V, F = read_obj(put(tmp_path, src), merge_vertices=True)
+    np.testing.assert_array_equal(V, [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]])
+    np.testing.assert_array_equal(F, [[0, 1, 2], [1, 3, 2]])
+
+
+# -- round trip ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("shape", ["icosphere", "torus"])
+def test_round_trip_is_exact(tmp_path, shape):
+    V, F = icosphere(1.0, 2) if shape == "icosphere" else torus(2.0, 0.7, 12, 6)
+    V = V * np.pi  # digits that need all 17 significant places
+    write_obj(tmp_path / "rt.obj", V, F)
+    V2, F2 = read_obj(tmp_path / "rt.obj")
+    assert np.array_equal(V, V2) and np.array_equal(F, F2)
+
+
+def test_writer_validates(tmp_path):
+    with pytest.raises(MeshError, match="face 0 refers to vertex 3"):
+        write_obj(tmp_path / "x.obj", TRI_V, [[0, 1, 3]])
+    with pytest.raises(MeshError, match="row 1 is not finite"):
+        write_obj(tmp_path / "x.obj", [[0, 0, 0], [np.nan, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+
+
+# -- errors name the line --------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "body, pattern",
+    [
+        ("v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3", r"m\.obj:2: a 'v' line needs 3 coordinates, found 2"),
+        ("v 0 0 0\nv 1 0 0\nv 0 x 0\nf 1 2 3", r"m\.obj:3: coordinate 'x' is not a number"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1,5 0\nf 1 2 3", r"m\.obj:3: coordinate '1,5' is not a number"),
+        ("v 0 0 0\nv 1 0 0\nv 0 - 0\nf 1 2 3", r"m\.obj:3: coordinate '-' is not a number"),
+        ("v 0 0 0\nv 1 0 0\nv 0 0 -\nf 1 2 3", r"m\.obj:3: coordinate '-' is not a number"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0 \nf 1 2 3x", r"m\.obj:4: vertex index '3x' is not an integer"),
+        ("v 0 0 0\nv 1 0 0\nv 0 nan 0\nf 1 2 3", r"m\.obj:3: vertex 2 has a non-finite"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 1e999\nf 1 2 3", r"m\.obj:3: vertex 2 has a non-finite"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0", r"m\.obj:4: face 0 refers to vertex 0.*start at 1"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 3\nf 1 2 4",
+         r"m\.obj:6: face 1 refers to vertex 4, but the file has 3 vertices"),
+        ("v 0 0 0\nv 1 0 0\nf -1 -2 -3\nv 0 1 0",
+         r"m\.obj:3: face 0 refers to vertex -3, but only 2 vertices are defined before it"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2", r"m\.obj:4: face 0 has 2 corners"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf\n", r"m\.obj:4: face 0 has 0 corners"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf /1 2 3", r"m\.obj:4: face corner '/1' has no vertex"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 1.5", r"m\.obj:4: vertex index '1.5' is not an int"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 \xe9", r"m\.obj:4: vertex index '\xe9' is not an int"),
+    ],
+)
+def test_errors_name_the_line(tmp_path, body, pattern):
+    with pytest.raises(FileFormatError, match=pattern) as info:
+        read_obj(put(tmp_path, body))
+    err = info.value
+    assert err.path == str(tmp_path / "m.obj")
+    assert err.line == int(pattern.split(":")[1])
+    assert str(err).startswith(f"{err.path}:{err.line}: ")
+
+
+def test_face_and_vertex_fields(tmp_path):
+    with pytest.raises(FileFormatError) as info:
+        read_obj(put(tmp_path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 3 2 9\n"))
+    assert (info.value.face, info.value.vertex, info.value.line) == (1, 9, 5)

@@ -99,7 +99,8 @@ def test_small_manifolds(F):
 
 
 def test_three_faces_on_an_edge_names_the_edge():
-    with pytest.raises(NonManifoldError, match=r"edge 0 \[0, 1\] is shared by 3 faces \[0, 1, 2\]") as ei:
+    msg = r"edge 0 \[0, 1\] is shared by 3 faces \[0, 1, 2\]"
+    with pytest.raises(NonManifoldError, match=msg) as ei:
         check_manifold(THREE_ON_EDGE, n_vertices=5)
     assert ei.value.edge == 0
     assert not is_manifold(THREE_ON_EDGE, n_vertices=5)
@@ -257,7 +258,8 @@ def test_coincident_vertices_make_a_zero_area_face():
 def test_faces_folded_onto_each_other_name_the_edge():
     # (0, 1, 2) and (0, 1, 3) lie on the same side of edge (0, 1) in one plane
     V = np.array([[0.0, 0, 0], [1, 0, 0], [0.3, 1, 0], [0.6, 0.5, 0]])
-    with pytest.raises(DegenerateError, match=r"faces 0 and 1 fold onto each other across edge 0 \[0, 1\]") as ei:
+    msg = r"faces 0 and 1 fold onto each other across edge 0 \[0, 1\]"
+    with pytest.raises(DegenerateError, match=msg) as ei:
         check_immersion(V, [[0, 1, 2], [1, 0, 3]])
     assert ei.value.edge == 0 and ei.value.face == 0
 

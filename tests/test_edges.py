@@ -156,7 +156,8 @@ def test_relabelling_maps_edges(seed):
 
 
 @pytest.mark.parametrize(
-    "fn", [edge_topology, edges, face_edges, edge_face_adjacency, boundary_edges, boundary_vertex_mask]
+    "fn",
+    [edge_topology, edges, face_edges, edge_face_adjacency, boundary_edges, boundary_vertex_mask],
 )
 def test_errors_name_the_face_and_vertex(fn):
     with pytest.raises(MeshError, match=r"face 1 refers to vertex 4") as ei:

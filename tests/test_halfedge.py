@@ -33,7 +33,8 @@ def ring(r: VertexRings, i: int) -> list[int]:
 
 def directed_edges(F) -> set[tuple[int, int]]:
     F = np.asarray(F)
-    return {(int(a), int(b)) for a, b in zip(F.ravel(), np.roll(F, -1, axis=1).ravel())}
+    tails, heads = F.ravel(), np.roll(F, -1, axis=1).ravel()
+    return {(int(a), int(b)) for a, b in zip(tails, heads, strict=True)}
 
 
 def signed_area_xy(P):
@@ -90,7 +91,8 @@ def test_result_is_frozen_and_read_only():
         he.twin = he.twin  # type: ignore[misc]
     with pytest.raises(ValueError):
         he.twin[0] = 3
-    assert all(a.dtype == np.int64 for a in (he.twin, he.next, he.prev, he.vertex, he.edge, he.face))
+    arrays = (he.twin, he.next, he.prev, he.vertex, he.edge, he.face)
+    assert all(a.dtype == np.int64 for a in arrays)
     assert "n_vertices=4" in repr(he)
 
 
@@ -131,14 +133,16 @@ def test_halfedge_invariants(mesh):
 
 def test_three_faces_on_an_edge_names_the_edge():
     F = [[0, 1, 2], [1, 0, 3], [0, 1, 4]]
-    with pytest.raises(NonManifoldError, match=r"edge 0 \[0, 1\] is shared by 3 faces \[0, 1, 2\]") as ei:
+    msg = r"edge 0 \[0, 1\] is shared by 3 faces \[0, 1, 2\]"
+    with pytest.raises(NonManifoldError, match=msg) as ei:
         halfedges(F, n_vertices=5)
     assert ei.value.edge == 0
 
 
 def test_inconsistent_orientation_names_the_edge():
     F = [[0, 1, 2], [0, 3, 2], [0, 3, 4]]  # edge (0, 2) is index 1
-    with pytest.raises(NonManifoldError, match=r"edge 1 \[0, 2\] .*same direction.*faces 0 and 1") as ei:
+    msg = r"edge 1 \[0, 2\] .*same direction.*faces 0 and 1"
+    with pytest.raises(NonManifoldError, match=msg) as ei:
         halfedges(F, n_vertices=5)
     assert ei.value.edge == 1
 
@@ -182,7 +186,7 @@ def test_neighbors_of_a_tetrahedron_are_cyclic_ccw():
     for i in range(4):
         nb = ring(r, i)
         assert sorted(nb) == sorted(set(range(4)) - {i})
-        for a, b in zip(nb, nb[1:] + nb[:1]):
+        for a, b in zip(nb, nb[1:] + nb[:1], strict=True):
             # (i, a, b) is a face in its own orientation
             assert (i, a) in D and (a, b) in D and (b, i) in D
 
@@ -199,7 +203,7 @@ def test_neighbors_are_ordered_on_every_mesh(mesh):
     onb[E[edge_topology(F, n_vertices=n).edge_face_count == 1].ravel()] = True
     for i in range(0, n, max(1, n // 60)):
         nb = ring(r, i)
-        pairs = list(zip(nb, nb[1:] + ([] if onb[i] else nb[:1])))
+        pairs = list(zip(nb, nb[1:] + ([] if onb[i] else nb[:1]), strict=False))
         assert all((i, a) in D and (a, b) in D and (b, i) in D for a, b in pairs)
         assert len(set(nb)) == len(nb)
 
@@ -293,7 +297,7 @@ def test_boundary_loops_follow_the_boundary_edges(make, n_loops):
     for loop in loops:
         assert loop.dtype == np.int64
         assert loop[0] == loop.min()
-        for a, b in zip(loop, np.roll(loop, -1)):
+        for a, b in zip(loop, np.roll(loop, -1), strict=True):
             # each step is a boundary edge traversed as its face traverses it
             assert (int(a), int(b)) in D and (int(b), int(a)) not in D
             seen.add((int(a), int(b)))

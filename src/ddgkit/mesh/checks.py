@@ -263,10 +263,10 @@ def check_manifold(F: ArrayLike, *, n_vertices: int) -> None:
     Two triangles that touch only at vertex 0 form a bowtie:
 
     >>> check_manifold([[0, 1, 2], [0, 2, 3]], n_vertices=4)
-    >>> check_manifold([[0, 1, 2], [0, 3, 4]], n_vertices=5)
+    >>> check_manifold([[0, 1, 2], [0, 3, 4]], n_vertices=5)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ddgkit.errors.NonManifoldError: vertex 0 is non-manifold (a bowtie): its faces [0, 1] form more than one fan, so its neighbourhood is not a disk or half-disk
+    ddgkit.errors.NonManifoldError: vertex 0 is non-manifold (a bowtie): its faces [0, 1] ...
     """
     n = as_count(n_vertices, "n_vertices")
     Ff = as_faces(F, n)
@@ -733,10 +733,10 @@ def check_immersion(V: ArrayLike, F: ArrayLike, *, angle_tol: float = 1e-8) -> N
 
     >>> V = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0.2, 0.9, 0]]
     >>> check_immersion(V, [[0, 1, 2], [0, 2, 3]])          # a flat square: fine
-    >>> check_immersion(V, [[0, 1, 2], [0, 1, 3]])
+    >>> check_immersion(V, [[0, 1, 2], [0, 1, 3]])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ddgkit.errors.DegenerateError: faces 0 and 1 fold onto each other across edge 0 [0, 1] (interior dihedral angle 0 rad), so the star of that edge is not embedded
+    ddgkit.errors.DegenerateError: faces 0 and 1 fold onto each other across edge 0 [0, 1] ...
     """
     tol = as_nonnegative(angle_tol, "angle_tol")
     Vv, Ff = as_mesh(V, F)

@@ -72,6 +72,7 @@ class Halfedges:
     """Number of undirected edges ``e``."""
 
     def __repr__(self) -> str:
+        """Summarise the sizes instead of printing every array."""
         b = int((self.twin < 0).sum())
         return (
             f"Halfedges(h={self.twin.shape[0]}, n_vertices={self.n_vertices}, "

@@ -147,7 +147,10 @@ def connected_components(F: ArrayLike, *, n_vertices: int) -> ConnectedComponent
     Two faces are in the same piece when a chain of faces joins them, each
     sharing at least a vertex with the next:
 
-    .. math:: f \sim g \iff \exists\, f = f_0, f_1, \dots, f_k = g :\ f_{i} \cap f_{i+1} \ne \emptyset.
+    .. math::
+
+        f \sim g \iff \exists\, f = f_0, f_1, \dots, f_k = g :\
+        f_{i} \cap f_{i+1} \ne \emptyset.
 
     Parameters
     ----------

@@ -21,6 +21,9 @@ __all__ = ["main", "build_parser"]
 
 #: subcommand modules under ddgkit.commands, in the order ``--help`` lists them
 COMMANDS: tuple[str, ...] = (
+    "info",
+    "curve",
+    "batch",
 )
 
 

@@ -1,0 +1,192 @@
+"""One-dictionary summaries of a mesh, shared by ``ddgkit info``, ``batch`` and ``report``.
+
+The summary holds the topology (counts, pieces, boundary loops, Euler
+characteristic, genus, manifold / orientable / immersed flags), the area and
+bounding box, the Gauss-Bonnet check and curvature statistics. Every entry is
+a plain Python scalar (or ``None`` where it is undefined, e.g. the genus of a
+non-manifold mesh), so rows serialise to CSV, JSON and Parquet unchanged.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from ._typing import ArrayLike
+from ._validate import as_count, as_mesh
+from .errors import DDGError
+
+__all__ = ["mesh_summary", "summary_fields"]
+
+_BASE_FIELDS = (
+    "n_vertices",
+    "n_edges",
+    "n_faces",
+    "n_unreferenced_vertices",
+    "components",
+    "boundary_loops",
+    "euler_characteristic",
+    "genus",
+    "manifold",
+    "orientable",
+    "oriented",
+    "immersed",
+    "area",
+    "bbox_min_x",
+    "bbox_min_y",
+    "bbox_min_z",
+    "bbox_max_x",
+    "bbox_max_y",
+    "bbox_max_z",
+    "total_gaussian_curvature",
+    "total_geodesic_curvature",
+    "gauss_bonnet_error",
+    "gaussian_curvature_min",
+    "gaussian_curvature_median",
+    "gaussian_curvature_max",
+    "mean_curvature_min",
+    "mean_curvature_median",
+    "mean_curvature_max",
+)
+
+
+def summary_fields(spectrum: int = 0) -> tuple[str, ...]:
+    """Names of the entries :func:`mesh_summary` returns, in order.
+
+    Parameters
+    ----------
+    spectrum : int
+        Number of eigenvalue columns ``eig_1 .. eig_k`` appended.
+
+    Returns
+    -------
+    fields : tuple of str
+
+    Examples
+    --------
+    >>> summary_fields(2)[-2:]
+    ('eig_1', 'eig_2')
+    """
+    k = as_count(spectrum, "spectrum")
+    return _BASE_FIELDS + tuple(f"eig_{i}" for i in range(1, k + 1))
+
+
+def _stats(x: np.ndarray, used: np.ndarray) -> tuple[float | None, float | None, float | None]:
+    x = x[used]
+    if x.size == 0:
+        return None, None, None
+    return float(x.min()), float(np.median(x)), float(x.max())
+
+
+def mesh_summary(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    spectrum: int = 0,
+    check: Callable[[], None] | None = None,
+) -> dict[str, Any]:
+    """Topology, area, Gauss-Bonnet check and curvature statistics of a mesh.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    spectrum : int
+        Also compute the ``spectrum`` smallest non-zero eigenvalues of
+        ``W phi = lambda A phi`` (a fixed-length shape descriptor).
+    check : callable, optional
+        Called between stages (``ddgkit.batch`` uses it for time limits).
+
+    Returns
+    -------
+    summary : dict
+        Keys :func:`summary_fields`. Curvature statistics are over the
+        vertices that faces use: pointwise Gaussian curvature (angle defect
+        over mixed Voronoi area, 1/length^2) and pointwise mean curvature
+        (cotan, signed by the outward normal, 1/length). ``genus`` and
+        ``orientable`` are ``None`` on non-manifold meshes; ``immersed`` is
+        ``None`` where the check does not apply.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> s = mesh_summary(*ddg.icosphere(subdivisions=2))
+    >>> s["euler_characteristic"], s["genus"], s["manifold"]
+    (2, 0, True)
+    >>> abs(s["gauss_bonnet_error"]) < 1e-10
+    True
+    """
+    from .curvature.gaussian import gauss_bonnet, gaussian_curvature
+    from .curvature.mean import mean_curvature
+    from .geometry.areas import total_area
+    from .mesh.checks import is_immersed, is_manifold, is_orientable, is_oriented
+    from .mesh.edges import _edge_topology
+    from .mesh.topology import connected_components, euler_characteristic, genus, n_boundary_loops
+
+    k = as_count(spectrum, "spectrum")
+    Vv, Ff = as_mesh(V, F)
+    n = Vv.shape[0]
+    tick = check or (lambda: None)
+    used = np.zeros(n, dtype=bool)
+    used[Ff.ravel()] = True
+    t = _edge_topology(Ff, n)
+    s: dict[str, Any] = dict.fromkeys(summary_fields(k))
+    s.update(
+        n_vertices=int(n),
+        n_edges=int(t.E.shape[0]),
+        n_faces=int(Ff.shape[0]),
+        n_unreferenced_vertices=int(n - used.sum()),
+        components=int(connected_components(Ff, n_vertices=n).count),
+        euler_characteristic=int(euler_characteristic(Ff, n_vertices=n)),
+        manifold=bool(is_manifold(Ff, n_vertices=n)),
+    )
+    if s["manifold"]:
+        s["boundary_loops"] = int(n_boundary_loops(Ff, n_vertices=n))
+        s["orientable"] = bool(is_orientable(Ff, n_vertices=n))
+        s["oriented"] = bool(is_oriented(Ff, n_vertices=n))
+        if s["orientable"]:
+            s["genus"] = int(genus(Ff, n_vertices=n))
+    else:
+        s["oriented"] = bool(is_oriented(Ff, n_vertices=n))
+    tick()
+    try:
+        s["immersed"] = bool(is_immersed(Vv, Ff))
+    except DDGError:
+        s["immersed"] = None
+    s["area"] = float(total_area(Vv, Ff))
+    if used.any():
+        lo, hi = Vv[used].min(axis=0), Vv[used].max(axis=0)
+        for i, ax in enumerate("xyz"):
+            s[f"bbox_min_{ax}"] = float(lo[i])
+            s[f"bbox_max_{ax}"] = float(hi[i])
+    tick()
+    gb = gauss_bonnet(Vv, Ff)
+    s["total_gaussian_curvature"] = float(gb.total_gaussian)
+    s["total_geodesic_curvature"] = float(gb.total_geodesic)
+    s["gauss_bonnet_error"] = float(gb.defect_error)
+    K = gaussian_curvature(Vv, Ff)
+    (s["gaussian_curvature_min"], s["gaussian_curvature_median"],
+     s["gaussian_curvature_max"]) = _stats(K, used)
+    tick()
+    H = mean_curvature(Vv, Ff)
+    s["mean_curvature_min"], s["mean_curvature_median"], s["mean_curvature_max"] = _stats(H, used)
+    tick()
+    if k:
+        from .spectral import laplacian_eigenpairs
+
+        want = min(k + 1, max(int(used.sum()) - 1, 1))
+        vals = np.asarray(laplacian_eigenpairs(Vv, Ff, k=want).eigenvalues, dtype=float)
+        vals = np.sort(vals)[1:]  # drop the zero mode of the first piece
+        for i in range(k):
+            s[f"eig_{i + 1}"] = float(vals[i]) if i < vals.size else None
+        tick()
+    return s

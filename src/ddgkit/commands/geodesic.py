@@ -1,0 +1,142 @@
+"""``ddgkit geodesic MESH``: geodesic distance from source vertices (SCOPE A8)."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+
+__all__ = ["register", "run"]
+
+METHODS = ("heat", "fmm", "dijkstra")
+
+
+def register(sub: Any) -> argparse.ArgumentParser:
+    """Add the ``geodesic`` subcommand to an argparse subparsers object.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers of the top-level parser.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The new subparser (its ``func`` default is :func:`run`).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> parser = argparse.ArgumentParser(prog="ddgkit")
+    >>> p = register(parser.add_subparsers())
+    >>> args = parser.parse_args(["geodesic", "m.obj", "--source", "0", "--source", "5"])
+    >>> args.source, args.method
+    ([0, 5], 'heat')
+    """
+    p = sub.add_parser(
+        "geodesic",
+        help="geodesic distance from source vertices (heat method, fast marching, Dijkstra)",
+        description="Read a triangle mesh, compute the geodesic distance from the given "
+        "source vertices and print a summary (largest distance, unreachable vertices, "
+        "time). With -o, write one value per vertex (.npy, or .csv/.txt text; "
+        "unreachable vertices are inf).",
+    )
+    p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl)")
+    p.add_argument("--source", type=int, action="append", default=None, metavar="I",
+                   help="source vertex (repeat for several; default 0)")
+    p.add_argument("--method", choices=METHODS, default="heat",
+                   help="heat method (default), fast marching (fmm) or Dijkstra on edges")
+    p.add_argument("--t", type=float, default=None,
+                   help="heat method diffusion time (default: mean edge length squared)")
+    p.add_argument("--boundary", choices=("neumann", "dirichlet", "average"),
+                   default="neumann", help="heat method boundary condition (default neumann)")
+    p.add_argument("--no-robust", dest="robust", action="store_false",
+                   help="heat method: plain cotan operators instead of the robust ones")
+    p.add_argument("--triangulate", action="store_true",
+                   help="fan-triangulate polygon faces while reading")
+    p.add_argument("-o", "--output", default=None, metavar="OUT",
+                   help="write the distances here (.npy, .csv or .txt)")
+    p.set_defaults(func=run)
+    return p
+
+
+def _read_mesh(path: str, triangulate: bool) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        from ..io import read_mesh  # type: ignore[attr-defined]
+    except ImportError:  # pragma: no cover - io package not re-exporting yet
+        from ..io.generic import read_mesh
+    return read_mesh(path, triangulate=triangulate)
+
+
+def _write(path: str, d: np.ndarray) -> None:
+    ext = Path(path).suffix.lower()
+    if ext == ".npy":
+        np.save(path, d)
+    elif ext in (".csv", ".txt"):
+        np.savetxt(path, d, fmt="%.17g")
+    else:
+        raise ParameterError(
+            f"`--output` must end in .npy, .csv or .txt, got {path!r}", parameter="output"
+        )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Compute the distance, print the summary and write ``--output``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of the ``geodesic`` subcommand.
+
+    Returns
+    -------
+    int
+        0 on success (a :class:`~ddgkit.errors.DDGError` propagates to the
+        caller, which prints it and exits with 1).
+
+    Examples
+    --------
+    >>> import argparse  # doctest: +SKIP
+    >>> run(argparse.Namespace(mesh="spot.obj", source=[0], method="fmm", t=None,
+    ...                        boundary="neumann", robust=True, triangulate=False,
+    ...                        output=None))  # doctest: +SKIP
+    """
+    from ..geodesics import dijkstra_distance, fast_marching_distance, heat_method_distance
+
+    if args.output is not None:  # fail before the work on a bad extension
+        if Path(args.output).suffix.lower() not in (".npy", ".csv", ".txt"):
+            raise ParameterError(
+                f"`--output` must end in .npy, .csv or .txt, got {args.output!r}",
+                parameter="output",
+            )
+    V, F = _read_mesh(args.mesh, args.triangulate)
+    sources = [0] if not args.source else list(args.source)
+    start = time.perf_counter()
+    if args.method == "heat":
+        d = heat_method_distance(V, F, sources, t=args.t, robust=args.robust,
+                                 boundary=args.boundary)
+    elif args.method == "fmm":
+        d = fast_marching_distance(V, F, sources)
+    else:
+        d = dijkstra_distance(V, F, sources)
+    elapsed = time.perf_counter() - start
+    fin = np.isfinite(d)
+    far = float(d[fin].max()) if fin.any() else float("nan")
+    mean = float(d[fin].mean()) if fin.any() else float("nan")
+    print(
+        f"{args.mesh}: {V.shape[0]} vertices, {F.shape[0]} faces; method {args.method}; "
+        f"sources {sources}"
+    )
+    print(
+        f"max distance {far:.10g}, mean {mean:.10g}, unreachable {int((~fin).sum())} "
+        f"vertices; time {elapsed:.3f} s"
+    )
+    if args.output is not None:
+        _write(args.output, d)
+        print(f"wrote {args.output}")
+    return 0

@@ -1,17 +1,32 @@
-"""Interior (corner) angles of triangles (SCOPE S7).
+"""Interior (corner) angles, dihedral angles and signed bending angles (SCOPE S7).
 
-Dihedral and bending angles live beside them in this module as they are added.
+Corner angles depend only on the metric (edge lengths). Dihedral and bending
+angles are extrinsic: they compare the normals of the two faces that share
+an edge, and are stored per unique edge in the order of :func:`ddgkit.edges`.
+They are computed with ``atan2`` of the sine and cosine of the angle, which
+is accurate for all angles (the thesis's ``asin`` cannot tell a fold of 30
+degrees from one of 150, and ``acos`` loses half the digits near 0).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .._typing import ArrayLike, FloatArray
-from .._validate import as_count, as_lengths, as_mesh
-from .metric import Degenerate, Metric, _metric, _metric_intrinsic, _twice_area_unit
+from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import as_count, as_lengths, as_mesh, as_option
+from ..errors import NonManifoldError
+from ..mesh.edges import EdgeTopology, _edge_topology
+from .metric import (
+    DEGENERATE_CHOICES,
+    Degenerate,
+    Metric,
+    _metric,
+    _metric_intrinsic,
+    _pow2_scale,
+    _twice_area_unit,
+)
 
-__all__ = ["corner_angles", "corner_angles_intrinsic"]
+__all__ = ["corner_angles", "corner_angles_intrinsic", "dihedral_angles", "bending_angles"]
 
 
 def _corner_angles(m: Metric) -> FloatArray:
@@ -103,3 +118,209 @@ def corner_angles_intrinsic(
     n = as_count(n_vertices, "n_vertices")
     l, _ = as_lengths(lengths, F, n)
     return _corner_angles(_metric_intrinsic(l, degenerate))
+
+
+# -- dihedral and bending angles ---------------------------------------------------
+
+
+def _interior_edge_faces(F: IndexArray, t: EdgeTopology) -> tuple[IndexArray, IndexArray, IndexArray]:
+    """For every edge with two faces: (edges, face_plus, face_minus).
+
+    ``face_plus`` traverses the edge from its low to its high vertex,
+    ``face_minus`` from high to low. Raises NonManifoldError on an edge with
+    three or more faces, or with two faces that traverse it the same way.
+    """
+    c = t.edge_face_count
+    many = np.flatnonzero(c > 2)
+    if many.size:
+        e = int(many[0])
+        raise NonManifoldError(
+            f"edge {e} {t.E[e].tolist()} is shared by {int(c[e])} faces; dihedral and "
+            "bending angles need every edge in at most two faces",
+            edge=e,
+        )
+    fe = t.FE.ravel()
+    order = np.argsort(fe, kind="stable")
+    face_of = order // 3
+    sign = t.FE_sign.ravel()[order]
+    first = np.concatenate([[0], np.cumsum(c)[:-1]]).astype(np.int64)
+    two = np.flatnonzero(c == 2)
+    a, b = first[two], first[two] + 1
+    same = sign[a] == sign[b]
+    if same.any():
+        e = int(two[np.flatnonzero(same)[0]])
+        f1, f2 = int(face_of[a[same][0]]), int(face_of[b[same][0]])
+        raise NonManifoldError(
+            f"edge {e} {t.E[e].tolist()} is traversed in the same direction by faces "
+            f"{f1} and {f2}: the mesh is not consistently oriented there",
+            edge=e,
+            face=f1,
+        )
+    plus = np.where(sign[a] > 0, face_of[a], face_of[b])
+    minus = np.where(sign[a] > 0, face_of[b], face_of[a])
+    return two, plus, minus
+
+
+def _bending(V: FloatArray, F: IndexArray, degenerate: str) -> tuple[FloatArray, FloatArray]:
+    """Per-edge (sin, cos) of the signed bending angle, boundary edges (0, 1)."""
+    from .normals import _face_normals  # normals imports this module
+
+    N = _face_normals(V, F, degenerate)
+    t = _edge_topology(F, V.shape[0])
+    ne = t.E.shape[0]
+    sin = np.zeros(ne)
+    cos = np.ones(ne)
+    if ne == 0:
+        return sin, cos
+    two, plus, minus = _interior_edge_faces(F, t)
+    D = V[t.E[two, 1]] - V[t.E[two, 0]]
+    if D.size:
+        D = D / _pow2_scale(float(np.abs(D).max()))
+    nrm = np.sqrt(np.einsum("ed,ed->e", D, D))
+    e_hat = D / np.where(nrm > 0, nrm, 1.0)[:, None]
+    n1, n2 = N[plus], N[minus]
+    sin[two] = np.einsum("ed,ed->e", np.cross(n1, n2), e_hat)
+    cos[two] = np.einsum("ed,ed->e", n1, n2)
+    # a zero normal (zero-area face) or zero-length edge gives no fold: angle 0
+    dead = ~(nrm > 0) | ~np.any(n1 != 0, axis=1) | ~np.any(n2 != 0, axis=1)
+    sin[two[dead]] = 0.0
+    cos[two[dead]] = 1.0
+    return sin, cos
+
+
+def dihedral_angles(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
+    r"""Unsigned angle between the normals of the two faces at each edge, in radians.
+
+    .. math:: \phi_e = \operatorname{atan2}igl(\lVert N_1 	imes N_2 Vert,\; N_1 \cdot N_2igr)
+              \in [0, \pi]
+
+    This is the thesis's dihedral angle :math:`rccos \langle N_{ijk}, N_{lkj} angle`:
+    0 where the two faces are coplanar. The *interior* angle between the two
+    faces (measured through the solid) is ``pi - phi`` on a convex edge.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Consistently oriented triangles.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces: under ``"mollify"`` and ``"drop"`` they
+        have no normal and their edges get angle 0; ``"raise"`` raises.
+
+    Returns
+    -------
+    phi : (e,) numpy.ndarray of float64
+        One angle per edge of :func:`ddgkit.edges`, in ``[0, pi]``;
+        ``abs(bending_angles(V, F))``. Boundary edges get 0. Dimensionless,
+        invariant under rigid motion and scaling.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    NonManifoldError
+        If an edge is shared by three or more faces, or two faces traverse
+        their shared edge in the same direction (inconsistent orientation);
+        the message names the edge (``.edge``).
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
+
+    See Also
+    --------
+    bending_angles : The signed version (convex positive).
+    face_normals
+
+    Notes
+    -----
+    Thesis: Def. 3.4.5. ``atan2`` is used instead of ``acos``, which loses
+    about half the significant digits for angles near 0 (SCOPE S7).
+
+    Examples
+    --------
+    Two faces of a unit cube folded at a right angle along edge (0, 1):
+
+    >>> V = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 0, 1]]
+    >>> F = [[0, 2, 1], [0, 1, 3]]
+    >>> np.degrees(dihedral_angles(V, F)).round(9).tolist()   # edge (0, 1) is interior
+    [90.0, 0.0, 0.0, 0.0, 0.0]
+    """
+    Vv, Ff = as_mesh(V, F)
+    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
+    sin, cos = _bending(Vv, Ff, degenerate)
+    return np.arctan2(np.abs(sin), cos)
+
+
+def bending_angles(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
+    r"""Signed bending angle at each edge (the turn of the normal across it), in radians.
+
+    For an edge ``e`` shared by face :math:`f_1`, which traverses it from
+    ``p_a`` to ``p_b``, and face :math:`f_2`, which traverses it from ``p_b``
+    to ``p_a``,
+
+    .. math::
+
+        \phi_e = \operatorname{atan2}igl( (N_1 	imes N_2) \cdot \hat e,\;
+                 N_1 \cdot N_2 igr), \qquad
+        \hat e = rac{p_b - p_a}{\lVert p_b - p_a Vert},
+
+    in ``(-pi, pi]``. The value does not depend on which face is called
+    :math:`f_1`. With outward normals it is **positive where the surface is
+    convex** (bends toward the inside, as on a sphere) and negative where it
+    is concave; 0 where the faces are coplanar.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Consistently oriented triangles (outward normals for the sign above).
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces: under ``"mollify"`` and ``"drop"`` they
+        have no normal and their edges get angle 0; ``"raise"`` raises.
+
+    Returns
+    -------
+    phi : (e,) numpy.ndarray of float64
+        One angle per edge of :func:`ddgkit.edges`. Boundary edges get 0.
+        Dimensionless; invariant under rigid motion and scaling; negated
+        when the orientation of every face is reversed.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    NonManifoldError
+        If an edge is shared by three or more faces, or two faces traverse
+        their shared edge in the same direction; the message names the edge.
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
+
+    See Also
+    --------
+    dihedral_angles : ``abs`` of this.
+    integrated_mean_curvature : :math:`	frac14 \sum_j l_{ij} \phi_{ij}`.
+
+    Notes
+    -----
+    Thesis: Def. 3.4.5 writes the bending angle as
+    :math:`rcsin \langle \hat f_{jk}, N_{ijk} 	imes N_{lkj} angle`.
+    ``arcsin`` only returns angles in ``[-pi/2, pi/2]``, so a fold sharper
+    than a right angle comes out wrong (a 120 degree bend reads as 60);
+    ddgkit uses ``atan2`` of the sine and the cosine, as SCOPE S7 asks.
+
+    Examples
+    --------
+    The cube corner of :func:`dihedral_angles` is convex (outward normals):
+
+    >>> V = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 0, 1]]
+    >>> F = [[0, 2, 1], [0, 1, 3]]
+    >>> np.degrees(bending_angles(V, F)).round(9).tolist()
+    [90.0, 0.0, 0.0, 0.0, 0.0]
+    >>> np.degrees(bending_angles(V, [[0, 1, 2], [0, 3, 1]])).round(9).tolist()
+    [-90.0, 0.0, 0.0, 0.0, 0.0]
+    """
+    Vv, Ff = as_mesh(V, F)
+    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
+    sin, cos = _bending(Vv, Ff, degenerate)
+    return np.arctan2(sin, cos)

@@ -1,0 +1,281 @@
+r"""Principal curvatures and principal directions (SCOPE S14).
+
+Magnitudes. By default ``k1`` and ``k2`` come from the pointwise mean and
+Gaussian curvature, as in the thesis (Def. 3.6.5):
+
+.. math:: k_{1,2} = H \pm \sqrt{\max(H^2 - K,\, 0)},
+
+with ``H`` from :func:`~ddgkit.mean_curvature` (cotan, Voronoi areas) and
+``K`` from :func:`~ddgkit.gaussian_curvature` (angle defect, Voronoi areas).
+The discriminant is clamped at zero: on a mesh ``H^2 - K`` can come out
+slightly negative near umbilics (every point of a sphere), where the
+smooth value is exactly 0.
+
+Directions. A per-face shape operator is fitted to the change of the vertex
+normals along the face's edges (Rusinkiewicz 2004): for each edge ``e``
+with normal difference ``dn``, ``S e = dn`` restricted to the face plane, a
+symmetric 2 x 2 least-squares problem per face. Each face tensor is rotated
+into the tangent frame of each of its vertices (the smallest rotation that
+takes the face normal to the vertex normal), averaged with the mixed
+Voronoi corner areas as weights, and eigen-decomposed per vertex (closed
+form, vectorised). With ``method="shape_operator"`` the eigenvalues of that
+averaged tensor are returned as ``k1, k2`` as well.
+
+Sign. With outward normals, ``dN = S dx`` gives ``S = I / r`` on a sphere, so
+curvatures are positive where the surface is convex, matching ``H > 0`` on a
+sphere (STYLE.md section 3).
+"""
+
+from __future__ import annotations
+
+from typing import Literal, NamedTuple
+
+import numpy as np
+
+from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import as_mesh, as_option
+from ..geometry.areas import _corner_areas
+from ..geometry.metric import DEGENERATE_CHOICES, Degenerate, Metric, _metric
+from ..geometry.normals import _face_cross_unit, _unit_rows, _vertex_normals, _zero_area_faces
+from .gaussian import _angle_terms, _pointwise
+from .mean import _divide, _integrated_cotan, _vertex_area
+
+__all__ = ["principal_curvatures", "PrincipalCurvatures", "PrincipalMethod"]
+
+PrincipalMethod = Literal["mean_gaussian", "shape_operator"]
+_METHODS = ("mean_gaussian", "shape_operator")
+
+
+class PrincipalCurvatures(NamedTuple):
+    """Principal curvatures and directions per vertex (see :func:`principal_curvatures`)."""
+
+    k1: FloatArray
+    """(n,) maximum principal curvature, pointwise, 1 / length."""
+    k2: FloatArray
+    """(n,) minimum principal curvature, ``k2 <= k1``."""
+    dir1: FloatArray
+    """(n, 3) unit tangent direction of ``k1``."""
+    dir2: FloatArray
+    """(n, 3) unit tangent direction of ``k2``, ``dir2 = N x dir1``."""
+
+
+def _tangent_frames(N: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Orthonormal (u, v) with u x v = N, for unit rows N (zero rows give zeros)."""
+    axis = np.zeros_like(N)
+    axis[np.arange(N.shape[0]), np.argmin(np.abs(N), axis=1)] = 1.0
+    u = _unit_rows(np.cross(N, axis))
+    return u, np.cross(N, u)
+
+
+def _rotate_into_plane(x: FloatArray, n_from: FloatArray, n_to: FloatArray) -> FloatArray:
+    """Apply the smallest rotation taking ``n_from`` to ``n_to`` to ``x`` (x _|_ n_from).
+
+    For a vector ``x`` orthogonal to ``n_from`` that rotation is
+    ``x - (x . n_to) (n_from + n_to) / (1 + n_from . n_to)``, which keeps
+    ``|x|`` and makes the result orthogonal to ``n_to``.
+    """
+    c = np.einsum("ij,ij->i", n_from, n_to)
+    denom = np.where(c > -1 + 1e-12, 1.0 + c, 1.0)
+    return x - (np.einsum("ij,ij->i", x, n_to) / denom)[:, None] * (n_from + n_to)
+
+
+def _face_shape_operators(
+    V: FloatArray, F: IndexArray, Nv: FloatArray, Nf: FloatArray, ok: np.ndarray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Per-face frame (u, v) and symmetric tensor coefficients (a, b, c), least squares."""
+    m = F.shape[0]
+    P = V[F]
+    E = np.roll(P, -2, axis=1) - np.roll(P, -1, axis=1)  # edge opposite corner k
+    Nc = Nv[F]
+    dN = np.roll(Nc, -2, axis=1) - np.roll(Nc, -1, axis=1)
+    u = _unit_rows(E[:, 0])
+    v = np.cross(Nf, u)
+    # work in units of the face's longest edge so the normal equations are well scaled
+    h = np.sqrt(np.max(np.einsum("mkd,mkd->mk", E, E), axis=1))
+    h = np.where(h > 0, h, 1.0)
+    eu = np.einsum("mkd,md->mk", E, u) / h[:, None]
+    ev = np.einsum("mkd,md->mk", E, v) / h[:, None]
+    nu = np.einsum("mkd,md->mk", dN, u)
+    nv = np.einsum("mkd,md->mk", dN, v)
+    # unknowns (a, b, c) of S = [[a, b], [b, c]]:  a eu + b ev = nu ;  b eu + c ev = nv
+    M = np.zeros((m, 6, 3))
+    M[:, 0:3, 0] = eu
+    M[:, 0:3, 1] = ev
+    M[:, 3:6, 1] = eu
+    M[:, 3:6, 2] = ev
+    rhs = np.concatenate([nu, nv], axis=1)
+    coef = np.zeros((m, 3))
+    if ok.any():
+        pinv = np.linalg.pinv(M[ok], rcond=1e-10)
+        coef[ok] = np.einsum("mij,mj->mi", pinv, rhs[ok])
+    coef /= h[:, None]
+    return u, v, coef
+
+
+def _vertex_shape_operators(
+    V: FloatArray, F: IndexArray, m: Metric, degenerate: str
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Per-vertex (N, u, v, [e, f, g]) of the area-averaged shape operator."""
+    n = V.shape[0]
+    Nv = _vertex_normals(V, F, "area", degenerate)
+    u_p, v_p = _tangent_frames(Nv)
+    if F.shape[0] == 0:
+        return Nv, u_p, v_p, np.zeros((n, 3))
+    C, _, big2 = _face_cross_unit(V, F)
+    zero = _zero_area_faces(C, big2)
+    Nf = _unit_rows(C, zero)
+    ok = ~zero & m.keep
+    fu, fv, (coef) = _face_shape_operators(V, F, Nv, Nf, ok)
+    a, b, c = coef[:, 0], coef[:, 1], coef[:, 2]
+    # every corner: rotate its vertex frame into the face plane, read off the tensor
+    idx = F.ravel()
+    rep = np.repeat(np.arange(F.shape[0]), 3)
+    nf = Nf[rep]
+    npv = Nv[idx]
+    up = _rotate_into_plane(u_p[idx], npv, nf)
+    vp = _rotate_into_plane(v_p[idx], npv, nf)
+    al = np.einsum("ij,ij->i", up, fu[rep])
+    be = np.einsum("ij,ij->i", up, fv[rep])
+    ga = np.einsum("ij,ij->i", vp, fu[rep])
+    de = np.einsum("ij,ij->i", vp, fv[rep])
+    A, B, Cc = a[rep], b[rep], c[rep]
+    e = A * al * al + 2 * B * al * be + Cc * be * be
+    f = A * al * ga + B * (al * de + be * ga) + Cc * be * de
+    g = A * ga * ga + 2 * B * ga * de + Cc * de * de
+    w = _corner_areas(m, "voronoi").ravel()
+    w = np.where(ok[rep] & (np.einsum("ij,ij->i", npv, nf) > -1 + 1e-12), w, 0.0)
+    wsum = np.bincount(idx, weights=w, minlength=n)
+    T = np.stack([np.bincount(idx, weights=w * x, minlength=n) for x in (e, f, g)], axis=1)
+    return Nv, u_p, v_p, _divide(T, wsum)
+
+
+def principal_curvatures(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    method: PrincipalMethod = "mean_gaussian",
+    degenerate: Degenerate = "mollify",
+) -> PrincipalCurvatures:
+    r"""Principal curvatures (pointwise, 1 / length) and principal directions per vertex.
+
+    .. math::
+
+        k_1 = H + \sqrt{\max(H^2 - K, 0)}, \qquad k_2 = H - \sqrt{\max(H^2 - K, 0)},
+
+    so ``k1 >= k2``, ``(k1 + k2) / 2 = H`` and, where the discriminant is not
+    clamped, ``k1 k2 = K``. The directions are the eigenvectors of a
+    per-vertex shape operator (module docstring).
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Consistently oriented triangles (outward for the sign convention).
+    method : {"mean_gaussian", "shape_operator"}
+        Where ``k1, k2`` come from: the pointwise ``H`` (cotan, Voronoi) and
+        ``K`` (angle defect, Voronoi) as above (default), or the eigenvalues
+        of the averaged shape operator. The directions are the same.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces; such faces have no normal and do not
+        contribute to the shape operator.
+
+    Returns
+    -------
+    PrincipalCurvatures
+        ``k1`` (n,) maximum and ``k2`` (n,) minimum principal curvature,
+        pointwise, 1 / length, positive where the surface is convex (``1/r``
+        both on a sphere of radius ``r``; ``1/r`` and 0 on a cylinder);
+        ``dir1`` (n, 3) and ``dir2`` (n, 3) unit tangent vectors of the
+        maximum and minimum curvature, orthogonal to the area-weighted vertex
+        normal ``N`` with ``dir1 x dir2 = N``. Directions are defined up to
+        sign, and arbitrary (but unit and tangent) where ``k1 == k2``
+        (umbilics: every vertex of a sphere). At vertices no face uses all
+        four are 0. With ``"mean_gaussian"``, boundary vertices have
+        ``K = 0`` (see :func:`~ddgkit.angle_defect`), so there ``k1, k2``
+        are ``2H`` and 0 or the reverse.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    DegenerateError
+        With ``degenerate="raise"``.
+    ParameterError
+        On an unknown ``method``.
+
+    See Also
+    --------
+    mean_curvature, gaussian_curvature
+
+    Notes
+    -----
+    Accuracy, measured on the torus ``R = 2, r = 0.7`` of
+    :func:`ddgkit.torus` with 48 x 24, 96 x 48 and 192 x 96 vertices: the
+    largest error of ``k1`` (exact ``1/r``) is 4.5e-3, 1.1e-3, 2.9e-4 and of
+    ``k2`` (exact ``cos v / (R + r cos v)``) 4.2e-3, 1.1e-3, 2.7e-4
+    (1 / length; second order); with ``"shape_operator"`` about twice to
+    three times that, also second order. ``dir1`` stays within 0.26, 0.07,
+    0.016 degrees of the tube circle. On irregular meshes the shape operator
+    is noisier than ``H`` and ``K``, which is why they give the default
+    magnitudes.
+
+    Thesis: Def. 3.6.5 and Eqs. 3.7-3.8 write
+    :math:`\kappa_1 = H - \sqrt{H^2 - K}` and :math:`\kappa_2 = H + \sqrt{\cdot}`,
+    i.e. the thesis's :math:`\kappa_1` is the *smaller* one; ddgkit, like
+    libigl and geometry-central, calls the larger one ``k1``. The thesis
+    also builds them from :math:`H_i/A_i` with :math:`H_i = \tfrac14 \sum l\phi`
+    described as Gaussian curvature, and calls ``K_i/A_i`` geodesic
+    curvature. **Erratum:** :math:`\tfrac14 \sum l\phi` is the integrated
+    *mean* curvature and ``K_i/A_i`` the pointwise *Gaussian* curvature
+    (SCOPE errata); ddgkit uses them as such.
+
+    References
+    ----------
+    .. [1] S. Rusinkiewicz. Estimating curvatures and their derivatives on
+           triangle meshes. Proc. 3D Data Processing, Visualization and
+           Transmission (3DPVT), 2004.
+    .. [2] M. Meyer, M. Desbrun, P. Schroeder, A. H. Barr. Discrete
+           differential-geometry operators for triangulated 2-manifolds.
+           Visualization and Mathematics III, 2003.
+
+    Examples
+    --------
+    On a cylinder of radius 0.5 the maximum curvature 1/r = 2 runs around
+    the axis and the minimum 0 along it:
+
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.cylinder(radius=0.5, height=2.0, n_around=64, n_height=17)
+    >>> pc = principal_curvatures(V, F)
+    >>> inner = (V[:, 2] > 0.5) & (V[:, 2] < 1.5)
+    >>> bool(np.allclose(pc.k1[inner], 2.0, rtol=1e-3) and np.allclose(pc.k2[inner], 0.0, atol=1e-9))
+    True
+    >>> bool(np.all(np.abs(pc.dir2[inner, 2]) > 0.999))     # dir2 along the axis
+    True
+    """
+    as_option(method, _METHODS, "method")
+    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
+    Vv, Ff = as_mesh(V, F)
+    n = Vv.shape[0]
+    m = _metric(Vv, Ff, degenerate)
+    N, u, v, T = _vertex_shape_operators(Vv, Ff, m, degenerate)
+    e, f, g = T[:, 0], T[:, 1], T[:, 2]
+    half = 0.5 * (e - g)
+    rad = np.sqrt(half * half + f * f)
+    theta = 0.5 * np.arctan2(f, half)  # angle of the eigenvector of the larger eigenvalue
+    d1 = np.cos(theta)[:, None] * u + np.sin(theta)[:, None] * v
+    d2 = np.cross(N, d1)
+    if method == "shape_operator":
+        mid = 0.5 * (e + g)
+        k1, k2 = mid + rad, mid - rad
+    else:
+        H = _divide(_integrated_cotan(Vv, Ff, m, degenerate), _vertex_area(m, Ff, n, "voronoi"))
+        K = _pointwise(_angle_terms(m, Ff, n).defect, m, Ff, n, "voronoi")
+        root = np.sqrt(np.maximum(H * H - K, 0.0))
+        k1, k2 = H + root, H - root
+    used = np.zeros(n, dtype=bool)
+    used[Ff.ravel()] = True
+    dead = ~used | ~np.any(N != 0, axis=1)
+    for arr in (k1, k2, d1, d2):
+        arr[dead] = 0.0
+    return PrincipalCurvatures(k1, k2, d1, d2)

@@ -1,0 +1,406 @@
+"""Face normals, vertex normals and vertex vector areas (SCOPE S6, S9).
+
+Orientation. A face ``(i, j, k)`` has the normal of the right-hand rule,
+``(p_j - p_i) x (p_k - p_i)`` (thesis Def. 3.4.3). The shapes in
+:mod:`ddgkit.shapes` are oriented so that this normal points *outward*,
+which is the orientation every sign convention of ddgkit refers to
+(``A^-1 W V = 2 H N`` with ``H > 0`` on a sphere).
+
+Scale. Edge vectors are divided by an exact power of two before the cross
+product (as in :mod:`ddgkit.geometry.metric`), so unit normals are exact to
+rounding for coordinates anywhere from 1e-300 to 1e300.
+
+Zero-area faces. A face whose area is zero to within rounding (the same
+test as ``degenerate="raise"`` in :mod:`ddgkit.geometry.metric`) has no
+normal direction. Intrinsic mollification changes edge lengths, not
+positions, so it cannot give such a face a direction either: under
+``degenerate="mollify"`` (default) and ``"drop"`` its normal is the zero
+vector, and it contributes nothing to vertex normals; ``"raise"`` raises
+:class:`~ddgkit.errors.DegenerateError` naming it.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
+from .._validate import as_mesh, as_option
+from ..errors import DegenerateError
+from ..mesh.edges import _edge_topology
+from .angles import _corner_angles
+from .cotan import _cotangents
+from .metric import (
+    _ZERO_AREA_RTOL,
+    DEGENERATE_CHOICES,
+    Degenerate,
+    Metric,
+    _metric,
+    _pow2_scale,
+)
+
+__all__ = [
+    "face_normals",
+    "vertex_normals",
+    "vertex_vector_areas",
+    "NormalWeighting",
+]
+
+NormalWeighting = Literal["area", "angle", "vector_area", "mean_curvature", "uniform"]
+_WEIGHTINGS = ("area", "angle", "vector_area", "mean_curvature", "uniform")
+
+#: ``mean_curvature`` weighting falls back to the area normal where
+#: ``|W V|_i`` is below this fraction of the local length scale
+_FLAT_RTOL = 1e-8
+
+
+# -- internal kernels (inputs already validated) ----------------------------------
+
+
+def _face_cross_unit(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float, FloatArray]:
+    """Cross products ``(p1 - p0) x (p2 - p0)`` in a power-of-two frame.
+
+    Returns ``(C, s, big2)``: ``C`` (m, 3) is twice the vector area divided by
+    ``s**2``; ``big2`` (m,) the squared longest side in the same frame.
+    """
+    if F.shape[0] == 0:
+        return np.zeros((0, 3)), 1.0, np.zeros(0)
+    P = V[F]
+    a = P[:, 1] - P[:, 0]
+    b = P[:, 2] - P[:, 0]
+    c = P[:, 2] - P[:, 1]
+    s = _pow2_scale(float(max(np.abs(a).max(), np.abs(b).max())))
+    a = a / s
+    b = b / s
+    c = c / s
+    C = np.cross(a, b)
+    big2 = np.maximum(
+        np.maximum(np.einsum("md,md->m", a, a), np.einsum("md,md->m", b, b)),
+        np.einsum("md,md->m", c, c),
+    )
+    return C, s, big2
+
+
+def _zero_area_faces(C: FloatArray, big2: FloatArray) -> BoolArray:
+    twice = np.sqrt(np.einsum("md,md->m", C, C))
+    return twice <= 2 * _ZERO_AREA_RTOL * big2
+
+
+def _unit_rows(X: FloatArray, zero: BoolArray | None = None) -> FloatArray:
+    """Rows divided by their norms; zero rows (or rows flagged ``zero``) stay zero."""
+    nrm = np.sqrt(np.einsum("ij,ij->i", X, X))
+    ok = nrm > 0
+    if zero is not None:
+        ok &= ~zero
+    out = np.zeros_like(X)
+    out[ok] = X[ok] / nrm[ok, None]
+    return out
+
+
+def _face_normals(V: FloatArray, F: IndexArray, degenerate: str) -> FloatArray:
+    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
+    C, _, big2 = _face_cross_unit(V, F)
+    zero = _zero_area_faces(C, big2)
+    if degenerate == "raise" and zero.any():
+        f = int(np.flatnonzero(zero)[0])
+        raise DegenerateError(
+            f"face {f} {F[f].tolist()} has zero area, so it has no normal; use "
+            "degenerate='mollify' (the default, zero normal) or 'drop'",
+            face=f,
+        )
+    return _unit_rows(C, zero)
+
+
+def _scatter_rows(values: FloatArray, F: IndexArray, n: int) -> FloatArray:
+    """Sum per-corner vectors ``values`` (m, 3, 3) [face, corner, xyz] onto vertices."""
+    idx = F.ravel()
+    flat = values.reshape(-1, 3)
+    out = np.zeros((n, 3))
+    for d in range(3):  # three coordinates, not a loop over elements
+        out[:, d] = np.bincount(idx, weights=flat[:, d], minlength=n)
+    return out
+
+
+def _cotan_laplace_positions(V: FloatArray, F: IndexArray, m: Metric) -> FloatArray:
+    """``W @ V`` (n, 3), assembled from edge differences.
+
+    Working with differences ``p_a - p_b`` instead of absolute positions makes
+    the result independent of where the mesh sits (no cancellation against a
+    large translation). Units of length.
+    """
+    n = V.shape[0]
+    if F.shape[0] == 0:
+        return np.zeros((n, 3))
+    cot = _cotangents(m)  # (m, 3), corner k weighs the edge opposite it
+    a = np.roll(F, -1, axis=1)  # corner k+1
+    b = np.roll(F, -2, axis=1)  # corner k+2
+    D = V[a] - V[b]  # (m, 3, 3): p_a - p_b for the edge opposite corner k
+    w = 0.5 * cot[:, :, None] * D
+    out = np.zeros((n, 3))
+    for d in range(3):
+        out[:, d] = np.bincount(a.ravel(), weights=w[:, :, d].ravel(), minlength=n) - np.bincount(
+            b.ravel(), weights=w[:, :, d].ravel(), minlength=n
+        )
+    return out
+
+
+def _vertex_normals(V: FloatArray, F: IndexArray, weighting: str, degenerate: str) -> FloatArray:
+    n = V.shape[0]
+    C, s, big2 = _face_cross_unit(V, F)
+    zero = _zero_area_faces(C, big2)
+    if degenerate == "raise" and zero.any():
+        f = int(np.flatnonzero(zero)[0])
+        raise DegenerateError(
+            f"face {f} {F[f].tolist()} has zero area, so it has no normal", face=f
+        )
+    N_f = _unit_rows(C, zero)
+    if weighting == "vector_area":
+        # raw half cross products, summed without normalising per face
+        return _unit_rows(_scatter_rows(np.repeat(0.5 * C[:, None, :], 3, axis=1), F, n))
+    if weighting == "uniform":
+        return _unit_rows(_scatter_rows(np.repeat(N_f[:, None, :], 3, axis=1), F, n))
+    if weighting == "angle":
+        theta = _corner_angles(_metric(V, F, degenerate))
+        return _unit_rows(_scatter_rows(theta[:, :, None] * N_f[:, None, :], F, n))
+    # area weights A_f n_f, with A_f = |C| / 2 in the unit frame
+    A_f = 0.5 * np.sqrt(np.einsum("md,md->m", C, C))
+    A_f[zero] = 0.0
+    N_area = _unit_rows(_scatter_rows(np.repeat((A_f[:, None] * N_f)[:, None, :], 3, axis=1), F, n))
+    if weighting == "area":
+        return N_area
+    # mean_curvature: normalised W V, oriented like the area normal
+    m = _metric(V, F, degenerate)
+    WV = _cotan_laplace_positions(V, F, m)
+    nrm = np.sqrt(np.einsum("ij,ij->i", WV, WV))
+    # local length scale: square root of the area of the vertex star (physical units)
+    star = np.bincount(F.ravel(), weights=np.repeat(A_f, 3), minlength=n) * (s * s)
+    t = _edge_topology(F, n)
+    on_boundary = np.zeros(n, dtype=bool)
+    on_boundary[t.E[t.edge_face_count == 1].ravel()] = True
+    flat = (nrm <= _FLAT_RTOL * np.sqrt(star)) | on_boundary
+    sign = np.where(np.einsum("ij,ij->i", WV, N_area) < 0, -1.0, 1.0)
+    N_H = _unit_rows(sign[:, None] * WV, flat)
+    return np.where(flat[:, None], N_area, N_H)
+
+
+# -- public functions --------------------------------------------------------------
+
+
+def face_normals(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
+    r"""Unit normal of every triangle (the discrete Gauss map), dimensionless.
+
+    .. math::
+
+        N_{ijk} = \frac{(p_j - p_i) \times (p_k - p_i)}
+                       {\lVert (p_j - p_i) \times (p_k - p_i) \rVert}
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles; the normal follows the right-hand rule of the corner order.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for faces of zero area (to within rounding), which have no
+        direction: ``"mollify"`` (default) and ``"drop"`` give them the zero
+        vector; ``"raise"`` raises.
+
+    Returns
+    -------
+    N : (m, 3) numpy.ndarray of float64
+        Unit rows, except zero rows for zero-area faces. Outward on the
+        closed shapes of :mod:`ddgkit.shapes`. Invariant under translation
+        and scaling, rotated with the mesh.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed (names the face or vertex).
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
+    ParameterError
+        On an unknown ``degenerate`` policy.
+
+    See Also
+    --------
+    vertex_normals, face_areas
+
+    Notes
+    -----
+    Thesis: Def. 3.4.3 and Sec. 3.6.1 (the discrete Gauss map). The cross
+    product is taken in a frame scaled by an exact power of two, so the
+    result does not overflow or underflow for extreme coordinates.
+
+    Examples
+    --------
+    >>> V = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [2, 0, 0]]
+    >>> face_normals(V, [[0, 1, 2], [0, 3, 1]]).tolist()   # the second face is flat
+    [[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]]
+    """
+    Vv, Ff = as_mesh(V, F)
+    return _face_normals(Vv, Ff, degenerate)
+
+
+def vertex_normals(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    weighting: NormalWeighting = "area",
+    degenerate: Degenerate = "mollify",
+) -> FloatArray:
+    r"""Unit normal at every vertex, a weighted average of face normals; dimensionless.
+
+    .. math::
+
+        N_i = \frac{\sum_{f \ni i} w_{f,i} \, N_f}{\lVert \sum_{f \ni i} w_{f,i} \, N_f \rVert}
+
+    with weights chosen by ``weighting``:
+
+    ``"area"`` (default)
+        ``w = A_f``, the face area. Then :math:`\sum_f A_f N_f` is the vector
+        area of the vertex star, so this is also the direction of
+        :func:`vertex_vector_areas` (thesis Sec. 3.4).
+    ``"vector_area"``
+        The normalised sum of the raw face vector areas
+        :math:`\tfrac12 (p_j - p_i) \times (p_k - p_i)`. In exact arithmetic
+        this is the *same* vector as ``"area"`` (``A_f N_f`` is the face
+        vector area); the two differ only in rounding. It is provided under
+        the name SCOPE S9 uses; :func:`vertex_vector_areas` returns the
+        un-normalised integrated vector area.
+    ``"angle"``
+        ``w = theta_{f,i}``, the corner angle (Thuermer and Wuethrich 1998):
+        independent of how the star is triangulated.
+    ``"mean_curvature"``
+        The direction of :math:`(W V)_i = 2 H_i N_i A_i`, flipped where
+        needed to agree with the area normal (so it is outward also where
+        ``H < 0``). Where :math:`|(WV)_i| \le 10^{-8} \sqrt{A_\mathrm{star}}`
+        (the star is flat to rounding and ``W V`` has no reliable direction)
+        and at boundary vertices (where ``W V`` carries a tangential term
+        from the boundary) the area normal is used instead.
+    ``"uniform"``
+        ``w = 1`` (Gouraud): every incident face counts the same.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    weighting : {"area", "vector_area", "angle", "mean_curvature", "uniform"}
+        Which weights.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces: under ``"mollify"`` and ``"drop"`` they
+        have zero normal and contribute nothing; ``"raise"`` raises. It also
+        selects the metric used for the ``"angle"`` and ``"mean_curvature"``
+        weights (see :mod:`ddgkit.geometry.metric`).
+
+    Returns
+    -------
+    N : (n, 3) numpy.ndarray of float64
+        Unit rows. A vertex that no face uses, or whose weighted sum is the
+        zero vector, gets the zero vector. Outward on the closed shapes of
+        :mod:`ddgkit.shapes`.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
+    ParameterError
+        On an unknown ``weighting`` or ``degenerate``.
+
+    See Also
+    --------
+    face_normals, vertex_vector_areas, mean_curvature_normal
+
+    Notes
+    -----
+    Thesis: Sec. 3.4 ("Discrete vertex normal") derives the vector-area
+    normal from :math:`\int_{C_i} N \, dA`; SCOPE S9 lists the four
+    weightings. Accuracy against the exact normal of a torus (``R = 1,
+    r = 0.8``, 48 x 24 and 96 x 48 vertices), largest error: ``"area"``
+    0.87 and 0.23 degrees, ``"angle"`` 0.31 and 0.08, ``"uniform"`` 0.16 and
+    0.04 (on this regular grid). ``"mean_curvature"`` is as good where
+    ``|H|`` is large but poor near the curves where ``H = 0`` (4.5 and 5.6
+    degrees: ``W V`` is small there and does not converge in direction), so
+    prefer ``"angle"`` unless the normal must be that of ``W V``.
+
+    References
+    ----------
+    .. [1] G. Thuermer, C. A. Wuethrich. Computing vertex normals from
+           polygonal facets. Journal of Graphics Tools 3(1), 1998.
+    .. [2] K. Crane. Discrete differential geometry: an applied introduction.
+           Lecture notes, Carnegie Mellon University, 2018 (Sec. 5.3).
+
+    Examples
+    --------
+    A square pyramid without its base: the apex normal points straight up.
+
+    >>> V = [[0, 0, 1], [1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0]]
+    >>> F = [[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1]]
+    >>> (vertex_normals(V, F)[0].round(12) + 0.0).tolist()
+    [0.0, 0.0, 1.0]
+    """
+    as_option(weighting, _WEIGHTINGS, "weighting")
+    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
+    Vv, Ff = as_mesh(V, F)
+    return _vertex_normals(Vv, Ff, weighting, degenerate)
+
+
+def vertex_vector_areas(V: ArrayLike, F: ArrayLike) -> FloatArray:
+    r"""Vector area of each vertex's barycentric dual cell (integrated: units of area).
+
+    .. math::
+
+        \mathbf{A}_i = \int_{C_i} N \, dA
+                     = \frac13 \sum_{f \ni i} A_f N_f
+                     = \frac16 \sum_{f = (i, j, k)} (p_j - p_i) \times (p_k - p_i)
+
+    (thesis Sec. 3.4, with :math:`C_i` the barycentric cell: each face gives
+    a third of its vector area to each corner).
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+
+    Returns
+    -------
+    A : (n, 3) numpy.ndarray of float64
+        Integrated, units of length squared. ``|A_i|`` is at most the
+        barycentric vertex area, with equality exactly where the star is
+        flat; its direction is the ``"area"`` / ``"vector_area"`` vertex
+        normal. Zero at vertices no face uses. On a closed mesh the rows
+        sum to the zero vector (the total vector area of a closed surface).
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+
+    See Also
+    --------
+    vertex_normals, vertex_areas
+
+    Notes
+    -----
+    Thesis: Sec. 3.4. Its closing form
+    :math:`\tfrac16 \sum_{jk} p_j \times p_k`, summed over the edges ``jk`` of
+    the link of an *interior* vertex ``i``, is the same vector (the terms in
+    :math:`p_i` telescope around the closed link); at a boundary vertex the
+    link is open and only the form above is correct.
+
+    Examples
+    --------
+    >>> V = [[0, 0, 0], [3, 0, 0], [0, 3, 0]]
+    >>> vertex_vector_areas(V, [[0, 1, 2]]).tolist()      # area 4.5, a third each
+    [[0.0, 0.0, 1.5], [0.0, 0.0, 1.5], [0.0, 0.0, 1.5]]
+    """
+    Vv, Ff = as_mesh(V, F)
+    C, s, _ = _face_cross_unit(Vv, Ff)
+    per = (C / 6.0) * (s * s)
+    return _scatter_rows(np.repeat(per[:, None, :], 3, axis=1), Ff, Vv.shape[0])

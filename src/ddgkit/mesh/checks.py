@@ -5,7 +5,7 @@ first offending element (for code that needs the property), and ``is_*``
 returns a bool (for code that wants to branch). The combinatorial checks need
 only ``F``; the geometric ones need ``V`` too.
 
-Definitions (thesis Sec. 3 and Def. 3.3.1):
+Definitions (thesis Ch. 3 introduction, Sec. 3.3 and Def. 3.3.1):
 
 * **manifold**: every face has three distinct vertices, every edge lies in one
   or two faces, and the faces around every vertex form a single fan (a disk or
@@ -250,13 +250,13 @@ def check_manifold(F: ArrayLike, *, n_vertices: int) -> None:
     are found for all vertices at once as connected components of the graph of
     face corners.
 
-    Thesis: Sec. 3, "discrete manifold": each edge is incident to one or two
+    Thesis: Ch. 3 introduction, "discrete manifold": each edge is incident to one or two
     faces and the faces incident to each vertex form a closed or open fan.
 
     References
     ----------
     .. [1] M. Botsch, L. Kobbelt, M. Pauly, P. Alliez, B. Levy. Polygon Mesh
-           Processing, Sec. 1.3. AK Peters, 2010.
+           Processing, Ch. 1 (surface topology). AK Peters, 2010.
 
     Examples
     --------
@@ -472,7 +472,7 @@ def orient(F: ArrayLike, *, n_vertices: int) -> Orientation:
     References
     ----------
     .. [1] M. Botsch, L. Kobbelt, M. Pauly, P. Alliez, B. Levy. Polygon Mesh
-           Processing, Sec. 1.3 (orientability). AK Peters, 2010.
+           Processing, Ch. 1 (orientability). AK Peters, 2010.
 
     Examples
     --------
@@ -719,13 +719,14 @@ def check_immersion(V: ArrayLike, F: ArrayLike, *, angle_tol: float = 1e-8) -> N
     around each vertex (``sum_v deg(v)^2 / 2``), fine for valences up to a few
     hundred.
 
-    Thesis: Def. 3.3.1 (an immersion has non-zero-area triangles and
+    Thesis: Sec. 3.3, Def. 3.3.1 (an immersion has non-zero-area triangles and
     non-intersecting triangles around each vertex).
 
     References
     ----------
-    .. [1] K. Crane. Discrete Differential Geometry: An Applied Introduction,
-           Sec. 3 (discrete immersions). Carnegie Mellon University, 2018.
+    .. [1] K. Crane. Discrete Differential Geometry: An Applied Introduction
+           (lecture notes; discrete surfaces and immersions). Carnegie Mellon
+           University, 2018.
 
     Examples
     --------

@@ -7,7 +7,7 @@ Half-edges are numbered from the face array alone, with no search:
   of any per-face edge array (:func:`ddgkit.face_edges`, edge lengths,
   cotangents) and half-edge ``3 f + k`` refer to the same side of the triangle;
 * ``vertex[h]`` is the *tail* (origin) of ``h``, the vertex it points from,
-  as in the thesis (Sec. 1.4) and geometry-central; its head is
+  as in the thesis (Sec. 1.3.2) and geometry-central; its head is
   ``vertex[next[h]]``;
 * ``next[h] = 3 f + (k+1) % 3`` and ``prev[h] = 3 f + (k+2) % 3`` circulate
   around the face in the order ``F`` lists its corners (counter-clockwise seen
@@ -30,7 +30,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from .._typing import ArrayLike, IndexArray
+from .._typing import ArrayLike, BoolArray, IndexArray
 from .._validate import as_count, as_faces
 from ..errors import NonManifoldError
 from .edges import EdgeTopology, _edge_topology
@@ -85,7 +85,7 @@ class Halfedges:
         return self.vertex[self.next]
 
     @property
-    def is_boundary(self) -> np.ndarray:
+    def is_boundary(self) -> BoolArray:
         """(h,) bool, ``True`` where the half-edge has no twin."""
         return self.twin < 0
 
@@ -370,7 +370,7 @@ def halfedges(F: ArrayLike, *, n_vertices: int) -> Halfedges:
     next and face. Traversals around such a vertex visit its fans one after
     the other. Vertices that no face uses have no half-edges.
 
-    Thesis: Sec. 1.4, the half-edge data structure (twin, next, "the vertex it
+    Thesis: Sec. 1.3.2, the half-edge data structure (twin, next, "the vertex it
     points from", edge, face).
 
     References
@@ -378,7 +378,7 @@ def halfedges(F: ArrayLike, *, n_vertices: int) -> Halfedges:
     .. [1] N. Sharp, K. Crane and others. geometry-central: halfedge mesh
            conventions, https://geometry-central.net, 2019.
     .. [2] M. Botsch, L. Kobbelt, M. Pauly, P. Alliez, B. Levy. Polygon Mesh
-           Processing, Sec. 2.2. AK Peters, 2010.
+           Processing, Ch. 2 (mesh data structures). AK Peters, 2010.
 
     Examples
     --------
@@ -440,7 +440,7 @@ def vertex_neighbors(F: ArrayLike, *, n_vertices: int) -> VertexRings:
 
     Notes
     -----
-    Thesis: Sec. 3.5, the one-ring ``N(i)`` in the cotan formula. The
+    Thesis: Sec. 3.6.2, the one-ring ``N(i)`` in the cotan formula. The
     ordering is computed for all vertices at once by pointer jumping along
     ``twin[prev[h]]`` (``O(m log d)`` for maximum valence ``d``).
 

@@ -126,7 +126,7 @@ def euler_characteristic(F: ArrayLike, *, n_vertices: int) -> int:
     appending unused rows to ``V`` leaves ``chi`` unchanged; an empty ``F``
     gives 0. The formula is applied as is to non-manifold input.
 
-    Thesis: Theorem 3.2.1, Eq. 3.3; used by discrete Gauss-Bonnet (SCOPE S12).
+    Thesis: Sec. 3.2, Theorem 3.2.1, Eq. 3.3; used by discrete Gauss-Bonnet (SCOPE S12).
 
     Examples
     --------
@@ -275,7 +275,7 @@ def genus(F: ArrayLike, *, n_vertices: int) -> int:
 
     Notes
     -----
-    Thesis: Sec. 3.5, the Gauss-Bonnet theorem ``sum K = 2 pi chi = 4 pi (1 - g)``
+    Thesis: Sec. 3.6.1, the Gauss-Bonnet theorem ``sum K = 2 pi chi = 4 pi (1 - g)``
     for a closed surface.
 
     Examples

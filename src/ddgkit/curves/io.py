@@ -157,7 +157,7 @@ def read_curve(path: str | os.PathLike[str]) -> FloatArray:
         return _read_text(p)
     try:
         a = np.load(p, allow_pickle=False)
-    except ValueError as exc:
+    except (ValueError, EOFError) as exc:  # not an .npy file, truncated, or pickled objects
         raise CurveError(f"{p}: not a readable .npy array ({exc})", path=str(p)) from None
     if not isinstance(a, np.ndarray) or a.ndim != 2 or a.shape[1] not in (2, 3):
         shape = getattr(a, "shape", None)

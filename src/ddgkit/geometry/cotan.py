@@ -6,7 +6,15 @@ import numpy as np
 
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_count, as_lengths, as_mesh
-from .metric import Degenerate, Metric, _metric, _metric_intrinsic, _twice_area_unit
+from .metric import (
+    _NEXT,
+    _PREV,
+    Degenerate,
+    Metric,
+    _metric,
+    _metric_intrinsic,
+    _twice_area_unit,
+)
 
 __all__ = ["corner_cotangents", "corner_cotangents_intrinsic"]
 
@@ -15,11 +23,14 @@ def _cotangents(m: Metric) -> FloatArray:
     l = m.lengths
     l2 = l * l
     # |a||b| cos(angle at k) = (l_{k+1}^2 + l_{k+2}^2 - l_k^2) / 2 ;  |a||b| sin = 2 A
-    num = 0.5 * (np.roll(l2, -1, axis=1) + np.roll(l2, -2, axis=1) - l2)
+    num = l2[:, _NEXT] + l2[:, _PREV] - l2
     twice = _twice_area_unit(l)
-    cot = np.zeros_like(l)
     ok = m.keep & (twice > 0)
-    cot[ok] = num[ok] / twice[ok, None]
+    if ok.all():
+        num /= (2.0 * twice)[:, None]
+        return num
+    cot = np.zeros_like(l)
+    cot[ok] = num[ok] / (2.0 * twice[ok, None])
     return cot
 
 

@@ -78,15 +78,40 @@ def _pow2_scale(x: float) -> float:
     return float(2.0 ** np.round(np.log2(x)))
 
 
+# corner k's opposite side joins corners k+1 and k+2
+_NEXT = np.array([1, 2, 0])
+_PREV = np.array([2, 0, 1])
+
+
 def _unit_lengths(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float]:
     """(m, 3) side lengths in a frame scaled by an exact power of two."""
     if F.shape[0] == 0:
         return np.zeros((0, 3)), 1.0
-    P = V[F]  # (m, 3, 3)
-    D = np.roll(P, -2, axis=1) - np.roll(P, -1, axis=1)  # opposite corner k: p[k+2] - p[k+1]
-    s = _pow2_scale(float(np.max(np.abs(D))))
-    D = D / s  # exact: s is a power of two
-    return np.sqrt(np.einsum("mkd,mkd->mk", D, D)), s
+    # one coordinate at a time: gathers from a contiguous (n,) column are
+    # several times faster than V[F] on the (n, 3) rows
+    tail = F[:, _NEXT]
+    head = F[:, _PREV]
+    D = []
+    for x in np.ascontiguousarray(V.T):
+        d = np.take(x, head)  # side opposite corner k: p[k+2] - p[k+1]
+        d -= np.take(x, tail)
+        D.append(d)
+    s = _pow2_scale(max(max(float(d.max()), -float(d.min())) for d in D))
+    if s != 1.0:
+        for d in D:
+            d /= s  # exact: s is a power of two
+    sq = D[0] * D[0]
+    sq += D[1] * D[1]
+    sq += D[2] * D[2]
+    return np.sqrt(sq, out=sq), s
+
+
+def _sorted_desc(l: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Columns of (m, 3) ``l`` sorted per row, a >= b >= c (exact min/max network)."""
+    x, y, z = l[:, 0], l[:, 1], l[:, 2]
+    lo = np.minimum(x, y)
+    hi = np.maximum(x, y)
+    return np.maximum(hi, z), np.maximum(lo, np.minimum(hi, z)), np.minimum(lo, z)
 
 
 def _twice_area_unit(l: FloatArray) -> FloatArray:
@@ -94,15 +119,14 @@ def _twice_area_unit(l: FloatArray) -> FloatArray:
 
     Non-negative; zero where the lengths violate the triangle inequality.
     """
-    a = np.sort(l, axis=1)[:, ::-1]  # a >= b >= c
-    a, b, c = a[:, 0], a[:, 1], a[:, 2]
+    a, b, c = _sorted_desc(l)
     prod = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c))
     return 0.5 * np.sqrt(np.maximum(prod, 0.0))
 
 
 def _degenerate_mask(l: FloatArray) -> BoolArray:
     twice = _twice_area_unit(l)
-    big = np.max(l, axis=1) if l.size else np.zeros(0)
+    big = _sorted_desc(l)[0] if l.size else np.zeros(0)
     return twice <= 2 * _ZERO_AREA_RTOL * big * big
 
 
@@ -135,7 +159,7 @@ def mollification_delta(lengths: FloatArray, factor: float = DEFAULT_MOLLIFY_FAC
     if lengths.size == 0:
         return 0.0
     eps = factor * float(np.mean(lengths))
-    slack = np.roll(lengths, -1, axis=1) + np.roll(lengths, -2, axis=1) - lengths
+    slack = lengths[:, _NEXT] + lengths[:, _PREV] - lengths
     return float(max(0.0, eps - float(slack.min())))
 
 

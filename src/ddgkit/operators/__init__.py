@@ -4,9 +4,28 @@ Laplacians (cotan, FEM, uniform, intrinsic Delaunay), mass matrices and the
 discrete exterior calculus (``d0``, ``d1``, Hodge stars).
 """
 
+from .dec import (
+    d0,
+    d1,
+    hodge0,
+    hodge0_intrinsic,
+    hodge1,
+    hodge1_intrinsic,
+    hodge2,
+    hodge2_intrinsic,
+)
 from .fem import divergence_operator, fem_stiffness_matrix, gradient_operator
+from .intrinsic_delaunay import (
+    IntrinsicTriangulation,
+    LaplaceOperators,
+    intrinsic_delaunay,
+    intrinsic_delaunay_laplacian,
+    intrinsic_delaunay_laplacian_intrinsic,
+    intrinsic_delaunay_lengths,
+)
 from .laplacian import cotan_laplacian, cotan_laplacian_intrinsic
 from .mass import mass_matrix, mass_matrix_intrinsic
+from .uniform import uniform_laplacian
 
 __all__ = [
     "cotan_laplacian",
@@ -16,4 +35,19 @@ __all__ = [
     "fem_stiffness_matrix",
     "gradient_operator",
     "divergence_operator",
+    "uniform_laplacian",
+    "d0",
+    "d1",
+    "hodge0",
+    "hodge1",
+    "hodge2",
+    "hodge0_intrinsic",
+    "hodge1_intrinsic",
+    "hodge2_intrinsic",
+    "intrinsic_delaunay",
+    "intrinsic_delaunay_lengths",
+    "intrinsic_delaunay_laplacian",
+    "intrinsic_delaunay_laplacian_intrinsic",
+    "IntrinsicTriangulation",
+    "LaplaceOperators",
 ]

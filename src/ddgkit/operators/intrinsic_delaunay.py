@@ -1,0 +1,506 @@
+r"""Intrinsic Delaunay triangulations and their Laplacian (SCOPE S15).
+
+The cotan Laplacian of a mesh with obtuse triangles has positive
+off-diagonal entries across *non-Delaunay* edges (those whose opposite
+angles sum to more than :math:`\pi`), so it violates the maximum principle.
+Bobenko and Springborn's remedy keeps the surface (its metric) and changes
+the triangulation: flip non-Delaunay edges *intrinsically*, i.e. replace the
+diagonal of the flat quadrilateral formed by its two triangles by the other
+diagonal, whose length follows from the four sides, until every interior
+edge satisfies :math:`\cot\alpha + \cot\beta \ge 0`. The cotan Laplacian of
+the result has non-negative edge weights on *any* manifold mesh and is the
+same operator on the same surface (the piecewise-flat metric is unchanged;
+total area is preserved).
+
+Algorithm (vectorised rounds). The current triangulation is a face array
+``F_new`` (vertex indices, consistently oriented), per-face lengths and a
+*twin* array over the ``3 m`` face sides (side ``3 f + k`` is the side of
+face ``f`` opposite corner ``k``). Edges are tracked by the identity of their
+two sides, never by vertex pairs, so the self-edges and multi-edges that
+intrinsic flips create (two faces sharing two edges, an edge from a vertex to
+itself) are handled. Each round
+
+1. computes all cotangents and the non-Delaunay interior edges (weight
+   ``cot a + cot b < -tol``),
+2. ranks them (most negative first, ties by side index) and lets every face
+   claim its best-ranked candidate; the edges claimed by both of their faces
+   form a set in which no two edges share a face, and it always contains the
+   globally worst edge,
+3. flips them all at once: the new diagonal's length comes from laying the
+   quad out in the plane (positions by the law of cosines, heights by
+   Kahan's Heron formula), and the twin array is rewritten by one
+   permutation of the side indices.
+
+Every flip of a non-Delaunay edge is possible (the quad is convex at the
+edge's endpoints), and the flip algorithm terminates (Indermitsev 1995;
+Bobenko and Springborn 2007). A round cap guards against surprises.
+
+Edges that cannot be flipped are kept as they are and treated like boundary
+edges: mesh boundary, non-manifold edges (more than two faces), edges
+whose two faces disagree in orientation, edges whose two sides belong to
+the same face, and, with ``degenerate="drop"``, every edge of a dropped
+face. Their weights may then stay negative.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import scipy.sparse as sp
+
+from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import as_count, as_lengths, as_mesh, as_option
+from ..errors import ParameterError
+from ..geometry.cotan import _cotangents
+from ..geometry.metric import (
+    _NEXT,
+    _PREV,
+    Degenerate,
+    Metric,
+    _metric,
+    _metric_intrinsic,
+    _twice_area_unit,
+)
+from ..mesh.edges import _edge_topology
+from .laplacian import _assemble_cotan
+from .mass import MassKind, _mass
+
+__all__ = [
+    "IntrinsicTriangulation",
+    "LaplaceOperators",
+    "intrinsic_delaunay",
+    "intrinsic_delaunay_lengths",
+    "intrinsic_delaunay_laplacian",
+    "intrinsic_delaunay_laplacian_intrinsic",
+]
+
+#: an interior edge is flipped when ``cot a + cot b < -DELAUNAY_TOL``
+DELAUNAY_TOL = 1e-12
+_MASS_KINDS = ("voronoi", "barycentric", "consistent")
+
+
+class IntrinsicTriangulation(NamedTuple):
+    """An intrinsic triangulation of the same surface (see :func:`intrinsic_delaunay`)."""
+
+    lengths: FloatArray
+    """(m, 3) side lengths, column ``k`` opposite corner ``k`` (units of ``V``)."""
+    F: IndexArray
+    """(m, 3) faces of the new triangulation (indices into the original vertices)."""
+    n_flips: int
+    """Number of edge flips performed."""
+
+
+class LaplaceOperators(NamedTuple):
+    """Stiffness and mass matrix of one triangulation."""
+
+    W: sp.csr_array
+    """(n, n) cotan stiffness matrix (integrated, PSD)."""
+    A: sp.csr_array
+    """(n, n) mass matrix (integrated, units of area)."""
+
+
+def _initial_twins(F: IndexArray, n: int, keep: np.ndarray) -> IndexArray:
+    """Twin side of every face side, -1 where the edge is not flippable."""
+    m = F.shape[0]
+    T = np.full(3 * m, -1, dtype=np.int64)
+    if m == 0:
+        return T
+    t = _edge_topology(F, n)
+    fe = t.FE.ravel()
+    order = np.argsort(fe, kind="stable")
+    start = np.concatenate([[0], np.cumsum(t.edge_face_count)[:-1]])
+    two = np.flatnonzero(t.edge_face_count == 2)
+    s1 = order[start[two]]
+    s2 = order[start[two] + 1]
+    sign = t.FE_sign.ravel()
+    E = t.E[two]
+    ok = (sign[s1] != sign[s2]) & (E[:, 0] != E[:, 1]) & (s1 // 3 != s2 // 3)
+    ok &= keep[s1 // 3] & keep[s2 // 3]
+    s1, s2 = s1[ok], s2[ok]
+    T[s1] = s2
+    T[s2] = s1
+    return T
+
+
+def _unit_cot(l: FloatArray) -> FloatArray:
+    l2 = l * l
+    num = l2[:, _NEXT] + l2[:, _PREV] - l2
+    twice = 2.0 * _twice_area_unit(l)
+    return np.divide(num, twice[:, None], out=np.zeros_like(l), where=twice[:, None] > 0)
+
+
+def _flip_rounds(
+    l: FloatArray, F: IndexArray, T: IndexArray, max_rounds: int, tol: float
+) -> tuple[FloatArray, IndexArray, int]:
+    l = l.copy()
+    F = F.copy()
+    m = F.shape[0]
+    sides = np.arange(3 * m, dtype=np.int64)
+    n_flips = 0
+    for _ in range(max_rounds + 1):
+        c = _unit_cot(l).ravel()
+        has = T > sides  # each flippable interior edge once, by its lower side
+        cand = np.flatnonzero(has)
+        key = c[cand] + c[T[cand]]
+        bad = key < -tol
+        if not bad.any():
+            return l, F, n_flips
+        cand, key = cand[bad], key[bad]
+        # rank: most negative weight first, ties by side index
+        order = np.lexsort((cand, key))
+        rank = np.zeros(cand.size, dtype=np.int64)
+        rank[order] = np.arange(cand.size)
+        R = np.full(3 * m, cand.size, dtype=np.int64)
+        R[cand] = rank
+        R[T[cand]] = rank
+        best = R.reshape(m, 3).min(axis=1)
+        sel = (best[cand // 3] == rank) & (best[T[cand] // 3] == rank)
+        sa = cand[sel]
+        sb = T[sa]
+        f, a = sa // 3, sa % 3
+        g, b = sb // 3, sb % 3
+        a1, a2 = (a + 1) % 3, (a + 2) % 3
+        b1, b2 = (b + 1) % 3, (b + 2) % 3
+        # face f = (p, q, r) with the flipped edge q-r; face g = (s, r, q)
+        p, q, r, s = F[f, a], F[f, a1], F[f, a2], F[g, b]
+        e, l_rp, l_pq = l[f, a], l[f, a1], l[f, a2]
+        l_qs, l_sr = l[g, b1], l[g, b2]
+        # lay the quad out with q at the origin and r at (e, 0)
+        tw_f = _twice_area_unit(np.stack([e, l_rp, l_pq], axis=1))
+        tw_g = _twice_area_unit(np.stack([e, l_qs, l_sr], axis=1))
+        px = (l_pq * l_pq - l_rp * l_rp + e * e) / (2 * e)
+        sx = (l_qs * l_qs - l_sr * l_sr + e * e) / (2 * e)
+        new = np.hypot(px - sx, (tw_f + tw_g) / e)
+        # new faces: f' = (p, q, s), g' = (s, r, p)
+        F[f] = np.stack([p, q, s], axis=1)
+        F[g] = np.stack([s, r, p], axis=1)
+        l[f] = np.stack([l_qs, new, l_pq], axis=1)
+        l[g] = np.stack([l_rp, new, l_sr], axis=1)
+        # relabel the sides of the two faces, then rewrite the twins
+        perm = sides.copy()
+        perm[3 * g + b1] = 3 * f
+        perm[3 * f + a2] = 3 * f + 2
+        perm[3 * f + a1] = 3 * g
+        perm[3 * g + b2] = 3 * g + 2
+        surv = np.ones(3 * m, dtype=bool)
+        surv[sa] = False
+        surv[sb] = False
+        x = sides[surv]
+        tx = T[x]
+        T_new = np.full(3 * m, -1, dtype=np.int64)
+        T_new[perm[x]] = np.where(tx >= 0, perm[np.maximum(tx, 0)], -1)
+        T_new[3 * f + 1] = 3 * g + 1
+        T_new[3 * g + 1] = 3 * f + 1
+        T = T_new
+        n_flips += int(sa.size)
+    raise ParameterError(
+        f"intrinsic Delaunay flipping did not finish within max_rounds={max_rounds} rounds "
+        f"({n_flips} flips so far); raise max_rounds",
+        parameter="max_rounds",
+    )
+
+
+def _delaunay(m: Metric, F: IndexArray, n: int, max_rounds: int) -> tuple[Metric, IndexArray, int]:
+    T = _initial_twins(F, n, m.keep)
+    l, Fn, k = _flip_rounds(m.lengths, F, T, max_rounds, DELAUNAY_TOL)
+    return Metric(l, m.scale, m.keep), Fn, k
+
+
+def _rounds(max_rounds: int) -> int:
+    return as_count(max_rounds, "max_rounds", minimum=1)
+
+
+def intrinsic_delaunay(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    degenerate: Degenerate = "mollify",
+    max_rounds: int = 1000,
+) -> IntrinsicTriangulation:
+    r"""Intrinsic Delaunay triangulation of a mesh's surface, by edge flips.
+
+    Flips interior edges intrinsically until every flippable edge is
+    Delaunay,
+
+    .. math:: \cot\alpha_e + \cot\beta_e \ge -\mathrm{tol}
+              \quad (\mathrm{tol} = 10^{-12}),
+
+    keeping the piecewise-flat metric of ``(V, F)``: the new edges are
+    geodesics on the original surface, so the vertex set, the total area
+    and the Gaussian curvature are unchanged.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles, consistently oriented (edges whose faces disagree are
+        left unflipped).
+    degenerate : {"mollify", "raise", "drop"}
+        Applied to the input lengths before flipping (see
+        :mod:`ddgkit.geometry.metric`). Dropped faces are never flipped.
+    max_rounds : int
+        Cap on the number of flip rounds (each flips at least one edge).
+
+    Returns
+    -------
+    IntrinsicTriangulation
+        ``lengths`` (m, 3) in units of ``V`` (column ``k`` opposite corner
+        ``k``), ``F`` (m, 3) the new faces over the same vertices (they may
+        repeat a vertex or share two edges: it is an intrinsic
+        triangulation, not an embedded mesh), and ``n_flips``. The input is
+        returned unchanged (``n_flips == 0``) when it is already Delaunay.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
+    ParameterError
+        If ``max_rounds`` is exceeded, or on an unknown option.
+
+    See Also
+    --------
+    intrinsic_delaunay_lengths : The same from edge lengths.
+    intrinsic_delaunay_laplacian : Its cotan and mass matrices.
+
+    Notes
+    -----
+    Boundary edges, non-manifold edges, edges between faces of opposite
+    orientation and edges of dropped faces are never flipped. The rounds
+    are vectorised (module docstring): on the 70k-face Stanford bunny the
+    whole flip takes a fraction of a second.
+
+    References
+    ----------
+    .. [1] A. I. Bobenko, B. A. Springborn. A discrete Laplace-Beltrami
+           operator for simplicial surfaces. Discrete and Computational
+           Geometry 38(4), 2007.
+    .. [2] N. Sharp, Y. Soliman, K. Crane. Navigating intrinsic
+           triangulations. ACM Transactions on Graphics 38(4), 2019.
+
+    Examples
+    --------
+    Two triangles whose shared edge (0, 2) faces two obtuse angles: the
+    flip replaces it by the short diagonal (1, 3) of the square-ish quad.
+
+    >>> V = [[0, 0, 0], [1, -0.2, 0], [2, 0, 0], [1, 0.2, 0]]
+    >>> tri = intrinsic_delaunay(V, [[0, 1, 2], [0, 2, 3]])
+    >>> tri.n_flips, tri.F.tolist()
+    (1, [[1, 2, 3], [3, 0, 1]])
+    >>> round(float(tri.lengths[0, 1]), 12)            # the new edge 3-1
+    0.4
+    """
+    Vv, Ff = as_mesh(V, F)
+    mr = _rounds(max_rounds)
+    m, Fn, k = _delaunay(_metric(Vv, Ff, degenerate), Ff, Vv.shape[0], mr)
+    return IntrinsicTriangulation(m.lengths * m.scale, Fn, k)
+
+
+def intrinsic_delaunay_lengths(
+    lengths: ArrayLike,
+    F: ArrayLike,
+    *,
+    n_vertices: int,
+    degenerate: Degenerate = "mollify",
+    max_rounds: int = 1000,
+) -> IntrinsicTriangulation:
+    """Intrinsic Delaunay triangulation from edge lengths (see :func:`intrinsic_delaunay`).
+
+    Parameters
+    ----------
+    lengths : (m, 3) array_like of float
+        Column ``k`` is the side opposite corner ``k``.
+    F : (m, 3) array_like of int
+        Triangles, consistently oriented.
+    n_vertices : int
+        Number of vertices ``n``.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for faces that (nearly) violate the triangle inequality.
+    max_rounds : int
+        Cap on the number of flip rounds.
+
+    Returns
+    -------
+    IntrinsicTriangulation
+        ``lengths``, ``F`` and ``n_flips``; it can be flipped again or fed
+        to any ``*_intrinsic`` function.
+
+    Raises
+    ------
+    MeshError
+        If the arrays are malformed.
+    DegenerateError
+        With ``degenerate="raise"``.
+    ParameterError
+        If ``max_rounds`` is exceeded.
+
+    Examples
+    --------
+    >>> tri = intrinsic_delaunay_lengths([[1, 1, 1]], [[0, 1, 2]], n_vertices=3)
+    >>> tri.n_flips
+    0
+    """
+    n = as_count(n_vertices, "n_vertices")
+    l, Ff = as_lengths(lengths, F, n)
+    mr = _rounds(max_rounds)
+    m, Fn, k = _delaunay(_metric_intrinsic(l, degenerate), Ff, n, mr)
+    return IntrinsicTriangulation(m.lengths * m.scale, Fn, k)
+
+
+def _operators(m: Metric, F: IndexArray, n: int, mass: str) -> LaplaceOperators:
+    return LaplaceOperators(_assemble_cotan(_cotangents(m), F, n), _mass(m, F, n, mass))
+
+
+def intrinsic_delaunay_laplacian(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    mass: MassKind = "voronoi",
+    degenerate: Degenerate = "mollify",
+    max_rounds: int = 1000,
+) -> LaplaceOperators:
+    r"""Intrinsic Delaunay cotan Laplacian ``W`` and its mass matrix ``A``.
+
+    The cotan stiffness matrix of :func:`intrinsic_delaunay`'s triangulation,
+
+    .. math::
+
+        (W u)_i = \tfrac12 \sum_{j} (\cot\tilde\alpha_{ij} + \cot\tilde\beta_{ij})(u_i - u_j),
+
+    with every weight :math:`\cot\tilde\alpha + \cot\tilde\beta \ge 0` on the
+    flipped (interior, manifold) edges, and the mass matrix of the same
+    triangulation. This is the operator of Bobenko and Springborn, and of
+    geometry-central's and robust-laplacian's ``L, M`` pairs (without their
+    tufted cover for non-manifold meshes).
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    mass : {"voronoi", "barycentric", "consistent"}
+        Which mass matrix of the new triangulation (see
+        :func:`ddgkit.mass_matrix`).
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area input faces.
+    max_rounds : int
+        Cap on the number of flip rounds.
+
+    Returns
+    -------
+    LaplaceOperators
+        ``W`` (n, n) csr_array: symmetric, PSD, rows sum to zero, off-diagonal
+        entries ``<= 1e-12 / 2`` in magnitude above zero (non-negative
+        weights up to the flip tolerance) across every flippable edge;
+        dimensionless, integrated. ``A`` (n, n) csr_array: integrated
+        (units of area), ``sum(A) == total_area(V, F)``. On an
+        already-Delaunay mesh ``W`` is exactly ``cotan_laplacian(V, F)``.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    DegenerateError
+        With ``degenerate="raise"``.
+    ParameterError
+        If ``max_rounds`` is exceeded, or on an unknown option.
+
+    See Also
+    --------
+    intrinsic_delaunay, cotan_laplacian, mass_matrix
+
+    Notes
+    -----
+    Sign: ``W`` is PSD (``Δ = -A^{-1} W``), like robust-laplacian's and
+    geometry-central's ``L``; libigl's ``cotmatrix`` is ``-W``. With non-negative weights ``W``
+    is a weighted graph Laplacian, so discrete maximum principles hold.
+    Linear precision is kept on flat meshes (the intrinsic Delaunay
+    triangulation of a planar mesh is the Delaunay triangulation of its
+    points, a straight-line triangulation).
+
+    References
+    ----------
+    .. [1] A. I. Bobenko, B. A. Springborn. A discrete Laplace-Beltrami
+           operator for simplicial surfaces. Discrete and Computational
+           Geometry 38(4), 2007.
+    .. [2] N. Sharp, K. Crane. A Laplacian for nonmanifold triangle meshes.
+           Computer Graphics Forum 39(5), 2020.
+
+    Examples
+    --------
+    The cotan weight of edge (0, 2) is negative; after the flip every
+    off-diagonal entry is <= 0:
+
+    >>> V = [[0, 0, 0], [1, -0.2, 0], [2, 0, 0], [1, 0.2, 0]]
+    >>> F = [[0, 1, 2], [0, 2, 3]]
+    >>> from ddgkit.operators.laplacian import cotan_laplacian
+    >>> bool(cotan_laplacian(V, F)[0, 2] > 0)
+    True
+    >>> W, A = intrinsic_delaunay_laplacian(V, F)
+    >>> bool((W - sp.diags_array(W.diagonal())).max() <= 0)
+    True
+    """
+    as_option(mass, _MASS_KINDS, "mass")
+    Vv, Ff = as_mesh(V, F)
+    n = Vv.shape[0]
+    m, Fn, _ = _delaunay(_metric(Vv, Ff, degenerate), Ff, n, _rounds(max_rounds))
+    return _operators(m, Fn, n, mass)
+
+
+def intrinsic_delaunay_laplacian_intrinsic(
+    lengths: ArrayLike,
+    F: ArrayLike,
+    *,
+    n_vertices: int,
+    mass: MassKind = "voronoi",
+    degenerate: Degenerate = "mollify",
+    max_rounds: int = 1000,
+) -> LaplaceOperators:
+    """Intrinsic Delaunay ``W`` and ``A`` from edge lengths alone.
+
+    See :func:`intrinsic_delaunay_laplacian`.
+
+    Parameters
+    ----------
+    lengths : (m, 3) array_like of float
+        Column ``k`` is the side opposite corner ``k``.
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices ``n``.
+    mass : {"voronoi", "barycentric", "consistent"}
+        Which mass matrix.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for degenerate faces.
+    max_rounds : int
+        Cap on the number of flip rounds.
+
+    Returns
+    -------
+    LaplaceOperators
+        ``W`` (n, n) and ``A`` (n, n) csr_arrays.
+
+    Raises
+    ------
+    MeshError
+        If the arrays are malformed.
+    DegenerateError
+        With ``degenerate="raise"``.
+    ParameterError
+        If ``max_rounds`` is exceeded, or on an unknown option.
+
+    Examples
+    --------
+    >>> W, A = intrinsic_delaunay_laplacian_intrinsic([[1, 1, 1]], [[0, 1, 2]], n_vertices=3)
+    >>> round(float(A.sum()), 6)
+    0.433013
+    """
+    as_option(mass, _MASS_KINDS, "mass")
+    n = as_count(n_vertices, "n_vertices")
+    l, Ff = as_lengths(lengths, F, n)
+    m, Fn, _ = _delaunay(_metric_intrinsic(l, degenerate), Ff, n, _rounds(max_rounds))
+    return _operators(m, Fn, n, mass)

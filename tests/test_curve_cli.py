@@ -34,7 +34,8 @@ def test_summary_of_a_closed_plane_curve(tmp_path, capsys):
     write_curve(f, circle(64, 2.0, clockwise=True))
     assert run(str(f), "--closed") == 0
     out = capsys.readouterr().out
-    assert float(field(out, "length")[0]) == pytest.approx(curve_length(circle(64, 2.0), closed=True))
+    length = curve_length(circle(64, 2.0), closed=True)
+    assert float(field(out, "length")[0]) == pytest.approx(length)
     assert field(out, "turning number") == ["-1"]
     assert float(field(out, "total curvature")[0]) == pytest.approx(-2 * np.pi)
     lo, hi = (float(x.strip(",")) for x in field(out, "curvature (")[1:4:2])

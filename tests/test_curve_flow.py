@@ -197,7 +197,7 @@ def test_input_is_not_modified(noisy_circle):
     np.testing.assert_array_equal(noisy_circle, before)
 
 
-# -- errors ------------------------------------------------------------------------------------------
+# -- errors --------------------------------------------------------------------------------------
 
 
 def test_flow_errors():

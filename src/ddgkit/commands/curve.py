@@ -1,4 +1,7 @@
-"""``ddgkit curve FILE``: measure a polyline and optionally smooth it (thesis chapter 2, Sec. 4.1.1)."""
+"""``ddgkit curve FILE``: measure a polyline and optionally smooth it.
+
+Thesis chapter 2 (curves) and Sec. 4.1.1 (curve smoothing); issue 4, item 9.
+"""
 
 from __future__ import annotations
 
@@ -131,7 +134,9 @@ def run(args: argparse.Namespace) -> int:
         If the file cannot be parsed or the curve is not regular.
     """
     if args.smooth is None and args.output is not None:
-        raise ParameterError("-o/--output needs --smooth (nothing else is written)", parameter="output")
+        raise ParameterError(
+            "-o/--output needs --smooth (nothing else is written)", parameter="output"
+        )
     if args.smooth is not None:
         if args.dt is None:
             raise ParameterError("--smooth needs --dt", parameter="dt")

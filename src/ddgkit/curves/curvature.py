@@ -1,4 +1,7 @@
-r"""Discrete curvature of polylines, total turning and turning number (thesis Sec. 2.4; SCOPE C4, C5).
+r"""Discrete curvature of polylines, total turning and turning number.
+
+Thesis Sec. 2.4; SCOPE C4, C5.
+
 
 Curvature lives at the points. The *turning angle* ``a_i`` at point ``i`` is
 the angle from the incoming edge ``i - 1`` to the outgoing edge ``i``. In the

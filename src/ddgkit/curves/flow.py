@@ -462,6 +462,7 @@ class CurveSmoother:
         return self._closed
 
     def __repr__(self) -> str:
+        """One line with the size and the options."""
         return (
             f"CurveSmoother(k={self._k}, closed={self._closed}, method={self._method!r}, "
             f"dt={self._dt:.6g}, weights={self._weights!r}, ends={self._ends!r}, "
@@ -502,7 +503,8 @@ class CurveSmoother:
         n = as_count(steps, "steps")
         if Xv.shape != (self._k, self._d):
             raise CurveError(
-                f"`X` must have shape {(self._k, self._d)} like the smoother's curve, got {Xv.shape}"
+                f"`X` must have shape {(self._k, self._d)} like the smoother's curve, "
+                f"got {Xv.shape}"
             )
         target = None
         if self._preserve == "length":

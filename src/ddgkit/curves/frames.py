@@ -28,7 +28,13 @@ from .._validate import _to_array, as_polyline
 from ..errors import ParameterError
 from .polyline import _check_regular, _norms
 
-__all__ = ["CurveFrame", "curve_tangents", "curve_normals", "frenet_frame", "parallel_transport_frame"]
+__all__ = [
+    "CurveFrame",
+    "curve_tangents",
+    "curve_normals",
+    "frenet_frame",
+    "parallel_transport_frame",
+]
 
 #: |t_{i-1} x t_i| at or below this counts as a straight vertex (no binormal)
 _STRAIGHT = 1e-12

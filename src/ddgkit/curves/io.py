@@ -34,7 +34,8 @@ def _kind(path: Path) -> str:
     if suffix in _TEXT:
         return "text"
     raise CurveError(
-        f"{path}: unknown curve file type {suffix or '(none)'!r}; use .csv, .txt, .dat, .xyz or .npy",
+        f"{path}: unknown curve file type {suffix or '(none)'!r}; "
+        "use .csv, .txt, .dat, .xyz or .npy",
         path=str(path),
     )
 
@@ -101,7 +102,7 @@ def _is_float(token: str) -> bool:
 
 
 def read_curve(path: str | os.PathLike[str]) -> FloatArray:
-    """Points of a polyline read from a ``.csv``/``.txt`` text file or a ``.npy`` file.
+    r"""Points of a polyline read from a ``.csv``/``.txt`` text file or a ``.npy`` file.
 
     Parameters
     ----------
@@ -140,12 +141,12 @@ def read_curve(path: str | os.PathLike[str]) -> FloatArray:
     --------
     >>> import tempfile, pathlib
     >>> d = pathlib.Path(tempfile.mkdtemp())
-    >>> _ = (d / "c.csv").write_text("# a triangle\\nx,y\\n0,0\\n1, 0\\n0\\t1  # last\\n")
+    >>> _ = (d / "c.csv").write_text("# a triangle\nx,y\n0,0\n1, 0\n0\t1  # last\n")
     >>> read_curve(d / "c.csv")
     array([[0., 0.],
            [1., 0.],
            [0., 1.]])
-    >>> _ = (d / "bad.txt").write_text("0 0\\n1 zero\\n")
+    >>> _ = (d / "bad.txt").write_text("0 0\n1 zero\n")
     >>> read_curve(d / "bad.txt")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...

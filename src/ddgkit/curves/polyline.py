@@ -176,14 +176,14 @@ def check_regular(P: ArrayLike, *, closed: bool = False) -> None:
     Examples
     --------
     >>> check_regular([[0, 0], [1, 0], [1, 1]])
-    >>> check_regular([[0, 0], [1, 0], [1, 0], [2, 0]])
+    >>> check_regular([[0, 0], [1, 0], [1, 0], [2, 0]])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ddgkit.errors.CurveError: `P` edge 1 (point 1 to point 2) has zero length; the curve is not regular there
-    >>> check_regular([[0, 0], [2, 0], [1, 0]])
+    ddgkit.errors.CurveError: `P` edge 1 (point 1 to point 2) has zero length; ...
+    >>> check_regular([[0, 0], [2, 0], [1, 0]])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ddgkit.errors.CurveError: `P` folds back on itself at point 1 (turning angle of 180 degrees); the curve is not regular there
+    ddgkit.errors.CurveError: `P` folds back on itself at point 1 (turning angle of 180 ...
     """
     Pv = as_polyline(P, closed=closed)
     _check_regular(Pv, closed)

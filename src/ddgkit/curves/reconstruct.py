@@ -1,4 +1,7 @@
-r"""The fundamental theorem of discrete curves: rebuild a polyline from its invariants (thesis Sec. 2.5; SCOPE C7).
+r"""The fundamental theorem of discrete curves: rebuild a polyline from its invariants.
+
+Thesis Sec. 2.5; SCOPE C7.
+
 
 *Plane.* A regular plane polyline is determined up to a rigid motion by its
 edge lengths ``l_i`` and its signed turning angles ``alpha_i``: the direction
@@ -71,7 +74,7 @@ def _as_values(x: ArrayLike, n: int, name: str, what: str) -> FloatArray:
 
 
 def _turning_from(kappa: FloatArray, l: FloatArray, closed: bool, kind: str) -> FloatArray:
-    """Turning angles (k,) from curvatures of the given kind (the inverse of curve_curvature)."""
+    """Return turning angles (k,) from curvatures of a kind (inverse of curve_curvature)."""
     if kind == "turning_angle":
         return kappa
     lbar = _dual(l, closed)

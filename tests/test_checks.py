@@ -462,3 +462,27 @@ def test_self_intersections_validate_input():
         self_intersections(np.eye(3), [[0, 1, 3]])
     with pytest.raises(MeshError, match=r"row 1 is not finite"):
         is_embedded([[0, 0, 0], [np.nan, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+
+
+# -- real meshes ---------------------------------------------------------------
+
+
+def test_spot_passes_every_check():
+    from ddgkit.datasets import load_spot
+
+    V, F = load_spot()
+    n = len(V)
+    check_manifold(F, n_vertices=n)
+    assert is_oriented(F, n_vertices=n) and is_orientable(F, n_vertices=n)
+    check_immersion(V, F)
+    assert self_intersections(V, F).shape == (0, 2)
+    assert is_embedded(V, F)
+
+
+@pytest.mark.shared_meshes
+def test_shared_scan_is_a_clean_embedded_manifold(shared_meshes_dir):
+    from ddgkit.io import read_mesh
+
+    V, F = read_mesh(shared_meshes_dir / "rocker-arm.obj")
+    assert is_manifold(F, n_vertices=len(V)) and is_oriented(F, n_vertices=len(V))
+    assert is_embedded(V, F)

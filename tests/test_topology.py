@@ -200,3 +200,33 @@ def test_relabelling_leaves_topology_unchanged(seed, extra):
     assert np.array_equal(c1.vertex_labels[perm] >= 0, np.ones(n, dtype=bool))
     assert (c1.vertex_labels >= 0).sum() == n
     assert c1.face_labels[0] == 0
+
+
+# -- real meshes ---------------------------------------------------------------
+
+
+def test_spot_is_a_sphere():
+    from ddgkit.datasets import load_spot
+
+    V, F = load_spot()
+    n = len(V)
+    assert euler_characteristic(F, n_vertices=n) == 2  # 2930 - 8784 + 5856
+    assert genus(F, n_vertices=n) == 0
+    assert n_boundary_loops(F, n_vertices=n) == 0
+    assert connected_components(F, n_vertices=n).count == 1
+
+
+@pytest.mark.shared_meshes
+@pytest.mark.parametrize(
+    "name, chi, g, b",
+    [("rocker-arm.obj", 0, 1, 0), ("stanford-bunny.obj", -3, 0, 5), ("fandisk.obj", 2, 0, 0)],
+)
+def test_shared_meshes_topology(shared_meshes_dir, name, chi, g, b):
+    from ddgkit.io import read_mesh
+
+    V, F = read_mesh(shared_meshes_dir / name)
+    n = len(V)
+    assert euler_characteristic(F, n_vertices=n) == chi
+    assert genus(F, n_vertices=n) == g
+    assert n_boundary_loops(F, n_vertices=n) == b
+    assert len(boundary_loops(F, n_vertices=n)) == b

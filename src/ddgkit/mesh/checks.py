@@ -52,7 +52,14 @@ _AREA_RTOL = 1e-14
 
 
 class Orientation(NamedTuple):
-    """Result of :func:`orient`."""
+    """Result of :func:`orient`.
+
+    Examples
+    --------
+    >>> F, flipped = orient([[0, 1, 2], [0, 3, 2]], n_vertices=4)
+    >>> flipped.tolist()
+    [1]
+    """
 
     F: IndexArray
     """(m, 3) the faces, consistently oriented (flipped rows have corners 1 and 2 swapped)."""

@@ -52,6 +52,21 @@ class Halfedges:
 
     All arrays have length ``h = 3 m`` and are read-only. Half-edge
     ``h = 3 f + k`` lies in face ``f``, opposite corner ``k``.
+
+    See Also
+    --------
+    halfedges : Builds it from ``F``.
+
+    Examples
+    --------
+    Walk once around face 0 and across to the neighbouring face:
+
+    >>> he = halfedges([[0, 1, 2], [0, 2, 3]], n_vertices=4)
+    >>> h = 1                                   # 2 -> 0 in face 0
+    >>> int(he.vertex[h]), int(he.head[h]), int(he.face[he.twin[h]])
+    (2, 0, 1)
+    >>> int(he.next[he.next[he.next[h]]]) == h
+    True
     """
 
     twin: IndexArray
@@ -94,6 +109,16 @@ class VertexRings(NamedTuple):
     """A ragged per-vertex list in CSR layout.
 
     The list of vertex ``i`` is ``indices[indptr[i]:indptr[i + 1]]``.
+
+    See Also
+    --------
+    vertex_neighbors, vertex_face_rings
+
+    Examples
+    --------
+    >>> r = vertex_neighbors([[0, 1, 2]], n_vertices=3)
+    >>> r.indices[r.indptr[1]:r.indptr[2]].tolist()
+    [2, 0]
     """
 
     indptr: IndexArray

@@ -33,7 +33,14 @@ __all__ = [
 
 
 class ConnectedComponents(NamedTuple):
-    """Result of :func:`connected_components`."""
+    """Result of :func:`connected_components`.
+
+    Examples
+    --------
+    >>> count, faces, vertices = connected_components([[0, 1, 2]], n_vertices=4)
+    >>> count, vertices.tolist()
+    (1, [0, 0, 0, -1])
+    """
 
     count: int
     """Number of connected pieces ``c``."""

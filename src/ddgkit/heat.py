@@ -1,0 +1,461 @@
+r"""The heat equation on triangle meshes: backward Euler and the spectral solution (SCOPE A7).
+
+The heat equation :math:`\partial_t u = \Delta u` with :math:`\Delta = -A^{-1} W`
+(thesis Sec. 4.2) is solved two ways:
+
+* :class:`HeatSolver` / :func:`heat_diffusion` -- backward Euler,
+  :math:`(A + dt\, W)\, u_{k+1} = A\, u_k`, with ``A + dt W`` factorised once;
+  unconditionally stable, first order in ``dt``;
+* :func:`spectral_heat` -- the exact solution of the semi-discrete equation
+  on the first ``k`` eigenmodes, :math:`u(t) = \sum_j e^{-\lambda_j t}
+  \beta_j \phi_j`.
+
+Both conserve the total heat :math:`\mathbf 1^T A u` on closed meshes (and
+with the natural Neumann condition on open ones), because ``W 1 = 0``.
+Initial functions: :func:`delta_function` (unit total heat at some
+vertices), :func:`indicator_function`, :func:`random_function`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from ._typing import ArrayLike, FloatArray
+from ._validate import as_count, as_indices, as_mesh, as_option, as_positive, as_vertex_values
+from .errors import ParameterError
+from .geometry.areas import vertex_areas
+from .smoothing import LaplacianKind, _diag, _given_operators, _operators
+from .solvers import Backend, SPDSolver
+from .spectral import LaplacianEigensolver, _as_times
+
+__all__ = [
+    "HeatSolver",
+    "heat_diffusion",
+    "spectral_heat",
+    "delta_function",
+    "indicator_function",
+    "random_function",
+]
+
+_LAPLACIANS = ("cotan", "uniform")
+
+
+class HeatSolver:
+    r"""Backward-Euler heat diffusion with ``A + dt W`` factorised once.
+
+    .. math:: (A + dt\, W)\, u_{k+1} = A\, u_k .
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    dt : float
+        Time step ``> 0`` (units of length squared for cotan).
+    laplacian : {"cotan", "uniform"}
+        Which operator (ignored when ``W`` and ``A`` are given).
+    W, A : (n, n) sparse matrix, optional
+        Prebuilt stiffness and diagonal mass matrices.
+    backend : {"auto", "superlu", "cholmod"}
+        Factorisation backend.
+
+    Attributes
+    ----------
+    W, A : scipy.sparse.csr_array
+        The operators.
+    dt : float
+        Time step.
+    n : int
+        Number of vertices.
+    solver : SPDSolver
+        Factorisation of ``A + dt W``.
+
+    Raises
+    ------
+    ParameterError
+        If ``dt <= 0`` or an option is unknown.
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    heat_diffusion : One-off version.
+    spectral_heat : The exact semi-discrete solution on k modes.
+    ImplicitSmoothingSolver : The same step applied to positions.
+
+    Notes
+    -----
+    With a lumped mass and non-negative cotan weights (a Delaunay mesh)
+    ``A + dt W`` is an M-matrix, so a step never creates a new maximum or
+    minimum (discrete maximum principle); across non-Delaunay edges it can.
+
+    Erratum: thesis eq. 4.4 writes ``A - dt W``; the correct matrix is
+    ``A + dt W`` (thesis Sec. 4.2 uses it).
+
+    Thesis: Sec. 4.2.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    >>> heat = HeatSolver(V, F, dt=1e-2)
+    >>> series = heat.run(delta_function(V, F, 0), steps=5)
+    >>> series.shape
+    (6, 162)
+    >>> A = heat.A.diagonal()
+    >>> round(float(A @ series[-1]), 12)                 # total heat is conserved
+    1.0
+    """
+
+    def __init__(
+        self,
+        V: ArrayLike,
+        F: ArrayLike,
+        *,
+        dt: float,
+        laplacian: LaplacianKind = "cotan",
+        W: sp.sparray | None = None,
+        A: sp.sparray | None = None,
+        backend: Backend = "auto",
+    ) -> None:
+        as_option(laplacian, _LAPLACIANS, "laplacian")
+        self._dt = as_positive(dt, "dt")
+        Vv, Ff = as_mesh(V, F)
+        n = Vv.shape[0]
+        if (W is None) != (A is None):
+            raise ParameterError("give both `W` and `A` or neither", parameter="W" if W is None else "A")
+        if W is not None:
+            Wm, a = _given_operators(W, A, n)
+        else:
+            Wm, a = _operators(Vv, Ff, laplacian)
+        self._W, self._a, self._A, self._n = Wm, a, _diag(a), n
+        self._solver = SPDSolver(sp.csr_array(self._A + self._dt * Wm), backend=backend)
+
+    W = property(lambda self: self._W, doc="Stiffness matrix.")
+    A = property(lambda self: self._A, doc="Lumped mass matrix.")
+    dt = property(lambda self: self._dt, doc="Time step.")
+    n = property(lambda self: self._n, doc="Number of vertices.")
+    solver = property(lambda self: self._solver, doc="SPDSolver of ``A + dt W``.")
+
+    def __repr__(self) -> str:
+        return f"HeatSolver(n={self._n}, dt={self._dt:g})"
+
+    def step(self, u: ArrayLike, steps: int = 1) -> FloatArray:
+        """Heat after ``steps`` backward-Euler steps from ``u``.
+
+        Parameters
+        ----------
+        u : (n,) or (n, c) array_like of float
+            Current temperatures (pointwise).
+        steps : int
+            Number of steps ``>= 1``.
+
+        Returns
+        -------
+        u : (n,) or (n, c) numpy.ndarray of float64
+
+        Raises
+        ------
+        ParameterError
+            If ``u`` has the wrong length or ``steps < 1``.
+
+        Examples
+        --------
+        >>> import ddgkit as ddg
+        >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+        >>> HeatSolver(V, F, dt=0.1).step(np.ones(len(V))).round(12).max()
+        np.float64(1.0)
+        """
+        steps = as_count(steps, "steps", minimum=1)
+        x = as_vertex_values(u, self._n, name="u")
+        a = self._a if x.ndim == 1 else self._a[:, None]
+        for _ in range(steps):
+            x = self._solver._solve(a * x)
+        return x
+
+    def run(self, u0: ArrayLike, steps: int) -> FloatArray:
+        """Time series of backward-Euler heat diffusion at times ``0, dt, ..., steps dt``.
+
+        Parameters
+        ----------
+        u0 : (n,) or (n, c) array_like of float
+            Initial temperatures.
+        steps : int
+            Number of steps ``>= 1``.
+
+        Returns
+        -------
+        series : (steps + 1, n) or (steps + 1, n, c) numpy.ndarray of float64
+            ``series[0]`` is ``u0``.
+
+        Raises
+        ------
+        ParameterError
+            If ``u0`` has the wrong length or ``steps < 1``.
+
+        Examples
+        --------
+        >>> import ddgkit as ddg
+        >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+        >>> HeatSolver(V, F, dt=0.1).run(np.zeros(len(V)), 3).shape
+        (4, 42)
+        """
+        steps = as_count(steps, "steps", minimum=1)
+        x = as_vertex_values(u0, self._n, name="u0")
+        out = np.empty((steps + 1,) + x.shape)
+        out[0] = x
+        a = self._a if x.ndim == 1 else self._a[:, None]
+        for s in range(steps):
+            x = self._solver._solve(a * x)
+            out[s + 1] = x
+        return out
+
+
+def heat_diffusion(
+    V: ArrayLike,
+    F: ArrayLike,
+    u0: ArrayLike,
+    *,
+    t: float,
+    steps: int = 1,
+    laplacian: LaplacianKind = "cotan",
+) -> FloatArray:
+    r"""Time series of backward-Euler heat diffusion up to time ``t`` (one-off).
+
+    Takes ``steps`` steps of size ``dt = t / steps``:
+
+    .. math:: (A + dt\, W)\, u_{k+1} = A\, u_k, \qquad u_0 \text{ given}.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    u0 : (n,) or (n, c) array_like of float
+        Initial temperatures.
+    t : float
+        Final time ``> 0`` (length squared for cotan).
+    steps : int
+        Number of steps ``>= 1``.
+    laplacian : {"cotan", "uniform"}
+        Which operator.
+
+    Returns
+    -------
+    series : (steps + 1, n) or (steps + 1, n, c) numpy.ndarray of float64
+        Temperatures at times ``0, dt, ..., t``.
+
+    Raises
+    ------
+    ParameterError
+        If ``t <= 0``, ``steps < 1``, ``u0`` has the wrong length, or an
+        option is unknown.
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    HeatSolver, spectral_heat
+
+    Notes
+    -----
+    Thesis: Sec. 4.2, ``(A + tW) u_t = A u_0`` (one step of size ``t``).
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    >>> u = heat_diffusion(V, F, delta_function(V, F, 0), t=0.5, steps=4)
+    >>> bool(u[-1, 0] < u[0, 0])
+    True
+    """
+    tt = as_positive(t, "t")
+    steps = as_count(steps, "steps", minimum=1)
+    return HeatSolver(V, F, dt=tt / steps, laplacian=laplacian).run(u0, steps)
+
+
+def spectral_heat(
+    V: ArrayLike,
+    F: ArrayLike,
+    u0: ArrayLike,
+    *,
+    times: ArrayLike,
+    k: int,
+    laplacian: LaplacianKind = "cotan",
+) -> FloatArray:
+    r"""Time series of the heat equation solved on the first ``k`` eigenmodes.
+
+    .. math:: u(t) = \sum_{j < k} e^{-\lambda_j t}\, \beta_j\, \phi_j, \qquad
+              \beta = \Phi^T A u_0,
+
+    the exact solution of the semi-discrete equation :math:`A \dot u = -W u`
+    when ``k = n`` (thesis Sec. 4.1.2, Algorithm 6).
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    u0 : (n,) or (n, c) array_like of float
+        Initial temperatures.
+    times : float or (T,) array_like of float
+        Times ``>= 0``.
+    k : int
+        Number of modes, ``1 <= k <= n``.
+    laplacian : {"cotan", "uniform"}
+        Which operator.
+
+    Returns
+    -------
+    series : (T, n) or (T, n, c) numpy.ndarray of float64
+
+    Raises
+    ------
+    ParameterError
+        If a time is negative, ``k`` out of range, or ``u0`` the wrong length.
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    heat_diffusion, heat_kernel_filter
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    >>> spectral_heat(V, F, V[:, 2], times=[0.0, 0.1], k=10).shape
+    (2, 42)
+    """
+    Vv, Ff = as_mesh(V, F)
+    n = Vv.shape[0]
+    u = as_vertex_values(u0, n, name="u0")
+    tt = _as_times(times)
+    es = LaplacianEigensolver(Vv, Ff, laplacian=laplacian)
+    ep = es.eigenpairs(k)
+    beta = ep.vectors.T @ (es.A @ u)
+    decay = np.exp(-np.outer(tt, ep.values))            # (T, k)
+    if u.ndim == 1:
+        return (decay * beta[None, :]) @ ep.vectors.T
+    return np.einsum("tk,kc,nk->tnc", decay, beta, ep.vectors)
+
+
+def delta_function(V: ArrayLike, F: ArrayLike, vertices: ArrayLike) -> FloatArray:
+    r"""Discrete Dirac delta at some vertices, with unit total heat (pointwise, 1/area).
+
+    .. math:: u_i = \frac{1}{s\, A_i} \ \text{for each of the } s \text{ source vertices},
+              \qquad \mathbf 1^T A u = 1 .
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    vertices : int or (s,) array_like of int
+        Source vertices (duplicates count once).
+
+    Returns
+    -------
+    u : (n,) numpy.ndarray of float64
+
+    Raises
+    ------
+    ParameterError
+        If a vertex index is out of range (named) or a source has no area.
+    MeshError
+        If the mesh is malformed.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    >>> u = delta_function(V, F, [0, 5])
+    >>> round(float(ddg.vertex_areas(V, F) @ u), 12), int((u > 0).sum())
+    (1.0, 2)
+    """
+    Vv, Ff = as_mesh(V, F)
+    n = Vv.shape[0]
+    idx = np.unique(as_indices(vertices, n, name="vertices"))
+    area = vertex_areas(Vv, Ff)
+    if (area[idx] <= 0).any():
+        v = int(idx[area[idx] <= 0][0])
+        raise ParameterError(f"`vertices` holds vertex {v}, which no face uses (zero area)",
+                             parameter="vertices", vertex=v)
+    u = np.zeros(n)
+    u[idx] = 1.0 / (idx.size * area[idx])
+    return u
+
+
+def indicator_function(n_vertices: int, vertices: ArrayLike) -> FloatArray:
+    """Indicator of a vertex set: 1 at the given vertices, 0 elsewhere (pointwise).
+
+    Parameters
+    ----------
+    n_vertices : int
+        Number of vertices ``n``.
+    vertices : int, (s,) array_like of int, or (n,) array_like of bool
+        The set, as indices or as a boolean mask.
+
+    Returns
+    -------
+    u : (n,) numpy.ndarray of float64
+
+    Raises
+    ------
+    ParameterError
+        If an index is out of range or a mask has the wrong length.
+
+    Examples
+    --------
+    >>> indicator_function(4, [1, 3]).tolist()
+    [0.0, 1.0, 0.0, 1.0]
+    """
+    n = as_count(n_vertices, "n_vertices", minimum=1)
+    m = np.asarray(vertices)
+    if m.dtype == np.bool_:
+        if m.shape != (n,):
+            raise ParameterError(f"`vertices` mask must have shape ({n},), got {m.shape}",
+                                 parameter="vertices")
+        return m.astype(np.float64)
+    u = np.zeros(n)
+    u[as_indices(vertices, n, name="vertices")] = 1.0
+    return u
+
+
+def random_function(n_vertices: int, *, seed: int | None = 0, columns: int | None = None) -> FloatArray:
+    """Independent standard-normal values at the vertices, reproducible by seed (pointwise).
+
+    Parameters
+    ----------
+    n_vertices : int
+        Number of vertices ``n``.
+    seed : int or None
+        Seed of :func:`numpy.random.default_rng` (``None``: fresh entropy).
+    columns : int, optional
+        Return ``(n, columns)`` instead of ``(n,)``.
+
+    Returns
+    -------
+    u : (n,) or (n, columns) numpy.ndarray of float64
+
+    Raises
+    ------
+    ParameterError
+        If ``n_vertices < 1`` or ``columns < 1``.
+
+    Examples
+    --------
+    >>> bool(np.array_equal(random_function(5, seed=1), random_function(5, seed=1)))
+    True
+    """
+    n = as_count(n_vertices, "n_vertices", minimum=1)
+    rng = np.random.default_rng(seed)
+    if columns is None:
+        return rng.standard_normal(n)
+    c = as_count(columns, "columns", minimum=1)
+    return rng.standard_normal((n, c))

@@ -1,0 +1,729 @@
+r"""Laplace-Beltrami spectrum, spectral filters and the heat kernel signature (SCOPE A3).
+
+The eigenpairs solve the generalised problem
+
+.. math:: W \phi_j = \lambda_j A \phi_j, \qquad \Phi^T A \Phi = I,
+          \qquad 0 = \lambda_0 \le \lambda_1 \le \dots
+
+(thesis Sec. 4.1.2, "Spectral smoothing"). A per-vertex field ``u`` has
+spectral coefficients :math:`\beta = \Phi^T A u`, and a *filter* with
+response :math:`h(\lambda)` returns :math:`\Phi\, h(\Lambda)\, \beta`.
+
+The smallest eigenpairs are found by shift-invert Lanczos
+(:func:`scipy.sparse.linalg.eigsh`) around a small negative shift
+:math:`\sigma`, where ``W - sigma A`` is positive definite; its
+factorisation is an :class:`~ddgkit.solvers.SPDSolver`, passed to ARPACK as
+``OPinv`` and kept by :class:`LaplacianEigensolver`, so asking for more
+modes later does not refactorise. Small problems (``n <= 400`` or more than
+a third of the spectrum) use a dense LAPACK solver instead.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Literal, NamedTuple
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+from scipy.sparse.linalg import LinearOperator, eigsh
+
+from ._typing import ArrayLike, FloatArray
+from ._validate import as_count, as_mesh, as_option, as_positive, as_vertex_values
+from .errors import ParameterError
+from .smoothing import LaplacianKind, _diag, _uniform_operators
+from .operators.laplacian import cotan_laplacian
+from .operators.mass import mass_matrix
+from .solvers import Backend, SPDSolver
+
+__all__ = [
+    "Eigenpairs",
+    "LaplacianEigensolver",
+    "laplacian_eigenpairs",
+    "spectral_filter",
+    "low_pass_filter",
+    "heat_kernel_filter",
+    "spectral_reconstruction",
+    "heat_kernel_signature",
+]
+
+SpectralMass = Literal["voronoi", "barycentric", "consistent"]
+_MASSES = ("voronoi", "barycentric", "consistent")
+_LAPLACIANS = ("cotan", "uniform")
+_METHODS = ("auto", "sparse", "dense")
+
+
+class Eigenpairs(NamedTuple):
+    """The first ``k`` eigenpairs of ``W phi = lambda A phi``."""
+
+    values: FloatArray
+    """(k,) eigenvalues in increasing order (units 1 / length^2 for cotan)."""
+    vectors: FloatArray
+    """(n, k) A-orthonormal eigenvectors, one per column."""
+
+
+def _as_times(times: ArrayLike, name: str = "times") -> FloatArray:
+    t = np.atleast_1d(np.asarray(times, dtype=np.float64))
+    if t.ndim != 1 or t.size == 0:
+        raise ParameterError(f"`{name}` must be a number or a non-empty 1-D list", parameter=name)
+    if not np.isfinite(t).all() or (t < 0).any():
+        bad = t[~(np.isfinite(t) & (t >= 0))][0]
+        raise ParameterError(f"`{name}` must be finite and non-negative, got {bad}", parameter=name)
+    return t
+
+
+class LaplacianEigensolver:
+    r"""Smallest eigenpairs of ``W phi = lambda A phi``, with the shift-invert factorisation kept.
+
+    The constructor builds ``W`` and ``A`` and factorises
+    :math:`W - \sigma A` once; :meth:`eigenpairs` then runs shift-invert
+    Lanczos with that factorisation, and the filters reuse the largest set
+    of eigenpairs computed so far.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    sigma : float, optional
+        Shift, ``< 0`` (default ``-1e-8`` times the mean of
+        ``diag(W) / diag(A)``, i.e. tiny against the spectrum's scale).
+    laplacian : {"cotan", "uniform"}
+        Stiffness matrix (uniform: graph Laplacian with degree "mass").
+    mass : {"voronoi", "barycentric", "consistent"}
+        Mass matrix of the cotan problem. The consistent (Galerkin) mass gives
+        the FEM eigenvalues, which converge faster on a sphere; the lumped
+        ones keep ``A`` diagonal.
+    method : {"auto", "sparse", "dense"}
+        Force the sparse (ARPACK) or dense (LAPACK) path; ``"auto"`` uses
+        dense when ``n <= 400`` or ``k > n / 3``.
+    backend : {"auto", "superlu", "cholmod"}
+        Factorisation backend.
+
+    Attributes
+    ----------
+    W, A : scipy.sparse.csr_array
+        The matrices of the problem.
+    sigma : float
+        The shift used.
+    solver : SPDSolver
+        Factorisation of ``W - sigma A``.
+    n : int
+        Number of vertices.
+
+    Raises
+    ------
+    ParameterError
+        On an unknown option or a ``sigma`` that is not negative.
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    laplacian_eigenpairs : One-off version.
+
+    Notes
+    -----
+    Erratum: for the implicit (backward-Euler) step the thesis writes the
+    spectral coefficients as :math:`\beta_j / (1 + \lambda_j)`; the correct
+    ones are :math:`\beta_j / (1 + t \lambda_j)`, as eq. 4.5 implies. Use
+    ``filter(u, lambda lam: 1 / (1 + t * lam))``.
+
+    Eigenvectors are defined up to sign (and, in a degenerate eigenspace, up
+    to rotation); ddgkit makes the entry of largest magnitude of each
+    positive.
+
+    References
+    ----------
+    .. [1] B. Vallet, B. Levy. Spectral geometry processing with manifold
+           harmonics. Computer Graphics Forum 27(2), 2008.
+
+    Examples
+    --------
+    On a unit sphere the eigenvalues approach ``l (l + 1)``: 0, then 2
+    three times.
+
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=3)
+    >>> es = LaplacianEigensolver(V, F)
+    >>> es.eigenpairs(4).values.round(2).tolist()
+    [0.0, 2.0, 2.0, 2.0]
+    """
+
+    def __init__(
+        self,
+        V: ArrayLike,
+        F: ArrayLike,
+        *,
+        sigma: float | None = None,
+        laplacian: LaplacianKind = "cotan",
+        mass: SpectralMass = "voronoi",
+        method: Literal["auto", "sparse", "dense"] = "auto",
+        backend: Backend = "auto",
+    ) -> None:
+        as_option(laplacian, _LAPLACIANS, "laplacian")
+        as_option(mass, _MASSES, "mass")
+        as_option(method, _METHODS, "method")
+        Vv, Ff = as_mesh(V, F)
+        n = Vv.shape[0]
+        if laplacian == "uniform":
+            W, deg = _uniform_operators(Ff, n)
+            A = _diag(np.where(deg > 0, deg, 1.0))
+        else:
+            W = cotan_laplacian(Vv, Ff)
+            A = mass_matrix(Vv, Ff, kind=mass)
+            d = A.diagonal()
+            if (d <= 0).any():  # unreferenced vertices: unit mass, zero stiffness
+                A = sp.csr_array(A + _diag(np.where(d > 0, 0.0, 1.0)))
+        a = A.diagonal()
+        if sigma is None:
+            sigma = -1e-8 * float(np.mean(W.diagonal() / a)) if W.nnz else -1e-8
+        else:
+            sigma = -as_positive(-float(sigma) if np.isfinite(sigma) else np.nan, "sigma")
+        self._W, self._A, self._sigma, self._n = W, A, float(sigma), n
+        self._method = method
+        self._solver = SPDSolver(sp.csr_array(W - sigma * A), backend=backend)
+        self._cache: Eigenpairs | None = None
+
+    W = property(lambda self: self._W, doc="Stiffness matrix.")
+    A = property(lambda self: self._A, doc="Mass matrix.")
+    sigma = property(lambda self: self._sigma, doc="Shift of the shift-invert factorisation.")
+    solver = property(lambda self: self._solver, doc="SPDSolver of ``W - sigma A``.")
+    n = property(lambda self: self._n, doc="Number of vertices.")
+
+    def __repr__(self) -> str:
+        return f"LaplacianEigensolver(n={self._n}, sigma={self._sigma:.3g})"
+
+    def eigenpairs(self, k: int) -> Eigenpairs:
+        """The ``k`` smallest eigenpairs.
+
+        Parameters
+        ----------
+        k : int
+            Number of pairs, ``1 <= k <= n``.
+
+        Returns
+        -------
+        Eigenpairs
+            ``values`` (k,) increasing and ``vectors`` (n, k) with
+            ``vectors.T @ A @ vectors == I``.
+
+        Raises
+        ------
+        ParameterError
+            If ``k < 1`` or ``k > n``.
+
+        Examples
+        --------
+        >>> import ddgkit as ddg
+        >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+        >>> LaplacianEigensolver(V, F).eigenpairs(2).vectors.shape
+        (42, 2)
+        """
+        k = as_count(k, "k", minimum=1)
+        if k > self._n:
+            raise ParameterError(f"`k` = {k} is larger than the number of vertices n = {self._n}",
+                                 parameter="k")
+        c = self._cache
+        if c is not None and c.values.size >= k:
+            return Eigenpairs(c.values[:k].copy(), c.vectors[:, :k].copy())
+        dense = self._method == "dense" or (
+            self._method == "auto" and (self._n <= 400 or 3 * k > self._n)
+        )
+        if not dense and k >= self._n - 1:
+            dense = True  # ARPACK needs k < n - 1 in shift-invert mode
+        if dense:
+            lam, phi = sla.eigh(self._W.toarray(), self._A.toarray(), subset_by_index=[0, k - 1])
+        else:
+            op = LinearOperator((self._n, self._n), matvec=self._solver._solve, dtype=np.float64)
+            v0 = np.random.default_rng(0).standard_normal(self._n)
+            # Single-vector Lanczos can miss a copy of a repeated eigenvalue
+            # (a sphere's spectrum is full of them); asking for a margin of
+            # extra pairs with a roomy Krylov space makes that very unlikely.
+            kk = min(self._n - 2, k + max(8, k // 5))
+            ncv = min(self._n, max(2 * kk + 1, 24))
+            lam, phi = eigsh(self._W, k=kk, M=self._A, sigma=self._sigma, which="LM", OPinv=op,
+                             v0=v0, ncv=ncv, tol=1e-12)
+            order = np.argsort(lam)
+            lam, phi = lam[order], phi[:, order]
+            # A-orthonormalise (Lanczos loses a little orthogonality in clusters)
+            G = phi.T @ (self._A @ phi)
+            Lc = np.linalg.cholesky(0.5 * (G + G.T))
+            phi = sla.solve_triangular(Lc, phi.T, lower=True).T
+            # Rayleigh-Ritz in the span, to split clusters consistently
+            H = phi.T @ (self._W @ phi)
+            lam, R = np.linalg.eigh(0.5 * (H + H.T))
+            phi = phi @ R
+            lam, phi = lam[:k], phi[:, :k]
+        big = np.argmax(np.abs(phi), axis=0)
+        sgn = np.sign(phi[big, np.arange(phi.shape[1])])
+        phi = phi * np.where(sgn == 0, 1.0, sgn)
+        lam = np.maximum(lam, 0.0) if self._W.nnz else lam
+        out = Eigenpairs(np.ascontiguousarray(lam, dtype=np.float64), np.ascontiguousarray(phi))
+        self._cache = out
+        return Eigenpairs(out.values.copy(), out.vectors.copy())
+
+    def coefficients(self, U: ArrayLike, k: int) -> FloatArray:
+        r"""Spectral coefficients :math:`\beta = \Phi^T A u` of a field on the first ``k`` modes.
+
+        Parameters
+        ----------
+        U : (n,) or (n, c) array_like of float
+            The field.
+        k : int
+            Number of modes.
+
+        Returns
+        -------
+        beta : (k,) or (k, c) numpy.ndarray of float64
+
+        Raises
+        ------
+        ParameterError
+            If ``U`` has the wrong length or ``k`` is out of range.
+
+        Examples
+        --------
+        >>> import ddgkit as ddg
+        >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+        >>> es = LaplacianEigensolver(V, F)
+        >>> beta = es.coefficients(np.ones(len(V)), 3)     # only the constant mode
+        >>> np.round(np.abs(beta), 6).tolist()[1:]
+        [0.0, 0.0]
+        """
+        u = as_vertex_values(U, self._n, name="U")
+        ep = self.eigenpairs(k)
+        return ep.vectors.T @ (self._A @ u)
+
+    def filter(self, U: ArrayLike, response: Callable[[FloatArray], ArrayLike], *, k: int) -> FloatArray:
+        r"""Filtered field :math:`\Phi\, h(\Lambda)\, \Phi^T A u` on the first ``k`` modes.
+
+        Parameters
+        ----------
+        U : (n,) or (n, c) array_like of float
+            The field (for geometry: ``V``).
+        response : callable
+            ``h(lambda) -> weights``, called once with the ``(k,)`` eigenvalues.
+        k : int
+            Number of modes.
+
+        Returns
+        -------
+        U_filtered : (n,) or (n, c) numpy.ndarray of float64
+
+        Raises
+        ------
+        ParameterError
+            If ``U`` or ``k`` is invalid, or ``response`` does not return
+            ``k`` finite weights.
+
+        Examples
+        --------
+        >>> import ddgkit as ddg
+        >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+        >>> es = LaplacianEigensolver(V, F)
+        >>> u = es.filter(V[:, 2], lambda lam: np.exp(-0.1 * lam), k=4)
+        >>> bool(np.abs(u).max() < np.abs(V[:, 2]).max())
+        True
+        """
+        u = as_vertex_values(U, self._n, name="U")
+        ep = self.eigenpairs(k)
+        h = np.asarray(response(ep.values.copy()), dtype=np.float64)
+        if h.shape != (ep.values.size,) or not np.isfinite(h).all():
+            raise ParameterError(
+                f"`response` must return {ep.values.size} finite weights, got shape {h.shape}",
+                parameter="response",
+            )
+        beta = ep.vectors.T @ (self._A @ u)
+        beta = h * beta if beta.ndim == 1 else h[:, None] * beta
+        return ep.vectors @ beta
+
+    def heat_kernel_signature(self, times: ArrayLike, *, k: int) -> FloatArray:
+        r"""Heat kernel signature :math:`\sum_j e^{-\lambda_j t} \phi_j(x)^2` (pointwise, 1/area).
+
+        Parameters
+        ----------
+        times : float or (T,) array_like of float
+            Diffusion times, ``>= 0``.
+        k : int
+            Number of modes in the truncated sum.
+
+        Returns
+        -------
+        hks : (n, T) numpy.ndarray of float64
+
+        Raises
+        ------
+        ParameterError
+            If a time is negative or ``k`` out of range.
+
+        Examples
+        --------
+        >>> import ddgkit as ddg
+        >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+        >>> LaplacianEigensolver(V, F).heat_kernel_signature([0.1, 1.0], k=10).shape
+        (42, 2)
+        """
+        t = _as_times(times)
+        ep = self.eigenpairs(k)
+        return (ep.vectors**2) @ np.exp(-np.outer(ep.values, t))
+
+
+def laplacian_eigenpairs(
+    V: ArrayLike,
+    F: ArrayLike,
+    k: int,
+    *,
+    sigma: float | None = None,
+    laplacian: LaplacianKind = "cotan",
+    mass: SpectralMass = "voronoi",
+) -> Eigenpairs:
+    r"""The ``k`` smallest eigenpairs of ``W phi = lambda A phi`` (one-off).
+
+    .. math:: W \phi_j = \lambda_j A \phi_j, \qquad \Phi^T A \Phi = I.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    k : int
+        Number of eigenpairs, ``1 <= k <= n``.
+    sigma : float, optional
+        Negative shift (see :class:`LaplacianEigensolver`).
+    laplacian : {"cotan", "uniform"}
+        Stiffness matrix.
+    mass : {"voronoi", "barycentric", "consistent"}
+        Mass matrix.
+
+    Returns
+    -------
+    Eigenpairs
+        ``values`` (k,) increasing, in 1 / length^2 for cotan (``lambda_0 = 0``
+        up to rounding on each connected component), and ``vectors`` (n, k),
+        A-orthonormal (pointwise values).
+
+    Raises
+    ------
+    ParameterError
+        If ``k < 1``, ``k > n`` or an option is unknown.
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    LaplacianEigensolver : Keeps the factorisation for further queries.
+
+    Notes
+    -----
+    Sign: eigenvalues are non-negative because ``W`` is PSD (libigl's
+    ``cotmatrix`` gives ``-W`` and negative eigenvalues).
+
+    Thesis: Sec. 4.1.2, "Spectral smoothing"; Algorithm 6.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=2.0, subdivisions=3)
+    >>> laplacian_eigenpairs(V, F, 2).values.round(2).tolist()   # 2 / r^2
+    [0.0, 0.5]
+    """
+    return LaplacianEigensolver(V, F, sigma=sigma, laplacian=laplacian, mass=mass).eigenpairs(k)
+
+
+def spectral_filter(
+    V: ArrayLike,
+    F: ArrayLike,
+    U: ArrayLike,
+    response: Callable[[FloatArray], ArrayLike],
+    *,
+    k: int,
+    laplacian: LaplacianKind = "cotan",
+) -> FloatArray:
+    r"""A per-vertex field filtered in the Laplace-Beltrami eigenbasis.
+
+    .. math:: u_h = \sum_{j < k} h(\lambda_j)\, \beta_j\, \phi_j, \qquad
+              \beta = \Phi^T A u .
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    U : (n,) or (n, c) array_like of float
+        The field (``V`` itself to filter the geometry).
+    response : callable
+        ``h(lambda)``, called with the ``(k,)`` eigenvalues.
+    k : int
+        Number of modes, ``1 <= k <= n``.
+    laplacian : {"cotan", "uniform"}
+        Stiffness matrix.
+
+    Returns
+    -------
+    U_filtered : (n,) or (n, c) numpy.ndarray of float64
+
+    Raises
+    ------
+    ParameterError
+        If ``k`` is out of range, ``U`` has the wrong length, or ``response``
+        misbehaves.
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    low_pass_filter, heat_kernel_filter, LaplacianEigensolver.filter
+
+    Notes
+    -----
+    Erratum: the implicit step :math:`(A + tW) u_t = A u_0` has spectral
+    coefficients :math:`\beta_j / (1 + t\lambda_j)`, not
+    :math:`\beta_j / (1 + \lambda_j)` as the thesis writes; with all ``n``
+    modes, ``response = lambda lam: 1 / (1 + t * lam)`` reproduces one
+    backward-Euler step exactly.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    >>> U = spectral_filter(V, F, V, lambda lam: 1.0 / (1.0 + 0.1 * lam), k=len(V))
+    >>> U.shape
+    (42, 3)
+    """
+    return LaplacianEigensolver(V, F, laplacian=laplacian).filter(U, response, k=k)
+
+
+def low_pass_filter(
+    V: ArrayLike,
+    F: ArrayLike,
+    U: ArrayLike,
+    *,
+    k: int,
+    cutoff: float | None = None,
+) -> FloatArray:
+    r"""A per-vertex field with every frequency above a cutoff removed (ideal low-pass).
+
+    .. math:: u_{\text{low}} = \sum_{j < k,\ \lambda_j \le c} \beta_j \phi_j.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    U : (n,) or (n, c) array_like of float
+        The field.
+    k : int
+        Number of modes computed.
+    cutoff : float, optional
+        Keep only modes with ``lambda <= cutoff`` (default: all ``k``).
+
+    Returns
+    -------
+    U_low : (n,) or (n, c) numpy.ndarray of float64
+
+    Raises
+    ------
+    ParameterError
+        If ``k`` is out of range or ``cutoff`` is negative.
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    spectral_reconstruction, spectral_filter
+
+    Examples
+    --------
+    A constant field passes unchanged:
+
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    >>> np.round(low_pass_filter(V, F, np.full(len(V), 3.0), k=1), 12).max()
+    np.float64(3.0)
+    """
+    if cutoff is None:
+        def h(lam: FloatArray) -> FloatArray:
+            return np.ones_like(lam)
+    else:
+        c = float(_as_times(cutoff, "cutoff")[0])
+
+        def h(lam: FloatArray) -> FloatArray:
+            return (lam <= c).astype(np.float64)
+
+    return LaplacianEigensolver(V, F).filter(U, h, k=k)
+
+
+def heat_kernel_filter(V: ArrayLike, F: ArrayLike, U: ArrayLike, *, t: float, k: int) -> FloatArray:
+    r"""A per-vertex field diffused for time ``t`` by the truncated heat kernel.
+
+    .. math:: u_t = \sum_{j < k} e^{-t \lambda_j} \beta_j \phi_j,
+
+    the exact solution of :math:`\partial_t u = \Delta u` restricted to the
+    first ``k`` modes (thesis Algorithm 6).
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    U : (n,) or (n, c) array_like of float
+        The field at time 0.
+    t : float
+        Diffusion time, ``>= 0`` (length squared).
+    k : int
+        Number of modes.
+
+    Returns
+    -------
+    U_t : (n,) or (n, c) numpy.ndarray of float64
+
+    Raises
+    ------
+    ParameterError
+        If ``t < 0`` or ``k`` is out of range.
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    spectral_heat : The same as a time series.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    >>> Ut = heat_kernel_filter(V, F, V, t=0.1, k=4)   # sphere radius e^{-2t}
+    >>> round(float(np.linalg.norm(Ut, axis=1).mean()), 3), round(float(np.exp(-0.2)), 3)
+    (0.819, 0.819)
+    """
+    tt = float(_as_times(t, "t")[0])
+    return LaplacianEigensolver(V, F).filter(U, lambda lam: np.exp(-tt * lam), k=k)
+
+
+def spectral_reconstruction(V: ArrayLike, F: ArrayLike, *, k: int) -> FloatArray:
+    r"""Vertex positions rebuilt from the first ``k`` manifold harmonics.
+
+    .. math:: V_k = \Phi_k \Phi_k^T A V.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    k : int
+        Number of modes, ``1 <= k <= n``; ``k = n`` returns ``V`` exactly (to
+        rounding).
+
+    Returns
+    -------
+    V_k : (n, 3) numpy.ndarray of float64
+
+    Raises
+    ------
+    ParameterError
+        If ``k`` is out of range.
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    low_pass_filter
+
+    References
+    ----------
+    .. [1] B. Levy. Laplace-Beltrami eigenfunctions towards an algorithm that
+           "understands" geometry. Shape Modeling International, 2006.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    >>> bool(np.allclose(spectral_reconstruction(V, F, k=len(V)), V, atol=1e-10))
+    True
+    """
+    Vv, Ff = as_mesh(V, F)
+    return LaplacianEigensolver(Vv, Ff).filter(Vv, np.ones_like, k=k)
+
+
+def heat_kernel_signature(
+    V: ArrayLike,
+    F: ArrayLike,
+    times: ArrayLike,
+    *,
+    k: int = 100,
+    laplacian: LaplacianKind = "cotan",
+) -> FloatArray:
+    r"""Heat kernel signature of every vertex (pointwise: units 1 / area).
+
+    .. math:: \mathrm{HKS}(x, t) = k_t(x, x) = \sum_{j < k} e^{-\lambda_j t}\, \phi_j(x)^2,
+
+    the heat that stays at ``x`` after time ``t`` when a unit of heat starts
+    there (Sun, Ovsjanikov and Guibas 2009). Small ``t`` reflects local
+    curvature (:math:`\approx 1/(4\pi t) + K/(12\pi)`), large ``t`` tends to
+    ``1 / area``.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    times : float or (T,) array_like of float
+        Diffusion times ``>= 0``.
+    k : int
+        Number of modes (capped at ``n``).
+    laplacian : {"cotan", "uniform"}
+        Stiffness matrix.
+
+    Returns
+    -------
+    hks : (n, T) numpy.ndarray of float64
+        Positive; invariant under rigid motions; scales as
+        ``hks(s V, s^2 t) = hks(V, t) / s^2``.
+
+    Raises
+    ------
+    ParameterError
+        If a time is negative or ``k < 1``.
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    LaplacianEigensolver.heat_kernel_signature
+
+    Notes
+    -----
+    Truncation: end ``k`` after a complete eigenvalue cluster (or use all
+    modes on small meshes). A sum cut inside a repeated eigenvalue depends
+    on the basis ARPACK picked in that eigenspace, and so is not exactly
+    invariant under rigid motions. The truncation error at time ``t`` is
+    at most about :math:`e^{-\lambda_k t}` times the remaining modes, so
+    small times need many modes.
+
+    References
+    ----------
+    .. [1] J. Sun, M. Ovsjanikov, L. Guibas. A concise and provably
+           informative multi-scale signature based on heat diffusion.
+           Computer Graphics Forum 28(5), 2009.
+
+    Examples
+    --------
+    At a long time only the constant mode is left, ``1 / area``:
+
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    >>> h = heat_kernel_signature(V, F, [100.0], k=10)
+    >>> round(float(h.max() * ddg.total_area(V, F)), 6)
+    1.0
+    """
+    Vv, Ff = as_mesh(V, F)
+    k = min(as_count(k, "k", minimum=1), Vv.shape[0])
+    return LaplacianEigensolver(Vv, Ff, laplacian=laplacian).heat_kernel_signature(times, k=k)

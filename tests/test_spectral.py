@@ -1,0 +1,217 @@
+"""Tests for ddgkit.spectral (SCOPE A3)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+import ddgkit as ddg
+from ddgkit.errors import ParameterError
+from ddgkit.smoothing import implicit_smoothing
+from ddgkit.spectral import (
+    LaplacianEigensolver,
+    heat_kernel_filter,
+    heat_kernel_signature,
+    laplacian_eigenpairs,
+    low_pass_filter,
+    spectral_filter,
+    spectral_reconstruction,
+)
+
+#: l(l + 1) with multiplicity 2l + 1, l = 0..3
+SPHERE = np.array([0.0] + [2.0] * 3 + [6.0] * 5 + [12.0] * 7)
+
+
+# -- closed form: the unit sphere ---------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def sphere_pairs():
+    out = {}
+    for sub in (2, 3, 4):
+        V, F = ddg.icosphere(radius=1.0, subdivisions=sub)
+        es = LaplacianEigensolver(V, F)
+        out[sub] = (es, es.eigenpairs(16))
+    return out
+
+
+def test_sphere_eigenvalues_are_l_l_plus_1_with_multiplicity(sphere_pairs):
+    # relative error per level measured 6.4e-2, 1.6e-2, 4.1e-3: second order
+    errs = []
+    for sub, tol in ((2, 0.07), (3, 0.02), (4, 5e-3)):
+        lam = sphere_pairs[sub][1].values
+        assert abs(lam[0]) < 1e-10
+        rel = np.abs(lam[1:] - SPHERE[1:]) / SPHERE[1:]
+        assert rel.max() < tol
+        errs.append(rel.max())
+    assert np.all(np.log2(np.divide(errs[:-1], errs[1:])) > 1.8)
+
+
+def test_sphere_eigenvalues_scale_with_radius():
+    V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    lam1 = laplacian_eigenpairs(V, F, 8).values
+    lam3 = laplacian_eigenpairs(3.0 * V, F, 8).values
+    np.testing.assert_allclose(lam3, lam1 / 9.0, rtol=1e-9, atol=1e-12)
+
+
+def test_first_nonconstant_modes_span_the_coordinates(sphere_pairs):
+    es, ep = sphere_pairs[3]
+    V = ddg.icosphere(radius=1.0, subdivisions=3)[0]
+    P = ep.vectors[:, 1:4]
+    # residual of projecting x, y, z onto the three l = 1 modes is small
+    coef = P.T @ (es.A @ V)
+    assert np.abs(P @ coef - V).max() < 1e-2
+
+
+# -- identities -----------------------------------------------------------------------------
+
+
+def test_a_orthonormal_and_residual(mesh):
+    V, F = mesh
+    es = LaplacianEigensolver(V, F)
+    ep = es.eigenpairs(10)
+    np.testing.assert_allclose(ep.vectors.T @ (es.A @ ep.vectors), np.eye(10), atol=1e-10)
+    R = es.W @ ep.vectors - (es.A @ ep.vectors) * ep.values
+    assert np.abs(R).max() <= 1e-8 * max(1.0, ep.values.max())
+    assert np.all(np.diff(ep.values) >= -1e-10) and ep.values[0] == pytest.approx(0, abs=1e-9)
+
+
+def test_sparse_and_dense_paths_agree():
+    V, F = ddg.torus(major=2.0, minor=0.7, n_major=16, n_minor=8)
+    s = LaplacianEigensolver(V, F, method="sparse").eigenpairs(12)
+    assert LaplacianEigensolver(V, F).eigenpairs(12).values.shape == (12,)
+    d = LaplacianEigensolver(V, F, method="dense").eigenpairs(12)
+    np.testing.assert_allclose(s.values, d.values, rtol=1e-9, atol=1e-10)
+    # the eigenvector of a simple (isolated) eigenvalue agrees, sign fixed by convention
+    # (the last one may be cut out of a cluster, so it is not checked)
+    lam = d.values
+    simple = [j for j in range(1, 11) if min(lam[j] - lam[j - 1], lam[j + 1] - lam[j]) > 1e-6]
+    assert simple
+    for j in simple:
+        np.testing.assert_allclose(s.vectors[:, j], d.vectors[:, j], atol=1e-8)
+
+
+def test_consistent_mass_option():
+    V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    es = LaplacianEigensolver(V, F, mass="consistent")
+    ep = es.eigenpairs(4)
+    np.testing.assert_allclose(ep.vectors.T @ (es.A @ ep.vectors), np.eye(4), atol=1e-10)
+    np.testing.assert_allclose(ep.values[1:], 2.0, rtol=0.1)
+
+
+def test_solver_reuses_factorisation_and_matches_one_off():
+    V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    es = LaplacianEigensolver(V, F)
+    solver_before = es.solver
+    a = es.eigenpairs(6)
+    b = es.eigenpairs(12)            # a larger query: same factorisation
+    assert es.solver is solver_before
+    np.testing.assert_allclose(b.values[:6], a.values, rtol=1e-10, atol=1e-12)
+    one = laplacian_eigenpairs(V, F, 6)
+    np.testing.assert_allclose(one.values, a.values, rtol=1e-10, atol=1e-12)
+    c = es.eigenpairs(6)             # served from the cache
+    np.testing.assert_array_equal(c.values, b.values[:6])
+
+
+def test_reconstruction_with_all_modes_is_exact():
+    V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    np.testing.assert_allclose(spectral_reconstruction(V, F, k=len(V)), V, atol=1e-10)
+    coarse = spectral_reconstruction(V, F, k=4)
+    # four modes: a constant and the three l = 1 harmonics, i.e. a sphere again
+    assert np.abs(coarse - V).max() < 0.1
+
+
+def test_reconstruction_error_falls_with_k():
+    V, F = ddg.torus(major=2.0, minor=0.7, n_major=16, n_minor=8)
+    errs = [np.abs(spectral_reconstruction(V, F, k=k) - V).max() for k in (5, 20, 60)]
+    assert errs[0] > errs[1] > errs[2]
+
+
+def test_implicit_step_is_the_erratum_corrected_spectral_filter():
+    # beta_j / (1 + t lambda_j) -- not beta_j / (1 + lambda_j) as the thesis writes
+    V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    V = V + 0.02 * np.random.default_rng(1).normal(size=V.shape)
+    t = 0.05
+    U = spectral_filter(V, F, V, lambda lam: 1.0 / (1.0 + t * lam), k=len(V))
+    np.testing.assert_allclose(U, implicit_smoothing(V, F, dt=t), atol=1e-11)
+    wrong = spectral_filter(V, F, V, lambda lam: 1.0 / (1.0 + lam), k=len(V))
+    assert np.abs(wrong - U).max() > 1e-2
+
+
+def test_heat_kernel_filter_on_sphere():
+    # coordinates are l = 1 modes: heat kernel scales them by exp(-2 t)
+    V, F = ddg.icosphere(radius=1.0, subdivisions=3)
+    Ut = heat_kernel_filter(V, F, V, t=0.2, k=4)
+    np.testing.assert_allclose(np.linalg.norm(Ut, axis=1), np.exp(-0.4), rtol=2e-3)
+
+
+def test_low_pass_cutoff():
+    V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    u = V[:, 0] + V[:, 0] * V[:, 1] * 3          # l = 1 plus l = 2 parts
+    low = low_pass_filter(V, F, u, k=9, cutoff=4.0)
+    np.testing.assert_allclose(low, V[:, 0], atol=0.02)
+    np.testing.assert_allclose(low_pass_filter(V, F, u, k=9), low_pass_filter(V, F, u, k=9, cutoff=1e9))
+
+
+def test_filter_commutes_with_columns():
+    V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    es = LaplacianEigensolver(V, F)
+    U = es.filter(V, lambda lam: np.exp(-lam), k=10)
+    np.testing.assert_allclose(U[:, 1], es.filter(V[:, 1], lambda lam: np.exp(-lam), k=10), atol=1e-14)
+
+
+# -- heat kernel signature -----------------------------------------------------------------
+
+
+def test_hks_closed_forms():
+    V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    area = ddg.total_area(V, F)
+    h = heat_kernel_signature(V, F, [0.05, 1.0, 100.0], k=40)
+    assert h.shape == (len(V), 3) and np.all(h > 0)
+    np.testing.assert_allclose(h[:, 2], 1 / area, rtol=1e-10)      # only the constant mode left
+    assert np.all(h[:, 0] > h[:, 1])                               # decreasing in time
+    # a sphere is homogeneous: nearly the same value everywhere
+    assert np.std(h[:, 1]) / np.mean(h[:, 1]) < 0.01
+
+
+def test_hks_scaling_and_rigid_invariance(rng):
+    V, F = ddg.torus(major=2.0, minor=0.7, n_major=16, n_minor=8)
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    s = 1.7
+    # all modes: a truncation inside a repeated eigenvalue would depend on the basis
+    h0 = heat_kernel_signature(V, F, [0.1, 1.0], k=len(V))
+    h1 = heat_kernel_signature(s * V @ Q.T + 2.0, F, [0.1 * s**2, 1.0 * s**2], k=len(V))
+    np.testing.assert_allclose(h1, h0 / s**2, rtol=1e-8)
+
+
+def test_hks_distinguishes_curvature():
+    # HKS ~ 1/(4 pi t) + K/(12 pi): the outer equator of a torus (K > 0) keeps
+    # more heat than the inner one (K < 0); t = 0.2 is well resolved by this mesh
+    V, F = ddg.torus(major=2.0, minor=0.7, n_major=24, n_minor=12)
+    h = heat_kernel_signature(V, F, [0.2], k=len(V))[:, 0]
+    rho = np.hypot(V[:, 0], V[:, 1])
+    assert h[rho > 2.6].mean() > h[rho < 1.4].mean()
+
+
+# -- errors -----------------------------------------------------------------------------------
+
+
+def test_bad_arguments():
+    V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    with pytest.raises(ParameterError, match="`k`.*larger than"):
+        laplacian_eigenpairs(V, F, len(V) + 1)
+    with pytest.raises(ParameterError, match="`k`"):
+        laplacian_eigenpairs(V, F, 0)
+    with pytest.raises(ParameterError, match="`times`"):
+        heat_kernel_signature(V, F, [-1.0])
+    with pytest.raises(ParameterError, match="`t`"):
+        heat_kernel_filter(V, F, V, t=-1.0, k=3)
+    with pytest.raises(ParameterError, match="`sigma`"):
+        LaplacianEigensolver(V, F, sigma=1.0)
+    with pytest.raises(ParameterError, match="`response`"):
+        spectral_filter(V, F, V, lambda lam: np.ones(2), k=3)
+    with pytest.raises(ParameterError, match="`U`"):
+        spectral_filter(V, F, V[:5], np.exp, k=3)
+    with pytest.raises(ParameterError, match="`mass`"):
+        LaplacianEigensolver(V, F, mass="lumped")

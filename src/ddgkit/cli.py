@@ -24,6 +24,7 @@ COMMANDS: tuple[str, ...] = (
     "info",
     "curve",
     "batch",
+    "verify",
 )
 
 

@@ -184,7 +184,7 @@ def mesh_summary(
         from .spectral import laplacian_eigenpairs
 
         want = min(k + 1, max(int(used.sum()) - 1, 1))
-        vals = np.asarray(laplacian_eigenpairs(Vv, Ff, k=want).eigenvalues, dtype=float)
+        vals = np.asarray(laplacian_eigenpairs(Vv, Ff, k=want).values, dtype=float)
         vals = np.sort(vals)[1:]  # drop the zero mode of the first piece
         for i in range(k):
             s[f"eig_{i + 1}"] = float(vals[i]) if i < vals.size else None

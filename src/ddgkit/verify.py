@@ -1,0 +1,680 @@
+r"""A verification lab: how well each discrete quantity approximates its smooth one.
+
+For every discrete quantity ddgkit computes, :func:`convergence_study` meshes
+an analytic surface (or curve) with a known closed form at a sequence of
+refinements, measures the error, and reports the observed order of
+convergence
+
+.. math:: p_j = \frac{\log(e_{j-1} / e_j)}{\log(h_{j-1} / h_j)},
+
+where ``h`` is the mean edge length (or the curve's edge length). Errors are
+relative to the size of the exact quantity: the *L2* error is the
+area-weighted RMS of the pointwise error (``sqrt(sum A_i e_i^2 / sum A_i)``),
+the *Linf* error its maximum.
+
+Mesh families show the effect of mesh quality:
+
+``regular``
+    Icospheres (and uniform UV grids for the torus and catenoid).
+``jittered``
+    The same vertices moved tangentially at random by up to 30 % of the
+    local edge length and projected back onto the surface (seeded): the
+    connectivity stays regular but the triangles are irregular.
+``uv``
+    Latitude-longitude spheres, whose triangles become needles at the poles.
+``delaunay``
+    The jittered meshes, with the operator built on the intrinsic Delaunay
+    triangulation (for the Laplacian-based quantities).
+
+What the literature establishes, and the lab's tests pin (see
+``tests/test_verify.py``): cotan mean curvature with mixed Voronoi areas is
+second order on regular sphere meshes (Xu 2004; STYLE.md 4.9) and does *not*
+converge pointwise on irregular ones (Hildebrandt, Polthier and Wardetzky
+2006 prove only weak convergence); barycentric-area pointwise curvature does
+not converge even on the icosphere; Dijkstra distances on the edge graph do
+not converge (metrication error); fast marching is first order; discrete
+curve curvatures converge at second order on circles and helices.
+
+Examples
+--------
+>>> s = convergence_study("H_cotan", surface="sphere", family="regular", levels=(1, 2, 3))
+>>> bool(s.orders_linf[-1] > 1.8)
+True
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ._typing import FloatArray, IndexArray
+from ._validate import as_option
+from .errors import ParameterError
+
+__all__ = [
+    "ConvergenceStudy",
+    "convergence_study",
+    "verify",
+    "verification_table",
+    "plot_convergence",
+    "SURFACE_QUANTITIES",
+    "CURVE_QUANTITIES",
+]
+
+
+# --------------------------------------------------------------------------------------
+# analytic surfaces: mesh + closed forms at the vertices
+# --------------------------------------------------------------------------------------
+
+@dataclass
+class _Surface:
+    V: FloatArray
+    F: IndexArray
+    N: FloatArray  # exact outward unit normals at the vertices
+    K: FloatArray  # exact Gaussian curvature
+    H: FloatArray  # exact mean curvature (outward)
+    area: float
+    interior: np.ndarray  # vertices where errors are measured (not on the boundary)
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def _mean_edge(V: FloatArray, F: IndexArray) -> float:
+    from .geometry.metric import face_edge_lengths
+
+    return float(face_edge_lengths(V, F).mean())
+
+
+def _jitter_on_sphere(V: FloatArray, h: float, seed: int) -> FloatArray:
+    rng = np.random.default_rng(seed)
+    N = V / np.linalg.norm(V, axis=1, keepdims=True)
+    d = rng.uniform(-1, 1, size=V.shape)
+    d -= np.einsum("ij,ij->i", d, N)[:, None] * N
+    V2 = V + 0.3 * h * d
+    return V2 / np.linalg.norm(V2, axis=1, keepdims=True) * np.linalg.norm(V, axis=1, keepdims=True)
+
+
+def _sphere(family: str, level: int) -> _Surface:
+    from .shapes import icosphere, uv_sphere
+
+    if family == "uv":
+        V, F = uv_sphere(1.0, n_lat=4 * 2**level, n_lon=8 * 2**level)
+    else:
+        V, F = icosphere(1.0, level)
+        if family in ("jittered", "delaunay"):
+            V = _jitter_on_sphere(V, _mean_edge(V, F), seed=level)
+    n = V.shape[0]
+    return _Surface(V, F, V.copy(), np.ones(n), np.ones(n), 4 * np.pi, np.ones(n, bool))
+
+
+_ELLIPSOID = (1.4, 1.0, 0.7)
+
+
+def _ellipsoid(family: str, level: int) -> _Surface:
+    s = _sphere("regular" if family == "regular" else "jittered", level)
+    a, b, c = _ELLIPSOID
+    V = s.V * np.array(_ELLIPSOID)
+    x, y, z = V.T
+    g = np.stack([x / a**2, y / b**2, z / c**2], 1)
+    hn = np.linalg.norm(g, axis=1)
+    K = 1.0 / (a * b * c * hn**2) ** 2
+    H = (a * a + b * b + c * c - (x * x + y * y + z * z)) / (2 * (a * b * c) ** 2 * hn**3)
+    # Knud Thomsen's approximation would do for the area; use the exact series-free
+    # value from a very fine mesh instead (computed once).
+    return _Surface(V, s.F, g / hn[:, None], K, H, _ellipsoid_area(), np.ones(len(V), bool))
+
+
+_ELLIPSOID_AREA: list[float] = []
+
+
+def _ellipsoid_area() -> float:
+    if not _ELLIPSOID_AREA:
+        # closed form via Legendre's elliptic integrals (a > b > c)
+        from scipy.special import ellipeinc, ellipkinc
+
+        a, b, c = _ELLIPSOID
+        phi = np.arccos(c / a)
+        k2 = a * a * (b * b - c * c) / (b * b * (a * a - c * c))
+        sp_ = np.sin(phi)
+        area = 2 * np.pi * c * c + 2 * np.pi * a * b / sp_ * (
+            ellipeinc(phi, k2) * sp_**2 + ellipkinc(phi, k2) * np.cos(phi) ** 2
+        )
+        _ELLIPSOID_AREA.append(float(area))
+    return _ELLIPSOID_AREA[0]
+
+
+_TORUS = (1.0, 0.4)
+
+
+def _torus(family: str, level: int) -> _Surface:
+    from .shapes import torus
+
+    R, r = _TORUS
+    nu = 12 * 2**level
+    V, F = torus(R, r, n_major=nu, n_minor=max(nu // 2, 3))
+    rho = np.hypot(V[:, 0], V[:, 1])
+    if family in ("jittered", "delaunay"):
+        rng = np.random.default_rng(level)
+        u = np.arctan2(V[:, 1], V[:, 0]) + rng.uniform(-0.3, 0.3, len(V)) * 2 * np.pi / nu
+        v = np.arctan2(V[:, 2], rho - R) + rng.uniform(-0.3, 0.3, len(V)) * 2 * np.pi / (nu // 2)
+        rho = R + r * np.cos(v)
+        V = np.stack([rho * np.cos(u), rho * np.sin(u), r * np.sin(v)], 1)
+    cv = (rho - R) / r
+    ring = np.stack([V[:, 0] / rho * R, V[:, 1] / rho * R, np.zeros(len(V))], 1)
+    N = (V - ring) / r
+    K = cv / (r * (R + r * cv))
+    H = (R + 2 * r * cv) / (2 * r * (R + r * cv))
+    return _Surface(V, F, N, K, H, 4 * np.pi**2 * R * r, np.ones(len(V), bool))
+
+
+def _catenoid(family: str, level: int) -> _Surface:
+    from .shapes import cylinder
+
+    nu = 12 * 2**level
+    V0, F = cylinder(1.0, 2.0, n_around=nu, n_height=nu // 3 + 1)
+    u = np.arctan2(V0[:, 1], V0[:, 0])
+    v = V0[:, 2] - 1.0  # in [-1, 1]
+    if family in ("jittered", "delaunay"):
+        rng = np.random.default_rng(level)
+        inner = (np.abs(v) < 1 - 1e-12)
+        u = u + rng.uniform(-0.3, 0.3, len(u)) * 2 * np.pi / nu
+        v = v + inner * rng.uniform(-0.3, 0.3, len(v)) * 2.0 / (nu // 3)
+    ch = np.cosh(v)
+    V = np.stack([ch * np.cos(u), ch * np.sin(u), v], 1)
+    N = np.stack([np.cos(u) / ch, np.sin(u) / ch, -np.tanh(v)], 1)
+    K = -1.0 / ch**4
+    area = np.pi * (2 + np.sinh(2.0))  # 2 pi int_{-1}^{1} cosh^2 v dv
+    interior = np.abs(v) < 1 - 1e-12
+    return _Surface(V, F, N, K, np.zeros(len(V)), float(area), interior)
+
+
+_SURFACES: dict[str, Callable[[str, int], _Surface]] = {
+    "sphere": _sphere,
+    "ellipsoid": _ellipsoid,
+    "torus": _torus,
+    "catenoid": _catenoid,
+}
+
+
+# --------------------------------------------------------------------------------------
+# quantities
+# --------------------------------------------------------------------------------------
+
+def _pointwise_error(approx: FloatArray, exact: FloatArray, w: FloatArray) -> tuple[float, float]:
+    scale = float(np.max(np.abs(exact))) or 1.0
+    e = np.abs(approx - exact) / scale
+    return float(np.sqrt(np.sum(w * e * e) / np.sum(w))), float(e.max())
+
+
+def _angle_error(Nh: FloatArray, N: FloatArray, w: FloatArray) -> tuple[float, float]:
+    c = np.clip(np.einsum("ij,ij->i", Nh, N), -1.0, 1.0)
+    e = np.arccos(c)
+    return float(np.sqrt(np.sum(w * e * e) / np.sum(w))), float(e.max())
+
+
+def _q_area(s: _Surface, family: str) -> tuple[float, float]:
+    from .geometry.areas import total_area
+
+    e = abs(total_area(s.V, s.F) - s.area) / s.area
+    return e, e
+
+
+def _normals(weighting: str) -> Callable[[_Surface, str], tuple[float, float]]:
+    def q(s: _Surface, family: str) -> tuple[float, float]:
+        from .geometry.areas import vertex_areas
+        from .geometry.normals import vertex_normals
+
+        i = s.interior
+        Nh = vertex_normals(s.V, s.F, weighting=weighting)  # type: ignore[arg-type]
+        return _angle_error(Nh[i], s.N[i], vertex_areas(s.V, s.F)[i])
+
+    return q
+
+
+def _gauss(area: str) -> Callable[[_Surface, str], tuple[float, float]]:
+    def q(s: _Surface, family: str) -> tuple[float, float]:
+        from .curvature.gaussian import gaussian_curvature
+        from .geometry.areas import vertex_areas
+
+        i = s.interior
+        K = gaussian_curvature(s.V, s.F, area=area)  # type: ignore[arg-type]
+        return _pointwise_error(K[i], s.K[i], vertex_areas(s.V, s.F)[i])
+
+    return q
+
+
+def _mean(method: str) -> Callable[[_Surface, str], tuple[float, float]]:
+    def q(s: _Surface, family: str) -> tuple[float, float]:
+        from .curvature.mean import mean_curvature
+        from .geometry.areas import vertex_areas
+
+        i = s.interior
+        H = mean_curvature(s.V, s.F, method=method)  # type: ignore[arg-type]
+        exact = s.H[i] if np.any(s.H[i]) else None
+        if exact is None:  # minimal surface: error relative to the curvature scale |K|^(1/2)
+            A = vertex_areas(s.V, s.F)[i]
+            scale = float(np.sqrt(np.max(np.abs(s.K[i]))))
+            e = np.abs(H[i]) / scale
+            return float(np.sqrt(np.sum(A * e * e) / np.sum(A))), float(e.max())
+        return _pointwise_error(H[i], exact, vertex_areas(s.V, s.F)[i])
+
+    return q
+
+
+def _q_principal(s: _Surface, family: str) -> tuple[float, float]:
+    from .curvature.principal import principal_curvatures
+    from .geometry.areas import vertex_areas
+
+    i = s.interior
+    pc = principal_curvatures(s.V, s.F)
+    disc = np.sqrt(np.maximum(s.H**2 - s.K, 0.0))
+    k1, k2 = s.H + disc, s.H - disc
+    w = vertex_areas(s.V, s.F)[i]
+    a = _pointwise_error(pc.k1[i], k1[i], w)
+    b = _pointwise_error(pc.k2[i], k2[i], w)
+    return max(a[0], b[0]), max(a[1], b[1])
+
+
+def _operator(s: _Surface, family: str) -> tuple[Any, FloatArray]:
+    from .geometry.areas import vertex_areas
+    from .operators.laplacian import cotan_laplacian
+
+    if family == "delaunay":
+        from .operators.intrinsic_delaunay import intrinsic_delaunay_laplacian
+
+        r = intrinsic_delaunay_laplacian(s.V, s.F)
+        W, M = (r[0], r[1]) if isinstance(r, tuple) else (r.W, r.A)
+        return W, np.asarray(M.diagonal())
+    return cotan_laplacian(s.V, s.F), vertex_areas(s.V, s.F)
+
+
+def _q_laplacian_z(s: _Surface, family: str) -> tuple[float, float]:
+    # on the unit sphere z is an l = 1 spherical harmonic: -Delta z = 2 z, so L z = 2 z
+    W, A = _operator(s, family)
+    Lz = (W @ s.V[:, 2]) / A
+    return _pointwise_error(Lz, 2 * s.V[:, 2], A)
+
+
+def _q_eigenvalues(s: _Surface, family: str) -> tuple[float, float]:
+    from .spectral import laplacian_eigenpairs
+
+    k = 16  # l = 0..3: 1 + 3 + 5 + 7
+    lam = np.sort(np.asarray(laplacian_eigenpairs(s.V, s.F, k=k).values))
+    exact = np.concatenate([[l * (l + 1)] * (2 * l + 1) for l in range(4)]).astype(float)
+    e = np.abs(lam[1:] - exact[1:]) / exact[1:]
+    return float(np.sqrt(np.mean(e * e))), float(e.max())
+
+
+def _geodesic(method: str) -> Callable[[_Surface, str], tuple[float, float]]:
+    def q(s: _Surface, family: str) -> tuple[float, float]:
+        from .geometry.areas import vertex_areas
+        from .geodesics import dijkstra_distance, fast_marching_distance, heat_method_distance
+
+        fn = {"dijkstra": dijkstra_distance, "fmm": fast_marching_distance,
+              "heat": heat_method_distance}[method]
+        src = int(np.argmax(s.V[:, 2]))
+        d = fn(s.V, s.F, [src])
+        x0 = s.V[src] / np.linalg.norm(s.V[src])
+        exact = np.arccos(np.clip(s.V @ x0, -1, 1))
+        far = exact > 0.1  # relative error away from the source singularity
+        e = np.abs(d[far] - exact[far]) / exact[far]
+        w = vertex_areas(s.V, s.F)[far]
+        return float(np.sqrt(np.sum(w * e * e) / np.sum(w))), float(e.max())
+
+    return q
+
+
+#: quantity -> (function, surfaces it runs on, short description)
+SURFACE_QUANTITIES: dict[str, tuple[Callable[[_Surface, str], tuple[float, float]], tuple[str, ...], str]] = {
+    "area": (_q_area, ("sphere", "ellipsoid", "torus", "catenoid"), "total area (relative)"),
+    "normal_area": (_normals("area"), ("sphere", "ellipsoid", "torus"), "area-weighted vertex normal (angle, rad)"),
+    "normal_angle": (_normals("angle"), ("sphere", "ellipsoid", "torus"), "angle-weighted vertex normal (angle, rad)"),
+    "K_voronoi": (_gauss("voronoi"), ("sphere", "ellipsoid", "torus", "catenoid"), "angle defect / mixed Voronoi area"),
+    "K_barycentric": (_gauss("barycentric"), ("sphere", "ellipsoid", "torus"), "angle defect / barycentric area"),
+    "H_cotan": (_mean("cotan"), ("sphere", "ellipsoid", "torus", "catenoid"), "cotan mean curvature, Voronoi area"),
+    "H_dihedral": (_mean("dihedral"), ("sphere", "ellipsoid", "torus", "catenoid"), "edge form 1/4 sum l phi, Voronoi area"),
+    "principal": (_q_principal, ("ellipsoid", "torus"), "k1, k2 from H and K (max of both errors)"),
+    "laplacian_z": (_q_laplacian_z, ("sphere",), "A^-1 W z against 2 z on the unit sphere"),
+    "eigenvalues": (_q_eigenvalues, ("sphere",), "first 15 non-zero eigenvalues against l(l+1)"),
+    "geodesic_dijkstra": (_geodesic("dijkstra"), ("sphere",), "Dijkstra vs great circle (relative)"),
+    "geodesic_fmm": (_geodesic("fmm"), ("sphere",), "fast marching vs great circle (relative)"),
+    "geodesic_heat": (_geodesic("heat"), ("sphere",), "heat method vs great circle (relative)"),
+}
+
+
+# --------------------------------------------------------------------------------------
+# curves
+# --------------------------------------------------------------------------------------
+
+def _curve_case(name: str, level: int) -> tuple[FloatArray, FloatArray, float, bool]:
+    from .shapes import circle, ellipse, helix
+
+    k = 16 * 2**level
+    if name == "circle":
+        r = 1.5
+        return circle(k, r), np.full(k, 1 / r), 2 * np.pi * r / k, True
+    if name == "ellipse":
+        a, b = 2.0, 1.0
+        t = 2 * np.pi * np.arange(k) / k
+        kap = a * b / (a * a * np.sin(t) ** 2 + b * b * np.cos(t) ** 2) ** 1.5
+        P = ellipse(k, a, b)
+        return P, kap, float(np.mean(np.linalg.norm(np.roll(P, -1, 0) - P, axis=1))), True
+    r, c = 1.0, 0.4
+    P = helix(k + 1, r, c, turns=2.0)
+    return P, np.full(k + 1, r / (r * r + c * c)), float(np.linalg.norm(P[1] - P[0])), False
+
+
+def _curve_quantity(case: str, kind: str) -> Callable[[int], tuple[float, float, float]]:
+    def q(level: int) -> tuple[float, float, float]:
+        from .curves import curve_curvature, torsion
+
+        P, kap, h, closed = _curve_case(case, level)
+        if kind == "torsion":
+            r, c = 1.0, 0.4
+            tau = torsion(P, closed=closed)
+            inner = np.abs(tau) > 0  # ends of an open curve carry no torsion
+            e = np.abs(tau[inner] - c / (r * r + c * c)) / (c / (r * r + c * c))
+        else:
+            kh = np.abs(curve_curvature(P, closed=closed, kind=kind))  # type: ignore[arg-type]
+            sl = slice(None) if closed else slice(1, -1)
+            e = np.abs(kh[sl] - kap[sl]) / np.max(kap)
+        return h, float(np.sqrt(np.mean(e * e))), float(e.max())
+
+    return q
+
+
+CURVE_QUANTITIES: dict[str, tuple[str, str]] = {
+    f"{case}_{kind}": (case, kind)
+    for case in ("circle", "ellipse", "helix")
+    for kind in ("turning_angle_dual", "osculating_circle", "tangent", "length_variation")
+} | {"helix_torsion": ("helix", "torsion")}
+
+
+# --------------------------------------------------------------------------------------
+# studies
+# --------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ConvergenceStudy:
+    """Errors of one discrete quantity over a sequence of refinements."""
+
+    quantity: str
+    """Name of the quantity (a key of SURFACE_QUANTITIES or CURVE_QUANTITIES)."""
+    surface: str
+    """Analytic surface or curve."""
+    family: str
+    """Mesh family (regular, jittered, uv, delaunay; curves: uniform)."""
+    h: FloatArray
+    """Mean edge length at each level."""
+    l2: FloatArray
+    """Relative area-weighted RMS error at each level."""
+    linf: FloatArray
+    """Relative maximum error at each level."""
+
+    @property
+    def orders_l2(self) -> FloatArray:
+        """Observed order between consecutive levels (L2)."""
+        return _orders(self.h, self.l2)
+
+    @property
+    def orders_linf(self) -> FloatArray:
+        """Observed order between consecutive levels (Linf)."""
+        return _orders(self.h, self.linf)
+
+
+def _orders(h: FloatArray, e: FloatArray) -> FloatArray:
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p = np.log(e[:-1] / e[1:]) / np.log(h[:-1] / h[1:])
+    return np.where(np.isfinite(p), p, np.nan)
+
+
+def convergence_study(
+    quantity: str,
+    *,
+    surface: str = "sphere",
+    family: str = "regular",
+    levels: Sequence[int] = (1, 2, 3, 4),
+) -> ConvergenceStudy:
+    """Measure one quantity's error under refinement on an analytic surface or curve.
+
+    Parameters
+    ----------
+    quantity : str
+        A key of :data:`SURFACE_QUANTITIES` or :data:`CURVE_QUANTITIES`.
+    surface : {"sphere", "ellipsoid", "torus", "catenoid"}
+        Surface (ignored for curve quantities, whose name says the curve).
+    family : {"regular", "jittered", "uv", "delaunay"}
+        Mesh family (``uv`` only for the sphere; ``delaunay`` only changes the
+        Laplacian-based quantities).
+    levels : sequence of int
+        Refinement levels (icosphere subdivisions; ``12 * 2**level`` segments
+        for the torus and catenoid; ``16 * 2**level`` curve points).
+
+    Returns
+    -------
+    ConvergenceStudy
+        Errors per level and observed orders.
+
+    Raises
+    ------
+    ParameterError
+        On an unknown quantity, surface or family, or fewer than two levels.
+
+    Examples
+    --------
+    >>> s = convergence_study("circle_tangent", levels=(1, 2, 3))
+    >>> [round(float(p), 1) for p in s.orders_linf]
+    [2.0, 2.0]
+    """
+    levels = [int(x) for x in levels]
+    if len(levels) < 2:
+        raise ParameterError("`levels` needs at least two refinements", parameter="levels")
+    if quantity in CURVE_QUANTITIES:
+        case, _ = CURVE_QUANTITIES[quantity]
+        q = _curve_quantity(*CURVE_QUANTITIES[quantity])
+        rows = np.array([q(lv) for lv in levels])
+        return ConvergenceStudy(quantity, case, "uniform", rows[:, 0], rows[:, 1], rows[:, 2])
+    as_option(quantity, tuple(SURFACE_QUANTITIES) + tuple(CURVE_QUANTITIES), "quantity")
+    as_option(surface, tuple(_SURFACES), "surface")
+    as_option(family, ("regular", "jittered", "uv", "delaunay"), "family")
+    fn, surfaces, _ = SURFACE_QUANTITIES[quantity]
+    if surface not in surfaces:
+        raise ParameterError(f"`surface` {surface!r}: {quantity} is studied on {surfaces}",
+                             parameter="surface")
+    if family == "uv" and surface != "sphere":
+        raise ParameterError("the uv family exists only for the sphere", parameter="family")
+    h, l2, li = [], [], []
+    for lv in levels:
+        s = _SURFACES[surface](family, lv)
+        e2, ei = fn(s, family)
+        h.append(_mean_edge(s.V, s.F))
+        l2.append(e2)
+        li.append(ei)
+    return ConvergenceStudy(quantity, surface, family, np.array(h), np.array(l2), np.array(li))
+
+
+#: the default programme of `ddgkit verify`: (quantity, surface, family, levels)
+DEFAULT_PLAN: tuple[tuple[str, str, str, tuple[int, ...]], ...] = (
+    ("area", "sphere", "regular", (2, 3, 4, 5, 6)),
+    ("area", "torus", "regular", (1, 2, 3, 4)),
+    ("area", "ellipsoid", "regular", (2, 3, 4, 5)),
+    ("normal_area", "sphere", "regular", (2, 3, 4, 5, 6)),
+    ("normal_angle", "sphere", "jittered", (2, 3, 4, 5, 6)),
+    ("normal_area", "torus", "jittered", (1, 2, 3, 4)),
+    ("K_voronoi", "sphere", "regular", (2, 3, 4, 5, 6)),
+    ("K_voronoi", "sphere", "jittered", (2, 3, 4, 5, 6)),
+    ("K_barycentric", "sphere", "regular", (2, 3, 4, 5, 6)),
+    ("K_voronoi", "torus", "regular", (1, 2, 3, 4)),
+    ("K_voronoi", "ellipsoid", "regular", (2, 3, 4, 5)),
+    ("K_voronoi", "catenoid", "regular", (1, 2, 3, 4)),
+    ("H_cotan", "sphere", "regular", (2, 3, 4, 5, 6)),
+    ("H_cotan", "sphere", "jittered", (2, 3, 4, 5, 6)),
+    ("H_cotan", "sphere", "uv", (2, 3, 4, 5)),
+    ("H_dihedral", "sphere", "regular", (2, 3, 4, 5, 6)),
+    ("H_cotan", "torus", "regular", (1, 2, 3, 4)),
+    ("H_cotan", "ellipsoid", "regular", (2, 3, 4, 5)),
+    ("H_cotan", "catenoid", "regular", (1, 2, 3, 4)),
+    ("principal", "ellipsoid", "regular", (2, 3, 4, 5)),
+    ("principal", "torus", "regular", (1, 2, 3, 4)),
+    ("laplacian_z", "sphere", "regular", (2, 3, 4, 5, 6)),
+    ("laplacian_z", "sphere", "jittered", (2, 3, 4, 5, 6)),
+    ("laplacian_z", "sphere", "delaunay", (2, 3, 4, 5, 6)),
+    ("eigenvalues", "sphere", "regular", (2, 3, 4, 5)),
+    ("geodesic_dijkstra", "sphere", "regular", (2, 3, 4, 5)),
+    ("geodesic_fmm", "sphere", "regular", (2, 3, 4, 5)),
+    ("geodesic_heat", "sphere", "regular", (2, 3, 4, 5)),
+) + tuple((q, "", "uniform", (1, 2, 3, 4, 5)) for q in CURVE_QUANTITIES)
+
+
+def verify(
+    *,
+    quick: bool = False,
+    quantities: Sequence[str] | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> list[ConvergenceStudy]:
+    """Run the verification programme and return every study.
+
+    Parameters
+    ----------
+    quick : bool
+        Drop the finest level of every study (seconds instead of minutes).
+    quantities : sequence of str, optional
+        Only these quantities.
+    progress : callable, optional
+        Called with a short label before each study (the CLI prints it to stderr).
+
+    Returns
+    -------
+    studies : list of ConvergenceStudy
+
+    Raises
+    ------
+    ParameterError
+        On an unknown quantity name.
+
+    Examples
+    --------
+    >>> studies = verify(quick=True, quantities=["circle_tangent"])
+    >>> studies[0].quantity
+    'circle_tangent'
+    """
+    known = set(SURFACE_QUANTITIES) | set(CURVE_QUANTITIES)
+    for q in quantities or ():
+        if q not in known:
+            raise ParameterError(f"`quantities` holds unknown quantity {q!r}; choose from {sorted(known)}",
+                                 parameter="quantities")
+    out = []
+    for quantity, surface, family, levels in DEFAULT_PLAN:
+        if quantities is not None and quantity not in quantities:
+            continue
+        lv = levels[:-1] if quick and len(levels) > 2 else levels
+        if progress is not None:
+            progress(f"{quantity} on {surface or 'curve'} ({family})")
+        out.append(convergence_study(quantity, surface=surface or "sphere", family=family,
+                                     levels=lv))
+    return out
+
+
+def verification_table(studies: Sequence[ConvergenceStudy]) -> str:
+    """Markdown table: quantity, surface, family, errors per level and observed orders.
+
+    Parameters
+    ----------
+    studies : sequence of ConvergenceStudy
+        From :func:`verify` or :func:`convergence_study`.
+
+    Returns
+    -------
+    table : str
+        One row per study. The order column is the last observed order
+        (L2 / Linf); "n/c" marks a study whose finest error is no smaller than
+        half its coarsest (not converging).
+
+    Examples
+    --------
+    >>> t = verification_table([convergence_study("circle_tangent", levels=(1, 2))])
+    >>> t.splitlines()[0].startswith("| quantity")
+    True
+    """
+    lines = [
+        "| quantity | surface | family | h (coarse -> fine) | L2 error per level | "
+        "Linf error per level | order L2 | order Linf |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for s in studies:
+        def fmt(e: FloatArray) -> str:
+            return " / ".join(f"{x:.2e}" for x in e)
+
+        def order(p: FloatArray, e: FloatArray) -> str:
+            if np.max(e) < 1e-10:
+                return "exact"
+            if e[-1] > 0.5 * e[0] and e[0] > 0:
+                return f"n/c ({p[-1]:.2f})"
+            return f"{p[-1]:.2f}"
+
+        lines.append(
+            f"| {s.quantity} | {s.surface} | {s.family} | {s.h[0]:.3g} -> {s.h[-1]:.3g} | "
+            f"{fmt(s.l2)} | {fmt(s.linf)} | {order(s.orders_l2, s.l2)} | "
+            f"{order(s.orders_linf, s.linf)} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def plot_convergence(studies: Sequence[ConvergenceStudy], path: str, *, title: str = "") -> None:
+    """Log-log plot of Linf error against edge length, one line per study.
+
+    Parameters
+    ----------
+    studies : sequence of ConvergenceStudy
+        Studies to draw (reference slopes 1 and 2 are added).
+    path : str
+        PNG file to write.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    ParameterError
+        If matplotlib is not installed (``pip install 'ddgkit[plot]'``).
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> p = os.path.join(tempfile.mkdtemp(), "c.png")
+    >>> plot_convergence([convergence_study("circle_tangent", levels=(1, 2))], p)
+    >>> os.path.getsize(p) > 0
+    True
+    """
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise ParameterError("plots need matplotlib: pip install 'ddgkit[plot]'",
+                             parameter="path") from None
+    fig, ax = plt.subplots(figsize=(7, 5), dpi=110)
+    hmin = min(float(s.h.min()) for s in studies)
+    hmax = max(float(s.h.max()) for s in studies)
+    for s in studies:
+        ax.loglog(s.h, np.maximum(s.linf, 1e-16), "o-", ms=3,
+                  label=f"{s.quantity} ({s.surface}, {s.family})")
+    hh = np.array([hmin, hmax])
+    for p, style in ((1, ":"), (2, "--")):
+        ax.loglog(hh, 0.5 * (hh / hmax) ** p, "k" + style, lw=0.8, label=f"slope {p}")
+    ax.set_xlabel("mean edge length h")
+    ax.set_ylabel("relative max error")
+    ax.invert_xaxis()
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=6, loc="best")
+    if title:
+        ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)

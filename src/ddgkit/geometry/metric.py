@@ -83,17 +83,13 @@ _NEXT = np.array([1, 2, 0])
 _PREV = np.array([2, 0, 1])
 
 
-def _unit_lengths(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float]:
-    """(m, 3) side lengths in a frame scaled by an exact power of two."""
-    if F.shape[0] == 0:
-        return np.zeros((0, 3)), 1.0
+def _unit_norms(head: IndexArray, tail: IndexArray, V: FloatArray) -> tuple[FloatArray, float]:
+    """``|V[head] - V[tail]|`` (any index shape) in a frame scaled by a power of two."""
     # one coordinate at a time: gathers from a contiguous (n,) column are
     # several times faster than V[F] on the (n, 3) rows
-    tail = F[:, _NEXT]
-    head = F[:, _PREV]
     D = []
     for x in np.ascontiguousarray(V.T):
-        d = np.take(x, head)  # side opposite corner k: p[k+2] - p[k+1]
+        d = np.take(x, head)
         d -= np.take(x, tail)
         D.append(d)
     s = _pow2_scale(max(max(float(d.max()), -float(d.min())) for d in D))
@@ -104,6 +100,14 @@ def _unit_lengths(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float]:
     sq += D[1] * D[1]
     sq += D[2] * D[2]
     return np.sqrt(sq, out=sq), s
+
+
+def _unit_lengths(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float]:
+    """(m, 3) side lengths in a frame scaled by an exact power of two."""
+    if F.shape[0] == 0:
+        return np.zeros((0, 3)), 1.0
+    # side opposite corner k: p[k+2] - p[k+1]
+    return _unit_norms(F[:, _PREV], F[:, _NEXT], V)
 
 
 def _sorted_desc(l: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -265,10 +269,9 @@ def edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
     t = _edge_topology(Ff, Vv.shape[0])
     if t.E.shape[0] == 0:
         return np.zeros(0)
-    D = Vv[t.E[:, 1]] - Vv[t.E[:, 0]]
-    s = _pow2_scale(float(np.max(np.abs(D))))
-    D = D / s
-    return np.sqrt(np.einsum("ed,ed->e", D, D)) * s
+    # same kernel as face_edge_lengths, so the two agree bitwise
+    l, s = _unit_norms(t.E[:, 1], t.E[:, 0], Vv)
+    return l * s
 
 
 def triangle_inequality_violations(

@@ -166,6 +166,31 @@ def test_length_is_preserved_when_asked(noisy_circle, rng):
     assert curve_length(Z) == pytest.approx(curve_length(Y), rel=1e-12)
 
 
+@pytest.mark.parametrize("k", [3, 4, 31])
+@pytest.mark.parametrize("closed, ends", [(True, "fixed"), (False, "fixed"), (False, "free")])
+@pytest.mark.parametrize("weights", ["uniform", "length"])
+def test_implicit_step_solves_the_backward_euler_system(k, closed, ends, weights, rng):
+    # reference: dense solve of (M + dt W) X = M X0 with the fixed rows replaced by identity
+    P = rng.normal(size=(k, 3))
+    dt = 0.37
+    X = CurveSmoother(P, closed=closed, dt=dt, weights=weights, ends=ends).step(P)
+    W = curve_laplacian(P, closed=closed, weights=weights).toarray()
+    M = curve_mass_matrix(P, closed=closed, weights=weights).toarray()
+    A, b = M + dt * W, M @ P
+    if not closed and ends == "fixed":
+        for i in (0, k - 1):
+            A[i] = 0
+            A[i, i] = 1
+            b[i] = P[i]
+    np.testing.assert_allclose(X, np.linalg.solve(A, b), rtol=1e-12, atol=1e-12)
+
+
+def test_two_point_curve_with_fixed_ends_does_not_move():
+    P = np.array([[0.0, 0], [1, 1]])
+    for method in ("implicit", "explicit"):
+        np.testing.assert_array_equal(smooth_curve(P, dt=1.0, steps=3, method=method), P)
+
+
 def test_implicit_and_explicit_agree_for_small_steps(noisy_circle):
     dt = 1e-6
     a = smooth_curve(noisy_circle, closed=True, dt=dt, steps=10, method="implicit")

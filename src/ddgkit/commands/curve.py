@@ -82,7 +82,7 @@ def _is_planar(P: np.ndarray) -> bool:
     return float(np.ptp(z)) <= 1e-12 * (float(np.abs(P).max()) or 1.0)
 
 
-def _summary(P: np.ndarray, closed: bool, kind: str) -> list[str]:
+def _summary(P: np.ndarray, closed: bool, kind: Any) -> list[str]:
     planar = _is_planar(P)
     P2 = P[:, :2] if planar else P
     lines = [

@@ -281,8 +281,7 @@ def curve_curvature(
     tangent 0.500603
     """
     Pv = as_polyline(P, closed=closed)
-    kind = as_option(kind, CURVATURE_KINDS, "kind")
-    return _curvature(Pv, closed, kind)
+    return _curvature(Pv, closed, as_option(kind, CURVATURE_KINDS, "kind"))
 
 
 def curve_curvature_vectors(P: ArrayLike, *, closed: bool = False) -> FloatArray:

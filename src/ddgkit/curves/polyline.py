@@ -91,9 +91,14 @@ def _check_regular(
     if zero.size:
         i = int(zero[0])
         j = (i + 1) % k
+        hint = (
+            " (a closed curve must not repeat its first point at the end)"
+            if closed and i == k - 1
+            else ""
+        )
         raise CurveError(
             f"`{name}` edge {i} (point {i} to point {j}) has zero length; "
-            "the curve is not regular there",
+            f"the curve is not regular there{hint}",
             index=i,
             edge=i,
         )
@@ -103,9 +108,9 @@ def _check_regular(
         c = _cross(a, b)
         s = np.abs(c) if c.ndim == 1 else _norms(c)
         dot = np.einsum("ij,ij->i", a, b)
-        fold = np.flatnonzero((s <= _FOLD_SIN * la * lb) & (dot < 0))
-        if fold.size:
-            v = int(fold[0]) + (0 if closed else 1)
+        folded = np.flatnonzero((s <= _FOLD_SIN * la * lb) & (dot < 0))
+        if folded.size:
+            v = int(folded[0]) + (0 if closed else 1)
             raise CurveError(
                 f"`{name}` folds back on itself at point {v} (turning angle of 180 degrees); "
                 "the curve is not regular there",

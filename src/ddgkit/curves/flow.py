@@ -355,8 +355,8 @@ class CurveSmoother:
     surfaces: for curves it is far faster to factorise (measured on this
     machine, 300,000 points: 0.02 s against 1.8 s for SuperLU with the
     symmetric-mode settings of STYLE 4.9), and a step then costs about
-    0.02 s; the result agrees with a dense solve to rounding. Fixed ends are eliminated (their rows move to the
-    right-hand side).
+    0.02 s; the result agrees with a dense solve to rounding. Fixed ends
+    are eliminated (their rows move to the right-hand side).
 
     **Preservation** is by uniform scaling about the dual-length-weighted
     centroid after each step: the shape evolves as under the plain flow,

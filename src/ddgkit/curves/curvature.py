@@ -249,7 +249,12 @@ def curve_curvature(
       overestimates ``1/r`` by the factor ``1 / cos(pi / k)``. Unbounded as
       ``alpha -> pi``.
 
-    The four pointwise kinds differ from each other by ``O(h^2 kappa^3)``.
+    Under a smooth non-uniform reparametrisation (ellipse sampled at
+    ``t = s + 0.3 sin s``) all four stay second order (measured 1.98, 2.00),
+    because neighbouring edges then differ by ``O(h^2)``; only abrupt
+    changes of spacing reduce them to first order (``osculating_circle``
+    excepted on circles). The four pointwise kinds differ from each other by
+    ``O(h^2 kappa^3)``.
     Where edges are unequal the dual length is the right denominator
     (SCOPE C4): it is the length of the cell the integrated curvature
     ``alpha_i`` is spread over.

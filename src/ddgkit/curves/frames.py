@@ -43,8 +43,29 @@ _STRAIGHT = 1e-12
 class CurveFrame(NamedTuple):
     """A per-edge orthonormal frame of a space curve, each field ``(e, 3)``.
 
+    Returned by :func:`frenet_frame` and :func:`parallel_transport_frame`.
     Rows are right-handed: ``normals = binormals x tangents`` and
     ``binormals = tangents x normals``.
+
+    Parameters
+    ----------
+    tangents : (e, 3) numpy.ndarray of float
+        Unit tangent of each edge.
+    normals : (e, 3) numpy.ndarray of float
+        Unit normal of each edge.
+    binormals : (e, 3) numpy.ndarray of float
+        Unit binormal of each edge.
+
+    Returns
+    -------
+    CurveFrame
+        A named tuple; unpack it as ``T, N, B = frame``.
+
+    Examples
+    --------
+    >>> T, N, B = frenet_frame([[0, 0, 0], [1, 0, 0], [1, 1, 0]])
+    >>> (T[1] + 0.0).tolist(), (N[1] + 0.0).tolist(), (B[1] + 0.0).tolist()
+    ([0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0])
     """
 
     tangents: FloatArray

@@ -5,7 +5,8 @@ per-edge orthonormal triples ``(T, N, B)`` with ``N = B x T``:
 
 * the **discrete Frenet frame** takes ``B`` on edge ``i`` to be the binormal of
   the point where the edge starts, ``b_i = t_{i-1} x t_i / |t_{i-1} x t_i|``,
-  which is perpendicular to both edges that meet there (Hoffmann's convention);
+  which is perpendicular to both edges that meet there (the binormal lives at
+  the points, where two edges span an osculating plane);
 * the **parallel-transport (Bishop) frame** moves a normal from edge to edge by
   the smallest rotation that takes ``t_i`` to ``t_{i+1}``, so it never twists
   about the tangent.

@@ -520,10 +520,12 @@ def resample_arclength(P: ArrayLike, k: int, *, closed: bool = False) -> FloatAr
 
     Notes
     -----
-    The points are equally spaced *along the input*; the chords between them
-    have exactly equal lengths wherever the input is straight between
-    consecutive new points, and differ by ``O(h^3 kappa^2)`` near corners,
-    which is what a smooth-curve user expects from arc-length resampling.
+    The points are equally spaced *along the input*, so the chords between
+    them have exactly equal lengths ``s`` wherever the input is straight
+    between consecutive new points. Where a corner of turning angle ``a``
+    lies between two new points the chord is shorter, by at most
+    ``s (1 - cos(a / 2))`` (about ``s a^2 / 8``); on a finely sampled
+    smooth curve the chords are therefore equal to relative order ``h^2``.
     Zero-length input edges are harmless (they are skipped).
 
     Thesis: Sec. 2.2, Remark 3.

@@ -103,6 +103,7 @@ def _angles(view: View) -> tuple[float, float]:
 def parse_views(views: View | Sequence[View]) -> list[View]:
     """Normalise ``views`` to a non-empty list of views (a single name or pair is allowed)."""
     if isinstance(views, str):
+        _angles(views)
         return [views]
     views = list(views)
     if len(views) == 2 and all(isinstance(v, int | float) for v in views):

@@ -108,10 +108,20 @@ def save_png(path: str | os.PathLike[str], image: ArrayLike) -> Path:
     return out
 
 
-def _paeth(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    p = a + b - c
-    pa, pb, pc = np.abs(p - a), np.abs(p - b), np.abs(p - c)
-    return np.where((pa <= pb) & (pa <= pc), a, np.where(pb <= pc, b, c))
+def _unfilter_sequential(kind: int, line: list[int], prev: list[int], C: int) -> np.ndarray:
+    cur = [0] * len(line)
+    for i, x in enumerate(line):
+        a = cur[i - C] if i >= C else 0
+        b = prev[i]
+        if kind == 3:
+            pred = (a + b) >> 1
+        else:
+            c = prev[i - C] if i >= C else 0
+            p = a + b - c
+            pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+            pred = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+        cur[i] = (x + pred) & 255
+    return np.array(cur, dtype=np.int32)
 
 
 def read_png(path: str | os.PathLike[str]) -> np.ndarray:
@@ -173,16 +183,10 @@ def read_png(path: str | os.PathLike[str]) -> np.ndarray:
             cur = line
         elif kind == 2:
             cur = (line + prev) % 256
-        elif kind in (1, 3, 4):
-            cur = np.zeros_like(line)
-            for i in range(W * C):  # sequential along the row (reader only)
-                a = cur[i - C] if i >= C else 0
-                c = prev[i - C] if i >= C else 0
-                b = prev[i]
-                pred = a if kind == 1 else (a + b) // 2 if kind == 3 else int(
-                    _paeth(np.array(a), np.array(b), np.array(c))
-                )
-                cur[i] = (line[i] + pred) % 256
+        elif kind == 1:  # Sub: a running sum along the row, per channel
+            cur = (np.cumsum(line.reshape(W, C), axis=0) % 256).ravel()
+        elif kind in (3, 4):  # Average, Paeth: sequential along the row (reader only)
+            cur = _unfilter_sequential(int(kind), line.tolist(), prev.tolist(), C)
         else:
             raise FileFormatError(f"{path}: bad PNG filter type {kind} in row {r}", path=str(path))
         out[r] = cur

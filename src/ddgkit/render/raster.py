@@ -251,11 +251,20 @@ def _render_view(
 
 
 def _nice_ticks(lo: float, hi: float, target: int = 5) -> FloatArray:
-    """Round tick values (1, 2, 2.5, 5 x 10^k steps) inside [lo, hi]."""
-    span = hi - lo
-    raw = span / max(target - 1, 1)
-    mag = 10.0 ** math.floor(math.log10(raw))
-    step = mag * min((m for m in (1.0, 2.0, 2.5, 5.0, 10.0) if m * mag >= raw * 0.999))
+    """Round tick values inside [lo, hi]: steps 1, 2, 5 (or 2.5) x 10^k, about ``target`` ticks."""
+    mag = 10.0 ** math.floor(math.log10((hi - lo) / max(target - 1, 1)))
+    best: tuple[float, float] | None = None
+    for base in (mag / 10, mag, mag * 10):
+        for mult, penalty in ((1.0, 0.0), (2.0, 0.0), (5.0, 0.0), (2.5, 0.5)):
+            step = base * mult
+            count = math.floor(hi / step + 1e-9) - math.ceil(lo / step - 1e-9) + 1
+            if count < 2:
+                continue
+            # closest to the target count; on a tie prefer more ticks (smaller step)
+            score = abs(count - target) + penalty - 1e-3 * count
+            if best is None or score < best[0]:
+                best = (score, step)
+    step = best[1] if best is not None else hi - lo
     first = math.ceil(lo / step - 1e-9) * step
     ticks = np.arange(first, hi + step * 1e-9, step)
     ticks[np.abs(ticks) < step * 1e-9] = 0.0
@@ -263,15 +272,17 @@ def _nice_ticks(lo: float, hi: float, target: int = 5) -> FloatArray:
 
 
 def _format_ticks(ticks: FloatArray) -> list[str]:
-    """Labels with just enough digits to tell neighbouring ticks apart."""
+    """Labels with the fewest digits that still show every tick value exactly."""
     big = float(np.max(np.abs(ticks))) if ticks.size else 0.0
     step = float(np.min(np.diff(ticks))) if ticks.size > 1 else max(big, 1.0)
-    if big >= 1e4 or (0 < big < 1e-2):
-        e = math.floor(math.log10(big))
-        digits = max(0, e - math.floor(math.log10(step)))
-        return [f"{t:.{min(digits, 6)}e}" for t in ticks]
-    digits = max(0, -math.floor(math.log10(step) + 1e-9))
-    return [f"{t:.{min(digits, 8)}f}" for t in ticks]
+    exponent = big >= 1e4 or (0 < big < 1e-2)
+    e = math.floor(math.log10(big)) if exponent else 0
+    mant = ticks / 10.0**e
+    tol = 1e-6 * step / 10.0**e
+    digits = next((d for d in range(9) if np.abs(np.round(mant, d) - mant).max() <= tol), 8)
+    if exponent:
+        return [f"{t:.{digits}e}" for t in ticks]
+    return [f"{t:.{digits}f}" for t in ticks]
 
 
 def _colorbar_layout(lo: float, hi: float, label: str, height: int) -> dict[str, Any]:

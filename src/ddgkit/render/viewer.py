@@ -10,9 +10,11 @@ a level (``fract`` of the value per level step, widened by ``fwidth`` so the
 lines stay about one pixel wide at any zoom).
 
 For programs and tests the page exposes ``window.ddgkitViewer`` with
-``ready`` (true after the first frame), ``fields`` (the names), ``field``
-(the current name), ``setField(name)``, ``setIsolines(on)`` and
-``frames`` (number of frames drawn).
+``ready`` (true after the first frame), ``error`` (a message, or null),
+``fields`` (the names), ``field`` (the current name), ``setField(name)``,
+``setIsolines(on)``, ``setView(yaw, pitch, zoom)``, ``pixels()`` (the
+canvas as base64 RGBA, bottom row first) and ``frames`` (frames drawn).
+Opening ``page.html#field=NAME`` starts on that field.
 """
 
 from __future__ import annotations
@@ -448,7 +450,9 @@ _SCRIPT = r"""
   }
 
   // camera: orbit (yaw, pitch) about the origin at distance dist
-  var yaw = 0, pitch = 0, dist = 3.4, fov = 35 * Math.PI / 180;
+  // zoom 1 fits the unit ball in the narrower side of the canvas
+  var yaw = 0, pitch = 0, zoom = 1, dist = 3.4, fov = 35 * Math.PI / 180;
+  function fitDistance(aspect) { return 1.08 / Math.tan(fov / 2) / Math.min(1, aspect); }
   function mul(A, B) {
     var C = new Float32Array(16);
     for (var i = 0; i < 4; i++) for (var j = 0; j < 4; j++) {
@@ -476,6 +480,7 @@ _SCRIPT = r"""
     var h = Math.max(1, Math.round(canvas.clientHeight * dpr));
     if (canvas.width !== w || canvas.height !== h) { canvas.width = w; canvas.height = h; }
     gl.viewport(0, 0, w, h);
+    dist = zoom * fitDistance(w / h);
     gl.clearColor(1, 1, 1, 1);
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
     gl.enable(gl.DEPTH_TEST);
@@ -525,8 +530,8 @@ _SCRIPT = r"""
     draw();
     return api.isolines;
   };
-  api.setView = function (y, p, d) {
-    yaw = y; pitch = p; if (d) dist = d; draw();
+  api.setView = function (y, p, z) {
+    yaw = y; pitch = p; if (z) zoom = z; draw();
   };
 
   data.fields.forEach(function (f) {
@@ -551,12 +556,25 @@ _SCRIPT = r"""
     lastX = e.clientX; lastY = e.clientY; redraw(); });
   canvas.addEventListener("wheel", function (e) {
     e.preventDefault();
-    dist = Math.max(1.05, Math.min(20, dist * Math.exp(e.deltaY * 0.001))); redraw();
+    zoom = Math.max(0.3, Math.min(6, zoom * Math.exp(e.deltaY * 0.001))); redraw();
   }, { passive: false });
-  canvas.addEventListener("dblclick", function () { yaw = 0; pitch = 0; dist = 3.4; redraw(); });
+  canvas.addEventListener("dblclick", function () { yaw = 0; pitch = 0; zoom = 1; redraw(); });
   window.addEventListener("resize", redraw);
 
-  api.setField(data.default);
+  // pixels of the WebGL canvas as base64 RGBA rows, bottom row first (for tests)
+  api.pixels = function () {
+    var w = canvas.width, h = canvas.height, px = new Uint8Array(4 * w * h);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    var s = "";
+    for (var i = 0; i < px.length; i += 8192)
+      s += String.fromCharCode.apply(null, px.subarray(i, i + 8192));
+    return { width: w, height: h, rgba: btoa(s) };
+  };
+
+  // "page.html#field=NAME" opens on that field
+  var first = data.default, hash = decodeURIComponent(location.hash.slice(1));
+  if (hash.indexOf("field=") === 0 && api.fields.indexOf(hash.slice(6)) >= 0) first = hash.slice(6);
+  api.setField(first);
   api.ready = true;
 })();
 """

@@ -1,0 +1,76 @@
+"""Tests for the ``ddgkit render`` subcommand (ddgkit.commands.render)."""
+
+import argparse
+
+import numpy as np
+import pytest
+
+import ddgkit
+from ddgkit.commands import render
+from ddgkit.commands.view import load_mesh
+from ddgkit.errors import ParameterError
+from ddgkit.render.png import read_png
+
+
+def run(*argv):
+    parser = argparse.ArgumentParser(prog="ddgkit")
+    render.register(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(list(argv))
+    return args.func(args)
+
+
+def test_plain_render_has_the_requested_size(tmp_path, capsys):
+    out = tmp_path / "spot.png"
+    assert run("render", "spot", "-o", str(out), "--width", "160", "--height", "120") == 0
+    assert f"wrote {out}" in capsys.readouterr().out
+    img = read_png(out)
+    assert img.shape == (120, 160, 3)
+    assert (img != 255).any() and (img[0, 0] == 255).all()
+
+
+def test_per_vertex_and_per_face_values_are_detected_by_length(tmp_path):
+    V, F = load_mesh("spot")
+    np.save(tmp_path / "vx.npy", V[:, 0])  # placeholder data for the test
+    np.save(tmp_path / "fz.npy", V[F].mean(axis=1)[:, 2])
+    common = ["--width", "240", "--height", "120", "--views", "front", "side"]
+    run("render", "spot", "-o", str(tmp_path / "v.png"), "--values", str(tmp_path / "vx.npy"),
+        *common)
+    run("render", "spot", "-o", str(tmp_path / "f.png"), "--values", str(tmp_path / "fz.npy"),
+        "--isolines", "5", "--cmap", "magma", *common)
+    a, b = read_png(tmp_path / "v.png"), read_png(tmp_path / "f.png")
+    assert a.shape == b.shape == (120, 240, 3)
+    assert np.abs(a.astype(int) - b.astype(int)).mean() > 5
+
+
+def test_transparent_background_writes_rgba(tmp_path):
+    out = tmp_path / "t.png"
+    run("render", "spot", "-o", str(out), "--width", "64", "--height", "64",
+        "--background", "transparent", "--supersample", "1")
+    img = read_png(out)
+    assert img.shape == (64, 64, 4) and img[0, 0, 3] == 0 and img[..., 3].max() == 255
+
+
+def test_field_from_the_public_api(tmp_path, monkeypatch):
+    monkeypatch.setattr(ddgkit, "gaussian_curvature", lambda V, F: V[:, 1], raising=False)
+    out = tmp_path / "k.png"
+    run("render", "spot", "-o", str(out), "--field", "gaussian curvature", "--diverging",
+        "--width", "200", "--height", "120", "--limits=-0.5,0.5")
+    assert read_png(out).shape == (120, 200, 3)
+
+
+def test_unavailable_field_is_an_error(tmp_path, monkeypatch):
+    monkeypatch.delattr(ddgkit, "mean_curvature", raising=False)
+    with pytest.raises(ParameterError, match="cannot compute field 'mean curvature'"):
+        run("render", "spot", "-o", str(tmp_path / "m.png"), "--field", "mean curvature")
+
+
+def test_values_of_wrong_length_name_both_sizes(tmp_path):
+    np.save(tmp_path / "bad.npy", np.zeros(7))
+    with pytest.raises(ParameterError, match=r"2930 \(vertices\) or 5856 \(faces\)"):
+        run("render", "spot", "-o", str(tmp_path / "b.png"), "--values", str(tmp_path / "bad.npy"))
+
+
+def test_usage_errors_exit_with_status_2(tmp_path):
+    with pytest.raises(SystemExit) as exc:
+        run("render", "spot", "-o", str(tmp_path / "x.png"), "--views", "under")
+    assert exc.value.code == 2

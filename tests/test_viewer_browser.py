@@ -1,0 +1,185 @@
+"""The viewer page in a real browser: headless Chromium with SwiftShader WebGL.
+
+Runs whenever ``/usr/bin/chromium`` exists (CI installs it, see the report);
+then ``chromium-driver`` and the ``selenium`` package are required too, and
+their absence fails loudly instead of skipping.
+"""
+
+import base64
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ddgkit.render.colormaps import colormap_table
+from ddgkit.render.png import read_png
+from ddgkit.render.viewer import write_viewer
+from ddgkit.shapes import torus
+
+CHROMIUM = Path("/usr/bin/chromium")
+
+pytestmark = pytest.mark.skipif(
+    not CHROMIUM.exists(),
+    reason="headless browser test needs /usr/bin/chromium "
+    "(apt-get install -y chromium chromium-driver; pip install selenium)",
+)
+
+FLAGS = [
+    "--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+    "--no-first-run", "--disable-dev-shm-usage", "--window-size=640,480",
+    "--force-device-scale-factor=1", "--hide-scrollbars",
+]
+
+
+@pytest.fixture(scope="module")
+def browser():
+    try:
+        from selenium import webdriver
+        from selenium.webdriver.chrome.service import Service
+    except ImportError:
+        pytest.fail("chromium is installed but selenium is not: pip install selenium")
+    driver_path = shutil.which("chromedriver") or "/usr/bin/chromedriver"
+    if not Path(driver_path).exists():
+        pytest.fail("chromium is installed but chromedriver is not: "
+                    "apt-get install chromium-driver")
+    options = webdriver.ChromeOptions()
+    options.binary_location = str(CHROMIUM)
+    profile = tempfile.mkdtemp(prefix="ddgkit-chromium-")
+    for flag in [*FLAGS, f"--user-data-dir={profile}"]:
+        options.add_argument(flag)
+    driver = webdriver.Chrome(options=options, service=Service(driver_path))
+    yield driver
+    driver.quit()
+    shutil.rmtree(profile, ignore_errors=True)
+
+
+@pytest.fixture(scope="module")
+def page(tmp_path_factory):
+    V, F = torus(2.0, 0.7, 48, 24)
+    path = tmp_path_factory.mktemp("viewer") / "torus.html"
+    # placeholder fields for the test only: height and x coordinate
+    write_viewer(path, V, F, {"height": V[:, 2] + 1.0, "x": V[:, 0]}, title="torus")
+    return path
+
+
+def open_page(driver, url):
+    driver.get(url)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        state = driver.execute_script(
+            "var v = window.ddgkitViewer; return v ? [v.ready, v.error] : [false, null];")
+        if state[0] or state[1]:
+            break
+        time.sleep(0.05)
+    assert state == [True, None], f"viewer did not start: {state}"
+
+
+def pixels(driver):
+    """The WebGL canvas as an (h, w, 3) uint8 array, top row first."""
+    p = driver.execute_script("return window.ddgkitViewer.pixels();")
+    rgba = np.frombuffer(base64.b64decode(p["rgba"]), dtype=np.uint8)
+    return rgba.reshape(p["height"], p["width"], 4)[::-1, :, :3]
+
+
+def screenshot(driver, path):
+    path.write_bytes(driver.get_screenshot_as_png())
+    return read_png(path)[..., :3]
+
+
+def mesh_mask(img):
+    return np.any(img < 245, axis=-1)
+
+
+def matches_map(img, mask, cmap):
+    """Fraction of mesh pixels whose colour is a shaded colour-map colour (same direction)."""
+    c = img[mask].astype(float)
+    c = c[c.max(axis=1) > 60]  # very dark pixels carry little hue
+    table = colormap_table(cmap, 256) * 255
+    u = c / np.linalg.norm(c, axis=1, keepdims=True)
+    t = table / np.linalg.norm(table, axis=1, keepdims=True)
+    best = (u @ t.T).max(axis=1)
+    return np.mean(best > 0.999)
+
+
+def test_page_renders_the_mesh_in_colour_map_colours(browser, page, tmp_path):
+    open_page(browser, page.as_uri())
+    assert browser.execute_script("return window.ddgkitViewer.fields;") == ["height", "x"]
+    assert browser.execute_script("return window.ddgkitViewer.field;") == "height"
+    img = pixels(browser)
+    mask = mesh_mask(img)
+    assert 0.1 < mask.mean() < 0.9  # the torus fills part of the canvas, not all of it
+    assert matches_map(img, mask, "viridis") > 0.9  # "height" is positive: viridis
+    shot = screenshot(browser, tmp_path / "shot.png")
+    h, w = shot.shape[:2]
+    middle = shot[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4]  # the mesh, away from the panels
+    assert matches_map(middle, mesh_mask(middle), "viridis") > 0.9
+
+
+def test_switching_field_changes_the_picture(browser, page, tmp_path):
+    open_page(browser, page.as_uri())
+    before = pixels(browser)
+    shot_before = screenshot(browser, tmp_path / "a.png")
+    name = browser.execute_script("return window.ddgkitViewer.setField('x');")
+    assert name == "x"
+    after = pixels(browser)
+    shot_after = screenshot(browser, tmp_path / "b.png")
+    mask = mesh_mask(before) & mesh_mask(after)
+    assert np.array_equal(mesh_mask(before), mesh_mask(after))  # same geometry, same view
+    diff = np.abs(before.astype(int) - after.astype(int)).max(axis=-1)
+    assert diff[mask].mean() > 20
+    assert matches_map(after, mask, "coolwarm") > 0.9  # x is signed: diverging map
+    h, w = shot_before.shape[:2]
+    region = (slice(h // 4, 3 * h // 4), slice(w // 4, 3 * w // 4))
+    assert np.abs(shot_before[region].astype(int) - shot_after[region].astype(int)).mean() > 5
+    # the selector and the legend follow
+    assert browser.execute_script("return document.getElementById('field').value;") == "x"
+    assert browser.execute_script(
+        "return document.getElementById('legend-name').textContent;") == "x"
+
+
+def test_hash_selects_the_first_field(browser, page):
+    open_page(browser, page.as_uri() + "#field=x")
+    assert browser.execute_script("return window.ddgkitViewer.field;") == "x"
+
+
+def test_isolines_draw_dark_lines(browser, page):
+    open_page(browser, page.as_uri())
+    plain = pixels(browser)
+    assert browser.execute_script("return window.ddgkitViewer.setIsolines(true);") is True
+    lined = pixels(browser)
+    dark = lambda im: np.all(im < 40, axis=-1)  # noqa: E731
+    assert dark(lined).sum() > dark(plain).sum() + 500
+
+
+def test_drag_orbits_and_wheel_zooms(browser, page):
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    open_page(browser, page.as_uri())
+    canvas = browser.find_element("id", "view")
+    start = pixels(browser)
+    ActionChains(browser).move_to_element(canvas).click_and_hold().move_by_offset(0, 60) \
+        .release().perform()
+    time.sleep(0.2)  # the redraw is scheduled with requestAnimationFrame
+    orbited = pixels(browser)
+    assert np.abs(start.astype(int) - orbited.astype(int)).max(axis=-1).mean() > 5
+    ActionChains(browser).scroll_to_element(canvas).scroll_by_amount(0, 400).perform()
+    time.sleep(0.2)
+    zoomed_out = pixels(browser)
+    assert mesh_mask(zoomed_out).sum() < 0.8 * mesh_mask(orbited).sum()
+
+
+def test_page_without_fields_shows_a_plain_mesh(browser, tmp_path):
+    V, F = torus(2.0, 0.7, 24, 12)
+    path = write_viewer(tmp_path / "plain.html", V, F)
+    open_page(browser, path.as_uri())
+    img = pixels(browser)
+    mask = mesh_mask(img)
+    assert mask.mean() > 0.1
+    c = img[mask].astype(int)
+    assert np.abs(c[:, 0] - c[:, 2]).max() < 30  # grey, no colour map
+    assert browser.execute_script(
+        "return getComputedStyle(document.getElementById('legend')).display;") == "none"

@@ -1,0 +1,121 @@
+"""Tests for the ``ddgkit view`` subcommand (ddgkit.commands.view)."""
+
+import argparse
+import json
+import re
+
+import numpy as np
+import pytest
+
+import ddgkit
+from ddgkit.commands import view
+from ddgkit.errors import DDGError, FileFormatError, ParameterError
+
+
+def run(*argv):
+    parser = argparse.ArgumentParser(prog="ddgkit")
+    view.register(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(list(argv))
+    return args.func(args)
+
+
+def embedded(path):
+    page = path.read_text(encoding="utf-8")
+    m = re.search(r'id="ddgkit-data">(.*?)</script>', page, re.S)
+    return json.loads(m.group(1))
+
+
+def tetra_obj(tmp_path):
+    p = tmp_path / "tet.obj"
+    p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
+    return p
+
+
+def test_view_writes_a_page_with_values_from_files(tmp_path, capsys):
+    V, F = view.load_mesh("spot")
+    np.save(tmp_path / "x.npy", V[:, 0])  # a placeholder field, for this test only
+    out = tmp_path / "spot.html"
+    assert run("view", "spot", "-o", str(out), "--values", f"x={tmp_path / 'x.npy'}",
+               "--title", "Spot") == 0
+    assert f"wrote {out}" in capsys.readouterr().out
+    data = embedded(out)
+    assert data["title"] == "Spot" and (data["n"], data["m"]) == (len(V), len(F))
+    assert "x" in [f["name"] for f in data["fields"]]
+
+
+def test_default_output_name_is_the_mesh_stem(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    obj = tetra_obj(tmp_path)
+    assert run("view", str(obj)) == 0
+    assert embedded(tmp_path / "tet.html")["m"] == 4
+
+
+def test_default_fields_use_the_public_api_when_present(monkeypatch):
+    V, F = view.load_mesh(str(view.Path(view.__file__).parents[1] / "datasets" / "spot.obj"))
+    monkeypatch.setattr(ddgkit, "gaussian_curvature", lambda V, F: V[:, 1], raising=False)
+    monkeypatch.delattr(ddgkit, "mean_curvature", raising=False)
+    calls = []
+
+    def principal(V, F):
+        calls.append(1)
+        return (V[:, 0], -V[:, 0])
+
+    monkeypatch.setattr(ddgkit, "principal_curvatures", principal, raising=False)
+    fields = view.default_fields(V, F)
+    assert list(fields) == ["gaussian curvature", "k1", "k2"]
+    np.testing.assert_array_equal(fields["gaussian curvature"][0], V[:, 1])
+    np.testing.assert_array_equal(fields["k2"][0], -V[:, 0])
+    assert fields["gaussian curvature"][1] == "K (1/length^2)"
+    assert len(calls) == 1  # k1 and k2 share one computation
+    assert list(view.default_fields(V, F, ["k2"])) == ["k2"]
+
+
+def test_a_failing_field_is_left_out_and_reported(monkeypatch, tmp_path, capsys):
+    def broken(V, F):
+        raise DDGError("face 3 is degenerate")
+
+    monkeypatch.setattr(ddgkit, "gaussian_curvature", broken, raising=False)
+    errors = []
+    V, F = view.load_mesh("spot")
+    assert "gaussian curvature" not in view.default_fields(V, F, errors=errors)
+    assert errors == ["gaussian curvature: face 3 is degenerate"]
+    run("view", "spot", "-o", str(tmp_path / "s.html"))
+    assert "skipped gaussian curvature: face 3" in capsys.readouterr().err
+
+
+def test_unknown_field_lists_the_available_ones(tmp_path):
+    with pytest.raises(ParameterError, match=r"unknown field 'curl'.*'gaussian curvature'"):
+        run("view", "spot", "-o", str(tmp_path / "s.html"), "--field", "curl")
+
+
+@pytest.mark.parametrize("spec", ["novalue", "=a.npy", "x="])
+def test_malformed_values_spec(tmp_path, spec):
+    with pytest.raises(ParameterError, match="NAME=FILE.npy"):
+        run("view", "spot", "-o", str(tmp_path / "s.html"), "--values", spec)
+
+
+def test_values_of_the_wrong_length_name_the_expected_size(tmp_path):
+    np.save(tmp_path / "short.npy", np.zeros(5))
+    with pytest.raises(ParameterError, match=r"short\.npy.*length 2930 \(vertices\)"):
+        run("view", "spot", "-o", str(tmp_path / "s.html"), "--values",
+            f"s={tmp_path / 'short.npy'}")
+    (tmp_path / "junk.npy").write_bytes(b"not numpy")
+    with pytest.raises(FileFormatError, match="junk.npy"):
+        run("view", "spot", "-o", str(tmp_path / "s.html"), "--values",
+            f"s={tmp_path / 'junk.npy'}")
+
+
+def test_unsupported_mesh_format_is_an_error(tmp_path):
+    p = tmp_path / "cloud.xyz"
+    p.write_text("0 0 0\n")
+    with pytest.raises(FileFormatError, match="cloud.xyz"):
+        view.load_mesh(str(p))
+    with pytest.raises(FileNotFoundError):
+        view.load_mesh(str(tmp_path / "missing.obj"))
+
+
+def test_bad_limits_option(tmp_path):
+    with pytest.raises(ParameterError, match="limits"):
+        run("view", "spot", "-o", str(tmp_path / "s.html"), "--limits", "tight")
+    assert view._parse_limits("-1,2") == (-1.0, 2.0)
+    assert view._parse_limits("minmax") is None and view._parse_limits("robust") == "robust"

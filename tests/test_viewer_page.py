@@ -1,0 +1,123 @@
+"""Tests for ddgkit.render.viewer: the HTML page and the data embedded in it."""
+
+import base64
+import json
+import re
+
+import numpy as np
+import pytest
+
+from ddgkit.errors import MeshError, ParameterError
+from ddgkit.render.colormaps import COLORMAPS
+from ddgkit.render.viewer import viewer_html, write_viewer
+from ddgkit.shapes import grid, icosphere
+
+
+def embedded(page):
+    m = re.search(r'<script type="application/json" id="ddgkit-data">(.*?)</script>', page, re.S)
+    return json.loads(m.group(1))
+
+
+def decode(b64, dtype):
+    return np.frombuffer(base64.b64decode(b64), dtype=dtype)
+
+
+def test_page_is_self_contained():
+    V, F = icosphere(1.0, 1)
+    page = viewer_html(V, F, {"z": V[:, 2]})
+    assert page.startswith("<!DOCTYPE html>")
+    # nothing is fetched: no URLs, no external scripts, styles or images
+    assert not re.search(r"https?://|<script[^>]+src=|<link|<img|@import|url\(", page)
+    assert "window.ddgkitViewer" in page and "webgl2" in page
+
+
+def test_mesh_and_fields_round_trip_through_the_page():
+    V, F = grid(4, 3, size=(2.0, 1.5))
+    V[:, 2] = V[:, 0] ** 2
+    fields = {"x": V[:, 0], "bump": np.arange(len(V), dtype=float)}
+    data = embedded(viewer_html(V, F, fields, default_field="bump", labels={"x": "x (m)"}))
+    assert (data["n"], data["m"]) == (len(V), len(F))
+    np.testing.assert_array_equal(decode(data["indices"], "<u4").reshape(-1, 3), F)
+    # positions are centred on the bounding box and scaled to unit radius
+    ctr = 0.5 * (V.min(0) + V.max(0))
+    r = np.linalg.norm(V - ctr, axis=1).max()
+    P = decode(data["positions"], "<f4").reshape(-1, 3)
+    np.testing.assert_allclose(P, (V - ctr) / r, atol=1e-7)
+    assert [f["name"] for f in data["fields"]] == ["x", "bump"]
+    assert data["default"] == "bump"
+    for f, values in zip(data["fields"], fields.values(), strict=True):
+        np.testing.assert_allclose(decode(f["values"], "<f4"), values, rtol=1e-7)
+    assert data["fields"][0]["label"] == "x (m)" and data["fields"][1]["label"] == "bump"
+    assert set(data["colormaps"]) == set(COLORMAPS)
+
+
+def test_field_limits_are_robust_and_signed_fields_diverge():
+    V, F = icosphere(1.0, 2)
+    s = V[:, 2].copy()
+    s[0] = 1e6  # a spike must not set the colour range
+    data = embedded(viewer_html(V, F, {"signed": s, "positive": V[:, 2] + 2}))
+    signed, positive = data["fields"]
+    assert signed["cmap"] == "coolwarm" and signed["lo"] == -signed["hi"] and signed["hi"] < 2
+    assert signed["max"] == 1e6
+    assert positive["cmap"] == "viridis" and 1 < positive["lo"] < positive["hi"] < 3
+
+
+def test_options_override_the_automatic_choices():
+    V, F = icosphere(1.0, 1)
+    data = embedded(viewer_html(V, F, {"z": V[:, 2]}, limits=(0, 0.5), diverging=False,
+                                cmap="magma", isolines=4))
+    f = data["fields"][0]
+    assert (f["lo"], f["hi"], f["cmap"]) == (0.0, 0.5, "magma") and data["isolines"] == 4
+
+
+def test_no_fields_gives_a_plain_mesh():
+    V, F = icosphere(1.0, 1)
+    data = embedded(viewer_html(V, F))
+    assert data["fields"] == [] and data["default"] is None
+
+
+def test_markup_in_names_cannot_break_out_of_the_page():
+    V, F = icosphere(1.0, 1)
+    evil = "</script><script>alert(1)</script>"
+    page = viewer_html(V, F, {evil: V[:, 0]}, title=evil)
+    assert page.count("</script>") == 2  # only the page's own two script elements
+    assert embedded(page)["fields"][0]["name"] == evil
+
+
+def test_write_viewer_writes_the_page(tmp_path):
+    V, F = icosphere(1.0, 1)
+    out = write_viewer(tmp_path / "v.html", V, F, {"z": V[:, 2]}, title="ball")
+    assert out == tmp_path / "v.html"
+    assert out.read_text(encoding="utf-8") == viewer_html(V, F, {"z": V[:, 2]}, title="ball")
+
+
+# -- errors -------------------------------------------------------------------
+
+
+def test_field_errors_name_the_field_and_vertex():
+    V, F = icosphere(1.0, 1)
+    with pytest.raises(ParameterError, match=r"fields\['k'\].*42 rows"):
+        viewer_html(V, F, {"k": [1.0, 2.0]})
+    bad = V[:, 0].copy()
+    bad[5] = np.nan
+    with pytest.raises(ParameterError, match=r"fields\['k'\].*vertex 5"):
+        viewer_html(V, F, {"k": bad})
+    with pytest.raises(ParameterError, match="one value per vertex"):
+        viewer_html(V, F, {"k": V})
+    with pytest.raises(ParameterError, match="field names"):
+        viewer_html(V, F, {"": V[:, 0]})
+
+
+def test_unknown_default_field_and_cmap_are_rejected():
+    V, F = icosphere(1.0, 1)
+    with pytest.raises(ParameterError, match=r"default_field` 'y'"):
+        viewer_html(V, F, {"x": V[:, 0]}, default_field="y")
+    with pytest.raises(ParameterError, match="cmap"):
+        viewer_html(V, F, {"x": V[:, 0]}, cmap="jet")
+    with pytest.raises(ParameterError, match="isolines"):
+        viewer_html(V, F, {"x": V[:, 0]}, isolines=0)
+
+
+def test_bad_mesh_names_the_face():
+    with pytest.raises(MeshError, match=r"face 0 .*vertex 3"):
+        viewer_html(np.eye(3), [[0, 1, 3]])

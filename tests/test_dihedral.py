@@ -32,7 +32,7 @@ def hinge(angle):
     return V, F
 
 
-# -- 1. by hand -------------------------------------------------------------------
+# -- 1. by hand ------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("deg", [0.0, 10.0, 60.0, 90.0, 120.0, 170.0, -45.0, -150.0])
@@ -61,7 +61,7 @@ def test_reversed_orientation_negates_bending(mesh):
     np.testing.assert_allclose(dihedral_angles(V, F[:, ::-1]), dihedral_angles(V, F), atol=1e-15)
 
 
-# -- 2. closed forms -----------------------------------------------------------------
+# -- 2. closed forms -------------------------------------------------------------------
 
 
 def test_sphere_is_convex_everywhere():
@@ -123,7 +123,7 @@ def test_range(mesh):
     assert np.all((phi > -np.pi) & (phi <= np.pi))
 
 
-# -- 4. invariance, property based -------------------------------------------------------
+# -- 4. invariance, property based -----------------------------------------------------
 
 
 @settings(max_examples=25, deadline=None)
@@ -150,7 +150,7 @@ def test_random_hinge_in_random_pose(deg, seed):
     assert phi[edge_index(F, 4, 0, 1)] == pytest.approx(np.radians(deg), abs=1e-12)
 
 
-# -- degenerate input ----------------------------------------------------------------------
+# -- degenerate input ------------------------------------------------------------------
 
 
 def test_zero_area_face_gives_finite_zero_bending():
@@ -163,7 +163,7 @@ def test_zero_area_face_gives_finite_zero_bending():
         bending_angles(V, F, degenerate="raise")
 
 
-# -- 6. errors name the culprit --------------------------------------------------------------
+# -- 6. errors name the culprit --------------------------------------------------------
 
 
 def test_non_manifold_edge_is_named():
@@ -195,5 +195,6 @@ def test_bad_input_names_the_face():
 def test_corner_angles_still_there():
     # the core's corner_angles is unchanged by the additions to this module
     V = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
-    np.testing.assert_allclose(corner_angles(V, [[0, 1, 2]]), [[np.pi / 2, np.pi / 4, np.pi / 4]],
-                               atol=1e-15)
+    np.testing.assert_allclose(
+        corner_angles(V, [[0, 1, 2]]), [[np.pi / 2, np.pi / 4, np.pi / 4]], atol=1e-15
+    )

@@ -32,7 +32,8 @@ def assert_exact(gb, n):
     assert isinstance(gb, GaussBonnet)
     assert abs(gb.defect_error) <= 1e-15 * 8 * max(n, 1) + 1e-13, gb
     assert gb.total_gaussian + gb.total_geodesic == pytest.approx(
-        2 * np.pi * gb.euler_characteristic, abs=1e-15 * 8 * max(n, 1) + 1e-13)
+        2 * np.pi * gb.euler_characteristic, abs=1e-15 * 8 * max(n, 1) + 1e-13
+    )
 
 
 def open_meshes():
@@ -45,11 +46,14 @@ def open_meshes():
         "cylinder": ddg.cylinder(n_around=10, n_height=4),
         "sphere_with_hole": (V, cap),
         "two_spheres": (np.vstack([V, 2 * V + 5]), two),
-        "single_triangle": (np.array([[0.0, 0, 0], [1, 0, 0], [0.3, 0.8, 0]]), np.array([[0, 1, 2]])),
+        "single_triangle": (
+            np.array([[0.0, 0, 0], [1, 0, 0], [0.3, 0.8, 0]]),
+            np.array([[0, 1, 2]]),
+        ),
     }
 
 
-# -- 1. by hand -------------------------------------------------------------------
+# -- 1. by hand ------------------------------------------------------------------------
 
 
 def test_single_equilateral_triangle():
@@ -101,7 +105,7 @@ def test_non_manifold_edge_reports_its_topological_excess():
     assert gauss_bonnet(V, F).defect_error == pytest.approx(-np.pi, abs=1e-14)
 
 
-# -- 3. the identity on every mesh ----------------------------------------------------------
+# -- 3. the identity on every mesh -----------------------------------------------------
 
 
 def test_every_fixture_mesh(mesh):
@@ -114,8 +118,14 @@ def test_open_and_multi_component_meshes(name):
     V, F = open_meshes()[name]
     gb = gauss_bonnet(V, F)
     assert_exact(gb, len(V))
-    expect = {"disk": 1, "grid": 1, "cylinder": 0, "sphere_with_hole": 1, "two_spheres": 4,
-              "single_triangle": 1}[name]
+    expect = {
+        "disk": 1,
+        "grid": 1,
+        "cylinder": 0,
+        "sphere_with_hole": 1,
+        "two_spheres": 4,
+        "single_triangle": 1,
+    }[name]
     assert gb.euler_characteristic == expect
 
 
@@ -161,8 +171,11 @@ def test_intrinsic_twin_agrees(mesh):
     a, b = gauss_bonnet(V, F), gauss_bonnet_intrinsic(l, F, n_vertices=len(V))
     assert a.euler_characteristic == b.euler_characteristic
     assert a.total_gaussian == pytest.approx(b.total_gaussian, abs=1e-11)
-    np.testing.assert_allclose(boundary_geodesic_curvature_intrinsic(l, F, n_vertices=len(V)),
-                               boundary_geodesic_curvature(V, F), atol=1e-13)
+    np.testing.assert_allclose(
+        boundary_geodesic_curvature_intrinsic(l, F, n_vertices=len(V)),
+        boundary_geodesic_curvature(V, F),
+        atol=1e-13,
+    )
 
 
 def test_geodesic_curvature_lives_on_the_boundary(mesh):
@@ -172,7 +185,7 @@ def test_geodesic_curvature_lives_on_the_boundary(mesh):
     np.testing.assert_array_equal(angle_defect(V, F)[rim], 0.0)
 
 
-# -- 4. property based: any geometry, same topology ---------------------------------------------
+# -- 4. property based: any geometry, same topology ------------------------------------
 
 
 @settings(max_examples=30, deadline=None)
@@ -186,7 +199,7 @@ def test_holds_for_random_vertex_positions(seed, amount):
         assert_exact(gb, len(V))
 
 
-# -- degenerate input -------------------------------------------------------------------------
+# -- degenerate input ------------------------------------------------------------------
 
 
 def test_cap_triangle_every_policy():
@@ -208,7 +221,7 @@ def test_bad_input_names_the_face():
         gauss_bonnet(np.eye(3), [[0, 1, 3]])
 
 
-# -- shared real meshes --------------------------------------------------------------------------
+# -- shared real meshes ----------------------------------------------------------------
 
 
 @pytest.mark.shared_meshes

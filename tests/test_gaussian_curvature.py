@@ -18,14 +18,29 @@ from ddgkit.errors import DegenerateError, MeshError, ParameterError
 TETRA_V = np.array([[1.0, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]])
 TETRA_F = np.array([[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]])
 OCTA_V = np.array([[0.0, 0, 1], [1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0], [0, 0, -1]])
-OCTA_F = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1],
-                   [5, 2, 1], [5, 3, 2], [5, 4, 3], [5, 1, 4]])
+OCTA_F = np.array(
+    [[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1], [5, 2, 1], [5, 3, 2], [5, 4, 3], [5, 1, 4]]
+)
 
 
 def cube():
     V = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
-    F = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
-                  [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]])
+    F = np.array(
+        [
+            [0, 1, 3],
+            [0, 3, 2],
+            [4, 6, 7],
+            [4, 7, 5],
+            [0, 4, 5],
+            [0, 5, 1],
+            [2, 3, 7],
+            [2, 7, 6],
+            [0, 2, 6],
+            [0, 6, 4],
+            [1, 5, 7],
+            [1, 7, 3],
+        ]
+    )
     return V, F
 
 
@@ -44,7 +59,7 @@ def sphere_with_cap_triangle(subdivisions=2):
     return V, F
 
 
-# -- 1. by hand -------------------------------------------------------------------
+# -- 1. by hand ------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize(
@@ -86,11 +101,12 @@ def test_tetrahedron_pointwise_by_hand():
     # edge 2 sqrt 2; equilateral faces of area 2 sqrt 3; Voronoi = barycentric = area / 3 each
     # vertex has 3 of them: A_i = 2 sqrt 3, K_i = pi / (2 sqrt 3)
     for kind in ("voronoi", "barycentric"):
-        np.testing.assert_allclose(gaussian_curvature(TETRA_V, TETRA_F, area=kind),
-                                   np.pi / (2 * np.sqrt(3)), rtol=1e-14)
+        np.testing.assert_allclose(
+            gaussian_curvature(TETRA_V, TETRA_F, area=kind), np.pi / (2 * np.sqrt(3)), rtol=1e-14
+        )
 
 
-# -- 2. closed forms ------------------------------------------------------------------
+# -- 2. closed forms -------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("r", [0.5, 1.0, 3.0])
@@ -108,8 +124,10 @@ def test_torus_pointwise_against_closed_form():
     K_exact = np.cos(v) / (r * (R + r * np.cos(v)))
     K = gaussian_curvature(V, F)
     np.testing.assert_allclose(K, K_exact, atol=2.5e-3)  # measured 1.8e-3; max |K| = 0.53
-    assert np.sign(K[np.abs(K_exact) > 0.05]).tolist() == np.sign(
-        K_exact[np.abs(K_exact) > 0.05]).tolist()
+    assert (
+        np.sign(K[np.abs(K_exact) > 0.05]).tolist()
+        == np.sign(K_exact[np.abs(K_exact) > 0.05]).tolist()
+    )
     assert angle_defect(V, F).sum() == pytest.approx(0.0, abs=1e-11)
 
 
@@ -127,18 +145,21 @@ def test_plane_is_flat(flat_grid):
     np.testing.assert_allclose(gaussian_curvature(V, F), 0.0, atol=1e-11)
 
 
-# -- 3. identities ---------------------------------------------------------------------------
+# -- 3. identities ---------------------------------------------------------------------
 
 
 def test_intrinsic_route_agrees(mesh):
     V, F = mesh
     l = ddg.face_edge_lengths(V, F)
-    np.testing.assert_allclose(angle_defect_intrinsic(l, F, n_vertices=len(V)),
-                               angle_defect(V, F), atol=1e-13)
+    np.testing.assert_allclose(
+        angle_defect_intrinsic(l, F, n_vertices=len(V)), angle_defect(V, F), atol=1e-13
+    )
     for kind in ("voronoi", "barycentric"):
         np.testing.assert_allclose(
             gaussian_curvature_intrinsic(l, F, n_vertices=len(V), area=kind),
-            gaussian_curvature(V, F, area=kind), rtol=1e-12, atol=1e-12,
+            gaussian_curvature(V, F, area=kind),
+            rtol=1e-12,
+            atol=1e-12,
         )
 
 
@@ -146,8 +167,9 @@ def test_pointwise_times_area_is_integrated(mesh):
     V, F = mesh
     for kind in ("voronoi", "barycentric"):
         A = ddg.vertex_areas(V, F, kind=kind)
-        np.testing.assert_allclose(gaussian_curvature(V, F, area=kind) * A, angle_defect(V, F),
-                                   rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(
+            gaussian_curvature(V, F, area=kind) * A, angle_defect(V, F), rtol=1e-12, atol=1e-14
+        )
 
 
 def test_unreferenced_and_zero_area_vertices_give_zero():
@@ -158,7 +180,7 @@ def test_unreferenced_and_zero_area_vertices_give_zero():
     assert np.all(np.isfinite(K))
 
 
-# -- 4. invariance, property based --------------------------------------------------------------
+# -- 4. invariance, property based -----------------------------------------------------
 
 
 @settings(max_examples=25, deadline=None)
@@ -177,11 +199,12 @@ def test_relabelling_vertices_permutes(rng):
     V, F = ddg.torus(n_major=12, n_minor=8)
     p = rng.permutation(len(V))
     inv = np.argsort(p)
-    np.testing.assert_allclose(gaussian_curvature(V[p], inv[F]), gaussian_curvature(V, F)[p],
-                               atol=1e-13)
+    np.testing.assert_allclose(
+        gaussian_curvature(V[p], inv[F]), gaussian_curvature(V, F)[p], atol=1e-13
+    )
 
 
-# -- 5. convergence ----------------------------------------------------------------------------------
+# -- 5. convergence --------------------------------------------------------------------
 
 
 def test_voronoi_converges_at_second_order_on_icospheres():
@@ -214,7 +237,7 @@ def test_torus_converges_at_second_order():
     assert np.all(np.log2(np.divide(errs[:-1], errs[1:])) > 1.8)
 
 
-# -- degenerate input ---------------------------------------------------------------------------------
+# -- degenerate input ------------------------------------------------------------------
 
 
 def test_cap_triangle_inside_a_sphere_stays_finite():
@@ -230,7 +253,7 @@ def test_cap_triangle_inside_a_sphere_stays_finite():
     assert abs(K[-1]) < 1e-2
 
 
-# -- 6. errors name the culprit -------------------------------------------------------------------------
+# -- 6. errors name the culprit --------------------------------------------------------
 
 
 def test_zero_area_face_named_with_raise():

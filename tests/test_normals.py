@@ -23,7 +23,7 @@ def corner_fan(a=1.0, b=2.0, c=3.0):
     return V, F
 
 
-# -- 1. by hand -------------------------------------------------------------------
+# -- 1. by hand ------------------------------------------------------------------------
 
 
 def test_face_normal_follows_the_right_hand_rule():
@@ -80,7 +80,7 @@ def test_unreferenced_vertex_gets_zero_normal_even_if_not_finite():
     np.testing.assert_array_equal(vertex_vector_areas(V, F)[-1], [0, 0, 0])
 
 
-# -- 2. closed forms ----------------------------------------------------------------
+# -- 2. closed forms -------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("w", WEIGHTINGS)
@@ -96,8 +96,9 @@ def test_flat_grid_normals_are_up(flat_grid):
     V, F = flat_grid
     np.testing.assert_allclose(face_normals(V, F), np.tile([0, 0, 1.0], (len(F), 1)), atol=1e-15)
     for w in WEIGHTINGS:  # mean_curvature falls back to the area normal: W V = 0 here
-        np.testing.assert_allclose(vertex_normals(V, F, weighting=w), [[0, 0, 1.0]] * len(V),
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            vertex_normals(V, F, weighting=w), [[0, 0, 1.0]] * len(V), atol=1e-12
+        )
 
 
 def torus_exact_normals(R, r, nu, nv):
@@ -114,8 +115,9 @@ def test_torus_normals_against_the_exact_normal(w):
     V, F = ddg.torus(major=1.0, minor=0.8, n_major=48, n_minor=24)
     N_exact, H = torus_exact_normals(1.0, 0.8, 48, 24)
     assert (H < 0).sum() > 0
-    deg = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", vertex_normals(V, F, weighting=w),
-                                                  N_exact), -1, 1)))
+    deg = np.degrees(
+        np.arccos(np.clip(np.einsum("ij,ij->i", vertex_normals(V, F, weighting=w), N_exact), -1, 1))
+    )
     if w == "mean_curvature":
         # outward also where H < 0 (a missing flip would give 180 degrees); near the
         # lines H = 0 the direction of W V is poor (measured 4.5 deg), elsewhere good
@@ -137,7 +139,7 @@ def test_cylinder_boundary_uses_area_normal_for_mean_curvature_weighting():
     np.testing.assert_allclose(N_H[~rim], radial[~rim], atol=1e-14)
 
 
-# -- 3. identities on every fixture mesh ---------------------------------------------
+# -- 3. identities on every fixture mesh -----------------------------------------------
 
 
 def test_vector_area_and_area_weighting_agree(mesh):
@@ -186,7 +188,7 @@ def test_extreme_scales_give_unit_normals():
         np.testing.assert_allclose(vertex_normals(s * V, F), vertex_normals(V, F), atol=1e-14)
 
 
-# -- 4. invariance, property based ----------------------------------------------------
+# -- 4. invariance, property based -----------------------------------------------------
 
 
 @settings(max_examples=25, deadline=None)
@@ -201,11 +203,13 @@ def test_normals_rotate_with_the_mesh(seed, scale):
     np.testing.assert_allclose(face_normals(V2, F), face_normals(V, F) @ Q.T, atol=1e-12)
     for w in WEIGHTINGS:
         np.testing.assert_allclose(
-            vertex_normals(V2, F, weighting=w), vertex_normals(V, F, weighting=w) @ Q.T,
+            vertex_normals(V2, F, weighting=w),
+            vertex_normals(V, F, weighting=w) @ Q.T,
             atol=1e-10,
         )
     np.testing.assert_allclose(
-        vertex_vector_areas(V2, F), scale**2 * vertex_vector_areas(V, F) @ Q.T,
+        vertex_vector_areas(V2, F),
+        scale**2 * vertex_vector_areas(V, F) @ Q.T,
         atol=1e-10 * scale**2,
     )
 
@@ -216,18 +220,22 @@ def test_relabelling_vertices_permutes_normals(rng):
     inv = np.argsort(p)
     V2, F2 = V[p], inv[F]
     for w in WEIGHTINGS:
-        np.testing.assert_allclose(vertex_normals(V2, F2, weighting=w),
-                                   vertex_normals(V, F, weighting=w)[p], atol=1e-14)
+        np.testing.assert_allclose(
+            vertex_normals(V2, F2, weighting=w), vertex_normals(V, F, weighting=w)[p], atol=1e-14
+        )
 
 
 def test_reversed_orientation_negates_normals(mesh):
     V, F = mesh
     for w in WEIGHTINGS:
-        np.testing.assert_allclose(vertex_normals(V, F[:, ::-1], weighting=w),
-                                   -vertex_normals(V, F, weighting=w), atol=1e-13)
+        np.testing.assert_allclose(
+            vertex_normals(V, F[:, ::-1], weighting=w),
+            -vertex_normals(V, F, weighting=w),
+            atol=1e-13,
+        )
 
 
-# -- 6. errors name the culprit ---------------------------------------------------------
+# -- 6. errors name the culprit --------------------------------------------------------
 
 
 def test_zero_area_face_raises_with_its_index():

@@ -12,7 +12,7 @@ slightly negative near umbilics (every point of a sphere), where the
 smooth value is exactly 0.
 
 Directions. A per-face shape operator is fitted to the change of the vertex
-normals along the face's edges (Rusinkiewicz 2004): for each edge ``e``
+normals (Max's weights) along the face's edges (Rusinkiewicz 2004): for each edge ``e``
 with normal difference ``dn``, ``S e = dn`` restricted to the face plane, a
 symmetric 2 x 2 least-squares problem per face. Each face tensor is rotated
 into the tangent frame of each of its vertices (the smallest rotation that
@@ -36,7 +36,7 @@ from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_mesh, as_option
 from ..geometry.areas import _corner_areas
 from ..geometry.metric import DEGENERATE_CHOICES, Degenerate, Metric, _metric
-from ..geometry.normals import _face_cross_unit, _unit_rows, _vertex_normals, _zero_area_faces
+from ..geometry.normals import _face_cross_unit, _max_vertex_normals, _unit_rows, _zero_area_faces
 from .gaussian import _angle_terms, _pointwise
 from .mean import _divide, _integrated_cotan, _vertex_area
 
@@ -117,7 +117,7 @@ def _vertex_shape_operators(
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Per-vertex (N, u, v, [e, f, g]) of the area-averaged shape operator."""
     n = V.shape[0]
-    Nv = _vertex_normals(V, F, "area", degenerate)
+    Nv = _max_vertex_normals(V, F)
     u_p, v_p = _tangent_frames(Nv)
     if F.shape[0] == 0:
         return Nv, u_p, v_p, np.zeros((n, 3))
@@ -187,9 +187,9 @@ def principal_curvatures(
         pointwise, 1 / length, positive where the surface is convex (``1/r``
         both on a sphere of radius ``r``; ``1/r`` and 0 on a cylinder);
         ``dir1`` (n, 3) and ``dir2`` (n, 3) unit tangent vectors of the
-        maximum and minimum curvature, orthogonal to the area-weighted vertex
-        normal ``N`` with ``dir1 x dir2 = N``. Directions are defined up to
-        sign, and arbitrary (but unit and tangent) where ``k1 == k2``
+        maximum and minimum curvature, orthogonal to the vertex normal ``N``
+        of the fit (Max's weights, see Notes), with ``dir1 x dir2 = N``.
+        Directions are defined up to sign, and arbitrary (but unit and tangent) where ``k1 == k2``
         (umbilics: every vertex of a sphere). At vertices no face uses all
         four are 0. With ``"mean_gaussian"``, boundary vertices have
         ``K = 0`` (see :func:`~ddgkit.angle_defect`), so there ``k1, k2``
@@ -214,11 +214,24 @@ def principal_curvatures(
     :func:`ddgkit.torus` with 48 x 24, 96 x 48 and 192 x 96 vertices: the
     largest error of ``k1`` (exact ``1/r``) is 4.5e-3, 1.1e-3, 2.9e-4 and of
     ``k2`` (exact ``cos v / (R + r cos v)``) 4.2e-3, 1.1e-3, 2.7e-4
-    (1 / length; second order); with ``"shape_operator"`` about twice to
-    three times that, also second order. ``dir1`` stays within 0.26, 0.07,
-    0.016 degrees of the tube circle. On irregular meshes the shape operator
-    is noisier than ``H`` and ``K``, which is why they give the default
-    magnitudes.
+    (1 / length; second order); with ``"shape_operator"`` 6.1e-3, 1.5e-3,
+    3.8e-4 and 1.3e-2, 3.1e-3, 7.8e-4, also second order. ``dir1`` stays
+    within 0.13, 0.033, 0.008 degrees of the tube circle. On an icosphere
+    ``"shape_operator"`` is exact to rounding and ``"mean_gaussian"`` has
+    the error of ``H`` (there ``H^2 < K`` and the clamp gives
+    ``k1 = k2 = H``); on a cylinder whose quads are rectangles both are
+    exact.
+
+    The fit differentiates vertex normals, so they must be accurate to
+    second order *without* bias: area-, angle- and uniformly weighted normals
+    make the per-face tensor of an icosphere wrong by 5-13 %, so the fit uses
+    the weights of Max (1999), ``(a x b) / (|a|^2 |b|^2)`` per corner, which
+    are exact for a star inscribed in a sphere.
+
+    Near umbilics and flat points ``k1 - k2 = 2 sqrt(H^2 - K)`` turns a
+    rounding error ``d`` in ``K`` into about ``sqrt(d)`` (3e-7 on a flat
+    grid, where ``K`` is 1e-13); ``method="shape_operator"`` has no square
+    root and stays at rounding there.
 
     Thesis: Def. 3.6.5 and Eqs. 3.7-3.8 write
     :math:`\kappa_1 = H - \sqrt{H^2 - K}` and :math:`\kappa_2 = H + \sqrt{\cdot}`,
@@ -235,7 +248,9 @@ def principal_curvatures(
     .. [1] S. Rusinkiewicz. Estimating curvatures and their derivatives on
            triangle meshes. Proc. 3D Data Processing, Visualization and
            Transmission (3DPVT), 2004.
-    .. [2] M. Meyer, M. Desbrun, P. Schroeder, A. H. Barr. Discrete
+    .. [2] N. Max. Weights for computing vertex normals from facet normals.
+           Journal of Graphics Tools 4(2), 1999.
+    .. [3] M. Meyer, M. Desbrun, P. Schroeder, A. H. Barr. Discrete
            differential-geometry operators for triangulated 2-manifolds.
            Visualization and Mathematics III, 2003.
 
@@ -248,7 +263,7 @@ def principal_curvatures(
     >>> V, F = ddg.cylinder(radius=0.5, height=2.0, n_around=64, n_height=17)
     >>> pc = principal_curvatures(V, F)
     >>> inner = (V[:, 2] > 0.5) & (V[:, 2] < 1.5)
-    >>> bool(np.allclose(pc.k1[inner], 2.0, rtol=1e-3) and np.allclose(pc.k2[inner], 0.0, atol=1e-9))
+    >>> bool(np.allclose(pc.k1[inner], 2.0) and np.allclose(pc.k2[inner], 0.0, atol=1e-9))
     True
     >>> bool(np.all(np.abs(pc.dir2[inner, 2]) > 0.999))     # dir2 along the axis
     True

@@ -55,7 +55,7 @@ _WEIGHTINGS = ("area", "angle", "vector_area", "mean_curvature", "uniform")
 _FLAT_RTOL = 1e-8
 
 
-# -- internal kernels (inputs already validated) ----------------------------------
+# -- internal kernels (inputs already validated) ---------------------------------------
 
 
 def _face_cross_unit(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float, FloatArray]:
@@ -145,6 +145,33 @@ def _cotan_laplace_positions(V: FloatArray, F: IndexArray, m: Metric) -> FloatAr
     return out
 
 
+def _max_vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:
+    """Vertex normals with the weights of Max (1999), exact for a star inscribed in a sphere.
+
+    Corner ``k`` with edge vectors ``a``, ``b`` contributes
+    ``(a x b) / (|a|^2 |b|^2)``. Used internally by the shape-operator fit,
+    which differentiates normals and so needs them accurate to O(h^2) in
+    direction *and* free of the O(h^2) bias the other weightings have on a
+    sphere. Corners with a zero-length edge or of zero-area faces contribute
+    nothing.
+    """
+    n = V.shape[0]
+    if F.shape[0] == 0:
+        return np.zeros((n, 3))
+    C, _, big2 = _face_cross_unit(V, F)
+    zero = _zero_area_faces(C, big2)
+    P = V[F]
+    s = _pow2_scale(float(np.abs(P - P[:, :1]).max()))
+    P = P / s
+    a = np.roll(P, -1, axis=1) - P
+    b = np.roll(P, -2, axis=1) - P
+    den = np.einsum("mkd,mkd->mk", a, a) * np.einsum("mkd,mkd->mk", b, b)
+    ok = (den > 0) & ~zero[:, None]
+    w = np.zeros_like(den)
+    w[ok] = 1.0 / den[ok]
+    return _unit_rows(_scatter_rows(np.cross(a, b) * w[:, :, None], F, n))
+
+
 def _vertex_normals(V: FloatArray, F: IndexArray, weighting: str, degenerate: str) -> FloatArray:
     n = V.shape[0]
     C, s, big2 = _face_cross_unit(V, F)
@@ -184,7 +211,7 @@ def _vertex_normals(V: FloatArray, F: IndexArray, weighting: str, degenerate: st
     return np.where(flat[:, None], N_area, N_H)
 
 
-# -- public functions --------------------------------------------------------------
+# -- public functions ------------------------------------------------------------------
 
 
 def face_normals(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:

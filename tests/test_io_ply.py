@@ -121,8 +121,8 @@ def test_other_elements_are_skipped(tmp_path, fmt):
                   "property list uchar int vertex_indices", "element extra 1",
                   "property list ushort double payload", "property list int char name")
     if fmt == "ascii":
-        body = ("2 0.5 0.25 1\n0 2\n0 0 0\n1 0 0\n0 1 0\n0 1\n1 2\n3 0 1 2\n"
-                "3 1.5 2.5 3.5 2 65 66\n").encode()
+        body = (b"2 0.5 0.25 1\n0 2\n0 0 0\n1 0 0\n0 1 0\n0 1\n1 2\n3 0 1 2\n"
+                b"3 1.5 2.5 3.5 2 65 66\n")
     else:
         body = (pack(fmt, ["uchar", "float", "float", "uchar"], [2, 0.5, 0.25, 1])
                 + pack(fmt, ["uchar", "uchar"], [0, 2])
@@ -335,7 +335,7 @@ def binary_std(fmt="binary_little_endian", faces=((3, 0, 1, 2),), verts=TRI_V, c
 @pytest.mark.parametrize(
     "kwargs, extra, pattern, where",
     [
-        (dict(nv=10**12), b"", r"the header declares 1000000000000 'vertex' rows .*need at least", 0),
+        (dict(nv=10**12), b"", r"the header declares 1000000000000 'vertex' rows .*need at", 0),
         (dict(nf=2**31), b"", r"the header declares 2147483648 'face' rows", 0),
         (dict(faces=((3, 0, 1, 3),)), b"", r"face 0 refers to vertex 3", 36),
         (dict(faces=((3, 0, 1, 2),), verts=[[0, 0, 0], [1, np.inf, 0], [0, 1, 0]]), b"",

@@ -349,7 +349,7 @@ class _AsciiBody:
         self.path = path
         self.text = Text(data, path, comments=False)
         lines = self.text.nonblank()
-        self.lines = lines[self.text.starts[lines] >= body]
+        self.lines = lines[self.text.first[lines] >= body]
         total = 0
         for e in elements:
             total += e.count
@@ -477,6 +477,8 @@ class _BinaryBody:
             starts = self.off + row * np.arange(n, dtype=np.int64)
             self.off += row * n
             return starts, np.zeros((n, 0), dtype=np.int64)
+        if n == 0:
+            return np.zeros(0, dtype=np.int64), np.zeros((0, len(lists)), dtype=np.int64)
         # guess that every row has the shape of the first one, verify in a window
         # of rows, and start again where a row differs (mixed triangles and quads)
         starts_parts, lens_parts = [], []
@@ -542,7 +544,8 @@ class _BinaryBody:
             self._truncated(e, row, at)
         return lens, pos - at
 
-    def _prop_offsets(self, e: _Element, starts: np.ndarray, lens: np.ndarray, i: int) -> np.ndarray:
+    def _prop_offsets(self, e: _Element, starts: np.ndarray, lens: np.ndarray,
+                      i: int) -> np.ndarray:
         acc = starts.copy()
         j = 0
         for p in e.props[:i]:

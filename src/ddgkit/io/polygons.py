@@ -122,7 +122,8 @@ def _flatten(polygons: object) -> tuple[np.ndarray, np.ndarray]:
         if not whole.all():
             i = int(np.flatnonzero(~whole)[0])
             p = int(np.searchsorted(np.cumsum(counts), i, side="right"))
-            raise MeshError(f"polygon {p} holds {flat[i]!r}, which is not a vertex index", face=p)
+            raise MeshError(f"polygon {p} holds {float(flat[i])!r}, which is not a vertex index",
+                            face=p)
     elif flat.dtype.kind not in "iu" or flat.dtype.kind == "b":
         raise MeshError(f"`polygons` must hold integer indices, got dtype {flat.dtype}")
     return flat.astype(np.int64), counts

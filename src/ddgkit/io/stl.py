@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
+from ..errors import MeshError
 from ._common import (
     PathLike,
     Text,
@@ -144,13 +145,16 @@ def _parse_binary(data: bytes, path: str) -> FloatArray:
 
 
 def _parse_ascii(data: bytes, path: str) -> FloatArray:
-    text = Text(data, path, comments=False)
+    # keywords are matched case-insensitively (some exporters write 'SOLID');
+    # lowering ASCII letters leaves numbers such as 1E5 or NaN meaning the same
+    text = Text(data.lower(), path, comments=False)
     lines = text.nonblank()
-    if lines.size == 0:
-        fail(path, "empty file; expected 'solid' or a binary STL", line=1)
     code = np.full(lines.size, -1)
     for c, word in enumerate(_KEYWORDS):
         code[text.keyword_is(word, lines)] = c
+    if code[0] != 0:
+        first = show(text.token_text(int(lines[0])))
+        text.fail_line(int(lines[0]), f"expected 'solid', found {first}")
     is_solid, is_end = code == 0, code == 6
     body = ~(is_solid | is_end)
     # facet lines must follow the 7-line pattern; 'solid' and 'endsolid'
@@ -168,8 +172,8 @@ def _parse_ascii(data: bytes, path: str) -> FloatArray:
         first_bad.append((int(np.flatnonzero(body)[wrong[0]]), _KEYWORDS[expect[wrong[0]]]))
     if bad_mark.size:
         j = int(marks[bad_mark[0]])
-        want = _KEYWORDS[expect[before[j]]] if not marks_ok[bad_mark[0]] else (
-            _KEYWORDS[int(alt[bad_mark[0]])])
+        want = (_KEYWORDS[_FACET[before[j] % 7]] if not marks_ok[bad_mark[0]]
+                else _KEYWORDS[int(alt[bad_mark[0]])])
         first_bad.append((j, want))
     if first_bad:
         j, want = min(first_bad)
@@ -196,6 +200,11 @@ def _parse_ascii(data: bytes, path: str) -> FloatArray:
 
 def _unit_normals(V: FloatArray, F: IndexArray) -> FloatArray:
     P = V[F]
+    # scale each triangle to unit size first so that the cross product of
+    # huge (or tiny) coordinates neither overflows nor underflows
+    scale = np.abs(P).max(axis=(1, 2))
+    scale[scale == 0] = 1.0
+    P = P / scale[:, None, None]
     N = np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
     norm = np.linalg.norm(N, axis=1, keepdims=True)
     return np.divide(N, norm, out=np.zeros_like(N), where=norm > 0)
@@ -231,8 +240,9 @@ def write_stl(path: PathLike, V: ArrayLike, F: ArrayLike, *, binary: bool = True
     Raises
     ------
     MeshError
-        If ``V`` or ``F`` is malformed, ``V`` is not finite, or ``F`` refers to
-        a vertex that does not exist.
+        If ``V`` or ``F`` is malformed, ``V`` is not finite, ``F`` refers to a
+        vertex that does not exist, or (binary) a coordinate exceeds the
+        float32 range.
 
     See Also
     --------
@@ -268,6 +278,14 @@ def write_stl(path: PathLike, V: ArrayLike, F: ArrayLike, *, binary: bool = True
     N = _unit_normals(V, F)
     m = F.shape[0]
     if binary:
+        used = np.zeros(V.shape[0], dtype=bool)
+        used[F] = True
+        big = used & (np.abs(V).max(axis=1, initial=0.0) > np.finfo(np.float32).max)
+        if big.any():
+            v = int(np.flatnonzero(big)[0])
+            raise MeshError(f"`V` row {v} ({V[v].tolist()}) is outside the float32 range that "
+                            "binary STL stores; write ASCII STL (binary=False) instead",
+                            vertex=v)
         rec = np.zeros(m, dtype=_RECORD)
         rec["normal"] = N
         rec["vertices"] = V[F]

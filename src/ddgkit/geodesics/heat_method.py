@@ -21,10 +21,11 @@ import scipy.sparse as sp
 
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_option, as_positive
-from ..geometry.metric import _metric, _twice_area_unit
+from ..geometry.metric import _twice_area_unit
 from ..mesh.edges import _edge_topology
 from ..mesh.topology import _components
 from ..operators.fem import divergence_operator, gradient_operator
+from ..operators.intrinsic_delaunay import intrinsic_delaunay
 from ..operators.laplacian import cotan_laplacian, cotan_laplacian_intrinsic
 from ..operators.mass import mass_matrix, mass_matrix_intrinsic
 from ..solvers import DirichletSPDSolver, SPDSolver
@@ -97,19 +98,6 @@ class _ExtrinsicFEM:
         return self.Dop @ X.ravel()
 
 
-def _intrinsic_delaunay(V: FloatArray, F: IndexArray):
-    """Intrinsic Delaunay triangulation (faces, lengths) if the operators module has one."""
-    try:
-        from ..operators import intrinsic_delaunay as idt  # written concurrently
-    except ImportError:
-        return None
-    fn = getattr(idt, "intrinsic_delaunay_triangulation", None)
-    if fn is None:
-        return None
-    res = fn(V, F)
-    return np.asarray(res[0], dtype=np.int64), np.asarray(res[1], dtype=np.float64)
-
-
 def _mean_edge_length(V: FloatArray, F: IndexArray) -> float:
     E = _edge_topology(F, V.shape[0]).E
     if E.shape[0] == 0:
@@ -128,7 +116,8 @@ class HeatMethodDistanceSolver:
         X_f = -\frac{\nabla u|_f}{\lVert \nabla u|_f \rVert}, \qquad
         W \phi = -\operatorname{div} X,
 
-    with ``W`` the PSD cotan matrix, ``A`` the lumped (Voronoi) mass matrix,
+    with ``W`` the PSD cotan matrix, ``A`` the lumped barycentric mass matrix
+    (a third of the incident face areas, as in Crane et al.),
     :math:`(\operatorname{div} X)_i = \tfrac12 \sum_{f \ni i} \cot\theta_1\,
     e_1\cdot X_f + \cot\theta_2\, e_2 \cdot X_f` the *integrated* divergence
     and :math:`\delta_S` the indicator of the sources. The distance is
@@ -145,11 +134,14 @@ class HeatMethodDistanceSolver:
         the mean edge length of the input mesh (Crane et al.'s
         recommendation, also potpourri3d's default).
     robust : bool
-        Default ``True``: build ``W``, ``A``, the gradient and the
-        divergence from the *intrinsically mollified* edge lengths (Sharp and
-        Crane 2020) and, when ``ddgkit.operators.intrinsic_delaunay``
-        provides a triangulation, on its intrinsic Delaunay triangulation.
-        ``False``: the plain cotan operators of the input triangulation.
+        Default ``True``: intrinsically mollify the edge lengths (Sharp and
+        Crane 2020), flip to the intrinsic Delaunay triangulation
+        (:func:`ddgkit.intrinsic_delaunay`) and build ``W``, ``A``, the
+        gradient and the divergence all on that triangulation, from its
+        edge lengths (each face laid out in the plane). ``False``: the plain
+        cotan operators of the input triangulation
+        (:func:`ddgkit.cotan_laplacian`, :func:`ddgkit.gradient_operator`,
+        :func:`ddgkit.divergence_operator`).
     boundary : {"neumann", "dirichlet", "average"}
         Boundary condition of the heat step on meshes with boundary (it is
         irrelevant on closed meshes). ``"dirichlet"`` sets ``u = 0`` on
@@ -170,8 +162,9 @@ class HeatMethodDistanceSolver:
         Whether the robust operators are used.
     boundary : str
         The boundary condition.
-    intrinsic_delaunay : bool
-        Whether an intrinsic Delaunay triangulation was used.
+    n_flips : int
+        Number of intrinsic edge flips (0 when ``robust=False`` or when the
+        mesh is already intrinsically Delaunay).
 
     Raises
     ------
@@ -260,23 +253,19 @@ class HeatMethodDistanceSolver:
         self._robust = bool(robust)
         self._n = n
         self._t = tt
-        self._idt = False
+        self._n_flips = 0
 
         Fi = Ff
         if self._robust:
-            tri = _intrinsic_delaunay(Vv, Ff)
-            if tri is not None:
-                Fi, l = tri
-                self._idt = True
-            else:
-                met = _metric(Vv, Ff, "mollify")
-                l = met.lengths * met.scale
+            tri = intrinsic_delaunay(Vv, Ff)  # mollified lengths, then edge flips
+            Fi, l = tri.F, tri.lengths
+            self._n_flips = int(tri.n_flips)
             self._W = cotan_laplacian_intrinsic(l, Fi, n_vertices=n)
-            self._A = mass_matrix_intrinsic(l, Fi, n_vertices=n)
+            self._A = mass_matrix_intrinsic(l, Fi, n_vertices=n, kind="barycentric")
             self._fem: _IntrinsicFEM | _ExtrinsicFEM = _IntrinsicFEM(l, Fi, n)
         else:
             self._W = cotan_laplacian(Vv, Ff)
-            self._A = mass_matrix(Vv, Ff)
+            self._A = mass_matrix(Vv, Ff, kind="barycentric")
             self._fem = _ExtrinsicFEM(Vv, Ff)
         self._F = Fi
 
@@ -330,9 +319,9 @@ class HeatMethodDistanceSolver:
         return self._boundary
 
     @property
-    def intrinsic_delaunay(self) -> bool:
-        """Whether an intrinsic Delaunay triangulation was used."""
-        return self._idt
+    def n_flips(self) -> int:
+        """Edge flips made by the intrinsic Delaunay triangulation (0 if not robust)."""
+        return self._n_flips
 
     def __repr__(self) -> str:
         return (

@@ -82,7 +82,10 @@ class _Tracer:
         return -(vals @ H), H
 
     def from_vertex(self, v: int) -> tuple[str, object]:
-        """Next move from vertex v: ('edge', (point, face, bary)) / ('vertex', j) / ('stop', None)."""
+        """Next move from vertex v.
+
+        ('face_exit', (face, corner, bary)), ('vertex', j) or ('stop', None).
+        """
         best = None
         best_rate = 0.0
         for j in range(self.vf_ptr[v], self.vf_ptr[v + 1]):
@@ -202,7 +205,7 @@ def geodesic_path(
     -------
     path : (k, 3) numpy.ndarray of float64
         Points on the surface, from ``V[target]`` to the source vertex
-        reached (``k >= 1``; ``k == 1`` when ``target`` is a source or not
+        (or zero-level point) reached (``k >= 1``; ``k == 1`` when ``target`` is a source or not
         reachable). The polyline lies on the mesh: every point is a vertex
         or on a mesh edge.
 
@@ -243,11 +246,15 @@ def geodesic_path(
     n = Vv.shape[0]
     d = _as_field(distance, n, "distance")
     tgt = int(as_indices(target, n, name="target")[0])
-    steps = 4 * Ff.shape[0] + 10 if max_steps is None else as_count(max_steps, "max_steps", minimum=1)
+    if max_steps is None:
+        steps = 4 * Ff.shape[0] + 10
+    else:
+        steps = as_count(max_steps, "max_steps", minimum=1)
     points = [Vv[tgt].copy()]
     if not np.isfinite(d[tgt]) or Ff.shape[0] == 0:
         return np.array(points)
     tr = _Tracer(Vv, Ff, d)
+    stop_value = 1e-12 * abs(float(d[tgt]))
     state, data = "vertex", tgt
     cur = tgt
     last_value = d[tgt]
@@ -274,6 +281,8 @@ def geodesic_path(
             continue
         points.append(p)
         last_value = value
+        if value <= stop_value:  # reached the zero level between two vertices
+            break
         state, data = tr.across(f, k, bary)
         if state == "vertex":
             points.append(Vv[int(data)].copy())  # type: ignore[arg-type]
@@ -351,7 +360,9 @@ def isolines(
         try:
             lv = np.asarray(levels, dtype=np.float64)
         except (TypeError, ValueError):
-            raise ParameterError("`levels` must be a count or a list of numbers", parameter="levels") from None
+            raise ParameterError(
+                "`levels` must be a count or a list of numbers", parameter="levels"
+            ) from None
         if lv.ndim != 1 or not np.isfinite(lv).all():
             raise ParameterError("`levels` must be a 1-D list of finite values", parameter="levels")
     U = uu[Ff]  # (m, 3)

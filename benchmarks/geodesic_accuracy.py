@@ -1,0 +1,216 @@
+"""Accuracy (and speed) of ddgkit's geodesic distances (SCOPE A8).
+
+Run:  python benchmarks/geodesic_accuracy.py [--quick] [--no-real] [--speed]
+
+1. Unit icospheres of increasing subdivision against the great-circle
+   distance ``arccos(x . x0)``: mean and max relative error
+   ``|d - d*| / d*`` over all vertices but the source, for Dijkstra, fast
+   marching and the heat method (and potpourri3d's heat method when it
+   imports), with the observed order ``log2(e_k / e_{k+1})``.
+2. spot (shipped) and the Stanford bunny (../shared/meshes) against the
+   exact polyhedral distance of pygeodesic (Mitchell-Mount-Papadimitriou,
+   Surazhsky et al. implementation), for several sources: the same
+   methods, potpourri3d's ``MeshHeatMethodDistanceSolver`` with its
+   defaults (robust, ``t = h^2``) beside ddgkit's defaults.
+3. ``--speed``: time per query of fast marching (first call, with numba
+   compilation or cache load, apart from the steady state) and of the heat
+   method, on an icosphere with 327,680 faces.
+
+Errors on the real meshes: ``rel`` = mean over vertices of ``|d - d*| / d*``
+(vertices with ``d* > 1 %`` of the largest distance, so the source's
+neighbourhood does not dominate), ``L1`` = ``mean |d - d*| / mean d*`` and
+``max`` = ``max |d - d*| / max d*``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import ddgkit as ddg
+from ddgkit.geodesics import (
+    FastMarchingDistanceSolver,
+    HeatMethodDistanceSolver,
+    dijkstra_distance,
+)
+
+try:
+    import potpourri3d as pp3d
+except ImportError:  # pragma: no cover
+    pp3d = None
+try:
+    import pygeodesic.geodesic as pygeo
+except ImportError:  # pragma: no cover
+    pygeo = None
+
+SHARED = Path(__file__).resolve().parents[2] / "shared" / "meshes"
+
+
+def _read(path: Path):
+    from ddgkit.io import read_mesh
+
+    return read_mesh(path)
+
+
+def methods(V, F):
+    """name -> function(sources) returning distances."""
+    out = {
+        "dijkstra": lambda s: dijkstra_distance(V, F, s),
+    }
+    fmm = FastMarchingDistanceSolver(V, F)
+    out["fmm"] = fmm.distance
+    heat = HeatMethodDistanceSolver(V, F)
+    out["heat"] = heat.distance
+    heat_avg = HeatMethodDistanceSolver(V, F, boundary="average")
+    out["heat(average bc)"] = heat_avg.distance
+    heat_plain = HeatMethodDistanceSolver(V, F, robust=False)
+    out["heat(plain)"] = heat_plain.distance
+    if pp3d is not None:
+        # geometry-central refuses vertices no face uses: solve on the used ones
+        used = np.zeros(len(V), dtype=bool)
+        used[F.ravel()] = True
+        new = np.cumsum(used) - 1
+        ps = pp3d.MeshHeatMethodDistanceSolver(V[used], new[F])
+
+        def pp3d_distance(s):
+            d = np.full(len(V), np.inf)
+            d[used] = ps.compute_distance(int(new[int(np.atleast_1d(s)[0])]))
+            return d
+
+        out["pp3d heat"] = pp3d_distance
+    return out
+
+
+def sphere_table(levels):
+    print("\n## unit icosphere, one source, against arccos(x . x0)")
+    print("relative error |d - d*| / d* over all vertices but the source\n")
+    rows = {}
+    hs = []
+    for k in levels:
+        V, F = ddg.icosphere(radius=1.0, subdivisions=k)
+        x0 = V[0] / np.linalg.norm(V[0])
+        exact = np.arccos(np.clip(V @ x0 / np.linalg.norm(V, axis=1), -1, 1))
+        mask = exact > 1e-12
+        hs.append(float(np.mean(ddg.edge_lengths(V, F))))
+        for name, fn in methods(V, F).items():
+            d = fn(0)
+            rel = np.abs(d - exact)[mask] / exact[mask]
+            rows.setdefault(name, []).append((len(F), float(rel.mean()), float(rel.max())))
+    cols = " | ".join(f"k={k} (m={r[0]})" for k, r in zip(levels, rows["fmm"], strict=True))
+    header = "| method | " + cols + " | order (mean) |"
+    print(header)
+    print("|" + "---|" * (len(levels) + 2))
+    for name, vals in rows.items():
+        cells = [f"{mean:.2e} / {mx:.2e}" for _, mean, mx in vals]
+        means = [v[1] for v in vals]
+        orders = [math.log2(a / b) for a, b in zip(means[:-1], means[1:], strict=True)]
+        order_txt = ", ".join(f"{o:.2f}" for o in orders)
+        print(f"| {name} | " + " | ".join(cells) + " | " + order_txt + " |")
+    print("\n(cells: mean / max relative error; mean edge length h = "
+          + ", ".join(f"{h:.3g}" for h in hs) + ")")
+
+
+def real_table(name, V, F, sources):
+    print(f"\n## {name}: n={len(V)}, m={len(F)}, sources {sources}, against pygeodesic (exact)")
+    if pygeo is None:
+        print("pygeodesic not installed: skipped")
+        return
+    t0 = time.perf_counter()
+    alg = pygeo.PyGeodesicAlgorithmExact(V, F)
+    exacts = []
+    for s in sources:
+        d, _ = alg.geodesicDistances(np.array([s]), None)
+        exacts.append(np.where(d > 1e99, np.inf, d))
+    print(f"(exact distances: {time.perf_counter() - t0:.1f} s)\n")
+    print("| method | rel (mean over sources) | L1 | max | time/query s |")
+    print("|---|---|---|---|---|")
+    for mname, fn in methods(V, F).items():
+        rel, l1, mx, tt = [], [], [], []
+        for s, ex in zip(sources, exacts, strict=True):
+            t = time.perf_counter()
+            d = fn(s)
+            tt.append(time.perf_counter() - t)
+            ok = np.isfinite(ex) & np.isfinite(d)
+            far = ex[ok].max()
+            sel = ok & (ex > 0.01 * far)
+            err = np.abs(d[ok] - ex[ok])
+            rel.append(np.mean(np.abs(d[sel] - ex[sel]) / ex[sel]))
+            l1.append(np.mean(err) / np.mean(ex[ok]))
+            mx.append(np.max(err) / far)
+        print(f"| {mname} | {np.mean(rel):.3e} | {np.mean(l1):.3e} | {np.mean(mx):.3e} "
+              f"| {np.median(tt):.3f} |")
+
+
+def speed(k=7):
+    print(f"\n## speed: icosphere({k})")
+    V, F = ddg.icosphere(radius=1.0, subdivisions=k)
+    t = time.perf_counter()
+    s = FastMarchingDistanceSolver(V, F)
+    s.distance(0)
+    first = time.perf_counter() - t
+    print(f"fmm first solver+query (includes numba compile or cache load): {first:.3f} s")
+    t = time.perf_counter()
+    s = FastMarchingDistanceSolver(V, F)
+    print(f"fmm preprocessing: {time.perf_counter() - t:.3f} s  (m={len(F)})")
+    q = []
+    for i in range(5):
+        t = time.perf_counter()
+        s.distance(i * 1000)
+        q.append(time.perf_counter() - t)
+    print(f"fmm steady-state query: median {np.median(q):.3f} s")
+    t = time.perf_counter()
+    ddg_fmm = ddg.geodesics.fast_marching_distance(V, F, 0)
+    print(f"fast_marching_distance one-off: {time.perf_counter() - t:.3f} s")
+    del ddg_fmm
+    t = time.perf_counter()
+    h = HeatMethodDistanceSolver(V, F)
+    print(f"heat solver build: {time.perf_counter() - t:.3f} s")
+    q = []
+    for i in range(3):
+        t = time.perf_counter()
+        h.distance(i * 1000)
+        q.append(time.perf_counter() - t)
+    print(f"heat query: median {np.median(q):.3f} s")
+    if pp3d is not None:
+        t = time.perf_counter()
+        p = pp3d.MeshHeatMethodDistanceSolver(V, F)
+        print(f"pp3d heat build: {time.perf_counter() - t:.3f} s")
+        q = []
+        for i in range(3):
+            t = time.perf_counter()
+            p.compute_distance(i * 1000)
+            q.append(time.perf_counter() - t)
+        print(f"pp3d heat query: median {np.median(q):.3f} s")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="spheres up to 4 subdivisions, spot only")
+    ap.add_argument("--no-real", action="store_true", help="skip spot and bunny")
+    ap.add_argument("--speed", action="store_true", help="also time fmm and the heat method")
+    ap.add_argument("--no-sphere", action="store_true", help="skip the icosphere table")
+    args = ap.parse_args(argv)
+    print(f"# geodesic accuracy; python {sys.version.split()[0]}, numpy {np.__version__}, "
+          f"{platform.machine()}, ddgkit {ddg.__version__}")
+    if not args.no_sphere:
+        sphere_table((1, 2, 3, 4) if args.quick else (1, 2, 3, 4, 5, 6))
+    if not args.no_real:
+        V, F = ddg.load_spot() if hasattr(ddg, "load_spot") else _read(
+            Path(ddg.__file__).parent / "datasets" / "spot.obj")
+        real_table("spot", V, F, [0, 1000, 2000])
+        bunny = SHARED / "stanford-bunny.obj"
+        if not args.quick and bunny.exists():
+            V, F = _read(bunny)
+            real_table("stanford-bunny", V, F, [0, 12000, 24000])
+    if args.speed:
+        speed()
+
+
+if __name__ == "__main__":
+    main()

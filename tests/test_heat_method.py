@@ -1,0 +1,278 @@
+"""Tests for ddgkit.geodesics.heat_method and the ``ddgkit geodesic`` CLI (SCOPE A8)."""
+
+import argparse
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import ddgkit as ddg
+from ddgkit.errors import ParameterError
+from ddgkit.geodesics import (
+    HeatMethodDistanceSolver,
+    fast_marching_distance,
+    heat_method_distance,
+)
+
+
+def sphere_rel(k, **kw):
+    V, F = ddg.icosphere(radius=1.0, subdivisions=k)
+    exact = np.arccos(np.clip(V @ V[0], -1, 1))
+    m = exact > 0
+    d = heat_method_distance(V, F, 0, **kw)
+    return np.mean(np.abs(d - exact)[m] / exact[m])
+
+
+# -- 1. by hand / closed forms ------------------------------------------------------
+
+
+def test_equilateral_triangle():
+    # heat spreads symmetrically: both other corners at the side length; the
+    # gradient field is exact on one face, so is the Poisson solution
+    V = np.array([[0.0, 0, 0], [1, 0, 0], [0.5, np.sqrt(3) / 2, 0]])
+    d = heat_method_distance(V, [[0, 1, 2]], 0)
+    assert d[0] == 0.0
+    assert d[1] == pytest.approx(d[2], rel=1e-12)
+    assert 0.5 < d[1] < 1.2
+
+
+def test_sphere_antipode_is_near_pi():
+    V, F = ddg.icosphere(radius=1.0, subdivisions=3)
+    d = heat_method_distance(V, F, 0)
+    far = int(np.argmin(V @ V[0]))
+    assert d[far] == pytest.approx(np.pi, rel=0.03)
+
+
+def test_sphere_error_falls_with_refinement():
+    errs = [sphere_rel(k) for k in (2, 3, 4)]
+    assert errs[-1] < 0.015
+    assert np.all(np.log2(np.divide(errs[:-1], errs[1:])) > 0.7), errs
+
+
+def test_flat_grid_close_to_euclidean():
+    V, F = ddg.grid(21, 21)
+    c = 220                                               # the centre
+    exact = np.linalg.norm(V - V[c], axis=1)
+    m = exact > 0
+    d = heat_method_distance(V, F, c)
+    assert np.mean(np.abs(d - exact)[m] / exact[m]) < 0.04
+
+
+def test_average_boundary_condition_beats_neumann_inside_a_flat_square():
+    # Crane et al. 2013: the mean of the Neumann and Dirichlet heat is the most
+    # accurate for an interior source near which both conditions err oppositely
+    V, F = ddg.grid(31, 31)
+    c = 480
+    exact = np.linalg.norm(V - V[c], axis=1)
+    m = exact > 0
+    err = {
+        bc: np.mean(np.abs(heat_method_distance(V, F, c, boundary=bc) - exact)[m] / exact[m])
+        for bc in ("neumann", "average")
+    }
+    assert err["average"] < err["neumann"]
+
+
+def test_dirichlet_with_a_source_on_the_boundary_stays_finite():
+    V, F = ddg.grid(9, 9)
+    d = heat_method_distance(V, F, 0, boundary="dirichlet")
+    assert d[0] == 0.0 and np.all(np.isfinite(d))
+
+
+# -- 3. identities -------------------------------------------------------------------
+
+
+def test_default_t_is_mean_edge_length_squared():
+    V, F = ddg.icosphere(1.0, 2)
+    solver = HeatMethodDistanceSolver(V, F)
+    assert solver.t == pytest.approx(ddg.edge_lengths(V, F).mean() ** 2, rel=1e-14)
+    assert HeatMethodDistanceSolver(V, F, t=0.5).t == 0.5
+
+
+def test_exposes_psd_W_and_lumped_A():
+    V, F = ddg.icosphere(1.0, 2)
+    s = HeatMethodDistanceSolver(V, F)
+    assert isinstance(s.W, sp.csr_array) and isinstance(s.A, sp.csr_array)
+    np.testing.assert_allclose(s.W @ np.ones(len(V)), 0, atol=1e-12)
+    assert s.A.nnz == len(V)
+    assert s.A.sum() == pytest.approx(ddg.total_area(V, F), rel=1e-12)
+
+
+def test_robust_equals_plain_on_a_delaunay_mesh():
+    # an icosphere is already intrinsically Delaunay and far from degenerate:
+    # mollification and flipping change nothing
+    V, F = ddg.icosphere(1.0, 2)
+    robust = HeatMethodDistanceSolver(V, F)
+    assert robust.n_flips == 0 and robust.robust
+    plain = HeatMethodDistanceSolver(V, F, robust=False)
+    np.testing.assert_allclose(robust.distance(3), plain.distance(3), rtol=0, atol=1e-10)
+
+
+def test_robust_flips_a_jittered_grid_and_stays_accurate():
+    V, F = ddg.grid(21, 21, jitter=0.45, seed=7)
+    solver = HeatMethodDistanceSolver(V, F)
+    assert solver.n_flips > 0
+    c = int(np.argmin(np.linalg.norm(V[:, :2] - 0.5, axis=1)))
+    exact = np.linalg.norm(V - V[c], axis=1)
+    m = exact > 0
+    assert np.mean(np.abs(solver.distance(c) - exact)[m] / exact[m]) < 0.06
+
+
+def test_zero_at_nearest_source_and_grows_away(mesh):
+    V, F = mesh
+    d = heat_method_distance(V, F, [0])
+    assert d[0] == 0.0 and np.all(np.isfinite(d))
+    # distance grows away from the source (sign of the Poisson step)
+    fmm = fast_marching_distance(V, F, 0)
+    assert np.corrcoef(d, fmm)[0, 1] > 0.98
+
+
+def test_multiple_sources_close_to_min_of_single_sources():
+    V, F = ddg.icosphere(1.0, 3)
+    s = HeatMethodDistanceSolver(V, F)
+    multi = s.distance([0, 100])
+    exact = np.minimum(
+        np.arccos(np.clip(V @ V[0], -1, 1)), np.arccos(np.clip(V @ V[100], -1, 1))
+    )
+    assert min(multi[0], multi[100]) == 0.0
+    assert np.mean(np.abs(multi - exact)) < 0.05
+
+
+def test_nearly_symmetric():
+    V, F = ddg.icosphere(1.0, 3)
+    s = HeatMethodDistanceSolver(V, F)
+    assert s.distance(0)[100] == pytest.approx(s.distance(100)[0], rel=0.02)
+
+
+def test_solver_equals_one_off(mesh):
+    V, F = mesh
+    s = HeatMethodDistanceSolver(V, F, boundary="average")
+    np.testing.assert_array_equal(s.distance([1, 2]),
+                                  heat_method_distance(V, F, [1, 2], boundary="average"))
+
+
+def test_repeated_queries_do_not_refactorise():
+    V, F = ddg.icosphere(1.0, 2)
+    s = HeatMethodDistanceSolver(V, F)
+    heat, poisson = s._heat, s._poisson
+    s.distance(0)
+    s.distance([4, 7])
+    assert s._heat is heat and s._poisson is poisson
+
+
+def test_scaling_with_default_t():
+    # t = h^2 scales with the mesh, so the distance scales exactly
+    V, F = ddg.torus(major=2.0, minor=0.7, n_major=16, n_minor=8)
+    np.testing.assert_allclose(heat_method_distance(4.0 * V, F, 3),
+                               4.0 * heat_method_distance(V, F, 3), rtol=1e-8, atol=1e-12)
+
+
+def test_unreachable_components_are_inf():
+    V1, F1 = ddg.icosphere(1.0, 1)
+    V = np.vstack([V1, V1 + 5.0, [[9.0, 9, 9]]])
+    F = np.vstack([F1, F1 + len(V1)])
+    s = HeatMethodDistanceSolver(V, F)
+    d = s.distance(0)
+    assert np.all(np.isfinite(d[: len(V1)])) and np.all(np.isinf(d[len(V1):]))
+    d = s.distance([0, len(V1)])                          # a source on each sphere
+    assert d[0] == 0.0 and d[len(V1)] == 0.0
+    np.testing.assert_allclose(d[len(V1):-1], d[: len(V1)], atol=1e-10)
+    assert np.isinf(d[-1])
+    d = s.distance(len(V) - 1)                            # the lone vertex
+    assert d[-1] == 0.0 and np.all(np.isinf(d[:-1]))
+
+
+# -- 6. errors -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("t", [0.0, -1.0, np.inf])
+def test_bad_t_names_the_argument(t):
+    V, F = ddg.icosphere(1.0, 1)
+    with pytest.raises(ParameterError, match="`t`"):
+        HeatMethodDistanceSolver(V, F, t=t)
+
+
+def test_unknown_boundary_lists_the_choices():
+    V, F = ddg.icosphere(1.0, 1)
+    with pytest.raises(ParameterError, match="boundary.*neumann"):
+        heat_method_distance(V, F, 0, boundary="robin")
+
+
+@pytest.mark.parametrize("bad", [42, -1, [0, 42]])
+def test_source_out_of_range_names_the_argument(bad):
+    V, F = ddg.icosphere(1.0, 1)
+    with pytest.raises(ParameterError, match="sources"):
+        HeatMethodDistanceSolver(V, F).distance(bad)
+
+
+# -- 7. cross-checks ----------------------------------------------------------------
+
+
+@pytest.mark.crosscheck
+def test_matches_potpourri3d_on_spot():
+    pp3d = pytest.importorskip("potpourri3d")
+    from pathlib import Path
+
+    from ddgkit.io import read_mesh
+
+    V, F = read_mesh(Path(ddg.__file__).parent / "datasets" / "spot.obj")
+    ours = heat_method_distance(V, F, 0)
+    theirs = pp3d.MeshHeatMethodDistanceSolver(V, F).compute_distance(0)
+    assert np.abs(ours - theirs).max() < 2e-3 * theirs.max()
+
+
+@pytest.mark.crosscheck
+def test_as_accurate_as_potpourri3d_against_exact_distance_on_spot():
+    pp3d = pytest.importorskip("potpourri3d")
+    pygeo = pytest.importorskip("pygeodesic.geodesic")
+    from pathlib import Path
+
+    from ddgkit.io import read_mesh
+
+    V, F = read_mesh(Path(ddg.__file__).parent / "datasets" / "spot.obj")
+    exact = pygeo.PyGeodesicAlgorithmExact(V, F).geodesicDistances(np.array([0]), None)[0]
+    ours = np.mean(np.abs(heat_method_distance(V, F, 0) - exact))
+    theirs = np.mean(np.abs(pp3d.MeshHeatMethodDistanceSolver(V, F).compute_distance(0) - exact))
+    assert ours <= 1.02 * theirs                           # measured: equal to within 0.5 %
+    fmm = np.mean(np.abs(fast_marching_distance(V, F, 0) - exact))
+    assert fmm < ours
+
+
+# -- the ddgkit geodesic command --------------------------------------------------------
+
+
+def _cli(argv):
+    from ddgkit.commands import geodesic
+
+    parser = argparse.ArgumentParser(prog="ddgkit")
+    geodesic.register(parser.add_subparsers())
+    args = parser.parse_args(["geodesic", *argv])
+    return args.func(args)
+
+
+@pytest.mark.parametrize("method", ["heat", "fmm", "dijkstra"])
+def test_cli_writes_distances(tmp_path, capsys, method):
+    from ddgkit.io import write_mesh
+
+    V, F = ddg.icosphere(1.0, 2)
+    mesh = tmp_path / "s.obj"
+    write_mesh(mesh, V, F)
+    out = tmp_path / "d.npy"
+    assert _cli([str(mesh), "--source", "0", "--source", "5", "--method", method,
+                 "-o", str(out)]) == 0
+    d = np.load(out)
+    assert d.shape == (len(V),) and min(d[0], d[5]) == 0.0 and max(d[0], d[5]) < 1e-12
+    text = capsys.readouterr().out
+    assert "max distance" in text and "time" in text
+    csv = tmp_path / "d.csv"
+    _cli([str(mesh), "--method", method, "-o", str(csv)])
+    assert np.loadtxt(csv).shape == (len(V),)
+
+
+def test_cli_rejects_unknown_output_extension(tmp_path):
+    with pytest.raises(ParameterError, match="output"):
+        _cli([str(tmp_path / "missing.obj"), "-o", str(tmp_path / "d.xyz")])
+
+
+def test_cli_rejects_unknown_method():
+    with pytest.raises(SystemExit):
+        _cli(["m.obj", "--method", "astar"])

@@ -21,6 +21,7 @@ __all__ = ["main", "build_parser"]
 
 #: subcommand modules under ddgkit.commands, in the order ``--help`` lists them
 COMMANDS: tuple[str, ...] = (
+    "report",
     "info",
     "curve",
     "batch",

@@ -1,0 +1,83 @@
+"""Tests for ddgkit.report and ``ddgkit report`` (the main job)."""
+
+import json
+
+import numpy as np
+import pytest
+
+import ddgkit as ddg
+from ddgkit.errors import DDGError, ParameterError
+from ddgkit.io import write_mesh
+from ddgkit.render import read_png
+from ddgkit.report import make_report
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    V, F = ddg.icosphere(radius=2.0, subdivisions=3)
+    return make_report(V, F, out, name="sphere r=2", n_eigen=3, width=300, height=120)
+
+
+def test_writes_every_picture_and_page(report):
+    names = {p.name for p in report.files}
+    for f in ("gaussian_curvature", "mean_curvature", "k1", "k2", "eigenfunction_1",
+              "eigenfunction_3", "heat_t1", "heat_t100", "distance_heat", "distance_fmm",
+              "distance_dijkstra"):
+        assert f"{f}.png" in names
+    assert {"viewer.html", "report.html", "summary.json"} <= names
+    for p in report.files:
+        assert p.exists() and p.stat().st_size > 0
+
+
+def test_pictures_are_not_blank(report):
+    img = read_png(report.out_dir / "distance_heat.png")
+    assert img.shape[:2] == (120, 300)
+    rgb = img[..., :3].reshape(-1, 3).astype(int)
+    background = np.all(rgb == 255, axis=1)
+    assert 0.1 < 1 - background.mean() < 0.95  # the mesh covers part of the picture
+    assert len(np.unique(rgb[~background], axis=0)) > 50  # a colour ramp, not a flat fill
+
+
+def test_numbers_in_the_report_are_right(report):
+    s = json.loads((report.out_dir / "summary.json").read_text())
+    assert s["summary"]["euler_characteristic"] == 2
+    assert abs(s["summary"]["gauss_bonnet_error"]) < 1e-10
+    assert s["summary"]["area"] == pytest.approx(16 * np.pi, rel=0.01)
+    # eigenvalues of a sphere of radius 2: l(l+1)/4
+    np.testing.assert_allclose(s["eigenvalues"][1:4], 0.5, rtol=0.01)
+    # the farthest point is half a great circle away, pi r; the inscribed polyhedron is
+    # smaller than the sphere, so its distances fall short (one-sided bound)
+    assert 0.95 * 2 * np.pi < s["distances"]["max distance (fmm)"] < 2 * np.pi
+    page = (report.out_dir / "report.html").read_text()
+    assert "Gauss-Bonnet" in page and 'src="mean_curvature.png"' in page
+    assert "viewer.html" in page
+
+
+def test_bad_source(tmp_path):
+    V, F = ddg.icosphere(subdivisions=1)
+    with pytest.raises(ParameterError, match="source"):
+        make_report(V, F, tmp_path, source=len(V))
+    V2 = np.vstack([V, [[9.0, 9, 9]]])
+    with pytest.raises(DDGError, match="vertex 42 is not used"):
+        make_report(V2, F, tmp_path, source=42)
+
+
+def test_cli_report_on_a_file(tmp_path, capsys):
+    from ddgkit.cli import main
+
+    write_mesh(tmp_path / "t.off", *ddg.torus(n_major=24, n_minor=12))
+    assert main(["report", str(tmp_path / "t.off"), "-o", str(tmp_path / "r"),
+                 "--eigen", "2"]) == 0
+    out = capsys.readouterr()
+    assert "chi = 0, genus = 1" in out.out
+    assert "eigenfunctions" in out.err  # progress on stderr
+    assert (tmp_path / "r" / "report.html").exists()
+
+
+def test_cli_report_bad_file_exits_1(tmp_path, capsys):
+    from ddgkit.cli import main
+
+    (tmp_path / "bad.obj").write_text("v 0 0 0\nf 1 2 3\n")
+    assert main(["report", str(tmp_path / "bad.obj"), "-o", str(tmp_path / "r")]) == 1
+    assert "bad.obj:2" in capsys.readouterr().err

@@ -283,3 +283,19 @@ def test_every_named_map_renders():
     for name in COLORMAPS:
         img = render_mesh(SQUARE_V, SQUARE_F, SQUARE_V[:, 0], cmap=name, **PLAIN)
         assert covered(img).any()
+
+
+def test_unused_non_finite_vertex_and_zero_area_face_are_harmless():
+    # an unreferenced NaN vertex does not move the framing; a degenerate face draws nothing
+    V = np.vstack([SQUARE_V, [np.nan, np.nan, np.nan], [0.0, 0.0, 0.0]])
+    F = np.vstack([SQUARE_F, [[0, 2, 5]]])  # vertex 5 on the diagonal: zero area
+    img = render_mesh(V, F, color=(0, 0, 0), **PLAIN)
+    assert np.array_equal(img, render_mesh(SQUARE_V, SQUARE_F, color=(0, 0, 0), **PLAIN))
+
+
+def test_face_seen_edge_on_covers_no_pixels():
+    V = np.array([[-1.0, -1, 0], [1, -1, 0], [0, -1, 1], [-1, 1, 0], [1, 1, 0]])
+    F = [[0, 1, 2], [0, 1, 4]]  # face 0 is perpendicular to the screen in the front view
+    img = render_mesh(V, F, [5.0, 1.0], per="face", cmap="gray", limits=(0, 5),
+                      background="black", **PLAIN)
+    assert set(np.unique(img)) == {0, 51}  # face 1 only (white would be face 0)

@@ -107,7 +107,7 @@ def make_report(
     >>> r = make_report(*ddg.icosphere(subdivisions=2), tempfile.mkdtemp(),
     ...                 n_eigen=2, width=240, height=120)
     >>> sorted(p.name for p in r.files)[:3]
-    ['distance_heat.png', 'eigenfunction_1.png', 'eigenfunction_2.png']
+    ['distance_dijkstra.png', 'distance_fmm.png', 'distance_heat.png']
     """
     from .curvature.gaussian import gaussian_curvature
     from .curvature.mean import mean_curvature

@@ -30,11 +30,26 @@ __all__ = ["corner_angles", "corner_angles_intrinsic", "dihedral_angles", "bendi
 
 
 def _corner_angles(m: Metric) -> FloatArray:
+    # Per face, with sides a <= b <= c: the law of cosines numerators of the two
+    # smaller angles, b^2 + c^2 - a^2 and a^2 + c^2 - b^2, are written as sums of
+    # non-negative terms, b^2 + (c - a)(c + a) and a^2 + (c - b)(c + b), so they
+    # keep full relative accuracy even for needles and caps (plain
+    # l1^2 + l2^2 - l0^2 cancels catastrophically when b ~ c >> a). The largest
+    # angle is pi minus the other two, so every face's angles sum to pi to one
+    # rounding and Gauss-Bonnet stays exact on degenerate meshes too.
     l = m.lengths
-    l2 = l * l
-    num = np.roll(l2, -1, axis=1) + np.roll(l2, -2, axis=1) - l2  # 2 |a||b| cos
-    twice = _twice_area_unit(l)  # |a||b| sin
-    ang = np.arctan2(2 * twice[:, None] * np.ones((1, 3)), num)
+    order = np.argsort(l, axis=1, kind="stable")
+    s = np.take_along_axis(l, order, axis=1)
+    a, b, c = s[:, 0], s[:, 1], s[:, 2]
+    four_area = 2 * _twice_area_unit(l)  # 2 |u||v| sin of any corner
+    small = np.arctan2(four_area, b * b + (c - a) * (c + a))
+    middle = np.arctan2(four_area, a * a + (c - b) * (c + b))
+    large = np.pi - small - middle
+    ang = np.zeros_like(l)
+    rows = np.arange(l.shape[0])
+    ang[rows, order[:, 0]] = small
+    ang[rows, order[:, 1]] = middle
+    ang[rows, order[:, 2]] = large
     ang[~m.keep] = 0.0
     return ang
 
@@ -45,8 +60,11 @@ def corner_angles(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "molli
     .. math:: \theta_k = \operatorname{atan2}\bigl(4 A_f,\; l_{k+1}^2 + l_{k+2}^2 - l_k^2\bigr)
 
     (the law of cosines written with ``atan2``, accurate for angles near 0
-    and pi, where ``arccos`` loses digits). The three angles of a face sum
-    to pi.
+    and pi, where ``arccos`` loses digits). The two smaller angles of a face
+    are evaluated with the numerator rearranged into non-negative terms,
+    which keeps full accuracy on needles and caps, and the largest is pi
+    minus the other two, so the three angles of a face sum to pi to
+    rounding (and Gauss-Bonnet holds to rounding on degenerate meshes).
 
     Parameters
     ----------

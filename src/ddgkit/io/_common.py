@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import os
 import re
-from typing import NoReturn
+from collections.abc import Callable
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -39,7 +40,7 @@ PathLike = str | os.PathLike
 
 
 def fail(path: str, text: str, *, line: int | None = None, offset: int | None = None,
-         **fields: object) -> NoReturn:
+         **fields: Any) -> NoReturn:
     """Raise a FileFormatError whose message starts with ``path:line:``."""
     if line is not None:
         prefix = f"{path}:{line}: "
@@ -176,7 +177,7 @@ class Text:
         return self.lineno(int(self.first[i]) if self.first[i] < self.ends[i]
                            else int(self.starts[i]))
 
-    def fail_line(self, i: int, text: str, **fields: object) -> NoReturn:
+    def fail_line(self, i: int, text: str, **fields: Any) -> NoReturn:
         """Raise a FileFormatError naming logical line ``i``."""
         fail(self.path, text, line=self.line_of(i), **fields)
 
@@ -236,10 +237,10 @@ class Tokens:
     def token(self, t: int) -> bytes:
         return self.sub[self.ts[t]:self.te[t]].tobytes()
 
-    def fail_token(self, t: int, text: str, **fields: object) -> NoReturn:
+    def fail_token(self, t: int, text: str, **fields: Any) -> NoReturn:
         fail(self.text.path, text, line=self.text.lineno(int(self.ts[t])), **fields)
 
-    def fail_row(self, r: int, text: str, **fields: object) -> NoReturn:
+    def fail_row(self, r: int, text: str, **fields: Any) -> NoReturn:
         self.text.fail_line(int(self.lines[r]), text, **fields)
 
     def parse(self, select: np.ndarray | None, dtype: type, what: str,
@@ -260,6 +261,7 @@ class Tokens:
         if idx.size == 0:
             return np.zeros(0, dtype=dtype)
         # the sentinel " 1" stops a trailing lone sign from parsing as 0
+        vals: np.ndarray | None
         try:
             vals = np.fromstring(buf.tobytes() + b" 1", dtype=dtype, sep=" ")
         except ValueError:
@@ -271,7 +273,7 @@ class Tokens:
             if short.size:
                 c = buf[self.ts[short]]
                 ok = bool(np.all((c >= ord("0")) & (c <= ord("9"))))
-        if not ok:
+        if not ok or vals is None:
             self._diagnose(idx, buf, dtype, what)
         return vals[:-1]
 
@@ -289,7 +291,7 @@ class Tokens:
 # -- after parsing ---------------------------------------------------------------
 
 
-def check_finite_rows(V: np.ndarray, where: callable) -> None:
+def check_finite_rows(V: np.ndarray, where: Callable[[int, str], None]) -> None:
     """Raise (through ``where(row, text)``) at the first non-finite row of ``V``."""
     bad = ~np.isfinite(V).all(axis=1)
     if bad.any():

@@ -159,16 +159,16 @@ def _faces(text: Text, fl: np.ndarray, before: np.ndarray, nv: int,
     idx = np.where(raw > 0, raw - 1, before[tok.row] + raw)
     bad = (raw == 0) | (idx < 0) | (idx >= nv)
     if bad.any():
-        t = int(np.flatnonzero(bad)[0])
-        r = int(tok.row[t])
-        if raw[t] == 0:
+        b = int(np.flatnonzero(bad)[0])
+        r = int(tok.row[b])
+        if raw[b] == 0:
             why = "OBJ indices start at 1"
-        elif raw[t] < 0:
+        elif raw[b] < 0:
             why = f"only {int(before[r])} vertices are defined before it"
         else:
             why = f"the file has {nv} vertices"
-        tok.fail_token(t, f"face {r} refers to vertex {int(raw[t])}, but {why}",
-                       face=r, vertex=int(raw[t]))
+        tok.fail_token(b, f"face {r} refers to vertex {int(raw[b])}, but {why}",
+                       face=r, vertex=int(raw[b]))
     if np.all(k == 3):
         return np.ascontiguousarray(idx.reshape(-1, 3), dtype=np.int64)
     return fan(idx, k)[0]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -242,17 +243,18 @@ def _parse_ply(data: bytes, path: str, triangulate: bool) -> tuple[FloatArray, I
             if i is None or e.props[i].count_code is None:
                 fail(path, f"the {e.name!r} element has no list property 'vertex_indices'",
                      line=e.line)
+    rows: _AsciiBody | _BinaryBody
     if fmt == "ascii":
         rows = _AsciiBody(data, path, elements, body, end_line)
     else:
-        rows = _BinaryBody(data, path, elements, body, _FORMATS[fmt])
+        rows = _BinaryBody(data, path, elements, body, _FORMATS[fmt] or "<")
     V = np.zeros((0, 3))
     faces: list[tuple] = []
     for e in elements:
         if e.name == "vertex" and e is vert:
-            V = rows.vertices(e, xyz)
+            V = rows.vertices(e, [int(i) for i in xyz if i is not None])
         elif e.name in ("face", "tristrips"):
-            flat, counts, where = rows.lists(e, e.find(_INDEX_NAMES))
+            flat, counts, where = rows.lists(e, int(e.find(_INDEX_NAMES) or 0))
             faces.append((e.name, flat, counts, where))
         else:
             rows.skip(e)
@@ -268,7 +270,7 @@ def _parse_ply(data: bytes, path: str, triangulate: bool) -> tuple[FloatArray, I
     return V, np.ascontiguousarray(F, dtype=np.int64)
 
 
-Where = Callable[[int], dict]
+Where = Callable[[int], tuple[str, dict]]
 
 
 def _faces(flat: np.ndarray, k: np.ndarray, where: Where, nv: int,
@@ -321,7 +323,7 @@ def _strips(flat: np.ndarray, k: np.ndarray, where: Where, nv: int) -> IndexArra
     return np.ascontiguousarray(F[keep], dtype=np.int64)
 
 
-def _fail_at(where: Where, row: int, text: str, **fields: object) -> None:
+def _fail_at(where: Where, row: int, text: str, **fields: Any) -> None:
     path, loc = where(row)
     fail(path, text, **loc, **fields)
 
@@ -490,7 +492,7 @@ class _BinaryBody:
             rs = self.off + row * np.arange(w, dtype=np.int64)
             good = w
             for j, (li, ro) in enumerate(zip(lists, rel, strict=True)):
-                c = _gather(self.buf, rs + ro, self._dt(e.props[li].count_code))
+                c = _gather(self.buf, rs + ro, self._dt(e.props[li].count_code or ""))
                 mism = np.flatnonzero(c != lens[j])
                 if mism.size:
                     good = min(good, int(mism[0]))

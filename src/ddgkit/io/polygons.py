@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -96,7 +97,7 @@ def triangulate_polygons(
     return (F, poly.astype(np.int64)) if return_index else F
 
 
-def _flatten(polygons: object) -> tuple[np.ndarray, np.ndarray]:
+def _flatten(polygons: Any) -> tuple[np.ndarray, np.ndarray]:
     try:
         a = np.asarray(polygons)
         ragged = a.dtype == object
@@ -107,7 +108,7 @@ def _flatten(polygons: object) -> tuple[np.ndarray, np.ndarray]:
     elif not ragged and a.size == 0:
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
     elif ragged or a.ndim == 1:
-        rows = [np.asarray(r) for r in polygons]  # type: ignore[union-attr]
+        rows = [np.asarray(r) for r in polygons]
         for p, r in enumerate(rows):
             if r.ndim != 1:
                 raise MeshError(f"polygon {p} must be a flat list of vertex indices", face=p)

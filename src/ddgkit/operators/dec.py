@@ -22,8 +22,11 @@ cell, dividing by the primal measure and multiplying by the dual one:
 * ``hodge2`` (m, m): ``1 / face area`` (a face's dual vertex has measure 1).
 
 ``inverse=True`` gives the inverse star (dual -> primal). It is a
-*pseudo*-inverse: an entry that is 0 (an unused vertex, a dropped face, an
-edge whose two cotangents cancel) stays 0, never ``inf``.
+*pseudo*-inverse: an entry that is zero (an unused vertex, a dropped face,
+an edge whose two cotangents cancel, as the diagonal of a square does)
+stays 0, never ``inf``. "Zero" means ``|x| <= 8 eps max|x|`` (as in a
+numerical ``pinv``), since a right angle computes to ``cot = 1e-17`` rather
+than 0 and its reciprocal would be noise.
 
 Dual derivatives are the transposes: on dual forms the exterior derivative
 from dual 0-forms (faces) to dual 1-forms (edges) is ``d1.T`` and from dual
@@ -106,9 +109,14 @@ def _d1(FE: IndexArray, sign: IndexArray, e: int) -> sp.csr_array:
     return D
 
 
+#: entries below this fraction of the largest are rounding noise for the pseudo-inverse
+_PINV_RTOL = 8 * np.finfo(np.float64).eps
+
+
 def _diag(x: FloatArray, inverse: bool) -> sp.csr_array:
     if inverse:
-        nz = x != 0
+        big = float(np.abs(x).max()) if x.size else 0.0
+        nz = np.abs(x) > _PINV_RTOL * big
         x = np.divide(1.0, x, out=np.zeros_like(x), where=nz)
     k = x.shape[0]
     return sp.diags_array(x, offsets=0, shape=(k, k), format="csr", dtype=np.float64)

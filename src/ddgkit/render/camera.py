@@ -11,6 +11,7 @@ the front view turned 45 degrees about ``y`` and tipped 30 degrees down.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -105,11 +106,11 @@ def parse_views(views: View | Sequence[View]) -> list[View]:
     if isinstance(views, str):
         _angles(views)
         return [views]
-    views = list(views)
-    if len(views) == 2 and all(isinstance(v, int | float) for v in views):
-        return [(float(views[0]), float(views[1]))]
-    if not views:
+    items: list[Any] = list(views)
+    if len(items) == 2 and all(isinstance(v, int | float) for v in items):
+        return [(float(items[0]), float(items[1]))]
+    if not items:
         raise ParameterError("`views` must name at least one view", parameter="views")
-    for v in views:
+    for v in items:
         _angles(v)
-    return views
+    return items

@@ -164,7 +164,7 @@ def plot_curve(
         if ax is None:
             ax = _new_figure().add_subplot()
         segs = np.stack([XYZ[idx, :2], XYZ[nxt, :2]], axis=1)
-        coll = LineCollection(segs, cmap=mpl_cmap, norm=norm, linewidths=linewidth,
+        coll = LineCollection(list(segs), cmap=mpl_cmap, norm=norm, linewidths=linewidth,
                               capstyle="round")
         coll.set_array(seg_vals)
         ax.add_collection(coll)

@@ -226,7 +226,7 @@ def _render_view(
             col = col * (_AMBIENT + (1.0 - _AMBIENT) * lam)[:, None]
         half = style["line_half_width"]
         # isolines: pixel distance = scalar distance / |screen gradient of s|
-        if style["levels"] is not None and s is not None:
+        if style["levels"] is not None and s is not None and vs is not None:
             iv = vs[Fc]  # (k, 3) corner values
             gx = (iv[:, 1] - iv[:, 0]) * cf[:, 0, 0] + (iv[:, 2] - iv[:, 0]) * cf[:, 1, 0]
             gy = (iv[:, 1] - iv[:, 0]) * cf[:, 0, 1] + (iv[:, 2] - iv[:, 0]) * cf[:, 1, 1]
@@ -482,7 +482,7 @@ def render_mesh(
     """
     V, F = as_mesh(V, F)
     n, m = V.shape[0], F.shape[0]
-    per = as_option(per, ("vertex", "face"), "per")
+    where = as_option(per, ("vertex", "face"), "per")
     width = as_count(width, "width", minimum=8)
     height = as_count(height, "height", minimum=8)
     ss = as_count(supersample, "supersample", minimum=1)
@@ -501,7 +501,7 @@ def render_mesh(
     vs = fs = None
     lo = hi = 0.0
     if scalars is not None:
-        if per == "vertex":
+        if where == "vertex":
             vs = as_vertex_values(scalars, n, name="scalars")
             if vs.ndim != 1:
                 raise ParameterError(
@@ -522,9 +522,9 @@ def render_mesh(
     if isolines is not None:
         if isinstance(isolines, int | np.integer) and not isinstance(isolines, bool):
             k = as_count(isolines, "isolines", minimum=1)
-            levels = lo + (hi - lo) / (k + 1) * np.arange(1, k + 1)
+            levels = lo + (hi - lo) / (k + 1) * np.arange(1, k + 1, dtype=np.float64)
         else:
-            lv = np.sort(np.asarray(isolines, dtype=np.float64).ravel())
+            lv: FloatArray = np.sort(np.asarray(isolines, dtype=np.float64).ravel())
             if lv.size == 0 or not np.isfinite(lv).all():
                 raise ParameterError("`isolines` must be a count or finite levels",
                                      parameter="isolines")

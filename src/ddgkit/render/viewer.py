@@ -121,7 +121,7 @@ def viewer_html(
             )
         entries.append(_field_entry(name, u, limits, diverging, cmap, labels.get(name, "")))
     if default_field is None:
-        default_field = entries[0]["name"] if entries else None
+        default_field = str(entries[0]["name"]) if entries else None
     elif default_field not in fields:
         raise ParameterError(
             f"`default_field` {default_field!r} is not one of the fields {list(fields)}",

@@ -1,0 +1,139 @@
+"""``ddgkit heat MESH``: heat diffusion from source vertices (SCOPE A7)."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+
+__all__ = ["register", "run"]
+
+_OUT = (".npy", ".csv", ".txt")
+
+
+def register(sub: Any) -> argparse.ArgumentParser:
+    """Add the ``heat`` subcommand to an argparse subparsers object.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers of the top-level parser.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The new subparser (its ``func`` default is :func:`run`).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> parser = argparse.ArgumentParser(prog="ddgkit")
+    >>> _ = register(parser.add_subparsers())
+    >>> args = parser.parse_args(["heat", "m.obj", "--source", "3", "--time", "0.1"])
+    >>> args.source, args.time, args.steps
+    ([3], 0.1, 10)
+    """
+    p = sub.add_parser(
+        "heat",
+        help="heat diffusion on a mesh (backward Euler or spectral)",
+        description="Read a triangle mesh, diffuse heat from an initial function (a unit "
+        "of heat at the source vertices by default) up to --time, print a summary and, "
+        "with -o, write the temperatures (.npy, .csv or .txt): the final ones, or with "
+        "--series one row per time step.",
+    )
+    p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl)")
+    p.add_argument("--source", type=int, action="append", default=None, metavar="V",
+                   help="source vertex (repeat for several; default 0)")
+    p.add_argument("--time", type=float, default=None,
+                   help="final time (default: mean edge length squared x 10)")
+    p.add_argument("--steps", type=int, default=10, help="number of time steps (default 10)")
+    p.add_argument("--method", choices=("euler", "spectral"), default="euler",
+                   help="backward Euler (default) or the spectral solution")
+    p.add_argument("-k", type=int, default=100, help="spectral: number of modes (default 100)")
+    p.add_argument("--initial", choices=("delta", "indicator", "random"), default="delta",
+                   help="initial function at the sources (random: seeded noise everywhere)")
+    p.add_argument("--seed", type=int, default=0, help="seed for --initial random")
+    p.add_argument("--series", action="store_true", help="write every time step, not just the last")
+    p.add_argument("--triangulate", action="store_true",
+                   help="fan-triangulate polygon faces while reading")
+    p.add_argument("-o", "--output", default=None, metavar="OUT",
+                   help="write the temperatures here (.npy, .csv or .txt)")
+    p.set_defaults(func=run)
+    return p
+
+
+def _write(path: str, u: np.ndarray) -> None:
+    if Path(path).suffix.lower() == ".npy":
+        np.save(path, u)
+    else:
+        np.savetxt(path, np.atleast_2d(u) if u.ndim > 1 else u, fmt="%.17g",
+                   delimiter="," if path.lower().endswith(".csv") else " ")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Diffuse, print the summary and write ``--output``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of the ``heat`` subcommand.
+
+    Returns
+    -------
+    int
+        0 on success; a :class:`~ddgkit.errors.DDGError` (a source out of
+        range, a negative time) propagates to the caller, which exits with 1.
+
+    Examples
+    --------
+    >>> run(argparse.Namespace(mesh="spot.obj", source=[0]))  # doctest: +SKIP
+    """
+    from .. import heat
+    from ..io import read_mesh
+    from ..geometry.areas import vertex_areas
+
+    if args.output is not None and Path(args.output).suffix.lower() not in _OUT:
+        raise ParameterError(f"`--output` must end in .npy, .csv or .txt, got {args.output!r}",
+                             parameter="output")
+    V, F = read_mesh(args.mesh, triangulate=args.triangulate)
+    n = V.shape[0]
+    sources = [0] if not args.source else list(args.source)
+    if args.time is None:
+        from .smooth import _mean_edge
+
+        t = 10.0 * _mean_edge(V, F) ** 2
+    else:
+        t = args.time
+    if not (np.isfinite(t) and t > 0):
+        raise ParameterError(f"`--time` must be positive, got {t}", parameter="time")
+    if args.steps < 1:
+        raise ParameterError(f"`--steps` must be at least 1, got {args.steps}", parameter="steps")
+    if args.initial == "delta":
+        u0 = heat.delta_function(V, F, sources)
+    elif args.initial == "indicator":
+        u0 = heat.indicator_function(n, sources)
+    else:
+        u0 = heat.random_function(n, seed=args.seed)
+    start = time.perf_counter()
+    if args.method == "euler":
+        series = heat.heat_diffusion(V, F, u0, t=t, steps=args.steps)
+    else:
+        times = np.linspace(0.0, t, args.steps + 1)
+        series = heat.spectral_heat(V, F, u0, times=times, k=min(args.k, n))
+    elapsed = time.perf_counter() - start
+    a = vertex_areas(V, F)
+    u = series[-1]
+    line = (f"{args.mesh}: {n} vertices, {F.shape[0]} faces; heat {args.method} to t = {t:.4g} "
+            f"in {args.steps} steps from {args.initial} {sources if args.initial != 'random' else ''}"
+            f"".rstrip() + f"; total heat {float(a @ u0):.6g} -> {float(a @ u):.6g}; "
+            f"range [{float(u.min()):.4g}, {float(u.max()):.4g}]; time {elapsed:.3f} s")
+    if args.output is not None:
+        _write(args.output, series if args.series else u)
+        line += f"; wrote {args.output}"
+    print(line)
+    return 0

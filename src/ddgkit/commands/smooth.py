@@ -1,0 +1,147 @@
+"""``ddgkit smooth MESH``: smooth or denoise a mesh (SCOPE A2, A4, A5, A6)."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+
+__all__ = ["register", "run", "METHODS"]
+
+METHODS = ("implicit", "explicit", "mcf", "fairing", "bilateral", "l0")
+
+
+def register(sub: Any) -> argparse.ArgumentParser:
+    """Add the ``smooth`` subcommand to an argparse subparsers object.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers of the top-level parser.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The new subparser (its ``func`` default is :func:`run`).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> parser = argparse.ArgumentParser(prog="ddgkit")
+    >>> _ = register(parser.add_subparsers())
+    >>> args = parser.parse_args(["smooth", "m.obj", "--method", "l0", "-o", "out.obj"])
+    >>> args.method, args.output
+    ('l0', 'out.obj')
+    """
+    p = sub.add_parser(
+        "smooth",
+        help="smooth or denoise a mesh (Laplacian flows, fairing, bilateral, L0)",
+        description="Read a triangle mesh, smooth or denoise its vertex positions and print "
+        "a one-line summary; with -o, write the result (format from the extension). "
+        "Defaults scale with the mean edge length l: dt = 0.1 l^2 (cotan) for implicit "
+        "and mcf, half the stability limit for explicit, fairing weight 3 / l^4.",
+    )
+    p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl)")
+    p.add_argument("--method", choices=METHODS, default="implicit",
+                   help="implicit (default), explicit, mcf (mean-curvature flow), fairing, "
+                   "bilateral or l0")
+    p.add_argument("--dt", type=float, default=None, help="time step (implicit, explicit, mcf)")
+    p.add_argument("--steps", type=int, default=5, help="number of steps (default 5)")
+    p.add_argument("--laplacian", choices=("cotan", "uniform"), default="cotan",
+                   help="operator for the flows and fairing (default cotan)")
+    p.add_argument("--preserve-volume", action="store_true",
+                   help="flows: rescale to the initial enclosed volume (closed meshes)")
+    p.add_argument("--conformalized", action="store_true",
+                   help="mcf: keep the stiffness matrix of the input (Kazhdan et al. 2012)")
+    p.add_argument("--weight", type=float, default=None, help="fairing fidelity weight")
+    p.add_argument("--iterations", type=int, default=3, help="bilateral passes (default 3)")
+    p.add_argument("--sigma-c", type=float, default=None, help="bilateral spatial scale")
+    p.add_argument("--sigma-s", type=float, default=None, help="bilateral height scale")
+    p.add_argument("--rings", type=int, default=1, help="bilateral neighbourhood rings (default 1)")
+    p.add_argument("--lam", type=float, default=None, help="L0 weight lambda")
+    p.add_argument("--triangulate", action="store_true",
+                   help="fan-triangulate polygon faces while reading")
+    p.add_argument("-o", "--output", default=None, metavar="OUT",
+                   help="write the smoothed mesh here (.obj, .off, .ply, .stl)")
+    p.set_defaults(func=run)
+    return p
+
+
+def _mean_edge(V: np.ndarray, F: np.ndarray) -> float:
+    from ..mesh.edges import edges
+
+    E = edges(F, n_vertices=len(V))
+    return float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if E.size else 1.0
+
+
+def run(args: argparse.Namespace) -> int:
+    """Smooth the mesh, print the summary and write ``--output``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of the ``smooth`` subcommand.
+
+    Returns
+    -------
+    int
+        0 on success; a :class:`~ddgkit.errors.DDGError` (bad parameter,
+        bad mesh) propagates to the caller, which exits with 1.
+
+    Examples
+    --------
+    >>> run(argparse.Namespace(mesh="spot.obj", method="implicit"))  # doctest: +SKIP
+    """
+    from .. import denoise, smoothing
+    from ..io import read_mesh, write_mesh
+
+    V, F = read_mesh(args.mesh, triangulate=args.triangulate)
+    lbar = _mean_edge(V, F)
+    uniform = args.laplacian == "uniform"
+    start = time.perf_counter()
+    detail = ""
+    m = args.method
+    if m in ("implicit", "mcf"):
+        dt = args.dt if args.dt is not None else (0.5 if uniform else 0.1 * lbar * lbar)
+        if m == "implicit":
+            U = smoothing.implicit_smoothing(V, F, dt=dt, steps=args.steps, laplacian=args.laplacian,
+                                             preserve_volume=args.preserve_volume)
+        else:
+            U = smoothing.mean_curvature_flow(V, F, dt=dt, steps=args.steps,
+                                              laplacian=args.laplacian,
+                                              conformalized=args.conformalized,
+                                              preserve_volume=args.preserve_volume)
+        detail = f"dt {dt:.4g}, {args.steps} steps, {args.laplacian}"
+    elif m == "explicit":
+        dt = args.dt
+        if dt is None:
+            dt = 0.5 * smoothing.explicit_time_step_limit(V, F, laplacian=args.laplacian)
+        U = smoothing.explicit_smoothing(V, F, dt=dt, steps=args.steps, laplacian=args.laplacian,
+                                         preserve_volume=args.preserve_volume)
+        detail = f"dt {dt:.4g}, {args.steps} steps, {args.laplacian}"
+    elif m == "fairing":
+        w = args.weight if args.weight is not None else (3.0 if uniform else 3.0 / lbar**4)
+        U = smoothing.fairing(V, F, weight=w, laplacian=args.laplacian)
+        detail = f"weight {w:.4g}, {args.laplacian}"
+    elif m == "bilateral":
+        U = denoise.bilateral_denoise(V, F, iterations=args.iterations, sigma_c=args.sigma_c,
+                                      sigma_s=args.sigma_s, rings=args.rings)
+        detail = f"{args.iterations} iterations, {args.rings} ring(s)"
+    elif m == "l0":
+        U, sched = denoise.l0_denoise(V, F, lam=args.lam, return_schedule=True)
+        detail = f"lambda {sched.lam:.4g}, {sched.iterations} solves"
+    else:  # pragma: no cover - argparse restricts the choices
+        raise ParameterError(f"unknown method {m!r}", parameter="method")
+    elapsed = time.perf_counter() - start
+    moved = float(np.linalg.norm(U - V, axis=1).mean()) / lbar
+    line = (f"{args.mesh}: {V.shape[0]} vertices, {F.shape[0]} faces; smooth {m} ({detail}); "
+            f"mean displacement {moved:.4g} edge lengths; time {elapsed:.3f} s")
+    if args.output is not None:
+        write_mesh(args.output, U, F)
+        line += f"; wrote {args.output}"
+    print(line)
+    return 0

@@ -1,0 +1,103 @@
+"""``ddgkit spectrum MESH``: the first Laplace-Beltrami eigenpairs (SCOPE A3)."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+
+__all__ = ["register", "run"]
+
+_OUT = (".npz", ".npy", ".csv", ".txt")
+
+
+def register(sub: Any) -> argparse.ArgumentParser:
+    """Add the ``spectrum`` subcommand to an argparse subparsers object.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers of the top-level parser.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The new subparser (its ``func`` default is :func:`run`).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> parser = argparse.ArgumentParser(prog="ddgkit")
+    >>> _ = register(parser.add_subparsers())
+    >>> parser.parse_args(["spectrum", "m.obj", "-k", "20"]).k
+    20
+    """
+    p = sub.add_parser(
+        "spectrum",
+        help="first k eigenpairs of the Laplace-Beltrami operator",
+        description="Read a triangle mesh, compute the k smallest eigenpairs of "
+        "W phi = lambda A phi (shift-invert Lanczos), print the eigenvalues and, with -o, "
+        "write them: .npz holds `values` (k,) and `vectors` (n, k); .npy, .csv or .txt "
+        "hold the eigenvalues only.",
+    )
+    p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl)")
+    p.add_argument("-k", type=int, default=10, help="number of eigenpairs (default 10)")
+    p.add_argument("--mass", choices=("voronoi", "barycentric", "consistent"), default="voronoi",
+                   help="mass matrix (default voronoi)")
+    p.add_argument("--laplacian", choices=("cotan", "uniform"), default="cotan",
+                   help="stiffness matrix (default cotan)")
+    p.add_argument("--triangulate", action="store_true",
+                   help="fan-triangulate polygon faces while reading")
+    p.add_argument("-o", "--output", default=None, metavar="OUT",
+                   help="write here (.npz with vectors, or .npy/.csv/.txt values)")
+    p.set_defaults(func=run)
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    """Compute the eigenpairs, print the summary and write ``--output``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of the ``spectrum`` subcommand.
+
+    Returns
+    -------
+    int
+        0 on success; a :class:`~ddgkit.errors.DDGError` (``k`` larger than
+        the number of vertices) propagates to the caller, which exits with 1.
+
+    Examples
+    --------
+    >>> run(argparse.Namespace(mesh="spot.obj", k=10))  # doctest: +SKIP
+    """
+    from ..io import read_mesh
+    from ..spectral import LaplacianEigensolver
+
+    ext = Path(args.output).suffix.lower() if args.output is not None else None
+    if ext is not None and ext not in _OUT:
+        raise ParameterError(f"`--output` must end in .npz, .npy, .csv or .txt, got "
+                             f"{args.output!r}", parameter="output")
+    V, F = read_mesh(args.mesh, triangulate=args.triangulate)
+    start = time.perf_counter()
+    ep = LaplacianEigensolver(V, F, laplacian=args.laplacian, mass=args.mass).eigenpairs(args.k)
+    elapsed = time.perf_counter() - start
+    shown = ", ".join(f"{x:.6g}" for x in ep.values[:6]) + (", ..." if ep.values.size > 6 else "")
+    line = (f"{args.mesh}: {V.shape[0]} vertices, {F.shape[0]} faces; {ep.values.size} eigenvalues "
+            f"[{shown}] (largest {float(ep.values[-1]):.6g}); time {elapsed:.3f} s")
+    if args.output is not None:
+        if ext == ".npz":
+            np.savez(args.output, values=ep.values, vectors=ep.vectors)
+        elif ext == ".npy":
+            np.save(args.output, ep.values)
+        else:
+            np.savetxt(args.output, ep.values, fmt="%.17g")
+        line += f"; wrote {args.output}"
+    print(line)
+    return 0

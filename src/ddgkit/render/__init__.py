@@ -10,6 +10,7 @@ from __future__ import annotations
 from .camera import VIEWS, view_rotation
 from .colormaps import COLORMAPS, apply_colormap, color_limits, colormap_table
 from .curveplot import plot_curve
+from .panels import render_fields, render_fields_png
 from .png import read_png, save_png
 from .raster import render_mesh, render_mesh_png
 from .viewer import viewer_html, write_viewer
@@ -17,6 +18,8 @@ from .viewer import viewer_html, write_viewer
 __all__ = [
     "render_mesh",
     "render_mesh_png",
+    "render_fields",
+    "render_fields_png",
     "plot_curve",
     "write_viewer",
     "viewer_html",

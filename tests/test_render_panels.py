@@ -1,0 +1,59 @@
+"""Tests for ddgkit.render.panels (several fields in one picture)."""
+
+import numpy as np
+import pytest
+
+from ddgkit.errors import ParameterError
+from ddgkit.render.panels import render_fields, render_fields_png
+from ddgkit.render.png import read_png
+from ddgkit.render.raster import render_mesh
+from ddgkit.shapes import torus
+
+
+@pytest.fixture
+def ring():
+    return torus(2.0, 0.7, 24, 12)
+
+
+def test_panels_are_the_single_field_renders_below_a_title(ring):
+    V, F = ring
+    fields = {"x": V[:, 0], "z": V[:, 2] + 5.0, "x again": V[:, 0]}
+    img = render_fields(V, F, fields, width=150, height=120, columns=2, views="front")
+    assert img.shape == (240, 300, 3)
+    # title strip of (7 + 4) px + 2 at scale 1; below it, exactly render_mesh of the field
+    for (name, values), (r, c) in zip(fields.items(), [(0, 0), (0, 1), (1, 0)], strict=True):
+        signed = name.startswith("x")
+        expect = render_mesh(V, F, values, limits="robust", diverging=signed, views="front",
+                             width=150, height=107)
+        panel = img[r * 120 : (r + 1) * 120, c * 150 : (c + 1) * 150]
+        assert np.array_equal(panel[13:], expect)
+        assert (panel[:13] == 0).any()  # the title's ink
+    assert np.all(img[120:, 150:] == 255)  # the unused cell
+    assert not np.array_equal(img[:13, :150], img[120:133, :150])  # the titles differ
+
+
+def test_face_fields_are_detected_by_length(ring):
+    V, F = ring
+    img = render_fields(V, F, {"per face": np.arange(len(F), dtype=float)}, width=120,
+                        height=100, titles=False)
+    expect = render_mesh(V, F, np.arange(len(F), dtype=float), per="face", limits="robust",
+                         views="iso", width=120, height=100)
+    assert np.array_equal(img, expect)
+
+
+def test_png_is_written(ring, tmp_path):
+    V, F = ring
+    out = render_fields_png(tmp_path / "p.png", V, F, {"x": V[:, 0]}, width=80, height=70)
+    assert read_png(out).shape == (70, 80, 3)
+
+
+def test_errors_name_the_field(ring):
+    V, F = ring
+    with pytest.raises(ParameterError, match="at least one"):
+        render_fields(V, F, {})
+    with pytest.raises(ParameterError, match=r"field 'bad'.*rows"):
+        render_fields(V, F, {"ok": V[:, 0], "bad": [1.0, 2.0]})
+    with pytest.raises(ParameterError, match="opaque"):
+        render_fields(V, F, {"x": V[:, 0]}, background="transparent")
+    with pytest.raises(ParameterError, match="columns"):
+        render_fields(V, F, {"x": V[:, 0]}, columns=0)

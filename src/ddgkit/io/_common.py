@@ -91,15 +91,16 @@ def show(token: bytes, limit: int = 40) -> str:
 
 
 def range_mask(size: int, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Boolean mask of length ``size`` covering the disjoint ranges [lo, hi)."""
+    """Boolean mask of length ``size`` covering the sorted disjoint ranges [lo, hi)."""
     keep = hi > lo
     lo, hi = lo[keep], hi[keep]
-    d = np.zeros(size + 1, dtype=np.int8)
-    # starts are distinct and ends are distinct (the ranges are disjoint), so
-    # each fancy-index update below touches every position at most once
-    d[lo] += 1
-    d[hi] -= 1
-    return np.cumsum(d[:-1], dtype=np.int8) > 0
+    # alternate gap / range segments and repeat False / True over them
+    bounds = np.empty(2 * lo.size + 2, dtype=np.int64)
+    bounds[0], bounds[-1] = 0, size
+    bounds[1:-1:2], bounds[2:-1:2] = lo, hi
+    flags = np.zeros(bounds.size - 1, dtype=bool)
+    flags[1::2] = True
+    return np.repeat(flags, np.diff(bounds))
 
 
 class Text:
@@ -244,11 +245,13 @@ class Tokens:
         self.text.fail_line(int(self.lines[r]), text, **fields)
 
     def parse(self, select: np.ndarray | None, dtype: type, what: str,
-              sub: np.ndarray | None = None) -> np.ndarray:
+              sub: np.ndarray | None = None, strict: bool = True) -> np.ndarray:
         """Parse the selected tokens (all when ``select`` is None) as numbers.
 
         ``sub`` may be a modified copy of the buffer whose tokens start at the
         same offsets (OBJ's ``1/2/3`` with everything after the slash blanked).
+        With ``strict=False`` a token that does not parse gives an empty
+        result instead of an error (for fast paths with a fallback).
         """
         buf = self.sub if sub is None else sub
         if select is None:
@@ -274,6 +277,8 @@ class Tokens:
                 c = buf[self.ts[short]]
                 ok = bool(np.all((c >= ord("0")) & (c <= ord("9"))))
         if not ok or vals is None:
+            if not strict:
+                return np.zeros(0, dtype=dtype)
             self._diagnose(idx, buf, dtype, what)
         return vals[:-1]
 

@@ -195,7 +195,12 @@ def _faces(text: Text, fl: np.ndarray, nv: int, triangulate: bool) -> IndexArray
     if fl.size == 0:
         return np.zeros((0, 3), dtype=np.int64)
     tok = text.tokens(fl, text.first[fl])
-    k = tok.parse(tok.rank == 0, np.int64, "corner count")
+    # one pass when every field is an integer (no float face colours)
+    whole = tok.parse(None, np.int64, "value", strict=False)
+    if whole.size == tok.ts.size:
+        k = whole[tok.row_first]
+    else:
+        k = tok.parse(tok.rank == 0, np.int64, "corner count")
     few = np.flatnonzero(k < 3)
     if few.size:
         r = int(few[0])
@@ -212,7 +217,10 @@ def _faces(text: Text, fl: np.ndarray, nv: int, triangulate: bool) -> IndexArray
             tok.fail_row(r, f"face {r} has {int(k[r])} corners, but ddgkit reads triangles; "
                          "pass triangulate=True to fan-triangulate polygons", face=r)
     corner = (tok.rank >= 1) & (tok.rank <= k[tok.row])
-    idx = tok.parse(corner, np.int64, "vertex index")
+    if whole.size == tok.ts.size:
+        idx = whole[corner]
+    else:
+        idx = tok.parse(corner, np.int64, "vertex index")
     bad = (idx < 0) | (idx >= nv)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])

@@ -6,7 +6,7 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -120,7 +120,9 @@ def render_fields(
     panels = []
     for name, values in items:
         a = np.asarray(values)
-        per = "face" if (a.ndim == 1 and a.shape[0] == m and m != n) else "vertex"
+        per: Literal["vertex", "face"] = (
+            "face" if (a.ndim == 1 and a.shape[0] == m and m != n) else "vertex"
+        )
         try:
             lo0, hi0 = color_limits(np.asarray(a, dtype=np.float64), limits)
         except (TypeError, ValueError):

@@ -216,6 +216,40 @@ def test_cap_triangle_every_policy():
         gauss_bonnet(V, F, degenerate="raise")
 
 
+def test_needle_triangle_angles_are_accurate():
+    # sides (d, 1, 1): the apex angle is 2 asin(d / 2) and the base angles
+    # (pi - apex) / 2; the plain law of cosines loses ~1e-16 / d of the base angles
+    from ddgkit.geometry.angles import corner_angles_intrinsic
+
+    for d in (1e-3, 1e-6, 1e-9):
+        # "raise" (not degenerate here) keeps mollification from widening the needle
+        theta = corner_angles_intrinsic(
+            [[d, 1.0, 1.0]], [[0, 1, 2]], n_vertices=3, degenerate="raise"
+        )[0]
+        apex = 2 * np.arcsin(d / 2)
+        np.testing.assert_allclose(
+            theta, [apex, (np.pi - apex) / 2, (np.pi - apex) / 2], rtol=1e-15, atol=0
+        )
+        assert abs(theta.sum() - np.pi) <= 4e-16
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), k=st.integers(1, 12))
+def test_holds_on_collapsed_needles_and_caps(seed, k):
+    # move random vertices onto a neighbouring edge or vertex: zero-area caps,
+    # needles and zero-length edges; mollified, the identity still holds to rounding
+    rng = np.random.default_rng(seed)
+    V, F = ddg.icosphere(subdivisions=2)
+    V = V.copy()
+    for _ in range(k):
+        f = F[rng.integers(len(F))]
+        t = rng.choice([0.0, 1e-12, 1e-8, 0.5, rng.uniform()])
+        V[f[0]] = (1 - t) * V[f[1]] + t * V[f[2]]
+    gb = gauss_bonnet(V, F)
+    assert abs(gb.defect_error) < 1e-11, gb
+    assert np.all(np.isfinite(gaussian_curvature(V, F)))
+
+
 def test_bad_input_names_the_face():
     with pytest.raises(MeshError, match=r"face 0 .*vertex 3"):
         gauss_bonnet(np.eye(3), [[0, 1, 3]])

@@ -55,7 +55,31 @@ _AREA_KINDS = ("voronoi", "barycentric")
 
 
 class GaussBonnet(NamedTuple):
-    """Terms of the discrete Gauss-Bonnet theorem (see :func:`gauss_bonnet`)."""
+    """Terms of the discrete Gauss-Bonnet theorem, as returned by :func:`gauss_bonnet`.
+
+    Parameters
+    ----------
+    total_gaussian : float
+        Sum of the angle defects at interior vertices (radians).
+    total_geodesic : float
+        Sum of the boundary geodesic curvatures (radians).
+    euler_characteristic : int
+        ``V - E + F`` (referenced vertices, faces kept).
+    defect_error : float
+        ``total_gaussian + total_geodesic - 2 pi euler_characteristic``.
+
+    Returns
+    -------
+    GaussBonnet
+        A named tuple; unpack it or read the fields.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> chi = gauss_bonnet(*ddg.icosphere(subdivisions=1)).euler_characteristic
+    >>> chi
+    2
+    """
 
     total_gaussian: float
     """Sum of the angle defects at interior vertices (radians)."""

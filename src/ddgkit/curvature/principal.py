@@ -47,7 +47,31 @@ _METHODS = ("mean_gaussian", "shape_operator")
 
 
 class PrincipalCurvatures(NamedTuple):
-    """Principal curvatures and directions per vertex (see :func:`principal_curvatures`)."""
+    """Principal curvatures and directions per vertex, as returned by :func:`principal_curvatures`.
+
+    Parameters
+    ----------
+    k1 : (n,) numpy.ndarray of float64
+        Maximum principal curvature, pointwise, 1 / length.
+    k2 : (n,) numpy.ndarray of float64
+        Minimum principal curvature, ``k2 <= k1``.
+    dir1 : (n, 3) numpy.ndarray of float64
+        Unit tangent direction of ``k1``.
+    dir2 : (n, 3) numpy.ndarray of float64
+        Unit tangent direction of ``k2``.
+
+    Returns
+    -------
+    PrincipalCurvatures
+        A named tuple; unpack it or read the fields.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> k1, k2, dir1, dir2 = principal_curvatures(*ddg.icosphere(radius=2.0, subdivisions=3))
+    >>> bool(np.allclose(k1, 0.5, rtol=1e-4) and np.allclose(k2, 0.5, rtol=1e-4))
+    True
+    """
 
     k1: FloatArray
     """(n,) maximum principal curvature, pointwise, 1 / length."""

@@ -37,7 +37,10 @@ DEFAULT_MESH = HERE.parents[2] / "shared" / "meshes" / "fandisk.obj"
 
 def load_mesh(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """Read an OBJ with ddgkit's reader if present, else a minimal parser."""
-    for getter in (lambda: ddg.read_mesh, lambda: __import__("ddgkit.io", fromlist=["read_mesh"]).read_mesh):
+    for getter in (
+        lambda: ddg.read_mesh,
+        lambda: __import__("ddgkit.io", fromlist=["read_mesh"]).read_mesh,
+    ):
         try:
             return getter()(str(path))
         except (AttributeError, ImportError):
@@ -105,30 +108,59 @@ def errors(U: np.ndarray, V: np.ndarray, F: np.ndarray, sharp: np.ndarray, lbar:
     dist = np.linalg.norm(U - V, axis=1).mean() / lbar
     c = np.clip(np.einsum("ij,ij->i", face_normals(U, F), face_normals(V, F)), -1, 1)
     ang = np.degrees(np.arccos(c))
-    return {"dist": float(dist), "angle": float(ang.mean()), "angle_sharp": float(ang[sharp].mean()),
-            "angle_smooth": float(ang[~sharp].mean())}
+    return {
+        "dist": float(dist),
+        "angle": float(ang.mean()),
+        "angle_sharp": float(ang[sharp].mean()),
+        "angle_smooth": float(ang[~sharp].mean()),
+    }
 
 
 def methods(lbar: float):
     """(name, parameter label, list of (setting, callable(V, F) -> U))."""
-    yield "implicit smoothing (cotan)", "dt / l^2, steps", [
-        (f"{c:g}, {s}", lambda V, F, c=c, s=s: implicit_smoothing(V, F, dt=c * lbar**2, steps=s))
-        for c in (0.05, 0.1, 0.2, 0.5) for s in (1, 3)
-    ]
-    yield "fairing (cotan)", "w * l^4", [
-        (f"{w:g}", lambda V, F, w=w: fairing(V, F, weight=w / lbar**4))
-        for w in (1.0, 3.0, 10.0, 30.0, 100.0)
-    ]
-    yield "bilateral (Fleishman 2003)", "iterations, rings, sigma_s / l", [
-        (f"{it}, {r}, {'adaptive' if ss is None else f'{ss:g}'}",
-         lambda V, F, it=it, r=r, ss=ss: bilateral_denoise(
-             V, F, iterations=it, rings=r, sigma_s=None if ss is None else ss * lbar))
-        for it in (3, 5) for r in (1, 2) for ss in (None, 0.1, 0.2)
-    ]
-    yield "L0 (He & Schaefer 2013)", "lambda / default", [
-        (f"{m:g}", lambda V, F, m=m: l0_denoise(V, F, lam=m * _l0_default_lam(V, F)))
-        for m in (0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
-    ]
+    yield (
+        "implicit smoothing (cotan)",
+        "dt / l^2, steps",
+        [
+            (
+                f"{c:g}, {s}",
+                lambda V, F, c=c, s=s: implicit_smoothing(V, F, dt=c * lbar**2, steps=s),
+            )
+            for c in (0.05, 0.1, 0.2, 0.5)
+            for s in (1, 3)
+        ],
+    )
+    yield (
+        "fairing (cotan)",
+        "w * l^4",
+        [
+            (f"{w:g}", lambda V, F, w=w: fairing(V, F, weight=w / lbar**4))
+            for w in (1.0, 3.0, 10.0, 30.0, 100.0)
+        ],
+    )
+    yield (
+        "bilateral (Fleishman 2003)",
+        "iterations, rings, sigma_s / l",
+        [
+            (
+                f"{it}, {r}, {'adaptive' if ss is None else f'{ss:g}'}",
+                lambda V, F, it=it, r=r, ss=ss: bilateral_denoise(
+                    V, F, iterations=it, rings=r, sigma_s=None if ss is None else ss * lbar
+                ),
+            )
+            for it in (3, 5)
+            for r in (1, 2)
+            for ss in (None, 0.1, 0.2)
+        ],
+    )
+    yield (
+        "L0 (He & Schaefer 2013)",
+        "lambda / default",
+        [
+            (f"{m:g}", lambda V, F, m=m: l0_denoise(V, F, lam=m * _l0_default_lam(V, F)))
+            for m in (0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
+        ],
+    )
 
 
 def _l0_default_lam(V: np.ndarray, F: np.ndarray) -> float:
@@ -161,18 +193,22 @@ def main(argv: list[str] | None = None) -> int:
                 best = (name, f"{label} = {setting}", e, dt)
         rows.append(best)
     lines = [
-        f"Denoising `{args.mesh.name}` ({len(V)} vertices, {len(F)} faces; {int(sharp.sum())} faces "
+        f"Denoising `{args.mesh.name}` ({len(V)} vertices, {len(F)} faces; "
+        f"{int(sharp.sum())} faces "
         f"next to a > 60 deg edge). Noise: Gaussian along vertex normals, sigma = {args.noise:g} x "
         f"mean edge length, seed {args.seed}. Distances in mean edge lengths; angles in degrees "
         "between face normals of the result and of the clean mesh. Best setting per method "
         "(lowest mean angle).",
         "",
-        "| method | best setting | mean vertex distance | mean normal error | on sharp-edge faces | elsewhere | time (s) |",
+        "| method | best setting | mean vertex distance | mean normal error "
+        "| on sharp-edge faces | elsewhere | time (s) |",
         "|---|---|---:|---:|---:|---:|---:|",
     ]
     for name, setting, e, dt in rows:
-        lines.append(f"| {name} | {setting} | {e['dist']:.3f} | {e['angle']:.2f} | "
-                     f"{e['angle_sharp']:.2f} | {e['angle_smooth']:.2f} | {dt:.2f} |")
+        lines.append(
+            f"| {name} | {setting} | {e['dist']:.3f} | {e['angle']:.2f} | "
+            f"{e['angle_sharp']:.2f} | {e['angle_smooth']:.2f} | {dt:.2f} |"
+        )
     table = "\n".join(lines)
     print(table)
     if args.output:

@@ -36,7 +36,7 @@ def sphere_file(tmp_path):
     V = V + 0.01 * np.random.default_rng(0).normal(size=V.shape)
     path = tmp_path / "sphere.obj"
     ddg.write_mesh(str(path), V, F)
-    V, F = ddg.read_mesh(str(path))           # what the command will see (text rounding)
+    V, F = ddg.read_mesh(str(path))  # what the command will see (text rounding)
     return path, V, F
 
 
@@ -46,8 +46,23 @@ def sphere_file(tmp_path):
 def test_smooth_implicit_matches_the_library(sphere_file, tmp_path, capsys):
     path, V, F = sphere_file
     out = tmp_path / "out.obj"
-    assert call(["smooth", str(path), "--method", "implicit", "--dt", "0.01", "--steps", "3",
-                 "-o", str(out)]) == 0
+    assert (
+        call(
+            [
+                "smooth",
+                str(path),
+                "--method",
+                "implicit",
+                "--dt",
+                "0.01",
+                "--steps",
+                "3",
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
     line = capsys.readouterr().out.strip()
     assert "smooth implicit" in line and "162 vertices" in line and str(out) in line
     U, F2 = ddg.read_mesh(str(out))
@@ -84,15 +99,33 @@ def test_smooth_bad_arguments(sphere_file):
 def test_heat_writes_final_values_and_series(sphere_file, tmp_path, capsys):
     path, V, F = sphere_file
     out = tmp_path / "u.npy"
-    assert call(["heat", str(path), "--source", "4", "--time", "0.2", "--steps", "4",
-                 "-o", str(out)]) == 0
+    assert (
+        call(["heat", str(path), "--source", "4", "--time", "0.2", "--steps", "4", "-o", str(out)])
+        == 0
+    )
     line = capsys.readouterr().out
     assert "total heat 1 -> 1" in line
     ref = heat_diffusion(V, F, delta_function(V, F, 4), t=0.2, steps=4)
     np.testing.assert_allclose(np.load(out), ref[-1], rtol=1e-12)
     csv = tmp_path / "series.csv"
-    assert call(["heat", str(path), "--source", "4", "--time", "0.2", "--steps", "4",
-                 "--series", "-o", str(csv)]) == 0
+    assert (
+        call(
+            [
+                "heat",
+                str(path),
+                "--source",
+                "4",
+                "--time",
+                "0.2",
+                "--steps",
+                "4",
+                "--series",
+                "-o",
+                str(csv),
+            ]
+        )
+        == 0
+    )
     np.testing.assert_allclose(np.loadtxt(csv, delimiter=","), ref, rtol=1e-12)
 
 
@@ -100,8 +133,12 @@ def test_heat_spectral_and_other_initial_functions(sphere_file, tmp_path):
     path, V, F = sphere_file
     a = tmp_path / "a.txt"
     b = tmp_path / "b.txt"
-    assert call(["heat", str(path), "--time", "0.5", "--method", "spectral", "-k", "162",
-                 "-o", str(a)]) == 0
+    assert (
+        call(
+            ["heat", str(path), "--time", "0.5", "--method", "spectral", "-k", "162", "-o", str(a)]
+        )
+        == 0
+    )
     assert call(["heat", str(path), "--time", "0.5", "--steps", "200", "-o", str(b)]) == 0
     np.testing.assert_allclose(np.loadtxt(a), np.loadtxt(b), rtol=0.02)
     for init in ("indicator", "random"):
@@ -121,7 +158,7 @@ def test_heat_bad_arguments(sphere_file, tmp_path):
         call(["heat", str(path), "-o", str(tmp_path / "u.obj")])
 
 
-# -- spectrum ---------------------------------------------------------------------------------------
+# -- spectrum ------------------------------------------------------------
 
 
 def test_spectrum_npz_and_values(sphere_file, tmp_path, capsys):

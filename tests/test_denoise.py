@@ -17,7 +17,12 @@ def cube(k=8):
     a, b = np.meshgrid(g, g, indexing="ij")
     a, b = a.ravel(), b.ravel()
     idx = np.arange((k + 1) ** 2).reshape(k + 1, k + 1)
-    q0, q1, q2, q3 = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
+    q0, q1, q2, q3 = (
+        idx[:-1, :-1].ravel(),
+        idx[1:, :-1].ravel(),
+        idx[1:, 1:].ravel(),
+        idx[:-1, 1:].ravel(),
+    )
     tri = np.concatenate([np.stack([q0, q1, q2], 1), np.stack([q0, q2, q3], 1)])
     Vs, Fs, off = [], [], 0
     one = np.ones_like(a)
@@ -50,7 +55,7 @@ def normal_error(U, V, F, mask=None):
 
 def sharp_face_mask(V, F):
     # faces with a vertex on a cube edge (two coordinates at +-1)
-    on_edge = (np.isclose(np.abs(V), 1.0).sum(axis=1) >= 2)
+    on_edge = np.isclose(np.abs(V), 1.0).sum(axis=1) >= 2
     return on_edge[F].any(axis=1)
 
 
@@ -64,9 +69,10 @@ def noisy_cube():
 
 def test_cube_helper_is_closed_and_outward():
     V, F = cube(4)
-    assert len(V) == 6 * 16 + 2                         # V - E + F = 2
+    assert len(V) == 6 * 16 + 2  # V - E + F = 2
     assert ddg.boundary_edges(F, n_vertices=len(V)).size == 0
     from ddgkit.smoothing import enclosed_volume
+
     assert enclosed_volume(V, F) == pytest.approx(8.0, rel=1e-12)
 
 
@@ -88,6 +94,7 @@ def test_bilateral_moves_along_normals():
     N0 = V + 0.01 * np.random.default_rng(1).normal(size=V.shape)
     U = bilateral_denoise(N0, F, iterations=1)
     from ddgkit.denoise import _vertex_normals
+
     n = _vertex_normals(N0, F)
     d = U - N0
     tangential = d - np.einsum("ij,ij->i", d, n)[:, None] * n
@@ -142,7 +149,7 @@ def test_l0_keeps_a_plane_planar():
     V, F = ddg.grid(6, 6, jitter=0.2, seed=5)
     U = l0_denoise(V, F)
     np.testing.assert_array_equal(U[:, 2], 0.0)
-    assert np.abs(U - V).max() < 0.05                 # only a small in-plane drift
+    assert np.abs(U - V).max() < 0.05  # only a small in-plane drift
 
 
 def test_l0_schedule_length():
@@ -198,7 +205,9 @@ def test_fandisk_feature_preservation(shared_meshes_dir):
     N = mod.add_noise(V, F, sigma_rel=0.2, seed=0)
     e0 = mod.errors(N, V, F, sharp, lbar)
     es = mod.errors(implicit_smoothing(N, F, dt=0.2 * lbar**2, steps=3), V, F, sharp, lbar)
-    eb = mod.errors(bilateral_denoise(N, F, iterations=5, rings=1, sigma_s=0.1 * lbar), V, F, sharp, lbar)
+    eb = mod.errors(
+        bilateral_denoise(N, F, iterations=5, rings=1, sigma_s=0.1 * lbar), V, F, sharp, lbar
+    )
     assert eb["angle"] < 0.3 * e0["angle"]
     assert eb["dist"] < 0.7 * e0["dist"]
-    assert eb["angle_sharp"] < 0.6 * es["angle_sharp"]     # measured 11.9 vs 22.5 degrees
+    assert eb["angle_sharp"] < 0.6 * es["angle_sharp"]  # measured 11.9 vs 22.5 degrees

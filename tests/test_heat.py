@@ -71,7 +71,7 @@ def test_maximum_principle_on_a_delaunay_mesh():
     u0 = indicator_function(len(V), V[:, 2] > 0.3)
     series = HeatSolver(V, F, dt=0.01).run(u0, steps=10)
     assert series.max() <= 1.0 + 1e-12 and series.min() >= -1e-12
-    assert np.all(np.diff(series.max(axis=1)) <= 1e-12)       # the maximum never grows
+    assert np.all(np.diff(series.max(axis=1)) <= 1e-12)  # the maximum never grows
     assert np.all(np.diff(series.min(axis=1)) >= -1e-12)
 
 
@@ -79,7 +79,7 @@ def test_delta_spreads():
     V, F = _sphere(3)
     u0 = delta_function(V, F, 0)
     series = HeatSolver(V, F, dt=1e-3).run(u0, steps=5)
-    assert np.all(np.diff(series[:, 0]) < 0)                  # the source cools
+    assert np.all(np.diff(series[:, 0]) < 0)  # the source cools
     # the heat-weighted mean squared distance from the source grows (~ 4 t early on)
     a = ddg.vertex_areas(V, F)
     spread = series @ (a * np.sum((V - V[0]) ** 2, axis=1))
@@ -107,7 +107,7 @@ def test_solver_matches_one_off_and_step():
 
 
 def test_backward_euler_converges_to_the_spectral_solution_at_first_order():
-    V, F = ddg.icosphere(radius=1.0, subdivisions=1)         # all n modes: exact semi-discrete
+    V, F = ddg.icosphere(radius=1.0, subdivisions=1)  # all n modes: exact semi-discrete
     u0 = delta_function(V, F, 0)
     t = 0.2
     exact = spectral_heat(V, F, u0, times=[t], k=len(V))[0]
@@ -126,7 +126,7 @@ def test_spectral_heat_series_and_conservation():
     times = [0.0, 0.1, 1.0]
     S = spectral_heat(V, F, u0, times=times, k=len(V))
     assert S.shape == (3, len(V))
-    np.testing.assert_allclose(S[0], u0, atol=1e-10)          # all modes reproduce u0
+    np.testing.assert_allclose(S[0], u0, atol=1e-10)  # all modes reproduce u0
     np.testing.assert_allclose(S @ a, a @ u0, rtol=1e-10, atol=1e-10)
     X = spectral_heat(V, F, np.stack([u0, -u0], axis=1), times=times, k=20)
     np.testing.assert_allclose(X[:, :, 1], -spectral_heat(V, F, u0, times=times, k=20), atol=1e-12)

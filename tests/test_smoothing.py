@@ -76,8 +76,8 @@ def test_explicit_refuses_unstable_step_and_blows_up_when_allowed():
     with pytest.raises(ParameterError, match="dt.*stability limit"):
         explicit_smoothing(V, F, dt=1.5 * limit, steps=1)
     U = explicit_smoothing(V, F, dt=1.5 * limit, steps=60, allow_unstable=True)
-    assert np.abs(U).max() > 10.0          # the highest mode grows like |1 - 1.5*2|^60
-    explicit_smoothing(V, F, dt=0.99 * limit, steps=1)   # just below: accepted
+    assert np.abs(U).max() > 10.0  # the highest mode grows like |1 - 1.5*2|^60
+    explicit_smoothing(V, F, dt=0.99 * limit, steps=1)  # just below: accepted
 
 
 def test_explicit_and_implicit_agree_for_small_steps():
@@ -110,10 +110,12 @@ def test_implicit_shrinks_sphere_by_the_eigenvalue_factor(dt):
 def test_solver_matches_one_off_and_exposes_operators():
     V, F = _noisy_sphere()
     s = ImplicitSmoothingSolver(V, F, dt=1e-2)
-    np.testing.assert_allclose(s.step(V, steps=4), implicit_smoothing(V, F, dt=1e-2, steps=4),
-                               rtol=0, atol=1e-13)
-    np.testing.assert_allclose(s.step(s.step(V, steps=2), steps=2), s.step(V, steps=4),
-                               rtol=0, atol=1e-13)
+    np.testing.assert_allclose(
+        s.step(V, steps=4), implicit_smoothing(V, F, dt=1e-2, steps=4), rtol=0, atol=1e-13
+    )
+    np.testing.assert_allclose(
+        s.step(s.step(V, steps=2), steps=2), s.step(V, steps=4), rtol=0, atol=1e-13
+    )
     assert s.dt == 1e-2 and s.laplacian == "cotan"
     assert abs(s.W - ddg.cotan_laplacian(V, F)).max() == 0
     np.testing.assert_allclose(s.A.diagonal(), ddg.vertex_areas(V, F), rtol=1e-15)
@@ -126,12 +128,15 @@ def test_solver_matches_one_off_and_exposes_operators():
 def test_given_operators_match_built_ones():
     V, F = _noisy_sphere()
     s0 = ImplicitSmoothingSolver(V, F, dt=1e-2)
-    s1 = ImplicitSmoothingSolver(V, F, dt=1e-2, W=ddg.cotan_laplacian(V, F), A=ddg.mass_matrix(V, F))
+    s1 = ImplicitSmoothingSolver(
+        V, F, dt=1e-2, W=ddg.cotan_laplacian(V, F), A=ddg.mass_matrix(V, F)
+    )
     assert s1.laplacian == "given"
     np.testing.assert_allclose(s0.step(V), s1.step(V), rtol=0, atol=1e-14)
     with pytest.raises(ParameterError, match="diagonal"):
-        ImplicitSmoothingSolver(V, F, dt=1e-2, W=ddg.cotan_laplacian(V, F),
-                                A=ddg.mass_matrix(V, F, kind="consistent"))
+        ImplicitSmoothingSolver(
+            V, F, dt=1e-2, W=ddg.cotan_laplacian(V, F), A=ddg.mass_matrix(V, F, kind="consistent")
+        )
     with pytest.raises(ParameterError, match="both"):
         ImplicitSmoothingSolver(V, F, dt=1e-2, W=ddg.cotan_laplacian(V, F))
 
@@ -251,7 +256,7 @@ def test_constrained_fairing_leaves_a_plane_in_place():
     # is already biharmonic and nothing moves
     V, F = ddg.grid(13, 13, jitter=0.3, seed=4)
     Q, _ = np.linalg.qr(np.random.default_rng(2).normal(size=(3, 3)))
-    V = V @ Q.T                                       # a tilted plane
+    V = V @ Q.T  # a tilted plane
     c = V.mean(axis=0)
     region = np.linalg.norm(V - c, axis=1) < 0.3 * np.ptp(V, axis=0).max()
     U = constrained_fairing(V, F, region=region)

@@ -120,7 +120,7 @@ def test_nullspace_constant_on_closed_mesh(backend, rng):
     x = s.solve(b)
     b_proj = b - b.mean()
     assert np.abs(W @ x - b_proj).max() <= 1e-10 * np.abs(b).max()
-    assert abs(a @ x) <= 1e-12 * np.abs(x).max() * a.sum()      # zero mean integral
+    assert abs(a @ x) <= 1e-12 * np.abs(x).max() * a.sum()  # zero mean integral
     assert s.pinned.tolist() == [0] and np.all(s.components == 0)
 
 
@@ -218,7 +218,7 @@ def test_dirichlet_linear_precision_on_flat_grid(backend, flat_grid):
     s = DirichletSPDSolver(W, bnd, backend=backend)
     x = s.solve(np.zeros(len(V)), g[bnd])
     np.testing.assert_allclose(x, g, rtol=0, atol=1e-12)
-    X = s.solve(np.zeros((len(V), 2)), V[bnd, :2])     # both coordinates at once
+    X = s.solve(np.zeros((len(V), 2)), V[bnd, :2])  # both coordinates at once
     np.testing.assert_allclose(X, V[:, :2], rtol=0, atol=1e-12)
 
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import scipy.linalg as sla
 
 import ddgkit as ddg
 from ddgkit.errors import ParameterError
@@ -105,12 +104,12 @@ def test_solver_reuses_factorisation_and_matches_one_off():
     es = LaplacianEigensolver(V, F)
     solver_before = es.solver
     a = es.eigenpairs(6)
-    b = es.eigenpairs(12)            # a larger query: same factorisation
+    b = es.eigenpairs(12)  # a larger query: same factorisation
     assert es.solver is solver_before
     np.testing.assert_allclose(b.values[:6], a.values, rtol=1e-10, atol=1e-12)
     one = laplacian_eigenpairs(V, F, 6)
     np.testing.assert_allclose(one.values, a.values, rtol=1e-10, atol=1e-12)
-    c = es.eigenpairs(6)             # served from the cache
+    c = es.eigenpairs(6)  # served from the cache
     np.testing.assert_array_equal(c.values, b.values[:6])
 
 
@@ -148,17 +147,21 @@ def test_heat_kernel_filter_on_sphere():
 
 def test_low_pass_cutoff():
     V, F = ddg.icosphere(radius=1.0, subdivisions=2)
-    u = V[:, 0] + V[:, 0] * V[:, 1] * 3          # l = 1 plus l = 2 parts
+    u = V[:, 0] + V[:, 0] * V[:, 1] * 3  # l = 1 plus l = 2 parts
     low = low_pass_filter(V, F, u, k=9, cutoff=4.0)
     np.testing.assert_allclose(low, V[:, 0], atol=0.02)
-    np.testing.assert_allclose(low_pass_filter(V, F, u, k=9), low_pass_filter(V, F, u, k=9, cutoff=1e9))
+    np.testing.assert_allclose(
+        low_pass_filter(V, F, u, k=9), low_pass_filter(V, F, u, k=9, cutoff=1e9)
+    )
 
 
 def test_filter_commutes_with_columns():
     V, F = ddg.icosphere(radius=1.0, subdivisions=1)
     es = LaplacianEigensolver(V, F)
     U = es.filter(V, lambda lam: np.exp(-lam), k=10)
-    np.testing.assert_allclose(U[:, 1], es.filter(V[:, 1], lambda lam: np.exp(-lam), k=10), atol=1e-14)
+    np.testing.assert_allclose(
+        U[:, 1], es.filter(V[:, 1], lambda lam: np.exp(-lam), k=10), atol=1e-14
+    )
 
 
 # -- heat kernel signature -----------------------------------------------------------------
@@ -169,8 +172,8 @@ def test_hks_closed_forms():
     area = ddg.total_area(V, F)
     h = heat_kernel_signature(V, F, [0.05, 1.0, 100.0], k=40)
     assert h.shape == (len(V), 3) and np.all(h > 0)
-    np.testing.assert_allclose(h[:, 2], 1 / area, rtol=1e-10)      # only the constant mode left
-    assert np.all(h[:, 0] > h[:, 1])                               # decreasing in time
+    np.testing.assert_allclose(h[:, 2], 1 / area, rtol=1e-10)  # only the constant mode left
+    assert np.all(h[:, 0] > h[:, 1])  # decreasing in time
     # a sphere is homogeneous: nearly the same value everywhere
     assert np.std(h[:, 1]) / np.mean(h[:, 1]) < 0.01
 

@@ -56,9 +56,13 @@ def _ring_pairs(F: IndexArray, n: int, rings: int) -> tuple[IndexArray, IndexArr
     """(i, j) pairs, i != j, with j within ``rings`` edges of i (both directions)."""
     E = _edge_topology(F, n).E
     ones = np.ones(E.shape[0], dtype=np.float64)
-    Adj = sp.coo_array((np.concatenate([ones, ones]),
-                        (np.concatenate([E[:, 0], E[:, 1]]), np.concatenate([E[:, 1], E[:, 0]]))),
-                       shape=(n, n)).tocsr()
+    Adj = sp.coo_array(
+        (
+            np.concatenate([ones, ones]),
+            (np.concatenate([E[:, 0], E[:, 1]]), np.concatenate([E[:, 1], E[:, 0]])),
+        ),
+        shape=(n, n),
+    ).tocsr()
     R = Adj.copy()
     step = sp.csr_array(Adj + sp.eye_array(n, format="csr"))
     for _ in range(rings - 1):
@@ -219,10 +223,12 @@ def _interior_edge_quads(F: IndexArray, n: int) -> IndexArray:
     t = _edge_topology(F, n)
     if (t.edge_face_count > 2).any():
         e = int(np.flatnonzero(t.edge_face_count > 2)[0])
-        raise MeshError(f"l0_denoise needs a manifold mesh; edge {e} is in "
-                        f"{int(t.edge_face_count[e])} faces", edge=e)
+        raise MeshError(
+            f"l0_denoise needs a manifold mesh; edge {e} is in {int(t.edge_face_count[e])} faces",
+            edge=e,
+        )
     he_edge = t.FE.ravel()
-    he_opp = F.ravel()                      # corner k is opposite edge FE[f, k]
+    he_opp = F.ravel()  # corner k is opposite edge FE[f, k]
     order = np.argsort(he_edge, kind="stable")
     se, so = he_edge[order], he_opp[order]
     first = np.flatnonzero(np.r_[True, se[1:] != se[:-1]])
@@ -244,10 +250,14 @@ def _edge_operator(V: FloatArray, Q: IndexArray, n: int) -> sp.csr_array:
     l2 = np.einsum("ij,ij->i", p1 - p3, p1 - p3)
     S = S123 + S134
     denom = np.where(l2 * S > 0, l2 * S, 1.0)
-    c1 = (S123 * np.einsum("ij,ij->i", p4 - p3, p3 - p1)
-          + S134 * np.einsum("ij,ij->i", p1 - p3, p3 - p2)) / denom
-    c3 = (S123 * np.einsum("ij,ij->i", p3 - p1, p1 - p4)
-          + S134 * np.einsum("ij,ij->i", p2 - p1, p1 - p3)) / denom
+    c1 = (
+        S123 * np.einsum("ij,ij->i", p4 - p3, p3 - p1)
+        + S134 * np.einsum("ij,ij->i", p1 - p3, p3 - p2)
+    ) / denom
+    c3 = (
+        S123 * np.einsum("ij,ij->i", p3 - p1, p1 - p4)
+        + S134 * np.einsum("ij,ij->i", p2 - p1, p1 - p3)
+    ) / denom
     Ss = np.where(S > 0, S, 1.0)
     c2 = S134 / Ss
     c4 = S123 / Ss
@@ -381,8 +391,9 @@ def l0_denoise(
     if m <= 1.0:
         raise ParameterError(f"`mu` must be greater than 1, got {m}", parameter="mu")
     if bmax < b0:
-        raise ParameterError(f"`beta_max` ({bmax}) must be at least `beta0` ({b0})",
-                             parameter="beta_max")
+        raise ParameterError(
+            f"`beta_max` ({bmax}) must be at least `beta0` ({b0})", parameter="beta_max"
+        )
     Q = _interior_edge_quads(Ff, n)
     lbar = _mean_edge_length(Vv, Ff)
     gbar = _mean_dihedral(Vv, Ff, Q)

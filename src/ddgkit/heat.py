@@ -125,7 +125,9 @@ class HeatSolver:
         Vv, Ff = as_mesh(V, F)
         n = Vv.shape[0]
         if (W is None) != (A is None):
-            raise ParameterError("give both `W` and `A` or neither", parameter="W" if W is None else "A")
+            raise ParameterError(
+                "give both `W` and `A` or neither", parameter="W" if W is None else "A"
+            )
         if W is not None:
             Wm, a = _given_operators(W, A, n)
         else:
@@ -338,7 +340,7 @@ def spectral_heat(
     es = LaplacianEigensolver(Vv, Ff, laplacian=laplacian)
     ep = es.eigenpairs(k)
     beta = ep.vectors.T @ (es.A @ u)
-    decay = np.exp(-np.outer(tt, ep.values))            # (T, k)
+    decay = np.exp(-np.outer(tt, ep.values))  # (T, k)
     if u.ndim == 1:
         return (decay * beta[None, :]) @ ep.vectors.T
     return np.einsum("tk,kc,nk->tnc", decay, beta, ep.vectors)
@@ -384,8 +386,11 @@ def delta_function(V: ArrayLike, F: ArrayLike, vertices: ArrayLike) -> FloatArra
     area = vertex_areas(Vv, Ff)
     if (area[idx] <= 0).any():
         v = int(idx[area[idx] <= 0][0])
-        raise ParameterError(f"`vertices` holds vertex {v}, which no face uses (zero area)",
-                             parameter="vertices", vertex=v)
+        raise ParameterError(
+            f"`vertices` holds vertex {v}, which no face uses (zero area)",
+            parameter="vertices",
+            vertex=v,
+        )
     u = np.zeros(n)
     u[idx] = 1.0 / (idx.size * area[idx])
     return u
@@ -419,15 +424,18 @@ def indicator_function(n_vertices: int, vertices: ArrayLike) -> FloatArray:
     m = np.asarray(vertices)
     if m.dtype == np.bool_:
         if m.shape != (n,):
-            raise ParameterError(f"`vertices` mask must have shape ({n},), got {m.shape}",
-                                 parameter="vertices")
+            raise ParameterError(
+                f"`vertices` mask must have shape ({n},), got {m.shape}", parameter="vertices"
+            )
         return m.astype(np.float64)
     u = np.zeros(n)
     u[as_indices(vertices, n, name="vertices")] = 1.0
     return u
 
 
-def random_function(n_vertices: int, *, seed: int | None = 0, columns: int | None = None) -> FloatArray:
+def random_function(
+    n_vertices: int, *, seed: int | None = 0, columns: int | None = None
+) -> FloatArray:
     """Independent standard-normal values at the vertices, reproducible by seed (pointwise).
 
     Parameters

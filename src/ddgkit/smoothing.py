@@ -30,7 +30,7 @@ from typing import Literal
 import numpy as np
 import scipy.sparse as sp
 
-from ._typing import ArrayLike, BoolArray, FloatArray, IndexArray
+from ._typing import ArrayLike, FloatArray, IndexArray
 from ._validate import as_count, as_indices, as_mesh, as_option, as_positive, as_vertex_values
 from .errors import MeshError, ParameterError
 from .mesh.edges import _edge_topology
@@ -133,8 +133,15 @@ def _lambda_max(W: sp.csr_array, a: FloatArray) -> float:
     d = _diag(1.0 / np.sqrt(a))
     S = sp.csr_array(d @ W @ d)
     try:
-        lam = eigsh(S, k=1, which="LA", tol=1e-4, maxiter=max(200, n), return_eigenvectors=False,
-                    v0=np.ones(n) / np.sqrt(n) + np.linspace(0.0, 1e-3, n))
+        lam = eigsh(
+            S,
+            k=1,
+            which="LA",
+            tol=1e-4,
+            maxiter=max(200, n),
+            return_eigenvectors=False,
+            v0=np.ones(n) / np.sqrt(n) + np.linspace(0.0, 1e-3, n),
+        )
         return float(lam[0])
     except ArpackNoConvergence:  # pragma: no cover - fall back to the safe bound
         return g
@@ -147,7 +154,9 @@ def _gershgorin(W: sp.csr_array, a: FloatArray) -> float:
 # -- explicit --------------------------------------------------------------------------
 
 
-def explicit_time_step_limit(V: ArrayLike, F: ArrayLike, *, laplacian: LaplacianKind = "cotan") -> float:
+def explicit_time_step_limit(
+    V: ArrayLike, F: ArrayLike, *, laplacian: LaplacianKind = "cotan"
+) -> float:
     r"""Largest stable forward-Euler step ``2 / lambda_max(A^{-1} W)`` (length\ :sup:`2` for cotan).
 
     Forward Euler multiplies the component of ``u`` along the eigenvector
@@ -417,7 +426,9 @@ class ImplicitSmoothingSolver:
         Vv, Ff = as_mesh(V, F)
         n = Vv.shape[0]
         if (W is None) != (A is None):
-            raise ParameterError("give both `W` and `A` or neither", parameter="W" if W is None else "A")
+            raise ParameterError(
+                "give both `W` and `A` or neither", parameter="W" if W is None else "A"
+            )
         if W is not None:
             Wm, a = _given_operators(W, A, n)
             self._laplacian = "given"
@@ -441,8 +452,10 @@ class ImplicitSmoothingSolver:
     solver = property(lambda self: self._solver, doc="The SPDSolver of ``A + dt W``.")
 
     def __repr__(self) -> str:
-        return (f"ImplicitSmoothingSolver(n={self._V.shape[0]}, dt={self._dt:g}, "
-                f"laplacian={self._laplacian!r})")
+        return (
+            f"ImplicitSmoothingSolver(n={self._V.shape[0]}, dt={self._dt:g}, "
+            f"laplacian={self._laplacian!r})"
+        )
 
     def step(self, U: ArrayLike, steps: int = 1, *, preserve_volume: bool = False) -> FloatArray:
         """Field after ``steps`` backward-Euler steps.
@@ -484,8 +497,9 @@ class ImplicitSmoothingSolver:
         u = _as_field(U, n, "U")
         if preserve_volume:
             if u.shape != (n, 3):
-                raise ParameterError("`preserve_volume` needs positions of shape (n, 3)",
-                                     parameter="preserve_volume")
+                raise ParameterError(
+                    "`preserve_volume` needs positions of shape (n, 3)", parameter="preserve_volume"
+                )
             _require_closed(self._F, n, "preserve_volume")
             vol0 = _signed_volume(u, self._F)
         a = self._a if u.ndim == 1 else self._a[:, None]
@@ -818,7 +832,9 @@ class FairingSolver:
         Vv, Ff = as_mesh(V, F)
         W, a = _operators(Vv, Ff, laplacian)
         self._W, self._a, self._A = W, a, _diag(a)
-        self._solver = SPDSolver(sp.csr_array(_bilaplacian(W, a) + self._w * self._A), backend=backend)
+        self._solver = SPDSolver(
+            sp.csr_array(_bilaplacian(W, a) + self._w * self._A), backend=backend
+        )
         self._n = Vv.shape[0]
 
     W = property(lambda self: self._W, doc="Stiffness matrix used.")
@@ -995,11 +1011,14 @@ def constrained_fairing(
     if region is not None:
         r = np.asarray(region)
         if r.shape != (n,) or r.dtype != np.bool_:
-            raise ParameterError(f"`region` must be a boolean mask of shape ({n},)", parameter="region")
+            raise ParameterError(
+                f"`region` must be a boolean mask of shape ({n},)", parameter="region"
+            )
         idx = np.flatnonzero(~r)
         if idx.size == 0:
-            raise ParameterError("`region` covers every vertex; nothing is held fixed",
-                                 parameter="region")
+            raise ParameterError(
+                "`region` covers every vertex; nothing is held fixed", parameter="region"
+            )
     else:
         idx = as_indices(fixed, n, name="fixed")
     W, a = _operators(Vv, Ff, laplacian)

@@ -402,7 +402,9 @@ class SPDSolver:
             self._counts = np.bincount(labels, minlength=ncomp).astype(np.float64)
             self._wsum = np.bincount(labels, weights=w, minlength=ncomp)
         elif weights is not None:
-            raise ParameterError("`weights` only applies with nullspace='constant'", parameter="weights")
+            raise ParameterError(
+                "`weights` only applies with nullspace='constant'", parameter="weights"
+            )
         self._factor = _Factor(K, used, q)
         S.data.flags.writeable = False
         self._M = S
@@ -487,18 +489,30 @@ class SPDSolver:
         assert lab is not None and self._pinned is not None and self._weights is not None
         cols = b.reshape(self._n, -1)
         # project b onto range(M): remove its plain mean on each component
-        means = np.stack(
-            [np.bincount(lab, weights=cols[:, j], minlength=self._ncomp) for j in range(cols.shape[1])],
-            axis=1,
-        ) / self._counts[:, None]
+        means = (
+            np.stack(
+                [
+                    np.bincount(lab, weights=cols[:, j], minlength=self._ncomp)
+                    for j in range(cols.shape[1])
+                ],
+                axis=1,
+            )
+            / self._counts[:, None]
+        )
         rhs = cols - means[lab]
         rhs[self._pinned] = 0.0
         x = self._factor.solve(rhs)
         w = self._weights
-        wmeans = np.stack(
-            [np.bincount(lab, weights=w * x[:, j], minlength=self._ncomp) for j in range(x.shape[1])],
-            axis=1,
-        ) / self._wsum[:, None]
+        wmeans = (
+            np.stack(
+                [
+                    np.bincount(lab, weights=w * x[:, j], minlength=self._ncomp)
+                    for j in range(x.shape[1])
+                ],
+                axis=1,
+            )
+            / self._wsum[:, None]
+        )
         x = x - wmeans[lab]
         return x.reshape(b.shape)
 
@@ -577,7 +591,9 @@ class DirichletSPDSolver:
         mask[c] = True
         free = np.flatnonzero(~mask).astype(np.int64)
         if free.size == 0:
-            raise ParameterError("`fixed` pins every unknown; nothing is left to solve", parameter="fixed")
+            raise ParameterError(
+                "`fixed` pins every unknown; nothing is left to solve", parameter="fixed"
+            )
         Mff = S[free][:, free]
         self._Mfc = S[free][:, c]
         self._solver = SPDSolver(Mff, backend=backend, symmetry_rtol=np.inf)
@@ -613,7 +629,9 @@ class DirichletSPDSolver:
         return self._solver.backend
 
     def __repr__(self) -> str:
-        return f"DirichletSPDSolver(n={self._n}, fixed={self._fixed.size}, backend={self.backend!r})"
+        return (
+            f"DirichletSPDSolver(n={self._n}, fixed={self._fixed.size}, backend={self.backend!r})"
+        )
 
     def solve(self, b: ArrayLike, fixed_values: ArrayLike) -> FloatArray:
         """Solution with ``x[fixed] = fixed_values`` and free rows of ``M x = b``.
@@ -660,7 +678,9 @@ class DirichletSPDSolver:
                 parameter="fixed_values",
             ) from None
         if not np.isfinite(xc).all():
-            raise ParameterError("`fixed_values` holds a non-finite value", parameter="fixed_values")
+            raise ParameterError(
+                "`fixed_values` holds a non-finite value", parameter="fixed_values"
+            )
         rhs = bb[self._free] - self._Mfc @ xc
         x = np.empty_like(bb)
         x[self._free] = self._solver._solve(np.ascontiguousarray(rhs))

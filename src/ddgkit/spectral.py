@@ -31,9 +31,9 @@ from scipy.sparse.linalg import LinearOperator, eigsh
 from ._typing import ArrayLike, FloatArray
 from ._validate import as_count, as_mesh, as_option, as_positive, as_vertex_values
 from .errors import ParameterError
-from .smoothing import LaplacianKind, _diag, _uniform_operators
 from .operators.laplacian import cotan_laplacian
 from .operators.mass import mass_matrix
+from .smoothing import LaplacianKind, _diag, _uniform_operators
 from .solvers import Backend, SPDSolver
 
 __all__ = [
@@ -223,8 +223,9 @@ class LaplacianEigensolver:
         """
         k = as_count(k, "k", minimum=1)
         if k > self._n:
-            raise ParameterError(f"`k` = {k} is larger than the number of vertices n = {self._n}",
-                                 parameter="k")
+            raise ParameterError(
+                f"`k` = {k} is larger than the number of vertices n = {self._n}", parameter="k"
+            )
         c = self._cache
         if c is not None and c.values.size >= k:
             return Eigenpairs(c.values[:k].copy(), c.vectors[:, :k].copy())
@@ -243,8 +244,17 @@ class LaplacianEigensolver:
             # extra pairs with a roomy Krylov space makes that very unlikely.
             kk = min(self._n - 2, k + max(8, k // 5))
             ncv = min(self._n, max(2 * kk + 1, 24))
-            lam, phi = eigsh(self._W, k=kk, M=self._A, sigma=self._sigma, which="LM", OPinv=op,
-                             v0=v0, ncv=ncv, tol=1e-12)
+            lam, phi = eigsh(
+                self._W,
+                k=kk,
+                M=self._A,
+                sigma=self._sigma,
+                which="LM",
+                OPinv=op,
+                v0=v0,
+                ncv=ncv,
+                tol=1e-12,
+            )
             order = np.argsort(lam)
             lam, phi = lam[order], phi[:, order]
             # A-orthonormalise (Lanczos loses a little orthogonality in clusters)
@@ -296,7 +306,9 @@ class LaplacianEigensolver:
         ep = self.eigenpairs(k)
         return ep.vectors.T @ (self._A @ u)
 
-    def filter(self, U: ArrayLike, response: Callable[[FloatArray], ArrayLike], *, k: int) -> FloatArray:
+    def filter(
+        self, U: ArrayLike, response: Callable[[FloatArray], ArrayLike], *, k: int
+    ) -> FloatArray:
         r"""Filtered field :math:`\Phi\, h(\Lambda)\, \Phi^T A u` on the first ``k`` modes.
 
         Parameters
@@ -547,6 +559,7 @@ def low_pass_filter(
     np.float64(3.0)
     """
     if cutoff is None:
+
         def h(lam: FloatArray) -> FloatArray:
             return np.ones_like(lam)
     else:

@@ -47,22 +47,46 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "--series one row per time step.",
     )
     p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl)")
-    p.add_argument("--source", type=int, action="append", default=None, metavar="V",
-                   help="source vertex (repeat for several; default 0)")
-    p.add_argument("--time", type=float, default=None,
-                   help="final time (default: mean edge length squared x 10)")
+    p.add_argument(
+        "--source",
+        type=int,
+        action="append",
+        default=None,
+        metavar="V",
+        help="source vertex (repeat for several; default 0)",
+    )
+    p.add_argument(
+        "--time",
+        type=float,
+        default=None,
+        help="final time (default: mean edge length squared x 10)",
+    )
     p.add_argument("--steps", type=int, default=10, help="number of time steps (default 10)")
-    p.add_argument("--method", choices=("euler", "spectral"), default="euler",
-                   help="backward Euler (default) or the spectral solution")
+    p.add_argument(
+        "--method",
+        choices=("euler", "spectral"),
+        default="euler",
+        help="backward Euler (default) or the spectral solution",
+    )
     p.add_argument("-k", type=int, default=100, help="spectral: number of modes (default 100)")
-    p.add_argument("--initial", choices=("delta", "indicator", "random"), default="delta",
-                   help="initial function at the sources (random: seeded noise everywhere)")
+    p.add_argument(
+        "--initial",
+        choices=("delta", "indicator", "random"),
+        default="delta",
+        help="initial function at the sources (random: seeded noise everywhere)",
+    )
     p.add_argument("--seed", type=int, default=0, help="seed for --initial random")
     p.add_argument("--series", action="store_true", help="write every time step, not just the last")
-    p.add_argument("--triangulate", action="store_true",
-                   help="fan-triangulate polygon faces while reading")
-    p.add_argument("-o", "--output", default=None, metavar="OUT",
-                   help="write the temperatures here (.npy, .csv or .txt)")
+    p.add_argument(
+        "--triangulate", action="store_true", help="fan-triangulate polygon faces while reading"
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        default=None,
+        metavar="OUT",
+        help="write the temperatures here (.npy, .csv or .txt)",
+    )
     p.set_defaults(func=run)
     return p
 
@@ -71,8 +95,12 @@ def _write(path: str, u: np.ndarray) -> None:
     if Path(path).suffix.lower() == ".npy":
         np.save(path, u)
     else:
-        np.savetxt(path, np.atleast_2d(u) if u.ndim > 1 else u, fmt="%.17g",
-                   delimiter="," if path.lower().endswith(".csv") else " ")
+        np.savetxt(
+            path,
+            np.atleast_2d(u) if u.ndim > 1 else u,
+            fmt="%.17g",
+            delimiter="," if path.lower().endswith(".csv") else " ",
+        )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -94,12 +122,13 @@ def run(args: argparse.Namespace) -> int:
     >>> run(argparse.Namespace(mesh="spot.obj", source=[0]))  # doctest: +SKIP
     """
     from .. import heat
-    from ..io import read_mesh
     from ..geometry.areas import vertex_areas
+    from ..io import read_mesh
 
     if args.output is not None and Path(args.output).suffix.lower() not in _OUT:
-        raise ParameterError(f"`--output` must end in .npy, .csv or .txt, got {args.output!r}",
-                             parameter="output")
+        raise ParameterError(
+            f"`--output` must end in .npy, .csv or .txt, got {args.output!r}", parameter="output"
+        )
     V, F = read_mesh(args.mesh, triangulate=args.triangulate)
     n = V.shape[0]
     sources = [0] if not args.source else list(args.source)
@@ -128,10 +157,13 @@ def run(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - start
     a = vertex_areas(V, F)
     u = series[-1]
-    line = (f"{args.mesh}: {n} vertices, {F.shape[0]} faces; heat {args.method} to t = {t:.4g} "
-            f"in {args.steps} steps from {args.initial} {sources if args.initial != 'random' else ''}"
-            f"".rstrip() + f"; total heat {float(a @ u0):.6g} -> {float(a @ u):.6g}; "
-            f"range [{float(u.min()):.4g}, {float(u.max()):.4g}]; time {elapsed:.3f} s")
+    line = (
+        f"{args.mesh}: {n} vertices, {F.shape[0]} faces; heat {args.method} to t = {t:.4g} "
+        f"in {args.steps} steps from {args.initial} {sources if args.initial != 'random' else ''}"
+        f"".rstrip()
+        + f"; total heat {float(a @ u0):.6g} -> {float(a @ u):.6g}; "
+        f"range [{float(u.min()):.4g}, {float(u.max()):.4g}]; time {elapsed:.3f} s"
+    )
     if args.output is not None:
         _write(args.output, series if args.series else u)
         line += f"; wrote {args.output}"

@@ -46,27 +46,46 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "and mcf, half the stability limit for explicit, fairing weight 3 / l^4.",
     )
     p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl)")
-    p.add_argument("--method", choices=METHODS, default="implicit",
-                   help="implicit (default), explicit, mcf (mean-curvature flow), fairing, "
-                   "bilateral or l0")
+    p.add_argument(
+        "--method",
+        choices=METHODS,
+        default="implicit",
+        help="implicit (default), explicit, mcf (mean-curvature flow), fairing, bilateral or l0",
+    )
     p.add_argument("--dt", type=float, default=None, help="time step (implicit, explicit, mcf)")
     p.add_argument("--steps", type=int, default=5, help="number of steps (default 5)")
-    p.add_argument("--laplacian", choices=("cotan", "uniform"), default="cotan",
-                   help="operator for the flows and fairing (default cotan)")
-    p.add_argument("--preserve-volume", action="store_true",
-                   help="flows: rescale to the initial enclosed volume (closed meshes)")
-    p.add_argument("--conformalized", action="store_true",
-                   help="mcf: keep the stiffness matrix of the input (Kazhdan et al. 2012)")
+    p.add_argument(
+        "--laplacian",
+        choices=("cotan", "uniform"),
+        default="cotan",
+        help="operator for the flows and fairing (default cotan)",
+    )
+    p.add_argument(
+        "--preserve-volume",
+        action="store_true",
+        help="flows: rescale to the initial enclosed volume (closed meshes)",
+    )
+    p.add_argument(
+        "--conformalized",
+        action="store_true",
+        help="mcf: keep the stiffness matrix of the input (Kazhdan et al. 2012)",
+    )
     p.add_argument("--weight", type=float, default=None, help="fairing fidelity weight")
     p.add_argument("--iterations", type=int, default=3, help="bilateral passes (default 3)")
     p.add_argument("--sigma-c", type=float, default=None, help="bilateral spatial scale")
     p.add_argument("--sigma-s", type=float, default=None, help="bilateral height scale")
     p.add_argument("--rings", type=int, default=1, help="bilateral neighbourhood rings (default 1)")
     p.add_argument("--lam", type=float, default=None, help="L0 weight lambda")
-    p.add_argument("--triangulate", action="store_true",
-                   help="fan-triangulate polygon faces while reading")
-    p.add_argument("-o", "--output", default=None, metavar="OUT",
-                   help="write the smoothed mesh here (.obj, .off, .ply, .stl)")
+    p.add_argument(
+        "--triangulate", action="store_true", help="fan-triangulate polygon faces while reading"
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        default=None,
+        metavar="OUT",
+        help="write the smoothed mesh here (.obj, .off, .ply, .stl)",
+    )
     p.set_defaults(func=run)
     return p
 
@@ -108,28 +127,51 @@ def run(args: argparse.Namespace) -> int:
     if m in ("implicit", "mcf"):
         dt = args.dt if args.dt is not None else (0.5 if uniform else 0.1 * lbar * lbar)
         if m == "implicit":
-            U = smoothing.implicit_smoothing(V, F, dt=dt, steps=args.steps, laplacian=args.laplacian,
-                                             preserve_volume=args.preserve_volume)
+            U = smoothing.implicit_smoothing(
+                V,
+                F,
+                dt=dt,
+                steps=args.steps,
+                laplacian=args.laplacian,
+                preserve_volume=args.preserve_volume,
+            )
         else:
-            U = smoothing.mean_curvature_flow(V, F, dt=dt, steps=args.steps,
-                                              laplacian=args.laplacian,
-                                              conformalized=args.conformalized,
-                                              preserve_volume=args.preserve_volume)
+            U = smoothing.mean_curvature_flow(
+                V,
+                F,
+                dt=dt,
+                steps=args.steps,
+                laplacian=args.laplacian,
+                conformalized=args.conformalized,
+                preserve_volume=args.preserve_volume,
+            )
         detail = f"dt {dt:.4g}, {args.steps} steps, {args.laplacian}"
     elif m == "explicit":
         dt = args.dt
         if dt is None:
             dt = 0.5 * smoothing.explicit_time_step_limit(V, F, laplacian=args.laplacian)
-        U = smoothing.explicit_smoothing(V, F, dt=dt, steps=args.steps, laplacian=args.laplacian,
-                                         preserve_volume=args.preserve_volume)
+        U = smoothing.explicit_smoothing(
+            V,
+            F,
+            dt=dt,
+            steps=args.steps,
+            laplacian=args.laplacian,
+            preserve_volume=args.preserve_volume,
+        )
         detail = f"dt {dt:.4g}, {args.steps} steps, {args.laplacian}"
     elif m == "fairing":
         w = args.weight if args.weight is not None else (3.0 if uniform else 3.0 / lbar**4)
         U = smoothing.fairing(V, F, weight=w, laplacian=args.laplacian)
         detail = f"weight {w:.4g}, {args.laplacian}"
     elif m == "bilateral":
-        U = denoise.bilateral_denoise(V, F, iterations=args.iterations, sigma_c=args.sigma_c,
-                                      sigma_s=args.sigma_s, rings=args.rings)
+        U = denoise.bilateral_denoise(
+            V,
+            F,
+            iterations=args.iterations,
+            sigma_c=args.sigma_c,
+            sigma_s=args.sigma_s,
+            rings=args.rings,
+        )
         detail = f"{args.iterations} iterations, {args.rings} ring(s)"
     elif m == "l0":
         U, sched = denoise.l0_denoise(V, F, lam=args.lam, return_schedule=True)
@@ -138,8 +180,10 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"unknown method {m!r}", parameter="method")
     elapsed = time.perf_counter() - start
     moved = float(np.linalg.norm(U - V, axis=1).mean()) / lbar
-    line = (f"{args.mesh}: {V.shape[0]} vertices, {F.shape[0]} faces; smooth {m} ({detail}); "
-            f"mean displacement {moved:.4g} edge lengths; time {elapsed:.3f} s")
+    line = (
+        f"{args.mesh}: {V.shape[0]} vertices, {F.shape[0]} faces; smooth {m} ({detail}); "
+        f"mean displacement {moved:.4g} edge lengths; time {elapsed:.3f} s"
+    )
     if args.output is not None:
         write_mesh(args.output, U, F)
         line += f"; wrote {args.output}"

@@ -47,14 +47,28 @@ def register(sub: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl)")
     p.add_argument("-k", type=int, default=10, help="number of eigenpairs (default 10)")
-    p.add_argument("--mass", choices=("voronoi", "barycentric", "consistent"), default="voronoi",
-                   help="mass matrix (default voronoi)")
-    p.add_argument("--laplacian", choices=("cotan", "uniform"), default="cotan",
-                   help="stiffness matrix (default cotan)")
-    p.add_argument("--triangulate", action="store_true",
-                   help="fan-triangulate polygon faces while reading")
-    p.add_argument("-o", "--output", default=None, metavar="OUT",
-                   help="write here (.npz with vectors, or .npy/.csv/.txt values)")
+    p.add_argument(
+        "--mass",
+        choices=("voronoi", "barycentric", "consistent"),
+        default="voronoi",
+        help="mass matrix (default voronoi)",
+    )
+    p.add_argument(
+        "--laplacian",
+        choices=("cotan", "uniform"),
+        default="cotan",
+        help="stiffness matrix (default cotan)",
+    )
+    p.add_argument(
+        "--triangulate", action="store_true", help="fan-triangulate polygon faces while reading"
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        default=None,
+        metavar="OUT",
+        help="write here (.npz with vectors, or .npy/.csv/.txt values)",
+    )
     p.set_defaults(func=run)
     return p
 
@@ -82,15 +96,19 @@ def run(args: argparse.Namespace) -> int:
 
     ext = Path(args.output).suffix.lower() if args.output is not None else None
     if ext is not None and ext not in _OUT:
-        raise ParameterError(f"`--output` must end in .npz, .npy, .csv or .txt, got "
-                             f"{args.output!r}", parameter="output")
+        raise ParameterError(
+            f"`--output` must end in .npz, .npy, .csv or .txt, got {args.output!r}",
+            parameter="output",
+        )
     V, F = read_mesh(args.mesh, triangulate=args.triangulate)
     start = time.perf_counter()
     ep = LaplacianEigensolver(V, F, laplacian=args.laplacian, mass=args.mass).eigenpairs(args.k)
     elapsed = time.perf_counter() - start
     shown = ", ".join(f"{x:.6g}" for x in ep.values[:6]) + (", ..." if ep.values.size > 6 else "")
-    line = (f"{args.mesh}: {V.shape[0]} vertices, {F.shape[0]} faces; {ep.values.size} eigenvalues "
-            f"[{shown}] (largest {float(ep.values[-1]):.6g}); time {elapsed:.3f} s")
+    line = (
+        f"{args.mesh}: {V.shape[0]} vertices, {F.shape[0]} faces; {ep.values.size} eigenvalues "
+        f"[{shown}] (largest {float(ep.values[-1]):.6g}); time {elapsed:.3f} s"
+    )
     if args.output is not None:
         if ext == ".npz":
             np.savez(args.output, values=ep.values, vectors=ep.vectors)

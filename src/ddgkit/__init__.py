@@ -120,6 +120,27 @@ from .operators.fem import (  # noqa: F401
     fem_stiffness_matrix,
     gradient_operator,
 )
+from .operators.uniform import (  # noqa: F401
+    uniform_laplacian,
+)
+from .operators.dec import (  # noqa: F401
+    d0,
+    d1,
+    hodge0,
+    hodge0_intrinsic,
+    hodge1,
+    hodge1_intrinsic,
+    hodge2,
+    hodge2_intrinsic,
+)
+from .operators.intrinsic_delaunay import (  # noqa: F401
+    IntrinsicTriangulation,
+    LaplaceOperators,
+    intrinsic_delaunay,
+    intrinsic_delaunay_laplacian,
+    intrinsic_delaunay_laplacian_intrinsic,
+    intrinsic_delaunay_lengths,
+)
 from .curvature.gaussian import (  # noqa: F401
     GaussBonnet,
     angle_defect,
@@ -186,6 +207,29 @@ from .smoothing import (  # noqa: F401
     implicit_smoothing,
     mean_curvature_flow,
 )
+from .denoise import (  # noqa: F401
+    L0Schedule,
+    bilateral_denoise,
+    l0_denoise,
+)
+from .spectral import (  # noqa: F401
+    Eigenpairs,
+    LaplacianEigensolver,
+    heat_kernel_filter,
+    heat_kernel_signature,
+    laplacian_eigenpairs,
+    low_pass_filter,
+    spectral_filter,
+    spectral_reconstruction,
+)
+from .heat import (  # noqa: F401
+    HeatSolver,
+    delta_function,
+    heat_diffusion,
+    indicator_function,
+    random_function,
+    spectral_heat,
+)
 from .geodesics import (  # noqa: F401
     FastMarchingDistanceSolver,
     HeatMethodDistanceSolver,
@@ -199,6 +243,8 @@ from .render import (  # noqa: F401
     colormap_table,
     plot_curve,
     read_png,
+    render_fields,
+    render_fields_png,
     render_mesh,
     render_mesh_png,
     save_png,
@@ -221,6 +267,13 @@ from .shapes import (  # noqa: F401
     torus,
     trefoil,
     uv_sphere,
+)
+from .verify import (  # noqa: F401
+    ConvergenceStudy,
+    convergence_study,
+    plot_convergence,
+    verification_table,
+    verify,
 )
 
 __all__ = [
@@ -317,6 +370,24 @@ __all__ = [
     "gradient_operator",
     "divergence_operator",
     "fem_stiffness_matrix",
+    # operators.uniform
+    "uniform_laplacian",
+    # operators.dec
+    "d0",
+    "d1",
+    "hodge0",
+    "hodge1",
+    "hodge2",
+    "hodge0_intrinsic",
+    "hodge1_intrinsic",
+    "hodge2_intrinsic",
+    # operators.intrinsic_delaunay
+    "IntrinsicTriangulation",
+    "LaplaceOperators",
+    "intrinsic_delaunay",
+    "intrinsic_delaunay_lengths",
+    "intrinsic_delaunay_laplacian",
+    "intrinsic_delaunay_laplacian_intrinsic",
     # curvature.gaussian
     "angle_defect",
     "angle_defect_intrinsic",
@@ -377,6 +448,26 @@ __all__ = [
     "fairing",
     "constrained_fairing",
     "enclosed_volume",
+    # denoise
+    "bilateral_denoise",
+    "l0_denoise",
+    "L0Schedule",
+    # spectral
+    "Eigenpairs",
+    "LaplacianEigensolver",
+    "laplacian_eigenpairs",
+    "spectral_filter",
+    "low_pass_filter",
+    "heat_kernel_filter",
+    "spectral_reconstruction",
+    "heat_kernel_signature",
+    # heat
+    "HeatSolver",
+    "heat_diffusion",
+    "spectral_heat",
+    "delta_function",
+    "indicator_function",
+    "random_function",
     # geodesics
     "dijkstra_distance",
     "fast_marching_distance",
@@ -386,6 +477,8 @@ __all__ = [
     # render
     "render_mesh",
     "render_mesh_png",
+    "render_fields",
+    "render_fields_png",
     "plot_curve",
     "write_viewer",
     "viewer_html",
@@ -409,5 +502,11 @@ __all__ = [
     "ellipse",
     "helix",
     "trefoil",
+    # verify
+    "ConvergenceStudy",
+    "convergence_study",
+    "verify",
+    "verification_table",
+    "plot_convergence",
 ]
 # --- end generated re-exports ---

@@ -299,3 +299,18 @@ def test_face_seen_edge_on_covers_no_pixels():
     img = render_mesh(V, F, [5.0, 1.0], per="face", cmap="gray", limits=(0, 5),
                       background="black", **PLAIN)
     assert set(np.unique(img)) == {0, 51}  # face 1 only (white would be face 0)
+
+
+def test_half_transparent_background_composites_over_it():
+    # straight alpha: a covered pixel is opaque mesh colour, an empty one the background
+    img = render_mesh(SQUARE_V, SQUARE_F, color=(0, 0, 0), background=(1.0, 0.0, 0.0, 0.5),
+                      **PLAIN)
+    assert img.shape[-1] == 4
+    np.testing.assert_array_equal(img[0, 0], [255, 0, 0, 128])
+    np.testing.assert_array_equal(img[50, 50], [0, 0, 0, 255])
+    # an anti-aliased edge pixel is a mix of the two, with alpha between
+    tri = np.array([[-1.0, -1, 0], [1, -0.3, 0], [-0.2, 1, 0]])  # slanted edges
+    aa = render_mesh(tri, [[0, 1, 2]], color=(0, 0, 0), background=(1.0, 0.0, 0.0, 0.5),
+                     **{**PLAIN, "supersample": 4})
+    mixed = aa[(aa[..., 3] > 128) & (aa[..., 3] < 255)]
+    assert len(mixed) > 50 and np.all(mixed[:, 1:3] == 0) and np.all(mixed[:, 0] < 255)

@@ -574,12 +574,12 @@ def render_mesh(
         rgb = rgb.reshape(ph, ss, pw, ss, 3).mean(axis=(1, 3))
         cov = cov.reshape(ph, ss, pw, ss).mean(axis=(1, 3))
         tile = img[r * ph : (r + 1) * ph, c * pw : (c + 1) * pw]
-        # rgb holds colour * coverage (uncovered samples are 0): composite over bg
-        tile[..., :3] = rgb + (1.0 - cov[..., None]) * bg[:3] * (1.0 if C == 3 else 0.0)
-        tile[..., 3] = cov + (1.0 - cov) * bg[3]
-        if C == 4:  # un-premultiply for straight alpha
-            a = np.where(tile[..., 3] > 0, tile[..., 3], 1.0)
-            tile[..., :3] = np.where(cov[..., None] > 0, rgb / a[..., None], bg[:3])
+        # rgb is premultiplied (colour x coverage; empty samples are 0): "over" the background
+        alpha = cov + (1.0 - cov) * bg[3]
+        premult = rgb + ((1.0 - cov) * bg[3])[..., None] * bg[:3]
+        tile[..., 3] = alpha
+        safe = np.where(alpha > 0, alpha, 1.0)[..., None]  # PNG stores straight alpha
+        tile[..., :3] = np.where(alpha[..., None] > 0, premult / safe, bg[:3])
     if lay is not None:
         lum = float(bg[:3] @ [0.299, 0.587, 0.114]) if bg[3] > 0 else 1.0
         ink = np.array([0.0, 0.0, 0.0, 1.0]) if lum > 0.5 else np.array([1.0, 1.0, 1.0, 1.0])

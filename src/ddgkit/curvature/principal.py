@@ -122,16 +122,28 @@ def _face_shape_operators(
     nu = np.einsum("mkd,md->mk", dN, u)
     nv = np.einsum("mkd,md->mk", dN, v)
     # unknowns (a, b, c) of S = [[a, b], [b, c]]:  a eu + b ev = nu ;  b eu + c ev = nv
-    M = np.zeros((m, 6, 3))
-    M[:, 0:3, 0] = eu
-    M[:, 0:3, 1] = ev
-    M[:, 3:6, 1] = eu
-    M[:, 3:6, 2] = ev
-    rhs = np.concatenate([nu, nv], axis=1)
+    # over the three edges; least squares through the 3 x 3 normal equations
+    uu = np.einsum("mk,mk->m", eu, eu)
+    uv = np.einsum("mk,mk->m", eu, ev)
+    vv = np.einsum("mk,mk->m", ev, ev)
+    G = np.zeros((m, 3, 3))
+    G[:, 0, 0], G[:, 0, 1] = uu, uv
+    G[:, 1, 0], G[:, 1, 1], G[:, 1, 2] = uv, uu + vv, uv
+    G[:, 2, 1], G[:, 2, 2] = uv, vv
+    rhs = np.stack(
+        [
+            np.einsum("mk,mk->m", eu, nu),
+            np.einsum("mk,mk->m", ev, nu) + np.einsum("mk,mk->m", eu, nv),
+            np.einsum("mk,mk->m", ev, nv),
+        ],
+        axis=1,
+    )
+    # det(G) = (uu vv - uv^2)(uu + vv): zero exactly when the edges do not span
+    # the plane; with edges in units of the longest, well-shaped faces give O(1)
+    solvable = ok & ((uu * vv - uv * uv) * (uu + vv) > 1e-12)
     coef = np.zeros((m, 3))
-    if ok.any():
-        pinv = np.linalg.pinv(M[ok], rcond=1e-10)
-        coef[ok] = np.einsum("mij,mj->mi", pinv, rhs[ok])
+    if solvable.any():
+        coef[solvable] = np.linalg.solve(G[solvable], rhs[solvable][:, :, None])[:, :, 0]
     coef /= h[:, None]
     return u, v, coef
 

@@ -279,3 +279,15 @@ def test_shipped_spot_matches_the_shared_one(shared_meshes_dir):
     V, F = read_mesh(shared_meshes_dir / "spot.obj")
     V2, F2 = load_spot()
     assert np.array_equal(V, V2) and np.array_equal(F, F2)
+
+
+def test_bytes_paths_and_long_tokens_in_messages(tmp_path):
+    p = tmp_path / "long.obj"
+    p.write_text("v 0 0 " + "9" * 30 + "x" * 30 + "\n")
+    with pytest.raises(FileFormatError, match=r"long\.obj:1: coordinate '9{30}x{10}\.\.\.'"):
+        read_mesh(bytes(p))
+
+
+def test_triangulate_polygons_rejects_deeper_arrays():
+    with pytest.raises(MeshError, match=r"must be \(p, k\) or a list of index lists"):
+        triangulate_polygons(np.zeros((2, 3, 3), dtype=int))

@@ -372,3 +372,26 @@ def test_truncated_binary_files_fail_cleanly(tmp_path, fmt):
     for cut in (0, 5, len(head) // 2, len(head) - 3):
         with pytest.raises(FileFormatError, match=r"m\.ply:\d+: "):
             read_ply(put(tmp_path, full[:cut]))
+
+
+def test_merge_vertices_and_header_edge_cases(tmp_path):
+    data = triangle_file("ascii").replace(b"element vertex 3", b"element vertex 4").replace(
+        b"0 1 0\n3 0 1 2", b"0 1 0\n1 0 0\n3 0 3 2")
+    V, F = read_ply(put(tmp_path, data), merge_vertices=True)
+    check_triangle(V, F)
+    # spaces after end_header, and a file that ends right after it
+    head = header("ascii", "element vertex 0", *STD[1:4]).replace(b"end_header\n", b"end_header")
+    V, F = read_ply(put(tmp_path, head))
+    assert V.shape == (0, 3) and F.shape == (0, 3)
+    data = triangle_file("binary_little_endian").replace(b"end_header\n", b"end_header  \n")
+    check_triangle(*read_ply(put(tmp_path, data)))
+
+
+def test_strip_and_float_index_errors(tmp_path):
+    with pytest.raises(FileFormatError, match=r"m\.ply:21: triangle strip 1 refers to vertex 10"):
+        read_ply(put(tmp_path, strip_file("ascii", [[0, 5, 1], [1, 10, 2]])))
+    head, body = binary_std()
+    data = head.replace(b"uchar int", b"uchar float") + body[:-12] + struct.pack(
+        "<3f", 0, 1.5, 2)
+    with pytest.raises(FileFormatError, match=r"m\.ply: byte \d+: vertex index 1\.5 is not a wh"):
+        read_ply(put(tmp_path, data))

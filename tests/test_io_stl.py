@@ -185,3 +185,15 @@ def test_trailing_bytes_and_non_finite_binary(tmp_path):
     with pytest.raises(FileFormatError, match=r"m\.stl: byte 170: facet 1 has a non-finite") as e:
         read_stl(put(tmp_path, binary(tris)))
     assert e.value.face == 1 and e.value.offset == 84 + 50 + 12 + 24
+
+
+def test_binary_writer_refuses_coordinates_beyond_float32(tmp_path):
+    from ddgkit.errors import MeshError
+
+    V = [[0, 0, 0], [1e39, 0, 0], [0, 1, 0], [1e300, 0, 0]]  # row 3 is unused
+    with pytest.raises(MeshError, match=r"`V` row 1 .*outside the float32 range"):
+        write_stl(tmp_path / "big.stl", V, [[0, 1, 2]])
+    write_stl(tmp_path / "ok.stl", V, [[0, 2, 0]])
+    write_stl(tmp_path / "big.stl", V, [[0, 1, 2]], binary=False)
+    V2, _ = read_stl(tmp_path / "big.stl")
+    assert V2[1, 0] == 1e39

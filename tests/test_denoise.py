@@ -93,9 +93,7 @@ def test_bilateral_moves_along_normals():
     V, F = ddg.icosphere(radius=1.0, subdivisions=2)
     N0 = V + 0.01 * np.random.default_rng(1).normal(size=V.shape)
     U = bilateral_denoise(N0, F, iterations=1)
-    from ddgkit.denoise import _vertex_normals
-
-    n = _vertex_normals(N0, F)
+    n = ddg.vertex_normals(N0, F, weighting="area")
     d = U - N0
     tangential = d - np.einsum("ij,ij->i", d, n)[:, None] * n
     assert np.abs(tangential).max() < 1e-15 + 1e-12 * np.abs(d).max()

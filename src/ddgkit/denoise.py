@@ -23,6 +23,7 @@ import scipy.sparse as sp
 from ._typing import ArrayLike, FloatArray, IndexArray
 from ._validate import as_count, as_mesh, as_positive
 from .errors import MeshError, ParameterError
+from .geometry.normals import vertex_normals
 from .mesh.edges import _edge_topology
 from .solvers import Backend, SPDSolver
 
@@ -45,11 +46,7 @@ def _unit(X: FloatArray) -> FloatArray:
 
 def _vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:
     """Area-weighted unit vertex normals (zero for unreferenced vertices)."""
-    N = _face_normals_raw(V, F)
-    out = np.zeros_like(V)
-    for k in range(3):
-        np.add.at(out, F[:, k], N)
-    return _unit(out)
+    return vertex_normals(V, F, weighting="area")
 
 
 def _ring_pairs(F: IndexArray, n: int, rings: int) -> tuple[IndexArray, IndexArray]:

@@ -36,6 +36,7 @@ from .errors import MeshError, ParameterError
 from .mesh.edges import _edge_topology
 from .operators.laplacian import cotan_laplacian
 from .operators.mass import mass_matrix
+from .operators.uniform import uniform_laplacian
 from .solvers import Backend, DirichletSPDSolver, SPDSolver
 
 __all__ = [
@@ -60,15 +61,8 @@ _LAPLACIANS = ("cotan", "uniform")
 
 def _uniform_operators(F: IndexArray, n: int) -> tuple[sp.csr_array, FloatArray]:
     """Graph Laplacian ``D - Adj`` of the edge graph and the degrees ``D``."""
-    E = _edge_topology(F, n).E
-    i = np.concatenate([E[:, 0], E[:, 1], E[:, 0], E[:, 1]])
-    j = np.concatenate([E[:, 1], E[:, 0], E[:, 0], E[:, 1]])
-    ones = np.ones(E.shape[0])
-    v = np.concatenate([-ones, -ones, ones, ones])
-    W = sp.coo_array((v, (i, j)), shape=(n, n)).tocsr()
-    W.sum_duplicates()
-    deg = np.bincount(E.ravel(), minlength=n).astype(np.float64)
-    return W, deg
+    W = uniform_laplacian(F, n_vertices=n)
+    return W, W.diagonal().astype(np.float64)
 
 
 def _operators(V: FloatArray, F: IndexArray, laplacian: str) -> tuple[sp.csr_array, FloatArray]:

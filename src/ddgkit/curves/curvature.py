@@ -192,9 +192,10 @@ def curve_curvature(
         Points of the curve.
     closed : bool, default False
         Whether the last point joins the first.
-    kind : {"turning_angle_dual", "turning_angle", "length_variation", \
-"osculating_circle", "tangent"}
-        The discrete definition (see Notes).
+    kind : str
+        The discrete definition, one of ``"turning_angle_dual"``,
+        ``"turning_angle"``, ``"length_variation"``, ``"osculating_circle"``,
+        ``"tangent"`` (see Notes).
 
     Returns
     -------

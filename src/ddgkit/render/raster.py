@@ -240,7 +240,12 @@ def _render_view(
             g2 = np.hypot(cf[:, 1, 0], cf[:, 1, 1])
             g0 = np.hypot(cf[:, 0, 0] + cf[:, 1, 0], cf[:, 0, 1] + cf[:, 1, 1])
             dmin = np.minimum(np.minimum(l0 / g0, l1 / g1), l2 / g2)
-            col[dmin < half] = _WIRE_COLOR
+            # fade the lines of triangles only a few pixels across, so that a dense mesh
+            # reads as a light texture instead of a black blot (1 / |grad l_k| = altitude k)
+            altitude = 1.0 / np.maximum(np.maximum(g0, g1), g2) / style["supersample"]
+            strength = np.clip((altitude - 2.0) / 6.0, 0.15, 1.0)
+            on = dmin < 0.5 * style["supersample"]  # one output pixel wide
+            col[on] += (_WIRE_COLOR - col[on]) * strength[on, None]
         rgb[idx] = col
     return rgb.reshape(H, W, 3), cov.reshape(H, W).astype(np.float64)
 
@@ -562,7 +567,7 @@ def render_mesh(
     style: dict[str, Any] = dict(
         cmap=cmap, limits=(lo, hi), levels=levels, wireframe=bool(wireframe),
         shading=bool(shading), color=mesh_color, normals=_vertex_normals(V, F) if m else V * 0,
-        line_half_width=0.75 * ss,
+        line_half_width=0.75 * ss, supersample=ss,
         face_rgb=_lookup(cmap, (fs - lo) / (hi - lo)) if fs is not None else None,
     )
     C = 3 if bg[3] == 1.0 else 4

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -33,6 +34,8 @@ _TYPES = {
     "int": "i4", "int32": "i4", "uint": "u4", "uint32": "u4",
     "float": "f4", "float32": "f4", "double": "f8", "float64": "f8",
 }
+#: NumPy integer codes -> struct codes (for walking rows one at a time)
+_STRUCT = {"i1": "b", "u1": "B", "i2": "h", "u2": "H", "i4": "i", "u4": "I"}
 _FORMATS = {"ascii": None, "binary_little_endian": "<", "binary_big_endian": ">"}
 _INDEX_NAMES = ("vertex_indices", "vertex_index")
 
@@ -536,7 +539,7 @@ class _BinaryBody:
             cdt = self._dt(p.count_code)
             if pos + cdt.itemsize > len(data):
                 self._truncated(e, row, pos)
-            c = int(np.frombuffer(data, cdt, 1, pos)[0])
+            (c,) = struct.unpack_from(self.order + _STRUCT[p.count_code], data, pos)
             if c < 0:
                 fail(self.path, f"{e.name!r} row {row}: list {p.name!r} has negative length {c}",
                      offset=pos)

@@ -216,6 +216,7 @@ def test_mcf_differs_from_fixed_operator_smoothing():
     c = mean_curvature_flow(V, F, dt=0.05, steps=1)
     np.testing.assert_allclose(c, implicit_smoothing(V, F, dt=0.05, steps=1), rtol=0, atol=1e-12)
     assert np.abs(a - b).max() > 1e-4
+    np.testing.assert_array_equal(implicit_smoothing(V, F, dt=0.05, steps=3, rebuild=True), a)
 
 
 # -- fairing -----------------------------------------------------------------------------

@@ -245,3 +245,11 @@ def test_dirichlet_errors():
         s.solve(np.zeros(3), [1.0, 2.0])
     with pytest.raises(ParameterError, match="fixed_values"):
         s.solve(np.zeros(3), np.nan)
+
+
+def test_dirichlet_one_value_per_fixed_unknown_is_broadcast_over_columns():
+    # c == k == 2: a (c,) vector still means one value per fixed unknown
+    L = sp.csr_array(np.array([[1.0, -1, 0], [-1, 2, -1], [0, -1, 1]]))
+    s = DirichletSPDSolver(L, [0, 2])
+    X = s.solve(np.zeros((3, 2)), [0.0, 2.0])
+    np.testing.assert_allclose(X, [[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]], atol=1e-14)

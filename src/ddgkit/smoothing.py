@@ -527,13 +527,16 @@ def implicit_smoothing(
     steps: int = 1,
     laplacian: LaplacianKind = "cotan",
     preserve_volume: bool = False,
+    rebuild: bool = False,
 ) -> FloatArray:
     r"""Vertex positions after backward-Euler Laplacian smoothing (one-off).
 
     .. math:: (A + dt\, W)\, V^{k+1} = A\, V^k,
 
     with ``W`` and ``A`` of the input mesh, factorised once. See
-    :class:`ImplicitSmoothingSolver`, which this builds and discards.
+    :class:`ImplicitSmoothingSolver`, which this builds and discards. With
+    ``rebuild=True`` the operators are rebuilt from :math:`V^k` every step
+    instead, which is :func:`mean_curvature_flow`.
 
     Parameters
     ----------
@@ -549,6 +552,9 @@ def implicit_smoothing(
         Which operator.
     preserve_volume : bool
         Rescale to the initial enclosed volume after each step (closed mesh).
+    rebuild : bool
+        Rebuild ``W`` and ``A`` every step (mean-curvature flow; the matrix
+        is then factorised ``steps`` times).
 
     Returns
     -------
@@ -579,6 +585,10 @@ def implicit_smoothing(
     >>> U.shape
     (42, 3)
     """
+    if rebuild:
+        return mean_curvature_flow(
+            V, F, dt=dt, steps=steps, laplacian=laplacian, preserve_volume=preserve_volume
+        )
     steps = as_count(steps, "steps", minimum=1)
     solver = ImplicitSmoothingSolver(V, F, dt=dt, laplacian=laplacian)
     return solver.step(solver.V, steps=steps, preserve_volume=preserve_volume)

@@ -668,7 +668,7 @@ class DirichletSPDSolver:
             if bb.ndim == 1:
                 xc = np.broadcast_to(xc, (c,))
             else:
-                if xc.ndim == 1 and xc.shape[0] == c and c != bb.shape[1]:
+                if xc.ndim == 1 and xc.shape[0] == c:
                     xc = xc[:, None]
                 xc = np.broadcast_to(xc, (c, bb.shape[1]))
         except ValueError:

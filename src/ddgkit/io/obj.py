@@ -82,6 +82,11 @@ def read_obj(
     accepted. Every other statement (``vt``, ``vn``, ``vp``, ``g``, ``o``,
     ``s``, ``usemtl``, ``mtllib``, ``l``, ``p``, ...) is ignored.
 
+    References
+    ----------
+    .. [1] Wavefront Technologies. Object files (.obj), Appendix B1 of the
+           Advanced Visualizer manual, version 3.0, 1991.
+
     Examples
     --------
     >>> import pathlib, tempfile

@@ -90,6 +90,11 @@ def read_off(
     mark, CRLF or CR line ends and tabs are accepted. The edge count is
     optional and ignored.
 
+    References
+    ----------
+    .. [1] The Geometry Center. OFF Files, in the Geomview Manual, version
+           1.9, University of Minnesota, 1998.
+
     Examples
     --------
     >>> import pathlib, tempfile

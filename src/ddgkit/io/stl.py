@@ -83,7 +83,13 @@ def read_stl(path: PathLike, *, merge_vertices: bool = False) -> tuple[FloatArra
     ``solid`` (several exporters write that). Otherwise a file whose first
     word is ``solid`` and that holds no NUL byte near the start is ASCII;
     anything else is treated as a (damaged) binary file. Several ``solid``
-    blocks in one ASCII file are read one after another.
+    blocks in one ASCII file are read one after another. Keywords are
+    matched case-insensitively and the text after ``facet`` is not checked.
+
+    References
+    ----------
+    .. [1] 3D Systems. StereoLithography Interface Specification. 3D Systems
+           Inc., Valencia, CA, 1988.
 
     Examples
     --------

@@ -158,12 +158,13 @@ def speed(k=7):
     t = time.perf_counter()
     s = FastMarchingDistanceSolver(V, F)
     print(f"fmm preprocessing: {time.perf_counter() - t:.3f} s  (m={len(F)})")
-    q = []
+    q, c = [], []
     for i in range(5):
-        t = time.perf_counter()
+        t, tc = time.perf_counter(), time.process_time()
         s.distance(i * 1000)
         q.append(time.perf_counter() - t)
-    print(f"fmm steady-state query: median {np.median(q):.3f} s")
+        c.append(time.process_time() - tc)
+    print(f"fmm steady-state query: median {np.median(q):.3f} s wall, {np.median(c):.3f} s CPU")
     t = time.perf_counter()
     ddg_fmm = ddg.geodesics.fast_marching_distance(V, F, 0)
     print(f"fast_marching_distance one-off: {time.perf_counter() - t:.3f} s")
@@ -171,22 +172,24 @@ def speed(k=7):
     t = time.perf_counter()
     h = HeatMethodDistanceSolver(V, F)
     print(f"heat solver build: {time.perf_counter() - t:.3f} s")
-    q = []
+    q, c = [], []
     for i in range(3):
-        t = time.perf_counter()
+        t, tc = time.perf_counter(), time.process_time()
         h.distance(i * 1000)
         q.append(time.perf_counter() - t)
-    print(f"heat query: median {np.median(q):.3f} s")
+        c.append(time.process_time() - tc)
+    print(f"heat query: median {np.median(q):.3f} s wall, {np.median(c):.3f} s CPU")
     if pp3d is not None:
         t = time.perf_counter()
         p = pp3d.MeshHeatMethodDistanceSolver(V, F)
         print(f"pp3d heat build: {time.perf_counter() - t:.3f} s")
-        q = []
+        q, c = [], []
         for i in range(3):
-            t = time.perf_counter()
+            t, tc = time.perf_counter(), time.process_time()
             p.compute_distance(i * 1000)
             q.append(time.perf_counter() - t)
-        print(f"pp3d heat query: median {np.median(q):.3f} s")
+            c.append(time.process_time() - tc)
+        print(f"pp3d heat query: median {np.median(q):.3f} s wall, {np.median(c):.3f} s CPU")
 
 
 def main(argv=None):
@@ -195,9 +198,13 @@ def main(argv=None):
     ap.add_argument("--no-real", action="store_true", help="skip spot and bunny")
     ap.add_argument("--speed", action="store_true", help="also time fmm and the heat method")
     ap.add_argument("--no-sphere", action="store_true", help="skip the icosphere table")
+    ap.add_argument("--speed-only", action="store_true", help="only the timings")
     args = ap.parse_args(argv)
     print(f"# geodesic accuracy; python {sys.version.split()[0]}, numpy {np.__version__}, "
           f"{platform.machine()}, ddgkit {ddg.__version__}")
+    if args.speed_only:
+        speed()
+        return
     if not args.no_sphere:
         sphere_table((1, 2, 3, 4) if args.quick else (1, 2, 3, 4, 5, 6))
     if not args.no_real:

@@ -84,19 +84,29 @@ def fast_marching_distance(V: ArrayLike, F: ArrayLike, sources: ArrayLike) -> Fl
     corner then uses the two virtual acute triangles ``(w, a, c)`` and
     ``(w, c, b)``. The search is done once per call, before marching.
 
-    Accuracy: first order in the mean edge length on smooth surfaces
-    (about 1 % mean relative error on a 4-times subdivided unit icosphere,
-    falling by roughly 2x per subdivision; see
-    ``benchmarks/geodesic_accuracy.py``). It is exact for a planar source
-    front on flat meshes and exact along straight edge chains near a point
-    source, and it is not symmetric in general
-    (``d(a, b) != d(b, a)`` to first order). Lengths come from the mollified
-    metric (``degenerate="mollify"``, see :mod:`ddgkit.geometry.metric`), so
-    zero-area faces do not produce NaN.
+    Accuracy: first order in the mean edge length on smooth surfaces. On
+    unit icospheres the mean relative error against the great-circle
+    distance is 6.5e-3, 3.0e-3, 1.5e-3 and 7.2e-4 at 3, 4, 5 and 6
+    subdivisions (Dijkstra: 8.5 % at every level); on spot and the Stanford
+    bunny it is 3.5e-3 and 2.4e-3 against the exact polyhedral distance
+    (``benchmarks/geodesic_accuracy.py``). A point source on a flat mesh is
+    reproduced exactly on regular grids and to ~1e-6 on jittered ones. The
+    result is not exactly symmetric (``d(a, b) != d(b, a)`` to first order).
 
-    Speed: about 0.1-0.3 s per call on a mesh of 270k faces after
-    compilation (numba); the first call in a fresh environment also compiles
-    the kernels (cached on disk afterwards).
+    Several sources march as one front (the distance to the set). It equals
+    the minimum of the single-source fields wherever those differ by more
+    than a few edge lengths; near the equidistant set a triangle update can
+    combine values from two fronts, an O(h) deviation (never above the
+    minimum of the single fields).
+
+    Lengths come from the mollified metric (``degenerate="mollify"``, see
+    :mod:`ddgkit.geometry.metric`), so zero-area faces do not produce NaN.
+
+    Speed (numba, one core, idle machine): on an icosphere of 327,680 faces
+    the march takes about 0.2 s and the preprocessing about 0.25 s, so
+    :class:`FastMarchingDistanceSolver` answers repeated queries in ~0.2 s.
+    The first call in a fresh environment compiles the kernels (about
+    7.5 s, then cached on disk; loading the cache costs ~0.3 s per process).
 
     Thesis: SCOPE A8.
 

@@ -198,10 +198,15 @@ class HeatMethodDistanceSolver:
     right-hand side; the divergence of Crane et al. is already integrated
     over the dual cell, so no mass matrix multiplies it (SCOPE errata).
 
-    Accuracy: first order in ``h`` at best, and smoothed over a width of
-    about ``sqrt(t)``; the error is largest at the sources and at cut loci.
-    Slightly negative values can occur next to a source on coarse meshes.
-    See ``benchmarks/geodesic_accuracy.py`` for measured figures.
+    Accuracy: the error is largest next to the sources (the first ring is
+    ~19 % off in relative terms at every resolution) and is smoothed over a
+    width of about ``sqrt(t)``. With the default ``t`` the mean relative
+    error on unit icospheres is 3.8e-2, 2.0e-2, 1.1e-2, 7.0e-3 and 4.9e-3 at
+    2 to 6 subdivisions, i.e. about first order on coarse meshes, slowing
+    down on fine ones. Against the exact polyhedral distance it is 1.8e-2 on
+    spot and 7.7e-3 on the Stanford bunny, the same as potpourri3d's robust
+    solver to within 1 % (``benchmarks/geodesic_accuracy.py``). Slightly
+    negative values can occur next to a source on coarse meshes.
 
     Cost: ``A + tW`` and ``W`` are factorised once in the constructor; each
     :meth:`distance` call is two back-substitutions plus two sparse
@@ -284,7 +289,9 @@ class HeatMethodDistanceSolver:
         if self._boundary != "neumann" and self._bmask.any():
             fixed = np.union1d(np.flatnonzero(self._bmask), self._unused)
             self._heat_d = self._heat_solver(fixed)
-        self._poisson = SPDSolver(self._W, nullspace="constant")
+        # W has the sparsity pattern of A + tW: reuse SuperLU's ordering (CHOLMOD orders itself)
+        order = self._heat.ordering if isinstance(self._heat, SPDSolver) else None
+        self._poisson = SPDSolver(self._W, nullspace="constant", ordering=order)
 
     def _heat_solver(self, fixed: IndexArray) -> SPDSolver | DirichletSPDSolver:
         M = sp.csr_array(self._A + self._t * self._W)

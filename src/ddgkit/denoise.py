@@ -84,7 +84,7 @@ def bilateral_denoise(
     iterations: int = 3,
     sigma_c: float | None = None,
     sigma_s: float | None = None,
-    rings: int = 2,
+    rings: int = 1,
 ) -> FloatArray:
     r"""Vertex positions after bilateral mesh denoising (Fleishman, Drori and Cohen-Or 2003).
 
@@ -141,6 +141,13 @@ def bilateral_denoise(
     Normals are area-weighted vertex normals of the current mesh. Vertices
     only move along their normals, so the filter does not drift
     tangentially, but it shrinks slightly, like every local smoothing.
+
+    Choosing ``sigma_s``: the paper's adaptive default blurs creases when
+    the noise is strong. On fandisk with normal noise of 0.2 mean edge
+    lengths (``benchmarks/denoise_fandisk.py``) the adaptive default with 3
+    passes gave a mean face-normal error of 7.3 degrees (18.8 on faces at
+    sharp edges); ``sigma_s = 0.1 l`` with 5 passes and one ring gave 4.3
+    (11.8). More passes or a second ring made it worse.
 
     References
     ----------

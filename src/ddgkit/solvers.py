@@ -324,8 +324,16 @@ class SPDSolver:
     -----
     Symbolic reuse: SuperLU has no separate symbolic phase; what can be
     reused between two matrices of one pattern (the heat method's ``A + tW``
-    and ``W``) is the column ordering, passed as ``ordering=``.
-    CHOLMOD (through ``cholespy``) always analyses anew.
+    and ``W``) is the column ordering, passed as ``ordering=``. Measured on
+    icospheres (shared 2-core machine, so +-30 %): no gain at 2,562 and
+    10,242 unknowns; at 40,962 factorising ``W`` took 3.6 s instead of 5.8 s
+    (another run: 2.2 s instead of 3.2 s). CHOLMOD (through ``cholespy``)
+    always analyses anew and factorised both matrices in 0.5 s each.
+
+    Cost of the safety check: reading SuperLU's pivots (``U.diagonal()``)
+    adds about 10 % to a factorisation; with CHOLMOD one probe solve is
+    added. Both are a small price for never returning a wrong answer from a
+    singular or indefinite matrix.
 
     Examples
     --------

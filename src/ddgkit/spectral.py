@@ -29,7 +29,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import LinearOperator, eigsh
 
 from ._typing import ArrayLike, FloatArray
-from ._validate import as_count, as_mesh, as_option, as_positive, as_vertex_values
+from ._validate import as_count, as_mesh, as_option, as_vertex_values
 from .errors import ParameterError
 from .operators.laplacian import cotan_laplacian
 from .operators.mass import mass_matrix
@@ -180,7 +180,17 @@ class LaplacianEigensolver:
         if sigma is None:
             sigma = -1e-8 * float(np.mean(W.diagonal() / a)) if W.nnz else -1e-8
         else:
-            sigma = -as_positive(-float(sigma) if np.isfinite(sigma) else np.nan, "sigma")
+            try:
+                sg = float(sigma)
+            except (TypeError, ValueError):
+                sg = np.nan
+            if not (np.isfinite(sg) and sg < 0):
+                raise ParameterError(
+                    f"`sigma` must be a negative number (W - sigma A must be positive "
+                    f"definite), got {sigma!r}",
+                    parameter="sigma",
+                )
+            sigma = sg
         self._W, self._A, self._sigma, self._n = W, A, float(sigma), n
         self._method = method
         self._solver = SPDSolver(sp.csr_array(W - sigma * A), backend=backend)

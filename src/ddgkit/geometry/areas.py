@@ -8,7 +8,7 @@ import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
-from .metric import Degenerate, Metric, _metric, _metric_intrinsic, _twice_area_unit
+from .metric import _NEXT, _PREV, Degenerate, Metric, _metric, _metric_intrinsic, _twice_area_unit
 
 __all__ = [
     "face_areas",
@@ -32,22 +32,24 @@ def _face_areas(m: Metric) -> FloatArray:
 def _corner_areas(m: Metric, kind: str) -> FloatArray:
     """(m, 3) share of each face's area given to each of its corners (unit frame)."""
     l = m.lengths
-    A = 0.5 * _twice_area_unit(l)
-    A[~m.keep] = 0.0
+    twice = _twice_area_unit(l)  # 2 A
+    if not m.keep.all():
+        twice[~m.keep] = 0.0
+    A = 0.5 * twice
     if kind == "barycentric":
         return np.repeat(A[:, None] / 3.0, 3, axis=1)
     # mixed Voronoi areas (Meyer, Desbrun, Schroeder, Barr 2003)
     l2 = l * l
-    dots = 0.5 * (np.roll(l2, -1, axis=1) + np.roll(l2, -2, axis=1) - l2)  # |a||b|cos at corner k
-    twice = 2 * A
-    safe = np.where(twice > 0, twice, 1.0)
-    cot = dots / safe[:, None]
+    dots = l2[:, _NEXT] + l2[:, _PREV] - l2  # 2 |a||b| cos(angle at k), so cot_k = dots / (2 twice)
     # Voronoi part at corner k: (l_{k+1}^2 cot_{k+1} + l_{k+2}^2 cot_{k+2}) / 8
-    lc = l2 * cot
-    vor = (np.roll(lc, -1, axis=1) + np.roll(lc, -2, axis=1)) / 8.0
+    lc = l2 * dots
+    safe = np.where(twice > 0, twice, 1.0)
+    out = (lc[:, _NEXT] + lc[:, _PREV]) / (16.0 * safe)[:, None]
     obtuse = dots < 0  # obtuse corner
-    any_obtuse = obtuse.any(axis=1)
-    out = np.where(any_obtuse[:, None], np.where(obtuse, A[:, None] / 2, A[:, None] / 4), vor)
+    bad = obtuse.any(axis=1)
+    if bad.any():
+        q = 0.25 * A[bad]
+        out[bad] = q[:, None] * (1.0 + obtuse[bad])  # A/2 at the obtuse corner, A/4 elsewhere
     out[twice <= 0] = 0.0
     return out
 

@@ -83,20 +83,12 @@ _NEXT = np.array([1, 2, 0])
 _PREV = np.array([2, 0, 1])
 
 
-def _unit_norms(head: IndexArray, tail: IndexArray, V: FloatArray) -> tuple[FloatArray, float]:
-    """``|V[head] - V[tail]|`` (any index shape) in a frame scaled by a power of two."""
-    # one coordinate at a time: gathers from a contiguous (n,) column are
-    # several times faster than V[F] on the (n, 3) rows
-    D = []
-    for x in np.ascontiguousarray(V.T):
-        d = np.take(x, head)
-        d -= np.take(x, tail)
-        D.append(d)
-    s = _pow2_scale(max(max(float(d.max()), -float(d.min())) for d in D))
+def _unit_scale_norms(D: FloatArray) -> tuple[FloatArray, float]:
+    """Norms over axis 0 of the coordinate-major differences ``D`` (3, ...), in a 2^k frame."""
+    s = _pow2_scale(max(float(D.max()), -float(D.min())))
     if s != 1.0:
-        for d in D:
-            d /= s  # exact: s is a power of two
-    sq = D[0] * D[0]
+        D /= s  # exact: s is a power of two
+    sq = D[0] * D[0]  # fixed summation order, shared by every caller
     sq += D[1] * D[1]
     sq += D[2] * D[2]
     return np.sqrt(sq, out=sq), s
@@ -106,8 +98,14 @@ def _unit_lengths(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float]:
     """(m, 3) side lengths in a frame scaled by an exact power of two."""
     if F.shape[0] == 0:
         return np.zeros((0, 3)), 1.0
-    # side opposite corner k: p[k+2] - p[k+1]
-    return _unit_norms(F[:, _PREV], F[:, _NEXT], V)
+    # gather coordinate-major, (3, m, 3): np.take on a contiguous (3, n) array is
+    # several times faster than V[F]; then side opposite corner k = p[k+2] - p[k+1]
+    X = np.take(np.ascontiguousarray(V.T), F, axis=1)
+    D = np.zeros_like(X)
+    np.subtract(X[:, :, 2], X[:, :, 1], out=D[:, :, 0])
+    np.subtract(X[:, :, 0], X[:, :, 2], out=D[:, :, 1])
+    np.subtract(X[:, :, 1], X[:, :, 0], out=D[:, :, 2])
+    return _unit_scale_norms(D)
 
 
 def _sorted_desc(l: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -270,7 +268,8 @@ def edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
     if t.E.shape[0] == 0:
         return np.zeros(0)
     # same kernel as face_edge_lengths, so the two agree bitwise
-    l, s = _unit_norms(t.E[:, 1], t.E[:, 0], Vv)
+    VT = np.ascontiguousarray(Vv.T)
+    l, s = _unit_scale_norms(np.take(VT, t.E[:, 1], axis=1) - np.take(VT, t.E[:, 0], axis=1))
     return l * s
 
 

@@ -43,7 +43,15 @@ import scipy.sparse as sp
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_mesh, as_option
 from ..errors import DegenerateError
-from ..geometry.metric import DEGENERATE_CHOICES, Degenerate, _degenerate_mask, _pow2_scale
+from ..geometry.metric import (
+    _NEXT,
+    _PREV,
+    DEGENERATE_CHOICES,
+    Degenerate,
+    _degenerate_mask,
+    _pow2_scale,
+)
+from .laplacian import _assemble_symmetric
 
 __all__ = ["gradient_operator", "divergence_operator", "fem_stiffness_matrix"]
 
@@ -308,10 +316,9 @@ def fem_stiffness_matrix(
     """
     Vv, Ff = as_mesh(V, F)
     G, area, _ = _hat_gradients(Vv, Ff, degenerate)  # dimensionless product: no scale
-    K = np.einsum("mid,mjd->mij", G, G) * area[:, None, None]  # (m, 3, 3)
-    rows = np.repeat(Ff, 3, axis=1).ravel()
-    cols = np.tile(Ff, (1, 3)).ravel()
+    # side opposite corner k couples corners k+1 and k+2: A g_{k+1} . g_{k+2}
+    off = np.einsum("mkd,mkd->mk", G[:, _NEXT], G[:, _PREV]) * area[:, None]
+    dia = np.einsum("mkd,mkd->mk", G, G) * area[:, None]
     n = Vv.shape[0]
-    W = sp.coo_array((K.ravel(), (rows, cols)), shape=(n, n)).tocsr()
-    W.sum_duplicates()
-    return W
+    diag = np.bincount(Ff.ravel(), weights=dia.ravel(), minlength=n).astype(np.float64)
+    return _assemble_symmetric(Ff[:, _NEXT].ravel(), Ff[:, _PREV].ravel(), off.ravel(), diag, n)

@@ -17,38 +17,45 @@ def _index_dtype(n: int, nnz: int) -> type:
     return np.int32 if max(n, nnz) < 2**31 - 1 else np.int64
 
 
+def _assemble_symmetric(
+    i: IndexArray, j: IndexArray, off: FloatArray, diag: FloatArray, n: int
+) -> sp.csr_array:
+    """Symmetric (n, n) CSR: ``off[k]`` added at ``(i_k, j_k)`` and ``(j_k, i_k)``, plus ``diag``.
+
+    Only the strict upper triangle goes through COO -> CSR (SciPy's
+    linear-time conversion sums the two contributions of an interior edge
+    and sorts the columns); the lower triangle is its transpose. This moves
+    a quarter of the entries of the usual 4-per-pair COO assembly (about 1.5x
+    faster on 300k faces). A pair with ``i == j`` adds ``2 off`` to the
+    diagonal. int32 indices where they fit.
+    """
+    it = _index_dtype(n, i.size + n)
+    lo = np.minimum(i, j)
+    hi = np.maximum(i, j)
+    loop = lo == hi
+    if loop.any():
+        diag = diag + 2 * np.bincount(lo[loop], weights=off[loop], minlength=n)
+        keep = ~loop
+        lo, hi, off = lo[keep], hi[keep], off[keep]
+    U = sp.coo_array((off, (lo.astype(it), hi.astype(it))), shape=(n, n)).tocsr()
+    D = sp.diags_array(diag, offsets=0, shape=(n, n), format="csr", dtype=np.float64)
+    W = U + U.T + D
+    W.sum_duplicates()
+    return sp.csr_array(W)
+
+
 def _assemble_edge_weights(
     i: IndexArray, j: IndexArray, w: FloatArray, n: int
 ) -> sp.csr_array:
-    """Symmetric ``sum_k w_k (e_i - e_j)(e_i - e_j)^T`` over the pairs ``(i_k, j_k)``.
-
-    Only the strict upper triangle goes through COO -> CSR (which sums the
-    two contributions of an interior edge and sorts the columns); the lower
-    triangle is its transpose and the diagonal is the row sums by
-    ``bincount``. This moves a quarter of the entries the naive 4-per-pair
-    assembly moves (about 1.5x faster on 300k faces). Pairs with ``i == j``
-    (faces with a repeated vertex) cancel and are skipped.
-    """
-    it = _index_dtype(n, i.size + n)
+    """Weighted graph Laplacian ``sum_k w_k (e_i - e_j)(e_i - e_j)^T`` (rows sum to 0)."""
     diag = np.bincount(i, weights=w, minlength=n) + np.bincount(j, weights=w, minlength=n)
-    lo = np.minimum(i, j).astype(it, copy=False)
-    hi = np.maximum(i, j).astype(it, copy=False)
-    off = lo != hi
-    if not off.all():
-        lo, hi, w = lo[off], hi[off], w[off]
-        diag = np.bincount(lo, weights=w, minlength=n) + np.bincount(hi, weights=w, minlength=n)
-    U = sp.coo_array((-w, (lo, hi)), shape=(n, n)).tocsr()
-    W = U + U.T + sp.diags_array(diag, offsets=0, shape=(n, n), format="csr", dtype=np.float64)
-    W.sum_duplicates()
-    return sp.csr_array(W)
+    return _assemble_symmetric(i, j, -w, diag, n)
 
 
 def _assemble_cotan(cot: FloatArray, F: IndexArray, n: int) -> sp.csr_array:
     # The cotangent at corner k weights the edge opposite it, which joins
     # corners k+1 and k+2; interior edges get one term from each side.
-    i = F[:, _NEXT].ravel()
-    j = F[:, _PREV].ravel()
-    return _assemble_edge_weights(i, j, 0.5 * cot.ravel(), n)
+    return _assemble_edge_weights(F[:, _NEXT].ravel(), F[:, _PREV].ravel(), 0.5 * cot.ravel(), n)
 
 
 def cotan_laplacian(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> sp.csr_array:

@@ -10,7 +10,8 @@ import scipy.sparse as sp
 from .._typing import ArrayLike, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
 from ..geometry.areas import _corner_areas, _face_areas, _scatter_vertex
-from ..geometry.metric import Degenerate, Metric, _metric, _metric_intrinsic
+from ..geometry.metric import _NEXT, _PREV, Degenerate, Metric, _metric, _metric_intrinsic
+from .laplacian import _assemble_symmetric
 
 __all__ = ["mass_matrix", "mass_matrix_intrinsic", "MassKind"]
 
@@ -20,13 +21,11 @@ _KINDS = ("voronoi", "barycentric", "consistent")
 
 def _mass(m: Metric, F: IndexArray, n: int, kind: str) -> sp.csr_array:
     if kind == "consistent":
+        # A_f / 12 on each pair of corners, A_f / 6 on the diagonal
         A = _face_areas(m) / 12.0
-        i = np.repeat(F, 3, axis=1).ravel()
-        j = np.tile(F, (1, 3)).ravel()
-        w = np.where(i == j, 2.0, 1.0) * np.repeat(A, 9)
-        M = sp.coo_array((w, (i, j)), shape=(n, n)).tocsr()
-        M.sum_duplicates()
-        return M
+        off = np.repeat(A, 3)
+        diag = np.bincount(F.ravel(), weights=2.0 * off, minlength=n).astype(np.float64)
+        return _assemble_symmetric(F[:, _NEXT].ravel(), F[:, _PREV].ravel(), off, diag, n)
     d = _scatter_vertex(_corner_areas(m, kind), F, n) * (m.scale * m.scale)
     return sp.diags_array(d, offsets=0, shape=(n, n), format="csr", dtype=np.float64)
 

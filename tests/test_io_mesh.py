@@ -291,3 +291,29 @@ def test_bytes_paths_and_long_tokens_in_messages(tmp_path):
 def test_triangulate_polygons_rejects_deeper_arrays():
     with pytest.raises(MeshError, match=r"must be \(p, k\) or a list of index lists"):
         triangulate_polygons(np.zeros((2, 3, 3), dtype=int))
+
+
+@pytest.mark.parametrize("fmt", ["obj", "off"])
+def test_binary_data_in_a_text_format_is_an_error(tmp_path, fmt):
+    p = tmp_path / f"m.{fmt}"
+    text = TEXT[fmt].replace("1 0 0", "1 \x00 0", 1)  # on line 3 of every text fixture
+    line = next(i for i, s in enumerate(text.splitlines(), 1) if "\x00" in s)
+    p.write_bytes(text.encode("ascii"))
+    with pytest.raises(FileFormatError, match=rf"m\.{fmt}:{line}: NUL byte at byte \d+"):
+        read_mesh(p)
+    p.write_bytes(TEXT[fmt].encode("utf-16"))
+    with pytest.raises(FileFormatError, match=r"not a text file"):
+        read_mesh(p)
+
+
+def test_nul_bytes_in_stl(tmp_path):
+    # near the start a NUL byte means binary (here: a truncated binary file);
+    # further on, in a file that began as ASCII, it names the line
+    p = tmp_path / "m.stl"
+    p.write_bytes(TEXT["stl"].replace("vertex 1 0 0", "vertex 1 \x00 0").encode())
+    with pytest.raises(FileFormatError, match=r"m\.stl: byte 84: the file ends inside facet 0"):
+        read_mesh(p)
+    text = TEXT["stl"].replace("solid a comment", "solid " + "x" * 5000)
+    p.write_bytes(text.replace("vertex 1 0 0", "vertex 1 \x00 0").encode())
+    with pytest.raises(FileFormatError, match=r"m\.stl:5: NUL byte at byte 5059"):
+        read_mesh(p)

@@ -129,6 +129,10 @@ class Text:
         buf = np.frombuffer(data, dtype=np.uint8)
         #: physical newlines, used for line numbers in messages
         self._newlines = np.flatnonzero(buf == _NEWLINE)
+        nul = data.find(b"\x00")
+        if nul >= 0:  # binary data (or UTF-16) would otherwise read as "no vertices"
+            fail(path, f"NUL byte at byte {nul}: this is not a text file (binary data, or "
+                 "a UTF-16 encoding?)", line=self.lineno(nul), offset=nul)
         if continuation and b"\\\n" in data:
             data = data.replace(b"\\\n", b"  ")
             buf = np.frombuffer(data, dtype=np.uint8)

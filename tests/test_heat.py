@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ddgkit as ddg
 from ddgkit.errors import ParameterError
@@ -171,3 +173,16 @@ def test_bad_arguments_name_the_parameter():
         with pytest.raises(ParameterError, match=f"`{name}`") as info:
             call()
         assert info.value.parameter == name
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1))
+def test_relabelling_vertices_permutes_the_solution(seed):
+    V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    rng = np.random.default_rng(seed)
+    p = rng.permutation(len(V))  # new vertex i is old vertex p[i]
+    inv = np.argsort(p)
+    u0 = rng.normal(size=len(V))
+    a = heat_diffusion(V, F, u0, t=0.3, steps=3)
+    b = heat_diffusion(V[p], inv[F], u0[p], t=0.3, steps=3)
+    np.testing.assert_allclose(b, a[:, p], atol=1e-12)

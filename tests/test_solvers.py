@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ddgkit as ddg
 from ddgkit.errors import DDGError, ParameterError
@@ -253,3 +255,16 @@ def test_dirichlet_one_value_per_fixed_unknown_is_broadcast_over_columns():
     s = DirichletSPDSolver(L, [0, 2])
     X = s.solve(np.zeros((3, 2)), [0.0, 2.0])
     np.testing.assert_allclose(X, [[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]], atol=1e-14)
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(1, 40), k=st.integers(1, 4))
+def test_random_spd_systems_are_solved(seed, n, k):
+    # M = B B^T + n I is SPD and well conditioned; both backends solve it to rounding
+    rng = np.random.default_rng(seed)
+    B = sp.random_array((n, n), density=0.2, rng=rng)
+    M = sp.csr_array(B @ B.T + n * sp.eye_array(n))
+    b = rng.normal(size=(n, k))
+    for backend in BACKENDS:
+        x = SPDSolver(M, backend=backend).solve(b)
+        assert np.abs(M @ x - b).max() <= 1e-12 * max(1.0, np.abs(b).max())

@@ -61,7 +61,7 @@ def test_default_fields_use_the_public_api_when_present(monkeypatch):
         return (V[:, 0], -V[:, 0])
 
     monkeypatch.setattr(ddgkit, "principal_curvatures", principal, raising=False)
-    fields = view.default_fields(V, F)
+    fields = view.default_fields(V, F, ["gaussian curvature", "mean curvature", "k1", "k2"])
     assert list(fields) == ["gaussian curvature", "k1", "k2"]
     np.testing.assert_array_equal(fields["gaussian curvature"][0], V[:, 1])
     np.testing.assert_array_equal(fields["k2"][0], -V[:, 0])
@@ -119,3 +119,38 @@ def test_bad_limits_option(tmp_path):
         run("view", "spot", "-o", str(tmp_path / "s.html"), "--limits", "tight")
     assert view._parse_limits("-1,2") == (-1.0, 2.0)
     assert view._parse_limits("minmax") is None and view._parse_limits("robust") == "robust"
+
+
+def test_distance_heat_and_eigenfunction_fields_follow_the_source():
+    for name in ("heat_method_distance", "heat_diffusion", "delta_function",
+                 "laplacian_eigenpairs"):
+        if getattr(ddgkit, name, None) is None:
+            pytest.fail(f"ddgkit.{name} is missing, so `ddgkit view` lacks its field")
+    V, F = ddgkit.icosphere(1.0, 2)
+    names = ["geodesic distance", "eigenfunction 1", "heat t=10h^2", "heat t=1000h^2"]
+    fields = view.default_fields(V, F, names, source=7)
+    assert list(fields) == names
+    d = fields["geodesic distance"][0]
+    assert d[7] == pytest.approx(0.0, abs=1e-9) and d.max() == pytest.approx(np.pi, rel=0.05)
+    early, late = fields["heat t=10h^2"][0], fields["heat t=1000h^2"][0]
+    assert np.argmax(early) == 7 and np.ptp(late) < np.ptp(early)  # heat spreads out
+    assert np.ptp(fields["eigenfunction 1"][0]) > 0  # not the constant mode
+
+
+def test_non_finite_field_is_left_out_with_a_note(monkeypatch):
+    def distance(V, F, sources):
+        d = V[:, 0].copy()
+        d[3] = np.inf
+        return d
+
+    monkeypatch.setattr(ddgkit, "heat_method_distance", distance, raising=False)
+    V, F = ddgkit.icosphere(1.0, 1)
+    errors = []
+    assert view.default_fields(V, F, ["geodesic distance"], errors=errors) == {}
+    assert errors == ["geodesic distance: 1 vertices have no finite value (first: vertex 3)"]
+
+
+def test_source_out_of_range_names_the_vertex():
+    V, F = ddgkit.icosphere(1.0, 1)
+    with pytest.raises(ParameterError, match="source vertex 99 .*42 vertices"):
+        view.default_fields(V, F, source=99)

@@ -49,6 +49,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     src.add_argument("--field", choices=list(FIELD_SOURCES), help="a field ddgkit computes")
     src.add_argument("--values", metavar="FILE.npy",
                      help="per-vertex or per-face values saved with numpy.save")
+    p.add_argument("--source", type=int, default=0, metavar="VERTEX",
+                   help="source vertex for the geodesic distance and heat fields (default 0)")
     p.add_argument("--per", choices=("auto", "vertex", "face"), default="auto",
                    help="where --values lives (default: by its length)")
     p.add_argument("--views", nargs="+", default=["front"], choices=list(VIEWS),
@@ -104,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
     scalars, per, label = None, "vertex", args.label or ""
     if args.field is not None:
         notes: list[str] = []
-        fields = default_fields(V, F, [args.field], errors=notes)
+        fields = default_fields(V, F, [args.field], source=args.source, errors=notes)
         if args.field not in fields:
             why = f" ({notes[0]})" if notes else " (not available in this build)"
             raise ParameterError(f"cannot compute field {args.field!r}{why}", parameter="field")

@@ -43,16 +43,60 @@ def _principal(V: FloatArray, F: IndexArray, memo: dict[str, Any], which: int) -
     return None if pc is None else pc[which]
 
 
-#: name -> (colour-bar label, function (V, F, memo) -> (n,) array or None when
-#: the quantity is not available in this build). ``memo`` lets sources share
-#: one computation (both principal curvatures come from one call).
-FIELD_SOURCES: dict[str, tuple[str, Callable[[FloatArray, IndexArray, dict[str, Any]], Any]]] = {
+def _eigenfunction(V: FloatArray, F: IndexArray, memo: dict[str, Any], i: int) -> Any:
+    if "eigen" not in memo:
+        k = min(_N_EIGEN + 1, V.shape[0])
+        memo["eigen"] = _call("laplacian_eigenpairs", V, F, k)
+    pairs = memo["eigen"]
+    if pairs is None or pairs.vectors.shape[1] <= i:
+        return None
+    return pairs.vectors[:, i]
+
+
+def _heat(V: FloatArray, F: IndexArray, memo: dict[str, Any], multiple: float) -> Any:
+    """Heat from a unit spike at the source after time ``multiple * h^2`` (h: mean edge)."""
+    diffuse, delta = _api("heat_diffusion"), _api("delta_function")
+    if diffuse is None or delta is None:
+        return None
+    if "h2" not in memo:
+        E = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+        memo["h2"] = float(np.mean(np.sum((V[E[:, 0]] - V[E[:, 1]]) ** 2, axis=1)))
+    u0 = delta(V, F, memo["source"])
+    return diffuse(V, F, u0, t=multiple * memo["h2"], steps=1)[-1]
+
+
+def _distance(V: FloatArray, F: IndexArray, memo: dict[str, Any]) -> Any:
+    return _call("heat_method_distance", V, F, [memo["source"]])
+
+
+#: eigenfunctions shown after the constant one
+_N_EIGEN = 3
+
+Source = Callable[[FloatArray, IndexArray, dict[str, Any]], Any]
+
+
+def _eigen_source(i: int) -> Source:
+    return lambda V, F, memo: _eigenfunction(V, F, memo, i)
+
+
+def _heat_source(multiple: float) -> Source:
+    return lambda V, F, memo: _heat(V, F, memo, multiple)
+
+
+#: name -> (colour-bar label, function (V, F, memo) -> (n,) array, or None when
+#: the quantity is not available in this build). ``memo`` carries the options
+#: (``memo["source"]``, the source vertex) and lets sources share one
+#: computation (both principal curvatures, all eigenfunctions).
+FIELD_SOURCES: dict[str, tuple[str, Source]] = {
     "gaussian curvature": (
         "K (1/length^2)", lambda V, F, memo: _call("gaussian_curvature", V, F)),
     "mean curvature": (
         "H (1/length)", lambda V, F, memo: _call("mean_curvature", V, F)),
     "k1": ("k1 (1/length)", lambda V, F, memo: _principal(V, F, memo, 0)),
     "k2": ("k2 (1/length)", lambda V, F, memo: _principal(V, F, memo, 1)),
+    "geodesic distance": ("distance (length)", _distance),
+    **{f"eigenfunction {i}": (f"phi_{i}", _eigen_source(i)) for i in range(1, _N_EIGEN + 1)},
+    **{f"heat t={c:g}h^2": ("u", _heat_source(c)) for c in (10.0, 100.0, 1000.0)},
 }
 
 
@@ -61,6 +105,7 @@ def default_fields(
     F: IndexArray,
     names: Sequence[str] | None = None,
     *,
+    source: int = 0,
     errors: list[str] | None = None,
 ) -> dict[str, tuple[FloatArray, str]]:
     """Per-vertex fields the public API can compute on a mesh, by name.
@@ -73,9 +118,13 @@ def default_fields(
         Triangles.
     names : sequence of str, optional
         Compute only these (names of :data:`FIELD_SOURCES`); default all.
+    source : int
+        Source vertex of the geodesic distance and of the heat fields.
     errors : list of str, optional
         If given, a message is appended for each field whose computation
-        raised a :class:`~ddgkit.errors.DDGError` (the field is left out).
+        raised a :class:`~ddgkit.errors.DDGError` or gave non-finite values
+        (such as the distance to another connected component); these fields
+        are left out.
 
     Returns
     -------
@@ -102,12 +151,16 @@ def default_fields(
         opts = ", ".join(repr(k) for k in FIELD_SOURCES)
         raise ParameterError(f"unknown field {unknown[0]!r}; available: {opts}",
                              parameter="field")
-    memo: dict[str, Any] = {}
+    if not 0 <= int(source) < V.shape[0]:
+        raise ParameterError(
+            f"source vertex {source} is out of range; the mesh has {V.shape[0]} vertices",
+            parameter="source", vertex=int(source))
+    memo: dict[str, Any] = {"source": int(source)}
     out: dict[str, tuple[FloatArray, str]] = {}
     for name in wanted:
-        label, source = FIELD_SOURCES[name]
+        label, compute = FIELD_SOURCES[name]
         try:
-            values = source(V, F, memo)
+            values = compute(V, F, memo)
         except DDGError as exc:
             if errors is not None:
                 errors.append(f"{name}: {exc}")
@@ -115,8 +168,15 @@ def default_fields(
         if values is None:
             continue
         values = np.asarray(values, dtype=np.float64)
-        if values.shape == (V.shape[0],):
-            out[name] = (values, label)
+        if values.shape != (V.shape[0],):
+            continue
+        bad = ~np.isfinite(values)
+        if bad.any():  # e.g. distance to another connected component
+            if errors is not None:
+                errors.append(f"{name}: {int(bad.sum())} vertices have no finite value "
+                              f"(first: vertex {int(np.flatnonzero(bad)[0])})")
+            continue
+        out[name] = (values, label)
     return out
 
 
@@ -230,6 +290,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    f"{', '.join(FIELD_SOURCES)})")
     p.add_argument("--values", action="append", default=[], metavar="NAME=FILE.npy",
                    help="add a per-vertex field from a .npy file (repeatable)")
+    p.add_argument("--source", type=int, default=0, metavar="VERTEX",
+                   help="source vertex of the geodesic distance and heat fields (default 0)")
     p.add_argument("--title", help="page title (default: the mesh file name)")
     p.add_argument("--isolines", type=int, default=10, metavar="K",
                    help="number of isolines when switched on (default 10)")
@@ -269,18 +331,18 @@ def run(args: argparse.Namespace) -> int:
     from ..render.viewer import write_viewer
 
     V, F = load_mesh(args.mesh)
+    limits = _parse_limits(args.limits)
+    extra = dict(load_values(spec, {"vertices": V.shape[0]}) for spec in args.values)
     notes: list[str] = []
-    computed = default_fields(V, F, args.field, errors=notes)
+    computed = default_fields(V, F, args.field, source=args.source, errors=notes)
     for note in notes:
         print(f"ddgkit view: skipped {note}", file=sys.stderr)
     fields = {name: values for name, (values, _) in computed.items()}
     labels = {name: label for name, (_, label) in computed.items()}
-    for spec in args.values:
-        name, values = load_values(spec, {"vertices": V.shape[0]})
-        fields[name] = values
+    fields.update(extra)
     out = Path(args.output) if args.output else Path(Path(args.mesh).stem + ".html")
     title = args.title or Path(args.mesh).name
     write_viewer(out, V, F, fields, title=title, labels=labels, isolines=args.isolines,
-                 limits=_parse_limits(args.limits))
+                 limits=limits)
     print(f"wrote {out}")
     return 0

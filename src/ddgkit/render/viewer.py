@@ -270,12 +270,12 @@ _PAGE = """<!DOCTYPE html>
   #panel { position: absolute; left: 10px; top: 8px; background: rgba(255,255,255,0.85);
            padding: 6px 8px; border-radius: 4px; }
   #panel h1 { font-size: 14px; margin: 0 0 4px 0; }
-  #legend { position: absolute; right: 14px; top: 40px; bottom: 40px; width: 90px; }
+  #legend { position: absolute; right: 14px; top: 40px; bottom: 40px; width: 70px; }
   #legend canvas { position: absolute; left: 0; top: 18px; bottom: 18px; width: 18px;
                    height: calc(100% - 36px); border: 1px solid #333; }
   #legend .max { position: absolute; left: 24px; top: 12px; }
   #legend .min { position: absolute; left: 24px; bottom: 12px; }
-  #legend .name { position: absolute; left: 0; top: -4px; white-space: nowrap; }
+  #legend .name { position: absolute; right: 0; top: -4px; white-space: nowrap; }
   #message { position: absolute; left: 10px; bottom: 8px; color: #a00; }
 </style>
 </head>

@@ -522,6 +522,27 @@ def _unit(x: FloatArray) -> FloatArray:
     return x / np.where(nrm > 0, nrm, 1.0)
 
 
+
+def _unit_frame(V: FloatArray, F: IndexArray) -> FloatArray:
+    """``V`` re-centred on the used vertices and scaled by a power of two to unit size.
+
+    Every immersion and embedding test is invariant under translation and
+    scaling, so running it in this frame gives the same answer for a mesh
+    at 1e-300 or 1e300 as for a unit copy: no squared length underflows to
+    zero or overflows to inf (issue 8). The scale is an exact power of two.
+    """
+    if F.shape[0] == 0:
+        return V
+    used = V[np.unique(F)]
+    lo, hi = used.min(axis=0), used.max(axis=0)
+    mid = lo / 2 + hi / 2  # halves first: lo + hi could overflow
+    ext = float(np.max(hi / 2 - lo / 2))
+    out = V - mid
+    if np.isfinite(ext) and ext > 0:
+        out /= 2.0 ** np.round(np.log2(ext))
+    return out
+
+
 def _zero_area_faces(V: FloatArray, F: IndexArray) -> IndexArray:
     P = V[F]
     a = P[:, 1] - P[:, 0]
@@ -748,7 +769,7 @@ def check_immersion(V: ArrayLike, F: ArrayLike, *, angle_tol: float = 1e-8) -> N
     """
     tol = as_nonnegative(angle_tol, "angle_tol")
     Vv, Ff = as_mesh(V, F)
-    _immersion_problem(Vv, Ff, Vv.shape[0], tol)
+    _immersion_problem(_unit_frame(Vv, Ff), Ff, Vv.shape[0], tol)
 
 
 def is_immersed(V: ArrayLike, F: ArrayLike, *, angle_tol: float = 1e-8) -> bool:
@@ -1000,7 +1021,7 @@ def self_intersections(V: ArrayLike, F: ArrayLike) -> IndexArray:
     [[0, 1]]
     """
     Vv, Ff = as_mesh(V, F)
-    return _self_intersections(Vv, Ff)
+    return _self_intersections(_unit_frame(Vv, Ff), Ff)
 
 
 def is_embedded(V: ArrayLike, F: ArrayLike, *, angle_tol: float = 1e-8) -> bool:
@@ -1049,8 +1070,9 @@ def is_embedded(V: ArrayLike, F: ArrayLike, *, angle_tol: float = 1e-8) -> bool:
     """
     tol = as_nonnegative(angle_tol, "angle_tol")
     Vv, Ff = as_mesh(V, F)
+    Vu = _unit_frame(Vv, Ff)
     try:
-        _immersion_problem(Vv, Ff, Vv.shape[0], tol)
+        _immersion_problem(Vu, Ff, Vv.shape[0], tol)
     except DegenerateError:
         return False
-    return _self_intersections(Vv, Ff).shape[0] == 0
+    return _self_intersections(Vu, Ff).shape[0] == 0

@@ -370,6 +370,14 @@ def l0_denoise(
     SuperLU the fill-reducing order of the first one is reused. Boundary
     edges do not enter ``D``.
 
+    Choosing ``lam``: the paper's default is a starting point. On fandisk
+    with Gaussian noise of 0.2 mean edge lengths along the normals
+    (``benchmarks/denoise_fandisk.py``; 6,475 vertices, 40 solves, 7-20 s
+    on a loaded 2-core machine, almost all of it factorisation) the mean
+    face-normal error against the clean mesh was 15.6 degrees with the
+    default, 1.9 with 4x, 1.7 with 8x and 2.2 with 16x (noisy input: 20.6);
+    on faces next to sharp edges 13.7, 2.5, 2.0 and 2.6.
+
     References
     ----------
     .. [1] L. He, S. Schaefer. Mesh denoising via L0 minimization. ACM

@@ -204,6 +204,21 @@ class Text:
         ok &= (after == e) | (self.buf[np.minimum(after, n - 1)] == _SPACE)
         return ok
 
+    def keyword_codes(self, words: tuple[bytes, ...], lines: np.ndarray) -> np.ndarray:
+        """For each of ``lines``, the index in ``words`` of its first token, or -1."""
+        width = max(len(w) for w in words) + 1
+        n = self.buf.size
+        at = self.first[lines][:, None] + np.arange(width)
+        window = self.buf[np.minimum(at, n - 1)]
+        window[at >= self.ends[lines][:, None]] = _SPACE  # past the line end
+        code = np.full(lines.size, -1)
+        for c, w in enumerate(words):
+            ok = window[:, len(w)] == _SPACE
+            for k, ch in enumerate(w):
+                ok &= window[:, k] == ch
+            code[ok] = c
+        return code
+
     def token_text(self, i: int) -> bytes:
         """The first token of line ``i``."""
         line = self.data[self.first[i]:self.ends[i]]

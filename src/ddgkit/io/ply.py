@@ -380,7 +380,14 @@ class _AsciiBody:
         """Tokens, parsed values and per-property token positions of an element."""
         el = self._take(e)
         tok = self.text.tokens(el, self.text.first[el])
-        vals = tok.parse(None, np.float64, f"{e.name!r} value") if el.size else np.zeros(0)
+        vals = np.zeros(0)
+        if el.size:
+            # integer rows (faces, strips) parse faster and exactly as int64
+            integral = all(p.code[0] != "f" for p in e.props)
+            if integral:
+                vals = tok.parse(None, np.int64, "value", strict=False)
+            if vals.size != tok.ts.size:
+                vals = tok.parse(None, np.float64, f"{e.name!r} value")
         cur = np.zeros(el.size, dtype=np.int64)
         where_prop: list[tuple[np.ndarray, np.ndarray | None]] = []
         for p in e.props:
@@ -412,7 +419,8 @@ class _AsciiBody:
 
     def vertices(self, e: _Element, xyz: list[int]) -> FloatArray:
         tok, vals, wp = self._rows(e)
-        V = np.stack([vals[wp[i][0]] for i in xyz], axis=1) if e.count else np.zeros((0, 3))
+        V = (np.stack([vals[wp[i][0]] for i in xyz], axis=1).astype(np.float64) if e.count
+             else np.zeros((0, 3)))
         bad = ~np.isfinite(V).all(axis=1)
         if bad.any():
             r = int(np.flatnonzero(bad)[0])

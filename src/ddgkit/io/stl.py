@@ -155,9 +155,7 @@ def _parse_ascii(data: bytes, path: str) -> FloatArray:
     # lowering ASCII letters leaves numbers such as 1E5 or NaN meaning the same
     text = Text(data.lower(), path, comments=False)
     lines = text.nonblank()
-    code = np.full(lines.size, -1)
-    for c, word in enumerate(_KEYWORDS):
-        code[text.keyword_is(word, lines)] = c
+    code = text.keyword_codes(_KEYWORDS, lines)
     if code[0] != 0:
         first = show(text.token_text(int(lines[0])))
         text.fail_line(int(lines[0]), f"expected 'solid', found {first}")

@@ -120,7 +120,9 @@ def _lambda_max(W: sp.csr_array, a: FloatArray) -> float:
     from scipy.sparse.linalg import ArpackNoConvergence, eigsh
 
     n = a.size
-    g = _gershgorin(W, a)
+    g = _gershgorin(W, a) if n else 0.0
+    if g <= 0.0:
+        return 0.0
     if n <= 3:
         s = 1.0 / np.sqrt(a)
         return float(np.linalg.eigvalsh((s[:, None] * W.toarray()) * s[None, :]).max())
@@ -300,7 +302,8 @@ def explicit_smoothing(
     n = Vv.shape[0]
     W, a = _operators(Vv, Ff, laplacian)
     if not allow_unstable:
-        if dt > 2.0 / _gershgorin(W, a):  # only then is the Lanczos estimate needed
+        g = _gershgorin(W, a) if a.size else 0.0
+        if g > 0 and dt > 2.0 / g:  # only then is the Lanczos estimate needed
             limit = 2.0 / _lambda_max(W, a)
             if dt > limit:
                 raise ParameterError(

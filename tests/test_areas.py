@@ -109,7 +109,8 @@ def test_five_routes_to_the_total_area(mesh):
         ddg.vertex_areas(V, F, kind="barycentric").sum(),
         ones @ mass_matrix(V, F) @ ones,
         ones @ mass_matrix(V, F, kind="consistent") @ ones,
-        0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1).sum(),
+        0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]),
+                             axis=1).sum(),
     ]
     np.testing.assert_allclose(routes, total, rtol=1e-13)
 

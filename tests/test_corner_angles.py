@@ -15,8 +15,8 @@ def test_equilateral_right_and_3_4_5():
     V = np.array([[0.0, 0, 0], [1, 0, 0], [0.5, np.sqrt(3) / 2, 0]])
     np.testing.assert_allclose(ddg.corner_angles(V, [[0, 1, 2]]), np.pi / 3, rtol=1e-15)
     V = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
-    np.testing.assert_allclose(ddg.corner_angles(V, [[0, 1, 2]]), [[np.pi / 2, np.pi / 4, np.pi / 4]],
-                               rtol=1e-15)
+    np.testing.assert_allclose(ddg.corner_angles(V, [[0, 1, 2]]),
+                               [[np.pi / 2, np.pi / 4, np.pi / 4]], rtol=1e-15)
     # 3-4-5: right angle at corner 0, atan(4/3) at corner 1 (opposite the side 4), atan(3/4)
     V = [[0, 0, 0], [3, 0, 0], [0, 4, 0]]
     np.testing.assert_allclose(ddg.corner_angles(V, [[0, 1, 2]]),
@@ -62,7 +62,8 @@ def test_angles_match_the_dot_product_route(mesh):
     P = V[F]
     a = np.roll(P, -1, axis=1) - P
     b = np.roll(P, -2, axis=1) - P
-    cosang = np.einsum("mkd,mkd->mk", a, b) / (np.linalg.norm(a, axis=2) * np.linalg.norm(b, axis=2))
+    norms = np.linalg.norm(a, axis=2) * np.linalg.norm(b, axis=2)
+    cosang = np.einsum("mkd,mkd->mk", a, b) / norms
     np.testing.assert_allclose(ddg.corner_angles(V, F), np.arccos(cosang), atol=1e-13)
 
 

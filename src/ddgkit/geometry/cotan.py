@@ -34,7 +34,9 @@ def _cotangents(m: Metric) -> FloatArray:
     return cot
 
 
-def corner_cotangents(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
+def corner_cotangents(
+    V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
+) -> FloatArray:
     r"""Cotangent of the interior angle at every corner of every triangle.
 
     .. math::

@@ -68,8 +68,7 @@ import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_faces, as_lengths, as_mesh, as_option
-from ..geometry.areas import _corner_areas, _face_areas, _scatter_vertex
-from ..geometry.areas import VertexAreaKind
+from ..geometry.areas import VertexAreaKind, _corner_areas, _face_areas, _scatter_vertex
 from ..geometry.cotan import _cotangents
 from ..geometry.metric import Degenerate, Metric, _metric, _metric_intrinsic
 from ..mesh.edges import _edge_topology
@@ -410,8 +409,10 @@ def hodge2(
     Examples
     --------
     >>> V = [[0, 0, 0], [2, 0, 0], [0, 2, 0]]
-    >>> hodge2(V, [[0, 1, 2]]).diagonal().tolist(), hodge2(V, [[0, 1, 2]], inverse=True).diagonal().tolist()
-    ([0.5], [2.0])
+    >>> hodge2(V, [[0, 1, 2]]).diagonal().tolist()
+    [0.5]
+    >>> hodge2(V, [[0, 1, 2]], inverse=True).diagonal().tolist()
+    [2.0]
     """
     Vv, Ff = as_mesh(V, F)
     s = _star2(_metric(Vv, Ff, degenerate))

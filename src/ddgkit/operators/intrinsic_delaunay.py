@@ -393,12 +393,16 @@ def intrinsic_delaunay_laplacian(
     Returns
     -------
     LaplaceOperators
-        ``W`` (n, n) csr_array: symmetric, PSD, rows sum to zero, off-diagonal
-        entries ``<= 1e-12 / 2`` in magnitude above zero (non-negative
-        weights up to the flip tolerance) across every flippable edge;
-        dimensionless, integrated. ``A`` (n, n) csr_array: integrated
-        (units of area), ``sum(A) == total_area(V, F)``. On an
-        already-Delaunay mesh ``W`` is exactly ``cotan_laplacian(V, F)``.
+        ``W`` (n, n) csr_array: integrated and dimensionless, symmetric,
+        positive semi-definite, rows sum to zero. Across every interior
+        manifold edge the off-diagonal entry is ``<= DELAUNAY_TOL / 2``
+        (non-negative weight up to the flip tolerance ``1e-12``). Boundary
+        edges cannot be flipped: one opposite an obtuse angle keeps its
+        negative weight (as in geometry-central and robust-laplacian).
+        ``A`` (n, n) csr_array: integrated (units of area),
+        ``A.sum() == total_area(V, F)``. On an already-Delaunay mesh ``W``
+        and ``A`` are exactly ``cotan_laplacian(V, F)`` and
+        ``mass_matrix(V, F, kind=mass)``.
 
     Raises
     ------

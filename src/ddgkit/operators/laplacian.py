@@ -49,7 +49,7 @@ def _assemble_edge_weights(
 ) -> sp.csr_array:
     """Weighted graph Laplacian ``sum_k w_k (e_i - e_j)(e_i - e_j)^T`` (rows sum to 0)."""
     diag = np.bincount(i, weights=w, minlength=n) + np.bincount(j, weights=w, minlength=n)
-    return _assemble_symmetric(i, j, -w, diag, n)
+    return _assemble_symmetric(i, j, -w, diag.astype(np.float64, copy=False), n)
 
 
 def _assemble_cotan(cot: FloatArray, F: IndexArray, n: int) -> sp.csr_array:
@@ -58,7 +58,9 @@ def _assemble_cotan(cot: FloatArray, F: IndexArray, n: int) -> sp.csr_array:
     return _assemble_edge_weights(F[:, _NEXT].ravel(), F[:, _PREV].ravel(), 0.5 * cot.ravel(), n)
 
 
-def cotan_laplacian(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> sp.csr_array:
+def cotan_laplacian(
+    V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
+) -> sp.csr_array:
     r"""Cotangent stiffness matrix ``W`` (integrated, positive semi-definite).
 
     For values ``u`` at the vertices,

@@ -395,3 +395,11 @@ def test_strip_and_float_index_errors(tmp_path):
         "<3f", 0, 1.5, 2)
     with pytest.raises(FileFormatError, match=r"m\.ply: byte \d+: vertex index 1\.5 is not a wh"):
         read_ply(put(tmp_path, data))
+
+
+def test_odd_bytes_in_header_comments_keep_line_numbers(tmp_path):
+    data = triangle_file("ascii").replace(b"comment made by hand",
+                                          b"comment caf\xe9 \x85 \x0c \x1c done")
+    check_triangle(*read_ply(put(tmp_path, data)))
+    with pytest.raises(FileFormatError, match=r"m\.ply:14: 'vertex' value 'q' is not"):
+        read_ply(put(tmp_path, data.replace(b"0 1 0\n3", b"0 1 q\n3")))

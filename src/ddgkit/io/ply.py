@@ -181,7 +181,12 @@ def _parse_header(data: bytes, path: str) -> tuple[str, list[_Element], int, int
         body = tail + 1
     else:
         body = tail
-    lines = data[start:k].decode("latin-1").splitlines()
+    # split on LF, CRLF and CR only: str.splitlines would also split at the
+    # Latin-1 bytes 0x85, 0x1c-0x1e and at form feeds inside comments
+    head = data[start:k].replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    lines = head.decode("latin-1").split("\n")
+    if lines and lines[-1] == "":
+        lines.pop()
     end_line = len(lines) + 1
     fmt: str | None = None
     elements: list[_Element] = []

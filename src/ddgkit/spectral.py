@@ -131,8 +131,8 @@ class LaplacianEigensolver:
     ``filter(u, lambda lam: 1 / (1 + t * lam))``.
 
     Eigenvectors are defined up to sign (and, in a degenerate eigenspace, up
-    to rotation); ddgkit makes the entry of largest magnitude of each
-    positive.
+    to rotation); ddgkit makes each positive at the first vertex where its
+    magnitude exceeds 1e-3 of its maximum.
 
     References
     ----------
@@ -276,8 +276,11 @@ class LaplacianEigensolver:
             lam, R = np.linalg.eigh(0.5 * (H + H.T))
             phi = phi @ R
             lam, phi = lam[:k], phi[:, :k]
-        big = np.argmax(np.abs(phi), axis=0)
-        sgn = np.sign(phi[big, np.arange(phi.shape[1])])
+        # sign convention: the first vertex where |phi| exceeds 1e-3 of its
+        # maximum is positive (robust to ties on symmetric meshes, unlike argmax)
+        mag = np.abs(phi)
+        first = np.argmax(mag > 1e-3 * mag.max(axis=0, keepdims=True), axis=0)
+        sgn = np.sign(phi[first, np.arange(phi.shape[1])])
         phi = phi * np.where(sgn == 0, 1.0, sgn)
         lam = np.maximum(lam, 0.0) if self._W.nnz else lam
         out = Eigenpairs(np.ascontiguousarray(lam, dtype=np.float64), np.ascontiguousarray(phi))

@@ -257,3 +257,17 @@ def test_errors_name_the_culprit():
         intrinsic_delaunay_lengths([[1, 1, -1]], [[0, 1, 2]], n_vertices=3)
     with pytest.raises(ParameterError, match="mass"):
         intrinsic_delaunay_laplacian(np.eye(3), [[0, 1, 2]], mass="lumped")
+
+
+def test_non_manifold_and_misoriented_edges_are_never_flipped():
+    # edge (0, 2) is shared by three faces, each seeing an obtuse angle; edge (4, 5)-(4, 6)
+    # pairs are shared by two faces with opposite orientations. Neither may be flipped.
+    V = np.array([[0, 0, 0], [1, -0.2, 0], [2, 0, 0], [1, 0.2, 0], [1, 0, 0.2],
+                  [5, 0, 0], [6, -0.2, 0], [7, 0, 0], [6, 0.2, 0]], dtype=float)
+    F = [[0, 1, 2], [0, 2, 3], [2, 0, 4],  # three faces on edge (0, 2)
+         [5, 6, 7], [5, 8, 7]]             # (5, 7) shared with inconsistent orientation
+    tri = intrinsic_delaunay(V, F)
+    assert tri.n_flips == 0
+    np.testing.assert_array_equal(tri.F, F)
+    W, A = intrinsic_delaunay_laplacian(V, F)
+    assert relmax(W - cotan_laplacian(V, F)) == 0

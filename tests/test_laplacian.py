@@ -240,6 +240,11 @@ def test_identities_on_shared_meshes(shared_meshes_dir, name):
     np.testing.assert_allclose(W @ np.ones(n), 0.0, atol=1e-12 * relmax(W))
     D0 = d0(F, n_vertices=n)
     assert relmax(W - D0.T @ hodge1(V, F) @ D0) <= 1e-12 * relmax(W)
+    if ddg.triangle_inequality_violations(ddg.face_edge_lengths(V, F), F, n_vertices=n).size == 0:
+        # FEM drops (rather than mollifies) zero-area faces, so compare on clean meshes.
+        # Slivers cost the length route digits the cross-product route keeps: measured
+        # 3e-13 on the bunny, 1e-11 on nefertiti
+        assert relmax(W - fem_stiffness_matrix(V, F)) <= 1e-11 * relmax(W)
     A = mass_matrix(V, F)
     assert A.sum() == pytest.approx(ddg.total_area(V, F), rel=1e-12)
     W_int = cotan_laplacian_intrinsic(ddg.face_edge_lengths(V, F), F, n_vertices=n)

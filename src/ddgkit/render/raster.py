@@ -196,10 +196,11 @@ def _render_view(
     cov = fid >= 0
     idx = np.flatnonzero(cov)
     if idx.size:
+        # float32 is plenty for shading and halves the memory traffic of the gathers
         f = fid[idx]
-        xc = (idx % W) + 0.5
-        yc = (idx // W) + 0.5
-        cf = coef[f]
+        xc = (idx % W).astype(np.float32) + np.float32(0.5)
+        yc = (idx // W).astype(np.float32) + np.float32(0.5)
+        cf = coef.astype(np.float32)[f]
         l1 = cf[:, 0, 0] * xc + cf[:, 0, 1] * yc + cf[:, 0, 2]
         l2 = cf[:, 1, 0] * xc + cf[:, 1, 1] * yc + cf[:, 1, 2]
         l0 = 1.0 - l1 - l2
@@ -218,7 +219,7 @@ def _render_view(
             col = np.broadcast_to(style["color"], (idx.size, 3)).copy()
         # lighting
         if style["shading"]:
-            Nv = style["normals"] @ R.T
+            Nv = (style["normals"] @ R.T).astype(np.float32)
             n = l0[:, None] * Nv[Fc[:, 0]] + l1[:, None] * Nv[Fc[:, 1]] + l2[:, None] * Nv[Fc[:, 2]]
             nn = np.linalg.norm(n, axis=1)
             lam = np.abs(n @ _LIGHT) / np.where(nn > 0, nn, 1.0)

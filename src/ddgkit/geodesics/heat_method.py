@@ -80,7 +80,8 @@ class _IntrinsicFEM:
     def divergence(self, X: FloatArray) -> FloatArray:
         # (div X)_i = -sum_f A_f grad(phi_i)|_f . X_f   (integrated; Crane's cot formula)
         per = -self.area[:, None] * np.einsum("mkd,md->mk", self.G, X)
-        return np.bincount(self.F.ravel(), weights=per.ravel(), minlength=self.n)
+        out = np.bincount(self.F.ravel(), weights=per.ravel(), minlength=self.n)
+        return out.astype(np.float64, copy=False)
 
 
 class _ExtrinsicFEM:
@@ -385,13 +386,12 @@ class HeatMethodDistanceSolver:
         src = np.unique(as_indices(sources, self._n, name="sources"))
         rhs = np.zeros(self._n)
         rhs[src] = 1.0
-        u = None
-        if self._boundary in ("neumann", "average") or self._heat_d is None:
+        if self._heat_d is None:  # Neumann, or a mesh without boundary
             u = self._solve_heat(self._heat, rhs)
-        if self._heat_d is not None:
-            ud = self._heat_dirichlet(src, rhs)
-            u = ud if self._boundary == "dirichlet" else 0.5 * (u + ud)
-        assert u is not None
+        elif self._boundary == "dirichlet":
+            u = self._heat_dirichlet(src, rhs)
+        else:  # average of the two heat flows
+            u = 0.5 * (self._solve_heat(self._heat, rhs) + self._heat_dirichlet(src, rhs))
         g = self._fem.gradient(u)
         norm = np.linalg.norm(g, axis=1)
         tiny = np.finfo(np.float64).tiny

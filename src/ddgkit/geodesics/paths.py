@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
@@ -54,6 +56,18 @@ def _hat_gradients(P: FloatArray) -> FloatArray | None:
     return np.cross(n2, E) / nn
 
 
+class _Move(NamedTuple):
+    """One step of the tracer: to a vertex, to a point on a face side, or stop."""
+
+    kind: str  # "vertex", "side" or "stop"
+    item: int = -1  # the vertex, or the face whose side is reached
+    corner: int = -1  # the corner of that face opposite the side
+    bary: FloatArray | None = None  # barycentrics of the point in that face
+
+
+_STOP = _Move("stop")
+
+
 class _Tracer:
     def __init__(self, V: FloatArray, F: IndexArray, d: FloatArray) -> None:
         n = V.shape[0]
@@ -64,7 +78,6 @@ class _Tracer:
         self.vf_face = order // 3
         self.vf_corner = order % 3
         E = _edge_topology(F, n).E
-        self.adj_ptr = None
         rows = np.concatenate([E[:, 0], E[:, 1]])
         cols = np.concatenate([E[:, 1], E[:, 0]])
         o = np.argsort(rows, kind="stable")
@@ -81,12 +94,9 @@ class _Tracer:
             return None
         return -(vals @ H), H
 
-    def from_vertex(self, v: int) -> tuple[str, object]:
-        """Next move from vertex v.
-
-        ('face_exit', (face, corner, bary)), ('vertex', j) or ('stop', None).
-        """
-        best = None
+    def from_vertex(self, v: int) -> _Move:
+        """Next move from vertex v."""
+        best: tuple[int, int, FloatArray] | None = None
         best_rate = 0.0
         for j in range(self.vf_ptr[v], self.vf_ptr[v + 1]):
             f = int(self.vf_face[j])
@@ -111,29 +121,29 @@ class _Tracer:
         if best is not None:
             f, k, bary = best
             if bary.max() > 1.0 - 1e-9:  # straight along a side, to its far vertex
-                return "vertex", int(self.F[f, int(np.argmax(bary))])
-            return "face_exit", (f, k, bary)
+                return _Move("vertex", int(self.F[f, int(np.argmax(bary))]))
+            return _Move("side", f, k, bary)
         # steepest descending edge
         nb = self.adj[self.adj_ptr[v] : self.adj_ptr[v + 1]]
         if nb.size == 0:
-            return "stop", None
+            return _STOP
         length = np.linalg.norm(self.V[nb] - self.V[v], axis=1)
         slope = (self.d[nb] - self.d[v]) / np.where(length > 0, length, np.inf)
         i = int(np.argmin(slope))
         if not slope[i] < 0:
-            return "stop", None
-        return "vertex", int(nb[i])
+            return _STOP
+        return _Move("vertex", int(nb[i]))
 
-    def across(self, f: int, k: int, bary: FloatArray) -> tuple[str, object]:
+    def across(self, f: int, k: int, bary: FloatArray) -> _Move:
         """Continue from a point on the side of f opposite corner k, into the next face."""
         g_face = int(self.nbr[f, k])
         a, b = self.F[f, (k + 1) % 3], self.F[f, (k + 2) % 3]
         lower = int(a) if self.d[a] <= self.d[b] else int(b)
         if g_face < 0:
-            return "vertex", lower
+            return _Move("vertex", lower)
         res = self.descent(g_face)
         if res is None:
-            return "vertex", lower
+            return _Move("vertex", lower)
         g, H = res
         Fg = self.F[g_face]
         # barycentrics of the point in face g
@@ -146,24 +156,24 @@ class _Tracer:
         kc = int(np.flatnonzero((Fg != a) & (Fg != b))[0])
         rate = H @ g
         if not rate[kc] > 0:  # the descent direction leaves g at once: slide along the side
-            return "vertex", lower
+            return _Move("vertex", lower)
         with np.errstate(divide="ignore", invalid="ignore"):
             steps = np.where(rate < 0, bg / -rate, np.inf)
         steps[kc] = np.inf
         i = int(np.argmin(steps))
         s = float(steps[i])
         if not np.isfinite(s):
-            return "vertex", lower
+            return _Move("vertex", lower)
         nb = np.clip(bg + s * rate, 0.0, None)
         nb[i] = 0.0
         tot = nb.sum()
         if not tot > 0:
-            return "vertex", lower
+            return _Move("vertex", lower)
         nb /= tot
         # through a vertex?
         if nb.max() > 1.0 - 1e-12:
-            return "vertex", int(Fg[int(np.argmax(nb))])
-        return "face_exit", (g_face, i, nb)
+            return _Move("vertex", int(Fg[int(np.argmax(nb))]))
+        return _Move("side", g_face, i, nb)
 
 
 def geodesic_path(
@@ -255,38 +265,37 @@ def geodesic_path(
         return np.array(points)
     tr = _Tracer(Vv, Ff, d)
     stop_value = 1e-12 * abs(float(d[tgt]))
-    state, data = "vertex", tgt
-    cur = tgt
-    last_value = d[tgt]
+    move = _Move("vertex", tgt)
+    last_value = float(d[tgt])
     for _ in range(steps):
-        if state == "vertex":
-            cur = int(data)  # type: ignore[arg-type]
-            state, data = tr.from_vertex(cur)
-            if state == "stop":
+        if move.kind == "vertex":
+            move = tr.from_vertex(move.item)
+            if move.kind == "stop":
                 break
-            if state == "vertex":
-                points.append(Vv[int(data)].copy())  # type: ignore[arg-type]
-                last_value = d[int(data)]  # type: ignore[arg-type]
+            if move.kind == "vertex":
+                points.append(Vv[move.item].copy())
+                last_value = float(d[move.item])
                 continue
-        # on a face side: data = (face, corner opposite the side, barycentrics)
-        f, k, bary = data  # type: ignore[misc]
+        # on a side of face f (opposite corner k), at barycentrics bary
+        f, k, bary = move.item, move.corner, move.bary
+        assert bary is not None  # a "side" move always carries its point
         p = bary @ Vv[Ff[f]]
         value = float(bary @ d[Ff[f]])
         if value > last_value + 1e-12 * max(1.0, abs(last_value)):
             # not descending (a flat or noisy field): fall back to the lower endpoint
-            a, b = Ff[f, (k + 1) % 3], Ff[f, (k + 2) % 3]
-            state, data = "vertex", int(a) if d[a] <= d[b] else int(b)
-            points.append(Vv[int(data)].copy())  # type: ignore[arg-type]
-            last_value = d[int(data)]  # type: ignore[arg-type]
+            a, b = int(Ff[f, (k + 1) % 3]), int(Ff[f, (k + 2) % 3])
+            move = _Move("vertex", a if d[a] <= d[b] else b)
+            points.append(Vv[move.item].copy())
+            last_value = float(d[move.item])
             continue
         points.append(p)
         last_value = value
         if value <= stop_value:  # reached the zero level between two vertices
             break
-        state, data = tr.across(f, k, bary)
-        if state == "vertex":
-            points.append(Vv[int(data)].copy())  # type: ignore[arg-type]
-            last_value = d[int(data)]  # type: ignore[arg-type]
+        move = tr.across(f, k, bary)
+        if move.kind == "vertex":
+            points.append(Vv[move.item].copy())
+            last_value = float(d[move.item])
     path = np.array(points)
     # drop repeated points (a crossing that landed on a vertex)
     keep = np.ones(len(path), dtype=bool)

@@ -98,15 +98,18 @@ def test_lengths_agree_with_the_edge_numbering(mesh):
 # -- mollify is exactly a no-op on clean meshes ------------------------------------
 
 
-def _all_outputs(V, F, policy):
+def _all_outputs(V, F, policy, dense=True):
+    def mat(M):
+        return M.toarray() if dense else M.data
+
     return [
         ddg.face_areas(V, F, degenerate=policy),
         ddg.vertex_areas(V, F, degenerate=policy),
         ddg.vertex_areas(V, F, kind="barycentric", degenerate=policy),
         ddg.corner_angles(V, F, degenerate=policy),
         ddg.corner_cotangents(V, F, degenerate=policy),
-        cotan_laplacian(V, F, degenerate=policy).toarray(),
-        mass_matrix(V, F, kind="consistent", degenerate=policy).toarray(),
+        mat(cotan_laplacian(V, F, degenerate=policy)),
+        mat(mass_matrix(V, F, kind="consistent", degenerate=policy)),
         hodge1(V, F, degenerate=policy).diagonal(),
     ]
 
@@ -232,3 +235,23 @@ def test_bad_n_vertices_is_named():
 def test_bad_mollify_factor_is_named():
     with pytest.raises(ParameterError, match="factor"):
         ddg.mollify_lengths([[1, 1, 1]], [[0, 1, 2]], n_vertices=3, factor=0.0)
+
+
+# -- shared real meshes: nothing returns NaN or inf ----------------------------------------
+
+
+@pytest.mark.shared_meshes
+@pytest.mark.parametrize("name", ["spot.obj", "stanford-bunny.obj", "fandisk.obj",
+                                  "rocker-arm.obj", "cow.obj", "nefertiti.obj", "ogre.obj",
+                                  "cheburashka.obj", "homer.obj"])
+def test_everything_is_finite_on_the_shared_meshes(shared_meshes_dir, name):
+    io = pytest.importorskip("ddgkit.io")
+    from ddgkit.operators import hodge2
+
+    V, F = io.read_mesh(str(shared_meshes_dir / name), triangulate=True)
+    for out in _all_outputs(V, F, "mollify", dense=False):
+        assert np.isfinite(out).all()
+    assert np.isfinite(hodge2(V, F).diagonal()).all()
+    W, A = intrinsic_delaunay_laplacian(V, F)
+    assert np.isfinite(W.data).all() and np.isfinite(A.data).all()
+    assert A.sum() == pytest.approx(ddg.total_area(V, F), rel=1e-12)

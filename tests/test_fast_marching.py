@@ -5,6 +5,8 @@ import sys
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ddgkit as ddg
 from ddgkit.errors import ParameterError
@@ -144,6 +146,18 @@ def test_scaling():
     np.testing.assert_allclose(
         fast_marching_distance(3.5 * V, F, 4), 3.5 * fast_marching_distance(V, F, 4), rtol=1e-12
     )
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), scale=st.floats(1e-3, 1e3))
+def test_rigid_motion_and_scaling(seed, scale):
+    # the internal Z-order renumbering depends on the placement; the result must not
+    V, F = ddg.grid(12, 9, jitter=0.3, seed=5)
+    rng = np.random.default_rng(seed)
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    d0 = fast_marching_distance(V, F, 17)
+    d1 = fast_marching_distance(scale * V @ Q.T + rng.normal(size=3), F, 17)
+    np.testing.assert_allclose(d1, scale * d0, rtol=1e-9)
 
 
 def test_unreachable_components_are_inf():

@@ -5,6 +5,8 @@ import argparse
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ddgkit as ddg
 from ddgkit.errors import ParameterError
@@ -164,6 +166,17 @@ def test_scaling_with_default_t():
     V, F = ddg.torus(major=2.0, minor=0.7, n_major=16, n_minor=8)
     np.testing.assert_allclose(heat_method_distance(4.0 * V, F, 3),
                                4.0 * heat_method_distance(V, F, 3), rtol=1e-8, atol=1e-12)
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_rigid_motion_invariance(seed):
+    V, F = ddg.grid(10, 8, jitter=0.3, seed=5)
+    rng = np.random.default_rng(seed)
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    d0 = heat_method_distance(V, F, 11)
+    d1 = heat_method_distance(V @ Q.T + rng.normal(size=3), F, 11)
+    np.testing.assert_allclose(d1, d0, rtol=1e-8, atol=1e-12)
 
 
 def test_unreachable_components_are_inf():

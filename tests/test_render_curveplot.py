@@ -93,3 +93,18 @@ def test_missing_matplotlib_gives_an_install_hint(monkeypatch):
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     with pytest.raises(ImportError, match="pip install"):
         plot_curve(circle(8), closed=True)
+
+
+def test_several_curves_share_one_axes_with_one_colour_bar():
+    from matplotlib.figure import Figure
+
+    fig = Figure()
+    ax = fig.add_subplot()
+    big, small = circle(32, radius=3.0), circle(32, radius=1.0)
+    plot_curve(big, closed=True, ax=ax, color="0.6")
+    plot_curve(small, closed=True, ax=ax, colorbar=False)
+    assert len(ax.collections) == 2 and len(fig.axes) == 1  # no colour bar axes added
+    grey = ax.collections[0].get_colors()
+    np.testing.assert_allclose(grey[:, :3], 0.6)
+    x0, x1 = ax.get_xlim()
+    assert x0 <= -3 and x1 >= 3  # the view holds both curves

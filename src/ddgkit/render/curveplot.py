@@ -59,6 +59,8 @@ def plot_curve(
     label: str = "curvature (1/length)",
     linewidth: float = 2.5,
     title: str | None = None,
+    colorbar: bool = True,
+    color: str | tuple[float, float, float] | None = None,
 ) -> Any:
     r"""Matplotlib axes with a polyline drawn in colour by a per-point value.
 
@@ -95,6 +97,12 @@ def plot_curve(
         Line width in points.
     title : str, optional
         Axes title.
+    colorbar : bool
+        Add a colour bar (turn off when drawing several curves into one axes).
+    color : matplotlib colour, optional
+        Draw the whole curve in this one colour instead (``values`` and the
+        colour map are then ignored and no colour bar is drawn), e.g. to show
+        the input curve in grey under its smoothed versions.
 
     Returns
     -------
@@ -128,7 +136,9 @@ def plot_curve(
     Q = as_polyline(P, closed=closed)
     k = Q.shape[0]
     planar = Q.shape[1] == 2 or bool(np.all(Q[:, 2] == 0.0))
-    if values is None:
+    if values is None and color is not None:
+        vals = np.zeros(k)  # one colour: nothing to compute
+    elif values is None:
         vals = _default_values(Q if Q.shape[1] == 3 else np.c_[Q, np.zeros(k)], closed, planar)
     else:
         vals = np.asarray(values, dtype=np.float64)
@@ -158,6 +168,7 @@ def plot_curve(
     seg_vals = 0.5 * (vals[idx] + vals[nxt])
     XYZ = Q if Q.shape[1] == 3 else np.c_[Q, np.zeros(k)]
     norm = Normalize(vmin=lo, vmax=hi)
+    single = color is not None
     if planar:
         from matplotlib.collections import LineCollection
 
@@ -166,7 +177,10 @@ def plot_curve(
         segs = np.stack([XYZ[idx, :2], XYZ[nxt, :2]], axis=1)
         coll = LineCollection(list(segs), cmap=mpl_cmap, norm=norm, linewidths=linewidth,
                               capstyle="round")
-        coll.set_array(seg_vals)
+        if color is not None:
+            coll.set_color(color)
+        else:
+            coll.set_array(seg_vals)
         ax.add_collection(coll)
         ax.set_aspect("equal")
         ax.autoscale_view()
@@ -179,7 +193,10 @@ def plot_curve(
             ax = _new_figure().add_subplot(projection="3d")
         segs = np.stack([XYZ[idx], XYZ[nxt]], axis=1)
         coll = Line3DCollection(segs, cmap=mpl_cmap, norm=norm, linewidths=linewidth)
-        coll.set_array(seg_vals)
+        if color is not None:
+            coll.set_color(color)
+        else:
+            coll.set_array(seg_vals)
         ax.add_collection(coll)
         lo_b, hi_b = XYZ.min(0), XYZ.max(0)
         half = 0.5 * float((hi_b - lo_b).max()) or 1.0
@@ -191,7 +208,8 @@ def plot_curve(
         ax.set_xlabel("x")
         ax.set_ylabel("y")
         ax.set_zlabel("z")
-    ax.figure.colorbar(coll, ax=ax, label=label, shrink=0.8)
+    if colorbar and not single:
+        ax.figure.colorbar(coll, ax=ax, label=label, shrink=0.8)
     if title:
         ax.set_title(title)
     if path is not None:

@@ -41,15 +41,24 @@ def _kind(path: Path) -> str:
 
 
 def _read_text(path: Path) -> FloatArray:
+    data = path.read_bytes()
+    if data.startswith(b"\xef\xbb\xbf"):  # a UTF-8 byte-order mark is not a token
+        data = data[3:]
+    hint = ""
     try:
-        text = path.read_text(encoding="utf-8")
+        text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise CurveError(f"{path}: not a UTF-8 text file ({exc.reason})", path=str(path)) from None
+        # numbers are ASCII: Latin-1 comments are fine, and binary junk then
+        # fails below at the line that holds it
+        text = data.decode("latin-1")
+        hint = f" (the file is not UTF-8 text at byte {exc.start}: binary data?)"
+    # physical lines only (str.splitlines would also split at \x0b, \x1c, \x85, ...)
+    lines = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
     rows: list[list[float]] = []
     width = 0
     first_line = 0
     header_allowed = True
-    for number, raw in enumerate(text.splitlines(), start=1):
+    for number, raw in enumerate(lines, start=1):
         body = raw.split("#", 1)[0].strip()
         if not body:
             continue
@@ -65,7 +74,7 @@ def _read_text(path: Path) -> FloatArray:
         except ValueError:
             bad = next(t for t in tokens if not _is_float(t))
             raise CurveError(
-                f"{path}:{number}: {bad!r} is not a number", path=str(path), line=number
+                f"{path}:{number}: {bad!r} is not a number{hint}", path=str(path), line=number
             ) from None
         if len(values) not in (2, 3):
             raise CurveError(
@@ -89,7 +98,9 @@ def _read_text(path: Path) -> FloatArray:
             )
         rows.append(values)
     if not rows:
-        raise CurveError(f"{path}: the file holds no points", path=str(path))
+        last = max(1, len(lines) - (lines[-1] == ""))
+        raise CurveError(f"{path}:{last}: the file holds no points (only blank lines, comments "
+                         "or a header)", path=str(path), line=last)
     return np.array(rows, dtype=np.float64)
 
 

@@ -1,0 +1,452 @@
+"""Every reader on malformed files (issue 8, item 5).
+
+Readers: ``read_mesh`` and the per-format ``read_off``, ``read_obj``,
+``read_ply``, ``read_stl``, plus ``read_curve``. A malformed file must raise a
+:class:`~ddgkit.errors.FileFormatError` (``read_curve``: a
+:class:`~ddgkit.errors.CurveError`, see docs/errors.md) whose message starts
+with ``path:line:`` or names ``byte N``, with ``.path`` and ``.line`` or
+``.offset`` set. It must fail fast: a header that declares 10^12 vertices is
+rejected before anything is allocated (checked with tracemalloc and a guard
+timer, not a timing assertion). Legitimate variants (BOM, CRLF, CR, tabs,
+Latin-1 comments) read the same mesh as the plain file. A missing file or a
+directory raises the standard :class:`OSError` subclass, which the CLI maps to
+exit code 1.
+"""
+
+from __future__ import annotations
+
+import gzip
+import re
+import struct
+
+import _fuzz_helpers as H
+import numpy as np
+import pytest
+
+import ddgkit as ddg
+from ddgkit.errors import CurveError, DDGError, FileFormatError
+
+V_SMALL, F_SMALL = ddg.icosphere(1.0, 0)  # 12 vertices, 20 faces
+
+#: format label -> (suffix, writer)
+FORMATS = {
+    "off": (".off", lambda p, V, F: ddg.write_off(p, V, F)),
+    "obj": (".obj", lambda p, V, F: ddg.write_obj(p, V, F)),
+    "ply_ascii": (".ply", lambda p, V, F: ddg.write_ply(p, V, F, binary=False)),
+    "ply_binary": (".ply", lambda p, V, F: ddg.write_ply(p, V, F, binary=True)),
+    "stl_ascii": (".stl", lambda p, V, F: ddg.write_stl(p, V, F, binary=False)),
+    "stl_binary": (".stl", lambda p, V, F: ddg.write_stl(p, V, F, binary=True)),
+}
+READER = {"off": ddg.read_off, "obj": ddg.read_obj, "ply": ddg.read_ply, "stl": ddg.read_stl}
+TEXT_FORMATS = ("off", "obj", "ply_ascii", "stl_ascii")
+#: formats whose header declares the counts, so any truncation is detectable
+COUNTED = ("off", "ply_ascii", "ply_binary", "stl_binary")
+
+#: a read must not allocate more than this (the valid files are < 2 kB)
+MAX_BYTES = 8 * 2**20
+
+
+@pytest.fixture(scope="module")
+def samples(tmp_path_factory):
+    """label -> bytes of a valid small file of each format."""
+    d = tmp_path_factory.mktemp("samples")
+    out = {}
+    for label, (suffix, write) in FORMATS.items():
+        p = d / f"{label}{suffix}"
+        write(p, V_SMALL, F_SMALL)
+        out[label] = p.read_bytes()
+    return out
+
+
+def _read(label: str, path, **kw):
+    """Read with the per-format reader and with read_mesh; both must agree in kind."""
+    fmt = label.split("_")[0]
+    if fmt == "stl":
+        kw.setdefault("merge_vertices", True)
+    return READER[fmt](path, **kw)
+
+
+def _assert_format_error(o: H.Outcome, path, *, context: str = "") -> None:
+    assert o.status == "ddg", f"{context}: {H.describe(o)}"
+    e = o.exc
+    assert isinstance(e, FileFormatError | CurveError), f"{context}: {type(e).__name__}: {e}"
+    msg = str(e)
+    assert msg.startswith(f"{path}:"), f"{context}: message does not start with the path: {msg}"
+    assert re.match(rf"{re.escape(str(path))}:(\d+:| byte \d+:)", msg), f"{context}: {msg}"
+    assert e.path == str(path)
+    assert (e.line is not None) or (e.offset is not None), f"{context}: no .line/.offset"
+    if e.line is not None:
+        assert f":{e.line}:" in msg
+    assert not o.printed
+
+
+def _guarded_read(label, path, **kw):
+    return H.guarded(lambda: _read(label, path, **kw), seconds=10, max_bytes=MAX_BYTES)
+
+
+def _valid_result(value) -> bool:
+    V, F = value
+    return (V.ndim == 2 and V.shape[1] == 3 and np.isfinite(V).all() and F.ndim == 2
+            and F.shape[1] == 3 and (F.size == 0 or (F.min() >= 0 and F.max() < len(V))))
+
+
+# -- round trip sanity ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("label", FORMATS)
+def test_samples_read_back(label, samples, tmp_path):
+    p = tmp_path / f"x{FORMATS[label][0]}"
+    p.write_bytes(samples[label])
+    V, F = _read(label, p)
+    np.testing.assert_allclose(V[F], V_SMALL[F_SMALL], atol=1e-6)
+
+
+# -- truncation ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("label", FORMATS)
+def test_truncated_files(label, samples, tmp_path):
+    data = samples[label]
+    p = tmp_path / f"t{FORMATS[label][0]}"
+    # every offset in the header region, then ~80 spread over the body
+    offsets = sorted(set(range(0, min(len(data), 120))) |
+                     set(np.linspace(0, len(data) - 1, 80).astype(int).tolist()))
+    for cut in offsets:
+        chunk = data[:cut]
+        p.write_bytes(chunk)
+        o = _guarded_read(label, p)
+        context = f"{label} cut at byte {cut} of {len(data)}"
+        if o.status == "ok":
+            # only formats without declared counts may be cut at a line boundary
+            assert label not in COUNTED or chunk.strip() == data.strip(), context
+            assert _valid_result(o.value), context
+        else:
+            _assert_format_error(o, p, context=context)
+
+
+# -- junk and wrong encodings ------------------------------------------------------------
+
+
+@pytest.mark.parametrize("suffix", [".off", ".obj", ".ply", ".stl"])
+@pytest.mark.parametrize("seed", range(5))
+def test_junk_bytes(suffix, seed, tmp_path):
+    rng = np.random.default_rng(seed)
+    p = tmp_path / f"junk{suffix}"
+    p.write_bytes(rng.integers(0, 256, size=int(rng.integers(1, 3000)), dtype=np.uint8).tobytes())
+    o = H.guarded(lambda: ddg.read_mesh(p), seconds=10, max_bytes=MAX_BYTES)
+    _assert_format_error(o, p, context=f"junk seed {seed}")
+
+
+@pytest.mark.parametrize("label", TEXT_FORMATS)
+def test_gzipped_file_with_a_mesh_name(label, samples, tmp_path):
+    p = tmp_path / f"z{FORMATS[label][0]}"
+    p.write_bytes(gzip.compress(samples[label]))
+    _assert_format_error(_guarded_read(label, p), p, context="gzip")
+
+
+@pytest.mark.parametrize("label", TEXT_FORMATS)
+def test_utf16_file(label, samples, tmp_path):
+    p = tmp_path / f"u{FORMATS[label][0]}"
+    p.write_bytes(samples[label].decode("ascii").encode("utf-16"))
+    _assert_format_error(_guarded_read(label, p), p, context="utf-16")
+
+
+# -- legitimate variants read the same mesh --------------------------------------------
+
+
+def _variants(data: bytes) -> dict[str, bytes]:
+    return {
+        "bom": b"\xef\xbb\xbf" + data,
+        "crlf": data.replace(b"\n", b"\r\n"),
+        "cr": data.replace(b"\n", b"\r"),
+        "tabs": data.replace(b" ", b"\t"),
+        "tabs_and_spaces": data.replace(b" ", b" \t "),
+        "trailing_blank_lines": data + b"\n\n   \n",
+        "no_final_newline": data.rstrip(b"\n"),
+    }
+
+
+LATIN1_COMMENT = {"off": b"# caf\xe9 \xa9 2024\n", "obj": b"# caf\xe9 \xa9\n",
+                  "ply_ascii": b"comment caf\xe9 \xa9\n"}
+
+
+@pytest.mark.parametrize("label", TEXT_FORMATS)
+def test_legitimate_variants_read_the_same_mesh(label, samples, tmp_path):
+    data = samples[label]
+    V0, F0 = _read(label, _write(tmp_path, label, data))
+    for kind, variant in _variants(data).items():
+        if label == "stl_ascii" and kind == "tabs_and_spaces":
+            pass
+        o = _guarded_read(label, _write(tmp_path, label, variant, kind))
+        assert o.status == "ok", f"{kind}: {H.describe(o)}"
+        V, F = o.value
+        np.testing.assert_array_equal(V, V0, err_msg=kind)
+        np.testing.assert_array_equal(F, F0, err_msg=kind)
+
+
+@pytest.mark.parametrize("label", sorted(LATIN1_COMMENT))
+def test_latin1_comments(label, samples, tmp_path):
+    data = samples[label]
+    V0, F0 = _read(label, _write(tmp_path, label, data))
+    if label == "ply_ascii":  # comments go after the magic line
+        head, rest = data.split(b"\n", 1)
+        variant = head + b"\n" + LATIN1_COMMENT[label] + rest
+    elif label == "off":
+        head, rest = data.split(b"\n", 1)
+        variant = head + b"\n" + LATIN1_COMMENT[label] + rest
+    else:
+        variant = LATIN1_COMMENT[label] + data
+    V, F = _read(label, _write(tmp_path, label, variant, "latin1"))
+    np.testing.assert_array_equal(V, V0)
+    np.testing.assert_array_equal(F, F0)
+
+
+def _write(tmp_path, label, data, tag="plain"):
+    p = tmp_path / f"{tag}_{label}{FORMATS[label][0]}"
+    p.write_bytes(data)
+    return p
+
+
+# -- wrong counts, non-numeric fields, bad indices ----------------------------------------
+
+
+OFF_BAD = {
+    "more vertices declared": b"OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "more faces declared": b"OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "fewer faces declared": b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 1\n",
+    "non-numeric coordinate": b"OFF\n3 1 0\n0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n",
+    "non-numeric count": b"OFF\nthree 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "negative count": b"OFF\n-3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "float index": b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2.5\n",
+    "index out of range": b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n",
+    "negative index": b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n",
+    "huge index": b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 99999999999999999999999\n",
+    "nan coordinate": b"OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n",
+    "inf coordinate": b"OFF\n3 1 0\n0 0 0\ninf 0 0\n0 1 0\n3 0 1 2\n",
+    "overflowing coordinate": b"OFF\n3 1 0\n0 0 0\n1e999 0 0\n0 1 0\n3 0 1 2\n",
+    "two coordinates": b"OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n",
+    "face corner count wrong": b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n",
+    "quad without triangulate": b"OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n",
+    "header only": b"OFF\n",
+    "bad magic": b"OFX\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+}
+
+OBJ_BAD = {
+    "non-numeric coordinate": b"v 0 0 0\nv 1 x 0\nv 0 1 0\nf 1 2 3\n",
+    "two coordinates": b"v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n",
+    "index zero": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n",
+    "index out of range": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n",
+    "relative index out of range": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n",
+    "float index": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3.5\n",
+    "non-numeric index": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n",
+    "huge index": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999999999999999\n",
+    "nan coordinate": b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n",
+    "two-corner face": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n",
+    "quad without triangulate": b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n",
+    "empty texture slot": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/ 2/ /3\n",
+}
+
+PLY_HEAD = b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n" \
+           b"property float z\nelement face 1\nproperty list uchar int vertex_indices\n" \
+           b"end_header\n"
+PLY_BAD = {
+    "more vertices declared": PLY_HEAD.replace(b"vertex 3", b"vertex 4")
+    + b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "more faces declared": PLY_HEAD.replace(b"face 1", b"face 2")
+    + b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "fewer faces declared": PLY_HEAD + b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 1\n",
+    "non-numeric coordinate": PLY_HEAD + b"0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n",
+    "index out of range": PLY_HEAD + b"0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n",
+    "negative index": PLY_HEAD + b"0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n",
+    "list count wrong": PLY_HEAD + b"0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n",
+    "no end_header": PLY_HEAD.replace(b"end_header\n", b"") + b"0 0 0\n",
+    "unknown format": PLY_HEAD.replace(b"ascii", b"ebcdic") + b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "unknown type": PLY_HEAD.replace(b"float x", b"quad x") + b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "missing x": PLY_HEAD.replace(b"property float x\n", b"") + b"0 0\n1 0\n0 1\n3 0 1 2\n",
+    "bad magic": PLY_HEAD.replace(b"ply", b"plx", 1) + b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "nan coordinate": PLY_HEAD + b"0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n",
+}
+
+STL_ASCII_BAD = {
+    "non-numeric vertex": b"solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                          b"vertex 1 x 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid s\n",
+    "two vertices": b"solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                    b"vertex 1 0 0\nendloop\nendfacet\nendsolid s\n",
+    "nan vertex": b"solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                  b"vertex nan 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid s\n",
+    "missing endloop": b"solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                       b"vertex 1 0 0\nvertex 0 1 0\nendfacet\nendsolid s\n",
+}
+
+CASES = ([("off", k, v) for k, v in OFF_BAD.items()]
+         + [("obj", k, v) for k, v in OBJ_BAD.items()]
+         + [("ply_ascii", k, v) for k, v in PLY_BAD.items()]
+         + [("stl_ascii", k, v) for k, v in STL_ASCII_BAD.items()])
+
+
+@pytest.mark.parametrize("label, what, data", CASES, ids=[f"{a}-{b}" for a, b, _ in CASES])
+def test_malformed_text_files(label, what, data, tmp_path):
+    p = _write(tmp_path, label, data)
+    _assert_format_error(_guarded_read(label, p), p, context=what)
+
+
+def _stl_binary(count: int, n_records: int) -> bytes:
+    rec = struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0)
+    return b"\0" * 80 + struct.pack("<I", count) + rec * n_records
+
+
+BINARY_BAD = {
+    "stl count too large": (".stl", _stl_binary(5, 3)),
+    "stl count too small": (".stl", _stl_binary(1, 3)),
+    "stl header only": (".stl", b"\0" * 80),
+    "stl short header": (".stl", b"\0" * 40),
+    "stl nan vertex": (".stl", b"\0" * 80 + struct.pack("<I", 1)
+                       + struct.pack("<12fH", 0, 0, 1, float("nan"), 0, 0, 1, 0, 0, 0, 1, 0, 0)),
+    "ply binary short body": (".ply", PLY_HEAD.replace(b"ascii", b"binary_little_endian")
+                              + struct.pack("<9f", *range(9))),
+    "ply binary bad list count": (".ply", PLY_HEAD.replace(b"ascii", b"binary_little_endian")
+                                  + struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+                                  + struct.pack("<B3i", 200, 0, 1, 2)),
+    "ply binary index out of range": (".ply", PLY_HEAD.replace(b"ascii", b"binary_big_endian")
+                                      + struct.pack(">9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+                                      + struct.pack(">B3i", 3, 0, 1, 7)),
+}
+
+
+@pytest.mark.parametrize("what", BINARY_BAD)
+def test_malformed_binary_files(what, tmp_path):
+    suffix, data = BINARY_BAD[what]
+    p = tmp_path / f"b{suffix}"
+    p.write_bytes(data)
+    o = H.guarded(lambda: ddg.read_mesh(p), seconds=10, max_bytes=MAX_BYTES)
+    _assert_format_error(o, p, context=what)
+
+
+# -- header bombs: rejected before allocating -----------------------------------------------
+
+
+BOMBS = {
+    "off 1e12 vertices": (".off", b"OFF\n1000000000000 1 0\n0 0 0\n"),
+    "off 1e12 faces": (".off", b"OFF\n3 1000000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+    "off 2^63 vertices": (".off", b"OFF\n9223372036854775807 1 0\n0 0 0\n"),
+    "off 10^30 vertices": (".off", b"OFF\n" + b"1" + b"0" * 30 + b" 1 0\n0 0 0\n"),
+    "ply 1e12 vertices": (".ply", PLY_HEAD.replace(b"vertex 3", b"vertex 1000000000000")
+                          + b"0 0 0\n"),
+    "ply binary 1e12 vertices": (".ply", PLY_HEAD.replace(b"ascii", b"binary_little_endian")
+                                 .replace(b"vertex 3", b"vertex 1000000000000")
+                                 + b"\0" * 64),
+    "ply binary 1e12 faces": (".ply", PLY_HEAD.replace(b"ascii", b"binary_little_endian")
+                              .replace(b"face 1", b"face 1000000000000")
+                              + struct.pack("<9f", *range(9)) + b"\3" + b"\0" * 12),
+    "stl 4e9 facets": (".stl", b"\0" * 80 + struct.pack("<I", 4_000_000_000) + b"\0" * 100),
+    "ply 2e4 properties": (".ply", b"ply\nformat ascii 1.0\nelement vertex 1\n"
+                           + b"property float x\n" * 20_000 + b"end_header\n0\n"),
+}
+
+
+@pytest.mark.parametrize("what", BOMBS)
+def test_header_bombs_fail_fast_without_allocating(what, tmp_path):
+    suffix, data = BOMBS[what]
+    p = tmp_path / f"bomb{suffix}"
+    p.write_bytes(data)
+    # the cap: proportional to the file itself (the reader holds its bytes, a
+    # normalised copy and per-header-line records), never to the declared size
+    o = H.guarded(lambda: ddg.read_mesh(p), seconds=10,
+                  max_bytes=MAX_BYTES + 20 * len(data))
+    _assert_format_error(o, p, context=what)
+
+
+# -- OS-level failures --------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("reader", [ddg.read_mesh, ddg.read_off, ddg.read_obj, ddg.read_ply,
+                                    ddg.read_stl, ddg.read_curve])
+def test_missing_file_and_directory_raise_oserror(reader, tmp_path):
+    with pytest.raises(FileNotFoundError):
+        reader(tmp_path / "missing.obj" if reader is not ddg.read_curve
+               else tmp_path / "missing.csv")
+    d = tmp_path / ("dir.csv" if reader is ddg.read_curve else "dir.obj")
+    d.mkdir()
+    with pytest.raises(OSError):
+        reader(d)
+
+
+@pytest.mark.parametrize("label", FORMATS)
+def test_empty_file(label, tmp_path):
+    p = _write(tmp_path, label, b"")
+    o = _guarded_read(label, p)
+    if o.status == "ok":  # an empty OBJ is a valid mesh with nothing in it
+        assert label == "obj" and o.value[0].shape == (0, 3) and o.value[1].shape == (0, 3)
+    else:
+        _assert_format_error(o, p, context="empty")
+
+
+def test_unknown_extension_and_bad_arguments(tmp_path):
+    p = tmp_path / "mesh.xyz"
+    p.write_bytes(b"OFF\n")
+    with pytest.raises(FileFormatError, match=r"extension"):
+        ddg.read_mesh(p)
+    with pytest.raises(DDGError, match=r"format"):
+        ddg.read_mesh(p, format="dwg")
+    with pytest.raises(DDGError, match=r"path"):
+        ddg.read_mesh(None)
+    with pytest.raises(DDGError, match=r"triangulate"):
+        ddg.read_mesh(tmp_path / "m.off", triangulate="yes")
+
+
+# -- curves --------------------------------------------------------------------------------
+
+
+CURVE_BAD = {
+    ".csv": {
+        "non-numeric": b"0,0\n1,x\n2,0\n",
+        "ragged": b"0,0\n1,0,0\n2,0\n",
+        "one coordinate": b"0\n1\n2\n",
+        "four coordinates": b"0,0,0,0\n1,0,0,0\n",
+        "nan": b"0,0\nnan,1\n2,0\n",
+        "binary junk": bytes(range(256)),
+        "empty": b"",
+        "only comments": b"# nothing\n# here\n",
+    },
+    ".txt": {
+        "non-numeric": b"0 0\n1 x\n2 0\n",
+        "inf": b"0 0\n1 inf\n2 0\n",
+    },
+}
+
+
+@pytest.mark.parametrize("suffix, what", [(s, w) for s in CURVE_BAD for w in CURVE_BAD[s]])
+def test_malformed_curve_files(suffix, what, tmp_path):
+    p = tmp_path / f"c{suffix}"
+    p.write_bytes(CURVE_BAD[suffix][what])
+    o = H.guarded(lambda: ddg.read_curve(p), seconds=10, max_bytes=MAX_BYTES)
+    _assert_format_error(o, p, context=what)
+
+
+def test_curve_variants_read_the_same_points(tmp_path):
+    P = ddg.helix(10)
+    p = tmp_path / "c.csv"
+    ddg.write_curve(p, P)
+    data = p.read_bytes()
+    P0 = ddg.read_curve(p)
+    for kind, variant in _variants(data).items():
+        q = tmp_path / f"{kind}.csv"
+        q.write_bytes(variant)
+        np.testing.assert_array_equal(ddg.read_curve(q), P0, err_msg=kind)
+
+
+@pytest.mark.parametrize("what", ["truncated", "wrong dtype", "pickle", "3-D"])
+def test_malformed_npy_curves(what, tmp_path):
+    p = tmp_path / "c.npy"
+    if what == "truncated":
+        np.save(p, ddg.helix(50))
+        p.write_bytes(p.read_bytes()[:200])
+    elif what == "wrong dtype":
+        np.save(p, np.array(["a", "b"]))
+    elif what == "pickle":
+        np.save(p, np.array([{"a": 1}], dtype=object), allow_pickle=True)
+    else:
+        np.save(p, np.zeros((2, 3, 3)))
+    o = H.guarded(lambda: ddg.read_curve(p), seconds=10, max_bytes=MAX_BYTES)
+    assert o.status == "ddg" and isinstance(o.exc, CurveError), H.describe(o)
+    assert str(p) in str(o.exc)

@@ -30,8 +30,11 @@ than 0 and its reciprocal would be noise.
 
 Dual derivatives are the transposes: on dual forms the exterior derivative
 from dual 0-forms (faces) to dual 1-forms (edges) is ``d1.T`` and from dual
-1-forms to dual 2-forms (vertices) is ``d0.T``, with the orientation of a
-dual edge induced by a quarter turn of its primal edge. With these
+1-forms to dual 2-forms (vertices) is ``d0.T``, with each dual edge oriented
+by a counter-clockwise quarter turn of its primal edge (the opposite choice
+turns ``d0.T`` into ``-d0.T``; ddgkit never uses it). ``d0.T`` applied to a
+dual 1-form (a flux through the dual edges) is *minus* the integrated
+divergence, which is why the PSD matrix below is ``-Δ``. With these
 conventions the PSD cotan matrix is
 
 .. math:: W = d_0^T \star_1 d_0, \qquad

@@ -11,6 +11,7 @@
 from .dijkstra import dijkstra_distance
 from .fast_marching import FastMarchingDistanceSolver, fast_marching_distance
 from .heat_method import HeatBoundary, HeatMethodDistanceSolver, heat_method_distance
+from .paths import geodesic_path, isolines
 
 __all__ = [
     "dijkstra_distance",
@@ -19,4 +20,6 @@ __all__ = [
     "heat_method_distance",
     "HeatMethodDistanceSolver",
     "HeatBoundary",
+    "geodesic_path",
+    "isolines",
 ]

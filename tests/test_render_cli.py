@@ -74,3 +74,20 @@ def test_usage_errors_exit_with_status_2(tmp_path):
     with pytest.raises(SystemExit) as exc:
         run("render", "spot", "-o", str(tmp_path / "x.png"), "--views", "under")
     assert exc.value.code == 2
+
+
+def test_signed_fields_diverge_unless_told_otherwise(tmp_path):
+    from ddgkit.render.raster import render_mesh
+
+    V, F = load_mesh("spot")
+    np.save(tmp_path / "x.npy", V[:, 0])  # signed placeholder data
+    size = ["--width", "120", "--height", "90"]
+    run("render", "spot", "-o", str(tmp_path / "auto.png"), "--values",
+        str(tmp_path / "x.npy"), *size)
+    run("render", "spot", "-o", str(tmp_path / "off.png"), "--values",
+        str(tmp_path / "x.npy"), "--no-diverging", *size)
+    opts = dict(limits="robust", width=120, height=90, label="x")
+    assert np.array_equal(read_png(tmp_path / "auto.png"),
+                          render_mesh(V, F, V[:, 0], diverging=True, **opts))
+    assert np.array_equal(read_png(tmp_path / "off.png"),
+                          render_mesh(V, F, V[:, 0], diverging=False, **opts))

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ..errors import ParameterError
 from ..render.camera import VIEWS
-from ..render.colormaps import COLORMAPS
+from ..render.colormaps import COLORMAPS, color_limits
 from .view import FIELD_SOURCES, _parse_limits, default_fields, load_mesh, load_values
 
 __all__ = ["register", "run"]
@@ -59,7 +59,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--limits", default="robust",
                    help="colour limits: 'robust' (2-98 percentile, default), 'minmax' or LO,HI "
                    "(write --limits=LO,HI when LO is negative)")
-    p.add_argument("--diverging", action="store_true", help="centre the limits on zero")
+    p.add_argument("--diverging", action=argparse.BooleanOptionalAction, default=None,
+                   help="centre the limits on zero with a diverging map (default: when the "
+                   "field's limits straddle zero)")
     p.add_argument("--isolines", type=int, metavar="K", help="draw K isolines")
     p.add_argument("--wireframe", action="store_true", help="draw triangle edges")
     p.add_argument("--width", type=int, default=1024)
@@ -122,10 +124,14 @@ def run(args: argparse.Namespace) -> int:
             per = "vertex" if scalars.shape[0] == V.shape[0] else "face"
         else:
             per = args.per
+    limits = _parse_limits(args.limits) if scalars is not None else None
+    diverging = args.diverging
+    if diverging is None:
+        lo, hi = color_limits(scalars, limits) if scalars is not None else (0.0, 1.0)
+        diverging = lo < 0.0 < hi
     out = render_mesh_png(
         args.output, V, F, scalars, per=per, cmap=args.cmap,
-        limits=_parse_limits(args.limits) if scalars is not None else None,
-        diverging=args.diverging, isolines=args.isolines, wireframe=args.wireframe,
+        limits=limits, diverging=diverging, isolines=args.isolines, wireframe=args.wireframe,
         views=tuple(args.views), width=args.width, height=args.height,
         supersample=args.supersample, label=label, background=args.background,
         colorbar=None if not args.no_colorbar else False,

@@ -235,7 +235,9 @@ from .geodesics import (  # noqa: F401
     HeatMethodDistanceSolver,
     dijkstra_distance,
     fast_marching_distance,
+    geodesic_path,
     heat_method_distance,
+    isolines,
 )
 from .render import (  # noqa: F401
     apply_colormap,
@@ -474,6 +476,8 @@ __all__ = [
     "FastMarchingDistanceSolver",
     "heat_method_distance",
     "HeatMethodDistanceSolver",
+    "geodesic_path",
+    "isolines",
     # render
     "render_mesh",
     "render_mesh_png",

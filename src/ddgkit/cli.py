@@ -24,6 +24,10 @@ COMMANDS: tuple[str, ...] = (
     "report",
     "info",
     "curve",
+    "smooth",
+    "heat",
+    "spectrum",
+    "geodesic",
     "batch",
     "verify",
 )

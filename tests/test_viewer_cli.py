@@ -154,3 +154,13 @@ def test_source_out_of_range_names_the_vertex():
     V, F = ddgkit.icosphere(1.0, 1)
     with pytest.raises(ParameterError, match="source vertex 99 .*42 vertices"):
         view.default_fields(V, F, source=99)
+
+
+def test_progress_is_reported_per_field(monkeypatch, capsys, tmp_path):
+    V, F = ddgkit.icosphere(1.0, 1)
+    seen = []
+    view.default_fields(V, F, ["k1", "k2"], progress=seen.append)
+    assert seen == ["k1", "k2"]
+    monkeypatch.setattr(view, "_PROGRESS_FACES", 1)
+    run("view", "spot", "-o", str(tmp_path / "s.html"), "--field", "mean curvature")
+    assert "ddgkit view: computing mean curvature" in capsys.readouterr().err

@@ -69,6 +69,9 @@ def _distance(V: FloatArray, F: IndexArray, memo: dict[str, Any]) -> Any:
     return _call("heat_method_distance", V, F, [memo["source"]])
 
 
+#: meshes with at least this many faces get a progress line per field on stderr
+_PROGRESS_FACES = 20000
+
 #: eigenfunctions shown after the constant one
 _N_EIGEN = 3
 
@@ -107,6 +110,7 @@ def default_fields(
     *,
     source: int = 0,
     errors: list[str] | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> dict[str, tuple[FloatArray, str]]:
     """Per-vertex fields the public API can compute on a mesh, by name.
 
@@ -125,6 +129,9 @@ def default_fields(
         raised a :class:`~ddgkit.errors.DDGError` or gave non-finite values
         (such as the distance to another connected component); these fields
         are left out.
+    progress : callable, optional
+        Called with each field's name before it is computed (for progress
+        messages on long meshes).
 
     Returns
     -------
@@ -159,6 +166,8 @@ def default_fields(
     out: dict[str, tuple[FloatArray, str]] = {}
     for name in wanted:
         label, compute = FIELD_SOURCES[name]
+        if progress is not None:
+            progress(name)
         try:
             values = compute(V, F, memo)
         except DDGError as exc:
@@ -334,7 +343,11 @@ def run(args: argparse.Namespace) -> int:
     limits = _parse_limits(args.limits)
     extra = dict(load_values(spec, {"vertices": V.shape[0]}) for spec in args.values)
     notes: list[str] = []
-    computed = default_fields(V, F, args.field, source=args.source, errors=notes)
+    def report(name: str) -> None:
+        print(f"ddgkit view: computing {name}", file=sys.stderr, flush=True)
+
+    computed = default_fields(V, F, args.field, source=args.source, errors=notes,
+                              progress=report if F.shape[0] >= _PROGRESS_FACES else None)
     for note in notes:
         print(f"ddgkit view: skipped {note}", file=sys.stderr)
     fields = {name: values for name, (values, _) in computed.items()}

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .._typing import ArrayLike
 from .._validate import as_count, as_mesh
@@ -36,7 +37,7 @@ def render_fields(
     labels: Mapping[str, str] | None = None,
     titles: bool = True,
     **options: Any,
-) -> np.ndarray:
+) -> NDArray[np.uint8]:
     r"""One picture with a panel per field: the mesh coloured by it, its colour bar and title.
 
     Each panel is :func:`render_mesh` of one field, normalised by that field's

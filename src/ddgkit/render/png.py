@@ -15,6 +15,7 @@ import zlib
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .._typing import ArrayLike
 from ..errors import FileFormatError, ParameterError
@@ -124,7 +125,7 @@ def _unfilter_sequential(kind: int, line: list[int], prev: list[int], C: int) ->
     return np.array(cur, dtype=np.int32)
 
 
-def read_png(path: str | os.PathLike[str]) -> np.ndarray:
+def read_png(path: str | os.PathLike[str]) -> NDArray[np.uint8]:
     """Read an 8-bit, non-interlaced greyscale, RGB or RGBA PNG file.
 
     Parameters

@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_mesh, as_option, as_vertex_values
@@ -390,7 +391,7 @@ def render_mesh(
     background: Any = "white",
     shading: bool = True,
     color: Sequence[float] = _MESH_COLOR,
-) -> np.ndarray:
+) -> NDArray[np.uint8]:
     r"""Picture of a triangle mesh, optionally coloured by a scalar field.
 
     A scalar ``s`` is mapped to colour through the normalised value

@@ -220,6 +220,22 @@ def test_rigid_motion_and_scaling(seed, scale):
     )
 
 
+def test_relabelling_vertices_permutes(rng):
+    # the edge numbering changes completely; per-vertex results just permute
+    V, F = ddg.torus(n_major=12, n_minor=8)
+    p = rng.permutation(len(V))
+    inv = np.argsort(p)
+    for method in METHODS:
+        np.testing.assert_allclose(
+            mean_curvature(V[p], inv[F], method=method),
+            mean_curvature(V, F, method=method)[p],
+            atol=1e-13,
+        )
+    np.testing.assert_allclose(
+        mean_curvature_normal(V[p], inv[F]), mean_curvature_normal(V, F)[p], atol=1e-13
+    )
+
+
 # -- 5. convergence --------------------------------------------------------------------
 
 

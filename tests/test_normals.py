@@ -70,6 +70,20 @@ def test_zero_area_face_has_zero_normal_and_no_weight():
         np.testing.assert_array_equal(Nv[3], [0, 0, 0])  # only on the flat face
 
 
+def test_drop_policy_matches_mollify_for_normals():
+    # mollification changes lengths, not positions: zero-area faces get a zero
+    # normal under both policies, and the angle weights agree away from them
+    V = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [2, 0, 0]]
+    F = [[0, 1, 2], [0, 3, 1]]
+    np.testing.assert_array_equal(face_normals(V, F, degenerate="drop"), face_normals(V, F))
+    for w in WEIGHTINGS:
+        np.testing.assert_allclose(
+            vertex_normals(V, F, weighting=w, degenerate="drop"),
+            vertex_normals(V, F, weighting=w),
+            atol=1e-15,
+        )
+
+
 def test_unreferenced_vertex_gets_zero_normal_even_if_not_finite():
     V, F = ddg.icosphere(subdivisions=1)
     V = np.vstack([V, [np.nan, 0, 0]])

@@ -167,6 +167,18 @@ def test_rigid_motion_and_scaling(seed, scale):
         np.testing.assert_allclose(np.abs(dots(b.dir2, a.dir2 @ Q.T)), 1.0, atol=1e-8)
 
 
+def test_relabelling_vertices_permutes(rng):
+    V, F = ddg.torus(n_major=12, n_minor=8)
+    p = rng.permutation(len(V))
+    inv = np.argsort(p)
+    for method in METHODS:
+        a = principal_curvatures(V, F, method=method)
+        b = principal_curvatures(V[p], inv[F], method=method)
+        np.testing.assert_allclose(b.k1, a.k1[p], atol=1e-12)
+        np.testing.assert_allclose(b.k2, a.k2[p], atol=1e-12)
+        np.testing.assert_allclose(np.abs(dots(b.dir1, a.dir1[p])), 1.0, atol=1e-10)
+
+
 # -- 5. convergence --------------------------------------------------------------------
 
 

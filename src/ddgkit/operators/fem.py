@@ -49,7 +49,7 @@ from ..geometry.metric import (
     DEGENERATE_CHOICES,
     Degenerate,
     _degenerate_mask,
-    _pow2_scale,
+    _unit_scale_norms,
 )
 from .laplacian import _assemble_symmetric
 
@@ -59,52 +59,59 @@ __all__ = ["gradient_operator", "divergence_operator", "fem_stiffness_matrix"]
 def _hat_gradients(
     V: FloatArray, F: IndexArray, degenerate: str
 ) -> tuple[FloatArray, FloatArray, float]:
-    """Per-face hat gradients (m, 3 corners, 3 coords), face areas (m,), unit-frame scale.
+    """Hat gradients, coordinate-major (3 coords, m, 3 corners), face areas (m,), scale.
 
-    Physical gradient = ``G / s``, physical area = ``A * s**2``.
-
-    Computed in a frame scaled by an exact power of two (so 1e-300 and 1e300
-    coordinates neither underflow nor overflow); faces with zero area under
+    Computed in a frame scaled by an exact power of two ``s`` (so 1e-300 and
+    1e300 coordinates neither underflow nor overflow): physical gradient =
+    ``G / s``, physical area = ``A * s**2``. Faces with zero area under
     ``degenerate="mollify"`` or ``"drop"`` get zero gradients and zero area.
     """
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     m = F.shape[0]
     if m == 0:
-        return np.zeros((0, 3, 3)), np.zeros(0), 1.0
-    P = V[F]
-    # side opposite corner k, directed p[k+1] -> p[k+2] (counter-clockwise)
-    Eo = np.roll(P, -2, axis=1) - np.roll(P, -1, axis=1)  # (m, 3, 3)
-    s = _pow2_scale(float(np.max(np.abs(Eo))))
-    Eo = Eo / s  # exact
-    # Eo[:, 1] = p0 - p2 and Eo[:, 2] = p1 - p0
-    n2 = np.cross(Eo[:, 2], -Eo[:, 1])  # (p1 - p0) x (p2 - p0) = 2 A N (unit frame)
-    nn = np.einsum("md,md->m", n2, n2)  # (2A)^2
-    lengths = np.sqrt(np.einsum("mkd,mkd->mk", Eo, Eo))
+        return np.zeros((3, 0, 3)), np.zeros(0), 1.0
+    # sides, coordinate-major: D[:, f, k] = p[k+2] - p[k+1] (counter-clockwise, opposite k)
+    X = np.take(np.ascontiguousarray(V.T), F, axis=1)
+    D = np.zeros_like(X)
+    np.subtract(X[:, :, 2], X[:, :, 1], out=D[:, :, 0])
+    np.subtract(X[:, :, 0], X[:, :, 2], out=D[:, :, 1])
+    np.subtract(X[:, :, 1], X[:, :, 0], out=D[:, :, 2])
+    lengths, s = _unit_scale_norms(D)  # scales D in place
+    # 2 A N = (p1 - p0) x (p2 - p0) = D[:, :, 2] x (-D[:, :, 1])
+    a, b = D[:, :, 2], D[:, :, 1]
+    n2 = np.stack([a[2] * b[1] - a[1] * b[2], a[0] * b[2] - a[2] * b[0], a[1] * b[0] - a[0] * b[1]])
+    nn = n2[0] * n2[0] + n2[1] * n2[1] + n2[2] * n2[2]  # (2A)^2
     bad: BoolArray = _degenerate_mask(lengths) | (nn <= 0)
-    if bad.any():
-        if degenerate == "raise":
-            f = int(np.flatnonzero(bad)[0])
-            raise DegenerateError(
-                f"face {f} {F[f].tolist()} has zero area; its hat-function gradients are "
-                "undefined. Use degenerate='mollify' (the default) or 'drop'",
-                face=f,
-            )
-    safe = np.where(bad, 1.0, nn)
+    if bad.any() and degenerate == "raise":
+        f = int(np.flatnonzero(bad)[0])
+        raise DegenerateError(
+            f"face {f} {F[f].tolist()} has zero area; its hat-function gradients are "
+            "undefined. Use degenerate='mollify' (the default) or 'drop'",
+            face=f,
+        )
+    inv = np.divide(1.0, nn, out=np.zeros_like(nn), where=~bad)
     # grad phi_k = (2A N) x e_k / (2A)^2 = N x e_k / (2A)
-    G = np.cross(n2[:, None, :], Eo) / safe[:, None, None]
-    G[bad] = 0.0
+    nx, ny, nz = (n2[d][:, None] * inv[:, None] for d in range(3))
+    G = np.stack([ny * D[2] - nz * D[1], nz * D[0] - nx * D[2], nx * D[1] - ny * D[0]])
     area = 0.5 * np.sqrt(nn)
     area[bad] = 0.0
     return G, area, s
 
 
 def _gradient_matrix(G: FloatArray, F: IndexArray, n: int) -> sp.csr_array:
+    """(3m, n) CSR from coordinate-major per-corner vectors ``G`` (3, m, 3); row 3 f + d."""
     m = F.shape[0]
-    rows = np.repeat(np.arange(3 * m, dtype=np.int64), 3)  # row 3f+d, three corners
-    cols = np.repeat(F, 3, axis=0).ravel()  # (m*3 rows) x 3 corners
-    vals = np.transpose(G, (0, 2, 1)).ravel()  # [f, d, k]
-    out = sp.coo_array((vals, (rows, cols)), shape=(3 * m, n)).tocsr()
-    out.sum_duplicates()
+    # within a row the columns F[f, 0..2] are sorted (duplicates, from a repeated
+    # vertex, are summed)
+    order = np.argsort(F, axis=1, kind="stable")
+    cols = np.take_along_axis(F, order, axis=1)
+    vals = np.take_along_axis(G, order[None], axis=2)  # (3, m, 3)
+    indices = np.repeat(cols[:, None, :], 3, axis=1).ravel()  # [f, d, k]
+    data = np.transpose(vals, (1, 0, 2)).ravel()
+    indptr = np.arange(0, 9 * m + 1, 3, dtype=np.int64)
+    out = sp.csr_array((data, indices, indptr), shape=(3 * m, n))
+    if m and (cols[:, 1:] == cols[:, :-1]).any():
+        out.sum_duplicates()
     return out
 
 
@@ -250,7 +257,8 @@ def divergence_operator(
     """
     Vv, Ff = as_mesh(V, F)
     G, area, s = _hat_gradients(Vv, Ff, degenerate)
-    return (-_gradient_matrix(G * (area * s)[:, None, None], Ff, Vv.shape[0]).T).tocsr()
+    G *= -(area * s)[None, :, None]
+    return sp.csr_array(_gradient_matrix(G, Ff, Vv.shape[0]).T.tocsr())
 
 
 def fem_stiffness_matrix(
@@ -317,8 +325,8 @@ def fem_stiffness_matrix(
     Vv, Ff = as_mesh(V, F)
     G, area, _ = _hat_gradients(Vv, Ff, degenerate)  # dimensionless product: no scale
     # side opposite corner k couples corners k+1 and k+2: A g_{k+1} . g_{k+2}
-    off = np.einsum("mkd,mkd->mk", G[:, _NEXT], G[:, _PREV]) * area[:, None]
-    dia = np.einsum("mkd,mkd->mk", G, G) * area[:, None]
+    off = np.einsum("dmk,dmk->mk", G[:, :, _NEXT], G[:, :, _PREV]) * area[:, None]
+    dia = np.einsum("dmk,dmk->mk", G, G) * area[:, None]
     n = Vv.shape[0]
     diag = np.bincount(Ff.ravel(), weights=dia.ravel(), minlength=n).astype(np.float64)
     return _assemble_symmetric(Ff[:, _NEXT].ravel(), Ff[:, _PREV].ravel(), off.ravel(), diag, n)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from ddgkit.errors import ParameterError
-from ddgkit.render.panels import render_fields, render_fields_png
+from ddgkit.render.panels import render_fields, render_fields_png, tile_images
 from ddgkit.render.png import read_png
 from ddgkit.render.raster import render_mesh
 from ddgkit.shapes import torus
@@ -57,3 +57,44 @@ def test_errors_name_the_field(ring):
         render_fields(V, F, {"x": V[:, 0]}, background="transparent")
     with pytest.raises(ParameterError, match="columns"):
         render_fields(V, F, {"x": V[:, 0]}, columns=0)
+
+
+@pytest.mark.parametrize("height", [100, 479, 500, 800])
+def test_panel_size_is_exact_with_titles(ring, height):
+    V, F = ring
+    img = render_fields(V, F, {"a": V[:, 0], "b": V[:, 2]}, width=260, height=height,
+                        supersample=1)
+    assert img.shape == (height, 520, 3)
+
+
+def test_tiles_are_centred_in_equal_cells():
+    a = np.zeros((20, 30, 3), np.uint8)
+    b = np.full((10, 10, 3), 100, np.uint8)
+    out = tile_images([a, b, a], columns=2)
+    assert out.shape == (40, 60, 3)
+    assert np.all(out[:20, :30] == 0)  # a fills its cell
+    assert np.all(out[5:15, 40:50] == 100)  # b centred in a 20 x 30 cell
+    assert np.all(out[:5, 30:] == 255) and np.all(out[20:, 30:] == 255)  # gaps: background
+
+
+def test_titles_are_drawn_above_each_tile():
+    a = np.full((20, 60, 3), 128, np.uint8)
+    out = tile_images([a, a], titles=["left", "right"], title_scale=1)
+    strip = 7 + 4 + 2
+    assert out.shape == (20 + strip, 120, 3)
+    assert np.array_equal(out[strip:, :60], a)
+    ink = out[:strip] == 0
+    assert ink[:, :60].any() and ink[:, 60:].any()
+    assert not np.array_equal(ink[:, :60], ink[:, 60:])  # different words
+
+
+def test_tile_errors():
+    a = np.zeros((4, 4, 3), np.uint8)
+    with pytest.raises(ParameterError, match="at least one"):
+        tile_images([])
+    with pytest.raises(ParameterError, match="item 1"):
+        tile_images([a, np.zeros((4, 4), np.uint8)])
+    with pytest.raises(ParameterError, match="titles"):
+        tile_images([a, a], titles=["x"])
+    with pytest.raises(ParameterError, match="opaque"):
+        tile_images([a], background="transparent")

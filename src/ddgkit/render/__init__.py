@@ -10,7 +10,7 @@ from __future__ import annotations
 from .camera import VIEWS, view_rotation
 from .colormaps import COLORMAPS, apply_colormap, color_limits, colormap_table
 from .curveplot import plot_curve
-from .panels import render_fields, render_fields_png
+from .panels import render_fields, render_fields_png, tile_images
 from .png import read_png, save_png
 from .raster import render_mesh, render_mesh_png
 from .viewer import viewer_html, write_viewer
@@ -20,6 +20,7 @@ __all__ = [
     "render_mesh_png",
     "render_fields",
     "render_fields_png",
+    "tile_images",
     "plot_curve",
     "write_viewer",
     "viewer_html",

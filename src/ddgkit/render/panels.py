@@ -20,7 +20,98 @@ from .colormaps import color_limits
 from .png import save_png
 from .raster import _parse_background, render_mesh
 
-__all__ = ["render_fields", "render_fields_png"]
+__all__ = ["render_fields", "render_fields_png", "tile_images"]
+
+
+def _title_strip(scale: int) -> int:
+    """Height in pixels of the strip that holds a title at font scale ``scale``."""
+    return (_font.GLYPH_H + 4) * scale + 2
+
+
+def tile_images(
+    images: Sequence[ArrayLike],
+    *,
+    columns: int | None = None,
+    titles: Sequence[str] | None = None,
+    background: Any = "white",
+    title_scale: int | None = None,
+) -> NDArray[np.uint8]:
+    """One image made of several pictures in a grid, each under an optional title.
+
+    Parameters
+    ----------
+    images : sequence of (h, w, 3) array_like of uint8
+        The pictures, placed left to right and top to bottom. Cells are as
+        large as the largest picture; smaller ones are centred.
+    columns : int, optional
+        Pictures per row (default: up to 4, as square as possible).
+    titles : sequence of str, optional
+        One caption per picture, drawn above it in the built-in font (too
+        long a caption is shortened with ``..``).
+    background : "white", "black" or RGB tuple in [0, 1]
+        Colour of the gaps and the title strips.
+    title_scale : int, optional
+        Integer magnification of the 5 x 7 pixel font (default: one per 320
+        pixels of picture height, as in the colour bars).
+
+    Returns
+    -------
+    image : (rows * H, columns * W, 3) numpy.ndarray of uint8
+        ``H`` is the tallest picture plus the title strip, ``W`` the widest.
+
+    Raises
+    ------
+    ParameterError
+        If ``images`` is empty, a picture is not (h, w, 3) uint8, ``titles``
+        has the wrong length, or ``background`` is transparent.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> a = np.zeros((20, 30, 3), np.uint8); b = np.full((10, 10, 3), 200, np.uint8)
+    >>> tile_images([a, b, a]).shape
+    (40, 60, 3)
+    >>> tile_images([a, b], titles=["a", "b"]).shape[0] > 20
+    True
+    """
+    pics = [np.asarray(im) for im in images]
+    if not pics:
+        raise ParameterError("`images` must hold at least one picture", parameter="images")
+    for i, im in enumerate(pics):
+        if im.dtype != np.uint8 or im.ndim != 3 or im.shape[2] != 3:
+            raise ParameterError(
+                f"`images` item {i} must be an (h, w, 3) uint8 array; got shape {im.shape} "
+                f"of dtype {im.dtype}", parameter="images", index=i)
+    if titles is not None and len(titles) != len(pics):
+        raise ParameterError(
+            f"`titles` has {len(titles)} entries for {len(pics)} images", parameter="titles")
+    if background is None or (isinstance(background, str) and background == "transparent"):
+        raise ParameterError("tiles are drawn on an opaque background", parameter="background")
+    paper = np.round(_parse_background(background)[:3] * 255).astype(np.uint8)
+    cols = as_count(columns, "columns", minimum=1) if columns is not None else min(
+        4, math.ceil(math.sqrt(len(pics))))
+    rows = math.ceil(len(pics) / cols)
+    ph = max(im.shape[0] for im in pics)
+    pw = max(im.shape[1] for im in pics)
+    scale = (as_count(title_scale, "title_scale", minimum=1) if title_scale is not None
+             else max(1, round(ph / 320)))
+    th = _title_strip(scale) if titles is not None else 0
+    out = np.zeros((rows * (ph + th), cols * pw, 3), dtype=np.float64)
+    out[:] = paper / 255.0
+    lum = float(paper @ [0.299, 0.587, 0.114]) / 255
+    ink = np.zeros(3) if lum > 0.5 else np.ones(3)
+    for i, im in enumerate(pics):
+        r, c = divmod(i, cols)
+        y0, x0 = r * (ph + th), c * pw
+        h, w = im.shape[:2]
+        oy, ox = y0 + th + (ph - h) // 2, x0 + (pw - w) // 2
+        out[oy : oy + h, ox : ox + w] = im / 255.0
+        if titles is not None:
+            fits = max((pw - 8) // (_font.ADVANCE * scale), 1)
+            text = titles[i] if len(titles[i]) <= fits else titles[i][: max(fits - 2, 1)] + ".."
+            tx = x0 + max(4, (pw - _font.text_width(text, scale)) // 2)
+            _font.draw_text(out, text, tx, y0 + 2 * scale, ink, scale)
+    return np.round(out * 255.0).astype(np.uint8)
 
 
 def render_fields(
@@ -107,15 +198,13 @@ def render_fields(
     cols = as_count(columns, "columns", minimum=1) if columns is not None else min(
         4, math.ceil(math.sqrt(len(items)))
     )
-    rows = math.ceil(len(items) / cols)
     width = as_count(width, "width", minimum=16)
     height = as_count(height, "height", minimum=16)
     bg = options.get("background", "white")
     if bg is None or (isinstance(bg, str) and bg == "transparent"):
         raise ParameterError("render_fields draws on an opaque background", parameter="background")
-    paper = np.round(_parse_background(bg)[:3] * 255).astype(np.uint8)
-    scale = max(1, round(height / 320))
-    title_h = (_font.GLYPH_H + 4) * scale + 2 if titles else 0
+    title_scale = max(1, round(height / 320))
+    title_h = _title_strip(title_scale) if titles else 0
     if height - title_h < 16:
         raise ParameterError(f"`height` {height} is too small for a title", parameter="height")
     panels = []
@@ -135,25 +224,9 @@ def render_fields(
                               label=labels.get(name, ""), **options)
         except ParameterError as exc:
             raise ParameterError(f"field {name!r}: {exc}", parameter="fields") from None
-        panel = np.zeros((height, width, 3), dtype=np.uint8)
-        panel[:] = paper
-        panel[title_h:] = img
-        if titles:
-            lum = float(paper @ [0.299, 0.587, 0.114]) / 255
-            ink = np.zeros(3) if lum > 0.5 else np.ones(3)
-            fits = (width - 8) // (_font.ADVANCE * scale)
-            text = name if len(name) <= fits else name[: max(fits - 2, 1)] + ".."
-            fl = panel.astype(np.float64) / 255
-            _font.draw_text(fl, text, max(4, (width - _font.text_width(text, scale)) // 2),
-                            2 * scale, ink, scale)
-            panel = np.round(fl * 255).astype(np.uint8)
-        panels.append(panel)
-    out = np.zeros((rows * height, cols * width, 3), dtype=np.uint8)
-    out[:] = paper
-    for i, panel in enumerate(panels):
-        r, c = divmod(i, cols)
-        out[r * height : (r + 1) * height, c * width : (c + 1) * width] = panel
-    return out
+        panels.append(img)
+    return tile_images(panels, columns=cols, titles=[k for k, _ in items] if titles else None,
+                       background=bg, title_scale=title_scale)
 
 
 def render_fields_png(

@@ -60,9 +60,10 @@ def _integrated_dihedral(V: FloatArray, F: IndexArray, degenerate: str) -> Float
     D = D / s
     l = np.sqrt(np.einsum("ed,ed->e", D, D)) * s
     w = 0.25 * l * phi
-    return np.bincount(t.E[:, 0], weights=w, minlength=n) + np.bincount(
+    H = np.bincount(t.E[:, 0], weights=w, minlength=n) + np.bincount(
         t.E[:, 1], weights=w, minlength=n
     )
+    return H.astype(np.float64)
 
 
 def _integrated_cotan(V: FloatArray, F: IndexArray, m: Metric, degenerate: str) -> FloatArray:

@@ -180,8 +180,10 @@ def _vertex_shape_operators(
     g = A * ga * ga + 2 * B * ga * de + Cc * de * de
     w = _corner_areas(m, "voronoi").ravel()
     w = np.where(ok[rep] & (np.einsum("ij,ij->i", npv, nf) > -1 + 1e-12), w, 0.0)
-    wsum = np.bincount(idx, weights=w, minlength=n)
-    T = np.stack([np.bincount(idx, weights=w * x, minlength=n) for x in (e, f, g)], axis=1)
+    wsum = np.bincount(idx, weights=w, minlength=n).astype(np.float64)
+    T = np.zeros((n, 3))
+    for j, x in enumerate((e, f, g)):  # three tensor entries, not a loop over elements
+        T[:, j] = np.bincount(idx, weights=w * x, minlength=n)
     return Nv, u_p, v_p, _divide(T, wsum)
 
 

@@ -426,6 +426,15 @@ def intrinsic_delaunay_laplacian(
     triangulation of a planar mesh is the Delaunay triangulation of its
     points, a straight-line triangulation).
 
+    Against robust-laplacian (``mesh_laplacian(V, F, mollify_factor=0)``,
+    whose ``M`` is the barycentric mass): on closed manifold meshes the
+    matrices agree to rounding (its flip tolerance is looser, so it may keep
+    weights of about ``-1e-6`` that ddgkit flips). It flips on the tufted
+    cover, where boundary and non-manifold edges are flippable too, so near
+    a boundary the two differ; and it puts 1 on the diagonal of unused
+    vertices, where ddgkit has 0. Measured on the 70k-face Stanford bunny:
+    0.07 s here against 0.21 s (CPU) for robust-laplacian.
+
     References
     ----------
     .. [1] A. I. Bobenko, B. A. Springborn. A discrete Laplace-Beltrami

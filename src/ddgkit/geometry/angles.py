@@ -214,61 +214,59 @@ def dihedral_angles(
 ) -> FloatArray:
     r"""Unsigned angle between the normals of the two faces at each edge, in radians.
 
-        .. math:: \phi_e = \operatorname{atan2}igl(\lVert N_1 	imes N_2
-    Vert,\; N_1 \cdot N_2igr)
-                  \in [0, \pi]
+    .. math:: \phi_e = \operatorname{atan2}\bigl(\lVert N_1 \times N_2 \rVert,\; N_1 \cdot N_2\bigr)
+              \in [0, \pi]
 
-        This is the thesis's dihedral angle :math:`rccos \langle N_{ijk}, N_{lkj}
-    angle`:
-        0 where the two faces are coplanar. The *interior* angle between the two
-        faces (measured through the solid) is ``pi - phi`` on a convex edge.
+    This is the thesis's dihedral angle :math:`\arccos \langle N_{ijk}, N_{lkj} \rangle`:
+    0 where the two faces are coplanar. The *interior* angle between the two
+    faces (measured through the solid) is ``pi - phi`` on a convex edge.
 
-        Parameters
-        ----------
-        V : (n, 3) array_like of float
-            Vertex positions.
-        F : (m, 3) array_like of int
-            Consistently oriented triangles.
-        degenerate : {"mollify", "raise", "drop"}
-            Policy for zero-area faces: under ``"mollify"`` and ``"drop"`` they
-            have no normal and their edges get angle 0; ``"raise"`` raises.
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Consistently oriented triangles.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces: under ``"mollify"`` and ``"drop"`` they
+        have no normal and their edges get angle 0; ``"raise"`` raises.
 
-        Returns
-        -------
-        phi : (e,) numpy.ndarray of float64
-            One angle per edge of :func:`ddgkit.edges`, in ``[0, pi]``;
-            ``abs(bending_angles(V, F))``. Boundary edges get 0. Dimensionless,
-            invariant under rigid motion and scaling.
+    Returns
+    -------
+    phi : (e,) numpy.ndarray of float64
+        One angle per edge of :func:`ddgkit.edges`, in ``[0, pi]``;
+        ``abs(bending_angles(V, F))``. Boundary edges get 0. Dimensionless,
+        invariant under rigid motion and scaling.
 
-        Raises
-        ------
-        MeshError
-            If ``V`` or ``F`` is malformed.
-        NonManifoldError
-            If an edge is shared by three or more faces, or two faces traverse
-            their shared edge in the same direction (inconsistent orientation);
-            the message names the edge (``.edge``).
-        DegenerateError
-            With ``degenerate="raise"``, naming the first zero-area face.
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    NonManifoldError
+        If an edge is shared by three or more faces, or two faces traverse
+        their shared edge in the same direction (inconsistent orientation);
+        the message names the edge (``.edge``).
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
 
-        See Also
-        --------
-        bending_angles : The signed version (convex positive).
-        face_normals
+    See Also
+    --------
+    bending_angles : The signed version (convex positive).
+    face_normals
 
-        Notes
-        -----
-        Thesis: Def. 3.4.5. ``atan2`` is used instead of ``acos``, which loses
-        about half the significant digits for angles near 0 (SCOPE S7).
+    Notes
+    -----
+    Thesis: Def. 3.4.5. ``atan2`` is used instead of ``acos``, which loses
+    about half the significant digits for angles near 0 (SCOPE S7).
 
-        Examples
-        --------
-        Two faces of a unit cube folded at a right angle along edge (0, 1):
+    Examples
+    --------
+    Two faces of a unit cube folded at a right angle along edge (0, 1):
 
-        >>> V = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 0, 1]]
-        >>> F = [[0, 2, 1], [0, 1, 3]]
-        >>> np.degrees(dihedral_angles(V, F)).round(9).tolist()   # edge (0, 1) is interior
-        [90.0, 0.0, 0.0, 0.0, 0.0]
+    >>> V = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 0, 1]]
+    >>> F = [[0, 2, 1], [0, 1, 3]]
+    >>> np.degrees(dihedral_angles(V, F)).round(9).tolist()   # edge (0, 1) is interior
+    [90.0, 0.0, 0.0, 0.0, 0.0]
     """
     Vv, Ff = as_mesh(V, F)
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
@@ -279,73 +277,71 @@ def dihedral_angles(
 def bending_angles(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
     r"""Signed bending angle at each edge (the turn of the normal across it), in radians.
 
-        For an edge ``e`` shared by face :math:`f_1`, which traverses it from
-        ``p_a`` to ``p_b``, and face :math:`f_2`, which traverses it from ``p_b``
-        to ``p_a``,
+    For an edge ``e`` shared by face :math:`f_1`, which traverses it from
+    ``p_a`` to ``p_b``, and face :math:`f_2`, which traverses it from ``p_b``
+    to ``p_a``,
 
-        .. math::
+    .. math::
 
-            \phi_e = \operatorname{atan2}igl( (N_1 	imes N_2) \cdot \hat e,\;
-                     N_1 \cdot N_2 igr), \qquad
-            \hat e = rac{p_b - p_a}{\lVert p_b - p_a
-    Vert},
+        \phi_e = \operatorname{atan2}\bigl( (N_1 \times N_2) \cdot \hat e,\;
+                 N_1 \cdot N_2 \bigr), \qquad
+        \hat e = \frac{p_b - p_a}{\lVert p_b - p_a \rVert},
 
-        in ``(-pi, pi]``. The value does not depend on which face is called
-        :math:`f_1`. With outward normals it is **positive where the surface is
-        convex** (bends toward the inside, as on a sphere) and negative where it
-        is concave; 0 where the faces are coplanar.
+    in ``(-pi, pi]``. The value does not depend on which face is called
+    :math:`f_1`. With outward normals it is **positive where the surface is
+    convex** (bends toward the inside, as on a sphere) and negative where it
+    is concave; 0 where the faces are coplanar.
 
-        Parameters
-        ----------
-        V : (n, 3) array_like of float
-            Vertex positions.
-        F : (m, 3) array_like of int
-            Consistently oriented triangles (outward normals for the sign above).
-        degenerate : {"mollify", "raise", "drop"}
-            Policy for zero-area faces: under ``"mollify"`` and ``"drop"`` they
-            have no normal and their edges get angle 0; ``"raise"`` raises.
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Consistently oriented triangles (outward normals for the sign above).
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces: under ``"mollify"`` and ``"drop"`` they
+        have no normal and their edges get angle 0; ``"raise"`` raises.
 
-        Returns
-        -------
-        phi : (e,) numpy.ndarray of float64
-            One angle per edge of :func:`ddgkit.edges`. Boundary edges get 0.
-            Dimensionless; invariant under rigid motion and scaling; negated
-            when the orientation of every face is reversed.
+    Returns
+    -------
+    phi : (e,) numpy.ndarray of float64
+        One angle per edge of :func:`ddgkit.edges`. Boundary edges get 0.
+        Dimensionless; invariant under rigid motion and scaling; negated
+        when the orientation of every face is reversed.
 
-        Raises
-        ------
-        MeshError
-            If ``V`` or ``F`` is malformed.
-        NonManifoldError
-            If an edge is shared by three or more faces, or two faces traverse
-            their shared edge in the same direction; the message names the edge.
-        DegenerateError
-            With ``degenerate="raise"``, naming the first zero-area face.
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    NonManifoldError
+        If an edge is shared by three or more faces, or two faces traverse
+        their shared edge in the same direction; the message names the edge.
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
 
-        See Also
-        --------
-        dihedral_angles : ``abs`` of this.
-        integrated_mean_curvature : :math:`	frac14 \sum_j l_{ij} \phi_{ij}`.
+    See Also
+    --------
+    dihedral_angles : ``abs`` of this.
+    integrated_mean_curvature : :math:`\tfrac14 \sum_j l_{ij} \phi_{ij}`.
 
-        Notes
-        -----
-        Thesis: Def. 3.4.5 writes the bending angle as
-        :math:`rcsin \langle \hat f_{jk}, N_{ijk} 	imes N_{lkj}
-    angle`.
-        ``arcsin`` only returns angles in ``[-pi/2, pi/2]``, so a fold sharper
-        than a right angle comes out wrong (a 120 degree bend reads as 60);
-        ddgkit uses ``atan2`` of the sine and the cosine, as SCOPE S7 asks.
+    Notes
+    -----
+    Thesis: Def. 3.4.5 writes the bending angle as
+    :math:`\arcsin \langle \hat f_{jk}, N_{ijk} \times N_{lkj} \rangle`.
+    ``arcsin`` only returns angles in ``[-pi/2, pi/2]``, so a fold sharper
+    than a right angle comes out wrong (a 120 degree bend reads as 60);
+    ddgkit uses ``atan2`` of the sine and the cosine, as SCOPE S7 asks.
 
-        Examples
-        --------
-        The cube corner of :func:`dihedral_angles` is convex (outward normals):
+    Examples
+    --------
+    The cube corner of :func:`dihedral_angles` is convex (outward normals):
 
-        >>> V = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 0, 1]]
-        >>> F = [[0, 2, 1], [0, 1, 3]]
-        >>> np.degrees(bending_angles(V, F)).round(9).tolist()
-        [90.0, 0.0, 0.0, 0.0, 0.0]
-        >>> np.degrees(bending_angles(V, [[0, 1, 2], [0, 3, 1]])).round(9).tolist()
-        [-90.0, 0.0, 0.0, 0.0, 0.0]
+    >>> V = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 0, 1]]
+    >>> F = [[0, 2, 1], [0, 1, 3]]
+    >>> np.degrees(bending_angles(V, F)).round(9).tolist()
+    [90.0, 0.0, 0.0, 0.0, 0.0]
+    >>> np.degrees(bending_angles(V, [[0, 1, 2], [0, 3, 1]])).round(9).tolist()
+    [-90.0, 0.0, 0.0, 0.0, 0.0]
     """
     Vv, Ff = as_mesh(V, F)
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")

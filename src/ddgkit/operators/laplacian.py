@@ -37,9 +37,12 @@ def _assemble_symmetric(
         diag = diag + 2 * np.bincount(lo[loop], weights=off[loop], minlength=n)
         keep = ~loop
         lo, hi, off = lo[keep], hi[keep], off[keep]
-    U = sp.coo_array((off, (lo.astype(it), hi.astype(it))), shape=(n, n)).tocsr()
-    D = sp.diags_array(diag, offsets=0, shape=(n, n), format="csr", dtype=np.float64)
-    W = U + U.T + D
+    # half the diagonal goes into U and half comes back with U.T (x/2 + x/2 == x exactly)
+    ar = np.arange(n, dtype=it)
+    rows = np.concatenate([lo.astype(it), ar])
+    cols = np.concatenate([hi.astype(it), ar])
+    U = sp.coo_array((np.concatenate([off, 0.5 * diag]), (rows, cols)), shape=(n, n)).tocsr()
+    W = U + U.T
     W.sum_duplicates()
     return sp.csr_array(W)
 

@@ -28,6 +28,8 @@ COMMANDS: tuple[str, ...] = (
     "heat",
     "spectrum",
     "geodesic",
+    "view",
+    "render",
     "batch",
     "verify",
 )

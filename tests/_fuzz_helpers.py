@@ -26,7 +26,10 @@ import contextlib
 import inspect
 import io
 import math
+import os
 import signal
+import sys
+import tempfile
 import tracemalloc
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -115,6 +118,8 @@ EXTRAS: dict[str, Callable[[int], tuple[tuple, dict]]] = {
     "dijkstra_distance": lambda n: (([0],), {}),
     "fast_marching_distance": lambda n: (([0],), {}),
     "heat_method_distance": lambda n: (([0],), {}),
+    "geodesic_path": lambda n: ((np.linspace(0, 1, max(n, 0)), max(n - 1, 0)), {}),
+    "isolines": lambda n: ((np.linspace(0, 1, max(n, 0)), 3), {}),
     # rendering: tiny images
     "render_mesh": lambda n: ((), {"width": 24, "height": 16, "supersample": 1}),
     "render_fields": lambda n: (({"x": np.zeros(max(n, 0))},), {"width": 64, "height": 64}),
@@ -393,19 +398,44 @@ def time_limit(seconds: float):
         signal.signal(signal.SIGALRM, old)
 
 
+@contextlib.contextmanager
+def capture_fds(sink: io.StringIO):
+    """Capture what C code writes to file descriptors 1 and 2 (e.g. CHOLMOD warnings)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 1)
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield
+        finally:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            for fd in saved:
+                os.close(fd)
+            tmp.seek(0)
+            sink.write(tmp.read().decode("latin-1"))
+
+
 def guarded(fn: Callable[[], Any], *, seconds: float = 10.0, max_bytes: int | None = None,
-            allow_os_error: bool = False) -> Outcome:
+            allow_os_error: bool = False, fds: bool = True) -> Outcome:
     """Run ``fn()`` under a time limit and (optionally) a traced-allocation cap.
 
-    Output printed to stdout/stderr from Python code is captured and returned,
-    so callers can assert that nothing was printed.
+    Output printed to stdout/stderr, from Python (``sys.stdout``) or from C
+    libraries (file descriptors 1 and 2, with ``fds``), is captured and
+    returned, so callers can assert that nothing was printed.
     """
     buf = io.StringIO()
     tracing = max_bytes is not None
     if tracing:
         tracemalloc.start()
+    fd_ctx = capture_fds(buf) if fds else contextlib.nullcontext()
     try:
-        with time_limit(seconds), contextlib.redirect_stdout(buf), contextlib.redirect_stderr(buf):
+        with time_limit(seconds), fd_ctx, contextlib.redirect_stdout(buf), \
+                contextlib.redirect_stderr(buf):
             try:
                 value = fn()
             except DDGError as exc:

@@ -172,6 +172,8 @@ def _degenerate_call(name, V, F, tmp_path):
         return lambda: fn(V, F, dt=dt)
     if kind == "LF":
         return lambda: H.call(name, fn, kind, ddg.face_edge_lengths(V, F), F, n=n)
+    if kind == "F":
+        return lambda: H.call(name, fn, kind, F, n=n)
     return lambda: H.call(name, fn, kind, V, F, tmp_path=tmp_path)
 
 
@@ -253,7 +255,7 @@ V_EXTRA = np.vstack([V0, [[5.0, 5.0, 5.0], [-3.0, 0.0, 1.0]]])
 EXTRA_ROWS = [N0, N0 + 1]
 
 
-@pytest.mark.parametrize("name", [n for n in _names("VF", "LF")
+@pytest.mark.parametrize("name", [n for n in _names("VF", "F", "LF")
                                   if (n, "unreferenced") not in KNOWN_DEGENERATE_FAILURES])
 def test_unreferenced_vertices_keep_their_rows(name, tmp_path):
     o = H.guarded(_degenerate_call(name, V_EXTRA, F0, tmp_path), seconds=30)
@@ -326,7 +328,7 @@ NONMANIFOLD = nonmanifold_meshes()
 KNOWN_NONMANIFOLD_FAILURES = {("l0_denoise", "fin")}  # MeshError, not NonManifoldError
 
 
-@pytest.mark.parametrize("name", _names("VF", "LF"))
+@pytest.mark.parametrize("name", _names("VF", "F", "LF"))
 def test_nonmanifold_works_or_names_the_element(name, tmp_path, capfd):
     problems = []
     for label, V, F in NONMANIFOLD:

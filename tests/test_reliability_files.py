@@ -450,3 +450,70 @@ def test_malformed_npy_curves(what, tmp_path):
     o = H.guarded(lambda: ddg.read_curve(p), seconds=10, max_bytes=MAX_BYTES)
     assert o.status == "ddg" and isinstance(o.exc, CurveError), H.describe(o)
     assert str(p) in str(o.exc)
+
+
+# -- legitimate variants of each format are accepted -----------------------------------------
+
+
+_TRI = b"0 0 0\n1 0 0\n0 1 0\n"
+_STL_FACET = (b"facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+              b"endloop\nendfacet\n")
+ACCEPTED = {
+    "obj texture and normal slots": (".obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n"
+                                     b"f 1/1/1 2/1/1 3/1/1\n", (3, 1)),
+    "obj normal slots only": (".obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1//1 2//1 3//1\n", (3, 1)),
+    "obj relative indices": (".obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n", (3, 1)),
+    "obj vertex colours": (".obj", b"v 0 0 0 1 0 0\nv 1 0 0 1 0 0\nv 0 1 0 1 0 0\nf 1 2 3\n",
+                           (3, 1)),
+    "obj w coordinate": (".obj", b"v 0 0 0 1\nv 1 0 0 1\nv 0 1 0 1\nf 1 2 3\n", (3, 1)),
+    "obj groups, materials, lines, points": (".obj", b"mtllib x.mtl\no a\ng b\nusemtl m\ns off\n"
+                                             b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nl 1 2\np 1\n",
+                                             (3, 1)),
+    "obj line continuation": (".obj", b"v 0 0 0\nv 1 0 \\\n 0\nv 0 1 0\nf 1 2 3\n", (3, 1)),
+    "obj number forms": (".obj", b"v 1e-5 0 0\nv 1. .5 -0\nv +0 1E2 0\nf 1 2 3\n", (3, 1)),
+    "off counts on the magic line": (".off", b"OFF 3 1 0\n" + _TRI + b"3 0 1 2\n", (3, 1)),
+    "off without the edge count": (".off", b"OFF\n3 1\n" + _TRI + b"3 0 1 2\n", (3, 1)),
+    "off comments and blank lines": (".off", b"OFF\n# c\n\n3 1 0\n" + _TRI + b"3 0 1 2\n",
+                                     (3, 1)),
+    "coff with colours": (".off", b"COFF\n3 1 0\n0 0 0 1 1 1 1\n1 0 0 1 1 1 1\n0 1 0 1 1 1 1\n"
+                          b"3 0 1 2 255 0 0\n", (3, 1)),
+    "noff with normals": (".off", b"NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n"
+                          b"3 0 1 2\n", (3, 1)),
+    "upper-case extension": (".OFF", b"OFF\n3 1 0\n" + _TRI + b"3 0 1 2\n", (3, 1)),
+    "ply extra properties and obj_info": (".ply", b"ply\nformat ascii 1.0\ncomment x\n"
+                                          b"obj_info y\nelement vertex 3\nproperty double x\n"
+                                          b"property double y\nproperty double z\n"
+                                          b"property uchar red\nelement face 1\n"
+                                          b"property list uint8 uint32 vertex_index\n"
+                                          b"property int flags\nend_header\n"
+                                          b"0 0 0 1\n1 0 0 2\n0 1 0 3\n3 0 1 2 7\n", (3, 1)),
+    "ply point cloud": (".ply", b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                        b"property float y\nproperty float z\nend_header\n" + _TRI, (3, 0)),
+    "ply big-endian with an edge element": (
+        ".ply", b"ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\n"
+        b"property double y\nproperty double z\nelement edge 1\nproperty int a\n"
+        b"property int b\nelement face 1\nproperty list ushort uint vertex_indices\n"
+        b"end_header\n" + struct.pack(">9d", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+        + struct.pack(">ii", 0, 1) + struct.pack(">H3I", 3, 0, 1, 2), (3, 1)),
+    "stl upper case": (".stl", b"SOLID X\n" + _STL_FACET.upper() + b"ENDSOLID X\n", (3, 1)),
+    "stl two solids": (".stl", b"solid a\n" + _STL_FACET + b"endsolid a\nsolid b\n" + _STL_FACET
+                       + b"endsolid b\n", (6, 2)),
+    "stl empty solid": (".stl", b"solid\nendsolid\n", (0, 0)),
+    "binary stl whose header starts with solid": (
+        ".stl", b"solid but binary".ljust(80, b" ") + struct.pack("<I", 1)
+        + struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0), (3, 1)),
+}
+
+
+@pytest.mark.parametrize("what", ACCEPTED)
+def test_legitimate_variants_are_accepted(what, tmp_path):
+    suffix, data, (n, m) = ACCEPTED[what]
+    p = tmp_path / f"ok{suffix}"
+    p.write_bytes(data)
+    o = H.guarded(lambda: ddg.read_mesh(p), seconds=10, max_bytes=MAX_BYTES)
+    assert o.status == "ok", H.describe(o)
+    V, F = o.value
+    assert V.shape == (n, 3) and F.shape == (m, 3)
+    if m and "number forms" not in what:
+        # the first triangle is (0, 0, 0), (1, 0, 0), (0, 1, 0) in every other case
+        np.testing.assert_array_equal(V[F[0]], [[0, 0, 0], [1, 0, 0], [0, 1, 0]])

@@ -110,7 +110,7 @@ def test_robust_equals_plain_on_a_delaunay_mesh():
 
 
 def test_robust_flips_a_jittered_grid_and_stays_accurate():
-    V, F = ddg.grid(21, 21, jitter=0.45, seed=7)
+    V, F = ddg.grid(21, 21, jitter=0.3, seed=0)  # valid (no fold-over), many obtuse angles
     solver = HeatMethodDistanceSolver(V, F)
     assert solver.n_flips > 0
     c = int(np.argmin(np.linalg.norm(V[:, :2] - 0.5, axis=1)))

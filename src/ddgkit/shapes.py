@@ -273,7 +273,10 @@ def grid(
         Side lengths.
     jitter : float
         Interior vertices move by up to ``jitter`` times the spacing in x and
-        y (``0 <= jitter < 0.5`` keeps every triangle positively oriented).
+        y, ``0 <= jitter < 0.5``. Below ``1/6`` every triangle provably stays
+        positively oriented (the worst case shrinks twice the area from
+        ``h**2`` to ``h**2 (1 - 6 jitter)``); above it a triangle may fold
+        over, and then a ``ParameterError`` names it.
     seed : int or None
         Seed for the jitter.
 
@@ -304,7 +307,16 @@ def grid(
     V = np.stack([X.ravel(), Y.ravel(), np.zeros(nx * ny)], 1)
     inner = ((X > 0) & (X < sx) & (Y > 0) & (Y < sy)).ravel()
     _jitter(V, inner, j, min(sx / (nx - 1), sy / (ny - 1)), seed)
-    return np.ascontiguousarray(V), _grid_faces(nx, ny, False, False)
+    F = _grid_faces(nx, ny, False, False)
+    e1, e2 = V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]
+    folded = np.flatnonzero(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] <= 0)
+    if folded.size:
+        raise ParameterError(
+            f"`jitter` {j} folds face {int(folded[0])} over (seed {seed}); use a smaller "
+            "jitter (below 1/6 never folds) or another seed",
+            parameter="jitter",
+        )
+    return np.ascontiguousarray(V), F
 
 
 def disk(

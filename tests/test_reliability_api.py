@@ -430,3 +430,86 @@ def test_every_error_is_a_value_error():
     for cls in (DDGError, ParameterError, MeshError, DegenerateError, NonManifoldError,
                 ddg.FileFormatError, ddg.CurveError):
         assert issubclass(cls, ValueError)
+
+
+# -- 6. solver methods and the remaining helpers ------------------------------------------
+
+
+METHOD_BAD = [
+    ("HeatMethodDistanceSolver.distance", lambda: ddg.HeatMethodDistanceSolver(V0, F0)
+     .distance([N0]), rf"\b{N0}\b"),
+    ("HeatMethodDistanceSolver.distance", lambda: ddg.HeatMethodDistanceSolver(V0, F0)
+     .distance([np.nan]), r"sources"),
+    ("FastMarchingDistanceSolver.distance", lambda: ddg.FastMarchingDistanceSolver(V0, F0)
+     .distance([-1]), r"-1"),
+    ("HeatSolver.step", lambda: ddg.HeatSolver(V0, F0, dt=0.1).step(np.zeros(N0 - 1)), r"`u`"),
+    ("HeatSolver.step", lambda: ddg.HeatSolver(V0, F0, dt=0.1).step(np.full(N0, np.nan)),
+     r"vertex 0\b"),
+    ("HeatSolver.step", lambda: ddg.HeatSolver(V0, F0, dt=0.1).step(np.zeros(N0), steps=-1),
+     r"steps"),
+    ("HeatSolver.run", lambda: ddg.HeatSolver(V0, F0, dt=0.1).run(np.zeros(N0), 0.5), r"steps"),
+    ("ImplicitSmoothingSolver.step", lambda: ddg.ImplicitSmoothingSolver(V0, F0, dt=0.1)
+     .step(V0[:-1]), r"`U`"),
+    ("ImplicitSmoothingSolver.step", lambda: ddg.ImplicitSmoothingSolver(V0, F0, dt=0.1)
+     .step("abc"), r"`U`"),
+    ("FairingSolver.solve", lambda: ddg.FairingSolver(V0, F0, weight=1.0)
+     .solve(np.full((N0, 3), np.nan)), r"vertex 0\b"),
+    ("LaplacianEigensolver.eigenpairs", lambda: ddg.LaplacianEigensolver(V0, F0).eigenpairs(0),
+     r"\bk\b"),
+    ("LaplacianEigensolver.eigenpairs", lambda: ddg.LaplacianEigensolver(V0, F0)
+     .eigenpairs(N0 + 1), r"\bk\b"),
+    ("LaplacianEigensolver.coefficients", lambda: ddg.LaplacianEigensolver(V0, F0)
+     .coefficients(np.zeros(3), 3), r"`U`"),
+    ("LaplacianEigensolver.heat_kernel_signature", lambda: ddg.LaplacianEigensolver(V0, F0)
+     .heat_kernel_signature([-1.0], k=3), r"times"),
+    ("LaplacianEigensolver.filter", lambda: ddg.LaplacianEigensolver(V0, F0)
+     .filter(np.zeros(N0), lambda lam: np.full(lam.shape, np.nan), k=3), r"response"),
+    ("CurveSmoother.step", lambda: ddg.CurveSmoother(P0, dt=1e-3).step(P0[:-1]), r"`X`"),
+    ("SPDSolver.solve", lambda: ddg.SPDSolver(np.eye(3)).solve(np.zeros(2)), r"`b`"),
+    ("SPDSolver.solve", lambda: ddg.SPDSolver(np.eye(3)).solve(np.full(3, np.nan)),
+     r"vertex 0\b"),
+    ("DirichletSPDSolver.solve", lambda: ddg.DirichletSPDSolver(np.eye(3), [0])
+     .solve(np.zeros(3), [1.0, 2.0]), r"fixed_values"),
+    ("geodesic_path", lambda: ddg.geodesic_path(V0, F0, np.linspace(0, 1, N0), N0),
+     rf"\b{N0}\b"),
+    ("geodesic_path", lambda: ddg.geodesic_path(V0, F0, np.full(N0, np.nan), 3), r"distance"),
+    ("isolines", lambda: ddg.isolines(V0, F0, np.linspace(0, 1, N0), 0), r"levels"),
+    ("isolines", lambda: ddg.isolines(V0, F0, np.linspace(0, 1, N0), [np.nan]), r"levels"),
+    ("render_mesh", lambda: ddg.render_mesh(V0, F0, np.zeros(3), width=16, height=16),
+     r"scalars"),
+    ("render_mesh", lambda: ddg.render_mesh(V0, F0, np.full(N0, np.nan), width=16, height=16),
+     r"vertex 0\b"),
+    ("render_mesh", lambda: ddg.render_mesh(V0, F0, width=0, height=16), r"width"),
+    ("save_png", lambda: ddg.save_png("never-written.png", np.zeros((2, 2, 7))), r"image"),
+    ("view_rotation", lambda: ddg.view_rotation("sideways"), r"view"),
+    ("heat_kernel_signature", lambda: ddg.heat_kernel_signature(V0, F0, [np.nan], k=3),
+     r"times"),
+    ("spectral_heat", lambda: ddg.spectral_heat(V0, F0, np.zeros(N0), times=[-1.0], k=3),
+     r"times"),
+    ("reconstruct_space_curve", lambda: ddg.reconstruct_space_curve([1.0] * 5, [0.1] * 3,
+                                                                    [0.0] * 5), r"curvatures"),
+    ("convergence_study", lambda: ddg.convergence_study("nope"), r"quantity"),
+    ("verify", lambda: ddg.verify(quantities=["nope"]), r"quantities"),
+    ("random_function", lambda: ddg.random_function(5, columns=-1), r"columns"),
+    ("indicator_function", lambda: ddg.indicator_function(5.0, [0]), r"n_vertices"),
+    ("delta_function", lambda: ddg.delta_function(V0, F0, []), r"vertices"),
+]
+
+
+@pytest.mark.parametrize("name, thunk, names", METHOD_BAD,
+                         ids=[f"{n}-{i}" for i, (n, _, _) in enumerate(METHOD_BAD)])
+def test_solver_methods_and_helpers_reject_bad_arguments(name, thunk, names):
+    o = H.guarded(thunk, seconds=20)
+    assert o.status == "ddg", H.describe(o)
+    assert re.search(names, str(o.exc)), str(o.exc)
+    assert not o.printed
+
+
+def test_unreachable_distance_is_the_one_documented_inf():
+    # two components and an unreferenced vertex: +inf exactly there, finite elsewhere
+    V = np.vstack([V0, V0 + 5.0, [[9.0, 9.0, 9.0]]])
+    F = np.vstack([F0, F0 + N0])
+    for fn in (ddg.dijkstra_distance, ddg.fast_marching_distance, ddg.heat_method_distance):
+        d = fn(V, F, [0])
+        assert np.isfinite(d[:N0]).all() and (d[:N0] >= 0).all()
+        assert np.isposinf(d[N0:]).all(), fn.__name__

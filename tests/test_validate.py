@@ -18,7 +18,6 @@ from ddgkit._validate import (
 )
 from ddgkit.errors import CurveError, DDGError, MeshError, ParameterError
 
-
 # -- as_vertices ----------------------------------------------------------------
 
 def test_vertices_from_list_of_ints_become_float64_c_contiguous():

@@ -12,135 +12,6 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 from . import errors
-
-# --- generated re-exports (tools/gen_init.py) ---
-from .errors import (  # noqa: F401
-    CurveError,
-    DDGError,
-    DegenerateError,
-    FileFormatError,
-    MeshError,
-    NonManifoldError,
-    ParameterError,
-)
-from .mesh.edges import (  # noqa: F401
-    EdgeTopology,
-    boundary_edges,
-    boundary_vertex_mask,
-    edge_face_adjacency,
-    edge_topology,
-    edges,
-    face_edges,
-)
-from .mesh.halfedge import (  # noqa: F401
-    Halfedges,
-    VertexRings,
-    boundary_loops,
-    halfedges,
-    vertex_face_rings,
-    vertex_faces,
-    vertex_neighbors,
-)
-from .mesh.topology import (  # noqa: F401
-    ConnectedComponents,
-    connected_components,
-    euler_characteristic,
-    genus,
-    n_boundary_loops,
-)
-from .mesh.checks import (  # noqa: F401
-    Orientation,
-    check_immersion,
-    check_manifold,
-    is_embedded,
-    is_immersed,
-    is_manifold,
-    is_orientable,
-    is_oriented,
-    orient,
-    self_intersections,
-)
-from .io import (  # noqa: F401
-    read_mesh,
-    read_obj,
-    read_off,
-    read_ply,
-    read_stl,
-    triangulate_polygons,
-    write_mesh,
-    write_obj,
-    write_off,
-    write_ply,
-    write_stl,
-)
-from .datasets import (  # noqa: F401
-    load_spot,
-    spot_path,
-)
-from .geometry.metric import (  # noqa: F401
-    check_triangle_inequality,
-    edge_lengths,
-    face_edge_lengths,
-    mollification_delta,
-    mollify_lengths,
-    triangle_inequality_violations,
-)
-from .geometry.areas import (  # noqa: F401
-    face_areas,
-    face_areas_intrinsic,
-    total_area,
-    vertex_areas,
-    vertex_areas_intrinsic,
-)
-from .geometry.angles import (  # noqa: F401
-    bending_angles,
-    corner_angles,
-    corner_angles_intrinsic,
-    dihedral_angles,
-)
-from .geometry.cotan import (  # noqa: F401
-    corner_cotangents,
-    corner_cotangents_intrinsic,
-)
-from .geometry.normals import (  # noqa: F401
-    face_normals,
-    vertex_normals,
-    vertex_vector_areas,
-)
-from .operators.laplacian import (  # noqa: F401
-    cotan_laplacian,
-    cotan_laplacian_intrinsic,
-)
-from .operators.mass import (  # noqa: F401
-    mass_matrix,
-    mass_matrix_intrinsic,
-)
-from .operators.fem import (  # noqa: F401
-    divergence_operator,
-    fem_stiffness_matrix,
-    gradient_operator,
-)
-from .operators.uniform import (  # noqa: F401
-    uniform_laplacian,
-)
-from .operators.dec import (  # noqa: F401
-    d0,
-    d1,
-    hodge0,
-    hodge0_intrinsic,
-    hodge1,
-    hodge1_intrinsic,
-    hodge2,
-    hodge2_intrinsic,
-)
-from .operators.intrinsic_delaunay import (  # noqa: F401
-    IntrinsicTriangulation,
-    LaplaceOperators,
-    intrinsic_delaunay,
-    intrinsic_delaunay_laplacian,
-    intrinsic_delaunay_laplacian_intrinsic,
-    intrinsic_delaunay_lengths,
-)
 from .curvature.gaussian import (  # noqa: F401
     GaussBonnet,
     angle_defect,
@@ -191,44 +62,25 @@ from .curves import (  # noqa: F401
     turning_number,
     write_curve,
 )
-from .solvers import (  # noqa: F401
-    DirichletSPDSolver,
-    SPDSolver,
-    cholmod_available,
-)
-from .smoothing import (  # noqa: F401
-    FairingSolver,
-    ImplicitSmoothingSolver,
-    constrained_fairing,
-    enclosed_volume,
-    explicit_smoothing,
-    explicit_time_step_limit,
-    fairing,
-    implicit_smoothing,
-    mean_curvature_flow,
+from .datasets import (  # noqa: F401
+    load_spot,
+    spot_path,
 )
 from .denoise import (  # noqa: F401
     L0Schedule,
     bilateral_denoise,
     l0_denoise,
 )
-from .spectral import (  # noqa: F401
-    Eigenpairs,
-    LaplacianEigensolver,
-    heat_kernel_filter,
-    heat_kernel_signature,
-    laplacian_eigenpairs,
-    low_pass_filter,
-    spectral_filter,
-    spectral_reconstruction,
-)
-from .heat import (  # noqa: F401
-    HeatSolver,
-    delta_function,
-    heat_diffusion,
-    indicator_function,
-    random_function,
-    spectral_heat,
+
+# --- generated re-exports (tools/gen_init.py) ---
+from .errors import (  # noqa: F401
+    CurveError,
+    DDGError,
+    DegenerateError,
+    FileFormatError,
+    MeshError,
+    NonManifoldError,
+    ParameterError,
 )
 from .geodesics import (  # noqa: F401
     FastMarchingDistanceSolver,
@@ -238,6 +90,128 @@ from .geodesics import (  # noqa: F401
     geodesic_path,
     heat_method_distance,
     isolines,
+)
+from .geometry.angles import (  # noqa: F401
+    bending_angles,
+    corner_angles,
+    corner_angles_intrinsic,
+    dihedral_angles,
+)
+from .geometry.areas import (  # noqa: F401
+    face_areas,
+    face_areas_intrinsic,
+    total_area,
+    vertex_areas,
+    vertex_areas_intrinsic,
+)
+from .geometry.cotan import (  # noqa: F401
+    corner_cotangents,
+    corner_cotangents_intrinsic,
+)
+from .geometry.metric import (  # noqa: F401
+    check_triangle_inequality,
+    edge_lengths,
+    face_edge_lengths,
+    mollification_delta,
+    mollify_lengths,
+    triangle_inequality_violations,
+)
+from .geometry.normals import (  # noqa: F401
+    face_normals,
+    vertex_normals,
+    vertex_vector_areas,
+)
+from .heat import (  # noqa: F401
+    HeatSolver,
+    delta_function,
+    heat_diffusion,
+    indicator_function,
+    random_function,
+    spectral_heat,
+)
+from .io import (  # noqa: F401
+    read_mesh,
+    read_obj,
+    read_off,
+    read_ply,
+    read_stl,
+    triangulate_polygons,
+    write_mesh,
+    write_obj,
+    write_off,
+    write_ply,
+    write_stl,
+)
+from .mesh.checks import (  # noqa: F401
+    Orientation,
+    check_immersion,
+    check_manifold,
+    is_embedded,
+    is_immersed,
+    is_manifold,
+    is_orientable,
+    is_oriented,
+    orient,
+    self_intersections,
+)
+from .mesh.edges import (  # noqa: F401
+    EdgeTopology,
+    boundary_edges,
+    boundary_vertex_mask,
+    edge_face_adjacency,
+    edge_topology,
+    edges,
+    face_edges,
+)
+from .mesh.halfedge import (  # noqa: F401
+    Halfedges,
+    VertexRings,
+    boundary_loops,
+    halfedges,
+    vertex_face_rings,
+    vertex_faces,
+    vertex_neighbors,
+)
+from .mesh.topology import (  # noqa: F401
+    ConnectedComponents,
+    connected_components,
+    euler_characteristic,
+    genus,
+    n_boundary_loops,
+)
+from .operators.dec import (  # noqa: F401
+    d0,
+    d1,
+    hodge0,
+    hodge0_intrinsic,
+    hodge1,
+    hodge1_intrinsic,
+    hodge2,
+    hodge2_intrinsic,
+)
+from .operators.fem import (  # noqa: F401
+    divergence_operator,
+    fem_stiffness_matrix,
+    gradient_operator,
+)
+from .operators.intrinsic_delaunay import (  # noqa: F401
+    IntrinsicTriangulation,
+    LaplaceOperators,
+    intrinsic_delaunay,
+    intrinsic_delaunay_laplacian,
+    intrinsic_delaunay_laplacian_intrinsic,
+    intrinsic_delaunay_lengths,
+)
+from .operators.laplacian import (  # noqa: F401
+    cotan_laplacian,
+    cotan_laplacian_intrinsic,
+)
+from .operators.mass import (  # noqa: F401
+    mass_matrix,
+    mass_matrix_intrinsic,
+)
+from .operators.uniform import (  # noqa: F401
+    uniform_laplacian,
 )
 from .render import (  # noqa: F401
     apply_colormap,
@@ -255,10 +229,6 @@ from .render import (  # noqa: F401
     viewer_html,
     write_viewer,
 )
-from .summary import (  # noqa: F401
-    mesh_summary,
-    summary_fields,
-)
 from .shapes import (  # noqa: F401
     circle,
     cylinder,
@@ -270,6 +240,36 @@ from .shapes import (  # noqa: F401
     torus,
     trefoil,
     uv_sphere,
+)
+from .smoothing import (  # noqa: F401
+    FairingSolver,
+    ImplicitSmoothingSolver,
+    constrained_fairing,
+    enclosed_volume,
+    explicit_smoothing,
+    explicit_time_step_limit,
+    fairing,
+    implicit_smoothing,
+    mean_curvature_flow,
+)
+from .solvers import (  # noqa: F401
+    DirichletSPDSolver,
+    SPDSolver,
+    cholmod_available,
+)
+from .spectral import (  # noqa: F401
+    Eigenpairs,
+    LaplacianEigensolver,
+    heat_kernel_filter,
+    heat_kernel_signature,
+    laplacian_eigenpairs,
+    low_pass_filter,
+    spectral_filter,
+    spectral_reconstruction,
+)
+from .summary import (  # noqa: F401
+    mesh_summary,
+    summary_fields,
 )
 from .verify import (  # noqa: F401
     ConvergenceStudy,

@@ -199,7 +199,11 @@ def process_mesh_file(path: str, options: BatchOptions = BatchOptions()) -> dict
 
 
 class _SerialExecutor(cf.Executor):
-    """Runs each task at submission, in this process (for ``executor="serial"``)."""
+    """Runs tasks in this process, one at a time (for ``executor="serial"``).
+
+    :func:`run` does not submit to it: it calls the task in its own loop, so
+    that each row reaches the journal as soon as it is computed.
+    """
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> cf.Future[Any]:
         fut: cf.Future[Any] = cf.Future()
@@ -208,6 +212,22 @@ class _SerialExecutor(cf.Executor):
         except BaseException as exc:  # pragma: no cover - process_mesh_file catches
             fut.set_exception(exc)
         return fut
+
+
+def _serial_results(todo: list[str], options: BatchOptions) -> Iterator[tuple[str, Any]]:
+    for p in todo:
+        yield p, process_mesh_file(p, options)
+
+
+def _pooled_results(executor: Any, todo: list[str], options: BatchOptions
+                    ) -> Iterator[tuple[str, Any]]:
+    futures = {executor.submit(process_mesh_file, p, options): p for p in todo}
+    for fut in cf.as_completed(futures):
+        p = futures[fut]
+        try:
+            yield p, fut.result()
+        except Exception as exc:  # a worker died (e.g. killed for memory)
+            yield p, exc
 
 
 def _journal_path(out: Path) -> Path:
@@ -383,20 +403,28 @@ def run(
     elif hasattr(executor, "get_executor") and not isinstance(executor, cf.Executor):
         executor = executor.get_executor()  # dask.distributed.Client
     if not hasattr(executor, "submit"):
-        raise ParameterError("`executor` must be a concurrent.futures Executor", parameter="executor")
+        raise ParameterError(
+            "`executor` must be a concurrent.futures Executor", parameter="executor"
+        )
 
     rows = dict(done)
     fh = journal.open("a", encoding="utf-8") if journal is not None else None
     try:
-        futures = {executor.submit(process_mesh_file, p, options): p for p in todo}
-        for i, fut in enumerate(cf.as_completed(futures), 1):
-            p = futures[fut]
-            try:
-                row = fut.result()
-            except Exception as exc:  # a worker died (e.g. killed for memory)
-                row = {"path": p, "status": "error", "error_class": type(exc).__name__,
-                       "error_message": str(exc).splitlines()[0] if str(exc) else repr(exc),
-                       "seconds": math.nan}
+        results = (
+            _serial_results(todo, options)
+            if isinstance(executor, _SerialExecutor)
+            else _pooled_results(executor, todo, options)
+        )
+        for i, (p, row) in enumerate(results, 1):
+            if isinstance(row, Exception):
+                exc = row
+                row = {
+                    "path": p,
+                    "status": "error",
+                    "error_class": type(exc).__name__,
+                    "error_message": str(exc).splitlines()[0] if str(exc) else repr(exc),
+                    "seconds": math.nan,
+                }
             rows[p] = row
             if fh is not None:
                 fh.write(json.dumps(row, allow_nan=True) + "\n")

@@ -112,7 +112,7 @@ def make_report(
     from .curvature.gaussian import gaussian_curvature
     from .curvature.mean import mean_curvature
     from .curvature.principal import principal_curvatures
-    from .geodesics import dijkstra_distance, fast_marching_distance, HeatMethodDistanceSolver
+    from .geodesics import HeatMethodDistanceSolver, dijkstra_distance, fast_marching_distance
     from .geometry.metric import face_edge_lengths
     from .heat import HeatSolver, delta_function
     from .render import render_mesh_png, write_viewer
@@ -125,8 +125,9 @@ def make_report(
     used = np.zeros(n, dtype=bool)
     used[Ff.ravel()] = True
     if not used[src]:
-        raise DDGError(f"`source` vertex {src} is not used by any face", vertex=src,
-                       parameter="source")
+        raise DDGError(
+            f"`source` vertex {src} is not used by any face", vertex=src, parameter="source"
+        )
     k = as_count(n_eigen, "n_eigen", minimum=1)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -182,8 +183,11 @@ def make_report(
     d_heat = HeatMethodDistanceSolver(Vv, Ff).distance([src])
     d_fmm = fast_marching_distance(Vv, Ff, [src])
     d_dij = dijkstra_distance(Vv, Ff, [src])
-    for key, d in (("distance_heat", d_heat), ("distance_fmm", d_fmm),
-                   ("distance_dijkstra", d_dij)):
+    for key, d in (
+        ("distance_heat", d_heat),
+        ("distance_fmm", d_fmm),
+        ("distance_dijkstra", d_dij),
+    ):
         fields[key] = np.where(np.isfinite(d), d, 0.0)
         labels[key] = "distance (length)"
     done()
@@ -194,8 +198,13 @@ def make_report(
     signed |= {f for f in fields if f.startswith("eigenfunction_")}
     for key, u in fields.items():
         vals = np.where(used, u, 0.0)
-        opts: dict[str, Any] = dict(views=("front", "side", "iso"), width=width, height=height,
-                                    label=labels[key], limits="robust")
+        opts: dict[str, Any] = dict(
+            views=("front", "side", "iso"),
+            width=width,
+            height=height,
+            label=labels[key],
+            limits="robust",
+        )
         if key in signed:
             opts.update(diverging=True, cmap="coolwarm")
         if key.startswith(("distance", "eigenfunction")):
@@ -207,41 +216,89 @@ def make_report(
             opts["cmap"] = "magma"
             opts["isolines"] = [top * f for f in (0.01, 0.1, 0.5)] if top > 0 else None
         files.append(render_mesh_png(out / f"{key}.png", Vv, Ff, vals, **opts))
-    files.append(write_viewer(out / "viewer.html", Vv, Ff,
-                              {k_: np.where(used, v, 0.0) for k_, v in fields.items()},
-                              title=f"ddgkit: {name}", default_field="mean_curvature",
-                              labels=labels))
+    files.append(
+        write_viewer(
+            out / "viewer.html",
+            Vv,
+            Ff,
+            {k_: np.where(used, v, 0.0) for k_, v in fields.items()},
+            title=f"ddgkit: {name}",
+            default_field="mean_curvature",
+            labels=labels,
+        )
+    )
     done()
 
     # accuracy of the distances against each other, for the table
     finite = np.isfinite(d_fmm) & np.isfinite(d_heat) & used & (d_fmm > 3 * h)
     dist_stats = {
-        "heat vs fmm (mean rel. diff.)": float(np.mean(np.abs(d_heat[finite] - d_fmm[finite])
-                                                        / d_fmm[finite])) if finite.any() else None,
-        "dijkstra vs fmm (mean rel. diff.)": float(np.mean(np.abs(d_dij[finite] - d_fmm[finite])
-                                                            / d_fmm[finite])) if finite.any() else None,
+        "heat vs fmm (mean rel. diff.)": float(
+            np.mean(np.abs(d_heat[finite] - d_fmm[finite]) / d_fmm[finite])
+        )
+        if finite.any()
+        else None,
+        "dijkstra vs fmm (mean rel. diff.)": float(
+            np.mean(np.abs(d_dij[finite] - d_fmm[finite]) / d_fmm[finite])
+        )
+        if finite.any()
+        else None,
         "max distance (fmm)": float(np.max(d_fmm[np.isfinite(d_fmm)])),
     }
-    (out / "summary.json").write_text(json.dumps(
-        {"name": name, "summary": summary, "timings": timings, "distances": dist_stats,
-         "eigenvalues": [float(x) for x in eig.values]}, indent=2))
+    (out / "summary.json").write_text(
+        json.dumps(
+            {
+                "name": name,
+                "summary": summary,
+                "timings": timings,
+                "distances": dist_stats,
+                "eigenvalues": [float(x) for x in eig.values],
+            },
+            indent=2,
+        )
+    )
     files.append(out / "summary.json")
-    files.append(_write_html(out, name, summary, timings, fields, labels, notes, dist_stats,
-                             [float(x) for x in eig.values]))
-    return ReportResult(out_dir=out, files=files, summary=summary, timings=timings,
-                        fields=list(fields))
+    files.append(
+        _write_html(
+            out,
+            name,
+            summary,
+            timings,
+            fields,
+            labels,
+            notes,
+            dist_stats,
+            [float(x) for x in eig.values],
+        )
+    )
+    return ReportResult(
+        out_dir=out, files=files, summary=summary, timings=timings, fields=list(fields)
+    )
 
 
-def _write_html(out: Path, name: str, s: dict[str, Any], timings: dict[str, float],
-                fields: dict[str, FloatArray], labels: dict[str, str], notes: dict[str, str],
-                dist: dict[str, Any], eigenvalues: list[float]) -> Path:
+def _write_html(
+    out: Path,
+    name: str,
+    s: dict[str, Any],
+    timings: dict[str, float],
+    fields: dict[str, FloatArray],
+    labels: dict[str, str],
+    notes: dict[str, str],
+    dist: dict[str, Any],
+    eigenvalues: list[float],
+) -> Path:
     e = html.escape
     topo = [
-        ("vertices", s["n_vertices"]), ("edges", s["n_edges"]), ("faces", s["n_faces"]),
-        ("components", s["components"]), ("boundary loops", s["boundary_loops"]),
-        ("Euler characteristic", s["euler_characteristic"]), ("genus", s["genus"]),
-        ("manifold", s["manifold"]), ("orientable", s["orientable"]),
-        ("consistently oriented", s["oriented"]), ("immersed", s["immersed"]),
+        ("vertices", s["n_vertices"]),
+        ("edges", s["n_edges"]),
+        ("faces", s["n_faces"]),
+        ("components", s["components"]),
+        ("boundary loops", s["boundary_loops"]),
+        ("Euler characteristic", s["euler_characteristic"]),
+        ("genus", s["genus"]),
+        ("manifold", s["manifold"]),
+        ("orientable", s["orientable"]),
+        ("consistently oriented", s["oriented"]),
+        ("immersed", s["immersed"]),
         ("area", s["area"]),
     ]
     gb = [
@@ -252,20 +309,30 @@ def _write_html(out: Path, name: str, s: dict[str, Any], timings: dict[str, floa
     ]
 
     def table(rows: list[tuple[str, Any]]) -> str:
-        return "<table>" + "".join(
-            f"<tr><th>{e(str(a))}</th><td>{e(_fmt(b))}</td></tr>" for a, b in rows) + "</table>"
+        return (
+            "<table>"
+            + "".join(f"<tr><th>{e(str(a))}</th><td>{e(_fmt(b))}</td></tr>" for a, b in rows)
+            + "</table>"
+        )
 
     stats = []
     for key, u in fields.items():
         if key.startswith(("heat", "distance")) and key not in ("distance_heat",):
             continue
         stats.append((key, float(np.min(u)), float(np.percentile(u, 50)), float(np.max(u))))
-    stat_html = "<table><tr><th>field</th><th>min</th><th>median</th><th>max</th></tr>" + "".join(
-        f"<tr><td>{e(k)}</td><td>{a:.4g}</td><td>{b:.4g}</td><td>{c:.4g}</td></tr>"
-        for k, a, b, c in stats) + "</table>"
+    stat_html = (
+        "<table><tr><th>field</th><th>min</th><th>median</th><th>max</th></tr>"
+        + "".join(
+            f"<tr><td>{e(k)}</td><td>{a:.4g}</td><td>{b:.4g}</td><td>{c:.4g}</td></tr>"
+            for k, a, b, c in stats
+        )
+        + "</table>"
+    )
     figs = "".join(
         f'<figure><img src="{e(k)}.png" alt="{e(k)}"><figcaption>{e(k)}: {e(labels[k])}'
-        f"</figcaption></figure>" for k in fields)
+        f"</figcaption></figure>"
+        for k in fields
+    )
     time_rows = [(k, f"{v:.2f} s") for k, v in timings.items()]
     body = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>ddgkit report: {e(name)}</title>

@@ -91,23 +91,50 @@ def icosphere(radius: float = 1.0, subdivisions: int = 2) -> tuple[FloatArray, I
     r = as_positive(radius, "radius")
     s = as_count(subdivisions, "subdivisions")
     if s > 9:
-        raise ParameterError("`subdivisions` above 9 would exceed 5 million faces", parameter="subdivisions")
+        raise ParameterError(
+            "`subdivisions` above 9 would exceed 5 million faces", parameter="subdivisions"
+        )
     p = (1 + np.sqrt(5)) / 2
     V = np.array(
         [
-            [-1, p, 0], [1, p, 0], [-1, -p, 0], [1, -p, 0],
-            [0, -1, p], [0, 1, p], [0, -1, -p], [0, 1, -p],
-            [p, 0, -1], [p, 0, 1], [-p, 0, -1], [-p, 0, 1],
+            [-1, p, 0],
+            [1, p, 0],
+            [-1, -p, 0],
+            [1, -p, 0],
+            [0, -1, p],
+            [0, 1, p],
+            [0, -1, -p],
+            [0, 1, -p],
+            [p, 0, -1],
+            [p, 0, 1],
+            [-p, 0, -1],
+            [-p, 0, 1],
         ],
         dtype=np.float64,
     )
     V /= np.linalg.norm(V, axis=1, keepdims=True)
     F = np.array(
         [
-            [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
-            [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
-            [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
-            [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+            [0, 11, 5],
+            [0, 5, 1],
+            [0, 1, 7],
+            [0, 7, 10],
+            [0, 10, 11],
+            [1, 5, 9],
+            [5, 11, 4],
+            [11, 10, 2],
+            [10, 7, 6],
+            [7, 1, 8],
+            [3, 9, 4],
+            [3, 4, 2],
+            [3, 2, 6],
+            [3, 6, 8],
+            [3, 8, 9],
+            [4, 9, 5],
+            [2, 4, 11],
+            [6, 2, 10],
+            [8, 6, 7],
+            [9, 8, 1],
         ],
         dtype=np.int64,
     )
@@ -232,7 +259,9 @@ def torus(
     R = as_positive(major, "major")
     r = as_positive(minor, "minor")
     if r >= R:
-        raise ParameterError("`minor` must be smaller than `major` (a ring torus)", parameter="minor")
+        raise ParameterError(
+            "`minor` must be smaller than `major` (a ring torus)", parameter="minor"
+        )
     nu = as_count(n_major, "n_major", minimum=3)
     nv = as_count(n_minor, "n_minor", minimum=3)
     u = np.arange(nu) * 2 * np.pi / nu
@@ -302,7 +331,9 @@ def grid(
     sx, sy = (as_positive(s, "size") for s in size)
     j = as_nonnegative(jitter, "jitter")
     if j >= 0.5:
-        raise ParameterError("`jitter` must be below 0.5 to keep triangles valid", parameter="jitter")
+        raise ParameterError(
+            "`jitter` must be below 0.5 to keep triangles valid", parameter="jitter"
+        )
     X, Y = np.meshgrid(np.linspace(0, sx, nx), np.linspace(0, sy, ny), indexing="ij")
     V = np.stack([X.ravel(), Y.ravel(), np.zeros(nx * ny)], 1)
     inner = ((X > 0) & (X < sx) & (Y > 0) & (Y < sy)).ravel()
@@ -424,7 +455,9 @@ def cylinder(
     return np.ascontiguousarray(V), _grid_faces(na, nh, True, False)
 
 
-def circle(k: int = 64, radius: float = 1.0, *, turns: int = 1, clockwise: bool = False) -> FloatArray:
+def circle(
+    k: int = 64, radius: float = 1.0, *, turns: int = 1, clockwise: bool = False
+) -> FloatArray:
     """Closed polyline of ``k`` equally spaced points on a circle.
 
     Closed forms: curvature ``1/r`` (signed ``+1/r`` counter-clockwise,

@@ -69,6 +69,7 @@ __all__ = [
 # analytic surfaces: mesh + closed forms at the vertices
 # --------------------------------------------------------------------------------------
 
+
 @dataclass
 class _Surface:
     V: FloatArray
@@ -178,7 +179,7 @@ def _catenoid(family: str, level: int) -> _Surface:
     v = V0[:, 2] - 1.0  # in [-1, 1]
     if family in ("jittered", "delaunay"):
         rng = np.random.default_rng(level)
-        inner = (np.abs(v) < 1 - 1e-12)
+        inner = np.abs(v) < 1 - 1e-12
         u = u + rng.uniform(-0.3, 0.3, len(u)) * 2 * np.pi / nu
         v = v + inner * rng.uniform(-0.3, 0.3, len(v)) * 2.0 / (nu // 3)
     ch = np.cosh(v)
@@ -201,6 +202,7 @@ _SURFACES: dict[str, Callable[[str, int], _Surface]] = {
 # --------------------------------------------------------------------------------------
 # quantities
 # --------------------------------------------------------------------------------------
+
 
 def _pointwise_error(approx: FloatArray, exact: FloatArray, w: FloatArray) -> tuple[float, float]:
     scale = float(np.max(np.abs(exact))) or 1.0
@@ -309,11 +311,14 @@ def _q_eigenvalues(s: _Surface, family: str) -> tuple[float, float]:
 
 def _geodesic(method: str) -> Callable[[_Surface, str], tuple[float, float]]:
     def q(s: _Surface, family: str) -> tuple[float, float]:
-        from .geometry.areas import vertex_areas
         from .geodesics import dijkstra_distance, fast_marching_distance, heat_method_distance
+        from .geometry.areas import vertex_areas
 
-        fn = {"dijkstra": dijkstra_distance, "fmm": fast_marching_distance,
-              "heat": heat_method_distance}[method]
+        fn = {
+            "dijkstra": dijkstra_distance,
+            "fmm": fast_marching_distance,
+            "heat": heat_method_distance,
+        }[method]
         src = int(np.argmax(s.V[:, 2]))
         d = fn(s.V, s.F, [src])
         x0 = s.V[src] / np.linalg.norm(s.V[src])
@@ -327,18 +332,48 @@ def _geodesic(method: str) -> Callable[[_Surface, str], tuple[float, float]]:
 
 
 #: quantity -> (function, surfaces it runs on, short description)
-SURFACE_QUANTITIES: dict[str, tuple[Callable[[_Surface, str], tuple[float, float]], tuple[str, ...], str]] = {
+SURFACE_QUANTITIES: dict[
+    str, tuple[Callable[[_Surface, str], tuple[float, float]], tuple[str, ...], str]
+] = {
     "area": (_q_area, ("sphere", "ellipsoid", "torus", "catenoid"), "total area (relative)"),
-    "normal_area": (_normals("area"), ("sphere", "ellipsoid", "torus"), "area-weighted vertex normal (angle, rad)"),
-    "normal_angle": (_normals("angle"), ("sphere", "ellipsoid", "torus"), "angle-weighted vertex normal (angle, rad)"),
-    "K_voronoi": (_gauss("voronoi"), ("sphere", "ellipsoid", "torus", "catenoid"), "angle defect / mixed Voronoi area"),
-    "K_barycentric": (_gauss("barycentric"), ("sphere", "ellipsoid", "torus"), "angle defect / barycentric area"),
-    "H_cotan": (_mean("cotan"), ("sphere", "ellipsoid", "torus", "catenoid"), "cotan mean curvature, Voronoi area"),
-    "H_dihedral": (_mean("dihedral"), ("sphere", "ellipsoid", "torus", "catenoid"), "edge form 1/4 sum l phi, Voronoi area"),
+    "normal_area": (
+        _normals("area"),
+        ("sphere", "ellipsoid", "torus"),
+        "area-weighted vertex normal (angle, rad)",
+    ),
+    "normal_angle": (
+        _normals("angle"),
+        ("sphere", "ellipsoid", "torus"),
+        "angle-weighted vertex normal (angle, rad)",
+    ),
+    "K_voronoi": (
+        _gauss("voronoi"),
+        ("sphere", "ellipsoid", "torus", "catenoid"),
+        "angle defect / mixed Voronoi area",
+    ),
+    "K_barycentric": (
+        _gauss("barycentric"),
+        ("sphere", "ellipsoid", "torus"),
+        "angle defect / barycentric area",
+    ),
+    "H_cotan": (
+        _mean("cotan"),
+        ("sphere", "ellipsoid", "torus", "catenoid"),
+        "cotan mean curvature, Voronoi area",
+    ),
+    "H_dihedral": (
+        _mean("dihedral"),
+        ("sphere", "ellipsoid", "torus", "catenoid"),
+        "edge form 1/4 sum l phi, Voronoi area",
+    ),
     "principal": (_q_principal, ("ellipsoid", "torus"), "k1, k2 from H and K (max of both errors)"),
     "laplacian_z": (_q_laplacian_z, ("sphere",), "A^-1 W z against 2 z on the unit sphere"),
     "eigenvalues": (_q_eigenvalues, ("sphere",), "first 15 non-zero eigenvalues against l(l+1)"),
-    "geodesic_dijkstra": (_geodesic("dijkstra"), ("sphere",), "Dijkstra vs great circle (relative)"),
+    "geodesic_dijkstra": (
+        _geodesic("dijkstra"),
+        ("sphere",),
+        "Dijkstra vs great circle (relative)",
+    ),
     "geodesic_fmm": (_geodesic("fmm"), ("sphere",), "fast marching vs great circle (relative)"),
     "geodesic_heat": (_geodesic("heat"), ("sphere",), "heat method vs great circle (relative)"),
 }
@@ -347,6 +382,7 @@ SURFACE_QUANTITIES: dict[str, tuple[Callable[[_Surface, str], tuple[float, float
 # --------------------------------------------------------------------------------------
 # curves
 # --------------------------------------------------------------------------------------
+
 
 def _curve_case(name: str, level: int) -> tuple[FloatArray, FloatArray, float, bool]:
     from .shapes import circle, ellipse, helix
@@ -395,6 +431,7 @@ CURVE_QUANTITIES: dict[str, tuple[str, str]] = {
 # --------------------------------------------------------------------------------------
 # studies
 # --------------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class ConvergenceStudy:
@@ -481,8 +518,9 @@ def convergence_study(
     as_option(family, ("regular", "jittered", "uv", "delaunay"), "family")
     fn, surfaces, _ = SURFACE_QUANTITIES[quantity]
     if surface not in surfaces:
-        raise ParameterError(f"`surface` {surface!r}: {quantity} is studied on {surfaces}",
-                             parameter="surface")
+        raise ParameterError(
+            f"`surface` {surface!r}: {quantity} is studied on {surfaces}", parameter="surface"
+        )
     if family == "uv" and surface != "sphere":
         raise ParameterError("the uv family exists only for the sphere", parameter="family")
     h, l2, li = [], [], []
@@ -563,8 +601,10 @@ def verify(
     known = set(SURFACE_QUANTITIES) | set(CURVE_QUANTITIES)
     for q in quantities or ():
         if q not in known:
-            raise ParameterError(f"`quantities` holds unknown quantity {q!r}; choose from {sorted(known)}",
-                                 parameter="quantities")
+            raise ParameterError(
+                f"`quantities` holds unknown quantity {q!r}; choose from {sorted(known)}",
+                parameter="quantities",
+            )
     out = []
     for quantity, surface, family, levels in DEFAULT_PLAN:
         if quantities is not None and quantity not in quantities:
@@ -572,8 +612,9 @@ def verify(
         lv = levels[:-1] if quick and len(levels) > 2 else levels
         if progress is not None:
             progress(f"{quantity} on {surface or 'curve'} ({family})")
-        out.append(convergence_study(quantity, surface=surface or "sphere", family=family,
-                                     levels=lv))
+        out.append(
+            convergence_study(quantity, surface=surface or "sphere", family=family, levels=lv)
+        )
     return out
 
 
@@ -604,6 +645,7 @@ def verification_table(studies: Sequence[ConvergenceStudy]) -> str:
         "|---|---|---|---|---|---|---|---|",
     ]
     for s in studies:
+
         def fmt(e: FloatArray) -> str:
             return " / ".join(f"{x:.2e}" for x in e)
 
@@ -657,14 +699,20 @@ def plot_convergence(studies: Sequence[ConvergenceStudy], path: str, *, title: s
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        raise ParameterError("plots need matplotlib: pip install 'ddgkit[plot]'",
-                             parameter="path") from None
+        raise ParameterError(
+            "plots need matplotlib: pip install 'ddgkit[plot]'", parameter="path"
+        ) from None
     fig, ax = plt.subplots(figsize=(7, 5), dpi=110)
     hmin = min(float(s.h.min()) for s in studies)
     hmax = max(float(s.h.max()) for s in studies)
     for s in studies:
-        ax.loglog(s.h, np.maximum(s.linf, 1e-16), "o-", ms=3,
-                  label=f"{s.quantity} ({s.surface}, {s.family})")
+        ax.loglog(
+            s.h,
+            np.maximum(s.linf, 1e-16),
+            "o-",
+            ms=3,
+            label=f"{s.quantity} ({s.surface}, {s.family})",
+        )
     hh = np.array([hmin, hmax])
     for p, style in ((1, ":"), (2, "--")):
         ax.loglog(hh, 0.5 * (hh / hmax) ** p, "k" + style, lw=0.8, label=f"slope {p}")

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import concurrent.futures as cf
 import contextlib
-import sys
 from typing import Any
 
 from ..errors import ParameterError
@@ -32,18 +31,39 @@ def register(sub: Any) -> argparse.ArgumentParser:
     p.add_argument("paths", nargs="+", help="folder(s), glob pattern(s) or files")
     p.add_argument("--out", "-o", required=True, help="results.csv or results.parquet")
     p.add_argument("--resume", action="store_true", help="skip files already in the journal")
-    p.add_argument("--spectrum", type=int, default=0, metavar="K",
-                   help="add the first K non-zero Laplacian eigenvalues per mesh")
+    p.add_argument(
+        "--spectrum",
+        type=int,
+        default=0,
+        metavar="K",
+        help="add the first K non-zero Laplacian eigenvalues per mesh",
+    )
     p.add_argument("--timeout", type=float, default=None, metavar="S", help="seconds per mesh")
-    p.add_argument("--max-faces", type=int, default=None, metavar="N",
-                   help="reject meshes with more faces (memory limit)")
+    p.add_argument(
+        "--max-faces",
+        type=int,
+        default=None,
+        metavar="N",
+        help="reject meshes with more faces (memory limit)",
+    )
     where = p.add_mutually_exclusive_group()
     where.add_argument("--serial", action="store_true", help="run in this process")
-    where.add_argument("--workers", type=int, default=None, help="process-pool size (default: cores)")
-    where.add_argument("--dask-local", type=int, default=None, metavar="N",
-                       help="start a dask LocalCluster with N workers")
-    where.add_argument("--scheduler", default=None, metavar="ADDR",
-                       help="connect to a dask scheduler, e.g. tcp://host:8786")
+    where.add_argument(
+        "--workers", type=int, default=None, help="process-pool size (default: cores)"
+    )
+    where.add_argument(
+        "--dask-local",
+        type=int,
+        default=None,
+        metavar="N",
+        help="start a dask LocalCluster with N workers",
+    )
+    where.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDR",
+        help="connect to a dask scheduler, e.g. tcp://host:8786",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.set_defaults(func=run)
     return p
@@ -80,10 +100,16 @@ def run(args: argparse.Namespace) -> int:
                 client = stack.enter_context(Client(args.scheduler))
             else:
                 if args.dask_local < 1:
-                    raise ParameterError("--dask-local needs at least 1 worker", parameter="dask-local")
+                    raise ParameterError(
+                        "--dask-local needs at least 1 worker", parameter="dask-local"
+                    )
                 cluster = stack.enter_context(
-                    LocalCluster(n_workers=args.dask_local, threads_per_worker=1,
-                                 processes=True, dashboard_address=None)
+                    LocalCluster(
+                        n_workers=args.dask_local,
+                        threads_per_worker=1,
+                        processes=True,
+                        dashboard_address=None,
+                    )
                 )
                 client = stack.enter_context(Client(cluster))
             executor = client

@@ -69,15 +69,30 @@ def format_summary(name: str, s: dict[str, Any]) -> str:
         ("consistently oriented", s["oriented"]),
         ("immersed", s["immersed"]),
         ("area", s["area"]),
-        ("bounding box min", f"({_fmt(s['bbox_min_x'])}, {_fmt(s['bbox_min_y'])}, {_fmt(s['bbox_min_z'])})"),
-        ("bounding box max", f"({_fmt(s['bbox_max_x'])}, {_fmt(s['bbox_max_y'])}, {_fmt(s['bbox_max_z'])})"),
-        ("sum K + sum k_g", f"{_fmt(s['total_gaussian_curvature'] + s['total_geodesic_curvature'])}"
-         f"  (2 pi chi = {_fmt(2 * 3.141592653589793 * s['euler_characteristic'])}, "
-         f"error {s['gauss_bonnet_error']:.2e})"),
-        ("Gaussian curvature K", f"min {_fmt(s['gaussian_curvature_min'])}, median "
-         f"{_fmt(s['gaussian_curvature_median'])}, max {_fmt(s['gaussian_curvature_max'])}"),
-        ("mean curvature H", f"min {_fmt(s['mean_curvature_min'])}, median "
-         f"{_fmt(s['mean_curvature_median'])}, max {_fmt(s['mean_curvature_max'])}"),
+        (
+            "bounding box min",
+            f"({_fmt(s['bbox_min_x'])}, {_fmt(s['bbox_min_y'])}, {_fmt(s['bbox_min_z'])})",
+        ),
+        (
+            "bounding box max",
+            f"({_fmt(s['bbox_max_x'])}, {_fmt(s['bbox_max_y'])}, {_fmt(s['bbox_max_z'])})",
+        ),
+        (
+            "sum K + sum k_g",
+            f"{_fmt(s['total_gaussian_curvature'] + s['total_geodesic_curvature'])}"
+            f"  (2 pi chi = {_fmt(2 * 3.141592653589793 * s['euler_characteristic'])}, "
+            f"error {s['gauss_bonnet_error']:.2e})",
+        ),
+        (
+            "Gaussian curvature K",
+            f"min {_fmt(s['gaussian_curvature_min'])}, median "
+            f"{_fmt(s['gaussian_curvature_median'])}, max {_fmt(s['gaussian_curvature_max'])}",
+        ),
+        (
+            "mean curvature H",
+            f"min {_fmt(s['mean_curvature_min'])}, median "
+            f"{_fmt(s['mean_curvature_median'])}, max {_fmt(s['mean_curvature_max'])}",
+        ),
     ]
     width = max(len(r[0]) for r in rows)
     return "\n".join([name] + [f"  {k:<{width}}  {_fmt(v)}" for k, v in rows])

@@ -468,3 +468,25 @@ def test_rlimit_subprocess(tmp_path):
                        timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
     assert r.stdout.strip() == "ok"
+
+
+# -- the guard itself ---------------------------------------------------------------------
+
+
+def test_guard_turns_a_hang_into_a_failure():
+    def spin():
+        while True:
+            pass
+
+    o = H.guarded(spin, seconds=0.2)
+    assert o.status == "timeout"
+
+
+def test_guard_sees_a_numpy_blow_up():
+    o = H.guarded(lambda: np.ones(50_000_000), seconds=20, max_bytes=MEMORY_CAP)
+    assert o.status == "memory" and o.peak >= 400_000_000
+
+
+def test_guard_sees_c_level_output():
+    o = H.guarded(lambda: os.write(2, b"from C\n"), seconds=5)
+    assert o.status == "ok" and "from C" in o.printed

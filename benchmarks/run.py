@@ -1,0 +1,1403 @@
+"""ddgkit against its peer libraries, side by side in one run (issue 7).
+
+Run (from the repository root)::
+
+    pip install -e ".[bench]"
+    python benchmarks/run.py [--sizes 100k,500k,2m] [--repeats 5] [--quick]
+                             [--ops cotan,mass_voronoi] [--out benchmarks/results]
+
+Writes ``<out>/benchmarks.md`` (one table: operation, mesh, faces, ddgkit's
+median, every peer's median, ratio ddgkit / fastest peer, target, pass/fail;
+then the growth exponents, import and first-call times, and everything
+skipped) and ``<out>/benchmarks.json`` (every raw timing, spread, memory and
+the machine).
+
+How it measures
+---------------
+* Meshes: the shared real meshes and 1-to-4 midpoint subdivisions of them
+  (``benchmarks/_meshes.py``); a size such as ``500k`` picks the closest of
+  bunny/nefertiti/ogre at 0, 1 or 2 subdivisions.
+* Each (operation, library) pair gets a *setup* (not timed: builds inputs such
+  as a precomputed solver for per-query timings) and a zero-argument callable.
+  The first call is timed on its own (``first``: JIT compilation, numba cache
+  loading, lazy imports, cold caches), then ``--repeats`` warm calls give the
+  median and the spread (IQR, min, max). A pair whose first call is slow gets
+  fewer repeats so the run stays inside ``--budget`` seconds per pair (at
+  least ``--min-repeats``).
+* Memory, two figures per pair (documented choice): ``rss_peak_mb`` = the
+  process's peak resident set during a warm call minus its resident set just
+  before (Linux: the high-water mark is reset by writing ``5`` to
+  ``/proc/self/clear_refs``; ``malloc_trim(0)`` first hands freed heap pages
+  back to the OS, so memory the allocator kept from earlier calls is counted
+  again when reused), the maximum over the repeats, which sees C++ allocations
+  in the peers; and
+  ``py_peak_mb`` = tracemalloc's peak during one extra call, which sees NumPy
+  and Python allocations only (so it is 0 for work done inside C++). The
+  tracemalloc call is made only for pairs faster than 5 s.
+* Import times are measured in fresh subprocesses (median of 3); the
+  first-call cost of ddgkit's numba fast marching is measured in a subprocess
+  with an empty numba cache (true compile) and with the warm cache.
+* Targets (issue 7), for meshes of at least 100k faces: ratio <= 0.5 for
+  matrix assembly (cotan, mass, angle defect, DEC) and the heat-method
+  precompute, ratio <= 1.0 for everything else. Reference rows (exact
+  geodesics) have no target. A ddgkit or peer function that does not exist
+  (yet) is skipped and listed, so the runner works while the library grows.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import gc
+import importlib
+import importlib.metadata as md
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+import traceback
+import tracemalloc
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import scipy
+import scipy.sparse as sp
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _meshes  # noqa: E402
+
+warnings.filterwarnings("ignore")
+
+
+class Skip(Exception):
+    """The function (or library) is not available; the reason goes in the table."""
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def lib(name: str) -> Any:
+    """Import a peer lazily, or Skip."""
+    try:
+        return importlib.import_module(name)
+    except Exception as exc:  # ImportError, or a broken binary
+        raise Skip(f"{name} does not import ({type(exc).__name__})") from None
+
+
+def ddg_fn(name: str, *modules: str) -> Any:
+    """``ddgkit.<name>``, else the first submodule holding it, else Skip."""
+    ddg = lib("ddgkit")
+    if hasattr(ddg, name):
+        return getattr(ddg, name)
+    for mod in modules:
+        try:
+            m = importlib.import_module(f"ddgkit.{mod}")
+        except Exception:
+            continue
+        if hasattr(m, name):
+            return getattr(m, name)
+    raise Skip(f"ddgkit.{name} does not exist")
+
+
+def peer_fn(module: str, name: str) -> Any:
+    m = lib(module)
+    if not hasattr(m, name):
+        raise Skip(f"{module}.{name} does not exist")
+    return getattr(m, name)
+
+
+class Ctx:
+    """One mesh and lazily built inputs shared by the setups."""
+
+    def __init__(self, name: str, V: np.ndarray, F: np.ndarray, tmp: Path):
+        self.name = name
+        self.V = V
+        self.F = F
+        self.n = V.shape[0]
+        self.m = F.shape[0]
+        self.tmp = tmp
+        self._cache: dict[str, Any] = {}
+        self.source = int(self.n // 2)
+        diag = float(np.linalg.norm(V.max(axis=0) - V.min(axis=0)))
+        # a smoothing step that visibly smooths: dt ~ (1e-3 * bbox diagonal)^2 * 100
+        self.dt = 1e-4 * diag**2
+
+    def cached(self, key: str, build: Callable[[], Any]) -> Any:
+        if key not in self._cache:
+            self._cache[key] = build()
+        return self._cache[key]
+
+    def file(self, ext: str) -> Path:
+        def build() -> Path:
+            ddg = lib("ddgkit")
+            p = self.tmp / f"{self.name.replace('@', '_')}.{ext}"
+            kw = {"binary": True} if ext == "ply" else {}
+            ddg.write_mesh(p, self.V, self.F, **kw)
+            return p
+
+        return self.cached(f"file.{ext}", build)
+
+    def igl_LM(self) -> tuple[Any, Any]:
+        igl = lib("igl")
+        return self.cached(
+            "igl.LM",
+            lambda: (igl.cotmatrix(self.V, self.F),
+                     igl.massmatrix(self.V, self.F, igl.MASSMATRIX_TYPE_VORONOI)),
+        )
+
+
+@dataclass
+class Impl:
+    library: str  # column of the table: ddgkit, igl, potpourri3d, gpytoolbox, trimesh, other
+    label: str  # shown in the cell when a library has several variants
+    setup: Callable[[Ctx], Callable[[], Any]]
+    reference_only: bool = False  # shown, but not a candidate for "fastest peer"
+
+
+@dataclass
+class Op:
+    key: str
+    label: str
+    kind: str  # "assembly" (target 0.5), "op" (target 1.0), "reference" (none)
+    impls: list[Impl]
+    max_faces: int | None = None  # skip larger meshes (slow ops; --heavy-max-faces)
+    heavy: bool = False
+    note: str = ""
+
+    @property
+    def target(self) -> float | None:
+        return {"assembly": 0.5, "op": 1.0}.get(self.kind)
+
+
+OPS: list[Op] = []
+
+
+def op(key: str, label: str, kind: str = "op", *, heavy: bool = False,
+       max_faces: int | None = None, note: str = "") -> Op:
+    o = Op(key, label, kind, [], max_faces=max_faces, heavy=heavy, note=note)
+    OPS.append(o)
+    return o
+
+
+def impl(o: Op, library: str, label: str | None = None, reference_only: bool = False):
+    def deco(setup: Callable[[Ctx], Callable[[], Any]]):
+        o.impls.append(Impl(library, label or library, setup, reference_only))
+        return setup
+
+    return deco
+
+
+def trimesh_of(c: Ctx) -> Any:
+    tm = lib("trimesh")
+    return lambda: tm.Trimesh(vertices=c.V, faces=c.F, process=False, validate=False)
+
+
+# --------------------------------------------------------------------------- operations
+# Every setup returns the callable that is timed. Inputs are the validated
+# float64/int64 C-contiguous arrays, so nobody pays for a conversion the
+# others skip.
+
+# -- cotan Laplacian ------------------------------------------------------------------------------
+o = op("cotan", "cotan Laplacian", "assembly")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("cotan_laplacian")
+    return lambda: f(c.V, c.F)
+
+
+@impl(o, "igl")
+def _(c):
+    f = peer_fn("igl", "cotmatrix")
+    return lambda: f(c.V, c.F)
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    f = peer_fn("potpourri3d", "cotan_laplacian")
+    return lambda: f(c.V, c.F)
+
+
+@impl(o, "gpytoolbox")
+def _(c):
+    f = peer_fn("gpytoolbox", "cotangent_laplacian")
+    return lambda: f(c.V, c.F)
+
+
+# -- robust (intrinsic Delaunay) Laplacian --------------------------------------------------------
+o = op("robust_laplacian", "intrinsic Delaunay Laplacian (robust)", "op",
+       note="robust_laplacian also mollifies and returns the mass matrix")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("intrinsic_delaunay_laplacian", "operators")
+    return lambda: f(c.V, c.F)
+
+
+@impl(o, "other", "robust_laplacian")
+def _(c):
+    f = peer_fn("robust_laplacian", "mesh_laplacian")
+    return lambda: f(c.V, c.F)
+
+
+@impl(o, "igl", "igl.intrinsic_delaunay_cotmatrix")
+def _(c):
+    f = peer_fn("igl", "intrinsic_delaunay_cotmatrix")
+    return lambda: f(c.V, c.F)
+
+
+# -- mass matrices --------------------------------------------------------------------------------
+o = op("mass_voronoi", "mass matrix (mixed Voronoi)", "assembly")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("mass_matrix")
+    return lambda: f(c.V, c.F, kind="voronoi")
+
+
+@impl(o, "igl")
+def _(c):
+    igl = lib("igl")
+    return lambda: igl.massmatrix(c.V, c.F, igl.MASSMATRIX_TYPE_VORONOI)
+
+
+@impl(o, "gpytoolbox")
+def _(c):
+    f = peer_fn("gpytoolbox", "massmatrix")
+    return lambda: f(c.V, c.F, type="voronoi")
+
+
+o = op("mass_barycentric", "mass matrix (barycentric)", "assembly",
+       note="potpourri3d.vertex_areas returns a vector, not a matrix")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("mass_matrix")
+    return lambda: f(c.V, c.F, kind="barycentric")
+
+
+@impl(o, "igl")
+def _(c):
+    igl = lib("igl")
+    return lambda: igl.massmatrix(c.V, c.F, igl.MASSMATRIX_TYPE_BARYCENTRIC)
+
+
+@impl(o, "gpytoolbox")
+def _(c):
+    f = peer_fn("gpytoolbox", "massmatrix")
+    return lambda: f(c.V, c.F, type="barycentric")
+
+
+@impl(o, "potpourri3d", "pp3d.vertex_areas")
+def _(c):
+    f = peer_fn("potpourri3d", "vertex_areas")
+    return lambda: f(c.V, c.F)
+
+
+# -- angle defect ---------------------------------------------------------------------------------
+o = op("angle_defect", "angle defect (integrated Gaussian curvature)", "assembly",
+       note="trimesh time includes building a Trimesh(process=False), since the property is cached")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("angle_defect")
+    return lambda: f(c.V, c.F)
+
+
+@impl(o, "igl")
+def _(c):
+    f = peer_fn("igl", "gaussian_curvature")
+    return lambda: f(c.V, c.F)
+
+
+@impl(o, "trimesh")
+def _(c):
+    make = trimesh_of(c)
+    return lambda: make().vertex_defects
+
+
+# -- mean curvature -------------------------------------------------------------------------------
+o = op("mean_curvature", "mean curvature (cotan, pointwise, signed)", "op",
+       note="igl route: cotmatrix + voronoi massmatrix + per_vertex_normals for the sign")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("mean_curvature")
+    return lambda: f(c.V, c.F)
+
+
+@impl(o, "igl", "igl (L, M, N)")
+def _(c):
+    igl = lib("igl")
+
+    def run():
+        L = igl.cotmatrix(c.V, c.F)
+        M = igl.massmatrix(c.V, c.F, igl.MASSMATRIX_TYPE_VORONOI)
+        HN = -(L @ c.V) / M.diagonal()[:, None]
+        N = igl.per_vertex_normals(c.V, c.F)
+        return 0.5 * np.einsum("ij,ij->i", HN, N)
+
+    return run
+
+
+# -- principal curvatures -------------------------------------------------------------------------
+o = op("principal", "principal curvatures + directions", "op", heavy=True,
+       note="ddgkit default method (mean_gaussian: from H and K) vs igl quadric fitting; "
+            "different estimators, compared as what each library offers")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("principal_curvatures")
+    return lambda: f(c.V, c.F)
+
+
+@impl(o, "ddgkit", "ddgkit shape_operator", reference_only=True)
+def _(c):
+    f = ddg_fn("principal_curvatures")
+    return lambda: f(c.V, c.F, method="shape_operator")
+
+
+@impl(o, "igl")
+def _(c):
+    f = peer_fn("igl", "principal_curvature")
+    return lambda: f(c.V, c.F)
+
+
+# -- vertex normals -------------------------------------------------------------------------------
+o = op("vertex_normals", "vertex normals (area-weighted)", "op",
+       note="trimesh time includes building a Trimesh(process=False)")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("vertex_normals")
+    return lambda: f(c.V, c.F, weighting="area")
+
+
+@impl(o, "igl")
+def _(c):
+    igl = lib("igl")
+    return lambda: igl.per_vertex_normals(c.V, c.F, igl.PER_VERTEX_NORMALS_WEIGHTING_TYPE_AREA)
+
+
+@impl(o, "gpytoolbox")
+def _(c):
+    f = peer_fn("gpytoolbox", "per_vertex_normals")
+    return lambda: f(c.V, c.F)
+
+
+@impl(o, "trimesh")
+def _(c):
+    make = trimesh_of(c)
+    return lambda: make().vertex_normals
+
+
+# -- DEC ------------------------------------------------------------------------------------------
+o = op("dec_d0", "DEC d0 (vertex -> edge)", "assembly")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("d0", "operators")
+    return lambda: f(c.F, n_vertices=c.n)
+
+
+@impl(o, "gpytoolbox")
+def _(c):
+    f = peer_fn("gpytoolbox", "dec_d0")
+    return lambda: f(c.F, n=c.n)
+
+
+o = op("dec_d1", "DEC d1 (edge -> face)", "assembly")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("d1", "operators")
+    return lambda: f(c.F, n_vertices=c.n)
+
+
+@impl(o, "gpytoolbox")
+def _(c):
+    f = peer_fn("gpytoolbox", "dec_d1")
+    return lambda: f(c.F)
+
+
+for _key, _ddg, _gpy, _label in [("dec_hodge0", "hodge0", "dec_h0", "DEC star0 (dual areas)"),
+                                 ("dec_hodge1", "hodge1", "dec_h1", "DEC star1 (cotan weights)"),
+                                 ("dec_hodge2", "hodge2", "dec_h2", "DEC star2 (1/area)")]:
+    o = op(_key, _label, "assembly",
+           note=("star0: ddgkit voronoi vs gpytoolbox barycentric dual"
+                 if _key == "dec_hodge0" else ""))
+
+    def _mk_d(name):
+        def setup(c):
+            f = ddg_fn(name, "operators")
+            return lambda: f(c.V, c.F)
+
+        return setup
+
+    def _mk_g(name):
+        def setup(c):
+            f = peer_fn("gpytoolbox", name)
+            return lambda: f(c.V, c.F)
+
+        return setup
+
+    o.impls.append(Impl("ddgkit", "ddgkit", _mk_d(_ddg)))
+    o.impls.append(Impl("gpytoolbox", "gpytoolbox", _mk_g(_gpy)))
+
+
+# -- mesh file loading ----------------------------------------------------------------------------
+for _ext in ("obj", "ply"):
+    o = op(f"read_{_ext}", f"read mesh file ({_ext.upper()}{', binary' if _ext == 'ply' else ''})",
+           "op", note="files written in setup by ddgkit.write_mesh")
+
+    def _mk_read(ext, which):
+        def setup(c):
+            p = c.file(ext)
+            if which == "ddgkit":
+                f = ddg_fn("read_mesh")
+                return lambda: f(p)
+            if which == "igl":
+                f = peer_fn("igl", "read_triangle_mesh")
+                return lambda: f(str(p))
+            if which == "trimesh":
+                tm = lib("trimesh")
+                return lambda: tm.load(str(p), process=False, force="mesh")
+            if which == "potpourri3d":
+                f = peer_fn("potpourri3d", "read_mesh")
+                return lambda: f(str(p))
+            if which == "gpytoolbox":
+                f = peer_fn("gpytoolbox", "read_mesh")
+                try:  # its C++ OBJ reader needs a locale this machine may lack
+                    f(str(Path(lib("ddgkit").spot_path())))
+                except RuntimeError as exc:
+                    raise Skip(f"gpytoolbox C++ reader fails here: {exc}") from None
+                return lambda: f(str(p))
+            if which == "gpytoolbox-py":
+                f = peer_fn("gpytoolbox", "read_mesh")
+                if ext != "obj":
+                    raise Skip("Python reader is OBJ only")
+                return lambda: f(str(p), reader="Python")
+            raise Skip(which)
+
+        return setup
+
+    for _w in ("ddgkit", "igl", "potpourri3d", "gpytoolbox", "trimesh"):
+        o.impls.append(Impl(_w, _w, _mk_read(_ext, _w)))
+    if _ext == "obj":
+        o.impls.append(Impl("gpytoolbox", "gpytoolbox reader=Python",
+                            _mk_read(_ext, "gpytoolbox-py")))
+
+
+# -- half-edge construction -----------------------------------------------------------------------
+o = op("halfedges", "half-edge / adjacency construction", "op",
+       note="ddgkit.halfedges: twin, next, vertex, edge, face; gpytoolbox: halfedges + "
+            "halfedge_edge_map (edges and twins); igl: triangle_triangle_adjacency (TT, TTi)")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("halfedges", "mesh")
+    return lambda: f(c.F, n_vertices=c.n)
+
+
+@impl(o, "gpytoolbox")
+def _(c):
+    he_fn = peer_fn("gpytoolbox", "halfedges")
+    map_fn = peer_fn("gpytoolbox", "halfedge_edge_map")
+
+    def run():
+        he = he_fn(c.F)
+        return he, map_fn(c.F)
+
+    return run
+
+
+@impl(o, "igl")
+def _(c):
+    f = peer_fn("igl", "triangle_triangle_adjacency")
+    return lambda: f(c.F)
+
+
+# -- implicit smoothing: factor and solve ---------------------------------------------------------
+o = op("smooth_factor", "implicit smoothing: assemble + factor (A + dt W)", "op", heavy=True,
+       note="peers: igl cotmatrix + voronoi massmatrix, then scipy splu (SuperLU, MMD_AT_PLUS_A) "
+            "or cholespy (CHOLMOD)")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    S = ddg_fn("ImplicitSmoothingSolver", "smoothing")
+    return lambda: S(c.V, c.F, dt=c.dt)
+
+
+def _igl_system(c):
+    igl = lib("igl")
+    L = igl.cotmatrix(c.V, c.F)
+    M = igl.massmatrix(c.V, c.F, igl.MASSMATRIX_TYPE_VORONOI)
+    return (M - c.dt * L).tocsc()
+
+
+def _splu(K):
+    import scipy.sparse.linalg as sla
+
+    return sla.splu(K, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                    options={"SymmetricMode": True})
+
+
+def _cholespy(K):
+    ch = lib("cholespy")
+    K = sp.csr_matrix(K)
+    K.sort_indices()
+    n = K.shape[0]
+    return ch.CholeskySolverD(n, K.indptr.astype(np.int32), K.indices.astype(np.int32),
+                              K.data, ch.MatrixType.CSR)
+
+
+@impl(o, "igl", "igl+splu")
+def _(c):
+    lib("igl")
+    return lambda: _splu(_igl_system(c))
+
+
+@impl(o, "igl", "igl+cholespy")
+def _(c):
+    lib("cholespy")
+    return lambda: _cholespy(_igl_system(c))
+
+
+o = op("smooth_solve", "implicit smoothing: one step solve (3 columns)", "op", heavy=True)
+
+
+@impl(o, "ddgkit")
+def _(c):
+    S = ddg_fn("ImplicitSmoothingSolver", "smoothing")
+    s = S(c.V, c.F, dt=c.dt)
+    return lambda: s.step(c.V)
+
+
+@impl(o, "igl", "igl+splu")
+def _(c):
+    igl = lib("igl")
+    lu = _splu(_igl_system(c))
+    M = igl.massmatrix(c.V, c.F, igl.MASSMATRIX_TYPE_VORONOI)
+    return lambda: lu.solve(M @ c.V)
+
+
+@impl(o, "igl", "igl+cholespy")
+def _(c):
+    igl = lib("igl")
+    solver = _cholespy(_igl_system(c))
+    M = igl.massmatrix(c.V, c.F, igl.MASSMATRIX_TYPE_VORONOI)
+
+    def run():
+        b = np.ascontiguousarray(M @ c.V)
+        x = np.zeros_like(b)
+        solver.solve(b, x)
+        return x
+
+    return run
+
+
+# -- 50 eigenpairs --------------------------------------------------------------------------------
+K_EIG = 50
+o = op("eigen50", f"{K_EIG} Laplacian eigenpairs (smallest)", "op", heavy=True,
+       max_faces=300_000,
+       note="peers: scipy eigsh shift-invert (sigma=-1e-8) on igl's -L and voronoi M, with "
+            "SuperLU (scipy default) or a cholespy OPinv; robust_laplacian matrices + eigsh")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("laplacian_eigenpairs", "spectral")
+    return lambda: f(c.V, c.F, K_EIG)
+
+
+def _eigsh(W, M, opinv=None):
+    from scipy.sparse.linalg import eigsh
+
+    return eigsh(W, k=K_EIG, M=M, sigma=-1e-8, which="LM", OPinv=opinv)
+
+
+@impl(o, "igl", "igl+eigsh(splu)")
+def _(c):
+    igl = lib("igl")
+
+    def run():
+        L = igl.cotmatrix(c.V, c.F)
+        M = igl.massmatrix(c.V, c.F, igl.MASSMATRIX_TYPE_VORONOI)
+        return _eigsh(-L, M)
+
+    return run
+
+
+@impl(o, "igl", "igl+eigsh(cholespy)")
+def _(c):
+    igl = lib("igl")
+    lib("cholespy")
+    from scipy.sparse.linalg import LinearOperator
+
+    def run():
+        L = igl.cotmatrix(c.V, c.F)
+        M = igl.massmatrix(c.V, c.F, igl.MASSMATRIX_TYPE_VORONOI)
+        W = -L
+        solver = _cholespy(W + 1e-8 * M)
+
+        def mv(b):
+            b = np.ascontiguousarray(b, dtype=np.float64).reshape(-1)
+            x = np.zeros_like(b)
+            solver.solve(b, x)
+            return x
+
+        op_ = LinearOperator(W.shape, matvec=mv, dtype=np.float64)
+        return _eigsh(W, M, op_)
+
+    return run
+
+
+@impl(o, "other", "robust_laplacian+eigsh(splu)")
+def _(c):
+    f = peer_fn("robust_laplacian", "mesh_laplacian")
+
+    def run():
+        L, M = f(c.V, c.F)
+        return _eigsh(L, M)
+
+    return run
+
+
+# -- heat method ----------------------------------------------------------------------------------
+o = op("heat_precompute", "heat-method geodesics: precompute", "assembly", heavy=True,
+       note="defaults: ddgkit robust=True and pp3d use_robust=True (intrinsic Delaunay); "
+            "igl is not robust; 'ddgkit robust=False' shown for reference")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    S = ddg_fn("HeatMethodDistanceSolver", "geodesics")
+    return lambda: S(c.V, c.F)
+
+
+@impl(o, "ddgkit", "ddgkit robust=False", reference_only=True)
+def _(c):
+    S = ddg_fn("HeatMethodDistanceSolver", "geodesics")
+    return lambda: S(c.V, c.F, robust=False)
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    S = peer_fn("potpourri3d", "MeshHeatMethodDistanceSolver")
+    return lambda: S(c.V, c.F)
+
+
+@impl(o, "igl")
+def _(c):
+    igl = lib("igl")
+
+    def run():
+        data = igl.HeatGeodesicsData()
+        igl.heat_geodesics_precompute(c.V, c.F, data)
+        return data
+
+    return run
+
+
+o = op("heat_query", "heat-method geodesics: one query", "op", heavy=True)
+
+
+@impl(o, "ddgkit")
+def _(c):
+    S = ddg_fn("HeatMethodDistanceSolver", "geodesics")
+    s = S(c.V, c.F)
+    return lambda: s.distance([c.source])
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    S = peer_fn("potpourri3d", "MeshHeatMethodDistanceSolver")
+    s = S(c.V, c.F)
+    return lambda: s.compute_distance(c.source)
+
+
+@impl(o, "igl")
+def _(c):
+    igl = lib("igl")
+    data = igl.HeatGeodesicsData()
+    igl.heat_geodesics_precompute(c.V, c.F, data)
+    g = np.array([c.source], dtype=np.int64)
+    return lambda: igl.heat_geodesics_solve(data, g)
+
+
+# -- fast marching --------------------------------------------------------------------------------
+o = op("fmm_query", "fast marching: one query (prebuilt solver)", "op")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    S = ddg_fn("FastMarchingDistanceSolver", "geodesics")
+    s = S(c.V, c.F)
+    return lambda: s.distance([c.source])
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    S = peer_fn("potpourri3d", "MeshFastMarchingDistanceSolver")
+    s = S(c.V, c.F)
+    return lambda: s.compute_distance([[(c.source, [])]])
+
+
+o = op("fmm_oneshot", "fast marching: build solver + one query", "op")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("fast_marching_distance", "geodesics")
+    return lambda: f(c.V, c.F, [c.source])
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    S = peer_fn("potpourri3d", "MeshFastMarchingDistanceSolver")
+    return lambda: S(c.V, c.F).compute_distance([[(c.source, [])]])
+
+
+# -- Dijkstra -------------------------------------------------------------------------------------
+o = op("dijkstra", "Dijkstra (edge graph, one source)", "op",
+       note="peer: igl.edges + edge lengths + scipy.sparse.csgraph.dijkstra (graph build included)")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("dijkstra_distance", "geodesics")
+    return lambda: f(c.V, c.F, [c.source])
+
+
+@impl(o, "other", "igl.edges+scipy.csgraph")
+def _(c):
+    igl = lib("igl")
+    from scipy.sparse.csgraph import dijkstra
+
+    def run():
+        E = igl.edges(c.F)
+        w = np.linalg.norm(c.V[E[:, 0]] - c.V[E[:, 1]], axis=1)
+        G = sp.csr_array((w, (E[:, 0], E[:, 1])), shape=(c.n, c.n))
+        return dijkstra(G, directed=False, indices=c.source)
+
+    return run
+
+
+# -- exact geodesics (reference only) -------------------------------------------------------------
+o = op("exact", "exact polyhedral geodesics (MMP), one source", "reference", max_faces=150_000,
+       note="reference only (no ddgkit counterpart, no target); run on meshes <= 150k faces")
+
+
+@impl(o, "other", "pygeodesic", reference_only=True)
+def _(c):
+    geo = lib("pygeodesic.geodesic")
+    alg = geo.PyGeodesicAlgorithmExact(c.V, c.F)
+    tgt = np.arange(c.n, dtype=np.int32)
+    src = np.array([c.source], dtype=np.int32)
+    return lambda: alg.geodesicDistances(src, tgt)
+
+
+@impl(o, "igl", "igl.exact_geodesic", reference_only=True)
+def _(c):
+    igl = lib("igl")
+    VS = np.array([c.source], dtype=np.int64)
+    VT = np.arange(c.n, dtype=np.int64)
+    return lambda: igl.exact_geodesic(c.V, c.F, VS=VS, VT=VT)
+
+
+@impl(o, "ddgkit", "ddgkit.exact_geodesic_distance")
+def _(c):
+    f = ddg_fn("exact_geodesic_distance", "geodesics")
+    return lambda: f(c.V, c.F, [c.source])
+
+
+# --------------------------------------------------------------------------- measurement
+
+
+def _status() -> dict[str, int]:
+    out = {}
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith(("VmRSS:", "VmHWM:")):
+                    k, v = line.split(":")
+                    out[k] = int(v.split()[0]) * 1024
+    except OSError:
+        pass
+    return out
+
+
+def _reset_hwm() -> bool:
+    try:
+        with open("/proc/self/clear_refs", "w") as fh:
+            fh.write("5")
+        return True
+    except OSError:
+        return False
+
+
+try:
+    import ctypes
+
+    _LIBC = ctypes.CDLL("libc.so.6")
+    _LIBC.malloc_trim.argtypes = [ctypes.c_size_t]
+except (OSError, AttributeError):  # not glibc
+    _LIBC = None
+
+
+def _trim() -> None:
+    """Give freed heap pages back to the OS, so the next call's peak shows in RSS."""
+    if _LIBC is not None:
+        _LIBC.malloc_trim(0)
+
+
+def _timed_call(fn: Callable[[], Any]) -> tuple[float, int | None]:
+    """One call: wall time and peak-RSS increase (None where /proc is unavailable)."""
+    gc.collect()
+    _trim()
+    ok = _reset_hwm()
+    before = _status().get("VmRSS", 0)
+    t0 = time.perf_counter()
+    out = fn()
+    dt = time.perf_counter() - t0
+    after = _status()
+    del out
+    rss = max(0, after["VmHWM"] - before) if ok and "VmHWM" in after else None
+    return dt, rss
+
+
+def measure_all(fns: dict[str, Callable[[], Any]], repeats: int, min_repeats: int,
+                budget: float, trace: bool) -> dict[str, dict[str, Any]]:
+    """Time every implementation of one operation, interleaved.
+
+    First calls are made one after the other; the warm repeats then go round
+    robin (A, B, C, A, B, C, ...), so a change in the machine's load during
+    the op hits every library alike and the ratios stay fair on a shared
+    machine. A library whose first call is slow gets fewer repeats (the warm
+    repeats stay inside ``budget`` seconds, at least ``min_repeats``); one
+    whose first call alone exceeds ``budget`` keeps that call as its only
+    sample (``single_call``).
+    """
+    state: dict[str, dict[str, Any]] = {}
+    for k, fn in fns.items():
+        try:
+            first, rss = _timed_call(fn)
+        except Exception as exc:  # a broken call must not stop the run
+            state[k] = {"error": f"{type(exc).__name__}: {str(exc)[:200]}",
+                        "traceback": traceback.format_exc(limit=4)}
+            continue
+        n_rep = repeats
+        if first * repeats > budget:
+            n_rep = max(min_repeats, int(budget / max(first, 1e-9)))
+        single = first > budget
+        state[k] = {"first": first, "n_rep": 0 if single else n_rep, "single": single,
+                    "times": [first] if single else [], "rss": [rss] if single and rss else []}
+    rounds = max([v.get("n_rep", 0) for v in state.values()] + [0])
+    for r in range(rounds):
+        for k, fn in fns.items():
+            st = state[k]
+            if "error" in st or r >= st["n_rep"]:
+                continue
+            try:
+                dt, rss = _timed_call(fn)
+            except Exception as exc:
+                st["error"] = f"{type(exc).__name__}: {str(exc)[:200]}"
+                continue
+            st["times"].append(dt)
+            if rss is not None:
+                st["rss"].append(rss)
+    out: dict[str, dict[str, Any]] = {}
+    for k, fn in fns.items():
+        st = state[k]
+        if "error" in st or not st["times"]:
+            out[k] = {"error": st.get("error", "no timing"), "traceback": st.get("traceback")}
+            continue
+        py_peak = None
+        if trace and st["first"] < 5.0:
+            gc.collect()
+            tracemalloc.start()
+            res = fn()
+            py_peak = tracemalloc.get_traced_memory()[1]
+            tracemalloc.stop()
+            del res
+        t = np.array(st["times"])
+        out[k] = {
+            "first": st["first"],
+            "times": st["times"],
+            "median": float(np.median(t)),
+            "q1": float(np.percentile(t, 25)),
+            "q3": float(np.percentile(t, 75)),
+            "min": float(t.min()),
+            "max": float(t.max()),
+            "repeats": len(st["times"]),
+            "single_call": st["single"],
+            "rss_peak_mb": (max(st["rss"]) / 2**20) if st["rss"] else None,
+            "py_peak_mb": (py_peak / 2**20) if py_peak is not None else None,
+        }
+    return out
+
+
+# --------------------------------------------------------------------------- machine / imports
+
+
+def _version(dist: str) -> str | None:
+    try:
+        return md.version(dist)
+    except md.PackageNotFoundError:
+        return None
+
+
+PEER_DISTS = {
+    "igl": "libigl", "potpourri3d": "potpourri3d", "robust_laplacian": "robust-laplacian",
+    "gpytoolbox": "gpytoolbox", "trimesh": "trimesh", "pygeodesic.geodesic": "pygeodesic",
+    "cholespy": "cholespy", "numba": "numba",
+}
+
+
+def machine_info() -> dict[str, Any]:
+    cpu = platform.processor()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    try:
+        load = os.getloadavg()
+    except OSError:
+        load = None
+    return {
+        "date": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "affinity": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
+        "loadavg_at_start": load,
+        "platform": platform.platform(),
+        "python": sys.version.split()[0],
+        "executable": sys.executable,
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "ddgkit": _version("ddgkit"),
+        "peers": {d: _version(d) for d in PEER_DISTS.values()},
+        "env_threads": {k: os.environ.get(k) for k in
+                        ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")},
+        "nice": os.nice(0),
+    }
+
+
+def import_times(n: int = 3) -> dict[str, Any]:
+    code = ("import time, sys; t = time.perf_counter(); import {m}; "
+            "print(time.perf_counter() - t)")
+    out = {}
+    for m in ["ddgkit", "igl", "potpourri3d", "robust_laplacian", "gpytoolbox", "trimesh",
+              "pygeodesic.geodesic"]:
+        ts = []
+        for _ in range(n):
+            r = subprocess.run([sys.executable, "-W", "ignore", "-c", code.format(m=m)],
+                               capture_output=True, text=True)
+            if r.returncode != 0:
+                ts = None
+                break
+            ts.append(float(r.stdout.strip().splitlines()[-1]))
+        out[m] = {"median": float(np.median(ts)), "times": ts} if ts else {"error": "import failed"}
+    return out
+
+
+def jit_first_call() -> dict[str, Any]:
+    """ddgkit fast marching first call: empty numba cache (compile) and warm cache."""
+    code = (
+        "import time, numpy as np, ddgkit as ddg\n"
+        "from ddgkit.geodesics import fast_marching_distance as f\n"
+        "V, F = ddg.icosphere(1.0, 3)\n"
+        "t = time.perf_counter(); f(V, F, [0]); a = time.perf_counter() - t\n"
+        "t = time.perf_counter(); f(V, F, [0]); b = time.perf_counter() - t\n"
+        "print(a, b)\n"
+    )
+    out: dict[str, Any] = {}
+    with tempfile.TemporaryDirectory() as d:
+        env = dict(os.environ, NUMBA_CACHE_DIR=d)
+        for label in ("compile (empty numba cache)", "cache load (warm numba cache)"):
+            r = subprocess.run([sys.executable, "-W", "ignore", "-c", code], env=env,
+                               capture_output=True, text=True)
+            if r.returncode != 0:
+                out[label] = {"error": r.stderr.strip().splitlines()[-1:]}
+                continue
+            a, b = map(float, r.stdout.split()[-2:])
+            out[label] = {"first_call": a, "second_call": b}
+    try:
+        import numba  # noqa: F401
+
+        out["numba"] = _version("numba")
+    except ImportError:
+        out["numba"] = None
+    return out
+
+
+# --------------------------------------------------------------------------- report
+
+
+COLUMNS = ["ddgkit", "igl", "potpourri3d", "gpytoolbox", "trimesh", "other"]
+
+
+def fmt_t(t: float | None) -> str:
+    if t is None:
+        return "—"
+    if t >= 10:
+        return f"{t:.1f} s"
+    if t >= 1:
+        return f"{t:.2f} s"
+    if t >= 0.01:
+        return f"{t * 1e3:.0f} ms"
+    return f"{t * 1e3:.1f} ms"
+
+
+def growth(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Fit log t = a + p log m per (op, impl) over the meshes measured (>= 2)."""
+    by: dict[tuple[str, str], list[tuple[int, float]]] = {}
+    for r in rows:
+        for label, res in r["results"].items():
+            if "median" in res:
+                by.setdefault((r["op"], label), []).append((r["faces"], res["median"]))
+    out = []
+    for (opk, label), pts in by.items():
+        pts = sorted(pts)
+        if len(pts) < 2 or pts[-1][0] < 1.5 * pts[0][0]:
+            continue
+        x = np.log([p[0] for p in pts])
+        y = np.log([max(p[1], 1e-6) for p in pts])
+        p = float(np.polyfit(x, y, 1)[0])
+        out.append({"op": opk, "impl": label, "exponent": p, "points": pts})
+    return out
+
+
+def write_report(outdir: Path, data: dict[str, Any]) -> None:
+    outdir.mkdir(parents=True, exist_ok=True)
+    (outdir / "benchmarks.json").write_text(json.dumps(data, indent=1, default=str))
+    mi = data["machine"]
+    L = []
+    L.append("# ddgkit benchmarks against peer libraries\n")
+    L.append(f"Generated by `benchmarks/run.py` on {mi['date']}; raw timings, spread and memory "
+             "in `benchmarks.json`.\n")
+    peers = ", ".join(f"{k} {v}" for k, v in mi["peers"].items() if v)
+    L.append(f"Machine: {mi['cpu']}, {mi['cores']} cores ({mi['affinity']} usable), "
+             f"load average at start {mi['loadavg_at_start']}, Python {mi['python']}, "
+             f"numpy {mi['numpy']}, scipy {mi['scipy']}, ddgkit {mi['ddgkit']}; {peers}.\n")
+    L.append(f"Settings: {data['settings']}\n")
+    L.append("Cells: warm median over the repeats (first call excluded; repeats interleaved "
+             "across libraries). Ratio = ddgkit median / fastest peer's median (the pass/fail "
+             "figure); ratio of minima = the same with each side's fastest repeat, a check on "
+             "load noise; target (issue 7, meshes >= 100k faces) 0.5 for matrix assembly and the "
+             "heat-method precompute, 1.0 otherwise. `pass`/`FAIL` only where a target applies "
+             "and a peer was measured; reference variants (in *italics*) are not candidates for "
+             "the fastest peer.\n")
+    L.append("| operation | mesh | faces | ddgkit | igl | potpourri3d | gpytoolbox | trimesh | "
+             "other | ratio | ratio of minima | target | result |")
+    L.append("|---|---|---:|---:|---|---|---|---|---|---:|---:|---:|---|")
+    for r in data["rows"]:
+        cells = {c: [] for c in COLUMNS}
+        for label, res in r["results"].items():
+            col = res["library"]
+            many = len([1 for x in r["results"].values() if x["library"] == col]) > 1
+            if "median" in res:
+                txt = fmt_t(res["median"])
+            elif "skip" in res:
+                txt = "skip"
+            else:
+                txt = "error"
+            if many or label != col:
+                txt = f"{label}: {txt}"
+            if res.get("reference_only"):
+                txt = f"*{txt}*"
+            cells[col].append(txt)
+        ratio = r.get("ratio")
+        tgt = r.get("target")
+        res_s = r.get("result", "")
+        L.append(
+            f"| {r['label']} | {r['mesh']} | {r['faces']:,} | "
+            + " | ".join("<br>".join(cells[c]) if cells[c] else "" for c in COLUMNS)
+            + f" | {'' if ratio is None else f'{ratio:.2f}'} | "
+            f"{'' if r.get('ratio_min') is None else format(r['ratio_min'], '.2f')} | "
+            f"{'' if tgt is None else tgt} "
+            f"| {res_s} |"
+        )
+    L.append("")
+    # summary
+    applicable = [r for r in data["rows"] if r.get("result") in ("pass", "FAIL")]
+    n_pass = sum(r["result"] == "pass" for r in applicable)
+    L.append(f"**Targets: {n_pass} of {len(applicable)} applicable rows pass.**\n")
+    fails = [r for r in applicable if r["result"] == "FAIL"]
+    if fails:
+        L.append("Misses (ratio against the target):\n")
+        for r in fails:
+            L.append(f"- {r['label']} on {r['mesh']} ({r['faces']:,} faces): ratio "
+                     f"{r['ratio']:.2f} vs target {r['target']} (fastest peer: {r['fastest']})")
+        L.append("")
+    # growth
+    L.append("## Time growth with mesh size\n")
+    L.append("Exponent p of a least-squares fit `time ~ faces^p` over the meshes measured "
+             "(1 = linear; n log n over this range fits as about 1.05-1.1).\n")
+    L.append("| operation | implementation | p | time at smallest / largest mesh |")
+    L.append("|---|---|---:|---|")
+    for g in data["growth"]:
+        a, b = g["points"][0], g["points"][-1]
+        L.append(f"| {g['op']} | {g['impl']} | {g['exponent']:.2f} | {fmt_t(a[1])} at {a[0]:,} / "
+                 f"{fmt_t(b[1])} at {b[0]:,} |")
+    L.append("")
+    # memory for ddgkit vs fastest
+    L.append("## Memory (largest mesh each operation ran on)\n")
+    L.append("`rss` = peak resident set during a warm call minus the resident set before it "
+             "(sees C++ allocations); `py` = tracemalloc peak (NumPy/Python allocations only; "
+             "not measured for calls over 5 s). MB.\n")
+    L.append("| operation | mesh | implementation | rss peak | py peak |")
+    L.append("|---|---|---|---:|---:|")
+    largest: dict[str, dict[str, Any]] = {}
+    for r in data["rows"]:
+        if r["op"] not in largest or r["faces"] > largest[r["op"]]["faces"]:
+            largest[r["op"]] = r
+    for r in largest.values():
+        for label, res in r["results"].items():
+            if "median" in res:
+                rs = "—" if res["rss_peak_mb"] is None else f"{res['rss_peak_mb']:.0f}"
+                pyp = "—" if res["py_peak_mb"] is None else f"{res['py_peak_mb']:.0f}"
+                L.append(f"| {r['label']} | {r['mesh']} | {label} | {rs} | {pyp} |")
+    L.append("")
+    # import and first call
+    L.append("## Import time and first calls\n")
+    L.append("Import (fresh interpreter, median of 3):\n")
+    L.append("| module | import time |")
+    L.append("|---|---:|")
+    for m, v in data.get("imports", {}).items():
+        L.append(f"| {m} | {fmt_t(v.get('median')) if 'median' in v else v.get('error')} |")
+    L.append("")
+    jit = data.get("jit", {})
+    if jit:
+        L.append(f"ddgkit fast marching on a 1,280-face icosphere in a fresh process "
+                 f"(numba {jit.get('numba')}):\n")
+        for k, v in jit.items():
+            if isinstance(v, dict) and "first_call" in v:
+                L.append(f"- {k}: first call {fmt_t(v['first_call'])}, second call "
+                         f"{fmt_t(v['second_call'])}")
+            elif isinstance(v, dict):
+                L.append(f"- {k}: error {v.get('error')}")
+        L.append("")
+    L.append("First call vs warm median, where the first call was more than 1.5x the median and "
+             "50 ms slower (JIT compile, cache load, lazy imports, cold file cache):\n")
+    L.append("| operation | mesh | implementation | first call | warm median |")
+    L.append("|---|---|---|---:|---:|")
+    for r in data["rows"]:
+        for label, res in r["results"].items():
+            if "median" in res and res["first"] > 1.5 * res["median"] and \
+                    res["first"] - res["median"] > 0.05:
+                L.append(f"| {r['label']} | {r['mesh']} | {label} | {fmt_t(res['first'])} | "
+                         f"{fmt_t(res['median'])} |")
+    L.append("")
+    # skipped
+    L.append("## Skipped and errors\n")
+    seen = set()
+    for r in data["rows"]:
+        for label, res in r["results"].items():
+            msg = res.get("skip") or res.get("error")
+            if msg and (r["op"], label, msg) not in seen:
+                seen.add((r["op"], label, msg))
+                L.append(f"- {r['label']} / {label}: {'skipped' if 'skip' in res else 'error'}: "
+                         f"{msg}")
+    for s in data.get("skipped_ops", []):
+        L.append(f"- {s}")
+    L.append("")
+    L.append("## Notes per operation\n")
+    for o_ in OPS:
+        if o_.note:
+            L.append(f"- {o_.label}: {o_.note}")
+    L.append("")
+    (outdir / "benchmarks.md").write_text("\n".join(L))
+
+
+# --------------------------------------------------------------------------- main
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sizes", default="100k,500k,2m",
+                    help="comma-separated face counts (100k, 500k, 2m) or mesh names "
+                         "(ogre@1); default %(default)s")
+    ap.add_argument("--repeats", type=int, default=5, help="warm repeats (default %(default)s)")
+    ap.add_argument("--min-repeats", type=int, default=3)
+    ap.add_argument("--budget", type=float, default=30.0,
+                    help="seconds of warm repeats per (op, library, mesh) before cutting "
+                         "the repeat count (default %(default)s)")
+    ap.add_argument("--heavy-max-faces", type=float, default=600_000,
+                    help="largest mesh for the slow solver ops (factorisations, eigenpairs, "
+                         "heat method, igl principal curvature); default %(default)s")
+    ap.add_argument("--max-call", type=float, default=60.0,
+                    help="skip a library on a larger mesh when its time on a smaller one, "
+                         "scaled linearly, predicts more than this many seconds per call "
+                         "(default %(default)s)")
+    ap.add_argument("--ops", default=None, help="comma-separated op keys (default: all): "
+                    + ",".join(o.key for o in OPS))
+    ap.add_argument("--quick", action="store_true",
+                    help="smoke run: 100k faces only, 2 repeats, no exact geodesics, "
+                         "no import/JIT subprocesses")
+    ap.add_argument("--no-trace", action="store_true", help="skip the tracemalloc call")
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results"))
+    args = ap.parse_args(argv)
+
+    if args.quick:
+        args.sizes = "100k" if args.sizes == "100k,500k,2m" else args.sizes
+        args.repeats = min(args.repeats, 2)
+        args.min_repeats = 1
+        args.budget = min(args.budget, 5.0)
+    want_ops = None if args.ops is None else set(args.ops.split(","))
+    if want_ops:
+        unknown = want_ops - {o.key for o in OPS}
+        if unknown:
+            ap.error(f"unknown ops {sorted(unknown)}")
+    meshes = []
+    for tok in args.sizes.split(","):
+        name = _meshes.resolve(tok)
+        if name not in meshes:
+            meshes.append(name)
+
+    data: dict[str, Any] = {"machine": machine_info(), "settings": {
+        "sizes": args.sizes, "meshes": meshes, "repeats": args.repeats,
+        "min_repeats": args.min_repeats, "budget_s": args.budget,
+        "heavy_max_faces": args.heavy_max_faces, "max_call_s": args.max_call,
+        "quick": args.quick}, "rows": [],
+        "skipped_ops": []}
+    print(f"machine: {data['machine']['cpu']}, {data['machine']['cores']} cores; "
+          f"meshes {meshes}", flush=True)
+    if not args.quick:
+        print("import times ...", flush=True)
+        data["imports"] = import_times()
+        print("numba first call ...", flush=True)
+        data["jit"] = jit_first_call()
+
+    outdir = Path(args.out)
+    last_seen: dict[tuple[str, str], tuple[int, float]] = {}
+    with tempfile.TemporaryDirectory(prefix="ddgkit-bench-") as tmp:
+        for mname in meshes:
+            t0 = time.perf_counter()
+            V, F = _meshes.load(mname)
+            print(f"\n== {mname}: {V.shape[0]:,} vertices, {F.shape[0]:,} faces "
+                  f"(loaded in {time.perf_counter() - t0:.1f} s)", flush=True)
+            ctx = Ctx(mname, V, F, Path(tmp))
+            for o_ in OPS:
+                if want_ops and o_.key not in want_ops:
+                    continue
+                if args.quick and o_.kind == "reference":
+                    continue
+                limit = o_.max_faces
+                if o_.heavy:
+                    limit = min(limit or math.inf, args.heavy_max_faces)
+                if limit is not None and ctx.m > limit:
+                    data["skipped_ops"].append(f"{o_.label} on {mname} ({ctx.m:,} faces): over "
+                                               f"the {int(limit):,}-face limit for this op")
+                    continue
+                row = {"op": o_.key, "label": o_.label, "mesh": mname, "faces": ctx.m,
+                       "loadavg": os.getloadavg()[0],
+                       "vertices": ctx.n, "kind": o_.kind, "target": None, "results": {}}
+                fns: dict[str, Callable[[], Any]] = {}
+                for im in o_.impls:
+                    res: dict[str, Any] = {"library": im.library,
+                                           "reference_only": im.reference_only}
+                    row["results"][im.label] = res
+                    prev = last_seen.get((o_.key, im.label))
+                    if prev is not None:
+                        predicted = prev[1] * ctx.m / prev[0]  # linear extrapolation
+                        if predicted > args.max_call:
+                            res["skip"] = (f"predicted {fmt_t(predicted)} per call from "
+                                           f"{fmt_t(prev[1])} at {prev[0]:,} faces "
+                                           f"(over --max-call {args.max_call:g} s)")
+                            continue
+                    try:
+                        fns[im.label] = im.setup(ctx)
+                    except Skip as s_:
+                        res["skip"] = str(s_)
+                    except Exception as exc:  # a broken setup must not stop the run
+                        res["error"] = f"{type(exc).__name__}: {str(exc)[:200]}"
+                        res["traceback"] = traceback.format_exc(limit=4)
+                measured = measure_all(fns, args.repeats, args.min_repeats, args.budget,
+                                       not args.no_trace)
+                del fns
+                gc.collect()
+                for label, res in row["results"].items():
+                    res.update(measured.get(label, {}))
+                    if "median" in res:
+                        last_seen[(o_.key, label)] = (ctx.m, res["median"])
+                    if "median" in res:
+                        msg = (f"{fmt_t(res['median'])} (min {fmt_t(res['min'])}, first "
+                               f"{fmt_t(res['first'])}, n={res['repeats']})")
+                    elif "skip" in res:
+                        msg = f"skip: {res['skip']}"
+                    else:
+                        msg = f"error: {res.get('error')}"
+                    print(f"  {o_.key:18s} {label:34s} {msg}", flush=True)
+                finish_row(row, o_)
+                data["rows"].append(row)
+                if row.get("ratio") is not None:
+                    print(f"  {'':18s} ratio {row['ratio']:.2f} target {row['target']} "
+                          f"{row.get('result', '')}", flush=True)
+                ctx._cache.pop("igl.LM", None)
+            del ctx, V, F
+            gc.collect()
+            data["growth"] = growth(data["rows"])
+            write_report(outdir, data)  # after every mesh, so a long run leaves results
+    data["growth"] = growth(data["rows"])
+    write_report(outdir, data)
+    print(f"\nwrote {outdir / 'benchmarks.md'} and {outdir / 'benchmarks.json'}")
+    return 0
+
+
+#: the targets apply "from 100k faces up"; nefertiti (99,938 faces) is the suite's 100k mesh
+TARGET_MIN_FACES = 95_000
+
+
+def finish_row(row: dict[str, Any], o_: Op) -> None:
+    res = row["results"]
+    d = res.get("ddgkit", {})
+    peers = [(v["median"], k) for k, v in res.items()
+             if v["library"] != "ddgkit" and not v["reference_only"] and "median" in v]
+    if peers:
+        best, who = min(peers)
+        row["fastest"] = f"{who} {fmt_t(best)}"
+        if "median" in d:
+            row["ratio"] = d["median"] / best
+            row["ratio_min"] = d["min"] / min(v["min"] for k, v in res.items()
+                                              if v["library"] != "ddgkit"
+                                              and not v["reference_only"] and "min" in v)
+    if o_.target is not None and row["faces"] >= TARGET_MIN_FACES:
+        row["target"] = o_.target
+        if "ratio" in row:
+            row["result"] = "pass" if row["ratio"] <= o_.target else "FAIL"
+        elif "median" not in d:
+            row["result"] = "ddgkit missing" if "skip" in d else "ddgkit error"
+        else:
+            row["result"] = "no peer"
+    elif o_.target is not None:
+        row["result"] = "(below 100k faces)"
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

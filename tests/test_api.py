@@ -44,3 +44,12 @@ def test_public_name_is_documented_and_annotated(name):
 @pytest.mark.parametrize("name", [n for n in PUBLIC if n.endswith("Error")])
 def test_errors_are_value_errors(name):
     assert issubclass(getattr(ddg, name), ValueError)
+
+
+def test_every_public_name_is_in_the_generated_api_reference():
+    from pathlib import Path
+
+    page = Path(__file__).resolve().parents[1] / "docs" / "api.md"
+    text = page.read_text(encoding="utf-8")
+    missing = [n for n in PUBLIC if f"### `{n}`" not in text]
+    assert not missing, f"run tools/gen_api_docs.py; missing: {missing}"

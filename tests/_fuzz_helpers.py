@@ -124,6 +124,8 @@ EXTRAS: dict[str, Callable[[int], tuple[tuple, dict]]] = {
     "render_mesh": lambda n: ((), {"width": 24, "height": 16, "supersample": 1}),
     "render_fields": lambda n: (({"x": np.zeros(max(n, 0))},), {"width": 64, "height": 64}),
     "viewer_html": lambda n: ((), {}),
+    "render_mesh_png": lambda n: ((), {"width": 24, "height": 16, "supersample": 1}),
+    "render_fields_png": lambda n: (({"x": np.zeros(max(n, 0))},), {"width": 64, "height": 64}),
     # curves
     "resample_arclength": lambda n: ((8,), {}),
     "CurveSmoother": lambda n: ((), {"dt": 1e-3}),
@@ -181,11 +183,12 @@ MAY_BE_INF = {
 }
 
 #: slow or side-effecting callables left out of the exhaustive walks (reason)
-SKIP = {
-    "write_viewer": "writes a file; covered by pathVF with a tmp path",
-    "render_mesh_png": "writes a file; render_mesh covers the validation",
-    "render_fields_png": "writes a file; render_fields covers the validation",
-}
+SKIP: dict[str, str] = {}
+
+#: file suffix for the ``(path, V, F)`` writers
+SUFFIXES = {"write_off": "off", "write_obj": "obj", "write_ply": "ply", "write_stl": "stl",
+            "write_mesh": "obj", "write_viewer": "html", "render_mesh_png": "png",
+            "render_fields_png": "png"}
 
 
 def call(name: str, obj: Callable, kind: str, a: Any, b: Any = None, n: int | None = None,
@@ -210,8 +213,7 @@ def call(name: str, obj: Callable, kind: str, a: Any, b: Any = None, n: int | No
             kwargs = {**kwargs, "closed": True}
         out = obj(a, *args, **kwargs)
     elif kind == "pathVF":
-        out = obj(tmp_path / f"out_{name}.{'obj' if 'obj' in name or 'mesh' in name else name[6:]}",
-                  a, b, *args, **kwargs)
+        out = obj(tmp_path / f"out_{name}.{SUFFIXES.get(name, 'dat')}", a, b, *args, **kwargs)
     else:  # pragma: no cover
         raise AssertionError(kind)
     if name in FOLLOW_UP:

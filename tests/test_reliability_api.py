@@ -229,8 +229,10 @@ def test_degenerate_raise_names_a_degenerate_face(name, label):
     assert o.status == "ddg" and isinstance(o.exc, DegenerateError), H.describe(o)
     f = o.exc.face
     assert f is not None and re.search(rf"face {f}\b", str(o.exc)), str(o.exc)
-    # the named face really is degenerate: it holds the collapsed edge
-    assert {a, b} <= set(F[f].tolist()) or len(set(F[f].tolist())) < 3
+    # the named face really is degenerate: it holds two of the moved corners
+    # (or repeats a vertex)
+    corners = set(F[f].tolist())
+    assert len(corners & {a, b, _c}) >= 2 or len(corners) < 3, F[f]
 
 
 @pytest.mark.parametrize("name", DEGENERATE_OPT)

@@ -59,7 +59,7 @@ def samples(tmp_path_factory):
 
 
 def _read(label: str, path, **kw):
-    """Read with the per-format reader and with read_mesh; both must agree in kind."""
+    """Read with the per-format reader (STL with merged vertices, to compare meshes)."""
     fmt = label.split("_")[0]
     if fmt == "stl":
         kw.setdefault("merge_vertices", True)
@@ -175,8 +175,6 @@ def test_legitimate_variants_read_the_same_mesh(label, samples, tmp_path):
     data = samples[label]
     V0, F0 = _read(label, _write(tmp_path, label, data))
     for kind, variant in _variants(data).items():
-        if label == "stl_ascii" and kind == "tabs_and_spaces":
-            pass
         o = _guarded_read(label, _write(tmp_path, label, variant, kind))
         assert o.status == "ok", f"{kind}: {H.describe(o)}"
         V, F = o.value

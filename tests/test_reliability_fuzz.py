@@ -47,12 +47,6 @@ MESH_FUNCS = sorted(n for n, f in FNS.items()
                     and n not in H.SKIP)
 CURVE_FUNCS = sorted(n for n, f in FNS.items() if H.kind_of(n, f) == "P" and n not in NOT_FUZZED)
 
-#: (function, corruption) pairs that fail today and are reported to the owners
-#: (see the issue 8 report); drawn inputs that hit them are not counted as failures
-KNOWN = {
-    "l0_denoise": ("needle",),  # CHOLMOD not-PD on near-degenerate input (denoise.py)
-}
-
 DEFAULT = {"mesh": 1500, "file": 1200, "curve": 500}
 SLOW = int(os.environ.get("DDGKIT_FUZZ_EXAMPLES", "20000"))
 TIME_LIMIT = 10.0  # seconds per case (the slowest target takes ~50 ms here)
@@ -188,9 +182,6 @@ def check_mesh_case(name, family, valid, invalid, seed) -> None:
         thunk = lambda: H.call(name, fn, kind, V, F)  # noqa: E731
     o = H.guarded(thunk, seconds=TIME_LIMIT, max_bytes=MEMORY_CAP)
     where = f"{name} on {family}+{valid}+{invalid} seed={seed}"
-    if any(c in KNOWN.get(name, ()) for c in valid):
-        if o.status in ("ddg", "ok"):
-            return
     assert o.status in ("ok", "ddg"), f"{where}: {H.describe(o)}"
     if o.status == "ddg" and o.printed.startswith("CHOLMOD warning"):
         # reported (solvers.py): CHOLMOD writes its not-positive-definite warning

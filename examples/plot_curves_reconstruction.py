@@ -1,4 +1,5 @@
-"""Rebuilding a curve from its curvature (the fundamental theorem).
+"""Rebuilding a curve from its curvature (the fundamental theorem)
+===============================================================
 
 Thesis Sec. 2.5, Theorems 2.5.1 and 2.5.2, Algorithms 1 and 2, Figs. 2.6 and
 2.7: a discrete plane curve is determined, up to a rigid motion, by its edge

@@ -1,4 +1,5 @@
-"""Smoothing a noisy curve by Laplacian flow.
+"""Smoothing a noisy curve by Laplacian flow
+=========================================
 
 Thesis Sec. 4.1.1, Figs. 4.2 and 4.3: a closed plane curve (a five-petal
 flower with random noise added to every point) is smoothed by the flow
@@ -59,7 +60,7 @@ def flow_figure(P: np.ndarray, path: Path) -> Path:
     ):
         X = P.copy()
         done = 0
-        for time, c in zip(times, colours):
+        for time, c in zip(times, colours, strict=True):
             steps = int(round(time / dt)) - done
             if steps > 0:
                 X = smoother.step(X, steps)
@@ -96,7 +97,7 @@ def curvature_figure(P: np.ndarray, path: Path) -> Path:
     # one scale for both smoothed curves, so their colours compare directly
     smooth_max = max(float(np.abs(k).max()) for k in list(kappas.values())[1:])
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.8), constrained_layout=True)
-    for i, (ax, (name, X)) in enumerate(zip(axes, curves.items())):
+    for i, (ax, (name, X)) in enumerate(zip(axes, curves.items(), strict=True)):
         limits = "robust" if i == 0 else (-smooth_max, smooth_max)
         ddg.plot_curve(X, kappas[name], closed=True, ax=ax, limits=limits, diverging=True,
                        label="curvature kappa (1/length)", title=name, linewidth=2.0)
@@ -115,7 +116,8 @@ def helix_figure(path: Path, seed: int = 1) -> Path:
     dt_max = ddg.CurveSmoother(noisy, dt=1.0).dt_max
     smooth = ddg.smooth_curve(noisy, method="implicit", dt=20 * dt_max, steps=3)
     fig = plt.figure(figsize=(11, 5), constrained_layout=True)
-    for i, (name, X) in enumerate((("noisy helix", noisy), ("implicit, 3 steps of 20 dt_max", smooth))):
+    panels = (("noisy helix", noisy), ("implicit, 3 steps of 20 dt_max", smooth))
+    for i, (name, X) in enumerate(panels):
         ax = fig.add_subplot(1, 2, i + 1, projection="3d")
         ddg.plot_curve(X, ax=ax, limits=(0.0, 2.0), label="curvature kappa (1/length)",
                        title=name, linewidth=2.0)

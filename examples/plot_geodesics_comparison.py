@@ -1,4 +1,5 @@
-"""Geodesic distance on spot: Dijkstra vs fast marching vs the heat method.
+"""Geodesic distance on spot: Dijkstra vs fast marching vs the heat method
+=======================================================================
 
 Thesis Sec. 4.3, Figs. 4.11 to 4.14 and Algorithm 7: three ways to compute
 the distance from one vertex (spot's nose) over the surface.
@@ -130,12 +131,13 @@ def main(out: str | Path = "gallery-output") -> list[Path]:
     project = projector(V, F)
 
     fig, axes = plt.subplots(2, 3, figsize=(16, 10), constrained_layout=True)
-    for ax, (name, d) in zip(axes[0], dists.items()):
+    for ax, (name, d) in zip(axes[0], dists.items(), strict=True):
         _panel(fig, ax, render(V, F, d, (0.0, top), "viridis", levels), (0.0, top), "viridis",
                f"{name}\nisolines every 0.1 len", "distance from the nose (len)")
         ax.plot(*project(V[[source]])[:2], "o", color="red", ms=6)
 
-    for ax, name in zip(axes[1, :2], ("Dijkstra (edge paths)", "heat method (t = h^2)")):
+    compared = ("Dijkstra (edge paths)", "heat method (t = h^2)")
+    for ax, name in zip(axes[1, :2], compared, strict=True):
         diff = dists[name] - d_fmm
         h = float(np.abs(diff).max())
         rel = float(np.abs(diff).max() / top)
@@ -153,7 +155,8 @@ def main(out: str | Path = "gallery-output") -> list[Path]:
         length = float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum())
         _draw_path(ax, project, P, color, f"{name.split(' (')[0]}: length {length:.3f} len")
     ax.plot(*project(V[[source, target]])[:2], "o", color="black", ms=5)
-    ax.legend(loc="upper left", fontsize=8, facecolor="0.9", title="dotted: behind the surface", title_fontsize=8)
+    ax.legend(loc="upper left", fontsize=8, facecolor="0.9", title="dotted: behind the surface",
+              title_fontsize=8)
     fig.suptitle(f"Geodesic distance on spot from vertex {source} (nose): d_FMM({target}) = "
                  f"{d_fmm[target]:.3f} len", fontsize=12)
     path = out / "geodesics_comparison.png"

@@ -1,4 +1,5 @@
-"""Heat diffusion from one vertex of the Stanford bunny.
+"""Heat diffusion from one vertex of the Stanford bunny
+====================================================
 
 Thesis Sec. 4.2, Fig. 4.10: heat starts as a discrete Dirac delta
 :math:`\\delta_x` at one vertex (:func:`ddgkit.delta_function`, unit total heat)

@@ -1,4 +1,5 @@
-"""Explicit vs implicit Laplacian smoothing of a noisy mesh.
+"""Explicit vs implicit Laplacian smoothing of a noisy mesh
+========================================================
 
 Thesis Sec. 4.1.2, Figs. 4.4 and 4.5, Eq. (4.3): spot with noise added along
 the vertex normals is smoothed by the heat flow of its own coordinates,
@@ -41,7 +42,7 @@ VIEW = (150.0, 15.0)  # spot's face, three-quarter
 
 
 def noisy_spot(amplitude: float = 0.25, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Clean spot, and spot moved along its normals by ``amplitude`` mean edge lengths (Gaussian)."""
+    """Clean spot, and spot with Gaussian noise along its normals (``amplitude`` x mean edge)."""
     V, F = ddg.load_spot()
     h = float(ddg.edge_lengths(V, F).mean())
     noise = amplitude * h * np.random.default_rng(seed).standard_normal(len(V))
@@ -92,12 +93,12 @@ def main(out: str | Path = "gallery-output") -> list[Path]:
                 Vn, F, dt=factor * dt_max, steps=s), V)) for s in steps]
 
     fig, axes = plt.subplots(2, 3, figsize=(14, 9.2), constrained_layout=True)
-    for ax, (title, X) in zip(axes.flat, panels.items()):
+    for ax, (title, X) in zip(axes.flat, panels.items(), strict=False):
         ax.imshow(picture(X, F))
         ax.set_title(title, fontsize=10)
         ax.set_axis_off()
     ax = axes.flat[5]
-    for (name, pts), style in zip(curves.items(), ("o-", "x-", "s-", "d-")):
+    for (name, pts), style in zip(curves.items(), ("o-", "x-", "s-", "d-"), strict=True):
         t, e = np.array(pts).T
         ax.plot(t, e, style, ms=4, label=name)
     ax.axhline(rms(Vn, V), color="0.5", ls=":", label="noisy input")

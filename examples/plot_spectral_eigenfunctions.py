@@ -1,4 +1,5 @@
-"""Laplace-Beltrami eigenfunctions of spot and low-pass reconstruction.
+"""Laplace-Beltrami eigenfunctions of spot and low-pass reconstruction
+===================================================================
 
 Thesis Sec. 4.1.2, Fig. 4.6, Eq. (4.5): the generalised eigenproblem
 :math:`W \\phi_j = \\lambda_j A \\phi_j` (cotan stiffness :math:`W`, lumped
@@ -57,7 +58,7 @@ def main(out: str | Path = "gallery-output") -> list[Path]:
         Vk = Phi @ (Phi.T @ (A @ V))
         err = np.linalg.norm(Vk - V, axis=1)
         shapes[f"k = {k} modes\nRMS error {np.sqrt(np.mean(err**2)):.3f} len"] = Vk
-    for ax, (title, X) in zip(axes, shapes.items()):
+    for ax, (title, X) in zip(axes, shapes.items(), strict=True):
         ax.imshow(ddg.render_mesh(X, F, views=[VIEW], width=360, height=380))
         ax.set_title(title, fontsize=10)
         ax.set_axis_off()

@@ -1,4 +1,5 @@
-"""Curvature maps of spot and a torus.
+"""Curvature maps of spot and a torus
+==================================
 
 Thesis Sec. 3.5, Figs. 3.5 to 3.8: the four pointwise curvatures of a triangle
 mesh, each drawn as a colour map with a diverging palette centred at zero

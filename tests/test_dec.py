@@ -217,6 +217,42 @@ def test_pseudo_inverse_keeps_zeros():
     np.testing.assert_array_equal(hodge1(Vr, [[0, 1, 2]], inverse=True).diagonal()[2], 0.0)
 
 
+def test_inverse_stars_keep_tiny_but_genuine_entries():
+    # Regression: the pseudo-inverse used one global threshold 8 eps max|x|, so
+    # next to a tiny face (area 5e-19) the unit face's *2^-1 = 1 / (1 / A) came
+    # out 0 instead of 0.5, and the tiny face's vertex areas were "zero" in *0^-1.
+    V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0],
+                  [5, 5, 0], [5 + 1e-9, 5, 0], [5, 5 + 1e-9, 0]])
+    F = [[0, 1, 2], [3, 4, 5]]
+    A = ddg.face_areas(V, F, degenerate="raise")
+    np.testing.assert_allclose(A, [0.5, 0.5e-18], rtol=1e-6)
+    np.testing.assert_array_equal(hodge2(V, F, inverse=True, degenerate="raise").diagonal(), A)
+    a = ddg.vertex_areas(V, F, degenerate="raise")
+    np.testing.assert_allclose(hodge0(V, F, inverse=True, degenerate="raise").diagonal(),
+                               1 / a, rtol=1e-15)
+    l = ddg.face_edge_lengths(V, F)
+    np.testing.assert_array_equal(
+        hodge2_intrinsic(l, F, n_vertices=6, inverse=True, degenerate="raise").diagonal(),
+        ddg.face_areas_intrinsic(l, F, n_vertices=6, degenerate="raise"))
+
+
+def test_inverse_star1_threshold_is_per_edge():
+    # Component 1: an angle of 90 - 1e-8 degrees opposite edge (1, 2), a genuine
+    # weight cot / 2 ~ 8.7e-11. Component 2: a sliver with cotangents ~1e6. A global
+    # threshold (8 eps * 5e5 ~ 9e-10) zeroed the small weight; per edge it is kept.
+    t = np.radians(90 - 1e-8)
+    V = np.array([[0.0, 0, 0], [1, 0, 0], [np.cos(t), np.sin(t), 0],
+                  [3, 0, 0], [4, 0, 0], [3.5, 1e-6, 0]])
+    F = [[0, 1, 2], [3, 4, 5]]
+    s = hodge1(V, F, degenerate="raise")
+    si = hodge1(V, F, inverse=True, degenerate="raise")
+    E = ddg.edges(F, n_vertices=6).tolist()
+    k = E.index([1, 2])
+    assert s.diagonal()[k] == pytest.approx(0.5 / np.tan(t), rel=1e-6)
+    assert si.diagonal()[k] == pytest.approx(1 / s.diagonal()[k], rel=1e-12)
+    assert np.abs(s.diagonal()).max() > 1e5   # the sliver really is there
+
+
 def test_degenerate_policies():
     V = np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0]])
     F = [[0, 1, 3], [0, 1, 2]]

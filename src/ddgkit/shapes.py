@@ -147,8 +147,8 @@ def _grid_faces(nu: int, nv: int, wrap_u: bool, wrap_v: bool) -> IndexArray:
     # vertices indexed i * nv + j for i < nu, j < nv; quads split along a diagonal
     iu = np.arange(nu if wrap_u else nu - 1)
     jv = np.arange(nv if wrap_v else nv - 1)
-    I, J = np.meshgrid(iu, jv, indexing="ij")
-    I, J = I.ravel(), J.ravel()
+    I2, J2 = np.meshgrid(iu, jv, indexing="ij")
+    I, J = I2.ravel(), J2.ravel()
     I1, J1 = (I + 1) % nu, (J + 1) % nv
     a, b, c, d = I * nv + J, I1 * nv + J, I1 * nv + J1, I * nv + J1
     return np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)]).astype(np.int64)

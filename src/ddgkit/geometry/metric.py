@@ -137,7 +137,13 @@ def mollification_delta(lengths: FloatArray, factor: float = DEFAULT_MOLLIFY_FAC
 
     ``delta = max(0, max_f max_k (eps - (l_{k+1} + l_{k+2} - l_k)))`` with
     ``eps = factor * mean(l)``: adding ``delta`` to every length makes every
-    triangle satisfy the strict triangle inequality by at least ``eps``.
+    triangle satisfy the strict triangle inequality by at least ``eps``
+    (each of the three slacks grows by exactly ``delta``).
+
+    ``mean(l)`` is the mean of the ``3 m`` per-face lengths, so an interior
+    edge counts twice and a boundary edge once; geometry-central averages
+    over unique edges. The two differ only on meshes with boundary, by a
+    factor close to 1, which moves ``eps`` (a tolerance) and not the method.
 
     Parameters
     ----------

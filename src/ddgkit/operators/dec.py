@@ -24,9 +24,15 @@ cell, dividing by the primal measure and multiplying by the dual one:
 ``inverse=True`` gives the inverse star (dual -> primal). It is a
 *pseudo*-inverse: an entry that is zero (an unused vertex, a dropped face,
 an edge whose two cotangents cancel, as the diagonal of a square does)
-stays 0, never ``inf``. "Zero" means ``|x| <= 8 eps max|x|`` (as in a
-numerical ``pinv``), since a right angle computes to ``cot = 1e-17`` rather
-than 0 and its reciprocal would be noise.
+stays 0, never ``inf``. Areas are sums of non-negative terms, so for
+``*0`` and ``*2`` "zero" means exactly 0 (a tiny but genuine area is
+inverted, however small next to the others). A cotan weight is a
+difference, and a right angle computes to ``cot = 1e-17`` rather than 0,
+so for ``*1`` "zero" means ``|x_e| <= 8 eps s_e`` with ``s_e`` the rounding
+scale of that edge's weight: half the sum, over the faces at ``e``, of
+the face's three cotangents, :math:`(l_0^2 + l_1^2 + l_2^2) / (4 A_f)`.
+The test is per edge, so one needle somewhere in the mesh does not zero
+the small weights elsewhere.
 
 Dual derivatives are the transposes: on dual forms the exterior derivative
 from dual 0-forms (faces) to dual 1-forms (edges) is ``d1.T`` and from dual
@@ -115,10 +121,14 @@ def _d1(FE: IndexArray, sign: IndexArray, e: int) -> sp.csr_array:
 _PINV_RTOL = 8 * np.finfo(np.float64).eps
 
 
-def _diag(x: FloatArray, inverse: bool) -> sp.csr_array:
+def _diag(x: FloatArray, inverse: bool, noise: FloatArray | None = None) -> sp.csr_array:
+    """Diagonal CSR of ``x``, or of its pseudo-inverse.
+
+    An entry counts as zero for the inverse when ``|x| <= _PINV_RTOL * noise``
+    (per entry); without ``noise`` only exact zeros do.
+    """
     if inverse:
-        big = float(np.abs(x).max()) if x.size else 0.0
-        nz = np.abs(x) > _PINV_RTOL * big
+        nz = np.abs(x) > (0.0 if noise is None else _PINV_RTOL * noise)
         x = np.divide(1.0, x, out=np.zeros_like(x), where=nz)
     k = x.shape[0]
     return sp.diags_array(x, offsets=0, shape=(k, k), format="csr", dtype=np.float64)
@@ -128,15 +138,25 @@ def _star0(m: Metric, F: IndexArray, n: int, kind: str) -> FloatArray:
     return _scatter_vertex(_corner_areas(m, kind), F, n) * (m.scale * m.scale)
 
 
-def _star1(m: Metric, F: IndexArray, n: int) -> FloatArray:
+def _star1(m: Metric, F: IndexArray, n: int) -> tuple[FloatArray, FloatArray]:
+    """Per-edge ``(cot a + cot b) / 2`` and the rounding scale of each entry."""
     t = _edge_topology(F, n)
-    return np.bincount(
-        t.FE.ravel(), weights=0.5 * _cotangents(m).ravel(), minlength=t.E.shape[0]
+    cot = _cotangents(m)
+    e = t.E.shape[0]
+    w = np.bincount(t.FE.ravel(), weights=0.5 * cot.ravel(), minlength=e).astype(np.float64)
+    # the rounding error of cot_k is about eps (l0^2 + l1^2 + l2^2) / (4 A), and that
+    # is the sum of the face's three cotangents (positive on every proper triangle)
+    face_scale = np.abs(cot.sum(axis=1))
+    noise = np.bincount(
+        t.FE.ravel(), weights=0.5 * np.repeat(face_scale, 3), minlength=e
     ).astype(np.float64)
+    return w, noise
 
 
-def _star2(m: Metric) -> FloatArray:
+def _star2(m: Metric, inverse: bool) -> FloatArray:
     A = _face_areas(m)
+    if inverse:
+        return A
     return np.divide(1.0, A, out=np.zeros_like(A), where=A > 0)
 
 
@@ -362,7 +382,8 @@ def hodge1(
     [0.5, 0.5, 0.0]
     """
     Vv, Ff = as_mesh(V, F)
-    return _diag(_star1(_metric(Vv, Ff, degenerate), Ff, Vv.shape[0]), bool(inverse))
+    w, noise = _star1(_metric(Vv, Ff, degenerate), Ff, Vv.shape[0])
+    return _diag(w, bool(inverse), noise)
 
 
 def hodge2(
@@ -418,8 +439,9 @@ def hodge2(
     [2.0]
     """
     Vv, Ff = as_mesh(V, F)
-    s = _star2(_metric(Vv, Ff, degenerate))
-    return _diag(s, bool(inverse))
+    # the inverse is the face areas themselves (not 1 / (1 / A), which would
+    # lose tiny faces next to big ones)
+    return _diag(_star2(_metric(Vv, Ff, degenerate), bool(inverse)), False)
 
 
 def hodge0_intrinsic(
@@ -515,7 +537,8 @@ def hodge1_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _diag(_star1(_metric_intrinsic(l, degenerate), Ff, n), bool(inverse))
+    w, noise = _star1(_metric_intrinsic(l, degenerate), Ff, n)
+    return _diag(w, bool(inverse), noise)
 
 
 def hodge2_intrinsic(
@@ -560,4 +583,4 @@ def hodge2_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, _ = as_lengths(lengths, F, n)
-    return _diag(_star2(_metric_intrinsic(l, degenerate)), bool(inverse))
+    return _diag(_star2(_metric_intrinsic(l, degenerate), bool(inverse)), False)

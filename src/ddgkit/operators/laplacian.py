@@ -38,7 +38,7 @@ def _assemble_symmetric(
         keep = ~loop
         lo, hi, off = lo[keep], hi[keep], off[keep]
     # half the diagonal goes into U and half comes back with U.T (x/2 + x/2 == x exactly)
-    ar = np.arange(n, dtype=it)
+    ar: np.ndarray = np.arange(n, dtype=it)  # int32 or int64
     rows = np.concatenate([lo.astype(it), ar])
     cols = np.concatenate([hi.astype(it), ar])
     U = sp.coo_array((np.concatenate([off, 0.5 * diag]), (rows, cols)), shape=(n, n)).tocsr()
@@ -91,9 +91,11 @@ def cotan_laplacian(
     Returns
     -------
     W : (n, n) scipy.sparse.csr_array of float64
-        Symmetric, positive semi-definite on Delaunay meshes; each row sums
-        to zero. Off-diagonal entries are ``-(cot a + cot b) / 2`` and become
-        positive across non-Delaunay edges (see
+        Symmetric and positive semi-definite on every mesh (it is the
+        Dirichlet energy ``u^T W u = int |grad u|^2 dA`` of the piecewise-linear
+        interpolant, a sum of squares); each row sums to zero. Off-diagonal
+        entries are ``-(cot a + cot b) / 2`` and become positive across
+        non-Delaunay edges, so ``W`` is then not an M-matrix (see
         :func:`ddgkit.intrinsic_delaunay_laplacian` for a route with
         non-negative weights). Dimensionless: scaling ``V`` leaves ``W``
         unchanged. Rows of unreferenced vertices are zero.

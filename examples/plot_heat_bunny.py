@@ -9,11 +9,11 @@ thesis, each picture is a *single* backward-Euler step of length :math:`t`,
 .. math:: (A + t\\, W)\\, u_t = A\\, \\delta_x,
 
 one sparse solve with the matrix factorised once per time
-(:class:`ddgkit.HeatSolver`). The heat stays positive and its integral
-stays 1; the radius it reaches grows like :math:`\\sqrt{t}`, so the four
-times are a factor of 10 apart. Each panel has its own colour scale, from
-0 to the 99.9th percentile of :math:`u` (it falls roughly like
-:math:`1/t`): only the spike at the source itself is clipped to yellow.
+(:class:`ddgkit.HeatSolver`). The total heat :math:`\\mathbf 1^\\top A u_t`
+stays 1 (:math:`W` has zero row sums); the radius it reaches grows like
+:math:`\\sqrt{t}`, so the four times are a factor of 10 apart. Each panel has
+its own colour scale, from 0 to the 99.9th percentile of :math:`u` (it falls
+roughly like :math:`1/t`): only the spike at the source is clipped to yellow.
 
 The bunny (35,947 vertices, with holes in its base) is read from
 ``../shared/meshes/stanford-bunny.obj`` beside the project when that file

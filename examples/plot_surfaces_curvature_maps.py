@@ -1,14 +1,14 @@
 """Curvature maps of spot and a torus
 ==================================
 
-Thesis Sec. 3.5, Figs. 3.5 to 3.8: the four pointwise curvatures of a triangle
+Thesis Sec. 3.6, Figs. 3.5 to 3.8: the four pointwise curvatures of a triangle
 mesh, each drawn as a colour map with a diverging palette centred at zero
-(red convex, blue saddle or concave, white flat):
+(red positive, blue negative, white zero):
 
 * Gaussian curvature :math:`K_i = (2\\pi - \\sum_j \\theta_i^j) / A_i`, the angle
   defect over the Voronoi area (:func:`ddgkit.gaussian_curvature`);
-* mean curvature :math:`H_i = \\tfrac12 \\langle (\\Delta f)_i, N_i \\rangle`
-  from the cotan Laplacian (:func:`ddgkit.mean_curvature`);
+* mean curvature :math:`H_i = (HN)_i \\cdot N_i`, the cotan mean-curvature
+  normal projected on the vertex normal (:func:`ddgkit.mean_curvature`);
 * principal curvatures :math:`\\kappa_{1,2} = H \\pm \\sqrt{H^2 - K}`
   (:func:`ddgkit.principal_curvatures`).
 

@@ -79,13 +79,17 @@ def test_d1_d0_is_exactly_zero(mesh):
     np.testing.assert_array_equal(np.diff(D1.indptr), 3)
 
 
-def test_euler_characteristic_from_the_operators(mesh):
+CHI = {"icosphere": 2, "uv_sphere": 2, "torus": 0, "jittered_grid": 1, "cylinder": 0}
+
+
+def test_euler_characteristic_from_the_operators(mesh, request):
     V, F = mesh
     D0, D1 = d0(F, n_vertices=len(V)), d1(F, n_vertices=len(V))
     n, e, m = D0.shape[1], D0.shape[0], D1.shape[0]
-    # sphere 2, torus 0, disk 1, open cylinder 0
-    assert n - e + m in (0, 1, 2)
+    assert n - e + m == CHI[request.node.callspec.params["mesh"]]
     boundary = ddg.boundary_edges(F, n_vertices=len(V))
+    # every face has three sides: 3 m = 2 (interior edges) + (boundary edges)
+    assert 3 * m == 2 * e - len(boundary)
     # Stokes: the columns of d1 sum to zero on interior edges (two opposite faces)
     col = np.ones(m) @ abs(D1)
     s = np.ones(m) @ D1

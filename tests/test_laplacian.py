@@ -270,6 +270,26 @@ def test_degenerate_face_is_mollified_or_dropped():
     assert relmax(Wd - cotan_laplacian(V, [[0, 1, 3]])) == 0
 
 
+def test_mollified_matrix_is_the_cotan_matrix_of_the_mollified_lengths():
+    # Sharp and Crane: one delta added to *every* edge length, so the two faces that
+    # share edge (0, 1) still agree on its length. Face 1 is collinear (sides 1, 2, 1),
+    # so its slack is 0 and delta = eps = 1e-6 * mean of the six per-face lengths.
+    V = np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0]])
+    F = np.array([[0, 1, 3], [0, 1, 2]])
+    l = ddg.face_edge_lengths(V, F)
+    lm, delta = ddg.mollify_lengths(l, F, n_vertices=4)
+    assert delta == pytest.approx(1e-6 * l.mean(), rel=1e-9)
+    W = cotan_laplacian(V, F)
+    W_ref = ddg.cotan_laplacian_intrinsic(lm, F, n_vertices=4, degenerate="raise")
+    assert relmax(W - W_ref) <= 1e-12 * relmax(W)
+    # a valid metric: still PSD with constants as the null space (one zero eigenvalue)
+    ev = np.linalg.eigvalsh(W.toarray())
+    assert ev[0] >= -1e-9 * ev[-1] and ev[1] > 1e-9 * ev[-1]
+    # the healthy face only moves by O(delta)
+    W0 = cotan_laplacian(V, F[:1])
+    assert abs(W[[0], [3]] - W0[[0], [3]]).max() < 1e-5
+
+
 def test_repeated_vertex_face_is_finite_and_symmetric():
     V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
     W = cotan_laplacian(V, [[0, 1, 2], [0, 0, 1]])

@@ -171,3 +171,31 @@ def test_out_of_range_face_is_named():
 def test_unknown_policy_is_rejected():
     with pytest.raises(ParameterError, match="degenerate"):
         fem_stiffness_matrix(np.eye(3), [[0, 1, 2]], degenerate="ignore")
+
+
+# -- 5. convergence ---------------------------------------------------------------
+
+
+def test_gradient_of_z_on_the_sphere_converges_at_first_order():
+    # the surface gradient of u = z on the unit sphere is e_z - (e_z . n) n; the
+    # gradient of the piecewise-linear interpolant, compared at face centroids
+    # (projected to the sphere), errs by O(h), h halving per subdivision
+    errors = []
+    for k in (2, 3, 4):
+        V, F = ddg.icosphere(radius=1.0, subdivisions=k)
+        g = (gradient_operator(V, F) @ V[:, 2]).reshape(-1, 3)
+        c = V[F].mean(axis=1)
+        nrm = c / np.linalg.norm(c, axis=1, keepdims=True)
+        exact = np.array([0.0, 0, 1]) - nrm[:, 2:3] * nrm
+        errors.append(np.linalg.norm(g - exact, axis=1).max())
+    rates = np.log2(np.divide(errors[:-1], errors[1:]))
+    assert np.all(rates > 0.9), (errors, rates)
+    assert errors[-1] < 2e-2
+
+
+def test_divergence_of_any_face_field_sums_to_zero_over_the_vertices():
+    # sum_i (D X)_i = -sum_f A_f X_f . sum_i grad phi_i = 0 (the hats sum to one)
+    V, F = ddg.torus(major=2.0, minor=0.7, n_major=20, n_minor=10)
+    X = np.random.default_rng(3).normal(size=(len(F), 3))
+    D = divergence_operator(V, F)
+    assert abs((D @ X.ravel()).sum()) <= 1e-12 * np.abs(D @ X.ravel()).sum()

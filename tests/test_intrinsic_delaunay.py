@@ -5,6 +5,8 @@ import functools
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ddgkit as ddg
 from ddgkit.errors import DegenerateError, MeshError, ParameterError
@@ -271,3 +273,35 @@ def test_non_manifold_and_misoriented_edges_are_never_flipped():
     np.testing.assert_array_equal(tri.F, F)
     W, A = intrinsic_delaunay_laplacian(V, F)
     assert relmax(W - cotan_laplacian(V, F)) == 0
+
+
+# -- 4. property-based: random bumpy spheres in random poses ----------------------------
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), scale=st.floats(1e-3, 1e3))
+def test_random_bumpy_spheres_in_random_poses(seed, scale):
+    rng = np.random.default_rng(seed)
+    V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    n = len(V)
+    # radial bumps and tangential shuffles make many obtuse, non-Delaunay triangles
+    V = V * rng.uniform(0.7, 1.3, size=(n, 1)) + rng.normal(scale=0.06, size=V.shape)
+    tri = intrinsic_delaunay(V, F)
+    W, A = intrinsic_delaunay_laplacian(V, F)
+    # closed mesh: every edge is flippable, so every weight ends up non-negative
+    assert cotan_laplacian(V, F).toarray().max(initial=0, where=~np.eye(n, dtype=bool)) > 0
+    assert off_diagonal(W).max() <= DELAUNAY_TOL / 2
+    # the metric is kept: angle sums and total area are unchanged
+    before = np.bincount(F.ravel(), ddg.corner_angles(V, F).ravel(), minlength=n)
+    after = np.bincount(tri.F.ravel(),
+                        ddg.corner_angles_intrinsic(tri.lengths, tri.F, n_vertices=n).ravel(),
+                        minlength=n)
+    np.testing.assert_allclose(after, before, rtol=1e-10)
+    assert A.sum() == pytest.approx(ddg.total_area(V, F), rel=1e-12)
+    # similarity invariance: W unchanged, A scaled by s^2 (the flip count may differ
+    # on a cocircular quad, where either diagonal gives the same W)
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    V1 = scale * V @ Q.T + rng.normal(size=3)
+    W1, A1 = intrinsic_delaunay_laplacian(V1, F)
+    assert relmax(W1 - W) <= 1e-8 * relmax(W)
+    assert relmax(A1 - scale**2 * A) <= 1e-8 * scale**2 * relmax(A)

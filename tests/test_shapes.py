@@ -138,8 +138,11 @@ def _circumcurvature(P):
     a, b = P[1:-1] - P[:-2], P[2:] - P[1:-1]
     c = P[2:] - P[:-2]
     area2 = np.linalg.norm(np.cross(a, b), axis=1)
-    return 2 * area2 / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1)
-                        * np.linalg.norm(c, axis=1))
+    return (
+        2
+        * area2
+        / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1) * np.linalg.norm(c, axis=1))
+    )
 
 
 @pytest.mark.parametrize("r, c", [(2.0, 0.3), (1.0, -0.5), (0.5, 1.0)])

@@ -147,9 +147,9 @@ def _star1(m: Metric, F: IndexArray, n: int) -> tuple[FloatArray, FloatArray]:
     # the rounding error of cot_k is about eps (l0^2 + l1^2 + l2^2) / (4 A), and that
     # is the sum of the face's three cotangents (positive on every proper triangle)
     face_scale = np.abs(cot.sum(axis=1))
-    noise = np.bincount(
-        t.FE.ravel(), weights=0.5 * np.repeat(face_scale, 3), minlength=e
-    ).astype(np.float64)
+    noise = np.bincount(t.FE.ravel(), weights=0.5 * np.repeat(face_scale, 3), minlength=e).astype(
+        np.float64
+    )
     return w, noise
 
 

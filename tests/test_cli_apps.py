@@ -188,3 +188,27 @@ def test_spectrum_bad_arguments(sphere_file, tmp_path):
 def test_missing_file_is_a_clean_error(tmp_path):
     with pytest.raises((DDGError, OSError)):
         call(["spectrum", str(tmp_path / "nope.obj")])
+
+
+def test_denoise_cli_defaults_are_the_measured_ones(sphere_file, capsys):
+    # the CLI uses lambda = 8 x the paper's and sigma_s = 0.1 mean edge length
+    from ddgkit.denoise import _paper_lambda, bilateral_denoise, l0_denoise
+
+    path, V, F = sphere_file
+    assert call(["smooth", str(path), "--method", "l0"]) == 0
+    lam = 8.0 * _paper_lambda(V, F)
+    assert f"lambda {lam:.4g}" in capsys.readouterr().out
+    assert call(["smooth", str(path), "--method", "l0", "--lam-scale", "1"]) == 0
+    _, sched = l0_denoise(V, F, return_schedule=True)
+    assert f"lambda {sched.lam:.4g}" in capsys.readouterr().out
+    with pytest.raises(ParameterError, match="lam-scale"):
+        call(["smooth", str(path), "--method", "l0", "--lam-scale", "0"])
+    lbar = smooth_cmd._mean_edge(V, F)
+    assert call(["smooth", str(path), "--method", "bilateral"]) == 0
+    assert f"sigma_s {0.1 * lbar:.4g}" in capsys.readouterr().out
+    assert call(["smooth", str(path), "--method", "bilateral", "--adaptive-sigma-s"]) == 0
+    assert "sigma_s adaptive" in capsys.readouterr().out
+    out = path.parent / "b.obj"
+    assert call(["smooth", str(path), "--method", "bilateral", "-o", str(out)]) == 0
+    U, _ = ddg.read_mesh(str(out))
+    np.testing.assert_allclose(U, bilateral_denoise(V, F, sigma_s=0.1 * lbar), atol=1e-9)

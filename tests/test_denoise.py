@@ -209,3 +209,91 @@ def test_fandisk_feature_preservation(shared_meshes_dir):
     assert eb["angle"] < 0.3 * e0["angle"]
     assert eb["dist"] < 0.7 * e0["dist"]
     assert eb["angle_sharp"] < 0.6 * es["angle_sharp"]  # measured 11.9 vs 22.5 degrees
+
+
+# -- reviewer additions ------------------------------------------------------------------
+
+
+def _bilateral_reference(V, F, sigma_c, sigma_s):
+    """One pass of Fleishman et al.'s pseudocode, a plain loop over vertices."""
+    n = len(V)
+    nbrs = [set() for _ in range(n)]
+    for f in F:
+        for k in range(3):
+            nbrs[f[k]].update({int(f[(k + 1) % 3]), int(f[(k + 2) % 3])})
+    N = ddg.vertex_normals(V, F, weighting="area")
+    out = V.copy()
+    for i in range(n):
+        total = norm = 0.0
+        for j in nbrs[i]:
+            t = np.linalg.norm(V[i] - V[j])
+            if t >= 2 * sigma_c:
+                continue
+            h = N[i] @ (V[j] - V[i])
+            wc = np.exp(-(t**2) / (2 * sigma_c**2))
+            ws = np.exp(-(h**2) / (2 * sigma_s**2))
+            total += wc * ws * h
+            norm += wc * ws
+        if norm > 0:
+            out[i] = V[i] + N[i] * (total / norm)
+    return out
+
+
+def test_bilateral_matches_the_papers_pseudocode(rng):
+    V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    V = V + 0.03 * rng.normal(size=V.shape)
+    for sc, ss in ((0.4, 0.02), (0.2, 0.5)):  # the second drops far neighbours
+        np.testing.assert_allclose(
+            bilateral_denoise(V, F, iterations=1, sigma_c=sc, sigma_s=ss),
+            _bilateral_reference(V, F, sc, ss),
+            rtol=0,
+            atol=1e-14,
+        )
+
+
+def test_l0_edge_operator_on_a_symmetric_kite_by_hand():
+    # p1 = (0,0,0), p3 = (2,0,0), p2 = (1,1,0) and p4 = (1, -cos a, sin a): equal
+    # areas, so c2 = c4 = 1/2 and (paper's formula) c1 = c3 = -1/2, i.e.
+    # D p = (p2 + p4)/2 - (p1 + p3)/2 = (0, 1 - cos a, sin a) / 2
+    from ddgkit.denoise import _edge_operator, _interior_edge_quads
+
+    for ang in (0.0, 0.3, 1.2):
+        V = np.array([[0.0, 0, 0], [1, 1, 0], [2, 0, 0], [1, -np.cos(ang), np.sin(ang)]])
+        F = np.array([[0, 2, 1], [0, 3, 2]])
+        Q = _interior_edge_quads(F, 4)
+        assert sorted(Q[0, [0, 2]].tolist()) == [0, 2]
+        D = _edge_operator(V, Q, 4).toarray()[0]
+        np.testing.assert_allclose(D[[1, 3]], 0.5, atol=1e-15)
+        np.testing.assert_allclose(D[[0, 2]], -0.5, atol=1e-15)
+        np.testing.assert_allclose(D @ V, [0, (1 - np.cos(ang)) / 2, np.sin(ang) / 2], atol=1e-15)
+
+
+def test_l0_survives_a_needle_triangle(capfd):
+    # regression: an edge of relative length 1e-13 gave D coefficients ~1e13 and
+    # a numerically singular system (CHOLMOD refused it, printing a warning)
+    V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    a, b, c = F[3]
+    V = V.copy()
+    V[a] = V[b] + 1e-13 * (V[c] - V[b])
+    U = l0_denoise(V, F, beta_max=1e-1)
+    assert np.isfinite(U).all() and U.shape == V.shape
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""
+
+
+def test_l0_nonmanifold_is_a_nonmanifold_error():
+    from ddgkit.errors import NonManifoldError
+
+    V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    a, b, _ = F[3]
+    with pytest.raises(NonManifoldError, match=r"edge \d+ is in \d faces") as info:
+        l0_denoise(V, np.vstack([F, [[a, a, b]]]))
+    assert info.value.edge is not None
+
+
+def test_paper_lambda_is_the_default(noisy_cube):
+    from ddgkit.denoise import _paper_lambda
+
+    V, F, N, h = noisy_cube
+    _, s = l0_denoise(N, F, beta_max=1e-2, return_schedule=True)
+    assert s.lam == pytest.approx(_paper_lambda(N, F), rel=1e-15)

@@ -186,3 +186,32 @@ def test_relabelling_vertices_permutes_the_solution(seed):
     a = heat_diffusion(V, F, u0, t=0.3, steps=3)
     b = heat_diffusion(V[p], inv[F], u0[p], t=0.3, steps=3)
     np.testing.assert_allclose(b, a[:, p], atol=1e-12)
+
+
+def _sphere_heat_kernel(cos_theta, t, lmax=60):
+    # k_t(x, y) on the unit sphere = sum_l (2l + 1) / (4 pi) e^{-l(l+1)t} P_l(x . y)
+    from scipy.special import eval_legendre
+
+    return sum(
+        (2 * l + 1) / (4 * np.pi) * np.exp(-l * (l + 1) * t) * eval_legendre(l, cos_theta)
+        for l in range(lmax)
+    )
+
+
+def test_heat_from_a_delta_is_the_spherical_heat_kernel():
+    # closed form through spherical harmonics; both routes converge at second order
+    # in h (measured max error / max: spectral 6.4e-2, 1.5e-2; backward Euler with
+    # 100 steps 6.9e-2, 2.0e-2, the rest being its O(dt) error)
+    t = 0.2
+    errs = {"spectral": [], "euler": []}
+    for sub in (2, 3):
+        V, F = _sphere(sub)
+        exact = _sphere_heat_kernel(np.clip(V @ V[0], -1, 1), t)
+        u0 = delta_function(V, F, 0)
+        us = spectral_heat(V, F, u0, times=[t], k=100)[0]
+        ue = heat_diffusion(V, F, u0, t=t, steps=100)[-1]
+        errs["spectral"].append(np.abs(us - exact).max() / exact.max())
+        errs["euler"].append(np.abs(ue - exact).max() / exact.max())
+    assert errs["spectral"][1] < 0.017 and errs["euler"][1] < 0.025
+    assert errs["spectral"][0] / errs["spectral"][1] > 3.5
+    assert errs["euler"][0] / errs["euler"][1] > 2.5

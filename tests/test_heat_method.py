@@ -28,14 +28,35 @@ def sphere_rel(k, **kw):
 # -- 1. by hand / closed forms ------------------------------------------------------
 
 
-def test_equilateral_triangle():
-    # heat spreads symmetrically: both other corners at the side length; the
-    # gradient field is exact on one face, so is the Poisson solution
+@pytest.mark.parametrize("robust", [True, False])
+def test_equilateral_triangle(robust):
+    # heat spreads symmetrically (u1 = u2), so X = -grad u / |grad u| is the unit
+    # vector along the median from corner 0. X is the gradient of the linear
+    # function psi = x . median, so the Poisson step returns psi exactly: the other
+    # corners are at the height of the triangle, sqrt(3)/2 (not at the side length
+    # 1, which the heat method cannot see on a single face)
     V = np.array([[0.0, 0, 0], [1, 0, 0], [0.5, np.sqrt(3) / 2, 0]])
-    d = heat_method_distance(V, [[0, 1, 2]], 0)
+    d = heat_method_distance(V, [[0, 1, 2]], 0, robust=robust)
     assert d[0] == 0.0
-    assert d[1] == pytest.approx(d[2], rel=1e-12)
-    assert 0.5 < d[1] < 1.2
+    np.testing.assert_allclose(d[1:], np.sqrt(3) / 2, rtol=1e-12)
+
+
+def test_poisson_step_sign_and_integrated_divergence_on_a_linear_field():
+    # X = +e_x on every face (what a source far beyond the side x = 0 gives): the
+    # Poisson step W phi = -div X with the integrated divergence (no mass matrix,
+    # SCOPE erratum) is the weak form of grad phi = X, so phi = x + const exactly,
+    # growing away from the source, even on a jittered (irregular) grid. A sign
+    # error gives -x; an extra A on the right-hand side a field that is not linear
+    from ddgkit.geodesics.heat_method import _ExtrinsicFEM
+
+    V, F = ddg.grid(9, 9, jitter=0.2, seed=1)
+    fem = _ExtrinsicFEM(V, F)
+    X = np.tile([1.0, 0.0, 0.0], (len(F), 1))
+    W = ddg.cotan_laplacian(V, F)
+    from ddgkit.solvers import SPDSolver
+
+    phi = SPDSolver(W, nullspace="constant").solve(-fem.divergence(X))
+    np.testing.assert_allclose(phi - phi[0], V[:, 0] - V[0, 0], atol=1e-12)
 
 
 def test_sphere_antipode_is_near_pi():

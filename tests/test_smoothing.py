@@ -318,3 +318,73 @@ def test_bad_arguments_name_the_parameter(call, name):
     with pytest.raises(ParameterError, match=f"`{name}`") as info:
         call(V, F)
     assert info.value.parameter == name
+
+
+# -- reviewer additions ------------------------------------------------------------------
+
+
+def test_cmcf_freezes_W_and_rebuilds_only_the_mass_by_hand():
+    # Kazhdan et al. 2012: (A^k + dt W^0) V^{k+1} = A^k V^k; plain MCF uses W^k
+    V, F = ddg.torus(major=2.0, minor=0.7, n_major=16, n_minor=8)
+    dt = 0.05
+    W0 = ddg.cotan_laplacian(V, F)
+    A = ddg.mass_matrix(V, F)
+    V1 = np.linalg.solve((A + dt * W0).toarray(), A @ V)
+    A1 = ddg.mass_matrix(V1, F)
+    c2 = np.linalg.solve((A1 + dt * W0).toarray(), A1 @ V1)
+    W1 = ddg.cotan_laplacian(V1, F)
+    m2 = np.linalg.solve((A1 + dt * W1).toarray(), A1 @ V1)
+    np.testing.assert_allclose(
+        mean_curvature_flow(V, F, dt=dt, steps=2, conformalized=True), c2, rtol=0, atol=1e-12
+    )
+    np.testing.assert_allclose(mean_curvature_flow(V, F, dt=dt, steps=2), m2, rtol=0, atol=1e-12)
+    assert np.abs(c2 - m2).max() > 1e-5
+
+
+def test_mcf_sphere_radius_converges_at_first_order_in_dt():
+    # r(t) = sqrt(1 - 4t) at t = 0.1; the backward-Euler lag halves with dt
+    # (the spatial error of the subdivision-3 sphere, ~1e-3, is left over)
+    V, F = ddg.icosphere(radius=1.0, subdivisions=3)
+    exact = np.sqrt(1 - 4 * 0.1)
+    r = [np.linalg.norm(mean_curvature_flow(V, F, dt=0.1 / s, steps=s), axis=1).mean()
+         for s in (5, 10)]
+    e = [abs(x - exact) for x in r]
+    assert e[1] < 0.012 and 1.6 < e[0] / e[1] < 2.4
+    assert all(x > exact for x in r)  # backward Euler lags behind the shrinking sphere
+
+
+def test_constrained_fairing_holds_unreferenced_vertices():
+    # regression: a vertex used by no face made W A^-1 W singular on its row
+    V, F = ddg.grid(9, 9)
+    V = np.vstack([V, [[5.0, 5.0, 5.0]]])
+    region = np.hypot(V[:, 0] - 0.5, V[:, 1] - 0.5) < 0.25
+    V[region, 2] = 0.1
+    U = constrained_fairing(V, F, region=region)
+    np.testing.assert_array_equal(U[-1], V[-1])
+    np.testing.assert_allclose(U[:-1, 2], 0.0, atol=1e-12)
+
+
+def test_explicit_step_just_above_the_limit_grows_the_top_mode():
+    # forward Euler multiplies the top mode by 1 - dt lambda_max, which leaves
+    # [-1, 1] exactly when dt > 2 / lambda_max. The uniform operator does not
+    # depend on the positions, so the step is linear in them and a perturbation
+    # along the top eigenvector is scaled by exactly 1 - 2 f at dt = f x limit
+    import scipy.linalg as sl
+
+    V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    W = ddg.uniform_laplacian(F, n_vertices=len(V)).toarray()
+    deg = np.diag(W)
+    lam, phi = sl.eigh(W, np.diag(deg))
+    top = phi[:, -1]
+    limit = explicit_time_step_limit(V, F, laplacian="uniform")
+    assert limit == pytest.approx(2 / lam[-1], rel=1e-3)
+    for f in (1.05, 0.95):
+        dt = f * 2 / lam[-1]
+        base = explicit_smoothing(V, F, dt=dt, laplacian="uniform", allow_unstable=True)
+        out = explicit_smoothing(
+            V + 1e-3 * top[:, None], F, dt=dt, laplacian="uniform", allow_unstable=True
+        )
+        c = top @ (deg[:, None] * (out - base)) / 1e-3
+        np.testing.assert_allclose(c, 1 - 2 * f, rtol=1e-9)
+    with pytest.raises(ParameterError, match="stability"):
+        explicit_smoothing(V, F, dt=1.05 * limit, laplacian="uniform")

@@ -268,3 +268,33 @@ def test_random_spd_systems_are_solved(seed, n, k):
     for backend in BACKENDS:
         x = SPDSolver(M, backend=backend).solve(b)
         assert np.abs(M @ x - b).max() <= 1e-12 * max(1.0, np.abs(b).max())
+
+
+@pytest.mark.skipif(not cholmod_available(), reason="cholespy not installed")
+def test_cholmod_failure_prints_nothing(capfd):
+    # CHOLMOD writes "CHOLMOD warning: not positive definite" on the C-level
+    # stdout; ddgkit swallows it so that the DDGError is the only report
+    _, _, W, *_ = _sphere_system()
+    print("before", flush=True)
+    with pytest.raises(DDGError, match="not positive definite"):
+        SPDSolver(W, backend="cholmod")
+    with pytest.raises(DDGError):
+        SPDSolver(-sp.eye_array(3, format="csr"), backend="cholmod")
+    print("after", flush=True)
+    out, err = capfd.readouterr()
+    assert out == "before\nafter\n" and err == ""
+    # and a good factorisation still works, with the descriptors restored
+    x = SPDSolver(sp.eye_array(2, format="csr") * 2.0, backend="cholmod").solve([2.0, 4.0])
+    np.testing.assert_allclose(x, [1.0, 2.0])
+
+
+def test_quiet_cholmod_passes_other_output_through(capfd):
+    import os
+
+    from ddgkit.solvers import _quiet_cholmod
+
+    with _quiet_cholmod():
+        os.write(1, b"CHOLMOD warning: dropped\nkept line\n")
+        os.write(2, b"CHOLMOD error: dropped too\n")
+    out, err = capfd.readouterr()
+    assert out == "" and err == "kept line\n"

@@ -218,3 +218,19 @@ def test_bad_arguments():
         spectral_filter(V, F, V[:5], np.exp, k=3)
     with pytest.raises(ParameterError, match="`mass`"):
         LaplacianEigensolver(V, F, mass="lumped")
+
+
+def test_hks_on_the_sphere_is_the_spherical_harmonic_sum():
+    # addition theorem: sum_m Y_lm(x)^2 = (2l + 1) / (4 pi), so on the unit sphere
+    # k_t(x, x) = sum_l (2l + 1) / (4 pi) exp(-l (l + 1) t) at every point; 36 modes
+    # are the complete clusters l <= 5 (the rest is below e^-21). Measured relative
+    # error 3.0e-2 and 7.5e-3: second order under refinement
+    t = 0.5
+    exact = sum((2 * l + 1) / (4 * np.pi) * np.exp(-l * (l + 1) * t) for l in range(30))
+    errs = []
+    for sub, tol in ((2, 0.035), (3, 0.009)):
+        V, F = ddg.icosphere(radius=1.0, subdivisions=sub)
+        h = heat_kernel_signature(V, F, [t], k=36)[:, 0]
+        errs.append(np.abs(h / exact - 1).max())
+        assert errs[-1] < tol
+    assert errs[0] / errs[1] > 3.5

@@ -22,7 +22,7 @@ import scipy.sparse as sp
 
 from ._typing import ArrayLike, FloatArray, IndexArray
 from ._validate import as_count, as_mesh, as_positive
-from .errors import MeshError, ParameterError
+from .errors import NonManifoldError, ParameterError
 from .geometry.normals import vertex_normals
 from .mesh.edges import _edge_topology
 from .solvers import Backend, SPDSolver
@@ -147,7 +147,11 @@ def bilateral_denoise(
     lengths (``benchmarks/denoise_fandisk.py``) the adaptive default with 3
     passes gave a mean face-normal error of 7.3 degrees (18.8 on faces at
     sharp edges); ``sigma_s = 0.1 l`` with 5 passes and one ring gave 4.3
-    (11.8). More passes or a second ring made it worse.
+    (11.8). More passes or a second ring made it worse. With weak noise
+    (0.05 l) the adaptive default even blurred the creases: 13.9 degrees on
+    sharp-edge faces against 4.4 for the noisy input and 4.0 with
+    ``sigma_s = 0.1 l``, which ``ddgkit smooth --method bilateral`` uses
+    unless told otherwise.
 
     References
     ----------
@@ -227,7 +231,7 @@ def _interior_edge_quads(F: IndexArray, n: int) -> IndexArray:
     t = _edge_topology(F, n)
     if (t.edge_face_count > 2).any():
         e = int(np.flatnonzero(t.edge_face_count > 2)[0])
-        raise MeshError(
+        raise NonManifoldError(
             f"l0_denoise needs a manifold mesh; edge {e} is in {int(t.edge_face_count[e])} faces",
             edge=e,
         )
@@ -243,10 +247,18 @@ def _interior_edge_quads(F: IndexArray, n: int) -> IndexArray:
     return np.stack([p1, so[two], p3, so[two + 1]], axis=1).astype(np.int64)
 
 
+#: an edge shorter than this fraction of the longest side of its two faces is
+#: left out of D: its coefficients grow like (side / edge) and would make
+#: I + beta D^T D numerically singular (a needle triangle)
+_SHORT_EDGE = 1e-4
+
+
 def _edge_operator(V: FloatArray, Q: IndexArray, n: int) -> sp.csr_array:
     """He-Schaefer edge-based Laplacian ``D`` (e', n) at positions ``V``.
 
-    ``(D V)_e`` vanishes when the two faces at edge ``e`` are coplanar.
+    ``(D V)_e`` vanishes when the two faces at edge ``e`` are coplanar. Rows
+    of edges with no area or with a relative length below ``_SHORT_EDGE``
+    are zero.
     """
     p1, p2, p3, p4 = (V[Q[:, k]] for k in range(4))
     S123 = 0.5 * np.linalg.norm(np.cross(p2 - p1, p2 - p3), axis=1)
@@ -265,7 +277,11 @@ def _edge_operator(V: FloatArray, Q: IndexArray, n: int) -> sp.csr_array:
     Ss = np.where(S > 0, S, 1.0)
     c2 = S134 / Ss
     c4 = S123 / Ss
-    bad = ~(S > 0) | ~(l2 > 0)
+    side2 = np.max(
+        [np.einsum("ij,ij->i", x - y, x - y) for x, y in ((p2, p1), (p2, p3), (p4, p1), (p4, p3))],
+        axis=0,
+    )
+    bad = ~(S > 0) | ~(l2 > 0) | ~(l2 > _SHORT_EDGE**2 * side2)
     coef = np.stack([c1, c2, c3, c4], axis=1)
     coef[bad] = 0.0
     rows = np.repeat(np.arange(Q.shape[0]), 4)
@@ -286,6 +302,14 @@ def _mean_dihedral(V: FloatArray, F: IndexArray, Q: IndexArray) -> float:
     nb = _unit(np.cross(p3 - p1, p4 - p1))
     c = np.clip(np.einsum("ij,ij->i", na, nb), -1.0, 1.0)
     return float(np.arccos(c).mean()) if c.size else 0.0
+
+
+def _paper_lambda(V: ArrayLike, F: ArrayLike) -> float:
+    """He and Schaefer's default ``lambda = 0.02 lbar^2 gamma_bar`` of a mesh (validated)."""
+    Vv, Ff = as_mesh(V, F)
+    Q = _interior_edge_quads(Ff, Vv.shape[0])
+    lbar = _mean_edge_length(Vv, Ff)
+    return 0.02 * lbar * lbar * _mean_dihedral(Vv, Ff, Q)
 
 
 def l0_denoise(
@@ -354,7 +378,9 @@ def l0_denoise(
     ParameterError
         If a parameter is not positive, ``mu <= 1`` or ``beta_max < beta0``.
     MeshError
-        If the mesh is malformed or has an edge in more than two faces.
+        If the mesh is malformed.
+    NonManifoldError
+        If an edge is in more than two faces (a :class:`MeshError`).
 
     See Also
     --------
@@ -368,7 +394,9 @@ def l0_denoise(
     step: ``iterations = ceil(log(beta_max / beta0) / log(mu))`` sparse
     factorisations of an ``n x n`` SPD matrix with the 2-ring pattern. With
     SuperLU the fill-reducing order of the first one is reused. Boundary
-    edges do not enter ``D``.
+    edges do not enter ``D``, nor do edges shorter than 1e-4 of the longest
+    side of their two triangles (needles): their coefficients grow like the
+    inverse relative length and would make the system numerically singular.
 
     Choosing ``lam``: the paper's default is a starting point. On fandisk
     with Gaussian noise of 0.2 mean edge lengths along the normals
@@ -376,7 +404,10 @@ def l0_denoise(
     on a loaded 2-core machine, almost all of it factorisation) the mean
     face-normal error against the clean mesh was 15.6 degrees with the
     default, 1.9 with 4x, 1.7 with 8x and 2.2 with 16x (noisy input: 20.6);
-    on faces next to sharp edges 13.7, 2.5, 2.0 and 2.6.
+    on faces next to sharp edges 13.7, 2.5, 2.0 and 2.6. At noise 0.05 /
+    0.1 / 0.3 mean edge lengths the default gave 0.80 / 2.95 / 25.3 degrees
+    and 8x 1.14 / 1.36 / 2.4, so the paper's value only suits weak noise;
+    ``ddgkit smooth --method l0`` uses 8x unless told otherwise.
 
     References
     ----------

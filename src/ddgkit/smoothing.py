@@ -618,8 +618,13 @@ def mean_curvature_flow(
     discretisation of :math:`\partial_t x = -2 H N` (Desbrun et al. 1999).
     With ``conformalized=True`` the stiffness matrix stays that of the input
     mesh and only the mass is rebuilt (Kazhdan, Solomon and Ben-Chen 2012),
+
+    .. math:: (A^k + dt\, W^0)\, V^{k+1} = A^k\, V^k,
+
     which avoids the neck pinches and degenerate triangles of the plain
-    flow.
+    flow. (Kazhdan et al. also rescale to unit area after every step for
+    display; ddgkit does not, so the surface shrinks as in the plain flow,
+    unless ``preserve_volume`` is set.)
 
     Parameters
     ----------
@@ -632,9 +637,10 @@ def mean_curvature_flow(
     steps : int
         Number of steps ``>= 1``.
     laplacian : {"cotan", "uniform"}
-        Which operator. With ``"uniform"`` the graph Laplacian does not
-        depend on positions, so only a conformalised run differs from
-        :func:`implicit_smoothing` in nothing: use cotan for a true flow.
+        Which operator. The uniform ``W`` and its degree mass do not depend
+        on the positions, so with ``"uniform"`` the flow is exactly
+        :func:`implicit_smoothing` (conformalised or not): use cotan for a
+        true mean-curvature flow.
     conformalized : bool
         Freeze ``W`` (cMCF).
     preserve_volume : bool
@@ -991,7 +997,8 @@ def constrained_fairing(
     Notes
     -----
     A plane is reproduced exactly when the free vertices stay at least two
-    rings away from the mesh boundary (linear precision of ``W``).
+    rings away from the mesh boundary (linear precision of ``W``). Vertices
+    used by no face have no energy and are always held fixed.
 
     References
     ----------
@@ -1027,7 +1034,12 @@ def constrained_fairing(
                 "`region` covers every vertex; nothing is held fixed", parameter="region"
             )
     else:
+        assert fixed is not None
         idx = as_indices(fixed, n, name="fixed")
+    # vertices used by no face have no energy: they stay where they are
+    used = np.zeros(n, dtype=bool)
+    used[Ff.ravel()] = True
+    idx = np.union1d(idx, np.flatnonzero(~used))
     W, a = _operators(Vv, Ff, laplacian)
     solver = DirichletSPDSolver(_bilaplacian(W, a), idx)
     return solver.solve(np.zeros((n, 3)), Vv[solver.fixed])

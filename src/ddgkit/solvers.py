@@ -26,11 +26,25 @@ diagonal of ``U``) must all be positive and not negligible against the
 largest; CHOLMOD refuses a non-positive pivot itself, and a singular matrix
 it accepts is caught by a residual probe. Either way a
 :class:`~ddgkit.errors.DDGError` explains what happened.
+
+CHOLMOD also prints its own "not positive definite" warning on the C-level
+standard output. ddgkit redirects the C-level stdout and stderr (file
+descriptors 1 and 2) to a temporary file while CHOLMOD factorises, drops
+CHOLMOD's warning lines and writes anything else back afterwards, so the
+:class:`~ddgkit.errors.DDGError` is the only report. Output that another
+thread writes to those descriptors during a factorisation is delayed, not
+lost.
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import importlib.util
+import os
+import sys
+import tempfile
+from collections.abc import Iterator
 from typing import Any, Literal
 
 import numpy as np
@@ -75,6 +89,53 @@ def cholmod_available() -> bool:
     True
     """
     return importlib.util.find_spec("cholespy") is not None
+
+
+def _flush_c_stdio() -> None:
+    """Flush every C ``FILE*`` stream of the process (best effort)."""
+    try:
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):  # pragma: no cover - no libc symbol table
+        pass
+
+
+@contextlib.contextmanager
+def _quiet_cholmod() -> Iterator[None]:
+    """Swallow CHOLMOD's C-level warnings printed during the block (see module notes).
+
+    File descriptors 1 and 2 point at a temporary file inside the block;
+    afterwards every line that does not start with ``CHOLMOD`` is written
+    back to the descriptor it would have gone to (both go to one file, so
+    the rest is written to fd 2, the usual home of diagnostics).
+    """
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    _flush_c_stdio()
+    try:
+        saved = [os.dup(1), os.dup(2)]
+    except OSError:  # pragma: no cover - no standard descriptors at all
+        yield
+        return
+    with tempfile.TemporaryFile() as tmp:
+        try:
+            os.dup2(tmp.fileno(), 1)
+            os.dup2(tmp.fileno(), 2)
+            yield
+        finally:
+            _flush_c_stdio()
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            for fd in saved:
+                os.close(fd)
+            tmp.seek(0)
+            text = tmp.read()
+            rest = b"".join(
+                line for line in text.splitlines(keepends=True) if not line.startswith(b"CHOLMOD")
+            )
+            if rest:
+                with contextlib.suppress(OSError):
+                    os.write(2, rest)
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -134,13 +195,14 @@ class _Factor:
             from cholespy import CholeskySolverD, MatrixType
 
             try:
-                self._chol = CholeskySolverD(
-                    self.n,
-                    np.ascontiguousarray(M.indptr, dtype=np.int32),
-                    np.ascontiguousarray(M.indices, dtype=np.int32),
-                    np.ascontiguousarray(M.data, dtype=np.float64),
-                    MatrixType.CSR,
-                )
+                with _quiet_cholmod():
+                    self._chol = CholeskySolverD(
+                        self.n,
+                        np.ascontiguousarray(M.indptr, dtype=np.int32),
+                        np.ascontiguousarray(M.indices, dtype=np.int32),
+                        np.ascontiguousarray(M.data, dtype=np.float64),
+                        MatrixType.CSR,
+                    )
             except (ValueError, RuntimeError) as exc:
                 raise DDGError(
                     f"the matrix is not positive definite (CHOLMOD: {exc}); a singular "

@@ -14,6 +14,18 @@ __all__ = ["register", "run", "METHODS"]
 
 METHODS = ("implicit", "explicit", "mcf", "fairing", "bilateral", "l0")
 
+#: CLI default of L0's lambda as a multiple of He and Schaefer's 0.02 l^2 gamma.
+#: Mean face-normal error on fandisk (degrees; noise 0.05 / 0.1 / 0.2 / 0.3 mean
+#: edge lengths along the normals): paper 0.80 / 2.95 / 15.6 / 25.3, x4 1.03 /
+#: 1.25 / 1.9 / 7.0, x8 1.14 / 1.36 / 1.7 / 2.4 -- the paper's value fails above
+#: 0.1 l, x8 is never far from the best.
+L0_LAM_SCALE = 8.0
+#: CLI default of the bilateral sigma_s in mean edge lengths. Same test, 3 passes:
+#: adaptive (paper) 4.0 / 5.0 / 7.3 / 9.4, 0.1 l 1.4 / 2.1 / - / 9.4 (and 13.9
+#: against 4.0 on the faces at sharp edges at 0.05 l noise, where the adaptive
+#: choice blurs the creases more than the noise did).
+BILATERAL_SIGMA_S = 0.1
+
 
 def register(sub: Any) -> argparse.ArgumentParser:
     """Add the ``smooth`` subcommand to an argparse subparsers object.
@@ -43,7 +55,11 @@ def register(sub: Any) -> argparse.ArgumentParser:
         description="Read a triangle mesh, smooth or denoise its vertex positions and print "
         "a one-line summary; with -o, write the result (format from the extension). "
         "Defaults scale with the mean edge length l: dt = 0.1 l^2 (cotan) for implicit "
-        "and mcf, half the stability limit for explicit, fairing weight 3 / l^4.",
+        "and mcf, half the stability limit for explicit, fairing weight 3 / l^4. The "
+        "denoisers use settings measured to preserve features better than the papers' "
+        "defaults (fandisk, normal noise of 0.05-0.3 l): bilateral sigma_s = 0.1 l "
+        "(--adaptive-sigma-s for the paper's per-vertex choice) and L0 lambda = 8 x "
+        "the paper's 0.02 l^2 x mean dihedral angle (--lam-scale 1 for the paper's).",
     )
     p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl)")
     p.add_argument(
@@ -73,9 +89,25 @@ def register(sub: Any) -> argparse.ArgumentParser:
     p.add_argument("--weight", type=float, default=None, help="fairing fidelity weight")
     p.add_argument("--iterations", type=int, default=3, help="bilateral passes (default 3)")
     p.add_argument("--sigma-c", type=float, default=None, help="bilateral spatial scale")
-    p.add_argument("--sigma-s", type=float, default=None, help="bilateral height scale")
+    p.add_argument(
+        "--sigma-s",
+        type=float,
+        default=None,
+        help="bilateral height scale (default 0.1 x mean edge length)",
+    )
+    p.add_argument(
+        "--adaptive-sigma-s",
+        action="store_true",
+        help="bilateral: the paper's per-vertex sigma_s (std of the neighbours' heights)",
+    )
     p.add_argument("--rings", type=int, default=1, help="bilateral neighbourhood rings (default 1)")
-    p.add_argument("--lam", type=float, default=None, help="L0 weight lambda")
+    p.add_argument("--lam", type=float, default=None, help="L0 weight lambda (absolute)")
+    p.add_argument(
+        "--lam-scale",
+        type=float,
+        default=L0_LAM_SCALE,
+        help=f"L0: without --lam, lambda = this x the paper's default (default {L0_LAM_SCALE:g})",
+    )
     p.add_argument(
         "--triangulate", action="store_true", help="fan-triangulate polygon faces while reading"
     )
@@ -164,17 +196,32 @@ def run(args: argparse.Namespace) -> int:
         U = smoothing.fairing(V, F, weight=w, laplacian=args.laplacian)
         detail = f"weight {w:.4g}, {args.laplacian}"
     elif m == "bilateral":
+        if args.sigma_s is not None:
+            ss: float | None = args.sigma_s
+        elif getattr(args, "adaptive_sigma_s", False):
+            ss = None
+        else:
+            ss = BILATERAL_SIGMA_S * lbar
         U = denoise.bilateral_denoise(
             V,
             F,
             iterations=args.iterations,
             sigma_c=args.sigma_c,
-            sigma_s=args.sigma_s,
+            sigma_s=ss,
             rings=args.rings,
         )
-        detail = f"{args.iterations} iterations, {args.rings} ring(s)"
+        sdesc = "adaptive" if ss is None else f"{ss:.4g}"
+        detail = f"{args.iterations} iterations, {args.rings} ring(s), sigma_s {sdesc}"
     elif m == "l0":
-        U, sched = denoise.l0_denoise(V, F, lam=args.lam, return_schedule=True)
+        lam = args.lam
+        if lam is None:
+            scale = getattr(args, "lam_scale", L0_LAM_SCALE)
+            if not (np.isfinite(scale) and scale > 0):
+                raise ParameterError(
+                    f"`--lam-scale` must be positive, got {scale}", parameter="lam_scale"
+                )
+            lam = scale * denoise._paper_lambda(V, F)
+        U, sched = denoise.l0_denoise(V, F, lam=lam, return_schedule=True)
         detail = f"lambda {sched.lam:.4g}, {sched.iterations} solves"
     else:  # pragma: no cover - argparse restricts the choices
         raise ParameterError(f"unknown method {m!r}", parameter="method")

@@ -122,9 +122,10 @@ def cotan_laplacian(
     ``Δf_i = (1/2A_i) Σ (cot α + cot β)(f_j - f_i)``, i.e. ``Δf = -A^{-1} W f``.
     **Erratum** (SCOPE): that ``Δf`` (and Def. 3.6.4's
     ``H_i n_i = ½ Σ (cot α + cot β)(f_j - f_i)``) points *inward* on a sphere,
-    so the thesis's ``N`` is inward if ``H > 0``, and it never says which; ddgkit pins ``A^{-1} W V = 2 H N`` with ``N`` the *outward*
-    normal and ``H = (k1 + k2) / 2 = 1/r > 0`` on a sphere of radius ``r``
-    (so ``Δ V = -2 H N``), and a test checks it.
+    so the thesis's ``N`` is inward if ``H > 0``, and it never says which.
+    ddgkit pins ``A^{-1} W V = 2 H N`` with ``N`` the *outward* normal and
+    ``H = (k1 + k2) / 2 = 1/r > 0`` on a sphere of radius ``r`` (so
+    ``Δ V = -2 H N``), and a test checks it.
 
     References
     ----------

@@ -31,7 +31,6 @@ def test_voronoi_areas_of_an_acute_triangle_are_the_circumcentric_cells():
     # legs 3 (x) and 4 (y): A_0 = (3^2 cot B + 4^2 cot C)/8 with cot B = 3/4, cot C = 4/3
     V = np.array([[0.0, 0, 0], [3, 0, 0], [0, 4, 0]])
     A = ddg.vertex_areas(V, [[0, 1, 2]])
-    expect = [(9 * 0.75 + 16 * 4 / 3) / 8, (9 * 0.75) / 8 + 0.0, (16 * 4 / 3) / 8]
     # corner 1 (at (3,0)): sides 3 (to 0, opposite corner 2 with cot 4/3) and 5 (cot 0)
     expect = [3.0, (9 * 4 / 3 + 25 * 0) / 8, (16 * 0.75 + 25 * 0) / 8]
     np.testing.assert_allclose(A, expect, rtol=1e-14)
@@ -44,6 +43,43 @@ def test_mixed_voronoi_rule_on_an_obtuse_triangle():
     A_f = ddg.face_areas(V, [[0, 2, 1]])[0]
     np.testing.assert_allclose(ddg.vertex_areas(V, [[0, 2, 1]]), [A_f / 2, A_f / 4, A_f / 4],
                                rtol=1e-14)
+
+
+def _circumcentric_cells(P):
+    """Brute force: corner i gets the quad (p_i, mid_ij, circumcentre, mid_ik)."""
+    a, b = P[1] - P[0], P[2] - P[0]
+    n = np.cross(a, b)
+    c = P[0] + (np.cross(n, a) * (b @ b) - np.cross(n, b) * (a @ a)) / (2 * (n @ n))
+    out = []
+    for i in range(3):
+        p, q, r = P[i], P[(i + 1) % 3], P[(i + 2) % 3]
+        m1, m2 = (p + q) / 2, (p + r) / 2
+        # signed areas of the two triangles (p, m1, c) and (p, c, m2) along n
+        area = (np.cross(m1 - p, c - p) + np.cross(c - p, m2 - p)) @ n / (2 * np.linalg.norm(n))
+        out.append(area)
+    return np.array(out)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.floats(-1, 1), min_size=9, max_size=9))
+def test_mixed_voronoi_matches_brute_force_cells_on_random_triangles(xs):
+    # independent route: circumcentre geometry for non-obtuse triangles, Meyer et al.'s
+    # A/2 (obtuse corner), A/4 (others) otherwise
+    P = np.array(xs).reshape(3, 3)
+    l = np.linalg.norm(np.roll(P, -1, axis=0) - np.roll(P, 1, axis=0), axis=1)
+    A_f = 0.5 * np.linalg.norm(np.cross(P[1] - P[0], P[2] - P[0]))
+    if A_f <= 1e-3 * (l @ l):  # well-shaped only: the brute force itself loses digits
+        return
+    cos = [(l[(k + 1) % 3] ** 2 + l[(k + 2) % 3] ** 2 - l[k] ** 2) for k in range(3)]
+    A = ddg.vertex_areas(P, [[0, 1, 2]])
+    if min(cos) < 0:
+        k = int(np.argmin(cos))
+        expect = np.full(3, A_f / 4)
+        expect[k] = A_f / 2
+    else:
+        expect = _circumcentric_cells(P)
+    np.testing.assert_allclose(A, expect, rtol=1e-9, atol=1e-12 * A_f)
+    assert A.sum() == pytest.approx(A_f, rel=1e-12)
 
 
 def test_barycentric_areas_are_thirds():

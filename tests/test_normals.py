@@ -275,3 +275,28 @@ def test_bad_face_index_names_the_face():
         face_normals(np.eye(3), [[0, 1, 2], [0, 1, 5]])
     with pytest.raises(MeshError, match=r"face 0 .*vertex -1"):
         vertex_normals(np.eye(3), [[0, 1, -1]])
+
+
+# -- 5. convergence ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("w", ["area", "angle", "vector_area", "uniform"])
+def test_normals_converge_second_order_on_tori_first_order_on_icospheres(w):
+    # measured (degrees, largest error): torus 48x24 / 96x48 / 192x96 for "area"
+    # 0.87, 0.23, 0.057 (ratio 3.9); icospheres 2 / 3 / 4 for "area" 1.35, 0.68, 0.34
+    # (ratio 2: the valence-5 vertices keep a first-order error for every weighting;
+    # "uniform" 0.76, 0.47, 0.25 is still approaching it)
+    errs = []
+    for n in (24, 48, 96):
+        V, F = ddg.torus(major=1.0, minor=0.8, n_major=2 * n, n_minor=n)
+        N_exact, _ = torus_exact_normals(1.0, 0.8, 2 * n, n)
+        c = np.einsum("ij,ij->i", vertex_normals(V, F, weighting=w), N_exact)
+        errs.append(np.arccos(np.clip(c, -1, 1)).max())
+    assert np.all(np.log2(np.divide(errs[:-1], errs[1:])) > 1.8), errs
+    errs = []
+    for k in (2, 3, 4):
+        V, F = ddg.icosphere(radius=1.0, subdivisions=k)
+        c = np.einsum("ij,ij->i", vertex_normals(V, F, weighting=w), V)
+        errs.append(np.arccos(np.clip(c, -1, 1)).max())
+    rates = np.log2(np.divide(errs[:-1], errs[1:]))
+    assert np.all((rates > 0.6) & (rates < 1.3)), errs

@@ -352,7 +352,11 @@ def vertex_normals(
     0.04 (on this regular grid). ``"mean_curvature"`` is as good where
     ``|H|`` is large but poor near the curves where ``H = 0`` (4.5 and 5.6
     degrees: ``W V`` is small there and does not converge in direction), so
-    prefer ``"angle"`` unless the normal must be that of ``W V``.
+    prefer ``"angle"`` unless the normal must be that of ``W V``. These
+    errors are second order only because the torus grid is regular: on
+    icospheres (subdivisions 2, 3, 4), whose valence-5 vertices break the
+    symmetry, every weighting is first order (largest error ``"area"``
+    1.35, 0.68, 0.34 degrees; ``"angle"`` 0.60, 0.30, 0.15).
 
     References
     ----------

@@ -215,3 +215,12 @@ def test_heat_from_a_delta_is_the_spherical_heat_kernel():
     assert errs["spectral"][1] < 0.017 and errs["euler"][1] < 0.025
     assert errs["spectral"][0] / errs["spectral"][1] > 3.5
     assert errs["euler"][0] / errs["euler"][1] > 2.5
+
+
+def test_given_operators_with_the_libigl_sign_are_refused():
+    V, F = _sphere(1)
+    with pytest.raises(ParameterError, match="`W`.*negative diagonal"):
+        HeatSolver(V, F, dt=0.1, W=-ddg.cotan_laplacian(V, F), A=ddg.mass_matrix(V, F))
+    s = HeatSolver(V, F, dt=0.1, W=ddg.cotan_laplacian(V, F), A=ddg.mass_matrix(V, F))
+    u0 = random_function(len(V), seed=5)
+    np.testing.assert_allclose(s.step(u0), HeatSolver(V, F, dt=0.1).step(u0), atol=1e-14)

@@ -95,10 +95,23 @@ def test_average_boundary_condition_beats_neumann_inside_a_flat_square():
     assert err["average"] < err["neumann"]
 
 
-def test_dirichlet_with_a_source_on_the_boundary_stays_finite():
-    V, F = ddg.grid(9, 9)
-    d = heat_method_distance(V, F, 0, boundary="dirichlet")
-    assert d[0] == 0.0 and np.all(np.isfinite(d))
+def test_dirichlet_refuses_a_source_on_the_boundary_average_handles_it():
+    # regression: u = 0 on the rest of the boundary drains a boundary source at
+    # once; at a grid corner (joined only to boundary vertices) the distance was
+    # h everywhere (mean error 0.70). Dirichlet now refuses such a source; the
+    # average condition keeps it free in its Dirichlet half and stays accurate
+    V, F = ddg.grid(15, 15)
+    with pytest.raises(ParameterError, match=r"`sources`.*vertex 0.*boundary") as info:
+        heat_method_distance(V, F, [100, 0], boundary="dirichlet")
+    assert info.value.vertex == 0
+    exact = np.linalg.norm(V - V[0], axis=1)
+    for bc in ("average", "neumann"):
+        d = heat_method_distance(V, F, 0, boundary=bc)
+        assert d[0] == 0.0 and np.mean(np.abs(d - exact)) < 0.02
+    # an interior source is fine with Dirichlet
+    c = 112
+    d = heat_method_distance(V, F, c, boundary="dirichlet")
+    assert np.mean(np.abs(d - np.linalg.norm(V - V[c], axis=1))) < 0.02
 
 
 # -- 3. identities -------------------------------------------------------------------

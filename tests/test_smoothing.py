@@ -139,6 +139,10 @@ def test_given_operators_match_built_ones():
         )
     with pytest.raises(ParameterError, match="both"):
         ImplicitSmoothingSolver(V, F, dt=1e-2, W=ddg.cotan_laplacian(V, F))
+    # regression: libigl's sign (-W) was accepted and A - dt W *grew* the sphere
+    with pytest.raises(ParameterError, match="negative diagonal.*libigl") as info:
+        ImplicitSmoothingSolver(V, F, dt=1e-3, W=-ddg.cotan_laplacian(V, F), A=ddg.mass_matrix(V, F))
+    assert info.value.parameter == "W"
 
 
 def test_implicit_scalar_field_keeps_its_integral():

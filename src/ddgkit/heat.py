@@ -57,7 +57,8 @@ class HeatSolver:
     laplacian : {"cotan", "uniform"}
         Which operator (ignored when ``W`` and ``A`` are given).
     W, A : (n, n) sparse matrix, optional
-        Prebuilt stiffness and diagonal mass matrices.
+        Prebuilt stiffness (positive semi-definite; libigl's ``cotmatrix`` is
+        ``-W``) and diagonal mass matrices.
     backend : {"auto", "superlu", "cholmod"}
         Factorisation backend.
 
@@ -75,7 +76,8 @@ class HeatSolver:
     Raises
     ------
     ParameterError
-        If ``dt <= 0`` or an option is unknown.
+        If ``dt <= 0``, an option is unknown, or ``W``/``A`` are malformed
+        (wrong shape, a negative diagonal in ``W``, ``A`` not diagonal).
     MeshError
         If the mesh is malformed.
 

@@ -352,7 +352,8 @@ class ImplicitSmoothingSolver:
     laplacian : {"cotan", "uniform"}
         Which operator (ignored when ``W`` and ``A`` are given).
     W, A : (n, n) sparse matrix, optional
-        Prebuilt stiffness and *diagonal* mass matrices to use instead.
+        Prebuilt stiffness (positive semi-definite: pass ``-L`` for libigl's
+        ``cotmatrix`` ``L``) and *diagonal* mass matrices to use instead.
     backend : {"auto", "superlu", "cholmod"}
         Factorisation backend (:class:`~ddgkit.solvers.SPDSolver`).
 
@@ -373,7 +374,8 @@ class ImplicitSmoothingSolver:
     ------
     ParameterError
         If ``dt <= 0``, on an unknown option, or if ``W``/``A`` have the
-        wrong shape or ``A`` is not diagonal and positive.
+        wrong shape, ``W`` has a negative diagonal (the libigl sign), or
+        ``A`` is not diagonal and positive.
     MeshError
         If the mesh is malformed.
 
@@ -514,6 +516,15 @@ def _given_operators(W: object, A: object, n: int) -> tuple[sp.csr_array, FloatA
         raise ParameterError(f"`W` must be ({n}, {n}), got {Wm.shape}", parameter="W")
     if Am.shape != (n, n):
         raise ParameterError(f"`A` must be ({n}, {n}), got {Am.shape}", parameter="A")
+    wd = Wm.diagonal()
+    if (wd < 0).any():
+        r = int(np.flatnonzero(wd < 0)[0])
+        raise ParameterError(
+            f"`W` has a negative diagonal entry (row {r}): ddgkit's stiffness matrix is "
+            "positive semi-definite; libigl's cotmatrix and PMP's laplace_matrix are -W",
+            parameter="W",
+            index=r,
+        )
     a = Am.diagonal()
     if abs(Am - _diag(a)).max() if Am.nnz else 0.0:
         raise ParameterError("`A` must be a lumped (diagonal) mass matrix", parameter="A")

@@ -21,6 +21,7 @@ import scipy.sparse as sp
 
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_option, as_positive
+from ..errors import ParameterError
 from ..geometry.metric import _twice_area_unit
 from ..mesh.edges import _edge_topology
 from ..mesh.topology import _components
@@ -146,10 +147,11 @@ class HeatMethodDistanceSolver:
     boundary : {"neumann", "dirichlet", "average"}
         Boundary condition of the heat step on meshes with boundary (it is
         irrelevant on closed meshes). ``"dirichlet"`` sets ``u = 0`` on
-        boundary vertices that are not sources; ``"average"`` uses the mean
-        of the Neumann and Dirichlet heat (Crane et al. 2013, Sec. 3.3), which
-        is the most accurate near the boundary. The Poisson step always uses
-        the natural (Neumann) condition.
+        the boundary vertices and refuses sources on the boundary;
+        ``"average"`` uses the mean of the Neumann and Dirichlet heat (Crane
+        et al. 2013, Sec. 3.3), which is the most accurate near the boundary
+        (its Dirichlet half leaves boundary sources free). The Poisson step
+        always uses the natural (Neumann) condition.
 
     Attributes
     ----------
@@ -211,8 +213,12 @@ class HeatMethodDistanceSolver:
 
     Cost: ``A + tW`` and ``W`` are factorised once in the constructor; each
     :meth:`distance` call is two back-substitutions plus two sparse
-    products. ``"dirichlet"``/``"average"`` with a source on the boundary
-    refactorises ``A + tW`` for that query (the source is left free).
+    products. ``"average"`` with a source on the boundary refactorises
+    ``A + tW`` for that query (the source is left free in the Dirichlet
+    half). ``"dirichlet"`` refuses such a source: with ``u = 0`` on the
+    rest of the boundary its heat leaks out at once (a corner source of a
+    grid is joined only to pinned vertices, and the result is meaningless:
+    a mean error of 0.70 on the unit square, against 0.015 for Neumann).
 
     Thesis: SCOPE A8.
 
@@ -372,7 +378,8 @@ class HeatMethodDistanceSolver:
         Raises
         ------
         ParameterError
-            If a source is out of range (names ``sources``).
+            If a source is out of range, or on the boundary with
+            ``boundary="dirichlet"`` (names ``sources`` and the vertex).
 
         Examples
         --------
@@ -384,6 +391,15 @@ class HeatMethodDistanceSolver:
         True
         """
         src = np.unique(as_indices(sources, self._n, name="sources"))
+        if self._boundary == "dirichlet" and self._bmask[src].any():
+            v = int(src[self._bmask[src]][0])
+            raise ParameterError(
+                f"`sources` holds vertex {v}, which is on the boundary: the Dirichlet "
+                "condition u = 0 there contradicts a source; use boundary='average' or "
+                "'neumann' for boundary sources",
+                parameter="sources",
+                vertex=v,
+            )
         rhs = np.zeros(self._n)
         rhs[src] = 1.0
         if self._heat_d is None:  # Neumann, or a mesh without boundary
@@ -457,8 +473,9 @@ def heat_method_distance(
     MeshError
         If ``V`` or ``F`` is malformed.
     ParameterError
-        If a source is out of range, ``t`` is not positive or ``boundary``
-        is unknown (each names its argument).
+        If a source is out of range (or on the boundary with
+        ``boundary="dirichlet"``), ``t`` is not positive or ``boundary`` is
+        unknown (each names its argument).
 
     See Also
     --------

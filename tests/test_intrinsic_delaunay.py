@@ -5,7 +5,7 @@ import functools
 import numpy as np
 import pytest
 import scipy.sparse as sp
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import ddgkit as ddg
@@ -305,3 +305,49 @@ def test_random_bumpy_spheres_in_random_poses(seed, scale):
     W1, A1 = intrinsic_delaunay_laplacian(V1, F)
     assert relmax(W1 - W) <= 1e-8 * relmax(W)
     assert relmax(A1 - scale**2 * A) <= 1e-8 * scale**2 * relmax(A)
+
+
+@settings(max_examples=60, deadline=None)
+@example([0.3, 0.25], [1.2, 1.3])  # a flip: the angles at p and s are obtuse
+@example([0.9, 0.9], [0.5, 0.5])  # Delaunay already: no flip
+@given(st.lists(st.floats(0.05, 1.0), min_size=2, max_size=2),
+       st.lists(st.floats(0.05, 3.1), min_size=2, max_size=2))
+def test_new_diagonal_follows_the_law_of_cosines(sides, angles):
+    # Quad p, q, s, r laid out around vertex q: |qp| = a at angle alpha above the
+    # shared edge qr (length 1) and |qs| = b at angle beta below it. When
+    # alpha + beta < pi the flip (if it happens) gives, by the law of cosines at q,
+    #     |ps|^2 = a^2 + b^2 - 2 a b cos(alpha + beta).
+    # Only lengths go in, so this checks the flip formula without any layout.
+    (a, b), (alpha, beta) = sides, angles
+    if alpha + beta > 3.0:
+        return
+    p = a * np.array([np.cos(alpha), np.sin(alpha)])
+    s = b * np.array([np.cos(beta), -np.sin(beta)])
+    r = np.array([1.0, 0.0])
+    l_pr, l_sr = np.linalg.norm(p - r), np.linalg.norm(s - r)
+    if min(l_pr, l_sr, np.sin(alpha) * a, np.sin(beta) * b) < 1e-2:
+        return  # keep both triangles well shaped
+    # faces f = (p, q, r) and g = (s, r, q) as vertices 0, 1, 2, 3 = p, q, r, s
+    F = [[0, 1, 2], [3, 2, 1]]
+    l = [[1.0, l_pr, a], [1.0, b, l_sr]]
+    tri = intrinsic_delaunay_lengths(l, F, n_vertices=4)
+    # Delaunay test for edge qr: the angles at p and s opposite it
+    q = np.zeros(2)
+    ang_p = np.arccos(np.clip((q - p) @ (r - p) / (a * l_pr), -1, 1))
+    ang_s = np.arccos(np.clip((q - s) @ (r - s) / (b * l_sr), -1, 1))
+    if ang_p + ang_s < np.pi - 1e-9:
+        assert tri.n_flips == 0
+        return
+    if ang_p + ang_s < np.pi + 1e-9:
+        return  # cocircular to rounding: either choice is right
+    assert tri.n_flips == 1
+    expect = np.sqrt(a * a + b * b - 2 * a * b * np.cos(alpha + beta))
+    # the side joining vertices 0 (p) and 3 (s), seen from both new faces
+    ends = np.sort(np.stack([np.roll(tri.F, -1, axis=1), np.roll(tri.F, -2, axis=1)], -1), -1)
+    diag = tri.lengths[(ends == [0, 3]).all(axis=-1)]
+    assert diag.size == 2
+    np.testing.assert_allclose(diag, expect, rtol=1e-12)
+    # the metric is kept: total area unchanged
+    assert ddg.face_areas_intrinsic(tri.lengths, tri.F, n_vertices=4).sum() == pytest.approx(
+        ddg.face_areas_intrinsic(l, F, n_vertices=4).sum(), rel=1e-12
+    )

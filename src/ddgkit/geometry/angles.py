@@ -120,6 +120,8 @@ def corner_angles_intrinsic(
     Returns
     -------
     theta : (m, 3) numpy.ndarray of float64
+        Radians in ``[0, pi]``, column ``k`` at corner ``k``; each row sums
+        to pi. Dimensionless (invariant under scaling of the lengths).
 
     Raises
     ------

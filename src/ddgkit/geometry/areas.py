@@ -121,6 +121,9 @@ def face_areas_intrinsic(
     Returns
     -------
     A : (m,) numpy.ndarray of float64
+        Integrated, non-negative, in units of length squared; equal to
+        :func:`face_areas` to rounding when ``lengths`` come from
+        :func:`ddgkit.face_edge_lengths`.
 
     Raises
     ------
@@ -262,6 +265,8 @@ def vertex_areas_intrinsic(
     Returns
     -------
     A : (n,) numpy.ndarray of float64
+        Integrated, non-negative, in units of length squared; 0 at vertices
+        no face uses. Sums to the total area.
 
     Raises
     ------

@@ -102,7 +102,8 @@ def corner_cotangents_intrinsic(
     Returns
     -------
     cot : (m, 3) numpy.ndarray of float64
-        Dimensionless.
+        Column ``k`` is corner ``k``; negative at obtuse corners, finite.
+        Dimensionless (invariant under scaling of the lengths).
 
     Raises
     ------

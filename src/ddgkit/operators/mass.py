@@ -115,6 +115,8 @@ def mass_matrix_intrinsic(
     Returns
     -------
     A : (n, n) scipy.sparse.csr_array of float64
+        Integrated (entries in units of area), symmetric positive
+        semi-definite; as :func:`mass_matrix`.
 
     Raises
     ------

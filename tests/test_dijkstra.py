@@ -139,3 +139,27 @@ def test_bad_limit_names_the_argument(limit):
 def test_bad_face_index_names_the_face():
     with pytest.raises(MeshError, match=r"face 1 .*vertex 9"):
         dijkstra_distance(SQUARE_V, [[0, 1, 2], [0, 2, 9]], 0)
+
+
+@settings(max_examples=20, deadline=None)
+@given(sources=st.lists(st.integers(0, 191), min_size=1, max_size=6))
+def test_any_source_set_gives_the_minimum_of_single_sources(sources):
+    # Dijkstra from a set is exactly the pointwise minimum over its members
+    V, F = ddg.torus(major=2.0, minor=0.7, n_major=16, n_minor=12)
+    single = np.min([dijkstra_distance(V, F, s) for s in sources], axis=0)
+    np.testing.assert_array_equal(dijkstra_distance(V, F, sources), single)
+
+
+def test_exact_on_a_regular_grid_in_the_grid_metric():
+    # on a grid whose squares are split along one diagonal direction, the edge
+    # graph distance from a corner is dx + dy - (2 - sqrt 2) min(dx, dy) when the
+    # diagonals point away from the corner, else dx + dy (closed form of the graph)
+    V, F = ddg.grid(6, 6)
+    h = 1.0 / 5
+    d = dijkstra_distance(V, F, 0)
+    dx, dy = np.abs(V[:, 0] - V[0, 0]) / h, np.abs(V[:, 1] - V[0, 1]) / h
+    with_diag = h * (dx + dy - (2 - np.sqrt(2)) * np.minimum(dx, dy))
+    without = h * (dx + dy)
+    ok = np.isclose(d, with_diag, atol=1e-12) | np.isclose(d, without, atol=1e-12)
+    assert ok.all()
+    assert np.isclose(d, with_diag, atol=1e-12).all() or np.isclose(d, without, atol=1e-12).all()

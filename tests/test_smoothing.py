@@ -141,7 +141,9 @@ def test_given_operators_match_built_ones():
         ImplicitSmoothingSolver(V, F, dt=1e-2, W=ddg.cotan_laplacian(V, F))
     # regression: libigl's sign (-W) was accepted and A - dt W *grew* the sphere
     with pytest.raises(ParameterError, match="negative diagonal.*libigl") as info:
-        ImplicitSmoothingSolver(V, F, dt=1e-3, W=-ddg.cotan_laplacian(V, F), A=ddg.mass_matrix(V, F))
+        ImplicitSmoothingSolver(
+            V, F, dt=1e-3, W=-ddg.cotan_laplacian(V, F), A=ddg.mass_matrix(V, F)
+        )
     assert info.value.parameter == "W"
 
 

@@ -96,7 +96,26 @@ def test_consistent_mass_option():
     es = LaplacianEigensolver(V, F, mass="consistent")
     ep = es.eigenpairs(4)
     np.testing.assert_allclose(ep.vectors.T @ (es.A @ ep.vectors), np.eye(4), atol=1e-10)
-    np.testing.assert_allclose(ep.values[1:], 2.0, rtol=0.1)
+    np.testing.assert_allclose(ep.values[1:], 2.0, rtol=0.03)  # measured +2.3 %
+
+
+def test_consistent_mass_bounds_from_above_lumped_from_below():
+    # P1 Galerkin eigenvalues overestimate l (l + 1), the lumped ones underestimate
+    # it; both at second order (measured max relative error 8.4e-2 -> 2.1e-2 and
+    # 6.4e-2 -> 1.6e-2 from 2 to 3 subdivisions)
+    errs = {"consistent": [], "voronoi": []}
+    for sub in (2, 3):
+        V, F = ddg.icosphere(radius=1.0, subdivisions=sub)
+        for mass in errs:
+            lam = LaplacianEigensolver(V, F, mass=mass).eigenpairs(16).values
+            rel = (lam[1:] - SPHERE[1:]) / SPHERE[1:]
+            if mass == "consistent":
+                assert rel.min() > 0
+            else:
+                assert rel.max() < 1e-6
+            errs[mass].append(np.abs(rel).max())
+    for e in errs.values():
+        assert e[1] < 0.025 and e[0] / e[1] > 3.5
 
 
 def test_solver_reuses_factorisation_and_matches_one_off():

@@ -93,8 +93,11 @@ class LaplacianEigensolver:
         Stiffness matrix (uniform: graph Laplacian with degree "mass").
     mass : {"voronoi", "barycentric", "consistent"}
         Mass matrix of the cotan problem. The consistent (Galerkin) mass gives
-        the FEM eigenvalues, which converge faster on a sphere; the lumped
-        ones keep ``A`` diagonal.
+        the P1 finite-element eigenvalues, which lie above the sphere's
+        ``l (l + 1)``; the lumped masses (diagonal ``A``) lie below, with
+        errors of the same second order and a smaller size (unit icosphere
+        of 642 vertices, l <= 3: +0.6 to +2.1 % consistent, -0.0 to -1.6 %
+        Voronoi).
     method : {"auto", "sparse", "dense"}
         Force the sparse (ARPACK) or dense (LAPACK) path; ``"auto"`` uses
         dense when ``n <= 400`` or ``k > n / 3``.

@@ -163,6 +163,8 @@ def total_area(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
     ------
     MeshError
         If ``V`` or ``F`` is malformed.
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
 
     Examples
     --------
@@ -210,6 +212,8 @@ def vertex_areas(
     ------
     MeshError
         If ``V`` or ``F`` is malformed.
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
     ParameterError
         On an unknown ``kind``.
 
@@ -272,6 +276,8 @@ def vertex_areas_intrinsic(
     ------
     MeshError
         If the arrays are malformed.
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
     ParameterError
         On an unknown ``kind``.
 

@@ -69,6 +69,8 @@ def mass_matrix(
     ------
     MeshError
         If ``V`` or ``F`` is malformed.
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
     ParameterError
         On an unknown ``kind``.
 
@@ -122,6 +124,8 @@ def mass_matrix_intrinsic(
     ------
     MeshError
         If the arrays are malformed.
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
     ParameterError
         On an unknown ``kind``.
 

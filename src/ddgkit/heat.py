@@ -268,6 +268,9 @@ def heat_diffusion(
     -----
     Thesis: Sec. 4.2, ``(A + tW) u_t = A u_0`` (one step of size ``t``).
 
+    Erratum: thesis eq. 4.4 writes the step with ``A - dt W``; with ``W``
+    positive semi-definite the backward-Euler matrix is ``A + dt W``.
+
     Examples
     --------
     >>> import ddgkit as ddg

@@ -228,7 +228,7 @@ def explicit_smoothing(
     .. math:: V^{k+1} = V^k - dt\, A^{-1} W\, V^k,
 
     the explicit discretisation of :math:`\partial_t x = \Delta x = -2 H N`
-    (thesis eq. 4.3, with ``L = -A^{-1} W``).
+    (thesis eq. 4.3; in ddgkit's PSD convention :math:`\Delta = -A^{-1} W`).
 
     Parameters
     ----------

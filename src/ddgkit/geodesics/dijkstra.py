@@ -83,7 +83,7 @@ def dijkstra_distance(
     ``scipy.sparse.csgraph.dijkstra`` with ``min_only=True`` (one search from
     a virtual super-source).
 
-    Thesis: SCOPE A8 (graph distance as the baseline for geodesics).
+    Thesis: Sec. 4.3.1 (graph distance as the baseline for geodesics; SCOPE A8).
 
     References
     ----------

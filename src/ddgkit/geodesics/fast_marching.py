@@ -133,7 +133,7 @@ def fast_marching_distance(V: ArrayLike, F: ArrayLike, sources: ArrayLike) -> Fl
     (about 7.5 s, then cached on disk; loading the cache costs ~0.3 s per
     process).
 
-    Thesis: SCOPE A8.
+    Thesis: Sec. 4.3.1, Fig. 4.11 (SCOPE A8).
 
     References
     ----------

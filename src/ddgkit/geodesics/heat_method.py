@@ -220,7 +220,13 @@ class HeatMethodDistanceSolver:
     grid is joined only to pinned vertices, and the result is meaningless:
     a mean error of 0.70 on the unit square, against 0.015 for Neumann).
 
-    Thesis: SCOPE A8.
+    Thesis: Sec. 4.3.2, eq. 4.10 and Algorithm 7 (SCOPE A8). The thesis
+    writes the heat step as ``(A + tW) u = A delta_x``; for one source that is
+    the indicator right-hand side up to a factor, which the normalisation of
+    ``X`` removes (with several sources ddgkit weights them equally, as
+    Crane et al. do). Its text also states ``Delta phi = -div X``, the
+    opposite sign to Crane et al.'s ``Delta phi = div X``; ddgkit follows
+    Crane et al.
 
     References
     ----------

@@ -427,9 +427,14 @@ def intrinsic_delaunay_laplacian(
     points, a straight-line triangulation).
 
     Against robust-laplacian (``mesh_laplacian(V, F, mollify_factor=0)``,
-    whose ``M`` is the barycentric mass): on closed manifold meshes the
-    matrices agree to rounding (its flip tolerance is looser, so it may keep
-    weights of about ``-1e-6`` that ddgkit flips). It flips on the tufted
+    whose ``M`` is the barycentric mass): on closed manifold meshes ``W``
+    agrees to rounding (its flip tolerance is looser, so it may keep
+    weights of about ``-1e-6`` that ddgkit flips), and so does ``M`` except
+    at cocircular quads: there both diagonals are Delaunay and give the same
+    ``W``, the two codes may keep different ones, and the barycentric masses
+    of the quad's four vertices differ (measured: one such quad on the
+    ellipsoid ``icosphere(subdivisions=3) * [3, 1, 0.5]``). The Delaunay
+    triangulation itself is unique only up to such quads. It flips on the tufted
     cover, where boundary and non-manifold edges are flippable too, so near
     a boundary the two differ; and it puts 1 on the diagonal of unused
     vertices, where ddgkit has 0. Measured on the 70k-face Stanford bunny:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ddgkit as ddg
 from ddgkit.denoise import L0Schedule, bilateral_denoise, l0_denoise
@@ -297,3 +299,18 @@ def test_paper_lambda_is_the_default(noisy_cube):
     V, F, N, h = noisy_cube
     _, s = l0_denoise(N, F, beta_max=1e-2, return_schedule=True)
     assert s.lam == pytest.approx(_paper_lambda(N, F), rel=1e-15)
+
+
+@settings(max_examples=8, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), scale=st.floats(0.01, 100.0))
+def test_l0_commutes_with_rigid_motion_and_scale(seed, scale):
+    # D and R annihilate constants and are scale-free; the default lambda scales
+    # with l^2 like the other terms, so the minimiser moves with the input
+    V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    rng = np.random.default_rng(seed)
+    V = V + 0.03 * rng.normal(size=V.shape)
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    t = rng.normal(size=3)
+    U0 = l0_denoise(V, F, beta_max=1.0)
+    U1 = l0_denoise(scale * V @ Q.T + t, F, beta_max=1.0)
+    np.testing.assert_allclose(U1, scale * U0 @ Q.T + t, atol=1e-9 * (scale + np.abs(t).max()))

@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ddgkit as ddg
 from ddgkit.errors import ParameterError
@@ -173,3 +175,38 @@ def test_isolines_errors_name_the_argument():
         isolines(V, F, np.zeros(len(V)), [np.nan])
     with pytest.raises(ParameterError, match="levels"):
         isolines(V, F, np.zeros(len(V)), 0)
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1))
+def test_isolines_of_a_linear_function_are_exact_lines(seed):
+    # u = g . x is linear on every face, so each segment lies on the line g . x = c,
+    # and the level set is cut into one segment per face that it crosses
+    rng = np.random.default_rng(seed)
+    V, F = ddg.grid(8, 8, jitter=0.25, seed=int(rng.integers(0, 1000)))
+    g = rng.normal(size=3)
+    g[2] = 0.0
+    u = V @ g
+    levels = np.sort(rng.uniform(u.min(), u.max(), size=3))
+    for c, seg in zip(levels, isolines(V, F, u, levels), strict=True):
+        np.testing.assert_allclose(seg.reshape(-1, 3) @ g, c, atol=1e-12 * np.abs(g).sum())
+        above = u[F] >= c
+        crossed = above.any(axis=1) & ~above.all(axis=1)
+        assert len(seg) == int(crossed.sum())
+
+
+def test_geodesic_path_on_a_plane_with_the_exact_distance():
+    # the exact Euclidean distance from the centre of a regular grid: along the
+    # grid axes and diagonals the path is the straight segment to rounding; in
+    # other directions the piecewise-linear interpolant of |x - x0| bends it a
+    # little (measured +0.9 % for target 3, most of it in the source's ring)
+    V, F = ddg.grid(9, 9)
+    src = 40
+    d = np.linalg.norm(V - V[src], axis=1)
+    for tgt in (0, 8, 72, 80, 4, 36, 44, 76, 3, 77, 20):
+        P = geodesic_path(V, F, d, tgt)
+        np.testing.assert_allclose(P[-1], V[src], atol=1e-12)
+        straight = tgt in (0, 8, 72, 80, 4, 36, 44, 76)
+        rel = 1e-9 if straight else 0.015
+        assert polyline_length(P) == pytest.approx(d[tgt], rel=rel)
+        assert on_mesh_edges(P, V, F)

@@ -394,3 +394,15 @@ def test_explicit_step_just_above_the_limit_grows_the_top_mode():
         np.testing.assert_allclose(c, 1 - 2 * f, rtol=1e-9)
     with pytest.raises(ParameterError, match="stability"):
         explicit_smoothing(V, F, dt=1.05 * limit, laplacian="uniform")
+
+
+@settings(max_examples=8, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), scale=st.floats(0.1, 10.0))
+def test_fairing_commutes_with_rigid_motion_when_w_scales_as_length_to_minus_4(seed, scale):
+    V, F = _noisy_sphere(sub=1)
+    rng = np.random.default_rng(seed)
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    t = rng.normal(size=3)
+    U0 = fairing(V, F, weight=5.0)
+    U1 = fairing(scale * V @ Q.T + t, F, weight=5.0 / scale**4)
+    np.testing.assert_allclose(U1, scale * U0 @ Q.T + t, rtol=0, atol=1e-9 * (scale + 1))

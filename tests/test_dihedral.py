@@ -68,6 +68,28 @@ def test_sphere_is_convex_everywhere():
     V, F = ddg.icosphere(radius=3.0, subdivisions=3)
     phi = bending_angles(V, F)
     assert phi.min() > 0
+    # Steiner: sum_e l_e phi_e / 2 approximates int H dA = 4 pi r (measured 1.6e-3 low)
+    E = ddg.edges(F, n_vertices=len(V))
+    l = np.linalg.norm(V[E[:, 1]] - V[E[:, 0]], axis=1)
+    assert 0.5 * (l @ phi) == pytest.approx(4 * np.pi * 3.0, rel=3e-3)
+
+
+OCTA_V = np.array([[0.0, 0, 1], [1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0], [0, 0, -1]])
+OCTA_F = np.array(
+    [[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1], [5, 2, 1], [5, 3, 2], [5, 4, 3], [5, 1, 4]]
+)
+
+
+@pytest.mark.parametrize(
+    "name, V, F, expect",
+    [
+        # interior dihedral angle delta, bending = pi - delta on every edge
+        ("octahedron", OCTA_V, OCTA_F, np.arccos(1 / 3)),  # delta = arccos(-1/3)
+        ("icosahedron", *ddg.icosphere(subdivisions=0), np.arccos(np.sqrt(5) / 3)),
+    ],
+)
+def test_platonic_bending_angles_by_hand(name, V, F, expect):
+    np.testing.assert_allclose(bending_angles(V, F), expect, rtol=0, atol=1e-14)
 
 
 def test_flat_grid_is_unbent(flat_grid):

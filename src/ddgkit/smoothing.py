@@ -277,6 +277,11 @@ def explicit_smoothing(
     steps are not checked. Forward Euler needs many small steps; the
     implicit solver is unconditionally stable and usually cheaper.
 
+    Sign: thesis eq. 4.3 reads ``u_t = (I + dt A^{-1} W) u_0`` with its
+    ``W`` built from ``(u_j - u_i)``, i.e. ``-W`` in ddgkit's positive
+    semi-definite convention; it is the same step. (The same sign mix-up
+    makes eq. 4.4 read ``A - dt W``; see :class:`ImplicitSmoothingSolver`.)
+
     Thesis: Sec. 4.1.2, eq. 4.3.
 
     References

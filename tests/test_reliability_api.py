@@ -157,11 +157,7 @@ DEGENERATE = degenerate_variants()
 
 #: (function, variant) pairs that fail today, reported to the owners (see report);
 #: kept out so the suite stays green, and re-run by hand
-KNOWN_DEGENERATE_FAILURES = {
-    ("constrained_fairing", "unreferenced"),  # W A^-1 W singular on unused rows
-    ("l0_denoise", "needle"),  # CHOLMOD "not positive definite" on a needle (denoise.py)
-    ("l0_denoise", "repeated vertex"),  # raises MeshError, not NonManifoldError
-}
+KNOWN_DEGENERATE_FAILURES: set[tuple[str, str]] = set()
 
 
 def _degenerate_call(name, V, F, tmp_path):
@@ -327,7 +323,7 @@ def nonmanifold_meshes():
 
 NONMANIFOLD = nonmanifold_meshes()
 
-KNOWN_NONMANIFOLD_FAILURES = {("l0_denoise", "fin")}  # MeshError, not NonManifoldError
+KNOWN_NONMANIFOLD_FAILURES: set[tuple[str, str]] = set()
 
 
 @pytest.mark.parametrize("name", _names("VF", "F", "LF"))

@@ -183,10 +183,6 @@ def check_mesh_case(name, family, valid, invalid, seed) -> None:
     o = H.guarded(thunk, seconds=TIME_LIMIT, max_bytes=MEMORY_CAP)
     where = f"{name} on {family}+{valid}+{invalid} seed={seed}"
     assert o.status in ("ok", "ddg"), f"{where}: {H.describe(o)}"
-    if o.status == "ddg" and o.printed.startswith("CHOLMOD warning"):
-        # reported (solvers.py): CHOLMOD writes its not-positive-definite warning
-        # to the C stderr before ddgkit turns it into a DDGError; tolerated until fixed
-        o.printed = ""
     assert not o.printed, f"{where}: printed {o.printed[:200]!r}"
     if o.status == "ddg":
         if culprit is not None and kind != "LF":

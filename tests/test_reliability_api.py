@@ -511,3 +511,36 @@ def test_unreachable_distance_is_the_one_documented_inf():
         d = fn(V, F, [0])
         assert np.isfinite(d[:N0]).all() and (d[:N0] >= 0).all()
         assert np.isposinf(d[N0:]).all(), fn.__name__
+
+
+# -- 7. intrinsic functions on lengths that break the triangle inequality ---------------
+
+
+def _bad_lengths():
+    out = {}
+    for label, row in (("violation", [1.0, 0.1, 0.1]), ("zero lengths", [0.0, 0.0, 0.0]),
+                       ("tiny edge", [1e-300, 1.0, 1.0])):
+        M = L0.copy()
+        M[3] = row
+        out[label] = M
+    return out
+
+
+BAD_LENGTHS = _bad_lengths()
+
+
+@pytest.mark.parametrize("name", _names("LF"))
+def test_intrinsic_functions_mollify_or_name_the_face(name):
+    fn = FNS[name]
+    for label, M in BAD_LENGTHS.items():
+        o = H.guarded(lambda: H.call(name, fn, "LF", M, F0, n=N0), seconds=30)  # noqa: B023
+        if name.startswith("check_"):
+            assert o.status == "ddg" and o.exc.face == 3, f"[{label}] {H.describe(o)}"
+            continue
+        assert o.status == "ok", f"[{label}] {H.describe(o)}"
+        assert H.all_finite(o.value), label
+        if "degenerate" in inspect.signature(fn).parameters and label != "tiny edge":
+            o = H.guarded(lambda: fn(M, F0, n_vertices=N0, degenerate="raise"),  # noqa: B023
+                          seconds=30)
+            assert o.status == "ddg" and isinstance(o.exc, DegenerateError), H.describe(o)
+            assert o.exc.face == 3 and "face 3" in str(o.exc)

@@ -20,7 +20,14 @@ takes ``degenerate=``:
     ``delta >= 0`` to *every* edge length so that each triangle satisfies
     ``l_i + l_j - l_k >= eps`` with ``eps = 1e-6 *`` mean edge length (here:
     ``DEFAULT_MOLLIFY_FACTOR``). When no triangle is that close to degenerate
-    ``delta = 0`` and the mesh is left exactly unchanged.
+    ``delta = 0`` and the mesh is left exactly unchanged. Lengths measured
+    from positions can violate the triangle inequality only by rounding, so
+    there ``delta <= eps`` (plus rounding). Lengths given directly to an
+    ``*_intrinsic`` function may violate it by any amount, and then
+    ``delta`` is as large as the worst violation and changes *every* face
+    (one face ``[1, 1, 3]`` beside an equilateral unit face adds ``delta ~ 1``
+    and quadruples that face's area). Such input is not a metric: check it
+    with :func:`check_triangle_inequality` or pass ``degenerate="raise"``.
 ``"raise"``
     Raise :class:`~ddgkit.errors.DegenerateError` naming the first face
     whose area is zero to within rounding.
@@ -371,7 +378,12 @@ def mollify_lengths(
         \qquad \varepsilon = \text{factor} \cdot \bar l .
 
     Adding one constant to every edge keeps the per-face lengths of a shared
-    edge equal, so the result is again a valid discrete metric.
+    edge equal, so the result is again a valid discrete metric. ``delta``
+    is at most ``eps`` for lengths of a real (Euclidean) triangulation; for
+    lengths that violate the triangle inequality by more, it equals the
+    worst violation plus ``eps`` and changes every face accordingly, so
+    compare ``delta`` with ``eps`` (or call :func:`check_triangle_inequality`)
+    when the lengths come from elsewhere.
 
     Parameters
     ----------

@@ -346,7 +346,9 @@ def hodge1(
     F : (m, 3) array_like of int
         Triangles.
     inverse : bool
-        Return the (pseudo-)inverse ``*1^{-1}``; zero entries stay zero.
+        Return the (pseudo-)inverse ``*1^{-1}``; entries that are zero to
+        the rounding of their own edge's cotangents (module docstring) stay
+        zero, every other entry is inverted however small.
     degenerate : {"mollify", "raise", "drop"}
         Policy for zero-area faces.
 

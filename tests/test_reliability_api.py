@@ -544,3 +544,61 @@ def test_intrinsic_functions_mollify_or_name_the_face(name):
                           seconds=30)
             assert o.status == "ddg" and isinstance(o.exc, DegenerateError), H.describe(o)
             assert o.exc.face == 3 and "face 3" in str(o.exc)
+
+
+# -- 8. equivalent inputs give identical results; inputs are never modified ---------------
+
+
+def _flatten(value):
+    """Every array-like leaf of a result, for exact comparison."""
+    import scipy.sparse as sp
+
+    if isinstance(value, np.ndarray):
+        return [value]
+    if sp.issparse(value):
+        return [value.toarray()]
+    if isinstance(value, tuple | list):
+        return [x for v in value for x in _flatten(v)]
+    if isinstance(value, dict):
+        return [x for v in value.values() for x in _flatten(v)]
+    if hasattr(value, "__dataclass_fields__"):
+        return [x for f in value.__dataclass_fields__ for x in _flatten(getattr(value, f))]
+    return [np.asarray(value)] if isinstance(value, int | float | bool | np.generic) else []
+
+
+def _input_variants():
+    big = np.zeros((2 * N0, 6))
+    big[::2, ::2] = V0
+    Fbig = np.zeros((2 * len(F0), 3), dtype=np.int64)
+    Fbig[::2] = F0
+    Vro, Fro = V0.copy(), F0.copy()
+    Vro.flags.writeable = Fro.flags.writeable = False
+    return {
+        "F int32": (V0, F0.astype(np.int32)), "F uint16": (V0, F0.astype(np.uint16)),
+        "F uint64": (V0, F0.astype(np.uint64)), "F whole floats": (V0, F0.astype(float)),
+        "lists": (V0.tolist(), F0.tolist()),
+        "Fortran order": (np.asfortranarray(V0), np.asfortranarray(F0)),
+        "strided views": (big[::2, ::2], Fbig[::2]), "read-only": (Vro, Fro),
+    }
+
+
+INPUT_VARIANTS = _input_variants()
+
+
+@pytest.mark.parametrize("name", _names("VF"))
+def test_equivalent_inputs_give_identical_results(name, tmp_path):
+    fn = FNS[name]
+    Vc, Fc = V0.copy(), F0.copy()
+    base = H.guarded(lambda: H.call(name, fn, "VF", Vc, Fc, tmp_path=tmp_path), seconds=30)
+    assert base.status == "ok", H.describe(base)
+    np.testing.assert_array_equal(Vc, V0)  # never modified in place
+    np.testing.assert_array_equal(Fc, F0)
+    want = _flatten(base.value)
+    for label, (a, b) in INPUT_VARIANTS.items():
+        o = H.guarded(lambda: H.call(name, fn, "VF", a, b, tmp_path=tmp_path),  # noqa: B023
+                      seconds=30)
+        assert o.status == "ok", f"[{label}] {H.describe(o)}"
+        got = _flatten(o.value)
+        assert len(got) == len(want), label
+        for x, y in zip(got, want, strict=True):
+            np.testing.assert_array_equal(x, y, err_msg=label)

@@ -585,18 +585,27 @@ def _input_variants():
 INPUT_VARIANTS = _input_variants()
 
 
-@pytest.mark.parametrize("name", _names("VF"))
+def _equivalent_call(name, a, b, tmp_path):
+    fn, kind = FNS[name], KINDS[name]
+    if kind == "F":
+        return lambda: H.call(name, fn, kind, b, n=N0)
+    if kind == "LF":  # the lengths in the same layout as the vertex variant
+        L = np.asarray(a, dtype=float)
+        L = ddg.face_edge_lengths(L, F0) if L.shape == V0.shape else L
+        return lambda: H.call(name, fn, kind, L, b, n=N0)
+    return lambda: H.call(name, fn, kind, a, b, tmp_path=tmp_path)
+
+
+@pytest.mark.parametrize("name", _names("VF", "F", "LF"))
 def test_equivalent_inputs_give_identical_results(name, tmp_path):
-    fn = FNS[name]
     Vc, Fc = V0.copy(), F0.copy()
-    base = H.guarded(lambda: H.call(name, fn, "VF", Vc, Fc, tmp_path=tmp_path), seconds=30)
+    base = H.guarded(_equivalent_call(name, Vc, Fc, tmp_path), seconds=30)
     assert base.status == "ok", H.describe(base)
     np.testing.assert_array_equal(Vc, V0)  # never modified in place
     np.testing.assert_array_equal(Fc, F0)
     want = _flatten(base.value)
     for label, (a, b) in INPUT_VARIANTS.items():
-        o = H.guarded(lambda: H.call(name, fn, "VF", a, b, tmp_path=tmp_path),  # noqa: B023
-                      seconds=30)
+        o = H.guarded(_equivalent_call(name, a, b, tmp_path), seconds=30)
         assert o.status == "ok", f"[{label}] {H.describe(o)}"
         got = _flatten(o.value)
         assert len(got) == len(want), label

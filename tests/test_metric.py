@@ -78,20 +78,30 @@ def test_mollification_delta_by_hand():
     assert slack == pytest.approx(1e-6 * l.mean(), rel=1e-6)
 
 
-def test_mollification_delta_of_a_gross_violation_changes_every_face():
-    # Documented behaviour: lengths [1, 1, 3] violate the triangle inequality by 1,
-    # so delta = 1 + eps and the healthy equilateral face beside it grows to side
-    # 2 + eps (area x4). "raise" refuses such input, naming the face.
+def test_a_gross_violation_is_refused_not_mollified():
+    # Lengths [1, 1, 3] violate the triangle inequality by 1: they are not a metric.
+    # mollify_lengths still computes the uniform delta (1 + eps) on request, but the
+    # metric functions refuse such input under the default policy instead of inflating
+    # the healthy equilateral face beside it to side 2 + eps (area x4); "drop" leaves
+    # the face out and "raise" names it.
     l = np.array([[1.0, 1, 1], [1, 1, 3]])
     F = [[0, 1, 2], [0, 2, 3]]
     lm, d = ddg.mollify_lengths(l, F, n_vertices=4)
     eps = 1e-6 * l.mean()
     assert d == pytest.approx(1 + eps, rel=1e-12)
-    A = ddg.face_areas_intrinsic(l, F, n_vertices=4)
-    assert A[0] == pytest.approx(np.sqrt(3) / 4 * (2 + eps) ** 2, rel=1e-9)
-    with pytest.raises(DegenerateError, match="face 1 ") as info:
-        ddg.face_areas_intrinsic(l, F, n_vertices=4, degenerate="raise")
-    assert info.value.face == 1
+    for policy in ("mollify", "raise"):
+        with pytest.raises(DegenerateError, match="face 1 ") as info:
+            ddg.face_areas_intrinsic(l, F, n_vertices=4, degenerate=policy)
+        assert info.value.face == 1
+    A = ddg.face_areas_intrinsic(l, F, n_vertices=4, degenerate="drop")
+    np.testing.assert_allclose(A, [np.sqrt(3) / 4, 0.0], rtol=1e-15)
+
+
+def test_a_violation_at_rounding_level_is_mollified():
+    # a flat triangle whose lengths miss the inequality by one rounding is still repaired
+    l = np.array([[2.0, 1.0, 1.0 - 1e-15]])
+    A = ddg.face_areas_intrinsic(l, [[0, 1, 2]], n_vertices=3)
+    assert np.isfinite(A).all() and A[0] > 0
 
 
 def test_mollify_leaves_a_clean_mesh_unchanged(mesh):

@@ -534,7 +534,10 @@ def test_intrinsic_functions_mollify_or_name_the_face(name):
     fn = FNS[name]
     for label, M in BAD_LENGTHS.items():
         o = H.guarded(lambda: H.call(name, fn, "LF", M, F0, n=N0), seconds=30)  # noqa: B023
-        if name.startswith("check_"):
+        if name.startswith("check_") or (
+            label == "violation" and "degenerate" in inspect.signature(fn).parameters
+        ):
+            # a gross violation is not a metric: refused, naming the face (not mollified)
             assert o.status == "ddg" and o.exc.face == 3, f"[{label}] {H.describe(o)}"
             continue
         assert o.status == "ok", f"[{label}] {H.describe(o)}"

@@ -205,15 +205,38 @@ def _apply_policy(l: FloatArray, degenerate: str) -> tuple[FloatArray, BoolArray
 def _metric(V: FloatArray, F: IndexArray, degenerate: str) -> Metric:
     """Validated (V, F) -> unit-frame lengths with the degenerate policy applied."""
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
+    from .. import _kernels  # no numba import unless the mesh is large
+
+    if _kernels.use_kernels(F.shape[0]):
+        return _kernels.metric(V, F, degenerate)  # compiled, bitwise equal
     l, s = _unit_lengths(V, F)
     l, keep = _apply_policy(l, degenerate)
     return Metric(l, s, keep)
 
 
+#: lengths that break the triangle inequality by more than this fraction of the mean
+#: length are not a (nearly degenerate) metric but wrong input; mollifying them would
+#: silently inflate every other triangle, so ``"mollify"`` refuses them
+_GROSS_VIOLATION_RTOL = 1e-8
+
+
 def _metric_intrinsic(lengths: FloatArray, degenerate: str) -> Metric:
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     s = _pow2_scale(float(lengths.max())) if lengths.size else 1.0
-    l, keep = _apply_policy(lengths / s, degenerate)
+    l = lengths / s
+    if degenerate == "mollify" and l.size:
+        slack = np.roll(l, -1, axis=1) + np.roll(l, -2, axis=1) - l  # l_{k+1} + l_{k+2} - l_k
+        worst = slack.min(axis=1)
+        gross = worst < -_GROSS_VIOLATION_RTOL * float(np.mean(l))
+        if gross.any():
+            f = int(np.flatnonzero(gross)[0])
+            raise DegenerateError(
+                f"face {f} violates the triangle inequality (lengths {lengths[f].tolist()}); "
+                "such lengths are not a metric. Mollification only repairs faces that are "
+                "nearly degenerate; use degenerate='drop' to leave the face out",
+                face=f,
+            )
+    l, keep = _apply_policy(l, degenerate)
     return Metric(l, s, keep)
 
 

@@ -1,0 +1,101 @@
+"""Compiled (numba) kernels for the hot loops of ddgkit (internal).
+
+This package's ``__init__`` imports no numba: the kernel modules
+(:mod:`.geometry`, :mod:`.assembly`, ...) do, and the public functions import
+them lazily, only for meshes with at least :data:`MIN_FACES` faces. Smaller
+meshes take the vectorised NumPy route, so small scripts, the CLI and the
+test-suite never pay numba's import and cache-load time (about 0.5 s). Both
+routes compute the same per-face values bitwise; sums over faces may differ
+in the last bits (summation order).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["MIN_FACES", "use_kernels", "metric"]
+
+#: meshes with fewer faces use the NumPy route (numba's import costs more than it saves)
+MIN_FACES = 20_000
+
+
+def use_kernels(n_faces: int) -> bool:
+    """Whether to run the compiled kernels for a mesh of ``n_faces`` triangles."""
+    return n_faces >= MIN_FACES
+
+
+def metric(V, F, degenerate: str):
+    """Compiled equivalent of :func:`ddgkit.geometry.metric._metric` (bitwise equal).
+
+    ``V``, ``F`` validated; ``degenerate`` already checked. The lengths and the
+    least triangle-inequality slack come from one pass; the policy (mollify /
+    raise / drop) is the NumPy code.
+    """
+    from ..geometry.metric import (
+        DEFAULT_MOLLIFY_FACTOR,
+        Metric,
+        _apply_policy,
+        _pow2_scale,
+    )
+    from . import geometry as g
+
+    m = F.shape[0]
+    if m == 0:
+        return Metric(np.zeros((0, 3)), 1.0, np.ones(0, dtype=bool))
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    s = _pow2_scale(g.max_abs_side(V, F))
+    l = np.empty((m, 3))
+    slack = g.side_lengths(V, F, s, l)
+    if degenerate == "mollify":
+        eps = DEFAULT_MOLLIFY_FACTOR * float(np.mean(l))
+        delta = float(max(0.0, eps - float(slack)))
+        if delta > 0:
+            l = l + delta
+        return Metric(l, s, np.ones(m, dtype=bool))
+    l, keep = _apply_policy(l, degenerate)
+    return Metric(l, s, keep)
+
+
+def cotan_matrix(met, F, n: int):
+    """Compiled :func:`ddgkit.operators.laplacian._assemble_cotan` of ``_cotangents(met)``."""
+    from . import assembly as a
+
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    off = np.empty((F.shape[0], 3))
+    diag = np.zeros(n)
+    a.cotan_weights(met.lengths, met.keep, F, n, off, diag)
+    return a.symmetric_csr(F, off, diag, n)
+
+
+def vertex_areas(met, F, n: int, kind: str):
+    """Compiled ``_scatter_vertex(_corner_areas(met, kind), F, n) * scale**2`` (bitwise)."""
+    from . import geometry as g
+
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    out = np.zeros(n)
+    g.vertex_corner_areas(met.lengths, met.keep, F, n, kind == "voronoi", out)
+    out *= met.scale * met.scale
+    return out
+
+
+def diag_csr(x):
+    """``diags_array(x, format="csr")`` (zeros not stored, int32 indices), built directly."""
+    import scipy.sparse as sp
+
+    k = x.shape[0]
+    it = np.int32 if k < 2**31 - 1 else np.int64
+    nz = x != 0
+    if nz.all():
+        idx = np.arange(k, dtype=it)
+        indptr = np.arange(k + 1, dtype=it)
+        data = np.array(x, dtype=np.float64)
+    else:
+        idx = np.flatnonzero(nz).astype(it)
+        indptr = np.zeros(k + 1, dtype=it)
+        np.cumsum(nz, out=indptr[1:])
+        data = x[nz].astype(np.float64)
+    A = sp.csr_array((data, idx, indptr), shape=(k, k), copy=False)
+    A.has_sorted_indices = True
+    A.has_canonical_format = True
+    return A

@@ -1,0 +1,147 @@
+"""Compiled sparse assembly writing CSR directly (internal; imported lazily).
+
+A symmetric matrix with one value per (face, corner) pair -- the pair being
+the side opposite the corner, ``(F[f, k+1], F[f, k+2])`` -- plus a diagonal is
+assembled row by row: every pair is appended to both of its rows, each row is
+sorted by column (rows are short, so insertion sort), duplicates are summed
+in face order and exact zeros dropped. The result is canonical CSR (sorted,
+no duplicates, no stored zeros), the same sparsity SciPy's ``U + U.T`` route
+in :func:`ddgkit.operators.laplacian._assemble_symmetric` produces. A pair
+with equal ends (a face with a repeated vertex) contributes nothing, as in
+that route (its ``+w`` and ``-w`` cancel there).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._jit import njit
+from .geometry import twice_area
+
+
+@njit(cache=True)
+def _fill_rows(F, off, diag, n, indptr, cols, vals):
+    """Rows of ``off`` (m, 3) pairs + ``diag`` (n,), sorted and merged; returns nnz."""
+    m = F.shape[0]
+    count = np.ones(n, dtype=np.int64)
+    for f in range(m):
+        for k in range(3):
+            i = F[f, (k + 1) % 3]
+            j = F[f, (k + 2) % 3]
+            if i != j:
+                count[i] += 1
+                count[j] += 1
+    pos = np.empty(n + 1, dtype=np.int64)
+    pos[0] = 0
+    for i in range(n):
+        pos[i + 1] = pos[i] + count[i]
+    fill = pos[:-1].copy()
+    for i in range(n):
+        cols[fill[i]] = i
+        vals[fill[i]] = diag[i]
+        fill[i] += 1
+    for f in range(m):
+        for k in range(3):
+            i = F[f, (k + 1) % 3]
+            j = F[f, (k + 2) % 3]
+            if i != j:
+                w = off[f, k]
+                p = fill[i]
+                cols[p] = j
+                vals[p] = w
+                fill[i] = p + 1
+                p = fill[j]
+                cols[p] = i
+                vals[p] = w
+                fill[j] = p + 1
+    out = 0
+    indptr[0] = 0
+    for i in range(n):
+        a = pos[i]
+        b = pos[i + 1]
+        # stable insertion sort of the row segment by column
+        for p in range(a + 1, b):
+            c = cols[p]
+            v = vals[p]
+            q = p - 1
+            while q >= a and cols[q] > c:
+                cols[q + 1] = cols[q]
+                vals[q + 1] = vals[q]
+                q -= 1
+            cols[q + 1] = c
+            vals[q + 1] = v
+        p = a
+        while p < b:
+            c = cols[p]
+            v = vals[p]
+            p += 1
+            while p < b and cols[p] == c:
+                v += vals[p]
+                p += 1
+            if v != 0.0:
+                cols[out] = c
+                vals[out] = v
+                out += 1
+        indptr[i + 1] = out
+    return out
+
+
+@njit(cache=True)
+def cotan_weights(l, keep, F, n, off, diag):
+    """Edge weights ``-cot/2`` per corner into ``off`` and their row sums into ``diag``.
+
+    The cotangent of corner ``k`` is computed exactly as in
+    :func:`ddgkit.geometry.cotan._cotangents` (zero on dropped or zero-area
+    faces).
+    """
+    for f in range(F.shape[0]):
+        l0 = l[f, 0]
+        l1 = l[f, 1]
+        l2 = l[f, 2]
+        tw = twice_area(l0, l1, l2)
+        ok = keep[f] and tw > 0.0
+        q0 = l0 * l0
+        q1 = l1 * l1
+        q2 = l2 * l2
+        den = 2.0 * tw
+        for k in range(3):
+            if ok:
+                if k == 0:
+                    num = q1 + q2 - q0
+                elif k == 1:
+                    num = q2 + q0 - q1
+                else:
+                    num = q0 + q1 - q2
+                w = 0.5 * (num / den)
+            else:
+                w = 0.0
+            off[f, k] = -w
+            i = F[f, (k + 1) % 3]
+            j = F[f, (k + 2) % 3]
+            if i != j:
+                diag[i] += w
+                diag[j] += w
+
+
+@njit(cache=True)
+def face_areas_unit(l, keep, out):
+    """Half of Kahan's Heron value per face (unit frame), zero on dropped faces."""
+    for f in range(l.shape[0]):
+        out[f] = 0.5 * twice_area(l[f, 0], l[f, 1], l[f, 2]) if keep[f] else 0.0
+
+
+def symmetric_csr(F, off, diag, n):
+    """Canonical symmetric CSR (scipy csr_array) from per-pair values and a diagonal."""
+    import scipy.sparse as sp
+
+    m = F.shape[0]
+    cap = 6 * m + n
+    it = np.int32 if cap < 2**31 - 1 else np.int64
+    indptr = np.empty(n + 1, dtype=it)
+    cols = np.empty(cap, dtype=it)
+    vals = np.empty(cap, dtype=np.float64)
+    nnz = _fill_rows(F, off, diag, n, indptr, cols, vals)
+    A = sp.csr_array((vals[:nnz].copy(), cols[:nnz].copy(), indptr), shape=(n, n), copy=False)
+    A.has_sorted_indices = True
+    A.has_canonical_format = True
+    return A

@@ -131,10 +131,18 @@ def _diag(x: FloatArray, inverse: bool, noise: FloatArray | None = None) -> sp.c
         nz = np.abs(x) > (0.0 if noise is None else _PINV_RTOL * noise)
         x = np.divide(1.0, x, out=np.zeros_like(x), where=nz)
     k = x.shape[0]
+    from .. import _kernels
+
+    if _kernels.use_kernels(k):  # the same matrix, without the DIA round trip
+        return _kernels.diag_csr(x)
     return sp.diags_array(x, offsets=0, shape=(k, k), format="csr", dtype=np.float64)
 
 
 def _star0(m: Metric, F: IndexArray, n: int, kind: str) -> FloatArray:
+    from .. import _kernels
+
+    if _kernels.use_kernels(F.shape[0]):  # compiled, bitwise equal
+        return _kernels.vertex_areas(m, F, n, kind)
     return _scatter_vertex(_corner_areas(m, kind), F, n) * (m.scale * m.scale)
 
 

@@ -8,7 +8,7 @@ import scipy.sparse as sp
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh
 from ..geometry.cotan import _cotangents
-from ..geometry.metric import _NEXT, _PREV, Degenerate, _metric, _metric_intrinsic
+from ..geometry.metric import _NEXT, _PREV, Degenerate, Metric, _metric, _metric_intrinsic
 
 __all__ = ["cotan_laplacian", "cotan_laplacian_intrinsic"]
 
@@ -59,6 +59,15 @@ def _assemble_cotan(cot: FloatArray, F: IndexArray, n: int) -> sp.csr_array:
     # The cotangent at corner k weights the edge opposite it, which joins
     # corners k+1 and k+2; interior edges get one term from each side.
     return _assemble_edge_weights(F[:, _NEXT].ravel(), F[:, _PREV].ravel(), 0.5 * cot.ravel(), n)
+
+
+def _cotan_matrix(m: Metric, F: IndexArray, n: int) -> sp.csr_array:
+    """``W`` from a metric: compiled CSR assembly on large meshes, else NumPy."""
+    from .. import _kernels
+
+    if _kernels.use_kernels(F.shape[0]):
+        return _kernels.cotan_matrix(m, F, n)
+    return _assemble_cotan(_cotangents(m), F, n)
 
 
 def cotan_laplacian(
@@ -148,7 +157,7 @@ def cotan_laplacian(
            [-1., -1.,  2.]])
     """
     Vv, Ff = as_mesh(V, F)
-    return _assemble_cotan(_cotangents(_metric(Vv, Ff, degenerate)), Ff, Vv.shape[0])
+    return _cotan_matrix(_metric(Vv, Ff, degenerate), Ff, Vv.shape[0])
 
 
 def cotan_laplacian_intrinsic(
@@ -194,4 +203,4 @@ def cotan_laplacian_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _assemble_cotan(_cotangents(_metric_intrinsic(l, degenerate)), Ff, n)
+    return _cotan_matrix(_metric_intrinsic(l, degenerate), Ff, n)

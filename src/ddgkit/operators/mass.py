@@ -26,6 +26,10 @@ def _mass(m: Metric, F: IndexArray, n: int, kind: str) -> sp.csr_array:
         off = np.repeat(A, 3)
         diag = np.bincount(F.ravel(), weights=2.0 * off, minlength=n).astype(np.float64)
         return _assemble_symmetric(F[:, _NEXT].ravel(), F[:, _PREV].ravel(), off, diag, n)
+    from .. import _kernels
+
+    if _kernels.use_kernels(F.shape[0]):  # compiled, bitwise equal
+        return _kernels.diag_csr(_kernels.vertex_areas(m, F, n, kind))
     d = _scatter_vertex(_corner_areas(m, kind), F, n) * (m.scale * m.scale)
     return sp.diags_array(d, offsets=0, shape=(n, n), format="csr", dtype=np.float64)
 

@@ -614,3 +614,27 @@ def test_equivalent_inputs_give_identical_results(name, tmp_path):
         assert len(got) == len(want), label
         for x, y in zip(got, want, strict=True):
             np.testing.assert_array_equal(x, y, err_msg=label)
+
+
+# -- 9. absurd vertex counts ------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", _names("F", "LF"))
+def test_absurd_n_vertices_names_the_parameter(name):
+    first = L0 if KINDS[name] == "LF" else F0
+    for n in (2**48 + 1, 2**62, 2**63 - 1):
+        o = H.guarded(lambda: H.call(name, FNS[name], KINDS[name], first, F0, n=n),  # noqa: B023
+                      seconds=20, max_bytes=64 * 2**20)
+        assert o.status == "ddg" and o.exc.parameter == "n_vertices", H.describe(o)
+
+
+@pytest.mark.parametrize("n", [2**32 + 7, 4 * 10**9])
+def test_edge_keys_do_not_overflow_for_large_vertex_counts(n):
+    # edge keys use max(F) + 1, not n: the same topology for any n > max(F)
+    want = ddg.edge_topology(F0, n_vertices=N0)
+    got = ddg.edge_topology(F0, n_vertices=n)
+    for x, y in zip(got, want, strict=True):
+        np.testing.assert_array_equal(x, y)
+    assert ddg.is_oriented(F0, n_vertices=n) and ddg.is_manifold(F0, n_vertices=n)
+    np.testing.assert_array_equal(ddg.halfedges(F0, n_vertices=n).twin,
+                                  ddg.halfedges(F0, n_vertices=N0).twin)

@@ -34,6 +34,10 @@ __all__ = [
 ]
 
 _INT64_MAX = np.iinfo(np.int64).max
+#: no machine holds more vertices (2**48 rows of V are 6.8 PB); a larger
+#: ``n_vertices`` is a mistake, and per-vertex arrays of that length would
+#: overflow NumPy's size arithmetic instead of failing cleanly
+_MAX_VERTICES = 2**48
 
 
 def _to_array(x: ArrayLike, name: str, error: type[Exception]) -> np.ndarray:
@@ -133,6 +137,8 @@ def as_faces(
         On a wrong shape (with a hint for quads and polygons), a non-integral
         entry, or a negative or out-of-range index; the message names the face
         and the vertex index, and ``.face`` / ``.vertex`` hold them.
+    ParameterError
+        If ``n_vertices`` is not a non-negative integer or exceeds ``2**48``.
 
     Examples
     --------
@@ -144,6 +150,12 @@ def as_faces(
     ddgkit.errors.MeshError: `F` face 0 refers to vertex 3, but `V` has 3 vertices
     """
     n = as_count(n_vertices, "n_vertices")
+    if n > _MAX_VERTICES:
+        raise ParameterError(
+            f"`n_vertices` = {n} is larger than any mesh can be (at most 2**48 = "
+            f"{_MAX_VERTICES}); pass the number of rows of `V`",
+            parameter="n_vertices",
+        )
     a = _to_array(F, name, MeshError)
     if a.size == 0 and a.ndim <= 2 and (a.ndim < 2 or a.shape[-1] in (0, 3)):
         return np.zeros((0, 3), dtype=np.int64)

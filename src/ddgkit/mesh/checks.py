@@ -30,7 +30,7 @@ from scipy.spatial import cKDTree
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_faces, as_mesh, as_nonnegative
 from ..errors import DegenerateError, NonManifoldError
-from .edges import EdgeTopology, _edge_topology
+from .edges import EdgeTopology, _edge_topology, _pair_base
 from .halfedge import _raise_repeated_vertex, _repeated_vertex_face
 
 __all__ = [
@@ -126,7 +126,7 @@ def _bowtie_vertices(F: IndexArray, n: int, t: EdgeTopology) -> IndexArray:
     _, fan = connected_components(G, directed=False)
     corner_vertex = F.ravel()
     pairs = np.unique(corner_vertex * np.int64(3 * m) + fan)
-    fans_per_vertex = np.bincount(pairs // (3 * m), minlength=n)
+    fans_per_vertex = np.bincount(pairs // (3 * m))  # unused vertices have no fan
     return np.flatnonzero(fans_per_vertex > 1).astype(np.int64)
 
 
@@ -375,7 +375,7 @@ def is_oriented(F: ArrayLike, *, n_vertices: int) -> bool:
     Ff = as_faces(F, n)
     tail = np.roll(Ff, -1, axis=1).ravel()
     head = np.roll(Ff, -2, axis=1).ravel()
-    key = np.sort(tail * np.int64(max(n, 1)) + head)
+    key = np.sort(tail * _pair_base(Ff) + head)
     return not bool(np.any(key[1:] == key[:-1]))
 
 

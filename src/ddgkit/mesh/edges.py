@@ -23,6 +23,7 @@ import numpy as np
 
 from .._typing import ArrayLike, BoolArray, IndexArray
 from .._validate import as_count, as_faces
+from ..errors import MeshError
 
 __all__ = [
     "EdgeTopology",
@@ -48,15 +49,31 @@ class EdgeTopology(NamedTuple):
     """(e,) number of faces incident to each edge (1 boundary, 2 interior, >2 non-manifold)."""
 
 
+def _pair_base(F: IndexArray) -> np.int64:
+    """A base ``b`` with ``i * b + j`` injective on the index pairs of ``F`` (``b = max F + 1``).
+
+    Raises MeshError if the indices are too large for such keys to fit in
+    int64 (over three billion vertices, far beyond any mesh that fits in memory).
+    """
+    b = int(F.max()) + 1 if F.size else 1
+    if b > 3_037_000_499:  # floor(sqrt(2**63 - 1))
+        raise MeshError(f"`F` refers to vertex {b - 1}; ddgkit handles at most 3037000499 "
+                        "vertices", vertex=b - 1)
+    return np.int64(b)
+
+
 def _edge_topology(F: IndexArray, n: int) -> EdgeTopology:
     # half-edge opposite corner k runs F[:, k+1] -> F[:, k+2]
     tail = np.roll(F, -1, axis=1)
     head = np.roll(F, -2, axis=1)
     lo = np.minimum(tail, head).ravel()
     hi = np.maximum(tail, head).ravel()
-    key = lo * np.int64(max(n, 1)) + hi
+    # the key base only has to exceed every index that occurs, so it is
+    # max(F) + 1 rather than n: lo * base + hi then stays far below 2**63 even
+    # when n_vertices is huge (it would overflow for n > 3e9)
+    nn = _pair_base(F)
+    key = lo * nn + hi
     uniq, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
-    nn = np.int64(max(n, 1))
     E = np.stack([uniq // nn, uniq % nn], axis=1)
     FE = inverse.reshape(F.shape).astype(np.int64)
     sign = np.where(tail < head, 1, -1).astype(np.int64)

@@ -33,7 +33,7 @@ from scipy.sparse.csgraph import connected_components
 from .._typing import ArrayLike, BoolArray, IndexArray
 from .._validate import as_count, as_faces
 from ..errors import NonManifoldError
-from .edges import EdgeTopology, _edge_topology
+from .edges import EdgeTopology, _edge_topology, _pair_base
 
 __all__ = [
     "Halfedges",
@@ -286,10 +286,11 @@ def _sorted_neighbors(F: IndexArray, n: int) -> VertexRings:
     a = np.concatenate([tail, head])
     b = np.concatenate([head, tail])
     keep = a != b
-    key = np.unique(a[keep] * np.int64(max(n, 1)) + b[keep])
-    rows = key // max(n, 1)
+    base = _pair_base(F)  # max(F) + 1: no int64 overflow however large n is
+    key = np.unique(a[keep] * base + b[keep])
+    rows = key // base
     indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=n))]).astype(np.int64)
-    return VertexRings(indptr, (key % max(n, 1)).astype(np.int64))
+    return VertexRings(indptr, (key % base).astype(np.int64))
 
 
 def _ccw_neighbors(he: Halfedges) -> VertexRings:

@@ -99,3 +99,48 @@ def diag_csr(x):
     A.has_sorted_indices = True
     A.has_canonical_format = True
     return A
+
+
+def angle_terms(met, F, n: int):
+    """Compiled vertex angle sums, boundary-edge counts, used mask and edge count.
+
+    Returns ``(angle_sum, b, used, n_edges, Fk)`` as in
+    :func:`ddgkit.curvature.gaussian._angle_terms`, or None when a kept face
+    repeats a vertex (the NumPy route handles that).
+    """
+    from . import geometry as g
+    from . import topology as t
+
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    keep = np.ascontiguousarray(met.keep)
+    b = np.zeros(n, dtype=np.int64)
+    n_edges, used, ok = t.edge_counts(F, keep, n, b)
+    if not ok:
+        return None
+    angle_sum = np.zeros(n)
+    g.vertex_angle_sums(met.lengths, keep, F, n, angle_sum)
+    Fk = F if keep.all() else F[keep]
+    return angle_sum, b, used, int(n_edges), Fk
+
+
+def area_vertex_normals(V, F, n: int):
+    """Compiled unit area-weighted vertex normals; returns ``(N, first_zero_face)``.
+
+    The face cross products are those of
+    :func:`ddgkit.geometry.normals._face_cross_unit` (same power-of-two frame).
+    """
+    from ..geometry.metric import _ZERO_AREA_RTOL, _pow2_scale
+    from . import geometry as g
+
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    m = F.shape[0]
+    out = np.zeros((n, 3))
+    if m == 0:
+        return out, -1
+    s = _pow2_scale(g.max_abs_corner_sides(V, F))
+    C = np.empty((m, 3))
+    big2 = np.empty(m)
+    g.face_cross(V, F, s, C, big2)
+    first = g.area_normals_from_cross(C, big2, F, n, _ZERO_AREA_RTOL, out)
+    return out, int(first)

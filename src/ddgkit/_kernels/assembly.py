@@ -3,8 +3,8 @@
 A symmetric matrix with one value per (face, corner) pair -- the pair being
 the side opposite the corner, ``(F[f, k+1], F[f, k+2])`` -- plus a diagonal is
 assembled row by row: every pair is appended to both of its rows, each row is
-sorted by column (rows are short, so insertion sort), duplicates are summed
-in face order and exact zeros dropped. The result is canonical CSR (sorted,
+sorted by column (two counting-sort passes), duplicates are summed in face
+order and exact zeros dropped. The result is canonical CSR (sorted,
 no duplicates, no stored zeros), the same sparsity SciPy's ``U + U.T`` route
 in :func:`ddgkit.operators.laplacian._assemble_symmetric` produces. A pair
 with equal ends (a face with a repeated vertex) contributes nothing, as in
@@ -21,7 +21,14 @@ from .geometry import twice_area
 
 @njit(cache=True)
 def _fill_rows(F, off, diag, n, indptr, cols, vals):
-    """Rows of ``off`` (m, 3) pairs + ``diag`` (n,), sorted and merged; returns nnz."""
+    """Rows of ``off`` (m, 3) pairs + ``diag`` (n,), sorted and merged; returns nnz.
+
+    Two counting-sort passes, no comparisons: entries are first bucketed by
+    column (pair ``(i, j)`` puts row ``j`` in bucket ``i`` and row ``i`` in
+    bucket ``j``), then the buckets are read in column order and each entry
+    appended to its row, so every row comes out sorted by column with its
+    duplicates adjacent, in face order.
+    """
     m = F.shape[0]
     count = np.ones(n, dtype=np.int64)
     for f in range(m):
@@ -35,10 +42,13 @@ def _fill_rows(F, off, diag, n, indptr, cols, vals):
     pos[0] = 0
     for i in range(n):
         pos[i + 1] = pos[i] + count[i]
+    cap = pos[n]
+    brow = np.empty(cap, dtype=cols.dtype)
+    bval = np.empty(cap, dtype=np.float64)
     fill = pos[:-1].copy()
     for i in range(n):
-        cols[fill[i]] = i
-        vals[fill[i]] = diag[i]
+        brow[fill[i]] = i
+        bval[fill[i]] = diag[i]
         fill[i] += 1
     for f in range(m):
         for k in range(3):
@@ -47,30 +57,28 @@ def _fill_rows(F, off, diag, n, indptr, cols, vals):
             if i != j:
                 w = off[f, k]
                 p = fill[i]
-                cols[p] = j
-                vals[p] = w
+                brow[p] = j
+                bval[p] = w
                 fill[i] = p + 1
                 p = fill[j]
-                cols[p] = i
-                vals[p] = w
+                brow[p] = i
+                bval[p] = w
                 fill[j] = p + 1
+    # the matrix is symmetric, so row r holds as many entries as bucket r
+    for i in range(n):
+        fill[i] = pos[i]
+    for c in range(n):
+        for p in range(pos[c], pos[c + 1]):
+            r = brow[p]
+            q = fill[r]
+            cols[q] = c
+            vals[q] = bval[p]
+            fill[r] = q + 1
     out = 0
     indptr[0] = 0
     for i in range(n):
-        a = pos[i]
+        p = pos[i]
         b = pos[i + 1]
-        # stable insertion sort of the row segment by column
-        for p in range(a + 1, b):
-            c = cols[p]
-            v = vals[p]
-            q = p - 1
-            while q >= a and cols[q] > c:
-                cols[q + 1] = cols[q]
-                vals[q + 1] = vals[q]
-                q -= 1
-            cols[q + 1] = c
-            vals[q + 1] = v
-        p = a
         while p < b:
             c = cols[p]
             v = vals[p]

@@ -124,3 +124,133 @@ def vertex_corner_areas(l, keep, F, n, voronoi, out):
                 ca[2] = (c0 + c1) / den
         for k in range(3):
             out[F[f, k]] += ca[k]
+
+
+@njit(cache=True)
+def max_abs_corner_sides(V, F):
+    """max over faces of |p1 - p0| and |p2 - p0| per coordinate (the normals' scale probe)."""
+    big = 0.0
+    for f in range(F.shape[0]):
+        i0 = F[f, 0]
+        for k in (1, 2):
+            i = F[f, k]
+            for d in range(3):
+                x = abs(V[i, d] - V[i0, d])
+                if x > big:
+                    big = x
+    return big
+
+
+@njit(cache=True)
+def face_cross(V, F, s, C, big2):
+    """``C = (p1 - p0) x (p2 - p0)`` and the squared longest side, in the frame scaled by ``s``.
+
+    As :func:`ddgkit.geometry.normals._face_cross_unit` (same operations).
+    """
+    for f in range(F.shape[0]):
+        i0 = F[f, 0]
+        i1 = F[f, 1]
+        i2 = F[f, 2]
+        a0 = (V[i1, 0] - V[i0, 0]) / s
+        a1 = (V[i1, 1] - V[i0, 1]) / s
+        a2 = (V[i1, 2] - V[i0, 2]) / s
+        b0 = (V[i2, 0] - V[i0, 0]) / s
+        b1 = (V[i2, 1] - V[i0, 1]) / s
+        b2 = (V[i2, 2] - V[i0, 2]) / s
+        c0 = (V[i2, 0] - V[i1, 0]) / s
+        c1 = (V[i2, 1] - V[i1, 1]) / s
+        c2 = (V[i2, 2] - V[i1, 2]) / s
+        C[f, 0] = a1 * b2 - a2 * b1
+        C[f, 1] = a2 * b0 - a0 * b2
+        C[f, 2] = a0 * b1 - a1 * b0
+        aa = a0 * a0 + a1 * a1 + a2 * a2
+        bb = b0 * b0 + b1 * b1 + b2 * b2
+        cc = c0 * c0 + c1 * c1 + c2 * c2
+        big2[f] = max(max(aa, bb), cc)
+
+
+@njit(cache=True)
+def area_normals_from_cross(C, big2, F, n, rtol, out):
+    """Sum ``A_f n_f`` onto the vertices and normalise the rows of ``out`` (n, 3).
+
+    ``A_f = |C_f| / 2``, ``n_f = C_f / |C_f|``; a face with
+    ``|C_f| <= 2 rtol big2_f`` (zero area) contributes nothing. Vertex rows
+    of zero norm stay zero. Returns the first zero-area face, or -1.
+    """
+    first = -1
+    for f in range(F.shape[0]):
+        x = C[f, 0]
+        y = C[f, 1]
+        z = C[f, 2]
+        nrm = math.sqrt(x * x + y * y + z * z)
+        if nrm <= 2 * rtol * big2[f] or not nrm > 0.0:
+            if first < 0 and nrm <= 2 * rtol * big2[f]:
+                first = f
+            continue
+        A = 0.5 * nrm
+        wx = A * (x / nrm)
+        wy = A * (y / nrm)
+        wz = A * (z / nrm)
+        for k in range(3):
+            v = F[f, k]
+            out[v, 0] += wx
+            out[v, 1] += wy
+            out[v, 2] += wz
+    for v in range(n):
+        x = out[v, 0]
+        y = out[v, 1]
+        z = out[v, 2]
+        nrm = math.sqrt(x * x + y * y + z * z)
+        if nrm > 0.0:
+            out[v, 0] = x / nrm
+            out[v, 1] = y / nrm
+            out[v, 2] = z / nrm
+        else:
+            out[v, 0] = 0.0
+            out[v, 1] = 0.0
+            out[v, 2] = 0.0
+    return first
+
+
+@njit(cache=True)
+def _stable_order3(x0, x1, x2):
+    """Indices sorting (x0, x1, x2) ascending, ties by index (``argsort(kind="stable")``)."""
+    o0, o1, o2 = 0, 1, 2
+    v0, v1, v2 = x0, x1, x2
+    if v1 < v0:
+        o0, o1 = o1, o0
+        v0, v1 = v1, v0
+    if v2 < v1:
+        o1, o2 = o2, o1
+        v1, v2 = v2, v1
+        if v1 < v0:
+            o0, o1 = o1, o0
+            v0, v1 = v1, v0
+    return o0, o1, o2
+
+
+@njit(cache=True)
+def vertex_angle_sums(l, keep, F, n, out):
+    """Add the corner angles of the kept faces onto ``out`` (n,), face by face.
+
+    The angles are those of :func:`ddgkit.geometry.angles._corner_angles`:
+    the two smaller by ``atan2`` of cancellation-free law-of-cosines terms,
+    the largest as ``pi`` minus them.
+    """
+    ang = np.empty(3)
+    for f in range(F.shape[0]):
+        if not keep[f]:
+            continue
+        o0, o1, o2 = _stable_order3(l[f, 0], l[f, 1], l[f, 2])
+        a = l[f, o0]
+        b = l[f, o1]
+        c = l[f, o2]
+        four = 2 * twice_area(l[f, 0], l[f, 1], l[f, 2])
+        small = math.atan2(four, b * b + (c - a) * (c + a))
+        middle = math.atan2(four, a * a + (c - b) * (c + b))
+        large = math.pi - small - middle
+        ang[o0] = small
+        ang[o1] = middle
+        ang[o2] = large
+        for k in range(3):
+            out[F[f, k]] += ang[k]

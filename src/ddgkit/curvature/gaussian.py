@@ -99,18 +99,25 @@ class _Curvatures(NamedTuple):
 
 
 def _angle_terms(m: Metric, F: IndexArray, n: int) -> _Curvatures:
-    theta = _corner_angles(m)
-    Fk = F[m.keep]
-    angle_sum = _scatter_vertex(theta[m.keep], Fk, n)
-    t = _edge_topology(Fk, n)
-    b = np.bincount(t.E[t.edge_face_count == 1].ravel(), minlength=n)
-    used = np.zeros(n, dtype=bool)
-    used[Fk.ravel()] = True
+    from .. import _kernels
+
+    fast = _kernels.angle_terms(m, F, n) if _kernels.use_kernels(F.shape[0]) else None
+    if fast is not None:  # compiled: the same sums and counts, no edge table
+        angle_sum, b, used, n_edges, Fk = fast
+    else:
+        theta = _corner_angles(m)
+        Fk = F[m.keep]
+        angle_sum = _scatter_vertex(theta[m.keep], Fk, n)
+        t = _edge_topology(Fk, n)
+        b = np.bincount(t.E[t.edge_face_count == 1].ravel(), minlength=n)
+        used = np.zeros(n, dtype=bool)
+        used[Fk.ravel()] = True
+        n_edges = int(t.E.shape[0])
     interior = used & (b == 0)
     boundary = used & (b > 0)
     defect = np.where(interior, 2 * np.pi - angle_sum, 0.0)
     geodesic = np.where(boundary, (2.0 - 0.5 * b) * np.pi - angle_sum, 0.0)
-    chi = int(used.sum()) - int(t.E.shape[0]) + int(Fk.shape[0])
+    chi = int(used.sum()) - n_edges + int(Fk.shape[0])
     return _Curvatures(defect, geodesic, chi, Fk)
 
 

@@ -174,6 +174,15 @@ def _max_vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:
 
 def _vertex_normals(V: FloatArray, F: IndexArray, weighting: str, degenerate: str) -> FloatArray:
     n = V.shape[0]
+    from .. import _kernels
+
+    if weighting == "area" and _kernels.use_kernels(F.shape[0]):  # compiled, same sums
+        N_area, f = _kernels.area_vertex_normals(V, F, n)
+        if degenerate == "raise" and f >= 0:
+            raise DegenerateError(
+                f"face {f} {F[f].tolist()} has zero area, so it has no normal", face=f
+            )
+        return N_area
     C, s, big2 = _face_cross_unit(V, F)
     zero = _zero_area_faces(C, big2)
     if degenerate == "raise" and zero.any():

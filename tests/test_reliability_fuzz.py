@@ -47,7 +47,7 @@ MESH_FUNCS = sorted(n for n, f in FNS.items()
                     and n not in H.SKIP)
 CURVE_FUNCS = sorted(n for n, f in FNS.items() if H.kind_of(n, f) == "P" and n not in NOT_FUZZED)
 
-DEFAULT = {"mesh": 1500, "file": 1200, "curve": 500}
+DEFAULT = {"mesh": 2500, "file": 2000, "curve": 800}
 SLOW = int(os.environ.get("DDGKIT_FUZZ_EXAMPLES", "20000"))
 TIME_LIMIT = 10.0  # seconds per case (the slowest target takes ~50 ms here)
 MEMORY_CAP = 256 * 2**20  # bytes traced per case; the inputs are a few kB

@@ -1,0 +1,163 @@
+"""The compiled kernels (ddgkit._kernels) agree with the NumPy route.
+
+Public functions switch to the kernels from ``_kernels.MIN_FACES`` faces; here
+the threshold is moved (monkeypatch) so the same call runs either route on
+the same small mesh, and the two results are compared to 1e-13 relative (per
+face quantities are bitwise equal; sums over faces may differ by rounding).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import ddgkit as ddg
+from ddgkit import _kernels
+from ddgkit.errors import DegenerateError
+
+RTOL = 1e-13
+
+
+def _both(monkeypatch, fn, *args, **kwargs):
+    monkeypatch.setattr(_kernels, "MIN_FACES", 10**12)
+    ref = fn(*args, **kwargs)
+    monkeypatch.setattr(_kernels, "MIN_FACES", 0)
+    fast = fn(*args, **kwargs)
+    return ref, fast
+
+
+def _floor(op, V, F):
+    """Magnitude of the quantity where it is not ~0 (flat meshes have zero curvature)."""
+    h = float(np.mean(ddg.edge_lengths(V, F)))
+    return {
+        "angle_defect": 2 * np.pi,
+        "geodesic_curvature": 2 * np.pi,
+        "gaussian_curvature": 2 * np.pi / h**2,
+        "mean_curvature": 1.0 / h,
+    }.get(op, 0.0)
+
+
+def _close(ref, fast, rtol=RTOL, floor=0.0):
+    if sp.issparse(ref):
+        assert sp.issparse(fast) and fast.format == "csr" and ref.shape == fast.shape
+        assert fast.has_canonical_format
+        np.testing.assert_array_equal(ref.indptr, fast.indptr)  # same sparsity
+        np.testing.assert_array_equal(ref.indices, fast.indices)
+        assert fast.indices.dtype == ref.indices.dtype
+        ref, fast = ref.data, fast.data
+    ref = np.asarray(ref, dtype=float)
+    fast = np.asarray(fast, dtype=float)
+    assert ref.shape == fast.shape
+    scale = max(float(np.abs(ref).max(initial=0.0)), floor, 1e-300)
+    np.testing.assert_allclose(fast, ref, rtol=0, atol=rtol * scale)
+
+
+_OPS = {
+    "cotan_laplacian": lambda V, F, **k: ddg.cotan_laplacian(V, F, **k),
+    "mass_voronoi": lambda V, F, **k: ddg.mass_matrix(V, F, kind="voronoi", **k),
+    "mass_barycentric": lambda V, F, **k: ddg.mass_matrix(V, F, kind="barycentric", **k),
+    "hodge0": lambda V, F, **k: ddg.hodge0(V, F, **k),
+    "hodge0_inverse": lambda V, F, **k: ddg.hodge0(V, F, inverse=True, **k),
+    "hodge2": lambda V, F, **k: ddg.hodge2(V, F, **k),
+    "angle_defect": lambda V, F, **k: ddg.angle_defect(V, F, **k),
+    "gaussian_curvature": lambda V, F, **k: ddg.gaussian_curvature(V, F, **k),
+    "geodesic_curvature": lambda V, F, **k: ddg.boundary_geodesic_curvature(V, F, **k),
+    "vertex_normals": lambda V, F, **k: ddg.vertex_normals(V, F, weighting="area", **k),
+    "mean_curvature": lambda V, F, **k: ddg.mean_curvature(V, F, **k),
+    "face_areas": lambda V, F, **k: ddg.face_areas(V, F, **k),
+}
+
+
+@pytest.mark.parametrize("op", sorted(_OPS))
+def test_kernels_match_numpy_on_fixtures(monkeypatch, mesh, op):
+    V, F = mesh
+    ref, fast = _both(monkeypatch, _OPS[op], V, F)
+    _close(ref, fast, floor=_floor(op, V, F))
+
+
+@pytest.mark.parametrize("op", sorted(_OPS))
+def test_kernels_match_numpy_on_spot(monkeypatch, op):
+    V, F = ddg.load_spot()
+    ref, fast = _both(monkeypatch, _OPS[op], V, F)
+    _close(ref, fast, floor=_floor(op, V, F))
+
+
+def test_kernels_match_numpy_on_shared_mesh(monkeypatch, shared_meshes_dir):
+    V, F = ddg.read_mesh(shared_meshes_dir / "rocker-arm.obj")
+    for op in sorted(_OPS):
+        ref, fast = _both(monkeypatch, _OPS[op], V, F)
+        _close(ref, fast, floor=_floor(op, V, F))
+    # Gauss-Bonnet's Euler characteristic is an exact count on both routes
+    ref, fast = _both(monkeypatch, ddg.gauss_bonnet, V, F)
+    assert ref.euler_characteristic == fast.euler_characteristic
+
+
+def test_metric_is_bitwise_equal(mesh):
+    from ddgkit.geometry.metric import _apply_policy, _unit_lengths
+
+    V, F = ddg.grid(7, 5, jitter=0.2, seed=3)
+    for V_, F_ in ((V, F), mesh):
+        Vv = np.asarray(V_, dtype=float) * 2.0**-700  # scale far from 1: the 2^k frame matters
+        Ff = np.asarray(F_, dtype=np.int64)
+        l, s = _unit_lengths(Vv, Ff)
+        l, keep = _apply_policy(l, "mollify")
+        met = _kernels.metric(Vv, Ff, "mollify")
+        assert met.scale == s
+        np.testing.assert_array_equal(met.lengths, l)
+        assert met.keep.all()
+
+
+def _with_degenerate_faces():
+    """A grid with a collinear (zero-area) face glued on, and a repeated-vertex face."""
+    V, F = ddg.grid(6, 6, jitter=0.1, seed=2)
+    V = np.asarray(V, dtype=float)
+    n = V.shape[0]
+    # vertex n lies on the segment between vertices 0 and 1 -> face (0, 1, n) has no area
+    V = np.vstack([V, 0.5 * (V[0] + V[1])])
+    F = np.vstack([np.asarray(F), [[0, 1, n]]])
+    return V, F
+
+
+@pytest.mark.parametrize("degenerate", ["mollify", "drop"])
+@pytest.mark.parametrize("op", sorted(_OPS))
+def test_kernels_keep_the_degenerate_policy(monkeypatch, op, degenerate):
+    V, F = _with_degenerate_faces()
+    ref, fast = _both(monkeypatch, _OPS[op], V, F, degenerate=degenerate)
+    _close(ref, fast, floor=_floor(op, V, F))
+
+
+@pytest.mark.parametrize("op", ["cotan_laplacian", "mass_voronoi", "angle_defect", "vertex_normals"])
+def test_kernels_raise_naming_the_face(monkeypatch, op):
+    V, F = _with_degenerate_faces()
+    monkeypatch.setattr(_kernels, "MIN_FACES", 0)
+    with pytest.raises(DegenerateError) as info:
+        _OPS[op](V, F, degenerate="raise")
+    assert info.value.face == F.shape[0] - 1
+
+
+def test_repeated_vertex_face_falls_back(monkeypatch):
+    V, F = ddg.grid(5, 5, jitter=0.1, seed=4)
+    F = np.vstack([np.asarray(F), [[0, 0, 1]]])
+    for op in ("angle_defect", "cotan_laplacian", "mass_voronoi"):
+        ref, fast = _both(monkeypatch, _OPS[op], V, F)
+        # the NumPy route adds a loop pair's weight w (huge: the face is a mollified
+        # needle) to the diagonal and then subtracts it, leaving ~eps * w of rounding;
+        # the kernel skips the pair, so the two agree only to that
+        rtol = 1e-9 if op == "cotan_laplacian" else RTOL
+        _close(ref, fast, rtol=rtol, floor=_floor(op, V, F))
+
+
+def test_unreferenced_vertex_rows_are_empty(monkeypatch):
+    V, F = ddg.icosphere(subdivisions=1)
+    V = np.vstack([V, [[5.0, 5.0, 5.0]]])
+    monkeypatch.setattr(_kernels, "MIN_FACES", 0)
+    W = ddg.cotan_laplacian(V, F)
+    A = ddg.mass_matrix(V, F)
+    assert W.indptr[-1] == W.indptr[-2] and A.indptr[-1] == A.indptr[-2]
+    assert np.all(ddg.vertex_normals(V, F)[-1] == 0)
+
+
+def test_small_meshes_take_the_numpy_route():
+    assert not _kernels.use_kernels(_kernels.MIN_FACES - 1)
+    assert _kernels.use_kernels(_kernels.MIN_FACES)

@@ -161,3 +161,17 @@ def test_unreferenced_vertex_rows_are_empty(monkeypatch):
 def test_small_meshes_take_the_numpy_route():
     assert not _kernels.use_kernels(_kernels.MIN_FACES - 1)
     assert _kernels.use_kernels(_kernels.MIN_FACES)
+
+
+def test_edge_graph_matches_edge_table(monkeypatch, mesh):
+    from ddgkit.geodesics.dijkstra import _edge_graph
+
+    V, F = mesh
+    Vv = np.asarray(V, dtype=float)
+    Ff = np.asarray(F, dtype=np.int64)
+    ref, fast = _both(monkeypatch, _edge_graph, Vv, Ff)
+    ref = sp.csr_array(ref)
+    ref.sum_duplicates()
+    _close(ref, fast)
+    ref_d, fast_d = _both(monkeypatch, ddg.dijkstra_distance, V, F, [0])
+    _close(ref_d, fast_d)

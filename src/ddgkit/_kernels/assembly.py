@@ -20,8 +20,11 @@ from .geometry import twice_area
 
 
 @njit(cache=True)
-def _fill_rows(F, off, diag, n, indptr, cols, vals):
+def _fill_rows(F, off, diag, n, indptr, cols, vals, graph=False):
     """Rows of ``off`` (m, 3) pairs + ``diag`` (n,), sorted and merged; returns nnz.
+
+    With ``graph`` there is no diagonal, a duplicated pair keeps its first
+    value instead of the sum, and zeros are stored (an edge graph).
 
     Two counting-sort passes, no comparisons: entries are first bucketed by
     column (pair ``(i, j)`` puts row ``j`` in bucket ``i`` and row ``i`` in
@@ -30,7 +33,7 @@ def _fill_rows(F, off, diag, n, indptr, cols, vals):
     duplicates adjacent, in face order.
     """
     m = F.shape[0]
-    count = np.ones(n, dtype=np.int64)
+    count = np.zeros(n, dtype=np.int64) if graph else np.ones(n, dtype=np.int64)
     for f in range(m):
         for k in range(3):
             i = F[f, (k + 1) % 3]
@@ -46,10 +49,11 @@ def _fill_rows(F, off, diag, n, indptr, cols, vals):
     brow = np.empty(cap, dtype=cols.dtype)
     bval = np.empty(cap, dtype=np.float64)
     fill = pos[:-1].copy()
-    for i in range(n):
-        brow[fill[i]] = i
-        bval[fill[i]] = diag[i]
-        fill[i] += 1
+    if not graph:
+        for i in range(n):
+            brow[fill[i]] = i
+            bval[fill[i]] = diag[i]
+            fill[i] += 1
     for f in range(m):
         for k in range(3):
             i = F[f, (k + 1) % 3]
@@ -84,9 +88,10 @@ def _fill_rows(F, off, diag, n, indptr, cols, vals):
             v = vals[p]
             p += 1
             while p < b and cols[p] == c:
-                v += vals[p]
+                if not graph:
+                    v += vals[p]
                 p += 1
-            if v != 0.0:
+            if graph or v != 0.0:
                 cols[out] = c
                 vals[out] = v
                 out += 1
@@ -148,7 +153,47 @@ def symmetric_csr(F, off, diag, n):
     indptr = np.empty(n + 1, dtype=it)
     cols = np.empty(cap, dtype=it)
     vals = np.empty(cap, dtype=np.float64)
-    nnz = _fill_rows(F, off, diag, n, indptr, cols, vals)
+    nnz = _fill_rows(F, off, diag, n, indptr, cols, vals, False)
+    A = sp.csr_array((vals[:nnz].copy(), cols[:nnz].copy(), indptr), shape=(n, n), copy=False)
+    A.has_sorted_indices = True
+    A.has_canonical_format = True
+    return A
+
+
+@njit(cache=True)
+def pair_lengths(V, F, out):
+    """``out[f, k] = |V[hi] - V[lo]|`` for the pair opposite corner ``k`` (lo < hi).
+
+    Oriented from the lower to the higher index, like the rows of
+    :func:`ddgkit.edges`, so both faces of an edge give the same value.
+    """
+    for f in range(F.shape[0]):
+        for k in range(3):
+            i = F[f, (k + 1) % 3]
+            j = F[f, (k + 2) % 3]
+            if j < i:
+                i, j = j, i
+            d0 = V[j, 0] - V[i, 0]
+            d1 = V[j, 1] - V[i, 1]
+            d2 = V[j, 2] - V[i, 2]
+            out[f, k] = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+
+
+def edge_graph(V, F, n):
+    """Symmetric (n, n) CSR whose entry (i, j) is the length of edge ij (zeros stored)."""
+    import scipy.sparse as sp
+
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    m = F.shape[0]
+    w = np.empty((m, 3))
+    pair_lengths(V, F, w)
+    cap = 6 * m
+    it = np.int32 if max(cap, n) < 2**31 - 1 else np.int64
+    indptr = np.empty(n + 1, dtype=it)
+    cols = np.empty(cap, dtype=it)
+    vals = np.empty(cap, dtype=np.float64)
+    nnz = _fill_rows(F, w, np.zeros(0), n, indptr, cols, vals, True)
     A = sp.csr_array((vals[:nnz].copy(), cols[:nnz].copy(), indptr), shape=(n, n), copy=False)
     A.has_sorted_indices = True
     A.has_canonical_format = True

@@ -16,6 +16,12 @@ __all__ = ["dijkstra_distance"]
 def _edge_graph(V: FloatArray, F: IndexArray) -> sp.csr_array:
     """Symmetric (n, n) graph whose entry (i, j) is the length of edge ij."""
     n = V.shape[0]
+    from .. import _kernels
+
+    if _kernels.use_kernels(F.shape[0]):  # compiled: CSR straight from the faces
+        from .._kernels.assembly import edge_graph
+
+        return edge_graph(V, F, n)
     E = _edge_topology(F, n).E
     w = np.linalg.norm(V[E[:, 1]] - V[E[:, 0]], axis=1)
     # explicit zeros are kept as (zero-length) edges by csgraph
@@ -107,5 +113,7 @@ def dijkstra_distance(
     src = as_indices(sources, n, name="sources")
     lim = np.inf if limit is None else as_positive(limit, "limit")
     G = _edge_graph(Vv, Ff)
-    d = dijkstra(G, directed=False, indices=np.unique(src), min_only=True, limit=lim)
+    # G is symmetric, so the directed search is the undirected one without csgraph's
+    # symmetrising copy
+    d = dijkstra(G, directed=True, indices=np.unique(src), min_only=True, limit=lim)
     return np.ascontiguousarray(d, dtype=np.float64)

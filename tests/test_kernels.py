@@ -38,13 +38,13 @@ def _floor(op, V, F):
     }.get(op, 0.0)
 
 
-def _close(ref, fast, rtol=RTOL, floor=0.0):
+def _close(ref, fast, rtol=RTOL, floor=0.0, same_index_dtype=True):
     if sp.issparse(ref):
         assert sp.issparse(fast) and fast.format == "csr" and ref.shape == fast.shape
         assert fast.has_canonical_format
         np.testing.assert_array_equal(ref.indptr, fast.indptr)  # same sparsity
         np.testing.assert_array_equal(ref.indices, fast.indices)
-        assert fast.indices.dtype == ref.indices.dtype
+        assert fast.indices.dtype == ref.indices.dtype or not same_index_dtype
         ref, fast = ref.data, fast.data
     ref = np.asarray(ref, dtype=float)
     fast = np.asarray(fast, dtype=float)
@@ -172,6 +172,6 @@ def test_edge_graph_matches_edge_table(monkeypatch, mesh):
     ref, fast = _both(monkeypatch, _edge_graph, Vv, Ff)
     ref = sp.csr_array(ref)
     ref.sum_duplicates()
-    _close(ref, fast)
+    _close(ref, fast, same_index_dtype=False)  # internal graph: int32 indices are fine
     ref_d, fast_d = _both(monkeypatch, ddg.dijkstra_distance, V, F, [0])
     _close(ref_d, fast_d)

@@ -175,3 +175,33 @@ def test_edge_graph_matches_edge_table(monkeypatch, mesh):
     _close(ref, fast, same_index_dtype=False)  # internal graph: int32 indices are fine
     ref_d, fast_d = _both(monkeypatch, ddg.dijkstra_distance, V, F, [0])
     _close(ref_d, fast_d)
+
+
+def test_edge_topology_and_halfedges_identical(monkeypatch, mesh):
+    V, F = mesh
+    n = len(V)
+    ref, fast = _both(monkeypatch, ddg.edge_topology, F, n_vertices=n)
+    for a, b in zip(ref, fast):
+        assert a.dtype == b.dtype
+        np.testing.assert_array_equal(a, b)
+    ref, fast = _both(monkeypatch, ddg.halfedges, F, n_vertices=n)
+    for name in ("twin", "next", "prev", "vertex", "edge", "face"):
+        np.testing.assert_array_equal(getattr(ref, name), getattr(fast, name))
+    assert ref.n_edges == fast.n_edges
+
+
+def test_halfedge_errors_are_the_same(monkeypatch):
+    from ddgkit.errors import NonManifoldError
+
+    V, F = ddg.grid(4, 4)
+    F = np.asarray(F)
+    flipped = F.copy()
+    flipped[0] = flipped[0, ::-1]  # one face against its neighbours
+    for bad in (flipped, np.vstack([F, F[:1]])):  # mis-oriented; an edge in three faces
+        msgs = []
+        for threshold in (10**12, 0):
+            monkeypatch.setattr(_kernels, "MIN_FACES", threshold)
+            with pytest.raises(NonManifoldError) as info:
+                ddg.halfedges(bad, n_vertices=len(V))
+            msgs.append(str(info.value))
+        assert msgs[0] == msgs[1]

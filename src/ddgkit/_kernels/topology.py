@@ -63,3 +63,130 @@ def edge_counts(F, keep, n, boundary):
             if mult[nbr[p]] == 1:
                 boundary[v] += 1
     return half // 2, used, True
+
+
+@njit(cache=True)
+def _edge_table(F, n):
+    """Edges sorted by (lo, hi), face-edge map and valences, as ``np.unique`` on lo*base+hi.
+
+    Two counting-sort passes (by ``hi``, then stably by ``lo``) put the
+    half-edges in key order; equal keys are adjacent, numbered in order.
+    """
+    m = F.shape[0]
+    H = 3 * m
+    lo = np.empty(H, dtype=np.int64)
+    hi = np.empty(H, dtype=np.int64)
+    for f in range(m):
+        for k in range(3):
+            a = F[f, (k + 1) % 3]
+            b = F[f, (k + 2) % 3]
+            h = 3 * f + k
+            if a < b:
+                lo[h] = a
+                hi[h] = b
+            else:
+                lo[h] = b
+                hi[h] = a
+    # pass 1: half-edges by hi
+    cnt = np.zeros(n + 1, dtype=np.int64)
+    for h in range(H):
+        cnt[hi[h] + 1] += 1
+    for i in range(n):
+        cnt[i + 1] += cnt[i]
+    by_hi = np.empty(H, dtype=np.int64)
+    for h in range(H):
+        p = cnt[hi[h]]
+        by_hi[p] = h
+        cnt[hi[h]] = p + 1
+    # pass 2: stable by lo
+    cnt[:] = 0
+    for h in range(H):
+        cnt[lo[h] + 1] += 1
+    for i in range(n):
+        cnt[i + 1] += cnt[i]
+    order = np.empty(H, dtype=np.int64)
+    for q in range(H):
+        h = by_hi[q]
+        p = cnt[lo[h]]
+        order[p] = h
+        cnt[lo[h]] = p + 1
+    FE = np.empty(H, dtype=np.int64)
+    sign = np.empty(H, dtype=np.int64)
+    for f in range(m):
+        for k in range(3):
+            sign[3 * f + k] = 1 if F[f, (k + 1) % 3] < F[f, (k + 2) % 3] else -1
+    counts = np.zeros(H, dtype=np.int64)
+    Elo = np.empty(H, dtype=np.int64)
+    Ehi = np.empty(H, dtype=np.int64)
+    e = -1
+    plo = -1
+    phi = -1
+    for q in range(H):
+        h = order[q]
+        if lo[h] != plo or hi[h] != phi:
+            e += 1
+            plo = lo[h]
+            phi = hi[h]
+            Elo[e] = plo
+            Ehi[e] = phi
+        FE[h] = e
+        counts[e] += 1
+    ne = e + 1
+    E = np.empty((ne, 2), dtype=np.int64)
+    for i in range(ne):
+        E[i, 0] = Elo[i]
+        E[i, 1] = Ehi[i]
+    return E, FE, sign, counts[:ne].copy()
+
+
+def edge_topology(F, n):
+    """Compiled :func:`ddgkit.mesh.edges._edge_topology` (identical arrays)."""
+    from ..mesh.edges import EdgeTopology
+
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    E, FE, sign, counts = _edge_table(F, int(n))
+    return EdgeTopology(E, FE.reshape(F.shape), sign.reshape(F.shape), counts)
+
+
+@njit(cache=True)
+def twins(edge, tail, count):
+    """Twin of every half-edge (-1 on a boundary) from its edge id.
+
+    ``count`` (e,) <= 2 everywhere (checked by the caller). Returns
+    ``(twin, ok)``; ``ok`` is False when two half-edges of an edge share their
+    tail (inconsistent orientation; the caller reports it).
+    """
+    H = edge.shape[0]
+    first = np.full(count.shape[0], -1, dtype=np.int64)
+    twin = np.full(H, -1, dtype=np.int64)
+    for h in range(H):
+        e = edge[h]
+        if count[e] != 2:
+            continue
+        g = first[e]
+        if g < 0:
+            first[e] = h
+        else:
+            if tail[g] == tail[h]:
+                return twin, False
+            twin[g] = h
+            twin[h] = g
+    return twin, True
+
+
+@njit(cache=True)
+def halfedge_arrays(F):
+    """``next``, ``prev``, tail ``vertex`` and ``face`` of half-edge ``h = 3 f + k``."""
+    m = F.shape[0]
+    nxt = np.empty(3 * m, dtype=np.int64)
+    prv = np.empty(3 * m, dtype=np.int64)
+    tail = np.empty(3 * m, dtype=np.int64)
+    face = np.empty(3 * m, dtype=np.int64)
+    for f in range(m):
+        b = 3 * f
+        for k in range(3):
+            nxt[b + k] = b + (k + 1) % 3
+            prv[b + k] = b + (k + 2) % 3
+            tail[b + k] = F[f, (k + 1) % 3]
+            face[b + k] = f
+    return nxt, prv, tail, face

@@ -63,6 +63,13 @@ def _pair_base(F: IndexArray) -> np.int64:
 
 
 def _edge_topology(F: IndexArray, n: int) -> EdgeTopology:
+    from .. import _kernels
+
+    if _kernels.use_kernels(F.shape[0]):  # compiled counting sorts, identical arrays
+        from .._kernels.topology import edge_topology
+
+        _pair_base(F)  # the same index-range check
+        return edge_topology(F, n)
     # half-edge opposite corner k runs F[:, k+1] -> F[:, k+2]
     tail = np.roll(F, -1, axis=1)
     head = np.roll(F, -2, axis=1)

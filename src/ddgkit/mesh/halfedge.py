@@ -160,12 +160,20 @@ def _halfedges(F: IndexArray, n: int, t: EdgeTopology | None = None) -> Halfedge
     f_rep = _repeated_vertex_face(F)
     if f_rep >= 0:
         _raise_repeated_vertex(F, f_rep)
-    h = np.arange(3 * m, dtype=np.int64)
-    k = h % 3
-    base = h - k
-    nxt = base + (k + 1) % 3
-    prv = base + (k + 2) % 3
-    tail = np.roll(F, -1, axis=1).ravel()
+    from .. import _kernels
+
+    if _kernels.use_kernels(m):  # compiled, the same arrays
+        from .._kernels.topology import halfedge_arrays
+
+        nxt, prv, tail, face = halfedge_arrays(np.ascontiguousarray(F, dtype=np.int64))
+    else:
+        h = np.arange(3 * m, dtype=np.int64)
+        k = h % 3
+        base = h - k
+        nxt = base + (k + 1) % 3
+        prv = base + (k + 2) % 3
+        tail = np.roll(F, -1, axis=1).ravel()
+        face = h // 3
     edge = t.FE.ravel()
     count = t.edge_face_count
     big = np.flatnonzero(count > 2)
@@ -177,14 +185,20 @@ def _halfedges(F: IndexArray, n: int, t: EdgeTopology | None = None) -> Halfedge
             "half-edges need at most two faces per edge",
             edge=e,
         )
-    twin = np.full(3 * m, -1, dtype=np.int64)
-    order = np.argsort(edge, kind="stable")
-    starts = np.concatenate([[0], np.cumsum(count)[:-1]]) if count.size else count
-    inner = np.flatnonzero(count == 2)
-    h1 = order[starts[inner]]
-    h2 = order[starts[inner] + 1]
-    same = tail[h1] == tail[h2]
-    if same.any():
+    ok = False
+    if _kernels.use_kernels(m):  # compiled pairing; errors are reported below
+        from .._kernels.topology import twins
+
+        twin, ok = twins(edge, tail, count)
+    if not ok:
+        twin = np.full(3 * m, -1, dtype=np.int64)
+        order = np.argsort(edge, kind="stable")
+        starts = np.concatenate([[0], np.cumsum(count)[:-1]]) if count.size else count
+        inner = np.flatnonzero(count == 2)
+        h1 = order[starts[inner]]
+        h2 = order[starts[inner] + 1]
+        same = tail[h1] == tail[h2]
+    if not ok and same.any():
         i = int(np.flatnonzero(same)[0])
         e = int(inner[i])
         raise NonManifoldError(
@@ -193,15 +207,16 @@ def _halfedges(F: IndexArray, n: int, t: EdgeTopology | None = None) -> Halfedge
             "oriented (ddgkit.orient repairs this)",
             edge=e,
         )
-    twin[h1] = h2
-    twin[h2] = h1
+    if not ok:
+        twin[h1] = h2
+        twin[h2] = h1
     return Halfedges(
         twin=_readonly(twin),
         next=_readonly(nxt),
         prev=_readonly(prv),
         vertex=_readonly(tail),
         edge=_readonly(edge),
-        face=_readonly(h // 3),
+        face=_readonly(face),
         n_vertices=n,
         n_edges=int(t.E.shape[0]),
     )

@@ -114,6 +114,21 @@ def peer_fn(module: str, name: str) -> Any:
     return getattr(m, name)
 
 
+def _source_vertex(F: np.ndarray, n: int) -> int:
+    """Source of the distance queries: the middle-numbered vertex of the largest component.
+
+    ogre has 44 connected components; on its subdivisions vertex ``n // 2`` lies in one
+    of 1,538 vertices, which would make every distance query trivially cheap.
+    """
+    from scipy.sparse.csgraph import connected_components
+
+    G = sp.coo_array((np.ones(3 * F.shape[0]), (F.ravel(), np.roll(F, -1, axis=1).ravel())),
+                     shape=(n, n)).tocsr()
+    _, lab = connected_components(G, directed=False)
+    big = np.flatnonzero(lab == np.bincount(lab).argmax())
+    return int(big[big.size // 2])
+
+
 class Ctx:
     """One mesh and lazily built inputs shared by the setups."""
 
@@ -125,7 +140,7 @@ class Ctx:
         self.m = F.shape[0]
         self.tmp = tmp
         self._cache: dict[str, Any] = {}
-        self.source = int(self.n // 2)
+        self.source = _source_vertex(F, self.n)
         diag = float(np.linalg.norm(V.max(axis=0) - V.min(axis=0)))
         # a smoothing step that visibly smooths: dt ~ (1e-3 * bbox diagonal)^2 * 100
         self.dt = 1e-4 * diag**2
@@ -160,6 +175,7 @@ class Impl:
     label: str  # shown in the cell when a library has several variants
     setup: Callable[[Ctx], Callable[[], Any]]
     reference_only: bool = False  # shown, but not a candidate for "fastest peer"
+    max_faces: int | None = None  # skip this implementation on larger meshes (say why in note)
 
 
 @dataclass
@@ -187,9 +203,10 @@ def op(key: str, label: str, kind: str = "op", *, heavy: bool = False,
     return o
 
 
-def impl(o: Op, library: str, label: str | None = None, reference_only: bool = False):
+def impl(o: Op, library: str, label: str | None = None, reference_only: bool = False,
+         max_faces: int | None = None):
     def deco(setup: Callable[[Ctx], Callable[[], Any]]):
-        o.impls.append(Impl(library, label or library, setup, reference_only))
+        o.impls.append(Impl(library, label or library, setup, reference_only, max_faces))
         return setup
 
     return deco
@@ -235,7 +252,11 @@ def _(c):
 
 # -- robust (intrinsic Delaunay) Laplacian --------------------------------------------------------
 o = op("robust_laplacian", "intrinsic Delaunay Laplacian (robust)", "op",
-       note="robust_laplacian also mollifies and returns the mass matrix")
+       note="robust_laplacian also mollifies and returns the mass matrix; "
+            "igl.intrinsic_delaunay_cotmatrix runs only up to 150k faces: on the subdivided "
+            "meshes (ogre@1, 496k faces) it raised std::bad_alloc in a standalone test and "
+            "killed the benchmark process in the suite (it does not terminate on the "
+            "co-circular quads that midpoint subdivision creates)")
 
 
 @impl(o, "ddgkit")
@@ -250,7 +271,7 @@ def _(c):
     return lambda: f(c.V, c.F)
 
 
-@impl(o, "igl", "igl.intrinsic_delaunay_cotmatrix")
+@impl(o, "igl", "igl.intrinsic_delaunay_cotmatrix", max_faces=150_000)
 def _(c):
     f = peer_fn("igl", "intrinsic_delaunay_cotmatrix")
     return lambda: f(c.V, c.F)
@@ -539,7 +560,9 @@ def _(c):
 # -- implicit smoothing: factor and solve ---------------------------------------------------------
 o = op("smooth_factor", "implicit smoothing: assemble + factor (A + dt W)", "op", heavy=True,
        note="peers: igl cotmatrix + voronoi massmatrix, then scipy splu (SuperLU, MMD_AT_PLUS_A) "
-            "or cholespy (CHOLMOD)")
+            "or cholespy (CHOLMOD). On ogre libigl's cotmatrix has 36 non-finite entries "
+            "(needle triangles; ddgkit mollifies them), so SuperLU stops with 'exactly "
+            "singular' there")
 
 
 @impl(o, "ddgkit")
@@ -746,7 +769,11 @@ def _(c):
 
 
 # -- fast marching --------------------------------------------------------------------------------
-o = op("fmm_query", "fast marching: one query (prebuilt solver)", "op")
+o = op("fmm_query", "fast marching: one query (prebuilt solver)", "op",
+       note="potpourri3d's fast marching rejects ogre (non-manifold), so the 500k/2M rows with a "
+            "peer use nefertiti subdivided (nefertiti@1, @2). Queries start at the middle "
+            "vertex of the largest connected component (ogre has 44; its largest holds 42% of "
+            "the vertices), so growth exponents that mix ogre and nefertiti rows are rough")
 
 
 @impl(o, "ddgkit")
@@ -1105,6 +1132,11 @@ def write_report(outdir: Path, data: dict[str, Any]) -> None:
              f"load average at start {mi['loadavg_at_start']}, Python {mi['python']}, "
              f"numpy {mi['numpy']}, scipy {mi['scipy']}, ddgkit {mi['ddgkit']}; {peers}.\n")
     L.append(f"Settings: {data['settings']}\n")
+    for mg in data.get("merged", []):
+        st = mg["settings"]
+        L.append(f"Re-run and merged (`--merge`) on {mg['machine']['date']}: meshes "
+                 f"{st['meshes']}, ops {st.get('ops') or 'all'}; those rows replace or add to "
+                 "the first run's.\n")
     L.append("Cells: warm median over the repeats (first call excluded; repeats interleaved "
              "across libraries). Ratio = ddgkit median / fastest peer's median (the pass/fail "
              "figure); ratio of minima = the same with each side's fastest repeat, a check on "
@@ -1223,7 +1255,7 @@ def write_report(outdir: Path, data: dict[str, Any]) -> None:
                 seen.add((r["op"], label, msg))
                 L.append(f"- {r['label']} / {label}: {'skipped' if 'skip' in res else 'error'}: "
                          f"{msg}")
-    for s in data.get("skipped_ops", []):
+    for s in dict.fromkeys(data.get("skipped_ops", [])):
         L.append(f"- {s}")
     L.append("")
     L.append("## Notes per operation\n")
@@ -1262,8 +1294,19 @@ def main(argv: list[str] | None = None) -> int:
                          "no import/JIT subprocesses")
     ap.add_argument("--no-trace", action="store_true", help="skip the tracemalloc call")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results"))
+    ap.add_argument("--report-only", action="store_true",
+                    help="rewrite <out>/benchmarks.md from <out>/benchmarks.json, run nothing")
+    ap.add_argument("--merge", action="store_true",
+                    help="update <out>/benchmarks.json: rows of the (op, mesh) pairs run now "
+                         "replace the old ones, the rest are kept (re-run a subset)")
     args = ap.parse_args(argv)
 
+    if args.report_only:
+        data = json.loads((Path(args.out) / "benchmarks.json").read_text())
+        data["growth"] = growth(data["rows"])
+        write_report(Path(args.out), data)
+        print(f"rewrote {Path(args.out) / 'benchmarks.md'}")
+        return 0
     if args.quick:
         args.sizes = "100k" if args.sizes == "100k,500k,2m" else args.sizes
         args.repeats = min(args.repeats, 2)
@@ -1288,13 +1331,33 @@ def main(argv: list[str] | None = None) -> int:
         "skipped_ops": []}
     print(f"machine: {data['machine']['cpu']}, {data['machine']['cores']} cores; "
           f"meshes {meshes}", flush=True)
-    if not args.quick:
+    if not args.quick and not args.merge:
         print("import times ...", flush=True)
         data["imports"] = import_times()
         print("numba first call ...", flush=True)
         data["jit"] = jit_first_call()
 
     outdir = Path(args.out)
+    old_rows: list[dict[str, Any]] = []
+    if args.merge and (outdir / "benchmarks.json").exists():
+        old = json.loads((outdir / "benchmarks.json").read_text())
+        old_rows = old["rows"]
+        data["skipped_ops"] = old.get("skipped_ops", [])
+        data["merged"] = old.get("merged", []) + [{"settings": data["settings"],
+                                                   "machine": data["machine"]}]
+        data["machine"] = old["machine"]
+        data["settings"] = old["settings"]
+        for k in ("imports", "jit"):
+            if k in old and k not in data:
+                data[k] = old[k]
+
+    def merged_rows() -> list[dict[str, Any]]:
+        if not old_rows:
+            return data["rows"]
+        new = {(r["op"], r["mesh"]): r for r in data["rows"]}
+        out = [new.pop((r["op"], r["mesh"]), r) for r in old_rows]
+        return out + list(new.values())
+
     last_seen: dict[tuple[str, str], tuple[int, float]] = {}
     with tempfile.TemporaryDirectory(prefix="ddgkit-bench-") as tmp:
         for mname in meshes:
@@ -1323,6 +1386,9 @@ def main(argv: list[str] | None = None) -> int:
                     res: dict[str, Any] = {"library": im.library,
                                            "reference_only": im.reference_only}
                     row["results"][im.label] = res
+                    if im.max_faces is not None and ctx.m > im.max_faces:
+                        res["skip"] = f"not run above {im.max_faces:,} faces (see the op's note)"
+                        continue
                     prev = last_seen.get((o_.key, im.label))
                     if prev is not None:
                         predicted = prev[1] * ctx.m / prev[0]  # linear extrapolation
@@ -1362,10 +1428,9 @@ def main(argv: list[str] | None = None) -> int:
                 ctx._cache.pop("igl.LM", None)
             del ctx, V, F
             gc.collect()
-            data["growth"] = growth(data["rows"])
-            write_report(outdir, data)  # after every mesh, so a long run leaves results
-    data["growth"] = growth(data["rows"])
-    write_report(outdir, data)
+            write_report(outdir, {**data, "rows": merged_rows(),
+                                  "growth": growth(merged_rows())})  # after every mesh
+    write_report(outdir, {**data, "rows": merged_rows(), "growth": growth(merged_rows())})
     print(f"\nwrote {outdir / 'benchmarks.md'} and {outdir / 'benchmarks.json'}")
     return 0
 

@@ -131,3 +131,38 @@ def test_cli_verify(tmp_path, capsys):
     assert (tmp_path / "verify.md").exists()
     assert (tmp_path / "convergence_curves.png").exists()
     assert "circle_tangent" in capsys.readouterr().out
+
+
+def test_cotan_mean_curvature_is_exact_on_a_regular_cylinder():
+    # every vertex of the regular cylinder grid sees the same symmetric star
+    s = study("H_cotan", "cylinder", levels=(1, 2, 3))
+    assert s.linf.max() < 1e-10
+
+
+def test_principal_directions_second_order_on_the_torus():
+    s = study("principal_directions", "torus", levels=(1, 2, 3))
+    assert np.all(s.orders_linf > 1.8)
+
+
+def test_flat_disk_curvature_is_zero_to_rounding_even_when_jittered():
+    assert study("K_voronoi", "disk", "jittered", levels=(1, 2)).linf.max() < 1e-10
+    assert study("H_cotan", "disk", "jittered", levels=(1, 2)).linf.max() < 1e-10
+
+
+def test_area_second_order_on_cylinder_and_disk():
+    for surface in ("cylinder", "disk"):
+        assert np.all(study("area", surface, levels=(1, 2, 3)).orders_linf > 1.9)
+
+
+def test_fast_marching_converges_on_a_jittered_disk_and_dijkstra_lags():
+    fm = study("geodesic_fmm", "disk", "jittered", levels=(1, 2, 3))
+    dj = study("geodesic_dijkstra", "disk", "jittered", levels=(1, 2, 3))
+    assert fm.l2[-1] < 0.4 * fm.l2[0]
+    assert fm.l2[-1] < 0.5 * dj.l2[-1]
+
+
+def test_every_normal_weighting_is_first_order_in_l2_on_jittered_spheres():
+    for q in ("normal_area", "normal_vector_area", "normal_angle", "normal_uniform",
+              "normal_mean_curvature"):
+        s = study(q, "sphere", "jittered", levels=(2, 3, 4))
+        assert np.all(s.orders_l2 > 0.85), q

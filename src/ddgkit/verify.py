@@ -12,14 +12,22 @@ relative to the size of the exact quantity: the *L2* error is the
 area-weighted RMS of the pointwise error (``sqrt(sum A_i e_i^2 / sum A_i)``),
 the *Linf* error its maximum.
 
+Surfaces: the sphere (``K = H = 1``), an ellipsoid (pointwise closed
+forms), a torus (``K`` changes sign), a catenoid (minimal, ``H = 0``), an open
+cylinder (``K = 0``, ``H = 1/2``, known principal directions) and a flat disk
+(``K = H = 0``, Euclidean geodesic distance). Curves: circle, ellipse, helix.
+
 Mesh families show the effect of mesh quality:
 
 ``regular``
-    Icospheres (and uniform UV grids for the torus and catenoid).
+    Icospheres (and uniform parameter grids for the torus, catenoid and
+    cylinder; concentric rings for the flat disk).
 ``jittered``
-    The same vertices moved tangentially at random by up to 30 % of the
-    local edge length and projected back onto the surface (seeded): the
-    connectivity stays regular but the triangles are irregular.
+    The same vertices moved tangentially at random (seeded) and put back on
+    the surface: by up to 30 % of the edge length on the sphere, 15 % of the
+    parameter spacing on the grids (below the 1/6 that could fold a
+    triangle), and 30 % on the disk, which is then re-triangulated (Delaunay).
+    The connectivity stays regular but the triangles are irregular.
 ``uv``
     Latitude-longitude spheres, whose triangles become needles at the poles.
 ``delaunay``
@@ -158,8 +166,8 @@ def _torus(family: str, level: int) -> _Surface:
     rho = np.hypot(V[:, 0], V[:, 1])
     if family in ("jittered", "delaunay"):
         rng = np.random.default_rng(level)
-        u = np.arctan2(V[:, 1], V[:, 0]) + rng.uniform(-0.3, 0.3, len(V)) * 2 * np.pi / nu
-        v = np.arctan2(V[:, 2], rho - R) + rng.uniform(-0.3, 0.3, len(V)) * 2 * np.pi / (nu // 2)
+        u = np.arctan2(V[:, 1], V[:, 0]) + rng.uniform(-0.15, 0.15, len(V)) * 2 * np.pi / nu
+        v = np.arctan2(V[:, 2], rho - R) + rng.uniform(-0.15, 0.15, len(V)) * 2 * np.pi / (nu // 2)
         rho = R + r * np.cos(v)
         V = np.stack([rho * np.cos(u), rho * np.sin(u), r * np.sin(v)], 1)
     cv = (rho - R) / r
@@ -167,7 +175,12 @@ def _torus(family: str, level: int) -> _Surface:
     N = (V - ring) / r
     K = cv / (r * (R + r * cv))
     H = (R + 2 * r * cv) / (2 * r * (R + r * cv))
-    return _Surface(V, F, N, K, H, 4 * np.pi**2 * R * r, np.ones(len(V), bool))
+    uu = np.arctan2(V[:, 1], V[:, 0])
+    sv = V[:, 2] / r
+    # k1 = 1/r belongs to the meridian (around the tube): d/dv of the parametrisation
+    dir1 = np.stack([-sv * np.cos(uu), -sv * np.sin(uu), cv], 1)
+    return _Surface(V, F, N, K, H, 4 * np.pi**2 * R * r, np.ones(len(V), bool),
+                    {"dir1": dir1})
 
 
 def _catenoid(family: str, level: int) -> _Surface:
@@ -180,8 +193,8 @@ def _catenoid(family: str, level: int) -> _Surface:
     if family in ("jittered", "delaunay"):
         rng = np.random.default_rng(level)
         inner = np.abs(v) < 1 - 1e-12
-        u = u + rng.uniform(-0.3, 0.3, len(u)) * 2 * np.pi / nu
-        v = v + inner * rng.uniform(-0.3, 0.3, len(v)) * 2.0 / (nu // 3)
+        u = u + rng.uniform(-0.15, 0.15, len(u)) * 2 * np.pi / nu
+        v = v + inner * rng.uniform(-0.15, 0.15, len(v)) * 2.0 / (nu // 3)
     ch = np.cosh(v)
     V = np.stack([ch * np.cos(u), ch * np.sin(u), v], 1)
     N = np.stack([np.cos(u) / ch, np.sin(u) / ch, -np.tanh(v)], 1)
@@ -191,11 +204,46 @@ def _catenoid(family: str, level: int) -> _Surface:
     return _Surface(V, F, N, K, np.zeros(len(V)), float(area), interior)
 
 
+def _cylinder(family: str, level: int) -> _Surface:
+    from .shapes import cylinder
+
+    nu = 12 * 2**level
+    nh = nu // 3 + 1
+    V, F = cylinder(1.0, 2.0, n_around=nu, n_height=nh)
+    u = np.arctan2(V[:, 1], V[:, 0])
+    z = V[:, 2]
+    interior = (z > 1e-12) & (z < 2.0 - 1e-12)
+    if family in ("jittered", "delaunay"):
+        rng = np.random.default_rng(level)
+        u = u + rng.uniform(-0.15, 0.15, len(u)) * 2 * np.pi / nu
+        z = z + interior * rng.uniform(-0.15, 0.15, len(z)) * 2.0 / (nh - 1)
+        V = np.stack([np.cos(u), np.sin(u), z], 1)
+    N = np.stack([np.cos(u), np.sin(u), np.zeros(len(u))], 1)
+    dirs = np.stack([-np.sin(u), np.cos(u), np.zeros(len(u))], 1)  # direction of k1 = 1/r
+    return _Surface(V, F, N, np.zeros(len(V)), np.full(len(V), 0.5), 4 * np.pi, interior,
+                    {"dir1": dirs})
+
+
+def _disk(family: str, level: int) -> _Surface:
+    from .mesh.edges import boundary_vertex_mask
+    from .shapes import disk
+
+    V, F = disk(1.0, n_rings=3 * 2**level, jitter=0.3 if family == "jittered" else 0.0,
+                seed=level)
+    interior = ~boundary_vertex_mask(F, n_vertices=len(V))
+    n = len(V)
+    N = np.tile([0.0, 0.0, 1.0], (n, 1))
+    return _Surface(V, F, N, np.zeros(n), np.zeros(n), np.pi, interior,
+                    {"distance": np.linalg.norm(V[:, :2], axis=1), "source": 0})
+
+
 _SURFACES: dict[str, Callable[[str, int], _Surface]] = {
     "sphere": _sphere,
     "ellipsoid": _ellipsoid,
     "torus": _torus,
     "catenoid": _catenoid,
+    "cylinder": _cylinder,
+    "disk": _disk,
 }
 
 
@@ -257,7 +305,7 @@ def _mean(method: str) -> Callable[[_Surface, str], tuple[float, float]]:
         exact = s.H[i] if np.any(s.H[i]) else None
         if exact is None:  # minimal surface: error relative to the curvature scale |K|^(1/2)
             A = vertex_areas(s.V, s.F)[i]
-            scale = float(np.sqrt(np.max(np.abs(s.K[i]))))
+            scale = float(np.sqrt(np.max(np.abs(s.K[i])))) or 1.0  # flat: absolute error
             e = np.abs(H[i]) / scale
             return float(np.sqrt(np.sum(A * e * e) / np.sum(A))), float(e.max())
         return _pointwise_error(H[i], exact, vertex_areas(s.V, s.F)[i])
@@ -277,6 +325,19 @@ def _q_principal(s: _Surface, family: str) -> tuple[float, float]:
     a = _pointwise_error(pc.k1[i], k1[i], w)
     b = _pointwise_error(pc.k2[i], k2[i], w)
     return max(a[0], b[0]), max(a[1], b[1])
+
+
+def _q_principal_directions(s: _Surface, family: str) -> tuple[float, float]:
+    # angle (radians) between the computed and the exact direction of k1, sign-free
+    from .curvature.principal import principal_curvatures
+    from .geometry.areas import vertex_areas
+
+    i = s.interior
+    d = principal_curvatures(s.V, s.F).dir1[i]
+    c = np.abs(np.einsum("ij,ij->i", d, s.extra["dir1"][i]))
+    e = np.arccos(np.clip(c, 0.0, 1.0))
+    w = vertex_areas(s.V, s.F)[i]
+    return float(np.sqrt(np.sum(w * e * e) / np.sum(w))), float(e.max())
 
 
 def _operator(s: _Surface, family: str) -> tuple[Any, FloatArray]:
@@ -319,10 +380,15 @@ def _geodesic(method: str) -> Callable[[_Surface, str], tuple[float, float]]:
             "fmm": fast_marching_distance,
             "heat": heat_method_distance,
         }[method]
-        src = int(np.argmax(s.V[:, 2]))
-        d = fn(s.V, s.F, [src])
-        x0 = s.V[src] / np.linalg.norm(s.V[src])
-        exact = np.arccos(np.clip(s.V @ x0, -1, 1))
+        if "distance" in s.extra:  # flat disk: Euclidean distance from the centre
+            src = int(s.extra["source"])
+            d = fn(s.V, s.F, [src])
+            exact = s.extra["distance"]
+        else:
+            src = int(np.argmax(s.V[:, 2]))
+            d = fn(s.V, s.F, [src])
+            x0 = s.V[src] / np.linalg.norm(s.V[src])
+            exact = np.arccos(np.clip(s.V @ x0, -1, 1))
         far = exact > 0.1  # relative error away from the source singularity
         e = np.abs(d[far] - exact[far]) / exact[far]
         w = vertex_areas(s.V, s.F)[far]
@@ -335,12 +401,27 @@ def _geodesic(method: str) -> Callable[[_Surface, str], tuple[float, float]]:
 SURFACE_QUANTITIES: dict[
     str, tuple[Callable[[_Surface, str], tuple[float, float]], tuple[str, ...], str]
 ] = {
-    "area": (_q_area, ("sphere", "ellipsoid", "torus", "catenoid"), "total area (relative)"),
+    "area": (
+        _q_area,
+        ("sphere", "ellipsoid", "torus", "catenoid", "cylinder", "disk"),
+        "total area (relative)",
+    ),
     "normal_area": (
         _normals("area"),
-        ("sphere", "ellipsoid", "torus"),
+        ("sphere", "ellipsoid", "torus", "cylinder", "disk"),
         "area-weighted vertex normal (angle, rad)",
     ),
+    "normal_vector_area": (
+        _normals("vector_area"), ("sphere", "ellipsoid", "torus"), "vector-area vertex normal (rad)"
+    ),
+    "normal_mean_curvature": (
+        _normals("mean_curvature"), ("sphere", "ellipsoid", "torus"),
+        "mean-curvature-vector vertex normal (rad)",
+    ),
+    "normal_uniform": (_normals("uniform"), ("sphere", "ellipsoid", "torus"),
+                       "uniformly weighted vertex normal (rad)"),
+    "principal_directions": (_q_principal_directions, ("torus", "cylinder"),
+                             "direction of k1 (angle, rad)"),
     "normal_angle": (
         _normals("angle"),
         ("sphere", "ellipsoid", "torus"),
@@ -348,7 +429,7 @@ SURFACE_QUANTITIES: dict[
     ),
     "K_voronoi": (
         _gauss("voronoi"),
-        ("sphere", "ellipsoid", "torus", "catenoid"),
+        ("sphere", "ellipsoid", "torus", "catenoid", "cylinder", "disk"),
         "angle defect / mixed Voronoi area",
     ),
     "K_barycentric": (
@@ -358,7 +439,7 @@ SURFACE_QUANTITIES: dict[
     ),
     "H_cotan": (
         _mean("cotan"),
-        ("sphere", "ellipsoid", "torus", "catenoid"),
+        ("sphere", "ellipsoid", "torus", "catenoid", "cylinder", "disk"),
         "cotan mean curvature, Voronoi area",
     ),
     "H_dihedral": (
@@ -366,16 +447,18 @@ SURFACE_QUANTITIES: dict[
         ("sphere", "ellipsoid", "torus", "catenoid"),
         "edge form 1/4 sum l phi, Voronoi area",
     ),
-    "principal": (_q_principal, ("ellipsoid", "torus"), "k1, k2 from H and K (max of both errors)"),
+    "principal": (
+        _q_principal, ("ellipsoid", "torus", "cylinder"), "k1, k2 from H and K (max of both errors)"
+    ),
     "laplacian_z": (_q_laplacian_z, ("sphere",), "A^-1 W z against 2 z on the unit sphere"),
     "eigenvalues": (_q_eigenvalues, ("sphere",), "first 15 non-zero eigenvalues against l(l+1)"),
     "geodesic_dijkstra": (
         _geodesic("dijkstra"),
-        ("sphere",),
+        ("sphere", "disk"),
         "Dijkstra vs great circle (relative)",
     ),
-    "geodesic_fmm": (_geodesic("fmm"), ("sphere",), "fast marching vs great circle (relative)"),
-    "geodesic_heat": (_geodesic("heat"), ("sphere",), "heat method vs great circle (relative)"),
+    "geodesic_fmm": (_geodesic("fmm"), ("sphere", "disk"), "fast marching vs exact (relative)"),
+    "geodesic_heat": (_geodesic("heat"), ("sphere", "disk"), "heat method vs exact (relative)"),
 }
 
 
@@ -480,7 +563,7 @@ def convergence_study(
     ----------
     quantity : str
         A key of :data:`SURFACE_QUANTITIES` or :data:`CURVE_QUANTITIES`.
-    surface : {"sphere", "ellipsoid", "torus", "catenoid"}
+    surface : {"sphere", "ellipsoid", "torus", "catenoid", "cylinder", "disk"}
         Surface (ignored for curve quantities, whose name says the curve).
     family : {"regular", "jittered", "uv", "delaunay"}
         Mesh family (``uv`` only for the sphere; ``delaunay`` only changes the
@@ -541,6 +624,12 @@ DEFAULT_PLAN: tuple[tuple[str, str, str, tuple[int, ...]], ...] = (
     ("normal_area", "sphere", "regular", (2, 3, 4, 5, 6)),
     ("normal_angle", "sphere", "jittered", (2, 3, 4, 5, 6)),
     ("normal_area", "torus", "jittered", (1, 2, 3, 4)),
+    ("normal_vector_area", "sphere", "jittered", (2, 3, 4, 5, 6)),
+    ("normal_mean_curvature", "sphere", "jittered", (2, 3, 4, 5, 6)),
+    ("normal_uniform", "sphere", "jittered", (2, 3, 4, 5, 6)),
+    ("normal_area", "cylinder", "jittered", (1, 2, 3, 4)),
+    ("area", "cylinder", "regular", (1, 2, 3, 4)),
+    ("area", "disk", "regular", (1, 2, 3, 4)),
     ("K_voronoi", "sphere", "regular", (2, 3, 4, 5, 6)),
     ("K_voronoi", "sphere", "jittered", (2, 3, 4, 5, 6)),
     ("K_barycentric", "sphere", "regular", (2, 3, 4, 5, 6)),
@@ -556,6 +645,14 @@ DEFAULT_PLAN: tuple[tuple[str, str, str, tuple[int, ...]], ...] = (
     ("H_cotan", "catenoid", "regular", (1, 2, 3, 4)),
     ("principal", "ellipsoid", "regular", (2, 3, 4, 5)),
     ("principal", "torus", "regular", (1, 2, 3, 4)),
+    ("principal", "cylinder", "jittered", (1, 2, 3, 4)),
+    ("principal_directions", "torus", "regular", (1, 2, 3, 4)),
+    ("principal_directions", "cylinder", "jittered", (1, 2, 3, 4)),
+    ("K_voronoi", "cylinder", "jittered", (1, 2, 3, 4)),
+    ("H_cotan", "cylinder", "regular", (1, 2, 3, 4)),
+    ("H_cotan", "cylinder", "jittered", (1, 2, 3, 4)),
+    ("K_voronoi", "disk", "jittered", (1, 2, 3, 4)),
+    ("H_cotan", "disk", "jittered", (1, 2, 3, 4)),
     ("laplacian_z", "sphere", "regular", (2, 3, 4, 5, 6)),
     ("laplacian_z", "sphere", "jittered", (2, 3, 4, 5, 6)),
     ("laplacian_z", "sphere", "delaunay", (2, 3, 4, 5, 6)),
@@ -563,6 +660,9 @@ DEFAULT_PLAN: tuple[tuple[str, str, str, tuple[int, ...]], ...] = (
     ("geodesic_dijkstra", "sphere", "regular", (2, 3, 4, 5)),
     ("geodesic_fmm", "sphere", "regular", (2, 3, 4, 5)),
     ("geodesic_heat", "sphere", "regular", (2, 3, 4, 5)),
+    ("geodesic_dijkstra", "disk", "jittered", (1, 2, 3, 4)),
+    ("geodesic_fmm", "disk", "jittered", (1, 2, 3, 4)),
+    ("geodesic_heat", "disk", "jittered", (1, 2, 3, 4)),
 ) + tuple((q, "", "uniform", (1, 2, 3, 4, 5)) for q in CURVE_QUANTITIES)
 
 

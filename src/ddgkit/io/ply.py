@@ -610,14 +610,26 @@ class _BinaryBody:
         k = lens[:, j] if lens.size else np.zeros(e.count, dtype=np.int64)
         first = self._prop_offsets(e, starts, lens, i) + np.dtype(p.count_code).itemsize
         isz = np.dtype(p.code).itemsize
-        total = int(k.sum())
-        row = np.repeat(np.arange(k.size), k)
-        cs = np.concatenate([[0], np.cumsum(k)[:-1]]).astype(np.int64)
-        pos = np.repeat(first, k) + (np.arange(total) - cs[row]) * isz
-        vals = _gather(self.buf, pos, self._dt(p.code))
+        csz = np.dtype(p.count_code).itemsize
+        L = int(k[0]) if k.size else 0
+        if (len(e.props) == 1 and L > 0 and bool((k == L).all())
+                and bool((np.diff(starts) == csz + L * isz).all())):
+            # every row is (count, L indices) back to back: read the block as one
+            # structured array instead of gathering byte by byte
+            dt = np.dtype([("c", self._dt(p.count_code)), ("v", self._dt(p.code), (L,))])
+            vals = np.frombuffer(self.data, dt, k.size, int(starts[0]))["v"].reshape(-1)
 
-        def report(t: int, msg: str) -> None:
-            fail(self.path, msg, offset=int(pos[t]))
+            def report(t: int, msg: str) -> None:
+                fail(self.path, msg, offset=int(first[t // L]) + (t % L) * isz)
+        else:
+            total = int(k.sum())
+            row = np.repeat(np.arange(k.size), k)
+            cs = np.concatenate([[0], np.cumsum(k)[:-1]]).astype(np.int64)
+            pos = np.repeat(first, k) + (np.arange(total) - cs[row]) * isz
+            vals = _gather(self.buf, pos, self._dt(p.code))
+
+            def report(t: int, msg: str) -> None:
+                fail(self.path, msg, offset=int(pos[t]))
         flat = _as_indices(vals, p.code, report)
 
         def where(r: int) -> tuple[str, dict]:

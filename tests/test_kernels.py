@@ -205,3 +205,10 @@ def test_halfedge_errors_are_the_same(monkeypatch):
                 ddg.halfedges(bad, n_vertices=len(V))
             msgs.append(str(info.value))
         assert msgs[0] == msgs[1]
+
+
+@pytest.mark.parametrize("robust", [True, False])
+def test_heat_method_query_matches(monkeypatch, mesh, robust):
+    V, F = mesh
+    ref, fast = _both(monkeypatch, lambda: ddg.HeatMethodDistanceSolver(V, F, robust=robust).distance([0, 3]))
+    _close(ref, fast, rtol=1e-11)  # one more solve of rounding between the two

@@ -254,3 +254,34 @@ def vertex_angle_sums(l, keep, F, n, out):
         ang[o2] = large
         for k in range(3):
             out[F[f, k]] += ang[k]
+
+
+@njit(cache=True)
+def heat_poisson_rhs(u, F, G, area, n, tiny):
+    """Right-hand side ``-div X`` of the heat method's Poisson step, fused.
+
+    ``X_f = -grad u / |grad u|`` per face (zero where ``|grad u| <= tiny``),
+    with ``G`` (m, 3, 2) the hat-function gradients in each face's planar
+    layout and ``area`` (m,) the face areas; ``div`` is the integrated
+    divergence ``(div X)_i = -sum_f A_f grad(phi_i)|_f . X_f`` of
+    :class:`ddgkit.geodesics.heat_method._IntrinsicFEM`.
+    """
+    out = np.zeros(n)
+    for f in range(F.shape[0]):
+        a = u[F[f, 0]]
+        b = u[F[f, 1]]
+        c = u[F[f, 2]]
+        gx = a * G[f, 0, 0] + b * G[f, 1, 0] + c * G[f, 2, 0]
+        gy = a * G[f, 0, 1] + b * G[f, 1, 1] + c * G[f, 2, 1]
+        nrm = math.sqrt(gx * gx + gy * gy)
+        if nrm > tiny:
+            xx = -gx / nrm
+            xy = -gy / nrm
+        else:
+            xx = 0.0
+            xy = 0.0
+        A = area[f]
+        for k in range(3):
+            # -(div X)_i = +A_f grad(phi_i) . X_f
+            out[F[f, k]] += A * (G[f, k, 0] * xx + G[f, k, 1] * xy)
+    return out

@@ -414,11 +414,20 @@ class HeatMethodDistanceSolver:
             u = self._heat_dirichlet(src, rhs)
         else:  # average of the two heat flows
             u = 0.5 * (self._solve_heat(self._heat, rhs) + self._heat_dirichlet(src, rhs))
-        g = self._fem.gradient(u)
-        norm = np.linalg.norm(g, axis=1)
         tiny = np.finfo(np.float64).tiny
-        X = np.where(norm[:, None] > tiny, -g / np.maximum(norm, tiny)[:, None], 0.0)
-        phi = self._poisson._solve(-self._fem.divergence(X))
+        from .. import _kernels
+
+        if isinstance(self._fem, _IntrinsicFEM) and _kernels.use_kernels(self._F.shape[0]):
+            from .._kernels.geometry import heat_poisson_rhs  # compiled, fused
+
+            fem = self._fem
+            b = heat_poisson_rhs(u, fem.F, fem.G, fem.area, self._n, tiny)
+        else:
+            g = self._fem.gradient(u)
+            norm = np.linalg.norm(g, axis=1)
+            X = np.where(norm[:, None] > tiny, -g / np.maximum(norm, tiny)[:, None], 0.0)
+            b = -self._fem.divergence(X)
+        phi = self._poisson._solve(b)
         return self._shift(phi, src)
 
     def _shift(self, phi: FloatArray, src: IndexArray) -> FloatArray:

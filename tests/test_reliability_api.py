@@ -638,3 +638,61 @@ def test_edge_keys_do_not_overflow_for_large_vertex_counts(n):
     assert ddg.is_oriented(F0, n_vertices=n) and ddg.is_manifold(F0, n_vertices=n)
     np.testing.assert_array_equal(ddg.halfedges(F0, n_vertices=n).twin,
                                   ddg.halfedges(F0, n_vertices=N0).twin)
+
+
+# -- 10. the compiled kernels (meshes of 20k faces or more) ------------------------------
+
+
+#: slow or quadratic on 20k faces, and covered on small meshes above
+BIG_SKIP = {"render_mesh", "render_fields", "viewer_html", "l0_denoise", "bilateral_denoise",
+            "spectral_heat", "heat_kernel_signature", "is_embedded", "self_intersections",
+            "mesh_summary"}
+
+
+@pytest.mark.slow
+def test_large_meshes_take_the_same_care():
+    # icosphere(1, 5) has 20480 faces, so the compiled kernels run
+    Vb, Fb = ddg.icosphere(1.0, 5)
+    a, b, _ = Fb[3]
+    W = Vb.copy()
+    W[a] = W[b]
+    bad_index = Fb.copy()
+    bad_index[7, 1] = len(Vb)
+    Vnan = Vb.copy()
+    Vnan[Fb[9, 2]] = np.nan
+    good = [("coincident", W, Fb), ("duplicate", Vb, np.vstack([Fb, Fb[:5]])),
+            ("unreferenced", np.vstack([Vb, [[5.0, 5.0, 5.0]]]), Fb)]
+    bad = [("bad index", Vb, bad_index, r"face 7\b"), ("nan", Vnan, Fb, rf"\b{Fb[9, 2]}\b")]
+    problems = []
+    for name in _names("VF", "F"):
+        if name in BIG_SKIP:
+            continue
+        fn, kind = FNS[name], KINDS[name]
+        for label, V, F in good:
+            if name == "explicit_smoothing":
+                o = H.guarded(lambda: fn(V, F, dt=1e-12, allow_unstable=True),  # noqa: B023
+                              seconds=60)
+            else:
+                o = H.guarded(_degenerate_call(name, V, F, None), seconds=60)
+            if o.status == "ddg":
+                ok = name in CHECKS or (isinstance(o.exc, NonManifoldError)
+                                        and label == "duplicate")
+                if not ok:
+                    problems.append(f"{name} [{label}] {H.describe(o)}")
+            elif o.status != "ok":
+                problems.append(f"{name} [{label}] {H.describe(o)}")
+            elif not H.all_finite(o.value, allow_inf=name in H.MAY_BE_INF):
+                problems.append(f"{name} [{label}] non-finite output")
+            elif name in H.PER_VERTEX and H.first_rows(o.value) != len(V):
+                problems.append(f"{name} [{label}] wrong row count")
+        for label, V, F, pattern in bad:
+            if kind == "F" and label == "nan":
+                continue
+            if kind == "F":
+                thunk = lambda: H.call(name, fn, kind, F, n=len(V))  # noqa: B023, E731
+            else:
+                thunk = lambda: H.call(name, fn, kind, V, F)  # noqa: B023, E731
+            o = H.guarded(thunk, seconds=60)
+            if o.status != "ddg" or not re.search(pattern, str(o.exc)):
+                problems.append(f"{name} [{label}] {H.describe(o)}")
+    assert not problems, "\n".join(problems)

@@ -117,8 +117,16 @@ def angle_terms(met, F, n: int):
     n_edges, used, ok = t.edge_counts(F, keep, n, b)
     if not ok:
         return None
+    m = F.shape[0]
+    four = np.empty(m)
+    xs = np.empty(m)
+    xm = np.empty(m)
+    order = np.empty(m, dtype=np.int8)
+    g.angle_arguments(met.lengths, keep, F, four, xs, xm, order)
+    small = np.arctan2(four, xs, out=xs)
+    middle = np.arctan2(four, xm, out=xm)
     angle_sum = np.zeros(n)
-    g.vertex_angle_sums(met.lengths, keep, F, n, angle_sum)
+    g.scatter_angles(small, middle, order, keep, F, angle_sum)
     Fk = F if keep.all() else F[keep]
     return angle_sum, b, used, int(n_edges), Fk
 

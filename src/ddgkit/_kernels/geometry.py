@@ -230,28 +230,40 @@ def _stable_order3(x0, x1, x2):
 
 
 @njit(cache=True)
-def vertex_angle_sums(l, keep, F, n, out):
-    """Add the corner angles of the kept faces onto ``out`` (n,), face by face.
+def angle_arguments(l, keep, F, four, x_small, x_middle, order):
+    """Per face the ``atan2`` arguments of its two smaller angles, and its sort order.
 
-    The angles are those of :func:`ddgkit.geometry.angles._corner_angles`:
-    the two smaller by ``atan2`` of cancellation-free law-of-cosines terms,
-    the largest as ``pi`` minus them.
+    As :func:`ddgkit.geometry.angles._corner_angles`: sides sorted
+    ``a <= b <= c`` (stable), ``small = atan2(4A, b^2 + (c - a)(c + a))``,
+    ``middle = atan2(4A, a^2 + (c - b)(c + b))``; ``order[f] = 3 o0 + o1``
+    (corners of the smallest and middle side). The ``atan2`` itself is left to
+    NumPy, whose vectorised implementation is an order of magnitude faster
+    than a scalar libm loop (and gives the NumPy route's values bitwise).
     """
-    ang = np.empty(3)
     for f in range(F.shape[0]):
-        if not keep[f]:
-            continue
         o0, o1, o2 = _stable_order3(l[f, 0], l[f, 1], l[f, 2])
         a = l[f, o0]
         b = l[f, o1]
         c = l[f, o2]
-        four = 2 * twice_area(l[f, 0], l[f, 1], l[f, 2])
-        small = math.atan2(four, b * b + (c - a) * (c + a))
-        middle = math.atan2(four, a * a + (c - b) * (c + b))
-        large = math.pi - small - middle
-        ang[o0] = small
-        ang[o1] = middle
-        ang[o2] = large
+        four[f] = 2 * twice_area(l[f, 0], l[f, 1], l[f, 2])
+        x_small[f] = b * b + (c - a) * (c + a)
+        x_middle[f] = a * a + (c - b) * (c + b)
+        order[f] = 3 * o0 + o1
+
+
+@njit(cache=True)
+def scatter_angles(small, middle, order, keep, F, out):
+    """Add the corner angles (the largest is ``pi`` minus the other two) of kept faces."""
+    ang = np.empty(3)
+    for f in range(F.shape[0]):
+        if not keep[f]:
+            continue
+        o0 = order[f] // 3
+        o1 = order[f] % 3
+        o2 = 3 - o0 - o1
+        ang[o0] = small[f]
+        ang[o1] = middle[f]
+        ang[o2] = np.pi - small[f] - middle[f]
         for k in range(3):
             out[F[f, k]] += ang[k]
 

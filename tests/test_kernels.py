@@ -212,3 +212,14 @@ def test_heat_method_query_matches(monkeypatch, mesh, robust):
     V, F = mesh
     ref, fast = _both(monkeypatch, lambda: ddg.HeatMethodDistanceSolver(V, F, robust=robust).distance([0, 3]))
     _close(ref, fast, rtol=1e-11)  # one more solve of rounding between the two
+
+
+def test_intrinsic_delaunay_matches(monkeypatch):
+    V, F = ddg.load_spot()
+    V = np.asarray(V) + 0.002 * np.sin(7 * np.asarray(V))  # some non-Delaunay edges
+    ref, fast = _both(monkeypatch, ddg.intrinsic_delaunay, V, F)
+    assert ref.n_flips == fast.n_flips > 0
+    np.testing.assert_array_equal(ref.F, fast.F)
+    np.testing.assert_array_equal(ref.lengths, fast.lengths)
+    ref, fast = _both(monkeypatch, ddg.intrinsic_delaunay_laplacian, V, F)
+    _close(ref.W if hasattr(ref, "W") else ref[0], fast.W if hasattr(fast, "W") else fast[0])

@@ -297,3 +297,24 @@ def heat_poisson_rhs(u, F, G, area, n, tiny):
             # -(div X)_i = +A_f grad(phi_i) . X_f
             out[F[f, k]] += A * (G[f, k, 0] * xx + G[f, k, 1] * xy)
     return out
+
+
+@njit(cache=True)
+def unit_cot(l, out):
+    """Corner cotangents, zero on zero-area faces, as the intrinsic Delaunay ``_unit_cot``."""
+    for f in range(l.shape[0]):
+        l0 = l[f, 0]
+        l1 = l[f, 1]
+        l2 = l[f, 2]
+        tw = 2.0 * twice_area(l0, l1, l2)
+        q0 = l0 * l0
+        q1 = l1 * l1
+        q2 = l2 * l2
+        if tw > 0:
+            out[f, 0] = (q1 + q2 - q0) / tw
+            out[f, 1] = (q2 + q0 - q1) / tw
+            out[f, 2] = (q0 + q1 - q2) / tw
+        else:
+            out[f, 0] = 0.0
+            out[f, 1] = 0.0
+            out[f, 2] = 0.0

@@ -190,3 +190,29 @@ def halfedge_arrays(F):
             tail[b + k] = F[f, (k + 1) % 3]
             face[b + k] = f
     return nxt, prv, tail, face
+
+
+@njit(cache=True)
+def flip_twins(edge, sign, E, count, keep):
+    """Twin side of every face side for edge flipping, -1 where not flippable.
+
+    As ``_initial_twins`` of :mod:`ddgkit.operators.intrinsic_delaunay`: an
+    edge with exactly two sides, oppositely oriented, in two different kept
+    faces, and not a loop.
+    """
+    H = edge.shape[0]
+    first = np.full(count.shape[0], -1, dtype=np.int64)
+    T = np.full(H, -1, dtype=np.int64)
+    for h in range(H):
+        e = edge[h]
+        if count[e] != 2:
+            continue
+        g = first[e]
+        if g < 0:
+            first[e] = h
+            continue
+        if (sign[g] != sign[h] and E[e, 0] != E[e, 1] and g // 3 != h // 3
+                and keep[g // 3] and keep[h // 3]):
+            T[g] = h
+            T[h] = g
+    return T

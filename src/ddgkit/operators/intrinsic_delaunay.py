@@ -63,7 +63,7 @@ from ..geometry.metric import (
     _twice_area_unit,
 )
 from ..mesh.edges import _edge_topology
-from .laplacian import _assemble_cotan
+from .laplacian import _assemble_cotan, _cotan_matrix
 from .mass import MassKind, _mass
 
 __all__ = [
@@ -108,6 +108,12 @@ def _initial_twins(F: IndexArray, n: int, keep: np.ndarray) -> IndexArray:
         return T
     t = _edge_topology(F, n)
     fe = t.FE.ravel()
+    from .. import _kernels
+
+    if _kernels.use_kernels(m):  # compiled pairing, the same twins
+        from .._kernels.topology import flip_twins
+
+        return flip_twins(fe, t.FE_sign.ravel(), t.E, t.edge_face_count, np.ascontiguousarray(keep))
     order = np.argsort(fe, kind="stable")
     start = np.concatenate([[0], np.cumsum(t.edge_face_count)[:-1]])
     two = np.flatnonzero(t.edge_face_count == 2)
@@ -124,6 +130,14 @@ def _initial_twins(F: IndexArray, n: int, keep: np.ndarray) -> IndexArray:
 
 
 def _unit_cot(l: FloatArray) -> FloatArray:
+    from .. import _kernels
+
+    if _kernels.use_kernels(l.shape[0]):  # compiled, bitwise equal
+        from .._kernels.geometry import unit_cot
+
+        out = np.empty_like(l)
+        unit_cot(np.ascontiguousarray(l), out)
+        return out
     l2 = l * l
     num = l2[:, _NEXT] + l2[:, _PREV] - l2
     twice = 2.0 * _twice_area_unit(l)
@@ -351,7 +365,7 @@ def intrinsic_delaunay_lengths(
 
 
 def _operators(m: Metric, F: IndexArray, n: int, mass: str) -> LaplaceOperators:
-    return LaplaceOperators(_assemble_cotan(_cotangents(m), F, n), _mass(m, F, n, mass))
+    return LaplaceOperators(_cotan_matrix(m, F, n), _mass(m, F, n, mass))
 
 
 def intrinsic_delaunay_laplacian(

@@ -23,43 +23,54 @@ def max_abs_side(V, F):
     """max |p_{k+2} - p_{k+1}| over every coordinate of every side (the scale probe)."""
     big = 0.0
     for f in range(F.shape[0]):
-        for k in range(3):
-            i = F[f, (k + 1) % 3]
-            j = F[f, (k + 2) % 3]
-            for d in range(3):
-                x = abs(V[j, d] - V[i, d])
-                if x > big:
-                    big = x
+        i0 = F[f, 0]
+        i1 = F[f, 1]
+        i2 = F[f, 2]
+        for d in range(3):
+            x0 = V[i0, d]
+            x1 = V[i1, d]
+            x2 = V[i2, d]
+            big = max(big, abs(x2 - x1), abs(x0 - x2), abs(x1 - x0))
     return big
+
+
+@njit(cache=True)
+def _side(V, i, j, s, scaled):
+    d0 = V[j, 0] - V[i, 0]
+    d1 = V[j, 1] - V[i, 1]
+    d2 = V[j, 2] - V[i, 2]
+    if scaled:
+        d0 /= s
+        d1 /= s
+        d2 /= s
+    sq = d0 * d0
+    sq += d1 * d1
+    sq += d2 * d2
+    return math.sqrt(sq)
 
 
 @njit(cache=True)
 def side_lengths(V, F, s, l):
     """Fill ``l`` with side lengths in the frame scaled by ``s``; return the least slack.
 
-    The slack of corner ``k`` is ``l_{k+1} + l_{k+2} - l_k`` (as in
+    Side ``k`` is ``|p_{k+2} - p_{k+1}|`` computed as in
+    :func:`ddgkit.geometry.metric._unit_scale_norms`; the slack of corner
+    ``k`` is ``l_{k+1} + l_{k+2} - l_k`` (as in
     :func:`ddgkit.geometry.metric.mollification_delta`).
     """
     slack = np.inf
+    scaled = s != 1.0
     for f in range(F.shape[0]):
-        for k in range(3):
-            i = F[f, (k + 1) % 3]
-            j = F[f, (k + 2) % 3]
-            d0 = V[j, 0] - V[i, 0]
-            d1 = V[j, 1] - V[i, 1]
-            d2 = V[j, 2] - V[i, 2]
-            if s != 1.0:
-                d0 /= s
-                d1 /= s
-                d2 /= s
-            sq = d0 * d0
-            sq += d1 * d1
-            sq += d2 * d2
-            l[f, k] = math.sqrt(sq)
-        for k in range(3):
-            x = l[f, (k + 1) % 3] + l[f, (k + 2) % 3] - l[f, k]
-            if x < slack:
-                slack = x
+        i0 = F[f, 0]
+        i1 = F[f, 1]
+        i2 = F[f, 2]
+        a = _side(V, i1, i2, s, scaled)
+        b = _side(V, i2, i0, s, scaled)
+        c = _side(V, i0, i1, s, scaled)
+        l[f, 0] = a
+        l[f, 1] = b
+        l[f, 2] = c
+        slack = min(slack, b + c - a, c + a - b, a + b - c)
     return slack
 
 

@@ -223,3 +223,38 @@ def test_intrinsic_delaunay_matches(monkeypatch):
     np.testing.assert_array_equal(ref.lengths, fast.lengths)
     ref, fast = _both(monkeypatch, ddg.intrinsic_delaunay_laplacian, V, F)
     _close(ref.W if hasattr(ref, "W") else ref[0], fast.W if hasattr(fast, "W") else fast[0])
+
+
+def test_kernels_run_as_plain_python():
+    """Without numba the decorator is the identity: the same code must work in Python."""
+    from ddgkit._kernels import assembly, geometry, topology
+
+    V, F = ddg.icosphere(subdivisions=1)
+    V = np.ascontiguousarray(V, dtype=float)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    n, m = V.shape[0], F.shape[0]
+    for name, fn in (("side_lengths", geometry.side_lengths),):
+        a, b = np.empty((m, 3)), np.empty((m, 3))
+        assert fn(V, F, 0.5, a) == fn.py_func(V, F, 0.5, b), name
+        np.testing.assert_array_equal(a, b)
+    l = np.empty((m, 3))
+    geometry.side_lengths(V, F, 1.0, l)
+    keep = np.ones(m, dtype=bool)
+    off1, off2, d1, d2 = np.empty((m, 3)), np.empty((m, 3)), np.zeros(n), np.zeros(n)
+    assembly.cotan_weights(l, keep, F, n, off1, d1)
+    assembly.cotan_weights.py_func(l, keep, F, n, off2, d2)
+    np.testing.assert_array_equal(off1, off2)
+    np.testing.assert_array_equal(d1, d2)
+    cap = 6 * m + n
+    out = []
+    for fn in (assembly._fill_rows_tri, assembly._fill_rows_tri.py_func):
+        ip, c, v = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
+        k = fn(F, off1, d1, n, ip, c, v)
+        out.append((ip.copy(), c[:k].copy(), v[:k].copy()))
+    for x, y in zip(*out):
+        np.testing.assert_array_equal(x, y)
+    b1, b2 = np.zeros(n, np.int64), np.zeros(n, np.int64)
+    r1 = topology.edge_counts(F, keep, n, b1)
+    r2 = topology.edge_counts.py_func(F, keep, n, b2)
+    assert r1[0] == r2[0] and r1[2] == r2[2]
+    np.testing.assert_array_equal(b1, b2)

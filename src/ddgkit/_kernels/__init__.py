@@ -7,6 +7,13 @@ meshes take the vectorised NumPy route, so small scripts, the CLI and the
 test-suite never pay numba's import and cache-load time (about 0.5 s). Both
 routes compute the same per-face values bitwise; sums over faces may differ
 in the last bits (summation order).
+
+Cost of compiling: every kernel is compiled with ``cache=True``. With an empty
+numba cache the first large-mesh call of each operation compiles its kernels
+(measured here, two busy cores: 4-6 s for the cotan Laplacian, angle defect,
+half-edges or the heat method, about 27 s for all of them, once per install);
+with a warm cache a fresh process pays numba's import (about 0.75 s) plus
+20-100 ms of cache loading per operation.
 """
 
 from __future__ import annotations

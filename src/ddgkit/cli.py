@@ -23,6 +23,7 @@ __all__ = ["main", "build_parser"]
 COMMANDS: tuple[str, ...] = (
     "report",
     "info",
+    "curvature",
     "curve",
     "smooth",
     "heat",

@@ -34,7 +34,8 @@ def test_csv_and_plot_on_the_default_mesh(tmp_path):
     assert K.shape == (2930,)
     assert K.sum() == pytest.approx(4 * np.pi, abs=1e-9)  # Gauss-Bonnet on spot
     img = read_png(png)
-    assert img.shape[:2] == (360, 900) and len(np.unique(img.reshape(-1, img.shape[2]), axis=0)) > 50
+    assert img.shape[:2] == (360, 900)
+    assert len(np.unique(img.reshape(-1, img.shape[2]), axis=0)) > 50
 
 
 def test_bad_output_suffix_and_bad_file(tmp_path, capsys):

@@ -106,7 +106,7 @@ def test_errors_carry_the_element_as_attributes():
 
 #: string parameters that are free text, not options
 FREE_TEXT = {"label", "title", "default_field"}
-KNOWN_OPTION_FAILURES = {("viewer_html", "limits")}  # an unknown limits string is accepted
+KNOWN_OPTION_FAILURES: set[tuple[str, str]] = set()
 
 
 @pytest.mark.parametrize("name", _names("VF", "LF"))

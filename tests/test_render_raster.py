@@ -314,3 +314,13 @@ def test_half_transparent_background_composites_over_it():
                      **{**PLAIN, "supersample": 4})
     mixed = aa[(aa[..., 3] > 128) & (aa[..., 3] < 255)]
     assert len(mixed) > 50 and np.all(mixed[:, 1:3] == 0) and np.all(mixed[:, 0] < 255)
+
+
+def test_huge_image_is_refused_before_allocating():
+    V, F = icosphere(1.0, 1)
+    with pytest.raises(ParameterError, match=r"width.*height") as info:
+        render_mesh(V, F, width=10**9, height=10**9)
+    assert info.value.parameter == "width"
+    # the cap counts supersamples: 2**14 x 2**14 at 1 is allowed by the check, x2 is not
+    with pytest.raises(ParameterError, match="too large"):
+        render_mesh(V, F, width=2**14, height=2**14, supersample=2)

@@ -121,3 +121,12 @@ def test_unknown_default_field_and_cmap_are_rejected():
 def test_bad_mesh_names_the_face():
     with pytest.raises(MeshError, match=r"face 0 .*vertex 3"):
         viewer_html(np.eye(3), [[0, 1, 3]])
+
+
+def test_limits_are_validated_even_without_fields():
+    V, F = icosphere(1.0, 1)
+    with pytest.raises(ParameterError, match="limits") as info:
+        viewer_html(V, F, limits="no-such-option")
+    assert info.value.parameter == "limits"
+    with pytest.raises(ParameterError, match="limits"):
+        viewer_html(V, F, {"z": V[:, 2]}, limits=(1.0, 0.0))

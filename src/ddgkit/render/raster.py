@@ -292,6 +292,9 @@ def _format_ticks(ticks: FloatArray) -> list[str]:
     return [f"{t:.{digits}f}" for t in ticks]
 
 
+_MAX_SAMPLES = 2**28  # supersampled pixels per image (about 6 GiB of float buffers)
+
+
 def _colorbar_layout(lo: float, hi: float, label: str, height: int) -> dict[str, Any]:
     scale = max(1, round(height / 320))
     ticks = _nice_ticks(lo, hi)
@@ -436,7 +439,8 @@ def render_mesh(
         Named views (``"front"``, ``"side"``, ``"top"``, ``"iso"``, ...; see
         :data:`ddgkit.render.VIEWS`), tiled in a row (up to three) or a grid.
     width, height : int
-        Size of the whole image in pixels, colour bar included.
+        Size of the whole image in pixels, colour bar included; at most
+        ``2**28`` supersampled pixels (``width * height * supersample**2``).
     supersample : int
         Render at this many times the resolution per axis and box-filter down
         (anti-aliasing); 1 turns it off.
@@ -495,6 +499,12 @@ def render_mesh(
     ss = as_count(supersample, "supersample", minimum=1)
     if ss > 8:
         raise ParameterError(f"`supersample` must be at most 8; got {ss}", parameter="supersample")
+    if width * height * ss * ss > _MAX_SAMPLES:
+        raise ParameterError(
+            f"image too large: `width` x `height` x `supersample`^2 = {width} x {height} x "
+            f"{ss}^2 exceeds {_MAX_SAMPLES} samples; choose a smaller width/height",
+            parameter="width",
+        )
     if cmap is None:
         cmap = "coolwarm" if diverging else "viridis"
     as_option(cmap, tuple(COLORMAPS), "cmap")

@@ -105,6 +105,7 @@ def viewer_html(
     fields = {} if fields is None else dict(fields)
     labels = {} if labels is None else dict(labels)
     isolines = as_count(isolines, "isolines", minimum=1)
+    color_limits(np.zeros(0), limits)  # validate `limits` even when there are no fields
     if cmap is not None and cmap not in COLORMAPS:
         opts = ", ".join(repr(c) for c in COLORMAPS)
         raise ParameterError(f"`cmap` must be one of {opts}; got {cmap!r}", parameter="cmap")

@@ -190,6 +190,16 @@ def test_edge_topology_and_halfedges_identical(monkeypatch, mesh):
     assert ref.n_edges == fast.n_edges
 
 
+def test_edge_table_ignores_a_huge_declared_vertex_count():
+    """The compiled table buckets by max(F) + 1, not n_vertices (was a MemoryError)."""
+    F = ddg.icosphere(1.0, 5)[1]
+    assert _kernels.use_kernels(F.shape[0])
+    t = ddg.edge_topology(F, n_vertices=4 * 10**9)
+    ref = ddg.edge_topology(F, n_vertices=int(F.max()) + 1)
+    for a, b in zip(t, ref):
+        np.testing.assert_array_equal(a, b)
+
+
 def test_halfedge_errors_are_the_same(monkeypatch):
     from ddgkit.errors import NonManifoldError
 

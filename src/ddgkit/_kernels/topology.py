@@ -144,7 +144,11 @@ def edge_topology(F, n):
     from ..mesh.edges import EdgeTopology
 
     F = np.ascontiguousarray(F, dtype=np.int64)
-    E, FE, sign, counts = _edge_table(F, int(n))
+    # bucket by the indices that occur (max(F) + 1), not by n_vertices: the
+    # counting sort's table then stays the size of the mesh even when the
+    # caller declares billions of (unused) vertices, as _pair_base does
+    base = int(F.max()) + 1 if F.size else 1
+    E, FE, sign, counts = _edge_table(F, base)
     return EdgeTopology(E, FE.reshape(F.shape), sign.reshape(F.shape), counts)
 
 

@@ -281,3 +281,20 @@ def test_everything_is_finite_on_the_shared_meshes(shared_meshes_dir, name):
     W, A = intrinsic_delaunay_laplacian(V, F)
     assert np.isfinite(W.data).all() and np.isfinite(A.data).all()
     assert A.sum() == pytest.approx(ddg.total_area(V, F), rel=1e-12)
+
+
+def test_flat_cap_is_degenerate_despite_heron_rounding():
+    """Apex on the opposite side: Heron on rounded lengths leaves ~3e-9 relative area."""
+    V, F = ddg.icosphere(1.0, 1)
+    a, b, c = F[3]
+    V = V.copy()
+    V[a] = 0.5 * (V[b] + V[c])
+    with pytest.raises(DegenerateError, match=r"face 3\b") as info:
+        ddg.cotan_laplacian(V, F, degenerate="raise")
+    assert info.value.face == 3
+    # mollification (delta ~ 1e-6 of the mean length) gives moderate cotangents
+    cot = ddg.corner_cotangents(V, F)
+    assert np.isfinite(cot).all() and np.abs(cot).max() < 1e4
+    # drop leaves exactly that face out
+    cot = ddg.corner_cotangents(V, F, degenerate="drop")
+    assert np.all(cot[3] == 0) and np.abs(np.delete(cot, 3, axis=0)).max() < 10

@@ -211,7 +211,7 @@ DEGENERATE_OPT = sorted(n for n in _names("VF", "LF")
 
 
 @pytest.mark.parametrize("name", DEGENERATE_OPT)
-@pytest.mark.parametrize("label", ["coincident", "needle", "collapse", "repeated vertex"])
+@pytest.mark.parametrize("label", ["coincident", "needle", "cap", "collapse", "repeated vertex"])
 def test_degenerate_raise_names_a_degenerate_face(name, label):
     (_, V, F), = [d for d in DEGENERATE if d[0] == label]
     a, b, _c = F0[3]

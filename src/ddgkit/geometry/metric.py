@@ -30,7 +30,9 @@ takes ``degenerate=``:
     with :func:`check_triangle_inequality` or pass ``degenerate="raise"``.
 ``"raise"``
     Raise :class:`~ddgkit.errors.DegenerateError` naming the first face
-    whose area is zero to within rounding.
+    whose area is zero to within rounding: below ``1e-7`` of its squared
+    longest side, the noise floor of Heron's formula on rounded lengths
+    (a flat cap, apex on the opposite side, measures ~1e-8 there).
 ``"drop"``
     Treat degenerate faces as absent: they contribute nothing (zero area,
     zero cotangent weight, no angle).
@@ -63,9 +65,14 @@ Degenerate = Literal["mollify", "raise", "drop"]
 DEGENERATE_CHOICES: tuple[str, ...] = ("mollify", "raise", "drop")
 #: mollification threshold, relative to the mean edge length (Sharp and Crane use 1e-6)
 DEFAULT_MOLLIFY_FACTOR = 1e-6
-#: a face counts as degenerate for ``"raise"``/``"drop"`` when its area is below
-#: this fraction of its squared longest edge (a sliver of ~1e-12 rad)
+#: a face counts as degenerate when its area, computed from a cross product
+#: (normals), is below this fraction of its squared longest edge (~1e-12 rad)
 _ZERO_AREA_RTOL = 1e-12
+#: the same test for areas from side lengths (``"raise"``/``"drop"``): Heron's
+#: formula on lengths rounded to u = 2**-53 leaves a flat cap (apex on the
+#: opposite side) with a spurious relative area up to ~sqrt(u)/2 = 7.5e-9, so
+#: the threshold sits above that noise (a sliver of ~1e-7 rad)
+_ZERO_AREA_RTOL_LENGTHS = 1e-7
 
 
 class Metric(NamedTuple):
@@ -136,7 +143,7 @@ def _twice_area_unit(l: FloatArray) -> FloatArray:
 def _degenerate_mask(l: FloatArray) -> BoolArray:
     twice = _twice_area_unit(l)
     big = _sorted_desc(l)[0] if l.size else np.zeros(0)
-    return twice <= 2 * _ZERO_AREA_RTOL * big * big
+    return twice <= 2 * _ZERO_AREA_RTOL_LENGTHS * big * big
 
 
 def mollification_delta(lengths: FloatArray, factor: float = DEFAULT_MOLLIFY_FACTOR) -> float:

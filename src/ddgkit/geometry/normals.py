@@ -10,8 +10,10 @@ Scale. Edge vectors are divided by an exact power of two before the cross
 product (as in :mod:`ddgkit.geometry.metric`), so unit normals are exact to
 rounding for coordinates anywhere from 1e-300 to 1e300.
 
-Zero-area faces. A face whose area is zero to within rounding (the same
-test as ``degenerate="raise"`` in :mod:`ddgkit.geometry.metric`) has no
+Zero-area faces. A face whose area is zero to within rounding (its
+cross product below 1e-12 of its squared longest side; the length-based
+test of :mod:`ddgkit.geometry.metric` uses 1e-7, the rounding floor of
+Heron's formula) has no
 normal direction. Intrinsic mollification changes edge lengths, not
 positions, so it cannot give such a face a direction either: under
 ``degenerate="mollify"`` (default) and ``"drop"`` its normal is the zero

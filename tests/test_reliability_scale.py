@@ -69,15 +69,8 @@ KNOWN_SCALE_FAILURES = {
     *((q, s) for q in ("mean_curvature", "mean_curvature_dihedral", "mean_curvature_normal",
                        "principal_k1", "principal_k2")
       for s in (1e-300, 1e-200, 1e200, 1e300)),
-    # geodesics: zeros, ZeroDivisionError or overflow warnings at extreme scales
-    *(("dijkstra_distance", s) for s in (1e-300, 1e-200, 1e200, 1e300)),
-    *(("fast_marching_distance", s) for s in (1e-300, 1e-200, 1e200, 1e300)),
-    *(("heat_method_distance", s) for s in (1e-300, 1e-200, 1e-150, 1e-100,
-                                             1e100, 1e150, 1e200, 1e300)),
     # vector areas: inf - inf = NaN at 1e200 and above (geometry/normals.py)
     ("vertex_vector_areas", 1e200), ("vertex_vector_areas", 1e300),
-    # enclosed volume overflows with a RuntimeWarning (smoothing.py)
-    ("enclosed_volume", 1e150), ("enclosed_volume", 1e200), ("enclosed_volume", 1e300),
 }
 
 #: area-like outputs that are +inf when the true value exceeds float64 (reported:
@@ -115,6 +108,10 @@ CASES = [(q, s) for q in QUANTITIES for s in SCALES
 @pytest.mark.parametrize("name, s", CASES, ids=[f"{q}-{s:g}" for q, s in CASES])
 def test_scaled_copy_gives_the_scaled_result(name, s):
     p, f = QUANTITIES[name]
+    if name == "enclosed_volume" and np.log10(abs(float(BASE[name]))) + 3 * np.log10(s) > 308.5:
+        with pytest.raises(ddg.DDGError, match="exceeds the float64 range"):
+            f(V_UNIT * s)
+        return
     got = _dense(f(V_UNIT * s))
     if not _representable(name, s):
         if name not in UNREPRESENTABLE_INF:
@@ -137,7 +134,7 @@ def test_checks_are_scale_invariant(s):
     assert gb.euler_characteristic == 2 and abs(gb.defect_error) <= 1e-10
 
 
-TRANSLATION_CASES = [q for q in QUANTITIES if q != "enclosed_volume"]
+TRANSLATION_CASES = list(QUANTITIES)
 
 
 @pytest.mark.parametrize("name", TRANSLATION_CASES)

@@ -406,3 +406,17 @@ def test_fairing_commutes_with_rigid_motion_when_w_scales_as_length_to_minus_4(s
     U0 = fairing(V, F, weight=5.0)
     U1 = fairing(scale * V @ Q.T + t, F, weight=5.0 / scale**4)
     np.testing.assert_allclose(U1, scale * U0 @ Q.T + t, rtol=0, atol=1e-9 * (scale + 1))
+
+
+def test_enclosed_volume_far_from_origin_and_at_extreme_scales():
+    from ddgkit.errors import DDGError
+
+    V, F = ddg.icosphere(1.0, 2)
+    V = np.round(V * 2.0**20) / 2.0**20  # dyadic: the shift below is exact
+    want = enclosed_volume(V, F)
+    assert abs(want - 4 * np.pi / 3) < 0.2
+    assert enclosed_volume(V + 1e8, F) == pytest.approx(want, rel=1e-12)
+    assert enclosed_volume(V * 2.0**300, F) == want * 2.0**900
+    assert enclosed_volume(V * 2.0**-300, F) == want * 2.0**-900
+    with pytest.raises(DDGError, match="exceeds the float64 range"):
+        enclosed_volume(V * 1e150, F)

@@ -27,12 +27,14 @@ from __future__ import annotations
 
 from typing import Literal
 
+import math
+
 import numpy as np
 import scipy.sparse as sp
 
 from ._typing import ArrayLike, FloatArray, IndexArray
 from ._validate import as_count, as_indices, as_mesh, as_option, as_positive, as_vertex_values
-from .errors import MeshError, ParameterError
+from .errors import DDGError, MeshError, ParameterError
 from .mesh.edges import _edge_topology
 from .operators.laplacian import cotan_laplacian
 from .operators.mass import mass_matrix
@@ -85,9 +87,32 @@ def _diag(a: FloatArray) -> sp.csr_array:
     return sp.diags_array(a, offsets=0, shape=(a.size, a.size), format="csr", dtype=np.float64)
 
 
-def _signed_volume(V: FloatArray, F: IndexArray) -> float:
+def _volume_frexp(V: FloatArray, F: IndexArray) -> tuple[float, int]:
+    """Signed volume as ``(v, e)`` with volume ``v * 2**(3 e)``, free of over/underflow.
+
+    The corners are scaled by an exact power of two to magnitude below one and
+    taken relative to the first corner (exact on meshes far from the origin
+    whose coordinate differences are representable), so the result depends
+    neither on the units nor on the position of the mesh.
+    """
+    if F.shape[0] == 0:
+        return 0.0, 0
     P = V[F]
-    return float(np.einsum("ij,ij->i", P[:, 0], np.cross(P[:, 1], P[:, 2])).sum() / 6.0)
+    amax = float(np.abs(P).max())
+    if amax == 0.0:
+        return 0.0, 0
+    e = int(np.frexp(amax)[1])
+    Q = np.ldexp(P, -e)
+    Q = Q - Q[0, 0]
+    return float(np.einsum("ij,ij->i", Q[:, 0], np.cross(Q[:, 1], Q[:, 2])).sum() / 6.0), e
+
+
+def _signed_volume(V: FloatArray, F: IndexArray) -> float:
+    v, e = _volume_frexp(V, F)
+    try:
+        return math.ldexp(v, 3 * e)
+    except OverflowError:
+        return math.copysign(math.inf, v)
 
 
 def _require_closed(F: IndexArray, n: int, what: str) -> None:
@@ -104,7 +129,7 @@ def _require_closed(F: IndexArray, n: int, what: str) -> None:
 def _volume_rescale(U: FloatArray, F: IndexArray, a: FloatArray, target: float) -> FloatArray:
     """Scale ``U`` about its mass-weighted centroid to enclose ``target`` volume."""
     vol = _signed_volume(U, F)
-    if vol == 0.0 or np.sign(vol) != np.sign(target):
+    if vol == 0.0 or not math.isfinite(vol * target) or np.sign(vol) != np.sign(target):
         return U
     c = (a[:, None] * U).sum(axis=0) / a.sum()
     s = (target / vol) ** (1.0 / 3.0)
@@ -750,13 +775,18 @@ def enclosed_volume(V: ArrayLike, F: ArrayLike) -> float:
     Returns
     -------
     volume : float
-        In units of length cubed. On an open mesh the sum depends on the
-        origin and is not a volume (no check is made here).
+        In units of length cubed. The sum is taken in an exactly rescaled
+        frame relative to a vertex of the mesh (the first corner of face 0), so
+        it neither overflows nor loses digits far from the origin. On an open
+        mesh the sum depends on that reference point and is not a volume (no
+        check is made here).
 
     Raises
     ------
     MeshError
         If the mesh is malformed.
+    DDGError
+        If the volume is too large for float64 (e.g. coordinates near 1e150).
 
     Examples
     --------
@@ -766,7 +796,14 @@ def enclosed_volume(V: ArrayLike, F: ArrayLike) -> float:
     0.166666666667
     """
     Vv, Ff = as_mesh(V, F)
-    return _signed_volume(Vv, Ff)
+    v, e = _volume_frexp(Vv, Ff)
+    try:
+        return math.ldexp(v, 3 * e)
+    except OverflowError:
+        raise DDGError(
+            f"the enclosed volume {v:.6g} x 2^{3 * e} exceeds the float64 range; "
+            "rescale the mesh (e.g. divide V by a power of two) first"
+        ) from None
 
 
 # -- fairing ---------------------------------------------------------------------------

@@ -163,3 +163,17 @@ def test_exact_on_a_regular_grid_in_the_grid_metric():
     ok = np.isclose(d, with_diag, atol=1e-12) | np.isclose(d, without, atol=1e-12)
     assert ok.all()
     assert np.isclose(d, with_diag, atol=1e-12).all() or np.isclose(d, without, atol=1e-12).all()
+
+
+# -- regression: extreme scales (reliability issue F2) ---------------------------
+
+
+@pytest.mark.parametrize("s", [1e-300, 1e-200, 1e200, 1e300])
+def test_extreme_scales_give_the_scaled_distance(s):
+    V, F = ddg.icosphere(1.0, 2)
+    base = dijkstra_distance(V, F, [0])
+    d = dijkstra_distance(V * s, F, [0])
+    assert np.abs(d / s - base).max() <= 1e-12 * base.max()
+    # the limit is measured in the same units
+    lim = dijkstra_distance(V * s, F, [0], limit=1.0 * s)
+    assert np.array_equal(np.isinf(lim), base > 1.0)

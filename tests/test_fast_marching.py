@@ -192,3 +192,27 @@ def test_source_out_of_range_names_the_argument(bad):
         fast_marching_distance(V, F, bad)
     with pytest.raises(ParameterError, match="sources"):
         FastMarchingDistanceSolver(V, F).distance(bad)
+
+
+# -- regression: extreme scales and zero-length sides (reliability F1, F23) -------
+
+
+@pytest.mark.parametrize("s", [1e-300, 1e-200, 1e200, 1e300])
+def test_extreme_scales_give_the_scaled_distance(s):
+    V, F = ddg.icosphere(1.0, 2)
+    base = ddg.fast_marching_distance(V, F, [0])
+    d = ddg.fast_marching_distance(V * s, F, [0])
+    assert np.abs(d / s - base).max() <= 1e-12 * base.max()
+
+
+def test_coincident_vertices_give_zero_distance():
+    d = ddg.fast_marching_distance(np.zeros((3, 3)), [[0, 1, 2]], [0])
+    assert d.tolist() == [0.0, 0.0, 0.0]
+
+
+def test_a_collapsed_side_beside_a_good_face_stays_finite():
+    # vertices 2 and 3 coincide: face (0, 2, 3) has a zero-length side
+    V = np.array([[0.0, 0, 0], [1, 0, 0], [0.5, 1, 0], [0.5, 1, 0]])
+    d = ddg.fast_marching_distance(V, [[0, 1, 2], [0, 2, 3]], [1])
+    assert np.isfinite(d).all()
+    assert d[2] == pytest.approx(np.hypot(0.5, 1.0))

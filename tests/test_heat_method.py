@@ -323,3 +323,24 @@ def test_cli_rejects_unknown_output_extension(tmp_path):
 def test_cli_rejects_unknown_method():
     with pytest.raises(SystemExit):
         _cli(["m.obj", "--method", "astar"])
+
+
+# -- regression: extreme scales (reliability issue F3) ---------------------------
+
+
+@pytest.mark.parametrize("s", [1e-300, 1e-200, 1e-100, 1e100, 1e200, 1e300])
+def test_extreme_scales_give_the_scaled_distance(s):
+    V, F = ddg.icosphere(1.0, 2)
+    base = ddg.heat_method_distance(V, F, [0])
+    d = ddg.heat_method_distance(V * s, F, [0])
+    assert np.abs(d / s - base).max() <= 1e-12 * base.max()
+
+
+def test_given_t_is_in_units_of_v_squared():
+    V, F = ddg.icosphere(1.0, 2)
+    s = 2.0**-400
+    base = HeatMethodDistanceSolver(V, F, t=0.05)
+    small = HeatMethodDistanceSolver(V * s, F, t=0.05 * s * s)
+    assert small.t == 0.05 * s * s
+    assert np.abs(small.distance(3) / s - base.distance(3)).max() <= 1e-12
+    assert abs(small.A.sum() / s / s - base.A.sum()) <= 1e-12

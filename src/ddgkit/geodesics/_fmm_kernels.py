@@ -71,6 +71,8 @@ def unfold_obtuse(F, L, nbr, split_c, split_lwc, split_lac, split_lbc, max_steps
             lab = L[f, k]
             lwa = L[f, k2]  # side w-a is opposite b = corner k2
             lwb = L[f, k1]
+            if lwa <= 0.0 or lwb <= 0.0:  # zero-length side: no angle to split
+                continue
             cos_w = (lwa * lwa + lwb * lwb - lab * lab) / (2.0 * lwa * lwb)
             if cos_w >= 0.0:
                 continue

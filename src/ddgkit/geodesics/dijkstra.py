@@ -9,6 +9,7 @@ from scipy.sparse.csgraph import dijkstra
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_positive
 from ..mesh.edges import _edge_topology
+from ._frame import _unit_frame
 
 __all__ = ["dijkstra_distance"]
 
@@ -81,6 +82,10 @@ def dijkstra_distance(
 
     Notes
     -----
+    Lengths are measured with the positions divided by a power of two near
+    the mesh's extent (exact), and the distances multiplied back, so a mesh
+    of any size from 1e-300 to 1e300 gives the scaled distances.
+
     The edge graph overestimates the geodesic distance: paths are confined
     to edges, so the error does not vanish under refinement (on a regular
     icosphere it stays near 5-10 %, see ``benchmarks/geodesic_accuracy.py``).
@@ -112,8 +117,12 @@ def dijkstra_distance(
     n = Vv.shape[0]
     src = as_indices(sources, n, name="sources")
     lim = np.inf if limit is None else as_positive(limit, "limit")
-    G = _edge_graph(Vv, Ff)
+    Vu, scale = _unit_frame(Vv, Ff)  # lengths in a unit-size frame: no over/underflow
+    G = _edge_graph(Vu, Ff)
     # G is symmetric, so the directed search is the undirected one without csgraph's
     # symmetrising copy
-    d = dijkstra(G, directed=True, indices=np.unique(src), min_only=True, limit=lim)
-    return np.ascontiguousarray(d, dtype=np.float64)
+    d = dijkstra(G, directed=True, indices=np.unique(src), min_only=True, limit=lim / scale)
+    d = np.ascontiguousarray(d, dtype=np.float64)
+    if scale != 1.0:
+        d *= scale
+    return d

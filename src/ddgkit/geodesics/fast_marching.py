@@ -15,6 +15,7 @@ import numpy as np
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh
 from ..geometry.metric import _metric
+from ._frame import _unit_frame
 
 __all__ = ["fast_marching_distance", "FastMarchingDistanceSolver"]
 
@@ -97,6 +98,11 @@ def fast_marching_distance(V: ArrayLike, F: ArrayLike, sources: ArrayLike) -> Fl
 
     Notes
     -----
+    Scale. The march runs on the positions divided by a power of two near
+    the mesh's extent (exact) and the distances are multiplied back, so any
+    size from 1e-300 to 1e300 gives the scaled distances. A zero-length side
+    (a degenerate face) is never unfolded; the distances stay finite.
+
     Obtuse triangles. At an obtuse corner the upwind update is not causal
     (the characteristic can miss the opposite side). Following Kimmel and
     Sethian, the triangles beyond that side are unfolded into the plane,
@@ -201,6 +207,7 @@ class FastMarchingDistanceSolver:
         n = Vv.shape[0]
         m = Ff.shape[0]
         self._n = n
+        Vv, self._scale = _unit_frame(Vv, Ff)  # march in a unit-size frame
         # March on a copy renumbered along a Z-order curve: the heap and the
         # adjacency are then visited with far better memory locality (about
         # 2x faster on large meshes). Results are mapped back in distance().
@@ -283,4 +290,6 @@ class FastMarchingDistanceSolver:
             self._dep_corner, self._split_c, self._split_l[0], self._split_l[1],
             self._split_l[2], np.sort(self._inv[src]), d,
         )
+        if self._scale != 1.0:
+            d *= self._scale
         return d[self._inv]

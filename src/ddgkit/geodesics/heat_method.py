@@ -30,6 +30,7 @@ from ..operators.intrinsic_delaunay import intrinsic_delaunay
 from ..operators.laplacian import cotan_laplacian, cotan_laplacian_intrinsic
 from ..operators.mass import mass_matrix, mass_matrix_intrinsic
 from ..solvers import DirichletSPDSolver, SPDSolver
+from ._frame import _unit_frame
 
 __all__ = ["HeatMethodDistanceSolver", "heat_method_distance", "HeatBoundary"]
 
@@ -262,15 +263,22 @@ class HeatMethodDistanceSolver:
     ) -> None:
         Vv, Ff = as_mesh(V, F)
         n = Vv.shape[0]
+        # solve in a unit-size frame (positions / s, s an exact power of two):
+        # no area or length over/underflows; t scales as s^2, distances as s
+        Vv, sc = _unit_frame(Vv, Ff)
+        self._scale = sc
         if t is None:
             h = _mean_edge_length(Vv, Ff)
-            tt = h * h if h > 0 else 1.0
+            tu = h * h if h > 0 else 1.0
+            tt = float(tu) * sc * sc  # Python floats: inf, not a warning, if unrepresentable
         else:
             tt = as_positive(t, "t")
+            tu = tt / sc / sc
         self._boundary = as_option(boundary, _BOUNDARIES, "boundary")
         self._robust = bool(robust)
         self._n = n
         self._t = tt
+        self._tu = tu
         self._n_flips = 0
 
         Fi = Ff
@@ -307,7 +315,7 @@ class HeatMethodDistanceSolver:
         self._poisson = SPDSolver(self._W, nullspace="constant", ordering=order)
 
     def _heat_solver(self, fixed: IndexArray) -> SPDSolver | DirichletSPDSolver:
-        M = sp.csr_array(self._A + self._t * self._W)
+        M = sp.csr_array(self._A + self._tu * self._W)
         if fixed.size == 0:
             return SPDSolver(M)
         return DirichletSPDSolver(M, fixed)
@@ -320,8 +328,11 @@ class HeatMethodDistanceSolver:
 
     @property
     def A(self) -> sp.csr_array:
-        """The lumped mass matrix used."""
-        return self._A
+        """The lumped mass matrix used (in units of ``V`` squared)."""
+        if self._scale == 1.0:
+            return self._A
+        with np.errstate(over="ignore"):  # +inf where the area exceeds float64
+            return sp.csr_array((self._A * self._scale) * self._scale)
 
     @property
     def t(self) -> float:
@@ -442,6 +453,8 @@ class HeatMethodDistanceSolver:
         np.minimum.at(low, lab[s], phi[s])
         reach = (lab >= 0) & np.isfinite(low[np.maximum(lab, 0)])
         d[reach] = phi[reach] - low[lab[reach]]
+        if self._scale != 1.0:
+            d[reach] *= self._scale
         return d
 
 
@@ -502,6 +515,11 @@ def heat_method_distance(
     Erratum: the Poisson right-hand side is the integrated divergence, not
     ``A div X`` as the thesis writes (SCOPE errata); the sign is chosen so
     that the distance grows away from the sources.
+
+    Scale: the flow is solved with the positions divided by a power of two
+    near the mesh's extent (exact; ``t`` divided by its square) and the
+    distances multiplied back, so any size from 1e-300 to 1e300 gives the
+    scaled distances.
 
     References
     ----------

@@ -224,3 +224,28 @@ def test_given_operators_with_the_libigl_sign_are_refused():
     s = HeatSolver(V, F, dt=0.1, W=ddg.cotan_laplacian(V, F), A=ddg.mass_matrix(V, F))
     u0 = random_function(len(V), seed=5)
     np.testing.assert_allclose(s.step(u0), HeatSolver(V, F, dt=0.1).step(u0), atol=1e-14)
+
+
+# -- regression: tiny meshes (reliability issue F18) -----------------------------
+
+
+@pytest.mark.parametrize("s", [1e-150, 1e-100, 1e100, 1e150])
+def test_delta_function_at_extreme_scales(s):
+    V, F = ddg.icosphere(1.0, 2)
+    base = ddg.delta_function(V, F, [0, 7])
+    u = ddg.delta_function(V * s, F, [0, 7])
+    assert np.abs(u * s * s - base).max() <= 1e-12 * base.max()
+
+
+def test_delta_function_says_when_one_over_area_overflows():
+    V, F = ddg.icosphere(1.0, 2)
+    with pytest.raises(ddg.DDGError, match=r"vertex 0 .*float64 range") as e:
+        ddg.delta_function(V * 1e-300, F, [0])
+    assert not isinstance(e.value, ParameterError)  # the vertex is used: not a bad index
+
+
+def test_delta_function_at_a_vertex_with_only_degenerate_faces():
+    # the collinear face gets the small mollified area: a finite, positive value
+    V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [2, 0, 0], [3, 0, 0]])
+    u = ddg.delta_function(V, [[0, 1, 2], [1, 3, 4]], [4])
+    assert np.isfinite(u).all() and u[4] > 0 and np.count_nonzero(u) == 1

@@ -23,7 +23,7 @@ import scipy.sparse as sp
 
 from ._typing import ArrayLike, FloatArray
 from ._validate import as_count, as_indices, as_mesh, as_option, as_positive, as_vertex_values
-from .errors import ParameterError
+from .errors import DDGError, ParameterError
 from .geometry.areas import vertex_areas
 from .smoothing import LaplacianKind, _diag, _given_operators, _operators
 from .solvers import Backend, SPDSolver
@@ -373,7 +373,11 @@ def delta_function(V: ArrayLike, F: ArrayLike, vertices: ArrayLike) -> FloatArra
     Raises
     ------
     ParameterError
-        If a vertex index is out of range (named) or a source has no area.
+        If a vertex index is out of range (named), or a source is used by no
+        face or only by zero-area faces (named).
+    DDGError
+        If ``1/area`` exceeds the float64 range (a mesh smaller than about
+        1e-154; names the vertex).
     MeshError
         If the mesh is malformed.
 
@@ -388,16 +392,38 @@ def delta_function(V: ArrayLike, F: ArrayLike, vertices: ArrayLike) -> FloatArra
     Vv, Ff = as_mesh(V, F)
     n = Vv.shape[0]
     idx = np.unique(as_indices(vertices, n, name="vertices"))
-    area = vertex_areas(Vv, Ff)
-    if (area[idx] <= 0).any():
-        v = int(idx[area[idx] <= 0][0])
+    used = np.zeros(n, dtype=bool)
+    used[Ff.ravel()] = True
+    if not used[idx].all():
+        v = int(idx[~used[idx]][0])
         raise ParameterError(
             f"`vertices` holds vertex {v}, which no face uses (zero area)",
             parameter="vertices",
             vertex=v,
         )
+    from .geodesics._frame import _unit_frame
+
+    # areas in a unit-size frame (V / s, s an exact power of two): no underflow
+    Vu, s = _unit_frame(Vv, Ff)
+    area = vertex_areas(Vu, Ff)[idx]
+    if (area <= 0).any():
+        v = int(idx[area <= 0][0])
+        raise ParameterError(
+            f"`vertices` holds vertex {v}, whose faces all have zero area (degenerate)",
+            parameter="vertices",
+            vertex=v,
+        )
+    with np.errstate(over="ignore", under="ignore"):
+        val = 1.0 / (idx.size * area) / s / s
+    if not np.isfinite(val).all():
+        v = int(idx[~np.isfinite(val)][0])
+        raise DDGError(
+            f"the delta value 1/area at vertex {v} exceeds the float64 range (the mesh is "
+            "too small); rescale the mesh (e.g. multiply V by a power of two) first",
+            vertex=v,
+        )
     u = np.zeros(n)
-    u[idx] = 1.0 / (idx.size * area[idx])
+    u[idx] = val
     return u
 
 

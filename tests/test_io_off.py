@@ -126,3 +126,11 @@ def test_out_of_range_fields(tmp_path):
     with pytest.raises(FileFormatError) as info:
         read_off(put(tmp_path, "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 7 2\n"))
     assert (info.value.face, info.value.vertex, info.value.line) == (1, 7, 7)
+
+
+@pytest.mark.parametrize("count", ["18446744073709551616", "9223372036854775807", "5"])
+@pytest.mark.parametrize("triangulate", [False, True])
+def test_corner_count_beyond_the_line(tmp_path, count, triangulate):
+    p = put(tmp_path, f"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n{count} 0 1 2\n")
+    with pytest.raises(FileFormatError, match=rf"{p}:6: face 0 declares .* corners but lists 3"):
+        read_off(p, triangulate=triangulate)

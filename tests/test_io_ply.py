@@ -403,3 +403,40 @@ def test_odd_bytes_in_header_comments_keep_line_numbers(tmp_path):
     check_triangle(*read_ply(put(tmp_path, data)))
     with pytest.raises(FileFormatError, match=r"m\.ply:14: 'vertex' value 'q' is not"):
         read_ply(put(tmp_path, data.replace(b"0 1 0\n3", b"0 1 q\n3")))
+
+
+def test_duplicate_property_name_is_refused(tmp_path):
+    data = header("ascii", "element vertex 3", "property float x", "property float y",
+                  "property float x", "element face 1",
+                  "property list uchar int vertex_indices") + b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"
+    p = put(tmp_path, data)
+    with pytest.raises(FileFormatError, match=rf"{p}:6: .*'vertex'.*'x' twice") as info:
+        read_ply(p)
+    assert info.value.line == 6
+
+
+def test_header_with_too_many_declarations_is_refused(tmp_path):
+    from ddgkit.io.ply import MAX_HEADER_DECLARATIONS
+
+    lines = ["element vertex 3", "property float x", "property float y", "property float z"]
+    lines += ["element e 0"] * MAX_HEADER_DECLARATIONS
+    p = put(tmp_path, header("ascii", *lines) + b"0 0 0\n1 0 0\n0 1 0\n")
+    with pytest.raises(FileFormatError, match=r"more than 10000") as info:
+        read_ply(p)
+    assert info.value.line == MAX_HEADER_DECLARATIONS + 2
+    # comments do not count
+    lines = ["comment x"] * 20_000 + lines[:4] + ["element face 0",
+                                                  "property list uchar int vertex_indices"]
+    V, F = read_ply(put(tmp_path, header("ascii", *lines) + b"0 0 0\n1 0 0\n0 1 0\n", "c.ply"))
+    assert V.shape == (3, 3) and F.shape == (0, 3)
+
+
+@pytest.mark.parametrize("count", ["18446744073709551616", "9223372036854775807", "5"])
+@pytest.mark.parametrize("triangulate", [False, True])
+def test_list_length_longer_than_the_row(tmp_path, count, triangulate):
+    data = header("ascii", "element vertex 3", "property float x", "property float y",
+                  "property float z", "element face 1",
+                  "property list uint int vertex_indices")
+    p = put(tmp_path, data + f"0 0 0\n1 0 0\n0 1 0\n{count} 0 1 2\n".encode())
+    with pytest.raises(FileFormatError, match=rf"{p}:13: list length .* exceeds the 3 values"):
+        read_ply(p, triangulate=triangulate)

@@ -266,17 +266,6 @@ def _mutate(rng, data: bytes, ops) -> bytes:
     return bytes(b)
 
 
-def _known_file_failure(o: H.Outcome, kw: dict) -> bool:
-    """A failure reported to the io owner (issue 8 report), tolerated until fixed.
-
-    With ``triangulate=True`` a face line whose corner count overflows
-    (e.g. ``18446744073709551616 0 1 2``) reaches ``np.repeat`` in the fan
-    triangulation and raises a bare ``ValueError``.
-    """
-    return (o.status == "other" and type(o.exc) is ValueError and kw.get("triangulate", False)
-            and bool(re.search(r"negative dimensions|array is too big", str(o.exc))))
-
-
 file_cases = st.tuples(
     st.sampled_from(sorted(SUFFIX)),
     st.integers(0, 1),
@@ -296,8 +285,6 @@ def check_file_case(label, which, ops, seed, tmp: Path) -> None:
     o = H.guarded(lambda: ddg.read_mesh(p, **kw), seconds=TIME_LIMIT,
                   max_bytes=MEMORY_CAP if TRACE else None)
     where = f"{label}[{which}] {ops} seed={seed} ({len(data)} bytes)"
-    if _known_file_failure(o, kw):
-        return
     assert o.status in ("ok", "ddg"), f"{where}: {H.describe(o)}"
     assert not o.printed, where
     if o.status == "ok":

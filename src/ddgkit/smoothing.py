@@ -25,9 +25,8 @@ mean of its neighbours, the "umbrella" operator). With the cotan Laplacian
 
 from __future__ import annotations
 
-from typing import Literal
-
 import math
+from typing import Literal
 
 import numpy as np
 import scipy.sparse as sp

@@ -210,10 +210,12 @@ def _faces(text: Text, fl: np.ndarray, nv: int, triangulate: bool) -> IndexArray
     if few.size:
         r = int(few[0])
         tok.fail_row(r, f"face {r} has {int(k[r])} corners; a face needs at least 3", face=r)
-    missing = np.flatnonzero(tok.count < k + 1)
+    # compare without k + 1: a huge count saturates at the int64 maximum and would wrap
+    missing = np.flatnonzero(k > tok.count - 1)
     if missing.size:
         r = int(missing[0])
-        tok.fail_row(r, f"face {r} declares {int(k[r])} corners but lists "
+        declared = ("2^63 - 1 or more" if k[r] == np.iinfo(np.int64).max else str(int(k[r])))
+        tok.fail_row(r, f"face {r} declares {declared} corners but lists "
                      f"{int(tok.count[r]) - 1}", face=r)
     if not triangulate:
         poly = np.flatnonzero(k != 3)

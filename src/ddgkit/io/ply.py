@@ -103,10 +103,14 @@ def read_ply(
     ------
     FileFormatError
         Header problems name ``path:line:`` (missing ``ply`` magic, unknown
-        format, keyword or type, no ``x``/``y``/``z``, counts that need more
-        lines or bytes than the file has, checked before allocating). Body
+        format, keyword or type, no ``x``/``y``/``z``, a property name
+        repeated within an element, more than
+        :data:`MAX_HEADER_DECLARATIONS` element/property lines, counts that
+        need more lines or bytes than the file has, checked before
+        allocating). Body
         problems name ``path:line:`` (ASCII) or ``path: byte N:`` (binary):
-        a truncated or malformed row, a negative list length, a non-finite
+        a truncated or malformed row, a negative list length or one longer
+        than the rest of the row, a non-finite
         coordinate, a face with fewer than 3 corners, a polygon without
         ``triangulate=True``, or an index out of range (``.face``,
         ``.vertex``).
@@ -156,6 +160,11 @@ def read_ply(
 # -- header ---------------------------------------------------------------------
 
 
+#: element and property declarations a header may have (comments are not counted):
+#: real files have a few dozen; a cap keeps a hostile header from costing seconds
+MAX_HEADER_DECLARATIONS = 10_000
+
+
 def _parse_header(data: bytes, path: str) -> tuple[str, list[_Element], int, int]:
     """Format, elements, offset of the body and line number of ``end_header``."""
     start = 3 if data.startswith(b"\xef\xbb\xbf") else 0
@@ -190,11 +199,17 @@ def _parse_header(data: bytes, path: str) -> tuple[str, list[_Element], int, int
     end_line = len(lines) + 1
     fmt: str | None = None
     elements: list[_Element] = []
+    names: set[str] = set()  # property names of the current element
+    declared = 0
     for no, raw in enumerate(lines, start=1):
         words = raw.split()
         if no == 1 or not words or words[0] in ("comment", "obj_info"):
             continue
         key = words[0]
+        declared += 1
+        if declared > MAX_HEADER_DECLARATIONS:
+            fail(path, f"the header has more than {MAX_HEADER_DECLARATIONS} format, element "
+                 "and property lines; this is not a mesh file ddgkit reads", line=no)
         if key == "format":
             if len(words) != 3 or words[1] not in _FORMATS:
                 fail(path, f"unknown PLY format {raw.strip()!r}; expected 'format ascii 1.0', "
@@ -205,9 +220,15 @@ def _parse_header(data: bytes, path: str) -> tuple[str, list[_Element], int, int
             if len(words) != 3 or not (words[2].isascii() and words[2].isdigit()):
                 fail(path, f"expected 'element <name> <count>', found {raw.strip()!r}", line=no)
             elements.append(_Element(words[1], int(words[2]), no))
+            names = set()
         elif key == "property":
             if not elements:
                 fail(path, "a property comes before any element", line=no)
+            pname = words[-1]
+            if len(words) in (3, 5) and pname in names:
+                fail(path, f"element {elements[-1].name!r} declares property {pname!r} twice",
+                     line=no)
+            names.add(pname)
             if len(words) == 3 and words[1] != "list":
                 code = _type(words[1], path, no)
                 elements[-1].props.append(_Prop(words[2], code, None, no))
@@ -412,6 +433,16 @@ class _AsciiBody:
                     r = int(bad[0])
                     tok.fail_token(int(g[r]), f"list length {float(n[r])!r} of {p.name!r} is not a "
                                    "non-negative integer")
+                left = tok.count - cur - 1
+                # longer than the whole row: refused here, before cur + n can wrap (a
+                # length that saturates int64); shorter shortfalls get the row message below
+                over = np.flatnonzero(n > tok.count)
+                if over.size:
+                    r = int(over[0])
+                    big = n[r] >= np.iinfo(np.int64).max
+                    shown = "2^63 - 1 or more" if big else repr(n[r].item())
+                    tok.fail_token(int(g[r]), f"list length {shown} of {p.name!r} exceeds the "
+                                   f"{int(left[r])} values left on {e.name!r} row {r}")
                 n = n.astype(np.int64)
                 where_prop.append((g + 1, n))
                 cur += 1 + n

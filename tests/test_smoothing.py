@@ -420,3 +420,15 @@ def test_enclosed_volume_far_from_origin_and_at_extreme_scales():
     assert enclosed_volume(V * 2.0**-300, F) == want * 2.0**-900
     with pytest.raises(DDGError, match="exceeds the float64 range"):
         enclosed_volume(V * 1e150, F)
+
+
+def test_time_step_limit_of_a_mesh_without_stiffness_raises():
+    from ddgkit.errors import DegenerateError
+
+    with pytest.raises(DegenerateError, match="zero area.*no finite time-step limit") as info:
+        explicit_time_step_limit(np.zeros((3, 3)), [[0, 1, 2]])
+    assert info.value.face == 0
+    with pytest.raises(DegenerateError, match="no faces"):
+        explicit_time_step_limit(np.zeros((3, 3)), np.zeros((0, 3), dtype=int))
+    # the graph Laplacian does not see the geometry: finite and positive
+    assert 0 < explicit_time_step_limit(np.zeros((3, 3)), [[0, 1, 2]], laplacian="uniform") < 2

@@ -33,7 +33,7 @@ import scipy.sparse as sp
 
 from ._typing import ArrayLike, FloatArray, IndexArray
 from ._validate import as_count, as_indices, as_mesh, as_option, as_positive, as_vertex_values
-from .errors import DDGError, MeshError, ParameterError
+from .errors import DDGError, DegenerateError, MeshError, ParameterError
 from .mesh.edges import _edge_topology
 from .operators.laplacian import cotan_laplacian
 from .operators.mass import mass_matrix
@@ -206,6 +206,10 @@ def explicit_time_step_limit(
     ------
     MeshError
         If the mesh is malformed.
+    DegenerateError
+        If ``A^{-1} W`` has no positive eigenvalue (no faces, or every face
+        of zero area): the limit would be infinite, which ddgkit never
+        returns.
     ParameterError
         On an unknown ``laplacian``.
 
@@ -233,7 +237,14 @@ def explicit_time_step_limit(
     Vv, Ff = as_mesh(V, F)
     W, a = _operators(Vv, Ff, laplacian)
     lam = _lambda_max(W, a)
-    return float(np.inf) if lam <= 0 else 2.0 / lam
+    if not lam > 0.0:
+        if Ff.shape[0] == 0:
+            raise DegenerateError("the mesh has no faces: the Laplacian is zero and every "
+                                  "time step is stable, so there is no finite limit")
+        raise DegenerateError(
+            f"every face of the mesh has zero area (face 0 included): the {laplacian} "
+            "Laplacian is zero and there is no finite time-step limit", face=0)
+    return 2.0 / lam
 
 
 def explicit_smoothing(

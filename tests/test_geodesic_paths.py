@@ -91,13 +91,24 @@ def test_path_values_decrease_monotonically():
     assert steps[-1] < 1e-12 and steps[0] > steps[-1]
 
 
-def test_path_from_a_source_or_unreachable_vertex_is_one_point():
+def test_path_from_a_source_is_one_point():
     V, F = ddg.icosphere(1.0, 1)
     d = np.arccos(np.clip(V @ V[0], -1, 1))
     assert geodesic_path(V, F, d, 0).shape == (1, 3)
-    d2 = d.copy()
-    d2[7] = np.inf
-    np.testing.assert_array_equal(geodesic_path(V, F, d2, 7), V[[7]])
+
+
+def test_path_to_an_unreachable_target_raises_naming_it():
+    # reliability issue F19: two disjoint spheres, the source on the first
+    V1, F1 = ddg.icosphere(1.0, 1)
+    V = np.vstack([V1, V1 + [5.0, 0, 0]])
+    F = np.vstack([F1, F1 + len(V1)])
+    d = ddg.fast_marching_distance(V, F, [0])
+    far = len(V1) + 3
+    assert np.isinf(d[far])
+    with pytest.raises(ParameterError, match=rf"`target` vertex {far}\b.*no source") as e:
+        geodesic_path(V, F, d, far)
+    assert e.value.parameter == "target" and e.value.vertex == far
+    assert geodesic_path(V, F, d, 3).shape[0] >= 2  # the reachable sphere still works
 
 
 def test_max_steps_bounds_the_path():

@@ -203,8 +203,8 @@ def geodesic_path(
         Triangles.
     distance : (n,) array_like of float
         A distance field, e.g. from :func:`heat_method_distance` or
-        :func:`fast_marching_distance`; ``+inf`` (unreachable) is allowed,
-        NaN is not.
+        :func:`fast_marching_distance`; ``+inf`` (unreachable) is allowed
+        except at ``target``, NaN is not.
     target : int
         Vertex where the path starts.
     max_steps : int, optional
@@ -224,8 +224,9 @@ def geodesic_path(
     MeshError
         If ``V`` or ``F`` is malformed.
     ParameterError
-        If ``distance`` has the wrong shape or a NaN, or ``target`` or
-        ``max_steps`` is invalid (each names its argument).
+        If ``distance`` has the wrong shape or a NaN, ``target`` or
+        ``max_steps`` is invalid (each names its argument), or ``distance``
+        is infinite at ``target`` (no source reaches it; names ``target``).
 
     See Also
     --------
@@ -260,8 +261,15 @@ def geodesic_path(
         steps = 4 * Ff.shape[0] + 10
     else:
         steps = as_count(max_steps, "max_steps", minimum=1)
+    if not np.isfinite(d[tgt]):
+        raise ParameterError(
+            f"`target` vertex {tgt} has distance {d[tgt]}: no source reaches it "
+            "(another component, or a vertex used by no face), so there is no path",
+            parameter="target",
+            vertex=tgt,
+        )
     points = [Vv[tgt].copy()]
-    if not np.isfinite(d[tgt]) or Ff.shape[0] == 0:
+    if Ff.shape[0] == 0:
         return np.array(points)
     tr = _Tracer(Vv, Ff, d)
     stop_value = 1e-12 * abs(float(d[tgt]))

@@ -432,3 +432,20 @@ def test_time_step_limit_of_a_mesh_without_stiffness_raises():
         explicit_time_step_limit(np.zeros((3, 3)), np.zeros((0, 3), dtype=int))
     # the graph Laplacian does not see the geometry: finite and positive
     assert 0 < explicit_time_step_limit(np.zeros((3, 3)), [[0, 1, 2]], laplacian="uniform") < 2
+
+
+def test_fairing_with_a_collapsed_face_is_finite():
+    V, F = ddg.disk(1.0, 2)
+    V = V.copy()
+    V[F[0]] = V[F[0, 0]]
+    for w in (1e-3, 1.0, 1e3):
+        U = fairing(V, F, weight=w)
+        assert U.shape == V.shape and np.isfinite(U).all()
+        assert np.abs(U).max() <= 1.0 + 1e-9  # stays within the unit disk's extent
+    # the mixed form solves the same system: on a healthy mesh it agrees with Cholesky
+    from ddgkit.smoothing import _MixedFairing, _operators
+
+    V, F = ddg.icosphere(1.0, 1)
+    W, a = _operators(V, F, "cotan")
+    np.testing.assert_allclose(_MixedFairing(W, a, 2.0)._solve(2.0 * a[:, None] * V),
+                               fairing(V, F, weight=2.0), atol=1e-12)

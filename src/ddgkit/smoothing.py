@@ -826,6 +826,30 @@ def _bilaplacian(W: sp.csr_array, a: FloatArray) -> sp.csr_array:
     return B
 
 
+class _MixedFairing:
+    """LU of the mixed form ``[[w A, W], [W, -A]] [u; v] = [w A u0; 0]`` (``v = A^-1 W u``).
+
+    Used when the Cholesky factorisation of ``W A^-1 W + w A`` fails: squaring
+    ``W`` squares its condition number, the mixed form does not.
+    """
+
+    def __init__(self, W: sp.csr_array, a: FloatArray, w: float) -> None:
+        from scipy.sparse.linalg import splu
+
+        A = _diag(a)
+        K = sp.block_array([[w * A, W], [W, -A]], format="csc", dtype=np.float64)
+        self._n = a.size
+        try:
+            self._lu = splu(K)
+        except RuntimeError as exc:  # exactly singular: cannot happen with a > 0
+            raise DDGError(f"the fairing system is singular ({exc})") from None
+
+    def _solve(self, b: FloatArray) -> FloatArray:
+        rhs = np.zeros((2 * self._n,) + b.shape[1:])
+        rhs[: self._n] = b
+        return np.ascontiguousarray(self._lu.solve(rhs)[: self._n])
+
+
 class FairingSolver:
     r"""Energy fairing: the minimiser of ``||L u||_A^2 + w ||u - u0||_A^2``, factorised once.
 
@@ -881,6 +905,12 @@ class FairingSolver:
     this is the system above. The mode of eigenvalue :math:`\lambda` is
     multiplied by :math:`w / (w + \lambda^2)`.
 
+    Squaring ``W`` squares its condition number: on a mesh with collapsed
+    (zero-area) triangles the matrix is definite but numerically singular and
+    its Cholesky factorisation fails. The solver then factorises the
+    equivalent mixed system ``[[w A, W], [W, -A]] [u; v] = [w A u0; 0]``
+    (with ``v = A^{-1} W u``) by sparse LU instead, which gives finite results.
+
     Examples
     --------
     On a unit sphere the coordinates are eigenfunctions with
@@ -908,15 +938,22 @@ class FairingSolver:
         Vv, Ff = as_mesh(V, F)
         W, a = _operators(Vv, Ff, laplacian)
         self._W, self._a, self._A = W, a, _diag(a)
-        self._solver = SPDSolver(
-            sp.csr_array(_bilaplacian(W, a) + self._w * self._A), backend=backend
-        )
+        self._solver: SPDSolver | _MixedFairing
+        try:
+            self._solver = SPDSolver(
+                sp.csr_array(_bilaplacian(W, a) + self._w * self._A), backend=backend
+            )
+        except DDGError:
+            # degenerate triangles (huge cotans, tiny masses) make W A^-1 W + w A
+            # numerically singular although it is definite; the mixed form is not
+            self._solver = _MixedFairing(W, a, self._w)
         self._n = Vv.shape[0]
 
     W = property(lambda self: self._W, doc="Stiffness matrix used.")
     A = property(lambda self: self._A, doc="Lumped mass matrix used.")
     weight = property(lambda self: self._w, doc="Fidelity weight.")
-    solver = property(lambda self: self._solver, doc="SPDSolver of the fairing matrix.")
+    solver = property(lambda self: self._solver, doc="SPDSolver of the fairing matrix "
+                      "(an internal LU of the mixed form on meshes with degenerate triangles).")
 
     def solve(self, U0: ArrayLike) -> FloatArray:
         """Faired field for the data ``U0``.

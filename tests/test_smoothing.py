@@ -449,3 +449,14 @@ def test_fairing_with_a_collapsed_face_is_finite():
     W, a = _operators(V, F, "cotan")
     np.testing.assert_allclose(_MixedFairing(W, a, 2.0)._solve(2.0 * a[:, None] * V),
                                fairing(V, F, weight=2.0), atol=1e-12)
+
+
+def test_a_step_far_too_large_for_a_tiny_mesh_names_dt():
+    V, F = ddg.icosphere(1.0, 1)
+    for fn in (ddg.mean_curvature_flow, ddg.implicit_smoothing):
+        with pytest.raises(ParameterError, match=r"`dt` = 0.001 is far too large") as info:
+            fn(V * 1e-10, F, dt=1e-3)
+        assert info.value.parameter == "dt"
+        # the same flow in consistent units is fine: dt scales with length squared
+        np.testing.assert_allclose(fn(V * 1e-10, F, dt=1e-3 * 1e-20) / 1e-10,
+                                   fn(V, F, dt=1e-3), rtol=1e-9, atol=1e-12)

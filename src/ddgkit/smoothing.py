@@ -171,6 +171,22 @@ def _gershgorin(W: sp.csr_array, a: FloatArray) -> float:
     return float(np.max((abs(W) @ np.ones(a.size)) / a))
 
 
+def _heat_solver(a: FloatArray, W: sp.csr_array, dt: float, **kw: object) -> SPDSolver:
+    """SPDSolver of ``A + dt W``; a failure caused by a huge ``dt`` names ``dt``."""
+    try:
+        return SPDSolver(sp.csr_array(_diag(a) + dt * W), **kw)  # type: ignore[arg-type]
+    except DDGError:
+        ratio = dt * _gershgorin(W, a) if a.size else 0.0
+        if not ratio > 1e12:
+            raise
+        raise ParameterError(
+            f"`dt` = {dt:g} is far too large for this mesh: dt * lambda_max(A^-1 W) is about "
+            f"{ratio:.2g}, so A + dt W is numerically singular; dt scales with the squared "
+            f"edge length (use dt below about {1e10 * dt / ratio:.2g})",
+            parameter="dt",
+        ) from None
+
+
 # -- explicit --------------------------------------------------------------------------
 
 
@@ -415,7 +431,10 @@ class ImplicitSmoothingSolver:
     ParameterError
         If ``dt <= 0``, on an unknown option, or if ``W``/``A`` have the
         wrong shape, ``W`` has a negative diagonal (the libigl sign), or
-        ``A`` is not diagonal and positive.
+        ``A`` is not diagonal and positive, or if ``dt`` is so large for the
+        mesh (``dt * lambda_max(A^{-1} W)`` above about 1e12, e.g. a unit
+        ``dt`` on a mesh 1e-10 across) that ``A + dt W`` is numerically
+        singular.
     MeshError
         If the mesh is malformed.
 
@@ -477,7 +496,7 @@ class ImplicitSmoothingSolver:
         self._a = a
         self._W = Wm
         self._A = _diag(a)
-        self._solver = SPDSolver(sp.csr_array(self._A + self._dt * Wm), backend=backend)
+        self._solver = _heat_solver(a, Wm, self._dt, backend=backend)
         Vv.flags.writeable = False
         Ff.flags.writeable = False
         self._V, self._F = Vv, Ff
@@ -618,7 +637,9 @@ def implicit_smoothing(
     Raises
     ------
     ParameterError
-        If ``dt <= 0``, ``steps < 1`` or an option is unknown.
+        If ``dt <= 0``, ``steps < 1`` or an option is unknown, or if ``dt``
+        is so large for the mesh that ``A + dt W`` is numerically singular
+        (``dt`` scales with the squared edge length).
     MeshError
         If the mesh is malformed (or open with ``preserve_volume``).
 
@@ -707,7 +728,9 @@ def mean_curvature_flow(
     Raises
     ------
     ParameterError
-        If ``dt <= 0``, ``steps < 1`` or an option is unknown.
+        If ``dt <= 0``, ``steps < 1`` or an option is unknown, or if ``dt``
+        is so large for the mesh that ``A + dt W`` is numerically singular
+        (``dt`` scales with the squared edge length).
     MeshError
         If the mesh is malformed (or open with ``preserve_volume``).
 
@@ -758,7 +781,7 @@ def mean_curvature_flow(
                 W = W0
         else:
             W = W0
-        s = SPDSolver(sp.csr_array(_diag(a) + dt * W), backend=backend, ordering=ordering)
+        s = _heat_solver(a, W, dt, backend=backend, ordering=ordering)
         if ordering is None and s.backend == "superlu":
             ordering = s.ordering
         U = s._solve(a[:, None] * U)

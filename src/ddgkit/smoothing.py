@@ -175,6 +175,8 @@ def _heat_solver(a: FloatArray, W: sp.csr_array, dt: float, **kw: object) -> SPD
     """SPDSolver of ``A + dt W``; a failure caused by a huge ``dt`` names ``dt``."""
     try:
         return SPDSolver(sp.csr_array(_diag(a) + dt * W), **kw)  # type: ignore[arg-type]
+    except ParameterError:
+        raise
     except DDGError:
         ratio = dt * _gershgorin(W, a) if a.size else 0.0
         if not ratio > 1e12:
@@ -966,6 +968,8 @@ class FairingSolver:
             self._solver = SPDSolver(
                 sp.csr_array(_bilaplacian(W, a) + self._w * self._A), backend=backend
             )
+        except ParameterError:  # e.g. an unknown backend
+            raise
         except DDGError:
             # degenerate triangles (huge cotans, tiny masses) make W A^-1 W + w A
             # numerically singular although it is definite; the mixed form is not

@@ -64,18 +64,11 @@ SCALES = [1e-300, 1e-200, 1e-150, 1e-100, 1e-20, 1e20, 1e100, 1e150, 1e200, 1e30
 
 #: (quantity, scale) pairs that fail today; reported to the owners (issue 8
 #: report) with reproducers, and kept out of the run so the suite stays green
-KNOWN_SCALE_FAILURES = {
-    # areas underflow/overflow inside pointwise curvatures (curvature/mean.py, principal.py)
-    *((q, s) for q in ("mean_curvature", "mean_curvature_dihedral", "mean_curvature_normal",
-                       "principal_k1", "principal_k2")
-      for s in (1e-300, 1e-200, 1e200, 1e300)),
-    # vector areas: inf - inf = NaN at 1e200 and above (geometry/normals.py)
-    ("vertex_vector_areas", 1e200), ("vertex_vector_areas", 1e300),
-}
+KNOWN_SCALE_FAILURES: set[tuple[str, float]] = set()
 
-#: area-like outputs that are +inf when the true value exceeds float64 (reported:
-#: they should raise or stay finite); checked only where representable
-UNREPRESENTABLE_INF = {"face_areas", "vertex_areas", "mass_matrix", "total_area"}
+#: quantities taken from a result that also holds areas (the mass matrix): past
+#: s ~ 1e154 those areas overflow, and the whole call raises rather than return inf
+WITH_AREAS = {"intrinsic_delaunay_W"}
 
 
 def _dense(x):
@@ -112,11 +105,21 @@ def test_scaled_copy_gives_the_scaled_result(name, s):
         with pytest.raises(ddg.DDGError, match="exceeds the float64 range"):
             f(V_UNIT * s)
         return
-    got = _dense(f(V_UNIT * s))
-    if not _representable(name, s):
-        if name not in UNREPRESENTABLE_INF:
-            assert np.isfinite(got).all()
+    if name in WITH_AREAS and s > 1e155:
+        with pytest.raises(ddg.DDGError, match="overflow float64"):
+            f(V_UNIT * s)
         return
+    if not _representable(name, s):
+        # a result beyond float64 raises a DDGError naming the overflow, or stays
+        # finite (values below the range round towards 0): never inf or NaN
+        try:
+            got = _dense(f(V_UNIT * s))
+        except ddg.DDGError as exc:
+            assert "overflow" in str(exc) or "float64" in str(exc), str(exc)
+            return
+        assert np.isfinite(got).all()
+        return
+    got = _dense(f(V_UNIT * s))
     # divide in two steps so s**p itself never overflows
     want = BASE[name]
     unscaled = got / s**np.sign(p) if p else got

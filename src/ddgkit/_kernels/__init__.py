@@ -82,8 +82,9 @@ def vertex_areas(met, F, n: int, kind: str):
     F = np.ascontiguousarray(F, dtype=np.int64)
     out = np.zeros(n)
     g.vertex_corner_areas(met.lengths, met.keep, F, n, kind == "voronoi", out)
-    out *= met.scale * met.scale
-    return out
+    from ..geometry.metric import _rescale
+
+    return _rescale(out, met.scale, 2)
 
 
 def diag_csr(x):

@@ -36,7 +36,7 @@ from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
 from ..geometry.angles import _corner_angles
 from ..geometry.areas import VertexAreaKind, _corner_areas, _scatter_vertex
-from ..geometry.metric import Degenerate, Metric, _metric, _metric_intrinsic
+from ..geometry.metric import Degenerate, Metric, _metric, _metric_intrinsic, _rescale
 from ..mesh.edges import _edge_topology
 
 __all__ = [
@@ -122,11 +122,13 @@ def _angle_terms(m: Metric, F: IndexArray, n: int) -> _Curvatures:
 
 
 def _pointwise(integrated: FloatArray, m: Metric, F: IndexArray, n: int, area: str) -> FloatArray:
-    A = _scatter_vertex(_corner_areas(m, area), F, n) * (m.scale * m.scale)
+    # divided in the unit frame, scaled by 1 / scale**2 at the end (areas never
+    # under- or overflow; an unrepresentable curvature raises MeshError)
+    A = _scatter_vertex(_corner_areas(m, area), F, n)
     out = np.zeros(n)
     ok = A > 0
     out[ok] = integrated[ok] / A[ok]
-    return out
+    return _rescale(out, m.scale, -2, "curvatures")
 
 
 def angle_defect(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:

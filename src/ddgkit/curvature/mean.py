@@ -21,7 +21,14 @@ from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_mesh, as_option
 from ..geometry.angles import _bending
 from ..geometry.areas import VertexAreaKind, _corner_areas, _scatter_vertex
-from ..geometry.metric import DEGENERATE_CHOICES, Degenerate, Metric, _metric, _pow2_scale
+from ..geometry.metric import (
+    DEGENERATE_CHOICES,
+    Degenerate,
+    Metric,
+    _metric,
+    _pow2_scale,
+    _rescale,
+)
 from ..geometry.normals import _cotan_laplace_positions, _vertex_normals
 from ..mesh.edges import _edge_topology
 
@@ -37,8 +44,9 @@ _METHODS = ("cotan", "dihedral")
 _AREA_KINDS = ("voronoi", "barycentric")
 
 
-def _vertex_area(m: Metric, F: IndexArray, n: int, area: str) -> FloatArray:
-    return _scatter_vertex(_corner_areas(m, area), F, n) * (m.scale * m.scale)
+def _vertex_area_unit(m: Metric, F: IndexArray, n: int, area: str) -> FloatArray:
+    """Dual-cell areas in the unit frame (physical area = this * scale**2)."""
+    return _scatter_vertex(_corner_areas(m, area), F, n)
 
 
 def _divide(x: FloatArray, A: FloatArray) -> FloatArray:
@@ -46,6 +54,17 @@ def _divide(x: FloatArray, A: FloatArray) -> FloatArray:
     ok = A > 0
     out[ok] = x[ok] / (A[ok] if x.ndim == 1 else A[ok, None])
     return out
+
+
+def _per_area(integrated: FloatArray, m: Metric, F: IndexArray, n: int, area: str) -> FloatArray:
+    """Pointwise ``integrated / A`` for a quantity in units of length.
+
+    Divided in the unit frame and scaled by ``1 / scale`` at the end, so areas
+    never under- or overflow: the result is that of a unit-size copy times
+    ``1 / scale`` (exact, a power of two) at any coordinate magnitude.
+    """
+    x = _rescale(integrated, m.scale, -1, "curvatures")
+    return _rescale(_divide(x, _vertex_area_unit(m, F, n, area)), m.scale, -1, "curvatures")
 
 
 def _integrated_dihedral(V: FloatArray, F: IndexArray, degenerate: str) -> FloatArray:
@@ -165,7 +184,7 @@ def mean_curvature_normal(
     m = _metric(Vv, Ff, degenerate)
     n = Vv.shape[0]
     WV = _cotan_laplace_positions(Vv, Ff, m)
-    return _divide(0.5 * WV, _vertex_area(m, Ff, n, area))
+    return _per_area(0.5 * WV, m, Ff, n, area)
 
 
 def integrated_mean_curvature(
@@ -363,4 +382,4 @@ def mean_curvature(
         Hi = _integrated_dihedral(Vv, Ff, degenerate)
     else:
         Hi = _integrated_cotan(Vv, Ff, m, degenerate)
-    return _divide(Hi, _vertex_area(m, Ff, Vv.shape[0], area))
+    return _per_area(Hi, m, Ff, Vv.shape[0], area)

@@ -35,10 +35,10 @@ import numpy as np
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_mesh, as_option
 from ..geometry.areas import _corner_areas
-from ..geometry.metric import DEGENERATE_CHOICES, Degenerate, Metric, _metric
+from ..geometry.metric import DEGENERATE_CHOICES, Degenerate, Metric, _metric, _rescale
 from ..geometry.normals import _face_cross_unit, _max_vertex_normals, _unit_rows, _zero_area_faces
-from .gaussian import _angle_terms, _pointwise
-from .mean import _divide, _integrated_cotan, _vertex_area
+from .gaussian import _angle_terms
+from .mean import _divide, _integrated_cotan, _vertex_area_unit
 
 __all__ = ["principal_curvatures", "PrincipalCurvatures", "PrincipalMethod"]
 
@@ -322,10 +322,14 @@ def principal_curvatures(
         mid = 0.5 * (e + g)
         k1, k2 = mid + rad, mid - rad
     else:
-        H = _divide(_integrated_cotan(Vv, Ff, m, degenerate), _vertex_area(m, Ff, n, "voronoi"))
-        K = _pointwise(_angle_terms(m, Ff, n).defect, m, Ff, n, "voronoi")
+        # H and K of the unit-size copy (H^2 and K never under/overflow), then
+        # k1, k2 scaled by 1 / scale: exact, a power of two
+        A = _vertex_area_unit(m, Ff, n, "voronoi")
+        H = _divide(_rescale(_integrated_cotan(Vv, Ff, m, degenerate), m.scale, -1), A)
+        K = _divide(_angle_terms(m, Ff, n).defect, A)
         root = np.sqrt(np.maximum(H * H - K, 0.0))
-        k1, k2 = H + root, H - root
+        k1 = _rescale(H + root, m.scale, -1, "curvatures")
+        k2 = _rescale(H - root, m.scale, -1, "curvatures")
     used = np.zeros(n, dtype=bool)
     used[Ff.ravel()] = True
     dead = ~used | ~np.any(N != 0, axis=1)

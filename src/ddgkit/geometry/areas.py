@@ -8,7 +8,16 @@ import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
-from .metric import _NEXT, _PREV, Degenerate, Metric, _metric, _metric_intrinsic, _twice_area_unit
+from .metric import (
+    _NEXT,
+    _PREV,
+    Degenerate,
+    Metric,
+    _metric,
+    _metric_intrinsic,
+    _rescale,
+    _twice_area_unit,
+)
 
 __all__ = [
     "face_areas",
@@ -23,10 +32,14 @@ VertexAreaKind = Literal["voronoi", "barycentric"]
 _KINDS = ("voronoi", "barycentric")
 
 
-def _face_areas(m: Metric) -> FloatArray:
-    A = 0.5 * _twice_area_unit(m.lengths) * (m.scale * m.scale)
+def _face_areas_unit(m: Metric) -> FloatArray:
+    A = 0.5 * _twice_area_unit(m.lengths)
     A[~m.keep] = 0.0
     return A
+
+
+def _face_areas(m: Metric) -> FloatArray:
+    return _rescale(_face_areas_unit(m), m.scale, 2)
 
 
 def _corner_areas(m: Metric, kind: str) -> FloatArray:
@@ -85,7 +98,8 @@ def face_areas(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
     Raises
     ------
     MeshError
-        If ``V`` or ``F`` is malformed.
+        If ``V`` or ``F`` is malformed. Also when the areas overflow float64 (lengths
+        beyond ~1e154): rescale the input rather than get ``inf``.
     DegenerateError
         With ``degenerate="raise"``, naming the first zero-area face.
 
@@ -128,7 +142,8 @@ def face_areas_intrinsic(
     Raises
     ------
     MeshError
-        If the arrays are malformed.
+        If the arrays are malformed. Also when the areas overflow float64 (lengths
+        beyond ~1e154): rescale the input rather than get ``inf``.
     DegenerateError
         With ``degenerate="raise"``.
 
@@ -162,7 +177,8 @@ def total_area(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
     Raises
     ------
     MeshError
-        If ``V`` or ``F`` is malformed.
+        If ``V`` or ``F`` is malformed. Also when the areas overflow float64 (lengths
+        beyond ~1e154): rescale the input rather than get ``inf``.
     DegenerateError
         With ``degenerate="raise"``, naming the first zero-area face.
 
@@ -171,7 +187,10 @@ def total_area(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
     >>> total_area([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 3]])
     1.0
     """
-    return float(np.sum(face_areas(V, F, degenerate=degenerate)))
+    Vv, Ff = as_mesh(V, F)
+    m = _metric(Vv, Ff, degenerate)
+    # summed in the unit frame: the total can overflow when no single face does
+    return float(_rescale(np.sum(_face_areas_unit(m)), m.scale, 2))
 
 
 def vertex_areas(
@@ -211,7 +230,8 @@ def vertex_areas(
     Raises
     ------
     MeshError
-        If ``V`` or ``F`` is malformed.
+        If ``V`` or ``F`` is malformed. Also when the areas overflow float64 (lengths
+        beyond ~1e154): rescale the input rather than get ``inf``.
     DegenerateError
         With ``degenerate="raise"``, naming the first zero-area face.
     ParameterError
@@ -240,7 +260,7 @@ def vertex_areas(
     as_option(kind, _KINDS, "kind")
     Vv, Ff = as_mesh(V, F)
     m = _metric(Vv, Ff, degenerate)
-    return _scatter_vertex(_corner_areas(m, kind), Ff, Vv.shape[0]) * (m.scale * m.scale)
+    return _rescale(_scatter_vertex(_corner_areas(m, kind), Ff, Vv.shape[0]), m.scale, 2)
 
 
 def vertex_areas_intrinsic(
@@ -275,7 +295,8 @@ def vertex_areas_intrinsic(
     Raises
     ------
     MeshError
-        If the arrays are malformed.
+        If the arrays are malformed. Also when the areas overflow float64 (lengths
+        beyond ~1e154): rescale the input rather than get ``inf``.
     DegenerateError
         With ``degenerate="raise"``, naming the first zero-area face.
     ParameterError
@@ -290,4 +311,4 @@ def vertex_areas_intrinsic(
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
     m = _metric_intrinsic(l, degenerate)
-    return _scatter_vertex(_corner_areas(m, kind), Ff, n) * (m.scale * m.scale)
+    return _rescale(_scatter_vertex(_corner_areas(m, kind), Ff, n), m.scale, 2)

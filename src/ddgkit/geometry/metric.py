@@ -30,9 +30,10 @@ takes ``degenerate=``:
     with :func:`check_triangle_inequality` or pass ``degenerate="raise"``.
 ``"raise"``
     Raise :class:`~ddgkit.errors.DegenerateError` naming the first face
-    whose area is zero to within rounding: below ``1e-7`` of its squared
-    longest side, the noise floor of Heron's formula on rounded lengths
-    (a flat cap, apex on the opposite side, measures ~1e-8 there).
+    whose area is zero to within rounding: below ``1e-12`` of its squared
+    longest side, or, for a flat cap (apex on the opposite side, where
+    Heron's formula on rounded lengths leaves a spurious ~1e-8), with
+    triangle-inequality slack within 8 ulps of the longest side.
 ``"drop"``
     Treat degenerate faces as absent: they contribute nothing (zero area,
     zero cotangent weight, no angle).
@@ -46,7 +47,7 @@ import numpy as np
 
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_lengths, as_mesh, as_option, as_positive
-from ..errors import DegenerateError
+from ..errors import DegenerateError, MeshError
 from ..mesh.edges import _edge_topology
 
 __all__ = [
@@ -68,11 +69,14 @@ DEFAULT_MOLLIFY_FACTOR = 1e-6
 #: a face counts as degenerate when its area, computed from a cross product
 #: (normals), is below this fraction of its squared longest edge (~1e-12 rad)
 _ZERO_AREA_RTOL = 1e-12
-#: the same test for areas from side lengths (``"raise"``/``"drop"``): Heron's
-#: formula on lengths rounded to u = 2**-53 leaves a flat cap (apex on the
-#: opposite side) with a spurious relative area up to ~sqrt(u)/2 = 7.5e-9, so
-#: the threshold sits above that noise (a sliver of ~1e-7 rad)
-_ZERO_AREA_RTOL_LENGTHS = 1e-7
+#: lengths-based test (``"raise"``/``"drop"``), second part: a flat cap (apex on
+#: the opposite side) has triangle-inequality slack ``b + c - a`` of rounding
+#: size, and Heron's formula on those rounded lengths then leaves a spurious
+#: relative area up to ~sqrt(u) = 1e-8, far above ``_ZERO_AREA_RTOL``; such a
+#: face is degenerate when its slack is below this many ulps of its longest side
+#: (lengths rounded to nearest make ~1 ulp; it flags caps of height < ~3e-8 a).
+#: Needles (one short side) keep an accurate area and are judged by the area.
+_SLACK_ULPS = 8.0
 
 
 class Metric(NamedTuple):
@@ -90,6 +94,31 @@ def _pow2_scale(x: float) -> float:
     if not np.isfinite(x) or x <= 0:
         return 1.0
     return float(2.0 ** np.round(np.log2(x)))
+
+
+def _rescale(x: FloatArray, s: float, power: int, what: str = "areas") -> FloatArray:
+    """``x * s**power`` for unit-frame values ``x`` and the exact power of two ``s``.
+
+    Multiplies by ``s`` one factor at a time (each step exact unless it over-
+    or underflows), so ``s**power`` itself is never formed. Underflow rounds
+    towards 0 like any float operation; overflow raises :class:`MeshError`
+    rather than return ``inf``: ddgkit never returns NaN or inf silently.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    if s == 1.0 or power == 0:
+        return x
+    f = s if power > 0 else 1.0 / s
+    with np.errstate(over="ignore", under="ignore"):
+        out = x * f
+        for _ in range(abs(power) - 1):
+            out *= f
+    if not np.isfinite(out).all() and np.isfinite(x).all():
+        k = int(np.round(np.log2(s)))
+        raise MeshError(
+            f"{what} of this mesh overflow float64 (length scale 2**{k}); rescale the "
+            "coordinates (or lengths) towards 1"
+        )
+    return out
 
 
 # corner k's opposite side joins corners k+1 and k+2
@@ -142,8 +171,12 @@ def _twice_area_unit(l: FloatArray) -> FloatArray:
 
 def _degenerate_mask(l: FloatArray) -> BoolArray:
     twice = _twice_area_unit(l)
-    big = _sorted_desc(l)[0] if l.size else np.zeros(0)
-    return twice <= 2 * _ZERO_AREA_RTOL_LENGTHS * big * big
+    if not l.size:
+        return twice <= 0
+    a, b, c = _sorted_desc(l)
+    slack = c - (a - b)  # the least of the three slacks, Kahan's ordering
+    flat = slack <= _SLACK_ULPS * np.finfo(np.float64).eps * a
+    return (twice <= 2 * _ZERO_AREA_RTOL * a * a) | flat
 
 
 def mollification_delta(lengths: FloatArray, factor: float = DEFAULT_MOLLIFY_FACTOR) -> float:

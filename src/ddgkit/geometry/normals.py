@@ -12,8 +12,8 @@ rounding for coordinates anywhere from 1e-300 to 1e300.
 
 Zero-area faces. A face whose area is zero to within rounding (its
 cross product below 1e-12 of its squared longest side; the length-based
-test of :mod:`ddgkit.geometry.metric` uses 1e-7, the rounding floor of
-Heron's formula) has no
+test of :mod:`ddgkit.geometry.metric` also flags flat caps, whose Heron
+area on rounded lengths is noise) has no
 normal direction. Intrinsic mollification changes edge lengths, not
 positions, so it cannot give such a face a direction either: under
 ``degenerate="mollify"`` (default) and ``"drop"`` its normal is the zero
@@ -40,6 +40,7 @@ from .metric import (
     Metric,
     _metric,
     _pow2_scale,
+    _rescale,
 )
 
 __all__ = [
@@ -212,11 +213,11 @@ def _vertex_normals(V: FloatArray, F: IndexArray, weighting: str, degenerate: st
     WV = _cotan_laplace_positions(V, F, m)
     nrm = np.sqrt(np.einsum("ij,ij->i", WV, WV))
     # local length scale: square root of the area of the vertex star (physical units)
-    star = np.bincount(F.ravel(), weights=np.repeat(A_f, 3), minlength=n) * (s * s)
+    star = np.bincount(F.ravel(), weights=np.repeat(A_f, 3), minlength=n)  # unit frame
     t = _edge_topology(F, n)
     on_boundary = np.zeros(n, dtype=bool)
     on_boundary[t.E[t.edge_face_count == 1].ravel()] = True
-    flat = (nrm <= _FLAT_RTOL * np.sqrt(star)) | on_boundary
+    flat = (nrm <= _FLAT_RTOL * (np.sqrt(star) * s)) | on_boundary
     sign = np.where(np.einsum("ij,ij->i", WV, N_area) < 0, -1.0, 1.0)
     N_H = _unit_rows(sign[:, None] * WV, flat)
     return np.where(flat[:, None], N_area, N_H)
@@ -444,5 +445,7 @@ def vertex_vector_areas(V: ArrayLike, F: ArrayLike) -> FloatArray:
     """
     Vv, Ff = as_mesh(V, F)
     C, s, _ = _face_cross_unit(Vv, Ff)
-    per = (C / 6.0) * (s * s)
-    return _scatter_rows(np.repeat(per[:, None, :], 3, axis=1), Ff, Vv.shape[0])
+    # summed in the unit frame and scaled once: no inf - inf between overflowed terms
+    per = C / 6.0
+    out = _scatter_rows(np.repeat(per[:, None, :], 3, axis=1), Ff, Vv.shape[0])
+    return _rescale(out, s, 2, "vector areas")

@@ -77,9 +77,9 @@ import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_faces, as_lengths, as_mesh, as_option
-from ..geometry.areas import VertexAreaKind, _corner_areas, _face_areas, _scatter_vertex
+from ..geometry.areas import VertexAreaKind, _corner_areas, _face_areas_unit, _scatter_vertex
 from ..geometry.cotan import _cotangents
-from ..geometry.metric import Degenerate, Metric, _metric, _metric_intrinsic
+from ..geometry.metric import Degenerate, Metric, _metric, _metric_intrinsic, _rescale
 from ..mesh.edges import _edge_topology
 
 __all__ = [
@@ -143,7 +143,7 @@ def _star0(m: Metric, F: IndexArray, n: int, kind: str) -> FloatArray:
 
     if _kernels.use_kernels(F.shape[0]):  # compiled, bitwise equal
         return _kernels.vertex_areas(m, F, n, kind)
-    return _scatter_vertex(_corner_areas(m, kind), F, n) * (m.scale * m.scale)
+    return _rescale(_scatter_vertex(_corner_areas(m, kind), F, n), m.scale, 2)
 
 
 def _star1(m: Metric, F: IndexArray, n: int) -> tuple[FloatArray, FloatArray]:
@@ -162,10 +162,11 @@ def _star1(m: Metric, F: IndexArray, n: int) -> tuple[FloatArray, FloatArray]:
 
 
 def _star2(m: Metric, inverse: bool) -> FloatArray:
-    A = _face_areas(m)
+    A = _face_areas_unit(m)  # scaled at the end: 1 / A stays finite where A overflows
     if inverse:
-        return A
-    return np.divide(1.0, A, out=np.zeros_like(A), where=A > 0)
+        return _rescale(A, m.scale, 2)
+    inv = np.divide(1.0, A, out=np.zeros_like(A), where=A > 0)
+    return _rescale(inv, m.scale, -2, "inverse areas")
 
 
 def d0(F: ArrayLike, *, n_vertices: int) -> sp.csr_array:

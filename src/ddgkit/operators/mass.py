@@ -9,8 +9,16 @@ import scipy.sparse as sp
 
 from .._typing import ArrayLike, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
-from ..geometry.areas import _corner_areas, _face_areas, _scatter_vertex
-from ..geometry.metric import _NEXT, _PREV, Degenerate, Metric, _metric, _metric_intrinsic
+from ..geometry.areas import _corner_areas, _face_areas_unit, _scatter_vertex
+from ..geometry.metric import (
+    _NEXT,
+    _PREV,
+    Degenerate,
+    Metric,
+    _metric,
+    _metric_intrinsic,
+    _rescale,
+)
 from .laplacian import _assemble_symmetric
 
 __all__ = ["mass_matrix", "mass_matrix_intrinsic", "MassKind"]
@@ -22,15 +30,16 @@ _KINDS = ("voronoi", "barycentric", "consistent")
 def _mass(m: Metric, F: IndexArray, n: int, kind: str) -> sp.csr_array:
     if kind == "consistent":
         # A_f / 12 on each pair of corners, A_f / 6 on the diagonal
-        A = _face_areas(m) / 12.0
+        A = _face_areas_unit(m) / 12.0  # unit frame: sums cannot overflow midway
         off = np.repeat(A, 3)
         diag = np.bincount(F.ravel(), weights=2.0 * off, minlength=n).astype(np.float64)
+        off, diag = _rescale(off, m.scale, 2), _rescale(diag, m.scale, 2)
         return _assemble_symmetric(F[:, _NEXT].ravel(), F[:, _PREV].ravel(), off, diag, n)
     from .. import _kernels
 
     if _kernels.use_kernels(F.shape[0]):  # compiled, bitwise equal
         return _kernels.diag_csr(_kernels.vertex_areas(m, F, n, kind))
-    d = _scatter_vertex(_corner_areas(m, kind), F, n) * (m.scale * m.scale)
+    d = _rescale(_scatter_vertex(_corner_areas(m, kind), F, n), m.scale, 2)
     return sp.diags_array(d, offsets=0, shape=(n, n), format="csr", dtype=np.float64)
 
 
@@ -72,7 +81,8 @@ def mass_matrix(
     Raises
     ------
     MeshError
-        If ``V`` or ``F`` is malformed.
+        If ``V`` or ``F`` is malformed. Also when the areas overflow float64 (lengths
+        beyond ~1e154): rescale the input rather than get ``inf``.
     DegenerateError
         With ``degenerate="raise"``, naming the first zero-area face.
     ParameterError
@@ -127,7 +137,8 @@ def mass_matrix_intrinsic(
     Raises
     ------
     MeshError
-        If the arrays are malformed.
+        If the arrays are malformed. Also when the areas overflow float64 (lengths
+        beyond ~1e154): rescale the input rather than get ``inf``.
     DegenerateError
         With ``degenerate="raise"``, naming the first zero-area face.
     ParameterError

@@ -249,3 +249,14 @@ def test_delta_function_at_a_vertex_with_only_degenerate_faces():
     V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [2, 0, 0], [3, 0, 0]])
     u = ddg.delta_function(V, [[0, 1, 2], [1, 3, 4]], [4])
     assert np.isfinite(u).all() and u[4] > 0 and np.count_nonzero(u) == 1
+
+
+def test_spectral_heat_leaves_unused_vertices_alone():
+    # reliability issue F12: a vertex no face uses adds no mode and keeps u0
+    V1, F1 = ddg.icosphere(1.0, 1)
+    V = np.vstack([V1, [[9.0, 9, 9]]])
+    u0 = np.r_[V1[:, 2], 5.0]
+    got = ddg.spectral_heat(V, F1, u0, times=[0.0, 0.3], k=20)
+    want = ddg.spectral_heat(V1, F1, u0[:-1], times=[0.0, 0.3], k=20)
+    np.testing.assert_allclose(got[:, :-1], want, atol=1e-12)
+    assert got[:, -1].tolist() == [5.0, 5.0]

@@ -253,3 +253,56 @@ def test_hks_on_the_sphere_is_the_spherical_harmonic_sum():
         errs.append(np.abs(h / exact - 1).max())
         assert errs[-1] < tol
     assert errs[0] / errs[1] > 3.5
+
+
+# -- regression: vertices no face uses (reliability issue F12) --------------------
+
+
+def _with_unused():
+    V1, F1 = ddg.icosphere(1.0, 1)
+    return V1, F1, np.vstack([V1, [[9.0, 9, 9]], V1[:1] * 3])
+
+
+@pytest.mark.parametrize("method", ["dense", "sparse"])
+def test_unused_vertices_add_no_eigenpair(method):
+    V1, F1, V = _with_unused()
+    base = ddg.LaplacianEigensolver(V1, F1, method=method).eigenpairs(6)
+    ep = ddg.LaplacianEigensolver(V, F1, method=method).eigenpairs(6)
+    np.testing.assert_allclose(ep.values, base.values, atol=1e-10)
+    assert ep.values[1] > 1.0  # the sphere's first nonzero mode, not a spurious 0
+    assert np.array_equal(ep.vectors[-2:], np.zeros((2, 6)))
+    np.testing.assert_allclose(ep.vectors[:-2], base.vectors, atol=1e-8)
+
+
+def test_k_is_bounded_by_the_used_vertices():
+    V1, F1, V = _with_unused()
+    es = ddg.LaplacianEigensolver(V, F1)
+    assert es.eigenpairs(len(V1)).values.size == len(V1)
+    with pytest.raises(ParameterError, match=r"`k` = 44 .*used by a face, 42"):
+        es.eigenpairs(len(V1) + 2)
+
+
+def test_filters_and_hks_at_unused_vertices():
+    V1, F1, V = _with_unused()
+    es = ddg.LaplacianEigensolver(V, F1)
+    # reconstruction keeps an unused vertex where it is and is exact at k = n_used
+    np.testing.assert_allclose(ddg.spectral_reconstruction(V, F1, k=len(V1)), V, atol=1e-10)
+    low = es.filter(V, lambda lam: np.exp(-lam), k=5)
+    assert np.array_equal(low[-2:], V[-2:])
+    hks = es.heat_kernel_signature([0.1, 1.0], k=10)
+    base = ddg.LaplacianEigensolver(V1, F1).heat_kernel_signature([0.1, 1.0], k=10)
+    assert np.array_equal(hks[-2:], np.zeros((2, 2)))
+    np.testing.assert_allclose(hks[:-2], base, rtol=1e-9)
+
+
+@pytest.mark.parametrize("mass", ["voronoi", "consistent"])
+def test_dense_and_sparse_paths_agree(mass):
+    V, F = ddg.icosphere(1.0, 2)
+    dense = ddg.LaplacianEigensolver(V, F, mass=mass, method="dense")
+    ep = dense.eigenpairs(12)
+    sparse = ddg.LaplacianEigensolver(V, F, mass=mass, method="sparse").eigenpairs(12)
+    np.testing.assert_allclose(ep.values, sparse.values, atol=1e-10)
+    G = ep.vectors.T @ (dense.A @ ep.vectors)
+    np.testing.assert_allclose(G, np.eye(12), atol=1e-12)
+    R = dense.W @ ep.vectors - (dense.A @ ep.vectors) * ep.values
+    assert np.abs(R).max() <= 1e-10

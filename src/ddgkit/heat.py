@@ -312,13 +312,14 @@ def spectral_heat(
     times : float or (T,) array_like of float
         Times ``>= 0``.
     k : int
-        Number of modes, ``1 <= k <= n``.
+        Number of modes, ``1 <= k <= n_used`` (vertices used by a face).
     laplacian : {"cotan", "uniform"}
         Which operator.
 
     Returns
     -------
     series : (T, n) or (T, n, c) numpy.ndarray of float64
+        A vertex no face uses keeps its ``u0`` (no heat flows to or from it).
 
     Raises
     ------
@@ -347,8 +348,14 @@ def spectral_heat(
     beta = ep.vectors.T @ (es.A @ u)
     decay = np.exp(-np.outer(tt, ep.values))  # (T, k)
     if u.ndim == 1:
-        return (decay * beta[None, :]) @ ep.vectors.T
-    return np.einsum("tk,kc,nk->tnc", decay, beta, ep.vectors)
+        out = (decay * beta[None, :]) @ ep.vectors.T
+    else:
+        out = np.einsum("tk,kc,nk->tnc", decay, beta, ep.vectors)
+    unused = np.ones(n, dtype=bool)
+    unused[Ff.ravel()] = False
+    if unused.any() and Ff.shape[0]:  # no face, no flow: these keep u0
+        out[:, unused] = u[unused]
+    return out
 
 
 def delta_function(V: ArrayLike, F: ArrayLike, vertices: ArrayLike) -> FloatArray:

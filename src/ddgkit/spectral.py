@@ -72,6 +72,28 @@ def _as_times(times: ArrayLike, name: str = "times") -> FloatArray:
     return t
 
 
+def _dense_eigh(W: sp.csr_array, A: sp.csr_array, k: int) -> tuple[FloatArray, FloatArray]:
+    """``k`` smallest pairs of ``W x = lambda A x`` by LAPACK, via a symmetric standard problem.
+
+    ``C^{-1} W C^{-T} y = lambda y`` with ``A = C C^T`` (``C = sqrt(A)`` for a
+    lumped mass), then ``x = C^{-T} y``; the MRRR driver (``evr``) with an
+    index subset is several times faster than the generalised ``gvx`` route
+    (spot, 2930 vertices, k = 300: about 2 s instead of 28 s).
+    """
+    Wd = W.toarray()
+    a = A.diagonal()
+    Ac = A.tocoo()
+    if not (Ac.data[Ac.row != Ac.col] != 0).any():  # diagonal (lumped) mass
+        r = 1.0 / np.sqrt(a)
+        S = Wd * r[:, None] * r[None, :]
+        lam, y = sla.eigh(S, subset_by_index=[0, k - 1], driver="evr", check_finite=False)
+        return lam, y * r[:, None]
+    C = np.linalg.cholesky(A.toarray())
+    S = sla.solve_triangular(C, sla.solve_triangular(C, Wd, lower=True).T, lower=True)
+    lam, y = sla.eigh(0.5 * (S + S.T), subset_by_index=[0, k - 1], driver="evr", check_finite=False)
+    return lam, sla.solve_triangular(C, y, lower=True, trans="T")
+
+
 class LaplacianEigensolver:
     r"""Smallest eigenpairs of ``W phi = lambda A phi``, with the shift-invert factorisation kept.
 
@@ -137,6 +159,18 @@ class LaplacianEigensolver:
     to rotation); ddgkit makes each positive at the first vertex where its
     magnitude exceeds 1e-3 of its maximum.
 
+    Vertices no face uses. The problem is solved on the ``n_used`` vertices
+    some face uses (so ``k <= n_used``): an unused vertex has no stiffness
+    and would add a spurious zero eigenpair. Eigenvectors are 0 at unused
+    vertices (so is the heat kernel signature), and :meth:`filter` (with the
+    filters built on it) returns the input unchanged there. ``W`` and ``A``
+    keep all ``n`` rows; ``A`` has unit mass at unused vertices.
+
+    Dense path: with a lumped (diagonal) ``A`` the symmetric problem
+    :math:`A^{-1/2} W A^{-1/2} y = \lambda y` is solved (Cholesky factor of
+    ``A`` for the consistent mass) by LAPACK's MRRR driver on the wanted
+    index range.
+
     References
     ----------
     .. [1] B. Vallet, B. Levy. Spectral geometry processing with manifold
@@ -179,9 +213,18 @@ class LaplacianEigensolver:
             d = A.diagonal()
             if (d <= 0).any():  # unreferenced vertices: unit mass, zero stiffness
                 A = sp.csr_array(A + _diag(np.where(d > 0, 0.0, 1.0)))
-        a = A.diagonal()
+        # solve on the vertices some face uses: an unused vertex (zero stiffness)
+        # would add a spurious zero eigenpair; its eigenvector entries are 0
+        used = np.zeros(n, dtype=bool)
+        used[Ff.ravel()] = True
+        self._used = None if used.all() or not used.any() else np.flatnonzero(used)
+        Wu, Au = W, A
+        if self._used is not None:
+            Wu = sp.csr_array(W[self._used][:, self._used])
+            Au = sp.csr_array(A[self._used][:, self._used])
+        a = Au.diagonal()
         if sigma is None:
-            sigma = -1e-8 * float(np.mean(W.diagonal() / a)) if W.nnz else -1e-8
+            sigma = -1e-8 * float(np.mean(Wu.diagonal() / a)) if Wu.nnz else -1e-8
         else:
             try:
                 sg = float(sigma)
@@ -195,14 +238,18 @@ class LaplacianEigensolver:
                 )
             sigma = sg
         self._W, self._A, self._sigma, self._n = W, A, float(sigma), n
+        self._Wu, self._Au = Wu, Au
+        self._nu = Wu.shape[0]
         self._method = method
-        self._solver = SPDSolver(sp.csr_array(W - sigma * A), backend=backend)
+        self._solver = SPDSolver(sp.csr_array(Wu - sigma * Au), backend=backend)
         self._cache: Eigenpairs | None = None
 
     W = property(lambda self: self._W, doc="Stiffness matrix.")
     A = property(lambda self: self._A, doc="Mass matrix.")
     sigma = property(lambda self: self._sigma, doc="Shift of the shift-invert factorisation.")
-    solver = property(lambda self: self._solver, doc="SPDSolver of ``W - sigma A``.")
+    solver = property(
+        lambda self: self._solver, doc="SPDSolver of ``W - sigma A`` (on the used vertices)."
+    )
     n = property(lambda self: self._n, doc="Number of vertices.")
 
     def __repr__(self) -> str:
@@ -214,7 +261,7 @@ class LaplacianEigensolver:
         Parameters
         ----------
         k : int
-            Number of pairs, ``1 <= k <= n``.
+            Number of pairs, ``1 <= k <= n_used``.
 
         Returns
         -------
@@ -235,32 +282,33 @@ class LaplacianEigensolver:
         (42, 2)
         """
         k = as_count(k, "k", minimum=1)
-        if k > self._n:
+        nu = self._nu
+        if k > nu:
+            what = "vertices" if nu == self._n else "vertices used by a face"
             raise ParameterError(
-                f"`k` = {k} is larger than the number of vertices n = {self._n}", parameter="k"
+                f"`k` = {k} is larger than the number of {what}, {nu}", parameter="k"
             )
         c = self._cache
         if c is not None and c.values.size >= k:
             return Eigenpairs(c.values[:k].copy(), c.vectors[:, :k].copy())
-        dense = self._method == "dense" or (
-            self._method == "auto" and (self._n <= 400 or 3 * k > self._n)
-        )
-        if not dense and k >= self._n - 1:
+        dense = self._method == "dense" or (self._method == "auto" and (nu <= 400 or 3 * k > nu))
+        if not dense and k >= nu - 1:
             dense = True  # ARPACK needs k < n - 1 in shift-invert mode
+        Wm, Am = self._Wu, self._Au
         if dense:
-            lam, phi = sla.eigh(self._W.toarray(), self._A.toarray(), subset_by_index=[0, k - 1])
+            lam, phi = _dense_eigh(Wm, Am, k)
         else:
-            op = LinearOperator((self._n, self._n), matvec=self._solver._solve, dtype=np.float64)
-            v0 = np.random.default_rng(0).standard_normal(self._n)
+            op = LinearOperator((nu, nu), matvec=self._solver._solve, dtype=np.float64)
+            v0 = np.random.default_rng(0).standard_normal(nu)
             # Single-vector Lanczos can miss a copy of a repeated eigenvalue
             # (a sphere's spectrum is full of them); asking for a margin of
             # extra pairs with a roomy Krylov space makes that very unlikely.
-            kk = min(self._n - 2, k + max(8, k // 5))
-            ncv = min(self._n, max(2 * kk + 1, 24))
+            kk = min(nu - 2, k + max(8, k // 5))
+            ncv = min(nu, max(2 * kk + 1, 24))
             lam, phi = eigsh(
-                self._W,
+                Wm,
                 k=kk,
-                M=self._A,
+                M=Am,
                 sigma=self._sigma,
                 which="LM",
                 OPinv=op,
@@ -271,11 +319,11 @@ class LaplacianEigensolver:
             order = np.argsort(lam)
             lam, phi = lam[order], phi[:, order]
             # A-orthonormalise (Lanczos loses a little orthogonality in clusters)
-            G = phi.T @ (self._A @ phi)
+            G = phi.T @ (Am @ phi)
             Lc = np.linalg.cholesky(0.5 * (G + G.T))
             phi = sla.solve_triangular(Lc, phi.T, lower=True).T
             # Rayleigh-Ritz in the span, to split clusters consistently
-            H = phi.T @ (self._W @ phi)
+            H = phi.T @ (Wm @ phi)
             lam, R = np.linalg.eigh(0.5 * (H + H.T))
             phi = phi @ R
             lam, phi = lam[:k], phi[:, :k]
@@ -285,7 +333,11 @@ class LaplacianEigensolver:
         first = np.argmax(mag > 1e-3 * mag.max(axis=0, keepdims=True), axis=0)
         sgn = np.sign(phi[first, np.arange(phi.shape[1])])
         phi = phi * np.where(sgn == 0, 1.0, sgn)
-        lam = np.maximum(lam, 0.0) if self._W.nnz else lam
+        lam = np.maximum(lam, 0.0) if Wm.nnz else lam
+        if self._used is not None:  # zeros at the vertices no face uses
+            full = np.zeros((self._n, phi.shape[1]))
+            full[self._used] = phi
+            phi = full
         out = Eigenpairs(np.ascontiguousarray(lam, dtype=np.float64), np.ascontiguousarray(phi))
         self._cache = out
         return Eigenpairs(out.values.copy(), out.vectors.copy())
@@ -365,7 +417,12 @@ class LaplacianEigensolver:
             )
         beta = ep.vectors.T @ (self._A @ u)
         beta = h * beta if beta.ndim == 1 else h[:, None] * beta
-        return ep.vectors @ beta
+        out = ep.vectors @ beta
+        if self._used is not None:  # vertices no face uses keep their values
+            keep = np.ones(self._n, dtype=bool)
+            keep[self._used] = False
+            out[keep] = u[keep]
+        return out
 
     def heat_kernel_signature(self, times: ArrayLike, *, k: int) -> FloatArray:
         r"""Heat kernel signature :math:`\sum_j e^{-\lambda_j t} \phi_j(x)^2` (pointwise, 1/area).
@@ -418,7 +475,7 @@ def laplacian_eigenpairs(
     F : (m, 3) array_like of int
         Triangles.
     k : int
-        Number of eigenpairs, ``1 <= k <= n``.
+        Number of eigenpairs, ``1 <= k <= n_used``.
     sigma : float, optional
         Negative shift (see :class:`LaplacianEigensolver`).
     laplacian : {"cotan", "uniform"}
@@ -486,7 +543,7 @@ def spectral_filter(
     response : callable
         ``h(lambda)``, called with the ``(k,)`` eigenvalues.
     k : int
-        Number of modes, ``1 <= k <= n``.
+        Number of modes, ``1 <= k <= n_used``.
     laplacian : {"cotan", "uniform"}
         Stiffness matrix.
 
@@ -647,8 +704,8 @@ def spectral_reconstruction(V: ArrayLike, F: ArrayLike, *, k: int) -> FloatArray
     F : (m, 3) array_like of int
         Triangles.
     k : int
-        Number of modes, ``1 <= k <= n``; ``k = n`` returns ``V`` exactly (to
-        rounding).
+        Number of modes, ``1 <= k <= n_used`` (vertices used by a face);
+        ``k = n_used`` returns ``V`` exactly (to rounding).
 
     Returns
     -------

@@ -233,3 +233,40 @@ def test_quads_get_a_hint():
 def test_intrinsic_needs_n_vertices():
     with pytest.raises(ParameterError, match="n_vertices"):
         ddg.vertex_areas_intrinsic([[1, 1, 1]], [[0, 1, 2]], n_vertices=2.5)
+
+
+@pytest.mark.parametrize(
+    "fn",
+    [
+        lambda V, F: ddg.face_areas(V, F),
+        lambda V, F: ddg.vertex_areas(V, F),
+        lambda V, F: ddg.vertex_areas(V, F, kind="barycentric"),
+        lambda V, F: ddg.total_area(V, F),
+        lambda V, F: mass_matrix(V, F),
+        lambda V, F: mass_matrix(V, F, kind="consistent"),
+        lambda V, F: ddg.face_areas_intrinsic(
+            ddg.face_edge_lengths(V, F), F, n_vertices=len(V)
+        ),
+    ],
+)
+def test_areas_beyond_float64_raise_instead_of_inf(fn):
+    V, F = ddg.icosphere(1.0, 1)
+    with pytest.raises(MeshError, match=r"overflow float64 \(length scale 2\*\*\d+\)"):
+        fn(V * 1e200, F)
+    # just inside the range: exactly the unit result times s**2 (s a power of two)
+    s = 2.0**500
+    unit = fn(V, F)
+    got = fn(V * s, F)
+    if hasattr(unit, "toarray"):
+        unit, got = unit.toarray(), got.toarray()
+    np.testing.assert_array_equal(np.asarray(got) / s / s, unit)
+
+
+def test_total_area_is_summed_before_scaling():
+    # every face area fits in float64 but their sum would not if summed scaled
+    V, F = ddg.icosphere(1.0, 1)
+    s = 2.0**511
+    A = ddg.face_areas(V * s, F)
+    assert np.isfinite(A).all()
+    with pytest.raises(MeshError, match="overflow float64"):
+        ddg.total_area(V * s, F)  # 4 pi * 2**1022 > float max

@@ -272,3 +272,14 @@ def test_bad_options_and_input():
         angle_defect(V, np.vstack([F[:2], [[0, 1, 12]]]))
     with pytest.raises(MeshError, match=r"face 0"):
         angle_defect_intrinsic([[1, 1, -1]], [[0, 1, 2]], n_vertices=3)
+
+
+def test_pointwise_gaussian_curvature_scales_or_raises():
+    V, F = ddg.icosphere(1.0, 2)
+    K = ddg.gaussian_curvature(V, F)
+    for s in (2.0**-510, 2.0**500):
+        np.testing.assert_allclose(ddg.gaussian_curvature(V * s, F) * s * s, K, rtol=1e-13)
+    # K ~ 2**-1800 is below the float64 range: it rounds to 0, finite
+    assert np.all(ddg.gaussian_curvature(V * 2.0**900, F) == 0)
+    with pytest.raises(MeshError, match="curvatures of this mesh overflow float64"):
+        ddg.gaussian_curvature(V * 2.0**-700, F)  # K ~ 2**1400

@@ -315,3 +315,21 @@ def test_errors():
     with pytest.raises(NonManifoldError, match=r"edge 0 \[0, 1\]"):
         mean_curvature(Vn, Fn, method="dihedral")
     assert np.all(np.isfinite(mean_curvature(Vn, Fn)))  # cotan needs no manifold
+
+
+@pytest.mark.parametrize("s", [2.0**-700, 2.0**-990, 2.0**700, 2.0**990])
+def test_pointwise_curvature_at_extreme_scales(s):
+    # areas (s**2) under- or overflow here; the pointwise values must not:
+    # they are the unit copy's times 1/s exactly (s a power of two)
+    V, F = ddg.icosphere(1.0, 2)
+    V = V * np.array([1.0, 0.8, 1.3])
+    for fn in (
+        lambda W: mean_curvature(W, F),
+        lambda W: mean_curvature(W, F, method="dihedral"),
+        lambda W: mean_curvature_normal(W, F),
+        lambda W: ddg.principal_curvatures(W, F).k1,
+        lambda W: ddg.principal_curvatures(W, F).k2,
+    ):
+        unit = fn(V)
+        got = fn(V * s)
+        np.testing.assert_allclose(got * s, unit, rtol=1e-12, atol=1e-13 * np.abs(unit).max())

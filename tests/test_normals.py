@@ -300,3 +300,12 @@ def test_normals_converge_second_order_on_tori_first_order_on_icospheres(w):
         errs.append(np.arccos(np.clip(c, -1, 1)).max())
     rates = np.log2(np.divide(errs[:-1], errs[1:]))
     assert np.all((rates > 0.6) & (rates < 1.3)), errs
+
+
+def test_vertex_vector_areas_at_extreme_scales():
+    V, F = ddg.icosphere(1.0, 2)
+    unit = vertex_vector_areas(V, F)
+    s = 2.0**510
+    np.testing.assert_array_equal(vertex_vector_areas(V * s, F) / s / s, unit)
+    with pytest.raises(MeshError, match="vector areas of this mesh overflow float64"):
+        vertex_vector_areas(V * 1e200, F)  # was inf - inf = NaN

@@ -314,3 +314,14 @@ def test_l0_commutes_with_rigid_motion_and_scale(seed, scale):
     U0 = l0_denoise(V, F, beta_max=1.0)
     U1 = l0_denoise(scale * V @ Q.T + t, F, beta_max=1.0)
     np.testing.assert_allclose(U1, scale * U0 @ Q.T + t, atol=1e-9 * (scale + np.abs(t).max()))
+
+
+@pytest.mark.parametrize("fn", [bilateral_denoise, l0_denoise])
+def test_unused_rows_pass_through_unchanged_nan_included(fn):
+    V, F = ddg.icosphere(1.0, 1)
+    Vx = np.vstack([V, [np.nan, 5.0, np.inf], [7.0, 8.0, 9.0]])
+    U = fn(Vx, F)
+    assert U.shape == Vx.shape
+    np.testing.assert_array_equal(U[-2:], Vx[-2:])  # NaN and inf in place
+    assert np.isfinite(U[:-2]).all()
+    np.testing.assert_allclose(U[:-2], fn(V, F), rtol=0, atol=1e-12)

@@ -460,3 +460,43 @@ def test_a_step_far_too_large_for_a_tiny_mesh_names_dt():
         # the same flow in consistent units is fine: dt scales with length squared
         np.testing.assert_allclose(fn(V * 1e-10, F, dt=1e-3 * 1e-20) / 1e-10,
                                    fn(V, F, dt=1e-3), rtol=1e-9, atol=1e-12)
+
+
+def _with_unused_nan():
+    V, F = ddg.icosphere(1.0, 1)
+    return np.vstack([V, [np.nan, 5.0, np.inf], [7.0, 8.0, 9.0]]), F
+
+
+@pytest.mark.parametrize("call", [
+    lambda V, F: ddg.explicit_smoothing(V, F, dt=1e-3, steps=2),
+    lambda V, F: ddg.explicit_smoothing(V, F, dt=1e-3, preserve_volume=True),
+    lambda V, F: ddg.implicit_smoothing(V, F, dt=1e-2, steps=2),
+    lambda V, F: ddg.implicit_smoothing(V, F, dt=1e-2, preserve_volume=True),
+    lambda V, F: ddg.mean_curvature_flow(V, F, dt=1e-2, steps=2, preserve_volume=True),
+    lambda V, F: ddg.mean_curvature_flow(V, F, dt=1e-2, conformalized=True),
+    lambda V, F: ddg.fairing(V, F, weight=1.0),
+    lambda V, F: ddg.constrained_fairing(V, F, fixed=[0, 1, 2]),
+    lambda V, F: ImplicitSmoothingSolver(V, F, dt=1e-2).step(V, steps=3),
+    lambda V, F: FairingSolver(V, F, weight=3.0).solve(V),
+], ids=["explicit", "explicit-vol", "implicit", "implicit-vol", "mcf", "cmcf", "fairing",
+        "constrained", "implicit-solver", "fairing-solver"])
+def test_unused_rows_pass_through_unchanged_nan_included(call):
+    V, F = _with_unused_nan()
+    U = call(V, F)
+    assert U.shape == V.shape
+    np.testing.assert_array_equal(U[-2:], V[-2:])  # NaN and inf in place, bit for bit
+    assert np.isfinite(U[:-2]).all()
+    # the used rows are exactly what the mesh without the extra vertices gives
+    np.testing.assert_allclose(U[:-2], call(V[:-2], F), rtol=0, atol=1e-12)
+
+
+def test_nan_in_a_used_vertex_is_still_refused():
+    V, F = ddg.icosphere(1.0, 1)
+    s = ImplicitSmoothingSolver(V, F, dt=1e-2)
+    U = V.copy()
+    U[4, 1] = np.nan
+    with pytest.raises(ParameterError, match="vertex 4") as info:
+        s.step(U)
+    assert info.value.vertex == 4
+    with pytest.raises(ParameterError, match="vertex 4"):
+        FairingSolver(V, F, weight=1.0).solve(U)

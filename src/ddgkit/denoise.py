@@ -11,6 +11,10 @@ r"""Feature-preserving mesh denoising: bilateral filtering and L0 minimisation (
 
 Both are vectorised over vertices and edges (sparse matrices, no Python
 loop over the mesh); L0 takes one sparse SPD solve per penalty level.
+
+Vertices that no face uses are returned exactly as given, like in
+:mod:`ddgkit.smoothing`: they may even hold NaN (only the vertices that faces
+use must be finite), which is then the caller's own data, passed through.
 """
 
 from __future__ import annotations
@@ -31,6 +35,20 @@ __all__ = ["bilateral_denoise", "l0_denoise", "L0Schedule"]
 
 
 # -- local geometry (kept here so the module depends only on the core) ---------------
+
+
+def _park_unused(V: FloatArray, F: IndexArray) -> tuple[FloatArray, IndexArray, FloatArray]:
+    """``V`` with the rows no face uses zeroed, those rows, and their input values.
+
+    Unused vertices are not part of the surface: they are taken out of the
+    computation (so a NaN there cannot reach a solver) and put back unchanged.
+    """
+    unused = np.flatnonzero(np.bincount(F.ravel(), minlength=V.shape[0]) == 0)
+    kept = V[unused].copy()
+    if unused.size:
+        V = V.copy()
+        V[unused] = 0.0
+    return V, unused, kept
 
 
 def _face_normals_raw(V: FloatArray, F: IndexArray) -> FloatArray:
@@ -124,6 +142,7 @@ def bilateral_denoise(
     -------
     U : (n, 3) numpy.ndarray of float64
         Denoised positions (same connectivity).
+        Rows of vertices no face uses equal the input (see the module notes).
 
     Raises
     ------
@@ -175,6 +194,7 @@ def bilateral_denoise(
     n = Vv.shape[0]
     if Ff.shape[0] == 0:
         return Vv
+    Vv, unused, kept = _park_unused(Vv, Ff)
     sc = _mean_edge_length(Vv, Ff) if sigma_c is None else as_positive(sigma_c, "sigma_c")
     ss = None if sigma_s is None else as_positive(sigma_s, "sigma_s")
     i, j = _ring_pairs(Ff, n, rings)
@@ -200,6 +220,7 @@ def bilateral_denoise(
         den = np.bincount(ii, weights=w, minlength=n)
         off = np.divide(num, den, out=np.zeros(n), where=den > 0)
         U = U + off[:, None] * N
+    U[unused] = kept
     return U
 
 
@@ -370,6 +391,7 @@ def l0_denoise(
     -------
     U : (n, 3) numpy.ndarray of float64
         Denoised positions.
+        Rows of vertices no face uses equal the input (see the module notes).
     schedule : L0Schedule
         Only with ``return_schedule=True``.
 
@@ -437,6 +459,7 @@ def l0_denoise(
         raise ParameterError(
             f"`beta_max` ({bmax}) must be at least `beta0` ({b0})", parameter="beta_max"
         )
+    Vv, unused, kept = _park_unused(Vv, Ff)
     Q = _interior_edge_quads(Ff, n)
     lbar = _mean_edge_length(Vv, Ff)
     gbar = _mean_dihedral(Vv, Ff, Q)
@@ -463,6 +486,7 @@ def l0_denoise(
         beta *= m
         alpha *= 0.5
         its += 1
+    p[unused] = kept
     if return_schedule:
         return p, L0Schedule(lam_v, a0, b0, bmax, m, its)
     return p

@@ -21,6 +21,12 @@ Two Laplacians are offered, ``laplacian="cotan"`` (``W`` from
 graph, ``A = D`` the vertex degrees, so ``A^{-1} W u`` is ``u`` minus the
 mean of its neighbours, the "umbrella" operator). With the cotan Laplacian
 ``dt`` has units of length squared; with the uniform one it is dimensionless.
+
+Vertices that no face uses are not part of the surface: every function and
+solver here returns their rows exactly as given. Only the vertices that faces
+use must be finite (as :func:`~ddgkit._validate.as_mesh` checks), so a NaN or
+inf in an unused row is the caller's own data and comes back unchanged; it
+never reaches a solver or another row.
 """
 
 from __future__ import annotations
@@ -130,13 +136,47 @@ def _volume_rescale(U: FloatArray, F: IndexArray, a: FloatArray, target: float) 
     vol = _signed_volume(U, F)
     if vol == 0.0 or not math.isfinite(vol * target) or np.sign(vol) != np.sign(target):
         return U
-    c = (a[:, None] * U).sum(axis=0) / a.sum()
+    w = np.where(np.bincount(F.ravel(), minlength=U.shape[0]) > 0, a, 0.0)
+    c = (w[:, None] * U).sum(axis=0) / w.sum()
     s = (target / vol) ** (1.0 / 3.0)
     return c + s * (U - c)
 
 
-def _as_field(U: ArrayLike, n: int, name: str) -> FloatArray:
-    return as_vertex_values(U, n, name=name)
+def _as_field(U: ArrayLike, n: int, name: str, unused: IndexArray | None = None) -> FloatArray:
+    """Validated field; non-finite values are allowed in the rows ``unused`` only."""
+    try:
+        return as_vertex_values(U, n, name=name)
+    except ParameterError as exc:
+        v = getattr(exc, "vertex", None)
+        if unused is None or v is None or not np.isin(v, unused):
+            raise
+    u = np.array(U, dtype=np.float64, order="C")  # length and dtype are already checked
+    bad = ~(np.isfinite(u) if u.ndim == 1 else np.isfinite(u).all(axis=1))
+    bad[unused] = False
+    if bad.any():
+        v = int(np.flatnonzero(bad)[0])
+        raise ParameterError(f"`{name}` at vertex {v} is not finite", parameter=name, vertex=v)
+    return u
+
+
+def _unused_rows(F: IndexArray, n: int) -> IndexArray:
+    """Vertices no face uses (their rows pass through every smoothing unchanged)."""
+    return np.flatnonzero(np.bincount(F.ravel(), minlength=n) == 0)
+
+
+def _park(U: FloatArray, unused: IndexArray) -> tuple[FloatArray, FloatArray]:
+    """``U`` with the unused rows zeroed (solver-safe even if NaN), and their values."""
+    kept = U[unused].copy()
+    if unused.size:
+        U = U.copy()
+        U[unused] = 0.0
+    return U, kept
+
+
+def _unpark(U: FloatArray, unused: IndexArray, kept: FloatArray) -> FloatArray:
+    if unused.size:
+        U[unused] = kept
+    return U
 
 
 def _lambda_max(W: sp.csr_array, a: FloatArray) -> float:
@@ -308,6 +348,7 @@ def explicit_smoothing(
     -------
     U : (n, 3) numpy.ndarray of float64
         The smoothed positions (a new array; ``V`` is not modified).
+        Rows of vertices no face uses equal the input (see the module notes).
 
     Raises
     ------
@@ -358,6 +399,8 @@ def explicit_smoothing(
     steps = as_count(steps, "steps", minimum=1)
     Vv, Ff = as_mesh(V, F)
     n = Vv.shape[0]
+    unused = _unused_rows(Ff, n)
+    Vv, kept = _park(Vv, unused)
     W, a = _operators(Vv, Ff, laplacian)
     if not allow_unstable:
         g = _gershgorin(W, a) if a.size else 0.0
@@ -380,7 +423,7 @@ def explicit_smoothing(
         U = U - dt * (W @ U) / a[:, None]
         if preserve_volume:
             U = _volume_rescale(U, Ff, a, vol0)
-    return U
+    return _unpark(U, unused, kept)
 
 
 # -- implicit --------------------------------------------------------------------------
@@ -554,7 +597,8 @@ class ImplicitSmoothingSolver:
         """
         steps = as_count(steps, "steps", minimum=1)
         n = self._V.shape[0]
-        u = _as_field(U, n, "U")
+        unused = _unused_rows(self._F, n)
+        u, kept = _park(_as_field(U, n, "U", unused), unused)
         if preserve_volume:
             if u.shape != (n, 3):
                 raise ParameterError(
@@ -567,7 +611,7 @@ class ImplicitSmoothingSolver:
             u = self._solver._solve(a * u)
             if preserve_volume:
                 u = _volume_rescale(u, self._F, self._a, vol0)
-        return u
+        return _unpark(u, unused, kept)
 
 
 def _given_operators(W: object, A: object, n: int) -> tuple[sp.csr_array, FloatArray]:
@@ -635,6 +679,7 @@ def implicit_smoothing(
     -------
     U : (n, 3) numpy.ndarray of float64
         The smoothed positions.
+        Rows of vertices no face uses equal the input (see the module notes).
 
     Raises
     ------
@@ -726,6 +771,7 @@ def mean_curvature_flow(
     -------
     U : (n, 3) numpy.ndarray of float64
         The positions after the flow.
+        Rows of vertices no face uses equal the input (see the module notes).
 
     Raises
     ------
@@ -770,6 +816,8 @@ def mean_curvature_flow(
     steps = as_count(steps, "steps", minimum=1)
     Vv, Ff = as_mesh(V, F)
     n = Vv.shape[0]
+    unused = _unused_rows(Ff, n)
+    Vv, kept = _park(Vv, unused)
     if preserve_volume:
         _require_closed(Ff, n, "preserve_volume")
         vol0 = _signed_volume(Vv, Ff)
@@ -789,7 +837,7 @@ def mean_curvature_flow(
         U = s._solve(a[:, None] * U)
         if preserve_volume:
             U = _volume_rescale(U, Ff, a, vol0)
-    return U
+    return _unpark(U, unused, kept)
 
 
 def enclosed_volume(V: ArrayLike, F: ArrayLike) -> float:
@@ -975,6 +1023,7 @@ class FairingSolver:
             # numerically singular although it is definite; the mixed form is not
             self._solver = _MixedFairing(W, a, self._w)
         self._n = Vv.shape[0]
+        self._F = Ff
 
     W = property(lambda self: self._W, doc="Stiffness matrix used.")
     A = property(lambda self: self._A, doc="Lumped mass matrix used.")
@@ -1006,9 +1055,10 @@ class FairingSolver:
         >>> FairingSolver(V, F, weight=1.0).solve(np.ones(len(V))).round(12).max()
         np.float64(1.0)
         """
-        u0 = _as_field(U0, self._n, "U0")
+        unused = _unused_rows(self._F, self._n)
+        u0, kept = _park(_as_field(U0, self._n, "U0", unused), unused)
         a = self._a if u0.ndim == 1 else self._a[:, None]
-        return self._solver._solve(self._w * a * u0)
+        return _unpark(self._solver._solve(self._w * a * u0), unused, kept)
 
 
 def fairing(
@@ -1038,6 +1088,7 @@ def fairing(
     -------
     U : (n, 3) numpy.ndarray of float64
         The faired positions.
+        Rows of vertices no face uses equal the input (see the module notes).
 
     Raises
     ------
@@ -1104,6 +1155,7 @@ def constrained_fairing(
     -------
     U : (n, 3) numpy.ndarray of float64
         Positions; ``U[fixed] == V[fixed]`` exactly.
+        Rows of vertices no face uses equal the input (see the module notes).
 
     Raises
     ------
@@ -1166,7 +1218,9 @@ def constrained_fairing(
     # vertices used by no face have no energy: they stay where they are
     used = np.zeros(n, dtype=bool)
     used[Ff.ravel()] = True
-    idx = np.union1d(idx, np.flatnonzero(~used))
+    unused = np.flatnonzero(~used)
+    idx = np.union1d(idx, unused)
+    Vv, kept = _park(Vv, unused)
     W, a = _operators(Vv, Ff, laplacian)
     solver = DirichletSPDSolver(_bilaplacian(W, a), idx)
-    return solver.solve(np.zeros((n, 3)), Vv[solver.fixed])
+    return _unpark(solver.solve(np.zeros((n, 3)), Vv[solver.fixed]), unused, kept)

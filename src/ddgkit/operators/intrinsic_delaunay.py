@@ -52,7 +52,6 @@ import scipy.sparse as sp
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
 from ..errors import ParameterError
-from ..geometry.cotan import _cotangents
 from ..geometry.metric import (
     _NEXT,
     _PREV,
@@ -63,7 +62,7 @@ from ..geometry.metric import (
     _twice_area_unit,
 )
 from ..mesh.edges import _edge_topology
-from .laplacian import _assemble_cotan, _cotan_matrix
+from .laplacian import _cotan_matrix
 from .mass import MassKind, _mass
 
 __all__ = [

@@ -109,11 +109,25 @@ class _TridiagonalSPD:
             self._Z = self._tri(U)  # T^-1 U
             C_inv = np.array([[0.0, 1.0 / corner], [1.0 / corner, 0.0]])
             self._S = C_inv + self._Z[[0, -1]]  # C^-1 + U^T T^-1 U (2 x 2)
+            # The Woodbury capacitance matrix can be singular to rounding (e.g. a
+            # degenerate, collinear closed curve); then factorise the whole cyclic
+            # matrix with sparse LU instead, which is exact for any SPD matrix.
+            self._lu = None
+            if not np.isfinite(self._S).all() or np.linalg.cond(self._S) > 1e12:
+                import scipy.sparse as sp
+                from scipy.sparse.linalg import splu
+
+                M = sp.diags_array([off, diag, off], offsets=[-1, 0, 1], shape=(n, n),
+                                   format="lil", dtype=np.float64)
+                M[0, n - 1] = M[n - 1, 0] = corner
+                self._lu = splu(M.tocsc())
 
     def _tri(self, b: FloatArray) -> FloatArray:
         return cho_solve_banded((self._cb, True), b, check_finite=False)
 
     def solve(self, b: FloatArray) -> FloatArray:
+        if self._corner is not None and self._lu is not None:
+            return self._lu.solve(np.asarray(b, dtype=np.float64))
         y = self._tri(b)
         if self._corner is None:
             return y
@@ -462,12 +476,23 @@ class CurveSmoother:
             # M + dt W is tridiagonal (cyclic when closed): factorise it once, in O(k)
             diag = m + self._dt * W.diagonal()
             off = -self._dt * self._w[: k - 1]
-            if closed:
-                self._solver = _TridiagonalSPD(diag, off, corner=-self._dt * self._w[k - 1])
-            elif self._fixed.size:
-                self._solver = _TridiagonalSPD(diag[1:-1], off[1:-1])
-            else:
-                self._solver = _TridiagonalSPD(diag, off)
+            try:
+                if closed:
+                    self._solver = _TridiagonalSPD(diag, off, corner=-self._dt * self._w[k - 1])
+                elif self._fixed.size:
+                    self._solver = _TridiagonalSPD(diag[1:-1], off[1:-1])
+                else:
+                    self._solver = _TridiagonalSPD(diag, off)
+            except (np.linalg.LinAlgError, RuntimeError, ValueError, ZeroDivisionError):
+                # name the culprit when the curve is irregular, else say what failed
+                from .polyline import check_regular
+
+                check_regular(Pv, closed=closed)
+                raise CurveError(
+                    "the implicit smoothing system M + dt W of this curve is singular to "
+                    "rounding (edge lengths spanning too many orders of magnitude?); "
+                    "resample it (ddgkit.resample_arclength) or use a smaller dt"
+                ) from None
 
     # read-only views -----------------------------------------------------------
     @property

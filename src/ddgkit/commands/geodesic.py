@@ -66,10 +66,8 @@ def register(sub: Any) -> argparse.ArgumentParser:
 
 
 def _read_mesh(path: str, triangulate: bool) -> tuple[np.ndarray, np.ndarray]:
-    try:
-        from ..io import read_mesh  # type: ignore[attr-defined]
-    except ImportError:  # pragma: no cover - io package not re-exporting yet
-        from ..io.generic import read_mesh
+    from ..io import read_mesh
+
     return read_mesh(path, triangulate=triangulate)
 
 

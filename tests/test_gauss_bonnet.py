@@ -18,11 +18,7 @@ from ddgkit.curvature import (
     principal_curvatures,
 )
 from ddgkit.errors import DegenerateError, MeshError
-
-try:  # written concurrently by another helper; used only as a cross-check
-    from ddgkit.mesh.topology import euler_characteristic
-except ImportError:  # pragma: no cover
-    euler_characteristic = None
+from ddgkit.mesh.topology import euler_characteristic
 
 from conftest import SHARED_COUNTS
 
@@ -130,8 +126,6 @@ def test_open_and_multi_component_meshes(name):
 
 
 def test_euler_characteristic_agrees_with_topology_module(mesh):
-    if euler_characteristic is None:
-        pytest.skip("ddgkit.mesh.topology.euler_characteristic not available")
     V, F = mesh
     assert gauss_bonnet(V, F).euler_characteristic == euler_characteristic(F, n_vertices=len(V))
 
@@ -261,10 +255,7 @@ def test_bad_input_names_the_face():
 @pytest.mark.shared_meshes
 @pytest.mark.parametrize("name", sorted(SHARED_COUNTS))
 def test_shared_meshes(shared_meshes_dir, name):
-    read_mesh = getattr(ddg, "read_mesh", None)
-    if read_mesh is None:
-        pytest.skip("ddgkit.read_mesh is not available yet")
-    V, F = read_mesh(shared_meshes_dir / name, triangulate=True)
+    V, F = ddg.read_mesh(shared_meshes_dir / name, triangulate=True)
     gb = gauss_bonnet(V, F)
     assert_exact(gb, len(V))
     # the rest of the curvature pipeline stays finite on real scans too

@@ -55,7 +55,7 @@ def obtuse_meshes():
 
 @functools.cache
 def _shared(path):
-    io = pytest.importorskip("ddgkit.io")
+    import ddgkit.io as io
     return io.read_mesh(path, triangulate=True)
 
 

@@ -27,11 +27,7 @@ def relmax(M):
 
 @functools.cache
 def _shared(path):
-    io = pytest.importorskip("ddgkit.io")
-    read = getattr(io, "read_mesh", None)
-    if read is None:
-        pytest.skip("ddgkit.io.read_mesh is not available")
-    return read(path, triangulate=True)
+    return ddg.read_mesh(path, triangulate=True)
 
 
 # -- 1. by hand ---------------------------------------------------------------

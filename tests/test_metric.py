@@ -271,7 +271,7 @@ def test_bad_mollify_factor_is_named():
                                   "rocker-arm.obj", "cow.obj", "nefertiti.obj", "ogre.obj",
                                   "cheburashka.obj", "homer.obj"])
 def test_everything_is_finite_on_the_shared_meshes(shared_meshes_dir, name):
-    io = pytest.importorskip("ddgkit.io")
+    import ddgkit.io as io
     from ddgkit.operators import hodge2
 
     V, F = io.read_mesh(str(shared_meshes_dir / name), triangulate=True)

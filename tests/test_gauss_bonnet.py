@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from conftest import SHARED_COUNTS
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -19,8 +20,6 @@ from ddgkit.curvature import (
 )
 from ddgkit.errors import DegenerateError, MeshError
 from ddgkit.mesh.topology import euler_characteristic
-
-from conftest import SHARED_COUNTS
 
 
 def assert_exact(gb, n):

@@ -408,7 +408,7 @@ def delta_function(V: ArrayLike, F: ArrayLike, vertices: ArrayLike) -> FloatArra
             parameter="vertices",
             vertex=v,
         )
-    from .geodesics._frame import _unit_frame
+    from ._frame import unit_frame as _unit_frame
 
     # areas in a unit-size frame (V / s, s an exact power of two): no underflow
     Vu, s = _unit_frame(Vv, Ff)

@@ -6,10 +6,10 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
+from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_positive
 from ..mesh.edges import _edge_topology
-from ._frame import _unit_frame
 
 __all__ = ["dijkstra_distance"]
 

@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh
 from ..geometry.metric import _metric
-from ._frame import _unit_frame
 
 __all__ = ["fast_marching_distance", "FastMarchingDistanceSolver"]
 

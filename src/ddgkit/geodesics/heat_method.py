@@ -19,6 +19,7 @@ from typing import Literal
 import numpy as np
 import scipy.sparse as sp
 
+from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_option, as_positive
 from ..errors import ParameterError
@@ -30,7 +31,6 @@ from ..operators.intrinsic_delaunay import intrinsic_delaunay
 from ..operators.laplacian import cotan_laplacian, cotan_laplacian_intrinsic
 from ..operators.mass import mass_matrix, mass_matrix_intrinsic
 from ..solvers import DirichletSPDSolver, SPDSolver
-from ._frame import _unit_frame
 
 __all__ = ["HeatMethodDistanceSolver", "heat_method_distance", "HeatBoundary"]
 

@@ -45,6 +45,7 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
+from .._frame import pow2_scale
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_lengths, as_mesh, as_option, as_positive
 from ..errors import DegenerateError, MeshError
@@ -90,10 +91,7 @@ class Metric(NamedTuple):
     """(m,) False for faces dropped by ``degenerate="drop"``."""
 
 
-def _pow2_scale(x: float) -> float:
-    if not np.isfinite(x) or x <= 0:
-        return 1.0
-    return float(2.0 ** np.round(np.log2(x)))
+_pow2_scale = pow2_scale  # the shared power-of-two scale (ddgkit._frame)
 
 
 def _rescale(x: FloatArray, s: float, power: int, what: str = "areas") -> FloatArray:

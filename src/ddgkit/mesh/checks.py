@@ -27,6 +27,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 from scipy.spatial import cKDTree
 
+from .._frame import unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_faces, as_mesh, as_nonnegative
 from ..errors import DegenerateError, NonManifoldError
@@ -524,23 +525,13 @@ def _unit(x: FloatArray) -> FloatArray:
 
 
 def _unit_frame(V: FloatArray, F: IndexArray) -> FloatArray:
-    """``V`` re-centred on the used vertices and scaled by a power of two to unit size.
+    """``V`` re-centred on the used vertices and scaled to unit size (ddgkit._frame).
 
     Every immersion and embedding test is invariant under translation and
     scaling, so running it in this frame gives the same answer for a mesh
-    at 1e-300 or 1e300 as for a unit copy: no squared length underflows to
-    zero or overflows to inf (issue 8). The scale is an exact power of two.
+    at 1e-300 or 1e300 as for a unit copy (issue 8).
     """
-    if F.shape[0] == 0:
-        return V
-    used = V[np.unique(F)]
-    lo, hi = used.min(axis=0), used.max(axis=0)
-    mid = lo / 2 + hi / 2  # halves first: lo + hi could overflow
-    ext = float(np.max(hi / 2 - lo / 2))
-    out = V - mid
-    if np.isfinite(ext) and ext > 0:
-        out /= 2.0 ** np.round(np.log2(ext))
-    return out
+    return unit_frame(V, F, center=True)[0]
 
 
 def _zero_area_faces(V: FloatArray, F: IndexArray) -> IndexArray:

@@ -1,0 +1,51 @@
+"""Exact power-of-two scaling into a unit-size frame (shared by every module).
+
+Dividing coordinates by a power of two changes no bit of their mantissas, so
+a computation done in a frame where the mesh has size about 1 gives the same
+relative geometry as on the input, while no squared length can overflow
+(1e300) or underflow (1e-300). Results are scaled back by the right power of
+the scale at the end. :mod:`ddgkit.geometry.metric` uses :func:`pow2_scale` on
+edge lengths; the geodesic, heat and embedding checks use :func:`unit_frame`
+on positions.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._typing import FloatArray, IndexArray
+
+__all__: list[str] = []  # private helpers
+
+
+def pow2_scale(x: float) -> float:
+    """The power of two nearest to ``x`` (1.0 for zero, negative or non-finite ``x``)."""
+    if not np.isfinite(x) or x <= 0:
+        return 1.0
+    return float(2.0 ** np.round(np.log2(x)))
+
+
+def unit_frame(
+    V: FloatArray, F: IndexArray, *, center: bool = False
+) -> tuple[FloatArray, float]:
+    """``((V - c) / s, s)``: positions in a unit-size frame, ``s`` an exact power of two.
+
+    ``s`` is a power of two near the extent of the vertices that faces use
+    (the extent is taken from halved coordinates, so it cannot overflow).
+    With ``center`` the frame is also centred on the middle of their bounding
+    box (for translation-invariant tests far from the origin); otherwise
+    ``c = 0`` and the frame is an exact rescaling. Coincident vertices or no
+    faces give ``s = 1`` (and no centring).
+    """
+    if F.shape[0] == 0 or V.shape[0] == 0:
+        return V, 1.0
+    half = V[np.unique(F)] * 0.5  # exact halving: the extent cannot overflow
+    lo, hi = half.min(axis=0), half.max(axis=0)
+    ext = float(np.max(hi - lo))
+    if not (np.isfinite(ext) and ext > 0):
+        return V, 1.0
+    s = 2.0 * pow2_scale(ext)
+    out = V - (lo + hi) if center else V
+    if s == 1.0:
+        return (out.copy() if center else out), 1.0
+    return out / s, s

@@ -10,7 +10,6 @@ every per-vertex quantity it can compute (curvatures, ...) through the table
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -190,7 +189,7 @@ def default_fields(
 
 
 def load_mesh(path: str) -> tuple[FloatArray, IndexArray]:
-    """Read a mesh file (``ddgkit.read_mesh`` when available) or the built-in ``spot``.
+    """Read a mesh file with ``ddgkit.read_mesh``, or the built-in ``spot``.
 
     Parameters
     ----------
@@ -215,24 +214,12 @@ def load_mesh(path: str) -> tuple[FloatArray, IndexArray]:
     >>> V.shape[1], F.shape[1]
     (3, 3)
     """
+    from ..datasets import load_spot
+    from ..io import read_mesh
+
     if path == "spot":
-        loader = _api("load_spot")
-        if loader is not None:
-            out = loader()
-            return out[0], out[1]
-        path = str(Path(__file__).resolve().parents[1] / "datasets" / "spot.obj")
-    reader = _api("read_mesh")
-    if reader is not None:
-        return reader(path)
-    suffix = Path(path).suffix.lower().lstrip(".")
-    if not Path(path).is_file():
-        raise FileNotFoundError(f"no such file: {path}")
-    try:  # until ddgkit.read_mesh exists: the per-format readers of ddgkit.io
-        module = importlib.import_module(f"ddgkit.io.{suffix}")
-        read = getattr(module, f"read_{suffix}")
-    except (ImportError, AttributeError):
-        raise FileFormatError(f"{path}: unsupported mesh format {suffix!r}", path=path) from None
-    return read(path)
+        return load_spot()
+    return read_mesh(path)
 
 
 def load_values(spec: str, sizes: Mapping[str, int]) -> tuple[str, FloatArray]:

@@ -23,11 +23,11 @@ from ..errors import DDGError, FileFormatError, ParameterError
 __all__ = ["FIELD_SOURCES", "default_fields", "load_mesh", "load_values", "register", "run"]
 
 
-def _api(name: str) -> Callable[..., Any]:
-    """A public ddgkit function by name (the field table names them as strings)."""
+def _api(name: str) -> Callable[..., Any] | None:
+    """A public ddgkit function by name, or None while it does not exist yet."""
     import ddgkit
 
-    return getattr(ddgkit, name)
+    return getattr(ddgkit, name, None)
 
 
 def _call(name: str, *args: Any, **kwargs: Any) -> Any:

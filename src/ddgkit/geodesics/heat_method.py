@@ -101,8 +101,7 @@ class _ExtrinsicFEM:
         return self.Dop @ X.ravel()
 
 
-def _mean_edge_length(V: FloatArray, F: IndexArray) -> float:
-    E = _edge_topology(F, V.shape[0]).E
+def _mean_edge_length(V: FloatArray, E: IndexArray) -> float:
     if E.shape[0] == 0:
         return 0.0
     return float(np.mean(np.linalg.norm(V[E[:, 1]] - V[E[:, 0]], axis=1)))
@@ -267,8 +266,10 @@ class HeatMethodDistanceSolver:
         # no area or length over/underflows; t scales as s^2, distances as s
         Vv, sc = _unit_frame(Vv, Ff)
         self._scale = sc
-        if t is None:
-            h = _mean_edge_length(Vv, Ff)
+        # the edge table is needed for h and the boundary: build it once
+        topo = _edge_topology(Ff, n) if (t is None or boundary != "neumann") else None
+        if topo is not None and t is None:
+            h = _mean_edge_length(Vv, topo.E)
             tu = h * h if h > 0 else 1.0
             tt = float(tu) * sc * sc  # Python floats: inf, not a warning, if unrepresentable
         else:
@@ -300,8 +301,7 @@ class HeatMethodDistanceSolver:
         self._ncomp = comps.count
         self._unused = np.flatnonzero(self._labels < 0)
         self._bmask: BoolArray = np.zeros(n, dtype=bool)
-        if self._boundary != "neumann":
-            topo = _edge_topology(Ff, n)
+        if self._boundary != "neumann" and topo is not None:
             be = topo.E[topo.edge_face_count == 1]
             self._bmask[be.ravel()] = True
 

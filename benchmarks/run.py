@@ -724,6 +724,12 @@ def _(c):
     return lambda: S(c.V, c.F, robust=False)
 
 
+@impl(o, "ddgkit", "ddgkit backend='cvxopt'", reference_only=True)
+def _(c):
+    S = ddg_fn("HeatMethodDistanceSolver", "geodesics")
+    return lambda: S(c.V, c.F, backend="cvxopt")
+
+
 @impl(o, "potpourri3d")
 def _(c):
     S = peer_fn("potpourri3d", "MeshHeatMethodDistanceSolver")
@@ -752,6 +758,13 @@ def _(c):
     return lambda: s.distance([c.source])
 
 
+@impl(o, "ddgkit", "ddgkit backend='cvxopt'", reference_only=True)
+def _(c):
+    S = ddg_fn("HeatMethodDistanceSolver", "geodesics")
+    s = S(c.V, c.F, backend="cvxopt")
+    return lambda: s.distance([c.source])
+
+
 @impl(o, "potpourri3d")
 def _(c):
     S = peer_fn("potpourri3d", "MeshHeatMethodDistanceSolver")
@@ -769,6 +782,82 @@ def _(c):
 
 
 # -- fast marching --------------------------------------------------------------------------------
+o = op("heat_oneoff", "heat-method geodesics: one-off (precompute + one query)", "op",
+       heavy=True,
+       note="ddgkit.heat_method_distance (its 'auto' backend is cvxopt here: two "
+            "factorisations serve one solve each), potpourri3d.compute_distance, "
+            "igl heat_geodesics_precompute + heat_geodesics_solve")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("heat_method_distance", "geodesics")
+    return lambda: f(c.V, c.F, [c.source])
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    f = peer_fn("potpourri3d", "compute_distance")
+    return lambda: f(c.V, c.F, c.source)
+
+
+@impl(o, "igl")
+def _(c):
+    igl = lib("igl")
+    g = np.array([c.source], dtype=np.int64)
+
+    def run():
+        data = igl.HeatGeodesicsData()
+        igl.heat_geodesics_precompute(c.V, c.F, data)
+        return igl.heat_geodesics_solve(data, g)
+
+    return run
+
+
+o = op("mcf", "mean-curvature flow: 3 steps, operators rebuilt every step", "op", heavy=True,
+       note="dt = 1e-6 diag^2 (1/100 of the smoothing rows: a flow of 3 steps must not "
+            "collapse the mesh); ddgkit.mean_curvature_flow (cotan; its 'auto' backend is "
+            "cvxopt with the first step's ordering reused); peers: igl cotmatrix + voronoi "
+            "massmatrix rebuilt, then splu or cholespy factor + solve, every step")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("mean_curvature_flow", "smoothing")
+    return lambda: f(c.V, c.F, dt=1e-2 * c.dt, steps=3)
+
+
+def _igl_flow(c, factor, solve):
+    igl = lib("igl")
+
+    def run():
+        U = c.V
+        for _ in range(3):
+            L = igl.cotmatrix(U, c.F)
+            M = igl.massmatrix(U, c.F, igl.MASSMATRIX_TYPE_VORONOI)
+            U = solve(factor((M - 1e-2 * c.dt * L).tocsc()), np.ascontiguousarray(M @ U))
+        return U
+
+    return run
+
+
+def _cholespy_solve(solver, b):
+    x = np.zeros_like(b)
+    solver.solve(b, x)
+    return x
+
+
+@impl(o, "igl", "igl+splu")
+def _(c):
+    return _igl_flow(c, _splu, lambda lu, b: lu.solve(b))
+
+
+@impl(o, "igl", "igl+cholespy")
+def _(c):
+    lib("cholespy")
+    return _igl_flow(c, _cholespy, _cholespy_solve)
+
+
 o = op("fmm_query", "fast marching: one query (prebuilt solver)", "op",
        note="potpourri3d's fast marching rejects ogre (non-manifold), so the 500k/2M rows with a "
             "peer use nefertiti subdivided (nefertiti@1, @2). Queries start at the middle "

@@ -178,11 +178,42 @@ def test_nearly_symmetric():
 
 
 def test_solver_equals_one_off(mesh):
+    from ddgkit.solvers import _resolve_backend
+
     V, F = mesh
-    s = HeatMethodDistanceSolver(V, F, boundary="average")
-    np.testing.assert_array_equal(
-        s.distance([1, 2]), heat_method_distance(V, F, [1, 2], boundary="average")
-    )
+    one_off = heat_method_distance(V, F, [1, 2], boundary="average")
+    # the one-off takes the few-solves backend (cvxopt when it imports): the same bits
+    # as a solver object on that backend ...
+    few = _resolve_backend("auto", few_solves=True)
+    s = HeatMethodDistanceSolver(V, F, boundary="average", backend=few)
+    assert s.backend == few
+    np.testing.assert_array_equal(s.distance([1, 2]), one_off)
+    # ... and the default solver object (cholespy) agrees to rounding
+    d = HeatMethodDistanceSolver(V, F, boundary="average").distance([1, 2])
+    np.testing.assert_allclose(d, one_off, rtol=0, atol=1e-12 * np.nanmax(one_off))
+
+
+@pytest.mark.parametrize("backend", ["superlu", "cholmod", "cvxopt"])
+def test_every_backend_gives_the_same_distance(backend):
+    from ddgkit.solvers import _cvxopt_available, cholmod_available
+
+    if backend == "cvxopt" and not _cvxopt_available():
+        pytest.skip("cvxopt not installed")
+    if backend == "cholmod" and not cholmod_available():
+        pytest.skip("cholespy not installed")
+    V, F = ddg.load_spot()
+    ref = HeatMethodDistanceSolver(V, F, backend="superlu").distance(7)
+    s = HeatMethodDistanceSolver(V, F, backend=backend)
+    assert s.backend == backend
+    np.testing.assert_allclose(s.distance(7), ref, rtol=0, atol=1e-11 * ref.max())
+
+
+def test_unknown_backend_is_refused():
+    V, F = ddg.icosphere(1.0, 1)
+    with pytest.raises(ParameterError, match="backend"):
+        HeatMethodDistanceSolver(V, F, backend="pardiso")
+    with pytest.raises(ParameterError, match="backend"):
+        heat_method_distance(V, F, 0, backend="pardiso")
 
 
 def test_repeated_queries_do_not_refactorise():

@@ -10,9 +10,14 @@ from hypothesis import strategies as st
 
 import ddgkit as ddg
 from ddgkit.errors import DDGError, ParameterError
-from ddgkit.solvers import DirichletSPDSolver, SPDSolver, cholmod_available
+from ddgkit.solvers import DirichletSPDSolver, SPDSolver, _cvxopt_available, cholmod_available
 
-BACKENDS = ["superlu"] + (["cholmod"] if cholmod_available() else [])
+BACKENDS = (
+    ["superlu"]
+    + (["cholmod"] if cholmod_available() else [])
+    + (["cvxopt"] if _cvxopt_available() else [])
+)
+needs_cvxopt = pytest.mark.skipif(not _cvxopt_available(), reason="cvxopt not installed")
 
 
 def _sphere_system(t=1e-2, sub=2):
@@ -63,6 +68,9 @@ def test_backends_agree_to_rounding(rng):
     x_lu = SPDSolver(M, backend="superlu").solve(b)
     x_ch = SPDSolver(M, backend="cholmod").solve(b)
     assert np.abs(x_lu - x_ch).max() <= 1e-12 * np.abs(x_lu).max()
+    if _cvxopt_available():
+        x_cv = SPDSolver(M, backend="cvxopt").solve(b)
+        assert np.abs(x_cv - x_ch).max() <= 1e-12 * np.abs(x_lu).max()
 
 
 def test_auto_backend_choice():
@@ -332,9 +340,9 @@ def test_trusted_solver_with_probe_still_refuses_a_singular_matrix():
         SPDSolver._trusted(W, backend="cholmod", probe=True)
 
 
-@pytest.mark.skipif(not cholmod_available(), reason="cholespy not installed")
+@pytest.mark.parametrize("backend", [b for b in BACKENDS if b != "superlu"])
 @pytest.mark.parametrize("mesh_name", ["ico1", "ico2", "torus", "spot"])
-def test_cholmod_refuses_a_singular_laplacian_its_residual_test_would_pass(mesh_name):
+def test_cholmod_refuses_a_singular_laplacian_its_residual_test_would_pass(mesh_name, backend):
     # on the 42-vertex icosphere, this torus and spot CHOLMOD factorises W (a pivot
     # rounded to +1e-15) and the probe's residual is tiny; the solution's growth
     # (5e14 and more) gives it away
@@ -346,6 +354,108 @@ def test_cholmod_refuses_a_singular_laplacian_its_residual_test_would_pass(mesh_
     }[mesh_name]()
     W = ddg.cotan_laplacian(V, F)
     with pytest.raises(DDGError, match="singular|not positive definite"):
-        SPDSolver(W, backend="cholmod")
+        SPDSolver(W, backend=backend)
     with pytest.raises(DDGError, match="singular|not positive definite"):
-        SPDSolver._trusted(W, backend="cholmod", probe=True)
+        SPDSolver._trusted(W, backend=backend, probe=True)
+
+
+# -- the cvxopt backend (CHOLMOD with a reusable AMD ordering) -------------------------
+
+
+@needs_cvxopt
+def test_cvxopt_ordering_is_a_permutation_and_reusing_it_is_exact(rng):
+    V, F, W, A, M = _sphere_system(sub=3)
+    first = SPDSolver(M, backend="cvxopt")
+    q = first.ordering
+    assert q.dtype == np.int64 and np.array_equal(np.sort(q), np.arange(len(V)))
+    # the same matrix with its own ordering handed back: the same factor, bit for bit
+    again = SPDSolver(M, backend="cvxopt", ordering=q)
+    b = rng.normal(size=(len(V), 3))
+    np.testing.assert_array_equal(again.solve(b), first.solve(b))
+    # another matrix of the pattern (the heat method's W after A + tW)
+    K = sp.csr_array(A + 5.0 * W)
+    reused = SPDSolver(K, backend="cvxopt", ordering=q)
+    np.testing.assert_array_equal(reused.ordering, q)
+    x = reused.solve(b)
+    assert np.abs(K @ x - b).max() <= 1e-12 * np.abs(b).max()
+    ref = SPDSolver(K, backend="superlu").solve(b)
+    assert np.abs(x - ref).max() <= 1e-12 * np.abs(ref).max()
+    # and the ordering does reduce fill: the AMD order is not the identity
+    assert not np.array_equal(q, np.arange(len(V)))
+
+
+@needs_cvxopt
+@pytest.mark.parametrize("bad", [1, 3])
+def test_cvxopt_names_the_row_of_the_failed_pivot(bad):
+    d = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
+    d[bad] = -2.0
+    with pytest.raises(DDGError, match=f"row {bad}") as info:
+        SPDSolver(sp.diags_array(d, format="csr"), backend="cvxopt")
+    assert info.value.index == bad
+
+
+@needs_cvxopt
+def test_cvxopt_prints_nothing_and_restores_the_callers_options(capfd):
+    import cvxopt.cholmod as cm
+
+    saved = dict(cm.options)
+    cm.options.clear()
+    cm.options["supernodal"] = 0  # someone's own cvxopt setting
+    try:
+        _, _, W, *_ = _sphere_system()
+        with pytest.raises(DDGError):
+            SPDSolver(W, backend="cvxopt")
+        x = SPDSolver(sp.eye_array(2, format="csr") * 2.0, backend="cvxopt").solve([2.0, 4.0])
+        np.testing.assert_allclose(x, [1.0, 2.0], rtol=0, atol=1e-15)
+        assert cm.options == {"supernodal": 0}
+    finally:
+        cm.options.clear()
+        cm.options.update(saved)
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""
+
+
+@needs_cvxopt
+def test_cvxopt_is_safe_from_several_threads(rng):
+    # cvxopt's CHOLMOD has one workspace per process; ddgkit serialises its calls
+    from concurrent.futures import ThreadPoolExecutor
+
+    _, _, W, A, _ = _sphere_system(sub=3)
+    mats = [sp.csr_array(A + t * W) for t in (1e-3, 1e-2, 1e-1, 1.0)]
+    b = rng.normal(size=(A.shape[0], 2))
+
+    def work(K):
+        return [SPDSolver(K, backend="cvxopt").solve(b) for _ in range(3)]
+
+    with ThreadPoolExecutor(4) as pool:
+        got = list(pool.map(work, mats * 2))
+    for K, xs in zip(mats * 2, got, strict=True):
+        for x in xs:
+            assert np.abs(K @ x - b).max() <= 1e-12 * np.abs(b).max()
+
+
+@needs_cvxopt
+def test_empty_and_one_dimensional_right_hand_sides_with_cvxopt():
+    s = SPDSolver(sp.eye_array(3, format="csr") * 4.0, backend="cvxopt")
+    assert s.solve(np.zeros((3, 0))).shape == (3, 0)
+    np.testing.assert_allclose(s.solve([4.0, 8.0, 12.0]), [1.0, 2.0, 3.0], rtol=0, atol=1e-15)
+    # a C-ordered (n, k) block comes back C-shaped with the right columns
+    x = s.solve(np.arange(12.0).reshape(3, 4))
+    np.testing.assert_allclose(x, np.arange(12.0).reshape(3, 4) / 4.0, rtol=0, atol=1e-15)
+
+
+def test_auto_takes_cvxopt_only_where_factorisations_serve_few_solves(monkeypatch):
+    from ddgkit import solvers
+
+    many = "cholmod" if cholmod_available() else "superlu"
+    assert solvers._resolve_backend("auto") == many
+    assert solvers._resolve_backend("auto", few_solves=True) == (
+        "cvxopt" if _cvxopt_available() else many
+    )
+    assert solvers._resolve_backend("superlu", few_solves=True) == "superlu"
+    # without cvxopt: the automatic fallback, and a clear refusal when asked by name
+    monkeypatch.setattr(solvers, "_CVXOPT_OK", False)
+    assert solvers._resolve_backend("auto", few_solves=True) == many
+    with pytest.raises(ParameterError, match="cvxopt") as info:
+        SPDSolver(sp.eye_array(2, format="csr"), backend="cvxopt")
+    assert info.value.parameter == "backend"

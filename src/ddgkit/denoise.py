@@ -29,7 +29,7 @@ from ._validate import as_count, as_mesh, as_positive
 from .errors import NonManifoldError, ParameterError
 from .geometry.normals import vertex_normals
 from .mesh.edges import _edge_topology
-from .solvers import Backend, SPDSolver
+from .solvers import Backend, SPDSolver, _resolve_backend
 
 __all__ = ["bilateral_denoise", "l0_denoise", "L0Schedule"]
 
@@ -382,8 +382,13 @@ def l0_denoise(
         Penalty schedule (paper: 1e-3, 1e3, sqrt 2, i.e. 40 solves).
     alpha0 : float, optional
         Initial regulariser weight (default :math:`0.1\, \bar\gamma`).
-    backend : {"auto", "superlu", "cholmod"}
-        Factorisation backend.
+    backend : {"auto", "superlu", "cholmod", "cvxopt"}
+        Factorisation backend. The matrix changes every iteration and each
+        factorisation serves one solve, so ``"auto"`` takes ``"cvxopt"`` when
+        it imports (:mod:`ddgkit.solvers`); the fill-reducing order of the
+        first iteration is reused by the others (SuperLU and cvxopt).
+        Measured on nefertiti (49,971 vertices, default schedule): 11.2 s
+        with ``"cvxopt"`` against 29.1 s with ``"cholmod"``.
     return_schedule : bool
         Also return the :class:`L0Schedule` used.
 
@@ -472,6 +477,7 @@ def l0_denoise(
     Id = sp.eye_array(n, format="csr", dtype=np.float64)
     p = Vv.copy()
     beta, alpha = b0, a0
+    backend = _resolve_backend(backend, few_solves=True)
     ordering = None
     its = 0
     while beta <= bmax * (1 + 1e-12):
@@ -480,8 +486,8 @@ def l0_denoise(
         delta = np.where((np.einsum("ij,ij->i", y, y) >= lam_v / beta)[:, None], y, 0.0)
         K = sp.csr_array(Id + alpha * RtR + beta * (D.T @ D))
         s = SPDSolver(K, backend=backend, ordering=ordering)
-        if ordering is None and s.backend == "superlu":
-            ordering = s.ordering
+        if ordering is None:
+            ordering = s.ordering  # same pattern every iteration (None with cholespy)
         p = s._solve(Vv + beta * (D.T @ delta))
         beta *= m
         alpha *= 0.5

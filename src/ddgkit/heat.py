@@ -26,7 +26,7 @@ from ._validate import as_count, as_indices, as_mesh, as_option, as_positive, as
 from .errors import DDGError, ParameterError
 from .geometry.areas import vertex_areas
 from .smoothing import LaplacianKind, _diag, _heat_solver, _step_operators
-from .solvers import Backend
+from .solvers import _FEW_SOLVES, Backend, _resolve_backend
 from .spectral import LaplacianEigensolver, _as_times
 
 __all__ = [
@@ -274,7 +274,9 @@ def heat_diffusion(
     """
     tt = as_positive(t, "t")
     steps = as_count(steps, "steps", minimum=1)
-    return HeatSolver(V, F, dt=tt / steps, laplacian=laplacian).run(u0, steps)
+    # up to _FEW_SOLVES steps, cvxopt's faster factorisation wins (ddgkit.solvers)
+    backend = _resolve_backend("auto", few_solves=steps <= _FEW_SOLVES)
+    return HeatSolver(V, F, dt=tt / steps, laplacian=laplacian, backend=backend).run(u0, steps)
 
 
 def spectral_heat(

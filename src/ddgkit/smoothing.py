@@ -45,7 +45,7 @@ from .mesh.edges import _edge_topology
 from .operators.laplacian import cotan_laplacian
 from .operators.mass import mass_matrix
 from .operators.uniform import uniform_laplacian
-from .solvers import Backend, DirichletSPDSolver, SPDSolver
+from .solvers import _FEW_SOLVES, Backend, DirichletSPDSolver, SPDSolver, _resolve_backend
 
 __all__ = [
     "LaplacianKind",
@@ -791,7 +791,9 @@ def implicit_smoothing(
             V, F, dt=dt, steps=steps, laplacian=laplacian, preserve_volume=preserve_volume
         )
     steps = as_count(steps, "steps", minimum=1)
-    solver = ImplicitSmoothingSolver(V, F, dt=dt, laplacian=laplacian)
+    # a few solves per factorisation: cvxopt's faster factorisation wins (ddgkit.solvers)
+    backend = _resolve_backend("auto", few_solves=steps <= _FEW_SOLVES)
+    solver = ImplicitSmoothingSolver(V, F, dt=dt, laplacian=laplacian, backend=backend)
     return solver.step(solver.V, steps=steps, preserve_volume=preserve_volume)
 
 
@@ -843,8 +845,10 @@ def mean_curvature_flow(
         Freeze ``W`` (cMCF).
     preserve_volume : bool
         Rescale to the initial enclosed volume after each step (closed mesh).
-    backend : {"auto", "superlu", "cholmod"}
-        Factorisation backend.
+    backend : {"auto", "superlu", "cholmod", "cvxopt"}
+        Factorisation backend. ``"auto"`` takes ``"cvxopt"`` when it imports:
+        every factorisation serves one solve, where its faster factorisation
+        wins (:mod:`ddgkit.solvers`).
 
     Returns
     -------
@@ -867,9 +871,11 @@ def mean_curvature_flow(
 
     Notes
     -----
-    The matrix changes every step, so it is factorised ``steps`` times (the
-    fill-reducing order of the first factorisation is reused with the
-    SuperLU backend). A sphere of radius ``r`` stays a sphere and shrinks by
+    The matrix changes every step, so it is factorised ``steps`` times; its
+    sparsity pattern does not, so the fill-reducing order of the first
+    factorisation is reused (SuperLU and cvxopt backends). Measured on
+    nefertiti (49,971 vertices), 5 steps: 0.49 s with ``"cvxopt"`` against
+    1.78 s with ``"cholmod"``. A sphere of radius ``r`` stays a sphere and shrinks by
     :math:`r^2(t) = r_0^2 - 4t`, up to discretisation error.
 
     References
@@ -902,6 +908,7 @@ def mean_curvature_flow(
         vol0 = _signed_volume(Vv, Ff)
     W0, a = _operators(Vv, Ff, laplacian)
     U = Vv.copy()
+    backend = _resolve_backend(backend, few_solves=True)  # one solve per factorisation
     ordering = None
     for k in range(steps):
         if k > 0:
@@ -911,8 +918,8 @@ def mean_curvature_flow(
         else:
             W = W0
         s = _heat_solver(a, W, dt, trusted=True, backend=backend, ordering=ordering)
-        if ordering is None and s.backend == "superlu":
-            ordering = s.ordering
+        if ordering is None:
+            ordering = s.ordering  # None with cholespy, which always orders anew
         U = s._solve(a[:, None] * U)
         if preserve_volume:
             U = _volume_rescale(U, Ff, a, vol0)
@@ -1196,7 +1203,9 @@ def fairing(
     >>> bool(np.abs(fairing(V, F, weight=1.0)[:, 2]).max() == 0)
     True
     """
-    solver = FairingSolver(V, F, weight=weight, laplacian=laplacian)
+    # one solve: cvxopt's faster factorisation wins when it imports (ddgkit.solvers)
+    backend = _resolve_backend("auto", few_solves=True)
+    solver = FairingSolver(V, F, weight=weight, laplacian=laplacian, backend=backend)
     return solver.solve(as_mesh(V, F)[0])
 
 
@@ -1304,5 +1313,7 @@ def constrained_fairing(
     idx = np.union1d(idx, unused)
     Vv, kept = _park(Vv, unused)
     W, a = _operators(Vv, Ff, laplacian)
-    solver = DirichletSPDSolver(_bilaplacian(W, a), idx)
+    solver = DirichletSPDSolver(
+        _bilaplacian(W, a), idx, backend=_resolve_backend("auto", few_solves=True)
+    )
     return _unpark(solver.solve(np.zeros((n, 3)), Vv[solver.fixed]), unused, kept)

@@ -13,13 +13,25 @@ Backends
     minimum-degree ordering and diagonal pivots, i.e. an ``L D L^T``-like
     factorisation of an SPD matrix. Always available.
 ``"cholmod"``
-    A supernodal Cholesky factorisation from the optional ``cholespy`` wheel
-    (CHOLMOD inside). Measured on this machine (icosphere, 40,962 unknowns,
-    ``A + 1e-3 W``): factorisation 0.33 s against 1.9 s for SuperLU and a
-    3-column solve 6 ms against 33 ms; the two solutions agree to 3e-15
-    relative.
+    A supernodal Cholesky factorisation from the ``cholespy`` wheel (CHOLMOD
+    inside, nested-dissection ordering, a fast triangular solve). Measured on
+    this machine (icosphere, 40,962 unknowns, ``A + 1e-3 W``): factorisation
+    0.33 s against 1.9 s for SuperLU and a 3-column solve 6 ms against 33 ms;
+    the two solutions agree to 3e-15 relative.
+``"cvxopt"``
+    CHOLMOD again, through the ``cvxopt`` wheel: an approximate-minimum-degree
+    ordering computed once (and reusable for every matrix of the same pattern,
+    see ``ordering``), then a supernodal numeric factorisation. It factorises
+    4-5 times faster than ``"cholmod"`` and solves 1.5-3 times slower
+    (measured, cotan ``A + h^2 W``: 49,971 unknowns 67 ms against 310 ms, one
+    column 4.9 ms against 3.1 ms, three columns 13 ms against 4.2 ms; 248,324
+    unknowns 0.42 s against 1.57 s, 32 ms against 18 ms per column). It is the
+    right choice when each factorisation serves a few solves: ddgkit's one-off
+    functions and loops that rebuild the matrix every step take it under
+    ``"auto"``; solver objects, built to be reused, keep ``"cholmod"``.
 ``"auto"`` (default)
-    ``"cholmod"`` when ``cholespy`` imports, otherwise ``"superlu"``.
+    ``"cholmod"`` when ``cholespy`` imports, otherwise ``"superlu"`` (and, in
+    the few-solve places just named, ``"cvxopt"`` first when it imports).
 
 Singular and indefinite matrices are detected: SuperLU's pivots (the
 diagonal of ``U``) must all be positive and not negligible against the
@@ -28,6 +40,11 @@ it accepts is caught by a probe solve (a large residual, or a solution that
 grows by more than 1.35e14 = 0.03 / eps, a condition number far beyond the
 SPD systems ddgkit builds at 200k vertices). Either way a
 :class:`~ddgkit.errors.DDGError` explains what happened.
+
+cvxopt keeps one CHOLMOD workspace and one options dictionary per
+process: ddgkit serialises its calls into it with a lock and restores the
+options afterwards, so concurrent threads and the caller's own cvxopt code
+are safe.
 
 CHOLMOD also prints its own "not positive definite" warning on the C-level
 standard output. ddgkit redirects the C-level stdout and stderr (file
@@ -46,6 +63,7 @@ import importlib.util
 import os
 import sys
 import tempfile
+import threading
 from collections.abc import Iterator
 from typing import Any, Literal
 
@@ -66,9 +84,9 @@ __all__ = [
     "NullSpace",
 ]
 
-Backend = Literal["auto", "superlu", "cholmod"]
+Backend = Literal["auto", "superlu", "cholmod", "cvxopt"]
 NullSpace = Literal["none", "constant"]
-_BACKENDS = ("auto", "superlu", "cholmod")
+_BACKENDS = ("auto", "superlu", "cholmod", "cvxopt")
 _NULLSPACES = ("none", "constant")
 
 #: a pivot below this fraction of the largest pivot counts as zero
@@ -97,6 +115,43 @@ def cholmod_available() -> bool:
     True
     """
     return importlib.util.find_spec("cholespy") is not None
+
+
+def _cvxopt_available() -> bool:
+    """Whether cvxopt (and its CHOLMOD module) imports; tried once per process."""
+    global _CVXOPT_OK
+    if _CVXOPT_OK is None:
+        try:
+            import cvxopt.amd  # noqa: F401
+            import cvxopt.cholmod  # noqa: F401
+
+            _CVXOPT_OK = True
+        except Exception:  # ImportError, or a broken binary wheel
+            _CVXOPT_OK = False
+    return _CVXOPT_OK
+
+
+_CVXOPT_OK: bool | None = None
+#: cvxopt's CHOLMOD has one workspace (cholmod_common) and one options dict per process
+_CVXOPT_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def _cvxopt_cholmod(postorder: bool = True) -> Iterator[Any]:
+    """cvxopt.cholmod with ddgkit's options, under the lock; the caller's options return after."""
+    import cvxopt.cholmod as cm
+
+    with _CVXOPT_LOCK:
+        saved = dict(cm.options)
+        cm.options.clear()
+        # supernodal always; exactly the ordering given (ddgkit computes it); postorder
+        # the elimination tree (slightly faster solves) unless a failing row is wanted
+        cm.options.update(supernodal=2, nmethods=1, postorder=postorder)
+        try:
+            yield cm
+        finally:
+            cm.options.clear()
+            cm.options.update(saved)
 
 
 def _flush_c_stdio() -> None:
@@ -235,6 +290,11 @@ class _Factor:
             if probe:
                 self._probe(M)
             return
+        if backend == "cvxopt":
+            self._cvxopt_factor(M, ordering)
+            if probe:
+                self._probe(M)
+            return
         if ordering is None:
             Mc = M.tocsc()
             spec = "MMD_AT_PLUS_A"
@@ -277,6 +337,56 @@ class _Factor:
             self.ordering = np.asarray(ordering, dtype=np.int64)
         self._pre = ordering is not None
 
+    def _cvxopt_factor(self, M: sp.csr_array, ordering: IndexArray | None) -> None:
+        import cvxopt
+        import cvxopt.amd
+
+        n = self.n
+        ip, ix, data = _upper_triangle(M)  # the lower triangle, column by column
+        cols = np.repeat(np.arange(n, dtype=np.int64), np.diff(ip))
+        X = cvxopt.spmatrix(
+            cvxopt.matrix(data), cvxopt.matrix(ix.astype(np.int64)), cvxopt.matrix(cols), (n, n)
+        )
+        if ordering is None:
+            p = cvxopt.amd.order(X, uplo="L")
+            order = np.array(p, dtype=np.int64).ravel()
+        else:
+            order = np.asarray(ordering, dtype=np.int64)
+            p = cvxopt.matrix(order)
+        try:
+            with _cvxopt_cholmod() as cm, _quiet_cholmod():
+                Fs = cm.symbolic(X, p=p, uplo="L")
+                cm.numeric(X, Fs)
+        except ArithmeticError as exc:  # CHOLMOD: a non-positive pivot
+            msg, row = self._cvxopt_failure(X, p, order, exc)
+            raise DDGError(msg, index=row) from None
+        self._cvx = Fs
+        self.ordering = order
+
+    @staticmethod
+    def _cvxopt_failure(
+        X: Any, p: Any, order: IndexArray, exc: ArithmeticError
+    ) -> tuple[str, int | None]:
+        """Message and row of the failed pivot (found again without postordering)."""
+        k = None
+        try:
+            with _cvxopt_cholmod(postorder=False) as cm, _quiet_cholmod():
+                Fs = cm.symbolic(X, p=p, uplo="L")
+                cm.numeric(X, Fs)
+        except ArithmeticError as again:  # its argument: columns factorised before the failure
+            k = int(again.args[0]) if again.args and str(again.args[0]).isdigit() else None
+        if k is None or not 0 <= k < order.size:
+            return (
+                f"the matrix is not positive definite (CHOLMOD: {exc}); a singular cotan "
+                "Laplacian W needs nullspace='constant' or pinned vertices"
+            ), None
+        r = int(order[k])
+        return (
+            f"the matrix is not positive definite: CHOLMOD met a non-positive pivot at row "
+            f"{r}; an SPD matrix is needed (a cotan Laplacian W on a closed mesh needs "
+            "nullspace='constant' or pinned vertices)"
+        ), r
+
     def _probe(self, M: sp.csr_array) -> None:
         rng = np.random.default_rng(0)
         b = rng.standard_normal(self.n)
@@ -307,6 +417,13 @@ class _Factor:
             x = np.empty_like(bb)  # cholespy writes every entry
             self._chol.solve(bb, x)
             return x
+        if self.backend == "cvxopt":
+            import cvxopt
+
+            B = cvxopt.matrix(np.asfortranarray(np.reshape(b, (self.n, -1)), dtype=np.float64))
+            with _cvxopt_cholmod() as cm:
+                cm.solve(self._cvx, B)
+            return np.array(B, dtype=np.float64).reshape(b.shape)
         if self._pre:
             q = self.ordering
             x = np.empty_like(b)
@@ -315,10 +432,24 @@ class _Factor:
         return self._lu.solve(np.ascontiguousarray(b))
 
 
-def _resolve_backend(backend: str) -> str:
+#: below this many solves per factorisation the one-off functions take cvxopt (module
+#: notes: break-even about 25 three-column or 130 one-column solves at 50k unknowns)
+_FEW_SOLVES = 20
+
+
+def _resolve_backend(backend: str, few_solves: bool = False) -> str:
+    """The backend to use; ``few_solves``: each factorisation serves only a few solves."""
     as_option(backend, _BACKENDS, "backend")
     if backend == "auto":
+        if few_solves and _cvxopt_available():
+            return "cvxopt"
         return "cholmod" if cholmod_available() else "superlu"
+    if backend == "cvxopt" and not _cvxopt_available():
+        raise ParameterError(
+            "backend='cvxopt' needs the package cvxopt (pip install cvxopt); use "
+            "backend='cholmod', 'superlu' or 'auto'",
+            parameter="backend",
+        )
     if backend == "cholmod" and not cholmod_available():
         raise ParameterError(
             "backend='cholmod' needs the optional package cholespy (pip install cholespy); "
@@ -374,15 +505,18 @@ class SPDSolver:
     weights : (n,) array_like of float, optional
         Positive weights of that mean (``nullspace="constant"`` only), e.g.
         ``vertex_areas`` for a zero mean integral.
-    backend : {"auto", "superlu", "cholmod"}
+    backend : {"auto", "superlu", "cholmod", "cvxopt"}
         Factorisation library (see the module notes). ``"auto"`` takes
-        CHOLMOD when ``cholespy`` imports.
+        CHOLMOD through ``cholespy`` when it imports (a solver object is
+        built to be reused, and its solves are the fastest).
     ordering : (n,) array_like of int, optional
-        A fill-reducing elimination order to reuse (SuperLU only; for
+        A fill-reducing elimination order to reuse (SuperLU and cvxopt; for
         instance ``other.ordering`` of a solver of a matrix with the same
-        sparsity pattern). The matrix is permuted symmetrically and factorised
-        with the natural order, which skips SuperLU's minimum-degree analysis.
-        CHOLMOD ignores it and orders by itself.
+        sparsity pattern). SuperLU factorises the symmetrically permuted
+        matrix in the natural order, which skips its minimum-degree analysis;
+        cvxopt's CHOLMOD takes it as its ordering, which skips the AMD
+        analysis (about a third of its factorisation). ``"cholmod"``
+        (cholespy) ignores it and orders by itself.
     symmetry_rtol : float
         ``M`` is refused when ``max |M - M.T| > symmetry_rtol * max |M|``.
 
@@ -393,12 +527,13 @@ class SPDSolver:
     n : int
         Number of unknowns.
     backend : str
-        ``"superlu"`` or ``"cholmod"``, the backend actually used.
+        ``"superlu"``, ``"cholmod"`` or ``"cvxopt"``, the backend actually used.
     nullspace : str
         ``"none"`` or ``"constant"``.
     ordering : (n,) numpy.ndarray of int64 or None
-        SuperLU's elimination order (row ``ordering[k]`` is eliminated
-        ``k``-th); ``None`` with CHOLMOD.
+        The fill-reducing order used (row ``ordering[k]`` is eliminated
+        ``k``-th; CHOLMOD may reorder within it by its elimination tree);
+        ``None`` with ``"cholmod"``.
     components : (n,) numpy.ndarray of int64 or None
         Component label of each unknown (``nullspace="constant"``).
     pinned : (c,) numpy.ndarray of int64 or None
@@ -420,13 +555,16 @@ class SPDSolver:
 
     Notes
     -----
-    Symbolic reuse: SuperLU has no separate symbolic phase; what can be
-    reused between two matrices of one pattern (the heat method's ``A + tW``
-    and ``W``) is the column ordering, passed as ``ordering=``. Measured on
-    icospheres (shared 2-core machine, so +-30 %): no gain at 2,562 and
+    Symbolic reuse: what can be reused between two matrices of one pattern
+    (the heat method's ``A + tW`` and ``W``, or the matrices of a flow
+    rebuilt every step) is the fill-reducing ordering, passed as
+    ``ordering=``. SuperLU (no separate symbolic phase): measured on
+    icospheres (shared 2-core machine, so +-30 %), no gain at 2,562 and
     10,242 unknowns; at 40,962 factorising ``W`` took 3.6 s instead of 5.8 s
-    (another run: 2.2 s instead of 3.2 s). CHOLMOD (through ``cholespy``)
-    always analyses anew and factorised both matrices in 0.5 s each.
+    (another run: 2.2 s instead of 3.2 s). cvxopt: at 49,971 unknowns the
+    AMD ordering is 20 of its 67 ms, the symbolic analysis with a given
+    ordering 14 ms and the numeric factorisation 27 ms. ``cholespy``
+    exposes no symbolic phase and always analyses anew.
 
     Cost of the safety check: reading SuperLU's pivots (``U.diagonal()``)
     adds about 10 % to a factorisation; with CHOLMOD one probe solve is
@@ -441,7 +579,11 @@ class SPDSolver:
     4.5-6 ms; at 248,324 unknowns CHOLMOD is faster at both (1.85 s against
     2.2 s, 43 ms against 94 ms). ``"auto"`` therefore keeps CHOLMOD at every
     size: a solver exists to be reused, and from about 15 solves on CHOLMOD
-    is ahead even at 50k unknowns.
+    is ahead even at 50k unknowns. ``"cvxopt"`` factorises 4-5 times faster
+    than ``"cholmod"`` but loses 1.8 ms per one-column solve at 50k
+    unknowns: it is ahead below about 130 one-column (25 three-column)
+    solves per factorisation, which is where ddgkit's one-off functions
+    use it (module notes).
 
     Examples
     --------
@@ -579,7 +721,7 @@ class SPDSolver:
 
     @property
     def backend(self) -> str:
-        """The backend in use, ``"superlu"`` or ``"cholmod"``."""
+        """The backend in use: ``"superlu"``, ``"cholmod"`` or ``"cvxopt"``."""
         return self._backend
 
     @property
@@ -589,7 +731,7 @@ class SPDSolver:
 
     @property
     def ordering(self) -> IndexArray | None:
-        """SuperLU's elimination order (a copy), or ``None`` with CHOLMOD."""
+        """The elimination order (a copy); ``None`` with ``"cholmod"`` (cholespy)."""
         o = self._factor.ordering
         return None if o is None else o.copy()
 
@@ -691,7 +833,7 @@ class DirichletSPDSolver:
         Laplacian: at least one fixed vertex in every connected component).
     fixed : int or (c,) array_like of int
         Indices of the prescribed unknowns (duplicates are ignored).
-    backend : {"auto", "superlu", "cholmod"}
+    backend : {"auto", "superlu", "cholmod", "cvxopt"}
         See :class:`SPDSolver`.
     symmetry_rtol : float
         See :class:`SPDSolver`.

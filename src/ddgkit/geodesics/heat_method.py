@@ -30,7 +30,7 @@ from ..operators.fem import divergence_operator, gradient_operator
 from ..operators.intrinsic_delaunay import _delaunay
 from ..operators.laplacian import cotan_laplacian, cotan_laplacian_intrinsic
 from ..operators.mass import mass_matrix, mass_matrix_intrinsic
-from ..solvers import DirichletSPDSolver, SPDSolver
+from ..solvers import Backend, DirichletSPDSolver, SPDSolver, _resolve_backend
 
 __all__ = ["HeatMethodDistanceSolver", "heat_method_distance", "HeatBoundary"]
 
@@ -160,6 +160,12 @@ class HeatMethodDistanceSolver:
         et al. 2013, Sec. 3.3), which is the most accurate near the boundary
         (its Dirichlet half leaves boundary sources free). The Poisson step
         always uses the natural (Neumann) condition.
+    backend : {"auto", "superlu", "cholmod", "cvxopt"}
+        Factorisation backend of both systems (:mod:`ddgkit.solvers`).
+        ``"auto"`` takes CHOLMOD through cholespy, whose solves are the
+        fastest: a solver object is built for many queries. ``W`` is
+        factorised with the fill-reducing order of ``A + tW`` (the same
+        sparsity pattern) on the backends that take one (SuperLU, cvxopt).
 
     Attributes
     ----------
@@ -176,13 +182,16 @@ class HeatMethodDistanceSolver:
     n_flips : int
         Number of intrinsic edge flips (0 when ``robust=False`` or when the
         mesh is already intrinsically Delaunay).
+    backend : str
+        The factorisation backend in use.
 
     Raises
     ------
     MeshError
         If ``V`` or ``F`` is malformed.
     ParameterError
-        If ``t`` is not positive (names ``t``) or ``boundary`` is unknown.
+        If ``t`` is not positive (names ``t``), or ``boundary`` or
+        ``backend`` is unknown.
 
     See Also
     --------
@@ -277,7 +286,9 @@ class HeatMethodDistanceSolver:
         t: float | None = None,
         robust: bool = True,
         boundary: HeatBoundary = "neumann",
+        backend: Backend = "auto",
     ) -> None:
+        self._backend = _resolve_backend(backend)
         Vv, Ff = as_mesh(V, F)
         n = Vv.shape[0]
         # solve in a unit-size frame (positions / s, s an exact power of two):
@@ -341,16 +352,19 @@ class HeatMethodDistanceSolver:
         if self._boundary != "neumann" and self._bmask.any():
             fixed = np.union1d(np.flatnonzero(self._bmask), self._unused)
             self._heat_d = self._heat_solver(fixed)
-        # W has the sparsity pattern of A + tW: reuse SuperLU's ordering (CHOLMOD orders itself)
+        # W has the sparsity pattern of A + tW: reuse its fill-reducing order (SuperLU,
+        # cvxopt; cholespy orders by itself)
         order = self._heat.ordering if isinstance(self._heat, SPDSolver) else None
-        self._poisson = SPDSolver(self._W, nullspace="constant", ordering=order)
+        self._poisson = SPDSolver(
+            self._W, nullspace="constant", ordering=order, backend=self._backend
+        )
 
     def _heat_solver(self, fixed: IndexArray) -> SPDSolver | DirichletSPDSolver:
         M = sp.csr_array(self._A + self._tu * self._W)
         if fixed.size == 0:
             # assembled here, exactly symmetric: no symmetry check (CHOLMOD's probe stays)
-            return SPDSolver._trusted(M, probe=True)
-        return DirichletSPDSolver(M, fixed)
+            return SPDSolver._trusted(M, probe=True, backend=self._backend)
+        return DirichletSPDSolver(M, fixed, backend=self._backend)
 
     # read-only views -------------------------------------------------------
     @property
@@ -380,6 +394,11 @@ class HeatMethodDistanceSolver:
     def boundary(self) -> str:
         """The boundary condition of the heat step."""
         return self._boundary
+
+    @property
+    def backend(self) -> str:
+        """The factorisation backend in use."""
+        return self._backend
 
     @property
     def n_flips(self) -> int:
@@ -498,6 +517,7 @@ def heat_method_distance(
     t: float | None = None,
     robust: bool = True,
     boundary: HeatBoundary = "neumann",
+    backend: Backend = "auto",
 ) -> FloatArray:
     r"""Geodesic distance by the heat method, one-off (pointwise).
 
@@ -521,6 +541,12 @@ def heat_method_distance(
         Mollified / intrinsic operators (default) or the plain cotan ones.
     boundary : {"neumann", "dirichlet", "average"}
         Boundary condition of the heat step.
+    backend : {"auto", "superlu", "cholmod", "cvxopt"}
+        Factorisation backend. ``"auto"`` takes ``"cvxopt"`` when it imports:
+        each of the two factorisations serves one solve here, where its
+        faster factorisation wins, and ``W`` reuses the ordering of
+        ``A + tW`` (measured on nefertiti, 100k faces: 0.27 s against 0.76 s
+        with cholespy; :mod:`ddgkit.solvers`).
 
     Returns
     -------
@@ -570,5 +596,8 @@ def heat_method_distance(
     >>> float(d[0]), bool(d.max() > 0)
     (0.0, True)
     """
-    solver = HeatMethodDistanceSolver(V, F, t=t, robust=robust, boundary=boundary)
+    solver = HeatMethodDistanceSolver(
+        V, F, t=t, robust=robust, boundary=boundary,
+        backend=_resolve_backend(backend, few_solves=True),  # one query
+    )
     return solver.distance(sources)

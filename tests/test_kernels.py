@@ -245,7 +245,7 @@ def test_intrinsic_delaunay_matches(monkeypatch):
 
 def test_kernels_run_as_plain_python():
     """Without numba the decorator is the identity: the same code must work in Python."""
-    from ddgkit._kernels import assembly, geometry, topology
+    from ddgkit._kernels import assembly, geometry
 
     V, F = ddg.icosphere(subdivisions=1)
     V = np.ascontiguousarray(V, dtype=float)
@@ -271,11 +271,6 @@ def test_kernels_run_as_plain_python():
         out.append((ip.copy(), c[:k].copy(), v[:k].copy()))
     for x, y in zip(*out, strict=True):
         np.testing.assert_array_equal(x, y)
-    b1, b2 = np.zeros(n, np.int64), np.zeros(n, np.int64)
-    r1 = topology.edge_counts(F, keep, n, b1)
-    r2 = topology.edge_counts.py_func(F, keep, n, b2)
-    assert r1[0] == r2[0] and r1[2] == r2[2]
-    np.testing.assert_array_equal(b1, b2)
 
 
 def _awkward_meshes():

@@ -109,36 +109,6 @@ def diag_csr(x):
     return A
 
 
-def angle_terms(met, F, n: int):
-    """Compiled vertex angle sums, boundary-edge counts, used mask and edge count.
-
-    Returns ``(angle_sum, b, used, n_edges, Fk)`` as in
-    :func:`ddgkit.curvature.gaussian._angle_terms`, or None when a kept face
-    repeats a vertex (the NumPy route handles that).
-    """
-    from . import geometry as g
-    from . import topology as t
-
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    keep = np.ascontiguousarray(met.keep)
-    b = np.zeros(n, dtype=np.int64)
-    n_edges, used, ok = t.edge_counts(F, keep, n, b)
-    if not ok:
-        return None
-    m = F.shape[0]
-    four = np.empty(m)
-    xs = np.empty(m)
-    xm = np.empty(m)
-    order = np.empty(m, dtype=np.int8)
-    g.angle_arguments(met.lengths, keep, F, four, xs, xm, order)
-    small = np.arctan2(four, xs, out=xs)
-    middle = np.arctan2(four, xm, out=xm)
-    angle_sum = np.zeros(n)
-    g.scatter_angles(small, middle, order, keep, F, angle_sum)
-    Fk = F if keep.all() else F[keep]
-    return angle_sum, b, used, int(n_edges), Fk
-
-
 def area_vertex_normals(V, F, n: int):
     """Compiled unit area-weighted vertex normals; returns ``(N, first_zero_face)``.
 

@@ -224,62 +224,6 @@ def area_normals_from_cross(C, big2, F, n, rtol, out):
 
 
 @njit(cache=True)
-def _stable_order3(x0, x1, x2):
-    """Indices sorting (x0, x1, x2) ascending, ties by index (``argsort(kind="stable")``)."""
-    o0, o1, o2 = 0, 1, 2
-    v0, v1, v2 = x0, x1, x2
-    if v1 < v0:
-        o0, o1 = o1, o0
-        v0, v1 = v1, v0
-    if v2 < v1:
-        o1, o2 = o2, o1
-        v1, v2 = v2, v1
-        if v1 < v0:
-            o0, o1 = o1, o0
-            v0, v1 = v1, v0
-    return o0, o1, o2
-
-
-@njit(cache=True)
-def angle_arguments(l, keep, F, four, x_small, x_middle, order):
-    """Per face the ``atan2`` arguments of its two smaller angles, and its sort order.
-
-    As :func:`ddgkit.geometry.angles._corner_angles`: sides sorted
-    ``a <= b <= c`` (stable), ``small = atan2(4A, b^2 + (c - a)(c + a))``,
-    ``middle = atan2(4A, a^2 + (c - b)(c + b))``; ``order[f] = 3 o0 + o1``
-    (corners of the smallest and middle side). The ``atan2`` itself is left to
-    NumPy, whose vectorised implementation is an order of magnitude faster
-    than a scalar libm loop (and gives the NumPy route's values bitwise).
-    """
-    for f in range(F.shape[0]):
-        o0, o1, o2 = _stable_order3(l[f, 0], l[f, 1], l[f, 2])
-        a = l[f, o0]
-        b = l[f, o1]
-        c = l[f, o2]
-        four[f] = 2 * twice_area(l[f, 0], l[f, 1], l[f, 2])
-        x_small[f] = b * b + (c - a) * (c + a)
-        x_middle[f] = a * a + (c - b) * (c + b)
-        order[f] = 3 * o0 + o1
-
-
-@njit(cache=True)
-def scatter_angles(small, middle, order, keep, F, out):
-    """Add the corner angles (the largest is ``pi`` minus the other two) of kept faces."""
-    ang = np.empty(3)
-    for f in range(F.shape[0]):
-        if not keep[f]:
-            continue
-        o0 = order[f] // 3
-        o1 = order[f] % 3
-        o2 = 3 - o0 - o1
-        ang[o0] = small[f]
-        ang[o1] = middle[f]
-        ang[o2] = np.pi - small[f] - middle[f]
-        for k in range(3):
-            out[F[f, k]] += ang[k]
-
-
-@njit(cache=True)
 def heat_poisson_rhs(u, F, G, area, n, tiny):
     """Right-hand side ``-div X`` of the heat method's Poisson step, fused.
 

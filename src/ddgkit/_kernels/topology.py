@@ -27,64 +27,6 @@ from .geometry import twice_area
 
 
 @njit(cache=True)
-def edge_counts(F, keep, n, boundary):
-    """Per-vertex boundary-edge counts of the kept faces, and the number of edges.
-
-    ``boundary[v]`` (n,) is incremented once per edge at ``v`` lying in
-    exactly one kept face (as ``edge_face_count == 1`` of
-    :func:`ddgkit.mesh.edges.edge_topology`). Returns ``(n_edges, used,
-    ok)``; ``used`` (n,) marks vertices of kept faces; ``ok`` is False when a
-    kept face repeats a vertex (the caller then takes the general route).
-    """
-    m = F.shape[0]
-    used = np.zeros(n, dtype=np.bool_)
-    count = np.zeros(n + 1, dtype=np.int64)
-    for f in range(m):
-        if not keep[f]:
-            continue
-        a = F[f, 0]
-        b = F[f, 1]
-        c = F[f, 2]
-        if a == b or b == c or a == c:
-            return 0, used, False
-        count[a + 1] += 2
-        count[b + 1] += 2
-        count[c + 1] += 2
-        used[a] = True
-        used[b] = True
-        used[c] = True
-    for i in range(n):
-        count[i + 1] += count[i]
-    nbr = np.empty(count[n], dtype=np.int64)
-    fill = count[:-1].copy()
-    for f in range(m):
-        if not keep[f]:
-            continue
-        for k in range(3):
-            v = F[f, k]
-            p = fill[v]
-            nbr[p] = F[f, (k + 1) % 3]
-            nbr[p + 1] = F[f, (k + 2) % 3]
-            fill[v] = p + 2
-    # per row: multiplicity of each neighbour = number of kept faces on that edge
-    stamp = np.full(n, -1, dtype=np.int64)
-    mult = np.zeros(n, dtype=np.int64)
-    half = 0
-    for v in range(n):
-        for p in range(count[v], count[v + 1]):
-            w = nbr[p]
-            if stamp[w] != v:
-                stamp[w] = v
-                mult[w] = 0
-                half += 1
-            mult[w] += 1
-        for p in range(count[v], count[v + 1]):
-            if mult[nbr[p]] == 1:
-                boundary[v] += 1
-    return half // 2, used, True
-
-
-@njit(cache=True)
 def _edge_table(F, n):
     """Edges sorted by (lo, hi), face-edge map and valences, as ``np.unique`` on lo*base+hi.
 
@@ -329,10 +271,12 @@ def probe_side_rows_count(V, F, pos, used):
 
 @njit(cache=True, inline="always")
 def _angle_args(l0, l1, l2, j, four, xs, xm, ranks):
-    """The ``atan2`` arguments of one face, as ``geometry.angle_arguments``, without branches.
+    """The ``atan2`` arguments of one face's two smaller angles, without branches.
 
-    ``a <= b <= c`` are the sides sorted by a min/max network (exact), the
-    same values ``_stable_order3`` picks; ``ranks[j] = r0 + 3 r1`` holds the
+    As :func:`ddgkit.geometry.angles._corner_angles`: ``small = atan2(4A, b^2 +
+    (c - a)(c + a))`` and ``middle = atan2(4A, a^2 + (c - b)(c + b))`` with
+    ``a <= b <= c`` the sides sorted by a min/max network (exact, ties broken
+    as a stable sort); ``ranks[j] = r0 + 3 r1`` holds the
     stable rank (position in ``argsort(kind="stable")``) of corners 0 and 1.
     Comparisons and selects instead of the branches of a sort: the sort's
     branches are unpredictable and, waiting on a square root, cost more than
@@ -430,7 +374,7 @@ def angle_block_scatter(F, keep, f0, f1, small, middle, ranks, angle_sum):
     """Add the corner angles of kept faces ``f0:f1`` to ``angle_sum`` and file their sides.
 
     The angle of rank 0, 1, 2 is ``small``, ``middle`` and ``pi - small -
-    middle`` (as ``geometry.scatter_angles``), added corner by corner in face
+    middle`` (the three sum to pi), added corner by corner in face
     order, so the sums are ``np.bincount``'s bitwise.
     """
     ang = np.empty(3)

@@ -1,6 +1,7 @@
 """Accuracy (and speed) of ddgkit's geodesic distances (SCOPE A8).
 
-Run:  python benchmarks/geodesic_accuracy.py [--quick] [--no-real] [--speed]
+Run:  python benchmarks/geodesic_accuracy.py [--quick] [--no-real] [--speed] [--survey]
+      [--paired]
 
 1. Unit icospheres of increasing subdivision against the great-circle
    distance ``arccos(x . x0)``: mean and max relative error
@@ -195,6 +196,50 @@ def survey(n_sources=4, seed=1):
               f"| {b[0]:.4e} / {b[1]:.4e} / {b[2]:.4e} | {a[0] / b[0]:.4f} |", flush=True)
 
 
+def paired(counts=(("spot", 100), ("stanford-bunny", 36)), seed=2026):
+    """ddgkit's heat method against potpourri3d's, source by source (paired differences).
+
+    For each mesh, ``n`` random source vertices; per source the three errors of
+    both; reported: the mean of each, the mean relative difference
+    ``(ddgkit - pp3d) / mean(pp3d)`` with its standard error, and for how many
+    sources ddgkit is at least as accurate.
+    """
+    print(f"\n## heat method vs potpourri3d, paired over random sources (seed {seed})")
+    if pygeo is None or pp3d is None:
+        print("pygeodesic or potpourri3d not installed: skipped")
+        return
+    print("\n| mesh | sources | ddgkit rel / L1 / max | potpourri3d rel / L1 / max "
+          "| (ddgkit - pp3d) / pp3d, +- 1 s.e. | ddgkit <= pp3d (sources) |")
+    print("|---|---:|---|---|---|---|")
+    for name, n_src in counts:
+        if name == "spot":
+            V, F = ddg.load_spot()
+        else:
+            path = SHARED / f"{name}.obj"
+            if not path.exists():
+                print(f"| {name} | {path} is missing | | | | |")
+                continue
+            V, F = _read(path)
+        rng = np.random.default_rng(seed)
+        sources = rng.choice(np.unique(F), n_src, replace=False)
+        alg = pygeo.PyGeodesicAlgorithmExact(V, F)
+        ours, theirs = HeatMethodDistanceSolver(V, F), _pp3d_heat(V, F)
+        a, b = [], []
+        for s in sources:
+            ex, _ = alg.geodesicDistances(np.array([s]), None)
+            ex = np.where(ex > 1e99, np.inf, ex)
+            a.append(_errors(ours.distance(s), ex))
+            b.append(_errors(theirs(s), ex))
+        a, b = np.array(a), np.array(b)
+        diff = (a - b) / b.mean(axis=0)
+        se = diff.std(axis=0, ddof=1) / np.sqrt(len(sources))
+        fmt = " / ".join
+        print(f"| {name} | {n_src} | {fmt(f'{x:.4e}' for x in a.mean(0))} "
+              f"| {fmt(f'{x:.4e}' for x in b.mean(0))} "
+              f"| {fmt(f'{m:+.2%} +- {e:.2%}' for m, e in zip(diff.mean(0), se, strict=True))} "
+              f"| {fmt(str(int(k)) for k in (a <= b).sum(0))} |", flush=True)
+
+
 def speed(k=7):
     print(f"\n## speed: icosphere({k})")
     V, F = ddg.icosphere(radius=1.0, subdivisions=k)
@@ -249,6 +294,9 @@ def main(argv=None):
     ap.add_argument("--speed-only", action="store_true", help="only the timings")
     ap.add_argument("--survey", action="store_true",
                     help="also compare with potpourri3d on every shared mesh")
+    ap.add_argument("--paired", action="store_true",
+                    help="also compare with potpourri3d source by source (spot: 100 "
+                         "sources, bunny: 36), with standard errors")
     args = ap.parse_args(argv)
     print(f"# geodesic accuracy; python {sys.version.split()[0]}, numpy {np.__version__}, "
           f"{platform.machine()}, ddgkit {ddg.__version__}")
@@ -267,6 +315,8 @@ def main(argv=None):
             real_table("stanford-bunny", V, F, [0, 12000, 24000])
     if args.survey:
         survey()
+    if args.paired:
+        paired()
     if args.speed:
         speed()
 

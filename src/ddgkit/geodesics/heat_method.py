@@ -228,9 +228,10 @@ class HeatMethodDistanceSolver:
     it is 2.0e-2 on spot, 1.2e-2 on the Stanford bunny and 8.6e-3 on
     nefertiti. potpourri3d's robust solver (geometry-central) runs the same
     algorithm; the two agree to within 0.6 % on the meshes under 70k faces
-    (ddgkit 0.3 % behind on spot, 0.5 % on the bunny, ahead on cow and
-    rocker-arm) and ddgkit is 10 % more accurate on nefertiti (100k faces)
-    and 11 % on the 82k-face icosphere. The difference is
+    (ddgkit ahead on cow and rocker-arm; behind on spot by 0.10 +- 0.02 %
+    over 100 random sources, on the bunny by 0.5 +- 0.5 % in mean and
+    2.4 +- 0.2 % in max relative error over 36) and ddgkit is 10 % more
+    accurate on nefertiti (100k faces) and 11 % on the 82k-face icosphere. The difference is
     geometry-central's Poisson solve with ``W + 1e-6 I``, a fixed shift
     that damps the lowest modes: on small meshes it happens to offset the
     heat method's slight overestimate of long distances, on larger ones

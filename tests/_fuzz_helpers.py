@@ -149,6 +149,9 @@ FOLLOW_UP: dict[str, Callable[[Any, int], Any]] = {
     "FairingSolver": lambda s, n: s.solve(s_V(s, n)),
     "LaplacianEigensolver": lambda s, n: s.eigenpairs(3),
     "CurveSmoother": lambda s, n: s.step(s_P(s, n)),
+    # the view's attributes are the functions: degenerate meshes must stay finite there too
+    "Mesh": lambda m, n: (m.vertex_normals, m.vertex_areas, m.gaussian_curvature,
+                          m.mean_curvature, m.cotan_laplacian, m.mass_matrix),
 }
 
 _CURRENT: dict[str, np.ndarray] = {}

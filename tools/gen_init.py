@@ -52,6 +52,7 @@ MODULES = [
     "summary",
     "shapes",
     "verify",
+    "_mesh",
 ]
 
 BEGIN = "# --- generated re-exports (tools/gen_init.py) ---"

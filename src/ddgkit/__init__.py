@@ -12,6 +12,9 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 from . import errors
+from ._mesh import (  # noqa: F401
+    Mesh,
+)
 from .curvature.gaussian import (  # noqa: F401
     GaussBonnet,
     angle_defect,
@@ -514,5 +517,7 @@ __all__ = [
     "verify",
     "verification_table",
     "plot_convergence",
+    # _mesh
+    "Mesh",
 ]
 # --- end generated re-exports ---

@@ -1,0 +1,269 @@
+"""The thin, immutable :class:`Mesh` view (STYLE.md 4.2 c), for notebooks and scripts.
+
+``m = ddg.Mesh(V, F)`` validates once and keeps read-only copies; then
+``m.face_areas``, ``m.cotan_laplacian``, ``m.gaussian_curvature`` ... are the
+public functions of the same names with their default options, computed on
+first use and cached. The view adds no mathematics: each attribute's
+documentation is one line naming the function it calls, and the functions
+stay the source of truth (call them directly for non-default options).
+
+``m.with_vertices(V2)`` is the same connectivity with new positions: it keeps
+the caches that depend on ``F`` only (edges, half-edges, ``d0``, ``d1``,
+boundary, components, ...) and recomputes the geometric ones on demand. This
+is geometry-central's mesh / geometry split, without trimesh's hashing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+
+from . import curvature, mesh, operators
+from ._typing import ArrayLike, FloatArray, IndexArray
+from ._validate import as_mesh
+from .errors import ParameterError
+from .geometry import angles, areas, cotan, metric, normals
+from .smoothing import enclosed_volume
+
+__all__ = ["Mesh"]
+
+
+def _freeze(value: Any) -> Any:
+    """Make the arrays inside a cached result read-only (lists become tuples)."""
+    if isinstance(value, np.ndarray):
+        value.flags.writeable = False
+    elif sp.issparse(value):
+        for a in (getattr(value, k, None) for k in ("data", "indices", "indptr", "row", "col")):
+            if isinstance(a, np.ndarray):
+                a.flags.writeable = False
+    elif isinstance(value, list):
+        return tuple(_freeze(v) for v in value)
+    elif isinstance(value, tuple):
+        for v in value:
+            _freeze(v)
+    elif dataclasses.is_dataclass(value) and not isinstance(value, type):
+        for f in dataclasses.fields(value):
+            _freeze(getattr(value, f.name))
+    return value
+
+
+#: names of the cached attributes that depend on the connectivity only
+_TOPOLOGICAL: set[str] = set()
+
+
+def _topological(fn: Callable[..., Any]) -> functools.cached_property[Any]:
+    """A cached attribute ``fn(F, n_vertices=n)``; kept by :meth:`Mesh.with_vertices`."""
+
+    def get(self: Mesh) -> Any:
+        return _freeze(fn(self._F, n_vertices=self._n))
+
+    get.__name__ = fn.__name__
+    get.__doc__ = f"``ddgkit.{fn.__name__}(F, n_vertices=n)`` (cached; topology only)."
+    _TOPOLOGICAL.add(fn.__name__)
+    return functools.cached_property(get)
+
+
+def _geometric(fn: Callable[..., Any]) -> functools.cached_property[Any]:
+    """A cached attribute ``fn(V, F)`` with the function's default options."""
+
+    def get(self: Mesh) -> Any:
+        return _freeze(fn(self._V, self._F))
+
+    get.__name__ = fn.__name__
+    get.__doc__ = f"``ddgkit.{fn.__name__}(V, F)`` with its defaults (cached)."
+    return functools.cached_property(get)
+
+
+class Mesh:
+    """An immutable triangle mesh whose attributes are ddgkit's functions, cached.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles (indices into ``V``).
+
+    Attributes
+    ----------
+    V : (n, 3) numpy.ndarray of float64
+        Read-only copy of the positions.
+    F : (m, 3) numpy.ndarray of int64
+        Read-only copy of the triangles.
+    n_vertices, n_faces : int
+        ``n`` and ``m``.
+
+    Every other attribute is the public function of the same name called
+    with the defaults, ``f(V, F)`` for geometry (``face_areas``,
+    ``vertex_normals``, ``cotan_laplacian``, ``mass_matrix``,
+    ``gaussian_curvature``, ``mean_curvature``, ``principal_curvatures``,
+    ...) or ``f(F, n_vertices=n)`` for connectivity (``edges``,
+    ``halfedges``, ``d0``, ``d1``, ``boundary_loops``, ``genus``, ...),
+    computed on first access and cached; the arrays it returns are
+    read-only (a list result comes back as a tuple). Conventions (sign,
+    integrated or pointwise, edge numbering) are those of the functions.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed (as :func:`ddgkit.cotan_laplacian`).
+
+    See Also
+    --------
+    Mesh.with_vertices : New positions, same connectivity, topology caches kept.
+
+    Notes
+    -----
+    The view never changes after construction: setting or deleting an
+    attribute raises ``AttributeError``, and the input arrays are copied, so
+    changing them later does not reach the mesh. Attributes that raise (for
+    example ``genus`` of a non-manifold mesh) raise every time, as the
+    function does.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> m = ddg.Mesh(*ddg.icosphere(radius=1.0, subdivisions=3))
+    >>> m.n_vertices, m.euler_characteristic, m.genus
+    (642, 2, 0)
+    >>> round(float(m.angle_defect.sum() / (4 * np.pi)), 12)
+    1.0
+    >>> E = m.edges  # computed now, and kept by with_vertices
+    >>> m2 = m.with_vertices(2.0 * m.V)
+    >>> m2.edges is E, round(m2.total_area / m.total_area, 12)
+    (True, 4.0)
+    """
+
+    __slots__ = ("_V", "_F", "_n", "__dict__")
+
+    def __init__(self, V: ArrayLike, F: ArrayLike) -> None:
+        Vv, Ff = as_mesh(V, F)
+        Vc = np.array(Vv, dtype=np.float64, copy=True)
+        Fc = np.array(Ff, dtype=np.int64, copy=True)
+        Vc.flags.writeable = False
+        Fc.flags.writeable = False
+        object.__setattr__(self, "_V", Vc)
+        object.__setattr__(self, "_F", Fc)
+        object.__setattr__(self, "_n", int(Vc.shape[0]))
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"a ddgkit.Mesh is immutable (cannot set {name!r})")
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError(f"a ddgkit.Mesh is immutable (cannot delete {name!r})")
+
+    def __repr__(self) -> str:
+        return f"Mesh(n_vertices={self._n}, n_faces={self._F.shape[0]})"
+
+    @property
+    def V(self) -> FloatArray:
+        """Vertex positions (read-only copy)."""
+        return self._V
+
+    @property
+    def F(self) -> IndexArray:
+        """Triangles (read-only copy)."""
+        return self._F
+
+    @property
+    def n_vertices(self) -> int:
+        """Number of vertices ``n``."""
+        return self._n
+
+    @property
+    def n_faces(self) -> int:
+        """Number of faces ``m``."""
+        return int(self._F.shape[0])
+
+    def with_vertices(self, V: ArrayLike) -> Mesh:
+        """The same connectivity with new positions, keeping the topology-only caches.
+
+        Parameters
+        ----------
+        V : (n, 3) array_like of float
+            New positions, one row per vertex of this mesh.
+
+        Returns
+        -------
+        Mesh
+            A new view. Cached connectivity attributes (``edges``,
+            ``halfedges``, ``d0``, ``d1``, ``boundary_loops``, ...) are shared
+            with this one; geometric ones are recomputed on demand.
+
+        Raises
+        ------
+        ParameterError
+            If ``V`` does not have this mesh's number of rows (names ``V``).
+        MeshError
+            If ``V`` is malformed (a non-finite coordinate names its vertex).
+
+        Examples
+        --------
+        >>> import ddgkit as ddg
+        >>> m = ddg.Mesh(*ddg.icosphere(radius=1.0, subdivisions=1))
+        >>> d0 = m.d0
+        >>> m.with_vertices(m.V + 1.0).d0 is d0
+        True
+        """
+        shape = np.shape(V)
+        if len(shape) != 2 or shape[0] != self._n:
+            raise ParameterError(
+                f"`V` must have one row per vertex of the mesh ({self._n}), got shape {shape}",
+                parameter="V",
+            )
+        new = Mesh(V, self._F)
+        for name in _TOPOLOGICAL & self.__dict__.keys():
+            new.__dict__[name] = self.__dict__[name]
+        return new
+
+    # connectivity (kept by with_vertices) -------------------------------------
+    edges = _topological(mesh.edges)
+    edge_topology = _topological(mesh.edge_topology)
+    face_edges = _topological(mesh.face_edges)
+    halfedges = _topological(mesh.halfedges)
+    vertex_faces = _topological(mesh.vertex_faces)
+    vertex_neighbors = _topological(mesh.vertex_neighbors)
+    boundary_edges = _topological(mesh.boundary_edges)
+    boundary_vertex_mask = _topological(mesh.boundary_vertex_mask)
+    boundary_loops = _topological(mesh.boundary_loops)
+    n_boundary_loops = _topological(mesh.n_boundary_loops)
+    connected_components = _topological(mesh.connected_components)
+    euler_characteristic = _topological(mesh.euler_characteristic)
+    genus = _topological(mesh.genus)
+    is_manifold = _topological(mesh.is_manifold)
+    is_orientable = _topological(mesh.is_orientable)
+    is_oriented = _topological(mesh.is_oriented)
+    d0 = _topological(operators.d0)
+    d1 = _topological(operators.d1)
+    uniform_laplacian = _topological(operators.uniform_laplacian)
+
+    # geometry (recomputed after with_vertices) --------------------------------
+    edge_lengths = _geometric(metric.edge_lengths)
+    face_edge_lengths = _geometric(metric.face_edge_lengths)
+    face_areas = _geometric(areas.face_areas)
+    total_area = _geometric(areas.total_area)
+    vertex_areas = _geometric(areas.vertex_areas)
+    face_normals = _geometric(normals.face_normals)
+    vertex_normals = _geometric(normals.vertex_normals)
+    vertex_vector_areas = _geometric(normals.vertex_vector_areas)
+    corner_angles = _geometric(angles.corner_angles)
+    corner_cotangents = _geometric(cotan.corner_cotangents)
+    dihedral_angles = _geometric(angles.dihedral_angles)
+    cotan_laplacian = _geometric(operators.cotan_laplacian)
+    mass_matrix = _geometric(operators.mass_matrix)
+    gradient_operator = _geometric(operators.gradient_operator)
+    divergence_operator = _geometric(operators.divergence_operator)
+    hodge0 = _geometric(operators.hodge0)
+    hodge1 = _geometric(operators.hodge1)
+    hodge2 = _geometric(operators.hodge2)
+    angle_defect = _geometric(curvature.angle_defect)
+    gaussian_curvature = _geometric(curvature.gaussian_curvature)
+    gauss_bonnet = _geometric(curvature.gauss_bonnet)
+    mean_curvature = _geometric(curvature.mean_curvature)
+    principal_curvatures = _geometric(curvature.principal_curvatures)
+    enclosed_volume = _geometric(enclosed_volume)

@@ -778,6 +778,11 @@ def implicit_smoothing(
     Erratum: thesis eq. 4.4 has ``A - dt W``; the correct step (``W``
     positive semi-definite) is ``A + dt W``.
 
+    Backend: up to 20 steps the factorisation is CHOLMOD through cvxopt
+    (when it imports), which factorises 4-5 times faster and solves 1.5-3
+    times slower than the solver object's default; from 21 steps the
+    solver object's default (:mod:`ddgkit.solvers`). Same result to rounding.
+
     Examples
     --------
     >>> import ddgkit as ddg
@@ -1194,6 +1199,9 @@ def fairing(
     -----
     Thesis: Sec. 4.1.2, eqs. 4.6-4.9 (SCOPE A6).
 
+    Backend: one solve, so the factorisation is CHOLMOD through cvxopt when it
+    imports (the fastest to factorise; :mod:`ddgkit.solvers`).
+
     Examples
     --------
     A flat grid is left exactly where it is (``L V`` vanishes inside):
@@ -1268,7 +1276,9 @@ def constrained_fairing(
     -----
     A plane is reproduced exactly when the free vertices stay at least two
     rings away from the mesh boundary (linear precision of ``W``). Vertices
-    used by no face have no energy and are always held fixed.
+    used by no face have no energy and are always held fixed. One solve, so
+    the factorisation is CHOLMOD through cvxopt when it imports
+    (:mod:`ddgkit.solvers`).
 
     References
     ----------

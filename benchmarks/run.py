@@ -1086,7 +1086,7 @@ def _version(dist: str) -> str | None:
 PEER_DISTS = {
     "igl": "libigl", "potpourri3d": "potpourri3d", "robust_laplacian": "robust-laplacian",
     "gpytoolbox": "gpytoolbox", "trimesh": "trimesh", "pygeodesic.geodesic": "pygeodesic",
-    "cholespy": "cholespy", "numba": "numba",
+    "cholespy": "cholespy", "cvxopt": "cvxopt", "numba": "numba",
 }
 
 

@@ -25,15 +25,19 @@ How it measures
   fewer repeats so the run stays inside ``--budget`` seconds per pair (at
   least ``--min-repeats``).
 * Memory, two figures per pair (documented choice): ``rss_peak_mb`` = the
-  process's peak resident set during a warm call minus its resident set just
-  before (Linux: the high-water mark is reset by writing ``5`` to
+  process's peak resident set during one extra warm call minus its resident
+  set just before (Linux: the high-water mark is reset by writing ``5`` to
   ``/proc/self/clear_refs``; ``malloc_trim(0)`` first hands freed heap pages
   back to the OS, so memory the allocator kept from earlier calls is counted
-  again when reused), the maximum over the repeats, which sees C++ allocations
-  in the peers; and
+  again when reused), which sees C++ allocations in the peers; and
   ``py_peak_mb`` = tracemalloc's peak during one extra call, which sees NumPy
   and Python allocations only (so it is 0 for work done inside C++). The
-  tracemalloc call is made only for pairs faster than 5 s.
+  tracemalloc call is made only for pairs faster than 5 s. The memory calls
+  are not timed: the heap trim makes the next call fault its pages in
+  afresh, which cost ddgkit's OBJ reader (large NumPy temporaries) 0.83 s
+  instead of 0.45 s at 500k faces when the timed repeats were also the RSS
+  calls (until 2026-12-13 evening), and is not what a warm call pays.
+  The first call (``first``) is still made after a trim.
 * Import times are measured in fresh subprocesses (median of 3); the
   first-call cost of ddgkit's numba fast marching is measured in a subprocess
   with an empty numba cache (true compile) and with the warm cache.
@@ -1035,19 +1039,28 @@ def measure_all(fns: dict[str, Callable[[], Any]], repeats: int, min_repeats: in
             if "error" in st or r >= st["n_rep"]:
                 continue
             try:
-                dt, rss = _timed_call(fn)
+                gc.collect()
+                t0 = time.perf_counter()
+                res = fn()
+                dt = time.perf_counter() - t0
+                del res
             except Exception as exc:
                 st["error"] = f"{type(exc).__name__}: {str(exc)[:200]}"
                 continue
             st["times"].append(dt)
-            if rss is not None:
-                st["rss"].append(rss)
     out: dict[str, dict[str, Any]] = {}
     for k, fn in fns.items():
         st = state[k]
         if "error" in st or not st["times"]:
             out[k] = {"error": st.get("error", "no timing"), "traceback": st.get("traceback")}
             continue
+        if not st["single"]:  # the resident-set peak, in a call of its own (module notes)
+            try:
+                _, rss = _timed_call(fn)
+            except Exception:  # it worked n_rep times; a memory figure is not worth a failure
+                rss = None
+            if rss is not None:
+                st["rss"].append(rss)
         py_peak = None
         if trace and st["first"] < 5.0:
             gc.collect()
@@ -1288,7 +1301,8 @@ def write_report(outdir: Path, data: dict[str, Any]) -> None:
     L.append("")
     # memory for ddgkit vs fastest
     L.append("## Memory (largest mesh each operation ran on)\n")
-    L.append("`rss` = peak resident set during a warm call minus the resident set before it "
+    L.append("`rss` = peak resident set during an extra (untimed) warm call minus the resident "
+             "set before it "
              "(sees C++ allocations); `py` = tracemalloc peak (NumPy/Python allocations only; "
              "not measured for calls over 5 s). MB.\n")
     L.append("| operation | mesh | implementation | rss peak | py peak |")

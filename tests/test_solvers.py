@@ -442,6 +442,7 @@ def test_empty_and_one_dimensional_right_hand_sides_with_cvxopt():
     # a C-ordered (n, k) block comes back C-shaped with the right columns
     x = s.solve(np.arange(12.0).reshape(3, 4))
     np.testing.assert_allclose(x, np.arange(12.0).reshape(3, 4) / 4.0, rtol=0, atol=1e-15)
+    assert x.flags.c_contiguous  # as the other backends return it
 
 
 def test_auto_takes_cvxopt_only_where_factorisations_serve_few_solves(monkeypatch):

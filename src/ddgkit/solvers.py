@@ -423,7 +423,7 @@ class _Factor:
             B = cvxopt.matrix(np.asfortranarray(np.reshape(b, (self.n, -1)), dtype=np.float64))
             with _cvxopt_cholmod() as cm:
                 cm.solve(self._cvx, B)
-            return np.array(B, dtype=np.float64).reshape(b.shape)
+            return np.array(B, dtype=np.float64, order="C").reshape(b.shape)
         if self._pre:
             q = self.ordering
             x = np.empty_like(b)

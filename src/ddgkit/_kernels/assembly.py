@@ -216,32 +216,56 @@ def _fill_rows_tri_sorted(F, off, diag, n, indptr, col, val):
     """:func:`_fill_rows_tri` with one scatter: the output overwrites the scratch.
 
     The matrix is symmetric, so bucketing every entry by its row already gives
-    row ``i`` its entries in face order; a row of a triangle mesh holds about
-    a dozen, so a stable insertion sort per row (in cache) replaces the
-    second, column-ordered scatter over all entries, and the merged row is
-    compacted in place (it never overtakes the read position). ``col`` and
-    ``val`` (``6 m + n`` entries, allocated by NumPy) hold the result in
-    their first ``nnz`` entries. The same entries are summed in the same
-    order, so the result is bitwise that of :func:`_fill_rows_tri`; -1 on a
-    repeated vertex.
+    row ``i`` its entries in face order. Each row is then summed in that order
+    with a per-column stamp (``mark``/``where``: the output slot of a column
+    already seen in this row), which leaves its distinct columns in
+    first-appearance order; those (about seven per row of a triangle mesh,
+    against thirteen entries before the sums) are sorted by an insertion sort
+    in cache, and exact zeros dropped. Writes never overtake the read
+    position, so ``col`` and ``val`` (``6 m + n`` entries, allocated by NumPy)
+    hold the result in their first ``nnz`` entries. Every sum adds the same
+    terms in the same order as :func:`_fill_rows_tri`, so the result is bitwise
+    its; -1 on a repeated vertex.
     """
     pos = _bucket_rows_tri(F, off, diag, n, col, val)
     if pos.shape[0] == 0:
         return -1
+    mark = np.full(n, -1, dtype=np.int64)
+    where = np.empty(n, dtype=np.int64)
+    out = 0
+    indptr[0] = 0
     for i in range(n):
-        s = pos[i]
-        e = pos[i + 1]
-        for p in range(s + 1, e):  # stable insertion sort by column
+        start = out
+        for p in range(pos[i], pos[i + 1]):
+            c = col[p]
+            v = val[p]
+            if mark[c] == i:
+                val[where[c]] += v
+            else:
+                mark[c] = i
+                where[c] = out
+                col[out] = c
+                val[out] = v
+                out += 1
+        for p in range(start + 1, out):  # distinct columns: insertion sort
             cc = col[p]
             v = val[p]
             q = p - 1
-            while q >= s and col[q] > cc:
+            while q >= start and col[q] > cc:
                 col[q + 1] = col[q]
                 val[q + 1] = val[q]
                 q -= 1
             col[q + 1] = cc
             val[q + 1] = v
-    return _merge_sorted_rows(pos, col, val, n, indptr, col, val)
+        k = start
+        for p in range(start, out):  # drop exact zeros, as _merge_sorted_rows does
+            if val[p] != 0.0:
+                col[k] = col[p]
+                val[k] = val[p]
+                k += 1
+        out = k
+        indptr[i + 1] = out
+    return out
 
 
 @njit(cache=True)

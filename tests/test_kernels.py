@@ -535,3 +535,32 @@ def test_face_areas_and_star2_match(monkeypatch, degenerate):
     np.testing.assert_array_equal(ref, fast)
     ref, fast = _both(monkeypatch, ddg.hodge2, V, F)
     np.testing.assert_array_equal(ref.toarray(), fast.toarray())
+
+
+def test_sorted_row_fill_on_a_high_valence_fan():
+    """Rows with more than 32 distinct columns take the insertion-sort branch: same bits."""
+    from ddgkit._kernels import assembly, geometry
+
+    k = 45  # the centre of a closed fan (a cone) has 45 neighbours
+    t = np.linspace(0, 2 * np.pi, k, endpoint=False)
+    rng = np.random.default_rng(3)
+    V = np.vstack([[0.0, 0.0, 1.0], np.c_[np.cos(t), np.sin(t), 0.1 * rng.standard_normal(k)]])
+    perm = np.concatenate([[0], 1 + rng.permutation(k)])  # neighbours in no particular order
+    F = np.array([[0, 1 + i, 1 + (i + 1) % k] for i in range(k)], dtype=np.int64)
+    F = perm[F]
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    n, m = len(V), len(F)
+    l = np.empty((m, 3))
+    geometry.side_lengths(V, F, 1.0, l)
+    off, d = np.empty((m, 3)), np.zeros(n)
+    assembly.cotan_weights(l, np.ones(m, dtype=bool), F, n, off, d)
+    cap = 6 * m + n
+    ip, c, v = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
+    nnz = assembly._fill_rows_tri(F, off, d, n, ip, c, v)
+    assert np.diff(ip).max() == k + 1  # the centre's row: itself and its 45 neighbours
+    for fn in (assembly._fill_rows_tri_sorted, assembly._fill_rows_tri_sorted.py_func):
+        ip2, c2, v2 = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
+        assert fn(F, off, d, n, ip2, c2, v2) == nnz
+        np.testing.assert_array_equal(ip2, ip)
+        np.testing.assert_array_equal(c2[:nnz], c[:nnz])
+        np.testing.assert_array_equal(v2[:nnz], v[:nnz])

@@ -220,8 +220,9 @@ def _fill_rows_tri_sorted(F, off, diag, n, indptr, col, val):
     with a per-column stamp (``mark``/``where``: the output slot of a column
     already seen in this row), which leaves its distinct columns in
     first-appearance order; those (about seven per row of a triangle mesh,
-    against thirteen entries before the sums) are sorted by an insertion sort
-    in cache, and exact zeros dropped. Writes never overtake the read
+    against thirteen entries before the sums) are placed by rank (the count of
+    smaller columns: no branches to mispredict; an insertion sort above 32),
+    and exact zeros dropped. Writes never overtake the read
     position, so ``col`` and ``val`` (``6 m + n`` entries, allocated by NumPy)
     hold the result in their first ``nnz`` entries. Every sum adds the same
     terms in the same order as :func:`_fill_rows_tri`, so the result is bitwise
@@ -232,6 +233,9 @@ def _fill_rows_tri_sorted(F, off, diag, n, indptr, col, val):
         return -1
     mark = np.full(n, -1, dtype=np.int64)
     where = np.empty(n, dtype=np.int64)
+    W = 32  # rows with up to W distinct columns are placed by rank, branch-free
+    tc = np.empty(W, dtype=col.dtype)
+    tv = np.empty(W, dtype=np.float64)
     out = 0
     indptr[0] = 0
     for i in range(n):
@@ -247,16 +251,29 @@ def _fill_rows_tri_sorted(F, off, diag, n, indptr, col, val):
                 col[out] = c
                 val[out] = v
                 out += 1
-        for p in range(start + 1, out):  # distinct columns: insertion sort
-            cc = col[p]
-            v = val[p]
-            q = p - 1
-            while q >= start and col[q] > cc:
-                col[q + 1] = col[q]
-                val[q + 1] = val[q]
-                q -= 1
-            col[q + 1] = cc
-            val[q + 1] = v
+        L = out - start
+        if L <= W:  # distinct columns: the rank of each is the count of smaller ones
+            for a in range(L):
+                tc[a] = col[start + a]
+                tv[a] = val[start + a]
+            for a in range(L):
+                ca = tc[a]
+                r = 0
+                for b in range(L):
+                    r += tc[b] < ca
+                col[start + r] = ca
+                val[start + r] = tv[a]
+        else:
+            for p in range(start + 1, out):  # insertion sort
+                cc = col[p]
+                v = val[p]
+                q = p - 1
+                while q >= start and col[q] > cc:
+                    col[q + 1] = col[q]
+                    val[q + 1] = val[q]
+                    q -= 1
+                col[q + 1] = cc
+                val[q + 1] = v
         k = start
         for p in range(start, out):  # drop exact zeros, as _merge_sorted_rows does
             if val[p] != 0.0:

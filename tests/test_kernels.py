@@ -564,3 +564,25 @@ def test_sorted_row_fill_on_a_high_valence_fan():
         np.testing.assert_array_equal(ip2, ip)
         np.testing.assert_array_equal(c2[:nnz], c[:nnz])
         np.testing.assert_array_equal(v2[:nnz], v[:nnz])
+
+
+@pytest.mark.parametrize("mesh", ["spot", "grid", "degenerate"])
+def test_cotan_laplace_positions_kernel_is_the_bincount_route(mesh, monkeypatch):
+    """W @ V from edge differences: compiled and NumPy routes bitwise (mean curvature's core)."""
+    from ddgkit import _kernels
+    from ddgkit.geometry import normals
+    from ddgkit.geometry.metric import _metric
+
+    V, F = {"spot": ddg.load_spot, "grid": lambda: ddg.grid(25, 17, jitter=0.3),
+            "degenerate": _with_degenerate_faces}[mesh]()
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    m = _metric(V, F, "mollify")
+    monkeypatch.setattr(_kernels, "MIN_FACES", 0)
+    fast = normals._cotan_laplace_positions(V, F, m)
+    monkeypatch.setattr(_kernels, "MIN_FACES", 10**12)
+    ref = normals._cotan_laplace_positions(V, F, m)
+    np.testing.assert_array_equal(fast, ref)
+    # and it is W @ V
+    W = ddg.cotan_laplacian(V, F)
+    np.testing.assert_allclose(fast, W @ V, rtol=0, atol=1e-12 * np.abs(V).max() * abs(W).max())

@@ -273,3 +273,24 @@ def unit_cot(l, out):
             out[f, 0] = 0.0
             out[f, 1] = 0.0
             out[f, 2] = 0.0
+
+
+@njit(cache=True)
+def cotan_laplace_positions(V, F, cot, plus, minus):
+    """``W @ V`` from edge differences, as two sums whose difference is the NumPy route's.
+
+    For the edge opposite corner ``k`` of face ``f`` (from corner ``a = k + 1``
+    to ``b = k + 2``), ``w = (0.5 cot_k) (p_a - p_b)`` is added to
+    ``plus[a]`` and to ``minus[b]``, faces and corners in order: the two
+    ``np.bincount`` sums of :func:`ddgkit.geometry.normals._cotan_laplace_positions`
+    term by term, so ``plus - minus`` is its result bitwise.
+    """
+    for f in range(F.shape[0]):
+        for k in range(3):
+            a = F[f, (k + 1) % 3]
+            b = F[f, (k + 2) % 3]
+            h = 0.5 * cot[f, k]
+            for d in range(3):
+                w = h * (V[a, d] - V[b, d])
+                plus[a, d] += w
+                minus[b, d] += w

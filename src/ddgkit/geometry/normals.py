@@ -136,6 +136,20 @@ def _cotan_laplace_positions(V: FloatArray, F: IndexArray, m: Metric) -> FloatAr
     if F.shape[0] == 0:
         return np.zeros((n, 3))
     cot = _cotangents(m)  # (m, 3), corner k weighs the edge opposite it
+    from .. import _kernels
+
+    if _kernels.use_kernels(F.shape[0]):  # one compiled pass, the same sums bitwise
+        from .._kernels.geometry import cotan_laplace_positions
+
+        plus, minus = np.zeros((n, 3)), np.zeros((n, 3))
+        cotan_laplace_positions(
+            np.ascontiguousarray(V, dtype=np.float64),
+            np.ascontiguousarray(F, dtype=np.int64),
+            np.ascontiguousarray(cot, dtype=np.float64),
+            plus,
+            minus,
+        )
+        return plus - minus
     a = np.roll(F, -1, axis=1)  # corner k+1
     b = np.roll(F, -2, axis=1)  # corner k+2
     D = V[a] - V[b]  # (m, 3, 3): p_a - p_b for the edge opposite corner k

@@ -492,18 +492,26 @@ def test_lumped_mass_in_the_input_frame_is_bitwise(monkeypatch, scale, kind):
         _same_csr(ref, taken)
 
 
-def test_sorted_row_fill_matches_the_two_pass_fill():
-    """symmetric_csr's one-scatter fill against _fill_rows_tri, bitwise (and in Python)."""
+def _cotan_pairs(V, F):
+    """``(F, off, d, n, m)``: contiguous faces, per-corner weights and row sums (compiled)."""
     from ddgkit._kernels import assembly, geometry
 
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    n, m = len(V), len(F)
+    l = np.empty((m, 3))
+    geometry.side_lengths(V, F, 1.0, l)
+    off, d = np.empty((m, 3)), np.zeros(n)
+    assembly.cotan_weights(l, np.ones(m, dtype=bool), F, n, off, d)
+    return F, off, d, n, m
+
+
+def test_sorted_row_fill_matches_the_two_pass_fill():
+    """symmetric_csr's one-scatter fill against _fill_rows_tri, bitwise (and in Python)."""
+    from ddgkit._kernels import assembly
+
     for V, F in (ddg.load_spot(), ddg.icosphere(subdivisions=3), ddg.grid(30, 20, jitter=0.2)):
-        V = np.ascontiguousarray(V, dtype=np.float64)
-        F = np.ascontiguousarray(F, dtype=np.int64)
-        n, m = len(V), len(F)
-        l = np.empty((m, 3))
-        geometry.side_lengths(V, F, 1.0, l)
-        off, d = np.empty((m, 3)), np.zeros(n)
-        assembly.cotan_weights(l, np.ones(m, dtype=bool), F, n, off, d)
+        F, off, d, n, m = _cotan_pairs(V, F)
         off[::7, 1] = 0.0  # entries whose sum vanishes are dropped
         off[::11, 2] = -off[::11, 2]
         cap = 6 * m + n
@@ -539,7 +547,7 @@ def test_face_areas_and_star2_match(monkeypatch, degenerate):
 
 def test_sorted_row_fill_on_a_high_valence_fan():
     """Rows with more than 32 distinct columns take the insertion-sort branch: same bits."""
-    from ddgkit._kernels import assembly, geometry
+    from ddgkit._kernels import assembly
 
     k = 45  # the centre of a closed fan (a cone) has 45 neighbours
     t = np.linspace(0, 2 * np.pi, k, endpoint=False)
@@ -547,13 +555,7 @@ def test_sorted_row_fill_on_a_high_valence_fan():
     V = np.vstack([[0.0, 0.0, 1.0], np.c_[np.cos(t), np.sin(t), 0.1 * rng.standard_normal(k)]])
     perm = np.concatenate([[0], 1 + rng.permutation(k)])  # neighbours in no particular order
     F = np.array([[0, 1 + i, 1 + (i + 1) % k] for i in range(k)], dtype=np.int64)
-    F = perm[F]
-    V = np.ascontiguousarray(V, dtype=np.float64)
-    n, m = len(V), len(F)
-    l = np.empty((m, 3))
-    geometry.side_lengths(V, F, 1.0, l)
-    off, d = np.empty((m, 3)), np.zeros(n)
-    assembly.cotan_weights(l, np.ones(m, dtype=bool), F, n, off, d)
+    F, off, d, n, m = _cotan_pairs(V, perm[F])
     cap = 6 * m + n
     ip, c, v = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
     nnz = assembly._fill_rows_tri(F, off, d, n, ip, c, v)

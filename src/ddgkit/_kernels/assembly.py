@@ -83,25 +83,7 @@ def _fill_rows(F, off, diag, n, indptr, cols, vals, graph=False):
             cols[q] = c
             vals[q] = bval[p]
             fill[r] = q + 1
-    out = 0
-    indptr[0] = 0
-    for i in range(n):
-        p = pos[i]
-        b = pos[i + 1]
-        while p < b:
-            c = cols[p]
-            v = vals[p]
-            p += 1
-            while p < b and cols[p] == c:
-                if not graph:
-                    v += vals[p]
-                p += 1
-            if graph or v != 0.0:
-                cols[out] = c
-                vals[out] = v
-                out += 1
-        indptr[i + 1] = out
-    return out
+    return _merge_sorted_rows(pos, cols, vals, n, indptr, cols, vals, graph)
 
 
 @njit(cache=True, inline="always")
@@ -160,11 +142,12 @@ def _bucket_rows_tri(F, off, diag, n, col, val):
 
 
 @njit(cache=True, inline="always")
-def _merge_sorted_rows(pos, src_col, src_val, n, indptr, cols, vals):
+def _merge_sorted_rows(pos, src_col, src_val, n, indptr, cols, vals, graph=False):
     """Sum the adjacent duplicates of rows already sorted by column, drop exact zeros.
 
-    Writes may overwrite the source (``cols is src_col``): the output never
-    overtakes the read position. Returns nnz.
+    ``graph``: keep one entry per column with its first value, zeros too (the
+    adjacency pattern). Writes may overwrite the source (``cols is src_col``):
+    the output never overtakes the read position. Returns nnz.
     """
     out = 0
     indptr[0] = 0
@@ -176,9 +159,10 @@ def _merge_sorted_rows(pos, src_col, src_val, n, indptr, cols, vals):
             v = src_val[p]
             p += 1
             while p < e and src_col[p] == cc:
-                v += src_val[p]
+                if not graph:
+                    v += src_val[p]
                 p += 1
-            if v != 0.0:
+            if graph or v != 0.0:
                 cols[out] = cc
                 vals[out] = v
                 out += 1

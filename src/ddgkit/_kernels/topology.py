@@ -536,6 +536,19 @@ def angle_terms_lengths(l, keep, F, n, want_geodesic=True):
     return _terms(F, keep, pos, used, angle_sum, int(pos[n]) // 3, want_geodesic)
 
 
+def _sweep_inputs(V, F, n):
+    """Contiguous ``V``, ``F`` and zeroed ``pos`` (n + 1, int32), ``used`` (n,) for a sweep.
+
+    None for an empty mesh or one too large for int32 rows and offsets.
+    """
+    m = F.shape[0]
+    if m == 0 or max(n, 3 * m) >= 2**31 - 1:
+        return None
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    return V, F, np.zeros(n + 1, dtype=np.int32), np.zeros(n, dtype=np.bool_)
+
+
 def angle_terms_stored(V, F, n, want_geodesic=True):
     """:func:`angle_terms_positions` with one gather of the positions (bitwise the same).
 
@@ -544,13 +557,11 @@ def angle_terms_stored(V, F, n, want_geodesic=True):
     and the angle sweep reads the stored lengths, scaled exactly. None where
     the general route (or :func:`angle_terms_positions`) is needed.
     """
-    m = F.shape[0]
-    if m == 0 or max(n, 3 * m) >= 2**31 - 1:  # int32 rows and offsets
+    prep = _sweep_inputs(V, F, n)
+    if prep is None:
         return None
-    V = np.ascontiguousarray(V, dtype=np.float64)
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    pos = np.zeros(n + 1, dtype=np.int32)
-    used = np.zeros(n, dtype=np.bool_)
+    V, F, pos, used = prep
+    m = F.shape[0]
     l = np.empty((m, 3))
     big, tiny, slack, ok = measure_faces(V, F, l, pos, used, True)
     if not ok:
@@ -580,13 +591,11 @@ def angle_terms_positions(V, F, n, want_geodesic=True):
     """
     from ..geometry.metric import DEFAULT_MOLLIFY_FACTOR, _pow2_scale
 
-    m = F.shape[0]
-    if m == 0 or max(n, 3 * m) >= 2**31 - 1:  # int32 rows and offsets
+    prep = _sweep_inputs(V, F, n)
+    if prep is None:
         return None
-    V = np.ascontiguousarray(V, dtype=np.float64)
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    pos = np.zeros(n + 1, dtype=np.int32)
-    used = np.zeros(n, dtype=np.bool_)
+    V, F, pos, used = prep
+    m = F.shape[0]
     big, ok = probe_side_rows_count(V, F, pos, used)
     if not ok:
         return None

@@ -14,7 +14,10 @@ import ddgkit as ddg
 from ddgkit import solvers
 from ddgkit.geodesics import HeatMethodDistanceSolver, heat_method_distance
 
-pytestmark = pytest.mark.skipif(not solvers._cvxopt_available(), reason="cvxopt not installed")
+
+def test_cvxopt_is_installed():
+    # a core dependency (pyproject.toml): the tests below need it, and fail if it is missing
+    assert solvers._cvxopt_available()
 
 
 @pytest.fixture

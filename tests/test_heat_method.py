@@ -195,12 +195,7 @@ def test_solver_equals_one_off(mesh):
 
 @pytest.mark.parametrize("backend", ["superlu", "cholmod", "cvxopt"])
 def test_every_backend_gives_the_same_distance(backend):
-    from ddgkit.solvers import _cvxopt_available, cholmod_available
-
-    if backend == "cvxopt" and not _cvxopt_available():
-        pytest.skip("cvxopt not installed")
-    if backend == "cholmod" and not cholmod_available():
-        pytest.skip("cholespy not installed")
+    # cholespy and cvxopt are core dependencies: a missing one is a broken install
     V, F = ddg.load_spot()
     ref = HeatMethodDistanceSolver(V, F, backend="superlu").distance(7)
     s = HeatMethodDistanceSolver(V, F, backend=backend)

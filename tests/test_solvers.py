@@ -10,14 +10,10 @@ from hypothesis import strategies as st
 
 import ddgkit as ddg
 from ddgkit.errors import DDGError, ParameterError
-from ddgkit.solvers import DirichletSPDSolver, SPDSolver, _cvxopt_available, cholmod_available
+from ddgkit.solvers import DirichletSPDSolver, SPDSolver, cholmod_available
 
-BACKENDS = (
-    ["superlu"]
-    + (["cholmod"] if cholmod_available() else [])
-    + (["cvxopt"] if _cvxopt_available() else [])
-)
-needs_cvxopt = pytest.mark.skipif(not _cvxopt_available(), reason="cvxopt not installed")
+# cvxopt is a core dependency (its fallback is tested by monkeypatching, below)
+BACKENDS = ["superlu"] + (["cholmod"] if cholmod_available() else []) + ["cvxopt"]
 
 
 def _sphere_system(t=1e-2, sub=2):
@@ -68,9 +64,8 @@ def test_backends_agree_to_rounding(rng):
     x_lu = SPDSolver(M, backend="superlu").solve(b)
     x_ch = SPDSolver(M, backend="cholmod").solve(b)
     assert np.abs(x_lu - x_ch).max() <= 1e-12 * np.abs(x_lu).max()
-    if _cvxopt_available():
-        x_cv = SPDSolver(M, backend="cvxopt").solve(b)
-        assert np.abs(x_cv - x_ch).max() <= 1e-12 * np.abs(x_lu).max()
+    x_cv = SPDSolver(M, backend="cvxopt").solve(b)
+    assert np.abs(x_cv - x_ch).max() <= 1e-12 * np.abs(x_lu).max()
 
 
 def test_auto_backend_choice():
@@ -362,7 +357,6 @@ def test_cholmod_refuses_a_singular_laplacian_its_residual_test_would_pass(mesh_
 # -- the cvxopt backend (CHOLMOD with a reusable AMD ordering) -------------------------
 
 
-@needs_cvxopt
 def test_cvxopt_ordering_is_a_permutation_and_reusing_it_is_exact(rng):
     V, F, W, A, M = _sphere_system(sub=3)
     first = SPDSolver(M, backend="cvxopt")
@@ -384,7 +378,6 @@ def test_cvxopt_ordering_is_a_permutation_and_reusing_it_is_exact(rng):
     assert not np.array_equal(q, np.arange(len(V)))
 
 
-@needs_cvxopt
 @pytest.mark.parametrize("bad", [1, 3])
 def test_cvxopt_names_the_row_of_the_failed_pivot(bad):
     d = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
@@ -394,7 +387,6 @@ def test_cvxopt_names_the_row_of_the_failed_pivot(bad):
     assert info.value.index == bad
 
 
-@needs_cvxopt
 def test_cvxopt_prints_nothing_and_restores_the_callers_options(capfd):
     import cvxopt.cholmod as cm
 
@@ -415,7 +407,6 @@ def test_cvxopt_prints_nothing_and_restores_the_callers_options(capfd):
     assert out == "" and err == ""
 
 
-@needs_cvxopt
 def test_cvxopt_is_safe_from_several_threads(rng):
     # cvxopt's CHOLMOD has one workspace per process; ddgkit serialises its calls
     from concurrent.futures import ThreadPoolExecutor
@@ -434,7 +425,6 @@ def test_cvxopt_is_safe_from_several_threads(rng):
             assert np.abs(K @ x - b).max() <= 1e-12 * np.abs(b).max()
 
 
-@needs_cvxopt
 def test_empty_and_one_dimensional_right_hand_sides_with_cvxopt():
     s = SPDSolver(sp.eye_array(3, format="csr") * 4.0, backend="cvxopt")
     assert s.solve(np.zeros((3, 0))).shape == (3, 0)
@@ -450,9 +440,7 @@ def test_auto_takes_cvxopt_only_where_factorisations_serve_few_solves(monkeypatc
 
     many = "cholmod" if cholmod_available() else "superlu"
     assert solvers._resolve_backend("auto") == many
-    assert solvers._resolve_backend("auto", few_solves=True) == (
-        "cvxopt" if _cvxopt_available() else many
-    )
+    assert solvers._resolve_backend("auto", few_solves=True) == "cvxopt"
     assert solvers._resolve_backend("superlu", few_solves=True) == "superlu"
     # without cvxopt: the automatic fallback, and a clear refusal when asked by name
     monkeypatch.setattr(solvers, "_CVXOPT_OK", False)

@@ -388,3 +388,80 @@ def test_default_time_is_from_the_triangulation_used():
     h = float(np.mean(ddg.edge_lengths(V, F)))
     assert plain.t == pytest.approx(h * h, rel=1e-13)
     assert robust.t < 0.97 * plain.t
+
+
+# -- the precompute's shortcuts give the same numbers ---------------------------------------
+
+
+def _hat_gradients_by_layout(l):
+    """Reference: lay the corners out, rotate each opposite side by +90 degrees."""
+    from ddgkit.geometry.metric import _twice_area_unit
+
+    l0, l1, l2 = l[:, 0], l[:, 1], l[:, 2]
+    twice = _twice_area_unit(l)
+    ok = (twice > 0) & (l2 > 0)
+    safe_l2 = np.where(ok, l2, 1.0)
+    P = np.zeros((l.shape[0], 3, 2))
+    P[:, 1, 0] = l2
+    P[:, 2, 0] = (l2 * l2 + l1 * l1 - l0 * l0) / (2.0 * safe_l2)
+    P[:, 2, 1] = twice / safe_l2
+    E = np.roll(P, -2, axis=1) - np.roll(P, -1, axis=1)
+    G = np.stack([-E[..., 1], E[..., 0]], axis=-1) / np.where(ok, twice, 1.0)[:, None, None]
+    G[~ok] = 0.0
+    return G
+
+
+def test_hat_gradients_bitwise_equal_the_layout_and_sum_to_zero():
+    from ddgkit.geodesics.heat_method import _intrinsic_hat_gradients
+
+    V, F = ddg.load_spot()
+    l = ddg.face_edge_lengths(V, F)
+    l = np.vstack([l, [[1.0, 1.0, 2.0], [0.0, 0.0, 0.0], [3.0, 4.0, 5.0]]])  # flat, empty
+    G, area = _intrinsic_hat_gradients(l)
+    ref = _hat_gradients_by_layout(l)
+    assert np.array_equal(G, ref) and np.array_equal(np.signbit(G), np.signbit(ref))
+    # the three hat gradients of a face sum to zero; |grad phi_k| = l_k / (2 area)
+    ok = area > 0
+    assert np.abs(G[ok].sum(axis=1)).max() < 1e-12 * np.abs(G[ok]).max()
+    np.testing.assert_allclose(
+        np.linalg.norm(G[ok], axis=2), l[ok] / (2 * area[ok, None]), rtol=1e-12
+    )
+    assert np.array_equal(G[-2], np.zeros((3, 2))) and area[-3] == 0.0
+    np.testing.assert_allclose(area[-1], 6.0, rtol=1e-15)
+
+
+def test_operators_equal_the_public_intrinsic_ones():
+    """The solver shares one metric between W and A: the same matrices as the public calls."""
+    V, F = ddg.load_spot()
+    s = HeatMethodDistanceSolver(V, F)
+    tri = ddg.intrinsic_delaunay(V, F)
+    n = V.shape[0]
+    W = ddg.cotan_laplacian_intrinsic(tri.lengths, tri.F, n_vertices=n)
+    A = ddg.mass_matrix_intrinsic(tri.lengths, tri.F, n_vertices=n, kind="barycentric")
+    assert abs(s.W - W).max() < 1e-12 * abs(W).max()
+    np.testing.assert_allclose(s.A.diagonal(), A.diagonal(), rtol=1e-12)
+
+
+def test_probe_skipped_only_where_the_condition_is_bounded(monkeypatch):
+    from ddgkit import solvers
+
+    calls = []
+    orig = solvers._Factor._probe
+
+    def counting(self, M):
+        calls.append(M.shape[0])
+        return orig(self, M)
+
+    monkeypatch.setattr(solvers._Factor, "_probe", counting)
+    V, F = ddg.load_spot()
+    from ddgkit.geodesics.heat_method import _COND_SKIP_PROBE
+
+    s = HeatMethodDistanceSolver(V, F)
+    assert calls == [V.shape[0]]  # the Poisson solve's W only: A + tW is well conditioned
+    calls.clear()
+    # t so large that max row sum / min A exceeds the bound (still factorisable): probed
+    a, w = s.A.diagonal(), s.W.diagonal()
+    t = 10 * _COND_SKIP_PROBE * a.min() / (2 * w.max())
+    d = HeatMethodDistanceSolver(V, F, t=t).distance([0])
+    assert calls == [V.shape[0], V.shape[0]]
+    assert np.isfinite(d).all()

@@ -298,3 +298,18 @@ def test_flat_cap_is_degenerate_despite_heron_rounding():
     # drop leaves exactly that face out
     cot = ddg.corner_cotangents(V, F, degenerate="drop")
     assert np.all(cot[3] == 0) and np.abs(np.delete(cot, 3, axis=0)).max() < 10
+
+
+def test_intrinsic_mollification_equals_mollification_delta(rng):
+    """_metric_intrinsic shares one slack array between its check and the mollification."""
+    from ddgkit.geometry.metric import _metric_intrinsic, mollification_delta
+
+    l = rng.uniform(1.0, 2.0, size=(200, 3))
+    l[7] = [2.0, 1.0, 1.0]  # flat: mollified
+    l[9] = [1.0, 0.5, 0.5 + 1e-12]  # nearly flat
+    met = _metric_intrinsic(l, "mollify")
+    s = met.scale
+    delta = mollification_delta(l / s)
+    assert delta > 0
+    np.testing.assert_array_equal(met.lengths, l / s + delta)
+    assert met.keep.all()

@@ -448,3 +448,52 @@ def test_auto_takes_cvxopt_only_where_factorisations_serve_few_solves(monkeypatc
     with pytest.raises(ParameterError, match="cvxopt") as info:
         SPDSolver(sp.eye_array(2, format="csr"), backend="cvxopt")
     assert info.value.parameter == "backend"
+
+
+# -- pinning rows for nullspace="constant" ------------------------------------------------
+
+
+def _pin_rows_by_products(S, pinned):
+    """The definition: D S D + (I - D), D the 0/1 diagonal of the kept rows."""
+    n = S.shape[0]
+    keep = np.ones(n)
+    keep[pinned] = 0.0
+    D = sp.diags_array(keep, format="csr")
+    K = sp.csr_array(D @ S @ D + sp.diags_array(1.0 - keep, format="csr"))
+    K.eliminate_zeros()
+    K.sort_indices()
+    return K
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_pin_rows_equals_the_products(seed):
+    from ddgkit.solvers import _pin_rows
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 40))
+    R = sp.random_array((n, n), density=0.3, rng=rng, format="csr")
+    S = sp.csr_array(R + R.T + sp.eye_array(n))
+    S.data[rng.random(S.nnz) < 0.1] = 0.0  # explicit zeros are dropped, as eliminate_zeros
+    S.sort_indices()
+    pinned = np.unique(rng.integers(0, n, size=int(rng.integers(1, 4))))
+    if seed == 0:
+        pinned = np.array([0, n - 1])  # first and last rows
+    got = _pin_rows(S, pinned)
+    want = _pin_rows_by_products(S, pinned)
+    rows = np.repeat(np.arange(n), np.diff(got.indptr))
+    assert (np.diff(got.indices)[np.diff(rows) == 0] > 0).all()  # sorted, no duplicates
+    np.testing.assert_array_equal(got.indptr, want.indptr)
+    np.testing.assert_array_equal(got.indices, want.indices)
+    np.testing.assert_array_equal(got.data, want.data)
+    assert np.array_equal(got.diagonal()[pinned], np.ones(pinned.size))
+
+
+def test_trusted_nullspace_solver_equals_the_public_one(rng):
+    V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    W = ddg.cotan_laplacian(V, F)
+    b = rng.standard_normal(W.shape[0])
+    for backend in BACKENDS:
+        pub = SPDSolver(W, nullspace="constant", backend=backend)
+        tr = SPDSolver._trusted(W, nullspace="constant", backend=backend, probe=True)
+        np.testing.assert_array_equal(tr.solve(b), pub.solve(b))
+        assert tr.pinned.tolist() == pub.pinned.tolist() == [0]

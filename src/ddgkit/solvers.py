@@ -246,6 +246,38 @@ def _as_square_symmetric(M: Any, name: str, symmetry_rtol: float) -> sp.csr_arra
     return S
 
 
+def _pin_rows(S: sp.csr_array, pinned: IndexArray) -> sp.csr_array:
+    """``S`` with the rows and columns of ``pinned`` replaced by those of the identity.
+
+    ``S`` is canonical CSR (sorted, no duplicates); the result is too, with exact
+    zeros dropped: the entries of ``D S D + P`` for the 0/1 diagonals ``D`` (kept)
+    and ``P = I - D`` (pinned), without the two sparse products.
+    """
+    n = S.shape[0]
+    pin = np.zeros(n, dtype=bool)
+    pin[pinned] = True
+    rows = np.repeat(np.arange(n, dtype=np.int64), np.diff(S.indptr))
+    keep = ~(pin[rows] | pin[S.indices]) & (S.data != 0)
+    kr = rows[keep]
+    counts = np.bincount(kr, minlength=n)
+    counts[pin] = 1  # a pinned row holds its unit diagonal only
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(counts, out=indptr[1:])
+    nk = kr.size
+    # kept entries keep their order; each moves up by the pinned rows above it
+    dest = np.arange(nk, dtype=np.int64) + np.cumsum(pin)[kr]
+    p = np.flatnonzero(pin)
+    indices = np.empty(nk + p.size, dtype=S.indices.dtype)
+    data = np.empty(nk + p.size)
+    indices[dest] = S.indices[keep]
+    data[dest] = S.data[keep]
+    indices[indptr[p]] = p
+    data[indptr[p]] = 1.0
+    if indptr.max() <= np.iinfo(np.int32).max:
+        indptr = indptr.astype(S.indptr.dtype)
+    return sp.csr_array((data, indices, indptr), shape=(n, n))
+
+
 def _upper_triangle(M: sp.csr_array) -> tuple[IndexArray, IndexArray, FloatArray]:
     """``(indptr, indices, data)`` (int32, int32, float64) of the upper triangle of CSR ``M``.
 
@@ -627,11 +659,14 @@ class SPDSolver:
         backend: Backend = "auto",
         ordering: ArrayLike | None = None,
         probe: bool,
+        nullspace: NullSpace = "none",
     ) -> SPDSolver:
         """Solver of a matrix ddgkit assembled itself (internal; no symmetry check).
 
         ``K`` must be a finite, exactly symmetric CSR matrix that is positive
-        definite by construction (``A + dt W``, ``W - sigma A`` with a PSD ``W``).
+        definite by construction (``A + dt W``, ``W - sigma A`` with a PSD ``W``),
+        or, with ``nullspace="constant"``, a PSD matrix whose rows sum to zero by
+        construction (a cotan ``W``: the row-sum check is skipped too).
         ``probe=False`` also skips CHOLMOD's residual probe; the caller passes
         it when it has bounded the condition number (a singular ``K`` is then
         impossible).
@@ -643,7 +678,7 @@ class SPDSolver:
         S.sort_indices()
         q = _as_ordering(ordering, S.shape[0])
         self = cls.__new__(cls)
-        self._setup(S, "none", None, used, q, probe=probe)
+        self._setup(S, nullspace, None, used, q, probe=probe, check_rows=False)
         return self
 
     def _setup(
@@ -655,6 +690,7 @@ class SPDSolver:
         q: IndexArray | None,
         *,
         probe: bool,
+        check_rows: bool = True,
     ) -> None:
         n = S.shape[0]
         self._nullspace = nullspace
@@ -665,10 +701,11 @@ class SPDSolver:
         if nullspace == "constant":
             ncomp, labels = connected_components(S, directed=False)
             labels = labels.astype(np.int64)
-            rowsum = S @ np.ones(n)
-            scale = np.maximum(abs(S) @ np.ones(n), np.finfo(np.float64).tiny)
-            off = np.abs(rowsum) > 1e-8 * scale
-            if off.any():
+            if check_rows:
+                rowsum = S @ np.ones(n)
+                scale = np.maximum(abs(S) @ np.ones(n), np.finfo(np.float64).tiny)
+                off = np.abs(rowsum) > 1e-8 * scale
+            if check_rows and off.any():
                 r = int(np.flatnonzero(off)[0])
                 raise ParameterError(
                     f"nullspace='constant' needs rows of `M` that sum to zero, but row {r} "
@@ -685,13 +722,7 @@ class SPDSolver:
                 w = as_vertex_values(weights, n, name="weights")
                 if w.ndim != 1 or (w <= 0).any():
                     raise ParameterError("`weights` must be (n,) and positive", parameter="weights")
-            keep = np.ones(n)
-            keep[first] = 0.0
-            Kd = sp.diags_array(keep, offsets=0, shape=(n, n), format="csr", dtype=np.float64)
-            Pd = sp.diags_array(1.0 - keep, offsets=0, shape=(n, n), format="csr", dtype=np.float64)
-            K = sp.csr_array(Kd @ S @ Kd + Pd)
-            K.eliminate_zeros()
-            K.sort_indices()
+            K = _pin_rows(S, first)
             self._components = _readonly(labels)
             self._pinned = _readonly(first)
             self._weights = w

@@ -23,18 +23,22 @@ from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_option, as_positive
 from ..errors import ParameterError
-from ..geometry.metric import _metric, _twice_area_unit
+from ..geometry.metric import _metric, _metric_intrinsic, _twice_area_unit
 from ..mesh.edges import _edge_topology
 from ..mesh.topology import _components
 from ..operators.fem import divergence_operator, gradient_operator
 from ..operators.intrinsic_delaunay import _delaunay
-from ..operators.laplacian import cotan_laplacian, cotan_laplacian_intrinsic
-from ..operators.mass import mass_matrix, mass_matrix_intrinsic
+from ..operators.laplacian import _cotan_matrix, cotan_laplacian
+from ..operators.mass import _mass, mass_matrix
 from ..solvers import Backend, DirichletSPDSolver, SPDSolver, _resolve_backend
 
 __all__ = ["HeatMethodDistanceSolver", "heat_method_distance", "HeatBoundary"]
 
 HeatBoundary = Literal["neumann", "dirichlet", "average"]
+#: A + tW with a condition number bounded by this (Gershgorin over min A_ii) cannot
+#: be numerically singular: its factorisation needs no test solve (the probe's growth
+#: limit is 1.35e14)
+_COND_SKIP_PROBE = 1e12
 _BOUNDARIES = ("neumann", "dirichlet", "average")
 
 
@@ -56,14 +60,17 @@ def _intrinsic_hat_gradients(l: FloatArray) -> tuple[FloatArray, FloatArray]:
     safe_l2 = np.where(ok, l2, 1.0)
     x2 = (l2 * l2 + l1 * l1 - l0 * l0) / (2.0 * safe_l2)
     y2 = twice / safe_l2
-    P = np.zeros((l.shape[0], 3, 2))
-    P[:, 1, 0] = l2
-    P[:, 2, 0] = x2
-    P[:, 2, 1] = y2
-    E = np.roll(P, -2, axis=1) - np.roll(P, -1, axis=1)  # side opposite corner k, ccw
-    Jx = np.stack([-E[..., 1], E[..., 0]], axis=-1)  # rotate by +90 degrees: points to k
+    # corners P0 = (0, 0), P1 = (l2, 0), P2 = (x2, y2); the side opposite corner k is
+    # E_k = P_{k+2} - P_{k+1} (ccw) and grad(phi_k) = (-E_k.y, E_k.x) / (2 area),
+    # written out with the zeros kept (0 - x is +0.0 where x is 0, as the layout gives)
     safe = np.where(ok, twice, 1.0)
-    G = Jx / safe[:, None, None]
+    G = np.empty((l.shape[0], 3, 2))
+    G[:, 0, 0] = -y2 / safe  # E_0 = (x2 - l2, y2)
+    G[:, 0, 1] = (x2 - l2) / safe
+    G[:, 1, 0] = -(0.0 - y2) / safe  # E_1 = (0 - x2, 0 - y2)
+    G[:, 1, 1] = (0.0 - x2) / safe
+    G[:, 2, 0] = -0.0 / safe  # E_2 = (l2, 0)
+    G[:, 2, 1] = l2 / safe
     G[~ok] = 0.0
     return G, 0.5 * twice
 
@@ -317,10 +324,11 @@ class HeatMethodDistanceSolver:
             l = met.lengths * met.scale
             self._n_flips = int(flips)
             half = 0.5 if tufted else 1.0  # the cover's metric is twice the surface's
-            self._W = sp.csr_array(cotan_laplacian_intrinsic(l, Fi, n_vertices=n) * half)
-            self._A = sp.csr_array(
-                mass_matrix_intrinsic(l, Fi, n_vertices=n, kind="barycentric") * half
-            )
+            # cotan_laplacian_intrinsic and mass_matrix_intrinsic of (l, Fi), sharing one
+            # unit-frame metric (l and Fi come from the flips: already valid)
+            mi = _metric_intrinsic(l, "mollify")
+            self._W = sp.csr_array(_cotan_matrix(mi, Fi, n) * half)
+            self._A = sp.csr_array(_mass(mi, Fi, n, "barycentric") * half)
             self._fem: _IntrinsicFEM | _ExtrinsicFEM = _IntrinsicFEM(l, Fi, n, weight=half)
             # h of the triangulation the heat flows on: every edge of it has two
             # sides (the cover is closed), so the mean over sides is the mean over edges
@@ -356,15 +364,22 @@ class HeatMethodDistanceSolver:
         # W has the sparsity pattern of A + tW: reuse its fill-reducing order (SuperLU,
         # cvxopt; cholespy orders by itself)
         order = self._heat.ordering if isinstance(self._heat, SPDSolver) else None
-        self._poisson = SPDSolver(
-            self._W, nullspace="constant", ordering=order, backend=self._backend
+        # W is assembled here, exactly symmetric with rows summing to zero: no checks
+        self._poisson = SPDSolver._trusted(
+            self._W, nullspace="constant", ordering=order, backend=self._backend, probe=True
         )
 
     def _heat_solver(self, fixed: IndexArray) -> SPDSolver | DirichletSPDSolver:
         M = sp.csr_array(self._A + self._tu * self._W)
         if fixed.size == 0:
-            # assembled here, exactly symmetric: no symmetry check (CHOLMOD's probe stays)
-            return SPDSolver._trusted(M, probe=True, backend=self._backend)
+            # assembled here, exactly symmetric: no symmetry check. The probe (a test
+            # solve) is skipped where the condition number is bounded: W is PSD, so
+            # lambda_min >= min A_ii, and lambda_max <= the largest absolute row sum
+            a = self._A.diagonal()
+            lo = float(a.min()) if a.size else 0.0
+            hi = float(np.max(abs(M) @ np.ones(M.shape[0]))) if a.size else 0.0
+            bounded = lo > 0 and hi <= _COND_SKIP_PROBE * lo
+            return SPDSolver._trusted(M, probe=not bounded, backend=self._backend)
         return DirichletSPDSolver(M, fixed, backend=self._backend)
 
     # read-only views -------------------------------------------------------

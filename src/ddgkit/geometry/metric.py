@@ -263,10 +263,13 @@ def _metric_intrinsic(lengths: FloatArray, degenerate: str) -> Metric:
     s = _pow2_scale(float(lengths.max())) if lengths.size else 1.0
     l = lengths / s
     if degenerate == "mollify" and l.size:
-        slack = np.roll(l, -1, axis=1) + np.roll(l, -2, axis=1) - l  # l_{k+1} + l_{k+2} - l_k
-        worst = slack.min(axis=1)
-        gross = worst < -_GROSS_VIOLATION_RTOL * float(np.mean(l))
-        if gross.any():
+        # one slack array serves the gross-violation check and the mollification
+        # (mollification_delta computes the same array: bitwise the same delta)
+        slack = l[:, _NEXT] + l[:, _PREV] - l  # l_{k+1} + l_{k+2} - l_k
+        lowest = float(slack.min())
+        mean = float(np.mean(l))
+        if lowest < -_GROSS_VIOLATION_RTOL * mean:
+            gross = slack.min(axis=1) < -_GROSS_VIOLATION_RTOL * mean
             f = int(np.flatnonzero(gross)[0])
             raise DegenerateError(
                 f"face {f} violates the triangle inequality (lengths {lengths[f].tolist()}); "
@@ -274,6 +277,10 @@ def _metric_intrinsic(lengths: FloatArray, degenerate: str) -> Metric:
                 "nearly degenerate; use degenerate='drop' to leave the face out",
                 face=f,
             )
+        delta = max(0.0, DEFAULT_MOLLIFY_FACTOR * mean - lowest)
+        if delta > 0:
+            l = l + delta
+        return Metric(l, s, np.ones(l.shape[0], dtype=bool))
     l, keep = _apply_policy(l, degenerate)
     return Metric(l, s, keep)
 

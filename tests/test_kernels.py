@@ -588,3 +588,33 @@ def test_cotan_laplace_positions_kernel_is_the_bincount_route(mesh, monkeypatch)
     # and it is W @ V
     W = ddg.cotan_laplacian(V, F)
     np.testing.assert_allclose(fast, W @ V, rtol=0, atol=1e-12 * np.abs(V).max() * abs(W).max())
+
+
+def _tufted_cases():
+    V, F = ddg.load_spot()
+    yield "spot with a hole", V, F[50:]  # boundary edges
+    # a tuft of three faces on one edge, a face repeating a vertex (a loop side), and
+    # a disc with boundary
+    V2 = np.array([[0.0, 0, 0], [2, 0, 0], [1, 0.2, 0], [1, 0, 1], [1, -1, -0.5], [3, 1, 0]])
+    F2 = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4], [1, 5, 5], [2, 1, 5], [4, 0, 3]])
+    yield "tuft and loop", V2, F2
+    Vg, Fg = ddg.grid(8, 9)
+    yield "open patch", Vg, Fg
+
+
+@pytest.mark.parametrize("case", [c[0] for c in _tufted_cases()])
+def test_tufted_cover_twins_bitwise(monkeypatch, case):
+    from ddgkit.operators.intrinsic_delaunay import _tufted_cover
+
+    _, V, F = next(c for c in _tufted_cases() if c[0] == case)
+    F = np.asarray(F, dtype=np.int64)
+    n = int(np.asarray(V).shape[0])
+    l = ddg.face_edge_lengths(V, F)
+    rng = np.random.default_rng(3)
+    for keep in (np.ones(F.shape[0], dtype=bool), rng.random(F.shape[0]) > 0.2):
+        ref, fast = _both(monkeypatch, _tufted_cover, l, F, n, keep)
+        for a, b in zip(ref, fast):
+            np.testing.assert_array_equal(a, b)
+        T = fast[2]
+        glued = np.flatnonzero(T >= 0)
+        assert glued.size > 0 and np.array_equal(T[T[glued]], glued)  # an involution

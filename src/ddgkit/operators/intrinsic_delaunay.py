@@ -180,6 +180,20 @@ def _tufted_cover(
     if m == 0:
         return lc, Fc, T
     t = _edge_topology(F, n) if topo is None else topo
+    from .. import _kernels
+
+    if _kernels.use_kernels(m):  # compiled: a counting sort by edge, the same twins
+        from .._kernels.topology import tufted_twins
+
+        T = tufted_twins(
+            t.FE.ravel(),
+            t.FE_sign.ravel(),
+            t.E,
+            t.edge_face_count,
+            np.ascontiguousarray(keep),
+            _REV_SIDE,
+        )
+        return lc, Fc, T
     k = np.tile(np.arange(3, dtype=np.int64), m)
     f = np.repeat(np.arange(m, dtype=np.int64), 3)
     front = 3 * f + k

@@ -618,3 +618,20 @@ def test_tufted_cover_twins_bitwise(monkeypatch, case):
         T = fast[2]
         glued = np.flatnonzero(T >= 0)
         assert glued.size > 0 and np.array_equal(T[T[glued]], glued)  # an involution
+
+
+def test_connected_components_same_labels(monkeypatch):
+    """The union-find route numbers the pieces as the NumPy one (by lowest face)."""
+    V, F = ddg.load_spot()
+    rng = np.random.default_rng(5)
+    n = V.shape[0]
+    # three pieces (spot, a shifted copy, a lone triangle), shuffled faces, unused vertices
+    F3 = np.vstack([F + n, F, [[2 * n + 1, 2 * n + 3, 2 * n + 2]]])
+    F3 = F3[rng.permutation(F3.shape[0])]
+    for faces, nv in ((F, n), (F3, 2 * n + 5), (F[:100], n)):
+        ref, fast = _both(monkeypatch, ddg.connected_components, faces, n_vertices=nv)
+        assert ref.count == fast.count
+        np.testing.assert_array_equal(ref.face_labels, fast.face_labels)
+        np.testing.assert_array_equal(ref.vertex_labels, fast.vertex_labels)
+    ref, fast = _both(monkeypatch, ddg.connected_components, F3, n_vertices=2 * n + 5)
+    assert fast.count == 3 and (fast.vertex_labels == -1).sum() == 2

@@ -189,6 +189,57 @@ def flip_twins(edge, sign, E, count, keep):
 
 
 @njit(cache=True)
+def _find(parent, v):
+    r = v
+    while parent[r] != r:
+        r = parent[r]
+    while parent[v] != r:  # path compression
+        nxt = parent[v]
+        parent[v] = r
+        v = nxt
+    return r
+
+
+@njit(cache=True)
+def face_components(F, n):
+    """Pieces of a mesh (``_components`` of :mod:`ddgkit.mesh.topology`), union-find.
+
+    Vertices are joined along the face sides; pieces are numbered in the order of
+    their lowest face. Returns ``(count, face_labels, vertex_labels)``, ``-1`` for
+    vertices no face uses.
+    """
+    m = F.shape[0]
+    parent = np.arange(n, dtype=np.int64)
+    for f in range(m):
+        for k in range(3):
+            a = _find(parent, F[f, k])
+            b = _find(parent, F[f, (k + 1) % 3])
+            if a != b:  # the larger root joins the smaller: deterministic
+                if a < b:
+                    parent[b] = a
+                else:
+                    parent[a] = b
+    new = np.full(n, -1, dtype=np.int64)
+    flab = np.empty(m, dtype=np.int64)
+    count = 0
+    for f in range(m):
+        r = _find(parent, F[f, 0])
+        if new[r] < 0:
+            new[r] = count
+            count += 1
+        flab[f] = new[r]
+    used = np.zeros(n, dtype=np.bool_)
+    for f in range(m):
+        for k in range(3):
+            used[F[f, k]] = True
+    vlab = np.full(n, -1, dtype=np.int64)
+    for v in range(n):
+        if used[v]:
+            vlab[v] = new[_find(parent, v)]
+    return count, flab, vlab
+
+
+@njit(cache=True)
 def tufted_twins(edge, sign, E, count, keep, rev_side):
     """Twins of the tufted cover's sides (``_tufted_cover`` of intrinsic_delaunay).
 

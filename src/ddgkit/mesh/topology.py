@@ -62,6 +62,13 @@ def _components(F: IndexArray, n: int) -> ConnectedComponents:
         return ConnectedComponents(
             0, np.zeros(0, dtype=np.int64), np.full(n, -1, dtype=np.int64)
         )
+    from .. import _kernels
+
+    if _kernels.use_kernels(m):  # compiled union-find, the same labels
+        from .._kernels.topology import face_components
+
+        count, flab_k, vlab_k = face_components(np.ascontiguousarray(F, dtype=np.int64), n)
+        return ConnectedComponents(int(count), flab_k, vlab_k)
     # vertices joined along the face edges; faces inherit their corner 0's label
     a = F.ravel()
     b = np.roll(F, -1, axis=1).ravel()

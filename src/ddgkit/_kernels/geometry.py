@@ -224,6 +224,35 @@ def area_normals_from_cross(C, big2, F, n, rtol, out):
 
 
 @njit(cache=True)
+def hat_gradients(l, G, area):
+    """Hat-function gradients and face areas from side lengths, one pass.
+
+    As :func:`ddgkit.geodesics.heat_method._intrinsic_hat_gradients` (bitwise): the
+    face laid out as ``(0, 0), (l2, 0), (x2, y2)``; ``G`` (m, 3, 2) and ``area``
+    (m,) are written, zeros in ``G`` where the area or ``l2`` is zero.
+    """
+    for f in range(l.shape[0]):
+        l0 = l[f, 0]
+        l1 = l[f, 1]
+        l2 = l[f, 2]
+        tw = twice_area(l0, l1, l2)
+        area[f] = 0.5 * tw
+        if tw > 0 and l2 > 0:
+            x2 = (l2 * l2 + l1 * l1 - l0 * l0) / (2.0 * l2)
+            y2 = tw / l2
+            G[f, 0, 0] = -y2 / tw
+            G[f, 0, 1] = (x2 - l2) / tw
+            G[f, 1, 0] = -(0.0 - y2) / tw
+            G[f, 1, 1] = (0.0 - x2) / tw
+            G[f, 2, 0] = -0.0 / tw
+            G[f, 2, 1] = l2 / tw
+        else:
+            for k in range(3):
+                G[f, k, 0] = 0.0
+                G[f, k, 1] = 0.0
+
+
+@njit(cache=True)
 def heat_poisson_rhs(u, F, G, area, n, tiny):
     """Right-hand side ``-div X`` of the heat method's Poisson step, fused.
 

@@ -54,6 +54,15 @@ def _intrinsic_hat_gradients(l: FloatArray) -> tuple[FloatArray, FloatArray]:
     positive x axis and corner 2 above it. Returns the (m, 3, 2) gradients
     (units 1 / length) and the (m,) face areas; zero-area faces get zeros.
     """
+    from .. import _kernels
+
+    if _kernels.use_kernels(l.shape[0]):  # compiled, bitwise equal
+        from .._kernels.geometry import hat_gradients
+
+        G = np.empty((l.shape[0], 3, 2))
+        area = np.empty(l.shape[0])
+        hat_gradients(np.ascontiguousarray(l, dtype=np.float64), G, area)
+        return G, area
     l0, l1, l2 = l[:, 0], l[:, 1], l[:, 2]
     twice = _twice_area_unit(l)
     ok = (twice > 0) & (l2 > 0)

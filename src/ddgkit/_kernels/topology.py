@@ -240,7 +240,7 @@ def face_components(F, n):
 
 
 @njit(cache=True)
-def tufted_twins(edge, sign, E, count, keep, rev_side):
+def tufted_twins(F, edge, sign, n_edges, keep, rev_side):
     """Twins of the tufted cover's sides (``_tufted_cover`` of intrinsic_delaunay).
 
     Sides ``3 f + k`` of the mesh and ``3 (f + m) + rev_side[k]`` of its reversed
@@ -249,42 +249,45 @@ def tufted_twins(edge, sign, E, count, keep, rev_side):
     sides ``s_0 < ... < s_{k-1}``, the low -> high side of ``s_i`` is glued to the
     high -> low side of ``s_{i+1 mod k}``, unless both are sides of one face.
     """
-    H = edge.shape[0]
-    m = H // 3
-    ne = count.shape[0]
+    m = F.shape[0]
+    H = 3 * m
     T = np.full(2 * H, -1, dtype=np.int64)
-    start = np.zeros(ne + 1, dtype=np.int64)
-    for h in range(H):
-        e = edge[h]
-        if keep[h // 3] and E[e, 0] != E[e, 1]:
-            start[e + 1] += 1
-    for e in range(ne):
+    start = np.zeros(n_edges + 1, dtype=np.int64)
+    for f in range(m):
+        if keep[f]:
+            for k in range(3):
+                if F[f, (k + 1) % 3] != F[f, (k + 2) % 3]:  # not a loop
+                    start[edge[3 * f + k] + 1] += 1
+    for e in range(n_edges):
         start[e + 1] += start[e]
     fill = start[:-1].copy()
-    order = np.empty(start[ne], dtype=np.int64)
-    for h in range(H):
-        e = edge[h]
-        if keep[h // 3] and E[e, 0] != E[e, 1]:
-            order[fill[e]] = h
-            fill[e] += 1
-    na = start[ne]
+    na = start[n_edges]
+    P = np.empty(na, dtype=np.int64)  # per bucket slot: the side traversing low -> high
+    Q = np.empty(na, dtype=np.int64)  # and the one traversing high -> low
+    for f in range(m):
+        if keep[f]:
+            for k in range(3):
+                if F[f, (k + 1) % 3] != F[f, (k + 2) % 3]:
+                    h = 3 * f + k
+                    e = edge[h]
+                    front = h
+                    back = 3 * (f + m) + rev_side[k]
+                    i = fill[e]
+                    fill[e] = i + 1
+                    if sign[h] > 0:
+                        P[i] = front
+                        Q[i] = back
+                    else:
+                        P[i] = back
+                        Q[i] = front
     A = np.empty(na, dtype=np.int64)
     B = np.empty(na, dtype=np.int64)
-    for e in range(ne):
+    for e in range(n_edges):
         s0 = start[e]
         c = start[e + 1] - s0
         for i in range(c):
-            h = order[s0 + i]
-            g = order[s0 + (i + 1) % c]
-            fh = h // 3
-            fg = g // 3
-            # P: the side of h traversing the edge low -> high; Q: that of g high -> low
-            front_h = h
-            back_h = 3 * (fh + m) + rev_side[h - 3 * fh]
-            front_g = g
-            back_g = 3 * (fg + m) + rev_side[g - 3 * fg]
-            A[s0 + i] = front_h if sign[h] > 0 else back_h
-            B[s0 + i] = back_g if sign[g] > 0 else front_g
+            A[s0 + i] = P[s0 + i]
+            B[s0 + i] = Q[s0 + (i + 1) % c]
     # as the NumPy route: every T[a] = b first, then every T[b] = a
     for i in range(na):
         if A[i] // 3 != B[i] // 3:

@@ -176,9 +176,8 @@ def _tufted_cover(
     m = F.shape[0]
     Fc = np.concatenate([F, F[:, [0, 2, 1]]])
     lc = np.concatenate([l, l[:, [0, 2, 1]]])
-    T = np.full(6 * m, -1, dtype=np.int64)
     if m == 0:
-        return lc, Fc, T
+        return lc, Fc, np.full(0, -1, dtype=np.int64)
     t = _edge_topology(F, n) if topo is None else topo
     from .. import _kernels
 
@@ -186,10 +185,10 @@ def _tufted_cover(
         from .._kernels.topology import tufted_twins
 
         T = tufted_twins(
+            np.ascontiguousarray(F, dtype=np.int64),
             t.FE.ravel(),
             t.FE_sign.ravel(),
-            t.E,
-            t.edge_face_count,
+            int(t.E.shape[0]),
             np.ascontiguousarray(keep),
             _REV_SIDE,
         )
@@ -214,6 +213,7 @@ def _tufted_cover(
     a, b = P[order], Q[nxt]
     same = a // 3 == b // 3  # two sides of one face (a face repeating a vertex)
     a, b = a[~same], b[~same]
+    T = np.full(6 * m, -1, dtype=np.int64)
     T[a] = b
     T[b] = a
     return lc, Fc, T

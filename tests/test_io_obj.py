@@ -183,3 +183,152 @@ def test_face_and_vertex_fields(tmp_path):
     with pytest.raises(FileFormatError) as info:
         read_obj(put(tmp_path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 3 2 9\n"))
     assert (info.value.face, info.value.vertex, info.value.line) == (1, 9, 5)
+
+
+# -- the compiled reader (large files) reads exactly what the NumPy route reads ---------------
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from ddgkit.io import obj as _obj  # noqa: E402
+
+
+def _read_both(monkeypatch, tmp_path, text: bytes, **kw):
+    """(NumPy route, compiled route) results, or the exception each raised."""
+    p = tmp_path / "m.obj"
+    p.write_bytes(text)
+    out = []
+    for threshold in (1 << 62, 0):
+        monkeypatch.setattr(_obj, "_COMPILED_MIN_BYTES", threshold)
+        try:
+            out.append(read_obj(p, **kw))
+        except FileFormatError as exc:
+            out.append(exc)
+    return out
+
+
+def _same(ref, fast):
+    if isinstance(ref, Exception):
+        assert isinstance(fast, Exception) and str(fast) == str(ref)
+        return
+    assert not isinstance(fast, Exception), fast
+    (V0, F0), (V1, F1) = ref, fast
+    assert V0.shape == V1.shape and F0.shape == F1.shape
+    assert V1.dtype == np.float64 and F1.dtype == np.int64 and V1.flags.c_contiguous
+    assert np.array_equal(V0, V1) and np.array_equal(np.signbit(V0), np.signbit(V1))
+    assert np.array_equal(F0, F1)
+
+
+_COORDS = [
+    b"0", b"-0", b"+1.5", b"1.", b".5", b"-.25", b"007", b"1e5", b"1E-05", b"2.5e+3",
+    b"93.87400100000001", b"0.1", b"-1234567.891", b"1e22", b"1e23", b"1e-22", b"4.9e-324",
+    b"1.7976931348623157e308", b"123456789012345678901234", b"0.000000000000000000000001",
+    b"9007199254740993", b"9007199254740992", b"0e999999", b"3.14159265358979323846",
+]
+
+
+@pytest.mark.parametrize("c", _COORDS)
+def test_compiled_reader_coordinates(monkeypatch, tmp_path, c):
+    text = b"v " + c + b" 1 2\nv 0 0 0\nv 1 0 0\nf 1 2 3\n"
+    ref, fast = _read_both(monkeypatch, tmp_path, text)
+    _same(ref, fast)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        b"\xef\xbb\xbfv 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3\r\n",  # BOM, CRLF
+        b"v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3",  # CR only, no final newline
+        b"# c\n  v\t0 0 0 # tail\nv 1 0 0 1 0.5 0.2\nvt 0 0\nvn 0 0 1\nv 0 1 0\n"
+        b"g x\ns off\nf 1/1/1 2//2 -1/3\n",  # comments, tabs, extras, corner forms
+        b"v 0 0 0\nv 1 0 0\nf 1 2 3\nv 0 1 0\n",  # a face before its vertex: error
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 1\n",  # a polygon without triangulate
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0\n",  # index 0
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n",  # too far back
+        b"v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n",  # a short v line
+        b"v 0 0 0\nv 1 0 x\nv 0 1 0\nf 1 2 3\n",  # not a number
+        b"v 0 0 0\nv 1 0 1e400\nv 0 1 0\nf 1 2 3\n",  # overflows: non-finite
+        b"v 0 0 inf\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+        b"v 0 0 0\nv 1 0 0 \\\n 5\nv 0 1 0\nf 1 2 3\n",  # a continuation line
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf /1 2 3\n",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3x\n",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf +1 2 3\nv 1 1 1\nf -1 -2 -3\n",
+        b"V 0 0 0\nv 0 0 0\nv 1 0 0\nv 0 1 0\nF 1 2 3\nf 1 2 3\n",  # keywords are exact
+        b"v 0 0 0\x00\n",
+    ],
+)
+def test_compiled_reader_structure_and_errors(monkeypatch, tmp_path, text):
+    ref, fast = _read_both(monkeypatch, tmp_path, text)
+    _same(ref, fast)
+
+
+def test_compiled_reader_polygons_fall_back(monkeypatch, tmp_path):
+    text = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n"
+    ref, fast = _read_both(monkeypatch, tmp_path, text, triangulate=True)
+    _same(ref, fast)
+    assert fast[1].tolist() == [[0, 1, 2], [0, 2, 3]]
+
+
+_token = st.one_of(
+    st.floats(allow_nan=False, allow_infinity=False).map(lambda x: repr(x).encode()),
+    st.floats(-1e6, 1e6).map(lambda x: f"{x:.6f}".encode()),
+    st.floats(-1e6, 1e6).map(lambda x: f"{x:.9e}".encode()),
+    st.integers(-(10**20), 10**20).map(lambda i: str(i).encode()),
+    st.sampled_from(_COORDS),
+)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    coords=st.lists(st.tuples(_token, _token, _token), min_size=3, max_size=12),
+    faces=st.lists(st.tuples(st.integers(-3, 14), st.integers(-3, 14), st.integers(-3, 14)),
+                   max_size=8),
+    crlf=st.booleans(),
+    form=st.sampled_from([b"%d", b"%d/1", b"%d//2", b"%d/3/4"]),
+)
+def test_compiled_reader_random_files(tmp_path_factory, coords, faces, crlf, form):
+    nl = b"\r\n" if crlf else b"\n"
+    lines = [b"v " + b" ".join(c) for c in coords]
+    lines += [b"f " + b" ".join(form % i for i in f) for f in faces]
+    text = nl.join(lines) + nl
+    tmp = tmp_path_factory.mktemp("obj")
+    mp = pytest.MonkeyPatch()
+    try:
+        ref, fast = _read_both(mp, tmp, text)
+    finally:
+        mp.undo()
+    _same(ref, fast)
+
+
+def test_compiled_reader_on_the_shipped_spot(monkeypatch, tmp_path):
+    import ddgkit as ddg
+
+    V, F = ddg.load_spot()
+    write_obj(tmp_path / "spot.obj", V, F)
+    ref, fast = _read_both(monkeypatch, tmp_path, (tmp_path / "spot.obj").read_bytes())
+    _same(ref, fast)
+    np.testing.assert_array_equal(fast[0], V)
+
+
+def test_compiled_reader_takes_the_common_files_itself():
+    """Status 0 (read by the kernel) for plain files, long mantissas included; 1 otherwise."""
+    from ddgkit._kernels.obj import parse
+
+    ok = b"v 93.87400100000001 1e-30 -0\nv 1 0 0\nv 0 1 0\nf 1/1 2/2 -1/3\n"
+    status, V, F = parse(ok)
+    assert status == 0 and F.tolist() == [[0, 1, 2]]
+    assert V[0, 0] == 93.87400100000001 and V[0, 1] == 1e-30 and np.signbit(V[0, 2])
+    for bad in (b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 1\n", b"v 0 0 nan\n", b"v 1 2 3 \\\n"):
+        assert parse(bad)[0] == 1
+
+
+def test_compiled_reader_many_long_mantissas(monkeypatch, tmp_path):
+    """More hard tokens than the first buffer holds (it doubles): all parsed by NumPy's rule."""
+    rng = np.random.default_rng(0)
+    V = rng.standard_normal((400, 3)) * 1e3  # repr: 16-17 significant digits
+    F = np.array([[0, 1, 2], [2, 1, 3]])
+    write_obj(tmp_path / "long.obj", V, F)
+    ref, fast = _read_both(monkeypatch, tmp_path, (tmp_path / "long.obj").read_bytes())
+    _same(ref, fast)
+    np.testing.assert_array_equal(fast[0], V)

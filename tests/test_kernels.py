@@ -613,7 +613,7 @@ def test_tufted_cover_twins_bitwise(monkeypatch, case):
     rng = np.random.default_rng(3)
     for keep in (np.ones(F.shape[0], dtype=bool), rng.random(F.shape[0]) > 0.2):
         ref, fast = _both(monkeypatch, _tufted_cover, l, F, n, keep)
-        for a, b in zip(ref, fast):
+        for a, b in zip(ref, fast, strict=True):
             np.testing.assert_array_equal(a, b)
         T = fast[2]
         glued = np.flatnonzero(T >= 0)

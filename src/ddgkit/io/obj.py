@@ -105,7 +105,18 @@ def read_obj(
     return V, F
 
 
+#: files from this size on are first offered to the compiled reader (smaller ones are
+#: read faster than numba imports)
+_COMPILED_MIN_BYTES = 1 << 20
+
+
 def _parse_obj(data: bytes, path: str, triangulate: bool) -> tuple[FloatArray, IndexArray]:
+    if len(data) >= _COMPILED_MIN_BYTES:
+        from .._kernels.obj import parse
+
+        status, V, F = parse(data)
+        if status == 0:  # read exactly as below; anything else is left to the NumPy route
+            return V, F
     text = Text(data, path, comments=True, continuation=True)
     lines = text.nonblank()
     is_v = text.keyword_is(b"v", lines)

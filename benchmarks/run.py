@@ -713,7 +713,9 @@ def _(c):
 # -- heat method ----------------------------------------------------------------------------------
 o = op("heat_precompute", "heat-method geodesics: precompute", "assembly", heavy=True,
        note="defaults: ddgkit robust=True and pp3d use_robust=True (intrinsic Delaunay); "
-            "igl is not robust; 'ddgkit robust=False' shown for reference")
+            "igl is not robust; 'ddgkit robust=False' shown for reference. ddgkit's 'auto' "
+            "backend is cvxopt (fast factorisation); backend='cholmod' (cholespy, 4x slower "
+            "to factorise, 1.5x faster to solve) shown for reference")
 
 
 @impl(o, "ddgkit")
@@ -728,10 +730,10 @@ def _(c):
     return lambda: S(c.V, c.F, robust=False)
 
 
-@impl(o, "ddgkit", "ddgkit backend='cvxopt'", reference_only=True)
+@impl(o, "ddgkit", "ddgkit backend='cholmod'", reference_only=True)
 def _(c):
     S = ddg_fn("HeatMethodDistanceSolver", "geodesics")
-    return lambda: S(c.V, c.F, backend="cvxopt")
+    return lambda: S(c.V, c.F, backend="cholmod")
 
 
 @impl(o, "potpourri3d")
@@ -762,10 +764,10 @@ def _(c):
     return lambda: s.distance([c.source])
 
 
-@impl(o, "ddgkit", "ddgkit backend='cvxopt'", reference_only=True)
+@impl(o, "ddgkit", "ddgkit backend='cholmod'", reference_only=True)
 def _(c):
     S = ddg_fn("HeatMethodDistanceSolver", "geodesics")
-    s = S(c.V, c.F, backend="cvxopt")
+    s = S(c.V, c.F, backend="cholmod")
     return lambda: s.distance([c.source])
 
 

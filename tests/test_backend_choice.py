@@ -40,9 +40,14 @@ def test_heat_method_one_off_uses_cvxopt_and_reuses_the_ordering_for_w(factor_lo
     # A + tW analysed once; W (pinned, same pattern) factorised with that ordering
     assert factor_log == [("cvxopt", False), ("cvxopt", True)]
     factor_log.clear()
+    # the solver object takes cvxopt too (faster below about 100 queries)
     s = HeatMethodDistanceSolver(V, F)
-    assert [b for b, _ in factor_log] == ["cholmod", "cholmod"] and s.backend == "cholmod"
-    np.testing.assert_allclose(s.distance(3), d, rtol=0, atol=1e-12 * d.max())
+    assert factor_log == [("cvxopt", False), ("cvxopt", True)] and s.backend == "cvxopt"
+    np.testing.assert_array_equal(s.distance(3), d)
+    factor_log.clear()
+    c = HeatMethodDistanceSolver(V, F, backend="cholmod")  # for many queries
+    assert [b for b, _ in factor_log] == ["cholmod", "cholmod"] and c.backend == "cholmod"
+    np.testing.assert_allclose(c.distance(3), d, rtol=0, atol=1e-12 * d.max())
 
 
 def test_mean_curvature_flow_reuses_the_first_ordering(factor_log):

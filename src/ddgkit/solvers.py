@@ -27,8 +27,9 @@ Backends
     column 4.9 ms against 3.1 ms, three columns 13 ms against 4.2 ms; 248,324
     unknowns 0.42 s against 1.57 s, 32 ms against 18 ms per column). It is the
     right choice when each factorisation serves a few solves: ddgkit's one-off
-    functions and loops that rebuild the matrix every step take it under
-    ``"auto"``; solver objects, built to be reused, keep ``"cholmod"``.
+    functions, loops that rebuild the matrix every step and the heat-method
+    solver (which pays off below about 100 queries) take it under ``"auto"``;
+    the other solver objects, built to be reused, keep ``"cholmod"``.
 ``"auto"`` (default)
     ``"cholmod"`` when ``cholespy`` imports, otherwise ``"superlu"`` (and, in
     the few-solve places just named, ``"cvxopt"`` first when it imports).

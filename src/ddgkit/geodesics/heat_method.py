@@ -178,8 +178,12 @@ class HeatMethodDistanceSolver:
         always uses the natural (Neumann) condition.
     backend : {"auto", "superlu", "cholmod", "cvxopt"}
         Factorisation backend of both systems (:mod:`ddgkit.solvers`).
-        ``"auto"`` takes CHOLMOD through cholespy, whose solves are the
-        fastest: a solver object is built for many queries. ``W`` is
+        ``"auto"`` takes ``"cvxopt"`` when it imports: its factorisations
+        are about 4x faster than cholespy's and its solves about 1.5x slower,
+        so it wins up to about 100 queries (measured on nefertiti, 100k faces:
+        precompute 0.19 s against 0.69 s, one query 13 ms against 9 ms; on
+        ogre subdivided once, 500k faces: 1.3 s against 3.6 s, 75 ms against
+        51 ms). For many more queries pass ``backend="cholmod"``. ``W`` is
         factorised with the fill-reducing order of ``A + tW`` (the same
         sparsity pattern) on the backends that take one (SuperLU, cvxopt).
 
@@ -305,7 +309,9 @@ class HeatMethodDistanceSolver:
         boundary: HeatBoundary = "neumann",
         backend: Backend = "auto",
     ) -> None:
-        self._backend = _resolve_backend(backend)
+        # a heat solver serves a few queries more often than hundreds: the fast
+        # factorisation (cvxopt) pays off below about 100 (see `backend`)
+        self._backend = _resolve_backend(backend, few_solves=True)
         Vv, Ff = as_mesh(V, F)
         n = Vv.shape[0]
         # solve in a unit-size frame (positions / s, s an exact power of two):

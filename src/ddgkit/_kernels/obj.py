@@ -71,6 +71,49 @@ def _skip_space(buf, p, n):
     return p
 
 
+@njit(cache=True, inline="always")
+def _sign(buf, p, n):
+    """(negative, position after an optional '+' or '-')."""
+    if p < n and (buf[p] == 45 or buf[p] == 43):
+        return buf[p] == 45, p + 1
+    return False, p
+
+
+@njit(cache=True, inline="always")
+def _digits(buf, p, n, cap):
+    """(value of the first ``cap`` digits, number of digits, position after them)."""
+    v = 0
+    nd = 0
+    while p < n and 48 <= buf[p] <= 57:
+        if nd < cap:
+            v = v * 10 + (buf[p] - 48)
+        nd += 1
+        p += 1
+    return v, nd, p
+
+
+@njit(cache=True, inline="always")
+def _mantissa(buf, p, n, m, digits):
+    """Decimal digits at ``p`` appended to ``m`` (``digits`` significant so far).
+
+    Returns ``(m, digits, taken, count, p)``: ``taken`` of the ``count`` digits
+    read went into ``m`` (leading zeros count as taken; none beyond the 18th
+    significant digit).
+    """
+    taken = 0
+    count = 0
+    while p < n and 48 <= buf[p] <= 57:
+        d = buf[p] - 48
+        if digits > 0 or d != 0:
+            digits += 1
+        if digits <= 18:
+            m = m * 10 + d
+            taken += 1
+        count += 1
+        p += 1
+    return m, digits, taken, count, p
+
+
 @njit(cache=True)
 def _parse_float(buf, p, n, pow10, out, k):
     """Parse one coordinate at ``p`` into ``out[k]``.
@@ -80,52 +123,20 @@ def _parse_float(buf, p, n, pow10, out, k):
     (more than 18 significant digits, ``m >= 2**53`` or ``|e| > 22``), left for
     NumPy's parser; ``out[k]`` is then not written.
     """
-    neg = False
-    if p < n and (buf[p] == 45 or buf[p] == 43):
-        neg = buf[p] == 45
-        p += 1
-    m = 0
-    digits = 0  # significant digits (leading zeros are not)
-    exp10 = 0
-    seen = False
-    while p < n and 48 <= buf[p] <= 57:
-        d = buf[p] - 48
-        if digits > 0 or d != 0:
-            digits += 1
-            if digits <= 18:
-                m = m * 10 + d
-            else:
-                exp10 += 1  # a digit left out of m still scales it
-        seen = True
-        p += 1
+    neg, p = _sign(buf, p, n)
+    # integer part, then fraction: m collects the first 18 significant digits
+    m, digits, taken, count, p = _mantissa(buf, p, n, 0, 0)
+    exp10 = count - taken  # integer digits left out of m still scale it
+    seen = count > 0
     if p < n and buf[p] == 46:  # '.'
-        p += 1
-        while p < n and 48 <= buf[p] <= 57:
-            d = buf[p] - 48
-            if digits > 0 or d != 0:
-                digits += 1
-                if digits <= 18:
-                    m = m * 10 + d
-                    exp10 -= 1
-            else:
-                exp10 -= 1
-            seen = True
-            p += 1
+        m, digits, taken, count, p = _mantissa(buf, p + 1, n, m, digits)
+        exp10 -= taken
+        seen = seen or count > 0
     if not seen:
         return -1, False
     if p < n and (buf[p] == 101 or buf[p] == 69):  # 'e' / 'E'
-        p += 1
-        eneg = False
-        if p < n and (buf[p] == 45 or buf[p] == 43):
-            eneg = buf[p] == 45
-            p += 1
-        e = 0
-        ed = 0
-        while p < n and 48 <= buf[p] <= 57:
-            if ed < 6:
-                e = e * 10 + (buf[p] - 48)
-            ed += 1
-            p += 1
+        eneg, p = _sign(buf, p + 1, n)
+        e, ed, p = _digits(buf, p, n, 6)
         if ed == 0:
             return -1, False
         if ed > 5:
@@ -152,19 +163,9 @@ def _parse_float(buf, p, n, pow10, out, k):
 @njit(cache=True)
 def _parse_corner(buf, p, n):
     """(index as written, new position); position -1 when not mine."""
-    neg = False
-    if p < n and (buf[p] == 45 or buf[p] == 43):
-        neg = buf[p] == 45
-        p += 1
-    v = 0
-    nd = 0
-    while p < n and 48 <= buf[p] <= 57:
-        v = v * 10 + (buf[p] - 48)
-        nd += 1
-        if nd > 18:
-            return 0, -1
-        p += 1
-    if nd == 0:
+    neg, p = _sign(buf, p, n)
+    v, nd, p = _digits(buf, p, n, 18)
+    if nd == 0 or nd > 18:
         return 0, -1
     if p < n and buf[p] == 47:  # '/': texture and normal indices are not read
         while p < n and not _is_end(buf[p]):

@@ -497,3 +497,33 @@ def test_trusted_nullspace_solver_equals_the_public_one(rng):
         tr = SPDSolver._trusted(W, nullspace="constant", backend=backend, probe=True)
         np.testing.assert_array_equal(tr.solve(b), pub.solve(b))
         assert tr.pinned.tolist() == pub.pinned.tolist() == [0]
+
+
+def test_probe_growth_is_measured_on_the_jacobi_scaled_system():
+    """A bilaplacian with one mollified sliver has a few rows ~1e15 times the others.
+
+    Its unscaled growth max|M| max|x| / max|b| is about 1.5e15, beyond the singular
+    bound; the Jacobi-scaled system's is about 8e3: the matrix is accepted and the
+    faired surface is finite. Singular Laplacians still grow by 2e14 and more scaled
+    (test above).
+    """
+    from ddgkit.smoothing import _bilaplacian
+    from ddgkit.solvers import _GROWTH_MAX
+
+    V, F = ddg.icosphere(1.0, 5)
+    a, b, _ = F[3]
+    V = V.copy()
+    V[a] = V[b]  # a coincident pair: face 3 is mollified into a sliver
+    U = ddg.constrained_fairing(V, F, fixed=[0, 1, 2])
+    assert np.isfinite(U).all() and U.shape == V.shape
+    # the same matrix, unscaled growth: what the probe measured before
+    W = ddg.cotan_laplacian(V, F)
+    aa = ddg.mass_matrix(V, F).diagonal()
+    K = _bilaplacian(W, aa)
+    keep = np.setdiff1d(np.arange(len(V)), [0, 1, 2])
+    Kf = sp.csr_array(K[keep][:, keep])
+    rhs = np.random.default_rng(0).standard_normal(Kf.shape[0])
+    s = SPDSolver._trusted(Kf, backend="cvxopt", probe=True)
+    x = s.solve(rhs)
+    unscaled = float(abs(Kf).max()) * float(np.abs(x).max()) / float(np.abs(rhs).max())
+    assert unscaled > _GROWTH_MAX

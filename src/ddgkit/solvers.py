@@ -94,8 +94,9 @@ _NULLSPACES = ("none", "constant")
 _PIVOT_RTOL = 1e3 * np.finfo(np.float64).eps
 #: relative residual above which a factorisation is declared singular (probe)
 _PROBE_RTOL = 1e-6
-#: growth max|M| max|x| / max|b| of the probe solve above which the matrix counts as
-#: singular: a singular matrix CHOLMOD factorises (pivot = rounding) grows by about
+#: growth max|D^(1/2) x| / max|D^(-1/2) b| of the probe solve (its Jacobi-scaled system)
+#: above which the matrix counts as singular: a singular matrix CHOLMOD factorises
+#: (pivot = rounding) grows by about
 #: 1 / (c eps) with c of order 1-10 (5e14 to 3e16 measured); the SPD systems ddgkit builds
 #: stay below (shift-invert 1e6-1e9; the worst, a bilaplacian pinned at only 3 of 200k
 #: vertices, 4e11, growing about as n^3)
@@ -422,7 +423,11 @@ class _Factor:
 
     def _probe(self, M: sp.csr_array) -> None:
         rng = np.random.default_rng(0)
-        b = rng.standard_normal(self.n)
+        # b = D^(1/2) z for the diagonal D of M: then D^(1/2) x solves the Jacobi-scaled
+        # system (unit diagonal) for z, whose growth is measured below
+        sd = np.sqrt(np.maximum(M.diagonal(), np.finfo(np.float64).tiny))
+        z = rng.standard_normal(self.n)
+        b = sd * z
         x = self.solve(b)
         r = M @ x - b
         mmax, xmax, bmax = float(abs(M).max()), float(np.abs(x).max()), float(np.abs(b).max())
@@ -434,9 +439,13 @@ class _Factor:
                 "closed mesh needs nullspace='constant' or pinned vertices"
             )
         # A backward-stable factorisation of a singular matrix passes the residual
-        # test: its solution explodes instead. max|M| max|x| / max|b| estimates the
-        # condition number from below (see _GROWTH_MAX).
-        growth = mmax * xmax / bmax
+        # test: its solution explodes instead. max|D^(1/2) x| / max|z| estimates the
+        # condition number of the Jacobi-scaled matrix D^(-1/2) M D^(-1/2) from below
+        # (its largest entry is its unit diagonal; see _GROWTH_MAX). Scaled, so that a
+        # few huge rows (a mollified sliver's cotangents, squared in a bilaplacian) do
+        # not count as singularity: van der Sluis, the Jacobi scaling is within a
+        # factor n of the best diagonal scaling.
+        growth = float(np.abs(sd * x).max()) / float(np.abs(z).max())
         if growth > _GROWTH_MAX:
             raise DDGError(
                 "the matrix is singular (CHOLMOD factorised it but a test solve grows by "

@@ -38,8 +38,11 @@ Singular and indefinite matrices are detected: SuperLU's pivots (the
 diagonal of ``U``) must all be positive and not negligible against the
 largest; CHOLMOD refuses a non-positive pivot itself, and a singular matrix
 it accepts is caught by a probe solve (a large residual, or a solution that
-grows by more than 1.35e14 = 0.03 / eps, a condition number far beyond the
-SPD systems ddgkit builds at 200k vertices). Either way a
+grows by more than 1.35e14 = 0.03 / eps in the Jacobi-scaled system
+``D^(-1/2) M D^(-1/2)``, ``D`` the diagonal of ``M``: a condition number far
+beyond the SPD systems ddgkit builds at 200k vertices; scaled, so that a few
+huge rows, such as a mollified sliver's in a bilaplacian, are not taken for
+singularity). Either way a
 :class:`~ddgkit.errors.DDGError` explains what happened.
 
 cvxopt keeps one CHOLMOD workspace and one options dictionary per

@@ -646,3 +646,29 @@ def test_hat_gradients_bitwise(monkeypatch):
     (G0, a0), (G1, a1) = _both(monkeypatch, _intrinsic_hat_gradients, l)
     assert np.array_equal(G0, G1) and np.array_equal(np.signbit(G0), np.signbit(G1))
     assert np.array_equal(a0, a1)
+
+
+@pytest.mark.parametrize("scale", [1.0, 2.0**-600, 1e200, 3.0**40])
+@pytest.mark.parametrize("name", sorted(_awkward_meshes()))
+def test_metric_stored_route_bitwise(monkeypatch, name, scale):
+    """Large meshes measure the lengths once and scale them after (exactly): the same metric.
+
+    Far from 1 (2**-600, 1e200) the scaled policy declines and the two-pass route runs.
+    """
+    from ddgkit._kernels import topology
+
+    V, F = _awkward_meshes()[name]
+    Vv, Ff = ddg._validate.as_mesh(np.asarray(V) * scale, F)
+    monkeypatch.setattr(topology, "STORED_LENGTHS_MIN_FACES", 10**12)
+    ref = _kernels.metric(Vv, Ff, "mollify")
+    monkeypatch.setattr(topology, "STORED_LENGTHS_MIN_FACES", 0)
+    fast = _kernels.metric(Vv, Ff, "mollify")
+    assert fast.scale == ref.scale
+    np.testing.assert_array_equal(fast.lengths, ref.lengths)
+    np.testing.assert_array_equal(fast.keep, ref.keep)
+    # and the compiled operator built on it
+    monkeypatch.setattr(_kernels, "MIN_FACES", 0)
+    W0 = ddg.cotan_laplacian(Vv, Ff)
+    monkeypatch.setattr(topology, "STORED_LENGTHS_MIN_FACES", 10**12)
+    W1 = ddg.cotan_laplacian(Vv, Ff)
+    np.testing.assert_array_equal(W0.data, W1.data)

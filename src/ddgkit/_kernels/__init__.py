@@ -31,6 +31,12 @@ def use_kernels(n_faces: int) -> bool:
     return n_faces >= MIN_FACES
 
 
+def _stored_min_faces() -> int:
+    from .topology import STORED_LENGTHS_MIN_FACES
+
+    return STORED_LENGTHS_MIN_FACES
+
+
 def metric(V, F, degenerate: str):
     """Compiled equivalent of :func:`ddgkit.geometry.metric._metric` (bitwise equal).
 
@@ -51,6 +57,22 @@ def metric(V, F, degenerate: str):
         return Metric(np.zeros((0, 3)), 1.0, np.ones(0, dtype=bool))
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
+    if degenerate == "mollify" and m >= _stored_min_faces():
+        # large meshes: one gather of the positions instead of two (the scale probe
+        # and the lengths), the lengths scaled afterwards, exactly (topology.scaled_policy)
+        from .topology import measure_faces, scaled_policy
+
+        l = np.empty((m, 3))
+        big, tiny, slack, _ = measure_faces(
+            V, F, l, np.zeros(1, dtype=np.int32), np.zeros(1, dtype=np.bool_), False
+        )
+        policy = scaled_policy(l, big, tiny, slack)
+        if policy is not None:
+            inv, delta = policy
+            l *= inv  # a power of two: exact
+            if delta > 0:
+                l = l + delta
+            return Metric(l, 1.0 / inv, np.ones(m, dtype=bool))
     s = _pow2_scale(g.max_abs_side(V, F))
     l = np.empty((m, 3))
     slack = g.side_lengths(V, F, s, l)

@@ -31,12 +31,6 @@ def use_kernels(n_faces: int) -> bool:
     return n_faces >= MIN_FACES
 
 
-def _stored_min_faces() -> int:
-    from .topology import STORED_LENGTHS_MIN_FACES
-
-    return STORED_LENGTHS_MIN_FACES
-
-
 def metric(V, F, degenerate: str):
     """Compiled equivalent of :func:`ddgkit.geometry.metric._metric` (bitwise equal).
 
@@ -44,29 +38,23 @@ def metric(V, F, degenerate: str):
     least triangle-inequality slack come from one pass; the policy (mollify /
     raise / drop) is the NumPy code.
     """
-    from ..geometry.metric import (
-        DEFAULT_MOLLIFY_FACTOR,
-        Metric,
-        _apply_policy,
-        _pow2_scale,
-    )
+    from ..geometry.metric import Metric, _apply_policy, _delta, _pow2_scale
     from . import geometry as g
+    from . import topology as t
 
     m = F.shape[0]
     if m == 0:
         return Metric(np.zeros((0, 3)), 1.0, np.ones(0, dtype=bool))
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
-    if degenerate == "mollify" and m >= _stored_min_faces():
+    if degenerate == "mollify" and m >= t.STORED_LENGTHS_MIN_FACES:
         # large meshes: one gather of the positions instead of two (the scale probe
         # and the lengths), the lengths scaled afterwards, exactly (topology.scaled_policy)
-        from .topology import measure_faces, scaled_policy
-
         l = np.empty((m, 3))
-        big, tiny, slack, _ = measure_faces(
+        big, tiny, slack, _ = t.measure_faces(
             V, F, l, np.zeros(1, dtype=np.int32), np.zeros(1, dtype=np.bool_), False
         )
-        policy = scaled_policy(l, big, tiny, slack)
+        policy = t.scaled_policy(l, big, tiny, slack)
         if policy is not None:
             inv, delta = policy
             l *= inv  # a power of two: exact
@@ -77,8 +65,7 @@ def metric(V, F, degenerate: str):
     l = np.empty((m, 3))
     slack = g.side_lengths(V, F, s, l)
     if degenerate == "mollify":
-        eps = DEFAULT_MOLLIFY_FACTOR * float(np.mean(l))
-        delta = float(max(0.0, eps - float(slack)))
+        delta = _delta(float(np.mean(l)), float(slack))
         if delta > 0:
             l = l + delta
         return Metric(l, s, np.ones(m, dtype=bool))

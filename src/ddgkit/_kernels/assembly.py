@@ -559,7 +559,7 @@ def lumped_mass_positions(V, F, n, kind):
     plain sum, the exact mean decides). Returns None where the general route
     is needed (a scale whose inverse is not exact, no faces).
     """
-    from ..geometry.metric import DEFAULT_MOLLIFY_FACTOR, _pow2_scale
+    from ..geometry.metric import DEFAULT_MOLLIFY_FACTOR, _delta, _pow2_scale
     from .geometry import max_abs_side
 
     m = F.shape[0]
@@ -583,7 +583,7 @@ def lumped_mass_positions(V, F, n, kind):
         # as _kernels.metric: the exact mean decides (mollified for sure if stopped)
         l = np.empty((m, 3))
         slack = float(lengths_and_slack(V, F, inv, l))
-        delta = float(max(0.0, factor * float(np.mean(l)) - slack))
+        delta = _delta(float(np.mean(l)), float(slack), factor)
         if delta > 0.0 or stop < m:
             out[:] = 0.0
             vertex_areas_lengths(l, 1.0, delta, F, voronoi, out)

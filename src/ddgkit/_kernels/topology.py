@@ -699,7 +699,7 @@ def angle_terms_positions(V, F, n, want_geodesic=True):
     the sweep again, exactly as ``_kernels.metric`` would produce them.
     Returns None when a face repeats a vertex or the mesh is too large.
     """
-    from ..geometry.metric import DEFAULT_MOLLIFY_FACTOR, _pow2_scale
+    from ..geometry.metric import DEFAULT_MOLLIFY_FACTOR, _delta, _pow2_scale
 
     prep = _sweep_inputs(V, F, n)
     if prep is None:
@@ -741,8 +741,7 @@ def angle_terms_positions(V, F, n, want_geodesic=True):
         l = np.empty((m, 3))  # too close to call: the exact mean decides
         lengths_block(V, F, inv, 0, m, l, np.array([np.inf, 0.0]))
     # as _kernels.metric
-    eps = factor * float(np.mean(l))
-    delta = float(max(0.0, eps - slack))
+    delta = _delta(float(np.mean(l)), float(slack), factor)
     if not (swept and delta == 0.0):
         angle_sum[:] = 0.0
         sw.from_lengths(l, delta, F, keep, angle_sum)
@@ -953,7 +952,7 @@ def scaled_policy(l, big, tiny, slack):
     under- or overflow that scaling afterwards might round differently (the
     caller then measures in the scaled frame directly).
     """
-    from ..geometry.metric import DEFAULT_MOLLIFY_FACTOR, _pow2_scale
+    from ..geometry.metric import _delta, _pow2_scale
 
     s = _pow2_scale(big)
     # every difference, square, sum and length stays normal in both frames
@@ -961,6 +960,5 @@ def scaled_policy(l, big, tiny, slack):
         return None
     inv = 1.0 / s
     mean = float(np.mean(l)) * inv  # exact: a sum of normal numbers scales exactly
-    eps = DEFAULT_MOLLIFY_FACTOR * mean
-    delta = float(max(0.0, eps - float(slack) * inv))
+    delta = _delta(mean, float(slack) * inv)
     return inv, delta

@@ -177,6 +177,15 @@ def _degenerate_mask(l: FloatArray) -> BoolArray:
     return (twice <= 2 * _ZERO_AREA_RTOL * a * a) | flat
 
 
+def _delta(mean: float, lowest: float, factor: float = DEFAULT_MOLLIFY_FACTOR) -> float:
+    """The mollification increment from the mean length and the least slack.
+
+    ``max(0, factor * mean - lowest)``: the one formula of :func:`mollification_delta`,
+    shared by the routes that have the two numbers already (compiled sweeps included).
+    """
+    return float(max(0.0, factor * mean - lowest))
+
+
 def mollification_delta(lengths: FloatArray, factor: float = DEFAULT_MOLLIFY_FACTOR) -> float:
     """The uniform length increment of intrinsic mollification (Sharp and Crane 2020).
 
@@ -211,9 +220,8 @@ def mollification_delta(lengths: FloatArray, factor: float = DEFAULT_MOLLIFY_FAC
     """
     if lengths.size == 0:
         return 0.0
-    eps = factor * float(np.mean(lengths))
     slack = lengths[:, _NEXT] + lengths[:, _PREV] - lengths
-    return float(max(0.0, eps - float(slack.min())))
+    return _delta(float(np.mean(lengths)), float(slack.min()), factor)
 
 
 def _apply_policy(l: FloatArray, degenerate: str) -> tuple[FloatArray, BoolArray]:
@@ -277,7 +285,7 @@ def _metric_intrinsic(lengths: FloatArray, degenerate: str) -> Metric:
                 "nearly degenerate; use degenerate='drop' to leave the face out",
                 face=f,
             )
-        delta = max(0.0, DEFAULT_MOLLIFY_FACTOR * mean - lowest)
+        delta = _delta(mean, lowest)
         if delta > 0:
             l = l + delta
         return Metric(l, s, np.ones(l.shape[0], dtype=bool))

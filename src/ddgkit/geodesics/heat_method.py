@@ -23,13 +23,13 @@ from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_option, as_positive
 from ..errors import ParameterError
-from ..geometry.metric import _metric, _metric_intrinsic, _twice_area_unit
+from ..geometry.metric import _metric, _twice_area_unit
 from ..mesh.edges import _edge_topology
 from ..mesh.topology import _components
 from ..operators.fem import divergence_operator, gradient_operator
-from ..operators.intrinsic_delaunay import _delaunay
-from ..operators.laplacian import _cotan_matrix, cotan_laplacian
-from ..operators.mass import _mass, mass_matrix
+from ..operators.intrinsic_delaunay import _delaunay, _operators
+from ..operators.laplacian import cotan_laplacian
+from ..operators.mass import mass_matrix
 from ..solvers import Backend, DirichletSPDSolver, SPDSolver, _resolve_backend
 
 __all__ = ["HeatMethodDistanceSolver", "heat_method_distance", "HeatBoundary"]
@@ -339,11 +339,10 @@ class HeatMethodDistanceSolver:
             l = met.lengths * met.scale
             self._n_flips = int(flips)
             half = 0.5 if tufted else 1.0  # the cover's metric is twice the surface's
-            # cotan_laplacian_intrinsic and mass_matrix_intrinsic of (l, Fi), sharing one
-            # unit-frame metric (l and Fi come from the flips: already valid)
-            mi = _metric_intrinsic(l, "mollify")
-            self._W = sp.csr_array(_cotan_matrix(mi, Fi, n) * half)
-            self._A = sp.csr_array(_mass(mi, Fi, n, "barycentric") * half)
+            # W and A of the flipped metric, halved on the cover: the operators of
+            # intrinsic_delaunay_laplacian(..., mass="barycentric", cover=...)
+            ops = _operators(met, Fi, n, "barycentric", "tufted" if tufted else "none")
+            self._W, self._A = sp.csr_array(ops.W), sp.csr_array(ops.A)
             self._fem: _IntrinsicFEM | _ExtrinsicFEM = _IntrinsicFEM(l, Fi, n, weight=half)
             # h of the triangulation the heat flows on: every edge of it has two
             # sides (the cover is closed), so the mean over sides is the mean over edges

@@ -210,8 +210,10 @@ def face_components(F, n):
     """
     m = F.shape[0]
     parent = np.arange(n, dtype=np.int64)
+    used = np.zeros(n, dtype=np.bool_)
     for f in range(m):
         for k in range(3):
+            used[F[f, k]] = True
             a = _find(parent, F[f, k])
             b = _find(parent, F[f, (k + 1) % 3])
             if a != b:  # the larger root joins the smaller: deterministic
@@ -228,10 +230,6 @@ def face_components(F, n):
             new[r] = count
             count += 1
         flab[f] = new[r]
-    used = np.zeros(n, dtype=np.bool_)
-    for f in range(m):
-        for k in range(3):
-            used[F[f, k]] = True
     vlab = np.full(n, -1, dtype=np.int64)
     for v in range(n):
         if used[v]:
@@ -280,21 +278,20 @@ def tufted_twins(F, edge, sign, n_edges, keep, rev_side):
                     else:
                         P[i] = back
                         Q[i] = front
-    A = np.empty(na, dtype=np.int64)
+    # slot i's low -> high side P[i] is glued to the next slot's high -> low side B[i]
     B = np.empty(na, dtype=np.int64)
     for e in range(n_edges):
         s0 = start[e]
         c = start[e + 1] - s0
         for i in range(c):
-            A[s0 + i] = P[s0 + i]
             B[s0 + i] = Q[s0 + (i + 1) % c]
     # as the NumPy route: every T[a] = b first, then every T[b] = a
     for i in range(na):
-        if A[i] // 3 != B[i] // 3:
-            T[A[i]] = B[i]
+        if P[i] // 3 != B[i] // 3:
+            T[P[i]] = B[i]
     for i in range(na):
-        if A[i] // 3 != B[i] // 3:
-            T[B[i]] = A[i]
+        if P[i] // 3 != B[i] // 3:
+            T[B[i]] = P[i]
     return T
 
 

@@ -177,28 +177,18 @@ def _parse_corner(buf, p, n):
 
 @njit(cache=True)
 def _count(buf, start):
+    """Numbers of ``v`` and ``f`` lines."""
     n = buf.shape[0]
     nv = 0
     nf = 0
     p = start
     while p < n:
-        c = buf[p]
-        if c == 0 or c == 92:  # NUL or a backslash: the NumPy route
-            return -1, -1
         kind, _ = _line_kind(buf, p, n)
         if kind == 1:
             nv += 1
         elif kind == 2:
             nf += 1
-        # scan to the line end, watching for NUL and backslashes on the way
-        while p < n and buf[p] != 10 and buf[p] != 13:
-            if buf[p] == 0 or buf[p] == 92:
-                return -1, -1
-            p += 1
-        if p < n and buf[p] == 13 and p + 1 < n and buf[p + 1] == 10:
-            p += 2
-        else:
-            p += 1
+        p = _next_line(buf, p, n)
     return nv, nf
 
 
@@ -286,11 +276,11 @@ def _gather(buf, at, end, nh):
 
 def parse(data: bytes):
     """``(status, V, F)``: status 0 with the arrays, or 1 (read with the NumPy route)."""
+    if b"\x00" in data or b"\\" in data:  # NUL or a backslash: the NumPy route
+        return 1, None, None
     buf = np.frombuffer(data, dtype=np.uint8)
     start = 3 if data.startswith(b"\xef\xbb\xbf") else 0
     nv, nf = _count(buf, start)
-    if nv < 0:
-        return 1, None, None
     V = np.empty((nv, 3))
     F = np.empty((nf, 3), dtype=np.int64)
     status, nh, hard_at, hard_end, hard_dest = _fill(buf, start, V, F, _POW10)

@@ -194,18 +194,14 @@ def _count(buf, start):
 
 @njit(cache=True)
 def _fill(buf, start, V, F, pow10):
-    """Parse into ``V`` and ``F``: ``(status, nh, hard_at, hard_end, hard_dest)``.
+    """Parse into ``V`` and ``F``: ``(status, hard[:nh])``, status 0, or 1: not mine.
 
-    Status 0, or 1: not mine. ``buf[hard_at[h]:hard_end[h]]`` is the ``h``-th of
-    the ``nh`` hard coordinates and ``hard_dest[h]`` its flat index in ``V``
-    (arrays grown by doubling: no memory for files without them).
+    Row ``h`` of ``hard`` is ``(start, end, flat index in V)`` of the ``h``-th hard
+    coordinate (grown by doubling: no memory for files without them).
     """
     n = buf.shape[0]
     nv_total = V.shape[0]
-    cap = 256
-    hard_at = np.empty(cap, dtype=np.int64)
-    hard_end = np.empty(cap, dtype=np.int64)
-    hard_dest = np.empty(cap, dtype=np.int64)
+    hard = np.empty((256, 3), dtype=np.int64)
     nh = 0
     iv = 0
     jf = 0
@@ -216,24 +212,19 @@ def _fill(buf, start, V, F, pow10):
             for k in range(3):
                 q = _skip_space(buf, q, n)
                 if q >= n or _is_end(buf[q]):
-                    return 1, 0, hard_at, hard_end, hard_dest  # fewer than 3 coordinates
+                    return 1, hard[:0]  # fewer than 3 coordinates
                 t0 = q
-                q, hard = _parse_float(buf, q, n, pow10, V[iv], k)
+                q, is_hard = _parse_float(buf, q, n, pow10, V[iv], k)
                 if q < 0:
-                    return 1, 0, hard_at, hard_end, hard_dest
-                if hard:
-                    if nh == cap:
-                        cap *= 2
-                        a2 = np.empty(cap, dtype=np.int64)
-                        e2 = np.empty(cap, dtype=np.int64)
-                        d2 = np.empty(cap, dtype=np.int64)
-                        a2[:nh] = hard_at
-                        e2[:nh] = hard_end
-                        d2[:nh] = hard_dest
-                        hard_at, hard_end, hard_dest = a2, e2, d2
-                    hard_at[nh] = t0
-                    hard_end[nh] = q
-                    hard_dest[nh] = 3 * iv + k
+                    return 1, hard[:0]
+                if is_hard:
+                    if nh == hard.shape[0]:
+                        grown = np.empty((2 * nh, 3), dtype=np.int64)
+                        grown[:nh] = hard
+                        hard = grown
+                    hard[nh, 0] = t0
+                    hard[nh, 1] = q
+                    hard[nh, 2] = 3 * iv + k
                     nh += 1
             iv += 1
         elif kind == 2:
@@ -242,31 +233,31 @@ def _fill(buf, start, V, F, pow10):
                 if q >= n or _is_end(buf[q]):
                     if k == 3:
                         break
-                    return 1, 0, hard_at, hard_end, hard_dest  # fewer than 3 corners
+                    return 1, hard[:0]  # fewer than 3 corners
                 if k == 3:
-                    return 1, 0, hard_at, hard_end, hard_dest  # a polygon
+                    return 1, hard[:0]  # a polygon
                 raw, q = _parse_corner(buf, q, n)
                 if q < 0 or raw == 0:
-                    return 1, 0, hard_at, hard_end, hard_dest
+                    return 1, hard[:0]
                 idx = raw - 1 if raw > 0 else iv + raw  # iv: vertices defined so far
                 if idx < 0 or idx >= nv_total:
-                    return 1, 0, hard_at, hard_end, hard_dest
+                    return 1, hard[:0]
                 F[jf, k] = idx
             jf += 1
         p = _next_line(buf, q if kind else p, n)
-    return 0, nh, hard_at, hard_end, hard_dest
+    return 0, hard[:nh]
 
 
 @njit(cache=True)
-def _gather(buf, at, end, nh):
-    """The ``nh`` hard tokens, space-separated, as one buffer for NumPy's parser."""
+def _gather(buf, hard):
+    """The hard tokens (rows ``(start, end, _)``), space-separated, for NumPy's parser."""
     size = 0
-    for h in range(nh):
-        size += end[h] - at[h] + 1
+    for h in range(hard.shape[0]):
+        size += hard[h, 1] - hard[h, 0] + 1
     out = np.empty(size, dtype=np.uint8)
     o = 0
-    for h in range(nh):
-        for p in range(at[h], end[h]):
+    for h in range(hard.shape[0]):
+        for p in range(hard[h, 0], hard[h, 1]):
             out[o] = buf[p]
             o += 1
         out[o] = 32
@@ -283,17 +274,18 @@ def parse(data: bytes):
     nv, nf = _count(buf, start)
     V = np.empty((nv, 3))
     F = np.empty((nf, 3), dtype=np.int64)
-    status, nh, hard_at, hard_end, hard_dest = _fill(buf, start, V, F, _POW10)
+    status, hard = _fill(buf, start, V, F, _POW10)
     if status != 0:
         return 1, None, None
+    nh = hard.shape[0]
     if nh:
         # the NumPy route's own parser for the tokens outside the fast path
-        text = _gather(buf, hard_at, hard_end, nh).tobytes() + b" 1"
+        text = _gather(buf, hard).tobytes() + b" 1"
         try:
             vals = np.fromstring(text, dtype=np.float64, sep=" ")
         except ValueError:
             return 1, None, None
         if vals.size != nh + 1 or not np.isfinite(vals[:-1]).all():
             return 1, None, None  # non-finite, or a token NumPy splits: its route decides
-        V.reshape(-1)[hard_dest[:nh]] = vals[:-1]
+        V.reshape(-1)[hard[:, 2]] = vals[:-1]
     return 0, V, F

@@ -528,12 +528,53 @@ def test_sorted_row_fill_matches_the_two_pass_fill():
             np.testing.assert_array_equal(v2[:k], v[:k])
         A = assembly.symmetric_csr(F, off, d, n)
         np.testing.assert_array_equal(A.data, v[:k])
-    # a repeated vertex: the sorted fill declines, symmetric_csr takes the general pairing
-    F = np.array([[0, 1, 1], [0, 1, 2]], dtype=np.int64)
-    ip, c, v = np.empty(4, np.int32), np.empty(15, np.int32), np.empty(15)
-    assert assembly._fill_rows_tri_sorted(F, np.ones((2, 3)), np.zeros(3), 3, ip, c, v) == -1
-    A = assembly.symmetric_csr(F, np.ones((2, 3)), np.zeros(3), 3)
-    assert A.shape == (3, 3) and abs(A - A.T).max() == 0
+
+
+def test_sorted_row_fill_with_loop_sides_is_the_general_pairing():
+    """Faces repeating a vertex (loop sides): the per-triangle fills sum what _fill_rows does.
+
+    Such faces appear in intrinsic triangulations after flips. Their two non-loop
+    pairs join the same two vertices, so the order they are summed in shows in
+    the bits: the values are random, and the loop faces share their edge with
+    ordinary faces and with each other, so most sums have three or more terms.
+    """
+    from ddgkit._kernels import assembly
+
+    V, F = ddg.grid(12, 9, jitter=0.2, seed=5)
+    F = np.asarray(F, dtype=np.int64)
+    rng = np.random.default_rng(11)
+    E = F[rng.integers(0, F.shape[0], 40)][:, :2]  # existing edges (a, b)
+    loops = np.concatenate([
+        np.c_[E[:20, 0], E[:20, 1], E[:20, 1]],  # (a, b, b)
+        np.c_[E[20:, 0], E[20:, 0], E[20:, 1]],  # (a, a, b)
+        np.c_[E[:10, 1], E[:10, 0], E[:10, 1]],  # (b, a, b): shares with the first ten
+        [[3, 3, 3]],  # every side a loop: contributes nothing
+    ])
+    F = np.vstack([F, loops])
+    F = F[rng.permutation(F.shape[0])]
+    n, m = int(F.max()) + 1, F.shape[0]
+    off = rng.standard_normal((m, 3))
+    d = rng.standard_normal(n)
+    cap = 6 * m + n
+    ip, c, v = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
+    k = assembly._fill_rows(F, off, d, n, ip, c, v, False)
+    for fn in (assembly._fill_rows_tri, assembly._fill_rows_tri_sorted,
+               assembly._fill_rows_tri.py_func, assembly._fill_rows_tri_sorted.py_func):
+        ip2, c2, v2 = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
+        assert fn(F, off, d, n, ip2, c2, v2) == k
+        np.testing.assert_array_equal(ip2, ip)
+        np.testing.assert_array_equal(c2[:k], c[:k])
+        np.testing.assert_array_equal(v2[:k], v[:k])
+    A = assembly.symmetric_csr(F, off, d, n)
+    np.testing.assert_array_equal(A.data, v[:k])
+    # and against a dense sum of the non-loop pairs, in any order (to rounding)
+    D = np.diag(d)
+    for kk in range(3):
+        i, j = F[:, (kk + 1) % 3], F[:, (kk + 2) % 3]
+        ok = i != j
+        np.add.at(D, (i[ok], j[ok]), off[ok, kk])
+        np.add.at(D, (j[ok], i[ok]), off[ok, kk])
+    np.testing.assert_allclose(A.toarray(), D, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("degenerate", ["mollify", "drop"])

@@ -91,8 +91,11 @@ def _bucket_rows_tri(F, off, diag, n, col, val):
     """Every entry filed under its row, in face order (the diagonal first).
 
     Returns the (n + 1,) row starts into ``col``/``val`` (``6 m + n``
-    entries), or an empty array if a face repeats a vertex. The matrix is
-    symmetric, so row ``i`` also lists column ``i``'s entries.
+    entries). The matrix is symmetric, so row ``i`` also lists column ``i``'s
+    entries. A face that repeats a vertex (an intrinsic triangulation's loop
+    side, after flips) files its non-loop pairs one at a time in pair order
+    ``k = 0, 1, 2``: its two pairs then land in the same row and column, in
+    the order :func:`_fill_rows` sums them, so the sums stay bitwise its.
     """
     m = F.shape[0]
     # row starts in the scratch's index type (int32 below 2**31 entries): the random
@@ -104,7 +107,13 @@ def _bucket_rows_tri(F, off, diag, n, col, val):
         b = F[f, 1]
         c = F[f, 2]
         if a == b or b == c or a == c:
-            return np.empty(0, dtype=col.dtype)
+            for k in range(3):
+                i = F[f, (k + 1) % 3]
+                j = F[f, (k + 2) % 3]
+                if i != j:
+                    pos[i + 1] += 1
+                    pos[j + 1] += 1
+            continue
         pos[a + 1] += 2
         pos[b + 1] += 2
         pos[c + 1] += 2
@@ -119,6 +128,21 @@ def _bucket_rows_tri(F, off, diag, n, col, val):
         a = F[f, 0]
         b = F[f, 1]
         c = F[f, 2]
+        if a == b or b == c or a == c:
+            for k in range(3):
+                i = F[f, (k + 1) % 3]
+                j = F[f, (k + 2) % 3]
+                if i != j:
+                    w = off[f, k]
+                    p = fill[i]
+                    col[p] = j
+                    val[p] = w
+                    fill[i] = p + 1
+                    p = fill[j]
+                    col[p] = i
+                    val[p] = w
+                    fill[j] = p + 1
+            continue
         w0 = off[f, 0]  # pair (b, c)
         w1 = off[f, 1]  # pair (c, a)
         w2 = off[f, 2]  # pair (a, b)
@@ -174,7 +198,7 @@ def _merge_sorted_rows(pos, src_col, src_val, n, indptr, cols, vals, graph=False
 
 @njit(cache=True)
 def _fill_rows_tri(F, off, diag, n, indptr, cols, vals):
-    """:func:`_fill_rows` unrolled per triangle (about 1.4x faster); -1 on a repeated vertex.
+    """:func:`_fill_rows` unrolled per triangle (about 1.4x faster), loop sides skipped too.
 
     The same entries in the same per-row face order, so the same sums bitwise.
     Rows are sorted by a second, column-ordered scatter (the reference for
@@ -184,8 +208,6 @@ def _fill_rows_tri(F, off, diag, n, indptr, cols, vals):
     brow = np.empty(cap, dtype=cols.dtype)
     bval = np.empty(cap, dtype=np.float64)
     pos = _bucket_rows_tri(F, off, diag, n, brow, bval)
-    if pos.shape[0] == 0:
-        return -1
     fill = pos[:-1].copy()
     for c in range(n):
         for p in range(pos[c], pos[c + 1]):
@@ -212,11 +234,9 @@ def _fill_rows_tri_sorted(F, off, diag, n, indptr, col, val):
     position, so ``col`` and ``val`` (``6 m + n`` entries, allocated by NumPy)
     hold the result in their first ``nnz`` entries. Every sum adds the same
     terms in the same order as :func:`_fill_rows_tri`, so the result is bitwise
-    its; -1 on a repeated vertex.
+    its.
     """
     pos = _bucket_rows_tri(F, off, diag, n, col, val)
-    if pos.shape[0] == 0:
-        return -1
     mark = np.full(n, -1, dtype=col.dtype)  # the index type again: stamps stay in cache
     where = np.empty(n, dtype=col.dtype)
     W = 32  # rows with up to W distinct columns are placed by rank, branch-free
@@ -326,16 +346,9 @@ def symmetric_csr(F, off, diag, n):
     cols = np.empty(cap, dtype=it)
     vals = np.empty(cap, dtype=np.float64)
     nnz = _fill_rows_tri_sorted(F, off, diag, n, indptr, cols, vals)
-    if nnz >= 0:
-        # the result sits at the front of the scratch: keep views (no copy, a lower
-        # peak; the arrays hold 6 m + n entries for about 3 m + n stored ones)
-        A = sp.csr_array((vals[:nnz], cols[:nnz], indptr), shape=(n, n), copy=False)
-        A.has_sorted_indices = True
-        A.has_canonical_format = True
-        return A
-    # a face repeats a vertex: the general pairing
-    nnz = _fill_rows(F, off, diag, n, indptr, cols, vals, False)
-    A = sp.csr_array((vals[:nnz].copy(), cols[:nnz].copy(), indptr), shape=(n, n), copy=False)
+    # the result sits at the front of the scratch: keep views (no copy, a lower
+    # peak; the arrays hold 6 m + n entries for about 3 m + n stored ones)
+    A = sp.csr_array((vals[:nnz], cols[:nnz], indptr), shape=(n, n), copy=False)
     A.has_sorted_indices = True
     A.has_canonical_format = True
     return A

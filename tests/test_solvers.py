@@ -527,3 +527,62 @@ def test_probe_growth_is_measured_on_the_jacobi_scaled_system():
     x = s.solve(rhs)
     unscaled = float(abs(Kf).max()) * float(np.abs(x).max()) / float(np.abs(rhs).max())
     assert unscaled > _GROWTH_MAX
+
+
+# -- one cvxopt conversion for two matrices of one pattern (the heat method's) ----------
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_pin_values_is_pin_rows_with_the_pattern_kept(seed):
+    from ddgkit.solvers import _pin_rows, _pin_values
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3, 40))
+    R = sp.random_array((n, n), density=0.3, rng=rng, format="csr")
+    S = sp.csr_array(R + R.T + sp.eye_array(n))
+    S.sort_indices()
+    pinned = np.unique(rng.integers(0, n, size=int(rng.integers(1, 4))))
+    if seed == 0:
+        pinned = np.array([0, n - 1])
+    K = _pin_values(S, pinned)
+    assert np.shares_memory(K.indices, S.indices) and np.shares_memory(K.indptr, S.indptr)
+    np.testing.assert_array_equal(K.toarray(), _pin_rows(S, pinned).toarray())
+    assert not np.shares_memory(K.data, S.data)
+    # a pinned row storing no diagonal: the pattern would change, so no answer
+    T = sp.csr_array(S - sp.diags_array(S.diagonal(), format="csr"))
+    T.eliminate_zeros()
+    assert _pin_values(T, pinned) is None
+
+
+def test_a_factor_like_a_kept_one_converts_only_the_values(rng):
+    """cvxopt: the second matrix reuses the first's conversion; the same solutions."""
+    from ddgkit.solvers import _Factor, _pin_values
+
+    V, F, W, A, M = _sphere_system(sub=2)
+    W = sp.csr_array(W)
+    first = _Factor(M, "cvxopt", None, keep_pattern=True)
+    kept = first._pattern
+    assert kept is not None and kept[0] is M.indptr
+    K = _pin_values(W, np.array([0]))
+    second = _Factor(K, "cvxopt", first.ordering, like=first)
+    assert first._pattern is None  # handed over once
+    fresh = _Factor(K, "cvxopt", first.ordering)
+    b = rng.standard_normal(K.shape[0])
+    x = second.solve(b)
+    np.testing.assert_allclose(x, fresh.solve(b), rtol=0, atol=1e-12 * np.abs(x).max())
+    np.testing.assert_allclose(K @ x, b, rtol=0, atol=1e-9 * np.abs(b).max())
+    # a matrix of another pattern ignores the kept conversion and is still right
+    first = _Factor(M, "cvxopt", None, keep_pattern=True)
+    D = sp.csr_array(sp.diags_array(M.diagonal(), format="csr"))
+    other = _Factor(D, "cvxopt", None, like=first)
+    np.testing.assert_allclose(other.solve(b), b / M.diagonal(), rtol=1e-14)
+    assert first._pattern is None
+
+
+def test_heat_method_hands_the_conversion_on_and_releases_it():
+    V, F = ddg.icosphere(radius=1.0, subdivisions=3)
+    s = ddg.HeatMethodDistanceSolver(V, F, backend="cvxopt")
+    assert s._heat._factor._pattern is None and s._poisson._factor._pattern is None
+    ref = ddg.HeatMethodDistanceSolver(V, F, backend="superlu")
+    d, dr = s.distance(0), ref.distance(0)
+    np.testing.assert_allclose(d, dr, rtol=0, atol=1e-12 * dr.max())

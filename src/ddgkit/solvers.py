@@ -297,16 +297,60 @@ def _upper_triangle(M: sp.csr_array) -> tuple[IndexArray, IndexArray, FloatArray
     return ip, M.indices[keep].astype(np.int32), np.ascontiguousarray(M.data[keep])
 
 
+def _pin_values(S: sp.csr_array, pinned: IndexArray) -> sp.csr_array | None:
+    """:func:`_pin_rows` keeping the sparsity pattern: the entries leaving store zeros.
+
+    The same matrix as ``_pin_rows(S, pinned)`` with ``S``'s index arrays
+    (shared, not copied) and explicit zeros where that one drops entries. For a
+    factorisation that reuses the conversion of a matrix with ``S``'s pattern
+    (see ``like`` in :class:`_Factor`). ``None`` if a pinned row stores no
+    diagonal entry (the pattern would have to change).
+    """
+    n = S.shape[0]
+    pin = np.zeros(n, dtype=bool)
+    pin[pinned] = True
+    data = S.data.copy()
+    data[pin[S.indices]] = 0.0  # the pinned columns
+    counts = np.diff(S.indptr)[pinned]
+    starts = S.indptr[pinned]
+    rows = np.repeat(starts, counts) + (
+        np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
+    )
+    data[rows] = 0.0  # the pinned rows
+    diag = rows[S.indices[rows] == np.repeat(pinned, counts)]
+    if diag.size != pinned.size:
+        return None
+    data[diag] = 1.0
+    K = sp.csr_array((data, S.indices, S.indptr), shape=(n, n), copy=False)
+    K.has_sorted_indices = True
+    return K
+
+
 class _Factor:
-    """A factorisation of an SPD matrix (internal; no validation)."""
+    """A factorisation of an SPD matrix (internal; no validation).
+
+    ``keep_pattern`` (cvxopt): keep the conversion of ``M`` to cvxopt's format,
+    for a factorisation of another matrix with ``M``'s sparsity pattern to
+    follow. ``like``: a factor kept so; if ``M`` has its pattern, only the
+    values are converted (the matrix is copied and its values replaced), and
+    the kept conversion is released.
+    """
 
     def __init__(
-        self, M: sp.csr_array, backend: str, ordering: IndexArray | None, probe: bool = True
+        self,
+        M: sp.csr_array,
+        backend: str,
+        ordering: IndexArray | None,
+        probe: bool = True,
+        *,
+        like: _Factor | None = None,
+        keep_pattern: bool = False,
     ) -> None:
         self.n = M.shape[0]
         self.backend = backend
         self.ordering: IndexArray | None = None
         self._pre = False
+        self._pattern: tuple[Any, ...] | None = None
         if backend == "cholmod":
             from cholespy import CholeskySolverD, MatrixType
 
@@ -328,7 +372,7 @@ class _Factor:
                 self._probe(M)
             return
         if backend == "cvxopt":
-            self._cvxopt_factor(M, ordering)
+            self._cvxopt_factor(M, ordering, like, keep_pattern)
             if probe:
                 self._probe(M)
             return
@@ -374,16 +418,43 @@ class _Factor:
             self.ordering = np.asarray(ordering, dtype=np.int64)
         self._pre = ordering is not None
 
-    def _cvxopt_factor(self, M: sp.csr_array, ordering: IndexArray | None) -> None:
+    def _cvxopt_factor(
+        self,
+        M: sp.csr_array,
+        ordering: IndexArray | None,
+        like: _Factor | None,
+        keep_pattern: bool,
+    ) -> None:
         import cvxopt
         import cvxopt.amd
 
         n = self.n
-        ip, ix, data = _upper_triangle(M)  # the lower triangle, column by column
-        cols = np.repeat(np.arange(n, dtype=np.int64), np.diff(ip))
-        X = cvxopt.spmatrix(
-            cvxopt.matrix(data), cvxopt.matrix(ix.astype(np.int64)), cvxopt.matrix(cols), (n, n)
-        )
+        kept = like._pattern if like is not None else None
+        if kept is not None:
+            like._pattern = None  # handed over once
+        if (
+            kept is not None
+            and kept[0].shape == M.indptr.shape
+            and kept[1].shape == M.indices.shape
+            and np.array_equal(kept[0], M.indptr)
+            and np.array_equal(kept[1], M.indices)
+        ):
+            # the same pattern: copy the converted matrix, replace its values (stored
+            # column by column of the lower triangle = row by row of the upper one)
+            keep, X = kept[2], +kept[3]
+            X.V = cvxopt.matrix(np.ascontiguousarray(M.data[keep]))
+        else:
+            # the upper triangle of CSR M is the lower triangle, column by column
+            rows = np.repeat(np.arange(n, dtype=M.indices.dtype), np.diff(M.indptr))
+            keep = M.indices >= rows
+            X = cvxopt.spmatrix(
+                cvxopt.matrix(np.ascontiguousarray(M.data[keep])),
+                cvxopt.matrix(M.indices[keep].astype(np.int64)),
+                cvxopt.matrix(rows[keep].astype(np.int64)),
+                (n, n),
+            )
+        if keep_pattern:
+            self._pattern = (M.indptr, M.indices, keep, X)
         if ordering is None:
             p = cvxopt.amd.order(X, uplo="L")
             order = np.array(p, dtype=np.int64).ravel()
@@ -673,6 +744,8 @@ class SPDSolver:
         ordering: ArrayLike | None = None,
         probe: bool,
         nullspace: NullSpace = "none",
+        like: SPDSolver | None = None,
+        keep_pattern: bool = False,
     ) -> SPDSolver:
         """Solver of a matrix ddgkit assembled itself (internal; no symmetry check).
 
@@ -682,7 +755,10 @@ class SPDSolver:
         construction (a cotan ``W``: the row-sum check is skipped too).
         ``probe=False`` also skips CHOLMOD's residual probe; the caller passes
         it when it has bounded the condition number (a singular ``K`` is then
-        impossible).
+        impossible). ``keep_pattern`` and ``like`` hand cvxopt's conversion of
+        ``K`` on to a solver of a matrix with its pattern, built next (see
+        :class:`_Factor`; the heat method's ``A + tW`` and ``W``); a pinned
+        ``K`` then keeps its pattern too (:func:`_pin_values`).
         """
         used = _resolve_backend(backend)
         S = sp.csr_array(K, dtype=np.float64)
@@ -691,7 +767,10 @@ class SPDSolver:
         S.sort_indices()
         q = _as_ordering(ordering, S.shape[0])
         self = cls.__new__(cls)
-        self._setup(S, nullspace, None, used, q, probe=probe, check_rows=False)
+        self._setup(
+            S, nullspace, None, used, q, probe=probe, check_rows=False,
+            like=like, keep_pattern=keep_pattern,
+        )
         return self
 
     def _setup(
@@ -704,6 +783,8 @@ class SPDSolver:
         *,
         probe: bool,
         check_rows: bool = True,
+        like: SPDSolver | None = None,
+        keep_pattern: bool = False,
     ) -> None:
         n = S.shape[0]
         self._nullspace = nullspace
@@ -735,7 +816,9 @@ class SPDSolver:
                 w = as_vertex_values(weights, n, name="weights")
                 if w.ndim != 1 or (w <= 0).any():
                     raise ParameterError("`weights` must be (n,) and positive", parameter="weights")
-            K = _pin_rows(S, first)
+            share = like is not None and used == "cvxopt" and like._factor._pattern is not None
+            Kp = _pin_values(S, first) if share else None
+            K = Kp if Kp is not None else _pin_rows(S, first)
             self._components = _readonly(labels)
             self._pinned = _readonly(first)
             self._weights = w
@@ -746,7 +829,10 @@ class SPDSolver:
             raise ParameterError(
                 "`weights` only applies with nullspace='constant'", parameter="weights"
             )
-        self._factor = _Factor(K, used, q, probe=probe)
+        self._factor = _Factor(
+            K, used, q, probe=probe,
+            like=like._factor if like is not None else None, keep_pattern=keep_pattern,
+        )
         S.data.flags.writeable = False
         self._M = S
         self._n = n

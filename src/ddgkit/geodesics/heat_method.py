@@ -377,11 +377,15 @@ class HeatMethodDistanceSolver:
             self._heat_d = self._heat_solver(fixed)
         # W has the sparsity pattern of A + tW: reuse its fill-reducing order (SuperLU,
         # cvxopt; cholespy orders by itself)
-        order = self._heat.ordering if isinstance(self._heat, SPDSolver) else None
+        like = self._heat if isinstance(self._heat, SPDSolver) else None
+        order = like.ordering if like is not None else None
         # W is assembled here, exactly symmetric with rows summing to zero: no checks
         self._poisson = SPDSolver._trusted(
-            self._W, nullspace="constant", ordering=order, backend=self._backend, probe=True
+            self._W, nullspace="constant", ordering=order, backend=self._backend, probe=True,
+            like=like,
         )
+        if like is not None:
+            like._factor._pattern = None  # unused if the patterns differed
 
     def _heat_solver(self, fixed: IndexArray) -> SPDSolver | DirichletSPDSolver:
         M = sp.csr_array(self._A + self._tu * self._W)
@@ -393,7 +397,10 @@ class HeatMethodDistanceSolver:
             lo = float(a.min()) if a.size else 0.0
             hi = float(np.max(abs(M) @ np.ones(M.shape[0]))) if a.size else 0.0
             bounded = lo > 0 and hi <= _COND_SKIP_PROBE * lo
-            return SPDSolver._trusted(M, probe=not bounded, backend=self._backend)
+            # its cvxopt conversion is kept for the Poisson matrix (W: the same pattern)
+            return SPDSolver._trusted(
+                M, probe=not bounded, backend=self._backend, keep_pattern=True
+            )
         return DirichletSPDSolver(M, fixed, backend=self._backend)
 
     # read-only views -------------------------------------------------------

@@ -586,3 +586,31 @@ def test_heat_method_hands_the_conversion_on_and_releases_it():
     ref = ddg.HeatMethodDistanceSolver(V, F, backend="superlu")
     d, dr = s.distance(0), ref.distance(0)
     np.testing.assert_allclose(d, dr, rtol=0, atol=1e-12 * dr.max())
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_compiled_pattern_components_are_scipys(seed, monkeypatch):
+    """The union-find labels every vertex as connected_components(directed=False) does."""
+    from scipy.sparse.csgraph import connected_components
+
+    from ddgkit import _kernels
+    from ddgkit.solvers import _pattern_components
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 300))
+    k = int(rng.integers(0, 2 * n))  # from many pieces (isolated vertices too) to few
+    i, j = rng.integers(0, n, k), rng.integers(0, n, k)
+    R = sp.coo_array((np.ones(k), (i, j)), shape=(n, n))
+    S = sp.csr_array(R + R.T + sp.eye_array(n))
+    S.sort_indices()
+    count, lab = connected_components(S, directed=False)
+    monkeypatch.setattr(_kernels, "MIN_FACES", 0)
+    got = _pattern_components(S)
+    monkeypatch.setattr(_kernels, "MIN_FACES", 10**12)
+    ref = _pattern_components(S)
+    assert got[0] == ref[0] == count
+    np.testing.assert_array_equal(got[1], lab)
+    np.testing.assert_array_equal(ref[1], lab)
+    np.testing.assert_array_equal(got[2], ref[2])
+    assert got[1].dtype == np.int64 and got[2].dtype == np.int64
+    np.testing.assert_array_equal(got[1][got[2]], np.arange(count))  # first is in its piece

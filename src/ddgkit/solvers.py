@@ -251,6 +251,28 @@ def _as_square_symmetric(M: Any, name: str, symmetry_rtol: float) -> sp.csr_arra
     return S
 
 
+def _pattern_components(S: sp.csr_array) -> tuple[int, IndexArray, IndexArray]:
+    """``(count, labels, first)``: the pieces of ``S``'s graph and each one's lowest index.
+
+    ``S`` symmetric. Labels as ``connected_components(S, directed=False)``
+    (pieces in the order of their lowest index), int64; a compiled union-find
+    for large matrices, the same labels.
+    """
+    from . import _kernels
+
+    n = S.shape[0]
+    if _kernels.use_kernels(n):
+        from ._kernels.topology import csr_components
+
+        count, labels, first = csr_components(S.indptr, S.indices, n)
+        return int(count), labels, first
+    count, lab = connected_components(S, directed=False)
+    labels = lab.astype(np.int64)
+    first = np.full(count, n, dtype=np.int64)
+    np.minimum.at(first, labels, np.arange(n, dtype=np.int64))
+    return int(count), labels, first
+
+
 def _pin_rows(S: sp.csr_array, pinned: IndexArray) -> sp.csr_array:
     """``S`` with the rows and columns of ``pinned`` replaced by those of the identity.
 
@@ -504,7 +526,8 @@ class _Factor:
         b = sd * z
         x = self.solve(b)
         r = M @ x - b
-        mmax, xmax, bmax = float(abs(M).max()), float(np.abs(x).max()), float(np.abs(b).max())
+        mmax = float(np.abs(M.data).max()) if M.nnz else 0.0  # abs(M).max() without a copy
+        xmax, bmax = float(np.abs(x).max()), float(np.abs(b).max())
         scale = mmax * xmax + bmax
         if not np.isfinite(x).all() or float(np.abs(r).max()) > _PROBE_RTOL * scale:
             raise DDGError(
@@ -793,8 +816,7 @@ class SPDSolver:
         self._weights: FloatArray | None = None
         K = S
         if nullspace == "constant":
-            ncomp, labels = connected_components(S, directed=False)
-            labels = labels.astype(np.int64)
+            ncomp, labels, first = _pattern_components(S)
             if check_rows:
                 rowsum = S @ np.ones(n)
                 scale = np.maximum(abs(S) @ np.ones(n), np.finfo(np.float64).tiny)
@@ -807,9 +829,6 @@ class SPDSolver:
                     parameter="nullspace",
                     index=r,
                 )
-            # lowest index of every component
-            first = np.full(ncomp, n, dtype=np.int64)
-            np.minimum.at(first, labels, np.arange(n, dtype=np.int64))
             if weights is None:
                 w = np.ones(n)
             else:

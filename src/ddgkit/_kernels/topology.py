@@ -238,6 +238,40 @@ def face_components(F, n):
 
 
 @njit(cache=True)
+def csr_components(indptr, indices, n):
+    """Connected components of the graph of a symmetric CSR pattern, union-find.
+
+    ``scipy.sparse.csgraph.connected_components(S, directed=False)``'s labels
+    (pieces numbered in the order of their lowest vertex) and each piece's
+    lowest vertex. Returns ``(count, labels, first)``.
+    """
+    parent = np.arange(n, dtype=np.int64)
+    for i in range(n):
+        for p in range(indptr[i], indptr[i + 1]):
+            j = indices[p]
+            if j > i:  # symmetric: the upper triangle joins everything
+                a = _find(parent, i)
+                b = _find(parent, j)
+                if a != b:  # the smaller root wins: a root is its piece's lowest vertex
+                    if a < b:
+                        parent[b] = a
+                    else:
+                        parent[a] = b
+    labels = np.empty(n, dtype=np.int64)
+    first = np.empty(n, dtype=np.int64)
+    count = 0
+    for v in range(n):
+        r = _find(parent, v)
+        if r == v:
+            labels[v] = count
+            first[count] = v
+            count += 1
+        else:
+            labels[v] = labels[r]  # r < v: labelled already
+    return count, labels, first[:count].copy()
+
+
+@njit(cache=True)
 def tufted_twins(F, edge, sign, n_edges, keep, rev_side):
     """Twins of the tufted cover's sides (``_tufted_cover`` of intrinsic_delaunay).
 

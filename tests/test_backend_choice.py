@@ -26,9 +26,9 @@ def factor_log(monkeypatch):
     log: list[tuple[str, bool]] = []
     real = solvers._Factor.__init__
 
-    def spy(self, M, backend, ordering, probe=True):
+    def spy(self, M, backend, ordering, probe=True, **kw):
         log.append((backend, ordering is not None))
-        real(self, M, backend, ordering, probe)
+        real(self, M, backend, ordering, probe, **kw)
 
     monkeypatch.setattr(solvers._Factor, "__init__", spy)
     return log

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -569,3 +571,16 @@ def test_solver_leaves_the_callers_arrays_writeable():
     s = ImplicitSmoothingSolver(V, F, dt=1e-2)
     assert V.flags.writeable and F.flags.writeable
     assert not s.V.flags.writeable and not s.F.flags.writeable
+
+
+def test_step_mass_product_is_the_same_for_every_layout():
+    """A u as one flat product on C-ordered (n, c) fields, broadcast otherwise: same bits."""
+    V, F = _noisy_sphere()
+    s = ImplicitSmoothingSolver(V, F, dt=1e-2)
+    a = ddg.vertex_areas(V, F)
+    want = spla.spsolve(sp.csc_array(s.A + 1e-2 * s.W), a[:, None] * V)
+    got = s.step(V)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(s.step(np.asfortranarray(V)), got)  # the broadcast route
+    np.testing.assert_array_equal(s.step(V[:, :2].copy()), got[:, :2])  # two columns after three
+    np.testing.assert_array_equal(s.step(V.copy()), got)  # and back to three

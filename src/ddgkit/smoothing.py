@@ -572,6 +572,9 @@ class ImplicitSmoothingSolver:
         # costs page faults comparable to 10 % of the solve at 50k vertices
         self._rhs: FloatArray | None = None
         self._rhs_lock = threading.Lock()
+        # the mass repeated per column of the last (n, c) field: A u as one flat product
+        # (the broadcast a[:, None] * u runs about 5x slower on three columns)
+        self._a_rep: FloatArray | None = None
         # keep read-only copies: freezing arrays shared with the caller would change
         # the caller's arrays (and the compiled kernels' signatures on their next call)
         if np.may_share_memory(Vv, V):
@@ -669,7 +672,13 @@ class ImplicitSmoothingSolver:
             b = self._rhs
             if b is None or b.shape != u.shape:
                 b = self._rhs = np.empty(u.shape)
-            np.multiply(a, u, out=b)
+            if u.ndim == 2 and u.flags.c_contiguous:
+                ar = self._a_rep
+                if ar is None or ar.size != u.size:
+                    ar = self._a_rep = np.repeat(self._a, u.shape[1])
+                np.multiply(ar, u.reshape(-1), out=b.reshape(-1))
+            else:
+                np.multiply(a, u, out=b)
             return self._solver._solve(b)  # the solvers return a new array
         finally:
             self._rhs_lock.release()

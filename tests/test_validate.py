@@ -227,3 +227,22 @@ def test_nonnegative_and_count():
 def test_every_error_is_a_value_error():
     for cls in (MeshError, CurveError, ParameterError):
         assert issubclass(cls, DDGError) and issubclass(cls, ValueError)
+
+
+def test_column_extremes_are_numpys_axis0_reductions():
+    from ddgkit._frame import column_extremes
+
+    rng = np.random.default_rng(2)
+    X = rng.standard_normal((1000, 3)) * 10.0 ** rng.integers(-300, 300, (1000, 3))
+    X[5, 1] = -0.0
+    X[7, 2] = 5e-324  # subnormal
+    for A in (X, X[:, :2], X[::3], X[:1]):
+        lo, hi = column_extremes(A)
+        np.testing.assert_array_equal(lo, A.min(axis=0))
+        np.testing.assert_array_equal(hi, A.max(axis=0))
+    Y = X.copy()
+    Y[10, 0] = np.nan
+    lo, hi = column_extremes(Y)
+    assert np.isnan(lo[0]) and np.isnan(hi[0]) and np.isfinite(lo[1:]).all()
+    with pytest.raises(ValueError):
+        column_extremes(np.zeros((0, 3)))

@@ -18,6 +18,22 @@ from ._typing import FloatArray, IndexArray
 __all__: list[str] = []  # private helpers
 
 
+def column_extremes(X: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """``(X.min(axis=0), X.max(axis=0))`` of an ``(n, d)`` array, column by column.
+
+    The same values (NaN propagates as there), but each column is reduced as
+    one strided vector: NumPy's ``axis=0`` reduction of a C-ordered ``(n, 3)``
+    array runs an inner loop of length 3 and is about 25 times slower
+    (248k vertices: 13 ms against 0.5 ms).
+    """
+    if X.shape[0] == 0:  # as NumPy: a zero-size reduction has no identity
+        return X.min(axis=0), X.max(axis=0)
+    cols = range(X.shape[1])
+    lo = np.array([X[:, j].min() for j in cols], dtype=X.dtype)
+    hi = np.array([X[:, j].max() for j in cols], dtype=X.dtype)
+    return lo, hi
+
+
 def pow2_scale(x: float) -> float:
     """The power of two nearest to ``x`` (1.0 for zero, negative or non-finite ``x``)."""
     if not np.isfinite(x) or x <= 0:
@@ -41,8 +57,9 @@ def unit_frame(
         return V, 1.0
     used = np.zeros(V.shape[0], dtype=bool)
     used[F.ravel()] = True  # the vertices faces use (cheaper than np.unique's sort)
-    half = V[used] * 0.5  # exact halving: the extent cannot overflow
-    lo, hi = half.min(axis=0), half.max(axis=0)
+    # exact halving: the extent cannot overflow
+    lo, hi = column_extremes(V if used.all() else V[used])
+    lo, hi = lo * 0.5, hi * 0.5
     ext = float(np.max(hi - lo))
     if not (np.isfinite(ext) and ext > 0):
         return V, 1.0

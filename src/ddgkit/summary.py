@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ._frame import column_extremes
 from ._typing import ArrayLike
 from ._validate import as_count, as_mesh
 from .errors import DDGError
@@ -164,7 +165,7 @@ def mesh_summary(
         s["immersed"] = None
     s["area"] = float(total_area(Vv, Ff))
     if used.any():
-        lo, hi = Vv[used].min(axis=0), Vv[used].max(axis=0)
+        lo, hi = column_extremes(Vv[used])
         for i, ax in enumerate("xyz"):
             s[f"bbox_min_{ax}"] = float(lo[i])
             s[f"bbox_max_{ax}"] = float(hi[i])

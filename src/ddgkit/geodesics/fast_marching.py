@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._frame import column_extremes
 from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh
@@ -32,8 +33,8 @@ def _spread_bits(x: IndexArray) -> IndexArray:
 
 def _morton_order(V: FloatArray) -> IndexArray:
     """Vertex order along a Z-order curve: neighbours end up close in memory."""
-    lo = V.min(axis=0)
-    span = float((V.max(axis=0) - lo).max())
+    lo, hi = column_extremes(V)
+    span = float((hi - lo).max())
     if not span > 0:
         return np.arange(V.shape[0], dtype=np.int64)
     q = np.minimum(((V - lo) / span * 1024.0).astype(np.int64), 1023)

@@ -465,3 +465,17 @@ def test_probe_skipped_only_where_the_condition_is_bounded(monkeypatch):
     d = HeatMethodDistanceSolver(V, F, t=t).distance([0])
     assert calls == [V.shape[0], V.shape[0]]
     assert np.isfinite(d).all()
+
+
+@pytest.mark.parametrize("size", [1.0, 1e3])
+def test_one_piece_shift_is_the_general_one(size):
+    """The one-component shortcut of _shift gives the per-component route's values."""
+    V, F = ddg.icosphere(radius=size, subdivisions=2)
+    s = ddg.HeatMethodDistanceSolver(V, F)
+    assert s._ncomp == 1 and s._unused.size == 0 and s._scale != 1.0  # 2 and 1024
+    phi = np.random.default_rng(1).standard_normal(len(V))
+    src = np.array([3, 17, 40])
+    got = s._shift(phi, src)
+    np.testing.assert_array_equal(got, (phi - phi[src].min()) * s._scale)
+    s._ncomp = 2  # the general route (a second, empty piece): the same bits
+    np.testing.assert_array_equal(s._shift(phi, src), got)

@@ -614,3 +614,22 @@ def test_compiled_pattern_components_are_scipys(seed, monkeypatch):
     np.testing.assert_array_equal(got[2], ref[2])
     assert got[1].dtype == np.int64 and got[2].dtype == np.int64
     np.testing.assert_array_equal(got[1][got[2]], np.arange(count))  # first is in its piece
+
+
+def test_one_component_nullspace_shortcut_is_the_general_route(rng):
+    """nullspace="constant" on one piece (sum and dot) against the bincount route."""
+    V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    W = ddg.cotan_laplacian(V, F)
+    w = rng.random(W.shape[0]) + 0.5
+    s = SPDSolver(W, nullspace="constant", weights=w)
+    assert s._ncomp == 1
+    b = rng.standard_normal((W.shape[0], 2))
+    got = s.solve(b)
+    s._ncomp = 2  # the general route: a second, empty component
+    s._counts = np.append(s._counts, 1.0)
+    s._wsum = np.append(s._wsum, 1.0)
+    ref = s.solve(b)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-13 * np.abs(ref).max())
+    np.testing.assert_allclose(w @ got, 0.0, atol=1e-12 * np.abs(got).max() * w.sum())
+    bb = b - b.mean(axis=0)
+    np.testing.assert_allclose(W @ got, bb, rtol=0, atol=1e-10 * np.abs(bb).max())

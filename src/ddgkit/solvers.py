@@ -934,6 +934,12 @@ class SPDSolver:
         lab = self._components
         assert lab is not None and self._pinned is not None and self._weights is not None
         cols = b.reshape(self._n, -1)
+        if self._ncomp == 1:  # one piece: plain means (a sum and a dot), no bincounts
+            rhs = cols - cols.sum(axis=0) / self._counts[0]
+            rhs[self._pinned] = 0.0
+            x = self._factor.solve(rhs)
+            x = x - (self._weights @ x) / self._wsum[0]
+            return x.reshape(b.shape)
         # project b onto range(M): remove its plain mean on each component
         means = (
             np.stack(

@@ -537,6 +537,11 @@ class HeatMethodDistanceSolver:
         s = src[lab[src] >= 0]
         if s.size == 0:
             return d
+        if self._ncomp == 1 and self._unused.size == 0:  # one piece, every vertex on it
+            d = phi - phi[s].min()
+            if self._scale != 1.0:
+                d *= self._scale
+            return d
         low = np.full(self._ncomp, np.inf)
         np.minimum.at(low, lab[s], phi[s])
         reach = (lab >= 0) & np.isfinite(low[np.maximum(lab, 0)])

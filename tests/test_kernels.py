@@ -296,8 +296,9 @@ def _force_route(monkeypatch, route):
     """Pick the compiled route of the angle defect and the lumped mass matrix.
 
     ``"unscaled"``: mass in the input's units (the default for the mass matrix);
-    ``"stored"``: lengths measured once (large meshes); ``"frame"``: measured
-    in the power-of-two frame.
+    ``"stored"``: lengths measured once (large meshes); ``"split"``: the same
+    with the sides counted in a pass of their own (the largest meshes);
+    ``"frame"``: measured in the power-of-two frame.
     """
     from ddgkit._kernels import assembly, topology
 
@@ -307,9 +308,11 @@ def _force_route(monkeypatch, route):
         monkeypatch.setattr(topology, "scaled_policy", lambda *args: None)
     else:
         monkeypatch.setattr(topology, "STORED_LENGTHS_MIN_FACES", 0)
+    if route == "split":
+        monkeypatch.setattr(topology, "SPLIT_COUNT_MIN_FACES", 0)
 
 
-@pytest.mark.parametrize("route", ["stored", "frame"])
+@pytest.mark.parametrize("route", ["stored", "split", "frame"])
 @pytest.mark.parametrize("block", [16384, 37, 5])
 @pytest.mark.parametrize("name", sorted(_awkward_meshes()))
 def test_angle_terms_bitwise(monkeypatch, name, block, route):
@@ -713,3 +716,17 @@ def test_metric_stored_route_bitwise(monkeypatch, name, scale):
     monkeypatch.setattr(topology, "STORED_LENGTHS_MIN_FACES", 10**12)
     W1 = ddg.cotan_laplacian(Vv, Ff)
     np.testing.assert_array_equal(W0.data, W1.data)
+
+
+@pytest.mark.parametrize("split", [False, True])
+def test_stored_angle_route_declines_a_repeated_vertex(monkeypatch, split):
+    from ddgkit._kernels import topology
+
+    if split:
+        monkeypatch.setattr(topology, "SPLIT_COUNT_MIN_FACES", 0)
+    V, F = ddg.grid(5, 5, jitter=0.1, seed=4)
+    V = np.ascontiguousarray(V, dtype=float)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    assert topology.angle_terms_stored(V, F, len(V)) is not None
+    bad = np.vstack([F, [[0, 0, 1]]])
+    assert topology.angle_terms_stored(V, bad, len(V)) is None

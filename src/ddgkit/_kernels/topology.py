@@ -690,29 +690,43 @@ def _sweep_inputs(V, F, n):
     return V, F, np.zeros(n + 1, dtype=np.int32), np.zeros(n, dtype=np.bool_)
 
 
+#: from this many faces angle_terms_stored counts the sides in a pass of their own: the
+#: random increments and the gathers of the positions compete once the arrays outgrow the
+#: caches (one pass 120 ms against 107 ms for the two at 2M faces; at 500k the one pass
+#: is 10 % faster)
+SPLIT_COUNT_MIN_FACES = 1_000_000
+
+
 def angle_terms_stored(V, F, n, want_geodesic=True):
     """:func:`angle_terms_positions` with one gather of the positions (bitwise the same).
 
     :func:`measure_faces` stores the lengths before the scale is known and
     counts the sides; the policy follows from them (:func:`scaled_policy`)
     and the angle sweep reads the stored lengths, scaled exactly. None where
-    the general route (or :func:`angle_terms_positions`) is needed.
+    the general route (or :func:`angle_terms_positions`) is needed. From
+    :data:`SPLIT_COUNT_MIN_FACES` faces the sides are counted in a pass of
+    their own first (:func:`side_rows_count`, over the faces alone).
     """
     prep = _sweep_inputs(V, F, n)
     if prep is None:
         return None
     V, F, pos, used = prep
     m = F.shape[0]
+    keep = np.ones(m, dtype=np.bool_)
     l = np.empty((m, 3))
-    big, tiny, slack, ok = measure_faces(V, F, l, pos, used, True)
-    if not ok:
-        return None
+    if m >= SPLIT_COUNT_MIN_FACES:
+        if not side_rows_count(F, keep, pos, used):
+            return None
+        big, tiny, slack, _ = measure_faces(V, F, l, pos, used, False)
+    else:
+        big, tiny, slack, ok = measure_faces(V, F, l, pos, used, True)
+        if not ok:
+            return None
     policy = scaled_policy(l, big, tiny, slack)
     if policy is None:
         return None
     inv, delta = policy
     angle_sum = np.zeros(n)
-    keep = np.ones(m, dtype=np.bool_)
     _Sweep(m).from_lengths(l, delta, F, keep, angle_sum, inv)
     return _terms(F, keep, pos, used, angle_sum, m, want_geodesic)
 

@@ -180,10 +180,13 @@ class HeatMethodDistanceSolver:
         Factorisation backend of both systems (:mod:`ddgkit.solvers`).
         ``"auto"`` takes ``"cvxopt"`` when it imports: its factorisations
         are about 4x faster than cholespy's and its solves about 1.5x slower,
-        so it wins up to about 100 queries (measured on nefertiti, 100k faces:
-        precompute 0.19 s against 0.69 s, one query 13 ms against 9 ms; on
-        ogre subdivided once, 500k faces: 1.3 s against 3.6 s, 75 ms against
-        51 ms). For many more queries pass ``backend="cholmod"``. ``W`` is
+        so it wins up to about 100 queries (benchmark run of 2026-12-14, on
+        nefertiti, 100k faces: precompute 0.18 s against 0.65 s, one query
+        13 ms against 8.2 ms; on ogre subdivided once, 500k faces: 0.99 s
+        against 3.4 s, 74 ms against 49 ms). For many more queries pass
+        ``backend="cholmod"``. On cvxopt the two factorisations share one
+        conversion of the sparsity pattern (``W`` is pinned without changing
+        it). ``W`` is
         factorised with the fill-reducing order of ``A + tW`` (the same
         sparsity pattern) on the backends that take one (SuperLU, cvxopt).
 

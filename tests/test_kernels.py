@@ -730,3 +730,41 @@ def test_stored_angle_route_declines_a_repeated_vertex(monkeypatch, split):
     assert topology.angle_terms_stored(V, F, len(V)) is not None
     bad = np.vstack([F, [[0, 0, 1]]])
     assert topology.angle_terms_stored(V, bad, len(V)) is None
+
+
+@pytest.mark.parametrize("k", [-700, -515, -100, 0, 7, 300, 505, 600])
+def test_area_normals_one_gather_route_is_bitwise_at_every_scale(monkeypatch, k):
+    """Cross products measured in the input's frame and scaled after (or, near under- or
+    overflow, measured again in the scaled frame) equal the NumPy route bit for bit."""
+    from ddgkit._kernels import geometry as g
+
+    V, F = _with_degenerate_faces()
+    V = np.asarray(V, dtype=float) * 2.0**k
+    ref, fast = _both(monkeypatch, ddg.vertex_normals, V, F)
+    np.testing.assert_array_equal(ref, fast)
+    ref, fast = _both(monkeypatch, ddg.vertex_normals, V, F, degenerate="drop")
+    np.testing.assert_array_equal(ref, fast)
+    # which route ran: the rescaled one away from the ends of the exponent range
+    calls = []
+    real = g.face_cross
+    monkeypatch.setattr(g, "face_cross", lambda *a: calls.append(1) or real(*a))
+    _kernels.area_vertex_normals(V, np.asarray(F, dtype=np.int64), len(V))
+    assert bool(calls) == (k in (-700, -515, 600))
+
+
+def test_area_normals_probe_is_the_scale_probe():
+    from ddgkit._kernels import geometry as g
+
+    V, F = ddg.load_spot()
+    V = np.ascontiguousarray(V, dtype=float)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    C, b2 = np.empty((len(F), 3)), np.empty(len(F))
+    big, tiny, cmin = g.face_cross_probe(V, F, C, b2)
+    assert big == g.max_abs_corner_sides(V, F)
+    d = np.abs(np.concatenate([V[F[:, j]] - V[F[:, i]] for i, j in ((0, 1), (0, 2), (1, 2))]))
+    assert tiny == d[d > 0].min()
+    assert cmin == np.abs(C)[C != 0].min()
+    C1, b1 = np.empty_like(C), np.empty_like(b2)
+    g.face_cross(V, F, 1.0, C1, b1)
+    np.testing.assert_array_equal(C, C1)
+    np.testing.assert_array_equal(b2, b1)

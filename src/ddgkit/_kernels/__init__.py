@@ -133,9 +133,19 @@ def area_vertex_normals(V, F, n: int):
     out = np.zeros((n, 3))
     if m == 0:
         return out, -1
-    s = _pow2_scale(g.max_abs_corner_sides(V, F))
     C = np.empty((m, 3))
     big2 = np.empty(m)
-    g.face_cross(V, F, s, C, big2)
+    # cross products in the input's frame, scaled afterwards by the exact 1 / s^2
+    # where nothing is near under- or overflow (bitwise the scaled frame's), else
+    # measured again in the scaled frame
+    big, tiny, cmin = g.face_cross_probe(V, F, C, big2)
+    s = _pow2_scale(big)
+    lo = 2.0**-1022 * max(1.0, s * s)  # normal in both frames
+    if 2.0**-510 <= s <= 2.0**510 and big <= 2.0**510 and tiny * tiny >= lo and cmin >= lo:
+        inv2 = (1.0 / s) * (1.0 / s)
+        C *= inv2
+        big2 *= inv2
+    else:
+        g.face_cross(V, F, s, C, big2)
     first = g.area_normals_from_cross(C, big2, F, n, _ZERO_AREA_RTOL, out)
     return out, int(first)

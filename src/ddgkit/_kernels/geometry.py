@@ -180,6 +180,60 @@ def face_cross(V, F, s, C, big2):
         big2[f] = max(max(aa, bb), cc)
 
 
+@njit(cache=True, inline="always")
+def _nz(x):
+    """``|x|``, or ``inf`` for zero (a least-nonzero reduction without branches)."""
+    a = abs(x)
+    return a if a > 0.0 else np.inf
+
+
+@njit(cache=True)
+def face_cross_probe(V, F, C, big2):
+    """:func:`face_cross` in the input's frame (``s = 1``), with the scale probe.
+
+    One gather of the positions instead of two (:func:`max_abs_corner_sides`
+    first). Returns ``(big, tiny, cmin)``: ``big`` is
+    ``max_abs_corner_sides(V, F)`` (the same maximum of the same
+    differences), ``tiny`` the least nonzero coordinate difference along any
+    side, ``cmin`` the least nonzero ``|C|`` component (``inf`` if none).
+    When every difference, product and ``C`` value stays normal in both
+    frames (the caller checks), ``C / s**2`` and ``big2 / s**2`` are bitwise
+    what :func:`face_cross` gives in the frame scaled by ``s``.
+    """
+    big = 0.0
+    tiny = np.inf
+    cmin = np.inf
+    for f in range(F.shape[0]):
+        i0 = F[f, 0]
+        i1 = F[f, 1]
+        i2 = F[f, 2]
+        a0 = V[i1, 0] - V[i0, 0]
+        a1 = V[i1, 1] - V[i0, 1]
+        a2 = V[i1, 2] - V[i0, 2]
+        b0 = V[i2, 0] - V[i0, 0]
+        b1 = V[i2, 1] - V[i0, 1]
+        b2 = V[i2, 2] - V[i0, 2]
+        c0 = V[i2, 0] - V[i1, 0]
+        c1 = V[i2, 1] - V[i1, 1]
+        c2 = V[i2, 2] - V[i1, 2]
+        # branch-free: selects, no jumps to mispredict
+        big = max(big, max(max(abs(a0), abs(a1)), max(abs(a2), abs(b0))), max(abs(b1), abs(b2)))
+        tiny = min(tiny, min(min(_nz(a0), _nz(a1)), min(_nz(a2), _nz(b0))))
+        tiny = min(tiny, min(min(_nz(b1), _nz(b2)), min(_nz(c0), min(_nz(c1), _nz(c2)))))
+        x = a1 * b2 - a2 * b1
+        y = a2 * b0 - a0 * b2
+        z = a0 * b1 - a1 * b0
+        C[f, 0] = x
+        C[f, 1] = y
+        C[f, 2] = z
+        cmin = min(cmin, min(_nz(x), min(_nz(y), _nz(z))))
+        aa = a0 * a0 + a1 * a1 + a2 * a2
+        bb = b0 * b0 + b1 * b1 + b2 * b2
+        cc = c0 * c0 + c1 * c1 + c2 * c2
+        big2[f] = max(max(aa, bb), cc)
+    return big, tiny, cmin
+
+
 @njit(cache=True)
 def area_normals_from_cross(C, big2, F, n, rtol, out):
     """Sum ``A_f n_f`` onto the vertices and normalise the rows of ``out`` (n, 3).

@@ -24,6 +24,28 @@ from ._jit import njit
 from .geometry import twice_area
 
 
+@njit(cache=True, inline="always")
+def _file_face_pairs(F, off, f, fill, col, val):
+    """File face ``f``'s pairs ``k = 0, 1, 2`` (loop pairs skipped) under both their ends.
+
+    Pair ``(i, j)`` with value ``off[f, k]`` puts ``j`` at ``fill[i]`` and ``i``
+    at ``fill[j]``, advancing both: the order every fill of this module sums in.
+    """
+    for k in range(3):
+        i = F[f, (k + 1) % 3]
+        j = F[f, (k + 2) % 3]
+        if i != j:
+            w = off[f, k]
+            p = fill[i]
+            col[p] = j
+            val[p] = w
+            fill[i] = p + 1
+            p = fill[j]
+            col[p] = i
+            val[p] = w
+            fill[j] = p + 1
+
+
 @njit(cache=True)
 def _fill_rows(F, off, diag, n, indptr, cols, vals, graph=False):
     """Rows of ``off`` (m, 3) pairs + ``diag`` (n,), sorted and merged; returns nnz.
@@ -60,19 +82,7 @@ def _fill_rows(F, off, diag, n, indptr, cols, vals, graph=False):
             bval[fill[i]] = diag[i]
             fill[i] += 1
     for f in range(m):
-        for k in range(3):
-            i = F[f, (k + 1) % 3]
-            j = F[f, (k + 2) % 3]
-            if i != j:
-                w = off[f, k]
-                p = fill[i]
-                brow[p] = j
-                bval[p] = w
-                fill[i] = p + 1
-                p = fill[j]
-                brow[p] = i
-                bval[p] = w
-                fill[j] = p + 1
+        _file_face_pairs(F, off, f, fill, brow, bval)
     # the matrix is symmetric, so row r holds as many entries as bucket r
     for i in range(n):
         fill[i] = pos[i]
@@ -129,19 +139,7 @@ def _bucket_rows_tri(F, off, diag, n, col, val):
         b = F[f, 1]
         c = F[f, 2]
         if a == b or b == c or a == c:
-            for k in range(3):
-                i = F[f, (k + 1) % 3]
-                j = F[f, (k + 2) % 3]
-                if i != j:
-                    w = off[f, k]
-                    p = fill[i]
-                    col[p] = j
-                    val[p] = w
-                    fill[i] = p + 1
-                    p = fill[j]
-                    col[p] = i
-                    val[p] = w
-                    fill[j] = p + 1
+            _file_face_pairs(F, off, f, fill, col, val)
             continue
         w0 = off[f, 0]  # pair (b, c)
         w1 = off[f, 1]  # pair (c, a)

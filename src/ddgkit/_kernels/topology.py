@@ -200,6 +200,18 @@ def _find(parent, v):
     return r
 
 
+@njit(cache=True, inline="always")
+def _union(parent, u, v):
+    """Join the sets of ``u`` and ``v``; the larger root joins the smaller (deterministic)."""
+    a = _find(parent, u)
+    b = _find(parent, v)
+    if a != b:
+        if a < b:
+            parent[b] = a
+        else:
+            parent[a] = b
+
+
 @njit(cache=True)
 def face_components(F, n):
     """Pieces of a mesh (``_components`` of :mod:`ddgkit.mesh.topology`), union-find.
@@ -214,13 +226,7 @@ def face_components(F, n):
     for f in range(m):
         for k in range(3):
             used[F[f, k]] = True
-            a = _find(parent, F[f, k])
-            b = _find(parent, F[f, (k + 1) % 3])
-            if a != b:  # the larger root joins the smaller: deterministic
-                if a < b:
-                    parent[b] = a
-                else:
-                    parent[a] = b
+            _union(parent, F[f, k], F[f, (k + 1) % 3])
     new = np.full(n, -1, dtype=np.int64)
     flab = np.empty(m, dtype=np.int64)
     count = 0
@@ -250,13 +256,7 @@ def csr_components(indptr, indices, n):
         for p in range(indptr[i], indptr[i + 1]):
             j = indices[p]
             if j > i:  # symmetric: the upper triangle joins everything
-                a = _find(parent, i)
-                b = _find(parent, j)
-                if a != b:  # the smaller root wins: a root is its piece's lowest vertex
-                    if a < b:
-                        parent[b] = a
-                    else:
-                        parent[a] = b
+                _union(parent, i, j)  # a root is its piece's lowest vertex
     labels = np.empty(n, dtype=np.int64)
     first = np.empty(n, dtype=np.int64)
     count = 0

@@ -76,7 +76,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from scipy.sparse.csgraph import connected_components
 
-from ._typing import ArrayLike, FloatArray, IndexArray
+from ._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from ._validate import as_indices, as_option, as_vertex_values
 from .errors import DDGError, ParameterError
 
@@ -305,15 +305,20 @@ def _pin_rows(S: sp.csr_array, pinned: IndexArray) -> sp.csr_array:
     return sp.csr_array((data, indices, indptr), shape=(n, n))
 
 
+def _upper_entries(M: sp.csr_array) -> tuple[IndexArray, BoolArray]:
+    """``(rows, keep)``: the row of every stored entry of CSR ``M``, and which lie on or
+    above the diagonal (the upper triangle; read as CSC, the lower one)."""
+    rows = np.repeat(np.arange(M.shape[0], dtype=M.indices.dtype), np.diff(M.indptr))
+    return rows, M.indices >= rows
+
+
 def _upper_triangle(M: sp.csr_array) -> tuple[IndexArray, IndexArray, FloatArray]:
     """``(indptr, indices, data)`` (int32, int32, float64) of the upper triangle of CSR ``M``.
 
     ``M`` has sorted indices; read as CSC these arrays are its lower triangle.
     """
     n = M.shape[0]
-    counts = np.diff(M.indptr)
-    rows = np.repeat(np.arange(n, dtype=M.indices.dtype), counts)
-    keep = M.indices >= rows
+    rows, keep = _upper_entries(M)
     ip = np.zeros(n + 1, dtype=np.int32)
     np.cumsum(np.bincount(rows[keep], minlength=n), out=ip[1:])
     return ip, M.indices[keep].astype(np.int32), np.ascontiguousarray(M.data[keep])
@@ -467,8 +472,7 @@ class _Factor:
             X.V = cvxopt.matrix(np.ascontiguousarray(M.data[keep]))
         else:
             # the upper triangle of CSR M is the lower triangle, column by column
-            rows = np.repeat(np.arange(n, dtype=M.indices.dtype), np.diff(M.indptr))
-            keep = M.indices >= rows
+            rows, keep = _upper_entries(M)
             X = cvxopt.spmatrix(
                 cvxopt.matrix(np.ascontiguousarray(M.data[keep])),
                 cvxopt.matrix(M.indices[keep].astype(np.int64)),

@@ -386,9 +386,7 @@ class HeatMethodDistanceSolver:
         self._poisson = SPDSolver._trusted(
             self._W, nullspace="constant", ordering=order, backend=self._backend, probe=True,
             like=like,
-        )
-        if like is not None:
-            like._factor._pattern = None  # unused if the patterns differed
+        )  # the heat factor's kept conversion is released by this hand-over
 
     def _heat_solver(self, fixed: IndexArray) -> SPDSolver | DirichletSPDSolver:
         M = sp.csr_array(self._A + self._tu * self._W)

@@ -509,6 +509,21 @@ def _cotan_pairs(V, F):
     return F, off, d, n, m
 
 
+def _fills_agree(ref, fns, F, off, d, n):
+    """Run the CSR fill ``ref`` and every one of ``fns`` on the same pairs: the same
+    row starts, columns and values bit for bit. Returns ``(nnz, row starts, values)``."""
+    cap = 6 * F.shape[0] + n
+    ip, c, v = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
+    k = ref(F, off, d, n, ip, c, v)
+    for fn in fns:
+        ip2, c2, v2 = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
+        assert fn(F, off, d, n, ip2, c2, v2) == k
+        np.testing.assert_array_equal(ip2, ip)
+        np.testing.assert_array_equal(c2[:k], c[:k])
+        np.testing.assert_array_equal(v2[:k], v[:k])
+    return k, ip, v[:k]
+
+
 def test_sorted_row_fill_matches_the_two_pass_fill():
     """symmetric_csr's one-scatter fill against _fill_rows_tri, bitwise (and in Python)."""
     from ddgkit._kernels import assembly
@@ -517,20 +532,12 @@ def test_sorted_row_fill_matches_the_two_pass_fill():
         F, off, d, n, m = _cotan_pairs(V, F)
         off[::7, 1] = 0.0  # entries whose sum vanishes are dropped
         off[::11, 2] = -off[::11, 2]
-        cap = 6 * m + n
-        ip, c, v = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
-        k = assembly._fill_rows_tri(F, off, d, n, ip, c, v)
         fns = [assembly._fill_rows_tri_sorted]
         if m < 2000:
             fns.append(assembly._fill_rows_tri_sorted.py_func)
-        for fn in fns:
-            ip2, c2, v2 = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
-            assert fn(F, off, d, n, ip2, c2, v2) == k
-            np.testing.assert_array_equal(ip2, ip)
-            np.testing.assert_array_equal(c2[:k], c[:k])
-            np.testing.assert_array_equal(v2[:k], v[:k])
+        _, _, v = _fills_agree(assembly._fill_rows_tri, fns, F, off, d, n)
         A = assembly.symmetric_csr(F, off, d, n)
-        np.testing.assert_array_equal(A.data, v[:k])
+        np.testing.assert_array_equal(A.data, v)
 
 
 def test_sorted_row_fill_with_loop_sides_is_the_general_pairing():
@@ -558,18 +565,13 @@ def test_sorted_row_fill_with_loop_sides_is_the_general_pairing():
     n, m = int(F.max()) + 1, F.shape[0]
     off = rng.standard_normal((m, 3))
     d = rng.standard_normal(n)
-    cap = 6 * m + n
-    ip, c, v = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
-    k = assembly._fill_rows(F, off, d, n, ip, c, v, False)
-    for fn in (assembly._fill_rows_tri, assembly._fill_rows_tri_sorted,
-               assembly._fill_rows_tri.py_func, assembly._fill_rows_tri_sorted.py_func):
-        ip2, c2, v2 = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
-        assert fn(F, off, d, n, ip2, c2, v2) == k
-        np.testing.assert_array_equal(ip2, ip)
-        np.testing.assert_array_equal(c2[:k], c[:k])
-        np.testing.assert_array_equal(v2[:k], v[:k])
+    fns = (assembly._fill_rows_tri, assembly._fill_rows_tri_sorted,
+           assembly._fill_rows_tri.py_func, assembly._fill_rows_tri_sorted.py_func)
+    _, _, v = _fills_agree(
+        lambda *a: assembly._fill_rows(*a, False), fns, F, off, d, n
+    )
     A = assembly.symmetric_csr(F, off, d, n)
-    np.testing.assert_array_equal(A.data, v[:k])
+    np.testing.assert_array_equal(A.data, v)
     # and against a dense sum of the non-loop pairs, in any order (to rounding)
     D = np.diag(d)
     for kk in range(3):
@@ -600,16 +602,9 @@ def test_sorted_row_fill_on_a_high_valence_fan():
     perm = np.concatenate([[0], 1 + rng.permutation(k)])  # neighbours in no particular order
     F = np.array([[0, 1 + i, 1 + (i + 1) % k] for i in range(k)], dtype=np.int64)
     F, off, d, n, m = _cotan_pairs(V, perm[F])
-    cap = 6 * m + n
-    ip, c, v = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
-    nnz = assembly._fill_rows_tri(F, off, d, n, ip, c, v)
+    fns = (assembly._fill_rows_tri_sorted, assembly._fill_rows_tri_sorted.py_func)
+    _, ip, _ = _fills_agree(assembly._fill_rows_tri, fns, F, off, d, n)
     assert np.diff(ip).max() == k + 1  # the centre's row: itself and its 45 neighbours
-    for fn in (assembly._fill_rows_tri_sorted, assembly._fill_rows_tri_sorted.py_func):
-        ip2, c2, v2 = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
-        assert fn(F, off, d, n, ip2, c2, v2) == nnz
-        np.testing.assert_array_equal(ip2, ip)
-        np.testing.assert_array_equal(c2[:nnz], c[:nnz])
-        np.testing.assert_array_equal(v2[:nnz], v[:nnz])
 
 
 @pytest.mark.parametrize("mesh", ["spot", "grid", "degenerate"])

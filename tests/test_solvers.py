@@ -465,19 +465,28 @@ def _pin_rows_by_products(S, pinned):
     return K
 
 
-@pytest.mark.parametrize("seed", range(6))
-def test_pin_rows_equals_the_products(seed):
-    from ddgkit.solvers import _pin_rows
-
+def _pin_case(seed, n_min, zeros):
+    """A random symmetric CSR matrix with a full diagonal and the rows to pin (seed 0:
+    the first and the last); ``zeros``: about 10 % of the entries stored as zeros."""
     rng = np.random.default_rng(seed)
-    n = int(rng.integers(2, 40))
+    n = int(rng.integers(n_min, 40))
     R = sp.random_array((n, n), density=0.3, rng=rng, format="csr")
     S = sp.csr_array(R + R.T + sp.eye_array(n))
-    S.data[rng.random(S.nnz) < 0.1] = 0.0  # explicit zeros are dropped, as eliminate_zeros
+    if zeros:
+        S.data[rng.random(S.nnz) < 0.1] = 0.0
     S.sort_indices()
     pinned = np.unique(rng.integers(0, n, size=int(rng.integers(1, 4))))
     if seed == 0:
         pinned = np.array([0, n - 1])  # first and last rows
+    return n, S, pinned
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_pin_rows_equals_the_products(seed):
+    from ddgkit.solvers import _pin_rows
+
+    # explicit zeros are dropped, as eliminate_zeros
+    n, S, pinned = _pin_case(seed, 2, zeros=True)
     got = _pin_rows(S, pinned)
     want = _pin_rows_by_products(S, pinned)
     rows = np.repeat(np.arange(n), np.diff(got.indptr))
@@ -536,14 +545,7 @@ def test_probe_growth_is_measured_on_the_jacobi_scaled_system():
 def test_pin_values_is_pin_rows_with_the_pattern_kept(seed):
     from ddgkit.solvers import _pin_rows, _pin_values
 
-    rng = np.random.default_rng(seed)
-    n = int(rng.integers(3, 40))
-    R = sp.random_array((n, n), density=0.3, rng=rng, format="csr")
-    S = sp.csr_array(R + R.T + sp.eye_array(n))
-    S.sort_indices()
-    pinned = np.unique(rng.integers(0, n, size=int(rng.integers(1, 4))))
-    if seed == 0:
-        pinned = np.array([0, n - 1])
+    n, S, pinned = _pin_case(seed, 3, zeros=False)
     K = _pin_values(S, pinned)
     assert np.shares_memory(K.indices, S.indices) and np.shares_memory(K.indptr, S.indptr)
     np.testing.assert_array_equal(K.toarray(), _pin_rows(S, pinned).toarray())

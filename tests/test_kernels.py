@@ -524,6 +524,15 @@ def _fills_agree(ref, fns, F, off, d, n):
     return k, ip, v[:k]
 
 
+def _blocked(shift, python=False):
+    """The block-by-block fill with blocks of ``2**shift`` rows, as a plain fill."""
+    from ddgkit._kernels import assembly
+
+    fn = assembly._fill_rows_tri_blocked
+    fn = fn.py_func if python else fn
+    return lambda F, off, d, n, ip, c, v: fn(F, off, d, n, ip, c, v, shift)
+
+
 def test_sorted_row_fill_matches_the_two_pass_fill():
     """symmetric_csr's one-scatter fill against _fill_rows_tri, bitwise (and in Python)."""
     from ddgkit._kernels import assembly
@@ -532,9 +541,10 @@ def test_sorted_row_fill_matches_the_two_pass_fill():
         F, off, d, n, m = _cotan_pairs(V, F)
         off[::7, 1] = 0.0  # entries whose sum vanishes are dropped
         off[::11, 2] = -off[::11, 2]
-        fns = [assembly._fill_rows_tri_sorted]
+        # blocks of one row, of 8, of 128 and one block for all; the last block partial
+        fns = [assembly._fill_rows_tri_sorted] + [_blocked(s) for s in (0, 3, 7, 16)]
         if m < 2000:
-            fns.append(assembly._fill_rows_tri_sorted.py_func)
+            fns += [assembly._fill_rows_tri_sorted.py_func, _blocked(3, python=True)]
         _, _, v = _fills_agree(assembly._fill_rows_tri, fns, F, off, d, n)
         A = assembly.symmetric_csr(F, off, d, n)
         np.testing.assert_array_equal(A.data, v)
@@ -566,7 +576,8 @@ def test_sorted_row_fill_with_loop_sides_is_the_general_pairing():
     off = rng.standard_normal((m, 3))
     d = rng.standard_normal(n)
     fns = (assembly._fill_rows_tri, assembly._fill_rows_tri_sorted,
-           assembly._fill_rows_tri.py_func, assembly._fill_rows_tri_sorted.py_func)
+           assembly._fill_rows_tri.py_func, assembly._fill_rows_tri_sorted.py_func,
+           _blocked(2), _blocked(5), _blocked(2, python=True))
     _, _, v = _fills_agree(
         lambda *a: assembly._fill_rows(*a, False), fns, F, off, d, n
     )
@@ -602,9 +613,40 @@ def test_sorted_row_fill_on_a_high_valence_fan():
     perm = np.concatenate([[0], 1 + rng.permutation(k)])  # neighbours in no particular order
     F = np.array([[0, 1 + i, 1 + (i + 1) % k] for i in range(k)], dtype=np.int64)
     F, off, d, n, m = _cotan_pairs(V, perm[F])
-    fns = (assembly._fill_rows_tri_sorted, assembly._fill_rows_tri_sorted.py_func)
+    fns = (assembly._fill_rows_tri_sorted, assembly._fill_rows_tri_sorted.py_func,
+           _blocked(2), _blocked(4, python=True))
     _, ip, _ = _fills_agree(assembly._fill_rows_tri, fns, F, off, d, n)
     assert np.diff(ip).max() == k + 1  # the centre's row: itself and its 45 neighbours
+
+
+def test_blocked_fill_with_empty_rows_and_blocks(monkeypatch):
+    """Rows no face references (whole blocks of them, and a partial last block): the
+    block fill gives them their diagonal alone, as the row fill does; symmetric_csr
+    takes the block fill from BLOCKED_MIN_ROWS rows on and returns the same matrix."""
+    from ddgkit._kernels import assembly
+
+    V, F = ddg.grid(9, 7, jitter=0.2, seed=2)
+    rng = np.random.default_rng(4)
+    n0 = len(V)
+    # spread the vertices over 3 n0 + 5 rows: blocks of 8 rows with no entry at all
+    new = np.sort(rng.choice(3 * n0 + 5, n0, replace=False))
+    n = 3 * n0 + 5
+    F, off, d0, _, m = _cotan_pairs(V, F)
+    F = np.ascontiguousarray(new[F])
+    d = rng.standard_normal(n)
+    d[new] = d0
+    d[n - 1] = 0.0  # an empty row with a zero diagonal stores nothing
+    fns = [_blocked(s) for s in (0, 3, 6)] + [_blocked(3, python=True)]
+    k, ip, v = _fills_agree(assembly._fill_rows_tri, fns, F, off, d, n)
+    assert ip[-1] == ip[-2] and k == ip[-1]
+    ref = assembly.symmetric_csr(F, off, d, n)
+    monkeypatch.setattr(assembly, "BLOCKED_MIN_ROWS", 1)
+    monkeypatch.setattr(assembly, "BLOCK_SHIFT", 3)
+    got = assembly.symmetric_csr(F, off, d, n)
+    np.testing.assert_array_equal(got.indptr, ref.indptr)
+    np.testing.assert_array_equal(got.indices, ref.indices)
+    np.testing.assert_array_equal(got.data, ref.data)
+    np.testing.assert_array_equal(got.data, v)
 
 
 @pytest.mark.parametrize("mesh", ["spot", "grid", "degenerate"])

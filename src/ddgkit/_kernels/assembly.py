@@ -97,6 +97,30 @@ def _fill_rows(F, off, diag, n, indptr, cols, vals, graph=False):
 
 
 @njit(cache=True, inline="always")
+def _count_entries(F, shift, count):
+    """Add to ``count[(r >> shift) + 1]`` the off-diagonal entries of every row ``r``.
+
+    Two per corner of an ordinary face; a face repeating a vertex gives one
+    to each end of each of its non-loop pairs.
+    """
+    for f in range(F.shape[0]):
+        a = F[f, 0]
+        b = F[f, 1]
+        c = F[f, 2]
+        if a == b or b == c or a == c:
+            for k in range(3):
+                i = F[f, (k + 1) % 3]
+                j = F[f, (k + 2) % 3]
+                if i != j:
+                    count[(i >> shift) + 1] += 1
+                    count[(j >> shift) + 1] += 1
+            continue
+        count[(a >> shift) + 1] += 2
+        count[(b >> shift) + 1] += 2
+        count[(c >> shift) + 1] += 2
+
+
+@njit(cache=True, inline="always")
 def _bucket_rows_tri(F, off, diag, n, col, val):
     """Every entry filed under its row, in face order (the diagonal first).
 
@@ -112,21 +136,7 @@ def _bucket_rows_tri(F, off, diag, n, col, val):
     # increments of `fill` then touch half the cache lines (2M faces: 15 % faster)
     pos = np.ones(n + 1, dtype=col.dtype)
     pos[0] = 0
-    for f in range(m):
-        a = F[f, 0]
-        b = F[f, 1]
-        c = F[f, 2]
-        if a == b or b == c or a == c:
-            for k in range(3):
-                i = F[f, (k + 1) % 3]
-                j = F[f, (k + 2) % 3]
-                if i != j:
-                    pos[i + 1] += 1
-                    pos[j + 1] += 1
-            continue
-        pos[a + 1] += 2
-        pos[b + 1] += 2
-        pos[c + 1] += 2
+    _count_entries(F, 0, pos)
     for i in range(n):
         pos[i + 1] += pos[i]
     fill = pos[:-1].copy()
@@ -222,29 +232,44 @@ def _fill_rows_tri_sorted(F, off, diag, n, indptr, col, val):
     """:func:`_fill_rows_tri` with one scatter: the output overwrites the scratch.
 
     The matrix is symmetric, so bucketing every entry by its row already gives
-    row ``i`` its entries in face order. Each row is then summed in that order
-    with a per-column stamp (``mark``/``where``: the output slot of a column
-    already seen in this row), which leaves its distinct columns in
-    first-appearance order; those (about seven per row of a triangle mesh,
-    against thirteen entries before the sums) are placed by rank (the count of
-    smaller columns: no branches to mispredict; an insertion sort above 32),
-    and exact zeros dropped. Writes never overtake the read
-    position, so ``col`` and ``val`` (``6 m + n`` entries, allocated by NumPy)
-    hold the result in their first ``nnz`` entries. Every sum adds the same
-    terms in the same order as :func:`_fill_rows_tri`, so the result is bitwise
-    its.
+    row ``i`` its entries in face order; each row is then summed, sorted and
+    stripped of exact zeros by :func:`_merge_rows`. Writes never overtake the
+    read position, so ``col`` and ``val`` (``6 m + n`` entries, allocated by
+    NumPy) hold the result in their first ``nnz`` entries. Every sum adds the
+    same terms in the same order as :func:`_fill_rows_tri`, so the result is
+    bitwise its.
     """
     pos = _bucket_rows_tri(F, off, diag, n, col, val)
     mark = np.full(n, -1, dtype=col.dtype)  # the index type again: stamps stay in cache
     where = np.empty(n, dtype=col.dtype)
-    W = 32  # rows with up to W distinct columns are placed by rank, branch-free
-    tc = np.empty(W, dtype=col.dtype)
-    tv = np.empty(W, dtype=np.float64)
-    out = 0
+    tc = np.empty(_RANK_MAX, dtype=col.dtype)
+    tv = np.empty(_RANK_MAX, dtype=np.float64)
     indptr[0] = 0
-    for i in range(n):
+    return _merge_rows(0, n, pos, 0, 0, indptr, col, val, mark, where, tc, tv)
+
+
+#: rows with up to this many distinct columns are placed by rank, branch-free
+_RANK_MAX = 32
+
+
+@njit(cache=True)
+def _merge_rows(i0, i1, pos, base, out, indptr, col, val, mark, where, tc, tv):
+    """Sum rows ``i0:i1`` into ``out:`` and set their ``indptr``; returns the new end.
+
+    Row ``i`` lists its entries in face order at ``base + pos[i - i0]`` up to
+    the next row's start. A per-column stamp (``mark``/``where``: the output
+    slot of a column already seen in this row) sums duplicates in face order
+    and leaves the distinct columns in first-appearance order; those (about
+    seven per row of a triangle mesh, against thirteen entries before the
+    sums) are placed by rank (the count of smaller columns, no branches to
+    mispredict) or, above ``_RANK_MAX``, by an insertion sort; exact zeros
+    are dropped. ``out`` stays at or behind the read position.
+    """
+    for i in range(i0, i1):
+        p0 = base + pos[i - i0]
+        p1 = base + pos[i - i0 + 1]
         start = out
-        for p in range(pos[i], pos[i + 1]):
+        for p in range(p0, p1):
             c = col[p]
             v = val[p]
             if mark[c] == i:
@@ -256,7 +281,7 @@ def _fill_rows_tri_sorted(F, off, diag, n, indptr, col, val):
                 val[out] = v
                 out += 1
         L = out - start
-        if L <= W:  # distinct columns: the rank of each is the count of smaller ones
+        if L <= _RANK_MAX:
             for a in range(L):
                 tc[a] = col[start + a]
                 tv[a] = val[start + a]
@@ -286,6 +311,109 @@ def _fill_rows_tri_sorted(F, off, diag, n, indptr, col, val):
                 k += 1
         out = k
         indptr[i + 1] = out
+    return out
+
+
+@njit(cache=True, inline="always")
+def _emit(r, c, v, shift, bfill, col, val, lr):
+    """File entry ``(r, c, v)`` in the region of row ``r``'s block (its row within it: ``lr``)."""
+    k = r >> shift
+    p = bfill[k]
+    col[p] = c
+    val[p] = v
+    lr[p] = r - (k << shift)
+    bfill[k] = p + 1
+
+
+@njit(cache=True)
+def _fill_rows_tri_blocked(F, off, diag, n, indptr, col, val, shift):
+    """:func:`_fill_rows_tri_sorted` by blocks of ``2**shift`` rows (large meshes).
+
+    Filing every entry straight under its row writes to three random rows per
+    face, which misses the cache once the rows outgrow it. Here the entries
+    are first streamed, in face order, into the region of their block of rows
+    (a few hundred write streams), then each block is sorted into its rows
+    and merged while it is in cache. Both passes are stable, so every row
+    lists the same entries in the same order and the sums are bitwise those
+    of :func:`_fill_rows_tri_sorted`.
+    """
+    m = F.shape[0]
+    size = 1 << shift
+    nb = (n + size - 1) >> shift
+    start = np.zeros(nb + 1, dtype=np.int64)  # entries per block, then region starts
+    _count_entries(F, shift, start)
+    most = 0
+    for k in range(nb):
+        rows = min(n, (k + 1) << shift) - (k << shift)
+        most = max(most, start[k + 1])
+        start[k + 1] += start[k] + rows  # each row's diagonal too
+    # a block's streamed entries sit behind room for its diagonals
+    bfill = np.empty(nb, dtype=np.int64)
+    for k in range(nb):
+        bfill[k] = start[k] + min(n, (k + 1) << shift) - (k << shift)
+    lr = np.empty(start[nb], dtype=np.uint16)  # the row within its block (shift <= 16)
+    for f in range(m):
+        a = F[f, 0]
+        b = F[f, 1]
+        c = F[f, 2]
+        if a == b or b == c or a == c:  # pair by pair, as _file_face_pairs
+            for k in range(3):
+                i, j = F[f, (k + 1) % 3], F[f, (k + 2) % 3]
+                if i != j:
+                    _emit(i, j, off[f, k], shift, bfill, col, val, lr)
+                    _emit(j, i, off[f, k], shift, bfill, col, val, lr)
+            continue
+        w0 = off[f, 0]  # pair (b, c)
+        w1 = off[f, 1]  # pair (c, a)
+        w2 = off[f, 2]  # pair (a, b)
+        _emit(a, b, w2, shift, bfill, col, val, lr)
+        _emit(a, c, w1, shift, bfill, col, val, lr)
+        _emit(b, c, w0, shift, bfill, col, val, lr)
+        _emit(b, a, w2, shift, bfill, col, val, lr)
+        _emit(c, a, w1, shift, bfill, col, val, lr)
+        _emit(c, b, w0, shift, bfill, col, val, lr)
+    sc = np.empty(most, dtype=col.dtype)
+    sv = np.empty(most, dtype=np.float64)
+    sl = np.empty(most, dtype=lr.dtype)
+    rfill = np.empty(size + 1, dtype=np.int64)
+    rstart = np.empty(size + 1, dtype=np.int64)
+    mark = np.full(n, -1, dtype=col.dtype)
+    where = np.empty(n, dtype=col.dtype)
+    tc = np.empty(_RANK_MAX, dtype=col.dtype)
+    tv = np.empty(_RANK_MAX, dtype=np.float64)
+    out = 0
+    indptr[0] = 0
+    for k in range(nb):
+        r0 = k << shift
+        rows = min(n, r0 + size) - r0
+        s0 = start[k]
+        e0 = s0 + rows
+        ne = start[k + 1] - e0
+        for t in range(ne):
+            sc[t] = col[e0 + t]
+            sv[t] = val[e0 + t]
+            sl[t] = lr[e0 + t]
+        for q in range(rows + 1):
+            rfill[q] = 1  # the diagonal
+        rfill[0] = 0
+        for t in range(ne):
+            rfill[sl[t] + 1] += 1
+        for q in range(rows):
+            rfill[q + 1] += rfill[q]
+        for q in range(rows + 1):
+            rstart[q] = rfill[q]
+        for q in range(rows):  # row starts of the block, each with its diagonal
+            p = s0 + rfill[q]
+            col[p] = r0 + q
+            val[p] = diag[r0 + q]
+            rfill[q] += 1
+        for t in range(ne):
+            q = sl[t]
+            p = s0 + rfill[q]
+            col[p] = sc[t]
+            val[p] = sv[t]
+            rfill[q] += 1
+        out = _merge_rows(r0, r0 + rows, rstart, s0, out, indptr, col, val, mark, where, tc, tv)
     return out
 
 
@@ -333,6 +461,14 @@ def face_areas_unit(l, keep, out):
         out[f] = 0.5 * twice_area(l[f, 0], l[f, 1], l[f, 2]) if keep[f] else 0.0
 
 
+#: from this many rows :func:`symmetric_csr` fills by blocks of ``2**BLOCK_SHIFT`` rows
+#: (:func:`_fill_rows_tri_blocked`; same bits). Measured on the cotan weights of the
+#: subdivided ogre: 1M rows 220 -> 180 ms; 248k rows 44 ms both ways; 50k rows 7 ms
+#: against 10 ms (the rows fit in the cache, and the second pass costs more than it saves)
+BLOCKED_MIN_ROWS = 1 << 19
+BLOCK_SHIFT = 12
+
+
 def symmetric_csr(F, off, diag, n):
     """Canonical symmetric CSR (scipy csr_array) from per-pair values and a diagonal."""
     import scipy.sparse as sp
@@ -343,7 +479,10 @@ def symmetric_csr(F, off, diag, n):
     indptr = np.empty(n + 1, dtype=it)
     cols = np.empty(cap, dtype=it)
     vals = np.empty(cap, dtype=np.float64)
-    nnz = _fill_rows_tri_sorted(F, off, diag, n, indptr, cols, vals)
+    if n >= BLOCKED_MIN_ROWS:
+        nnz = _fill_rows_tri_blocked(F, off, diag, n, indptr, cols, vals, BLOCK_SHIFT)
+    else:
+        nnz = _fill_rows_tri_sorted(F, off, diag, n, indptr, cols, vals)
     # the result sits at the front of the scratch: keep views (no copy, a lower
     # peak; the arrays hold 6 m + n entries for about 3 m + n stored ones)
     A = sp.csr_array((vals[:nnz], cols[:nnz], indptr), shape=(n, n), copy=False)

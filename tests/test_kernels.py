@@ -462,20 +462,30 @@ def test_deferred_scaling_gives_the_frame_lengths():
     for scale in (1.0, 3.0**40, 7.0**-60):
         Vs = np.ascontiguousarray(np.asarray(V, dtype=float) * scale)
         res = []
-        for fn in (topology.measure_faces, topology.measure_faces.py_func):
+        # direct and through the gather buffer (chunks of 64, and of 5: a partial last one)
+        runs = [(topology.measure_faces, c) for c in (0, 1, 5, 64)]
+        for fn, chunk in runs + [(topology.measure_faces.py_func, 5)]:
             l = np.empty((m, 3))
             pos, used = np.zeros(len(Vs) + 1, np.int32), np.zeros(len(Vs), bool)
-            res.append((fn(Vs, F, l, pos, used, True), l, pos, used))
+            res.append((fn(Vs, F, l, pos, used, True, chunk), l, pos, used))
         (big, tiny, slack, ok), l = res[0][0], res[0][1]
-        for a, b in zip(res[0][1:], res[1][1:], strict=True):
-            np.testing.assert_array_equal(a, b)
-        assert res[0][0] == res[1][0] and ok
+        for other in res[1:]:
+            for a, b in zip(res[0][1:], other[1:], strict=True):
+                np.testing.assert_array_equal(a, b)
+            assert other[0] == res[0][0]
+        assert ok
         assert big == geometry.max_abs_side(Vs, F)
         inv, delta = topology.scaled_policy(l, big, tiny, slack)
         ref = np.empty((m, 3))
         ref_slack = geometry.side_lengths(Vs, F, 1.0 / inv, ref)
         np.testing.assert_array_equal(l * inv, ref)
         assert slack * inv == ref_slack and delta == 0.0
+    # counting the sides, a repeated vertex is refused on either route
+    Fr = F.copy()
+    Fr[7, 1] = Fr[7, 0]
+    for chunk in (1, 5):
+        l, pos, used = np.empty((m, 3)), np.zeros(len(V) + 1, np.int32), np.zeros(len(V), bool)
+        assert not topology.measure_faces(np.asarray(V, float), Fr, l, pos, used, True, chunk)[3]
 
 
 @pytest.mark.parametrize("scale", [1.0, 3.7e-7, 7.1e8, 1.3 * 2.0**-150, 1e-70, 1e70])

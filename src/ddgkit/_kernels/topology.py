@@ -351,6 +351,20 @@ _SUM_SLOP = 4.0
 STORED_LENGTHS_MIN_FACES = 400_000
 
 
+@njit(cache=True, inline="always")
+def _count_face(i0, i1, i2, pos, used):
+    """:func:`side_rows_count` for one face; False on a repeated vertex."""
+    if i0 == i1 or i1 == i2 or i0 == i2:
+        return False
+    pos[min(i1, i2)] += 1
+    pos[min(i2, i0)] += 1
+    pos[min(i0, i1)] += 1
+    used[i0] = True
+    used[i1] = True
+    used[i2] = True
+    return True
+
+
 @njit(cache=True)
 def side_rows_count(F, keep, pos, used):
     """Count the sides of kept faces by lower endpoint into ``pos`` (n + 1,), mark ``used``.
@@ -361,19 +375,8 @@ def side_rows_count(F, keep, pos, used):
     """
     n = pos.shape[0] - 1
     for f in range(F.shape[0]):
-        if not keep[f]:
-            continue
-        a = F[f, 0]
-        b = F[f, 1]
-        c = F[f, 2]
-        if a == b or b == c or a == c:
+        if keep[f] and not _count_face(F[f, 0], F[f, 1], F[f, 2], pos, used):
             return False
-        pos[min(b, c)] += 1
-        pos[min(c, a)] += 1
-        pos[min(a, b)] += 1
-        used[a] = True
-        used[b] = True
-        used[c] = True
     for i in range(1, n + 1):
         pos[i] += pos[i - 1]
     return True
@@ -392,19 +395,13 @@ def probe_side_rows_count(V, F, pos, used):
         a = F[f, 0]
         b = F[f, 1]
         c = F[f, 2]
-        if a == b or b == c or a == c:
+        if not _count_face(a, b, c, pos, used):
             return big, False
         for d in range(3):
             x0 = V[a, d]
             x1 = V[b, d]
             x2 = V[c, d]
             big = max(big, abs(x2 - x1), abs(x0 - x2), abs(x1 - x0))
-        pos[min(b, c)] += 1
-        pos[min(c, a)] += 1
-        pos[min(a, b)] += 1
-        used[a] = True
-        used[b] = True
-        used[c] = True
     for i in range(1, n + 1):
         pos[i] += pos[i - 1]
     return big, True
@@ -933,8 +930,30 @@ def _norm_probe(d0, d1, d2):
     return math.sqrt(sq), max(a0, a1, a2), min(t0, t1, t2)
 
 
+#: from this many vertices :func:`measure_faces` copies the corners of each chunk of
+#: ``_GATHER_CHUNK`` faces to a buffer before measuring them
+BUFFERED_GATHER_MIN_VERTICES = 1 << 19
+_GATHER_CHUNK = 64
+
+
+@njit(cache=True, inline="always")
+def _measure_face(x0, y0, z0, x1, y1, z1, x2, y2, z2, l, f, big, tiny, slack):
+    """Lengths of face ``f`` (corners ``p0``, ``p1``, ``p2``) into ``l``; the probes updated."""
+    # side k runs p_{k+1} -> p_{k+2}, as geometry._side(V, i_{k+1}, i_{k+2})
+    a = _norm_probe(x2 - x1, y2 - y1, z2 - z1)
+    b = _norm_probe(x0 - x2, y0 - y2, z0 - z2)
+    c = _norm_probe(x1 - x0, y1 - y0, z1 - z0)
+    l[f, 0] = a[0]
+    l[f, 1] = b[0]
+    l[f, 2] = c[0]
+    big = max(big, a[1], b[1], c[1])
+    tiny = min(tiny, a[2], b[2], c[2])
+    slack = min(slack, b[0] + c[0] - a[0], c[0] + a[0] - b[0], a[0] + b[0] - c[0])
+    return big, tiny, slack
+
+
 @njit(cache=True)
-def measure_faces(V, F, l, pos, used, count_sides):
+def measure_faces(V, F, l, pos, used, count_sides, chunk=0):
     """Side lengths before scaling into ``l`` (m, 3), with the scale probe, in one pass.
 
     Returns ``(big, tiny, slack, ok)``: ``big`` is ``geometry.max_abs_side``
@@ -946,43 +965,52 @@ def measure_faces(V, F, l, pos, used, count_sides):
     lengths and slack of ``geometry.side_lengths`` in the frame scaled by
     ``s``. With ``count_sides`` the sides are counted into ``pos``/``used`` as
     in :func:`side_rows_count` (``ok`` False on a repeated vertex).
+
+    From :data:`BUFFERED_GATHER_MIN_VERTICES` vertices (or with ``chunk > 1``;
+    ``chunk=1``: never) the faces go by chunks of :data:`_GATHER_CHUNK`
+    (``chunk``) faces: their corners are first copied to a small buffer
+    (loads only, so many cache misses are in flight at once), then measured
+    from it, with the same arithmetic. Once the positions outgrow the cache
+    that is faster (2M faces, 1M vertices: 85 -> 49 ms); while they fit, the
+    copy costs more than it saves (248k vertices: 5.3 -> 6.3 ms).
     """
     m = F.shape[0]
     big = 0.0
     tiny = np.inf
     slack = np.inf
-    for f in range(m):
-        i0 = F[f, 0]
-        i1 = F[f, 1]
-        i2 = F[f, 2]
-        if count_sides:
-            if i0 == i1 or i1 == i2 or i0 == i2:
+    if chunk == 0:
+        chunk = _GATHER_CHUNK if V.shape[0] >= BUFFERED_GATHER_MIN_VERTICES else 1
+    if chunk == 1:
+        for f in range(m):
+            i0 = F[f, 0]
+            i1 = F[f, 1]
+            i2 = F[f, 2]
+            if count_sides and not _count_face(i0, i1, i2, pos, used):
                 return big, tiny, slack, False
-            pos[min(i1, i2)] += 1
-            pos[min(i2, i0)] += 1
-            pos[min(i0, i1)] += 1
-            used[i0] = True
-            used[i1] = True
-            used[i2] = True
-        x0 = V[i0, 0]
-        y0 = V[i0, 1]
-        z0 = V[i0, 2]
-        x1 = V[i1, 0]
-        y1 = V[i1, 1]
-        z1 = V[i1, 2]
-        x2 = V[i2, 0]
-        y2 = V[i2, 1]
-        z2 = V[i2, 2]
-        # side k runs p_{k+1} -> p_{k+2}, as geometry._side(V, i_{k+1}, i_{k+2})
-        a = _norm_probe(x2 - x1, y2 - y1, z2 - z1)
-        b = _norm_probe(x0 - x2, y0 - y2, z0 - z2)
-        c = _norm_probe(x1 - x0, y1 - y0, z1 - z0)
-        l[f, 0] = a[0]
-        l[f, 1] = b[0]
-        l[f, 2] = c[0]
-        big = max(big, a[1], b[1], c[1])
-        tiny = min(tiny, a[2], b[2], c[2])
-        slack = min(slack, b[0] + c[0] - a[0], c[0] + a[0] - b[0], a[0] + b[0] - c[0])
+            big, tiny, slack = _measure_face(
+                V[i0, 0], V[i0, 1], V[i0, 2], V[i1, 0], V[i1, 1], V[i1, 2],
+                V[i2, 0], V[i2, 1], V[i2, 2], l, f, big, tiny, slack,
+            )
+    else:
+        b = np.empty((chunk, 9))
+        for f0 in range(0, m, chunk):
+            k = min(chunk, m - f0)
+            for q in range(k):
+                f = f0 + q
+                i0 = F[f, 0]
+                i1 = F[f, 1]
+                i2 = F[f, 2]
+                if count_sides and not _count_face(i0, i1, i2, pos, used):
+                    return big, tiny, slack, False
+                for d in range(3):
+                    b[q, d] = V[i0, d]
+                    b[q, 3 + d] = V[i1, d]
+                    b[q, 6 + d] = V[i2, d]
+            for q in range(k):
+                big, tiny, slack = _measure_face(
+                    b[q, 0], b[q, 1], b[q, 2], b[q, 3], b[q, 4], b[q, 5],
+                    b[q, 6], b[q, 7], b[q, 8], l, f0 + q, big, tiny, slack,
+                )
     if count_sides:
         for i in range(1, pos.shape[0]):
             pos[i] += pos[i - 1]

@@ -807,6 +807,12 @@ def test_area_normals_probe_is_the_scale_probe():
     F = np.ascontiguousarray(F, dtype=np.int64)
     C, b2 = np.empty((len(F), 3)), np.empty(len(F))
     big, tiny, cmin = g.face_cross_probe(V, F, C, b2)
+    # through the gather buffer (chunks of 64, and of 7: a partial last one): the same
+    for chunk in (7, 64):
+        Cb, bb = np.empty_like(C), np.empty_like(b2)
+        assert g.face_cross_probe(V, F, Cb, bb, chunk) == (big, tiny, cmin)
+        np.testing.assert_array_equal(Cb, C)
+        np.testing.assert_array_equal(bb, b2)
     assert big == g.max_abs_corner_sides(V, F)
     d = np.abs(np.concatenate([V[F[:, j]] - V[F[:, i]] for i, j in ((0, 1), (0, 2), (1, 2))]))
     assert tiny == d[d > 0].min()

@@ -187,8 +187,72 @@ def _nz(x):
     return a if a > 0.0 else np.inf
 
 
+#: from this many vertices the kernels that read every face's corners once
+#: (:func:`face_cross_probe`, ``topology.measure_faces``) copy them chunk by chunk
+#: to a buffer first (:func:`gather_corners`)
+BUFFERED_GATHER_MIN_VERTICES = 1 << 19
+GATHER_CHUNK = 64
+
+
+@njit(cache=True, inline="always")
+def gather_chunk(n, chunk):
+    """Faces per :func:`gather_corners` buffer for ``n`` vertices (``chunk`` 0: automatic)."""
+    if chunk != 0:
+        return chunk
+    return GATHER_CHUNK if n >= BUFFERED_GATHER_MIN_VERTICES else 1
+
+
+@njit(cache=True, inline="always")
+def gather_corners(V, F, f0, k, buf):
+    """Copy the corners of faces ``f0 : f0 + k`` to ``buf[q, 0:9]`` (p0, p1, p2).
+
+    Loads only: once the positions outgrow the cache, many of these misses
+    are in flight at once, where a loop that computes on each face as its
+    corners arrive keeps only a few; the arithmetic then reads the buffer.
+    """
+    for q in range(k):
+        f = f0 + q
+        i0 = F[f, 0]
+        i1 = F[f, 1]
+        i2 = F[f, 2]
+        for d in range(3):
+            buf[q, d] = V[i0, d]
+            buf[q, 3 + d] = V[i1, d]
+            buf[q, 6 + d] = V[i2, d]
+
+
+@njit(cache=True, inline="always")
+def _cross_probe_face(x0, y0, z0, x1, y1, z1, x2, y2, z2, C, big2, f, big, tiny, cmin):
+    """One face of :func:`face_cross_probe` (corners p0, p1, p2); the probes updated."""
+    a0 = x1 - x0
+    a1 = y1 - y0
+    a2 = z1 - z0
+    b0 = x2 - x0
+    b1 = y2 - y0
+    b2 = z2 - z0
+    c0 = x2 - x1
+    c1 = y2 - y1
+    c2 = z2 - z1
+    # branch-free: selects, no jumps to mispredict
+    big = max(big, max(max(abs(a0), abs(a1)), max(abs(a2), abs(b0))), max(abs(b1), abs(b2)))
+    tiny = min(tiny, min(min(_nz(a0), _nz(a1)), min(_nz(a2), _nz(b0))))
+    tiny = min(tiny, min(min(_nz(b1), _nz(b2)), min(_nz(c0), min(_nz(c1), _nz(c2)))))
+    x = a1 * b2 - a2 * b1
+    y = a2 * b0 - a0 * b2
+    z = a0 * b1 - a1 * b0
+    C[f, 0] = x
+    C[f, 1] = y
+    C[f, 2] = z
+    cmin = min(cmin, min(_nz(x), min(_nz(y), _nz(z))))
+    aa = a0 * a0 + a1 * a1 + a2 * a2
+    bb = b0 * b0 + b1 * b1 + b2 * b2
+    cc = c0 * c0 + c1 * c1 + c2 * c2
+    big2[f] = max(max(aa, bb), cc)
+    return big, tiny, cmin
+
+
 @njit(cache=True)
-def face_cross_probe(V, F, C, big2):
+def face_cross_probe(V, F, C, big2, chunk=0):
     """:func:`face_cross` in the input's frame (``s = 1``), with the scale probe.
 
     One gather of the positions instead of two (:func:`max_abs_corner_sides`
@@ -198,39 +262,34 @@ def face_cross_probe(V, F, C, big2):
     side, ``cmin`` the least nonzero ``|C|`` component (``inf`` if none).
     When every difference, product and ``C`` value stays normal in both
     frames (the caller checks), ``C / s**2`` and ``big2 / s**2`` are bitwise
-    what :func:`face_cross` gives in the frame scaled by ``s``.
+    what :func:`face_cross` gives in the frame scaled by ``s``. ``chunk``:
+    faces per :func:`gather_corners` buffer (0: :data:`GATHER_CHUNK` from
+    :data:`BUFFERED_GATHER_MIN_VERTICES` vertices, else 1; 1: no buffer).
     """
     big = 0.0
     tiny = np.inf
     cmin = np.inf
-    for f in range(F.shape[0]):
-        i0 = F[f, 0]
-        i1 = F[f, 1]
-        i2 = F[f, 2]
-        a0 = V[i1, 0] - V[i0, 0]
-        a1 = V[i1, 1] - V[i0, 1]
-        a2 = V[i1, 2] - V[i0, 2]
-        b0 = V[i2, 0] - V[i0, 0]
-        b1 = V[i2, 1] - V[i0, 1]
-        b2 = V[i2, 2] - V[i0, 2]
-        c0 = V[i2, 0] - V[i1, 0]
-        c1 = V[i2, 1] - V[i1, 1]
-        c2 = V[i2, 2] - V[i1, 2]
-        # branch-free: selects, no jumps to mispredict
-        big = max(big, max(max(abs(a0), abs(a1)), max(abs(a2), abs(b0))), max(abs(b1), abs(b2)))
-        tiny = min(tiny, min(min(_nz(a0), _nz(a1)), min(_nz(a2), _nz(b0))))
-        tiny = min(tiny, min(min(_nz(b1), _nz(b2)), min(_nz(c0), min(_nz(c1), _nz(c2)))))
-        x = a1 * b2 - a2 * b1
-        y = a2 * b0 - a0 * b2
-        z = a0 * b1 - a1 * b0
-        C[f, 0] = x
-        C[f, 1] = y
-        C[f, 2] = z
-        cmin = min(cmin, min(_nz(x), min(_nz(y), _nz(z))))
-        aa = a0 * a0 + a1 * a1 + a2 * a2
-        bb = b0 * b0 + b1 * b1 + b2 * b2
-        cc = c0 * c0 + c1 * c1 + c2 * c2
-        big2[f] = max(max(aa, bb), cc)
+    m = F.shape[0]
+    chunk = gather_chunk(V.shape[0], chunk)
+    if chunk == 1:
+        for f in range(m):
+            i0 = F[f, 0]
+            i1 = F[f, 1]
+            i2 = F[f, 2]
+            big, tiny, cmin = _cross_probe_face(
+                V[i0, 0], V[i0, 1], V[i0, 2], V[i1, 0], V[i1, 1], V[i1, 2],
+                V[i2, 0], V[i2, 1], V[i2, 2], C, big2, f, big, tiny, cmin,
+            )
+        return big, tiny, cmin
+    b = np.empty((chunk, 9))
+    for f0 in range(0, m, chunk):
+        k = min(chunk, m - f0)
+        gather_corners(V, F, f0, k, b)
+        for q in range(k):
+            big, tiny, cmin = _cross_probe_face(
+                b[q, 0], b[q, 1], b[q, 2], b[q, 3], b[q, 4], b[q, 5],
+                b[q, 6], b[q, 7], b[q, 8], C, big2, f0 + q, big, tiny, cmin,
+            )
     return big, tiny, cmin
 
 

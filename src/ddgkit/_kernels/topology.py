@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from ._jit import njit
-from .geometry import twice_area
+from .geometry import gather_chunk, gather_corners, twice_area
 
 
 @njit(cache=True)
@@ -930,12 +930,6 @@ def _norm_probe(d0, d1, d2):
     return math.sqrt(sq), max(a0, a1, a2), min(t0, t1, t2)
 
 
-#: from this many vertices :func:`measure_faces` copies the corners of each chunk of
-#: ``_GATHER_CHUNK`` faces to a buffer before measuring them
-BUFFERED_GATHER_MIN_VERTICES = 1 << 19
-_GATHER_CHUNK = 64
-
-
 @njit(cache=True, inline="always")
 def _measure_face(x0, y0, z0, x1, y1, z1, x2, y2, z2, l, f, big, tiny, slack):
     """Lengths of face ``f`` (corners ``p0``, ``p1``, ``p2``) into ``l``; the probes updated."""
@@ -966,10 +960,10 @@ def measure_faces(V, F, l, pos, used, count_sides, chunk=0):
     ``s``. With ``count_sides`` the sides are counted into ``pos``/``used`` as
     in :func:`side_rows_count` (``ok`` False on a repeated vertex).
 
-    From :data:`BUFFERED_GATHER_MIN_VERTICES` vertices (or with ``chunk > 1``;
-    ``chunk=1``: never) the faces go by chunks of :data:`_GATHER_CHUNK`
-    (``chunk``) faces: their corners are first copied to a small buffer
-    (loads only, so many cache misses are in flight at once), then measured
+    From ``geometry.BUFFERED_GATHER_MIN_VERTICES`` vertices (or with
+    ``chunk > 1``; ``chunk=1``: never) the faces go by chunks of
+    ``geometry.GATHER_CHUNK`` (``chunk``) faces: their corners are first
+    copied to a small buffer (``geometry.gather_corners``), then measured
     from it, with the same arithmetic. Once the positions outgrow the cache
     that is faster (2M faces, 1M vertices: 85 -> 49 ms); while they fit, the
     copy costs more than it saves (248k vertices: 5.3 -> 6.3 ms).
@@ -978,8 +972,7 @@ def measure_faces(V, F, l, pos, used, count_sides, chunk=0):
     big = 0.0
     tiny = np.inf
     slack = np.inf
-    if chunk == 0:
-        chunk = _GATHER_CHUNK if V.shape[0] >= BUFFERED_GATHER_MIN_VERTICES else 1
+    chunk = gather_chunk(V.shape[0], chunk)
     if chunk == 1:
         for f in range(m):
             i0 = F[f, 0]
@@ -997,15 +990,9 @@ def measure_faces(V, F, l, pos, used, count_sides, chunk=0):
             k = min(chunk, m - f0)
             for q in range(k):
                 f = f0 + q
-                i0 = F[f, 0]
-                i1 = F[f, 1]
-                i2 = F[f, 2]
-                if count_sides and not _count_face(i0, i1, i2, pos, used):
+                if count_sides and not _count_face(F[f, 0], F[f, 1], F[f, 2], pos, used):
                     return big, tiny, slack, False
-                for d in range(3):
-                    b[q, d] = V[i0, d]
-                    b[q, 3 + d] = V[i1, d]
-                    b[q, 6 + d] = V[i2, d]
+            gather_corners(V, F, f0, k, b)
             for q in range(k):
                 big, tiny, slack = _measure_face(
                     b[q, 0], b[q, 1], b[q, 2], b[q, 3], b[q, 4], b[q, 5],

@@ -66,6 +66,8 @@ _OPS = {
     "vertex_normals": lambda V, F, **k: ddg.vertex_normals(V, F, weighting="area", **k),
     "mean_curvature": lambda V, F, **k: ddg.mean_curvature(V, F, **k),
     "face_areas": lambda V, F, **k: ddg.face_areas(V, F, **k),
+    "corner_cotangents": lambda V, F, **k: ddg.corner_cotangents(V, F, **k),
+    "hodge1": lambda V, F, **k: ddg.hodge1(V, F, **k),
 }
 
 
@@ -91,6 +93,35 @@ def test_kernels_match_numpy_on_shared_mesh(monkeypatch, shared_meshes_dir):
     # Gauss-Bonnet's Euler characteristic is an exact count on both routes
     ref, fast = _both(monkeypatch, ddg.gauss_bonnet, V, F)
     assert ref.euler_characteristic == fast.euler_characteristic
+
+
+@pytest.mark.parametrize("degenerate", ["mollify", "drop"])
+def test_cotangents_and_dual_areas_are_bitwise_the_numpy_route(monkeypatch, degenerate):
+    """The compiled corner cotangents (zero on dropped faces) and the dual-cell areas
+    of the pointwise mean curvature: the NumPy route's bits, on a mesh with a
+    zero-area face (and obtuse faces, the Voronoi split's other branch)."""
+    V, F = _with_degenerate_faces()
+    V, F = np.asarray(V, dtype=float), np.asarray(F, dtype=np.int64)
+    F = F[[i for i in range(len(F)) if len(set(F[i])) == 3]]  # drop the repeated-vertex face
+    # and a collinear face whose rounded lengths leave Heron a spurious nonzero area:
+    # "drop" drops it, so only the dropped-face test zeroes its cotangents
+    from ddgkit.geometry.metric import _metric, _twice_area_unit
+
+    p, d = np.array([0.9470809631292422, -0.7037352358069926, -1.2654214710460525]), np.array(
+        [-0.6232744625373522, 0.04132600116724366, -2.325030774638834]
+    )
+    V = np.vstack([V, p, p + d, p + 0.08022701777491792 * d])
+    F = np.vstack([F, [[len(V) - 3, len(V) - 2, len(V) - 1]]])
+    met = _metric(V, F, "drop")
+    assert not met.keep[-1] and _twice_area_unit(met.lengths[-1:])[0] > 0
+    ref, fast = _both(monkeypatch, ddg.corner_cotangents, V, F, degenerate=degenerate)
+    np.testing.assert_array_equal(ref, fast)
+    assert (fast[-1] == 0.0).all() == (degenerate == "drop")
+    for area in ("voronoi", "barycentric"):
+        ref, fast = _both(monkeypatch, ddg.mean_curvature, V, F, area=area, degenerate=degenerate)
+        np.testing.assert_array_equal(ref, fast)
+    ref, fast = _both(monkeypatch, ddg.hodge1, V, F, degenerate=degenerate)
+    np.testing.assert_array_equal(ref.toarray(), fast.toarray())
 
 
 def test_metric_is_bitwise_equal(mesh):

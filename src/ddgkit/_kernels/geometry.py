@@ -396,25 +396,38 @@ def heat_poisson_rhs(u, F, G, area, n, tiny):
     return out
 
 
+@njit(cache=True, inline="always")
+def _face_cot(l, f, kept, out):
+    """The three corner cotangents of face ``f``; zero unless ``kept`` and of nonzero area."""
+    l0 = l[f, 0]
+    l1 = l[f, 1]
+    l2 = l[f, 2]
+    tw = 2.0 * twice_area(l0, l1, l2)
+    q0 = l0 * l0
+    q1 = l1 * l1
+    q2 = l2 * l2
+    if kept and tw > 0:
+        out[f, 0] = (q1 + q2 - q0) / tw
+        out[f, 1] = (q2 + q0 - q1) / tw
+        out[f, 2] = (q0 + q1 - q2) / tw
+    else:
+        out[f, 0] = 0.0
+        out[f, 1] = 0.0
+        out[f, 2] = 0.0
+
+
 @njit(cache=True)
 def unit_cot(l, out):
     """Corner cotangents, zero on zero-area faces, as the intrinsic Delaunay ``_unit_cot``."""
     for f in range(l.shape[0]):
-        l0 = l[f, 0]
-        l1 = l[f, 1]
-        l2 = l[f, 2]
-        tw = 2.0 * twice_area(l0, l1, l2)
-        q0 = l0 * l0
-        q1 = l1 * l1
-        q2 = l2 * l2
-        if tw > 0:
-            out[f, 0] = (q1 + q2 - q0) / tw
-            out[f, 1] = (q2 + q0 - q1) / tw
-            out[f, 2] = (q0 + q1 - q2) / tw
-        else:
-            out[f, 0] = 0.0
-            out[f, 1] = 0.0
-            out[f, 2] = 0.0
+        _face_cot(l, f, True, out)
+
+
+@njit(cache=True)
+def corner_cot(l, keep, out):
+    """Corner cotangents of ``geometry.cotan._cotangents``: zero on dropped or zero-area faces."""
+    for f in range(l.shape[0]):
+        _face_cot(l, f, keep[f], out)
 
 
 @njit(cache=True)

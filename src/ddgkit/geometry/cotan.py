@@ -20,6 +20,14 @@ __all__ = ["corner_cotangents", "corner_cotangents_intrinsic"]
 
 
 def _cotangents(m: Metric) -> FloatArray:
+    from .. import _kernels
+
+    if _kernels.use_kernels(m.lengths.shape[0]):  # compiled, bitwise the same
+        from .._kernels.geometry import corner_cot
+
+        out = np.empty_like(m.lengths)
+        corner_cot(np.ascontiguousarray(m.lengths), np.ascontiguousarray(m.keep), out)
+        return out
     l = m.lengths
     l2 = l * l
     # |a||b| cos(angle at k) = (l_{k+1}^2 + l_{k+2}^2 - l_k^2) / 2 ;  |a||b| sin = 2 A

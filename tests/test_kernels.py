@@ -97,9 +97,9 @@ def test_kernels_match_numpy_on_shared_mesh(monkeypatch, shared_meshes_dir):
 
 @pytest.mark.parametrize("degenerate", ["mollify", "drop"])
 def test_cotangents_and_dual_areas_are_bitwise_the_numpy_route(monkeypatch, degenerate):
-    """The compiled corner cotangents (zero on dropped faces) and the dual-cell areas
-    of the pointwise mean curvature: the NumPy route's bits, on a mesh with a
-    zero-area face (and obtuse faces, the Voronoi split's other branch)."""
+    """The compiled corner cotangents (zero on dropped faces) and dual-cell areas (of
+    the pointwise curvatures and vertex_areas): the NumPy route's bits, on a mesh with
+    a zero-area face (and obtuse faces, the Voronoi split's other branch)."""
     V, F = _with_degenerate_faces()
     V, F = np.asarray(V, dtype=float), np.asarray(F, dtype=np.int64)
     F = F[[i for i in range(len(F)) if len(set(F[i])) == 3]]  # drop the repeated-vertex face
@@ -118,7 +118,10 @@ def test_cotangents_and_dual_areas_are_bitwise_the_numpy_route(monkeypatch, dege
     np.testing.assert_array_equal(ref, fast)
     assert (fast[-1] == 0.0).all() == (degenerate == "drop")
     for area in ("voronoi", "barycentric"):
-        ref, fast = _both(monkeypatch, ddg.mean_curvature, V, F, area=area, degenerate=degenerate)
+        for fn in (ddg.mean_curvature, ddg.gaussian_curvature):
+            ref, fast = _both(monkeypatch, fn, V, F, area=area, degenerate=degenerate)
+            np.testing.assert_array_equal(ref, fast)
+        ref, fast = _both(monkeypatch, ddg.vertex_areas, V, F, kind=area, degenerate=degenerate)
         np.testing.assert_array_equal(ref, fast)
     ref, fast = _both(monkeypatch, ddg.hodge1, V, F, degenerate=degenerate)
     np.testing.assert_array_equal(ref.toarray(), fast.toarray())

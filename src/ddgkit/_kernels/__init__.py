@@ -84,18 +84,6 @@ def cotan_matrix(met, F, n: int):
     return a.symmetric_csr(F, off, diag, n)
 
 
-def vertex_areas(met, F, n: int, kind: str):
-    """Compiled ``_scatter_vertex(_corner_areas(met, kind), F, n) * scale**2`` (bitwise)."""
-    from . import geometry as g
-
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    out = np.zeros(n)
-    g.vertex_corner_areas(met.lengths, met.keep, F, n, kind == "voronoi", out)
-    from ..geometry.metric import _rescale
-
-    return _rescale(out, met.scale, 2)
-
-
 def diag_csr(x):
     """``diags_array(x, format="csr")`` (zeros not stored, int32 indices), built directly."""
     import scipy.sparse as sp

@@ -35,7 +35,7 @@ import numpy as np
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
 from ..geometry.angles import _corner_angles
-from ..geometry.areas import VertexAreaKind, _corner_areas, _scatter_vertex
+from ..geometry.areas import VertexAreaKind, _scatter_vertex, _vertex_area_unit
 from ..geometry.metric import (
     DEGENERATE_CHOICES,
     Degenerate,
@@ -159,7 +159,7 @@ def _angle_terms_mesh(
 def _pointwise(integrated: FloatArray, m: Metric, F: IndexArray, n: int, area: str) -> FloatArray:
     # divided in the unit frame, scaled by 1 / scale**2 at the end (areas never
     # under- or overflow; an unrepresentable curvature raises MeshError)
-    A = _scatter_vertex(_corner_areas(m, area), F, n)
+    A = _vertex_area_unit(m, F, n, area)
     out = np.zeros(n)
     ok = A > 0
     out[ok] = integrated[ok] / A[ok]

@@ -20,7 +20,7 @@ import numpy as np
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_mesh, as_option
 from ..geometry.angles import _bending
-from ..geometry.areas import VertexAreaKind, _corner_areas, _scatter_vertex
+from ..geometry.areas import VertexAreaKind, _vertex_area_unit
 from ..geometry.metric import (
     DEGENERATE_CHOICES,
     Degenerate,
@@ -42,22 +42,6 @@ __all__ = [
 MeanCurvatureMethod = Literal["cotan", "dihedral"]
 _METHODS = ("cotan", "dihedral")
 _AREA_KINDS = ("voronoi", "barycentric")
-
-
-def _vertex_area_unit(m: Metric, F: IndexArray, n: int, area: str) -> FloatArray:
-    """Dual-cell areas in the unit frame (physical area = this * scale**2)."""
-    from .. import _kernels
-
-    if _kernels.use_kernels(F.shape[0]):  # compiled, bitwise the same
-        from .._kernels.geometry import vertex_corner_areas
-
-        out = np.zeros(n)
-        vertex_corner_areas(
-            np.ascontiguousarray(m.lengths), np.ascontiguousarray(m.keep),
-            np.ascontiguousarray(F, dtype=np.int64), n, area == "voronoi", out,
-        )
-        return out
-    return _scatter_vertex(_corner_areas(m, area), F, n)
 
 
 def _divide(x: FloatArray, A: FloatArray) -> FloatArray:

@@ -34,11 +34,11 @@ import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_mesh, as_option
-from ..geometry.areas import _corner_areas
+from ..geometry.areas import _corner_areas, _vertex_area_unit
 from ..geometry.metric import DEGENERATE_CHOICES, Degenerate, Metric, _metric, _rescale
 from ..geometry.normals import _face_cross_unit, _max_vertex_normals, _unit_rows, _zero_area_faces
 from .gaussian import _angle_terms
-from .mean import _divide, _integrated_cotan, _vertex_area_unit
+from .mean import _divide, _integrated_cotan
 
 __all__ = ["principal_curvatures", "PrincipalCurvatures", "PrincipalMethod"]
 

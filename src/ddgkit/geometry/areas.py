@@ -79,6 +79,26 @@ def _scatter_vertex(values: FloatArray, F: IndexArray, n: int) -> FloatArray:
     return np.bincount(F.ravel(), weights=values.ravel(), minlength=n).astype(np.float64)
 
 
+def _vertex_area_unit(m: Metric, F: IndexArray, n: int, kind: str) -> FloatArray:
+    """Dual-cell areas in the unit frame (physical area = this * scale**2).
+
+    ``_scatter_vertex(_corner_areas(m, kind), F, n)``; compiled on large
+    meshes (the same sums in the same order, bitwise).
+    """
+    from .. import _kernels
+
+    if _kernels.use_kernels(F.shape[0]):
+        from .._kernels.geometry import vertex_corner_areas
+
+        out = np.zeros(n)
+        vertex_corner_areas(
+            np.ascontiguousarray(m.lengths), np.ascontiguousarray(m.keep),
+            np.ascontiguousarray(F, dtype=np.int64), n, kind == "voronoi", out,
+        )
+        return out
+    return _scatter_vertex(_corner_areas(m, kind), F, n)
+
+
 def face_areas(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
     r"""Area of every triangle (integrated: units of length squared).
 
@@ -268,7 +288,7 @@ def vertex_areas(
     as_option(kind, _KINDS, "kind")
     Vv, Ff = as_mesh(V, F)
     m = _metric(Vv, Ff, degenerate)
-    return _rescale(_scatter_vertex(_corner_areas(m, kind), Ff, Vv.shape[0]), m.scale, 2)
+    return _rescale(_vertex_area_unit(m, Ff, Vv.shape[0], kind), m.scale, 2)
 
 
 def vertex_areas_intrinsic(
@@ -319,4 +339,4 @@ def vertex_areas_intrinsic(
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
     m = _metric_intrinsic(l, degenerate)
-    return _rescale(_scatter_vertex(_corner_areas(m, kind), Ff, n), m.scale, 2)
+    return _rescale(_vertex_area_unit(m, Ff, n, kind), m.scale, 2)

@@ -77,7 +77,7 @@ import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_faces, as_lengths, as_mesh, as_option
-from ..geometry.areas import VertexAreaKind, _corner_areas, _face_areas_unit, _scatter_vertex
+from ..geometry.areas import VertexAreaKind, _face_areas_unit, _vertex_area_unit
 from ..geometry.cotan import _cotangents
 from ..geometry.metric import Degenerate, Metric, _metric, _metric_intrinsic, _rescale
 from ..mesh.edges import _edge_topology
@@ -139,11 +139,7 @@ def _diag(x: FloatArray, inverse: bool, noise: FloatArray | None = None) -> sp.c
 
 
 def _star0(m: Metric, F: IndexArray, n: int, kind: str) -> FloatArray:
-    from .. import _kernels
-
-    if _kernels.use_kernels(F.shape[0]):  # compiled, bitwise equal
-        return _kernels.vertex_areas(m, F, n, kind)
-    return _rescale(_scatter_vertex(_corner_areas(m, kind), F, n), m.scale, 2)
+    return _rescale(_vertex_area_unit(m, F, n, kind), m.scale, 2)
 
 
 def _star1(m: Metric, F: IndexArray, n: int) -> tuple[FloatArray, FloatArray]:

@@ -9,7 +9,7 @@ import scipy.sparse as sp
 
 from .._typing import ArrayLike, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
-from ..geometry.areas import _corner_areas, _face_areas_unit, _scatter_vertex
+from ..geometry.areas import _face_areas_unit, _vertex_area_unit
 from ..geometry.metric import (
     _NEXT,
     _PREV,
@@ -38,9 +38,9 @@ def _mass(m: Metric, F: IndexArray, n: int, kind: str) -> sp.csr_array:
         return _assemble_symmetric(F[:, _NEXT].ravel(), F[:, _PREV].ravel(), off, diag, n)
     from .. import _kernels
 
-    if _kernels.use_kernels(F.shape[0]):  # compiled, bitwise equal
-        return _kernels.diag_csr(_kernels.vertex_areas(m, F, n, kind))
-    d = _rescale(_scatter_vertex(_corner_areas(m, kind), F, n), m.scale, 2)
+    d = _rescale(_vertex_area_unit(m, F, n, kind), m.scale, 2)  # compiled on large meshes
+    if _kernels.use_kernels(F.shape[0]):
+        return _kernels.diag_csr(d)
     return sp.diags_array(d, offsets=0, shape=(n, n), format="csr", dtype=np.float64)
 
 

@@ -825,6 +825,19 @@ def test_area_normals_one_gather_route_is_bitwise_at_every_scale(monkeypatch, k)
     np.testing.assert_array_equal(ref, fast)
     ref, fast = _both(monkeypatch, ddg.vertex_normals, V, F, degenerate="drop")
     np.testing.assert_array_equal(ref, fast)
+    # face normals from the same cross products: zero on the zero-area faces, both routes;
+    # with a sliver whose cross product is tiny but not zero (area 1e-13 of its side^2)
+    e = V[1] - V[0]
+    V2 = np.vstack([V, V[0] + 0.5 * e + [0.0, 0.0, 2e-13 * np.abs(e).max()]])
+    F2 = np.vstack([F, [[0, 1, len(V)]]])
+    ref, fast = _both(monkeypatch, ddg.face_normals, V2, F2)
+    np.testing.assert_array_equal(ref, fast)
+    assert not fast[-2:].any() and np.allclose(np.linalg.norm(fast[:-2], axis=1), 1.0)
+    for mode in (10**12, 0):  # "raise" names the same face on both routes
+        monkeypatch.setattr(_kernels, "MIN_FACES", mode)
+        with pytest.raises(ddg.DegenerateError, match="face 50 ") as err:
+            ddg.face_normals(V, F, degenerate="raise")
+        assert err.value.face == 50
     # which route ran: the rescaled one away from the ends of the exponent range
     calls = []
     real = g.face_cross

@@ -106,26 +106,23 @@ def diag_csr(x):
     return A
 
 
-def area_vertex_normals(V, F, n: int):
-    """Compiled unit area-weighted vertex normals; returns ``(N, first_zero_face)``.
+def face_cross_unit(V, F):
+    """Compiled ``(C, big2)`` of :func:`ddgkit.geometry.normals._face_cross_unit` (bitwise).
 
-    The face cross products are those of
-    :func:`ddgkit.geometry.normals._face_cross_unit` (same power-of-two frame).
+    The cross products are computed in the input's frame and scaled by the
+    exact ``1 / s**2`` where nothing is near under- or overflow (bitwise the
+    scaled frame's), else measured again in the scaled frame.
     """
-    from ..geometry.metric import _ZERO_AREA_RTOL, _pow2_scale
+    from ..geometry.metric import _pow2_scale
     from . import geometry as g
 
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
     m = F.shape[0]
-    out = np.zeros((n, 3))
-    if m == 0:
-        return out, -1
     C = np.empty((m, 3))
     big2 = np.empty(m)
-    # cross products in the input's frame, scaled afterwards by the exact 1 / s^2
-    # where nothing is near under- or overflow (bitwise the scaled frame's), else
-    # measured again in the scaled frame
+    if m == 0:
+        return C, big2
     big, tiny, cmin = g.face_cross_probe(V, F, C, big2)
     s = _pow2_scale(big)
     lo = 2.0**-1022 * max(1.0, s * s)  # normal in both frames
@@ -135,5 +132,28 @@ def area_vertex_normals(V, F, n: int):
         big2 *= inv2
     else:
         g.face_cross(V, F, s, C, big2)
+    return C, big2
+
+
+def area_vertex_normals(V, F, n: int):
+    """Compiled unit area-weighted vertex normals; returns ``(N, first_zero_face)``."""
+    from ..geometry.metric import _ZERO_AREA_RTOL
+    from . import geometry as g
+
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    out = np.zeros((n, 3))
+    if F.shape[0] == 0:
+        return out, -1
+    C, big2 = face_cross_unit(V, F)
     first = g.area_normals_from_cross(C, big2, F, n, _ZERO_AREA_RTOL, out)
     return out, int(first)
+
+
+def face_normals(V, F):
+    """Compiled unit face normals (zero on zero-area faces); ``(N, first_zero_face)``."""
+    from ..geometry.metric import _ZERO_AREA_RTOL
+    from . import geometry as g
+
+    C, big2 = face_cross_unit(V, F)
+    first = g.unit_face_normals(C, big2, _ZERO_AREA_RTOL)
+    return C, int(first)

@@ -293,6 +293,39 @@ def face_cross_probe(V, F, C, big2, chunk=0):
     return big, tiny, cmin
 
 
+@njit(cache=True, inline="always")
+def _row_norm(X, i):
+    """Row ``i`` of the (k, 3) array ``X`` and its Euclidean norm."""
+    x = X[i, 0]
+    y = X[i, 1]
+    z = X[i, 2]
+    return x, y, z, math.sqrt(x * x + y * y + z * z)
+
+
+@njit(cache=True)
+def unit_face_normals(C, big2, rtol):
+    """Rows of ``C`` divided by their norms, in place; zero where ``|C_f| <= 2 rtol big2_f``.
+
+    As ``geometry.normals._unit_rows(C, _zero_area_faces(C, big2))``. Returns
+    the first zero-area face, or -1.
+    """
+    first = -1
+    for f in range(C.shape[0]):
+        x, y, z, nrm = _row_norm(C, f)
+        zero = nrm <= 2 * rtol * big2[f]
+        if zero and first < 0:
+            first = f
+        if zero or not nrm > 0.0:
+            C[f, 0] = 0.0
+            C[f, 1] = 0.0
+            C[f, 2] = 0.0
+        else:
+            C[f, 0] = x / nrm
+            C[f, 1] = y / nrm
+            C[f, 2] = z / nrm
+    return first
+
+
 @njit(cache=True)
 def area_normals_from_cross(C, big2, F, n, rtol, out):
     """Sum ``A_f n_f`` onto the vertices and normalise the rows of ``out`` (n, 3).
@@ -303,10 +336,7 @@ def area_normals_from_cross(C, big2, F, n, rtol, out):
     """
     first = -1
     for f in range(F.shape[0]):
-        x = C[f, 0]
-        y = C[f, 1]
-        z = C[f, 2]
-        nrm = math.sqrt(x * x + y * y + z * z)
+        x, y, z, nrm = _row_norm(C, f)
         if nrm <= 2 * rtol * big2[f] or not nrm > 0.0:
             if first < 0 and nrm <= 2 * rtol * big2[f]:
                 first = f
@@ -321,10 +351,7 @@ def area_normals_from_cross(C, big2, F, n, rtol, out):
             out[v, 1] += wy
             out[v, 2] += wz
     for v in range(n):
-        x = out[v, 0]
-        y = out[v, 1]
-        z = out[v, 2]
-        nrm = math.sqrt(x * x + y * y + z * z)
+        x, y, z, nrm = _row_norm(out, v)
         if nrm > 0.0:
             out[v, 0] = x / nrm
             out[v, 1] = y / nrm

@@ -103,16 +103,26 @@ def _unit_rows(X: FloatArray, zero: BoolArray | None = None) -> FloatArray:
 
 def _face_normals(V: FloatArray, F: IndexArray, degenerate: str) -> FloatArray:
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
+    from .. import _kernels
+
+    if _kernels.use_kernels(F.shape[0]):  # compiled, bitwise the same
+        N, f = _kernels.face_normals(V, F)
+        if degenerate == "raise" and f >= 0:
+            _raise_zero_area(F, f)
+        return N
     C, _, big2 = _face_cross_unit(V, F)
     zero = _zero_area_faces(C, big2)
     if degenerate == "raise" and zero.any():
-        f = int(np.flatnonzero(zero)[0])
-        raise DegenerateError(
-            f"face {f} {F[f].tolist()} has zero area, so it has no normal; use "
-            "degenerate='mollify' (the default, zero normal) or 'drop'",
-            face=f,
-        )
+        _raise_zero_area(F, int(np.flatnonzero(zero)[0]))
     return _unit_rows(C, zero)
+
+
+def _raise_zero_area(F: IndexArray, f: int) -> None:
+    raise DegenerateError(
+        f"face {f} {F[f].tolist()} has zero area, so it has no normal; use "
+        "degenerate='mollify' (the default, zero normal) or 'drop'",
+        face=f,
+    )
 
 
 def _scatter_rows(values: FloatArray, F: IndexArray, n: int) -> FloatArray:

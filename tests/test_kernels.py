@@ -818,9 +818,14 @@ def test_area_normals_one_gather_route_is_bitwise_at_every_scale(monkeypatch, k)
     """Cross products measured in the input's frame and scaled after (or, near under- or
     overflow, measured again in the scaled frame) equal the NumPy route bit for bit."""
     from ddgkit._kernels import geometry as g
+    from ddgkit.geometry.normals import _face_cross_unit
 
     V, F = _with_degenerate_faces()
     V = np.asarray(V, dtype=float) * 2.0**k
+    ref, fast = _both(monkeypatch, _face_cross_unit, V, np.asarray(F, dtype=np.int64))
+    assert ref[1] == fast[1]  # the frame
+    for a, b in ((ref[0], fast[0]), (ref[2], fast[2])):
+        np.testing.assert_array_equal(a, b)
     ref, fast = _both(monkeypatch, ddg.vertex_normals, V, F)
     np.testing.assert_array_equal(ref, fast)
     ref, fast = _both(monkeypatch, ddg.vertex_normals, V, F, degenerate="drop")

@@ -107,7 +107,7 @@ def diag_csr(x):
 
 
 def face_cross_unit(V, F):
-    """Compiled ``(C, big2)`` of :func:`ddgkit.geometry.normals._face_cross_unit` (bitwise).
+    """Compiled ``(C, s, big2)`` of :func:`ddgkit.geometry.normals._face_cross_unit` (bitwise).
 
     The cross products are computed in the input's frame and scaled by the
     exact ``1 / s**2`` where nothing is near under- or overflow (bitwise the
@@ -122,7 +122,7 @@ def face_cross_unit(V, F):
     C = np.empty((m, 3))
     big2 = np.empty(m)
     if m == 0:
-        return C, big2
+        return C, 1.0, big2
     big, tiny, cmin = g.face_cross_probe(V, F, C, big2)
     s = _pow2_scale(big)
     lo = 2.0**-1022 * max(1.0, s * s)  # normal in both frames
@@ -132,7 +132,7 @@ def face_cross_unit(V, F):
         big2 *= inv2
     else:
         g.face_cross(V, F, s, C, big2)
-    return C, big2
+    return C, s, big2
 
 
 def area_vertex_normals(V, F, n: int):
@@ -144,7 +144,7 @@ def area_vertex_normals(V, F, n: int):
     out = np.zeros((n, 3))
     if F.shape[0] == 0:
         return out, -1
-    C, big2 = face_cross_unit(V, F)
+    C, _, big2 = face_cross_unit(V, F)
     first = g.area_normals_from_cross(C, big2, F, n, _ZERO_AREA_RTOL, out)
     return out, int(first)
 
@@ -154,6 +154,6 @@ def face_normals(V, F):
     from ..geometry.metric import _ZERO_AREA_RTOL
     from . import geometry as g
 
-    C, big2 = face_cross_unit(V, F)
+    C, _, big2 = face_cross_unit(V, F)
     first = g.unit_face_normals(C, big2, _ZERO_AREA_RTOL)
     return C, int(first)

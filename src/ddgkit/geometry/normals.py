@@ -69,6 +69,10 @@ def _face_cross_unit(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float, F
     """
     if F.shape[0] == 0:
         return np.zeros((0, 3)), 1.0, np.zeros(0)
+    from .. import _kernels
+
+    if _kernels.use_kernels(F.shape[0]):  # compiled, bitwise the same
+        return _kernels.face_cross_unit(V, F)
     P = V[F]
     a = P[:, 1] - P[:, 0]
     b = P[:, 2] - P[:, 0]

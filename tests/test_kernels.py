@@ -125,6 +125,13 @@ def test_cotangents_and_dual_areas_are_bitwise_the_numpy_route(monkeypatch, dege
         np.testing.assert_array_equal(ref, fast)
     ref, fast = _both(monkeypatch, ddg.hodge1, V, F, degenerate=degenerate)
     np.testing.assert_array_equal(ref.toarray(), fast.toarray())
+    # corner angles: also where sides tie (an unjittered grid's right isosceles faces,
+    # equilateral ones), which the stable ranking must break as argsort does
+    Vg, Fg = ddg.grid(6, 5)
+    Ve = np.array([[0.0, 0, 0], [1, 0, 0], [0.5, np.sqrt(3) / 2, 0]])
+    for VV, FF in ((V, F), (Vg, Fg), (Ve, [[0, 1, 2]])):
+        ref, fast = _both(monkeypatch, ddg.corner_angles, VV, FF, degenerate=degenerate)
+        np.testing.assert_array_equal(ref, fast)
 
 
 def test_metric_is_bitwise_equal(mesh):

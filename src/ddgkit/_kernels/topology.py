@@ -534,6 +534,37 @@ def angle_block_scatter(F, keep, f0, f1, small, middle, ranks, angle_sum):
 
 
 @njit(cache=True)
+def angle_block_place(keep, f0, f1, small, middle, ranks, out):
+    """The corner angles of faces ``f0:f1`` into ``out`` rows (zero on dropped faces).
+
+    Ranked as in :func:`angle_block_scatter`: the placement of
+    ``geometry.angles._corner_angles`` by the stable argsort of the sides.
+    """
+    for f in range(f0, f1):
+        if not keep[f]:
+            out[f, 0] = 0.0
+            out[f, 1] = 0.0
+            out[f, 2] = 0.0
+            continue
+        j = f - f0
+        r0 = ranks[j] % 3
+        r1 = ranks[j] // 3
+        ang = (small[j], middle[j], np.pi - small[j] - middle[j])
+        out[f, 0] = ang[r0]
+        out[f, 1] = ang[r1]
+        out[f, 2] = ang[3 - r0 - r1]
+
+
+def corner_angles_lengths(l, keep):
+    """Compiled ``geometry.angles._corner_angles`` of unit-frame lengths (bitwise)."""
+    l = np.ascontiguousarray(l, dtype=np.float64)
+    out = np.empty(l.shape)
+    if l.shape[0]:
+        _Sweep(l.shape[0]).corners(l, np.ascontiguousarray(keep, dtype=np.bool_), out)
+    return out
+
+
+@njit(cache=True)
 def side_rows_fill(F, keep, pos, rows):
     """File the sides of kept faces in the rows counted by :func:`side_rows_count`.
 
@@ -624,13 +655,25 @@ class _Sweep:
         self.xm = np.empty(B)
         self.ranks = np.empty(B, dtype=np.int8)
 
-    def finish(self, F, keep, f0, f1, angle_sum):
-        """``atan2`` of the block's arguments (NumPy's, vectorised), then the scatter."""
-        k = f1 - f0
+    def _atan(self, k):
+        """``atan2`` of the first ``k`` arguments, in place (NumPy's, vectorised)."""
         xs, xm = self.xs[:k], self.xm[:k]
         np.arctan2(self.four[:k], xs, out=xs)
         np.arctan2(self.four[:k], xm, out=xm)
+
+    def finish(self, F, keep, f0, f1, angle_sum):
+        """``atan2`` of the block's arguments, then the scatter."""
+        self._atan(f1 - f0)
         angle_block_scatter(F, keep, f0, f1, self.xs, self.xm, self.ranks, angle_sum)
+
+    def corners(self, l, keep, out):
+        """Every face's three corner angles into ``out`` (m, 3), block by block."""
+        m = l.shape[0]
+        for f0 in range(0, m, self.B):
+            f1 = min(f0 + self.B, m)
+            angle_block_lengths(l, 1.0, 0.0, f0, f1, self.four, self.xs, self.xm, self.ranks)
+            self._atan(f1 - f0)
+            angle_block_place(keep, f0, f1, self.xs, self.xm, self.ranks, out)
 
     def from_lengths(self, l, delta, F, keep, angle_sum, inv=1.0):
         """The sweep from lengths ``l * inv + delta``."""

@@ -37,6 +37,12 @@ def _corner_angles(m: Metric) -> FloatArray:
     # l1^2 + l2^2 - l0^2 cancels catastrophically when b ~ c >> a). The largest
     # angle is pi minus the other two, so every face's angles sum to pi to one
     # rounding and Gauss-Bonnet stays exact on degenerate meshes too.
+    from .. import _kernels
+
+    if _kernels.use_kernels(m.lengths.shape[0]):  # compiled, bitwise the same
+        from .._kernels.topology import corner_angles_lengths
+
+        return corner_angles_lengths(m.lengths, m.keep)
     l = m.lengths
     order = np.argsort(l, axis=1, kind="stable")
     s = np.take_along_axis(l, order, axis=1)

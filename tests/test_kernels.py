@@ -880,3 +880,35 @@ def test_area_normals_probe_is_the_scale_probe():
     g.face_cross(V, F, 1.0, C1, b1)
     np.testing.assert_array_equal(C, C1)
     np.testing.assert_array_equal(b2, b1)
+
+
+def test_edge_face_slots_give_the_sorted_route(monkeypatch):
+    """Dihedral and bending angles from the one-pass edge-face slots equal the stable-sort
+    route bit for bit (closed and open meshes); an inconsistently oriented face is named
+    the same way on both routes."""
+    for V, F in (ddg.load_spot(), ddg.grid(9, 7, jitter=0.2, seed=6)):
+        for fn in (ddg.dihedral_angles, ddg.bending_angles):
+            ref, fast = _both(monkeypatch, fn, V, F)
+            np.testing.assert_array_equal(ref, fast)
+    V, F = ddg.grid(9, 7, jitter=0.2, seed=6)
+    F = np.array(F)
+    F[40] = F[40][::-1]  # an interior face turned over: its edges run like its neighbours'
+    msgs = []
+    for mode in (10**12, 0):
+        monkeypatch.setattr(_kernels, "MIN_FACES", mode)
+        with pytest.raises(ddg.NonManifoldError, match="same direction by faces") as err:
+            ddg.dihedral_angles(V, F)
+        msgs.append((str(err.value), err.value.edge, err.value.face))
+    assert msgs[0] == msgs[1]
+
+
+@pytest.mark.parametrize("weighting", ["area", "vector_area", "uniform", "angle", "mean_curvature"])
+def test_normals_are_bitwise_on_a_curved_mesh(monkeypatch, weighting):
+    """On a curved mesh the norms' three squares are summed in one order on both routes
+    (np.einsum's own order differs: it failed this on spot before the spelled-out sums)."""
+    V, F = ddg.load_spot()
+    ref, fast = _both(monkeypatch, ddg.vertex_normals, V, F, weighting=weighting)
+    np.testing.assert_array_equal(ref, fast)
+    for fn in (ddg.face_normals, ddg.vertex_vector_areas):
+        ref, fast = _both(monkeypatch, fn, V, F)
+        np.testing.assert_array_equal(ref, fast)

@@ -565,6 +565,26 @@ def corner_angles_lengths(l, keep):
 
 
 @njit(cache=True)
+def edge_face_slots(FE, FE_sign, ne, face, sign):
+    """The first two faces of every edge, in face order, with their traversal signs.
+
+    ``face`` and ``sign`` are (2, ne): slot ``j`` of edge ``e`` is the
+    ``j``-th (face, corner) of ``FE`` naming ``e``, read face by face and
+    corner by corner, which is the order of a stable argsort of
+    ``FE.ravel()``. Later faces of an edge are not kept.
+    """
+    seen = np.zeros(ne, dtype=np.int8)
+    for f in range(FE.shape[0]):
+        for k in range(3):
+            e = FE[f, k]
+            j = seen[e]
+            if j < 2:
+                face[j, e] = f
+                sign[j, e] = FE_sign[f, k]
+                seen[e] = j + 1
+
+
+@njit(cache=True)
 def side_rows_fill(F, keep, pos, rows):
     """File the sides of kept faces in the rows counted by :func:`side_rows_count`.
 

@@ -168,25 +168,39 @@ def _interior_edge_faces(
             "bending angles need every edge in at most two faces",
             edge=e,
         )
-    fe = t.FE.ravel()
-    order = np.argsort(fe, kind="stable")
-    face_of = order // 3
-    sign = t.FE_sign.ravel()[order]
-    first = np.concatenate([[0], np.cumsum(c)[:-1]]).astype(np.int64)
     two = np.flatnonzero(c == 2)
-    a, b = first[two], first[two] + 1
-    same = sign[a] == sign[b]
+    from .. import _kernels
+
+    if _kernels.use_kernels(F.shape[0]):  # compiled: one pass instead of a sort
+        from .._kernels.topology import edge_face_slots
+
+        ne = t.E.shape[0]
+        face, sgn = np.empty((2, ne), dtype=np.int64), np.empty((2, ne), dtype=np.int64)
+        edge_face_slots(
+            np.ascontiguousarray(t.FE, dtype=np.int64),
+            np.ascontiguousarray(t.FE_sign, dtype=np.int64), ne, face, sgn,
+        )
+        fa, fb, sa, sb = face[0, two], face[1, two], sgn[0, two], sgn[1, two]
+    else:
+        # slots of each edge in face order: a stable sort of the edge of every corner
+        order = np.argsort(t.FE.ravel(), kind="stable")
+        face_of = order // 3
+        sign = t.FE_sign.ravel()[order]
+        first = np.concatenate([[0], np.cumsum(c)[:-1]]).astype(np.int64)
+        a, b = first[two], first[two] + 1
+        fa, fb, sa, sb = face_of[a], face_of[b], sign[a], sign[b]
+    same = sa == sb
     if same.any():
         e = int(two[np.flatnonzero(same)[0]])
-        f1, f2 = int(face_of[a[same][0]]), int(face_of[b[same][0]])
+        f1, f2 = int(fa[same][0]), int(fb[same][0])
         raise NonManifoldError(
             f"edge {e} {t.E[e].tolist()} is traversed in the same direction by faces "
             f"{f1} and {f2}: the mesh is not consistently oriented there",
             edge=e,
             face=f1,
         )
-    plus = np.where(sign[a] > 0, face_of[a], face_of[b])
-    minus = np.where(sign[a] > 0, face_of[b], face_of[a])
+    plus = np.where(sa > 0, fa, fb)
+    minus = np.where(sa > 0, fb, fa)
     return two, plus, minus
 
 

@@ -61,6 +61,19 @@ _FLAT_RTOL = 1e-8
 # -- internal kernels (inputs already validated) ---------------------------------------
 
 
+def _dot3(X: FloatArray, Y: FloatArray) -> FloatArray:
+    """Row-wise dot products of two (k, 3) arrays, summed left to right: (x + y) + z.
+
+    Spelled out rather than ``np.einsum``, whose order for three terms follows
+    its vector loop (``(x + z) + y`` with NumPy 2.4 here) and may change with
+    the NumPy build; the compiled kernels sum in this order, so both routes
+    give the same bits. Like ``np.einsum`` it overflows to ``inf`` without a
+    warning (callers scale first where that matters).
+    """
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        return X[:, 0] * Y[:, 0] + X[:, 1] * Y[:, 1] + X[:, 2] * Y[:, 2]
+
+
 def _face_cross_unit(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float, FloatArray]:
     """Cross products ``(p1 - p0) x (p2 - p0)`` in a power-of-two frame.
 
@@ -83,20 +96,20 @@ def _face_cross_unit(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float, F
     c = c / s
     C = np.cross(a, b)
     big2 = np.maximum(
-        np.maximum(np.einsum("md,md->m", a, a), np.einsum("md,md->m", b, b)),
-        np.einsum("md,md->m", c, c),
+        np.maximum(_dot3(a, a), _dot3(b, b)),
+        _dot3(c, c),
     )
     return C, s, big2
 
 
 def _zero_area_faces(C: FloatArray, big2: FloatArray) -> BoolArray:
-    twice = np.sqrt(np.einsum("md,md->m", C, C))
+    twice = np.sqrt(_dot3(C, C))
     return twice <= 2 * _ZERO_AREA_RTOL * big2
 
 
 def _unit_rows(X: FloatArray, zero: BoolArray | None = None) -> FloatArray:
     """Rows divided by their norms; zero rows (or rows flagged ``zero``) stay zero."""
-    nrm = np.sqrt(np.einsum("ij,ij->i", X, X))
+    nrm = np.sqrt(_dot3(X, X))
     ok = nrm > 0
     if zero is not None:
         ok &= ~zero
@@ -231,7 +244,7 @@ def _vertex_normals(V: FloatArray, F: IndexArray, weighting: str, degenerate: st
         theta = _corner_angles(_metric(V, F, degenerate))
         return _unit_rows(_scatter_rows(theta[:, :, None] * N_f[:, None, :], F, n))
     # area weights A_f n_f, with A_f = |C| / 2 in the unit frame
-    A_f = 0.5 * np.sqrt(np.einsum("md,md->m", C, C))
+    A_f = 0.5 * np.sqrt(_dot3(C, C))
     A_f[zero] = 0.0
     N_area = _unit_rows(_scatter_rows(np.repeat((A_f[:, None] * N_f)[:, None, :], 3, axis=1), F, n))
     if weighting == "area":

@@ -1432,7 +1432,7 @@ def main(argv: list[str] | None = None) -> int:
         "sizes": args.sizes, "meshes": meshes, "repeats": args.repeats,
         "min_repeats": args.min_repeats, "budget_s": args.budget,
         "heavy_max_faces": args.heavy_max_faces, "max_call_s": args.max_call,
-        "quick": args.quick}, "rows": [],
+        "quick": args.quick, "ops": args.ops}, "rows": [],
         "skipped_ops": []}
     print(f"machine: {data['machine']['cpu']}, {data['machine']['cores']} cores; "
           f"meshes {meshes}", flush=True)

@@ -329,6 +329,10 @@ def test_pointwise_curvature_at_extreme_scales(s):
         lambda W: mean_curvature_normal(W, F),
         lambda W: ddg.principal_curvatures(W, F).k1,
         lambda W: ddg.principal_curvatures(W, F).k2,
+        # the fit squares edge vectors and its eigenvalues square curvatures: done on the
+        # unit-size copy (it returned zero curvatures at 2^700 before)
+        lambda W: ddg.principal_curvatures(W, F, method="shape_operator").k1,
+        lambda W: ddg.principal_curvatures(W, F, method="shape_operator").k2,
     ):
         unit = fn(V)
         got = fn(V * s)

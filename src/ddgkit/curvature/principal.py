@@ -311,7 +311,11 @@ def principal_curvatures(
     Vv, Ff = as_mesh(V, F)
     n = Vv.shape[0]
     m = _metric(Vv, Ff, degenerate)
-    N, u, v, T = _vertex_shape_operators(Vv, Ff, m, degenerate)
+    # the shape operators of the unit-size copy (V / scale, exact): the fit squares edge
+    # vectors and the eigenvalues square curvatures, which would over- or underflow at
+    # extreme coordinates; the curvatures are scaled back by 1 / scale (exact)
+    Vu = Vv if m.scale == 1.0 else Vv / m.scale
+    N, u, v, T = _vertex_shape_operators(Vu, Ff, m, degenerate)
     e, f, g = T[:, 0], T[:, 1], T[:, 2]
     half = 0.5 * (e - g)
     rad = np.sqrt(half * half + f * f)
@@ -320,7 +324,8 @@ def principal_curvatures(
     d2 = np.cross(N, d1)
     if method == "shape_operator":
         mid = 0.5 * (e + g)
-        k1, k2 = mid + rad, mid - rad
+        k1 = _rescale(mid + rad, m.scale, -1, "curvatures")
+        k2 = _rescale(mid - rad, m.scale, -1, "curvatures")
     else:
         # H and K of the unit-size copy (H^2 and K never under/overflow), then
         # k1, k2 scaled by 1 / scale: exact, a power of two

@@ -883,13 +883,21 @@ def test_area_normals_probe_is_the_scale_probe():
 
 
 def test_edge_face_slots_give_the_sorted_route(monkeypatch):
-    """Dihedral and bending angles from the one-pass edge-face slots equal the stable-sort
-    route bit for bit (closed and open meshes); an inconsistently oriented face is named
-    the same way on both routes."""
-    for V, F in (ddg.load_spot(), ddg.grid(9, 7, jitter=0.2, seed=6)):
+    """Dihedral and bending angles from the one-pass edge-face slots and the compiled
+    per-edge products equal the NumPy route bit for bit (closed and open meshes, a dead
+    edge); an inconsistently oriented face is named the same way on both routes."""
+    from ddgkit.geometry.angles import _bending
+
+    # spot, an open grid, and a zero-area face on an interior edge (a zero normal: no fold)
+    for V, F in (ddg.load_spot(), ddg.grid(9, 7, jitter=0.2, seed=6), _with_degenerate_faces()):
         for fn in (ddg.dihedral_angles, ddg.bending_angles):
             ref, fast = _both(monkeypatch, fn, V, F)
             np.testing.assert_array_equal(ref, fast)
+        # the (sin, cos) pairs themselves: a dead edge is (0, 1), not (0, 0)
+        V, F = np.asarray(V, dtype=float), np.asarray(F, dtype=np.int64)
+        ref, fast = _both(monkeypatch, _bending, V, F, "mollify")
+        for a, b in zip(ref, fast, strict=True):
+            np.testing.assert_array_equal(a, b)
     V, F = ddg.grid(9, 7, jitter=0.2, seed=6)
     F = np.array(F)
     F[40] = F[40][::-1]  # an interior face turned over: its edges run like its neighbours'

@@ -458,6 +458,48 @@ def corner_cot(l, keep, out):
 
 
 @njit(cache=True)
+def edge_max_abs_difference(V, E, sel):
+    """Largest ``|V[E[e, 1], d] - V[E[e, 0], d]|`` over the edges ``sel`` (the bending scale)."""
+    big = 0.0
+    for e in sel:
+        for d in range(3):
+            big = max(big, abs(V[E[e, 1], d] - V[E[e, 0], d]))
+    return big
+
+
+@njit(cache=True)
+def bending_sin_cos(V, E, sel, plus, minus, N, s, sin, cos):
+    """``(sin, cos)`` of the bending angle of the edges ``sel``, as ``geometry.angles._bending``.
+
+    The edge direction in the power-of-two frame ``s``, the normals ``N`` of
+    the faces on its two sides; ``np.cross`` and ``normals._dot3``'s order of
+    operations, so the values are the NumPy route's bitwise. A zero-length
+    edge or a zero normal gives ``(0, 1)``.
+    """
+    for q in range(sel.shape[0]):
+        e = sel[q]
+        i0 = E[e, 0]
+        i1 = E[e, 1]
+        d0 = (V[i1, 0] - V[i0, 0]) / s
+        d1 = (V[i1, 1] - V[i0, 1]) / s
+        d2 = (V[i1, 2] - V[i0, 2]) / s
+        nrm = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        f = plus[q]
+        g = minus[q]
+        ax, ay, az = N[f, 0], N[f, 1], N[f, 2]
+        bx, by, bz = N[g, 0], N[g, 1], N[g, 2]
+        if not nrm > 0 or (ax == 0 and ay == 0 and az == 0) or (bx == 0 and by == 0 and bz == 0):
+            sin[e] = 0.0
+            cos[e] = 1.0
+            continue
+        cx = ay * bz - az * by
+        cy = az * bx - ax * bz
+        cz = ax * by - ay * bx
+        sin[e] = cx * (d0 / nrm) + cy * (d1 / nrm) + cz * (d2 / nrm)
+        cos[e] = ax * bx + ay * by + az * bz
+
+
+@njit(cache=True)
 def cotan_laplace_positions(V, F, cot, plus, minus):
     """``W @ V`` from edge differences, as two sums whose difference is the NumPy route's.
 

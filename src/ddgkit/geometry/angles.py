@@ -206,7 +206,8 @@ def _interior_edge_faces(
 
 def _bending(V: FloatArray, F: IndexArray, degenerate: str) -> tuple[FloatArray, FloatArray]:
     """Per-edge (sin, cos) of the signed bending angle, boundary edges (0, 1)."""
-    from .normals import _face_normals  # normals imports this module
+    from .. import _kernels
+    from .normals import _dot3, _face_normals  # normals imports this module
 
     N = _face_normals(V, F, degenerate)
     t = _edge_topology(F, V.shape[0])
@@ -216,14 +217,25 @@ def _bending(V: FloatArray, F: IndexArray, degenerate: str) -> tuple[FloatArray,
     if ne == 0:
         return sin, cos
     two, plus, minus = _interior_edge_faces(F, t)
+    if _kernels.use_kernels(F.shape[0]):  # compiled, bitwise the same
+        from .._kernels.geometry import bending_sin_cos, edge_max_abs_difference
+
+        args = (
+            np.ascontiguousarray(V, dtype=np.float64),
+            np.ascontiguousarray(t.E, dtype=np.int64),
+            np.ascontiguousarray(two, dtype=np.int64),
+        )
+        s = _pow2_scale(edge_max_abs_difference(*args)) if two.size else 1.0
+        bending_sin_cos(*args, plus, minus, np.ascontiguousarray(N), s, sin, cos)
+        return sin, cos
     D = V[t.E[two, 1]] - V[t.E[two, 0]]
     if D.size:
         D = D / _pow2_scale(float(np.abs(D).max()))
-    nrm = np.sqrt(np.einsum("ed,ed->e", D, D))
+    nrm = np.sqrt(_dot3(D, D))
     e_hat = D / np.where(nrm > 0, nrm, 1.0)[:, None]
     n1, n2 = N[plus], N[minus]
-    sin[two] = np.einsum("ed,ed->e", np.cross(n1, n2), e_hat)
-    cos[two] = np.einsum("ed,ed->e", n1, n2)
+    sin[two] = _dot3(np.cross(n1, n2), e_hat)
+    cos[two] = _dot3(n1, n2)
     # a zero normal (zero-area face) or zero-length edge gives no fold: angle 0
     dead = ~(nrm > 0) | ~np.any(n1 != 0, axis=1) | ~np.any(n2 != 0, axis=1)
     sin[two[dead]] = 0.0

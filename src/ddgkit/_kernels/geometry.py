@@ -204,7 +204,7 @@ def gather_chunk(n, chunk):
 
 @njit(cache=True, inline="always")
 def gather_corners(V, F, f0, k, buf):
-    """Copy the corners of faces ``f0 : f0 + k`` to ``buf[q, 0:9]`` (p0, p1, p2).
+    """Copy the corners of faces ``f0 : f0 + k`` to rows ``3 q, 3 q + 1, 3 q + 2`` of ``buf``.
 
     Loads only: once the positions outgrow the cache, many of these misses
     are in flight at once, where a loop that computes on each face as its
@@ -216,14 +216,17 @@ def gather_corners(V, F, f0, k, buf):
         i1 = F[f, 1]
         i2 = F[f, 2]
         for d in range(3):
-            buf[q, d] = V[i0, d]
-            buf[q, 3 + d] = V[i1, d]
-            buf[q, 6 + d] = V[i2, d]
+            buf[3 * q, d] = V[i0, d]
+            buf[3 * q + 1, d] = V[i1, d]
+            buf[3 * q + 2, d] = V[i2, d]
 
 
 @njit(cache=True, inline="always")
-def _cross_probe_face(x0, y0, z0, x1, y1, z1, x2, y2, z2, C, big2, f, big, tiny, cmin):
-    """One face of :func:`face_cross_probe` (corners p0, p1, p2); the probes updated."""
+def _cross_probe_face(P, r0, r1, r2, C, big2, f, big, tiny, cmin):
+    """One face of :func:`face_cross_probe` (corners: rows r0, r1, r2 of ``P``); probes updated."""
+    x0, y0, z0 = P[r0, 0], P[r0, 1], P[r0, 2]
+    x1, y1, z1 = P[r1, 0], P[r1, 1], P[r1, 2]
+    x2, y2, z2 = P[r2, 0], P[r2, 1], P[r2, 2]
     a0 = x1 - x0
     a1 = y1 - y0
     a2 = z1 - z0
@@ -271,24 +274,19 @@ def face_cross_probe(V, F, C, big2, chunk=0):
     cmin = np.inf
     m = F.shape[0]
     chunk = gather_chunk(V.shape[0], chunk)
-    if chunk == 1:
+    if chunk == 1:  # straight from the positions
         for f in range(m):
-            i0 = F[f, 0]
-            i1 = F[f, 1]
-            i2 = F[f, 2]
             big, tiny, cmin = _cross_probe_face(
-                V[i0, 0], V[i0, 1], V[i0, 2], V[i1, 0], V[i1, 1], V[i1, 2],
-                V[i2, 0], V[i2, 1], V[i2, 2], C, big2, f, big, tiny, cmin,
+                V, F[f, 0], F[f, 1], F[f, 2], C, big2, f, big, tiny, cmin
             )
         return big, tiny, cmin
-    b = np.empty((chunk, 9))
+    b = np.empty((3 * chunk, 3))
     for f0 in range(0, m, chunk):
         k = min(chunk, m - f0)
         gather_corners(V, F, f0, k, b)
         for q in range(k):
             big, tiny, cmin = _cross_probe_face(
-                b[q, 0], b[q, 1], b[q, 2], b[q, 3], b[q, 4], b[q, 5],
-                b[q, 6], b[q, 7], b[q, 8], C, big2, f0 + q, big, tiny, cmin,
+                b, 3 * q, 3 * q + 1, 3 * q + 2, C, big2, f0 + q, big, tiny, cmin
             )
     return big, tiny, cmin
 

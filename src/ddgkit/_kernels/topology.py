@@ -994,8 +994,11 @@ def _norm_probe(d0, d1, d2):
 
 
 @njit(cache=True, inline="always")
-def _measure_face(x0, y0, z0, x1, y1, z1, x2, y2, z2, l, f, big, tiny, slack):
-    """Lengths of face ``f`` (corners ``p0``, ``p1``, ``p2``) into ``l``; the probes updated."""
+def _measure_face(P, r0, r1, r2, l, f, big, tiny, slack):
+    """Lengths of face ``f``, corners rows ``r0, r1, r2`` of ``P``, into ``l``; probes updated."""
+    x0, y0, z0 = P[r0, 0], P[r0, 1], P[r0, 2]
+    x1, y1, z1 = P[r1, 0], P[r1, 1], P[r1, 2]
+    x2, y2, z2 = P[r2, 0], P[r2, 1], P[r2, 2]
     # side k runs p_{k+1} -> p_{k+2}, as geometry._side(V, i_{k+1}, i_{k+2})
     a = _norm_probe(x2 - x1, y2 - y1, z2 - z1)
     b = _norm_probe(x0 - x2, y0 - y2, z0 - z2)
@@ -1036,19 +1039,13 @@ def measure_faces(V, F, l, pos, used, count_sides, chunk=0):
     tiny = np.inf
     slack = np.inf
     chunk = gather_chunk(V.shape[0], chunk)
-    if chunk == 1:
+    if chunk == 1:  # straight from the positions
         for f in range(m):
-            i0 = F[f, 0]
-            i1 = F[f, 1]
-            i2 = F[f, 2]
-            if count_sides and not _count_face(i0, i1, i2, pos, used):
+            if count_sides and not _count_face(F[f, 0], F[f, 1], F[f, 2], pos, used):
                 return big, tiny, slack, False
-            big, tiny, slack = _measure_face(
-                V[i0, 0], V[i0, 1], V[i0, 2], V[i1, 0], V[i1, 1], V[i1, 2],
-                V[i2, 0], V[i2, 1], V[i2, 2], l, f, big, tiny, slack,
-            )
+            big, tiny, slack = _measure_face(V, F[f, 0], F[f, 1], F[f, 2], l, f, big, tiny, slack)
     else:
-        b = np.empty((chunk, 9))
+        b = np.empty((3 * chunk, 3))
         for f0 in range(0, m, chunk):
             k = min(chunk, m - f0)
             for q in range(k):
@@ -1058,8 +1055,7 @@ def measure_faces(V, F, l, pos, used, count_sides, chunk=0):
             gather_corners(V, F, f0, k, b)
             for q in range(k):
                 big, tiny, slack = _measure_face(
-                    b[q, 0], b[q, 1], b[q, 2], b[q, 3], b[q, 4], b[q, 5],
-                    b[q, 6], b[q, 7], b[q, 8], l, f0 + q, big, tiny, slack,
+                    b, 3 * q, 3 * q + 1, 3 * q + 2, l, f0 + q, big, tiny, slack
                 )
     if count_sides:
         for i in range(1, pos.shape[0]):

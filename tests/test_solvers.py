@@ -16,6 +16,19 @@ from ddgkit.solvers import DirichletSPDSolver, SPDSolver, cholmod_available
 BACKENDS = ["superlu"] + (["cholmod"] if cholmod_available() else []) + ["cvxopt"]
 
 
+@pytest.fixture(autouse=True, params=["cvxopt-solves", "own-solves"])
+def _cvxopt_solve_route(request, monkeypatch):
+    """Every test twice: cvxopt factors solved by cvxopt, and in place by ddgkit at any size.
+
+    (ddgkit solves with cvxopt's factor itself from ``MIN_UNKNOWNS`` unknowns on; the
+    test matrices are smaller, so the second run lowers the threshold.)
+    """
+    if request.param == "own-solves":
+        from ddgkit import _cholmod_factor
+
+        monkeypatch.setattr(_cholmod_factor, "MIN_UNKNOWNS", 1)
+
+
 def _sphere_system(t=1e-2, sub=2):
     V, F = ddg.icosphere(radius=1.0, subdivisions=sub)
     W = ddg.cotan_laplacian(V, F)

@@ -22,14 +22,18 @@ Backends
     CHOLMOD again, through the ``cvxopt`` wheel: an approximate-minimum-degree
     ordering computed once (and reusable for every matrix of the same pattern,
     see ``ordering``), then a supernodal numeric factorisation. It factorises
-    4-5 times faster than ``"cholmod"`` and solves 1.5-3 times slower
-    (measured, cotan ``A + h^2 W``: 49,971 unknowns 67 ms against 310 ms, one
-    column 4.9 ms against 3.1 ms, three columns 13 ms against 4.2 ms; 248,324
-    unknowns 0.42 s against 1.57 s, 32 ms against 18 ms per column). It is the
-    right choice when each factorisation serves a few solves: ddgkit's one-off
-    functions, loops that rebuild the matrix every step and the heat-method
-    solver (which pays off below about 100 queries) take it under ``"auto"``;
-    the other solver objects, built to be reused, keep ``"cholmod"``.
+    4-5 times faster than ``"cholmod"``. From 10,000 unknowns on ddgkit solves
+    with that factor itself, read in place (:mod:`ddgkit._cholmod_factor`:
+    cvxopt's own solve takes the columns one at a time through small BLAS
+    calls); below, cvxopt solves. Measured, cotan ``A + h^2 W`` at 49,971
+    unknowns: factorisation 60-67 ms against 290-310 ms for ``"cholmod"``;
+    one column 3.4-3.8 ms (cvxopt's solve 4.8-5.6, cholespy's 2.3-3.0), a
+    heat source (one non-zero entry: only its elimination-tree path in the
+    forward solve) 2.3-2.8 ms, three columns 5.5-7 ms (cvxopt's 15-17,
+    cholespy's 3.5-5). It is the right choice when each factorisation serves
+    a few solves: ddgkit's one-off functions, loops that rebuild the matrix
+    every step and the heat-method solver take it under ``"auto"``; the other
+    solver objects, built to be reused, keep ``"cholmod"``.
 ``"auto"`` (default)
     ``"cholmod"`` when ``cholespy`` imports, otherwise ``"superlu"`` (and, in
     the few-solve places just named, ``"cvxopt"`` first when it imports).
@@ -76,6 +80,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from scipy.sparse.csgraph import connected_components
 
+from . import _cholmod_factor as _cf
 from ._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from ._validate import as_indices, as_option, as_vertex_values
 from .errors import DDGError, ParameterError
@@ -495,6 +500,7 @@ class _Factor:
             msg, row = self._cvxopt_failure(X, p, order, exc)
             raise DDGError(msg, index=row) from None
         self._cvx = Fs
+        self._sn: Any = None  # ddgkit's in-place view of the factor, made at the first solve
         self.ordering = order
 
     @staticmethod
@@ -561,6 +567,12 @@ class _Factor:
             self._chol.solve(bb, x)
             return x
         if self.backend == "cvxopt":
+            if self._sn is None:
+                self._sn = False
+                if self.n >= _cf.MIN_UNKNOWNS:
+                    self._sn = _cf.SupernodalFactor.read(self._cvx, self.n) or False
+            if self._sn:
+                return self._sn.solve(b)
             import cvxopt
 
             B = cvxopt.matrix(np.asfortranarray(np.reshape(b, (self.n, -1)), dtype=np.float64))

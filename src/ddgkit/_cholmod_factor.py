@@ -1,0 +1,288 @@
+"""ddgkit's own triangular solves with the supernodal factor cvxopt's CHOLMOD computes.
+
+Internal to :mod:`ddgkit.solvers` (the ``"cvxopt"`` backend). cvxopt
+factorises fast (BLAS-3 supernodes) but its ``cholmod.solve`` is slow: it
+solves the columns of a right-hand side one at a time, each through small
+BLAS-2 calls. cvxopt hands the factor out as a capsule holding a pointer to
+CHOLMOD's ``cholmod_factor`` struct, whose layout is CHOLMOD's public,
+documented interface (``cholmod_core.h``). This module reads that struct
+with :mod:`ctypes`, checks every field it relies on, views the supernodal
+arrays in place (no copy) and solves with the compiled kernels of
+:mod:`ddgkit._kernels.cholesky`.
+
+Measured (cotan ``A + h^2 W`` of nefertiti, 49,971 unknowns, 5,774
+supernodes, 2.43M stored factor entries): one column 3.4-3.8 ms against
+4.8-5.6 ms for cvxopt's solve (cholespy, on its own factor: 2.3-3.0 ms); a
+heat source (one non-zero right-hand side entry) 2.3-2.8 ms, since the
+forward solve then visits only the supernodes on the source's
+elimination-tree path; three columns, solved together in one pass over the
+factor, 5.5-7 ms against 15-17 ms (cholespy 3.5-5 ms). Most supernodes are
+small (median 7 columns, 18 rows): the time goes to the per-column latency
+of the small ones, not to memory traffic.
+
+Safety: nothing is read through a pointer before the struct's scalar fields
+match what a successful supernodal ``LL^T`` factorisation of a real double
+matrix with 64-bit indices holds (a CHOLMOD with another struct layout fails
+these checks); then the arrays are checked (supernode bounds, row patterns,
+the permutation, positive finite diagonal). Once per process, a small matrix
+is solved both ways and compared; any failure means ``None``, and the caller
+uses ``cvxopt.cholmod.solve``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import threading
+from typing import Any
+
+import numpy as np
+
+from ._typing import FloatArray
+
+#: factors of fewer unknowns are solved by cvxopt itself (no numba import for small
+#: problems; at 2,000 unknowns the two solves take about the same time)
+MIN_UNKNOWNS = 10_000
+#: a right-hand side with at most n / SPARSE_RHS non-zero rows takes the path-only
+#: forward solve (finding the paths costs about one pass over the supernodes)
+SPARSE_RHS = 16
+
+# CHOLMOD's constants (cholmod_core.h)
+_CHOLMOD_LONG = 2
+_CHOLMOD_REAL = 1
+_CHOLMOD_DOUBLE = 0
+_CAPSULE_NAME = b"CHOLMOD FACTOR D L"
+
+
+class _CholmodFactorStruct(ctypes.Structure):
+    """``cholmod_factor`` of CHOLMOD 1.7 - 4.x (cholmod_core.h), field for field."""
+
+    _fields_ = [
+        ("n", ctypes.c_size_t),
+        ("minor", ctypes.c_size_t),
+        ("Perm", ctypes.c_void_p),
+        ("ColCount", ctypes.c_void_p),
+        ("IPerm", ctypes.c_void_p),
+        ("nzmax", ctypes.c_size_t),
+        ("p", ctypes.c_void_p),
+        ("i", ctypes.c_void_p),
+        ("x", ctypes.c_void_p),
+        ("z", ctypes.c_void_p),
+        ("nz", ctypes.c_void_p),
+        ("next", ctypes.c_void_p),
+        ("prev", ctypes.c_void_p),
+        ("nsuper", ctypes.c_size_t),
+        ("ssize", ctypes.c_size_t),
+        ("xsize", ctypes.c_size_t),
+        ("maxcsize", ctypes.c_size_t),
+        ("maxesize", ctypes.c_size_t),
+        ("super", ctypes.c_void_p),
+        ("pi", ctypes.c_void_p),
+        ("px", ctypes.c_void_p),
+        ("s", ctypes.c_void_p),
+        ("ordering", ctypes.c_int),
+        ("is_ll", ctypes.c_int),
+        ("is_super", ctypes.c_int),
+        ("is_monotonic", ctypes.c_int),
+        ("itype", ctypes.c_int),
+        ("xtype", ctypes.c_int),
+        ("dtype", ctypes.c_int),
+    ]
+
+
+def _capsule_pointer(capsule: Any) -> int | None:
+    api = ctypes.pythonapi
+    api.PyCapsule_IsValid.restype = ctypes.c_int
+    api.PyCapsule_IsValid.argtypes = [ctypes.py_object, ctypes.c_char_p]
+    api.PyCapsule_GetPointer.restype = ctypes.c_void_p
+    api.PyCapsule_GetPointer.argtypes = [ctypes.py_object, ctypes.c_char_p]
+    if not api.PyCapsule_IsValid(capsule, _CAPSULE_NAME):
+        return None
+    ptr = api.PyCapsule_GetPointer(capsule, _CAPSULE_NAME)
+    return int(ptr) if ptr else None
+
+
+def _view(addr: int, count: int, ctype: Any) -> np.ndarray:
+    a = np.ctypeslib.as_array((ctype * count).from_address(addr))
+    a.flags.writeable = False
+    return a
+
+
+class SupernodalFactor:
+    """A supernodal factor ``P M P^T = L L^T`` viewed in place; solves ``M x = b``.
+
+    Build with :meth:`read`; keeps the capsule (the owner of the memory) alive.
+    """
+
+    __slots__ = ("n", "_capsule", "perm", "sup", "pi", "px", "ss", "Lx", "parent",
+                 "col_super", "_all", "_wmax")
+
+    def __init__(self, capsule: Any, n: int, arrays: dict[str, np.ndarray]) -> None:
+        self.n = n
+        self._capsule = capsule
+        self.perm = arrays["perm"]
+        self.sup, self.pi, self.px = arrays["sup"], arrays["pi"], arrays["px"]
+        self.ss, self.Lx = arrays["ss"], arrays["Lx"]
+        self.parent, self.col_super = arrays["parent"], arrays["col_super"]
+        nsuper = self.sup.shape[0] - 1
+        self._all = np.arange(nsuper, dtype=np.int64)
+        self._wmax = int(np.diff(self.pi).max()) if nsuper else 0
+
+    @classmethod
+    def read(cls, capsule: Any, n: int) -> SupernodalFactor | None:
+        """The factor in ``capsule`` (cvxopt's ``cholmod.symbolic`` + ``numeric``), or ``None``.
+
+        ``None`` unless every check of the module notes passes and this
+        process's one-time comparison with cvxopt's own solve did.
+        """
+        f = cls._read(capsule, n)
+        if f is None or not _self_check():
+            return None
+        return f
+
+    @classmethod
+    def _read(cls, capsule: Any, n: int) -> SupernodalFactor | None:
+        ptr = _capsule_pointer(capsule)
+        if ptr is None or n <= 0:
+            return None
+        st = _CholmodFactorStruct.from_address(ptr)
+        nsuper, ssize, xsize = int(st.nsuper), int(st.ssize), int(st.xsize)
+        if not (
+            st.n == n
+            and st.minor == n  # factorised, and successfully
+            and st.is_ll == 1
+            and st.is_super == 1
+            and st.itype == _CHOLMOD_LONG
+            and st.xtype == _CHOLMOD_REAL
+            and st.dtype == _CHOLMOD_DOUBLE
+            and 1 <= nsuper <= n
+            and n <= ssize <= n * n
+            and n <= xsize <= n * n
+            and all((st.Perm, st.x, st.super, st.pi, st.px, st.s))
+        ):
+            return None
+        i8 = ctypes.c_int64
+        perm = _view(st.Perm, n, i8)
+        sup = _view(st.super, nsuper + 1, i8)
+        pi = _view(st.pi, nsuper + 1, i8)
+        px = _view(st.px, nsuper + 1, i8)
+        if not (sup[0] == 0 and sup[-1] == n and pi[0] == 0 and pi[-1] == ssize and px[0] == 0):
+            return None
+        nc, nr = np.diff(sup), np.diff(pi)
+        if not ((nc > 0).all() and (nr >= nc).all()):
+            return None
+        if not (np.array_equal(np.diff(px), nr * nc) and px[-1] <= xsize):
+            return None
+        ss = _view(st.s, ssize, i8)
+        Lx = _view(st.x, xsize, ctypes.c_double)
+        if not (((perm >= 0) & (perm < n)).all() and ((ss >= 0) & (ss < n)).all()):
+            return None
+        seen = np.zeros(n, dtype=bool)
+        seen[perm] = True  # n entries hitting all n places: a permutation
+        if not seen.all():
+            return None
+        col_super = np.repeat(np.arange(nsuper, dtype=np.int64), nc)
+        cols = np.arange(n, dtype=np.int64)
+        offset = cols - np.repeat(sup[:-1], nc)  # column j's place in its supernode
+        lead = np.repeat(pi[:-1], nc) + offset
+        if not np.array_equal(ss[lead], cols):  # each supernode's own columns first
+            return None
+        step = np.diff(ss)
+        inside = np.ones(ssize - 1, dtype=bool)
+        inside[pi[1:-1] - 1] = False  # the step from one supernode's rows to the next's
+        if not (step[inside] > 0).all():  # rows increasing within a supernode
+            return None
+        below = pi[:-1] + nc
+        has = below < pi[1:]
+        parent = np.full(nsuper, -1, dtype=np.int64)
+        parent[has] = col_super[ss[below[has]]]
+        if not (parent[has] > np.flatnonzero(has)).all():  # a tree, children first
+            return None
+        diag = Lx[np.repeat(px[:-1], nc) + offset * (np.repeat(nr, nc) + 1)]
+        if not (np.isfinite(diag).all() and (diag > 0).all()):
+            return None
+        arrays = dict(perm=perm, sup=sup, pi=pi, px=px, ss=ss, Lx=Lx, parent=parent,
+                      col_super=col_super)
+        return cls(capsule, n, arrays)
+
+    def solve(self, b: FloatArray) -> FloatArray:
+        """``M^{-1} b`` for ``b`` of shape (n,) or (n, k); thread-safe (read-only factor)."""
+        from ._kernels import cholesky as kc
+
+        n = self.n
+        B2 = np.ascontiguousarray(np.reshape(b, (n, -1)), dtype=np.float64)
+        k = B2.shape[1]
+        Y = np.empty((k, n))  # one right-hand side per row, in the factor's order
+        nz = np.empty(n // SPARSE_RHS + 1, dtype=np.int64)
+        cnt = kc.gather_rows(B2, self.perm, Y, nz)
+        todo = self._all
+        if cnt * SPARSE_RHS <= n:
+            mark = np.zeros(self._all.shape[0], dtype=np.bool_)
+            todo = kc.reach(self.parent, self.col_super, nz[:cnt], mark)
+        args = (self.sup, self.pi, self.px, self.ss, self.Lx)
+        # three right-hand sides at a time in one pass over L, the rest one by one
+        g = 3 * (k // 3)
+        if g:
+            w3 = np.empty((3, self._wmax))
+            for q0 in range(0, g, 3):
+                kc.forward3(*args, Y, q0, w3, todo)
+                kc.backward3(*args, Y, q0, w3)
+        if g < k:
+            w = np.empty(self._wmax)
+            rest = Y[g:]
+            kc.forward(*args, rest, w, todo)
+            kc.backward(*args, rest, w)
+        out = np.empty((n, k))
+        kc.scatter_rows(Y, self.perm, out)
+        return out.reshape(np.shape(b))
+
+
+_CHECK_LOCK = threading.Lock()
+_CHECKED: bool | None = None
+
+
+def _self_check() -> bool:
+    """Once per process: a small factor solved by cvxopt and by ddgkit agree."""
+    global _CHECKED
+    if _CHECKED is None:
+        with _CHECK_LOCK:
+            if _CHECKED is None:
+                _CHECKED = _compare_on_grid()
+    return _CHECKED
+
+
+def _compare_on_grid(side: int = 24) -> bool:
+    """Factor ``I + L`` of a ``side x side`` grid with cvxopt; solve both ways."""
+    try:
+        import cvxopt
+        import cvxopt.amd
+        import scipy.sparse as sp
+
+        from .solvers import _cvxopt_cholmod
+
+        g = sp.diags_array([-1.0, 2.0, -1.0], offsets=[-1, 0, 1], shape=(side, side))
+        eye = sp.eye_array(side)
+        M = sp.tril(sp.kron(g, eye) + sp.kron(eye, g) + 0.5 * sp.eye_array(side * side)).tocoo()
+        n = side * side
+        X = cvxopt.spmatrix(M.data.tolist(), M.row.tolist(), M.col.tolist(), (n, n))
+        rng = np.random.default_rng(1)
+        b = rng.standard_normal((n, 2))
+        with _cvxopt_cholmod() as cm:
+            Fs = cm.symbolic(X, p=cvxopt.amd.order(X, uplo="L"), uplo="L")
+            cm.numeric(X, Fs)
+            B = cvxopt.matrix(np.asfortranarray(b))
+            cm.solve(Fs, B)
+        ref = np.array(B)
+        f = SupernodalFactor._read(Fs, n)
+        if f is None or f.sup.shape[0] < 3:  # the check must cover several supernodes
+            return False
+        mine = f.solve(b)
+        delta = np.zeros(n)
+        delta[n // 3] = 1.0  # the path-only forward solve too
+        with _cvxopt_cholmod() as cm:
+            D = cvxopt.matrix(delta.copy())
+            cm.solve(Fs, D)
+        ok = np.allclose(mine, ref, rtol=1e-10, atol=1e-12 * np.abs(ref).max())
+        ok &= np.allclose(f.solve(delta), np.array(D).ravel(), rtol=1e-10, atol=1e-14)
+        return bool(ok)
+    except Exception:  # any surprise: do not use the in-place route
+        return False

@@ -20,7 +20,8 @@ non-negative keeps numba's wrap-around test in the loop and the loop scalar:
 measured 2.5x slower). The backward dot products are compiled with
 ``fastmath={"reassoc"}`` (a sum reassociated for SIMD lanes: a different
 rounding, the same for every call on one machine); the forward solve is
-plain IEEE arithmetic.
+plain IEEE arithmetic. ``error_model="numpy"``: no zero-divisor test per
+column (the diagonal is checked positive when the factor is read; 4 %).
 
 A right-hand side that vanishes outside a few rows (a heat source) changes
 only the supernodes on the elimination-tree paths from those rows to the
@@ -45,7 +46,7 @@ def _supernode(sup, pi, px, ss, S):
     return c0, nc, nr, px[S], ss[r0 + nc : r0 + nr]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def forward(sup, pi, px, ss, Lx, B, w, todo):
     """Solve ``L Y = B`` in place for the supernodes ``todo`` (increasing).
 
@@ -78,7 +79,7 @@ def forward(sup, pi, px, ss, Lx, B, w, todo):
                 b[rows[i]] += wr[i]
 
 
-@njit(cache=True, fastmath={"reassoc"})
+@njit(cache=True, fastmath={"reassoc"}, error_model="numpy")
 def backward(sup, pi, px, ss, Lx, B, w):
     """Solve ``L^T X = Y`` in place (all supernodes, from the root down); as :func:`forward`."""
     k = B.shape[0]
@@ -104,7 +105,7 @@ def backward(sup, pi, px, ss, Lx, B, w):
                 bs[i] = w[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def forward3(sup, pi, px, ss, Lx, B, q0, w3, todo):
     """:func:`forward` for the three right-hand sides ``B[q0:q0+3]`` together.
 
@@ -150,7 +151,7 @@ def forward3(sup, pi, px, ss, Lx, B, q0, w3, todo):
             b2[r] += w2[nc + i]
 
 
-@njit(cache=True, fastmath={"reassoc"})
+@njit(cache=True, fastmath={"reassoc"}, error_model="numpy")
 def backward3(sup, pi, px, ss, Lx, B, q0, w3):
     """:func:`backward` for the three right-hand sides ``B[q0:q0+3]`` together."""
     b0, b1, b2 = B[q0], B[q0 + 1], B[q0 + 2]

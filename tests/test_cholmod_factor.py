@@ -318,3 +318,62 @@ def test_heat_method_distances_agree_with_superlu_on_the_in_place_route(monkeypa
     assert np.abs(d - ref).max() <= 1e-12 * ref.max()
     exact = np.arccos(np.clip(V @ V[0], -1.0, 1.0))  # great-circle distance
     assert np.abs(d - exact).mean() < 0.006 * np.pi  # 0.0042 pi measured
+
+
+# -- one symbolic factor for two matrices of one pattern (the heat method's) ---------
+
+
+def test_the_second_matrix_is_factorised_in_the_firsts_symbolic_factor(rng, monkeypatch):
+    monkeypatch.setattr(cf, "MIN_UNKNOWNS", 1)
+    _, _, W, A, M = _system()
+    K = sp.csr_array(A + 5.0 * W)
+    b = rng.normal(size=(M.shape[0], 2))
+    first = _Factor(M, "cvxopt", None, probe=False, keep_pattern=True)
+    x_before = first.solve(b)
+    capsule = first._cvx
+    second = _Factor(K, "cvxopt", first.ordering, probe=False, like=first)
+    # the second reuses the first's factor memory; the first keeps a copy of its values
+    assert second._cvx is capsule and first._cvx is None
+    assert first._sn.Lx.ctypes.data != second._view().Lx.ctypes.data
+    assert first._sn.sup is second._view().sup or np.shares_memory(first._sn.sup, second._sn.sup)
+    np.testing.assert_array_equal(first.solve(b), x_before)  # bitwise, after the refactor
+    for f, mat in ((first, M), (second, K)):
+        ref = SPDSolver(mat, backend="superlu").solve(b)
+        assert np.abs(f.solve(b) - ref).max() <= 1e-13 * np.abs(ref).max()
+
+
+def test_a_refactorisation_that_fails_names_the_row_and_leaves_the_first_intact(rng, monkeypatch):
+    monkeypatch.setattr(cf, "MIN_UNKNOWNS", 1)
+    _, _, W, A, M = _system()
+    first = _Factor(M, "cvxopt", None, probe=False, keep_pattern=True)
+    b = rng.normal(size=M.shape[0])
+    x_before = first.solve(b)
+    bad = sp.csr_array(A - 1e3 * W)  # the same pattern, indefinite
+    with pytest.raises(DDGError, match="non-positive pivot at row") as info:
+        _Factor(bad, "cvxopt", first.ordering, probe=False, like=first)
+    assert 0 <= info.value.index < M.shape[0]
+    assert first._cvx is None  # the refactorisation was tried in its memory
+    np.testing.assert_array_equal(first.solve(b), x_before)
+
+
+def test_without_an_in_place_view_each_matrix_has_its_own_factor(system, rng):
+    _, _, W, A, M = system
+    assert M.shape[0] < cf.MIN_UNKNOWNS  # cvxopt's own solve: its values are needed
+    first = _Factor(M, "cvxopt", None, probe=False, keep_pattern=True)
+    second = _Factor(sp.csr_array(A + 5.0 * W), "cvxopt", first.ordering, probe=False, like=first)
+    assert first._cvx is not None and second._cvx is not first._cvx
+    b = rng.normal(size=M.shape[0])
+    ref = SPDSolver(M, backend="superlu").solve(b)
+    assert np.abs(first.solve(b) - ref).max() <= 1e-13 * np.abs(ref).max()
+
+
+def test_the_heat_method_shares_one_symbolic_factor(monkeypatch):
+    monkeypatch.setattr(cf, "MIN_UNKNOWNS", 1)
+    V, F = ddg.icosphere(radius=1.0, subdivisions=3)
+    s = ddg.HeatMethodDistanceSolver(V, F, backend="cvxopt")
+    heat, poisson = s._heat._factor, s._poisson._factor
+    assert heat._cvx is None and poisson._cvx is heat._sn._capsule
+    ref = ddg.HeatMethodDistanceSolver(V, F, backend="superlu")
+    for src in (0, [3, 400]):
+        d, dr = s.distance(src), ref.distance(src)
+        assert np.abs(d - dr).max() <= 1e-12 * dr.max()

@@ -204,6 +204,15 @@ class SupernodalFactor:
                       col_super=col_super)
         return cls(capsule, n, arrays)
 
+    def own_values(self) -> None:
+        """Keep a copy of the factor's values, so that its memory may be refactorised.
+
+        The pattern arrays stay views (a refactorisation keeps them).
+        """
+        Lx = np.array(self.Lx)
+        Lx.flags.writeable = False
+        self.Lx = Lx
+
     def solve(self, b: FloatArray) -> FloatArray:
         """``M^{-1} b`` for ``b`` of shape (n,) or (n, k); thread-safe (read-only factor)."""
         from ._kernels import cholesky as kc

@@ -476,6 +476,7 @@ class _Factor:
             keep, X = kept[2], +kept[3]
             X.V = cvxopt.matrix(np.ascontiguousarray(M.data[keep]))
         else:
+            kept = None  # another pattern: nothing to share
             # the upper triangle of CSR M is the lower triangle, column by column
             rows, keep = _upper_entries(M)
             X = cvxopt.spmatrix(
@@ -486,6 +487,8 @@ class _Factor:
             )
         if keep_pattern:
             self._pattern = (M.indptr, M.indices, keep, X)
+        if kept is not None and self._refactor(X, ordering, like):
+            return
         if ordering is None:
             p = cvxopt.amd.order(X, uplo="L")
             order = np.array(p, dtype=np.int64).ravel()
@@ -502,6 +505,48 @@ class _Factor:
         self._cvx = Fs
         self._sn: Any = None  # ddgkit's in-place view of the factor, made at the first solve
         self.ordering = order
+
+    def _refactor(self, X: Any, ordering: IndexArray | None, like: _Factor | None) -> bool:
+        """Factorise ``X`` (``like``'s pattern and ordering) in ``like``'s symbolic factor.
+
+        cvxopt cannot copy a symbolic factorisation, but CHOLMOD refactorises a
+        factor in place. Where ddgkit solves with ``like``'s factor itself (its
+        in-place view), that view takes its own copy of the values, and the
+        factor's memory then holds ``X``'s factorisation: one symbolic analysis
+        for the two matrices, and no new factor memory (49,971 unknowns: the
+        analysis 22 ms and a fresh factorisation's page faults, 17 ms, against a
+        3 ms copy). ``False`` (nothing done) where that does not apply.
+        """
+        if like is None or like._cvx is None or ordering is None or like.ordering is None:
+            return False
+        if not np.array_equal(ordering, like.ordering):
+            return False
+        sn = like._view()
+        if not sn:
+            return False  # like still needs cvxopt's solve, hence its values
+        Fs = like._cvx
+        sn.own_values()
+        like._cvx = None  # its values are about to be replaced: only its view solves now
+        try:
+            with _cvxopt_cholmod() as cm, _quiet_cholmod():
+                cm.numeric(X, Fs)
+        except ArithmeticError as exc:  # CHOLMOD: a non-positive pivot
+            import cvxopt
+
+            msg, row = self._cvxopt_failure(X, cvxopt.matrix(ordering), ordering, exc)
+            raise DDGError(msg, index=row) from None
+        self._cvx = Fs
+        self._sn = None
+        self.ordering = ordering
+        return True
+
+    def _view(self) -> Any:
+        """The in-place view of the cvxopt factor (made once), or ``False``."""
+        if self._sn is None:
+            self._sn = False
+            if self.n >= _cf.MIN_UNKNOWNS:
+                self._sn = _cf.SupernodalFactor.read(self._cvx, self.n) or False
+        return self._sn
 
     @staticmethod
     def _cvxopt_failure(
@@ -567,12 +612,9 @@ class _Factor:
             self._chol.solve(bb, x)
             return x
         if self.backend == "cvxopt":
-            if self._sn is None:
-                self._sn = False
-                if self.n >= _cf.MIN_UNKNOWNS:
-                    self._sn = _cf.SupernodalFactor.read(self._cvx, self.n) or False
-            if self._sn:
-                return self._sn.solve(b)
+            sn = self._view() if self._cvx is not None else self._sn
+            if sn:
+                return sn.solve(b)
             import cvxopt
 
             B = cvxopt.matrix(np.asfortranarray(np.reshape(b, (self.n, -1)), dtype=np.float64))

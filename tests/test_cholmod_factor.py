@@ -335,7 +335,7 @@ def test_the_second_matrix_is_factorised_in_the_firsts_symbolic_factor(rng, monk
     # the second reuses the first's factor memory; the first keeps a copy of its values
     assert second._cvx is capsule and first._cvx is None
     assert first._sn.Lx.ctypes.data != second._view().Lx.ctypes.data
-    assert first._sn.sup is second._view().sup or np.shares_memory(first._sn.sup, second._sn.sup)
+    assert second._sn.sup is first._sn.sup and second._sn.ss is first._sn.ss  # one pattern
     np.testing.assert_array_equal(first.solve(b), x_before)  # bitwise, after the refactor
     for f, mat in ((first, M), (second, K)):
         ref = SPDSolver(mat, backend="superlu").solve(b)
@@ -377,3 +377,30 @@ def test_the_heat_method_shares_one_symbolic_factor(monkeypatch):
     for src in (0, [3, 400]):
         d, dr = s.distance(src), ref.distance(src)
         assert np.abs(d - dr).max() <= 1e-12 * dr.max()
+
+
+@pytest.mark.parametrize(
+    "field, value", [("minor", 7), ("nsuper", 3), ("x", None), ("super", 8), ("is_super", 0)]
+)
+def test_the_refactorised_view_checks_that_nothing_moved(factor, field, value):
+    _, f, _ = factor
+    st = _struct_copy(f)
+    cap = _capsule_of(st)
+    view = cf.SupernodalFactor._read(cap, f.n)
+    again = view.refactorised()
+    assert again is not None and again.sup is view.sup
+    np.testing.assert_array_equal(again.Lx, view.Lx)
+    setattr(st, field, value)
+    assert view.refactorised() is None
+
+
+def test_the_refactorised_view_checks_the_new_diagonal(factor):
+    _, f, sn = factor
+    st = _struct_copy(f)
+    cap = _capsule_of(st)
+    view = cf.SupernodalFactor._read(cap, f.n)
+    x = np.array(sn.Lx)
+    x[sn.px[5]] = 0.0  # a zero pivot in the "new" values
+    st.x = x.ctypes.data
+    assert view.refactorised() is None
+    del x

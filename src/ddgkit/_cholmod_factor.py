@@ -114,7 +114,7 @@ class SupernodalFactor:
     """
 
     __slots__ = ("n", "_capsule", "perm", "sup", "pi", "px", "ss", "Lx", "parent",
-                 "col_super", "_all", "_wmax")
+                 "col_super", "_all", "_wmax", "_diag")
 
     def __init__(self, capsule: Any, n: int, arrays: dict[str, np.ndarray]) -> None:
         self.n = n
@@ -123,6 +123,7 @@ class SupernodalFactor:
         self.sup, self.pi, self.px = arrays["sup"], arrays["pi"], arrays["px"]
         self.ss, self.Lx = arrays["ss"], arrays["Lx"]
         self.parent, self.col_super = arrays["parent"], arrays["col_super"]
+        self._diag = arrays["diag"]  # where each column's diagonal entry is stored
         nsuper = self.sup.shape[0] - 1
         self._all = np.arange(nsuper, dtype=np.int64)
         self._wmax = int(np.diff(self.pi).max()) if nsuper else 0
@@ -197,12 +198,46 @@ class SupernodalFactor:
         parent[has] = col_super[ss[below[has]]]
         if not (parent[has] > np.flatnonzero(has)).all():  # a tree, children first
             return None
-        diag = Lx[np.repeat(px[:-1], nc) + offset * (np.repeat(nr, nc) + 1)]
-        if not (np.isfinite(diag).all() and (diag > 0).all()):
+        at = np.repeat(px[:-1], nc) + offset * (np.repeat(nr, nc) + 1)
+        if not _positive_finite(Lx[at]):
             return None
         arrays = dict(perm=perm, sup=sup, pi=pi, px=px, ss=ss, Lx=Lx, parent=parent,
-                      col_super=col_super)
+                      col_super=col_super, diag=at)
         return cls(capsule, n, arrays)
+
+    def refactorised(self) -> SupernodalFactor | None:
+        """The view of the capsule's values after CHOLMOD refactorised it in place.
+
+        A refactorisation keeps the symbolic part, so this view's checked
+        pattern arrays are shared; only the scalar fields, the values' place
+        and the diagonal are checked again (``None`` if anything moved).
+        """
+        ptr = _capsule_pointer(self._capsule)
+        if ptr is None:
+            return None
+        st = _CholmodFactorStruct.from_address(ptr)
+        nsuper = self.sup.shape[0] - 1
+        if not (
+            st.n == self.n
+            and st.minor == self.n
+            and (st.is_ll, st.is_super, st.itype, st.xtype, st.dtype)
+            == (1, 1, _CHOLMOD_LONG, _CHOLMOD_REAL, _CHOLMOD_DOUBLE)
+            and st.nsuper == nsuper
+            and st.ssize == self.ss.shape[0]
+            and st.x
+            and st.super == self.sup.ctypes.data
+            and st.s == self.ss.ctypes.data
+            and st.Perm == self.perm.ctypes.data
+        ):
+            return None
+        Lx = _view(st.x, int(st.xsize), ctypes.c_double)
+        if Lx.shape[0] < self.px[-1] or not _positive_finite(Lx[self._diag]):
+            return None
+        f = object.__new__(SupernodalFactor)
+        for name in self.__slots__:
+            setattr(f, name, getattr(self, name))
+        f.Lx = Lx
+        return f
 
     def own_values(self) -> None:
         """Keep a copy of the factor's values, so that its memory may be refactorised.
@@ -243,6 +278,10 @@ class SupernodalFactor:
         out = np.empty((n, k))
         kc.scatter_rows(Y, self.perm, out)
         return out.reshape(np.shape(b))
+
+
+def _positive_finite(d: np.ndarray) -> bool:
+    return bool(np.isfinite(d).all() and (d > 0).all())
 
 
 _CHECK_LOCK = threading.Lock()

@@ -264,8 +264,8 @@ def heat_diffusion(
     Erratum: thesis eq. 4.4 writes the step with ``A - dt W``; with ``W``
     positive semi-definite the backward-Euler matrix is ``A + dt W``.
 
-    Backend: up to 20 steps the factorisation is CHOLMOD through cvxopt (when
-    it imports), the fastest to factorise; from 21 steps the solver object's
+    Backend: up to 100 steps the factorisation is CHOLMOD through cvxopt (when
+    it imports), the fastest to factorise; from 101 steps the solver object's
     default, the fastest to solve (:mod:`ddgkit.solvers`).
 
     Examples

@@ -787,9 +787,9 @@ def implicit_smoothing(
     Erratum: thesis eq. 4.4 has ``A - dt W``; the correct step (``W``
     positive semi-definite) is ``A + dt W``.
 
-    Backend: up to 20 steps the factorisation is CHOLMOD through cvxopt
-    (when it imports), which factorises 4-5 times faster and solves 1.5-3
-    times slower than the solver object's default; from 21 steps the
+    Backend: up to 100 steps the factorisation is CHOLMOD through cvxopt
+    (when it imports), which factorises 3-4 times faster and solves about
+    1.6 times slower than the solver object's default; from 101 steps the
     solver object's default (:mod:`ddgkit.solvers`). Same result to rounding.
 
     Examples

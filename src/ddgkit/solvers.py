@@ -536,7 +536,7 @@ class _Factor:
             msg, row = self._cvxopt_failure(X, cvxopt.matrix(ordering), ordering, exc)
             raise DDGError(msg, index=row) from None
         self._cvx = Fs
-        self._sn = None
+        self._sn = sn.refactorised() or None  # the checked pattern is shared (else read anew)
         self.ordering = ordering
         return True
 
@@ -629,9 +629,10 @@ class _Factor:
         return self._lu.solve(np.ascontiguousarray(b))
 
 
-#: below this many solves per factorisation the one-off functions take cvxopt (module
-#: notes: break-even about 25 three-column or 130 one-column solves at 50k unknowns)
-_FEW_SOLVES = 20
+#: up to this many solves per factorisation the one-off functions take cvxopt (measured
+#: 2026-12-21, cotan A + h^2 W with ddgkit's own solves on cvxopt's factor: break-even
+#: about 100 three-column or 200 one-column solves at 50k unknowns, 175 and 700 at 250k)
+_FEW_SOLVES = 100
 
 
 def _resolve_backend(backend: str, few_solves: bool = False) -> str:

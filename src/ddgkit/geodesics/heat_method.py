@@ -179,14 +179,15 @@ class HeatMethodDistanceSolver:
     backend : {"auto", "superlu", "cholmod", "cvxopt"}
         Factorisation backend of both systems (:mod:`ddgkit.solvers`).
         ``"auto"`` takes ``"cvxopt"`` when it imports: its factorisations
-        are about 4x faster than cholespy's and its solves about 1.5x slower,
-        so it wins up to about 100 queries (benchmark run of 2026-12-14, on
-        nefertiti, 100k faces: precompute 0.18 s against 0.65 s, one query
-        13 ms against 8.2 ms; on ogre subdivided once, 500k faces: 0.99 s
-        against 3.4 s, 74 ms against 49 ms). For many more queries pass
-        ``backend="cholmod"``. On cvxopt the two factorisations share one
-        conversion of the sparsity pattern (``W`` is pinned without changing
-        it). ``W`` is
+        are 3-4x faster than cholespy's, and ddgkit's own solves on its factor
+        (:mod:`ddgkit.solvers`) answer a query about as fast as cholespy
+        (one source: the forward solve visits only the source's
+        elimination-tree path). Benchmark run of 2026-12-21: nefertiti, 100k
+        faces, precompute 0.24 s against 0.82 s, one query 9.2 ms against
+        10 ms; ogre subdivided once, 500k faces, 1.65 s against 4.4 s, 57 ms
+        against 60 ms. On cvxopt the two factorisations share one conversion
+        of the sparsity pattern (``W`` is pinned without changing it) and,
+        where ddgkit solves in place, one symbolic factorisation. ``W`` is
         factorised with the fill-reducing order of ``A + tW`` (the same
         sparsity pattern) on the backends that take one (SuperLU, cvxopt).
 
@@ -312,8 +313,7 @@ class HeatMethodDistanceSolver:
         boundary: HeatBoundary = "neumann",
         backend: Backend = "auto",
     ) -> None:
-        # a heat solver serves a few queries more often than hundreds: the fast
-        # factorisation (cvxopt) pays off below about 100 (see `backend`)
+        # the fast factorisation (cvxopt) and ddgkit's solves on it (see `backend`)
         self._backend = _resolve_backend(backend, few_solves=True)
         Vv, Ff = as_mesh(V, F)
         n = Vv.shape[0]

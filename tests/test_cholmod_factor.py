@@ -123,11 +123,11 @@ def test_the_path_only_forward_solve_is_bitwise_the_full_one(factor, sources):
     Y_full = np.ascontiguousarray(b[sn.perm][None, :])
     Y_path = Y_full.copy()
     w = np.empty(sn._wmax)
-    kc.forward(sn.sup, sn.pi, sn.px, sn.ss, sn.Lx, Y_full, w, sn._all)
+    kc.forward(sn.sup, sn.pi, sn.px, sn.ss, sn.Lx, sn.rdiag, Y_full, w, sn._all)
     nz = np.flatnonzero(Y_path[0])
     todo = kc.reach(sn.parent, sn.col_super, nz, np.zeros(sn._all.size, dtype=np.bool_))
     assert todo.size < sn._all.size
-    kc.forward(sn.sup, sn.pi, sn.px, sn.ss, sn.Lx, Y_path, w, todo)
+    kc.forward(sn.sup, sn.pi, sn.px, sn.ss, sn.Lx, sn.rdiag, Y_path, w, todo)
     np.testing.assert_array_equal(Y_path, Y_full)
     # the three-at-a-time kernel too (a source per column)
     B3 = np.zeros((3, n))
@@ -136,10 +136,10 @@ def test_the_path_only_forward_solve_is_bitwise_the_full_one(factor, sources):
     B3 = np.ascontiguousarray(B3[:, sn.perm])
     full3, path3 = B3.copy(), B3.copy()
     w3 = np.empty((3, sn._wmax))
-    kc.forward3(sn.sup, sn.pi, sn.px, sn.ss, sn.Lx, full3, 0, w3, sn._all)
+    kc.forward3(sn.sup, sn.pi, sn.px, sn.ss, sn.Lx, sn.rdiag, full3, 0, w3, sn._all)
     nz3 = np.flatnonzero(path3.any(axis=0))
     todo3 = kc.reach(sn.parent, sn.col_super, nz3, np.zeros(sn._all.size, dtype=np.bool_))
-    kc.forward3(sn.sup, sn.pi, sn.px, sn.ss, sn.Lx, path3, 0, w3, todo3)
+    kc.forward3(sn.sup, sn.pi, sn.px, sn.ss, sn.Lx, sn.rdiag, path3, 0, w3, todo3)
     np.testing.assert_array_equal(path3, full3)
     # and solve() takes that route for such a right-hand side, with cvxopt's answer
     x = sn.solve(b)
@@ -155,11 +155,12 @@ def test_gather_counts_non_zero_rows_and_scatter_inverts_it(factor, rng):
     b[50, 0] = -2.0
     Y = np.empty((2, n))
     nz = np.empty(2, dtype=np.int64)  # room for two: all are counted, two recorded
-    cnt = kc.gather_rows(b, sn.perm, Y, nz)
-    assert cnt == 3
     inv = np.empty(n, dtype=np.int64)
     inv[sn.perm] = np.arange(n)
-    assert nz.tolist() == sorted(inv[[3, 50, 51]].tolist())[:2]
+    np.testing.assert_array_equal(sn.iperm, inv)
+    cnt = kc.gather_rows(b, sn.iperm, Y, nz)
+    assert cnt == 3
+    assert nz.tolist() == inv[[3, 50]].tolist()  # in the order of b's rows
     np.testing.assert_array_equal(Y, b[sn.perm].T)
     out = np.empty((n, 2))
     kc.scatter_rows(Y, sn.perm, out)
@@ -404,3 +405,102 @@ def test_the_refactorised_view_checks_the_new_diagonal(factor):
     st.x = x.ctypes.data
     assert view.refactorised() is None
     del x
+
+
+# -- two threads: two sets of whole subtrees, then the top -----------------------------
+
+
+@pytest.fixture
+def parallel(monkeypatch):
+    monkeypatch.setattr(cf, "PARALLEL_MIN", 1)
+    monkeypatch.setattr(cf, "_threads", lambda: 2)
+
+
+def _fresh_view(f):
+    return cf.SupernodalFactor._read(f._cvx, f.n)
+
+
+def test_the_two_thread_plan_splits_the_tree_into_whole_subtrees(factor, parallel):
+    _, f, _ = factor
+    sn = _fresh_view(f)
+    plan = sn._plan()
+    assert plan is not None and plan.speedup > 1.5
+    nsuper = sn.sup.shape[0] - 1
+    group = np.full(nsuper, -1)
+    for g, part in enumerate((plan.part_a, plan.part_b, plan.top)):
+        assert np.all(np.diff(part) > 0)  # increasing: children first
+        group[part] = g
+    assert (group >= 0).all()  # every supernode in exactly one place
+    par = sn.parent
+    has = par >= 0
+    # a part's supernodes have their parent in the same part or in the top; the top's
+    # parents are in the top
+    gp, gs = group[par[has]], group[has]
+    assert ((gp == gs) | (gp == 2)).all()
+    assert (group[par[has & (group == 2)]] == 2).all()
+    work = np.diff(sn.pi) * np.diff(sn.sup)
+    wa, wb = work[plan.part_a].sum(), work[plan.part_b].sum()
+    assert 0.7 < wa / wb < 1.4  # balanced
+    cols = np.repeat(np.arange(nsuper), np.diff(sn.sup))
+    np.testing.assert_array_equal(plan.top_cols, np.flatnonzero(group[cols] == 2))
+    np.testing.assert_array_equal(plan.b_cols, np.flatnonzero(group[cols] == 1))
+
+
+@pytest.mark.parametrize("shape", [(), (3,), (4,)])
+def test_two_threads_solve_as_one_to_rounding(factor, parallel, rng, shape, monkeypatch):
+    M, f, _ = factor
+    two = _fresh_view(f)
+    assert two._plan() is not None
+    monkeypatch.setattr(cf, "_threads", lambda: 1)
+    one = _fresh_view(f)
+    assert one._plan() is None
+    b = rng.normal(size=(M.shape[0], *shape))
+    x2, x1 = two.solve(b), one.solve(b)
+    assert np.abs(x2 - x1).max() <= 1e-14 * np.abs(x1).max()
+    np.testing.assert_array_equal(two.solve(b), x2)  # the same answer every time
+    # a heat source: the path-only forward solve, then the two-thread backward one
+    d = np.zeros(M.shape[0])
+    d[1234] = 1.0
+    assert np.abs(two.solve(d) - one.solve(d)).max() <= 1e-14 * np.abs(one.solve(d)).max()
+
+
+def test_two_threads_from_several_callers_at_once(factor, parallel, rng):
+    from concurrent.futures import ThreadPoolExecutor
+
+    M, f, _ = factor
+    sn = _fresh_view(f)
+    bs = [rng.normal(size=(M.shape[0], k)) for k in (1, 3, 2)] * 4
+    ref = [sn.solve(b) for b in bs]
+    with ThreadPoolExecutor(4) as pool:
+        got = list(pool.map(sn.solve, bs))
+    for x, r in zip(got, ref, strict=True):
+        np.testing.assert_array_equal(x, r)
+
+
+_FORKED: dict = {}
+
+
+def _solve_in_child(b):
+    return _FORKED["view"].solve(b)
+
+
+def test_the_helper_thread_is_made_again_in_a_forked_child(factor, parallel, rng):
+    import multiprocessing as mp
+
+    M, f, _ = factor
+    sn = _fresh_view(f)
+    b = rng.normal(size=M.shape[0])
+    x = sn.solve(b)  # the parent's helper thread exists now
+    _FORKED["view"] = sn  # the child inherits the factor (a capsule does not pickle)
+    try:
+        with mp.get_context("fork").Pool(1) as pool:  # ... but not the helper thread
+            got = pool.apply_async(_solve_in_child, (b,)).get(timeout=60)
+    finally:
+        _FORKED.clear()
+    np.testing.assert_array_equal(got, x)
+
+
+@pytest.mark.parametrize("env, expect", [("1", 1), ("2", 2)])
+def test_the_thread_count_follows_the_environment(monkeypatch, env, expect):
+    monkeypatch.setenv("DDGKIT_SOLVE_THREADS", env)
+    assert cf._threads() == expect

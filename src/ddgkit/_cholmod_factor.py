@@ -11,14 +11,27 @@ arrays in place (no copy) and solves with the compiled kernels of
 :mod:`ddgkit._kernels.cholesky`.
 
 Measured (cotan ``A + h^2 W`` of nefertiti, 49,971 unknowns, 5,774
-supernodes, 2.43M stored factor entries): one column 3.4-3.8 ms against
-4.8-5.6 ms for cvxopt's solve (cholespy, on its own factor: 2.3-3.0 ms); a
-heat source (one non-zero right-hand side entry) 2.3-2.8 ms, since the
+supernodes, 2.43M stored factor entries), one thread: one column 3.4-3.8 ms
+against 4.8-5.6 ms for cvxopt's solve (cholespy, on its own factor: 2.3-3.0
+ms); a heat source (one non-zero right-hand side entry) 2.3-2.8 ms, since the
 forward solve then visits only the supernodes on the source's
 elimination-tree path; three columns, solved together in one pass over the
-factor, 5.5-7 ms against 15-17 ms (cholespy 3.5-5 ms). Most supernodes are
-small (median 7 columns, 18 rows): the time goes to the per-column latency
-of the small ones, not to memory traffic.
+factor, 5.5-7 ms against 15-17 ms (cholespy 3.5-5 ms). The sweeps are bound
+by the per-column latency of the many small supernodes (median 7 columns,
+18 rows) and, when the factor is not in cache, by reading it.
+
+Two threads (from ``PARALLEL_MIN`` unknowns, where two CPUs are usable; the
+environment variable ``DDGKIT_SOLVE_THREADS=1`` keeps one): the elimination
+tree is split into two sets of whole subtrees of about equal work and the
+few supernodes above them (:func:`_split`). The forward solve runs the two
+sets at once (the second on a copy whose shared rows start at zero, added
+in afterwards), then the top; the backward solve the top, then the two
+sets. Measured, interleaved with other work in one process (median, 50k /
+248k unknowns): one column 3.2 / 17 ms (one thread 4.5 / 25, cholespy 3.7 /
+19), three columns 5.3 / 26 ms (7.4 / 40, cholespy 5.1 / 28), a heat source
+2.3 / 11 ms (3.2 / 16, cholespy 3.5 / 20). The answer is the one-thread
+answer to rounding (the shared rows sum in another order), the same at
+every call.
 
 Safety: nothing is read through a pointer before the struct's scalar fields
 match what a successful supernodal ``LL^T`` factorisation of a real double
@@ -32,6 +45,7 @@ uses ``cvxopt.cholmod.solve``.
 from __future__ import annotations
 
 import ctypes
+import os
 import threading
 from typing import Any
 
@@ -114,19 +128,23 @@ class SupernodalFactor:
     """
 
     __slots__ = ("n", "_capsule", "perm", "sup", "pi", "px", "ss", "Lx", "parent",
-                 "col_super", "_all", "_wmax", "_diag")
+                 "col_super", "_all", "_wmax", "_diag", "_split", "rdiag", "iperm")
 
     def __init__(self, capsule: Any, n: int, arrays: dict[str, np.ndarray]) -> None:
         self.n = n
         self._capsule = capsule
         self.perm = arrays["perm"]
+        self.iperm = np.empty_like(self.perm)
+        self.iperm[self.perm] = np.arange(n, dtype=self.perm.dtype)
         self.sup, self.pi, self.px = arrays["sup"], arrays["pi"], arrays["px"]
         self.ss, self.Lx = arrays["ss"], arrays["Lx"]
         self.parent, self.col_super = arrays["parent"], arrays["col_super"]
         self._diag = arrays["diag"]  # where each column's diagonal entry is stored
+        self.rdiag = 1.0 / self.Lx[self._diag]  # its reciprocals, for the kernels
         nsuper = self.sup.shape[0] - 1
         self._all = np.arange(nsuper, dtype=np.int64)
         self._wmax = int(np.diff(self.pi).max()) if nsuper else 0
+        self._split: Any = None  # the two-thread plan, made at the first solve
 
     @classmethod
     def read(cls, capsule: Any, n: int) -> SupernodalFactor | None:
@@ -237,6 +255,7 @@ class SupernodalFactor:
         for name in self.__slots__:
             setattr(f, name, getattr(self, name))
         f.Lx = Lx
+        f.rdiag = 1.0 / Lx[self._diag]
         return f
 
     def own_values(self) -> None:
@@ -257,27 +276,159 @@ class SupernodalFactor:
         k = B2.shape[1]
         Y = np.empty((k, n))  # one right-hand side per row, in the factor's order
         nz = np.empty(n // SPARSE_RHS + 1, dtype=np.int64)
-        cnt = kc.gather_rows(B2, self.perm, Y, nz)
-        todo = self._all
+        cnt = kc.gather_rows(B2, self.iperm, Y, nz)
+        plan = self._plan()
         if cnt * SPARSE_RHS <= n:
             mark = np.zeros(self._all.shape[0], dtype=np.bool_)
-            todo = kc.reach(self.parent, self.col_super, nz[:cnt], mark)
-        args = (self.sup, self.pi, self.px, self.ss, self.Lx)
-        # three right-hand sides at a time in one pass over L, the rest one by one
+            self._forward(Y, kc.reach(self.parent, self.col_super, nz[:cnt], mark))
+        elif plan is None:
+            self._forward(Y, self._all)
+        else:  # the two parts' subtrees at once, then the top they share
+            Yb = Y.copy()
+            Yb[:, plan.top_cols] = 0.0  # so that Yb's top rows collect part b's updates alone
+            job = _pool().submit(self._forward, Yb, plan.part_b)
+            self._forward(Y, plan.part_a)
+            job.result()
+            kc.merge_part(Y, Yb, plan.b_cols, plan.top_cols)
+            self._forward(Y, plan.top)
+        if plan is None:
+            self._backward(Y, self._all)
+        else:  # the top first, then the two parts (they only read the top's values)
+            self._backward(Y, plan.top)
+            job = _pool().submit(self._backward, Y, plan.part_b)
+            self._backward(Y, plan.part_a)
+            job.result()
+        out = np.empty((n, k))
+        kc.scatter_rows(Y, self.perm, out)
+        return out.reshape(np.shape(b))
+
+    def _forward(self, Y: FloatArray, todo: np.ndarray) -> None:
+        self._sweep(Y, todo, forward=True)
+
+    def _backward(self, Y: FloatArray, todo: np.ndarray) -> None:
+        self._sweep(Y, todo, forward=False)
+
+    def _sweep(self, Y: FloatArray, todo: np.ndarray, *, forward: bool) -> None:
+        """One triangular solve over ``todo``: three right-hand sides per pass, then one by one."""
+        from ._kernels import cholesky as kc
+
+        args = (self.sup, self.pi, self.px, self.ss, self.Lx, self.rdiag)
+        k = Y.shape[0]
         g = 3 * (k // 3)
         if g:
             w3 = np.empty((3, self._wmax))
             for q0 in range(0, g, 3):
-                kc.forward3(*args, Y, q0, w3, todo)
-                kc.backward3(*args, Y, q0, w3)
+                (kc.forward3 if forward else kc.backward3)(*args, Y, q0, w3, todo)
         if g < k:
-            w = np.empty(self._wmax)
-            rest = Y[g:]
-            kc.forward(*args, rest, w, todo)
-            kc.backward(*args, rest, w)
-        out = np.empty((n, k))
-        kc.scatter_rows(Y, self.perm, out)
-        return out.reshape(np.shape(b))
+            (kc.forward if forward else kc.backward)(*args, Y[g:], np.empty(self._wmax), todo)
+
+    def _plan(self) -> _Plan | None:
+        """The two-thread split of this factor (made once), or ``None`` for serial solves."""
+        if self._split is None:
+            self._split = False
+            if self.n >= PARALLEL_MIN and _threads() >= 2:
+                self._split = _split(self) or False
+        return self._split or None
+
+
+class _Plan:
+    """Two sets of whole subtrees of the elimination tree, and the supernodes above them."""
+
+    __slots__ = ("part_a", "part_b", "top", "b_cols", "top_cols", "speedup")
+
+    def __init__(self, f: SupernodalFactor, group: np.ndarray, speedup: float) -> None:
+        self.part_a = np.flatnonzero(group == 0)
+        self.part_b = np.flatnonzero(group == 1)
+        self.top = np.flatnonzero(group == 2)
+        col_group = group[f.col_super]
+        self.b_cols = np.flatnonzero(col_group == 1)
+        self.top_cols = np.flatnonzero(col_group == 2)
+        self.speedup = speedup
+
+
+def _split(f: SupernodalFactor) -> _Plan | None:
+    """Split the elimination tree for two threads (greedy; ``None`` if it would not pay).
+
+    Work of a supernode: its stored entries plus 86 per column (measured: a
+    column's fixed cost is about that of 86 entries). Starting from the roots,
+    the heaviest subtree is moved to the top (its root solved after the two
+    parts) until the best greedy two-way partition of the remaining subtrees
+    stops improving the span ``top + max(part)``; a few steps suffice (the
+    top is the root separator's chain).
+    """
+    from ._kernels import cholesky as kc
+
+    nc = np.diff(f.sup)
+    work = (np.diff(f.pi) * nc + 86 * nc).astype(np.float64)
+    total = float(work.sum())
+    sub = kc.subtree_sums(f.parent, work)
+    nsuper = nc.shape[0]
+    order = np.argsort(f.parent, kind="stable")  # children grouped by parent; roots (-1) first
+    first = np.searchsorted(f.parent[order], np.arange(-1, nsuper + 1))
+    children = lambda S: order[first[S + 1] : first[S + 2]]  # noqa: E731  (S = -1: the roots)
+    cand = list(children(-1))
+    top: list[int] = []
+    best: tuple[float, list[int], list[int]] | None = None
+    for _ in range(64):
+        loads = [0.0, 0.0]
+        parts: list[list[int]] = [[], []]
+        for S in sorted(cand, key=lambda x: -sub[x]):
+            i = int(loads[1] < loads[0])
+            loads[i] += sub[S]
+            parts[i].append(S)
+        span = float(work[top].sum()) + max(loads)
+        if best is None or span < best[0]:
+            best = (span, list(top), parts)
+        if not cand:
+            break
+        S = max(cand, key=lambda x: sub[x])
+        cand.remove(S)
+        top.append(S)
+        cand.extend(children(S).tolist())
+    assert best is not None
+    span, top, (roots_a, roots_b) = best
+    if not roots_a or not roots_b or total / span < 1.25:
+        return None
+    group = np.full(nsuper, -1, dtype=np.int64)
+    group[top] = 2
+    group[roots_a] = 0
+    group[roots_b] = 1
+    kc.inherit_group(f.parent, group)  # each subtree takes its root's part
+    return _Plan(f, group, total / span)
+
+
+#: factors of fewer unknowns solve on one thread (two threads' hand-overs cost about
+#: 0.1 ms a solve)
+PARALLEL_MIN = 20_000
+_POOL: Any = None
+_POOL_PID = -1
+_POOL_LOCK = threading.Lock()
+
+
+def _threads() -> int:
+    """Threads for a solve: ``DDGKIT_SOLVE_THREADS`` (1 or 2), else 2 where 2 CPUs are usable."""
+    env = os.environ.get("DDGKIT_SOLVE_THREADS", "").strip()
+    if env in ("1", "2"):
+        return int(env)
+    try:
+        usable = len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        usable = os.cpu_count() or 1
+    return 2 if usable >= 2 else 1
+
+
+def _pool() -> Any:
+    """The one helper thread of the parallel solves (made again after a fork)."""
+    global _POOL, _POOL_PID
+    pid = os.getpid()
+    if _POOL is None or _POOL_PID != pid:
+        with _POOL_LOCK:
+            if _POOL is None or _POOL_PID != pid:
+                from concurrent.futures import ThreadPoolExecutor
+
+                _POOL = ThreadPoolExecutor(max_workers=1, thread_name_prefix="ddgkit-solve")
+                _POOL_PID = pid
+    return _POOL
 
 
 def _positive_finite(d: np.ndarray) -> bool:

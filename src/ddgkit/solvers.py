@@ -22,18 +22,20 @@ Backends
     CHOLMOD again, through the ``cvxopt`` wheel: an approximate-minimum-degree
     ordering computed once (and reusable for every matrix of the same pattern,
     see ``ordering``), then a supernodal numeric factorisation. It factorises
-    4-5 times faster than ``"cholmod"``. From 10,000 unknowns on ddgkit solves
+    3-4 times faster than ``"cholmod"``. From 10,000 unknowns on ddgkit solves
     with that factor itself, read in place (:mod:`ddgkit._cholmod_factor`:
     cvxopt's own solve takes the columns one at a time through small BLAS
-    calls); below, cvxopt solves. Measured, cotan ``A + h^2 W`` at 49,971
-    unknowns: factorisation 60-67 ms against 290-310 ms for ``"cholmod"``;
-    one column 3.4-3.8 ms (cvxopt's solve 4.8-5.6, cholespy's 2.3-3.0), a
-    heat source (one non-zero entry: only its elimination-tree path in the
-    forward solve) 2.3-2.8 ms, three columns 5.5-7 ms (cvxopt's 15-17,
-    cholespy's 3.5-5). It is the right choice when each factorisation serves
-    a few solves: ddgkit's one-off functions, loops that rebuild the matrix
-    every step and the heat-method solver take it under ``"auto"``; the other
-    solver objects, built to be reused, keep ``"cholmod"``.
+    calls), on two threads from 20,000 unknowns; below, cvxopt solves.
+    Measured, cotan ``A + h^2 W`` at 49,971 / 248,324 unknowns (medians,
+    interleaved in one process): factorisation 0.10 / 0.59 s against 0.36 /
+    1.8 s for ``"cholmod"``; one column 3.2 / 17 ms against 3.7 / 19 ms
+    (cvxopt's own solve 5.5 / 34 ms), three columns 5.3 / 26 ms against 5.1 /
+    28 ms, a heat source (one non-zero: only its elimination-tree path in
+    the forward solve) 2.3 / 11 ms against 3.5 / 20 ms. It is the right
+    choice when each factorisation serves a few solves: ddgkit's one-off
+    functions, loops that rebuild the matrix every step and the heat-method
+    solver take it under ``"auto"``; the other solver objects, built to be
+    reused, keep ``"cholmod"``.
 ``"auto"`` (default)
     ``"cholmod"`` when ``cholespy`` imports, otherwise ``"superlu"`` (and, in
     the few-solve places just named, ``"cvxopt"`` first when it imports).

@@ -20,8 +20,10 @@ non-negative keeps numba's wrap-around test in the loop and the loop scalar:
 measured 2.5x slower). The backward dot products are compiled with
 ``fastmath={"reassoc"}`` (a sum reassociated for SIMD lanes: a different
 rounding, the same for every call on one machine); the forward solve is
-plain IEEE arithmetic. ``error_model="numpy"``: no zero-divisor test per
-column (the diagonal is checked positive when the factor is read; 4 %).
+plain IEEE arithmetic. The diagonal enters as its reciprocals ``rd``
+(computed once per factor): a product per column instead of a division for
+each right-hand side (divisions cost about 0.3 ms of a three-column pass at
+50k unknowns).
 
 A right-hand side that vanishes outside a few rows (a heat source) changes
 only the supernodes on the elimination-tree paths from those rows to the
@@ -46,8 +48,8 @@ def _supernode(sup, pi, px, ss, S):
     return c0, nc, nr, px[S], ss[r0 + nc : r0 + nr]
 
 
-@njit(cache=True, error_model="numpy")
-def forward(sup, pi, px, ss, Lx, B, w, todo):
+@njit(cache=True, nogil=True, error_model="numpy")
+def forward(sup, pi, px, ss, Lx, rd, B, w, todo):
     """Solve ``L Y = B`` in place for the supernodes ``todo`` (increasing).
 
     ``B`` is ``(k, n)`` C-ordered, one right-hand side per row, in the factor's
@@ -68,7 +70,7 @@ def forward(sup, pi, px, ss, Lx, B, w, todo):
             for j in range(nc):
                 Lc = Lx[base + j * nr + j : base + (j + 1) * nr]
                 wc = w[j:nr]
-                yj = wc[0] / Lc[0]
+                yj = wc[0] * rd[c0 + j]
                 wc[0] = yj
                 for i in range(1, nr - j):
                     wc[i] -= Lc[i] * yj
@@ -79,11 +81,16 @@ def forward(sup, pi, px, ss, Lx, B, w, todo):
                 b[rows[i]] += wr[i]
 
 
-@njit(cache=True, fastmath={"reassoc"}, error_model="numpy")
-def backward(sup, pi, px, ss, Lx, B, w):
-    """Solve ``L^T X = Y`` in place (all supernodes, from the root down); as :func:`forward`."""
+@njit(cache=True, nogil=True, fastmath={"reassoc"}, error_model="numpy")
+def backward(sup, pi, px, ss, Lx, rd, B, w, todo):
+    """Solve ``L^T X = Y`` in place for the supernodes ``todo``, taken from the last.
+
+    As :func:`forward`; ``todo`` increasing (all of them, or the parts of a
+    parallel solve, see :mod:`ddgkit._cholmod_factor`).
+    """
     k = B.shape[0]
-    for S in range(sup.shape[0] - 2, -1, -1):
+    for t in range(todo.shape[0] - 1, -1, -1):
+        S = todo[t]
         c0, nc, nr, base, rows = _supernode(sup, pi, px, ss, S)
         m = nr - nc
         for q in range(k):
@@ -100,13 +107,13 @@ def backward(sup, pi, px, ss, Lx, B, w):
                 acc = 0.0
                 for i in range(nr - j - 1):
                     acc += Lc[i] * wc[i]
-                w[j] = (w[j] - acc) / Lx[base + j * nr + j]
+                w[j] = (w[j] - acc) * rd[c0 + j]
             for i in range(nc):
                 bs[i] = w[i]
 
 
-@njit(cache=True, error_model="numpy")
-def forward3(sup, pi, px, ss, Lx, B, q0, w3, todo):
+@njit(cache=True, nogil=True, error_model="numpy")
+def forward3(sup, pi, px, ss, Lx, rd, B, q0, w3, todo):
     """:func:`forward` for the three right-hand sides ``B[q0:q0+3]`` together.
 
     One pass over the factor for the three (the coordinates of a mesh, say):
@@ -127,10 +134,10 @@ def forward3(sup, pi, px, ss, Lx, B, q0, w3, todo):
             w2[i] = 0.0
         for j in range(nc):
             Lc = Lx[base + j * nr + j : base + (j + 1) * nr]
-            d = Lc[0]
-            y0 = w0[j] / d
-            y1 = w1[j] / d
-            y2 = w2[j] / d
+            d = rd[c0 + j]
+            y0 = w0[j] * d
+            y1 = w1[j] * d
+            y2 = w2[j] * d
             w0[j] = y0
             w1[j] = y1
             w2[j] = y2
@@ -151,12 +158,13 @@ def forward3(sup, pi, px, ss, Lx, B, q0, w3, todo):
             b2[r] += w2[nc + i]
 
 
-@njit(cache=True, fastmath={"reassoc"}, error_model="numpy")
-def backward3(sup, pi, px, ss, Lx, B, q0, w3):
+@njit(cache=True, nogil=True, fastmath={"reassoc"}, error_model="numpy")
+def backward3(sup, pi, px, ss, Lx, rd, B, q0, w3, todo):
     """:func:`backward` for the three right-hand sides ``B[q0:q0+3]`` together."""
     b0, b1, b2 = B[q0], B[q0 + 1], B[q0 + 2]
     w0, w1, w2 = w3[0], w3[1], w3[2]
-    for S in range(sup.shape[0] - 2, -1, -1):
+    for t in range(todo.shape[0] - 1, -1, -1):
+        S = todo[t]
         c0, nc, nr, base, rows = _supernode(sup, pi, px, ss, S)
         for i in range(nc):
             w0[i] = b0[c0 + i]
@@ -178,10 +186,10 @@ def backward3(sup, pi, px, ss, Lx, B, q0, w3):
                 a0 += lij * v0[i]
                 a1 += lij * v1[i]
                 a2 += lij * v2[i]
-            d = Lx[base + j * nr + j]
-            w0[j] = (w0[j] - a0) / d
-            w1[j] = (w1[j] - a1) / d
-            w2[j] = (w2[j] - a2) / d
+            d = rd[c0 + j]
+            w0[j] = (w0[j] - a0) * d
+            w1[j] = (w1[j] - a1) * d
+            w2[j] = (w2[j] - a2) * d
         for i in range(nc):
             b0[c0 + i] = w0[i]
             b1[c0 + i] = w1[i]
@@ -212,17 +220,19 @@ def reach(parent, col_super, cols, mark):
 
 
 @njit(cache=True)
-def gather_rows(b2, perm, Y, nz):
-    """``Y[q, i] = b2[perm[i], q]``; the first rows ``i`` with a non-zero go to ``nz``.
+def gather_rows(b2, iperm, Y, nz):
+    """``Y[q, iperm[r]] = b2[r, q]`` (``iperm``: the inverse of the factor's permutation).
 
-    Returns the number of rows of ``Y`` with a non-zero entry (all of them
-    counted, at most ``len(nz)`` recorded).
+    Reads ``b2`` in order and writes ``Y`` at random (twice as fast as
+    random reads when ``b2`` is not in cache). The places ``iperm[r]`` of the
+    first rows ``r`` with a non-zero go to ``nz``; returns the number of such
+    rows (all counted, at most ``len(nz)`` recorded).
     """
     n, k = b2.shape
     cnt = 0
     cap = nz.shape[0]
-    for i in range(n):
-        r = perm[i]
+    for r in range(n):
+        i = iperm[r]
         hit = False
         for q in range(k):
             v = b2[r, q]
@@ -244,3 +254,38 @@ def scatter_rows(Y, perm, out):
         r = perm[i]
         for q in range(k):
             out[r, q] = Y[q, i]
+
+
+@njit(cache=True, nogil=True)
+def merge_part(Y, Yb, own, shared):
+    """Merge a two-thread forward solve: ``Y[:, own] = Yb[:, own]``, then
+    ``Y[:, shared] += Yb[:, shared]``.
+
+    ``Yb`` is the second part's copy (its ``shared`` columns started at zero,
+    so they hold that part's updates alone).
+    """
+    for q in range(Y.shape[0]):
+        y = Y[q]
+        yb = Yb[q]
+        for t in range(own.shape[0]):
+            y[own[t]] = yb[own[t]]
+        for t in range(shared.shape[0]):
+            y[shared[t]] += yb[shared[t]]
+
+
+@njit(cache=True)
+def subtree_sums(parent, work):
+    """``work`` summed over each supernode's subtree (children come before parents)."""
+    out = work.copy()
+    for S in range(parent.shape[0]):
+        if parent[S] >= 0:
+            out[parent[S]] += out[S]
+    return out
+
+
+@njit(cache=True)
+def inherit_group(parent, group):
+    """Give every unlabelled supernode (-1) its parent's label, top down."""
+    for S in range(parent.shape[0] - 1, -1, -1):
+        if group[S] < 0 and parent[S] >= 0:
+            group[S] = group[parent[S]]

@@ -504,3 +504,17 @@ def test_the_helper_thread_is_made_again_in_a_forked_child(factor, parallel, rng
 def test_the_thread_count_follows_the_environment(monkeypatch, env, expect):
     monkeypatch.setenv("DDGKIT_SOLVE_THREADS", env)
     assert cf._threads() == expect
+
+
+def test_without_a_helper_thread_both_parts_run_here(factor, parallel, rng, monkeypatch):
+    M, f, _ = factor
+    sn = _fresh_view(f)
+    b = rng.normal(size=(M.shape[0], 3))
+    x = sn.solve(b)
+
+    class Refusing:
+        def submit(self, *args):
+            raise RuntimeError("cannot schedule new futures after interpreter shutdown")
+
+    monkeypatch.setattr(cf, "_pool", lambda: Refusing())
+    np.testing.assert_array_equal(sn.solve(b), x)

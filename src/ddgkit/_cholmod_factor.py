@@ -286,18 +286,14 @@ class SupernodalFactor:
         else:  # the two parts' subtrees at once, then the top they share
             Yb = Y.copy()
             Yb[:, plan.top_cols] = 0.0  # so that Yb's top rows collect part b's updates alone
-            job = _pool().submit(self._forward, Yb, plan.part_b)
-            self._forward(Y, plan.part_a)
-            job.result()
+            _both(self._forward, (Y, plan.part_a), (Yb, plan.part_b))
             kc.merge_part(Y, Yb, plan.b_cols, plan.top_cols)
             self._forward(Y, plan.top)
         if plan is None:
             self._backward(Y, self._all)
         else:  # the top first, then the two parts (they only read the top's values)
             self._backward(Y, plan.top)
-            job = _pool().submit(self._backward, Y, plan.part_b)
-            self._backward(Y, plan.part_a)
-            job.result()
+            _both(self._backward, (Y, plan.part_a), (Y, plan.part_b))
         out = np.empty((n, k))
         kc.scatter_rows(Y, self.perm, out)
         return out.reshape(np.shape(b))
@@ -403,6 +399,33 @@ PARALLEL_MIN = 20_000
 _POOL: Any = None
 _POOL_PID = -1
 _POOL_LOCK = threading.Lock()
+
+
+def _both(fn: Any, here: tuple[Any, ...], there: tuple[Any, ...]) -> None:
+    """``fn(*here)`` on this thread while the helper thread runs ``fn(*there)``.
+
+    Whichever thread first claims ``there`` runs it: if the helper has not
+    started when this thread is done (the other CPU busy), this thread runs
+    it too, and the helper, when it comes, finds it taken (so a busy machine
+    costs at most a one-thread solve). Where no helper can run (no thread
+    could be started, or the interpreter is shutting down and refuses new
+    work), both run here, one after the other.
+    """
+    claim = threading.Lock()
+
+    def helper() -> None:
+        if claim.acquire(blocking=False):
+            fn(*there)
+
+    try:
+        job = _pool().submit(helper)
+    except RuntimeError:
+        job = None
+    fn(*here)
+    if claim.acquire(blocking=False):
+        fn(*there)  # the helper had not started it
+    elif job is not None:
+        job.result()
 
 
 def _threads() -> int:

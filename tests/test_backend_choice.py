@@ -1,6 +1,6 @@
 """Which factorisation backend ddgkit's one-off functions take (ddgkit.solvers notes).
 
-Solver objects of small matrices (or on one CPU) keep cholespy (fastest solves); functions
+Solver objects are built to be reused and keep cholespy (fastest solves); functions
 whose every factorisation serves a few solves take cvxopt (fastest factorisation) and
 reuse its ordering across matrices of one pattern. Results agree to rounding.
 """
@@ -97,24 +97,3 @@ def test_l0_denoise_reuses_one_ordering(factor_log):
     assert all(given for _, given in factor_log[1:]) and len(factor_log) > 10
     ref = ddg.l0_denoise(V, F, backend="superlu")
     np.testing.assert_allclose(U, ref, rtol=0, atol=1e-10)
-
-
-def test_solver_objects_take_cvxopt_for_large_matrices_with_two_threads(monkeypatch, rng):
-    from ddgkit import _cholmod_factor as cf
-
-    V, F = ddg.icosphere(radius=1.0, subdivisions=4)  # 2562 unknowns
-    W, A = ddg.cotan_laplacian(V, F), ddg.mass_matrix(V, F)
-    M = A + 1e-3 * W
-    many = "cholmod" if solvers.cholmod_available() else "superlu"
-    assert solvers.SPDSolver(M).backend == many  # below PARALLEL_MIN
-    monkeypatch.setattr(cf, "PARALLEL_MIN", 2000)
-    monkeypatch.setattr(cf, "_threads", lambda: 2)
-    big = solvers.SPDSolver(M)
-    assert big.backend == "cvxopt"
-    assert ddg.ImplicitSmoothingSolver(V, F, dt=1e-3).solver.backend == "cvxopt"
-    monkeypatch.setattr(cf, "_threads", lambda: 1)  # one CPU: cholespy solves faster
-    assert solvers.SPDSolver(M).backend == many
-    assert solvers._resolve_backend("auto", few_solves=True, n=10) == "cvxopt"
-    b = rng.normal(size=(M.shape[0], 3))
-    ref = solvers.SPDSolver(M, backend="superlu").solve(b)
-    assert np.abs(big.solve(b) - ref).max() <= 1e-13 * np.abs(ref).max()

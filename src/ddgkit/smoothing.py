@@ -525,12 +525,9 @@ class ImplicitSmoothingSolver:
     (which the thesis itself uses later, Sec. 4.2). ddgkit implements the
     latter.
 
-    Cost (nefertiti, 49,971 vertices, 2026-12-21): the constructor takes
-    0.12 s with the default backend (cvxopt's factorisation and ddgkit's
-    two-thread solves, :mod:`ddgkit.solvers`) against 0.37 s with
-    ``backend="cholmod"``; a 3-column step 4.5-5.5 ms against 4-5 ms. On
-    ogre subdivided once (248,324 vertices): 0.76 s against 1.96 s, 24 ms
-    against 27 ms. The step keeps one ``(n, c)``
+    Cost (nefertiti, 49,971 vertices, two busy cores): the constructor takes
+    0.35-0.40 s, nine tenths of it CHOLMOD's factorisation; a 3-column step
+    5-7 ms, essentially one CHOLMOD solve. The step keeps one ``(n, c)``
     right-hand-side buffer between calls (a fresh temporary costs page
     faults worth about 10 % of the solve).
 
@@ -792,9 +789,8 @@ def implicit_smoothing(
 
     Backend: up to 100 steps the factorisation is CHOLMOD through cvxopt
     (when it imports), which factorises 3-4 times faster and solves about
-    1.6 times slower than cholespy on one thread; from 101 steps the
-    solver object's default (:mod:`ddgkit.solvers`: cvxopt too from 20,000
-    vertices where two CPUs are usable). Same result to rounding.
+    1.6 times slower than the solver object's default; from 101 steps the
+    solver object's default (:mod:`ddgkit.solvers`). Same result to rounding.
 
     Examples
     --------

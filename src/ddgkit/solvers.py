@@ -32,16 +32,13 @@ Backends
     (cvxopt's own solve 5.5 / 34 ms), three columns 5.3 / 26 ms against 5.1 /
     28 ms, a heat source (one non-zero: only its elimination-tree path in
     the forward solve) 2.3 / 11 ms against 3.5 / 20 ms. It is the right
-    choice when each factorisation serves a few solves (ddgkit's one-off
-    functions, loops that rebuild the matrix every step, the heat-method
-    solver), and with two threads for large matrices in general; see
-    ``"auto"``.
+    choice when each factorisation serves a few solves: ddgkit's one-off
+    functions, loops that rebuild the matrix every step and the heat-method
+    solver take it under ``"auto"``; the other solver objects, built to be
+    reused, keep ``"cholmod"``.
 ``"auto"`` (default)
-    ``"cvxopt"`` (when it imports) in the few-solve places just named, and
-    for every matrix of at least 20,000 unknowns where two CPUs are usable
-    (ddgkit's two-thread solves on its factor match cholespy's, and it
-    factorises 3-4 times faster); otherwise ``"cholmod"`` when ``cholespy``
-    imports, else ``"superlu"``.
+    ``"cholmod"`` when ``cholespy`` imports, otherwise ``"superlu"`` (and, in
+    the few-solve places just named, ``"cvxopt"`` first when it imports).
 
 Singular and indefinite matrices are detected: SuperLU's pivots (the
 diagonal of ``U``) must all be positive and not negligible against the
@@ -640,18 +637,11 @@ class _Factor:
 _FEW_SOLVES = 100
 
 
-def _resolve_backend(backend: str, few_solves: bool = False, n: int = 0) -> str:
-    """The backend to use for ``n`` unknowns.
-
-    ``few_solves``: each factorisation serves only a few solves. ``"auto"``
-    takes cvxopt for those, and for any matrix of at least ``PARALLEL_MIN``
-    unknowns where ddgkit's own solves on its factor run on two threads (as
-    fast as cholespy's; module notes); otherwise cholespy, else SuperLU.
-    """
+def _resolve_backend(backend: str, few_solves: bool = False) -> str:
+    """The backend to use; ``few_solves``: each factorisation serves only a few solves."""
     as_option(backend, _BACKENDS, "backend")
     if backend == "auto":
-        fast_solves = n >= _cf.PARALLEL_MIN and _cf._threads() >= 2
-        if (few_solves or fast_solves) and _cvxopt_available():
+        if few_solves and _cvxopt_available():
             return "cvxopt"
         return "cholmod" if cholmod_available() else "superlu"
     if backend == "cvxopt" and not _cvxopt_available():
@@ -717,9 +707,8 @@ class SPDSolver:
         ``vertex_areas`` for a zero mean integral.
     backend : {"auto", "superlu", "cholmod", "cvxopt"}
         Factorisation library (see the module notes). ``"auto"`` takes
-        cvxopt's CHOLMOD with ddgkit's two-thread solves from 20,000
-        unknowns where two CPUs are usable, else CHOLMOD through ``cholespy``
-        when it imports (the fastest single-thread solves), else SuperLU.
+        CHOLMOD through ``cholespy`` when it imports (a solver object is
+        built to be reused, and its solves are the fastest).
     ordering : (n,) array_like of int, optional
         A fill-reducing elimination order to reuse (SuperLU and cvxopt; for
         instance ``other.ordering`` of a solver of a matrix with the same
@@ -827,7 +816,6 @@ class SPDSolver:
         as_option(nullspace, _NULLSPACES, "nullspace")
         used = _resolve_backend(backend)
         S = _as_square_symmetric(M, "M", symmetry_rtol)
-        used = _resolve_backend(backend, n=S.shape[0])
         q = _as_ordering(ordering, S.shape[0])
         self._setup(S, nullspace, weights, used, q, probe=True)
 
@@ -856,7 +844,7 @@ class SPDSolver:
         :class:`_Factor`; the heat method's ``A + tW`` and ``W``); a pinned
         ``K`` then keeps its pattern too (:func:`_pin_values`).
         """
-        used = _resolve_backend(backend, n=K.shape[0])
+        used = _resolve_backend(backend)
         S = sp.csr_array(K, dtype=np.float64)
         S.sum_duplicates()
         S.eliminate_zeros()

@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from ._jit import njit
-from .geometry import gather_chunk, gather_corners, twice_area
+from .geometry import atan_first_quadrant, gather_chunk, gather_corners, twice_area
 
 
 @njit(cache=True)
@@ -676,10 +676,10 @@ class _Sweep:
         self.ranks = np.empty(B, dtype=np.int8)
 
     def _atan(self, k):
-        """``atan2`` of the first ``k`` arguments, in place (NumPy's, vectorised)."""
-        xs, xm = self.xs[:k], self.xm[:k]
-        np.arctan2(self.four[:k], xs, out=xs)
-        np.arctan2(self.four[:k], xm, out=xm)
+        """``atan2`` of the first ``k`` arguments, in place (ddgkit's first-quadrant one,
+        bitwise the NumPy route's: :mod:`ddgkit.geometry._atan`)."""
+        atan_first_quadrant(self.four, self.xs, k)
+        atan_first_quadrant(self.four, self.xm, k)
 
     def finish(self, F, keep, f0, f1, angle_sum):
         """``atan2`` of the block's arguments, then the scatter."""

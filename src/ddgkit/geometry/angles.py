@@ -16,6 +16,7 @@ from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
 from ..errors import NonManifoldError
 from ..mesh.edges import EdgeTopology, _edge_topology
+from ._atan import atan_first_quadrant
 from .metric import (
     DEGENERATE_CHOICES,
     Degenerate,
@@ -48,8 +49,9 @@ def _corner_angles(m: Metric) -> FloatArray:
     s = np.take_along_axis(l, order, axis=1)
     a, b, c = s[:, 0], s[:, 1], s[:, 2]
     four_area = 2 * _twice_area_unit(l)  # 2 |u||v| sin of any corner
-    small = np.arctan2(four_area, b * b + (c - a) * (c + a))
-    middle = np.arctan2(four_area, a * a + (c - b) * (c + b))
+    # atan2 of non-negative arguments (ddgkit's, vectorisable: geometry._atan)
+    small = atan_first_quadrant(four_area, b * b + (c - a) * (c + a))
+    middle = atan_first_quadrant(four_area, a * a + (c - b) * (c + b))
     large = np.pi - small - middle
     ang = np.zeros_like(l)
     rows = np.arange(l.shape[0])
@@ -71,6 +73,9 @@ def corner_angles(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "molli
     which keeps full accuracy on needles and caps, and the largest is pi
     minus the other two, so the three angles of a face sum to pi to
     rounding (and Gauss-Bonnet holds to rounding on degenerate meshes).
+    ``atan2`` of the two non-negative arguments is ddgkit's own
+    (:mod:`ddgkit.geometry._atan`, within 1 ulp of NumPy's and vectorised in
+    the compiled route, where NumPy's is scalar on CPUs without AVX-512).
 
     Parameters
     ----------

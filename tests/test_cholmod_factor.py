@@ -170,11 +170,13 @@ def test_gather_counts_non_zero_rows_and_scatter_inverts_it(factor, rng):
 # -- what the reader refuses ----------------------------------------------------------
 
 
+_NEW_CAPSULE = ctypes.PYFUNCTYPE(
+    ctypes.py_object, ctypes.c_void_p, ctypes.c_char_p, ctypes.c_void_p
+)(("PyCapsule_New", ctypes.pythonapi))
+
+
 def _capsule_of(struct):
-    api = ctypes.pythonapi
-    api.PyCapsule_New.restype = ctypes.py_object
-    api.PyCapsule_New.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_void_p]
-    return api.PyCapsule_New(ctypes.addressof(struct), cf._CAPSULE_NAME, None)
+    return _NEW_CAPSULE(ctypes.addressof(struct), cf._CAPSULE_NAME, None)
 
 
 def _struct_copy(f):
@@ -247,6 +249,10 @@ def test_corrupted_arrays_are_refused(factor, what):
 def test_objects_that_are_not_cholmod_factors_are_refused():
     assert cf.SupernodalFactor._read(object(), 5) is None
     assert cf._capsule_pointer("not a capsule") is None
+    other = _NEW_CAPSULE(id(object()), b"some other capsule", None)
+    assert cf._capsule_pointer(other) is None  # the name must be cvxopt's
+    # ctypes.pythonapi's own function objects are left as they were
+    assert ctypes.pythonapi.PyCapsule_GetPointer.argtypes is None
 
 
 def test_a_simplicial_factor_is_refused(system):

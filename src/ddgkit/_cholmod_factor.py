@@ -103,15 +103,21 @@ class _CholmodFactorStruct(ctypes.Structure):
     ]
 
 
+# private prototypes of the C API calls (setting argtypes on ctypes.pythonapi's shared
+# function objects would change them for every other user in the process)
+_IS_VALID = ctypes.PYFUNCTYPE(ctypes.c_int, ctypes.py_object, ctypes.c_char_p)(
+    ("PyCapsule_IsValid", ctypes.pythonapi)
+)
+_GET_POINTER = ctypes.PYFUNCTYPE(ctypes.c_void_p, ctypes.py_object, ctypes.c_char_p)(
+    ("PyCapsule_GetPointer", ctypes.pythonapi)
+)
+
+
 def _capsule_pointer(capsule: Any) -> int | None:
-    api = ctypes.pythonapi
-    api.PyCapsule_IsValid.restype = ctypes.c_int
-    api.PyCapsule_IsValid.argtypes = [ctypes.py_object, ctypes.c_char_p]
-    api.PyCapsule_GetPointer.restype = ctypes.c_void_p
-    api.PyCapsule_GetPointer.argtypes = [ctypes.py_object, ctypes.c_char_p]
-    if not api.PyCapsule_IsValid(capsule, _CAPSULE_NAME):
+    """The pointer in a capsule named like cvxopt's real factors, else ``None``."""
+    if not _IS_VALID(capsule, _CAPSULE_NAME):
         return None
-    ptr = api.PyCapsule_GetPointer(capsule, _CAPSULE_NAME)
+    ptr = _GET_POINTER(capsule, _CAPSULE_NAME)
     return int(ptr) if ptr else None
 
 

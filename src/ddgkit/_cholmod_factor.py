@@ -367,7 +367,10 @@ def _split(f: SupernodalFactor) -> _Plan | None:
     nsuper = nc.shape[0]
     order = np.argsort(f.parent, kind="stable")  # children grouped by parent; roots (-1) first
     first = np.searchsorted(f.parent[order], np.arange(-1, nsuper + 1))
-    children = lambda S: order[first[S + 1] : first[S + 2]]  # noqa: E731  (S = -1: the roots)
+
+    def children(S: int) -> np.ndarray:  # S = -1: the roots
+        return order[first[S + 1] : first[S + 2]]
+
     cand = list(children(-1))
     top: list[int] = []
     best: tuple[float, list[int], list[int]] | None = None

@@ -543,7 +543,10 @@ class _Factor:
         return True
 
     def _view(self) -> Any:
-        """The in-place view of the cvxopt factor (made once), or ``False``."""
+        """The in-place view of the cvxopt factor (made once), or ``False``.
+
+        Always set once ``_cvx`` is released (see :meth:`_refactor`).
+        """
         if self._sn is None:
             self._sn = False
             if self.n >= _cf.MIN_UNKNOWNS:
@@ -614,7 +617,7 @@ class _Factor:
             self._chol.solve(bb, x)
             return x
         if self.backend == "cvxopt":
-            sn = self._view() if self._cvx is not None else self._sn
+            sn = self._view()
             if sn:
                 return sn.solve(b)
             import cvxopt

@@ -646,9 +646,11 @@ def _(c):
 # -- 50 eigenpairs --------------------------------------------------------------------------------
 K_EIG = 50
 o = op("eigen50", f"{K_EIG} Laplacian eigenpairs (smallest)", "op", heavy=True,
-       max_faces=300_000,
        note="peers: scipy eigsh shift-invert (sigma=-1e-8) on igl's -L and voronoi M, with "
-            "SuperLU (scipy default) or a cholespy OPinv; robust_laplacian matrices + eigsh")
+            "SuperLU (scipy default) or a cholespy OPinv; robust_laplacian matrices + eigsh. "
+            "On ogre libigl's cotmatrix has non-finite entries (see the smoothing rows): "
+            "SuperLU stops 'exactly singular' and ARPACK, fed NaNs by the cholespy route, "
+            "cannot build its factorisation")
 
 
 @impl(o, "ddgkit")
@@ -1385,9 +1387,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--budget", type=float, default=30.0,
                     help="seconds of warm repeats per (op, library, mesh) before cutting "
                          "the repeat count (default %(default)s)")
-    ap.add_argument("--heavy-max-faces", type=float, default=600_000,
+    ap.add_argument("--heavy-max-faces", type=float, default=2_100_000,
                     help="largest mesh for the slow solver ops (factorisations, eigenpairs, "
-                         "heat method, igl principal curvature); default %(default)s")
+                         "heat method, igl principal curvature); default %(default)s, every "
+                         "size of issue 7 (the 2M-face rows of these ops add about 25 minutes)")
     ap.add_argument("--max-call", type=float, default=60.0,
                     help="skip a library on a larger mesh when its time on a smaller one, "
                          "scaled linearly, predicts more than this many seconds per call "
@@ -1447,7 +1450,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.merge and (outdir / "benchmarks.json").exists():
         old = json.loads((outdir / "benchmarks.json").read_text())
         old_rows = old["rows"]
-        data["skipped_ops"] = old.get("skipped_ops", [])
+        data["skipped_ops"] = old.get("skipped_ops", [])  # pairs run now drop theirs below
         data["merged"] = old.get("merged", []) + [{"settings": data["settings"],
                                                    "machine": data["machine"]}]
         data["machine"] = old["machine"]
@@ -1459,6 +1462,8 @@ def main(argv: list[str] | None = None) -> int:
     def merged_rows() -> list[dict[str, Any]]:
         if not old_rows:
             return data["rows"]
+        ran = tuple(f"{r['label']} on {r['mesh']} (" for r in data["rows"])
+        data["skipped_ops"] = [s for s in data["skipped_ops"] if not s.startswith(ran)]
         new = {(r["op"], r["mesh"]): r for r in data["rows"]}
         out = [new.pop((r["op"], r["mesh"]), r) for r in old_rows]
         return out + list(new.values())

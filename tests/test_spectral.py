@@ -312,40 +312,108 @@ def test_dense_and_sparse_paths_agree(mass):
 # -- symmetric ones (issue 7)
 
 
-def _count_runs(es, k):
+def _count_runs(es, k, monkeypatch):
+    """The sizes (problem n, pairs asked) of the ARPACK runs of ``es.eigenpairs(k)``."""
+    import ddgkit.spectral as spectral
+
     runs = []
-    inner = es._lanczos
+    inner = spectral._lanczos
 
-    def spy(kk):
-        runs.append(kk)
-        return inner(kk)
+    def spy(Wm, Am, solve, lumped, sigma, kk):
+        runs.append((Wm.shape[0], kk))
+        return inner(Wm, Am, solve, lumped, sigma, kk)
 
-    es._lanczos = spy
+    monkeypatch.setattr(spectral, "_lanczos", spy)
     es.eigenpairs(k)
     return runs
 
 
-def test_generic_mesh_takes_one_arpack_run_of_exactly_k():
+def test_generic_mesh_takes_one_arpack_run_of_exactly_k(monkeypatch):
     V, F = ddg.grid(24, 24, jitter=0.3, seed=3)
     es = LaplacianEigensolver(V, F, method="sparse")
-    assert _count_runs(es, 12) == [12]
+    assert _count_runs(es, 12, monkeypatch) == [(len(V), 12)]
 
 
-def test_symmetric_mesh_is_solved_again_with_a_margin_and_misses_no_copy():
+def test_symmetric_mesh_is_solved_again_with_a_margin_and_misses_no_copy(monkeypatch):
     V, F = ddg.icosphere(radius=1.0, subdivisions=3)
     es = LaplacianEigensolver(V, F, method="sparse")
-    assert _count_runs(es, 16) == [16, 24]
+    assert _count_runs(es, 16, monkeypatch) == [(len(V), 16), (len(V), 24)]
     dense = LaplacianEigensolver(V, F, method="dense").eigenpairs(16)
     np.testing.assert_allclose(es.eigenpairs(16).values, dense.values, rtol=1e-9, atol=1e-10)
 
 
-def test_several_components_take_the_margin_run_straight_away():
-    V1, F1 = ddg.grid(16, 16, jitter=0.3, seed=5)
-    V = np.vstack([V1, V1 + [3.0, 0.0, 0.0]])
-    F = np.vstack([F1, F1 + len(V1)])
-    es = LaplacianEigensolver(V, F, method="sparse")
-    assert _count_runs(es, 10) == [18]
-    ep = es.eigenpairs(10)
-    np.testing.assert_allclose(ep.values[:2], 0.0, atol=1e-9)  # one zero per component
-    dense = LaplacianEigensolver(V, F, method="dense").eigenpairs(10)
+def _three_pieces():
+    """Two congruent jittered grids (625 vertices each) and one twice as large."""
+    V1, F1 = ddg.grid(24, 24, jitter=0.3, seed=5)
+    n1 = len(V1)
+    V = np.vstack([V1, V1 + [3.0, 0.0, 0.0], 2.0 * V1 + [0.0, 5.0, 0.0]])
+    F = np.vstack([F1, F1 + n1, F1 + 2 * n1])
+    return V, F, n1
+
+
+@pytest.mark.parametrize("mass", ["voronoi", "consistent"])
+def test_several_pieces_are_solved_apart_and_equal_the_dense_union(monkeypatch, mass):
+    V, F, n1 = _three_pieces()
+    es = LaplacianEigensolver(V, F, mass=mass, method="sparse")
+    runs = _count_runs(es, 40, monkeypatch)
+    # the largest piece first, asked for exactly k; the congruent pair after it, each
+    # asked only for about its eigenvalues below the 40th (Weyl), never the margin
+    assert runs[0] == (n1, 40)
+    assert len(runs) == 3 and all(n == n1 and kk < 40 for n, kk in runs[1:])
+    ep = es.eigenpairs(40)
+    dense = LaplacianEigensolver(V, F, mass=mass, method="dense").eigenpairs(40)
     np.testing.assert_allclose(ep.values, dense.values, rtol=1e-9, atol=1e-10)
+    np.testing.assert_allclose(ep.values[:3], 0.0, atol=1e-9)  # one zero per piece
+    # the congruent pieces' eigenvalues come in exact pairs, and none is missed
+    G = ep.vectors.T @ (es.A @ ep.vectors)
+    np.testing.assert_allclose(G, np.eye(40), atol=1e-10)
+    R = es.W @ ep.vectors - (es.A @ ep.vectors) * ep.values
+    assert np.abs(R).max() <= 1e-8 * max(1.0, float(ep.values.max()))
+    # each eigenvector lives on one piece
+    piece = np.repeat([0, 1, 2], n1)
+    on = np.stack([(np.abs(ep.vectors[piece == p]) > 0).any(axis=0) for p in range(3)])
+    assert (on.sum(axis=0) == 1).all()
+
+
+def test_a_piece_asked_for_too_few_pairs_is_asked_again(monkeypatch):
+    import ddgkit.spectral as spectral
+
+    V, F, n1 = _three_pieces()
+    dense = LaplacianEigensolver(V, F, method="dense").eigenpairs(40)
+    monkeypatch.setattr(spectral, "_weyl_guess", lambda area, lam: 1)
+    es = LaplacianEigensolver(V, F, method="sparse")
+    runs = _count_runs(es, 40, monkeypatch)
+    # the largest piece takes k; each congruent piece is asked for 1, then twice as many
+    # until its largest computed eigenvalue reaches the 40th smallest found so far
+    # (16 pairs; 16 and 14 with the Weyl estimate)
+    assert runs == [(n1, 40)] + [(n1, kk) for kk in (1, 2, 4, 8, 16)] * 2
+    np.testing.assert_allclose(es.eigenpairs(40).values, dense.values, rtol=1e-9, atol=1e-10)
+
+
+def test_many_tiny_pieces_all_constant_modes():
+    # 30 separate triangles: the 30 smallest eigenvalues are the 30 constant modes
+    T = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    V = np.vstack([T + [2.0 * i, 0.0, 0.0] for i in range(30)])
+    F = np.arange(90).reshape(30, 3)
+    es = LaplacianEigensolver(V, F)
+    ep = es.eigenpairs(20)
+    np.testing.assert_allclose(ep.values, 0.0, atol=1e-12)
+    G = ep.vectors.T @ (es.A @ ep.vectors)
+    np.testing.assert_allclose(G, np.eye(20), atol=1e-12)
+    full = es.eigenpairs(45).values  # 30 zeros, then the first nonzero of 15 triangles
+    np.testing.assert_allclose(full[:30], 0.0, atol=1e-12)
+    assert (full[30:] > 1.0).all()
+
+
+def test_whole_mesh_solver_of_several_pieces_is_made_at_first_access():
+    V, F, n1 = _three_pieces()
+    es = LaplacianEigensolver(V, F)
+    assert es._solver is None  # the eigenpairs use one factorisation per piece
+    s = es.solver
+    assert s.n == len(V) and es.solver is s
+    M = es.W - es.sigma * es.A
+    b = np.random.default_rng(0).standard_normal(len(V))
+    x = s.solve(b)
+    # normwise backward error of a stable solve (M is nearly singular: sigma is tiny)
+    err = np.abs(M @ x - b).max() / (abs(M).sum(axis=1).max() * np.abs(x).max())
+    assert err < 1e-14

@@ -132,8 +132,8 @@ class LaplacianEigensolver:
     method : {"auto", "sparse", "dense"}
         Force the sparse (ARPACK) or dense (LAPACK) path; ``"auto"`` uses
         dense when ``n <= 400`` or ``k > n / 3``.
-    backend : {"auto", "superlu", "cholmod"}
-        Factorisation backend.
+    backend : {"auto", "superlu", "cholmod", "cvxopt"}
+        Factorisation backend (of each piece, on a mesh of several pieces).
 
     Attributes
     ----------
@@ -142,7 +142,7 @@ class LaplacianEigensolver:
     sigma : float
         The shift used.
     solver : SPDSolver
-        Factorisation of ``W - sigma A``.
+        Factorisation of ``W - sigma A`` on the used vertices.
     n : int
         Number of vertices.
 
@@ -186,15 +186,25 @@ class LaplacianEigensolver:
     :math:`S = A^{1/2}`, so it needs no products with ``A``. A final
     Rayleigh-Ritz step in the span gives the eigenvalues as Rayleigh
     quotients. Repeated eigenvalues: single-vector Lanczos can miss a copy of
-    an exactly repeated eigenvalue, and those exist only on meshes with exact
-    symmetries (the icosphere) or several connected components (the zero
-    eigenvalue). When two computed values agree to 1e-8 of the largest, the
-    query is repeated with ``k + max(8, k // 5)`` pairs and a larger Krylov
-    space, which makes a miss very unlikely; a generic mesh pays for one run
-    only, and a mesh of several components takes the run with the margin
-    directly. Measured (nefertiti, 49,971 vertices, k = 50, two busy cores):
-    1.77 s against 2.0 s for libigl's matrices with SciPy's ``eigsh`` and a
-    CHOLMOD ``OPinv``.
+    an exactly repeated eigenvalue, and on a connected mesh those exist only
+    with exact symmetries (the icosphere). When two computed values agree to
+    1e-8 of the largest, the query is repeated with ``k + max(8, k // 5)``
+    pairs and a larger Krylov space, which makes a miss very unlikely; a
+    generic mesh pays for one run only. Measured (nefertiti, 49,971
+    vertices, k = 50, two busy cores): 1.77 s against 2.0 s for libigl's
+    matrices with SciPy's ``eigsh`` and a CHOLMOD ``OPinv``.
+
+    Several connected pieces (of the joint pattern of ``W`` and ``A``): the
+    problem is block diagonal, so each piece is factorised and solved on its
+    own (pieces of at most 400 vertices densely) and the ``k`` smallest of
+    the union are kept; every eigenvector lives on one piece. This is exact
+    and has none of the union's repeated eigenvalues (one zero per piece,
+    every eigenvalue of two congruent pieces twice). The largest piece (by
+    area) is asked for ``k`` pairs, every other one only for its eigenvalues
+    below the ``k``-th smallest found so far (Weyl's law sizes the request;
+    it is repeated with twice as many while that bound is not reached).
+    Measured on ogre subdivided once (248,324 vertices, 44 pieces, k = 50):
+    see benchmarks/results. :attr:`solver` is then made at first access.
 
     References
     ----------
@@ -266,21 +276,37 @@ class LaplacianEigensolver:
         self._Wu, self._Au = Wu, Au
         self._nu = Wu.shape[0]
         self._method = method
-        # W - sigma A is symmetric positive definite by construction (W PSD, sigma < 0)
-        self._solver = SPDSolver._trusted(
-            sp.csr_array(Wu - sigma * Au), backend=backend, probe=True
-        )
+        self._backend = backend
         Ac = Au.tocoo()
         lumped = not (Ac.data[Ac.row != Ac.col] != 0).any()
         self._lumped = np.sqrt(a) if lumped else None
-        self._ncomp: int | None = None
         self._cache: Eigenpairs | None = None
+        # the problem decouples over the connected pieces of the pattern of W and A
+        ncomp, lab = connected_components(abs(Wu) + abs(Au), directed=False)
+        self._ncomp = int(ncomp)
+        self._pieces: _Pieces | None = None
+        self._solver: SPDSolver | None = None
+        if self._ncomp > 1:
+            self._pieces = _Pieces(Wu, Au, lab, self._ncomp, self._sigma, backend)
+        else:
+            self._whole_solver()
+
+    def _whole_solver(self) -> SPDSolver:
+        """The factorisation of ``W - sigma A`` on the used vertices (made once)."""
+        if self._solver is None:
+            # symmetric positive definite by construction (W PSD, sigma < 0)
+            self._solver = SPDSolver._trusted(
+                sp.csr_array(self._Wu - self._sigma * self._Au), backend=self._backend, probe=True
+            )
+        return self._solver
 
     W = property(lambda self: self._W, doc="Stiffness matrix.")
     A = property(lambda self: self._A, doc="Mass matrix.")
     sigma = property(lambda self: self._sigma, doc="Shift of the shift-invert factorisation.")
     solver = property(
-        lambda self: self._solver, doc="SPDSolver of ``W - sigma A`` (on the used vertices)."
+        lambda self: self._whole_solver(),
+        doc="SPDSolver of ``W - sigma A`` on the used vertices (on a mesh of several pieces "
+        "made at first access: the eigenpairs use one factorisation per piece).",
     )
     n = property(lambda self: self._n, doc="Number of vertices.")
 
@@ -329,23 +355,11 @@ class LaplacianEigensolver:
         Wm, Am = self._Wu, self._Au
         if dense:
             lam, phi = _dense_eigh(Wm, Am, k)
+        elif self._pieces is not None:
+            lam, phi = self._pieces.eigenpairs(k, self._lumped, self._method)
         else:
-            # Single-vector Lanczos can miss a copy of a repeated eigenvalue, which
-            # only exists when the mesh has exact symmetries (a sphere's spectrum is
-            # full of them). A (numerically) repeated value in the result reveals
-            # such a spectrum; the query is then repeated with a margin of extra
-            # pairs and a larger Krylov space, which makes a miss very unlikely.
-            # Generic meshes have simple eigenvalues and take the first run only;
-            # a mesh of several components, whose zero eigenvalue is repeated,
-            # takes the run with the margin straight away.
-            kk = min(nu - 2, k)
-            big = min(nu - 2, k + max(8, k // 5))
-            if big > kk and k > 1 and self._components() > 1:
-                kk = big
-            lam, phi = self._lanczos(kk)
-            if big > kk and _has_repeated(lam):
-                lam, phi = self._lanczos(big)
-            lam, phi = lam[:k], phi[:, :k]
+            solve = self._whole_solver()._solve
+            lam, phi = _sparse_pairs(Wm, Am, solve, self._lumped, self._sigma, k)
         # sign convention: the first vertex where |phi| exceeds 1e-3 of its
         # maximum is positive (robust to ties on symmetric meshes, unlike argmax)
         mag = np.abs(phi)
@@ -360,62 +374,6 @@ class LaplacianEigensolver:
         out = Eigenpairs(np.ascontiguousarray(lam, dtype=np.float64), np.ascontiguousarray(phi))
         self._cache = out
         return Eigenpairs(out.values.copy(), out.vectors.copy())
-
-    def _components(self) -> int:
-        """Number of connected components of the (used part of the) mesh, cached."""
-        if self._ncomp is None:
-            self._ncomp = int(connected_components(self._Wu, directed=False)[0])
-        return self._ncomp
-
-    def _lanczos(self, kk: int) -> tuple[FloatArray, FloatArray]:
-        """``kk`` smallest pairs by shift-invert ARPACK, A-orthonormal, increasing."""
-        Wm, Am, nu = self._Wu, self._Au, self._nu
-        v0 = np.random.default_rng(0).standard_normal(nu)
-        ncv = min(nu, max(2 * kk + 1, 24))
-        if self._lumped is not None:
-            # diagonal A: the standard problem of C = A^-1/2 W A^-1/2, whose
-            # shift-invert operator is s (W - sigma A)^-1 s with s = sqrt(diag A);
-            # ARPACK then needs no A-products or A-inner products
-            s = self._lumped
-            solve = self._solver._solve
-
-            def opinv(b: FloatArray) -> FloatArray:
-                x = solve(b.reshape(-1) * s)
-                x *= s
-                return x
-
-            op = LinearOperator((nu, nu), matvec=opinv, dtype=np.float64)
-            lam, y = eigsh(
-                op, k=kk, sigma=self._sigma, which="LM", OPinv=op, v0=v0, ncv=ncv, tol=1e-12
-            )
-            phi = y / s[:, None]
-            orthonormal = True  # ARPACK's Ritz vectors y are orthonormal (DGKS)
-        else:
-            op = LinearOperator((nu, nu), matvec=self._solver._solve, dtype=np.float64)
-            lam, phi = eigsh(
-                Wm,
-                k=kk,
-                M=Am,
-                sigma=self._sigma,
-                which="LM",
-                OPinv=op,
-                v0=v0,
-                ncv=ncv,
-                tol=1e-12,
-            )
-            orthonormal = False
-        order = np.argsort(lam)
-        lam, phi = lam[order], phi[:, order]
-        if not orthonormal:
-            # A-orthonormalise (the A-inner products of the generalised mode lose
-            # a little orthogonality in clusters)
-            G = phi.T @ (Am @ phi)
-            Lc = np.linalg.cholesky(0.5 * (G + G.T))
-            phi = sla.solve_triangular(Lc, phi.T, lower=True).T
-        # Rayleigh-Ritz in the span, to split clusters consistently
-        H = phi.T @ (Wm @ phi)
-        lam, R = np.linalg.eigh(0.5 * (H + H.T))
-        return lam, phi @ R
 
     def coefficients(self, U: ArrayLike, k: int) -> FloatArray:
         r"""Spectral coefficients :math:`\beta = \Phi^T A u` of a field on the first ``k`` modes.
@@ -528,6 +486,194 @@ class LaplacianEigensolver:
         t = _as_times(times)
         ep = self.eigenpairs(k)
         return (ep.vectors**2) @ np.exp(-np.outer(ep.values, t))
+
+
+def _lanczos(
+    Wm: sp.csr_array,
+    Am: sp.csr_array,
+    solve: Callable[[FloatArray], FloatArray],
+    lumped: FloatArray | None,
+    sigma: float,
+    kk: int,
+) -> tuple[FloatArray, FloatArray]:
+    """``kk`` smallest pairs by shift-invert ARPACK, A-orthonormal, increasing.
+
+    ``solve``: ``(W - sigma A)^{-1}``; ``lumped``: ``sqrt(diag A)`` for a
+    diagonal ``A``, else ``None``.
+    """
+    nu = Wm.shape[0]
+    v0 = np.random.default_rng(0).standard_normal(nu)
+    ncv = min(nu, max(2 * kk + 1, 24))
+    if lumped is not None:
+        # diagonal A: the standard problem of C = A^-1/2 W A^-1/2, whose
+        # shift-invert operator is s (W - sigma A)^-1 s with s = sqrt(diag A);
+        # ARPACK then needs no A-products or A-inner products
+        s = lumped
+
+        def opinv(b: FloatArray) -> FloatArray:
+            x = solve(b.reshape(-1) * s)
+            x *= s
+            return x
+
+        op = LinearOperator((nu, nu), matvec=opinv, dtype=np.float64)
+        lam, y = eigsh(op, k=kk, sigma=sigma, which="LM", OPinv=op, v0=v0, ncv=ncv, tol=1e-12)
+        phi = y / s[:, None]
+        orthonormal = True  # ARPACK's Ritz vectors y are orthonormal (DGKS)
+    else:
+        op = LinearOperator((nu, nu), matvec=solve, dtype=np.float64)
+        lam, phi = eigsh(
+            Wm, k=kk, M=Am, sigma=sigma, which="LM", OPinv=op, v0=v0, ncv=ncv, tol=1e-12
+        )
+        orthonormal = False
+    order = np.argsort(lam)
+    lam, phi = lam[order], phi[:, order]
+    if not orthonormal:
+        # A-orthonormalise (the A-inner products of the generalised mode lose
+        # a little orthogonality in clusters)
+        G = phi.T @ (Am @ phi)
+        Lc = np.linalg.cholesky(0.5 * (G + G.T))
+        phi = sla.solve_triangular(Lc, phi.T, lower=True).T
+    # Rayleigh-Ritz in the span, to split clusters consistently
+    H = phi.T @ (Wm @ phi)
+    lam, R = np.linalg.eigh(0.5 * (H + H.T))
+    return lam, phi @ R
+
+
+def _sparse_pairs(
+    Wm: sp.csr_array,
+    Am: sp.csr_array,
+    solve: Callable[[FloatArray], FloatArray],
+    lumped: FloatArray | None,
+    sigma: float,
+    k: int,
+) -> tuple[FloatArray, FloatArray]:
+    """``k`` smallest pairs of one connected problem (ARPACK; needs ``k <= n - 2``).
+
+    Single-vector Lanczos can miss a copy of a repeated eigenvalue, which on
+    a connected mesh only exists when the mesh has exact symmetries (a
+    sphere's spectrum is full of them). A (numerically) repeated value in the
+    result reveals such a spectrum; the query is then repeated with a margin
+    of extra pairs and a larger Krylov space, which makes a miss very
+    unlikely. Generic meshes have simple eigenvalues and take the first run
+    only.
+    """
+    nu = Wm.shape[0]
+    kk = min(nu - 2, k)
+    big = min(nu - 2, k + max(8, k // 5))
+    lam, phi = _lanczos(Wm, Am, solve, lumped, sigma, kk)
+    if big > kk and _has_repeated(lam):
+        lam, phi = _lanczos(Wm, Am, solve, lumped, sigma, big)
+    return lam[:k], phi[:, :k]
+
+
+#: pieces of at most this many vertices are solved densely (and not factorised)
+_DENSE_PIECE = 400
+
+
+def _weyl_guess(area: float, lam: float) -> int:
+    """Pairs to ask a piece of ``area`` for, to reach its eigenvalues below ``lam``.
+
+    Weyl's law: a surface of area ``a`` has about ``a lam / (4 pi)``
+    eigenvalues below ``lam``; asked for 1.5 times that plus 4 (the caller
+    asks again with more if the largest computed one is still below ``lam``).
+    """
+    return int(np.ceil(1.5 * area * lam / (4.0 * np.pi))) + 4
+
+
+class _Pieces:
+    """The eigenproblem of a mesh of several connected pieces, piece by piece.
+
+    ``W`` and ``A`` are block diagonal over the connected pieces of their
+    joint pattern, so the spectrum is the union of the pieces' spectra, each
+    eigenvector living on one piece. Solving the pieces apart is exact and
+    removes the repeated eigenvalues a union has (the zero eigenvalue once
+    per piece, every eigenvalue of two congruent pieces twice) that
+    single-vector Lanczos on the whole could miss. The pieces go largest
+    area first. The first takes ``k`` pairs; each later one needs only its
+    eigenvalues below ``lam_k``, the ``k``-th smallest found so far, whose
+    number Weyl's law estimates as ``area * lam_k / (4 pi)``: it is asked
+    for 1.5 times that plus 4, and asked again with twice as many while its
+    largest computed eigenvalue is still below ``lam_k`` (so none below is
+    missed). Once ``lam_k`` is 0 (``k`` pieces' constant modes), the other
+    pieces can only tie and are skipped.
+    """
+
+    def __init__(
+        self,
+        W: sp.csr_array,
+        A: sp.csr_array,
+        lab: np.ndarray,
+        ncomp: int,
+        sigma: float,
+        backend: Backend,
+    ) -> None:
+        order = np.argsort(lab, kind="stable")  # vertices grouped piece by piece
+        self.order = order
+        counts = np.bincount(lab, minlength=ncomp)
+        self.start = np.concatenate(([0], np.cumsum(counts)))
+        self.W = sp.csr_array(W[order][:, order])  # block diagonal, blocks contiguous
+        self.A = sp.csr_array(A[order][:, order])
+        area = np.bincount(lab, weights=np.asarray(A.sum(axis=1)).ravel(), minlength=ncomp)
+        self.area = area
+        self.by_area = np.argsort(-area, kind="stable")
+        self.sigma = sigma
+        self.solvers: dict[int, SPDSolver] = {}
+        for c in np.flatnonzero(counts > _DENSE_PIECE):
+            Wc, Ac = self.block(int(c))
+            self.solvers[int(c)] = SPDSolver._trusted(
+                sp.csr_array(Wc - sigma * Ac), backend=backend, probe=True
+            )
+
+    def block(self, c: int) -> tuple[sp.csr_array, sp.csr_array]:
+        s, e = self.start[c], self.start[c + 1]
+        return sp.csr_array(self.W[s:e, s:e]), sp.csr_array(self.A[s:e, s:e])
+
+    def pairs(self, c: int, kc: int, lumped: FloatArray | None, method: str):
+        """``kc`` smallest pairs of piece ``c`` (dense for a small piece)."""
+        Wc, Ac = self.block(c)
+        nc = Wc.shape[0]
+        dense = method == "dense" or nc <= _DENSE_PIECE or 3 * kc > nc or kc >= nc - 1
+        if dense or c not in self.solvers:
+            return _dense_eigh(Wc, Ac, kc)
+        s = None if lumped is None else lumped[self.order[self.start[c] : self.start[c + 1]]]
+        return _sparse_pairs(Wc, Ac, self.solvers[c]._solve, s, self.sigma, kc)
+
+    def eigenpairs(
+        self, k: int, lumped: FloatArray | None, method: str
+    ) -> tuple[FloatArray, FloatArray]:
+        """The ``k`` smallest pairs of the union, increasing; vectors in the input order."""
+        lams: list[FloatArray] = []
+        vecs: list[tuple[int, FloatArray]] = []
+        lam_k = np.inf
+        for c in self.by_area.tolist():
+            if lam_k <= 0.0:
+                break  # every other eigenvalue is >= 0: ties at most
+            nc = int(self.start[c + 1] - self.start[c])
+            cap = min(k, nc)
+            kc = cap
+            if np.isfinite(lam_k):
+                kc = min(cap, _weyl_guess(float(self.area[c]), lam_k))
+            while True:
+                lam_c, phi_c = self.pairs(c, kc, lumped, method)
+                if kc >= cap or lam_c[-1] >= lam_k:
+                    break
+                kc = min(cap, 2 * kc)
+            lams.append(np.maximum(lam_c, 0.0))
+            vecs.append((c, phi_c))
+            allv = np.concatenate(lams)
+            if allv.size >= k:
+                lam_k = float(np.partition(allv, k - 1)[k - 1])
+        allv = np.concatenate(lams)
+        pick = np.argsort(allv, kind="stable")[:k]
+        nu = self.order.shape[0]
+        phi = np.zeros((nu, k))
+        offs = np.concatenate(([0], np.cumsum([v.shape[1] for _, v in vecs])))
+        owner = np.searchsorted(offs, pick, side="right") - 1
+        for j, (p, o) in enumerate(zip(pick.tolist(), owner.tolist(), strict=True)):
+            c, v = vecs[o]
+            rows = self.order[self.start[c] : self.start[c + 1]]
+            phi[rows, j] = v[:, p - offs[o]]
+        return allv[pick], phi
 
 
 def laplacian_eigenpairs(

@@ -1227,6 +1227,8 @@ def growth(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 def write_report(outdir: Path, data: dict[str, Any]) -> None:
     outdir.mkdir(parents=True, exist_ok=True)
+    rank = {o_.key: i for i, o_ in enumerate(OPS)}  # by size, then op (merged rows in place)
+    data = {**data, "rows": sorted(data["rows"], key=lambda r: (r["faces"], rank.get(r["op"], 99)))}
     (outdir / "benchmarks.json").write_text(json.dumps(data, indent=1, default=str))
     mi = data["machine"]
     L = []

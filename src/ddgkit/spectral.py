@@ -203,8 +203,11 @@ class LaplacianEigensolver:
     area) is asked for ``k`` pairs, every other one only for its eigenvalues
     below the ``k``-th smallest found so far (Weyl's law sizes the request;
     it is repeated with twice as many while that bound is not reached).
-    Measured on ogre subdivided once (248,324 vertices, 44 pieces, k = 50):
-    see benchmarks/results. :attr:`solver` is then made at first access.
+    Measured (k = 50; ogre subdivided once / twice, 248,324 / 992,608
+    vertices in 44 pieces): 5.9 / 33 s, against 14.5 / 101 s for one run on
+    the whole mesh with the margin and 14.4 / 86 s for robust_laplacian's
+    matrices with SciPy's ``eigsh``. :attr:`solver` is then made at first
+    access.
 
     References
     ----------

@@ -390,13 +390,25 @@ def test_a_piece_asked_for_too_few_pairs_is_asked_again(monkeypatch):
     np.testing.assert_allclose(es.eigenpairs(40).values, dense.values, rtol=1e-9, atol=1e-10)
 
 
-def test_many_tiny_pieces_all_constant_modes():
+def test_many_tiny_pieces_all_constant_modes(monkeypatch):
+    import ddgkit.spectral as spectral
+
     # 30 separate triangles: the 30 smallest eigenvalues are the 30 constant modes
     T = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     V = np.vstack([T + [2.0 * i, 0.0, 0.0] for i in range(30)])
     F = np.arange(90).reshape(30, 3)
     es = LaplacianEigensolver(V, F)
+    visited = []
+    inner = spectral._Pieces.pairs
+
+    def spy(self, c, kc, lumped, method):
+        visited.append(c)
+        return inner(self, c, kc, lumped, method)
+
+    monkeypatch.setattr(spectral._Pieces, "pairs", spy)
     ep = es.eigenpairs(20)
+    # once 20 constant modes are found the other pieces can only tie: not visited
+    assert len(visited) == 20 and len(set(visited)) == 20
     np.testing.assert_allclose(ep.values, 0.0, atol=1e-12)
     G = ep.vectors.T @ (es.A @ ep.vectors)
     np.testing.assert_allclose(G, np.eye(20), atol=1e-12)

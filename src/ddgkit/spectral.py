@@ -356,10 +356,11 @@ class LaplacianEigensolver:
         if not dense and k >= nu - 1:
             dense = True  # ARPACK needs k < n - 1 in shift-invert mode
         Wm, Am = self._Wu, self._Au
-        if dense:
-            lam, phi = _dense_eigh(Wm, Am, k)
-        elif self._pieces is not None:
+        if self._pieces is not None and self._method != "dense":
+            # piece by piece (each piece small or asked for many pairs is solved densely)
             lam, phi = self._pieces.eigenpairs(k, self._lumped, self._method)
+        elif dense:
+            lam, phi = _dense_eigh(Wm, Am, k)
         else:
             solve = self._whole_solver()._solve
             lam, phi = _sparse_pairs(Wm, Am, solve, self._lumped, self._sigma, k)
@@ -620,6 +621,11 @@ class _Pieces:
         self.area = area
         self.by_area = np.argsort(-area, kind="stable")
         self.sigma = sigma
+        # a constant mode's computed eigenvalue is rounding of the operator's scale
+        # (about 1e-16 of diag W / diag A); 1e-12 of the mean of that ratio is far above
+        # it and far below any non-zero eigenvalue of a piece
+        d = A.diagonal()
+        self.zero = 1e-12 * float(np.mean(W.diagonal() / np.where(d > 0, d, 1.0)))
         self.solvers: dict[int, SPDSolver] = {}
         for c in np.flatnonzero(counts > _DENSE_PIECE):
             Wc, Ac = self.block(int(c))
@@ -644,13 +650,20 @@ class _Pieces:
     def eigenpairs(
         self, k: int, lumped: FloatArray | None, method: str
     ) -> tuple[FloatArray, FloatArray]:
-        """The ``k`` smallest pairs of the union, increasing; vectors in the input order."""
-        lams: list[FloatArray] = []
+        """The ``k`` smallest pairs of the union, increasing; vectors in the input order.
+
+        Keeps the ``k`` smallest values found so far (value, piece, column), so
+        the work per piece is ``O(k)`` however many pieces there are; stops once
+        the ``k``-th is a constant mode (below ``zero``, far under any non-zero
+        eigenvalue and far above the constant modes' rounding).
+        """
+        best = np.empty(0)
+        src = np.empty((0, 2), dtype=np.int64)  # (index into vecs, column)
         vecs: list[tuple[int, FloatArray]] = []
         lam_k = np.inf
         for c in self.by_area.tolist():
-            if lam_k <= 0.0:
-                break  # every other eigenvalue is >= 0: ties at most
+            if lam_k <= self.zero:
+                break  # every other piece can only add ties at zero
             nc = int(self.start[c + 1] - self.start[c])
             cap = min(k, nc)
             kc = cap
@@ -661,22 +674,19 @@ class _Pieces:
                 if kc >= cap or lam_c[-1] >= lam_k:
                     break
                 kc = min(cap, 2 * kc)
-            lams.append(np.maximum(lam_c, 0.0))
+            lam_c = np.maximum(lam_c, 0.0)
+            cols = np.stack([np.full(lam_c.size, len(vecs)), np.arange(lam_c.size)], axis=1)
             vecs.append((c, phi_c))
-            allv = np.concatenate(lams)
-            if allv.size >= k:
-                lam_k = float(np.partition(allv, k - 1)[k - 1])
-        allv = np.concatenate(lams)
-        pick = np.argsort(allv, kind="stable")[:k]
-        nu = self.order.shape[0]
-        phi = np.zeros((nu, k))
-        offs = np.concatenate(([0], np.cumsum([v.shape[1] for _, v in vecs])))
-        owner = np.searchsorted(offs, pick, side="right") - 1
-        for j, (p, o) in enumerate(zip(pick.tolist(), owner.tolist(), strict=True)):
+            vals = np.concatenate([best, lam_c])
+            keep = np.argsort(vals, kind="stable")[:k]
+            best, src = vals[keep], np.concatenate([src, cols])[keep]
+            if best.size >= k:
+                lam_k = float(best[-1])
+        phi = np.zeros((self.order.shape[0], k))
+        for j, (o, col) in enumerate(src.tolist()):
             c, v = vecs[o]
-            rows = self.order[self.start[c] : self.start[c + 1]]
-            phi[rows, j] = v[:, p - offs[o]]
-        return allv[pick], phi
+            phi[self.order[self.start[c] : self.start[c + 1]], j] = v[:, col]
+        return best, phi
 
 
 def laplacian_eigenpairs(

@@ -637,7 +637,9 @@ class _Pieces:
         s, e = self.start[c], self.start[c + 1]
         return sp.csr_array(self.W[s:e, s:e]), sp.csr_array(self.A[s:e, s:e])
 
-    def pairs(self, c: int, kc: int, lumped: FloatArray | None, method: str):
+    def pairs(
+        self, c: int, kc: int, lumped: FloatArray | None, method: str
+    ) -> tuple[FloatArray, FloatArray]:
         """``kc`` smallest pairs of piece ``c`` (dense for a small piece)."""
         Wc, Ac = self.block(c)
         nc = Wc.shape[0]

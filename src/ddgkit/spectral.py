@@ -352,14 +352,12 @@ class LaplacianEigensolver:
         c = self._cache
         if c is not None and c.values.size >= k:
             return Eigenpairs(c.values[:k].copy(), c.vectors[:, :k].copy())
-        dense = self._method == "dense" or (self._method == "auto" and (nu <= 400 or 3 * k > nu))
-        if not dense and k >= nu - 1:
-            dense = True  # ARPACK needs k < n - 1 in shift-invert mode
         Wm, Am = self._Wu, self._Au
+        dense = self._method == "dense" or (self._method == "auto" and (nu <= 400 or 3 * k > nu))
         if self._pieces is not None and self._method != "dense":
             # piece by piece (each piece small or asked for many pairs is solved densely)
             lam, phi = self._pieces.eigenpairs(k, self._lumped, self._method)
-        elif dense:
+        elif dense or k >= nu - 1:  # ARPACK needs k < n - 1 in shift-invert mode
             lam, phi = _dense_eigh(Wm, Am, k)
         else:
             solve = self._whole_solver()._solve
@@ -626,6 +624,7 @@ class _Pieces:
         # it and far below any non-zero eigenvalue of a piece
         d = A.diagonal()
         self.zero = 1e-12 * float(np.mean(W.diagonal() / np.where(d > 0, d, 1.0)))
+        self.blocks: dict[int, tuple[sp.csr_array, sp.csr_array]] = {}
         self.solvers: dict[int, SPDSolver] = {}
         for c in np.flatnonzero(counts > _DENSE_PIECE):
             Wc, Ac = self.block(int(c))
@@ -634,8 +633,11 @@ class _Pieces:
             )
 
     def block(self, c: int) -> tuple[sp.csr_array, sp.csr_array]:
-        s, e = self.start[c], self.start[c + 1]
-        return sp.csr_array(self.W[s:e, s:e]), sp.csr_array(self.A[s:e, s:e])
+        """``W`` and ``A`` of piece ``c`` (sliced once: a piece asked again reuses them)."""
+        if c not in self.blocks:
+            s, e = self.start[c], self.start[c + 1]
+            self.blocks[c] = (sp.csr_array(self.W[s:e, s:e]), sp.csr_array(self.A[s:e, s:e]))
+        return self.blocks[c]
 
     def pairs(
         self, c: int, kc: int, lumped: FloatArray | None, method: str

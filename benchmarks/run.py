@@ -23,7 +23,12 @@ How it measures
   loading, lazy imports, cold caches), then ``--repeats`` warm calls give the
   median and the spread (IQR, min, max). A pair whose first call is slow gets
   fewer repeats so the run stays inside ``--budget`` seconds per pair (at
-  least ``--min-repeats``).
+  least ``--min-repeats``); a fast pair gets more, as many as fill
+  ``--min-time`` seconds (default 1 s, at most ``--max-repeats``, 100). Five
+  repeats were too few for calls of tens of milliseconds: ddgkit's smoothing
+  step and libigl + cholespy's, the same cholespy solve on ogre@1, read 33 ms
+  against 29 ms (ratio 1.12) in a full run of 2026-12-22, and 30.7 against
+  31.2 ms (0.985) over 60 interleaved pairs in one process.
 * Memory, two figures per pair (documented choice): ``rss_peak_mb`` = the
   process's peak resident set during one extra warm call minus its resident
   set just before (Linux: the high-water mark is reset by writing ``5`` to
@@ -1011,16 +1016,20 @@ def _timed_call(fn: Callable[[], Any]) -> tuple[float, int | None]:
 
 
 def measure_all(fns: dict[str, Callable[[], Any]], repeats: int, min_repeats: int,
-                budget: float, trace: bool) -> dict[str, dict[str, Any]]:
+                budget: float, trace: bool, min_time: float = 0.0,
+                max_repeats: int = 100) -> dict[str, dict[str, Any]]:
     """Time every implementation of one operation, interleaved.
 
     First calls are made one after the other; the warm repeats then go round
     robin (A, B, C, A, B, C, ...), so a change in the machine's load during
     the op hits every library alike and the ratios stay fair on a shared
-    machine. A library whose first call is slow gets fewer repeats (the warm
+    machine; a library with fewer repeats than another has them spread evenly
+    over the rounds. A library whose first call is slow gets fewer repeats (the warm
     repeats stay inside ``budget`` seconds, at least ``min_repeats``); one
     whose first call alone exceeds ``budget`` keeps that call as its only
-    sample (``single_call``).
+    sample (``single_call``). A fast one gets more: as many as its first call
+    says fill ``min_time`` seconds, at most ``max_repeats`` (a median of five
+    30 ms calls moved by 10 % with the host's load; see the module notes).
     """
     state: dict[str, dict[str, Any]] = {}
     for k, fn in fns.items():
@@ -1033,6 +1042,8 @@ def measure_all(fns: dict[str, Callable[[], Any]], repeats: int, min_repeats: in
         n_rep = repeats
         if first * repeats > budget:
             n_rep = max(min_repeats, int(budget / max(first, 1e-9)))
+        elif first * repeats < min_time:  # the first call is the slowest: an underestimate
+            n_rep = max(repeats, min(max_repeats, int(min_time / max(first, 1e-9))))
         single = first > budget
         state[k] = {"first": first, "n_rep": 0 if single else n_rep, "single": single,
                     "times": [first] if single else [], "rss": [rss] if single and rss else []}
@@ -1040,7 +1051,10 @@ def measure_all(fns: dict[str, Callable[[], Any]], repeats: int, min_repeats: in
     for r in range(rounds):
         for k, fn in fns.items():
             st = state[k]
-            if "error" in st or r >= st["n_rep"]:
+            # a pair with fewer repeats than ``rounds`` spreads them evenly over the
+            # rounds (interleaved with the others all along, not only at the start)
+            k_ = st.get("n_rep", 0)
+            if "error" in st or (r + 1) * k_ // rounds == r * k_ // rounds:
                 continue
             try:
                 gc.collect()
@@ -1386,6 +1400,10 @@ def main(argv: list[str] | None = None) -> int:
                          "(ogre@1); default %(default)s")
     ap.add_argument("--repeats", type=int, default=5, help="warm repeats (default %(default)s)")
     ap.add_argument("--min-repeats", type=int, default=3)
+    ap.add_argument("--min-time", type=float, default=1.0,
+                    help="seconds of warm repeats a fast pair gets at least (more repeats than "
+                         "--repeats, up to --max-repeats); default %(default)s")
+    ap.add_argument("--max-repeats", type=int, default=100)
     ap.add_argument("--budget", type=float, default=30.0,
                     help="seconds of warm repeats per (op, library, mesh) before cutting "
                          "the repeat count (default %(default)s)")
@@ -1422,6 +1440,7 @@ def main(argv: list[str] | None = None) -> int:
         args.repeats = min(args.repeats, 2)
         args.min_repeats = 1
         args.budget = min(args.budget, 5.0)
+        args.min_time = min(args.min_time, 0.2)
     want_ops = None if args.ops is None else set(args.ops.split(","))
     if want_ops:
         unknown = want_ops - {o.key for o in OPS}
@@ -1436,6 +1455,7 @@ def main(argv: list[str] | None = None) -> int:
     data: dict[str, Any] = {"machine": machine_info(), "settings": {
         "sizes": args.sizes, "meshes": meshes, "repeats": args.repeats,
         "min_repeats": args.min_repeats, "budget_s": args.budget,
+        "min_time_s": args.min_time, "max_repeats": args.max_repeats,
         "heavy_max_faces": args.heavy_max_faces, "max_call_s": args.max_call,
         "quick": args.quick, "ops": args.ops}, "rows": [],
         "skipped_ops": []}
@@ -1464,11 +1484,14 @@ def main(argv: list[str] | None = None) -> int:
     def merged_rows() -> list[dict[str, Any]]:
         if not old_rows:
             return data["rows"]
-        ran = tuple(f"{r['label']} on {r['mesh']} (" for r in data["rows"])
-        data["skipped_ops"] = [s for s in data["skipped_ops"] if not s.startswith(ran)]
         new = {(r["op"], r["mesh"]): r for r in data["rows"]}
         out = [new.pop((r["op"], r["mesh"]), r) for r in old_rows]
-        return out + list(new.values())
+        out += list(new.values())
+        # an op skipped now (a merge with a lower --heavy-max-faces) or before but
+        # measured in the table is not listed as skipped
+        have = tuple(f"{r['label']} on {r['mesh']} (" for r in out)
+        data["skipped_ops"] = [s for s in data["skipped_ops"] if not s.startswith(have)]
+        return out
 
     last_seen: dict[tuple[str, str], tuple[int, float]] = {}
     with tempfile.TemporaryDirectory(prefix="ddgkit-bench-") as tmp:
@@ -1517,7 +1540,7 @@ def main(argv: list[str] | None = None) -> int:
                         res["error"] = f"{type(exc).__name__}: {str(exc)[:200]}"
                         res["traceback"] = traceback.format_exc(limit=4)
                 measured = measure_all(fns, args.repeats, args.min_repeats, args.budget,
-                                       not args.no_trace)
+                                       not args.no_trace, args.min_time, args.max_repeats)
                 del fns
                 gc.collect()
                 for label, res in row["results"].items():

@@ -24,11 +24,9 @@ How it measures
   median and the spread (IQR, min, max). A pair whose first call is slow gets
   fewer repeats so the run stays inside ``--budget`` seconds per pair (at
   least ``--min-repeats``); a fast pair gets more, as many as fill
-  ``--min-time`` seconds (default 1 s, at most ``--max-repeats``, 100). Five
-  repeats were too few for calls of tens of milliseconds: ddgkit's smoothing
-  step and libigl + cholespy's, the same cholespy solve on ogre@1, read 33 ms
-  against 29 ms (ratio 1.12) in a full run of 2026-12-22, and 30.7 against
-  31.2 ms (0.985) over 60 interleaved pairs in one process.
+  ``--min-time`` seconds (default 1 s, at most ``--max-repeats``, 100), so a
+  median of a call of tens of milliseconds rests on tens of samples, not five
+  (benchmarks/README.md: what that does and does not settle).
 * Memory, two figures per pair (documented choice): ``rss_peak_mb`` = the
   process's peak resident set during one extra warm call minus its resident
   set just before (Linux: the high-water mark is reset by writing ``5`` to
@@ -571,13 +569,21 @@ o = op("smooth_factor", "implicit smoothing: assemble + factor (A + dt W)", "op"
        note="peers: igl cotmatrix + voronoi massmatrix, then scipy splu (SuperLU, MMD_AT_PLUS_A) "
             "or cholespy (CHOLMOD). On ogre libigl's cotmatrix has 36 non-finite entries "
             "(needle triangles; ddgkit mollifies them), so SuperLU stops with 'exactly "
-            "singular' there")
+            "singular' there. ddgkit's solver object factorises with cholespy (nested "
+            "dissection: slow to factorise, fastest to solve, see benchmarks/README.md); "
+            "backend='cvxopt' for reference")
 
 
 @impl(o, "ddgkit")
 def _(c):
     S = ddg_fn("ImplicitSmoothingSolver", "smoothing")
     return lambda: S(c.V, c.F, dt=c.dt)
+
+
+@impl(o, "ddgkit", "ddgkit backend='cvxopt'", reference_only=True)
+def _(c):
+    S = ddg_fn("ImplicitSmoothingSolver", "smoothing")
+    return lambda: S(c.V, c.F, dt=c.dt, backend="cvxopt")
 
 
 def _igl_system(c):
@@ -615,13 +621,23 @@ def _(c):
     return lambda: _cholespy(_igl_system(c))
 
 
-o = op("smooth_solve", "implicit smoothing: one step solve (3 columns)", "op", heavy=True)
+o = op("smooth_solve", "implicit smoothing: one step solve (3 columns)", "op", heavy=True,
+       note="ddgkit's solver object takes cholespy (the fastest solves; see the factor row); "
+            "backend='cvxopt' (a 2-3x faster factorisation, ddgkit's own solves) shown for "
+            "reference, the choice of the one-off implicit_smoothing up to 100 steps")
 
 
 @impl(o, "ddgkit")
 def _(c):
     S = ddg_fn("ImplicitSmoothingSolver", "smoothing")
     s = S(c.V, c.F, dt=c.dt)
+    return lambda: s.step(c.V)
+
+
+@impl(o, "ddgkit", "ddgkit backend='cvxopt'", reference_only=True)
+def _(c):
+    S = ddg_fn("ImplicitSmoothingSolver", "smoothing")
+    s = S(c.V, c.F, dt=c.dt, backend="cvxopt")
     return lambda: s.step(c.V)
 
 
@@ -1028,8 +1044,8 @@ def measure_all(fns: dict[str, Callable[[], Any]], repeats: int, min_repeats: in
     repeats stay inside ``budget`` seconds, at least ``min_repeats``); one
     whose first call alone exceeds ``budget`` keeps that call as its only
     sample (``single_call``). A fast one gets more: as many as its first call
-    says fill ``min_time`` seconds, at most ``max_repeats`` (a median of five
-    30 ms calls moved by 10 % with the host's load; see the module notes).
+    says fill ``min_time`` seconds, at most ``max_repeats`` (see the module
+    notes).
     """
     state: dict[str, dict[str, Any]] = {}
     for k, fn in fns.items():

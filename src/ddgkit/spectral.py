@@ -624,13 +624,11 @@ class _Pieces:
         # it and far below any non-zero eigenvalue of a piece
         d = A.diagonal()
         self.zero = 1e-12 * float(np.mean(W.diagonal() / np.where(d > 0, d, 1.0)))
+        self.backend = backend
         self.blocks: dict[int, tuple[sp.csr_array, sp.csr_array]] = {}
+        # a piece's factorisation is made when it is first asked for sparse pairs (the
+        # pieces skipped once lam_k is a constant mode are never factorised)
         self.solvers: dict[int, SPDSolver] = {}
-        for c in np.flatnonzero(counts > _DENSE_PIECE):
-            Wc, Ac = self.block(int(c))
-            self.solvers[int(c)] = SPDSolver._trusted(
-                sp.csr_array(Wc - sigma * Ac), backend=backend, probe=True
-            )
 
     def block(self, c: int) -> tuple[sp.csr_array, sp.csr_array]:
         """``W`` and ``A`` of piece ``c`` (sliced once: a piece asked again reuses them)."""
@@ -646,8 +644,12 @@ class _Pieces:
         Wc, Ac = self.block(c)
         nc = Wc.shape[0]
         dense = method == "dense" or nc <= _DENSE_PIECE or 3 * kc > nc or kc >= nc - 1
-        if dense or c not in self.solvers:
+        if dense:
             return _dense_eigh(Wc, Ac, kc)
+        if c not in self.solvers:  # W - sigma A: positive definite (W PSD, sigma < 0)
+            self.solvers[c] = SPDSolver._trusted(
+                sp.csr_array(Wc - self.sigma * Ac), backend=self.backend, probe=True
+            )
         s = None if lumped is None else lumped[self.order[self.start[c] : self.start[c + 1]]]
         return _sparse_pairs(Wc, Ac, self.solvers[c]._solve, s, self.sigma, kc)
 

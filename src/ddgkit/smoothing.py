@@ -645,14 +645,24 @@ class ImplicitSmoothingSolver:
         steps = as_count(steps, "steps", minimum=1)
         n = self._V.shape[0]
         unused = self._unused
-        if (
+        fast = (
             unused.size == 0
             and type(U) is np.ndarray
             and U.dtype == np.float64
             and U.ndim in (1, 2)
             and U.shape[0] == n
-            and _finite_sum(U)
-        ):
+        )
+        if fast and not preserve_volume and self._solver._fused_scaling:
+            # fast path: U is only read; the first solve forms A U and tests that
+            # it is finite in one pass (no separate validation pass)
+            u = self._solver._solve_scaled(self._a, U)
+            if u is None:
+                _as_field(U, n, "U", unused)  # raises, naming the first bad row
+                raise ParameterError("`U` is too large: A U overflows", parameter="U")
+            for _ in range(steps - 1):
+                u = self._backward_euler(u)
+            return u
+        if fast and _finite_sum(U):
             # fast path: U is only read (every step writes a new array), so it
             # needs no validated copy
             u, kept = U, U[:0]
@@ -673,6 +683,11 @@ class ImplicitSmoothingSolver:
 
     def _backward_euler(self, u: FloatArray) -> FloatArray:
         """One step ``(A + dt W)^{-1} A u`` for validated ``u``; a new array."""
+        if self._solver._fused_scaling:  # A u formed inside the solve
+            x = self._solver._solve_scaled(self._a, u)
+            if x is None:
+                raise DDGError("a backward-Euler step overflowed: A u is not finite")
+            return x
         a = self._a if u.ndim == 1 else self._a[:, None]
         if not self._rhs_lock.acquire(blocking=False):  # another thread holds the buffer
             return self._solver._solve(a * u)

@@ -13,11 +13,17 @@ Backends
     minimum-degree ordering and diagonal pivots, i.e. an ``L D L^T``-like
     factorisation of an SPD matrix. Always available.
 ``"cholmod"``
-    A supernodal Cholesky factorisation from the ``cholespy`` wheel (CHOLMOD
-    inside, nested-dissection ordering, a fast triangular solve). Measured on
-    this machine (icosphere, 40,962 unknowns, ``A + 1e-3 W``): factorisation
-    0.33 s against 1.9 s for SuperLU and a 3-column solve 6 ms against 33 ms;
-    the two solutions agree to 3e-15 relative.
+    A simplicial ``L L^T`` factorisation by the CHOLMOD the ``cholespy`` wheel
+    bundles (nested-dissection ordering, the fastest triangular solves here).
+    ddgkit calls that CHOLMOD's functions directly
+    (:mod:`ddgkit._cholmod_direct`), with cholespy's settings except the
+    nested-dissection leaf size, 1,000 instead of 200 below 100,000
+    unknowns: at 49,971 unknowns the factorisation takes 288 ms instead of
+    cholespy's 363 ms for 0.8 % more factor entries and the same solve time.
+    Where that library fails its checks, cholespy's own interface is used.
+    Measured on this machine (icosphere, 40,962 unknowns, ``A + 1e-3 W``):
+    factorisation 0.33 s against 1.9 s for SuperLU and a 3-column solve 6 ms
+    against 33 ms; the two solutions agree to 3e-15 relative.
 ``"cvxopt"``
     CHOLMOD again, through the ``cvxopt`` wheel: an approximate-minimum-degree
     ordering computed once (and reusable for every matrix of the same pattern,
@@ -82,6 +88,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from scipy.sparse.csgraph import connected_components
 
+from . import _cholmod_direct as _cd
 from . import _cholmod_factor as _cf
 from ._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from ._validate import as_indices, as_option, as_vertex_values
@@ -386,14 +393,29 @@ class _Factor:
         self._pre = False
         self._pattern: tuple[Any, ...] | None = None
         if backend == "cholmod":
-            from cholespy import CholeskySolverD, MatrixType
-
             # CHOLMOD reads only the lower triangle of a symmetric matrix. The upper
             # triangle of the (symmetric, canonical) CSR M is the lower triangle in
             # CSC form: cholespy then sorts and copies half the entries and skips its
             # CSR -> CSC transpose (10-15 % of the factorisation at 50k unknowns);
             # the factor is bitwise the same.
             ip, ix, data = _upper_triangle(M)
+            if _cd.library() is not None:
+                # the same CHOLMOD, called directly: a cheaper ordering for small
+                # problems (see ddgkit._cholmod_direct)
+                try:
+                    self._chol = _cd.Factor(ip, ix, data, self.n)
+                except _cd.NotPositiveDefinite as exc:
+                    raise DDGError(
+                        f"the matrix is not positive definite (CHOLMOD: {exc}); a singular "
+                        "cotan Laplacian W needs nullspace='constant' or pinned vertices"
+                    ) from None
+                except ValueError as exc:
+                    raise DDGError(f"CHOLMOD could not factorise the matrix: {exc}") from None
+                if probe:
+                    self._probe(M)
+                return
+            from cholespy import CholeskySolverD, MatrixType
+
             try:
                 with _quiet_cholmod():
                     self._chol = CholeskySolverD(self.n, ip, ix, data, MatrixType.CSC)
@@ -613,7 +635,7 @@ class _Factor:
     def solve(self, b: FloatArray) -> FloatArray:
         if self.backend == "cholmod":
             bb = np.ascontiguousarray(b, dtype=np.float64)
-            x = np.empty_like(bb)  # cholespy writes every entry
+            x = np.empty_like(bb)  # both factor types write every entry
             self._chol.solve(bb, x)
             return x
         if self.backend == "cvxopt":
@@ -719,7 +741,7 @@ class SPDSolver:
         matrix in the natural order, which skips its minimum-degree analysis;
         cvxopt's CHOLMOD takes it as its ordering, which skips the AMD
         analysis (about a third of its factorisation). ``"cholmod"``
-        (cholespy) ignores it and orders by itself.
+        ignores it and orders by itself (nested dissection).
     symmetry_rtol : float
         ``M`` is refused when ``max |M - M.T| > symmetry_rtol * max |M|``.
 
@@ -766,8 +788,8 @@ class SPDSolver:
     10,242 unknowns; at 40,962 factorising ``W`` took 3.6 s instead of 5.8 s
     (another run: 2.2 s instead of 3.2 s). cvxopt: at 49,971 unknowns the
     AMD ordering is 20 of its 67 ms, the symbolic analysis with a given
-    ordering 14 ms and the numeric factorisation 27 ms. ``cholespy``
-    exposes no symbolic phase and always analyses anew.
+    ordering 14 ms and the numeric factorisation 27 ms. ``"cholmod"``
+    always analyses anew.
 
     Cost of the safety check: reading SuperLU's pivots (``U.diagonal()``)
     adds about 10 % to a factorisation; with CHOLMOD one probe solve is
@@ -920,6 +942,10 @@ class SPDSolver:
         self._M = S
         self._n = n
         self._backend = used
+        #: whether _solve_scaled scales the right-hand side inside the solve
+        self._fused_scaling = nullspace == "none" and isinstance(
+            getattr(self._factor, "_chol", None), _cd.Factor
+        )
 
     # read-only views -------------------------------------------------------
     @property
@@ -944,7 +970,7 @@ class SPDSolver:
 
     @property
     def ordering(self) -> IndexArray | None:
-        """The elimination order (a copy); ``None`` with ``"cholmod"`` (cholespy)."""
+        """The elimination order (a copy); ``None`` with ``"cholmod"``."""
         o = self._factor.ordering
         return None if o is None else o.copy()
 
@@ -990,6 +1016,25 @@ class SPDSolver:
         """
         bb = as_vertex_values(b, self._n, name="b")
         return self._solve(bb)
+
+    def _solve_scaled(self, a: FloatArray, u: FloatArray) -> FloatArray | None:
+        """``M^{-1} diag(a) u`` for float64 ``u`` of ``n`` rows and ``(n,)`` float64 ``a``
+        (internal: the backward-Euler step ``(A + dt W)^{-1} A u``); a new array, or
+        ``None`` if a product ``a_i u_ij`` is not finite (``u`` need not be validated).
+
+        With a direct CHOLMOD factor the products are formed, and tested, while
+        ``u`` is copied into CHOLMOD's column layout (one pass over ``u`` instead
+        of three: the finiteness test, the product, the copy).
+        """
+        if self._fused_scaling:
+            uu = np.ascontiguousarray(u, dtype=np.float64)
+            x = np.empty_like(uu)
+            return x if self._factor._chol.solve(uu, x, a) else None
+        with np.errstate(all="ignore"):
+            b = a * u if u.ndim == 1 else a[:, None] * u
+        if not np.isfinite(b).all():
+            return None
+        return self._solve(b)
 
     def _solve(self, b: FloatArray) -> FloatArray:
         """Solve for validated ``b`` (internal fast path)."""

@@ -289,3 +289,28 @@ def inherit_group(parent, group):
     for S in range(parent.shape[0] - 1, -1, -1):
         if group[S] < 0 and parent[S] >= 0:
             group[S] = group[parent[S]]
+
+
+@njit(cache=True, nogil=True)
+def transpose(a, out):
+    """``out[...] = a.T`` (2-D; numpy's transposed copy of a tall ``(k, n)`` array into
+    ``(n, k)`` is about three times slower)."""
+    r, c = out.shape
+    for i in range(r):
+        for j in range(c):
+            out[i, j] = a[j, i]
+
+
+@njit(cache=True, nogil=True)
+def scaled_transpose(s, a, out):
+    """``out[j, i] = s[i] * a[i, j]`` (``a`` is ``(n, k)``, ``out`` ``(k, n)``); whether
+    every product is finite (``p * 0`` is 0 for finite ``p``, NaN for NaN and inf)."""
+    n, k = a.shape
+    t = 0.0
+    for i in range(n):
+        si = s[i]
+        for j in range(k):
+            p = si * a[i, j]
+            out[j, i] = p
+            t += p * 0.0
+    return t == 0.0

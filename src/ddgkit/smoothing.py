@@ -486,14 +486,15 @@ class ImplicitSmoothingSolver:
         ``cotmatrix`` ``L``) and *diagonal* mass matrices to use instead.
     backend : {"auto", "superlu", "cholmod", "cvxopt"}
         Factorisation backend (:class:`~ddgkit.solvers.SPDSolver`). ``"auto"``
-        takes ``"cholmod"`` (cholespy) when it imports: a solver object is
-        built to be reused, and cholespy's solves are the fastest, while its
-        factorisation (a nested-dissection ordering) is the slowest.
-        ``"cvxopt"`` factorises 2-3x faster and solves three columns about
-        1.1-1.4x slower (measured on nefertiti, 49,971 vertices: 208-265 ms
-        against 551-718 ms, one step 7.9-8.2 ms against 7.4 ms, medians on
-        a busy machine): the better choice for fewer than about 100 steps,
-        which is what :func:`implicit_smoothing` takes.
+        takes ``"cholmod"`` (the CHOLMOD cholespy bundles) when it imports: a
+        solver object is built to be reused, and its solves are the fastest,
+        while its factorisation (a nested-dissection ordering) is the
+        slowest. With it, a step forms ``A u`` while copying ``u`` into
+        CHOLMOD's column layout. ``"cvxopt"`` factorises 2-3x faster and
+        solves three columns about 1.1-1.4x slower (measured on nefertiti,
+        49,971 vertices: 124 ms against 325 ms, one step 7.9 ms against
+        6.3 ms, medians of one benchmark run): the better choice for fewer
+        than about 100 steps, which is what :func:`implicit_smoothing` takes.
 
     Attributes
     ----------

@@ -167,10 +167,16 @@ class HeatSolver:
         """
         steps = as_count(steps, "steps", minimum=1)
         x = as_vertex_values(u, self._n, name="u")
-        a = self._a if x.ndim == 1 else self._a[:, None]
         for _ in range(steps):
-            x = self._solver._solve(a * x)
+            x = self._step(x, "u")
         return x
+
+    def _step(self, x: FloatArray, name: str) -> FloatArray:
+        """``(A + dt W)^{-1} A x`` for validated ``x`` (the product formed in the solve)."""
+        y = self._solver._solve_scaled(self._a, x)
+        if y is None:
+            raise ParameterError(f"`{name}` is too large: A {name} overflows", parameter=name)
+        return y
 
     def run(self, u0: ArrayLike, steps: int) -> FloatArray:
         """Time series of backward-Euler heat diffusion at times ``0, dt, ..., steps dt``.
@@ -203,9 +209,8 @@ class HeatSolver:
         x = as_vertex_values(u0, self._n, name="u0")
         out = np.empty((steps + 1,) + x.shape)
         out[0] = x
-        a = self._a if x.ndim == 1 else self._a[:, None]
         for s in range(steps):
-            x = self._solver._solve(a * x)
+            x = self._step(x, "u0")
             out[s + 1] = x
         return out
 

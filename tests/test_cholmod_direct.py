@@ -263,3 +263,37 @@ def test_heat_diffusion_steps_form_a_u_inside_the_solve_too(monkeypatch):
     big = ddg.HeatSolver(V * 100.0, F, dt=1.0)
     with pytest.raises(ddg.ParameterError, match="A u overflows"):
         big.step(np.full(len(V), 1e308))
+
+
+def test_any_permutation_is_a_valid_cholmod_ordering_and_a_bad_pivot_names_its_row():
+    # the reuse of an ordering itself: test_solvers.py (cvxopt and cholmod alike)
+    V, F = ddg.icosphere(radius=1.0, subdivisions=4)
+    K = sp.csr_array(ddg.mass_matrix(V, F) + 5.0 * ddg.cotan_laplacian(V, F))
+    b = np.ascontiguousarray(V)
+    x = SPDSolver(K, backend="cholmod").solve(b)
+    q = SPDSolver(K, backend="cholmod").ordering
+    rev = SPDSolver(K, backend="cholmod", ordering=q[::-1].copy())  # a poor order, still exact
+    assert np.abs(rev.solve(b) - x).max() <= 1e-12 * np.abs(x).max()
+    d = np.arange(1.0, 11.0)
+    d[3] = -1.0
+    with pytest.raises(DDGError, match="row 3"):
+        SPDSolver(sp.diags_array(d).tocsr(), backend="cholmod", ordering=np.arange(10)[::-1])
+    with pytest.raises(ddg.ParameterError, match="ordering"):
+        SPDSolver(K, backend="cholmod", ordering=q[:-1])
+
+
+def test_mean_curvature_flow_with_cholmod_reuses_the_first_ordering(monkeypatch):
+    V, F = ddg.icosphere(radius=1.0, subdivisions=3)
+    V = V * (1.0 + 0.2 * V[:, :1] ** 2)
+    given = []
+    init = cd.Factor.__init__
+
+    def spy(self, *args, **kwargs):
+        given.append(len(args) > 4 and args[4] is not None)
+        init(self, *args, **kwargs)
+
+    monkeypatch.setattr(cd.Factor, "__init__", spy)
+    U = ddg.mean_curvature_flow(V, F, dt=1e-3, steps=4, backend="cholmod")
+    assert given == [False, True, True, True]  # nested dissection once, then its order
+    ref = ddg.mean_curvature_flow(V, F, dt=1e-3, steps=4, backend="superlu")
+    assert np.abs(U - ref).max() <= 1e-12

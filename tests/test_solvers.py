@@ -370,24 +370,27 @@ def test_cholmod_refuses_a_singular_laplacian_its_residual_test_would_pass(mesh_
 # -- the cvxopt backend (CHOLMOD with a reusable AMD ordering) -------------------------
 
 
-def test_cvxopt_ordering_is_a_permutation_and_reusing_it_is_exact(rng):
+@pytest.mark.parametrize("backend", ["cvxopt", "cholmod"])
+def test_ordering_is_a_permutation_and_reusing_it_is_exact(rng, backend):
+    # cvxopt: AMD; cholmod: nested dissection (the CHOLMOD cholespy bundles, called directly)
     V, F, W, A, M = _sphere_system(sub=3)
-    first = SPDSolver(M, backend="cvxopt")
+    first = SPDSolver(M, backend=backend)
     q = first.ordering
     assert q.dtype == np.int64 and np.array_equal(np.sort(q), np.arange(len(V)))
     # the same matrix with its own ordering handed back: the same factor, bit for bit
-    again = SPDSolver(M, backend="cvxopt", ordering=q)
+    again = SPDSolver(M, backend=backend, ordering=q)
+    np.testing.assert_array_equal(again.ordering, q)
     b = rng.normal(size=(len(V), 3))
     np.testing.assert_array_equal(again.solve(b), first.solve(b))
     # another matrix of the pattern (the heat method's W after A + tW)
     K = sp.csr_array(A + 5.0 * W)
-    reused = SPDSolver(K, backend="cvxopt", ordering=q)
+    reused = SPDSolver(K, backend=backend, ordering=q)
     np.testing.assert_array_equal(reused.ordering, q)
     x = reused.solve(b)
     assert np.abs(K @ x - b).max() <= 1e-12 * np.abs(b).max()
     ref = SPDSolver(K, backend="superlu").solve(b)
     assert np.abs(x - ref).max() <= 1e-12 * np.abs(ref).max()
-    # and the ordering does reduce fill: the AMD order is not the identity
+    # and the ordering does reduce fill: it is not the identity
     assert not np.array_equal(q, np.arange(len(V)))
 
 

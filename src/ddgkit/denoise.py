@@ -487,7 +487,7 @@ def l0_denoise(
         K = sp.csr_array(Id + alpha * RtR + beta * (D.T @ D))
         s = SPDSolver(K, backend=backend, ordering=ordering)
         if ordering is None:
-            ordering = s.ordering  # same pattern every iteration (None with cholespy)
+            ordering = s.ordering  # same pattern every iteration (None: cholespy interface)
         p = s._solve(Vv + beta * (D.T @ delta))
         beta *= m
         alpha *= 0.5

@@ -957,7 +957,7 @@ def mean_curvature_flow(
             W = W0
         s = _heat_solver(a, W, dt, trusted=True, backend=backend, ordering=ordering)
         if ordering is None:
-            ordering = s.ordering  # None with cholespy, which always orders anew
+            ordering = s.ordering  # None only through cholespy's own interface
         U = s._solve(a[:, None] * U)
         if preserve_volume:
             U = _volume_rescale(U, Ff, a, vol0)

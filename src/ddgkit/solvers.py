@@ -403,7 +403,7 @@ class _Factor:
                 # the same CHOLMOD, called directly: a cheaper ordering for small
                 # problems (see ddgkit._cholmod_direct)
                 try:
-                    self._chol = _cd.Factor(ip, ix, data, self.n)
+                    self._chol = _cd.Factor(ip, ix, data, self.n, ordering)
                 except _cd.NotPositiveDefinite as exc:
                     raise DDGError(
                         f"the matrix is not positive definite (CHOLMOD: {exc}); a singular "
@@ -411,6 +411,7 @@ class _Factor:
                     ) from None
                 except ValueError as exc:
                     raise DDGError(f"CHOLMOD could not factorise the matrix: {exc}") from None
+                self.ordering = self._chol.perm
                 if probe:
                     self._probe(M)
                 return
@@ -735,13 +736,16 @@ class SPDSolver:
         CHOLMOD through ``cholespy`` when it imports (a solver object is
         built to be reused, and its solves are the fastest).
     ordering : (n,) array_like of int, optional
-        A fill-reducing elimination order to reuse (SuperLU and cvxopt; for
-        instance ``other.ordering`` of a solver of a matrix with the same
-        sparsity pattern). SuperLU factorises the symmetrically permuted
-        matrix in the natural order, which skips its minimum-degree analysis;
-        cvxopt's CHOLMOD takes it as its ordering, which skips the AMD
-        analysis (about a third of its factorisation). ``"cholmod"``
-        ignores it and orders by itself (nested dissection).
+        A fill-reducing elimination order to reuse (for instance
+        ``other.ordering`` of a solver of a matrix with the same sparsity
+        pattern). SuperLU factorises the symmetrically permuted matrix in the
+        natural order, which skips its minimum-degree analysis; cvxopt's
+        CHOLMOD takes it as its ordering, which skips the AMD analysis (about
+        a third of its factorisation); ``"cholmod"`` takes it instead of its
+        nested dissection, which skips nearly all of its analysis (icosphere,
+        40,962 unknowns: 7 ms instead of 154 ms, the numeric part 160 ms).
+        With cholespy's own interface (the fallback of ``"cholmod"``) it is
+        ignored.
     symmetry_rtol : float
         ``M`` is refused when ``max |M - M.T| > symmetry_rtol * max |M|``.
 
@@ -758,7 +762,7 @@ class SPDSolver:
     ordering : (n,) numpy.ndarray of int64 or None
         The fill-reducing order used (row ``ordering[k]`` is eliminated
         ``k``-th; CHOLMOD may reorder within it by its elimination tree);
-        ``None`` with ``"cholmod"``.
+        ``None`` with ``"cholmod"`` through cholespy's own interface.
     components : (n,) numpy.ndarray of int64 or None
         Component label of each unknown (``nullspace="constant"``).
     pinned : (c,) numpy.ndarray of int64 or None
@@ -788,8 +792,9 @@ class SPDSolver:
     10,242 unknowns; at 40,962 factorising ``W`` took 3.6 s instead of 5.8 s
     (another run: 2.2 s instead of 3.2 s). cvxopt: at 49,971 unknowns the
     AMD ordering is 20 of its 67 ms, the symbolic analysis with a given
-    ordering 14 ms and the numeric factorisation 27 ms. ``"cholmod"``
-    always analyses anew.
+    ordering 14 ms and the numeric factorisation 27 ms. ``"cholmod"`` (icosphere,
+    40,962 unknowns): the nested-dissection analysis 154 ms, the analysis
+    with a given ordering 7 ms, the numeric factorisation 160 ms.
 
     Cost of the safety check: reading SuperLU's pivots (``U.diagonal()``)
     adds about 10 % to a factorisation; with CHOLMOD one probe solve is
@@ -970,7 +975,7 @@ class SPDSolver:
 
     @property
     def ordering(self) -> IndexArray | None:
-        """The elimination order (a copy); ``None`` with ``"cholmod"``."""
+        """The elimination order (a copy); ``None`` with cholespy's own interface."""
         o = self._factor.ordering
         return None if o is None else o.copy()
 

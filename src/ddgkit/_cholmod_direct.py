@@ -21,6 +21,12 @@ nefertiti@1, 199,689 unknowns: leaf size 500 saves 7 % of the factorisation for
 from :data:`SMALL_ND_MAX` unknowns on CHOLMOD's default is kept. With the
 default leaf size the factor is bitwise cholespy's.
 
+A factor can also take a given elimination order (``perm``, for instance
+the ``perm`` of an earlier factor of a matrix with the same pattern), which
+skips the nested dissection: icosphere, 40,962 unknowns, analysis 7 ms
+instead of 154 ms (cholespy cannot take one). ddgkit's loops that
+refactorise every step pass it on.
+
 The solve is ``cholmod_solve2``, whose workspaces are kept between calls.
 CHOLMOD takes several right-hand sides column by column (Fortran order); a
 C-ordered ``(n, k)`` array is transposed in and out by a compiled kernel

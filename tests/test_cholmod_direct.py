@@ -94,12 +94,19 @@ def test_the_compiled_transpose_equals_numpys(system, monkeypatch):
     n = M.shape[0]
     f = cd.Factor(*_upper_triangle(M), n)
     b = np.ascontiguousarray(np.c_[V, V[:, :1] ** 2])
-    x_np = np.empty_like(b)
-    f.solve(b, x_np)
-    monkeypatch.setattr(cd, "KERNEL_MIN_ROWS", 1)
-    x_kernel = np.empty_like(b)
-    f.solve(b, x_kernel)
-    assert np.array_equal(x_np, x_kernel)
+    a = np.linspace(0.5, 2.0, n)
+    results = {}
+    for kernel in (False, True):  # three columns take their own loop in the kernels
+        monkeypatch.setattr(cd, "KERNEL_MIN_ROWS", 1 if kernel else 10**9)
+        for k in (3, 4):
+            bk = np.ascontiguousarray(b[:, :k])
+            x, xs = np.empty_like(bk), np.empty_like(bk)
+            f.solve(bk, x)
+            assert f.solve(bk, xs, a)
+            results[kernel, k] = (x, xs)
+    for k in (3, 4):
+        assert np.array_equal(results[False, k][0], results[True, k][0])
+        assert np.array_equal(results[False, k][1], results[True, k][1])
     # and alternating the number of columns reallocates the kept buffers right: each
     # answer is bitwise the one a new factor (new buffers) gives
     for k in (2, 4, 1, 4, 3):

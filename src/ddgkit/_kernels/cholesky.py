@@ -294,8 +294,24 @@ def inherit_group(parent, group):
 @njit(cache=True, nogil=True)
 def transpose(a, out):
     """``out[...] = a.T`` (2-D; numpy's transposed copy of a tall ``(k, n)`` array into
-    ``(n, k)`` is about three times slower)."""
+    ``(n, k)`` is about three times slower). Three columns (positions) take a loop
+    that touches each row once: about twice as fast as the general one, close to a
+    plain copy of the same bytes."""
     r, c = out.shape
+    if r > c and c == 3:  # (3, n) -> (n, 3)
+        a0, a1, a2 = a[0], a[1], a[2]
+        for i in range(r):
+            out[i, 0] = a0[i]
+            out[i, 1] = a1[i]
+            out[i, 2] = a2[i]
+        return
+    if c > r and r == 3:  # (n, 3) -> (3, n)
+        o0, o1, o2 = out[0], out[1], out[2]
+        for j in range(c):
+            o0[j] = a[j, 0]
+            o1[j] = a[j, 1]
+            o2[j] = a[j, 2]
+        return
     for i in range(r):
         for j in range(c):
             out[i, j] = a[j, i]
@@ -306,6 +322,23 @@ def scaled_transpose(s, a, out):
     """``out[j, i] = s[i] * a[i, j]`` (``a`` is ``(n, k)``, ``out`` ``(k, n)``); whether
     every product is finite (``p * 0`` is 0 for finite ``p``, NaN for NaN and inf)."""
     n, k = a.shape
+    if k == 3:  # one pass over the rows, three independent sums
+        o0, o1, o2 = out[0], out[1], out[2]
+        t0 = 0.0
+        t1 = 0.0
+        t2 = 0.0
+        for i in range(n):
+            si = s[i]
+            p0 = si * a[i, 0]
+            p1 = si * a[i, 1]
+            p2 = si * a[i, 2]
+            o0[i] = p0
+            o1[i] = p1
+            o2[i] = p2
+            t0 += p0 * 0.0
+            t1 += p1 * 0.0
+            t2 += p2 * 0.0
+        return t0 + t1 + t2 == 0.0
     t = 0.0
     for i in range(n):
         si = s[i]

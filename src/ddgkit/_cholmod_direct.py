@@ -11,15 +11,24 @@ bisecting and orders the rest by constrained minimum degree (``nd_small``,
 CHOLMOD's default 200), larger for smaller problems, where the ordering is
 most of the factorisation and the bisections below it buy little fill.
 
-Measured (cotan ``A + dt W``; minima over three factorisations, medians of
-interleaved three-column solves): nefertiti, 49,971 unknowns: with leaf size
-1,000 the ordering takes 213-225 ms against 279-295 ms at 200, the factor has
-0.8 % more entries, the solve is unchanged (4.64 against 4.60 ms for cholespy's
-own call); the whole factorisation 288 ms against cholespy's 363 ms.
-nefertiti@1, 199,689 unknowns: leaf size 500 saves 7 % of the factorisation for
-1.9 % more entries, 1,000 saves 8 % for 3.9 % and a 3.7 % slower solve, so
-from :data:`SMALL_ND_MAX` unknowns on CHOLMOD's default is kept. With the
-default leaf size the factor is bitwise cholespy's.
+Measured (cotan ``A + dt W``; minima over three factorisations; steps of
+:class:`~ddgkit.smoothing.ImplicitSmoothingSolver`, three columns,
+interleaved in random order with libigl + cholespy's, 200-300 rounds):
+
+- nefertiti, 49,971 unknowns: leaf 200 / 1,000 / 2,000 / 5,000: analysis
+  279-295 / 213-225 / 187 / 161 ms, factor entries 1.287M / +0.8 % / +2.5 % /
+  +3.7 %; the solver built in 322 / 287 ms at leaf 1,000 / 2,000 (cholespy
+  363-423 ms); the step 0.966 / 0.983 of the peer's at leaf 1,000 / 2,000.
+- ogre, 62,194 unknowns: leaf 200 / 1,000 / 2,000: built in 376 / 264 / 234
+  ms, entries 1.288M / +2.4 % / +2.9 %, step 0.943 / 0.968 / 0.975.
+- nefertiti@1, 199,689 unknowns: leaf 500 saves 7 % of the factorisation for
+  1.9 % more entries, 1,000 saves 8 % for 3.9 % and a 3.7 % slower solve.
+
+So below :data:`SMALL_ND_MAX` unknowns the leaves hold :data:`SMALL_ND_LEAF`
+= 2,000 vertices: a solver object serves tens of steps, and 35 ms less
+factorisation pays for a step 1.5 % slower (0.08 ms at 50k unknowns) up to
+about 400 steps. From SMALL_ND_MAX on CHOLMOD's default is kept, and the
+factor is bitwise cholespy's.
 
 A factor can also take a given elimination order (``perm``, for instance
 the ``perm`` of an earlier factor of a matrix with the same pattern), which
@@ -56,7 +65,7 @@ from ._typing import FloatArray, IndexArray
 #: below this many unknowns the factorisation orders with nested-dissection leaves
 #: of SMALL_ND_LEAF vertices, from it on with CHOLMOD's default (200)
 SMALL_ND_MAX = 100_000
-SMALL_ND_LEAF = 1_000
+SMALL_ND_LEAF = 2_000
 #: right-hand sides of fewer rows are transposed by numpy (no numba import for them)
 KERNEL_MIN_ROWS = 10_000
 

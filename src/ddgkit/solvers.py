@@ -17,9 +17,10 @@ Backends
     bundles (nested-dissection ordering, the fastest triangular solves here).
     ddgkit calls that CHOLMOD's functions directly
     (:mod:`ddgkit._cholmod_direct`), with cholespy's settings except the
-    nested-dissection leaf size, 1,000 instead of 200 below 100,000
-    unknowns: at 49,971 unknowns the factorisation takes 288 ms instead of
-    cholespy's 363 ms for 0.8 % more factor entries and the same solve time.
+    nested-dissection leaf size, 2,000 instead of 200 below 100,000
+    unknowns: at 49,971 unknowns the factorisation then takes about 260 ms
+    instead of cholespy's 363-423 ms, for 2.5 % more factor entries and a
+    solve about 1.5 % slower.
     Where that library fails its checks, cholespy's own interface is used.
     Measured on this machine (icosphere, 40,962 unknowns, ``A + 1e-3 W``):
     factorisation 0.33 s against 1.9 s for SuperLU and a 3-column solve 6 ms

@@ -492,8 +492,8 @@ class ImplicitSmoothingSolver:
         slowest. With it, a step forms ``A u`` while copying ``u`` into
         CHOLMOD's column layout. ``"cvxopt"`` factorises 2-3x faster and
         solves three columns about 1.1-1.4x slower (measured on nefertiti,
-        49,971 vertices: 124 ms against 325 ms, one step 7.9 ms against
-        6.3 ms, medians of one benchmark run): the better choice for fewer
+        49,971 vertices: 129 ms against 306 ms, one step 6.3 ms against
+        5.4 ms, medians of one benchmark run): the better choice for fewer
         than about 100 steps, which is what :func:`implicit_smoothing` takes.
 
     Attributes

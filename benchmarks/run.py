@@ -569,9 +569,9 @@ o = op("smooth_factor", "implicit smoothing: assemble + factor (A + dt W)", "op"
        note="peers: igl cotmatrix + voronoi massmatrix, then scipy splu (SuperLU, MMD_AT_PLUS_A) "
             "or cholespy (CHOLMOD). On ogre libigl's cotmatrix has 36 non-finite entries "
             "(needle triangles; ddgkit mollifies them), so SuperLU stops with 'exactly "
-            "singular' there. ddgkit's solver object factorises with cholespy (nested "
-            "dissection: slow to factorise, fastest to solve, see benchmarks/README.md); "
-            "backend='cvxopt' for reference")
+            "singular' there. ddgkit's solver object factorises with the CHOLMOD cholespy "
+            "bundles, called directly (nested dissection, leaves of 2,000 vertices below "
+            "100k unknowns; see benchmarks/README.md); backend='cvxopt' for reference")
 
 
 @impl(o, "ddgkit")
@@ -622,7 +622,8 @@ def _(c):
 
 
 o = op("smooth_solve", "implicit smoothing: one step solve (3 columns)", "op", heavy=True,
-       note="ddgkit's solver object takes cholespy (the fastest solves; see the factor row); "
+       note="ddgkit's solver object takes the CHOLMOD cholespy bundles (the fastest solves; "
+            "A u formed while copied into CHOLMOD's layout; see the factor row); "
             "backend='cvxopt' (a 2-3x faster factorisation, ddgkit's own solves) shown for "
             "reference, the choice of the one-off implicit_smoothing up to 100 steps")
 

@@ -60,6 +60,7 @@ from typing import Any
 
 import numpy as np
 
+from ._cholmod_factor import _CholmodFactorStruct as _FactorHead
 from ._typing import FloatArray, IndexArray
 
 #: below this many unknowns the factorisation orders with nested-dissection leaves
@@ -189,42 +190,6 @@ class _Dense(ctypes.Structure):
         ("d", ctypes.c_size_t),
         ("x", ctypes.c_void_p),
         ("z", ctypes.c_void_p),
-        ("xtype", ctypes.c_int),
-        ("dtype", ctypes.c_int),
-    ]
-
-
-class _FactorHead(ctypes.Structure):
-    """The fields of ``cholmod_factor`` (CHOLMOD 3) up to ``dtype``."""
-
-    _fields_ = [
-        ("n", ctypes.c_size_t),
-        ("minor", ctypes.c_size_t),
-        ("Perm", ctypes.c_void_p),
-        ("ColCount", ctypes.c_void_p),
-        ("IPerm", ctypes.c_void_p),
-        ("nzmax", ctypes.c_size_t),
-        ("p", ctypes.c_void_p),
-        ("i", ctypes.c_void_p),
-        ("x", ctypes.c_void_p),
-        ("z", ctypes.c_void_p),
-        ("nz", ctypes.c_void_p),
-        ("next", ctypes.c_void_p),
-        ("prev", ctypes.c_void_p),
-        ("nsuper", ctypes.c_size_t),
-        ("ssize", ctypes.c_size_t),
-        ("xsize", ctypes.c_size_t),
-        ("maxcsize", ctypes.c_size_t),
-        ("maxesize", ctypes.c_size_t),
-        ("super", ctypes.c_void_p),
-        ("pi", ctypes.c_void_p),
-        ("px", ctypes.c_void_p),
-        ("s", ctypes.c_void_p),
-        ("ordering", ctypes.c_int),
-        ("is_ll", ctypes.c_int),
-        ("is_super", ctypes.c_int),
-        ("is_monotonic", ctypes.c_int),
-        ("itype", ctypes.c_int),
         ("xtype", ctypes.c_int),
         ("dtype", ctypes.c_int),
     ]

@@ -68,7 +68,8 @@ _CAPSULE_NAME = b"CHOLMOD FACTOR D L"
 
 
 class _CholmodFactorStruct(ctypes.Structure):
-    """``cholmod_factor`` of CHOLMOD 1.7 - 4.x (cholmod_core.h), field for field."""
+    """``cholmod_factor`` of CHOLMOD 1.7 - 4.x (cholmod_core.h), field for field (also
+    read by :mod:`ddgkit._cholmod_direct`: the layout does not depend on the index width)."""
 
     _fields_ = [
         ("n", ctypes.c_size_t),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import threading
 
+import cholespy  # a core dependency: missing, these tests fail rather than skip
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -12,8 +13,6 @@ import ddgkit as ddg
 from ddgkit import _cholmod_direct as cd
 from ddgkit.errors import DDGError
 from ddgkit.solvers import SPDSolver, _upper_triangle
-
-cholespy = pytest.importorskip("cholespy")  # a core dependency: only a broken install skips
 
 
 def _system(sub=4, t=1e-3):

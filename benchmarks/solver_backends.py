@@ -12,11 +12,6 @@ warm, median over repeats:
   the symbolic analysis with that ordering and the numeric factorisation
   separately (the last two are what a matrix of the same pattern pays), then
   the solves.
-* ``ddgkit cvxopt``: ddgkit's ``"cvxopt"`` backend as it runs (``_Factor``):
-  the same factorisation, then ddgkit's own solves on that factor, read in
-  place (:mod:`ddgkit._cholmod_factor`; ``view``: reading and checking it,
-  once, at the first solve; ``source``: a right-hand side with one non-zero,
-  a heat-method query's first solve).
 * ``superlu`` (SciPy, ddgkit's ``"superlu"``): factorisation (MMD ordering
   inside), solves.
 * ``qdldl`` and ``pypardiso`` when they import (not ddgkit backends): the
@@ -125,25 +120,6 @@ def _cvxopt(K, b1, b3, r):
     return out
 
 
-def _ddgkit_cvxopt(K, b1, b3, r):
-    """ddgkit's "cvxopt" backend as it runs: cvxopt's factor, ddgkit's own solves on it."""
-    from ddgkit._cholmod_factor import SupernodalFactor
-    from ddgkit.solvers import _Factor
-
-    def fac():
-        return _Factor(K, "cvxopt", None, probe=False)
-
-    f = fac()
-    f.solve(b1)  # the in-place view of the factor is made at the first solve
-    delta = np.zeros(K.shape[0])
-    delta[K.shape[0] // 3] = 1.0  # a heat source: the forward solve follows one path
-    return {"factor": _median_ms(fac, r),
-            "view": _median_ms(lambda: SupernodalFactor.read(f._cvx, f.n), r),
-            "source": _median_ms(lambda: f.solve(delta), 3 * r),
-            "solve1": _median_ms(lambda: f.solve(b1), 3 * r),
-            "solve3": _median_ms(lambda: f.solve(b3), 3 * r), "x": f.solve(b1)}
-
-
 def _superlu(K, b1, b3, r):
     import scipy.sparse.linalg as sla
 
@@ -186,7 +162,7 @@ def _pypardiso(K, b1, b3, r):
             "solve3": _median_ms(lambda: s.solve(U, b3), 3 * r), "x": s.solve(U, b1)}
 
 
-BACKENDS = {"cholespy": _cholespy, "cvxopt": _cvxopt, "ddgkit cvxopt": _ddgkit_cvxopt,
+BACKENDS = {"cholespy": _cholespy, "cvxopt": _cvxopt,
             "superlu": _superlu,
             "qdldl": _qdldl, "pypardiso": _pypardiso}
 

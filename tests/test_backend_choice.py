@@ -17,7 +17,9 @@ from ddgkit.geodesics import HeatMethodDistanceSolver, heat_method_distance
 
 def test_cvxopt_is_installed():
     # a core dependency (pyproject.toml): the tests below need it, and fail if it is missing
-    assert solvers._cvxopt_available()
+    import cvxopt.cholmod
+
+    assert callable(cvxopt.cholmod.numeric)
 
 
 @pytest.fixture

@@ -481,25 +481,14 @@ def test_one_piece_shift_is_the_general_one(size):
     np.testing.assert_array_equal(s._shift(phi, src), got)
 
 
-def test_two_pieces_with_the_shared_cvxopt_conversion():
-    """Two spheres, no lone vertex: the Poisson factor reuses the heat factor's
-    conversion (W pinned at two vertices, pattern kept) and matches SuperLU."""
-    from ddgkit import solvers
-
+def test_two_pieces_pin_one_vertex_each_and_match_superlu():
+    """Two spheres, no lone vertex: the Poisson solver pins one vertex per piece
+    and the distances match SuperLU's."""
     V1, F1 = ddg.icosphere(1.0, 2)
     V = np.vstack([V1, 2.0 * V1 + 7.0])
     F = np.vstack([F1, F1 + len(V1)])
-    seen = []
-    real = solvers._pin_values
-
-    def spy(S, pinned):
-        seen.append(pinned.tolist())
-        return real(S, pinned)
-
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(solvers, "_pin_values", spy)
-        s = HeatMethodDistanceSolver(V, F, backend="cvxopt")
-    assert seen == [[0, len(V1)]]  # the pattern-keeping pin ran, one vertex per piece
+    s = HeatMethodDistanceSolver(V, F, backend="cvxopt")
+    assert s._poisson.pinned.tolist() == [0, len(V1)]  # one vertex per piece
     ref = HeatMethodDistanceSolver(V, F, backend="superlu")
     for src in ([0], [5, len(V1) + 3]):
         d, dr = s.distance(src), ref.distance(src)

@@ -12,21 +12,8 @@ import ddgkit as ddg
 from ddgkit.errors import DDGError, ParameterError
 from ddgkit.solvers import DirichletSPDSolver, SPDSolver, cholmod_available
 
-# cvxopt is a core dependency (its fallback is tested by monkeypatching, below)
-BACKENDS = ["superlu"] + (["cholmod"] if cholmod_available() else []) + ["cvxopt"]
-
-
-@pytest.fixture(autouse=True, params=["cvxopt-solves", "own-solves"])
-def _cvxopt_solve_route(request, monkeypatch):
-    """Every test twice: cvxopt factors solved by cvxopt, and in place by ddgkit at any size.
-
-    (ddgkit solves with cvxopt's factor itself from ``MIN_UNKNOWNS`` unknowns on; the
-    test matrices are smaller, so the second run lowers the threshold.)
-    """
-    if request.param == "own-solves":
-        from ddgkit import _cholmod_factor
-
-        monkeypatch.setattr(_cholmod_factor, "MIN_UNKNOWNS", 1)
+# cholespy and cvxopt are core dependencies
+BACKENDS = ["superlu", "cholmod", "cvxopt"]
 
 
 def _sphere_system(t=1e-2, sub=2):
@@ -70,7 +57,6 @@ def test_residual_vector_and_matrix_rhs(backend, rng):
     np.testing.assert_allclose(x3[:, 1], s.solve(b3[:, 1]), rtol=0, atol=1e-13)
 
 
-@pytest.mark.skipif(not cholmod_available(), reason="cholespy not installed")
 def test_backends_agree_to_rounding(rng):
     *_, M = _sphere_system(sub=3)
     b = rng.normal(size=(M.shape[0], 2))
@@ -83,7 +69,7 @@ def test_backends_agree_to_rounding(rng):
 
 def test_auto_backend_choice():
     s = SPDSolver(sp.eye_array(3, format="csr"))
-    assert s.backend == ("cholmod" if cholmod_available() else "superlu")
+    assert s.backend == "cholmod" and cholmod_available()
 
 
 def test_attributes_are_read_only():
@@ -286,45 +272,12 @@ def test_random_spd_systems_are_solved(seed, n, k):
         assert np.abs(M @ x - b).max() <= 1e-12 * max(1.0, np.abs(b).max())
 
 
-@pytest.mark.skipif(not cholmod_available(), reason="cholespy not installed")
-def test_cholmod_failure_prints_nothing(capfd):
-    # CHOLMOD writes "CHOLMOD warning: not positive definite" on the C-level
-    # stdout; ddgkit swallows it so that the DDGError is the only report
-    _, _, W, *_ = _sphere_system()
-    print("before", flush=True)
-    with pytest.raises(DDGError, match="not positive definite"):
-        SPDSolver(W, backend="cholmod")
-    with pytest.raises(DDGError):
-        SPDSolver(-sp.eye_array(3, format="csr"), backend="cholmod")
-    print("after", flush=True)
-    out, err = capfd.readouterr()
-    assert out == "before\nafter\n" and err == ""
-    # and a good factorisation still works, with the descriptors restored
-    x = SPDSolver(sp.eye_array(2, format="csr") * 2.0, backend="cholmod").solve([2.0, 4.0])
-    np.testing.assert_allclose(x, [1.0, 2.0])
-
-
-def test_quiet_cholmod_passes_other_output_through(capfd):
-    import os
-
-    from ddgkit.solvers import _quiet_cholmod
-
-    with _quiet_cholmod():
-        os.write(1, b"CHOLMOD warning: dropped\nkept line\n")
-        os.write(2, b"CHOLMOD error: dropped too\n")
-    out, err = capfd.readouterr()
-    assert out == "" and err == "kept line\n"
-
-
-# -- internal fast paths (issue 7) ---------------------------------------------------
-
-
-def test_upper_triangle_is_the_lower_triangle_in_csc_form(rng):
-    from ddgkit.solvers import _upper_triangle
+def test_lower_csc_is_the_lower_triangle(rng):
+    from ddgkit.solvers import _lower_csc
 
     _, _, _, _, K = _sphere_system()
     K.sort_indices()
-    ip, ix, data = _upper_triangle(K)
+    ip, ix, data = _lower_csc(K)
     assert ip.dtype == np.int32 and ix.dtype == np.int32
     low = sp.csc_array((data, ix, ip), shape=K.shape)
     np.testing.assert_array_equal(low.toarray(), np.tril(K.toarray()))
@@ -336,16 +289,15 @@ def test_trusted_solver_matches_the_validated_one(backend, probe, rng):
     _, _, _, _, K = _sphere_system()
     b = rng.standard_normal((K.shape[0], 3))
     full = SPDSolver(K, backend=backend)
-    fast = SPDSolver._trusted(K.copy(), backend=backend, probe=probe)
+    fast = SPDSolver(K.copy(), backend=backend, symmetry_rtol=np.inf, probe=probe)
     assert fast.backend == full.backend and fast.nullspace == "none"
     np.testing.assert_array_equal(fast.solve(b), full.solve(b))
 
 
-@pytest.mark.skipif(not cholmod_available(), reason="cholespy not installed")
 def test_trusted_solver_with_probe_still_refuses_a_singular_matrix():
     _, _, W, *_ = _sphere_system()  # singular: constants in the null space
     with pytest.raises(DDGError, match="singular|positive definite"):
-        SPDSolver._trusted(W, backend="cholmod", probe=True)
+        SPDSolver(W, backend="cholmod", symmetry_rtol=np.inf, probe=True)
 
 
 @pytest.mark.parametrize("backend", [b for b in BACKENDS if b != "superlu"])
@@ -364,15 +316,15 @@ def test_cholmod_refuses_a_singular_laplacian_its_residual_test_would_pass(mesh_
     with pytest.raises(DDGError, match="singular|not positive definite"):
         SPDSolver(W, backend=backend)
     with pytest.raises(DDGError, match="singular|not positive definite"):
-        SPDSolver._trusted(W, backend=backend, probe=True)
+        SPDSolver(W, backend=backend, symmetry_rtol=np.inf, probe=True)
 
 
 # -- the cvxopt backend (CHOLMOD with a reusable AMD ordering) -------------------------
 
 
-@pytest.mark.parametrize("backend", ["cvxopt", "cholmod"])
+@pytest.mark.parametrize("backend", ["cvxopt"])
 def test_ordering_is_a_permutation_and_reusing_it_is_exact(rng, backend):
-    # cvxopt: AMD; cholmod: nested dissection (the CHOLMOD cholespy bundles, called directly)
+    # cvxopt: AMD (cholespy reports no ordering and takes none: see the next test)
     V, F, W, A, M = _sphere_system(sub=3)
     first = SPDSolver(M, backend=backend)
     q = first.ordering
@@ -392,6 +344,15 @@ def test_ordering_is_a_permutation_and_reusing_it_is_exact(rng, backend):
     assert np.abs(x - ref).max() <= 1e-12 * np.abs(ref).max()
     # and the ordering does reduce fill: it is not the identity
     assert not np.array_equal(q, np.arange(len(V)))
+
+
+def test_cholmod_reports_no_ordering_and_ignores_a_given_one(rng):
+    V, F, W, A, M = _sphere_system(sub=2)
+    s = SPDSolver(M, backend="cholmod")
+    assert s.ordering is None
+    q = SPDSolver(M, backend="cvxopt").ordering
+    b = rng.normal(size=(len(V), 2))
+    np.testing.assert_array_equal(SPDSolver(M, backend="cholmod", ordering=q).solve(b), s.solve(b))
 
 
 @pytest.mark.parametrize("bad", [1, 3])
@@ -451,18 +412,15 @@ def test_empty_and_one_dimensional_right_hand_sides_with_cvxopt():
     assert x.flags.c_contiguous  # as the other backends return it
 
 
-def test_auto_takes_cvxopt_only_where_factorisations_serve_few_solves(monkeypatch):
-    from ddgkit import solvers
+def test_auto_takes_cvxopt_only_where_factorisations_serve_few_solves():
+    from ddgkit.solvers import choose_backend
 
-    many = "cholmod" if cholmod_available() else "superlu"
-    assert solvers._resolve_backend("auto") == many
-    assert solvers._resolve_backend("auto", few_solves=True) == "cvxopt"
-    assert solvers._resolve_backend("superlu", few_solves=True) == "superlu"
-    # without cvxopt: the automatic fallback, and a clear refusal when asked by name
-    monkeypatch.setattr(solvers, "_CVXOPT_OK", False)
-    assert solvers._resolve_backend("auto", few_solves=True) == many
+    assert choose_backend("auto") == "cholmod"
+    assert choose_backend("auto", few_solves=True) == "cvxopt"
+    assert choose_backend("superlu", few_solves=True) == "superlu"
+    assert SPDSolver(sp.eye_array(2, format="csr"), few_solves=True).backend == "cvxopt"
     with pytest.raises(ParameterError, match="cvxopt") as info:
-        SPDSolver(sp.eye_array(2, format="csr"), backend="cvxopt")
+        SPDSolver(sp.eye_array(2, format="csr"), backend="cvxopts")
     assert info.value.parameter == "backend"
 
 
@@ -519,7 +477,7 @@ def test_trusted_nullspace_solver_equals_the_public_one(rng):
     b = rng.standard_normal(W.shape[0])
     for backend in BACKENDS:
         pub = SPDSolver(W, nullspace="constant", backend=backend)
-        tr = SPDSolver._trusted(W, nullspace="constant", backend=backend, probe=True)
+        tr = SPDSolver(W, nullspace="constant", backend=backend, symmetry_rtol=np.inf)
         np.testing.assert_array_equal(tr.solve(b), pub.solve(b))
         assert tr.pinned.tolist() == pub.pinned.tolist() == [0]
 
@@ -548,90 +506,10 @@ def test_probe_growth_is_measured_on_the_jacobi_scaled_system():
     keep = np.setdiff1d(np.arange(len(V)), [0, 1, 2])
     Kf = sp.csr_array(K[keep][:, keep])
     rhs = np.random.default_rng(0).standard_normal(Kf.shape[0])
-    s = SPDSolver._trusted(Kf, backend="cvxopt", probe=True)
+    s = SPDSolver(Kf, backend="cvxopt", symmetry_rtol=np.inf)
     x = s.solve(rhs)
     unscaled = float(abs(Kf).max()) * float(np.abs(x).max()) / float(np.abs(rhs).max())
     assert unscaled > _GROWTH_MAX
-
-
-# -- one cvxopt conversion for two matrices of one pattern (the heat method's) ----------
-
-
-@pytest.mark.parametrize("seed", range(4))
-def test_pin_values_is_pin_rows_with_the_pattern_kept(seed):
-    from ddgkit.solvers import _pin_rows, _pin_values
-
-    n, S, pinned = _pin_case(seed, 3, zeros=False)
-    K = _pin_values(S, pinned)
-    assert np.shares_memory(K.indices, S.indices) and np.shares_memory(K.indptr, S.indptr)
-    np.testing.assert_array_equal(K.toarray(), _pin_rows(S, pinned).toarray())
-    assert not np.shares_memory(K.data, S.data)
-    # a pinned row storing no diagonal: the pattern would change, so no answer
-    T = sp.csr_array(S - sp.diags_array(S.diagonal(), format="csr"))
-    T.eliminate_zeros()
-    assert _pin_values(T, pinned) is None
-
-
-def test_a_factor_like_a_kept_one_converts_only_the_values(rng):
-    """cvxopt: the second matrix reuses the first's conversion; the same solutions."""
-    from ddgkit.solvers import _Factor, _pin_values
-
-    V, F, W, A, M = _sphere_system(sub=2)
-    W = sp.csr_array(W)
-    first = _Factor(M, "cvxopt", None, keep_pattern=True)
-    kept = first._pattern
-    assert kept is not None and kept[0] is M.indptr
-    K = _pin_values(W, np.array([0]))
-    second = _Factor(K, "cvxopt", first.ordering, like=first)
-    assert first._pattern is None  # handed over once
-    fresh = _Factor(K, "cvxopt", first.ordering)
-    b = rng.standard_normal(K.shape[0])
-    x = second.solve(b)
-    np.testing.assert_allclose(x, fresh.solve(b), rtol=0, atol=1e-12 * np.abs(x).max())
-    np.testing.assert_allclose(K @ x, b, rtol=0, atol=1e-9 * np.abs(b).max())
-    # a matrix of another pattern ignores the kept conversion and is still right
-    first = _Factor(M, "cvxopt", None, keep_pattern=True)
-    D = sp.csr_array(sp.diags_array(M.diagonal(), format="csr"))
-    other = _Factor(D, "cvxopt", None, like=first)
-    np.testing.assert_allclose(other.solve(b), b / M.diagonal(), rtol=1e-14)
-    assert first._pattern is None
-
-
-def test_heat_method_hands_the_conversion_on_and_releases_it():
-    V, F = ddg.icosphere(radius=1.0, subdivisions=3)
-    s = ddg.HeatMethodDistanceSolver(V, F, backend="cvxopt")
-    assert s._heat._factor._pattern is None and s._poisson._factor._pattern is None
-    ref = ddg.HeatMethodDistanceSolver(V, F, backend="superlu")
-    d, dr = s.distance(0), ref.distance(0)
-    np.testing.assert_allclose(d, dr, rtol=0, atol=1e-12 * dr.max())
-
-
-@pytest.mark.parametrize("seed", range(5))
-def test_compiled_pattern_components_are_scipys(seed, monkeypatch):
-    """The union-find labels every vertex as connected_components(directed=False) does."""
-    from scipy.sparse.csgraph import connected_components
-
-    from ddgkit import _kernels
-    from ddgkit.solvers import _pattern_components
-
-    rng = np.random.default_rng(seed)
-    n = int(rng.integers(1, 300))
-    k = int(rng.integers(0, 2 * n))  # from many pieces (isolated vertices too) to few
-    i, j = rng.integers(0, n, k), rng.integers(0, n, k)
-    R = sp.coo_array((np.ones(k), (i, j)), shape=(n, n))
-    S = sp.csr_array(R + R.T + sp.eye_array(n))
-    S.sort_indices()
-    count, lab = connected_components(S, directed=False)
-    monkeypatch.setattr(_kernels, "MIN_FACES", 0)
-    got = _pattern_components(S)
-    monkeypatch.setattr(_kernels, "MIN_FACES", 10**12)
-    ref = _pattern_components(S)
-    assert got[0] == ref[0] == count
-    np.testing.assert_array_equal(got[1], lab)
-    np.testing.assert_array_equal(ref[1], lab)
-    np.testing.assert_array_equal(got[2], ref[2])
-    assert got[1].dtype == np.int64 and got[2].dtype == np.int64
-    np.testing.assert_array_equal(got[1][got[2]], np.arange(count))  # first is in its piece
 
 
 def test_one_component_nullspace_shortcut_is_the_general_route(rng):

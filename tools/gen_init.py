@@ -3,9 +3,10 @@
 ddgkit re-exports every public function and class under a unique flat name
 (``ddgkit.cotan_laplacian``). Writing those imports by hand across a dozen
 modules invites drift, so this script reads each module's ``__all__`` and
-writes explicit ``from .x import (a, b)`` lines (no star imports) between the
-markers in ``__init__.py``. Constants stay in their modules. It fails on a
-name exported by two modules.
+writes explicit ``from .x import (a, b)`` lines (no star imports, sorted by
+module as ruff's isort rule wants them) between the markers in ``__init__.py``;
+``__all__`` follows the order of ``MODULES``. Constants stay in their modules.
+It fails on a name exported by two modules.
 
 Run: ``python tools/gen_init.py`` (from the project root, with ddgkit installed
 in editable mode).
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -32,6 +34,7 @@ MODULES = [
     "geometry.angles",
     "geometry.cotan",
     "geometry.normals",
+    "geometry.embedding",
     "operators.laplacian",
     "operators.mass",
     "operators.fem",
@@ -67,7 +70,7 @@ def main() -> int:
                        text=True, check=True).stdout.split()
     )
     seen: dict[str, str] = {}
-    blocks: list[str] = []
+    blocks: list[tuple[str, str]] = []
     names: list[str] = []
     for mod in MODULES:
         path = root / "src" / "ddgkit" / Path(*mod.split("."))
@@ -86,13 +89,16 @@ def main() -> int:
             seen[n] = mod
         if public:
             body = "".join(f"    {n},\n" for n in sorted(public))
-            blocks.append(f"from .{mod} import (  # noqa: F401\n{body})\n")
+            blocks.append((mod, f"from .{mod} import (  # noqa: F401\n{body})\n"))
             names.append(f"    # {mod}\n" + "".join(f'    "{n}",\n' for n in public))
     text = init.read_text()
     head, rest = text.split(BEGIN)
+    # a formatter may have moved generated import blocks above the marker: drop them
+    head = re.sub(r"from \.[\w.]+ import \(  # noqa: F401\n(?:    \w+,\n)*\)\n", "", head)
     _, tail = rest.split(END)
     gen = (
-        BEGIN + "\n" + "".join(blocks) + "\n__all__ = [\n" + '    "__version__",\n    "errors",\n'
+        BEGIN + "\n" + "".join(b for _, b in sorted(blocks))
+        + "\n__all__ = [\n" + '    "__version__",\n    "errors",\n'
         + "".join(names) + "]\n" + END
     )
     init.write_text(head + gen + tail)

@@ -12,6 +12,8 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 from . import errors
+
+# --- generated re-exports (tools/gen_init.py) ---
 from ._mesh import (  # noqa: F401
     Mesh,
 )
@@ -74,8 +76,6 @@ from .denoise import (  # noqa: F401
     bilateral_denoise,
     l0_denoise,
 )
-
-# --- generated re-exports (tools/gen_init.py) ---
 from .errors import (  # noqa: F401
     CurveError,
     DDGError,
@@ -110,6 +110,12 @@ from .geometry.areas import (  # noqa: F401
 from .geometry.cotan import (  # noqa: F401
     corner_cotangents,
     corner_cotangents_intrinsic,
+)
+from .geometry.embedding import (  # noqa: F401
+    check_immersion,
+    is_embedded,
+    is_immersed,
+    self_intersections,
 )
 from .geometry.metric import (  # noqa: F401
     check_triangle_inequality,
@@ -147,15 +153,11 @@ from .io import (  # noqa: F401
 )
 from .mesh.checks import (  # noqa: F401
     Orientation,
-    check_immersion,
     check_manifold,
-    is_embedded,
-    is_immersed,
     is_manifold,
     is_orientable,
     is_oriented,
     orient,
-    self_intersections,
 )
 from .mesh.edges import (  # noqa: F401
     EdgeTopology,
@@ -322,10 +324,6 @@ __all__ = [
     "is_oriented",
     "is_orientable",
     "orient",
-    "check_immersion",
-    "is_immersed",
-    "self_intersections",
-    "is_embedded",
     # io
     "read_mesh",
     "write_mesh",
@@ -366,6 +364,11 @@ __all__ = [
     "face_normals",
     "vertex_normals",
     "vertex_vector_areas",
+    # geometry.embedding
+    "check_immersion",
+    "is_immersed",
+    "self_intersections",
+    "is_embedded",
     # operators.laplacian
     "cotan_laplacian",
     "cotan_laplacian_intrinsic",

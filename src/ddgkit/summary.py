@@ -129,7 +129,8 @@ def mesh_summary(
     from .curvature.gaussian import gauss_bonnet, gaussian_curvature
     from .curvature.mean import mean_curvature
     from .geometry.areas import total_area
-    from .mesh.checks import is_immersed, is_manifold, is_orientable, is_oriented
+    from .geometry.embedding import is_immersed
+    from .mesh.checks import is_manifold, is_orientable, is_oriented
     from .mesh.edges import _edge_topology
     from .mesh.topology import connected_components, euler_characteristic, genus, n_boundary_loops
 

@@ -3,23 +3,21 @@
 * :mod:`~ddgkit.mesh.edges` owns the global edge numbering;
 * :mod:`~ddgkit.mesh.halfedge` builds half-edges and ordered traversals;
 * :mod:`~ddgkit.mesh.topology` counts (Euler characteristic, genus, pieces);
-* :mod:`~ddgkit.mesh.checks` tests manifoldness, orientation, immersion and
-  embedding.
+* :mod:`~ddgkit.mesh.checks` tests manifoldness and orientation.
+
+Immersion and embedding need positions and live in
+:mod:`ddgkit.geometry.embedding`.
 """
 
 from __future__ import annotations
 
 from .checks import (
     Orientation,
-    check_immersion,
     check_manifold,
-    is_embedded,
-    is_immersed,
     is_manifold,
     is_orientable,
     is_oriented,
     orient,
-    self_intersections,
 )
 from .edges import (
     EdgeTopology,
@@ -77,8 +75,4 @@ __all__ = [
     "is_oriented",
     "is_orientable",
     "orient",
-    "check_immersion",
-    "is_immersed",
-    "self_intersections",
-    "is_embedded",
 ]

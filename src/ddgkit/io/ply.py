@@ -637,6 +637,7 @@ class _BinaryBody:
     def lists(self, e: _Element, i: int):
         starts, lens = self._layout(e)
         p = e.props[i]
+        assert p.count_code is not None  # called for list properties only
         j = sum(1 for q in e.props[:i] if q.count_code is not None)
         k = lens[:, j] if lens.size else np.zeros(e.count, dtype=np.int64)
         first = self._prop_offsets(e, starts, lens, i) + np.dtype(p.count_code).itemsize

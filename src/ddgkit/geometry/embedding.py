@@ -46,16 +46,6 @@ def _unit(x: FloatArray) -> FloatArray:
     return x / np.where(nrm > 0, nrm, 1.0)
 
 
-def _unit_frame(V: FloatArray, F: IndexArray) -> FloatArray:
-    """``V`` re-centred on the used vertices and scaled to unit size (``ddgkit._frame``).
-
-    Every immersion and embedding test is invariant under translation and
-    scaling, so running it in this frame gives the same answer for a mesh
-    at 1e-300 or 1e300 as for a unit copy (issue 8).
-    """
-    return unit_frame(V, F, center=True)[0]
-
-
 def _zero_area_faces(V: FloatArray, F: IndexArray) -> IndexArray:
     """Faces whose area is at most ``_ZERO_AREA_RTOL`` times their squared longest side."""
     P = V[F]
@@ -285,7 +275,7 @@ def check_immersion(V: ArrayLike, F: ArrayLike, *, angle_tol: float = 1e-8) -> N
     """
     tol = as_nonnegative(angle_tol, "angle_tol")
     Vv, Ff = as_mesh(V, F)
-    _immersion_problem(_unit_frame(Vv, Ff), Ff, Vv.shape[0], tol)
+    _immersion_problem(unit_frame(Vv, Ff, center=True)[0], Ff, Vv.shape[0], tol)
 
 
 def is_immersed(V: ArrayLike, F: ArrayLike, *, angle_tol: float = 1e-8) -> bool:
@@ -518,8 +508,9 @@ def self_intersections(V: ArrayLike, F: ArrayLike) -> IndexArray:
     of two of the median, and each pair of bins is searched with one fixed
     radius query, so a few huge triangles do not make the search quadratic. Each candidate is
     then tested exactly (up to rounding) with Moller's interval test, or a
-    2-D edge/containment test for coplanar pairs, vectorised in chunks. A
-    100k-face scan takes about a second.
+    2-D edge/containment test for coplanar pairs, vectorised in chunks. Cost:
+    ``O(m log m)`` for the search plus ``O(1)`` per candidate pair, of which
+    there are ``O(m)`` when the triangles have comparable sizes.
 
     Thesis: Def. 3.3.1 (an embedding has no self-intersection).
 
@@ -537,7 +528,7 @@ def self_intersections(V: ArrayLike, F: ArrayLike) -> IndexArray:
     [[0, 1]]
     """
     Vv, Ff = as_mesh(V, F)
-    return _self_intersections(_unit_frame(Vv, Ff), Ff)
+    return _self_intersections(unit_frame(Vv, Ff, center=True)[0], Ff)
 
 
 def is_embedded(V: ArrayLike, F: ArrayLike, *, angle_tol: float = 1e-8) -> bool:
@@ -586,7 +577,7 @@ def is_embedded(V: ArrayLike, F: ArrayLike, *, angle_tol: float = 1e-8) -> bool:
     """
     tol = as_nonnegative(angle_tol, "angle_tol")
     Vv, Ff = as_mesh(V, F)
-    Vu = _unit_frame(Vv, Ff)
+    Vu = unit_frame(Vv, Ff, center=True)[0]
     try:
         _immersion_problem(Vu, Ff, Vv.shape[0], tol)
     except DegenerateError:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._kernels.scale import pow2_scale
 from ._typing import FloatArray, IndexArray
 
 __all__: list[str] = []  # private helpers
@@ -32,13 +33,6 @@ def column_extremes(X: FloatArray) -> tuple[FloatArray, FloatArray]:
     lo = np.array([X[:, j].min() for j in cols], dtype=X.dtype)
     hi = np.array([X[:, j].max() for j in cols], dtype=X.dtype)
     return lo, hi
-
-
-def pow2_scale(x: float) -> float:
-    """The power of two nearest to ``x`` (1.0 for zero, negative or non-finite ``x``)."""
-    if not np.isfinite(x) or x <= 0:
-        return 1.0
-    return float(2.0 ** np.round(np.log2(x)))
 
 
 def unit_frame(

@@ -21,7 +21,8 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import njit
-from .geometry import twice_area
+from .geometry import max_abs_side, twice_area
+from .scale import mollification_increment, pow2_scale
 
 
 @njit(cache=True, inline="always")
@@ -654,7 +655,7 @@ def vertex_areas_lengths(l, inv, delta, F, voronoi, out):
 _SUM_SLOP = 4.0
 
 
-def lumped_mass_stored(V, F, n, kind):
+def lumped_mass_stored(V, F, n, kind, factor):
     """:func:`lumped_mass_positions` with one gather of the positions (for large meshes).
 
     The lengths are measured once, before the scale is known, and stored
@@ -676,7 +677,7 @@ def lumped_mass_stored(V, F, n, kind):
     big, tiny, slack, _ = measure_faces(
         V, F, l, np.zeros(1, dtype=np.int32), np.zeros(1, dtype=np.bool_), False
     )
-    policy = scaled_policy(l, big, tiny, slack)
+    policy = scaled_policy(l, big, tiny, slack, factor)
     if policy is None:
         return None
     inv, delta = policy
@@ -686,20 +687,18 @@ def lumped_mass_stored(V, F, n, kind):
 
 
 def _scaled_diag(out, s):
-    """``diag(out * s**2)`` in CSR; ``out`` is scaled in place (overflow raises)."""
-    from ..geometry.metric import _rescale
-
+    """``diag(out * s**2)`` in CSR; ``out`` is scaled in place. None if the areas overflow."""
     if s != 1.0:
         big = float(out.max(initial=0.0))
         with np.errstate(over="ignore", under="ignore"):
             if not np.isfinite(big * s * s):
-                out = _rescale(out, s, 2)  # raises MeshError (the areas overflow)
-            out *= s  # in place, the same two exact roundings as _rescale
+                return None  # the caller's general route raises (the areas overflow)
+            out *= s  # in place, two exact roundings (as geometry.metric._rescale)
             out *= s
     return diag_csr_owned(out)
 
 
-def lumped_mass_positions(V, F, n, kind):
+def lumped_mass_positions(V, F, n, kind, factor):
     """``mass_matrix(V, F, kind=kind)`` for ``degenerate="mollify"``, lumped kinds (bitwise).
 
     One sweep measures each face's lengths and adds its corner areas; the
@@ -709,22 +708,18 @@ def lumped_mass_positions(V, F, n, kind):
     plain sum, the exact mean decides). Returns None where the general route
     is needed (a scale whose inverse is not exact, no faces).
     """
-    from ..geometry.metric import DEFAULT_MOLLIFY_FACTOR, _delta, _pow2_scale
-    from .geometry import max_abs_side
-
     m = F.shape[0]
     if m == 0:
         return None
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
-    s = _pow2_scale(max_abs_side(V, F))
+    s = pow2_scale(max_abs_side(V, F))
     if not 2.0**-1022 <= s <= 2.0**1022:  # 1 / s must be exact (and normal)
         return None
     inv = 1.0 / s
     voronoi = kind == "voronoi"
     N = 3 * m
     tol = _SUM_SLOP * N * np.finfo(np.float64).eps + 1e-12
-    factor = DEFAULT_MOLLIFY_FACTOR
     out = np.zeros(n)
     acc = np.array([np.inf, 0.0])
     stop = vertex_areas_positions(V, F, inv, voronoi, factor / N * (1.0 - tol), out, acc)
@@ -733,7 +728,7 @@ def lumped_mass_positions(V, F, n, kind):
         # as _kernels.metric: the exact mean decides (mollified for sure if stopped)
         l = np.empty((m, 3))
         slack = float(lengths_and_slack(V, F, inv, l))
-        delta = _delta(float(np.mean(l)), float(slack), factor)
+        delta = mollification_increment(float(np.mean(l)), float(slack), factor)
         if delta > 0.0 or stop < m:
             out[:] = 0.0
             vertex_areas_lengths(l, 1.0, delta, F, voronoi, out)
@@ -818,7 +813,7 @@ def vertex_areas_unscaled(V, F, voronoi, stop_below, out, acc):
     return m
 
 
-def lumped_mass_unscaled(V, F, n, kind):
+def lumped_mass_unscaled(V, F, n, kind, factor):
     """``mass_matrix(V, F, kind=kind)`` (mollify, lumped) in one pass and no rescaling.
 
     Exact (bitwise the NumPy route's) when no mollification is needed and
@@ -828,8 +823,6 @@ def lumped_mass_unscaled(V, F, n, kind):
     of the area formulas comes near under- or overflow). None otherwise:
     :func:`lumped_mass_stored` / :func:`lumped_mass_positions` take over.
     """
-    from ..geometry.metric import DEFAULT_MOLLIFY_FACTOR, _pow2_scale
-
     m = F.shape[0]
     if m == 0:
         return None
@@ -837,14 +830,13 @@ def lumped_mass_unscaled(V, F, n, kind):
     F = np.ascontiguousarray(F, dtype=np.int64)
     N = 3 * m
     tol = _SUM_SLOP * N * np.finfo(np.float64).eps + 1e-12
-    factor = DEFAULT_MOLLIFY_FACTOR
     out = np.zeros(n)
     acc = np.array([np.inf, 0.0, 0.0, np.inf])
     stop = vertex_areas_unscaled(V, F, kind == "voronoi", factor / N * (1.0 - tol), out, acc)
     slack, total, big, tiny = (float(x) for x in acc)
     if stop < m or not (np.isfinite(total) and slack > factor * (total / N) * (1.0 + tol)):
         return None  # mollification changes the mesh (or too close to call)
-    s = _pow2_scale(big)
+    s = pow2_scale(big)
     lo = 2.0**-200
     if not (big <= 2.0**200 and lo <= s <= 2.0**200 and tiny >= lo * max(1.0, s)):
         return None

@@ -1,22 +1,17 @@
 """Compiled intrinsic Delaunay edge flipping (internal).
 
-The NumPy route of :mod:`ddgkit.operators.intrinsic_delaunay` flips in
-vectorised rounds, each a pass over every face; on meshes whose flips cascade
-it needs tens of rounds. This kernel is Lawson's algorithm done one edge at a
-time: a stack starts with every flippable edge; an edge popped from it is
-flipped if it is not Delaunay (``cot a + cot b < -tol``), and the four edges
-of its quad are pushed again. Work is proportional to the number of edges
-plus the number of flips.
+Lawson's algorithm one edge at a time: a stack starts with every flippable
+edge; an edge popped from it is flipped if it is not Delaunay
+(``cot a + cot b < -tol``), and the four edges of its quad are pushed again.
+Work is proportional to the number of edges plus the number of flips.
 
-It keeps the data layout of the NumPy route: faces ``F`` (m, 3), side
-lengths ``l`` (m, 3) with column ``k`` opposite corner ``k``, and the twin
-array ``T`` over the ``3 m`` sides (``-1``: not flippable). A flip of the
-edge between side ``a`` of face ``f`` and side ``b`` of face ``g`` writes the
-two new faces in the same slots and with the same corner order as
-``_flip_rounds``, so both routes end in a Delaunay triangulation; the order
-of the flips differs, so where a quad is cocircular (both diagonals
-Delaunay) the two may keep different diagonals, and lengths can differ in
-the last bits.
+Data layout of :mod:`ddgkit.operators.intrinsic_delaunay`: faces ``F``
+(m, 3), side lengths ``l`` (m, 3) with column ``k`` opposite corner ``k``,
+and the twin array ``T`` over the ``3 m`` sides (``-1``: not flippable). A
+flip of the edge between side ``a`` of face ``f`` and side ``b`` of face
+``g`` writes the two new faces ``(p, q, s)``, ``(s, r, p)`` in the same slots.
+Where a quad is cocircular (both diagonals Delaunay) the diagonal kept
+depends on the order of the flips.
 """
 
 from __future__ import annotations
@@ -33,7 +28,7 @@ __all__ = ["flip_to_delaunay"]
 
 @njit(cache=True)
 def _cot(l, f, k):
-    # cotangent at corner k of face f, zero on a zero-area face (as _unit_cot)
+    # cotangent at corner k of face f, zero on a zero-area face
     l0 = l[f, 0]
     l1 = l[f, 1]
     l2 = l[f, 2]

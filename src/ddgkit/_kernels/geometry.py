@@ -15,22 +15,6 @@ import math
 
 import numpy as np
 
-from ..geometry._atan import (
-    P0,
-    P1,
-    P2,
-    P3,
-    P4,
-    PI_2,
-    PI_2_LOW,
-    PI_4,
-    Q0,
-    Q1,
-    Q2,
-    Q3,
-    Q4,
-    TAN_3PI_8,
-)
 from ._jit import njit
 
 
@@ -534,27 +518,12 @@ def cotan_laplace_positions(V, F, cot, plus, minus):
                 minus[b, d] += w
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def atan_first_quadrant(y, x, k):
-    """``x[:k] = atan2(y[:k], x[:k])`` in place for ``y, x >= 0``.
+    """``x[:k] = atan2(y[:k], x[:k])`` in place (``y, x >= 0`` here: corner angles).
 
-    :func:`ddgkit.geometry._atan.atan_first_quadrant`, bitwise: the same
-    operations in the same order, the selections as conditional expressions
-    (``error_model="numpy"`` keeps the loop free of zero-divisor branches, so
-    it vectorises).
+    ``math.atan2``, which numba lowers to the C library's ``atan2`` (within
+    an ulp of NumPy's ``arctan2``; ``atan2(0, 0) = 0``).
     """
     for i in range(k):
-        yi = y[i]
-        xi = x[i]
-        big = yi > TAN_3PI_8 * xi
-        mid = yi > 0.66 * xi
-        zero = (xi == 0.0) & (yi == 0.0)
-        num = -xi if big else ((yi - xi) if mid else yi)
-        den = yi if big else ((yi + xi) if mid else (1.0 if zero else xi))
-        base = PI_2 if big else (PI_4 if mid else 0.0)
-        low = PI_2_LOW if big else (0.5 * PI_2_LOW if mid else 0.0)
-        t = num / den
-        z = t * t
-        p = (((P0 * z + P1) * z + P2) * z + P3) * z + P4
-        q = ((((z + Q0) * z + Q1) * z + Q2) * z + Q3) * z + Q4
-        x[i] = base + ((t * (z * p / q) + t) + low)
+        x[i] = math.atan2(y[i], x[i])

@@ -24,6 +24,7 @@ import numpy as np
 
 from ._jit import njit
 from .geometry import atan_first_quadrant, gather_chunk, gather_corners, twice_area
+from .scale import mollification_increment, pow2_scale
 
 
 @njit(cache=True)
@@ -101,16 +102,19 @@ def _edge_table(F, n):
 
 
 def edge_topology(F, n):
-    """Compiled :func:`ddgkit.mesh.edges._edge_topology` (identical arrays)."""
-    from ..mesh.edges import EdgeTopology
+    """``(E, FE, FE_sign, edge_face_count)`` of :func:`ddgkit.mesh.edges._edge_topology`.
 
+    Counting sorts over the faces, O(m + n): ``E`` (e, 2) sorted unique
+    edges ``(lo, hi)``; ``FE``, ``FE_sign`` (m, 3) the edge opposite each
+    corner and +1 where the face traverses it lo to hi; counts (e,).
+    """
     F = np.ascontiguousarray(F, dtype=np.int64)
     # bucket by the indices that occur (max(F) + 1), not by n_vertices: the
     # counting sort's table then stays the size of the mesh even when the
     # caller declares billions of (unused) vertices, as _pair_base does
     base = int(F.max()) + 1 if F.size else 1
     E, FE, sign, counts = _edge_table(F, base)
-    return EdgeTopology(E, FE.reshape(F.shape), sign.reshape(F.shape), counts)
+    return E, FE.reshape(F.shape), sign.reshape(F.shape), counts
 
 
 @njit(cache=True)
@@ -757,7 +761,7 @@ def _sweep_inputs(V, F, n):
 SPLIT_COUNT_MIN_FACES = 1_000_000
 
 
-def angle_terms_stored(V, F, n, want_geodesic=True):
+def angle_terms_stored(V, F, n, factor, want_geodesic=True):
     """:func:`angle_terms_positions` with one gather of the positions (bitwise the same).
 
     :func:`measure_faces` stores the lengths before the scale is known and
@@ -782,7 +786,7 @@ def angle_terms_stored(V, F, n, want_geodesic=True):
         big, tiny, slack, ok = measure_faces(V, F, l, pos, used, True)
         if not ok:
             return None
-    policy = scaled_policy(l, big, tiny, slack)
+    policy = scaled_policy(l, big, tiny, slack, factor)
     if policy is None:
         return None
     inv, delta = policy
@@ -791,7 +795,7 @@ def angle_terms_stored(V, F, n, want_geodesic=True):
     return _terms(F, keep, pos, used, angle_sum, m, want_geodesic)
 
 
-def angle_terms_positions(V, F, n, want_geodesic=True):
+def angle_terms_positions(V, F, n, factor, want_geodesic=True):
     """:func:`angle_terms_lengths` of ``_kernels.metric(V, F, "mollify")``, from positions.
 
     The faces are swept block by block, their lengths measured on the fly
@@ -804,8 +808,6 @@ def angle_terms_positions(V, F, n, want_geodesic=True):
     the sweep again, exactly as ``_kernels.metric`` would produce them.
     Returns None when a face repeats a vertex or the mesh is too large.
     """
-    from ..geometry.metric import DEFAULT_MOLLIFY_FACTOR, _delta, _pow2_scale
-
     prep = _sweep_inputs(V, F, n)
     if prep is None:
         return None
@@ -814,7 +816,7 @@ def angle_terms_positions(V, F, n, want_geodesic=True):
     big, ok = probe_side_rows_count(V, F, pos, used)
     if not ok:
         return None
-    s = _pow2_scale(big)
+    s = pow2_scale(big)
     if not 2.0**-1022 <= s <= 2.0**1022:  # 1 / s must be exact (and normal)
         return None
     inv = 1.0 / s
@@ -824,7 +826,6 @@ def angle_terms_positions(V, F, n, want_geodesic=True):
     acc = np.array([np.inf, 0.0])
     N = 3 * m
     tol = _SUM_SLOP * N * np.finfo(np.float64).eps + 1e-12  # rounding of the sum and the mean
-    factor = DEFAULT_MOLLIFY_FACTOR
     l = None  # the lengths, once they are kept
     for f0 in range(0, m, sw.B):
         f1 = min(f0 + sw.B, m)
@@ -846,7 +847,7 @@ def angle_terms_positions(V, F, n, want_geodesic=True):
         l = np.empty((m, 3))  # too close to call: the exact mean decides
         lengths_block(V, F, inv, 0, m, l, np.array([np.inf, 0.0]))
     # as _kernels.metric
-    delta = _delta(float(np.mean(l)), float(slack), factor)
+    delta = mollification_increment(float(np.mean(l)), float(slack), factor)
     if not (swept and delta == 0.0):
         angle_sum[:] = 0.0
         sw.from_lengths(l, delta, F, keep, angle_sum)
@@ -1063,21 +1064,20 @@ def measure_faces(V, F, l, pos, used, count_sides, chunk=0):
     return big, tiny, slack, True
 
 
-def scaled_policy(l, big, tiny, slack):
-    """``(inv, delta)`` of ``_kernels.metric(V, F, "mollify")`` from :func:`measure_faces`.
+def scaled_policy(l, big, tiny, slack, factor):
+    """``(inv, delta)`` of the mollified metric from :func:`measure_faces`.
+
+    ``factor`` is the caller's mollification factor.
 
     The frame's lengths are ``l * inv`` and the mollified ones
     ``l * inv + delta``, bitwise. None when some value is close enough to
     under- or overflow that scaling afterwards might round differently (the
     caller then measures in the scaled frame directly).
     """
-    from ..geometry.metric import _delta, _pow2_scale
-
-    s = _pow2_scale(big)
+    s = pow2_scale(big)
     # every difference, square, sum and length stays normal in both frames
     if not (big <= 2.0**510 and tiny >= 2.0**-510 * max(1.0, s) and s >= 2.0**-510):
         return None
     inv = 1.0 / s
     mean = float(np.mean(l)) * inv  # exact: a sum of normal numbers scales exactly
-    delta = _delta(mean, float(slack) * inv)
-    return inv, delta
+    return inv, mollification_increment(mean, float(slack) * inv, factor)

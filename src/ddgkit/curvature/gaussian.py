@@ -34,9 +34,10 @@ import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
-from ..geometry.angles import _corner_angles
+from ..geometry.angles import corner_angles_of
 from ..geometry.areas import VertexAreaKind, _scatter_vertex, _vertex_area_unit
 from ..geometry.metric import (
+    DEFAULT_MOLLIFY_FACTOR,
     DEGENERATE_CHOICES,
     Degenerate,
     Metric,
@@ -106,15 +107,14 @@ class _Curvatures(NamedTuple):
 
 
 def _angle_terms(m: Metric, F: IndexArray, n: int, want_geodesic: bool = True) -> _Curvatures:
-    from .. import _kernels
+    from .._kernels.topology import angle_terms_lengths
 
-    if _kernels.use_kernels(F.shape[0]):  # compiled: the same sums and counts, no edge table
-        from .._kernels.topology import angle_terms_lengths
-
-        fast = angle_terms_lengths(m.lengths, m.keep, F, n, want_geodesic)
-        if fast is not None:
-            return _Curvatures(*fast, F if m.keep.all() else F[m.keep])
-    theta = _corner_angles(m)
+    # compiled: the angle sums and edge counts without an edge table, O(m + n)
+    fast = angle_terms_lengths(m.lengths, m.keep, F, n, want_geodesic)
+    if fast is not None:
+        return _Curvatures(*fast, F if m.keep.all() else F[m.keep])
+    # the kernel declines a kept face that repeats a vertex (or int32 overflow)
+    theta = corner_angles_of(m)
     Fk = F[m.keep]
     angle_sum = _scatter_vertex(theta[m.keep], Fk, n)
     t = _edge_topology(Fk, n)
@@ -139,18 +139,17 @@ def _angle_terms_mesh(
     of the positions); the result is the same bit for bit. The
     compiled routes leave ``geodesic`` None unless ``want_geodesic``.
     """
-    from .. import _kernels
-
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     n = V.shape[0]
-    if degenerate == "mollify" and _kernels.use_kernels(F.shape[0]):
+    if degenerate == "mollify":
         from .._kernels import topology
 
         fast = None
+        fac = DEFAULT_MOLLIFY_FACTOR
         if F.shape[0] >= topology.STORED_LENGTHS_MIN_FACES:
-            fast = topology.angle_terms_stored(V, F, n, want_geodesic)
+            fast = topology.angle_terms_stored(V, F, n, fac, want_geodesic)
         if fast is None:  # smaller, or lengths near under- or overflow: measured in the frame
-            fast = topology.angle_terms_positions(V, F, n, want_geodesic)
+            fast = topology.angle_terms_positions(V, F, n, fac, want_geodesic)
         if fast is not None:
             return _Curvatures(*fast, F)
     return _angle_terms(_metric(V, F, degenerate), F, n, want_geodesic)

@@ -36,7 +36,7 @@ from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_mesh, as_option
 from ..geometry.areas import _corner_areas, _vertex_area_unit
 from ..geometry.metric import DEGENERATE_CHOICES, Degenerate, Metric, _metric, _rescale
-from ..geometry.normals import _face_cross_unit, _max_vertex_normals, _unit_rows, _zero_area_faces
+from ..geometry.normals import face_cross_unit, max_vertex_normals, unit_vectors, zero_area_faces
 from .gaussian import _angle_terms
 from .mean import _divide, _integrated_cotan
 
@@ -87,7 +87,7 @@ def _tangent_frames(N: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Orthonormal (u, v) with u x v = N, for unit rows N (zero rows give zeros)."""
     axis = np.zeros_like(N)
     axis[np.arange(N.shape[0]), np.argmin(np.abs(N), axis=1)] = 1.0
-    u = _unit_rows(np.cross(N, axis))
+    u = unit_vectors(np.cross(N, axis))
     return u, np.cross(N, u)
 
 
@@ -112,7 +112,7 @@ def _face_shape_operators(
     E = np.roll(P, -2, axis=1) - np.roll(P, -1, axis=1)  # edge opposite corner k
     Nc = Nv[F]
     dN = np.roll(Nc, -2, axis=1) - np.roll(Nc, -1, axis=1)
-    u = _unit_rows(E[:, 0])
+    u = unit_vectors(E[:, 0])
     v = np.cross(Nf, u)
     # work in units of the face's longest edge so the normal equations are well scaled
     h = np.sqrt(np.max(np.einsum("mkd,mkd->mk", E, E), axis=1))
@@ -153,13 +153,13 @@ def _vertex_shape_operators(
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Per-vertex (N, u, v, [e, f, g]) of the area-averaged shape operator."""
     n = V.shape[0]
-    Nv = _max_vertex_normals(V, F)
+    Nv = max_vertex_normals(V, F)
     u_p, v_p = _tangent_frames(Nv)
     if F.shape[0] == 0:
         return Nv, u_p, v_p, np.zeros((n, 3))
-    C, _, big2 = _face_cross_unit(V, F)
-    zero = _zero_area_faces(C, big2)
-    Nf = _unit_rows(C, zero)
+    C, _, big2 = face_cross_unit(V, F)
+    zero = zero_area_faces(C, big2)
+    Nf = unit_vectors(C, zero)
     ok = ~zero & m.keep
     fu, fv, (coef) = _face_shape_operators(V, F, Nv, Nf, ok)
     a, b, c = coef[:, 0], coef[:, 1], coef[:, 2]

@@ -1,9 +1,8 @@
 """Compiled inner loops of fast marching (internal; imported lazily).
 
 This module is imported only by :func:`ddgkit.fast_marching_distance`, so
-``import ddgkit`` never imports numba. When numba is missing the same
-functions run as plain Python (correct, but about two orders of magnitude
-slower).
+``import ddgkit`` never imports numba (a core dependency). Every function
+is compiled with ``cache=True``.
 
 Layout conventions (trusted, already validated):
 
@@ -23,18 +22,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
-try:  # numba is a declared dependency; the fallback keeps ddgkit usable without it
-    from numba import njit
-except ImportError:  # pragma: no cover - exercised only without numba
-
-    def njit(*args, **kwargs):  # type: ignore[no-redef]
-        if len(args) == 1 and callable(args[0]) and not kwargs:
-            return args[0]
-        return lambda f: f
-
-
-HAVE_NUMBA = njit.__module__.startswith("numba")
+from numba import njit
 
 #: how many triangles an obtuse corner may unfold across before giving up
 MAX_UNFOLD = 16

@@ -9,26 +9,15 @@ from scipy.sparse.csgraph import dijkstra
 from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_positive
-from ..mesh.edges import _edge_topology
 
 __all__ = ["dijkstra_distance"]
 
 
 def _edge_graph(V: FloatArray, F: IndexArray) -> sp.csr_array:
     """Symmetric (n, n) graph whose entry (i, j) is the length of edge ij."""
-    n = V.shape[0]
-    from .. import _kernels
+    from .._kernels.assembly import edge_graph
 
-    if _kernels.use_kernels(F.shape[0]):  # compiled: CSR straight from the faces
-        from .._kernels.assembly import edge_graph
-
-        return edge_graph(V, F, n)
-    E = _edge_topology(F, n).E
-    w = np.linalg.norm(V[E[:, 1]] - V[E[:, 0]], axis=1)
-    # explicit zeros are kept as (zero-length) edges by csgraph
-    rows = np.concatenate([E[:, 0], E[:, 1]])
-    cols = np.concatenate([E[:, 1], E[:, 0]])
-    return sp.csr_array((np.concatenate([w, w]), (rows, cols)), shape=(n, n))
+    return edge_graph(V, F, V.shape[0])  # CSR straight from the faces, compiled, O(m + n)
 
 
 def dijkstra_distance(

@@ -23,7 +23,7 @@ from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_option, as_positive
 from ..errors import ParameterError
-from ..geometry.metric import _metric, _twice_area_unit
+from ..geometry.metric import _metric
 from ..mesh.edges import _edge_topology
 from ..mesh.topology import _components
 from ..operators.fem import divergence_operator, gradient_operator
@@ -54,34 +54,12 @@ def _intrinsic_hat_gradients(l: FloatArray) -> tuple[FloatArray, FloatArray]:
     positive x axis and corner 2 above it. Returns the (m, 3, 2) gradients
     (units 1 / length) and the (m,) face areas; zero-area faces get zeros.
     """
-    from .. import _kernels
+    from .._kernels.geometry import hat_gradients  # one compiled pass, O(m)
 
-    if _kernels.use_kernels(l.shape[0]):  # compiled, bitwise equal
-        from .._kernels.geometry import hat_gradients
-
-        G = np.empty((l.shape[0], 3, 2))
-        area = np.empty(l.shape[0])
-        hat_gradients(np.ascontiguousarray(l, dtype=np.float64), G, area)
-        return G, area
-    l0, l1, l2 = l[:, 0], l[:, 1], l[:, 2]
-    twice = _twice_area_unit(l)
-    ok = (twice > 0) & (l2 > 0)
-    safe_l2 = np.where(ok, l2, 1.0)
-    x2 = (l2 * l2 + l1 * l1 - l0 * l0) / (2.0 * safe_l2)
-    y2 = twice / safe_l2
-    # corners P0 = (0, 0), P1 = (l2, 0), P2 = (x2, y2); the side opposite corner k is
-    # E_k = P_{k+2} - P_{k+1} (ccw) and grad(phi_k) = (-E_k.y, E_k.x) / (2 area),
-    # written out with the zeros kept (0 - x is +0.0 where x is 0, as the layout gives)
-    safe = np.where(ok, twice, 1.0)
     G = np.empty((l.shape[0], 3, 2))
-    G[:, 0, 0] = -y2 / safe  # E_0 = (x2 - l2, y2)
-    G[:, 0, 1] = (x2 - l2) / safe
-    G[:, 1, 0] = -(0.0 - y2) / safe  # E_1 = (0 - x2, 0 - y2)
-    G[:, 1, 1] = (0.0 - x2) / safe
-    G[:, 2, 0] = -0.0 / safe  # E_2 = (l2, 0)
-    G[:, 2, 1] = l2 / safe
-    G[~ok] = 0.0
-    return G, 0.5 * twice
+    area = np.empty(l.shape[0])
+    hat_gradients(np.ascontiguousarray(l, dtype=np.float64), G, area)
+    return G, area
 
 
 class _IntrinsicFEM:
@@ -515,9 +493,7 @@ class HeatMethodDistanceSolver:
         else:  # average of the two heat flows
             u = 0.5 * (self._solve_heat(self._heat, rhs) + self._heat_dirichlet(src, rhs))
         tiny = np.finfo(np.float64).tiny
-        from .. import _kernels
-
-        if isinstance(self._fem, _IntrinsicFEM) and _kernels.use_kernels(self._F.shape[0]):
+        if isinstance(self._fem, _IntrinsicFEM):
             from .._kernels.geometry import heat_poisson_rhs  # compiled, fused
 
             fem = self._fem

@@ -16,7 +16,6 @@ from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
 from ..errors import NonManifoldError
 from ..mesh.edges import EdgeTopology, _edge_topology
-from ._atan import atan_first_quadrant
 from .metric import (
     DEGENERATE_CHOICES,
     Degenerate,
@@ -24,42 +23,27 @@ from .metric import (
     _metric,
     _metric_intrinsic,
     _pow2_scale,
-    _twice_area_unit,
 )
+from .normals import face_normals_validated
 
 __all__ = ["corner_angles", "corner_angles_intrinsic", "dihedral_angles", "bending_angles"]
 
 
-def _corner_angles(m: Metric) -> FloatArray:
-    # Per face, with sides a <= b <= c: the law of cosines numerators of the two
-    # smaller angles, b^2 + c^2 - a^2 and a^2 + c^2 - b^2, are written as sums of
-    # non-negative terms, b^2 + (c - a)(c + a) and a^2 + (c - b)(c + b), so they
-    # keep full relative accuracy even for needles and caps (plain
-    # l1^2 + l2^2 - l0^2 cancels catastrophically when b ~ c >> a). The largest
-    # angle is pi minus the other two, so every face's angles sum to pi to one
-    # rounding and Gauss-Bonnet stays exact on degenerate meshes too.
-    from .. import _kernels
+def corner_angles_of(m: Metric) -> FloatArray:
+    """Corner angles (m, 3) of a metric (unit-frame lengths, kept faces), one compiled pass, O(m).
 
-    if _kernels.use_kernels(m.lengths.shape[0]):  # compiled, bitwise the same
-        from .._kernels.topology import corner_angles_lengths
+    Per face, with sides a <= b <= c: the law of cosines numerators of the
+    two smaller angles, b^2 + c^2 - a^2 and a^2 + c^2 - b^2, are written as
+    sums of non-negative terms, b^2 + (c - a)(c + a) and a^2 + (c - b)(c + b),
+    so they keep full relative accuracy even for needles and caps (plain
+    l1^2 + l2^2 - l0^2 cancels catastrophically when b ~ c >> a). The largest
+    angle is pi minus the other two, so every face's angles sum to pi to one
+    rounding and Gauss-Bonnet stays exact on degenerate meshes too. Dropped
+    faces get angles 0.
+    """
+    from .._kernels.topology import corner_angles_lengths
 
-        return corner_angles_lengths(m.lengths, m.keep)
-    l = m.lengths
-    order = np.argsort(l, axis=1, kind="stable")
-    s = np.take_along_axis(l, order, axis=1)
-    a, b, c = s[:, 0], s[:, 1], s[:, 2]
-    four_area = 2 * _twice_area_unit(l)  # 2 |u||v| sin of any corner
-    # atan2 of non-negative arguments (ddgkit's, vectorisable: geometry._atan)
-    small = atan_first_quadrant(four_area, b * b + (c - a) * (c + a))
-    middle = atan_first_quadrant(four_area, a * a + (c - b) * (c + b))
-    large = np.pi - small - middle
-    ang = np.zeros_like(l)
-    rows = np.arange(l.shape[0])
-    ang[rows, order[:, 0]] = small
-    ang[rows, order[:, 1]] = middle
-    ang[rows, order[:, 2]] = large
-    ang[~m.keep] = 0.0
-    return ang
+    return corner_angles_lengths(m.lengths, m.keep)
 
 
 def corner_angles(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
@@ -73,9 +57,8 @@ def corner_angles(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "molli
     which keeps full accuracy on needles and caps, and the largest is pi
     minus the other two, so the three angles of a face sum to pi to
     rounding (and Gauss-Bonnet holds to rounding on degenerate meshes).
-    ``atan2`` of the two non-negative arguments is ddgkit's own
-    (:mod:`ddgkit.geometry._atan`, within 1 ulp of NumPy's and vectorised in
-    the compiled route, where NumPy's is scalar on CPUs without AVX-512).
+    ``atan2`` is the C library's (within an ulp of ``np.arctan2``). One
+    compiled pass over the faces, O(m).
 
     Parameters
     ----------
@@ -109,7 +92,7 @@ def corner_angles(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "molli
     [[90.0, 45.0, 45.0]]
     """
     Vv, Ff = as_mesh(V, F)
-    return _corner_angles(_metric(Vv, Ff, degenerate))
+    return corner_angles_of(_metric(Vv, Ff, degenerate))
 
 
 def corner_angles_intrinsic(
@@ -149,7 +132,7 @@ def corner_angles_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, _ = as_lengths(lengths, F, n)
-    return _corner_angles(_metric_intrinsic(l, degenerate))
+    return corner_angles_of(_metric_intrinsic(l, degenerate))
 
 
 # -- dihedral and bending angles -------------------------------------------------------
@@ -174,26 +157,16 @@ def _interior_edge_faces(
             edge=e,
         )
     two = np.flatnonzero(c == 2)
-    from .. import _kernels
+    from .._kernels.topology import edge_face_slots
 
-    if _kernels.use_kernels(F.shape[0]):  # compiled: one pass instead of a sort
-        from .._kernels.topology import edge_face_slots
-
-        ne = t.E.shape[0]
-        face, sgn = np.empty((2, ne), dtype=np.int64), np.empty((2, ne), dtype=np.int64)
-        edge_face_slots(
-            np.ascontiguousarray(t.FE, dtype=np.int64),
-            np.ascontiguousarray(t.FE_sign, dtype=np.int64), ne, face, sgn,
-        )
-        fa, fb, sa, sb = face[0, two], face[1, two], sgn[0, two], sgn[1, two]
-    else:
-        # slots of each edge in face order: a stable sort of the edge of every corner
-        order = np.argsort(t.FE.ravel(), kind="stable")
-        face_of = order // 3
-        sign = t.FE_sign.ravel()[order]
-        first = np.concatenate([[0], np.cumsum(c)[:-1]]).astype(np.int64)
-        a, b = first[two], first[two] + 1
-        fa, fb, sa, sb = face_of[a], face_of[b], sign[a], sign[b]
+    # the two slots of each edge in face order, one compiled pass
+    ne = t.E.shape[0]
+    face, sgn = np.empty((2, ne), dtype=np.int64), np.empty((2, ne), dtype=np.int64)
+    edge_face_slots(
+        np.ascontiguousarray(t.FE, dtype=np.int64),
+        np.ascontiguousarray(t.FE_sign, dtype=np.int64), ne, face, sgn,
+    )
+    fa, fb, sa, sb = face[0, two], face[1, two], sgn[0, two], sgn[1, two]
     same = sa == sb
     if same.any():
         e = int(two[np.flatnonzero(same)[0]])
@@ -210,11 +183,16 @@ def _interior_edge_faces(
 
 
 def _bending(V: FloatArray, F: IndexArray, degenerate: str) -> tuple[FloatArray, FloatArray]:
-    """Per-edge (sin, cos) of the signed bending angle, boundary edges (0, 1)."""
-    from .. import _kernels
-    from .normals import _dot3, _face_normals  # normals imports this module
+    """Per-edge (sin, cos) of the signed bending angle, boundary edges (0, 1).
 
-    N = _face_normals(V, F, degenerate)
+    Per interior edge ``e`` with unit direction ``e_hat`` and face normals
+    ``n1`` (the face traversing it low to high), ``n2``: ``sin = (n1 x n2) . e_hat``,
+    ``cos = n1 . n2``; a zero normal or zero-length edge gives (0, 1). One
+    compiled pass over the edges, O(e).
+    """
+    from .._kernels.geometry import bending_sin_cos, edge_max_abs_difference
+
+    N = face_normals_validated(V, F, degenerate)
     t = _edge_topology(F, V.shape[0])
     ne = t.E.shape[0]
     sin = np.zeros(ne)
@@ -222,29 +200,13 @@ def _bending(V: FloatArray, F: IndexArray, degenerate: str) -> tuple[FloatArray,
     if ne == 0:
         return sin, cos
     two, plus, minus = _interior_edge_faces(F, t)
-    if _kernels.use_kernels(F.shape[0]):  # compiled, bitwise the same
-        from .._kernels.geometry import bending_sin_cos, edge_max_abs_difference
-
-        args = (
-            np.ascontiguousarray(V, dtype=np.float64),
-            np.ascontiguousarray(t.E, dtype=np.int64),
-            np.ascontiguousarray(two, dtype=np.int64),
-        )
-        s = _pow2_scale(edge_max_abs_difference(*args)) if two.size else 1.0
-        bending_sin_cos(*args, plus, minus, np.ascontiguousarray(N), s, sin, cos)
-        return sin, cos
-    D = V[t.E[two, 1]] - V[t.E[two, 0]]
-    if D.size:
-        D = D / _pow2_scale(float(np.abs(D).max()))
-    nrm = np.sqrt(_dot3(D, D))
-    e_hat = D / np.where(nrm > 0, nrm, 1.0)[:, None]
-    n1, n2 = N[plus], N[minus]
-    sin[two] = _dot3(np.cross(n1, n2), e_hat)
-    cos[two] = _dot3(n1, n2)
-    # a zero normal (zero-area face) or zero-length edge gives no fold: angle 0
-    dead = ~(nrm > 0) | ~np.any(n1 != 0, axis=1) | ~np.any(n2 != 0, axis=1)
-    sin[two[dead]] = 0.0
-    cos[two[dead]] = 1.0
+    args = (
+        np.ascontiguousarray(V, dtype=np.float64),
+        np.ascontiguousarray(t.E, dtype=np.int64),
+        np.ascontiguousarray(two, dtype=np.int64),
+    )
+    s = _pow2_scale(edge_max_abs_difference(*args)) if two.size else 1.0
+    bending_sin_cos(*args, plus, minus, np.ascontiguousarray(N), s, sin, cos)
     return sin, cos
 
 

@@ -33,17 +33,12 @@ _KINDS = ("voronoi", "barycentric")
 
 
 def _face_areas_unit(m: Metric) -> FloatArray:
-    from .. import _kernels
+    """(m,) face areas in the unit frame (Kahan's Heron formula), compiled, O(m); 0 if dropped."""
+    from .._kernels.assembly import face_areas_unit
 
-    if _kernels.use_kernels(m.lengths.shape[0]):  # compiled, bitwise the same
-        from .._kernels.assembly import face_areas_unit
-
-        out = np.empty(m.lengths.shape[0])
-        face_areas_unit(np.ascontiguousarray(m.lengths), np.ascontiguousarray(m.keep), out)
-        return out
-    A = 0.5 * _twice_area_unit(m.lengths)
-    A[~m.keep] = 0.0
-    return A
+    out = np.empty(m.lengths.shape[0])
+    face_areas_unit(np.ascontiguousarray(m.lengths), np.ascontiguousarray(m.keep), out)
+    return out
 
 
 def _face_areas(m: Metric) -> FloatArray:
@@ -82,21 +77,16 @@ def _scatter_vertex(values: FloatArray, F: IndexArray, n: int) -> FloatArray:
 def _vertex_area_unit(m: Metric, F: IndexArray, n: int, kind: str) -> FloatArray:
     """Dual-cell areas in the unit frame (physical area = this * scale**2).
 
-    ``_scatter_vertex(_corner_areas(m, kind), F, n)``; compiled on large
-    meshes (the same sums in the same order, bitwise).
+    ``_scatter_vertex(_corner_areas(m, kind), F, n)`` in one compiled pass, O(m).
     """
-    from .. import _kernels
+    from .._kernels.geometry import vertex_corner_areas
 
-    if _kernels.use_kernels(F.shape[0]):
-        from .._kernels.geometry import vertex_corner_areas
-
-        out = np.zeros(n)
-        vertex_corner_areas(
-            np.ascontiguousarray(m.lengths), np.ascontiguousarray(m.keep),
-            np.ascontiguousarray(F, dtype=np.int64), n, kind == "voronoi", out,
-        )
-        return out
-    return _scatter_vertex(_corner_areas(m, kind), F, n)
+    out = np.zeros(n)
+    vertex_corner_areas(
+        np.ascontiguousarray(m.lengths), np.ascontiguousarray(m.keep),
+        np.ascontiguousarray(F, dtype=np.int64), n, kind == "voronoi", out,
+    )
+    return out
 
 
 def face_areas(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:

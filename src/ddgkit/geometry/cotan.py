@@ -6,40 +6,21 @@ import numpy as np
 
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_count, as_lengths, as_mesh
-from .metric import (
-    _NEXT,
-    _PREV,
-    Degenerate,
-    Metric,
-    _metric,
-    _metric_intrinsic,
-    _twice_area_unit,
-)
+from .metric import Degenerate, Metric, _metric, _metric_intrinsic
 
 __all__ = ["corner_cotangents", "corner_cotangents_intrinsic"]
 
 
 def _cotangents(m: Metric) -> FloatArray:
-    from .. import _kernels
+    """(m, 3) cotangents of a metric, one compiled pass, O(m); 0 on dropped or zero-area faces.
 
-    if _kernels.use_kernels(m.lengths.shape[0]):  # compiled, bitwise the same
-        from .._kernels.geometry import corner_cot
+    ``cot_k = (l_{k+1}^2 + l_{k+2}^2 - l_k^2) / (4 A)`` with Kahan's Heron area.
+    """
+    from .._kernels.geometry import corner_cot
 
-        out = np.empty_like(m.lengths)
-        corner_cot(np.ascontiguousarray(m.lengths), np.ascontiguousarray(m.keep), out)
-        return out
-    l = m.lengths
-    l2 = l * l
-    # |a||b| cos(angle at k) = (l_{k+1}^2 + l_{k+2}^2 - l_k^2) / 2 ;  |a||b| sin = 2 A
-    num = l2[:, _NEXT] + l2[:, _PREV] - l2
-    twice = _twice_area_unit(l)
-    ok = m.keep & (twice > 0)
-    if ok.all():
-        num /= (2.0 * twice)[:, None]
-        return num
-    cot = np.zeros_like(l)
-    cot[ok] = num[ok] / (2.0 * twice[ok, None])
-    return cot
+    out = np.empty_like(m.lengths)
+    corner_cot(np.ascontiguousarray(m.lengths), np.ascontiguousarray(m.keep), out)
+    return out
 
 
 def corner_cotangents(

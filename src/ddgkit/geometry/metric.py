@@ -45,7 +45,7 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
-from .._frame import pow2_scale
+from .._kernels.scale import mollification_increment, pow2_scale
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_lengths, as_mesh, as_option, as_positive
 from ..errors import DegenerateError, MeshError
@@ -61,6 +61,8 @@ __all__ = [
     "check_triangle_inequality",
     "mollify_lengths",
     "mollification_delta",
+    "mean_edge_length",
+    "ZERO_AREA_RTOL",
 ]
 
 Degenerate = Literal["mollify", "raise", "drop"]
@@ -68,12 +70,13 @@ DEGENERATE_CHOICES: tuple[str, ...] = ("mollify", "raise", "drop")
 #: mollification threshold, relative to the mean edge length (Sharp and Crane use 1e-6)
 DEFAULT_MOLLIFY_FACTOR = 1e-6
 #: a face counts as degenerate when its area, computed from a cross product
-#: (normals), is below this fraction of its squared longest edge (~1e-12 rad)
-_ZERO_AREA_RTOL = 1e-12
+#: (normals), is below this fraction of its squared longest edge (~1e-12 rad);
+#: the library's one zero-area tolerance
+ZERO_AREA_RTOL = 1e-12
 #: lengths-based test (``"raise"``/``"drop"``), second part: a flat cap (apex on
 #: the opposite side) has triangle-inequality slack ``b + c - a`` of rounding
 #: size, and Heron's formula on those rounded lengths then leaves a spurious
-#: relative area up to ~sqrt(u) = 1e-8, far above ``_ZERO_AREA_RTOL``; such a
+#: relative area up to ~sqrt(u) = 1e-8, far above ``ZERO_AREA_RTOL``; such a
 #: face is degenerate when its slack is below this many ulps of its longest side
 #: (lengths rounded to nearest make ~1 ulp; it flags caps of height < ~3e-8 a).
 #: Needles (one short side) keep an accurate area and are judged by the area.
@@ -91,7 +94,7 @@ class Metric(NamedTuple):
     """(m,) False for faces dropped by ``degenerate="drop"``."""
 
 
-_pow2_scale = pow2_scale  # the shared power-of-two scale (ddgkit._frame)
+_pow2_scale = pow2_scale  # the shared power-of-two scale (ddgkit._kernels.scale)
 
 
 def _rescale(x: FloatArray, s: float, power: int, what: str = "areas") -> FloatArray:
@@ -174,16 +177,16 @@ def _degenerate_mask(l: FloatArray) -> BoolArray:
     a, b, c = _sorted_desc(l)
     slack = c - (a - b)  # the least of the three slacks, Kahan's ordering
     flat = slack <= _SLACK_ULPS * np.finfo(np.float64).eps * a
-    return (twice <= 2 * _ZERO_AREA_RTOL * a * a) | flat
+    return (twice <= 2 * ZERO_AREA_RTOL * a * a) | flat
 
 
 def _delta(mean: float, lowest: float, factor: float = DEFAULT_MOLLIFY_FACTOR) -> float:
-    """The mollification increment from the mean length and the least slack.
+    """The mollification increment ``max(0, factor * mean - lowest)`` (mean length, least slack).
 
-    ``max(0, factor * mean - lowest)``: the one formula of :func:`mollification_delta`,
-    shared by the routes that have the two numbers already (compiled sweeps included).
+    The one formula of :func:`mollification_delta`, shared with the compiled
+    sweeps (``ddgkit._kernels.scale.mollification_increment``).
     """
-    return float(max(0.0, factor * mean - lowest))
+    return mollification_increment(mean, lowest, factor)
 
 
 def mollification_delta(lengths: FloatArray, factor: float = DEFAULT_MOLLIFY_FACTOR) -> float:
@@ -249,13 +252,43 @@ def _apply_policy(l: FloatArray, degenerate: str) -> tuple[FloatArray, BoolArray
 
 
 def _metric(V: FloatArray, F: IndexArray, degenerate: str) -> Metric:
-    """Validated (V, F) -> unit-frame lengths with the degenerate policy applied."""
-    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
-    from .. import _kernels  # no numba import unless the mesh is large
+    """Validated (V, F) -> unit-frame lengths with the degenerate policy applied.
 
-    if _kernels.use_kernels(F.shape[0]):
-        return _kernels.metric(V, F, degenerate)  # compiled, bitwise equal
-    l, s = _unit_lengths(V, F)
+    The lengths and the least triangle-inequality slack come from one
+    compiled pass over the faces, O(m); the policy (mollify / raise / drop)
+    is applied here.
+    """
+    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
+    from .._kernels import geometry as g
+    from .._kernels import topology as t
+
+    m = F.shape[0]
+    if m == 0:
+        return Metric(np.zeros((0, 3)), 1.0, np.ones(0, dtype=bool))
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    if degenerate == "mollify" and m >= t.STORED_LENGTHS_MIN_FACES:
+        # large meshes: one gather of the positions instead of two (the scale probe
+        # and the lengths), the lengths scaled afterwards, exactly (the kernels' scaled_policy)
+        l = np.empty((m, 3))
+        big, tiny, slack, _ = t.measure_faces(
+            V, F, l, np.zeros(1, dtype=np.int32), np.zeros(1, dtype=np.bool_), False
+        )
+        policy = t.scaled_policy(l, big, tiny, slack, DEFAULT_MOLLIFY_FACTOR)
+        if policy is not None:
+            inv, delta = policy
+            l *= inv  # a power of two: exact
+            if delta > 0:
+                l = l + delta
+            return Metric(l, 1.0 / inv, np.ones(m, dtype=bool))
+    s = _pow2_scale(g.max_abs_side(V, F))
+    l = np.empty((m, 3))
+    slack = g.side_lengths(V, F, s, l)
+    if degenerate == "mollify":
+        delta = _delta(float(np.mean(l)), float(slack))
+        if delta > 0:
+            l = l + delta
+        return Metric(l, s, np.ones(m, dtype=bool))
     l, keep = _apply_policy(l, degenerate)
     return Metric(l, s, keep)
 
@@ -360,6 +393,35 @@ def edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
     VT = np.ascontiguousarray(Vv.T)
     l, s = _unit_scale_norms(np.take(VT, t.E[:, 1], axis=1) - np.take(VT, t.E[:, 0], axis=1))
     return l * s
+
+
+def mean_edge_length(V: ArrayLike, F: ArrayLike) -> float:
+    """Mean length of the unique edges (each edge counted once), O(m).
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+
+    Returns
+    -------
+    h : float
+        ``mean(edge_lengths(V, F))`` in units of ``V``; 0.0 for a mesh without faces.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+
+    Examples
+    --------
+    >>> mean_edge_length([[0, 0, 0], [3, 0, 0], [0, 4, 0]], [[0, 1, 2]])
+    4.0
+    """
+    l = edge_lengths(V, F)
+    return float(np.mean(l)) if l.size else 0.0
 
 
 def triangle_inequality_violations(

@@ -31,11 +31,10 @@ from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_mesh, as_option
 from ..errors import DegenerateError
 from ..mesh.edges import _edge_topology
-from .angles import _corner_angles
 from .cotan import _cotangents
 from .metric import (
-    _ZERO_AREA_RTOL,
     DEGENERATE_CHOICES,
+    ZERO_AREA_RTOL,
     Degenerate,
     Metric,
     _metric,
@@ -47,6 +46,7 @@ __all__ = [
     "face_normals",
     "vertex_normals",
     "vertex_vector_areas",
+    "unit_vectors",
     "NormalWeighting",
 ]
 
@@ -61,55 +61,65 @@ _FLAT_RTOL = 1e-8
 # -- internal kernels (inputs already validated) ---------------------------------------
 
 
-def _dot3(X: FloatArray, Y: FloatArray) -> FloatArray:
-    """Row-wise dot products of two (k, 3) arrays, summed left to right: (x + y) + z.
+def face_cross_unit(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float, FloatArray]:
+    """Cross products ``(p1 - p0) x (p2 - p0)`` in a power-of-two frame, O(m).
 
-    Spelled out rather than ``np.einsum``, whose order for three terms follows
-    its vector loop (``(x + z) + y`` with NumPy 2.4 here) and may change with
-    the NumPy build; the compiled kernels sum in this order, so both routes
-    give the same bits. Like ``np.einsum`` it overflows to ``inf`` without a
-    warning (callers scale first where that matters).
+    ``V``, ``F`` validated. Returns ``(C, s, big2)``: ``C`` (m, 3) is twice
+    the vector area divided by ``s**2``; ``big2`` (m,) the squared longest
+    side in the same frame. The cross products are computed in the input's
+    frame and scaled by the exact ``1 / s**2`` where nothing is near under-
+    or overflow, else measured again in the scaled frame (one compiled pass
+    either way).
     """
-    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
-        return X[:, 0] * Y[:, 0] + X[:, 1] * Y[:, 1] + X[:, 2] * Y[:, 2]
+    from .._kernels import geometry as g
 
-
-def _face_cross_unit(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float, FloatArray]:
-    """Cross products ``(p1 - p0) x (p2 - p0)`` in a power-of-two frame.
-
-    Returns ``(C, s, big2)``: ``C`` (m, 3) is twice the vector area divided by
-    ``s**2``; ``big2`` (m,) the squared longest side in the same frame.
-    """
-    if F.shape[0] == 0:
-        return np.zeros((0, 3)), 1.0, np.zeros(0)
-    from .. import _kernels
-
-    if _kernels.use_kernels(F.shape[0]):  # compiled, bitwise the same
-        return _kernels.face_cross_unit(V, F)
-    P = V[F]
-    a = P[:, 1] - P[:, 0]
-    b = P[:, 2] - P[:, 0]
-    c = P[:, 2] - P[:, 1]
-    s = _pow2_scale(float(max(np.abs(a).max(), np.abs(b).max())))
-    a = a / s
-    b = b / s
-    c = c / s
-    C = np.cross(a, b)
-    big2 = np.maximum(
-        np.maximum(_dot3(a, a), _dot3(b, b)),
-        _dot3(c, c),
-    )
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    m = F.shape[0]
+    C = np.empty((m, 3))
+    big2 = np.empty(m)
+    if m == 0:
+        return C, 1.0, big2
+    big, tiny, cmin = g.face_cross_probe(V, F, C, big2)
+    s = _pow2_scale(big)
+    lo = 2.0**-1022 * max(1.0, s * s)  # normal in both frames
+    if 2.0**-510 <= s <= 2.0**510 and big <= 2.0**510 and tiny * tiny >= lo and cmin >= lo:
+        inv2 = (1.0 / s) * (1.0 / s)
+        C *= inv2
+        big2 *= inv2
+    else:
+        g.face_cross(V, F, s, C, big2)
     return C, s, big2
 
 
-def _zero_area_faces(C: FloatArray, big2: FloatArray) -> BoolArray:
-    twice = np.sqrt(_dot3(C, C))
-    return twice <= 2 * _ZERO_AREA_RTOL * big2
+def zero_area_faces(C: FloatArray, big2: FloatArray) -> BoolArray:
+    """Faces whose cross product ``C`` is below ``2 ZERO_AREA_RTOL`` of the squared longest side."""
+    twice = np.sqrt(C[:, 0] * C[:, 0] + C[:, 1] * C[:, 1] + C[:, 2] * C[:, 2])  # as the kernels
+    return twice <= 2 * ZERO_AREA_RTOL * big2
 
 
-def _unit_rows(X: FloatArray, zero: BoolArray | None = None) -> FloatArray:
-    """Rows divided by their norms; zero rows (or rows flagged ``zero``) stay zero."""
-    nrm = np.sqrt(_dot3(X, X))
+def unit_vectors(X: ArrayLike, zero: BoolArray | None = None) -> FloatArray:
+    """Rows of ``X`` divided by their Euclidean norms, O(k).
+
+    Parameters
+    ----------
+    X : (k, d) array_like of float
+        Vectors, one per row.
+    zero : (k,) numpy.ndarray of bool, optional
+        Rows to set to zero regardless of their norm.
+
+    Returns
+    -------
+    U : (k, d) numpy.ndarray of float64
+        Unit rows; rows of norm zero (or flagged in ``zero``) are zero.
+
+    Examples
+    --------
+    >>> unit_vectors([[3.0, 4.0, 0.0], [0.0, 0.0, 0.0]]).tolist()
+    [[0.6, 0.8, 0.0], [0.0, 0.0, 0.0]]
+    """
+    X = np.asarray(X, dtype=np.float64)
+    nrm = np.sqrt(np.einsum("ij,ij->i", X, X))
     ok = nrm > 0
     if zero is not None:
         ok &= ~zero
@@ -118,20 +128,16 @@ def _unit_rows(X: FloatArray, zero: BoolArray | None = None) -> FloatArray:
     return out
 
 
-def _face_normals(V: FloatArray, F: IndexArray, degenerate: str) -> FloatArray:
-    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
-    from .. import _kernels
+def face_normals_validated(V: FloatArray, F: IndexArray, degenerate: str) -> FloatArray:
+    """:func:`face_normals` of a validated mesh (zero rows on zero-area faces), O(m)."""
+    from .._kernels import geometry as g
 
-    if _kernels.use_kernels(F.shape[0]):  # compiled, bitwise the same
-        N, f = _kernels.face_normals(V, F)
-        if degenerate == "raise" and f >= 0:
-            _raise_zero_area(F, f)
-        return N
-    C, _, big2 = _face_cross_unit(V, F)
-    zero = _zero_area_faces(C, big2)
-    if degenerate == "raise" and zero.any():
-        _raise_zero_area(F, int(np.flatnonzero(zero)[0]))
-    return _unit_rows(C, zero)
+    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
+    C, _, big2 = face_cross_unit(V, F)
+    f = int(g.unit_face_normals(C, big2, ZERO_AREA_RTOL))
+    if degenerate == "raise" and f >= 0:
+        _raise_zero_area(F, f)
+    return C
 
 
 def _raise_zero_area(F: IndexArray, f: int) -> None:
@@ -162,34 +168,21 @@ def _cotan_laplace_positions(V: FloatArray, F: IndexArray, m: Metric) -> FloatAr
     n = V.shape[0]
     if F.shape[0] == 0:
         return np.zeros((n, 3))
+    from .._kernels.geometry import cotan_laplace_positions
+
     cot = _cotangents(m)  # (m, 3), corner k weighs the edge opposite it
-    from .. import _kernels
-
-    if _kernels.use_kernels(F.shape[0]):  # one compiled pass, the same sums bitwise
-        from .._kernels.geometry import cotan_laplace_positions
-
-        plus, minus = np.zeros((n, 3)), np.zeros((n, 3))
-        cotan_laplace_positions(
-            np.ascontiguousarray(V, dtype=np.float64),
-            np.ascontiguousarray(F, dtype=np.int64),
-            np.ascontiguousarray(cot, dtype=np.float64),
-            plus,
-            minus,
-        )
-        return plus - minus
-    a = np.roll(F, -1, axis=1)  # corner k+1
-    b = np.roll(F, -2, axis=1)  # corner k+2
-    D = V[a] - V[b]  # (m, 3, 3): p_a - p_b for the edge opposite corner k
-    w = 0.5 * cot[:, :, None] * D
-    out = np.zeros((n, 3))
-    for d in range(3):
-        out[:, d] = np.bincount(a.ravel(), weights=w[:, :, d].ravel(), minlength=n) - np.bincount(
-            b.ravel(), weights=w[:, :, d].ravel(), minlength=n
-        )
-    return out
+    plus, minus = np.zeros((n, 3)), np.zeros((n, 3))
+    cotan_laplace_positions(
+        np.ascontiguousarray(V, dtype=np.float64),
+        np.ascontiguousarray(F, dtype=np.int64),
+        np.ascontiguousarray(cot, dtype=np.float64),
+        plus,
+        minus,
+    )
+    return plus - minus
 
 
-def _max_vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:
+def max_vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:
     """Vertex normals with the weights of Max (1999), exact for a star inscribed in a sphere.
 
     Corner ``k`` with edge vectors ``a``, ``b`` contributes
@@ -202,8 +195,8 @@ def _max_vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:
     n = V.shape[0]
     if F.shape[0] == 0:
         return np.zeros((n, 3))
-    C, _, big2 = _face_cross_unit(V, F)
-    zero = _zero_area_faces(C, big2)
+    C, _, big2 = face_cross_unit(V, F)
+    zero = zero_area_faces(C, big2)
     P = V[F]
     s = _pow2_scale(float(np.abs(P - P[:, :1]).max()))
     P = P / s
@@ -213,42 +206,38 @@ def _max_vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:
     ok = (den > 0) & ~zero[:, None]
     w = np.zeros_like(den)
     w[ok] = 1.0 / den[ok]
-    return _unit_rows(_scatter_rows(np.cross(a, b) * w[:, :, None], F, n))
+    return unit_vectors(_scatter_rows(np.cross(a, b) * w[:, :, None], F, n))
 
 
 def _vertex_normals(V: FloatArray, F: IndexArray, weighting: str, degenerate: str) -> FloatArray:
-    n = V.shape[0]
-    from .. import _kernels
+    from .._kernels.geometry import area_normals_from_cross
+    from .._kernels.topology import corner_angles_lengths
 
-    if weighting == "area" and _kernels.use_kernels(F.shape[0]):  # compiled, same sums
-        N_area, f = _kernels.area_vertex_normals(V, F, n)
-        if degenerate == "raise" and f >= 0:
-            raise DegenerateError(
-                f"face {f} {F[f].tolist()} has zero area, so it has no normal", face=f
-            )
-        return N_area
-    C, s, big2 = _face_cross_unit(V, F)
-    zero = _zero_area_faces(C, big2)
-    if degenerate == "raise" and zero.any():
-        f = int(np.flatnonzero(zero)[0])
+    n = V.shape[0]
+    C, s, big2 = face_cross_unit(V, F)
+    N_area = np.zeros((n, 3))
+    f = int(area_normals_from_cross(C, big2, np.ascontiguousarray(F, dtype=np.int64), n,
+                                    ZERO_AREA_RTOL, N_area)) if F.shape[0] else -1
+    if degenerate == "raise" and f >= 0:
         raise DegenerateError(
             f"face {f} {F[f].tolist()} has zero area, so it has no normal", face=f
         )
-    N_f = _unit_rows(C, zero)
-    if weighting == "vector_area":
-        # raw half cross products, summed without normalising per face
-        return _unit_rows(_scatter_rows(np.repeat(0.5 * C[:, None, :], 3, axis=1), F, n))
-    if weighting == "uniform":
-        return _unit_rows(_scatter_rows(np.repeat(N_f[:, None, :], 3, axis=1), F, n))
-    if weighting == "angle":
-        theta = _corner_angles(_metric(V, F, degenerate))
-        return _unit_rows(_scatter_rows(theta[:, :, None] * N_f[:, None, :], F, n))
-    # area weights A_f n_f, with A_f = |C| / 2 in the unit frame
-    A_f = 0.5 * np.sqrt(_dot3(C, C))
-    A_f[zero] = 0.0
-    N_area = _unit_rows(_scatter_rows(np.repeat((A_f[:, None] * N_f)[:, None, :], 3, axis=1), F, n))
     if weighting == "area":
         return N_area
+    zero = zero_area_faces(C, big2)
+    N_f = unit_vectors(C, zero)
+    if weighting == "vector_area":
+        # raw half cross products, summed without normalising per face
+        return unit_vectors(_scatter_rows(np.repeat(0.5 * C[:, None, :], 3, axis=1), F, n))
+    if weighting == "uniform":
+        return unit_vectors(_scatter_rows(np.repeat(N_f[:, None, :], 3, axis=1), F, n))
+    if weighting == "angle":
+        m = _metric(V, F, degenerate)
+        theta = corner_angles_lengths(m.lengths, m.keep)
+        return unit_vectors(_scatter_rows(theta[:, :, None] * N_f[:, None, :], F, n))
+    # mean_curvature: A_f = |C| / 2 in the unit frame sets the local length scale
+    A_f = 0.5 * np.sqrt(np.einsum("ij,ij->i", C, C))
+    A_f[zero] = 0.0
     # mean_curvature: normalised W V, oriented like the area normal
     m = _metric(V, F, degenerate)
     WV = _cotan_laplace_positions(V, F, m)
@@ -260,7 +249,7 @@ def _vertex_normals(V: FloatArray, F: IndexArray, weighting: str, degenerate: st
     on_boundary[t.E[t.edge_face_count == 1].ravel()] = True
     flat = (nrm <= _FLAT_RTOL * (np.sqrt(star) * s)) | on_boundary
     sign = np.where(np.einsum("ij,ij->i", WV, N_area) < 0, -1.0, 1.0)
-    N_H = _unit_rows(sign[:, None] * WV, flat)
+    N_H = unit_vectors(sign[:, None] * WV, flat)
     return np.where(flat[:, None], N_area, N_H)
 
 
@@ -319,7 +308,7 @@ def face_normals(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollif
     [[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]]
     """
     Vv, Ff = as_mesh(V, F)
-    return _face_normals(Vv, Ff, degenerate)
+    return face_normals_validated(Vv, Ff, degenerate)
 
 
 def vertex_normals(
@@ -485,7 +474,7 @@ def vertex_vector_areas(V: ArrayLike, F: ArrayLike) -> FloatArray:
     [[0.0, 0.0, 1.5], [0.0, 0.0, 1.5], [0.0, 0.0, 1.5]]
     """
     Vv, Ff = as_mesh(V, F)
-    C, s, _ = _face_cross_unit(Vv, Ff)
+    C, s, _ = face_cross_unit(Vv, Ff)
     # summed in the unit frame and scaled once: no inf - inf between overflowed terms
     per = C / 6.0
     out = _scatter_rows(np.repeat(per[:, None, :], 3, axis=1), Ff, Vv.shape[0])

@@ -63,28 +63,11 @@ def _pair_base(F: IndexArray) -> np.int64:
 
 
 def _edge_topology(F: IndexArray, n: int) -> EdgeTopology:
-    from .. import _kernels
+    """Edge table of validated faces: compiled counting sorts over the faces, O(m + n)."""
+    from .._kernels.topology import edge_topology as _table
 
-    if _kernels.use_kernels(F.shape[0]):  # compiled counting sorts, identical arrays
-        from .._kernels.topology import edge_topology
-
-        _pair_base(F)  # the same index-range check
-        return edge_topology(F, n)
-    # half-edge opposite corner k runs F[:, k+1] -> F[:, k+2]
-    tail = np.roll(F, -1, axis=1)
-    head = np.roll(F, -2, axis=1)
-    lo = np.minimum(tail, head).ravel()
-    hi = np.maximum(tail, head).ravel()
-    # the key base only has to exceed every index that occurs, so it is
-    # max(F) + 1 rather than n: lo * base + hi then stays far below 2**63 even
-    # when n_vertices is huge (it would overflow for n > 3e9)
-    nn = _pair_base(F)
-    key = lo * nn + hi
-    uniq, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
-    E = np.stack([uniq // nn, uniq % nn], axis=1)
-    FE = inverse.reshape(F.shape).astype(np.int64)
-    sign = np.where(tail < head, 1, -1).astype(np.int64)
-    return EdgeTopology(E, FE, sign, counts.astype(np.int64))
+    _pair_base(F)  # the index-range check
+    return EdgeTopology(*_table(F, n))
 
 
 def edge_topology(F: ArrayLike, *, n_vertices: int) -> EdgeTopology:

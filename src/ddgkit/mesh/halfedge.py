@@ -16,11 +16,10 @@ Half-edges are numbered from the face array alone, with no search:
 * ``twin[h]`` is the half-edge of the neighbouring face running the other way,
   or ``-1`` on a boundary edge.
 
-Everything is built from one sort of the ``3m`` edge keys plus a few passes of
-pointer jumping, so the cost is ``O(m log m)`` with no Python loop over faces
-or vertices. From ``_kernels.MIN_FACES`` faces :func:`halfedges` runs a
-compiled ``O(m)`` build instead (half-edges bucketed by their lower endpoint,
-no edge table) that gives the same arrays.
+:func:`halfedges` runs a compiled ``O(m + n)`` build (half-edges bucketed by
+their lower endpoint, no edge table); the boundary-loop and vertex-ring
+walks use a few passes of pointer jumping, ``O(m log m)``, with no Python
+loop over faces or vertices.
 """
 
 from __future__ import annotations
@@ -156,12 +155,9 @@ def _raise_repeated_vertex(F: IndexArray, f: int) -> None:
 
 def _halfedges(F: IndexArray, n: int, t: EdgeTopology | None = None) -> Halfedges:
     """Build :class:`Halfedges`; raises on non-manifold or mis-oriented edges."""
-    m = F.shape[0]
-    from .. import _kernels
+    from .._kernels import topology
 
-    if t is None and _kernels.use_kernels(m):  # compiled: the same arrays, no edge table
-        from .._kernels import topology
-
+    if t is None:  # compiled: the same arrays without an edge table
         fast = topology.halfedges(F, n)
         if fast is not None:
             *arrays, n_edges = fast
@@ -175,18 +171,7 @@ def _halfedges(F: IndexArray, n: int, t: EdgeTopology | None = None) -> Halfedge
     if f_rep >= 0:
         _raise_repeated_vertex(F, f_rep)
 
-    if _kernels.use_kernels(m):  # compiled, the same arrays
-        from .._kernels.topology import halfedge_arrays
-
-        nxt, prv, tail, face = halfedge_arrays(np.ascontiguousarray(F, dtype=np.int64))
-    else:
-        h = np.arange(3 * m, dtype=np.int64)
-        k = h % 3
-        base = h - k
-        nxt = base + (k + 1) % 3
-        prv = base + (k + 2) % 3
-        tail = np.roll(F, -1, axis=1).ravel()
-        face = h // 3
+    nxt, prv, tail, face = topology.halfedge_arrays(np.ascontiguousarray(F, dtype=np.int64))
     edge = t.FE.ravel()
     count = t.edge_face_count
     big = np.flatnonzero(count > 2)
@@ -198,13 +183,9 @@ def _halfedges(F: IndexArray, n: int, t: EdgeTopology | None = None) -> Halfedge
             "half-edges need at most two faces per edge",
             edge=e,
         )
-    ok = False
-    if _kernels.use_kernels(m):  # compiled pairing; errors are reported below
-        from .._kernels.topology import twins
-
-        twin, ok = twins(edge, tail, count)
-    if not ok:
-        twin = np.full(3 * m, -1, dtype=np.int64)
+    twin, ok = topology.twins(edge, tail, count)  # compiled pairing
+    if not ok:  # a mis-oriented edge: found and reported by the sort below
+        twin = np.full(3 * F.shape[0], -1, dtype=np.int64)
         order = np.argsort(edge, kind="stable")
         starts = np.concatenate([[0], np.cumsum(count)[:-1]]) if count.size else count
         inner = np.flatnonzero(count == 2)

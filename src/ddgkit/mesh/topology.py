@@ -62,28 +62,12 @@ def _components(F: IndexArray, n: int) -> ConnectedComponents:
         return ConnectedComponents(
             0, np.zeros(0, dtype=np.int64), np.full(n, -1, dtype=np.int64)
         )
-    from .. import _kernels
+    from .._kernels.topology import face_components
 
-    if _kernels.use_kernels(m):  # compiled union-find, the same labels
-        from .._kernels.topology import face_components
-
-        count, flab_k, vlab_k = face_components(np.ascontiguousarray(F, dtype=np.int64), n)
-        return ConnectedComponents(int(count), flab_k, vlab_k)
-    # vertices joined along the face edges; faces inherit their corner 0's label
-    a = F.ravel()
-    b = np.roll(F, -1, axis=1).ravel()
-    G = sp.coo_array((np.ones(a.size, dtype=np.int8), (a, b)), shape=(n, n)).tocsr()
-    _, lab = _graph_components(G, directed=False)
-    flab = lab[F[:, 0]].astype(np.int64)
-    # renumber pieces in order of their lowest face
-    first = np.full(lab.max() + 1, m, dtype=np.int64)
-    np.minimum.at(first, flab, np.arange(m, dtype=np.int64))
-    present = np.flatnonzero(first < m)
-    order = present[np.argsort(first[present])]
-    new = np.full(lab.max() + 1, -1, dtype=np.int64)
-    new[order] = np.arange(order.size, dtype=np.int64)
-    vlab = np.where(_referenced(F, n), new[lab], -1).astype(np.int64)
-    return ConnectedComponents(int(order.size), new[flab], vlab)
+    # compiled union-find over the face edges, O(m alpha(n)); pieces numbered
+    # in order of their lowest face
+    count, flab, vlab = face_components(np.ascontiguousarray(F, dtype=np.int64), n)
+    return ConnectedComponents(int(count), flab, vlab)
 
 
 def _euler(F: IndexArray, n: int) -> int:

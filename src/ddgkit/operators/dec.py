@@ -130,12 +130,9 @@ def _diag(x: FloatArray, inverse: bool, noise: FloatArray | None = None) -> sp.c
     if inverse:
         nz = np.abs(x) > (0.0 if noise is None else _PINV_RTOL * noise)
         x = np.divide(1.0, x, out=np.zeros_like(x), where=nz)
-    k = x.shape[0]
-    from .. import _kernels
+    from .._kernels.assembly import diag_csr_owned
 
-    if _kernels.use_kernels(k):  # the same matrix, without the DIA round trip
-        return _kernels.diag_csr(x)
-    return sp.diags_array(x, offsets=0, shape=(k, k), format="csr", dtype=np.float64)
+    return diag_csr_owned(np.array(x, dtype=np.float64))  # CSR built directly, zeros not stored
 
 
 def _star0(m: Metric, F: IndexArray, n: int, kind: str) -> FloatArray:

@@ -12,37 +12,24 @@ the result has non-negative edge weights on *any* manifold mesh and is the
 same operator on the same surface (the piecewise-flat metric is unchanged;
 total area is preserved).
 
-Algorithm (vectorised rounds). The current triangulation is a face array
-``F_new`` (vertex indices, consistently oriented), per-face lengths and a
-*twin* array over the ``3 m`` face sides (side ``3 f + k`` is the side of
-face ``f`` opposite corner ``k``). Edges are tracked by the identity of their
-two sides, never by vertex pairs, so the self-edges and multi-edges that
-intrinsic flips create (two faces sharing two edges, an edge from a vertex to
-itself) are handled. Each round
-
-1. computes all cotangents and the non-Delaunay interior edges (weight
-   ``cot a + cot b < -tol``),
-2. ranks them (most negative first, ties by side index) and lets every face
-   claim its best-ranked candidate; the edges claimed by both of their faces
-   form a set in which no two edges share a face, and it always contains the
-   globally worst edge,
-3. flips them all at once: the new diagonal's length comes from laying the
-   quad out in the plane (positions by the law of cosines, heights by
-   Kahan's Heron formula), and the twin array is rewritten by one
-   permutation of the side indices.
+Algorithm (Lawson's flips, compiled: :mod:`ddgkit._kernels.flips`). The
+current triangulation is a face array ``F_new`` (vertex indices, consistently
+oriented), per-face lengths and a *twin* array over the ``3 m`` face sides
+(side ``3 f + k`` is the side of face ``f`` opposite corner ``k``). Edges are
+tracked by the identity of their two sides, never by vertex pairs, so the
+self-edges and multi-edges that intrinsic flips create (two faces sharing two
+edges, an edge from a vertex to itself) are handled. Non-Delaunay interior
+edges (weight ``cot a + cot b < -tol``) are taken one at a time from a stack;
+a flip lays the quad out in the plane (positions by the law of cosines,
+heights by Kahan's Heron formula) for the new diagonal's length, rewrites
+the two faces and their sides' twins, and pushes the quad's four outer
+edges. Work is proportional to the edges plus the flips, O(m + flips).
 
 Every flip of a non-Delaunay edge is possible (the quad is convex at the
 edge's endpoints), and the flip algorithm terminates (Indermitsev 1995;
-Bobenko and Springborn 2007). A round cap guards against surprises.
-
-From 20k faces up a compiled kernel (:mod:`ddgkit._kernels.flips`) runs
-Lawson's algorithm instead, one edge at a time from a stack, with the same
-flip formula and data layout: work proportional to the edges plus the flips
-rather than to the faces times the rounds (measured: nefertiti, 100k faces
-and 21.6k flips, 0.06 s against 0.22 s for the rounds). Both end Delaunay,
-with the same ``W`` to rounding; at cocircular quads they may keep different
-diagonals, and ``n_flips`` depends on the order. There the cap is
-``max_rounds * m / 2`` flips, the most ``max_rounds`` rounds could make.
+Bobenko and Springborn 2007). A cap of ``max_rounds`` flips per initially
+non-Delaunay edge guards against surprises. At cocircular quads the diagonal kept depends on the
+order of the flips.
 
 Edges that cannot be flipped are kept as they are and treated like boundary
 edges: mesh boundary, non-manifold edges (more than two faces), edges
@@ -72,15 +59,7 @@ import scipy.sparse as sp
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
 from ..errors import ParameterError
-from ..geometry.metric import (
-    _NEXT,
-    _PREV,
-    Degenerate,
-    Metric,
-    _metric,
-    _metric_intrinsic,
-    _twice_area_unit,
-)
+from ..geometry.metric import Degenerate, Metric, _metric, _metric_intrinsic
 from ..mesh.edges import EdgeTopology, _edge_topology
 from .laplacian import _cotan_matrix
 from .mass import MassKind, _mass
@@ -130,26 +109,11 @@ def _initial_twins(
     if m == 0:
         return T
     t = _edge_topology(F, n) if topo is None else topo
-    fe = t.FE.ravel()
-    from .. import _kernels
+    from .._kernels.topology import flip_twins
 
-    if _kernels.use_kernels(m):  # compiled pairing, the same twins
-        from .._kernels.topology import flip_twins
-
-        return flip_twins(fe, t.FE_sign.ravel(), t.E, t.edge_face_count, np.ascontiguousarray(keep))
-    order = np.argsort(fe, kind="stable")
-    start = np.concatenate([[0], np.cumsum(t.edge_face_count)[:-1]])
-    two = np.flatnonzero(t.edge_face_count == 2)
-    s1 = order[start[two]]
-    s2 = order[start[two] + 1]
-    sign = t.FE_sign.ravel()
-    E = t.E[two]
-    ok = (sign[s1] != sign[s2]) & (E[:, 0] != E[:, 1]) & (s1 // 3 != s2 // 3)
-    ok &= keep[s1 // 3] & keep[s2 // 3]
-    s1, s2 = s1[ok], s2[ok]
-    T[s1] = s2
-    T[s2] = s1
-    return T
+    # compiled pairing of the two sides of each flippable edge, O(m)
+    return flip_twins(t.FE.ravel(), t.FE_sign.ravel(), t.E, t.edge_face_count,
+                      np.ascontiguousarray(keep))
 
 
 #: side ``k`` of face ``(a, b, c)`` is side ``_REV_SIDE[k]`` of its reversed copy ``(a, c, b)``
@@ -179,147 +143,48 @@ def _tufted_cover(
     if m == 0:
         return lc, Fc, np.full(0, -1, dtype=np.int64)
     t = _edge_topology(F, n) if topo is None else topo
-    from .. import _kernels
+    from .._kernels.topology import tufted_twins
 
-    if _kernels.use_kernels(m):  # compiled: a counting sort by edge, the same twins
-        from .._kernels.topology import tufted_twins
-
-        T = tufted_twins(
-            np.ascontiguousarray(F, dtype=np.int64),
-            t.FE.ravel(),
-            t.FE_sign.ravel(),
-            int(t.E.shape[0]),
-            np.ascontiguousarray(keep),
-            _REV_SIDE,
-        )
-        return lc, Fc, T
-    k = np.tile(np.arange(3, dtype=np.int64), m)
-    f = np.repeat(np.arange(m, dtype=np.int64), 3)
-    front = 3 * f + k
-    back = 3 * (f + m) + _REV_SIDE[k]
-    fwd = t.FE_sign.ravel() > 0
-    P = np.where(fwd, front, back)  # the side traversing the edge low -> high
-    Q = np.where(fwd, back, front)
-    e = t.FE.ravel()
-    ok = keep[f] & (t.E[e, 0] != t.E[e, 1])
-    sel = np.flatnonzero(ok)
-    order = sel[np.argsort(e[sel], kind="stable")]  # by edge, then by face
-    es = e[order]
-    start = np.flatnonzero(np.concatenate([[True], es[1:] != es[:-1]]))
-    count = np.diff(np.concatenate([start, [es.size]]))
-    group_start = np.repeat(start, count)
-    pos = np.arange(es.size) - group_start
-    nxt = order[group_start + (pos + 1) % np.repeat(count, count)]
-    a, b = P[order], Q[nxt]
-    same = a // 3 == b // 3  # two sides of one face (a face repeating a vertex)
-    a, b = a[~same], b[~same]
-    T = np.full(6 * m, -1, dtype=np.int64)
-    T[a] = b
-    T[b] = a
+    # compiled: a counting sort of the sides by edge, O(m)
+    T = tufted_twins(
+        np.ascontiguousarray(F, dtype=np.int64),
+        t.FE.ravel(),
+        t.FE_sign.ravel(),
+        int(t.E.shape[0]),
+        np.ascontiguousarray(keep),
+        _REV_SIDE,
+    )
     return lc, Fc, T
-
-
-def _unit_cot(l: FloatArray) -> FloatArray:
-    from .. import _kernels
-
-    if _kernels.use_kernels(l.shape[0]):  # compiled, bitwise equal
-        from .._kernels.geometry import unit_cot
-
-        out = np.empty_like(l)
-        unit_cot(np.ascontiguousarray(l), out)
-        return out
-    l2 = l * l
-    num = l2[:, _NEXT] + l2[:, _PREV] - l2
-    twice = 2.0 * _twice_area_unit(l)
-    return np.divide(num, twice[:, None], out=np.zeros_like(l), where=twice[:, None] > 0)
 
 
 def _flip_rounds(
     l: FloatArray, F: IndexArray, T: IndexArray, max_rounds: int, tol: float
 ) -> tuple[FloatArray, IndexArray, int]:
-    m = F.shape[0]
-    from .. import _kernels
+    """Lawson's flips one edge at a time from a stack, compiled; ``(l, F, n_flips)``.
 
-    if _kernels.use_kernels(m):  # Lawson's flips one edge at a time, compiled
-        from .._kernels.flips import flip_to_delaunay
+    Work proportional to the edges plus the flips. The cap is ``max_rounds``
+    flips per initially non-Delaunay edge (a round of simultaneous flips
+    flips each such edge at most once; cascades need more).
+    """
+    from .._kernels.flips import flip_to_delaunay
+    from .._kernels.geometry import unit_cot
 
-        l = np.array(l, dtype=np.float64, order="C")
-        F = np.array(F, dtype=np.int64, order="C")
-        T = np.array(T, dtype=np.int64)
-        # a round flips at most m / 2 edges: the same cap on the total
-        k = flip_to_delaunay(l, F, T, tol, max_rounds * max(1, m // 2))
-        if k < 0:
-            raise ParameterError(
-                f"intrinsic Delaunay flipping did not finish within max_rounds={max_rounds} "
-                f"rounds (more than {max_rounds * max(1, m // 2)} flips); raise max_rounds",
-                parameter="max_rounds",
-            )
-        return l, F, int(k)
-    l = l.copy()
-    F = F.copy()
-    sides = np.arange(3 * m, dtype=np.int64)
-    n_flips = 0
-    for _ in range(max_rounds + 1):
-        c = _unit_cot(l).ravel()
-        has = T > sides  # each flippable interior edge once, by its lower side
-        cand = np.flatnonzero(has)
-        key = c[cand] + c[T[cand]]
-        bad = key < -tol
-        if not bad.any():
-            return l, F, n_flips
-        cand, key = cand[bad], key[bad]
-        # rank: most negative weight first, ties by side index
-        order = np.lexsort((cand, key))
-        rank = np.zeros(cand.size, dtype=np.int64)
-        rank[order] = np.arange(cand.size)
-        R = np.full(3 * m, cand.size, dtype=np.int64)
-        R[cand] = rank
-        R[T[cand]] = rank
-        best = R.reshape(m, 3).min(axis=1)
-        sel = (best[cand // 3] == rank) & (best[T[cand] // 3] == rank)
-        sa = cand[sel]
-        sb = T[sa]
-        f, a = sa // 3, sa % 3
-        g, b = sb // 3, sb % 3
-        a1, a2 = (a + 1) % 3, (a + 2) % 3
-        b1, b2 = (b + 1) % 3, (b + 2) % 3
-        # face f = (p, q, r) with the flipped edge q-r; face g = (s, r, q)
-        p, q, r, s = F[f, a], F[f, a1], F[f, a2], F[g, b]
-        e, l_rp, l_pq = l[f, a], l[f, a1], l[f, a2]
-        l_qs, l_sr = l[g, b1], l[g, b2]
-        # lay the quad out with q at the origin and r at (e, 0)
-        tw_f = _twice_area_unit(np.stack([e, l_rp, l_pq], axis=1))
-        tw_g = _twice_area_unit(np.stack([e, l_qs, l_sr], axis=1))
-        px = (l_pq * l_pq - l_rp * l_rp + e * e) / (2 * e)
-        sx = (l_qs * l_qs - l_sr * l_sr + e * e) / (2 * e)
-        new = np.hypot(px - sx, (tw_f + tw_g) / e)
-        # new faces: f' = (p, q, s), g' = (s, r, p)
-        F[f] = np.stack([p, q, s], axis=1)
-        F[g] = np.stack([s, r, p], axis=1)
-        l[f] = np.stack([l_qs, new, l_pq], axis=1)
-        l[g] = np.stack([l_rp, new, l_sr], axis=1)
-        # relabel the sides of the two faces, then rewrite the twins
-        perm = sides.copy()
-        perm[3 * g + b1] = 3 * f
-        perm[3 * f + a2] = 3 * f + 2
-        perm[3 * f + a1] = 3 * g
-        perm[3 * g + b2] = 3 * g + 2
-        surv = np.ones(3 * m, dtype=bool)
-        surv[sa] = False
-        surv[sb] = False
-        x = sides[surv]
-        tx = T[x]
-        T_new = np.full(3 * m, -1, dtype=np.int64)
-        T_new[perm[x]] = np.where(tx >= 0, perm[np.maximum(tx, 0)], -1)
-        T_new[3 * f + 1] = 3 * g + 1
-        T_new[3 * g + 1] = 3 * f + 1
-        T = T_new
-        n_flips += int(sa.size)
-    raise ParameterError(
-        f"intrinsic Delaunay flipping did not finish within max_rounds={max_rounds} rounds "
-        f"({n_flips} flips so far); raise max_rounds",
-        parameter="max_rounds",
-    )
+    l = np.array(l, dtype=np.float64, order="C")
+    F = np.array(F, dtype=np.int64, order="C")
+    T = np.array(T, dtype=np.int64)
+    c = np.empty_like(l)
+    unit_cot(l, c)
+    c = c.ravel()
+    side = np.flatnonzero(T > np.arange(T.size))  # each flippable edge once
+    cap = max_rounds * max(1, int(np.count_nonzero(c[side] + c[T[side]] < -tol)))
+    k = flip_to_delaunay(l, F, T, tol, cap)
+    if k < 0:
+        raise ParameterError(
+            f"intrinsic Delaunay flipping did not finish within max_rounds={max_rounds} "
+            f"rounds (more than {cap} flips); raise max_rounds",
+            parameter="max_rounds",
+        )
+    return l, F, int(k)
 
 
 def _delaunay(
@@ -375,7 +240,8 @@ def intrinsic_delaunay(
         Applied to the input lengths before flipping (see
         :mod:`ddgkit.geometry.metric`). Dropped faces are never flipped.
     max_rounds : int
-        Cap on the number of flip rounds (each flips at least one edge).
+        Cap on the work: at most ``max_rounds`` flips per initially
+        non-Delaunay edge.
     cover : {"none", "tufted"}
         ``"none"``: flip the mesh itself. ``"tufted"``: flip its tufted
         cover (Sharp and Crane 2020), two copies of every face (face ``f``

@@ -7,8 +7,7 @@ import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh
-from ..geometry.cotan import _cotangents
-from ..geometry.metric import _NEXT, _PREV, Degenerate, Metric, _metric, _metric_intrinsic
+from ..geometry.metric import Degenerate, Metric, _metric, _metric_intrinsic
 
 __all__ = ["cotan_laplacian", "cotan_laplacian_intrinsic"]
 
@@ -55,19 +54,15 @@ def _assemble_edge_weights(
     return _assemble_symmetric(i, j, -w, diag.astype(np.float64, copy=False), n)
 
 
-def _assemble_cotan(cot: FloatArray, F: IndexArray, n: int) -> sp.csr_array:
-    # The cotangent at corner k weights the edge opposite it, which joins
-    # corners k+1 and k+2; interior edges get one term from each side.
-    return _assemble_edge_weights(F[:, _NEXT].ravel(), F[:, _PREV].ravel(), 0.5 * cot.ravel(), n)
-
-
 def _cotan_matrix(m: Metric, F: IndexArray, n: int) -> sp.csr_array:
-    """``W`` from a metric: compiled CSR assembly on large meshes, else NumPy."""
-    from .. import _kernels
+    """``W`` from a metric: cotangent weights and CSR arrays in compiled passes, O(m + n)."""
+    from .._kernels import assembly as a
 
-    if _kernels.use_kernels(F.shape[0]):
-        return _kernels.cotan_matrix(m, F, n)
-    return _assemble_cotan(_cotangents(m), F, n)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    off = np.empty((F.shape[0], 3))
+    diag = np.zeros(n)
+    a.cotan_weights(m.lengths, m.keep, F, n, off, diag)
+    return a.symmetric_csr(F, off, diag, n)
 
 
 def cotan_laplacian(

@@ -13,6 +13,7 @@ from ..geometry.areas import _face_areas_unit, _vertex_area_unit
 from ..geometry.metric import (
     _NEXT,
     _PREV,
+    DEFAULT_MOLLIFY_FACTOR,
     DEGENERATE_CHOICES,
     Degenerate,
     Metric,
@@ -36,12 +37,9 @@ def _mass(m: Metric, F: IndexArray, n: int, kind: str) -> sp.csr_array:
         diag = np.bincount(F.ravel(), weights=2.0 * off, minlength=n).astype(np.float64)
         off, diag = _rescale(off, m.scale, 2), _rescale(diag, m.scale, 2)
         return _assemble_symmetric(F[:, _NEXT].ravel(), F[:, _PREV].ravel(), off, diag, n)
-    from .. import _kernels
+    from .._kernels.assembly import diag_csr_owned
 
-    d = _rescale(_vertex_area_unit(m, F, n, kind), m.scale, 2)  # compiled on large meshes
-    if _kernels.use_kernels(F.shape[0]):
-        return _kernels.diag_csr(d)
-    return sp.diags_array(d, offsets=0, shape=(n, n), format="csr", dtype=np.float64)
+    return diag_csr_owned(_rescale(_vertex_area_unit(m, F, n, kind), m.scale, 2))
 
 
 def mass_matrix(
@@ -104,17 +102,16 @@ def mass_matrix(
     as_option(kind, _KINDS, "kind")
     Vv, Ff = as_mesh(V, F)
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")  # (as _metric would, in this order)
-    from .. import _kernels
-
-    if kind != "consistent" and degenerate == "mollify" and _kernels.use_kernels(Ff.shape[0]):
+    if kind != "consistent" and degenerate == "mollify":
         from .._kernels import assembly, topology
 
-        # compiled, bitwise equal, no metric object (the largest: one gather of the positions)
-        A = assembly.lumped_mass_unscaled(Vv, Ff, Vv.shape[0], kind)
+        # compiled, no metric object (the largest: one gather of the positions)
+        n, fac = Vv.shape[0], DEFAULT_MOLLIFY_FACTOR
+        A = assembly.lumped_mass_unscaled(Vv, Ff, n, kind, fac)
         if A is None and Ff.shape[0] >= topology.STORED_LENGTHS_MIN_FACES:
-            A = assembly.lumped_mass_stored(Vv, Ff, Vv.shape[0], kind)
+            A = assembly.lumped_mass_stored(Vv, Ff, n, kind, fac)
         if A is None:  # mollified and smaller, or far from unit size: measured in the frame
-            A = assembly.lumped_mass_positions(Vv, Ff, Vv.shape[0], kind)
+            A = assembly.lumped_mass_positions(Vv, Ff, n, kind, fac)
         if A is not None:
             return A
     return _mass(_metric(Vv, Ff, degenerate), Ff, Vv.shape[0], kind)

@@ -1,4 +1,4 @@
-"""The corner-angle kernel's first-quadrant ``atan2`` against NumPy's ``arctan2``."""
+"""The corner-angle kernel's first-quadrant ``atan2`` (a vectorised Cephes atan) against NumPy's."""
 
 from __future__ import annotations
 
@@ -35,6 +35,7 @@ def test_within_one_ulp_of_numpy(rng):
     assert np.isfinite(got).all() and (got >= 0).all() and (got <= np.pi / 2 + 1e-16).all()
     ulps = np.abs(got - ref) / np.spacing(np.maximum(ref, np.finfo(float).tiny))
     assert ulps.max() <= 1.0
+    assert 0.0 < np.mean(got != ref) < 0.2  # not NumPy's own bits (else this tests nothing)
     np.testing.assert_array_equal(got[:130][ref[:130] == 0], 0.0)  # atan2(0, x) = 0 exactly
 
 
@@ -49,5 +50,5 @@ def test_only_the_first_k_are_written(rng):
     y, x = _arguments(rng, 100_000)
     out = x.copy()
     atan_kernel(y, out, 60_000)
-    np.testing.assert_allclose(out[:60_000], np.arctan2(y[:60_000], x[:60_000]), rtol=3e-16, atol=0)
+    np.testing.assert_allclose(out[:60_000], np.arctan2(y[:60_000], x[:60_000]), rtol=2.3e-16, atol=0)
     np.testing.assert_array_equal(out[60_000:], x[60_000:])

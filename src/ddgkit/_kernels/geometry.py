@@ -518,12 +518,55 @@ def cotan_laplace_positions(V, F, cot, plus, minus):
                 minus[b, d] += w
 
 
-@njit(cache=True)
-def atan_first_quadrant(y, x, k):
-    """``x[:k] = atan2(y[:k], x[:k])`` in place (``y, x >= 0`` here: corner angles).
+# atan(t) = t + t z P(z) / Q(z), z = t^2, |t| <= tan(pi / 8): the rational
+# approximation of Cephes' atan (S. L. Moshier)
+_P0, _P1, _P2, _P3, _P4 = (
+    -8.750608600031904122785e-1,
+    -1.615753718733365076637e1,
+    -7.500855792314704667340e1,
+    -1.228866684490136173410e2,
+    -6.485021904942025371773e1,
+)
+_Q0, _Q1, _Q2, _Q3, _Q4 = (
+    2.485846490142306297962e1,
+    1.650270098316988542046e2,
+    4.328810604912902668951e2,
+    4.853903996359136964868e2,
+    1.945506571482613964425e2,
+)
+_TAN_3PI_8 = 2.41421356237309504880
+_PI_2 = 1.57079632679489661923
+_PI_4 = 7.85398163397448309616e-1
+_PI_2_LOW = 6.123233995736765886130e-17  # pi / 2 - _PI_2
 
-    ``math.atan2``, which numba lowers to the C library's ``atan2`` (within
-    an ulp of NumPy's ``arctan2``; ``atan2(0, 0) = 0``).
+
+@njit(cache=True, error_model="numpy")
+def atan_first_quadrant(y, x, k):
+    """``x[:k] = atan2(y[:k], x[:k])`` in place for ``y, x >= 0`` (finite), within 1 ulp.
+
+    The corner angles' ``atan2`` of two non-negative numbers, written
+    branch-free so that the loop vectorises: the C library's ``atan2``
+    (``math.atan2``) is a scalar call, and on CPUs without AVX-512 it made
+    the angle defect about 1.5 times slower. With ``u = y / x`` the argument
+    is reduced to ``|t| <= tan(pi / 8)``: ``t = -x / y`` plus ``pi / 2`` where
+    ``u > tan(3 pi / 8)``, ``t = (y - x) / (y + x)`` plus ``pi / 4`` where
+    ``u > 0.66``, else ``t = u``; then the rational approximation above, the
+    low part of ``pi / 2`` (or half of it) added before the high part.
+    ``atan2(0, 0) = 0`` as NumPy's. ``error_model="numpy"`` keeps the loop
+    free of zero-divisor branches.
     """
     for i in range(k):
-        x[i] = math.atan2(y[i], x[i])
+        yi = y[i]
+        xi = x[i]
+        big = yi > _TAN_3PI_8 * xi
+        mid = yi > 0.66 * xi
+        zero = (xi == 0.0) & (yi == 0.0)
+        num = -xi if big else ((yi - xi) if mid else yi)
+        den = yi if big else ((yi + xi) if mid else (1.0 if zero else xi))
+        base = _PI_2 if big else (_PI_4 if mid else 0.0)
+        low = _PI_2_LOW if big else (0.5 * _PI_2_LOW if mid else 0.0)
+        t = num / den
+        z = t * t
+        p = (((_P0 * z + _P1) * z + _P2) * z + _P3) * z + _P4
+        q = ((((z + _Q0) * z + _Q1) * z + _Q2) * z + _Q3) * z + _Q4
+        x[i] = base + ((t * (z * p / q) + t) + low)

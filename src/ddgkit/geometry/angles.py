@@ -57,7 +57,7 @@ def corner_angles(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "molli
     which keeps full accuracy on needles and caps, and the largest is pi
     minus the other two, so the three angles of a face sum to pi to
     rounding (and Gauss-Bonnet holds to rounding on degenerate meshes).
-    ``atan2`` is the C library's (within an ulp of ``np.arctan2``). One
+    ``atan2`` is a vectorised one within 1 ulp of ``np.arctan2``. One
     compiled pass over the faces, O(m).
 
     Parameters

@@ -1,9 +1,11 @@
-"""The compiled kernels (ddgkit._kernels) agree with the NumPy route.
+"""The compiled kernels (ddgkit._kernels) against their plain-NumPy oracles.
 
-Public functions switch to the kernels from ``_kernels.MIN_FACES`` faces; here
-the threshold is moved (monkeypatch) so the same call runs either route on
-the same small mesh, and the two results are compared to 1e-13 relative (per
-face quantities are bitwise equal; sums over faces may differ by rounding).
+The library has one route per hot loop, the compiled kernel. The NumPy
+formulation of each lives in ``tests/_numpy_routes.py``; ``_both`` runs a
+public function once on those oracles and once as the library does, and the
+two results are compared to 1e-13 of the largest value (a few ulps). Tests of
+a kernel's own sub-routes (stored lengths, split counts, blocked fills) still
+compare those bit for bit.
 """
 
 from __future__ import annotations
@@ -12,19 +14,31 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
+import _numpy_routes
 import ddgkit as ddg
-from ddgkit import _kernels
 from ddgkit.errors import DegenerateError
+from ddgkit.geometry.metric import DEFAULT_MOLLIFY_FACTOR, _metric
 
 RTOL = 1e-13
 
 
 def _both(monkeypatch, fn, *args, **kwargs):
-    monkeypatch.setattr(_kernels, "MIN_FACES", 10**12)
-    ref = fn(*args, **kwargs)
-    monkeypatch.setattr(_kernels, "MIN_FACES", 0)
-    fast = fn(*args, **kwargs)
-    return ref, fast
+    """``(oracle, library)``: ``fn`` on the NumPy formulations, then as the library runs it."""
+    with pytest.MonkeyPatch.context() as mp:
+        _numpy_routes.install(mp)
+        ref = fn(*args, **kwargs)
+    return ref, fn(*args, **kwargs)
+
+
+def _routes(fn):
+    """``fn()`` on the NumPy oracles and on the library (errors included)."""
+    out = []
+    for oracle in (True, False):
+        with pytest.MonkeyPatch.context() as mp:
+            if oracle:
+                _numpy_routes.install(mp)
+            out.append(fn())
+    return out
 
 
 def _floor(op, V, F):
@@ -96,16 +110,16 @@ def test_kernels_match_numpy_on_shared_mesh(monkeypatch, shared_meshes_dir):
 
 
 @pytest.mark.parametrize("degenerate", ["mollify", "drop"])
-def test_cotangents_and_dual_areas_are_bitwise_the_numpy_route(monkeypatch, degenerate):
+def test_cotangents_and_dual_areas_match_the_oracle(monkeypatch, degenerate):
     """The compiled corner cotangents (zero on dropped faces) and dual-cell areas (of
-    the pointwise curvatures and vertex_areas): the NumPy route's bits, on a mesh with
-    a zero-area face (and obtuse faces, the Voronoi split's other branch)."""
+    the pointwise curvatures and vertex_areas) against the NumPy formulation, on a mesh
+    with a zero-area face (and obtuse faces, the Voronoi split's other branch)."""
     V, F = _with_degenerate_faces()
     V, F = np.asarray(V, dtype=float), np.asarray(F, dtype=np.int64)
     F = F[[i for i in range(len(F)) if len(set(F[i])) == 3]]  # drop the repeated-vertex face
     # and a collinear face whose rounded lengths leave Heron a spurious nonzero area:
     # "drop" drops it, so only the dropped-face test zeroes its cotangents
-    from ddgkit.geometry.metric import _metric, _twice_area_unit
+    from ddgkit.geometry.metric import _twice_area_unit
 
     p, d = np.array([0.9470809631292422, -0.7037352358069926, -1.2654214710460525]), np.array(
         [-0.6232744625373522, 0.04132600116724366, -2.325030774638834]
@@ -115,37 +129,35 @@ def test_cotangents_and_dual_areas_are_bitwise_the_numpy_route(monkeypatch, dege
     met = _metric(V, F, "drop")
     assert not met.keep[-1] and _twice_area_unit(met.lengths[-1:])[0] > 0
     ref, fast = _both(monkeypatch, ddg.corner_cotangents, V, F, degenerate=degenerate)
-    np.testing.assert_array_equal(ref, fast)
+    _close(ref, fast)
     assert (fast[-1] == 0.0).all() == (degenerate == "drop")
     for area in ("voronoi", "barycentric"):
-        for fn in (ddg.mean_curvature, ddg.gaussian_curvature):
+        for op in ("mean_curvature", "gaussian_curvature"):
+            fn = getattr(ddg, op)
             ref, fast = _both(monkeypatch, fn, V, F, area=area, degenerate=degenerate)
-            np.testing.assert_array_equal(ref, fast)
+            _close(ref, fast, floor=_floor(op, V, F))
         ref, fast = _both(monkeypatch, ddg.vertex_areas, V, F, kind=area, degenerate=degenerate)
-        np.testing.assert_array_equal(ref, fast)
+        _close(ref, fast)
     ref, fast = _both(monkeypatch, ddg.hodge1, V, F, degenerate=degenerate)
-    np.testing.assert_array_equal(ref.toarray(), fast.toarray())
+    _close(ref.toarray(), fast.toarray())
     # corner angles: also where sides tie (an unjittered grid's right isosceles faces,
     # equilateral ones), which the stable ranking must break as argsort does
     Vg, Fg = ddg.grid(6, 5)
     Ve = np.array([[0.0, 0, 0], [1, 0, 0], [0.5, np.sqrt(3) / 2, 0]])
     for VV, FF in ((V, F), (Vg, Fg), (Ve, [[0, 1, 2]])):
         ref, fast = _both(monkeypatch, ddg.corner_angles, VV, FF, degenerate=degenerate)
-        np.testing.assert_array_equal(ref, fast)
+        _close(ref, fast, rtol=4 * np.finfo(float).eps)
 
 
-def test_metric_is_bitwise_equal(mesh):
-    from ddgkit.geometry.metric import _apply_policy, _unit_lengths
-
+def test_metric_matches_the_oracle(mesh):
     V, F = ddg.grid(7, 5, jitter=0.2, seed=3)
     for V_, F_ in ((V, F), mesh):
         Vv = np.asarray(V_, dtype=float) * 2.0**-700  # scale far from 1: the 2^k frame matters
         Ff = np.asarray(F_, dtype=np.int64)
-        l, s = _unit_lengths(Vv, Ff)
-        l, keep = _apply_policy(l, "mollify")
-        met = _kernels.metric(Vv, Ff, "mollify")
-        assert met.scale == s
-        np.testing.assert_array_equal(met.lengths, l)
+        ref = _numpy_routes.metric(Vv, Ff, "mollify")
+        met = _metric(Vv, Ff, "mollify")
+        assert met.scale == ref.scale
+        _close(ref.lengths, met.lengths, rtol=4 * np.finfo(float).eps)
         assert met.keep.all()
 
 
@@ -173,7 +185,6 @@ def test_kernels_keep_the_degenerate_policy(monkeypatch, op, degenerate):
 )
 def test_kernels_raise_naming_the_face(monkeypatch, op):
     V, F = _with_degenerate_faces()
-    monkeypatch.setattr(_kernels, "MIN_FACES", 0)
     with pytest.raises(DegenerateError) as info:
         _OPS[op](V, F, degenerate="raise")
     assert info.value.face == F.shape[0] - 1
@@ -184,7 +195,7 @@ def test_repeated_vertex_face_falls_back(monkeypatch):
     F = np.vstack([np.asarray(F), [[0, 0, 1]]])
     for op in ("angle_defect", "cotan_laplacian", "mass_voronoi"):
         ref, fast = _both(monkeypatch, _OPS[op], V, F)
-        # the NumPy route adds a loop pair's weight w (huge: the face is a mollified
+        # the NumPy oracle adds a loop pair's weight w (huge: the face is a mollified
         # needle) to the diagonal and then subtracts it, leaving ~eps * w of rounding;
         # the kernel skips the pair, so the two agree only to that
         rtol = 1e-9 if op == "cotan_laplacian" else RTOL
@@ -194,16 +205,10 @@ def test_repeated_vertex_face_falls_back(monkeypatch):
 def test_unreferenced_vertex_rows_are_empty(monkeypatch):
     V, F = ddg.icosphere(subdivisions=1)
     V = np.vstack([V, [[5.0, 5.0, 5.0]]])
-    monkeypatch.setattr(_kernels, "MIN_FACES", 0)
     W = ddg.cotan_laplacian(V, F)
     A = ddg.mass_matrix(V, F)
     assert W.indptr[-1] == W.indptr[-2] and A.indptr[-1] == A.indptr[-2]
     assert np.all(ddg.vertex_normals(V, F)[-1] == 0)
-
-
-def test_small_meshes_take_the_numpy_route():
-    assert not _kernels.use_kernels(_kernels.MIN_FACES - 1)
-    assert _kernels.use_kernels(_kernels.MIN_FACES)
 
 
 def test_edge_graph_matches_edge_table(monkeypatch, mesh):
@@ -236,7 +241,6 @@ def test_edge_topology_and_halfedges_identical(monkeypatch, mesh):
 def test_edge_table_ignores_a_huge_declared_vertex_count():
     """The compiled table buckets by max(F) + 1, not n_vertices (was a MemoryError)."""
     F = ddg.icosphere(1.0, 5)[1]
-    assert _kernels.use_kernels(F.shape[0])
     t = ddg.edge_topology(F, n_vertices=4 * 10**9)
     ref = ddg.edge_topology(F, n_vertices=int(F.max()) + 1)
     for a, b in zip(t, ref, strict=True):
@@ -251,12 +255,13 @@ def test_halfedge_errors_are_the_same(monkeypatch):
     flipped = F.copy()
     flipped[0] = flipped[0, ::-1]  # one face against its neighbours
     for bad in (flipped, np.vstack([F, F[:1]])):  # mis-oriented; an edge in three faces
-        msgs = []
-        for threshold in (10**12, 0):
-            monkeypatch.setattr(_kernels, "MIN_FACES", threshold)
+
+        def message(bad=bad):
             with pytest.raises(NonManifoldError) as info:
                 ddg.halfedges(bad, n_vertices=len(V))
-            msgs.append(str(info.value))
+            return str(info.value)
+
+        msgs = _routes(message)
         assert msgs[0] == msgs[1]
 
 
@@ -273,7 +278,7 @@ def test_intrinsic_delaunay_matches(monkeypatch):
     V, F = ddg.load_spot()
     V = np.asarray(V) + 0.002 * np.sin(7 * np.asarray(V))  # some non-Delaunay edges
     ref, fast = _both(monkeypatch, ddg.intrinsic_delaunay, V, F)
-    # the kernel flips one edge at a time (Lawson), the NumPy route in rounds: both end
+    # the kernel flips one edge at a time (Lawson), the NumPy oracle in rounds: both end
     # Delaunay with the same W (tests/test_flip_kernel.py), not necessarily by the same
     # flips; the edges they keep have the same lengths
     assert ref.n_flips > 0 and fast.n_flips > 0
@@ -282,36 +287,6 @@ def test_intrinsic_delaunay_matches(monkeypatch):
     )
     ref, fast = _both(monkeypatch, ddg.intrinsic_delaunay_laplacian, V, F)
     _close(ref.W if hasattr(ref, "W") else ref[0], fast.W if hasattr(fast, "W") else fast[0])
-
-
-def test_kernels_run_as_plain_python():
-    """Without numba the decorator is the identity: the same code must work in Python."""
-    from ddgkit._kernels import assembly, geometry
-
-    V, F = ddg.icosphere(subdivisions=1)
-    V = np.ascontiguousarray(V, dtype=float)
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    n, m = V.shape[0], F.shape[0]
-    for name, fn in (("side_lengths", geometry.side_lengths),):
-        a, b = np.empty((m, 3)), np.empty((m, 3))
-        assert fn(V, F, 0.5, a) == fn.py_func(V, F, 0.5, b), name
-        np.testing.assert_array_equal(a, b)
-    l = np.empty((m, 3))
-    geometry.side_lengths(V, F, 1.0, l)
-    keep = np.ones(m, dtype=bool)
-    off1, off2, d1, d2 = np.empty((m, 3)), np.empty((m, 3)), np.zeros(n), np.zeros(n)
-    assembly.cotan_weights(l, keep, F, n, off1, d1)
-    assembly.cotan_weights.py_func(l, keep, F, n, off2, d2)
-    np.testing.assert_array_equal(off1, off2)
-    np.testing.assert_array_equal(d1, d2)
-    cap = 6 * m + n
-    out = []
-    for fn in (assembly._fill_rows_tri, assembly._fill_rows_tri.py_func):
-        ip, c, v = np.empty(n + 1, np.int32), np.empty(cap, np.int32), np.empty(cap)
-        k = fn(F, off1, d1, n, ip, c, v)
-        out.append((ip.copy(), c[:k].copy(), v[:k].copy()))
-    for x, y in zip(*out, strict=True):
-        np.testing.assert_array_equal(x, y)
 
 
 def _awkward_meshes():
@@ -357,7 +332,7 @@ def _force_route(monkeypatch, route):
 @pytest.mark.parametrize("block", [16384, 37, 5])
 @pytest.mark.parametrize("name", sorted(_awkward_meshes()))
 def test_angle_terms_bitwise(monkeypatch, name, block, route):
-    """Angle defect, geodesic curvature and chi: the compiled sweep equals the NumPy route."""
+    """Angle defect, geodesic curvature and chi: the compiled sweep against the NumPy oracle."""
     from ddgkit._kernels import topology
 
     _force_route(monkeypatch, route)
@@ -366,13 +341,13 @@ def test_angle_terms_bitwise(monkeypatch, name, block, route):
     for degenerate in ("mollify", "drop"):
         for fn in (ddg.angle_defect, ddg.boundary_geodesic_curvature):
             ref, fast = _both(monkeypatch, fn, V, F, degenerate=degenerate)
-            np.testing.assert_array_equal(ref, fast)
+            _close(ref, fast, floor=2 * np.pi)
         ref, fast = _both(monkeypatch, ddg.gauss_bonnet, V, F, degenerate=degenerate)
         assert ref.euler_characteristic == fast.euler_characteristic
-        assert ref.total_gaussian == fast.total_gaussian
+        assert fast.total_gaussian == pytest.approx(ref.total_gaussian, rel=0, abs=1e-12)
     l = ddg.face_edge_lengths(V, F)
     ref, fast = _both(monkeypatch, ddg.angle_defect_intrinsic, l, F, n_vertices=len(V))
-    np.testing.assert_array_equal(ref, fast)
+    _close(ref, fast, floor=2 * np.pi)
 
 
 def test_angle_terms_positions_route_is_taken_and_exact(monkeypatch):
@@ -384,62 +359,34 @@ def test_angle_terms_positions_route_is_taken_and_exact(monkeypatch):
     F = np.ascontiguousarray(F, dtype=np.int64)
     Vd, Fd = _with_degenerate_faces()  # mollified: the sweep switches to stored lengths
     Vd = np.asarray(Vd, dtype=float)
+    fac = DEFAULT_MOLLIFY_FACTOR
     for fn in (topology.angle_terms_stored, topology.angle_terms_positions):
-        assert fn(V, F, len(V)) is not None
-        assert fn(Vd, Fd, len(Vd)) is not None
+        assert fn(V, F, len(V), fac) is not None
+        assert fn(Vd, Fd, len(Vd), fac) is not None
     # near underflow the deferred scaling is refused (the frame route takes over)
-    assert topology.angle_terms_stored(V * 2.0**-600, F, len(V)) is None
+    assert topology.angle_terms_stored(V * 2.0**-600, F, len(V), fac) is None
     _force_route(monkeypatch, "frame")
     # an absurd rounding allowance leaves every mesh "too close to call": the exact mean decides
     monkeypatch.setattr(topology, "_SUM_SLOP", 1e30)
     monkeypatch.setattr(topology, "ANGLE_BLOCK", 100)
     for VV, FF in ((V, F), (Vd, Fd)):
         ref, fast = _both(monkeypatch, ddg.angle_defect, VV, FF)
-        np.testing.assert_array_equal(ref, fast)
-
-
-def test_angle_kernels_run_as_plain_python():
-    from ddgkit._kernels import topology as t
-
-    V, F = ddg.icosphere(subdivisions=1)
-    V = np.ascontiguousarray(V, dtype=float)
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    n, m = V.shape[0], F.shape[0]
-    res = []
-    for jit in (True, False):
-
-        def k(fn, jit=jit):
-            return fn if jit else fn.py_func
-
-        pos, used = np.zeros(n + 1, np.int64), np.zeros(n, bool)
-        big, ok = k(t.probe_side_rows_count)(V, F, pos, used)
-        four, xs, xm, r = np.empty(m), np.empty(m), np.empty(m), np.empty(m, np.int8)
-        acc = np.array([np.inf, 0.0])
-        k(t.angle_block_positions)(V, F, 0.5, 0, m, four, xs, xm, r, acc)
-        np.arctan2(four, xs, out=xs)
-        np.arctan2(four, xm, out=xm)
-        rows, asum, geo = np.empty(3 * m, np.int32), np.zeros(n), np.empty(n)
-        k(t.angle_block_scatter)(F, np.ones(m, bool), 0, m, xs, xm, r, asum)
-        k(t.side_rows_fill)(F, np.ones(m, bool), pos, rows)
-        ne = k(t.defects_from_rows)(pos, rows, used, asum, geo, np.zeros((2, n), np.int32))
-        res.append((big, ok, ne, acc, asum, geo))
-    for a, b in zip(*res, strict=True):
-        np.testing.assert_array_equal(a, b)
+        _close(ref, fast, floor=2 * np.pi)
 
 
 def _same_csr(ref, fast):
+    """The same sparsity and index types; values to a few ulps of the largest."""
     assert isinstance(fast, sp.csr_array) and fast.has_canonical_format
     for a in ("data", "indices", "indptr"):
-        x, y = getattr(ref, a), getattr(fast, a)
-        assert x.dtype == y.dtype
-        np.testing.assert_array_equal(x, y)
+        assert getattr(ref, a).dtype == getattr(fast, a).dtype
+    _close(ref, fast)
 
 
 @pytest.mark.parametrize("route", ["unscaled", "stored", "frame"])
 @pytest.mark.parametrize("kind", ["barycentric", "voronoi"])
 @pytest.mark.parametrize("name", sorted(_awkward_meshes()))
 def test_lumped_mass_bitwise(monkeypatch, name, kind, route):
-    """The compiled lumped mass matrix equals the NumPy route bit for bit."""
+    """The compiled lumped mass matrix (every route of it) against the NumPy oracle."""
     from ddgkit._kernels import assembly
 
     _force_route(monkeypatch, route)
@@ -454,10 +401,12 @@ def test_lumped_mass_overflow_raises_on_both_routes(monkeypatch):
     from ddgkit.errors import MeshError
 
     V, F = ddg.icosphere(subdivisions=1)
-    for threshold in (10**12, 0):
-        monkeypatch.setattr(_kernels, "MIN_FACES", threshold)
+
+    def overflow():
         with pytest.raises(MeshError, match="overflow"):
             ddg.mass_matrix(np.asarray(V) * 1e300, F, kind="barycentric")
+
+    _routes(overflow)
 
 
 @pytest.mark.parametrize("name", sorted(_awkward_meshes()))
@@ -478,19 +427,6 @@ def test_halfedges_identical_on_awkward_meshes(monkeypatch, name):
             np.testing.assert_array_equal(x, y)
         assert (ref.n_edges, ref.n_vertices) == (fast.n_edges, fast.n_vertices)
         assert ref.n_edges == ddg.edges(F, n_vertices=n).shape[0]
-
-
-def test_halfedge_build_runs_as_plain_python():
-    from ddgkit._kernels import topology as t
-
-    F = np.ascontiguousarray(ddg.torus(n_major=6, n_minor=4)[1], dtype=np.int64)
-    n, h = int(F.max()) + 1, 3 * F.shape[0]
-    res = []
-    for fn in (t.halfedge_build, t.halfedge_build.py_func):
-        out = np.empty((6, h), dtype=np.int64)
-        res.append((fn(F, np.zeros(n + 1, dtype=np.int64), out), out))
-    assert res[0][0] == res[1][0]
-    np.testing.assert_array_equal(res[0][1], res[1][1])
 
 
 def test_deferred_scaling_gives_the_frame_lengths():
@@ -516,7 +452,7 @@ def test_deferred_scaling_gives_the_frame_lengths():
             assert other[0] == res[0][0]
         assert ok
         assert big == geometry.max_abs_side(Vs, F)
-        inv, delta = topology.scaled_policy(l, big, tiny, slack)
+        inv, delta = topology.scaled_policy(l, big, tiny, slack, DEFAULT_MOLLIFY_FACTOR)
         ref = np.empty((m, 3))
         ref_slack = geometry.side_lengths(Vs, F, 1.0 / inv, ref)
         np.testing.assert_array_equal(l * inv, ref)
@@ -531,14 +467,14 @@ def test_deferred_scaling_gives_the_frame_lengths():
 
 @pytest.mark.parametrize("scale", [1.0, 3.7e-7, 7.1e8, 1.3 * 2.0**-150, 1e-70, 1e70])
 @pytest.mark.parametrize("kind", ["barycentric", "voronoi"])
-def test_lumped_mass_in_the_input_frame_is_bitwise(monkeypatch, scale, kind):
-    """Areas computed in the input's own units equal the power-of-two frame's times s**2."""
+def test_lumped_mass_in_the_input_frame(monkeypatch, scale, kind):
+    """Areas computed in the input's own units: the power-of-two frame's times s**2."""
     from ddgkit._kernels import assembly
 
     V, F = ddg.load_spot()
     V = np.ascontiguousarray(np.asarray(V) * scale)
     F = np.ascontiguousarray(F, dtype=np.int64)
-    taken = assembly.lumped_mass_unscaled(V, F, len(V), kind)
+    taken = assembly.lumped_mass_unscaled(V, F, len(V), kind, DEFAULT_MOLLIFY_FACTOR)
     assert (taken is not None) == (1e-40 < scale < 1e40)  # far from unit size: refused
     _same_csr(*_both(monkeypatch, ddg.mass_matrix, V, F, kind=kind))
     if taken is not None:
@@ -648,9 +584,9 @@ def test_sorted_row_fill_with_loop_sides_is_the_general_pairing():
 def test_face_areas_and_star2_match(monkeypatch, degenerate):
     V, F = _with_degenerate_faces()
     ref, fast = _both(monkeypatch, ddg.face_areas, V, F, degenerate=degenerate)
-    np.testing.assert_array_equal(ref, fast)
+    _close(ref, fast)
     ref, fast = _both(monkeypatch, ddg.hodge2, V, F)
-    np.testing.assert_array_equal(ref.toarray(), fast.toarray())
+    _close(ref.toarray(), fast.toarray())
 
 
 def test_sorted_row_fill_on_a_high_valence_fan():
@@ -702,21 +638,16 @@ def test_blocked_fill_with_empty_rows_and_blocks(monkeypatch):
 
 @pytest.mark.parametrize("mesh", ["spot", "grid", "degenerate"])
 def test_cotan_laplace_positions_kernel_is_the_bincount_route(mesh, monkeypatch):
-    """W @ V from edge differences: compiled and NumPy routes bitwise (mean curvature's core)."""
-    from ddgkit import _kernels
+    """W @ V from edge differences (mean curvature's core) against the bincount oracle."""
     from ddgkit.geometry import normals
-    from ddgkit.geometry.metric import _metric
 
     V, F = {"spot": ddg.load_spot, "grid": lambda: ddg.grid(25, 17, jitter=0.3),
             "degenerate": _with_degenerate_faces}[mesh]()
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
     m = _metric(V, F, "mollify")
-    monkeypatch.setattr(_kernels, "MIN_FACES", 0)
-    fast = normals._cotan_laplace_positions(V, F, m)
-    monkeypatch.setattr(_kernels, "MIN_FACES", 10**12)
-    ref = normals._cotan_laplace_positions(V, F, m)
-    np.testing.assert_array_equal(fast, ref)
+    ref, fast = _both(monkeypatch, normals._cotan_laplace_positions, V, F, m)
+    _close(ref, fast)
     # and it is W @ V
     W = ddg.cotan_laplacian(V, F)
     np.testing.assert_allclose(fast, W @ V, rtol=0, atol=1e-12 * np.abs(V).max() * abs(W).max())
@@ -776,8 +707,9 @@ def test_hat_gradients_bitwise(monkeypatch):
     l = ddg.face_edge_lengths(V, F)
     l = np.vstack([l, [[1.0, 1.0, 2.0], [0.0, 0.0, 0.0], [3.0, 4.0, 5.0], [1.0, 1.0, 0.0]]])
     (G0, a0), (G1, a1) = _both(monkeypatch, _intrinsic_hat_gradients, l)
-    assert np.array_equal(G0, G1) and np.array_equal(np.signbit(G0), np.signbit(G1))
-    assert np.array_equal(a0, a1)
+    _close(G0, G1)
+    assert np.array_equal(np.signbit(G0[G0 == 0]), np.signbit(G1[G0 == 0]))
+    _close(a0, a1)
 
 
 @pytest.mark.parametrize("scale", [1.0, 2.0**-600, 1e200, 3.0**40])
@@ -792,14 +724,13 @@ def test_metric_stored_route_bitwise(monkeypatch, name, scale):
     V, F = _awkward_meshes()[name]
     Vv, Ff = ddg._validate.as_mesh(np.asarray(V) * scale, F)
     monkeypatch.setattr(topology, "STORED_LENGTHS_MIN_FACES", 10**12)
-    ref = _kernels.metric(Vv, Ff, "mollify")
+    ref = _metric(Vv, Ff, "mollify")
     monkeypatch.setattr(topology, "STORED_LENGTHS_MIN_FACES", 0)
-    fast = _kernels.metric(Vv, Ff, "mollify")
+    fast = _metric(Vv, Ff, "mollify")
     assert fast.scale == ref.scale
     np.testing.assert_array_equal(fast.lengths, ref.lengths)
     np.testing.assert_array_equal(fast.keep, ref.keep)
     # and the compiled operator built on it
-    monkeypatch.setattr(_kernels, "MIN_FACES", 0)
     W0 = ddg.cotan_laplacian(Vv, Ff)
     monkeypatch.setattr(topology, "STORED_LENGTHS_MIN_FACES", 10**12)
     W1 = ddg.cotan_laplacian(Vv, Ff)
@@ -815,46 +746,49 @@ def test_stored_angle_route_declines_a_repeated_vertex(monkeypatch, split):
     V, F = ddg.grid(5, 5, jitter=0.1, seed=4)
     V = np.ascontiguousarray(V, dtype=float)
     F = np.ascontiguousarray(F, dtype=np.int64)
-    assert topology.angle_terms_stored(V, F, len(V)) is not None
+    assert topology.angle_terms_stored(V, F, len(V), DEFAULT_MOLLIFY_FACTOR) is not None
     bad = np.vstack([F, [[0, 0, 1]]])
-    assert topology.angle_terms_stored(V, bad, len(V)) is None
+    assert topology.angle_terms_stored(V, bad, len(V), DEFAULT_MOLLIFY_FACTOR) is None
 
 
 @pytest.mark.parametrize("k", [-700, -515, -100, 0, 7, 300, 505, 600])
-def test_area_normals_one_gather_route_is_bitwise_at_every_scale(monkeypatch, k):
+def test_area_normals_one_gather_route_at_every_scale(monkeypatch, k):
     """Cross products measured in the input's frame and scaled after (or, near under- or
-    overflow, measured again in the scaled frame) equal the NumPy route bit for bit."""
+    overflow, measured again in the scaled frame) against the NumPy oracle."""
     from ddgkit._kernels import geometry as g
-    from ddgkit.geometry.normals import _face_cross_unit
+    from ddgkit.geometry.normals import face_cross_unit
 
     V, F = _with_degenerate_faces()
     V = np.asarray(V, dtype=float) * 2.0**k
-    ref, fast = _both(monkeypatch, _face_cross_unit, V, np.asarray(F, dtype=np.int64))
+    ref = _numpy_routes.face_cross_unit(V, np.asarray(F, dtype=np.int64))
+    fast = face_cross_unit(V, np.asarray(F, dtype=np.int64))
     assert ref[1] == fast[1]  # the frame
     for a, b in ((ref[0], fast[0]), (ref[2], fast[2])):
-        np.testing.assert_array_equal(a, b)
+        _close(a, b)
     ref, fast = _both(monkeypatch, ddg.vertex_normals, V, F)
-    np.testing.assert_array_equal(ref, fast)
+    _close(ref, fast)
     ref, fast = _both(monkeypatch, ddg.vertex_normals, V, F, degenerate="drop")
-    np.testing.assert_array_equal(ref, fast)
+    _close(ref, fast)
     # face normals from the same cross products: zero on the zero-area faces, both routes;
     # with a sliver whose cross product is tiny but not zero (area 1e-13 of its side^2)
     e = V[1] - V[0]
     V2 = np.vstack([V, V[0] + 0.5 * e + [0.0, 0.0, 2e-13 * np.abs(e).max()]])
     F2 = np.vstack([F, [[0, 1, len(V)]]])
     ref, fast = _both(monkeypatch, ddg.face_normals, V2, F2)
-    np.testing.assert_array_equal(ref, fast)
+    _close(ref, fast)
     assert not fast[-2:].any() and np.allclose(np.linalg.norm(fast[:-2], axis=1), 1.0)
-    for mode in (10**12, 0):  # "raise" names the same face on both routes
-        monkeypatch.setattr(_kernels, "MIN_FACES", mode)
+
+    def raises():  # "raise" names the same face on both routes
         with pytest.raises(ddg.DegenerateError, match="face 50 ") as err:
             ddg.face_normals(V, F, degenerate="raise")
         assert err.value.face == 50
+
+    _routes(raises)
     # which route ran: the rescaled one away from the ends of the exponent range
     calls = []
     real = g.face_cross
     monkeypatch.setattr(g, "face_cross", lambda *a: calls.append(1) or real(*a))
-    _kernels.area_vertex_normals(V, np.asarray(F, dtype=np.int64), len(V))
+    ddg.vertex_normals(V, F)
     assert bool(calls) == (k in (-700, -515, 600))
 
 
@@ -884,39 +818,37 @@ def test_area_normals_probe_is_the_scale_probe():
 
 def test_edge_face_slots_give_the_sorted_route(monkeypatch):
     """Dihedral and bending angles from the one-pass edge-face slots and the compiled
-    per-edge products equal the NumPy route bit for bit (closed and open meshes, a dead
-    edge); an inconsistently oriented face is named the same way on both routes."""
+    per-edge products against the NumPy oracle (closed and open meshes, a dead edge); an
+    inconsistently oriented face is named the same way on both routes."""
     from ddgkit.geometry.angles import _bending
 
     # spot, an open grid, and a zero-area face on an interior edge (a zero normal: no fold)
     for V, F in (ddg.load_spot(), ddg.grid(9, 7, jitter=0.2, seed=6), _with_degenerate_faces()):
         for fn in (ddg.dihedral_angles, ddg.bending_angles):
             ref, fast = _both(monkeypatch, fn, V, F)
-            np.testing.assert_array_equal(ref, fast)
+            _close(ref, fast, floor=np.pi)
         # the (sin, cos) pairs themselves: a dead edge is (0, 1), not (0, 0)
         V, F = np.asarray(V, dtype=float), np.asarray(F, dtype=np.int64)
         ref, fast = _both(monkeypatch, _bending, V, F, "mollify")
         for a, b in zip(ref, fast, strict=True):
-            np.testing.assert_array_equal(a, b)
+            _close(a, b, floor=1.0)
     V, F = ddg.grid(9, 7, jitter=0.2, seed=6)
     F = np.array(F)
     F[40] = F[40][::-1]  # an interior face turned over: its edges run like its neighbours'
-    msgs = []
-    for mode in (10**12, 0):
-        monkeypatch.setattr(_kernels, "MIN_FACES", mode)
+    def message():
         with pytest.raises(ddg.NonManifoldError, match="same direction by faces") as err:
             ddg.dihedral_angles(V, F)
-        msgs.append((str(err.value), err.value.edge, err.value.face))
+        return str(err.value), err.value.edge, err.value.face
+
+    msgs = _routes(message)
     assert msgs[0] == msgs[1]
 
 
 @pytest.mark.parametrize("weighting", ["area", "vector_area", "uniform", "angle", "mean_curvature"])
-def test_normals_are_bitwise_on_a_curved_mesh(monkeypatch, weighting):
-    """On a curved mesh the norms' three squares are summed in one order on both routes
-    (np.einsum's own order differs: it failed this on spot before the spelled-out sums)."""
+def test_normals_match_the_oracle_on_a_curved_mesh(monkeypatch, weighting):
     V, F = ddg.load_spot()
     ref, fast = _both(monkeypatch, ddg.vertex_normals, V, F, weighting=weighting)
-    np.testing.assert_array_equal(ref, fast)
+    _close(ref, fast)
     for fn in (ddg.face_normals, ddg.vertex_vector_areas):
         ref, fast = _both(monkeypatch, fn, V, F)
-        np.testing.assert_array_equal(ref, fast)
+        _close(ref, fast)

@@ -21,7 +21,6 @@ from ddgkit.geometry.areas import _corner_areas
 from ddgkit.geometry.metric import (
     _NEXT,
     _PREV,
-    ZERO_AREA_RTOL,
     Metric,
     _apply_policy,
     _pow2_scale,

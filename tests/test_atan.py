@@ -50,5 +50,6 @@ def test_only_the_first_k_are_written(rng):
     y, x = _arguments(rng, 100_000)
     out = x.copy()
     atan_kernel(y, out, 60_000)
-    np.testing.assert_allclose(out[:60_000], np.arctan2(y[:60_000], x[:60_000]), rtol=2.3e-16, atol=0)
+    ref = np.arctan2(y[:60_000], x[:60_000])
+    np.testing.assert_allclose(out[:60_000], ref, rtol=2.3e-16, atol=0)
     np.testing.assert_array_equal(out[60_000:], x[60_000:])

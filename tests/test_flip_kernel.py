@@ -2,12 +2,12 @@
 
 import functools
 
+import _numpy_routes
 import numpy as np
 import pytest
 import scipy.sparse as sp
 
 import ddgkit as ddg
-import ddgkit._kernels as kernels
 from ddgkit.errors import ParameterError
 from ddgkit.operators import intrinsic_delaunay, intrinsic_delaunay_laplacian
 from ddgkit.operators.intrinsic_delaunay import DELAUNAY_TOL
@@ -26,11 +26,11 @@ def meshes():
 
 
 def both(monkeypatch, fn):
-    monkeypatch.setattr(kernels, "MIN_FACES", 10**12)
-    ref = fn()
-    monkeypatch.setattr(kernels, "MIN_FACES", 1)
-    fast = fn()
-    return ref, fast
+    """``(oracle, library)``: ``fn()`` on the NumPy rounds, then on the compiled flips."""
+    with pytest.MonkeyPatch.context() as mp:
+        _numpy_routes.install(mp)
+        ref = fn()
+    return ref, fn()
 
 
 def off_diagonal(W):
@@ -64,7 +64,6 @@ def test_same_laplacian_as_the_rounds(monkeypatch, name, cover):
 
 
 def test_weights_end_non_negative(monkeypatch):
-    monkeypatch.setattr(kernels, "MIN_FACES", 1)
     for V, F in meshes().values():
         W, A = intrinsic_delaunay_laplacian(V, F, cover="tufted")
         O = off_diagonal(W)
@@ -74,8 +73,7 @@ def test_weights_end_non_negative(monkeypatch):
 
 
 def test_small_mesh_by_hand_in_the_kernel(monkeypatch):
-    # the one-flip example of intrinsic_delaunay's docstring, forced through the kernel
-    monkeypatch.setattr(kernels, "MIN_FACES", 1)
+    # the one-flip example of intrinsic_delaunay's docstring
     V = [[0, 0, 0], [1, -0.2, 0], [2, 0, 0], [1, 0.2, 0]]
     tri = intrinsic_delaunay(V, [[0, 1, 2], [0, 2, 3]])
     assert tri.n_flips == 1
@@ -84,8 +82,7 @@ def test_small_mesh_by_hand_in_the_kernel(monkeypatch):
 
 
 def test_flip_cap_raises(monkeypatch):
-    monkeypatch.setattr(kernels, "MIN_FACES", 1)
-    # two faces whose shared edge is not Delaunay need one flip, and m / 2 = 1 allows it
+    # two faces whose shared edge is not Delaunay need one flip, and max_rounds=1 allows it
     Vq = [[0, 0, 0], [1, -0.2, 0], [2, 0, 0], [1, 0.2, 0]]
     assert intrinsic_delaunay(Vq, [[0, 1, 2], [0, 2, 3]], max_rounds=1).n_flips == 1
     # the squashed icosphere needs more than m / 2 flips (measured: about 22k for 20k faces)

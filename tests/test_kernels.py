@@ -10,11 +10,11 @@ compare those bit for bit.
 
 from __future__ import annotations
 
+import _numpy_routes
 import numpy as np
 import pytest
 import scipy.sparse as sp
 
-import _numpy_routes
 import ddgkit as ddg
 from ddgkit.errors import DegenerateError
 from ddgkit.geometry.metric import DEFAULT_MOLLIFY_FACTOR, _metric

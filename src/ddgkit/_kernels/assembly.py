@@ -702,7 +702,7 @@ def lumped_mass_positions(V, F, n, kind, factor):
     """``mass_matrix(V, F, kind=kind)`` for ``degenerate="mollify"``, lumped kinds (bitwise).
 
     One sweep measures each face's lengths and adds its corner areas; the
-    length array of ``_kernels.metric`` is built only when mollification
+    length array of ``geometry.metric._metric`` is built only when mollification
     changes the mesh (least slack below ``1e-6 *`` the mean length: then the
     sweep stops at the first face proving it, or, too close to call from the
     plain sum, the exact mean decides). Returns None where the general route
@@ -725,7 +725,7 @@ def lumped_mass_positions(V, F, n, kind, factor):
     stop = vertex_areas_positions(V, F, inv, voronoi, factor / N * (1.0 - tol), out, acc)
     slack, total = float(acc[0]), float(acc[1])
     if stop < m or not (np.isfinite(total) and slack > factor * (total / N) * (1.0 + tol)):
-        # as _kernels.metric: the exact mean decides (mollified for sure if stopped)
+        # as geometry.metric._metric: the exact mean decides (mollified for sure if stopped)
         l = np.empty((m, 3))
         slack = float(lengths_and_slack(V, F, inv, l))
         delta = mollification_increment(float(np.mean(l)), float(slack), factor)
@@ -816,10 +816,10 @@ def vertex_areas_unscaled(V, F, voronoi, stop_below, out, acc):
 def lumped_mass_unscaled(V, F, n, kind, factor):
     """``mass_matrix(V, F, kind=kind)`` (mollify, lumped) in one pass and no rescaling.
 
-    Exact (bitwise the NumPy route's) when no mollification is needed and
+    Exact (bitwise the scaled frame's areas times ``s**2``) when no mollification is needed and
     every coordinate difference along a side lies within ``2**±200`` of 1 in
     both the input's frame and the power-of-two frame ``s`` of
-    ``_kernels.metric`` (so no square, product of four lengths or quotient
+    ``geometry.metric._metric`` (so no square, product of four lengths or quotient
     of the area formulas comes near under- or overflow). None otherwise:
     :func:`lumped_mass_stored` / :func:`lumped_mass_positions` take over.
     """

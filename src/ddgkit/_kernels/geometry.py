@@ -1,10 +1,9 @@
 """Compiled per-face geometry: unit-frame lengths, Heron areas, cotangents (internal).
 
-Every kernel reproduces the floating-point operations of the NumPy route in
-:mod:`ddgkit.geometry.metric`, :mod:`ddgkit.geometry.cotan` and
-:mod:`ddgkit.geometry.areas` in the same order, so per-face results are
-bitwise equal to it (numba does not contract ``a * b + c`` into an FMA or
-reassociate without ``fastmath``). Inputs are trusted: ``V`` (n, 3) float64,
+Each kernel is the one route of its quantity in :mod:`ddgkit.geometry`; its
+plain-NumPy formulation is the oracle in ``tests/_numpy_routes.py`` (numba
+does not contract ``a * b + c`` into an FMA or reassociate without
+``fastmath``, so results agree with it to a few ulps). Inputs are trusted: ``V`` (n, 3) float64,
 ``F`` (m, 3) int64, both C-contiguous; ``l`` (m, 3) float64; ``keep`` (m,)
 bool.
 """
@@ -471,7 +470,7 @@ def bending_sin_cos(V, E, sel, plus, minus, N, s, sin, cos):
 
     The edge direction in the power-of-two frame ``s``, the normals ``N`` of
     the faces on its two sides; ``np.cross`` and ``normals._dot3``'s order of
-    operations, so the values are the NumPy route's bitwise. A zero-length
+    operations as the NumPy oracle. A zero-length
     edge or a zero normal gives ``(0, 1)``.
     """
     for q in range(sel.shape[0]):
@@ -499,7 +498,7 @@ def bending_sin_cos(V, E, sel, plus, minus, N, s, sin, cos):
 
 @njit(cache=True)
 def cotan_laplace_positions(V, F, cot, plus, minus):
-    """``W @ V`` from edge differences, as two sums whose difference is the NumPy route's.
+    """``W @ V`` from edge differences, as two sums ``plus - minus``.
 
     For the edge opposite corner ``k`` of face ``f`` (from corner ``a = k + 1``
     to ``b = k + 2``), ``w = (0.5 cot_k) (p_a - p_b)`` is added to

@@ -341,7 +341,6 @@ def tufted_twins(F, edge, sign, n_edges, keep, rev_side):
 # their number is the number of faces on it (its ``edge_face_count``). Rows are
 # ``int32`` (4 bytes a side, no edge table, no sort). The per-face angle work
 # runs in blocks of :data:`ANGLE_BLOCK` faces so its buffers stay in cache and
-# the ``atan2`` is NumPy's vectorised one (bitwise the NumPy route's values).
 
 #: faces per block of the angle sweep (buffers of 3 floats a face stay in cache)
 ANGLE_BLOCK = 16384
@@ -560,7 +559,7 @@ def angle_block_place(keep, f0, f1, small, middle, ranks, out):
 
 
 def corner_angles_lengths(l, keep):
-    """Compiled ``geometry.angles._corner_angles`` of unit-frame lengths (bitwise)."""
+    """Corner angles (m, 3) of unit-frame lengths (``geometry.angles.corner_angles_of``)."""
     l = np.ascontiguousarray(l, dtype=np.float64)
     out = np.empty(l.shape)
     if l.shape[0]:
@@ -680,8 +679,7 @@ class _Sweep:
         self.ranks = np.empty(B, dtype=np.int8)
 
     def _atan(self, k):
-        """``atan2`` of the first ``k`` arguments, in place (ddgkit's first-quadrant one,
-        bitwise the NumPy route's: :mod:`ddgkit.geometry._atan`)."""
+        """``atan2`` of the first ``k`` arguments, in place (``geometry.atan_first_quadrant``)."""
         atan_first_quadrant(self.four, self.xs, k)
         atan_first_quadrant(self.four, self.xm, k)
 
@@ -724,7 +722,7 @@ def angle_terms_lengths(l, keep, F, n, want_geodesic=True):
     From the unit-frame lengths ``l`` (m, 3) and the kept faces (``geodesic``
     is None unless ``want_geodesic``); None when a
     kept face repeats a vertex or the mesh is too large for ``int32`` rows
-    (the NumPy route handles those).
+    (the caller's sort-based code handles those).
     """
     m = F.shape[0]
     if m == 0 or max(n, 3 * m) >= 2**31 - 1:  # int32 rows and offsets
@@ -796,16 +794,16 @@ def angle_terms_stored(V, F, n, factor, want_geodesic=True):
 
 
 def angle_terms_positions(V, F, n, factor, want_geodesic=True):
-    """:func:`angle_terms_lengths` of ``_kernels.metric(V, F, "mollify")``, from positions.
+    """:func:`angle_terms_lengths` of the mollified metric, from positions.
 
     The faces are swept block by block, their lengths measured on the fly
-    (bitwise those of ``_kernels.metric``) and never stored while the mesh
+    (bitwise those of ``geometry.metric._metric``) and never stored while the mesh
     can still turn out to need no mollification: its least
     triangle-inequality slack at least ``1e-6 *`` the mean length, decided
     at the end from the plain sum of the lengths with a margin for rounding.
     As soon as the slack seen so far is surely below that bound (a zero-area
     face), the sweep only stores lengths; mollified lengths then go through
-    the sweep again, exactly as ``_kernels.metric`` would produce them.
+    the sweep again, exactly as ``geometry.metric._metric`` would produce them.
     Returns None when a face repeats a vertex or the mesh is too large.
     """
     prep = _sweep_inputs(V, F, n)
@@ -846,7 +844,7 @@ def angle_terms_positions(V, F, n, factor, want_geodesic=True):
             return _terms(F, keep, pos, used, angle_sum, m, want_geodesic)  # unchanged
         l = np.empty((m, 3))  # too close to call: the exact mean decides
         lengths_block(V, F, inv, 0, m, l, np.array([np.inf, 0.0]))
-    # as _kernels.metric
+    # as geometry.metric._metric
     delta = mollification_increment(float(np.mean(l)), float(slack), factor)
     if not (swept and delta == 0.0):
         angle_sum[:] = 0.0

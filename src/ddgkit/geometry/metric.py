@@ -61,7 +61,6 @@ __all__ = [
     "check_triangle_inequality",
     "mollify_lengths",
     "mollification_delta",
-    "mean_edge_length",
     "ZERO_AREA_RTOL",
 ]
 

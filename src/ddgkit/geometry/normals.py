@@ -46,7 +46,6 @@ __all__ = [
     "face_normals",
     "vertex_normals",
     "vertex_vector_areas",
-    "unit_vectors",
     "NormalWeighting",
 ]
 

@@ -25,7 +25,7 @@ from ddgkit.geometry.metric import (
     _apply_policy,
     _pow2_scale,
     _twice_area_unit,
-    _unit_lengths,
+    _unit_scale_norms,
 )
 from ddgkit.mesh.edges import EdgeTopology, _pair_base
 
@@ -49,13 +49,25 @@ def unit_rows(X, zero=None):
 # -- metric, cotangents, angles, areas --------------------------------------------------
 
 
+def unit_lengths(V, F):
+    """(m, 3) side lengths in a power-of-two frame: coordinate-major gathers and norms."""
+    if F.shape[0] == 0:
+        return np.zeros((0, 3)), 1.0
+    X = np.take(np.ascontiguousarray(V.T), F, axis=1)  # (3, m, 3)
+    D = np.zeros_like(X)
+    np.subtract(X[:, :, 2], X[:, :, 1], out=D[:, :, 0])
+    np.subtract(X[:, :, 0], X[:, :, 2], out=D[:, :, 1])
+    np.subtract(X[:, :, 1], X[:, :, 0], out=D[:, :, 2])
+    return _unit_scale_norms(D)
+
+
 def metric(V, F, degenerate):
     """``geometry.metric._metric``: lengths in a power-of-two frame, then the policy."""
     from ddgkit._validate import as_option
     from ddgkit.geometry.metric import DEGENERATE_CHOICES
 
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
-    l, s = _unit_lengths(V, F)
+    l, s = unit_lengths(V, F)
     l, keep = _apply_policy(l, degenerate)
     return Metric(l, s, keep)
 

@@ -137,18 +137,20 @@ def _unit_scale_norms(D: FloatArray) -> tuple[FloatArray, float]:
     return np.sqrt(sq, out=sq), s
 
 
-def _unit_lengths(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float]:
-    """(m, 3) side lengths in a frame scaled by an exact power of two."""
-    if F.shape[0] == 0:
-        return np.zeros((0, 3)), 1.0
-    # gather coordinate-major, (3, m, 3): np.take on a contiguous (3, n) array is
-    # several times faster than V[F]; then side opposite corner k = p[k+2] - p[k+1]
-    X = np.take(np.ascontiguousarray(V.T), F, axis=1)
-    D = np.zeros_like(X)
-    np.subtract(X[:, :, 2], X[:, :, 1], out=D[:, :, 0])
-    np.subtract(X[:, :, 0], X[:, :, 2], out=D[:, :, 1])
-    np.subtract(X[:, :, 1], X[:, :, 0], out=D[:, :, 2])
-    return _unit_scale_norms(D)
+def _unit_lengths(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float, float]:
+    """``(l, s, slack)``: (m, 3) side lengths in a frame scaled by an exact power of two.
+
+    One compiled pass for the scale probe and one for the lengths and their
+    least triangle-inequality slack ``min(l_{k+1} + l_{k+2} - l_k)``, O(m).
+    """
+    from .._kernels import geometry as g
+
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    s = _pow2_scale(g.max_abs_side(V, F))
+    l = np.empty((F.shape[0], 3))
+    slack = g.side_lengths(V, F, s, l)
+    return l, s, float(slack)
 
 
 def _sorted_desc(l: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -280,11 +282,9 @@ def _metric(V: FloatArray, F: IndexArray, degenerate: str) -> Metric:
             if delta > 0:
                 l = l + delta
             return Metric(l, 1.0 / inv, np.ones(m, dtype=bool))
-    s = _pow2_scale(g.max_abs_side(V, F))
-    l = np.empty((m, 3))
-    slack = g.side_lengths(V, F, s, l)
+    l, s, slack = _unit_lengths(V, F)
     if degenerate == "mollify":
-        delta = _delta(float(np.mean(l)), float(slack))
+        delta = _delta(float(np.mean(l)), slack)
         if delta > 0:
             l = l + delta
         return Metric(l, s, np.ones(m, dtype=bool))
@@ -354,7 +354,7 @@ def face_edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
     [[5.0, 4.0, 3.0]]
     """
     Vv, Ff = as_mesh(V, F)
-    l, s = _unit_lengths(Vv, Ff)
+    l, s, _ = _unit_lengths(Vv, Ff)
     return l * s
 
 

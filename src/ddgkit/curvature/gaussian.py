@@ -134,10 +134,11 @@ def _angle_terms_mesh(
 ) -> _Curvatures:
     """:func:`_angle_terms` of ``_metric(V, F, degenerate)`` for a validated mesh.
 
-    Large meshes with the default policy go from the positions to the vertex
-    sums without a metric object or an edge table (the largest in one gather
-    of the positions); the result is the same bit for bit. The
-    compiled routes leave ``geodesic`` None unless ``want_geodesic``.
+    With the default policy the compiled sweep goes from the positions to the
+    vertex sums without a metric object or an edge table (from
+    ``STORED_LENGTHS_MIN_FACES`` faces in one gather of the positions), O(m + n);
+    the result is that of the metric bit for bit. The compiled routes leave
+    ``geodesic`` None unless ``want_geodesic``.
     """
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     n = V.shape[0]

@@ -1,10 +1,9 @@
 """Compiled per-face geometry: unit-frame lengths, Heron areas, cotangents (internal).
 
-Every kernel reproduces the floating-point operations of the NumPy route in
-:mod:`ddgkit.geometry.metric`, :mod:`ddgkit.geometry.cotan` and
-:mod:`ddgkit.geometry.areas` in the same order, so per-face results are
-bitwise equal to it (numba does not contract ``a * b + c`` into an FMA or
-reassociate without ``fastmath``). Inputs are trusted: ``V`` (n, 3) float64,
+Each kernel is the one route of its quantity in :mod:`ddgkit.geometry`; its
+plain-NumPy formulation is the oracle in ``tests/_numpy_routes.py`` (numba
+does not contract ``a * b + c`` into an FMA or reassociate without
+``fastmath``, so results agree with it to a few ulps). Inputs are trusted: ``V`` (n, 3) float64,
 ``F`` (m, 3) int64, both C-contiguous; ``l`` (m, 3) float64; ``keep`` (m,)
 bool.
 """
@@ -15,22 +14,6 @@ import math
 
 import numpy as np
 
-from ..geometry._atan import (
-    P0,
-    P1,
-    P2,
-    P3,
-    P4,
-    PI_2,
-    PI_2_LOW,
-    PI_4,
-    Q0,
-    Q1,
-    Q2,
-    Q3,
-    Q4,
-    TAN_3PI_8,
-)
 from ._jit import njit
 
 
@@ -487,7 +470,7 @@ def bending_sin_cos(V, E, sel, plus, minus, N, s, sin, cos):
 
     The edge direction in the power-of-two frame ``s``, the normals ``N`` of
     the faces on its two sides; ``np.cross`` and ``normals._dot3``'s order of
-    operations, so the values are the NumPy route's bitwise. A zero-length
+    operations as the NumPy oracle. A zero-length
     edge or a zero normal gives ``(0, 1)``.
     """
     for q in range(sel.shape[0]):
@@ -515,7 +498,7 @@ def bending_sin_cos(V, E, sel, plus, minus, N, s, sin, cos):
 
 @njit(cache=True)
 def cotan_laplace_positions(V, F, cot, plus, minus):
-    """``W @ V`` from edge differences, as two sums whose difference is the NumPy route's.
+    """``W @ V`` from edge differences, as two sums ``plus - minus``.
 
     For the edge opposite corner ``k`` of face ``f`` (from corner ``a = k + 1``
     to ``b = k + 2``), ``w = (0.5 cot_k) (p_a - p_b)`` is added to
@@ -534,27 +517,55 @@ def cotan_laplace_positions(V, F, cot, plus, minus):
                 minus[b, d] += w
 
 
+# atan(t) = t + t z P(z) / Q(z), z = t^2, |t| <= tan(pi / 8): the rational
+# approximation of Cephes' atan (S. L. Moshier)
+_P0, _P1, _P2, _P3, _P4 = (
+    -8.750608600031904122785e-1,
+    -1.615753718733365076637e1,
+    -7.500855792314704667340e1,
+    -1.228866684490136173410e2,
+    -6.485021904942025371773e1,
+)
+_Q0, _Q1, _Q2, _Q3, _Q4 = (
+    2.485846490142306297962e1,
+    1.650270098316988542046e2,
+    4.328810604912902668951e2,
+    4.853903996359136964868e2,
+    1.945506571482613964425e2,
+)
+_TAN_3PI_8 = 2.41421356237309504880
+_PI_2 = 1.57079632679489661923
+_PI_4 = 7.85398163397448309616e-1
+_PI_2_LOW = 6.123233995736765886130e-17  # pi / 2 - _PI_2
+
+
 @njit(cache=True, error_model="numpy")
 def atan_first_quadrant(y, x, k):
-    """``x[:k] = atan2(y[:k], x[:k])`` in place for ``y, x >= 0``.
+    """``x[:k] = atan2(y[:k], x[:k])`` in place for ``y, x >= 0`` (finite), within 1 ulp.
 
-    :func:`ddgkit.geometry._atan.atan_first_quadrant`, bitwise: the same
-    operations in the same order, the selections as conditional expressions
-    (``error_model="numpy"`` keeps the loop free of zero-divisor branches, so
-    it vectorises).
+    The corner angles' ``atan2`` of two non-negative numbers, written
+    branch-free so that the loop vectorises: the C library's ``atan2``
+    (``math.atan2``) is a scalar call, and on CPUs without AVX-512 it made
+    the angle defect about 1.5 times slower. With ``u = y / x`` the argument
+    is reduced to ``|t| <= tan(pi / 8)``: ``t = -x / y`` plus ``pi / 2`` where
+    ``u > tan(3 pi / 8)``, ``t = (y - x) / (y + x)`` plus ``pi / 4`` where
+    ``u > 0.66``, else ``t = u``; then the rational approximation above, the
+    low part of ``pi / 2`` (or half of it) added before the high part.
+    ``atan2(0, 0) = 0`` as NumPy's. ``error_model="numpy"`` keeps the loop
+    free of zero-divisor branches.
     """
     for i in range(k):
         yi = y[i]
         xi = x[i]
-        big = yi > TAN_3PI_8 * xi
+        big = yi > _TAN_3PI_8 * xi
         mid = yi > 0.66 * xi
         zero = (xi == 0.0) & (yi == 0.0)
         num = -xi if big else ((yi - xi) if mid else yi)
         den = yi if big else ((yi + xi) if mid else (1.0 if zero else xi))
-        base = PI_2 if big else (PI_4 if mid else 0.0)
-        low = PI_2_LOW if big else (0.5 * PI_2_LOW if mid else 0.0)
+        base = _PI_2 if big else (_PI_4 if mid else 0.0)
+        low = _PI_2_LOW if big else (0.5 * _PI_2_LOW if mid else 0.0)
         t = num / den
         z = t * t
-        p = (((P0 * z + P1) * z + P2) * z + P3) * z + P4
-        q = ((((z + Q0) * z + Q1) * z + Q2) * z + Q3) * z + Q4
+        p = (((_P0 * z + _P1) * z + _P2) * z + _P3) * z + _P4
+        q = ((((z + _Q0) * z + _Q1) * z + _Q2) * z + _Q3) * z + _Q4
         x[i] = base + ((t * (z * p / q) + t) + low)

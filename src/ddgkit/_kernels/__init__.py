@@ -14,12 +14,3 @@ call of each operation compiles its kernels, once per install; a later
 process loads them from the cache.
 """
 
-
-# Deprecated, for ``solvers._pattern_components`` (and its test) only, until the
-# solver rework removes that last switch; nothing else in the library uses them.
-MIN_FACES = 20_000
-
-
-def use_kernels(n_faces: int) -> bool:
-    """Deprecated: whether ``solvers`` takes its compiled union-find."""
-    return n_faces >= MIN_FACES

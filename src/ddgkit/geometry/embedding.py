@@ -10,7 +10,7 @@ Each property comes as a pair: ``check_*`` raises a
 * **embedded**: immersed, and no two faces that share no vertex intersect.
 
 A face has zero area by the library's one criterion
-(:mod:`ddgkit.geometry.metric`): its area is at most ``_ZERO_AREA_RTOL`` times
+(:mod:`ddgkit.geometry.metric`): its area is at most ``ZERO_AREA_RTOL`` times
 its squared longest side. Every test runs on a copy of ``V`` re-centred and
 scaled by an exact power of two to unit size, so the answers do not change
 with translation or scale.
@@ -26,7 +26,7 @@ from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_mesh, as_nonnegative
 from ..errors import DegenerateError
 from ..mesh.edges import EdgeTopology, edge_topology
-from .metric import _ZERO_AREA_RTOL
+from .normals import face_cross_unit, unit_vectors, zero_area_faces
 
 __all__ = [
     "check_immersion",
@@ -40,21 +40,10 @@ __all__ = [
 # immersion
 
 
-def _unit(x: FloatArray) -> FloatArray:
-    """Rows of ``x`` divided by their norms (zero rows stay zero)."""
-    nrm = np.linalg.norm(x, axis=-1, keepdims=True)
-    return x / np.where(nrm > 0, nrm, 1.0)
-
-
 def _zero_area_faces(V: FloatArray, F: IndexArray) -> IndexArray:
-    """Faces whose area is at most ``_ZERO_AREA_RTOL`` times their squared longest side."""
-    P = V[F]
-    a = P[:, 1] - P[:, 0]
-    b = P[:, 2] - P[:, 0]
-    c = P[:, 2] - P[:, 1]
-    twice = np.linalg.norm(np.cross(a, b), axis=1)
-    big2 = np.maximum(np.maximum((a * a).sum(1), (b * b).sum(1)), (c * c).sum(1))
-    return np.flatnonzero(twice <= 2 * _ZERO_AREA_RTOL * big2).astype(np.int64)
+    """Faces of zero area by the library's one criterion (:func:`.normals.zero_area_faces`)."""
+    C, _, big2 = face_cross_unit(V, F)
+    return np.flatnonzero(zero_area_faces(C, big2)).astype(np.int64)
 
 
 def _pairs_within_groups(starts: IndexArray, sizes: IndexArray) -> tuple[IndexArray, IndexArray]:
@@ -86,7 +75,7 @@ def _folded_edge_pairs(
     b = V[t.E[e, 1]]
     c = V[F.ravel()[h1]]  # the corner opposite half-edge 3f + k is corner k
     d = V[F.ravel()[h2]]
-    u = _unit(b - a)
+    u = unit_vectors(b - a)
     pc = (c - a) - ((c - a) * u).sum(1, keepdims=True) * u
     pd = (d - a) - ((d - a) * u).sum(1, keepdims=True) * u
     ang = np.arctan2(np.linalg.norm(np.cross(pc, pd), axis=1), (pc * pd).sum(1))
@@ -116,12 +105,12 @@ def _star_overlaps(
     v = corner_vertex[c1]
     k1, k2 = c1 % 3, c2 % 3
     p = V[v]
-    u1 = _unit(V[F[f1, (k1 + 1) % 3]] - p)
-    u2 = _unit(V[F[f1, (k1 + 2) % 3]] - p)
-    w1 = _unit(V[F[f2, (k2 + 1) % 3]] - p)
-    w2 = _unit(V[F[f2, (k2 + 2) % 3]] - p)
-    nA = _unit(np.cross(u1, u2))
-    nB = _unit(np.cross(w1, w2))
+    u1 = unit_vectors(V[F[f1, (k1 + 1) % 3]] - p)
+    u2 = unit_vectors(V[F[f1, (k1 + 2) % 3]] - p)
+    w1 = unit_vectors(V[F[f2, (k2 + 1) % 3]] - p)
+    w2 = unit_vectors(V[F[f2, (k2 + 2) % 3]] - p)
+    nA = unit_vectors(np.cross(u1, u2))
+    nB = unit_vectors(np.cross(w1, w2))
 
     def inside(s: FloatArray, a: FloatArray, b: FloatArray, n: FloatArray) -> FloatArray:
         # smallest signed sine from the sector's sides to s: > 0 strictly inside
@@ -132,7 +121,7 @@ def _star_overlaps(
     cr = np.cross(nA, nB)
     sin_t = np.linalg.norm(cr, axis=1)
     coplanar = sin_t <= angle_tol
-    L = _unit(cr)
+    L = unit_vectors(cr)
     hit = np.zeros(c1.size, dtype=bool)
     for s in (L, -L):
         ia, ib = inside(s, u1, u2, nA), inside(s, w1, w2, nB)
@@ -144,9 +133,9 @@ def _star_overlaps(
         U1, U2, W1, W2 = u1[cp], u2[cp], w1[cp], w2[cp]
         NA, NB = nA[cp], nB[cp]
         h = np.zeros(cp.size, dtype=bool)
-        for s in (W1, W2, _unit(W1 + W2)):
+        for s in (W1, W2, unit_vectors(W1 + W2)):
             h |= inside(s, U1, U2, NA) > angle_tol
-        for s in (U1, U2, _unit(U1 + U2)):
+        for s in (U1, U2, unit_vectors(U1 + U2)):
             h |= inside(s, W1, W2, NB) > angle_tol
         hit[cp] = h
     bad = np.flatnonzero(hit)
@@ -413,8 +402,8 @@ def _tri_tri_intersect(P: FloatArray, Q: FloatArray) -> np.ndarray:
     Moller's interval test: each triangle must straddle the other's plane, and
     the two segments in which they cut the common line must overlap.
     """
-    n1 = _unit(np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]))
-    n2 = _unit(np.cross(Q[:, 1] - Q[:, 0], Q[:, 2] - Q[:, 0]))
+    n1 = unit_vectors(np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]))
+    n2 = unit_vectors(np.cross(Q[:, 1] - Q[:, 0], Q[:, 2] - Q[:, 0]))
     span = np.maximum(np.ptp(P, axis=1).max(1), np.ptp(Q, axis=1).max(1))
     eps = 1e-12 * span[:, None]
     dQ = np.einsum("kid,kd->ki", Q - P[:, :1], n1)
@@ -426,7 +415,7 @@ def _tri_tri_intersect(P: FloatArray, Q: FloatArray) -> np.ndarray:
     hit = np.zeros(P.shape[0], dtype=bool)
     gen = np.flatnonzero(~apart & ~coplanar)
     if gen.size:
-        D = _unit(np.cross(n1[gen], n2[gen]))
+        D = unit_vectors(np.cross(n1[gen], n2[gen]))
         pP = np.einsum("kid,kd->ki", P[gen], D)
         pQ = np.einsum("kid,kd->ki", Q[gen], D)
         lo1, hi1 = _interval(dP[gen], pP)

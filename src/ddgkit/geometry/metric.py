@@ -260,7 +260,6 @@ def _metric(V: FloatArray, F: IndexArray, degenerate: str) -> Metric:
     is applied here.
     """
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
-    from .._kernels import geometry as g
     from .._kernels import topology as t
 
     m = F.shape[0]

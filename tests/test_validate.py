@@ -246,3 +246,63 @@ def test_column_extremes_are_numpys_axis0_reductions():
     assert np.isnan(lo[0]) and np.isnan(hi[0]) and np.isfinite(lo[1:]).all()
     with pytest.raises(ValueError):
         column_extremes(np.zeros((0, 3)))
+
+
+# --- validating once: as_frozen_mesh ---------------------------------------
+
+
+def test_frozen_mesh_is_read_only_and_recognised():
+    from ddgkit._validate import as_frozen_mesh, as_mesh
+
+    V0 = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]
+    F0 = [[0, 1, 2], [1, 3, 2]]
+    V, F = as_frozen_mesh(V0, F0)
+    assert V.dtype == np.float64 and F.dtype == np.int64
+    assert not V.flags.writeable and not F.flags.writeable
+    with pytest.raises(ValueError):
+        V.flags.writeable = True  # a view of a read-only base
+    Vv, Ff = as_mesh(V, F)
+    assert Ff is F  # unchecked pass-through
+    assert Vv is not V and Vv.flags.writeable  # callers still get a fresh V
+    np.testing.assert_array_equal(Vv, V)
+    assert as_faces(F, 4) is F and as_faces(F, 10) is F
+    with pytest.raises(MeshError, match="vertex 3"):
+        as_faces(F, 3)  # a smaller n is checked as usual
+    again = as_frozen_mesh(V, F)
+    assert again[0] is V and again[1] is F
+
+
+def test_frozen_mesh_copies_are_validated_as_usual():
+    from ddgkit._validate import as_frozen_mesh, as_mesh
+
+    V, F = as_frozen_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    with pytest.raises(MeshError, match="vertex 5"):
+        as_mesh(V, F.copy() + np.array([0, 0, 3]))
+    bad = V.copy()
+    bad[0, 0] = np.nan
+    with pytest.raises(MeshError, match="not finite"):
+        as_mesh(bad, F)
+
+
+def test_frozen_mesh_with_a_non_finite_unused_row_is_checked_every_time():
+    from ddgkit._validate import _frozen_fact, as_frozen_mesh, as_mesh
+
+    V, F = as_frozen_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [np.inf, 0, 0]], [[0, 1, 2]])
+    assert not V.flags.writeable and _frozen_fact(V) is None
+    with pytest.raises(MeshError, match="row 3"):
+        as_vertices(V)  # finiteness of every row was never established
+    Vv, _ = as_mesh(V, F)
+    assert np.isinf(Vv[3, 0])
+
+
+def test_frozen_entries_leave_with_their_arrays():
+    import gc
+
+    from ddgkit._validate import _FROZEN, as_frozen_mesh
+
+    before = len(_FROZEN)
+    V, F = as_frozen_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    assert len(_FROZEN) == before + 2
+    del V, F
+    gc.collect()
+    assert len(_FROZEN) == before

@@ -11,6 +11,19 @@ stay the source of truth (call them directly for non-default options).
 the caches that depend on ``F`` only (edges, half-edges, ``d0``, ``d1``,
 boundary, components, ...) and recomputes the geometric ones on demand. This
 is geometry-central's mesh / geometry split, without trimesh's hashing.
+
+The backbone is ``m.intrinsic``, the :class:`~ddgkit.IntrinsicMesh` (edge
+topology, cached with the connectivity, plus one length per edge, cached with
+the geometry); ``m.edge_lengths`` and ``m.face_edge_lengths`` are read from it.
+
+Validating once: ``m.V`` and ``m.F`` come from
+:func:`ddgkit._validate.as_frozen_mesh`, so every public function given them
+skips its input checks (``O(1)`` instead of ``O(n + m)``). The lab modules
+(``summary``, ``report``, ``batch``) and the command line build one view and
+pass it on.
+
+Layers: this module sits above ``curvature`` / ``operators`` (whose functions
+it caches) and below the solvers and applications, which may accept a view.
 """
 
 from __future__ import annotations
@@ -25,9 +38,10 @@ import scipy.sparse as sp
 
 from . import curvature, mesh, operators
 from ._typing import ArrayLike, FloatArray, IndexArray
-from ._validate import as_mesh
+from ._validate import as_frozen_mesh
 from .errors import ParameterError
-from .geometry import angles, areas, cotan, metric, normals
+from .geometry import angles, areas, cotan, normals
+from .geometry.intrinsic import IntrinsicMesh, intrinsic_mesh
 from .smoothing import enclosed_volume
 
 __all__ = ["Mesh"]
@@ -92,11 +106,16 @@ class Mesh:
     Attributes
     ----------
     V : (n, 3) numpy.ndarray of float64
-        Read-only copy of the positions.
+        Read-only copy of the positions; public functions given it (with
+        ``F``) do not validate it again.
     F : (m, 3) numpy.ndarray of int64
         Read-only copy of the triangles.
     n_vertices, n_faces : int
         ``n`` and ``m``.
+    intrinsic : IntrinsicMesh
+        Edge topology (``edge_topology``, kept by :meth:`with_vertices`)
+        and edge lengths (recomputed after it); ``edge_lengths`` and
+        ``face_edge_lengths`` are read from it.
 
     Every other attribute is the public function of the same name called
     with the defaults, ``f(V, F)`` for geometry (``face_areas``,
@@ -142,11 +161,7 @@ class Mesh:
     __slots__ = ("_V", "_F", "_n", "__dict__")
 
     def __init__(self, V: ArrayLike, F: ArrayLike) -> None:
-        Vv, Ff = as_mesh(V, F)
-        Vc = np.array(Vv, dtype=np.float64, copy=True)
-        Fc = np.array(Ff, dtype=np.int64, copy=True)
-        Vc.flags.writeable = False
-        Fc.flags.writeable = False
+        Vc, Fc = as_frozen_mesh(V, F)  # read-only, and recognised by the validators
         object.__setattr__(self, "_V", Vc)
         object.__setattr__(self, "_F", Fc)
         object.__setattr__(self, "_n", int(Vc.shape[0]))
@@ -242,9 +257,23 @@ class Mesh:
     d1 = _topological(operators.d1)
     uniform_laplacian = _topological(operators.uniform_laplacian)
 
+    # the intrinsic layer: topology kept by with_vertices, lengths recomputed ---
+    @functools.cached_property
+    def intrinsic(self) -> IntrinsicMesh:
+        """``ddgkit.intrinsic_mesh(V, F)``, on the cached ``edge_topology`` (cached)."""
+        return _freeze(intrinsic_mesh(self._V, self._F, topology=self.edge_topology))
+
+    @functools.cached_property
+    def edge_lengths(self) -> FloatArray:
+        """``ddgkit.edge_lengths(V, F)``, read from :attr:`intrinsic` (cached)."""
+        return self.intrinsic.edge_lengths
+
+    @functools.cached_property
+    def face_edge_lengths(self) -> FloatArray:
+        """``ddgkit.face_edge_lengths(V, F)``, read from :attr:`intrinsic` (cached)."""
+        return _freeze(self.intrinsic.face_edge_lengths)
+
     # geometry (recomputed after with_vertices) --------------------------------
-    edge_lengths = _geometric(metric.edge_lengths)
-    face_edge_lengths = _geometric(metric.face_edge_lengths)
     face_areas = _geometric(areas.face_areas)
     total_area = _geometric(areas.total_area)
     vertex_areas = _geometric(areas.vertex_areas)

@@ -7,10 +7,19 @@ inputs; public functions call these first. Never ``assert``.
 
 The vertex count is always ``V.shape[0]`` (or an explicit ``n_vertices``); it
 is never inferred from ``F``.
+
+Validating once. :func:`as_frozen_mesh` validates a mesh and returns
+read-only arrays that the validators remember (by identity, for as long as
+the arrays live): given exactly those arrays again, :func:`as_mesh`,
+:func:`as_vertices` and :func:`as_faces` skip their checks, ``O(1)`` instead
+of ``O(n + m)`` (a remembered ``V`` is still copied, so every caller keeps a
+fresh array). :class:`ddgkit.Mesh` holds such arrays, so passing ``m.V`` and
+``m.F`` to any public function validates nothing twice.
 """
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from typing import Any
 
@@ -23,6 +32,7 @@ __all__ = [
     "as_vertices",
     "as_faces",
     "as_mesh",
+    "as_frozen_mesh",
     "as_polyline",
     "as_lengths",
     "as_indices",
@@ -38,6 +48,29 @@ _INT64_MAX = np.iinfo(np.int64).max
 #: ``n_vertices`` is a mistake, and per-vertex arrays of that length would
 #: overflow NumPy's size arithmetic instead of failing cleanly
 _MAX_VERTICES = 2**48
+
+
+#: arrays made by :func:`as_frozen_mesh`: id -> (weak reference, fact). The fact
+#: is the bound ``max(F) + 1`` for a face array and -1 for a vertex array (all
+#: rows finite). An entry leaves with its array (the weak reference's callback).
+_FROZEN: dict[int, tuple[weakref.ref[np.ndarray], int]] = {}
+
+
+def _frozen_fact(a: object) -> int | None:
+    """The remembered fact of an :func:`as_frozen_mesh` array, or None for any other object."""
+    rec = _FROZEN.get(id(a))
+    if rec is None or rec[0]() is not a:
+        return None
+    return rec[1]
+
+
+def _freeze(a: np.ndarray, fact: int) -> np.ndarray:
+    """A read-only view of the fresh array ``a`` (whose base is read-only too), remembered."""
+    a.flags.writeable = False
+    view = a.view()  # cannot be made writeable again: its base is read-only
+    key = id(view)
+    _FROZEN[key] = (weakref.ref(view, lambda _, key=key: _FROZEN.pop(key, None)), fact)
+    return view
 
 
 def _to_array(x: ArrayLike, name: str, error: type[Exception]) -> np.ndarray:
@@ -97,6 +130,8 @@ def as_vertices(
     array([[0., 0., 0.],
            [1., 0., 0.]])
     """
+    if _frozen_fact(V) == -1:  # from as_frozen_mesh: (n, 3) float64, every row finite
+        return np.array(V, copy=True)  # type: ignore[arg-type]
     a = _to_array(V, name, MeshError)
     if a.dtype.kind not in "biuf":
         raise MeshError(f"`{name}` must be numeric, got dtype {a.dtype}")
@@ -157,6 +192,9 @@ def as_faces(
     ddgkit.errors.MeshError: `F` face 0 refers to vertex 3, but `V` has 3 vertices
     """
     n = as_count(n_vertices, "n_vertices")
+    bound = _frozen_fact(F)
+    if bound is not None and 0 <= bound <= n:  # from as_frozen_mesh, indices below n
+        return F  # type: ignore[return-value]
     if n > _MAX_VERTICES:
         raise ParameterError(
             f"`n_vertices` = {n} is larger than any mesh can be (at most 2**48 = "
@@ -242,6 +280,10 @@ def as_mesh(V: ArrayLike, F: ArrayLike) -> tuple[FloatArray, IndexArray]:
     >>> V.dtype, F.dtype
     (dtype('float64'), dtype('int64'))
     """
+    if _frozen_fact(V) == -1:  # from as_frozen_mesh: all checks done, every row finite
+        bound = _frozen_fact(F)
+        if bound is not None and 0 <= bound <= V.shape[0]:  # type: ignore[union-attr]
+            return np.array(V, copy=True), F  # type: ignore[arg-type,return-value]
     Vv = as_vertices(V, require_finite=False)
     Ff = as_faces(F, Vv.shape[0])
     finite_rows = None if _surely_finite(Vv) else np.isfinite(Vv).all(axis=1)
@@ -255,6 +297,58 @@ def as_mesh(V: ArrayLike, F: ArrayLike) -> tuple[FloatArray, IndexArray]:
                 vertex=v,
                 face=f,
             )
+    return Vv, Ff
+
+
+def as_frozen_mesh(V: ArrayLike, F: ArrayLike) -> tuple[FloatArray, IndexArray]:
+    """Validate a mesh once and return read-only arrays the validators recognise.
+
+    Parameters
+    ----------
+    V : (n, 3) or (n, 2) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+
+    Returns
+    -------
+    V : (n, 3) numpy.ndarray of float64
+        A read-only copy (``V`` itself if it came from here). When every row is finite, :func:`as_vertices` and
+        :func:`as_mesh` given this very array skip their checks (and return
+        a writeable copy); a ``V`` with a non-finite unused row is checked
+        every time.
+    F : (m, 3) numpy.ndarray of int64
+        A read-only copy (``F`` itself if it came from here), which :func:`as_faces` (for any ``n_vertices``
+        above its largest index) and :func:`as_mesh` return unchecked.
+
+    Raises
+    ------
+    MeshError
+        As :func:`as_mesh`.
+
+    Notes
+    -----
+    ``O(n + m)`` once; each later validation of the same arrays costs
+    ``O(1)`` plus the ``O(n)`` copy of ``V``. The arrays are recognised by
+    identity while they exist; a copy or a slice of them is validated as
+    usual.
+
+    Examples
+    --------
+    >>> V, F = as_frozen_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    >>> V.flags.writeable, as_faces(F, 3) is F
+    (False, True)
+    """
+    Vv, Ff = as_mesh(V, F)  # Vv is a fresh copy; Ff may be F itself
+    if _frozen_fact(V) == -1:
+        Vv = V  # type: ignore[assignment]  # already frozen: share it
+    elif _surely_finite(Vv) or np.isfinite(Vv).all():
+        Vv = _freeze(Vv, -1)
+    else:  # a non-finite unused row: read-only, but checked every time
+        Vv.flags.writeable = False
+    if _frozen_fact(F) is None:  # (a frozen F passed as_mesh, so it fits this V)
+        Fc = np.array(Ff, dtype=np.int64, copy=True)
+        Ff = _freeze(Fc, int(Fc.max()) + 1 if Fc.size else 0)
     return Vv, Ff
 
 

@@ -313,13 +313,14 @@ def as_frozen_mesh(V: ArrayLike, F: ArrayLike) -> tuple[FloatArray, IndexArray]:
     Returns
     -------
     V : (n, 3) numpy.ndarray of float64
-        A read-only copy (``V`` itself if it came from here). When every row is finite, :func:`as_vertices` and
-        :func:`as_mesh` given this very array skip their checks (and return
-        a writeable copy); a ``V`` with a non-finite unused row is checked
-        every time.
+        A read-only copy (``V`` itself if it came from here). When every
+        row is finite, :func:`as_vertices` and :func:`as_mesh` given this
+        very array skip their checks (and return a writeable copy); a ``V``
+        with a non-finite unused row is checked every time.
     F : (m, 3) numpy.ndarray of int64
-        A read-only copy (``F`` itself if it came from here), which :func:`as_faces` (for any ``n_vertices``
-        above its largest index) and :func:`as_mesh` return unchecked.
+        A read-only copy (``F`` itself if it came from here), which
+        :func:`as_faces` (for any ``n_vertices`` above its largest index)
+        and :func:`as_mesh` return unchecked.
 
     Raises
     ------

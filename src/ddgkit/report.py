@@ -26,8 +26,9 @@ from typing import Any
 
 import numpy as np
 
+from ._mesh import Mesh
 from ._typing import ArrayLike, FloatArray
-from ._validate import as_count, as_indices, as_mesh
+from ._validate import as_count, as_indices
 from .errors import DDGError
 
 __all__ = ["make_report", "ReportResult"]
@@ -109,18 +110,16 @@ def make_report(
     >>> sorted(p.name for p in r.files)[:3]
     ['distance_dijkstra.png', 'distance_fmm.png', 'distance_heat.png']
     """
-    from .curvature.gaussian import gaussian_curvature
-    from .curvature.mean import mean_curvature
-    from .curvature.principal import principal_curvatures
     from .geodesics import HeatMethodDistanceSolver, dijkstra_distance, fast_marching_distance
-    from .geometry.metric import face_edge_lengths
     from .heat import HeatSolver, delta_function
     from .render import render_mesh_png, write_viewer
     from .spectral import laplacian_eigenpairs
     from .summary import mesh_summary
 
-    Vv, Ff = as_mesh(V, F)
-    n = Vv.shape[0]
+    # one validated view: every function below gets its arrays (validated in O(1))
+    # or reads its cached quantities
+    m = Mesh(V, F)
+    Vv, Ff, n = m.V, m.F, m.n_vertices
     src = int(as_indices(source, n, name="source")[0])
     used = np.zeros(n, dtype=bool)
     used[Ff.ravel()] = True
@@ -147,15 +146,15 @@ def make_report(
         return done
 
     done = step("topology and Gauss-Bonnet")
-    summary = mesh_summary(Vv, Ff)
+    summary = mesh_summary(m)
     done()
 
     done = step("curvatures")
-    fields["gaussian_curvature"] = gaussian_curvature(Vv, Ff)
+    fields["gaussian_curvature"] = m.gaussian_curvature
     labels["gaussian_curvature"] = "K (1/length^2)"
-    fields["mean_curvature"] = mean_curvature(Vv, Ff)
+    fields["mean_curvature"] = m.mean_curvature
     labels["mean_curvature"] = "H (1/length)"
-    pc = principal_curvatures(Vv, Ff)
+    pc = m.principal_curvatures
     fields["k1"], fields["k2"] = pc.k1, pc.k2
     labels["k1"], labels["k2"] = "k1 (1/length)", "k2 (1/length)"
     done()
@@ -168,10 +167,13 @@ def make_report(
         labels[f"eigenfunction_{j}"] = f"phi_{j} (lambda = {eig.values[j]:.4g})"
     done()
 
-    h = float(face_edge_lengths(Vv, Ff).mean())
+    h = float(m.face_edge_lengths.mean())
     done = step("heat diffusion")
     dt = h * h
-    heat = HeatSolver(Vv, Ff, dt=dt)
+    # the view's cotan W and Voronoi A are HeatSolver's own defaults; an unused
+    # vertex (zero mass) is left to HeatSolver, which gives it unit mass
+    ops = dict(W=m.cotan_laplacian, A=m.mass_matrix) if used.all() else {}
+    heat = HeatSolver(Vv, Ff, dt=dt, **ops)
     series = heat.run(delta_function(Vv, Ff, [src]), steps=100)
     for s in (1, 10, 100):
         fields[f"heat_t{s}"] = series[s]

@@ -15,9 +15,10 @@ from typing import Any
 import numpy as np
 
 from ._frame import column_extremes
+from ._mesh import Mesh
 from ._typing import ArrayLike
-from ._validate import as_count, as_mesh
-from .errors import DDGError
+from ._validate import as_count
+from .errors import DDGError, ParameterError
 
 __all__ = ["mesh_summary", "summary_fields"]
 
@@ -74,6 +75,17 @@ def summary_fields(spectrum: int = 0) -> tuple[str, ...]:
     return _BASE_FIELDS + tuple(f"eig_{i}" for i in range(1, k + 1))
 
 
+def _as_view(V: ArrayLike | Mesh, F: ArrayLike | None) -> Mesh:
+    """The :class:`Mesh` a lab function works on: the one given, or one made from ``(V, F)``."""
+    if isinstance(V, Mesh):
+        if F is not None:
+            raise ParameterError("give a Mesh alone, or positions V with faces F", parameter="F")
+        return V
+    if F is None:
+        raise ParameterError("`F` is required with vertex positions `V`", parameter="F")
+    return Mesh(V, F)
+
+
 def _stats(x: np.ndarray, used: np.ndarray) -> tuple[float | None, float | None, float | None]:
     x = x[used]
     if x.size == 0:
@@ -82,8 +94,8 @@ def _stats(x: np.ndarray, used: np.ndarray) -> tuple[float | None, float | None,
 
 
 def mesh_summary(
-    V: ArrayLike,
-    F: ArrayLike,
+    V: ArrayLike | Mesh,
+    F: ArrayLike | None = None,
     *,
     spectrum: int = 0,
     check: Callable[[], None] | None = None,
@@ -92,10 +104,11 @@ def mesh_summary(
 
     Parameters
     ----------
-    V : (n, 3) array_like of float
-        Vertex positions.
+    V : (n, 3) array_like of float, or Mesh
+        Vertex positions, or a :class:`ddgkit.Mesh` (then ``F`` is omitted
+        and the view's cached quantities are used and kept).
     F : (m, 3) array_like of int
-        Triangles.
+        Triangles (with positions ``V``).
     spectrum : int
         Also compute the ``spectrum`` smallest non-zero eigenvalues of
         ``W phi = lambda A phi`` (a fixed-length shape descriptor).
@@ -116,6 +129,8 @@ def mesh_summary(
     ------
     MeshError
         If ``V`` or ``F`` is malformed.
+    ParameterError
+        If ``F`` is missing with positions, or given with a ``Mesh``.
 
     Examples
     --------
@@ -125,67 +140,64 @@ def mesh_summary(
     (2, 0, True)
     >>> abs(s["gauss_bonnet_error"]) < 1e-10
     True
+    >>> m = ddg.Mesh(*ddg.icosphere(subdivisions=2))
+    >>> mesh_summary(m) == s
+    True
     """
-    from .curvature.gaussian import gauss_bonnet, gaussian_curvature
-    from .curvature.mean import mean_curvature
-    from .geometry.areas import total_area
-    from .mesh.checks import is_immersed, is_manifold, is_orientable, is_oriented
-    from .mesh.edges import _edge_topology
-    from .mesh.topology import connected_components, euler_characteristic, genus, n_boundary_loops
+    from .mesh.checks import is_immersed
 
     k = as_count(spectrum, "spectrum")
-    Vv, Ff = as_mesh(V, F)
-    n = Vv.shape[0]
+    m = _as_view(V, F)
+    n = m.n_vertices
     tick = check or (lambda: None)
     used = np.zeros(n, dtype=bool)
-    used[Ff.ravel()] = True
-    t = _edge_topology(Ff, n)
+    used[m.F.ravel()] = True
     s: dict[str, Any] = dict.fromkeys(summary_fields(k))
     s.update(
         n_vertices=int(n),
-        n_edges=int(t.E.shape[0]),
-        n_faces=int(Ff.shape[0]),
+        n_edges=int(m.intrinsic.n_edges),
+        n_faces=int(m.n_faces),
         n_unreferenced_vertices=int(n - used.sum()),
-        components=int(connected_components(Ff, n_vertices=n).count),
-        euler_characteristic=int(euler_characteristic(Ff, n_vertices=n)),
-        manifold=bool(is_manifold(Ff, n_vertices=n)),
+        components=int(m.connected_components.count),
+        euler_characteristic=int(m.euler_characteristic),
+        manifold=bool(m.is_manifold),
     )
     if s["manifold"]:
-        s["boundary_loops"] = int(n_boundary_loops(Ff, n_vertices=n))
-        s["orientable"] = bool(is_orientable(Ff, n_vertices=n))
-        s["oriented"] = bool(is_oriented(Ff, n_vertices=n))
+        s["boundary_loops"] = int(m.n_boundary_loops)
+        s["orientable"] = bool(m.is_orientable)
+        s["oriented"] = bool(m.is_oriented)
         if s["orientable"]:
-            s["genus"] = int(genus(Ff, n_vertices=n))
+            s["genus"] = int(m.genus)
     else:
-        s["oriented"] = bool(is_oriented(Ff, n_vertices=n))
+        s["oriented"] = bool(m.is_oriented)
     tick()
     try:
-        s["immersed"] = bool(is_immersed(Vv, Ff))
+        s["immersed"] = bool(is_immersed(m.V, m.F))
     except DDGError:
         s["immersed"] = None
-    s["area"] = float(total_area(Vv, Ff))
+    s["area"] = float(m.total_area)
     if used.any():
-        lo, hi = column_extremes(Vv[used])
+        lo, hi = column_extremes(m.V[used])
         for i, ax in enumerate("xyz"):
             s[f"bbox_min_{ax}"] = float(lo[i])
             s[f"bbox_max_{ax}"] = float(hi[i])
     tick()
-    gb = gauss_bonnet(Vv, Ff)
+    gb = m.gauss_bonnet
     s["total_gaussian_curvature"] = float(gb.total_gaussian)
     s["total_geodesic_curvature"] = float(gb.total_geodesic)
     s["gauss_bonnet_error"] = float(gb.defect_error)
-    K = gaussian_curvature(Vv, Ff)
+    K = m.gaussian_curvature
     (s["gaussian_curvature_min"], s["gaussian_curvature_median"],
      s["gaussian_curvature_max"]) = _stats(K, used)
     tick()
-    H = mean_curvature(Vv, Ff)
+    H = m.mean_curvature
     s["mean_curvature_min"], s["mean_curvature_median"], s["mean_curvature_max"] = _stats(H, used)
     tick()
     if k:
         from .spectral import laplacian_eigenpairs
 
         want = min(k + 1, max(int(used.sum()) - 1, 1))
-        vals = np.asarray(laplacian_eigenpairs(Vv, Ff, k=want).values, dtype=float)
+        vals = np.asarray(laplacian_eigenpairs(m.V, m.F, k=want).values, dtype=float)
         vals = np.sort(vals)[1:]  # drop the zero mode of the first piece
         for i in range(k):
             s[f"eig_{i + 1}"] = float(vals[i]) if i < vals.size else None

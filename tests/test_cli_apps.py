@@ -203,7 +203,7 @@ def test_denoise_cli_defaults_are_the_measured_ones(sphere_file, capsys):
     assert f"lambda {sched.lam:.4g}" in capsys.readouterr().out
     with pytest.raises(ParameterError, match="lam-scale"):
         call(["smooth", str(path), "--method", "l0", "--lam-scale", "0"])
-    lbar = smooth_cmd._mean_edge(V, F)
+    lbar = smooth_cmd._mean_edge(ddg.Mesh(V, F))
     assert call(["smooth", str(path), "--method", "bilateral"]) == 0
     assert f"sigma_s {0.1 * lbar:.4g}" in capsys.readouterr().out
     assert call(["smooth", str(path), "--method", "bilateral", "--adaptive-sigma-s"]) == 0

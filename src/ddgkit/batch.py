@@ -173,6 +173,7 @@ def process_mesh_file(path: str, options: BatchOptions = BatchOptions()) -> dict
     >>> row["status"], row["n_faces"], row["genus"]
     ('ok', 5856, 0)
     """
+    from ._mesh import Mesh
     from .io import read_mesh
     from .summary import mesh_summary, summary_fields
 
@@ -187,7 +188,8 @@ def process_mesh_file(path: str, options: BatchOptions = BatchOptions()) -> dict
                     f"{path}: {F.shape[0]} faces exceed the limit of {options.max_faces}"
                 )
             check()
-            row.update(mesh_summary(V, F, spectrum=options.spectrum, check=check))
+            m = Mesh(V, F)  # validated once; the summary reads its cached quantities
+            row.update(mesh_summary(m, spectrum=options.spectrum, check=check))
     except (Exception, BatchTimeout) as exc:  # one bad mesh must not stop the batch
         row["status"] = "error"
         row["error_class"] = type(exc).__name__

@@ -91,13 +91,15 @@ def run(args: argparse.Namespace) -> int:
     int
         0 on success.
     """
+    from .._mesh import Mesh
     from ..datasets import spot_path
     from ..io import read_mesh
 
     path = args.mesh if args.mesh is not None else str(spot_path())
     if args.out is not None and Path(args.out).suffix.lower() not in (".npy", ".csv", ".txt"):
         raise ParameterError("`--out` must end in .npy, .csv or .txt", parameter="out")
-    V, F = read_mesh(path, triangulate=args.triangulate)
+    m = Mesh(*read_mesh(path, triangulate=args.triangulate))  # validated once
+    V, F = m.V, m.F
     u = compute(V, F, args.kind)
     what, units = KINDS[args.kind]
     if args.out is not None:

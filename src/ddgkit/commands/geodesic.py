@@ -104,6 +104,7 @@ def run(args: argparse.Namespace) -> int:
     ...                        boundary="neumann", robust=True, triangulate=False,
     ...                        output=None))  # doctest: +SKIP
     """
+    from .._mesh import Mesh
     from ..geodesics import dijkstra_distance, fast_marching_distance, heat_method_distance
 
     if args.output is not None:  # fail before the work on a bad extension
@@ -112,7 +113,8 @@ def run(args: argparse.Namespace) -> int:
                 f"`--output` must end in .npy, .csv or .txt, got {args.output!r}",
                 parameter="output",
             )
-    V, F = _read_mesh(args.mesh, args.triangulate)
+    m = Mesh(*_read_mesh(args.mesh, args.triangulate))  # validated once
+    V, F = m.V, m.F
     sources = [0] if not args.source else list(args.source)
     start = time.perf_counter()
     if args.method == "heat":

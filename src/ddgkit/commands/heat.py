@@ -122,20 +122,20 @@ def run(args: argparse.Namespace) -> int:
     >>> run(argparse.Namespace(mesh="spot.obj", source=[0]))  # doctest: +SKIP
     """
     from .. import heat
-    from ..geometry.areas import vertex_areas
+    from .._mesh import Mesh
     from ..io import read_mesh
 
     if args.output is not None and Path(args.output).suffix.lower() not in _OUT:
         raise ParameterError(
             f"`--output` must end in .npy, .csv or .txt, got {args.output!r}", parameter="output"
         )
-    V, F = read_mesh(args.mesh, triangulate=args.triangulate)
-    n = V.shape[0]
+    m = Mesh(*read_mesh(args.mesh, triangulate=args.triangulate))  # validated once
+    V, F, n = m.V, m.F, m.n_vertices
     sources = [0] if not args.source else list(args.source)
     if args.time is None:
         from .smooth import _mean_edge
 
-        t = 10.0 * _mean_edge(V, F) ** 2
+        t = 10.0 * _mean_edge(m) ** 2
     else:
         t = args.time
     if not (np.isfinite(t) and t > 0):
@@ -155,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
         times = np.linspace(0.0, t, args.steps + 1)
         series = heat.spectral_heat(V, F, u0, times=times, k=min(args.k, n))
     elapsed = time.perf_counter() - start
-    a = vertex_areas(V, F)
+    a = m.vertex_areas
     u = series[-1]
     line = (
         f"{args.mesh}: {n} vertices, {F.shape[0]} faces; heat {args.method} to t = {t:.4g} "

@@ -111,13 +111,14 @@ def run(args: argparse.Namespace) -> int:
     int
         0 on success.
     """
+    from .._mesh import Mesh
     from ..datasets import spot_path
     from ..io import read_mesh
     from ..summary import mesh_summary
 
     path = args.mesh if args.mesh is not None else str(spot_path())
     V, F = read_mesh(path, triangulate=args.triangulate)
-    s = mesh_summary(V, F)
+    s = mesh_summary(Mesh(V, F))
     if args.json:
         print(json.dumps({"path": path, **s}, indent=2))
     else:

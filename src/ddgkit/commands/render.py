@@ -102,9 +102,11 @@ def run(args: argparse.Namespace) -> int:
     wrote ...spot.png
     0
     """
+    from .._mesh import Mesh
     from ..render.raster import render_mesh_png
 
-    V, F = load_mesh(args.mesh)
+    m = Mesh(*load_mesh(args.mesh))  # validated once; the functions below get its arrays
+    V, F = m.V, m.F
     scalars, per, label = None, "vertex", args.label or ""
     if args.field is not None:
         notes: list[str] = []

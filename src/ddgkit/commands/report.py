@@ -51,6 +51,7 @@ def run(args: argparse.Namespace) -> int:
     """
     import time
 
+    from .._mesh import Mesh
     from ..datasets import spot_path
     from ..io import read_mesh
     from ..report import make_report
@@ -59,8 +60,8 @@ def run(args: argparse.Namespace) -> int:
     name = Path(path).name if args.mesh is not None else "spot.obj (built-in)"
     t0 = time.perf_counter()
     print(f"ddgkit report: reading {path}", file=sys.stderr, flush=True)
-    V, F = read_mesh(path, triangulate=args.triangulate)
-    r = make_report(V, F, args.out, name=name, source=args.source, n_eigen=args.eigen,
+    m = Mesh(*read_mesh(path, triangulate=args.triangulate))  # validated once
+    r = make_report(m.V, m.F, args.out, name=name, source=args.source, n_eigen=args.eigen,
                     progress=lambda s: print(f"ddgkit report: {s} ...", file=sys.stderr,
                                              flush=True))
     s = r.summary

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import argparse
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import ParameterError
+
+if TYPE_CHECKING:
+    from .._mesh import Mesh
 
 __all__ = ["register", "run", "METHODS"]
 
@@ -122,11 +125,9 @@ def register(sub: Any) -> argparse.ArgumentParser:
     return p
 
 
-def _mean_edge(V: np.ndarray, F: np.ndarray) -> float:
-    from ..mesh.edges import edges
-
-    E = edges(F, n_vertices=len(V))
-    return float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if E.size else 1.0
+def _mean_edge(m: Mesh) -> float:
+    """Mean edge length of the view (its cached edge lengths); 1.0 without edges."""
+    return float(m.edge_lengths.mean()) if m.edge_lengths.size else 1.0
 
 
 def run(args: argparse.Namespace) -> int:
@@ -148,10 +149,12 @@ def run(args: argparse.Namespace) -> int:
     >>> run(argparse.Namespace(mesh="spot.obj", method="implicit"))  # doctest: +SKIP
     """
     from .. import denoise, smoothing
+    from .._mesh import Mesh
     from ..io import read_mesh, write_mesh
 
-    V, F = read_mesh(args.mesh, triangulate=args.triangulate)
-    lbar = _mean_edge(V, F)
+    mesh = Mesh(*read_mesh(args.mesh, triangulate=args.triangulate))  # validated once
+    V, F = mesh.V, mesh.F
+    lbar = _mean_edge(mesh)
     uniform = args.laplacian == "uniform"
     start = time.perf_counter()
     detail = ""

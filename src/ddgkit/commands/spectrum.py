@@ -91,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
     --------
     >>> run(argparse.Namespace(mesh="spot.obj", k=10))  # doctest: +SKIP
     """
+    from .._mesh import Mesh
     from ..io import read_mesh
     from ..spectral import LaplacianEigensolver
 
@@ -100,7 +101,8 @@ def run(args: argparse.Namespace) -> int:
             f"`--output` must end in .npz, .npy, .csv or .txt, got {args.output!r}",
             parameter="output",
         )
-    V, F = read_mesh(args.mesh, triangulate=args.triangulate)
+    m = Mesh(*read_mesh(args.mesh, triangulate=args.triangulate))  # validated once
+    V, F = m.V, m.F
     start = time.perf_counter()
     ep = LaplacianEigensolver(V, F, laplacian=args.laplacian, mass=args.mass).eigenpairs(args.k)
     elapsed = time.perf_counter() - start

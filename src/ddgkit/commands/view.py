@@ -324,9 +324,11 @@ def run(args: argparse.Namespace) -> int:
     wrote ...spot.html
     0
     """
+    from .._mesh import Mesh
     from ..render.viewer import write_viewer
 
-    V, F = load_mesh(args.mesh)
+    m = Mesh(*load_mesh(args.mesh))  # validated once; the functions below get its arrays
+    V, F = m.V, m.F
     limits = _parse_limits(args.limits)
     extra = dict(load_values(spec, {"vertices": V.shape[0]}) for spec in args.values)
     notes: list[str] = []

@@ -28,7 +28,7 @@ from ._typing import ArrayLike, FloatArray, IndexArray
 from ._validate import as_count, as_mesh, as_positive
 from .errors import NonManifoldError, ParameterError
 from .geometry.normals import vertex_normals
-from .mesh.edges import _edge_topology
+from .mesh.edges import edge_topology
 from .solvers import Backend, SPDSolver, _resolve_backend
 
 __all__ = ["bilateral_denoise", "l0_denoise", "L0Schedule"]
@@ -69,7 +69,7 @@ def _vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:
 
 def _ring_pairs(F: IndexArray, n: int, rings: int) -> tuple[IndexArray, IndexArray]:
     """(i, j) pairs, i != j, with j within ``rings`` edges of i (both directions)."""
-    E = _edge_topology(F, n).E
+    E = edge_topology(F, n_vertices=n).E
     ones = np.ones(E.shape[0], dtype=np.float64)
     Adj = sp.coo_array(
         (
@@ -88,7 +88,7 @@ def _ring_pairs(F: IndexArray, n: int, rings: int) -> tuple[IndexArray, IndexArr
 
 
 def _mean_edge_length(V: FloatArray, F: IndexArray) -> float:
-    E = _edge_topology(F, V.shape[0]).E
+    E = edge_topology(F, n_vertices=V.shape[0]).E
     return float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if E.size else 0.0
 
 
@@ -249,7 +249,7 @@ def _interior_edge_quads(F: IndexArray, n: int) -> IndexArray:
 
     ``p2`` and ``p4`` are the vertices opposite the edge in its two faces.
     """
-    t = _edge_topology(F, n)
+    t = edge_topology(F, n_vertices=n)
     if (t.edge_face_count > 2).any():
         e = int(np.flatnonzero(t.edge_face_count > 2)[0])
         raise NonManifoldError(

@@ -30,7 +30,7 @@ from ..geometry.metric import (
     _rescale,
 )
 from ..geometry.normals import _cotan_laplace_positions, _vertex_normals
-from ..mesh.edges import _edge_topology
+from ..mesh.edges import edge_topology
 
 __all__ = [
     "mean_curvature_normal",
@@ -66,7 +66,7 @@ def _integrated_dihedral(V: FloatArray, F: IndexArray, degenerate: str) -> Float
     n = V.shape[0]
     sin, cos = _bending(V, F, degenerate)
     phi = np.arctan2(sin, cos)
-    t = _edge_topology(F, n)
+    t = edge_topology(F, n_vertices=n)
     if t.E.shape[0] == 0:
         return np.zeros(n)
     D = V[t.E[:, 1]] - V[t.E[:, 0]]

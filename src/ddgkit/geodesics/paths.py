@@ -9,7 +9,7 @@ import numpy as np
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_indices, as_mesh
 from ..errors import ParameterError
-from ..mesh.edges import _edge_topology
+from ..mesh.edges import edge_topology
 
 __all__ = ["geodesic_path", "isolines"]
 
@@ -33,7 +33,7 @@ def _as_field(u: ArrayLike, n: int, name: str) -> FloatArray:
 
 def _face_neighbours(F: IndexArray, n: int) -> IndexArray:
     """(m, 3) face across the side opposite each corner; -1 on boundary/non-manifold sides."""
-    t = _edge_topology(F, n)
+    t = edge_topology(F, n_vertices=n)
     m = F.shape[0]
     he = t.FE.ravel()
     order = np.argsort(he, kind="stable")
@@ -77,7 +77,7 @@ class _Tracer:
         self.vf_ptr = np.concatenate([[0], np.cumsum(np.bincount(F.ravel(), minlength=n))])
         self.vf_face = order // 3
         self.vf_corner = order % 3
-        E = _edge_topology(F, n).E
+        E = edge_topology(F, n_vertices=n).E
         rows = np.concatenate([E[:, 0], E[:, 1]])
         cols = np.concatenate([E[:, 1], E[:, 0]])
         o = np.argsort(rows, kind="stable")

@@ -37,7 +37,30 @@ __all__ = [
 
 
 class EdgeTopology(NamedTuple):
-    """Edge numbering of a face array (see :func:`edge_topology`)."""
+    """The edge numbering of a face array: the connectivity half of the intrinsic layer.
+
+    Made by :func:`edge_topology` (``O(m log m)``: one sort of the ``3m``
+    half-edge keys); it depends on ``F`` only, so :class:`ddgkit.Mesh`
+    keeps it across ``with_vertices``, and
+    :class:`ddgkit.IntrinsicMesh` pairs it with one length per edge.
+
+    Attributes
+    ----------
+    E : (e, 2) numpy.ndarray of int64
+        The unique undirected edges ``(lo, hi)``, ``lo < hi``, rows sorted
+        lexicographically: the numbering depends on ``F``'s triangles, not
+        on their order (``docs/conventions.md``). Edge ``e`` is oriented
+        from ``E[e, 0]`` to ``E[e, 1]``.
+    FE : (m, 3) numpy.ndarray of int64
+        ``FE[f, k]`` is the edge opposite corner ``k`` of face ``f``,
+        joining ``F[f, k+1]`` and ``F[f, k+2]`` (mod 3).
+    FE_sign : (m, 3) numpy.ndarray of int64
+        ``+1`` where face ``f`` traverses ``FE[f, k]`` from low to high
+        (``F[f, k+1] < F[f, k+2]``), else ``-1``.
+    edge_face_count : (e,) numpy.ndarray of int64
+        Faces per edge: 1 on the boundary, 2 inside, more on a
+        non-manifold edge.
+    """
 
     E: IndexArray
     """(e, 2) unique edges, ``E[:, 0] < E[:, 1]``, lexicographic order."""

@@ -7,7 +7,7 @@ import scipy.sparse as sp
 
 from .._typing import ArrayLike
 from .._validate import as_count, as_faces
-from ..mesh.edges import _edge_topology
+from ..mesh.edges import edge_topology
 from .laplacian import _assemble_edge_weights
 
 __all__ = ["uniform_laplacian"]
@@ -64,5 +64,5 @@ def uniform_laplacian(F: ArrayLike, *, n_vertices: int) -> sp.csr_array:
     """
     n = as_count(n_vertices, "n_vertices")
     Ff = as_faces(F, n)
-    E = _edge_topology(Ff, n).E
+    E = edge_topology(Ff, n_vertices=n).E
     return _assemble_edge_weights(E[:, 0], E[:, 1], np.ones(E.shape[0]), n)

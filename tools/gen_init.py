@@ -28,6 +28,7 @@ MODULES = [
     "io",
     "datasets",
     "geometry.metric",
+    "geometry.intrinsic",
     "geometry.areas",
     "geometry.angles",
     "geometry.cotan",

@@ -111,6 +111,10 @@ from .geometry.cotan import (  # noqa: F401
     corner_cotangents,
     corner_cotangents_intrinsic,
 )
+from .geometry.intrinsic import (  # noqa: F401
+    IntrinsicMesh,
+    intrinsic_mesh,
+)
 from .geometry.metric import (  # noqa: F401
     check_triangle_inequality,
     edge_lengths,
@@ -348,6 +352,9 @@ __all__ = [
     "check_triangle_inequality",
     "mollify_lengths",
     "mollification_delta",
+    # geometry.intrinsic
+    "IntrinsicMesh",
+    "intrinsic_mesh",
     # geometry.areas
     "face_areas",
     "face_areas_intrinsic",

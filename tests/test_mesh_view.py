@@ -136,3 +136,26 @@ def test_an_attribute_that_raises_raises_every_time():
         with pytest.raises(NonManifoldError, match="edge 0"):
             getattr(m, "genus")  # noqa: B009
     assert m.is_manifold is False and "genus" not in m.__dict__
+
+
+def test_lab_functions_take_the_view_and_validate_once(torus, monkeypatch):
+    import ddgkit._validate as val
+    from ddgkit.summary import mesh_summary
+
+    V, F = torus
+    m = ddg.Mesh(V, F)
+    s = mesh_summary(m)
+    assert s == mesh_summary(V, F)
+    assert m.__dict__["gauss_bonnet"] is m.gauss_bonnet  # the summary filled the view's cache
+    with pytest.raises(ParameterError, match="F"):
+        mesh_summary(m, F)
+    with pytest.raises(ParameterError, match="F"):
+        mesh_summary(V)
+    # a function given the view's arrays runs no checks: as_vertices' full path is not reached
+    full = []
+    monkeypatch.setattr(val, "_to_array", lambda *a: full.append(a) or np.asarray(a[0]))
+    ddg.face_areas(m.V, m.F)
+    ddg.edge_topology(m.F, n_vertices=m.n_vertices)
+    assert full == []
+    ddg.face_areas(np.array(m.V), m.F)  # a copy is checked as usual
+    assert len(full) == 1

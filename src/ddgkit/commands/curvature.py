@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     int
         0 on success.
     """
-    from .._mesh import Mesh
+    from .. import Mesh
     from ..datasets import spot_path
     from ..io import read_mesh
 

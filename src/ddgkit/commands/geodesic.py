@@ -104,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     ...                        boundary="neumann", robust=True, triangulate=False,
     ...                        output=None))  # doctest: +SKIP
     """
-    from .._mesh import Mesh
+    from .. import Mesh
     from ..geodesics import dijkstra_distance, fast_marching_distance, heat_method_distance
 
     if args.output is not None:  # fail before the work on a bad extension

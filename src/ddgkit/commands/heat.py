@@ -121,8 +121,7 @@ def run(args: argparse.Namespace) -> int:
     --------
     >>> run(argparse.Namespace(mesh="spot.obj", source=[0]))  # doctest: +SKIP
     """
-    from .. import heat
-    from .._mesh import Mesh
+    from .. import Mesh, heat
     from ..io import read_mesh
 
     if args.output is not None and Path(args.output).suffix.lower() not in _OUT:

@@ -111,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
     int
         0 on success.
     """
-    from .._mesh import Mesh
+    from .. import Mesh
     from ..datasets import spot_path
     from ..io import read_mesh
     from ..summary import mesh_summary

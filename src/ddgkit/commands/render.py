@@ -102,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
     wrote ...spot.png
     0
     """
-    from .._mesh import Mesh
+    from .. import Mesh
     from ..render.raster import render_mesh_png
 
     m = Mesh(*load_mesh(args.mesh))  # validated once; the functions below get its arrays

@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     """
     import time
 
-    from .._mesh import Mesh
+    from .. import Mesh
     from ..datasets import spot_path
     from ..io import read_mesh
     from ..report import make_report

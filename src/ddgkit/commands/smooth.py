@@ -11,7 +11,7 @@ import numpy as np
 from ..errors import ParameterError
 
 if TYPE_CHECKING:
-    from .._mesh import Mesh
+    from .. import Mesh
 
 __all__ = ["register", "run", "METHODS"]
 
@@ -148,8 +148,7 @@ def run(args: argparse.Namespace) -> int:
     --------
     >>> run(argparse.Namespace(mesh="spot.obj", method="implicit"))  # doctest: +SKIP
     """
-    from .. import denoise, smoothing
-    from .._mesh import Mesh
+    from .. import Mesh, denoise, smoothing
     from ..io import read_mesh, write_mesh
 
     mesh = Mesh(*read_mesh(args.mesh, triangulate=args.triangulate))  # validated once

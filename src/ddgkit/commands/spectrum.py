@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     --------
     >>> run(argparse.Namespace(mesh="spot.obj", k=10))  # doctest: +SKIP
     """
-    from .._mesh import Mesh
+    from .. import Mesh
     from ..io import read_mesh
     from ..spectral import LaplacianEigensolver
 

@@ -324,7 +324,7 @@ def run(args: argparse.Namespace) -> int:
     wrote ...spot.html
     0
     """
-    from .._mesh import Mesh
+    from .. import Mesh
     from ..render.viewer import write_viewer
 
     m = Mesh(*load_mesh(args.mesh))  # validated once; the functions below get its arrays

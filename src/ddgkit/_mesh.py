@@ -159,6 +159,9 @@ class Mesh:
     """
 
     __slots__ = ("_V", "_F", "_n", "__dict__")
+    _V: FloatArray
+    _F: IndexArray
+    _n: int
 
     def __init__(self, V: ArrayLike, F: ArrayLike) -> None:
         Vc, Fc = as_frozen_mesh(V, F)  # read-only, and recognised by the validators

@@ -69,7 +69,11 @@ def _freeze(a: np.ndarray, fact: int) -> np.ndarray:
     a.flags.writeable = False
     view = a.view()  # cannot be made writeable again: its base is read-only
     key = id(view)
-    _FROZEN[key] = (weakref.ref(view, lambda _, key=key: _FROZEN.pop(key, None)), fact)
+
+    def forget(_: object) -> None:
+        _FROZEN.pop(key, None)
+
+    _FROZEN[key] = (weakref.ref(view, forget), fact)
     return view
 
 

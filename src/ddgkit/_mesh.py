@@ -210,8 +210,11 @@ class Mesh:
         -------
         Mesh
             A new view. Cached connectivity attributes (``edges``,
-            ``halfedges``, ``d0``, ``d1``, ``boundary_loops``, ...) are shared
-            with this one; geometric ones are recomputed on demand.
+            ``edge_topology``, ``halfedges``, ``d0``, ``d1``,
+            ``boundary_loops``, ...) and ``F`` itself are shared with this
+            one; geometric ones are recomputed on demand (``intrinsic``
+            measures the new edge lengths on the shared ``edge_topology``,
+            ``O(n + e)``).
 
         Raises
         ------

@@ -64,7 +64,7 @@ def _frozen_fact(a: object) -> int | None:
     return rec[1]
 
 
-def _freeze(a: np.ndarray, fact: int) -> np.ndarray:
+def _remember(a: np.ndarray, fact: int) -> np.ndarray:
     """A read-only view of the fresh array ``a`` (whose base is read-only too), remembered."""
     a.flags.writeable = False
     view = a.view()  # cannot be made writeable again: its base is read-only
@@ -348,12 +348,12 @@ def as_frozen_mesh(V: ArrayLike, F: ArrayLike) -> tuple[FloatArray, IndexArray]:
     if _frozen_fact(V) == -1:
         Vv = V  # type: ignore[assignment]  # already frozen: share it
     elif _surely_finite(Vv) or np.isfinite(Vv).all():
-        Vv = _freeze(Vv, -1)
+        Vv = _remember(Vv, -1)
     else:  # a non-finite unused row: read-only, but checked every time
         Vv.flags.writeable = False
     if _frozen_fact(F) is None:  # (a frozen F passed as_mesh, so it fits this V)
         Fc = np.array(Ff, dtype=np.int64, copy=True)
-        Ff = _freeze(Fc, int(Fc.max()) + 1 if Fc.size else 0)
+        Ff = _remember(Fc, int(Fc.max()) + 1 if Fc.size else 0)
     return Vv, Ff
 
 

@@ -117,6 +117,10 @@ from .geometry.embedding import (  # noqa: F401
     is_immersed,
     self_intersections,
 )
+from .geometry.intrinsic import (  # noqa: F401
+    IntrinsicMesh,
+    intrinsic_mesh,
+)
 from .geometry.metric import (  # noqa: F401
     check_triangle_inequality,
     edge_lengths,
@@ -261,6 +265,7 @@ from .solvers import (  # noqa: F401
     DirichletSPDSolver,
     SPDSolver,
     cholmod_available,
+    choose_backend,
 )
 from .spectral import (  # noqa: F401
     Eigenpairs,
@@ -346,6 +351,9 @@ __all__ = [
     "check_triangle_inequality",
     "mollify_lengths",
     "mollification_delta",
+    # geometry.intrinsic
+    "IntrinsicMesh",
+    "intrinsic_mesh",
     # geometry.areas
     "face_areas",
     "face_areas_intrinsic",
@@ -447,6 +455,7 @@ __all__ = [
     "SPDSolver",
     "DirichletSPDSolver",
     "cholmod_available",
+    "choose_backend",
     # smoothing
     "explicit_smoothing",
     "explicit_time_step_limit",

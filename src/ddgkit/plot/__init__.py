@@ -1,1 +1,0 @@
-"""ddgkit.plot."""

@@ -256,11 +256,11 @@ def test_the_fused_step_still_refuses_non_finite_input_and_names_the_vertex():
 def test_heat_diffusion_steps_form_a_u_inside_the_solve_too(monkeypatch):
     V, F = ddg.icosphere(radius=1.0, subdivisions=5)
     h = ddg.HeatSolver(V, F, dt=1e-3)
-    assert h._solver._fused_scaling
+    assert h.solver._fused_scaling
     u = np.zeros(len(V))
     u[5] = 1.0
     one, series = h.step(u, 3), h.run(np.c_[u, 2 * u], 2)
-    monkeypatch.setattr(h._solver, "_fused_scaling", False)
+    monkeypatch.setattr(h.solver, "_fused_scaling", False)
     assert np.array_equal(h.step(u, 3), one)
     assert np.array_equal(h.run(np.c_[u, 2 * u], 2), series)
     # heat is conserved: sum(A u) is the same after every step (closed mesh)

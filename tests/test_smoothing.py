@@ -447,12 +447,12 @@ def test_fairing_with_a_collapsed_face_is_finite():
         assert U.shape == V.shape and np.isfinite(U).all()
         assert np.abs(U).max() <= 1.0 + 1e-9  # stays within the unit disk's extent
     # the mixed form solves the same system: on a healthy mesh it agrees with Cholesky
-    from ddgkit.smoothing import _MixedFairing, _operators
+    from ddgkit.smoothing.energy import _MixedFairing
 
     V, F = ddg.icosphere(1.0, 1)
-    W, a = _operators(V, F, "cotan")
+    W, a = ddg.laplacian_operators(V, F, laplacian="cotan")
     np.testing.assert_allclose(
-        _MixedFairing(W, a, 2.0)._solve(2.0 * a[:, None] * V), fairing(V, F, weight=2.0), atol=1e-12
+        _MixedFairing(W, a, 2.0).solve(2.0 * a[:, None] * V), fairing(V, F, weight=2.0), atol=1e-12
     )
 
 

@@ -532,7 +532,7 @@ def test_probe_growth_is_measured_on_the_jacobi_scaled_system():
     faired surface is finite. Singular Laplacians still grow by 2e14 and more scaled
     (test above).
     """
-    from ddgkit.smoothing import _bilaplacian
+    from ddgkit.smoothing.energy import _bilaplacian
     from ddgkit.solvers import _GROWTH_MAX
 
     V, F = ddg.icosphere(1.0, 5)

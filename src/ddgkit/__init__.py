@@ -15,6 +15,9 @@ from . import errors
 from ._mesh import (  # noqa: F401
     Mesh,
 )
+from .backward_euler import (  # noqa: F401
+    BackwardEulerStepper,
+)
 from .curvature.gaussian import (  # noqa: F401
     GaussBonnet,
     angle_defect,
@@ -124,13 +127,16 @@ from .geometry.normals import (  # noqa: F401
     vertex_normals,
     vertex_vector_areas,
 )
+from .geometry.volume import (  # noqa: F401
+    enclosed_volume,
+)
 from .heat import (  # noqa: F401
+    HeatDiffusionSolver,
     HeatSolver,
     delta_function,
     heat_diffusion,
     indicator_function,
     random_function,
-    spectral_heat,
 )
 from .io import (  # noqa: F401
     read_mesh,
@@ -209,6 +215,9 @@ from .operators.laplacian import (  # noqa: F401
     cotan_laplacian,
     cotan_laplacian_intrinsic,
 )
+from .operators.lumped import (  # noqa: F401
+    laplacian_operators,
+)
 from .operators.mass import (  # noqa: F401
     mass_matrix,
     mass_matrix_intrinsic,
@@ -248,7 +257,6 @@ from .smoothing import (  # noqa: F401
     FairingSolver,
     ImplicitSmoothingSolver,
     constrained_fairing,
-    enclosed_volume,
     explicit_smoothing,
     explicit_time_step_limit,
     fairing,
@@ -262,12 +270,14 @@ from .solvers import (  # noqa: F401
 )
 from .spectral import (  # noqa: F401
     Eigenpairs,
+    LaplacianEigenpairsSolver,
     LaplacianEigensolver,
     heat_kernel_filter,
     heat_kernel_signature,
     laplacian_eigenpairs,
     low_pass_filter,
     spectral_filter,
+    spectral_heat,
     spectral_reconstruction,
 )
 from .summary import (  # noqa: F401
@@ -366,6 +376,8 @@ __all__ = [
     "face_normals",
     "vertex_normals",
     "vertex_vector_areas",
+    # geometry.volume
+    "enclosed_volume",
     # operators.laplacian
     "cotan_laplacian",
     "cotan_laplacian_intrinsic",
@@ -394,6 +406,8 @@ __all__ = [
     "intrinsic_delaunay_lengths",
     "intrinsic_delaunay_laplacian",
     "intrinsic_delaunay_laplacian_intrinsic",
+    # operators.lumped
+    "laplacian_operators",
     # curvature.gaussian
     "angle_defect",
     "angle_defect_intrinsic",
@@ -444,6 +458,8 @@ __all__ = [
     "SPDSolver",
     "DirichletSPDSolver",
     "cholmod_available",
+    # backward_euler
+    "BackwardEulerStepper",
     # smoothing
     "explicit_smoothing",
     "explicit_time_step_limit",
@@ -453,24 +469,25 @@ __all__ = [
     "FairingSolver",
     "fairing",
     "constrained_fairing",
-    "enclosed_volume",
     # denoise
     "bilateral_denoise",
     "l0_denoise",
     "L0Schedule",
     # spectral
     "Eigenpairs",
+    "LaplacianEigenpairsSolver",
     "LaplacianEigensolver",
     "laplacian_eigenpairs",
     "spectral_filter",
     "low_pass_filter",
-    "heat_kernel_filter",
     "spectral_reconstruction",
+    "heat_kernel_filter",
+    "spectral_heat",
     "heat_kernel_signature",
     # heat
+    "HeatDiffusionSolver",
     "HeatSolver",
     "heat_diffusion",
-    "spectral_heat",
     "delta_function",
     "indicator_function",
     "random_function",

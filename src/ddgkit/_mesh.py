@@ -28,7 +28,7 @@ from ._typing import ArrayLike, FloatArray, IndexArray
 from ._validate import as_mesh
 from .errors import ParameterError
 from .geometry import angles, areas, cotan, metric, normals
-from .smoothing import enclosed_volume
+from .geometry.volume import enclosed_volume
 
 __all__ = ["Mesh"]
 

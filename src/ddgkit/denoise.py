@@ -26,10 +26,12 @@ import scipy.sparse as sp
 
 from ._typing import ArrayLike, FloatArray, IndexArray
 from ._validate import as_count, as_mesh, as_positive
+from .backward_euler import one_off_backend
 from .errors import NonManifoldError, ParameterError
+from .geometry.metric import edge_lengths
 from .geometry.normals import vertex_normals
-from .mesh.edges import _edge_topology
-from .solvers import Backend, SPDSolver, _resolve_backend
+from .mesh.edges import edge_topology
+from .solvers import Backend, SPDSolver
 
 __all__ = ["bilateral_denoise", "l0_denoise", "L0Schedule"]
 
@@ -51,25 +53,14 @@ def _park_unused(V: FloatArray, F: IndexArray) -> tuple[FloatArray, IndexArray, 
     return V, unused, kept
 
 
-def _face_normals_raw(V: FloatArray, F: IndexArray) -> FloatArray:
-    """(m, 3) cross products: direction = normal, length = twice the area."""
-    P = V[F]
-    return np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
-
-
 def _unit(X: FloatArray) -> FloatArray:
     n = np.linalg.norm(X, axis=-1, keepdims=True)
     return X / np.where(n > 0, n, 1.0)
 
 
-def _vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:
-    """Area-weighted unit vertex normals (zero for unreferenced vertices)."""
-    return vertex_normals(V, F, weighting="area")
-
-
 def _ring_pairs(F: IndexArray, n: int, rings: int) -> tuple[IndexArray, IndexArray]:
     """(i, j) pairs, i != j, with j within ``rings`` edges of i (both directions)."""
-    E = _edge_topology(F, n).E
+    E = edge_topology(F, n_vertices=n).E
     ones = np.ones(E.shape[0], dtype=np.float64)
     Adj = sp.coo_array(
         (
@@ -88,8 +79,8 @@ def _ring_pairs(F: IndexArray, n: int, rings: int) -> tuple[IndexArray, IndexArr
 
 
 def _mean_edge_length(V: FloatArray, F: IndexArray) -> float:
-    E = _edge_topology(F, V.shape[0]).E
-    return float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if E.size else 0.0
+    lengths = edge_lengths(V, F)
+    return float(lengths.mean()) if lengths.size else 0.0
 
 
 # -- bilateral ------------------------------------------------------------------------
@@ -200,7 +191,7 @@ def bilateral_denoise(
     i, j = _ring_pairs(Ff, n, rings)
     U = Vv.copy()
     for _ in range(iterations):
-        N = _vertex_normals(U, Ff)
+        N = vertex_normals(U, Ff, weighting="area")
         d = U[j] - U[i]
         t = np.linalg.norm(d, axis=1)
         h = np.einsum("pk,pk->p", d, N[i])
@@ -249,7 +240,7 @@ def _interior_edge_quads(F: IndexArray, n: int) -> IndexArray:
 
     ``p2`` and ``p4`` are the vertices opposite the edge in its two faces.
     """
-    t = _edge_topology(F, n)
+    t = edge_topology(F, n_vertices=n)
     if (t.edge_face_count > 2).any():
         e = int(np.flatnonzero(t.edge_face_count > 2)[0])
         raise NonManifoldError(
@@ -384,11 +375,9 @@ def l0_denoise(
         Initial regulariser weight (default :math:`0.1\, \bar\gamma`).
     backend : {"auto", "superlu", "cholmod", "cvxopt"}
         Factorisation backend. The matrix changes every iteration and each
-        factorisation serves one solve, so ``"auto"`` takes ``"cvxopt"`` when
-        it imports (:mod:`ddgkit.solvers`); the fill-reducing order of the
-        first iteration is reused by the others (SuperLU and cvxopt).
-        Measured on nefertiti (49,971 vertices, default schedule): 11.2 s
-        with ``"cvxopt"`` against 29.1 s with ``"cholmod"``.
+        factorisation serves one solve, so ``"auto"`` takes ``"cvxopt"``, the
+        fastest to factorise (:func:`~ddgkit.backward_euler.one_off_backend`);
+        the fill-reducing order of the first iteration is reused by the others.
     return_schedule : bool
         Also return the :class:`L0Schedule` used.
 
@@ -427,8 +416,8 @@ def l0_denoise(
 
     Choosing ``lam``: the paper's default is a starting point. On fandisk
     with Gaussian noise of 0.2 mean edge lengths along the normals
-    (``benchmarks/denoise_fandisk.py``; 6,475 vertices, 40 solves, 7-20 s
-    on a loaded 2-core machine, almost all of it factorisation) the mean
+    (``benchmarks/denoise_fandisk.py``; 6,475 vertices, 40 solves, almost
+    all of the time in the factorisations) the mean
     face-normal error against the clean mesh was 15.6 degrees with the
     default, 1.9 with 4x, 1.7 with 8x and 2.2 with 16x (noisy input: 20.6);
     on faces next to sharp edges 13.7, 2.5, 2.0 and 2.6. At noise 0.05 /
@@ -477,7 +466,7 @@ def l0_denoise(
     Id = sp.eye_array(n, format="csr", dtype=np.float64)
     p = Vv.copy()
     beta, alpha = b0, a0
-    backend = _resolve_backend(backend, few_solves=True)
+    backend = one_off_backend(backend, 1)  # one solve per factorisation
     ordering = None
     its = 0
     while beta <= bmax * (1 + 1e-12):
@@ -488,7 +477,7 @@ def l0_denoise(
         s = SPDSolver(K, backend=backend, ordering=ordering)
         if ordering is None:
             ordering = s.ordering  # same pattern every iteration (None: cholespy interface)
-        p = s._solve(Vv + beta * (D.T @ delta))
+        p = s.solve(Vv + beta * (D.T @ delta))
         beta *= m
         alpha *= 0.5
         its += 1

@@ -1,14 +1,16 @@
-r"""The heat equation on triangle meshes: backward Euler and the spectral solution (SCOPE A7).
+r"""The heat equation on triangle meshes by backward Euler, and initial functions (SCOPE A7).
 
 The heat equation :math:`\partial_t u = \Delta u` with :math:`\Delta = -A^{-1} W`
 (thesis Sec. 4.2) is solved two ways:
 
-* :class:`HeatSolver` / :func:`heat_diffusion` -- backward Euler,
-  :math:`(A + dt\, W)\, u_{k+1} = A\, u_k`, with ``A + dt W`` factorised once;
-  unconditionally stable, first order in ``dt``;
-* :func:`spectral_heat` -- the exact solution of the semi-discrete equation
-  on the first ``k`` eigenmodes, :math:`u(t) = \sum_j e^{-\lambda_j t}
-  \beta_j \phi_j`.
+* :class:`HeatDiffusionSolver` / :func:`heat_diffusion` -- backward Euler,
+  :math:`(A + dt\, W)\, u_{k+1} = A\, u_k`, with ``A + dt W`` factorised once
+  (:class:`~ddgkit.backward_euler.BackwardEulerStepper`; each step one O(n)
+  product and one solve); unconditionally stable, first order in ``dt``;
+* :func:`~ddgkit.spectral.spectral_heat` -- the exact solution of the
+  semi-discrete equation on the first ``k`` eigenmodes, :math:`u(t) = \sum_j
+  e^{-\lambda_j t} \beta_j \phi_j`; it lives with the other heat-kernel
+  functions in :mod:`ddgkit.spectral` (importable from here too).
 
 Both conserve the total heat :math:`\mathbf 1^T A u` on closed meshes (and
 with the natural Neumann condition on open ones), because ``W 1 = 0``.
@@ -23,26 +25,28 @@ import scipy.sparse as sp
 
 from ._typing import ArrayLike, FloatArray
 from ._validate import as_count, as_indices, as_mesh, as_option, as_positive, as_vertex_values
+from .backward_euler import BackwardEulerStepper, mesh_operators, one_off_backend
 from .errors import DDGError, ParameterError
 from .geometry.areas import vertex_areas
-from .smoothing import LaplacianKind, _diag, _heat_solver, _step_operators
-from .solvers import _FEW_SOLVES, Backend, _resolve_backend
-from .spectral import LaplacianEigensolver, _as_times
+from .operators.lumped import LAPLACIANS, LaplacianKind
+from .solvers import Backend
+from .spectral import spectral_heat  # noqa: F401 (its older home)
 
 __all__ = [
+    "HeatDiffusionSolver",
     "HeatSolver",
     "heat_diffusion",
-    "spectral_heat",
     "delta_function",
     "indicator_function",
     "random_function",
 ]
 
-_LAPLACIANS = ("cotan", "uniform")
 
 
-class HeatSolver:
+class HeatDiffusionSolver:
     r"""Backward-Euler heat diffusion with ``A + dt W`` factorised once.
+
+    ``HeatSolver`` is the same class under its older name.
 
     .. math:: (A + dt\, W)\, u_{k+1} = A\, u_k .
 
@@ -59,7 +63,7 @@ class HeatSolver:
     W, A : (n, n) sparse matrix, optional
         Prebuilt stiffness (positive semi-definite; libigl's ``cotmatrix`` is
         ``-W``) and diagonal mass matrices.
-    backend : {"auto", "superlu", "cholmod"}
+    backend : {"auto", "superlu", "cholmod", "cvxopt"}
         Factorisation backend.
 
     Attributes
@@ -72,6 +76,8 @@ class HeatSolver:
         Number of vertices.
     solver : SPDSolver
         Factorisation of ``A + dt W``.
+    stepper : BackwardEulerStepper
+        The step itself (shared with :class:`ImplicitSmoothingSolver`).
 
     Raises
     ------
@@ -102,7 +108,7 @@ class HeatSolver:
     --------
     >>> import ddgkit as ddg
     >>> V, F = ddg.icosphere(radius=1.0, subdivisions=2)
-    >>> heat = HeatSolver(V, F, dt=1e-2)
+    >>> heat = HeatDiffusionSolver(V, F, dt=1e-2)
     >>> series = heat.run(delta_function(V, F, 0), steps=5)
     >>> series.shape
     (6, 162)
@@ -122,22 +128,21 @@ class HeatSolver:
         A: sp.sparray | None = None,
         backend: Backend = "auto",
     ) -> None:
-        as_option(laplacian, _LAPLACIANS, "laplacian")
-        self._dt = as_positive(dt, "dt")
-        Vv, Ff, Wm, a, _ = _step_operators(V, F, laplacian, W, A)
-        n = Vv.shape[0]
-        self._W, self._a, self._A, self._n = Wm, a, _diag(a), n
-        # the smoothing solver's factorisation of A + dt W (trusted when assembled here)
-        self._solver = _heat_solver(a, Wm, self._dt, trusted=W is None, backend=backend)
+        as_option(laplacian, LAPLACIANS, "laplacian")
+        dt = as_positive(dt, "dt")
+        _, _, Wm, Am, _ = mesh_operators(V, F, laplacian, W, A)
+        self._stepper = BackwardEulerStepper(Wm, Am, dt=dt, backend=backend)
+        self._A = self._stepper.A
 
-    W = property(lambda self: self._W, doc="Stiffness matrix.")
+    W = property(lambda self: self._stepper.W, doc="Stiffness matrix.")
     A = property(lambda self: self._A, doc="Lumped mass matrix.")
-    dt = property(lambda self: self._dt, doc="Time step.")
-    n = property(lambda self: self._n, doc="Number of vertices.")
-    solver = property(lambda self: self._solver, doc="SPDSolver of ``A + dt W``.")
+    dt = property(lambda self: self._stepper.dt, doc="Time step.")
+    n = property(lambda self: self._stepper.n, doc="Number of vertices.")
+    solver = property(lambda self: self._stepper.solver, doc="SPDSolver of ``A + dt W``.")
+    stepper = property(lambda self: self._stepper, doc="The backward-Euler stepper.")
 
     def __repr__(self) -> str:
-        return f"HeatSolver(n={self._n}, dt={self._dt:g})"
+        return f"HeatDiffusionSolver(n={self.n}, dt={self.dt:g})"
 
     def step(self, u: ArrayLike, steps: int = 1) -> FloatArray:
         """Heat after ``steps`` backward-Euler steps from ``u``.
@@ -162,21 +167,11 @@ class HeatSolver:
         --------
         >>> import ddgkit as ddg
         >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
-        >>> HeatSolver(V, F, dt=0.1).step(np.ones(len(V))).round(12).max()
+        >>> HeatDiffusionSolver(V, F, dt=0.1).step(np.ones(len(V))).round(12).max()
         np.float64(1.0)
         """
         steps = as_count(steps, "steps", minimum=1)
-        x = as_vertex_values(u, self._n, name="u")
-        for _ in range(steps):
-            x = self._step(x, "u")
-        return x
-
-    def _step(self, x: FloatArray, name: str) -> FloatArray:
-        """``(A + dt W)^{-1} A x`` for validated ``x`` (the product formed in the solve)."""
-        y = self._solver._solve_scaled(self._a, x)
-        if y is None:
-            raise ParameterError(f"`{name}` is too large: A {name} overflows", parameter=name)
-        return y
+        return self._stepper.step(as_vertex_values(u, self.n, name="u"), steps, name="u")
 
     def run(self, u0: ArrayLike, steps: int) -> FloatArray:
         """Time series of backward-Euler heat diffusion at times ``0, dt, ..., steps dt``.
@@ -202,17 +197,21 @@ class HeatSolver:
         --------
         >>> import ddgkit as ddg
         >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
-        >>> HeatSolver(V, F, dt=0.1).run(np.zeros(len(V)), 3).shape
+        >>> HeatDiffusionSolver(V, F, dt=0.1).run(np.zeros(len(V)), 3).shape
         (4, 42)
         """
         steps = as_count(steps, "steps", minimum=1)
-        x = as_vertex_values(u0, self._n, name="u0")
+        x = as_vertex_values(u0, self.n, name="u0")
         out = np.empty((steps + 1,) + x.shape)
         out[0] = x
         for s in range(steps):
-            x = self._step(x, "u0")
+            x = self._stepper.step(x, name="u0")
             out[s + 1] = x
         return out
+
+
+#: The older name of :class:`HeatDiffusionSolver` (the same class).
+HeatSolver = HeatDiffusionSolver
 
 
 def heat_diffusion(
@@ -260,7 +259,7 @@ def heat_diffusion(
 
     See Also
     --------
-    HeatSolver, spectral_heat
+    HeatDiffusionSolver, spectral_heat
 
     Notes
     -----
@@ -269,9 +268,10 @@ def heat_diffusion(
     Erratum: thesis eq. 4.4 writes the step with ``A - dt W``; with ``W``
     positive semi-definite the backward-Euler matrix is ``A + dt W``.
 
-    Backend: up to 100 steps the factorisation is CHOLMOD through cvxopt (when
-    it imports), the fastest to factorise; from 101 steps the solver object's
-    default, the fastest to solve (:mod:`ddgkit.solvers`).
+    Backend: up to :data:`~ddgkit.backward_euler.FEW_SOLVES` steps the
+    factorisation is cvxopt's CHOLMOD, the fastest to factorise; from there on
+    the solver object's default, the fastest to solve
+    (:func:`~ddgkit.backward_euler.one_off_backend`).
 
     Examples
     --------
@@ -283,83 +283,10 @@ def heat_diffusion(
     """
     tt = as_positive(t, "t")
     steps = as_count(steps, "steps", minimum=1)
-    # up to _FEW_SOLVES steps, cvxopt's faster factorisation wins (ddgkit.solvers)
-    backend = _resolve_backend("auto", few_solves=steps <= _FEW_SOLVES)
-    return HeatSolver(V, F, dt=tt / steps, laplacian=laplacian, backend=backend).run(u0, steps)
-
-
-def spectral_heat(
-    V: ArrayLike,
-    F: ArrayLike,
-    u0: ArrayLike,
-    *,
-    times: ArrayLike,
-    k: int,
-    laplacian: LaplacianKind = "cotan",
-) -> FloatArray:
-    r"""Time series of the heat equation solved on the first ``k`` eigenmodes.
-
-    .. math:: u(t) = \sum_{j < k} e^{-\lambda_j t}\, \beta_j\, \phi_j, \qquad
-              \beta = \Phi^T A u_0,
-
-    the exact solution of the semi-discrete equation :math:`A \dot u = -W u`
-    when ``k = n`` (thesis Sec. 4.1.2, Algorithm 6).
-
-    Parameters
-    ----------
-    V : (n, 3) array_like of float
-        Vertex positions.
-    F : (m, 3) array_like of int
-        Triangles.
-    u0 : (n,) or (n, c) array_like of float
-        Initial temperatures.
-    times : float or (T,) array_like of float
-        Times ``>= 0``.
-    k : int
-        Number of modes, ``1 <= k <= n_used`` (vertices used by a face).
-    laplacian : {"cotan", "uniform"}
-        Which operator.
-
-    Returns
-    -------
-    series : (T, n) or (T, n, c) numpy.ndarray of float64
-        A vertex no face uses keeps its ``u0`` (no heat flows to or from it).
-
-    Raises
-    ------
-    ParameterError
-        If a time is negative, ``k`` out of range, or ``u0`` the wrong length.
-    MeshError
-        If the mesh is malformed.
-
-    See Also
-    --------
-    heat_diffusion, heat_kernel_filter
-
-    Examples
-    --------
-    >>> import ddgkit as ddg
-    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
-    >>> spectral_heat(V, F, V[:, 2], times=[0.0, 0.1], k=10).shape
-    (2, 42)
-    """
-    Vv, Ff = as_mesh(V, F)
-    n = Vv.shape[0]
-    u = as_vertex_values(u0, n, name="u0")
-    tt = _as_times(times)
-    es = LaplacianEigensolver(Vv, Ff, laplacian=laplacian)
-    ep = es.eigenpairs(k)
-    beta = ep.vectors.T @ (es.A @ u)
-    decay = np.exp(-np.outer(tt, ep.values))  # (T, k)
-    if u.ndim == 1:
-        out = (decay * beta[None, :]) @ ep.vectors.T
-    else:
-        out = np.einsum("tk,kc,nk->tnc", decay, beta, ep.vectors)
-    unused = np.ones(n, dtype=bool)
-    unused[Ff.ravel()] = False
-    if unused.any() and Ff.shape[0]:  # no face, no flow: these keep u0
-        out[:, unused] = u[unused]
-    return out
+    backend = one_off_backend("auto", steps)
+    return HeatDiffusionSolver(V, F, dt=tt / steps, laplacian=laplacian, backend=backend).run(
+        u0, steps
+    )
 
 
 def delta_function(V: ArrayLike, F: ArrayLike, vertices: ArrayLike) -> FloatArray:

@@ -1,4 +1,4 @@
-r"""Laplace-Beltrami spectrum, spectral filters and the heat kernel signature (SCOPE A3).
+r"""Laplace-Beltrami spectrum, spectral filters and the heat kernels (SCOPE A3, A7).
 
 The eigenpairs solve the generalised problem
 
@@ -13,11 +13,18 @@ The smallest eigenpairs are found by shift-invert Lanczos
 (:func:`scipy.sparse.linalg.eigsh`) around a small negative shift
 :math:`\sigma`, where ``W - sigma A`` is positive definite; its
 factorisation is an :class:`~ddgkit.solvers.SPDSolver`, passed to ARPACK as
-``OPinv`` and kept by :class:`LaplacianEigensolver`, so asking for more
+``OPinv`` and kept by :class:`LaplacianEigenpairsSolver`, so asking for more
 modes later does not refactorise. With a lumped mass ARPACK works on the
 equivalent standard problem of :math:`A^{-1/2} W A^{-1/2}` (no products
 with ``A``). Small problems (``n <= 400`` or more than
 a third of the spectrum) use a dense LAPACK solver instead.
+
+The heat kernel :math:`k_t(x, y) = \sum_j e^{-\lambda_j t} \phi_j(x) \phi_j(y)`
+is a function of the eigenpairs, so its three uses live here:
+:func:`heat_kernel_filter` (a field diffused for one time),
+:func:`spectral_heat` (the same as a time series) and
+:func:`heat_kernel_signature` (the diagonal :math:`k_t(x, x)`). Each costs one
+eigensolve plus O(n k) per time and column.
 """
 
 from __future__ import annotations
@@ -35,24 +42,25 @@ from ._typing import ArrayLike, FloatArray
 from ._validate import as_count, as_mesh, as_option, as_vertex_values
 from .errors import ParameterError
 from .operators.laplacian import cotan_laplacian
+from .operators.lumped import LAPLACIANS, LaplacianKind, laplacian_operators
 from .operators.mass import mass_matrix
-from .smoothing import LaplacianKind, _diag, _uniform_operators
 from .solvers import Backend, SPDSolver
 
 __all__ = [
     "Eigenpairs",
+    "LaplacianEigenpairsSolver",
     "LaplacianEigensolver",
     "laplacian_eigenpairs",
     "spectral_filter",
     "low_pass_filter",
-    "heat_kernel_filter",
     "spectral_reconstruction",
+    "heat_kernel_filter",
+    "spectral_heat",
     "heat_kernel_signature",
 ]
 
 SpectralMass = Literal["voronoi", "barycentric", "consistent"]
 _MASSES = ("voronoi", "barycentric", "consistent")
-_LAPLACIANS = ("cotan", "uniform")
 _METHODS = ("auto", "sparse", "dense")
 
 
@@ -81,13 +89,16 @@ def _has_repeated(lam: FloatArray) -> bool:
     return bool((np.diff(lam) <= 1e-8 * scale).any())
 
 
+def _diag(a: FloatArray) -> sp.csr_array:
+    return sp.diags_array(a, offsets=0, shape=(a.size, a.size), format="csr", dtype=np.float64)
+
+
 def _dense_eigh(W: sp.csr_array, A: sp.csr_array, k: int) -> tuple[FloatArray, FloatArray]:
     """``k`` smallest pairs of ``W x = lambda A x`` by LAPACK, via a symmetric standard problem.
 
     ``C^{-1} W C^{-T} y = lambda y`` with ``A = C C^T`` (``C = sqrt(A)`` for a
     lumped mass), then ``x = C^{-T} y``; the MRRR driver (``evr``) with an
-    index subset is several times faster than the generalised ``gvx`` route
-    (spot, 2930 vertices, k = 300: about 2 s instead of 28 s).
+    index subset is several times faster than the generalised ``gvx`` route.
     """
     Wd = W.toarray()
     a = A.diagonal()
@@ -103,8 +114,10 @@ def _dense_eigh(W: sp.csr_array, A: sp.csr_array, k: int) -> tuple[FloatArray, F
     return lam, sla.solve_triangular(C, y, lower=True, trans="T")
 
 
-class LaplacianEigensolver:
+class LaplacianEigenpairsSolver:
     r"""Smallest eigenpairs of ``W phi = lambda A phi``, with the shift-invert factorisation kept.
+
+    ``LaplacianEigensolver`` is the same class under its older name.
 
     The constructor builds ``W`` and ``A`` and factorises
     :math:`W - \sigma A` once; :meth:`eigenpairs` then runs shift-invert
@@ -190,9 +203,9 @@ class LaplacianEigensolver:
     with exact symmetries (the icosphere). When two computed values agree to
     1e-8 of the largest, the query is repeated with ``k + max(8, k // 5)``
     pairs and a larger Krylov space, which makes a miss very unlikely; a
-    generic mesh pays for one run only. Measured (nefertiti, 49,971
-    vertices, k = 50, two busy cores): 1.77 s against 2.0 s for libigl's
-    matrices with SciPy's ``eigsh`` and a CHOLMOD ``OPinv``.
+    generic mesh pays for one run only. Cost: one sparse factorisation of
+    ``W - sigma A``, then ARPACK's O(ncv) solves and O(n ncv^2)
+    orthogonalisation.
 
     Several connected pieces (of the joint pattern of ``W`` and ``A``): the
     problem is block diagonal, so each piece is factorised and solved on its
@@ -202,12 +215,9 @@ class LaplacianEigensolver:
     every eigenvalue of two congruent pieces twice). The largest piece (by
     area) is asked for ``k`` pairs, every other one only for its eigenvalues
     below the ``k``-th smallest found so far (Weyl's law sizes the request;
-    it is repeated with twice as many while that bound is not reached).
-    Measured (k = 50; ogre subdivided once / twice, 248,324 / 992,608
-    vertices in 44 pieces): 5.9 / 33 s, against 14.5 / 101 s for one run on
-    the whole mesh with the margin and 14.4 / 86 s for robust_laplacian's
-    matrices with SciPy's ``eigsh``. :attr:`solver` is then made at first
-    access.
+    it is repeated with twice as many while that bound is not reached), so
+    the work grows with ``k`` and not with the number of pieces.
+    :attr:`solver` is then made at first access.
 
     References
     ----------
@@ -221,7 +231,7 @@ class LaplacianEigensolver:
 
     >>> import ddgkit as ddg
     >>> V, F = ddg.icosphere(radius=1.0, subdivisions=3)
-    >>> es = LaplacianEigensolver(V, F)
+    >>> es = LaplacianEigenpairsSolver(V, F)
     >>> es.eigenpairs(4).values.round(2).tolist()
     [0.0, 2.0, 2.0, 2.0]
     """
@@ -237,14 +247,14 @@ class LaplacianEigensolver:
         method: Literal["auto", "sparse", "dense"] = "auto",
         backend: Backend = "auto",
     ) -> None:
-        as_option(laplacian, _LAPLACIANS, "laplacian")
+        as_option(laplacian, LAPLACIANS, "laplacian")
         as_option(mass, _MASSES, "mass")
         as_option(method, _METHODS, "method")
         Vv, Ff = as_mesh(V, F)
         n = Vv.shape[0]
         if laplacian == "uniform":
-            W, deg = _uniform_operators(Ff, n)
-            A = _diag(np.where(deg > 0, deg, 1.0))
+            W, deg = laplacian_operators(Vv, Ff, laplacian="uniform")
+            A = _diag(deg)
         else:
             W = cotan_laplacian(Vv, Ff)
             A = mass_matrix(Vv, Ff, kind=mass)
@@ -298,8 +308,8 @@ class LaplacianEigensolver:
         """The factorisation of ``W - sigma A`` on the used vertices (made once)."""
         if self._solver is None:
             # symmetric positive definite by construction (W PSD, sigma < 0)
-            self._solver = SPDSolver._trusted(
-                sp.csr_array(self._Wu - self._sigma * self._Au), backend=self._backend, probe=True
+            self._solver = SPDSolver(
+                sp.csr_array(self._Wu - self._sigma * self._Au), backend=self._backend
             )
         return self._solver
 
@@ -314,7 +324,7 @@ class LaplacianEigensolver:
     n = property(lambda self: self._n, doc="Number of vertices.")
 
     def __repr__(self) -> str:
-        return f"LaplacianEigensolver(n={self._n}, sigma={self._sigma:.3g})"
+        return f"LaplacianEigenpairsSolver(n={self._n}, sigma={self._sigma:.3g})"
 
     def eigenpairs(self, k: int) -> Eigenpairs:
         """The ``k`` smallest eigenpairs.
@@ -339,7 +349,7 @@ class LaplacianEigensolver:
         --------
         >>> import ddgkit as ddg
         >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
-        >>> LaplacianEigensolver(V, F).eigenpairs(2).vectors.shape
+        >>> LaplacianEigenpairsSolver(V, F).eigenpairs(2).vectors.shape
         (42, 2)
         """
         k = as_count(k, "k", minimum=1)
@@ -360,7 +370,7 @@ class LaplacianEigensolver:
         elif dense or k >= nu - 1:  # ARPACK needs k < n - 1 in shift-invert mode
             lam, phi = _dense_eigh(Wm, Am, k)
         else:
-            solve = self._whole_solver()._solve
+            solve = self._whole_solver().solve
             lam, phi = _sparse_pairs(Wm, Am, solve, self._lumped, self._sigma, k)
         # sign convention: the first vertex where |phi| exceeds 1e-3 of its
         # maximum is positive (robust to ties on symmetric meshes, unlike argmax)
@@ -400,7 +410,7 @@ class LaplacianEigensolver:
         --------
         >>> import ddgkit as ddg
         >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
-        >>> es = LaplacianEigensolver(V, F)
+        >>> es = LaplacianEigenpairsSolver(V, F)
         >>> beta = es.coefficients(np.ones(len(V)), 3)     # only the constant mode
         >>> np.round(np.abs(beta), 6).tolist()[1:]
         [0.0, 0.0]
@@ -437,7 +447,7 @@ class LaplacianEigensolver:
         --------
         >>> import ddgkit as ddg
         >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
-        >>> es = LaplacianEigensolver(V, F)
+        >>> es = LaplacianEigenpairsSolver(V, F)
         >>> u = es.filter(V[:, 2], lambda lam: np.exp(-0.1 * lam), k=4)
         >>> bool(np.abs(u).max() < np.abs(V[:, 2]).max())
         True
@@ -482,7 +492,7 @@ class LaplacianEigensolver:
         --------
         >>> import ddgkit as ddg
         >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
-        >>> LaplacianEigensolver(V, F).heat_kernel_signature([0.1, 1.0], k=10).shape
+        >>> LaplacianEigenpairsSolver(V, F).heat_kernel_signature([0.1, 1.0], k=10).shape
         (42, 2)
         """
         t = _as_times(times)
@@ -647,11 +657,9 @@ class _Pieces:
         if dense:
             return _dense_eigh(Wc, Ac, kc)
         if c not in self.solvers:  # W - sigma A: positive definite (W PSD, sigma < 0)
-            self.solvers[c] = SPDSolver._trusted(
-                sp.csr_array(Wc - self.sigma * Ac), backend=self.backend, probe=True
-            )
+            self.solvers[c] = SPDSolver(sp.csr_array(Wc - self.sigma * Ac), backend=self.backend)
         s = None if lumped is None else lumped[self.order[self.start[c] : self.start[c + 1]]]
-        return _sparse_pairs(Wc, Ac, self.solvers[c]._solve, s, self.sigma, kc)
+        return _sparse_pairs(Wc, Ac, self.solvers[c].solve, s, self.sigma, kc)
 
     def eigenpairs(
         self, k: int, lumped: FloatArray | None, method: str
@@ -717,7 +725,7 @@ def laplacian_eigenpairs(
     k : int
         Number of eigenpairs, ``1 <= k <= n_used``.
     sigma : float, optional
-        Negative shift (see :class:`LaplacianEigensolver`).
+        Negative shift (see :class:`LaplacianEigenpairsSolver`).
     laplacian : {"cotan", "uniform"}
         Stiffness matrix.
     mass : {"voronoi", "barycentric", "consistent"}
@@ -739,7 +747,7 @@ def laplacian_eigenpairs(
 
     See Also
     --------
-    LaplacianEigensolver : Keeps the factorisation for further queries.
+    LaplacianEigenpairsSolver : Keeps the factorisation for further queries.
 
     Notes
     -----
@@ -755,7 +763,13 @@ def laplacian_eigenpairs(
     >>> laplacian_eigenpairs(V, F, 2).values.round(2).tolist()   # 2 / r^2
     [0.0, 0.5]
     """
-    return LaplacianEigensolver(V, F, sigma=sigma, laplacian=laplacian, mass=mass).eigenpairs(k)
+    return LaplacianEigenpairsSolver(
+        V, F, sigma=sigma, laplacian=laplacian, mass=mass
+    ).eigenpairs(k)
+
+
+#: The older name of :class:`LaplacianEigenpairsSolver` (the same class).
+LaplacianEigensolver = LaplacianEigenpairsSolver
 
 
 def spectral_filter(
@@ -801,7 +815,7 @@ def spectral_filter(
 
     See Also
     --------
-    low_pass_filter, heat_kernel_filter, LaplacianEigensolver.filter
+    low_pass_filter, heat_kernel_filter, LaplacianEigenpairsSolver.filter
 
     Notes
     -----
@@ -819,7 +833,7 @@ def spectral_filter(
     >>> U.shape
     (42, 3)
     """
-    return LaplacianEigensolver(V, F, laplacian=laplacian).filter(U, response, k=k)
+    return LaplacianEigenpairsSolver(V, F, laplacian=laplacian).filter(U, response, k=k)
 
 
 def low_pass_filter(
@@ -881,7 +895,56 @@ def low_pass_filter(
         def h(lam: FloatArray) -> FloatArray:
             return (lam <= c).astype(np.float64)
 
-    return LaplacianEigensolver(V, F).filter(U, h, k=k)
+    return LaplacianEigenpairsSolver(V, F).filter(U, h, k=k)
+
+
+def spectral_reconstruction(V: ArrayLike, F: ArrayLike, *, k: int) -> FloatArray:
+    r"""Vertex positions rebuilt from the first ``k`` manifold harmonics.
+
+    .. math:: V_k = \Phi_k \Phi_k^T A V.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    k : int
+        Number of modes, ``1 <= k <= n_used`` (vertices used by a face);
+        ``k = n_used`` returns ``V`` exactly (to rounding).
+
+    Returns
+    -------
+    V_k : (n, 3) numpy.ndarray of float64
+
+    Raises
+    ------
+    ParameterError
+        If ``k`` is out of range.
+    MeshError
+        If the mesh is malformed.
+
+    See Also
+    --------
+    low_pass_filter
+
+    References
+    ----------
+    .. [1] B. Levy. Laplace-Beltrami eigenfunctions towards an algorithm that
+           "understands" geometry. Shape Modeling International, 2006.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    >>> bool(np.allclose(spectral_reconstruction(V, F, k=len(V)), V, atol=1e-10))
+    True
+    """
+    Vv, Ff = as_mesh(V, F)
+    return LaplacianEigenpairsSolver(Vv, Ff).filter(Vv, np.ones_like, k=k)
+
+
+# -- heat kernels: functions of the eigenpairs ----------------------------------------
 
 
 def heat_kernel_filter(V: ArrayLike, F: ArrayLike, U: ArrayLike, *, t: float, k: int) -> FloatArray:
@@ -929,13 +992,25 @@ def heat_kernel_filter(V: ArrayLike, F: ArrayLike, U: ArrayLike, *, t: float, k:
     (0.819, 0.819)
     """
     tt = float(_as_times(t, "t")[0])
-    return LaplacianEigensolver(V, F).filter(U, lambda lam: np.exp(-tt * lam), k=k)
+    return LaplacianEigenpairsSolver(V, F).filter(U, lambda lam: np.exp(-tt * lam), k=k)
 
 
-def spectral_reconstruction(V: ArrayLike, F: ArrayLike, *, k: int) -> FloatArray:
-    r"""Vertex positions rebuilt from the first ``k`` manifold harmonics.
+def spectral_heat(
+    V: ArrayLike,
+    F: ArrayLike,
+    u0: ArrayLike,
+    *,
+    times: ArrayLike,
+    k: int,
+    laplacian: LaplacianKind = "cotan",
+) -> FloatArray:
+    r"""Time series of the heat equation solved on the first ``k`` eigenmodes.
 
-    .. math:: V_k = \Phi_k \Phi_k^T A V.
+    .. math:: u(t) = \sum_{j < k} e^{-\lambda_j t}\, \beta_j\, \phi_j, \qquad
+              \beta = \Phi^T A u_0,
+
+    the exact solution of the semi-discrete equation :math:`A \dot u = -W u`
+    when ``k = n`` (thesis Sec. 4.1.2, Algorithm 6).
 
     Parameters
     ----------
@@ -943,39 +1018,55 @@ def spectral_reconstruction(V: ArrayLike, F: ArrayLike, *, k: int) -> FloatArray
         Vertex positions.
     F : (m, 3) array_like of int
         Triangles.
+    u0 : (n,) or (n, c) array_like of float
+        Initial temperatures.
+    times : float or (T,) array_like of float
+        Times ``>= 0``.
     k : int
-        Number of modes, ``1 <= k <= n_used`` (vertices used by a face);
-        ``k = n_used`` returns ``V`` exactly (to rounding).
+        Number of modes, ``1 <= k <= n_used`` (vertices used by a face).
+    laplacian : {"cotan", "uniform"}
+        Which operator.
 
     Returns
     -------
-    V_k : (n, 3) numpy.ndarray of float64
+    series : (T, n) or (T, n, c) numpy.ndarray of float64
+        A vertex no face uses keeps its ``u0`` (no heat flows to or from it).
 
     Raises
     ------
     ParameterError
-        If ``k`` is out of range.
+        If a time is negative, ``k`` out of range, or ``u0`` the wrong length.
     MeshError
         If the mesh is malformed.
 
     See Also
     --------
-    low_pass_filter
-
-    References
-    ----------
-    .. [1] B. Levy. Laplace-Beltrami eigenfunctions towards an algorithm that
-           "understands" geometry. Shape Modeling International, 2006.
+    heat_diffusion, heat_kernel_filter
 
     Examples
     --------
     >>> import ddgkit as ddg
     >>> V, F = ddg.icosphere(radius=1.0, subdivisions=1)
-    >>> bool(np.allclose(spectral_reconstruction(V, F, k=len(V)), V, atol=1e-10))
-    True
+    >>> spectral_heat(V, F, V[:, 2], times=[0.0, 0.1], k=10).shape
+    (2, 42)
     """
     Vv, Ff = as_mesh(V, F)
-    return LaplacianEigensolver(Vv, Ff).filter(Vv, np.ones_like, k=k)
+    n = Vv.shape[0]
+    u = as_vertex_values(u0, n, name="u0")
+    tt = _as_times(times)
+    es = LaplacianEigenpairsSolver(Vv, Ff, laplacian=laplacian)
+    ep = es.eigenpairs(k)
+    beta = ep.vectors.T @ (es.A @ u)
+    decay = np.exp(-np.outer(tt, ep.values))  # (T, k)
+    if u.ndim == 1:
+        out = (decay * beta[None, :]) @ ep.vectors.T
+    else:
+        out = np.einsum("tk,kc,nk->tnc", decay, beta, ep.vectors)
+    unused = np.ones(n, dtype=bool)
+    unused[Ff.ravel()] = False
+    if unused.any() and Ff.shape[0]:  # no face, no flow: these keep u0
+        out[:, unused] = u[unused]
+    return out
 
 
 def heat_kernel_signature(
@@ -1023,7 +1114,7 @@ def heat_kernel_signature(
 
     See Also
     --------
-    LaplacianEigensolver.heat_kernel_signature
+    LaplacianEigenpairsSolver.heat_kernel_signature
 
     Notes
     -----
@@ -1052,4 +1143,4 @@ def heat_kernel_signature(
     """
     Vv, Ff = as_mesh(V, F)
     k = min(as_count(k, "k", minimum=1), Vv.shape[0])
-    return LaplacianEigensolver(Vv, Ff, laplacian=laplacian).heat_kernel_signature(times, k=k)
+    return LaplacianEigenpairsSolver(Vv, Ff, laplacian=laplacian).heat_kernel_signature(times, k=k)

@@ -199,3 +199,88 @@ def test_divergence_of_any_face_field_sums_to_zero_over_the_vertices():
     X = np.random.default_rng(3).normal(size=(len(F), 3))
     D = divergence_operator(V, F)
     assert abs((D @ X.ravel()).sum()) <= 1e-12 * np.abs(D @ X.ravel()).sum()
+
+
+# -- intrinsic twins: edge lengths only -------------------------------------------------
+
+
+def _intrinsic(V, F):
+    l = ddg.face_edge_lengths(V, F)
+    n = len(V)
+    return (
+        ddg.gradient_operator_intrinsic(l, F, n_vertices=n),
+        ddg.divergence_operator_intrinsic(l, F, n_vertices=n),
+    )
+
+
+@pytest.mark.parametrize("which", ["spot", "jittered grid", "sphere"])
+def test_intrinsic_operators_equal_the_extrinsic_ones_up_to_the_face_frame(which):
+    V, F = {
+        "spot": ddg.load_spot,
+        "jittered grid": lambda: ddg.grid(9, 7, jitter=0.2, seed=3),
+        "sphere": lambda: ddg.icosphere(radius=2.0, subdivisions=2),
+    }[which]()
+    V, F = np.asarray(V), np.asarray(F)
+    Gi, Di = _intrinsic(V, F)
+    Ge, De = gradient_operator(V, F), divergence_operator(V, F)
+    assert Gi.shape == (2 * len(F), len(V)) and Di.shape == (len(V), 2 * len(F))
+    u = np.random.default_rng(0).standard_normal(len(V))
+    gi = (Gi @ u).reshape(-1, 2)
+    ge = (Ge @ u).reshape(-1, 3)
+    # |grad u| per face and the divergence of the gradient are frame independent
+    scale = np.linalg.norm(ge, axis=1).max()
+    np.testing.assert_allclose(
+        np.linalg.norm(gi, axis=1), np.linalg.norm(ge, axis=1), rtol=0, atol=1e-12 * scale
+    )
+    di, de = Di @ gi.ravel(), De @ ge.ravel()
+    np.testing.assert_allclose(di, de, rtol=0, atol=1e-12 * np.abs(de).max())
+    # and -D G is the cotan matrix from the lengths
+    W = ddg.cotan_laplacian_intrinsic(ddg.face_edge_lengths(V, F), F, n_vertices=len(V))
+    assert abs(sp.csr_array(-Di @ Gi) - W).max() <= 1e-12 * abs(W).max()
+
+
+def test_intrinsic_gradient_of_a_linear_function_on_a_plane_is_constant():
+    V, F = ddg.grid(6, 5, jitter=0.25, seed=7)
+    a = np.array([0.3, -1.2, 0.0])
+    Gi, Di = _intrinsic(V, F)
+    g = (Gi @ (V @ a)).reshape(-1, 2)
+    # every face of the plane z = 0 sees the same gradient, of length |a|
+    np.testing.assert_allclose(np.linalg.norm(g, axis=1), np.linalg.norm(a), rtol=1e-12)
+    # in its own layout: the angle of the gradient to side 0 -> 1 is that of a
+    P = V[F]
+    e = P[:, 1] - P[:, 0]
+    angle_e = np.arctan2(e[:, 1], e[:, 0])
+    angle = np.angle(g[:, 0] + 1j * g[:, 1]) + angle_e
+    np.testing.assert_allclose(np.cos(angle), a[0] / np.linalg.norm(a), atol=1e-12)
+    np.testing.assert_allclose(np.sin(angle), a[1] / np.linalg.norm(a), atol=1e-12)
+
+
+def test_hat_gradients_intrinsic_by_hand_and_at_extreme_scales():
+    G, area = ddg.hat_gradients_intrinsic([[5.0, 4.0, 3.0]])  # right angle at corner 0
+    np.testing.assert_allclose(G[0], [[-1 / 3, -1 / 4], [1 / 3, 0], [0, 1 / 4]], atol=1e-15)
+    assert area.tolist() == [6.0]
+    for s in (2.0**-900, 2.0**-500, 2.0**500, 3.0**200):  # l * l would under/overflow
+        Gs, As = ddg.hat_gradients_intrinsic(np.array([[5.0, 4.0, 3.0]]) * s)
+        np.testing.assert_allclose(Gs * s, G, rtol=1e-15, atol=0)
+        if s > 2.0**-900:  # 6 * 2**-1800 is below the float64 range
+            np.testing.assert_allclose(As / s / s, area, rtol=1e-15)
+    with pytest.raises(MeshError, match="face 1"):
+        ddg.hat_gradients_intrinsic([[1.0, 1.0, 1.0], [1.0, -1.0, 1.0]])
+    with pytest.raises(MeshError, match=r"\(m, 3\)"):
+        ddg.hat_gradients_intrinsic([1.0, 1.0, 1.0])
+
+
+def test_intrinsic_degenerate_policies():
+    l = np.array([[1.0, 1.0, 1.0], [1.0, 1.0, 2.0]])  # the second face is flat
+    F = np.array([[0, 1, 2], [1, 3, 2]])
+    with pytest.raises(DegenerateError) as info:
+        ddg.gradient_operator_intrinsic(l, F, n_vertices=4, degenerate="raise")
+    assert info.value.face == 1
+    G = ddg.gradient_operator_intrinsic(l, F, n_vertices=4, degenerate="drop").toarray()
+    assert np.all(G[2:] == 0) and np.abs(G[:2]).max() > 0
+    D = ddg.divergence_operator_intrinsic(l, F, n_vertices=4, degenerate="drop").toarray()
+    assert np.all(D[:, 2:] == 0)
+    Gm = ddg.gradient_operator_intrinsic(l, F, n_vertices=4)  # mollified: finite everywhere
+    assert np.isfinite(Gm.data).all() and abs(Gm[[2, 3]]).max() > 0
+    with pytest.raises(ParameterError):
+        ddg.gradient_operator_intrinsic(l, F, n_vertices=4, degenerate="nope")

@@ -47,15 +47,12 @@ def test_poisson_step_sign_and_integrated_divergence_on_a_linear_field():
     # SCOPE erratum) is the weak form of grad phi = X, so phi = x + const exactly,
     # growing away from the source, even on a jittered (irregular) grid. A sign
     # error gives -x; an extra A on the right-hand side a field that is not linear
-    from ddgkit.geodesics.heat_method import _ExtrinsicFEM
-
     V, F = ddg.grid(9, 9, jitter=0.2, seed=1)
-    fem = _ExtrinsicFEM(V, F)
     X = np.tile([1.0, 0.0, 0.0], (len(F), 1))
     W = ddg.cotan_laplacian(V, F)
     from ddgkit.solvers import SPDSolver
 
-    phi = SPDSolver(W, nullspace="constant").solve(-fem.divergence(X))
+    phi = SPDSolver(W, nullspace="constant").solve(-(ddg.divergence_operator(V, F) @ X.ravel()))
     np.testing.assert_allclose(phi - phi[0], V[:, 0] - V[0, 0], atol=1e-12)
 
 
@@ -412,12 +409,10 @@ def _hat_gradients_by_layout(l):
 
 
 def test_hat_gradients_bitwise_equal_the_layout_and_sum_to_zero():
-    from ddgkit.geodesics.heat_method import _intrinsic_hat_gradients
-
     V, F = ddg.load_spot()
     l = ddg.face_edge_lengths(V, F)
     l = np.vstack([l, [[1.0, 1.0, 2.0], [0.0, 0.0, 0.0], [3.0, 4.0, 5.0]]])  # flat, empty
-    G, area = _intrinsic_hat_gradients(l)
+    G, area = ddg.hat_gradients_intrinsic(l)
     ref = _hat_gradients_by_layout(l)
     assert np.array_equal(G, ref) and np.array_equal(np.signbit(G), np.signbit(ref))
     # the three hat gradients of a face sum to zero; |grad phi_k| = l_k / (2 area)

@@ -770,12 +770,10 @@ def test_connected_components_same_labels(monkeypatch):
 
 
 def test_hat_gradients_bitwise(monkeypatch):
-    from ddgkit.geodesics.heat_method import _intrinsic_hat_gradients
-
     V, F = ddg.load_spot()
     l = ddg.face_edge_lengths(V, F)
     l = np.vstack([l, [[1.0, 1.0, 2.0], [0.0, 0.0, 0.0], [3.0, 4.0, 5.0], [1.0, 1.0, 0.0]]])
-    (G0, a0), (G1, a1) = _both(monkeypatch, _intrinsic_hat_gradients, l)
+    (G0, a0), (G1, a1) = _both(monkeypatch, ddg.hat_gradients_intrinsic, l)
     assert np.array_equal(G0, G1) and np.array_equal(np.signbit(G0), np.signbit(G1))
     assert np.array_equal(a0, a1)
 

@@ -4,7 +4,9 @@ ddgkit re-exports every public function and class under a unique flat name
 (``ddgkit.cotan_laplacian``). Writing those imports by hand across a dozen
 modules invites drift, so this script reads each module's ``__all__`` and
 writes explicit ``from .x import (a, b)`` lines (no star imports) between the
-markers in ``__init__.py``. Constants stay in their modules. It fails on a
+markers in ``__init__.py``, then lets ruff sort the imports (which moves some
+blocks above the first marker: blocks found there are dropped before writing,
+so the script can be re-run). Constants stay in their modules. It fails on a
 name exported by two modules.
 
 Run: ``python tools/gen_init.py`` (from the project root, with ddgkit installed
@@ -15,6 +17,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -94,11 +97,15 @@ def main() -> int:
     text = init.read_text()
     head, rest = text.split(BEGIN)
     _, tail = rest.split(END)
+    # blocks of an earlier run that the import sorter moved above the marker
+    head = re.sub(r"from \.[\w.]+ import \(  # noqa: F401\n(?:    \w+,\n)*\)\n", "", head)
     gen = (
         BEGIN + "\n" + "".join(blocks) + "\n__all__ = [\n" + '    "__version__",\n    "errors",\n'
         + "".join(names) + "]\n" + END
     )
     init.write_text(head + gen + tail)
+    subprocess.run([sys.executable, "-m", "ruff", "check", "--select", "I", "--fix", "-q",
+                    str(init)], cwd=root, check=False)
     print(f"{len(seen)} names from {len(blocks)} modules")
     return 0
 

@@ -200,8 +200,11 @@ from .operators.dec import (  # noqa: F401
 )
 from .operators.fem import (  # noqa: F401
     divergence_operator,
+    divergence_operator_intrinsic,
     fem_stiffness_matrix,
     gradient_operator,
+    gradient_operator_intrinsic,
+    hat_gradients_intrinsic,
 )
 from .operators.intrinsic_delaunay import (  # noqa: F401
     IntrinsicTriangulation,
@@ -388,6 +391,9 @@ __all__ = [
     "gradient_operator",
     "divergence_operator",
     "fem_stiffness_matrix",
+    "hat_gradients_intrinsic",
+    "gradient_operator_intrinsic",
+    "divergence_operator_intrinsic",
     # operators.uniform
     "uniform_laplacian",
     # operators.dec

@@ -14,7 +14,7 @@ matrix; both (and their factorisations) are built once by
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import scipy.sparse as sp
@@ -23,10 +23,16 @@ from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_option, as_positive
 from ..errors import ParameterError
-from ..geometry.metric import _metric, _twice_area_unit
+from ..geometry.metric import _metric, edge_lengths
 from ..mesh.edges import _edge_topology
 from ..mesh.topology import _components
-from ..operators.fem import divergence_operator, gradient_operator
+from ..operators.fem import (
+    divergence_operator,
+    divergence_operator_intrinsic,
+    gradient_operator,
+    gradient_operator_intrinsic,
+    hat_gradients_intrinsic,
+)
 from ..operators.intrinsic_delaunay import _delaunay, _operators
 from ..operators.laplacian import cotan_laplacian
 from ..operators.mass import mass_matrix
@@ -40,89 +46,6 @@ HeatBoundary = Literal["neumann", "dirichlet", "average"]
 #: limit is 1.35e14)
 _COND_SKIP_PROBE = 1e12
 _BOUNDARIES = ("neumann", "dirichlet", "average")
-
-
-# ---------------------------------------------------------------------------
-# intrinsic gradient and divergence (edge lengths only)
-# ---------------------------------------------------------------------------
-
-
-def _intrinsic_hat_gradients(l: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Hat-function gradients in a planar layout of every face, from side lengths.
-
-    Face ``f`` is laid out with corner 0 at the origin, corner 1 on the
-    positive x axis and corner 2 above it. Returns the (m, 3, 2) gradients
-    (units 1 / length) and the (m,) face areas; zero-area faces get zeros.
-    """
-    from .. import _kernels
-
-    if _kernels.use_kernels(l.shape[0]):  # compiled, bitwise equal
-        from .._kernels.geometry import hat_gradients
-
-        G = np.empty((l.shape[0], 3, 2))
-        area = np.empty(l.shape[0])
-        hat_gradients(np.ascontiguousarray(l, dtype=np.float64), G, area)
-        return G, area
-    l0, l1, l2 = l[:, 0], l[:, 1], l[:, 2]
-    twice = _twice_area_unit(l)
-    ok = (twice > 0) & (l2 > 0)
-    safe_l2 = np.where(ok, l2, 1.0)
-    x2 = (l2 * l2 + l1 * l1 - l0 * l0) / (2.0 * safe_l2)
-    y2 = twice / safe_l2
-    # corners P0 = (0, 0), P1 = (l2, 0), P2 = (x2, y2); the side opposite corner k is
-    # E_k = P_{k+2} - P_{k+1} (ccw) and grad(phi_k) = (-E_k.y, E_k.x) / (2 area),
-    # written out with the zeros kept (0 - x is +0.0 where x is 0, as the layout gives)
-    safe = np.where(ok, twice, 1.0)
-    G = np.empty((l.shape[0], 3, 2))
-    G[:, 0, 0] = -y2 / safe  # E_0 = (x2 - l2, y2)
-    G[:, 0, 1] = (x2 - l2) / safe
-    G[:, 1, 0] = -(0.0 - y2) / safe  # E_1 = (0 - x2, 0 - y2)
-    G[:, 1, 1] = (0.0 - x2) / safe
-    G[:, 2, 0] = -0.0 / safe  # E_2 = (l2, 0)
-    G[:, 2, 1] = l2 / safe
-    G[~ok] = 0.0
-    return G, 0.5 * twice
-
-
-class _IntrinsicFEM:
-    """Gradient and integrated divergence on a triangulation given by lengths."""
-
-    def __init__(self, l: FloatArray, F: IndexArray, n: int, weight: float = 1.0) -> None:
-        self.F = F
-        self.n = n
-        self.G, self.area = _intrinsic_hat_gradients(l)
-        if weight != 1.0:  # integrate with weight * area (0.5 on a double cover)
-            self.area = self.area * weight
-
-    def gradient(self, u: FloatArray) -> FloatArray:
-        return np.einsum("mk,mkd->md", u[self.F], self.G)
-
-    def divergence(self, X: FloatArray) -> FloatArray:
-        # (div X)_i = -sum_f A_f grad(phi_i)|_f . X_f   (integrated; Crane's cot formula)
-        per = -self.area[:, None] * np.einsum("mkd,md->mk", self.G, X)
-        out = np.bincount(self.F.ravel(), weights=per.ravel(), minlength=self.n)
-        return out.astype(np.float64, copy=False)
-
-
-class _ExtrinsicFEM:
-    """The shared (V, F) operators of :mod:`ddgkit.operators.fem`."""
-
-    def __init__(self, V: FloatArray, F: IndexArray) -> None:
-        self.m = F.shape[0]
-        self.Gop = gradient_operator(V, F)
-        self.Dop = divergence_operator(V, F)
-
-    def gradient(self, u: FloatArray) -> FloatArray:
-        return (self.Gop @ u).reshape(self.m, 3)
-
-    def divergence(self, X: FloatArray) -> FloatArray:
-        return self.Dop @ X.ravel()
-
-
-def _mean_edge_length(V: FloatArray, E: IndexArray) -> float:
-    if E.shape[0] == 0:
-        return 0.0
-    return float(np.mean(np.linalg.norm(V[E[:, 1]] - V[E[:, 0]], axis=1)))
 
 
 class HeatMethodDistanceSolver:
@@ -346,15 +269,21 @@ class HeatMethodDistanceSolver:
             # intrinsic_delaunay_laplacian(..., mass="barycentric", cover=...)
             ops = _operators(met, Fi, n, "barycentric", "tufted" if tufted else "none")
             self._W, self._A = sp.csr_array(ops.W), sp.csr_array(ops.A)
-            self._fem: _IntrinsicFEM | _ExtrinsicFEM = _IntrinsicFEM(l, Fi, n, weight=half)
+            # the FEM gradient and divergence of the flipped metric (integrated with
+            # half the area on the cover): as arrays for the fused kernel, as
+            # operators (built at first use) otherwise
+            G, area = hat_gradients_intrinsic(l)
+            self._hat: tuple[FloatArray, FloatArray] | None = (G, area * half)
+            self._fem_args: tuple[Any, ...] = (l, Fi, n, half)
             # h of the triangulation the heat flows on: every edge of it has two
             # sides (the cover is closed), so the mean over sides is the mean over edges
             h = float(np.mean(l)) if l.size else 0.0
         else:
             self._W = cotan_laplacian(Vv, Ff)
             self._A = mass_matrix(Vv, Ff, kind="barycentric")
-            self._fem = _ExtrinsicFEM(Vv, Ff)
-            h = _mean_edge_length(Vv, topo.E)
+            self._hat = None
+            self._fem_args = (Vv, Ff)
+            h = float(np.mean(edge_lengths(Vv, Ff))) if topo.E.shape[0] else 0.0
         if tt is None:
             tu = h * h if h > 0 else 1.0
             tt = float(tu) * sc * sc  # Python floats: inf, not a warning, if unrepresentable
@@ -363,6 +292,7 @@ class HeatMethodDistanceSolver:
         self._t = tt
         self._tu = tu
         self._F = Fi
+        self._fem: tuple[sp.csr_array, sp.csr_array] | None = None
 
         comps = _components(Ff, n)
         self._labels = comps.vertex_labels  # -1: vertex used by no face
@@ -387,6 +317,19 @@ class HeatMethodDistanceSolver:
             self._W, nullspace="constant", ordering=order, backend=self._backend, probe=True,
             like=like,
         )  # the heat factor's kept conversion is released by this hand-over
+
+    def _fem_operators(self) -> tuple[sp.csr_array, sp.csr_array]:
+        """The face gradient and integrated divergence (:mod:`ddgkit.operators.fem`)."""
+        if self._fem is None:
+            if self._hat is not None:  # the flipped metric; "drop": zero-area faces add nothing
+                l, Fi, n, half = self._fem_args
+                grad = gradient_operator_intrinsic(l, Fi, n_vertices=n, degenerate="drop")
+                div = divergence_operator_intrinsic(l, Fi, n_vertices=n, degenerate="drop")
+                self._fem = grad, sp.csr_array(div * half)
+            else:
+                V, F = self._fem_args
+                self._fem = gradient_operator(V, F), divergence_operator(V, F)
+        return self._fem
 
     def _heat_solver(self, fixed: IndexArray) -> SPDSolver | DirichletSPDSolver:
         M = sp.csr_array(self._A + self._tu * self._W)
@@ -517,16 +460,16 @@ class HeatMethodDistanceSolver:
         tiny = np.finfo(np.float64).tiny
         from .. import _kernels
 
-        if isinstance(self._fem, _IntrinsicFEM) and _kernels.use_kernels(self._F.shape[0]):
+        if self._hat is not None and _kernels.use_kernels(self._F.shape[0]):
             from .._kernels.geometry import heat_poisson_rhs  # compiled, fused
 
-            fem = self._fem
-            b = heat_poisson_rhs(u, fem.F, fem.G, fem.area, self._n, tiny)
+            b = heat_poisson_rhs(u, self._F, *self._hat, self._n, tiny)
         else:
-            g = self._fem.gradient(u)
+            grad, div = self._fem_operators()
+            g = (grad @ u).reshape(self._F.shape[0], -1)
             norm = np.linalg.norm(g, axis=1)
             X = np.where(norm[:, None] > tiny, -g / np.maximum(norm, tiny)[:, None], 0.0)
-            b = -self._fem.divergence(X)
+            b = -(div @ X.ravel())
         phi = self._poisson._solve(b)
         return self._shift(phi, src)
 

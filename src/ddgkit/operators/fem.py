@@ -33,6 +33,15 @@ triangle over that side). Three sparse operators are built from it:
 Signs, in one line: ``W = G^T T G = -D G`` is positive semi-definite, and the
 Poisson problem :math:`\Delta\phi = \nabla\cdot X` of the heat method reads
 ``W @ phi = -D @ X``.
+
+Intrinsic twins (edge lengths only, no positions): every face is laid out in
+its own plane, corner 0 at the origin, corner 1 on the positive x axis and
+corner 2 above it, and the gradients are 2-vectors in that layout
+(:func:`hat_gradients_intrinsic`). :func:`gradient_operator_intrinsic` is
+``(2m, n)`` and :func:`divergence_operator_intrinsic` ``(n, 2m)``; a field's
+norm per face and the divergence of a gradient do not depend on the frame, so
+they equal those of the extrinsic operators on the same mesh. Cost: O(m) to
+build each operator, O(m) per product.
 """
 
 from __future__ import annotations
@@ -40,20 +49,30 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from .._frame import pow2_scale
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
-from .._validate import as_mesh, as_option
-from ..errors import DegenerateError
+from .._validate import as_count, as_lengths, as_mesh, as_option
+from ..errors import DegenerateError, MeshError
 from ..geometry.metric import (
     _NEXT,
     _PREV,
     DEGENERATE_CHOICES,
     Degenerate,
     _degenerate_mask,
+    _metric_intrinsic,
+    _twice_area_unit,
     _unit_scale_norms,
 )
 from .laplacian import _assemble_symmetric
 
-__all__ = ["gradient_operator", "divergence_operator", "fem_stiffness_matrix"]
+__all__ = [
+    "gradient_operator",
+    "divergence_operator",
+    "fem_stiffness_matrix",
+    "hat_gradients_intrinsic",
+    "gradient_operator_intrinsic",
+    "divergence_operator_intrinsic",
+]
 
 
 def _hat_gradients(
@@ -99,17 +118,18 @@ def _hat_gradients(
 
 
 def _gradient_matrix(G: FloatArray, F: IndexArray, n: int) -> sp.csr_array:
-    """(3m, n) CSR from coordinate-major per-corner vectors ``G`` (3, m, 3); row 3 f + d."""
+    """(d m, n) CSR from coordinate-major per-corner vectors ``G`` (d, m, 3); row d f + c."""
     m = F.shape[0]
+    d = G.shape[0]
     # within a row the columns F[f, 0..2] are sorted (duplicates, from a repeated
     # vertex, are summed)
     order = np.argsort(F, axis=1, kind="stable")
     cols = np.take_along_axis(F, order, axis=1)
-    vals = np.take_along_axis(G, order[None], axis=2)  # (3, m, 3)
-    indices = np.repeat(cols[:, None, :], 3, axis=1).ravel()  # [f, d, k]
+    vals = np.take_along_axis(G, order[None], axis=2)  # (d, m, 3)
+    indices = np.repeat(cols[:, None, :], d, axis=1).ravel()  # [f, c, k]
     data = np.transpose(vals, (1, 0, 2)).ravel()
-    indptr = np.arange(0, 9 * m + 1, 3, dtype=np.int64)
-    out = sp.csr_array((data, indices, indptr), shape=(3 * m, n))
+    indptr = np.arange(0, 3 * d * m + 1, 3, dtype=np.int64)
+    out = sp.csr_array((data, indices, indptr), shape=(d * m, n))
     if m and (cols[:, 1:] == cols[:, :-1]).any():
         out.sum_duplicates()
     return out
@@ -330,3 +350,242 @@ def fem_stiffness_matrix(
     n = Vv.shape[0]
     diag = np.bincount(Ff.ravel(), weights=dia.ravel(), minlength=n).astype(np.float64)
     return _assemble_symmetric(Ff[:, _NEXT].ravel(), Ff[:, _PREV].ravel(), off.ravel(), diag, n)
+
+
+# -- intrinsic twins: edge lengths only ------------------------------------------------
+
+
+def _hat_gradients_layout(l: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(m, 3, 2) hat gradients in each face's layout and (m,) areas, for unit-scale ``l``."""
+    from .. import _kernels
+
+    if _kernels.use_kernels(l.shape[0]):  # compiled, bitwise equal
+        from .._kernels.geometry import hat_gradients
+
+        G = np.empty((l.shape[0], 3, 2))
+        area = np.empty(l.shape[0])
+        hat_gradients(np.ascontiguousarray(l, dtype=np.float64), G, area)
+        return G, area
+    l0, l1, l2 = l[:, 0], l[:, 1], l[:, 2]
+    twice = _twice_area_unit(l)
+    ok = (twice > 0) & (l2 > 0)
+    safe_l2 = np.where(ok, l2, 1.0)
+    x2 = (l2 * l2 + l1 * l1 - l0 * l0) / (2.0 * safe_l2)
+    y2 = twice / safe_l2
+    # corners P0 = (0, 0), P1 = (l2, 0), P2 = (x2, y2); the side opposite corner k is
+    # E_k = P_{k+2} - P_{k+1} (ccw) and grad(phi_k) = (-E_k.y, E_k.x) / (2 area),
+    # written out with the zeros kept (0 - x is +0.0 where x is 0, as the layout gives)
+    safe = np.where(ok, twice, 1.0)
+    G = np.empty((l.shape[0], 3, 2))
+    G[:, 0, 0] = -y2 / safe  # E_0 = (x2 - l2, y2)
+    G[:, 0, 1] = (x2 - l2) / safe
+    G[:, 1, 0] = -(0.0 - y2) / safe  # E_1 = (0 - x2, 0 - y2)
+    G[:, 1, 1] = (0.0 - x2) / safe
+    G[:, 2, 0] = -0.0 / safe  # E_2 = (l2, 0)
+    G[:, 2, 1] = l2 / safe
+    G[~ok] = 0.0
+    return G, 0.5 * twice
+
+
+def hat_gradients_intrinsic(lengths: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    r"""Hat-function gradients of every face in its planar layout, from side lengths (pointwise).
+
+    Face ``f`` is laid out with corner 0 at the origin, corner 1 at
+    :math:`(l_2, 0)` and corner 2 above the x axis; with :math:`E_k` the side
+    opposite corner ``k`` (counter-clockwise, from corner ``k+1`` to ``k+2``)
+    in that layout,
+
+    .. math:: \nabla\phi_k\big|_f = \frac{R_{90} E_k}{2 A_f}, \qquad
+              R_{90} (x, y) = (-y, x).
+
+    Parameters
+    ----------
+    lengths : (m, 3) array_like of float
+        Column ``k`` is the side opposite corner ``k``; finite, non-negative.
+
+    Returns
+    -------
+    G : (m, 3, 2) numpy.ndarray of float64
+        ``G[f, k]`` is :math:`\nabla\phi_k` on face ``f`` (units 1 / length);
+        the three of a face sum to zero and have lengths ``l_k / (2 A_f)``.
+        Zero on faces of zero area (lengths on or beyond the triangle
+        inequality).
+    area : (m,) numpy.ndarray of float64
+        Face areas by Kahan's stable Heron formula (length squared).
+
+    Raises
+    ------
+    MeshError
+        If ``lengths`` is not (m, 3), or holds a negative or non-finite value.
+
+    See Also
+    --------
+    gradient_operator_intrinsic : The same as a sparse operator.
+
+    Notes
+    -----
+    Computed in a frame scaled by an exact power of two, so lengths near
+    1e-300 or 1e300 neither underflow nor overflow. Cost O(m).
+
+    Examples
+    --------
+    The right triangle with legs 3 and 4 along the axes of its layout:
+
+    >>> G, area = hat_gradients_intrinsic([[5.0, 4.0, 3.0]])
+    >>> (G[0] + 0.0).round(12).tolist(), area.tolist()
+    ([[-0.333333333333, -0.25], [0.333333333333, 0.0], [0.0, 0.25]], [6.0])
+    """
+    l = np.asarray(lengths, dtype=np.float64)
+    if l.ndim != 2 or l.shape[1] != 3:
+        raise MeshError(f"`lengths` must be (m, 3), got shape {l.shape}")
+    if l.size and not (np.isfinite(l).all() and (l >= 0).all()):
+        f = int(np.flatnonzero(~(np.isfinite(l) & (l >= 0)).all(axis=1))[0])
+        raise MeshError(f"`lengths` of face {f} are negative or not finite", face=f)
+    s = pow2_scale(float(l.max())) if l.size else 1.0
+    if s == 1.0:
+        return _hat_gradients_layout(l)
+    G, area = _hat_gradients_layout(l / s)
+    return G / s, (area * s) * s
+
+
+def _intrinsic_gradients(
+    lengths: ArrayLike, F: ArrayLike, n_vertices: int, degenerate: str
+) -> tuple[FloatArray, FloatArray, IndexArray, int, float]:
+    """Unit-frame ``(G, area)`` of validated lengths after the degenerate policy, ``F``, ``n``
+    and the frame's scale (physical gradient ``G / s``, physical area ``area * s**2``)."""
+    n = as_count(n_vertices, "n_vertices")
+    l, Ff = as_lengths(lengths, F, n)
+    met = _metric_intrinsic(l, degenerate)
+    G, area = _hat_gradients_layout(met.lengths)
+    if not met.keep.all():  # degenerate="drop"
+        G[~met.keep] = 0.0
+        area = np.where(met.keep, area, 0.0)
+    return G, area, Ff, n, met.scale
+
+
+def gradient_operator_intrinsic(
+    lengths: ArrayLike, F: ArrayLike, *, n_vertices: int, degenerate: Degenerate = "mollify"
+) -> sp.csr_array:
+    r"""Face gradient operator of piecewise-linear functions from edge lengths alone (pointwise).
+
+    The twin of :func:`gradient_operator`: the gradient of the interpolant
+    of ``u`` on face ``f``, :math:`\sum_{k} u_{F[f, k]} \nabla\phi_k|_f`, as a
+    2-vector in the face's layout (:func:`hat_gradients_intrinsic`: corner 0
+    at the origin, corner 1 on the positive x axis, corner 2 above it).
+
+    Parameters
+    ----------
+    lengths : (m, 3) array_like of float
+        Column ``k`` is the side opposite corner ``k``.
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices ``n`` (never inferred from ``F``).
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for faces that (nearly) violate the triangle inequality, as in
+        :func:`cotan_laplacian_intrinsic`: ``"mollify"`` lengthens every side
+        by the same small amount first (intrinsic mollification); ``"drop"``
+        gives those faces zero rows; ``"raise"`` names the first one.
+
+    Returns
+    -------
+    G : (2m, n) scipy.sparse.csr_array of float64
+        Face-major: ``(G @ u).reshape(m, 2)`` is the per-face gradient in
+        each face's layout, in units of ``u`` per unit length. Each block of
+        two rows sums to zero over the columns. ``|G @ u|`` per face equals
+        that of :func:`gradient_operator` on a mesh with these lengths (the
+        layouts differ by a rotation of each face's plane).
+
+    Raises
+    ------
+    MeshError
+        If the arrays are malformed (names the face).
+    DegenerateError
+        With ``degenerate="raise"``, or if the lengths grossly violate the
+        triangle inequality under ``"mollify"``.
+    ParameterError
+        On an unknown ``degenerate``.
+
+    See Also
+    --------
+    gradient_operator, divergence_operator_intrinsic, hat_gradients_intrinsic
+
+    Notes
+    -----
+    Linear functions are reproduced exactly: on a flat mesh the gradient of
+    a linear function has the same length on every face. Cost O(m).
+
+    Examples
+    --------
+    On an equilateral triangle of side 2, ``u = x`` of its layout has gradient ``(1, 0)``:
+
+    >>> G = gradient_operator_intrinsic([[2.0, 2.0, 2.0]], [[0, 1, 2]], n_vertices=3)
+    >>> (G @ np.array([0.0, 2.0, 1.0])).round(12).tolist()
+    [1.0, 0.0]
+    """
+    G, _, Ff, n, s = _intrinsic_gradients(lengths, F, n_vertices, degenerate)
+    return _gradient_matrix(np.transpose(G, (2, 0, 1)) / s, Ff, n)
+
+
+def divergence_operator_intrinsic(
+    lengths: ArrayLike, F: ArrayLike, *, n_vertices: int, degenerate: Degenerate = "mollify"
+) -> sp.csr_array:
+    r"""Integrated divergence of per-face vector fields from edge lengths alone (``D = -G^T T``).
+
+    The twin of :func:`divergence_operator`, acting on fields given as
+    2-vectors in each face's layout (the frame of
+    :func:`gradient_operator_intrinsic`):
+
+    .. math:: (D X)_i = -\sum_{f \ni i} A_f \, \nabla\phi_i\big|_f \cdot X_f .
+
+    Parameters
+    ----------
+    lengths : (m, 3) array_like of float
+        Column ``k`` is the side opposite corner ``k``.
+    F : (m, 3) array_like of int
+        Triangles.
+    n_vertices : int
+        Number of vertices ``n``.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for (nearly) degenerate faces (see
+        :func:`gradient_operator_intrinsic`).
+
+    Returns
+    -------
+    D : (n, 2m) scipy.sparse.csr_array of float64
+        Acts on ``X.ravel()`` for ``X`` of shape (m, 2). Integrated: units of
+        ``X`` times length. ``-D @ gradient_operator_intrinsic(...)`` is
+        :func:`cotan_laplacian_intrinsic` (to rounding), and ``D @ (G @ u)``
+        equals the extrinsic ``divergence_operator @ (gradient_operator @ u)``.
+
+    Raises
+    ------
+    MeshError
+        If the arrays are malformed.
+    DegenerateError
+        With ``degenerate="raise"``.
+    ParameterError
+        On an unknown ``degenerate``.
+
+    See Also
+    --------
+    divergence_operator, gradient_operator_intrinsic
+
+    Notes
+    -----
+    Sign: the divergence itself, so the heat method's Poisson step reads
+    ``W @ phi = -D @ X``. Cost O(m).
+
+    Examples
+    --------
+    ``-D @ G`` is the cotan matrix:
+
+    >>> l, F = [[1.0, 1.0, 1.0]], [[0, 1, 2]]
+    >>> D = divergence_operator_intrinsic(l, F, n_vertices=3)
+    >>> G = gradient_operator_intrinsic(l, F, n_vertices=3)
+    >>> np.round((-D @ G).toarray() * 2 * np.sqrt(3), 12)[0].tolist()
+    [2.0, -1.0, -1.0]
+    """
+    G, area, Ff, n, s = _intrinsic_gradients(lengths, F, n_vertices, degenerate)
+    Gc = np.transpose(G, (2, 0, 1)) * -(area * s)[None, :, None]
+    return sp.csr_array(_gradient_matrix(Gc, Ff, n).T.tocsr())

@@ -15,8 +15,8 @@ from ddgkit.heat import (
     heat_diffusion,
     indicator_function,
     random_function,
-    spectral_heat,
 )
+from ddgkit.spectral import spectral_heat
 
 
 def _sphere(sub=2):

@@ -16,6 +16,8 @@ semi-definite (ddgkit's sign) the backward-Euler matrix is ``A + dt W``.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -56,7 +58,7 @@ def one_off_backend(backend: Backend, solves: int) -> Backend:
     return "cvxopt" if backend == "auto" and solves <= FEW_SOLVES else backend
 
 
-def _as_operators(W: object, A: object, n: int | None) -> tuple[sp.csr_array, FloatArray]:
+def _as_operators(W: Any, A: Any, n: int | None) -> tuple[sp.csr_array, FloatArray]:
     """Validated ``(W, a)``: ``W`` square with a non-negative diagonal, ``A`` diagonal positive."""
     Wm = sp.csr_array(W, dtype=np.float64) if sp.issparse(W) else sp.csr_array(np.asarray(W, float))
     n = Wm.shape[0] if n is None else n
@@ -158,8 +160,8 @@ class BackwardEulerStepper:
 
     def __init__(
         self,
-        W: object,
-        A: object,
+        W: Any,
+        A: Any,
         *,
         dt: float,
         backend: Backend = "auto",
@@ -251,8 +253,8 @@ class BackwardEulerStepper:
 
 
 def mesh_operators(
-    V: ArrayLike, F: ArrayLike, laplacian: LaplacianKind, W: object, A: object
-) -> tuple[FloatArray, IndexArray, object, object, str]:
+    V: ArrayLike, F: ArrayLike, laplacian: LaplacianKind, W: Any, A: Any
+) -> tuple[FloatArray, IndexArray, Any, Any, str]:
     """``(V, F, W, A, kind)`` of a solver built on a mesh: the caller's ``W`` and ``A``
     (both or neither) or :func:`~ddgkit.laplacian_operators` of the mesh.
 

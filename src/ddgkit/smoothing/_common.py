@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .._typing import ArrayLike, FloatArray, IndexArray
+from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_vertex_values
 from ..errors import DDGError, MeshError, ParameterError
 from ..geometry.volume import enclosed_volume
@@ -52,7 +52,8 @@ def _as_field(U: ArrayLike, n: int, name: str, unused: IndexArray | None = None)
         if unused is None or v is None or not np.isin(v, unused):
             raise
     u = np.array(U, dtype=np.float64, order="C")  # length and dtype are already checked
-    bad = ~(np.isfinite(u) if u.ndim == 1 else np.isfinite(u).all(axis=1))
+    fin = np.isfinite(u) if u.ndim == 1 else np.isfinite(u).all(axis=1)
+    bad: BoolArray = np.logical_not(fin)
     bad[unused] = False
     if bad.any():
         v = int(np.flatnonzero(bad)[0])

@@ -381,7 +381,7 @@ def area_normals_from_cross(C, big2, F, n, rtol, out):
 def hat_gradients(l, G, area):
     """Hat-function gradients and face areas from side lengths, one pass.
 
-    As :func:`ddgkit.geodesics.heat_method._intrinsic_hat_gradients` (bitwise): the
+    As :func:`ddgkit.operators.fem.hat_gradients_intrinsic` (bitwise): the
     face laid out as ``(0, 0), (l2, 0), (x2, y2)``; ``G`` (m, 3, 2) and ``area``
     (m,) are written, zeros in ``G`` where the area or ``l2`` is zero.
     """
@@ -414,7 +414,7 @@ def heat_poisson_rhs(u, F, G, area, n, tiny):
     with ``G`` (m, 3, 2) the hat-function gradients in each face's planar
     layout and ``area`` (m,) the face areas; ``div`` is the integrated
     divergence ``(div X)_i = -sum_f A_f grad(phi_i)|_f . X_f`` of
-    :class:`ddgkit.geodesics.heat_method._IntrinsicFEM`.
+    :func:`ddgkit.operators.fem.divergence_operator_intrinsic`.
     """
     out = np.zeros(n)
     for f in range(F.shape[0]):

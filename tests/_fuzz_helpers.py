@@ -99,9 +99,11 @@ EXTRAS: dict[str, Callable[[int], tuple[tuple, dict]]] = {
     "FairingSolver": lambda n: ((), {"weight": 1.0}),
     "fairing": lambda n: ((), {"weight": 1.0}),
     "HeatSolver": lambda n: ((), {"dt": 1e-2}),
+    "HeatDiffusionSolver": lambda n: ((), {"dt": 1e-2}),
     "heat_diffusion": lambda n: ((np.linspace(0, 1, max(n, 0)),), {"t": 1e-2}),
     # spectral (k small so the dense path is used on tiny meshes)
     "LaplacianEigensolver": lambda n: ((), {}),
+    "LaplacianEigenpairsSolver": lambda n: ((), {}),
     "laplacian_eigenpairs": lambda n: ((3,), {}),
     "spectral_filter": lambda n: ((np.linspace(0, 1, max(n, 0)), lambda lam: 1 / (1 + lam)),
                                   {"k": 3}),
@@ -145,9 +147,11 @@ FOLLOW_UP: dict[str, Callable[[Any, int], Any]] = {
     "HeatMethodDistanceSolver": lambda s, n: s.distance([0]),
     "FastMarchingDistanceSolver": lambda s, n: s.distance([0]),
     "HeatSolver": lambda s, n: s.step(np.linspace(0, 1, n)),
+    "HeatDiffusionSolver": lambda s, n: s.step(np.linspace(0, 1, n)),
     "ImplicitSmoothingSolver": lambda s, n: s.step(s_V(s, n)),
     "FairingSolver": lambda s, n: s.solve(s_V(s, n)),
     "LaplacianEigensolver": lambda s, n: s.eigenpairs(3),
+    "LaplacianEigenpairsSolver": lambda s, n: s.eigenpairs(3),
     "CurveSmoother": lambda s, n: s.step(s_P(s, n)),
     # the view's attributes are the functions: degenerate meshes must stay finite there too
     "Mesh": lambda m, n: (m.vertex_normals, m.vertex_areas, m.gaussian_curvature,
@@ -176,7 +180,7 @@ PER_VERTEX = {
     "low_pass_filter", "heat_kernel_filter", "spectral_reconstruction", "spectral_filter",
     "delta_function", "dijkstra_distance", "fast_marching_distance", "heat_method_distance",
     "HeatMethodDistanceSolver", "FastMarchingDistanceSolver", "HeatSolver",
-    "ImplicitSmoothingSolver", "FairingSolver", "heat_kernel_signature",
+    "HeatDiffusionSolver", "ImplicitSmoothingSolver", "FairingSolver", "heat_kernel_signature",
 }
 
 #: functions allowed to return +inf (distance to a vertex no source reaches)

@@ -75,7 +75,7 @@ def _as_operators(W: Any, A: Any, n: int | None) -> tuple[sp.csr_array, FloatArr
         if Am.shape != (n, n):
             raise ParameterError(f"`A` must be ({n}, {n}), got {Am.shape}", parameter="A")
         a = Am.diagonal()
-        if abs(Am - _diag(a)).max() if Am.nnz else 0.0:
+        if abs(Am - sp.diags_array(a, format="csr")).max() if Am.nnz else 0.0:
             raise ParameterError("`A` must be a lumped (diagonal) mass matrix", parameter="A")
     wd = Wm.diagonal()
     if (wd < 0).any():
@@ -89,10 +89,6 @@ def _as_operators(W: Any, A: Any, n: int | None) -> tuple[sp.csr_array, FloatArr
     if not (np.isfinite(a).all() and (a > 0).all()):
         raise ParameterError("`A` must have a positive finite diagonal", parameter="A")
     return Wm, a
-
-
-def _diag(a: FloatArray) -> sp.csr_array:
-    return sp.diags_array(a, offsets=0, shape=(a.size, a.size), format="csr", dtype=np.float64)
 
 
 class BackwardEulerStepper:
@@ -170,7 +166,8 @@ class BackwardEulerStepper:
         self._dt = as_positive(dt, "dt")
         Wm, a = _as_operators(W, A, None)
         self._W, self._a, self._n = Wm, a, a.size
-        K = sp.csr_array(_diag(a) + self._dt * Wm)
+        self._A = sp.diags_array(a, format="csr")
+        K = sp.csr_array(self._A + self._dt * Wm)
         try:
             self._solver = SPDSolver(K, backend=backend, ordering=ordering)
         except ParameterError:
@@ -188,7 +185,7 @@ class BackwardEulerStepper:
             ) from None
 
     W = property(lambda self: self._W, doc="Stiffness matrix.")
-    A = property(lambda self: _diag(self._a), doc="Lumped (diagonal) mass matrix.")
+    A = property(lambda self: self._A, doc="Lumped (diagonal) mass matrix.")
     a = property(lambda self: self._a, doc="Diagonal of the mass matrix.")
     dt = property(lambda self: self._dt, doc="Time step.")
     n = property(lambda self: self._n, doc="Number of unknowns.")

@@ -89,10 +89,6 @@ def _has_repeated(lam: FloatArray) -> bool:
     return bool((np.diff(lam) <= 1e-8 * scale).any())
 
 
-def _diag(a: FloatArray) -> sp.csr_array:
-    return sp.diags_array(a, offsets=0, shape=(a.size, a.size), format="csr", dtype=np.float64)
-
-
 def _dense_eigh(W: sp.csr_array, A: sp.csr_array, k: int) -> tuple[FloatArray, FloatArray]:
     """``k`` smallest pairs of ``W x = lambda A x`` by LAPACK, via a symmetric standard problem.
 
@@ -254,13 +250,13 @@ class LaplacianEigenpairsSolver:
         n = Vv.shape[0]
         if laplacian == "uniform":
             W, deg = laplacian_operators(Vv, Ff, laplacian="uniform")
-            A = _diag(deg)
+            A = sp.diags_array(deg, format="csr")
         else:
             W = cotan_laplacian(Vv, Ff)
             A = mass_matrix(Vv, Ff, kind=mass)
             d = A.diagonal()
             if (d <= 0).any():  # unreferenced vertices: unit mass, zero stiffness
-                A = sp.csr_array(A + _diag(np.where(d > 0, 0.0, 1.0)))
+                A = sp.csr_array(A + sp.diags_array(np.where(d > 0, 0.0, 1.0), format="csr"))
         # solve on the vertices some face uses: an unused vertex (zero stiffness)
         # would add a spurious zero eigenpair; its eigenvector entries are 0
         used = np.zeros(n, dtype=bool)

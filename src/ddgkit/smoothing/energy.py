@@ -24,12 +24,8 @@ from ._common import _as_field, _park, _unpark, _unused_rows
 __all__ = ["FairingSolver", "fairing", "constrained_fairing"]
 
 
-def _diag(a: FloatArray) -> sp.csr_array:
-    return sp.diags_array(a, offsets=0, shape=(a.size, a.size), format="csr", dtype=np.float64)
-
-
 def _bilaplacian(W: sp.csr_array, a: FloatArray) -> sp.csr_array:
-    B = sp.csr_array(W @ _diag(1.0 / a) @ W)
+    B = sp.csr_array(W @ sp.diags_array(1.0 / a, format="csr") @ W)
     B = sp.csr_array(0.5 * (B + B.T))
     B.sum_duplicates()
     return B
@@ -45,7 +41,7 @@ class _MixedFairing:
     def __init__(self, W: sp.csr_array, a: FloatArray, w: float) -> None:
         from scipy.sparse.linalg import splu
 
-        A = _diag(a)
+        A = sp.diags_array(a, format="csr")
         K = sp.block_array([[w * A, W], [W, -A]], format="csc", dtype=np.float64)
         self._n = a.size
         try:
@@ -146,7 +142,7 @@ class FairingSolver:
         self._w = as_positive(weight, "weight")
         Vv, Ff = as_mesh(V, F)
         W, a = laplacian_operators(Vv, Ff, laplacian=laplacian)
-        self._W, self._a, self._A = W, a, _diag(a)
+        self._W, self._a, self._A = W, a, sp.diags_array(a, format="csr")
         self._solver: SPDSolver | _MixedFairing
         try:
             self._solver = SPDSolver(

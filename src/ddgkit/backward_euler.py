@@ -58,10 +58,10 @@ def one_off_backend(backend: Backend, solves: int) -> Backend:
     return "cvxopt" if backend == "auto" and solves <= FEW_SOLVES else backend
 
 
-def _as_operators(W: Any, A: Any, n: int | None) -> tuple[sp.csr_array, FloatArray]:
+def _as_operators(W: Any, A: Any) -> tuple[sp.csr_array, FloatArray]:
     """Validated ``(W, a)``: ``W`` square with a non-negative diagonal, ``A`` diagonal positive."""
     Wm = sp.csr_array(W, dtype=np.float64) if sp.issparse(W) else sp.csr_array(np.asarray(W, float))
-    n = Wm.shape[0] if n is None else n
+    n = Wm.shape[0]
     if Wm.shape != (n, n):
         raise ParameterError(f"`W` must be ({n}, {n}), got {Wm.shape}", parameter="W")
     if not sp.issparse(A) and np.ndim(A) == 1:  # the diagonal itself
@@ -164,7 +164,7 @@ class BackwardEulerStepper:
         ordering: ArrayLike | None = None,
     ) -> None:
         self._dt = as_positive(dt, "dt")
-        Wm, a = _as_operators(W, A, None)
+        Wm, a = _as_operators(W, A)
         self._W, self._a, self._n = Wm, a, a.size
         self._A = sp.diags_array(a, format="csr")
         K = sp.csr_array(self._A + self._dt * Wm)

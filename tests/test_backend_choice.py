@@ -66,11 +66,11 @@ def test_mean_curvature_flow_reuses_the_first_ordering(factor_log):
 def test_one_off_smoothing_picks_by_the_number_of_solves(factor_log):
     V, F = ddg.icosphere(radius=1.0, subdivisions=3)
     few = ddg.implicit_smoothing(V, F, dt=1e-2, steps=3)
-    many = ddg.implicit_smoothing(V, F, dt=1e-2, steps=solvers._FEW_SOLVES + 1)
+    many = ddg.implicit_smoothing(V, F, dt=1e-2, steps=solvers.FEW_SOLVES + 1)
     assert [b for b, _ in factor_log] == ["cvxopt", "cholmod"]
     s = ddg.ImplicitSmoothingSolver(V, F, dt=1e-2)
     np.testing.assert_allclose(few, s.step(s.V, steps=3), rtol=0, atol=1e-13)
-    np.testing.assert_array_equal(many, s.step(s.V, steps=solvers._FEW_SOLVES + 1))
+    np.testing.assert_array_equal(many, s.step(s.V, steps=solvers.FEW_SOLVES + 1))
 
 
 def test_one_off_fairing_and_heat_diffusion_use_cvxopt(factor_log):

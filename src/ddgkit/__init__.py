@@ -17,6 +17,9 @@ from . import errors
 from ._mesh import (  # noqa: F401
     Mesh,
 )
+from .backward_euler import (  # noqa: F401
+    BackwardEulerStepper,
+)
 from .curvature.gaussian import (  # noqa: F401
     GaussBonnet,
     angle_defect,
@@ -134,13 +137,16 @@ from .geometry.normals import (  # noqa: F401
     vertex_normals,
     vertex_vector_areas,
 )
+from .geometry.volume import (  # noqa: F401
+    enclosed_volume,
+)
 from .heat import (  # noqa: F401
+    HeatDiffusionSolver,
     HeatSolver,
     delta_function,
     heat_diffusion,
     indicator_function,
     random_function,
-    spectral_heat,
 )
 from .io import (  # noqa: F401
     read_mesh,
@@ -200,8 +206,11 @@ from .operators.dec import (  # noqa: F401
 )
 from .operators.fem import (  # noqa: F401
     divergence_operator,
+    divergence_operator_intrinsic,
     fem_stiffness_matrix,
     gradient_operator,
+    gradient_operator_intrinsic,
+    hat_gradients_intrinsic,
 )
 from .operators.intrinsic_delaunay import (  # noqa: F401
     IntrinsicTriangulation,
@@ -214,6 +223,9 @@ from .operators.intrinsic_delaunay import (  # noqa: F401
 from .operators.laplacian import (  # noqa: F401
     cotan_laplacian,
     cotan_laplacian_intrinsic,
+)
+from .operators.lumped import (  # noqa: F401
+    laplacian_operators,
 )
 from .operators.mass import (  # noqa: F401
     mass_matrix,
@@ -254,7 +266,6 @@ from .smoothing import (  # noqa: F401
     FairingSolver,
     ImplicitSmoothingSolver,
     constrained_fairing,
-    enclosed_volume,
     explicit_smoothing,
     explicit_time_step_limit,
     fairing,
@@ -269,12 +280,14 @@ from .solvers import (  # noqa: F401
 )
 from .spectral import (  # noqa: F401
     Eigenpairs,
+    LaplacianEigenpairsSolver,
     LaplacianEigensolver,
     heat_kernel_filter,
     heat_kernel_signature,
     laplacian_eigenpairs,
     low_pass_filter,
     spectral_filter,
+    spectral_heat,
     spectral_reconstruction,
 )
 from .summary import (  # noqa: F401
@@ -377,6 +390,8 @@ __all__ = [
     "is_immersed",
     "self_intersections",
     "is_embedded",
+    # geometry.volume
+    "enclosed_volume",
     # operators.laplacian
     "cotan_laplacian",
     "cotan_laplacian_intrinsic",
@@ -387,6 +402,11 @@ __all__ = [
     "gradient_operator",
     "divergence_operator",
     "fem_stiffness_matrix",
+    "hat_gradients_intrinsic",
+    "gradient_operator_intrinsic",
+    "divergence_operator_intrinsic",
+    # operators.lumped
+    "laplacian_operators",
     # operators.uniform
     "uniform_laplacian",
     # operators.dec
@@ -456,6 +476,8 @@ __all__ = [
     "DirichletSPDSolver",
     "cholmod_available",
     "choose_backend",
+    # backward_euler
+    "BackwardEulerStepper",
     # smoothing
     "explicit_smoothing",
     "explicit_time_step_limit",
@@ -465,24 +487,25 @@ __all__ = [
     "FairingSolver",
     "fairing",
     "constrained_fairing",
-    "enclosed_volume",
     # denoise
     "bilateral_denoise",
     "l0_denoise",
     "L0Schedule",
     # spectral
     "Eigenpairs",
+    "LaplacianEigenpairsSolver",
     "LaplacianEigensolver",
     "laplacian_eigenpairs",
     "spectral_filter",
     "low_pass_filter",
-    "heat_kernel_filter",
     "spectral_reconstruction",
+    "heat_kernel_filter",
+    "spectral_heat",
     "heat_kernel_signature",
     # heat
+    "HeatDiffusionSolver",
     "HeatSolver",
     "heat_diffusion",
-    "spectral_heat",
     "delta_function",
     "indicator_function",
     "random_function",

@@ -42,7 +42,7 @@ from ._validate import as_frozen_mesh
 from .errors import ParameterError
 from .geometry import angles, areas, cotan, normals
 from .geometry.intrinsic import IntrinsicMesh, intrinsic_mesh
-from .smoothing import enclosed_volume
+from .geometry.volume import enclosed_volume
 
 __all__ = ["Mesh"]
 

@@ -27,9 +27,10 @@ import scipy.sparse as sp
 from ._typing import ArrayLike, FloatArray, IndexArray
 from ._validate import as_count, as_mesh, as_positive
 from .errors import NonManifoldError, ParameterError
+from .geometry.metric import mean_edge_length
 from .geometry.normals import vertex_normals
 from .mesh.edges import edge_topology
-from .solvers import Backend, SPDSolver, _resolve_backend
+from .solvers import Backend, SPDSolver, choose_backend
 
 __all__ = ["bilateral_denoise", "l0_denoise", "L0Schedule"]
 
@@ -51,20 +52,9 @@ def _park_unused(V: FloatArray, F: IndexArray) -> tuple[FloatArray, IndexArray, 
     return V, unused, kept
 
 
-def _face_normals_raw(V: FloatArray, F: IndexArray) -> FloatArray:
-    """(m, 3) cross products: direction = normal, length = twice the area."""
-    P = V[F]
-    return np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
-
-
 def _unit(X: FloatArray) -> FloatArray:
     n = np.linalg.norm(X, axis=-1, keepdims=True)
     return X / np.where(n > 0, n, 1.0)
-
-
-def _vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:
-    """Area-weighted unit vertex normals (zero for unreferenced vertices)."""
-    return vertex_normals(V, F, weighting="area")
 
 
 def _ring_pairs(F: IndexArray, n: int, rings: int) -> tuple[IndexArray, IndexArray]:
@@ -85,11 +75,6 @@ def _ring_pairs(F: IndexArray, n: int, rings: int) -> tuple[IndexArray, IndexArr
     R = R.tocoo()
     keep = R.row != R.col
     return R.row[keep].astype(np.int64), R.col[keep].astype(np.int64)
-
-
-def _mean_edge_length(V: FloatArray, F: IndexArray) -> float:
-    E = edge_topology(F, n_vertices=V.shape[0]).E
-    return float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if E.size else 0.0
 
 
 # -- bilateral ------------------------------------------------------------------------
@@ -195,12 +180,12 @@ def bilateral_denoise(
     if Ff.shape[0] == 0:
         return Vv
     Vv, unused, kept = _park_unused(Vv, Ff)
-    sc = _mean_edge_length(Vv, Ff) if sigma_c is None else as_positive(sigma_c, "sigma_c")
+    sc = mean_edge_length(Vv, Ff) if sigma_c is None else as_positive(sigma_c, "sigma_c")
     ss = None if sigma_s is None else as_positive(sigma_s, "sigma_s")
     i, j = _ring_pairs(Ff, n, rings)
     U = Vv.copy()
     for _ in range(iterations):
-        N = _vertex_normals(U, Ff)
+        N = vertex_normals(U, Ff, weighting="area")
         d = U[j] - U[i]
         t = np.linalg.norm(d, axis=1)
         h = np.einsum("pk,pk->p", d, N[i])
@@ -329,7 +314,7 @@ def _paper_lambda(V: ArrayLike, F: ArrayLike) -> float:
     """He and Schaefer's default ``lambda = 0.02 lbar^2 gamma_bar`` of a mesh (validated)."""
     Vv, Ff = as_mesh(V, F)
     Q = _interior_edge_quads(Ff, Vv.shape[0])
-    lbar = _mean_edge_length(Vv, Ff)
+    lbar = mean_edge_length(Vv, Ff)
     return 0.02 * lbar * lbar * _mean_dihedral(Vv, Ff, Q)
 
 
@@ -384,11 +369,9 @@ def l0_denoise(
         Initial regulariser weight (default :math:`0.1\, \bar\gamma`).
     backend : {"auto", "superlu", "cholmod", "cvxopt"}
         Factorisation backend. The matrix changes every iteration and each
-        factorisation serves one solve, so ``"auto"`` takes ``"cvxopt"`` when
-        it imports (:mod:`ddgkit.solvers`); the fill-reducing order of the
-        first iteration is reused by the others (SuperLU and cvxopt).
-        Measured on nefertiti (49,971 vertices, default schedule): 11.2 s
-        with ``"cvxopt"`` against 29.1 s with ``"cholmod"``.
+        factorisation serves one solve, so ``"auto"`` takes ``"cvxopt"``, the
+        fastest to factorise (:func:`~ddgkit.solvers.choose_backend`);
+        the fill-reducing order of the first iteration is reused by the others.
     return_schedule : bool
         Also return the :class:`L0Schedule` used.
 
@@ -427,8 +410,8 @@ def l0_denoise(
 
     Choosing ``lam``: the paper's default is a starting point. On fandisk
     with Gaussian noise of 0.2 mean edge lengths along the normals
-    (``benchmarks/denoise_fandisk.py``; 6,475 vertices, 40 solves, 7-20 s
-    on a loaded 2-core machine, almost all of it factorisation) the mean
+    (``benchmarks/denoise_fandisk.py``; 6,475 vertices, 40 solves, almost
+    all of the time in the factorisations) the mean
     face-normal error against the clean mesh was 15.6 degrees with the
     default, 1.9 with 4x, 1.7 with 8x and 2.2 with 16x (noisy input: 20.6);
     on faces next to sharp edges 13.7, 2.5, 2.0 and 2.6. At noise 0.05 /
@@ -466,7 +449,7 @@ def l0_denoise(
         )
     Vv, unused, kept = _park_unused(Vv, Ff)
     Q = _interior_edge_quads(Ff, n)
-    lbar = _mean_edge_length(Vv, Ff)
+    lbar = mean_edge_length(Vv, Ff)
     gbar = _mean_dihedral(Vv, Ff, Q)
     lam_v = 0.02 * lbar * lbar * gbar if lam is None else as_positive(lam, "lam")
     a0 = 0.1 * gbar if alpha0 is None else float(alpha0)
@@ -477,7 +460,7 @@ def l0_denoise(
     Id = sp.eye_array(n, format="csr", dtype=np.float64)
     p = Vv.copy()
     beta, alpha = b0, a0
-    backend = _resolve_backend(backend, few_solves=True)
+    backend = choose_backend(backend, few_solves=True)  # one solve per factorisation
     ordering = None
     its = 0
     while beta <= bmax * (1 + 1e-12):
@@ -488,7 +471,7 @@ def l0_denoise(
         s = SPDSolver(K, backend=backend, ordering=ordering)
         if ordering is None:
             ordering = s.ordering  # same pattern every iteration (None: cholespy interface)
-        p = s._solve(Vv + beta * (D.T @ delta))
+        p = s.solve(Vv + beta * (D.T @ delta))
         beta *= m
         alpha *= 0.5
         its += 1

@@ -77,6 +77,7 @@ __all__ = [
     "DirichletSPDSolver",
     "cholmod_available",
     "choose_backend",
+    "FEW_SOLVES",
     "Backend",
     "NullSpace",
 ]
@@ -151,6 +152,11 @@ def choose_backend(backend: str, few_solves: bool = False) -> str:
         return "cvxopt" if few_solves else "cholmod"
     return backend
 
+
+#: up to this many solves per factorisation, the one-off functions take ``few_solves=True``
+#: (where cvxopt's faster factorisation outweighs cholespy's faster solves; the break-even
+#: measured in benchmarks/README.md lies between about 100 and 700 one-column solves)
+FEW_SOLVES = 100
 
 #: cvxopt's CHOLMOD has one workspace (cholmod_common) and one options dict per process
 _CVXOPT_LOCK = threading.Lock()
@@ -700,21 +706,6 @@ class SPDSolver:
         bb = as_vertex_values(b, self._n, name="b")
         return self._solve(bb)
 
-    # -- transitional, for callers not yet on the public keywords (removed at the merge) --
-    _fused_scaling = False
-
-    @classmethod
-    def _trusted(cls, K: Any, *, probe: bool, like: Any = None, keep_pattern: bool = False,
-                 **kw: Any) -> SPDSolver:
-        return cls(K, symmetry_rtol=np.inf, probe=probe, **kw)
-
-    def _solve_scaled(self, a: FloatArray, u: FloatArray) -> FloatArray | None:
-        with np.errstate(all="ignore"):
-            b = a * u if u.ndim == 1 else a[:, None] * u
-        if not np.isfinite(b).all():
-            return None
-        return self._solve(b)
-
     def _solve(self, b: FloatArray) -> FloatArray:
         """Solve for validated ``b`` (internal fast path)."""
         if self._nullspace == "none":
@@ -930,8 +921,3 @@ class DirichletSPDSolver:
         x[self._free] = self._solver._solve(np.ascontiguousarray(rhs))
         x[self._fixed] = xc
         return x
-
-
-# -- transitional names for callers not yet on the public keywords (removed at the merge) --
-_FEW_SOLVES = 100
-_resolve_backend = choose_backend

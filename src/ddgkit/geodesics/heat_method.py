@@ -14,7 +14,7 @@ matrix; both (and their factorisations) are built once by
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import scipy.sparse as sp
@@ -23,14 +23,20 @@ from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_option, as_positive
 from ..errors import ParameterError
-from ..geometry.metric import _metric
+from ..geometry.metric import _metric, edge_lengths
 from ..mesh.edges import _edge_topology
 from ..mesh.topology import _components
-from ..operators.fem import divergence_operator, gradient_operator
+from ..operators.fem import (
+    divergence_operator,
+    divergence_operator_intrinsic,
+    gradient_operator,
+    gradient_operator_intrinsic,
+    hat_gradients_intrinsic,
+)
 from ..operators.intrinsic_delaunay import _delaunay, _operators
 from ..operators.laplacian import cotan_laplacian
 from ..operators.mass import mass_matrix
-from ..solvers import Backend, DirichletSPDSolver, SPDSolver, _resolve_backend
+from ..solvers import Backend, DirichletSPDSolver, SPDSolver, choose_backend
 
 __all__ = ["HeatMethodDistanceSolver", "heat_method_distance", "HeatBoundary"]
 
@@ -40,67 +46,6 @@ HeatBoundary = Literal["neumann", "dirichlet", "average"]
 #: limit is 1.35e14)
 _COND_SKIP_PROBE = 1e12
 _BOUNDARIES = ("neumann", "dirichlet", "average")
-
-
-# ---------------------------------------------------------------------------
-# intrinsic gradient and divergence (edge lengths only)
-# ---------------------------------------------------------------------------
-
-
-def _intrinsic_hat_gradients(l: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Hat-function gradients in a planar layout of every face, from side lengths.
-
-    Face ``f`` is laid out with corner 0 at the origin, corner 1 on the
-    positive x axis and corner 2 above it. Returns the (m, 3, 2) gradients
-    (units 1 / length) and the (m,) face areas; zero-area faces get zeros.
-    """
-    from .._kernels.geometry import hat_gradients  # one compiled pass, O(m)
-
-    G = np.empty((l.shape[0], 3, 2))
-    area = np.empty(l.shape[0])
-    hat_gradients(np.ascontiguousarray(l, dtype=np.float64), G, area)
-    return G, area
-
-
-class _IntrinsicFEM:
-    """Gradient and integrated divergence on a triangulation given by lengths."""
-
-    def __init__(self, l: FloatArray, F: IndexArray, n: int, weight: float = 1.0) -> None:
-        self.F = F
-        self.n = n
-        self.G, self.area = _intrinsic_hat_gradients(l)
-        if weight != 1.0:  # integrate with weight * area (0.5 on a double cover)
-            self.area = self.area * weight
-
-    def gradient(self, u: FloatArray) -> FloatArray:
-        return np.einsum("mk,mkd->md", u[self.F], self.G)
-
-    def divergence(self, X: FloatArray) -> FloatArray:
-        # (div X)_i = -sum_f A_f grad(phi_i)|_f . X_f   (integrated; Crane's cot formula)
-        per = -self.area[:, None] * np.einsum("mkd,md->mk", self.G, X)
-        out = np.bincount(self.F.ravel(), weights=per.ravel(), minlength=self.n)
-        return out.astype(np.float64, copy=False)
-
-
-class _ExtrinsicFEM:
-    """The shared (V, F) operators of :mod:`ddgkit.operators.fem`."""
-
-    def __init__(self, V: FloatArray, F: IndexArray) -> None:
-        self.m = F.shape[0]
-        self.Gop = gradient_operator(V, F)
-        self.Dop = divergence_operator(V, F)
-
-    def gradient(self, u: FloatArray) -> FloatArray:
-        return (self.Gop @ u).reshape(self.m, 3)
-
-    def divergence(self, X: FloatArray) -> FloatArray:
-        return self.Dop @ X.ravel()
-
-
-def _mean_edge_length(V: FloatArray, E: IndexArray) -> float:
-    if E.shape[0] == 0:
-        return 0.0
-    return float(np.mean(np.linalg.norm(V[E[:, 1]] - V[E[:, 0]], axis=1)))
 
 
 class HeatMethodDistanceSolver:
@@ -291,8 +236,8 @@ class HeatMethodDistanceSolver:
         boundary: HeatBoundary = "neumann",
         backend: Backend = "auto",
     ) -> None:
-        # the fast factorisation (cvxopt) and ddgkit's solves on it (see `backend`)
-        self._backend = _resolve_backend(backend, few_solves=True)
+        # the fast factorisation (cvxopt: each query is two solves; see `backend`)
+        self._backend = choose_backend(backend, few_solves=True)
         Vv, Ff = as_mesh(V, F)
         n = Vv.shape[0]
         # solve in a unit-size frame (positions / s, s an exact power of two):
@@ -324,15 +269,21 @@ class HeatMethodDistanceSolver:
             # intrinsic_delaunay_laplacian(..., mass="barycentric", cover=...)
             ops = _operators(met, Fi, n, "barycentric", "tufted" if tufted else "none")
             self._W, self._A = sp.csr_array(ops.W), sp.csr_array(ops.A)
-            self._fem: _IntrinsicFEM | _ExtrinsicFEM = _IntrinsicFEM(l, Fi, n, weight=half)
+            # the FEM gradient and divergence of the flipped metric (integrated with
+            # half the area on the cover): as arrays for the fused kernel, as
+            # operators (built at first use) otherwise
+            G, area = hat_gradients_intrinsic(l)
+            self._hat: tuple[FloatArray, FloatArray] | None = (G, area * half)
+            self._fem_args: tuple[Any, ...] = (l, Fi, n, half)
             # h of the triangulation the heat flows on: every edge of it has two
             # sides (the cover is closed), so the mean over sides is the mean over edges
             h = float(np.mean(l)) if l.size else 0.0
         else:
             self._W = cotan_laplacian(Vv, Ff)
             self._A = mass_matrix(Vv, Ff, kind="barycentric")
-            self._fem = _ExtrinsicFEM(Vv, Ff)
-            h = _mean_edge_length(Vv, topo.E)
+            self._hat = None
+            self._fem_args = (Vv, Ff)
+            h = float(np.mean(edge_lengths(Vv, Ff))) if topo.E.shape[0] else 0.0
         if tt is None:
             tu = h * h if h > 0 else 1.0
             tt = float(tu) * sc * sc  # Python floats: inf, not a warning, if unrepresentable
@@ -341,6 +292,7 @@ class HeatMethodDistanceSolver:
         self._t = tt
         self._tu = tu
         self._F = Fi
+        self._fem: tuple[sp.csr_array, sp.csr_array] | None = None
 
         comps = _components(Ff, n)
         self._labels = comps.vertex_labels  # -1: vertex used by no face
@@ -360,11 +312,24 @@ class HeatMethodDistanceSolver:
         # cvxopt; cholespy orders by itself)
         like = self._heat if isinstance(self._heat, SPDSolver) else None
         order = like.ordering if like is not None else None
-        # W is assembled here, exactly symmetric with rows summing to zero: no checks
-        self._poisson = SPDSolver._trusted(
-            self._W, nullspace="constant", ordering=order, backend=self._backend, probe=True,
-            like=like,
-        )  # the heat factor's kept conversion is released by this hand-over
+        # W is assembled here, exactly symmetric: no symmetry check
+        self._poisson = SPDSolver(
+            self._W, nullspace="constant", ordering=order, backend=self._backend,
+            symmetry_rtol=np.inf,
+        )
+
+    def _fem_operators(self) -> tuple[sp.csr_array, sp.csr_array]:
+        """The face gradient and integrated divergence (:mod:`ddgkit.operators.fem`)."""
+        if self._fem is None:
+            if self._hat is not None:  # the flipped metric; "drop": zero-area faces add nothing
+                l, Fi, n, half = self._fem_args
+                grad = gradient_operator_intrinsic(l, Fi, n_vertices=n, degenerate="drop")
+                div = divergence_operator_intrinsic(l, Fi, n_vertices=n, degenerate="drop")
+                self._fem = grad, sp.csr_array(div * half)
+            else:
+                V, F = self._fem_args
+                self._fem = gradient_operator(V, F), divergence_operator(V, F)
+        return self._fem
 
     def _heat_solver(self, fixed: IndexArray) -> SPDSolver | DirichletSPDSolver:
         M = sp.csr_array(self._A + self._tu * self._W)
@@ -376,10 +341,7 @@ class HeatMethodDistanceSolver:
             lo = float(a.min()) if a.size else 0.0
             hi = float(np.max(abs(M) @ np.ones(M.shape[0]))) if a.size else 0.0
             bounded = lo > 0 and hi <= _COND_SKIP_PROBE * lo
-            # its cvxopt conversion is kept for the Poisson matrix (W: the same pattern)
-            return SPDSolver._trusted(
-                M, probe=not bounded, backend=self._backend, keep_pattern=True
-            )
+            return SPDSolver(M, symmetry_rtol=np.inf, probe=not bounded, backend=self._backend)
         return DirichletSPDSolver(M, fixed, backend=self._backend)
 
     # read-only views -------------------------------------------------------
@@ -431,7 +393,7 @@ class HeatMethodDistanceSolver:
     def _solve_heat(self, solver: SPDSolver | DirichletSPDSolver, rhs: FloatArray) -> FloatArray:
         if isinstance(solver, DirichletSPDSolver):
             return solver.solve(rhs, 0.0)
-        return solver._solve(rhs)
+        return solver.solve(rhs)
 
     def _heat_dirichlet(self, src: IndexArray, rhs: FloatArray) -> FloatArray:
         on_boundary = self._bmask[src]
@@ -493,17 +455,17 @@ class HeatMethodDistanceSolver:
         else:  # average of the two heat flows
             u = 0.5 * (self._solve_heat(self._heat, rhs) + self._heat_dirichlet(src, rhs))
         tiny = np.finfo(np.float64).tiny
-        if isinstance(self._fem, _IntrinsicFEM):
+        if self._hat is not None:
             from .._kernels.geometry import heat_poisson_rhs  # compiled, fused
 
-            fem = self._fem
-            b = heat_poisson_rhs(u, fem.F, fem.G, fem.area, self._n, tiny)
+            b = heat_poisson_rhs(u, self._F, *self._hat, self._n, tiny)
         else:
-            g = self._fem.gradient(u)
+            grad, div = self._fem_operators()
+            g = (grad @ u).reshape(self._F.shape[0], -1)
             norm = np.linalg.norm(g, axis=1)
             X = np.where(norm[:, None] > tiny, -g / np.maximum(norm, tiny)[:, None], 0.0)
-            b = -self._fem.divergence(X)
-        phi = self._poisson._solve(b)
+            b = -(div @ X.ravel())
+        phi = self._poisson.solve(b)
         return self._shift(phi, src)
 
     def _shift(self, phi: FloatArray, src: IndexArray) -> FloatArray:
@@ -617,6 +579,6 @@ def heat_method_distance(
     """
     solver = HeatMethodDistanceSolver(
         V, F, t=t, robust=robust, boundary=boundary,
-        backend=_resolve_backend(backend, few_solves=True),  # one query
+        backend=choose_backend(backend, few_solves=True),  # one query
     )
     return solver.distance(sources)

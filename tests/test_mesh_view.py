@@ -159,3 +159,57 @@ def test_lab_functions_take_the_view_and_validate_once(torus, monkeypatch):
     assert full == []
     ddg.face_areas(np.array(m.V), m.F)  # a copy is checked as usual
     assert len(full) == 1
+
+
+# -- solver objects take a Mesh (issue 22, step 3) -----------------------------------------
+
+
+@pytest.mark.parametrize(
+    "make, query",
+    [
+        (lambda M, F=None: ddg.HeatSolver(M, F, dt=1e-3), lambda s, V: s.step(V[:, 0], steps=2)),
+        (lambda M, F=None: ddg.ImplicitSmoothingSolver(M, F, dt=1e-3), lambda s, V: s.step(V)),
+        (lambda M, F=None: ddg.LaplacianEigensolver(M, F), lambda s, V: s.eigenpairs(6).values),
+        (lambda M, F=None: ddg.HeatMethodDistanceSolver(M, F), lambda s, V: s.distance([0, 7])),
+        (
+            lambda M, F=None: ddg.HeatMethodDistanceSolver(M, F, robust=False),
+            lambda s, V: s.distance([3]),
+        ),
+    ],
+)
+def test_solver_objects_take_a_mesh_and_give_the_same_bits(make, query):
+    V, F = ddg.load_spot()
+    m = ddg.Mesh(V, F)
+    np.testing.assert_array_equal(query(make(m), V), query(make(V, F), V))
+
+
+def test_a_solver_on_a_mesh_reuses_its_cached_operators(monkeypatch):
+    import ddgkit.backward_euler as be
+
+    m = ddg.Mesh(*ddg.icosphere(radius=1.0, subdivisions=2))
+    W = m.cotan_laplacian
+
+    def no_assembly(*args, **kwargs):
+        raise AssertionError("the operators were assembled again")
+
+    monkeypatch.setattr(be, "laplacian_operators", no_assembly)
+    for cls in (ddg.HeatSolver, ddg.ImplicitSmoothingSolver):
+        s = cls(m, dt=1e-2)
+        np.testing.assert_array_equal(s.W.toarray(), W.toarray())
+        np.testing.assert_array_equal(s.A.diagonal(), m.mass_matrix.diagonal())
+
+
+def test_a_mesh_with_faces_or_arrays_without_them_are_refused():
+    V, F = ddg.icosphere(radius=1.0, subdivisions=1)
+    m = ddg.Mesh(V, F)
+    for cls in (ddg.HeatSolver, ddg.ImplicitSmoothingSolver):
+        with pytest.raises(ParameterError, match="Mesh alone") as info:
+            cls(m, F, dt=1e-2)
+        assert info.value.parameter == "F"
+        with pytest.raises(ParameterError, match="`F` is missing"):
+            cls(V, dt=1e-2)
+    for cls in (ddg.LaplacianEigensolver, ddg.HeatMethodDistanceSolver):
+        with pytest.raises(ParameterError, match="Mesh alone"):
+            cls(m, F)
+        with pytest.raises(ParameterError, match="`F` is missing"):
+            cls(V)

@@ -302,3 +302,47 @@ class Mesh:
     mean_curvature = _geometric(curvature.mean_curvature)
     principal_curvatures = _geometric(curvature.principal_curvatures)
     enclosed_volume = _geometric(enclosed_volume)
+
+
+def mesh_input(V: ArrayLike | Mesh, F: ArrayLike | None) -> tuple[Mesh | None, Any, Any]:
+    """``(mesh, V, F)`` of a solver's mesh argument: a :class:`Mesh` alone, or ``V`` and ``F``.
+
+    The solver classes take either form; given a :class:`Mesh` they use its
+    validated arrays and its cached operators (no second validation or
+    assembly). O(1).
+
+    Parameters
+    ----------
+    V : Mesh or (n, 3) array_like of float
+        A mesh view, or vertex positions.
+    F : (m, 3) array_like of int or None
+        Triangles; ``None`` exactly when ``V`` is a :class:`Mesh`.
+
+    Returns
+    -------
+    mesh : Mesh or None
+        The view, when one was given.
+    V, F : array_like
+        The view's read-only arrays, or the arguments unchanged (not validated).
+
+    Raises
+    ------
+    ParameterError
+        If a :class:`Mesh` comes with ``F``, or arrays come without it.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> m = ddg.Mesh(*ddg.icosphere(subdivisions=0))
+    >>> mesh_input(m, None)[0] is m
+    True
+    """
+    if isinstance(V, Mesh):
+        if F is not None:
+            raise ParameterError("give a ddgkit.Mesh alone, or `V` and `F`", parameter="F")
+        return V, V.V, V.F
+    if F is None:
+        raise ParameterError(
+            "`F` is missing: give `V` and `F`, or a ddgkit.Mesh alone", parameter="F"
+        )
+    return None, V, F

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
+from ._mesh import Mesh, mesh_input
 from ._typing import ArrayLike, FloatArray, IndexArray
 from ._validate import as_count, as_mesh, as_option, as_positive, as_vertex_values
 from .errors import DDGError, ParameterError
@@ -221,7 +222,7 @@ class BackwardEulerStepper:
 
 
 def mesh_operators(
-    V: ArrayLike, F: ArrayLike, laplacian: LaplacianKind, W: Any, A: Any
+    V: ArrayLike | Mesh, F: ArrayLike | None, laplacian: LaplacianKind, W: Any, A: Any
 ) -> tuple[FloatArray, IndexArray, Any, Any, str]:
     """``(V, F, W, A, kind)`` of a solver built on a mesh.
 
@@ -234,9 +235,10 @@ def mesh_operators(
 
     Parameters
     ----------
-    V : (n, 3) array_like of float
-        Vertex positions.
-    F : (m, 3) array_like of int
+    V : Mesh or (n, 3) array_like of float
+        A :class:`~ddgkit.Mesh` (then ``F`` is ``None`` and its cached cotan
+        ``W`` and mass are used), or vertex positions.
+    F : (m, 3) array_like of int or None
         Triangles.
     laplacian : {"cotan", "uniform"}
         Which operator when ``W`` and ``A`` are not given.
@@ -262,11 +264,15 @@ def mesh_operators(
     'uniform'
     """
     as_option(laplacian, LAPLACIANS, "laplacian")
+    mesh, V, F = mesh_input(V, F)
     Vv, Ff = as_mesh(V, F)
     if (W is None) != (A is None):
         raise ParameterError(
             "give both `W` and `A` or neither", parameter="W" if W is None else "A"
         )
+    if W is None and mesh is not None and laplacian == "cotan":
+        d = mesh.mass_matrix.diagonal()  # as laplacian_operators, from the view's cache
+        return Vv, Ff, mesh.cotan_laplacian, np.where(d > 0, d, 1.0), laplacian
     if W is None:
         Wm, a = laplacian_operators(Vv, Ff, laplacian=laplacian)
         return Vv, Ff, Wm, a, laplacian

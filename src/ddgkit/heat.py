@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ._mesh import Mesh
 from ._typing import ArrayLike, FloatArray
 from ._validate import as_count, as_indices, as_mesh, as_option, as_positive, as_vertex_values
 from .backward_euler import BackwardEulerStepper, mesh_operators
@@ -52,10 +53,11 @@ class HeatDiffusionSolver:
 
     Parameters
     ----------
-    V : (n, 3) array_like of float
-        Vertex positions.
-    F : (m, 3) array_like of int
-        Triangles.
+    V : Mesh or (n, 3) array_like of float
+        A :class:`~ddgkit.Mesh` (then ``F`` is omitted, and its validated
+        arrays and cached operators are used), or vertex positions.
+    F : (m, 3) array_like of int, optional
+        Triangles (with positions ``V``).
     dt : float
         Time step ``> 0`` (units of length squared for cotan).
     laplacian : {"cotan", "uniform"}
@@ -119,8 +121,8 @@ class HeatDiffusionSolver:
 
     def __init__(
         self,
-        V: ArrayLike,
-        F: ArrayLike,
+        V: ArrayLike | Mesh,
+        F: ArrayLike | None = None,
         *,
         dt: float,
         laplacian: LaplacianKind = "cotan",

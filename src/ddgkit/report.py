@@ -170,10 +170,7 @@ def make_report(
     h = float(m.face_edge_lengths.mean())
     done = step("heat diffusion")
     dt = h * h
-    # the view's cotan W and Voronoi A are HeatSolver's own defaults; an unused
-    # vertex (zero mass) is left to HeatSolver, which gives it unit mass
-    ops = dict(W=m.cotan_laplacian, A=m.mass_matrix) if used.all() else {}
-    heat = HeatSolver(Vv, Ff, dt=dt, **ops)
+    heat = HeatSolver(m, dt=dt)  # on the view's cached cotan W and mass
     series = heat.run(delta_function(Vv, Ff, [src]), steps=100)
     for s in (1, 10, 100):
         fields[f"heat_t{s}"] = series[s]
@@ -182,7 +179,7 @@ def make_report(
     done()
 
     done = step("geodesic distance (heat method, fast marching, Dijkstra)")
-    d_heat = HeatMethodDistanceSolver(Vv, Ff).distance([src])
+    d_heat = HeatMethodDistanceSolver(m).distance([src])
     d_fmm = fast_marching_distance(Vv, Ff, [src])
     d_dij = dijkstra_distance(Vv, Ff, [src])
     for key, d in (

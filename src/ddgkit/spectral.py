@@ -38,6 +38,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import LinearOperator, eigsh
 
+from ._mesh import Mesh, mesh_input
 from ._typing import ArrayLike, FloatArray
 from ._validate import as_count, as_mesh, as_option, as_vertex_values
 from .errors import ParameterError
@@ -122,10 +123,11 @@ class LaplacianEigenpairsSolver:
 
     Parameters
     ----------
-    V : (n, 3) array_like of float
-        Vertex positions.
-    F : (m, 3) array_like of int
-        Triangles.
+    V : Mesh or (n, 3) array_like of float
+        A :class:`~ddgkit.Mesh` (then ``F`` is omitted, and its validated
+        arrays and cached operators are used), or vertex positions.
+    F : (m, 3) array_like of int, optional
+        Triangles (with positions ``V``).
     sigma : float, optional
         Shift, ``< 0`` (default ``-1e-8`` times the mean of
         ``diag(W) / diag(A)``, i.e. tiny against the spectrum's scale).
@@ -234,8 +236,8 @@ class LaplacianEigenpairsSolver:
 
     def __init__(
         self,
-        V: ArrayLike,
-        F: ArrayLike,
+        V: ArrayLike | Mesh,
+        F: ArrayLike | None = None,
         *,
         sigma: float | None = None,
         laplacian: LaplacianKind = "cotan",
@@ -246,11 +248,15 @@ class LaplacianEigenpairsSolver:
         as_option(laplacian, LAPLACIANS, "laplacian")
         as_option(mass, _MASSES, "mass")
         as_option(method, _METHODS, "method")
+        mesh, V, F = mesh_input(V, F)
         Vv, Ff = as_mesh(V, F)
         n = Vv.shape[0]
         if laplacian == "uniform":
             W, deg = laplacian_operators(Vv, Ff, laplacian="uniform")
             A = sp.diags_array(deg, format="csr")
+        elif mesh is not None:  # the view's cached operators
+            W = mesh.cotan_laplacian
+            A = mesh.mass_matrix if mass == "voronoi" else mass_matrix(Vv, Ff, kind=mass)
         else:
             W = cotan_laplacian(Vv, Ff)
             A = mass_matrix(Vv, Ff, kind=mass)

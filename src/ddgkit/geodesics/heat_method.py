@@ -20,6 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._frame import unit_frame as _unit_frame
+from .._mesh import Mesh, mesh_input
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_option, as_positive
 from ..errors import ParameterError
@@ -68,10 +69,11 @@ class HeatMethodDistanceSolver:
 
     Parameters
     ----------
-    V : (n, 3) array_like of float
-        Vertex positions.
-    F : (m, 3) array_like of int
-        Triangles.
+    V : Mesh or (n, 3) array_like of float
+        A :class:`~ddgkit.Mesh` (then ``F`` is omitted, and its validated
+        arrays and cached operators are used), or vertex positions.
+    F : (m, 3) array_like of int, optional
+        Triangles (with positions ``V``).
     t : float, optional
         Diffusion time (units of length squared). Default ``h**2`` (Crane et
         al.'s recommendation, also potpourri3d's default) with ``h`` the mean
@@ -228,8 +230,8 @@ class HeatMethodDistanceSolver:
 
     def __init__(
         self,
-        V: ArrayLike,
-        F: ArrayLike,
+        V: ArrayLike | Mesh,
+        F: ArrayLike | None = None,
         *,
         t: float | None = None,
         robust: bool = True,
@@ -238,6 +240,7 @@ class HeatMethodDistanceSolver:
     ) -> None:
         # the fast factorisation (cvxopt: each query is two solves; see `backend`)
         self._backend = choose_backend(backend, few_solves=True)
+        mesh, V, F = mesh_input(V, F)
         Vv, Ff = as_mesh(V, F)
         n = Vv.shape[0]
         # solve in a unit-size frame (positions / s, s an exact power of two):
@@ -245,7 +248,7 @@ class HeatMethodDistanceSolver:
         Vv, sc = _unit_frame(Vv, Ff)
         self._scale = sc
         # the edge table serves h, the boundary and the choice of cover: build it once
-        topo = _edge_topology(Ff, n)
+        topo = mesh.edge_topology if mesh is not None else _edge_topology(Ff, n)
         tt = None if t is None else as_positive(t, "t")
         self._boundary = as_option(boundary, _BOUNDARIES, "boundary")
         self._robust = bool(robust)
@@ -294,7 +297,7 @@ class HeatMethodDistanceSolver:
         self._F = Fi
         self._fem: tuple[sp.csr_array, sp.csr_array] | None = None
 
-        comps = _components(Ff, n)
+        comps = mesh.connected_components if mesh is not None else _components(Ff, n)
         self._labels = comps.vertex_labels  # -1: vertex used by no face
         self._ncomp = comps.count
         self._unused = np.flatnonzero(self._labels < 0)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from .._mesh import Mesh
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_count, as_option, as_positive
 from ..backward_euler import BackwardEulerStepper, mesh_operators
@@ -45,10 +46,12 @@ class ImplicitSmoothingSolver:
 
     Parameters
     ----------
-    V : (n, 3) array_like of float
-        Vertex positions defining the operators.
-    F : (m, 3) array_like of int
-        Triangles.
+    V : Mesh or (n, 3) array_like of float
+        A :class:`~ddgkit.Mesh` (then ``F`` is omitted, and its validated
+        arrays and cached operators are used), or the vertex positions
+        defining the operators.
+    F : (m, 3) array_like of int, optional
+        Triangles (with positions ``V``).
     dt : float
         Time step ``> 0`` (length squared for the cotan Laplacian).
     laplacian : {"cotan", "uniform"}
@@ -127,8 +130,8 @@ class ImplicitSmoothingSolver:
 
     def __init__(
         self,
-        V: ArrayLike,
-        F: ArrayLike,
+        V: ArrayLike | Mesh,
+        F: ArrayLike | None = None,
         *,
         dt: float,
         laplacian: LaplacianKind = "cotan",

@@ -17,15 +17,15 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from ddgkit.geometry.areas import _corner_areas
+from ddgkit._frame import pow2_scale
+from ddgkit.geometry.areas import corner_areas_unit
 from ddgkit.geometry.metric import (
-    _NEXT,
-    _PREV,
+    NEXT,
+    PREV,
     Metric,
     _apply_policy,
-    _pow2_scale,
     _twice_area_unit,
-    _unit_scale_norms,
+    unit_scale_norms,
 )
 from ddgkit.mesh.edges import EdgeTopology, _pair_base
 
@@ -58,11 +58,11 @@ def unit_lengths(V, F):
     np.subtract(X[:, :, 2], X[:, :, 1], out=D[:, :, 0])
     np.subtract(X[:, :, 0], X[:, :, 2], out=D[:, :, 1])
     np.subtract(X[:, :, 1], X[:, :, 0], out=D[:, :, 2])
-    return _unit_scale_norms(D)
+    return unit_scale_norms(D)
 
 
 def metric(V, F, degenerate):
-    """``geometry.metric._metric``: lengths in a power-of-two frame, then the policy."""
+    """``geometry.metric.metric_unchecked``: lengths in a power-of-two frame, then the policy."""
     from ddgkit._validate import as_option
     from ddgkit.geometry.metric import DEGENERATE_CHOICES
 
@@ -74,7 +74,7 @@ def metric(V, F, degenerate):
 
 def cotangents(l, keep):
     l2 = l * l
-    num = l2[:, _NEXT] + l2[:, _PREV] - l2  # 2 |a||b| cos
+    num = l2[:, NEXT] + l2[:, PREV] - l2  # 2 |a||b| cos
     twice = _twice_area_unit(l)
     ok = keep & (twice > 0)
     cot = np.zeros_like(l)
@@ -88,7 +88,7 @@ def corner_cot(l, keep, out):
 
 def unit_cot(l, out):
     l2 = l * l
-    num = l2[:, _NEXT] + l2[:, _PREV] - l2
+    num = l2[:, NEXT] + l2[:, PREV] - l2
     twice = 2.0 * _twice_area_unit(l)
     out[:] = np.divide(num, twice[:, None], out=np.zeros_like(l), where=twice[:, None] > 0)
 
@@ -118,7 +118,7 @@ def face_areas_unit(l, keep, out):
 
 
 def vertex_corner_areas(l, keep, F, n, voronoi, out):
-    c = _corner_areas(Metric(l, 1.0, keep), "voronoi" if voronoi else "barycentric")
+    c = corner_areas_unit(Metric(l, 1.0, keep), "voronoi" if voronoi else "barycentric")
     out += np.bincount(F.ravel(), weights=c.ravel(), minlength=n)
 
 
@@ -127,7 +127,7 @@ def cotan_matrix(m, F, n):
     from ddgkit.operators.laplacian import _assemble_edge_weights
 
     cot = cotangents(m.lengths, m.keep)
-    return _assemble_edge_weights(F[:, _NEXT].ravel(), F[:, _PREV].ravel(), 0.5 * cot.ravel(), n)
+    return _assemble_edge_weights(F[:, NEXT].ravel(), F[:, PREV].ravel(), 0.5 * cot.ravel(), n)
 
 
 # -- connectivity ----------------------------------------------------------------------
@@ -194,7 +194,7 @@ def face_cross_unit(V, F):
     a = P[:, 1] - P[:, 0]
     b = P[:, 2] - P[:, 0]
     c = P[:, 2] - P[:, 1]
-    s = _pow2_scale(float(max(np.abs(a).max(), np.abs(b).max())))
+    s = pow2_scale(float(max(np.abs(a).max(), np.abs(b).max())))
     a, b, c = a / s, b / s, c / s
     C = np.cross(a, b)
     big2 = np.maximum(np.maximum(dot3(a, a), dot3(b, b)), dot3(c, c))
@@ -428,7 +428,7 @@ _DECLINE = {
 }
 #: library helpers bound by name in several modules
 _HELPERS = {
-    "_metric": metric,
+    "metric_unchecked": metric,
     "_cotan_matrix": cotan_matrix,
     "face_cross_unit": face_cross_unit,
 }

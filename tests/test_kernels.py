@@ -17,7 +17,7 @@ import scipy.sparse as sp
 
 import ddgkit as ddg
 from ddgkit.errors import DegenerateError
-from ddgkit.geometry.metric import DEFAULT_MOLLIFY_FACTOR, _metric
+from ddgkit.geometry.metric import DEFAULT_MOLLIFY_FACTOR, metric_unchecked
 
 RTOL = 1e-13
 
@@ -126,7 +126,7 @@ def test_cotangents_and_dual_areas_match_the_oracle(monkeypatch, degenerate):
     )
     V = np.vstack([V, p, p + d, p + 0.08022701777491792 * d])
     F = np.vstack([F, [[len(V) - 3, len(V) - 2, len(V) - 1]]])
-    met = _metric(V, F, "drop")
+    met = metric_unchecked(V, F, "drop")
     assert not met.keep[-1] and _twice_area_unit(met.lengths[-1:])[0] > 0
     ref, fast = _both(monkeypatch, ddg.corner_cotangents, V, F, degenerate=degenerate)
     _close(ref, fast)
@@ -155,7 +155,7 @@ def test_metric_matches_the_oracle(mesh):
         Vv = np.asarray(V_, dtype=float) * 2.0**-700  # scale far from 1: the 2^k frame matters
         Ff = np.asarray(F_, dtype=np.int64)
         ref = _numpy_routes.metric(Vv, Ff, "mollify")
-        met = _metric(Vv, Ff, "mollify")
+        met = metric_unchecked(Vv, Ff, "mollify")
         assert met.scale == ref.scale
         _close(ref.lengths, met.lengths, rtol=4 * np.finfo(float).eps)
         assert met.keep.all()
@@ -645,8 +645,8 @@ def test_cotan_laplace_positions_kernel_is_the_bincount_route(mesh, monkeypatch)
             "degenerate": _with_degenerate_faces}[mesh]()
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
-    m = _metric(V, F, "mollify")
-    ref, fast = _both(monkeypatch, normals._cotan_laplace_positions, V, F, m)
+    m = metric_unchecked(V, F, "mollify")
+    ref, fast = _both(monkeypatch, normals.cotan_laplace_positions, V, F, m)
     _close(ref, fast)
     # and it is W @ V
     W = ddg.cotan_laplacian(V, F)
@@ -722,9 +722,9 @@ def test_metric_stored_route_bitwise(monkeypatch, name, scale):
     V, F = _awkward_meshes()[name]
     Vv, Ff = ddg._validate.as_mesh(np.asarray(V) * scale, F)
     monkeypatch.setattr(topology, "STORED_LENGTHS_MIN_FACES", 10**12)
-    ref = _metric(Vv, Ff, "mollify")
+    ref = metric_unchecked(Vv, Ff, "mollify")
     monkeypatch.setattr(topology, "STORED_LENGTHS_MIN_FACES", 0)
-    fast = _metric(Vv, Ff, "mollify")
+    fast = metric_unchecked(Vv, Ff, "mollify")
     assert fast.scale == ref.scale
     np.testing.assert_array_equal(fast.lengths, ref.lengths)
     np.testing.assert_array_equal(fast.keep, ref.keep)
@@ -818,7 +818,7 @@ def test_edge_face_slots_give_the_sorted_route(monkeypatch):
     """Dihedral and bending angles from the one-pass edge-face slots and the compiled
     per-edge products against the NumPy oracle (closed and open meshes, a dead edge); an
     inconsistently oriented face is named the same way on both routes."""
-    from ddgkit.geometry.angles import _bending
+    from ddgkit.geometry.angles import bending_unchecked
 
     # spot, an open grid, and a zero-area face on an interior edge (a zero normal: no fold)
     for V, F in (ddg.load_spot(), ddg.grid(9, 7, jitter=0.2, seed=6), _with_degenerate_faces()):
@@ -827,7 +827,7 @@ def test_edge_face_slots_give_the_sorted_route(monkeypatch):
             _close(ref, fast, floor=np.pi)
         # the (sin, cos) pairs themselves: a dead edge is (0, 1), not (0, 0)
         V, F = np.asarray(V, dtype=float), np.asarray(F, dtype=np.int64)
-        ref, fast = _both(monkeypatch, _bending, V, F, "mollify")
+        ref, fast = _both(monkeypatch, bending_unchecked, V, F, "mollify")
         for a, b in zip(ref, fast, strict=True):
             _close(a, b, floor=1.0)
     V, F = ddg.grid(9, 7, jitter=0.2, seed=6)

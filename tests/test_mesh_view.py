@@ -153,7 +153,7 @@ def test_lab_functions_take_the_view_and_validate_once(torus, monkeypatch):
         mesh_summary(V)
     # a function given the view's arrays runs no checks: as_vertices' full path is not reached
     full = []
-    monkeypatch.setattr(val, "_to_array", lambda *a: full.append(a) or np.asarray(a[0]))
+    monkeypatch.setattr(val, "to_array", lambda *a: full.append(a) or np.asarray(a[0]))
     ddg.face_areas(m.V, m.F)
     ddg.edge_topology(m.F, n_vertices=m.n_vertices)
     assert full == []

@@ -301,13 +301,13 @@ def test_flat_cap_is_degenerate_despite_heron_rounding():
 
 
 def test_intrinsic_mollification_equals_mollification_delta(rng):
-    """_metric_intrinsic shares one slack array between its check and the mollification."""
-    from ddgkit.geometry.metric import _metric_intrinsic, mollification_delta
+    """metric_intrinsic_unchecked shares one slack array between its check and the mollification."""
+    from ddgkit.geometry.metric import metric_intrinsic_unchecked, mollification_delta
 
     l = rng.uniform(1.0, 2.0, size=(200, 3))
     l[7] = [2.0, 1.0, 1.0]  # flat: mollified
     l[9] = [1.0, 0.5, 0.5 + 1e-12]  # nearly flat
-    met = _metric_intrinsic(l, "mollify")
+    met = metric_intrinsic_unchecked(l, "mollify")
     s = met.scale
     delta = mollification_delta(l / s)
     assert delta > 0

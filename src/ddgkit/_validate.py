@@ -77,7 +77,30 @@ def _remember(a: np.ndarray, fact: int) -> np.ndarray:
     return view
 
 
-def _to_array(x: ArrayLike, name: str, error: type[Exception]) -> np.ndarray:
+def to_array(x: ArrayLike, name: str, error: type[Exception]) -> np.ndarray:
+    """``np.asarray(x)``, refusing ragged or object input (a building block of the validators).
+
+    Parameters
+    ----------
+    x : array_like
+        Anything the caller received; nothing about its shape or dtype is checked
+        beyond being a rectangular, non-object array.
+    name : str
+        The argument's name, for the message.
+    error : type of Exception
+        The error raised (``MeshError``, ``CurveError``, ``ParameterError``).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``np.asarray(x)`` (no copy when ``x`` already is one), O(1) for an
+        array, O(size) for a list.
+
+    Raises
+    ------
+    error
+        If ``x`` is ragged or holds objects.
+    """
     try:
         a = np.asarray(x)
     except (ValueError, TypeError) as exc:  # ragged lists, odd objects
@@ -136,7 +159,7 @@ def as_vertices(
     """
     if _frozen_fact(V) == -1:  # from as_frozen_mesh: (n, 3) float64, every row finite
         return np.array(V, copy=True)
-    a = _to_array(V, name, MeshError)
+    a = to_array(V, name, MeshError)
     if a.dtype.kind not in "biuf":
         raise MeshError(f"`{name}` must be numeric, got dtype {a.dtype}")
     if a.ndim != 2 or a.shape[1] not in ((2, 3) if pad_2d else (3,)):
@@ -205,7 +228,7 @@ def as_faces(
             f"{_MAX_VERTICES}); pass the number of rows of `V`",
             parameter="n_vertices",
         )
-    a = _to_array(F, name, MeshError)
+    a = to_array(F, name, MeshError)
     if a.size == 0 and a.ndim <= 2 and (a.ndim < 2 or a.shape[-1] in (0, 3)):
         return np.zeros((0, 3), dtype=np.int64)
     if a.ndim != 2 or a.shape[1] != 3:
@@ -397,7 +420,7 @@ def as_polyline(
     """
     if not isinstance(closed, bool | np.bool_):
         raise ParameterError(f"`closed` must be True or False, got {closed!r}", parameter="closed")
-    a = _to_array(P, name, CurveError)
+    a = to_array(P, name, CurveError)
     if a.dtype.kind not in "biuf":
         raise CurveError(f"`{name}` must be numeric, got dtype {a.dtype}")
     if a.ndim != 2 or a.shape[1] not in tuple(dims):
@@ -444,7 +467,7 @@ def as_lengths(lengths: ArrayLike, F: ArrayLike, n_vertices: int) -> tuple[Float
     [[1.0, 1.0, 1.0]]
     """
     Ff = as_faces(F, n_vertices)
-    a = _to_array(lengths, "lengths", MeshError)
+    a = to_array(lengths, "lengths", MeshError)
     if a.dtype.kind not in "biuf":
         raise MeshError(f"`lengths` must be numeric, got dtype {a.dtype}")
     if a.size == 0 and Ff.shape[0] == 0:
@@ -489,7 +512,7 @@ def as_indices(
     >>> as_indices(2, 5)
     array([2])
     """
-    a = _to_array(idx, name, ParameterError)
+    a = to_array(idx, name, ParameterError)
     a = np.atleast_1d(a)
     if a.ndim != 1:
         raise ParameterError(f"`{name}` must be an index or a 1-D list of indices", parameter=name)
@@ -536,7 +559,7 @@ def as_vertex_values(u: ArrayLike, n: int, *, name: str = "u") -> FloatArray:
     >>> as_vertex_values([1, 2, 3], 3)
     array([1., 2., 3.])
     """
-    a = _to_array(u, name, ParameterError)
+    a = to_array(u, name, ParameterError)
     if a.dtype.kind not in "biuf":
         raise ParameterError(f"`{name}` must be numeric, got dtype {a.dtype}", parameter=name)
     if a.ndim not in (1, 2) or a.shape[0] != n:

@@ -35,17 +35,17 @@ import numpy as np
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
 from ..geometry.angles import corner_angles_of
-from ..geometry.areas import VertexAreaKind, _scatter_vertex, _vertex_area_unit
+from ..geometry.areas import VertexAreaKind, scatter_vertex, vertex_areas_unit
 from ..geometry.metric import (
     DEFAULT_MOLLIFY_FACTOR,
     DEGENERATE_CHOICES,
     Degenerate,
     Metric,
-    _metric,
-    _metric_intrinsic,
-    _rescale,
+    metric_intrinsic_unchecked,
+    metric_unchecked,
+    rescale,
 )
-from ..mesh.edges import _edge_topology
+from ..mesh.edges import edge_topology_unchecked
 
 __all__ = [
     "angle_defect",
@@ -116,8 +116,8 @@ def _angle_terms(m: Metric, F: IndexArray, n: int, want_geodesic: bool = True) -
     # the kernel declines a kept face that repeats a vertex (or int32 overflow)
     theta = corner_angles_of(m)
     Fk = F[m.keep]
-    angle_sum = _scatter_vertex(theta[m.keep], Fk, n)
-    t = _edge_topology(Fk, n)
+    angle_sum = scatter_vertex(theta[m.keep], Fk, n)
+    t = edge_topology_unchecked(Fk, n)
     b = np.bincount(t.E[t.edge_face_count == 1].ravel(), minlength=n)
     used = np.zeros(n, dtype=bool)
     used[Fk.ravel()] = True
@@ -132,7 +132,7 @@ def _angle_terms(m: Metric, F: IndexArray, n: int, want_geodesic: bool = True) -
 def _angle_terms_mesh(
     V: FloatArray, F: IndexArray, degenerate: Degenerate, want_geodesic: bool = True
 ) -> _Curvatures:
-    """:func:`_angle_terms` of ``_metric(V, F, degenerate)`` for a validated mesh.
+    """:func:`_angle_terms` of ``metric_unchecked(V, F, degenerate)`` for a validated mesh.
 
     With the default policy the compiled sweep goes from the positions to the
     vertex sums without a metric object or an edge table (from
@@ -153,17 +153,17 @@ def _angle_terms_mesh(
             fast = topology.angle_terms_positions(V, F, n, fac, want_geodesic)
         if fast is not None:
             return _Curvatures(*fast, F)
-    return _angle_terms(_metric(V, F, degenerate), F, n, want_geodesic)
+    return _angle_terms(metric_unchecked(V, F, degenerate), F, n, want_geodesic)
 
 
 def _pointwise(integrated: FloatArray, m: Metric, F: IndexArray, n: int, area: str) -> FloatArray:
     # divided in the unit frame, scaled by 1 / scale**2 at the end (areas never
     # under- or overflow; an unrepresentable curvature raises MeshError)
-    A = _vertex_area_unit(m, F, n, area)
+    A = vertex_areas_unit(m, F, n, area)
     out = np.zeros(n)
     ok = A > 0
     out[ok] = integrated[ok] / A[ok]
-    return _rescale(out, m.scale, -2, "curvatures")
+    return rescale(out, m.scale, -2, "curvatures")
 
 
 def angle_defect(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
@@ -279,7 +279,8 @@ def angle_defect_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _angle_terms(_metric_intrinsic(l, degenerate), Ff, n, want_geodesic=False).defect
+    m = metric_intrinsic_unchecked(l, degenerate)
+    return _angle_terms(m, Ff, n, want_geodesic=False).defect
 
 
 def boundary_geodesic_curvature(
@@ -382,7 +383,7 @@ def boundary_geodesic_curvature_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _angle_terms(_metric_intrinsic(l, degenerate), Ff, n).geodesic
+    return _angle_terms(metric_intrinsic_unchecked(l, degenerate), Ff, n).geodesic
 
 
 def gaussian_curvature(
@@ -467,7 +468,7 @@ def gaussian_curvature(
     """
     as_option(area, _AREA_KINDS, "area")
     Vv, Ff = as_mesh(V, F)
-    m = _metric(Vv, Ff, degenerate)
+    m = metric_unchecked(Vv, Ff, degenerate)
     n = Vv.shape[0]
     return _pointwise(_angle_terms(m, Ff, n, want_geodesic=False).defect, m, Ff, n, area)
 
@@ -521,7 +522,7 @@ def gaussian_curvature_intrinsic(
     as_option(area, _AREA_KINDS, "area")
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    m = _metric_intrinsic(l, degenerate)
+    m = metric_intrinsic_unchecked(l, degenerate)
     return _pointwise(_angle_terms(m, Ff, n, want_geodesic=False).defect, m, Ff, n, area)
 
 
@@ -630,4 +631,4 @@ def gauss_bonnet_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _gauss_bonnet(_angle_terms(_metric_intrinsic(l, degenerate), Ff, n))
+    return _gauss_bonnet(_angle_terms(metric_intrinsic_unchecked(l, degenerate), Ff, n))

@@ -17,19 +17,19 @@ from typing import Literal
 
 import numpy as np
 
+from .._frame import pow2_scale
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_mesh, as_option
-from ..geometry.angles import _bending
-from ..geometry.areas import VertexAreaKind, _vertex_area_unit
+from ..geometry.angles import bending_unchecked
+from ..geometry.areas import VertexAreaKind, vertex_areas_unit
 from ..geometry.metric import (
     DEGENERATE_CHOICES,
     Degenerate,
     Metric,
-    _metric,
-    _pow2_scale,
-    _rescale,
+    metric_unchecked,
+    rescale,
 )
-from ..geometry.normals import _cotan_laplace_positions, _vertex_normals
+from ..geometry.normals import cotan_laplace_positions, vertex_normals_unchecked
 from ..mesh.edges import edge_topology
 
 __all__ = [
@@ -58,19 +58,19 @@ def _per_area(integrated: FloatArray, m: Metric, F: IndexArray, n: int, area: st
     never under- or overflow: the result is that of a unit-size copy times
     ``1 / scale`` (exact, a power of two) at any coordinate magnitude.
     """
-    x = _rescale(integrated, m.scale, -1, "curvatures")
-    return _rescale(_divide(x, _vertex_area_unit(m, F, n, area)), m.scale, -1, "curvatures")
+    x = rescale(integrated, m.scale, -1, "curvatures")
+    return rescale(_divide(x, vertex_areas_unit(m, F, n, area)), m.scale, -1, "curvatures")
 
 
 def _integrated_dihedral(V: FloatArray, F: IndexArray, degenerate: str) -> FloatArray:
     n = V.shape[0]
-    sin, cos = _bending(V, F, degenerate)
+    sin, cos = bending_unchecked(V, F, degenerate)
     phi = np.arctan2(sin, cos)
     t = edge_topology(F, n_vertices=n)
     if t.E.shape[0] == 0:
         return np.zeros(n)
     D = V[t.E[:, 1]] - V[t.E[:, 0]]
-    s = _pow2_scale(float(np.abs(D).max()))
+    s = pow2_scale(float(np.abs(D).max()))
     D = D / s
     l = np.sqrt(np.einsum("ed,ed->e", D, D)) * s
     w = 0.25 * l * phi
@@ -81,8 +81,8 @@ def _integrated_dihedral(V: FloatArray, F: IndexArray, degenerate: str) -> Float
 
 
 def _integrated_cotan(V: FloatArray, F: IndexArray, m: Metric, degenerate: str) -> FloatArray:
-    WV = _cotan_laplace_positions(V, F, m)
-    N = _vertex_normals(V, F, "area", degenerate)
+    WV = cotan_laplace_positions(V, F, m)
+    N = vertex_normals_unchecked(V, F, "area", degenerate)
     return 0.5 * np.einsum("ij,ij->i", WV, N)
 
 
@@ -176,9 +176,9 @@ def mean_curvature_normal(
     """
     as_option(area, _AREA_KINDS, "area")
     Vv, Ff = as_mesh(V, F)
-    m = _metric(Vv, Ff, degenerate)
+    m = metric_unchecked(Vv, Ff, degenerate)
     n = Vv.shape[0]
-    WV = _cotan_laplace_positions(Vv, Ff, m)
+    WV = cotan_laplace_positions(Vv, Ff, m)
     return _per_area(0.5 * WV, m, Ff, n, area)
 
 
@@ -277,7 +277,7 @@ def integrated_mean_curvature(
     Vv, Ff = as_mesh(V, F)
     if method == "dihedral":
         return _integrated_dihedral(Vv, Ff, degenerate)
-    return _integrated_cotan(Vv, Ff, _metric(Vv, Ff, degenerate), degenerate)
+    return _integrated_cotan(Vv, Ff, metric_unchecked(Vv, Ff, degenerate), degenerate)
 
 
 def mean_curvature(
@@ -372,7 +372,7 @@ def mean_curvature(
     as_option(area, _AREA_KINDS, "area")
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     Vv, Ff = as_mesh(V, F)
-    m = _metric(Vv, Ff, degenerate)
+    m = metric_unchecked(Vv, Ff, degenerate)
     if method == "dihedral":
         Hi = _integrated_dihedral(Vv, Ff, degenerate)
     else:

@@ -34,8 +34,8 @@ import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_mesh, as_option
-from ..geometry.areas import _corner_areas, _vertex_area_unit
-from ..geometry.metric import DEGENERATE_CHOICES, Degenerate, Metric, _metric, _rescale
+from ..geometry.areas import corner_areas_unit, vertex_areas_unit
+from ..geometry.metric import DEGENERATE_CHOICES, Degenerate, Metric, metric_unchecked, rescale
 from ..geometry.normals import face_cross_unit, max_vertex_normals, unit_vectors, zero_area_faces
 from .gaussian import _angle_terms
 from .mean import _divide, _integrated_cotan
@@ -178,7 +178,7 @@ def _vertex_shape_operators(
     e = A * al * al + 2 * B * al * be + Cc * be * be
     f = A * al * ga + B * (al * de + be * ga) + Cc * be * de
     g = A * ga * ga + 2 * B * ga * de + Cc * de * de
-    w = _corner_areas(m, "voronoi").ravel()
+    w = corner_areas_unit(m, "voronoi").ravel()
     w = np.where(ok[rep] & (np.einsum("ij,ij->i", npv, nf) > -1 + 1e-12), w, 0.0)
     wsum = np.bincount(idx, weights=w, minlength=n).astype(np.float64)
     T = np.zeros((n, 3))
@@ -310,7 +310,7 @@ def principal_curvatures(
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     Vv, Ff = as_mesh(V, F)
     n = Vv.shape[0]
-    m = _metric(Vv, Ff, degenerate)
+    m = metric_unchecked(Vv, Ff, degenerate)
     # the shape operators of the unit-size copy (V / scale, exact): the fit squares edge
     # vectors and the eigenvalues square curvatures, which would over- or underflow at
     # extreme coordinates; the curvatures are scaled back by 1 / scale (exact)
@@ -324,17 +324,17 @@ def principal_curvatures(
     d2 = np.cross(N, d1)
     if method == "shape_operator":
         mid = 0.5 * (e + g)
-        k1 = _rescale(mid + rad, m.scale, -1, "curvatures")
-        k2 = _rescale(mid - rad, m.scale, -1, "curvatures")
+        k1 = rescale(mid + rad, m.scale, -1, "curvatures")
+        k2 = rescale(mid - rad, m.scale, -1, "curvatures")
     else:
         # H and K of the unit-size copy (H^2 and K never under/overflow), then
         # k1, k2 scaled by 1 / scale: exact, a power of two
-        A = _vertex_area_unit(m, Ff, n, "voronoi")
-        H = _divide(_rescale(_integrated_cotan(Vv, Ff, m, degenerate), m.scale, -1), A)
+        A = vertex_areas_unit(m, Ff, n, "voronoi")
+        H = _divide(rescale(_integrated_cotan(Vv, Ff, m, degenerate), m.scale, -1), A)
         K = _divide(_angle_terms(m, Ff, n).defect, A)
         root = np.sqrt(np.maximum(H * H - K, 0.0))
-        k1 = _rescale(H + root, m.scale, -1, "curvatures")
-        k2 = _rescale(H - root, m.scale, -1, "curvatures")
+        k1 = rescale(H + root, m.scale, -1, "curvatures")
+        k2 = rescale(H - root, m.scale, -1, "curvatures")
     used = np.zeros(n, dtype=bool)
     used[Ff.ravel()] = True
     dead = ~used | ~np.any(N != 0, axis=1)

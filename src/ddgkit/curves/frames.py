@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray
-from .._validate import _to_array, as_polyline
+from .._validate import as_polyline, to_array
 from ..errors import ParameterError
 from .polyline import _check_regular, _norms
 
@@ -411,7 +411,7 @@ def parallel_transport_frame(
     if normal is None:
         theta0 = 0.0
     else:
-        u = _to_array(normal, "normal", ParameterError)
+        u = to_array(normal, "normal", ParameterError)
         if u.shape != (3,) or u.dtype.kind not in "biuf" or not np.isfinite(u).all():
             raise ParameterError("`normal` must be a finite 3-vector", parameter="normal")
         u = u.astype(np.float64)

@@ -28,7 +28,7 @@ from typing import Literal
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray
-from .._validate import _to_array, as_option
+from .._validate import as_option, to_array
 from ..errors import CurveError, ParameterError
 from .curvature import CURVATURE_KINDS, CurvatureKind
 from .polyline import _dual
@@ -42,7 +42,7 @@ _INVERTIBLE = tuple(k for k in CURVATURE_KINDS if k != "osculating_circle")
 
 
 def _as_lengths(lengths: ArrayLike) -> FloatArray:
-    a = _to_array(lengths, "lengths", CurveError)
+    a = to_array(lengths, "lengths", CurveError)
     if a.ndim != 1 or a.dtype.kind not in "biuf":
         raise CurveError(f"`lengths` must be a 1-D array of numbers, got shape {a.shape}")
     if a.shape[0] < 1:
@@ -60,7 +60,7 @@ def _as_lengths(lengths: ArrayLike) -> FloatArray:
 
 
 def _as_values(x: ArrayLike, n: int, name: str, what: str) -> FloatArray:
-    a = _to_array(x, name, CurveError)
+    a = to_array(x, name, CurveError)
     if a.ndim != 1 or a.dtype.kind not in "biuf":
         raise CurveError(f"`{name}` must be a 1-D array of numbers, got shape {a.shape}")
     if a.shape[0] != n:
@@ -108,7 +108,7 @@ def _kind(kind: str) -> str:
 
 
 def _as_vector(x: ArrayLike, d: int, name: str) -> FloatArray:
-    a = _to_array(x, name, ParameterError)
+    a = to_array(x, name, ParameterError)
     if a.shape != (d,) or a.dtype.kind not in "biuf" or not np.isfinite(a).all():
         raise ParameterError(f"`{name}` must be a finite {d}-vector", parameter=name)
     return a.astype(np.float64)
@@ -382,7 +382,7 @@ def reconstruct_space_curve(
     if frame is None:
         F0 = np.eye(3)
     else:
-        R = _to_array(frame, "frame", ParameterError)
+        R = to_array(frame, "frame", ParameterError)
         if R.shape != (3, 3) or R.dtype.kind not in "biuf" or not np.isfinite(R).all():
             raise ParameterError("`frame` must be a finite (3, 3) array", parameter="frame")
         R = R.astype(np.float64)

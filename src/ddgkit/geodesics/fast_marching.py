@@ -16,7 +16,7 @@ from .._frame import column_extremes
 from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh
-from ..geometry.metric import _metric
+from ..geometry.metric import metric_unchecked
 
 __all__ = ["fast_marching_distance", "FastMarchingDistanceSolver"]
 
@@ -225,7 +225,7 @@ class FastMarchingDistanceSolver:
         if m == 0:
             self._L = np.zeros((0, 3))
         else:
-            met = _metric(Vv, Ff, "mollify")
+            met = metric_unchecked(Vv, Ff, "mollify")
             self._L = np.ascontiguousarray(met.lengths * met.scale)
         self._vf_ptr, self._vf_idx, nbr = K.build_adjacency(Ff, n)
         self._split_c = np.full((m, 3), -1, dtype=np.int64)

@@ -23,9 +23,9 @@ from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_option, as_positive
 from ..errors import ParameterError
-from ..geometry.metric import _metric, edge_lengths
-from ..mesh.edges import _edge_topology
-from ..mesh.topology import _components
+from ..geometry.metric import edge_lengths, metric_unchecked
+from ..mesh.edges import edge_topology_unchecked
+from ..mesh.topology import connected_components_unchecked
 from ..operators.fem import (
     divergence_operator,
     divergence_operator_intrinsic,
@@ -33,7 +33,7 @@ from ..operators.fem import (
     gradient_operator_intrinsic,
     hat_gradients_intrinsic,
 )
-from ..operators.intrinsic_delaunay import _delaunay, _operators
+from ..operators.intrinsic_delaunay import delaunay_metric, laplace_operators
 from ..operators.laplacian import cotan_laplacian
 from ..operators.mass import mass_matrix
 from ..solvers import Backend, DirichletSPDSolver, SPDSolver, choose_backend
@@ -245,7 +245,7 @@ class HeatMethodDistanceSolver:
         Vv, sc = _unit_frame(Vv, Ff)
         self._scale = sc
         # the edge table serves h, the boundary and the choice of cover: build it once
-        topo = _edge_topology(Ff, n)
+        topo = edge_topology_unchecked(Ff, n)
         tt = None if t is None else as_positive(t, "t")
         self._boundary = as_option(boundary, _BOUNDARIES, "boundary")
         self._robust = bool(robust)
@@ -259,15 +259,16 @@ class HeatMethodDistanceSolver:
             # edges are flippable too (as geometry-central's robust solver)
             tufted = bool((topo.edge_face_count != 2).any())
             # intrinsic_delaunay(Vv, Ff, cover=...) on the edge table built above
-            met, Fi, flips = _delaunay(
-                _metric(Vv, Ff, "mollify"), Ff, n, 1000, "tufted" if tufted else "none", topo
+            met, Fi, flips = delaunay_metric(
+                metric_unchecked(Vv, Ff, "mollify"), Ff, n, 1000,
+                "tufted" if tufted else "none", topo,
             )
             l = met.lengths * met.scale
             self._n_flips = int(flips)
             half = 0.5 if tufted else 1.0  # the cover's metric is twice the surface's
             # W and A of the flipped metric, halved on the cover: the operators of
             # intrinsic_delaunay_laplacian(..., mass="barycentric", cover=...)
-            ops = _operators(met, Fi, n, "barycentric", "tufted" if tufted else "none")
+            ops = laplace_operators(met, Fi, n, "barycentric", "tufted" if tufted else "none")
             self._W, self._A = sp.csr_array(ops.W), sp.csr_array(ops.A)
             # the FEM gradient and divergence of the flipped metric (integrated with
             # half the area on the cover): as arrays for the fused kernel, as
@@ -294,7 +295,7 @@ class HeatMethodDistanceSolver:
         self._F = Fi
         self._fem: tuple[sp.csr_array, sp.csr_array] | None = None
 
-        comps = _components(Ff, n)
+        comps = connected_components_unchecked(Ff, n)
         self._labels = comps.vertex_labels  # -1: vertex used by no face
         self._ncomp = comps.count
         self._unused = np.flatnonzero(self._labels < 0)

@@ -12,19 +12,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._frame import pow2_scale
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
 from ..errors import NonManifoldError
-from ..mesh.edges import EdgeTopology, _edge_topology
+from ..mesh.edges import EdgeTopology, edge_topology_unchecked
 from .metric import (
     DEGENERATE_CHOICES,
     Degenerate,
     Metric,
-    _metric,
-    _metric_intrinsic,
-    _pow2_scale,
+    metric_intrinsic_unchecked,
+    metric_unchecked,
 )
-from .normals import face_normals_validated
+from .normals import face_normals_unchecked
 
 __all__ = ["corner_angles", "corner_angles_intrinsic", "dihedral_angles", "bending_angles"]
 
@@ -92,7 +92,7 @@ def corner_angles(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "molli
     [[90.0, 45.0, 45.0]]
     """
     Vv, Ff = as_mesh(V, F)
-    return corner_angles_of(_metric(Vv, Ff, degenerate))
+    return corner_angles_of(metric_unchecked(Vv, Ff, degenerate))
 
 
 def corner_angles_intrinsic(
@@ -132,7 +132,7 @@ def corner_angles_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, _ = as_lengths(lengths, F, n)
-    return corner_angles_of(_metric_intrinsic(l, degenerate))
+    return corner_angles_of(metric_intrinsic_unchecked(l, degenerate))
 
 
 # -- dihedral and bending angles -------------------------------------------------------
@@ -182,18 +182,35 @@ def _interior_edge_faces(
     return two, plus, minus
 
 
-def _bending(V: FloatArray, F: IndexArray, degenerate: str) -> tuple[FloatArray, FloatArray]:
-    """Per-edge (sin, cos) of the signed bending angle, boundary edges (0, 1).
+def bending_unchecked(
+    V: FloatArray, F: IndexArray, degenerate: str
+) -> tuple[FloatArray, FloatArray]:
+    """Per-edge (sin, cos) of the signed bending angle of a validated mesh (not user API).
 
     Per interior edge ``e`` with unit direction ``e_hat`` and face normals
     ``n1`` (the face traversing it low to high), ``n2``: ``sin = (n1 x n2) . e_hat``,
-    ``cos = n1 . n2``; a zero normal or zero-length edge gives (0, 1). One
-    compiled pass over the edges, O(e).
+    ``cos = n1 . n2``; a zero normal or zero-length edge gives (0, 1).
+
+    Parameters
+    ----------
+    V : (n, 3) numpy.ndarray of float64
+        Validated vertex positions (``ddgkit._validate.as_mesh``).
+    F : (m, 3) numpy.ndarray of int64
+        Validated triangles; not checked here.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces (their normals).
+
+    Returns
+    -------
+    sin, cos : (e,) numpy.ndarray of float64
+        In the edge order of :func:`ddgkit.edges`; boundary and non-manifold
+        edges get (0, 1). The edge table O(m + n), then one compiled pass
+        over the edges, O(e).
     """
     from .._kernels.geometry import bending_sin_cos, edge_max_abs_difference
 
-    N = face_normals_validated(V, F, degenerate)
-    t = _edge_topology(F, V.shape[0])
+    N = face_normals_unchecked(V, F, degenerate)
+    t = edge_topology_unchecked(F, V.shape[0])
     ne = t.E.shape[0]
     sin = np.zeros(ne)
     cos = np.ones(ne)
@@ -205,7 +222,7 @@ def _bending(V: FloatArray, F: IndexArray, degenerate: str) -> tuple[FloatArray,
         np.ascontiguousarray(t.E, dtype=np.int64),
         np.ascontiguousarray(two, dtype=np.int64),
     )
-    s = _pow2_scale(edge_max_abs_difference(*args)) if two.size else 1.0
+    s = pow2_scale(edge_max_abs_difference(*args)) if two.size else 1.0
     bending_sin_cos(*args, plus, minus, np.ascontiguousarray(N), s, sin, cos)
     return sin, cos
 
@@ -271,7 +288,7 @@ def dihedral_angles(
     """
     Vv, Ff = as_mesh(V, F)
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
-    sin, cos = _bending(Vv, Ff, degenerate)
+    sin, cos = bending_unchecked(Vv, Ff, degenerate)
     return np.arctan2(np.abs(sin), cos)
 
 
@@ -346,5 +363,5 @@ def bending_angles(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "moll
     """
     Vv, Ff = as_mesh(V, F)
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
-    sin, cos = _bending(Vv, Ff, degenerate)
+    sin, cos = bending_unchecked(Vv, Ff, degenerate)
     return np.arctan2(sin, cos)

@@ -9,14 +9,14 @@ import numpy as np
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
 from .metric import (
-    _NEXT,
-    _PREV,
+    NEXT,
+    PREV,
     Degenerate,
     Metric,
-    _metric,
-    _metric_intrinsic,
-    _rescale,
     _twice_area_unit,
+    metric_intrinsic_unchecked,
+    metric_unchecked,
+    rescale,
 )
 
 __all__ = [
@@ -32,21 +32,47 @@ VertexAreaKind = Literal["voronoi", "barycentric"]
 _KINDS = ("voronoi", "barycentric")
 
 
-def _face_areas_unit(m: Metric) -> FloatArray:
-    """(m,) face areas in the unit frame (Kahan's Heron formula), compiled, O(m); 0 if dropped."""
-    from .._kernels.assembly import face_areas_unit
+def face_areas_unit(m: Metric) -> FloatArray:
+    """Face areas of a :class:`Metric`, in its unit frame (not user API).
+
+    Parameters
+    ----------
+    m : Metric
+        From ``metric_unchecked`` or ``metric_intrinsic_unchecked``.
+
+    Returns
+    -------
+    A : (m,) numpy.ndarray of float64
+        Kahan's Heron formula, one compiled pass, O(m); 0 on dropped faces.
+        Physical areas are ``rescale(A, m.scale, 2)``.
+    """
+    from .._kernels.assembly import face_areas_unit as kernel
 
     out = np.empty(m.lengths.shape[0])
-    face_areas_unit(np.ascontiguousarray(m.lengths), np.ascontiguousarray(m.keep), out)
+    kernel(np.ascontiguousarray(m.lengths), np.ascontiguousarray(m.keep), out)
     return out
 
 
 def _face_areas(m: Metric) -> FloatArray:
-    return _rescale(_face_areas_unit(m), m.scale, 2)
+    return rescale(face_areas_unit(m), m.scale, 2)
 
 
-def _corner_areas(m: Metric, kind: str) -> FloatArray:
-    """(m, 3) share of each face's area given to each of its corners (unit frame)."""
+def corner_areas_unit(m: Metric, kind: str) -> FloatArray:
+    """Share of each face's area given to each of its corners, unit frame (not user API).
+
+    Parameters
+    ----------
+    m : Metric
+        From ``metric_unchecked`` or ``metric_intrinsic_unchecked``.
+    kind : {"voronoi", "barycentric"}
+        Mixed Voronoi (Meyer et al. 2003) or thirds; not checked here.
+
+    Returns
+    -------
+    (m, 3) numpy.ndarray of float64
+        Column ``k`` is corner ``k``; rows sum to the face area, 0 on dropped
+        or zero-area faces. Physical areas: ``rescale(out, m.scale, 2)``. O(m).
+    """
     l = m.lengths
     twice = _twice_area_unit(l)  # 2 A
     if not m.keep.all():
@@ -56,11 +82,11 @@ def _corner_areas(m: Metric, kind: str) -> FloatArray:
         return np.repeat(A[:, None] / 3.0, 3, axis=1)
     # mixed Voronoi areas (Meyer, Desbrun, Schroeder, Barr 2003)
     l2 = l * l
-    dots = l2[:, _NEXT] + l2[:, _PREV] - l2  # 2 |a||b| cos(angle at k), so cot_k = dots / (2 twice)
+    dots = l2[:, NEXT] + l2[:, PREV] - l2  # 2 |a||b| cos(angle at k), so cot_k = dots / (2 twice)
     # Voronoi part at corner k: (l_{k+1}^2 cot_{k+1} + l_{k+2}^2 cot_{k+2}) / 8
     lc = l2 * dots
     safe = np.where(twice > 0, twice, 1.0)
-    out = (lc[:, _NEXT] + lc[:, _PREV]) / (16.0 * safe)[:, None]
+    out = (lc[:, NEXT] + lc[:, PREV]) / (16.0 * safe)[:, None]
     obtuse = dots < 0  # obtuse corner
     bad = obtuse.any(axis=1)
     if bad.any():
@@ -70,14 +96,46 @@ def _corner_areas(m: Metric, kind: str) -> FloatArray:
     return out
 
 
-def _scatter_vertex(values: FloatArray, F: IndexArray, n: int) -> FloatArray:
+def scatter_vertex(values: FloatArray, F: IndexArray, n: int) -> FloatArray:
+    """Sum per-corner values onto the vertices (not user API).
+
+    Parameters
+    ----------
+    values : (m, 3) numpy.ndarray of float
+        One value per corner, row ``f`` for face ``f``.
+    F : (m, 3) numpy.ndarray of int64
+        Validated triangles (indices in ``[0, n)``; not checked).
+    n : int
+        Number of vertices.
+
+    Returns
+    -------
+    (n,) numpy.ndarray of float64
+        ``out[i]`` is the sum over the corners at vertex ``i``; O(m + n).
+    """
     return np.bincount(F.ravel(), weights=values.ravel(), minlength=n).astype(np.float64)
 
 
-def _vertex_area_unit(m: Metric, F: IndexArray, n: int, kind: str) -> FloatArray:
-    """Dual-cell areas in the unit frame (physical area = this * scale**2).
+def vertex_areas_unit(m: Metric, F: IndexArray, n: int, kind: str) -> FloatArray:
+    """Dual-cell areas of a :class:`Metric`, in its unit frame (not user API).
 
-    ``_scatter_vertex(_corner_areas(m, kind), F, n)`` in one compiled pass, O(m).
+    ``scatter_vertex(corner_areas_unit(m, kind), F, n)`` in one compiled pass.
+
+    Parameters
+    ----------
+    m : Metric
+        From ``metric_unchecked`` or ``metric_intrinsic_unchecked``.
+    F : (m, 3) numpy.ndarray of int64
+        The validated triangles of ``m``.
+    n : int
+        Number of vertices.
+    kind : {"voronoi", "barycentric"}
+        Which dual cells; not checked here.
+
+    Returns
+    -------
+    (n,) numpy.ndarray of float64
+        Physical areas are ``rescale(out, m.scale, 2)``; O(m + n).
     """
     from .._kernels.geometry import vertex_corner_areas
 
@@ -131,7 +189,7 @@ def face_areas(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
     [6.0]
     """
     Vv, Ff = as_mesh(V, F)
-    return _face_areas(_metric(Vv, Ff, degenerate))
+    return _face_areas(metric_unchecked(Vv, Ff, degenerate))
 
 
 def face_areas_intrinsic(
@@ -172,7 +230,7 @@ def face_areas_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, _ = as_lengths(lengths, F, n)
-    return _face_areas(_metric_intrinsic(l, degenerate))
+    return _face_areas(metric_intrinsic_unchecked(l, degenerate))
 
 
 def total_area(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> float:
@@ -206,9 +264,9 @@ def total_area(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
     1.0
     """
     Vv, Ff = as_mesh(V, F)
-    m = _metric(Vv, Ff, degenerate)
+    m = metric_unchecked(Vv, Ff, degenerate)
     # summed in the unit frame: the total can overflow when no single face does
-    return float(_rescale(np.sum(_face_areas_unit(m)), m.scale, 2))
+    return float(rescale(np.sum(face_areas_unit(m)), m.scale, 2))
 
 
 def vertex_areas(
@@ -277,8 +335,8 @@ def vertex_areas(
     """
     as_option(kind, _KINDS, "kind")
     Vv, Ff = as_mesh(V, F)
-    m = _metric(Vv, Ff, degenerate)
-    return _rescale(_vertex_area_unit(m, Ff, Vv.shape[0], kind), m.scale, 2)
+    m = metric_unchecked(Vv, Ff, degenerate)
+    return rescale(vertex_areas_unit(m, Ff, Vv.shape[0], kind), m.scale, 2)
 
 
 def vertex_areas_intrinsic(
@@ -328,5 +386,5 @@ def vertex_areas_intrinsic(
     as_option(kind, _KINDS, "kind")
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    m = _metric_intrinsic(l, degenerate)
-    return _rescale(_vertex_area_unit(m, Ff, n, kind), m.scale, 2)
+    m = metric_intrinsic_unchecked(l, degenerate)
+    return rescale(vertex_areas_unit(m, Ff, n, kind), m.scale, 2)

@@ -6,15 +6,25 @@ import numpy as np
 
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_count, as_lengths, as_mesh
-from .metric import Degenerate, Metric, _metric, _metric_intrinsic
+from .metric import Degenerate, Metric, metric_intrinsic_unchecked, metric_unchecked
 
 __all__ = ["corner_cotangents", "corner_cotangents_intrinsic"]
 
 
-def _cotangents(m: Metric) -> FloatArray:
-    """(m, 3) cotangents of a metric, one compiled pass, O(m); 0 on dropped or zero-area faces.
+def metric_cotangents(m: Metric) -> FloatArray:
+    """Corner cotangents of a :class:`Metric` (not user API).
 
     ``cot_k = (l_{k+1}^2 + l_{k+2}^2 - l_k^2) / (4 A)`` with Kahan's Heron area.
+
+    Parameters
+    ----------
+    m : Metric
+        From ``metric_unchecked`` or ``metric_intrinsic_unchecked``.
+
+    Returns
+    -------
+    cot : (m, 3) numpy.ndarray of float64
+        Dimensionless; 0 on dropped or zero-area faces. One compiled pass, O(m).
     """
     from .._kernels.geometry import corner_cot
 
@@ -68,7 +78,7 @@ def corner_cotangents(
     [[0.0, 1.0, 1.0]]
     """
     Vv, Ff = as_mesh(V, F)
-    return _cotangents(_metric(Vv, Ff, degenerate))
+    return metric_cotangents(metric_unchecked(Vv, Ff, degenerate))
 
 
 def corner_cotangents_intrinsic(
@@ -108,4 +118,4 @@ def corner_cotangents_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, _ = as_lengths(lengths, F, n)
-    return _cotangents(_metric_intrinsic(l, degenerate))
+    return metric_cotangents(metric_intrinsic_unchecked(l, degenerate))

@@ -26,7 +26,7 @@ from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_mesh
 from ..errors import ParameterError
 from ..mesh.edges import EdgeTopology, edge_topology
-from .metric import _unit_scale_norms
+from .metric import unit_scale_norms
 
 __all__ = ["IntrinsicMesh", "intrinsic_mesh"]
 
@@ -127,7 +127,7 @@ def _measure(V: FloatArray, E: IndexArray) -> FloatArray:
     if E.shape[0] == 0:
         return np.zeros(0)
     VT = np.ascontiguousarray(V.T)
-    l, s = _unit_scale_norms(np.take(VT, E[:, 1], axis=1) - np.take(VT, E[:, 0], axis=1))
+    l, s = unit_scale_norms(np.take(VT, E[:, 1], axis=1) - np.take(VT, E[:, 0], axis=1))
     return l * s
 
 

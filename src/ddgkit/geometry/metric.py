@@ -49,7 +49,7 @@ from .._kernels.scale import mollification_increment, pow2_scale
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_lengths, as_mesh, as_option, as_positive
 from ..errors import DegenerateError, MeshError
-from ..mesh.edges import _edge_topology
+from ..mesh.edges import edge_topology_unchecked
 
 __all__ = [
     "Degenerate",
@@ -93,16 +93,39 @@ class Metric(NamedTuple):
     """(m,) False for faces dropped by ``degenerate="drop"``."""
 
 
-_pow2_scale = pow2_scale  # the shared power-of-two scale (ddgkit._kernels.scale)
 
 
-def _rescale(x: FloatArray, s: float, power: int, what: str = "areas") -> FloatArray:
+def rescale(x: FloatArray, s: float, power: int, what: str = "areas") -> FloatArray:
     """``x * s**power`` for unit-frame values ``x`` and the exact power of two ``s``.
 
     Multiplies by ``s`` one factor at a time (each step exact unless it over-
     or underflows), so ``s**power`` itself is never formed. Underflow rounds
     towards 0 like any float operation; overflow raises :class:`MeshError`
     rather than return ``inf``: ddgkit never returns NaN or inf silently.
+    A building block (not user API).
+
+    Parameters
+    ----------
+    x : array_like of float
+        Values measured in the frame of a :class:`Metric` (``Metric.scale``).
+    s : float
+        That frame's scale, an exact power of two.
+    power : int
+        The dimension of ``x`` as a power of length (2 for areas, -1 for
+        mean curvature, -2 for Gaussian curvature).
+    what : str
+        What ``x`` is, for the overflow message.
+
+    Returns
+    -------
+    numpy.ndarray of float64
+        ``x`` in units of the input (``x`` itself when ``s == 1`` or
+        ``power == 0``), O(|power| size(x)).
+
+    Raises
+    ------
+    MeshError
+        If the result overflows float64 where ``x`` is finite.
     """
     x = np.asarray(x, dtype=np.float64)
     if s == 1.0 or power == 0:
@@ -121,14 +144,32 @@ def _rescale(x: FloatArray, s: float, power: int, what: str = "areas") -> FloatA
     return out
 
 
-# corner k's opposite side joins corners k+1 and k+2
-_NEXT = np.array([1, 2, 0])
-_PREV = np.array([2, 0, 1])
+#: ``NEXT[k] = (k + 1) % 3`` and ``PREV[k] = (k + 2) % 3``: corner ``k``'s opposite side
+#: joins corners ``NEXT[k]`` and ``PREV[k]`` (index arrays for per-face columns)
+NEXT = np.array([1, 2, 0])
+PREV = np.array([2, 0, 1])
 
 
-def _unit_scale_norms(D: FloatArray) -> tuple[FloatArray, float]:
-    """Norms over axis 0 of the coordinate-major differences ``D`` (3, ...), in a 2^k frame."""
-    s = _pow2_scale(max(float(D.max()), -float(D.min())))
+def unit_scale_norms(D: FloatArray) -> tuple[FloatArray, float]:
+    """Norms over axis 0 of coordinate-major differences, in a power-of-two frame.
+
+    A building block (not user API): the one summation order every edge
+    length in ddgkit shares.
+
+    Parameters
+    ----------
+    D : (3, ...) numpy.ndarray of float64
+        Finite coordinate differences, coordinate first (already validated);
+        divided by the scale in place.
+
+    Returns
+    -------
+    norms : (...) numpy.ndarray of float64
+        ``|D[:, i]|`` divided by ``s``.
+    s : float
+        The exact power of two; physical norm = ``norms * s``. O(size(D)).
+    """
+    s = pow2_scale(max(float(D.max()), -float(D.min())))
     if s != 1.0:
         D /= s  # exact: s is a power of two
     sq = D[0] * D[0]  # fixed summation order, shared by every caller
@@ -147,7 +188,7 @@ def _unit_lengths(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float, floa
 
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
-    s = _pow2_scale(g.max_abs_side(V, F))
+    s = pow2_scale(g.max_abs_side(V, F))
     l = np.empty((F.shape[0], 3))
     slack = g.side_lengths(V, F, s, l)
     return l, s, float(slack)
@@ -171,7 +212,22 @@ def _twice_area_unit(l: FloatArray) -> FloatArray:
     return 0.5 * np.sqrt(np.maximum(prod, 0.0))
 
 
-def _degenerate_mask(l: FloatArray) -> BoolArray:
+def degenerate_mask(l: FloatArray) -> BoolArray:
+    """Faces whose side lengths give zero area to within rounding (not user API).
+
+    Parameters
+    ----------
+    l : (m, 3) numpy.ndarray of float64
+        Validated side lengths in a unit frame (divided by a power of two
+        near their largest), column ``k`` opposite corner ``k``.
+
+    Returns
+    -------
+    bad : (m,) numpy.ndarray of bool
+        Kahan-Heron area below ``ZERO_AREA_RTOL`` of the squared longest
+        side, or triangle-inequality slack within 8 ulps of it (a flat cap);
+        the test of ``degenerate="raise"`` and ``"drop"``, O(m).
+    """
     twice = _twice_area_unit(l)
     if not l.size:
         return twice <= 0
@@ -224,7 +280,7 @@ def mollification_delta(lengths: FloatArray, factor: float = DEFAULT_MOLLIFY_FAC
     """
     if lengths.size == 0:
         return 0.0
-    slack = lengths[:, _NEXT] + lengths[:, _PREV] - lengths
+    slack = lengths[:, NEXT] + lengths[:, PREV] - lengths
     return _delta(float(np.mean(lengths)), float(slack.min()), factor)
 
 
@@ -237,7 +293,7 @@ def _apply_policy(l: FloatArray, degenerate: str) -> tuple[FloatArray, BoolArray
         if delta > 0:
             l = l + delta
         return l, keep
-    bad = _degenerate_mask(l)
+    bad = degenerate_mask(l)
     if degenerate == "raise":
         if bad.any():
             f = int(np.flatnonzero(bad)[0])
@@ -252,12 +308,31 @@ def _apply_policy(l: FloatArray, degenerate: str) -> tuple[FloatArray, BoolArray
     return l, ~bad
 
 
-def _metric(V: FloatArray, F: IndexArray, degenerate: str) -> Metric:
-    """Validated (V, F) -> unit-frame lengths with the degenerate policy applied.
+def metric_unchecked(V: FloatArray, F: IndexArray, degenerate: str) -> Metric:
+    """Unit-frame side lengths of a validated mesh, degenerate policy applied (not user API).
 
     The lengths and the least triangle-inequality slack come from one
     compiled pass over the faces, O(m); the policy (mollify / raise / drop)
     is applied here.
+
+    Parameters
+    ----------
+    V : (n, 3) numpy.ndarray of float64
+        Validated vertex positions (``ddgkit._validate.as_mesh``).
+    F : (m, 3) numpy.ndarray of int64
+        Validated triangles; not checked here.
+    degenerate : {"mollify", "raise", "drop"}
+        The policy (this one is checked).
+
+    Returns
+    -------
+    Metric
+        Lengths divided by an exact power of two ``scale``, and ``keep``.
+
+    Raises
+    ------
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
     """
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     from .._kernels import topology as t
@@ -297,14 +372,36 @@ def _metric(V: FloatArray, F: IndexArray, degenerate: str) -> Metric:
 _GROSS_VIOLATION_RTOL = 1e-8
 
 
-def _metric_intrinsic(lengths: FloatArray, degenerate: str) -> Metric:
+def metric_intrinsic_unchecked(lengths: FloatArray, degenerate: str) -> Metric:
+    """Unit-frame :class:`Metric` of validated side lengths (not user API).
+
+    Parameters
+    ----------
+    lengths : (m, 3) numpy.ndarray of float64
+        Validated per-face lengths (``ddgkit._validate.as_lengths``),
+        column ``k`` opposite corner ``k``.
+    degenerate : {"mollify", "raise", "drop"}
+        The policy (this one is checked).
+
+    Returns
+    -------
+    Metric
+        ``lengths`` divided by an exact power of two near their largest,
+        after the policy; O(m).
+
+    Raises
+    ------
+    DegenerateError
+        With ``"raise"`` on a zero-area face, and with ``"mollify"`` on a face
+        that breaks the triangle inequality by more than 1e-8 of the mean length.
+    """
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
-    s = _pow2_scale(float(lengths.max())) if lengths.size else 1.0
+    s = pow2_scale(float(lengths.max())) if lengths.size else 1.0
     l = lengths / s
     if degenerate == "mollify" and l.size:
         # one slack array serves the gross-violation check and the mollification
         # (mollification_delta computes the same array: bitwise the same delta)
-        slack = l[:, _NEXT] + l[:, _PREV] - l  # l_{k+1} + l_{k+2} - l_k
+        slack = l[:, NEXT] + l[:, PREV] - l  # l_{k+1} + l_{k+2} - l_k
         lowest = float(slack.min())
         mean = float(np.mean(l))
         if lowest < -_GROSS_VIOLATION_RTOL * mean:
@@ -384,12 +481,12 @@ def edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
     [3.0, 4.0, 5.0]
     """
     Vv, Ff = as_mesh(V, F)
-    t = _edge_topology(Ff, Vv.shape[0])
+    t = edge_topology_unchecked(Ff, Vv.shape[0])
     if t.E.shape[0] == 0:
         return np.zeros(0)
     # same kernel as face_edge_lengths, so the two agree bitwise
     VT = np.ascontiguousarray(Vv.T)
-    l, s = _unit_scale_norms(np.take(VT, t.E[:, 1], axis=1) - np.take(VT, t.E[:, 0], axis=1))
+    l, s = unit_scale_norms(np.take(VT, t.E[:, 1], axis=1) - np.take(VT, t.E[:, 0], axis=1))
     return l * s
 
 
@@ -456,8 +553,8 @@ def triangle_inequality_violations(
     l, _ = as_lengths(lengths, F, n_vertices)
     if l.size == 0:
         return np.zeros(0, dtype=np.int64)
-    s = _pow2_scale(float(l.max()))
-    return np.flatnonzero(_degenerate_mask(l / s)).astype(np.int64)
+    s = pow2_scale(float(l.max()))
+    return np.flatnonzero(degenerate_mask(l / s)).astype(np.int64)
 
 
 def check_triangle_inequality(lengths: ArrayLike, F: ArrayLike, *, n_vertices: int) -> None:

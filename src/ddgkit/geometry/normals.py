@@ -27,19 +27,19 @@ from typing import Literal
 
 import numpy as np
 
+from .._frame import pow2_scale
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_mesh, as_option
 from ..errors import DegenerateError
-from ..mesh.edges import _edge_topology
-from .cotan import _cotangents
+from ..mesh.edges import edge_topology_unchecked
+from .cotan import metric_cotangents
 from .metric import (
     DEGENERATE_CHOICES,
     ZERO_AREA_RTOL,
     Degenerate,
     Metric,
-    _metric,
-    _pow2_scale,
-    _rescale,
+    metric_unchecked,
+    rescale,
 )
 
 __all__ = [
@@ -80,7 +80,7 @@ def face_cross_unit(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float, Fl
     if m == 0:
         return C, 1.0, big2
     big, tiny, cmin = g.face_cross_probe(V, F, C, big2)
-    s = _pow2_scale(big)
+    s = pow2_scale(big)
     lo = 2.0**-1022 * max(1.0, s * s)  # normal in both frames
     if 2.0**-510 <= s <= 2.0**510 and big <= 2.0**510 and tiny * tiny >= lo and cmin >= lo:
         inv2 = (1.0 / s) * (1.0 / s)
@@ -127,8 +127,23 @@ def unit_vectors(X: ArrayLike, zero: BoolArray | None = None) -> FloatArray:
     return out
 
 
-def face_normals_validated(V: FloatArray, F: IndexArray, degenerate: str) -> FloatArray:
-    """:func:`face_normals` of a validated mesh (zero rows on zero-area faces), O(m)."""
+def face_normals_unchecked(V: FloatArray, F: IndexArray, degenerate: str) -> FloatArray:
+    """:func:`face_normals` of a validated mesh, for hot paths (not user API).
+
+    Parameters
+    ----------
+    V : (n, 3) numpy.ndarray of float64
+        Validated vertex positions (``ddgkit._validate.as_mesh``).
+    F : (m, 3) numpy.ndarray of int64
+        Validated triangles; not checked here.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces (checked).
+
+    Returns
+    -------
+    N : (m, 3) numpy.ndarray of float64
+        Unit normals, zero rows on zero-area faces; one compiled pass, O(m).
+    """
     from .._kernels import geometry as g
 
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
@@ -157,21 +172,35 @@ def _scatter_rows(values: FloatArray, F: IndexArray, n: int) -> FloatArray:
     return out
 
 
-def _cotan_laplace_positions(V: FloatArray, F: IndexArray, m: Metric) -> FloatArray:
-    """``W @ V`` (n, 3), assembled from edge differences.
+def cotan_laplace_positions(V: FloatArray, F: IndexArray, m: Metric) -> FloatArray:
+    """``W @ V``, the cotan Laplacian applied to the positions (not user API).
 
-    Working with differences ``p_a - p_b`` instead of absolute positions makes
-    the result independent of where the mesh sits (no cancellation against a
-    large translation). Units of length.
+    Assembled from edge differences: working with ``p_a - p_b`` instead of
+    absolute positions makes the result independent of where the mesh sits
+    (no cancellation against a large translation).
+
+    Parameters
+    ----------
+    V : (n, 3) numpy.ndarray of float64
+        Validated vertex positions.
+    F : (m, 3) numpy.ndarray of int64
+        Validated triangles; not checked here.
+    m : Metric
+        ``metric_unchecked(V, F, degenerate)``, which sets the cotangents.
+
+    Returns
+    -------
+    (n, 3) numpy.ndarray of float64
+        ``W @ V`` in units of length; one compiled pass, O(m + n).
     """
     n = V.shape[0]
     if F.shape[0] == 0:
         return np.zeros((n, 3))
-    from .._kernels.geometry import cotan_laplace_positions
+    from .._kernels.geometry import cotan_laplace_positions as kernel
 
-    cot = _cotangents(m)  # (m, 3), corner k weighs the edge opposite it
+    cot = metric_cotangents(m)  # (m, 3), corner k weighs the edge opposite it
     plus, minus = np.zeros((n, 3)), np.zeros((n, 3))
-    cotan_laplace_positions(
+    kernel(
         np.ascontiguousarray(V, dtype=np.float64),
         np.ascontiguousarray(F, dtype=np.int64),
         np.ascontiguousarray(cot, dtype=np.float64),
@@ -197,7 +226,7 @@ def max_vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:
     C, _, big2 = face_cross_unit(V, F)
     zero = zero_area_faces(C, big2)
     P = V[F]
-    s = _pow2_scale(float(np.abs(P - P[:, :1]).max()))
+    s = pow2_scale(float(np.abs(P - P[:, :1]).max()))
     P = P / s
     a = np.roll(P, -1, axis=1) - P
     b = np.roll(P, -2, axis=1) - P
@@ -208,7 +237,27 @@ def max_vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:
     return unit_vectors(_scatter_rows(np.cross(a, b) * w[:, :, None], F, n))
 
 
-def _vertex_normals(V: FloatArray, F: IndexArray, weighting: str, degenerate: str) -> FloatArray:
+def vertex_normals_unchecked(
+    V: FloatArray, F: IndexArray, weighting: str, degenerate: str
+) -> FloatArray:
+    """:func:`vertex_normals` of a validated mesh, for hot paths (not user API).
+
+    Parameters
+    ----------
+    V : (n, 3) numpy.ndarray of float64
+        Validated vertex positions (``ddgkit._validate.as_mesh``).
+    F : (m, 3) numpy.ndarray of int64
+        Validated triangles; not checked here.
+    weighting : {"area", "angle", "vector_area", "mean_curvature", "uniform"}
+        As in :func:`vertex_normals`; not checked here.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces.
+
+    Returns
+    -------
+    N : (n, 3) numpy.ndarray of float64
+        Unit vertex normals (zero rows where undefined), O(m + n).
+    """
     from .._kernels.geometry import area_normals_from_cross
     from .._kernels.topology import corner_angles_lengths
 
@@ -231,19 +280,19 @@ def _vertex_normals(V: FloatArray, F: IndexArray, weighting: str, degenerate: st
     if weighting == "uniform":
         return unit_vectors(_scatter_rows(np.repeat(N_f[:, None, :], 3, axis=1), F, n))
     if weighting == "angle":
-        m = _metric(V, F, degenerate)
+        m = metric_unchecked(V, F, degenerate)
         theta = corner_angles_lengths(m.lengths, m.keep)
         return unit_vectors(_scatter_rows(theta[:, :, None] * N_f[:, None, :], F, n))
     # mean_curvature: A_f = |C| / 2 in the unit frame sets the local length scale
     A_f = 0.5 * np.sqrt(np.einsum("ij,ij->i", C, C))
     A_f[zero] = 0.0
     # mean_curvature: normalised W V, oriented like the area normal
-    m = _metric(V, F, degenerate)
-    WV = _cotan_laplace_positions(V, F, m)
+    m = metric_unchecked(V, F, degenerate)
+    WV = cotan_laplace_positions(V, F, m)
     nrm = np.sqrt(np.einsum("ij,ij->i", WV, WV))
     # local length scale: square root of the area of the vertex star (physical units)
     star = np.bincount(F.ravel(), weights=np.repeat(A_f, 3), minlength=n)  # unit frame
-    t = _edge_topology(F, n)
+    t = edge_topology_unchecked(F, n)
     on_boundary = np.zeros(n, dtype=bool)
     on_boundary[t.E[t.edge_face_count == 1].ravel()] = True
     flat = (nrm <= _FLAT_RTOL * (np.sqrt(star) * s)) | on_boundary
@@ -307,7 +356,7 @@ def face_normals(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollif
     [[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]]
     """
     Vv, Ff = as_mesh(V, F)
-    return face_normals_validated(Vv, Ff, degenerate)
+    return face_normals_unchecked(Vv, Ff, degenerate)
 
 
 def vertex_normals(
@@ -418,7 +467,7 @@ def vertex_normals(
     as_option(weighting, _WEIGHTINGS, "weighting")
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     Vv, Ff = as_mesh(V, F)
-    return _vertex_normals(Vv, Ff, weighting, degenerate)
+    return vertex_normals_unchecked(Vv, Ff, weighting, degenerate)
 
 
 def vertex_vector_areas(V: ArrayLike, F: ArrayLike) -> FloatArray:
@@ -477,4 +526,4 @@ def vertex_vector_areas(V: ArrayLike, F: ArrayLike) -> FloatArray:
     # summed in the unit frame and scaled once: no inf - inf between overflowed terms
     per = C / 6.0
     out = _scatter_rows(np.repeat(per[:, None, :], 3, axis=1), Ff, Vv.shape[0])
-    return _rescale(out, s, 2, "vector areas")
+    return rescale(out, s, 2, "vector areas")

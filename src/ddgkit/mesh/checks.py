@@ -27,7 +27,7 @@ from scipy.sparse.csgraph import breadth_first_order, connected_components
 from .._typing import ArrayLike, IndexArray
 from .._validate import as_count, as_faces
 from ..errors import NonManifoldError
-from .edges import EdgeTopology, _edge_topology, _pair_base
+from .edges import EdgeTopology, _pair_base, edge_topology_unchecked
 from .halfedge import _raise_repeated_vertex, _repeated_vertex_face
 
 __all__ = [
@@ -266,7 +266,7 @@ def check_manifold(F: ArrayLike, *, n_vertices: int) -> None:
     """
     n = as_count(n_vertices, "n_vertices")
     Ff = as_faces(F, n)
-    _manifold_problem(Ff, n, _edge_topology(Ff, n))
+    _manifold_problem(Ff, n, edge_topology_unchecked(Ff, n))
 
 
 def is_manifold(F: ArrayLike, *, n_vertices: int) -> bool:
@@ -411,7 +411,7 @@ def is_orientable(F: ArrayLike, *, n_vertices: int) -> bool:
     """
     n = as_count(n_vertices, "n_vertices")
     Ff = as_faces(F, n)
-    t = _edge_topology(Ff, n)
+    t = edge_topology_unchecked(Ff, n)
     if _repeated_vertex_face(Ff) >= 0 or _nonmanifold_edge(t) >= 0:
         return False
     return _orientation_flips(Ff, t)[1] < 0
@@ -480,7 +480,7 @@ def orient(F: ArrayLike, *, n_vertices: int) -> Orientation:
     """
     n = as_count(n_vertices, "n_vertices")
     Ff = as_faces(F, n)
-    t = _edge_topology(Ff, n)
+    t = edge_topology_unchecked(Ff, n)
     f = _repeated_vertex_face(Ff)
     if f >= 0:
         _raise_repeated_vertex(Ff, f)

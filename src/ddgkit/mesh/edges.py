@@ -85,8 +85,23 @@ def _pair_base(F: IndexArray) -> np.int64:
     return np.int64(b)
 
 
-def _edge_topology(F: IndexArray, n: int) -> EdgeTopology:
-    """Edge table of validated faces: compiled counting sorts over the faces, O(m + n)."""
+def edge_topology_unchecked(F: IndexArray, n: int) -> EdgeTopology:
+    """:func:`edge_topology` of validated faces, for hot paths (not user API).
+
+    Parameters
+    ----------
+    F : (m, 3) numpy.ndarray of int64
+        Validated triangles (``ddgkit._validate.as_faces``): only the key
+        range is checked here.
+    n : int
+        Number of vertices.
+
+    Returns
+    -------
+    EdgeTopology
+        The same table as :func:`edge_topology`, from compiled counting sorts
+        over the faces, O(m + n).
+    """
     from .._kernels.topology import edge_topology as _table
 
     _pair_base(F)  # the index-range check
@@ -125,7 +140,7 @@ def edge_topology(F: ArrayLike, *, n_vertices: int) -> EdgeTopology:
     [1, 2, 1, 1, 1]
     """
     n = as_count(n_vertices, "n_vertices")
-    return _edge_topology(as_faces(F, n), n)
+    return edge_topology_unchecked(as_faces(F, n), n)
 
 
 def edges(F: ArrayLike, *, n_vertices: int) -> IndexArray:
@@ -218,7 +233,7 @@ def edge_face_adjacency(F: ArrayLike, *, n_vertices: int) -> IndexArray:
     """
     n = as_count(n_vertices, "n_vertices")
     Ff = as_faces(F, n)
-    t = _edge_topology(Ff, n)
+    t = edge_topology_unchecked(Ff, n)
     EF = np.full((t.E.shape[0], 2), -1, dtype=np.int64)
     faces = np.repeat(np.arange(Ff.shape[0], dtype=np.int64), 3)
     e = t.FE.ravel()

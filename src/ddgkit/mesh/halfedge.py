@@ -34,7 +34,7 @@ from scipy.sparse.csgraph import connected_components
 from .._typing import ArrayLike, BoolArray, IndexArray
 from .._validate import as_count, as_faces
 from ..errors import NonManifoldError
-from .edges import EdgeTopology, _edge_topology, _pair_base
+from .edges import EdgeTopology, _pair_base, edge_topology_unchecked
 
 __all__ = [
     "Halfedges",
@@ -166,7 +166,7 @@ def _halfedges(F: IndexArray, n: int, t: EdgeTopology | None = None) -> Halfedge
             twin, nxt, prv, tail, edge, face = arrays
             return Halfedges(twin, nxt, prv, tail, edge, face, n_vertices=n, n_edges=n_edges)
     if t is None:
-        t = _edge_topology(F, n)
+        t = edge_topology_unchecked(F, n)
     f_rep = _repeated_vertex_face(F)
     if f_rep >= 0:
         _raise_repeated_vertex(F, f_rep)

@@ -21,7 +21,7 @@ from .._typing import ArrayLike, IndexArray
 from .._validate import as_count, as_faces
 from ..errors import NonManifoldError
 from .checks import _manifold_problem, _orientation_flips
-from .edges import _edge_topology
+from .edges import edge_topology_unchecked
 
 __all__ = [
     "ConnectedComponents",
@@ -56,7 +56,23 @@ def _referenced(F: IndexArray, n: int) -> np.ndarray:
     return used
 
 
-def _components(F: IndexArray, n: int) -> ConnectedComponents:
+def connected_components_unchecked(F: IndexArray, n: int) -> ConnectedComponents:
+    """:func:`connected_components` of validated faces, for hot paths (not user API).
+
+    Parameters
+    ----------
+    F : (m, 3) numpy.ndarray of int64
+        Validated triangles (``ddgkit._validate.as_faces``); nothing is checked.
+    n : int
+        Number of vertices.
+
+    Returns
+    -------
+    ConnectedComponents
+        As :func:`connected_components`: pieces numbered in order of their
+        lowest face, ``-1`` for unused vertices; compiled union-find,
+        O(m alpha(n)).
+    """
     m = F.shape[0]
     if m == 0:
         return ConnectedComponents(
@@ -71,12 +87,12 @@ def _components(F: IndexArray, n: int) -> ConnectedComponents:
 
 
 def _euler(F: IndexArray, n: int) -> int:
-    t = _edge_topology(F, n)
+    t = edge_topology_unchecked(F, n)
     return int(_referenced(F, n).sum()) - int(t.E.shape[0]) + int(F.shape[0])
 
 
 def _n_boundary_loops(F: IndexArray, n: int) -> int:
-    t = _edge_topology(F, n)
+    t = edge_topology_unchecked(F, n)
     B = t.E[t.edge_face_count == 1]
     if B.shape[0] == 0:
         return 0
@@ -189,7 +205,7 @@ def connected_components(F: ArrayLike, *, n_vertices: int) -> ConnectedComponent
     (2, [0, 1], [1, 1, 1, 0, 0, 0, -1])
     """
     n = as_count(n_vertices, "n_vertices")
-    return _components(as_faces(F, n), n)
+    return connected_components_unchecked(as_faces(F, n), n)
 
 
 def n_boundary_loops(F: ArrayLike, *, n_vertices: int) -> int:
@@ -285,7 +301,7 @@ def genus(F: ArrayLike, *, n_vertices: int) -> int:
     """
     n = as_count(n_vertices, "n_vertices")
     Ff = as_faces(F, n)
-    t = _edge_topology(Ff, n)
+    t = edge_topology_unchecked(Ff, n)
     _manifold_problem(Ff, n, t)
     _, bad_edge, bad_face = _orientation_flips(Ff, t)
     if bad_edge >= 0:
@@ -295,6 +311,6 @@ def genus(F: ArrayLike, *, n_vertices: int) -> int:
             edge=bad_edge,
             face=bad_face,
         )
-    c = _components(Ff, n).count
+    c = connected_components_unchecked(Ff, n).count
     twice = 2 * c - _euler(Ff, n) - _n_boundary_loops(Ff, n)
     return twice // 2

@@ -77,10 +77,16 @@ import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_faces, as_lengths, as_mesh, as_option
-from ..geometry.areas import VertexAreaKind, _face_areas_unit, _vertex_area_unit
-from ..geometry.cotan import _cotangents
-from ..geometry.metric import Degenerate, Metric, _metric, _metric_intrinsic, _rescale
-from ..mesh.edges import _edge_topology
+from ..geometry.areas import VertexAreaKind, face_areas_unit, vertex_areas_unit
+from ..geometry.cotan import metric_cotangents
+from ..geometry.metric import (
+    Degenerate,
+    Metric,
+    metric_intrinsic_unchecked,
+    metric_unchecked,
+    rescale,
+)
+from ..mesh.edges import edge_topology_unchecked
 
 __all__ = [
     "d0",
@@ -136,13 +142,13 @@ def _diag(x: FloatArray, inverse: bool, noise: FloatArray | None = None) -> sp.c
 
 
 def _star0(m: Metric, F: IndexArray, n: int, kind: str) -> FloatArray:
-    return _rescale(_vertex_area_unit(m, F, n, kind), m.scale, 2)
+    return rescale(vertex_areas_unit(m, F, n, kind), m.scale, 2)
 
 
 def _star1(m: Metric, F: IndexArray, n: int) -> tuple[FloatArray, FloatArray]:
     """Per-edge ``(cot a + cot b) / 2`` and the rounding scale of each entry."""
-    t = _edge_topology(F, n)
-    cot = _cotangents(m)
+    t = edge_topology_unchecked(F, n)
+    cot = metric_cotangents(m)
     e = t.E.shape[0]
     w = np.bincount(t.FE.ravel(), weights=0.5 * cot.ravel(), minlength=e).astype(np.float64)
     # the rounding error of cot_k is about eps (l0^2 + l1^2 + l2^2) / (4 A), and that
@@ -155,11 +161,11 @@ def _star1(m: Metric, F: IndexArray, n: int) -> tuple[FloatArray, FloatArray]:
 
 
 def _star2(m: Metric, inverse: bool) -> FloatArray:
-    A = _face_areas_unit(m)  # scaled at the end: 1 / A stays finite where A overflows
+    A = face_areas_unit(m)  # scaled at the end: 1 / A stays finite where A overflows
     if inverse:
-        return _rescale(A, m.scale, 2)
+        return rescale(A, m.scale, 2)
     inv = np.divide(1.0, A, out=np.zeros_like(A), where=A > 0)
-    return _rescale(inv, m.scale, -2, "inverse areas")
+    return rescale(inv, m.scale, -2, "inverse areas")
 
 
 def d0(F: ArrayLike, *, n_vertices: int) -> sp.csr_array:
@@ -208,7 +214,7 @@ def d0(F: ArrayLike, *, n_vertices: int) -> sp.csr_array:
     """
     n = as_count(n_vertices, "n_vertices")
     Ff = as_faces(F, n)
-    return _d0(_edge_topology(Ff, n).E, n)
+    return _d0(edge_topology_unchecked(Ff, n).E, n)
 
 
 def d1(F: ArrayLike, *, n_vertices: int) -> sp.csr_array:
@@ -257,7 +263,7 @@ def d1(F: ArrayLike, *, n_vertices: int) -> sp.csr_array:
     """
     n = as_count(n_vertices, "n_vertices")
     Ff = as_faces(F, n)
-    t = _edge_topology(Ff, n)
+    t = edge_topology_unchecked(Ff, n)
     return _d1(t.FE, t.FE_sign, t.E.shape[0])
 
 
@@ -324,7 +330,7 @@ def hodge0(
     """
     as_option(kind, _KINDS, "kind")
     Vv, Ff = as_mesh(V, F)
-    return _diag(_star0(_metric(Vv, Ff, degenerate), Ff, Vv.shape[0], kind), bool(inverse))
+    return _diag(_star0(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0], kind), bool(inverse))
 
 
 def hodge1(
@@ -386,7 +392,7 @@ def hodge1(
     [0.5, 0.5, 0.0]
     """
     Vv, Ff = as_mesh(V, F)
-    w, noise = _star1(_metric(Vv, Ff, degenerate), Ff, Vv.shape[0])
+    w, noise = _star1(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0])
     return _diag(w, bool(inverse), noise)
 
 
@@ -445,7 +451,7 @@ def hodge2(
     Vv, Ff = as_mesh(V, F)
     # the inverse is the face areas themselves (not 1 / (1 / A), which would
     # lose tiny faces next to big ones)
-    return _diag(_star2(_metric(Vv, Ff, degenerate), bool(inverse)), False)
+    return _diag(_star2(metric_unchecked(Vv, Ff, degenerate), bool(inverse)), False)
 
 
 def hodge0_intrinsic(
@@ -496,7 +502,7 @@ def hodge0_intrinsic(
     as_option(kind, _KINDS, "kind")
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _diag(_star0(_metric_intrinsic(l, degenerate), Ff, n, kind), bool(inverse))
+    return _diag(_star0(metric_intrinsic_unchecked(l, degenerate), Ff, n, kind), bool(inverse))
 
 
 def hodge1_intrinsic(
@@ -541,7 +547,7 @@ def hodge1_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    w, noise = _star1(_metric_intrinsic(l, degenerate), Ff, n)
+    w, noise = _star1(metric_intrinsic_unchecked(l, degenerate), Ff, n)
     return _diag(w, bool(inverse), noise)
 
 
@@ -587,4 +593,4 @@ def hodge2_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, _ = as_lengths(lengths, F, n)
-    return _diag(_star2(_metric_intrinsic(l, degenerate), bool(inverse)), False)
+    return _diag(_star2(metric_intrinsic_unchecked(l, degenerate), bool(inverse)), False)

@@ -54,13 +54,13 @@ from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
 from ..errors import DegenerateError, MeshError
 from ..geometry.metric import (
-    _NEXT,
-    _PREV,
     DEGENERATE_CHOICES,
+    NEXT,
+    PREV,
     Degenerate,
-    _degenerate_mask,
-    _metric_intrinsic,
-    _unit_scale_norms,
+    degenerate_mask,
+    metric_intrinsic_unchecked,
+    unit_scale_norms,
 )
 from .laplacian import _assemble_symmetric
 
@@ -94,12 +94,12 @@ def _hat_gradients(
     np.subtract(X[:, :, 2], X[:, :, 1], out=D[:, :, 0])
     np.subtract(X[:, :, 0], X[:, :, 2], out=D[:, :, 1])
     np.subtract(X[:, :, 1], X[:, :, 0], out=D[:, :, 2])
-    lengths, s = _unit_scale_norms(D)  # scales D in place
+    lengths, s = unit_scale_norms(D)  # scales D in place
     # 2 A N = (p1 - p0) x (p2 - p0) = D[:, :, 2] x (-D[:, :, 1])
     a, b = D[:, :, 2], D[:, :, 1]
     n2 = np.stack([a[2] * b[1] - a[1] * b[2], a[0] * b[2] - a[2] * b[0], a[1] * b[0] - a[0] * b[1]])
     nn = n2[0] * n2[0] + n2[1] * n2[1] + n2[2] * n2[2]  # (2A)^2
-    bad: BoolArray = _degenerate_mask(lengths) | (nn <= 0)
+    bad: BoolArray = degenerate_mask(lengths) | (nn <= 0)
     if bad.any() and degenerate == "raise":
         f = int(np.flatnonzero(bad)[0])
         raise DegenerateError(
@@ -344,11 +344,11 @@ def fem_stiffness_matrix(
     Vv, Ff = as_mesh(V, F)
     G, area, _ = _hat_gradients(Vv, Ff, degenerate)  # dimensionless product: no scale
     # side opposite corner k couples corners k+1 and k+2: A g_{k+1} . g_{k+2}
-    off = np.einsum("dmk,dmk->mk", G[:, :, _NEXT], G[:, :, _PREV]) * area[:, None]
+    off = np.einsum("dmk,dmk->mk", G[:, :, NEXT], G[:, :, PREV]) * area[:, None]
     dia = np.einsum("dmk,dmk->mk", G, G) * area[:, None]
     n = Vv.shape[0]
     diag = np.bincount(Ff.ravel(), weights=dia.ravel(), minlength=n).astype(np.float64)
-    return _assemble_symmetric(Ff[:, _NEXT].ravel(), Ff[:, _PREV].ravel(), off.ravel(), diag, n)
+    return _assemble_symmetric(Ff[:, NEXT].ravel(), Ff[:, PREV].ravel(), off.ravel(), diag, n)
 
 
 # -- intrinsic twins: edge lengths only ------------------------------------------------
@@ -438,7 +438,7 @@ def _intrinsic_gradients(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    met = _metric_intrinsic(l, degenerate)
+    met = metric_intrinsic_unchecked(l, degenerate)
     G, area = _hat_gradients_layout(met.lengths)
     if not met.keep.all():  # degenerate="drop"
         G[~met.keep] = 0.0

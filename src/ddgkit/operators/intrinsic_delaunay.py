@@ -59,8 +59,8 @@ import scipy.sparse as sp
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
 from ..errors import ParameterError
-from ..geometry.metric import Degenerate, Metric, _metric, _metric_intrinsic
-from ..mesh.edges import EdgeTopology, _edge_topology
+from ..geometry.metric import Degenerate, Metric, metric_intrinsic_unchecked, metric_unchecked
+from ..mesh.edges import EdgeTopology, edge_topology_unchecked
 from .laplacian import _cotan_matrix
 from .mass import MassKind, _mass
 
@@ -108,7 +108,7 @@ def _initial_twins(
     T = np.full(3 * m, -1, dtype=np.int64)
     if m == 0:
         return T
-    t = _edge_topology(F, n) if topo is None else topo
+    t = edge_topology_unchecked(F, n) if topo is None else topo
     from .._kernels.topology import flip_twins
 
     # compiled pairing of the two sides of each flippable edge, O(m)
@@ -142,7 +142,7 @@ def _tufted_cover(
     lc = np.concatenate([l, l[:, [0, 2, 1]]])
     if m == 0:
         return lc, Fc, np.full(0, -1, dtype=np.int64)
-    t = _edge_topology(F, n) if topo is None else topo
+    t = edge_topology_unchecked(F, n) if topo is None else topo
     from .._kernels.topology import tufted_twins
 
     # compiled: a counting sort of the sides by edge, O(m)
@@ -187,7 +187,7 @@ def _flip_rounds(
     return l, F, int(k)
 
 
-def _delaunay(
+def delaunay_metric(
     m: Metric,
     F: IndexArray,
     n: int,
@@ -195,7 +195,32 @@ def _delaunay(
     cover: str = "none",
     topo: EdgeTopology | None = None,
 ) -> tuple[Metric, IndexArray, int]:
-    """Flip ``m`` on ``F`` (or its tufted cover); ``topo``: ``F``'s edge table if built."""
+    """Intrinsic Delaunay flips of a :class:`~ddgkit.geometry.metric.Metric` (not user API).
+
+    Parameters
+    ----------
+    m : Metric
+        From ``metric_unchecked`` or ``metric_intrinsic_unchecked``.
+    F : (m, 3) numpy.ndarray of int64
+        Its validated triangles.
+    n : int
+        Number of vertices.
+    max_rounds : int
+        Cap on the flip rounds (validated, >= 1).
+    cover : {"none", "tufted"}
+        Flip ``F`` itself or its tufted cover (then ``2m`` faces); not checked.
+    topo : EdgeTopology, optional
+        ``F``'s edge table if already built (saves building it again).
+
+    Returns
+    -------
+    m : Metric
+        The flipped lengths, same scale.
+    F : (m, 3) or (2m, 3) numpy.ndarray of int64
+        The flipped triangles.
+    rounds : int
+        Flip rounds used. Cost: O(m) per round (compiled).
+    """
     if cover == "tufted":
         lc, Fc, T = _tufted_cover(m.lengths, F, n, m.keep, topo)
         l, Fn, k = _flip_rounds(lc, Fc, T, max_rounds, DELAUNAY_TOL)
@@ -302,7 +327,7 @@ def intrinsic_delaunay(
     Vv, Ff = as_mesh(V, F)
     mr = _rounds(max_rounds)
     cv = as_option(cover, _COVERS, "cover")
-    m, Fn, k = _delaunay(_metric(Vv, Ff, degenerate), Ff, Vv.shape[0], mr, cv)
+    m, Fn, k = delaunay_metric(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0], mr, cv)
     return IntrinsicTriangulation(m.lengths * m.scale, Fn, k)
 
 
@@ -357,13 +382,34 @@ def intrinsic_delaunay_lengths(
     l, Ff = as_lengths(lengths, F, n)
     mr = _rounds(max_rounds)
     cv = as_option(cover, _COVERS, "cover")
-    m, Fn, k = _delaunay(_metric_intrinsic(l, degenerate), Ff, n, mr, cv)
+    m, Fn, k = delaunay_metric(metric_intrinsic_unchecked(l, degenerate), Ff, n, mr, cv)
     return IntrinsicTriangulation(m.lengths * m.scale, Fn, k)
 
 
-def _operators(
+def laplace_operators(
     m: Metric, F: IndexArray, n: int, mass: str, cover: str = "none"
 ) -> LaplaceOperators:
+    """Cotan stiffness ``W`` and mass ``A`` of a metric (not user API).
+
+    Parameters
+    ----------
+    m : Metric
+        Typically the result of :func:`delaunay_metric`.
+    F : (k, 3) numpy.ndarray of int64
+        Its validated triangles.
+    n : int
+        Number of vertices.
+    mass : {"voronoi", "barycentric", "consistent"}
+        Which mass matrix; not checked here.
+    cover : {"none", "tufted"}
+        ``"tufted"`` halves both (the cover counts the surface twice).
+
+    Returns
+    -------
+    LaplaceOperators
+        ``W`` (n, n), dimensionless, and ``A`` (n, n) in units of area;
+        compiled assembly, O(k + n).
+    """
     W, A = _cotan_matrix(m, F, n), _mass(m, F, n, mass)
     if cover == "tufted":  # the cover's metric is twice the surface's (an exact halving)
         W, A = sp.csr_array(W * 0.5), sp.csr_array(A * 0.5)
@@ -487,8 +533,8 @@ def intrinsic_delaunay_laplacian(
     Vv, Ff = as_mesh(V, F)
     n = Vv.shape[0]
     cv = as_option(cover, _COVERS, "cover")
-    m, Fn, _ = _delaunay(_metric(Vv, Ff, degenerate), Ff, n, _rounds(max_rounds), cv)
-    return _operators(m, Fn, n, mass, cv)
+    m, Fn, _ = delaunay_metric(metric_unchecked(Vv, Ff, degenerate), Ff, n, _rounds(max_rounds), cv)
+    return laplace_operators(m, Fn, n, mass, cv)
 
 
 def intrinsic_delaunay_laplacian_intrinsic(
@@ -546,5 +592,6 @@ def intrinsic_delaunay_laplacian_intrinsic(
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
     cv = as_option(cover, _COVERS, "cover")
-    m, Fn, _ = _delaunay(_metric_intrinsic(l, degenerate), Ff, n, _rounds(max_rounds), cv)
-    return _operators(m, Fn, n, mass, cv)
+    met = metric_intrinsic_unchecked(l, degenerate)
+    m, Fn, _ = delaunay_metric(met, Ff, n, _rounds(max_rounds), cv)
+    return laplace_operators(m, Fn, n, mass, cv)

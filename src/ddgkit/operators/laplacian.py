@@ -7,7 +7,7 @@ import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh
-from ..geometry.metric import Degenerate, Metric, _metric, _metric_intrinsic
+from ..geometry.metric import Degenerate, Metric, metric_intrinsic_unchecked, metric_unchecked
 
 __all__ = ["cotan_laplacian", "cotan_laplacian_intrinsic"]
 
@@ -152,7 +152,7 @@ def cotan_laplacian(
            [-1., -1.,  2.]])
     """
     Vv, Ff = as_mesh(V, F)
-    return _cotan_matrix(_metric(Vv, Ff, degenerate), Ff, Vv.shape[0])
+    return _cotan_matrix(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0])
 
 
 def cotan_laplacian_intrinsic(
@@ -198,4 +198,4 @@ def cotan_laplacian_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _cotan_matrix(_metric_intrinsic(l, degenerate), Ff, n)
+    return _cotan_matrix(metric_intrinsic_unchecked(l, degenerate), Ff, n)

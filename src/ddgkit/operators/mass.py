@@ -9,17 +9,17 @@ import scipy.sparse as sp
 
 from .._typing import ArrayLike, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
-from ..geometry.areas import _face_areas_unit, _vertex_area_unit
+from ..geometry.areas import face_areas_unit, vertex_areas_unit
 from ..geometry.metric import (
-    _NEXT,
-    _PREV,
     DEFAULT_MOLLIFY_FACTOR,
     DEGENERATE_CHOICES,
+    NEXT,
+    PREV,
     Degenerate,
     Metric,
-    _metric,
-    _metric_intrinsic,
-    _rescale,
+    metric_intrinsic_unchecked,
+    metric_unchecked,
+    rescale,
 )
 from .laplacian import _assemble_symmetric
 
@@ -32,14 +32,14 @@ _KINDS = ("voronoi", "barycentric", "consistent")
 def _mass(m: Metric, F: IndexArray, n: int, kind: str) -> sp.csr_array:
     if kind == "consistent":
         # A_f / 12 on each pair of corners, A_f / 6 on the diagonal
-        A = _face_areas_unit(m) / 12.0  # unit frame: sums cannot overflow midway
+        A = face_areas_unit(m) / 12.0  # unit frame: sums cannot overflow midway
         off = np.repeat(A, 3)
         diag = np.bincount(F.ravel(), weights=2.0 * off, minlength=n).astype(np.float64)
-        off, diag = _rescale(off, m.scale, 2), _rescale(diag, m.scale, 2)
-        return _assemble_symmetric(F[:, _NEXT].ravel(), F[:, _PREV].ravel(), off, diag, n)
+        off, diag = rescale(off, m.scale, 2), rescale(diag, m.scale, 2)
+        return _assemble_symmetric(F[:, NEXT].ravel(), F[:, PREV].ravel(), off, diag, n)
     from .._kernels.assembly import diag_csr_owned
 
-    return diag_csr_owned(_rescale(_vertex_area_unit(m, F, n, kind), m.scale, 2))
+    return diag_csr_owned(rescale(vertex_areas_unit(m, F, n, kind), m.scale, 2))
 
 
 def mass_matrix(
@@ -101,7 +101,8 @@ def mass_matrix(
     """
     as_option(kind, _KINDS, "kind")
     Vv, Ff = as_mesh(V, F)
-    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")  # (as _metric would, in this order)
+    # (as metric_unchecked would, in this order)
+    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     if kind != "consistent" and degenerate == "mollify":
         from .._kernels import assembly, topology
 
@@ -114,7 +115,7 @@ def mass_matrix(
             A = assembly.lumped_mass_positions(Vv, Ff, n, kind, fac)
         if A is not None:
             return A
-    return _mass(_metric(Vv, Ff, degenerate), Ff, Vv.shape[0], kind)
+    return _mass(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0], kind)
 
 
 def mass_matrix_intrinsic(
@@ -165,4 +166,4 @@ def mass_matrix_intrinsic(
     as_option(kind, _KINDS, "kind")
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _mass(_metric_intrinsic(l, degenerate), Ff, n, kind)
+    return _mass(metric_intrinsic_unchecked(l, degenerate), Ff, n, kind)

@@ -422,9 +422,8 @@ _KERNELS = {
 }
 #: fused shortcuts that return None where the general route must run
 _DECLINE = {
-    "assembly": ["lumped_mass_unscaled", "lumped_mass_stored", "lumped_mass_positions"],
-    "topology": ["angle_terms_lengths", "angle_terms_stored", "angle_terms_positions",
-                 "halfedges"],
+    "assembly": ["lumped_mass_unscaled", "lumped_mass_positions"],
+    "topology": ["angle_terms_lengths", "angle_terms_stored", "halfedges"],
 }
 #: library helpers bound by name in several modules
 _HELPERS = {

@@ -4,7 +4,7 @@ The library has one route per hot loop, the compiled kernel. The NumPy
 formulation of each lives in ``tests/_numpy_routes.py``; ``_both`` runs a
 public function once on those oracles and once as the library does, and the
 two results are compared to 1e-13 of the largest value (a few ulps). Tests of
-a kernel's own sub-routes (stored lengths, split counts, blocked fills) still
+a kernel's own sub-routes (the power-of-two frame, the gather buffer) still
 compare those bit for bit.
 """
 
@@ -312,9 +312,9 @@ def _force_route(monkeypatch, route):
     """Pick the compiled route of the angle defect and the lumped mass matrix.
 
     ``"unscaled"``: mass in the input's units (the default for the mass matrix);
-    ``"stored"``: lengths measured once (large meshes); ``"split"``: the same
-    with the sides counted in a pass of their own (the largest meshes);
-    ``"frame"``: measured in the power-of-two frame.
+    ``"stored"``: lengths measured once and scaled after (the angle defect's route;
+    the mass matrix's route in the power-of-two frame); ``"frame"``: the
+    deferred scaling declined (the general route for the angle defect).
     """
     from ddgkit._kernels import assembly, topology
 
@@ -322,13 +322,9 @@ def _force_route(monkeypatch, route):
         monkeypatch.setattr(assembly, "lumped_mass_unscaled", lambda *args: None)
     if route == "frame":
         monkeypatch.setattr(topology, "scaled_policy", lambda *args: None)
-    else:
-        monkeypatch.setattr(topology, "STORED_LENGTHS_MIN_FACES", 0)
-    if route == "split":
-        monkeypatch.setattr(topology, "SPLIT_COUNT_MIN_FACES", 0)
 
 
-@pytest.mark.parametrize("route", ["stored", "split", "frame"])
+@pytest.mark.parametrize("route", ["stored", "frame"])
 @pytest.mark.parametrize("block", [16384, 37, 5])
 @pytest.mark.parametrize("name", sorted(_awkward_meshes()))
 def test_angle_terms_bitwise(monkeypatch, name, block, route):
@@ -350,8 +346,8 @@ def test_angle_terms_bitwise(monkeypatch, name, block, route):
     _close(ref, fast, floor=2 * np.pi)
 
 
-def test_angle_terms_positions_route_is_taken_and_exact(monkeypatch):
-    """The straight-from-positions sweep runs (no fallback) and decides mollification right."""
+def test_angle_terms_stored_route_is_taken_and_exact(monkeypatch):
+    """The compiled sweep runs (no fallback) and decides mollification right."""
     from ddgkit._kernels import topology
 
     V, F = ddg.load_spot()
@@ -360,14 +356,12 @@ def test_angle_terms_positions_route_is_taken_and_exact(monkeypatch):
     Vd, Fd = _with_degenerate_faces()  # mollified: the sweep switches to stored lengths
     Vd = np.asarray(Vd, dtype=float)
     fac = DEFAULT_MOLLIFY_FACTOR
-    for fn in (topology.angle_terms_stored, topology.angle_terms_positions):
-        assert fn(V, F, len(V), fac) is not None
-        assert fn(Vd, Fd, len(Vd), fac) is not None
+    fn = topology.angle_terms_stored
+    assert fn(V, F, len(V), fac) is not None
+    assert fn(Vd, Fd, len(Vd), fac) is not None
     # near underflow the deferred scaling is refused (the frame route takes over)
     assert topology.angle_terms_stored(V * 2.0**-600, F, len(V), fac) is None
     _force_route(monkeypatch, "frame")
-    # an absurd rounding allowance leaves every mesh "too close to call": the exact mean decides
-    monkeypatch.setattr(topology, "_SUM_SLOP", 1e30)
     monkeypatch.setattr(topology, "ANGLE_BLOCK", 100)
     for VV, FF in ((V, F), (Vd, Fd)):
         ref, fast = _both(monkeypatch, ddg.angle_defect, VV, FF)
@@ -439,30 +433,21 @@ def test_deferred_scaling_gives_the_frame_lengths():
     for scale in (1.0, 3.0**40, 7.0**-60):
         Vs = np.ascontiguousarray(np.asarray(V, dtype=float) * scale)
         res = []
-        # direct and through the gather buffer (chunks of 64, and of 5: a partial last one)
-        runs = [(topology.measure_faces, c) for c in (0, 1, 5, 64)]
+        # gather buffers of 64 faces, of 1 and of 5 (a partial last one)
+        runs = [(topology.measure_faces, c) for c in (64, 1, 5)]
         for fn, chunk in runs + [(topology.measure_faces.py_func, 5)]:
             l = np.empty((m, 3))
-            pos, used = np.zeros(len(Vs) + 1, np.int32), np.zeros(len(Vs), bool)
-            res.append((fn(Vs, F, l, pos, used, True, chunk), l, pos, used))
-        (big, tiny, slack, ok), l = res[0][0], res[0][1]
+            res.append((fn(Vs, F, l, chunk), l))
+        (big, tiny, slack), l = res[0]
         for other in res[1:]:
-            for a, b in zip(res[0][1:], other[1:], strict=True):
-                np.testing.assert_array_equal(a, b)
+            np.testing.assert_array_equal(other[1], l)
             assert other[0] == res[0][0]
-        assert ok
         assert big == geometry.max_abs_side(Vs, F)
         inv, delta = topology.scaled_policy(l, big, tiny, slack, DEFAULT_MOLLIFY_FACTOR)
         ref = np.empty((m, 3))
         ref_slack = geometry.side_lengths(Vs, F, 1.0 / inv, ref)
         np.testing.assert_array_equal(l * inv, ref)
         assert slack * inv == ref_slack and delta == 0.0
-    # counting the sides, a repeated vertex is refused on either route
-    Fr = F.copy()
-    Fr[7, 1] = Fr[7, 0]
-    for chunk in (1, 5):
-        l, pos, used = np.empty((m, 3)), np.zeros(len(V) + 1, np.int32), np.zeros(len(V), bool)
-        assert not topology.measure_faces(np.asarray(V, float), Fr, l, pos, used, True, chunk)[3]
 
 
 @pytest.mark.parametrize("scale", [1.0, 3.7e-7, 7.1e8, 1.3 * 2.0**-150, 1e-70, 1e70])
@@ -511,15 +496,6 @@ def _fills_agree(ref, fns, F, off, d, n):
     return k, ip, v[:k]
 
 
-def _blocked(shift, python=False):
-    """The block-by-block fill with blocks of ``2**shift`` rows, as a plain fill."""
-    from ddgkit._kernels import assembly
-
-    fn = assembly._fill_rows_tri_blocked
-    fn = fn.py_func if python else fn
-    return lambda F, off, d, n, ip, c, v: fn(F, off, d, n, ip, c, v, shift)
-
-
 def test_sorted_row_fill_matches_the_two_pass_fill():
     """symmetric_csr's one-scatter fill against _fill_rows_tri, bitwise (and in Python)."""
     from ddgkit._kernels import assembly
@@ -528,10 +504,9 @@ def test_sorted_row_fill_matches_the_two_pass_fill():
         F, off, d, n, m = _cotan_pairs(V, F)
         off[::7, 1] = 0.0  # entries whose sum vanishes are dropped
         off[::11, 2] = -off[::11, 2]
-        # blocks of one row, of 8, of 128 and one block for all; the last block partial
-        fns = [assembly._fill_rows_tri_sorted] + [_blocked(s) for s in (0, 3, 7, 16)]
+        fns = [assembly._fill_rows_tri_sorted]
         if m < 2000:
-            fns += [assembly._fill_rows_tri_sorted.py_func, _blocked(3, python=True)]
+            fns += [assembly._fill_rows_tri_sorted.py_func]
         _, _, v = _fills_agree(assembly._fill_rows_tri, fns, F, off, d, n)
         A = assembly.symmetric_csr(F, off, d, n)
         np.testing.assert_array_equal(A.data, v)
@@ -563,8 +538,7 @@ def test_sorted_row_fill_with_loop_sides_is_the_general_pairing():
     off = rng.standard_normal((m, 3))
     d = rng.standard_normal(n)
     fns = (assembly._fill_rows_tri, assembly._fill_rows_tri_sorted,
-           assembly._fill_rows_tri.py_func, assembly._fill_rows_tri_sorted.py_func,
-           _blocked(2), _blocked(5), _blocked(2, python=True))
+           assembly._fill_rows_tri.py_func, assembly._fill_rows_tri_sorted.py_func)
     _, _, v = _fills_agree(
         lambda *a: assembly._fill_rows(*a, False), fns, F, off, d, n
     )
@@ -600,16 +574,14 @@ def test_sorted_row_fill_on_a_high_valence_fan():
     perm = np.concatenate([[0], 1 + rng.permutation(k)])  # neighbours in no particular order
     F = np.array([[0, 1 + i, 1 + (i + 1) % k] for i in range(k)], dtype=np.int64)
     F, off, d, n, m = _cotan_pairs(V, perm[F])
-    fns = (assembly._fill_rows_tri_sorted, assembly._fill_rows_tri_sorted.py_func,
-           _blocked(2), _blocked(4, python=True))
+    fns = (assembly._fill_rows_tri_sorted, assembly._fill_rows_tri_sorted.py_func)
     _, ip, _ = _fills_agree(assembly._fill_rows_tri, fns, F, off, d, n)
     assert np.diff(ip).max() == k + 1  # the centre's row: itself and its 45 neighbours
 
 
-def test_blocked_fill_with_empty_rows_and_blocks(monkeypatch):
-    """Rows no face references (whole blocks of them, and a partial last block): the
-    block fill gives them their diagonal alone, as the row fill does; symmetric_csr
-    takes the block fill from BLOCKED_MIN_ROWS rows on and returns the same matrix."""
+def test_row_fill_with_empty_rows():
+    """Rows no face references (runs of them, and the last row): the row fill gives
+    them their diagonal alone, as the two-pass fill does; symmetric_csr returns it."""
     from ddgkit._kernels import assembly
 
     V, F = ddg.grid(9, 7, jitter=0.2, seed=2)
@@ -623,16 +595,11 @@ def test_blocked_fill_with_empty_rows_and_blocks(monkeypatch):
     d = rng.standard_normal(n)
     d[new] = d0
     d[n - 1] = 0.0  # an empty row with a zero diagonal stores nothing
-    fns = [_blocked(s) for s in (0, 3, 6)] + [_blocked(3, python=True)]
+    fns = [assembly._fill_rows_tri_sorted, assembly._fill_rows_tri_sorted.py_func]
     k, ip, v = _fills_agree(assembly._fill_rows_tri, fns, F, off, d, n)
     assert ip[-1] == ip[-2] and k == ip[-1]
-    ref = assembly.symmetric_csr(F, off, d, n)
-    monkeypatch.setattr(assembly, "BLOCKED_MIN_ROWS", 1)
-    monkeypatch.setattr(assembly, "BLOCK_SHIFT", 3)
     got = assembly.symmetric_csr(F, off, d, n)
-    np.testing.assert_array_equal(got.indptr, ref.indptr)
-    np.testing.assert_array_equal(got.indices, ref.indices)
-    np.testing.assert_array_equal(got.data, ref.data)
+    np.testing.assert_array_equal(got.indptr, ip)
     np.testing.assert_array_equal(got.data, v)
 
 
@@ -713,34 +680,24 @@ def test_hat_gradients_bitwise(monkeypatch):
 @pytest.mark.parametrize("scale", [1.0, 2.0**-600, 1e200, 3.0**40])
 @pytest.mark.parametrize("name", sorted(_awkward_meshes()))
 def test_metric_stored_route_bitwise(monkeypatch, name, scale):
-    """Large meshes measure the lengths once and scale them after (exactly): the same metric.
+    """The lengths are measured once and scaled after (exactly): the oracle's metric.
 
     Far from 1 (2**-600, 1e200) the scaled policy declines and the two-pass route runs.
     """
-    from ddgkit._kernels import topology
-
     V, F = _awkward_meshes()[name]
     Vv, Ff = ddg._validate.as_mesh(np.asarray(V) * scale, F)
-    monkeypatch.setattr(topology, "STORED_LENGTHS_MIN_FACES", 10**12)
-    ref = _metric(Vv, Ff, "mollify")
-    monkeypatch.setattr(topology, "STORED_LENGTHS_MIN_FACES", 0)
+    ref = _numpy_routes.metric(Vv, Ff, "mollify")
     fast = _metric(Vv, Ff, "mollify")
     assert fast.scale == ref.scale
-    np.testing.assert_array_equal(fast.lengths, ref.lengths)
+    _close(ref.lengths, fast.lengths, rtol=4 * np.finfo(float).eps)
     np.testing.assert_array_equal(fast.keep, ref.keep)
     # and the compiled operator built on it
-    W0 = ddg.cotan_laplacian(Vv, Ff)
-    monkeypatch.setattr(topology, "STORED_LENGTHS_MIN_FACES", 10**12)
-    W1 = ddg.cotan_laplacian(Vv, Ff)
-    np.testing.assert_array_equal(W0.data, W1.data)
+    _same_csr(*_both(monkeypatch, ddg.cotan_laplacian, Vv, Ff))
 
 
-@pytest.mark.parametrize("split", [False, True])
-def test_stored_angle_route_declines_a_repeated_vertex(monkeypatch, split):
+def test_stored_angle_route_declines_a_repeated_vertex():
     from ddgkit._kernels import topology
 
-    if split:
-        monkeypatch.setattr(topology, "SPLIT_COUNT_MIN_FACES", 0)
     V, F = ddg.grid(5, 5, jitter=0.1, seed=4)
     V = np.ascontiguousarray(V, dtype=float)
     F = np.ascontiguousarray(F, dtype=np.int64)

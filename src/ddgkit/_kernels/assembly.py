@@ -11,9 +11,8 @@ with equal ends (a face with a repeated vertex) contributes nothing, as in
 that route (its ``+w`` and ``-w`` cancel there).
 
 The lumped mass matrix needs no assembly: its compiled routes
-(:func:`lumped_mass_unscaled`, :func:`lumped_mass_stored`,
-:func:`lumped_mass_positions`) go from the positions to the diagonal in one
-or two passes and hand the result to a CSR without copying it.
+(:func:`lumped_mass_unscaled`, :func:`lumped_mass_positions`) go from the
+positions to the diagonal in one or two passes and hand the result to a CSR without copying it.
 """
 
 from __future__ import annotations
@@ -98,8 +97,8 @@ def _fill_rows(F, off, diag, n, indptr, cols, vals, graph=False):
 
 
 @njit(cache=True, inline="always")
-def _count_entries(F, shift, count):
-    """Add to ``count[(r >> shift) + 1]`` the off-diagonal entries of every row ``r``.
+def _count_entries(F, count):
+    """Add to ``count[r + 1]`` the off-diagonal entries of every row ``r``.
 
     Two per corner of an ordinary face; a face repeating a vertex gives one
     to each end of each of its non-loop pairs.
@@ -113,12 +112,12 @@ def _count_entries(F, shift, count):
                 i = F[f, (k + 1) % 3]
                 j = F[f, (k + 2) % 3]
                 if i != j:
-                    count[(i >> shift) + 1] += 1
-                    count[(j >> shift) + 1] += 1
+                    count[i + 1] += 1
+                    count[j + 1] += 1
             continue
-        count[(a >> shift) + 1] += 2
-        count[(b >> shift) + 1] += 2
-        count[(c >> shift) + 1] += 2
+        count[a + 1] += 2
+        count[b + 1] += 2
+        count[c + 1] += 2
 
 
 @njit(cache=True, inline="always")
@@ -137,7 +136,7 @@ def _bucket_rows_tri(F, off, diag, n, col, val):
     # increments of `fill` then touch half the cache lines (2M faces: 15 % faster)
     pos = np.ones(n + 1, dtype=col.dtype)
     pos[0] = 0
-    _count_entries(F, 0, pos)
+    _count_entries(F, pos)
     for i in range(n):
         pos[i + 1] += pos[i]
     fill = pos[:-1].copy()
@@ -315,109 +314,6 @@ def _merge_rows(i0, i1, pos, base, out, indptr, col, val, mark, where, tc, tv):
     return out
 
 
-@njit(cache=True, inline="always")
-def _emit(r, c, v, shift, bfill, col, val, lr):
-    """File entry ``(r, c, v)`` in the region of row ``r``'s block (its row within it: ``lr``)."""
-    k = r >> shift
-    p = bfill[k]
-    col[p] = c
-    val[p] = v
-    lr[p] = r - (k << shift)
-    bfill[k] = p + 1
-
-
-@njit(cache=True)
-def _fill_rows_tri_blocked(F, off, diag, n, indptr, col, val, shift):
-    """:func:`_fill_rows_tri_sorted` by blocks of ``2**shift`` rows (large meshes).
-
-    Filing every entry straight under its row writes to three random rows per
-    face, which misses the cache once the rows outgrow it. Here the entries
-    are first streamed, in face order, into the region of their block of rows
-    (a few hundred write streams), then each block is sorted into its rows
-    and merged while it is in cache. Both passes are stable, so every row
-    lists the same entries in the same order and the sums are bitwise those
-    of :func:`_fill_rows_tri_sorted`.
-    """
-    m = F.shape[0]
-    size = 1 << shift
-    nb = (n + size - 1) >> shift
-    start = np.zeros(nb + 1, dtype=np.int64)  # entries per block, then region starts
-    _count_entries(F, shift, start)
-    most = 0
-    for k in range(nb):
-        rows = min(n, (k + 1) << shift) - (k << shift)
-        most = max(most, start[k + 1])
-        start[k + 1] += start[k] + rows  # each row's diagonal too
-    # a block's streamed entries sit behind room for its diagonals
-    bfill = np.empty(nb, dtype=np.int64)
-    for k in range(nb):
-        bfill[k] = start[k] + min(n, (k + 1) << shift) - (k << shift)
-    lr = np.empty(start[nb], dtype=np.uint16)  # the row within its block (shift <= 16)
-    for f in range(m):
-        a = F[f, 0]
-        b = F[f, 1]
-        c = F[f, 2]
-        if a == b or b == c or a == c:  # pair by pair, as _file_face_pairs
-            for k in range(3):
-                i, j = F[f, (k + 1) % 3], F[f, (k + 2) % 3]
-                if i != j:
-                    _emit(i, j, off[f, k], shift, bfill, col, val, lr)
-                    _emit(j, i, off[f, k], shift, bfill, col, val, lr)
-            continue
-        w0 = off[f, 0]  # pair (b, c)
-        w1 = off[f, 1]  # pair (c, a)
-        w2 = off[f, 2]  # pair (a, b)
-        _emit(a, b, w2, shift, bfill, col, val, lr)
-        _emit(a, c, w1, shift, bfill, col, val, lr)
-        _emit(b, c, w0, shift, bfill, col, val, lr)
-        _emit(b, a, w2, shift, bfill, col, val, lr)
-        _emit(c, a, w1, shift, bfill, col, val, lr)
-        _emit(c, b, w0, shift, bfill, col, val, lr)
-    sc = np.empty(most, dtype=col.dtype)
-    sv = np.empty(most, dtype=np.float64)
-    sl = np.empty(most, dtype=lr.dtype)
-    rfill = np.empty(size + 1, dtype=np.int64)
-    rstart = np.empty(size + 1, dtype=np.int64)
-    mark = np.full(n, -1, dtype=col.dtype)
-    where = np.empty(n, dtype=col.dtype)
-    tc = np.empty(_RANK_MAX, dtype=col.dtype)
-    tv = np.empty(_RANK_MAX, dtype=np.float64)
-    out = 0
-    indptr[0] = 0
-    for k in range(nb):
-        r0 = k << shift
-        rows = min(n, r0 + size) - r0
-        s0 = start[k]
-        e0 = s0 + rows
-        ne = start[k + 1] - e0
-        for t in range(ne):
-            sc[t] = col[e0 + t]
-            sv[t] = val[e0 + t]
-            sl[t] = lr[e0 + t]
-        for q in range(rows + 1):
-            rfill[q] = 1  # the diagonal
-        rfill[0] = 0
-        for t in range(ne):
-            rfill[sl[t] + 1] += 1
-        for q in range(rows):
-            rfill[q + 1] += rfill[q]
-        for q in range(rows + 1):
-            rstart[q] = rfill[q]
-        for q in range(rows):  # row starts of the block, each with its diagonal
-            p = s0 + rfill[q]
-            col[p] = r0 + q
-            val[p] = diag[r0 + q]
-            rfill[q] += 1
-        for t in range(ne):
-            q = sl[t]
-            p = s0 + rfill[q]
-            col[p] = sc[t]
-            val[p] = sv[t]
-            rfill[q] += 1
-        out = _merge_rows(r0, r0 + rows, rstart, s0, out, indptr, col, val, mark, where, tc, tv)
-    return out
-
-
 @njit(cache=True)
 def cotan_weights(l, keep, F, n, off, diag):
     """Edge weights ``-cot/2`` per corner into ``off`` and their row sums into ``diag``.
@@ -462,14 +358,6 @@ def face_areas_unit(l, keep, out):
         out[f] = 0.5 * twice_area(l[f, 0], l[f, 1], l[f, 2]) if keep[f] else 0.0
 
 
-#: from this many rows :func:`symmetric_csr` fills by blocks of ``2**BLOCK_SHIFT`` rows
-#: (:func:`_fill_rows_tri_blocked`; same bits). Measured on the cotan weights of the
-#: subdivided ogre: 1M rows 220 -> 180 ms; 248k rows 44 ms both ways; 50k rows 7 ms
-#: against 10 ms (the rows fit in the cache, and the second pass costs more than it saves)
-BLOCKED_MIN_ROWS = 1 << 19
-BLOCK_SHIFT = 12
-
-
 def symmetric_csr(F, off, diag, n):
     """Canonical symmetric CSR (scipy csr_array) from per-pair values and a diagonal."""
     import scipy.sparse as sp
@@ -480,10 +368,7 @@ def symmetric_csr(F, off, diag, n):
     indptr = np.empty(n + 1, dtype=it)
     cols = np.empty(cap, dtype=it)
     vals = np.empty(cap, dtype=np.float64)
-    if n >= BLOCKED_MIN_ROWS:
-        nnz = _fill_rows_tri_blocked(F, off, diag, n, indptr, cols, vals, BLOCK_SHIFT)
-    else:
-        nnz = _fill_rows_tri_sorted(F, off, diag, n, indptr, cols, vals)
+    nnz = _fill_rows_tri_sorted(F, off, diag, n, indptr, cols, vals)
     # the result sits at the front of the scratch: keep views (no copy, a lower
     # peak; the arrays hold 6 m + n entries for about 3 m + n stored ones)
     A = sp.csr_array((vals[:nnz], cols[:nnz], indptr), shape=(n, n), copy=False)
@@ -655,37 +540,6 @@ def vertex_areas_lengths(l, inv, delta, F, voronoi, out):
 _SUM_SLOP = 4.0
 
 
-def lumped_mass_stored(V, F, n, kind, factor):
-    """:func:`lumped_mass_positions` with one gather of the positions (for large meshes).
-
-    The lengths are measured once, before the scale is known, and stored
-    (``topology.measure_faces``); the policy is then read off them
-    (``topology.scaled_policy``) and the areas computed from the stored
-    lengths scaled exactly. On a large mesh whose vertices are scattered in
-    memory the gathers cost more than the stored lengths. None where the
-    deferred scaling might round differently (the caller then takes
-    :func:`lumped_mass_positions`).
-    """
-    from .topology import measure_faces, scaled_policy
-
-    m = F.shape[0]
-    if m == 0:
-        return None
-    V = np.ascontiguousarray(V, dtype=np.float64)
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    l = np.empty((m, 3))
-    big, tiny, slack, _ = measure_faces(
-        V, F, l, np.zeros(1, dtype=np.int32), np.zeros(1, dtype=np.bool_), False
-    )
-    policy = scaled_policy(l, big, tiny, slack, factor)
-    if policy is None:
-        return None
-    inv, delta = policy
-    out = np.zeros(n)
-    vertex_areas_lengths(l, inv, delta, F, kind == "voronoi", out)
-    return _scaled_diag(out, 1.0 / inv)
-
-
 def _scaled_diag(out, s):
     """``diag(out * s**2)`` in CSR; ``out`` is scaled in place. None if the areas overflow."""
     if s != 1.0:
@@ -821,7 +675,7 @@ def lumped_mass_unscaled(V, F, n, kind, factor):
     both the input's frame and the power-of-two frame ``s`` of
     ``geometry.metric._metric`` (so no square, product of four lengths or quotient
     of the area formulas comes near under- or overflow). None otherwise:
-    :func:`lumped_mass_stored` / :func:`lumped_mass_positions` take over.
+    :func:`lumped_mass_positions` takes over.
     """
     m = F.shape[0]
     if m == 0:

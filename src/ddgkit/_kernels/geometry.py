@@ -186,19 +186,9 @@ def _nz(x):
     return a if a > 0.0 else np.inf
 
 
-#: from this many vertices the kernels that read every face's corners once
-#: (:func:`face_cross_probe`, ``topology.measure_faces``) copy them chunk by chunk
-#: to a buffer first (:func:`gather_corners`)
-BUFFERED_GATHER_MIN_VERTICES = 1 << 19
+#: faces per :func:`gather_corners` buffer in the kernels that read every face's corners
+#: once (:func:`face_cross_probe`, ``topology.measure_faces``)
 GATHER_CHUNK = 64
-
-
-@njit(cache=True, inline="always")
-def gather_chunk(n, chunk):
-    """Faces per :func:`gather_corners` buffer for ``n`` vertices (``chunk`` 0: automatic)."""
-    if chunk != 0:
-        return chunk
-    return GATHER_CHUNK if n >= BUFFERED_GATHER_MIN_VERTICES else 1
 
 
 @njit(cache=True, inline="always")
@@ -254,7 +244,7 @@ def _cross_probe_face(P, r0, r1, r2, C, big2, f, big, tiny, cmin):
 
 
 @njit(cache=True)
-def face_cross_probe(V, F, C, big2, chunk=0):
+def face_cross_probe(V, F, C, big2, chunk=GATHER_CHUNK):
     """:func:`face_cross` in the input's frame (``s = 1``), with the scale probe.
 
     One gather of the positions instead of two (:func:`max_abs_corner_sides`
@@ -265,20 +255,12 @@ def face_cross_probe(V, F, C, big2, chunk=0):
     When every difference, product and ``C`` value stays normal in both
     frames (the caller checks), ``C / s**2`` and ``big2 / s**2`` are bitwise
     what :func:`face_cross` gives in the frame scaled by ``s``. ``chunk``:
-    faces per :func:`gather_corners` buffer (0: :data:`GATHER_CHUNK` from
-    :data:`BUFFERED_GATHER_MIN_VERTICES` vertices, else 1; 1: no buffer).
+    faces per :func:`gather_corners` buffer.
     """
     big = 0.0
     tiny = np.inf
     cmin = np.inf
     m = F.shape[0]
-    chunk = gather_chunk(V.shape[0], chunk)
-    if chunk == 1:  # straight from the positions
-        for f in range(m):
-            big, tiny, cmin = _cross_probe_face(
-                V, F[f, 0], F[f, 1], F[f, 2], C, big2, f, big, tiny, cmin
-            )
-        return big, tiny, cmin
     b = np.empty((3 * chunk, 3))
     for f0 in range(0, m, chunk):
         k = min(chunk, m - f0)

@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from ._jit import njit
-from .geometry import atan_first_quadrant, gather_chunk, gather_corners, twice_area
+from .geometry import GATHER_CHUNK, atan_first_quadrant, gather_corners, twice_area
 from .scale import mollification_increment, pow2_scale
 
 
@@ -344,14 +344,6 @@ def tufted_twins(F, edge, sign, n_edges, keep, rev_side):
 
 #: faces per block of the angle sweep (buffers of 3 floats a face stay in cache)
 ANGLE_BLOCK = 16384
-#: relative error of a plain sum of N positive numbers, in units of N * eps, allowed for
-#: when the sum of the lengths decides whether mollification changes a mesh
-_SUM_SLOP = 4.0
-#: from this many faces the angle defect and the lumped mass matrix gather the positions
-#: once and store the lengths (``*_stored``); below, the positions (then in cache) are
-#: gathered twice and no length array is written. Measured on the benchmark meshes:
-#: 100k faces 8.0 vs 8.6 ms, 500k faces even, 2M faces 295 vs 227 ms (angle defect).
-STORED_LENGTHS_MIN_FACES = 400_000
 
 
 @njit(cache=True, inline="always")
@@ -385,31 +377,6 @@ def side_rows_count(F, keep, pos, used):
     return True
 
 
-@njit(cache=True)
-def probe_side_rows_count(V, F, pos, used):
-    """:func:`side_rows_count` of every face, and the scale probe of ``geometry.max_abs_side``.
-
-    Returns ``(big, ok)``; ``big`` is the largest coordinate difference along
-    a side (exact, so equal to ``max_abs_side``), ``ok`` as above.
-    """
-    n = pos.shape[0] - 1
-    big = 0.0
-    for f in range(F.shape[0]):
-        a = F[f, 0]
-        b = F[f, 1]
-        c = F[f, 2]
-        if not _count_face(a, b, c, pos, used):
-            return big, False
-        for d in range(3):
-            x0 = V[a, d]
-            x1 = V[b, d]
-            x2 = V[c, d]
-            big = max(big, abs(x2 - x1), abs(x0 - x2), abs(x1 - x0))
-    for i in range(1, n + 1):
-        pos[i] += pos[i - 1]
-    return big, True
-
-
 @njit(cache=True, inline="always")
 def _angle_args(l0, l1, l2, j, four, xs, xm, ranks):
     """The ``atan2`` arguments of one face's two smaller angles, without branches.
@@ -436,19 +403,6 @@ def _angle_args(l0, l1, l2, j, four, xs, xm, ranks):
     ranks[j] = r0 + 3 * r1
 
 
-@njit(cache=True, inline="always")
-def _side_times(V, i, j, inv):
-    # geometry._side with the division by the power of two s done as an exact
-    # multiplication by 1 / s (the same correctly rounded value)
-    d0 = (V[j, 0] - V[i, 0]) * inv
-    d1 = (V[j, 1] - V[i, 1]) * inv
-    d2 = (V[j, 2] - V[i, 2]) * inv
-    sq = d0 * d0
-    sq += d1 * d1
-    sq += d2 * d2
-    return math.sqrt(sq)
-
-
 @njit(cache=True)
 def angle_block_lengths(l, inv, delta, f0, f1, four, xs, xm, ranks):
     """``atan2`` arguments of faces ``f0:f1`` from lengths ``l * inv + delta`` (slot ``f - f0``).
@@ -461,53 +415,6 @@ def angle_block_lengths(l, inv, delta, f0, f1, four, xs, xm, ranks):
         y = l[f, 1] * inv + delta
         z = l[f, 2] * inv + delta
         _angle_args(x, y, z, f - f0, four, xs, xm, ranks)
-
-
-@njit(cache=True)
-def angle_block_positions(V, F, inv, f0, f1, four, xs, xm, ranks, acc):
-    """As :func:`angle_block_lengths` with the lengths measured from ``V`` on the fly.
-
-    The lengths are those of ``geometry.side_lengths`` in the frame scaled by
-    ``s = 1 / inv`` (bitwise: ``s`` is a power of two). ``acc`` (2,)
-    accumulates the least triangle-inequality slack (``acc[0]``, a min) and
-    the plain sum of the lengths (``acc[1]``), which decide whether
-    mollification changes the mesh.
-    """
-    slack = acc[0]
-    total = acc[1]
-    for f in range(f0, f1):
-        i0 = F[f, 0]
-        i1 = F[f, 1]
-        i2 = F[f, 2]
-        a = _side_times(V, i1, i2, inv)
-        b = _side_times(V, i2, i0, inv)
-        c = _side_times(V, i0, i1, inv)
-        slack = min(slack, b + c - a, c + a - b, a + b - c)
-        total += a + b + c
-        _angle_args(a, b, c, f - f0, four, xs, xm, ranks)
-    acc[0] = slack
-    acc[1] = total
-
-
-@njit(cache=True)
-def lengths_block(V, F, inv, f0, f1, l, acc):
-    """``l[f0:f1]``: the lengths of ``geometry.side_lengths`` (bitwise), with ``acc`` as above."""
-    slack = acc[0]
-    total = acc[1]
-    for f in range(f0, f1):
-        i0 = F[f, 0]
-        i1 = F[f, 1]
-        i2 = F[f, 2]
-        a = _side_times(V, i1, i2, inv)
-        b = _side_times(V, i2, i0, inv)
-        c = _side_times(V, i0, i1, inv)
-        l[f, 0] = a
-        l[f, 1] = b
-        l[f, 2] = c
-        slack = min(slack, b + c - a, c + a - b, a + b - c)
-        total += a + b + c
-    acc[0] = slack
-    acc[1] = total
 
 
 @njit(cache=True)
@@ -752,22 +659,15 @@ def _sweep_inputs(V, F, n):
     return V, F, np.zeros(n + 1, dtype=np.int32), np.zeros(n, dtype=np.bool_)
 
 
-#: from this many faces angle_terms_stored counts the sides in a pass of their own: the
-#: random increments and the gathers of the positions compete once the arrays outgrow the
-#: caches (one pass 120 ms against 107 ms for the two at 2M faces; at 500k the one pass
-#: is 10 % faster)
-SPLIT_COUNT_MIN_FACES = 1_000_000
-
-
 def angle_terms_stored(V, F, n, factor, want_geodesic=True):
-    """:func:`angle_terms_positions` with one gather of the positions (bitwise the same).
+    """:func:`angle_terms_lengths` of the mollified metric, from positions (bitwise the same).
 
-    :func:`measure_faces` stores the lengths before the scale is known and
-    counts the sides; the policy follows from them (:func:`scaled_policy`)
-    and the angle sweep reads the stored lengths, scaled exactly. None where
-    the general route (or :func:`angle_terms_positions`) is needed. From
-    :data:`SPLIT_COUNT_MIN_FACES` faces the sides are counted in a pass of
-    their own first (:func:`side_rows_count`, over the faces alone).
+    The sides are counted in a pass over the faces alone
+    (:func:`side_rows_count`); :func:`measure_faces` then stores the lengths
+    before the scale is known, the policy follows from them
+    (:func:`scaled_policy`) and the angle sweep reads the stored lengths,
+    scaled exactly. None where the general route is needed (a face repeating
+    a vertex, a mesh too large for int32 rows, lengths near under- or overflow).
     """
     prep = _sweep_inputs(V, F, n)
     if prep is None:
@@ -775,80 +675,16 @@ def angle_terms_stored(V, F, n, factor, want_geodesic=True):
     V, F, pos, used = prep
     m = F.shape[0]
     keep = np.ones(m, dtype=np.bool_)
+    if not side_rows_count(F, keep, pos, used):
+        return None
     l = np.empty((m, 3))
-    if m >= SPLIT_COUNT_MIN_FACES:
-        if not side_rows_count(F, keep, pos, used):
-            return None
-        big, tiny, slack, _ = measure_faces(V, F, l, pos, used, False)
-    else:
-        big, tiny, slack, ok = measure_faces(V, F, l, pos, used, True)
-        if not ok:
-            return None
+    big, tiny, slack = measure_faces(V, F, l)
     policy = scaled_policy(l, big, tiny, slack, factor)
     if policy is None:
         return None
     inv, delta = policy
     angle_sum = np.zeros(n)
     _Sweep(m).from_lengths(l, delta, F, keep, angle_sum, inv)
-    return _terms(F, keep, pos, used, angle_sum, m, want_geodesic)
-
-
-def angle_terms_positions(V, F, n, factor, want_geodesic=True):
-    """:func:`angle_terms_lengths` of the mollified metric, from positions.
-
-    The faces are swept block by block, their lengths measured on the fly
-    (bitwise those of ``geometry.metric._metric``) and never stored while the mesh
-    can still turn out to need no mollification: its least
-    triangle-inequality slack at least ``1e-6 *`` the mean length, decided
-    at the end from the plain sum of the lengths with a margin for rounding.
-    As soon as the slack seen so far is surely below that bound (a zero-area
-    face), the sweep only stores lengths; mollified lengths then go through
-    the sweep again, exactly as ``geometry.metric._metric`` would produce them.
-    Returns None when a face repeats a vertex or the mesh is too large.
-    """
-    prep = _sweep_inputs(V, F, n)
-    if prep is None:
-        return None
-    V, F, pos, used = prep
-    m = F.shape[0]
-    big, ok = probe_side_rows_count(V, F, pos, used)
-    if not ok:
-        return None
-    s = pow2_scale(big)
-    if not 2.0**-1022 <= s <= 2.0**1022:  # 1 / s must be exact (and normal)
-        return None
-    inv = 1.0 / s
-    angle_sum = np.zeros(n)
-    keep = np.ones(m, dtype=np.bool_)
-    sw = _Sweep(m)
-    acc = np.array([np.inf, 0.0])
-    N = 3 * m
-    tol = _SUM_SLOP * N * np.finfo(np.float64).eps + 1e-12  # rounding of the sum and the mean
-    l = None  # the lengths, once they are kept
-    for f0 in range(0, m, sw.B):
-        f1 = min(f0 + sw.B, m)
-        if l is None:
-            angle_block_positions(V, F, inv, f0, f1, sw.four, sw.xs, sw.xm, sw.ranks, acc)
-            # the mean can only grow, so this bound on eps only tightens
-            if not acc[0] < factor * (acc[1] / N) * (1.0 - tol):
-                sw.finish(F, keep, f0, f1, angle_sum)
-                continue
-            l = np.empty((m, 3))  # mollified for sure: keep the lengths from now on
-            lengths_block(V, F, inv, 0, f1, l, np.array([np.inf, 0.0]))
-        else:
-            lengths_block(V, F, inv, f0, f1, l, acc)
-    slack, total = float(acc[0]), float(acc[1])
-    swept = l is None  # every face's angles are in angle_sum, unmollified
-    if swept:
-        if np.isfinite(total) and slack > factor * (total / N) * (1.0 + tol):
-            return _terms(F, keep, pos, used, angle_sum, m, want_geodesic)  # unchanged
-        l = np.empty((m, 3))  # too close to call: the exact mean decides
-        lengths_block(V, F, inv, 0, m, l, np.array([np.inf, 0.0]))
-    # as geometry.metric._metric
-    delta = mollification_increment(float(np.mean(l)), float(slack), factor)
-    if not (swept and delta == 0.0):
-        angle_sum[:] = 0.0
-        sw.from_lengths(l, delta, F, keep, angle_sum)
     return _terms(F, keep, pos, used, angle_sum, m, want_geodesic)
 
 
@@ -1012,54 +848,33 @@ def _measure_face(P, r0, r1, r2, l, f, big, tiny, slack):
 
 
 @njit(cache=True)
-def measure_faces(V, F, l, pos, used, count_sides, chunk=0):
+def measure_faces(V, F, l, chunk=GATHER_CHUNK):
     """Side lengths before scaling into ``l`` (m, 3), with the scale probe, in one pass.
 
-    Returns ``(big, tiny, slack, ok)``: ``big`` is ``geometry.max_abs_side``
+    Returns ``(big, tiny, slack)``: ``big`` is ``geometry.max_abs_side``
     (the same maximum of the same differences), ``tiny`` the least nonzero
     coordinate difference, ``slack`` the least triangle-inequality slack of
     these lengths. Dividing by the power of two ``s`` is exact for every
     value here when nothing is near under- or overflow (the caller checks
     ``tiny`` and ``big``), so ``l / s`` and ``slack / s`` are then bitwise the
     lengths and slack of ``geometry.side_lengths`` in the frame scaled by
-    ``s``. With ``count_sides`` the sides are counted into ``pos``/``used`` as
-    in :func:`side_rows_count` (``ok`` False on a repeated vertex).
-
-    From ``geometry.BUFFERED_GATHER_MIN_VERTICES`` vertices (or with
-    ``chunk > 1``; ``chunk=1``: never) the faces go by chunks of
-    ``geometry.GATHER_CHUNK`` (``chunk``) faces: their corners are first
+    ``s``. The faces go by chunks of ``chunk`` faces: their corners are first
     copied to a small buffer (``geometry.gather_corners``), then measured
-    from it, with the same arithmetic. Once the positions outgrow the cache
-    that is faster (2M faces, 1M vertices: 85 -> 49 ms); while they fit, the
-    copy costs more than it saves (248k vertices: 5.3 -> 6.3 ms).
+    from it, so many cache misses on the positions are in flight at once.
     """
     m = F.shape[0]
     big = 0.0
     tiny = np.inf
     slack = np.inf
-    chunk = gather_chunk(V.shape[0], chunk)
-    if chunk == 1:  # straight from the positions
-        for f in range(m):
-            if count_sides and not _count_face(F[f, 0], F[f, 1], F[f, 2], pos, used):
-                return big, tiny, slack, False
-            big, tiny, slack = _measure_face(V, F[f, 0], F[f, 1], F[f, 2], l, f, big, tiny, slack)
-    else:
-        b = np.empty((3 * chunk, 3))
-        for f0 in range(0, m, chunk):
-            k = min(chunk, m - f0)
-            for q in range(k):
-                f = f0 + q
-                if count_sides and not _count_face(F[f, 0], F[f, 1], F[f, 2], pos, used):
-                    return big, tiny, slack, False
-            gather_corners(V, F, f0, k, b)
-            for q in range(k):
-                big, tiny, slack = _measure_face(
-                    b, 3 * q, 3 * q + 1, 3 * q + 2, l, f0 + q, big, tiny, slack
-                )
-    if count_sides:
-        for i in range(1, pos.shape[0]):
-            pos[i] += pos[i - 1]
-    return big, tiny, slack, True
+    b = np.empty((3 * chunk, 3))
+    for f0 in range(0, m, chunk):
+        k = min(chunk, m - f0)
+        gather_corners(V, F, f0, k, b)
+        for q in range(k):
+            big, tiny, slack = _measure_face(
+                b, 3 * q, 3 * q + 1, 3 * q + 2, l, f0 + q, big, tiny, slack
+            )
+    return big, tiny, slack
 
 
 def scaled_policy(l, big, tiny, slack, factor):

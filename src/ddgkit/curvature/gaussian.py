@@ -135,8 +135,8 @@ def _angle_terms_mesh(
     """:func:`_angle_terms` of ``_metric(V, F, degenerate)`` for a validated mesh.
 
     With the default policy the compiled sweep goes from the positions to the
-    vertex sums without a metric object or an edge table (from
-    ``STORED_LENGTHS_MIN_FACES`` faces in one gather of the positions), O(m + n);
+    vertex sums without a metric object or an edge table, in one gather of
+    the positions, O(m + n);
     the result is that of the metric bit for bit. The compiled routes leave
     ``geodesic`` None unless ``want_geodesic``.
     """
@@ -145,13 +145,9 @@ def _angle_terms_mesh(
     if degenerate == "mollify":
         from .._kernels import topology
 
-        fast = None
         fac = DEFAULT_MOLLIFY_FACTOR
-        if F.shape[0] >= topology.STORED_LENGTHS_MIN_FACES:
-            fast = topology.angle_terms_stored(V, F, n, fac, want_geodesic)
-        if fast is None:  # smaller, or lengths near under- or overflow: measured in the frame
-            fast = topology.angle_terms_positions(V, F, n, fac, want_geodesic)
-        if fast is not None:
+        fast = topology.angle_terms_stored(V, F, n, fac, want_geodesic)
+        if fast is not None:  # else lengths near under- or overflow: the general route
             return _Curvatures(*fast, F)
     return _angle_terms(_metric(V, F, degenerate), F, n, want_geodesic)
 

@@ -267,13 +267,11 @@ def _metric(V: FloatArray, F: IndexArray, degenerate: str) -> Metric:
         return Metric(np.zeros((0, 3)), 1.0, np.ones(0, dtype=bool))
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
-    if degenerate == "mollify" and m >= t.STORED_LENGTHS_MIN_FACES:
-        # large meshes: one gather of the positions instead of two (the scale probe
-        # and the lengths), the lengths scaled afterwards, exactly (the kernels' scaled_policy)
+    if degenerate == "mollify":
+        # one gather of the positions (the scale probe and the lengths together),
+        # the lengths scaled afterwards, exactly (the kernels' scaled_policy)
         l = np.empty((m, 3))
-        big, tiny, slack, _ = t.measure_faces(
-            V, F, l, np.zeros(1, dtype=np.int32), np.zeros(1, dtype=np.bool_), False
-        )
+        big, tiny, slack = t.measure_faces(V, F, l)
         policy = t.scaled_policy(l, big, tiny, slack, DEFAULT_MOLLIFY_FACTOR)
         if policy is not None:
             inv, delta = policy

@@ -103,13 +103,11 @@ def mass_matrix(
     Vv, Ff = as_mesh(V, F)
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")  # (as _metric would, in this order)
     if kind != "consistent" and degenerate == "mollify":
-        from .._kernels import assembly, topology
+        from .._kernels import assembly
 
-        # compiled, no metric object (the largest: one gather of the positions)
+        # compiled, no metric object
         n, fac = Vv.shape[0], DEFAULT_MOLLIFY_FACTOR
         A = assembly.lumped_mass_unscaled(Vv, Ff, n, kind, fac)
-        if A is None and Ff.shape[0] >= topology.STORED_LENGTHS_MIN_FACES:
-            A = assembly.lumped_mass_stored(Vv, Ff, n, kind, fac)
         if A is None:  # mollified and smaller, or far from unit size: measured in the frame
             A = assembly.lumped_mass_positions(Vv, Ff, n, kind, fac)
         if A is not None:

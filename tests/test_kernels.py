@@ -496,8 +496,15 @@ def _fills_agree(ref, fns, F, off, d, n):
     return k, ip, v[:k]
 
 
+def _two_pass_fill(*args):
+    """The general two-pass row fill (the reference order of every sum)."""
+    from ddgkit._kernels import assembly
+
+    return assembly._fill_rows(*args, False)
+
+
 def test_sorted_row_fill_matches_the_two_pass_fill():
-    """symmetric_csr's one-scatter fill against _fill_rows_tri, bitwise (and in Python)."""
+    """symmetric_csr's one-scatter fill against the two-pass _fill_rows, bitwise (and in Python)."""
     from ddgkit._kernels import assembly
 
     for V, F in (ddg.load_spot(), ddg.icosphere(subdivisions=3), ddg.grid(30, 20, jitter=0.2)):
@@ -507,7 +514,7 @@ def test_sorted_row_fill_matches_the_two_pass_fill():
         fns = [assembly._fill_rows_tri_sorted]
         if m < 2000:
             fns += [assembly._fill_rows_tri_sorted.py_func]
-        _, _, v = _fills_agree(assembly._fill_rows_tri, fns, F, off, d, n)
+        _, _, v = _fills_agree(_two_pass_fill, fns, F, off, d, n)
         A = assembly.symmetric_csr(F, off, d, n)
         np.testing.assert_array_equal(A.data, v)
 
@@ -537,8 +544,7 @@ def test_sorted_row_fill_with_loop_sides_is_the_general_pairing():
     n, m = int(F.max()) + 1, F.shape[0]
     off = rng.standard_normal((m, 3))
     d = rng.standard_normal(n)
-    fns = (assembly._fill_rows_tri, assembly._fill_rows_tri_sorted,
-           assembly._fill_rows_tri.py_func, assembly._fill_rows_tri_sorted.py_func)
+    fns = (assembly._fill_rows_tri_sorted, assembly._fill_rows_tri_sorted.py_func)
     _, _, v = _fills_agree(
         lambda *a: assembly._fill_rows(*a, False), fns, F, off, d, n
     )
@@ -575,7 +581,7 @@ def test_sorted_row_fill_on_a_high_valence_fan():
     F = np.array([[0, 1 + i, 1 + (i + 1) % k] for i in range(k)], dtype=np.int64)
     F, off, d, n, m = _cotan_pairs(V, perm[F])
     fns = (assembly._fill_rows_tri_sorted, assembly._fill_rows_tri_sorted.py_func)
-    _, ip, _ = _fills_agree(assembly._fill_rows_tri, fns, F, off, d, n)
+    _, ip, _ = _fills_agree(_two_pass_fill, fns, F, off, d, n)
     assert np.diff(ip).max() == k + 1  # the centre's row: itself and its 45 neighbours
 
 
@@ -596,7 +602,7 @@ def test_row_fill_with_empty_rows():
     d[new] = d0
     d[n - 1] = 0.0  # an empty row with a zero diagonal stores nothing
     fns = [assembly._fill_rows_tri_sorted, assembly._fill_rows_tri_sorted.py_func]
-    k, ip, v = _fills_agree(assembly._fill_rows_tri, fns, F, off, d, n)
+    k, ip, v = _fills_agree(_two_pass_fill, fns, F, off, d, n)
     assert ip[-1] == ip[-2] and k == ip[-1]
     got = assembly.symmetric_csr(F, off, d, n)
     np.testing.assert_array_equal(got.indptr, ip)

@@ -205,38 +205,15 @@ def _merge_sorted_rows(pos, src_col, src_val, n, indptr, cols, vals, graph=False
 
 
 @njit(cache=True)
-def _fill_rows_tri(F, off, diag, n, indptr, cols, vals):
-    """:func:`_fill_rows` unrolled per triangle (about 1.4x faster), loop sides skipped too.
-
-    The same entries in the same per-row face order, so the same sums bitwise.
-    Rows are sorted by a second, column-ordered scatter (the reference for
-    :func:`_fill_rows_tri_sorted`).
-    """
-    cap = 6 * F.shape[0] + n
-    brow = np.empty(cap, dtype=cols.dtype)
-    bval = np.empty(cap, dtype=np.float64)
-    pos = _bucket_rows_tri(F, off, diag, n, brow, bval)
-    fill = pos[:-1].copy()
-    for c in range(n):
-        for p in range(pos[c], pos[c + 1]):
-            r = brow[p]
-            q = fill[r]
-            cols[q] = c
-            vals[q] = bval[p]
-            fill[r] = q + 1
-    return _merge_sorted_rows(pos, cols, vals, n, indptr, cols, vals)
-
-
-@njit(cache=True)
 def _fill_rows_tri_sorted(F, off, diag, n, indptr, col, val):
-    """:func:`_fill_rows_tri` with one scatter: the output overwrites the scratch.
+    """:func:`_fill_rows` unrolled per triangle, in one scatter: output over scratch.
 
     The matrix is symmetric, so bucketing every entry by its row already gives
     row ``i`` its entries in face order; each row is then summed, sorted and
     stripped of exact zeros by :func:`_merge_rows`. Writes never overtake the
     read position, so ``col`` and ``val`` (``6 m + n`` entries, allocated by
     NumPy) hold the result in their first ``nnz`` entries. Every sum adds the
-    same terms in the same order as :func:`_fill_rows_tri`, so the result is
+    same terms in the same order as :func:`_fill_rows`, so the result is
     bitwise its.
     """
     pos = _bucket_rows_tri(F, off, diag, n, col, val)

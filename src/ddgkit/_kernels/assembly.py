@@ -11,7 +11,7 @@ with equal ends (a face with a repeated vertex) contributes nothing, as in
 that route (its ``+w`` and ``-w`` cancel there).
 
 The lumped mass matrix needs no assembly: its compiled routes
-(:func:`lumped_mass_unscaled`, :func:`lumped_mass_positions`) go from the
+(:func:`lumped_mass_unscaled`, :func:`lumped_mass_stored`) go from the
 positions to the diagonal in one or two passes and hand the result to a CSR without copying it.
 """
 
@@ -20,8 +20,8 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import njit
-from .geometry import max_abs_side, twice_area
-from .scale import mollification_increment, pow2_scale
+from .geometry import twice_area
+from .scale import pow2_scale
 
 
 @njit(cache=True, inline="always")
@@ -442,61 +442,6 @@ def _side_times(V, i, j, inv):
 
 
 @njit(cache=True)
-def vertex_areas_positions(V, F, inv, voronoi, stop_below, out, acc):
-    """Vertex areas (unit frame) onto ``out`` with the lengths measured on the fly.
-
-    The lengths are ``geometry.side_lengths``'s in the frame scaled by
-    ``1 / inv`` (bitwise), the corner areas ``geometry.vertex_corner_areas``'s,
-    added in face order (so ``np.bincount``'s sums). ``acc`` (2,) collects the
-    least triangle-inequality slack and the plain sum of the lengths. The
-    sweep stops at the first face after which ``slack < stop_below * sum``
-    (mollification then surely changes the mesh) and returns its index + 1;
-    ``F.shape[0]`` when it ran through.
-    """
-    slack = acc[0]
-    total = acc[1]
-    m = F.shape[0]
-    for f in range(m):
-        i0 = F[f, 0]
-        i1 = F[f, 1]
-        i2 = F[f, 2]
-        l0 = _side_times(V, i1, i2, inv)
-        l1 = _side_times(V, i2, i0, inv)
-        l2 = _side_times(V, i0, i1, inv)
-        slack = min(slack, l1 + l2 - l0, l2 + l0 - l1, l0 + l1 - l2)
-        total += l0 + l1 + l2
-        if slack < stop_below * total:
-            acc[0] = slack
-            acc[1] = total
-            return f + 1
-        c0, c1, c2 = _corner_split(l0, l1, l2, voronoi)
-        out[i0] += c0
-        out[i1] += c1
-        out[i2] += c2
-    acc[0] = slack
-    acc[1] = total
-    return m
-
-
-@njit(cache=True)
-def lengths_and_slack(V, F, inv, l):
-    """``l`` = ``geometry.side_lengths(V, F, 1 / inv, l)`` (bitwise); returns the least slack."""
-    slack = np.inf
-    for f in range(F.shape[0]):
-        i0 = F[f, 0]
-        i1 = F[f, 1]
-        i2 = F[f, 2]
-        a = _side_times(V, i1, i2, inv)
-        b = _side_times(V, i2, i0, inv)
-        c = _side_times(V, i0, i1, inv)
-        l[f, 0] = a
-        l[f, 1] = b
-        l[f, 2] = c
-        slack = min(slack, b + c - a, c + a - b, a + b - c)
-    return slack
-
-
-@njit(cache=True)
 def vertex_areas_lengths(l, inv, delta, F, voronoi, out):
     """Vertex areas (unit frame) of the lengths ``l * inv + delta`` onto ``out``, in face order.
 
@@ -517,6 +462,35 @@ def vertex_areas_lengths(l, inv, delta, F, voronoi, out):
 _SUM_SLOP = 4.0
 
 
+def lumped_mass_stored(V, F, n, kind, factor):
+    """``mass_matrix(V, F, kind=kind)`` for ``degenerate="mollify"``, lumped kinds (bitwise).
+
+    The route where :func:`lumped_mass_unscaled` declines (mollification
+    changes the mesh, or the input's units are far from 1). The lengths are
+    measured once, before the scale is known, and stored
+    (``topology.measure_faces``, one gather of the positions); the policy is
+    then read off them (``topology.scaled_policy``) and the areas computed
+    from the stored lengths scaled exactly. None where the deferred scaling
+    might round differently (the caller's general route then runs).
+    """
+    from .topology import measure_faces, scaled_policy
+
+    m = F.shape[0]
+    if m == 0:
+        return None
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    l = np.empty((m, 3))
+    big, tiny, slack = measure_faces(V, F, l)
+    policy = scaled_policy(l, big, tiny, slack, factor)
+    if policy is None:
+        return None
+    inv, delta = policy
+    out = np.zeros(n)
+    vertex_areas_lengths(l, inv, delta, F, kind == "voronoi", out)
+    return _scaled_diag(out, 1.0 / inv)
+
+
 def _scaled_diag(out, s):
     """``diag(out * s**2)`` in CSR; ``out`` is scaled in place. None if the areas overflow."""
     if s != 1.0:
@@ -527,43 +501,6 @@ def _scaled_diag(out, s):
             out *= s  # in place, two exact roundings (as geometry.metric._rescale)
             out *= s
     return diag_csr_owned(out)
-
-
-def lumped_mass_positions(V, F, n, kind, factor):
-    """``mass_matrix(V, F, kind=kind)`` for ``degenerate="mollify"``, lumped kinds (bitwise).
-
-    One sweep measures each face's lengths and adds its corner areas; the
-    length array of ``geometry.metric._metric`` is built only when mollification
-    changes the mesh (least slack below ``1e-6 *`` the mean length: then the
-    sweep stops at the first face proving it, or, too close to call from the
-    plain sum, the exact mean decides). Returns None where the general route
-    is needed (a scale whose inverse is not exact, no faces).
-    """
-    m = F.shape[0]
-    if m == 0:
-        return None
-    V = np.ascontiguousarray(V, dtype=np.float64)
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    s = pow2_scale(max_abs_side(V, F))
-    if not 2.0**-1022 <= s <= 2.0**1022:  # 1 / s must be exact (and normal)
-        return None
-    inv = 1.0 / s
-    voronoi = kind == "voronoi"
-    N = 3 * m
-    tol = _SUM_SLOP * N * np.finfo(np.float64).eps + 1e-12
-    out = np.zeros(n)
-    acc = np.array([np.inf, 0.0])
-    stop = vertex_areas_positions(V, F, inv, voronoi, factor / N * (1.0 - tol), out, acc)
-    slack, total = float(acc[0]), float(acc[1])
-    if stop < m or not (np.isfinite(total) and slack > factor * (total / N) * (1.0 + tol)):
-        # as geometry.metric._metric: the exact mean decides (mollified for sure if stopped)
-        l = np.empty((m, 3))
-        slack = float(lengths_and_slack(V, F, inv, l))
-        delta = mollification_increment(float(np.mean(l)), float(slack), factor)
-        if delta > 0.0 or stop < m:
-            out[:] = 0.0
-            vertex_areas_lengths(l, 1.0, delta, F, voronoi, out)
-    return _scaled_diag(out, s)
 
 
 def diag_csr_owned(x):
@@ -592,9 +529,12 @@ def diag_csr_owned(x):
 def vertex_areas_unscaled(V, F, voronoi, stop_below, out, acc):
     """Vertex areas in the input's own frame onto ``out``, with the scale probe on the side.
 
-    As :func:`vertex_areas_positions` with ``inv = 1`` (no division at all),
-    plus ``acc[2]``, ``acc[3]``: the largest and the least nonzero coordinate
-    difference along a side (``acc[2]`` is ``geometry.max_abs_side``). Every
+    Adds each face's corner areas (mixed Voronoi or barycentric) as its
+    lengths are measured, with the least triangle-inequality slack and the
+    plain sum of the lengths in ``acc[0]``, ``acc[1]`` (they decide whether
+    mollification changes the mesh), plus ``acc[2]``, ``acc[3]``: the largest
+    and the least nonzero coordinate difference along a side (``acc[2]`` is
+    ``geometry.max_abs_side``). Every
     operation of the lengths and the corner areas commutes exactly with a
     power-of-two change of units while no value gets near under- or
     overflow, so the areas here are those of the frame scaled by ``s`` times
@@ -652,7 +592,7 @@ def lumped_mass_unscaled(V, F, n, kind, factor):
     both the input's frame and the power-of-two frame ``s`` of
     ``geometry.metric._metric`` (so no square, product of four lengths or quotient
     of the area formulas comes near under- or overflow). None otherwise:
-    :func:`lumped_mass_positions` takes over.
+    :func:`lumped_mass_stored` takes over.
     """
     m = F.shape[0]
     if m == 0:

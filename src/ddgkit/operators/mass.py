@@ -108,8 +108,8 @@ def mass_matrix(
         # compiled, no metric object
         n, fac = Vv.shape[0], DEFAULT_MOLLIFY_FACTOR
         A = assembly.lumped_mass_unscaled(Vv, Ff, n, kind, fac)
-        if A is None:  # mollified and smaller, or far from unit size: measured in the frame
-            A = assembly.lumped_mass_positions(Vv, Ff, n, kind, fac)
+        if A is None:  # mollified, or far from unit size: one gather, scaled after
+            A = assembly.lumped_mass_stored(Vv, Ff, n, kind, fac)
         if A is not None:
             return A
     return _mass(_metric(Vv, Ff, degenerate), Ff, Vv.shape[0], kind)

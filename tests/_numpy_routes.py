@@ -422,7 +422,7 @@ _KERNELS = {
 }
 #: fused shortcuts that return None where the general route must run
 _DECLINE = {
-    "assembly": ["lumped_mass_unscaled", "lumped_mass_stored"],
+    "assembly": ["lumped_mass_stored"],
     "topology": ["angle_terms_lengths", "angle_terms_stored", "halfedges"],
 }
 #: library helpers bound by name in several modules

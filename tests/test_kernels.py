@@ -311,15 +311,11 @@ def _awkward_meshes():
 def _force_route(monkeypatch, route):
     """Pick the compiled route of the angle defect and the lumped mass matrix.
 
-    ``"unscaled"``: mass in the input's units (the default for the mass matrix);
-    ``"stored"``: lengths measured once and scaled after (the angle defect's route;
-    the mass matrix's route in the power-of-two frame); ``"frame"``: the
-    deferred scaling declined (the general route for the angle defect).
+    ``"stored"``: lengths measured once and scaled after (the compiled route);
+    ``"frame"``: the deferred scaling declined (the general route).
     """
-    from ddgkit._kernels import assembly, topology
+    from ddgkit._kernels import topology
 
-    if route != "unscaled":
-        monkeypatch.setattr(assembly, "lumped_mass_unscaled", lambda *args: None)
     if route == "frame":
         monkeypatch.setattr(topology, "scaled_policy", lambda *args: None)
 
@@ -376,19 +372,15 @@ def _same_csr(ref, fast):
     _close(ref, fast)
 
 
-@pytest.mark.parametrize("route", ["unscaled", "stored", "frame"])
+@pytest.mark.parametrize("route", ["stored", "frame"])
 @pytest.mark.parametrize("kind", ["barycentric", "voronoi"])
 @pytest.mark.parametrize("name", sorted(_awkward_meshes()))
 def test_lumped_mass_bitwise(monkeypatch, name, kind, route):
     """The compiled lumped mass matrix (every route of it) against the NumPy oracle."""
-    from ddgkit._kernels import assembly
-
     _force_route(monkeypatch, route)
     V, F = _awkward_meshes()[name]
     for degenerate in ("mollify", "drop"):
         _same_csr(*_both(monkeypatch, ddg.mass_matrix, V, F, kind=kind, degenerate=degenerate))
-    monkeypatch.setattr(assembly, "_SUM_SLOP", 1e30)  # too close to call: the exact mean decides
-    _same_csr(*_both(monkeypatch, ddg.mass_matrix, V, F, kind=kind))
 
 
 def test_lumped_mass_overflow_raises_on_both_routes(monkeypatch):
@@ -453,18 +445,11 @@ def test_deferred_scaling_gives_the_frame_lengths():
 @pytest.mark.parametrize("scale", [1.0, 3.7e-7, 7.1e8, 1.3 * 2.0**-150, 1e-70, 1e70])
 @pytest.mark.parametrize("kind", ["barycentric", "voronoi"])
 def test_lumped_mass_in_the_input_frame(monkeypatch, scale, kind):
-    """Areas computed in the input's own units: the power-of-two frame's times s**2."""
-    from ddgkit._kernels import assembly
-
+    """Areas at any scale: the power-of-two frame's times s**2."""
     V, F = ddg.load_spot()
     V = np.ascontiguousarray(np.asarray(V) * scale)
     F = np.ascontiguousarray(F, dtype=np.int64)
-    taken = assembly.lumped_mass_unscaled(V, F, len(V), kind, DEFAULT_MOLLIFY_FACTOR)
-    assert (taken is not None) == (1e-40 < scale < 1e40)  # far from unit size: refused
     _same_csr(*_both(monkeypatch, ddg.mass_matrix, V, F, kind=kind))
-    if taken is not None:
-        ref, _ = _both(monkeypatch, ddg.mass_matrix, V, F, kind=kind)
-        _same_csr(ref, taken)
 
 
 def _cotan_pairs(V, F):

@@ -11,8 +11,8 @@ with equal ends (a face with a repeated vertex) contributes nothing, as in
 that route (its ``+w`` and ``-w`` cancel there).
 
 The lumped mass matrix needs no assembly: its compiled routes
-(:func:`lumped_mass_unscaled`, :func:`lumped_mass_stored`) go from the
-positions to the diagonal in one or two passes and hand the result to a CSR without copying it.
+(:func:`lumped_mass_stored`) goes from the positions to the diagonal in two
+passes and hand the result to a CSR without copying it.
 """
 
 from __future__ import annotations
@@ -21,7 +21,6 @@ import numpy as np
 
 from ._jit import njit
 from .geometry import twice_area
-from .scale import pow2_scale
 
 
 @njit(cache=True, inline="always")
@@ -428,19 +427,6 @@ def _corner_split(l0, l1, l2, voronoi):
     return (c1 + c2) / den, (c2 + c0) / den, (c0 + c1) / den
 
 
-@njit(cache=True, inline="always")
-def _side_times(V, i, j, inv):
-    # geometry._side, the division by the power of two s done as the (identical)
-    # multiplication by 1 / s
-    d0 = (V[j, 0] - V[i, 0]) * inv
-    d1 = (V[j, 1] - V[i, 1]) * inv
-    d2 = (V[j, 2] - V[i, 2]) * inv
-    sq = d0 * d0
-    sq += d1 * d1
-    sq += d2 * d2
-    return np.sqrt(sq)
-
-
 @njit(cache=True)
 def vertex_areas_lengths(l, inv, delta, F, voronoi, out):
     """Vertex areas (unit frame) of the lengths ``l * inv + delta`` onto ``out``, in face order.
@@ -457,16 +443,10 @@ def vertex_areas_lengths(l, inv, delta, F, voronoi, out):
         out[F[f, 2]] += c2
 
 
-#: relative error of a plain sum of N positive numbers, in units of N * eps, allowed for
-#: when the sum of the lengths decides whether mollification changes a mesh
-_SUM_SLOP = 4.0
-
-
 def lumped_mass_stored(V, F, n, kind, factor):
     """``mass_matrix(V, F, kind=kind)`` for ``degenerate="mollify"``, lumped kinds (bitwise).
 
-    The route where :func:`lumped_mass_unscaled` declines (mollification
-    changes the mesh, or the input's units are far from 1). The lengths are
+    The lengths are
     measured once, before the scale is known, and stored
     (``topology.measure_faces``, one gather of the positions); the policy is
     then read off them (``topology.scaled_policy``) and the areas computed
@@ -523,92 +503,3 @@ def diag_csr_owned(x):
     A.has_sorted_indices = True
     A.has_canonical_format = True
     return A
-
-
-@njit(cache=True)
-def vertex_areas_unscaled(V, F, voronoi, stop_below, out, acc):
-    """Vertex areas in the input's own frame onto ``out``, with the scale probe on the side.
-
-    Adds each face's corner areas (mixed Voronoi or barycentric) as its
-    lengths are measured, with the least triangle-inequality slack and the
-    plain sum of the lengths in ``acc[0]``, ``acc[1]`` (they decide whether
-    mollification changes the mesh), plus ``acc[2]``, ``acc[3]``: the largest
-    and the least nonzero coordinate difference along a side (``acc[2]`` is
-    ``geometry.max_abs_side``). Every
-    operation of the lengths and the corner areas commutes exactly with a
-    power-of-two change of units while no value gets near under- or
-    overflow, so the areas here are those of the frame scaled by ``s`` times
-    ``s**2`` bit for bit when the caller's range check on ``acc[2:]`` passes.
-    Stops (returns the face index + 1) as soon as mollification surely
-    changes the mesh (``slack < stop_below * sum``); ``F.shape[0]`` otherwise.
-    """
-    slack = acc[0]
-    total = acc[1]
-    big = acc[2]
-    tiny = acc[3]
-    m = F.shape[0]
-    for f in range(m):
-        i0 = F[f, 0]
-        i1 = F[f, 1]
-        i2 = F[f, 2]
-        for d in range(3):
-            x0 = V[i0, d]
-            x1 = V[i1, d]
-            x2 = V[i2, d]
-            a0 = abs(x2 - x1)
-            a1 = abs(x0 - x2)
-            a2 = abs(x1 - x0)
-            big = max(big, a0, a1, a2)
-            tiny = min(
-                tiny,
-                a0 if a0 > 0.0 else np.inf,
-                a1 if a1 > 0.0 else np.inf,
-                a2 if a2 > 0.0 else np.inf,
-            )
-        l0 = _side_times(V, i1, i2, 1.0)
-        l1 = _side_times(V, i2, i0, 1.0)
-        l2 = _side_times(V, i0, i1, 1.0)
-        slack = min(slack, l1 + l2 - l0, l2 + l0 - l1, l0 + l1 - l2)
-        total += l0 + l1 + l2
-        if slack < stop_below * total:
-            m = f + 1
-            break
-        c0, c1, c2 = _corner_split(l0, l1, l2, voronoi)
-        out[i0] += c0
-        out[i1] += c1
-        out[i2] += c2
-    acc[0] = slack
-    acc[1] = total
-    acc[2] = big
-    acc[3] = tiny
-    return m
-
-
-def lumped_mass_unscaled(V, F, n, kind, factor):
-    """``mass_matrix(V, F, kind=kind)`` (mollify, lumped) in one pass and no rescaling.
-
-    Exact (bitwise the scaled frame's areas times ``s**2``) when no mollification is needed and
-    every coordinate difference along a side lies within ``2**±200`` of 1 in
-    both the input's frame and the power-of-two frame ``s`` of
-    ``geometry.metric._metric`` (so no square, product of four lengths or quotient
-    of the area formulas comes near under- or overflow). None otherwise:
-    :func:`lumped_mass_stored` takes over.
-    """
-    m = F.shape[0]
-    if m == 0:
-        return None
-    V = np.ascontiguousarray(V, dtype=np.float64)
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    N = 3 * m
-    tol = _SUM_SLOP * N * np.finfo(np.float64).eps + 1e-12
-    out = np.zeros(n)
-    acc = np.array([np.inf, 0.0, 0.0, np.inf])
-    stop = vertex_areas_unscaled(V, F, kind == "voronoi", factor / N * (1.0 - tol), out, acc)
-    slack, total, big, tiny = (float(x) for x in acc)
-    if stop < m or not (np.isfinite(total) and slack > factor * (total / N) * (1.0 + tol)):
-        return None  # mollification changes the mesh (or too close to call)
-    s = pow2_scale(big)
-    lo = 2.0**-200
-    if not (big <= 2.0**200 and lo <= s <= 2.0**200 and tiny >= lo * max(1.0, s)):
-        return None
-    return diag_csr_owned(out)

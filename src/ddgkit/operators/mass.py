@@ -107,10 +107,8 @@ def mass_matrix(
 
         # compiled, no metric object
         n, fac = Vv.shape[0], DEFAULT_MOLLIFY_FACTOR
-        A = assembly.lumped_mass_unscaled(Vv, Ff, n, kind, fac)
-        if A is None:  # mollified, or far from unit size: one gather, scaled after
-            A = assembly.lumped_mass_stored(Vv, Ff, n, kind, fac)
-        if A is not None:
+        A = assembly.lumped_mass_stored(Vv, Ff, n, kind, fac)
+        if A is not None:  # else lengths near under- or overflow: the general route
             return A
     return _mass(_metric(Vv, Ff, degenerate), Ff, Vv.shape[0], kind)
 

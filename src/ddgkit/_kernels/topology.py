@@ -340,7 +340,7 @@ def tufted_twins(F, edge, sign, n_edges, keep, rev_side):
 # min(a, b) as the entry max(a, b), so an edge's entries all sit in one row and
 # their number is the number of faces on it (its ``edge_face_count``). Rows are
 # ``int32`` (4 bytes a side, no edge table, no sort). The per-face angle work
-# runs in blocks of :data:`ANGLE_BLOCK` faces so its buffers stay in cache and
+# runs in blocks of :data:`ANGLE_BLOCK` faces so its buffers stay in cache.
 
 #: faces per block of the angle sweep (buffers of 3 floats a face stay in cache)
 ANGLE_BLOCK = 16384

@@ -140,13 +140,17 @@ class BackwardEulerStepper:
         self._W, self._a, self._n = Wm, a, a.size
         self._A = sp.diags_array(a, format="csr")
         K = sp.csr_array(self._A + self._dt * Wm)
+        # Gershgorin bound on dt * lambda_max(A^-1 W), O(nnz): beyond 1e12, A + dt W is
+        # numerically singular and its factorisation may fail; "auto" then takes cvxopt,
+        # whose CHOLMOD reports a failure by an exception only (cholespy's also prints)
+        ratio = self._dt * float(np.max((abs(Wm) @ np.ones(a.size)) / a)) if a.size else 0.0
+        if backend == "auto" and ratio > 1e12:
+            backend = "cvxopt"
         try:
             self._solver = SPDSolver(K, backend=backend, ordering=ordering)
         except ParameterError:
             raise
         except DDGError:
-            # Gershgorin bound on lambda_max(A^-1 W)
-            ratio = self._dt * float(np.max((abs(Wm) @ np.ones(a.size)) / a)) if a.size else 0.0
             if not ratio > 1e12:
                 raise
             raise ParameterError(

@@ -11,9 +11,8 @@ with equal ends (a face with a repeated vertex) contributes nothing, as in
 that route (its ``+w`` and ``-w`` cancel there).
 
 The lumped mass matrix needs no assembly: its compiled routes
-(:func:`lumped_mass_unscaled`, :func:`lumped_mass_stored`,
-:func:`lumped_mass_positions`) go from the positions to the diagonal in one
-or two passes and hand the result to a CSR without copying it.
+(:func:`lumped_mass_stored`) goes from the positions to the diagonal in two
+passes and hand the result to a CSR without copying it.
 """
 
 from __future__ import annotations
@@ -21,8 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import njit
-from .geometry import max_abs_side, twice_area
-from .scale import mollification_increment, pow2_scale
+from .geometry import twice_area
 
 
 @njit(cache=True, inline="always")
@@ -98,8 +96,8 @@ def _fill_rows(F, off, diag, n, indptr, cols, vals, graph=False):
 
 
 @njit(cache=True, inline="always")
-def _count_entries(F, shift, count):
-    """Add to ``count[(r >> shift) + 1]`` the off-diagonal entries of every row ``r``.
+def _count_entries(F, count):
+    """Add to ``count[r + 1]`` the off-diagonal entries of every row ``r``.
 
     Two per corner of an ordinary face; a face repeating a vertex gives one
     to each end of each of its non-loop pairs.
@@ -113,12 +111,12 @@ def _count_entries(F, shift, count):
                 i = F[f, (k + 1) % 3]
                 j = F[f, (k + 2) % 3]
                 if i != j:
-                    count[(i >> shift) + 1] += 1
-                    count[(j >> shift) + 1] += 1
+                    count[i + 1] += 1
+                    count[j + 1] += 1
             continue
-        count[(a >> shift) + 1] += 2
-        count[(b >> shift) + 1] += 2
-        count[(c >> shift) + 1] += 2
+        count[a + 1] += 2
+        count[b + 1] += 2
+        count[c + 1] += 2
 
 
 @njit(cache=True, inline="always")
@@ -137,7 +135,7 @@ def _bucket_rows_tri(F, off, diag, n, col, val):
     # increments of `fill` then touch half the cache lines (2M faces: 15 % faster)
     pos = np.ones(n + 1, dtype=col.dtype)
     pos[0] = 0
-    _count_entries(F, 0, pos)
+    _count_entries(F, pos)
     for i in range(n):
         pos[i + 1] += pos[i]
     fill = pos[:-1].copy()
@@ -206,38 +204,15 @@ def _merge_sorted_rows(pos, src_col, src_val, n, indptr, cols, vals, graph=False
 
 
 @njit(cache=True)
-def _fill_rows_tri(F, off, diag, n, indptr, cols, vals):
-    """:func:`_fill_rows` unrolled per triangle (about 1.4x faster), loop sides skipped too.
-
-    The same entries in the same per-row face order, so the same sums bitwise.
-    Rows are sorted by a second, column-ordered scatter (the reference for
-    :func:`_fill_rows_tri_sorted`).
-    """
-    cap = 6 * F.shape[0] + n
-    brow = np.empty(cap, dtype=cols.dtype)
-    bval = np.empty(cap, dtype=np.float64)
-    pos = _bucket_rows_tri(F, off, diag, n, brow, bval)
-    fill = pos[:-1].copy()
-    for c in range(n):
-        for p in range(pos[c], pos[c + 1]):
-            r = brow[p]
-            q = fill[r]
-            cols[q] = c
-            vals[q] = bval[p]
-            fill[r] = q + 1
-    return _merge_sorted_rows(pos, cols, vals, n, indptr, cols, vals)
-
-
-@njit(cache=True)
 def _fill_rows_tri_sorted(F, off, diag, n, indptr, col, val):
-    """:func:`_fill_rows_tri` with one scatter: the output overwrites the scratch.
+    """:func:`_fill_rows` unrolled per triangle, in one scatter: output over scratch.
 
     The matrix is symmetric, so bucketing every entry by its row already gives
     row ``i`` its entries in face order; each row is then summed, sorted and
     stripped of exact zeros by :func:`_merge_rows`. Writes never overtake the
     read position, so ``col`` and ``val`` (``6 m + n`` entries, allocated by
     NumPy) hold the result in their first ``nnz`` entries. Every sum adds the
-    same terms in the same order as :func:`_fill_rows_tri`, so the result is
+    same terms in the same order as :func:`_fill_rows`, so the result is
     bitwise its.
     """
     pos = _bucket_rows_tri(F, off, diag, n, col, val)
@@ -315,109 +290,6 @@ def _merge_rows(i0, i1, pos, base, out, indptr, col, val, mark, where, tc, tv):
     return out
 
 
-@njit(cache=True, inline="always")
-def _emit(r, c, v, shift, bfill, col, val, lr):
-    """File entry ``(r, c, v)`` in the region of row ``r``'s block (its row within it: ``lr``)."""
-    k = r >> shift
-    p = bfill[k]
-    col[p] = c
-    val[p] = v
-    lr[p] = r - (k << shift)
-    bfill[k] = p + 1
-
-
-@njit(cache=True)
-def _fill_rows_tri_blocked(F, off, diag, n, indptr, col, val, shift):
-    """:func:`_fill_rows_tri_sorted` by blocks of ``2**shift`` rows (large meshes).
-
-    Filing every entry straight under its row writes to three random rows per
-    face, which misses the cache once the rows outgrow it. Here the entries
-    are first streamed, in face order, into the region of their block of rows
-    (a few hundred write streams), then each block is sorted into its rows
-    and merged while it is in cache. Both passes are stable, so every row
-    lists the same entries in the same order and the sums are bitwise those
-    of :func:`_fill_rows_tri_sorted`.
-    """
-    m = F.shape[0]
-    size = 1 << shift
-    nb = (n + size - 1) >> shift
-    start = np.zeros(nb + 1, dtype=np.int64)  # entries per block, then region starts
-    _count_entries(F, shift, start)
-    most = 0
-    for k in range(nb):
-        rows = min(n, (k + 1) << shift) - (k << shift)
-        most = max(most, start[k + 1])
-        start[k + 1] += start[k] + rows  # each row's diagonal too
-    # a block's streamed entries sit behind room for its diagonals
-    bfill = np.empty(nb, dtype=np.int64)
-    for k in range(nb):
-        bfill[k] = start[k] + min(n, (k + 1) << shift) - (k << shift)
-    lr = np.empty(start[nb], dtype=np.uint16)  # the row within its block (shift <= 16)
-    for f in range(m):
-        a = F[f, 0]
-        b = F[f, 1]
-        c = F[f, 2]
-        if a == b or b == c or a == c:  # pair by pair, as _file_face_pairs
-            for k in range(3):
-                i, j = F[f, (k + 1) % 3], F[f, (k + 2) % 3]
-                if i != j:
-                    _emit(i, j, off[f, k], shift, bfill, col, val, lr)
-                    _emit(j, i, off[f, k], shift, bfill, col, val, lr)
-            continue
-        w0 = off[f, 0]  # pair (b, c)
-        w1 = off[f, 1]  # pair (c, a)
-        w2 = off[f, 2]  # pair (a, b)
-        _emit(a, b, w2, shift, bfill, col, val, lr)
-        _emit(a, c, w1, shift, bfill, col, val, lr)
-        _emit(b, c, w0, shift, bfill, col, val, lr)
-        _emit(b, a, w2, shift, bfill, col, val, lr)
-        _emit(c, a, w1, shift, bfill, col, val, lr)
-        _emit(c, b, w0, shift, bfill, col, val, lr)
-    sc = np.empty(most, dtype=col.dtype)
-    sv = np.empty(most, dtype=np.float64)
-    sl = np.empty(most, dtype=lr.dtype)
-    rfill = np.empty(size + 1, dtype=np.int64)
-    rstart = np.empty(size + 1, dtype=np.int64)
-    mark = np.full(n, -1, dtype=col.dtype)
-    where = np.empty(n, dtype=col.dtype)
-    tc = np.empty(_RANK_MAX, dtype=col.dtype)
-    tv = np.empty(_RANK_MAX, dtype=np.float64)
-    out = 0
-    indptr[0] = 0
-    for k in range(nb):
-        r0 = k << shift
-        rows = min(n, r0 + size) - r0
-        s0 = start[k]
-        e0 = s0 + rows
-        ne = start[k + 1] - e0
-        for t in range(ne):
-            sc[t] = col[e0 + t]
-            sv[t] = val[e0 + t]
-            sl[t] = lr[e0 + t]
-        for q in range(rows + 1):
-            rfill[q] = 1  # the diagonal
-        rfill[0] = 0
-        for t in range(ne):
-            rfill[sl[t] + 1] += 1
-        for q in range(rows):
-            rfill[q + 1] += rfill[q]
-        for q in range(rows + 1):
-            rstart[q] = rfill[q]
-        for q in range(rows):  # row starts of the block, each with its diagonal
-            p = s0 + rfill[q]
-            col[p] = r0 + q
-            val[p] = diag[r0 + q]
-            rfill[q] += 1
-        for t in range(ne):
-            q = sl[t]
-            p = s0 + rfill[q]
-            col[p] = sc[t]
-            val[p] = sv[t]
-            rfill[q] += 1
-        out = _merge_rows(r0, r0 + rows, rstart, s0, out, indptr, col, val, mark, where, tc, tv)
-    return out
-
-
 @njit(cache=True)
 def cotan_weights(l, keep, F, n, off, diag):
     """Edge weights ``-cot/2`` per corner into ``off`` and their row sums into ``diag``.
@@ -462,14 +334,6 @@ def face_areas_unit(l, keep, out):
         out[f] = 0.5 * twice_area(l[f, 0], l[f, 1], l[f, 2]) if keep[f] else 0.0
 
 
-#: from this many rows :func:`symmetric_csr` fills by blocks of ``2**BLOCK_SHIFT`` rows
-#: (:func:`_fill_rows_tri_blocked`; same bits). Measured on the cotan weights of the
-#: subdivided ogre: 1M rows 220 -> 180 ms; 248k rows 44 ms both ways; 50k rows 7 ms
-#: against 10 ms (the rows fit in the cache, and the second pass costs more than it saves)
-BLOCKED_MIN_ROWS = 1 << 19
-BLOCK_SHIFT = 12
-
-
 def symmetric_csr(F, off, diag, n):
     """Canonical symmetric CSR (scipy csr_array) from per-pair values and a diagonal."""
     import scipy.sparse as sp
@@ -480,10 +344,7 @@ def symmetric_csr(F, off, diag, n):
     indptr = np.empty(n + 1, dtype=it)
     cols = np.empty(cap, dtype=it)
     vals = np.empty(cap, dtype=np.float64)
-    if n >= BLOCKED_MIN_ROWS:
-        nnz = _fill_rows_tri_blocked(F, off, diag, n, indptr, cols, vals, BLOCK_SHIFT)
-    else:
-        nnz = _fill_rows_tri_sorted(F, off, diag, n, indptr, cols, vals)
+    nnz = _fill_rows_tri_sorted(F, off, diag, n, indptr, cols, vals)
     # the result sits at the front of the scratch: keep views (no copy, a lower
     # peak; the arrays hold 6 m + n entries for about 3 m + n stored ones)
     A = sp.csr_array((vals[:nnz], cols[:nnz], indptr), shape=(n, n), copy=False)
@@ -566,74 +427,6 @@ def _corner_split(l0, l1, l2, voronoi):
     return (c1 + c2) / den, (c2 + c0) / den, (c0 + c1) / den
 
 
-@njit(cache=True, inline="always")
-def _side_times(V, i, j, inv):
-    # geometry._side, the division by the power of two s done as the (identical)
-    # multiplication by 1 / s
-    d0 = (V[j, 0] - V[i, 0]) * inv
-    d1 = (V[j, 1] - V[i, 1]) * inv
-    d2 = (V[j, 2] - V[i, 2]) * inv
-    sq = d0 * d0
-    sq += d1 * d1
-    sq += d2 * d2
-    return np.sqrt(sq)
-
-
-@njit(cache=True)
-def vertex_areas_positions(V, F, inv, voronoi, stop_below, out, acc):
-    """Vertex areas (unit frame) onto ``out`` with the lengths measured on the fly.
-
-    The lengths are ``geometry.side_lengths``'s in the frame scaled by
-    ``1 / inv`` (bitwise), the corner areas ``geometry.vertex_corner_areas``'s,
-    added in face order (so ``np.bincount``'s sums). ``acc`` (2,) collects the
-    least triangle-inequality slack and the plain sum of the lengths. The
-    sweep stops at the first face after which ``slack < stop_below * sum``
-    (mollification then surely changes the mesh) and returns its index + 1;
-    ``F.shape[0]`` when it ran through.
-    """
-    slack = acc[0]
-    total = acc[1]
-    m = F.shape[0]
-    for f in range(m):
-        i0 = F[f, 0]
-        i1 = F[f, 1]
-        i2 = F[f, 2]
-        l0 = _side_times(V, i1, i2, inv)
-        l1 = _side_times(V, i2, i0, inv)
-        l2 = _side_times(V, i0, i1, inv)
-        slack = min(slack, l1 + l2 - l0, l2 + l0 - l1, l0 + l1 - l2)
-        total += l0 + l1 + l2
-        if slack < stop_below * total:
-            acc[0] = slack
-            acc[1] = total
-            return f + 1
-        c0, c1, c2 = _corner_split(l0, l1, l2, voronoi)
-        out[i0] += c0
-        out[i1] += c1
-        out[i2] += c2
-    acc[0] = slack
-    acc[1] = total
-    return m
-
-
-@njit(cache=True)
-def lengths_and_slack(V, F, inv, l):
-    """``l`` = ``geometry.side_lengths(V, F, 1 / inv, l)`` (bitwise); returns the least slack."""
-    slack = np.inf
-    for f in range(F.shape[0]):
-        i0 = F[f, 0]
-        i1 = F[f, 1]
-        i2 = F[f, 2]
-        a = _side_times(V, i1, i2, inv)
-        b = _side_times(V, i2, i0, inv)
-        c = _side_times(V, i0, i1, inv)
-        l[f, 0] = a
-        l[f, 1] = b
-        l[f, 2] = c
-        slack = min(slack, b + c - a, c + a - b, a + b - c)
-    return slack
-
-
 @njit(cache=True)
 def vertex_areas_lengths(l, inv, delta, F, voronoi, out):
     """Vertex areas (unit frame) of the lengths ``l * inv + delta`` onto ``out``, in face order.
@@ -650,21 +443,15 @@ def vertex_areas_lengths(l, inv, delta, F, voronoi, out):
         out[F[f, 2]] += c2
 
 
-#: relative error of a plain sum of N positive numbers, in units of N * eps, allowed for
-#: when the sum of the lengths decides whether mollification changes a mesh
-_SUM_SLOP = 4.0
-
-
 def lumped_mass_stored(V, F, n, kind, factor):
-    """:func:`lumped_mass_positions` with one gather of the positions (for large meshes).
+    """``mass_matrix(V, F, kind=kind)`` for ``degenerate="mollify"``, lumped kinds (bitwise).
 
-    The lengths are measured once, before the scale is known, and stored
-    (``topology.measure_faces``); the policy is then read off them
-    (``topology.scaled_policy``) and the areas computed from the stored
-    lengths scaled exactly. On a large mesh whose vertices are scattered in
-    memory the gathers cost more than the stored lengths. None where the
-    deferred scaling might round differently (the caller then takes
-    :func:`lumped_mass_positions`).
+    The lengths are
+    measured once, before the scale is known, and stored
+    (``topology.measure_faces``, one gather of the positions); the policy is
+    then read off them (``topology.scaled_policy``) and the areas computed
+    from the stored lengths scaled exactly. None where the deferred scaling
+    might round differently (the caller's general route then runs).
     """
     from .topology import measure_faces, scaled_policy
 
@@ -674,9 +461,7 @@ def lumped_mass_stored(V, F, n, kind, factor):
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
     l = np.empty((m, 3))
-    big, tiny, slack, _ = measure_faces(
-        V, F, l, np.zeros(1, dtype=np.int32), np.zeros(1, dtype=np.bool_), False
-    )
+    big, tiny, slack = measure_faces(V, F, l)
     policy = scaled_policy(l, big, tiny, slack, factor)
     if policy is None:
         return None
@@ -696,43 +481,6 @@ def _scaled_diag(out, s):
             out *= s  # in place, two exact roundings (as geometry.metric._rescale)
             out *= s
     return diag_csr_owned(out)
-
-
-def lumped_mass_positions(V, F, n, kind, factor):
-    """``mass_matrix(V, F, kind=kind)`` for ``degenerate="mollify"``, lumped kinds (bitwise).
-
-    One sweep measures each face's lengths and adds its corner areas; the
-    length array of ``geometry.metric._metric`` is built only when mollification
-    changes the mesh (least slack below ``1e-6 *`` the mean length: then the
-    sweep stops at the first face proving it, or, too close to call from the
-    plain sum, the exact mean decides). Returns None where the general route
-    is needed (a scale whose inverse is not exact, no faces).
-    """
-    m = F.shape[0]
-    if m == 0:
-        return None
-    V = np.ascontiguousarray(V, dtype=np.float64)
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    s = pow2_scale(max_abs_side(V, F))
-    if not 2.0**-1022 <= s <= 2.0**1022:  # 1 / s must be exact (and normal)
-        return None
-    inv = 1.0 / s
-    voronoi = kind == "voronoi"
-    N = 3 * m
-    tol = _SUM_SLOP * N * np.finfo(np.float64).eps + 1e-12
-    out = np.zeros(n)
-    acc = np.array([np.inf, 0.0])
-    stop = vertex_areas_positions(V, F, inv, voronoi, factor / N * (1.0 - tol), out, acc)
-    slack, total = float(acc[0]), float(acc[1])
-    if stop < m or not (np.isfinite(total) and slack > factor * (total / N) * (1.0 + tol)):
-        # as geometry.metric._metric: the exact mean decides (mollified for sure if stopped)
-        l = np.empty((m, 3))
-        slack = float(lengths_and_slack(V, F, inv, l))
-        delta = mollification_increment(float(np.mean(l)), float(slack), factor)
-        if delta > 0.0 or stop < m:
-            out[:] = 0.0
-            vertex_areas_lengths(l, 1.0, delta, F, voronoi, out)
-    return _scaled_diag(out, s)
 
 
 def diag_csr_owned(x):
@@ -755,89 +503,3 @@ def diag_csr_owned(x):
     A.has_sorted_indices = True
     A.has_canonical_format = True
     return A
-
-
-@njit(cache=True)
-def vertex_areas_unscaled(V, F, voronoi, stop_below, out, acc):
-    """Vertex areas in the input's own frame onto ``out``, with the scale probe on the side.
-
-    As :func:`vertex_areas_positions` with ``inv = 1`` (no division at all),
-    plus ``acc[2]``, ``acc[3]``: the largest and the least nonzero coordinate
-    difference along a side (``acc[2]`` is ``geometry.max_abs_side``). Every
-    operation of the lengths and the corner areas commutes exactly with a
-    power-of-two change of units while no value gets near under- or
-    overflow, so the areas here are those of the frame scaled by ``s`` times
-    ``s**2`` bit for bit when the caller's range check on ``acc[2:]`` passes.
-    Stops (returns the face index + 1) as soon as mollification surely
-    changes the mesh (``slack < stop_below * sum``); ``F.shape[0]`` otherwise.
-    """
-    slack = acc[0]
-    total = acc[1]
-    big = acc[2]
-    tiny = acc[3]
-    m = F.shape[0]
-    for f in range(m):
-        i0 = F[f, 0]
-        i1 = F[f, 1]
-        i2 = F[f, 2]
-        for d in range(3):
-            x0 = V[i0, d]
-            x1 = V[i1, d]
-            x2 = V[i2, d]
-            a0 = abs(x2 - x1)
-            a1 = abs(x0 - x2)
-            a2 = abs(x1 - x0)
-            big = max(big, a0, a1, a2)
-            tiny = min(
-                tiny,
-                a0 if a0 > 0.0 else np.inf,
-                a1 if a1 > 0.0 else np.inf,
-                a2 if a2 > 0.0 else np.inf,
-            )
-        l0 = _side_times(V, i1, i2, 1.0)
-        l1 = _side_times(V, i2, i0, 1.0)
-        l2 = _side_times(V, i0, i1, 1.0)
-        slack = min(slack, l1 + l2 - l0, l2 + l0 - l1, l0 + l1 - l2)
-        total += l0 + l1 + l2
-        if slack < stop_below * total:
-            m = f + 1
-            break
-        c0, c1, c2 = _corner_split(l0, l1, l2, voronoi)
-        out[i0] += c0
-        out[i1] += c1
-        out[i2] += c2
-    acc[0] = slack
-    acc[1] = total
-    acc[2] = big
-    acc[3] = tiny
-    return m
-
-
-def lumped_mass_unscaled(V, F, n, kind, factor):
-    """``mass_matrix(V, F, kind=kind)`` (mollify, lumped) in one pass and no rescaling.
-
-    Exact (bitwise the scaled frame's areas times ``s**2``) when no mollification is needed and
-    every coordinate difference along a side lies within ``2**±200`` of 1 in
-    both the input's frame and the power-of-two frame ``s`` of
-    ``geometry.metric._metric`` (so no square, product of four lengths or quotient
-    of the area formulas comes near under- or overflow). None otherwise:
-    :func:`lumped_mass_stored` / :func:`lumped_mass_positions` take over.
-    """
-    m = F.shape[0]
-    if m == 0:
-        return None
-    V = np.ascontiguousarray(V, dtype=np.float64)
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    N = 3 * m
-    tol = _SUM_SLOP * N * np.finfo(np.float64).eps + 1e-12
-    out = np.zeros(n)
-    acc = np.array([np.inf, 0.0, 0.0, np.inf])
-    stop = vertex_areas_unscaled(V, F, kind == "voronoi", factor / N * (1.0 - tol), out, acc)
-    slack, total, big, tiny = (float(x) for x in acc)
-    if stop < m or not (np.isfinite(total) and slack > factor * (total / N) * (1.0 + tol)):
-        return None  # mollification changes the mesh (or too close to call)
-    s = pow2_scale(big)
-    lo = 2.0**-200
-    if not (big <= 2.0**200 and lo <= s <= 2.0**200 and tiny >= lo * max(1.0, s)):
-        return None
-    return diag_csr_owned(out)

@@ -34,7 +34,7 @@ from scipy.sparse.csgraph import connected_components
 from .._typing import ArrayLike, BoolArray, IndexArray
 from .._validate import as_count, as_faces
 from ..errors import NonManifoldError
-from .edges import EdgeTopology, _pair_base, edge_topology_unchecked
+from .edges import _pair_base, edge_topology_unchecked
 
 __all__ = [
     "Halfedges",
@@ -153,20 +153,22 @@ def _raise_repeated_vertex(F: IndexArray, f: int) -> None:
     )
 
 
-def _halfedges(F: IndexArray, n: int, t: EdgeTopology | None = None) -> Halfedges:
-    """Build :class:`Halfedges`; raises on non-manifold or mis-oriented edges."""
+def _halfedges(F: IndexArray, n: int) -> Halfedges:
+    """Build :class:`Halfedges`; raises on non-manifold or mis-oriented edges.
+
+    One compiled pass, O(m + n); where it declines (a problem to name, or keys
+    beyond 32 bits) the edge table finds and reports the problem.
+    """
     from .._kernels import topology
 
-    if t is None:  # compiled: the same arrays without an edge table
-        fast = topology.halfedges(F, n)
-        if fast is not None:
-            *arrays, n_edges = fast
-            for a in arrays:
-                a.setflags(write=False)
-            twin, nxt, prv, tail, edge, face = arrays
-            return Halfedges(twin, nxt, prv, tail, edge, face, n_vertices=n, n_edges=n_edges)
-    if t is None:
-        t = edge_topology_unchecked(F, n)
+    fast = topology.halfedges(F, n)
+    if fast is not None:
+        *arrays, n_edges = fast
+        for a in arrays:
+            a.setflags(write=False)
+        twin, nxt, prv, tail, edge, face = arrays
+        return Halfedges(twin, nxt, prv, tail, edge, face, n_vertices=n, n_edges=n_edges)
+    t = edge_topology_unchecked(F, n)
     f_rep = _repeated_vertex_face(F)
     if f_rep >= 0:
         _raise_repeated_vertex(F, f_rep)

@@ -23,9 +23,9 @@ def column_extremes(X: FloatArray) -> tuple[FloatArray, FloatArray]:
     """``(X.min(axis=0), X.max(axis=0))`` of an ``(n, d)`` array, column by column.
 
     The same values (NaN propagates as there), but each column is reduced as
-    one strided vector: NumPy's ``axis=0`` reduction of a C-ordered ``(n, 3)``
-    array runs an inner loop of length 3 and is about 25 times slower
-    (248k vertices: 13 ms against 0.5 ms).
+    one strided vector, O(n d): NumPy's ``axis=0`` reduction of a C-ordered
+    ``(n, 3)`` array runs an inner loop of length 3 and is many times slower
+    (figures in ``benchmarks/README.md``).
     """
     if X.shape[0] == 0:  # as NumPy: a zero-size reduction has no identity
         return X.min(axis=0), X.max(axis=0)

@@ -366,10 +366,10 @@ class CurveSmoother:
     banded Cholesky (``scipy.linalg.cholesky_banded``, ``O(k)``), and the
     corners of a closed curve are a rank-2 Woodbury correction (two extra
     solves, done once). This replaces the general ``SPDSolver`` used for
-    surfaces: for curves it is far faster to factorise (measured on this
-    machine, 300,000 points: 0.02 s against 1.8 s for SuperLU with the
-    symmetric-mode settings of STYLE 4.9), and a step then costs about
-    0.02 s; the result agrees with a dense solve to rounding. Fixed ends
+    surfaces: the factorisation and each step cost ``O(k)`` for ``k``
+    points (a general sparse factorisation of the same matrix is far
+    slower; figures in ``benchmarks/README.md``), and the result agrees
+    with a dense solve to rounding. Fixed ends
     are eliminated (their rows move to the right-hand side).
 
     **Preservation** is by uniform scaling about the dual-length-weighted

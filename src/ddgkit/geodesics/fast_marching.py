@@ -130,15 +130,13 @@ def fast_marching_distance(V: ArrayLike, F: ArrayLike, sources: ArrayLike) -> Fl
     Lengths come from the mollified metric (``degenerate="mollify"``, see
     :mod:`ddgkit.geometry.metric`), so zero-area faces do not produce NaN.
 
-    Speed (numba, one core; CPU time measured on a shared 2-core machine):
-    on an icosphere of 327,680 faces the preprocessing takes ~0.17 s and
-    each march ~0.15 s, so a one-off call costs ~0.3 s and
-    :class:`FastMarchingDistanceSolver` answers repeated queries in ~0.15 s
-    (potpourri3d's heat-method query: ~0.2 s on the same mesh). The march
-    runs on a copy of the mesh renumbered along a Z-order curve, for memory
-    locality. The first call in a fresh environment compiles the kernels
-    (about 7.5 s, then cached on disk; loading the cache costs ~0.3 s per
-    process).
+    Cost: the preprocessing (mollified metric, Z-order renumbering, the
+    vertex-face tables) is O(m + n log n) once; each march is O(n log n)
+    (a binary heap), so :class:`FastMarchingDistanceSolver` answers repeated
+    queries at the cost of the march alone. The march runs on a copy of the
+    mesh renumbered along a Z-order curve, for memory locality. The first
+    call on a machine compiles the kernels into numba's cache; measured
+    times are in ``benchmarks/README.md``.
 
     Thesis: Sec. 4.3.1, Fig. 4.11 (SCOPE A8).
 

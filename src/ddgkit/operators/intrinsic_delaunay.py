@@ -504,8 +504,9 @@ def intrinsic_delaunay_laplacian(
     triangulation itself is unique only up to such quads. It flips on the tufted
     cover, where boundary and non-manifold edges are flippable too, so near
     a boundary the two agree only with ``cover="tufted"``; and it puts 1 on
-    the diagonal of unused vertices, where ddgkit has 0. Measured on the 70k-face Stanford bunny:
-    0.07 s here against 0.21 s (CPU) for robust-laplacian.
+    the diagonal of unused vertices, where ddgkit has 0. Cost: O(m) per
+    flip round, a few rounds in practice; times against robust-laplacian
+    are in ``benchmarks/results/benchmarks.md``.
 
     References
     ----------

@@ -529,3 +529,17 @@ def test_one_component_nullspace_shortcut_is_the_general_route(rng):
     np.testing.assert_allclose(w @ got, 0.0, atol=1e-12 * np.abs(got).max() * w.sum())
     bb = b - b.mean(axis=0)
     np.testing.assert_allclose(W @ got, bb, rtol=0, atol=1e-10 * np.abs(bb).max())
+
+
+def test_check_finite_false_skips_only_the_finiteness_check(rng):
+    *_, M = _sphere_system()
+    s = SPDSolver(M)
+    b = rng.standard_normal((M.shape[0], 3))
+    np.testing.assert_array_equal(s.solve(b, check_finite=False), s.solve(b))
+    bad = b.copy()
+    bad[5, 1] = np.nan
+    with pytest.raises(ParameterError, match="vertex 5"):
+        s.solve(bad)
+    assert np.isnan(s.solve(bad, check_finite=False)).any()  # the caller's choice, as scipy's
+    with pytest.raises(ParameterError, match="rows"):  # the shape is checked either way
+        s.solve(b[:-1], check_finite=False)

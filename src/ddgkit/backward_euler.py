@@ -215,13 +215,13 @@ class BackwardEulerStepper:
         a = self._a if x.ndim == 1 else self._a[:, None]
         with np.errstate(over="ignore", invalid="ignore"):
             b = a * x
-        try:
-            return self._solver.solve(b)  # checks that A u is finite
-        except ParameterError:
+            # A u is finite where its sum is (one read); a sum that overflows is
+            # looked at entry by entry
+            finite = bool(np.isfinite(b.sum())) or bool(np.isfinite(b).all())
+        if not finite:
             as_vertex_values(x, self._n, name=name)  # names a non-finite entry of u
-            raise ParameterError(
-                f"`{name}` is too large: A {name} overflows", parameter=name
-            ) from None
+            raise ParameterError(f"`{name}` is too large: A {name} overflows", parameter=name)
+        return self._solver.solve(b, check_finite=False)
 
 
 

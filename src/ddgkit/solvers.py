@@ -677,13 +677,18 @@ class SPDSolver:
         return f"SPDSolver(n={self._n}, backend={self._backend!r}, nullspace={self._nullspace!r})"
 
     # queries ---------------------------------------------------------------
-    def solve(self, b: ArrayLike) -> FloatArray:
+    def solve(self, b: ArrayLike, *, check_finite: bool = True) -> FloatArray:
         r"""Solution ``x`` of ``M x = b`` for one or several right-hand sides.
 
         Parameters
         ----------
         b : (n,) or (n, k) array_like of float
             Right-hand side(s), one column per system.
+        check_finite : bool
+            Check ``b`` for non-finite entries (a copy and a pass, O(n k)).
+            ``False`` (as in :func:`scipy.linalg.solve`) is for a caller that
+            has checked ``b`` itself; a non-finite ``b`` then gives a
+            non-finite ``x``. The shape is checked either way.
 
         Returns
         -------
@@ -703,7 +708,11 @@ class SPDSolver:
         >>> np.round(x, 12).tolist()
         [[1.0, 2.0], [3.0, 4.0]]
         """
-        bb = as_vertex_values(b, self._n, name="b")
+        if check_finite:
+            return self._solve(as_vertex_values(b, self._n, name="b"))
+        bb = np.ascontiguousarray(b, dtype=np.float64)
+        if bb.ndim not in (1, 2) or bb.shape[0] != self._n:
+            as_vertex_values(bb, self._n, name="b")  # raises, naming the shape
         return self._solve(bb)
 
     def _solve(self, b: FloatArray) -> FloatArray:
@@ -716,8 +725,8 @@ class SPDSolver:
         if self._ncomp == 1:  # one piece: plain means (a sum and a dot), no bincounts
             rhs = cols - cols.sum(axis=0) / self._counts[0]
             rhs[self._pinned] = 0.0
-            x = self._factor.solve(rhs)
-            x = x - (self._weights @ x) / self._wsum[0]
+            x = self._factor.solve(rhs)  # a new array: shifted in place
+            x -= (self._weights @ x) / self._wsum[0]
             return x.reshape(b.shape)
         # project b onto range(M): remove its plain mean on each component
         means = (

@@ -400,7 +400,7 @@ class HeatMethodDistanceSolver:
     def _solve_heat(self, solver: SPDSolver | DirichletSPDSolver, rhs: FloatArray) -> FloatArray:
         if isinstance(solver, DirichletSPDSolver):
             return solver.solve(rhs, 0.0)
-        return solver.solve(rhs)
+        return solver.solve(rhs, check_finite=False)  # built here from validated sources
 
     def _heat_dirichlet(self, src: IndexArray, rhs: FloatArray) -> FloatArray:
         on_boundary = self._bmask[src]
@@ -472,7 +472,7 @@ class HeatMethodDistanceSolver:
             norm = np.linalg.norm(g, axis=1)
             X = np.where(norm[:, None] > tiny, -g / np.maximum(norm, tiny)[:, None], 0.0)
             b = -(div @ X.ravel())
-        phi = self._poisson.solve(b)
+        phi = self._poisson.solve(b, check_finite=False)  # finite by construction
         return self._shift(phi, src)
 
     def _shift(self, phi: FloatArray, src: IndexArray) -> FloatArray:

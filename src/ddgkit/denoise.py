@@ -28,7 +28,7 @@ from ._typing import ArrayLike, FloatArray, IndexArray
 from ._validate import as_count, as_mesh, as_positive
 from .errors import NonManifoldError, ParameterError
 from .geometry.metric import mean_edge_length
-from .geometry.normals import vertex_normals
+from .geometry.normals import unit_vectors, vertex_normals
 from .mesh.edges import edge_topology
 from .solvers import Backend, SPDSolver, choose_backend
 
@@ -50,11 +50,6 @@ def _park_unused(V: FloatArray, F: IndexArray) -> tuple[FloatArray, IndexArray, 
         V = V.copy()
         V[unused] = 0.0
     return V, unused, kept
-
-
-def _unit(X: FloatArray) -> FloatArray:
-    n = np.linalg.norm(X, axis=-1, keepdims=True)
-    return X / np.where(n > 0, n, 1.0)
 
 
 def _ring_pairs(F: IndexArray, n: int, rings: int) -> tuple[IndexArray, IndexArray]:
@@ -304,8 +299,8 @@ def _regulariser(Q: IndexArray, n: int) -> sp.csr_array:
 def _mean_dihedral(V: FloatArray, F: IndexArray, Q: IndexArray) -> float:
     """Mean angle between the normals of the two faces at each interior edge (radians)."""
     p1, p2, p3, p4 = (V[Q[:, k]] for k in range(4))
-    na = _unit(np.cross(p2 - p1, p3 - p1))
-    nb = _unit(np.cross(p3 - p1, p4 - p1))
+    na = unit_vectors(np.cross(p2 - p1, p3 - p1))
+    nb = unit_vectors(np.cross(p3 - p1, p4 - p1))
     c = np.clip(np.einsum("ij,ij->i", na, nb), -1.0, 1.0)
     return float(np.arccos(c).mean()) if c.size else 0.0
 

@@ -24,7 +24,7 @@ from .._mesh import Mesh, mesh_input
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_option, as_positive
 from ..errors import ParameterError
-from ..geometry.metric import edge_lengths, metric_unchecked
+from ..geometry.metric import mean_edge_length, metric_unchecked
 from ..mesh.edges import edge_topology_unchecked
 from ..mesh.topology import connected_components_unchecked
 from ..operators.fem import (
@@ -287,7 +287,7 @@ class HeatMethodDistanceSolver:
             self._A = mass_matrix(Vv, Ff, kind="barycentric")
             self._hat = None
             self._fem_args = (Vv, Ff)
-            h = float(np.mean(edge_lengths(Vv, Ff))) if topo.E.shape[0] else 0.0
+            h = mean_edge_length(Vv, Ff)
         if tt is None:
             tu = h * h if h > 0 else 1.0
             tt = float(tu) * sc * sc  # Python floats: inf, not a warning, if unrepresentable

@@ -146,6 +146,7 @@ def test_bad_arguments(collection, tmp_path):
 def test_cli_batch(collection, tmp_path, capsys):
     from ddgkit.cli import main
 
+    # exit code 1: three files failed (their rows say why)
     assert main(["batch", str(collection), "--out", str(tmp_path / "c.csv"), "--serial",
-                 "--no-progress"]) == 0
+                 "--no-progress"]) == 1
     assert "9 meshes, 6 ok, 3 failed" in capsys.readouterr().out

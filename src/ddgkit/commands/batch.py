@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import concurrent.futures as cf
 import contextlib
 from typing import Any
 
+from .._text import printable
 from ..errors import ParameterError
 
 
@@ -26,7 +26,9 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "batch",
         help="summarise many meshes (topology, area, Gauss-Bonnet, curvature) into CSV/Parquet",
         description="Compute one summary row per mesh file. Failing files get an error row; "
-        "rows are journaled as they finish so --resume continues an interrupted run.",
+        "rows are journaled as they finish so --resume continues an interrupted run (and "
+        "retries the files whose worker process died). Exits with 1 when any file failed "
+        "(its row says why), 0 when every row is ok.",
     )
     p.add_argument("paths", nargs="+", help="folder(s), glob pattern(s) or files")
     p.add_argument("--out", "-o", required=True, help="results.csv or results.parquet")
@@ -80,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     Returns
     -------
     int
-        0, also when some meshes failed (their rows say why).
+        0 when every row is ok, 1 when any file failed (its row says why).
     """
     from .. import batch
 
@@ -116,11 +118,12 @@ def run(args: argparse.Namespace) -> int:
         else:
             if args.workers is not None and args.workers < 1:
                 raise ParameterError("--workers must be at least 1", parameter="workers")
-            executor = stack.enter_context(cf.ProcessPoolExecutor(max_workers=args.workers))
+            executor = None  # ddgkit's worker processes: a dead one costs only its file
         rows = batch.run(
             args.paths,
             out=args.out,
             executor=executor,
+            workers=args.workers,
             spectrum=args.spectrum,
             timeout=args.timeout,
             max_faces=args.max_faces,
@@ -128,5 +131,5 @@ def run(args: argparse.Namespace) -> int:
             progress=not args.no_progress,
         )
     bad = sum(r["status"] != "ok" for r in rows)
-    print(f"{len(rows)} meshes, {len(rows) - bad} ok, {bad} failed -> {args.out}")
-    return 0
+    print(f"{len(rows)} meshes, {len(rows) - bad} ok, {bad} failed -> {printable(args.out)}")
+    return 1 if bad else 0

@@ -23,9 +23,12 @@ processes (``workers`` of them, default one per core), each processing one
 file at a time. When a worker dies (killed by the out-of-memory killer, a
 crash in compiled code, ``kill -9``) only the file it was processing gets an
 error row, of class ``WorkerDied``, naming the signal; a new worker takes its
-place and the other files complete. A worker exits within a second of its
-parent's death (it polls :func:`os.getppid` from a thread), so killing the
-parent leaves no orphans. ``executor="serial"`` runs in this process. Any
+place and the other files complete. The workers are started with the
+platform's default :mod:`multiprocessing` start method. A worker exits within
+a second of its parent's death (a thread polls :func:`os.getppid`; inside a
+long compiled call that holds the interpreter lock, as soon as the call
+returns), so killing the parent leaves no orphans. ``executor="serial"`` runs
+in this process. Any
 :class:`concurrent.futures.Executor` works too: a
 :class:`~concurrent.futures.ProcessPoolExecutor` you pass is used as it is,
 and when one of its workers dies it breaks, so every file still pending
@@ -38,9 +41,9 @@ Limits. ``max_faces`` rejects a mesh whose face count exceeds the limit
 right after reading, before any geometry is computed (memory grows linearly
 with the face count, so this is the memory cap). ``timeout`` (seconds) is
 enforced with a timer signal where the task runs on a process's main thread
-(serial runs and ddgkit's worker processes); on thread-based workers (Dask
-workers run tasks on threads) it is checked between the stages of the
-computation. Any error raised once the time limit has passed is reported as
+(serial runs, ddgkit's worker processes, process pools); on thread-based
+workers (Dask workers run tasks on threads) it is checked between the stages
+of the computation. Any error raised once the time limit has passed is reported as
 a ``BatchTimeout``: the timer's exception can surface wrapped by compiled
 code (a ``SystemError``) or by a library that catches it.
 """

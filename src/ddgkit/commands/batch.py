@@ -1,4 +1,7 @@
-"""``ddgkit batch``: summarise a collection of meshes into one table."""
+"""``ddgkit batch``: summarise a collection of meshes into one table.
+
+Exits with 1 when any file failed (its row says why), 0 when every row is ok.
+"""
 
 from __future__ import annotations
 

@@ -80,3 +80,21 @@ def test_degenerate_and_nonmanifold_files_work(command, files, capsys):
         out, err = capsys.readouterr()
         assert rc == 0, f"{name}: rc={rc}\n{err[-500:]}"
         assert "Traceback" not in err
+
+
+def test_batch_gives_each_bad_file_a_row_and_exits_1(files, tmp_path, capsys):
+    # `ddgkit batch` reports a bad file in its row, not on stderr, and exits 1 (issue 23)
+    from ddgkit.batch import read_results
+
+    d, ok, bad = files
+    out = tmp_path / "rows.csv"
+    rc = main(["batch", *(str(p) for p, _ in bad.values()), str(ok["good"]), "--out", str(out),
+               "--serial", "--no-progress"])
+    captured = capsys.readouterr()
+    assert rc == 1 and "Traceback" not in captured.err + captured.out
+    rows = {r["path"]: r for r in read_results(out)}
+    assert rows[str(ok["good"])]["status"] == "ok"
+    for name, (path, pattern) in bad.items():
+        row = rows[str(path)]
+        assert row["status"] == "error" and re.search(pattern, row["error_message"]), (name, row)
+    assert main(["batch", str(ok["good"]), "--out", str(out), "--serial", "--no-progress"]) == 0

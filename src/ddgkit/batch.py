@@ -147,8 +147,8 @@ def find_mesh_files(spec: str | os.PathLike[str] | Iterable[str | os.PathLike[st
         A folder (searched at any depth for .obj .off .ply .stl; links to
         folders are not followed), a glob pattern (``**`` allowed; it keeps
         the regular files it matches and the entries named like mesh files),
-        a single path (kept if it exists, even as a dangling link), or a list
-        mixing these.
+        a single path (kept even when it does not exist, so that its row
+        says so), or a list mixing these.
 
     Returns
     -------
@@ -158,7 +158,7 @@ def find_mesh_files(spec: str | os.PathLike[str] | Iterable[str | os.PathLike[st
     Raises
     ------
     ParameterError
-        If nothing matches, or a ``**`` pattern reaches folders deeper than
+        If the patterns match nothing, or a ``**`` pattern reaches folders deeper than
         :func:`glob.glob` can follow (pass the folder itself instead).
 
     Examples
@@ -175,8 +175,8 @@ def find_mesh_files(spec: str | os.PathLike[str] | Iterable[str | os.PathLike[st
         s = os.fspath(item)
         if os.path.isdir(s):
             found.update(_walk(s))
-        elif os.path.lexists(s):
-            found.add(s)
+        elif os.path.lexists(s) or not any(c in s for c in "*?["):
+            found.add(s)  # a path named outright gets a row, even one saying it is missing
         else:
             try:
                 matches = glob.glob(s, recursive=True)

@@ -147,14 +147,14 @@ def test_heat_spectral_and_other_initial_functions(sphere_file, tmp_path):
 
 def test_heat_bad_arguments(sphere_file, tmp_path):
     path, *_ = sphere_file
-    with pytest.raises(ParameterError, match="`vertices`.*vertex 999") as info:
+    with pytest.raises(ParameterError, match="^--source 999: the mesh has 162 vertices") as info:
         call(["heat", str(path), "--source", "999"])
     assert info.value.vertex == 999
-    with pytest.raises(ParameterError, match="`--time`"):
+    with pytest.raises(ParameterError, match="^--time -1.0: must be positive"):
         call(["heat", str(path), "--time", "-1"])
-    with pytest.raises(ParameterError, match="`--steps`"):
+    with pytest.raises(ParameterError, match="^--steps 0: must be at least 1"):
         call(["heat", str(path), "--steps", "0"])
-    with pytest.raises(ParameterError, match="`--output`"):
+    with pytest.raises(ParameterError, match="^-o/--output .*u.obj: must end in .npy, .csv"):
         call(["heat", str(path), "-o", str(tmp_path / "u.obj")])
 
 
@@ -181,7 +181,7 @@ def test_spectrum_bad_arguments(sphere_file, tmp_path):
         call(["spectrum", str(path), "-k", "1000"])
     with pytest.raises(ParameterError, match="`k`"):
         call(["spectrum", str(path), "-k", "0"])
-    with pytest.raises(ParameterError, match="`--output`"):
+    with pytest.raises(ParameterError, match="^-o/--output .*x.png: must end in .npz"):
         call(["spectrum", str(path), "-o", str(tmp_path / "x.png")])
 
 

@@ -2,7 +2,9 @@
 
 Each subcommand lives in ``ddgkit.commands.<name>`` and provides
 ``register(subparsers)``, which adds its parser and sets ``func`` to a
-function ``run(args) -> int``. Exit codes: 0 on success, 1 on a
+function ``run(args) -> int``. The grammar they share (``MESH`` defaulting
+to ``spot``, ``--triangulate``, ``-o``, ``--plot``, ``--json``, ``--quiet``,
+the field names) is in :mod:`ddgkit.commands._common`. Exit codes: 0 on success, 1 on a
 :class:`~ddgkit.errors.DDGError` (its one-line message goes to stderr), 2 on a
 usage error (argparse).
 """
@@ -15,6 +17,7 @@ import sys
 from collections.abc import Sequence
 
 from . import __version__
+from ._text import printable
 from .errors import DDGError
 
 __all__ = ["main", "build_parser"]
@@ -57,6 +60,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     for name in COMMANDS:
         importlib.import_module(f"ddgkit.commands.{name}").register(sub)
+        # each command's own parser, so that errors can be worded in its options
+        sub.choices[name].set_defaults(command_parser=sub.choices[name])
     return parser
 
 
@@ -78,15 +83,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     >>> main(["--version"])  # doctest: +SKIP
     ddgkit 0.1.0
     """
+    from .commands._common import cli_message
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
     except DDGError as exc:
-        print(f"ddgkit {args.command}: error: {exc}", file=sys.stderr)
+        msg = cli_message(exc, getattr(args, "command_parser", parser))
+        print(f"ddgkit {args.command}: error: {printable(msg)}", file=sys.stderr)
         return 1
     except OSError as exc:  # missing file, permission denied, disk full
-        print(f"ddgkit {args.command}: error: {exc}", file=sys.stderr)
+        print(f"ddgkit {args.command}: error: {printable(exc)}", file=sys.stderr)
         return 1
 
 

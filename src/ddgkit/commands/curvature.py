@@ -8,17 +8,33 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError
+from .._text import printable
 
-#: --kind -> (what it is, units)
-KINDS = {
-    "gaussian": ("pointwise Gaussian curvature K = angle defect / Voronoi area", "1/length^2"),
-    "mean": ("pointwise mean curvature H (cotan, signed by the outward normal)", "1/length"),
-    "k1": ("maximum principal curvature", "1/length"),
-    "k2": ("minimum principal curvature", "1/length"),
-    "angle_defect": ("integrated Gaussian curvature (angle defect)", "radians"),
-    "integrated_mean": ("integrated mean curvature 1/4 sum l phi", "length"),
-}
+from ._common import (
+    FIELDS,
+    Reporter,
+    add_mesh,
+    add_output,
+    add_plot,
+    add_reporting,
+    check_output,
+    field_name,
+    mesh_label,
+    plot_field,
+    read_mesh_arg,
+)
+
+#: the fields this command computes (names of :data:`ddgkit.commands._common.FIELDS`)
+KINDS = {k: FIELDS[k] for k in ("gaussian_curvature", "mean_curvature", "k1", "k2",
+                                "angle_defect", "integrated_mean_curvature")}
+
+
+def _kind(text: str) -> str:
+    name = field_name(text)
+    if name not in KINDS:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a curvature; choose from "
+                                         f"{', '.join(KINDS)}")
+    return name
 
 
 def register(sub: Any) -> argparse.ArgumentParser:
@@ -39,11 +55,13 @@ def register(sub: Any) -> argparse.ArgumentParser:
         description="Compute a per-vertex curvature (default: the built-in spot) and write it "
         "as .npy or .csv; --plot renders it as a PNG with a diverging colour map.",
     )
-    p.add_argument("mesh", nargs="?", default=None, help="mesh file (default: built-in spot)")
-    p.add_argument("--kind", choices=sorted(KINDS), default="mean", help="which curvature")
-    p.add_argument("-o", "--out", default=None, help="output .npy or .csv (one value per vertex)")
-    p.add_argument("--plot", default=None, metavar="PNG", help="also render a picture")
-    p.add_argument("--triangulate", action="store_true", help="fan-triangulate polygons")
+    add_mesh(p)
+    p.add_argument("--field", "--kind", dest="field", type=_kind, default="mean_curvature",
+                   metavar="FIELD", help=f"which curvature: {', '.join(KINDS)} (default "
+                   "mean_curvature; the old names mean, gaussian, integrated_mean work too)")
+    add_output(p, "write one value per vertex here (.npy, .csv or .txt)")
+    add_plot(p)
+    add_reporting(p)
     p.set_defaults(func=run)
     return p
 
@@ -58,7 +76,7 @@ def compute(V: np.ndarray, F: np.ndarray, kind: str) -> np.ndarray:
     F : (m, 3) numpy.ndarray of int
         Triangles.
     kind : str
-        A key of :data:`KINDS`.
+        A key of :data:`KINDS` (or an older spelling such as ``"mean"``).
 
     Returns
     -------
@@ -66,9 +84,10 @@ def compute(V: np.ndarray, F: np.ndarray, kind: str) -> np.ndarray:
     """
     import ddgkit as ddg
 
-    if kind == "gaussian":
+    kind = field_name(kind)
+    if kind == "gaussian_curvature":
         return ddg.gaussian_curvature(V, F)
-    if kind == "mean":
+    if kind == "mean_curvature":
         return ddg.mean_curvature(V, F)
     if kind in ("k1", "k2"):
         pc = ddg.principal_curvatures(V, F)
@@ -91,33 +110,31 @@ def run(args: argparse.Namespace) -> int:
     int
         0 on success.
     """
-    from .. import Mesh
-    from ..datasets import spot_path
-    from ..io import read_mesh
-
-    path = args.mesh if args.mesh is not None else str(spot_path())
-    if args.out is not None and Path(args.out).suffix.lower() not in (".npy", ".csv", ".txt"):
-        raise ParameterError("`--out` must end in .npy, .csv or .txt", parameter="out")
-    m = Mesh(*read_mesh(path, triangulate=args.triangulate))  # validated once
+    rep = Reporter("curvature", args)
+    check_output(args.output, (".npy", ".csv", ".txt"), [args.mesh])
+    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
+    m = read_mesh_arg(args, rep)  # validated once
     V, F = m.V, m.F
-    u = compute(V, F, args.kind)
-    what, units = KINDS[args.kind]
-    if args.out is not None:
-        if args.out.lower().endswith(".npy"):
-            np.save(args.out, u)
+    rep.step(f"computing {args.field}")
+    u = compute(V, F, args.field)
+    what, units = KINDS[args.field]
+    if args.output is not None:
+        if args.output.lower().endswith(".npy"):
+            np.save(args.output, u)
         else:
-            np.savetxt(args.out, u, fmt="%.17g", header=f"{what} ({units})")
+            np.savetxt(args.output, u, fmt="%.17g", header=f"{what} ({units})")
     if args.plot is not None:
-        from ..render import render_mesh_png
-
-        signed = bool(np.min(u) < 0 < np.max(u))
-        render_mesh_png(args.plot, V, F, u, diverging=signed, limits="robust",
-                        views=("front", "side", "iso"), width=900, height=360,
-                        label=f"{args.kind} ({units})")
+        plot_field(args.plot, m, u, args.field, rep)
     used = np.zeros(len(V), dtype=bool)
     used[F.ravel()] = True
     x = u[used]
-    print(f"{Path(path).name}: {what}, {units}: min {x.min():.6g}, median {np.median(x):.6g}, "
-          f"max {x.max():.6g}" + (f" -> {args.out}" if args.out else "")
-          + (f", picture {args.plot}" if args.plot else ""))
-    return 0
+    lo, med, hi = (float(x.min()), float(np.median(x)), float(x.max())) if x.size else (0.0,) * 3
+    line = (f"{mesh_label(args.mesh)}: {args.field} ({what}, {units}): min {lo:.6g}, "
+            f"median {med:.6g}, max {hi:.6g}"
+            + (f" -> {printable(args.output)}" if args.output else "")
+            + (f", picture {printable(args.plot)}" if args.plot else ""))
+    summary = {"mesh": args.mesh, "field": args.field, "units": units,
+               "n_vertices": m.n_vertices, "n_faces": m.n_faces,
+               "min": lo, "median": med, "max": hi,
+               "output": args.output, "plot": args.plot}
+    return rep.done(summary, [line])

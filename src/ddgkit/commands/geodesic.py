@@ -9,7 +9,19 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError
+from .._text import printable
+from ._common import (
+    Reporter,
+    add_mesh,
+    add_output,
+    add_plot,
+    add_reporting,
+    check_output,
+    check_vertices,
+    mesh_label,
+    plot_field,
+    read_mesh_arg,
+)
 
 __all__ = ["register", "run"]
 
@@ -46,7 +58,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "time). With -o, write one value per vertex (.npy, or .csv/.txt text; "
         "unreachable vertices are inf).",
     )
-    p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl)")
+    add_mesh(p)
     p.add_argument("--source", type=int, action="append", default=None, metavar="I",
                    help="source vertex (repeat for several; default 0)")
     p.add_argument("--method", choices=METHODS, default="heat",
@@ -57,30 +69,18 @@ def register(sub: Any) -> argparse.ArgumentParser:
                    default="neumann", help="heat method boundary condition (default neumann)")
     p.add_argument("--no-robust", dest="robust", action="store_false",
                    help="heat method: plain cotan operators instead of the robust ones")
-    p.add_argument("--triangulate", action="store_true",
-                   help="fan-triangulate polygon faces while reading")
-    p.add_argument("-o", "--output", default=None, metavar="OUT",
-                   help="write the distances here (.npy, .csv or .txt)")
+    add_output(p, "write the distances here (.npy, .csv or .txt)")
+    add_plot(p)
+    add_reporting(p)
     p.set_defaults(func=run)
     return p
 
 
-def _read_mesh(path: str, triangulate: bool) -> tuple[np.ndarray, np.ndarray]:
-    from ..io import read_mesh
-
-    return read_mesh(path, triangulate=triangulate)
-
-
 def _write(path: str, d: np.ndarray) -> None:
-    ext = Path(path).suffix.lower()
-    if ext == ".npy":
+    if Path(path).suffix.lower() == ".npy":
         np.save(path, d)
-    elif ext in (".csv", ".txt"):
-        np.savetxt(path, d, fmt="%.17g")
     else:
-        raise ParameterError(
-            f"`--output` must end in .npy, .csv or .txt, got {path!r}", parameter="output"
-        )
+        np.savetxt(path, d, fmt="%.17g")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -104,19 +104,16 @@ def run(args: argparse.Namespace) -> int:
     ...                        boundary="neumann", robust=True, triangulate=False,
     ...                        output=None))  # doctest: +SKIP
     """
-    from .. import Mesh
     from ..geodesics import dijkstra_distance, fast_marching_distance, heat_method_distance
 
-    if args.output is not None:  # fail before the work on a bad extension
-        if Path(args.output).suffix.lower() not in (".npy", ".csv", ".txt"):
-            raise ParameterError(
-                f"`--output` must end in .npy, .csv or .txt, got {args.output!r}",
-                parameter="output",
-            )
-    m = Mesh(*_read_mesh(args.mesh, args.triangulate))  # validated once
+    rep = Reporter("geodesic", args)
+    check_output(args.output, (".npy", ".csv", ".txt"), [args.mesh])
+    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
+    m = read_mesh_arg(args, rep)  # validated once
     V, F = m.V, m.F
-    sources = [0] if not args.source else list(args.source)
+    sources = check_vertices([0] if not args.source else list(args.source), m)
     start = time.perf_counter()
+    rep.step(f"computing the distance ({args.method})")
     if args.method == "heat":
         d = heat_method_distance(V, F, sources, t=args.t, robust=args.robust,
                                  boundary=args.boundary)
@@ -128,15 +125,20 @@ def run(args: argparse.Namespace) -> int:
     fin = np.isfinite(d)
     far = float(d[fin].max()) if fin.any() else float("nan")
     mean = float(d[fin].mean()) if fin.any() else float("nan")
-    print(
-        f"{args.mesh}: {V.shape[0]} vertices, {F.shape[0]} faces; method {args.method}; "
-        f"sources {sources}"
-    )
-    print(
+    lines = [
+        f"{mesh_label(args.mesh)}: {V.shape[0]} vertices, {F.shape[0]} faces; "
+        f"method {args.method}; sources {sources}",
         f"max distance {far:.10g}, mean {mean:.10g}, unreachable {int((~fin).sum())} "
-        f"vertices; time {elapsed:.3f} s"
-    )
+        f"vertices; time {elapsed:.3f} s",
+    ]
     if args.output is not None:
         _write(args.output, d)
-        print(f"wrote {args.output}")
-    return 0
+        lines.append(f"wrote {printable(args.output)}")
+    if args.plot is not None:
+        plot_field(args.plot, m, d, f"distance_{args.method}", rep)
+        lines.append(f"picture {printable(args.plot)}")
+    summary = {"mesh": args.mesh, "n_vertices": int(V.shape[0]), "n_faces": int(F.shape[0]),
+               "method": args.method, "sources": sources, "max_distance": far,
+               "mean_distance": mean, "unreachable": int((~fin).sum()), "time_s": elapsed,
+               "output": args.output, "plot": args.plot}
+    return rep.done(summary, lines)

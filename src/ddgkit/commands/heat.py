@@ -9,7 +9,20 @@ from typing import Any
 
 import numpy as np
 
+from .._text import printable
 from ..errors import ParameterError
+from ._common import (
+    Reporter,
+    add_mesh,
+    add_output,
+    add_plot,
+    add_reporting,
+    check_output,
+    check_vertices,
+    mesh_label,
+    plot_field,
+    read_mesh_arg,
+)
 
 __all__ = ["register", "run"]
 
@@ -46,7 +59,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "with -o, write the temperatures (.npy, .csv or .txt): the final ones, or with "
         "--series one row per time step.",
     )
-    p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl)")
+    add_mesh(p)
     p.add_argument(
         "--source",
         type=int,
@@ -77,16 +90,9 @@ def register(sub: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("--seed", type=int, default=0, help="seed for --initial random")
     p.add_argument("--series", action="store_true", help="write every time step, not just the last")
-    p.add_argument(
-        "--triangulate", action="store_true", help="fan-triangulate polygon faces while reading"
-    )
-    p.add_argument(
-        "-o",
-        "--output",
-        default=None,
-        metavar="OUT",
-        help="write the temperatures here (.npy, .csv or .txt)",
-    )
+    add_output(p, "write the temperatures here (.npy, .csv or .txt)")
+    add_plot(p)
+    add_reporting(p)
     p.set_defaults(func=run)
     return p
 
@@ -121,16 +127,14 @@ def run(args: argparse.Namespace) -> int:
     --------
     >>> run(argparse.Namespace(mesh="spot.obj", source=[0]))  # doctest: +SKIP
     """
-    from .. import Mesh, heat
-    from ..io import read_mesh
+    from .. import heat
 
-    if args.output is not None and Path(args.output).suffix.lower() not in _OUT:
-        raise ParameterError(
-            f"`--output` must end in .npy, .csv or .txt, got {args.output!r}", parameter="output"
-        )
-    m = Mesh(*read_mesh(args.mesh, triangulate=args.triangulate))  # validated once
+    rep = Reporter("heat", args)
+    check_output(args.output, _OUT, [args.mesh])
+    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
+    m = read_mesh_arg(args, rep)  # validated once
     V, F, n = m.V, m.F, m.n_vertices
-    sources = [0] if not args.source else list(args.source)
+    sources = check_vertices([0] if not args.source else list(args.source), m)
     if args.time is None:
         from .smooth import _mean_edge
 
@@ -138,9 +142,9 @@ def run(args: argparse.Namespace) -> int:
     else:
         t = args.time
     if not (np.isfinite(t) and t > 0):
-        raise ParameterError(f"`--time` must be positive, got {t}", parameter="time")
+        raise ParameterError(f"--time {t}: must be positive", parameter="time")
     if args.steps < 1:
-        raise ParameterError(f"`--steps` must be at least 1, got {args.steps}", parameter="steps")
+        raise ParameterError(f"--steps {args.steps}: must be at least 1", parameter="steps")
     if args.initial == "delta":
         u0 = heat.delta_function(V, F, sources)
     elif args.initial == "indicator":
@@ -148,6 +152,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         u0 = heat.random_function(n, seed=args.seed)
     start = time.perf_counter()
+    rep.step(f"diffusing heat ({args.method}, {args.steps} steps)")
     if args.method == "euler":
         series = heat.heat_diffusion(V, F, u0, t=t, steps=args.steps)
     else:
@@ -157,14 +162,23 @@ def run(args: argparse.Namespace) -> int:
     a = m.vertex_areas
     u = series[-1]
     line = (
-        f"{args.mesh}: {n} vertices, {F.shape[0]} faces; heat {args.method} to t = {t:.4g} "
+        f"{mesh_label(args.mesh)}: {n} vertices, {F.shape[0]} faces; heat {args.method} to t = {t:.4g} "
         f"in {args.steps} steps from {args.initial} {sources if args.initial != 'random' else ''}"
         f"".rstrip()
         + f"; total heat {float(a @ u0):.6g} -> {float(a @ u):.6g}; "
         f"range [{float(u.min()):.4g}, {float(u.max()):.4g}]; time {elapsed:.3f} s"
     )
     if args.output is not None:
+        rep.step(f"writing {printable(args.output)}")
         _write(args.output, series if args.series else u)
-        line += f"; wrote {args.output}"
-    print(line)
-    return 0
+        line += f"; wrote {printable(args.output)}"
+    if args.plot is not None:
+        plot_field(args.plot, m, u, "temperature", rep)
+        line += f"; picture {printable(args.plot)}"
+    summary = {"mesh": args.mesh, "n_vertices": n, "n_faces": int(F.shape[0]),
+               "method": args.method, "time": t, "steps": args.steps, "initial": args.initial,
+               "sources": sources if args.initial != "random" else [],
+               "total_heat_initial": float(a @ u0), "total_heat_final": float(a @ u),
+               "min": float(u.min()), "max": float(u.max()), "time_s": elapsed,
+               "output": args.output, "plot": args.plot}
+    return rep.done(summary, [line])

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
+
+from ._common import Reporter, add_mesh, add_reporting, mesh_label, read_mesh_arg
 
 
 def register(sub: Any) -> argparse.ArgumentParser:
@@ -24,9 +25,8 @@ def register(sub: Any) -> argparse.ArgumentParser:
         help="print vertices, edges, faces, topology, area and curvature ranges of a mesh",
         description="Summarise a mesh (default: the built-in spot.obj).",
     )
-    p.add_argument("mesh", nargs="?", default=None, help="mesh file (.obj .off .ply .stl)")
-    p.add_argument("--triangulate", action="store_true", help="fan-triangulate polygons")
-    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_mesh(p)
+    add_reporting(p)
     p.set_defaults(func=run)
     return p
 
@@ -111,17 +111,10 @@ def run(args: argparse.Namespace) -> int:
     int
         0 on success.
     """
-    from .. import Mesh
-    from ..datasets import spot_path
-    from ..io import read_mesh
     from ..summary import mesh_summary
 
-    path = args.mesh if args.mesh is not None else str(spot_path())
-    V, F = read_mesh(path, triangulate=args.triangulate)
-    s = mesh_summary(Mesh(V, F))
-    if args.json:
-        print(json.dumps({"path": path, **s}, indent=2))
-    else:
-        name = path if args.mesh is not None else "spot.obj (built-in)"
-        print(format_summary(name, s))
-    return 0
+    rep = Reporter("info", args)
+    m = read_mesh_arg(args, rep)
+    rep.step("computing the summary")
+    s = mesh_summary(m)
+    return rep.done({"mesh": args.mesh, **s}, [format_summary(mesh_label(args.mesh), s)])

@@ -8,7 +8,19 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._text import printable
 from ..errors import ParameterError
+from ._common import (
+    Reporter,
+    add_mesh,
+    add_output,
+    add_plot,
+    add_reporting,
+    check_output,
+    mesh_label,
+    plot_field,
+    read_mesh_arg,
+)
 
 if TYPE_CHECKING:
     from .. import Mesh
@@ -64,7 +76,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "(--adaptive-sigma-s for the paper's per-vertex choice) and L0 lambda = 8 x "
         "the paper's 0.02 l^2 x mean dihedral angle (--lam-scale 1 for the paper's).",
     )
-    p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl)")
+    add_mesh(p)
     p.add_argument(
         "--method",
         choices=METHODS,
@@ -111,16 +123,9 @@ def register(sub: Any) -> argparse.ArgumentParser:
         default=L0_LAM_SCALE,
         help=f"L0: without --lam, lambda = this x the paper's default (default {L0_LAM_SCALE:g})",
     )
-    p.add_argument(
-        "--triangulate", action="store_true", help="fan-triangulate polygon faces while reading"
-    )
-    p.add_argument(
-        "-o",
-        "--output",
-        default=None,
-        metavar="OUT",
-        help="write the smoothed mesh here (.obj, .off, .ply, .stl)",
-    )
+    add_output(p, "write the smoothed mesh here (.obj, .off, .ply, .stl)")
+    add_plot(p)
+    add_reporting(p)
     p.set_defaults(func=run)
     return p
 
@@ -148,11 +153,15 @@ def run(args: argparse.Namespace) -> int:
     --------
     >>> run(argparse.Namespace(mesh="spot.obj", method="implicit"))  # doctest: +SKIP
     """
-    from .. import Mesh, denoise, smoothing
-    from ..io import read_mesh, write_mesh
+    from .. import denoise, smoothing
+    from ..io import write_mesh
 
-    mesh = Mesh(*read_mesh(args.mesh, triangulate=args.triangulate))  # validated once
+    rep = Reporter("smooth", args)
+    check_output(args.output, (".obj", ".off", ".ply", ".stl"), [args.mesh])
+    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
+    mesh = read_mesh_arg(args, rep)  # validated once
     V, F = mesh.V, mesh.F
+    rep.step(f"smoothing ({args.method})")
     lbar = _mean_edge(mesh)
     uniform = args.laplacian == "uniform"
     start = time.perf_counter()
@@ -228,13 +237,21 @@ def run(args: argparse.Namespace) -> int:
     else:  # pragma: no cover - argparse restricts the choices
         raise ParameterError(f"unknown method {m!r}", parameter="method")
     elapsed = time.perf_counter() - start
-    moved = float(np.linalg.norm(U - V, axis=1).mean()) / lbar
+    shift = np.linalg.norm(U - V, axis=1)
+    moved = float(shift.mean()) / lbar if shift.size else 0.0
     line = (
-        f"{args.mesh}: {V.shape[0]} vertices, {F.shape[0]} faces; smooth {m} ({detail}); "
-        f"mean displacement {moved:.4g} edge lengths; time {elapsed:.3f} s"
+        f"{mesh_label(args.mesh)}: {V.shape[0]} vertices, {F.shape[0]} faces; smooth {m} "
+        f"({detail}); mean displacement {moved:.4g} edge lengths; time {elapsed:.3f} s"
     )
     if args.output is not None:
+        rep.step(f"writing {printable(args.output)}")
         write_mesh(args.output, U, F)
-        line += f"; wrote {args.output}"
-    print(line)
-    return 0
+        line += f"; wrote {printable(args.output)}"
+    if args.plot is not None:
+        plot_field(args.plot, mesh.with_vertices(U), shift, "displacement", rep)
+        line += f"; picture {printable(args.plot)}"
+    summary = {"mesh": args.mesh, "n_vertices": int(V.shape[0]), "n_faces": int(F.shape[0]),
+               "method": m, "detail": detail, "mean_displacement_edge_lengths": moved,
+               "mean_edge_length": lbar, "time_s": elapsed,
+               "output": args.output, "plot": args.plot}
+    return rep.done(summary, [line])

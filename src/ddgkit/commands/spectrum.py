@@ -9,7 +9,17 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError
+from .._text import printable
+from ._common import (
+    Reporter,
+    add_mesh,
+    add_output,
+    add_reporting,
+    check_output,
+    mesh_label,
+    plot_field,
+    read_mesh_arg,
+)
 
 __all__ = ["register", "run"]
 
@@ -45,7 +55,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "write them: .npz holds `values` (k,) and `vectors` (n, k); .npy, .csv or .txt "
         "hold the eigenvalues only.",
     )
-    p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl)")
+    add_mesh(p)
     p.add_argument("-k", type=int, default=10, help="number of eigenpairs (default 10)")
     p.add_argument(
         "--mass",
@@ -59,16 +69,10 @@ def register(sub: Any) -> argparse.ArgumentParser:
         default="cotan",
         help="stiffness matrix (default cotan)",
     )
-    p.add_argument(
-        "--triangulate", action="store_true", help="fan-triangulate polygon faces while reading"
-    )
-    p.add_argument(
-        "-o",
-        "--output",
-        default=None,
-        metavar="OUT",
-        help="write here (.npz with vectors, or .npy/.csv/.txt values)",
-    )
+    add_output(p, "write here (.npz with vectors, or .npy/.csv/.txt values)")
+    p.add_argument("--plot", default=None, metavar="FILE.png",
+                   help="also render eigenfunction_1 (the first non-constant one) as a PNG")
+    add_reporting(p)
     p.set_defaults(func=run)
     return p
 
@@ -91,33 +95,38 @@ def run(args: argparse.Namespace) -> int:
     --------
     >>> run(argparse.Namespace(mesh="spot.obj", k=10))  # doctest: +SKIP
     """
-    from .. import Mesh
-    from ..io import read_mesh
     from ..spectral import LaplacianEigensolver
 
+    rep = Reporter("spectrum", args)
     ext = Path(args.output).suffix.lower() if args.output is not None else None
-    if ext is not None and ext not in _OUT:
-        raise ParameterError(
-            f"`--output` must end in .npz, .npy, .csv or .txt, got {args.output!r}",
-            parameter="output",
-        )
-    m = Mesh(*read_mesh(args.mesh, triangulate=args.triangulate))  # validated once
+    check_output(args.output, _OUT, [args.mesh])
+    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
+    m = read_mesh_arg(args, rep)  # validated once
     V, F = m.V, m.F
     start = time.perf_counter()
-    ep = LaplacianEigensolver(V, F, laplacian=args.laplacian, mass=args.mass).eigenpairs(args.k)
+    rep.step(f"computing {args.k} eigenpairs (shift-invert Lanczos)")
+    ep = LaplacianEigensolver(m, laplacian=args.laplacian, mass=args.mass).eigenpairs(args.k)
     elapsed = time.perf_counter() - start
     shown = ", ".join(f"{x:.6g}" for x in ep.values[:6]) + (", ..." if ep.values.size > 6 else "")
     line = (
-        f"{args.mesh}: {V.shape[0]} vertices, {F.shape[0]} faces; {ep.values.size} eigenvalues "
+        f"{mesh_label(args.mesh)}: {V.shape[0]} vertices, {F.shape[0]} faces; {ep.values.size} eigenvalues "
         f"[{shown}] (largest {float(ep.values[-1]):.6g}); time {elapsed:.3f} s"
     )
     if args.output is not None:
+        rep.step(f"writing {printable(args.output)}")
         if ext == ".npz":
             np.savez(args.output, values=ep.values, vectors=ep.vectors)
         elif ext == ".npy":
             np.save(args.output, ep.values)
         else:
             np.savetxt(args.output, ep.values, fmt="%.17g")
-        line += f"; wrote {args.output}"
-    print(line)
-    return 0
+        line += f"; wrote {printable(args.output)}"
+    if args.plot is not None:
+        j = 1 if ep.values.size > 1 else 0
+        plot_field(args.plot, m, ep.vectors[:, j], f"eigenfunction_{j}", rep)
+        line += f"; picture {printable(args.plot)}"
+    summary = {"mesh": args.mesh, "n_vertices": int(V.shape[0]), "n_faces": int(F.shape[0]),
+               "laplacian": args.laplacian, "mass": args.mass,
+               "eigenvalues": [float(x) for x in ep.values], "time_s": elapsed,
+               "output": args.output, "plot": args.plot}
+    return rep.done(summary, [line])

@@ -1,0 +1,512 @@
+"""The grammar every ``ddgkit`` subcommand shares: mesh argument, outputs, fields, reporting.
+
+One place for the conventions, so that the commands cannot drift apart:
+
+* ``MESH`` is a file (``.obj .off .ply .stl``) or ``spot`` (the built-in
+  cow), and ``spot`` is the default; ``--triangulate`` splits polygons while
+  reading (:func:`add_mesh`, :func:`read_mesh_arg`);
+* ``-o/--output`` names the output (a file, except for ``report`` and
+  ``verify``, which write a folder); an output is never written over an input
+  file (:func:`check_output`);
+* one field vocabulary, :data:`FIELDS`, names fields in flags, picture
+  titles and file names (``mean_curvature`` everywhere); the older
+  spellings (``mean``, ``"mean curvature"``) are accepted aliases
+  (:func:`field_name`);
+* ``--plot FILE.png`` renders the computed field (:func:`plot_field`);
+* ``--json`` prints a machine-readable summary on stdout instead of the text,
+  ``--quiet`` silences the text and the progress lines; progress goes to
+  stderr only when stderr is a terminal (:class:`Reporter`);
+* file names are shown through :func:`ddgkit._text.printable`, and messages
+  use the command line's words (``--source 99: ...``, not Python names).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import sys
+import time
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .._text import printable
+from ..errors import DDGError, FileFormatError, ParameterError
+
+if TYPE_CHECKING:
+    from .. import Mesh
+
+__all__ = [
+    "SPOT",
+    "FIELDS",
+    "field_name",
+    "add_mesh",
+    "add_output",
+    "add_plot",
+    "add_reporting",
+    "read_mesh_arg",
+    "check_output",
+    "check_vertices",
+    "plot_field",
+    "Reporter",
+    "cli_message",
+]
+
+#: the mesh name that means the bundled spot cow (the default of every command)
+SPOT = "spot"
+
+#: The field vocabulary: canonical name -> (what it is, units). Flags
+#: (``--field``), picture labels and file names (``mean_curvature.png``) use
+#: these names; ``eigenfunction_<i>`` and ``heat_t<c>`` (heat after time
+#: ``c h^2``, ``h`` the mean edge length) are families.
+FIELDS: dict[str, tuple[str, str]] = {
+    "gaussian_curvature": ("pointwise Gaussian curvature K (angle defect / Voronoi area)",
+                           "1/length^2"),
+    "mean_curvature": ("pointwise mean curvature H (cotan, signed by the outward normal)",
+                       "1/length"),
+    "k1": ("maximum principal curvature", "1/length"),
+    "k2": ("minimum principal curvature", "1/length"),
+    "angle_defect": ("integrated Gaussian curvature (angle defect)", "radians"),
+    "integrated_mean_curvature": ("integrated mean curvature 1/4 sum l phi", "length"),
+    "distance_heat": ("geodesic distance (heat method)", "length"),
+    "distance_fmm": ("geodesic distance (fast marching)", "length"),
+    "distance_dijkstra": ("geodesic distance (Dijkstra on edges)", "length"),
+    "temperature": ("heat diffusion: temperature at the final time", "heat/area"),
+    "displacement": ("smoothing: distance each vertex moved", "length"),
+}
+
+#: older spellings, still accepted wherever a field is named
+ALIASES: dict[str, str] = {
+    "gaussian": "gaussian_curvature",
+    "mean": "mean_curvature",
+    "integrated_mean": "integrated_mean_curvature",
+    "geodesic_distance": "distance_heat",
+    "distance": "distance_heat",
+    "heat": "temperature",
+}
+
+_FAMILY = re.compile(r"^(eigenfunction)_?(\d+)$|^heat_?t=?(\d+(?:\.\d+)?)(?:h\^?2)?$")
+
+
+def field_name(text: str) -> str:
+    """The canonical name of a field, from itself or an older spelling.
+
+    Parameters
+    ----------
+    text : str
+        ``"mean_curvature"``, ``"mean curvature"``, ``"mean"``,
+        ``"eigenfunction 2"``, ``"heat t=10h^2"``, ...
+
+    Returns
+    -------
+    str
+        A key of :data:`FIELDS`, ``eigenfunction_<i>`` or ``heat_t<c>``.
+
+    Raises
+    ------
+    ParameterError
+        If the name is unknown (the message lists the names).
+
+    Examples
+    --------
+    >>> field_name("mean curvature"), field_name("eigenfunction 2"), field_name("heat t=10h^2")
+    ('mean_curvature', 'eigenfunction_2', 'heat_t10')
+    """
+    key = re.sub(r"[\s\-]+", "_", str(text).strip().lower())
+    key = ALIASES.get(key, key)
+    if key in FIELDS:
+        return key
+    m = _FAMILY.match(key)
+    if m:
+        return f"eigenfunction_{int(m.group(2))}" if m.group(1) else f"heat_t{m.group(3)}"
+    raise ParameterError(
+        f"--field {printable(text)!r}: unknown field; the fields are "
+        f"{', '.join(FIELDS)}, eigenfunction_<i> and heat_t<c>", parameter="field")
+
+
+def add_mesh(p: argparse.ArgumentParser) -> None:
+    """Add ``MESH`` (default ``spot``) and ``--triangulate``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        A subcommand's parser.
+    """
+    p.add_argument("mesh", nargs="?", default=SPOT, metavar="MESH",
+                   help="mesh file (.obj, .off, .ply, .stl) or 'spot', the built-in cow "
+                   "(default: spot)")
+    p.add_argument("--triangulate", action="store_true",
+                   help="split polygon faces into triangles while reading (without it a "
+                   "polygon is an error)")
+
+
+def add_output(p: argparse.ArgumentParser, what: str, *, default: str | None = None,
+               required: bool = False) -> None:
+    """Add ``-o/--output`` (``--out`` is an accepted alias).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        A subcommand's parser.
+    what : str
+        The help text: what is written, and the suffixes.
+    default : str, optional
+        Default output (stated in the help).
+    required : bool
+        Whether ``-o`` must be given.
+    """
+    extra = f" (default: {default})" if default is not None else ""
+    p.add_argument("-o", "--output", "--out", dest="output", default=default,
+                   required=required, metavar="OUT", help=what + extra)
+
+
+def add_plot(p: argparse.ArgumentParser) -> None:
+    """Add ``--plot FILE.png``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        A subcommand's parser.
+    """
+    p.add_argument("--plot", default=None, metavar="FILE.png",
+                   help="also render the computed field as a PNG picture (front, side, iso)")
+
+
+def add_reporting(p: argparse.ArgumentParser) -> None:
+    """Add ``--json`` and ``--quiet``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        A subcommand's parser.
+    """
+    p.add_argument("--json", action="store_true",
+                   help="print a machine-readable JSON summary on stdout instead of the text")
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="print nothing but errors (and the --json summary if asked)")
+
+
+class Reporter:
+    """Progress lines on stderr, and the command's summary on stdout.
+
+    Parameters
+    ----------
+    command : str
+        The subcommand's name, prefixed to the progress lines.
+    args : argparse.Namespace
+        Its parsed arguments (``json`` and ``quiet`` are read when present).
+
+    Notes
+    -----
+    Progress (:meth:`step`) is shown only when stderr is a terminal and
+    ``--quiet`` is off, so that pipes and logs stay clean. :meth:`done`
+    prints the text lines, or with ``--json`` the summary dictionary (with
+    ``command`` and ``seconds`` added) as one JSON document.
+    """
+
+    def __init__(self, command: str, args: argparse.Namespace) -> None:
+        self.command = command
+        self.json = bool(getattr(args, "json", False))
+        self.quiet = bool(getattr(args, "quiet", False))
+        self.show_progress = not self.quiet and sys.stderr.isatty()
+        self.start = time.perf_counter()
+
+    def step(self, message: str) -> None:
+        """Say on stderr what starts now (when progress is shown).
+
+        Parameters
+        ----------
+        message : str
+            What is being done, such as ``"computing 10 eigenpairs"``.
+        """
+        if self.show_progress:
+            t = time.perf_counter() - self.start
+            print(f"ddgkit {self.command}: [{t:6.1f} s] {message} ...", file=sys.stderr,
+                  flush=True)
+
+    def note(self, message: str) -> None:
+        """A remark on stderr (a skipped field, ...), silenced by ``--quiet``.
+
+        Parameters
+        ----------
+        message : str
+            The remark.
+        """
+        if not self.quiet:
+            print(f"ddgkit {self.command}: {message}", file=sys.stderr, flush=True)
+
+    def done(self, summary: dict[str, Any], lines: Iterable[str]) -> int:
+        """Print the summary (JSON or text) and return the exit code 0.
+
+        Parameters
+        ----------
+        summary : dict
+            JSON-serialisable summary (NumPy scalars are converted).
+        lines : iterable of str
+            The human-readable text.
+
+        Returns
+        -------
+        int
+            0.
+        """
+        if self.json:
+            doc = {"command": self.command, **summary,
+                   "seconds": round(time.perf_counter() - self.start, 3)}
+            print(json.dumps(_plain(doc), indent=2, allow_nan=False))
+        elif not self.quiet:
+            for line in lines:
+                print(line)
+        return 0
+
+
+def _plain(x: Any) -> Any:
+    """JSON-ready copy: NumPy values to Python ones, paths to str, NaN and inf to None."""
+    if isinstance(x, dict):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, list | tuple | np.ndarray):
+        return [_plain(v) for v in x]
+    if isinstance(x, np.generic):
+        x = x.item()
+    if isinstance(x, float) and not np.isfinite(x):
+        return None
+    if isinstance(x, Path):
+        return str(x)
+    return x
+
+
+def finite_or_none(x: Any) -> float | None:
+    """``float(x)``, or None when it is not finite (JSON has no NaN or inf).
+
+    Parameters
+    ----------
+    x : float
+        A number.
+
+    Returns
+    -------
+    float or None
+    """
+    v = float(x)
+    return v if np.isfinite(v) else None
+
+
+def mesh_label(path: str) -> str:
+    """How a mesh argument is shown: its printable file name, or ``spot (built-in)``.
+
+    Parameters
+    ----------
+    path : str
+        The ``MESH`` argument.
+
+    Returns
+    -------
+    str
+    """
+    return "spot (built-in)" if path == SPOT else printable(path)
+
+
+def read_mesh_arg(args: argparse.Namespace, reporter: Reporter | None = None) -> Mesh:
+    """Read ``args.mesh`` (a file or ``spot``) into a validated :class:`ddgkit.Mesh`.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments with ``mesh`` and ``triangulate``.
+    reporter : Reporter, optional
+        Says "reading ..." on stderr.
+
+    Returns
+    -------
+    Mesh
+
+    Raises
+    ------
+    FileFormatError
+        As :func:`ddgkit.read_mesh`; a polygon is reported with the advice to
+        pass ``--triangulate``.
+    OSError
+        If the file cannot be read.
+    """
+    from .. import Mesh
+    from ..datasets import spot_path
+    from ..io import read_mesh
+
+    path = args.mesh if args.mesh != SPOT or os.path.exists(SPOT) else str(spot_path())
+    if reporter is not None:
+        reporter.step(f"reading {mesh_label(args.mesh)}")
+    try:
+        return Mesh(*read_mesh(path, triangulate=bool(getattr(args, "triangulate", False))))
+    except FileFormatError as exc:
+        if "triangulate=True" not in exc.message:
+            raise
+        msg = re.sub(r"(pass |with )?triangulate=True", "pass --triangulate", exc.message)
+        msg = msg.replace("--triangulate to fan-triangulate", "--triangulate to triangulate")
+        raise FileFormatError(
+            msg, **{k: getattr(exc, k) for k in exc.fields if getattr(exc, k) is not None}
+        ) from None
+
+
+def check_output(out: str | None, suffixes: Sequence[str] | None, inputs: Iterable[str],
+                 flag: str = "-o/--output") -> None:
+    """Refuse a bad output before any work: wrong suffix, or an input file's name.
+
+    Parameters
+    ----------
+    out : str or None
+        The output argument (None: nothing to check).
+    suffixes : sequence of str or None
+        Allowed suffixes such as ``(".npy", ".csv")`` (None: any).
+    inputs : iterable of str
+        Files the command reads; the output must be none of them.
+    flag : str
+        The option's name for the message.
+
+    Raises
+    ------
+    ParameterError
+        On a wrong suffix, or when ``out`` is (or is a link to) an input.
+
+    Examples
+    --------
+    >>> check_output("a.png", (".png",), [])
+    >>> check_output("a.txt", (".png",), [])
+    Traceback (most recent call last):
+    ...
+    ddgkit.errors.ParameterError: -o/--output a.txt: must end in .png
+    """
+    if out is None:
+        return
+    if suffixes is not None and Path(out).suffix.lower() not in suffixes:
+        want = ", ".join(suffixes[:-1]) + (" or " if len(suffixes) > 1 else "") + suffixes[-1]
+        raise ParameterError(f"{flag} {printable(out)}: must end in {want}", parameter="output")
+    if not os.path.exists(out):
+        return
+    for path in inputs:
+        if path and path != SPOT and os.path.exists(path) and os.path.samefile(out, path):
+            raise ParameterError(
+                f"{flag} {printable(out)}: is the input file {printable(path)}; writing it "
+                "would destroy the input, choose another output name", parameter="output")
+
+
+def check_vertices(values: Sequence[int], mesh: Mesh, flag: str = "--source") -> list[int]:
+    """Check vertex indices given on the command line against the mesh.
+
+    Parameters
+    ----------
+    values : sequence of int
+        The indices.
+    mesh : Mesh
+        The mesh.
+    flag : str
+        The option's name for the message.
+
+    Returns
+    -------
+    list of int
+
+    Raises
+    ------
+    ParameterError
+        For an index outside ``[0, n)`` or of a vertex no face uses.
+    """
+    n = mesh.n_vertices
+    used = np.zeros(n, dtype=bool)
+    used[mesh.F.ravel()] = True
+    for v in values:
+        if not 0 <= v < n:
+            raise ParameterError(f"{flag} {v}: the mesh has {n} vertices, numbered 0 to {n - 1}",
+                                 parameter=flag.lstrip("-"), vertex=int(v))
+        if not used[v]:
+            raise ParameterError(f"{flag} {v}: this vertex is not used by any face",
+                                 parameter=flag.lstrip("-"), vertex=int(v))
+    return [int(v) for v in values]
+
+
+def plot_field(path: str, mesh: Mesh, values: np.ndarray, name: str,
+               reporter: Reporter | None = None) -> str:
+    """Render a per-vertex field of ``mesh`` to ``path`` (``--plot``) with :mod:`ddgkit.render`.
+
+    A field that changes sign gets a diverging map centred on zero; the
+    colour limits are the robust 2-98 percentiles.
+
+    Parameters
+    ----------
+    path : str
+        The PNG file.
+    mesh : Mesh
+        The mesh.
+    values : (n,) numpy.ndarray of float
+        One value per vertex; non-finite values are shown at the lowest colour.
+    name : str
+        The field's name (a key of :data:`FIELDS` or a family name).
+    reporter : Reporter, optional
+        Says "rendering ..." on stderr.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
+    from ..render import render_mesh_png
+
+    if reporter is not None:
+        reporter.step(f"rendering {name} to {printable(path)}")
+    u = np.asarray(values, dtype=np.float64)
+    fin = np.isfinite(u)
+    if not fin.all():
+        u = np.where(fin, u, np.min(u[fin]) if fin.any() else 0.0)
+    units = FIELDS.get(name, ("", ""))[1]
+    signed = bool(np.min(u) < 0 < np.max(u))
+    render_mesh_png(path, mesh.V, mesh.F, u, diverging=signed, limits="robust",
+                    views=("front", "side", "iso"), width=900, height=360,
+                    label=f"{name} ({units})" if units else name)
+    return path
+
+
+def cli_message(exc: DDGError, parser: argparse.ArgumentParser) -> str:
+    """A library error's message in the command line's words.
+
+    A Python name in backticks that is one of the command's options becomes
+    the option (```sources``` -> ``--source``, ```out``` -> ``-o``).
+
+    Parameters
+    ----------
+    exc : DDGError
+        The error.
+    parser : argparse.ArgumentParser
+        The subcommand's parser.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> p = argparse.ArgumentParser()
+    >>> _ = p.add_argument("--source", type=int)
+    >>> cli_message(ParameterError("`sources` holds vertex 9, outside [0, 5)"), p)
+    '--source holds vertex 9, outside [0, 5)'
+    """
+    flags: dict[str, str] = {}
+    for action in parser._actions:
+        if action.option_strings:
+            longs = [s for s in action.option_strings if s.startswith("--")]
+            flags[action.dest] = (longs or action.option_strings)[0]
+    for py, dest in _PYTHON_NAMES.items():
+        if dest in flags:
+            flags.setdefault(py, flags[dest])
+
+    def swap(m: re.Match[str]) -> str:
+        return flags.get(m.group(1), m.group(0))
+
+    return re.sub(r"`([A-Za-z_][A-Za-z0-9_]*)`", swap, str(exc))
+
+
+#: library parameter names that differ from the option's destination
+_PYTHON_NAMES = {"sources": "source", "out": "output", "out_dir": "output", "n_eigen": "eigen",
+                 "t": "time", "lam_scale": "lam_scale", "spectrum": "spectrum"}

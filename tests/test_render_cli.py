@@ -60,7 +60,7 @@ def test_field_from_the_public_api(tmp_path, monkeypatch):
 
 def test_unavailable_field_is_an_error(tmp_path, monkeypatch):
     monkeypatch.delattr(ddgkit, "mean_curvature", raising=False)
-    with pytest.raises(ParameterError, match="cannot compute field 'mean curvature'"):
+    with pytest.raises(ParameterError, match="--field mean_curvature: cannot compute it"):
         run("render", "spot", "-o", str(tmp_path / "m.png"), "--field", "mean curvature")
 
 

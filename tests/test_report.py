@@ -63,15 +63,18 @@ def test_bad_source(tmp_path):
         make_report(V2, F, tmp_path, source=42)
 
 
-def test_cli_report_on_a_file(tmp_path, capsys):
+def test_cli_report_on_a_file(tmp_path, capsys, monkeypatch):
+    import sys
+
     from ddgkit.cli import main
 
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # progress is for terminals
     write_mesh(tmp_path / "t.off", *ddg.torus(n_major=24, n_minor=12))
     assert main(["report", str(tmp_path / "t.off"), "-o", str(tmp_path / "r"),
                  "--eigen", "2"]) == 0
     out = capsys.readouterr()
     assert "chi = 0, genus = 1" in out.out
-    assert "eigenfunctions" in out.err  # progress on stderr
+    assert "eigenfunctions" in out.err  # progress on stderr (a terminal)
     assert (tmp_path / "r" / "report.html").exists()
 
 

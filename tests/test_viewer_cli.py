@@ -61,11 +61,12 @@ def test_default_fields_use_the_public_api_when_present(monkeypatch):
         return (V[:, 0], -V[:, 0])
 
     monkeypatch.setattr(ddgkit, "principal_curvatures", principal, raising=False)
-    fields = view.default_fields(V, F, ["gaussian curvature", "mean curvature", "k1", "k2"])
-    assert list(fields) == ["gaussian curvature", "k1", "k2"]
-    np.testing.assert_array_equal(fields["gaussian curvature"][0], V[:, 1])
+    # the older spellings are accepted; the fields come back under the one vocabulary
+    fields = view.default_fields(V, F, ["gaussian curvature", "mean_curvature", "k1", "k2"])
+    assert list(fields) == ["gaussian_curvature", "k1", "k2"]
+    np.testing.assert_array_equal(fields["gaussian_curvature"][0], V[:, 1])
     np.testing.assert_array_equal(fields["k2"][0], -V[:, 0])
-    assert fields["gaussian curvature"][1] == "K (1/length^2)"
+    assert fields["gaussian_curvature"][1] == "K (1/length^2)"
     assert len(calls) == 1  # k1 and k2 share one computation
     assert list(view.default_fields(V, F, ["k2"])) == ["k2"]
 
@@ -77,14 +78,16 @@ def test_a_failing_field_is_left_out_and_reported(monkeypatch, tmp_path, capsys)
     monkeypatch.setattr(ddgkit, "gaussian_curvature", broken, raising=False)
     errors = []
     V, F = view.load_mesh("spot")
-    assert "gaussian curvature" not in view.default_fields(V, F, errors=errors)
-    assert errors == ["gaussian curvature: face 3 is degenerate"]
+    assert "gaussian_curvature" not in view.default_fields(V, F, errors=errors)
+    assert errors == ["gaussian_curvature: face 3 is degenerate"]
     run("view", "spot", "-o", str(tmp_path / "s.html"))
-    assert "skipped gaussian curvature: face 3" in capsys.readouterr().err
+    assert "skipped gaussian_curvature: face 3" in capsys.readouterr().err
 
 
 def test_unknown_field_lists_the_available_ones(tmp_path):
-    with pytest.raises(ParameterError, match=r"unknown field 'curl'.*'gaussian curvature'"):
+    with pytest.raises(ParameterError, match=r"--field 'curl': unknown field.*gaussian_curvature"):
+        view.known_field("curl")
+    with pytest.raises(SystemExit):  # argparse: exit code 2, the message on stderr
         run("view", "spot", "-o", str(tmp_path / "s.html"), "--field", "curl")
 
 
@@ -127,14 +130,14 @@ def test_distance_heat_and_eigenfunction_fields_follow_the_source():
         if getattr(ddgkit, name, None) is None:
             pytest.fail(f"ddgkit.{name} is missing, so `ddgkit view` lacks its field")
     V, F = ddgkit.icosphere(1.0, 2)
-    names = ["geodesic distance", "eigenfunction 1", "heat t=10h^2", "heat t=1000h^2"]
+    names = ["geodesic distance", "eigenfunction 1", "heat t=10h^2", "heat_t1000"]
     fields = view.default_fields(V, F, names, source=7)
-    assert list(fields) == names
-    d = fields["geodesic distance"][0]
+    assert list(fields) == ["distance_heat", "eigenfunction_1", "heat_t10", "heat_t1000"]
+    d = fields["distance_heat"][0]
     assert d[7] == pytest.approx(0.0, abs=1e-9) and d.max() == pytest.approx(np.pi, rel=0.05)
-    early, late = fields["heat t=10h^2"][0], fields["heat t=1000h^2"][0]
+    early, late = fields["heat_t10"][0], fields["heat_t1000"][0]
     assert np.argmax(early) == 7 and np.ptp(late) < np.ptp(early)  # heat spreads out
-    assert np.ptp(fields["eigenfunction 1"][0]) > 0  # not the constant mode
+    assert np.ptp(fields["eigenfunction_1"][0]) > 0  # not the constant mode
 
 
 def test_non_finite_field_is_left_out_with_a_note(monkeypatch):
@@ -146,21 +149,27 @@ def test_non_finite_field_is_left_out_with_a_note(monkeypatch):
     monkeypatch.setattr(ddgkit, "heat_method_distance", distance, raising=False)
     V, F = ddgkit.icosphere(1.0, 1)
     errors = []
-    assert view.default_fields(V, F, ["geodesic distance"], errors=errors) == {}
-    assert errors == ["geodesic distance: 1 vertices have no finite value (first: vertex 3)"]
+    assert view.default_fields(V, F, ["distance_heat"], errors=errors) == {}
+    assert errors == ["distance_heat: 1 vertices have no finite value (first: vertex 3)"]
 
 
 def test_source_out_of_range_names_the_vertex():
     V, F = ddgkit.icosphere(1.0, 1)
-    with pytest.raises(ParameterError, match="source vertex 99 .*42 vertices"):
+    with pytest.raises(ParameterError, match="--source 99: the mesh has 42 vertices"):
         view.default_fields(V, F, source=99)
 
 
 def test_progress_is_reported_per_field(monkeypatch, capsys, tmp_path):
+    import sys
+
     V, F = ddgkit.icosphere(1.0, 1)
     seen = []
     view.default_fields(V, F, ["k1", "k2"], progress=seen.append)
     assert seen == ["k1", "k2"]
-    monkeypatch.setattr(view, "_PROGRESS_FACES", 1)
     run("view", "spot", "-o", str(tmp_path / "s.html"), "--field", "mean curvature")
-    assert "ddgkit view: computing mean curvature" in capsys.readouterr().err
+    assert capsys.readouterr().err == ""  # stderr is not a terminal: no progress
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    run("view", "spot", "-o", str(tmp_path / "s.html"), "--field", "mean curvature")
+    assert "computing mean_curvature ..." in capsys.readouterr().err
+    run("view", "spot", "-o", str(tmp_path / "s.html"), "--quiet")
+    assert capsys.readouterr() == ("", "")

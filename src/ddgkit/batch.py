@@ -70,6 +70,8 @@ class BatchOptions:
     """Seconds allowed per mesh (None: no limit)."""
     max_faces: int | None = None
     """Largest face count accepted (None: no limit)."""
+    triangulate: bool = False
+    """Split polygon faces into triangles while reading (``read_mesh(triangulate=True)``)."""
 
 
 def find_mesh_files(spec: str | os.PathLike[str] | Iterable[str | os.PathLike[str]]) -> list[str]:
@@ -182,7 +184,7 @@ def process_mesh_file(path: str, options: BatchOptions = BatchOptions()) -> dict
     row.update(dict.fromkeys(summary_fields(options.spectrum)))
     try:
         with _time_limit(options.timeout) as check:
-            V, F = read_mesh(path)
+            V, F = read_mesh(path, triangulate=options.triangulate)
             if options.max_faces is not None and F.shape[0] > options.max_faces:
                 raise MeshTooLarge(
                     f"{path}: {F.shape[0]} faces exceed the limit of {options.max_faces}"
@@ -336,6 +338,7 @@ def run(
     max_faces: int | None = None,
     resume: bool = False,
     progress: bool = False,
+    triangulate: bool = False,
 ) -> list[dict[str, Any]]:
     """Summarise every mesh in a collection, one row per file.
 
@@ -359,6 +362,9 @@ def run(
         Skip files whose rows are already in the journal of ``out``.
     progress : bool
         Draw a progress bar on stderr.
+    triangulate : bool
+        Split polygon faces into triangles while reading (else a polygon
+        mesh gets an error row).
 
     Returns
     -------
@@ -383,7 +389,8 @@ def run(
         timeout = as_nonnegative(timeout, "timeout")
     if max_faces is not None:
         max_faces = as_count(max_faces, "max_faces", minimum=1)
-    options = BatchOptions(spectrum=spectrum, timeout=timeout, max_faces=max_faces)
+    options = BatchOptions(spectrum=spectrum, timeout=timeout, max_faces=max_faces,
+                           triangulate=bool(triangulate))
     out_path = Path(out) if out is not None else None
     if out_path is not None and out_path.suffix.lower() not in (".csv", ".parquet"):
         raise ParameterError("`out` must end in .csv or .parquet", parameter="out")

@@ -5,9 +5,12 @@ from __future__ import annotations
 import argparse
 import concurrent.futures as cf
 import contextlib
+import os
 from typing import Any
 
+from .._text import printable
 from ..errors import ParameterError
+from ._common import SPOT, Reporter, add_reporting, check_output
 
 
 def register(sub: Any) -> argparse.ArgumentParser:
@@ -28,8 +31,14 @@ def register(sub: Any) -> argparse.ArgumentParser:
         description="Compute one summary row per mesh file. Failing files get an error row; "
         "rows are journaled as they finish so --resume continues an interrupted run.",
     )
-    p.add_argument("paths", nargs="+", help="folder(s), glob pattern(s) or files")
-    p.add_argument("--out", "-o", required=True, help="results.csv or results.parquet")
+    p.add_argument("paths", nargs="*", default=[SPOT], metavar="PATH",
+                   help="folder(s), glob pattern(s) or mesh files; 'spot' is the built-in cow "
+                   "(default: spot)")
+    p.add_argument("-o", "--output", "--out", dest="out", required=True, metavar="OUT",
+                   help="write the table here (results.csv or results.parquet)")
+    p.add_argument("--triangulate", action="store_true",
+                   help="split polygon faces into triangles while reading (without it a "
+                   "polygon mesh gets an error row)")
     p.add_argument("--resume", action="store_true", help="skip files already in the journal")
     p.add_argument(
         "--spectrum",
@@ -65,6 +74,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
         help="connect to a dask scheduler, e.g. tcp://host:8786",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    add_reporting(p)
     p.set_defaults(func=run)
     return p
 
@@ -83,7 +93,12 @@ def run(args: argparse.Namespace) -> int:
         0, also when some meshes failed (their rows say why).
     """
     from .. import batch
+    from ..datasets import spot_path
 
+    rep = Reporter("batch", args)
+    check_output(args.out, (".csv", ".parquet"), args.paths)
+    paths = [str(spot_path()) if p == SPOT and not os.path.exists(p) else p
+             for p in args.paths]
     with contextlib.ExitStack() as stack:
         executor: Any
         if args.serial:
@@ -118,15 +133,21 @@ def run(args: argparse.Namespace) -> int:
                 raise ParameterError("--workers must be at least 1", parameter="workers")
             executor = stack.enter_context(cf.ProcessPoolExecutor(max_workers=args.workers))
         rows = batch.run(
-            args.paths,
+            paths,
             out=args.out,
             executor=executor,
             spectrum=args.spectrum,
             timeout=args.timeout,
             max_faces=args.max_faces,
             resume=args.resume,
-            progress=not args.no_progress,
+            progress=rep.show_progress and not args.no_progress,
+            triangulate=args.triangulate,
         )
     bad = sum(r["status"] != "ok" for r in rows)
-    print(f"{len(rows)} meshes, {len(rows) - bad} ok, {bad} failed -> {args.out}")
-    return 0
+    summary = {"n_meshes": len(rows), "ok": len(rows) - bad, "failed": bad,
+               "output": args.out,
+               "failures": [{"path": r["path"], "error_class": r["error_class"],
+                             "error_message": r["error_message"]}
+                            for r in rows if r["status"] != "ok"]}
+    return rep.done(summary, [f"{len(rows)} meshes, {len(rows) - bad} ok, {bad} failed -> "
+                              f"{printable(args.out)}"])

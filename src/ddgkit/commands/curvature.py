@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .._text import printable
-
 from ._common import (
     FIELDS,
     Reporter,

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from .._text import printable
 from ..curves import (
     CURVATURE_KINDS,
     curve_curvature,
@@ -22,6 +23,7 @@ from ..curves import (
     write_curve,
 )
 from ..errors import ParameterError
+from ._common import Reporter, add_output, add_reporting, check_output
 
 __all__ = ["register", "run"]
 
@@ -69,8 +71,10 @@ def register(sub: Any) -> argparse.ArgumentParser:
                    help="end condition of an open curve (default fixed)")
     p.add_argument("--preserve", choices=("length", "area"), default=None,
                    help="rescale after every step to keep the length or enclosed area")
-    p.add_argument("-o", "--output", default=None, metavar="OUT",
-                   help="write the smoothed curve here (required with --smooth)")
+    add_output(p, "write the smoothed curve here (required with --smooth)")
+    p.add_argument("--plot", default=None, metavar="FILE.png",
+                   help="also plot the curve coloured by its curvature (needs matplotlib)")
+    add_reporting(p)
     p.set_defaults(func=run)
     return p
 
@@ -82,22 +86,29 @@ def _is_planar(P: np.ndarray) -> bool:
     return float(np.ptp(z)) <= 1e-12 * (float(np.abs(P).max()) or 1.0)
 
 
-def _summary(P: np.ndarray, closed: bool, kind: Any) -> list[str]:
+def _summary(P: np.ndarray, closed: bool, kind: Any,
+             facts: dict[str, Any] | None = None) -> list[str]:
     planar = _is_planar(P)
     P2 = P[:, :2] if planar else P
+    facts = {} if facts is None else facts
+    facts.update(n_points=int(P.shape[0]), planar=planar, closed=closed,
+                 length=float(curve_edge_lengths(P, closed=closed).sum()))
     lines = [
         f"points: {P.shape[0]}  ({'plane' if planar else 'space'} curve, "
         f"{'closed' if closed else 'open'}, {P.shape[0] if closed else P.shape[0] - 1} edges)",
         f"length: {float(curve_edge_lengths(P, closed=closed).sum()):.10g}",
     ]
     turn = total_turning(P2, closed=closed)
+    facts["total_curvature"] = float(turn)
     label = "total curvature (signed turning)" if planar else "total curvature (absolute)"
     lines.append(f"{label}: {turn:.10g} rad = {turn / (2 * np.pi):.10g} x 2pi")
     if closed and planar:
-        lines.append(f"turning number: {turning_number(P2, closed=True)}")
+        facts["turning_number"] = int(turning_number(P2, closed=True))
+        lines.append(f"turning number: {facts['turning_number']}")
     kappa = curve_curvature(P2, closed=closed, kind=kind)
     inner = kappa if closed else kappa[1:-1]
     if inner.size:
+        facts["curvature_min"], facts["curvature_max"] = float(inner.min()), float(inner.max())
         unit = "rad" if kind == "turning_angle" else "1/length"
         lines.append(
             f"curvature ({kind}): min {inner.min():.10g}, max {inner.max():.10g} {unit}"
@@ -107,6 +118,7 @@ def _summary(P: np.ndarray, closed: bool, kind: Any) -> list[str]:
         tau = torsion(P, closed=closed)
         t_in = tau if closed else tau[1:-1]
         if t_in.size:
+            facts["torsion_min"], facts["torsion_max"] = float(t_in.min()), float(t_in.max())
             lines.append(f"torsion: min {t_in.min():.10g}, max {t_in.max():.10g} 1/length")
     return lines
 
@@ -133,6 +145,7 @@ def run(args: argparse.Namespace) -> int:
     CurveError
         If the file cannot be parsed or the curve is not regular.
     """
+    rep = Reporter("curve", args)
     if args.smooth is None and args.output is not None:
         raise ParameterError(
             "-o/--output needs --smooth (nothing else is written)", parameter="output"
@@ -142,10 +155,16 @@ def run(args: argparse.Namespace) -> int:
             raise ParameterError("--smooth needs --dt", parameter="dt")
         if args.output is None:
             raise ParameterError("--smooth needs -o/--output OUT", parameter="output")
+    check_output(args.output, None, [args.file])
+    check_output(args.plot, (".png",), [args.file], flag="--plot")
+    rep.step(f"reading {printable(args.file)}")
     P = read_curve(args.file)
-    for line in _summary(P, args.closed, args.kind):
-        print(line)
+    facts: dict[str, Any] = {"file": args.file, "kind": args.kind}
+    lines = _summary(P, args.closed, args.kind, facts)
+    summary: dict[str, Any] = {**facts, "output": args.output, "plot": args.plot}
+    Q = P
     if args.smooth is not None:
+        rep.step(f"smoothing ({args.smooth}, {args.steps} steps)")
         Q = smooth_curve(
             P,
             closed=args.closed,
@@ -157,7 +176,15 @@ def run(args: argparse.Namespace) -> int:
             preserve=args.preserve,
         )
         write_curve(args.output, Q)
-        print(f"smoothed ({args.smooth}, dt={args.dt:g}, {args.steps} steps) -> {args.output}")
-        for line in _summary(Q, args.closed, args.kind)[1:]:
-            print("  " + line)
-    return 0
+        lines.append(f"smoothed ({args.smooth}, dt={args.dt:g}, {args.steps} steps) -> "
+                     f"{printable(args.output)}")
+        after: dict[str, Any] = {}
+        lines += ["  " + line for line in _summary(Q, args.closed, args.kind, after)[1:]]
+        summary["smoothed"] = after
+    if args.plot is not None:
+        from ..render import plot_curve
+
+        rep.step(f"plotting {printable(args.plot)}")
+        plot_curve(Q, closed=args.closed, path=args.plot)
+        lines.append(f"picture {printable(args.plot)}")
+    return rep.done(summary, lines)

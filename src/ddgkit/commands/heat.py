@@ -162,7 +162,8 @@ def run(args: argparse.Namespace) -> int:
     a = m.vertex_areas
     u = series[-1]
     line = (
-        f"{mesh_label(args.mesh)}: {n} vertices, {F.shape[0]} faces; heat {args.method} to t = {t:.4g} "
+        f"{mesh_label(args.mesh)}: {n} vertices, {F.shape[0]} faces; heat {args.method} "
+        f"to t = {t:.4g} "
         f"in {args.steps} steps from {args.initial} {sources if args.initial != 'random' else ''}"
         f"".rstrip()
         + f"; total heat {float(a @ u0):.6g} -> {float(a @ u):.6g}; "

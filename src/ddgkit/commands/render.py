@@ -11,10 +11,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from .._text import printable
 from ..errors import ParameterError
 from ..render.camera import VIEWS
 from ..render.colormaps import COLORMAPS, color_limits
-from .view import FIELD_SOURCES, _parse_limits, default_fields, load_mesh, load_values
+from ._common import Reporter, add_mesh, add_reporting, check_output, read_mesh_arg
+from .view import FIELD_SOURCES, _parse_limits, default_fields, known_field, load_values
 
 __all__ = ["register", "run"]
 
@@ -43,10 +45,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="render a mesh (optionally coloured by a field) to a PNG image",
         description="Render MESH to a PNG with a software z-buffer (no GPU or display needed).",
     )
-    p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl) or 'spot'")
-    p.add_argument("-o", "--output", required=True, help="output .png file")
+    add_mesh(p)
+    p.add_argument("-o", "--output", "--out", dest="output",
+                   help="output .png file (default: MESH stem + '.png', spot.png for spot)")
     src = p.add_mutually_exclusive_group()
-    src.add_argument("--field", choices=list(FIELD_SOURCES), help="a field ddgkit computes")
+    src.add_argument("--field", type=known_field, metavar="NAME",
+                     help=f"a field ddgkit computes: {', '.join(FIELD_SOURCES)}")
     src.add_argument("--values", metavar="FILE.npy",
                      help="per-vertex or per-face values saved with numpy.save")
     p.add_argument("--source", type=int, default=0, metavar="VERTEX",
@@ -71,6 +75,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--background", default="white",
                    choices=("white", "black", "transparent"))
     p.add_argument("--no-colorbar", action="store_true", help="leave out the colour bar")
+    add_reporting(p)
     p.set_defaults(func=run)
 
 
@@ -102,18 +107,22 @@ def run(args: argparse.Namespace) -> int:
     wrote ...spot.png
     0
     """
-    from .. import Mesh
     from ..render.raster import render_mesh_png
 
-    m = Mesh(*load_mesh(args.mesh))  # validated once; the functions below get its arrays
+    rep = Reporter("render", args)
+    output = args.output if args.output else Path(args.mesh).stem + ".png"
+    check_output(output, (".png",), [args.mesh, args.values or ""])
+    m = read_mesh_arg(args, rep)  # validated once; the functions below get its arrays
     V, F = m.V, m.F
     scalars, per, label = None, "vertex", args.label or ""
     if args.field is not None:
         notes: list[str] = []
+        rep.step(f"computing {args.field}")
         fields = default_fields(V, F, [args.field], source=args.source, errors=notes)
         if args.field not in fields:
             why = f" ({notes[0]})" if notes else " (not available in this build)"
-            raise ParameterError(f"cannot compute field {args.field!r}{why}", parameter="field")
+            raise ParameterError(f"--field {args.field}: cannot compute it{why}",
+                                 parameter="field")
         scalars, default_label = fields[args.field]
         label = args.label or default_label
     elif args.values is not None:
@@ -131,12 +140,16 @@ def run(args: argparse.Namespace) -> int:
     if diverging is None:
         lo, hi = color_limits(scalars, limits) if scalars is not None else (0.0, 1.0)
         diverging = lo < 0.0 < hi
+    rep.step(f"rendering {printable(output)}")
     out = render_mesh_png(
-        args.output, V, F, scalars, per=per, cmap=args.cmap,
+        output, V, F, scalars, per=per, cmap=args.cmap,
         limits=limits, diverging=diverging, isolines=args.isolines, wireframe=args.wireframe,
         views=tuple(args.views), width=args.width, height=args.height,
         supersample=args.supersample, label=label, background=args.background,
         colorbar=None if not args.no_colorbar else False,
     )
-    print(f"wrote {out}")
-    return 0
+    summary = {"mesh": args.mesh, "n_vertices": int(V.shape[0]), "n_faces": int(F.shape[0]),
+               "field": args.field or (label if args.values else None), "per": per,
+               "views": list(args.views), "width": args.width, "height": args.height,
+               "output": str(out)}
+    return rep.done(summary, [f"wrote {printable(out)}"])

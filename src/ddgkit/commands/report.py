@@ -3,9 +3,23 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 from typing import Any
+
+from .._text import printable
+from ..errors import ParameterError
+from ._common import (
+    Reporter,
+    add_mesh,
+    add_output,
+    add_reporting,
+    check_vertices,
+    mesh_label,
+    read_mesh_arg,
+)
+
+#: where the report goes without -o (a folder, relative to the working directory)
+DEFAULT_FOLDER = "ddgkit-report"
 
 
 def register(sub: Any) -> argparse.ArgumentParser:
@@ -25,13 +39,15 @@ def register(sub: Any) -> argparse.ArgumentParser:
         help="compute everything about a mesh and write PNGs, a viewer page and report.html",
         description="Topology, Gauss-Bonnet, curvatures, eigenfunctions, heat diffusion and "
         "geodesic distance of a mesh (default: the built-in spot), written as pictures, an "
-        "interactive viewer and report.html.",
+        f"interactive viewer and report.html, all in one folder (-o, default {DEFAULT_FOLDER}/ "
+        "in the current directory; unlike the other commands, -o names a folder here).",
     )
-    p.add_argument("mesh", nargs="?", default=None, help="mesh file (default: built-in spot)")
-    p.add_argument("-o", "--out", default="ddgkit-report", help="output folder")
+    add_mesh(p)
+    add_output(p, "output FOLDER (created if missing; report is the one command whose -o is "
+               "a folder)", default=DEFAULT_FOLDER)
     p.add_argument("--source", type=int, default=0, help="source vertex for heat and distance")
     p.add_argument("--eigen", type=int, default=6, help="number of eigenfunctions to show")
-    p.add_argument("--triangulate", action="store_true", help="fan-triangulate polygons")
+    add_reporting(p)
     p.set_defaults(func=run)
     return p
 
@@ -49,24 +65,25 @@ def run(args: argparse.Namespace) -> int:
     int
         0 on success.
     """
-    import time
-
-    from .. import Mesh
-    from ..datasets import spot_path
-    from ..io import read_mesh
     from ..report import make_report
 
-    path = args.mesh if args.mesh is not None else str(spot_path())
-    name = Path(path).name if args.mesh is not None else "spot.obj (built-in)"
-    t0 = time.perf_counter()
-    print(f"ddgkit report: reading {path}", file=sys.stderr, flush=True)
-    m = Mesh(*read_mesh(path, triangulate=args.triangulate))  # validated once
-    r = make_report(m.V, m.F, args.out, name=name, source=args.source, n_eigen=args.eigen,
-                    progress=lambda s: print(f"ddgkit report: {s} ...", file=sys.stderr,
-                                             flush=True))
+    rep = Reporter("report", args)
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f"-o/--output {printable(out)}: is a file; the report needs a "
+                             "folder", parameter="output")
+    name = "spot.obj (built-in)" if args.mesh == "spot" else Path(args.mesh).name
+    m = read_mesh_arg(args, rep)  # validated once
+    check_vertices([args.source], m)
+    r = make_report(m.V, m.F, out, name=name, source=args.source, n_eigen=args.eigen,
+                    progress=rep.step)
     s = r.summary
-    print(f"{name}: {s['n_vertices']} vertices, {s['n_faces']} faces, chi = "
-          f"{s['euler_characteristic']}, genus = {s['genus']}, Gauss-Bonnet error "
-          f"{s['gauss_bonnet_error']:.1e}; {len(r.files)} files in {r.out_dir} "
-          f"({time.perf_counter() - t0:.1f} s). Open {Path(r.out_dir) / 'report.html'}")
-    return 0
+    genus = s["genus"] if s["genus"] is not None else "n/a (not a closed orientable surface)"
+    html = Path(r.out_dir) / "report.html"
+    line = (f"{mesh_label(args.mesh)}: {s['n_vertices']} vertices, {s['n_faces']} faces, "
+            f"chi = {s['euler_characteristic']}, genus = {genus}, Gauss-Bonnet "
+            f"error {s['gauss_bonnet_error']:.1e}; {len(r.files)} files in "
+            f"{printable(r.out_dir)}. Open {printable(html)}")
+    summary = {"mesh": args.mesh, "output": str(r.out_dir), "report": str(html),
+               "files": sorted(str(f) for f in r.files), "summary": s}
+    return rep.done(summary, [line])

@@ -109,7 +109,8 @@ def run(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - start
     shown = ", ".join(f"{x:.6g}" for x in ep.values[:6]) + (", ..." if ep.values.size > 6 else "")
     line = (
-        f"{mesh_label(args.mesh)}: {V.shape[0]} vertices, {F.shape[0]} faces; {ep.values.size} eigenvalues "
+        f"{mesh_label(args.mesh)}: {V.shape[0]} vertices, {F.shape[0]} faces; "
+        f"{ep.values.size} eigenvalues "
         f"[{shown}] (largest {float(ep.values[-1]):.6g}); time {elapsed:.3f} s"
     )
     if args.output is not None:

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 from typing import Any
+
+from .._text import printable
+from ._common import Reporter, add_output, add_reporting
 
 
 def register(sub: Any) -> argparse.ArgumentParser:
@@ -25,13 +27,16 @@ def register(sub: Any) -> argparse.ArgumentParser:
         help="measure errors and convergence orders of each quantity on analytic shapes",
         description="Run the verification lab: each discrete quantity on spheres, ellipsoids, "
         "tori, catenoids, circles, ellipses and helices at increasing refinement; writes a "
-        "Markdown table and log-log plots.",
+        "Markdown table (verify.md) and log-log plots (convergence_*.png) into one folder "
+        "(-o, default ddgkit-verify/ in the current directory).",
     )
-    p.add_argument("-o", "--out", default="ddgkit-verify", help="output folder")
+    add_output(p, "output FOLDER for verify.md and the plots (like report, a folder)",
+               default="ddgkit-verify")
     p.add_argument("--quick", action="store_true", help="drop the finest level (seconds)")
     p.add_argument("--quantity", action="append", default=None,
                    help="only this quantity (repeatable)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    add_reporting(p)
     p.set_defaults(func=run)
     return p
 
@@ -60,17 +65,23 @@ def run(args: argparse.Namespace) -> int:
     """
     from ..verify import plot_convergence, verification_table, verify
 
-    out = Path(args.out)
+    rep = Reporter("verify", args)
+    out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
-    studies = verify(quick=args.quick, quantities=args.quantity,
-                     progress=lambda s: print(f"verify: {s}", file=sys.stderr, flush=True))
+    studies = verify(quick=args.quick, quantities=args.quantity, progress=rep.step)
     table = verification_table(studies)
     (out / "verify.md").write_text("# ddgkit verification\n\n" + table)
-    print(table, end="")
+    plots: list[str] = []
     if not args.no_plots:
         for group, prefixes in _GROUPS.items():
             sel = [s for s in studies if s.quantity.startswith(prefixes)]
             if sel:
-                plot_convergence(sel, str(out / f"convergence_{group}.png"), title=group)
-    print(f"wrote {out / 'verify.md'}" + ("" if args.no_plots else " and convergence_*.png"))
-    return 0
+                rep.step(f"plotting {group}")
+                plots.append(str(out / f"convergence_{group}.png"))
+                plot_convergence(sel, plots[-1], title=group)
+    lines = [table.rstrip("\n"), f"wrote {printable(out / 'verify.md')}"
+             + ("" if args.no_plots else " and convergence_*.png")]
+    summary = {"output": str(out), "table": str(out / "verify.md"), "plots": plots,
+               "studies": [{"quantity": s.quantity, "surface": s.surface, "family": s.family,
+                            "h": s.h, "l2": s.l2, "linf": s.linf} for s in studies]}
+    return rep.done(summary, lines)

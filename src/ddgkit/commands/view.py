@@ -10,17 +10,27 @@ every per-vertex quantity it can compute (curvatures, ...) through the table
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._text import printable
 from .._typing import FloatArray, IndexArray
 from ..errors import DDGError, FileFormatError, ParameterError
+from ._common import (
+    SPOT,
+    Reporter,
+    add_mesh,
+    add_reporting,
+    check_output,
+    field_name,
+    read_mesh_arg,
+)
 
-__all__ = ["FIELD_SOURCES", "default_fields", "load_mesh", "load_values", "register", "run"]
+__all__ = ["FIELD_SOURCES", "default_fields", "known_field", "load_mesh", "load_values",
+           "register", "run"]
 
 
 def _api(name: str) -> Callable[..., Any] | None:
@@ -68,9 +78,6 @@ def _distance(V: FloatArray, F: IndexArray, memo: dict[str, Any]) -> Any:
     return _call("heat_method_distance", V, F, [memo["source"]])
 
 
-#: meshes with at least this many faces get a progress line per field on stderr
-_PROGRESS_FACES = 20000
-
 #: eigenfunctions shown after the constant one
 _N_EIGEN = 3
 
@@ -89,17 +96,53 @@ def _heat_source(multiple: float) -> Source:
 #: the quantity is not available in this build). ``memo`` carries the options
 #: (``memo["source"]``, the source vertex) and lets sources share one
 #: computation (both principal curvatures, all eigenfunctions).
+#: The names are those of :data:`ddgkit.commands._common.FIELDS` (the CLI's
+#: one vocabulary, also the report's file names); the older spellings
+#: ("mean curvature", "geodesic distance", "heat t=10h^2") are accepted.
 FIELD_SOURCES: dict[str, tuple[str, Source]] = {
-    "gaussian curvature": (
+    "gaussian_curvature": (
         "K (1/length^2)", lambda V, F, memo: _call("gaussian_curvature", V, F)),
-    "mean curvature": (
+    "mean_curvature": (
         "H (1/length)", lambda V, F, memo: _call("mean_curvature", V, F)),
     "k1": ("k1 (1/length)", lambda V, F, memo: _principal(V, F, memo, 0)),
     "k2": ("k2 (1/length)", lambda V, F, memo: _principal(V, F, memo, 1)),
-    "geodesic distance": ("distance (length)", _distance),
-    **{f"eigenfunction {i}": (f"phi_{i}", _eigen_source(i)) for i in range(1, _N_EIGEN + 1)},
-    **{f"heat t={c:g}h^2": ("u", _heat_source(c)) for c in (10.0, 100.0, 1000.0)},
+    "distance_heat": ("distance (length)", _distance),
+    **{f"eigenfunction_{i}": (f"phi_{i}", _eigen_source(i)) for i in range(1, _N_EIGEN + 1)},
+    **{f"heat_t{c}": (f"u at t = {c} h^2", _heat_source(c)) for c in (10, 100, 1000)},
 }
+
+
+def known_field(text: str) -> str:
+    """The :data:`FIELD_SOURCES` name of ``text`` (an alias is accepted).
+
+    Parameters
+    ----------
+    text : str
+        A field name or an older spelling.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ParameterError
+        If the field is not one that view and render compute.
+
+    Examples
+    --------
+    >>> known_field("mean curvature")
+    'mean_curvature'
+    """
+    try:
+        name = field_name(text)
+    except ParameterError:
+        name = ""
+    if name not in FIELD_SOURCES:
+        opts = ", ".join(FIELD_SOURCES)
+        raise ParameterError(f"--field {printable(text)!r}: unknown field; available: {opts}",
+                             parameter="field")
+    return name
 
 
 def default_fields(
@@ -120,7 +163,8 @@ def default_fields(
     F : (m, 3) numpy.ndarray of int
         Triangles.
     names : sequence of str, optional
-        Compute only these (names of :data:`FIELD_SOURCES`); default all.
+        Compute only these (names of :data:`FIELD_SOURCES`, or their older
+        spellings); default all.
     source : int
         Source vertex of the geodesic distance and of the heat fields.
     errors : list of str, optional
@@ -135,7 +179,8 @@ def default_fields(
     Returns
     -------
     fields : dict of str to ((n,) numpy.ndarray, str)
-        Values and colour-bar label of each available field, in table order.
+        Values and colour-bar label of each available field, by its
+        :data:`FIELD_SOURCES` name, in the order asked.
         Quantities that this build of ddgkit does not provide are left out.
 
     Raises
@@ -151,16 +196,11 @@ def default_fields(
     >>> all(v.shape == (len(V),) for v, _ in fields.values())
     True
     """
-    wanted = list(FIELD_SOURCES) if names is None else list(names)
-    unknown = [w for w in wanted if w not in FIELD_SOURCES]
-    if unknown:
-        opts = ", ".join(repr(k) for k in FIELD_SOURCES)
-        raise ParameterError(f"unknown field {unknown[0]!r}; available: {opts}",
-                             parameter="field")
+    wanted = list(FIELD_SOURCES) if names is None else [known_field(w) for w in names]
     if not 0 <= int(source) < V.shape[0]:
         raise ParameterError(
-            f"source vertex {source} is out of range; the mesh has {V.shape[0]} vertices",
-            parameter="source", vertex=int(source))
+            f"--source {source}: the mesh has {V.shape[0]} vertices, numbered 0 to "
+            f"{V.shape[0] - 1}", parameter="source", vertex=int(source))
     memo: dict[str, Any] = {"source": int(source)}
     out: dict[str, tuple[FloatArray, str]] = {}
     for name in wanted:
@@ -188,13 +228,15 @@ def default_fields(
     return out
 
 
-def load_mesh(path: str) -> tuple[FloatArray, IndexArray]:
+def load_mesh(path: str, triangulate: bool = False) -> tuple[FloatArray, IndexArray]:
     """Read a mesh file with ``ddgkit.read_mesh``, or the built-in ``spot``.
 
     Parameters
     ----------
     path : str
         A mesh file, or ``"spot"`` for the bundled spot mesh.
+    triangulate : bool
+        Split polygon faces into triangles (``--triangulate``).
 
     Returns
     -------
@@ -214,12 +256,8 @@ def load_mesh(path: str) -> tuple[FloatArray, IndexArray]:
     >>> V.shape[1], F.shape[1]
     (3, 3)
     """
-    from ..datasets import load_spot
-    from ..io import read_mesh
-
-    if path == "spot":
-        return load_spot()
-    return read_mesh(path)
+    m = read_mesh_arg(argparse.Namespace(mesh=path, triangulate=triangulate))
+    return m.V, m.F
 
 
 def load_values(spec: str, sizes: Mapping[str, int]) -> tuple[str, FloatArray]:
@@ -279,9 +317,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Write one HTML file (no network needed) showing MESH coloured by each "
         "computed field, with orbit, zoom, a field selector, colour bar and isolines.",
     )
-    p.add_argument("mesh", metavar="MESH", help="mesh file (.obj, .off, .ply, .stl) or 'spot'")
-    p.add_argument("-o", "--output", help="output .html file (default: MESH stem + '.html')")
-    p.add_argument("--field", action="append", metavar="NAME",
+    add_mesh(p)
+    p.add_argument("-o", "--output", "--out", dest="output",
+                   help="output .html file (default: MESH stem + '.html', spot.html for spot)")
+    p.add_argument("--field", action="append", metavar="NAME", type=known_field,
                    help=f"computed field to include (repeatable; default all of: "
                    f"{', '.join(FIELD_SOURCES)})")
     p.add_argument("--values", action="append", default=[], metavar="NAME=FILE.npy",
@@ -294,6 +333,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--limits", default="robust",
                    help="colour limits: 'robust' (2-98 percentile, default), 'minmax' or LO,HI "
                    "(write --limits=LO,HI when LO is negative)")
+    add_reporting(p)
     p.set_defaults(func=run)
 
 
@@ -324,27 +364,27 @@ def run(args: argparse.Namespace) -> int:
     wrote ...spot.html
     0
     """
-    from .. import Mesh
     from ..render.viewer import write_viewer
 
-    m = Mesh(*load_mesh(args.mesh))  # validated once; the functions below get its arrays
+    rep = Reporter("view", args)
+    out = Path(args.output) if args.output else Path(Path(args.mesh).stem + ".html")
+    check_output(str(out), None, [args.mesh] + [v.partition("=")[2] for v in args.values])
+    m = read_mesh_arg(args, rep)  # validated once; the functions below get its arrays
     V, F = m.V, m.F
     limits = _parse_limits(args.limits)
     extra = dict(load_values(spec, {"vertices": V.shape[0]}) for spec in args.values)
     notes: list[str] = []
-    def report(name: str) -> None:
-        print(f"ddgkit view: computing {name}", file=sys.stderr, flush=True)
-
     computed = default_fields(V, F, args.field, source=args.source, errors=notes,
-                              progress=report if F.shape[0] >= _PROGRESS_FACES else None)
+                              progress=lambda name: rep.step(f"computing {name}"))
     for note in notes:
-        print(f"ddgkit view: skipped {note}", file=sys.stderr)
+        rep.note(f"skipped {printable(note)}")
     fields = {name: values for name, (values, _) in computed.items()}
     labels = {name: label for name, (_, label) in computed.items()}
     fields.update(extra)
-    out = Path(args.output) if args.output else Path(Path(args.mesh).stem + ".html")
-    title = args.title or Path(args.mesh).name
+    title = args.title or ("spot" if args.mesh == SPOT else Path(args.mesh).name)
+    rep.step(f"writing {printable(out)}")
     write_viewer(out, V, F, fields, title=title, labels=labels, isolines=args.isolines,
                  limits=limits)
-    print(f"wrote {out}")
-    return 0
+    summary = {"mesh": args.mesh, "n_vertices": int(V.shape[0]), "n_faces": int(F.shape[0]),
+               "fields": list(fields), "skipped": notes, "output": str(out)}
+    return rep.done(summary, [f"wrote {printable(out)}"])

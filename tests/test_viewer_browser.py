@@ -1,11 +1,16 @@
 """The viewer page in a real browser: headless Chromium with SwiftShader WebGL.
 
-Runs whenever ``/usr/bin/chromium`` exists (CI installs it, see the report);
-then ``chromium-driver`` and the ``selenium`` package are required too, and
-their absence fails loudly instead of skipping.
+Needs three things: ``/usr/bin/chromium``, its driver ``chromedriver`` and the
+``selenium`` package (Debian: ``apt-get install chromium chromium-driver``; pip:
+the ``test`` extra). When one is missing the tests are skipped with a reason
+that names it, so the README's test command passes on a machine without a
+browser; CI (``.ci/run``) installs both packages and sets
+``DDGKIT_REQUIRE_BROWSER=1``, which turns a missing piece into a failure.
 """
 
 import base64
+import importlib.util
+import os
 import shutil
 import tempfile
 import time
@@ -20,12 +25,25 @@ from ddgkit.render.viewer import write_viewer
 from ddgkit.shapes import torus
 
 CHROMIUM = Path("/usr/bin/chromium")
+DRIVER = Path(shutil.which("chromedriver") or "/usr/bin/chromedriver")
 
-pytestmark = pytest.mark.skipif(
-    not CHROMIUM.exists(),
-    reason="headless browser test needs /usr/bin/chromium "
-    "(apt-get install -y chromium chromium-driver; pip install selenium)",
-)
+
+def _missing() -> str:
+    """What the browser tests lack, in words ("" when everything is there)."""
+    if not CHROMIUM.exists():
+        return "/usr/bin/chromium is not installed (apt-get install chromium chromium-driver)"
+    if not DRIVER.exists():
+        return "chromium is installed but chromedriver is not (apt-get install chromium-driver)"
+    if importlib.util.find_spec("selenium") is None:
+        return "the selenium package is not installed (pip install '.[test]')"
+    return ""
+
+
+MISSING = _missing()
+if MISSING and os.environ.get("DDGKIT_REQUIRE_BROWSER") == "1":
+    raise RuntimeError(f"DDGKIT_REQUIRE_BROWSER=1 but {MISSING}")
+
+pytestmark = pytest.mark.skipif(bool(MISSING), reason=f"headless browser test: {MISSING}")
 
 FLAGS = [
     "--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
@@ -37,21 +55,15 @@ FLAGS = [
 
 @pytest.fixture(scope="module")
 def browser():
-    try:
-        from selenium import webdriver
-        from selenium.webdriver.chrome.service import Service
-    except ImportError:
-        pytest.fail("chromium is installed but selenium is not: pip install selenium")
-    driver_path = shutil.which("chromedriver") or "/usr/bin/chromedriver"
-    if not Path(driver_path).exists():
-        pytest.fail("chromium is installed but chromedriver is not: "
-                    "apt-get install chromium-driver")
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
     options = webdriver.ChromeOptions()
     options.binary_location = str(CHROMIUM)
     profile = tempfile.mkdtemp(prefix="ddgkit-chromium-")
     for flag in [*FLAGS, f"--user-data-dir={profile}"]:
         options.add_argument(flag)
-    driver = webdriver.Chrome(options=options, service=Service(driver_path))
+    driver = webdriver.Chrome(options=options, service=Service(str(DRIVER)))
     yield driver
     driver.quit()
     shutil.rmtree(profile, ignore_errors=True)

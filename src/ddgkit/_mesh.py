@@ -38,7 +38,7 @@ import scipy.sparse as sp
 
 from . import curvature, mesh, operators
 from ._typing import ArrayLike, FloatArray, IndexArray
-from ._validate import as_frozen_mesh
+from ._validate import as_frozen_mesh, mesh_arrays, mesh_function
 from .errors import ParameterError
 from .geometry import angles, areas, cotan, normals
 from .geometry.intrinsic import IntrinsicMesh, intrinsic_mesh
@@ -163,6 +163,7 @@ class Mesh:
     _F: IndexArray
     _n: int
 
+    @mesh_function
     def __init__(self, V: ArrayLike, F: ArrayLike) -> None:
         Vc, Fc = as_frozen_mesh(V, F)  # read-only, and recognised by the validators
         object.__setattr__(self, "_V", Vc)
@@ -197,6 +198,123 @@ class Mesh:
     def n_faces(self) -> int:
         """Number of faces ``m``."""
         return int(self._F.shape[0])
+
+    @classmethod
+    def from_trimesh(cls, mesh: Any) -> Mesh:
+        """A view of a ``trimesh.Trimesh``: its ``vertices`` and ``faces``, copied.
+
+        ``Mesh(mesh)`` does the same; this spelling says what is expected.
+
+        Parameters
+        ----------
+        mesh : trimesh.Trimesh
+            Any object with ``vertices`` (n, 3) and ``faces`` (m, 3).
+
+        Returns
+        -------
+        Mesh
+
+        Raises
+        ------
+        ParameterError
+            If ``mesh`` has no ``vertices`` and ``faces``.
+        MeshError
+            If they are malformed (as :class:`Mesh`).
+
+        Examples
+        --------
+        >>> import trimesh
+        >>> m = Mesh.from_trimesh(trimesh.creation.icosphere(subdivisions=1))
+        >>> m.n_faces, m.euler_characteristic
+        (80, 2)
+        """
+        if not (hasattr(mesh, "vertices") and hasattr(mesh, "faces")):
+            raise ParameterError(f"expected a trimesh.Trimesh (vertices and faces), got "
+                                 f"{type(mesh).__name__}", parameter="mesh")
+        return cls(np.asarray(mesh.vertices), np.asarray(mesh.faces))
+
+    def to_trimesh(self) -> Any:
+        """This mesh as a ``trimesh.Trimesh`` (copies; trimesh's processing off).
+
+        ``process=False`` keeps the vertices and faces as they are (trimesh
+        would otherwise merge duplicate vertices and drop degenerate faces).
+
+        Returns
+        -------
+        trimesh.Trimesh
+
+        Raises
+        ------
+        ImportError
+            If trimesh is not installed.
+
+        Examples
+        --------
+        >>> import ddgkit as ddg
+        >>> tm = ddg.Mesh(*ddg.icosphere(subdivisions=1)).to_trimesh()
+        >>> tm.faces.shape, bool(tm.is_watertight)
+        ((80, 3), True)
+        """
+        import trimesh
+
+        return trimesh.Trimesh(vertices=self._V.copy(), faces=self._F.copy(), process=False)
+
+    @classmethod
+    def from_meshio(cls, mesh: Any) -> Mesh:
+        """A view of a ``meshio.Mesh``: its ``points`` and its triangle cells, copied.
+
+        Parameters
+        ----------
+        mesh : meshio.Mesh
+            A mesh with ``points`` and ``cells``; the blocks of type
+            ``"triangle"`` are used, in order (other cells are ignored).
+
+        Returns
+        -------
+        Mesh
+
+        Raises
+        ------
+        ParameterError
+            If ``mesh`` has no ``points`` and ``cells``.
+        MeshError
+            If it has no triangle cells, or they are malformed.
+
+        Examples
+        --------
+        >>> import meshio
+        >>> V, F = [[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], [[0, 1, 2], [1, 3, 2]]
+        >>> mm = meshio.Mesh(V, [("vertex", [[0]]), ("triangle", F)])
+        >>> Mesh.from_meshio(mm).n_faces
+        2
+        """
+        if not (hasattr(mesh, "points") and hasattr(mesh, "cells")):
+            raise ParameterError(f"expected a meshio.Mesh (points and cells), got "
+                                 f"{type(mesh).__name__}", parameter="mesh")
+        return cls(mesh)  # type: ignore[call-arg]  # read by mesh_arrays
+
+    def to_meshio(self) -> Any:
+        """This mesh as a ``meshio.Mesh`` with one ``"triangle"`` cell block (copies).
+
+        Returns
+        -------
+        meshio.Mesh
+
+        Raises
+        ------
+        ImportError
+            If meshio is not installed.
+
+        Examples
+        --------
+        >>> import ddgkit as ddg
+        >>> mm = ddg.Mesh(*ddg.icosphere(subdivisions=1)).to_meshio()
+        >>> mm.cells[0].type, mm.cells[0].data.shape
+        ('triangle', (80, 3))
+        """
+        import meshio
+
+        return meshio.Mesh(self._V.copy(), [("triangle", self._F.copy())])
 
     def with_vertices(self, V: ArrayLike) -> Mesh:
         """The same connectivity with new positions, keeping the topology-only caches.
@@ -305,30 +423,34 @@ class Mesh:
 
 
 def mesh_input(V: ArrayLike | Mesh, F: ArrayLike | None) -> tuple[Mesh | None, Any, Any]:
-    """``(mesh, V, F)`` of a solver's mesh argument: a :class:`Mesh` alone, or ``V`` and ``F``.
+    """``(mesh, V, F)`` of a solver's mesh argument: a mesh object alone, or ``V`` and ``F``.
 
     The solver classes take either form; given a :class:`Mesh` they use its
     validated arrays and its cached operators (no second validation or
-    assembly). O(1).
+    assembly). O(1). Another library's mesh (``trimesh.Trimesh``,
+    ``meshio.Mesh``, ``pyvista.PolyData``; see
+    :func:`ddgkit._validate.mesh_arrays`) gives its arrays.
 
     Parameters
     ----------
-    V : Mesh or (n, 3) array_like of float
-        A mesh view, or vertex positions.
+    V : Mesh, mesh object or (n, 3) array_like of float
+        A mesh view, another library's mesh, or vertex positions.
     F : (m, 3) array_like of int or None
-        Triangles; ``None`` exactly when ``V`` is a :class:`Mesh`.
+        Triangles; ``None`` exactly when ``V`` is a mesh object.
 
     Returns
     -------
     mesh : Mesh or None
-        The view, when one was given.
+        The view, when one was given (None for another library's mesh).
     V, F : array_like
         The view's read-only arrays, or the arguments unchanged (not validated).
 
     Raises
     ------
     ParameterError
-        If a :class:`Mesh` comes with ``F``, or arrays come without it.
+        If a mesh object comes with ``F``, or arrays come without it.
+    MeshError
+        If a pyvista or meshio mesh holds no triangles (see ``mesh_arrays``).
 
     Examples
     --------
@@ -341,6 +463,11 @@ def mesh_input(V: ArrayLike | Mesh, F: ArrayLike | None) -> tuple[Mesh | None, A
         if F is not None:
             raise ParameterError("give a ddgkit.Mesh alone, or `V` and `F`", parameter="F")
         return V, V.V, V.F
+    arrays = mesh_arrays(V)  # a trimesh, meshio or pyvista mesh
+    if arrays is not None:
+        if F is not None:
+            raise ParameterError("give a mesh object alone, or `V` and `F`", parameter="F")
+        return None, *arrays
     if F is None:
         raise ParameterError(
             "`F` is missing: give `V` and `F`, or a ddgkit.Mesh alone", parameter="F"

@@ -8,6 +8,12 @@ inputs; public functions call these first. Never ``assert``.
 The vertex count is always ``V.shape[0]`` (or an explicit ``n_vertices``); it
 is never inferred from ``F``.
 
+Mesh objects of other libraries. :func:`mesh_arrays` reads ``(V, F)`` out of
+a :class:`ddgkit.Mesh`, a ``trimesh.Trimesh``, a ``meshio.Mesh`` (its
+triangle cells) or a ``pyvista.PolyData`` of triangles, by duck typing
+(none of them is imported), and :func:`mesh_function` lets a public function
+taking ``V, F`` take such an object alone in their place (``F`` omitted).
+
 Validating once. :func:`as_frozen_mesh` validates a mesh and returns
 read-only arrays that the validators remember (by identity, for as long as
 the arrays live): given exactly those arrays again, :func:`as_mesh`,
@@ -19,9 +25,11 @@ fresh array). :class:`ddgkit.Mesh` holds such arrays, so passing ``m.V`` and
 
 from __future__ import annotations
 
+import functools
+import inspect
 import weakref
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Callable, Sequence
+from typing import Any, ParamSpec, TypeVar
 
 import numpy as np
 
@@ -29,6 +37,8 @@ from ._typing import ArrayLike, FloatArray, IndexArray
 from .errors import CurveError, MeshError, ParameterError
 
 __all__ = [
+    "mesh_arrays",
+    "mesh_function",
     "as_vertices",
     "as_faces",
     "as_mesh",
@@ -108,6 +118,172 @@ def to_array(x: ArrayLike, name: str, error: type[Exception]) -> np.ndarray:
     if a.dtype == object:
         raise error(f"`{name}` is not a rectangular numeric array (ragged rows or objects)")
     return a
+
+
+def _is_array(x: object) -> bool:
+    return isinstance(x, np.ndarray | list | tuple | int | float | np.generic) or x is None
+
+
+def mesh_arrays(obj: object) -> tuple[Any, Any] | None:
+    """``(V, F)`` of a mesh object, read by duck typing; None for anything else.
+
+    Recognised (in this order, without importing their libraries):
+
+    * :class:`ddgkit.Mesh` (attributes ``V`` and ``F``): its validated arrays;
+    * ``trimesh.Trimesh`` (``vertices``, ``faces``);
+    * ``pyvista.PolyData`` (``points``, the flat ``faces`` array
+      ``[3, i, j, k, 3, ...]`` and ``is_all_triangles``);
+    * ``meshio.Mesh`` (``points``, ``cells``): the blocks of type
+      ``"triangle"``, concatenated in order.
+
+    Parameters
+    ----------
+    obj : object
+        Anything.
+
+    Returns
+    -------
+    (V, F) or None
+        Array-likes (not yet validated), or None when ``obj`` is an array,
+        a list or any object that is none of the above.
+
+    Raises
+    ------
+    MeshError
+        If a PolyData holds faces that are not triangles, or a meshio mesh
+        has no triangle cells (the message names what it holds).
+
+    Examples
+    --------
+    >>> class Trimeshlike:  # the attributes trimesh.Trimesh has
+    ...     vertices = [[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]
+    ...     faces = [[0, 1, 2]]
+    >>> V, F = mesh_arrays(Trimeshlike())
+    >>> F.tolist()
+    [[0, 1, 2]]
+    >>> mesh_arrays(np.zeros((3, 3))) is None
+    True
+    """
+    if _is_array(obj):
+        return None
+    if hasattr(obj, "V") and hasattr(obj, "F"):  # ddgkit.Mesh
+        return obj.V, obj.F
+    if hasattr(obj, "vertices") and hasattr(obj, "faces"):  # trimesh.Trimesh
+        return np.asarray(obj.vertices), np.asarray(obj.faces)
+    if hasattr(obj, "points") and hasattr(obj, "faces") and hasattr(obj, "is_all_triangles"):
+        return obj.points, _polydata_triangles(obj)
+    if hasattr(obj, "points") and hasattr(obj, "cells"):  # meshio.Mesh
+        return obj.points, _meshio_triangles(obj.cells)
+    return None
+
+
+def _polydata_triangles(obj: Any) -> IndexArray:
+    """The ``(m, 3)`` triangles of a pyvista PolyData's flat ``faces`` array."""
+    flat = np.asarray(obj.faces).ravel()
+    if flat.size == 0:
+        return np.zeros((0, 3), dtype=np.int64)
+    tri = obj.is_all_triangles
+    tri = tri() if callable(tri) else tri  # a method in pyvista < 0.43, then a property
+    if not tri or flat.size % 4:
+        raise MeshError("the pyvista.PolyData has faces that are not triangles; ddgkit takes "
+                        "triangles: call .triangulate() on it first")
+    rows = flat.reshape(-1, 4)
+    if (rows[:, 0] != 3).any():
+        f = int(np.flatnonzero(rows[:, 0] != 3)[0])
+        raise MeshError(f"the pyvista.PolyData face {f} has {int(rows[f, 0])} corners; call "
+                        ".triangulate() on it first", face=f)
+    return rows[:, 1:]
+
+
+def _meshio_triangles(cells: Any) -> Any:
+    """The triangle cells of a meshio mesh (a list of cell blocks, or an old-style dict)."""
+    blocks = list(cells.items()) if isinstance(cells, dict) else [
+        (getattr(c, "type", None), getattr(c, "data", None)) for c in cells]
+    tris = [np.asarray(data) for kind, data in blocks if kind == "triangle"]
+    if not tris:
+        kinds = ", ".join(sorted({str(k) for k, _ in blocks})) or "no cells"
+        raise MeshError(f"the meshio.Mesh has no triangle cells ({kinds}); ddgkit takes "
+                        "triangles")
+    return tris[0] if len(tris) == 1 else np.concatenate(tris)
+
+
+_P = ParamSpec("_P")
+_R = TypeVar("_R")
+
+
+def mesh_function(fn: Callable[_P, _R]) -> Callable[_P, _R]:
+    """Let a function of ``V, F`` take a mesh object alone in their place.
+
+    A call whose ``V`` is a :class:`ddgkit.Mesh`, a ``trimesh.Trimesh``, a
+    ``meshio.Mesh`` or a ``pyvista.PolyData`` (see :func:`mesh_arrays`)
+    becomes the call with that object's ``V`` and ``F``; the arguments
+    after ``F`` move up one place, so ``heat_method_distance(tm, [0])``
+    means ``heat_method_distance(tm.vertices, tm.faces, [0])``. Every other
+    call goes through unchanged (one ``isinstance`` test).
+
+    Parameters
+    ----------
+    fn : callable
+        A function (or ``__init__``) with parameters ``V`` and ``F``, in
+        this order, ``F`` right after ``V``.
+
+    Returns
+    -------
+    callable
+        The wrapped function (same name, documentation and signature).
+
+    Raises
+    ------
+    ParameterError
+        At call time, if a mesh object comes with ``F`` as well.
+
+    Examples
+    --------
+    >>> @mesh_function
+    ... def n_faces(V, F):
+    ...     return len(F)
+    >>> class Trimeshlike:
+    ...     vertices = [[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]
+    ...     faces = [[0, 1, 2]]
+    >>> n_faces(Trimeshlike()), n_faces([[0.0, 0, 0]] * 3, [[0, 1, 2]])
+    (1, 1)
+    """
+    params = list(inspect.signature(fn).parameters.values())
+    names = [p.name for p in params]
+    iv = names.index("V")
+    if names[iv + 1] != "F":
+        raise TypeError(f"{fn.__qualname__}: `F` must follow `V`")  # a bug in ddgkit
+    #: how many arguments may be given by position
+    room = sum(p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) for p in params)
+    if any(p.kind == p.VAR_POSITIONAL for p in params):
+        room = 1 << 30
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        if len(args) > iv:
+            obj, rest = args[iv], args[iv + 1:]
+        elif "V" in kwargs:
+            obj, rest = kwargs["V"], ()
+        else:
+            return fn(*args, **kwargs)
+        if _is_array(obj):
+            return fn(*args, **kwargs)
+        arrays = mesh_arrays(obj)
+        if arrays is None:
+            return fn(*args, **kwargs)
+        if kwargs.get("F") is not None:
+            raise ParameterError("give a mesh object alone, or `V` and `F`", parameter="F")
+        kwargs.pop("F", None)
+        if rest and rest[0] is None:  # f(mesh, None, ...): the solver classes' spelling
+            rest = rest[1:]
+        if iv + 2 + len(rest) > room:  # f(mesh, F): the faces given twice
+            raise ParameterError("give a mesh object alone, or `V` and `F`", parameter="F")
+        if len(args) > iv:
+            return fn(*args[:iv], *arrays, *rest, **kwargs)
+        kwargs["V"], kwargs["F"] = arrays
+        return fn(*args, **kwargs)
+
+    return wrapper  # type: ignore[return-value]
 
 
 def _surely_finite(x: np.ndarray) -> bool:

@@ -25,7 +25,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ._typing import ArrayLike, FloatArray, IndexArray
-from ._validate import as_count, as_mesh, as_positive
+from ._validate import as_count, as_mesh, as_positive, mesh_function
 from .errors import NonManifoldError, ParameterError
 from .geometry.metric import mean_edge_length
 from .geometry.normals import unit_vectors, vertex_normals
@@ -75,6 +75,7 @@ def _ring_pairs(F: IndexArray, n: int, rings: int) -> tuple[IndexArray, IndexArr
 # -- bilateral ------------------------------------------------------------------------
 
 
+@mesh_function
 def bilateral_denoise(
     V: ArrayLike,
     F: ArrayLike,
@@ -313,6 +314,7 @@ def _paper_lambda(V: ArrayLike, F: ArrayLike) -> float:
     return 0.02 * lbar * lbar * _mean_dihedral(Vv, Ff, Q)
 
 
+@mesh_function
 def l0_denoise(
     V: ArrayLike,
     F: ArrayLike,

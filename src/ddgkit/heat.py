@@ -25,7 +25,15 @@ import scipy.sparse as sp
 
 from ._mesh import Mesh
 from ._typing import ArrayLike, FloatArray
-from ._validate import as_count, as_indices, as_mesh, as_option, as_positive, as_vertex_values
+from ._validate import (
+    as_count,
+    as_indices,
+    as_mesh,
+    as_option,
+    as_positive,
+    as_vertex_values,
+    mesh_function,
+)
 from .backward_euler import BackwardEulerStepper, mesh_operators
 from .errors import DDGError, ParameterError
 from .geometry.areas import vertex_areas
@@ -216,6 +224,7 @@ class HeatDiffusionSolver:
 HeatSolver = HeatDiffusionSolver
 
 
+@mesh_function
 def heat_diffusion(
     V: ArrayLike,
     F: ArrayLike,
@@ -291,6 +300,7 @@ def heat_diffusion(
     )
 
 
+@mesh_function
 def delta_function(V: ArrayLike, F: ArrayLike, vertices: ArrayLike) -> FloatArray:
     r"""Discrete Dirac delta at some vertices, with unit total heat (pointwise, 1/area).
 

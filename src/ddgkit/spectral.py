@@ -40,7 +40,7 @@ from scipy.sparse.linalg import LinearOperator, eigsh
 
 from ._mesh import Mesh, mesh_input
 from ._typing import ArrayLike, FloatArray
-from ._validate import as_count, as_mesh, as_option, as_vertex_values
+from ._validate import as_count, as_mesh, as_option, as_vertex_values, mesh_function
 from .errors import ParameterError
 from .operators.laplacian import cotan_laplacian
 from .operators.lumped import LAPLACIANS, LaplacianKind, laplacian_operators
@@ -705,6 +705,7 @@ class _Pieces:
         return best, phi
 
 
+@mesh_function
 def laplacian_eigenpairs(
     V: ArrayLike,
     F: ArrayLike,
@@ -774,6 +775,7 @@ def laplacian_eigenpairs(
 LaplacianEigensolver = LaplacianEigenpairsSolver
 
 
+@mesh_function
 def spectral_filter(
     V: ArrayLike,
     F: ArrayLike,
@@ -838,6 +840,7 @@ def spectral_filter(
     return LaplacianEigenpairsSolver(V, F, laplacian=laplacian).filter(U, response, k=k)
 
 
+@mesh_function
 def low_pass_filter(
     V: ArrayLike,
     F: ArrayLike,
@@ -900,6 +903,7 @@ def low_pass_filter(
     return LaplacianEigenpairsSolver(V, F).filter(U, h, k=k)
 
 
+@mesh_function
 def spectral_reconstruction(V: ArrayLike, F: ArrayLike, *, k: int) -> FloatArray:
     r"""Vertex positions rebuilt from the first ``k`` manifold harmonics.
 
@@ -949,6 +953,7 @@ def spectral_reconstruction(V: ArrayLike, F: ArrayLike, *, k: int) -> FloatArray
 # -- heat kernels: functions of the eigenpairs ----------------------------------------
 
 
+@mesh_function
 def heat_kernel_filter(V: ArrayLike, F: ArrayLike, U: ArrayLike, *, t: float, k: int) -> FloatArray:
     r"""A per-vertex field diffused for time ``t`` by the truncated heat kernel.
 
@@ -997,6 +1002,7 @@ def heat_kernel_filter(V: ArrayLike, F: ArrayLike, U: ArrayLike, *, t: float, k:
     return LaplacianEigenpairsSolver(V, F).filter(U, lambda lam: np.exp(-tt * lam), k=k)
 
 
+@mesh_function
 def spectral_heat(
     V: ArrayLike,
     F: ArrayLike,
@@ -1071,6 +1077,7 @@ def spectral_heat(
     return out
 
 
+@mesh_function
 def heat_kernel_signature(
     V: ArrayLike,
     F: ArrayLike,

@@ -17,7 +17,7 @@ import numpy as np
 from ._frame import column_extremes
 from ._mesh import Mesh
 from ._typing import ArrayLike
-from ._validate import as_count
+from ._validate import as_count, mesh_arrays
 from .errors import DDGError, ParameterError
 
 __all__ = ["mesh_summary", "summary_fields"]
@@ -81,6 +81,8 @@ def _as_view(V: ArrayLike | Mesh, F: ArrayLike | None) -> Mesh:
         if F is not None:
             raise ParameterError("give a Mesh alone, or positions V with faces F", parameter="F")
         return V
+    if F is None and mesh_arrays(V) is not None:  # a trimesh, meshio or pyvista mesh
+        return Mesh(V)  # type: ignore[call-arg]
     if F is None:
         raise ParameterError("`F` is required with vertex positions `V`", parameter="F")
     return Mesh(V, F)

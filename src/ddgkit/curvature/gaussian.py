@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_lengths, as_mesh, as_option
+from .._validate import as_count, as_lengths, as_mesh, as_option, mesh_function
 from ..geometry.angles import corner_angles_of
 from ..geometry.areas import VertexAreaKind, scatter_vertex, vertex_areas_unit
 from ..geometry.metric import (
@@ -162,6 +162,7 @@ def _pointwise(integrated: FloatArray, m: Metric, F: IndexArray, n: int, area: s
     return rescale(out, m.scale, -2, "curvatures")
 
 
+@mesh_function
 def angle_defect(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
     r"""Angle defect at every vertex: the *integrated* Gaussian curvature, in radians.
 
@@ -279,6 +280,7 @@ def angle_defect_intrinsic(
     return _angle_terms(m, Ff, n, want_geodesic=False).defect
 
 
+@mesh_function
 def boundary_geodesic_curvature(
     V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
 ) -> FloatArray:
@@ -382,6 +384,7 @@ def boundary_geodesic_curvature_intrinsic(
     return _angle_terms(metric_intrinsic_unchecked(l, degenerate), Ff, n).geodesic
 
 
+@mesh_function
 def gaussian_curvature(
     V: ArrayLike,
     F: ArrayLike,
@@ -528,6 +531,7 @@ def _gauss_bonnet(c: _Curvatures) -> GaussBonnet:
     return GaussBonnet(tk, tg, c.chi, tk + tg - 2 * np.pi * c.chi)
 
 
+@mesh_function
 def gauss_bonnet(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> GaussBonnet:
     r"""Both sides of the discrete Gauss-Bonnet theorem, and their difference.
 

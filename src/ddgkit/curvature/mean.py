@@ -19,7 +19,7 @@ import numpy as np
 
 from .._frame import pow2_scale
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_mesh, as_option
+from .._validate import as_mesh, as_option, mesh_function
 from ..geometry.angles import bending_unchecked
 from ..geometry.areas import VertexAreaKind, vertex_areas_unit
 from ..geometry.metric import (
@@ -86,6 +86,7 @@ def _integrated_cotan(V: FloatArray, F: IndexArray, m: Metric, degenerate: str) 
     return 0.5 * np.einsum("ij,ij->i", WV, N)
 
 
+@mesh_function
 def mean_curvature_normal(
     V: ArrayLike,
     F: ArrayLike,
@@ -182,6 +183,7 @@ def mean_curvature_normal(
     return _per_area(0.5 * WV, m, Ff, n, area)
 
 
+@mesh_function
 def integrated_mean_curvature(
     V: ArrayLike,
     F: ArrayLike,
@@ -280,6 +282,7 @@ def integrated_mean_curvature(
     return _integrated_cotan(Vv, Ff, metric_unchecked(Vv, Ff, degenerate), degenerate)
 
 
+@mesh_function
 def mean_curvature(
     V: ArrayLike,
     F: ArrayLike,

@@ -33,7 +33,7 @@ from typing import Literal, NamedTuple
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_mesh, as_option
+from .._validate import as_mesh, as_option, mesh_function
 from ..geometry.areas import corner_areas_unit, vertex_areas_unit
 from ..geometry.metric import DEGENERATE_CHOICES, Degenerate, Metric, metric_unchecked, rescale
 from ..geometry.normals import face_cross_unit, max_vertex_normals, unit_vectors, zero_area_faces
@@ -187,6 +187,7 @@ def _vertex_shape_operators(
     return Nv, u_p, v_p, _divide(T, wsum)
 
 
+@mesh_function
 def principal_curvatures(
     V: ArrayLike,
     F: ArrayLike,

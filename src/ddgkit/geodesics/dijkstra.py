@@ -8,7 +8,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_indices, as_mesh, as_positive
+from .._validate import as_indices, as_mesh, as_positive, mesh_function
 
 __all__ = ["dijkstra_distance"]
 
@@ -20,6 +20,7 @@ def _edge_graph(V: FloatArray, F: IndexArray) -> sp.csr_array:
     return edge_graph(V, F, V.shape[0])  # CSR straight from the faces, compiled, O(m + n)
 
 
+@mesh_function
 def dijkstra_distance(
     V: ArrayLike,
     F: ArrayLike,

@@ -15,7 +15,7 @@ import numpy as np
 from .._frame import column_extremes
 from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_indices, as_mesh
+from .._validate import as_indices, as_mesh, mesh_function
 from ..geometry.metric import metric_unchecked
 
 __all__ = ["fast_marching_distance", "FastMarchingDistanceSolver"]
@@ -50,6 +50,7 @@ def _csr_by(keys: IndexArray, n: int) -> tuple[IndexArray, IndexArray]:
     return ptr, order
 
 
+@mesh_function
 def fast_marching_distance(V: ArrayLike, F: ArrayLike, sources: ArrayLike) -> FloatArray:
     r"""Geodesic distance from the nearest source by fast marching (pointwise).
 
@@ -201,6 +202,7 @@ class FastMarchingDistanceSolver:
     [1.414214, 1.0, 0.0, 1.0]
     """
 
+    @mesh_function
     def __init__(self, V: ArrayLike, F: ArrayLike) -> None:
         Vv, Ff = as_mesh(V, F)
         n = Vv.shape[0]

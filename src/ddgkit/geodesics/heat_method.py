@@ -22,7 +22,7 @@ import scipy.sparse as sp
 from .._frame import unit_frame as _unit_frame
 from .._mesh import Mesh, mesh_input
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
-from .._validate import as_indices, as_mesh, as_option, as_positive
+from .._validate import as_indices, as_mesh, as_option, as_positive, mesh_function
 from ..errors import ParameterError
 from ..geometry.metric import mean_edge_length, metric_unchecked
 from ..mesh.edges import edge_topology_unchecked
@@ -497,6 +497,7 @@ class HeatMethodDistanceSolver:
         return d
 
 
+@mesh_function
 def heat_method_distance(
     V: ArrayLike,
     F: ArrayLike,

@@ -7,7 +7,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_indices, as_mesh
+from .._validate import as_count, as_indices, as_mesh, mesh_function
 from ..errors import ParameterError
 from ..mesh.edges import edge_topology
 
@@ -176,6 +176,7 @@ class _Tracer:
         return _Move("side", g_face, i, nb)
 
 
+@mesh_function
 def geodesic_path(
     V: ArrayLike,
     F: ArrayLike,
@@ -311,6 +312,7 @@ def geodesic_path(
     return path[keep]
 
 
+@mesh_function
 def isolines(
     V: ArrayLike, F: ArrayLike, u: ArrayLike, levels: ArrayLike | int
 ) -> list[FloatArray]:

@@ -14,7 +14,7 @@ import numpy as np
 
 from .._frame import pow2_scale
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_lengths, as_mesh, as_option
+from .._validate import as_count, as_lengths, as_mesh, as_option, mesh_function
 from ..errors import NonManifoldError
 from ..mesh.edges import EdgeTopology, edge_topology_unchecked
 from .metric import (
@@ -46,6 +46,7 @@ def corner_angles_of(m: Metric) -> FloatArray:
     return corner_angles_lengths(m.lengths, m.keep)
 
 
+@mesh_function
 def corner_angles(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
     r"""Interior angle at every corner of every triangle, in radians.
 
@@ -227,6 +228,7 @@ def bending_unchecked(
     return sin, cos
 
 
+@mesh_function
 def dihedral_angles(
     V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
 ) -> FloatArray:
@@ -292,6 +294,7 @@ def dihedral_angles(
     return np.arctan2(np.abs(sin), cos)
 
 
+@mesh_function
 def bending_angles(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
     r"""Signed bending angle at each edge (the turn of the normal across it), in radians.
 

@@ -7,7 +7,7 @@ from typing import Literal
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_lengths, as_mesh, as_option
+from .._validate import as_count, as_lengths, as_mesh, as_option, mesh_function
 from .metric import (
     NEXT,
     PREV,
@@ -147,6 +147,7 @@ def vertex_areas_unit(m: Metric, F: IndexArray, n: int, kind: str) -> FloatArray
     return out
 
 
+@mesh_function
 def face_areas(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
     r"""Area of every triangle (integrated: units of length squared).
 
@@ -233,6 +234,7 @@ def face_areas_intrinsic(
     return _face_areas(metric_intrinsic_unchecked(l, degenerate))
 
 
+@mesh_function
 def total_area(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> float:
     """Total surface area, the sum of :func:`face_areas`.
 
@@ -269,6 +271,7 @@ def total_area(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
     return float(rescale(np.sum(face_areas_unit(m)), m.scale, 2))
 
 
+@mesh_function
 def vertex_areas(
     V: ArrayLike,
     F: ArrayLike,

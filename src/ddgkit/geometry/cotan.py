@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_count, as_lengths, as_mesh
+from .._validate import as_count, as_lengths, as_mesh, mesh_function
 from .metric import Degenerate, Metric, metric_intrinsic_unchecked, metric_unchecked
 
 __all__ = ["corner_cotangents", "corner_cotangents_intrinsic"]
@@ -33,6 +33,7 @@ def metric_cotangents(m: Metric) -> FloatArray:
     return out
 
 
+@mesh_function
 def corner_cotangents(
     V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
 ) -> FloatArray:

@@ -23,7 +23,7 @@ from scipy.spatial import cKDTree
 
 from .._frame import unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_mesh, as_nonnegative
+from .._validate import as_mesh, as_nonnegative, mesh_function
 from ..errors import DegenerateError
 from ..mesh.edges import EdgeTopology, edge_topology
 from .normals import face_cross_unit, unit_vectors, zero_area_faces
@@ -172,6 +172,7 @@ def _immersion_problem(V: FloatArray, F: IndexArray, n: int, angle_tol: float) -
         )
 
 
+@mesh_function
 def check_immersion(V: ArrayLike, F: ArrayLike, *, angle_tol: float = 1e-8) -> None:
     r"""Raise unless the piecewise-linear surface is an immersion.
 
@@ -267,6 +268,7 @@ def check_immersion(V: ArrayLike, F: ArrayLike, *, angle_tol: float = 1e-8) -> N
     _immersion_problem(unit_frame(Vv, Ff, center=True)[0], Ff, Vv.shape[0], tol)
 
 
+@mesh_function
 def is_immersed(V: ArrayLike, F: ArrayLike, *, angle_tol: float = 1e-8) -> bool:
     r"""Whether the surface is a discrete immersion (see :func:`check_immersion`).
 
@@ -452,6 +454,7 @@ def _self_intersections(V: FloatArray, F: IndexArray, chunk: int = 200_000) -> I
     return np.ascontiguousarray(out, dtype=np.int64)
 
 
+@mesh_function
 def self_intersections(V: ArrayLike, F: ArrayLike) -> IndexArray:
     r"""Pairs of faces that share no vertex but intersect.
 
@@ -520,6 +523,7 @@ def self_intersections(V: ArrayLike, F: ArrayLike) -> IndexArray:
     return _self_intersections(unit_frame(Vv, Ff, center=True)[0], Ff)
 
 
+@mesh_function
 def is_embedded(V: ArrayLike, F: ArrayLike, *, angle_tol: float = 1e-8) -> bool:
     r"""Whether the surface is embedded: immersed and free of self-intersections.
 

@@ -23,7 +23,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_mesh
+from .._validate import as_mesh, mesh_function
 from ..errors import ParameterError
 from ..mesh.edges import EdgeTopology, edge_topology
 from .metric import unit_scale_norms
@@ -131,6 +131,7 @@ def _measure(V: FloatArray, E: IndexArray) -> FloatArray:
     return l * s
 
 
+@mesh_function
 def intrinsic_mesh(
     V: ArrayLike, F: ArrayLike, *, topology: EdgeTopology | None = None
 ) -> IntrinsicMesh:

@@ -47,7 +47,7 @@ import numpy as np
 
 from .._kernels.scale import mollification_increment, pow2_scale
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
-from .._validate import as_lengths, as_mesh, as_option, as_positive
+from .._validate import as_lengths, as_mesh, as_option, as_positive, mesh_function
 from ..errors import DegenerateError, MeshError
 from ..mesh.edges import edge_topology_unchecked
 
@@ -419,6 +419,7 @@ def metric_intrinsic_unchecked(lengths: FloatArray, degenerate: str) -> Metric:
     return Metric(l, s, keep)
 
 
+@mesh_function
 def face_edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
     """Lengths of the three sides of every triangle.
 
@@ -452,6 +453,7 @@ def face_edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
     return l * s
 
 
+@mesh_function
 def edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
     """Length of every edge, in the global edge order of :func:`ddgkit.edges`.
 

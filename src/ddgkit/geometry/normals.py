@@ -29,7 +29,7 @@ import numpy as np
 
 from .._frame import pow2_scale
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
-from .._validate import as_mesh, as_option
+from .._validate import as_mesh, as_option, mesh_function
 from ..errors import DegenerateError
 from ..mesh.edges import edge_topology_unchecked
 from .cotan import metric_cotangents
@@ -304,6 +304,7 @@ def vertex_normals_unchecked(
 # -- public functions ------------------------------------------------------------------
 
 
+@mesh_function
 def face_normals(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> FloatArray:
     r"""Unit normal of every triangle (the discrete Gauss map), dimensionless.
 
@@ -359,6 +360,7 @@ def face_normals(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollif
     return face_normals_unchecked(Vv, Ff, degenerate)
 
 
+@mesh_function
 def vertex_normals(
     V: ArrayLike,
     F: ArrayLike,
@@ -470,6 +472,7 @@ def vertex_normals(
     return vertex_normals_unchecked(Vv, Ff, weighting, degenerate)
 
 
+@mesh_function
 def vertex_vector_areas(V: ArrayLike, F: ArrayLike) -> FloatArray:
     r"""Vector area of each vertex's barycentric dual cell (integrated: units of area).
 

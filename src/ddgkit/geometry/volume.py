@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_mesh
+from .._validate import as_mesh, mesh_function
 from ..errors import DDGError
 
 __all__ = ["enclosed_volume"]
@@ -39,6 +39,7 @@ def _volume_frexp(V: FloatArray, F: IndexArray) -> tuple[float, int]:
     return float(np.einsum("ij,ij->i", Q[:, 0], np.cross(Q[:, 1], Q[:, 2])).sum() / 6.0), e
 
 
+@mesh_function
 def enclosed_volume(V: ArrayLike, F: ArrayLike) -> float:
     r"""Signed volume enclosed by a closed, consistently oriented mesh.
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 
 from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import mesh_function
 from ..errors import ParameterError
 from ._common import PathLike, as_flag, as_path, fail, merge_coincident
 from .obj import read_obj, write_obj
@@ -110,6 +111,7 @@ def read_mesh(
     return V, F
 
 
+@mesh_function
 def write_mesh(
     path: PathLike,
     V: ArrayLike,

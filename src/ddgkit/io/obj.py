@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import mesh_function
 from ._common import (
     PathLike,
     Text,
@@ -190,6 +191,7 @@ def _faces(text: Text, fl: np.ndarray, before: np.ndarray, nv: int,
     return fan(idx, k)[0]
 
 
+@mesh_function
 def write_obj(path: PathLike, V: ArrayLike, F: ArrayLike) -> None:
     r"""Write a triangle mesh as a Wavefront OBJ file.
 

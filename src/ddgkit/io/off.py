@@ -7,6 +7,7 @@ import re
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import mesh_function
 from ._common import (
     PathLike,
     Text,
@@ -240,6 +241,7 @@ def _faces(text: Text, fl: np.ndarray, nv: int, triangulate: bool) -> IndexArray
     return fan(idx, k)[0]
 
 
+@mesh_function
 def write_off(path: PathLike, V: ArrayLike, F: ArrayLike) -> None:
     r"""Write a triangle mesh as an ASCII OFF file.
 

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import mesh_function
 from ..errors import MeshError
 from ._common import (
     PathLike,
@@ -672,6 +673,7 @@ class _BinaryBody:
 # -- writer --------------------------------------------------------------------------------
 
 
+@mesh_function
 def write_ply(path: PathLike, V: ArrayLike, F: ArrayLike, *, binary: bool = True) -> None:
     r"""Write a triangle mesh as a PLY file (binary little-endian or ASCII).
 

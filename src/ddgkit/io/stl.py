@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import mesh_function
 from ..errors import MeshError
 from ._common import (
     PathLike,
@@ -214,6 +215,7 @@ def _unit_normals(V: FloatArray, F: IndexArray) -> FloatArray:
     return np.divide(N, norm, out=np.zeros_like(N), where=norm > 0)
 
 
+@mesh_function
 def write_stl(path: PathLike, V: ArrayLike, F: ArrayLike, *, binary: bool = True) -> None:
     r"""Write a triangle mesh as an STL file (binary or ASCII).
 

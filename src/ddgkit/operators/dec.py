@@ -76,7 +76,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_faces, as_lengths, as_mesh, as_option
+from .._validate import as_count, as_faces, as_lengths, as_mesh, as_option, mesh_function
 from ..geometry.areas import VertexAreaKind, face_areas_unit, vertex_areas_unit
 from ..geometry.cotan import metric_cotangents
 from ..geometry.metric import (
@@ -267,6 +267,7 @@ def d1(F: ArrayLike, *, n_vertices: int) -> sp.csr_array:
     return _d1(t.FE, t.FE_sign, t.E.shape[0])
 
 
+@mesh_function
 def hodge0(
     V: ArrayLike,
     F: ArrayLike,
@@ -333,6 +334,7 @@ def hodge0(
     return _diag(_star0(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0], kind), bool(inverse))
 
 
+@mesh_function
 def hodge1(
     V: ArrayLike,
     F: ArrayLike,
@@ -396,6 +398,7 @@ def hodge1(
     return _diag(w, bool(inverse), noise)
 
 
+@mesh_function
 def hodge2(
     V: ArrayLike,
     F: ArrayLike,

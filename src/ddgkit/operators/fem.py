@@ -51,7 +51,7 @@ import scipy.sparse as sp
 
 from .._frame import pow2_scale
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
-from .._validate import as_count, as_lengths, as_mesh, as_option
+from .._validate import as_count, as_lengths, as_mesh, as_option, mesh_function
 from ..errors import DegenerateError, MeshError
 from ..geometry.metric import (
     DEGENERATE_CHOICES,
@@ -134,6 +134,7 @@ def _gradient_matrix(G: FloatArray, F: IndexArray, n: int) -> sp.csr_array:
     return out
 
 
+@mesh_function
 def gradient_operator(
     V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
 ) -> sp.csr_array:
@@ -206,6 +207,7 @@ def gradient_operator(
     return _gradient_matrix(G / s, Ff, Vv.shape[0])
 
 
+@mesh_function
 def divergence_operator(
     V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
 ) -> sp.csr_array:
@@ -280,6 +282,7 @@ def divergence_operator(
     return sp.csr_array(_gradient_matrix(G, Ff, Vv.shape[0]).T.tocsr())
 
 
+@mesh_function
 def fem_stiffness_matrix(
     V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
 ) -> sp.csr_array:

@@ -57,7 +57,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_lengths, as_mesh, as_option
+from .._validate import as_count, as_lengths, as_mesh, as_option, mesh_function
 from ..errors import ParameterError
 from ..geometry.metric import Degenerate, Metric, metric_intrinsic_unchecked, metric_unchecked
 from ..mesh.edges import EdgeTopology, edge_topology_unchecked
@@ -234,6 +234,7 @@ def _rounds(max_rounds: int) -> int:
     return as_count(max_rounds, "max_rounds", minimum=1)
 
 
+@mesh_function
 def intrinsic_delaunay(
     V: ArrayLike,
     F: ArrayLike,
@@ -416,6 +417,7 @@ def laplace_operators(
     return LaplaceOperators(W, A)
 
 
+@mesh_function
 def intrinsic_delaunay_laplacian(
     V: ArrayLike,
     F: ArrayLike,

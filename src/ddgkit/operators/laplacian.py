@@ -6,7 +6,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_lengths, as_mesh
+from .._validate import as_count, as_lengths, as_mesh, mesh_function
 from ..geometry.metric import Degenerate, Metric, metric_intrinsic_unchecked, metric_unchecked
 
 __all__ = ["cotan_laplacian", "cotan_laplacian_intrinsic"]
@@ -65,6 +65,7 @@ def _cotan_matrix(m: Metric, F: IndexArray, n: int) -> sp.csr_array:
     return a.symmetric_csr(F, off, diag, n)
 
 
+@mesh_function
 def cotan_laplacian(
     V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify"
 ) -> sp.csr_array:

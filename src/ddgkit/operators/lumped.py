@@ -19,7 +19,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_mesh, as_option
+from .._validate import as_mesh, as_option, mesh_function
 from .laplacian import cotan_laplacian
 from .mass import mass_matrix
 from .uniform import uniform_laplacian
@@ -31,6 +31,7 @@ LaplacianKind = Literal["cotan", "uniform"]
 LAPLACIANS = ("cotan", "uniform")
 
 
+@mesh_function
 def laplacian_operators(
     V: ArrayLike, F: ArrayLike, *, laplacian: LaplacianKind = "cotan"
 ) -> tuple[sp.csr_array, FloatArray]:

@@ -8,7 +8,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._typing import ArrayLike, IndexArray
-from .._validate import as_count, as_lengths, as_mesh, as_option
+from .._validate import as_count, as_lengths, as_mesh, as_option, mesh_function
 from ..geometry.areas import face_areas_unit, vertex_areas_unit
 from ..geometry.metric import (
     DEFAULT_MOLLIFY_FACTOR,
@@ -42,6 +42,7 @@ def _mass(m: Metric, F: IndexArray, n: int, kind: str) -> sp.csr_array:
     return diag_csr_owned(rescale(vertex_areas_unit(m, F, n, kind), m.scale, 2))
 
 
+@mesh_function
 def mass_matrix(
     V: ArrayLike,
     F: ArrayLike,

@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._typing import ArrayLike
-from .._validate import as_count, as_mesh
+from .._validate import as_count, as_mesh, mesh_function
 from ..errors import ParameterError
 from . import _font
 from .camera import View
@@ -114,6 +114,7 @@ def tile_images(
     return np.round(out * 255.0).astype(np.uint8)
 
 
+@mesh_function
 def render_fields(
     V: ArrayLike,
     F: ArrayLike,
@@ -229,6 +230,7 @@ def render_fields(
                        background=bg, title_scale=title_scale)
 
 
+@mesh_function
 def render_fields_png(
     path: str | os.PathLike[str],
     V: ArrayLike,

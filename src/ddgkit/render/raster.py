@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_mesh, as_option, as_vertex_values
+from .._validate import as_count, as_mesh, as_option, as_vertex_values, mesh_function
 from ..errors import ParameterError
 from . import _font
 from .camera import View, parse_views, view_rotation
@@ -373,6 +373,7 @@ def _grid_shape(n: int) -> tuple[int, int]:
     return math.ceil(n / cols), cols
 
 
+@mesh_function
 def render_mesh(
     V: ArrayLike,
     F: ArrayLike,
@@ -626,6 +627,7 @@ def _as_face_values(values: ArrayLike, m: int) -> FloatArray:
     return a
 
 
+@mesh_function
 def render_mesh_png(
     path: str | os.PathLike[str],
     V: ArrayLike,

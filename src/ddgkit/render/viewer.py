@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_count, as_mesh, as_vertex_values
+from .._validate import as_count, as_mesh, as_vertex_values, mesh_function
 from ..errors import ParameterError
 from .colormaps import COLORMAPS, color_limits
 
@@ -64,6 +64,7 @@ def _field_entry(
     }
 
 
+@mesh_function
 def viewer_html(
     V: ArrayLike,
     F: ArrayLike,
@@ -154,6 +155,7 @@ def viewer_html(
     )
 
 
+@mesh_function
 def write_viewer(
     path: str | os.PathLike[str],
     V: ArrayLike,

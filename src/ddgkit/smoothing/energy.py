@@ -14,7 +14,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_indices, as_mesh, as_option, as_positive
+from .._validate import as_indices, as_mesh, as_option, as_positive, mesh_function
 from ..errors import DDGError, ParameterError
 from ..operators.lumped import LAPLACIANS, LaplacianKind, laplacian_operators
 from ..solvers import Backend, DirichletSPDSolver, SPDSolver, choose_backend
@@ -130,6 +130,7 @@ class FairingSolver:
     (0.962, 0.962)
     """
 
+    @mesh_function
     def __init__(
         self,
         V: ArrayLike,
@@ -201,6 +202,7 @@ class FairingSolver:
         return _unpark(self._solver.solve(self._w * a * u0), unused, kept)
 
 
+@mesh_function
 def fairing(
     V: ArrayLike,
     F: ArrayLike,
@@ -262,6 +264,7 @@ def fairing(
     return solver.solve(as_mesh(V, F)[0])
 
 
+@mesh_function
 def constrained_fairing(
     V: ArrayLike,
     F: ArrayLike,

@@ -10,7 +10,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_count, as_mesh, as_option, as_positive
+from .._validate import as_count, as_mesh, as_option, as_positive, mesh_function
 from ..errors import DegenerateError, ParameterError
 from ..operators.lumped import LAPLACIANS, LaplacianKind, laplacian_operators
 from ._common import _park, _require_closed, _signed_volume, _unpark, _unused_rows, _volume_rescale
@@ -53,6 +53,7 @@ def _gershgorin(W: sp.csr_array, a: FloatArray) -> float:
 # -- explicit --------------------------------------------------------------------------
 
 
+@mesh_function
 def explicit_time_step_limit(
     V: ArrayLike, F: ArrayLike, *, laplacian: LaplacianKind = "cotan"
 ) -> float:
@@ -130,6 +131,7 @@ def explicit_time_step_limit(
     return 2.0 / lam
 
 
+@mesh_function
 def explicit_smoothing(
     V: ArrayLike,
     F: ArrayLike,

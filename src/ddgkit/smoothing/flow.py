@@ -9,7 +9,7 @@ reusing the fill-reducing order of the first step.
 from __future__ import annotations
 
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_count, as_mesh, as_option, as_positive
+from .._validate import as_count, as_mesh, as_option, as_positive, mesh_function
 from ..backward_euler import BackwardEulerStepper
 from ..operators.lumped import LAPLACIANS, LaplacianKind, laplacian_operators
 from ..solvers import Backend, choose_backend
@@ -18,6 +18,7 @@ from ._common import _park, _require_closed, _signed_volume, _unpark, _unused_ro
 __all__ = ["mean_curvature_flow"]
 
 
+@mesh_function
 def mean_curvature_flow(
     V: ArrayLike,
     F: ArrayLike,

@@ -11,7 +11,7 @@ import scipy.sparse as sp
 
 from .._mesh import Mesh
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_count, as_option, as_positive
+from .._validate import as_count, as_option, as_positive, mesh_function
 from ..backward_euler import BackwardEulerStepper, mesh_operators
 from ..errors import ParameterError
 from ..operators.lumped import LAPLACIANS, LaplacianKind
@@ -233,6 +233,7 @@ class ImplicitSmoothingSolver:
         return _unpark(u, unused, kept)
 
 
+@mesh_function
 def implicit_smoothing(
     V: ArrayLike,
     F: ArrayLike,

@@ -283,7 +283,7 @@ def mesh_function(fn: Callable[_P, _R]) -> Callable[_P, _R]:
         kwargs["V"], kwargs["F"] = arrays
         return fn(*args, **kwargs)
 
-    return wrapper  # type: ignore[return-value]
+    return wrapper
 
 
 def _surely_finite(x: np.ndarray) -> bool:

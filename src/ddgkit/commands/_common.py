@@ -145,7 +145,7 @@ def add_mesh(p: argparse.ArgumentParser) -> None:
 
 
 def add_output(p: argparse.ArgumentParser, what: str, *, default: str | None = None,
-               required: bool = False) -> None:
+               required: bool = False, metavar: str = "OUT") -> None:
     """Add ``-o/--output`` (``--out`` is an accepted alias).
 
     Parameters
@@ -158,10 +158,12 @@ def add_output(p: argparse.ArgumentParser, what: str, *, default: str | None = N
         Default output (stated in the help).
     required : bool
         Whether ``-o`` must be given.
+    metavar : str
+        How ``--help`` shows the value (``OUT``; ``FOLDER`` for a folder).
     """
     extra = f" (default: {default})" if default is not None else ""
     p.add_argument("-o", "--output", "--out", dest="output", default=default,
-                   required=required, metavar="OUT", help=what + extra)
+                   required=required, metavar=metavar, help=what + extra)
 
 
 def add_plot(p: argparse.ArgumentParser) -> None:

@@ -43,8 +43,8 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "in the current directory; unlike the other commands, -o names a folder here).",
     )
     add_mesh(p)
-    add_output(p, "output FOLDER (created if missing; report is the one command whose -o is "
-               "a folder)", default=DEFAULT_FOLDER)
+    add_output(p, "output folder, created if missing (for report, -o names a folder, not a "
+               "file)", default=DEFAULT_FOLDER, metavar="FOLDER")
     p.add_argument("--source", type=int, default=0, help="source vertex for heat and distance")
     p.add_argument("--eigen", type=int, default=6, help="number of eigenfunctions to show")
     add_reporting(p)

@@ -30,8 +30,8 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "Markdown table (verify.md) and log-log plots (convergence_*.png) into one folder "
         "(-o, default ddgkit-verify/ in the current directory).",
     )
-    add_output(p, "output FOLDER for verify.md and the plots (like report, a folder)",
-               default="ddgkit-verify")
+    add_output(p, "output folder for verify.md and the plots (as for report, -o names a "
+               "folder here)", default="ddgkit-verify", metavar="FOLDER")
     p.add_argument("--quick", action="store_true", help="drop the finest level (seconds)")
     p.add_argument("--quantity", action="append", default=None,
                    help="only this quantity (repeatable)")

@@ -114,7 +114,11 @@ def test_every_command_has_a_schema():
     assert set(SCHEMAS) == set(COMMANDS)
 
 
-@pytest.mark.parametrize("command", COMMANDS)
+#: report renders a dozen pictures (seconds even on a tiny mesh): its own tests below
+FAST = [c for c in COMMANDS if c != "report"]
+
+
+@pytest.mark.parametrize("command", FAST)
 def test_json_summary_follows_the_schema(command, files, capsys):
     code, out, err = run(capsys, *json_argv(command, files), "--json")
     assert code == 0, err
@@ -136,14 +140,14 @@ def test_json_numbers_are_the_computed_ones(files, capsys):
         "triangulate" in doc["failures"][0]["error_message"]
 
 
-@pytest.mark.parametrize("command", COMMANDS)
+@pytest.mark.parametrize("command", FAST)
 def test_quiet_prints_nothing(command, files, capsys):
     code, out, err = run(capsys, *json_argv(command, files), "--quiet")
     assert (code, out, err) == (0, "", "")
 
 
-@pytest.mark.parametrize("command", ["smooth", "heat", "spectrum", "geodesic", "view", "report",
-                                     "info", "curvature"])
+@pytest.mark.parametrize("command", ["smooth", "heat", "spectrum", "geodesic", "view", "info",
+                                     "curvature"])
 def test_progress_on_a_terminal_only(command, files, capsys, monkeypatch):
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
     code, out, err = run(capsys, *json_argv(command, files))
@@ -159,19 +163,23 @@ MESH_COMMANDS = ["info", "curvature", "smooth", "heat", "spectrum", "geodesic", 
 
 @pytest.mark.parametrize("command", MESH_COMMANDS)
 def test_spot_is_the_default_and_a_name(command, files, capsys):
-    argv = json_argv(command, files)
+    parser = build_parser()
+    assert parser.parse_args([command]).mesh == "spot"  # the default of every command
     if command == "report":
-        argv = ["report", "spot", "--eigen", "1", "-o", files / "rep_spot"]
-    else:
-        argv = [argv[0], "spot", *argv[1:]]
-    code, out, err = run(capsys, *argv, "--json")
+        return  # runs on spot in test_report.py; the reading is the shared read_mesh_arg
+    argv = json_argv(command, files)
+    code, out, err = run(capsys, argv[0], "spot", *argv[1:], "--json")
     assert code == 0, err
     doc = json.loads(out)
-    n = doc["summary"]["n_vertices"] if command == "report" else doc["n_vertices"]
-    assert n == 2930 and doc["mesh"] == "spot"
+    assert doc["n_vertices"] == 2930 and doc["mesh"] == "spot"
 
 
-@pytest.mark.parametrize("command", MESH_COMMANDS + ["batch"])
+def test_batch_default_is_spot(files, capsys):
+    code, out, _ = run(capsys, "batch", "--serial", "-o", files / "spot.csv", "--json")
+    assert code == 0 and json.loads(out)["ok"] == 1
+
+
+@pytest.mark.parametrize("command", [c for c in MESH_COMMANDS if c != "report"] + ["batch"])
 def test_triangulate_on_every_command_that_reads_a_mesh(command, files, capsys):
     argv = [a if a != files / "torus.obj" else files / "cube.obj"
             for a in json_argv(command, files)]
@@ -195,8 +203,6 @@ def test_triangulate_on_every_command_that_reads_a_mesh(command, files, capsys):
         assert doc["ok"] == 1
     elif command == "info":
         assert (doc["n_faces"], doc["euler_characteristic"], doc["manifold"]) == (12, 2, True)
-    elif command == "report":
-        assert doc["summary"]["n_faces"] == 12
     else:
         assert (doc["n_vertices"], doc["n_faces"]) == (8, 12)
 
@@ -254,10 +260,19 @@ def test_field_names_and_their_old_spellings():
         field_name("curl")
 
 
-def test_report_file_names_are_the_field_names(files, capsys):
-    code, out, _ = run(capsys, "report", files / "torus.obj", "--eigen", "2", "-o",
-                       files / "rep_names", "--json")
-    pngs = [p for p in json.loads(out)["files"] if p.endswith(".png")]
+def test_report_grammar(files, capsys, monkeypatch):
+    # one run covers --triangulate, --json, progress on a terminal and the file names
+    code, _, err = run(capsys, "report", files / "cube.obj", "-o", files / "rep_cube")
+    assert code == 1 and "pass --triangulate" in err and "triangulate=True" not in err
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    code, out, err = run(capsys, "report", files / "cube.obj", "--triangulate", "--eigen", "2",
+                         "-o", files / "rep_cube", "--json")
+    assert code == 0, err
+    doc = json.loads(out)
+    check_schema("report", doc)
+    assert (doc["summary"]["n_faces"], doc["summary"]["euler_characteristic"]) == (12, 2)
+    assert "ddgkit report: [" in err and "eigenfunctions ..." in err  # progress lines
+    pngs = [p for p in doc["files"] if p.endswith(".png")]
     stems = [p.rsplit("/", 1)[1][:-4] for p in pngs]
     assert len(stems) >= 12  # 4 curvatures, 2 eigenfunctions, 3 heat times, 3 distances
     assert all(field_name(s) == s for s in stems)
@@ -340,6 +355,9 @@ def test_report_genus_of_a_non_orientable_mesh_is_said_in_words(tmp_path, capsys
                          tmp_path / "r")
     assert code == 0, err
     assert "genus = n/a (not a closed orientable surface)" in out and "None" not in out
+    code, out, err = run(capsys, "report", tmp_path / "moebius.obj", "--eigen", "1", "-o",
+                         tmp_path / "r", "--quiet")
+    assert (code, out, err) == (0, "", "")
     code, out, _ = run(capsys, "info", tmp_path / "moebius.obj", "--json")
     assert json.loads(out)["orientable"] is False
 

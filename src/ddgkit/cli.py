@@ -83,7 +83,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     >>> main(["--version"])  # doctest: +SKIP
     ddgkit 0.1.0
     """
-    from .commands._common import cli_message
+    from .commands import cli_message
 
     parser = build_parser()
     args = parser.parse_args(argv)

@@ -1,1 +1,5 @@
-"""Subcommands of the ``ddgkit`` command line, one module each (see ``ddgkit.cli``)."""
+"""The ``ddgkit`` subcommands, one module each; the grammar they share is in ``_common``."""
+
+from ._common import cli_message
+
+__all__ = ["cli_message"]

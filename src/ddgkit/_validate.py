@@ -120,8 +120,12 @@ def to_array(x: ArrayLike, name: str, error: type[Exception]) -> np.ndarray:
     return a
 
 
+#: what is never a mesh object (the common case, decided by one isinstance test)
+_PLAIN = (np.ndarray, list, tuple, int, float, np.generic, type(None))
+
+
 def _is_array(x: object) -> bool:
-    return isinstance(x, np.ndarray | list | tuple | int | float | np.generic) or x is None
+    return isinstance(x, _PLAIN)
 
 
 def mesh_arrays(obj: object) -> tuple[Any, Any] | None:

@@ -28,7 +28,7 @@ import os
 import re
 import sys
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -44,6 +44,7 @@ __all__ = [
     "SPOT",
     "FIELDS",
     "field_name",
+    "field_type",
     "add_mesh",
     "add_output",
     "add_plot",
@@ -126,6 +127,41 @@ def field_name(text: str) -> str:
     raise ParameterError(
         f"--field {printable(text)!r}: unknown field; the fields are "
         f"{', '.join(FIELDS)}, eigenfunction_<i> and heat_t<c>", parameter="field")
+
+
+def field_type(allowed: Iterable[str]) -> Callable[[str], str]:
+    """An argparse ``type=`` for ``--field``: the canonical name, if it is one of ``allowed``.
+
+    Parameters
+    ----------
+    allowed : iterable of str
+        The canonical names the command computes.
+
+    Returns
+    -------
+    callable
+        ``str -> str``; raises ``argparse.ArgumentTypeError`` (usage error,
+        exit code 2) naming the choices.
+
+    Examples
+    --------
+    >>> field_type(["mean_curvature", "k1"])("mean curvature")
+    'mean_curvature'
+    """
+    names = list(allowed)
+
+    def parse(text: str) -> str:
+        try:
+            name = field_name(text)
+        except ParameterError:
+            name = ""
+        if name not in names:
+            raise argparse.ArgumentTypeError(
+                f"unknown field {printable(text)!r}; choose from {', '.join(names)}")
+        return name
+
+    parse.__name__ = "field"
+    return parse
 
 
 def add_mesh(p: argparse.ArgumentParser) -> None:
@@ -338,7 +374,7 @@ def read_mesh_arg(args: argparse.Namespace, reporter: Reporter | None = None) ->
     from ..datasets import spot_path
     from ..io import read_mesh
 
-    path = args.mesh if args.mesh != SPOT or os.path.exists(SPOT) else str(spot_path())
+    path = str(spot_path()) if args.mesh == SPOT else args.mesh
     if reporter is not None:
         reporter.step(f"reading {mesh_label(args.mesh)}")
     try:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import concurrent.futures as cf
 import contextlib
-import os
 from typing import Any
 
 from .._text import printable
@@ -97,8 +96,7 @@ def run(args: argparse.Namespace) -> int:
 
     rep = Reporter("batch", args)
     check_output(args.out, (".csv", ".parquet"), args.paths)
-    paths = [str(spot_path()) if p == SPOT and not os.path.exists(p) else p
-             for p in args.paths]
+    paths = [str(spot_path()) if p == SPOT else p for p in args.paths]
     with contextlib.ExitStack() as stack:
         executor: Any
         if args.serial:

@@ -17,6 +17,7 @@ from ._common import (
     add_reporting,
     check_output,
     field_name,
+    field_type,
     mesh_label,
     plot_field,
     read_mesh_arg,
@@ -25,14 +26,6 @@ from ._common import (
 #: the fields this command computes (names of :data:`ddgkit.commands._common.FIELDS`)
 KINDS = {k: FIELDS[k] for k in ("gaussian_curvature", "mean_curvature", "k1", "k2",
                                 "angle_defect", "integrated_mean_curvature")}
-
-
-def _kind(text: str) -> str:
-    name = field_name(text)
-    if name not in KINDS:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a curvature; choose from "
-                                         f"{', '.join(KINDS)}")
-    return name
 
 
 def register(sub: Any) -> argparse.ArgumentParser:
@@ -54,7 +47,8 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "as .npy or .csv; --plot renders it as a PNG with a diverging colour map.",
     )
     add_mesh(p)
-    p.add_argument("--field", "--kind", dest="field", type=_kind, default="mean_curvature",
+    p.add_argument("--field", "--kind", dest="field", type=field_type(KINDS),
+                   default="mean_curvature",
                    metavar="FIELD", help=f"which curvature: {', '.join(KINDS)} (default "
                    "mean_curvature; the old names mean, gaussian, integrated_mean work too)")
     add_output(p, "write one value per vertex here (.npy, .csv or .txt)")

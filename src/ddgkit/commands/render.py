@@ -15,8 +15,8 @@ from .._text import printable
 from ..errors import ParameterError
 from ..render.camera import VIEWS
 from ..render.colormaps import COLORMAPS, color_limits
-from ._common import Reporter, add_mesh, add_reporting, check_output, read_mesh_arg
-from .view import FIELD_SOURCES, _parse_limits, default_fields, known_field, load_values
+from ._common import Reporter, add_mesh, add_reporting, check_output, field_type, read_mesh_arg
+from .view import FIELD_SOURCES, _parse_limits, default_fields, load_values
 
 __all__ = ["register", "run"]
 
@@ -49,7 +49,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", "--out", dest="output",
                    help="output .png file (default: MESH stem + '.png', spot.png for spot)")
     src = p.add_mutually_exclusive_group()
-    src.add_argument("--field", type=known_field, metavar="NAME",
+    src.add_argument("--field", type=field_type(FIELD_SOURCES), metavar="NAME",
                      help=f"a field ddgkit computes: {', '.join(FIELD_SOURCES)}")
     src.add_argument("--values", metavar="FILE.npy",
                      help="per-vertex or per-face values saved with numpy.save")

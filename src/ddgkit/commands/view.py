@@ -26,6 +26,7 @@ from ._common import (
     add_reporting,
     check_output,
     field_name,
+    field_type,
     read_mesh_arg,
 )
 
@@ -320,7 +321,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_mesh(p)
     p.add_argument("-o", "--output", "--out", dest="output",
                    help="output .html file (default: MESH stem + '.html', spot.html for spot)")
-    p.add_argument("--field", action="append", metavar="NAME", type=known_field,
+    p.add_argument("--field", action="append", metavar="NAME", type=field_type(FIELD_SOURCES),
                    help=f"computed field to include (repeatable; default all of: "
                    f"{', '.join(FIELD_SOURCES)})")
     p.add_argument("--values", action="append", default=[], metavar="NAME=FILE.npy",

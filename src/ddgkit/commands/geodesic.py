@@ -63,7 +63,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
                    help="source vertex (repeat for several; default 0)")
     p.add_argument("--method", choices=METHODS, default="heat",
                    help="heat method (default), fast marching (fmm) or Dijkstra on edges")
-    p.add_argument("--t", type=float, default=None,
+    p.add_argument("--t", "--time", dest="t", type=float, default=None,
                    help="heat method diffusion time (default: mean edge length squared)")
     p.add_argument("--boundary", choices=("neumann", "dirichlet", "average"),
                    default="neumann", help="heat method boundary condition (default neumann)")

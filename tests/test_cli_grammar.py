@@ -194,7 +194,7 @@ def test_triangulate_on_every_command_that_reads_a_mesh(command, files, capsys):
         assert json.loads(out)["failed"] == 1
     else:
         assert code == 1
-        assert "pass --triangulate" in err and "triangulate=True" not in err
+        assert "--triangulate" in err and "triangulate=True" not in err
         assert "face 0 has 4 corners" in err
     code, out, err = run(capsys, *argv, "--json", "--triangulate")
     assert code == 0, err
@@ -263,7 +263,7 @@ def test_field_names_and_their_old_spellings():
 def test_report_grammar(files, capsys, monkeypatch):
     # one run covers --triangulate, --json, progress on a terminal and the file names
     code, _, err = run(capsys, "report", files / "cube.obj", "-o", files / "rep_cube")
-    assert code == 1 and "pass --triangulate" in err and "triangulate=True" not in err
+    assert code == 1 and "--triangulate" in err and "triangulate=True" not in err
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
     code, out, err = run(capsys, "report", files / "cube.obj", "--triangulate", "--eigen", "2",
                          "-o", files / "rep_cube", "--json")

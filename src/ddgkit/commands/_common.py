@@ -382,8 +382,7 @@ def read_mesh_arg(args: argparse.Namespace, reporter: Reporter | None = None) ->
     except FileFormatError as exc:
         if "triangulate=True" not in exc.message:
             raise
-        msg = re.sub(r"(pass |with )?triangulate=True", "pass --triangulate", exc.message)
-        msg = msg.replace("--triangulate to fan-triangulate", "--triangulate to triangulate")
+        msg = exc.message.replace("triangulate=True", "--triangulate")  # the CLI's spelling
         raise FileFormatError(
             msg, **{k: getattr(exc, k) for k in exc.fields if getattr(exc, k) is not None}
         ) from None

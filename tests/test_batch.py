@@ -404,8 +404,12 @@ def test_out_that_is_an_input_is_refused_before_anything_is_written(tmp_path, ca
     assert not (tmp_path / "hard.csv.journal.jsonl").exists()
 
 
-def test_names_on_the_terminal_are_printable(tmp_path, capsys):
+def test_names_on_the_terminal_are_printable(tmp_path, capsys, monkeypatch):
+    import sys
+
     from ddgkit.cli import main
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # the progress bar is for terminals
 
     d = tmp_path / "esc"
     d.mkdir()
@@ -413,6 +417,7 @@ def test_names_on_the_terminal_are_printable(tmp_path, capsys):
     out = tmp_path / "r\x1b[31m.csv"
     assert main(["batch", str(d), "--out", str(out), "--serial"]) == 0
     got = capsys.readouterr()
+    assert "a\\x1b" in got.err  # the progress line was drawn
     assert "\x1b" not in got.err and "\x1b" not in got.out
     assert "a\\x1b[2Jb.obj" in got.err and "r\\x1b[31m.csv" in got.out
     assert batch.read_results(out)[0]["path"] == str(d / "a\x1b[2Jb.obj")  # the table is exact

@@ -105,6 +105,8 @@ class BatchOptions:
     """Seconds allowed per mesh (None: no limit)."""
     max_faces: int | None = None
     """Largest face count accepted (None: no limit)."""
+    triangulate: bool = False
+    """Split polygon faces into triangles while reading (``read_mesh(triangulate=True)``)."""
 
 
 def _walk(folder: str) -> Iterator[str]:
@@ -296,7 +298,7 @@ def process_mesh_file(path: str, options: BatchOptions = BatchOptions()) -> dict
     try:
         with _time_limit(options.timeout) as check:
             _check_regular_file(path)
-            V, F = read_mesh(path)
+            V, F = read_mesh(path, triangulate=options.triangulate)
             if options.max_faces is not None and F.shape[0] > options.max_faces:
                 raise MeshTooLarge(
                     f"{path}: {F.shape[0]} faces exceed the limit of {options.max_faces}"
@@ -601,6 +603,7 @@ def run(
     max_faces: int | None = None,
     resume: bool = False,
     progress: bool = False,
+    triangulate: bool = False,
 ) -> list[dict[str, Any]]:
     """Summarise every mesh in a collection, one row per file.
 
@@ -633,6 +636,9 @@ def run(
         executor) are not journaled, so they are tried again.
     progress : bool
         Draw a progress bar on stderr.
+    triangulate : bool
+        Split polygon faces into triangles while reading (else a polygon
+        mesh gets an error row).
 
     Returns
     -------
@@ -668,7 +674,8 @@ def run(
         if executor is not None:
             raise ParameterError("`workers` applies only when `executor` is None",
                                  parameter="workers")
-    options = BatchOptions(spectrum=spectrum, timeout=timeout, max_faces=max_faces)
+    options = BatchOptions(spectrum=spectrum, timeout=timeout, max_faces=max_faces,
+                           triangulate=bool(triangulate))
     out_path = Path(out) if out is not None else None
     if out_path is not None and out_path.suffix.lower() not in (".csv", ".parquet"):
         raise ParameterError("`out` must end in .csv or .parquet", parameter="out")

@@ -373,10 +373,11 @@ def test_a_timeout_inside_compiled_code_is_reported_as_a_timeout(tmp_path):
     # raises SystemError; and libraries that catch ValueError must not eat it
     path = tmp_path / "big.stl"
     write_mesh(path, *ddg.icosphere(1.0, 5))
+    batch.process_mesh_file(str(path))  # warm: the first call may load compiled kernels
     full = batch.process_mesh_file(str(path))
     assert full["status"] == "ok"
     rows = [batch.process_mesh_file(str(path), batch.BatchOptions(timeout=float(t)))
-            for t in np.linspace(0.002, 0.9 * full["seconds"], 30)]
+            for t in np.linspace(0.002, 0.5 * full["seconds"], 30)]
     assert all(r["status"] == "ok" or r["error_class"] == "BatchTimeout" for r in rows), \
         {(r["error_class"], r["error_message"][:60]) for r in rows}
     assert sum(r["error_class"] == "BatchTimeout" for r in rows) >= 15

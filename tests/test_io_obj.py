@@ -114,8 +114,12 @@ def test_polygons_need_triangulate(tmp_path):
     with pytest.raises(FileFormatError, match=r"m\.obj:7: face 1 has 4 corners.*triangulate=True"):
         read_obj(p)
     _, F = read_obj(p, triangulate=True)
+    # the quad's fan diagonal (vertices 1, 3 in the file) is an edge of the triangle, so it
+    # takes (2, 4); the pentagon has a straight corner at vertex 2 and is ear-clipped (no
+    # split of it avoids both the triangle's edge and the quad's diagonal without a
+    # zero-area triangle)
     np.testing.assert_array_equal(
-        F, [[0, 1, 2], [0, 1, 2], [0, 2, 3], [1, 4, 2], [1, 2, 3], [1, 3, 0]])
+        F, [[0, 1, 2], [1, 2, 3], [1, 3, 0], [4, 2, 3], [1, 4, 3], [0, 1, 3]])
 
 
 def test_merge_vertices(tmp_path):

@@ -59,8 +59,10 @@ def test_polygons(tmp_path):
     with pytest.raises(FileFormatError, match=r"m\.off:9: face 1 has 4 corners.*triangulate=True"):
         read_off(put(tmp_path, src))
     _, F = read_off(put(tmp_path, src), triangulate=True)
+    # as in test_io_obj: the quad avoids the triangle's edge (0, 2), the pentagon (with a
+    # straight corner at vertex 1) is ear-clipped
     np.testing.assert_array_equal(
-        F, [[0, 1, 2], [0, 1, 2], [0, 2, 3], [1, 4, 2], [1, 2, 3], [1, 3, 0]])
+        F, [[0, 1, 2], [1, 2, 3], [1, 3, 0], [4, 2, 3], [1, 4, 3], [0, 1, 3]])
 
 
 def test_empty_mesh(tmp_path):

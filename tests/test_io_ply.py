@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ddgkit.errors import FileFormatError, MeshError
-from ddgkit.io import read_ply, write_ply
+from ddgkit.io import read_ply, triangulate_polygons, write_ply
 from ddgkit.shapes import icosphere
 
 TRI_V = [[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]
@@ -167,10 +167,6 @@ def polygon_file(fmt, faces, ctype="uchar", itype="int"):
     return V, head + body
 
 
-def fan_by_hand(faces):
-    return [[f[0], f[j], f[j + 1]] for f in faces for j in range(1, len(f) - 1)]
-
-
 @pytest.mark.parametrize("fmt", FORMATS)
 @pytest.mark.parametrize("pattern", ["sorted", "interleaved"])
 def test_mixed_triangles_and_polygons(tmp_path, fmt, pattern, rng):
@@ -187,7 +183,8 @@ def test_mixed_triangles_and_polygons(tmp_path, fmt, pattern, rng):
     assert info.value.face == next(i for i, f in enumerate(faces) if len(f) != 3)
     V2, F2 = read_ply(p, triangulate=True)
     np.testing.assert_array_equal(V2, V)
-    np.testing.assert_array_equal(F2, fan_by_hand(faces))
+    # the reader hands the polygons it parsed, with the positions, to the triangulation
+    np.testing.assert_array_equal(F2, triangulate_polygons(faces, V=V))
 
 
 def strip_file(fmt, strips, itype="int"):

@@ -336,22 +336,6 @@ def merge_coincident(V: FloatArray, F: IndexArray) -> tuple[FloatArray, IndexArr
     return V2, F2
 
 
-def fan(flat: np.ndarray, counts: np.ndarray) -> tuple[IndexArray, np.ndarray]:
-    """Fan-triangulate polygons stored flat (``counts[i] >= 3``).
-
-    Returns the triangles and, for each, the index of its polygon.
-    """
-    counts = counts.astype(np.int64)
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
-    ntri = counts - 2
-    poly = np.repeat(np.arange(counts.size), ntri)
-    first_tri = np.concatenate([[0], np.cumsum(ntri)[:-1]]).astype(np.int64)
-    j = np.arange(poly.size) - first_tri[poly] + 1
-    base = starts[poly]
-    F = np.stack([flat[base], flat[base + j], flat[base + j + 1]], axis=1)
-    return np.ascontiguousarray(F, dtype=np.int64), poly
-
-
 def format_floats(values: np.ndarray) -> list[str]:
     """Shortest round-trip decimal strings (Python ``repr``) of finite floats."""
     return list(map(repr, values.ravel().tolist()))

@@ -11,14 +11,13 @@ from ._common import (
     as_flag,
     as_path,
     check_finite_rows,
-    fan,
     format_floats,
     merge_coincident,
     range_mask,
     read_bytes,
     write_bytes,
 )
-from .polygons import validate_for_writing
+from .polygons import polygon_triangles, validate_for_writing
 
 __all__ = ["read_obj", "write_obj"]
 
@@ -123,7 +122,7 @@ def _parse_obj(data: bytes, path: str, triangulate: bool) -> tuple[FloatArray, I
     is_f = text.keyword_is(b"f", lines)
     V = _vertices(text, lines[is_v])
     before = np.cumsum(is_v)[is_f]  # vertices defined before each face line
-    F = _faces(text, lines[is_f], before, V.shape[0], triangulate)
+    F = _faces(text, lines[is_f], before, V, triangulate)
     return V, F
 
 
@@ -141,8 +140,9 @@ def _vertices(text: Text, vl: np.ndarray) -> FloatArray:
     return np.ascontiguousarray(V)
 
 
-def _faces(text: Text, fl: np.ndarray, before: np.ndarray, nv: int,
+def _faces(text: Text, fl: np.ndarray, before: np.ndarray, V: FloatArray,
            triangulate: bool) -> IndexArray:
+    nv = V.shape[0]
     if fl.size == 0:
         return np.zeros((0, 3), dtype=np.int64)
     tok = text.tokens(fl, text.first[fl] + 1)
@@ -187,7 +187,7 @@ def _faces(text: Text, fl: np.ndarray, before: np.ndarray, nv: int,
                        face=r, vertex=int(raw[b]))
     if np.all(k == 3):
         return np.ascontiguousarray(idx.reshape(-1, 3), dtype=np.int64)
-    return fan(idx, k)[0]
+    return polygon_triangles(idx, k, V)
 
 
 def write_obj(path: PathLike, V: ArrayLike, F: ArrayLike) -> None:

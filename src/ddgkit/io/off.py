@@ -14,14 +14,13 @@ from ._common import (
     as_path,
     check_finite_rows,
     fail,
-    fan,
     format_floats,
     merge_coincident,
     read_bytes,
     show,
     write_bytes,
 )
-from .polygons import validate_for_writing
+from .polygons import polygon_triangles, validate_for_writing
 
 __all__ = ["read_off", "write_off"]
 
@@ -168,7 +167,7 @@ def _parse_off(data: bytes, path: str, triangulate: bool) -> tuple[FloatArray, I
         text.fail_line(int(body[nv + nf]), f"unexpected data after the last of the {nf} faces "
                        "the header declares")
     V = _vertices(text, body[:nv], dim + homogeneous, homogeneous)
-    F = _faces(text, body[nv:], nv, triangulate)
+    F = _faces(text, body[nv:], V, triangulate)
     return V, F
 
 
@@ -196,7 +195,8 @@ def _vertices(text: Text, vl: np.ndarray, ncoord: int, homogeneous: bool) -> Flo
     return np.ascontiguousarray(X, dtype=np.float64)
 
 
-def _faces(text: Text, fl: np.ndarray, nv: int, triangulate: bool) -> IndexArray:
+def _faces(text: Text, fl: np.ndarray, V: FloatArray, triangulate: bool) -> IndexArray:
+    nv = V.shape[0]
     if fl.size == 0:
         return np.zeros((0, 3), dtype=np.int64)
     tok = text.tokens(fl, text.first[fl])
@@ -237,7 +237,7 @@ def _faces(text: Text, fl: np.ndarray, nv: int, triangulate: bool) -> IndexArray
                        f"{nv} vertices", face=r, vertex=int(idx[i]))
     if np.all(k == 3):
         return np.ascontiguousarray(idx.reshape(-1, 3), dtype=np.int64)
-    return fan(idx, k)[0]
+    return polygon_triangles(idx, k, V)
 
 
 def write_off(path: PathLike, V: ArrayLike, F: ArrayLike) -> None:

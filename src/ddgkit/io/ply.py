@@ -17,13 +17,12 @@ from ._common import (
     as_flag,
     as_path,
     fail,
-    fan,
     format_floats,
     merge_coincident,
     read_bytes,
     write_bytes,
 )
-from .polygons import validate_for_writing
+from .polygons import polygon_triangles, validate_for_writing
 
 __all__ = ["read_ply", "write_ply"]
 
@@ -292,7 +291,7 @@ def _parse_ply(data: bytes, path: str, triangulate: bool) -> tuple[FloatArray, I
     F_parts = []
     for name, flat, counts, where in sorted(faces, key=lambda f: f[0] != "face"):
         if name == "face":
-            F_parts.append(_faces(flat, counts, where, n, triangulate))
+            F_parts.append(_faces(flat, counts, where, V, triangulate))
         else:
             F_parts.append(_strips(flat, counts, where, n))
     F = np.concatenate(F_parts) if F_parts else np.zeros((0, 3), dtype=np.int64)
@@ -302,8 +301,9 @@ def _parse_ply(data: bytes, path: str, triangulate: bool) -> tuple[FloatArray, I
 Where = Callable[[int], tuple[str, dict]]
 
 
-def _faces(flat: np.ndarray, k: np.ndarray, where: Where, nv: int,
+def _faces(flat: np.ndarray, k: np.ndarray, where: Where, V: FloatArray,
            triangulate: bool) -> IndexArray:
+    nv = V.shape[0]
     few = np.flatnonzero(k < 3)
     if few.size:
         r = int(few[0])
@@ -322,7 +322,7 @@ def _faces(flat: np.ndarray, k: np.ndarray, where: Where, nv: int,
                  f"{nv} vertices", face=r, vertex=int(flat[i]))
     if np.all(k == 3):
         return flat.reshape(-1, 3)
-    return fan(flat, k)[0]
+    return polygon_triangles(flat, k, V)
 
 
 def _strips(flat: np.ndarray, k: np.ndarray, where: Where, nv: int) -> IndexArray:

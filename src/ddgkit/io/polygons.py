@@ -10,7 +10,7 @@ import numpy as np
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_faces, as_vertices
 from ..errors import MeshError
-from ._common import as_flag, fan
+from ._common import as_flag
 
 __all__ = ["triangulate_polygons"]
 
@@ -20,17 +20,31 @@ def triangulate_polygons(
     *,
     n_vertices: int | None = None,
     return_index: bool = False,
+    V: ArrayLike | None = None,
 ) -> IndexArray | tuple[IndexArray, IndexArray]:
-    r"""Triangles of a fan triangulation of polygon faces.
+    r"""Triangles of polygon faces, chosen so that the mesh keeps its topology.
 
-    A polygon :math:`(v_0, v_1, \dots, v_{k-1})` becomes the :math:`k - 2`
-    triangles
+    A polygon :math:`(v_0, v_1, \dots, v_{k-1})` becomes :math:`k - 2`
+    triangles joined by :math:`k - 3` diagonals. The diagonals are chosen so
+    that none duplicates an edge of the mesh (an edge of any polygon, or a
+    diagonal chosen for another polygon): a duplicate would put that edge in
+    four or more triangles, so a closed manifold polygon mesh would read as
+    non-manifold and its Euler characteristic
+    :math:`\chi = |V| - |E| + |F|` would grow by one per duplicate. With
+    no duplicate, :math:`\chi` and the manifold verdict of the polygon mesh
+    carry over to the triangles.
+
+    A convex polygon becomes the fan from its first corner,
 
     .. math::
 
         (v_0, v_j, v_{j+1}), \qquad j = 1, \dots, k - 2,
 
-    which keeps the polygon's orientation. Triangles pass through unchanged.
+    or, if a diagonal :math:`(v_0, v_j)` of that fan duplicates an edge, the
+    fan from the next corner :math:`v_1`, then :math:`v_2`, ... A non-convex
+    polygon (which needs ``V``) is cut by ear clipping in its projection onto
+    its best-fit plane, preferring ears whose diagonal is new. Every triangle
+    keeps the polygon's orientation. Triangles pass through unchanged.
 
     Parameters
     ----------
@@ -38,9 +52,14 @@ def triangulate_polygons(
         Polygon faces as vertex indices: a rectangular array (all polygons
         with ``k`` corners, e.g. quads) or a ragged list (mixed sizes).
     n_vertices : int, optional
-        If given, every index must lie in ``[0, n_vertices)``.
+        If given, every index must lie in ``[0, n_vertices)``. Defaults to
+        ``len(V)`` when ``V`` is given.
     return_index : bool
         Also return, for each triangle, the index of the polygon it came from.
+    V : (n, 3) array_like of float, optional
+        Vertex positions. With them, convexity is decided geometrically and
+        non-convex polygons are ear-clipped; without them every polygon is
+        treated as convex (only the choice of diagonals is combinatorial).
 
     Returns
     -------
@@ -53,8 +72,8 @@ def triangulate_polygons(
     ------
     MeshError
         If a polygon has fewer than 3 corners or holds a negative,
-        non-integral or (with ``n_vertices``) out-of-range index; the message
-        names the polygon.
+        non-integral or out-of-range index (the message names the polygon),
+        or if ``V`` is not a finite ``(n, 3)`` array.
 
     See Also
     --------
@@ -62,10 +81,20 @@ def triangulate_polygons(
 
     Notes
     -----
-    A fan is exact for convex polygons (and any polygon that is star-shaped
-    from ``v_0``); a non-convex polygon may get overlapping triangles. Mesh
-    files mostly hold convex quads, for which this is the usual choice
-    (libigl's ``polygons_to_triangles`` and trimesh do the same).
+    Convexity: with the polygon's Newell normal :math:`\mathbf n` (its
+    vector area, which fixes the best-fit plane and the orientation), every
+    corner turns left, :math:`((v_i - v_{i-1}) \times (v_{i+1} - v_i))
+    \cdot \mathbf n > 0`, and the turning angles add up to :math:`2 \pi`
+    (this rules out a pentagram). The fans are chosen for all polygons at
+    once with NumPy: a polygon keeps the first fan whose diagonals are no
+    existing edge and no diagonal proposed by a polygon of lower index in the
+    same round. What remains (non-convex polygons, polygons with a repeated
+    corner, polygons every fan of which duplicates an edge) is ear-clipped
+    by a compiled kernel. Duplicates are avoided greedily: if a polygon's
+    every triangulation duplicates an edge (e.g. two quads sharing both
+    diagonals' endpoints pairwise) one duplicate is left. libigl's
+    ``polygons_to_triangles`` and trimesh always fan, and so break a closed
+    quad mesh in which two quads share two opposite corners.
 
     Examples
     --------
@@ -74,8 +103,17 @@ def triangulate_polygons(
     >>> F, src = triangulate_polygons([[0, 1, 2], [2, 1, 3, 4, 5]], return_index=True)
     >>> F.tolist(), src.tolist()
     ([[0, 1, 2], [2, 1, 3], [2, 3, 4], [2, 4, 5]], [0, 1, 1, 1])
+
+    Two quads of a "beach ball" share the poles 0 and 1; their fans would
+    both use the diagonal (0, 1), so the second quad takes its other one:
+
+    >>> triangulate_polygons([[0, 2, 1, 3], [0, 3, 1, 4]]).tolist()
+    [[0, 2, 1], [0, 1, 3], [3, 1, 4], [3, 4, 0]]
     """
     return_index = as_flag(return_index, "return_index")
+    Vv = None if V is None else as_vertices(V, require_finite=True)
+    if n_vertices is None and Vv is not None:
+        n_vertices = Vv.shape[0]
     flat, counts = _flatten(polygons)
     few = np.flatnonzero(counts < 3)
     if few.size:
@@ -93,8 +131,142 @@ def triangulate_polygons(
             limit = "" if n_vertices is None else f" (valid: 0 to {int(n_vertices) - 1})"
             raise MeshError(f"polygon {p} refers to vertex {int(flat[i])}{limit}",
                             face=p, vertex=int(flat[i]))
-    F, poly = fan(flat, counts)
-    return (F, poly.astype(np.int64)) if return_index else F
+    F, poly = _triangulate(flat, counts, Vv)
+    return (F, poly) if return_index else F
+
+
+def polygon_triangles(flat: np.ndarray, counts: np.ndarray, V: FloatArray) -> IndexArray:
+    """Triangles of checked polygons stored flat, for the readers.
+
+    ``flat`` holds in-range vertex indices polygon after polygon, ``counts``
+    (all at least 3) the corner counts, ``V`` the vertex positions; see
+    :func:`triangulate_polygons` for the choice of diagonals.
+    """
+    return _triangulate(np.asarray(flat, dtype=np.int64), np.asarray(counts, dtype=np.int64),
+                        np.asarray(V, dtype=np.float64))[0]
+
+
+#: rounds of the vectorised fan choice; polygons left after them are ear-clipped
+_FAN_ROUNDS = 4
+
+
+def _triangulate(flat: np.ndarray, counts: np.ndarray,
+                 V: FloatArray | None) -> tuple[IndexArray, IndexArray]:
+    """Triangles and their source polygons (``flat``, ``counts`` checked)."""
+    counts = counts.astype(np.int64)
+    npoly = counts.size
+    ntri = counts - 2
+    poly = np.repeat(np.arange(npoly, dtype=np.int64), ntri)
+    if npoly == 0 or np.all(counts == 3):
+        return np.ascontiguousarray(flat.reshape(-1, 3), dtype=np.int64), poly
+    starts = np.zeros(npoly, dtype=np.int64)
+    np.cumsum(counts[:-1], out=starts[1:])
+    owner = np.repeat(np.arange(npoly), counts)
+    pos = np.arange(flat.size) - starts[owner]
+    n = int(flat.max()) + 1
+    # sorted keys lo * n + hi of the polygon edges: the edges a diagonal must not repeat
+    after = np.arange(1, flat.size + 1)
+    last = pos == counts[owner] - 1
+    after[last] = starts[owner[last]]
+    succ = flat[after]
+    taken = _sorted_unique(np.minimum(flat, succ) * n + np.maximum(flat, succ))
+
+    from .._kernels.polygons import fan_safe
+
+    big = counts > 3
+    fan_ok = big & fan_safe(flat, starts, counts, np.zeros((0, 3)) if V is None else V,
+                            V is not None)
+    rot = np.full(npoly, -1, dtype=np.int64)  # the fan's corner, -1 while undecided
+    for r in range(min(_FAN_ROUNDS, int(counts.max()))):
+        cand = np.flatnonzero(fan_ok & (rot < 0) & (counts > 3) & (r < counts))
+        if cand.size == 0:
+            break
+        # diagonals (v_r, v_{r+j}), j = 2 .. k-2, of each candidate's fan from v_r
+        nd = counts[cand] - 3
+        who = np.repeat(cand, nd)
+        j = 2 + np.arange(who.size) - np.repeat(np.cumsum(nd) - nd, nd)
+        k = counts[who]
+        u = flat[starts[who] + r]
+        w = flat[starts[who] + (r + j) % k]
+        key = np.minimum(u, w) * n + np.maximum(u, w)
+        i = np.searchsorted(taken, key)
+        clash = (i < taken.size) & (taken[np.minimum(i, taken.size - 1)] == key)
+        # a diagonal proposed twice in this round goes to the lowest polygon
+        order = np.argsort(key, kind="stable")  # ``who`` ascends already
+        ks, ws = key[order], who[order]
+        head = np.ones(ks.size, dtype=bool)
+        head[1:] = ks[1:] != ks[:-1]
+        owner_of = np.maximum.accumulate(np.where(head, np.arange(ks.size), 0))
+        lost = np.zeros(key.size, dtype=bool)
+        lost[order] = ws[owner_of] != ws
+        fails = np.bincount(who, weights=clash | lost, minlength=npoly) > 0
+        win = cand[~fails[cand]]
+        rot[win] = r
+        if win.size < cand.size:  # more rounds (or the ear clipper) follow
+            taken = _sorted_unique(np.concatenate([taken, key[~fails[who]]]))
+
+    # fans: triangle j of polygon p is (v_r, v_{r+j}, v_{r+j+1})
+    first = np.zeros(npoly, dtype=np.int64)
+    np.cumsum(ntri[:-1], out=first[1:])
+    j = np.arange(poly.size) - first[poly] + 1
+    base = starts[poly]
+    F = np.empty((poly.size, 3), dtype=np.int64)
+    F[:, 0], F[:, 1], F[:, 2] = flat[base], flat[base + j], flat[base + j + 1]
+    turned = np.flatnonzero(rot[poly] > 0)  # the few fans from another corner
+    if turned.size:
+        rt, k, b, jt = rot[poly[turned]], counts[poly[turned]], base[turned], j[turned]
+        F[turned] = np.stack([flat[b + rt], flat[b + (rt + jt) % k],
+                              flat[b + (rt + jt + 1) % k]], axis=1)
+    rest = np.flatnonzero(big & (rot < 0))
+    if rest.size:
+        F[np.isin(poly, rest)] = _ear_clip(flat, starts, counts, rest, V, taken, n)
+    return np.ascontiguousarray(F, dtype=np.int64), poly
+
+
+def _sorted_unique(keys: np.ndarray) -> np.ndarray:
+    """``np.unique`` of int64 keys by one sort (NumPy 2's hash route is far slower here)."""
+    keys = np.sort(keys)
+    keep = np.ones(keys.size, dtype=bool)
+    keep[1:] = keys[1:] != keys[:-1]
+    return keys[keep]
+
+
+def _newell(P: np.ndarray, Q: np.ndarray, owner: np.ndarray, npoly: int) -> np.ndarray:
+    """Newell normal (twice the vector area) of each polygon from its sides P -> Q."""
+    c = np.cross(P, Q)
+    return np.stack([np.bincount(owner, weights=c[:, d], minlength=npoly) for d in range(3)],
+                    axis=1)
+
+
+def _ear_clip(flat: np.ndarray, starts: np.ndarray, counts: np.ndarray, rest: np.ndarray,
+              V: FloatArray | None, taken: np.ndarray, n: int) -> IndexArray:
+    """Ear-clipped triangles of the polygons ``rest``, in order."""
+    from .._kernels.polygons import ear_clip
+
+    k = counts[rest]
+    s = np.zeros(rest.size, dtype=np.int64)
+    np.cumsum(k[:-1], out=s[1:])
+    own = np.repeat(np.arange(rest.size), k)
+    pos = np.arange(own.size) - s[own]
+    sub = flat[starts[rest][own] + pos]
+    if V is None:  # no geometry: every polygon a regular one, so convex
+        ang = 2 * np.pi * pos / k[own]
+        xy = np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    else:
+        P = V[sub]
+        Q = V[sub[s[own] + (pos + 1) % k[own]]]
+        N = _newell(P, Q, own, rest.size)
+        # an orthonormal (e1, e2) with e1 x e2 along N, so the polygons run counter-clockwise
+        Nn = N / np.maximum(np.linalg.norm(N, axis=1, keepdims=True), np.finfo(float).tiny)
+        Nn[~np.any(N != 0, axis=1)] = (0.0, 0.0, 1.0)
+        helper = np.where(np.abs(Nn[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+        e1 = np.cross(helper, Nn)
+        e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+        e2 = np.cross(Nn, e1)
+        C = P - np.stack([np.bincount(own, weights=P[:, d]) / k for d in range(3)], axis=1)[own]
+        xy = np.stack([np.einsum("ij,ij->i", C, e1[own]),
+                       np.einsum("ij,ij->i", C, e2[own])], axis=1)
+    return ear_clip(sub, s, k, np.ascontiguousarray(xy), taken, np.int64(n))
 
 
 def _flatten(polygons: Any) -> tuple[np.ndarray, np.ndarray]:

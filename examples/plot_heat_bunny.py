@@ -32,7 +32,9 @@ import numpy as np
 
 import ddgkit as ddg
 
-BUNNY = Path(__file__).resolve().parents[2] / "shared" / "meshes" / "stanford-bunny.obj"
+#: this folder (sphinx-gallery runs the script from it, without ``__file__``)
+HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path.cwd()
+BUNNY = HERE.parents[1] / "shared" / "meshes" / "stanford-bunny.obj"
 
 
 def load_mesh(path: str | Path | None = None) -> tuple[np.ndarray, np.ndarray, str]:
@@ -75,7 +77,7 @@ def main(out: str | Path = "gallery-output", mesh: str | Path | None = None) -> 
 
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])  # "" under sphinx-gallery
     parser.add_argument("--out", default="gallery-output", help="output folder")
     parser.add_argument("--mesh", default=None, help="mesh file (default: the bunny, else spot)")
     args = parser.parse_args()

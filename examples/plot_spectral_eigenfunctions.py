@@ -86,7 +86,7 @@ def _eigen_panels(V: np.ndarray, F: np.ndarray, pairs) -> np.ndarray:
 
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])  # "" under sphinx-gallery
     parser.add_argument("--out", default="gallery-output", help="output folder")
     for p in main(parser.parse_args().out):
         print(p)

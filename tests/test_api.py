@@ -46,10 +46,16 @@ def test_errors_are_value_errors(name):
     assert issubclass(getattr(ddg, name), ValueError)
 
 
-def test_every_public_name_is_in_the_generated_api_reference():
+def test_every_public_name_has_a_page_in_the_api_reference():
+    # docs/api/<module>.rst (written by tools/gen_api_docs.py) hold one autodoc directive per
+    # public name; the Sphinx build (.ci/run, -W) fails if a directive does not resolve
     from pathlib import Path
 
-    page = Path(__file__).resolve().parents[1] / "docs" / "api.md"
-    text = page.read_text(encoding="utf-8")
-    missing = [n for n in PUBLIC if f"### `{n}`" not in text]
+    pages = Path(__file__).resolve().parents[1] / "docs" / "api"
+    text = "\n".join(p.read_text(encoding="utf-8") for p in sorted(pages.glob("*.rst")))
+    missing = [n for n in PUBLIC
+               if f".. autofunction:: {n}\n" not in text and f".. autoclass:: {n}\n" not in text]
     assert not missing, f"run tools/gen_api_docs.py; missing: {missing}"
+    index = (pages / "index.rst").read_text(encoding="utf-8")
+    for page in pages.glob("*.rst"):
+        assert page.name == "index.rst" or f"   {page.stem}\n" in index, page.name

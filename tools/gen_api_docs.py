@@ -1,10 +1,13 @@
-"""Generate ``docs/api.md``, the API reference, from the docstrings.
+"""Generate ``docs/api/``, the API pages of the Sphinx site, from ``ddgkit.__all__``.
 
-Nothing in the reference is written by hand: each public name of
-``ddgkit.__all__`` gets its signature and its full numpydoc docstring, grouped
-by the module that defines it, in the order of the thesis chapters (the order
-of ``tools/gen_init.py``'s MODULES). ``tests/test_api.py`` checks that every
-public name appears, so the page cannot fall behind the code.
+One page per module (in the order of ``tools/gen_init.py``'s MODULES, the
+order of the thesis chapters), each holding an ``autofunction`` or
+``autoclass`` directive for every public name the module defines, plus
+``docs/api/index.rst`` with the table of contents. The text itself comes from
+the docstrings when Sphinx builds the site (``sphinx-build -W docs
+docs/_build``), so nothing is written by hand; ``tests/test_api.py`` checks
+that every public name has its directive, so the pages cannot fall behind the
+code. Run after adding or moving a public name.
 
 Run: ``python tools/gen_api_docs.py`` from the project root.
 """
@@ -20,50 +23,61 @@ import ddgkit as ddg
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from gen_init import MODULES  # noqa: E402
 
+#: page titles where the module name alone says little
+TITLES = {"_mesh": "ddgkit.Mesh: the cached mesh view"}
+
+
+def group(mod: str) -> str:
+    """The MODULES entry a defining module belongs to (``io.obj`` -> ``io``)."""
+    for m in sorted(MODULES, key=len, reverse=True):
+        if mod == m or mod.startswith(m + "."):
+            return m
+    return mod
+
 
 def main() -> int:
     root = Path(__file__).resolve().parents[1]
+    out = root / "docs" / "api"
+    out.mkdir(exist_ok=True)
     by_module: dict[str, list[str]] = {}
     for name in ddg.__all__:
         if name in ("__version__", "errors"):
             continue
         obj = getattr(ddg, name)
-        mod = obj.__module__.removeprefix("ddgkit.")
-        by_module.setdefault(mod, []).append(name)
+        by_module.setdefault(group(obj.__module__.removeprefix("ddgkit.")), []).append(name)
     order = {m: i for i, m in enumerate(MODULES)}
-
-    def rank(mod: str) -> tuple[int, str]:
-        for m in sorted(order, key=len, reverse=True):
-            if mod == m or mod.startswith(m + "."):
-                return order[m], mod
-        return len(order), mod
-
-    out = [
-        "# ddgkit API reference",
-        "",
-        "Generated from the docstrings by `tools/gen_api_docs.py`; do not edit by hand.",
-        "Every name is also available flat as `ddgkit.<name>`. Conventions:",
-        "[conventions.md](conventions.md); errors: [errors.md](errors.md).",
-        "",
-        "## Contents",
-        "",
-    ]
-    mods = sorted(by_module, key=rank)
+    mods = sorted(by_module, key=lambda m: (order.get(m, len(order)), m))
+    for old in out.glob("*.rst"):
+        old.unlink()
     for mod in mods:
-        out.append(f"- `ddgkit.{mod}`: " + ", ".join(f"`{n}`" for n in by_module[mod]))
-    for mod in mods:
-        out += ["", f"## `ddgkit.{mod}`", ""]
+        title = TITLES.get(mod, f"ddgkit.{mod}")
+        module = sys.modules[f"ddgkit.{mod}"]
+        summary = (inspect.getdoc(module) or "").split("\n\n")[0].replace("\n", " ")
+        lines = [title, "=" * len(title), "", ".. currentmodule:: ddgkit", ""]
+        if summary:
+            lines += [summary, ""]
+        lines += [
+            "Every name is also available flat, as ``ddgkit.<name>``.",
+            "",
+            ".. autosummary::",
+            "",
+        ]
+        lines += [f"   {name}" for name in by_module[mod]]
+        lines.append("")
         for name in by_module[mod]:
-            obj = getattr(ddg, name)
-            try:
-                sig = str(inspect.signature(obj))
-            except (TypeError, ValueError):
-                sig = ""
-            kind = "class " if inspect.isclass(obj) else ""
-            out += [f"### `{name}`", "", f"```python\n{kind}{name}{sig}\n```", ""]
-            out += ["```text", inspect.getdoc(obj) or "", "```", ""]
-    (root / "docs" / "api.md").write_text("\n".join(out) + "\n", encoding="utf-8")
-    print(f"docs/api.md: {sum(len(v) for v in by_module.values())} names, {len(mods)} modules")
+            if inspect.isclass(getattr(ddg, name)):
+                lines += [f".. autoclass:: {name}", "   :members:", ""]
+            else:
+                lines += [f".. autofunction:: {name}", ""]
+        (out / f"{mod}.rst").write_text("\n".join(lines), encoding="utf-8")
+    index = ["API reference", "=============", "",
+             "One page per module, in the order of the thesis chapters. Conventions "
+             "(signs, units, shapes) are on :doc:`../conventions`, the exceptions on "
+             ":doc:`../errors`.", "",
+             ".. toctree::", "   :maxdepth: 1", ""]
+    index += [f"   {mod}" for mod in mods]
+    (out / "index.rst").write_text("\n".join(index) + "\n", encoding="utf-8")
+    print(f"docs/api: {sum(len(v) for v in by_module.values())} names, {len(mods)} pages")
     return 0
 
 

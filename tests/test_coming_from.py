@@ -189,3 +189,25 @@ def test_principal_curvatures_agree_on_a_sphere(sphere):
         assert np.median(a) == pytest.approx(1.0, rel=0.15)
     for a in (k.k1, k.k2):
         assert np.median(a) == pytest.approx(1.0, rel=1e-3)
+
+
+def test_peers_fan_polygons_ddgkit_keeps_the_topology(tmp_path):
+    # docs/coming_from.md "Polygon meshes": the peers' readers fan every polygon from its
+    # first corner, which turns this closed quad beach ball (chi 2) into chi 4, non-manifold
+    t = 2 * np.pi * np.arange(6) / 6
+    V = np.vstack([[0, 0, 1], [0, 0, -1], np.column_stack([np.cos(t), np.sin(t), 0 * t])])
+    P = [[0, 2 + i, 1, 2 + (i + 1) % 6] if i < 3 else [2 + i, 1, 2 + (i + 1) % 6, 0]
+         for i in range(6)]
+    path = tmp_path / "ball.obj"
+    path.write_text("".join(f"v {x!r} {y!r} {z!r}\n" for x, y, z in V.tolist())
+                    + "".join("f " + " ".join(str(i + 1) for i in p) + "\n" for p in P))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        tm = trimesh.load(path, process=False)
+    Vi, Fi = igl.read_triangle_mesh(str(path))
+    for V2, F2 in ((Vi, Fi), (np.asarray(tm.vertices), np.asarray(tm.faces))):
+        assert ddg.euler_characteristic(F2, n_vertices=len(V2)) == 4
+        assert not ddg.is_manifold(F2, n_vertices=len(V2))
+    V2, F2 = ddg.read_mesh(path, triangulate=True)
+    assert ddg.euler_characteristic(F2, n_vertices=len(V2)) == 2
+    ddg.check_manifold(F2, n_vertices=len(V2))

@@ -305,3 +305,8 @@ def test_fan_safe_kernel_matches_numpy(rng):
     want = convex_oracle(V, polys)
     np.testing.assert_array_equal(got, want)
     assert 50 < want.sum() < 250 and not want[-2] and not want[-1]
+
+
+def test_positions_bound_the_indices_too():
+    with pytest.raises(MeshError, match=r"polygon 0 refers to vertex 3 \(valid: 0 to 2\)"):
+        triangulate_polygons([[0, 1, 2, 3]], n_vertices=10, V=np.eye(3))

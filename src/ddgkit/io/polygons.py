@@ -52,8 +52,8 @@ def triangulate_polygons(
         Polygon faces as vertex indices: a rectangular array (all polygons
         with ``k`` corners, e.g. quads) or a ragged list (mixed sizes).
     n_vertices : int, optional
-        If given, every index must lie in ``[0, n_vertices)``. Defaults to
-        ``len(V)`` when ``V`` is given.
+        If given, every index must lie in ``[0, n_vertices)``. With ``V``,
+        every index must also lie in ``[0, len(V))``.
     return_index : bool
         Also return, for each triangle, the index of the polygon it came from.
     V : (n, 3) array_like of float, optional
@@ -90,11 +90,12 @@ def triangulate_polygons(
     existing edge and no diagonal proposed by a polygon of lower index in the
     same round. What remains (non-convex polygons, polygons with a repeated
     corner, polygons every fan of which duplicates an edge) is ear-clipped
-    by a compiled kernel. Duplicates are avoided greedily: if a polygon's
-    every triangulation duplicates an edge (e.g. two quads sharing both
-    diagonals' endpoints pairwise) one duplicate is left. libigl's
-    ``polygons_to_triangles`` and trimesh always fan, and so break a closed
-    quad mesh in which two quads share two opposite corners.
+    by a compiled kernel. Duplicates are avoided greedily, polygon by
+    polygon: where every triangulation of a polygon duplicates an edge (a
+    quad both of whose diagonals are edges elsewhere) one duplicate is left.
+    The readers of libigl and trimesh fan every polygon from its first
+    corner, and so break a closed quad mesh in which two quads share two
+    opposite corners (``tests/test_coming_from.py``).
 
     Examples
     --------
@@ -112,8 +113,8 @@ def triangulate_polygons(
     """
     return_index = as_flag(return_index, "return_index")
     Vv = None if V is None else as_vertices(V, require_finite=True)
-    if n_vertices is None and Vv is not None:
-        n_vertices = Vv.shape[0]
+    if Vv is not None:  # an index must have a position
+        n_vertices = Vv.shape[0] if n_vertices is None else min(int(n_vertices), Vv.shape[0])
     flat, counts = _flatten(polygons)
     few = np.flatnonzero(counts < 3)
     if few.size:

@@ -122,16 +122,16 @@ def triangulate_polygons(
         raise MeshError(f"polygon {p} has {int(counts[p])} corners; a face needs at least 3",
                         face=p)
     if flat.size:
-        owner = np.repeat(np.arange(counts.size), counts)
         bad = flat < 0
         if n_vertices is not None:
             bad |= flat >= int(n_vertices)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
-            p = int(owner[i])
+            p = int(np.searchsorted(np.cumsum(counts), i, side="right"))
             limit = "" if n_vertices is None else f" (valid: 0 to {int(n_vertices) - 1})"
             raise MeshError(f"polygon {p} refers to vertex {int(flat[i])}{limit}",
                             face=p, vertex=int(flat[i]))
+        del bad
     F, poly = _triangulate(flat, counts, Vv)
     return (F, poly) if return_index else F
 
@@ -162,15 +162,16 @@ def _triangulate(flat: np.ndarray, counts: np.ndarray,
         return np.ascontiguousarray(flat.reshape(-1, 3), dtype=np.int64), poly
     starts = np.zeros(npoly, dtype=np.int64)
     np.cumsum(counts[:-1], out=starts[1:])
-    owner = np.repeat(np.arange(npoly), counts)
-    pos = np.arange(flat.size) - starts[owner]
     n = int(flat.max()) + 1
     # sorted keys lo * n + hi of the polygon edges: the edges a diagonal must not repeat
-    after = np.arange(1, flat.size + 1)
-    last = pos == counts[owner] - 1
-    after[last] = starts[owner[last]]
-    succ = flat[after]
-    taken = _sorted_unique(np.minimum(flat, succ) * n + np.maximum(flat, succ))
+    succ = np.empty_like(flat)  # the next corner of each corner
+    succ[:-1] = flat[1:]
+    succ[starts + counts - 1] = flat[starts]
+    key = np.minimum(flat, succ)
+    key *= n
+    key += np.maximum(flat, succ, out=succ)
+    taken = _sorted_unique(key)
+    del succ, key
 
     from .._kernels.polygons import fan_safe
 
@@ -179,32 +180,13 @@ def _triangulate(flat: np.ndarray, counts: np.ndarray,
                             V is not None)
     rot = np.full(npoly, -1, dtype=np.int64)  # the fan's corner, -1 while undecided
     for r in range(min(_FAN_ROUNDS, int(counts.max()))):
-        cand = np.flatnonzero(fan_ok & (rot < 0) & (counts > 3) & (r < counts))
+        cand = np.flatnonzero(fan_ok & (rot < 0) & (r < counts))
         if cand.size == 0:
             break
-        # diagonals (v_r, v_{r+j}), j = 2 .. k-2, of each candidate's fan from v_r
-        nd = counts[cand] - 3
-        who = np.repeat(cand, nd)
-        j = 2 + np.arange(who.size) - np.repeat(np.cumsum(nd) - nd, nd)
-        k = counts[who]
-        u = flat[starts[who] + r]
-        w = flat[starts[who] + (r + j) % k]
-        key = np.minimum(u, w) * n + np.maximum(u, w)
-        i = np.searchsorted(taken, key)
-        clash = (i < taken.size) & (taken[np.minimum(i, taken.size - 1)] == key)
-        # a diagonal proposed twice in this round goes to the lowest polygon
-        order = np.argsort(key, kind="stable")  # ``who`` ascends already
-        ks, ws = key[order], who[order]
-        head = np.ones(ks.size, dtype=bool)
-        head[1:] = ks[1:] != ks[:-1]
-        owner_of = np.maximum.accumulate(np.where(head, np.arange(ks.size), 0))
-        lost = np.zeros(key.size, dtype=bool)
-        lost[order] = ws[owner_of] != ws
-        fails = np.bincount(who, weights=clash | lost, minlength=npoly) > 0
-        win = cand[~fails[cand]]
+        win, new = _fan_round(flat, starts, counts, cand, r, taken, n)
         rot[win] = r
         if win.size < cand.size:  # more rounds (or the ear clipper) follow
-            taken = _sorted_unique(np.concatenate([taken, key[~fails[who]]]))
+            taken = _sorted_unique(np.concatenate([taken, new]))
 
     # fans: triangle j of polygon p is (v_r, v_{r+j}, v_{r+j+1})
     first = np.zeros(npoly, dtype=np.int64)
@@ -224,9 +206,39 @@ def _triangulate(flat: np.ndarray, counts: np.ndarray,
     return np.ascontiguousarray(F, dtype=np.int64), poly
 
 
+def _fan_round(flat: np.ndarray, starts: np.ndarray, counts: np.ndarray, cand: np.ndarray,
+               r: int, taken: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The polygons ``cand`` whose fan from corner ``r`` is free, and that fan's diagonals.
+
+    A fan is free if none of its diagonals is in ``taken`` and each is
+    proposed by no candidate of lower index (who then gets it).
+    """
+    # diagonals (v_r, v_{r+j}), j = 2 .. k-2, of each candidate's fan from v_r
+    nd = counts[cand] - 3
+    who = np.repeat(cand, nd)
+    j = 2 + np.arange(who.size) - np.repeat(np.cumsum(nd) - nd, nd)
+    first = starts[who]
+    u = flat[first + r]
+    w = flat[first + (r + j) % counts[who]]
+    key = np.minimum(u, w) * n + np.maximum(u, w)
+    i = np.searchsorted(taken, key)
+    clash = (i < taken.size) & (taken[np.minimum(i, taken.size - 1)] == key)
+    # a diagonal proposed twice in this round goes to the lowest polygon
+    order = np.argsort(key, kind="stable")  # ``who`` ascends already
+    ks, ws = key[order], who[order]
+    head = np.ones(ks.size, dtype=bool)
+    head[1:] = ks[1:] != ks[:-1]
+    owner = np.maximum.accumulate(np.where(head, np.arange(ks.size), 0))
+    clash[order] |= ws[owner] != ws
+    fails = np.zeros(counts.size, dtype=bool)
+    fails[who[clash]] = True
+    ok = ~fails[who]
+    return cand[~fails[cand]], key[ok]
+
+
 def _sorted_unique(keys: np.ndarray) -> np.ndarray:
-    """``np.unique`` of int64 keys by one sort (NumPy 2's hash route is far slower here)."""
-    keys = np.sort(keys)
+    """``np.unique`` of int64 keys by one sort in place (NumPy 2's hash route is far slower)."""
+    keys.sort()
     keep = np.ones(keys.size, dtype=bool)
     keep[1:] = keys[1:] != keys[:-1]
     return keys[keep]
@@ -300,7 +312,7 @@ def _flatten(polygons: Any) -> tuple[np.ndarray, np.ndarray]:
                             face=p)
     elif flat.dtype.kind not in "iu" or flat.dtype.kind == "b":
         raise MeshError(f"`polygons` must hold integer indices, got dtype {flat.dtype}")
-    return flat.astype(np.int64), counts
+    return flat.astype(np.int64, copy=False), counts  # read, never written
 
 
 def validate_for_writing(V: ArrayLike, F: ArrayLike) -> tuple[FloatArray, IndexArray]:

@@ -201,8 +201,7 @@ def ear_clip(flat, starts, counts, xy, taken, n):
             table[_slot(table, key)] = key
             nxt[a] = c
             prev[c] = a
-            if first == best:
-                first = c
+            first = a  # the next ear is most likely next to this one
             left -= 1
         a = prev[first]
         c = nxt[first]

@@ -310,3 +310,20 @@ def test_fan_safe_kernel_matches_numpy(rng):
 def test_positions_bound_the_indices_too():
     with pytest.raises(MeshError, match=r"polygon 0 refers to vertex 3 \(valid: 0 to 2\)"):
         triangulate_polygons([[0, 1, 2, 3]], n_vertices=10, V=np.eye(3))
+
+
+def test_a_comb_of_a_thousand_corners():
+    # 250 teeth: every tooth's corners are reflex or ears; the clipper stays near O(k^2)
+    teeth = 250
+    pts = [[0, 0], [2 * teeth, 0]]
+    for t in range(teeth, 0, -1):
+        pts += [[2 * t, 3], [2 * t - 1, 3]]
+        if t > 1:
+            pts += [[2 * t - 1, 1], [2 * t - 2, 1]]
+    xy = np.array(pts, dtype=float)
+    k = len(xy)
+    V = np.column_stack([xy, np.zeros(k)])
+    T = triangulate_polygons([list(range(k))], V=V)
+    area = check_triangulation(V, list(range(k)), T, np.array([0.0, 0.0, 1.0]))
+    assert area == pytest.approx(shoelace(xy), rel=1e-12)
+    assert k == 4 * teeth and T.shape == (k - 2, 3)

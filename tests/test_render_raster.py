@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 
 from ddgkit.errors import MeshError, ParameterError
 from ddgkit.render.camera import view_rotation
-from ddgkit.render.colormaps import COLORMAPS, colormap_table
+from ddgkit.render.colormaps import COLORMAPS, color_scale, colormap_table
 from ddgkit.render.png import read_png
 from ddgkit.render.raster import (
     _colorbar_layout,
@@ -146,8 +146,10 @@ def test_side_view_is_the_front_view_of_the_rotated_mesh():
     V, F = torus(2.0, 0.7, 32, 16)  # symmetric, so the framing centre is the origin in any view
     for view in ("side", "top", (30.0, 20.0)):
         R = view_rotation(view)
-        a = render_mesh(V, F, V[:, 2], views=view, width=120, height=90, colorbar=False)
-        b = render_mesh(V @ R.T, F, V[:, 2], views="front", width=120, height=90, colorbar=False)
+        a = render_mesh(V, F, V[:, 2], views=view, width=120, height=90, colorbar=False,
+                        front="world")
+        b = render_mesh(V @ R.T, F, V[:, 2], views="front", width=120, height=90, colorbar=False,
+                        front="world")
         assert nearly_same(a, b)
 
 
@@ -193,9 +195,12 @@ def test_two_dimensional_input_lies_in_the_plane():
 
 def test_colorbar_shows_the_map_and_labels():
     V, F = icosphere(1.0, 2)
-    lay = _colorbar_layout(-1.0, 1.0, "z (m)", 300)
-    img = render_mesh(V, F, V[:, 2], label="z (m)", width=400, height=300, limits=(-1, 1))
-    bare = render_mesh(V, F, V[:, 2], colorbar=False, width=400, height=300, limits=(-1, 1))
+    opts = dict(width=400, height=300, limits=(-1, 1), cmap="viridis", diverging=False)
+    lay = _colorbar_layout(color_scale(V[:, 2], **{k: opts[k] for k in ("limits", "cmap",
+                                                                       "diverging")}),
+                           "z (m)", 400, 300)
+    img = render_mesh(V, F, V[:, 2], label="z (m)", **opts)
+    bare = render_mesh(V, F, V[:, 2], colorbar=False, **opts)
     strip = img[:, -lay["width"]:].reshape(-1, 3).astype(int)
     table = (colormap_table("viridis", 64) * 255).round().astype(int)
     d = np.abs(strip[:, None, :] - table[None]).max(axis=-1).min(axis=1)

@@ -1,149 +1,61 @@
-"""A small 5 x 7 bitmap font for colour-bar labels (drawn for ddgkit).
+"""Text on pictures, drawn with Pillow's anti-aliased TrueType font.
 
-Each glyph is seven rows of five cells, ``#`` inked and ``.`` blank, written
-as one string with rows separated by spaces. Characters without a glyph draw
-as a hollow box, so a missing glyph is visible rather than silently dropped.
+Pillow (a core dependency, see README "Dependencies") ships a scalable font
+(``ImageFont.load_default(size)``), so labels are legible at any picture size
+and every Unicode letter of a label has a glyph. The helpers here measure and
+draw text on a :class:`PIL.ImageDraw.ImageDraw`; the renderer and the panels
+decide where.
 """
 
 from __future__ import annotations
 
-import numpy as np
+from functools import lru_cache
+from typing import Any
 
-_GLYPHS: dict[str, str] = {
-    " ": "..... ..... ..... ..... ..... ..... .....",
-    "0": ".###. #...# #..## #.#.# ##..# #...# .###.",
-    "1": "..#.. .##.. ..#.. ..#.. ..#.. ..#.. .###.",
-    "2": ".###. #...# ....# ...#. ..#.. .#... #####",
-    "3": "####. ....# ....# .###. ....# ....# ####.",
-    "4": "...#. ..##. .#.#. #..#. ##### ...#. ...#.",
-    "5": "##### #.... ####. ....# ....# #...# .###.",
-    "6": "..##. .#... #.... ####. #...# #...# .###.",
-    "7": "##### ....# ...#. ..#.. .#... .#... .#...",
-    "8": ".###. #...# #...# .###. #...# #...# .###.",
-    "9": ".###. #...# #...# .#### ....# ...#. .##..",
-    ".": "..... ..... ..... ..... ..... .##.. .##..",
-    ",": "..... ..... ..... ..... .##.. ..#.. .#...",
-    ":": "..... .##.. .##.. ..... .##.. .##.. .....",
-    ";": "..... .##.. .##.. ..... .##.. ..#.. .#...",
-    "-": "..... ..... ..... .###. ..... ..... .....",
-    "+": "..... ..#.. ..#.. ##### ..#.. ..#.. .....",
-    "=": "..... ..... ##### ..... ##### ..... .....",
-    "*": "..... #.#.# .###. ##### .###. #.#.# .....",
-    "/": "....# ....# ...#. ..#.. .#... #.... #....",
-    "\\": "#.... #.... .#... ..#.. ...#. ....# ....#",
-    "^": "..#.. .#.#. #...# ..... ..... ..... .....",
-    "_": "..... ..... ..... ..... ..... ..... #####",
-    "(": "...#. ..#.. .#... .#... .#... ..#.. ...#.",
-    ")": ".#... ..#.. ...#. ...#. ...#. ..#.. .#...",
-    "[": ".###. .#... .#... .#... .#... .#... .###.",
-    "]": ".###. ...#. ...#. ...#. ...#. ...#. .###.",
-    "%": "##... ##..# ...#. ..#.. .#... #..## ...##",
-    "'": "..#.. ..#.. .#... ..... ..... ..... .....",
-    "|": "..#.. ..#.. ..#.. ..#.. ..#.. ..#.. ..#..",
-    "<": "...#. ..#.. .#... #.... .#... ..#.. ...#.",
-    ">": ".#... ..#.. ...#. ....# ...#. ..#.. .#...",
-    "!": "..#.. ..#.. ..#.. ..#.. ..#.. ..... ..#..",
-    "?": ".###. #...# ....# ...#. ..#.. ..... ..#..",
-    "A": ".###. #...# #...# ##### #...# #...# #...#",
-    "B": "####. #...# #...# ####. #...# #...# ####.",
-    "C": ".###. #...# #.... #.... #.... #...# .###.",
-    "D": "####. #...# #...# #...# #...# #...# ####.",
-    "E": "##### #.... #.... ####. #.... #.... #####",
-    "F": "##### #.... #.... ####. #.... #.... #....",
-    "G": ".###. #...# #.... #.### #...# #...# .####",
-    "H": "#...# #...# #...# ##### #...# #...# #...#",
-    "I": ".###. ..#.. ..#.. ..#.. ..#.. ..#.. .###.",
-    "J": "..### ...#. ...#. ...#. ...#. #..#. .##..",
-    "K": "#...# #..#. #.#.. ##... #.#.. #..#. #...#",
-    "L": "#.... #.... #.... #.... #.... #.... #####",
-    "M": "#...# ##.## #.#.# #.#.# #...# #...# #...#",
-    "N": "#...# #...# ##..# #.#.# #..## #...# #...#",
-    "O": ".###. #...# #...# #...# #...# #...# .###.",
-    "P": "####. #...# #...# ####. #.... #.... #....",
-    "Q": ".###. #...# #...# #...# #.#.# #..#. .##.#",
-    "R": "####. #...# #...# ####. #.#.. #..#. #...#",
-    "S": ".#### #.... #.... .###. ....# ....# ####.",
-    "T": "##### ..#.. ..#.. ..#.. ..#.. ..#.. ..#..",
-    "U": "#...# #...# #...# #...# #...# #...# .###.",
-    "V": "#...# #...# #...# #...# #...# .#.#. ..#..",
-    "W": "#...# #...# #...# #.#.# #.#.# #.#.# .#.#.",
-    "X": "#...# #...# .#.#. ..#.. .#.#. #...# #...#",
-    "Y": "#...# #...# .#.#. ..#.. ..#.. ..#.. ..#..",
-    "Z": "##### ....# ...#. ..#.. .#... #.... #####",
-    "a": "..... ..... .###. ....# .#### #...# .####",
-    "b": "#.... #.... #.##. ##..# #...# #...# ####.",
-    "c": "..... ..... .###. #.... #.... #...# .###.",
-    "d": "....# ....# .##.# #..## #...# #...# .####",
-    "e": "..... ..... .###. #...# ##### #.... .###.",
-    "f": "..##. .#..# .#... ###.. .#... .#... .#...",
-    "g": "..... .#### #...# #...# .#### ....# .###.",
-    "h": "#.... #.... #.##. ##..# #...# #...# #...#",
-    "i": "..#.. ..... .##.. ..#.. ..#.. ..#.. .###.",
-    "j": "...#. ..... ..##. ...#. ...#. #..#. .##..",
-    "k": "#.... #.... #..#. #.#.. ##... #.#.. #..#.",
-    "l": ".##.. ..#.. ..#.. ..#.. ..#.. ..#.. .###.",
-    "m": "..... ..... ##.#. #.#.# #.#.# #...# #...#",
-    "n": "..... ..... #.##. ##..# #...# #...# #...#",
-    "o": "..... ..... .###. #...# #...# #...# .###.",
-    "p": "..... ..... ####. #...# ####. #.... #....",
-    "q": "..... .#### #...# #...# .#### ....# ....#",
-    "r": "..... ..... #.##. ##..# #.... #.... #....",
-    "s": "..... ..... .###. #.... .###. ....# ####.",
-    "t": ".#... .#... ###.. .#... .#... .#..# ..##.",
-    "u": "..... ..... #...# #...# #...# #..## .##.#",
-    "v": "..... ..... #...# #...# #...# .#.#. ..#..",
-    "w": "..... ..... #...# #...# #.#.# #.#.# .#.#.",
-    "x": "..... ..... #...# .#.#. ..#.. .#.#. #...#",
-    "y": "..... ..... #...# #...# .#### ....# .###.",
-    "z": "..... ..... ##### ...#. ..#.. .#... #####",
-}
+from PIL import ImageDraw, ImageFont
 
-_MISSING = "##### #...# #...# #...# #...# #...# #####"
-
-#: glyph cell size in font pixels (5 wide, 7 high) plus one column of spacing
-GLYPH_W, GLYPH_H, ADVANCE = 5, 7, 6
+__all__: list[str] = []  # private helpers of the render package
 
 
-def _bitmap(ch: str) -> np.ndarray:
-    rows = _GLYPHS.get(ch, _MISSING).split(" ")
-    return np.array([[c == "#" for c in r] for r in rows], dtype=bool)
+@lru_cache(maxsize=32)
+def font(size: int) -> Any:
+    """The default TrueType font at ``size`` pixels (cached)."""
+    return ImageFont.load_default(size=max(6, int(size)))
 
 
-_CACHE: dict[str, np.ndarray] = {}
+def text_width(text: str, size: int) -> int:
+    """Width in pixels of ``text`` at ``size``."""
+    if not text:
+        return 0
+    return int(round(font(size).getlength(text)))
 
 
-def text_mask(text: str, scale: int = 1) -> np.ndarray:
-    """Boolean ink mask of ``text``, shape ``(7 * scale, (6 * len - 1) * scale)``."""
-    n = len(text)
-    if n == 0:
-        return np.zeros((GLYPH_H * scale, 0), dtype=bool)
-    mask = np.zeros((GLYPH_H, ADVANCE * n - 1), dtype=bool)
-    for i, ch in enumerate(text):  # a few characters: a Python loop is fine here
-        g = _CACHE.get(ch)
-        if g is None:
-            g = _CACHE[ch] = _bitmap(ch)
-        mask[:, ADVANCE * i : ADVANCE * i + GLYPH_W] = g
-    if scale > 1:
-        mask = np.repeat(np.repeat(mask, scale, axis=0), scale, axis=1)
-    return mask
+def line_height(size: int) -> int:
+    """Distance in pixels between two lines of text at ``size``."""
+    return int(round(size * 1.25))
 
 
-def text_width(text: str, scale: int = 1) -> int:
-    """Width in pixels of ``text`` drawn by :func:`text_mask`."""
-    return max(ADVANCE * len(text) - 1, 0) * scale
+def draw_text(draw: ImageDraw.ImageDraw, text: str, x: float, y: float, size: int,
+              ink: tuple[int, ...], anchor: str = "la") -> None:
+    """Draw ``text`` with its anchor (Pillow's two-letter code, default left-ascender) at (x, y)."""
+    draw.text((x, y), text, fill=ink, font=font(size), anchor=anchor)
 
 
-def draw_text(
-    image: np.ndarray, text: str, x: int, y: int, color: np.ndarray, scale: int = 1
-) -> None:
-    """Ink ``text`` into ``image`` (H, W, C float) with its top-left corner at (x, y), clipped."""
-    mask = text_mask(text, scale)
-    h, w = mask.shape
-    H, W = image.shape[:2]
-    x0, y0 = max(x, 0), max(y, 0)
-    x1, y1 = min(x + w, W), min(y + h, H)
-    if x1 <= x0 or y1 <= y0:
-        return
-    sub = mask[y0 - y : y1 - y, x0 - x : x1 - x]
-    region = image[y0:y1, x0:x1]
-    region[sub] = color[: region.shape[-1]]
+def fit_text(text: str, size: int, width: int) -> str:
+    """``text``, shortened with an ellipsis if it is wider than ``width`` pixels."""
+    if text_width(text, size) <= width:
+        return text
+    while len(text) > 1 and text_width(text + "\u2026", size) > width:
+        text = text[:-1]
+    return text + "\u2026"
+
+
+def wrap_text(text: str, size: int, width: int) -> list[str]:
+    """``text`` broken into lines at spaces, each at most ``width`` pixels wide if possible."""
+    lines: list[str] = []
+    for word in text.split():
+        if lines and text_width(lines[-1] + " " + word, size) <= width:
+            lines[-1] += " " + word
+        else:
+            lines.append(word)
+    return [fit_text(ln, size, width) for ln in lines]

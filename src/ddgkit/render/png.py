@@ -1,42 +1,34 @@
-"""PNG files written with :mod:`zlib` and :mod:`struct` alone (no imaging library).
+"""PNG files, encoded and decoded by Pillow.
 
-Only what ddgkit needs: 8-bit greyscale, RGB and RGBA, every row with the
-"Up" filter (the difference to the row above), which compresses rendered
-images with smooth shading well and is one vectorised subtraction.
-:func:`read_png` decodes any non-interlaced 8-bit PNG of those colour types,
-so tests can read back what :func:`save_png` wrote.
+Only what ddgkit needs: 8-bit greyscale, RGB and RGBA images as NumPy arrays,
+row 0 at the top. Pillow (a core dependency, README "Dependencies") does the
+filtering and compression; these functions check shapes and types and name
+the file in every error.
 """
 
 from __future__ import annotations
 
+import io
 import os
-import struct
-import zlib
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
+from PIL import Image, UnidentifiedImageError
 
 from .._typing import ArrayLike
 from ..errors import FileFormatError, ParameterError
 
-__all__ = ["save_png", "read_png"]
+__all__ = ["save_png", "read_png", "png_bytes"]
 
-_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-_COLOR_TYPE = {1: 0, 3: 2, 4: 6}  # channels -> PNG colour type
-_CHANNELS = {v: k for k, v in _COLOR_TYPE.items()}
-
-
-def _chunk(kind: bytes, data: bytes) -> bytes:
-    crc = zlib.crc32(kind + data) & 0xFFFFFFFF
-    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", crc)
+_MODES = {1: "L", 3: "RGB", 4: "RGBA"}  # channels -> Pillow mode
 
 
 def _as_image(image: ArrayLike) -> np.ndarray:
     a = np.asarray(image)
     if a.ndim == 2:
         a = a[:, :, None]
-    if a.ndim != 3 or a.shape[2] not in _COLOR_TYPE or a.shape[0] < 1 or a.shape[1] < 1:
+    if a.ndim != 3 or a.shape[2] not in _MODES or a.shape[0] < 1 or a.shape[1] < 1:
         raise ParameterError(
             f"`image` must have shape (H, W), (H, W, 3) or (H, W, 4); got {np.shape(image)}",
             parameter="image",
@@ -51,6 +43,37 @@ def _as_image(image: ArrayLike) -> np.ndarray:
         f"`image` must be uint8 (0..255) or float (0..1); got dtype {a.dtype}",
         parameter="image",
     )
+
+
+def png_bytes(image: ArrayLike) -> bytes:
+    """The PNG encoding of an image (what :func:`save_png` writes), as bytes.
+
+    Parameters
+    ----------
+    image : (H, W), (H, W, 3) or (H, W, 4) array_like
+        ``uint8`` values, or floats in ``[0, 1]`` (clipped and rounded).
+
+    Returns
+    -------
+    bytes
+        A complete PNG file.
+
+    Raises
+    ------
+    ParameterError
+        On a wrong shape or dtype.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> png_bytes(np.zeros((2, 3, 3), np.uint8))[:8]
+    b'\\x89PNG\\r\\n\\x1a\\n'
+    """
+    a = _as_image(image)
+    pic = Image.fromarray(a[:, :, 0] if a.shape[2] == 1 else a)
+    buf = io.BytesIO()
+    pic.save(buf, format="PNG")
+    return buf.getvalue()
 
 
 def save_png(path: str | os.PathLike[str], image: ArrayLike) -> Path:
@@ -76,11 +99,6 @@ def save_png(path: str | os.PathLike[str], image: ArrayLike) -> Path:
     OSError
         If the file cannot be written.
 
-    Notes
-    -----
-    The file holds one ``IHDR``, one ``IDAT`` (zlib level 6) and one ``IEND``
-    chunk; every scanline uses filter type 2 ("Up").
-
     Examples
     --------
     >>> import os, tempfile
@@ -90,43 +108,14 @@ def save_png(path: str | os.PathLike[str], image: ArrayLike) -> Path:
     >>> bool(np.array_equal(read_png(out), img))
     True
     """
-    a = _as_image(image)
-    H, W, C = a.shape
-    up = a.astype(np.int16)
-    up[1:] -= a[:-1]
-    rows = np.zeros((H, 1 + W * C), dtype=np.uint8)
-    rows[:, 0] = 2
-    rows[:, 1:] = (up % 256).astype(np.uint8).reshape(H, W * C)
-    header = struct.pack(">IIBBBBB", W, H, 8, _COLOR_TYPE[C], 0, 0, 0)
-    data = (
-        _SIGNATURE
-        + _chunk(b"IHDR", header)
-        + _chunk(b"IDAT", zlib.compress(rows.tobytes(), 6))
-        + _chunk(b"IEND", b"")
-    )
+    data = png_bytes(image)
     out = Path(path)
     out.write_bytes(data)
     return out
 
 
-def _unfilter_sequential(kind: int, line: list[int], prev: list[int], C: int) -> np.ndarray:
-    cur = [0] * len(line)
-    for i, x in enumerate(line):
-        a = cur[i - C] if i >= C else 0
-        b = prev[i]
-        if kind == 3:
-            pred = (a + b) >> 1
-        else:
-            c = prev[i - C] if i >= C else 0
-            p = a + b - c
-            pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-            pred = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
-        cur[i] = (x + pred) & 255
-    return np.array(cur, dtype=np.int32)
-
-
 def read_png(path: str | os.PathLike[str]) -> NDArray[np.uint8]:
-    """Read an 8-bit, non-interlaced greyscale, RGB or RGBA PNG file.
+    """Read an 8-bit greyscale, RGB or RGBA PNG file.
 
     Parameters
     ----------
@@ -142,6 +131,8 @@ def read_png(path: str | os.PathLike[str]) -> NDArray[np.uint8]:
     ------
     FileFormatError
         If the file is not a PNG of a supported kind (names the path).
+    OSError
+        If the file cannot be read.
 
     Examples
     --------
@@ -152,44 +143,17 @@ def read_png(path: str | os.PathLike[str]) -> NDArray[np.uint8]:
     (4, 5, 1)
     """
     raw = Path(path).read_bytes()
-    if not raw.startswith(_SIGNATURE):
-        raise FileFormatError(f"{path}: not a PNG file", path=str(path))
-    pos, idat, header = 8, [], None
-    while pos + 8 <= len(raw):
-        (length,) = struct.unpack(">I", raw[pos : pos + 4])
-        kind = raw[pos + 4 : pos + 8]
-        body = raw[pos + 8 : pos + 8 + length]
-        pos += 12 + length
-        if kind == b"IHDR":
-            header = struct.unpack(">IIBBBBB", body)
-        elif kind == b"IDAT":
-            idat.append(body)
-        elif kind == b"IEND":
-            break
-    if header is None:
-        raise FileFormatError(f"{path}: PNG has no IHDR chunk", path=str(path))
-    W, H, depth, ctype, _, _, interlace = header
-    if depth != 8 or ctype not in _CHANNELS or interlace:
-        raise FileFormatError(
-            f"{path}: only 8-bit non-interlaced grey/RGB/RGBA PNGs are supported", path=str(path)
-        )
-    C = _CHANNELS[ctype]
-    data = np.frombuffer(zlib.decompress(b"".join(idat)), dtype=np.uint8)
-    data = data.reshape(H, 1 + W * C)
-    out = np.zeros((H, W * C), dtype=np.int32)
-    prev = np.zeros(W * C, dtype=np.int32)
-    for r in range(H):  # filters depend on the previous row: one pass per row
-        kind, line = data[r, 0], data[r, 1:].astype(np.int32)
-        if kind == 0:
-            cur = line
-        elif kind == 2:
-            cur = (line + prev) % 256
-        elif kind == 1:  # Sub: a running sum along the row, per channel
-            cur = (np.cumsum(line.reshape(W, C), axis=0) % 256).ravel()
-        elif kind in (3, 4):  # Average, Paeth: sequential along the row (reader only)
-            cur = _unfilter_sequential(int(kind), line.tolist(), prev.tolist(), C)
-        else:
-            raise FileFormatError(f"{path}: bad PNG filter type {kind} in row {r}", path=str(path))
-        out[r] = cur
-        prev = cur
-    return out.astype(np.uint8).reshape(H, W, C)
+    try:
+        with Image.open(io.BytesIO(raw)) as pic:
+            if pic.format != "PNG":
+                raise FileFormatError(f"{path}: not a PNG file", path=str(path))
+            if pic.mode not in ("L", "RGB", "RGBA"):
+                raise FileFormatError(
+                    f"{path}: only 8-bit grey/RGB/RGBA PNGs are supported (this one is "
+                    f"{pic.mode})", path=str(path))
+            a = np.asarray(pic.convert(pic.mode), dtype=np.uint8)
+    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
+        if isinstance(exc, FileFormatError):
+            raise
+        raise FileFormatError(f"{path}: not a readable PNG file ({exc})", path=str(path)) from None
+    return a[:, :, None] if a.ndim == 2 else a

@@ -2,24 +2,34 @@
 
 The pipeline, per view:
 
-1. *Project* the vertices orthographically into a supersampled pixel grid
+1. *Frame* the mesh: an exact power-of-two rescaling to unit size (so huge or
+   tiny coordinates cannot overflow), the front measured from the mesh
+   (:func:`ddgkit.render.camera.front_view`), and each named view taken
+   relative to it. A view that sees the mesh edge-on (a flat mesh from the
+   side) is tipped by 30 degrees and its title says so; a view in which the
+   mesh would be tiny at the scale the views share (a needle seen end-on) is
+   zoomed, and its title gives the factor.
+2. *Project* the vertices orthographically into a supersampled pixel grid
    (camera frame of :mod:`ddgkit.render.camera`; larger camera ``z`` is nearer).
-2. *Rasterise* with a z-buffer. Triangles are binned by the size of their
+3. *Rasterise* with a z-buffer. Triangles are binned by the size of their
    pixel bounding box (on a ladder 1, 2, 3, 4, 6, 8, 12, ...), so that each bin
    tests all candidate pixel centres of many triangles at once with
-   barycentric coordinates. Depth is resolved with ``np.minimum.at`` on a
-   depth buffer, and the buffer keeps only the id of the nearest face.
-3. *Shade* every covered pixel (deferred shading): its barycentric
+   barycentric coordinates. Triangles thinner than a sample are widened to
+   half a sample on each side, so slivers and needles still show. Depth is
+   resolved with ``np.minimum.at`` on a depth buffer, and the buffer keeps
+   only the id of the nearest face.
+4. *Shade* every covered pixel (deferred shading): its barycentric
    coordinates are recomputed from the face id, and normals and scalars are
    interpolated per pixel. The colour map is therefore applied per pixel (not
    to vertex colours), which keeps isolines and colour gradients sharp.
    Lighting is two-sided Lambert from a head light above and left of the
    viewer plus ambient light; there is no specular term.
-4. *Resolve* the supersampled image by box filtering (anti-aliasing), then
-   draw the colour bar at the final resolution with a built-in bitmap font.
+5. *Resolve* the supersampled image by box filtering (anti-aliasing), then
+   write the words (view names, colour bar with quantity, range, clipping
+   and unreachable values) and the marks (source vertices) with Pillow.
 
-The core needs only NumPy: PNG files are written with :mod:`zlib` (see
-:mod:`ddgkit.render.png`) and text uses :mod:`ddgkit.render._font`.
+A view that would show fewer than :data:`MIN_MESH_PIXELS` mesh pixels is an
+error, not a blank picture.
 """
 
 from __future__ import annotations
@@ -32,16 +42,40 @@ from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
+from PIL import Image, ImageDraw
 
+from .._frame import unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_mesh, as_option, as_vertex_values
-from ..errors import ParameterError
+from .._validate import as_count, as_indices, as_mesh, as_option, as_vertex_values
+from ..errors import MeshError, ParameterError
 from . import _font
-from .camera import View, parse_views, view_rotation
-from .colormaps import COLORMAPS, _lookup, color_limits
-from .png import save_png
+from .camera import View, front_view, parse_views, view_angles, view_rotation
+from .colormaps import COLORMAPS, UNREACHABLE_COLOR, ColorScale, _lookup, color_scale
+from .png import png_bytes, save_png
 
-__all__ = ["render_mesh", "render_mesh_png", "save_png"]
+__all__ = ["MIN_MESH_PIXELS", "RenderedImage", "render_mesh", "render_mesh_png", "save_png"]
+
+#: a view must show at least this many mesh pixels, or rendering fails
+MIN_MESH_PIXELS = 5
+#: a view whose projected area is below this fraction of the surface area is edge-on
+_EDGE_ON = 0.02
+#: tips tried, in order, for an edge-on view: (azimuth, elevation) added in degrees
+_TIPS = ((0.0, 30.0), (30.0, 0.0), (30.0, 30.0))
+#: a view is zoomed when the shared scale would draw it this many times too small
+_ZOOM_AT = 4.0
+
+
+class RenderedImage(np.ndarray):
+    """A rendered picture: a ``uint8`` NumPy array that notebooks show inline.
+
+    Everything an array does works as before; Jupyter and IPython call
+    :meth:`_repr_png_` to display it.
+    """
+
+    def _repr_png_(self) -> bytes:
+        """The picture as PNG bytes (for IPython's rich display)."""
+        return png_bytes(np.asarray(self))
+
 
 #: bounding-box side lengths used to bin triangles (about 1.5x apart)
 _LADDER = np.array(
@@ -84,19 +118,32 @@ def _face_coefficients(P: FloatArray, F: IndexArray) -> tuple[FloatArray, FloatA
     return coef, det
 
 
-def _rasterize(P: FloatArray, F: IndexArray, W: int, H: int) -> tuple[IndexArray, FloatArray]:
+def _rasterize(
+    P: FloatArray, F: IndexArray, W: int, H: int
+) -> tuple[IndexArray, FloatArray, FloatArray]:
     """Z-buffer: id of the nearest face at each pixel centre (-1 if none).
 
     ``P`` holds pixel coordinates (x right, y down, pixel ``(i, j)`` has its
     centre at ``(i + 0.5, j + 0.5)``) and depth in column 2 (larger = nearer).
-    Returns ``fid`` (H*W,) and the barycentric coefficients of every face.
+    Returns ``fid`` (H*W,), the barycentric coefficients of every face and the
+    depth buffer (``-z`` of the nearest face, ``inf`` where none).
+
+    A face whose smallest altitude is under one sample is widened: a centre
+    within half a sample of it counts as inside (``l_k >= -|grad l_k| / 2``),
+    so that slivers and needles cover pixels instead of slipping between them.
     """
     coef, det = _face_coefficients(P, F)
     T = P[F]  # (m, 3, 3)
-    ix0 = np.ceil(T[:, :, 0].min(1) - 0.5)
-    ix1 = np.floor(T[:, :, 0].max(1) - 0.5)
-    iy0 = np.ceil(T[:, :, 1].min(1) - 0.5)
-    iy1 = np.floor(T[:, :, 1].max(1) - 0.5)
+    g1 = np.hypot(coef[:, 0, 0], coef[:, 0, 1])
+    g2 = np.hypot(coef[:, 1, 0], coef[:, 1, 1])
+    g0 = np.hypot(coef[:, 0, 0] + coef[:, 1, 0], coef[:, 0, 1] + coef[:, 1, 1])
+    thin = np.maximum(np.maximum(g0, g1), g2) > 1.0  # 1 / |grad l_k| is altitude k
+    grow = np.where(thin, 0.5, 0.0)
+    M0, M1, M2 = grow * g0, grow * g1, grow * g2
+    ix0 = np.ceil(T[:, :, 0].min(1) - 0.5 - grow)
+    ix1 = np.floor(T[:, :, 0].max(1) - 0.5 + grow)
+    iy0 = np.ceil(T[:, :, 1].min(1) - 0.5 - grow)
+    iy1 = np.floor(T[:, :, 1].max(1) - 0.5 + grow)
     ix0, iy0 = np.maximum(ix0, 0), np.maximum(iy0, 0)
     ix1, iy1 = np.minimum(ix1, W - 1), np.minimum(iy1, H - 1)
     live = (ix1 >= ix0) & (iy1 >= iy0) & (det != 0) & np.isfinite(det)
@@ -104,7 +151,7 @@ def _rasterize(P: FloatArray, F: IndexArray, W: int, H: int) -> tuple[IndexArray
     fid = np.full(H * W, -1, dtype=np.int64)
     depth = np.full(H * W, np.inf)
     if faces.size == 0:
-        return fid, coef
+        return fid, coef, depth
     bw = (ix1[faces] - ix0[faces]).astype(np.int64) + 1
     bh = (iy1[faces] - iy0[faces]).astype(np.int64) + 1
     kw = np.searchsorted(_LADDER, bw)
@@ -122,9 +169,8 @@ def _rasterize(P: FloatArray, F: IndexArray, W: int, H: int) -> tuple[IndexArray
     zc = z[:, 0] + dz1 * coef[:, 0, 2] + dz2 * coef[:, 1, 2]
     # per-face rows in the bin order, so each batch is a contiguous slice
     cols = [ix0, iy0, coef[:, 0, 0], coef[:, 0, 1], coef[:, 0, 2], coef[:, 1, 0],
-            coef[:, 1, 1], coef[:, 1, 2], za, zb, zc]
-    X0, Y0, A1, B1, C1, A2, B2, C2, ZA, ZB, ZC = (c[faces] for c in cols)
-    eps = 1e-9
+            coef[:, 1, 1], coef[:, 1, 2], za, zb, zc, M0 + 1e-9, M1 + 1e-9, M2 + 1e-9]
+    X0, Y0, A1, B1, C1, A2, B2, C2, ZA, ZB, ZC, E0, E1, E2 = (c[faces] for c in cols)
     # one iteration per (width, height) bin and batch, never per face
     for s, e in zip(starts, ends, strict=True):
         sw = int(_LADDER[key[s] // len(_LADDER)])
@@ -138,7 +184,8 @@ def _rasterize(P: FloatArray, F: IndexArray, W: int, H: int) -> tuple[IndexArray
             Y = Y0[sl, None] + (dy + 0.5)
             l1 = A1[sl, None] * X + B1[sl, None] * Y + C1[sl, None]
             l2 = A2[sl, None] * X + B2[sl, None] * Y + C2[sl, None]
-            inside = (l1 >= -eps) & (l2 >= -eps) & (l1 + l2 <= 1.0 + eps)
+            inside = (l1 >= -E1[sl, None]) & (l2 >= -E2[sl, None]) & (
+                l1 + l2 <= 1.0 + E0[sl, None])
             if sw > 1 or sh > 1:
                 inside &= (dx < bw[sl, None]) & (dy < bh[sl, None])
             r, c = np.nonzero(inside)
@@ -151,7 +198,7 @@ def _rasterize(P: FloatArray, F: IndexArray, W: int, H: int) -> tuple[IndexArray
             np.minimum.at(depth, pix, d)
             win = d <= depth[pix]
             fid[pix[win]] = faces[rr[win]]
-    return fid, coef
+    return fid, coef, depth
 
 
 def _vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:
@@ -178,21 +225,25 @@ def _render_view(
     V: FloatArray,
     F: IndexArray,
     R: FloatArray,
-    center: FloatArray,
     scale: float,
     W: int,
     H: int,
     vs: FloatArray | None,
     fs: FloatArray | None,
     style: dict[str, Any],
-) -> tuple[FloatArray, FloatArray]:
-    """Render one view at (H, W) pixels; returns RGB (H, W, 3) and coverage (H, W)."""
-    C = (V - center) @ R.T
+    marks: IndexArray | None,
+) -> tuple[FloatArray, FloatArray, list[tuple[float, float]]]:
+    """Render one view at (H, W) samples (``V`` centred at the origin).
+
+    Returns RGB (H, W, 3), coverage (H, W) and the sample positions of the
+    marked vertices that are visible (not behind the surface).
+    """
+    C = V @ R.T
     P = np.zeros_like(C)
     P[:, 0] = W / 2 + C[:, 0] * scale
     P[:, 1] = H / 2 - C[:, 1] * scale
     P[:, 2] = C[:, 2] * scale
-    fid, coef = _rasterize(P, F, W, H)
+    fid, coef, depth = _rasterize(P, F, W, H)
     rgb = np.zeros((H * W, 3))
     cov = fid >= 0
     idx = np.flatnonzero(cov)
@@ -206,16 +257,22 @@ def _render_view(
         l2 = cf[:, 1, 0] * xc + cf[:, 1, 1] * yc + cf[:, 1, 2]
         l0 = 1.0 - l1 - l2
         Fc = F[f]
-        # colour
+        cs: ColorScale | None = style["scale"]
+        unreachable = None
+        s = None
         if vs is not None:
-            s = l0 * vs[Fc[:, 0]] + l1 * vs[Fc[:, 1]] + l2 * vs[Fc[:, 2]]
-        else:
-            s = None
+            bad = style["unreachable"]  # (n,) bool: +inf at the vertex
+            vfin = style["finite_vs"]
+            s = l0 * vfin[Fc[:, 0]] + l1 * vfin[Fc[:, 1]] + l2 * vfin[Fc[:, 2]]
+            if bad is not None:  # a pixel takes the reach of its nearest corner
+                k = np.argmax(np.stack([l0, l1, l2], axis=1), axis=1)
+                unreachable = bad[Fc[np.arange(k.size), k]]
         if fs is not None:
             col = style["face_rgb"][f]
-        elif s is not None:
-            lo, hi = style["limits"]
-            col = _lookup(style["cmap"], (s - lo) / (hi - lo))
+        elif s is not None and cs is not None:
+            col = _lookup(cs.cmap, (s - cs.lo) / (cs.hi - cs.lo))
+            if unreachable is not None:
+                col[unreachable] = UNREACHABLE_COLOR
         else:
             col = np.broadcast_to(style["color"], (idx.size, 3)).copy()
         # lighting
@@ -229,12 +286,14 @@ def _render_view(
         half = style["line_half_width"]
         # isolines: pixel distance = scalar distance / |screen gradient of s|
         if style["levels"] is not None and s is not None and vs is not None:
-            iv = vs[Fc]  # (k, 3) corner values
+            iv = style["finite_vs"][Fc]  # (k, 3) corner values
             gx = (iv[:, 1] - iv[:, 0]) * cf[:, 0, 0] + (iv[:, 2] - iv[:, 0]) * cf[:, 1, 0]
             gy = (iv[:, 1] - iv[:, 0]) * cf[:, 0, 1] + (iv[:, 2] - iv[:, 0]) * cf[:, 1, 1]
             g = np.hypot(gx, gy)
             dist = _level_distance(s, style["levels"])
             on = (g > 0) & (dist < half * g)
+            if style["unreachable"] is not None:
+                on &= ~style["unreachable"][Fc].any(axis=1)
             col[on] = _LINE_COLOR
         # wireframe: distance to the edge opposite corner k is l_k / |grad l_k|
         if style["wireframe"]:
@@ -249,7 +308,15 @@ def _render_view(
             on = dmin < 0.5 * style["supersample"]  # one output pixel wide
             col[on] += (_WIRE_COLOR - col[on]) * strength[on, None]
         rgb[idx] = col
-    return rgb.reshape(H, W, 3), cov.reshape(H, W).astype(np.float64)
+    seen: list[tuple[float, float]] = []
+    if marks is not None and marks.size:
+        x, y, z = P[marks, 0], P[marks, 1], P[marks, 2]
+        inside = (x >= 0) & (x < W) & (y >= 0) & (y < H)
+        for xi, yi, zi in zip(x[inside], y[inside], z[inside], strict=True):
+            d = depth[int(yi) * W + int(xi)]
+            if -zi <= d + 0.02 * max(W, H):  # in front of (or on) the nearest surface
+                seen.append((float(xi), float(yi)))
+    return rgb.reshape(H, W, 3), cov.reshape(H, W).astype(np.float64), seen
 
 
 # --------------------------------------------------------------------------- #
@@ -295,46 +362,114 @@ def _format_ticks(ticks: FloatArray) -> list[str]:
 _MAX_SAMPLES = 2**28  # supersampled pixels per image (about 6 GiB of float buffers)
 
 
-def _colorbar_layout(lo: float, hi: float, label: str, height: int) -> dict[str, Any]:
-    scale = max(1, round(height / 320))
-    ticks = _nice_ticks(lo, hi)
+def _font_size(width: int, height: int) -> int:
+    """Text height in pixels for a picture of this size (legible at 300 px, not loud at 2000)."""
+    return int(np.clip(round(min(0.75 * width, height) / 38), 11, 40))
+
+
+def _colorbar_layout(
+    cs: ColorScale, label: str, width: int, height: int, mark_label: str = ""
+) -> dict[str, Any]:
+    """Where the colour bar's parts go: a column ``width`` wide on the right of the picture."""
+    size = _font_size(width, height)
+    ticks = _nice_ticks(cs.lo, cs.hi)
     texts = _format_ticks(ticks)
-    bar_w = 14 * scale
-    tick_w = max((_font.text_width(t, scale) for t in texts), default=0)
-    pad = 6 * scale
-    width = pad + bar_w + 3 * scale + pad // 2 + tick_w + pad
-    width = max(width, _font.text_width(label, scale) + 2 * pad)
-    return dict(scale=scale, ticks=ticks, texts=texts, bar_w=bar_w, pad=pad, width=width)
+    pad = max(4, size // 2)
+    bar_w = max(10, size)
+    tick_w = max((_font.text_width(t, size) for t in texts), default=0)
+    col_w = pad + bar_w + size // 3 + pad // 2 + tick_w + pad
+    small = max(9, int(round(size * 0.8)))
+    notes = cs.notes()
+    want = max([_font.text_width(label, size)] + [_font.text_width(t, small) for t in notes])
+    text_w = int(np.clip(want, col_w - 2 * pad, max(col_w - 2 * pad, 0.2 * width)))
+    extra = []
+    if cs.n_unreachable:
+        extra.append(f"unreachable (inf): {cs.n_unreachable}")
+    if mark_label:
+        extra.append(mark_label)
+    label_lines = _font.wrap_text(label, size, text_w) if label else []
+    note_lines = [ln for t in notes for ln in _font.wrap_text(t, small, text_w)]
+    swatch = small
+    extra_lines = [_font.fit_text(t, small, text_w - swatch - 4) for t in extra]
+    total = max(col_w, text_w + 2 * pad)
+    return dict(size=size, small=small, ticks=ticks, texts=texts, bar_w=bar_w, pad=pad,
+                width=total, label_lines=label_lines, note_lines=note_lines,
+                extra_lines=extra_lines, extra_kinds=(["inf"] if cs.n_unreachable else [])
+                + (["mark"] if mark_label else []), swatch=swatch)
 
 
-def _draw_colorbar(
-    img: FloatArray, x0: int, lay: dict[str, Any], lo: float, hi: float, cmap: str, label: str,
-    ink: FloatArray,
-) -> None:
-    H = img.shape[0]
-    s, pad, bw = lay["scale"], lay["pad"], lay["bar_w"]
-    top = pad + (_font.GLYPH_H * s + pad if label else 0) + _font.GLYPH_H * s // 2
-    bottom = H - pad - _font.GLYPH_H * s // 2
+def _bar_span(lay: dict[str, Any], cs: ColorScale, height: int) -> tuple[int, int]:
+    """Top and bottom rows of the colour gradient."""
+    lh, sh = _font.line_height(lay["size"]), _font.line_height(lay["small"])
+    arrow = lay["bar_w"] if (cs.clipped_low or cs.clipped_high) else 0
+    top = lay["pad"] + lh * len(lay["label_lines"]) + lay["size"] // 2 + arrow
+    bottom = height - lay["pad"] - sh * (len(lay["note_lines"]) + len(lay["extra_lines"]))
+    bottom -= lay["size"] // 2 + arrow
+    return top, bottom
+
+
+def _fill_colorbar(img: FloatArray, x0: int, lay: dict[str, Any], cs: ColorScale) -> None:
+    """Paint the exact map colours of the gradient (before the words are drawn)."""
+    top, bottom = _bar_span(lay, cs, img.shape[0])
+    if bottom - top < 8:
+        return
+    bx = x0 + lay["pad"]
+    t = np.linspace(1.0, 0.0, bottom - top)
+    img[top:bottom, bx : bx + lay["bar_w"], :3] = _lookup(cs.cmap, t)[:, None, :]
+    img[top:bottom, bx : bx + lay["bar_w"], 3] = 1.0
+
+
+def _draw_colorbar(draw: ImageDraw.ImageDraw, height: int, x0: int, lay: dict[str, Any],
+                   cs: ColorScale, ink: tuple[int, ...]) -> None:
+    """The words and lines of the colour bar: label, frame, ticks, extended ends, notes."""
+    top, bottom = _bar_span(lay, cs, height)
+    size, small, pad, bw = lay["size"], lay["small"], lay["pad"], lay["bar_w"]
+    lh, sh = _font.line_height(size), _font.line_height(small)
+    for i, line in enumerate(lay["label_lines"]):
+        _font.draw_text(draw, line, x0 + pad, pad + i * lh, size, ink)
     if bottom - top < 8:
         return
     bx = x0 + pad
-    t = np.linspace(1.0, 0.0, bottom - top)
-    img[top:bottom, bx : bx + bw, :3] = _lookup(cmap, t)[:, None, :]
-    if img.shape[2] == 4:
-        img[top:bottom, bx : bx + bw, 3] = 1.0
-    # frame
-    for r0, r1, c0, c1 in (
-        (top - 1, top, bx - 1, bx + bw + 1), (bottom, bottom + 1, bx - 1, bx + bw + 1),
-        (top - 1, bottom + 1, bx - 1, bx), (top - 1, bottom + 1, bx + bw, bx + bw + 1),
-    ):
-        img[max(r0, 0) : r1, max(c0, 0) : c1] = ink[: img.shape[2]]
-    if label:
-        lx = x0 + max(pad, (lay["width"] - _font.text_width(label, s)) // 2)
-        _font.draw_text(img, label, lx, pad, ink, s)
+    draw.rectangle((bx - 1, top - 1, bx + bw, bottom), outline=ink)
+
+    def end(y0: int, sign: int, t: float) -> None:  # an extended end: a triangle of that colour
+        c = tuple(int(round(255 * v)) for v in _lookup(cs.cmap, np.array([t]))[0])
+        tip = (bx + bw / 2 - 0.5, y0 + sign * bw)
+        tri = [(bx - 1, y0), (bx + bw, y0), tip]
+        draw.polygon(tri, fill=c + ink[3:], outline=ink)
+
+    if cs.clipped_high:
+        end(top - 1, -1, 1.0)
+    if cs.clipped_low:
+        end(bottom, 1, 0.0)
+    tick_len = max(3, size // 3)
     for tv, text in zip(lay["ticks"], lay["texts"], strict=True):
-        y = int(round(bottom - 1 - (tv - lo) / (hi - lo) * (bottom - top - 1)))
-        img[y : y + max(1, s // 2 + 1), bx + bw : bx + bw + 3 * s] = ink[: img.shape[2]]
-        _font.draw_text(img, text, bx + bw + 3 * s + pad // 2, y - _font.GLYPH_H * s // 2, ink, s)
+        y = int(round(bottom - 1 - (tv - cs.lo) / (cs.hi - cs.lo) * (bottom - top - 1)))
+        draw.line((bx + bw, y, bx + bw + tick_len, y), fill=ink, width=max(1, size // 12))
+        _font.draw_text(draw, text, bx + bw + tick_len + pad // 2, y, size, ink, anchor="lm")
+    arrow = bw if (cs.clipped_low or cs.clipped_high) else 0
+    y = bottom + arrow + size // 2
+    for line in lay["note_lines"]:
+        _font.draw_text(draw, line, x0 + pad, y, small, ink)
+        y += sh
+    for kind, line in zip(lay["extra_kinds"], lay["extra_lines"], strict=True):
+        sw = lay["swatch"]
+        if kind == "inf":
+            c = tuple(int(round(255 * v)) for v in UNREACHABLE_COLOR)
+            draw.rectangle((x0 + pad, y + 2, x0 + pad + sw - 2, y + sw), fill=c + ink[3:],
+                           outline=ink)
+        else:
+            _draw_mark(draw, x0 + pad + sw / 2 - 1, y + sw / 2 + 1, sw / 2 - 1, ink)
+        _font.draw_text(draw, line, x0 + pad + sw + 4, y, small, ink)
+        y += sh
+
+
+def _draw_mark(draw: ImageDraw.ImageDraw, x: float, y: float, r: float,
+               ink: tuple[int, ...]) -> None:
+    """A marked vertex: a white disc in a dark ring, visible on every colour map."""
+    white = (255, 255, 255) + ink[3:]
+    draw.ellipse((x - r, y - r, x + r, y + r), fill=white, outline=(0, 0, 0) + ink[3:],
+                 width=max(2, int(r / 2.5)))
 
 
 # --------------------------------------------------------------------------- #
@@ -373,6 +508,53 @@ def _grid_shape(n: int) -> tuple[int, int]:
     return math.ceil(n / cols), cols
 
 
+def _view_name(view: View) -> str:
+    if isinstance(view, str):
+        return view
+    az, el = view
+    return f"az {az:g}\u00b0, el {el:g}\u00b0"
+
+
+def _frame_views(
+    V: FloatArray, F: IndexArray, view_list: list[View], front: Any
+) -> tuple[list[FloatArray], list[str]]:
+    """Rotation and title of each view, relative to the mesh's front; edge-on views tipped."""
+    if isinstance(front, str) and front == "auto":
+        f_az, f_el = front_view(V, F)
+    elif isinstance(front, str) and front == "world":
+        f_az, f_el = 0.0, 0.0
+    else:
+        f_az, f_el = view_angles(front)
+    R0 = view_rotation((f_az, f_el))
+    area2 = np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
+    total = float(area2.sum())
+    rotations, names = [], []
+    for view in view_list:
+        az, el = view_angles(view)
+        R = view_rotation((az, el)) @ R0
+        name = _view_name(view)
+        if total > 0 and _projected(V, F, R) < _EDGE_ON * total:
+            for da, de in _TIPS:
+                Rt = view_rotation((az + da, el + de)) @ R0
+                if _projected(V, F, Rt) >= _EDGE_ON * total:
+                    R = Rt
+                    name += f" (edge-on: turned {da + de:g}\u00b0)" if not (da and de) else (
+                        f" (edge-on: turned {da:g}\u00b0 and tipped {de:g}\u00b0)")
+                    if da == 0:
+                        name = name.replace("turned", "tipped")
+                    break
+        rotations.append(R)
+        names.append(name)
+    return rotations, names
+
+
+def _projected(V: FloatArray, F: IndexArray, R: FloatArray) -> float:
+    """Twice the projected (screen) area of all faces under rotation ``R``, summed."""
+    C = V @ R[:2].T
+    d1, d2 = C[F[:, 1]] - C[F[:, 0]], C[F[:, 2]] - C[F[:, 0]]
+    return float(np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]).sum())
+
+
 def render_mesh(
     V: ArrayLike,
     F: ArrayLike,
@@ -380,12 +562,18 @@ def render_mesh(
     *,
     per: Literal["vertex", "face"] = "vertex",
     cmap: str | None = None,
-    limits: None | str | Sequence[float] = None,
-    diverging: bool = False,
+    limits: None | str | Sequence[float] = "robust",
+    diverging: bool | None = None,
     center: float = 0.0,
+    zero_below: float | None = None,
+    colorscale: ColorScale | None = None,
     isolines: int | Sequence[float] | None = None,
     wireframe: bool = False,
     views: View | Sequence[View] = ("front",),
+    front: Any = "auto",
+    titles: bool | None = None,
+    marks: ArrayLike | None = None,
+    mark_label: str = "marked vertex",
     width: int = 800,
     height: int = 600,
     supersample: int = 2,
@@ -394,7 +582,7 @@ def render_mesh(
     background: Any = "white",
     shading: bool = True,
     color: Sequence[float] = _MESH_COLOR,
-) -> NDArray[np.uint8]:
+) -> RenderedImage:
     r"""Picture of a triangle mesh, optionally coloured by a scalar field.
 
     A scalar ``s`` is mapped to colour through the normalised value
@@ -404,10 +592,14 @@ def render_mesh(
         t = \operatorname{clip}\!\left(\frac{s - \ell}{u - \ell}, 0, 1\right)
 
     per pixel, with ``s`` interpolated linearly across each triangle (or held
-    constant on it with ``per="face"``). Shading is two-sided Lambert,
+    constant on it with ``per="face"``) and ``(l, u)`` from
+    :func:`~ddgkit.render.color_scale` (the same limits the viewer and the
+    report use). Shading is two-sided Lambert,
     ``c \cdot (a + (1 - a) |n \cdot l|)`` with ambient ``a = 0.3`` and a head
     light ``l`` above and left of the viewer, using interpolated vertex
-    normals. Projection is orthographic and all views share one scale.
+    normals. Projection is orthographic and the views share one scale (a view
+    in which the mesh would be over four times too small is zoomed, and its
+    title says so).
 
     Parameters
     ----------
@@ -417,19 +609,29 @@ def render_mesh(
         Triangles.
     scalars : (n,) or (m,) array_like of float, optional
         A field to show as colour; without it the mesh is drawn in ``color``.
+        ``+inf`` marks unreachable vertices (or faces): they are drawn in
+        :data:`~ddgkit.render.colormaps.UNREACHABLE_COLOR` and named on the
+        colour bar; NaN and ``-inf`` are errors.
     per : {"vertex", "face"}
         Where ``scalars`` lives. Isolines of a per-face field use the mean of
         the faces around each vertex.
     cmap : str, optional
         A map in :data:`ddgkit.render.COLORMAPS`; default ``"coolwarm"`` when
-        ``diverging`` and ``"viridis"`` otherwise.
+        diverging and ``"heat"`` otherwise.
     limits : None, "robust" or (lo, hi)
-        Colour limits, see :func:`~ddgkit.render.color_limits`. Values outside
-        are clipped to the end colours.
-    diverging : bool
-        Make the limits symmetric about ``center`` (signed curvature).
+        Colour limits, see :func:`~ddgkit.render.color_scale`. Values outside
+        take the end colours and the bar shows an extended end and the rule.
+    diverging : bool, optional
+        Symmetric limits about ``center`` with a diverging map; default: when
+        the field has both signs.
     center : float
-        The value shown in the map's middle colour when ``diverging``.
+        The value shown in the map's middle colour when diverging.
+    zero_below : float, optional
+        Noise floor: values with ``|s| <= zero_below`` are drawn as zero (see
+        :func:`~ddgkit.render.noise_floor`).
+    colorscale : ColorScale, optional
+        A scale made by :func:`~ddgkit.render.color_scale`; it replaces
+        ``cmap``, ``limits``, ``diverging``, ``center`` and ``zero_below``.
     isolines : int or sequence of float, optional
         ``k`` draws ``k`` evenly spaced levels strictly inside the limits; a
         sequence gives the levels themselves.
@@ -437,7 +639,20 @@ def render_mesh(
         Draw triangle edges.
     views : str, (azimuth, elevation) or sequence of them
         Named views (``"front"``, ``"side"``, ``"top"``, ``"iso"``, ...; see
-        :data:`ddgkit.render.VIEWS`), tiled in a row (up to three) or a grid.
+        :data:`ddgkit.render.VIEWS`) or angles, relative to ``front``, tiled in
+        a row (up to three) or a grid. A view that sees the mesh edge-on is
+        tipped by 30 degrees (the title says so).
+    front : "auto", "world", a view name or (azimuth, elevation)
+        Where the mesh's front is: ``"auto"`` measures it
+        (:func:`~ddgkit.render.front_view`), ``"world"`` is the camera on
+        ``+z``.
+    titles : bool, optional
+        Write each view's name above it; default: when there are several views.
+    marks : (k,) array_like of int, optional
+        Vertices to mark with a white disc in a dark ring (a geodesic source),
+        where the surface does not hide them; named on the colour bar.
+    mark_label : str
+        The name of the marks on the colour bar (e.g. ``"source vertex"``).
     width, height : int
         Size of the whole image in pixels, colour bar included; at most
         ``2**28`` supersampled pixels (``width * height * supersample**2``).
@@ -445,10 +660,11 @@ def render_mesh(
         Render at this many times the resolution per axis and box-filter down
         (anti-aliasing); 1 turns it off.
     colorbar : bool, optional
-        Draw a colour bar with tick labels; default: when ``scalars`` is given.
+        Draw a colour bar with ticks, the ``label``, the data range, the
+        clipping rule and the unreachable colour; default: when ``scalars`` is
+        given.
     label : str
-        Text above the colour bar, e.g. ``"K (1/m^2)"``. The built-in font has
-        ASCII letters, digits and common punctuation.
+        Quantity and units above the colour bar, e.g. ``"K (1/m\u00b2)"``.
     background : "white", "black", "transparent", None or RGB(A) tuple
         ``"transparent"`` (or ``None``) returns RGBA with alpha = coverage.
     shading : bool
@@ -458,16 +674,19 @@ def render_mesh(
 
     Returns
     -------
-    image : (height, width, 3) or (height, width, 4) numpy.ndarray of uint8
-        Row 0 is the top. Four channels only for a transparent background.
+    image : (height, width, 3) or (height, width, 4) RenderedImage of uint8
+        A NumPy array (row 0 is the top; four channels only for a transparent
+        background) that Jupyter displays as a picture.
 
     Raises
     ------
     MeshError
-        On an invalid mesh (names the face or vertex).
+        On an invalid mesh (names the face or vertex), or when a view would
+        show fewer than :data:`MIN_MESH_PIXELS` mesh pixels (all faces
+        degenerate, or the picture too small).
     ParameterError
-        On a wrong scalar length or a non-finite value (names the vertex or
-        face), an unknown option, bad limits or sizes.
+        On a wrong scalar length or a NaN value (names the vertex or face),
+        an unknown option, bad limits or sizes.
 
     See Also
     --------
@@ -478,7 +697,8 @@ def render_mesh(
     -----
     Cost is linear in the number of faces plus the number of pixels. Faces
     that cover no pixel centre are dropped before rasterisation, so fine
-    meshes cost little more than coarse ones at the same image size.
+    meshes cost little more than coarse ones at the same image size. A mesh
+    with no faces draws the background only.
 
     Examples
     --------
@@ -505,36 +725,48 @@ def render_mesh(
             f"{ss}^2 exceeds {_MAX_SAMPLES} samples; choose a smaller width/height",
             parameter="width",
         )
-    if cmap is None:
-        cmap = "coolwarm" if diverging else "viridis"
-    as_option(cmap, tuple(COLORMAPS), "cmap")
+    if cmap is not None:
+        as_option(cmap, tuple(COLORMAPS), "cmap")
     bg = _parse_background(background)
     mesh_color = np.asarray(color, dtype=np.float64).ravel()
     if mesh_color.size != 3 or not np.all((mesh_color >= 0) & (mesh_color <= 1)):
         raise ParameterError(f"`color` must be RGB floats in [0, 1]; got {color!r}",
                              parameter="color")
     view_list = parse_views(views)
+    mark_ids = None
+    if marks is not None:
+        mark_ids = as_indices(marks, n, name="marks")
 
     vs = fs = None
-    lo = hi = 0.0
+    cs: ColorScale | None = None
+    unreachable = None
     if scalars is not None:
         if where == "vertex":
-            vs = as_vertex_values(scalars, n, name="scalars")
+            raw = _with_inf(scalars)
+            vs = as_vertex_values(np.where(raw == np.inf, 0.0, raw) if raw is not None
+                                  else scalars, n, name="scalars")
             if vs.ndim != 1:
                 raise ParameterError(
                     f"`scalars` must be one value per vertex, shape ({n},); got {vs.shape}",
                     parameter="scalars",
                 )
+            if raw is not None:
+                vs[raw == np.inf] = np.inf
             data = vs[_used_vertices(F, n)] if m else vs
         else:
             fs = _as_face_values(scalars, m)
             data = fs
+            fin = np.where(np.isfinite(fs), fs, 0.0)
             cnt = np.bincount(F.ravel(), minlength=n).astype(np.float64)
-            acc = np.bincount(F.ravel(), weights=np.repeat(fs, 3), minlength=n)
+            acc = np.bincount(F.ravel(), weights=np.repeat(fin, 3), minlength=n)
             vs = np.divide(acc, cnt, out=np.zeros(n), where=cnt > 0)
-        lo, hi = color_limits(data, limits, diverging=diverging, center=center)
+        cs = colorscale if colorscale is not None else color_scale(
+            data, limits, diverging=diverging, center=center, cmap=cmap, zero_below=zero_below)
+        if np.isinf(vs).any():
+            unreachable = vs == np.inf
     elif isolines is not None:
         raise ParameterError("`isolines` need `scalars`", parameter="isolines")
+    lo, hi = (cs.lo, cs.hi) if cs is not None else (0.0, 1.0)
     levels: FloatArray | None = None
     if isolines is not None:
         if isinstance(isolines, int | np.integer) and not isinstance(isolines, bool):
@@ -549,8 +781,10 @@ def render_mesh(
     show_bar = (scalars is not None) if colorbar is None else bool(colorbar)
     if show_bar and scalars is None:
         raise ParameterError("`colorbar` needs `scalars`", parameter="colorbar")
+    show_titles = len(view_list) > 1 if titles is None else bool(titles)
 
-    lay = _colorbar_layout(lo, hi, label, height) if show_bar else None
+    mlabel = mark_label if (mark_ids is not None and mark_ids.size) else ""
+    lay = _colorbar_layout(cs, label, width, height, mlabel) if (show_bar and cs) else None
     bar_w = lay["width"] if lay else 0
     if width - bar_w < 8:
         raise ParameterError(
@@ -559,49 +793,104 @@ def render_mesh(
         )
     rows, cols = _grid_shape(len(view_list))
     pw, ph = (width - bar_w) // cols, height // rows
-    if pw < 4 or ph < 4:
+    tsize = _font_size(width, height)
+    th = _font.line_height(tsize) + 4 if show_titles else 0
+    if pw < 4 or ph - th < 4:
         raise ParameterError(f"image too small for {len(view_list)} views", parameter="views")
+    mh = ph - th  # the mesh's part of a tile
 
-    used = _used_vertices(F, n) if m else np.arange(n)
-    Vu = V[used] if used.size else np.zeros((1, 3))
-    ctr = 0.5 * (Vu.min(0) + Vu.max(0))
-    rotations = [view_rotation(v) for v in view_list]
-    # one scale for all views: the largest that fits every view's projection
-    fit = np.inf
+    # an exact power-of-two frame centred on the bounding box: no overflow, no underflow
+    Vf, _ = unit_frame(V, F, center=True) if m else (V, 1.0)
+    if m:
+        Vf = Vf.copy()
+        used = _used_vertices(F, n)
+        Vf[np.setdiff1d(np.arange(n), used)] = 0.0  # unused vertices may be anything
+    else:
+        used = np.arange(n)
+    rotations, names = _frame_views(Vf, F, view_list, front) if m else (
+        [view_rotation(v) for v in view_list], [_view_name(v) for v in view_list])
+    Vu = Vf[used] if used.size else np.zeros((1, 3))
+    own = []
     for R in rotations:
-        ext = np.abs((Vu - ctr) @ R[:2].T).max(axis=0)
+        ext = np.abs(Vu @ R[:2].T).max(axis=0)
         ext = np.where(ext > 0, ext, np.inf)
-        fit = min(fit, pw / (2.0 * ext[0]), ph / (2.0 * ext[1]))
-    if not np.isfinite(fit):  # a single point
-        fit = 1.0
-    scale = 0.92 * ss * fit
+        fit = min(pw / (2.0 * ext[0]), mh / (2.0 * ext[1]))
+        own.append(fit if np.isfinite(fit) else 1.0)
+    shared = min(own)
 
+    vfin = None
+    if vs is not None:
+        vfin = cs.prepare(vs) if cs is not None else vs
+        if unreachable is not None:
+            top = cs.data_max if cs is not None and np.isfinite(cs.data_max) else 0.0
+            vfin = np.where(unreachable, top, vfin)
     style: dict[str, Any] = dict(
-        cmap=cmap, limits=(lo, hi), levels=levels, wireframe=bool(wireframe),
-        shading=bool(shading), color=mesh_color, normals=_vertex_normals(V, F) if m else V * 0,
+        scale=cs, levels=levels, wireframe=bool(wireframe), unreachable=unreachable,
+        finite_vs=vfin, shading=bool(shading), color=mesh_color,
+        normals=_vertex_normals(Vf, F) if m else V * 0,
         line_half_width=0.75 * ss, supersample=ss,
-        face_rgb=_lookup(cmap, (fs - lo) / (hi - lo)) if fs is not None else None,
+        face_rgb=cs.colors(fs) if (fs is not None and cs is not None) else None,
     )
     C = 3 if bg[3] == 1.0 else 4
     img = np.zeros((height, width, 4))
     img[:] = bg
+    seen_marks: list[tuple[float, float]] = []
     for i in range(len(view_list)):
         r, c = divmod(i, cols)
-        rgb, cov = _render_view(V, F, rotations[i], ctr, scale, pw * ss, ph * ss, vs, fs, style)
-        rgb = rgb.reshape(ph, ss, pw, ss, 3).mean(axis=(1, 3))
-        cov = cov.reshape(ph, ss, pw, ss).mean(axis=(1, 3))
-        tile = img[r * ph : (r + 1) * ph, c * pw : (c + 1) * pw]
+        fit = shared
+        if own[i] > _ZOOM_AT * shared:
+            fit = own[i]
+            names[i] += f" (zoomed {own[i] / shared:.3g}\u00d7)"
+        rgb, cov, seen = _render_view(Vf, F, rotations[i], 0.92 * ss * fit, pw * ss, mh * ss,
+                                      vs, fs, style, mark_ids)
+        rgb = rgb.reshape(mh, ss, pw, ss, 3).mean(axis=(1, 3))
+        cov = cov.reshape(mh, ss, pw, ss).mean(axis=(1, 3))
+        shown = int(np.count_nonzero(cov >= 0.5))
+        if m and shown < MIN_MESH_PIXELS:
+            raise MeshError(
+                f"view {names[i]!r} would show only {shown} mesh pixels (fewer than "
+                f"{MIN_MESH_PIXELS}): the faces are degenerate (zero area) or the picture is "
+                f"too small ({pw} x {mh} pixels per view)")
+        tile = img[r * ph + th : (r + 1) * ph, c * pw : (c + 1) * pw]
         # rgb is premultiplied (colour x coverage; empty samples are 0): "over" the background
         alpha = cov + (1.0 - cov) * bg[3]
         premult = rgb + ((1.0 - cov) * bg[3])[..., None] * bg[:3]
         tile[..., 3] = alpha
         safe = np.where(alpha > 0, alpha, 1.0)[..., None]  # PNG stores straight alpha
         tile[..., :3] = np.where(alpha[..., None] > 0, premult / safe, bg[:3])
-    if lay is not None:
+        seen_marks += [(c * pw + x / ss, r * ph + th + y / ss) for x, y in seen]
+    if lay is not None and cs is not None:
+        _fill_colorbar(img, width - bar_w, lay, cs)
+    out = np.round(np.clip(img[..., :C], 0.0, 1.0) * 255.0).astype(np.uint8)
+    if show_titles or lay is not None or seen_marks:
         lum = float(bg[:3] @ [0.299, 0.587, 0.114]) if bg[3] > 0 else 1.0
-        ink = np.array([0.0, 0.0, 0.0, 1.0]) if lum > 0.5 else np.array([1.0, 1.0, 1.0, 1.0])
-        _draw_colorbar(img, width - bar_w, lay, lo, hi, cmap, label, ink)
-    return np.round(np.clip(img[..., :C], 0.0, 1.0) * 255.0).astype(np.uint8)
+        ink: tuple[int, ...] = (0, 0, 0) if lum > 0.5 else (255, 255, 255)
+        if C == 4:
+            ink = ink + (255,)
+        pic = Image.fromarray(out)
+        draw = ImageDraw.Draw(pic)
+        for xm, ym in seen_marks:
+            _draw_mark(draw, xm, ym, max(4.0, tsize * 0.4), ink)
+        if show_titles:
+            for i, name in enumerate(names):
+                r, c = divmod(i, cols)
+                text = _font.fit_text(name, tsize, pw - 8)
+                _font.draw_text(draw, text, c * pw + pw / 2, r * ph + 2, tsize, ink, anchor="ma")
+        if lay is not None and cs is not None:
+            _draw_colorbar(draw, height, width - bar_w, lay, cs, ink)
+        out = np.asarray(pic).copy()
+    return out.view(RenderedImage)
+
+
+def _with_inf(values: Any) -> FloatArray | None:
+    """The values as float if they hold ``+inf`` (unreachable), else None (validated later)."""
+    try:
+        a = np.asarray(values)
+    except (TypeError, ValueError):
+        return None
+    if a.dtype.kind != "f" or not np.isposinf(a).any():
+        return None
+    return a.astype(np.float64)
 
 
 def _used_vertices(F: IndexArray, n: int) -> IndexArray:
@@ -622,7 +911,8 @@ def _as_face_values(values: ArrayLike, m: int) -> FloatArray:
     bad = ~np.isfinite(a)
     if bad.any():
         f = int(np.flatnonzero(bad)[0])
-        raise ParameterError(f"`scalars` at face {f} is not finite", parameter="scalars", face=f)
+        raise ParameterError(f"`scalars` at face {f} is not finite (unreachable values, "
+                             "+inf, are per vertex)", parameter="scalars", face=f)
     return a
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from ddgkit.errors import ParameterError
-from ddgkit.render.panels import render_fields, render_fields_png, tile_images
+from ddgkit.render.panels import _title_strip, render_fields, render_fields_png, tile_images
 from ddgkit.render.png import read_png
 from ddgkit.render.raster import render_mesh
 from ddgkit.shapes import torus
@@ -20,16 +20,17 @@ def test_panels_are_the_single_field_renders_below_a_title(ring):
     fields = {"x": V[:, 0], "z": V[:, 2] + 5.0, "x again": V[:, 0]}
     img = render_fields(V, F, fields, width=150, height=120, columns=2, views="front")
     assert img.shape == (240, 300, 3)
-    # title strip of (7 + 4) px + 2 at scale 1; below it, exactly render_mesh of the field
+    # a title strip at scale 1; below it, exactly render_mesh of the field
+    t = _title_strip(1)
     for (name, values), (r, c) in zip(fields.items(), [(0, 0), (0, 1), (1, 0)], strict=True):
         signed = name.startswith("x")
         expect = render_mesh(V, F, values, limits="robust", diverging=signed, views="front",
-                             width=150, height=107)
+                             width=150, height=120 - t)
         panel = img[r * 120 : (r + 1) * 120, c * 150 : (c + 1) * 150]
-        assert np.array_equal(panel[13:], expect)
-        assert (panel[:13] == 0).any()  # the title's ink
+        assert np.array_equal(panel[t:], expect)
+        assert (panel[:t] < 100).any()  # the title's ink
     assert np.all(img[120:, 150:] == 255)  # the unused cell
-    assert not np.array_equal(img[:13, :150], img[120:133, :150])  # the titles differ
+    assert not np.array_equal(img[:t, :150], img[120:120 + t, :150])  # the titles differ
 
 
 def test_face_fields_are_detected_by_length(ring):
@@ -80,10 +81,10 @@ def test_tiles_are_centred_in_equal_cells():
 def test_titles_are_drawn_above_each_tile():
     a = np.full((20, 60, 3), 128, np.uint8)
     out = tile_images([a, a], titles=["left", "right"], title_scale=1)
-    strip = 7 + 4 + 2
+    strip = _title_strip(1)  # the title's line of text and its margins
     assert out.shape == (20 + strip, 120, 3)
     assert np.array_equal(out[strip:, :60], a)
-    ink = out[:strip] == 0
+    ink = out[:strip] < 100  # dark, anti-aliased ink
     assert ink[:, :60].any() and ink[:, 60:].any()
     assert not np.array_equal(ink[:, :60], ink[:, 60:])  # different words
 

@@ -112,11 +112,11 @@ def test_page_renders_the_mesh_in_colour_map_colours(browser, page, tmp_path):
     img = pixels(browser)
     mask = mesh_mask(img)
     assert 0.1 < mask.mean() < 0.9  # the torus fills part of the canvas, not all of it
-    assert matches_map(img, mask, "viridis") > 0.9  # "height" is positive: viridis
+    assert matches_map(img, mask, "heat") > 0.9  # "height" is positive: the sequential map
     shot = screenshot(browser, tmp_path / "shot.png")
     h, w = shot.shape[:2]
     middle = shot[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4]  # the mesh, away from the panels
-    assert matches_map(middle, mesh_mask(middle), "viridis") > 0.9
+    assert matches_map(middle, mesh_mask(middle), "heat") > 0.9
 
 
 def test_switching_field_changes_the_picture(browser, page, tmp_path):

@@ -9,7 +9,7 @@ import pytest
 
 from ddgkit.errors import MeshError, ParameterError
 from ddgkit.render.colormaps import COLORMAPS
-from ddgkit.render.viewer import viewer_html, write_viewer
+from ddgkit.render.viewer import _pack, _unpack, viewer_html, write_viewer
 from ddgkit.shapes import grid, icosphere
 
 
@@ -37,18 +37,57 @@ def test_mesh_and_fields_round_trip_through_the_page():
     fields = {"x": V[:, 0], "bump": np.arange(len(V), dtype=float)}
     data = embedded(viewer_html(V, F, fields, default_field="bump", labels={"x": "x (m)"}))
     assert (data["n"], data["m"]) == (len(V), len(F))
-    np.testing.assert_array_equal(decode(data["indices"], "<u4").reshape(-1, 3), F)
-    # positions are centred on the bounding box and scaled to unit radius
+    np.testing.assert_array_equal(_unpack(data["indices"]).reshape(-1, 3), F)
+    # positions are centred on the bounding box, scaled to unit radius, 16-bit planar
     ctr = 0.5 * (V.min(0) + V.max(0))
     r = np.linalg.norm(V - ctr, axis=1).max()
-    P = decode(data["positions"], "<f4").reshape(-1, 3)
-    np.testing.assert_allclose(P, (V - ctr) / r, atol=1e-7)
+    q = _unpack(data["positions"]).reshape(3, -1).T
+    P = q / data["levels"] * 2 - 1
+    np.testing.assert_allclose(P, (V - ctr) / r, atol=1.0 / data["levels"])
     assert [f["name"] for f in data["fields"]] == ["x", "bump"]
     assert data["default"] == "bump"
     for f, values in zip(data["fields"], fields.values(), strict=True):
-        np.testing.assert_allclose(decode(f["values"], "<f4"), values, rtol=1e-7)
+        u = f["qlo"] + _unpack(f["values"]) * (f["qhi"] - f["qlo"]) / data["levels"]
+        np.testing.assert_allclose(u, values, atol=np.ptp(values) / data["levels"])
     assert data["fields"][0]["label"] == "x (m)" and data["fields"][1]["label"] == "bump"
     assert set(data["colormaps"]) == set(COLORMAPS)
+
+
+def test_packing_is_lossless_and_wraps_around():
+    rng = np.random.default_rng(1)
+    for a, dtype in ((rng.integers(0, 65536, 1000).astype(np.uint16), "<u2"),
+                     (rng.integers(0, 2**32, 999, dtype=np.uint64).astype(np.uint32), "<u4")):
+        np.testing.assert_array_equal(_unpack(_pack(a, dtype)), a)
+
+
+def test_unreachable_values_get_their_own_code():
+    V, F = icosphere(1.0, 1)
+    d = np.linalg.norm(V - V[0], axis=1)
+    d[:3] = np.inf
+    f = embedded(viewer_html(V, F, {"d": d}))["fields"][0]
+    q = _unpack(f["values"])
+    assert np.all(q[:3] == 65535) and np.all(q[3:] <= 65534)
+    assert f["scale"]["n_unreachable"] == 3 and np.isfinite(f["hi"])
+
+
+def test_embedded_strings_escape_markup_and_line_separators():
+    V, F = icosphere(1.0, 1)
+    evil = "<!--<script>&\u2028\u2029>"
+    page = viewer_html(V, F, {evil: V[:, 0]}, title=evil, labels={evil: evil})
+    blob = re.search(r'id="ddgkit-data">(.*?)</script>', page, re.S).group(1)
+    for ch in "<>&\u2028\u2029":
+        assert ch not in blob
+    data = json.loads(blob)
+    assert data["title"] == evil and data["fields"][0]["name"] == evil
+    assert data["fields"][0]["label"] == evil
+
+
+def test_page_opens_on_the_front_of_the_mesh():
+    from ddgkit.datasets import load_spot
+
+    V, F = load_spot()  # spot faces -z: the front is azimuth 180
+    data = embedded(viewer_html(V, F))
+    np.testing.assert_allclose(data["front"], [-np.pi, 0.0])
 
 
 def test_field_limits_are_robust_and_signed_fields_diverge():
@@ -59,7 +98,8 @@ def test_field_limits_are_robust_and_signed_fields_diverge():
     signed, positive = data["fields"]
     assert signed["cmap"] == "coolwarm" and signed["lo"] == -signed["hi"] and signed["hi"] < 2
     assert signed["max"] == 1e6
-    assert positive["cmap"] == "viridis" and 1 < positive["lo"] < positive["hi"] < 3
+    # a smooth field keeps its full range under the robust rule (no spiky tail)
+    assert positive["cmap"] == "heat" and (positive["lo"], positive["hi"]) == (1.0, 3.0)
 
 
 def test_options_override_the_automatic_choices():

@@ -10,22 +10,27 @@ from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
+from PIL import Image, ImageDraw
 
 from .._typing import ArrayLike
 from .._validate import as_count, as_mesh
 from ..errors import ParameterError
 from . import _font
 from .camera import View
-from .colormaps import color_limits
 from .png import save_png
 from .raster import _parse_background, render_mesh
 
 __all__ = ["render_fields", "render_fields_png", "tile_images"]
 
 
+def _title_size(scale: int) -> int:
+    """Text height in pixels of a title at ``scale`` (12 px per step)."""
+    return 12 * scale
+
+
 def _title_strip(scale: int) -> int:
-    """Height in pixels of the strip that holds a title at font scale ``scale``."""
-    return (_font.GLYPH_H + 4) * scale + 2
+    """Height in pixels of the strip that holds a title at ``scale``."""
+    return _font.line_height(_title_size(scale)) + 6
 
 
 def tile_images(
@@ -46,13 +51,13 @@ def tile_images(
     columns : int, optional
         Pictures per row (default: up to 4, as square as possible).
     titles : sequence of str, optional
-        One caption per picture, drawn above it in the built-in font (too
-        long a caption is shortened with ``..``).
+        One caption per picture, drawn above it with Pillow's font (too long
+        a caption is shortened with an ellipsis).
     background : "white", "black" or RGB tuple in [0, 1]
         Colour of the gaps and the title strips.
     title_scale : int, optional
-        Integer magnification of the 5 x 7 pixel font (default: one per 320
-        pixels of picture height, as in the colour bars).
+        Title text height in steps of 12 pixels (default: one step per 320
+        pixels of picture height).
 
     Returns
     -------
@@ -96,22 +101,27 @@ def tile_images(
     scale = (as_count(title_scale, "title_scale", minimum=1) if title_scale is not None
              else max(1, round(ph / 320)))
     th = _title_strip(scale) if titles is not None else 0
-    out = np.zeros((rows * (ph + th), cols * pw, 3), dtype=np.float64)
-    out[:] = paper / 255.0
+    out = np.empty((rows * (ph + th), cols * pw, 3), dtype=np.uint8)
+    out[:] = paper
     lum = float(paper @ [0.299, 0.587, 0.114]) / 255
-    ink = np.zeros(3) if lum > 0.5 else np.ones(3)
+    ink = (0, 0, 0) if lum > 0.5 else (255, 255, 255)
     for i, im in enumerate(pics):
         r, c = divmod(i, cols)
         y0, x0 = r * (ph + th), c * pw
         h, w = im.shape[:2]
         oy, ox = y0 + th + (ph - h) // 2, x0 + (pw - w) // 2
-        out[oy : oy + h, ox : ox + w] = im / 255.0
-        if titles is not None:
-            fits = max((pw - 8) // (_font.ADVANCE * scale), 1)
-            text = titles[i] if len(titles[i]) <= fits else titles[i][: max(fits - 2, 1)] + ".."
-            tx = x0 + max(4, (pw - _font.text_width(text, scale)) // 2)
-            _font.draw_text(out, text, tx, y0 + 2 * scale, ink, scale)
-    return np.round(out * 255.0).astype(np.uint8)
+        out[oy : oy + h, ox : ox + w] = im
+    if titles is not None:
+        pic = Image.fromarray(out)
+        draw = ImageDraw.Draw(pic)
+        size = _title_size(scale)
+        for i, title in enumerate(titles):
+            r, c = divmod(i, cols)
+            text = _font.fit_text(title, size, pw - 8)
+            _font.draw_text(draw, text, c * pw + pw / 2, r * (ph + th) + 3, size, ink,
+                            anchor="ma")
+        out = np.asarray(pic).copy()
+    return out
 
 
 def render_fields(
@@ -214,12 +224,7 @@ def render_fields(
             "face" if (a.ndim == 1 and a.shape[0] == m and m != n) else "vertex"
         )
         try:
-            lo0, hi0 = color_limits(np.asarray(a, dtype=np.float64), limits)
-        except (TypeError, ValueError):
-            lo0, hi0 = 0.0, 1.0  # let render_mesh report the problem with the field's name
-        div = (lo0 < 0.0 < hi0) if diverging is None else bool(diverging)
-        try:
-            img = render_mesh(V, F, a, per=per, limits=limits, diverging=div, views=views,
+            img = render_mesh(V, F, a, per=per, limits=limits, diverging=diverging, views=views,
                               width=width, height=height - title_h,
                               label=labels.get(name, ""), **options)
         except ParameterError as exc:

@@ -1,20 +1,38 @@
-"""A self-contained interactive WebGL page for a mesh and its scalar fields.
+r"""A self-contained interactive WebGL page for a mesh and its scalar fields.
 
 :func:`write_viewer` writes one HTML file that needs no network and no
-library: the mesh and every field are embedded as base64 little-endian
-``Float32`` / ``Uint32`` arrays, and the page's script (written for ddgkit,
-below) draws them with WebGL 2. Drag orbits, the wheel zooms, double-click
-resets the view, a ``<select>`` switches the field, and a checkbox toggles
-isolines, which the fragment shader draws where the normalised value crosses
-a level (``fract`` of the value per level step, widened by ``fwidth`` so the
-lines stay about one pixel wide at any zoom).
+library. The mesh and every field are embedded compactly: positions and
+field values quantised to 16 bits, triangle indices as 32-bit integers, each
+array delta-coded (differences of consecutive entries, modulo the integer
+range), split into byte planes, compressed with zlib and written as base64;
+the page inflates them with the browser's own ``DecompressionStream``. A
+134k-vertex scan with eleven fields takes about a fifth of the float32 page.
+
+The page's script (written for ddgkit, below) draws them with WebGL 2. It
+opens on the mesh's front (:func:`ddgkit.render.front_view`, the view the PNG
+renderer calls ``"front"``); drag orbits, the wheel zooms, double-click
+returns to the front, a ``<select>`` switches the field, two number boxes
+change the colour limits, a checkbox toggles isolines (drawn where the
+normalised value crosses a level, widened by ``fwidth`` so that they stay
+about one pixel wide at any zoom), and a click on the mesh reads out the
+vertex under the pointer and the field's value there. Colour limits, maps
+and the colour-bar notes come from :func:`~ddgkit.render.color_scale`, as in
+the PNGs; unreachable vertices (``+inf``) are grey and named on the legend.
+
+Every string embedded in the page is escaped: ``<``, ``>``, ``&``, U+2028 and
+U+2029 become JSON ``\uXXXX`` escapes, so no file name, title, field name or
+label can end the data element or start markup.
 
 For programs and tests the page exposes ``window.ddgkitViewer`` with
 ``ready`` (true after the first frame), ``error`` (a message, or null),
 ``fields`` (the names), ``field`` (the current name), ``setField(name)``,
-``setIsolines(on)``, ``setView(yaw, pitch, zoom)``, ``pixels()`` (the
-canvas as base64 RGBA, bottom row first) and ``frames`` (frames drawn).
-Opening ``page.html#field=NAME`` starts on that field.
+``setIsolines(on)``, ``setView(yaw, pitch, zoom)``, ``front`` (the front's
+``[yaw, pitch]``), ``view()`` (the current ``[yaw, pitch, zoom]``),
+``setLimits(lo, hi)`` (``null`` restores the field's own),
+``pick(x, y)`` (the vertex and value under canvas pixel ``(x, y)``, also
+shown in the panel, or null), ``pixels()`` (the canvas as base64 RGBA,
+bottom row first) and ``frames`` (frames drawn). Opening
+``page.html#field=NAME`` starts on that field.
 """
 
 from __future__ import annotations
@@ -23,44 +41,74 @@ import base64
 import html
 import json
 import os
+import zlib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from .._frame import unit_frame
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_count, as_mesh, as_vertex_values
 from ..errors import ParameterError
-from .colormaps import COLORMAPS, color_limits
+from .camera import front_view
+from .colormaps import COLORMAPS, UNREACHABLE_COLOR, ColorScale, color_scale
 
 __all__ = ["write_viewer", "viewer_html"]
 
+#: quantisation levels of positions and field values (65535 marks unreachable)
+_Q = 65534
 
-def _b64(a: np.ndarray, dtype: str) -> str:
-    return base64.b64encode(np.ascontiguousarray(a, dtype=dtype).tobytes()).decode("ascii")
+
+def _pack(a: np.ndarray, dtype: str) -> dict[str, Any]:
+    """Delta-code (modulo the integer range), split into byte planes, deflate, base64."""
+    x = np.ascontiguousarray(a, dtype=dtype).ravel()
+    d = np.diff(x, prepend=np.zeros(1, dtype=x.dtype)) if x.size else x  # wraps around
+    w = x.dtype.itemsize
+    planes = np.frombuffer(d.astype(dtype).tobytes(), dtype=np.uint8).reshape(-1, w).T
+    return {"type": dtype[1:], "count": int(x.size),
+            "data": base64.b64encode(zlib.compress(planes.tobytes(), 9)).decode("ascii")}
 
 
-def _field_entry(
-    name: str,
-    values: FloatArray,
-    limits: None | str | Sequence[float],
-    diverging: bool | None,
-    cmap: str | None,
-    label: str,
-) -> dict[str, object]:
-    lo0, hi0 = color_limits(values, limits)
-    div = (lo0 < 0.0 < hi0) if diverging is None else bool(diverging)
-    lo, hi = color_limits(values, limits, diverging=div)
-    cm = cmap if cmap is not None else ("coolwarm" if div else "viridis")
+def _unpack(entry: dict[str, Any]) -> np.ndarray:
+    """Inverse of :func:`_pack` (what the page's script does), for tests and tools."""
+    dtype = "<" + entry["type"]
+    w = np.dtype(dtype).itemsize
+    raw = np.frombuffer(zlib.decompress(base64.b64decode(entry["data"])), dtype=np.uint8)
+    d = np.frombuffer(raw.reshape(w, -1).T.tobytes(), dtype=dtype)
+    return np.cumsum(d, dtype=d.dtype)
+
+
+def _json(data: Any) -> str:
+    """JSON text safe inside a ``<script>`` element and as JavaScript."""
+    text = json.dumps(data, separators=(",", ":"), ensure_ascii=True)
+    for ch, esc in (("&", "\\u0026"), ("<", "\\u003c"), (">", "\\u003e"),
+                    ("\u2028", "\\u2028"), ("\u2029", "\\u2029")):
+        text = text.replace(ch, esc)
+    return text
+
+
+def _field_entry(name: str, values: FloatArray, cs: ColorScale, label: str) -> dict[str, Any]:
+    v = cs.prepare(values)
+    fin = np.isfinite(v)
+    lo = float(v[fin].min()) if fin.any() else 0.0
+    hi = float(v[fin].max()) if fin.any() else 0.0
+    span = hi - lo
+    q = np.full(v.shape, _Q + 1, dtype=np.uint16)  # 65535: unreachable
+    q[fin] = np.round((v[fin] - lo) / span * _Q) if span > 0 else 0
     return {
         "name": name,
         "label": label or name,
-        "values": _b64(values, "<f4"),
-        "lo": lo,
-        "hi": hi,
-        "min": float(values.min()) if values.size else 0.0,
-        "max": float(values.max()) if values.size else 0.0,
-        "cmap": cm,
+        "values": _pack(q, "<u2"),
+        "qlo": lo,
+        "qhi": hi,
+        "lo": cs.lo,
+        "hi": cs.hi,
+        "min": lo,
+        "max": hi,
+        "cmap": cs.cmap,
+        "scale": cs.to_dict(),
     }
 
 
@@ -76,12 +124,14 @@ def viewer_html(
     cmap: str | None = None,
     isolines: int = 10,
     labels: Mapping[str, str] | None = None,
+    scales: Mapping[str, ColorScale] | None = None,
+    front: Any = "auto",
 ) -> str:
     """Text of the viewer page that :func:`write_viewer` writes.
 
     Parameters
     ----------
-    V, F, fields, title, default_field, limits, diverging, cmap, isolines, labels
+    V, F, fields, title, default_field, limits, diverging, cmap, isolines, labels, scales, front
         As in :func:`write_viewer`.
 
     Returns
@@ -104,8 +154,9 @@ def viewer_html(
     n = V.shape[0]
     fields = {} if fields is None else dict(fields)
     labels = {} if labels is None else dict(labels)
+    scales = {} if scales is None else dict(scales)
     isolines = as_count(isolines, "isolines", minimum=1)
-    color_limits(np.zeros(0), limits)  # validate `limits` even when there are no fields
+    color_scale(np.zeros(0), limits)  # validate `limits` even when there are no fields
     if cmap is not None and cmap not in COLORMAPS:
         opts = ", ".join(repr(c) for c in COLORMAPS)
         raise ParameterError(f"`cmap` must be one of {opts}; got {cmap!r}", parameter="cmap")
@@ -114,13 +165,19 @@ def viewer_html(
         if not isinstance(name, str) or not name:
             raise ParameterError(f"field names must be non-empty strings; got {name!r}",
                                  parameter="fields")
-        u = as_vertex_values(values, n, name=f"fields[{name!r}]")
+        raw = np.asarray(values, dtype=np.float64) if np.ndim(values) == 1 else None
+        inf = raw == np.inf if raw is not None and raw.shape == (n,) else None
+        u = as_vertex_values(np.where(inf, 0.0, raw) if inf is not None else values, n,
+                             name=f"fields[{name!r}]")
         if u.ndim != 1:
             raise ParameterError(
                 f"`fields[{name!r}]` must be one value per vertex, shape ({n},); got {u.shape}",
                 parameter="fields",
             )
-        entries.append(_field_entry(name, u, limits, diverging, cmap, labels.get(name, "")))
+        if inf is not None:
+            u[inf] = np.inf
+        cs = scales.get(name) or color_scale(u, limits, diverging=diverging, cmap=cmap)
+        entries.append(_field_entry(name, u, cs, labels.get(name, "")))
     if default_field is None:
         default_field = str(entries[0]["name"]) if entries else None
     elif default_field not in fields:
@@ -128,28 +185,40 @@ def viewer_html(
             f"`default_field` {default_field!r} is not one of the fields {list(fields)}",
             parameter="default_field",
         )
-    # centre on the bounding box and scale to unit radius (float32 keeps detail)
+    # centre on the bounding box, scale to unit radius, quantise to 16 bits per coordinate
     used = np.zeros(n, dtype=bool)
     used[F.ravel()] = True
-    Vu = V[used] if used.any() else np.zeros((1, 3))
+    Vf, _ = unit_frame(V, F, center=True) if F.shape[0] else (V, 1.0)
+    Vu = Vf[used] if used.any() else np.zeros((1, 3))
     ctr = 0.5 * (Vu.min(0) + Vu.max(0))
     radius = float(np.linalg.norm(Vu - ctr, axis=1).max()) or 1.0
-    P = np.where(used[:, None], (V - ctr) / radius, 0.0)
+    P = np.where(used[:, None], (Vf - ctr) / radius, 0.0)
+    Pq = np.round((np.clip(P, -1.0, 1.0) + 1.0) * (_Q / 2)).astype(np.uint16)
+    if isinstance(front, str) and front == "auto":
+        az, el = front_view(Vf, F) if F.shape[0] else (0.0, 0.0)
+    elif isinstance(front, str) and front == "world":
+        az, el = 0.0, 0.0
+    else:
+        from .camera import view_angles
+
+        az, el = view_angles(front)
     data = {
         "title": title,
         "n": n,
         "m": int(F.shape[0]),
-        "positions": _b64(P, "<f4"),
-        "indices": _b64(F, "<u4"),
+        "positions": _pack(Pq.T, "<u2"),  # planar: all x, then all y, then all z
+        "levels": _Q,
+        "indices": _pack(F, "<u4"),
         "fields": entries,
         "default": default_field,
         "isolines": isolines,
+        "front": [float(-np.radians(az)), float(np.radians(el))],
+        "unreachable": list(UNREACHABLE_COLOR),
         "colormaps": {k: [list(c) for c in v] for k, v in COLORMAPS.items()},
     }
-    blob = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
     return (
         _PAGE.replace("@TITLE@", html.escape(title))
-        .replace("@DATA@", blob)
+        .replace("@DATA@", _json(data))
         .replace("@SCRIPT@", _SCRIPT)
     )
 
@@ -167,6 +236,8 @@ def write_viewer(
     cmap: str | None = None,
     isolines: int = 10,
     labels: Mapping[str, str] | None = None,
+    scales: Mapping[str, ColorScale] | None = None,
+    front: Any = "auto",
 ) -> Path:
     r"""Write one self-contained HTML page that shows a mesh and its fields in 3-D.
 
@@ -177,8 +248,9 @@ def write_viewer(
         t = \operatorname{clip}\!\left(\frac{s - \ell}{u - \ell}, 0, 1\right),
 
     with ``s`` interpolated linearly across each triangle and ``(l, u)`` the
-    field's own colour limits. Isolines sit at ``l + k (u - l) / (K + 1)``
-    for ``k = 1..K``.
+    field's colour limits from :func:`~ddgkit.render.color_scale` (the rule
+    the PNG renderer uses; the page's limit boxes change them). Isolines sit
+    at ``l + k (u - l) / (K + 1)`` for ``k = 1..K``.
 
     Parameters
     ----------
@@ -190,25 +262,34 @@ def write_viewer(
         Triangles.
     fields : mapping of str to (n,) array_like of float, optional
         Named per-vertex fields, shown in this order in the selector. With no
-        fields the mesh is drawn plain grey.
+        fields the mesh is drawn plain grey. ``+inf`` marks unreachable
+        vertices (drawn grey).
     title : str
         Page title and heading.
     default_field : str, optional
         Field shown first (default: the first one).
     limits : None, "robust" or (lo, hi)
         Colour limits of every field, see
-        :func:`~ddgkit.render.color_limits`; ``"robust"`` (2nd to 98th
-        percentile) is the default because discrete curvature has spikes.
+        :func:`~ddgkit.render.color_scale`; ``"robust"`` (the 2nd and 98th
+        percentiles where a tail is spiky) is the default, as in the PNGs.
     diverging : bool, optional
         Centre the limits on zero with a diverging map. Default: per field,
-        when its limits straddle zero.
+        when it has both signs.
     cmap : str, optional
         One map for all fields (default ``"coolwarm"`` for diverging fields
-        and ``"viridis"`` otherwise).
+        and ``"heat"`` otherwise).
     isolines : int
         Number of isolines ``K`` when they are switched on.
     labels : mapping of str to str, optional
         Colour-bar caption per field, e.g. units (default: the name).
+    scales : mapping of str to ColorScale, optional
+        The colour scale of some fields, as made by
+        :func:`~ddgkit.render.color_scale` (the report passes the scales of
+        its PNGs, so that both show the same colours); they replace
+        ``limits``, ``diverging`` and ``cmap`` for those fields.
+    front : "auto", "world", a view name or (azimuth, elevation)
+        The view the page opens on (and returns to on double-click), as in
+        :func:`~ddgkit.render.render_mesh`.
 
     Returns
     -------
@@ -231,11 +312,12 @@ def write_viewer(
 
     Notes
     -----
-    The page needs a browser with WebGL 2 (any current browser; headless
-    Chromium with SwiftShader works). Its size is about ``16 n + 16 m``
-    bytes plus ``5.4 n`` per field (base64), e.g. 3.5 MB for a 100k-face
-    mesh with four fields. Positions are centred and scaled to unit radius
-    before they are stored as float32.
+    The page needs a browser with WebGL 2 and ``DecompressionStream``
+    (Chrome 80, Firefox 113, Safari 16.4 or later; headless Chromium with
+    SwiftShader works). Positions are centred, scaled to unit radius and
+    quantised to 1/32767 of it; field values to 1/65534 of their range (the
+    read-out shows four significant digits). Compressed, a 134k-vertex scan
+    with eleven fields is about 3 MB.
 
     Examples
     --------
@@ -249,7 +331,8 @@ def write_viewer(
     """
     page = viewer_html(
         V, F, fields, title=title, default_field=default_field, limits=limits,
-        diverging=diverging, cmap=cmap, isolines=isolines, labels=labels,
+        diverging=diverging, cmap=cmap, isolines=isolines, labels=labels, scales=scales,
+        front=front,
     )
     out = Path(path)
     out.write_text(page, encoding="utf-8")
@@ -265,19 +348,24 @@ _PAGE = """<!DOCTYPE html>
 <title>@TITLE@</title>
 <style>
   html, body { margin: 0; height: 100%; overflow: hidden; background: #ffffff;
-               font: 13px/1.3 system-ui, sans-serif; color: #222; }
+               font: 14px/1.35 system-ui, sans-serif; color: #222; }
   #view { position: absolute; inset: 0; width: 100%; height: 100%; display: block;
           cursor: grab; }
-  #panel { position: absolute; left: 10px; top: 8px; background: rgba(255,255,255,0.85);
-           padding: 6px 8px; border-radius: 4px; }
-  #panel h1 { font-size: 14px; margin: 0 0 4px 0; }
-  #legend { position: absolute; right: 14px; top: 40px; bottom: 40px; width: 70px; }
-  #legend canvas { position: absolute; left: 0; top: 18px; bottom: 18px; width: 18px;
-                   height: calc(100% - 36px); border: 1px solid #333; }
-  #legend .max { position: absolute; left: 24px; top: 12px; }
-  #legend .min { position: absolute; left: 24px; bottom: 12px; }
-  #legend .name { position: absolute; right: 0; top: -4px; white-space: nowrap; }
-  #message { position: absolute; left: 10px; bottom: 8px; color: #a00; }
+  #panel { position: absolute; left: 10px; top: 8px; background: rgba(255,255,255,0.88);
+           padding: 6px 8px; border-radius: 4px; max-width: 46%; }
+  #panel h1 { font-size: 15px; margin: 0 0 4px 0; overflow-wrap: anywhere; }
+  #panel input[type=number] { width: 6.5em; }
+  #tools { position: absolute; left: 10px; bottom: 8px; background: rgba(255,255,255,0.88);
+           padding: 4px 8px; border-radius: 4px; font-size: 13px; }
+  #readout { font-variant-numeric: tabular-nums; }
+  #legend { position: absolute; right: 14px; top: 40px; bottom: 40px; width: 150px; }
+  #legend canvas { position: absolute; right: 100px; top: 40px; width: 20px;
+                   height: calc(100% - 130px); border: 1px solid #333; }
+  #legend .max { position: absolute; left: 56px; top: 32px; }
+  #legend .min { position: absolute; left: 56px; bottom: 82px; }
+  #legend .name { position: absolute; right: 0; top: 0; text-align: right; }
+  #legend .notes { position: absolute; right: 0; bottom: 0; font-size: 12px; text-align: right; }
+  #message { position: absolute; left: 10px; bottom: 64px; color: #a00; }
 </style>
 </head>
 <body>
@@ -287,9 +375,15 @@ _PAGE = """<!DOCTYPE html>
   <label>field <select id="field"></select></label>
   <label><input type="checkbox" id="isolines"> isolines</label>
 </div>
+<div id="tools">
+  <div id="readout">click the mesh to read a value</div>
+  <label>colour limits <input type="number" id="lo" step="any"></label>
+  <label>to <input type="number" id="hi" step="any"></label>
+  <button id="reset" type="button">reset</button>
+</div>
 <div id="legend"><div class="name" id="legend-name"></div><canvas id="legend-bar" width="1"
   height="256"></canvas><div class="max" id="legend-max"></div><div class="min"
-  id="legend-min"></div></div>
+  id="legend-min"></div><div class="notes" id="legend-notes"></div></div>
 <div id="message"></div>
 <script type="application/json" id="ddgkit-data">@DATA@</script>
 <script>
@@ -305,50 +399,49 @@ _SCRIPT = r"""
   "use strict";
   var data = JSON.parse(document.getElementById("ddgkit-data").textContent);
   var api = { ready: false, fields: data.fields.map(function (f) { return f.name; }),
-              field: null, isolines: false, frames: 0, error: null };
+              field: null, isolines: false, frames: 0, error: null, front: data.front };
   window.ddgkitViewer = api;
 
   function fail(msg) {
-    api.error = msg;
-    document.getElementById("message").textContent = msg;
+    api.error = String(msg);
+    document.getElementById("message").textContent = api.error;
   }
-  function decode(b64, Type) {
-    var bin = atob(b64), bytes = new Uint8Array(bin.length);
+  var TYPES = { u2: Uint16Array, u4: Uint32Array };
+  // inverse of ddgkit's packing: base64 -> inflate -> byte planes -> running sum
+  function unpack(entry) {
+    var bin = atob(entry.data), bytes = new Uint8Array(bin.length);
     for (var i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
-    return new Type(bytes.buffer);
+    var stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("deflate"));
+    return new Response(stream).arrayBuffer().then(function (buf) {
+      var planes = new Uint8Array(buf), Type = TYPES[entry.type], n = entry.count;
+      var w = Type.BYTES_PER_ELEMENT, raw = new Uint8Array(n * w);
+      for (var k = 0; k < w; k++)
+        for (var j = 0; j < n; j++) raw[j * w + k] = planes[k * n + j];
+      var out = new Type(raw.buffer);
+      for (var j2 = 1; j2 < n; j2++) out[j2] = out[j2] + out[j2 - 1];  // wraps like NumPy
+      return out;
+    });
   }
 
   var canvas = document.getElementById("view");
   var gl = canvas.getContext("webgl2", { antialias: true, preserveDrawingBuffer: true });
   if (!gl) { fail("This page needs WebGL 2, which this browser does not provide."); return; }
-
-  var P = decode(data.positions, Float32Array);
-  var I = decode(data.indices, Uint32Array);
-  var n = data.n, m = data.m;
-
-  // area-weighted vertex normals
-  var N = new Float32Array(3 * n);
-  for (var f = 0; f < m; f++) {
-    var a = 3 * I[3 * f], b = 3 * I[3 * f + 1], c = 3 * I[3 * f + 2];
-    var ux = P[b] - P[a], uy = P[b + 1] - P[a + 1], uz = P[b + 2] - P[a + 2];
-    var vx = P[c] - P[a], vy = P[c + 1] - P[a + 1], vz = P[c + 2] - P[a + 2];
-    var nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
-    N[a] += nx; N[a + 1] += ny; N[a + 2] += nz;
-    N[b] += nx; N[b + 1] += ny; N[b + 2] += nz;
-    N[c] += nx; N[c + 1] += ny; N[c + 2] += nz;
+  if (typeof DecompressionStream === "undefined") {
+    fail("This page needs DecompressionStream (a current browser)."); return;
   }
 
+  var n = data.n, m = data.m, P, I, N;
   var VS = "#version 300 es\n" +
-    "in vec3 aPos; in vec3 aNor; in float aVal;\n" +
+    "in vec3 aPos; in vec3 aNor; in float aVal; in float aBad;\n" +
     "uniform mat4 uModelView; uniform mat4 uProj;\n" +
-    "out vec3 vNor; out float vVal;\n" +
+    "out vec3 vNor; out float vVal; out float vBad;\n" +
     "void main() {\n" +
-    "  vNor = mat3(uModelView) * aNor; vVal = aVal;\n" +
+    "  vNor = mat3(uModelView) * aNor; vVal = aVal; vBad = aBad;\n" +
     "  gl_Position = uProj * (uModelView * vec4(aPos, 1.0));\n" +
     "}\n";
   var FS = "#version 300 es\nprecision highp float;\n" +
-    "in vec3 vNor; in float vVal;\n" +
-    "uniform sampler2D uMap; uniform float uLo; uniform float uHi;\n" +
+    "in vec3 vNor; in float vVal; in float vBad;\n" +
+    "uniform sampler2D uMap; uniform float uLo; uniform float uHi; uniform vec3 uBadColor;\n" +
     "uniform bool uHasField; uniform bool uIso; uniform float uLevels;\n" +
     "out vec4 outColor;\n" +
     "void main() {\n" +
@@ -358,7 +451,7 @@ _SCRIPT = r"""
     "  if (uHasField) {\n" +
     "    float t = (vVal - uLo) / (uHi - uLo);\n" +
     "    col = texture(uMap, vec2(clamp(t, 0.0, 1.0), 0.5)).rgb;\n" +
-    "    if (uIso) {\n" +
+    "    if (uIso && vBad < 0.5) {\n" +
     "      float q = t * (uLevels + 1.0);\n" +
     "      float d = abs(fract(q + 0.5) - 0.5);\n" +
     "      float w = max(fwidth(q), 1e-6);\n" +
@@ -366,6 +459,7 @@ _SCRIPT = r"""
     "      if (q < 0.5 || q > uLevels + 0.5) on = 0.0;\n" +
     "      col = mix(col, vec3(0.08), on);\n" +
     "    }\n" +
+    "    if (vBad >= 0.5) col = uBadColor;\n" +
     "  }\n" +
     "  outColor = vec4(col * (0.3 + 0.7 * lam), 1.0);\n" +
     "}\n";
@@ -385,8 +479,8 @@ _SCRIPT = r"""
   if (!gl.getProgramParameter(prog, gl.LINK_STATUS)) { fail(gl.getProgramInfoLog(prog)); return; }
   gl.useProgram(prog);
   var loc = {};
-  ["uModelView", "uProj", "uMap", "uLo", "uHi", "uHasField", "uIso", "uLevels"].forEach(
-    function (u) { loc[u] = gl.getUniformLocation(prog, u); });
+  ["uModelView", "uProj", "uMap", "uLo", "uHi", "uHasField", "uIso", "uLevels",
+   "uBadColor"].forEach(function (u) { loc[u] = gl.getUniformLocation(prog, u); });
 
   function buffer(target, array) {
     var buf = gl.createBuffer();
@@ -394,7 +488,6 @@ _SCRIPT = r"""
     return buf;
   }
   var vao = gl.createVertexArray();
-  gl.bindVertexArray(vao);
   function attribute(name, buf, size) {
     var l = gl.getAttribLocation(prog, name);
     if (l < 0) return;
@@ -402,12 +495,7 @@ _SCRIPT = r"""
     gl.enableVertexAttribArray(l);
     gl.vertexAttribPointer(l, size, gl.FLOAT, false, 0, 0);
   }
-  attribute("aPos", buffer(gl.ARRAY_BUFFER, P), 3);
-  attribute("aNor", buffer(gl.ARRAY_BUFFER, N), 3);
-  buffer(gl.ELEMENT_ARRAY_BUFFER, I);
-  var valLoc = gl.getAttribLocation(prog, "aVal");
-  var zeroVals = buffer(gl.ARRAY_BUFFER, new Float32Array(n));
-  var valueBuffers = {};
+  var valueBuffers = {}, fieldValues = {}, zeroVals = null;
 
   // colour maps: control colours at even positions, interpolated to 256 texels
   function mapTexels(name) {
@@ -429,15 +517,17 @@ _SCRIPT = r"""
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
   gl.uniform1i(loc.uMap, 0);
   gl.uniform1f(loc.uLevels, data.isolines);
+  gl.uniform3fv(loc.uBadColor, data.unreachable);
 
-  // legend (colour bar with min and max labels)
-  var legend = document.getElementById("legend");
   function fmt(x) {
     if (x === 0) return "0";
+    if (!isFinite(x)) return x > 0 ? "unreachable (inf)" : String(x);
     var a = Math.abs(x);
-    return (a >= 1e4 || a < 1e-3) ? x.toExponential(2) : String(Number(x.toPrecision(3)));
+    return (a >= 1e4 || a < 1e-3) ? x.toExponential(3) : String(Number(x.toPrecision(4)));
   }
-  function drawLegend(field) {
+  var legend = document.getElementById("legend"), current = null, limits = null;
+  function drawLegend() {
+    var field = current;
     if (!field) { legend.style.display = "none"; return; }
     legend.style.display = "block";
     var bar = document.getElementById("legend-bar"), ctx = bar.getContext("2d");
@@ -445,14 +535,24 @@ _SCRIPT = r"""
     for (var i = 0; i < 256; i++)
       for (var ch = 0; ch < 4; ch++) img.data[4 * i + ch] = texels[4 * (255 - i) + ch];
     ctx.putImageData(img, 0, 0);
-    document.getElementById("legend-max").textContent = fmt(field.hi);
-    document.getElementById("legend-min").textContent = fmt(field.lo);
+    var sc = field.scale;
+    document.getElementById("legend-max").textContent =
+      (sc.clipped_high && limits[1] === field.hi ? "\u25b2 " : "") + fmt(limits[1]);
+    document.getElementById("legend-min").textContent =
+      (sc.clipped_low && limits[0] === field.lo ? "\u25bc " : "") + fmt(limits[0]);
     document.getElementById("legend-name").textContent = field.label;
+    var notes = sc.notes.slice();
+    if (limits[0] !== field.lo || limits[1] !== field.hi) notes.push("limits set by hand");
+    if (sc.n_unreachable) notes.push("grey: unreachable (inf), " + sc.n_unreachable);
+    document.getElementById("legend-notes").textContent = notes.join("; ");
+    document.getElementById("lo").value = Number(limits[0].toPrecision(6));
+    document.getElementById("hi").value = Number(limits[1].toPrecision(6));
   }
 
   // camera: orbit (yaw, pitch) about the origin at distance dist
   // zoom 1 fits the unit ball in the narrower side of the canvas
-  var yaw = 0, pitch = 0, zoom = 1, dist = 3.4, fov = 35 * Math.PI / 180;
+  var yaw = data.front[0], pitch = data.front[1], zoom = 1, dist = 3.4;
+  var fov = 35 * Math.PI / 180;
   function fitDistance(aspect) { return 1.08 / Math.tan(fov / 2) / Math.min(1, aspect); }
   function mul(A, B) {
     var C = new Float32Array(16);
@@ -472,6 +572,7 @@ _SCRIPT = r"""
     return new Float32Array([f / aspect, 0, 0, 0, 0, f, 0, 0,
       0, 0, (far + near) / (near - far), -1, 0, 0, 2 * far * near / (near - far), 0]);
   }
+  function rotation() { return mul(rotX(pitch), rotY(yaw)); }
 
   var pending = false;
   function draw() {
@@ -486,44 +587,85 @@ _SCRIPT = r"""
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
     gl.enable(gl.DEPTH_TEST);
     var view = mul(new Float32Array([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, -dist, 1]),
-                   mul(rotX(pitch), rotY(yaw)));
+                   rotation());
     gl.uniformMatrix4fv(loc.uModelView, false, view);
     gl.uniformMatrix4fv(loc.uProj, false, perspective(w / h));
     gl.uniform1i(loc.uIso, api.isolines ? 1 : 0);
+    gl.bindVertexArray(vao);
     gl.drawElements(gl.TRIANGLES, 3 * m, gl.UNSIGNED_INT, 0);
     gl.finish();
     api.frames += 1;
   }
   function redraw() { if (!pending) { pending = true; requestAnimationFrame(draw); } }
 
-  var select = document.getElementById("field");
-  api.setField = function (name) {
-    var field = null;
-    data.fields.forEach(function (f) { if (f.name === name) field = f; });
-    if (name !== null && !field) throw new Error("no field named " + name);
-    gl.bindVertexArray(vao);
-    if (valLoc >= 0) {
-      var buf = zeroVals;
-      if (field) {
-        if (!valueBuffers[name])
-          valueBuffers[name] = buffer(gl.ARRAY_BUFFER, decode(field.values, Float32Array));
-        buf = valueBuffers[name];
+  // a field's values (float32, unreachable as +inf) from its 16-bit codes
+  function values(field) {
+    if (fieldValues[field.name]) return Promise.resolve(fieldValues[field.name]);
+    return unpack(field.values).then(function (q) {
+      var out = new Float32Array(n), step = (field.qhi - field.qlo) / data.levels;
+      for (var i = 0; i < n; i++)
+        out[i] = q[i] > data.levels ? Infinity : field.qlo + q[i] * step;
+      fieldValues[field.name] = out;
+      return out;
+    });
+  }
+  function fieldBuffers(field, vals) {
+    if (!valueBuffers[field.name]) {
+      var drawn = new Float32Array(n), bad = new Float32Array(n), top = field.qhi;
+      for (var i = 0; i < n; i++) {
+        if (vals[i] === Infinity) { bad[i] = 1; drawn[i] = top; } else drawn[i] = vals[i];
       }
-      gl.bindBuffer(gl.ARRAY_BUFFER, buf);
-      gl.enableVertexAttribArray(valLoc);
-      gl.vertexAttribPointer(valLoc, 1, gl.FLOAT, false, 0, 0);
+      valueBuffers[field.name] = [buffer(gl.ARRAY_BUFFER, drawn), buffer(gl.ARRAY_BUFFER, bad)];
     }
+    return valueBuffers[field.name];
+  }
+  function applyLimits() {
+    gl.uniform1f(loc.uLo, limits[0]); gl.uniform1f(loc.uHi, limits[1]);
+  }
+
+  var select = document.getElementById("field");
+  function showField(field, vals) {
+    gl.bindVertexArray(vao);
+    var bufs = field ? fieldBuffers(field, vals) : [zeroVals, zeroVals];
+    attribute("aVal", bufs[0], 1);
+    attribute("aBad", bufs[1], 1);
     gl.uniform1i(loc.uHasField, field ? 1 : 0);
+    current = field;
     if (field) {
       gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, 256, 1, 0, gl.RGBA, gl.UNSIGNED_BYTE,
                     mapTexels(field.cmap));
-      gl.uniform1f(loc.uLo, field.lo); gl.uniform1f(loc.uHi, field.hi);
-      select.value = name;
+      limits = [field.lo, field.hi];
+      applyLimits();
+      select.value = field.name;
     }
-    api.field = field ? name : null;
-    drawLegend(field);
+    api.field = field ? field.name : null;
+    drawLegend();
+    readout(null);
     draw();
     return api.field;
+  }
+  function byName(name) {
+    var field = null;
+    data.fields.forEach(function (f) { if (f.name === name) field = f; });
+    if (name !== null && !field) throw new Error("no field named " + name);
+    return field;
+  }
+  api.setField = function (name) {
+    var field = byName(name);
+    if (!field) return showField(null, null);
+    if (fieldValues[name]) return showField(field, fieldValues[name]);
+    return values(field).then(function (v) { return showField(field, v); });
+  };
+  api.setLimits = function (lo, hi) {
+    if (!current) return null;
+    if (lo === null || lo === undefined) limits = [current.lo, current.hi];
+    else {
+      lo = Number(lo); hi = Number(hi);
+      if (!(isFinite(lo) && isFinite(hi) && lo < hi)) return limits.slice();
+      limits = [lo, hi];
+    }
+    applyLimits(); drawLegend(); draw();
+    return limits.slice();
   };
   api.setIsolines = function (on) {
     api.isolines = !!on;
@@ -534,24 +676,65 @@ _SCRIPT = r"""
   api.setView = function (y, p, z) {
     yaw = y; pitch = p; if (z) zoom = z; draw();
   };
+  api.view = function () { return [yaw, pitch, zoom]; };
 
-  data.fields.forEach(function (f) {
-    var opt = document.createElement("option");
-    opt.value = f.name; opt.textContent = f.name; select.appendChild(opt);
-  });
-  if (!data.fields.length) select.disabled = true;
-  select.addEventListener("change", function () { api.setField(select.value); });
-  document.getElementById("isolines").addEventListener("change", function (e) {
-    api.setIsolines(e.target.checked); });
+  // picking: a ray through the pixel, nearest triangle hit (Moller-Trumbore), nearest corner
+  var picked = document.getElementById("readout");
+  function readout(hit) {
+    if (!hit) { picked.textContent = "click the mesh to read a value"; return; }
+    var text = "vertex " + hit.vertex;
+    if (current) text += ": " + current.label + " = " + fmt(hit.value);
+    picked.textContent = text;
+  }
+  api.pick = function (x, y) {
+    var w = canvas.clientWidth, h = canvas.clientHeight, aspect = w / h;
+    var tn = Math.tan(fov / 2), dx = (2 * x / w - 1) * tn * aspect, dy = (1 - 2 * y / h) * tn;
+    var R = rotation();  // column-major: model -> camera rotation; its transpose maps back
+    function back(v) {
+      return [R[0] * v[0] + R[1] * v[1] + R[2] * v[2], R[4] * v[0] + R[5] * v[1] + R[6] * v[2],
+              R[8] * v[0] + R[9] * v[1] + R[10] * v[2]];
+    }
+    var o = back([0, 0, dist]), d = back([dx, dy, -1]);
+    var best = Infinity, bf = -1, bu = 0, bv = 0;
+    for (var f = 0; f < m; f++) {
+      var a = 3 * I[3 * f], b = 3 * I[3 * f + 1], c = 3 * I[3 * f + 2];
+      var e1x = P[b] - P[a], e1y = P[b + 1] - P[a + 1], e1z = P[b + 2] - P[a + 2];
+      var e2x = P[c] - P[a], e2y = P[c + 1] - P[a + 1], e2z = P[c + 2] - P[a + 2];
+      var px = d[1] * e2z - d[2] * e2y, py = d[2] * e2x - d[0] * e2z, pz = d[0] * e2y - d[1] * e2x;
+      var det = e1x * px + e1y * py + e1z * pz;
+      if (Math.abs(det) < 1e-14) continue;
+      var inv = 1 / det, tx = o[0] - P[a], ty = o[1] - P[a + 1], tz = o[2] - P[a + 2];
+      var u = (tx * px + ty * py + tz * pz) * inv;
+      if (u < 0 || u > 1) continue;
+      var qx = ty * e1z - tz * e1y, qy = tz * e1x - tx * e1z, qz = tx * e1y - ty * e1x;
+      var v = (d[0] * qx + d[1] * qy + d[2] * qz) * inv;
+      if (v < 0 || u + v > 1) continue;
+      var t = (e2x * qx + e2y * qy + e2z * qz) * inv;
+      if (t > 0 && t < best) { best = t; bf = f; bu = u; bv = v; }
+    }
+    if (bf < 0) { readout(null); return null; }
+    var ws = [1 - bu - bv, bu, bv], k = ws.indexOf(Math.max.apply(null, ws));
+    var vertex = I[3 * bf + k];
+    var hit = { vertex: vertex, face: bf,
+                value: current ? fieldValues[current.name][vertex] : null };
+    readout(hit);
+    return hit;
+  };
 
-  var dragging = false, lastX = 0, lastY = 0;
+  var dragging = false, moved = 0, lastX = 0, lastY = 0;
   canvas.addEventListener("pointerdown", function (e) {
-    dragging = true; lastX = e.clientX; lastY = e.clientY;
+    dragging = true; moved = 0; lastX = e.clientX; lastY = e.clientY;
     canvas.setPointerCapture(e.pointerId); canvas.style.cursor = "grabbing"; });
-  canvas.addEventListener("pointerup", function () {
-    dragging = false; canvas.style.cursor = "grab"; });
+  canvas.addEventListener("pointerup", function (e) {
+    dragging = false; canvas.style.cursor = "grab";
+    if (moved < 4) {
+      var r = canvas.getBoundingClientRect();
+      api.pick(e.clientX - r.left, e.clientY - r.top);
+    }
+  });
   canvas.addEventListener("pointermove", function (e) {
     if (!dragging) return;
+    moved += Math.abs(e.clientX - lastX) + Math.abs(e.clientY - lastY);
     yaw += (e.clientX - lastX) * 0.01;
     pitch = Math.max(-1.55, Math.min(1.55, pitch + (e.clientY - lastY) * 0.01));
     lastX = e.clientX; lastY = e.clientY; redraw(); });
@@ -559,7 +742,8 @@ _SCRIPT = r"""
     e.preventDefault();
     zoom = Math.max(0.3, Math.min(6, zoom * Math.exp(e.deltaY * 0.001))); redraw();
   }, { passive: false });
-  canvas.addEventListener("dblclick", function () { yaw = 0; pitch = 0; zoom = 1; redraw(); });
+  canvas.addEventListener("dblclick", function () {
+    yaw = data.front[0]; pitch = data.front[1]; zoom = 1; redraw(); });
   window.addEventListener("resize", redraw);
 
   // pixels of the WebGL canvas as base64 RGBA rows, bottom row first (for tests)
@@ -572,10 +756,49 @@ _SCRIPT = r"""
     return { width: w, height: h, rgba: btoa(s) };
   };
 
-  // "page.html#field=NAME" opens on that field
-  var first = data.default, hash = decodeURIComponent(location.hash.slice(1));
-  if (hash.indexOf("field=") === 0 && api.fields.indexOf(hash.slice(6)) >= 0) first = hash.slice(6);
-  api.setField(first);
-  api.ready = true;
+  data.fields.forEach(function (f) {
+    var opt = document.createElement("option");
+    opt.value = f.name; opt.textContent = f.name; select.appendChild(opt);
+  });
+  if (!data.fields.length) select.disabled = true;
+  select.addEventListener("change", function () { api.setField(select.value); });
+  document.getElementById("isolines").addEventListener("change", function (e) {
+    api.setIsolines(e.target.checked); });
+  function typed() {
+    api.setLimits(document.getElementById("lo").value, document.getElementById("hi").value);
+  }
+  document.getElementById("lo").addEventListener("change", typed);
+  document.getElementById("hi").addEventListener("change", typed);
+  document.getElementById("reset").addEventListener("click", function () {
+    api.setLimits(null); });
+
+  // decode the mesh, build normals and buffers, then show the first field
+  Promise.all([unpack(data.positions), unpack(data.indices)]).then(function (arrays) {
+    var q = arrays[0], scale = 2 / data.levels;
+    P = new Float32Array(3 * n);
+    for (var i = 0; i < n; i++)
+      for (var c = 0; c < 3; c++) P[3 * i + c] = q[c * n + i] * scale - 1;
+    I = arrays[1];
+    N = new Float32Array(3 * n);  // area-weighted vertex normals
+    for (var f = 0; f < m; f++) {
+      var a = 3 * I[3 * f], b = 3 * I[3 * f + 1], cc = 3 * I[3 * f + 2];
+      var ux = P[b] - P[a], uy = P[b + 1] - P[a + 1], uz = P[b + 2] - P[a + 2];
+      var vx = P[cc] - P[a], vy = P[cc + 1] - P[a + 1], vz = P[cc + 2] - P[a + 2];
+      var nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+      N[a] += nx; N[a + 1] += ny; N[a + 2] += nz;
+      N[b] += nx; N[b + 1] += ny; N[b + 2] += nz;
+      N[cc] += nx; N[cc + 1] += ny; N[cc + 2] += nz;
+    }
+    gl.bindVertexArray(vao);
+    attribute("aPos", buffer(gl.ARRAY_BUFFER, P), 3);
+    attribute("aNor", buffer(gl.ARRAY_BUFFER, N), 3);
+    buffer(gl.ELEMENT_ARRAY_BUFFER, I);
+    zeroVals = buffer(gl.ARRAY_BUFFER, new Float32Array(n));
+    // "page.html#field=NAME" opens on that field
+    var first = data.default, hash = decodeURIComponent(location.hash.slice(1));
+    if (hash.indexOf("field=") === 0 && api.fields.indexOf(hash.slice(6)) >= 0)
+      first = hash.slice(6);
+    return api.setField(first);
+  }).then(function () { api.ready = true; }, function (e) { fail(e && e.message || e); });
 })();
 """

@@ -183,3 +183,61 @@ def test_page_without_fields_shows_a_plain_mesh(browser, tmp_path):
     assert np.abs(c[:, 0] - c[:, 2]).max() < 30  # grey, no colour map
     assert browser.execute_script(
         "return getComputedStyle(document.getElementById('legend')).display;") == "none"
+
+
+def test_click_reads_out_the_vertex_and_its_value(browser, tmp_path):
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    from ddgkit.shapes import icosphere
+
+    V, F = icosphere(1.0, 3)
+    s = V[:, 0] + 2.0 * V[:, 1]
+    path = write_viewer(tmp_path / "pick.html", V, F, {"s": s}, front="world")
+    open_page(browser, path.as_uri())
+    w, h = browser.execute_script(
+        "var c = document.getElementById('view'); return [c.clientWidth, c.clientHeight];")
+    hit = browser.execute_script(f"return window.ddgkitViewer.pick({w / 2}, {h / 2});")
+    # the camera on +z looks at the sphere's pole (0, 0, 1): the picked vertex is the nearest
+    v = hit["vertex"]
+    assert np.linalg.norm(V[v] - [0, 0, 1]) < 0.2
+    assert hit["value"] == pytest.approx(s[v], abs=np.ptp(s) / 16382 + 1e-6)
+    # a real click off the centre picks the vertex under the pointer and shows it
+    canvas = browser.find_element("id", "view")
+    ActionChains(browser).move_to_element_with_offset(canvas, w // 8, 0).click().perform()
+    text = browser.execute_script("return document.getElementById('readout').textContent;")
+    assert text.startswith("vertex ") and "s = " in text
+    shown = int(text.split()[1].rstrip(":"))
+    assert V[shown, 0] > 0.1 and abs(V[shown, 1]) < 0.2  # right of the pole, on the equator side
+    assert float(text.split("= ")[1]) == pytest.approx(s[shown], rel=1e-3, abs=1e-3)
+
+
+def test_colour_limits_can_be_changed(browser, page):
+    open_page(browser, page.as_uri())
+    before = pixels(browser)
+    assert browser.execute_script("return window.ddgkitViewer.setLimits(1.0, 1.2);") == [1.0, 1.2]
+    after = pixels(browser)
+    assert np.abs(before.astype(int) - after.astype(int)).max(axis=-1).mean() > 2
+    assert browser.execute_script("return document.getElementById('hi').value;") == "1.2"
+    lo, hi = browser.execute_script("return window.ddgkitViewer.setLimits(null);")
+    assert (lo, hi) != (1.0, 1.2)
+
+
+def test_markup_in_title_and_names_does_not_blank_the_viewer(browser, tmp_path):
+    V, F = torus(2.0, 0.7, 24, 12)
+    evil = "<!--<script>"
+    path = write_viewer(tmp_path / "evil.html", V, F, {evil: V[:, 0]}, title=evil,
+                        labels={evil: evil + " (m)"})
+    open_page(browser, path.as_uri())  # the viewer starts: ready and no error
+    assert browser.execute_script("return window.ddgkitViewer.fields;") == [evil]
+    assert browser.execute_script("return document.title;") == evil
+    assert mesh_mask(pixels(browser)).mean() > 0.05
+
+
+def test_page_opens_on_the_front_view_of_spot(browser, tmp_path):
+    from ddgkit.datasets import load_spot
+
+    V, F = load_spot()
+    path = write_viewer(tmp_path / "spot.html", V, F)
+    open_page(browser, path.as_uri())
+    yaw, pitch, zoom = browser.execute_script("return window.ddgkitViewer.view();")
+    assert (yaw, pitch, zoom) == pytest.approx((-np.pi, 0.0, 1.0))

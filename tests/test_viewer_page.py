@@ -9,7 +9,7 @@ import pytest
 
 from ddgkit.errors import MeshError, ParameterError
 from ddgkit.render.colormaps import COLORMAPS
-from ddgkit.render.viewer import _pack, _unpack, viewer_html, write_viewer
+from ddgkit.render.viewer import _pack, _unpack, _unpack_faces, viewer_html, write_viewer
 from ddgkit.shapes import grid, icosphere
 
 
@@ -37,13 +37,17 @@ def test_mesh_and_fields_round_trip_through_the_page():
     fields = {"x": V[:, 0], "bump": np.arange(len(V), dtype=float)}
     data = embedded(viewer_html(V, F, fields, default_field="bump", labels={"x": "x (m)"}))
     assert (data["n"], data["m"]) == (len(V), len(F))
-    np.testing.assert_array_equal(_unpack(data["indices"]).reshape(-1, 3), F)
+    # the same triangles (each starting at its smallest vertex, orientation kept), reordered
+    G = _unpack_faces(data["indices"])
+    k = np.argmin(F, axis=1)
+    R = F[np.arange(len(F))[:, None], (k[:, None] + np.arange(3)) % 3]
+    assert sorted(map(tuple, G.tolist())) == sorted(map(tuple, R.tolist()))
     # positions are centred on the bounding box, scaled to unit radius, 16-bit planar
     ctr = 0.5 * (V.min(0) + V.max(0))
     r = np.linalg.norm(V - ctr, axis=1).max()
     q = _unpack(data["positions"]).reshape(3, -1).T
-    P = q / data["levels"] * 2 - 1
-    np.testing.assert_allclose(P, (V - ctr) / r, atol=1.0 / data["levels"])
+    P = q / data["plevels"] * 2 - 1
+    np.testing.assert_allclose(P, (V - ctr) / r, atol=1.0 / data["plevels"])
     assert [f["name"] for f in data["fields"]] == ["x", "bump"]
     assert data["default"] == "bump"
     for f, values in zip(data["fields"], fields.values(), strict=True):
@@ -64,9 +68,10 @@ def test_unreachable_values_get_their_own_code():
     V, F = icosphere(1.0, 1)
     d = np.linalg.norm(V - V[0], axis=1)
     d[:3] = np.inf
-    f = embedded(viewer_html(V, F, {"d": d}))["fields"][0]
+    data = embedded(viewer_html(V, F, {"d": d}))
+    f, data_levels = data["fields"][0], data["levels"]
     q = _unpack(f["values"])
-    assert np.all(q[:3] == 65535) and np.all(q[3:] <= 65534)
+    assert np.all(q[:3] == data_levels + 1) and np.all(q[3:] <= data_levels)
     assert f["scale"]["n_unreachable"] == 3 and np.isfinite(f["hi"])
 
 
@@ -170,3 +175,15 @@ def test_limits_are_validated_even_without_fields():
     assert info.value.parameter == "limits"
     with pytest.raises(ParameterError, match="limits"):
         viewer_html(V, F, {"z": V[:, 2]}, limits=(1.0, 0.0))
+
+
+def test_page_is_under_a_quarter_of_the_float32_page():
+    V, F = grid(200, 200, size=(2.0, 2.0))
+    V[:, 2] = 0.1 * np.sin(3 * V[:, 0]) * np.cos(2 * V[:, 1])
+    rng = np.random.default_rng(0)
+    fields = {f"f{i}": np.sin((i + 1) * V[:, 0]) + 1e-3 * rng.standard_normal(len(V))
+              for i in range(5)}
+    page = viewer_html(V, F, fields)
+    # float32 positions and fields, uint32 indices, in base64 (the page before issue 24)
+    float32 = 4 / 3 * (12 * len(V) + 12 * len(F) + 4 * len(V) * len(fields))
+    assert len(page.encode()) < 0.25 * float32

@@ -2,11 +2,11 @@ r"""A self-contained interactive WebGL page for a mesh and its scalar fields.
 
 :func:`write_viewer` writes one HTML file that needs no network and no
 library. The mesh and every field are embedded compactly: positions and
-field values quantised to 16 bits, triangle indices as 32-bit integers, each
+field values quantised to 14 bits, triangle indices as 32-bit integers, each
 array delta-coded (differences of consecutive entries, modulo the integer
 range), split into byte planes, compressed with zlib and written as base64;
 the page inflates them with the browser's own ``DecompressionStream``. A
-134k-vertex scan with eleven fields takes about a fifth of the float32 page.
+140k-vertex mesh with ten fields takes under a quarter of the float32 page.
 
 The page's script (written for ddgkit, below) draws them with WebGL 2. It
 opens on the mesh's front (:func:`ddgkit.render.front_view`, the view the PNG
@@ -57,18 +57,20 @@ from .colormaps import COLORMAPS, UNREACHABLE_COLOR, ColorScale, color_scale
 
 __all__ = ["write_viewer", "viewer_html"]
 
-#: quantisation levels of positions and field values (65535 marks unreachable)
-_Q = 65534
+#: quantisation steps of field values (14 bits; code _Q + 1 marks unreachable) and of
+#: positions (14 bits: 1/8192 of the radius, a third of a pixel at the largest zoom)
+_Q = 16382
+_QP = 16383
 
 
-def _pack(a: np.ndarray, dtype: str) -> dict[str, Any]:
+def _pack(a: np.ndarray, dtype: str, *, delta: bool = True) -> dict[str, Any]:
     """Delta-code (modulo the integer range), split into byte planes, deflate, base64."""
     x = np.ascontiguousarray(a, dtype=dtype).ravel()
-    d = np.diff(x, prepend=np.zeros(1, dtype=x.dtype)) if x.size else x  # wraps around
+    d = np.diff(x, prepend=np.zeros(1, dtype=x.dtype)) if (delta and x.size) else x  # wraps
     w = x.dtype.itemsize
     planes = np.frombuffer(d.astype(dtype).tobytes(), dtype=np.uint8).reshape(-1, w).T
-    return {"type": dtype[1:], "count": int(x.size),
-            "data": base64.b64encode(zlib.compress(planes.tobytes(), 9)).decode("ascii")}
+    return {"type": dtype[1:], "count": int(x.size), "delta": bool(delta),
+            "data": base64.b64encode(zlib.compress(planes.tobytes(), 6)).decode("ascii")}
 
 
 def _unpack(entry: dict[str, Any]) -> np.ndarray:
@@ -77,7 +79,27 @@ def _unpack(entry: dict[str, Any]) -> np.ndarray:
     w = np.dtype(dtype).itemsize
     raw = np.frombuffer(zlib.decompress(base64.b64decode(entry["data"])), dtype=np.uint8)
     d = np.frombuffer(raw.reshape(w, -1).T.tobytes(), dtype=dtype)
-    return np.cumsum(d, dtype=d.dtype)
+    return np.cumsum(d, dtype=d.dtype) if entry["delta"] else d.copy()
+
+
+def _pack_faces(F: np.ndarray) -> list[dict[str, Any]]:
+    """Triangles in a well-compressing order: each starts at its smallest vertex (orientation
+    kept), sorted; the first corners delta-coded, the other two as offsets from the first.
+
+    The page draws faces in any order, so only the vertex numbering must be kept.
+    """
+    k = np.argmin(F, axis=1)
+    rot = F[np.arange(F.shape[0])[:, None], (k[:, None] + np.arange(3)) % 3].astype(np.uint32)
+    order = np.lexsort((rot[:, 1], rot[:, 0]))
+    rot = rot[order]
+    return [_pack(rot[:, 0], "<u4"), _pack(rot[:, 1] - rot[:, 0], "<u4", delta=False),
+            _pack(rot[:, 2] - rot[:, 0], "<u4", delta=False)]
+
+
+def _unpack_faces(entries: list[dict[str, Any]]) -> np.ndarray:
+    """Inverse of :func:`_pack_faces`, up to the order of the faces."""
+    a, b, c = (_unpack(e) for e in entries)
+    return np.stack([a, a + b, a + c], axis=1)
 
 
 def _json(data: Any) -> str:
@@ -95,7 +117,7 @@ def _field_entry(name: str, values: FloatArray, cs: ColorScale, label: str) -> d
     lo = float(v[fin].min()) if fin.any() else 0.0
     hi = float(v[fin].max()) if fin.any() else 0.0
     span = hi - lo
-    q = np.full(v.shape, _Q + 1, dtype=np.uint16)  # 65535: unreachable
+    q = np.full(v.shape, _Q + 1, dtype=np.uint16)  # unreachable
     q[fin] = np.round((v[fin] - lo) / span * _Q) if span > 0 else 0
     return {
         "name": name,
@@ -193,7 +215,7 @@ def viewer_html(
     ctr = 0.5 * (Vu.min(0) + Vu.max(0))
     radius = float(np.linalg.norm(Vu - ctr, axis=1).max()) or 1.0
     P = np.where(used[:, None], (Vf - ctr) / radius, 0.0)
-    Pq = np.round((np.clip(P, -1.0, 1.0) + 1.0) * (_Q / 2)).astype(np.uint16)
+    Pq = np.round((np.clip(P, -1.0, 1.0) + 1.0) * (_QP / 2)).astype(np.uint16)
     if isinstance(front, str) and front == "auto":
         az, el = front_view(Vf, F) if F.shape[0] else (0.0, 0.0)
     elif isinstance(front, str) and front == "world":
@@ -208,7 +230,8 @@ def viewer_html(
         "m": int(F.shape[0]),
         "positions": _pack(Pq.T, "<u2"),  # planar: all x, then all y, then all z
         "levels": _Q,
-        "indices": _pack(F, "<u4"),
+        "plevels": _QP,
+        "indices": _pack_faces(F),
         "fields": entries,
         "default": default_field,
         "isolines": isolines,
@@ -315,9 +338,9 @@ def write_viewer(
     The page needs a browser with WebGL 2 and ``DecompressionStream``
     (Chrome 80, Firefox 113, Safari 16.4 or later; headless Chromium with
     SwiftShader works). Positions are centred, scaled to unit radius and
-    quantised to 1/32767 of it; field values to 1/65534 of their range (the
-    read-out shows four significant digits). Compressed, a 134k-vertex scan
-    with eleven fields is about 3 MB.
+    quantised to 1/8192 of it; field values to 1/16382 of their range (the
+    read-out shows four significant digits). A 140k-vertex mesh with ten
+    fields takes 3.4 MB (the float32 page took 14.2 MB).
 
     Examples
     --------
@@ -418,7 +441,8 @@ _SCRIPT = r"""
       for (var k = 0; k < w; k++)
         for (var j = 0; j < n; j++) raw[j * w + k] = planes[k * n + j];
       var out = new Type(raw.buffer);
-      for (var j2 = 1; j2 < n; j2++) out[j2] = out[j2] + out[j2 - 1];  // wraps like NumPy
+      if (entry.delta)
+        for (var j2 = 1; j2 < n; j2++) out[j2] = out[j2] + out[j2 - 1];  // wraps like NumPy
       return out;
     });
   }
@@ -773,12 +797,16 @@ _SCRIPT = r"""
     api.setLimits(null); });
 
   // decode the mesh, build normals and buffers, then show the first field
-  Promise.all([unpack(data.positions), unpack(data.indices)]).then(function (arrays) {
-    var q = arrays[0], scale = 2 / data.levels;
+  Promise.all([unpack(data.positions)].concat(data.indices.map(unpack))).then(function (arrays) {
+    var q = arrays[0], scale = 2 / data.plevels;
     P = new Float32Array(3 * n);
     for (var i = 0; i < n; i++)
       for (var c = 0; c < 3; c++) P[3 * i + c] = q[c * n + i] * scale - 1;
-    I = arrays[1];
+    var first = arrays[1], second = arrays[2], third = arrays[3];
+    I = new Uint32Array(3 * m);  // each face: first corner, then offsets (uint32 wraps)
+    for (var g = 0; g < m; g++) {
+      I[3 * g] = first[g]; I[3 * g + 1] = first[g] + second[g]; I[3 * g + 2] = first[g] + third[g];
+    }
     N = new Float32Array(3 * n);  // area-weighted vertex normals
     for (var f = 0; f < m; f++) {
       var a = 3 * I[3 * f], b = 3 * I[3 * f + 1], cc = 3 * I[3 * f + 2];
@@ -795,10 +823,10 @@ _SCRIPT = r"""
     buffer(gl.ELEMENT_ARRAY_BUFFER, I);
     zeroVals = buffer(gl.ARRAY_BUFFER, new Float32Array(n));
     // "page.html#field=NAME" opens on that field
-    var first = data.default, hash = decodeURIComponent(location.hash.slice(1));
+    var start = data.default, hash = decodeURIComponent(location.hash.slice(1));
     if (hash.indexOf("field=") === 0 && api.fields.indexOf(hash.slice(6)) >= 0)
-      first = hash.slice(6);
-    return api.setField(first);
+      start = hash.slice(6);
+    return api.setField(start);
   }).then(function () { api.ready = true; }, function (e) { fail(e && e.message || e); });
 })();
 """

@@ -7,16 +7,25 @@ On a mesh (the built-in spot by default) it computes
 * Gaussian, mean and principal curvatures (pointwise);
 * the first Laplace-Beltrami eigenfunctions;
 * heat diffusion from one vertex at several times (backward Euler);
-* geodesic distance from that vertex (heat method, fast marching, Dijkstra);
+* geodesic distance from that vertex (heat method, fast marching, Dijkstra),
+  with ``+inf`` (drawn grey, "unreachable") on pieces the source cannot reach;
+* implicit Laplacian smoothing (before / after);
 
-and writes into one folder: a PNG per field (several views, colour bar with
-units), ``viewer.html`` (the interactive WebGL page with every field
-switchable) and ``report.html``, which puts the tables and pictures together.
-Progress goes to a callback (stderr in the CLI).
+and writes into one folder: a PNG per field (front, side and iso views of
+the mesh's own front, colour bar with quantity, units, range and clipping,
+the source vertex marked), ``viewer.html`` (the interactive WebGL page with
+every field switchable, in the same colours: each field's
+:class:`~ddgkit.render.ColorScale` is computed once and used for both) and
+``report.html``, which puts a header (ddgkit version, date, input file,
+counts, timings), a sentence per section on what is computed and with which
+parameters, the tables and the captioned pictures together, each picture
+linked to its field in the viewer. Progress goes to a callback (stderr in
+the CLI).
 """
 
 from __future__ import annotations
 
+import datetime
 import html
 import json
 import time
@@ -30,6 +39,7 @@ from ._mesh import Mesh
 from ._typing import ArrayLike, FloatArray
 from ._validate import as_count, as_indices
 from .errors import DDGError
+from .render.colormaps import ColorScale
 
 __all__ = ["make_report", "ReportResult"]
 
@@ -63,8 +73,9 @@ def make_report(
     source: int = 0,
     n_eigen: int = 6,
     width: int = 900,
-    height: int = 360,
+    height: int = 420,
     progress: Callable[[str], None] | None = None,
+    input_path: str | None = None,
 ) -> ReportResult:
     """Compute everything ddgkit knows about a mesh and write the report folder.
 
@@ -87,6 +98,8 @@ def make_report(
         Size of each PNG.
     progress : callable, optional
         Called with a line of text before each long step.
+    input_path : str, optional
+        The file the mesh came from, for the header (default: ``name``).
 
     Returns
     -------
@@ -109,10 +122,23 @@ def make_report(
     ...                 n_eigen=2, width=240, height=120)
     >>> sorted(p.name for p in r.files)[:3]
     ['distance_dijkstra.png', 'distance_fmm.png', 'distance_heat.png']
+    >>> "smoothing.png" in {p.name for p in r.files}
+    True
     """
+    from . import __version__
     from .geodesics import HeatMethodDistanceSolver, dijkstra_distance, fast_marching_distance
+    from .geometry.areas import total_area
     from .heat import HeatSolver, delta_function
-    from .render import render_mesh_png, write_viewer
+    from .render import (
+        color_scale,
+        noise_floor,
+        render_mesh,
+        render_mesh_png,
+        save_png,
+        tile_images,
+        write_viewer,
+    )
+    from .smoothing.implicit import implicit_smoothing
     from .spectral import laplacian_eigenpairs
     from .summary import mesh_summary
 
@@ -151,12 +177,13 @@ def make_report(
 
     done = step("curvatures")
     fields["gaussian_curvature"] = m.gaussian_curvature
-    labels["gaussian_curvature"] = "K (1/length^2)"
+    labels["gaussian_curvature"] = "Gaussian curvature K (1/length^2)"
     fields["mean_curvature"] = m.mean_curvature
-    labels["mean_curvature"] = "H (1/length)"
+    labels["mean_curvature"] = "mean curvature H (1/length)"
     pc = m.principal_curvatures
     fields["k1"], fields["k2"] = pc.k1, pc.k2
-    labels["k1"], labels["k2"] = "k1 (1/length)", "k2 (1/length)"
+    labels["k1"] = "larger principal curvature k1 (1/length)"
+    labels["k2"] = "smaller principal curvature k2 (1/length)"
     done()
 
     done = step(f"{k} Laplace-Beltrami eigenfunctions")
@@ -164,7 +191,8 @@ def make_report(
     eig = laplacian_eigenpairs(Vv, Ff, k=kk)
     for j in range(1, kk):
         fields[f"eigenfunction_{j}"] = np.asarray(eig.vectors[:, j])
-        labels[f"eigenfunction_{j}"] = f"phi_{j} (lambda = {eig.values[j]:.4g})"
+        labels[f"eigenfunction_{j}"] = (f"eigenfunction phi_{j} (1/length), lambda_{j} = "
+                                        f"{eig.values[j]:.4g} (1/length^2)")
     done()
 
     h = float(m.face_edge_lengths.mean())
@@ -172,49 +200,79 @@ def make_report(
     dt = h * h
     heat = HeatSolver(m, dt=dt)  # on the view's cached cotan W and mass
     series = heat.run(delta_function(Vv, Ff, [src]), steps=100)
-    for s in (1, 10, 100):
-        fields[f"heat_t{s}"] = series[s]
-        labels[f"heat_t{s}"] = f"u at t = {s} h^2"
-    notes["heat"] = f"backward Euler, dt = h^2 = {dt:.3g}, unit heat at vertex {src}"
+    for s_ in (1, 10, 100):
+        fields[f"heat_t{s_}"] = series[s_]
+        labels[f"heat_t{s_}"] = f"heat u after {s_} step{'s' if s_ > 1 else ''} (1/length^2)"
+    notes["heat"] = (f"Heat diffusion: backward Euler (A + dt W) u' = A u with dt = h^2 = "
+                     f"{dt:.3g} (h = {h:.3g}, the mean edge length), from unit heat at vertex "
+                     f"{src} (u integrates to 1); shown after 1, 10 and 100 steps.")
     done()
 
     done = step("geodesic distance (heat method, fast marching, Dijkstra)")
     d_heat = HeatMethodDistanceSolver(m).distance([src])
     d_fmm = fast_marching_distance(Vv, Ff, [src])
     d_dij = dijkstra_distance(Vv, Ff, [src])
-    for key, d in (
-        ("distance_heat", d_heat),
-        ("distance_fmm", d_fmm),
-        ("distance_dijkstra", d_dij),
+    for key, d, how in (
+        ("distance_heat", d_heat, "heat method"),
+        ("distance_fmm", d_fmm, "fast marching"),
+        ("distance_dijkstra", d_dij, "Dijkstra on the edge graph"),
     ):
-        fields[key] = np.where(np.isfinite(d), d, 0.0)
-        labels[key] = "distance (length)"
+        # vertices of other pieces keep +inf: drawn grey and named "unreachable"
+        fields[key] = np.where(np.isnan(d), np.inf, d)
+        labels[key] = f"geodesic distance, {how} (length)"
+    notes["distance"] = (f"Geodesic distance from vertex {src} (marked) by three methods: the "
+                         "heat method (Crane et al., default t = h^2), fast marching and "
+                         "Dijkstra on the edges (an upper bound). Vertices the source cannot "
+                         "reach (other pieces of the mesh) are grey.")
+    done()
+
+    done = step("implicit smoothing")
+    smooth_dt, smooth_steps = 1e-3 * float(np.sum(np.ptp(Vv[used], axis=0) ** 2)), 5
+    Vs = implicit_smoothing(Vv, Ff, dt=smooth_dt, steps=smooth_steps)
+    moved = np.linalg.norm(Vs - Vv, axis=1)
+    notes["smoothing"] = (f"Implicit (backward Euler) cotan-Laplacian smoothing, "
+                          f"(A + dt W) V' = A V, {smooth_steps} steps of dt = {smooth_dt:.3g} "
+                          f"(1e-3 times the squared bounding-box diagonal), W and A of the "
+                          f"input mesh factorised once. Right: the smoothed mesh coloured by "
+                          f"how far each vertex moved.")
     done()
 
     done = step("pictures")
     files: list[Path] = []
+    diag = float(np.linalg.norm(np.ptp(Vv[used], axis=0))) or 1.0
+    powers = {"gaussian_curvature": -2, "mean_curvature": -1, "k1": -1, "k2": -1}
     signed = {"gaussian_curvature", "mean_curvature", "k1", "k2"}
     signed |= {f for f in fields if f.startswith("eigenfunction_")}
+    scales: dict[str, ColorScale] = {}
     for key, u in fields.items():
         vals = np.where(used, u, 0.0)
+        floor = noise_floor(diag, powers[key]) if key in powers else None
+        lim: Any = "robust"
+        if key.startswith(("distance", "heat")):  # from zero at the source up to the maximum
+            fin = vals[np.isfinite(vals)]
+            top = float(np.max(fin)) if fin.size else 1.0
+            lim = (0.0, top if top > 0 else 1.0)
+        scales[key] = color_scale(vals, lim, diverging=True if key in signed else False,
+                                  zero_below=floor)
         opts: dict[str, Any] = dict(
-            views=("front", "side", "iso"),
-            width=width,
-            height=height,
-            label=labels[key],
-            limits="robust",
+            views=("front", "side", "iso"), width=width, height=height, label=labels[key],
+            colorscale=scales[key],
         )
-        if key in signed:
-            opts.update(diverging=True, cmap="coolwarm")
         if key.startswith(("distance", "eigenfunction")):
             opts["isolines"] = 12
-        if key.startswith(("distance", "heat")):  # from zero at the source up to the maximum
-            top = float(np.max(vals))
-            opts["limits"] = (0.0, top if top > 0 else 1.0)
+        if key.startswith(("distance", "heat")):
+            opts.update(marks=[src], mark_label=f"source vertex {src}")
         if key.startswith("heat"):
-            opts["cmap"] = "magma"
-            opts["isolines"] = [top * f for f in (0.01, 0.1, 0.5)] if top > 0 else None
+            top = scales[key].hi
+            opts["isolines"] = [top * f for f in (0.01, 0.1, 0.5)]
         files.append(render_mesh_png(out / f"{key}.png", Vv, Ff, vals, **opts))
+    before = render_mesh(Vv, Ff, views=("front", "iso"), width=width, height=height,
+                         titles=True)
+    after = render_mesh(Vs, Ff, moved, views=("front", "iso"), width=width, height=height,
+                        limits=None, label="distance moved (length)", titles=True)
+    files.append(save_png(out / "smoothing.png", tile_images(
+        [np.asarray(before), np.asarray(after)], columns=1,
+        titles=["input mesh", f"after {smooth_steps} implicit smoothing steps"])))
     files.append(
         write_viewer(
             out / "viewer.html",
@@ -224,6 +282,7 @@ def make_report(
             title=f"ddgkit: {name}",
             default_field="mean_curvature",
             labels=labels,
+            scales=scales,
         )
     )
     done()
@@ -242,14 +301,33 @@ def make_report(
         if finite.any()
         else None,
         "max distance (fmm)": float(np.max(d_fmm[np.isfinite(d_fmm)])),
+        "unreachable vertices": int(np.count_nonzero(used & ~np.isfinite(d_fmm))),
+    }
+    smooth_stats = {
+        "method": "implicit cotan Laplacian (backward Euler)",
+        "dt": smooth_dt,
+        "steps": smooth_steps,
+        "mean vertex displacement": float(moved[used].mean()),
+        "area before": float(summary["area"]),
+        "area after": float(total_area(Vs, Ff)),
+    }
+    meta = {
+        "ddgkit version": __version__,
+        "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "input file": input_path or name,
+        "vertices": summary["n_vertices"],
+        "faces": summary["n_faces"],
+        "total time": f"{sum(timings.values()):.2f} s",
     }
     (out / "summary.json").write_text(
         json.dumps(
             {
                 "name": name,
+                "meta": meta,
                 "summary": summary,
                 "timings": timings,
                 "distances": dist_stats,
+                "smoothing": smooth_stats,
                 "eigenvalues": [float(x) for x in eig.values],
             },
             indent=2,
@@ -260,13 +338,18 @@ def make_report(
         _write_html(
             out,
             name,
+            meta,
             summary,
             timings,
             fields,
             labels,
             notes,
             dist_stats,
+            smooth_stats,
             [float(x) for x in eig.values],
+            scales,
+            src,
+            k,
         )
     )
     return ReportResult(
@@ -274,16 +357,37 @@ def make_report(
     )
 
 
+_SECTIONS = (
+    ("Curvature", ("gaussian_curvature", "mean_curvature", "k1", "k2"),
+     "Pointwise curvatures from the discrete operators: Gaussian curvature K as the angle "
+     "defect over the mixed Voronoi area, mean curvature H from the cotan Laplacian "
+     "(A^-1 W V = 2 H N, outward N, H = 1/r on a sphere) and the principal curvatures "
+     "k1 >= k2 = H -+ sqrt(H^2 - K). Diverging colours centred on zero; values below "
+     "1e-9 times the matching power of the bounding-box diagonal are rounding noise, drawn as "
+     "zero."),
+    ("Laplace-Beltrami eigenfunctions", ("eigenfunction_",),
+     "The first non-constant eigenfunctions of W phi = lambda A phi (cotan W, lumped mass A), "
+     "normalised to phi^T A phi = 1, by shift-invert Lanczos."),
+    ("Heat diffusion", ("heat_",), ""),
+    ("Geodesic distance", ("distance_",), ""),
+)
+
+
 def _write_html(
     out: Path,
     name: str,
+    meta: dict[str, Any],
     s: dict[str, Any],
     timings: dict[str, float],
     fields: dict[str, FloatArray],
     labels: dict[str, str],
     notes: dict[str, str],
     dist: dict[str, Any],
+    smooth: dict[str, Any],
     eigenvalues: list[float],
+    scales: dict[str, ColorScale],
+    source: int,
+    n_eigen: int,
 ) -> Path:
     e = html.escape
     topo = [
@@ -314,11 +418,25 @@ def _write_html(
             + "</table>"
         )
 
+    def caption(key: str) -> str:
+        cs = scales[key]
+        words = "; ".join(cs.notes())
+        lim = (f"colour limits {cs.lo:.4g} to {cs.hi:.4g}"
+               + (f" ({cs.rule})" if cs.rule != "min-max" else ""))
+        return (f"<b>{e(labels[key])}</b>. Front, side and iso views; {e(lim)}; {e(words)}. "
+                f'<a href="viewer.html#field={e(key)}">Open this field in the viewer</a>.')
+
+    def figure(key: str) -> str:
+        return (f'<figure id="{e(key)}"><a href="viewer.html#field={e(key)}">'
+                f'<img src="{e(key)}.png" alt="{e(labels[key])}"></a>'
+                f"<figcaption>{caption(key)}</figcaption></figure>")
+
     stats = []
     for key, u in fields.items():
-        if key.startswith(("heat", "distance")) and key not in ("distance_heat",):
-            continue
-        stats.append((key, float(np.min(u)), float(np.percentile(u, 50)), float(np.max(u))))
+        fin = u[np.isfinite(u)]
+        if fin.size:
+            stats.append((labels[key], float(np.min(fin)), float(np.percentile(fin, 50)),
+                          float(np.max(fin))))
     stat_html = (
         "<table><tr><th>field</th><th>min</th><th>median</th><th>max</th></tr>"
         + "".join(
@@ -327,11 +445,25 @@ def _write_html(
         )
         + "</table>"
     )
-    figs = "".join(
-        f'<figure><img src="{e(k)}.png" alt="{e(k)}"><figcaption>{e(k)}: {e(labels[k])}'
-        f"</figcaption></figure>"
-        for k in fields
-    )
+    sections = []
+    for title, prefixes, text in _SECTIONS:
+        keys = [k for k in fields if k.startswith(prefixes)]
+        if title == "Laplace-Beltrami eigenfunctions":
+            text += (f" Shown: {len(keys)} of the requested {n_eigen}; eigenvalues "
+                     + ", ".join(f"{x:.5g}" for x in eigenvalues) + " (1/length^2).")
+        elif title == "Heat diffusion":
+            text = notes["heat"]
+        elif title == "Geodesic distance":
+            text = notes["distance"]
+        extra = table(list(dist.items())) if title == "Geodesic distance" else ""
+        sections.append(f"<h2>{e(title)}</h2><p>{e(text)}</p>{extra}"
+                        + "".join(figure(k) for k in keys))
+    sections.append(
+        f"<h2>Smoothing</h2><p>{e(notes['smoothing'])}</p>{table(list(smooth.items()))}"
+        '<figure><img src="smoothing.png" alt="mesh before and after smoothing">'
+        "<figcaption><b>Before (top) and after (bottom) implicit smoothing</b>, front and iso "
+        "views; the smoothed mesh is coloured by the distance each vertex moved."
+        "</figcaption></figure>")
     time_rows = [(k, f"{v:.2f} s") for k, v in timings.items()]
     body = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>ddgkit report: {e(name)}</title>
@@ -340,20 +472,23 @@ body {{ font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1000px;
 table {{ border-collapse: collapse; margin: 0.5em 0 1.5em; }}
 th, td {{ border: 1px solid #ccc; padding: 3px 10px; text-align: left; }}
 th {{ background: #f3f3f3; font-weight: 600; }}
-figure {{ margin: 1em 0; }} img {{ max-width: 100%; border: 1px solid #ddd; }}
-figcaption {{ font-size: 0.9em; color: #555; }}
+figure {{ margin: 1em 0 2em; }} img {{ max-width: 100%; border: 1px solid #ddd; }}
+figcaption {{ font-size: 0.9em; color: #444; }}
 .grid {{ display: grid; grid-template-columns: 1fr 1fr; gap: 2em; }}
 </style></head><body>
 <h1>ddgkit report: {e(name)}</h1>
-<p><a href="viewer.html">Open the interactive viewer</a> (every field below, switchable,
-with orbit, zoom and isolines; works offline).</p>
-<div class="grid"><div><h2>Topology</h2>{table(topo)}</div>
-<div><h2>Gauss-Bonnet</h2>{table(gb)}
-<h2>Geodesic distance</h2>{table(list(dist.items()))}
-<p>{e(notes.get("heat", ""))}</p></div></div>
+{table(list(meta.items()))}
+<p><a href="viewer.html">Open the interactive viewer</a>: every field below in the same
+colours, with orbit, zoom, isolines, colour limits and a value read-out on click; it works
+offline. Each picture links to its field there. Heat and distances start at vertex
+{source}, marked by a white disc.</p>
+<div class="grid"><div><h2>Topology</h2>
+<p>Counts, Euler characteristic chi = V - E + F, genus and the checks of
+<code>ddgkit info</code>.</p>{table(topo)}</div>
+<div><h2>Gauss-Bonnet</h2><p>The angle defects plus the boundary geodesic curvature sum to
+2 pi chi exactly for any triangle mesh; the error shows the rounding.</p>{table(gb)}</div></div>
 <h2>Field statistics</h2>{stat_html}
-<h2>Laplace-Beltrami eigenvalues</h2><p>{e(", ".join(f"{x:.5g}" for x in eigenvalues))}</p>
-<h2>Pictures</h2>{figs}
+{"".join(sections)}
 <h2>Timings</h2>{table(time_rows)}
 <p>Conventions: W is positive semi-definite, L = A<sup>-1</sup> W,
 A<sup>-1</sup> W V = 2 H N with outward N; curvatures are pointwise (mixed Voronoi areas).</p>

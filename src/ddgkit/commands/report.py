@@ -62,6 +62,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"ddgkit report: reading {path}", file=sys.stderr, flush=True)
     m = Mesh(*read_mesh(path, triangulate=args.triangulate))  # validated once
     r = make_report(m.V, m.F, args.out, name=name, source=args.source, n_eigen=args.eigen,
+                    input_path=str(path),
                     progress=lambda s: print(f"ddgkit report: {s} ...", file=sys.stderr,
                                              flush=True))
     s = r.summary

@@ -1,23 +1,35 @@
 """Pictures of meshes and curves: PNG renders, curve plots and a WebGL viewer page.
 
 The PNG renderer (:func:`render_mesh`) and the viewer writer
-(:func:`write_viewer`) need only NumPy; :func:`plot_curve` needs matplotlib
-(the ``plot`` extra) and imports it only when called.
+(:func:`write_viewer`) need NumPy and Pillow (text and PNG encoding);
+:func:`plot_curve` needs matplotlib (the ``plot`` extra) and imports it only
+when called. Both share :func:`color_scale`, the one rule for colour limits
+and maps, and :func:`front_view`, the front of a mesh.
 """
 
 from __future__ import annotations
 
-from .camera import VIEWS, view_rotation
-from .colormaps import COLORMAPS, apply_colormap, color_limits, colormap_table
+from .camera import VIEWS, front_view, view_rotation
+from .colormaps import (
+    COLORMAPS,
+    UNREACHABLE_COLOR,
+    ColorScale,
+    apply_colormap,
+    color_limits,
+    color_scale,
+    colormap_table,
+    noise_floor,
+)
 from .curveplot import plot_curve
 from .panels import render_fields, render_fields_png, tile_images
 from .png import read_png, save_png
-from .raster import render_mesh, render_mesh_png
+from .raster import RenderedImage, render_mesh, render_mesh_png
 from .viewer import viewer_html, write_viewer
 
 __all__ = [
     "render_mesh",
     "render_mesh_png",
+    "RenderedImage",
     "render_fields",
     "render_fields_png",
     "tile_images",
@@ -28,8 +40,13 @@ __all__ = [
     "read_png",
     "apply_colormap",
     "color_limits",
+    "color_scale",
+    "ColorScale",
+    "noise_floor",
     "colormap_table",
     "view_rotation",
+    "front_view",
     "COLORMAPS",
+    "UNREACHABLE_COLOR",
     "VIEWS",
 ]

@@ -235,9 +235,14 @@ from .operators.uniform import (  # noqa: F401
     uniform_laplacian,
 )
 from .render import (  # noqa: F401
+    ColorScale,
+    RenderedImage,
     apply_colormap,
     color_limits,
+    color_scale,
     colormap_table,
+    front_view,
+    noise_floor,
     plot_curve,
     read_png,
     render_fields,
@@ -520,6 +525,7 @@ __all__ = [
     # render
     "render_mesh",
     "render_mesh_png",
+    "RenderedImage",
     "render_fields",
     "render_fields_png",
     "tile_images",
@@ -530,8 +536,12 @@ __all__ = [
     "read_png",
     "apply_colormap",
     "color_limits",
+    "color_scale",
+    "ColorScale",
+    "noise_floor",
     "colormap_table",
     "view_rotation",
+    "front_view",
     # summary
     "mesh_summary",
     "summary_fields",

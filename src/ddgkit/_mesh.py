@@ -178,6 +178,19 @@ class Mesh:
     def __repr__(self) -> str:
         return f"Mesh(n_vertices={self._n}, n_faces={self._F.shape[0]})"
 
+    def _repr_html_(self) -> str:
+        """A small table for Jupyter: counts and bounding box (O(n), nothing cached)."""
+        F, V = self._F, self._V
+        used = np.unique(F) if F.size else np.zeros(0, dtype=np.int64)
+        lo = V[used].min(axis=0) if used.size else np.zeros(3)
+        hi = V[used].max(axis=0) if used.size else np.zeros(3)
+        rows = [("vertices", self._n), ("faces", F.shape[0]), ("unused vertices",
+                self._n - used.size)] + [(f"{c} range", f"{a:.6g} .. {b:.6g}")
+                                         for c, a, b in zip("xyz", lo, hi, strict=False)]
+        body = "".join(f"<tr><th style='text-align:left'>{a}</th><td>{b}</td></tr>"
+                       for a, b in rows)
+        return f"<table><caption>ddgkit.Mesh</caption>{body}</table>"
+
     @property
     def V(self) -> FloatArray:
         """Vertex positions (read-only copy)."""

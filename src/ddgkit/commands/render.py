@@ -13,8 +13,15 @@ from pathlib import Path
 
 from ..errors import ParameterError
 from ..render.camera import VIEWS
-from ..render.colormaps import COLORMAPS, color_limits
-from .view import FIELD_SOURCES, _parse_limits, default_fields, load_mesh, load_values
+from ..render.colormaps import COLORMAPS
+from .view import (
+    FIELD_LENGTH_POWER,
+    FIELD_SOURCES,
+    _parse_limits,
+    default_fields,
+    load_mesh,
+    load_values,
+)
 
 __all__ = ["register", "run"]
 
@@ -48,7 +55,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     src = p.add_mutually_exclusive_group()
     src.add_argument("--field", choices=list(FIELD_SOURCES), help="a field ddgkit computes")
     src.add_argument("--values", metavar="FILE.npy",
-                     help="per-vertex or per-face values saved with numpy.save")
+                     help="per-vertex or per-face values saved with numpy.save (+inf marks "
+                     "unreachable vertices, drawn grey)")
     p.add_argument("--source", type=int, default=0, metavar="VERTEX",
                    help="source vertex for the geodesic distance and heat fields (default 0)")
     p.add_argument("--per", choices=("auto", "vertex", "face"), default="auto",
@@ -57,7 +65,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="views to tile into one image (default: front)")
     p.add_argument("--cmap", choices=list(COLORMAPS), help="colour map")
     p.add_argument("--limits", default="robust",
-                   help="colour limits: 'robust' (2-98 percentile, default), 'minmax' or LO,HI "
+                   help="colour limits: 'robust' (2-98 percentile where a tail is spiky, "
+                   "default), 'minmax' or LO,HI "
                    "(write --limits=LO,HI when LO is negative)")
     p.add_argument("--diverging", action=argparse.BooleanOptionalAction, default=None,
                    help="centre the limits on zero with a diverging map (default: when the "
@@ -126,14 +135,24 @@ def run(args: argparse.Namespace) -> int:
             per = "vertex" if scalars.shape[0] == V.shape[0] else "face"
         else:
             per = args.per
-    limits = _parse_limits(args.limits) if scalars is not None else None
-    diverging = args.diverging
-    if diverging is None:
-        lo, hi = color_limits(scalars, limits) if scalars is not None else (0.0, 1.0)
-        diverging = lo < 0.0 < hi
+    limits = _parse_limits(args.limits) if scalars is not None else "robust"
+    # known quantities: rounding noise drawn as zero, the source marked
+    floor, marks = None, None
+    if args.field is not None and args.field in FIELD_LENGTH_POWER:
+        import numpy as np
+
+        from ..render.colormaps import noise_floor
+
+        used = np.unique(F)
+        diag = float(np.linalg.norm(np.ptp(V[used], axis=0))) if used.size else 1.0
+        floor = noise_floor(diag or 1.0, FIELD_LENGTH_POWER[args.field])
+    if args.field is not None and args.field.startswith(("geodesic", "heat")):
+        marks = [args.source]
     out = render_mesh_png(
-        args.output, V, F, scalars, per=per, cmap=args.cmap,
-        limits=limits, diverging=diverging, isolines=args.isolines, wireframe=args.wireframe,
+        args.output, V, F, scalars, per=per, cmap=args.cmap, zero_below=floor,
+        marks=marks, mark_label=f"source vertex {args.source}",
+        limits=limits, diverging=args.diverging, isolines=args.isolines,
+        wireframe=args.wireframe,
         views=tuple(args.views), width=args.width, height=args.height,
         supersample=args.supersample, label=label, background=args.background,
         colorbar=None if not args.no_colorbar else False,

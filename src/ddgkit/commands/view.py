@@ -20,7 +20,8 @@ import numpy as np
 from .._typing import FloatArray, IndexArray
 from ..errors import DDGError, FileFormatError, ParameterError
 
-__all__ = ["FIELD_SOURCES", "default_fields", "load_mesh", "load_values", "register", "run"]
+__all__ = ["FIELD_SOURCES", "FIELD_LENGTH_POWER", "default_fields", "load_mesh", "load_values",
+           "register", "run"]
 
 
 def _api(name: str) -> Callable[..., Any] | None:
@@ -102,6 +103,12 @@ FIELD_SOURCES: dict[str, tuple[str, Source]] = {
 }
 
 
+#: exponent of length in the units of the curvature fields (for their noise floor)
+FIELD_LENGTH_POWER: dict[str, int] = {
+    "gaussian curvature": -2, "mean curvature": -1, "k1": -1, "k2": -1,
+}
+
+
 def default_fields(
     V: FloatArray,
     F: IndexArray,
@@ -125,9 +132,9 @@ def default_fields(
         Source vertex of the geodesic distance and of the heat fields.
     errors : list of str, optional
         If given, a message is appended for each field whose computation
-        raised a :class:`~ddgkit.errors.DDGError` or gave non-finite values
-        (such as the distance to another connected component); these fields
-        are left out.
+        raised a :class:`~ddgkit.errors.DDGError` or gave NaN values; these
+        fields are left out. A distance of ``+inf`` (a vertex on another piece
+        of the mesh) is kept: the pictures draw it grey, as unreachable.
     progress : callable, optional
         Called with each field's name before it is computed (for progress
         messages on long meshes).
@@ -178,8 +185,8 @@ def default_fields(
         values = np.asarray(values, dtype=np.float64)
         if values.shape != (V.shape[0],):
             continue
-        bad = ~np.isfinite(values)
-        if bad.any():  # e.g. distance to another connected component
+        bad = np.isnan(values) | (values == -np.inf)
+        if bad.any():
             if errors is not None:
                 errors.append(f"{name}: {int(bad.sum())} vertices have no finite value "
                               f"(first: vertex {int(np.flatnonzero(bad)[0])})")

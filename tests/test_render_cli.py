@@ -91,3 +91,29 @@ def test_signed_fields_diverge_unless_told_otherwise(tmp_path):
                           render_mesh(V, F, V[:, 0], diverging=True, **opts))
     assert np.array_equal(read_png(tmp_path / "off.png"),
                           render_mesh(V, F, V[:, 0], diverging=False, **opts))
+
+
+def test_flat_mesh_shows_in_every_view(tmp_path):
+    V, F = ddgkit.shapes.grid(8, 8)  # all z = 0
+    ddgkit.write_mesh(tmp_path / "flat.obj", V, F)
+    out = tmp_path / "flat.png"
+    assert run("render", str(tmp_path / "flat.obj"), "-o", str(out), "--views", "front", "side",
+               "--width", "400", "--height", "200") == 0
+    img = read_png(out)
+    for tile in (img[:, :200], img[:, 200:]):
+        assert np.any(tile < 200, axis=-1).sum() > 2000
+
+
+def test_values_with_inf_draw_unreachable_vertices_grey(tmp_path):
+    V, F = ddgkit.shapes.grid(6, 6)
+    V2, F2 = np.vstack([V, V + [2.0, 0, 0]]), np.vstack([F, F + len(V)])
+    ddgkit.write_mesh(tmp_path / "two.obj", V2, F2)
+    d = np.r_[np.linalg.norm(V, axis=1), np.full(len(V), np.inf)]
+    np.save(tmp_path / "d.npy", d)
+    out = tmp_path / "d.png"
+    assert run("render", str(tmp_path / "two.obj"), "-o", str(out), "--values",
+               str(tmp_path / "d.npy"), "--width", "400", "--height", "200") == 0
+    img = read_png(out).astype(int)
+    # the unreachable grey (0.55) under the head light facing the plane: neutral, 100..145
+    neutral = (np.ptp(img, axis=-1) <= 2) & (img[..., 0] > 100) & (img[..., 0] < 145)
+    assert neutral[:, :150].sum() < 50 < neutral[:, 150:300].sum()

@@ -140,7 +140,7 @@ def test_distance_heat_and_eigenfunction_fields_follow_the_source():
 def test_non_finite_field_is_left_out_with_a_note(monkeypatch):
     def distance(V, F, sources):
         d = V[:, 0].copy()
-        d[3] = np.inf
+        d[3] = np.nan
         return d
 
     monkeypatch.setattr(ddgkit, "heat_method_distance", distance, raising=False)
@@ -148,6 +148,19 @@ def test_non_finite_field_is_left_out_with_a_note(monkeypatch):
     errors = []
     assert view.default_fields(V, F, ["geodesic distance"], errors=errors) == {}
     assert errors == ["geodesic distance: 1 vertices have no finite value (first: vertex 3)"]
+
+
+def test_unreachable_distance_is_kept_as_inf(monkeypatch):
+    def distance(V, F, sources):
+        d = V[:, 0].copy()
+        d[3] = np.inf  # another piece of the mesh: drawn grey as unreachable
+        return d
+
+    monkeypatch.setattr(ddgkit, "heat_method_distance", distance, raising=False)
+    V, F = ddgkit.icosphere(1.0, 1)
+    errors = []
+    fields = view.default_fields(V, F, ["geodesic distance"], errors=errors)
+    assert errors == [] and fields["geodesic distance"][0][3] == np.inf
 
 
 def test_source_out_of_range_names_the_vertex():

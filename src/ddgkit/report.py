@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import datetime
 import html
+import importlib.metadata
 import json
 import time
 from collections.abc import Callable
@@ -125,7 +126,6 @@ def make_report(
     >>> "smoothing.png" in {p.name for p in r.files}
     True
     """
-    from . import __version__
     from .geodesics import HeatMethodDistanceSolver, dijkstra_distance, fast_marching_distance
     from .geometry.areas import total_area
     from .heat import HeatSolver, delta_function
@@ -312,8 +312,8 @@ def make_report(
         "area after": float(total_area(Vs, Ff)),
     }
     meta = {
-        "ddgkit version": __version__,
-        "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "ddgkit version": importlib.metadata.version("ddgkit"),
+        "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
         "input file": input_path or name,
         "vertices": summary["n_vertices"],
         "faces": summary["n_faces"],

@@ -236,7 +236,7 @@ class ColorScale:
         return v
 
     def colors(self, values: ArrayLike) -> FloatArray:
-        """sRGB colours ``(k, 3)`` of values: map colours, grey for ``+inf``, mid-grey for NaN."""
+        """Colours (sRGB, ``(k, 3)``) of values: the map's, grey for ``+inf``, mid-grey for NaN."""
         v = self.prepare(values)
         out = _lookup(self.cmap, (v - self.lo) / (self.hi - self.lo))
         out[np.isnan(v) | (v == -np.inf)] = 0.5

@@ -46,7 +46,7 @@ def _as_image(image: ArrayLike) -> np.ndarray:
 
 
 def png_bytes(image: ArrayLike) -> bytes:
-    """The PNG encoding of an image (what :func:`save_png` writes), as bytes.
+    r"""The PNG encoding of an image (what :func:`save_png` writes), as bytes.
 
     Parameters
     ----------
@@ -67,7 +67,7 @@ def png_bytes(image: ArrayLike) -> bytes:
     --------
     >>> import numpy as np
     >>> png_bytes(np.zeros((2, 3, 3), np.uint8))[:8]
-    b'\\x89PNG\\r\\n\\x1a\\n'
+    b'\x89PNG\r\n\x1a\n'
     """
     a = _as_image(image)
     pic = Image.fromarray(a[:, :, 0] if a.shape[2] == 1 else a)

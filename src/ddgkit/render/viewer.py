@@ -83,10 +83,12 @@ def _unpack(entry: dict[str, Any]) -> np.ndarray:
 
 
 def _pack_faces(F: np.ndarray) -> list[dict[str, Any]]:
-    """Triangles in a well-compressing order: each starts at its smallest vertex (orientation
-    kept), sorted; the first corners delta-coded, the other two as offsets from the first.
+    """Triangles in an order that compresses well, as three packed columns.
 
-    The page draws faces in any order, so only the vertex numbering must be kept.
+    Each face starts at its smallest vertex (orientation kept) and the faces
+    are sorted; the first corners are delta-coded, the other two stored as
+    offsets from the first. The page draws faces in any order, so only the
+    vertex numbering must be kept.
     """
     k = np.argmin(F, axis=1)
     rot = F[np.arange(F.shape[0])[:, None], (k[:, None] + np.arange(3)) % 3].astype(np.uint32)
@@ -187,10 +189,15 @@ def viewer_html(
         if not isinstance(name, str) or not name:
             raise ParameterError(f"field names must be non-empty strings; got {name!r}",
                                  parameter="fields")
-        raw = np.asarray(values, dtype=np.float64) if np.ndim(values) == 1 else None
-        inf = raw == np.inf if raw is not None and raw.shape == (n,) else None
-        u = as_vertex_values(np.where(inf, 0.0, raw) if inf is not None else values, n,
-                             name=f"fields[{name!r}]")
+        try:
+            raw = np.asarray(values)
+        except (TypeError, ValueError):
+            raw = None  # as_vertex_values names the problem
+        inf = None
+        if raw is not None and raw.dtype.kind == "f" and raw.shape == (n,):
+            inf = raw == np.inf
+            values = np.where(inf, 0.0, raw)
+        u = as_vertex_values(values, n, name=f"fields[{name!r}]")
         if u.ndim != 1:
             raise ParameterError(
                 f"`fields[{name!r}]` must be one value per vertex, shape ({n},); got {u.shape}",

@@ -47,7 +47,7 @@ try:  # flat name once the package re-exports it
 except AttributeError:
     from ddgkit.geodesics.paths import geodesic_path
 
-VIEW = (120.0, 20.0)  # spot's right side, from slightly in front and above
+VIEW = (-60.0, 20.0)  # spot's right side, from slightly in front and above (from its front)
 WIDTH, HEIGHT = 520, 460
 
 
@@ -66,7 +66,7 @@ def projector(V: np.ndarray, F: np.ndarray):
     the map is affine). Visibility compares each point's camera depth with a
     depth image: the mesh rendered with its own depth as a grey-scale field.
     """
-    R = ddg.view_rotation(VIEW)
+    R = ddg.view_rotation(VIEW) @ ddg.view_rotation(ddg.front_view(V, F))  # as the renderer
     C = V @ R.T
     lo, hi = C.min(axis=0), C.max(axis=0)
     depth = ddg.render_mesh(V, F, C[:, 2], views=[VIEW], width=WIDTH, height=HEIGHT,

@@ -66,7 +66,8 @@ def main(out: str | Path = "gallery-output", mesh: str | Path | None = None) -> 
         top = float(np.percentile(u, 99.9))  # clip only the spike at the source itself
         tiles.append(ddg.render_fields(
             V, F, {title: u}, views=["front"], width=560, height=460, limits=(0.0, top),
-            diverging=False, cmap="viridis", isolines=7, labels={title: "u (1/len^2)"},
+            diverging=False, isolines=7, labels={title: "u (1/len^2)"}, marks=[src],
+            mark_label="heat source",
         ))
     image = np.vstack([np.hstack(tiles[:2]), np.hstack(tiles[2:])])
     path = out / f"heat_{name}.png"

@@ -38,7 +38,7 @@ import numpy as np  # noqa: E402
 
 import ddgkit as ddg  # noqa: E402
 
-VIEW = (150.0, 15.0)  # spot's face, three-quarter
+VIEW = (-30.0, 15.0)  # spot's face, three-quarter (angles from its own front)
 
 
 def noisy_spot(amplitude: float = 0.25, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 
 import ddgkit as ddg  # noqa: E402
 
-VIEW = (150.0, 15.0)  # spot's face, three-quarter
+VIEW = (-30.0, 15.0)  # spot's face, three-quarter (angles from its own front)
 MODES = (6, 15, 40, 100)
 
 

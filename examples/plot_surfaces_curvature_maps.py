@@ -33,7 +33,7 @@ import numpy as np
 
 import ddgkit as ddg
 
-SPOT_VIEWS = [(150.0, 15.0), (-30.0, 15.0)]  # front three-quarter (face) and back
+SPOT_VIEWS = [(-30.0, 15.0), (150.0, 15.0)]  # from spot's own front: face three-quarter, back
 TORUS_VIEWS = [(20.0, 55.0)]
 
 

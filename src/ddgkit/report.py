@@ -131,6 +131,7 @@ def make_report(
     from .heat import HeatSolver, delta_function
     from .render import (
         color_scale,
+        front_view,
         noise_floor,
         render_mesh,
         render_mesh_png,
@@ -227,12 +228,12 @@ def make_report(
     done()
 
     done = step("implicit smoothing")
-    smooth_dt, smooth_steps = 1e-3 * float(np.sum(np.ptp(Vv[used], axis=0) ** 2)), 5
+    smooth_dt, smooth_steps = 1e-4 * float(np.sum(np.ptp(Vv[used], axis=0) ** 2)), 3
     Vs = implicit_smoothing(Vv, Ff, dt=smooth_dt, steps=smooth_steps)
     moved = np.linalg.norm(Vs - Vv, axis=1)
     notes["smoothing"] = (f"Implicit (backward Euler) cotan-Laplacian smoothing, "
                           f"(A + dt W) V' = A V, {smooth_steps} steps of dt = {smooth_dt:.3g} "
-                          f"(1e-3 times the squared bounding-box diagonal), W and A of the "
+                          f"(1e-4 times the squared bounding-box diagonal), W and A of the "
                           f"input mesh factorised once. Right: the smoothed mesh coloured by "
                           f"how far each vertex moved.")
     done()
@@ -266,10 +267,11 @@ def make_report(
             top = scales[key].hi
             opts["isolines"] = [top * f for f in (0.01, 0.1, 0.5)]
         files.append(render_mesh_png(out / f"{key}.png", Vv, Ff, vals, **opts))
+    front = front_view(Vv, Ff)  # the input's front for both, so that they line up
     before = render_mesh(Vv, Ff, views=("front", "iso"), width=width, height=height,
-                         titles=True)
+                         titles=True, front=front)
     after = render_mesh(Vs, Ff, moved, views=("front", "iso"), width=width, height=height,
-                        limits=None, label="distance moved (length)", titles=True)
+                        limits=None, label="distance moved (length)", titles=True, front=front)
     files.append(save_png(out / "smoothing.png", tile_images(
         [np.asarray(before), np.asarray(after)], columns=1,
         titles=["input mesh", f"after {smooth_steps} implicit smoothing steps"])))

@@ -132,9 +132,9 @@ def main(out: str | Path = "gallery-output") -> list[Path]:
 
     fig, axes = plt.subplots(2, 3, figsize=(16, 10), constrained_layout=True)
     for ax, (name, d) in zip(axes[0], dists.items(), strict=True):
-        _panel(fig, ax, render(V, F, d, (0.0, top), "viridis", levels), (0.0, top), "viridis",
+        _panel(fig, ax, render(V, F, d, (0.0, top), "heat", levels), (0.0, top), "heat",
                f"{name}\nisolines every 0.1 len", "distance from the nose (len)")
-        ax.plot(*project(V[[source]])[:2], "o", color="red", ms=6)
+        ax.plot(*project(V[[source]])[:2], "o", color="white", mec="black", ms=6)
 
     compared = ("Dijkstra (edge paths)", "heat method (t = h^2)")
     for ax, name in zip(axes[1, :2], compared, strict=True):
@@ -146,11 +146,11 @@ def main(out: str | Path = "gallery-output") -> list[Path]:
                f"({rel:.1%} of the largest distance)", "difference (len)")
 
     ax = axes[1, 2]
-    _panel(fig, ax, render(V, F, d_fmm, (0.0, top), "viridis", levels), (0.0, top), "viridis",
+    _panel(fig, ax, render(V, F, d_fmm, (0.0, top), "heat", levels), (0.0, top), "heat",
            "geodesic paths from the rump to the nose\n(down the gradient of each distance)",
            "fast-marching distance (len)")
-    for name, color in (("fast marching (reference)", "red"), ("heat method (t = h^2)", "white"),
-                        ("Dijkstra (edge paths)", "orange")):
+    for name, color in (("fast marching (reference)", "tab:blue"), ("heat method (t = h^2)", "black"),
+                        ("Dijkstra (edge paths)", "tab:cyan")):
         P = geodesic_path(V, F, dists[name], target)
         length = float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum())
         _draw_path(ax, project, P, color, f"{name.split(' (')[0]}: length {length:.3f} len")

@@ -19,10 +19,13 @@ from typing import Any
 
 import numpy as np
 
+from .._frame import unit_frame
 from .._typing import FloatArray
+from .._validate import as_mesh
 from ..errors import ParameterError
 
-__all__ = ["VIEWS", "view_rotation", "view_angles", "parse_views", "front_view"]
+__all__ = ["VIEWS", "view_rotation", "view_angles", "parse_views", "front_view",
+           "resolve_front"]
 
 #: (azimuth, elevation) in degrees for each named view
 VIEWS: dict[str, tuple[float, float]] = {
@@ -147,7 +150,7 @@ _FRONTS = ((0.0, 0.0), (180.0, 0.0), (90.0, 0.0), (-90.0, 0.0))
 _FRONT_MARGIN = 1.05
 
 
-def front_view(V: FloatArray, F: Any) -> tuple[float, float]:
+def front_view(V: Any, F: Any) -> tuple[float, float]:
     r"""The view that shows a mesh's front: the horizontal side with the most surface detail.
 
     The mesh is taken as ``y``-up. Each face carries a *detail* weight, its
@@ -168,15 +171,20 @@ def front_view(V: FloatArray, F: Any) -> tuple[float, float]:
 
     Parameters
     ----------
-    V : (n, 3) numpy.ndarray of float
-        Vertex positions (validated by the caller).
-    F : (m, 3) numpy.ndarray of int
+    V : (n, 3) or (n, 2) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
         Triangles.
 
     Returns
     -------
     (azimuth, elevation) : tuple of float
         In degrees, as accepted by :func:`view_rotation`.
+
+    Raises
+    ------
+    MeshError
+        On an invalid mesh (names the face or vertex).
 
     Examples
     --------
@@ -185,10 +193,10 @@ def front_view(V: FloatArray, F: Any) -> tuple[float, float]:
     >>> front_view(V, np.array([[0, 2, 1]]))  # the triangle faces -z
     (180.0, 0.0)
     """
-    F = np.asarray(F)
+    V, F = as_mesh(V, F)
     if F.shape[0] == 0:
         return _FRONTS[0]
-    V = np.asarray(V, dtype=np.float64)
+    V, _ = unit_frame(V, F, center=True)  # exact scaling: no overflow in the cross products
     N = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])  # 2 * area * unit normal
     area2 = np.linalg.norm(N, axis=1)
     ok = np.isfinite(area2) & (area2 > 0)
@@ -214,3 +222,41 @@ def front_view(V: FloatArray, F: Any) -> tuple[float, float]:
     if top > 10.0 * float(area2 @ np.abs(unit[:, [0, 2]]).max(axis=1)):  # lies flat in xz
         return (0.0, 90.0) if float(area2 @ unit[:, 1]) >= 0 else (0.0, -90.0)
     return cands[best]
+
+
+def resolve_front(front: Any, V: FloatArray, F: Any) -> tuple[float, float]:
+    """Angles of a ``front`` option: ``"auto"`` (:func:`front_view`), ``"world"`` or a view.
+
+    Parameters
+    ----------
+    front : "auto", "world", a name in :data:`VIEWS` or (azimuth, elevation)
+        The option as the renderer and the viewer take it.
+    V : (n, 3) numpy.ndarray of float
+        Vertex positions (validated by the caller).
+    F : (m, 3) numpy.ndarray of int
+        Triangles.
+
+    Returns
+    -------
+    (azimuth, elevation) : tuple of float
+
+    Raises
+    ------
+    ParameterError
+        On any other value (names ``front``).
+
+    Examples
+    --------
+    >>> resolve_front("world", None, None)
+    (0.0, 0.0)
+    """
+    if isinstance(front, str) and front == "auto":
+        return front_view(V, F) if np.shape(F)[0] else _FRONTS[0]
+    if isinstance(front, str) and front == "world":
+        return _FRONTS[0]
+    try:
+        return view_angles(front)
+    except ParameterError:
+        raise ParameterError(
+            f"`front` must be 'auto', 'world', a view name or (azimuth, elevation); got {front!r}",
+            parameter="front") from None

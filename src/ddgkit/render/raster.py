@@ -48,7 +48,7 @@ from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_indices, as_mesh, as_option, as_vertex_values
 from ..errors import MeshError, ParameterError
 from . import _font
-from .camera import View, front_view, parse_views, view_angles, view_rotation
+from .camera import View, parse_views, resolve_front, view_angles, view_rotation
 from .colormaps import COLORMAPS, UNREACHABLE_COLOR, ColorScale, _lookup, color_scale
 from .png import png_bytes, save_png
 
@@ -515,16 +515,10 @@ def _view_name(view: View) -> str:
 
 
 def _frame_views(
-    V: FloatArray, F: IndexArray, view_list: list[View], front: Any
+    V: FloatArray, F: IndexArray, view_list: list[View], front: tuple[float, float]
 ) -> tuple[list[FloatArray], list[str]]:
     """Rotation and title of each view, relative to the mesh's front; edge-on views tipped."""
-    if isinstance(front, str) and front == "auto":
-        f_az, f_el = front_view(V, F)
-    elif isinstance(front, str) and front == "world":
-        f_az, f_el = 0.0, 0.0
-    else:
-        f_az, f_el = view_angles(front)
-    R0 = view_rotation((f_az, f_el))
+    R0 = view_rotation(front)
     area2 = np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
     total = float(area2.sum())
     rotations, names = [], []
@@ -572,7 +566,7 @@ def render_mesh(
     front: Any = "auto",
     titles: bool | None = None,
     marks: ArrayLike | None = None,
-    mark_label: str = "marked vertex",
+    mark_label: str | None = None,
     width: int = 800,
     height: int = 600,
     supersample: int = 2,
@@ -650,8 +644,9 @@ def render_mesh(
     marks : (k,) array_like of int, optional
         Vertices to mark with a white disc in a dark ring (a geodesic source),
         where the surface does not hide them; named on the colour bar.
-    mark_label : str
-        The name of the marks on the colour bar (e.g. ``"source vertex"``).
+    mark_label : str, optional
+        The name of the marks on the colour bar (default ``"marked vertex"``;
+        e.g. ``"source vertex"``).
     width, height : int
         Size of the whole image in pixels, colour bar included; at most
         ``2**28`` supersampled pixels (``width * height * supersample**2``).
@@ -732,6 +727,9 @@ def render_mesh(
         raise ParameterError(f"`color` must be RGB floats in [0, 1]; got {color!r}",
                              parameter="color")
     view_list = parse_views(views)
+    color_scale(np.zeros(0), limits)  # validate `limits` even without scalars
+    if not (isinstance(front, str) and front == "auto"):
+        resolve_front(front, V, F)  # validate `front` before any work
     mark_ids = None
     if marks is not None:
         mark_ids = as_indices(marks, n, name="marks")
@@ -782,7 +780,7 @@ def render_mesh(
         raise ParameterError("`colorbar` needs `scalars`", parameter="colorbar")
     show_titles = len(view_list) > 1 if titles is None else bool(titles)
 
-    mlabel = mark_label if (mark_ids is not None and mark_ids.size) else ""
+    mlabel = (mark_label or "marked vertex") if (mark_ids is not None and mark_ids.size) else ""
     lay = _colorbar_layout(cs, label, width, height, mlabel) if (show_bar and cs) else None
     bar_w = lay["width"] if lay else 0
     if width - bar_w < 8:
@@ -806,7 +804,7 @@ def render_mesh(
         Vf[np.setdiff1d(np.arange(n), used)] = 0.0  # unused vertices may be anything
     else:
         used = np.arange(n)
-    rotations, names = _frame_views(Vf, F, view_list, front) if m else (
+    rotations, names = _frame_views(Vf, F, view_list, resolve_front(front, Vf, F)) if m else (
         [view_rotation(v) for v in view_list], [_view_name(v) for v in view_list])
     Vu = Vf[used] if used.size else np.zeros((1, 3))
     own = []

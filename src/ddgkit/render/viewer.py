@@ -52,7 +52,7 @@ from .._frame import unit_frame
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_count, as_mesh, as_vertex_values
 from ..errors import ParameterError
-from .camera import front_view
+from .camera import resolve_front
 from .colormaps import COLORMAPS, UNREACHABLE_COLOR, ColorScale, color_scale
 
 __all__ = ["write_viewer", "viewer_html"]
@@ -223,14 +223,7 @@ def viewer_html(
     radius = float(np.linalg.norm(Vu - ctr, axis=1).max()) or 1.0
     P = np.where(used[:, None], (Vf - ctr) / radius, 0.0)
     Pq = np.round((np.clip(P, -1.0, 1.0) + 1.0) * (_QP / 2)).astype(np.uint16)
-    if isinstance(front, str) and front == "auto":
-        az, el = front_view(Vf, F) if F.shape[0] else (0.0, 0.0)
-    elif isinstance(front, str) and front == "world":
-        az, el = 0.0, 0.0
-    else:
-        from .camera import view_angles
-
-        az, el = view_angles(front)
+    az, el = resolve_front(front, Vf, F)
     data = {
         "title": title,
         "n": n,

@@ -149,7 +149,8 @@ def main(out: str | Path = "gallery-output") -> list[Path]:
     _panel(fig, ax, render(V, F, d_fmm, (0.0, top), "heat", levels), (0.0, top), "heat",
            "geodesic paths from the rump to the nose\n(down the gradient of each distance)",
            "fast-marching distance (len)")
-    for name, color in (("fast marching (reference)", "tab:blue"), ("heat method (t = h^2)", "black"),
+    for name, color in (("fast marching (reference)", "tab:blue"),
+                        ("heat method (t = h^2)", "black"),
                         ("Dijkstra (edge paths)", "tab:cyan")):
         P = geodesic_path(V, F, dists[name], target)
         length = float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum())

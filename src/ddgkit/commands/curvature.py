@@ -108,12 +108,15 @@ def run(args: argparse.Namespace) -> int:
         else:
             np.savetxt(args.out, u, fmt="%.17g", header=f"{what} ({units})")
     if args.plot is not None:
-        from ..render import render_mesh_png
+        from ..render import noise_floor, render_mesh_png
 
-        signed = bool(np.min(u) < 0 < np.max(u))
-        render_mesh_png(args.plot, V, F, u, diverging=signed, limits="robust",
+        # curvature is signed: a diverging scale; rounding noise (a flat mesh) drawn as zero
+        power = {"gaussian": -2, "angle_defect": 0}.get(args.kind, -1)
+        diag = float(np.linalg.norm(np.ptp(V[np.unique(F)], axis=0))) if F.size else 1.0
+        render_mesh_png(args.plot, V, F, u, diverging=True, limits="robust",
+                        zero_below=noise_floor(diag or 1.0, power),
                         views=("front", "side", "iso"), width=900, height=360,
-                        label=f"{args.kind} ({units})")
+                        label=f"{what} ({units})")
     used = np.zeros(len(V), dtype=bool)
     used[F.ravel()] = True
     x = u[used]

@@ -6,7 +6,7 @@ The pipeline, per view:
    tiny coordinates cannot overflow), the front measured from the mesh
    (:func:`ddgkit.render.camera.front_view`), and each named view taken
    relative to it. A view that sees the mesh edge-on (a flat mesh from the
-   side) is tipped by 30 degrees and its title says so; a view in which the
+   side) is tipped by 45 degrees and its title says so; a view in which the
    mesh would be tiny at the scale the views share (a needle seen end-on) is
    zoomed, and its title gives the factor.
 2. *Project* the vertices orthographically into a supersampled pixel grid
@@ -59,7 +59,7 @@ MIN_MESH_PIXELS = 5
 #: a view whose projected area is below this fraction of the surface area is edge-on
 _EDGE_ON = 0.02
 #: tips tried, in order, for an edge-on view: (azimuth, elevation) added in degrees
-_TIPS = ((0.0, 30.0), (30.0, 0.0), (30.0, 30.0))
+_TIPS = ((0.0, 45.0), (45.0, 0.0), (45.0, 45.0))
 #: a view is zoomed when the shared scale would draw it this many times too small
 _ZOOM_AT = 4.0
 
@@ -531,10 +531,9 @@ def _frame_views(
                 Rt = view_rotation((az + da, el + de)) @ R0
                 if _projected(V, F, Rt) >= _EDGE_ON * total:
                     R = Rt
-                    name += f" (edge-on: turned {da + de:g}\u00b0)" if not (da and de) else (
-                        f" (edge-on: turned {da:g}\u00b0 and tipped {de:g}\u00b0)")
-                    if da == 0:
-                        name = name.replace("turned", "tipped")
+                    how = (f"turned {da:g}\u00b0 and tipped {de:g}\u00b0" if da and de
+                           else f"turned {da:g}\u00b0" if da else f"tipped {de:g}\u00b0")
+                    name += f" (edge-on: {how})"
                     break
         rotations.append(R)
         names.append(name)
@@ -634,7 +633,7 @@ def render_mesh(
         Named views (``"front"``, ``"side"``, ``"top"``, ``"iso"``, ...; see
         :data:`ddgkit.render.VIEWS`) or angles, relative to ``front``, tiled in
         a row (up to three) or a grid. A view that sees the mesh edge-on is
-        tipped by 30 degrees (the title says so).
+        tipped by 45 degrees (the title says so).
     front : "auto", "world", a view name or (azimuth, elevation)
         Where the mesh's front is: ``"auto"`` measures it
         (:func:`~ddgkit.render.front_view`), ``"world"`` is the camera on

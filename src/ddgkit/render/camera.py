@@ -194,9 +194,13 @@ def front_view(V: Any, F: Any) -> tuple[float, float]:
     (180.0, 0.0)
     """
     V, F = as_mesh(V, F)
+    return _front_of(*unit_frame(V, F, center=True)[:1], F)  # exact scaling: no overflow
+
+
+def _front_of(V: FloatArray, F: Any) -> tuple[float, float]:
+    """:func:`front_view` of a validated mesh in a unit frame."""
     if F.shape[0] == 0:
         return _FRONTS[0]
-    V, _ = unit_frame(V, F, center=True)  # exact scaling: no overflow in the cross products
     N = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])  # 2 * area * unit normal
     area2 = np.linalg.norm(N, axis=1)
     ok = np.isfinite(area2) & (area2 > 0)
@@ -232,9 +236,9 @@ def resolve_front(front: Any, V: FloatArray, F: Any) -> tuple[float, float]:
     front : "auto", "world", a name in :data:`VIEWS` or (azimuth, elevation)
         The option as the renderer and the viewer take it.
     V : (n, 3) numpy.ndarray of float
-        Vertex positions (validated by the caller).
+        Vertex positions, validated and in a unit frame (``_frame.unit_frame``).
     F : (m, 3) numpy.ndarray of int
-        Triangles.
+        Triangles (validated).
 
     Returns
     -------
@@ -251,7 +255,7 @@ def resolve_front(front: Any, V: FloatArray, F: Any) -> tuple[float, float]:
     (0.0, 0.0)
     """
     if isinstance(front, str) and front == "auto":
-        return front_view(V, F) if np.shape(F)[0] else _FRONTS[0]
+        return _front_of(V, F) if np.shape(F)[0] else _FRONTS[0]
     if isinstance(front, str) and front == "world":
         return _FRONTS[0]
     try:

@@ -519,17 +519,18 @@ def _frame_views(
 ) -> tuple[list[FloatArray], list[str]]:
     """Rotation and title of each view, relative to the mesh's front; edge-on views tipped."""
     R0 = view_rotation(front)
-    area2 = np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
-    total = float(area2.sum())
+    N = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])  # 2 * area * unit normal
+    total = float(np.linalg.norm(N, axis=1).sum())
     rotations, names = [], []
     for view in view_list:
         az, el = view_angles(view)
         R = view_rotation((az, el)) @ R0
         name = _view_name(view)
-        if total > 0 and _projected(V, F, R) < _EDGE_ON * total:
+        # twice the projected area is sum |N_f . d| over faces, d the direction to the camera
+        if total > 0 and np.abs(N @ R[2]).sum() < _EDGE_ON * total:
             for da, de in _TIPS:
                 Rt = view_rotation((az + da, el + de)) @ R0
-                if _projected(V, F, Rt) >= _EDGE_ON * total:
+                if np.abs(N @ Rt[2]).sum() >= _EDGE_ON * total:
                     R = Rt
                     how = (f"turned {da:g}\u00b0 and tipped {de:g}\u00b0" if da and de
                            else f"turned {da:g}\u00b0" if da else f"tipped {de:g}\u00b0")
@@ -538,13 +539,6 @@ def _frame_views(
         rotations.append(R)
         names.append(name)
     return rotations, names
-
-
-def _projected(V: FloatArray, F: IndexArray, R: FloatArray) -> float:
-    """Twice the projected (screen) area of all faces under rotation ``R``, summed."""
-    C = V @ R[:2].T
-    d1, d2 = C[F[:, 1]] - C[F[:, 0]], C[F[:, 2]] - C[F[:, 0]]
-    return float(np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]).sum())
 
 
 def render_mesh(
@@ -799,8 +793,10 @@ def render_mesh(
     Vf, _ = unit_frame(V, F, center=True) if m else (V, 1.0)
     if m:
         Vf = Vf.copy()
-        used = _used_vertices(F, n)
-        Vf[np.setdiff1d(np.arange(n), used)] = 0.0  # unused vertices may be anything
+        mask = np.zeros(n, dtype=bool)
+        mask[F.ravel()] = True
+        used = np.flatnonzero(mask)
+        Vf[~mask] = 0.0  # unused vertices may be anything
     else:
         used = np.arange(n)
     rotations, names = _frame_views(Vf, F, view_list, resolve_front(front, Vf, F)) if m else (

@@ -81,3 +81,57 @@ def test_cli_report_bad_file_exits_1(tmp_path, capsys):
     (tmp_path / "bad.obj").write_text("v 0 0 0\nf 1 2 3\n")
     assert main(["report", str(tmp_path / "bad.obj"), "-o", str(tmp_path / "r")]) == 1
     assert "bad.obj:2" in capsys.readouterr().err
+
+
+def _viewer_data(out):
+    import re
+
+    page = (out / "viewer.html").read_text()
+    return json.loads(re.search(r'id="ddgkit-data">(.*?)</script>', page, re.S).group(1))
+
+
+def test_header_sections_captions_and_links(report):
+    import importlib.metadata
+
+    page = (report.out_dir / "report.html").read_text()
+    assert importlib.metadata.version("ddgkit") in page and " UTC" in page
+    assert "input file" in page and "sphere r=2" in page
+    for section in ("Curvature", "Laplace-Beltrami eigenfunctions", "Heat diffusion",
+                    "Geodesic distance", "Smoothing", "Timings"):
+        assert f"<h2>{section}</h2>" in page
+    # heat parameters sit under heat, not under distance
+    heat = page.index("<h2>Heat diffusion</h2>")
+    dist = page.index("<h2>Geodesic distance</h2>")
+    assert heat < page.index("backward Euler (A + dt W) u") < dist
+    assert "k1: k1 (1/length)" not in page and "larger principal curvature k1" in page
+    assert 'href="viewer.html#field=mean_curvature"' in page
+    assert 'src="smoothing.png"' in page and "implicit" in page
+    names = {f["name"] for f in _viewer_data(report.out_dir)["fields"]}
+    assert {"mean_curvature", "heat_t1", "distance_fmm"} <= names  # every link has a field
+
+
+def test_pictures_and_viewer_share_the_colour_limits(report):
+    import re
+
+    page = (report.out_dir / "report.html").read_text()
+    fields = {f["name"]: f for f in _viewer_data(report.out_dir)["fields"]}
+    for key in ("mean_curvature", "distance_heat", "heat_t10", "eigenfunction_1"):
+        fig = page[page.index(f'<figure id="{key}"'):]
+        lo, hi = (float(x) for x in re.search(r"colour limits (\S+) to (\S+?)[ ;(]",
+                                               fig).groups())
+        assert (fields[key]["lo"], fields[key]["hi"]) == pytest.approx((lo, hi), rel=1e-3)
+
+
+def test_unreachable_vertices_are_not_distance_zero(tmp_path):
+    V1, F1 = ddg.icosphere(1.0, 2)
+    V2, F2 = ddg.icosphere(0.5, 1)
+    V = np.vstack([V1, V2 + [3.0, 0, 0]])
+    F = np.vstack([F1, F2 + len(V1)])
+    r = make_report(V, F, tmp_path, n_eigen=2, width=300, height=150)
+    s = json.loads((r.out_dir / "summary.json").read_text())
+    assert s["distances"]["unreachable vertices"] == len(V2)
+    f = {f["name"]: f for f in _viewer_data(r.out_dir)["fields"]}["distance_fmm"]
+    assert f["scale"]["n_unreachable"] == len(V2)
+    img = read_png(r.out_dir / "distance_fmm.png")[:, :200, :3].astype(int)  # views, no bar
+    neutral = (np.ptp(img, axis=-1) <= 2) & (img[..., 0] > 40) & (img[..., 0] < 150)
+    assert neutral.sum() > 200  # the second piece, in the unreachable grey

@@ -177,3 +177,14 @@ def test_progress_is_reported_per_field(monkeypatch, capsys, tmp_path):
     monkeypatch.setattr(view, "_PROGRESS_FACES", 1)
     run("view", "spot", "-o", str(tmp_path / "s.html"), "--field", "mean curvature")
     assert "ddgkit view: computing mean curvature" in capsys.readouterr().err
+
+
+def test_flat_mesh_curvature_noise_is_zero_in_the_viewer(tmp_path):
+    V, F = ddgkit.shapes.grid(8, 8)
+    ddgkit.write_mesh(tmp_path / "flat.obj", V, F)
+    out = tmp_path / "flat.html"
+    assert run("view", str(tmp_path / "flat.obj"), "-o", str(out), "--field",
+               "gaussian curvature") == 0
+    f = embedded(out)["fields"][0]
+    assert f["cmap"] == "coolwarm" and (f["lo"], f["hi"]) == (-1.0, 1.0)
+    assert f["qlo"] == f["qhi"] == 0.0  # every value drawn as zero

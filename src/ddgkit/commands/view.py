@@ -351,7 +351,15 @@ def run(args: argparse.Namespace) -> int:
     fields.update(extra)
     out = Path(args.output) if args.output else Path(Path(args.mesh).stem + ".html")
     title = args.title or Path(args.mesh).name
+    # curvatures: signed, with rounding noise drawn as zero (as in `ddgkit render --field`)
+    from ..render.colormaps import color_scale, noise_floor
+
+    used = np.unique(F)
+    diag = float(np.linalg.norm(np.ptp(V[used], axis=0))) if used.size else 1.0
+    scales = {name: color_scale(fields[name], limits, diverging=True,
+                                zero_below=noise_floor(diag or 1.0, power))
+              for name, power in FIELD_LENGTH_POWER.items() if name in computed}
     write_viewer(out, V, F, fields, title=title, labels=labels, isolines=args.isolines,
-                 limits=limits)
+                 limits=limits, scales=scales)
     print(f"wrote {out}")
     return 0

@@ -143,7 +143,7 @@ def test_distance_heat_and_eigenfunction_fields_follow_the_source():
 def test_non_finite_field_is_left_out_with_a_note(monkeypatch):
     def distance(V, F, sources):
         d = V[:, 0].copy()
-        d[3] = np.inf
+        d[3] = np.nan
         return d
 
     monkeypatch.setattr(ddgkit, "heat_method_distance", distance, raising=False)
@@ -151,6 +151,19 @@ def test_non_finite_field_is_left_out_with_a_note(monkeypatch):
     errors = []
     assert view.default_fields(V, F, ["distance_heat"], errors=errors) == {}
     assert errors == ["distance_heat: 1 vertices have no finite value (first: vertex 3)"]
+
+
+def test_unreachable_distance_is_kept_as_inf(monkeypatch):
+    def distance(V, F, sources):
+        d = V[:, 0].copy()
+        d[3] = np.inf  # another piece of the mesh: drawn grey as unreachable
+        return d
+
+    monkeypatch.setattr(ddgkit, "heat_method_distance", distance, raising=False)
+    V, F = ddgkit.icosphere(1.0, 1)
+    errors = []
+    fields = view.default_fields(V, F, ["distance_heat"], errors=errors)
+    assert errors == [] and fields["distance_heat"][0][3] == np.inf
 
 
 def test_source_out_of_range_names_the_vertex():
@@ -173,3 +186,14 @@ def test_progress_is_reported_per_field(monkeypatch, capsys, tmp_path):
     assert "computing mean_curvature ..." in capsys.readouterr().err
     run("view", "spot", "-o", str(tmp_path / "s.html"), "--quiet")
     assert capsys.readouterr() == ("", "")
+
+
+def test_flat_mesh_curvature_noise_is_zero_in_the_viewer(tmp_path):
+    V, F = ddgkit.shapes.grid(8, 8)
+    ddgkit.write_mesh(tmp_path / "flat.obj", V, F)
+    out = tmp_path / "flat.html"
+    assert run("view", str(tmp_path / "flat.obj"), "-o", str(out), "--field",
+               "gaussian curvature") == 0
+    f = embedded(out)["fields"][0]
+    assert f["cmap"] == "coolwarm" and (f["lo"], f["hi"]) == (-1.0, 1.0)
+    assert f["qlo"] == f["qhi"] == 0.0  # every value drawn as zero

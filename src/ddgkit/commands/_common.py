@@ -43,6 +43,7 @@ if TYPE_CHECKING:
 __all__ = [
     "SPOT",
     "FIELDS",
+    "FIELD_LENGTH_POWER",
     "field_name",
     "field_type",
     "add_mesh",
@@ -78,6 +79,12 @@ FIELDS: dict[str, tuple[str, str]] = {
     "distance_dijkstra": ("geodesic distance (Dijkstra on edges)", "length"),
     "temperature": ("heat diffusion: temperature at the final time", "heat/area"),
     "displacement": ("smoothing: distance each vertex moved", "length"),
+}
+
+#: exponent of length in the units of the signed curvature fields: rounding noise below
+#: ``ddgkit.render.noise_floor(diagonal, power)`` is drawn as zero (a flat mesh's K)
+FIELD_LENGTH_POWER: dict[str, int] = {
+    "gaussian_curvature": -2, "mean_curvature": -1, "k1": -1, "k2": -1, "angle_defect": 0,
 }
 
 #: older spellings, still accepted wherever a field is named
@@ -465,11 +472,13 @@ def check_vertices(values: Sequence[int], mesh: Mesh, flag: str = "--source") ->
 
 
 def plot_field(path: str, mesh: Mesh, values: np.ndarray, name: str,
-               reporter: Reporter | None = None) -> str:
+               reporter: Reporter | None = None, *, marks: list[int] | None = None) -> str:
     """Render a per-vertex field of ``mesh`` to ``path`` (``--plot``) with :mod:`ddgkit.render`.
 
-    A field that changes sign gets a diverging map centred on zero; the
-    colour limits are the robust 2-98 percentiles.
+    The renderer chooses the colour scale (:func:`ddgkit.render.color_scale`): a
+    diverging map centred on zero for a field that changes sign, robust limits
+    stated on the bar, ``+inf`` (unreachable) in grey. For the curvature fields of
+    :data:`FIELD_LENGTH_POWER`, rounding noise below the noise floor is drawn as zero.
 
     Parameters
     ----------
@@ -478,28 +487,36 @@ def plot_field(path: str, mesh: Mesh, values: np.ndarray, name: str,
     mesh : Mesh
         The mesh.
     values : (n,) numpy.ndarray of float
-        One value per vertex; non-finite values are shown at the lowest colour.
+        One value per vertex; ``+inf`` is drawn as unreachable, NaN at the lowest colour.
     name : str
         The field's name (a key of :data:`FIELDS` or a family name).
     reporter : Reporter, optional
         Says "rendering ..." on stderr.
+    marks : list of int, optional
+        Vertices to mark (the sources of a distance or heat field).
 
     Returns
     -------
     str
         ``path``.
     """
-    from ..render import render_mesh_png
+    from ..render import noise_floor, render_mesh_png
 
     if reporter is not None:
         reporter.step(f"rendering {name} to {printable(path)}")
     u = np.asarray(values, dtype=np.float64)
-    fin = np.isfinite(u)
-    if not fin.all():
-        u = np.where(fin, u, np.min(u[fin]) if fin.any() else 0.0)
+    bad = np.isnan(u) | (u == -np.inf)
+    if bad.any():
+        fin = np.isfinite(u)
+        u = np.where(bad, np.min(u[fin]) if fin.any() else 0.0, u)
     units = FIELDS.get(name, ("", ""))[1]
-    signed = bool(np.min(u) < 0 < np.max(u))
-    render_mesh_png(path, mesh.V, mesh.F, u, diverging=signed, limits="robust",
+    floor = None
+    if name in FIELD_LENGTH_POWER and mesh.F.size:
+        used = np.unique(mesh.F)
+        diag = float(np.linalg.norm(np.ptp(mesh.V[used], axis=0)))
+        floor = noise_floor(diag or 1.0, FIELD_LENGTH_POWER[name])
+    render_mesh_png(path, mesh.V, mesh.F, u, limits="robust", zero_below=floor,
+                    marks=marks, mark_label=f"source vertex {marks[0]}" if marks else "",
                     views=("front", "side", "iso"), width=900, height=360,
                     label=f"{name} ({units})" if units else name)
     return path

@@ -135,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
         _write(args.output, d)
         lines.append(f"wrote {printable(args.output)}")
     if args.plot is not None:
-        plot_field(args.plot, m, d, f"distance_{args.method}", rep)
+        plot_field(args.plot, m, d, f"distance_{args.method}", rep, marks=list(sources))
         lines.append(f"picture {printable(args.plot)}")
     summary = {"mesh": args.mesh, "n_vertices": int(V.shape[0]), "n_faces": int(F.shape[0]),
                "method": args.method, "sources": sources, "max_distance": far,

@@ -174,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
         _write(args.output, series if args.series else u)
         line += f"; wrote {printable(args.output)}"
     if args.plot is not None:
-        plot_field(args.plot, m, u, "temperature", rep)
+        plot_field(args.plot, m, u, "temperature", rep, marks=list(sources))
         line += f"; picture {printable(args.plot)}"
     summary = {"mesh": args.mesh, "n_vertices": n, "n_faces": int(F.shape[0]),
                "method": args.method, "time": t, "steps": args.steps, "initial": args.initial,

@@ -14,8 +14,16 @@ from pathlib import Path
 from .._text import printable
 from ..errors import ParameterError
 from ..render.camera import VIEWS
-from ..render.colormaps import COLORMAPS, color_limits
-from ._common import Reporter, add_mesh, add_reporting, check_output, field_type, read_mesh_arg
+from ..render.colormaps import COLORMAPS
+from ._common import (
+    FIELD_LENGTH_POWER,
+    Reporter,
+    add_mesh,
+    add_reporting,
+    check_output,
+    field_type,
+    read_mesh_arg,
+)
 from .view import FIELD_SOURCES, _parse_limits, default_fields, load_values
 
 __all__ = ["register", "run"]
@@ -52,7 +60,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     src.add_argument("--field", type=field_type(FIELD_SOURCES), metavar="NAME",
                      help=f"a field ddgkit computes: {', '.join(FIELD_SOURCES)}")
     src.add_argument("--values", metavar="FILE.npy",
-                     help="per-vertex or per-face values saved with numpy.save")
+                     help="per-vertex or per-face values saved with numpy.save (+inf marks "
+                     "unreachable vertices, drawn grey)")
     p.add_argument("--source", type=int, default=0, metavar="VERTEX",
                    help="source vertex for the geodesic distance and heat fields (default 0)")
     p.add_argument("--per", choices=("auto", "vertex", "face"), default="auto",
@@ -61,7 +70,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="views to tile into one image (default: front)")
     p.add_argument("--cmap", choices=list(COLORMAPS), help="colour map")
     p.add_argument("--limits", default="robust",
-                   help="colour limits: 'robust' (2-98 percentile, default), 'minmax' or LO,HI "
+                   help="colour limits: 'robust' (2-98 percentile where a tail is spiky, "
+                   "default), 'minmax' or LO,HI "
                    "(write --limits=LO,HI when LO is negative)")
     p.add_argument("--diverging", action=argparse.BooleanOptionalAction, default=None,
                    help="centre the limits on zero with a diverging map (default: when the "
@@ -135,15 +145,25 @@ def run(args: argparse.Namespace) -> int:
             per = "vertex" if scalars.shape[0] == V.shape[0] else "face"
         else:
             per = args.per
-    limits = _parse_limits(args.limits) if scalars is not None else None
-    diverging = args.diverging
-    if diverging is None:
-        lo, hi = color_limits(scalars, limits) if scalars is not None else (0.0, 1.0)
-        diverging = lo < 0.0 < hi
+    limits = _parse_limits(args.limits) if scalars is not None else "robust"
+    # known quantities: rounding noise drawn as zero, the source marked
+    floor, marks = None, None
+    if args.field is not None and args.field in FIELD_LENGTH_POWER:
+        import numpy as np
+
+        from ..render.colormaps import noise_floor
+
+        used = np.unique(F)
+        diag = float(np.linalg.norm(np.ptp(V[used], axis=0))) if used.size else 1.0
+        floor = noise_floor(diag or 1.0, FIELD_LENGTH_POWER[args.field])
+    if args.field is not None and args.field.startswith(("distance_", "heat_")):
+        marks = [args.source]
     rep.step(f"rendering {printable(output)}")
     out = render_mesh_png(
-        output, V, F, scalars, per=per, cmap=args.cmap,
-        limits=limits, diverging=diverging, isolines=args.isolines, wireframe=args.wireframe,
+        output, V, F, scalars, per=per, cmap=args.cmap, zero_below=floor,
+        marks=marks, mark_label=f"source vertex {args.source}",
+        limits=limits, diverging=args.diverging, isolines=args.isolines,
+        wireframe=args.wireframe,
         views=tuple(args.views), width=args.width, height=args.height,
         supersample=args.supersample, label=label, background=args.background,
         colorbar=None if not args.no_colorbar else False,

@@ -65,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
     int
         0 on success.
     """
+    from ..datasets import spot_path
     from ..report import make_report
 
     rep = Reporter("report", args)
@@ -75,8 +76,9 @@ def run(args: argparse.Namespace) -> int:
     name = "spot.obj (built-in)" if args.mesh == "spot" else Path(args.mesh).name
     m = read_mesh_arg(args, rep)  # validated once
     check_vertices([args.source], m)
+    path = str(spot_path()) if args.mesh == "spot" else args.mesh
     r = make_report(m.V, m.F, out, name=name, source=args.source, n_eigen=args.eigen,
-                    progress=rep.step)
+                    input_path=path, progress=rep.step)
     s = r.summary
     genus = s["genus"] if s["genus"] is not None else "n/a (not a closed orientable surface)"
     html = Path(r.out_dir) / "report.html"

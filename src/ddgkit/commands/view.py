@@ -20,6 +20,7 @@ from .._text import printable
 from .._typing import FloatArray, IndexArray
 from ..errors import DDGError, FileFormatError, ParameterError
 from ._common import (
+    FIELD_LENGTH_POWER,
     SPOT,
     Reporter,
     add_mesh,
@@ -30,7 +31,8 @@ from ._common import (
     read_mesh_arg,
 )
 
-__all__ = ["FIELD_SOURCES", "default_fields", "known_field", "load_mesh", "load_values",
+__all__ = ["FIELD_SOURCES", "FIELD_LENGTH_POWER", "default_fields", "known_field",
+           "load_mesh", "load_values",
            "register", "run"]
 
 
@@ -170,9 +172,9 @@ def default_fields(
         Source vertex of the geodesic distance and of the heat fields.
     errors : list of str, optional
         If given, a message is appended for each field whose computation
-        raised a :class:`~ddgkit.errors.DDGError` or gave non-finite values
-        (such as the distance to another connected component); these fields
-        are left out.
+        raised a :class:`~ddgkit.errors.DDGError` or gave NaN values; these
+        fields are left out. A distance of ``+inf`` (a vertex on another piece
+        of the mesh) is kept: the pictures draw it grey, as unreachable.
     progress : callable, optional
         Called with each field's name before it is computed (for progress
         messages on long meshes).
@@ -219,8 +221,8 @@ def default_fields(
         values = np.asarray(values, dtype=np.float64)
         if values.shape != (V.shape[0],):
             continue
-        bad = ~np.isfinite(values)
-        if bad.any():  # e.g. distance to another connected component
+        bad = np.isnan(values) | (values == -np.inf)
+        if bad.any():
             if errors is not None:
                 errors.append(f"{name}: {int(bad.sum())} vertices have no finite value "
                               f"(first: vertex {int(np.flatnonzero(bad)[0])})")
@@ -383,9 +385,17 @@ def run(args: argparse.Namespace) -> int:
     labels = {name: label for name, (_, label) in computed.items()}
     fields.update(extra)
     title = args.title or ("spot" if args.mesh == SPOT else Path(args.mesh).name)
+    # curvatures: signed, with rounding noise drawn as zero (as in `ddgkit render --field`)
+    from ..render.colormaps import color_scale, noise_floor
+
+    used = np.unique(F)
+    diag = float(np.linalg.norm(np.ptp(V[used], axis=0))) if used.size else 1.0
+    scales = {name: color_scale(fields[name], limits, diverging=True,
+                                zero_below=noise_floor(diag or 1.0, power))
+              for name, power in FIELD_LENGTH_POWER.items() if name in computed}
     rep.step(f"writing {printable(out)}")
     write_viewer(out, V, F, fields, title=title, labels=labels, isolines=args.isolines,
-                 limits=limits)
+                 limits=limits, scales=scales)
     summary = {"mesh": args.mesh, "n_vertices": int(V.shape[0]), "n_faces": int(F.shape[0]),
                "fields": list(fields), "skipped": notes, "output": str(out)}
     return rep.done(summary, [f"wrote {printable(out)}"])

@@ -101,9 +101,15 @@ def test_number_formats(tmp_path):
                           [0.1, 0.30000000000000004, 5e-324]]
 
 
-def test_empty_and_point_only_files(tmp_path):
-    V, F = read_obj(put(tmp_path, "# nothing\n"))
-    assert V.shape == (0, 3) and F.shape == (0, 3)
+def test_files_without_records_and_point_only_files(tmp_path):
+    # OBJ has no header: a file without a single 'v' or 'f' line is not a mesh (issue 23)
+    with pytest.raises(FileFormatError, match=r"m\.obj:1: empty file: no vertex \('v'\) or "
+                       r"face \('f'\) lines, only blank lines or comments"):
+        read_obj(put(tmp_path, "# nothing\n"))
+    with pytest.raises(FileFormatError, match=r"m\.obj:2: no vertex .*'hello'.*not an OBJ"):
+        read_obj(put(tmp_path, "\nhello world\nvt 0 0\n"))
+    with pytest.raises(FileFormatError, match=r"m\.obj:1: empty file"):
+        read_obj(put(tmp_path, " \n\n"))
     V, F = read_obj(put(tmp_path, "v 1 2 3\n"))
     assert V.shape == (1, 3) and F.shape == (0, 3)
 

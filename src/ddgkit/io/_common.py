@@ -1,13 +1,20 @@
 """Shared machinery of the mesh readers and writers (SCOPE S1).
 
-Text formats are parsed in bulk with NumPy: the file is read as bytes,
+Files are memory-mapped (:func:`reading`), never read whole into Python
+objects. Text formats are parsed in bulk with NumPy, one bounded chunk of
+whole lines at a time (:func:`text_chunks`): each chunk is copied out,
 normalised in place (a byte-order mark, CR and CRLF line ends, tabs and other
 ASCII whitespace become spaces or newlines *without changing any byte offset*),
 and each line is described by its start, end and first non-blank byte. A
 reader then selects the lines it wants (``v`` lines, face lines, ...), blanks
 every other byte, and hands the remaining buffer to :func:`numpy.fromstring`.
-Python loops run only over the few header lines and, when something is wrong,
-over the offending part of the file to name the exact line.
+Python loops run only over the chunks, the few header lines and, when
+something is wrong, over the offending part of the file to name the exact
+line. A chunk is about 1/32 of the file (between :data:`CHUNK_MIN` and
+:data:`CHUNK_MAX` bytes) and its working arrays take at most about 50 bytes
+per byte of text (a file of blank lines; 10-20 for mesh data), so the
+working memory stays below about twice the file size (the mapped file itself
+counts once more), plus the output arrays.
 
 Every error is a :class:`~ddgkit.errors.FileFormatError` whose message starts
 with ``path:line: `` (text) or ``path: byte N: `` (binary).
@@ -15,9 +22,13 @@ with ``path:line: `` (text) or ``path: byte N: `` (binary).
 
 from __future__ import annotations
 
+import errno
+import mmap
 import os
 import re
-from collections.abc import Callable
+import stat
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any, NoReturn
 
 import numpy as np
@@ -70,10 +81,125 @@ def as_flag(value: object, name: str) -> bool:
     return bool(value)
 
 
-def read_bytes(path: str) -> bytes:
-    """Read a whole file (OSError such as FileNotFoundError propagates)."""
+#: the smallest and largest chunk of text parsed at once (bytes); a chunk is 1/32 of the file
+CHUNK_MIN = 1 << 16
+CHUNK_MAX = 1 << 25
+
+
+def map_file(path: str) -> np.ndarray:
+    """The bytes of a regular file as a read-only uint8 array (memory-mapped).
+
+    ``FileNotFoundError``, ``IsADirectoryError``, ``PermissionError`` and the
+    other OSErrors propagate; a FIFO, socket or device is a FileFormatError
+    (checked before opening, which would block on a FIFO).
+    """
+    st = os.stat(path)
+    if stat.S_ISDIR(st.st_mode):
+        raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), path)
+    if not stat.S_ISREG(st.st_mode):
+        kind = ("a FIFO" if stat.S_ISFIFO(st.st_mode) else "a socket" if stat.S_ISSOCK(st.st_mode)
+                else "a device")
+        fail(path, f"this is {kind}, not a regular file; ddgkit reads mesh files only")
     with open(path, "rb") as fh:
-        return fh.read()
+        if os.fstat(fh.fileno()).st_size == 0:
+            return np.zeros(0, dtype=np.uint8)
+        mapped = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+    return np.frombuffer(mapped, dtype=np.uint8)
+
+
+@contextmanager
+def memory_guard(path: str) -> Iterator[None]:
+    """Turn a MemoryError inside the block into a FileFormatError naming ``path``."""
+    try:
+        yield
+    except MemoryError:
+        try:
+            size = f"{os.stat(path).st_size}-byte "
+        except OSError:  # pragma: no cover - the file went away meanwhile
+            size = ""
+        raise FileFormatError(f"{path}: not enough memory to read this {size}file (its "
+                              "vertices and faces need more than the machine has free)",
+                              path=path) from None
+
+
+@contextmanager
+def reading(path: str) -> Iterator[np.ndarray]:
+    """The file's bytes (:func:`map_file`), with :func:`memory_guard` around the block."""
+    with memory_guard(path):
+        yield map_file(path)
+
+
+def chunk_bytes(size: int) -> int:
+    """Bytes of text parsed at once for a file of ``size`` bytes."""
+    return int(min(max(size // 32, CHUNK_MIN), CHUNK_MAX))
+
+
+def _cut(buf: np.ndarray, pos: int, end: int, continuation: bool) -> int:
+    """The end of the last whole line in ``buf[pos:end]`` (``end`` grows if there is none).
+
+    A cut never falls between the CR and LF of a CRLF, nor after a line that
+    ends with a backslash when ``continuation`` is set.
+    """
+    n = buf.size
+    while end < n:
+        window = buf[pos:end].tobytes()
+        k = len(window)
+        while k > 0:
+            k = max(window.rfind(b"\n", 0, k), window.rfind(b"\r", 0, k))
+            if k < 0:
+                break
+            cut = pos + k + 1
+            if window[k] == 13 and buf[cut] == 10:  # a CR ending the window, LF next
+                cut += 1
+            j = k - 1 if window[k] == 13 or k == 0 or window[k - 1] != 13 else k - 2
+            if continuation and j >= 0 and window[j] == 92:  # a backslash before the line end
+                continue
+            return cut
+        end = min(n, pos + 2 * (end - pos))  # no line end in the window: a longer one
+    return n
+
+
+def text_chunks(buf: np.ndarray, path: str, *, start: int = 0, line0: int = 0,
+                comments: bool = True, continuation: bool = False, lower: bool = False,
+                step: int | None = None) -> Iterator[Text]:
+    """The text of ``buf[start:]`` as :class:`Text` chunks of whole lines.
+
+    ``line0`` is the number of physical lines before ``start``; ``lower``
+    lowers ASCII letters first. Always yields at least one (possibly empty)
+    chunk. O(bytes) in all; each chunk holds about :func:`chunk_bytes` bytes.
+    """
+    n = buf.size
+    step = chunk_bytes(n) if step is None else step
+    pos = start
+    while True:
+        end = _cut(buf, pos, min(n, pos + step), continuation)
+        data = buf[pos:end].tobytes()
+        text = Text(data.lower() if lower else data, path, comments=comments,
+                    continuation=continuation, offset0=pos, line0=line0)
+        yield text
+        line0 += text.newline_count
+        pos = end
+        if pos >= n:
+            return
+
+
+def find_byte(buf: np.ndarray, byte: bytes, start: int = 0) -> int:
+    """Offset of the first ``byte`` in ``buf[start:]``, or -1 (a chunk at a time, memchr)."""
+    step = 1 << 22
+    for a in range(start, buf.size, step):
+        k = buf[a:a + step].tobytes().find(byte)
+        if k >= 0:
+            return a + k
+    return -1
+
+
+def all_space(buf: np.ndarray, start: int) -> bool:
+    """Whether ``buf[start:]`` is only ASCII whitespace (checked a chunk at a time)."""
+    step = chunk_bytes(buf.size)
+    for a in range(start, buf.size, step):
+        if buf[a:a + step].tobytes().strip():
+            return False
+    return True
 
 
 def write_bytes(path: str, data: bytes) -> None:
@@ -106,10 +232,14 @@ def range_mask(size: int, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
 class Text:
     """A text file as a normalised byte buffer with per-line offsets.
 
+    The text is ``data``, the bytes of the file from byte ``offset0`` on,
+    after ``line0`` physical lines; line numbers and byte offsets in messages
+    are those of the whole file.
+
     Attributes
     ----------
     buf : (N,) uint8 array
-        The normalised bytes: same length and offsets as the file.
+        The normalised bytes: same length and offsets as ``data``.
     starts, ends : (L,) int64 arrays
         Line ``i`` is ``buf[starts[i]:ends[i]]`` (comments cut off).
     first : (L,) int64 array
@@ -117,9 +247,10 @@ class Text:
     """
 
     def __init__(self, data: bytes, path: str, *, comments: bool = True,
-                 continuation: bool = False) -> None:
+                 continuation: bool = False, offset0: int = 0, line0: int = 0) -> None:
         self.path = path
-        if data.startswith(_BOM):
+        self.offset0, self.line0 = offset0, line0
+        if offset0 == 0 and data.startswith(_BOM):
             data = b"   " + data[3:]
         if b"\r" in data:
             # "\r\n" -> "\n " keeps every offset and the line count; a lone CR
@@ -128,17 +259,18 @@ class Text:
         data = data.translate(_WS_TABLE)
         buf = np.frombuffer(data, dtype=np.uint8)
         #: physical newlines, used for line numbers in messages
-        self._newlines = np.flatnonzero(buf == _NEWLINE)
+        self.newlines = np.flatnonzero(buf == _NEWLINE)
+        self.newline_count = int(self.newlines.size)
         nul = data.find(b"\x00")
         if nul >= 0:  # binary data (or UTF-16) would otherwise read as "no vertices"
-            fail(path, f"NUL byte at byte {nul}: this is not a text file (binary data, or "
-                 "a UTF-16 encoding?)", line=self.lineno(nul), offset=nul)
+            fail(path, f"NUL byte at byte {offset0 + nul}: this is not a text file (binary "
+                 "data, or a UTF-16 encoding?)", line=self.lineno(nul), offset=offset0 + nul)
         if continuation and b"\\\n" in data:
             data = data.replace(b"\\\n", b"  ")
             buf = np.frombuffer(data, dtype=np.uint8)
             nl = np.flatnonzero(buf == _NEWLINE)
         else:
-            nl = self._newlines
+            nl = self.newlines
         self.data = data
         self.buf = buf
         n = buf.size
@@ -174,8 +306,12 @@ class Text:
     # -- line numbers -------------------------------------------------------
 
     def lineno(self, offset: int) -> int:
-        """1-based physical line number of a byte offset."""
-        return int(np.searchsorted(self._newlines, offset, side="right")) + 1
+        """1-based physical line number (in the file) of a byte offset in the chunk."""
+        return int(np.searchsorted(self.newlines, offset, side="right")) + 1 + self.line0
+
+    def lines_of(self, lines: np.ndarray) -> np.ndarray:
+        """1-based physical line numbers of the (non-blank) logical ``lines``."""
+        return np.searchsorted(self.newlines, self.first[lines], side="right") + 1 + self.line0
 
     def line_of(self, i: int) -> int:
         """1-based physical line number of (logical) line ``i``."""
@@ -315,12 +451,15 @@ class Tokens:
 # -- after parsing ---------------------------------------------------------------
 
 
-def check_finite_rows(V: np.ndarray, where: Callable[[int, str], None]) -> None:
-    """Raise (through ``where(row, text)``) at the first non-finite row of ``V``."""
+def check_finite_rows(V: np.ndarray, where: Callable[[int, str], None], row0: int = 0) -> None:
+    """Raise (through ``where(row, text)``) at the first non-finite row of ``V``.
+
+    ``V`` holds vertices ``row0, row0 + 1, ...``; ``where`` gets the row of ``V``.
+    """
     bad = ~np.isfinite(V).all(axis=1)
     if bad.any():
         r = int(np.flatnonzero(bad)[0])
-        where(r, f"vertex {r} has a non-finite coordinate ({V[r].tolist()})")
+        where(r, f"vertex {row0 + r} has a non-finite coordinate ({V[r].tolist()})")
 
 
 def merge_coincident(V: FloatArray, F: IndexArray) -> tuple[FloatArray, IndexArray]:

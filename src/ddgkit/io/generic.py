@@ -6,7 +6,7 @@ import os
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from ..errors import ParameterError
-from ._common import PathLike, as_flag, as_path, fail, merge_coincident
+from ._common import PathLike, as_flag, as_path, fail, memory_guard, merge_coincident
 from .obj import read_obj, write_obj
 from .off import read_off, write_off
 from .ply import read_ply, write_ply
@@ -106,7 +106,8 @@ def read_mesh(
     reader = {"off": read_off, "obj": read_obj, "ply": read_ply}[fmt]
     V, F = reader(p, triangulate=triangulate, merge_vertices=False)
     if merge_vertices:
-        V, F = merge_coincident(V, F)
+        with memory_guard(p):
+            V, F = merge_coincident(V, F)
     return V, F
 
 

@@ -11,11 +11,14 @@ from ._common import (
     as_flag,
     as_path,
     check_finite_rows,
+    fail,
     fan,
     format_floats,
     merge_coincident,
     range_mask,
-    read_bytes,
+    reading,
+    show,
+    text_chunks,
     write_bytes,
 )
 from .polygons import validate_for_writing
@@ -99,9 +102,10 @@ def read_obj(
     p = as_path(path)
     triangulate = as_flag(triangulate, "triangulate")
     merge_vertices = as_flag(merge_vertices, "merge_vertices")
-    V, F = _parse_obj(read_bytes(p), p, triangulate)
-    if merge_vertices:
-        V, F = merge_coincident(V, F)
+    with reading(p) as buf:
+        V, F = _parse_obj(buf, p, triangulate)
+        if merge_vertices:
+            V, F = merge_coincident(V, F)
     return V, F
 
 
@@ -110,26 +114,60 @@ def read_obj(
 _COMPILED_MIN_BYTES = 1 << 20
 
 
-def _parse_obj(data: bytes, path: str, triangulate: bool) -> tuple[FloatArray, IndexArray]:
-    if len(data) >= _COMPILED_MIN_BYTES:
+def _parse_obj(buf: np.ndarray, path: str, triangulate: bool) -> tuple[FloatArray, IndexArray]:
+    if buf.size >= _COMPILED_MIN_BYTES:
         from .._kernels.obj import parse
 
-        status, V, F = parse(data)
-        if status == 0:  # read exactly as below; anything else is left to the NumPy route
+        status, V, F = parse(buf)
+        # read exactly as below; anything else (and a file without records, for its
+        # message) is left to the NumPy route
+        if status == 0 and (V.shape[0] or F.shape[0]):
             return V, F
-    text = Text(data, path, comments=True, continuation=True)
-    lines = text.nonblank()
-    is_v = text.keyword_is(b"v", lines)
-    is_f = text.keyword_is(b"f", lines)
-    V = _vertices(text, lines[is_v])
-    before = np.cumsum(is_v)[is_f]  # vertices defined before each face line
-    F = _faces(text, lines[is_f], before, V.shape[0], triangulate)
-    return V, F
+    V_parts: list[np.ndarray] = [np.zeros((0, 3))]
+    flat_parts: list[np.ndarray] = [np.zeros(0, dtype=np.int64)]
+    k_parts: list[np.ndarray] = [np.zeros(0, dtype=np.int64)]
+    ahead: list[tuple[np.ndarray, ...]] = []  # indices of vertices defined after the face
+    nv = nface = 0
+    first: tuple[int, bytes] | None = None
+    for text in text_chunks(buf, path, comments=True, continuation=True):
+        lines = text.nonblank()
+        if first is None and lines.size:
+            first = (text.line_of(int(lines[0])), text.token_text(int(lines[0])))
+        is_v = text.keyword_is(b"v", lines)
+        is_f = text.keyword_is(b"f", lines)
+        if is_v.any():
+            V_parts.append(_vertices(text, lines[is_v], nv))
+        before = nv + np.cumsum(is_v)[is_f]  # vertices defined before each face line
+        nv += int(np.count_nonzero(is_v))
+        if is_f.any():
+            last = text.offset0 + len(text.data) >= buf.size
+            idx, k, later = _faces(text, lines[is_f], before, nv, triangulate, nface, last)
+            flat_parts.append(idx)
+            k_parts.append(k)
+            if later is not None:
+                ahead.append(later)
+            nface += k.size
+    if nv == 0 and nface == 0:
+        if first is None:
+            fail(path, "empty file: no vertex ('v') or face ('f') lines, only blank lines "
+                 "or comments", line=1)
+        fail(path, f"no vertex ('v') or face ('f') line in the file (it starts with "
+             f"{show(first[1])}); this is not an OBJ mesh", line=first[0])
+    for idx, raw, face, line in ahead:
+        bad = np.flatnonzero(idx >= nv)
+        if bad.size:
+            b = int(bad[0])
+            fail(path, f"face {int(face[b])} refers to vertex {int(raw[b])}, but the file has "
+                 f"{nv} vertices", line=int(line[b]), face=int(face[b]), vertex=int(raw[b]))
+    V = np.concatenate(V_parts)
+    flat, counts = np.concatenate(flat_parts), np.concatenate(k_parts)
+    if counts.size == 0 or bool(np.all(counts == 3)):
+        return V, np.ascontiguousarray(flat.reshape(-1, 3), dtype=np.int64)
+    return V, fan(flat, counts)[0]
 
 
-def _vertices(text: Text, vl: np.ndarray) -> FloatArray:
-    if vl.size == 0:
-        return np.zeros((0, 3))
+def _vertices(text: Text, vl: np.ndarray, row0: int) -> FloatArray:
+    """Vertices ``row0, row0 + 1, ...`` from the ``v`` lines ``vl`` of one chunk."""
     tok = text.tokens(vl, text.first[vl] + 1)
     short = np.flatnonzero(tok.count < 3)
     if short.size:
@@ -137,26 +175,32 @@ def _vertices(text: Text, vl: np.ndarray) -> FloatArray:
         tok.fail_row(r, f"a 'v' line needs 3 coordinates, found {int(tok.count[r])}")
     select = None if np.all(tok.count == 3) else tok.rank < 3
     V = tok.parse(select, np.float64, "coordinate").reshape(-1, 3)
-    check_finite_rows(V, lambda r, msg: tok.fail_row(r, msg, vertex=r))
+    check_finite_rows(V, lambda r, msg: tok.fail_row(r, msg, vertex=row0 + r), row0)
     return np.ascontiguousarray(V)
 
 
-def _faces(text: Text, fl: np.ndarray, before: np.ndarray, nv: int,
-           triangulate: bool) -> IndexArray:
-    if fl.size == 0:
-        return np.zeros((0, 3), dtype=np.int64)
+def _faces(text: Text, fl: np.ndarray, before: np.ndarray, nv: int, triangulate: bool,
+           row0: int, last: bool) -> tuple[np.ndarray, np.ndarray, tuple | None]:
+    """Flat 0-based indices and corner counts of faces ``row0, ...`` (the lines ``fl``).
+
+    ``nv`` vertices are defined up to the end of this chunk. Unless the chunk is the
+    ``last``, an index beyond them may name a vertex defined further on: those are
+    returned as ``(index, as written, face, line)`` arrays for the caller to check.
+    """
     tok = text.tokens(fl, text.first[fl] + 1)
     k = tok.count
     few = np.flatnonzero(k < 3)
     if few.size:
         r = int(few[0])
-        tok.fail_row(r, f"face {r} has {int(k[r])} corners; a face needs at least 3", face=r)
+        tok.fail_row(r, f"face {row0 + r} has {int(k[r])} corners; a face needs at least 3",
+                     face=row0 + r)
     if not triangulate:
         poly = np.flatnonzero(k != 3)
         if poly.size:
             r = int(poly[0])
-            tok.fail_row(r, f"face {r} has {int(k[r])} corners, but ddgkit reads triangles; "
-                         "pass triangulate=True to fan-triangulate polygons", face=r)
+            tok.fail_row(r, f"face {row0 + r} has {int(k[r])} corners, but ddgkit reads "
+                         "triangles; pass triangulate=True to fan-triangulate polygons",
+                         face=row0 + r)
     # keep only the vertex index of "i/t/n": blank from the first slash on
     sub = tok.sub
     slashes = np.flatnonzero(sub == _SLASH)
@@ -169,11 +213,12 @@ def _faces(text: Text, fl: np.ndarray, before: np.ndarray, nv: int,
         if empty.size:
             e = int(t[empty[0]])
             tok.fail_token(e, f"face corner {tok.token(e).decode('latin-1')!r} has no "
-                           "vertex index", face=int(tok.row[e]))
+                           "vertex index", face=row0 + int(tok.row[e]))
         sub = np.where(range_mask(sub.size, s, tok.te[t]), np.uint8(32), sub)
     raw = tok.parse(None, np.int64, "vertex index", sub=sub)
     idx = np.where(raw > 0, raw - 1, before[tok.row] + raw)
-    bad = (raw == 0) | (idx < 0) | (idx >= nv)
+    beyond = idx >= nv
+    bad = (raw == 0) | (idx < 0) | (beyond if last else False)
     if bad.any():
         b = int(np.flatnonzero(bad)[0])
         r = int(tok.row[b])
@@ -183,11 +228,14 @@ def _faces(text: Text, fl: np.ndarray, before: np.ndarray, nv: int,
             why = f"only {int(before[r])} vertices are defined before it"
         else:
             why = f"the file has {nv} vertices"
-        tok.fail_token(b, f"face {r} refers to vertex {int(raw[b])}, but {why}",
-                       face=r, vertex=int(raw[b]))
-    if np.all(k == 3):
-        return np.ascontiguousarray(idx.reshape(-1, 3), dtype=np.int64)
-    return fan(idx, k)[0]
+        tok.fail_token(b, f"face {row0 + r} refers to vertex {int(raw[b])}, but {why}",
+                       face=row0 + r, vertex=int(raw[b]))
+    later = None
+    if not last and beyond.any():
+        t = np.flatnonzero(beyond)
+        line = np.searchsorted(text.newlines, tok.ts[t], side="right") + 1 + text.line0
+        later = (idx[t], raw[t], row0 + tok.row[t], line)
+    return idx, k, later
 
 
 def write_obj(path: PathLike, V: ArrayLike, F: ArrayLike) -> None:

@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator
+from dataclasses import dataclass
 
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from ._common import (
+    CHUNK_MAX,
+    CHUNK_MIN,
     PathLike,
     Text,
     as_flag,
@@ -15,10 +19,12 @@ from ._common import (
     check_finite_rows,
     fail,
     fan,
+    find_byte,
     format_floats,
     merge_coincident,
-    read_bytes,
+    reading,
     show,
+    text_chunks,
     write_bytes,
 )
 from .polygons import validate_for_writing
@@ -108,10 +114,27 @@ def read_off(
     p = as_path(path)
     triangulate = as_flag(triangulate, "triangulate")
     merge_vertices = as_flag(merge_vertices, "merge_vertices")
-    V, F = _parse_off(read_bytes(p), p, triangulate)
-    if merge_vertices:
-        V, F = merge_coincident(V, F)
+    with reading(p) as buf:
+        V, F = _parse_off(buf, p, triangulate)
+        if merge_vertices:
+            V, F = merge_coincident(V, F)
     return V, F
+
+
+#: bodies from this size on are first offered to the compiled reader (smaller ones are
+#: read faster than numba imports)
+_COMPILED_MIN_BYTES = 1 << 20
+
+
+@dataclass
+class _Header:
+    dim: int  # 2 or 3
+    homogeneous: bool  # 4OFF: a w column follows the coordinates
+    nv: int
+    nf: int
+    line: int  # physical line of the counts
+    body: int  # byte offset of the line after the counts
+    body_line0: int  # physical lines before ``body``
 
 
 def _count(text: Text, line: int, tok: bytes, what: str) -> int:
@@ -120,67 +143,150 @@ def _count(text: Text, line: int, tok: bytes, what: str) -> int:
     return int(tok)
 
 
-def _parse_off(data: bytes, path: str, triangulate: bool) -> tuple[FloatArray, IndexArray]:
-    text = Text(data, path, comments=True)
-    lines = text.nonblank()
-    if lines.size == 0:
+def _header(buf: np.ndarray, path: str) -> _Header:
+    """Parse and check the header; the counts are checked against the file size."""
+    chunks = text_chunks(buf, path, step=CHUNK_MIN)
+
+    def content() -> Iterator[tuple[Text, int]]:
+        for text in chunks:
+            for i in text.nonblank().tolist():
+                yield text, i
+
+    lines = content()
+    cur = next(lines, None)
+    if cur is None:
         fail(path, "empty file; expected an OFF header", line=1)
-    toks = text.line_tokens(int(lines[0]))
+    text, i = cur
+    toks = text.line_tokens(i)
     m = _HEADER_RE.match(toks[0])
     if m is None:
-        text.fail_line(int(lines[0]), f"expected an OFF header such as 'OFF' or 'COFF', "
+        text.fail_line(i, f"expected an OFF header such as 'OFF' or 'COFF', "
                        f"found {show(toks[0])}")
     homogeneous, has_dim = m.group(4) is not None, m.group(5) is not None
-    queue, li = toks[1:], 0
+    queue = toks[1:]
     if queue and queue[0] == b"BINARY":
-        text.fail_line(int(lines[0]), "binary OFF is not supported; convert the file to "
-                       "ASCII OFF, PLY or STL")
+        text.fail_line(i, "binary OFF is not supported; convert the file to ASCII OFF, PLY "
+                       "or STL")
 
     def refill() -> None:
-        nonlocal queue, li
+        nonlocal queue, cur
         if not queue:
-            li += 1
-            if li >= lines.size:
-                text.fail_line(int(lines[-1]), "the file ends inside the OFF header")
-            queue = text.line_tokens(int(lines[li]))
+            nxt = next(lines, None)
+            if nxt is None:
+                cur[0].fail_line(cur[1], "the file ends inside the OFF header")
+            cur = nxt
+            queue = nxt[0].line_tokens(nxt[1])
 
     dim = 3
     if has_dim:
         refill()
-        dim = _count(text, int(lines[li]), queue.pop(0), "dimension")
+        dim = _count(cur[0], cur[1], queue.pop(0), "dimension")
     refill()
-    counts_line = int(lines[li])
+    text, i = cur
     if not 2 <= len(queue) <= 3:
-        text.fail_line(counts_line, f"expected the counts 'vertices faces [edges]', "
+        text.fail_line(i, f"expected the counts 'vertices faces [edges]', "
                        f"found {len(queue)} values")
-    nv = _count(text, counts_line, queue[0], "vertex count")
-    nf = _count(text, counts_line, queue[1], "face count")
+    nv = _count(text, i, queue[0], "vertex count")
+    nf = _count(text, i, queue[1], "face count")
     if len(queue) == 3:
-        _count(text, counts_line, queue[2], "edge count")
+        _count(text, i, queue[2], "edge count")
     if dim < 2 or dim > 3:
-        text.fail_line(counts_line, f"vertex dimension {dim} is not supported "
+        text.fail_line(i, f"vertex dimension {dim} is not supported "
                        "(ddgkit reads 2-D and 3-D vertices)")
-    body = lines[li + 1:]
-    if nv + nf > body.size:
-        text.fail_line(counts_line, f"the header declares {nv} vertices and {nf} faces, "
-                       f"but only {body.size} lines follow")
-    if nv + nf < body.size:
-        text.fail_line(int(body[nv + nf]), f"unexpected data after the last of the {nf} faces "
-                       "the header declares")
-    V = _vertices(text, body[:nv], dim + homogeneous, homogeneous)
-    F = _faces(text, body[nv:], nv, triangulate)
-    return V, F
+    # the line after the counts (OFF has no continuation lines: logical = physical)
+    nxt = i + 1
+    body = text.offset0 + (int(text.starts[nxt]) if nxt < text.starts.size else len(text.data))
+    if body < buf.size and buf[body] == 10 and buf[body - 1] == 13:  # the LF of a CRLF
+        body += 1
+    h = _Header(dim, homogeneous, nv, nf, text.line_of(i), body, text.line0 + nxt)
+    # every vertex and face line takes at least 2 bytes (a value and a line end), so
+    # a count the file cannot hold fails here, before anything is allocated
+    avail = buf.size - body
+    if nv + nf and 2 * (nv + nf) - 1 > avail:
+        shown = "lines follow"
+        if avail <= CHUNK_MAX:
+            have = sum(t.nonblank().size for t in text_chunks(buf, path, start=body))
+            shown = f"only {have} lines follow"
+        else:
+            shown = f"only {avail} bytes follow (at least {2 * (nv + nf) - 1} needed)"
+        fail(path, f"the header declares {nv} vertices and {nf} faces, but {shown}",
+             line=h.line)
+    return h
 
 
-def _vertices(text: Text, vl: np.ndarray, ncoord: int, homogeneous: bool) -> FloatArray:
-    if vl.size == 0:
-        return np.zeros((0, 3))
+def _parse_off(buf: np.ndarray, path: str, triangulate: bool) -> tuple[FloatArray, IndexArray]:
+    h = _header(buf, path)
+    ncoord = h.dim + h.homogeneous
+    got = None
+    if buf.size - h.body >= _COMPILED_MIN_BYTES and find_byte(buf, b"\x00", h.body) < 0:
+        from .._kernels.off import parse
+
+        status, X, flat, counts = parse(buf, h.body, h.nv, h.nf, ncoord, triangulate)
+        if status == 0:
+            got = _finish_vertices(X, h.homogeneous)
+    if got is None:  # the NumPy route: every error message comes from here
+        V, flat, counts = _body(buf, path, h, triangulate)
+    else:
+        V = got
+    if counts.size == 0 or bool(np.all(counts == 3)):
+        return V, np.ascontiguousarray(flat.reshape(-1, 3), dtype=np.int64)
+    return V, fan(flat, counts)[0]
+
+
+def _finish_vertices(X: np.ndarray, homogeneous: bool) -> FloatArray | None:
+    """Divide by ``w`` and pad 2-D vertices; None if a ``w`` is 0 or a value not finite."""
+    if homogeneous:
+        w = X[:, -1]
+        if np.any(w == 0):
+            return None
+        X = X[:, :-1] / w[:, None]
+    if X.shape[1] == 2:
+        X = np.hstack([X, np.zeros((X.shape[0], 1))])
+    if not np.isfinite(X).all():
+        return None
+    return np.ascontiguousarray(X, dtype=np.float64)
+
+
+def _body(buf: np.ndarray, path: str, h: _Header,
+          triangulate: bool) -> tuple[FloatArray, IndexArray, np.ndarray]:
+    """The NumPy route: vertices, flat face indices and corner counts, chunk by chunk."""
+    nv, nf = h.nv, h.nf
+    ncoord = h.dim + h.homogeneous
+    V_parts: list[np.ndarray] = [np.zeros((0, 3))]
+    flat_parts: list[np.ndarray] = [np.zeros(0, dtype=np.int64)]
+    k_parts: list[np.ndarray] = [np.zeros(0, dtype=np.int64)]
+    iv = jf = 0
+    for text in text_chunks(buf, path, start=h.body, line0=h.body_line0):
+        lines = text.nonblank()
+        vl = lines[:nv - iv]
+        fl = lines[vl.size:][:nf - jf]
+        extra = lines[vl.size + fl.size:]
+        if vl.size:
+            V_parts.append(_vertices(text, vl, ncoord, h.homogeneous, iv))
+            iv += vl.size
+        if fl.size:
+            idx, k = _faces(text, fl, nv, triangulate, jf)
+            flat_parts.append(idx)
+            k_parts.append(k)
+            jf += fl.size
+        if extra.size:
+            text.fail_line(int(extra[0]), f"unexpected data after the last of the {nf} faces "
+                           "the header declares")
+    if iv + jf < nv + nf:
+        fail(path, f"the header declares {nv} vertices and {nf} faces, but only {iv + jf} "
+             "lines follow", line=h.line)
+    return np.concatenate(V_parts), np.concatenate(flat_parts), np.concatenate(k_parts)
+
+
+def _vertices(text: Text, vl: np.ndarray, ncoord: int, homogeneous: bool,
+              row0: int) -> FloatArray:
+    """Vertex rows ``row0, row0 + 1, ...`` from the lines ``vl`` of one chunk."""
     tok = text.tokens(vl, text.first[vl])
     short = np.flatnonzero(tok.count < ncoord)
     if short.size:
         r = int(short[0])
-        tok.fail_row(r, f"vertex {r} has {int(tok.count[r])} values; expected at least "
-                     f"{ncoord} coordinates", vertex=r)
+        tok.fail_row(r, f"vertex {row0 + r} has {int(tok.count[r])} values; expected at least "
+                     f"{ncoord} coordinates", vertex=row0 + r)
     select = None if np.all(tok.count == ncoord) else tok.rank < ncoord
     X = tok.parse(select, np.float64, "coordinate").reshape(-1, ncoord)
     if homogeneous:
@@ -188,17 +294,18 @@ def _vertices(text: Text, vl: np.ndarray, ncoord: int, homogeneous: bool) -> Flo
         zero = np.flatnonzero(w == 0)
         if zero.size:
             r = int(zero[0])
-            tok.fail_row(r, f"vertex {r} has homogeneous coordinate w = 0", vertex=r)
+            tok.fail_row(r, f"vertex {row0 + r} has homogeneous coordinate w = 0",
+                         vertex=row0 + r)
         X = X[:, :-1] / w[:, None]
     if X.shape[1] == 2:
         X = np.hstack([X, np.zeros((X.shape[0], 1))])
-    check_finite_rows(X, lambda r, msg: tok.fail_row(r, msg, vertex=r))
+    check_finite_rows(X, lambda r, msg: tok.fail_row(r, msg, vertex=row0 + r), row0)
     return np.ascontiguousarray(X, dtype=np.float64)
 
 
-def _faces(text: Text, fl: np.ndarray, nv: int, triangulate: bool) -> IndexArray:
-    if fl.size == 0:
-        return np.zeros((0, 3), dtype=np.int64)
+def _faces(text: Text, fl: np.ndarray, nv: int, triangulate: bool,
+           row0: int) -> tuple[np.ndarray, np.ndarray]:
+    """Flat indices and corner counts of faces ``row0, ...`` from the lines ``fl``."""
     tok = text.tokens(fl, text.first[fl])
     # one pass when every field is an integer (no float face colours)
     whole = tok.parse(None, np.int64, "value", strict=False)
@@ -209,20 +316,22 @@ def _faces(text: Text, fl: np.ndarray, nv: int, triangulate: bool) -> IndexArray
     few = np.flatnonzero(k < 3)
     if few.size:
         r = int(few[0])
-        tok.fail_row(r, f"face {r} has {int(k[r])} corners; a face needs at least 3", face=r)
+        tok.fail_row(r, f"face {row0 + r} has {int(k[r])} corners; a face needs at least 3",
+                     face=row0 + r)
     # compare without k + 1: a huge count saturates at the int64 maximum and would wrap
     missing = np.flatnonzero(k > tok.count - 1)
     if missing.size:
         r = int(missing[0])
         declared = ("2^63 - 1 or more" if k[r] == np.iinfo(np.int64).max else str(int(k[r])))
-        tok.fail_row(r, f"face {r} declares {declared} corners but lists "
-                     f"{int(tok.count[r]) - 1}", face=r)
+        tok.fail_row(r, f"face {row0 + r} declares {declared} corners but lists "
+                     f"{int(tok.count[r]) - 1}", face=row0 + r)
     if not triangulate:
         poly = np.flatnonzero(k != 3)
         if poly.size:
             r = int(poly[0])
-            tok.fail_row(r, f"face {r} has {int(k[r])} corners, but ddgkit reads triangles; "
-                         "pass triangulate=True to fan-triangulate polygons", face=r)
+            tok.fail_row(r, f"face {row0 + r} has {int(k[r])} corners, but ddgkit reads "
+                         "triangles; pass triangulate=True to fan-triangulate polygons",
+                         face=row0 + r)
     corner = (tok.rank >= 1) & (tok.rank <= k[tok.row])
     if whole.size == tok.ts.size:
         idx = whole[corner]
@@ -232,12 +341,10 @@ def _faces(text: Text, fl: np.ndarray, nv: int, triangulate: bool) -> IndexArray
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         t = int(np.flatnonzero(corner)[i])
-        r = int(tok.row[t])
+        r = row0 + int(tok.row[t])
         tok.fail_token(t, f"face {r} refers to vertex {int(idx[i])}, but the file has "
                        f"{nv} vertices", face=r, vertex=int(idx[i]))
-    if np.all(k == 3):
-        return np.ascontiguousarray(idx.reshape(-1, 3), dtype=np.int64)
-    return fan(idx, k)[0]
+    return idx, k
 
 
 def write_off(path: PathLike, V: ArrayLike, F: ArrayLike) -> None:

@@ -12,6 +12,7 @@ import numpy as np
 from .._typing import ArrayLike, FloatArray, IndexArray
 from ..errors import MeshError
 from ._common import (
+    CHUNK_MAX,
     PathLike,
     Text,
     as_flag,
@@ -19,8 +20,10 @@ from ._common import (
     fail,
     fan,
     format_floats,
+    all_space,
     merge_coincident,
-    read_bytes,
+    reading,
+    text_chunks,
     write_bytes,
 )
 from .polygons import validate_for_writing
@@ -151,9 +154,10 @@ def read_ply(
     p = as_path(path)
     triangulate = as_flag(triangulate, "triangulate")
     merge_vertices = as_flag(merge_vertices, "merge_vertices")
-    V, F = _parse_ply(read_bytes(p), p, triangulate)
-    if merge_vertices:
-        V, F = merge_coincident(V, F)
+    with reading(p) as buf:
+        V, F = _parse_ply(buf, p, triangulate)
+        if merge_vertices:
+            V, F = merge_coincident(V, F)
     return V, F
 
 
@@ -165,22 +169,31 @@ def read_ply(
 MAX_HEADER_DECLARATIONS = 10_000
 
 
-def _parse_header(data: bytes, path: str) -> tuple[str, list[_Element], int, int]:
-    """Format, elements, offset of the body and line number of ``end_header``."""
-    start = 3 if data.startswith(b"\xef\xbb\xbf") else 0
-    if data[start:start + 3] != b"ply" or data[start + 3:start + 4] not in (b"\n", b"\r", b" "):
-        fail(path, "not a PLY file: it does not start with the line 'ply'", line=1)
-    # find the line 'end_header'; an earlier comment may mention the word
-    pos = start
+#: a header longer than this (comments included) is refused
+MAX_HEADER_BYTES = 1 << 24
+
+
+def _parse_header(buf: np.ndarray, path: str) -> tuple[str, list[_Element], int, int]:
+    """Format, elements, offset of the body and line number of ``end_header``.
+
+    Reads at most :data:`MAX_HEADER_BYTES` of the file, doubling the prefix it
+    searches for ``end_header``.
+    """
+    size = 1 << 12
     while True:
-        k = data.find(b"end_header", pos)
-        if k < 0:
-            fail(path, "the header has no 'end_header' line", line=data.count(b"\n") + 1)
-        before = data[k - 1:k] if k else b"\n"
-        after = data[k + 10:k + 11]
-        if before in (b"\n", b"\r") and after in (b"\n", b"\r", b"", b" "):
+        data = buf[:size].tobytes()
+        start = 3 if data.startswith(b"\xef\xbb\xbf") else 0
+        if data[start:start + 3] != b"ply" or data[start + 3:start + 4] not in (b"\n", b"\r", b" "):
+            fail(path, "not a PLY file: it does not start with the line 'ply'", line=1)
+        k = _find_end_header(data, start, whole=size >= buf.size)
+        if k >= 0:
             break
-        pos = k + 10
+        if size >= buf.size:
+            fail(path, "the header has no 'end_header' line", line=data.count(b"\n") + 1)
+        if size >= MAX_HEADER_BYTES:
+            fail(path, f"the header has no 'end_header' line in the first {size} bytes; this "
+                 "is not a mesh file ddgkit reads", line=data.count(b"\n") + 1)
+        size *= 2
     tail = k + 10
     while data[tail:tail + 1] == b" ":
         tail += 1
@@ -247,6 +260,24 @@ def _parse_header(data: bytes, path: str) -> tuple[str, list[_Element], int, int
     return fmt, elements, body, end_line
 
 
+def _find_end_header(data: bytes, start: int, whole: bool) -> int:
+    """Offset of the line ``end_header`` in ``data`` (a prefix unless ``whole``), or -1.
+
+    An earlier comment may mention the word; in a prefix, a match near its end
+    is not trusted (the line may go on).
+    """
+    pos = start
+    while True:
+        k = data.find(b"end_header", pos)
+        if k < 0 or (not whole and k + 64 > len(data)):
+            return -1
+        before = data[k - 1:k] if k else b"\n"
+        after = data[k + 10:k + 11]
+        if before in (b"\n", b"\r") and after in (b"\n", b"\r", b"", b" "):
+            return k
+        pos = k + 10
+
+
 def _type(name: str, path: str, line: int) -> str:
     if name not in _TYPES:
         fail(path, f"unknown property type {name!r}; expected one of {', '.join(_TYPES)}",
@@ -257,8 +288,8 @@ def _type(name: str, path: str, line: int) -> str:
 # -- the whole file -------------------------------------------------------------------
 
 
-def _parse_ply(data: bytes, path: str, triangulate: bool) -> tuple[FloatArray, IndexArray]:
-    fmt, elements, body, end_line = _parse_header(data, path)
+def _parse_ply(buf: np.ndarray, path: str, triangulate: bool) -> tuple[FloatArray, IndexArray]:
+    fmt, elements, body, end_line = _parse_header(buf, path)
     vert = next((e for e in elements if e.name == "vertex"), None)
     if vert is None:
         fail(path, "the header declares no 'vertex' element", line=end_line)
@@ -272,22 +303,11 @@ def _parse_ply(data: bytes, path: str, triangulate: bool) -> tuple[FloatArray, I
             if i is None or e.props[i].count_code is None:
                 fail(path, f"the {e.name!r} element has no list property 'vertex_indices'",
                      line=e.line)
-    rows: _AsciiBody | _BinaryBody
+    xyz_i = [int(i) for i in xyz if i is not None]
     if fmt == "ascii":
-        rows = _AsciiBody(data, path, elements, body, end_line)
+        V, faces = _read_ascii(buf, path, elements, vert, xyz_i, body, end_line)
     else:
-        rows = _BinaryBody(data, path, elements, body, _FORMATS[fmt] or "<")
-    V = np.zeros((0, 3))
-    faces: list[tuple] = []
-    for e in elements:
-        if e.name == "vertex" and e is vert:
-            V = rows.vertices(e, [int(i) for i in xyz if i is not None])
-        elif e.name in ("face", "tristrips"):
-            flat, counts, where = rows.lists(e, int(e.find(_INDEX_NAMES) or 0))
-            faces.append((e.name, flat, counts, where))
-        else:
-            rows.skip(e)
-    rows.finish()
+        V, faces = _read_binary(buf, path, elements, vert, xyz_i, body, _FORMATS[fmt] or "<")
     n = V.shape[0]
     F_parts = []
     for name, flat, counts, where in sorted(faces, key=lambda f: f[0] != "face"):
@@ -297,6 +317,23 @@ def _parse_ply(data: bytes, path: str, triangulate: bool) -> tuple[FloatArray, I
             F_parts.append(_strips(flat, counts, where, n))
     F = np.concatenate(F_parts) if F_parts else np.zeros((0, 3), dtype=np.int64)
     return V, np.ascontiguousarray(F, dtype=np.int64)
+
+
+def _read_binary(buf: np.ndarray, path: str, elements: list[_Element], vert: _Element,
+                 xyz: list[int], body: int, order: str) -> tuple[FloatArray, list[tuple]]:
+    rows = _BinaryBody(buf, path, elements, body, order)
+    V = np.zeros((0, 3))
+    faces: list[tuple] = []
+    for e in elements:
+        if e is vert:
+            V = rows.vertices(e, xyz)
+        elif e.name in ("face", "tristrips"):
+            flat, counts, where = rows.lists(e, int(e.find(_INDEX_NAMES) or 0))
+            faces.append((e.name, flat, counts, where))
+        else:
+            rows.skip(e)
+    rows.finish()
+    return V, faces
 
 
 Where = Callable[[int], tuple[str, dict]]
@@ -372,137 +409,170 @@ def _as_indices(values: np.ndarray, code: str, report: Callable[[int, str], None
 # -- ASCII body ------------------------------------------------------------------------
 
 
-class _AsciiBody:
-    """Rows of an ASCII body, one per non-blank line."""
-
-    def __init__(self, data: bytes, path: str, elements: list[_Element], body: int,
-                 end_line: int) -> None:
-        self.path = path
-        self.text = Text(data, path, comments=False)
-        lines = self.text.nonblank()
-        self.lines = lines[self.text.first[lines] >= body]
-        total = 0
-        for e in elements:
-            total += e.count
-            if total > self.lines.size:
-                fail(path, f"the header declares {e.count} {e.name!r} rows (line {e.line}), but "
-                     f"only {self.lines.size} lines follow the header in all", line=end_line)
-        self.next = 0
-
-    def _take(self, e: _Element):
-        el = self.lines[self.next:self.next + e.count]
-        self.next += e.count
-        return el
-
-    def skip(self, e: _Element) -> None:
-        self._take(e)
-
-    def finish(self) -> None:
-        if self.next < self.lines.size:
-            self.text.fail_line(int(self.lines[self.next]),
-                                "unexpected data after the last element the header declares")
-
-    def _rows(self, e: _Element):
-        """Tokens, parsed values and per-property token positions of an element."""
-        el = self._take(e)
-        tok = self.text.tokens(el, self.text.first[el])
-        vals = np.zeros(0)
-        if el.size:
-            # integer rows (faces, strips) parse faster and exactly as int64
-            integral = all(p.code[0] != "f" for p in e.props)
-            if integral:
-                vals = tok.parse(None, np.int64, "value", strict=False)
-            if vals.size != tok.ts.size:
-                vals = tok.parse(None, np.float64, f"{e.name!r} value")
-        cur = np.zeros(el.size, dtype=np.int64)
-        where_prop: list[tuple[np.ndarray, np.ndarray | None]] = []
-        for p in e.props:
-            short = np.flatnonzero(cur >= tok.count)
-            if short.size:
-                r = int(short[0])
-                tok.fail_row(r, f"{e.name!r} row {r} has {int(tok.count[r])} values; "
-                             f"property {p.name!r} is missing")
-            g = tok.row_first + cur
-            if p.count_code is None:
-                where_prop.append((g, None))
-                cur += 1
+def _read_ascii(buf: np.ndarray, path: str, elements: list[_Element], vert: _Element,
+                xyz: list[int], body: int, end_line: int) -> tuple[FloatArray, list[tuple]]:
+    """Vertices and face lists of an ASCII body, one row per non-blank line, chunk by chunk."""
+    # every row takes at least 2 bytes (a value and a line end): a count the file
+    # cannot hold fails before anything is read
+    avail, total = buf.size - body, 0
+    for e in elements:
+        total += e.count
+        if total and 2 * total - 1 > avail:
+            if avail <= CHUNK_MAX:
+                have = sum(t.nonblank().size for t in text_chunks(buf, path, start=body,
+                                                                 comments=False))
+                shown = f"only {have} lines follow the header in all"
             else:
-                n = vals[g]
-                bad = np.flatnonzero((n < 0) | (np.floor(n) != n))
-                if bad.size:
-                    r = int(bad[0])
-                    tok.fail_token(int(g[r]), f"list length {float(n[r])!r} of {p.name!r} is not a "
-                                   "non-negative integer")
-                left = tok.count - cur - 1
-                # longer than the whole row: refused here, before cur + n can wrap (a
-                # length that saturates int64); shorter shortfalls get the row message below
-                over = np.flatnonzero(n > tok.count)
-                if over.size:
-                    r = int(over[0])
-                    big = n[r] >= np.iinfo(np.int64).max
-                    shown = "2^63 - 1 or more" if big else repr(n[r].item())
-                    tok.fail_token(int(g[r]), f"list length {shown} of {p.name!r} exceeds the "
-                                   f"{int(left[r])} values left on {e.name!r} row {r}")
-                n = n.astype(np.int64)
-                where_prop.append((g + 1, n))
-                cur += 1 + n
-        extra = np.flatnonzero(cur != tok.count)
-        if extra.size:
-            r = int(extra[0])
-            tok.fail_row(r, f"{e.name!r} row {r} has {int(tok.count[r])} values; the header "
-                         f"declares {int(cur[r])}")
-        return tok, vals, where_prop
+                shown = f"only {avail} bytes follow the header (at least {2 * total - 1} needed)"
+            fail(path, f"the header declares {e.count} {e.name!r} rows (line {e.line}), but "
+                 f"{shown}", line=end_line)
+    V_parts: list[np.ndarray] = [np.zeros((0, 3))]
+    lists: dict[int, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {
+        j: [] for j, e in enumerate(elements) if e.name in ("face", "tristrips")}
+    ei, done, seen = 0, 0, 0  # current element, its rows read, lines read in all
+    for text in text_chunks(buf, path, start=body, line0=end_line, comments=False):
+        lines = text.nonblank()
+        at = 0
+        while at < lines.size:
+            if ei == len(elements):
+                text.fail_line(int(lines[at]),
+                               "unexpected data after the last element the header declares")
+            e = elements[ei]
+            el = lines[at:at + e.count - done]
+            if e is vert:
+                V_parts.append(_ascii_vertices(text, el, e, xyz, done))
+            elif ei in lists:
+                lists[ei].append(_ascii_lists(text, el, e, int(e.find(_INDEX_NAMES) or 0), done))
+            at += el.size
+            done += el.size
+            if done == e.count:
+                ei, done = ei + 1, 0
+        seen += lines.size
+    while ei < len(elements) and elements[ei].count == done:  # trailing empty elements
+        ei, done = ei + 1, 0
+    if ei < len(elements):
+        e = elements[ei]
+        fail(path, f"the header declares {e.count} {e.name!r} rows (line {e.line}), but only "
+             f"{seen} lines follow the header in all", line=end_line)
+    faces = []
+    for j, parts in lists.items():
+        flat = np.concatenate([np.zeros(0, dtype=np.int64)] + [q[0] for q in parts])
+        k = np.concatenate([np.zeros(0, dtype=np.int64)] + [q[1] for q in parts])
+        line = np.concatenate([np.zeros(0, dtype=np.int64)] + [q[2] for q in parts])
 
-    def vertices(self, e: _Element, xyz: list[int]) -> FloatArray:
-        tok, vals, wp = self._rows(e)
-        V = (np.stack([vals[wp[i][0]] for i in xyz], axis=1).astype(np.float64) if e.count
-             else np.zeros((0, 3)))
-        bad = ~np.isfinite(V).all(axis=1)
-        if bad.any():
-            r = int(np.flatnonzero(bad)[0])
-            tok.fail_row(r, f"vertex {r} has a non-finite coordinate ({V[r].tolist()})",
-                         vertex=r)
-        return np.ascontiguousarray(V)
+        def where(r: int, line: np.ndarray = line) -> tuple[str, dict]:
+            return path, {"line": int(line[r])}
+        faces.append((elements[j].name, flat, k, where))
+    return np.concatenate(V_parts), faces
 
-    def lists(self, e: _Element, i: int):
-        tok, vals, wp = self._rows(e)
-        first, k = wp[i]
-        total = int(k.sum())
-        row = np.repeat(np.arange(k.size), k)
-        starts = np.concatenate([[0], np.cumsum(k)[:-1]]).astype(np.int64)
-        g = np.repeat(first, k) + (np.arange(total) - starts[row])
-        flat = _as_indices(vals[g], e.props[i].code,
-                           lambda j, msg: tok.fail_token(int(g[j]), msg))
 
-        def where(r: int) -> tuple[str, dict]:
-            return self.path, {"line": self.text.line_of(int(tok.lines[r]))}
-        return flat, k, where
+def _ascii_rows(text: Text, el: np.ndarray, e: _Element, row0: int):
+    """Tokens, parsed values and per-property token positions of rows ``row0, ...``."""
+    tok = text.tokens(el, text.first[el])
+    vals = np.zeros(0)
+    if el.size:
+        # integer rows (faces, strips) parse faster and exactly as int64
+        integral = all(p.code[0] != "f" for p in e.props)
+        if integral:
+            vals = tok.parse(None, np.int64, "value", strict=False)
+        if vals.size != tok.ts.size:
+            vals = tok.parse(None, np.float64, f"{e.name!r} value")
+    cur = np.zeros(el.size, dtype=np.int64)
+    where_prop: list[tuple[np.ndarray, np.ndarray | None]] = []
+    for p in e.props:
+        short = np.flatnonzero(cur >= tok.count)
+        if short.size:
+            r = int(short[0])
+            tok.fail_row(r, f"{e.name!r} row {row0 + r} has {int(tok.count[r])} values; "
+                         f"property {p.name!r} is missing")
+        g = tok.row_first + cur
+        if p.count_code is None:
+            where_prop.append((g, None))
+            cur += 1
+        else:
+            n = vals[g]
+            bad = np.flatnonzero((n < 0) | (np.floor(n) != n))
+            if bad.size:
+                r = int(bad[0])
+                tok.fail_token(int(g[r]), f"list length {float(n[r])!r} of {p.name!r} is not a "
+                               "non-negative integer")
+            left = tok.count - cur - 1
+            # longer than the whole row: refused here, before cur + n can wrap (a
+            # length that saturates int64); shorter shortfalls get the row message below
+            over = np.flatnonzero(n > tok.count)
+            if over.size:
+                r = int(over[0])
+                big = n[r] >= np.iinfo(np.int64).max
+                shown = "2^63 - 1 or more" if big else repr(n[r].item())
+                tok.fail_token(int(g[r]), f"list length {shown} of {p.name!r} exceeds the "
+                               f"{int(left[r])} values left on {e.name!r} row {row0 + r}")
+            n = n.astype(np.int64)
+            where_prop.append((g + 1, n))
+            cur += 1 + n
+    extra = np.flatnonzero(cur != tok.count)
+    if extra.size:
+        r = int(extra[0])
+        tok.fail_row(r, f"{e.name!r} row {row0 + r} has {int(tok.count[r])} values; the header "
+                     f"declares {int(cur[r])}")
+    return tok, vals, where_prop
+
+
+def _ascii_vertices(text: Text, el: np.ndarray, e: _Element, xyz: list[int],
+                    row0: int) -> FloatArray:
+    tok, vals, wp = _ascii_rows(text, el, e, row0)
+    V = np.stack([vals[wp[i][0]] for i in xyz], axis=1).astype(np.float64)
+    bad = ~np.isfinite(V).all(axis=1)
+    if bad.any():
+        r = int(np.flatnonzero(bad)[0])
+        tok.fail_row(r, f"vertex {row0 + r} has a non-finite coordinate ({V[r].tolist()})",
+                     vertex=row0 + r)
+    return np.ascontiguousarray(V)
+
+
+def _ascii_lists(text: Text, el: np.ndarray, e: _Element, i: int,
+                 row0: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Flat list ``i`` of rows ``row0, ...``, its lengths and each row's line number."""
+    tok, vals, wp = _ascii_rows(text, el, e, row0)
+    first, k = wp[i]
+    assert k is not None  # a list property
+    total = int(k.sum())
+    row = np.repeat(np.arange(k.size), k)
+    starts = np.concatenate([[0], np.cumsum(k)[:-1]]).astype(np.int64)
+    g = np.repeat(first, k) + (np.arange(total) - starts[row])
+    flat = _as_indices(vals[g], e.props[i].code, lambda j, msg: tok.fail_token(int(g[j]), msg))
+    return flat, k, text.lines_of(el)
 
 
 # -- binary body ------------------------------------------------------------------------
 
 
 def _gather(buf: np.ndarray, offsets: np.ndarray, dtype: np.dtype) -> np.ndarray:
+    """Values of ``dtype`` at the byte ``offsets`` (a million at a time: bounded temporaries)."""
     size = dtype.itemsize
     if size == 1:
         return buf[offsets].view(dtype)
-    return np.ascontiguousarray(buf[offsets[:, None] + np.arange(size)]).view(dtype).ravel()
+    out = np.empty(offsets.size, dtype=dtype)
+    step = 1 << 20
+    for a in range(0, offsets.size, step):
+        at = offsets[a:a + step, None] + np.arange(size)
+        out[a:a + step] = np.ascontiguousarray(buf[at]).view(dtype).ravel()
+    return out
 
 
 class _BinaryBody:
     """Rows of a binary body, element after element."""
 
-    def __init__(self, data: bytes, path: str, elements: list[_Element], body: int,
+    def __init__(self, buf: np.ndarray, path: str, elements: list[_Element], body: int,
                  order: str) -> None:
-        self.data, self.path, self.order, self.off = data, path, order, body
-        self.buf = np.frombuffer(data, dtype=np.uint8)
+        self.data = self.buf = buf
+        self.path, self.order, self.off = path, order, body
         need = 0
         for e in elements:
             need += e.count * self._min_row(e)
-            if need > len(data) - body:
+            if need > buf.size - body:
                 fail(path, f"the header declares {e.count} {e.name!r} rows (line {e.line}), "
                      f"which need at least {need} bytes, but the body has "
-                     f"{len(data) - body}", offset=body)
+                     f"{buf.size - body}", offset=body)
 
     def _dt(self, code: str) -> np.dtype:
         return np.dtype(self.order + code)
@@ -512,12 +582,12 @@ class _BinaryBody:
 
     def _truncated(self, e: _Element, row: int, at: int) -> None:
         fail(self.path, f"the file ends inside {e.name!r} row {row} of {e.count} "
-             f"(file size {len(self.data)} bytes)", offset=at)
+             f"(file size {self.buf.size} bytes)", offset=at)
 
     def _layout(self, e: _Element) -> tuple[np.ndarray, np.ndarray]:
         """Start offset of every row and the length of each list property."""
         lists = [j for j, p in enumerate(e.props) if p.count_code is not None]
-        n, size = e.count, len(self.data)
+        n, size = e.count, self.buf.size
         if not lists:
             row = self._min_row(e)
             avail = (size - self.off) // row if row else n
@@ -581,7 +651,7 @@ class _BinaryBody:
                 pos += np.dtype(p.code).itemsize
                 continue
             cdt = self._dt(p.count_code)
-            if pos + cdt.itemsize > len(data):
+            if pos + cdt.itemsize > data.size:
                 self._truncated(e, row, pos)
             (c,) = struct.unpack_from(self.order + _STRUCT[p.count_code], data, pos)
             if c < 0:
@@ -589,7 +659,7 @@ class _BinaryBody:
                      offset=pos)
             lens.append(c)
             pos += cdt.itemsize + c * np.dtype(p.code).itemsize
-        if pos > len(data):
+        if pos > data.size:
             self._truncated(e, row, at)
         return lens, pos - at
 
@@ -609,18 +679,32 @@ class _BinaryBody:
         self._layout(e)
 
     def finish(self) -> None:
-        rest = self.data[self.off:]
-        if rest.strip():
-            fail(self.path, f"{len(rest)} unexpected bytes after the last element the header "
-                 "declares", offset=self.off)
+        if not all_space(self.buf, self.off):
+            fail(self.path, f"{self.buf.size - self.off} unexpected bytes after the last element "
+                 "the header declares", offset=self.off)
+
+    def _fixed(self, e: _Element, starts: np.ndarray, lens: np.ndarray) -> np.ndarray | None:
+        """The element as one structured array (a view of the file) when every row has
+        the same list lengths, else None. Field ``p<i>`` is property ``i``."""
+        if lens.shape[1] and not bool((lens == lens[:1]).all()):
+            return None
+        fields: list[tuple] = []
+        j = 0
+        for q, prop in enumerate(e.props):
+            if prop.count_code is None:
+                fields.append((f"p{q}", self._dt(prop.code)))
+            else:
+                length = int(lens[0, j]) if lens.shape[0] else 0
+                fields += [(f"c{q}", self._dt(prop.count_code)),
+                           (f"p{q}", self._dt(prop.code), (length,))]
+                j += 1
+        at = int(starts[0]) if starts.size else self.off
+        return np.frombuffer(self.buf, np.dtype(fields), e.count, at)
 
     def vertices(self, e: _Element, xyz: list[int]) -> FloatArray:
-        at = self.off
         starts, lens = self._layout(e)
-        if lens.shape[1] == 0:
-            dt = np.dtype({"names": [f"p{i}" for i in range(len(e.props))],
-                           "formats": [self._dt(p.code) for p in e.props]})
-            rows = np.frombuffer(self.data, dt, e.count, at)
+        rows = self._fixed(e, starts, lens)
+        if rows is not None:
             V = np.stack([rows[f"p{i}"].astype(np.float64) for i in xyz], axis=1)
         else:
             V = np.stack([_gather(self.buf, self._prop_offsets(e, starts, lens, i),
@@ -642,14 +726,11 @@ class _BinaryBody:
         k = lens[:, j] if lens.size else np.zeros(e.count, dtype=np.int64)
         first = self._prop_offsets(e, starts, lens, i) + np.dtype(p.count_code).itemsize
         isz = np.dtype(p.code).itemsize
-        csz = np.dtype(p.count_code).itemsize
         L = int(k[0]) if k.size else 0
-        if (len(e.props) == 1 and L > 0 and bool((k == L).all())
-                and bool((np.diff(starts) == csz + L * isz).all())):
-            # every row is (count, L indices) back to back: read the block as one
-            # structured array instead of gathering byte by byte
-            dt = np.dtype([("c", self._dt(p.count_code)), ("v", self._dt(p.code), (L,))])
-            vals = np.frombuffer(self.data, dt, k.size, int(starts[0]))["v"].reshape(-1)
+        rows = self._fixed(e, starts, lens) if L > 0 else None
+        if rows is not None:
+            # every row has the same layout: the list is one strided view of the file
+            vals = rows[f"p{i}"].reshape(-1)
 
             def report(t: int, msg: str) -> None:
                 fail(self.path, msg, offset=int(first[t // L]) + (t % L) * isz)

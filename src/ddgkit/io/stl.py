@@ -14,8 +14,9 @@ from ._common import (
     fail,
     format_floats,
     merge_coincident,
-    read_bytes,
+    reading,
     show,
+    text_chunks,
     write_bytes,
 )
 from .polygons import validate_for_writing
@@ -105,41 +106,43 @@ def read_stl(path: PathLike, *, merge_vertices: bool = False) -> tuple[FloatArra
     """
     p = as_path(path)
     merge_vertices = as_flag(merge_vertices, "merge_vertices")
-    data = read_bytes(p)
-    if _is_binary(data):
-        V = _parse_binary(data, p)
-    else:
-        V = _parse_ascii(data, p)
-    F = np.arange(V.shape[0], dtype=np.int64).reshape(-1, 3)
-    if merge_vertices:
-        V, F = merge_coincident(V, F)
+    with reading(p) as buf:
+        if _is_binary(buf):
+            V = _parse_binary(buf, p)
+        else:
+            V = _parse_ascii(buf, p)
+        F = np.arange(V.shape[0], dtype=np.int64).reshape(-1, 3)
+        if merge_vertices:
+            V, F = merge_coincident(V, F)
     return V, F
 
 
-def _is_binary(data: bytes) -> bool:
-    if len(data) >= 84:
-        count = int(np.frombuffer(data, "<u4", 1, 80)[0])
-        if len(data) == 84 + 50 * count:
+def _is_binary(buf: np.ndarray) -> bool:
+    if buf.size >= 84:
+        count = int(np.frombuffer(buf, "<u4", 1, 80)[0])
+        if buf.size == 84 + 50 * count:
             return True
+    data = buf[:4096].tobytes()
     head = data[3:] if data.startswith(b"\xef\xbb\xbf") else data
-    ascii_like = head.lstrip()[:5].lower() == b"solid" and b"\x00" not in data[:4096]
+    ascii_like = head.lstrip()[:5].lower() == b"solid" and b"\x00" not in data
     return not ascii_like
 
 
-def _parse_binary(data: bytes, path: str) -> FloatArray:
-    if len(data) < 84:
-        fail(path, f"the file ends inside the 84-byte binary STL header ({len(data)} bytes; "
-             "an ASCII STL starts with 'solid')", offset=len(data))
-    count = int(np.frombuffer(data, "<u4", 1, 80)[0])
+def _parse_binary(buf: np.ndarray, path: str) -> FloatArray:
+    size = buf.size
+    if size < 84:
+        fail(path, f"the file ends inside the 84-byte binary STL header ({size} bytes; "
+             "an ASCII STL starts with 'solid')", offset=size)
+    count = int(np.frombuffer(buf, "<u4", 1, 80)[0])
     need = 84 + 50 * count
-    if len(data) < need:
-        whole = (len(data) - 84) // 50
+    if size < need:
+        whole = (size - 84) // 50
         fail(path, f"the file ends inside facet {whole} of the {count} its header declares "
-             f"({need} bytes expected, {len(data)} found)", offset=84 + 50 * whole)
-    if len(data) > need:
-        fail(path, f"{len(data) - need} unexpected bytes after the last of the {count} facets "
+             f"({need} bytes expected, {size} found)", offset=84 + 50 * whole)
+    if size > need:
+        fail(path, f"{size - need} unexpected bytes after the last of the {count} facets "
              "the header declares", offset=need)
-    rec = np.frombuffer(data, _RECORD, count, 84)
+    rec = np.frombuffer(buf, _RECORD, count, 84)
     V = rec["vertices"].reshape(-1, 3).astype(np.float64)
     bad = ~np.isfinite(V).all(axis=1)
     if bad.any():
@@ -150,26 +153,49 @@ def _parse_binary(data: bytes, path: str) -> FloatArray:
     return np.ascontiguousarray(V)
 
 
-def _parse_ascii(data: bytes, path: str) -> FloatArray:
+def _parse_ascii(buf: np.ndarray, path: str) -> FloatArray:
+    """The vertices of an ASCII STL, chunk by chunk (the facet pattern runs across chunks)."""
+    V_parts: list[np.ndarray] = [np.zeros((0, 3))]
+    nb = nm = 0  # facet lines and solid / endsolid lines so far
+    last: tuple[Text, int] | None = None
     # keywords are matched case-insensitively (some exporters write 'SOLID');
     # lowering ASCII letters leaves numbers such as 1E5 or NaN meaning the same
-    text = Text(data.lower(), path, comments=False)
-    lines = text.nonblank()
-    code = text.keyword_codes(_KEYWORDS, lines)
-    if code[0] != 0:
-        first = show(text.token_text(int(lines[0])))
-        text.fail_line(int(lines[0]), f"expected 'solid', found {first}")
+    for text in text_chunks(buf, path, comments=False, lower=True):
+        lines = text.nonblank()
+        if lines.size == 0:
+            continue
+        code = text.keyword_codes(_KEYWORDS, lines)
+        if last is None and code[0] != 0:
+            first = show(text.token_text(int(lines[0])))
+            text.fail_line(int(lines[0]), f"expected 'solid', found {first}")
+        last = (text, int(lines[-1]))
+        _check_order(text, lines, code, nb, nm)
+        body = (code != 0) & (code != 6)
+        vl = lines[code == 3]
+        if vl.size:
+            V_parts.append(_vertex_lines(text, vl, sum(p.shape[0] for p in V_parts)))
+        nb += int(np.count_nonzero(body))
+        nm += lines.size - int(np.count_nonzero(body))
+    if last is not None and (nm % 2 == 1 or nb % 7):
+        fail(path, "the file ends without 'endsolid' (truncated?)",
+             line=last[0].line_of(last[1]))
+    return np.concatenate(V_parts)
+
+
+def _check_order(text: Text, lines: np.ndarray, code: np.ndarray, nb: int, nm: int) -> None:
+    """Facet lines follow the 7-line pattern; 'solid' and 'endsolid' alternate between facets.
+
+    ``nb`` facet lines and ``nm`` solid / endsolid lines come before this chunk.
+    """
     is_solid, is_end = code == 0, code == 6
     body = ~(is_solid | is_end)
-    # facet lines must follow the 7-line pattern; 'solid' and 'endsolid'
-    # alternate and sit between facets
     seq = code[body]
-    expect = np.resize(_FACET, seq.size)
+    expect = _FACET[(nb + np.arange(seq.size)) % 7]
     wrong = np.flatnonzero(seq != expect)
-    before = np.cumsum(body) - body  # facet lines before each line
+    before = nb + np.cumsum(body) - body  # facet lines before each line
     marks = np.flatnonzero(~body)
     marks_ok = (before[marks] % 7 == 0)
-    alt = np.where(np.arange(marks.size) % 2 == 0, 0, 6)
+    alt = np.where((nm + np.arange(marks.size)) % 2 == 0, 0, 6)
     bad_mark = np.flatnonzero(~marks_ok | (code[marks] != alt))
     first_bad = []
     if wrong.size:
@@ -183,12 +209,10 @@ def _parse_ascii(data: bytes, path: str) -> FloatArray:
         j, want = min(first_bad)
         text.fail_line(int(lines[j]), f"expected {want.decode()!r}, found "
                        f"{show(text.token_text(int(lines[j])))}")
-    if marks.size % 2 == 1 or seq.size % 7:
-        fail(path, "the file ends without 'endsolid' (truncated?)",
-             line=text.line_of(int(lines[-1])))
-    vl = lines[code == 3]
-    if vl.size == 0:
-        return np.zeros((0, 3))
+
+
+def _vertex_lines(text: Text, vl: np.ndarray, row0: int) -> FloatArray:
+    """Vertices ``row0, ...`` from the 'vertex' lines ``vl`` of one chunk."""
     tok = text.tokens(vl, text.first[vl] + len(b"vertex"))
     wrong_n = np.flatnonzero(tok.count != 3)
     if wrong_n.size:
@@ -198,7 +222,8 @@ def _parse_ascii(data: bytes, path: str) -> FloatArray:
     bad = ~np.isfinite(V).all(axis=1)
     if bad.any():
         r = int(np.flatnonzero(bad)[0])
-        tok.fail_row(r, f"facet {r // 3} has a non-finite vertex ({V[r].tolist()})", face=r // 3)
+        f = (row0 + r) // 3
+        tok.fail_row(r, f"facet {f} has a non-finite vertex ({V[r].tolist()})", face=f)
     return np.ascontiguousarray(V)
 
 

@@ -372,11 +372,8 @@ def test_missing_file_and_directory_raise_oserror(reader, tmp_path):
 @pytest.mark.parametrize("label", FORMATS)
 def test_empty_file(label, tmp_path):
     p = _write(tmp_path, label, b"")
-    o = _guarded_read(label, p)
-    if o.status == "ok":  # an empty OBJ is a valid mesh with nothing in it
-        assert label == "obj" and o.value[0].shape == (0, 3) and o.value[1].shape == (0, 3)
-    else:
-        _assert_format_error(o, p, context="empty")
+    # every format, OBJ included: a file without records is not a mesh (issue 23)
+    _assert_format_error(_guarded_read(label, p), p, context="empty")
 
 
 def test_unknown_extension_and_bad_arguments(tmp_path):
@@ -515,3 +512,197 @@ def test_legitimate_variants_are_accepted(what, tmp_path):
     if m and "number forms" not in what:
         # the first triangle is (0, 0, 0), (1, 0, 0), (0, 1, 0) in every other case
         np.testing.assert_array_equal(V[F[0]], [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+
+
+# -- issue 23: no records, non-regular files, bounded memory, no MemoryError ------------------
+
+
+@pytest.mark.parametrize("text", [b"hello world\n", b"\n\n# only comments\n", b"  \t\n",
+                                  b"vt 0 0\nvn 0 0 1\ng x\n"])
+def test_obj_without_records_is_an_error(text, tmp_path):
+    p = tmp_path / "x.obj"
+    p.write_bytes(text)
+    o = H.guarded(lambda: ddg.read_mesh(p), seconds=10, max_bytes=MAX_BYTES)
+    _assert_format_error(o, p, context=repr(text))
+    assert "no vertex ('v') or face ('f') line" in str(o.exc)
+
+
+def test_symlinked_system_files_are_not_meshes(tmp_path):
+    import os
+
+    passwd = tmp_path / "passwd.obj"
+    os.symlink("/etc/passwd", passwd)
+    o = H.guarded(lambda: ddg.read_mesh(passwd), seconds=10, max_bytes=MAX_BYTES)
+    _assert_format_error(o, passwd, context="/etc/passwd")
+    assert o.exc.line == 1 and "not an OBJ mesh" in str(o.exc)
+    for target, kind in (("/dev/zero", "a device"), ("/dev/null", "a device")):
+        link = tmp_path / f"{target.rsplit('/', 1)[1]}.off"
+        os.symlink(target, link)
+        with pytest.raises(FileFormatError, match=rf"{re.escape(str(link))}: this is {kind}, not "
+                           "a regular file"):
+            ddg.read_mesh(link)
+    fifo = tmp_path / "pipe.ply"
+    os.mkfifo(fifo)  # opening it would block until a writer comes: never opened
+    o = H.guarded(lambda: ddg.read_mesh(fifo), seconds=5)
+    assert o.status == "ddg" and "this is a FIFO" in str(o.exc) and o.exc.path == str(fifo)
+
+
+def test_explicit_empty_meshes_stay_valid(tmp_path):
+    """A header that declares zero elements is a legitimate empty mesh (docs/errors.md)."""
+    cases = {
+        "e.off": b"OFF\n0 0 0\n",
+        "e.ply": b"ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+                 b"property float z\nelement face 0\nproperty list uchar int vertex_indices\n"
+                 b"end_header\n",
+        "e.stl": b"solid e\nendsolid e\n",
+    }
+    for name, data in cases.items():
+        (tmp_path / name).write_bytes(data)
+        V, F = ddg.read_mesh(tmp_path / name)
+        assert V.shape == (0, 3) and F.shape == (0, 3), name
+    ddg.write_stl(tmp_path / "b.stl", np.zeros((0, 3)), np.zeros((0, 3), dtype=int))
+    V, F = ddg.read_mesh(tmp_path / "b.stl")
+    assert V.shape == (0, 3) and F.shape == (0, 3)
+
+
+@pytest.mark.parametrize("suffix, head", [
+    (".off", b"OFF\n1000000000000 1 0\n"),
+    (".off", b"OFF\n3 1000000000000\n"),
+    (".ply", b"ply\nformat ascii 1.0\nelement vertex 1000000000000\nproperty float x\n"
+             b"property float y\nproperty float z\nend_header\n"),
+    (".ply", b"ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\n"
+             b"property float x\nproperty float y\nproperty float z\nend_header\n"),
+])
+def test_header_bomb_in_a_small_file_fails_at_once(suffix, head, tmp_path):
+    """A count the file's size cannot hold names its line before anything is allocated."""
+    import tracemalloc
+
+    p = tmp_path / f"bomb{suffix}"
+    p.write_bytes(head + b"0 0 0\n" * 10)
+    tracemalloc.start()
+    try:
+        with pytest.raises(FileFormatError, match=r"the header declares .*1000000000000") as info:
+            ddg.read_mesh(p)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 2**20
+    assert (info.value.line or info.value.offset) is not None
+
+
+@pytest.mark.parametrize("suffix", [".obj", ".off", ".ply", ".stl"])
+def test_sparse_two_gigabyte_file_is_refused_in_under_a_second(suffix, tmp_path):
+    import time
+
+    p = tmp_path / f"zeros{suffix}"
+    with open(p, "wb") as fh:
+        fh.truncate(2 * 2**30)  # sparse: no disk space, reads as zeros
+    t = time.process_time()
+    with pytest.raises(FileFormatError) as info:
+        ddg.read_mesh(p)
+    assert time.process_time() - t < 1.0
+    assert info.value.path == str(p) and str(info.value).startswith(f"{p}:")
+
+
+def test_memory_error_becomes_a_file_format_error(tmp_path, monkeypatch):
+    import ddgkit.io.obj as obj_module
+
+    p = tmp_path / "m.obj"
+    ddg.write_obj(p, V_SMALL, F_SMALL)
+
+    def no_memory(*args, **kwargs):
+        raise MemoryError
+
+    monkeypatch.setattr(obj_module, "_parse_obj", no_memory)
+    with pytest.raises(FileFormatError, match=rf"{re.escape(str(p))}: not enough memory") as info:
+        ddg.read_mesh(p)
+    assert info.value.path == str(p)
+    monkeypatch.undo()
+    monkeypatch.setattr(np, "unique", no_memory)  # merge_vertices runs under the guard too
+    with pytest.raises(FileFormatError, match=r"not enough memory"):
+        ddg.read_mesh(p, merge_vertices=True)
+
+
+_MEMORY_CHILD = r"""
+import os, resource, sys, json
+import numpy as np
+import ddgkit as ddg
+from ddgkit.io import obj, off
+from ddgkit._kernels import obj as kobj, off as koff
+kobj.parse(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")  # numba and the kernels, loaded first
+koff.parse(b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", 0, 3, 1, 3, False)
+path, route = sys.argv[1], sys.argv[2]
+if route == "numpy":
+    obj._COMPILED_MIN_BYTES = off._COMPILED_MIN_BYTES = 1 << 62
+if route == "limit":  # little address space left: a valid file must fail cleanly
+    soft = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    with open("/proc/self/statm") as fh:
+        vm = int(fh.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    resource.setrlimit(resource.RLIMIT_AS, (vm + 3 * os.path.getsize(path) // 2,) * 2)
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+try:
+    V, F = ddg.read_mesh(path, triangulate=True)
+    out, status = V.nbytes + F.nbytes, "ok"
+except ddg.DDGError as exc:
+    out, status = 0, type(exc).__name__ + ": " + str(exc)
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+print(json.dumps({"extra": peak - base, "out": out, "status": status}))
+"""
+
+
+def _peak(path, route="auto"):
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(__import__("pathlib").Path(ddg.__file__).parents[1])]
+        + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
+    run = subprocess.run([sys.executable, "-c", _MEMORY_CHILD, str(path), route],
+                         capture_output=True, text=True, timeout=300, env=env)
+    assert run.returncode == 0, run.stderr
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
+def _big_files(d):
+    """A few-MB version of each reproduction of issue 23 item 4, and a plain mesh."""
+    V, F = ddg.icosphere(1.0, 5)  # 10,242 vertices, 20,480 faces
+    out = {}
+    for ext in ("off", "obj", "ply", "stl"):
+        out[f"mesh.{ext}"] = d / f"mesh.{ext}"
+        ddg.write_mesh(out[f"mesh.{ext}"], V, F)
+    out["mesh_ascii.ply"] = d / "mesh_ascii.ply"
+    ddg.write_ply(out["mesh_ascii.ply"], V, F, binary=False)
+    out["mesh_ascii.stl"] = d / "mesh_ascii.stl"
+    ddg.write_stl(out["mesh_ascii.stl"], V, F, binary=False)
+    out["blank.off"] = d / "blank.off"
+    out["blank.off"].write_bytes(b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n" + b"\n" * 6_000_000)
+    out["badlast.obj"] = d / "badlast.obj"
+    out["badlast.obj"].write_bytes(b"v 0.123456 1.234567 2.345678\n" * 200_000
+                                   + b"f 1 2 3\nf 1 2 x\n")
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("route", ["auto", "numpy"])
+def test_readers_peak_memory_is_bounded(route, tmp_path):
+    """Peak RSS of a read: at most 4x the file (mapped file included) plus the outputs."""
+    for name, path in _big_files(tmp_path).items():
+        size = path.stat().st_size
+        r = _peak(path, route)
+        assert r["extra"] <= 4 * size + r["out"], (name, route, size, r)
+        if name == "badlast.obj":
+            assert r["status"].startswith("FileFormatError") and ":200002:" in r["status"]
+        else:
+            assert r["status"] == "ok", (name, r)
+
+
+@pytest.mark.slow
+def test_out_of_address_space_is_a_file_format_error(tmp_path):
+    """With RLIMIT_AS just above the file, a valid read fails as a ddgkit error (no traceback)."""
+    files = _big_files(tmp_path)
+    for name in ("mesh.off", "mesh.obj", "mesh.ply", "mesh.stl"):
+        r = _peak(files[name], "limit")
+        assert r["status"].startswith("FileFormatError") and "not enough memory" in r["status"], (
+            name, r)

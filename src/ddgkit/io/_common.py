@@ -84,6 +84,8 @@ def as_flag(value: object, name: str) -> bool:
 #: the smallest and largest chunk of text parsed at once (bytes); a chunk is 1/32 of the file
 CHUNK_MIN = 1 << 16
 CHUNK_MAX = 1 << 25
+#: a longer line is refused (its tokens would take about 16 times its length)
+MAX_LINE = 1 << 24
 
 
 def map_file(path: str) -> np.ndarray:
@@ -103,7 +105,12 @@ def map_file(path: str) -> np.ndarray:
     with open(path, "rb") as fh:
         if os.fstat(fh.fileno()).st_size == 0:
             return np.zeros(0, dtype=np.uint8)
-        mapped = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+        try:
+            mapped = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+        except OSError as exc:  # no address space left for the map: a memory problem
+            if exc.errno == errno.ENOMEM:
+                raise MemoryError(str(exc)) from None
+            raise
     return np.frombuffer(mapped, dtype=np.uint8)
 
 
@@ -134,15 +141,20 @@ def chunk_bytes(size: int) -> int:
     return int(min(max(size // 32, CHUNK_MIN), CHUNK_MAX))
 
 
-def _cut(buf: np.ndarray, pos: int, end: int, continuation: bool) -> int:
+def _cut(buf: np.ndarray, pos: int, end: int, continuation: bool, path: str,
+         line0: int) -> int:
     """The end of the last whole line in ``buf[pos:end]`` (``end`` grows if there is none).
 
     A cut never falls between the CR and LF of a CRLF, nor after a line that
-    ends with a backslash when ``continuation`` is set.
+    ends with a backslash when ``continuation`` is set. A window with a NUL
+    byte is cut as it is (the text is refused there); one without a line end
+    grows up to :data:`MAX_LINE` bytes.
     """
     n = buf.size
     while end < n:
         window = buf[pos:end].tobytes()
+        if b"\x00" in window:
+            return end
         k = len(window)
         while k > 0:
             k = max(window.rfind(b"\n", 0, k), window.rfind(b"\r", 0, k))
@@ -155,6 +167,9 @@ def _cut(buf: np.ndarray, pos: int, end: int, continuation: bool) -> int:
             if continuation and j >= 0 and window[j] == 92:  # a backslash before the line end
                 continue
             return cut
+        if end - pos >= MAX_LINE:
+            fail(path, f"this line is longer than {MAX_LINE >> 20} MiB; that is not a mesh "
+                 "file ddgkit reads", line=line0 + 1)
         end = min(n, pos + 2 * (end - pos))  # no line end in the window: a longer one
     return n
 
@@ -172,7 +187,7 @@ def text_chunks(buf: np.ndarray, path: str, *, start: int = 0, line0: int = 0,
     step = chunk_bytes(n) if step is None else step
     pos = start
     while True:
-        end = _cut(buf, pos, min(n, pos + step), continuation)
+        end = _cut(buf, pos, min(n, pos + step), continuation, path, line0)
         data = buf[pos:end].tobytes()
         text = Text(data.lower() if lower else data, path, comments=comments,
                     continuation=continuation, offset0=pos, line0=line0)

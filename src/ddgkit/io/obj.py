@@ -13,6 +13,7 @@ from ._common import (
     check_finite_rows,
     fail,
     fan,
+    find_byte,
     format_floats,
     merge_coincident,
     range_mask,
@@ -115,7 +116,9 @@ _COMPILED_MIN_BYTES = 1 << 20
 
 
 def _parse_obj(buf: np.ndarray, path: str, triangulate: bool) -> tuple[FloatArray, IndexArray]:
-    if buf.size >= _COMPILED_MIN_BYTES:
+    # binary data (a NUL byte, found at memchr speed) goes straight to the NumPy
+    # route, which refuses it in its first chunk: no numba import for a file of zeros
+    if buf.size >= _COMPILED_MIN_BYTES and find_byte(buf, b"\x00") < 0:
         from .._kernels.obj import parse
 
         status, V, F = parse(buf)

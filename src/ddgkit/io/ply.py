@@ -315,6 +315,8 @@ def _parse_ply(buf: np.ndarray, path: str, triangulate: bool) -> tuple[FloatArra
             F_parts.append(_faces(flat, counts, where, n, triangulate))
         else:
             F_parts.append(_strips(flat, counts, where, n))
+    if len(F_parts) == 1:
+        return V, np.ascontiguousarray(F_parts[0], dtype=np.int64)
     F = np.concatenate(F_parts) if F_parts else np.zeros((0, 3), dtype=np.int64)
     return V, np.ascontiguousarray(F, dtype=np.int64)
 

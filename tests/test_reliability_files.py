@@ -706,3 +706,80 @@ def test_out_of_address_space_is_a_file_format_error(tmp_path):
         r = _peak(files[name], "limit")
         assert r["status"].startswith("FileFormatError") and "not enough memory" in r["status"], (
             name, r)
+
+
+# -- chunked parsing reads what a whole-file parse reads -----------------------------------
+
+
+def _text_samples():
+    V, F = ddg.icosphere(1.0, 1)  # 42 vertices, 80 faces
+    out = {}
+    import pathlib
+    import tempfile
+
+    for label in TEXT_FORMATS:
+        with tempfile.TemporaryDirectory() as d:
+            p = pathlib.Path(d) / f"m{FORMATS[label][0]}"
+            FORMATS[label][1](p, V, F)
+            out[label] = (FORMATS[label][0], p.read_bytes())
+    quads = b"".join(b"v %d %d 0\n" % (i % 3, i // 3) for i in range(9))
+    out["obj quads, forward refs, continuations"] = (
+        ".obj", b"f 1 2 5 4\n" + quads + b"f 2 3 6 \\\n 5\n# c\nf -4 -3 -2 \\\r\n -1\n")
+    out["off polygons and comments"] = (
+        ".off", b"OFF\n# c\n\n9 2 0\n" + quads.replace(b"v ", b"") + b"4 0 1 4 3 # q\n\n"
+        b"5 1 2 5 4 3 255 0 0\n")
+    return out
+
+
+_SAMPLES = _text_samples()
+_ENDS = {"lf": b"\n", "crlf": b"\r\n", "cr": b"\r"}
+
+
+def _outcome(path, **kw):
+    try:
+        V, F = ddg.read_mesh(path, triangulate=True, **kw)
+        return V.tolist(), F.tolist()
+    except FileFormatError as exc:
+        return str(exc), exc.line, exc.face, exc.vertex
+
+
+@pytest.mark.parametrize("label", _SAMPLES)
+@pytest.mark.parametrize("end", _ENDS)
+@pytest.mark.parametrize("step", [1, 7, 64])
+def test_chunked_reads_match_whole_reads(label, end, step, tmp_path, monkeypatch):
+    """Valid files, and the same files with one bad line at the end or in the middle."""
+    import ddgkit.io._common as common
+
+    suffix, data = _SAMPLES[label]
+    data = data.replace(b"\n", _ENDS[end])
+    lines = data.split(_ENDS[end])
+    middle = len(lines) // 2
+    variants = {
+        "valid": data,
+        "bad last": data.rstrip() + _ENDS[end] + b"3 0 1 x" + _ENDS[end],
+        "bad middle": _ENDS[end].join(lines[:middle] + [lines[middle] + b" x?"]
+                                      + lines[middle + 1:]),
+    }
+    for what, text in variants.items():
+        p = tmp_path / f"{what.replace(' ', '_')}{suffix}"
+        p.write_bytes(text)
+        monkeypatch.setattr(common, "CHUNK_MIN", 1 << 16)
+        monkeypatch.setattr(common, "CHUNK_MAX", 1 << 25)
+        whole = _outcome(p)
+        monkeypatch.setattr(common, "CHUNK_MIN", step)
+        monkeypatch.setattr(common, "CHUNK_MAX", step)
+        assert _outcome(p) == whole, (label, end, what)
+        if what == "valid":
+            assert isinstance(whole[0], list), whole
+
+
+def test_obj_forward_reference_past_the_last_vertex_across_chunks(tmp_path, monkeypatch):
+    import ddgkit.io._common as common
+
+    p = tmp_path / "fwd.obj"
+    p.write_bytes(b"f 1 2 9\n" + b"v 0 0 0\n" * 4 + b"f 1 2 3\n")
+    whole = _outcome(p)
+    assert whole[0].endswith("fwd.obj:1: face 0 refers to vertex 9, but the file has 4 vertices")
+    monkeypatch.setattr(common, "CHUNK_MIN", 3)
+    monkeypatch.setattr(common, "CHUNK_MAX", 3)
+    assert _outcome(p) == whole

@@ -11,12 +11,12 @@ import numpy as np
 from .._typing import ArrayLike, FloatArray, IndexArray
 from ._common import (
     CHUNK_MAX,
-    CHUNK_MIN,
     PathLike,
     Text,
     as_flag,
     as_path,
     check_finite_rows,
+    chunk_bytes,
     fail,
     fan,
     find_byte,
@@ -145,7 +145,7 @@ def _count(text: Text, line: int, tok: bytes, what: str) -> int:
 
 def _header(buf: np.ndarray, path: str) -> _Header:
     """Parse and check the header; the counts are checked against the file size."""
-    chunks = text_chunks(buf, path, step=CHUNK_MIN)
+    chunks = text_chunks(buf, path, step=chunk_bytes(0))  # the smallest chunks: a header is short
 
     def content() -> Iterator[tuple[Text, int]]:
         for text in chunks:

@@ -75,7 +75,10 @@ def read_mesh(
     FileFormatError
         For an unknown extension, or a file that cannot be parsed; the
         message starts with ``path:line:`` (text) or ``path: byte N:``
-        (binary) and ``.path``, ``.line``, ``.offset`` are set.
+        (binary) and ``.path``, ``.line``, ``.offset`` are set. Also for a
+        file that is not a regular file, or whose arrays (or the merge of
+        ``merge_vertices``) do not fit in memory: no ``MemoryError``
+        escapes.
     ParameterError
         For an unknown ``format`` or a non-bool flag.
     OSError
@@ -84,6 +87,12 @@ def read_mesh(
     See Also
     --------
     write_mesh, read_off, read_obj, read_ply, read_stl
+
+    Notes
+    -----
+    O(bytes) time; peak memory at most about 4 times the file's size plus
+    ``V`` and ``F`` (each reader's Notes). ``merge_vertices`` adds an
+    O(n log n) sort of the vertex rows.
 
     Examples
     --------

@@ -71,7 +71,11 @@ def read_obj(
         non-finite coordinate, a face with fewer than 3 corners, a polygon
         without ``triangulate=True``, or a face index that is 0 or refers to
         a vertex that does not exist (``.face`` is the 0-based face number in
-        the file and ``.vertex`` the index as written).
+        the file and ``.vertex`` the index as written), or a file without a
+        single ``v`` or ``f`` line (empty, only comments, or not an OBJ file
+        at all: OBJ has no header, so such a file is not an empty mesh). A FIFO, socket or device (refused unopened), a text line
+        longer than 16 MiB, or arrays too large for the memory left (``not
+        enough memory``; no ``MemoryError`` escapes) are FileFormatErrors too.
     OSError
         If the file cannot be opened.
 
@@ -84,7 +88,17 @@ def read_obj(
     Comments (``#`` to the end of a line), blank lines, ``\`` line
     continuations, a UTF-8 byte-order mark, CRLF or CR line ends and tabs are
     accepted. Every other statement (``vt``, ``vn``, ``vp``, ``g``, ``o``,
-    ``s``, ``usemtl``, ``mtllib``, ``l``, ``p``, ...) is ignored.
+    ``s``, ``usemtl``, ``mtllib``, ``l``, ``p``, ...) is ignored. A face may
+    refer to a vertex defined further down the file.
+
+    Reading is O(bytes) time. The file is memory-mapped and its text parsed
+    in chunks of whole lines (about 1/32 of the file each), so the peak
+    memory is at most about 4 times the file's size, its mapped pages
+    included, plus ``V`` and ``F`` (``docs/errors.md``, "Reliability
+    guarantees").
+    Files of 1 MiB or more are read by a compiled two-pass parser, smaller
+    ones and any file it does not accept by NumPy; both give the same result
+    bit for bit, and every error message comes from the NumPy route.
 
     References
     ----------

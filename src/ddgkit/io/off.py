@@ -77,7 +77,9 @@ def read_off(
         non-finite coordinate or ``w = 0``, a face with fewer than 3 corners
         or fewer indices than it declares, a polygon without
         ``triangulate=True``, an index out of range (``.face``, ``.vertex``),
-        extra lines after the last face, or binary OFF (not supported).
+        extra lines after the last face, or binary OFF (not supported). A FIFO, socket or device (refused unopened), a text line
+        longer than 16 MiB, or arrays too large for the memory left (``not
+        enough memory``; no ``MemoryError`` escapes) are FileFormatErrors too.
     OSError
         If the file cannot be opened.
 
@@ -94,7 +96,17 @@ def read_off(
     colours after a face's indices, are ignored. Each vertex and face is on
     its own line; ``#`` starts a comment; blank lines, a UTF-8 byte-order
     mark, CRLF or CR line ends and tabs are accepted. The edge count is
-    optional and ignored.
+    optional and ignored. ``OFF`` with the counts ``0 0 0`` is a valid empty
+    mesh (``V`` and ``F`` of shape ``(0, 3)``).
+
+    Reading is O(bytes) time. The file is memory-mapped and its text parsed
+    in chunks of whole lines (about 1/32 of the file each), so the peak
+    memory is at most about 4 times the file's size, its mapped pages
+    included, plus ``V`` and ``F`` (``docs/errors.md``, "Reliability
+    guarantees").
+    Bodies of 1 MiB or more are read by a compiled one-pass parser, smaller
+    ones and any file it does not accept by NumPy; both give the same result
+    bit for bit, and every error message comes from the NumPy route.
 
     References
     ----------

@@ -116,7 +116,10 @@ def read_ply(
         than the rest of the row, a non-finite
         coordinate, a face with fewer than 3 corners, a polygon without
         ``triangulate=True``, or an index out of range (``.face``,
-        ``.vertex``).
+        ``.vertex``). A header longer than 16 MiB (no ``end_header``
+        within it) is refused. A FIFO, socket or device (refused unopened), a text line
+        longer than 16 MiB, or arrays too large for the memory left (``not
+        enough memory``; no ``MemoryError`` escapes) are FileFormatErrors too.
     OSError
         If the file cannot be opened.
 
@@ -133,7 +136,16 @@ def read_ply(
     properties) are skipped. ``comment`` and ``obj_info`` lines are ignored.
     An ASCII file holds one element row per line. Degenerate strip triangles
     (two equal corners, used to join strips) are dropped. Bytes that are all
-    whitespace after the last element are ignored.
+    whitespace after the last element are ignored. A header that declares
+    zero vertices and faces is a valid empty mesh.
+
+    Reading is O(bytes) time. The file is memory-mapped and its text parsed
+    in chunks of whole lines (about 1/32 of the file each), so the peak
+    memory is at most about 4 times the file's size, its mapped pages
+    included, plus ``V`` and ``F`` (``docs/errors.md``, "Reliability
+    guarantees").
+    A binary element whose rows all have the same layout (the usual case:
+    every face a triangle) is read as one strided view of the file.
 
     References
     ----------

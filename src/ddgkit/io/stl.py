@@ -69,7 +69,9 @@ def read_stl(path: PathLike, *, merge_vertices: bool = False) -> tuple[FloatArra
         ``endsolid``. Binary: ``path: byte N:`` for a file shorter than its
         84-byte header or whose size is not ``84 + 50 * count`` (a truncated
         file; nothing is allocated from the count), or a non-finite
-        coordinate.
+        coordinate. A FIFO, socket or device (refused unopened), a text line
+        longer than 16 MiB, or arrays too large for the memory left (``not
+        enough memory``; no ``MemoryError`` escapes) are FileFormatErrors too.
     OSError
         If the file cannot be opened.
 
@@ -86,6 +88,14 @@ def read_stl(path: PathLike, *, merge_vertices: bool = False) -> tuple[FloatArra
     anything else is treated as a (damaged) binary file. Several ``solid``
     blocks in one ASCII file are read one after another. Keywords are
     matched case-insensitively and the text after ``facet`` is not checked.
+    A ``solid`` block without facets, or a binary file with facet count 0,
+    is a valid empty mesh.
+
+    Reading is O(bytes) time. The file is memory-mapped and its text parsed
+    in chunks of whole lines (about 1/32 of the file each), so the peak
+    memory is at most about 4 times the file's size, its mapped pages
+    included, plus ``V`` and ``F`` (``docs/errors.md``, "Reliability
+    guarantees").
 
     References
     ----------

@@ -73,8 +73,9 @@ def read_obj(
         a vertex that does not exist (``.face`` is the 0-based face number in
         the file and ``.vertex`` the index as written), or a file without a
         single ``v`` or ``f`` line (empty, only comments, or not an OBJ file
-        at all: OBJ has no header, so such a file is not an empty mesh). A FIFO, socket or device (refused unopened), a text line
-        longer than 16 MiB, or arrays too large for the memory left (``not
+        at all: OBJ has no header, so such a file is not an empty mesh). A
+        FIFO, socket or device (refused unopened), a text line longer than
+        16 MiB, or arrays too large for the memory left (``not
         enough memory``; no ``MemoryError`` escapes) are FileFormatErrors too.
     OSError
         If the file cannot be opened.

@@ -77,8 +77,9 @@ def read_off(
         non-finite coordinate or ``w = 0``, a face with fewer than 3 corners
         or fewer indices than it declares, a polygon without
         ``triangulate=True``, an index out of range (``.face``, ``.vertex``),
-        extra lines after the last face, or binary OFF (not supported). A FIFO, socket or device (refused unopened), a text line
-        longer than 16 MiB, or arrays too large for the memory left (``not
+        extra lines after the last face, or binary OFF (not supported). A
+        FIFO, socket or device (refused unopened), a text line longer than
+        16 MiB, or arrays too large for the memory left (``not
         enough memory``; no ``MemoryError`` escapes) are FileFormatErrors too.
     OSError
         If the file cannot be opened.
@@ -157,7 +158,8 @@ def _count(text: Text, line: int, tok: bytes, what: str) -> int:
 
 def _header(buf: np.ndarray, path: str) -> _Header:
     """Parse and check the header; the counts are checked against the file size."""
-    chunks = text_chunks(buf, path, step=chunk_bytes(0))  # the smallest chunks: a header is short
+    # the smallest chunks: a header is a few short lines
+    chunks = text_chunks(buf, path, step=chunk_bytes(0))
 
     def content() -> Iterator[tuple[Text, int]]:
         for text in chunks:
@@ -165,9 +167,10 @@ def _header(buf: np.ndarray, path: str) -> _Header:
                 yield text, i
 
     lines = content()
-    cur = next(lines, None)
-    if cur is None:
+    first = next(lines, None)
+    if first is None:
         fail(path, "empty file; expected an OFF header", line=1)
+    cur: tuple[Text, int] = first
     text, i = cur
     toks = text.line_tokens(i)
     m = _HEADER_RE.match(toks[0])

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import struct
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -15,12 +14,12 @@ from ._common import (
     CHUNK_MAX,
     PathLike,
     Text,
+    all_space,
     as_flag,
     as_path,
     fail,
     fan,
     format_floats,
-    all_space,
     merge_coincident,
     reading,
     text_chunks,
@@ -37,8 +36,6 @@ _TYPES = {
     "int": "i4", "int32": "i4", "uint": "u4", "uint32": "u4",
     "float": "f4", "float32": "f4", "double": "f8", "float64": "f8",
 }
-#: NumPy integer codes -> struct codes (for walking rows one at a time)
-_STRUCT = {"i1": "b", "u1": "B", "i2": "h", "u2": "H", "i4": "i", "u4": "I"}
 _FORMATS = {"ascii": None, "binary_little_endian": "<", "binary_big_endian": ">"}
 _INDEX_NAMES = ("vertex_indices", "vertex_index")
 
@@ -667,7 +664,7 @@ class _BinaryBody:
             cdt = self._dt(p.count_code)
             if pos + cdt.itemsize > data.size:
                 self._truncated(e, row, pos)
-            (c,) = struct.unpack_from(self.order + _STRUCT[p.count_code], data, pos)
+            c = int(np.frombuffer(data, cdt, 1, pos)[0])
             if c < 0:
                 fail(self.path, f"{e.name!r} row {row}: list {p.name!r} has negative length {c}",
                      offset=pos)
@@ -698,8 +695,11 @@ class _BinaryBody:
                  "the header declares", offset=self.off)
 
     def _fixed(self, e: _Element, starts: np.ndarray, lens: np.ndarray) -> np.ndarray | None:
-        """The element as one structured array (a view of the file) when every row has
-        the same list lengths, else None. Field ``p<i>`` is property ``i``."""
+        """The element as one structured array (a view of the file), or None.
+
+        None unless every row has the same list lengths. Field ``p<i>`` is
+        property ``i``.
+        """
         if lens.shape[1] and not bool((lens == lens[:1]).all()):
             return None
         fields: list[tuple] = []

@@ -134,3 +134,118 @@ def test_corner_count_beyond_the_line(tmp_path, count, triangulate):
     p = put(tmp_path, f"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n{count} 0 1 2\n")
     with pytest.raises(FileFormatError, match=rf"{p}:6: face 0 declares .* corners but lists 3"):
         read_off(p, triangulate=triangulate)
+
+
+# -- the compiled reader (bodies of 1 MiB or more) reads exactly what the NumPy route reads ------
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from ddgkit.io import off as _off  # noqa: E402
+
+
+def _read_both(p, **kw):
+    """(NumPy route, compiled route) results, or the exception each raised."""
+    out = []
+    mp = pytest.MonkeyPatch()
+    try:
+        for threshold in (1 << 62, 0):
+            mp.setattr(_off, "_COMPILED_MIN_BYTES", threshold)
+            try:
+                out.append(read_off(p, **kw))
+            except FileFormatError as exc:
+                out.append(exc)
+    finally:
+        mp.undo()
+    return out
+
+
+def _same(ref, fast):
+    if isinstance(ref, Exception):
+        assert isinstance(fast, Exception) and str(fast) == str(ref)
+        return
+    assert not isinstance(fast, Exception), fast
+    (V0, F0), (V1, F1) = ref, fast
+    assert V1.dtype == np.float64 and F1.dtype == np.int64 and V1.flags.c_contiguous
+    assert np.array_equal(V0, V1) and np.array_equal(np.signbit(V0), np.signbit(V1))
+    assert np.array_equal(F0, F1)
+
+
+_TRI = "0 0 0\n1 0 0\n0 1 0\n"
+
+
+@pytest.mark.parametrize("triangulate", [False, True])
+@pytest.mark.parametrize(
+    "src",
+    [
+        "OFF\n3 1 0\n" + _TRI + "3 0 1 2\n",
+        "OFF\r\n3 1 0\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n",
+        "OFF\r3 1 0\r0 0 0\r1 0 0\r0 1 0\r3 0 1 2",  # CR only, no final newline
+        "COFF 3 1\n# c\n\n0 0 0 1 1 1 1\n\t1 0 0 1 1 1 1 # x\n0 1 0 1 1 1 1\n\n3 0 1 2 255 0 0\n",
+        "4OFF\n3 1 0\n0 0 0 2\n2 0 0 2\n0 3 0 3\n3 0 1 2\n",
+        "4OFF\n3 1 0\n0 0 0 1\n1 0 0 0\n0 1 0 1\n3 0 1 2\n",  # w = 0
+        "nOFF\n2\n3 1 0\n0 0\n1 0\n0 1\n3 0 1 2\n",
+        "OFF\n4 2 0\n" + _TRI + "1 1 0\n4 0 1 3 2\n3 0 1 2\n",  # a quad
+        "OFF\n3 1 0\n" + _TRI + "3 0 1 2\n3 0 1 2\n",  # an extra face
+        "OFF\n3 2 0\n" + _TRI + "3 0 1 2\n",  # a face missing
+        "OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n",
+        "OFF\n3 1 0\n0 0 0\n1 0 1e400\n0 1 0\n3 0 1 2\n",
+        "OFF\n3 1 0\n0 0 0\n1 0 nan\n0 1 0\n3 0 1 2\n",
+        "OFF\n3 1 0\n0 0 0\n1 0 1e-400\n0 1 93.87400100000001\n3 0 1 2\n",
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0x\n3 0 1 2\n",
+        "OFF\n3 1 0\n" + _TRI + "3 0 1 3\n",
+        "OFF\n3 1 0\n" + _TRI + "3 0 -1 2\n",
+        "OFF\n3 1 0\n" + _TRI + "3 0 1 2.0\n",
+        "OFF\n3 1 0\n" + _TRI + "2 0 1\n",
+        "OFF\n3 1 0\n" + _TRI + "+3 0 1 +2\n",
+        "OFF\n3 1 0\n" + _TRI + "3 0 1 2 # c \x00\n",  # a NUL in a comment
+    ],
+)
+def test_compiled_reader_structure_and_errors(tmp_path, src, triangulate):
+    p = put(tmp_path, src)
+    ref, fast = _read_both(p, triangulate=triangulate)
+    _same(ref, fast)
+
+
+_token = st.one_of(
+    st.floats(allow_nan=False, allow_infinity=False).map(lambda x: repr(x)),
+    st.floats(-1e6, 1e6).map(lambda x: f"{x:.6f}"),
+    st.floats(-1e6, 1e6).map(lambda x: f"{x:.9e}"),
+    st.integers(-(10**20), 10**20).map(str),
+    st.sampled_from(["0", "-0", "1.", ".5", "1e22", "1e23", "4.9e-324", "9007199254740993",
+                     "123456789012345678901234", "0e999999", "x", "1.5.2"]),
+)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    coords=st.lists(st.tuples(_token, _token, _token), min_size=3, max_size=10),
+    faces=st.lists(st.lists(st.integers(-2, 11), min_size=2, max_size=5), max_size=6),
+    extra=st.integers(-1, 1),
+    crlf=st.booleans(),
+)
+def test_compiled_reader_random_files(tmp_path_factory, coords, faces, extra, crlf):
+    nl = "\r\n" if crlf else "\n"
+    lines = ["OFF", f"{len(coords)} {max(0, len(faces) + extra)} 0"]
+    lines += [" ".join(c) for c in coords]
+    lines += [f"{len(f)} " + " ".join(map(str, f)) for f in faces]
+    p = put(tmp_path_factory.mktemp("off"), nl.join(lines) + nl)
+    for triangulate in (False, True):
+        _same(*_read_both(p, triangulate=triangulate))
+
+
+def test_compiled_reader_takes_the_common_files_itself(tmp_path):
+    """Status 0 (read by the kernel) for plain and polygon files; 1 otherwise."""
+    from ddgkit._kernels.off import parse
+
+    V, F = icosphere(1.0, 2)
+    write_off(tmp_path / "s.off", V * np.pi, F)
+    data = (tmp_path / "s.off").read_bytes()
+    body = data.index(b"\n", 4) + 1
+    status, X, flat, counts = parse(data, body, V.shape[0], F.shape[0], 3, False)
+    assert status == 0 and np.array_equal(X, read_off(tmp_path / "s.off")[0])
+    assert np.array_equal(flat.reshape(-1, 3), F) and np.all(counts == 3)
+    quad = b"0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n"
+    assert parse(quad, 0, 4, 1, 3, True)[0] == 0
+    assert parse(quad, 0, 4, 1, 3, False)[0] == 1
+    assert parse(b"0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", 0, 3, 1, 3, False)[0] == 1

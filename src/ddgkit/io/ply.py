@@ -141,8 +141,10 @@ def read_ply(
     memory is at most about 4 times the file's size, its mapped pages
     included, plus ``V`` and ``F`` (``docs/errors.md``, "Reliability
     guarantees").
-    A binary element whose rows all have the same layout (the usual case:
-    every face a triangle) is read as one strided view of the file.
+    The rows of a binary element with list properties are located by one
+    compiled pass over their counts (O(rows)); an element whose rows all
+    have the same layout (the usual case: every face a triangle) is then read
+    as one strided view of the file, any other a block of rows at a time.
 
     References
     ----------
@@ -609,70 +611,22 @@ class _BinaryBody:
             return starts, np.zeros((n, 0), dtype=np.int64)
         if n == 0:
             return np.zeros(0, dtype=np.int64), np.zeros((0, len(lists)), dtype=np.int64)
-        # guess that every row has the shape of the first one, verify in a window
-        # of rows, and start again where a row differs (mixed triangles and quads)
-        starts_parts, lens_parts = [], []
-        done, window, breaks = 0, 1024, 0
-        while done < n and breaks <= 64:
-            lens, row = self._walk(e, self.off, done)
-            rel = self._count_offsets(e, lens)
-            w = min(n - done, (size - self.off) // row, window)
-            rs = self.off + row * np.arange(w, dtype=np.int64)
-            good = w
-            for j, (li, ro) in enumerate(zip(lists, rel, strict=True)):
-                c = _gather(self.buf, rs + ro, self._dt(e.props[li].count_code or ""))
-                mism = np.flatnonzero(c != lens[j])
-                if mism.size:
-                    good = min(good, int(mism[0]))
-            starts_parts.append(rs[:good])
-            lens_parts.append(np.broadcast_to(np.array(lens, dtype=np.int64), (good, len(lens))))
-            done += good
-            self.off += good * row
-            if good == w:
-                window *= 2
-            else:
-                breaks += 1
-        if done < n:  # many changes of shape: walk the remaining rows one by one
-            rs_list, lens_list = [], []
-            for r in range(done, n):
-                lens, row = self._walk(e, self.off, r)
-                rs_list.append(self.off)
-                lens_list.append(lens)
-                self.off += row
-            starts_parts.append(np.array(rs_list, dtype=np.int64))
-            lens_parts.append(np.array(lens_list, dtype=np.int64).reshape(-1, len(lists)))
-        return np.concatenate(starts_parts), np.concatenate(lens_parts)
+        from .._kernels.ply import walk
 
-    def _count_offsets(self, e: _Element, lens: list[int]) -> list[int]:
-        rel, pos, j = [], 0, 0
-        for p in e.props:
-            if p.count_code is None:
-                pos += np.dtype(p.code).itemsize
-            else:
-                rel.append(pos)
-                pos += np.dtype(p.count_code).itemsize + lens[j] * np.dtype(p.code).itemsize
-                j += 1
-        return rel
-
-    def _walk(self, e: _Element, at: int, row: int) -> tuple[list[int], int]:
-        """List lengths and byte size of the row starting at ``at``."""
-        data, pos, lens = self.data, at, []
-        for p in e.props:
-            if p.count_code is None:
-                pos += np.dtype(p.code).itemsize
-                continue
-            cdt = self._dt(p.count_code)
-            if pos + cdt.itemsize > data.size:
-                self._truncated(e, row, pos)
-            c = int(np.frombuffer(data, cdt, 1, pos)[0])
-            if c < 0:
-                fail(self.path, f"{e.name!r} row {row}: list {p.name!r} has negative length {c}",
-                     offset=pos)
-            lens.append(c)
-            pos += cdt.itemsize + c * np.dtype(p.code).itemsize
-        if pos > data.size:
-            self._truncated(e, row, at)
-        return lens, pos - at
+        props = e.props
+        sizes = np.array([np.dtype(p.code).itemsize for p in props], dtype=np.int64)
+        csizes = np.array([np.dtype(p.count_code).itemsize if p.count_code else 0
+                           for p in props], dtype=np.int64)
+        csigned = np.array([bool(p.count_code and p.count_code[0] == "i") for p in props])
+        status, row, at, value, prop, end, starts, lens = walk(
+            self.buf, self.off, n, sizes, csizes, csigned, self.order == ">")
+        if status in (1, 2):
+            self._truncated(e, int(row), int(at))
+        if status == 3:
+            fail(self.path, f"{e.name!r} row {row}: list {props[prop].name!r} has negative "
+                 f"length {value}", offset=int(at))
+        self.off = int(end)
+        return starts, lens
 
     def _prop_offsets(self, e: _Element, starts: np.ndarray, lens: np.ndarray,
                       i: int) -> np.ndarray:
@@ -749,14 +703,21 @@ class _BinaryBody:
             def report(t: int, msg: str) -> None:
                 fail(self.path, msg, offset=int(first[t // L]) + (t % L) * isz)
         else:
-            total = int(k.sum())
-            row = np.repeat(np.arange(k.size), k)
-            cs = np.concatenate([[0], np.cumsum(k)[:-1]]).astype(np.int64)
-            pos = np.repeat(first, k) + (np.arange(total) - cs[row]) * isz
-            vals = _gather(self.buf, pos, self._dt(p.code))
+            # rows of different shapes: gather the items, a block of rows at a time
+            # (the byte offsets of a block are the only temporaries)
+            ends = np.cumsum(k)
+            vals = np.empty(int(ends[-1]) if ends.size else 0, dtype=self._dt(p.code))
+            step = 1 << 18
+            for a in range(0, k.size, step):
+                kb, fb = k[a:a + step], first[a:a + step]
+                lo = int(ends[a - 1]) if a else 0
+                within = np.arange(int(kb.sum())) - np.repeat(np.cumsum(kb) - kb, kb)
+                pos = np.repeat(fb, kb) + within * isz
+                vals[lo:lo + pos.size] = _gather(self.buf, pos, self._dt(p.code))
 
             def report(t: int, msg: str) -> None:
-                fail(self.path, msg, offset=int(pos[t]))
+                r = int(np.searchsorted(ends, t, side="right"))
+                fail(self.path, msg, offset=int(first[r]) + (t - int(ends[r] - k[r])) * isz)
         flat = _as_indices(vals, p.code, report)
 
         def where(r: int) -> tuple[str, dict]:

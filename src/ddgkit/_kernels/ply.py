@@ -1,0 +1,69 @@
+"""Compiled row walk of a binary PLY element with list properties (internal).
+
+A row of such an element has no fixed size: each list property is a count
+followed by that many items. :func:`walk` reads the counts one row after
+another, in one O(rows + lists) pass, and returns where every row starts
+and how long each of its lists is; :mod:`ddgkit.io.ply` then reads the
+values with NumPy (as one strided view when every row has the same shape).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["walk"]
+
+
+@njit(cache=True)
+def _count(buf, pos, size, signed, big):
+    """The integer of ``size`` bytes at ``pos`` (either byte order)."""
+    v = 0
+    for b in range(size):
+        byte = np.int64(buf[pos + (size - 1 - b if big else b)])
+        v |= byte << (8 * b)
+    if signed and v >= (np.int64(1) << (8 * size - 1)):
+        v -= np.int64(1) << (8 * size)
+    return v
+
+
+@njit(cache=True)
+def walk(buf, start, n, sizes, csizes, csigned, big):
+    """Row starts and list lengths of ``n`` rows from byte ``start``.
+
+    Property ``q`` is a scalar of ``sizes[q]`` bytes when ``csizes[q] == 0``,
+    else a list: a count of ``csizes[q]`` bytes (signed if ``csigned[q]``)
+    and that many items of ``sizes[q]`` bytes. Returns ``(status, row, at,
+    value, prop, end, starts, lens)``: status 0 with ``end`` the offset after
+    the last row; 1 the file ends inside the count at ``at`` of row ``row``;
+    2 row ``row`` (from ``at``) runs past the end; 3 the count at ``at`` of
+    property ``prop`` is the negative ``value``.
+    """
+    size = buf.shape[0]
+    nlists = 0
+    for q in range(sizes.shape[0]):
+        if csizes[q] > 0:
+            nlists += 1
+    starts = np.empty(n, dtype=np.int64)
+    lens = np.empty((n, nlists), dtype=np.int64)
+    pos = start
+    for r in range(n):
+        starts[r] = pos
+        j = 0
+        for q in range(sizes.shape[0]):
+            if csizes[q] == 0:
+                pos += sizes[q]
+                continue
+            if pos + csizes[q] > size:
+                return 1, r, pos, 0, q, pos, starts, lens
+            c = _count(buf, pos, csizes[q], csigned[q], big)
+            if c < 0:
+                return 3, r, pos, c, q, pos, starts, lens
+            lens[r, j] = c
+            j += 1
+            pos += csizes[q] + c * sizes[q]
+            if pos > size:  # a huge count: stop before the next count would be read
+                return 2, r, starts[r], 0, q, pos, starts, lens
+        if pos > size:
+            return 2, r, starts[r], 0, 0, pos, starts, lens
+    return 0, n, pos, 0, 0, pos, starts, lens

@@ -440,3 +440,43 @@ def test_list_length_longer_than_the_row(tmp_path, count, triangulate):
     p = put(tmp_path, data + f"0 0 0\n1 0 0\n0 1 0\n{count} 0 1 2\n".encode())
     with pytest.raises(FileFormatError, match=rf"{p}:13: list length .* exceeds the 3 values"):
         read_ply(p, triangulate=triangulate)
+
+
+@pytest.mark.parametrize("order", ["<", ">"])
+@pytest.mark.parametrize("count_type", [("uchar", "u1"), ("char", "i1"), ("ushort", "u2"),
+                                        ("int", "i4")])
+def test_binary_rows_of_mixed_shapes(tmp_path, order, count_type):
+    """Triangles and quads alternating row by row (every row a new layout), with a
+    scalar after the list: located by the compiled row walk, gathered a block at a time."""
+    name, code = count_type
+    rng = np.random.default_rng(3)
+    n, m = 50, 3001
+    V = rng.standard_normal((n, 3))
+    k = np.where(np.arange(m) % 2 == 0, 3, 4)
+    idx = [rng.choice(n, size=c, replace=False) for c in k]
+    body = V.astype(order + "f8").tobytes()
+    for c, ix in zip(k, idx, strict=True):
+        body += (np.array([c], order + code).tobytes() + ix.astype(order + "i4").tobytes()
+                 + np.array([7], order + "u2").tobytes())
+    fmt = "binary_little_endian" if order == "<" else "binary_big_endian"
+    head = (f"ply\nformat {fmt} 1.0\nelement vertex {n}\nproperty double x\n"
+            f"property double y\nproperty double z\nelement face {m}\n"
+            f"property list {name} int vertex_indices\nproperty ushort flags\nend_header\n")
+    p = tmp_path / "mixed.ply"
+    p.write_bytes(head.encode() + body)
+    V2, F2 = read_ply(p, triangulate=True)
+    np.testing.assert_array_equal(V2, V)
+    # the same polygons as ASCII: the same triangles (whatever the triangulation)
+    ascii_head = head.replace(fmt, "ascii")
+    rows = "".join(f"{r!r} {s!r} {t!r}\n" for r, s, t in V.tolist())
+    rows += "".join(f"{len(ix)} {' '.join(map(str, ix))} 7\n" for ix in idx)
+    (tmp_path / "mixed_ascii.ply").write_text(ascii_head + rows)
+    V3, F3 = read_ply(tmp_path / "mixed_ascii.ply", triangulate=True)
+    np.testing.assert_array_equal(V3, V)
+    np.testing.assert_array_equal(F2, F3)
+    assert F2.shape == (int((k - 2).sum()), 3)
+    with pytest.raises(FileFormatError, match=r"face 1 has 4 corners"):
+        read_ply(p)
+    p.write_bytes(head.encode() + body[:-5])
+    with pytest.raises(FileFormatError, match=rf"the file ends inside 'face' row {m - 1} of {m}"):
+        read_ply(p, triangulate=True)

@@ -18,7 +18,7 @@ __all__ = ["walk"]
 @njit(cache=True)
 def _count(buf, pos, size, signed, big):
     """The integer of ``size`` bytes at ``pos`` (either byte order)."""
-    v = 0
+    v = np.int64(0)
     for b in range(size):
         byte = np.int64(buf[pos + (size - 1 - b if big else b)])
         v |= byte << (8 * b)

@@ -628,9 +628,11 @@ import os, resource, sys, json
 import numpy as np
 import ddgkit as ddg
 from ddgkit.io import obj, off
-from ddgkit._kernels import obj as kobj, off as koff
+from ddgkit._kernels import obj as kobj, off as koff, ply as kply
 kobj.parse(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")  # numba and the kernels, loaded first
 koff.parse(b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", 0, 3, 1, 3, False)
+one = np.ones(1, dtype=np.int64)
+kply.walk(np.frombuffer(b"\x00", np.uint8), 0, 1, one, one, np.zeros(1, bool), False)
 path, route = sys.argv[1], sys.argv[2]
 if route == "numpy":
     obj._COMPILED_MIN_BYTES = off._COMPILED_MIN_BYTES = 1 << 62

@@ -323,7 +323,7 @@ def _parse_ply(buf: np.ndarray, path: str, triangulate: bool) -> tuple[FloatArra
     F_parts = []
     for name, flat, counts, where in sorted(faces, key=lambda f: f[0] != "face"):
         if name == "face":
-            F_parts.append(_faces(flat, counts, where, n, triangulate))
+            F_parts.append(_faces(flat, counts, where, V, triangulate))
         else:
             F_parts.append(_strips(flat, counts, where, n))
     if len(F_parts) == 1:
@@ -352,8 +352,10 @@ def _read_binary(buf: np.ndarray, path: str, elements: list[_Element], vert: _El
 Where = Callable[[int], tuple[str, dict]]
 
 
-def _faces(flat: np.ndarray, k: np.ndarray, where: Where, nv: int,
+def _faces(flat: np.ndarray, k: np.ndarray, where: Where, V: FloatArray,
            triangulate: bool) -> IndexArray:
+    """Triangles of the faces ``flat`` (``k`` corners each), checked against ``V``."""
+    nv = V.shape[0]
     few = np.flatnonzero(k < 3)
     if few.size:
         r = int(few[0])

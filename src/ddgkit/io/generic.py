@@ -7,7 +7,7 @@ import os
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import mesh_function
 from ..errors import ParameterError
-from ._common import PathLike, as_flag, as_path, fail, merge_coincident
+from ._common import PathLike, as_flag, as_path, fail, memory_guard, merge_coincident
 from .obj import read_obj, write_obj
 from .off import read_off, write_off
 from .ply import read_ply, write_ply
@@ -76,7 +76,10 @@ def read_mesh(
     FileFormatError
         For an unknown extension, or a file that cannot be parsed; the
         message starts with ``path:line:`` (text) or ``path: byte N:``
-        (binary) and ``.path``, ``.line``, ``.offset`` are set.
+        (binary) and ``.path``, ``.line``, ``.offset`` are set. Also for a
+        file that is not a regular file, or whose arrays (or the merge of
+        ``merge_vertices``) do not fit in memory: no ``MemoryError``
+        escapes.
     ParameterError
         For an unknown ``format`` or a non-bool flag.
     OSError
@@ -85,6 +88,12 @@ def read_mesh(
     See Also
     --------
     write_mesh, read_off, read_obj, read_ply, read_stl
+
+    Notes
+    -----
+    O(bytes) time; peak memory at most about 4 times the file's size plus
+    ``V`` and ``F`` (each reader's Notes). ``merge_vertices`` adds an
+    O(n log n) sort of the vertex rows.
 
     Examples
     --------
@@ -107,7 +116,8 @@ def read_mesh(
     reader = {"off": read_off, "obj": read_obj, "ply": read_ply}[fmt]
     V, F = reader(p, triangulate=triangulate, merge_vertices=False)
     if merge_vertices:
-        V, F = merge_coincident(V, F)
+        with memory_guard(p):
+            V, F = merge_coincident(V, F)
     return V, F
 
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from .._frame import unit_frame
 from .._typing import FloatArray
-from .._validate import as_mesh
+from .._validate import as_mesh, mesh_function
 from ..errors import ParameterError
 
 __all__ = ["VIEWS", "view_rotation", "view_angles", "parse_views", "front_view",
@@ -150,6 +150,7 @@ _FRONTS = ((0.0, 0.0), (180.0, 0.0), (90.0, 0.0), (-90.0, 0.0))
 _FRONT_MARGIN = 1.05
 
 
+@mesh_function
 def front_view(V: Any, F: Any) -> tuple[float, float]:
     r"""The view that shows a mesh's front: the horizontal side with the most surface detail.
 

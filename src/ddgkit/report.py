@@ -122,7 +122,7 @@ def make_report(
     >>> r = make_report(*ddg.icosphere(subdivisions=2), tempfile.mkdtemp(),
     ...                 n_eigen=2, width=240, height=120)
     >>> sorted(p.name for p in r.files)[:3]
-    ['distance_dijkstra.png', 'distance_fmm.png', 'distance_heat.png']
+    ['displacement.png', 'distance_dijkstra.png', 'distance_fmm.png']
     >>> "displacement.png" in {p.name for p in r.files}
     True
     """

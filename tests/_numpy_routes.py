@@ -68,7 +68,7 @@ def metric(V, F, degenerate):
 
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     l, s = unit_lengths(V, F)
-    l, keep = _apply_policy(l, degenerate)
+    l, keep = _apply_policy(l, degenerate, F, V.shape[0])
     return Metric(l, s, keep)
 
 

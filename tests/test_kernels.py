@@ -17,7 +17,7 @@ import scipy.sparse as sp
 
 import ddgkit as ddg
 from ddgkit.errors import DegenerateError
-from ddgkit.geometry.metric import DEFAULT_MOLLIFY_FACTOR, metric_unchecked
+from ddgkit.geometry.metric import metric_unchecked
 
 RTOL = 1e-13
 
@@ -349,14 +349,16 @@ def test_angle_terms_stored_route_is_taken_and_exact(monkeypatch):
     V, F = ddg.load_spot()
     V = np.ascontiguousarray(V, dtype=float)
     F = np.ascontiguousarray(F, dtype=np.int64)
-    Vd, Fd = _with_degenerate_faces()  # mollified: the sweep switches to stored lengths
+    Vd, Fd = _with_degenerate_faces()  # mollified: the general route mends them
     Vd = np.asarray(Vd, dtype=float)
-    fac = DEFAULT_MOLLIFY_FACTOR
     fn = topology.angle_terms_stored
-    assert fn(V, F, len(V), fac) is not None
-    assert fn(Vd, Fd, len(Vd), fac) is not None
+    assert fn(V, F, len(V)) is not None
+    assert fn(Vd, Fd, len(Vd)) is None
+    # a thin tube (radius 1e-8, nothing degenerate): the compiled route, unchanged
+    Vc, Fc = ddg.cylinder(1e-8, 1.0, 16, 40)
+    assert fn(np.asarray(Vc), np.asarray(Fc), len(Vc)) is not None
     # near underflow the deferred scaling is refused (the frame route takes over)
-    assert topology.angle_terms_stored(V * 2.0**-600, F, len(V), fac) is None
+    assert topology.angle_terms_stored(V * 2.0**-600, F, len(V)) is None
     _force_route(monkeypatch, "frame")
     monkeypatch.setattr(topology, "ANGLE_BLOCK", 100)
     for VV, FF in ((V, F), (Vd, Fd)):
@@ -430,16 +432,19 @@ def test_deferred_scaling_gives_the_frame_lengths():
         for fn, chunk in runs + [(topology.measure_faces.py_func, 5)]:
             l = np.empty((m, 3))
             res.append((fn(Vs, F, l, chunk), l))
-        (big, tiny, slack), l = res[0]
+        (big, tiny, margin), l = res[0]
         for other in res[1:]:
             np.testing.assert_array_equal(other[1], l)
             assert other[0] == res[0][0]
         assert big == geometry.max_abs_side(Vs, F)
-        inv, delta = topology.scaled_policy(l, big, tiny, slack, DEFAULT_MOLLIFY_FACTOR)
+        inv = topology.scaled_policy(big, tiny, margin)
         ref = np.empty((m, 3))
         ref_slack = geometry.side_lengths(Vs, F, 1.0 / inv, ref)
         np.testing.assert_array_equal(l * inv, ref)
-        assert slack * inv == ref_slack and delta == 0.0
+        # the margin: least slack minus 1e-10 of the longest side, over the faces
+        sl = ref[:, [1, 2, 0]] + ref[:, [2, 0, 1]] - ref
+        assert margin * inv == pytest.approx((sl.min(1) - 1e-10 * ref.max(1)).min(), rel=1e-12)
+        assert 0 < margin * inv <= ref_slack
 
 
 @pytest.mark.parametrize("scale", [1.0, 3.7e-7, 7.1e8, 1.3 * 2.0**-150, 1e-70, 1e70])
@@ -692,9 +697,9 @@ def test_stored_angle_route_declines_a_repeated_vertex():
     V, F = ddg.grid(5, 5, jitter=0.1, seed=4)
     V = np.ascontiguousarray(V, dtype=float)
     F = np.ascontiguousarray(F, dtype=np.int64)
-    assert topology.angle_terms_stored(V, F, len(V), DEFAULT_MOLLIFY_FACTOR) is not None
+    assert topology.angle_terms_stored(V, F, len(V)) is not None
     bad = np.vstack([F, [[0, 0, 1]]])
-    assert topology.angle_terms_stored(V, bad, len(V), DEFAULT_MOLLIFY_FACTOR) is None
+    assert topology.angle_terms_stored(V, bad, len(V)) is None
 
 
 @pytest.mark.parametrize("k", [-700, -515, -100, 0, 7, 300, 505, 600])

@@ -267,14 +267,17 @@ def test_degenerate_face_is_mollified_or_dropped():
 
 
 def test_mollified_matrix_is_the_cotan_matrix_of_the_mollified_lengths():
-    # Sharp and Crane: one delta added to *every* edge length, so the two faces that
-    # share edge (0, 1) still agree on its length. Face 1 is collinear (sides 1, 2, 1),
-    # so its slack is 0 and delta = eps = 1e-6 * mean of the six per-face lengths.
+    # Sharp and Crane, locally: one delta added to every edge of the degenerate face,
+    # so the two faces that share edge (0, 1) still agree on its length. Face 1 is
+    # collinear (sides 1, 2, 1), so its slack is 0 and delta = eps = 1e-6 * its
+    # longest side, 2; the healthy face's other edges keep their lengths.
     V = np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0]])
     F = np.array([[0, 1, 3], [0, 1, 2]])
     l = ddg.face_edge_lengths(V, F)
     lm, delta = ddg.mollify_lengths(l, F, n_vertices=4)
-    assert delta == pytest.approx(1e-6 * l.mean(), rel=1e-9)
+    assert delta == pytest.approx(1e-6 * 2, rel=1e-9)
+    np.testing.assert_array_equal(lm[1], l[1] + delta)
+    np.testing.assert_array_equal(lm[0], l[0] + [0, 0, delta])  # edge (0, 1) opposite corner 2
     W = cotan_laplacian(V, F)
     W_ref = ddg.cotan_laplacian_intrinsic(lm, F, n_vertices=4, degenerate="raise")
     assert relmax(W - W_ref) <= 1e-12 * relmax(W)

@@ -68,26 +68,27 @@ def test_triangle_inequality_violations_and_check():
 
 
 def test_mollification_delta_by_hand():
-    # eps = 1e-6 * mean(l) = 1e-6 * 4/3 ; the worst slack is 1 + 1 - 2 = 0
+    # eps = 1e-6 * the face's longest side = 2e-6 ; the worst slack is 1 + 1 - 2 = 0
     l = np.array([[2.0, 1.0, 1.0]])
-    assert mollification_delta(l) == pytest.approx(1e-6 * 4 / 3, rel=1e-12)
+    assert mollification_delta(l) == pytest.approx(1e-6 * 2, rel=1e-12)
     lm, d = ddg.mollify_lengths(l, [[0, 1, 2]], n_vertices=3)
+    assert d == mollification_delta(l)
     np.testing.assert_array_equal(lm, l + d)
     slack = lm[0, 1] + lm[0, 2] - lm[0, 0]
     # slack after = eps of the original lengths (up to cancellation in l1 + l2 - l0)
-    assert slack == pytest.approx(1e-6 * l.mean(), rel=1e-6)
+    assert slack == pytest.approx(1e-6 * l.max(), rel=1e-6)
 
 
 def test_a_gross_violation_is_refused_not_mollified():
     # Lengths [1, 1, 3] violate the triangle inequality by 1: they are not a metric.
-    # mollify_lengths still computes the uniform delta (1 + eps) on request, but the
+    # mollify_lengths still computes the face's increment (1 + eps) on request, but the
     # metric functions refuse such input under the default policy instead of inflating
-    # the healthy equilateral face beside it to side 2 + eps (area x4); "drop" leaves
+    # the healthy equilateral face beside it (its shared edge by 1 + eps); "drop" leaves
     # the face out and "raise" names it.
     l = np.array([[1.0, 1, 1], [1, 1, 3]])
     F = [[0, 1, 2], [0, 2, 3]]
     lm, d = ddg.mollify_lengths(l, F, n_vertices=4)
-    eps = 1e-6 * l.mean()
+    eps = 1e-6 * 3
     assert d == pytest.approx(1 + eps, rel=1e-12)
     for policy in ("mollify", "raise"):
         with pytest.raises(DegenerateError, match="face 1 ") as info:
@@ -306,10 +307,14 @@ def test_intrinsic_mollification_equals_mollification_delta(rng):
 
     l = rng.uniform(1.0, 2.0, size=(200, 3))
     l[7] = [2.0, 1.0, 1.0]  # flat: mollified
-    l[9] = [1.0, 0.5, 0.5 + 1e-12]  # nearly flat
-    met = metric_intrinsic_unchecked(l, "mollify")
+    l[9] = [1.0, 0.5, 0.5 + 1e-12]  # nearly flat, but "raise" accepts it: left alone
+    F = np.arange(600).reshape(200, 3)  # separate faces: each mended alone
+    met = metric_intrinsic_unchecked(l, "mollify", F, 600)
     s = met.scale
-    delta = mollification_delta(l / s)
-    assert delta > 0
-    np.testing.assert_array_equal(met.lengths, l / s + delta)
+    assert mollification_delta(l / s) == pytest.approx(1e-6 * 2 / s, rel=1e-12)
+    expected = l / s
+    # the face's own increment: 1e-6 of its longest side minus its slack (0)
+    expected[7] += 1e-6 * l[7].max() / s
+    np.testing.assert_array_equal(met.lengths, expected)
+    ddg.face_areas_intrinsic(l[9:10], [[0, 1, 2]], n_vertices=3, degenerate="raise")
     assert met.keep.all()

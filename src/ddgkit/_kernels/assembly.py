@@ -428,22 +428,22 @@ def _corner_split(l0, l1, l2, voronoi):
 
 
 @njit(cache=True)
-def vertex_areas_lengths(l, inv, delta, F, voronoi, out):
-    """Vertex areas (unit frame) of the lengths ``l * inv + delta`` onto ``out``, in face order.
+def vertex_areas_lengths(l, inv, F, voronoi, out):
+    """Vertex areas (unit frame) of the lengths ``l * inv`` onto ``out``, in face order.
 
     ``inv`` is an exact power of two (1.0 for lengths already in the frame).
     """
     for f in range(F.shape[0]):
-        x = l[f, 0] * inv + delta
-        y = l[f, 1] * inv + delta
-        z = l[f, 2] * inv + delta
+        x = l[f, 0] * inv
+        y = l[f, 1] * inv
+        z = l[f, 2] * inv
         c0, c1, c2 = _corner_split(x, y, z, voronoi)
         out[F[f, 0]] += c0
         out[F[f, 1]] += c1
         out[F[f, 2]] += c2
 
 
-def lumped_mass_stored(V, F, n, kind, factor):
+def lumped_mass_stored(V, F, n, kind):
     """``mass_matrix(V, F, kind=kind)`` for ``degenerate="mollify"``, lumped kinds (bitwise).
 
     The lengths are
@@ -461,13 +461,12 @@ def lumped_mass_stored(V, F, n, kind, factor):
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
     l = np.empty((m, 3))
-    big, tiny, slack = measure_faces(V, F, l)
-    policy = scaled_policy(l, big, tiny, slack, factor)
-    if policy is None:
+    big, tiny, margin = measure_faces(V, F, l)
+    inv = scaled_policy(big, tiny, margin)
+    if inv is None:
         return None
-    inv, delta = policy
     out = np.zeros(n)
-    vertex_areas_lengths(l, inv, delta, F, kind == "voronoi", out)
+    vertex_areas_lengths(l, inv, F, kind == "voronoi", out)
     return _scaled_diag(out, 1.0 / inv)
 
 

@@ -1,4 +1,4 @@
-"""Power-of-two scales and the mollification increment, shared by kernels and callers (internal).
+"""Power-of-two scales and the near-degenerate threshold, shared by kernels and callers (internal).
 
 Plain NumPy (no numba import), so :mod:`ddgkit._frame` and
 :mod:`ddgkit.geometry.metric` take these definitions from here and the
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["pow2_scale", "mollification_increment"]
+__all__ = ["pow2_scale", "NEAR_DEGENERATE_RTOL"]
 
 
 def pow2_scale(x: float) -> float:
@@ -19,10 +19,9 @@ def pow2_scale(x: float) -> float:
     return float(2.0 ** np.round(np.log2(x)))
 
 
-def mollification_increment(mean: float, lowest: float, factor: float) -> float:
-    """``max(0, factor * mean - lowest)``: intrinsic mollification's ``delta``.
-
-    From the mean length and the least triangle-inequality slack; ``factor``
-    is the caller's policy (``ddgkit.geometry.metric.DEFAULT_MOLLIFY_FACTOR``).
-    """
-    return float(max(0.0, factor * mean - lowest))
+#: a face is *near degenerate* when its least triangle-inequality slack is at most
+#: this fraction of its longest side. Only such faces can fail the zero-area test of
+#: ``ddgkit.geometry.metric.degenerate_mask`` (which needs a relative slack below
+#: ~2.8e-12: twice the area is at least ``a * slack / sqrt(2)``), so the compiled
+#: routes skip that test, and mollification, when no face is near degenerate
+NEAR_DEGENERATE_RTOL = 1e-10

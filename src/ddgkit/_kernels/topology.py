@@ -24,7 +24,7 @@ import numpy as np
 
 from ._jit import njit
 from .geometry import GATHER_CHUNK, atan_first_quadrant, gather_corners, twice_area
-from .scale import mollification_increment, pow2_scale
+from .scale import NEAR_DEGENERATE_RTOL, pow2_scale
 
 
 @njit(cache=True)
@@ -404,16 +404,15 @@ def _angle_args(l0, l1, l2, j, four, xs, xm, ranks):
 
 
 @njit(cache=True)
-def angle_block_lengths(l, inv, delta, f0, f1, four, xs, xm, ranks):
-    """``atan2`` arguments of faces ``f0:f1`` from lengths ``l * inv + delta`` (slot ``f - f0``).
+def angle_block_lengths(l, inv, f0, f1, four, xs, xm, ranks):
+    """``atan2`` arguments of faces ``f0:f1`` from lengths ``l * inv`` (slot ``f - f0``).
 
-    ``inv`` is an exact power of two (1.0 for lengths already in the frame)
-    and ``delta`` the mollification increment (0.0 changes nothing).
+    ``inv`` is an exact power of two (1.0 for lengths already in the frame).
     """
     for f in range(f0, f1):
-        x = l[f, 0] * inv + delta
-        y = l[f, 1] * inv + delta
-        z = l[f, 2] * inv + delta
+        x = l[f, 0] * inv
+        y = l[f, 1] * inv
+        z = l[f, 2] * inv
         _angle_args(x, y, z, f - f0, four, xs, xm, ranks)
 
 
@@ -600,16 +599,16 @@ class _Sweep:
         m = l.shape[0]
         for f0 in range(0, m, self.B):
             f1 = min(f0 + self.B, m)
-            angle_block_lengths(l, 1.0, 0.0, f0, f1, self.four, self.xs, self.xm, self.ranks)
+            angle_block_lengths(l, 1.0, f0, f1, self.four, self.xs, self.xm, self.ranks)
             self._atan(f1 - f0)
             angle_block_place(keep, f0, f1, self.xs, self.xm, self.ranks, out)
 
-    def from_lengths(self, l, delta, F, keep, angle_sum, inv=1.0):
-        """The sweep from lengths ``l * inv + delta``."""
+    def from_lengths(self, l, F, keep, angle_sum, inv=1.0):
+        """The sweep from lengths ``l * inv``."""
         m = F.shape[0]
         for f0 in range(0, m, self.B):
             f1 = min(f0 + self.B, m)
-            angle_block_lengths(l, inv, delta, f0, f1, self.four, self.xs, self.xm, self.ranks)
+            angle_block_lengths(l, inv, f0, f1, self.four, self.xs, self.xm, self.ranks)
             self.finish(F, keep, f0, f1, angle_sum)
 
 
@@ -642,7 +641,7 @@ def angle_terms_lengths(l, keep, F, n, want_geodesic=True):
     if not side_rows_count(F, keep, pos, used):
         return None
     angle_sum = np.zeros(n)
-    _Sweep(m).from_lengths(l, 0.0, F, keep, angle_sum)
+    _Sweep(m).from_lengths(l, F, keep, angle_sum)
     return _terms(F, keep, pos, used, angle_sum, int(pos[n]) // 3, want_geodesic)
 
 
@@ -659,15 +658,16 @@ def _sweep_inputs(V, F, n):
     return V, F, np.zeros(n + 1, dtype=np.int32), np.zeros(n, dtype=np.bool_)
 
 
-def angle_terms_stored(V, F, n, factor, want_geodesic=True):
-    """:func:`angle_terms_lengths` of the mollified metric, from positions (bitwise the same).
+def angle_terms_stored(V, F, n, want_geodesic=True):
+    """:func:`angle_terms_lengths` of the default metric, from positions (bitwise the same).
 
     The sides are counted in a pass over the faces alone
     (:func:`side_rows_count`); :func:`measure_faces` then stores the lengths
     before the scale is known, the policy follows from them
     (:func:`scaled_policy`) and the angle sweep reads the stored lengths,
     scaled exactly. None where the general route is needed (a face repeating
-    a vertex, a mesh too large for int32 rows, lengths near under- or overflow).
+    a vertex, a mesh too large for int32 rows, lengths near under- or overflow, a
+    face near enough to degenerate that mollification may have to mend it).
     """
     prep = _sweep_inputs(V, F, n)
     if prep is None:
@@ -678,13 +678,12 @@ def angle_terms_stored(V, F, n, factor, want_geodesic=True):
     if not side_rows_count(F, keep, pos, used):
         return None
     l = np.empty((m, 3))
-    big, tiny, slack = measure_faces(V, F, l)
-    policy = scaled_policy(l, big, tiny, slack, factor)
-    if policy is None:
+    big, tiny, margin = measure_faces(V, F, l)
+    inv = scaled_policy(big, tiny, margin)
+    if inv is None:
         return None
-    inv, delta = policy
     angle_sum = np.zeros(n)
-    _Sweep(m).from_lengths(l, delta, F, keep, angle_sum, inv)
+    _Sweep(m).from_lengths(l, F, keep, angle_sum, inv)
     return _terms(F, keep, pos, used, angle_sum, m, want_geodesic)
 
 
@@ -829,7 +828,7 @@ def _norm_probe(d0, d1, d2):
 
 
 @njit(cache=True, inline="always")
-def _measure_face(P, r0, r1, r2, l, f, big, tiny, slack):
+def _measure_face(P, r0, r1, r2, l, f, big, tiny, margin):
     """Lengths of face ``f``, corners rows ``r0, r1, r2`` of ``P``, into ``l``; probes updated."""
     x0, y0, z0 = P[r0, 0], P[r0, 1], P[r0, 2]
     x1, y1, z1 = P[r1, 0], P[r1, 1], P[r1, 2]
@@ -843,54 +842,56 @@ def _measure_face(P, r0, r1, r2, l, f, big, tiny, slack):
     l[f, 2] = c[0]
     big = max(big, a[1], b[1], c[1])
     tiny = min(tiny, a[2], b[2], c[2])
-    slack = min(slack, b[0] + c[0] - a[0], c[0] + a[0] - b[0], a[0] + b[0] - c[0])
-    return big, tiny, slack
+    slack = min(b[0] + c[0] - a[0], c[0] + a[0] - b[0], a[0] + b[0] - c[0])
+    margin = min(margin, slack - NEAR_DEGENERATE_RTOL * max(a[0], b[0], c[0]))
+    return big, tiny, margin
 
 
 @njit(cache=True)
 def measure_faces(V, F, l, chunk=GATHER_CHUNK):
     """Side lengths before scaling into ``l`` (m, 3), with the scale probe, in one pass.
 
-    Returns ``(big, tiny, slack)``: ``big`` is ``geometry.max_abs_side``
+    Returns ``(big, tiny, margin)``: ``big`` is ``geometry.max_abs_side``
     (the same maximum of the same differences), ``tiny`` the least nonzero
-    coordinate difference, ``slack`` the least triangle-inequality slack of
-    these lengths. Dividing by the power of two ``s`` is exact for every
-    value here when nothing is near under- or overflow (the caller checks
-    ``tiny`` and ``big``), so ``l / s`` and ``slack / s`` are then bitwise the
-    lengths and slack of ``geometry.side_lengths`` in the frame scaled by
-    ``s``. The faces go by chunks of ``chunk`` faces: their corners are first
-    copied to a small buffer (``geometry.gather_corners``), then measured
+    coordinate difference, ``margin`` the least over the faces of
+    ``slack - NEAR_DEGENERATE_RTOL * longest`` (``slack`` the face's least
+    triangle-inequality slack): positive when no face is near degenerate.
+    Dividing by the power of two ``s`` is exact for every length here when
+    nothing is near under- or overflow (the caller checks ``tiny`` and
+    ``big``), so ``l / s`` is then bitwise the lengths of
+    ``geometry.side_lengths`` in the frame scaled by ``s``. The faces go by
+    chunks of ``chunk`` faces: their corners are first copied to a small buffer (``geometry.gather_corners``), then measured
     from it, so many cache misses on the positions are in flight at once.
     """
     m = F.shape[0]
     big = 0.0
     tiny = np.inf
-    slack = np.inf
+    margin = np.inf
     b = np.empty((3 * chunk, 3))
     for f0 in range(0, m, chunk):
         k = min(chunk, m - f0)
         gather_corners(V, F, f0, k, b)
         for q in range(k):
-            big, tiny, slack = _measure_face(
-                b, 3 * q, 3 * q + 1, 3 * q + 2, l, f0 + q, big, tiny, slack
+            big, tiny, margin = _measure_face(
+                b, 3 * q, 3 * q + 1, 3 * q + 2, l, f0 + q, big, tiny, margin
             )
-    return big, tiny, slack
+    return big, tiny, margin
 
 
-def scaled_policy(l, big, tiny, slack, factor):
-    """``(inv, delta)`` of the mollified metric from :func:`measure_faces`.
+def scaled_policy(big, tiny, margin):
+    """``inv``, the exact power of two that takes :func:`measure_faces`' lengths to the frame.
 
-    ``factor`` is the caller's mollification factor.
-
-    The frame's lengths are ``l * inv`` and the mollified ones
-    ``l * inv + delta``, bitwise. None when some value is close enough to
-    under- or overflow that scaling afterwards might round differently (the
-    caller then measures in the scaled frame directly).
+    The frame's lengths are ``l * inv``, bitwise those of the default metric
+    (``degenerate="mollify"``) because ``margin > 0`` says no face is near
+    enough to degenerate for mollification to touch it. None when a face is
+    (the caller's general route then decides, face by face) or when some
+    value is close enough to under- or overflow that scaling afterwards might
+    round differently (the caller then measures in the scaled frame directly).
     """
     s = pow2_scale(big)
     # every difference, square, sum and length stays normal in both frames
     if not (big <= 2.0**510 and tiny >= 2.0**-510 * max(1.0, s) and s >= 2.0**-510):
         return None
-    inv = 1.0 / s
-    mean = float(np.mean(l)) * inv  # exact: a sum of normal numbers scales exactly
-    return inv, mollification_increment(mean, float(slack) * inv, factor)
+    if not margin > 0.0:
+        return None
+    return 1.0 / s

@@ -37,7 +37,6 @@ from .._validate import as_count, as_lengths, as_mesh, as_option
 from ..geometry.angles import corner_angles_of
 from ..geometry.areas import VertexAreaKind, scatter_vertex, vertex_areas_unit
 from ..geometry.metric import (
-    DEFAULT_MOLLIFY_FACTOR,
     DEGENERATE_CHOICES,
     Degenerate,
     Metric,
@@ -145,9 +144,9 @@ def _angle_terms_mesh(
     if degenerate == "mollify":
         from .._kernels import topology
 
-        fac = DEFAULT_MOLLIFY_FACTOR
-        fast = topology.angle_terms_stored(V, F, n, fac, want_geodesic)
-        if fast is not None:  # else lengths near under- or overflow: the general route
+        fast = topology.angle_terms_stored(V, F, n, want_geodesic)
+        if fast is not None:  # else a near-degenerate face, or lengths near under- or
+            # overflow: the general route
             return _Curvatures(*fast, F)
     return _angle_terms(metric_unchecked(V, F, degenerate), F, n, want_geodesic)
 
@@ -275,7 +274,7 @@ def angle_defect_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    m = metric_intrinsic_unchecked(l, degenerate)
+    m = metric_intrinsic_unchecked(l, degenerate, Ff, n)
     return _angle_terms(m, Ff, n, want_geodesic=False).defect
 
 
@@ -379,7 +378,7 @@ def boundary_geodesic_curvature_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _angle_terms(metric_intrinsic_unchecked(l, degenerate), Ff, n).geodesic
+    return _angle_terms(metric_intrinsic_unchecked(l, degenerate, Ff, n), Ff, n).geodesic
 
 
 def gaussian_curvature(
@@ -518,7 +517,7 @@ def gaussian_curvature_intrinsic(
     as_option(area, _AREA_KINDS, "area")
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    m = metric_intrinsic_unchecked(l, degenerate)
+    m = metric_intrinsic_unchecked(l, degenerate, Ff, n)
     return _pointwise(_angle_terms(m, Ff, n, want_geodesic=False).defect, m, Ff, n, area)
 
 
@@ -627,4 +626,4 @@ def gauss_bonnet_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _gauss_bonnet(_angle_terms(metric_intrinsic_unchecked(l, degenerate), Ff, n))
+    return _gauss_bonnet(_angle_terms(metric_intrinsic_unchecked(l, degenerate, Ff, n), Ff, n))

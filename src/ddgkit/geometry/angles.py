@@ -131,8 +131,8 @@ def corner_angles_intrinsic(
     [[60.0, 60.0, 60.0]]
     """
     n = as_count(n_vertices, "n_vertices")
-    l, _ = as_lengths(lengths, F, n)
-    return corner_angles_of(metric_intrinsic_unchecked(l, degenerate))
+    l, Ff = as_lengths(lengths, F, n)
+    return corner_angles_of(metric_intrinsic_unchecked(l, degenerate, Ff, n))
 
 
 # -- dihedral and bending angles -------------------------------------------------------

@@ -229,8 +229,8 @@ def face_areas_intrinsic(
     [6.0]
     """
     n = as_count(n_vertices, "n_vertices")
-    l, _ = as_lengths(lengths, F, n)
-    return _face_areas(metric_intrinsic_unchecked(l, degenerate))
+    l, Ff = as_lengths(lengths, F, n)
+    return _face_areas(metric_intrinsic_unchecked(l, degenerate, Ff, n))
 
 
 def total_area(V: ArrayLike, F: ArrayLike, *, degenerate: Degenerate = "mollify") -> float:
@@ -386,5 +386,5 @@ def vertex_areas_intrinsic(
     as_option(kind, _KINDS, "kind")
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    m = metric_intrinsic_unchecked(l, degenerate)
+    m = metric_intrinsic_unchecked(l, degenerate, Ff, n)
     return rescale(vertex_areas_unit(m, Ff, n, kind), m.scale, 2)

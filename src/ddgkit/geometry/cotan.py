@@ -117,5 +117,5 @@ def corner_cotangents_intrinsic(
     [[0.0, 0.75, 1.333333333333]]
     """
     n = as_count(n_vertices, "n_vertices")
-    l, _ = as_lengths(lengths, F, n)
-    return metric_cotangents(metric_intrinsic_unchecked(l, degenerate))
+    l, Ff = as_lengths(lengths, F, n)
+    return metric_cotangents(metric_intrinsic_unchecked(l, degenerate, Ff, n))

@@ -16,18 +16,26 @@ inequality has no well-defined angles or cotangents. Every metric function
 takes ``degenerate=``:
 
 ``"mollify"`` (default)
-    Intrinsic mollification (Sharp and Crane 2020): add the smallest
-    ``delta >= 0`` to *every* edge length so that each triangle satisfies
-    ``l_i + l_j - l_k >= eps`` with ``eps = 1e-6 *`` mean edge length (here:
-    ``DEFAULT_MOLLIFY_FACTOR``). When no triangle is that close to degenerate
-    ``delta = 0`` and the mesh is left exactly unchanged. Lengths measured
-    from positions can violate the triangle inequality only by rounding, so
-    there ``delta <= eps`` (plus rounding). Lengths given directly to an
-    ``*_intrinsic`` function may violate it by any amount, and then
-    ``delta`` is as large as the worst violation and changes *every* face
-    (one face ``[1, 1, 3]`` beside an equilateral unit face adds ``delta ~ 1``
-    and quadruples that face's area). Such input is not a metric: check it
-    with :func:`check_triangle_inequality` or pass ``degenerate="raise"``.
+    Intrinsic mollification (Sharp and Crane 2020), applied locally. Only a
+    face that ``"raise"`` would refuse (see below) is mended, by lengthening
+    its three sides so that each triangle-inequality slack is at least
+    ``eps_f = 1e-6 *`` its own longest side (``DEFAULT_MOLLIFY_FACTOR``). The
+    faces to mend are grouped into clusters that share edges, and every edge
+    of a cluster gets the one increment ``delta_C = max_f (eps_f - slack_f)``
+    of its worst face: all three slacks of a cluster face grow by exactly
+    ``delta_C``, and the two faces on either side of an edge still agree on
+    its length (the result is again a discrete metric). A healthy face beside
+    a cluster sees one or two of its sides lengthened by ``delta_C``; if that
+    makes it degenerate it joins the cluster (a few rounds; after 32, one
+    increment for every edge of the mesh, as in the paper). So a mesh that
+    ``"raise"`` accepts is returned exactly unchanged, whatever the spread of
+    its edge lengths, and a sliver is mended at its own scale, not at the
+    mesh's. (Sharp and Crane add one ``delta`` to *every* edge, with ``eps``
+    relative to the mean edge length; on a thin tube, radius 1e-8 and length
+    1, that erased the short edges: the median ``2 r H`` was 0.05 instead of
+    1.) Lengths given directly to an ``*_intrinsic`` function that break the
+    triangle inequality by more than ``1e-8`` of the face's longest side are
+    not a metric and are refused (:class:`~ddgkit.errors.DegenerateError`).
 ``"raise"``
     Raise :class:`~ddgkit.errors.DegenerateError` naming the first face
     whose area is zero to within rounding: below ``1e-12`` of its squared
@@ -45,7 +53,7 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
-from .._kernels.scale import mollification_increment, pow2_scale
+from .._kernels.scale import NEAR_DEGENERATE_RTOL, pow2_scale
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_lengths, as_mesh, as_option, as_positive
 from ..errors import DegenerateError, MeshError
@@ -66,8 +74,11 @@ __all__ = [
 
 Degenerate = Literal["mollify", "raise", "drop"]
 DEGENERATE_CHOICES: tuple[str, ...] = ("mollify", "raise", "drop")
-#: mollification threshold, relative to the mean edge length (Sharp and Crane use 1e-6)
+#: mollification's least slack, relative to the longest side of the face it mends
+#: (Sharp and Crane use 1e-6 of the mean edge length)
 DEFAULT_MOLLIFY_FACTOR = 1e-6
+#: rounds of the cluster growth of mollification before the uniform increment
+_MEND_ROUNDS = 32
 #: a face counts as degenerate when its area, computed from a cross product
 #: (normals), is below this fraction of its squared longest edge (~1e-12 rad);
 #: the library's one zero-area tolerance
@@ -237,62 +248,150 @@ def degenerate_mask(l: FloatArray) -> BoolArray:
     return (twice <= 2 * ZERO_AREA_RTOL * a * a) | flat
 
 
-def _delta(mean: float, lowest: float, factor: float = DEFAULT_MOLLIFY_FACTOR) -> float:
-    """The mollification increment ``max(0, factor * mean - lowest)`` (mean length, least slack).
+def _slack(l: FloatArray) -> FloatArray:
+    """(m, 3) triangle-inequality slacks ``l_{k+1} + l_{k+2} - l_k``."""
+    return l[:, NEXT] + l[:, PREV] - l
 
-    The one formula of :func:`mollification_delta`, shared with the compiled
-    sweeps (``ddgkit._kernels.scale.mollification_increment``).
+
+def _face_increments(l: FloatArray, factor: float) -> FloatArray:
+    """(m,) ``max(0, factor * longest - least slack)``: what each face alone would need."""
+    if not l.size:
+        return np.zeros(0)
+    return np.maximum(0.0, factor * l.max(axis=1) - _slack(l).min(axis=1))
+
+
+def _needs_mending(l: FloatArray) -> BoolArray:
+    """Faces that ``degenerate="raise"`` refuses; the mask is only evaluated where near."""
+    bad = np.zeros(l.shape[0], dtype=bool)
+    if not l.size:
+        return bad
+    near = np.flatnonzero(_slack(l).min(axis=1) <= NEAR_DEGENERATE_RTOL * l.max(axis=1))
+    if near.size:
+        bad[near] = degenerate_mask(l[near])
+    return bad
+
+
+def _cluster_increments(
+    FE: IndexArray, n_edges: int, bad: BoolArray, inc: FloatArray, fallback: float
+) -> FloatArray:
+    """(e,) per-edge increment: the worst ``inc`` of each edge-connected cluster of ``bad``."""
+    from scipy.sparse import coo_array
+    from scipy.sparse.csgraph import connected_components
+
+    fb = np.flatnonzero(bad)
+    k = fb.size
+    fe = FE[fb].ravel()
+    rows = np.repeat(np.arange(k), 3)
+    G = coo_array((np.ones(3 * k, dtype=np.int8), (rows, k + fe)), shape=(k + n_edges,) * 2)
+    _, label = connected_components(G, directed=False)
+    worst = np.zeros(int(label.max()) + 1)
+    np.maximum.at(worst, label[:k], inc[fb])
+    worst[worst <= 0.0] = fallback
+    d = np.zeros(n_edges)
+    d[fe] = worst[label[k + fe]]
+    return d
+
+
+def mollify_unchecked(
+    l: FloatArray, F: IndexArray, n: int, factor: float = DEFAULT_MOLLIFY_FACTOR
+) -> tuple[FloatArray, float]:
+    """Local intrinsic mollification of validated unit-frame lengths (not user API).
+
+    The rule of the module docstring: the faces ``"raise"`` refuses, grouped
+    in edge-connected clusters, each cluster's edges lengthened by its worst
+    face's ``max(0, factor * longest - slack)``; faces spoiled by that join
+    their cluster; after ``_MEND_ROUNDS`` rounds, one increment for every edge.
+
+    Parameters
+    ----------
+    l : (m, 3) numpy.ndarray of float64
+        Side lengths, column ``k`` opposite corner ``k`` (not modified).
+    F : (m, 3) numpy.ndarray of int64
+        Validated triangles: they say which sides are one edge.
+    n : int
+        Number of vertices.
+    factor : float
+        Least slack relative to the mended face's longest side.
+
+    Returns
+    -------
+    lengths : (m, 3) numpy.ndarray of float64
+        ``l`` itself when no face needs mending, else a mended copy.
+    delta : float
+        The largest increment given to an edge (0.0: nothing changed). O(m)
+        per round when some face needs mending, one O(m) pass otherwise.
     """
-    return mollification_increment(mean, lowest, factor)
+    bad = _needs_mending(l)
+    if not bad.any():
+        return l, 0.0
+    FE = edge_topology_unchecked(F, n).FE
+    n_edges = int(FE.max()) + 1
+    inc = _face_increments(l, factor)
+    # a cluster of zero-size faces has no scale of its own: the mesh's mean length
+    # (zero for a mesh collapsed to a point, which stays as it is)
+    fallback = factor * float(np.mean(l))
+    for _ in range(_MEND_ROUNDS):
+        d = _cluster_increments(FE, n_edges, bad, inc, fallback)
+        dl = d[FE]
+        lm = l + dl
+        touched = np.flatnonzero((dl > 0).any(axis=1) & ~bad)
+        spoiled = touched[_needs_mending(lm[touched])]
+        if not spoiled.size:
+            delta = float(d.max())
+            return (lm, delta) if delta > 0 else (l, 0.0)
+        bad[spoiled] = True
+    delta = max(float(inc[bad].max()), fallback)
+    return l + delta, delta
 
 
 def mollification_delta(lengths: FloatArray, factor: float = DEFAULT_MOLLIFY_FACTOR) -> float:
-    """The uniform length increment of intrinsic mollification (Sharp and Crane 2020).
+    """The largest per-face increment of (local) intrinsic mollification.
 
-    ``delta = max(0, max_f max_k (eps - (l_{k+1} + l_{k+2} - l_k)))`` with
-    ``eps = factor * mean(l)``: adding ``delta`` to every length makes every
-    triangle satisfy the strict triangle inequality by at least ``eps``
-    (each of the three slacks grows by exactly ``delta``).
-
-    ``mean(l)`` is the mean of the ``3 m`` per-face lengths, so an interior
-    edge counts twice and a boundary edge once; geometry-central averages
-    over unique edges. The two differ only on meshes with boundary, by a
-    factor close to 1, which moves ``eps`` (a tolerance) and not the method.
+    ``delta = max_f (factor * max_k l_k - min_k (l_{k+1} + l_{k+2} - l_k))``
+    over the faces that ``degenerate="raise"`` refuses, 0.0 when there are
+    none: lengthening the three sides of face ``f`` by its own term makes
+    its least slack ``factor`` times its longest side. Faces are taken alone
+    here; :func:`mollify_lengths` gives every edge of a cluster of such faces
+    the largest term of the cluster (so this is the largest increment it
+    adds unless lengthening a shared edge spoils a neighbouring face).
 
     Parameters
     ----------
     lengths : (m, 3) numpy.ndarray of float
         Per-face edge lengths (already validated).
     factor : float
-        ``eps`` relative to the mean edge length.
+        Least slack relative to the face's longest side.
 
     Returns
     -------
     delta : float
-        Zero when no triangle is within ``eps`` of degenerate.
+        Zero when no face is degenerate.
 
     Examples
     --------
     >>> mollification_delta(np.array([[1.0, 1.0, 1.0]]))
     0.0
-    >>> mollification_delta(np.array([[2.0, 1.0, 1.0]])) > 0
-    True
+    >>> mollification_delta(np.array([[2.0, 1.0, 1.0]]))  # 1e-6 * 2 - 0
+    2e-06
     """
     if lengths.size == 0:
         return 0.0
-    slack = lengths[:, NEXT] + lengths[:, PREV] - lengths
-    return _delta(float(np.mean(lengths)), float(slack.min()), factor)
+    lengths = np.asarray(lengths, dtype=np.float64)
+    s = pow2_scale(float(lengths.max()))
+    bad = _needs_mending(lengths / s)
+    if not bad.any():
+        return 0.0
+    return float(_face_increments(lengths[bad], factor).max())
 
 
-def _apply_policy(l: FloatArray, degenerate: str) -> tuple[FloatArray, BoolArray]:
+def _apply_policy(
+    l: FloatArray, degenerate: str, F: IndexArray, n: int
+) -> tuple[FloatArray, BoolArray]:
     keep = np.ones(l.shape[0], dtype=bool)
     if l.shape[0] == 0:
         return l, keep
     if degenerate == "mollify":
-        delta = mollification_delta(l)
-        if delta > 0:
-            l = l + delta
-        return l, keep
+        return mollify_unchecked(l, F, n)[0], keep
     bad = degenerate_mask(l)
     if degenerate == "raise":
         if bad.any():
@@ -344,33 +443,27 @@ def metric_unchecked(V: FloatArray, F: IndexArray, degenerate: str) -> Metric:
     F = np.ascontiguousarray(F, dtype=np.int64)
     if degenerate == "mollify":
         # one gather of the positions (the scale probe and the lengths together),
-        # the lengths scaled afterwards, exactly (the kernels' scaled_policy)
+        # the lengths scaled afterwards, exactly (the kernels' scaled_policy); taken
+        # when no face is near degenerate, so mollification changes nothing
         l = np.empty((m, 3))
-        big, tiny, slack = t.measure_faces(V, F, l)
-        policy = t.scaled_policy(l, big, tiny, slack, DEFAULT_MOLLIFY_FACTOR)
-        if policy is not None:
-            inv, delta = policy
+        inv = t.scaled_policy(*t.measure_faces(V, F, l))
+        if inv is not None:
             l *= inv  # a power of two: exact
-            if delta > 0:
-                l = l + delta
             return Metric(l, 1.0 / inv, np.ones(m, dtype=bool))
-    l, s, slack = _unit_lengths(V, F)
-    if degenerate == "mollify":
-        delta = _delta(float(np.mean(l)), slack)
-        if delta > 0:
-            l = l + delta
-        return Metric(l, s, np.ones(m, dtype=bool))
-    l, keep = _apply_policy(l, degenerate)
+    l, s, _ = _unit_lengths(V, F)
+    l, keep = _apply_policy(l, degenerate, F, V.shape[0])
     return Metric(l, s, keep)
 
 
-#: lengths that break the triangle inequality by more than this fraction of the mean
-#: length are not a (nearly degenerate) metric but wrong input; mollifying them would
-#: silently inflate every other triangle, so ``"mollify"`` refuses them
+#: lengths that break the triangle inequality by more than this fraction of the face's
+#: longest side are not a (nearly degenerate) metric but wrong input; ``"mollify"``
+#: refuses them rather than invent a triangle
 _GROSS_VIOLATION_RTOL = 1e-8
 
 
-def metric_intrinsic_unchecked(lengths: FloatArray, degenerate: str) -> Metric:
+def metric_intrinsic_unchecked(
+    lengths: FloatArray, degenerate: str, F: IndexArray, n: int
+) -> Metric:
     """Unit-frame :class:`Metric` of validated side lengths (not user API).
 
     Parameters
@@ -380,6 +473,10 @@ def metric_intrinsic_unchecked(lengths: FloatArray, degenerate: str) -> Metric:
         column ``k`` opposite corner ``k``.
     degenerate : {"mollify", "raise", "drop"}
         The policy (this one is checked).
+    F : (m, 3) numpy.ndarray of int64
+        The validated triangles (mollification lengthens whole edges).
+    n : int
+        Number of vertices.
 
     Returns
     -------
@@ -391,19 +488,14 @@ def metric_intrinsic_unchecked(lengths: FloatArray, degenerate: str) -> Metric:
     ------
     DegenerateError
         With ``"raise"`` on a zero-area face, and with ``"mollify"`` on a face
-        that breaks the triangle inequality by more than 1e-8 of the mean length.
+        that breaks the triangle inequality by more than 1e-8 of its longest side.
     """
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     s = pow2_scale(float(lengths.max())) if lengths.size else 1.0
     l = lengths / s
     if degenerate == "mollify" and l.size:
-        # one slack array serves the gross-violation check and the mollification
-        # (mollification_delta computes the same array: bitwise the same delta)
-        slack = l[:, NEXT] + l[:, PREV] - l  # l_{k+1} + l_{k+2} - l_k
-        lowest = float(slack.min())
-        mean = float(np.mean(l))
-        if lowest < -_GROSS_VIOLATION_RTOL * mean:
-            gross = slack.min(axis=1) < -_GROSS_VIOLATION_RTOL * mean
+        gross = _slack(l).min(axis=1) < -_GROSS_VIOLATION_RTOL * l.max(axis=1)
+        if gross.any():
             f = int(np.flatnonzero(gross)[0])
             raise DegenerateError(
                 f"face {f} violates the triangle inequality (lengths {lengths[f].tolist()}); "
@@ -411,11 +503,7 @@ def metric_intrinsic_unchecked(lengths: FloatArray, degenerate: str) -> Metric:
                 "nearly degenerate; use degenerate='drop' to leave the face out",
                 face=f,
             )
-        delta = _delta(mean, lowest)
-        if delta > 0:
-            l = l + delta
-        return Metric(l, s, np.ones(l.shape[0], dtype=bool))
-    l, keep = _apply_policy(l, degenerate)
+    l, keep = _apply_policy(l, degenerate, F, n)
     return Metric(l, s, keep)
 
 
@@ -600,21 +688,22 @@ def mollify_lengths(
     n_vertices: int,
     factor: float = DEFAULT_MOLLIFY_FACTOR,
 ) -> tuple[FloatArray, float]:
-    r"""Intrinsic mollification of edge lengths (Sharp and Crane 2020).
+    r"""Intrinsic mollification of edge lengths (Sharp and Crane 2020), local.
 
     .. math::
 
-        \tilde l = l + \delta, \qquad
-        \delta = \max\Bigl(0,\ \max_{f,k}\ \varepsilon - (l_{k+1} + l_{k+2} - l_k)\Bigr),
-        \qquad \varepsilon = \text{factor} \cdot \bar l .
+        \tilde l_e = l_e + \delta_C \ \text{for the edges } e \text{ of cluster } C,
+        \qquad \delta_C = \max_{f \in C}\ \varepsilon_f - \min_k (l_{k+1} + l_{k+2} - l_k),
+        \qquad \varepsilon_f = \text{factor} \cdot \max_k l_k ,
 
-    Adding one constant to every edge keeps the per-face lengths of a shared
-    edge equal, so the result is again a valid discrete metric. ``delta``
-    is at most ``eps`` for lengths of a real (Euclidean) triangulation; for
-    lengths that violate the triangle inequality by more, it equals the
-    worst violation plus ``eps`` and changes every face accordingly, so
-    compare ``delta`` with ``eps`` (or call :func:`check_triangle_inequality`)
-    when the lengths come from elsewhere.
+    where the clusters ``C`` are the edge-connected groups of the faces that
+    ``degenerate="raise"`` refuses (zero area to within rounding); every
+    other edge keeps its length. This is the default ``degenerate=``
+    policy of every metric function (the rule in full, and how it differs
+    from the paper's one increment for every edge, is in
+    :mod:`ddgkit.geometry.metric`). A shared edge gets one increment, so the
+    result is again a valid discrete metric; lengths of a mesh with no
+    degenerate face come back unchanged.
 
     Parameters
     ----------
@@ -625,14 +714,14 @@ def mollify_lengths(
     n_vertices : int
         Number of vertices.
     factor : float
-        ``eps`` relative to the mean length ``l-bar`` (default ``1e-6``).
+        Least slack of a mended face relative to its longest side (default ``1e-6``).
 
     Returns
     -------
     lengths : (m, 3) numpy.ndarray of float64
         Mollified lengths (the input, copied, when ``delta == 0``).
     delta : float
-        The increment added, in units of the lengths.
+        The largest increment given to an edge, in units of the lengths.
 
     Raises
     ------
@@ -653,7 +742,12 @@ def mollify_lengths(
     >>> bool(d > 0 and l[0, 0] + l[0, 1] > l[0, 2])
     True
     """
-    l, _ = as_lengths(lengths, F, n_vertices)
+    l, Ff = as_lengths(lengths, F, n_vertices)
     fac = as_positive(factor, "factor")
-    d = mollification_delta(l, fac)
-    return (l + d if d > 0 else l), d
+    if l.size == 0:
+        return l.copy(), 0.0
+    s = pow2_scale(float(l.max()))
+    lm, d = mollify_unchecked(l / s, Ff, n_vertices, fac)
+    if d == 0.0:
+        return l.copy(), 0.0
+    return lm * s, d * s

@@ -502,7 +502,8 @@ def hodge0_intrinsic(
     as_option(kind, _KINDS, "kind")
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _diag(_star0(metric_intrinsic_unchecked(l, degenerate), Ff, n, kind), bool(inverse))
+    met = metric_intrinsic_unchecked(l, degenerate, Ff, n)
+    return _diag(_star0(met, Ff, n, kind), bool(inverse))
 
 
 def hodge1_intrinsic(
@@ -547,7 +548,7 @@ def hodge1_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    w, noise = _star1(metric_intrinsic_unchecked(l, degenerate), Ff, n)
+    w, noise = _star1(metric_intrinsic_unchecked(l, degenerate, Ff, n), Ff, n)
     return _diag(w, bool(inverse), noise)
 
 
@@ -592,5 +593,5 @@ def hodge2_intrinsic(
     [6.0]
     """
     n = as_count(n_vertices, "n_vertices")
-    l, _ = as_lengths(lengths, F, n)
-    return _diag(_star2(metric_intrinsic_unchecked(l, degenerate), bool(inverse)), False)
+    l, Ff = as_lengths(lengths, F, n)
+    return _diag(_star2(metric_intrinsic_unchecked(l, degenerate, Ff, n), bool(inverse)), False)

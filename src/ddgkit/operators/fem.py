@@ -438,7 +438,7 @@ def _intrinsic_gradients(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    met = metric_intrinsic_unchecked(l, degenerate)
+    met = metric_intrinsic_unchecked(l, degenerate, Ff, n)
     G, area = _hat_gradients_layout(met.lengths)
     if not met.keep.all():  # degenerate="drop"
         G[~met.keep] = 0.0

@@ -382,7 +382,7 @@ def intrinsic_delaunay_lengths(
     l, Ff = as_lengths(lengths, F, n)
     mr = _rounds(max_rounds)
     cv = as_option(cover, _COVERS, "cover")
-    m, Fn, k = delaunay_metric(metric_intrinsic_unchecked(l, degenerate), Ff, n, mr, cv)
+    m, Fn, k = delaunay_metric(metric_intrinsic_unchecked(l, degenerate, Ff, n), Ff, n, mr, cv)
     return IntrinsicTriangulation(m.lengths * m.scale, Fn, k)
 
 
@@ -593,6 +593,6 @@ def intrinsic_delaunay_laplacian_intrinsic(
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
     cv = as_option(cover, _COVERS, "cover")
-    met = metric_intrinsic_unchecked(l, degenerate)
+    met = metric_intrinsic_unchecked(l, degenerate, Ff, n)
     m, Fn, _ = delaunay_metric(met, Ff, n, _rounds(max_rounds), cv)
     return laplace_operators(m, Fn, n, mass, cv)

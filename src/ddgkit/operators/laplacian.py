@@ -198,4 +198,4 @@ def cotan_laplacian_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _cotan_matrix(metric_intrinsic_unchecked(l, degenerate), Ff, n)
+    return _cotan_matrix(metric_intrinsic_unchecked(l, degenerate, Ff, n), Ff, n)

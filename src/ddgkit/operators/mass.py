@@ -11,7 +11,6 @@ from .._typing import ArrayLike, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option
 from ..geometry.areas import face_areas_unit, vertex_areas_unit
 from ..geometry.metric import (
-    DEFAULT_MOLLIFY_FACTOR,
     DEGENERATE_CHOICES,
     NEXT,
     PREV,
@@ -107,9 +106,9 @@ def mass_matrix(
         from .._kernels import assembly
 
         # compiled, no metric object
-        n, fac = Vv.shape[0], DEFAULT_MOLLIFY_FACTOR
-        A = assembly.lumped_mass_stored(Vv, Ff, n, kind, fac)
-        if A is not None:  # else lengths near under- or overflow: the general route
+        A = assembly.lumped_mass_stored(Vv, Ff, Vv.shape[0], kind)
+        if A is not None:  # else a near-degenerate face, or lengths near under- or
+            # overflow: the general route
             return A
     return _mass(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0], kind)
 
@@ -162,4 +161,4 @@ def mass_matrix_intrinsic(
     as_option(kind, _KINDS, "kind")
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _mass(metric_intrinsic_unchecked(l, degenerate), Ff, n, kind)
+    return _mass(metric_intrinsic_unchecked(l, degenerate, Ff, n), Ff, n, kind)

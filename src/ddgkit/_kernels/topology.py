@@ -860,7 +860,8 @@ def measure_faces(V, F, l, chunk=GATHER_CHUNK):
     nothing is near under- or overflow (the caller checks ``tiny`` and
     ``big``), so ``l / s`` is then bitwise the lengths of
     ``geometry.side_lengths`` in the frame scaled by ``s``. The faces go by
-    chunks of ``chunk`` faces: their corners are first copied to a small buffer (``geometry.gather_corners``), then measured
+    chunks of ``chunk`` faces: their corners are first copied to a small buffer
+    (``geometry.gather_corners``), then measured
     from it, so many cache misses on the positions are in flight at once.
     """
     m = F.shape[0]

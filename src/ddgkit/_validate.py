@@ -19,6 +19,7 @@ fresh array). :class:`ddgkit.Mesh` holds such arrays, so passing ``m.V`` and
 
 from __future__ import annotations
 
+import numbers
 import weakref
 from collections.abc import Sequence
 from typing import Any
@@ -41,6 +42,8 @@ __all__ = [
     "as_positive",
     "as_nonnegative",
     "as_count",
+    "as_real",
+    "as_flag",
 ]
 
 _INT64_MAX = np.iinfo(np.int64).max
@@ -607,15 +610,82 @@ def as_option(value: Any, choices: Sequence[str], name: str) -> str:
 
 
 def _as_real(x: Any, name: str) -> float:
-    if isinstance(x, bool | np.bool_):
+    """``x`` as a finite float: a real number (int, float, NumPy scalar or 0-d array).
+
+    Strings, bytes, bools and everything else are refused, although
+    ``float("0.1")`` would succeed: a parameter given as text is a mistake
+    upstream (a CLI or config value left unparsed), not a number.
+    """
+    if isinstance(x, np.ndarray) and x.ndim == 0:
+        x = x[()]
+    if isinstance(x, bool | np.bool_) or not isinstance(x, numbers.Real):
         raise ParameterError(f"`{name}` must be a number, got {x!r}", parameter=name)
     try:
         v = float(x)
-    except (TypeError, ValueError):
-        raise ParameterError(f"`{name}` must be a number, got {x!r}", parameter=name) from None
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(f"`{name}` must be a finite number, got {x!r}", parameter=name) from None
     if not np.isfinite(v):
         raise ParameterError(f"`{name}` must be finite, got {v}", parameter=name)
     return v
+
+
+def as_real(x: Any, name: str) -> float:
+    """Return ``x`` as a finite float (any sign) or raise :class:`ParameterError`.
+
+    Parameters
+    ----------
+    x : float
+        The value: an int, float, NumPy real scalar or 0-d array; a string
+        such as ``"0.1"``, a bool or None is refused.
+    name : str
+        The parameter's name.
+
+    Returns
+    -------
+    x : float
+
+    Raises
+    ------
+    ParameterError
+        If ``x`` is not a finite real number.
+
+    Examples
+    --------
+    >>> as_real(-2, "center")
+    -2.0
+    """
+    return _as_real(x, name)
+
+
+def as_flag(x: Any, name: str) -> bool:
+    """Return ``x`` as a Python bool if it is one (NumPy bools included), else raise.
+
+    Parameters
+    ----------
+    x : bool
+        The value; ``0``, ``1``, ``"no"``, None and every other non-bool are
+        refused (``bool("no")`` is True, which is how ``robust="no"`` used to
+        turn a feature on).
+    name : str
+        The parameter's name.
+
+    Returns
+    -------
+    x : bool
+
+    Raises
+    ------
+    ParameterError
+        If ``x`` is not a ``bool`` or ``numpy.bool_``.
+
+    Examples
+    --------
+    >>> as_flag(np.True_, "robust")
+    True
+    """
+    if not isinstance(x, bool | np.bool_):
+        raise ParameterError(f"`{name}` must be True or False, got {x!r}", parameter=name)
+    return bool(x)
 
 
 def as_positive(x: Any, name: str) -> float:

@@ -25,7 +25,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ._typing import ArrayLike, FloatArray, IndexArray
-from ._validate import as_count, as_mesh, as_positive
+from ._validate import as_count, as_flag, as_mesh, as_positive
 from .errors import NonManifoldError, ParameterError
 from .geometry.metric import mean_edge_length
 from .geometry.normals import unit_vectors, vertex_normals
@@ -471,6 +471,6 @@ def l0_denoise(
         alpha *= 0.5
         its += 1
     p[unused] = kept
-    if return_schedule:
+    if as_flag(return_schedule, "return_schedule"):
         return p, L0Schedule(lam_v, a0, b0, bmax, m, its)
     return p

@@ -907,7 +907,12 @@ class DirichletSPDSolver:
         """
         bb = as_vertex_values(b, self._n, name="b")
         c = self._fixed.size
-        xc = np.asarray(fixed_values, dtype=np.float64)
+        xc = np.asarray(fixed_values)
+        if xc.dtype.kind not in "iuf":
+            raise ParameterError(
+                f"`fixed_values` must be numbers, got dtype {xc.dtype}", parameter="fixed_values"
+            )
+        xc = xc.astype(np.float64)
         try:
             if bb.ndim == 1:
                 xc = np.broadcast_to(xc, (c,))

@@ -75,7 +75,11 @@ class Eigenpairs(NamedTuple):
 
 
 def _as_times(times: ArrayLike, name: str = "times") -> FloatArray:
-    t = np.atleast_1d(np.asarray(times, dtype=np.float64))
+    a = np.asarray(times)
+    if a.dtype.kind not in "iuf":  # text such as "0.1", bools, objects: not times
+        raise ParameterError(f"`{name}` must be a number or a list of numbers, got {times!r}",
+                             parameter=name)
+    t = np.atleast_1d(a.astype(np.float64))
     if t.ndim != 1 or t.size == 0:
         raise ParameterError(f"`{name}` must be a number or a non-empty 1-D list", parameter=name)
     if not np.isfinite(t).all() or (t < 0).any():

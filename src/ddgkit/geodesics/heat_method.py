@@ -22,7 +22,7 @@ import scipy.sparse as sp
 from .._frame import unit_frame as _unit_frame
 from .._mesh import Mesh, mesh_input
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
-from .._validate import as_indices, as_mesh, as_option, as_positive
+from .._validate import as_flag, as_indices, as_mesh, as_option, as_positive
 from ..errors import ParameterError
 from ..geometry.metric import mean_edge_length, metric_unchecked
 from ..mesh.edges import edge_topology_unchecked
@@ -251,7 +251,7 @@ class HeatMethodDistanceSolver:
         topo = mesh.edge_topology if mesh is not None else edge_topology_unchecked(Ff, n)
         tt = None if t is None else as_positive(t, "t")
         self._boundary = as_option(boundary, _BOUNDARIES, "boundary")
-        self._robust = bool(robust)
+        self._robust = as_flag(robust, "robust")
         self._n = n
         self._n_flips = 0
 

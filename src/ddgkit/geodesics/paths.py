@@ -375,7 +375,10 @@ def isolines(
         lv = lo + (hi - lo) * np.arange(1, count + 1) / (count + 1)
     else:
         try:
-            lv = np.asarray(levels, dtype=np.float64)
+            raw = np.asarray(levels)
+            if raw.dtype.kind not in "iuf":  # text such as "0.5" is not a level
+                raise TypeError
+            lv = raw.astype(np.float64)
         except (TypeError, ValueError):
             raise ParameterError(
                 "`levels` must be a count or a list of numbers", parameter="levels"

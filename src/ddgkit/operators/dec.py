@@ -76,7 +76,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_faces, as_lengths, as_mesh, as_option
+from .._validate import as_count, as_faces, as_flag, as_lengths, as_mesh, as_option
 from ..geometry.areas import VertexAreaKind, face_areas_unit, vertex_areas_unit
 from ..geometry.cotan import metric_cotangents
 from ..geometry.metric import (
@@ -330,7 +330,7 @@ def hodge0(
     """
     as_option(kind, _KINDS, "kind")
     Vv, Ff = as_mesh(V, F)
-    return _diag(_star0(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0], kind), bool(inverse))
+    return _diag(_star0(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0], kind), as_flag(inverse, "inverse"))
 
 
 def hodge1(
@@ -393,7 +393,7 @@ def hodge1(
     """
     Vv, Ff = as_mesh(V, F)
     w, noise = _star1(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0])
-    return _diag(w, bool(inverse), noise)
+    return _diag(w, as_flag(inverse, "inverse"), noise)
 
 
 def hodge2(
@@ -451,7 +451,7 @@ def hodge2(
     Vv, Ff = as_mesh(V, F)
     # the inverse is the face areas themselves (not 1 / (1 / A), which would
     # lose tiny faces next to big ones)
-    return _diag(_star2(metric_unchecked(Vv, Ff, degenerate), bool(inverse)), False)
+    return _diag(_star2(metric_unchecked(Vv, Ff, degenerate), as_flag(inverse, "inverse")), False)
 
 
 def hodge0_intrinsic(
@@ -503,7 +503,7 @@ def hodge0_intrinsic(
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
     met = metric_intrinsic_unchecked(l, degenerate, Ff, n)
-    return _diag(_star0(met, Ff, n, kind), bool(inverse))
+    return _diag(_star0(met, Ff, n, kind), as_flag(inverse, "inverse"))
 
 
 def hodge1_intrinsic(
@@ -549,7 +549,7 @@ def hodge1_intrinsic(
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
     w, noise = _star1(metric_intrinsic_unchecked(l, degenerate, Ff, n), Ff, n)
-    return _diag(w, bool(inverse), noise)
+    return _diag(w, as_flag(inverse, "inverse"), noise)
 
 
 def hodge2_intrinsic(
@@ -594,4 +594,4 @@ def hodge2_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _diag(_star2(metric_intrinsic_unchecked(l, degenerate, Ff, n), bool(inverse)), False)
+    return _diag(_star2(metric_intrinsic_unchecked(l, degenerate, Ff, n), as_flag(inverse, "inverse")), False)

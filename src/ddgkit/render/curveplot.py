@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_polyline
+from .._validate import as_flag, as_polyline, as_positive
 from ..errors import ParameterError
 from .colormaps import COLORMAPS, color_limits, colormap_table
 
@@ -134,6 +134,10 @@ def plot_curve(
     """
     _require_matplotlib()
     Q = as_polyline(P, closed=closed)
+    linewidth = as_positive(linewidth, "linewidth")
+    colorbar = as_flag(colorbar, "colorbar")
+    if diverging is not None:
+        diverging = as_flag(diverging, "diverging")
     k = Q.shape[0]
     planar = Q.shape[1] == 2 or bool(np.all(Q[:, 2] == 0.0))
     if values is None and color is not None:
@@ -151,7 +155,7 @@ def plot_curve(
             i = int(np.flatnonzero(~np.isfinite(vals))[0])
             raise ParameterError(f"`values` at point {i} is not finite", parameter="values",
                                  index=i)
-    div = bool(vals.min() < 0.0 < vals.max()) if diverging is None else bool(diverging)
+    div = bool(vals.min() < 0.0 < vals.max()) if diverging is None else diverging
     cmap = cmap if cmap is not None else ("coolwarm" if div else "viridis")
     if cmap not in COLORMAPS:
         opts = ", ".join(repr(c) for c in COLORMAPS)

@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._typing import ArrayLike
-from .._validate import as_count, as_mesh
+from .._validate import as_count, as_flag, as_mesh
 from ..errors import ParameterError
 from . import _font
 from .camera import View
@@ -190,6 +190,7 @@ def render_fields(
     (200, 240, 3)
     """
     V, F = as_mesh(V, F)
+    titles = as_flag(titles, "titles")
     n, m = V.shape[0], F.shape[0]
     items = list(dict(fields).items())
     if not items:

@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_mesh, as_option, as_vertex_values
+from .._validate import as_count, as_flag, as_mesh, as_option, as_real, as_vertex_values
 from ..errors import ParameterError
 from . import _font
 from .camera import View, parse_views, view_rotation
@@ -505,6 +505,10 @@ def render_mesh(
             f"{ss}^2 exceeds {_MAX_SAMPLES} samples; choose a smaller width/height",
             parameter="width",
         )
+    diverging = as_flag(diverging, "diverging")
+    center = as_real(center, "center")
+    wireframe = as_flag(wireframe, "wireframe")
+    shading = as_flag(shading, "shading")
     if cmap is None:
         cmap = "coolwarm" if diverging else "viridis"
     as_option(cmap, tuple(COLORMAPS), "cmap")

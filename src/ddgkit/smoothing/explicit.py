@@ -10,7 +10,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_count, as_mesh, as_option, as_positive
+from .._validate import as_count, as_flag, as_mesh, as_option, as_positive
 from ..errors import DegenerateError, ParameterError
 from ..operators.lumped import LAPLACIANS, LaplacianKind, laplacian_operators
 from ._common import _park, _require_closed, _signed_volume, _unpark, _unused_rows, _volume_rescale
@@ -222,6 +222,9 @@ def explicit_smoothing(
     as_option(laplacian, LAPLACIANS, "laplacian")
     dt = as_positive(dt, "dt")
     steps = as_count(steps, "steps", minimum=1)
+    rebuild = as_flag(rebuild, "rebuild")
+    preserve_volume = as_flag(preserve_volume, "preserve_volume")
+    allow_unstable = as_flag(allow_unstable, "allow_unstable")
     Vv, Ff = as_mesh(V, F)
     n = Vv.shape[0]
     unused = _unused_rows(Ff, n)

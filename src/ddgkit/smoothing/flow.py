@@ -9,7 +9,7 @@ reusing the fill-reducing order of the first step.
 from __future__ import annotations
 
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_count, as_mesh, as_option, as_positive
+from .._validate import as_count, as_flag, as_mesh, as_option, as_positive
 from ..backward_euler import BackwardEulerStepper
 from ..operators.lumped import LAPLACIANS, LaplacianKind, laplacian_operators
 from ..solvers import Backend, choose_backend
@@ -120,6 +120,8 @@ def mean_curvature_flow(
     as_option(laplacian, LAPLACIANS, "laplacian")
     dt = as_positive(dt, "dt")
     steps = as_count(steps, "steps", minimum=1)
+    conformalized = as_flag(conformalized, "conformalized")
+    preserve_volume = as_flag(preserve_volume, "preserve_volume")
     Vv, Ff = as_mesh(V, F)
     n = Vv.shape[0]
     unused = _unused_rows(Ff, n)

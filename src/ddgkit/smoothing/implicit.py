@@ -11,7 +11,7 @@ import scipy.sparse as sp
 
 from .._mesh import Mesh
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_count, as_option, as_positive
+from .._validate import as_count, as_flag, as_option, as_positive
 from ..backward_euler import BackwardEulerStepper, mesh_operators
 from ..errors import ParameterError
 from ..operators.lumped import LAPLACIANS, LaplacianKind
@@ -206,6 +206,7 @@ class ImplicitSmoothingSolver:
         True
         """
         steps = as_count(steps, "steps", minimum=1)
+        preserve_volume = as_flag(preserve_volume, "preserve_volume")
         n = self._V.shape[0]
         unused = self._unused
         if (
@@ -307,7 +308,7 @@ def implicit_smoothing(
     >>> U.shape
     (42, 3)
     """
-    if rebuild:
+    if as_flag(rebuild, "rebuild"):
         return mean_curvature_flow(
             V, F, dt=dt, steps=steps, laplacian=laplacian, preserve_volume=preserve_volume
         )

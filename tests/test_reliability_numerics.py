@@ -20,10 +20,7 @@ that broke.
 
 from __future__ import annotations
 
-import copy
 import inspect
-import pickle
-import re
 
 import _fuzz_helpers as H
 import numpy as np
@@ -32,7 +29,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import ddgkit as ddg
-from ddgkit.errors import DDGError, DegenerateError, MeshError, ParameterError
+from ddgkit.errors import DegenerateError, MeshError, ParameterError
 
 FNS = H.public_callables()
 KINDS = {name: H.kind_of(name, fn) for name, fn in FNS.items()}

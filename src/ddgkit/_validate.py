@@ -623,7 +623,9 @@ def _as_real(x: Any, name: str) -> float:
     try:
         v = float(x)
     except (TypeError, ValueError, OverflowError):
-        raise ParameterError(f"`{name}` must be a finite number, got {x!r}", parameter=name) from None
+        raise ParameterError(
+            f"`{name}` must be a finite number, got {x!r}", parameter=name
+        ) from None
     if not np.isfinite(v):
         raise ParameterError(f"`{name}` must be finite, got {v}", parameter=name)
     return v

@@ -330,7 +330,8 @@ def hodge0(
     """
     as_option(kind, _KINDS, "kind")
     Vv, Ff = as_mesh(V, F)
-    return _diag(_star0(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0], kind), as_flag(inverse, "inverse"))
+    inv = as_flag(inverse, "inverse")
+    return _diag(_star0(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0], kind), inv)
 
 
 def hodge1(
@@ -594,4 +595,5 @@ def hodge2_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _diag(_star2(metric_intrinsic_unchecked(l, degenerate, Ff, n), as_flag(inverse, "inverse")), False)
+    inv = as_flag(inverse, "inverse")
+    return _diag(_star2(metric_intrinsic_unchecked(l, degenerate, Ff, n), inv), False)

@@ -220,13 +220,18 @@ def _scatter_rows(values, F, n):
     return out
 
 
-def area_normals_from_cross(C, big2, F, n, rtol, out):
-    """Unit sums of ``A_f n_f`` over each vertex's faces, zero-area faces left out."""
+def area_normals_from_cross(C, big2, F, n, rtol, sum_rtol, out):
+    """Unit sums of ``A_f n_f`` over each vertex's faces, zero-area faces left out.
+
+    Rows whose sum is at most ``sum_rtol`` of the vertex's total area are zero.
+    """
     zero = _zero(C, big2, rtol)
     N_f = unit_rows(C, zero)
     A_f = 0.5 * np.sqrt(dot3(C, C))
     A_f[zero] = 0.0
-    out[:] = unit_rows(_scatter_rows(np.repeat((A_f[:, None] * N_f)[:, None, :], 3, axis=1), F, n))
+    S = _scatter_rows(np.repeat((A_f[:, None] * N_f)[:, None, :], 3, axis=1), F, n)
+    total = np.bincount(F.ravel(), weights=np.repeat(A_f, 3), minlength=n)
+    out[:] = unit_rows(S, np.sqrt(dot3(S, S)) <= sum_rtol * total)
     return int(np.flatnonzero(zero)[0]) if zero.any() else -1
 
 

@@ -271,3 +271,57 @@ def test_real_bools_are_accepted(value):
 def test_real_numbers_of_any_type_are_accepted(value):
     U = ddg.heat_diffusion(V0, F0, np.ones(N0), t=value)
     np.testing.assert_allclose(U, 1.0, rtol=1e-9)
+
+
+# -- item 9: normals from rounding noise -------------------------------------------------
+
+WEIGHTINGS = ["area", "vector_area", "angle", "uniform"]
+
+
+@pytest.mark.parametrize("weighting", WEIGHTINGS + ["mean_curvature"])
+def test_a_triangle_with_both_orientations_has_no_vertex_normal(weighting):
+    # issue 23 item 9: the two cross products cancel to ~3e-17; "area" used to
+    # normalise that into a unit vector (libigl gets the opposite sign)
+    rng = np.random.default_rng(1)
+    V = rng.normal(size=(3, 3))
+    F = np.array([[0, 1, 2], [1, 0, 2]])
+    N = ddg.vertex_normals(V, F, weighting=weighting)
+    if weighting == "mean_curvature":
+        # W V of the doubled triangle is in its plane (a real direction), not noise
+        n_f = ddg.face_normals(V, F[:1])[0]
+        assert np.abs(N @ n_f).max() < 1e-12
+    else:
+        np.testing.assert_array_equal(N, 0.0)
+
+
+@_settings(200)
+@given(seed=st.integers(0, 10**6), log_size=st.floats(-250, 250),
+       weighting=st.sampled_from(WEIGHTINGS))
+def test_cancelling_stars_give_zero_normals_and_others_unit_ones(seed, log_size, weighting):
+    # a random closed-ish soup: each face of a small sphere also present reversed at
+    # some of its vertices' other faces; vertices whose faces all come in opposite
+    # pairs have zero normals, the others unit normals, at every scale
+    rng = np.random.default_rng(seed)
+    V, F = ddg.icosphere(1.0, 1)
+    V = (np.asarray(V) + rng.normal(scale=0.05, size=V.shape)) * 10.0 ** log_size
+    F = np.asarray(F)
+    pick = rng.random(len(F)) < 0.5
+    rev = F[pick][:, [1, 0, 2]]
+    FF = np.vstack([F, rev])
+    N = ddg.vertex_normals(V, FF, weighting=weighting)
+    paired = np.ones(len(V), dtype=bool)
+    for f in np.flatnonzero(~pick):
+        paired[F[f]] = False
+    nrm = np.linalg.norm(N, axis=1)
+    np.testing.assert_array_equal(nrm[paired], 0.0)
+    np.testing.assert_allclose(nrm[~paired], 1.0, rtol=1e-12)
+
+
+def test_a_nearly_cancelling_star_keeps_its_direction():
+    # a thin fin (two faces at a 1e-6 angle from opposite): a real direction,
+    # far above the 1e-12 threshold
+    V = np.array([[0.0, 0, 0], [1, 0, 0], [0.5, 1, 0], [0.5, -1, 1e-6]])
+    F = np.array([[0, 1, 2], [1, 0, 3]])
+    for w in WEIGHTINGS:
+        N = ddg.vertex_normals(V, F, weighting=w)
+        np.testing.assert_allclose(np.linalg.norm(N[:2], axis=1), 1.0, rtol=1e-12)

@@ -306,14 +306,17 @@ def unit_face_normals(C, big2, rtol):
 
 
 @njit(cache=True)
-def area_normals_from_cross(C, big2, F, n, rtol, out):
+def area_normals_from_cross(C, big2, F, n, rtol, sum_rtol, out):
     """Sum ``A_f n_f`` onto the vertices and normalise the rows of ``out`` (n, 3).
 
     ``A_f = |C_f| / 2``, ``n_f = C_f / |C_f|``; a face with
-    ``|C_f| <= 2 rtol big2_f`` (zero area) contributes nothing. Vertex rows
-    of zero norm stay zero. Returns the first zero-area face, or -1.
+    ``|C_f| <= 2 rtol big2_f`` (zero area) contributes nothing. A vertex row
+    whose norm is at most ``sum_rtol`` times the sum of its terms' norms
+    (``sum_f A_f``: the terms cancel to rounding) is set to zero. Returns
+    the first zero-area face, or -1.
     """
     first = -1
+    total = np.zeros(n)
     for f in range(F.shape[0]):
         x, y, z, nrm = _row_norm(C, f)
         if nrm <= 2 * rtol * big2[f] or not nrm > 0.0:
@@ -329,9 +332,10 @@ def area_normals_from_cross(C, big2, F, n, rtol, out):
             out[v, 0] += wx
             out[v, 1] += wy
             out[v, 2] += wz
+            total[v] += A
     for v in range(n):
         x, y, z, nrm = _row_norm(out, v)
-        if nrm > 0.0:
+        if nrm > sum_rtol * total[v] and nrm > 0.0:
             out[v, 0] = x / nrm
             out[v, 1] = y / nrm
             out[v, 2] = z / nrm

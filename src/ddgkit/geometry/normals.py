@@ -10,6 +10,11 @@ Scale. Edge vectors are divided by an exact power of two before the cross
 product (as in :mod:`ddgkit.geometry.metric`), so unit normals are exact to
 rounding for coordinates anywhere from 1e-300 to 1e300.
 
+Zero sums. A vertex normal is the normalised sum of weighted face normals;
+where that sum is at most ``ZERO_SUM_RTOL = 1e-12`` of the sum of its
+terms' norms (opposite faces cancel to rounding), it is the zero vector,
+for every weighting.
+
 Zero-area faces. A face whose area is zero to within rounding (its
 cross product below 1e-12 of its squared longest side; the length-based
 test of :mod:`ddgkit.geometry.metric` also flags flat caps, whose Heron
@@ -55,6 +60,10 @@ _WEIGHTINGS = ("area", "angle", "vector_area", "mean_curvature", "uniform")
 #: ``mean_curvature`` weighting falls back to the area normal where
 #: ``|W V|_i`` is below this fraction of the local length scale
 _FLAT_RTOL = 1e-8
+#: a vertex's weighted sum of face normals is zero (the terms cancel to rounding,
+#: e.g. one triangle present with both orientations) when its norm is at most this
+#: fraction of the sum of the terms' norms; the one threshold of every weighting
+ZERO_SUM_RTOL = 1e-12
 
 
 # -- internal kernels (inputs already validated) ---------------------------------------
@@ -162,6 +171,15 @@ def _raise_zero_area(F: IndexArray, f: int) -> None:
     )
 
 
+def _unit_sums(S: FloatArray, total: FloatArray) -> FloatArray:
+    """Rows of ``S`` normalised, zero where ``|S_i| <= ZERO_SUM_RTOL * total_i``.
+
+    ``total`` (n,) is the sum of the norms of the terms summed into ``S``.
+    """
+    nrm = np.sqrt(np.einsum("ij,ij->i", S, S))
+    return unit_vectors(S, nrm <= ZERO_SUM_RTOL * total)
+
+
 def _scatter_rows(values: FloatArray, F: IndexArray, n: int) -> FloatArray:
     """Sum per-corner vectors ``values`` (m, 3, 3) [face, corner, xyz] onto vertices."""
     idx = F.ravel()
@@ -265,7 +283,7 @@ def vertex_normals_unchecked(
     C, s, big2 = face_cross_unit(V, F)
     N_area = np.zeros((n, 3))
     f = int(area_normals_from_cross(C, big2, np.ascontiguousarray(F, dtype=np.int64), n,
-                                    ZERO_AREA_RTOL, N_area)) if F.shape[0] else -1
+                                    ZERO_AREA_RTOL, ZERO_SUM_RTOL, N_area)) if F.shape[0] else -1
     if degenerate == "raise" and f >= 0:
         raise DegenerateError(
             f"face {f} {F[f].tolist()} has zero area, so it has no normal", face=f
@@ -274,15 +292,23 @@ def vertex_normals_unchecked(
         return N_area
     zero = zero_area_faces(C, big2)
     N_f = unit_vectors(C, zero)
+
+    def total(w: FloatArray) -> FloatArray:  # sum of the (m, 3) corner weights per vertex
+        return np.bincount(F.ravel(), weights=w.ravel(), minlength=n)
+
     if weighting == "vector_area":
         # raw half cross products, summed without normalising per face
-        return unit_vectors(_scatter_rows(np.repeat(0.5 * C[:, None, :], 3, axis=1), F, n))
+        half = np.sqrt(np.einsum("ij,ij->i", C, C)) * 0.5
+        S = _scatter_rows(np.repeat(0.5 * C[:, None, :], 3, axis=1), F, n)
+        return _unit_sums(S, total(np.repeat(half[:, None], 3, axis=1)))
     if weighting == "uniform":
-        return unit_vectors(_scatter_rows(np.repeat(N_f[:, None, :], 3, axis=1), F, n))
+        S = _scatter_rows(np.repeat(N_f[:, None, :], 3, axis=1), F, n)
+        return _unit_sums(S, total(np.repeat((~zero).astype(float)[:, None], 3, axis=1)))
     if weighting == "angle":
         m = metric_unchecked(V, F, degenerate)
         theta = corner_angles_lengths(m.lengths, m.keep)
-        return unit_vectors(_scatter_rows(theta[:, :, None] * N_f[:, None, :], F, n))
+        theta = np.where(zero[:, None], 0.0, theta)
+        return _unit_sums(_scatter_rows(theta[:, :, None] * N_f[:, None, :], F, n), total(theta))
     # mean_curvature: A_f = |C| / 2 in the unit frame sets the local length scale
     A_f = 0.5 * np.sqrt(np.einsum("ij,ij->i", C, C))
     A_f[zero] = 0.0
@@ -415,9 +441,14 @@ def vertex_normals(
     Returns
     -------
     N : (n, 3) numpy.ndarray of float64
-        Unit rows. A vertex that no face uses, or whose weighted sum is the
-        zero vector, gets the zero vector. Outward on the closed shapes of
-        :mod:`ddgkit.shapes`.
+        Unit rows. A vertex that no face uses, or whose weighted sum is
+        zero to rounding, gets the zero vector: one relative threshold for
+        every weighting, :math:`\lVert \sum_f w_{f,i} N_f \rVert \le
+        10^{-12} \sum_f \lVert w_{f,i} N_f \rVert` (``ZERO_SUM_RTOL``), so
+        that the terms' cancellation noise (a triangle present with both
+        orientations leaves ~1e-17) is not normalised into a direction. (With
+        ``"mean_curvature"`` this applies to the area normal it falls back
+        to.) Outward on the closed shapes of :mod:`ddgkit.shapes`.
 
     Raises
     ------

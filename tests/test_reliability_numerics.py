@@ -325,3 +325,37 @@ def test_a_nearly_cancelling_star_keeps_its_direction():
     for w in WEIGHTINGS:
         N = ddg.vertex_normals(V, F, weighting=w)
         np.testing.assert_allclose(np.linalg.norm(N[:2], axis=1), 1.0, rtol=1e-12)
+
+
+# -- item 8: distances near the float64 limit ---------------------------------------------
+
+DISTANCES = [ddg.fast_marching_distance, ddg.dijkstra_distance, ddg.heat_method_distance]
+
+
+@pytest.mark.parametrize("fn", DISTANCES, ids=lambda f: f.__name__)
+@pytest.mark.parametrize("s", [1e308, 1.2e308, -1e308])
+def test_distances_at_1e308_are_the_scaled_distances(fn, s):
+    # issue 23 item 8: fast marching returned all NaN and Dijkstra NaN / inf at
+    # coordinates near 1e308 (the unit frame's scale 2 * 2**1023 was inf)
+    V, F = ddg.grid(6, 6, jitter=0.2, seed=1)  # extent 1: every distance < 1.5 * |s|
+    ref = fn(V, F, [0])
+    d = fn(np.asarray(V) * s, F, [0])
+    assert np.isfinite(d).all()
+    np.testing.assert_allclose(d / abs(s), ref, rtol=1e-13, atol=1e-14)
+
+
+@pytest.mark.parametrize("fn", DISTANCES, ids=lambda f: f.__name__)
+def test_distances_beyond_float64_raise_a_mesh_error(fn):
+    V, F = ddg.icosphere(1.0, 2)  # half the circumference: 3.14 * 1.7e308 overflows
+    with pytest.raises(MeshError, match=r"overflow float64 \(at vertex \d+\)") as info:
+        fn(np.asarray(V) * 1.7e308, F, [0])
+    v = info.value.vertex
+    assert ddg.dijkstra_distance(V, F, [0])[v] > np.finfo(float).max / 1.7e308  # overflows
+
+
+def test_unreachable_vertices_stay_inf_after_scaling():
+    V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5], [6, 5, 5], [5, 6, 5]]) * 1e300
+    F = [[0, 1, 2], [3, 4, 5]]
+    for fn in DISTANCES:
+        d = fn(V, F, [0])
+        assert np.isinf(d[3:]).all() and np.isfinite(d[:3]).all(), fn.__name__

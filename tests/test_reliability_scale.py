@@ -60,7 +60,8 @@ QUANTITIES = {
     "enclosed_volume": (3, lambda V: ddg.enclosed_volume(V, F)),
 }
 
-SCALES = [1e-300, 1e-200, 1e-150, 1e-100, 1e-20, 1e20, 1e100, 1e150, 1e200, 1e300]
+SCALES = [1e-300, 1e-200, 1e-150, 1e-100, 1e-20, 1e20, 1e100, 1e150, 1e200, 1e300,
+          1e307, 1e308]  # 1e307, 1e308: issue 23 item 8 (near the float64 limit)
 
 #: (quantity, scale) pairs that fail today; reported to the owners (issue 8
 #: report) with reproducers, and kept out of the run so the suite stays green

@@ -15,6 +15,7 @@ import numpy as np
 
 from ._kernels.scale import pow2_scale
 from ._typing import FloatArray, IndexArray
+from .errors import MeshError
 
 __all__: list[str] = []  # private helpers
 
@@ -57,8 +58,39 @@ def unit_frame(
     ext = float(np.max(hi - lo))
     if not (np.isfinite(ext) and ext > 0):
         return V, 1.0
+    if ext >= 2.0**1022:
+        # near the float64 limit: 2 * pow2_scale(ext) would be inf, and so might
+        # V - c; take s = 2**1023 and centre the halved (exact) coordinates
+        s = 2.0**1023
+        if center:
+            return (V * 0.5 - 0.5 * (lo + hi)) / 2.0**1022, s
+        return V / s, s
     s = 2.0 * pow2_scale(ext)
     out = V - (lo + hi) if center else V
     if s == 1.0:
         return (out.copy() if center else out), 1.0
     return out / s, s
+
+
+def scale_back(d: FloatArray, s: float, what: str = "distances") -> FloatArray:
+    """``d * s``, in place, for lengths ``d`` measured in a :func:`unit_frame` of scale ``s``.
+
+    ``+inf`` entries (unreachable vertices) stay ``+inf``; a finite entry
+    whose physical value overflows float64 raises :class:`MeshError` naming
+    the vertex rather than turn into inf (ddgkit never returns NaN or inf
+    silently). O(n).
+    """
+    if s == 1.0:
+        return d
+    finite = np.isfinite(d)
+    with np.errstate(over="ignore"):
+        d *= s
+    over = finite & np.isinf(d)
+    if over.any():
+        v = int(np.flatnonzero(over)[0])
+        raise MeshError(
+            f"{what} of this mesh overflow float64 (at vertex {v}); rescale the "
+            "coordinates towards 1",
+            vertex=v,
+        )
+    return d

@@ -13,10 +13,16 @@ __all__ = ["pow2_scale", "NEAR_DEGENERATE_RTOL"]
 
 
 def pow2_scale(x: float) -> float:
-    """The power of two nearest to ``x`` (1.0 for zero, negative or non-finite ``x``)."""
+    """The power of two nearest to ``x`` (1.0 for zero, negative or non-finite ``x``).
+
+    The exponent is clamped to ``[-1022, 1023]``: both ``s`` and ``1 / s`` are
+    then finite (the nearest power to ``x`` above ``2**1023.5`` would be
+    ``2**1024``, which overflows to inf).
+    """
     if not np.isfinite(x) or x <= 0:
         return 1.0
-    return float(2.0 ** np.round(np.log2(x)))
+    k = int(np.round(np.log2(x)))
+    return float(np.ldexp(1.0, min(max(k, -1022), 1023)))
 
 
 #: a face is *near degenerate* when its least triangle-inequality slack is at most

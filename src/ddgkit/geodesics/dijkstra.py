@@ -6,6 +6,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
+from .._frame import scale_back as _scale_back
 from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, as_positive
@@ -111,7 +112,4 @@ def dijkstra_distance(
     # G is symmetric, so the directed search is the undirected one without csgraph's
     # symmetrising copy
     d = dijkstra(G, directed=True, indices=np.unique(src), min_only=True, limit=lim / scale)
-    d = np.ascontiguousarray(d, dtype=np.float64)
-    if scale != 1.0:
-        d *= scale
-    return d
+    return _scale_back(np.ascontiguousarray(d, dtype=np.float64), scale)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._frame import column_extremes
+from .._frame import scale_back as _scale_back
 from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh
@@ -289,6 +290,4 @@ class FastMarchingDistanceSolver:
             self._dep_corner, self._split_c, self._split_l[0], self._split_l[1],
             self._split_l[2], np.sort(self._inv[src]), d,
         )
-        if self._scale != 1.0:
-            d *= self._scale
-        return d[self._inv]
+        return _scale_back(d[self._inv], self._scale)

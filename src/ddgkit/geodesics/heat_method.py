@@ -19,6 +19,7 @@ from typing import Any, Literal
 import numpy as np
 import scipy.sparse as sp
 
+from .._frame import scale_back as _scale_back
 from .._frame import unit_frame as _unit_frame
 from .._mesh import Mesh, mesh_input
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
@@ -484,17 +485,12 @@ class HeatMethodDistanceSolver:
         if s.size == 0:
             return d
         if self._ncomp == 1 and self._unused.size == 0:  # one piece, every vertex on it
-            d = phi - phi[s].min()
-            if self._scale != 1.0:
-                d *= self._scale
-            return d
+            return _scale_back(phi - phi[s].min(), self._scale)
         low = np.full(self._ncomp, np.inf)
         np.minimum.at(low, lab[s], phi[s])
         reach = (lab >= 0) & np.isfinite(low[np.maximum(lab, 0)])
         d[reach] = phi[reach] - low[lab[reach]]
-        if self._scale != 1.0:
-            d[reach] *= self._scale
-        return d
+        return _scale_back(d, self._scale)
 
 
 def heat_method_distance(

@@ -20,7 +20,9 @@ that broke.
 
 from __future__ import annotations
 
+import copy
 import inspect
+import pickle
 
 import _fuzz_helpers as H
 import numpy as np
@@ -359,3 +361,147 @@ def test_unreachable_vertices_stay_inf_after_scaling():
     for fn in DISTANCES:
         d = fn(V, F, [0])
         assert np.isinf(d[3:]).all() and np.isfinite(d[:3]).all(), fn.__name__
+
+
+# -- item 10: solvers pickle and deep-copy ------------------------------------------------
+
+BACKENDS = ["superlu", "cvxopt"] + (["cholmod"] if ddg.cholmod_available() else [])
+VS, FS = ddg.icosphere(1.0, 2)
+NS = len(VS)
+_W = ddg.cotan_laplacian(VS, FS)
+_A = ddg.vertex_areas(VS, FS)
+_P = ddg.circle(30)
+
+#: class -> (constructor(backend), query(solver)); every public class holding a factorisation
+SOLVERS = {
+    "SPDSolver": (lambda b: ddg.SPDSolver(_W + ddg.mass_matrix(VS, FS), backend=b),
+                  lambda s: s.solve(VS)),
+    "SPDSolver-constant": (lambda b: ddg.SPDSolver(_W, nullspace="constant", weights=_A,
+                                                   backend=b),
+                           lambda s: s.solve(VS - VS.mean(axis=0))),
+    "DirichletSPDSolver": (lambda b: ddg.DirichletSPDSolver(_W, [0, 5], backend=b),
+                           lambda s: s.solve(np.zeros(NS), [1.0, 2.0])),
+    "BackwardEulerStepper": (lambda b: ddg.BackwardEulerStepper(_W, _A, dt=0.1, backend=b),
+                             lambda s: s.step(VS[:, 0], steps=2)),
+    "HeatSolver": (lambda b: ddg.HeatSolver(VS, FS, dt=0.1, backend=b),
+                   lambda s: s.step(VS[:, 0])),
+    "HeatDiffusionSolver": (lambda b: ddg.HeatDiffusionSolver(VS, FS, dt=0.1, backend=b),
+                            lambda s: s.step(VS[:, 2])),
+    "ImplicitSmoothingSolver": (lambda b: ddg.ImplicitSmoothingSolver(VS, FS, dt=0.1,
+                                                                      backend=b),
+                                lambda s: s.step(VS, steps=2)),
+    "FairingSolver": (lambda b: ddg.FairingSolver(VS, FS, weight=1.0, backend=b),
+                      lambda s: s.solve(VS)),
+    "LaplacianEigensolver": (lambda b: ddg.LaplacianEigensolver(VS, FS, backend=b),
+                             lambda s: s.eigenpairs(5).values),
+    "LaplacianEigenpairsSolver": (lambda b: ddg.LaplacianEigenpairsSolver(VS, FS, backend=b),
+                                  lambda s: s.filter(VS[:, 0], lambda lam: 1 / (1 + lam), k=6)),
+    "HeatMethodDistanceSolver": (lambda b: ddg.HeatMethodDistanceSolver(VS, FS, backend=b),
+                                 lambda s: s.distance([0, 7])),
+    "HeatMethodDistanceSolver-plain": (
+        lambda b: ddg.HeatMethodDistanceSolver(VS, FS, robust=False, boundary="dirichlet",
+                                               backend=b),
+        lambda s: s.distance([3])),
+    "FastMarchingDistanceSolver": (lambda b: ddg.FastMarchingDistanceSolver(VS, FS),
+                                   lambda s: s.distance([0])),
+    "CurveSmoother": (lambda b: ddg.CurveSmoother(_P, dt=1e-3, closed=True),
+                      lambda s: s.step(_P, steps=3)),
+    "Mesh": (lambda b: ddg.Mesh(VS, FS), lambda s: s.cotan_laplacian.toarray()),
+}
+SOLVER_CASES = [(c, b) for c in SOLVERS for b in BACKENDS
+                if b == BACKENDS[0] or c not in ("FastMarchingDistanceSolver", "CurveSmoother",
+                                                 "Mesh")]
+
+
+def _same(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * float(np.abs(b).max()))
+
+
+@pytest.mark.parametrize("how", ["pickle", "deepcopy"])
+@pytest.mark.parametrize("cls, backend", SOLVER_CASES, ids=[f"{c}-{b}" for c, b in SOLVER_CASES])
+def test_solvers_pickle_and_copy_and_give_the_same_answers(cls, backend, how):
+    # issue 23 item 10: pickle and deepcopy failed with bare cholespy / cvxopt / SuperLU
+    # errors; now the matrices travel and the copy factorises again on load
+    make, query = SOLVERS[cls]
+    s = make(backend)
+    ref = query(s)
+    t = pickle.loads(pickle.dumps(s)) if how == "pickle" else copy.deepcopy(s)
+    assert type(t) is type(s)
+    _same(query(t), ref)
+    _same(query(s), ref)  # the original still works
+    if hasattr(s, "backend") and isinstance(s.backend, str):
+        assert t.backend == s.backend
+
+
+def test_an_unpickled_solver_is_independent_of_the_original():
+    s = ddg.SPDSolver(_W + ddg.mass_matrix(VS, FS), backend="superlu")
+    t = pickle.loads(pickle.dumps(s))
+    assert t._factor is not s._factor
+    with pytest.raises(ValueError):
+        t.M.data[0] = 1.0  # the matrix stays read-only
+    del s
+    assert np.isfinite(t.solve(VS)).all()
+
+
+def _random_solver(cls, V, F, backend):
+    """(solver, query) of class ``cls`` built on the mesh ``(V, F)``."""
+    import scipy.sparse as sp
+
+    W = ddg.cotan_laplacian(V, F)
+    a = ddg.vertex_areas(V, F)
+    b = V[:, 0] - V[:, 0].mean()
+    table = {
+        "SPDSolver": (lambda: ddg.SPDSolver(W + sp.diags_array(a, format="csr"),
+                                            backend=backend), lambda x: x.solve(b)),
+        "SPDSolver-constant": (lambda: ddg.SPDSolver(W, nullspace="constant", backend=backend),
+                               lambda x: x.solve(b)),
+        "DirichletSPDSolver": (lambda: ddg.DirichletSPDSolver(W, [0], backend=backend),
+                               lambda x: x.solve(b, [0.5])),
+        "BackwardEulerStepper": (lambda: ddg.BackwardEulerStepper(W, a, dt=0.05,
+                                                                  backend=backend),
+                                 lambda x: x.step(b)),
+        "HeatSolver": (lambda: ddg.HeatSolver(V, F, dt=0.1, backend=backend),
+                       lambda x: x.step(b)),
+        "HeatDiffusionSolver": (lambda: ddg.HeatDiffusionSolver(V, F, dt=0.1, backend=backend),
+                                lambda x: x.step(b)),
+        "ImplicitSmoothingSolver": (lambda: ddg.ImplicitSmoothingSolver(V, F, dt=0.1,
+                                                                        backend=backend),
+                                    lambda x: x.step(V)),
+        "FairingSolver": (lambda: ddg.FairingSolver(V, F, weight=1.0, backend=backend),
+                          lambda x: x.solve(V)),
+        "LaplacianEigensolver": (lambda: ddg.LaplacianEigensolver(V, F, backend=backend),
+                                 lambda x: x.eigenpairs(4).values),
+        "LaplacianEigenpairsSolver": (lambda: ddg.LaplacianEigenpairsSolver(V, F,
+                                                                            backend=backend),
+                                      lambda x: x.eigenpairs(4).values),
+        "HeatMethodDistanceSolver": (lambda: ddg.HeatMethodDistanceSolver(V, F, backend=backend),
+                                     lambda x: x.distance([0])),
+        "HeatMethodDistanceSolver-plain": (
+            lambda: ddg.HeatMethodDistanceSolver(V, F, robust=False, backend=backend),
+            lambda x: x.distance([0])),
+        "FastMarchingDistanceSolver": (lambda: ddg.FastMarchingDistanceSolver(V, F),
+                                       lambda x: x.distance([len(V) - 1])),
+        "Mesh": (lambda: ddg.Mesh(V, F), lambda x: x.mean_curvature),
+    }
+    make, query = table[cls]
+    return make(), query
+
+
+@_settings(40)
+@given(seed=st.integers(0, 10**6), cls=st.sampled_from(sorted(SOLVERS)),
+       backend=st.sampled_from(BACKENDS))
+def test_solvers_on_random_meshes_survive_pickling(seed, cls, backend):
+    # random perturbed tori (and ellipses for the curve smoother): the copy's answers
+    # equal the original's
+    rng = np.random.default_rng(seed)
+    if cls == "CurveSmoother":
+        P = ddg.ellipse(int(rng.integers(8, 40)), 1.0 + rng.random(), 1.0)
+        s = ddg.CurveSmoother(P, dt=1e-3, closed=True)
+        _same(pickle.loads(pickle.dumps(s)).step(P), s.step(P))
+        return
+    V, F = ddg.torus(1.0, 0.3 + 0.3 * rng.random(), int(rng.integers(4, 12)),
+                     int(rng.integers(3, 8)))
+    V = np.asarray(V) * (1 + 0.05 * rng.normal(size=np.shape(V)))
+    s, query = _random_solver(cls, V, F, backend)
+    _same(query(pickle.loads(pickle.dumps(s))), query(s))

@@ -175,6 +175,10 @@ class Mesh:
     def __delattr__(self, name: str) -> None:
         raise AttributeError(f"a ddgkit.Mesh is immutable (cannot delete {name!r})")
 
+    def __reduce__(self) -> tuple[type, tuple[FloatArray, IndexArray]]:
+        """Pickle and copy as ``Mesh(V, F)``: the cached quantities are recomputed on use."""
+        return (Mesh, (np.array(self._V), np.array(self._F)))
+
     def __repr__(self) -> str:
         return f"Mesh(n_vertices={self._n}, n_faces={self._F.shape[0]})"
 

@@ -631,10 +631,35 @@ class SPDSolver:
                 "`weights` only applies with nullspace='constant'", parameter="weights"
             )
         self._factor = _Factor(K, used, q, probe)
+        self._ordering_given = q
         S.data.flags.writeable = False
         self._M = S
         self._n = n
         self._backend = used
+
+    # pickling --------------------------------------------------------------
+    def __getstate__(self) -> dict[str, Any]:
+        """State for :mod:`pickle` and :func:`copy.deepcopy`: everything but the factor.
+
+        The factorisation (a CHOLMOD, cvxopt or SuperLU object) cannot be
+        pickled; the matrix, the null-space data and the elimination order
+        given are kept, and :meth:`__setstate__` factorises again with the
+        same backend. So a solver shipped to another process (a Dask worker)
+        costs one factorisation there, and solves as the original does.
+        """
+        state = self.__dict__.copy()
+        del state["_factor"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Restore from :meth:`__getstate__`, factorising the matrix again (no probe)."""
+        self.__dict__.update(state)
+        S = self._M
+        for a in (S.data, self._components, self._pinned):
+            if a is not None:
+                a.flags.writeable = False  # as built (pickle restores arrays writeable)
+        K = S if self._nullspace == "none" else _pin_rows(S, self._pinned)
+        self._factor = _Factor(K, self._backend, self._ordering_given, probe=False)
 
     # read-only views -------------------------------------------------------
     @property

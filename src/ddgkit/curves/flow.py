@@ -120,7 +120,21 @@ class _TridiagonalSPD:
                 M = sp.diags_array([off, diag, off], offsets=[-1, 0, 1], shape=(n, n),
                                    format="lil", dtype=np.float64)
                 M[0, n - 1] = M[n - 1, 0] = corner
-                self._lu = splu(M.tocsc())
+                self._M_csc = M.tocsc()
+                self._lu = splu(self._M_csc)
+
+    def __getstate__(self) -> dict[str, object]:
+        """Everything but the SuperLU object (it does not pickle); refactorised on load."""
+        state = self.__dict__.copy()
+        state["_lu"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        from scipy.sparse.linalg import splu
+
+        self.__dict__.update(state)
+        if "_M_csc" in state:  # the cyclic matrix the LU was made from
+            self._lu = splu(self._M_csc)
 
     def _tri(self, b: FloatArray) -> FloatArray:
         return cho_solve_banded((self._cb, True), b, check_finite=False)

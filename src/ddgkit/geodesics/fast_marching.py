@@ -220,7 +220,6 @@ class FastMarchingDistanceSolver:
         self._F = Ff
         from . import _fmm_kernels as K  # lazy: numba is imported here, not by `import ddgkit`
 
-        self._K = K
         if m == 0:
             self._L = np.zeros((0, 3))
         else:
@@ -285,7 +284,9 @@ class FastMarchingDistanceSolver:
         if self._F.shape[0] == 0:
             d[src] = 0.0
             return d
-        self._K.march(
+        from . import _fmm_kernels as K
+
+        K.march(
             self._F, self._L, self._vf_ptr, self._vf_idx, self._dep_ptr, self._dep_face,
             self._dep_corner, self._split_c, self._split_l[0], self._split_l[1],
             self._split_l[2], np.sort(self._inv[src]), d,

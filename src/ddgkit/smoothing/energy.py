@@ -10,6 +10,8 @@ vertex degree; then one factorisation and one solve per field.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -43,10 +45,21 @@ class _MixedFairing:
         A = sp.diags_array(a, format="csr")
         K = sp.block_array([[w * A, W], [W, -A]], format="csc", dtype=np.float64)
         self._n = a.size
+        self._K = K  # kept for pickling: SuperLU objects do not pickle
         try:
             self._lu = splu(K)
         except RuntimeError as exc:  # exactly singular: cannot happen with a > 0
             raise DDGError(f"the fairing system is singular ({exc})") from None
+
+    def __getstate__(self) -> dict[str, Any]:
+        """The matrix without its LU (refactorised by :meth:`__setstate__`)."""
+        return {"_n": self._n, "_K": self._K}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        from scipy.sparse.linalg import splu
+
+        self.__dict__.update(state)
+        self._lu = splu(self._K)
 
     def solve(self, b: FloatArray) -> FloatArray:
         rhs = np.zeros((2 * self._n,) + b.shape[1:])

@@ -505,3 +505,75 @@ def test_solvers_on_random_meshes_survive_pickling(seed, cls, backend):
     V = np.asarray(V) * (1 + 0.05 * rng.normal(size=np.shape(V)))
     s, query = _random_solver(cls, V, F, backend)
     _same(query(pickle.loads(pickle.dumps(s))), query(s))
+
+
+# -- item 3: empty meshes ----------------------------------------------------------------
+
+EMPTY_V = np.zeros((0, 3))
+EMPTY_F = np.zeros((0, 3), dtype=np.int64)
+EMPTY_NAMES = sorted(n for n, k in KINDS.items() if k in ("VF", "F", "LF", "pathVF"))
+
+
+@pytest.mark.parametrize("n_vertices", [0, 4])
+@pytest.mark.parametrize("name", EMPTY_NAMES)
+def test_empty_meshes_give_empty_results_or_ddg_errors(name, n_vertices, tmp_path):
+    # issue 23 item 3: (0, 3) vertices and faces (and 4 vertices with no face) gave
+    # bare numpy errors from solvers.py; now an empty (finite) result or a DDGError
+    fn, kind = FNS[name], KINDS[name]
+    V = np.zeros((n_vertices, 3))
+    L = np.zeros((0, 3))
+    if kind == "VF":
+        th = lambda: H.call(name, fn, kind, V, EMPTY_F, n=n_vertices)  # noqa: E731
+    elif kind == "F":
+        th = lambda: H.call(name, fn, kind, EMPTY_F, n=n_vertices)  # noqa: E731
+    elif kind == "LF":
+        th = lambda: H.call(name, fn, kind, L, EMPTY_F, n=n_vertices)  # noqa: E731
+    else:
+        th = lambda: H.call(name, fn, kind, V, EMPTY_F, n=n_vertices, tmp_path=tmp_path)  # noqa: E731
+    o = H.guarded(th, seconds=30)
+    assert o.status in ("ok", "ddg"), H.describe(o)
+    assert not o.printed
+    if o.status == "ok":
+        assert H.all_finite(o.value, allow_inf=name in H.MAY_BE_INF)
+        if name in H.PER_VERTEX:
+            assert H.first_rows(o.value) == n_vertices
+
+
+@pytest.mark.parametrize("thunk, expected", [
+    (lambda: ddg.heat_method_distance(np.zeros((4, 3)), EMPTY_F, [0]), [0, np.inf, np.inf,
+                                                                         np.inf]),
+    (lambda: ddg.implicit_smoothing(EMPTY_V, EMPTY_F, dt=0.1), np.zeros((0, 3))),
+    (lambda: ddg.heat_diffusion(EMPTY_V, EMPTY_F, np.zeros(0), t=0.1), np.zeros((2, 0))),
+    (lambda: ddg.fairing(EMPTY_V, EMPTY_F, weight=1.0), np.zeros((0, 3))),
+    (lambda: ddg.heat_kernel_signature(EMPTY_V, EMPTY_F, [0.1, 1.0], k=3), np.zeros((0, 2))),
+    (lambda: ddg.SPDSolver(np.zeros((0, 0))).solve(np.zeros(0)), np.zeros(0)),
+    (lambda: ddg.DirichletSPDSolver(np.eye(2), [0, 1]).solve(np.zeros(2), [3.0, 4.0]), [3, 4]),
+])
+def test_empty_mesh_reproductions(thunk, expected):
+    np.testing.assert_array_equal(thunk(), expected)
+
+
+def test_empty_mesh_eigenpairs_name_k():
+    with pytest.raises(ParameterError, match=r"`k` = 3 is larger than the number of vertices"):
+        ddg.laplacian_eigenpairs(EMPTY_V, EMPTY_F, 3)
+    with pytest.raises(ParameterError, match=r"sources"):
+        ddg.heat_method_distance(EMPTY_V, EMPTY_F, [0])
+
+
+@pytest.mark.parametrize("command", [
+    ["geodesic"], ["spectrum"], ["curvature"], ["smooth"], ["smooth", "--method", "fairing"],
+    ["smooth", "--method", "mcf"], ["heat"], ["info"],
+])
+def test_commands_on_an_empty_off_file(command, tmp_path):
+    import subprocess
+    import sys
+
+    path = tmp_path / "e.off"
+    path.write_text("OFF\n0 0 0\n")
+    r = subprocess.run([sys.executable, "-W", "error", "-m", "ddgkit", command[0], str(path),
+                        *command[1:]], capture_output=True, text=True, timeout=120)
+    assert "Traceback" not in r.stderr, r.stderr
+    if r.returncode == 0:
+        assert r.stdout.strip()
+    else:
+        assert r.returncode == 1 and r.stderr.startswith(f"ddgkit {command[0]}: error:"), r.stderr

@@ -203,8 +203,6 @@ def _as_square_symmetric(M: Any, name: str, symmetry_rtol: float) -> sp.csr_arra
         S = sp.csr_array(a)
     if S.ndim != 2 or S.shape[0] != S.shape[1]:
         raise ParameterError(f"`{name}` must be square, got shape {S.shape}", parameter=name)
-    if S.shape[0] == 0:
-        raise ParameterError(f"`{name}` is empty (0 x 0)", parameter=name)
     S.sum_duplicates()
     if not np.isfinite(S.data).all():
         r = int(np.repeat(np.arange(S.shape[0]), np.diff(S.indptr))[~np.isfinite(S.data)][0])
@@ -298,6 +296,9 @@ class _Factor:
         self.n = M.shape[0]
         self.backend = backend
         self.ordering: IndexArray | None = None
+        if self.n == 0:  # an empty system (a mesh without vertices): nothing to factorise
+            self.ordering = None if backend == "cholmod" else np.zeros(0, dtype=np.int64)
+            return
         if backend == "cholmod":
             ip, ix, data = _lower_csc(M)
             try:
@@ -430,6 +431,8 @@ class _Factor:
             )
 
     def solve(self, b: FloatArray) -> FloatArray:
+        if self.n == 0:
+            return np.zeros(np.shape(b))
         if self.backend == "cholmod":
             bb = np.ascontiguousarray(b, dtype=np.float64)
             x = np.empty_like(bb)
@@ -485,7 +488,8 @@ class SPDSolver:
     M : (n, n) sparse matrix or array_like of float
         Symmetric; positive definite, or positive semi-definite with exactly
         the component-wise constants as null space when
-        ``nullspace="constant"``.
+        ``nullspace="constant"``. ``n = 0`` (the operator of a mesh without
+        vertices) is allowed: every solve returns an empty array.
     nullspace : {"none", "constant"}
         ``"constant"`` pins one vertex (the lowest index) of every connected
         component of ``M``'s sparsity graph to zero, factorises the reduced
@@ -821,7 +825,8 @@ class DirichletSPDSolver:
     ------
     ParameterError
         As :class:`SPDSolver`; if ``fixed`` holds an index outside ``[0, n)``
-        (named) or fixes every unknown.
+        (named). (Fixing every unknown is allowed: the solution is then the
+        prescribed values.)
     DDGError
         If ``M_ff`` is singular or indefinite.
 
@@ -855,11 +860,7 @@ class DirichletSPDSolver:
         c = np.unique(as_indices(fixed, n, name="fixed"))
         mask = np.zeros(n, dtype=bool)
         mask[c] = True
-        free = np.flatnonzero(~mask).astype(np.int64)
-        if free.size == 0:
-            raise ParameterError(
-                "`fixed` pins every unknown; nothing is left to solve", parameter="fixed"
-            )
+        free = np.flatnonzero(~mask).astype(np.int64)  # may be empty: x is then the values
         Sf = S[free]
         Mff = Sf[:, free]
         self._Mfc = Sf[:, c]

@@ -1149,4 +1149,6 @@ def heat_kernel_signature(
     """
     Vv, Ff = as_mesh(V, F)
     k = min(as_count(k, "k", minimum=1), Vv.shape[0])
+    if k == 0:  # a mesh without vertices: no rows
+        return np.zeros((0, _as_times(times).size))
     return LaplacianEigenpairsSolver(Vv, Ff, laplacian=laplacian).heat_kernel_signature(times, k=k)

@@ -110,14 +110,15 @@ def run(args: argparse.Namespace) -> int:
     if args.plot is not None:
         from ..render import render_mesh_png
 
-        signed = bool(np.min(u) < 0 < np.max(u))
+        signed = bool(u.size and np.min(u) < 0 < np.max(u))
         render_mesh_png(args.plot, V, F, u, diverging=signed, limits="robust",
                         views=("front", "side", "iso"), width=900, height=360,
                         label=f"{args.kind} ({units})")
     used = np.zeros(len(V), dtype=bool)
     used[F.ravel()] = True
     x = u[used]
-    print(f"{Path(path).name}: {what}, {units}: min {x.min():.6g}, median {np.median(x):.6g}, "
-          f"max {x.max():.6g}" + (f" -> {args.out}" if args.out else "")
+    stats = (f"min {x.min():.6g}, median {np.median(x):.6g}, max {x.max():.6g}" if x.size
+             else "no vertex used by a face")
+    print(f"{Path(path).name}: {what}, {units}: {stats}" + (f" -> {args.out}" if args.out else "")
           + (f", picture {args.plot}" if args.plot else ""))
     return 0

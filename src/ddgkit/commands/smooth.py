@@ -228,7 +228,7 @@ def run(args: argparse.Namespace) -> int:
     else:  # pragma: no cover - argparse restricts the choices
         raise ParameterError(f"unknown method {m!r}", parameter="method")
     elapsed = time.perf_counter() - start
-    moved = float(np.linalg.norm(U - V, axis=1).mean()) / lbar
+    moved = float(np.linalg.norm(U - V, axis=1).mean()) / lbar if len(V) else 0.0
     line = (
         f"{args.mesh}: {V.shape[0]} vertices, {F.shape[0]} faces; smooth {m} ({detail}); "
         f"mean displacement {moved:.4g} edge lengths; time {elapsed:.3f} s"

@@ -84,7 +84,12 @@ def _shape(rng: np.random.Generator, family: str) -> tuple[np.ndarray, np.ndarra
 
 
 VALID_CORRUPTIONS = ("swap", "collapse", "coincident", "needle", "duplicate", "drop",
-                     "unreferenced", "scale", "planar", "reverse_all")
+                     "unreferenced", "scale", "planar", "reverse_all",
+                     # issue 23: no faces (item 3), thin in one direction (item 5),
+                     # a face also present reversed (item 9); coordinates near 1e308
+                     # (item 8, "near_max") are fuzzed for the functions of that item in
+                     # test_reliability_numerics.py
+                     "no_faces", "thin", "fold")
 INVALID_CORRUPTIONS = ("negative", "index_n", "overflow", "uint64", "float_index",
                        "nan_vertex", "inf_vertex")
 
@@ -119,9 +124,20 @@ def _corrupt(rng, V, F, names):
         elif c == "unreferenced":
             V = np.vstack([V, rng.normal(size=(int(rng.integers(1, 4)), 3))])
         elif c == "scale":  # extreme scales: test_reliability_scale.py
-            V = V * 10.0 ** float(rng.uniform(-30, 30))
+            with np.errstate(over="ignore"):  # after "near_max": inf, a named bad vertex
+                V = V * 10.0 ** float(rng.uniform(-30, 30))
         elif c == "planar":
             V[:, 2] = 0.0
+        elif c == "no_faces":
+            F = F[:0]
+        elif c == "thin":
+            V[:, k] *= 10.0 ** float(rng.uniform(-12, -6))
+        elif c == "fold":
+            F = np.vstack([F, F[i, [1, 0, 2]]])
+        elif c == "near_max":
+            big = float(np.abs(V).max())
+            if 0 < big < np.inf:
+                V = V / big * (float(rng.uniform(0.1, 1.0)) * 1.7e308)
         elif c == "negative":
             F[i, k] = -int(rng.integers(1, n + 2))
             culprit = i
@@ -168,7 +184,7 @@ def check_mesh_case(name, family, valid, invalid, seed) -> None:
                 L = ddg.face_edge_lengths(np.nan_to_num(V, posinf=0, neginf=0), F)
             except ddg.DDGError:
                 return
-            if invalid is not None:  # corrupt a length instead of a vertex
+            if invalid is not None and len(L):  # corrupt a length instead of a vertex
                 L[int(rng.integers(0, len(L))), int(rng.integers(0, 3))] = np.nan
                 culprit = None
         else:

@@ -547,10 +547,17 @@ def test_empty_meshes_give_empty_results_or_ddg_errors(name, n_vertices, tmp_pat
     (lambda: ddg.fairing(EMPTY_V, EMPTY_F, weight=1.0), np.zeros((0, 3))),
     (lambda: ddg.heat_kernel_signature(EMPTY_V, EMPTY_F, [0.1, 1.0], k=3), np.zeros((0, 2))),
     (lambda: ddg.SPDSolver(np.zeros((0, 0))).solve(np.zeros(0)), np.zeros(0)),
-    (lambda: ddg.DirichletSPDSolver(np.eye(2), [0, 1]).solve(np.zeros(2), [3.0, 4.0]), [3, 4]),
 ])
 def test_empty_mesh_reproductions(thunk, expected):
     np.testing.assert_array_equal(thunk(), expected)
+
+
+@pytest.mark.parametrize("robust", [True, False])
+@pytest.mark.parametrize("boundary", ["neumann", "dirichlet", "average"])
+def test_heat_method_on_a_mesh_without_faces(robust, boundary):
+    d = ddg.heat_method_distance(np.zeros((4, 3)), EMPTY_F, [0, 2], robust=robust,
+                                 boundary=boundary)
+    np.testing.assert_array_equal(d, [0.0, np.inf, 0.0, np.inf])
 
 
 def test_empty_mesh_eigenpairs_name_k():
@@ -577,3 +584,47 @@ def test_commands_on_an_empty_off_file(command, tmp_path):
         assert r.stdout.strip()
     else:
         assert r.returncode == 1 and r.stderr.startswith(f"ddgkit {command[0]}: error:"), r.stderr
+
+
+NEAR_MAX_FUNCS = {
+    "fast_marching_distance": lambda V, F: ddg.fast_marching_distance(V, F, [0]),
+    "dijkstra_distance": lambda V, F: ddg.dijkstra_distance(V, F, [0]),
+    "heat_method_distance": lambda V, F: ddg.heat_method_distance(V, F, [0]),
+    "HeatMethodDistanceSolver": lambda V, F: ddg.HeatMethodDistanceSolver(V, F).distance([0]),
+    "cotan_laplacian": lambda V, F: ddg.cotan_laplacian(V, F),
+    "corner_angles": lambda V, F: ddg.corner_angles(V, F),
+    "vertex_normals": lambda V, F: ddg.vertex_normals(V, F),
+    "angle_defect": lambda V, F: ddg.angle_defect(V, F),
+    "edge_lengths": lambda V, F: ddg.edge_lengths(V, F),
+    "face_areas": lambda V, F: ddg.face_areas(V, F),
+    "mean_curvature": lambda V, F: ddg.mean_curvature(V, F),
+}
+
+
+@_settings(300)
+@given(name=st.sampled_from(sorted(NEAR_MAX_FUNCS)),
+       family=st.sampled_from(["icosphere", "grid", "torus", "soup"]),
+       frac=st.floats(0.05, 1.0), seed=st.integers(0, 10**6))
+def test_coordinates_near_the_float64_limit(name, family, frac, seed):
+    # issue 23 item 8 as a fuzz: the largest coordinate is frac * 1.7e308; every
+    # result is finite (+inf only for unreachable vertices) or a MeshError that says
+    # what overflows (a side or a distance beyond float64)
+    rng = np.random.default_rng(seed)
+    if family == "icosphere":
+        V, F = ddg.icosphere(1.0, int(rng.integers(0, 2)))
+    elif family == "grid":
+        V, F = ddg.grid(int(rng.integers(2, 6)), int(rng.integers(2, 6)), jitter=0.3, seed=seed)
+    elif family == "torus":
+        V, F = ddg.torus(1.0, 0.4, int(rng.integers(3, 7)), int(rng.integers(3, 6)))
+    else:
+        n = int(rng.integers(3, 12))
+        V = rng.normal(size=(n, 3))
+        F = np.array([rng.choice(n, 3, replace=False) for _ in range(int(rng.integers(1, 8)))])
+    V = np.asarray(V, dtype=float)
+    V = V / np.abs(V).max() * (frac * 1.7e308)
+    o = H.guarded(lambda: NEAR_MAX_FUNCS[name](V, F), seconds=30)
+    assert o.status in ("ok", "ddg"), H.describe(o)
+    if o.status == "ddg":
+        assert isinstance(o.exc, MeshError) and "float64" in str(o.exc), str(o.exc)
+        return
+    assert H.all_finite(o.value, allow_inf=name in H.MAY_BE_INF)

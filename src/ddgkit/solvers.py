@@ -825,8 +825,7 @@ class DirichletSPDSolver:
     ------
     ParameterError
         As :class:`SPDSolver`; if ``fixed`` holds an index outside ``[0, n)``
-        (named). (Fixing every unknown is allowed: the solution is then the
-        prescribed values.)
+        (named) or fixes every unknown.
     DDGError
         If ``M_ff`` is singular or indefinite.
 
@@ -860,7 +859,11 @@ class DirichletSPDSolver:
         c = np.unique(as_indices(fixed, n, name="fixed"))
         mask = np.zeros(n, dtype=bool)
         mask[c] = True
-        free = np.flatnonzero(~mask).astype(np.int64)  # may be empty: x is then the values
+        free = np.flatnonzero(~mask).astype(np.int64)
+        if free.size == 0:
+            raise ParameterError(
+                "`fixed` pins every unknown; nothing is left to solve", parameter="fixed"
+            )
         Sf = S[free]
         Mff = Sf[:, free]
         self._Mfc = Sf[:, c]

@@ -341,6 +341,10 @@ class HeatMethodDistanceSolver:
 
     def _heat_solver(self, fixed: IndexArray) -> SPDSolver | DirichletSPDSolver:
         M = sp.csr_array(self._A + self._tu * self._W)
+        if fixed.size == self._n and self._n:
+            # no face: every vertex is unused and no heat flows. Any u will do, since
+            # _shift gives such vertices 0 (a source) or inf without reading phi
+            return SPDSolver(sp.eye_array(self._n, format="csr"), backend=self._backend)
         if fixed.size == 0:
             # assembled here, exactly symmetric: no symmetry check. The probe (a test
             # solve) is skipped where the condition number is bounded: W is PSD, so
@@ -454,6 +458,8 @@ class HeatMethodDistanceSolver:
                 parameter="sources",
                 vertex=v,
             )
+        if self._F.shape[0] == 0:  # no face: 0 at the sources, inf elsewhere
+            return self._shift(np.zeros(self._n), src)
         rhs = np.zeros(self._n)
         rhs[src] = 1.0
         if self._heat_d is None:  # Neumann, or a mesh without boundary

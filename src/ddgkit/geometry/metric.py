@@ -199,10 +199,26 @@ def _unit_lengths(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float, floa
 
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
-    s = pow2_scale(g.max_abs_side(V, F))
+    big = g.max_abs_side(V, F)
+    if not np.isfinite(big):
+        _raise_side_overflow(V, F)
+    s = pow2_scale(big)
     l = np.empty((F.shape[0], 3))
     slack = g.side_lengths(V, F, s, l)
     return l, s, float(slack)
+
+
+def _raise_side_overflow(V: FloatArray, F: IndexArray) -> None:
+    """Raise :class:`MeshError` naming the first face whose corners differ by over 1.8e308."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        P = V[F]  # (m, 3, 3)
+        D = np.abs(P[:, [1, 2, 0]] - P)
+    f = int(np.flatnonzero(~np.isfinite(D).all(axis=(1, 2)))[0])
+    raise MeshError(
+        f"face {f} {F[f].tolist()} has corners whose coordinates differ by more than "
+        "float64 can hold (1.8e308); rescale the coordinates towards 1",
+        face=f,
+    )
 
 
 def _sorted_desc(l: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -537,7 +553,7 @@ def face_edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
     """
     Vv, Ff = as_mesh(V, F)
     l, s, _ = _unit_lengths(Vv, Ff)
-    return l * s
+    return rescale(l, s, 1, "edge lengths")
 
 
 def edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
@@ -572,8 +588,12 @@ def edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
         return np.zeros(0)
     # same kernel as face_edge_lengths, so the two agree bitwise
     VT = np.ascontiguousarray(Vv.T)
-    l, s = unit_scale_norms(np.take(VT, t.E[:, 1], axis=1) - np.take(VT, t.E[:, 0], axis=1))
-    return l * s
+    with np.errstate(over="ignore"):
+        D = np.take(VT, t.E[:, 1], axis=1) - np.take(VT, t.E[:, 0], axis=1)
+    if not np.isfinite(D).all():
+        _raise_side_overflow(Vv, Ff)
+    l, s = unit_scale_norms(D)
+    return rescale(l, s, 1, "edge lengths")
 
 
 def mean_edge_length(V: ArrayLike, F: ArrayLike) -> float:

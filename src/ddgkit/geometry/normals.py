@@ -210,6 +210,11 @@ def cotan_laplace_positions(V: FloatArray, F: IndexArray, m: Metric) -> FloatArr
     -------
     (n, 3) numpy.ndarray of float64
         ``W @ V`` in units of length; one compiled pass, O(m + n).
+
+    Raises
+    ------
+    MeshError
+        If ``W @ V`` overflows float64 (positions near 1e308).
     """
     n = V.shape[0]
     if F.shape[0] == 0:
@@ -218,14 +223,16 @@ def cotan_laplace_positions(V: FloatArray, F: IndexArray, m: Metric) -> FloatArr
 
     cot = metric_cotangents(m)  # (m, 3), corner k weighs the edge opposite it
     plus, minus = np.zeros((n, 3)), np.zeros((n, 3))
+    s = m.scale  # an exact power of two: the sums are formed in the metric's frame, so
+    # positions near 1e308 do not overflow; scaled back (or MeshError) at the end
     kernel(
-        np.ascontiguousarray(V, dtype=np.float64),
+        np.ascontiguousarray(V / s if s != 1.0 else V, dtype=np.float64),
         np.ascontiguousarray(F, dtype=np.int64),
         np.ascontiguousarray(cot, dtype=np.float64),
         plus,
         minus,
     )
-    return plus - minus
+    return rescale(plus - minus, s, 1, "W V (the cotan Laplacian of the positions)")
 
 
 def max_vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:

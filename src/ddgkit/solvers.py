@@ -662,7 +662,10 @@ class SPDSolver:
         for a in (S.data, self._components, self._pinned):
             if a is not None:
                 a.flags.writeable = False  # as built (pickle restores arrays writeable)
-        K = S if self._nullspace == "none" else _pin_rows(S, self._pinned)
+        if self._pinned is None:
+            K = S
+        else:
+            K = _pin_rows(S, self._pinned)
         self._factor = _Factor(K, self._backend, self._ordering_given, probe=False)
 
     # read-only views -------------------------------------------------------

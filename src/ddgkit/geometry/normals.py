@@ -301,7 +301,7 @@ def vertex_normals_unchecked(
     N_f = unit_vectors(C, zero)
 
     def total(w: FloatArray) -> FloatArray:  # sum of the (m, 3) corner weights per vertex
-        return np.bincount(F.ravel(), weights=w.ravel(), minlength=n)
+        return np.asarray(np.bincount(F.ravel(), weights=w.ravel(), minlength=n), dtype=np.float64)
 
     if weighting == "vector_area":
         # raw half cross products, summed without normalising per face

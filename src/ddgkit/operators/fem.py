@@ -466,8 +466,9 @@ def gradient_operator_intrinsic(
         Number of vertices ``n`` (never inferred from ``F``).
     degenerate : {"mollify", "raise", "drop"}
         Policy for faces that (nearly) violate the triangle inequality, as in
-        :func:`cotan_laplacian_intrinsic`: ``"mollify"`` lengthens every side
-        by the same small amount first (intrinsic mollification); ``"drop"``
+        :func:`cotan_laplacian_intrinsic`: ``"mollify"`` first lengthens the
+        edges of the degenerate faces by a small amount (intrinsic
+        mollification, :mod:`ddgkit.geometry.metric`); ``"drop"``
         gives those faces zero rows; ``"raise"`` names the first one.
 
     Returns

@@ -31,7 +31,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import ddgkit as ddg
-from ddgkit.errors import DegenerateError, MeshError, ParameterError
+from ddgkit.errors import DegenerateError, MeshError, NonManifoldError, ParameterError
 
 FNS = H.public_callables()
 KINDS = {name: H.kind_of(name, fn) for name, fn in FNS.items()}
@@ -598,6 +598,8 @@ NEAR_MAX_FUNCS = {
     "edge_lengths": lambda V, F: ddg.edge_lengths(V, F),
     "face_areas": lambda V, F: ddg.face_areas(V, F),
     "mean_curvature": lambda V, F: ddg.mean_curvature(V, F),
+    "bilateral_denoise": lambda V, F: ddg.bilateral_denoise(V, F, iterations=1),
+    "l0_denoise": lambda V, F: ddg.l0_denoise(V, F, beta_max=1e-2),
 }
 
 
@@ -625,6 +627,8 @@ def test_coordinates_near_the_float64_limit(name, family, frac, seed):
     o = H.guarded(lambda: NEAR_MAX_FUNCS[name](V, F), seconds=30)
     assert o.status in ("ok", "ddg"), H.describe(o)
     if o.status == "ddg":
+        if name == "l0_denoise" and isinstance(o.exc, NonManifoldError):
+            return  # a random soup: l0 needs a manifold mesh
         assert isinstance(o.exc, MeshError) and "float64" in str(o.exc), str(o.exc)
         return
     assert H.all_finite(o.value, allow_inf=name in H.MAY_BE_INF)

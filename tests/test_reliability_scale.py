@@ -58,6 +58,9 @@ QUANTITIES = {
     "total_area": (2, lambda V: ddg.total_area(V, F)),
     "vertex_vector_areas": (2, lambda V: ddg.vertex_vector_areas(V, F)),
     "enclosed_volume": (3, lambda V: ddg.enclosed_volume(V, F)),
+    # positions (issue 23 item 8: the denoisers now work in a unit-size frame)
+    "bilateral_denoise": (1, lambda V: ddg.bilateral_denoise(V, F, iterations=1)),
+    "l0_denoise": (1, lambda V: ddg.l0_denoise(V, F, beta_max=1e-2)),
 }
 
 SCALES = [1e-300, 1e-200, 1e-150, 1e-100, 1e-20, 1e20, 1e100, 1e150, 1e200, 1e300,
@@ -138,7 +141,9 @@ def test_checks_are_scale_invariant(s):
     assert gb.euler_characteristic == 2 and abs(gb.defect_error) <= 1e-10
 
 
-TRANSLATION_CASES = list(QUANTITIES)
+#: outputs that are positions move with the mesh: not translation-invariant
+POSITIONS = {"bilateral_denoise", "l0_denoise"}
+TRANSLATION_CASES = [q for q in QUANTITIES if q not in POSITIONS]
 
 
 @pytest.mark.parametrize("name", TRANSLATION_CASES)

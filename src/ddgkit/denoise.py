@@ -24,10 +24,11 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
+from ._frame import scale_back, unit_frame
 from ._typing import ArrayLike, FloatArray, IndexArray
 from ._validate import as_count, as_flag, as_mesh, as_positive
 from .errors import NonManifoldError, ParameterError
-from .geometry.metric import mean_edge_length
+from .geometry.metric import mean_edge_length, rescale
 from .geometry.normals import unit_vectors, vertex_normals
 from .mesh.edges import edge_topology
 from .solvers import Backend, SPDSolver, choose_backend
@@ -175,8 +176,11 @@ def bilateral_denoise(
     if Ff.shape[0] == 0:
         return Vv
     Vv, unused, kept = _park_unused(Vv, Ff)
-    sc = mean_edge_length(Vv, Ff) if sigma_c is None else as_positive(sigma_c, "sigma_c")
-    ss = None if sigma_s is None else as_positive(sigma_s, "sigma_s")
+    # in a unit-size frame (an exact power-of-two scale s): squared lengths and
+    # heights cannot overflow or underflow at coordinates near 1e308 or 1e-300
+    Vv, s = unit_frame(Vv, Ff)
+    sc = mean_edge_length(Vv, Ff) if sigma_c is None else as_positive(sigma_c, "sigma_c") / s
+    ss = None if sigma_s is None else as_positive(sigma_s, "sigma_s") / s
     i, j = _ring_pairs(Ff, n, rings)
     U = Vv.copy()
     for _ in range(iterations):
@@ -200,6 +204,7 @@ def bilateral_denoise(
         den = np.bincount(ii, weights=w, minlength=n)
         off = np.divide(num, den, out=np.zeros(n), where=den > 0)
         U = U + off[:, None] * N
+    U = scale_back(U, s, "positions")
     U[unused] = kept
     return U
 
@@ -443,10 +448,13 @@ def l0_denoise(
             f"`beta_max` ({bmax}) must be at least `beta0` ({b0})", parameter="beta_max"
         )
     Vv, unused, kept = _park_unused(Vv, Ff)
+    # in a unit-size frame (an exact power-of-two scale s, lam scaling as s^2): the
+    # squared edge vectors cannot overflow or underflow at extreme coordinates
+    Vv, scale = unit_frame(Vv, Ff)
     Q = _interior_edge_quads(Ff, n)
     lbar = mean_edge_length(Vv, Ff)
     gbar = _mean_dihedral(Vv, Ff, Q)
-    lam_v = 0.02 * lbar * lbar * gbar if lam is None else as_positive(lam, "lam")
+    lam_v = 0.02 * lbar * lbar * gbar if lam is None else as_positive(lam, "lam") / scale / scale
     a0 = 0.1 * gbar if alpha0 is None else float(alpha0)
     if alpha0 is not None and not (np.isfinite(a0) and a0 >= 0):
         raise ParameterError(f"`alpha0` must be non-negative, got {alpha0}", parameter="alpha0")
@@ -470,7 +478,9 @@ def l0_denoise(
         beta *= m
         alpha *= 0.5
         its += 1
+    p = scale_back(p, scale, "positions")
     p[unused] = kept
     if as_flag(return_schedule, "return_schedule"):
-        return p, L0Schedule(lam_v, a0, b0, bmax, m, its)
+        lam_out = float(rescale(np.array(lam_v), scale, 2, "the L0 weight lam"))
+        return p, L0Schedule(lam_out, a0, b0, bmax, m, its)
     return p

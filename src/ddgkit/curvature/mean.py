@@ -83,7 +83,11 @@ def _integrated_dihedral(V: FloatArray, F: IndexArray, degenerate: str) -> Float
 def _integrated_cotan(V: FloatArray, F: IndexArray, m: Metric, degenerate: str) -> FloatArray:
     WV = cotan_laplace_positions(V, F, m)
     N = vertex_normals_unchecked(V, F, "area", degenerate)
-    return 0.5 * np.einsum("ij,ij->i", WV, N)
+    # the dot product in the metric's frame (an exact power-of-two scale): near 1e308
+    # it would overflow; an integrated curvature beyond float64 raises MeshError
+    s = m.scale
+    dot = np.einsum("ij,ij->i", WV / s if s != 1.0 else WV, N)
+    return rescale(0.5 * dot, s, 1, "integrated mean curvatures")
 
 
 def mean_curvature_normal(

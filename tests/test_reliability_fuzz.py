@@ -86,10 +86,9 @@ def _shape(rng: np.random.Generator, family: str) -> tuple[np.ndarray, np.ndarra
 VALID_CORRUPTIONS = ("swap", "collapse", "coincident", "needle", "duplicate", "drop",
                      "unreferenced", "scale", "planar", "reverse_all",
                      # issue 23: no faces (item 3), thin in one direction (item 5),
-                     # a face also present reversed (item 9); coordinates near 1e308
-                     # (item 8, "near_max") are fuzzed for the functions of that item in
-                     # test_reliability_numerics.py
-                     "no_faces", "thin", "fold")
+                     # a face also present reversed (item 9), coordinates up to 1.7e308
+                     # (item 8)
+                     "no_faces", "thin", "fold", "near_max")
 INVALID_CORRUPTIONS = ("negative", "index_n", "overflow", "uint64", "float_index",
                        "nan_vertex", "inf_vertex")
 

@@ -6,6 +6,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._frame import unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_indices, as_mesh
 from ..errors import ParameterError
@@ -271,7 +272,9 @@ def geodesic_path(
     points = [Vv[tgt].copy()]
     if Ff.shape[0] == 0:
         return np.array(points)
-    tr = _Tracer(Vv, Ff, d)
+    # the tracer's cross products in a unit-size frame (an exact power-of-two
+    # scale: the same directions), so positions near 1e308 do not overflow
+    tr = _Tracer(unit_frame(Vv, Ff)[0], Ff, d)
     stop_value = 1e-12 * abs(float(d[tgt]))
     move = _Move("vertex", tgt)
     last_value = float(d[tgt])
@@ -307,7 +310,7 @@ def geodesic_path(
     path = np.array(points)
     # drop repeated points (a crossing that landed on a vertex)
     keep = np.ones(len(path), dtype=bool)
-    keep[1:] = np.linalg.norm(np.diff(path, axis=0), axis=1) > 0
+    keep[1:] = (path[1:] != path[:-1]).any(axis=1)  # no norm: no square to overflow
     return path[keep]
 
 
@@ -405,6 +408,8 @@ def isolines(
         rows = faces[:, None]
         ua, ub = Ua[rows, sides], Ub[rows, sides]
         w = (c - ua) / (ub - ua)  # ub != ua on a crossing side
-        P = Pa[rows, sides] + w[..., None] * (Pb[rows, sides] - Pa[rows, sides])
+        wb = w[..., None]
+        # a convex combination: no difference of positions, which can overflow near 1e308
+        P = (1.0 - wb) * Pa[rows, sides] + wb * Pb[rows, sides]
         out.append(np.ascontiguousarray(P))
     return out

@@ -24,9 +24,9 @@ import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_mesh
-from ..errors import ParameterError
+from ..errors import MeshError, ParameterError
 from ..mesh.edges import EdgeTopology, edge_topology
-from .metric import unit_scale_norms
+from .metric import rescale, unit_scale_norms
 
 __all__ = ["IntrinsicMesh", "intrinsic_mesh"]
 
@@ -127,8 +127,17 @@ def _measure(V: FloatArray, E: IndexArray) -> FloatArray:
     if E.shape[0] == 0:
         return np.zeros(0)
     VT = np.ascontiguousarray(V.T)
-    l, s = unit_scale_norms(np.take(VT, E[:, 1], axis=1) - np.take(VT, E[:, 0], axis=1))
-    return l * s
+    with np.errstate(over="ignore"):
+        D = np.take(VT, E[:, 1], axis=1) - np.take(VT, E[:, 0], axis=1)
+    if not np.isfinite(D).all():
+        e = int(np.flatnonzero(~np.isfinite(D).all(axis=0))[0])
+        raise MeshError(
+            f"edge {e} {E[e].tolist()} joins vertices whose coordinates differ by more than "
+            "float64 can hold (1.8e308); rescale the coordinates towards 1",
+            edge=e,
+        )
+    l, s = unit_scale_norms(D)
+    return rescale(l, s, 1, "edge lengths")
 
 
 def intrinsic_mesh(

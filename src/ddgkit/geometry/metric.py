@@ -201,14 +201,14 @@ def _unit_lengths(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float, floa
     F = np.ascontiguousarray(F, dtype=np.int64)
     big = g.max_abs_side(V, F)
     if not np.isfinite(big):
-        _raise_side_overflow(V, F)
+        raise_side_overflow(V, F)
     s = pow2_scale(big)
     l = np.empty((F.shape[0], 3))
     slack = g.side_lengths(V, F, s, l)
     return l, s, float(slack)
 
 
-def _raise_side_overflow(V: FloatArray, F: IndexArray) -> None:
+def raise_side_overflow(V: FloatArray, F: IndexArray) -> None:
     """Raise :class:`MeshError` naming the first face whose corners differ by over 1.8e308."""
     with np.errstate(over="ignore", invalid="ignore"):
         P = V[F]  # (m, 3, 3)
@@ -591,7 +591,7 @@ def edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
     with np.errstate(over="ignore"):
         D = np.take(VT, t.E[:, 1], axis=1) - np.take(VT, t.E[:, 0], axis=1)
     if not np.isfinite(D).all():
-        _raise_side_overflow(Vv, Ff)
+        raise_side_overflow(Vv, Ff)
     l, s = unit_scale_norms(D)
     return rescale(l, s, 1, "edge lengths")
 

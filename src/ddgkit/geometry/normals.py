@@ -44,6 +44,7 @@ from .metric import (
     Degenerate,
     Metric,
     metric_unchecked,
+    raise_side_overflow,
     rescale,
 )
 
@@ -89,6 +90,8 @@ def face_cross_unit(V: FloatArray, F: IndexArray) -> tuple[FloatArray, float, Fl
     if m == 0:
         return C, 1.0, big2
     big, tiny, cmin = g.face_cross_probe(V, F, C, big2)
+    if not np.isfinite(big):  # corners that differ by more than float64 holds
+        raise_side_overflow(V, F)
     s = pow2_scale(big)
     lo = 2.0**-1022 * max(1.0, s * s)  # normal in both frames
     if 2.0**-510 <= s <= 2.0**510 and big <= 2.0**510 and tiny * tiny >= lo and cmin >= lo:

@@ -60,6 +60,7 @@ from ..geometry.metric import (
     Degenerate,
     degenerate_mask,
     metric_intrinsic_unchecked,
+    raise_side_overflow,
     unit_scale_norms,
 )
 from .laplacian import _assemble_symmetric
@@ -91,9 +92,12 @@ def _hat_gradients(
     # sides, coordinate-major: D[:, f, k] = p[k+2] - p[k+1] (counter-clockwise, opposite k)
     X = np.take(np.ascontiguousarray(V.T), F, axis=1)
     D = np.zeros_like(X)
-    np.subtract(X[:, :, 2], X[:, :, 1], out=D[:, :, 0])
-    np.subtract(X[:, :, 0], X[:, :, 2], out=D[:, :, 1])
-    np.subtract(X[:, :, 1], X[:, :, 0], out=D[:, :, 2])
+    with np.errstate(over="ignore"):  # a difference beyond float64: MeshError below
+        np.subtract(X[:, :, 2], X[:, :, 1], out=D[:, :, 0])
+        np.subtract(X[:, :, 0], X[:, :, 2], out=D[:, :, 1])
+        np.subtract(X[:, :, 1], X[:, :, 0], out=D[:, :, 2])
+    if not np.isfinite(D).all():
+        raise_side_overflow(V, F)
     lengths, s = unit_scale_norms(D)  # scales D in place
     # 2 A N = (p1 - p0) x (p2 - p0) = D[:, :, 2] x (-D[:, :, 1])
     a, b = D[:, :, 2], D[:, :, 1]

@@ -185,6 +185,30 @@ def test_a_spoiled_neighbour_joins_the_cluster():
     assert np.isfinite(A).all() and (A > 0).all()
 
 
+def test_a_degenerate_face_on_a_thin_tube_stays_local(monkeypatch):
+    # one coincident pair on the r = 1e-8 tube: the lengthened short edges spoil their
+    # thin neighbours, so the cluster grows along the ring (16 rounds here), but the
+    # rest of the tube keeps the raise answer
+    import ddgkit.geometry.metric as metric
+
+    V, F = _tube(1e-8)
+    clean = ddg.mean_curvature(V, F, degenerate="raise")
+    V = np.asarray(V).copy()
+    a, b, _ = F[100]
+    V[a] = V[b]
+    H_m = ddg.mean_curvature(V, F)
+    assert np.isfinite(H_m).all()
+    same = np.isclose(H_m, clean, rtol=1e-9, atol=0)
+    assert same.mean() > 0.8
+    assert np.median(H_m * 2e-8) == pytest.approx(1.0014887740098877, rel=1e-9)
+    # past the round limit: one increment for every edge (Sharp and Crane's form)
+    monkeypatch.setattr(metric, "_MEND_ROUNDS", 1)
+    L = ddg.face_edge_lengths(V, F)
+    Lm, delta = ddg.mollify_lengths(L, F, n_vertices=len(V))
+    np.testing.assert_allclose(Lm, L + delta, rtol=1e-15, atol=1e-30)
+    assert delta > 0 and ((Lm.sum(axis=1, keepdims=True) - 2 * Lm) > 0).all()
+
+
 # -- item 7: loose parameters ------------------------------------------------------------
 
 

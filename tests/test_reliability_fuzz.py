@@ -173,7 +173,8 @@ mesh_cases = st.tuples(
 def check_mesh_case(name, family, valid, invalid, seed) -> None:
     rng = np.random.default_rng(seed)
     V, F = _shape(rng, family)
-    V, F, culprit = _corrupt(rng, V, F, [*valid, *([invalid] if invalid else [])])
+    with np.errstate(over="ignore", invalid="ignore"):  # near_max + needle can give inf:
+        V, F, culprit = _corrupt(rng, V, F, [*valid, *([invalid] if invalid else [])])
     fn = FNS[name]
     kind = H.kind_of(name, fn)
     n = len(V)

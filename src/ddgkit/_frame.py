@@ -45,8 +45,10 @@ def unit_frame(
     (the extent is taken from halved coordinates, so it cannot overflow).
     With ``center`` the frame is also centred on the middle of their bounding
     box (for translation-invariant tests far from the origin); otherwise
-    ``c = 0`` and the frame is an exact rescaling. Coincident vertices or no
-    faces give ``s = 1`` (and no centring).
+    ``c = 0`` and the frame is an exact rescaling. No faces give ``s = 1``
+    and no centring; used vertices that all coincide give ``s = 1``, centred
+    (at 0) with ``center``. Past an extent of ``2**1022`` (coordinates near
+    1e308), ``s = 2**1023``.
     """
     if F.shape[0] == 0 or V.shape[0] == 0:
         return V, 1.0
@@ -57,6 +59,9 @@ def unit_frame(
     lo, hi = lo * 0.5, hi * 0.5
     ext = float(np.max(hi - lo))
     if not (np.isfinite(ext) and ext > 0):
+        if center and np.isfinite(ext):  # every used vertex at one point: it goes to 0
+            with np.errstate(over="ignore"):  # (unused rows are never read)
+                return V - (lo + hi), 1.0
         return V, 1.0
     if ext >= 2.0**1022:
         # near the float64 limit: 2 * pow2_scale(ext) would be inf, and so might

@@ -84,7 +84,11 @@ def _shape(rng: np.random.Generator, family: str) -> tuple[np.ndarray, np.ndarra
 
 
 VALID_CORRUPTIONS = ("swap", "collapse", "coincident", "needle", "duplicate", "drop",
-                     "unreferenced", "scale", "planar", "reverse_all")
+                     "unreferenced", "scale", "planar", "reverse_all",
+                     # issue 23: no faces (item 3), thin in one direction (item 5),
+                     # a face also present reversed (item 9), coordinates up to 1.7e308
+                     # (item 8)
+                     "no_faces", "thin", "fold", "near_max")
 INVALID_CORRUPTIONS = ("negative", "index_n", "overflow", "uint64", "float_index",
                        "nan_vertex", "inf_vertex")
 
@@ -119,9 +123,20 @@ def _corrupt(rng, V, F, names):
         elif c == "unreferenced":
             V = np.vstack([V, rng.normal(size=(int(rng.integers(1, 4)), 3))])
         elif c == "scale":  # extreme scales: test_reliability_scale.py
-            V = V * 10.0 ** float(rng.uniform(-30, 30))
+            with np.errstate(over="ignore"):  # after "near_max": inf, a named bad vertex
+                V = V * 10.0 ** float(rng.uniform(-30, 30))
         elif c == "planar":
             V[:, 2] = 0.0
+        elif c == "no_faces":
+            F = F[:0]
+        elif c == "thin":
+            V[:, k] *= 10.0 ** float(rng.uniform(-12, -6))
+        elif c == "fold":
+            F = np.vstack([F, F[i, [1, 0, 2]]])
+        elif c == "near_max":
+            big = float(np.abs(V).max())
+            if 0 < big < np.inf:
+                V = V / big * (float(rng.uniform(0.1, 1.0)) * 1.7e308)
         elif c == "negative":
             F[i, k] = -int(rng.integers(1, n + 2))
             culprit = i
@@ -158,7 +173,8 @@ mesh_cases = st.tuples(
 def check_mesh_case(name, family, valid, invalid, seed) -> None:
     rng = np.random.default_rng(seed)
     V, F = _shape(rng, family)
-    V, F, culprit = _corrupt(rng, V, F, [*valid, *([invalid] if invalid else [])])
+    with np.errstate(over="ignore", invalid="ignore"):  # near_max + needle can give inf:
+        V, F, culprit = _corrupt(rng, V, F, [*valid, *([invalid] if invalid else [])])
     fn = FNS[name]
     kind = H.kind_of(name, fn)
     n = len(V)
@@ -168,7 +184,7 @@ def check_mesh_case(name, family, valid, invalid, seed) -> None:
                 L = ddg.face_edge_lengths(np.nan_to_num(V, posinf=0, neginf=0), F)
             except ddg.DDGError:
                 return
-            if invalid is not None:  # corrupt a length instead of a vertex
+            if invalid is not None and len(L):  # corrupt a length instead of a vertex
                 L[int(rng.integers(0, len(L))), int(rng.integers(0, 3))] = np.nan
                 culprit = None
         else:

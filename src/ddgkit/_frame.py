@@ -15,6 +15,7 @@ import numpy as np
 
 from ._kernels.scale import pow2_scale
 from ._typing import FloatArray, IndexArray
+from .errors import MeshError
 
 __all__: list[str] = []  # private helpers
 
@@ -44,8 +45,10 @@ def unit_frame(
     (the extent is taken from halved coordinates, so it cannot overflow).
     With ``center`` the frame is also centred on the middle of their bounding
     box (for translation-invariant tests far from the origin); otherwise
-    ``c = 0`` and the frame is an exact rescaling. Coincident vertices or no
-    faces give ``s = 1`` (and no centring).
+    ``c = 0`` and the frame is an exact rescaling. No faces give ``s = 1``
+    and no centring; used vertices that all coincide give ``s = 1``, centred
+    (at 0) with ``center``. Past an extent of ``2**1022`` (coordinates near
+    1e308), ``s = 2**1023``.
     """
     if F.shape[0] == 0 or V.shape[0] == 0:
         return V, 1.0
@@ -56,9 +59,43 @@ def unit_frame(
     lo, hi = lo * 0.5, hi * 0.5
     ext = float(np.max(hi - lo))
     if not (np.isfinite(ext) and ext > 0):
+        if center and np.isfinite(ext):  # every used vertex at one point: it goes to 0
+            with np.errstate(over="ignore"):  # (unused rows are never read)
+                return V - (lo + hi), 1.0
         return V, 1.0
+    if ext >= 2.0**1022:
+        # near the float64 limit: 2 * pow2_scale(ext) would be inf, and so might
+        # V - c; take s = 2**1023 and centre the halved (exact) coordinates
+        s = 2.0**1023
+        if center:
+            return (V * 0.5 - 0.5 * (lo + hi)) / 2.0**1022, s
+        return V / s, s
     s = 2.0 * pow2_scale(ext)
     out = V - (lo + hi) if center else V
     if s == 1.0:
         return (out.copy() if center else out), 1.0
     return out / s, s
+
+
+def scale_back(d: FloatArray, s: float, what: str = "distances") -> FloatArray:
+    """``d * s``, in place, for lengths ``d`` measured in a :func:`unit_frame` of scale ``s``.
+
+    ``+inf`` entries (unreachable vertices) stay ``+inf``; a finite entry
+    whose physical value overflows float64 raises :class:`MeshError` naming
+    the vertex rather than turn into inf (ddgkit never returns NaN or inf
+    silently). O(n).
+    """
+    if s == 1.0:
+        return d
+    finite = np.isfinite(d)
+    with np.errstate(over="ignore"):
+        d *= s
+    over = finite & np.isinf(d)
+    if over.any():
+        v = int(np.flatnonzero(over)[0])
+        raise MeshError(
+            f"{what} of this mesh overflow float64 (at vertex {v}); rescale the "
+            "coordinates towards 1",
+            vertex=v,
+        )
+    return d

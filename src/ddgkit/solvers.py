@@ -203,8 +203,6 @@ def _as_square_symmetric(M: Any, name: str, symmetry_rtol: float) -> sp.csr_arra
         S = sp.csr_array(a)
     if S.ndim != 2 or S.shape[0] != S.shape[1]:
         raise ParameterError(f"`{name}` must be square, got shape {S.shape}", parameter=name)
-    if S.shape[0] == 0:
-        raise ParameterError(f"`{name}` is empty (0 x 0)", parameter=name)
     S.sum_duplicates()
     if not np.isfinite(S.data).all():
         r = int(np.repeat(np.arange(S.shape[0]), np.diff(S.indptr))[~np.isfinite(S.data)][0])
@@ -298,6 +296,9 @@ class _Factor:
         self.n = M.shape[0]
         self.backend = backend
         self.ordering: IndexArray | None = None
+        if self.n == 0:  # an empty system (a mesh without vertices): nothing to factorise
+            self.ordering = None if backend == "cholmod" else np.zeros(0, dtype=np.int64)
+            return
         if backend == "cholmod":
             ip, ix, data = _lower_csc(M)
             try:
@@ -430,6 +431,8 @@ class _Factor:
             )
 
     def solve(self, b: FloatArray) -> FloatArray:
+        if self.n == 0:
+            return np.zeros(np.shape(b))
         if self.backend == "cholmod":
             bb = np.ascontiguousarray(b, dtype=np.float64)
             x = np.empty_like(bb)
@@ -485,7 +488,8 @@ class SPDSolver:
     M : (n, n) sparse matrix or array_like of float
         Symmetric; positive definite, or positive semi-definite with exactly
         the component-wise constants as null space when
-        ``nullspace="constant"``.
+        ``nullspace="constant"``. ``n = 0`` (the operator of a mesh without
+        vertices) is allowed: every solve returns an empty array.
     nullspace : {"none", "constant"}
         ``"constant"`` pins one vertex (the lowest index) of every connected
         component of ``M``'s sparsity graph to zero, factorises the reduced
@@ -631,10 +635,38 @@ class SPDSolver:
                 "`weights` only applies with nullspace='constant'", parameter="weights"
             )
         self._factor = _Factor(K, used, q, probe)
+        self._ordering_given = q
         S.data.flags.writeable = False
         self._M = S
         self._n = n
         self._backend = used
+
+    # pickling --------------------------------------------------------------
+    def __getstate__(self) -> dict[str, Any]:
+        """State for :mod:`pickle` and :func:`copy.deepcopy`: everything but the factor.
+
+        The factorisation (a CHOLMOD, cvxopt or SuperLU object) cannot be
+        pickled; the matrix, the null-space data and the elimination order
+        given are kept, and :meth:`__setstate__` factorises again with the
+        same backend. So a solver shipped to another process (a Dask worker)
+        costs one factorisation there, and solves as the original does.
+        """
+        state = self.__dict__.copy()
+        del state["_factor"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Restore from :meth:`__getstate__`, factorising the matrix again (no probe)."""
+        self.__dict__.update(state)
+        S = self._M
+        for a in (S.data, self._components, self._pinned):
+            if a is not None:
+                a.flags.writeable = False  # as built (pickle restores arrays writeable)
+        if self._pinned is None:
+            K = S
+        else:
+            K = _pin_rows(S, self._pinned)
+        self._factor = _Factor(K, self._backend, self._ordering_given, probe=False)
 
     # read-only views -------------------------------------------------------
     @property
@@ -907,7 +939,12 @@ class DirichletSPDSolver:
         """
         bb = as_vertex_values(b, self._n, name="b")
         c = self._fixed.size
-        xc = np.asarray(fixed_values, dtype=np.float64)
+        xc = np.asarray(fixed_values)
+        if xc.dtype.kind not in "iuf":
+            raise ParameterError(
+                f"`fixed_values` must be numbers, got dtype {xc.dtype}", parameter="fixed_values"
+            )
+        xc = xc.astype(np.float64)
         try:
             if bb.ndim == 1:
                 xc = np.broadcast_to(xc, (c,))

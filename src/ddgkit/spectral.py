@@ -75,7 +75,11 @@ class Eigenpairs(NamedTuple):
 
 
 def _as_times(times: ArrayLike, name: str = "times") -> FloatArray:
-    t = np.atleast_1d(np.asarray(times, dtype=np.float64))
+    a = np.asarray(times)
+    if a.dtype.kind not in "iuf":  # text such as "0.1", bools, objects: not times
+        raise ParameterError(f"`{name}` must be a number or a list of numbers, got {times!r}",
+                             parameter=name)
+    t = np.atleast_1d(a.astype(np.float64))
     if t.ndim != 1 or t.size == 0:
         raise ParameterError(f"`{name}` must be a number or a non-empty 1-D list", parameter=name)
     if not np.isfinite(t).all() or (t < 0).any():
@@ -1152,4 +1156,6 @@ def heat_kernel_signature(
     """
     Vv, Ff = as_mesh(V, F)
     k = min(as_count(k, "k", minimum=1), Vv.shape[0])
+    if k == 0:  # a mesh without vertices: no rows
+        return np.zeros((0, _as_times(times).size))
     return LaplacianEigenpairsSolver(Vv, Ff, laplacian=laplacian).heat_kernel_signature(times, k=k)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._frame import column_extremes
+from .._frame import scale_back as _scale_back
 from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, mesh_function
@@ -221,7 +222,6 @@ class FastMarchingDistanceSolver:
         self._F = Ff
         from . import _fmm_kernels as K  # lazy: numba is imported here, not by `import ddgkit`
 
-        self._K = K
         if m == 0:
             self._L = np.zeros((0, 3))
         else:
@@ -286,11 +286,11 @@ class FastMarchingDistanceSolver:
         if self._F.shape[0] == 0:
             d[src] = 0.0
             return d
-        self._K.march(
+        from . import _fmm_kernels as K
+
+        K.march(
             self._F, self._L, self._vf_ptr, self._vf_idx, self._dep_ptr, self._dep_face,
             self._dep_corner, self._split_c, self._split_l[0], self._split_l[1],
             self._split_l[2], np.sort(self._inv[src]), d,
         )
-        if self._scale != 1.0:
-            d *= self._scale
-        return d[self._inv]
+        return _scale_back(d[self._inv], self._scale)

@@ -19,10 +19,11 @@ from typing import Any, Literal
 import numpy as np
 import scipy.sparse as sp
 
+from .._frame import scale_back as _scale_back
 from .._frame import unit_frame as _unit_frame
 from .._mesh import Mesh, mesh_input
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
-from .._validate import as_indices, as_mesh, as_option, as_positive, mesh_function
+from .._validate import as_flag, as_indices, as_mesh, as_option, as_positive, mesh_function
 from ..errors import ParameterError
 from ..geometry.metric import mean_edge_length, metric_unchecked
 from ..mesh.edges import edge_topology_unchecked
@@ -251,7 +252,7 @@ class HeatMethodDistanceSolver:
         topo = mesh.edge_topology if mesh is not None else edge_topology_unchecked(Ff, n)
         tt = None if t is None else as_positive(t, "t")
         self._boundary = as_option(boundary, _BOUNDARIES, "boundary")
-        self._robust = bool(robust)
+        self._robust = as_flag(robust, "robust")
         self._n = n
         self._n_flips = 0
 
@@ -340,6 +341,10 @@ class HeatMethodDistanceSolver:
 
     def _heat_solver(self, fixed: IndexArray) -> SPDSolver | DirichletSPDSolver:
         M = sp.csr_array(self._A + self._tu * self._W)
+        if fixed.size == self._n and self._n:
+            # no face: every vertex is unused and no heat flows. Any u will do, since
+            # _shift gives such vertices 0 (a source) or inf without reading phi
+            return SPDSolver(sp.eye_array(self._n, format="csr"), backend=self._backend)
         if fixed.size == 0:
             # assembled here, exactly symmetric: no symmetry check. The probe (a test
             # solve) is skipped where the condition number is bounded: W is PSD, so
@@ -453,6 +458,8 @@ class HeatMethodDistanceSolver:
                 parameter="sources",
                 vertex=v,
             )
+        if self._F.shape[0] == 0:  # no face: 0 at the sources, inf elsewhere
+            return self._shift(np.zeros(self._n), src)
         rhs = np.zeros(self._n)
         rhs[src] = 1.0
         if self._heat_d is None:  # Neumann, or a mesh without boundary
@@ -484,17 +491,12 @@ class HeatMethodDistanceSolver:
         if s.size == 0:
             return d
         if self._ncomp == 1 and self._unused.size == 0:  # one piece, every vertex on it
-            d = phi - phi[s].min()
-            if self._scale != 1.0:
-                d *= self._scale
-            return d
+            return _scale_back(phi - phi[s].min(), self._scale)
         low = np.full(self._ncomp, np.inf)
         np.minimum.at(low, lab[s], phi[s])
         reach = (lab >= 0) & np.isfinite(low[np.maximum(lab, 0)])
         d[reach] = phi[reach] - low[lab[reach]]
-        if self._scale != 1.0:
-            d[reach] *= self._scale
-        return d
+        return _scale_back(d, self._scale)
 
 
 @mesh_function

@@ -76,7 +76,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_faces, as_lengths, as_mesh, as_option, mesh_function
+from .._validate import as_count, as_faces, as_flag, as_lengths, as_mesh, as_option, mesh_function
 from ..geometry.areas import VertexAreaKind, face_areas_unit, vertex_areas_unit
 from ..geometry.cotan import metric_cotangents
 from ..geometry.metric import (
@@ -331,7 +331,8 @@ def hodge0(
     """
     as_option(kind, _KINDS, "kind")
     Vv, Ff = as_mesh(V, F)
-    return _diag(_star0(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0], kind), bool(inverse))
+    inv = as_flag(inverse, "inverse")
+    return _diag(_star0(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0], kind), inv)
 
 
 @mesh_function
@@ -395,7 +396,7 @@ def hodge1(
     """
     Vv, Ff = as_mesh(V, F)
     w, noise = _star1(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0])
-    return _diag(w, bool(inverse), noise)
+    return _diag(w, as_flag(inverse, "inverse"), noise)
 
 
 @mesh_function
@@ -454,7 +455,7 @@ def hodge2(
     Vv, Ff = as_mesh(V, F)
     # the inverse is the face areas themselves (not 1 / (1 / A), which would
     # lose tiny faces next to big ones)
-    return _diag(_star2(metric_unchecked(Vv, Ff, degenerate), bool(inverse)), False)
+    return _diag(_star2(metric_unchecked(Vv, Ff, degenerate), as_flag(inverse, "inverse")), False)
 
 
 def hodge0_intrinsic(
@@ -505,7 +506,8 @@ def hodge0_intrinsic(
     as_option(kind, _KINDS, "kind")
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    return _diag(_star0(metric_intrinsic_unchecked(l, degenerate), Ff, n, kind), bool(inverse))
+    met = metric_intrinsic_unchecked(l, degenerate, Ff, n)
+    return _diag(_star0(met, Ff, n, kind), as_flag(inverse, "inverse"))
 
 
 def hodge1_intrinsic(
@@ -550,8 +552,8 @@ def hodge1_intrinsic(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    w, noise = _star1(metric_intrinsic_unchecked(l, degenerate), Ff, n)
-    return _diag(w, bool(inverse), noise)
+    w, noise = _star1(metric_intrinsic_unchecked(l, degenerate, Ff, n), Ff, n)
+    return _diag(w, as_flag(inverse, "inverse"), noise)
 
 
 def hodge2_intrinsic(
@@ -595,5 +597,6 @@ def hodge2_intrinsic(
     [6.0]
     """
     n = as_count(n_vertices, "n_vertices")
-    l, _ = as_lengths(lengths, F, n)
-    return _diag(_star2(metric_intrinsic_unchecked(l, degenerate), bool(inverse)), False)
+    l, Ff = as_lengths(lengths, F, n)
+    inv = as_flag(inverse, "inverse")
+    return _diag(_star2(metric_intrinsic_unchecked(l, degenerate, Ff, n), inv), False)

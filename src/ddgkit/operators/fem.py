@@ -60,6 +60,7 @@ from ..geometry.metric import (
     Degenerate,
     degenerate_mask,
     metric_intrinsic_unchecked,
+    raise_side_overflow,
     unit_scale_norms,
 )
 from .laplacian import _assemble_symmetric
@@ -91,9 +92,12 @@ def _hat_gradients(
     # sides, coordinate-major: D[:, f, k] = p[k+2] - p[k+1] (counter-clockwise, opposite k)
     X = np.take(np.ascontiguousarray(V.T), F, axis=1)
     D = np.zeros_like(X)
-    np.subtract(X[:, :, 2], X[:, :, 1], out=D[:, :, 0])
-    np.subtract(X[:, :, 0], X[:, :, 2], out=D[:, :, 1])
-    np.subtract(X[:, :, 1], X[:, :, 0], out=D[:, :, 2])
+    with np.errstate(over="ignore"):  # a difference beyond float64: MeshError below
+        np.subtract(X[:, :, 2], X[:, :, 1], out=D[:, :, 0])
+        np.subtract(X[:, :, 0], X[:, :, 2], out=D[:, :, 1])
+        np.subtract(X[:, :, 1], X[:, :, 0], out=D[:, :, 2])
+    if not np.isfinite(D).all():
+        raise_side_overflow(V, F)
     lengths, s = unit_scale_norms(D)  # scales D in place
     # 2 A N = (p1 - p0) x (p2 - p0) = D[:, :, 2] x (-D[:, :, 1])
     a, b = D[:, :, 2], D[:, :, 1]
@@ -441,7 +445,7 @@ def _intrinsic_gradients(
     """
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
-    met = metric_intrinsic_unchecked(l, degenerate)
+    met = metric_intrinsic_unchecked(l, degenerate, Ff, n)
     G, area = _hat_gradients_layout(met.lengths)
     if not met.keep.all():  # degenerate="drop"
         G[~met.keep] = 0.0
@@ -469,8 +473,9 @@ def gradient_operator_intrinsic(
         Number of vertices ``n`` (never inferred from ``F``).
     degenerate : {"mollify", "raise", "drop"}
         Policy for faces that (nearly) violate the triangle inequality, as in
-        :func:`cotan_laplacian_intrinsic`: ``"mollify"`` lengthens every side
-        by the same small amount first (intrinsic mollification); ``"drop"``
+        :func:`cotan_laplacian_intrinsic`: ``"mollify"`` first lengthens the
+        edges of the degenerate faces by a small amount (intrinsic
+        mollification, :mod:`ddgkit.geometry.metric`); ``"drop"``
         gives those faces zero rows; ``"raise"`` names the first one.
 
     Returns

@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 from PIL import Image, ImageDraw
 
 from .._typing import ArrayLike
-from .._validate import as_count, as_mesh, mesh_function
+from .._validate import as_count, as_flag, as_mesh, mesh_function
 from ..errors import ParameterError
 from . import _font
 from .camera import View
@@ -201,6 +201,7 @@ def render_fields(
     (200, 240, 3)
     """
     V, F = as_mesh(V, F)
+    titles = as_flag(titles, "titles")
     n, m = V.shape[0], F.shape[0]
     items = list(dict(fields).items())
     if not items:

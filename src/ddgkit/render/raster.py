@@ -45,7 +45,16 @@ from PIL import Image, ImageDraw
 
 from .._frame import unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_indices, as_mesh, as_option, as_vertex_values, mesh_function
+from .._validate import (
+    as_count,
+    as_flag,
+    as_indices,
+    as_mesh,
+    as_option,
+    as_real,
+    as_vertex_values,
+    mesh_function,
+)
 from ..errors import MeshError, ParameterError
 from . import _font
 from .camera import View, parse_views, resolve_front, view_angles, view_rotation
@@ -713,6 +722,11 @@ def render_mesh(
             f"{ss}^2 exceeds {_MAX_SAMPLES} samples; choose a smaller width/height",
             parameter="width",
         )
+    if diverging is not None:
+        diverging = as_flag(diverging, "diverging")
+    center = as_real(center, "center")
+    wireframe = as_flag(wireframe, "wireframe")
+    shading = as_flag(shading, "shading")
     if cmap is not None:
         as_option(cmap, tuple(COLORMAPS), "cmap")
     bg = _parse_background(background)

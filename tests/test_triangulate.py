@@ -327,3 +327,20 @@ def test_a_comb_of_a_thousand_corners():
     area = check_triangulation(V, list(range(k)), T, np.array([0.0, 0.0, 1.0]))
     assert area == pytest.approx(shoelace(xy), rel=1e-12)
     assert k == 4 * teeth and T.shape == (k - 2, 3)
+
+
+@pytest.mark.parametrize("block", [1, 2, 3, 5, 7, 64])
+def test_edge_keys_in_blocks_equal_the_whole_pass(block, monkeypatch):
+    # polygons of 3 to 6 corners; a block boundary may fall anywhere, also on a closing corner
+    import ddgkit.io.polygons as poly
+
+    rng = np.random.default_rng(block)
+    counts = rng.integers(3, 7, size=40)
+    flat = rng.integers(0, 30, size=int(counts.sum()))
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    nxt = np.concatenate([np.r_[flat[s + 1:s + k], flat[s]]
+                           for s, k in zip(starts, counts, strict=True)])
+    n = 30
+    want = np.unique(np.minimum(flat, nxt) * n + np.maximum(flat, nxt))
+    monkeypatch.setattr(poly, "_KEY_BLOCK", block)
+    np.testing.assert_array_equal(poly._edge_keys(flat, starts, counts, n), want)

@@ -163,15 +163,7 @@ def _triangulate(flat: np.ndarray, counts: np.ndarray,
     starts = np.zeros(npoly, dtype=np.int64)
     np.cumsum(counts[:-1], out=starts[1:])
     n = int(flat.max()) + 1
-    # sorted keys lo * n + hi of the polygon edges: the edges a diagonal must not repeat
-    succ = np.empty_like(flat)  # the next corner of each corner
-    succ[:-1] = flat[1:]
-    succ[starts + counts - 1] = flat[starts]
-    key = np.minimum(flat, succ)
-    key *= n
-    key += np.maximum(flat, succ, out=succ)
-    taken = _sorted_unique(key)
-    del succ, key
+    taken = _edge_keys(flat, starts, counts, n)
 
     from .._kernels.polygons import fan_safe
 
@@ -188,19 +180,31 @@ def _triangulate(flat: np.ndarray, counts: np.ndarray,
         if win.size < cand.size:  # more rounds (or the ear clipper) follow
             taken = _sorted_unique(np.concatenate([taken, new]))
 
-    # fans: triangle j of polygon p is (v_r, v_{r+j}, v_{r+j+1})
+    rest = np.flatnonzero(big & (rot < 0))
+    if not rest.size:
+        del taken  # only the ear clipper needs it
+    # fans: triangle j of polygon p is (v_r, v_{r+j}, v_{r+j+1}); one index array at a
+    # time, reused in place, keeps the temporaries to two triangle-sized arrays
     first = np.zeros(npoly, dtype=np.int64)
     np.cumsum(ntri[:-1], out=first[1:])
-    j = np.arange(poly.size) - first[poly] + 1
     base = starts[poly]
     F = np.empty((poly.size, 3), dtype=np.int64)
-    F[:, 0], F[:, 1], F[:, 2] = flat[base], flat[base + j], flat[base + j + 1]
+    F[:, 0] = flat[base]
+    at = np.arange(poly.size, dtype=np.int64)
+    at -= first[poly]
+    del first
+    at += 1
+    at += base  # base + j
+    F[:, 1] = flat[at]
+    at += 1
+    F[:, 2] = flat[at]
     turned = np.flatnonzero(rot[poly] > 0)  # the few fans from another corner
     if turned.size:
-        rt, k, b, jt = rot[poly[turned]], counts[poly[turned]], base[turned], j[turned]
+        b = base[turned]
+        rt, k, jt = rot[poly[turned]], counts[poly[turned]], at[turned] - 1 - b
         F[turned] = np.stack([flat[b + rt], flat[b + (rt + jt) % k],
                               flat[b + (rt + jt + 1) % k]], axis=1)
-    rest = np.flatnonzero(big & (rot < 0))
+    del at, base
     if rest.size:
         F[np.isin(poly, rest)] = _ear_clip(flat, starts, counts, rest, V, taken, n)
     return np.ascontiguousarray(F, dtype=np.int64), poly
@@ -234,6 +238,35 @@ def _fan_round(flat: np.ndarray, starts: np.ndarray, counts: np.ndarray, cand: n
     fails[who[clash]] = True
     ok = ~fails[who]
     return cand[~fails[cand]], key[ok]
+
+
+#: corners per block of the edge-key pass (bounds its temporaries to a few times 8 MiB)
+_KEY_BLOCK = 1 << 20
+
+
+def _edge_keys(flat: np.ndarray, starts: np.ndarray, counts: np.ndarray, n: int) -> np.ndarray:
+    """Sorted unique keys ``lo * n + hi`` of the polygon edges: what a diagonal must not repeat.
+
+    Each corner and the next corner of its polygon make one edge. The keys are
+    built and deduplicated block by block of corners, so the temporaries stay a
+    few times :data:`_KEY_BLOCK` entries whatever the mesh size.
+    """
+    ends = starts + counts - 1  # the corner closing each polygon (ascending)
+    blocks = []
+    for lo in range(0, flat.size, _KEY_BLOCK):
+        hi = min(lo + _KEY_BLOCK, flat.size)
+        a = flat[lo:hi]
+        b = np.empty_like(a)  # the next corner of each corner
+        b[:-1] = a[1:]
+        p = np.arange(np.searchsorted(ends, lo), np.searchsorted(ends, hi))
+        if hi < flat.size:
+            b[-1] = flat[hi]  # overwritten below when corner hi - 1 closes its polygon
+        b[ends[p] - lo] = flat[starts[p]]
+        key = np.minimum(a, b)
+        key *= n
+        key += np.maximum(a, b, out=b)
+        blocks.append(_sorted_unique(key))
+    return _sorted_unique(np.concatenate(blocks)) if len(blocks) > 1 else blocks[0]
 
 
 def _sorted_unique(keys: np.ndarray) -> np.ndarray:

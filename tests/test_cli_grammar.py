@@ -107,7 +107,7 @@ def json_argv(command, d):
         "curve": ["curve", d / "circle.csv", "--closed", "--smooth", "implicit", "--dt",
                   "0.001", "-o", d / "c2.csv"],
         "verify": ["verify", "--quick", "--quantity", "circle_tangent", "--no-plots",
-                   "-o", d / "ver"],
+                   "-o", d / "ver.md"],
     }[command]
 
 

@@ -127,9 +127,9 @@ def test_cli_verify(tmp_path, capsys):
     from ddgkit.cli import main
 
     assert main(["verify", "--quick", "--quantity", "circle_tangent", "-o",
-                 str(tmp_path)]) == 0
-    assert (tmp_path / "verify.md").exists()
-    assert (tmp_path / "convergence_curves.png").exists()
+                 str(tmp_path / "v.md")]) == 0
+    assert (tmp_path / "v.md").read_text().startswith("# ddgkit verification")
+    assert (tmp_path / "v_convergence_curves.png").exists()
     assert "circle_tangent" in capsys.readouterr().out
 
 

@@ -55,8 +55,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="ddgkit",
         description="Discrete differential geometry of curves and triangle meshes.",
         epilog="Every command: MESH is a mesh file or 'spot' (the built-in cow, the default); "
-        "--triangulate splits polygons; -o names the output (a folder for report and "
-        "verify, default ddgkit-report/ and ddgkit-verify/), never an input; --plot FILE.png "
+        "--triangulate splits polygons; -o names the output (a folder only for report, "
+        "default ddgkit-report/), never an input; --plot FILE.png "
         "renders the computed field; --json prints a summary as JSON; --quiet prints only "
         "errors; progress goes to stderr when it is a terminal. Fields are named "
         "gaussian_curvature, mean_curvature, k1, k2, ... everywhere (old spellings work).",

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from .._text import printable
-from ._common import Reporter, add_output, add_reporting
+from ._common import Reporter, add_output, add_reporting, check_output
 
 
 def register(sub: Any) -> argparse.ArgumentParser:
@@ -27,11 +27,11 @@ def register(sub: Any) -> argparse.ArgumentParser:
         help="measure errors and convergence orders of each quantity on analytic shapes",
         description="Run the verification lab: each discrete quantity on spheres, ellipsoids, "
         "tori, catenoids, circles, ellipses and helices at increasing refinement; writes a "
-        "Markdown table (verify.md) and log-log plots (convergence_*.png) into one folder "
-        "(-o, default ddgkit-verify/ in the current directory).",
+        "Markdown table (-o, default verify.md in the current directory) and, beside it, "
+        "log-log plots named after it (verify_convergence_<group>.png).",
     )
-    add_output(p, "output folder for verify.md and the plots (as for report, -o names a "
-               "folder here)", default="ddgkit-verify", metavar="FOLDER")
+    add_output(p, "the Markdown table (.md); the plots go beside it as "
+               "STEM_convergence_<group>.png", default="verify.md", metavar="FILE.md")
     p.add_argument("--quick", action="store_true", help="drop the finest level (seconds)")
     p.add_argument("--quantity", action="append", default=None,
                    help="only this quantity (repeatable)")
@@ -66,22 +66,23 @@ def run(args: argparse.Namespace) -> int:
     from ..verify import plot_convergence, verification_table, verify
 
     rep = Reporter("verify", args)
+    check_output(args.output, (".md",), [])
     out = Path(args.output)
-    out.mkdir(parents=True, exist_ok=True)
+    out.parent.mkdir(parents=True, exist_ok=True)
     studies = verify(quick=args.quick, quantities=args.quantity, progress=rep.step)
     table = verification_table(studies)
-    (out / "verify.md").write_text("# ddgkit verification\n\n" + table)
+    out.write_text("# ddgkit verification\n\n" + table)
     plots: list[str] = []
     if not args.no_plots:
         for group, prefixes in _GROUPS.items():
             sel = [s for s in studies if s.quantity.startswith(prefixes)]
             if sel:
                 rep.step(f"plotting {group}")
-                plots.append(str(out / f"convergence_{group}.png"))
+                plots.append(str(out.with_name(f"{out.stem}_convergence_{group}.png")))
                 plot_convergence(sel, plots[-1], title=group)
-    lines = [table.rstrip("\n"), f"wrote {printable(out / 'verify.md')}"
-             + ("" if args.no_plots else " and convergence_*.png")]
-    summary = {"output": str(out), "table": str(out / "verify.md"), "plots": plots,
+    lines = [table.rstrip("\n"), f"wrote {printable(out)}"
+             + ("" if args.no_plots else f" and {out.stem}_convergence_*.png")]
+    summary = {"output": str(out), "table": str(out), "plots": plots,
                "studies": [{"quantity": s.quantity, "surface": s.surface, "family": s.family,
                             "h": s.h, "l2": s.l2, "linf": s.linf} for s in studies]}
     return rep.done(summary, lines)

@@ -12,6 +12,7 @@ the source file's size and mtime.
 from __future__ import annotations
 
 import os
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -47,14 +48,36 @@ def candidates() -> list[tuple[str, int]]:
     return out
 
 
+def _split_file(token: str) -> tuple[Path, int] | None:
+    """``path`` or ``path@levels`` naming an existing mesh file, else None."""
+    path, _, level = token.rpartition("@")
+    if path and level.isdigit() and Path(path).is_file():
+        return Path(path), int(level)
+    if Path(token).is_file():
+        return Path(token), 0
+    return None
+
+
 def resolve(token: str) -> str:
-    """A size (``500k``) or an explicit name (``ogre@1``) -> a mesh name."""
+    """A size (``500k``), a name (``ogre@1``) or a mesh file (``x.ply``, ``x.ply@1``) -> a name.
+
+    A file is any path ``ddgkit.read_mesh`` reads (OFF, OBJ, PLY, STL; polygons are
+    fan-triangulated, STL vertices merged); ``@k`` subdivides it ``k`` times. Its name
+    is the path as given, with ``@k`` appended.
+    """
+    hit = _split_file(token)
+    if hit is not None:
+        return f"{hit[0]}@{hit[1]}"
     if "@" in token:
         base, level = token.split("@")
         if base not in BASES or not level.isdigit():
             raise ValueError(f"unknown mesh {token!r}; bases are {sorted(BASES)}")
         return token
-    want = parse_size(token)
+    try:
+        want = parse_size(token)
+    except ValueError:
+        raise ValueError(f"{token!r} is neither a size (100k, 2m), a mesh name (ogre@1) nor "
+                         "an existing mesh file") from None
     return min(candidates(), key=lambda c: abs(np.log(c[1] / want)))[0]
 
 
@@ -109,17 +132,21 @@ def _cache_dir() -> Path:
 
 
 def load(name: str, *, cache: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices and faces of ``<base>@<levels>``, read with ``ddgkit.read_mesh``."""
+    """Vertices and faces of ``<base>@<levels>`` or ``<file>@<levels>`` (``ddgkit.read_mesh``)."""
     import ddgkit as ddg
 
-    base, level_s = name.split("@")
+    base, _, level_s = name.rpartition("@")
     level = int(level_s)
-    src = SHARED / BASES[base][0]
+    hit = _split_file(name)
+    src = hit[0] if hit is not None else SHARED / BASES[base][0]
     if level == 0:
-        V, F = ddg.read_mesh(src)
+        V, F = (ddg.read_mesh(src) if hit is None else
+                ddg.read_mesh(src, triangulate=True,
+                              merge_vertices=src.suffix.lower() == ".stl"))
         return clean(np.asarray(V, dtype=np.float64), np.asarray(F, dtype=np.int64))
     st = src.stat()
-    path = _cache_dir() / f"{base}@{level}-{st.st_size}-{int(st.st_mtime)}-v2.npz"
+    stem = base if hit is None else f"{src.stem}-{zlib.crc32(str(src.resolve()).encode()):08x}"
+    path = _cache_dir() / f"{stem}@{level}-{st.st_size}-{int(st.st_mtime)}-v2.npz"
     if cache and path.exists():
         with np.load(path) as z:
             return z["V"], z["F"]

@@ -136,6 +136,82 @@ def _source_vertex(F: np.ndarray, n: int) -> int:
     return int(big[big.size // 2])
 
 
+def _write_strips(path: Path, V: np.ndarray, F: np.ndarray) -> None:
+    """A binary PLY whose faces are triangle strips (``element tristrips``, -1 restarts).
+
+    No peer writes strips, so the suite makes them: greedy strips that walk from a
+    triangle across the edge ``(s[-2], s[-1])`` to its unvisited neighbour, which keeps
+    every triangle's orientation on a consistently oriented mesh (checked by the caller
+    against the faces read back). Python loop over the faces: seconds at 2M faces, once
+    per mesh, untimed.
+    """
+    n, m = V.shape[0], F.shape[0]
+    a = F.ravel()
+    b = np.roll(F, -1, axis=1).ravel()  # directed edge a -> b of face i // 3
+    key = a * np.int64(n) + b
+    order = np.argsort(key)
+    skey = key[order]
+    rev = b * np.int64(n) + a
+    pos = np.minimum(np.searchsorted(skey, rev), skey.size - 1)
+    nb = np.where(skey[pos] == rev, order[pos] // 3, -1)  # face across each directed edge
+    nb_l, F_l = nb.tolist(), F.tolist()
+    seen = bytearray(m)
+    strips: list[int] = []
+    for f0 in range(m):
+        if seen[f0]:
+            continue
+        seen[f0] = 1
+        s = list(F_l[f0])
+        f = f0
+        while True:
+            p, q = s[-2], s[-1]
+            tri = F_l[f]
+            k = next((k for k in range(3) if {tri[k], tri[(k + 1) % 3]} == {p, q}), None)
+            g = nb_l[3 * f + k]
+            if g < 0 or seen[g]:
+                break
+            r = [v for v in F_l[g] if v != p and v != q]
+            if len(r) != 1:
+                break
+            seen[g] = 1
+            s.append(r[0])
+            f = g
+        strips.extend(s)
+        strips.append(-1)
+    idx = np.array(strips[:-1], dtype="<i4")
+    head = (f"ply\nformat binary_little_endian 1.0\ncomment triangle strips, benchmarks/run.py\n"
+            f"element vertex {n}\nproperty double x\nproperty double y\nproperty double z\n"
+            f"element tristrips 1\nproperty list int int vertex_indices\nend_header\n")
+    with open(path, "wb") as fh:
+        fh.write(head.encode("ascii"))
+        fh.write(np.ascontiguousarray(V, dtype="<f8").tobytes())
+        fh.write(np.array([idx.size], dtype="<i4").tobytes())
+        fh.write(idx.tobytes())
+
+
+def _write_ddgkit(p: Path, V: np.ndarray, F: np.ndarray) -> None:
+    lib("ddgkit").write_mesh(p, V, F)  # binary PLY and STL, ASCII OBJ and OFF (its defaults)
+
+
+def _write_igl(p: Path, V: np.ndarray, F: np.ndarray) -> None:
+    igl = lib("igl")
+    binary = p.suffix in (".ply", ".stl")
+    igl.write_triangle_mesh(str(p), V, F,
+                            igl.FileEncoding.Binary if binary else igl.FileEncoding.Ascii)
+
+
+def _write_trimesh(p: Path, V: np.ndarray, F: np.ndarray) -> None:
+    tm = lib("trimesh")
+    tm.Trimesh(vertices=V, faces=F, process=False).export(str(p))  # binary PLY: float32/int32
+
+
+#: who writes the files the reader rows read (``Ctx.file``)
+WRITERS: dict[str, Callable[[Path, np.ndarray, np.ndarray], None]] = {
+    "ddgkit": _write_ddgkit, "igl": _write_igl, "trimesh": _write_trimesh,
+    "strips": _write_strips,
+}
+
+
 class Ctx:
     """One mesh and lazily built inputs shared by the setups."""
 
@@ -157,15 +233,37 @@ class Ctx:
             self._cache[key] = build()
         return self._cache[key]
 
-    def file(self, ext: str) -> Path:
+    def file(self, ext: str, writer: str = "ddgkit") -> Path:
+        """The mesh written as ``ext`` by ``writer`` (see ``WRITERS``), once per mesh."""
+
         def build() -> Path:
-            ddg = lib("ddgkit")
-            p = self.tmp / f"{self.name.replace('@', '_')}.{ext}"
-            kw = {"binary": True} if ext == "ply" else {}
-            ddg.write_mesh(p, self.V, self.F, **kw)
+            stem = "".join(ch if ch.isalnum() else "_" for ch in self.name)
+            p = self.tmp / f"{stem}-{writer}.{ext}"
+            WRITERS[writer](p, self.V, self.F)
             return p
 
-        return self.cached(f"file.{ext}", build)
+        return self.cached(f"file.{writer}.{ext}", build)
+
+    def manifold(self) -> tuple[np.ndarray, np.ndarray, int]:
+        """``V, F, source`` with non-manifold vertices split (``igl.split_nonmanifold``).
+
+        potpourri3d's fast marching raises "handling of nonmanifold mesh not yet
+        implemented" on a mesh with a vertex whose faces form two fans (ogre has three,
+        41706, 46750, 46754, and keeps them through subdivision); each fan gets a vertex
+        of its own, so both libraries march on the same manifold mesh. A manifold mesh
+        (nefertiti) is returned unchanged.
+        """
+
+        def build() -> tuple[np.ndarray, np.ndarray, int]:
+            igl = lib("igl")
+            if np.asarray(igl.is_vertex_manifold(self.F)).all():
+                return self.V, self.F, self.source
+            SV, SF, _ = igl.split_nonmanifold(self.V, self.F)
+            SV = np.ascontiguousarray(SV, dtype=np.float64)
+            SF = np.ascontiguousarray(SF, dtype=np.int64)
+            return SV, SF, _source_vertex(SF, SV.shape[0])
+
+        return self.cached("manifold", build)
 
     def igl_LM(self) -> tuple[Any, Any]:
         igl = lib("igl")
@@ -451,6 +549,15 @@ def _(c):
     return lambda: f(c.F, n=c.n)
 
 
+@impl(o, "other", "igl.edges + scipy CSR")
+def _(c):
+    D, E = _igl_d0(c.F, c.n)
+    j, sgn = _edge_map(c, E)
+    P = sp.csr_array((sgn, (j, np.arange(j.size))), shape=(j.size, j.size))  # peer -> ddgkit
+    _check_same(P @ D, ddg_fn("d0", "operators")(c.F, n_vertices=c.n))
+    return lambda: _igl_d0(c.F, c.n)[0]
+
+
 o = op("dec_d1", "DEC d1 (edge -> face)", "assembly")
 
 
@@ -464,6 +571,58 @@ def _(c):
 def _(c):
     f = peer_fn("gpytoolbox", "dec_d1")
     return lambda: f(c.F)
+
+
+# d0 and d1 as a user of libigl builds them: the edge list from igl.edges /
+# igl.unique_edge_map, the signed incidence as a CSR matrix straight from its three
+# arrays. Each peer numbers and orients the edges its own way (igl.edges: column-major
+# order of the upper triangle; unique_edge_map: first occurrence, either direction), which
+# is a valid d0 / d1 of the same complex; setup asserts that the matrix equals ddgkit's up
+# to that: a permutation of the edges and a sign per edge (ddgkit: sorted pairs, low -> high).
+
+
+def _edge_map(c: Ctx, E: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For peer edges ``E`` (e, 2): ddgkit's index of each, and +1/-1 (same / opposite way)."""
+    D = lib("ddgkit").edges(c.F, n_vertices=c.n)
+    lo, hi = np.minimum(E[:, 0], E[:, 1]), np.maximum(E[:, 0], E[:, 1])
+    j = np.searchsorted(D[:, 0] * np.int64(c.n) + D[:, 1], lo * np.int64(c.n) + hi)
+    if E.shape[0] != D.shape[0] or not np.array_equal(D[j], np.stack([lo, hi], axis=1)):
+        raise RuntimeError("the peer's edges are not ddgkit's edges")
+    return j, np.where(E[:, 0] < E[:, 1], 1.0, -1.0)
+
+
+def _check_same(A: Any, B: Any) -> None:
+    diff = sp.csr_array(A) - sp.csr_array(B)
+    if diff.shape != B.shape or np.abs(diff.data).max(initial=0.0) != 0.0:
+        raise RuntimeError("the peer's matrix differs from ddgkit's beyond edge order and sign")
+
+
+def _igl_d0(F: np.ndarray, n: int) -> tuple[Any, np.ndarray]:
+    igl = lib("igl")
+    E = igl.edges(F)
+    e = E.shape[0]
+    D = sp.csr_array((np.tile([-1.0, 1.0], e), E.ravel(), np.arange(0, 2 * e + 1, 2)),
+                     shape=(e, n))
+    return D, E
+
+
+def _igl_d1(F: np.ndarray) -> tuple[Any, np.ndarray]:
+    igl = lib("igl")
+    E, uE, EMAP = igl.unique_edge_map(F)[:3]  # E[f + m c] is the edge opposite corner c
+    m = F.shape[0]
+    sign = np.where(E[:, 0] == uE[EMAP, 0], 1.0, -1.0)
+    D = sp.csr_array((sign.reshape(3, m).T.ravel(), EMAP.reshape(3, m).T.ravel(),
+                      np.arange(0, 3 * m + 1, 3)), shape=(m, uE.shape[0]))
+    return D, uE
+
+
+@impl(o, "other", "igl.unique_edge_map + scipy CSR")
+def _(c):
+    D, uE = _igl_d1(c.F)
+    j, sgn = _edge_map(c, uE)
+    P = sp.csr_array((sgn, (np.arange(j.size), j)), shape=(j.size, j.size))  # peer -> ddgkit
+    _check_same(D @ P, ddg_fn("d1", "operators")(c.F, n_vertices=c.n))
+    return lambda: _igl_d1(c.F)[0]
 
 
 for _key, _ddg, _gpy, _label in [("dec_hodge0", "hodge0", "dec_h0", "DEC star0 (dual areas)"),
@@ -491,47 +650,203 @@ for _key, _ddg, _gpy, _label in [("dec_hodge0", "hodge0", "dec_h0", "DEC star0 (
     o.impls.append(Impl("gpytoolbox", "gpytoolbox", _mk_g(_gpy)))
 
 
+# The stars from libigl as its users build them (issue 30: the strongest peer, not only
+# gpytoolbox's dec_h*): star0 is libigl's mixed-Voronoi mass matrix, star1 the per-corner
+# cotangents of igl.cotmatrix_entries summed onto the edges of igl.unique_edge_map,
+# star2 the inverse of igl.doublearea / 2; each a diagonal CSR matrix as ddgkit returns.
+# setup checks the diagonal against ddgkit's (in ddgkit's edge order for star1): equal to
+# 1e-4 relative (or 1e-4 of the median entry: cotan weights near 0) but at 0.1% of the
+# entries at most. ddgkit mollifies a mesh with needle triangles
+# (degenerate="mollify", its default: every edge length grows by the same tiny epsilon),
+# which moves ogre's dual areas by about 3e-6 relative and its needles' 1 / area by up to
+# 0.4%; libigl's 1 / area is inf at ogre's four zero-area faces.
+
+
+def _check_diag(peer: np.ndarray, ours: np.ndarray, what: str) -> None:
+    ok = np.isfinite(peer) & np.isfinite(ours)
+    close = ok & np.isclose(peer, ours, rtol=1e-4, atol=1e-4 * np.median(np.abs(ours[ok])))
+    bad = int((~close).sum())
+    if bad > max(10, 1e-3 * ours.size):
+        raise RuntimeError(f"{what}: {bad} of {ours.size} diagonal entries differ from ddgkit's")
+
+
+def _igl_star1(V: np.ndarray, F: np.ndarray) -> tuple[Any, np.ndarray]:
+    igl = lib("igl")
+    _, uE, EMAP = igl.unique_edge_map(F)[:3]
+    C = igl.cotmatrix_entries(V, F)  # column c: the half cotangent opposite corner c
+    w = np.bincount(EMAP, weights=C.T.ravel(), minlength=uE.shape[0])
+    return sp.diags_array(w, format="csr"), uE
+
+
+def _igl_star_setup(which: str):
+    def setup(c):
+        igl = lib("igl")
+        ours = ddg_fn(f"hodge{which}", "operators")(c.V, c.F).diagonal()
+        if which == "0":
+            def run():
+                return igl.massmatrix(c.V, c.F, igl.MASSMATRIX_TYPE_VORONOI)
+
+            _check_diag(run().diagonal(), ours, "star0")
+        elif which == "1":
+            def run():
+                return _igl_star1(c.V, c.F)[0]
+
+            D, uE = _igl_star1(c.V, c.F)
+            j, _ = _edge_map(c, uE)
+            w = np.empty_like(ours)
+            w[j] = D.diagonal()
+            _check_diag(w, ours, "star1")
+        else:
+            def run():
+                return sp.diags_array(2.0 / igl.doublearea(c.V, c.F), format="csr")
+
+            _check_diag(run().diagonal(), ours, "star2")
+        return run
+
+    return setup
+
+
+OPS[-3].impls.append(Impl("igl", "igl.massmatrix(V, F, VORONOI)", _igl_star_setup("0")))
+OPS[-2].impls.append(Impl("other", "igl.cotmatrix_entries + unique_edge_map + bincount",
+                          _igl_star_setup("1")))
+OPS[-1].impls.append(Impl("other", "sp.diags_array(2 / igl.doublearea(V, F))",
+                          _igl_star_setup("2")))
+
+
 # -- mesh file loading ----------------------------------------------------------------------------
-for _ext in ("obj", "ply"):
-    o = op(f"read_{_ext}", f"read mesh file ({_ext.upper()}{', binary' if _ext == 'ply' else ''})",
-           "op", note="files written in setup by ddgkit.write_mesh")
+# One row per (format, writer): the files ddgkit writes and files a peer writes (libigl's
+# write_triangle_mesh, trimesh's export), since a reader can be fast on its own writer's
+# layout only. Each peer is called its fastest documented way: trimesh.load(path,
+# process=False) returns the file's one Trimesh directly, where force="mesh" (the suite's
+# call until issue 30) or load_mesh goes through a Scene and Scene.to_mesh, 6-10x slower
+# on a binary PLY; libigl's read_triangle_mesh and its format's own reader (readOBJ,
+# readOFF, readSTL) are both timed, since neither is consistently faster.
+#: key, label, extension, writer
+READ_ROWS = [
+    ("read_obj", "read mesh file (OBJ, written by ddgkit)", "obj", "ddgkit"),
+    ("read_obj_igl", "read mesh file (OBJ, written by libigl)", "obj", "igl"),
+    ("read_ply", "read mesh file (PLY, binary, written by ddgkit)", "ply", "ddgkit"),
+    ("read_ply_trimesh", "read mesh file (PLY, binary float32 / int32, written by trimesh)",
+     "ply", "trimesh"),
+    ("read_ply_strips", "read mesh file (PLY, binary, triangle strips)", "ply", "strips"),
+    ("read_off", "read mesh file (OFF, written by ddgkit)", "off", "ddgkit"),
+    ("read_off_igl", "read mesh file (OFF, written by libigl)", "off", "igl"),
+    ("read_stl", "read mesh file (STL, binary, written by ddgkit; 3 vertices per facet)", "stl",
+     "ddgkit"),
+    ("read_stl_igl", "read mesh file (STL, binary, written by libigl; 3 vertices per facet)",
+     "stl", "igl"),
+    ("read_stl_merge", "read mesh file (STL, binary, coincident vertices merged)", "stl",
+     "ddgkit"),
+]
+_IGL_OWN = {"obj": "readOBJ", "off": "readOFF", "stl": "readSTL"}  # PLY: no readPLY binding
 
-    def _mk_read(ext, which):
-        def setup(c):
-            p = c.file(ext)
-            if which == "ddgkit":
-                f = ddg_fn("read_mesh")
-                return lambda: f(p)
-            if which == "igl":
-                f = peer_fn("igl", "read_triangle_mesh")
-                return lambda: f(str(p))
-            if which == "trimesh":
-                tm = lib("trimesh")
-                return lambda: tm.load(str(p), process=False, force="mesh")
-            if which == "potpourri3d":
-                f = peer_fn("potpourri3d", "read_mesh")
-                return lambda: f(str(p))
-            if which == "gpytoolbox":
-                f = peer_fn("gpytoolbox", "read_mesh")
-                try:  # its C++ OBJ reader needs a locale this machine may lack
-                    f(str(Path(lib("ddgkit").spot_path())))
-                except RuntimeError as exc:
-                    raise Skip(f"gpytoolbox C++ reader fails here: {exc}") from None
-                return lambda: f(str(p))
-            if which == "gpytoolbox-py":
-                f = peer_fn("gpytoolbox", "read_mesh")
-                if ext != "obj":
-                    raise Skip("Python reader is OBJ only")
-                return lambda: f(str(p), reader="Python")
-            raise Skip(which)
 
-        return setup
+def _faces_match(F: np.ndarray, G: np.ndarray) -> bool:
+    """Same oriented triangles, up to the order of the faces and a rotation of each."""
 
-    for _w in ("ddgkit", "igl", "potpourri3d", "gpytoolbox", "trimesh"):
-        o.impls.append(Impl(_w, _w, _mk_read(_ext, _w)))
-    if _ext == "obj":
-        o.impls.append(Impl("gpytoolbox", "gpytoolbox reader=Python",
-                            _mk_read(_ext, "gpytoolbox-py")))
+    def canon(T: np.ndarray) -> np.ndarray:
+        T = np.asarray(T, dtype=np.int64)
+        r = np.argmin(T, axis=1)
+        T = np.take_along_axis(T, (r[:, None] + np.arange(3)) % 3, axis=1)
+        return T[np.lexsort(T.T[::-1])]
+
+    return F.shape == G.shape and np.array_equal(canon(F), canon(G))
+
+
+def _read_file(c: Ctx, ext: str, writer: str) -> Path:
+    p = c.file(ext, writer)
+    if writer == "strips":  # check the strips once against libigl's reading of them
+        key = f"strips.checked.{p}"
+        if key not in c._cache:
+            igl = lib("igl")
+            if not _faces_match(c.F, igl.read_triangle_mesh(str(p))[1]):
+                raise RuntimeError("the strip file does not hold the mesh's triangles")
+            c._cache[key] = True
+    return p
+
+
+def _mk_read(ext: str, writer: str, which: str, merge: bool = False):
+    def setup(c):
+        p = _read_file(c, ext, writer)
+        if which == "ddgkit":
+            f = ddg_fn("read_mesh")
+            if merge:
+                return lambda: f(p, merge_vertices=True)
+            return lambda: f(p)
+        if which == "igl":
+            f = peer_fn("igl", "read_triangle_mesh")
+            if merge:
+                g = peer_fn("igl", "remove_duplicate_vertices")
+
+                def run():
+                    V, F = f(str(p))
+                    return g(V, F, 0.0)
+
+                return run
+            return lambda: f(str(p))
+        if which == "igl-own":
+            f = peer_fn("igl", _IGL_OWN[ext])
+            return lambda: f(str(p))
+        if which == "trimesh":
+            tm = lib("trimesh")
+            if merge:  # process=True (the default) merges vertices (rounded to 1e-8)
+                return lambda: tm.load(str(p))
+            return lambda: tm.load(str(p), process=False)
+        if which == "trimesh-force":
+            tm = lib("trimesh")
+            return lambda: tm.load(str(p), process=False, force="mesh")
+        if which == "potpourri3d":
+            if writer == "strips":
+                raise Skip("potpourri3d's PLY reader needs a face element (it raises "
+                           "'could not find face vertex indices' on strips)")
+            f = peer_fn("potpourri3d", "read_mesh")
+            return lambda: f(str(p))
+        if which == "gpytoolbox":
+            f = peer_fn("gpytoolbox", "read_mesh")
+            try:  # its C++ OBJ reader needs a locale this machine may lack
+                f(str(Path(lib("ddgkit").spot_path())))
+            except RuntimeError as exc:
+                raise Skip(f"gpytoolbox C++ reader fails here: {exc}") from None
+            return lambda: f(str(p))
+        if which == "gpytoolbox-py":
+            f = peer_fn("gpytoolbox", "read_mesh")
+            return lambda: f(str(p), reader="Python")
+        raise Skip(which)
+
+    return setup
+
+
+for _key, _label, _ext, _writer in READ_ROWS:
+    _merge = _key.endswith("_merge")
+    o = op(_key, _label, "op",
+           note=("ddgkit.read_mesh(p, merge_vertices=True) (exact coordinates) vs "
+                 "igl.read_triangle_mesh + igl.remove_duplicate_vertices(V, F, 0.0) and "
+                 "trimesh.load(p) (process=True merges vertices rounded to 1e-8)" if _merge
+                 else "triangle strips written by the suite (_write_strips: greedy strips "
+                      "with -1 restarts; no peer writes strips); libigl is the one peer that "
+                      "reads them" if _writer == "strips" else "")
+           or "")
+    _impls = [("ddgkit", "ddgkit", "ddgkit")]
+    if _merge:
+        _impls += [("igl", "igl.read_triangle_mesh + remove_duplicate_vertices(V, F, 0)", "igl"),
+                   ("trimesh", "trimesh.load(p)", "trimesh")]
+    else:
+        _impls.append(("igl", "igl.read_triangle_mesh(p)", "igl"))
+        if _ext in _IGL_OWN:
+            _impls.append(("igl", f"igl.{_IGL_OWN[_ext]}(p)", "igl-own"))
+        if _writer != "strips":
+            _impls.append(("trimesh", "trimesh.load(p, process=False)", "trimesh"))
+            _impls.append(("potpourri3d", "pp3d.read_mesh(p)", "potpourri3d"))
+        if _writer == "ddgkit" and _ext in ("obj", "ply"):
+            _impls.append(("gpytoolbox", "gpytoolbox.read_mesh(p)", "gpytoolbox"))
+        if _ext == "obj":
+            _impls.append(("gpytoolbox", "gpytoolbox.read_mesh(p, reader='Python')",
+                           "gpytoolbox-py"))
+    for _lib, _lab, _which in _impls:
+        o.impls.append(Impl(_lib, _lab, _mk_read(_ext, _writer, _which, _merge)))
+    if _key in ("read_obj", "read_ply"):  # the call of the suite until issue 30, for reference
+        o.impls.append(Impl("trimesh", "trimesh.load(p, process=False, force='mesh')",
+                            _mk_read(_ext, _writer, "trimesh-force"), reference_only=True))
 
 
 # -- half-edge construction -----------------------------------------------------------------------
@@ -889,39 +1204,45 @@ def _(c):
 
 
 o = op("fmm_query", "fast marching: one query (prebuilt solver)", "op",
-       note="potpourri3d's fast marching rejects ogre (non-manifold), so the 500k/2M rows with a "
-            "peer use nefertiti subdivided (nefertiti@1, @2). Queries start at the middle "
-            "vertex of the largest connected component (ogre has 44; its largest holds 42% of "
-            "the vertices), so growth exponents that mix ogre and nefertiti rows are rough")
+       note="both libraries get the mesh with its non-manifold vertices split "
+            "(igl.split_nonmanifold, untimed; ogre has three, where two fans of faces meet, "
+            "and potpourri3d's fast marching raises 'handling of nonmanifold mesh not yet "
+            "implemented' on them: the 'no peer' rows at 500k / 2M before issue 30), and the "
+            "source is the middle vertex of its largest connected component (ogre has 44)")
 
 
 @impl(o, "ddgkit")
 def _(c):
     S = ddg_fn("FastMarchingDistanceSolver", "geodesics")
-    s = S(c.V, c.F)
-    return lambda: s.distance([c.source])
+    V, F, src = c.manifold()
+    s = S(V, F)
+    return lambda: s.distance([src])
 
 
 @impl(o, "potpourri3d")
 def _(c):
     S = peer_fn("potpourri3d", "MeshFastMarchingDistanceSolver")
-    s = S(c.V, c.F)
-    return lambda: s.compute_distance([[(c.source, [])]])
+    V, F, src = c.manifold()
+    s = S(V, F)
+    return lambda: s.compute_distance([[(src, [])]])
 
 
-o = op("fmm_oneshot", "fast marching: build solver + one query", "op")
+o = op("fmm_oneshot", "fast marching: build solver + one query", "op",
+       note="the mesh of the one-query row (non-manifold vertices split)")
 
 
 @impl(o, "ddgkit")
 def _(c):
     f = ddg_fn("fast_marching_distance", "geodesics")
-    return lambda: f(c.V, c.F, [c.source])
+    V, F, src = c.manifold()
+    return lambda: f(V, F, [src])
 
 
 @impl(o, "potpourri3d")
 def _(c):
     S = peer_fn("potpourri3d", "MeshFastMarchingDistanceSolver")
-    return lambda: S(c.V, c.F).compute_distance([[(c.source, [])]])
+    V, F, src = c.manifold()
+    return lambda: S(V, F).compute_distance([[(src, [])]])
 
 
 # -- Dijkstra -------------------------------------------------------------------------------------
@@ -975,6 +1296,75 @@ def _(c):
 def _(c):
     f = ddg_fn("exact_geodesic_distance", "geodesics")
     return lambda: f(c.V, c.F, [c.source])
+
+
+#: the timed call of every (op, implementation) whose label does not already say it, for the
+#: "Calls" section of the report (V, F the mesh; p a file; src the source vertex)
+CALLS: dict[tuple[str, str], str] = {
+    ("cotan", "igl"): "igl.cotmatrix(V, F)",
+    ("cotan", "potpourri3d"): "pp3d.cotan_laplacian(V, F)",
+    ("cotan", "gpytoolbox"): "gpytoolbox.cotangent_laplacian(V, F)",
+    ("robust_laplacian", "robust_laplacian"): "robust_laplacian.mesh_laplacian(V, F)",
+    ("robust_laplacian", "igl.intrinsic_delaunay_cotmatrix"):
+        "igl.intrinsic_delaunay_cotmatrix(V, F)",
+    ("mass_voronoi", "igl"): "igl.massmatrix(V, F, igl.MASSMATRIX_TYPE_VORONOI)",
+    ("mass_voronoi", "gpytoolbox"): "gpytoolbox.massmatrix(V, F, type='voronoi')",
+    ("mass_barycentric", "igl"): "igl.massmatrix(V, F, igl.MASSMATRIX_TYPE_BARYCENTRIC)",
+    ("mass_barycentric", "gpytoolbox"): "gpytoolbox.massmatrix(V, F, type='barycentric')",
+    ("mass_barycentric", "pp3d.vertex_areas"): "pp3d.vertex_areas(V, F)",
+    ("angle_defect", "igl"): "igl.gaussian_curvature(V, F)",
+    ("angle_defect", "trimesh"): "trimesh.Trimesh(V, F, process=False, validate=False)"
+                                 ".vertex_defects",
+    ("mean_curvature", "igl (L, M, N)"): "igl.cotmatrix, igl.massmatrix(VORONOI), "
+                                         "igl.per_vertex_normals; H = (N . -L V / M) / 2",
+    ("principal", "igl"): "igl.principal_curvature(V, F)",
+    ("vertex_normals", "igl"): "igl.per_vertex_normals(V, F, "
+                               "igl.PER_VERTEX_NORMALS_WEIGHTING_TYPE_AREA)",
+    ("vertex_normals", "gpytoolbox"): "gpytoolbox.per_vertex_normals(V, F)",
+    ("vertex_normals", "trimesh"): "trimesh.Trimesh(V, F, process=False, validate=False)"
+                                   ".vertex_normals",
+    ("dec_d0", "gpytoolbox"): "gpytoolbox.dec_d0(F, n=n)",
+    ("dec_d0", "igl.edges + scipy CSR"): "E = igl.edges(F); sp.csr_array((tile([-1, 1], e), "
+                                         "E.ravel(), arange(0, 2e + 1, 2)), shape=(e, n))",
+    ("dec_d1", "gpytoolbox"): "gpytoolbox.dec_d1(F)",
+    ("dec_d1", "igl.unique_edge_map + scipy CSR"):
+        "E, uE, EMAP = igl.unique_edge_map(F)[:3]; sign = where(E[:, 0] == uE[EMAP, 0], 1, -1); "
+        "sp.csr_array((sign, EMAP) by face, indptr arange(0, 3m + 1, 3))",
+    ("dec_hodge0", "gpytoolbox"): "gpytoolbox.dec_h0(V, F) (barycentric dual)",
+    ("dec_hodge1", "gpytoolbox"): "gpytoolbox.dec_h1(V, F)",
+    ("dec_hodge2", "gpytoolbox"): "gpytoolbox.dec_h2(V, F)",
+    ("dec_hodge1", "igl.cotmatrix_entries + unique_edge_map + bincount"):
+        "sp.diags_array(bincount(EMAP, igl.cotmatrix_entries(V, F).T.ravel()), format='csr')",
+    ("halfedges", "gpytoolbox"): "gpytoolbox.halfedges(F), gpytoolbox.halfedge_edge_map(F)",
+    ("halfedges", "igl"): "igl.triangle_triangle_adjacency(F)",
+    ("smooth_factor", "igl+splu"): "splu((M - dt L).tocsc(), permc_spec='MMD_AT_PLUS_A', "
+                                   "diag_pivot_thresh=0, SymmetricMode) on igl's L, M",
+    ("smooth_factor", "igl+cholespy"): "cholespy.CholeskySolverD(n, CSR of M - dt L) on "
+                                       "igl's L, M",
+    ("smooth_solve", "igl+splu"): "lu.solve(M @ V)",
+    ("smooth_solve", "igl+cholespy"): "solver.solve(M @ V, x)",
+    ("eigen50", "igl+eigsh(splu)"): "eigsh(-L, k=50, M=M, sigma=-1e-8) on igl's L, M",
+    ("eigen50", "igl+eigsh(cholespy)"): "eigsh(-L, k=50, M=M, sigma=-1e-8, OPinv=cholespy "
+                                        "factor of -L + 1e-8 M)",
+    ("eigen50", "robust_laplacian+eigsh(splu)"): "eigsh(L, k=50, M=M, sigma=-1e-8) on "
+                                                 "robust_laplacian.mesh_laplacian(V, F)",
+    ("heat_precompute", "potpourri3d"): "pp3d.MeshHeatMethodDistanceSolver(V, F)",
+    ("heat_precompute", "igl"): "igl.heat_geodesics_precompute(V, F, igl.HeatGeodesicsData())",
+    ("heat_query", "potpourri3d"): "solver.compute_distance(src)",
+    ("heat_query", "igl"): "igl.heat_geodesics_solve(data, [src])",
+    ("heat_oneoff", "potpourri3d"): "pp3d.compute_distance(V, F, src)",
+    ("heat_oneoff", "igl"): "igl.heat_geodesics_precompute + heat_geodesics_solve",
+    ("mcf", "igl+splu"): "3 x (igl.cotmatrix, igl.massmatrix, splu, solve)",
+    ("mcf", "igl+cholespy"): "3 x (igl.cotmatrix, igl.massmatrix, cholespy factor, solve)",
+    ("fmm_query", "potpourri3d"): "pp3d.MeshFastMarchingDistanceSolver(V, F)"
+                                  ".compute_distance([[(src, [])]]) (solver prebuilt)",
+    ("fmm_oneshot", "potpourri3d"): "pp3d.MeshFastMarchingDistanceSolver(V, F)"
+                                    ".compute_distance([[(src, [])]])",
+    ("dijkstra", "igl.edges+scipy.csgraph"): "E = igl.edges(F); csgraph.dijkstra(csr of edge "
+                                             "lengths, directed=False, indices=src)",
+    ("exact", "pygeodesic"): "PyGeodesicAlgorithmExact(V, F).geodesicDistances([src], all)",
+    ("exact", "igl.exact_geodesic"): "igl.exact_geodesic(V, F, VS=[src], VT=all)",
+}
 
 
 # --------------------------------------------------------------------------- measurement
@@ -1398,6 +1788,19 @@ def write_report(outdir: Path, data: dict[str, Any]) -> None:
     for s in dict.fromkeys(data.get("skipped_ops", [])):
         L.append(f"- {s}")
     L.append("")
+    L.append("## Calls\n")
+    L.append("The timed call of every peer (ddgkit: the function of the same name with its "
+             "defaults unless the label says otherwise). Rows merged from an earlier run "
+             "were measured with the calls of that run.\n")
+    L.append("| operation | implementation | call |")
+    L.append("|---|---|---|")
+    for o_ in OPS:
+        for im in o_.impls:
+            if im.library == "ddgkit":
+                continue
+            call = CALLS.get((o_.key, im.label), im.label)
+            L.append(f"| {o_.label} | {im.label} | `{call}` |")
+    L.append("")
     L.append("## Notes per operation\n")
     for o_ in OPS:
         if o_.note:
@@ -1413,8 +1816,10 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sizes", default="100k,500k,2m",
-                    help="comma-separated face counts (100k, 500k, 2m) or mesh names "
-                         "(ogre@1); default %(default)s")
+                    help="comma-separated face counts (100k, 500k, 2m), mesh names "
+                         "(ogre@1) or mesh files anywhere (path/to/x.ply, path/to/x.off@1 "
+                         "subdivided once; any format ddgkit.read_mesh reads); default "
+                         "%(default)s")
     ap.add_argument("--repeats", type=int, default=5, help="warm repeats (default %(default)s)")
     ap.add_argument("--min-repeats", type=int, default=3)
     ap.add_argument("--min-time", type=float, default=1.0,
@@ -1465,7 +1870,10 @@ def main(argv: list[str] | None = None) -> int:
             ap.error(f"unknown ops {sorted(unknown)}")
     meshes = []
     for tok in args.sizes.split(","):
-        name = _meshes.resolve(tok)
+        try:
+            name = _meshes.resolve(tok)
+        except ValueError as exc:
+            ap.error(str(exc))
         if name not in meshes:
             meshes.append(name)
 

@@ -16,7 +16,11 @@ How it measures
 ---------------
 * Meshes: the shared real meshes and 1-to-4 midpoint subdivisions of them
   (``benchmarks/_meshes.py``); a size such as ``500k`` picks the closest of
-  bunny/nefertiti/ogre at 0, 1 or 2 subdivisions.
+  bunny/nefertiti/ogre at 0, 1 or 2 subdivisions; a path (``scan.ply``,
+  ``scan.off@1``) takes any mesh file ``ddgkit.read_mesh`` reads.
+* Peers: each called its fastest documented way, the call stated in the report's
+  "Calls" section (``CALLS``); where no peer has an operator, what a user of the
+  peer builds with SciPy (d0 / d1 / the stars from libigl's edge maps).
 * Each (operation, library) pair gets a *setup* (not timed: builds inputs such
   as a precomputed solver for per-query timings) and a zero-argument callable.
   The first call is timed on its own (``first``: JIT compilation, numba cache

@@ -820,16 +820,18 @@ def _mk_read(ext: str, writer: str, which: str, merge: bool = False):
     return setup
 
 
+_READ_NOTES = {
+    "read_stl_merge": "ddgkit.read_mesh(p, merge_vertices=True) (exact coordinates) vs "
+                      "igl.read_triangle_mesh + igl.remove_duplicate_vertices(V, F, 0.0) and "
+                      "trimesh.load(p) (process=True merges vertices rounded to 1e-8)",
+    "read_ply_strips": "triangle strips written by the suite (_write_strips: greedy strips "
+                       "with -1 restarts; no peer writes strips); libigl is the one peer that "
+                       "reads them",
+}
+
 for _key, _label, _ext, _writer in READ_ROWS:
     _merge = _key.endswith("_merge")
-    o = op(_key, _label, "op",
-           note=("ddgkit.read_mesh(p, merge_vertices=True) (exact coordinates) vs "
-                 "igl.read_triangle_mesh + igl.remove_duplicate_vertices(V, F, 0.0) and "
-                 "trimesh.load(p) (process=True merges vertices rounded to 1e-8)" if _merge
-                 else "triangle strips written by the suite (_write_strips: greedy strips "
-                      "with -1 restarts; no peer writes strips); libigl is the one peer that "
-                      "reads them" if _writer == "strips" else "")
-           or "")
+    o = op(_key, _label, "op", note=_READ_NOTES.get(_key, ""))
     _impls = [("ddgkit", "ddgkit", "ddgkit")]
     if _merge:
         _impls += [("igl", "igl.read_triangle_mesh + remove_duplicate_vertices(V, F, 0)", "igl"),

@@ -47,6 +47,7 @@ MODULES = [
     "curvature.gaussian",
     "curvature.mean",
     "curvature.principal",
+    "curvature.jets",
     "curves",
     "solvers",
     "backward_euler",

@@ -5,7 +5,9 @@
   the discrete Gauss-Bonnet check;
 * :mod:`~ddgkit.curvature.mean`: the cotan mean-curvature normal and the
   edge (dihedral) form of the mean curvature, integrated and pointwise;
-* :mod:`~ddgkit.curvature.principal`: principal curvatures and directions.
+* :mod:`~ddgkit.curvature.principal`: principal curvatures and directions;
+* :mod:`~ddgkit.curvature.jets`: osculating jets (Cazals and Pouget), a
+  local polynomial fit that converges on irregular meshes (SCOPE K1).
 
 Integrated quantities keep their discrete names (``angle_defect``,
 ``integrated_mean_curvature``); the plain names are pointwise.
@@ -24,6 +26,7 @@ from .gaussian import (
     gaussian_curvature,
     gaussian_curvature_intrinsic,
 )
+from .jets import CurvatureEstimate, jet_curvatures
 from .mean import integrated_mean_curvature, mean_curvature, mean_curvature_normal
 from .principal import PrincipalCurvatures, principal_curvatures
 
@@ -42,4 +45,6 @@ __all__ = [
     "mean_curvature",
     "principal_curvatures",
     "PrincipalCurvatures",
+    "jet_curvatures",
+    "CurvatureEstimate",
 ]

@@ -1,0 +1,436 @@
+r"""Osculating jets: curvature from a local polynomial height fit (SCOPE K1).
+
+Cazals and Pouget (2005): at every vertex ``p`` with unit normal estimate
+``N`` (area-weighted, :func:`~ddgkit.vertex_normals`) and a tangent frame
+``(u, v)``, the neighbours ``q`` of ``p`` (its ``k``-ring) are written in
+local coordinates ``x = (q - p) . u``, ``y = (q - p) . v``,
+``z = (q - p) . N`` and a degree-``d`` height function
+
+.. math:: z \approx J(x, y) = \sum_{i + j \le d} a_{ij} \, x^i y^j
+
+is fitted by least squares (the constant term included; ``d`` in 2..4).
+The curvatures are those of the graph of ``J`` at ``(0, 0)``: with
+``f_x = a_{10}``, ``f_y = a_{01}``, ``f_{xx} = 2 a_{20}``, ``f_{xy} = a_{11}``,
+``f_{yy} = 2 a_{02}`` and ``W = \sqrt{1 + f_x^2 + f_y^2}``, the first and second
+fundamental forms are
+
+.. math::
+
+    I = \begin{pmatrix} 1 + f_x^2 & f_x f_y \\ f_x f_y & 1 + f_y^2 \end{pmatrix},
+    \qquad
+    II = \frac{1}{W} \begin{pmatrix} f_{xx} & f_{xy} \\ f_{xy} & f_{yy} \end{pmatrix},
+
+and the Weingarten map is ``S = -I^{-1} II`` (the minus sign makes curvature
+positive where the surface bends away from ``N``, i.e. ``1/r`` on a sphere
+with outward normals, as :func:`~ddgkit.mean_curvature`). Because the full
+first fundamental form is used, a tilted normal estimate only changes the
+coefficients ``a_{10}, a_{01}``, not the curvatures.
+
+Convergence: for a smooth surface sampled with spacing ``h`` and a
+neighbourhood of ``O(h)`` size, the degree-``d`` fit recovers second
+derivatives with error ``O(h^{d-1})`` (Cazals and Pouget, Thm. 4), so degree 2 is
+first order and degrees 3 and 4 are at least second order, on irregular meshes too.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import scipy.sparse as sp
+
+from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import as_count, as_mesh, as_option, mesh_function
+from ..errors import ParameterError
+from ..geometry.metric import DEGENERATE_CHOICES, Degenerate
+from ..geometry.normals import unit_vectors, vertex_normals_unchecked
+from ..mesh.edges import edge_topology_unchecked
+
+__all__ = ["jet_curvatures", "CurvatureEstimate"]
+
+#: the relative size below which a diagonal entry of the fit's R factor counts as zero
+_RANK_RTOL = 1e-9
+#: vertices fitted together (bounds the memory of the stacked problems)
+_CHUNK = 8192
+
+
+class CurvatureEstimate(NamedTuple):
+    """Pointwise curvatures and principal directions per vertex.
+
+    Returned by :func:`jet_curvatures` and :func:`normal_cycle_curvatures`.
+
+    Parameters
+    ----------
+    k1 : (n,) numpy.ndarray of float64
+        Maximum principal curvature, pointwise, 1 / length.
+    k2 : (n,) numpy.ndarray of float64
+        Minimum principal curvature, ``k2 <= k1``.
+    dir1 : (n, 3) numpy.ndarray of float64
+        Unit tangent direction of ``k1``.
+    dir2 : (n, 3) numpy.ndarray of float64
+        Unit tangent direction of ``k2``.
+    mean : (n,) numpy.ndarray of float64
+        Mean curvature ``(k1 + k2) / 2``, pointwise, 1 / length.
+    gaussian : (n,) numpy.ndarray of float64
+        Gaussian curvature ``k1 k2``, pointwise, 1 / length**2.
+
+    Returns
+    -------
+    CurvatureEstimate
+        A named tuple; unpack it or read the fields.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> c = jet_curvatures(*ddg.icosphere(radius=2.0, subdivisions=3))
+    >>> bool(np.allclose(c.mean, 0.5, rtol=1e-3) and np.allclose(c.gaussian, 0.25, rtol=2e-3))
+    True
+    """
+
+    k1: FloatArray
+    """(n,) maximum principal curvature, pointwise, 1 / length."""
+    k2: FloatArray
+    """(n,) minimum principal curvature, ``k2 <= k1``."""
+    dir1: FloatArray
+    """(n, 3) unit tangent direction of ``k1``."""
+    dir2: FloatArray
+    """(n, 3) unit tangent direction of ``k2``."""
+    mean: FloatArray
+    """(n,) mean curvature ``(k1 + k2) / 2``, 1 / length."""
+    gaussian: FloatArray
+    """(n,) Gaussian curvature ``k1 k2``, 1 / length**2."""
+
+
+def tangent_frames(N: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Orthonormal ``(u, v)`` with ``u x v = N`` for unit rows ``N`` (zero rows give zeros).
+
+    Parameters
+    ----------
+    N : (n, 3) numpy.ndarray of float64
+        Unit normals (or zero rows).
+
+    Returns
+    -------
+    u, v : (n, 3) numpy.ndarray of float64
+        Tangent frames, O(n).
+    """
+    axis = np.zeros_like(N)
+    axis[np.arange(N.shape[0]), np.argmin(np.abs(N), axis=1)] = 1.0
+    u = unit_vectors(np.cross(N, axis))
+    return u, np.cross(N, u)
+
+
+def symmetric_eigen_2x2(
+    e: FloatArray, f: FloatArray, g: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Eigenvalues ``lam1 >= lam2`` and the angle of ``lam1``'s eigenvector of [[e, f], [f, g]].
+
+    Parameters
+    ----------
+    e, f, g : (n,) numpy.ndarray of float64
+        Entries of symmetric 2 x 2 matrices.
+
+    Returns
+    -------
+    lam1, lam2, theta : (n,) numpy.ndarray of float64
+        Closed form, vectorised, O(n); ``(cos theta, sin theta)`` is the
+        eigenvector of ``lam1``.
+    """
+    half = 0.5 * (e - g)
+    rad = np.hypot(half, f)
+    mid = 0.5 * (e + g)
+    return mid + rad, mid - rad, 0.5 * np.arctan2(f, half)
+
+
+def _monomials(d: int) -> list[tuple[int, int]]:
+    # ordered by total degree, so the first 6 columns are those of degree 2
+    return [(i, s - i) for s in range(d + 1) for i in range(s, -1, -1)]
+
+
+def _needed(d: int) -> int:
+    """Neighbourhood size asked for a degree-d fit: 1.5 times its number of unknowns."""
+    return -(-3 * ((d + 1) * (d + 2) // 2) // 2)
+
+
+def default_rings(degree: int) -> int:
+    """The default neighbourhood of :func:`jet_curvatures`: 2 rings up to degree 3, else 3.
+
+    Parameters
+    ----------
+    degree : int
+        Degree of the jet (2, 3 or 4).
+
+    Returns
+    -------
+    int
+        Number of rings. A regular interior vertex has 19 points in its
+        2-ring and 37 in its 3-ring, against 6, 10 and 15 unknowns.
+    """
+    return 2 if degree <= 3 else 3
+
+
+def _fit(
+    V: FloatArray,
+    N: FloatArray,
+    u: FloatArray,
+    v: FloatArray,
+    verts: IndexArray,
+    R: sp.csr_array,
+    d: int,
+) -> tuple[FloatArray, np.ndarray]:
+    """Jet coefficients (a10, a01, a20, a11, a02) of ``verts``, and which fits were of full rank.
+
+    The neighbourhoods are the rows of ``R``; they are padded with zero rows up to a
+    multiple of 4 points so that vertices of similar neighbourhood size share one stacked
+    QR factorisation (a zero row changes neither the normal equations nor the fit).
+    """
+    mons = _monomials(d)
+    out = np.zeros((verts.size, 5))
+    ok = np.zeros(verts.size, dtype=bool)
+    counts = np.diff(R.indptr)[verts]
+    bucket = -(-counts // 4) * 4
+    order = np.argsort(bucket, kind="stable")
+    ub, starts = np.unique(bucket[order], return_index=True)
+    ends = np.append(starts[1:], order.size)
+    ii = np.array([m[0] for m in mons])
+    jj = np.array([m[1] for m in mons])
+    for b, s0, s1 in zip(ub.tolist(), starts.tolist(), ends.tolist(), strict=True):
+        for c0 in range(s0, s1, _CHUNK):  # blocks of vertices, not single vertices
+            sel = order[c0:min(s1, c0 + _CHUNK)]
+            w = verts[sel]
+            cnt = counts[sel]
+            j = np.arange(b)
+            valid = j[None, :] < cnt[:, None]
+            pos = np.where(valid, R.indptr[w][:, None] + j[None, :], R.indptr[w][:, None])
+            nb = R.indices[pos]
+            D = V[nb] - V[w][:, None, :]
+            x = np.einsum("gkd,gd->gk", D, u[w])
+            y = np.einsum("gkd,gd->gk", D, v[w])
+            z = np.einsum("gkd,gd->gk", D, N[w])
+            s = np.sqrt(np.max(x * x + y * y, axis=1))
+            s = np.where(s > 0, s, 1.0)
+            x, y, z = x / s[:, None], y / s[:, None], z / s[:, None]
+            # powers x^i, y^j for i, j <= d, then the Vandermonde matrix (g, b, unknowns)
+            px = np.stack([x**k for k in range(d + 1)], axis=2)
+            py = np.stack([y**k for k in range(d + 1)], axis=2)
+            M = px[:, :, ii] * py[:, :, jj] * valid[:, :, None]
+            z = z * valid
+            Q, Rf = np.linalg.qr(M)
+            diag = np.abs(np.diagonal(Rf, axis1=1, axis2=2))
+            full = diag.min(axis=1) > _RANK_RTOL * np.maximum(diag.max(axis=1), 1e-300)
+            rhs = np.einsum("gkc,gk->gc", Q, z)
+            coef = np.zeros_like(rhs)
+            if full.any():
+                coef[full] = np.linalg.solve(Rf[full], rhs[full][:, :, None])[:, :, 0]
+            # z / s = sum c_ij (x/s)^i (y/s)^j, so a_ij = c_ij s^(1 - i - j)
+            out[sel, 0] = coef[:, 1]
+            out[sel, 1] = coef[:, 2]
+            out[sel, 2] = coef[:, 3] / s
+            out[sel, 3] = coef[:, 4] / s
+            out[sel, 4] = coef[:, 5] / s
+            ok[sel] = full
+    return out, ok
+
+
+def _weingarten(
+    a: FloatArray, N: FloatArray, u: FloatArray, v: FloatArray
+) -> CurvatureEstimate:
+    """Curvatures and 3D directions of the graph ``z = J(x, y)`` at the origin."""
+    fx, fy = a[:, 0], a[:, 1]
+    fxx, fxy, fyy = 2 * a[:, 2], a[:, 3], 2 * a[:, 4]
+    W = np.sqrt(1 + fx * fx + fy * fy)
+    E, Fm, G = 1 + fx * fx, fx * fy, 1 + fy * fy
+    # I = R^T R (Cholesky); T = J R^-1 is an orthonormal basis of the jet's tangent plane
+    r11 = np.sqrt(E)
+    r12 = Fm / r11
+    r22 = np.sqrt(G - r12 * r12)
+    # S' = -R^-T II R^-1 (symmetric, similar to -I^-1 II)
+    L, M, Nn = -fxx / W, -fxy / W, -fyy / W
+    i11, i12, i22 = 1 / r11, -r12 / (r11 * r22), 1 / r22  # R^-1 = [[i11, i12], [0, i22]]
+    e = i11 * i11 * L
+    f = i11 * (i12 * L + i22 * M)
+    g = i12 * i12 * L + 2 * i12 * i22 * M + i22 * i22 * Nn
+    k1, k2, theta = symmetric_eigen_2x2(e, f, g)
+    Jx = u + fx[:, None] * N
+    Jy = v + fy[:, None] * N
+    t1 = Jx * i11[:, None]
+    t2 = Jx * i12[:, None] + Jy * i22[:, None]
+    d1 = np.cos(theta)[:, None] * t1 + np.sin(theta)[:, None] * t2
+    d2 = np.cross(np.cross(t1, t2), d1)
+    return CurvatureEstimate(k1, k2, d1, d2, 0.5 * (e + g), e * g - f * f)
+
+
+def _ring_matrices(F: IndexArray, n: int) -> list[sp.csr_array]:
+    """Adjacency with self-loops (the 1-ring pattern); higher rings are its powers."""
+    t = edge_topology_unchecked(F, n)
+    E = t.E
+    rows = np.concatenate([E[:, 0], E[:, 1], np.arange(n)])
+    cols = np.concatenate([E[:, 1], E[:, 0], np.arange(n)])
+    A = sp.csr_array((np.ones(rows.size, dtype=np.int8), (rows, cols)), shape=(n, n))
+    A.sum_duplicates()
+    return [A]
+
+
+@mesh_function
+def jet_curvatures(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    degree: int = 3,
+    rings: int | None = None,
+    degenerate: Degenerate = "mollify",
+) -> CurvatureEstimate:
+    r"""Curvatures from osculating jets (Cazals and Pouget 2005), pointwise, per vertex.
+
+    At every vertex a degree-``degree`` height function is fitted by least
+    squares to the vertex's ``rings``-ring in the frame of the area-weighted
+    vertex normal; ``k1, k2`` and the principal directions are the
+    eigenvalues and eigenvectors of the jet's Weingarten map
+    :math:`S = -I^{-1} II` at the vertex (module docstring for the formulas).
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Consistently oriented triangles (outward for the sign convention).
+    degree : int
+        Degree of the jet, 2, 3 (default) or 4. Degree 2 is first order,
+        3 and 4 second order or better.
+    rings : int, optional
+        Neighbourhood: the ``rings``-ring of the vertex (the vertices at most
+        ``rings`` edges away, the vertex included). Default 2 for degree 2 and
+        3, 3 for degree 4 (:func:`default_rings`): the k-ring's radius is
+        ``k`` local edge lengths, so the neighbourhood shrinks with the mesh.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area faces (they give the vertex normal nothing).
+
+    Returns
+    -------
+    CurvatureEstimate
+        ``k1 >= k2`` (n,), ``dir1``, ``dir2`` (n, 3), ``mean`` (n,) and
+        ``gaussian`` (n,), all pointwise (1 / length, 1 / length**2).
+        Positive where the surface is convex with respect to the outward
+        normal: ``1/r`` (``H``) and ``1/r**2`` (``K``) on a sphere,
+        ``1/r`` and 0 on a cylinder. ``dir1``, ``dir2`` are unit vectors in
+        the tangent plane of the jet at the vertex (within the normal
+        estimate's error of the vertex-normal plane), ``dir1 x dir2`` its
+        normal, on the side of ``N``. Directions are defined up to sign.
+
+        Fallback, never NaN: a vertex whose neighbourhood has fewer than
+        ``1.5`` times as many points as the jet has unknowns (9, 15, 23 for
+        degrees 2, 3, 4; at boundary corners and on small components) takes
+        up to two more rings; if that is not enough, or the fit is rank
+        deficient (neighbours on a line), the degree is lowered step by step
+        to 2. A vertex where even a degree-2 fit is impossible (fewer than
+        6 points in reach, or all on a line), a vertex no face uses and one
+        with a zero normal get 0 curvatures and the (arbitrary) tangent frame
+        of the normal as directions (zero vectors where there is no normal).
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    DegenerateError
+        With ``degenerate="raise"``, naming a zero-area face.
+    ParameterError
+        If ``degree`` is not 2, 3 or 4, or ``rings`` is below 1.
+
+    See Also
+    --------
+    principal_curvatures : ``method="jet"`` returns this estimate.
+    normal_cycle_curvatures : The other convergent estimator (K2).
+
+    Notes
+    -----
+    Cost O(n b c^2) for ``b`` points per neighbourhood and ``c`` unknowns:
+    the k-rings are powers of the sparse adjacency matrix and the small least
+    squares problems are solved stacked (NumPy batched QR), grouped by
+    neighbourhood size; there is no loop over vertices. Coordinates are
+    divided by the neighbourhood's radius before the fit, so the Vandermonde
+    matrices are well scaled.
+
+    Unlike the cotan estimators, jets converge pointwise on irregular
+    meshes (``ddgkit verify``, quantities ``*_jet``).
+
+    References
+    ----------
+    .. [1] F. Cazals, M. Pouget. Estimating differential quantities using
+           polynomial fitting of osculating jets. Computer Aided Geometric
+           Design 22(2), 2005.
+
+    Examples
+    --------
+    On a cylinder of radius 0.5, ``k1 = 2`` around the axis and ``k2 = 0``
+    along it:
+
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.cylinder(radius=0.5, height=2.0, n_around=64, n_height=33)
+    >>> c = jet_curvatures(V, F)
+    >>> inner = (V[:, 2] > 0.5) & (V[:, 2] < 1.5)
+    >>> bool(np.allclose(c.k1[inner], 2.0, rtol=1e-3) and np.allclose(c.k2[inner], 0, atol=1e-3))
+    True
+    >>> bool(np.all(np.abs(c.dir2[inner, 2]) > 0.999))     # dir2 along the axis
+    True
+    """
+    d0 = as_count(degree, "degree")
+    if d0 not in (2, 3, 4):
+        raise ParameterError(f"`degree` must be 2, 3 or 4, got {d0}", parameter="degree")
+    k0 = default_rings(d0) if rings is None else as_count(rings, "rings", minimum=1)
+    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
+    Vv, Ff = as_mesh(V, F)
+    n = Vv.shape[0]
+    N = vertex_normals_unchecked(Vv, Ff, "area", degenerate)
+    u, v = tangent_frames(N)
+    coef = np.zeros((n, 5))
+    live = np.any(N != 0, axis=1)
+    if n == 0 or Ff.shape[0] == 0 or not live.any():
+        return _weingarten(coef, N, u, v)._replace(mean=np.zeros(n), gaussian=np.zeros(n),
+                                                  k1=np.zeros(n), k2=np.zeros(n))
+    rings_mats = _ring_matrices(Ff, n)
+    A = rings_mats[0]
+
+    def ring(k: int) -> sp.csr_array:
+        while len(rings_mats) < k:
+            P = rings_mats[-1] @ A
+            P.data[:] = 1
+            rings_mats.append(sp.csr_array(P))
+        return rings_mats[k - 1]
+
+    pending = np.flatnonzero(live)
+    for d in range(d0, 1, -1):
+        if pending.size == 0:
+            break
+        need = _needed(d) if d > 2 else 6
+        # grow the ring (at most two more) until the neighbourhood is big enough
+        k = k0
+        R = ring(k)
+        size = np.diff(R.indptr)[pending]
+        assign = np.full(pending.size, k)
+        for extra in (1, 2):
+            short = size < need
+            if not short.any():
+                break
+            Rk = ring(k0 + extra)
+            grown = np.diff(Rk.indptr)[pending]
+            take = short & (grown > size)
+            assign[take] = k0 + extra
+            size = np.where(take, grown, size)
+        enough = size >= (need if d > 2 else 6)
+        failed = [pending[~enough]]
+        for kk in np.unique(assign[enough]).tolist():
+            w = pending[enough & (assign == kk)]
+            a, ok = _fit(Vv, N, u, v, w, ring(kk), d)
+            coef[w[ok]] = a[ok]
+            failed.append(w[~ok])
+        pending = np.sort(np.concatenate(failed))
+    res = _weingarten(coef, N, u, v)
+    dead = ~live
+    dead[pending] = True
+    if dead.any():
+        k1, k2, d1, d2, H, K = res
+        for arr in (k1, k2, H, K):
+            arr[dead] = 0.0
+        d1[dead] = u[dead]
+        d2[dead] = v[dead]
+    return res

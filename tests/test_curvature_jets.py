@@ -1,0 +1,223 @@
+"""Tests for ddgkit.curvature.jets (SCOPE K1): osculating jets."""
+
+import numpy as np
+import pytest
+
+import ddgkit as ddg
+from ddgkit.curvature.jets import CurvatureEstimate, jet_curvatures
+from ddgkit.errors import MeshError, ParameterError
+
+
+def dots(A, B):
+    return np.einsum("ij,ij->i", A, B)
+
+
+def jittered_sphere(sub, seed, amount=0.3):
+    V, F = ddg.icosphere(1.0, sub)
+    h = ddg.face_edge_lengths(V, F).mean()
+    rng = np.random.default_rng(seed)
+    d = rng.uniform(-1, 1, size=V.shape)
+    d -= dots(d, V)[:, None] * V
+    V = V + amount * h * d
+    return V / np.linalg.norm(V, axis=1, keepdims=True), F
+
+
+def torus_truth(R, r, nu, nv):
+    V, F = ddg.torus(major=R, minor=r, n_major=nu, n_minor=nv)
+    i = np.arange(len(V))
+    u, v = 2 * np.pi * (i // nv) / nu, 2 * np.pi * (i % nv) / nv
+    k1 = np.full(len(V), 1 / r)
+    k2 = np.cos(v) / (R + r * np.cos(v))
+    t_tube = np.stack([-np.sin(v) * np.cos(u), -np.sin(v) * np.sin(u), np.cos(v)], 1)
+    return V, F, k1, k2, t_tube
+
+
+# -- closed forms ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("R", [0.5, 1.0, 3.0])
+@pytest.mark.parametrize("degree", [2, 3, 4])
+def test_sphere_sign_and_values(R, degree):
+    V, F = ddg.icosphere(radius=R, subdivisions=4)
+    c = jet_curvatures(V, F, degree=degree)
+    assert isinstance(c, CurvatureEstimate)
+    tol = {2: 8e-3, 3: 8e-3, 4: 4e-4}[degree]       # measured 7.6e-3, 7.6e-3, 2.9e-4
+    np.testing.assert_allclose(c.mean * R, 1.0, atol=tol)        # H = +1/R, outward
+    np.testing.assert_allclose(c.gaussian * R * R, 1.0, atol=2 * tol)
+    assert np.all(c.k1 >= c.k2)
+    np.testing.assert_allclose(0.5 * (c.k1 + c.k2), c.mean, rtol=1e-13)
+    np.testing.assert_allclose(c.k1 * c.k2, c.gaussian, rtol=1e-12)
+    # flipped orientation flips the sign of H, not of K
+    c2 = jet_curvatures(V, F[:, ::-1], degree=degree)
+    np.testing.assert_allclose(c2.mean, -c.mean, atol=1e-12)
+    np.testing.assert_allclose(c2.gaussian, c.gaussian, atol=1e-12)
+
+
+def test_matches_the_cotan_sign_convention():
+    V, F = ddg.icosphere(radius=2.0, subdivisions=4)
+    H = ddg.mean_curvature(V, F)
+    c = jet_curvatures(V, F)
+    assert np.all(np.sign(H) == np.sign(c.mean))
+    np.testing.assert_allclose(c.mean, H, rtol=1e-2)
+
+
+def test_cylinder_values_and_directions():
+    r = 0.5
+    V, F = ddg.cylinder(radius=r, height=2.0, n_around=64, n_height=33)
+    inner = (V[:, 2] > 0.3) & (V[:, 2] < 1.7)
+    for degree, tol in ((3, 1.2e-2), (4, 6e-4)):   # measured 1.1e-2, 4.6e-4
+        c = jet_curvatures(V, F, degree=degree)
+        np.testing.assert_allclose(c.k1[inner], 1 / r, rtol=tol)
+        np.testing.assert_allclose(c.k2[inner], 0.0, atol=tol)
+        np.testing.assert_allclose(c.gaussian[inner], 0.0, atol=tol / r)
+        around = np.stack([-V[:, 1], V[:, 0], 0 * V[:, 0]], 1) / r
+        assert np.all(np.abs(dots(c.dir1[inner], around[inner])) > 1 - 1e-6)
+        assert np.all(np.abs(c.dir2[inner, 2]) > 1 - 1e-6)        # along the axis
+
+
+def test_frame_is_orthonormal_and_outward():
+    V, F, *_ = torus_truth(2.0, 0.7, 48, 24)
+    c = jet_curvatures(V, F)
+    for d in (c.dir1, c.dir2):
+        np.testing.assert_allclose(np.linalg.norm(d, axis=1), 1.0, atol=1e-13)
+    np.testing.assert_allclose(dots(c.dir1, c.dir2), 0.0, atol=1e-13)
+    N = np.cross(c.dir1, c.dir2)
+    assert dots(N, ddg.vertex_normals(V, F)).min() > 0.999
+
+
+def test_plane_is_flat():
+    V, F = ddg.disk(1.0, n_rings=8, jitter=0.3, seed=1)
+    rng = np.random.default_rng(0)
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    V = V @ Q.T + np.array([3.0, -1.0, 2.0])
+    c = jet_curvatures(V, F, degree=4)
+    for x in (c.k1, c.k2, c.mean, c.gaussian):
+        np.testing.assert_allclose(x, 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("degree", [3, 4])
+def test_torus_every_vertex(degree):
+    R, r = 2.0, 0.7
+    errs = []
+    for nu, nv in ((48, 24), (96, 48)):
+        V, F, k1, k2, t_tube = torus_truth(R, r, nu, nv)
+        c = jet_curvatures(V, F, degree=degree)
+        K = k1 * k2
+        H = 0.5 * (k1 + k2)
+        errs.append(max(np.abs(c.k1 - k1).max(), np.abs(c.k2 - k2).max(),
+                        np.abs(c.mean - H).max(), np.abs(c.gaussian - K).max()))
+        # dir1 (k1 = 1/r) runs around the tube (measured 0.69 and 0.21 degrees at
+        # degree 3, 1.8 and 0.17 at degree 4)
+        assert np.degrees(np.arccos(np.abs(dots(c.dir1, t_tube)).min())) < 2.0
+    # measured: degree 3 0.124, 0.030; degree 4 0.050, 2.6e-3
+    assert errs[0] < {3: 0.13, 4: 0.055}[degree]
+    order = np.log2(errs[0] / errs[1])
+    assert order > {3: 1.8, 4: 3.5}[degree]
+
+
+def test_rigid_motion_and_scaling():
+    V, F, *_ = torus_truth(2.0, 0.7, 32, 16)
+    rng = np.random.default_rng(3)
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    if np.linalg.det(Q) < 0:
+        Q[:, 0] *= -1
+    s = 3.7
+    c0 = jet_curvatures(V, F)
+    c1 = jet_curvatures(s * V @ Q.T + rng.normal(size=3) * 10, F)
+    np.testing.assert_allclose(c1.k1 * s, c0.k1, atol=1e-9)
+    np.testing.assert_allclose(c1.k2 * s, c0.k2, atol=1e-9)
+    np.testing.assert_allclose(c1.gaussian * s * s, c0.gaussian, atol=1e-9)
+    ok = c0.k1 - c0.k2 > 1e-3  # directions are defined away from umbilics
+    np.testing.assert_allclose(np.abs(dots(c1.dir1, c0.dir1 @ Q.T))[ok], 1.0, atol=1e-8)
+
+
+@pytest.mark.parametrize("degree,order", [(2, 1.7), (3, 1.7), (4, 3.3)])
+def test_converges_on_jittered_spheres(degree, order):
+    # measured Linf errors: degree 2 and 3 about 3.7e-2, 9.5e-3, 2.5e-3 (order 2),
+    # degree 4 6.7e-3, 4.5e-4, 3.3e-5 (order 4), at subdivisions 3, 4, 5
+    errs = []
+    for sub in (3, 4, 5):
+        V, F = jittered_sphere(sub, seed=sub)
+        c = jet_curvatures(V, F, degree=degree)
+        errs.append(max(np.abs(c.k1 - 1).max(), np.abs(c.k2 - 1).max()))
+    p = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(p > order), (errs, p)
+
+
+# -- bad input and fallbacks ---------------------------------------------------------------
+
+
+def test_isolated_vertex_and_boundary_corners_never_nan():
+    V, F = ddg.grid(6, 6)
+    V = np.vstack([V, [[10.0, 10.0, 10.0]]])          # an isolated vertex
+    V[:-1, 2] = 0.3 * V[:-1, 0] - 0.2 * V[:-1, 1]      # a tilted plane
+    for degree in (2, 3, 4):
+        c = jet_curvatures(V, F, degree=degree)
+        for x in c:
+            assert np.all(np.isfinite(x))
+        assert c.k1[-1] == c.k2[-1] == 0.0
+        # every grid vertex, corners (3 or 4 points in the 1-ring) included, is flat
+        for x in (c.k1, c.k2, c.mean, c.gaussian):
+            np.testing.assert_allclose(x[:-1], 0.0, atol=1e-9)
+    V[:-1, 2] = 0.3 * V[:-1, 0] ** 2                    # a parabolic sheet
+    c = jet_curvatures(V, F)
+    for x in c:
+        assert np.all(np.isfinite(x))
+    exact = 0.6 / (1 + 0.36 * V[:-1, 0] ** 2) ** 1.5      # curvature of the parabola
+    kmax = np.maximum(abs(c.k1), abs(c.k2))[:-1]
+    assert np.abs(kmax - exact).max() < 0.05 and np.abs(c.gaussian[:-1]).max() < 1e-2
+
+
+def test_tiny_components_fall_back_to_zero():
+    # a lone triangle has 3 points: no degree-2 fit is possible anywhere
+    V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5], [6, 5, 5], [5, 6, 5.5],
+                  [6, 6, 5.2]])
+    F = np.array([[0, 1, 2], [3, 4, 5], [4, 6, 5]])
+    c = jet_curvatures(V, F)
+    for x in c:
+        assert np.all(np.isfinite(x))
+    np.testing.assert_array_equal(c.k1, 0.0)
+    np.testing.assert_array_equal(c.gaussian, 0.0)
+
+
+def test_small_mesh_lowers_the_degree():
+    # an icosahedron: 11 points in every 2-ring (12 in the 3- and 4-rings), fewer
+    # than a degree-4 (23) or degree-3 (15) fit asks for, so degree 4 falls back to
+    # degree 2 over the 2-ring
+    V, F = ddg.icosphere(subdivisions=0)
+    c4 = jet_curvatures(V, F, degree=4, rings=2)
+    c2 = jet_curvatures(V, F, degree=2, rings=2)
+    np.testing.assert_allclose(c4.k1, c2.k1, rtol=1e-12)
+    assert np.all(np.isfinite(c4.k1)) and np.all(c4.mean > 0)
+
+
+@pytest.mark.parametrize("kw", [{"degree": 1}, {"degree": 5}, {"degree": 2.5}, {"rings": 0}])
+def test_bad_parameters(kw):
+    V, F = ddg.icosphere(subdivisions=1)
+    with pytest.raises(ParameterError):
+        jet_curvatures(V, F, **kw)
+
+
+def test_bad_mesh_names_the_face():
+    with pytest.raises(MeshError, match="face 1"):
+        jet_curvatures(np.eye(3), [[0, 1, 2], [0, 1, 7]])
+
+
+# -- peer ------------------------------------------------------------------------------
+
+
+@pytest.mark.crosscheck
+def test_crosscheck_libigl_quadric_fit():
+    igl = pytest.importorskip("igl")
+    R, r = 2.0, 0.7
+    V, F, k1, k2, _ = torus_truth(R, r, 96, 48)
+    pd1, pd2, pv1, pv2, _bad = igl.principal_curvature(V, F, radius=2)
+    c = jet_curvatures(V, F, degree=2, rings=2)
+    # the same estimator family (a quadric over the 2-ring): both near the truth, and
+    # libigl's max/min curvatures (its sign: positive on the convex side too) agree
+    e_igl = np.abs(pv1 - k1).max()
+    e_jet = np.abs(c.k1 - k1).max()
+    assert e_jet < 5e-2 and e_igl < 5e-2
+    np.testing.assert_allclose(c.k1, pv1, atol=e_igl + e_jet)
+    np.testing.assert_allclose(c.k2, pv2, atol=np.abs(pv2 - k2).max() + np.abs(c.k2 - k2).max())
+    assert np.abs(dots(c.dir1, pd1)).min() > 0.99

@@ -31,6 +31,10 @@ from .curvature.gaussian import (  # noqa: F401
     gaussian_curvature,
     gaussian_curvature_intrinsic,
 )
+from .curvature.jets import (  # noqa: F401
+    CurvatureEstimate,
+    jet_curvatures,
+)
 from .curvature.mean import (  # noqa: F401
     integrated_mean_curvature,
     mean_curvature,
@@ -447,6 +451,9 @@ __all__ = [
     # curvature.principal
     "principal_curvatures",
     "PrincipalCurvatures",
+    # curvature.jets
+    "jet_curvatures",
+    "CurvatureEstimate",
     # curves
     "check_regular",
     "is_regular",

@@ -48,6 +48,7 @@ MODULES = [
     "curvature.mean",
     "curvature.principal",
     "curvature.jets",
+    "curvature.normal_cycle",
     "curves",
     "solvers",
     "backward_euler",

@@ -7,7 +7,9 @@
   edge (dihedral) form of the mean curvature, integrated and pointwise;
 * :mod:`~ddgkit.curvature.principal`: principal curvatures and directions;
 * :mod:`~ddgkit.curvature.jets`: osculating jets (Cazals and Pouget), a
-  local polynomial fit that converges on irregular meshes (SCOPE K1).
+  local polynomial fit that converges on irregular meshes (SCOPE K1);
+* :mod:`~ddgkit.curvature.normal_cycle`: normal-cycle curvature measures
+  (Cohen-Steiner and Morvan) averaged over balls (SCOPE K2).
 
 Integrated quantities keep their discrete names (``angle_defect``,
 ``integrated_mean_curvature``); the plain names are pointwise.
@@ -28,6 +30,7 @@ from .gaussian import (
 )
 from .jets import CurvatureEstimate, jet_curvatures
 from .mean import integrated_mean_curvature, mean_curvature, mean_curvature_normal
+from .normal_cycle import normal_cycle_curvatures
 from .principal import PrincipalCurvatures, principal_curvatures
 
 __all__ = [
@@ -47,4 +50,5 @@ __all__ = [
     "PrincipalCurvatures",
     "jet_curvatures",
     "CurvatureEstimate",
+    "normal_cycle_curvatures",
 ]

@@ -1,0 +1,117 @@
+"""Compiled ball sums of the normal-cycle curvature measure (internal).
+
+For every vertex ``v`` with ball radius ``r[v]``, a breadth-first walk from
+``v`` over the vertices inside the ball visits every edge with an end inside
+(each once, by a stamp array), clips the edge segment to the ball and adds
+
+* ``w_e * beta_e * |e ∩ B| * e_hat e_hat^T`` (six entries of the symmetric
+  3 x 3 tensor, ``T[v]``), and
+* ``w_e * area_e * |e ∩ B| / |e|`` (``area[v]``),
+
+where ``area_e`` is the edge's share of its faces' area and ``w_e`` is 1
+(``smooth`` False) or ``(1 - d^2 / r^2)^2`` with ``d`` the distance from
+``v`` to the midpoint of ``e ∩ B`` (``smooth`` True). Inputs are trusted:
+``V`` (n, 3) float64, ``E`` (e, 2) int64, ``ptr`` (n + 1,) and ``adj`` (2e,)
+int64 the vertex-to-edge incidence in CSR form, ``beta``, ``area_e`` (e,)
+float64, ``r`` (n,) float64, ``T`` (n, 6) and ``area`` (n,) float64 outputs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import njit
+
+
+@njit(cache=True, inline="always")
+def _clip_mid(ax, ay, az, dx, dy, dz, r2):
+    # (fraction inside |x| <= r, squared distance of the inside part's midpoint)
+    A = dx * dx + dy * dy + dz * dz
+    if A <= 0.0:
+        return 0.0, 0.0
+    B = ax * dx + ay * dy + az * dz
+    C = ax * ax + ay * ay + az * az - r2
+    disc = B * B - A * C
+    if disc <= 0.0:
+        return 0.0, 0.0
+    s = math.sqrt(disc)
+    t0 = max((-B - s) / A, 0.0)
+    t1 = min((-B + s) / A, 1.0)
+    if t1 <= t0:
+        return 0.0, 0.0
+    tm = 0.5 * (t0 + t1)
+    mx = ax + tm * dx
+    my = ay + tm * dy
+    mz = az + tm * dz
+    return t1 - t0, mx * mx + my * my + mz * mz
+
+
+@njit(cache=True)
+def ball_sums(V, E, ptr, adj, beta, area_e, r, smooth, T, area):
+    """Sum the clipped, weighted edge tensor and area of every ball, O(sum of ball sizes)."""
+    n = V.shape[0]
+    ne = E.shape[0]
+    vstamp = np.full(n, -1, dtype=np.int64)
+    estamp = np.full(ne, -1, dtype=np.int64)
+    stack = np.empty(n, dtype=np.int64)
+    for v in range(n):
+        px = V[v, 0]
+        py = V[v, 1]
+        pz = V[v, 2]
+        r2 = r[v] * r[v]
+        stack[0] = v
+        top = 1
+        vstamp[v] = v
+        t0 = 0.0
+        t1 = 0.0
+        t2 = 0.0
+        t3 = 0.0
+        t4 = 0.0
+        t5 = 0.0
+        a = 0.0
+        while top > 0:
+            top -= 1
+            w = stack[top]
+            for k in range(ptr[w], ptr[w + 1]):
+                e = adj[k]
+                if estamp[e] == v:
+                    continue
+                estamp[e] = v
+                i = E[e, 0]
+                j = E[e, 1]
+                dx = V[j, 0] - V[i, 0]
+                dy = V[j, 1] - V[i, 1]
+                dz = V[j, 2] - V[i, 2]
+                frac, dm = _clip_mid(V[i, 0] - px, V[i, 1] - py, V[i, 2] - pz, dx, dy, dz, r2)
+                if smooth and frac > 0.0:
+                    q = 1.0 - dm / r2
+                    frac *= q * q
+                if frac > 0.0:
+                    a += area_e[e] * frac
+                    l2 = dx * dx + dy * dy + dz * dz
+                    # beta |e ∩ B| e_hat e_hat^T = beta frac (d d^T) / |d|
+                    c = beta[e] * frac / math.sqrt(l2)
+                    t0 += c * dx * dx
+                    t1 += c * dx * dy
+                    t2 += c * dx * dz
+                    t3 += c * dy * dy
+                    t4 += c * dy * dz
+                    t5 += c * dz * dz
+                x = j if i == w else i
+                if vstamp[x] != v:
+                    qx = V[x, 0] - px
+                    qy = V[x, 1] - py
+                    qz = V[x, 2] - pz
+                    if qx * qx + qy * qy + qz * qz < r2:
+                        vstamp[x] = v
+                        stack[top] = x
+                        top += 1
+        T[v, 0] = t0
+        T[v, 1] = t1
+        T[v, 2] = t2
+        T[v, 3] = t3
+        T[v, 4] = t4
+        T[v, 5] = t5
+        area[v] = a

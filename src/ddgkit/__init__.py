@@ -40,6 +40,9 @@ from .curvature.mean import (  # noqa: F401
     mean_curvature,
     mean_curvature_normal,
 )
+from .curvature.normal_cycle import (  # noqa: F401
+    normal_cycle_curvatures,
+)
 from .curvature.principal import (  # noqa: F401
     PrincipalCurvatures,
     principal_curvatures,
@@ -454,6 +457,8 @@ __all__ = [
     # curvature.jets
     "jet_curvatures",
     "CurvatureEstimate",
+    # curvature.normal_cycle
+    "normal_cycle_curvatures",
     # curves
     "check_regular",
     "is_regular",

@@ -221,3 +221,41 @@ def test_crosscheck_libigl_quadric_fit():
     np.testing.assert_allclose(c.k1, pv1, atol=e_igl + e_jet)
     np.testing.assert_allclose(c.k2, pv2, atol=np.abs(pv2 - k2).max() + np.abs(c.k2 - k2).max())
     assert np.abs(dots(c.dir1, pd1)).min() > 0.99
+
+
+# -- K4: the method= of the curvature functions --------------------------------------------
+
+
+@pytest.mark.parametrize("method", ["jet", "normal_cycle"])
+def test_method_routes_return_the_estimators(method):
+    from ddgkit.curvature.normal_cycle import normal_cycle_curvatures
+
+    V, F, *_ = torus_truth(2.0, 0.7, 32, 16)
+    c = (jet_curvatures if method == "jet" else normal_cycle_curvatures)(V, F)
+    pc = ddg.principal_curvatures(V, F, method=method)
+    for a, b in zip(pc, (c.k1, c.k2, c.dir1, c.dir2), strict=True):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(ddg.mean_curvature(V, F, method=method), c.mean)
+    np.testing.assert_array_equal(ddg.gaussian_curvature(V, F, method=method), c.gaussian)
+    # and the Mesh view's functions take a mesh object too
+    m = ddg.Mesh(V, F)
+    np.testing.assert_array_equal(ddg.mean_curvature(m, method=method), c.mean)
+
+
+def test_default_methods_unchanged():
+    V, F, *_ = torus_truth(2.0, 0.7, 32, 16)
+    np.testing.assert_array_equal(ddg.mean_curvature(V, F), ddg.mean_curvature(V, F,
+                                                                                method="cotan"))
+    np.testing.assert_array_equal(ddg.gaussian_curvature(V, F),
+                                  ddg.gaussian_curvature(V, F, method="angle_defect"))
+    a = ddg.principal_curvatures(V, F)
+    b = ddg.principal_curvatures(V, F, method="mean_gaussian")
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)
+
+
+@pytest.mark.parametrize("fn", ["mean_curvature", "gaussian_curvature", "principal_curvatures"])
+def test_unknown_method_names_the_parameter(fn):
+    V, F = ddg.icosphere(subdivisions=1)
+    with pytest.raises(ParameterError, match="method"):
+        getattr(ddg, fn)(V, F, method="quadric")

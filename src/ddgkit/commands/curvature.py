@@ -8,6 +8,8 @@ from typing import Any
 import numpy as np
 
 from .._text import printable
+from .._validate import as_option
+from ..errors import ParameterError
 from ._common import (
     FIELDS,
     Reporter,
@@ -26,6 +28,12 @@ from ._common import (
 #: the fields this command computes (names of :data:`ddgkit.commands._common.FIELDS`)
 KINDS = {k: FIELDS[k] for k in ("gaussian_curvature", "mean_curvature", "k1", "k2",
                                 "angle_defect", "integrated_mean_curvature")}
+
+#: the estimators of ``--method``: the discrete operators (cotan H, angle-defect K, k1 and k2
+#: from them), osculating jets (SCOPE K1) and normal-cycle measures (K2)
+METHODS = ("cotan", "jet", "normal_cycle")
+#: fields that only the discrete operators give (integrated over the dual cells)
+_INTEGRATED = ("angle_defect", "integrated_mean_curvature")
 
 
 def register(sub: Any) -> argparse.ArgumentParser:
@@ -51,6 +59,11 @@ def register(sub: Any) -> argparse.ArgumentParser:
                    default="mean_curvature",
                    metavar="FIELD", help=f"which curvature: {', '.join(KINDS)} (default "
                    "mean_curvature; the old names mean, gaussian, integrated_mean work too)")
+    p.add_argument("--method", choices=METHODS, default="cotan",
+                   help="estimator of the pointwise fields: cotan (default: cotan mean curvature, "
+                   "angle defect, k1 and k2 from them), jet (osculating jets, Cazals-Pouget) or "
+                   "normal_cycle (Cohen-Steiner-Morvan); jet and normal_cycle converge on "
+                   "irregular meshes")
     add_output(p, "write one value per vertex here (.npy, .csv or .txt)")
     add_plot(p)
     add_reporting(p)
@@ -58,7 +71,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
     return p
 
 
-def compute(V: np.ndarray, F: np.ndarray, kind: str) -> np.ndarray:
+def compute(V: np.ndarray, F: np.ndarray, kind: str, method: str = "cotan") -> np.ndarray:
     """The per-vertex curvature named by ``kind`` (see :data:`KINDS`).
 
     Parameters
@@ -69,14 +82,33 @@ def compute(V: np.ndarray, F: np.ndarray, kind: str) -> np.ndarray:
         Triangles.
     kind : str
         A key of :data:`KINDS` (or an older spelling such as ``"mean"``).
+    method : {"cotan", "jet", "normal_cycle"}
+        The estimator (:data:`METHODS`); ``"cotan"`` is each function's default.
 
     Returns
     -------
     values : (n,) numpy.ndarray of float64
+
+    Raises
+    ------
+    ParameterError
+        If ``method`` is unknown, or not ``"cotan"`` for an integrated field.
     """
     import ddgkit as ddg
 
     kind = field_name(kind)
+    as_option(method, METHODS, "method")
+    if method != "cotan" and kind in _INTEGRATED:
+        raise ParameterError(
+            f"--method {method}: {kind} is an integrated quantity of the discrete operators; "
+            "choose a pointwise field (gaussian_curvature, mean_curvature, k1, k2)",
+            parameter="method",
+        )
+    if method != "cotan":
+        fit = ddg.jet_curvatures if method == "jet" else ddg.normal_cycle_curvatures
+        c = fit(V, F)
+        return {"gaussian_curvature": c.gaussian, "mean_curvature": c.mean,
+                "k1": c.k1, "k2": c.k2}[kind]
     if kind == "gaussian_curvature":
         return ddg.gaussian_curvature(V, F)
     if kind == "mean_curvature":
@@ -107,8 +139,9 @@ def run(args: argparse.Namespace) -> int:
     check_output(args.plot, (".png",), [args.mesh], flag="--plot")
     m = read_mesh_arg(args, rep)  # validated once
     V, F = m.V, m.F
-    rep.step(f"computing {args.field}")
-    u = compute(V, F, args.field)
+    method = getattr(args, "method", "cotan")
+    rep.step(f"computing {args.field}" + (f" ({method})" if method != "cotan" else ""))
+    u = compute(V, F, args.field, method)
     what, units = KINDS[args.field]
     if args.output is not None:
         if args.output.lower().endswith(".npy"):
@@ -121,11 +154,12 @@ def run(args: argparse.Namespace) -> int:
     used[F.ravel()] = True
     x = u[used]
     lo, med, hi = (float(x.min()), float(np.median(x)), float(x.max())) if x.size else (0.0,) * 3
-    line = (f"{mesh_label(args.mesh)}: {args.field} ({what}, {units}): min {lo:.6g}, "
+    line = (f"{mesh_label(args.mesh)}: {args.field} ({what}, {units}"
+            + (f", {method}" if method != "cotan" else "") + f"): min {lo:.6g}, "
             f"median {med:.6g}, max {hi:.6g}"
             + (f" -> {printable(args.output)}" if args.output else "")
             + (f", picture {printable(args.plot)}" if args.plot else ""))
-    summary = {"mesh": args.mesh, "field": args.field, "units": units,
+    summary = {"mesh": args.mesh, "field": args.field, "method": method, "units": units,
                "n_vertices": m.n_vertices, "n_faces": m.n_faces,
                "min": lo, "median": med, "max": hi,
                "output": args.output, "plot": args.plot}

@@ -28,7 +28,7 @@ at *every* vertex, which is not a curvature at boundary vertices
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Literal, NamedTuple
 
 import numpy as np
 
@@ -45,6 +45,8 @@ from ..geometry.metric import (
     rescale,
 )
 from ..mesh.edges import edge_topology_unchecked
+from .jets import jet_curvatures
+from .normal_cycle import normal_cycle_curvatures
 
 __all__ = [
     "angle_defect",
@@ -59,6 +61,8 @@ __all__ = [
 ]
 
 _AREA_KINDS = ("voronoi", "barycentric")
+GaussianMethod = Literal["angle_defect", "jet", "normal_cycle"]
+_GAUSSIAN_METHODS = ("angle_defect", "jet", "normal_cycle")
 
 
 class GaussBonnet(NamedTuple):
@@ -388,6 +392,7 @@ def gaussian_curvature(
     V: ArrayLike,
     F: ArrayLike,
     *,
+    method: GaussianMethod = "angle_defect",
     area: VertexAreaKind = "voronoi",
     degenerate: Degenerate = "mollify",
 ) -> FloatArray:
@@ -403,6 +408,13 @@ def gaussian_curvature(
         Vertex positions.
     F : (m, 3) array_like of int
         Triangles.
+    method : {"angle_defect", "jet", "normal_cycle"}
+        The angle defect over the dual area (default, the formula above), or
+        the ``gaussian`` of :func:`~ddgkit.jet_curvatures` or
+        :func:`~ddgkit.normal_cycle_curvatures` with their default parameters:
+        pointwise fits that converge on irregular meshes, where the angle
+        defect does not (Notes). ``area`` does not apply to these two, and
+        they do give boundary vertices a value.
     area : {"voronoi", "barycentric"}
         Which dual cells (:func:`ddgkit.vertex_areas`). Use ``"voronoi"``
         for a pointwise estimate; see Notes.
@@ -464,8 +476,13 @@ def gaussian_curvature(
     >>> bool(np.allclose(K, 1 / 4, rtol=0.01))
     True
     """
+    as_option(method, _GAUSSIAN_METHODS, "method")
     as_option(area, _AREA_KINDS, "area")
     Vv, Ff = as_mesh(V, F)
+    if method != "angle_defect":
+        as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
+        fit = jet_curvatures if method == "jet" else normal_cycle_curvatures
+        return fit(Vv, Ff, degenerate=degenerate).gaussian
     m = metric_unchecked(Vv, Ff, degenerate)
     n = Vv.shape[0]
     return _pointwise(_angle_terms(m, Ff, n, want_geodesic=False).defect, m, Ff, n, area)

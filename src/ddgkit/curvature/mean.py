@@ -31,16 +31,21 @@ from ..geometry.metric import (
 )
 from ..geometry.normals import cotan_laplace_positions, vertex_normals_unchecked
 from ..mesh.edges import edge_topology
+from .jets import jet_curvatures
+from .normal_cycle import normal_cycle_curvatures
 
 __all__ = [
     "mean_curvature_normal",
     "integrated_mean_curvature",
     "mean_curvature",
     "MeanCurvatureMethod",
+    "PointwiseMeanMethod",
 ]
 
 MeanCurvatureMethod = Literal["cotan", "dihedral"]
+PointwiseMeanMethod = Literal["cotan", "dihedral", "jet", "normal_cycle"]
 _METHODS = ("cotan", "dihedral")
+_POINTWISE_METHODS = ("cotan", "dihedral", "jet", "normal_cycle")
 _AREA_KINDS = ("voronoi", "barycentric")
 
 
@@ -291,7 +296,7 @@ def mean_curvature(
     V: ArrayLike,
     F: ArrayLike,
     *,
-    method: MeanCurvatureMethod = "cotan",
+    method: PointwiseMeanMethod = "cotan",
     area: VertexAreaKind = "voronoi",
     degenerate: Degenerate = "mollify",
 ) -> FloatArray:
@@ -311,11 +316,15 @@ def mean_curvature(
         Vertex positions.
     F : (m, 3) array_like of int
         Consistently oriented triangles.
-    method : {"cotan", "dihedral"}
+    method : {"cotan", "dihedral", "jet", "normal_cycle"}
         Cotan mean-curvature normal, or the edge form
-        :math:`\tfrac14 \sum l \phi`.
+        :math:`\tfrac14 \sum l \phi`, both divided by ``A_i``; or the
+        ``mean`` of :func:`~ddgkit.jet_curvatures` or
+        :func:`~ddgkit.normal_cycle_curvatures` with their default
+        parameters (pointwise fits that converge on irregular meshes, where
+        the first two do not; ``area`` does not apply to them).
     area : {"voronoi", "barycentric"}
-        Dual-cell areas ``A_i``.
+        Dual-cell areas ``A_i`` (``"cotan"`` and ``"dihedral"`` only).
     degenerate : {"mollify", "raise", "drop"}
         Policy for zero-area faces.
 
@@ -375,10 +384,14 @@ def mean_curvature(
     >>> bool(np.allclose(mean_curvature(V, F[:, ::-1]), -2.0, rtol=1e-3))   # flipped
     True
     """
-    as_option(method, _METHODS, "method")
+    as_option(method, _POINTWISE_METHODS, "method")
     as_option(area, _AREA_KINDS, "area")
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     Vv, Ff = as_mesh(V, F)
+    if method == "jet":
+        return jet_curvatures(Vv, Ff, degenerate=degenerate).mean
+    if method == "normal_cycle":
+        return normal_cycle_curvatures(Vv, Ff, degenerate=degenerate).mean
     m = metric_unchecked(Vv, Ff, degenerate)
     if method == "dihedral":
         Hi = _integrated_dihedral(Vv, Ff, degenerate)

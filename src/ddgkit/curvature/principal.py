@@ -38,12 +38,14 @@ from ..geometry.areas import corner_areas_unit, vertex_areas_unit
 from ..geometry.metric import DEGENERATE_CHOICES, Degenerate, Metric, metric_unchecked, rescale
 from ..geometry.normals import face_cross_unit, max_vertex_normals, unit_vectors, zero_area_faces
 from .gaussian import _angle_terms
+from .jets import jet_curvatures
 from .mean import _divide, _integrated_cotan
+from .normal_cycle import normal_cycle_curvatures
 
 __all__ = ["principal_curvatures", "PrincipalCurvatures", "PrincipalMethod"]
 
-PrincipalMethod = Literal["mean_gaussian", "shape_operator"]
-_METHODS = ("mean_gaussian", "shape_operator")
+PrincipalMethod = Literal["mean_gaussian", "shape_operator", "jet", "normal_cycle"]
+_METHODS = ("mean_gaussian", "shape_operator", "jet", "normal_cycle")
 
 
 class PrincipalCurvatures(NamedTuple):
@@ -211,10 +213,16 @@ def principal_curvatures(
         Vertex positions.
     F : (m, 3) array_like of int
         Consistently oriented triangles (outward for the sign convention).
-    method : {"mean_gaussian", "shape_operator"}
+    method : {"mean_gaussian", "shape_operator", "jet", "normal_cycle"}
         Where ``k1, k2`` come from: the pointwise ``H`` (cotan, Voronoi) and
         ``K`` (angle defect, Voronoi) as above (default), or the eigenvalues
-        of the averaged shape operator. The directions are the same.
+        of the averaged shape operator; the directions of these two are the
+        same. ``"jet"`` and ``"normal_cycle"`` return the curvatures *and*
+        directions of :func:`~ddgkit.jet_curvatures` (degree 3, 2-rings) and
+        :func:`~ddgkit.normal_cycle_curvatures` (default ball) with their
+        default parameters: estimators that converge on irregular meshes
+        where the first two do not (``ddgkit verify``). Their frames are
+        those of their own normals (see there).
     degenerate : {"mollify", "raise", "drop"}
         Policy for zero-area faces; such faces have no normal and do not
         contribute to the shape operator.
@@ -310,6 +318,10 @@ def principal_curvatures(
     as_option(method, _METHODS, "method")
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     Vv, Ff = as_mesh(V, F)
+    if method in ("jet", "normal_cycle"):
+        fit = jet_curvatures if method == "jet" else normal_cycle_curvatures
+        c = fit(Vv, Ff, degenerate=degenerate)
+        return PrincipalCurvatures(c.k1, c.k2, c.dir1, c.dir2)
     n = Vv.shape[0]
     m = metric_unchecked(Vv, Ff, degenerate)
     # the shape operators of the unit-size copy (V / scale, exact): the fit squares edge

@@ -259,3 +259,30 @@ def test_unknown_method_names_the_parameter(fn):
     V, F = ddg.icosphere(subdivisions=1)
     with pytest.raises(ParameterError, match="method"):
         getattr(ddg, fn)(V, F, method="quadric")
+
+
+# -- K3: the verification lab's rows ----------------------------------------------------------
+
+
+@pytest.mark.parametrize("quantity,surface,family,levels,order", [
+    ("principal_jet", "sphere", "jittered", (2, 3, 4), 1.8),
+    ("K_jet", "cylinder", "jittered", (1, 2, 3), 1.6),
+    ("H_jet", "ellipsoid", "jittered", (2, 3, 4), 1.8),
+    ("principal_jet4", "sphere", "regular", (2, 3, 4), 3.5),
+    ("principal_directions_jet", "cylinder", "jittered", (1, 2, 3), 1.6),
+])
+def test_verify_rows_converge(quantity, surface, family, levels, order):
+    from ddgkit.verify import convergence_study
+
+    s = convergence_study(quantity, surface=surface, family=family, levels=levels)
+    assert np.all(s.orders_l2 > order) and np.all(s.orders_linf > order), (s.l2, s.linf)
+
+
+def test_verify_runs_the_k3_rows_beside_the_cotan_rows():
+    from ddgkit.verify import DEFAULT_PLAN
+
+    planned = {(q, s, f) for q, s, f, _ in DEFAULT_PLAN}
+    for surface in ("sphere", "ellipsoid", "cylinder"):
+        for method in ("jet", "normal_cycle", "igl"):
+            assert (f"principal_{method}", surface, "jittered") in planned
+    assert ("principal", "cylinder", "jittered") in planned

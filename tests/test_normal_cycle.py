@@ -219,3 +219,28 @@ def test_crosscheck_libigl_on_a_torus():
     np.testing.assert_allclose(c.k1, pv1, atol=e_igl + e_nc)
     np.testing.assert_allclose(c.k2, pv2, atol=e_igl + e_nc)
     assert np.abs(dots(c.dir1, pd1)).min() > 0.99
+
+
+# -- K3: the verification lab's rows ----------------------------------------------------------
+
+
+def test_verify_rows():
+    from ddgkit.verify import convergence_study
+
+    # r = sqrt(h): first order in L2 and Linf on the jittered sphere (measured 1.0, 1.0)
+    s = convergence_study("H_normal_cycle_sqrt", surface="sphere", family="jittered",
+                          levels=(3, 4, 5))
+    assert np.all(s.orders_l2 > 0.9) and np.all(s.orders_linf > 0.8)
+    # r = 3 h: levels off on the jittered sphere (measured L2 8.7e-3, 4.4e-3, 3.6e-3)
+    s = convergence_study("H_normal_cycle", surface="sphere", family="jittered",
+                          levels=(4, 5, 6))
+    assert s.l2[-1] > 0.5 * s.l2[-2] and s.l2[-1] < 5e-3
+
+
+@pytest.mark.crosscheck
+def test_verify_igl_rows():
+    pytest.importorskip("igl")
+    from ddgkit.verify import convergence_study
+
+    s = convergence_study("principal_igl", surface="sphere", family="jittered", levels=(2, 3, 4))
+    assert np.all(s.orders_l2 > 1.8)

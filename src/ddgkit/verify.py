@@ -43,6 +43,20 @@ not converge even on the icosphere; Dijkstra distances on the edge graph do
 not converge (metrication error); fast marching is first order; discrete
 curve curvatures converge at second order on circles and helices.
 
+Convergent curvature (SCOPE K3): the rows ``K_*``, ``H_*``, ``principal_*`` and
+``principal_directions_*`` with the suffix ``jet`` (osculating jets, degree 3,
+2-rings), ``jet4`` (degree 4, 3-rings), ``normal_cycle`` (normal-cycle measure,
+smooth ball of 3 local edge lengths), ``normal_cycle_sqrt`` (the same with
+``r = sqrt(h)``) and ``igl`` (libigl's ``principal_curvature``, its default
+5-ring quadric fit; only when libigl is installed) put the convergent
+estimators on the families where the cotan rows read "n/c" (jittered sphere,
+cylinder and ellipsoid) and on regular meshes. Jets are second order
+(degree 3) and third to fourth order (degree 4) on all of them; the
+normal-cycle estimate with a radius proportional to ``h`` levels off at a
+few per cent (its ball-boundary error ``h / r`` does not shrink), with
+``r = sqrt(h)`` it is first order in L2 (in Linf too, except within a row of
+the cylinder's boundary, where the boundary edges carry no bending).
+
 Examples
 --------
 >>> s = convergence_study("H_cotan", surface="sphere", family="regular", levels=(1, 2, 3))
@@ -340,6 +354,75 @@ def _q_principal_directions(s: _Surface, family: str) -> tuple[float, float]:
     return float(np.sqrt(np.sum(w * e * e) / np.sum(w))), float(e.max())
 
 
+_ESTIMATES: dict[tuple[str, int, int], Any] = {}
+
+
+def _have_igl() -> bool:
+    try:
+        import igl  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _estimate(s: _Surface, method: str) -> Any:
+    """k1, k2, dir1, dir2, H, K of one of the convergent estimators (or libigl's fit).
+
+    The K, H and principal rows of one mesh share one estimate (a small cache).
+    """
+    key = (method, hash(s.V.tobytes()), hash(s.F.tobytes()))
+    if key not in _ESTIMATES:
+        if len(_ESTIMATES) > 8:
+            _ESTIMATES.clear()
+        _ESTIMATES[key] = _estimate_uncached(s, method)
+    return _ESTIMATES[key]
+
+
+def _estimate_uncached(s: _Surface, method: str) -> Any:
+    from .curvature.jets import jet_curvatures
+    from .curvature.normal_cycle import normal_cycle_curvatures
+
+    if method == "jet":
+        return jet_curvatures(s.V, s.F)
+    if method == "jet4":
+        return jet_curvatures(s.V, s.F, degree=4)
+    if method == "normal_cycle":
+        return normal_cycle_curvatures(s.V, s.F)
+    if method == "normal_cycle_sqrt":  # r = sqrt(h) (unit-size surfaces): a convergent radius
+        return normal_cycle_curvatures(s.V, s.F, radius=float(np.sqrt(_mean_edge(s.V, s.F))))
+    import igl  # method "igl": libigl's quadric fit, its default 5-ring
+
+    d1, d2, k1, k2, _bad = igl.principal_curvature(
+        np.ascontiguousarray(s.V), np.ascontiguousarray(s.F, dtype=np.int64)
+    )
+    return (k1, k2, d1, d2, 0.5 * (k1 + k2), k1 * k2)
+
+
+def _fit(method: str, what: str) -> Callable[[_Surface, str], tuple[float, float]]:
+    """Errors of ``what`` ("K", "H", "principal", "principal_directions") of :func:`_estimate`."""
+
+    def q(s: _Surface, family: str) -> tuple[float, float]:
+        from .geometry.areas import vertex_areas
+
+        i = s.interior
+        k1, k2, d1, _d2, H, K = _estimate(s, method)
+        w = vertex_areas(s.V, s.F)[i]
+        if what == "K":
+            return _pointwise_error(K[i], s.K[i], w)
+        if what == "H":
+            return _pointwise_error(H[i], s.H[i], w)
+        if what == "principal_directions":
+            c = np.abs(np.einsum("ij,ij->i", d1[i], s.extra["dir1"][i]))
+            e = np.arccos(np.clip(c, 0.0, 1.0))
+            return float(np.sqrt(np.sum(w * e * e) / np.sum(w))), float(e.max())
+        disc = np.sqrt(np.maximum(s.H**2 - s.K, 0.0))
+        a = _pointwise_error(k1[i], (s.H + disc)[i], w)
+        b = _pointwise_error(k2[i], (s.H - disc)[i], w)
+        return max(a[0], b[0]), max(a[1], b[1])
+
+    return q
+
+
 def _operator(s: _Surface, family: str) -> tuple[Any, FloatArray]:
     from .geometry.areas import vertex_areas
     from .operators.laplacian import cotan_laplacian
@@ -450,6 +533,27 @@ SURFACE_QUANTITIES: dict[
     "principal": (
         _q_principal, ("ellipsoid", "torus", "cylinder"), "k1, k2 from H and K (max of both errors)"
     ),
+    **{
+        f"{what}_{method}": (
+            _fit(method, what),
+            ("torus", "cylinder") if what == "principal_directions" else
+            ("sphere", "ellipsoid", "torus", "cylinder"),
+            f"{label}: {desc}",
+        )
+        for method, label in (
+            ("jet", "osculating jet, degree 3, 2-ring"),
+            ("jet4", "osculating jet, degree 4, 3-ring"),
+            ("normal_cycle", "normal cycle, smooth ball r = 3 local h"),
+            ("normal_cycle_sqrt", "normal cycle, smooth ball r = sqrt(h)"),
+            ("igl", "libigl principal_curvature (quadric, 5-ring)"),
+        )
+        for what, desc in (
+            ("K", "Gaussian curvature"),
+            ("H", "mean curvature"),
+            ("principal", "k1, k2 (max of both errors)"),
+            ("principal_directions", "direction of k1 (angle, rad)"),
+        )
+    },
     "laplacian_z": (_q_laplacian_z, ("sphere",), "A^-1 W z against 2 z on the unit sphere"),
     "eigenvalues": (_q_eigenvalues, ("sphere",), "first 15 non-zero eigenvalues against l(l+1)"),
     "geodesic_dijkstra": (
@@ -600,6 +704,9 @@ def convergence_study(
     as_option(surface, tuple(_SURFACES), "surface")
     as_option(family, ("regular", "jittered", "uv", "delaunay"), "family")
     fn, surfaces, _ = SURFACE_QUANTITIES[quantity]
+    if quantity.endswith("_igl") and not _have_igl():
+        raise ParameterError(f"{quantity} needs libigl: pip install libigl",
+                             parameter="quantity")
     if surface not in surfaces:
         raise ParameterError(
             f"`surface` {surface!r}: {quantity} is studied on {surfaces}", parameter="surface"
@@ -653,6 +760,26 @@ DEFAULT_PLAN: tuple[tuple[str, str, str, tuple[int, ...]], ...] = (
     ("H_cotan", "cylinder", "jittered", (1, 2, 3, 4)),
     ("K_voronoi", "disk", "jittered", (1, 2, 3, 4)),
     ("H_cotan", "disk", "jittered", (1, 2, 3, 4)),
+    # K3: the convergent estimators on the families where the cotan rows read n/c (jittered
+    # sphere, cylinder and ellipsoid), on regular meshes, and libigl's quadric fit beside them
+    *(
+        (f"{what}_{method}", surface, family, levels)
+        for surface, family, levels in (
+            ("sphere", "jittered", (2, 3, 4, 5, 6)),
+            ("ellipsoid", "jittered", (2, 3, 4, 5)),
+            ("cylinder", "jittered", (1, 2, 3, 4)),
+            ("sphere", "regular", (2, 3, 4, 5, 6)),
+            ("ellipsoid", "regular", (2, 3, 4, 5)),
+            ("torus", "regular", (1, 2, 3, 4)),
+        )
+        for method in ("jet", "jet4", "normal_cycle", "normal_cycle_sqrt", "igl")
+        for what in ("K", "H", "principal")
+    ),
+    *(
+        (f"principal_directions_{method}", surface, family, (1, 2, 3, 4))
+        for surface, family in (("cylinder", "jittered"), ("torus", "regular"))
+        for method in ("jet", "normal_cycle", "igl")
+    ),
     ("laplacian_z", "sphere", "regular", (2, 3, 4, 5, 6)),
     ("laplacian_z", "sphere", "jittered", (2, 3, 4, 5, 6)),
     ("laplacian_z", "sphere", "delaunay", (2, 3, 4, 5, 6)),
@@ -706,8 +833,11 @@ def verify(
                 parameter="quantities",
             )
     out = []
+    igl = _have_igl()
     for quantity, surface, family, levels in DEFAULT_PLAN:
         if quantities is not None and quantity not in quantities:
+            continue
+        if quantity.endswith("_igl") and not igl:  # the peer's rows need the peer
             continue
         lv = levels[:-1] if quick and len(levels) > 2 else levels
         if progress is not None:

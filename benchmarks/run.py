@@ -291,7 +291,8 @@ class Impl:
 class Op:
     key: str
     label: str
-    kind: str  # "assembly" (target 0.5), "op" (target 1.0), "reference" (none)
+    kind: str  # "assembly" (target 0.5), "op" (target 1.0), "self_2x" (2.0 against another
+    # ddgkit route, shown as "other"), "reference" (none)
     impls: list[Impl]
     max_faces: int | None = None  # skip larger meshes (slow ops; --heavy-max-faces)
     heavy: bool = False
@@ -299,7 +300,7 @@ class Op:
 
     @property
     def target(self) -> float | None:
-        return {"assembly": 0.5, "op": 1.0}.get(self.kind)
+        return {"assembly": 0.5, "op": 1.0, "self_2x": 2.0}.get(self.kind)
 
 
 OPS: list[Op] = []
@@ -505,6 +506,48 @@ def _(c):
 @impl(o, "igl")
 def _(c):
     f = peer_fn("igl", "principal_curvature")
+    return lambda: f(c.V, c.F)
+
+
+# -- convergent principal curvatures (issue 29) ---------------------------------------------------
+o = op("principal_jet", "principal curvatures, osculating jets (K1)", "op", heavy=True,
+       note="ddgkit osculating jets (degree 3 over 2-rings, batched least squares) vs igl's "
+            "quadric fitting (its default 5-ring); both converge on irregular meshes")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("principal_curvatures")
+    return lambda: f(c.V, c.F, method="jet")
+
+
+@impl(o, "ddgkit", "ddgkit jet degree 4", reference_only=True)
+def _(c):
+    f = ddg_fn("jet_curvatures")
+    return lambda: f(c.V, c.F, degree=4)
+
+
+@impl(o, "igl")
+def _(c):
+    f = peer_fn("igl", "principal_curvature")
+    return lambda: f(c.V, c.F)
+
+
+o = op("principal_normal_cycle", "principal curvatures, normal cycle (K2)", "self_2x",
+       heavy=True,
+       note="target (issue 29): at most 2x ddgkit's own cotan principal curvatures "
+            "(principal_curvatures default, shown under other); no peer has this estimator")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("principal_curvatures")
+    return lambda: f(c.V, c.F, method="normal_cycle")
+
+
+@impl(o, "other", "ddgkit principal_curvatures (cotan)")
+def _(c):
+    f = ddg_fn("principal_curvatures")
     return lambda: f(c.V, c.F)
 
 
@@ -1324,6 +1367,9 @@ CALLS: dict[tuple[str, str], str] = {
     ("mean_curvature", "igl (L, M, N)"): "igl.cotmatrix, igl.massmatrix(VORONOI), "
                                          "igl.per_vertex_normals; H = (N . -L V / M) / 2",
     ("principal", "igl"): "igl.principal_curvature(V, F)",
+    ("principal_jet", "igl"): "igl.principal_curvature(V, F)",
+    ("principal_normal_cycle", "ddgkit principal_curvatures (cotan)"):
+        "ddgkit.principal_curvatures(V, F) (method mean_gaussian, the default)",
     ("vertex_normals", "igl"): "igl.per_vertex_normals(V, F, "
                                "igl.PER_VERTEX_NORMALS_WEIGHTING_TYPE_AREA)",
     ("vertex_normals", "gpytoolbox"): "gpytoolbox.per_vertex_normals(V, F)",

@@ -286,3 +286,21 @@ def test_verify_runs_the_k3_rows_beside_the_cotan_rows():
         for method in ("jet", "normal_cycle", "igl"):
             assert (f"principal_{method}", surface, "jittered") in planned
     assert ("principal", "cylinder", "jittered") in planned
+
+
+@pytest.mark.parametrize("s", [1e-150, 1e-20, 1e20, 1e150, 1e300, 1e308])
+def test_extreme_scales_give_the_scaled_result(s):
+    # fitted in a unit-size copy: no overflow in the powers of the coordinates
+    V, F = ddg.icosphere(1.0, 2)
+    V = V * np.array([1.0, 0.8, 1.3])
+    c0 = jet_curvatures(V, F)
+    c = jet_curvatures(V * s, F)
+    np.testing.assert_allclose(c.k1 * s, c0.k1, rtol=1e-12)
+    np.testing.assert_allclose(c.k2 * s, c0.k2, rtol=1e-12)
+    np.testing.assert_allclose(np.abs(dots(c.dir1, c0.dir1)), 1.0, atol=1e-12)
+
+
+def test_unrepresentable_gaussian_curvature_raises():
+    V, F = ddg.icosphere(1.0, 2)
+    with pytest.raises(MeshError, match="overflow"):
+        jet_curvatures(V * 1e-300, F)        # K ~ 1e600

@@ -244,3 +244,19 @@ def test_verify_igl_rows():
 
     s = convergence_study("principal_igl", surface="sphere", family="jittered", levels=(2, 3, 4))
     assert np.all(s.orders_l2 > 1.8)
+
+
+@pytest.mark.parametrize("s", [1e-150, 1e-20, 1e20, 1e150, 1e300, 1e308])
+def test_extreme_scales_give_the_scaled_result(s):
+    V, F = ddg.icosphere(1.0, 2)
+    V = V * np.array([1.0, 0.8, 1.3])
+    c0 = normal_cycle_curvatures(V, F)
+    c = normal_cycle_curvatures(V * s, F)
+    np.testing.assert_allclose(c.k1 * s, c0.k1, rtol=1e-12)
+    np.testing.assert_allclose(c.k2 * s, c0.k2, rtol=1e-12)
+
+
+def test_unrepresentable_gaussian_curvature_raises():
+    V, F = ddg.icosphere(1.0, 2)
+    with pytest.raises(MeshError, match="overflow"):
+        normal_cycle_curvatures(V * 1e-300, F)        # K ~ 1e600

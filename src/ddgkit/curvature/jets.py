@@ -39,10 +39,11 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
+from .._frame import pow2_scale
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_mesh, as_option, mesh_function
 from ..errors import ParameterError
-from ..geometry.metric import DEGENERATE_CHOICES, Degenerate
+from ..geometry.metric import DEGENERATE_CHOICES, Degenerate, rescale
 from ..geometry.normals import unit_vectors, vertex_normals_unchecked
 from ..mesh.edges import edge_topology_unchecked
 
@@ -330,7 +331,8 @@ def jet_curvatures(
     Raises
     ------
     MeshError
-        If ``V`` or ``F`` is malformed.
+        If ``V`` or ``F`` is malformed, or a curvature is beyond the float64
+        range (coordinates near 1e-300: ``K`` near 1e600).
     DegenerateError
         With ``degenerate="raise"``, naming a zero-area face.
     ParameterError
@@ -397,6 +399,10 @@ def jet_curvatures(
             rings_mats.append(sp.csr_array(P))
         return rings_mats[k - 1]
 
+    # fitted in a copy scaled by an exact power of two to unit size (no over- or underflow
+    # in the powers of the coordinates); curvatures scaled back by 1 / sc at the end
+    sc = pow2_scale(float(np.abs(Vv).max()))
+    Vs = Vv / sc if sc != 1.0 else Vv
     pending = np.flatnonzero(live)
     for d in range(d0, 1, -1):
         if pending.size == 0:
@@ -420,17 +426,19 @@ def jet_curvatures(
         failed = [pending[~enough]]
         for kk in np.unique(assign[enough]).tolist():
             w = pending[enough & (assign == kk)]
-            a, ok = _fit(Vv, N, u, v, w, ring(kk), d)
+            a, ok = _fit(Vs, N, u, v, w, ring(kk), d)
             coef[w[ok]] = a[ok]
             failed.append(w[~ok])
         pending = np.sort(np.concatenate(failed))
-    res = _weingarten(coef, N, u, v)
+    k1, k2, d1, d2, H, K = _weingarten(coef, N, u, v)
     dead = ~live
     dead[pending] = True
     if dead.any():
-        k1, k2, d1, d2, H, K = res
         for arr in (k1, k2, H, K):
             arr[dead] = 0.0
         d1[dead] = u[dead]
         d2[dead] = v[dead]
-    return res
+    if sc != 1.0:  # the first-order coefficients are dimensionless, a_20.. scale as 1/sc
+        k1, k2, H = (rescale(x, sc, -1, "curvatures") for x in (k1, k2, H))
+        K = rescale(K, sc, -2, "curvatures")
+    return CurvatureEstimate(k1, k2, d1, d2, H, K)

@@ -121,7 +121,8 @@ def normal_cycle_curvatures(
     Raises
     ------
     MeshError
-        If ``V`` or ``F`` is malformed.
+        If ``V`` or ``F`` is malformed, or a curvature is beyond the float64
+        range (coordinates near 1e-300: ``K`` near 1e600).
     NonManifoldError
         On an edge in three or more faces or an inconsistently oriented edge
         (the bending angle is undefined there; names the edge).
@@ -226,4 +227,6 @@ def normal_cycle_curvatures(
     k2 = rescale(lam2, s, -1, "curvatures")
     d1[~ok] = u[~ok]
     d2[~ok] = v[~ok]
-    return CurvatureEstimate(k1, k2, d1, d2, 0.5 * (k1 + k2), k1 * k2)
+    H = rescale(0.5 * (lam1 + lam2), s, -1, "curvatures")
+    K = rescale(lam1 * lam2, s, -2, "curvatures")  # in the unit frame: no inf from k1 * k2
+    return CurvatureEstimate(k1, k2, d1, d2, H, K)

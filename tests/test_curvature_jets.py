@@ -304,3 +304,50 @@ def test_unrepresentable_gaussian_curvature_raises():
     V, F = ddg.icosphere(1.0, 2)
     with pytest.raises(MeshError, match="overflow"):
         jet_curvatures(V * 1e-300, F)        # K ~ 1e600
+
+
+# -- the compiled fit against a plain loop (the oracle) ---------------------------------------
+
+
+def _naive_jets(V, F, degree, rings):
+    """Per-vertex np.linalg.lstsq over the k-ring, the Weingarten map by numpy.linalg.eig."""
+    n = len(V)
+    N = ddg.vertex_normals(V, F)
+    E = ddg.edges(F, n_vertices=n)
+    nbr = [{i} for i in range(n)]
+    for a, b in E:
+        nbr[a].add(b)
+        nbr[b].add(a)
+    ring = [set(x) for x in nbr]
+    for _ in range(rings - 1):
+        ring = [set().union(*(nbr[j] for j in r)) for r in ring]
+    mons = [(i, s - i) for s in range(degree + 1) for i in range(s, -1, -1)]
+    H, K = np.zeros(n), np.zeros(n)
+    for i in range(n):
+        nz = N[i]
+        a = np.eye(3)[np.argmin(np.abs(nz))]
+        u = np.cross(nz, a)
+        u /= np.linalg.norm(u)
+        v = np.cross(nz, u)
+        D = V[sorted(ring[i])] - V[i]
+        x, y, z = D @ u, D @ v, D @ nz
+        M = np.stack([x**p * y**q for p, q in mons], 1)
+        c = np.linalg.lstsq(M, z, rcond=None)[0]
+        fx, fy, fxx, fxy, fyy = c[1], c[2], 2 * c[3], c[4], 2 * c[5]
+        I1 = np.array([[1 + fx * fx, fx * fy], [fx * fy, 1 + fy * fy]])
+        II = np.array([[fxx, fxy], [fxy, fyy]]) / np.sqrt(1 + fx * fx + fy * fy)
+        S = -np.linalg.solve(I1, II)
+        H[i], K[i] = 0.5 * np.trace(S), np.linalg.det(S)
+    return H, K
+
+
+@pytest.mark.parametrize("degree", [2, 3, 4])
+def test_compiled_fit_matches_a_plain_loop(degree):
+    V, F, *_ = torus_truth(2.0, 0.7, 24, 12)
+    rng = np.random.default_rng(1)
+    V = V + 0.01 * rng.normal(size=V.shape)             # irregular: no symmetric stencils
+    rings = 2 if degree < 4 else 3
+    H, K = _naive_jets(V, F, degree, rings)
+    c = jet_curvatures(V, F, degree=degree, rings=rings)
+    np.testing.assert_allclose(c.mean, H, rtol=1e-8, atol=1e-8)
+    np.testing.assert_allclose(c.gaussian, K, rtol=1e-8, atol=1e-8)

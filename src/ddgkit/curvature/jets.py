@@ -37,7 +37,6 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-import scipy.sparse as sp
 
 from .._frame import pow2_scale
 from .._typing import ArrayLike, FloatArray, IndexArray
@@ -49,10 +48,11 @@ from ..mesh.edges import edge_topology_unchecked
 
 __all__ = ["jet_curvatures", "CurvatureEstimate"]
 
-#: the relative size below which a diagonal entry of the fit's R factor counts as zero
-_RANK_RTOL = 1e-9
-#: vertices fitted together (bounds the memory of the stacked problems)
-_CHUNK = 8192
+#: the relative size below which a Cholesky pivot of the fit's normal equations (a
+#: diagonal entry of the Vandermonde matrix's R factor) counts as zero: the normal
+#: equations resolve pivots to about 1e-8 of the largest, and a fit this ill-conditioned
+#: (condition number above 1e6) would not be worth having
+_RANK_RTOL = 1e-6
 
 
 class CurvatureEstimate(NamedTuple):
@@ -176,60 +176,22 @@ def _fit(
     u: FloatArray,
     v: FloatArray,
     verts: IndexArray,
-    R: sp.csr_array,
+    rings: tuple[IndexArray, IndexArray],
+    rows: IndexArray,
     d: int,
 ) -> tuple[FloatArray, np.ndarray]:
     """Jet coefficients (a10, a01, a20, a11, a02) of ``verts``, and which fits were of full rank.
 
-    The neighbourhoods are the rows of ``R``; they are padded with zero rows up to a
-    multiple of 4 points so that vertices of similar neighbourhood size share one stacked
-    QR factorisation (a zero row changes neither the normal equations nor the fit).
+    Vertex ``verts[t]`` uses row ``rows[t]`` of the CSR neighbourhoods ``rings``; one
+    compiled pass over the vertices (normal equations and a Cholesky factorisation per
+    vertex, see :mod:`ddgkit._kernels.jets`).
     """
-    mons = _monomials(d)
+    from .._kernels.jets import jet_fit
+
     out = np.zeros((verts.size, 5))
     ok = np.zeros(verts.size, dtype=bool)
-    counts = np.diff(R.indptr)[verts]
-    bucket = -(-counts // 4) * 4
-    order = np.argsort(bucket, kind="stable")
-    ub, starts = np.unique(bucket[order], return_index=True)
-    ends = np.append(starts[1:], order.size)
-    ii = np.array([m[0] for m in mons])
-    jj = np.array([m[1] for m in mons])
-    for b, s0, s1 in zip(ub.tolist(), starts.tolist(), ends.tolist(), strict=True):
-        for c0 in range(s0, s1, _CHUNK):  # blocks of vertices, not single vertices
-            sel = order[c0:min(s1, c0 + _CHUNK)]
-            w = verts[sel]
-            cnt = counts[sel]
-            j = np.arange(b)
-            valid = j[None, :] < cnt[:, None]
-            pos = np.where(valid, R.indptr[w][:, None] + j[None, :], R.indptr[w][:, None])
-            nb = R.indices[pos]
-            D = V[nb] - V[w][:, None, :]
-            x = np.einsum("gkd,gd->gk", D, u[w])
-            y = np.einsum("gkd,gd->gk", D, v[w])
-            z = np.einsum("gkd,gd->gk", D, N[w])
-            s = np.sqrt(np.max(x * x + y * y, axis=1))
-            s = np.where(s > 0, s, 1.0)
-            x, y, z = x / s[:, None], y / s[:, None], z / s[:, None]
-            # powers x^i, y^j for i, j <= d, then the Vandermonde matrix (g, b, unknowns)
-            px = np.stack([x**k for k in range(d + 1)], axis=2)
-            py = np.stack([y**k for k in range(d + 1)], axis=2)
-            M = px[:, :, ii] * py[:, :, jj] * valid[:, :, None]
-            z = z * valid
-            Q, Rf = np.linalg.qr(M)
-            diag = np.abs(np.diagonal(Rf, axis1=1, axis2=2))
-            full = diag.min(axis=1) > _RANK_RTOL * np.maximum(diag.max(axis=1), 1e-300)
-            rhs = np.einsum("gkc,gk->gc", Q, z)
-            coef = np.zeros_like(rhs)
-            if full.any():
-                coef[full] = np.linalg.solve(Rf[full], rhs[full][:, :, None])[:, :, 0]
-            # z / s = sum c_ij (x/s)^i (y/s)^j, so a_ij = c_ij s^(1 - i - j)
-            out[sel, 0] = coef[:, 1]
-            out[sel, 1] = coef[:, 2]
-            out[sel, 2] = coef[:, 3] / s
-            out[sel, 3] = coef[:, 4] / s
-            out[sel, 4] = coef[:, 5] / s
-            ok[sel] = full
+    jet_fit(V, N, u, v, rings[0], rings[1], np.ascontiguousarray(rows, dtype=np.int64),
+            np.ascontiguousarray(verts, dtype=np.int64), d, _RANK_RTOL, out, ok)
     return out, ok
 
 
@@ -261,15 +223,15 @@ def _weingarten(
     return CurvatureEstimate(k1, k2, d1, d2, 0.5 * (e + g), e * g - f * f)
 
 
-def _ring_matrices(F: IndexArray, n: int) -> list[sp.csr_array]:
-    """Adjacency with self-loops (the 1-ring pattern); higher rings are its powers."""
-    t = edge_topology_unchecked(F, n)
-    E = t.E
-    rows = np.concatenate([E[:, 0], E[:, 1], np.arange(n)])
-    cols = np.concatenate([E[:, 1], E[:, 0], np.arange(n)])
-    A = sp.csr_array((np.ones(rows.size, dtype=np.int8), (rows, cols)), shape=(n, n))
-    A.sum_duplicates()
-    return [A]
+def _adjacency(F: IndexArray, n: int) -> tuple[IndexArray, IndexArray]:
+    """Vertex adjacency (CSR pointer and neighbour arrays, no self loops)."""
+    E = edge_topology_unchecked(F, n).E
+    ends = E.ravel()
+    other = E[:, ::-1].ravel()
+    order = np.argsort(ends, kind="stable")
+    ptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(ends, minlength=n), out=ptr[1:])
+    return ptr, np.ascontiguousarray(other[order], dtype=np.int64)
 
 
 @mesh_function
@@ -345,12 +307,12 @@ def jet_curvatures(
 
     Notes
     -----
-    Cost O(n b c^2) for ``b`` points per neighbourhood and ``c`` unknowns:
-    the k-rings are powers of the sparse adjacency matrix and the small least
-    squares problems are solved stacked (NumPy batched QR), grouped by
-    neighbourhood size; there is no loop over vertices. Coordinates are
-    divided by the neighbourhood's radius before the fit, so the Vandermonde
-    matrices are well scaled.
+    Cost O(n (b c^2 + c^3)) for ``b`` points per neighbourhood and ``c``
+    unknowns: a compiled breadth-first walk gathers the k-rings, and one
+    compiled pass solves the small least-squares problems (normal equations,
+    Cholesky with a pivot test for rank deficiency). Coordinates are divided by
+    the neighbourhood's radius before the fit, so the normal equations of a
+    well-spread neighbourhood are well conditioned.
 
     Unlike the cotan estimators, jets converge pointwise on irregular
     meshes (``ddgkit verify``, quantities ``*_jet``).
@@ -387,49 +349,36 @@ def jet_curvatures(
     coef = np.zeros((n, 5))
     live = np.any(N != 0, axis=1)
     if n == 0 or Ff.shape[0] == 0 or not live.any():
-        return _weingarten(coef, N, u, v)._replace(mean=np.zeros(n), gaussian=np.zeros(n),
-                                                  k1=np.zeros(n), k2=np.zeros(n))
-    rings_mats = _ring_matrices(Ff, n)
-    A = rings_mats[0]
+        z = np.zeros(n)
+        return CurvatureEstimate(z, z.copy(), u, v, z.copy(), z.copy())
+    from .._kernels.jets import k_rings
 
-    def ring(k: int) -> sp.csr_array:
-        while len(rings_mats) < k:
-            P = rings_mats[-1] @ A
-            P.data[:] = 1
-            rings_mats.append(sp.csr_array(P))
-        return rings_mats[k - 1]
-
+    aptr, adj = _adjacency(Ff, n)
     # fitted in a copy scaled by an exact power of two to unit size (no over- or underflow
     # in the powers of the coordinates); curvatures scaled back by 1 / sc at the end
     sc = pow2_scale(float(np.abs(Vv).max()))
     Vs = Vv / sc if sc != 1.0 else Vv
     pending = np.flatnonzero(live)
     for d in range(d0, 1, -1):
-        if pending.size == 0:
-            break
-        need = _needed(d) if d > 2 else 6
-        # grow the ring (at most two more) until the neighbourhood is big enough
-        k = k0
-        R = ring(k)
-        size = np.diff(R.indptr)[pending]
-        assign = np.full(pending.size, k)
-        for extra in (1, 2):
-            short = size < need
-            if not short.any():
+        grow_below = _needed(d)  # take up to two more rings while the ring is smaller
+        fit_from = grow_below if d > 2 else 6  # and fit at this degree from this size on
+        todo = pending
+        failed = []
+        for k in range(k0, k0 + 3):
+            if todo.size == 0:
                 break
-            Rk = ring(k0 + extra)
-            grown = np.diff(Rk.indptr)[pending]
-            take = short & (grown > size)
-            assign[take] = k0 + extra
-            size = np.where(take, grown, size)
-        enough = size >= (need if d > 2 else 6)
-        failed = [pending[~enough]]
-        for kk in np.unique(assign[enough]).tolist():
-            w = pending[enough & (assign == kk)]
-            a, ok = _fit(Vs, N, u, v, w, ring(kk), d)
-            coef[w[ok]] = a[ok]
-            failed.append(w[~ok])
-        pending = np.sort(np.concatenate(failed))
+            rings = k_rings(aptr, adj, todo, k)
+            size = np.diff(rings[0])
+            now = (size >= fit_from) & ((size >= grow_below) | (k == k0 + 2))
+            rows = np.flatnonzero(now)
+            if rows.size:
+                a, ok = _fit(Vs, N, u, v, todo[rows], rings, rows, d)
+                coef[todo[rows[ok]]] = a[ok]
+                failed.append(todo[rows[~ok]])
+            if k == k0 + 2:
+                failed.append(todo[~now])
+            todo = todo[~now]
+        pending = np.sort(np.concatenate(failed)) if failed else todo
     k1, k2, d1, d2, H, K = _weingarten(coef, N, u, v)
     dead = ~live
     dead[pending] = True

@@ -2,16 +2,16 @@
 
 :func:`k_rings` gathers the k-rings. For each vertex ``w = verts[t]`` with
 neighbours ``idx[ptr[rows[t]]:ptr[rows[t] + 1]]`` (its k-ring, ``w`` included)
-the neighbours are written in the frame ``(u[w], v[w], N[w])`` at ``V[w]``,
-divided by the largest tangential distance ``s``, and the degree-``d`` height
-function ``z = sum c_ij x^i y^j`` is fitted by least squares through the normal
-equations, solved by a Cholesky factorisation. The Cholesky pivots are the diagonal of the R factor of the
-Vandermonde matrix (up to sign), so a fit counts as rank deficient when one
-is at most ``rank_rtol`` times the largest. Outputs per vertex (row ``t`` of
-``verts``): ``out[t] = (a10, a01, a20, a11, a02)`` in physical units
-(``a_ij = c_ij s^(1 - i - j)``) and ``ok[t]``. Inputs are trusted: ``V``,
-``N``, ``u``, ``v`` (n, 3) float64, ``ptr``, ``idx``, ``rows``, ``verts``
-int64, ``d`` in 2..4.
+:func:`jet_fit` writes the neighbours in the frame ``(u[w], v[w], N[w])`` at
+``V[w]``, divides them by the largest tangential distance ``s`` and fits the
+degree-``d`` height function ``z = sum c_ij x^i y^j`` by least squares through
+the normal equations, solved by a Cholesky factorisation. The Cholesky pivots
+are the diagonal of the R factor of the Vandermonde matrix (up to sign), so a
+fit counts as rank deficient when one is at most ``rank_rtol`` times the
+largest. Outputs per vertex: ``out[t] = (a10, a01, a20, a11, a02)`` in
+physical units (``a_ij = c_ij s^(1 - i - j)``) and ``ok[t]``. Inputs are
+trusted: ``V``, ``N``, ``u``, ``v`` (n, 3) float64; ``ptr``, ``idx``,
+``rows``, ``verts`` int64; ``d`` in 2..4.
 """
 
 from __future__ import annotations

@@ -351,3 +351,17 @@ def test_compiled_fit_matches_a_plain_loop(degree):
     c = jet_curvatures(V, F, degree=degree, rings=rings)
     np.testing.assert_allclose(c.mean, H, rtol=1e-8, atol=1e-8)
     np.testing.assert_allclose(c.gaussian, K, rtol=1e-8, atol=1e-8)
+
+
+def test_verify_cli_plots_each_method_apart(tmp_path):
+    from ddgkit.cli import main
+
+    out = tmp_path / "v.md"
+    assert main(["verify", "--quick", "--quantity", "principal_jet", "--quantity", "principal",
+                 "--quantity", "K_normal_cycle", "-o", str(out)]) == 0
+    text = out.read_text()
+    assert "| principal_jet | cylinder | jittered |" in text
+    assert "| principal | cylinder | jittered |" in text
+    for group in ("curvature", "curvature_jet", "curvature_normal_cycle"):
+        assert (tmp_path / f"v_convergence_{group}.png").exists()
+    assert not (tmp_path / "v_convergence_curvature_igl.png").exists()

@@ -43,11 +43,24 @@ def register(sub: Any) -> argparse.ArgumentParser:
 
 _GROUPS = {
     "curvature": ("K_", "H_", "principal"),
+    # the convergent estimators (issue 29), one plot per method beside the cotan one
+    "curvature_jet": ("K_", "H_", "principal"),
+    "curvature_normal_cycle": ("K_", "H_", "principal"),
+    "curvature_igl": ("K_", "H_", "principal"),
     "first_order": ("area", "normal_"),
     "operators": ("laplacian_", "eigenvalues"),
     "geodesics": ("geodesic_",),
     "curves": ("circle_", "ellipse_", "helix_"),
 }
+
+
+def _method(quantity: str) -> str:
+    """The convergent-curvature method a quantity's name ends in ("" for the others)."""
+    for suffix, method in (("_jet", "jet"), ("_jet4", "jet"), ("_normal_cycle", "normal_cycle"),
+                           ("_normal_cycle_sqrt", "normal_cycle"), ("_igl", "igl")):
+        if quantity.endswith(suffix):
+            return method
+    return ""
 
 
 def run(args: argparse.Namespace) -> int:
@@ -75,7 +88,10 @@ def run(args: argparse.Namespace) -> int:
     plots: list[str] = []
     if not args.no_plots:
         for group, prefixes in _GROUPS.items():
-            sel = [s for s in studies if s.quantity.startswith(prefixes)]
+            want = group.removeprefix("curvature").lstrip("_") if group.startswith(
+                "curvature") else ""
+            sel = [s for s in studies if s.quantity.startswith(prefixes)
+                   and _method(s.quantity) == want]
             if sel:
                 rep.step(f"plotting {group}")
                 plots.append(str(out.with_name(f"{out.stem}_convergence_{group}.png")))

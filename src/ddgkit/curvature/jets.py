@@ -315,7 +315,14 @@ def jet_curvatures(
     well-spread neighbourhood are well conditioned.
 
     Unlike the cotan estimators, jets converge pointwise on irregular
-    meshes (``ddgkit verify``, quantities ``*_jet``).
+    meshes (``ddgkit verify``, quantities ``*_jet`` and ``*_jet4``). Measured
+    largest error of ``k1, k2`` on jittered unit spheres (vertices moved by up
+    to 30 % of the edge length), icosphere subdivisions 3 to 6: degree 3
+    3.6e-2, 9.3e-3, 2.4e-3, 6.4e-4 (second order), degree 4 6.7e-3, 4.5e-4,
+    3.3e-5, 1.9e-6 (fourth order); on the jittered ellipsoid and cylinder
+    of ``ddgkit verify`` also second order (degree 3) and third to fourth
+    (degree 4), where the cotan estimators level off at 3-5 %. Degree 2 is
+    first order in general (second on these symmetric stencils).
 
     References
     ----------

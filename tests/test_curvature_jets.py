@@ -365,3 +365,17 @@ def test_verify_cli_plots_each_method_apart(tmp_path):
     for group in ("curvature", "curvature_jet", "curvature_normal_cycle"):
         assert (tmp_path / f"v_convergence_{group}.png").exists()
     assert not (tmp_path / "v_convergence_curvature_igl.png").exists()
+
+
+def test_report_shows_the_jets_beside_the_cotan_curvatures(tmp_path):
+    from ddgkit.report import make_report
+
+    V, F = ddg.icosphere(radius=2.0, subdivisions=3)
+    rep = make_report(V, F, tmp_path, name="sphere r=2", n_eigen=2, width=200, height=90)
+    names = {p.name for p in rep.files}
+    for f in ("jet_gaussian_curvature", "jet_mean_curvature", "jet_k1", "jet_k2", "k1"):
+        assert f"{f}.png" in names
+    page = (tmp_path / "report.html").read_text()
+    assert "Curvature from osculating jets" in page and 'src="jet_mean_curvature.png"' in page
+    c = jet_curvatures(V, F)
+    assert "jet_k1" in rep.fields and np.allclose(c.k1, 0.5, rtol=4e-2)   # measured 2.9e-2

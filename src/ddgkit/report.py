@@ -4,7 +4,8 @@
 On a mesh (the built-in spot by default) it computes
 
 * the topology summary and the Gauss-Bonnet check (:func:`ddgkit.mesh_summary`);
-* Gaussian, mean and principal curvatures (pointwise);
+* Gaussian, mean and principal curvatures (pointwise), from the discrete
+  operators and from osculating jets (:func:`ddgkit.jet_curvatures`), side by side;
 * the first Laplace-Beltrami eigenfunctions;
 * heat diffusion from one vertex at several times (backward Euler);
 * geodesic distance from that vertex (heat method, fast marching, Dijkstra),
@@ -187,6 +188,19 @@ def make_report(
     labels["k2"] = "smaller principal curvature k2 (1/length)"
     done()
 
+    done = step("curvatures from osculating jets")
+    from .curvature.jets import jet_curvatures
+
+    jc = jet_curvatures(Vv, Ff)
+    for key, vals, what in (("jet_gaussian_curvature", jc.gaussian,
+                             "Gaussian curvature K, osculating jets (1/length^2)"),
+                            ("jet_mean_curvature", jc.mean,
+                             "mean curvature H, osculating jets (1/length)"),
+                            ("jet_k1", jc.k1, "larger principal curvature k1, jets (1/length)"),
+                            ("jet_k2", jc.k2, "smaller principal curvature k2, jets (1/length)")):
+        fields[key], labels[key] = vals, what
+    done()
+
     done = step(f"{k} Laplace-Beltrami eigenfunctions")
     kk = min(k + 1, int(used.sum()) - 1)
     eig = laplacian_eigenpairs(Vv, Ff, k=kk)
@@ -242,7 +256,9 @@ def make_report(
     files: list[Path] = []
     diag = float(np.linalg.norm(np.ptp(Vv[used], axis=0))) or 1.0
     powers = {"gaussian_curvature": -2, "mean_curvature": -1, "k1": -1, "k2": -1}
+    powers |= {f"jet_{k}": p for k, p in powers.items()}
     signed = {"gaussian_curvature", "mean_curvature", "k1", "k2"}
+    signed |= {f"jet_{k}" for k in signed}
     signed |= {f for f in fields if f.startswith("eigenfunction_")}
     scales: dict[str, ColorScale] = {}
     for key, u in fields.items():
@@ -367,6 +383,12 @@ _SECTIONS = (
      "k1 >= k2 = H -+ sqrt(H^2 - K). Diverging colours centred on zero; values below "
      "1e-9 times the matching power of the bounding-box diagonal are rounding noise, drawn as "
      "zero."),
+    ("Curvature from osculating jets", ("jet_",),
+     "The same four curvatures from osculating jets (Cazals and Pouget): a degree-3 height "
+     "function fitted by least squares over each vertex's 2-ring, in the frame of the "
+     "area-weighted normal, and the Weingarten map of the fit. Unlike the estimators above "
+     "they converge pointwise on irregular meshes (ddgkit verify, the *_jet rows); where the "
+     "two pictures differ on a scan, trust these."),
     ("Laplace-Beltrami eigenfunctions", ("eigenfunction_",),
      "The first non-constant eigenfunctions of W phi = lambda A phi (cotan W, lumped mass A), "
      "normalised to phi^T A phi = 1, by shift-invert Lanczos."),

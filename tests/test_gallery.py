@@ -29,6 +29,7 @@ SCRIPTS = {
     "plot_curves_smoothing.py": 3,
     "plot_curves_reconstruction.py": 2,
     "plot_surfaces_curvature_maps.py": 2,
+    "plot_surfaces_convergent_curvature.py": 1,
     "plot_smoothing_explicit_vs_implicit.py": 1,
     "plot_spectral_eigenfunctions.py": 2,
     "plot_heat_bunny.py": 1,

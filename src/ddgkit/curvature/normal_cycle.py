@@ -113,8 +113,10 @@ def normal_cycle_curvatures(
         and ``gaussian = k1 k2``, all pointwise (averages over the ball:
         1 / length and 1 / length**2). Positive where the surface is convex
         with respect to the outward normal (``1/r`` on a sphere). Boundary
-        edges carry no bending, so near a boundary the estimate is biased
-        towards 0. Vertices no face uses, or whose ball holds no area, get 0
+        edges carry no bending, so within ``r`` of a boundary the estimate is
+        biased (on the open cylinder of ``ddgkit verify``, ``k2`` is off by
+        about 2 % of ``k1`` at the first interior row, and this does not
+        shrink under refinement). Vertices no face uses, or whose ball holds no area, get 0
         curvatures and the zero or arbitrary tangent frame of their normal.
         Never NaN.
 

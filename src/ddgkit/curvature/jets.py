@@ -143,11 +143,6 @@ def symmetric_eigen_2x2(
     return mid + rad, mid - rad, 0.5 * np.arctan2(f, half)
 
 
-def _monomials(d: int) -> list[tuple[int, int]]:
-    # ordered by total degree, so the first 6 columns are those of degree 2
-    return [(i, s - i) for s in range(d + 1) for i in range(s, -1, -1)]
-
-
 def _needed(d: int) -> int:
     """Neighbourhood size asked for a degree-d fit: 1.5 times its number of unknowns."""
     return -(-3 * ((d + 1) * (d + 2) // 2) // 2)
@@ -176,13 +171,13 @@ def _fit(
     u: FloatArray,
     v: FloatArray,
     verts: IndexArray,
-    rings: tuple[IndexArray, IndexArray],
+    nb: tuple[IndexArray, IndexArray],
     rows: IndexArray,
     d: int,
 ) -> tuple[FloatArray, np.ndarray]:
     """Jet coefficients (a10, a01, a20, a11, a02) of ``verts``, and which fits were of full rank.
 
-    Vertex ``verts[t]`` uses row ``rows[t]`` of the CSR neighbourhoods ``rings``; one
+    Vertex ``verts[t]`` uses row ``rows[t]`` of the CSR neighbourhoods ``nb``; one
     compiled pass over the vertices (normal equations and a Cholesky factorisation per
     vertex, see :mod:`ddgkit._kernels.jets`).
     """
@@ -190,7 +185,7 @@ def _fit(
 
     out = np.zeros((verts.size, 5))
     ok = np.zeros(verts.size, dtype=bool)
-    jet_fit(V, N, u, v, rings[0], rings[1], np.ascontiguousarray(rows, dtype=np.int64),
+    jet_fit(V, N, u, v, nb[0], nb[1], np.ascontiguousarray(rows, dtype=np.int64),
             np.ascontiguousarray(verts, dtype=np.int64), d, _RANK_RTOL, out, ok)
     return out, ok
 
@@ -374,12 +369,12 @@ def jet_curvatures(
         for k in range(k0, k0 + 3):
             if todo.size == 0:
                 break
-            rings = k_rings(aptr, adj, todo, k)
-            size = np.diff(rings[0])
+            nb = k_rings(aptr, adj, todo, k)
+            size = np.diff(nb[0])
             now = (size >= fit_from) & ((size >= grow_below) | (k == k0 + 2))
             rows = np.flatnonzero(now)
             if rows.size:
-                a, ok = _fit(Vs, N, u, v, todo[rows], rings, rows, d)
+                a, ok = _fit(Vs, N, u, v, todo[rows], nb, rows, d)
                 coef[todo[rows[ok]]] = a[ok]
                 failed.append(todo[rows[~ok]])
             if k == k0 + 2:

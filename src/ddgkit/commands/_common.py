@@ -79,12 +79,19 @@ FIELDS: dict[str, tuple[str, str]] = {
     "distance_dijkstra": ("geodesic distance (Dijkstra on edges)", "length"),
     "temperature": ("heat diffusion: temperature at the final time", "heat/area"),
     "displacement": ("smoothing: distance each vertex moved", "length"),
+    # the report's curvatures from osculating jets (ddgkit.jet_curvatures, SCOPE K1)
+    "jet_gaussian_curvature": ("pointwise Gaussian curvature K (osculating jets)",
+                               "1/length^2"),
+    "jet_mean_curvature": ("pointwise mean curvature H (osculating jets)", "1/length"),
+    "jet_k1": ("maximum principal curvature (osculating jets)", "1/length"),
+    "jet_k2": ("minimum principal curvature (osculating jets)", "1/length"),
 }
 
 #: exponent of length in the units of the signed curvature fields: rounding noise below
 #: ``ddgkit.render.noise_floor(diagonal, power)`` is drawn as zero (a flat mesh's K)
 FIELD_LENGTH_POWER: dict[str, int] = {
     "gaussian_curvature": -2, "mean_curvature": -1, "k1": -1, "k2": -1, "angle_defect": 0,
+    "jet_gaussian_curvature": -2, "jet_mean_curvature": -1, "jet_k1": -1, "jet_k2": -1,
 }
 
 #: older spellings, still accepted wherever a field is named

@@ -47,6 +47,8 @@ MODULES = [
     "curvature.gaussian",
     "curvature.mean",
     "curvature.principal",
+    "curvature.jets",
+    "curvature.normal_cycle",
     "curves",
     "solvers",
     "backward_euler",

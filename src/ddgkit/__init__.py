@@ -31,10 +31,17 @@ from .curvature.gaussian import (  # noqa: F401
     gaussian_curvature,
     gaussian_curvature_intrinsic,
 )
+from .curvature.jets import (  # noqa: F401
+    CurvatureEstimate,
+    jet_curvatures,
+)
 from .curvature.mean import (  # noqa: F401
     integrated_mean_curvature,
     mean_curvature,
     mean_curvature_normal,
+)
+from .curvature.normal_cycle import (  # noqa: F401
+    normal_cycle_curvatures,
 )
 from .curvature.principal import (  # noqa: F401
     PrincipalCurvatures,
@@ -447,6 +454,11 @@ __all__ = [
     # curvature.principal
     "principal_curvatures",
     "PrincipalCurvatures",
+    # curvature.jets
+    "jet_curvatures",
+    "CurvatureEstimate",
+    # curvature.normal_cycle
+    "normal_cycle_curvatures",
     # curves
     "check_regular",
     "is_regular",

@@ -5,7 +5,11 @@
   the discrete Gauss-Bonnet check;
 * :mod:`~ddgkit.curvature.mean`: the cotan mean-curvature normal and the
   edge (dihedral) form of the mean curvature, integrated and pointwise;
-* :mod:`~ddgkit.curvature.principal`: principal curvatures and directions.
+* :mod:`~ddgkit.curvature.principal`: principal curvatures and directions;
+* :mod:`~ddgkit.curvature.jets`: osculating jets (Cazals and Pouget), a
+  local polynomial fit that converges on irregular meshes (SCOPE K1);
+* :mod:`~ddgkit.curvature.normal_cycle`: normal-cycle curvature measures
+  (Cohen-Steiner and Morvan) averaged over balls (SCOPE K2).
 
 Integrated quantities keep their discrete names (``angle_defect``,
 ``integrated_mean_curvature``); the plain names are pointwise.
@@ -24,7 +28,9 @@ from .gaussian import (
     gaussian_curvature,
     gaussian_curvature_intrinsic,
 )
+from .jets import CurvatureEstimate, jet_curvatures
 from .mean import integrated_mean_curvature, mean_curvature, mean_curvature_normal
+from .normal_cycle import normal_cycle_curvatures
 from .principal import PrincipalCurvatures, principal_curvatures
 
 __all__ = [
@@ -42,4 +48,7 @@ __all__ = [
     "mean_curvature",
     "principal_curvatures",
     "PrincipalCurvatures",
+    "jet_curvatures",
+    "CurvatureEstimate",
+    "normal_cycle_curvatures",
 ]

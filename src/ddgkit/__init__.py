@@ -137,6 +137,15 @@ from .geometry.normals import (  # noqa: F401
     vertex_normals,
     vertex_vector_areas,
 )
+from .geometry.tangent import (  # noqa: F401
+    TangentBases,
+    TangentSpaces,
+    complex_to_tangent_vectors,
+    tangent_vectors_to_complex,
+    vertex_tangent_bases,
+    vertex_tangent_spaces,
+    vertex_tangent_spaces_intrinsic,
+)
 from .geometry.volume import (  # noqa: F401
     enclosed_volume,
 )
@@ -193,6 +202,10 @@ from .mesh.topology import (  # noqa: F401
     euler_characteristic,
     genus,
     n_boundary_loops,
+)
+from .operators.connection import (  # noqa: F401
+    connection_laplacian,
+    connection_laplacian_intrinsic,
 )
 from .operators.dec import (  # noqa: F401
     d0,
@@ -397,6 +410,14 @@ __all__ = [
     "is_embedded",
     # geometry.volume
     "enclosed_volume",
+    # geometry.tangent
+    "TangentSpaces",
+    "TangentBases",
+    "vertex_tangent_spaces",
+    "vertex_tangent_spaces_intrinsic",
+    "vertex_tangent_bases",
+    "tangent_vectors_to_complex",
+    "complex_to_tangent_vectors",
     # operators.laplacian
     "cotan_laplacian",
     "cotan_laplacian_intrinsic",
@@ -430,6 +451,9 @@ __all__ = [
     "intrinsic_delaunay_lengths",
     "intrinsic_delaunay_laplacian",
     "intrinsic_delaunay_laplacian_intrinsic",
+    # operators.connection
+    "connection_laplacian",
+    "connection_laplacian_intrinsic",
     # curvature.gaussian
     "angle_defect",
     "angle_defect_intrinsic",

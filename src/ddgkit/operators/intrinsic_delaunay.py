@@ -160,7 +160,18 @@ def _tufted_cover(
 def _flip_rounds(
     l: FloatArray, F: IndexArray, T: IndexArray, max_rounds: int, tol: float
 ) -> tuple[FloatArray, IndexArray, int]:
-    """Lawson's flips one edge at a time from a stack, compiled; ``(l, F, n_flips)``.
+    """Lawson's flips one edge at a time from a stack, compiled; ``(l, F, n_flips)``."""
+    l, F, _, k = flip_rounds_twins(l, F, T, max_rounds, tol)
+    return l, F, k
+
+
+def flip_rounds_twins(
+    l: FloatArray, F: IndexArray, T: IndexArray, max_rounds: int, tol: float
+) -> tuple[FloatArray, IndexArray, IndexArray, int]:
+    """Lawson's flips one edge at a time from a stack, compiled; ``(l, F, T, n_flips)``.
+
+    Not user API: ``T`` (the side twins, -1 where unflippable) is updated
+    with the flips, so the caller can walk the flipped triangulation.
 
     Work proportional to the edges plus the flips. The cap is ``max_rounds``
     flips per initially non-Delaunay edge (a round of simultaneous flips
@@ -184,7 +195,7 @@ def _flip_rounds(
             f"rounds (more than {cap} flips); raise max_rounds",
             parameter="max_rounds",
         )
-    return l, F, int(k)
+    return l, F, T, int(k)
 
 
 def delaunay_metric(

@@ -91,11 +91,15 @@ from .errors import (  # noqa: F401
 from .geodesics import (  # noqa: F401
     FastMarchingDistanceSolver,
     HeatMethodDistanceSolver,
+    VectorHeatSolver,
     dijkstra_distance,
     fast_marching_distance,
     geodesic_path,
     heat_method_distance,
     isolines,
+    log_map,
+    vector_heat_extend,
+    vector_heat_transport,
 )
 from .geometry.angles import (  # noqa: F401
     bending_angles,
@@ -546,6 +550,10 @@ __all__ = [
     "HeatMethodDistanceSolver",
     "geodesic_path",
     "isolines",
+    "VectorHeatSolver",
+    "vector_heat_transport",
+    "vector_heat_extend",
+    "log_map",
     # render
     "render_mesh",
     "render_mesh_png",

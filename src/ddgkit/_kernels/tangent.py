@@ -73,3 +73,41 @@ def vertex_fans(F, theta, T, n):  # pragma: no cover - compiled
         if bad < 0 and (seen != count[v] or n_starts[v] > 1):
             bad = v
     return phi, total, start, n_starts, bad
+
+
+@njit(cache=True)
+def _slot(indptr, indices, i, j):  # pragma: no cover - compiled
+    for p in range(indptr[i], indptr[i + 1]):
+        if indices[p] == j:
+            return p
+    return -1
+
+
+@njit(cache=True)
+def connection_values(F, w, cr, ci, indptr, indices, re, im):  # pragma: no cover - compiled
+    """Sum each side's connection-Laplacian entries into the slots of a CSR pattern.
+
+    Side ``(i, j) = (F[f,k], F[f,k+1])`` with weight ``w[f,k]`` and transport
+    ``cr + i ci`` adds ``-w r`` at ``(j, i)``, ``-w conj(r)`` at ``(i, j)`` and
+    ``w`` at ``(i, i)`` and ``(j, j)``. Returns the first side whose slot is
+    missing from the pattern, else -1. O(m * valence).
+    """
+    for f in range(F.shape[0]):
+        for k in range(3):
+            i = F[f, k]
+            j = F[f, (k + 1) % 3]
+            a = w[f, k] * cr[f, k]
+            b = w[f, k] * ci[f, k]
+            pji = _slot(indptr, indices, j, i)
+            pij = _slot(indptr, indices, i, j)
+            pii = _slot(indptr, indices, i, i)
+            pjj = _slot(indptr, indices, j, j)
+            if pji < 0 or pij < 0 or pii < 0 or pjj < 0:
+                return 3 * f + k
+            re[pji] -= a
+            im[pji] -= b
+            re[pij] -= a
+            im[pij] += b
+            re[pii] += w[f, k]
+            re[pjj] += w[f, k]
+    return -1

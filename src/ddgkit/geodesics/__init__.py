@@ -5,13 +5,16 @@
   eikonal equation by fast marching (Kimmel and Sethian 1998);
 * :func:`heat_method_distance` / :class:`HeatMethodDistanceSolver`: the heat
   method (Crane, Weischedel and Wardetzky 2013);
-* :func:`geodesic_path` and :func:`isolines`: pictures of a distance field.
+* :func:`geodesic_path` and :func:`isolines`: pictures of a distance field;
+* :class:`VectorHeatSolver` (:func:`vector_heat_transport`,
+  :func:`vector_heat_extend`, :func:`log_map`): the vector heat method (SCOPE V2).
 """
 
 from .dijkstra import dijkstra_distance
 from .fast_marching import FastMarchingDistanceSolver, fast_marching_distance
 from .heat_method import HeatBoundary, HeatMethodDistanceSolver, heat_method_distance
 from .paths import geodesic_path, isolines
+from .vector_heat import VectorHeatSolver, log_map, vector_heat_extend, vector_heat_transport
 
 __all__ = [
     "dijkstra_distance",
@@ -22,4 +25,8 @@ __all__ = [
     "HeatBoundary",
     "geodesic_path",
     "isolines",
+    "VectorHeatSolver",
+    "vector_heat_transport",
+    "vector_heat_extend",
+    "log_map",
 ]

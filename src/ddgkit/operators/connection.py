@@ -39,22 +39,44 @@ _PREV = np.array([2, 0, 1])
 
 
 def connection_matrix(
-    m: Metric, F: IndexArray, n: int, rho: FloatArray
+    m: Metric,
+    F: IndexArray,
+    n: int,
+    rho: FloatArray,
+    cot: FloatArray | None = None,
+    W: sp.csr_array | None = None,
 ) -> sp.csr_array:
     """Hermitian ``L`` from a metric and the transport angles ``rho`` (m, 3) (not user API).
 
-    Side ``(F[f,k], F[f,k+1])`` carries the half-cotangent of corner ``k+2``;
-    O(m) entries through one COO -> CSR conversion.
+    Side ``(F[f,k], F[f,k+1])`` carries the half-cotangent of corner ``k+2``
+    (``cot``: the metric's corner cotangents, if already computed). ``L`` has
+    the sparsity pattern of ``W`` (``_cotan_matrix`` of the same metric, built
+    here if not given): a compiled pass sums each side's entries into ``W``'s
+    slots, O(m * valence); where a slot is missing (an explicit zero dropped),
+    one COO -> CSR assembly instead.
     """
-    w = 0.5 * metric_cotangents(m)[:, _PREV]  # weight of the edge F[f,k] -> F[f,k+1]
+    c = metric_cotangents(m) if cot is None else cot
+    wf = (0.5 * c[:, _PREV]).ravel()  # weight of the edge F[f,k] -> F[f,k+1]
     i = F.ravel()
     j = F[:, _NEXT].ravel()
-    wf = w.ravel()
     r = np.exp(1j * rho.ravel())
-    rows = np.concatenate([j, i, i, j])
-    cols = np.concatenate([i, j, i, j])
+    Wp = _cotan_matrix(m, F, n) if W is None else W
+    from .._kernels.tangent import connection_values
+
+    re = np.zeros(Wp.nnz)
+    im = np.zeros(Wp.nnz)
+    w3 = np.ascontiguousarray(wf.reshape(-1, 3))
+    bad = connection_values(
+        np.ascontiguousarray(F, dtype=np.int64), w3, np.ascontiguousarray(np.cos(rho)),
+        np.ascontiguousarray(np.sin(rho)), Wp.indptr, Wp.indices, re, im,
+    ) if F.shape[0] else -1
+    if bad < 0:
+        return sp.csr_array((re + 1j * im, Wp.indices.copy(), Wp.indptr.copy()), shape=(n, n))
+    r = np.exp(1j * rho.ravel())
+    rows_ = np.concatenate([j, i, i, j])
+    cols_ = np.concatenate([i, j, i, j])
     data = np.concatenate([-wf * r, -wf * np.conj(r), wf + 0j, wf + 0j])
-    L = sp.coo_array((data, (rows, cols)), shape=(n, n)).tocsr()
+    L = sp.coo_array((data, (rows_, cols_)), shape=(n, n)).tocsr()
     L.sum_duplicates()
     return sp.csr_array(L)
 
@@ -73,7 +95,9 @@ class ConnectionOperators(NamedTuple):
     F: IndexArray
     """(k, 3) faces of the triangulation (flipped when robust)."""
     lengths: FloatArray
-    """(k, 3) unit-frame side lengths."""
+    """(k, 3) side lengths (units of the positions given)."""
+    cot: FloatArray
+    """(k, 3) corner cotangents."""
     n_flips: int
     """Intrinsic flips made (0 unless robust)."""
 
@@ -95,10 +119,13 @@ def connection_operators(
         m = Metric(l, m.scale, m.keep)
         F = Fn
     ts = tangent_spaces_of(corner_angles_of(m), F, T, n)
-    L = connection_matrix(m, F, n, ts.transport)
+    cot = metric_cotangents(m)
     W = _cotan_matrix(m, F, n)
+    L = connection_matrix(m, F, n, ts.transport, cot, W)
     A = _mass(m, F, n, "barycentric")
-    return ConnectionOperators(L, sp.csr_array(W), sp.csr_array(A), ts, F, m.lengths, flips)
+    return ConnectionOperators(
+        L, sp.csr_array(W), sp.csr_array(A), ts, F, m.lengths * m.scale, cot, flips
+    )
 
 
 @mesh_function

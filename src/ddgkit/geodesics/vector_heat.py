@@ -1,0 +1,938 @@
+r"""The vector heat method (Sharp, Soliman and Crane 2019; SCOPE V2).
+
+Parallel transport of tangent vectors, scalar extension and the logarithmic
+map, each by a short heat flow followed by a normalisation:
+
+* vectors: :math:`(A + tL)\,Y = Y_0` with ``L`` the connection Laplacian
+  (:func:`ddgkit.connection_laplacian`), then :math:`Y / \lvert Y\rvert`;
+* magnitudes and scalars: :math:`(A + tW)\,u = u_0`, :math:`(A + tW)\,\phi =
+  \phi_0` and :math:`u / \phi`;
+* log map: the transport ``H`` of the source's basis vector, the diffused
+  radial field ``R`` and the heat-method distance ``d``:
+  :math:`\log_x(y) = d(y)\, \frac{R/H}{\lvert R/H\rvert}`.
+
+Tangent vectors are complex numbers in the vertex tangent bases of
+:mod:`ddgkit.geometry.tangent` (angle 0 along the vertex's reference edge,
+counter-clockwise about the faces' normal), or 3D vectors in the frames of
+:func:`ddgkit.vertex_tangent_bases`.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+import scipy.sparse as sp
+
+from .._frame import scale_back as _scale_back
+from .._frame import unit_frame as _unit_frame
+from .._mesh import Mesh, mesh_input
+from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import as_flag, as_indices, as_mesh, as_option, as_positive, mesh_function
+from ..errors import DDGError, ParameterError
+from ..geometry.metric import mean_edge_length, metric_unchecked
+from ..geometry.tangent import (
+    TangentBases,
+    TangentSpaces,
+    bases_unchecked,
+    tangent_spaces_of,
+    tangent_to_complex_unchecked,
+)
+from ..mesh.edges import edge_topology_unchecked
+from ..mesh.topology import connected_components_unchecked
+from ..operators.connection import connection_operators
+from ..solvers import Backend, SPDSolver, choose_backend
+from .heat_method import HeatMethodDistanceSolver
+
+__all__ = ["VectorHeatSolver", "vector_heat_transport", "vector_heat_extend", "log_map"]
+
+_NEXT = np.array([1, 2, 0])
+LogMapStrategy = Literal["affine", "heat_distance"]
+_STRATEGIES = ("affine", "heat_distance")
+#: relative tolerance of the tangency test of 3D vectors (normal component / length)
+TANGENT_RTOL = 1e-3
+#: heat below this fraction of its largest value counts as underflowed
+_HEAT_FLOOR = 1e-280
+
+
+def _scale_back_complex(z: np.ndarray, s: float) -> np.ndarray:
+    """``z * s`` for unit-frame complex coordinates (``s`` a power of two: exact)."""
+    if s == 1.0:
+        return z
+    re = _scale_back(np.ascontiguousarray(z.real), s)
+    im = _scale_back(np.ascontiguousarray(z.imag), s)
+    return re + 1j * im
+
+
+def _real_embedding(M: sp.csr_array) -> sp.csr_array:
+    """The real symmetric ``(2n, 2n)`` form of a Hermitian ``M``, unknowns interleaved.
+
+    Row ``2i`` is the real part and ``2i + 1`` the imaginary part of equation
+    ``i``: the block of entry ``a + ib`` is ``[[a, -b], [b, a]]``. Built
+    directly in CSR (row ``i`` of ``M`` gives rows ``2i`` and ``2i + 1``, its
+    column order kept), O(nnz).
+    """
+    n = M.shape[0]
+    M = sp.csr_array(M)
+    M.sort_indices()
+    p = M.indptr.astype(np.int64)
+    cnt = np.diff(p)
+    row = np.repeat(np.arange(n, dtype=np.int64), cnt)
+    k = np.arange(M.nnz, dtype=np.int64)
+    base = 4 * p[row] + 2 * (k - p[row])
+    second = base + 2 * cnt[row]  # row 2i + 1 follows row 2i's 2 cnt entries
+    nnz = 4 * M.nnz
+    it = np.int32 if max(nnz, 2 * n) < 2**31 - 1 else np.int64
+    indices = np.empty(nnz, dtype=it)
+    data = np.empty(nnz)
+    j2 = 2 * M.indices.astype(np.int64)
+    a, b = M.data.real, M.data.imag
+    for pos, col, val in ((base, j2, a), (base + 1, j2 + 1, -b),
+                          (second, j2, b), (second + 1, j2 + 1, a)):
+        indices[pos] = col
+        data[pos] = val
+    indptr = np.empty(2 * n + 1, dtype=it)
+    indptr[0] = 0
+    indptr[1::2] = 4 * p[:-1] + 2 * cnt
+    indptr[2::2] = 4 * p[1:]
+    return sp.csr_array((data, indices, indptr), shape=(2 * n, 2 * n))
+
+
+def _interleaved_order(P: sp.csr_array) -> IndexArray:
+    """A fill-reducing order (cvxopt's AMD) of the pattern ``P`` (n, n), each index ``i``
+    expanded to ``2i, 2i + 1``: an order of the interleaved real embedding."""
+    import cvxopt
+    import cvxopt.amd
+
+    C = sp.tril(P, format="coo")
+    X = cvxopt.spmatrix(
+        1.0, cvxopt.matrix(C.row.astype(np.int64)), cvxopt.matrix(C.col.astype(np.int64)),
+        P.shape,
+    )
+    q = np.array(cvxopt.amd.order(X, uplo="L"), dtype=np.int64).ravel()
+    return np.stack([2 * q, 2 * q + 1], axis=1).ravel()
+
+
+class VectorHeatSolver:
+    r"""Parallel transport, scalar extension and log map by the vector heat method.
+
+    Solves, each with one factorisation reused for every query,
+
+    .. math::
+
+        (A + tL)\,Y = Y_0, \qquad (A + tW)\,u = u_0,
+
+    with ``L`` the complex Hermitian connection Laplacian
+    (:func:`ddgkit.connection_laplacian`), ``W`` the PSD cotan matrix and
+    ``A`` the lumped barycentric mass matrix (as :class:`HeatMethodDistanceSolver`).
+
+    Parameters
+    ----------
+    V : Mesh or (n, 3) array_like of float
+        A :class:`~ddgkit.Mesh` (then ``F`` is omitted) or vertex positions.
+    F : (m, 3) array_like of int, optional
+        Triangles, consistently oriented and manifold.
+    t : float, optional
+        Diffusion time (units of length squared). Default ``h**2`` with
+        ``h`` the mean edge length of the triangulation used, the rule of
+        :class:`HeatMethodDistanceSolver` (and potpourri3d's ``t_coef=1``).
+    robust : bool
+        ``False`` (default): the operators of the input triangulation.
+        ``True``: mollify the lengths and flip to the intrinsic Delaunay
+        triangulation (:func:`ddgkit.intrinsic_delaunay`; boundary edges are
+        kept), whose cotan weights are all non-negative, so ``A + tL`` is
+        positive definite on any manifold mesh; vectors are still given and
+        returned in the bases of the input mesh (each vertex's basis is turned
+        through an input edge that survives the flips), and the log map's
+        distance is the robust heat method's.
+    backend : {"auto", "superlu", "cholmod", "cvxopt"}
+        Factorisation backend (:mod:`ddgkit.solvers`); ``"auto"`` is
+        ``"cvxopt"``, as for :class:`HeatMethodDistanceSolver`: its
+        factorisation of the ``2n`` system is several times faster than
+        cholespy's (nefertiti, 100k faces), and each query is one or two solves.
+
+    Attributes
+    ----------
+    t : float
+        Diffusion time.
+    robust : bool
+        Whether the intrinsic Delaunay operators are used.
+    L, W, A : scipy.sparse.csr_array
+        The connection Laplacian, cotan matrix and mass matrix used (``A`` in
+        units of ``V`` squared).
+    tangent_spaces : TangentSpaces
+        The tangent spaces of the input mesh, in whose bases vectors are given.
+    bases : TangentBases
+        Their 3D frames (:func:`ddgkit.vertex_tangent_bases`).
+    n_flips : int
+        Intrinsic flips made (0 unless ``robust``).
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    NonManifoldError
+        If a vertex's faces are not one consistently oriented fan.
+    ParameterError
+        If ``t`` is not positive; with ``robust``, if a vertex keeps none of
+        its input edges through the flips (names it).
+
+    See Also
+    --------
+    vector_heat_transport, vector_heat_extend, log_map : One-off wrappers.
+    ddgkit.connection_laplacian, ddgkit.vertex_tangent_spaces
+    HeatMethodDistanceSolver : The scalar heat method (the log map's distance).
+
+    Notes
+    -----
+    The complex system is solved as the real symmetric positive definite
+    ``2n x 2n`` system ``[[Re M, -Im M], [Im M, Re M]]`` (the unknowns of each
+    vertex interleaved), factorised once with :class:`ddgkit.solvers.SPDSolver`,
+    which takes real matrices only. Each system is factorised at its first
+    use (transport and log map need ``A + tL``; extension and transport from
+    several sources ``A + tW``; the log map the heat method's two), then kept.
+
+    Far from the sources the heat decays geometrically with the number of
+    edge rings; where it underflows float64 (on the order of a thousand rings
+    with the default ``t``) a query raises :class:`DDGError` naming the vertex,
+    rather than divide zero by zero. Vertices of pieces without a source get 0.
+
+    Cost: factorisations of ``O(n^1.5)``; each query is one or two solves of
+    ``O(n log n)`` and O(n) work.
+
+    References
+    ----------
+    .. [1] N. Sharp, Y. Soliman, K. Crane. The vector heat method. ACM
+           Transactions on Graphics 38(3), 2019.
+    .. [2] K. Crane, C. Weischedel, M. Wardetzky. Geodesics in heat. ACM
+           Transactions on Graphics 32(5), 2013.
+
+    Examples
+    --------
+    On a unit sphere a vertex on the source's equator is a quarter turn away:
+
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=1.0, subdivisions=3)
+    >>> solver = VectorHeatSolver(V, F)
+    >>> z = solver.log_map(0)
+    >>> mid = int(np.argmin(abs(V @ V[0])))
+    >>> bool(abs(abs(z[mid]) - np.pi / 2) < 0.02), complex(z[0])
+    (True, 0j)
+    """
+
+    def __init__(
+        self,
+        V: ArrayLike | Mesh,
+        F: ArrayLike | None = None,
+        *,
+        t: float | None = None,
+        robust: bool = False,
+        backend: Backend = "auto",
+    ) -> None:
+        self._backend = choose_backend(backend, few_solves=True)
+        mesh, V, F = mesh_input(V, F)
+        Vv, Ff = as_mesh(V, F)
+        n = Vv.shape[0]
+        self._mesh_args = (mesh, Vv, Ff)
+        Vu, sc = _unit_frame(Vv, Ff)
+        self._scale = sc
+        self._n = n
+        self._robust = as_flag(robust, "robust")
+        tt = None if t is None else as_positive(t, "t")
+        topo = mesh.edge_topology if mesh is not None else edge_topology_unchecked(Ff, n)
+        met = metric_unchecked(Vu, Ff, "mollify")
+        ops = connection_operators(met, Ff, n, self._robust, topo)
+        self._ops = ops
+        if self._robust:
+            # the input's own tangent spaces define the bases vectors are given in
+            from ..geometry.angles import corner_angles_of
+            from ..geometry.tangent import face_side_twins
+
+            ts0 = tangent_spaces_of(corner_angles_of(met), Ff, face_side_twins(Ff, n, met.keep,
+                                                                               topo), n)
+            self._gauge = self._gauge_to_input(ts0, met.lengths * met.scale, Ff, ops.tangent,
+                                               ops.lengths, ops.F)
+            h = float(np.mean(ops.lengths)) if ops.lengths.size else 0.0
+        else:
+            ts0 = ops.tangent
+            self._gauge = None
+            h = mean_edge_length(Vu, Ff)
+        self._ts = ts0
+        self._Vu = Vu
+        self._bases: TangentBases | None = None
+        if tt is None:
+            tu = h * h if h > 0 else 1.0
+            tt = float(tu) * sc * sc
+        else:
+            tu = tt / sc / sc
+        self._t, self._tu = tt, tu
+        comps = (
+            mesh.connected_components if mesh is not None
+            else connected_components_unchecked(Ff, n)
+        )
+        self._labels = comps.vertex_labels
+        self._vec: SPDSolver | None = None
+        self._scal: SPDSolver | None = None
+        self._dist: HeatMethodDistanceSolver | None = None
+
+    @staticmethod
+    def _gauge_to_input(
+        ts0: TangentSpaces, l0: FloatArray, F0: IndexArray,
+        ts1: TangentSpaces, l1: FloatArray, F1: IndexArray,
+    ) -> np.ndarray:
+        """Per vertex, the unit ``g`` with ``z_input = g z_flipped`` (through a surviving edge)."""
+        n = ts0.scale.shape[0]
+        # each outgoing edge as (tail, head, length): an input edge that survives the
+        # flips appears in both triangulations with the same ends and length
+        def table(F: IndexArray, l: FloatArray) -> tuple[IndexArray, FloatArray]:
+            key = F.ravel() * np.int64(n) + F[:, _NEXT].ravel()
+            return key, l[:, [2, 0, 1]].ravel()
+
+        k0, len0 = table(F0, l0)
+        k1, len1 = table(F1, l1)
+        o0 = np.argsort(k0, kind="stable")
+        pos = np.searchsorted(k0[o0], k1)
+        pos = np.minimum(pos, k0.size - 1)
+        hit = (k0[o0][pos] == k1)
+        j0 = o0[pos]
+        hit &= np.abs(len0[j0] - len1) <= 1e-9 * np.maximum(len1, 1e-300)
+        c1 = np.flatnonzero(hit)
+        tail = F1.ravel()[c1]
+        off = ts0.angles.ravel()[j0[c1]] - ts1.angles.ravel()[c1]
+        g = np.zeros(n, dtype=np.complex128)
+        first = np.full(n, -1, dtype=np.int64)
+        # the first surviving edge of each vertex (lowest corner of the flipped faces)
+        order = np.argsort(tail, kind="stable")
+        tv = tail[order]
+        starts = np.flatnonzero(np.r_[True, tv[1:] != tv[:-1]]) if tv.size else tv
+        first[tv[starts]] = c1[order[starts]]
+        g[tv[starts]] = np.exp(1j * off[order[starts]])
+        used = ts0.reference >= 0
+        lost = used & (first < 0)
+        if lost.any():
+            v = int(np.flatnonzero(lost)[0])
+            raise ParameterError(
+                f"robust=True: vertex {v} keeps none of its input edges through the "
+                "intrinsic Delaunay flips, so its tangent basis cannot be related to the "
+                "mesh's; use robust=False",
+                parameter="robust",
+                vertex=v,
+            )
+        g[~used] = 1.0
+        return g
+
+    # read-only views -------------------------------------------------------
+    @property
+    def t(self) -> float:
+        """The diffusion time."""
+        return self._t
+
+    @property
+    def robust(self) -> bool:
+        """Whether the intrinsic Delaunay operators are used."""
+        return self._robust
+
+    @property
+    def L(self) -> sp.csr_array:
+        """The connection Laplacian used (complex Hermitian, dimensionless)."""
+        return self._ops.L
+
+    @property
+    def W(self) -> sp.csr_array:
+        """The cotan matrix used (PSD, dimensionless)."""
+        return self._ops.W
+
+    @property
+    def A(self) -> sp.csr_array:
+        """The lumped mass matrix used (units of ``V`` squared)."""
+        return sp.csr_array(self._ops.A * (self._scale * self._scale))
+
+    @property
+    def tangent_spaces(self) -> TangentSpaces:
+        """The tangent spaces of the input mesh (the bases of the complex vectors)."""
+        return self._ts
+
+    @property
+    def bases(self) -> TangentBases:
+        """The 3D frames of the tangent bases (built at first use)."""
+        if self._bases is None:
+            self._bases = bases_unchecked(self._Vu, self._mesh_args[2], self._ts.reference)
+        return self._bases
+
+    @property
+    def n_flips(self) -> int:
+        """Intrinsic flips made (0 unless robust)."""
+        return self._ops.n_flips
+
+    def __repr__(self) -> str:
+        return f"VectorHeatSolver(n={self._n}, t={self._t:.4g}, robust={self._robust})"
+
+    # factorisations (at first use) -------------------------------------------
+    def _vector_solve(self, b: np.ndarray) -> np.ndarray:
+        """``(A + tL)^{-1} b`` for complex ``b`` (n,) or (n, k), in the solver's bases."""
+        if self._vec is None:
+            M = sp.csr_array(self._ops.A.astype(np.complex128) + self._tu * self._ops.L)
+            # W has the pattern of L: its (n, n) AMD order, interleaved, orders the
+            # embedding (the backends that take an order; AMD of the 2n system is slower)
+            order = (_interleaved_order(self._ops.W) if self._backend != "cholmod" and self._n
+                     else None)
+            # Gershgorin: |L_ij| = |W_ij| and L_ii = W_ii, so the eigenvalues of A + tL
+            # lie in [min(A_ii + t(W_ii - R_i)), max(A_ii + t(W_ii + R_i))], R_i the
+            # off-diagonal absolute row sum; bounded away from 0: no test solve needed
+            W = self._ops.W
+            a = self._ops.A.diagonal()
+            dW = W.diagonal()
+            R = abs(W) @ np.ones(self._n) - np.abs(dW)
+            lo = float((a + self._tu * (dW - R)).min()) if a.size else 0.0
+            hi = float((a + self._tu * (dW + R)).max()) if a.size else 0.0
+            bounded = lo > 0 and hi <= 1e12 * lo
+            self._vec = SPDSolver(_real_embedding(M), symmetry_rtol=np.inf,
+                                  backend=self._backend, ordering=order, probe=not bounded)
+        cols = b.reshape(self._n, -1)
+        rb = np.empty((2 * self._n, cols.shape[1]))
+        rb[0::2], rb[1::2] = cols.real, cols.imag
+        x = self._vec.solve(rb, check_finite=False)
+        return (x[0::2] + 1j * x[1::2]).reshape(b.shape)
+
+    def _scalar_solve(self, b: FloatArray) -> FloatArray:
+        if self._scal is None:
+            M = sp.csr_array(self._ops.A + self._tu * self._ops.W)
+            self._scal = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend)
+        return self._scal.solve(b, check_finite=False)
+
+    def _to_input(self, z: np.ndarray) -> np.ndarray:
+        return z if self._gauge is None else z * self._gauge
+
+    def _to_solver(self, z: np.ndarray, where: IndexArray) -> np.ndarray:
+        return z if self._gauge is None else z * np.conj(self._gauge[where])
+
+    def _check_reached(self, size: FloatArray, src: IndexArray, what: str) -> np.ndarray:
+        """Mask of vertices in a source's piece; raises where the heat there underflowed."""
+        lab = self._labels
+        hit = np.zeros(int(lab.max()) + 2 if lab.size else 1, dtype=bool)
+        hit[lab[src] + 1] = True
+        reach = hit[lab + 1] & (lab >= 0)
+        top = float(size[reach].max()) if reach.any() else 0.0
+        low = reach & ~(size > _HEAT_FLOOR * top)
+        if low.any():
+            v = int(np.flatnonzero(low)[0])
+            raise DDGError(
+                f"the {what} heat from the sources underflows at vertex {v} (too far for "
+                f"t = {self._t:.3g}); pass a larger t",
+                vertex=v,
+            )
+        return reach
+
+    # queries ---------------------------------------------------------------
+    def _sources(self, sources: ArrayLike) -> IndexArray:
+        return as_indices(sources, self._n, name="sources")
+
+    def extend(self, sources: ArrayLike, values: ArrayLike) -> FloatArray:
+        r"""Values at ``sources`` extended to every vertex, each taking its nearest one's (pointwise).
+
+        .. math:: u = \frac{(A + tW)^{-1} \sum_s v_s\,\delta_s}{(A + tW)^{-1} \sum_s \delta_s}
+
+        Parameters
+        ----------
+        sources : int or (s,) array_like of int
+            Source vertices.
+        values : float or (s,) array_like of float
+            One value per source.
+
+        Returns
+        -------
+        u : (n,) numpy.ndarray of float64
+            The extension (a smoothed nearest-source interpolant): between the
+            smallest and largest value, equal to a lone source's value on its
+            piece; 0 on pieces without a source.
+
+        Raises
+        ------
+        ParameterError
+            If a source is out of range or ``values`` does not have one finite
+            entry per source.
+        DDGError
+            If the heat underflows at a vertex (names it; see Notes of the class).
+
+        Examples
+        --------
+        >>> import ddgkit as ddg
+        >>> V, F = ddg.icosphere(subdivisions=2)
+        >>> u = VectorHeatSolver(V, F).extend([0, int(np.argmin(V @ V[0]))], [1.0, 3.0])
+        >>> bool(u.min() >= 1 - 1e-9 and u.max() <= 3 + 1e-9), round(float(u[0]), 2)
+        (True, 1.0)
+        """
+        src = self._sources(sources)
+        vals = np.atleast_1d(np.asarray(values))
+        if vals.dtype.kind not in "biuf" or vals.shape != src.shape:
+            raise ParameterError(
+                f"`values` must be {src.size} real numbers (one per source), got "
+                f"{vals.dtype} of shape {vals.shape}",
+                parameter="values",
+            )
+        vals = vals.astype(np.float64)
+        if not np.isfinite(vals).all():
+            i = int(np.flatnonzero(~np.isfinite(vals))[0])
+            raise ParameterError(f"`values` entry {i} is not finite", parameter="values", index=i)
+        return self._extend(src, vals)
+
+    def _extend(self, src: IndexArray, vals: FloatArray) -> FloatArray:
+        rhs = np.zeros((self._n, 2))
+        np.add.at(rhs[:, 0], src, vals)
+        np.add.at(rhs[:, 1], src, 1.0)
+        x = self._scalar_solve(rhs)
+        reach = self._check_reached(np.abs(x[:, 1]), src, "scalar")
+        out = np.zeros(self._n)
+        out[reach] = x[reach, 0] / x[reach, 1]
+        lo, hi = vals.min(), vals.max()
+        return np.clip(out, lo, hi, out=out) if reach.all() else np.where(
+            reach, np.clip(out, lo, hi), 0.0)
+
+    def transport(self, sources: ArrayLike, vectors: ArrayLike) -> np.ndarray:
+        r"""Tangent vectors at ``sources`` parallel-transported to every vertex (pointwise).
+
+        .. math::
+
+            Y = (A + tL)^{-1} \sum_s \frac{v_s}{\lvert v_s\rvert}\,\delta_s, \qquad
+            X = m\,\frac{Y}{\lvert Y\rvert},
+
+        with ``m`` the source magnitude (one source, or all equal) or the
+        extension of the magnitudes (:meth:`extend`) otherwise. Each vertex
+        receives the transport along the geodesic from its nearest source.
+
+        Parameters
+        ----------
+        sources : int or (s,) array_like of int
+            Source vertices.
+        vectors : complex, (s,) array_like of complex, or (s, 3) array_like of float
+            One tangent vector per source: complex numbers in the sources'
+            tangent bases (a real 1-D array is read as complex with zero
+            imaginary part), or 3D vectors tangent to the sources (normal
+            component at most ``1e-3`` of their length; one 3D vector is
+            ``(1, 3)``).
+
+        Returns
+        -------
+        X : (n,) numpy.ndarray of complex128, or (n, 3) of float64
+            Complex numbers in each vertex's basis for complex input, 3D
+            tangent vectors for 3D input; same units as ``vectors``; 0 on
+            pieces without a source and where every source vector is 0.
+
+        Raises
+        ------
+        ParameterError
+            If a source is out of range, ``vectors`` has the wrong shape or a
+            non-finite entry, or a 3D vector is not tangent (names the row and
+            vertex).
+        DDGError
+            If the heat underflows at a vertex (names it).
+
+        Examples
+        --------
+        On a flat grid parallel transport keeps the direction (away from the
+        corners, which the boundary rescaling turns into straight boundary):
+
+        >>> import ddgkit as ddg
+        >>> V, F = ddg.grid(9, 9)
+        >>> X = VectorHeatSolver(V, F).transport(40, np.array([[1.0, 0.0, 0.0]]))
+        >>> inner = np.abs(V[:, :2] - 0.5).max(axis=1) < 0.4
+        >>> bool(np.allclose(X[inner], [1.0, 0.0, 0.0], atol=1e-2))
+        True
+        """
+        src = self._sources(sources)
+        a = np.asarray(vectors)
+        three = a.ndim == 2
+        if a.dtype.kind not in "biufc" or not (
+            (a.ndim <= 1 and a.size == src.size) or (three and a.shape == (src.size, 3))
+        ):
+            raise ParameterError(
+                f"`vectors` must be {src.size} complex numbers or a ({src.size}, 3) array of "
+                f"3D tangent vectors (one per source), got {a.dtype} of shape {a.shape}",
+                parameter="vectors",
+            )
+        if three and a.dtype.kind == "c":
+            raise ParameterError("3D `vectors` must be real", parameter="vectors")
+        a = np.atleast_1d(a)
+        fin = np.isfinite(a) if a.ndim == 1 else np.isfinite(a).all(axis=1)
+        if not fin.all():
+            i = int(np.flatnonzero(~fin)[0])
+            raise ParameterError(
+                f"`vectors` row {i} is not finite", parameter="vectors", index=i
+            )
+        if three:
+            z = tangent_to_complex_unchecked(
+                self.bases, a.astype(np.float64), TANGENT_RTOL, "vectors", src
+            )
+        else:
+            z = a.astype(np.complex128)
+        out = self._transport(src, z)
+        if not three:
+            return out
+        B = self.bases
+        return out.real[:, None] * B.e1 + out.imag[:, None] * B.e2
+
+    def _transport(self, src: IndexArray, z: np.ndarray) -> np.ndarray:
+        mag = np.abs(z)
+        nz = mag > 0
+        out = np.zeros(self._n, dtype=np.complex128)
+        if not nz.any():
+            return out
+        rhs = np.zeros(self._n, dtype=np.complex128)
+        np.add.at(rhs, src[nz], self._to_solver(z[nz] / mag[nz], src[nz]))
+        Y = self._vector_solve(rhs)
+        size = np.abs(Y)
+        reach = self._check_reached(size, src[nz], "vector")
+        if np.all(mag == mag[0]):
+            m = np.full(self._n, mag[0])
+        else:
+            m = self._extend(src, mag)
+        out[reach] = self._to_input(Y[reach] / size[reach]) * m[reach]
+        return out
+
+    def _affine_rhs(self, w: FloatArray) -> np.ndarray:
+        """``(B w)_i = sum_j w_ij e_ij w_j``: the translation part of the affine connection.
+
+        ``e_ij`` is the edge vector from ``i`` to ``j`` in ``i``'s tangent basis
+        (``l_ij exp(i phi_ij)``, unit frame) and ``w_ij`` the cotan weight of ``L``.
+        """
+        ts = self._ops.tangent
+        F = self._ops.F
+        l = self._ops.lengths[:, [2, 0, 1]]  # edge F[f,k] -> F[f,k+1] is opposite corner k+2
+        wgt = 0.5 * self._ops.cot[:, [2, 0, 1]]
+        nxt = _NEXT
+        e_ij = l * np.exp(1j * ts.angles)
+        e_ji = l * np.exp(1j * (ts.angles[:, nxt] + ts.corner_angles[:, nxt]))
+        i, j = F, F[:, nxt]
+        re = (wgt * e_ij * w[j]).ravel()
+        rj = (wgt * e_ji * w[i]).ravel()
+        n = self._n
+        out = np.bincount(i.ravel(), re.real, minlength=n) + 1j * np.bincount(
+            i.ravel(), re.imag, minlength=n)
+        out += np.bincount(j.ravel(), rj.real, minlength=n) + 1j * np.bincount(
+            j.ravel(), rj.imag, minlength=n)
+        return out
+
+    def log_map(self, source: int, *, strategy: LogMapStrategy = "affine") -> np.ndarray:
+        r"""Logarithmic map from ``source``: each vertex's geodesic polar coordinates (pointwise).
+
+        The affine heat method (Soliman and Crane; geometry-central's and
+        potpourri3d's default ``"AffineLocal"`` log map): with the scalar heat
+        :math:`w = (A + tW)^{-1}\delta_x` as homogeneous weight,
+
+        .. math::
+
+            (A + tL)\,z = t\,B w, \quad (B w)_i = \sum_j w_{ij}\, e_{ij}\, w_j,
+            \qquad (A + tL)\,H = \delta_x,
+
+            \log_x(y) = -\frac{z_y}{w_y}\,\frac{\overline{H_y}}{\lvert H_y\rvert},
+
+        where :math:`e_{ij}` is the edge vector from ``i`` to ``j`` in ``i``'s
+        tangent basis: ``z / w`` is the position of the source in each vertex's
+        chart (exact on a flat mesh, where it is the Euclidean offset), and
+        ``H``, the transport of the source's basis vector 1 (the vector heat
+        method, Sharp, Soliman and Crane 2019), takes it back to the source.
+
+        Parameters
+        ----------
+        source : int
+            The source vertex (interior).
+        strategy : {"affine", "heat_distance"}
+            ``"affine"`` (default): as above. ``"heat_distance"``: the same
+            directions with the length replaced by the heat-method distance
+            (:class:`HeatMethodDistanceSolver`, same ``t`` and ``robust``),
+            which is more accurate far from the source on curved surfaces (unit
+            icosphere, 4 subdivisions: max error 0.016 against 0.057 within
+            2.5 of the source; direction error 0.0022 rad for both) but not
+            exact on flat ones (0.014 on a 41 x 41 unit grid against 2e-6).
+            It costs two more factorisations (the heat method's), kept.
+
+        Returns
+        -------
+        z : (n,) numpy.ndarray of complex128
+            ``z[y]`` in the source's tangent basis: ``abs(z)`` the distance
+            (units of ``V``), ``np.angle(z)`` the direction at the source of
+            the geodesic to ``y`` (counter-clockwise from the source's
+            reference edge, :func:`ddgkit.vertex_tangent_bases` ``e1``). 0 at
+            the source and on pieces without it.
+
+        Raises
+        ------
+        ParameterError
+            If ``source`` is not one vertex index in range, is on the boundary
+            (a boundary vertex's tangent space is a half-plane, a chart the log
+            map does not cover), or is used by no face, or ``strategy`` is unknown.
+        DDGError
+            If the heat underflows at a vertex (names it).
+
+        Notes
+        -----
+        Sharp, Soliman and Crane's Algorithm 2 diffuses a radial field ``R``
+        from the source's neighbours instead of ``z``; tried here with unit
+        outward vectors weighted by their sectors, it biased the directions by
+        up to 0.29 rad towards the source's edges on a regular grid, and the
+        gradient of the heat-method distance by 0.037 rad on the icosphere
+        above, against 2e-6 and 0.0022 rad for the affine transport.
+
+        Cost: one scalar and one two-column complex solve (factorised at
+        first use).
+
+        References
+        ----------
+        .. [1] Y. Soliman, K. Crane. The affine heat method.
+               https://www.yousufsoliman.com/projects/the-affine-heat-method.html
+               (implemented in geometry-central's ``VectorHeatMethodSolver``).
+        .. [2] N. Sharp, Y. Soliman, K. Crane. The vector heat method. ACM
+               Transactions on Graphics 38(3), 2019.
+
+        Examples
+        --------
+        On a flat grid the log map is the offset from the source:
+
+        >>> import ddgkit as ddg
+        >>> V, F = ddg.grid(21, 21)
+        >>> s = VectorHeatSolver(V, F)
+        >>> z = s.log_map(220)                       # the centre
+        >>> B = s.bases
+        >>> d = V - V[220]
+        >>> w = d @ B.e1[220] + 1j * (d @ B.e2[220])
+        >>> inner = np.abs(d).max(axis=1) < 0.35     # away from the corners
+        >>> bool(np.abs(z - w)[inner].max() < 1e-4)
+        True
+        """
+        a = np.asarray(source)
+        if a.ndim != 0:
+            raise ParameterError("`source` must be one vertex index", parameter="source")
+        s = int(as_indices(a, self._n, name="source")[0])
+        if self._ts.boundary[s]:
+            raise ParameterError(
+                f"`source` is vertex {s}, which is on the boundary; the log map needs an "
+                "interior source",
+                parameter="source",
+                vertex=s,
+            )
+        if self._ts.reference[s] < 0:
+            raise ParameterError(
+                f"`source` is vertex {s}, which no face uses", parameter="source", vertex=s
+            )
+        strategy = as_option(strategy, _STRATEGIES, "strategy")
+        g = 1.0 if self._gauge is None else np.conj(self._gauge[s])
+        src = np.array([s])
+        # the scalar heat w (the homogeneous weight), then the affine part z and the
+        # transport H of the source's basis vector, in one two-column solve
+        w0 = np.zeros(self._n)
+        w0[s] = 1.0
+        w = self._scalar_solve(w0)
+        reach = self._check_reached(np.abs(w), src, "scalar")
+        rhs = np.zeros((self._n, 2), dtype=np.complex128)
+        rhs[s, 0] = g
+        rhs[:, 1] = self._tu * self._affine_rhs(w)
+        Y = self._vector_solve(rhs)
+        H = Y[:, 0]
+        reach &= self._check_reached(np.abs(H), src, "vector")
+        # z / w is the source's position in each vertex's chart; minus it, taken to the
+        # source's basis by conj(H) / |H|, is the log map
+        q = np.zeros(self._n, dtype=np.complex128)
+        q[reach] = -(Y[reach, 1] / w[reach]) * np.conj(H[reach]) / np.abs(H[reach])
+        q[s] = 0.0
+        if strategy == "affine":
+            return _scale_back_complex(q, self._scale)
+        if self._dist is None:
+            mesh, Vv, Ff = self._mesh_args
+            self._dist = (
+                HeatMethodDistanceSolver(mesh, t=self._t, robust=self._robust)
+                if mesh is not None
+                else HeatMethodDistanceSolver(Vv, Ff, t=self._t, robust=self._robust)
+            )
+        d = self._dist.distance(s)
+        size = np.abs(q)
+        out = np.zeros(self._n, dtype=np.complex128)
+        ok = reach & (size > 0)
+        out[ok] = np.maximum(d[ok], 0.0) * (q[ok] / size[ok])
+        return out
+
+
+@mesh_function
+def vector_heat_transport(
+    V: ArrayLike,
+    F: ArrayLike,
+    sources: ArrayLike,
+    vectors: ArrayLike,
+    *,
+    t: float | None = None,
+    robust: bool = False,
+    backend: Backend = "auto",
+) -> np.ndarray:
+    r"""Parallel transport of tangent vectors by the vector heat method, one-off (pointwise).
+
+    Builds a :class:`VectorHeatSolver` and answers one
+    :meth:`~VectorHeatSolver.transport` query:
+    :math:`Y = (A + tL)^{-1} Y_0`, :math:`X = m\, Y / \lvert Y\rvert`.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles, consistently oriented and manifold.
+    sources : int or (s,) array_like of int
+        Source vertices.
+    vectors : complex, (s,) array_like of complex, or (s, 3) array_like of float
+        One tangent vector per source (complex in the sources' bases, or 3D).
+    t : float, optional
+        Diffusion time; default ``h**2`` (mean edge length squared).
+    robust : bool
+        Intrinsic Delaunay operators (see :class:`VectorHeatSolver`).
+    backend : {"auto", "superlu", "cholmod", "cvxopt"}
+        Factorisation backend; ``"auto"`` is ``"cvxopt"`` here (fastest
+        factorisation, one query).
+
+    Returns
+    -------
+    X : (n,) numpy.ndarray of complex128, or (n, 3) of float64
+        The transported field, complex in each vertex's basis or 3D like ``vectors``.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    ParameterError
+        On a bad source, a bad ``vectors`` shape or a vector that is not tangent.
+
+    See Also
+    --------
+    VectorHeatSolver : Factorises once for many queries.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(subdivisions=2)
+    >>> X = vector_heat_transport(V, F, 0, 2.0 + 0j)
+    >>> bool(np.allclose(np.abs(X), 2.0)), bool(abs(X[0] - 2.0) < 1e-12)
+    (True, True)
+    """
+    solver = VectorHeatSolver(V, F, t=t, robust=robust,
+                              backend=choose_backend(backend, few_solves=True))
+    return solver.transport(sources, vectors)
+
+
+@mesh_function
+def vector_heat_extend(
+    V: ArrayLike,
+    F: ArrayLike,
+    sources: ArrayLike,
+    values: ArrayLike,
+    *,
+    t: float | None = None,
+    robust: bool = False,
+    backend: Backend = "auto",
+) -> FloatArray:
+    r"""Scalar extension by heat (nearest-source values), one-off (pointwise).
+
+    :math:`u = (A + tW)^{-1}(\sum v_s\delta_s) \,/\, (A + tW)^{-1}(\sum \delta_s)`
+    (:meth:`VectorHeatSolver.extend`).
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    sources : int or (s,) array_like of int
+        Source vertices.
+    values : float or (s,) array_like of float
+        One value per source.
+    t : float, optional
+        Diffusion time; default ``h**2``.
+    robust : bool
+        Intrinsic Delaunay operators.
+    backend : {"auto", "superlu", "cholmod", "cvxopt"}
+        Factorisation backend; ``"auto"`` is ``"cvxopt"`` here.
+
+    Returns
+    -------
+    u : (n,) numpy.ndarray of float64
+        The extended values (0 on pieces without a source).
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    ParameterError
+        On a bad source or ``values``.
+
+    See Also
+    --------
+    VectorHeatSolver.extend
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.grid(5, 5)
+    >>> u = vector_heat_extend(V, F, [0, 24], [0.0, 1.0])
+    >>> bool(u[0] < 0.01 and u[24] > 0.99), round(float(u[12]), 3)
+    (True, 0.5)
+    """
+    solver = VectorHeatSolver(V, F, t=t, robust=robust,
+                              backend=choose_backend(backend, few_solves=True))
+    return solver.extend(sources, values)
+
+
+@mesh_function
+def log_map(
+    V: ArrayLike,
+    F: ArrayLike,
+    source: int,
+    *,
+    t: float | None = None,
+    robust: bool = False,
+    backend: Backend = "auto",
+) -> np.ndarray:
+    r"""Logarithmic map from one vertex by the vector heat method, one-off (pointwise).
+
+    :math:`\log_x(y) = d(y)\, (R/H) / \lvert R/H\rvert` as in
+    :meth:`VectorHeatSolver.log_map`.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles, consistently oriented and manifold.
+    source : int
+        The source vertex (interior).
+    t : float, optional
+        Diffusion time; default ``h**2``.
+    robust : bool
+        Intrinsic Delaunay operators (and the robust heat-method distance).
+    backend : {"auto", "superlu", "cholmod", "cvxopt"}
+        Factorisation backend; ``"auto"`` is ``"cvxopt"`` here.
+
+    Returns
+    -------
+    z : (n,) numpy.ndarray of complex128
+        Geodesic polar coordinates in the source's tangent basis (distance
+        ``abs(z)`` in units of ``V``).
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    ParameterError
+        If ``source`` is out of range or on the boundary.
+
+    See Also
+    --------
+    VectorHeatSolver.log_map
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.icosphere(radius=2.0, subdivisions=3)
+    >>> z = log_map(V, F, 0)
+    >>> mid = int(np.argmin(abs(V @ V[0])))
+    >>> bool(abs(abs(z[mid]) - np.pi) < 0.05)
+    True
+    """
+    solver = VectorHeatSolver(V, F, t=t, robust=robust,
+                              backend=choose_backend(backend, few_solves=True))
+    return solver.log_map(source)

@@ -99,8 +99,10 @@ def _real_embedding(M: sp.csr_array) -> sp.csr_array:
 
 
 def _interleaved_order(P: sp.csr_array) -> IndexArray:
-    """A fill-reducing order (cvxopt's AMD) of the pattern ``P`` (n, n), each index ``i``
-    expanded to ``2i, 2i + 1``: an order of the interleaved real embedding."""
+    """A fill-reducing order of the interleaved real embedding of a pattern ``P`` (n, n).
+
+    cvxopt's AMD order of ``P``, each index ``i`` expanded to ``2i, 2i + 1``.
+    """
     import cvxopt
     import cvxopt.amd
 
@@ -428,7 +430,7 @@ class VectorHeatSolver:
         return as_indices(sources, self._n, name="sources")
 
     def extend(self, sources: ArrayLike, values: ArrayLike) -> FloatArray:
-        r"""Values at ``sources`` extended to every vertex, each taking its nearest one's (pointwise).
+        r"""Values at ``sources`` extended to every vertex by the nearest source (pointwise).
 
         .. math:: u = \frac{(A + tW)^{-1} \sum_s v_s\,\delta_s}{(A + tW)^{-1} \sum_s \delta_s}
 

@@ -1304,6 +1304,78 @@ def _(c):
     return lambda: f(c.V, c.F, [c.source])
 
 
+# -- vector heat method (issue 26, V2) ------------------------------------------------------------
+o = op("vheat_transport", "vector heat: precompute + one transport query", "op", heavy=True,
+       note="ddgkit.vector_heat_transport (robust=False, 'auto' backend cvxopt: the real 2n x 2n "
+            "embedding of A + tL factorised once) against pp3d.MeshVectorHeatSolver(V, F) "
+            "constructed and queried (its precompute is lazy: the query builds and factorises). "
+            "pp3d's default use_intrinsic_delaunay=True and ddgkit robust=True shown for "
+            "reference")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("vector_heat_transport", "geodesics")
+    return lambda: f(c.V, c.F, c.source, 1.0 + 0j)
+
+
+@impl(o, "ddgkit", "ddgkit robust=True", reference_only=True)
+def _(c):
+    f = ddg_fn("vector_heat_transport", "geodesics")
+    return lambda: f(c.V, c.F, c.source, 1.0 + 0j, robust=True)
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    S = peer_fn("potpourri3d", "MeshVectorHeatSolver")
+    return lambda: S(c.V, c.F, use_intrinsic_delaunay=False).transport_tangent_vector(
+        c.source, [1.0, 0.0])
+
+
+@impl(o, "potpourri3d", "pp3d use_intrinsic_delaunay=True", reference_only=True)
+def _(c):
+    S = peer_fn("potpourri3d", "MeshVectorHeatSolver")
+    return lambda: S(c.V, c.F).transport_tangent_vector(c.source, [1.0, 0.0])
+
+
+o = op("vheat_logmap", "vector heat: precompute + one log map", "op", heavy=True,
+       note="ddgkit.log_map (affine heat method, robust=False) against "
+            "pp3d.MeshVectorHeatSolver(V, F).compute_log_map (strategy 'AffineLocal', its "
+            "default), both without intrinsic Delaunay")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("log_map", "geodesics")
+    return lambda: f(c.V, c.F, c.source)
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    S = peer_fn("potpourri3d", "MeshVectorHeatSolver")
+    return lambda: S(c.V, c.F, use_intrinsic_delaunay=False).compute_log_map(c.source)
+
+
+o = op("vheat_query", "vector heat: one transport query (solver prebuilt)", "op", heavy=True,
+       note="after one warm-up query (pp3d factorises at its first query)")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    S = ddg_fn("VectorHeatSolver", "geodesics")
+    s = S(c.V, c.F)
+    s.transport(c.source, 1.0 + 0j)
+    return lambda: s.transport(c.source, 1.0 + 0j)
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    S = peer_fn("potpourri3d", "MeshVectorHeatSolver")
+    s = S(c.V, c.F, use_intrinsic_delaunay=False)
+    s.transport_tangent_vector(c.source, [1.0, 0.0])
+    return lambda: s.transport_tangent_vector(c.source, [1.0, 0.0])
+
+
 #: the timed call of every (op, implementation) whose label does not already say it, for the
 #: "Calls" section of the report (V, F the mesh; p a file; src the source vertex)
 CALLS: dict[tuple[str, str], str] = {
@@ -1360,6 +1432,14 @@ CALLS: dict[tuple[str, str], str] = {
     ("heat_query", "igl"): "igl.heat_geodesics_solve(data, [src])",
     ("heat_oneoff", "potpourri3d"): "pp3d.compute_distance(V, F, src)",
     ("heat_oneoff", "igl"): "igl.heat_geodesics_precompute + heat_geodesics_solve",
+    ("vheat_transport", "potpourri3d"): "pp3d.MeshVectorHeatSolver(V, F, "
+                                        "use_intrinsic_delaunay=False)"
+                                        ".transport_tangent_vector(src, [1, 0])",
+    ("vheat_transport", "pp3d use_intrinsic_delaunay=True"):
+        "pp3d.MeshVectorHeatSolver(V, F).transport_tangent_vector(src, [1, 0])",
+    ("vheat_logmap", "potpourri3d"): "pp3d.MeshVectorHeatSolver(V, F, "
+                                     "use_intrinsic_delaunay=False).compute_log_map(src)",
+    ("vheat_query", "potpourri3d"): "solver.transport_tangent_vector(src, [1, 0])",
     ("mcf", "igl+splu"): "3 x (igl.cotmatrix, igl.massmatrix, splu, solve)",
     ("mcf", "igl+cholespy"): "3 x (igl.cotmatrix, igl.massmatrix, cholespy factor, solve)",
     ("fmm_query", "potpourri3d"): "pp3d.MeshFastMarchingDistanceSolver(V, F)"

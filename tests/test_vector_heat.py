@@ -144,8 +144,7 @@ def test_transport_around_a_loop_on_the_sphere_turns_by_the_enclosed_area():
     east = np.cross([0.0, 0.0, 1.0], V[eq])
     east /= np.linalg.norm(east, axis=1)[:, None]
     # angle of the transported vector against the equator's direction at each point
-    psi = np.arctan2(np.einsum("ij,ij->i", X[eq], -V[eq] * 0 + [0, 0, 1.0]),
-                     np.einsum("ij,ij->i", X[eq], east))
+    psi = np.arctan2(X[eq] @ [0.0, 0.0, 1.0], np.einsum("ij,ij->i", X[eq], east))
     lon = np.arctan2(V[eq, 1], V[eq, 0])
     # transported from the pole, psi = psi0 - lon: the holonomy of the loop of angle
     # phi (area phi) is psi(lon) - psi(lon + phi) = phi

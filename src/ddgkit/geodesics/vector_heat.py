@@ -19,7 +19,7 @@ counter-clockwise about the faces' normal), or 3D vectors in the frames of
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, cast
 
 import numpy as np
 import scipy.sparse as sp
@@ -231,7 +231,7 @@ class VectorHeatSolver:
         robust: bool = False,
         backend: Backend = "auto",
     ) -> None:
-        self._backend = choose_backend(backend, few_solves=True)
+        self._backend = cast(Backend, choose_backend(backend, few_solves=True))
         mesh, V, F = mesh_input(V, F)
         Vv, Ff = as_mesh(V, F)
         n = Vv.shape[0]
@@ -245,6 +245,7 @@ class VectorHeatSolver:
         met = metric_unchecked(Vu, Ff, "mollify")
         ops = connection_operators(met, Ff, n, self._robust, topo)
         self._ops = ops
+        self._gauge: np.ndarray | None = None
         if self._robust:
             # the input's own tangent spaces define the bases vectors are given in
             from ..geometry.angles import corner_angles_of
@@ -257,7 +258,6 @@ class VectorHeatSolver:
             h = float(np.mean(ops.lengths)) if ops.lengths.size else 0.0
         else:
             ts0 = ops.tangent
-            self._gauge = None
             h = mean_edge_length(Vu, Ff)
         self._ts = ts0
         self._Vu = Vu
@@ -716,7 +716,7 @@ class VectorHeatSolver:
             raise ParameterError(
                 f"`source` is vertex {s}, which no face uses", parameter="source", vertex=s
             )
-        strategy = as_option(strategy, _STRATEGIES, "strategy")
+        strat = as_option(strategy, _STRATEGIES, "strategy")
         g = 1.0 if self._gauge is None else np.conj(self._gauge[s])
         src = np.array([s])
         # the scalar heat w (the homogeneous weight), then the affine part z and the
@@ -736,7 +736,7 @@ class VectorHeatSolver:
         q = np.zeros(self._n, dtype=np.complex128)
         q[reach] = -(Y[reach, 1] / w[reach]) * np.conj(H[reach]) / np.abs(H[reach])
         q[s] = 0.0
-        if strategy == "affine":
+        if strat == "affine":
             return _scale_back_complex(q, self._scale)
         if self._dist is None:
             mesh, Vv, Ff = self._mesh_args
@@ -813,7 +813,7 @@ def vector_heat_transport(
     (True, True)
     """
     solver = VectorHeatSolver(V, F, t=t, robust=robust,
-                              backend=choose_backend(backend, few_solves=True))
+                              backend=cast(Backend, choose_backend(backend, few_solves=True)))
     return solver.transport(sources, vectors)
 
 
@@ -875,7 +875,7 @@ def vector_heat_extend(
     (True, 0.5)
     """
     solver = VectorHeatSolver(V, F, t=t, robust=robust,
-                              backend=choose_backend(backend, few_solves=True))
+                              backend=cast(Backend, choose_backend(backend, few_solves=True)))
     return solver.extend(sources, values)
 
 
@@ -936,5 +936,5 @@ def log_map(
     True
     """
     solver = VectorHeatSolver(V, F, t=t, robust=robust,
-                              backend=choose_backend(backend, few_solves=True))
+                              backend=cast(Backend, choose_backend(backend, few_solves=True)))
     return solver.log_map(source)

@@ -90,6 +90,8 @@ from .errors import (  # noqa: F401
 )
 from .geodesics import (  # noqa: F401
     FastMarchingDistanceSolver,
+    GeodesicTrace,
+    GeodesicTracer,
     HeatMethodDistanceSolver,
     VectorHeatSolver,
     dijkstra_distance,
@@ -98,6 +100,7 @@ from .geodesics import (  # noqa: F401
     heat_method_distance,
     isolines,
     log_map,
+    trace_geodesic,
     vector_heat_extend,
     vector_heat_transport,
 )
@@ -554,6 +557,9 @@ __all__ = [
     "vector_heat_transport",
     "vector_heat_extend",
     "log_map",
+    "GeodesicTracer",
+    "GeodesicTrace",
+    "trace_geodesic",
     # render
     "render_mesh",
     "render_mesh_png",

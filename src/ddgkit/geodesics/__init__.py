@@ -7,13 +7,16 @@
   method (Crane, Weischedel and Wardetzky 2013);
 * :func:`geodesic_path` and :func:`isolines`: pictures of a distance field;
 * :class:`VectorHeatSolver` (:func:`vector_heat_transport`,
-  :func:`vector_heat_extend`, :func:`log_map`): the vector heat method (SCOPE V2).
+  :func:`vector_heat_extend`, :func:`log_map`): the vector heat method (SCOPE V2);
+* :class:`GeodesicTracer` (:func:`trace_geodesic`): straightest geodesics, the
+  exponential map (SCOPE V3).
 """
 
 from .dijkstra import dijkstra_distance
 from .fast_marching import FastMarchingDistanceSolver, fast_marching_distance
 from .heat_method import HeatBoundary, HeatMethodDistanceSolver, heat_method_distance
 from .paths import geodesic_path, isolines
+from .tracing import GeodesicTrace, GeodesicTracer, trace_geodesic
 from .vector_heat import VectorHeatSolver, log_map, vector_heat_extend, vector_heat_transport
 
 __all__ = [
@@ -29,4 +32,7 @@ __all__ = [
     "vector_heat_transport",
     "vector_heat_extend",
     "log_map",
+    "GeodesicTracer",
+    "GeodesicTrace",
+    "trace_geodesic",
 ]

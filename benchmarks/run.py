@@ -1376,6 +1376,37 @@ def _(c):
     return lambda: s.transport_tangent_vector(c.source, [1.0, 0.0])
 
 
+# -- geodesic tracing (issue 26, V3) ---------------------------------------------------------------
+def _trace_start(c: Ctx) -> tuple[int, np.ndarray, np.ndarray]:
+    """A face of the source vertex, its centroid and an in-plane direction of a third of the
+    bounding-box diagonal (a path across a few hundred faces)."""
+    f = int(np.flatnonzero((c.F == c.source).any(axis=1))[0])
+    P = c.V[c.F[f]]
+    e = P[1] - P[0]
+    diag = float(np.linalg.norm(c.V.max(axis=0) - c.V.min(axis=0)))
+    return f, np.full(3, 1.0 / 3.0), e / np.linalg.norm(e) * diag / 3.0
+
+
+o = op("trace", "geodesic tracing: construct + one trace", "op",
+       note="ddgkit.trace_geodesic(V, F, f, d, barycentric=b) against "
+            "pp3d.GeodesicTracer(V, F).trace_geodesic_from_face(f, b, d); the path crosses "
+            "a few hundred faces, so the construction dominates")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f_, b, d = _trace_start(c)
+    fn = ddg_fn("trace_geodesic", "geodesics")
+    return lambda: fn(c.V, c.F, f_, d, barycentric=b)
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    f_, b, d = _trace_start(c)
+    S = peer_fn("potpourri3d", "GeodesicTracer")
+    return lambda: S(c.V, c.F).trace_geodesic_from_face(f_, b, d)
+
+
 #: the timed call of every (op, implementation) whose label does not already say it, for the
 #: "Calls" section of the report (V, F the mesh; p a file; src the source vertex)
 CALLS: dict[tuple[str, str], str] = {
@@ -1440,6 +1471,7 @@ CALLS: dict[tuple[str, str], str] = {
     ("vheat_logmap", "potpourri3d"): "pp3d.MeshVectorHeatSolver(V, F, "
                                      "use_intrinsic_delaunay=False).compute_log_map(src)",
     ("vheat_query", "potpourri3d"): "solver.transport_tangent_vector(src, [1, 0])",
+    ("trace", "potpourri3d"): "pp3d.GeodesicTracer(V, F).trace_geodesic_from_face(f, b, d)",
     ("mcf", "igl+splu"): "3 x (igl.cotmatrix, igl.massmatrix, splu, solve)",
     ("mcf", "igl+cholespy"): "3 x (igl.cotmatrix, igl.massmatrix, cholespy factor, solve)",
     ("fmm_query", "potpourri3d"): "pp3d.MeshFastMarchingDistanceSolver(V, F)"

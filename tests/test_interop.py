@@ -163,7 +163,10 @@ def test_every_public_function_of_V_and_F_takes_a_mesh_object(sphere, tmp_path):
     values = {"k": 3, "sources": [0], "vertices": [0], "u0": V[:, 0], "U": V[:, 0],
               "u": V[:, 0], "times": [0.1], "levels": [0.0], "distance": V[:, 0] + 2.0,
               "target": 5, "fields": {"x": V[:, 0]}, "response": lambda lam: 0 * lam + 1,
-              "dt": 1e-3, "weight": 1.0, "t": 0.1}
+              "dt": 1e-3, "weight": 1.0, "t": 0.1,
+              # tangent vectors (issue 26)
+              "X": np.zeros_like(V), "z": np.zeros(len(V), dtype=complex), "vectors": [1j],
+              "values": [1.0], "source": 0, "start": 0, "direction": 0.1j}
     differ = []
     for name in names:
         fn = getattr(ddg, name)

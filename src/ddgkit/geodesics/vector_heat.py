@@ -142,11 +142,13 @@ class VectorHeatSolver:
         ``False`` (default): the operators of the input triangulation.
         ``True``: mollify the lengths and flip to the intrinsic Delaunay
         triangulation (:func:`ddgkit.intrinsic_delaunay`; boundary edges are
-        kept), whose cotan weights are all non-negative, so ``A + tL`` is
-        positive definite on any manifold mesh; vectors are still given and
-        returned in the bases of the input mesh (each vertex's basis is turned
-        through an input edge that survives the flips), and the log map's
-        distance is the robust heat method's.
+        kept, no tufted cover), whose interior cotan weights are all
+        non-negative, so ``A + tL`` is positive definite on a closed manifold
+        mesh (a boundary edge keeps its one cotangent, negative opposite an
+        obtuse angle); vectors are still given and returned in the bases of
+        the input mesh (each vertex's basis is turned through an input edge
+        that survives the flips, matched by its ends and length), and the
+        ``"heat_distance"`` log map uses the robust heat method.
     backend : {"auto", "superlu", "cholmod", "cvxopt"}
         Factorisation backend (:mod:`ddgkit.solvers`); ``"auto"`` is
         ``"cvxopt"``, as for :class:`HeatMethodDistanceSolver`: its

@@ -122,6 +122,13 @@ EXTRAS: dict[str, Callable[[int], tuple[tuple, dict]]] = {
     "heat_method_distance": lambda n: (([0],), {}),
     "geodesic_path": lambda n: ((np.linspace(0, 1, max(n, 0)), max(n - 1, 0)), {}),
     "isolines": lambda n: ((np.linspace(0, 1, max(n, 0)), 3), {}),
+    # tangent vectors (issue 26)
+    "tangent_vectors_to_complex": lambda n: ((np.zeros((max(n, 0), 3)),), {}),
+    "complex_to_tangent_vectors": lambda n: ((np.zeros(max(n, 0), dtype=complex),), {}),
+    "vector_heat_transport": lambda n: (([0], [1j]), {}),
+    "vector_heat_extend": lambda n: (([0], [1.0]), {}),
+    "log_map": lambda n: ((0,), {}),
+    "trace_geodesic": lambda n: ((0, 0.1j), {}),
     # rendering: tiny images
     "render_mesh": lambda n: ((), {"width": 24, "height": 16, "supersample": 1}),
     "render_fields": lambda n: (({"x": np.zeros(max(n, 0))},), {"width": 64, "height": 64}),
@@ -181,6 +188,8 @@ PER_VERTEX = {
     "delta_function", "dijkstra_distance", "fast_marching_distance", "heat_method_distance",
     "HeatMethodDistanceSolver", "FastMarchingDistanceSolver", "HeatSolver",
     "HeatDiffusionSolver", "ImplicitSmoothingSolver", "FairingSolver", "heat_kernel_signature",
+    "vector_heat_transport", "vector_heat_extend", "log_map", "tangent_vectors_to_complex",
+    "complex_to_tangent_vectors",
 }
 
 #: functions allowed to return +inf (distance to a vertex no source reaches)

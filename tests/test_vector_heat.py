@@ -53,6 +53,19 @@ def test_log_map_on_a_flat_grid_is_the_euclidean_offset():
     np.testing.assert_allclose(np.angle(zh[inner]), np.angle(z[inner]), atol=1e-12)
 
 
+def test_log_map_from_a_straight_boundary_is_the_euclidean_offset():
+    # a boundary vertex's chart is the half-plane: on a straight boundary (angle pi,
+    # no rescaling) the log map is the Euclidean offset
+    V, F = GRID
+    s = ddg.VectorHeatSolver(V, F)
+    c = 20  # the middle of the side y = 0
+    z = s.log_map(c)
+    w = offsets(V, c, s.bases)
+    near = (np.linalg.norm(V - V[c], axis=1) < 0.35)
+    assert np.abs(z - w)[near].max() < 1e-5  # measured 7.5e-7
+    assert np.all(z.imag[near] >= -1e-6)  # into the surface: angles in [0, pi]
+
+
 def test_log_map_on_a_jittered_flat_grid():
     V, F = grid(31, 31, jitter=0.3)
     c = (31 * 31) // 2
@@ -278,8 +291,8 @@ def test_errors_name_the_culprit():
         s.transport(700, np.array([[1.0, 0.0, 0.5]]))
     with pytest.raises(ParameterError, match=r"`vectors` row 1 is not finite"):
         s.transport([1, 2], [1j, np.nan])
-    with pytest.raises(ParameterError, match=r"`source` is vertex 0, which is on the boundary"):
-        s.log_map(0)
+    with pytest.raises(ParameterError, match=r"`source` holds vertex -1"):
+        s.log_map(-1)
     with pytest.raises(ParameterError, match="`source` must be one vertex index"):
         s.log_map([CENTRE])
     with pytest.raises(ParameterError, match="strategy"):

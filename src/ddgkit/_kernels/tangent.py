@@ -14,7 +14,7 @@ from ._jit import njit
 
 
 @njit(cache=True)
-def vertex_fans(F, theta, T, n):  # pragma: no cover - compiled
+def vertex_fans(F, theta, T, keep, n):  # pragma: no cover - compiled
     """Cumulative corner angles around each vertex's fan, counter-clockwise.
 
     Returns ``(phi, total, start, n_starts, bad)``: ``phi[c]`` the sum of the
@@ -26,7 +26,8 @@ def vertex_fans(F, theta, T, n):  # pragma: no cover - compiled
     that does not visit every corner), else -1.
 
     The first corner of a vertex is its boundary corner, else its lowest
-    corner index. The successor of corner ``(f, k)`` is the corner of the same
+    corner index. Faces with ``keep[f]`` false (dropped) are left out: their
+    corners get ``phi = 0`` and the edges they leave behind are boundary. The successor of corner ``(f, k)`` is the corner of the same
     vertex across the side ``3 f + (k+1) % 3`` (from ``F[f, k+2]`` to
     ``F[f, k]``): its twin ``3 g + j`` leaves the vertex at corner
     ``(g, (j + 1) % 3)``.
@@ -36,6 +37,8 @@ def vertex_fans(F, theta, T, n):  # pragma: no cover - compiled
     n_starts = np.zeros(n, dtype=np.int64)
     start = np.full(n, -1, dtype=np.int64)
     for f in range(m):
+        if not keep[f]:
+            continue
         for k in range(3):
             v = F[f, k]
             count[v] += 1
@@ -44,6 +47,8 @@ def vertex_fans(F, theta, T, n):  # pragma: no cover - compiled
                 if start[v] < 0:
                     start[v] = 3 * f + k
     for f in range(m):
+        if not keep[f]:
+            continue
         for k in range(3):
             v = F[f, k]
             if start[v] < 0:

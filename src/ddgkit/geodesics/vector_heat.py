@@ -275,6 +275,9 @@ class VectorHeatSolver:
             else connected_components_unchecked(Ff, n)
         )
         self._labels = comps.vertex_labels
+        # vertices used by no face have empty rows in A, W and L: a unit diagonal there
+        # keeps the systems definite without touching the other rows
+        self._pad = sp.diags_array((self._labels < 0).astype(np.float64), dtype=np.float64)
         self._vec: SPDSolver | None = None
         self._scal: SPDSolver | None = None
         self._dist: HeatMethodDistanceSolver | None = None
@@ -375,7 +378,9 @@ class VectorHeatSolver:
     def _vector_solve(self, b: np.ndarray) -> np.ndarray:
         """``(A + tL)^{-1} b`` for complex ``b`` (n,) or (n, k), in the solver's bases."""
         if self._vec is None:
-            M = sp.csr_array(self._ops.A.astype(np.complex128) + self._tu * self._ops.L)
+            M = sp.csr_array(
+                (self._ops.A + self._pad).astype(np.complex128) + self._tu * self._ops.L
+            )
             # W has the pattern of L: its (n, n) AMD order, interleaved, orders the
             # embedding (the backends that take an order; AMD of the 2n system is slower)
             order = (_interleaved_order(self._ops.W) if self._backend != "cholmod" and self._n
@@ -384,7 +389,7 @@ class VectorHeatSolver:
             # lie in [min(A_ii + t(W_ii - R_i)), max(A_ii + t(W_ii + R_i))], R_i the
             # off-diagonal absolute row sum; bounded away from 0: no test solve needed
             W = self._ops.W
-            a = self._ops.A.diagonal()
+            a = self._ops.A.diagonal() + self._pad.diagonal()
             dW = W.diagonal()
             R = abs(W) @ np.ones(self._n) - np.abs(dW)
             lo = float((a + self._tu * (dW - R)).min()) if a.size else 0.0
@@ -400,7 +405,7 @@ class VectorHeatSolver:
 
     def _scalar_solve(self, b: FloatArray) -> FloatArray:
         if self._scal is None:
-            M = sp.csr_array(self._ops.A + self._tu * self._ops.W)
+            M = sp.csr_array(self._ops.A + self._pad + self._tu * self._ops.W)
             self._scal = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend)
         return self._scal.solve(b, check_finite=False)
 
@@ -639,7 +644,11 @@ class VectorHeatSolver:
         Parameters
         ----------
         source : int
-            The source vertex (interior).
+            The source vertex. At a boundary vertex the tangent basis is the
+            half-plane of angles ``[0, pi]`` (the corner angles rescaled by
+            ``pi / Theta``), so directions are in that chart: on a straight
+            boundary the Euclidean ones, at a corner of angle ``Theta`` scaled
+            by ``pi / Theta``.
         strategy : {"affine", "heat_distance"}
             ``"affine"`` (default): as above. ``"heat_distance"``: the same
             directions with the length replaced by the heat-method distance
@@ -662,9 +671,8 @@ class VectorHeatSolver:
         Raises
         ------
         ParameterError
-            If ``source`` is not one vertex index in range, is on the boundary
-            (a boundary vertex's tangent space is a half-plane, a chart the log
-            map does not cover), or is used by no face, or ``strategy`` is unknown.
+            If ``source`` is not one vertex index in range or is used by no
+            face, or ``strategy`` is unknown.
         DDGError
             If the heat underflows at a vertex (names it).
 
@@ -707,13 +715,6 @@ class VectorHeatSolver:
         if a.ndim != 0:
             raise ParameterError("`source` must be one vertex index", parameter="source")
         s = int(as_indices(a, self._n, name="source")[0])
-        if self._ts.boundary[s]:
-            raise ParameterError(
-                f"`source` is vertex {s}, which is on the boundary; the log map needs an "
-                "interior source",
-                parameter="source",
-                vertex=s,
-            )
         if self._ts.reference[s] < 0:
             raise ParameterError(
                 f"`source` is vertex {s}, which no face uses", parameter="source", vertex=s
@@ -903,7 +904,7 @@ def log_map(
     F : (m, 3) array_like of int
         Triangles, consistently oriented and manifold.
     source : int
-        The source vertex (interior).
+        The source vertex (on the boundary: see :meth:`VectorHeatSolver.log_map`).
     t : float, optional
         Diffusion time; default ``h**2``.
     robust : bool
@@ -922,7 +923,7 @@ def log_map(
     MeshError
         If ``V`` or ``F`` is malformed.
     ParameterError
-        If ``source`` is out of range or on the boundary.
+        If ``source`` is out of range.
 
     See Also
     --------

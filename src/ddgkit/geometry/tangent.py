@@ -107,8 +107,13 @@ def face_side_twins(
                       np.ascontiguousarray(keep))
 
 
-def tangent_spaces_of(theta: FloatArray, F: IndexArray, T: IndexArray, n: int) -> TangentSpaces:
+def tangent_spaces_of(
+    theta: FloatArray, F: IndexArray, T: IndexArray, n: int, keep: BoolArray | None = None
+) -> TangentSpaces:
     """Tangent spaces from corner angles and side twins (not user API; validated input).
+
+    ``keep``: faces to use (False for faces dropped by ``degenerate="drop"``,
+    whose edges then bound the fans); default all.
 
     Raises
     ------
@@ -121,7 +126,8 @@ def tangent_spaces_of(theta: FloatArray, F: IndexArray, T: IndexArray, n: int) -
     m = F.shape[0]
     F = np.ascontiguousarray(F, dtype=np.int64)
     theta = np.ascontiguousarray(theta, dtype=np.float64)
-    phi, total, start, n_starts, bad = vertex_fans(F, theta, np.ascontiguousarray(T), n)
+    kp = np.ones(m, dtype=bool) if keep is None else np.ascontiguousarray(keep, dtype=bool)
+    phi, total, start, n_starts, bad = vertex_fans(F, theta, np.ascontiguousarray(T), kp, n)
     if bad >= 0:
         raise NonManifoldError(
             f"vertex {bad}: its faces do not form one consistently oriented fan (a "
@@ -148,7 +154,7 @@ def tangent_spaces_of(theta: FloatArray, F: IndexArray, T: IndexArray, n: int) -
 
 def _tangent_spaces_metric(m: Metric, F: IndexArray, n: int) -> TangentSpaces:
     T = face_side_twins(F, n, m.keep)
-    return tangent_spaces_of(corner_angles_of(m), F, T, n)
+    return tangent_spaces_of(corner_angles_of(m), F, T, n, m.keep)
 
 
 @mesh_function
@@ -280,7 +286,13 @@ def vertex_tangent_spaces_intrinsic(
 
 
 def bases_unchecked(V: FloatArray, F: IndexArray, reference: IndexArray) -> TangentBases:
-    """:func:`vertex_tangent_bases` of a validated mesh and its reference corners (not user API)."""
+    """:func:`vertex_tangent_bases` of a validated mesh and its reference corners (not user API).
+
+    Where the reference edge has no direction in the tangent plane (zero
+    length, or along the normal: degenerate faces), ``e1`` comes from the
+    vertex's longest projected edge turned back by its intrinsic angle; where
+    no edge has one, from any direction orthogonal to the normal (finite).
+    """
     n = V.shape[0]
     N = vertex_normals_unchecked(V, F, "angle", "mollify")
     e1 = np.zeros((n, 3))
@@ -291,18 +303,38 @@ def bases_unchecked(V: FloatArray, F: IndexArray, reference: IndexArray) -> Tang
     Nu = N[used]
     d = d - np.einsum("ij,ij->i", d, Nu)[:, None] * Nu
     norm = np.linalg.norm(d, axis=1)
-    length = np.linalg.norm(V[F[f, _NEXT[k]]] - V[F[f, k]], axis=1)
-    low = ~(norm > 1e-12 * length)
-    if low.any():
-        v = int(np.flatnonzero(used)[np.flatnonzero(low)[0]])
-        raise DegenerateError(
-            f"vertex {v}: its reference edge is parallel to its normal, so it has no "
-            "tangent direction",
-            vertex=v,
-        )
-    e1[used] = d / norm[:, None]
+    ok = norm > 1e-12 * np.max(np.abs(V)) if V.size else norm > 0
+    e1u = np.zeros_like(d)
+    e1u[ok] = d[ok] / norm[ok, None]
+    e1[used] = e1u
+    bad = np.flatnonzero(used)[~ok]
+    if bad.size:
+        e1[bad] = _fallback_e1(V, F, N, bad)
     e2 = np.cross(N, e1)
     return TangentBases(N, e1, e2)
+
+
+def _fallback_e1(V: FloatArray, F: IndexArray, N: FloatArray, verts: IndexArray) -> FloatArray:
+    """``e1`` of vertices whose reference edge is degenerate (see :func:`bases_unchecked`)."""
+    from ..geometry.metric import metric_unchecked as _metric
+
+    ts = _tangent_spaces_metric(_metric(V, F, "mollify"), F, V.shape[0])
+    out = np.zeros((verts.size, 3))
+    for r, v in enumerate(verts):  # degenerate vertices only: a handful
+        fs, ks = np.nonzero(F == v)
+        d = V[F[fs, _NEXT[ks]]] - V[F[fs, ks]]
+        d = d - (d @ N[v])[:, None] * N[v]
+        L = np.linalg.norm(d, axis=1)
+        j = int(np.argmax(L)) if L.size else 0
+        if L.size and L[j] > 0:
+            u = d[j] / L[j]
+            phi = float(ts.angles[fs[j], ks[j]])
+            out[r] = np.cos(phi) * u - np.sin(phi) * np.cross(N[v], u)
+        else:  # no edge leaves the vertex in its tangent plane: any unit vector
+            a = np.eye(3)[int(np.argmin(np.abs(N[v])))]
+            w = a - (a @ N[v]) * N[v]
+            out[r] = w / np.linalg.norm(w)
+    return out
 
 
 @mesh_function

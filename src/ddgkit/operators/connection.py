@@ -118,7 +118,7 @@ def connection_operators(
         l, Fn, T, flips = flip_rounds_twins(m.lengths, F, T, 1000, DELAUNAY_TOL)
         m = Metric(l, m.scale, m.keep)
         F = Fn
-    ts = tangent_spaces_of(corner_angles_of(m), F, T, n)
+    ts = tangent_spaces_of(corner_angles_of(m), F, T, n, m.keep)
     cot = metric_cotangents(m)
     W = _cotan_matrix(m, F, n)
     L = connection_matrix(m, F, n, ts.transport, cot, W)
@@ -206,7 +206,7 @@ def connection_laplacian(
     Vv, Ff = as_mesh(V, F)
     n = Vv.shape[0]
     m = metric_unchecked(Vv, Ff, degenerate)
-    ts = tangent_spaces_of(corner_angles_of(m), Ff, face_side_twins(Ff, n, m.keep), n)
+    ts = tangent_spaces_of(corner_angles_of(m), Ff, face_side_twins(Ff, n, m.keep), n, m.keep)
     return connection_matrix(m, Ff, n, ts.transport)
 
 
@@ -255,5 +255,5 @@ def connection_laplacian_intrinsic(
     n = as_count(n_vertices, "n_vertices")
     l, Ff = as_lengths(lengths, F, n)
     m = metric_intrinsic_unchecked(l, degenerate, Ff, n)
-    ts = tangent_spaces_of(corner_angles_of(m), Ff, face_side_twins(Ff, n, m.keep), n)
+    ts = tangent_spaces_of(corner_angles_of(m), Ff, face_side_twins(Ff, n, m.keep), n, m.keep)
     return connection_matrix(m, Ff, n, ts.transport)

@@ -27,10 +27,10 @@ def vertex_fans(F, theta, T, keep, n):  # pragma: no cover - compiled
 
     The first corner of a vertex is its boundary corner, else its lowest
     corner index. Faces with ``keep[f]`` false (dropped) are left out: their
-    corners get ``phi = 0`` and the edges they leave behind are boundary. The successor of corner ``(f, k)`` is the corner of the same
-    vertex across the side ``3 f + (k+1) % 3`` (from ``F[f, k+2]`` to
-    ``F[f, k]``): its twin ``3 g + j`` leaves the vertex at corner
-    ``(g, (j + 1) % 3)``.
+    corners get ``phi = 0`` and the edges they leave behind are boundary.
+    The successor of corner ``(f, k)`` is the corner of the same vertex
+    across the side ``3 f + (k+1) % 3`` (from ``F[f, k+2]`` to ``F[f, k]``):
+    its twin ``3 g + j`` leaves the vertex at corner ``(g, (j + 1) % 3)``.
     """
     m = F.shape[0]
     count = np.zeros(n, dtype=np.int64)

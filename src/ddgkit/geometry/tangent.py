@@ -40,7 +40,7 @@ import numpy as np
 
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_positive, mesh_function
-from ..errors import DegenerateError, NonManifoldError, ParameterError
+from ..errors import NonManifoldError, ParameterError
 from ..mesh.edges import EdgeTopology, edge_topology_unchecked
 from .angles import corner_angles_of
 from .metric import Degenerate, Metric, metric_intrinsic_unchecked, metric_unchecked
@@ -368,8 +368,6 @@ def vertex_tangent_bases(V: ArrayLike, F: ArrayLike) -> TangentBases:
         If ``V`` or ``F`` is malformed.
     NonManifoldError
         If a vertex's faces are not one consistently oriented fan.
-    DegenerateError
-        If a reference edge is parallel to its vertex normal (names the vertex).
 
     See Also
     --------

@@ -97,12 +97,19 @@ from .errors import (  # noqa: F401
 )
 from .geodesics import (  # noqa: F401
     FastMarchingDistanceSolver,
+    GeodesicTrace,
+    GeodesicTracer,
     HeatMethodDistanceSolver,
+    VectorHeatSolver,
     dijkstra_distance,
     fast_marching_distance,
     geodesic_path,
     heat_method_distance,
     isolines,
+    log_map,
+    trace_geodesic,
+    vector_heat_extend,
+    vector_heat_transport,
 )
 from .geometry.angles import (  # noqa: F401
     bending_angles,
@@ -143,6 +150,15 @@ from .geometry.normals import (  # noqa: F401
     face_normals,
     vertex_normals,
     vertex_vector_areas,
+)
+from .geometry.tangent import (  # noqa: F401
+    TangentBases,
+    TangentSpaces,
+    complex_to_tangent_vectors,
+    tangent_vectors_to_complex,
+    vertex_tangent_bases,
+    vertex_tangent_spaces,
+    vertex_tangent_spaces_intrinsic,
 )
 from .geometry.volume import (  # noqa: F401
     enclosed_volume,
@@ -200,6 +216,10 @@ from .mesh.topology import (  # noqa: F401
     euler_characteristic,
     genus,
     n_boundary_loops,
+)
+from .operators.connection import (  # noqa: F401
+    connection_laplacian,
+    connection_laplacian_intrinsic,
 )
 from .operators.dec import (  # noqa: F401
     d0,
@@ -404,6 +424,14 @@ __all__ = [
     "is_embedded",
     # geometry.volume
     "enclosed_volume",
+    # geometry.tangent
+    "TangentSpaces",
+    "TangentBases",
+    "vertex_tangent_spaces",
+    "vertex_tangent_spaces_intrinsic",
+    "vertex_tangent_bases",
+    "tangent_vectors_to_complex",
+    "complex_to_tangent_vectors",
     # operators.laplacian
     "cotan_laplacian",
     "cotan_laplacian_intrinsic",
@@ -437,6 +465,9 @@ __all__ = [
     "intrinsic_delaunay_lengths",
     "intrinsic_delaunay_laplacian",
     "intrinsic_delaunay_laplacian_intrinsic",
+    # operators.connection
+    "connection_laplacian",
+    "connection_laplacian_intrinsic",
     # curvature.gaussian
     "angle_defect",
     "angle_defect_intrinsic",
@@ -534,6 +565,13 @@ __all__ = [
     "HeatMethodDistanceSolver",
     "geodesic_path",
     "isolines",
+    "VectorHeatSolver",
+    "vector_heat_transport",
+    "vector_heat_extend",
+    "log_map",
+    "GeodesicTracer",
+    "GeodesicTrace",
+    "trace_geodesic",
     # render
     "render_mesh",
     "render_mesh_png",

@@ -15,6 +15,7 @@ from .generic import MESH_FORMATS, read_mesh, write_mesh
 from .obj import read_obj, write_obj
 from .off import read_off, write_off
 from .ply import read_ply, write_ply
+from .points import POINT_FORMATS, read_points, write_points
 from .polygons import triangulate_polygons
 from .stl import read_stl, write_stl
 
@@ -31,4 +32,7 @@ __all__ = [
     "read_stl",
     "write_stl",
     "triangulate_polygons",
+    "POINT_FORMATS",
+    "read_points",
+    "write_points",
 ]

@@ -165,15 +165,28 @@ def point_cloud_triangles(
     --------
     >>> import numpy as np
     >>> P = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0.0]])
-    >>> F = point_cloud_triangles(P, n_neighbors=4)
-    >>> F[:4].tolist()                   # the fan of the centre point 0
-    [[0, 4, 1], [0, 1, 2], [0, 2, 3], [0, 3, 4]]
+    >>> F = point_cloud_triangles(P, n_neighbors=4, normals=np.tile([0, 0, 1.0], (5, 1)))
+    >>> F[:4].tolist()          # the fan of the centre point 0, counter-clockwise about +z
+    [[0, 2, 3], [0, 3, 4], [0, 4, 1], [0, 1, 2]]
     """
     return _setup(P, n_neighbors, normals)[1]
 
 
-def _cover(P: FloatArray, F: IndexArray, factor: float) -> tuple[FloatArray, IndexArray, IndexArray]:
-    """Mollified lengths, the tufted cover's faces and twins (geometry-central's gluing)."""
+def _cover(
+    P: FloatArray, F: IndexArray, factor: float, order: str = "canonical"
+) -> tuple[FloatArray, IndexArray, IndexArray]:
+    """Mollified lengths, the tufted cover's faces and twins.
+
+    Around each edge the faces are glued in their angular order about the
+    edge. Faces at equal angles (the copies of one triangle) are ordered by
+    index, about the axis from the edge's lower to its higher vertex
+    (``order="canonical"``: independent of the faces' orientations and of the
+    order within a fan, so of the normals' signs), or as geometry-central's
+    ``buildIntrinsicTuftedCover`` does (``order="geometry-central"``: the axis
+    along the edge's first side, the first face first, then the others
+    backwards), which the cross-check against robust-laplacian's
+    ``mesh_laplacian`` uses.
+    """
     n, m = P.shape[0], F.shape[0]
     a = F[:, [1, 2, 0]].ravel()  # side 3f + k runs from F[f, k+1] to F[f, k+2]
     b = F[:, [2, 0, 1]].ravel()
@@ -195,8 +208,12 @@ def _cover(P: FloatArray, F: IndexArray, factor: float) -> tuple[FloatArray, Ind
     cnt = np.diff(np.r_[start, h.size])
     grp = np.repeat(np.arange(start.size), cnt)
     pos = np.arange(h.size) - start[grp]
-    tail = a[h[start]]
-    tip = b[h[start]]
+    if order == "canonical":
+        tail = lo[h[start]]
+        tip = hi[h[start]]
+    else:
+        tail = a[h[start]]
+        tip = b[h[start]]
     fwd = a[h] == tail[grp]
     # angle of each face about its edge (axis tail -> tip)
     ax = P[tip] - P[tail]
@@ -210,8 +227,9 @@ def _cover(P: FloatArray, F: IndexArray, factor: float) -> tuple[FloatArray, Ind
     b1 = np.cross(ax, b0)
     v = P[F.ravel()[h]] - P[tail[grp]]  # side h is opposite corner h % 3 of its face
     ang = np.arctan2(np.einsum("ij,ij->i", v, b1[grp]), np.einsum("ij,ij->i", v, b0[grp]))
-    # equal angles (the copies of one triangle): the first side, then the others backwards
-    rank = np.where(pos == 0, 0, cnt[grp] - pos)
+    # equal angles (the copies of one triangle): by index, or geometry-central's order
+    # (the first side, then the others backwards)
+    rank = pos if order == "canonical" else np.where(pos == 0, 0, cnt[grp] - pos)
     o = np.lexsort((rank, -ang, grp))
     hs, fw = h[o], fwd[o]
     nxt = start[grp] + (pos + 1) % cnt[grp]  # grp, pos are those of slot order too
@@ -227,18 +245,30 @@ def _cover(P: FloatArray, F: IndexArray, factor: float) -> tuple[FloatArray, Ind
     return lc, Fc, T
 
 
-def _triangulation(
-    P: ArrayLike, n_neighbors: int, mollify_factor: float, normals: ArrayLike | None
-) -> tuple[PointCloudTriangulation, int]:
+def _flipped(P: FloatArray, F: IndexArray, factor: float, order: str) -> PointCloudTriangulation:
+    """The intrinsic Delaunay tufted cover of a triangle soup over ``P`` (compiled flips)."""
     from .._kernels.flips import flip_to_delaunay
 
-    fac = as_nonnegative(mollify_factor, "mollify_factor")
-    X, F = _setup(P, n_neighbors, normals)
-    lc, Fc, T = _cover(X, F, fac)
+    lc, Fc, T = _cover(P, F, factor, order)
     k = flip_to_delaunay(lc, Fc, T, DELAUNAY_TOL, 1000 * max(1, Fc.shape[0]))
     if k < 0:  # Lawson's flips terminate; the cap only guards against surprises
         raise MeshError("intrinsic Delaunay flipping of the point cloud's cover did not finish")
-    return PointCloudTriangulation(lc, Fc, int(k)), X.shape[0]
+    return PointCloudTriangulation(lc, Fc, int(k))
+
+
+def soup_operators(
+    P: FloatArray, F: IndexArray, factor: float, order: str = "canonical"
+) -> LaplaceOperators:
+    """Steps 4-6 on a given soup (not user API; the cross-check's entry point)."""
+    return cover_operators(_flipped(P, F, factor, order), P.shape[0])
+
+
+def _triangulation(
+    P: ArrayLike, n_neighbors: int, mollify_factor: float, normals: ArrayLike | None
+) -> tuple[PointCloudTriangulation, int]:
+    fac = as_nonnegative(mollify_factor, "mollify_factor")
+    X, F = _setup(P, n_neighbors, normals)
+    return _flipped(X, F, fac, "canonical"), X.shape[0]
 
 
 def point_cloud_triangulation(
@@ -360,22 +390,30 @@ def point_cloud_laplacian(
     Sign: ``W`` is PSD like robust-laplacian's ``L`` (libigl's convention is ``-W``).
 
     Against robust-laplacian 1.1.0 (``point_cloud_laplacian(P,
-    mollify_factor, n_neighbors)``). Steps 4-6 are the same computation: on
-    the same triangle soup, ``robust_laplacian.mesh_laplacian(P, F) / 3``
-    equals this ``(W, A)`` to about 1e-13 relative (test
-    ``test_pointcloud_laplacian.py``), including the order in which faces
-    that coincide are glued into the tufted cover. Steps 1-3 differ in three
-    choices that robust-laplacian leaves to its libraries, and the cover
-    depends on each: the sign of the normal (Eigen's SVD), the order of the
-    triangles within a fan (the edge order of the jc_voronoi sweep), and
-    which triangles a fan has: robust-laplacian takes every triangle
-    ``(i, a, b)`` with ``ia``, ``ib`` and ``ab`` Voronoi-adjacent, which
-    besides the Delaunay fan includes a few large triangles over hull edges
-    of the neighbourhood that overlap the fan. So the matrices do not agree
-    entrywise (measured on 2000 random points of the unit sphere: 2 % of the
-    largest entry, a total mass 0.1 % apart; the reordering of one fan alone
-    changes robust-laplacian's own result by 0.6 %); the spectra agree to
-    the accuracy of either (test ``test_pointcloud_laplacian.py``).
+    mollify_factor, n_neighbors)``). Steps 4-6 are the same computation:
+    glued in geometry-central's order (``soup_operators(...,
+    "geometry-central")``), ddgkit's operators of a triangle soup equal
+    ``robust_laplacian.mesh_laplacian(P, F) / 3`` to 1e-15 relative (test
+    ``test_pointcloud_laplacian.py``). ddgkit's own order differs only for
+    faces at equal angles about an edge (the copies of one triangle): they are
+    glued in index order about the edge's low-to-high axis, so that the
+    operator does not depend on the normals' signs or on the order of the
+    triangles within a fan (geometry-central's order does, and
+    robust-laplacian leaves both to Eigen's SVD and the jc_voronoi sweep: the
+    reordering of one fan changes its result by 0.6 %, measured). Steps 1-3
+    agree in the neighbours (the point itself not counted), the normal
+    (least variance about the point), the projection and the near-origin
+    nudge; robust-laplacian's fan is every ``(i, a, b)`` with ``ia``, ``ib``
+    and ``ab`` Voronoi-adjacent, which besides the Delaunay fan includes a few
+    large triangles over hull edges of the neighbourhood, overlapping the fan;
+    ddgkit takes the Delaunay fan. So the matrices are not equal entrywise
+    (10k Fibonacci points of the unit sphere: 7.8 % of the largest entry
+    apart, total mass 0.04 %), but are the same operator to the accuracy of
+    either: the first 25 eigenvalues agree to 0.05 % (ddgkit's within 0.27 %
+    of ``l (l + 1)``, robust-laplacian's within 0.32 %). Also measured:
+    robust-laplacian 1.1.0's total mass on 30k or more random points of the
+    unit sphere is about half of 4 pi (8.50 at 30k, 6.87 at 100k), ddgkit's
+    is 4 pi to 0.01 %.
 
     Cost O(n k log n) for the neighbourhoods and fans plus the flips
     (compiled), and O(m log m) sorting for the cover with ``m ~ 6 n``
@@ -393,7 +431,7 @@ def point_cloud_laplacian(
     >>> V, _ = ddg.icosphere(radius=1.0, subdivisions=3)
     >>> W, A = point_cloud_laplacian(V, n_neighbors=10)
     >>> round(float(A.sum()), 2)            # area of the unit sphere: 4 pi = 12.57
-    12.53
+    12.51
     >>> bool(abs(W @ np.ones(len(V))).max() < 1e-12)
     True
     """

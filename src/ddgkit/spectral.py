@@ -58,6 +58,7 @@ __all__ = [
     "heat_kernel_filter",
     "spectral_heat",
     "heat_kernel_signature",
+    "point_cloud_eigenpairs",
 ]
 
 SpectralMass = Literal["voronoi", "barycentric", "consistent"]
@@ -1159,3 +1160,98 @@ def heat_kernel_signature(
     if k == 0:  # a mesh without vertices: no rows
         return np.zeros((0, _as_times(times).size))
     return LaplacianEigenpairsSolver(Vv, Ff, laplacian=laplacian).heat_kernel_signature(times, k=k)
+
+
+def point_cloud_eigenpairs(
+    P: ArrayLike,
+    k: int,
+    *,
+    n_neighbors: int = 30,
+    mollify_factor: float = 1e-5,
+    sigma: float | None = None,
+) -> Eigenpairs:
+    r"""The ``k`` smallest eigenpairs of a point cloud's Laplacian (SCOPE P3).
+
+    .. math:: W \phi_j = \lambda_j A \phi_j, \qquad \Phi^T A \Phi = I,
+
+    with ``W``, ``A`` of :func:`ddgkit.pointcloud.point_cloud_laplacian`
+    (Sharp and Crane's tufted local-Delaunay operator), solved as
+    :func:`laplacian_eigenpairs` solves a mesh's: shift-invert Lanczos with
+    one sparse factorisation of ``W - sigma A`` (LAPACK for ``n <= 400``).
+
+    Parameters
+    ----------
+    P : (n, 3) array_like of float
+        Points (finite, distinct).
+    k : int
+        Number of eigenpairs, ``1 <= k <= n``.
+    n_neighbors : int
+        Neighbours of the local triangulations (the point not counted).
+    mollify_factor : float
+        Intrinsic mollification, relative to the mean edge length.
+    sigma : float, optional
+        Negative shift (default ``-1e-8`` times the mean of ``diag(W) / diag(A)``).
+
+    Returns
+    -------
+    Eigenpairs
+        ``values`` (k,) increasing, in 1 / length^2 (``lambda_0 = 0`` to
+        rounding on each connected piece), ``vectors`` (n, k) A-orthonormal
+        (pointwise values), each positive at the first point where its
+        magnitude exceeds 1e-3 of its maximum.
+
+    Raises
+    ------
+    MeshError
+        On invalid points (NaN, duplicates named), or a point in no local triangle.
+    ParameterError
+        If ``k`` is out of range, or on a bad option.
+
+    See Also
+    --------
+    laplacian_eigenpairs, ddgkit.pointcloud.point_cloud_laplacian
+
+    Notes
+    -----
+    On the unit sphere the eigenvalues approach :math:`l (l + 1)` (with
+    multiplicity ``2 l + 1``); measured on Fibonacci points, the first 25
+    are within 0.27 % at 10k points and 0.025 % at 100k
+    (``tests/test_pointcloud_heat.py``). Cost: the operator, one sparse
+    factorisation and ``O(k)`` Lanczos solves.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, _ = ddg.icosphere(radius=2.0, subdivisions=3)
+    >>> point_cloud_eigenpairs(V, 2, n_neighbors=12).values.round(2).tolist()  # 2 / r^2
+    [0.0, 0.5]
+    """
+    from .pointcloud.laplacian import point_cloud_laplacian
+
+    W, A = point_cloud_laplacian(P, n_neighbors=n_neighbors, mollify_factor=mollify_factor)
+    n = W.shape[0]
+    kk = as_count(k, "k", minimum=1)
+    if kk > n:
+        raise ParameterError(f"`k`={kk} exceeds the number of points {n}", parameter="k")
+    a = A.diagonal()
+    if not (a > 0).all():
+        from .errors import DegenerateError
+
+        i = int(np.flatnonzero(~(a > 0))[0])
+        raise DegenerateError(f"point {i} is in no local triangle (no area)", vertex=i)
+    if sigma is None:
+        sg = -1e-8 * float(np.mean(W.diagonal() / a))
+    else:
+        sg = float(sigma)
+        if not sg < 0:
+            raise ParameterError(f"`sigma` must be negative, got {sigma!r}", parameter="sigma")
+    if n <= 400 or kk >= n - 1:
+        lam, phi = _dense_eigh(W, A, kk)
+    else:
+        solver = SPDSolver(sp.csr_array(W - sg * A), symmetry_rtol=np.inf)
+        lam, phi = _sparse_pairs(W, A, solver.solve, np.sqrt(a), sg, kk)
+    mag = np.abs(phi)
+    first = np.argmax(mag > 1e-3 * mag.max(axis=0, keepdims=True), axis=0)
+    sgn = np.sign(phi[first, np.arange(phi.shape[1])])
+    phi = phi * np.where(sgn == 0, 1.0, sgn)
+    return Eigenpairs(np.ascontiguousarray(np.maximum(lam, 0.0)), np.ascontiguousarray(phi))

@@ -5,13 +5,16 @@
   eikonal equation by fast marching (Kimmel and Sethian 1998);
 * :func:`heat_method_distance` / :class:`HeatMethodDistanceSolver`: the heat
   method (Crane, Weischedel and Wardetzky 2013);
-* :func:`geodesic_path` and :func:`isolines`: pictures of a distance field.
+* :func:`geodesic_path` and :func:`isolines`: pictures of a distance field;
+* :func:`point_cloud_heat_distance` / :class:`PointCloudHeatSolver`: the heat
+  method on point clouds (SCOPE P3).
 """
 
 from .dijkstra import dijkstra_distance
 from .fast_marching import FastMarchingDistanceSolver, fast_marching_distance
 from .heat_method import HeatBoundary, HeatMethodDistanceSolver, heat_method_distance
 from .paths import geodesic_path, isolines
+from .point_cloud import PointCloudHeatSolver, point_cloud_heat_distance
 
 __all__ = [
     "dijkstra_distance",
@@ -22,4 +25,6 @@ __all__ = [
     "HeatBoundary",
     "geodesic_path",
     "isolines",
+    "PointCloudHeatSolver",
+    "point_cloud_heat_distance",
 ]

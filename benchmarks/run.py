@@ -386,6 +386,43 @@ def _(c):
     return lambda: f(c.V, c.F)
 
 
+# -- point-cloud Laplacian (issue 27, P2) ---------------------------------------------------------
+o = op("pointcloud_laplacian", "point-cloud Laplacian and mass (tufted local Delaunay)", "op",
+       max_faces=150_000,
+       note="on 100,000 points sampled on the mesh's surface (area-weighted, seed 0), not on "
+            "its vertices; 30 neighbours and mollify factor 1e-5 for both; run at the 100k "
+            "size only")
+
+
+def _surface_points(c: Ctx, n: int = 100_000) -> np.ndarray:
+    def build() -> np.ndarray:
+        rng = np.random.default_rng(0)
+        T = c.V[c.F]
+        a = 0.5 * np.linalg.norm(np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]), axis=1)
+        f = rng.choice(len(c.F), size=n, p=a / a.sum())
+        r1, r2 = rng.random(n), rng.random(n)
+        s = np.sqrt(r1)
+        w = np.c_[1 - s, s * (1 - r2), s * r2]
+        P = np.einsum("ni,nij->nj", w, T[f])
+        return np.ascontiguousarray(P)
+
+    return c.cached("points100k", build)
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("point_cloud_laplacian", "pointcloud")
+    P = _surface_points(c)
+    return lambda: f(P, n_neighbors=30, mollify_factor=1e-5)
+
+
+@impl(o, "other", "robust_laplacian")
+def _(c):
+    f = peer_fn("robust_laplacian", "point_cloud_laplacian")
+    P = _surface_points(c)
+    return lambda: f(P, mollify_factor=1e-5, n_neighbors=30)
+
+
 # -- mass matrices --------------------------------------------------------------------------------
 o = op("mass_voronoi", "mass matrix (mixed Voronoi)", "assembly")
 
@@ -1311,6 +1348,8 @@ CALLS: dict[tuple[str, str], str] = {
     ("cotan", "potpourri3d"): "pp3d.cotan_laplacian(V, F)",
     ("cotan", "gpytoolbox"): "gpytoolbox.cotangent_laplacian(V, F)",
     ("robust_laplacian", "robust_laplacian"): "robust_laplacian.mesh_laplacian(V, F)",
+    ("pointcloud_laplacian", "robust_laplacian"):
+        "robust_laplacian.point_cloud_laplacian(P, mollify_factor=1e-5, n_neighbors=30)",
     ("robust_laplacian", "igl.intrinsic_delaunay_cotmatrix"):
         "igl.intrinsic_delaunay_cotmatrix(V, F)",
     ("mass_voronoi", "igl"): "igl.massmatrix(V, F, igl.MASSMATRIX_TYPE_VORONOI)",

@@ -44,6 +44,7 @@ MODULES = [
     "operators.uniform",
     "operators.dec",
     "operators.intrinsic_delaunay",
+    "pointcloud",
     "curvature.gaussian",
     "curvature.mean",
     "curvature.principal",

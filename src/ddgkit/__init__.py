@@ -91,11 +91,13 @@ from .errors import (  # noqa: F401
 from .geodesics import (  # noqa: F401
     FastMarchingDistanceSolver,
     HeatMethodDistanceSolver,
+    PointCloudHeatSolver,
     dijkstra_distance,
     fast_marching_distance,
     geodesic_path,
     heat_method_distance,
     isolines,
+    point_cloud_heat_distance,
 )
 from .geometry.angles import (  # noqa: F401
     bending_angles,
@@ -153,12 +155,14 @@ from .io import (  # noqa: F401
     read_obj,
     read_off,
     read_ply,
+    read_points,
     read_stl,
     triangulate_polygons,
     write_mesh,
     write_obj,
     write_off,
     write_ply,
+    write_points,
     write_stl,
 )
 from .mesh.checks import (  # noqa: F401
@@ -234,6 +238,17 @@ from .operators.mass import (  # noqa: F401
 from .operators.uniform import (  # noqa: F401
     uniform_laplacian,
 )
+from .pointcloud import (  # noqa: F401
+    Neighbors,
+    PointCloudTriangulation,
+    as_points,
+    k_nearest_neighbors,
+    orient_normals,
+    pca_normals,
+    point_cloud_laplacian,
+    point_cloud_triangles,
+    point_cloud_triangulation,
+)
 from .render import (  # noqa: F401
     ColorScale,
     RenderedImage,
@@ -291,6 +306,7 @@ from .spectral import (  # noqa: F401
     heat_kernel_signature,
     laplacian_eigenpairs,
     low_pass_filter,
+    point_cloud_eigenpairs,
     spectral_filter,
     spectral_heat,
     spectral_reconstruction,
@@ -359,6 +375,8 @@ __all__ = [
     "read_stl",
     "write_stl",
     "triangulate_polygons",
+    "read_points",
+    "write_points",
     # datasets
     "load_spot",
     "spot_path",
@@ -430,6 +448,16 @@ __all__ = [
     "intrinsic_delaunay_lengths",
     "intrinsic_delaunay_laplacian",
     "intrinsic_delaunay_laplacian_intrinsic",
+    # pointcloud
+    "Neighbors",
+    "as_points",
+    "k_nearest_neighbors",
+    "pca_normals",
+    "orient_normals",
+    "PointCloudTriangulation",
+    "point_cloud_triangles",
+    "point_cloud_triangulation",
+    "point_cloud_laplacian",
     # curvature.gaussian
     "angle_defect",
     "angle_defect_intrinsic",
@@ -507,6 +535,7 @@ __all__ = [
     "heat_kernel_filter",
     "spectral_heat",
     "heat_kernel_signature",
+    "point_cloud_eigenpairs",
     # heat
     "HeatDiffusionSolver",
     "HeatSolver",
@@ -522,6 +551,8 @@ __all__ = [
     "HeatMethodDistanceSolver",
     "geodesic_path",
     "isolines",
+    "PointCloudHeatSolver",
+    "point_cloud_heat_distance",
     # render
     "render_mesh",
     "render_mesh_png",

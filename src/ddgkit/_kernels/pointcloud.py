@@ -65,7 +65,8 @@ def local_fans(X, rel_shift, tri, count):
         for j in range(1, m):
             v = order[j]
             q = j - 1
-            while q >= 0 and (ax[order[q]] > ax[v] or (ax[order[q]] == ax[v] and ay[order[q]] > ay[v])):
+            while q >= 0 and (ax[order[q]] > ax[v]
+                              or (ax[order[q]] == ax[v] and ay[order[q]] > ay[v])):
                 order[q + 1] = order[q]
                 q -= 1
             order[q + 1] = v

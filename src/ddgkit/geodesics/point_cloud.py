@@ -14,6 +14,8 @@ the adjoint of the gradient with ``W = div grad``.
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse import csgraph
@@ -115,7 +117,7 @@ class PointCloudHeatSolver:
         mollify_factor: float = 1e-5,
         backend: Backend = "auto",
     ) -> None:
-        self._backend = choose_backend(backend, few_solves=True)
+        self._backend = cast(Backend, choose_backend(backend, few_solves=True))
         tt = None if t is None else as_positive(t, "t")
         tri = point_cloud_triangulation(P, n_neighbors=n_neighbors, mollify_factor=mollify_factor)
         n = int(np.asarray(P).shape[0])

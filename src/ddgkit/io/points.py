@@ -111,13 +111,9 @@ def _read_xyz(path: str) -> tuple[FloatArray, FloatArray | None]:
     if bad.any():
         r = int(np.flatnonzero(bad)[0])
         # the file line of data row r (counting non-blank, non-comment lines)
-        k, line_no = -1, 0
-        for line_no, line in enumerate(text, start=1):
-            if line.split("#", 1)[0].strip():
-                k += 1
-                if k == r:
-                    break
-        fail(path, f"point {r} has a non-finite value ({A[r].tolist()})", line=line_no, vertex=r)
+        data_lines = [i for i, line in enumerate(text, start=1) if line.split("#", 1)[0].strip()]
+        fail(path, f"point {r} has a non-finite value ({A[r].tolist()})", line=data_lines[r],
+             vertex=r)
     A = np.ascontiguousarray(A)
     return (A[:, :3].copy(), A[:, 3:].copy()) if A.shape[1] == 6 else (A, None)
 

@@ -59,7 +59,10 @@ COVER_MULTIPLICITY = 6.0
 
 
 class PointCloudTriangulation(NamedTuple):
-    """The flipped tufted cover of a point cloud's local triangles (see :func:`point_cloud_triangulation`)."""
+    """The flipped tufted cover of a point cloud's local triangles.
+
+    See :func:`point_cloud_triangulation`.
+    """
 
     lengths: FloatArray
     """(2m, 3) side lengths of the cover's faces, column ``k`` opposite corner ``k``."""
@@ -112,7 +115,9 @@ def _fans(P: FloatArray, idx: IndexArray, N: FloatArray) -> IndexArray:
     return F
 
 
-def _setup(P: ArrayLike, n_neighbors: int, normals: ArrayLike | None) -> tuple[FloatArray, IndexArray]:
+def _setup(
+    P: ArrayLike, n_neighbors: int, normals: ArrayLike | None
+) -> tuple[FloatArray, IndexArray]:
     X = as_points(P, min_points=3)
     k = check_neighbors(n_neighbors, X.shape[0])
     idx = _knn(X, k).indices

@@ -115,7 +115,9 @@ def as_points(P: ArrayLike, *, name: str = "P", min_points: int = 1) -> FloatArr
 def _knn(P: FloatArray, k: int) -> Neighbors:
     d, idx = cKDTree(P).query(P, k + 1, workers=-1)
     # no duplicates: the point itself is its unique nearest neighbour (distance 0)
-    return Neighbors(np.ascontiguousarray(idx[:, 1:], dtype=np.int64), np.ascontiguousarray(d[:, 1:]))
+    return Neighbors(
+        np.ascontiguousarray(idx[:, 1:], dtype=np.int64), np.ascontiguousarray(d[:, 1:])
+    )
 
 
 def k_nearest_neighbors(P: ArrayLike, k: int = 30) -> Neighbors:

@@ -181,7 +181,8 @@ def add_mesh(p: argparse.ArgumentParser) -> None:
     """
     p.add_argument("mesh", nargs="?", default=SPOT, metavar="MESH",
                    help="mesh file (.obj, .off, .ply, .stl) or 'spot', the built-in cow "
-                   "(default: spot)")
+                   "(default: spot); geodesic and spectrum also take a point cloud "
+                   "(.xyz, .txt, .pts, .npy, or a .ply without faces)")
     p.add_argument("--triangulate", action="store_true",
                    help="split polygon faces into triangles while reading (without it a "
                    "polygon is an error)")
@@ -393,6 +394,60 @@ def read_mesh_arg(args: argparse.Namespace, reporter: Reporter | None = None) ->
         raise FileFormatError(
             msg, **{k: getattr(exc, k) for k in exc.fields if getattr(exc, k) is not None}
         ) from None
+
+
+#: input suffixes that always hold a point cloud (a .ply without faces is one too)
+POINT_SUFFIXES = (".xyz", ".txt", ".pts", ".npy")
+
+
+def read_input_arg(
+    args: argparse.Namespace, reporter: Reporter | None = None
+) -> tuple[Mesh | None, np.ndarray | None]:
+    """Read ``args.mesh`` as a mesh, or as a point cloud (SCOPE P3).
+
+    A ``.xyz``, ``.txt``, ``.pts`` or ``.npy`` file, or a ``.ply`` file that has no
+    faces, is a point cloud (:func:`ddgkit.io.read_points`); anything else is read by
+    :func:`read_mesh_arg`.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments with ``mesh`` (and ``triangulate``).
+    reporter : Reporter, optional
+        Says "reading ..." on stderr.
+
+    Returns
+    -------
+    mesh : Mesh or None
+        The mesh, or None for a point cloud.
+    points : (n, 3) numpy.ndarray or None
+        The points, or None for a mesh.
+
+    Raises
+    ------
+    FileFormatError
+        On a malformed file.
+    OSError
+        If the file cannot be read.
+    """
+    from ..io import read_mesh, read_points
+
+    path = args.mesh
+    suffix = Path(path).suffix.lower() if path != SPOT else ""
+    if suffix in POINT_SUFFIXES:
+        if reporter is not None:
+            reporter.step(f"reading the points of {mesh_label(path)}")
+        return None, read_points(path)[0]
+    if suffix == ".ply":
+        if reporter is not None:
+            reporter.step(f"reading {mesh_label(path)}")
+        from .. import Mesh as _Mesh
+
+        V, F = read_mesh(path, triangulate=bool(getattr(args, "triangulate", False)))
+        if F.shape[0] == 0 and V.shape[0] > 0:
+            return None, read_points(path)[0]
+        return _Mesh(V, F), None
+    return read_mesh_arg(args, reporter), None
 
 
 def check_output(out: str | None, suffixes: Sequence[str] | None, inputs: Iterable[str],

@@ -20,7 +20,7 @@ from ._common import (
     check_vertices,
     mesh_label,
     plot_field,
-    read_mesh_arg,
+    read_input_arg,
 )
 
 __all__ = ["register", "run"]
@@ -69,6 +69,8 @@ def register(sub: Any) -> argparse.ArgumentParser:
                    default="neumann", help="heat method boundary condition (default neumann)")
     p.add_argument("--no-robust", dest="robust", action="store_false",
                    help="heat method: plain cotan operators instead of the robust ones")
+    p.add_argument("--neighbors", type=int, default=30, metavar="K",
+                   help="point clouds: neighbours of the local triangulations (default 30)")
     add_output(p, "write the distances here (.npy, .csv or .txt)")
     add_plot(p)
     add_reporting(p)
@@ -81,6 +83,46 @@ def _write(path: str, d: np.ndarray) -> None:
         np.save(path, d)
     else:
         np.savetxt(path, d, fmt="%.17g")
+
+
+def _run_points(args: argparse.Namespace, rep: Reporter, P: np.ndarray) -> int:
+    """``geodesic`` on a point cloud: the heat method on its tufted cover (SCOPE P3)."""
+    from ..errors import ParameterError
+    from ..geodesics import PointCloudHeatSolver
+
+    if args.method != "heat":
+        raise ParameterError(f"--method {args.method}: a point cloud has no edges or "
+                             "triangles to march on; use --method heat", parameter="method")
+    if args.plot is not None:
+        raise ParameterError("--plot: pictures of point clouds are not available yet",
+                             parameter="plot")
+    n = P.shape[0]
+    sources = [0] if not args.source else [int(s) for s in args.source]
+    for s in sources:
+        if not 0 <= s < n:
+            raise ParameterError(f"--source {s}: the point cloud has {n} points, numbered 0 "
+                                 f"to {n - 1}", parameter="source", vertex=s)
+    start = time.perf_counter()
+    rep.step("computing the distance (heat method on the point cloud)")
+    d = PointCloudHeatSolver(P, n_neighbors=args.neighbors, t=args.t).distance(sources)
+    elapsed = time.perf_counter() - start
+    fin = np.isfinite(d)
+    far = float(d[fin].max()) if fin.any() else float("nan")
+    mean = float(d[fin].mean()) if fin.any() else float("nan")
+    lines = [
+        f"{mesh_label(args.mesh)}: {n} points; method heat ({args.neighbors} neighbours); "
+        f"sources {sources}",
+        f"max distance {far:.10g}, mean {mean:.10g}, unreachable {int((~fin).sum())} "
+        f"points; time {elapsed:.3f} s",
+    ]
+    if args.output is not None:
+        _write(args.output, d)
+        lines.append(f"wrote {printable(args.output)}")
+    summary = {"mesh": args.mesh, "n_points": int(n), "method": "heat",
+               "neighbors": int(args.neighbors), "sources": sources, "max_distance": far,
+               "mean_distance": mean, "unreachable": int((~fin).sum()), "time_s": elapsed,
+               "output": args.output, "plot": None}
+    return rep.done(summary, lines)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -109,7 +151,10 @@ def run(args: argparse.Namespace) -> int:
     rep = Reporter("geodesic", args)
     check_output(args.output, (".npy", ".csv", ".txt"), [args.mesh])
     check_output(args.plot, (".png",), [args.mesh], flag="--plot")
-    m = read_mesh_arg(args, rep)  # validated once
+    m, P = read_input_arg(args, rep)  # validated once
+    if m is None:
+        assert P is not None
+        return _run_points(args, rep, P)
     V, F = m.V, m.F
     sources = check_vertices([0] if not args.source else list(args.source), m)
     start = time.perf_counter()

@@ -18,7 +18,7 @@ from ._common import (
     check_output,
     mesh_label,
     plot_field,
-    read_mesh_arg,
+    read_input_arg,
 )
 
 __all__ = ["register", "run"]
@@ -69,6 +69,8 @@ def register(sub: Any) -> argparse.ArgumentParser:
         default="cotan",
         help="stiffness matrix (default cotan)",
     )
+    p.add_argument("--neighbors", type=int, default=30, metavar="K",
+                   help="point clouds: neighbours of the local triangulations (default 30)")
     add_output(p, "write here (.npz with vectors, or .npy/.csv/.txt values)")
     p.add_argument("--plot", default=None, metavar="FILE.png",
                    help="also render eigenfunction_1 (the first non-constant one) as a PNG")
@@ -101,15 +103,28 @@ def run(args: argparse.Namespace) -> int:
     ext = Path(args.output).suffix.lower() if args.output is not None else None
     check_output(args.output, _OUT, [args.mesh])
     check_output(args.plot, (".png",), [args.mesh], flag="--plot")
-    m = read_mesh_arg(args, rep)  # validated once
-    V, F = m.V, m.F
+    m, P = read_input_arg(args, rep)  # validated once
     start = time.perf_counter()
     rep.step(f"computing {args.k} eigenpairs (shift-invert Lanczos)")
-    ep = LaplacianEigensolver(m, laplacian=args.laplacian, mass=args.mass).eigenpairs(args.k)
+    if m is None:  # a point cloud: the tufted local-Delaunay Laplacian (SCOPE P3)
+        from ..errors import ParameterError
+        from ..spectral import point_cloud_eigenpairs
+
+        assert P is not None
+        if args.plot is not None:
+            raise ParameterError("--plot: pictures of point clouds are not available yet",
+                                 parameter="plot")
+        ep = point_cloud_eigenpairs(P, args.k, n_neighbors=args.neighbors)
+        what = f"{P.shape[0]} points ({args.neighbors} neighbours)"
+        counts = {"n_points": int(P.shape[0])}
+    else:
+        ep = LaplacianEigensolver(m, laplacian=args.laplacian, mass=args.mass).eigenpairs(args.k)
+        what = f"{m.V.shape[0]} vertices, {m.F.shape[0]} faces"
+        counts = {"n_vertices": int(m.V.shape[0]), "n_faces": int(m.F.shape[0])}
     elapsed = time.perf_counter() - start
     shown = ", ".join(f"{x:.6g}" for x in ep.values[:6]) + (", ..." if ep.values.size > 6 else "")
     line = (
-        f"{mesh_label(args.mesh)}: {V.shape[0]} vertices, {F.shape[0]} faces; "
+        f"{mesh_label(args.mesh)}: {what}; "
         f"{ep.values.size} eigenvalues "
         f"[{shown}] (largest {float(ep.values[-1]):.6g}); time {elapsed:.3f} s"
     )
@@ -122,12 +137,13 @@ def run(args: argparse.Namespace) -> int:
         else:
             np.savetxt(args.output, ep.values, fmt="%.17g")
         line += f"; wrote {printable(args.output)}"
-    if args.plot is not None:
+    if args.plot is not None and m is not None:
         j = 1 if ep.values.size > 1 else 0
         plot_field(args.plot, m, ep.vectors[:, j], f"eigenfunction_{j}", rep)
         line += f"; picture {printable(args.plot)}"
-    summary = {"mesh": args.mesh, "n_vertices": int(V.shape[0]), "n_faces": int(F.shape[0]),
-               "laplacian": args.laplacian, "mass": args.mass,
+    summary = {"mesh": args.mesh, **counts,
+               "laplacian": args.laplacian if m is not None else "point_cloud",
+               "mass": args.mass if m is not None else "lumped",
                "eigenvalues": [float(x) for x in ep.values], "time_s": elapsed,
                "output": args.output, "plot": args.plot}
     return rep.done(summary, [line])

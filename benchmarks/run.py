@@ -423,6 +423,40 @@ def _(c):
     return lambda: f(P, mollify_factor=1e-5, n_neighbors=30)
 
 
+o = op("pointcloud_heat_precompute", "point-cloud heat method: precompute", "op",
+       max_faces=150_000, note="the same 100,000 sampled points; defaults of both")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    S = ddg_fn("PointCloudHeatSolver", "geodesics")
+    P = _surface_points(c)
+    return lambda: S(P)
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    S = peer_fn("potpourri3d", "PointCloudHeatSolver")
+    P = _surface_points(c)
+    return lambda: S(P)
+
+
+o = op("pointcloud_heat_query", "point-cloud heat method: one distance query", "op",
+       max_faces=150_000, note="the same 100,000 sampled points; source point 0")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    s = ddg_fn("PointCloudHeatSolver", "geodesics")(_surface_points(c))
+    return lambda: s.distance([0])
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    s = peer_fn("potpourri3d", "PointCloudHeatSolver")(_surface_points(c))
+    return lambda: s.compute_distance(0)
+
+
 # -- mass matrices --------------------------------------------------------------------------------
 o = op("mass_voronoi", "mass matrix (mixed Voronoi)", "assembly")
 
@@ -1350,6 +1384,8 @@ CALLS: dict[tuple[str, str], str] = {
     ("robust_laplacian", "robust_laplacian"): "robust_laplacian.mesh_laplacian(V, F)",
     ("pointcloud_laplacian", "robust_laplacian"):
         "robust_laplacian.point_cloud_laplacian(P, mollify_factor=1e-5, n_neighbors=30)",
+    ("pointcloud_heat_precompute", "potpourri3d"): "pp3d.PointCloudHeatSolver(P)",
+    ("pointcloud_heat_query", "potpourri3d"): "s.compute_distance(0)",
     ("robust_laplacian", "igl.intrinsic_delaunay_cotmatrix"):
         "igl.intrinsic_delaunay_cotmatrix(V, F)",
     ("mass_voronoi", "igl"): "igl.massmatrix(V, F, igl.MASSMATRIX_TYPE_VORONOI)",

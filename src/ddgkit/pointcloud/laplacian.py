@@ -88,21 +88,11 @@ def _normals_in(N: ArrayLike, n: int) -> FloatArray:
 
 def _fans(P: FloatArray, idx: IndexArray, N: FloatArray) -> IndexArray:
     """The union of the local Delaunay fans, point by point, counter-clockwise about ``N``."""
-    from .._kernels.pointcloud import local_fans
+    from .._kernels.pointcloud import local_fans, project_neighbors
 
     n, k = idx.shape
-    # a tangent basis per point (any: the Delaunay triangulation is rotation invariant)
-    t = np.zeros_like(N)
-    use_y = np.abs(N[:, 0]) > 0.9
-    t[~use_y, 0] = 1.0
-    t[use_y, 1] = 1.0
-    bx = np.cross(t, N)
-    bx /= np.linalg.norm(bx, axis=1, keepdims=True)
-    by = np.cross(N, bx)
-    D = P[idx] - P[:, None, :]
     X = np.empty((n, k, 2))
-    X[:, :, 0] = np.einsum("nki,ni->nk", D, bx)
-    X[:, :, 1] = np.einsum("nki,ni->nk", D, by)
+    project_neighbors(P, idx, np.ascontiguousarray(N), X)
     tri = np.empty((n, k, 2), dtype=np.int64)
     cnt = np.empty(n, dtype=np.int64)
     local_fans(X, NEAR_ORIGIN_SHIFT, tri, cnt)
@@ -192,59 +182,13 @@ def _cover(
     backwards), which the cross-check against robust-laplacian's
     ``mesh_laplacian`` uses.
     """
-    n, m = P.shape[0], F.shape[0]
-    a = F[:, [1, 2, 0]].ravel()  # side 3f + k runs from F[f, k+1] to F[f, k+2]
-    b = F[:, [2, 0, 1]].ravel()
-    lo = np.minimum(a, b)
-    hi = np.maximum(a, b)
-    ue, eid = np.unique(lo * n + hi, return_inverse=True)
-    eid = eid.ravel()
-    el = np.linalg.norm(P[ue // n] - P[ue % n], axis=1)
-    l = el[eid].reshape(m, 3)
-    if factor > 0 and m:
-        delta = factor * float(el.mean())
-        eps = float(np.max(delta - (l.sum(axis=1, keepdims=True) - 2.0 * l)))
-        if eps > 0:
-            l = l + eps
-    # the sides of each edge in face order; the first one's direction is the edge's
-    h = np.argsort(eid, kind="stable")
-    es = eid[h]
-    start = np.flatnonzero(np.r_[True, es[1:] != es[:-1]])
-    cnt = np.diff(np.r_[start, h.size])
-    grp = np.repeat(np.arange(start.size), cnt)
-    pos = np.arange(h.size) - start[grp]
-    if order == "canonical":
-        tail = lo[h[start]]
-        tip = hi[h[start]]
-    else:
-        tail = a[h[start]]
-        tip = b[h[start]]
-    fwd = a[h] == tail[grp]
-    # angle of each face about its edge (axis tail -> tip)
-    ax = P[tip] - P[tail]
-    ax /= np.linalg.norm(ax, axis=1, keepdims=True)
-    t = np.zeros_like(ax)
-    use_y = np.abs(ax[:, 0]) > 0.9
-    t[~use_y, 0] = 1.0
-    t[use_y, 1] = 1.0
-    b0 = np.cross(t, ax)
-    b0 /= np.linalg.norm(b0, axis=1, keepdims=True)
-    b1 = np.cross(ax, b0)
-    v = P[F.ravel()[h]] - P[tail[grp]]  # side h is opposite corner h % 3 of its face
-    ang = np.arctan2(np.einsum("ij,ij->i", v, b1[grp]), np.einsum("ij,ij->i", v, b0[grp]))
-    # equal angles (the copies of one triangle): by index, or geometry-central's order
-    # (the first side, then the others backwards)
-    rank = pos if order == "canonical" else np.where(pos == 0, 0, cnt[grp] - pos)
-    o = np.lexsort((rank, -ang, grp))
-    hs, fw = h[o], fwd[o]
-    nxt = start[grp] + (pos + 1) % cnt[grp]  # grp, pos are those of slot order too
-    back = 3 * (hs // 3 + m) + np.array([0, 2, 1])[hs % 3]
-    Ps = np.where(fw, hs, back)  # the slot's side along the edge's direction
-    Qs = np.where(fw, back, hs)
-    Bn = Qs[nxt]
+    from .._kernels.pointcloud import tufted_cover
+
+    m = F.shape[0]
+    l = np.empty((m, 3))
     T = np.full(6 * m, -1, dtype=np.int64)
-    T[Ps] = Bn
-    T[Bn] = Ps
+    tufted_cover(np.ascontiguousarray(F, dtype=np.int64), P, float(factor),
+                 order == "geometry-central", l, T)
     Fc = np.ascontiguousarray(np.concatenate([F, F[:, [0, 2, 1]]]), dtype=np.int64)
     lc = np.ascontiguousarray(np.concatenate([l, l[:, [0, 2, 1]]]))
     return lc, Fc, T

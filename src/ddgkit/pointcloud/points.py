@@ -164,9 +164,12 @@ def _pca(P: FloatArray, idx: IndexArray, centroid: bool) -> FloatArray:
     if centroid:  # the point and its neighbours about their centroid
         Q = np.concatenate([P[:, None, :], P[idx]], axis=1)
         Q = Q - Q.mean(axis=1, keepdims=True)
-    else:  # the neighbours about the point itself (robust-laplacian's choice)
-        Q = P[idx] - P[:, None, :]
-    C = np.einsum("nki,nkj->nij", Q, Q)
+        C = np.einsum("nki,nkj->nij", Q, Q)
+    else:  # the neighbours about the point itself (robust-laplacian's choice), compiled
+        from .._kernels.pointcloud import neighbor_covariance
+
+        C = np.empty((P.shape[0], 3, 3))
+        neighbor_covariance(P, idx, C)
     _, U = np.linalg.eigh(C)
     return np.ascontiguousarray(U[:, :, 0])
 

@@ -135,6 +135,10 @@ EXTRAS: dict[str, Callable[[int], tuple[tuple, dict]]] = {
     "constrained_fairing": lambda n: ((), {"fixed": [0, 1, 2]}),
     # summary
     "mesh_summary": lambda n: ((), {}),
+    # point clouds (``P`` is a point cloud there, not a polyline)
+    "orient_normals": lambda n: ((np.tile([0.0, 0.0, 1.0], (max(n, 0), 1)),), {}),
+    "point_cloud_eigenpairs": lambda n: ((3,), {}),
+    "point_cloud_heat_distance": lambda n: (([0],), {}),
     # curves that need a plane or a closed curve get those inputs (see CURVE_INPUT)
 }
 

@@ -7,6 +7,9 @@ array of 0-based triangles. Polygons are triangulated only on request
 (``triangulate=True``), never silently, and every parse error is a
 :class:`~ddgkit.errors.FileFormatError` whose message starts with
 ``path:line:`` (or ``path: byte N:`` in a binary file).
+
+Point clouds (SCOPE P1): :func:`read_points` and :func:`write_points` read and
+write points with optional normals as PLY (vertex element), XYZ or NPY.
 """
 
 from __future__ import annotations

@@ -47,7 +47,7 @@ def _check_finite(P: FloatArray, name: str) -> None:
         )
 
 
-def as_points(P: ArrayLike, *, name: str = "P", min_points: int = 1) -> FloatArray:
+def as_points(P: ArrayLike, *, name: str = "P", min_points: int = 2) -> FloatArray:
     """Validate a point cloud and return it as a C-contiguous ``(n, 3)`` float64 array.
 
     Parameters
@@ -57,7 +57,8 @@ def as_points(P: ArrayLike, *, name: str = "P", min_points: int = 1) -> FloatArr
     name : str
         The argument's name, used in messages.
     min_points : int
-        The least number of points accepted (``k + 1`` for ``k`` neighbours).
+        The least number of points accepted (``k + 1`` for ``k`` neighbours;
+        at least 2 by default: one point has no neighbourhood).
 
     Returns
     -------
@@ -85,13 +86,14 @@ def as_points(P: ArrayLike, *, name: str = "P", min_points: int = 1) -> FloatArr
         raise MeshError(f"`{name}` must have shape (n, 3), got {A.shape}")
     if not (np.issubdtype(A.dtype, np.number) or A.dtype == bool) or np.iscomplexobj(A):
         raise MeshError(f"`{name}` must hold real numbers, got dtype {A.dtype}")
+    mp = as_count(min_points, "min_points", minimum=1)
     X = np.array(A, dtype=np.float64, order="C", copy=True)
     _check_finite(X, name)
     n = X.shape[0]
-    if n < min_points:
+    if n < mp:
         raise MeshError(
-            f"`{name}` has {n} points, fewer than the {min_points} needed "
-            f"({min_points - 1} neighbours and the point itself)"
+            f"`{name}` has {n} points, fewer than the {mp} needed "
+            f"({mp - 1} neighbours and the point itself)"
         )
     if n > 1:
         # duplicates: lexicographic sort, equal consecutive rows

@@ -142,6 +142,13 @@ EXTRAS: dict[str, Callable[[int], tuple[tuple, dict]]] = {
     # curves that need a plane or a closed curve get those inputs (see CURVE_INPUT)
 }
 
+#: functions whose ``P`` is a point cloud, not a polyline (no ``closed`` argument)
+POINT_CLOUD_FUNCS = {
+    "as_points", "k_nearest_neighbors", "pca_normals", "orient_normals",
+    "point_cloud_triangles", "point_cloud_triangulation", "point_cloud_laplacian",
+    "PointCloudHeatSolver", "point_cloud_heat_distance", "point_cloud_eigenpairs",
+}
+
 #: polyline functions that only accept plane curves or closed curves
 PLANE_CURVES = {"curve_normals", "turning_number", "total_turning"}
 CLOSED_CURVES = {"turning_number"}

@@ -392,7 +392,10 @@ def check_curve_case(name, family, closed, corruptions, seed) -> None:
     args, kw = H.EXTRAS.get(name, lambda n: ((), {}))(len(P))
     if name in H.CLOSED_CURVES:
         closed = True
-    thunk = lambda: fn(P, *args, closed=closed, **kw)  # noqa: E731
+    if name in H.POINT_CLOUD_FUNCS:  # the curve's points as a point cloud
+        thunk = lambda: fn(P, *args, **kw)  # noqa: E731
+    else:
+        thunk = lambda: fn(P, *args, closed=closed, **kw)  # noqa: E731
     o = H.guarded(thunk, seconds=TIME_LIMIT, max_bytes=MEMORY_CAP)
     where = f"{name} on {family} closed={closed} {corruptions} seed={seed}"
     assert o.status in ("ok", "ddg"), f"{where}: {H.describe(o)}"

@@ -46,6 +46,7 @@ MODULES = [
     "operators.dec",
     "operators.intrinsic_delaunay",
     "operators.connection",
+    "pointcloud",
     "curvature.gaussian",
     "curvature.mean",
     "curvature.principal",

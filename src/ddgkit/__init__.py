@@ -100,6 +100,7 @@ from .geodesics import (  # noqa: F401
     GeodesicTrace,
     GeodesicTracer,
     HeatMethodDistanceSolver,
+    PointCloudHeatSolver,
     VectorHeatSolver,
     dijkstra_distance,
     fast_marching_distance,
@@ -107,6 +108,7 @@ from .geodesics import (  # noqa: F401
     heat_method_distance,
     isolines,
     log_map,
+    point_cloud_heat_distance,
     trace_geodesic,
     vector_heat_extend,
     vector_heat_transport,
@@ -176,12 +178,14 @@ from .io import (  # noqa: F401
     read_obj,
     read_off,
     read_ply,
+    read_points,
     read_stl,
     triangulate_polygons,
     write_mesh,
     write_obj,
     write_off,
     write_ply,
+    write_points,
     write_stl,
 )
 from .mesh.checks import (  # noqa: F401
@@ -261,6 +265,17 @@ from .operators.mass import (  # noqa: F401
 from .operators.uniform import (  # noqa: F401
     uniform_laplacian,
 )
+from .pointcloud import (  # noqa: F401
+    Neighbors,
+    PointCloudTriangulation,
+    as_points,
+    k_nearest_neighbors,
+    orient_normals,
+    pca_normals,
+    point_cloud_laplacian,
+    point_cloud_triangles,
+    point_cloud_triangulation,
+)
 from .render import (  # noqa: F401
     ColorScale,
     RenderedImage,
@@ -318,6 +333,7 @@ from .spectral import (  # noqa: F401
     heat_kernel_signature,
     laplacian_eigenpairs,
     low_pass_filter,
+    point_cloud_eigenpairs,
     spectral_filter,
     spectral_heat,
     spectral_reconstruction,
@@ -386,6 +402,8 @@ __all__ = [
     "read_stl",
     "write_stl",
     "triangulate_polygons",
+    "read_points",
+    "write_points",
     # datasets
     "load_spot",
     "spot_path",
@@ -468,6 +486,16 @@ __all__ = [
     # operators.connection
     "connection_laplacian",
     "connection_laplacian_intrinsic",
+    # pointcloud
+    "Neighbors",
+    "as_points",
+    "k_nearest_neighbors",
+    "pca_normals",
+    "orient_normals",
+    "PointCloudTriangulation",
+    "point_cloud_triangles",
+    "point_cloud_triangulation",
+    "point_cloud_laplacian",
     # curvature.gaussian
     "angle_defect",
     "angle_defect_intrinsic",
@@ -550,6 +578,7 @@ __all__ = [
     "heat_kernel_filter",
     "spectral_heat",
     "heat_kernel_signature",
+    "point_cloud_eigenpairs",
     # heat
     "HeatDiffusionSolver",
     "HeatSolver",
@@ -572,6 +601,8 @@ __all__ = [
     "GeodesicTracer",
     "GeodesicTrace",
     "trace_geodesic",
+    "PointCloudHeatSolver",
+    "point_cloud_heat_distance",
     # render
     "render_mesh",
     "render_mesh_png",

@@ -10,6 +10,8 @@
   :func:`vector_heat_extend`, :func:`log_map`): the vector heat method (SCOPE V2);
 * :class:`GeodesicTracer` (:func:`trace_geodesic`): straightest geodesics, the
   exponential map (SCOPE V3).
+* :func:`point_cloud_heat_distance` / :class:`PointCloudHeatSolver`: the heat
+  method on point clouds (SCOPE P3).
 """
 
 from .dijkstra import dijkstra_distance
@@ -18,6 +20,7 @@ from .heat_method import HeatBoundary, HeatMethodDistanceSolver, heat_method_dis
 from .paths import geodesic_path, isolines
 from .tracing import GeodesicTrace, GeodesicTracer, trace_geodesic
 from .vector_heat import VectorHeatSolver, log_map, vector_heat_extend, vector_heat_transport
+from .point_cloud import PointCloudHeatSolver, point_cloud_heat_distance
 
 __all__ = [
     "dijkstra_distance",
@@ -35,4 +38,6 @@ __all__ = [
     "GeodesicTracer",
     "GeodesicTrace",
     "trace_geodesic",
+    "PointCloudHeatSolver",
+    "point_cloud_heat_distance",
 ]

@@ -7,6 +7,9 @@ array of 0-based triangles. Polygons are triangulated only on request
 (``triangulate=True``), never silently, and every parse error is a
 :class:`~ddgkit.errors.FileFormatError` whose message starts with
 ``path:line:`` (or ``path: byte N:`` in a binary file).
+
+Point clouds (SCOPE P1): :func:`read_points` and :func:`write_points` read and
+write points with optional normals as PLY (vertex element), XYZ or NPY.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ from .generic import MESH_FORMATS, read_mesh, write_mesh
 from .obj import read_obj, write_obj
 from .off import read_off, write_off
 from .ply import read_ply, write_ply
+from .points import POINT_FORMATS, read_points, write_points
 from .polygons import triangulate_polygons
 from .stl import read_stl, write_stl
 
@@ -31,4 +35,7 @@ __all__ = [
     "read_stl",
     "write_stl",
     "triangulate_polygons",
+    "POINT_FORMATS",
+    "read_points",
+    "write_points",
 ]

@@ -299,10 +299,9 @@ def test_fan_safe_kernel_matches_numpy(rng):
     polys += [list(range(offset, offset + 5)), [0, 1, 0, 2]]
     V = np.vstack(Vs)
     counts = np.array([len(p) for p in polys])
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     flat = np.concatenate(polys)
-    got = fan_safe(flat, starts, counts, V, True)
-    want = convex_oracle(V, polys)
+    got = fan_safe(flat, counts, V, True)
+    want = convex_oracle(V, polys) & (counts > 3)  # a triangle needs no fan
     np.testing.assert_array_equal(got, want)
     assert 50 < want.sum() < 250 and not want[-2] and not want[-1]
 
@@ -329,18 +328,30 @@ def test_a_comb_of_a_thousand_corners():
     assert k == 4 * teeth and T.shape == (k - 2, 3)
 
 
-@pytest.mark.parametrize("block", [1, 2, 3, 5, 7, 64])
-def test_edge_keys_in_blocks_equal_the_whole_pass(block, monkeypatch):
-    # polygons of 3 to 6 corners; a block boundary may fall anywhere, also on a closing corner
-    import ddgkit.io.polygons as poly
+@pytest.mark.parametrize("seed", range(6))
+def test_edge_rows_hold_every_side_and_the_first_fans(seed):
+    # polygons of 3 to 6 corners, some with a repeated corner: row lo holds, sorted,
+    # 8 hi + 0 for each side (lo, hi) and 8 hi + 1 for each diagonal of a first fan
+    from ddgkit._kernels.polygons import edge_rows
 
-    rng = np.random.default_rng(block)
+    rng = np.random.default_rng(seed)
     counts = rng.integers(3, 7, size=40)
-    flat = rng.integers(0, 30, size=int(counts.sum()))
+    n = 30 if seed % 2 else 9  # few vertices: many shared sides and diagonals
+    flat = rng.integers(0, n, size=int(counts.sum()))
+    ok = (counts > 3) & (rng.random(40) < 0.7)
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    nxt = np.concatenate([np.r_[flat[s + 1:s + k], flat[s]]
-                           for s, k in zip(starts, counts, strict=True)])
-    n = 30
-    want = np.unique(np.minimum(flat, nxt) * n + np.maximum(flat, nxt))
-    monkeypatch.setattr(poly, "_KEY_BLOCK", block)
-    np.testing.assert_array_equal(poly._edge_keys(flat, starts, counts, n), want)
+    want = [[] for _ in range(n)]
+    for p, (s, k) in enumerate(zip(starts, counts, strict=True)):
+        f = flat[s:s + k]
+        for a, b in zip(f, np.roll(f, -1), strict=True):
+            if a != b:
+                want[min(a, b)].append(8 * max(a, b))
+        if ok[p]:
+            for j in range(2, k - 1):
+                want[min(f[0], f[j])].append(8 * max(f[0], f[j]) + 1)
+    off = np.zeros(n + 1, dtype=np.int32)
+    nbr = np.full(flat.size + int(np.sum(counts[ok] - 3)), -7, dtype=np.int32)
+    used = edge_rows(flat, counts, ok, off, nbr)
+    assert used == sum(len(r) for r in want)
+    for v in range(n):
+        assert nbr[off[v]:off[v + 1]].tolist() == sorted(want[v])

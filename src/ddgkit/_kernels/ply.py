@@ -4,7 +4,9 @@ A row of such an element has no fixed size: each list property is a count
 followed by that many items. :func:`walk` reads the counts one row after
 another, in one O(rows + lists) pass, and returns where every row starts
 and how long each of its lists is; :mod:`ddgkit.io.ply` then reads the
-values with NumPy (as one strided view when every row has the same shape).
+values with NumPy (as one strided view when every row has the same shape)
+or, for rows of different shapes, has :func:`pack` copy the bytes of one
+list property's items into a buffer, a block of rows at a time.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["walk"]
+__all__ = ["pack", "walk"]
 
 
 @njit(cache=True)
@@ -67,3 +69,34 @@ def walk(buf, start, n, sizes, csizes, csigned, big):
         if pos > size:
             return 2, r, starts[r], 0, 0, pos, starts, lens
     return 0, n, pos, 0, 0, pos, starts, lens
+
+
+@njit(cache=True)
+def pack(buf, starts, lens, sizes, csizes, q, row, out):
+    """Copy the item bytes of list property ``q`` of rows ``row, row + 1, ...`` into ``out``.
+
+    ``starts`` and ``lens`` are :func:`walk`'s row starts and list lengths,
+    ``sizes``/``csizes`` its property sizes. Whole rows are copied while they
+    fit (at least one row, so ``out`` must hold the longest). Returns the next
+    row and the number of bytes written.
+    """
+    n = starts.shape[0]
+    at = 0
+    while row < n:
+        pos = starts[row]
+        j = 0
+        for p in range(q):  # skip the properties before q
+            if csizes[p] == 0:
+                pos += sizes[p]
+            else:
+                pos += csizes[p] + lens[row, j] * sizes[p]
+                j += 1
+        pos += csizes[q]
+        nbytes = lens[row, j] * sizes[q]
+        if at + nbytes > out.shape[0]:
+            break
+        for b in range(nbytes):
+            out[at + b] = buf[pos + b]
+        at += nbytes
+        row += 1
+    return row, at

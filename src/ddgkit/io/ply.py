@@ -415,7 +415,7 @@ def _as_indices(values: np.ndarray, code: str, report: Callable[[int, str], None
         if not whole.all():
             i = int(np.flatnonzero(~whole)[0])
             report(i, f"vertex index {float(values[i])!r} is not a whole number")
-    out = values.astype(np.int64)
+    out = values.astype(np.int64, copy=False)  # a copy unless gathered as int64 already
     if code == "u4":  # a strip restart written as unsigned -1
         out[out == 0xFFFFFFFF] = -1
     return out
@@ -574,6 +574,10 @@ def _gather(buf: np.ndarray, offsets: np.ndarray, dtype: np.dtype) -> np.ndarray
     return out
 
 
+#: bytes of list items copied per block from a binary element with rows of different shapes
+_PACK_BYTES = 1 << 23
+
+
 class _BinaryBody:
     """Rows of a binary body, element after element."""
 
@@ -616,9 +620,7 @@ class _BinaryBody:
         from .._kernels.ply import walk
 
         props = e.props
-        sizes = np.array([np.dtype(p.code).itemsize for p in props], dtype=np.int64)
-        csizes = np.array([np.dtype(p.count_code).itemsize if p.count_code else 0
-                           for p in props], dtype=np.int64)
+        sizes, csizes = self._sizes(e)
         csigned = np.array([bool(p.count_code and p.count_code[0] == "i") for p in props])
         status, row, at, value, prop, end, starts, lens = walk(
             self.buf, self.off, n, sizes, csizes, csigned, self.order == ">")
@@ -629,6 +631,13 @@ class _BinaryBody:
                  f"length {value}", offset=int(at))
         self.off = int(end)
         return starts, lens
+
+    def _sizes(self, e: _Element) -> tuple[np.ndarray, np.ndarray]:
+        """Bytes of each property's value (or list item) and of its list count (0: scalar)."""
+        sizes = np.array([np.dtype(p.code).itemsize for p in e.props], dtype=np.int64)
+        csizes = np.array([np.dtype(p.count_code).itemsize if p.count_code else 0
+                           for p in e.props], dtype=np.int64)
+        return sizes, csizes
 
     def _prop_offsets(self, e: _Element, starts: np.ndarray, lens: np.ndarray,
                       i: int) -> np.ndarray:
@@ -674,13 +683,13 @@ class _BinaryBody:
     def vertices(self, e: _Element, xyz: list[int]) -> FloatArray:
         starts, lens = self._layout(e)
         rows = self._fixed(e, starts, lens)
-        if rows is not None:
-            V = np.stack([rows[f"p{i}"].astype(np.float64) for i in xyz], axis=1)
-        else:
-            V = np.stack([_gather(self.buf, self._prop_offsets(e, starts, lens, i),
-                                  self._dt(e.props[i].code)).astype(np.float64)
-                          for i in xyz], axis=1)
-        V = V.reshape(-1, 3)
+        V = np.empty((e.count, 3))  # filled column by column: no temporary copies
+        for c, i in enumerate(xyz):
+            if rows is not None:
+                V[:, c] = rows[f"p{i}"]
+            else:
+                V[:, c] = _gather(self.buf, self._prop_offsets(e, starts, lens, i),
+                                  self._dt(e.props[i].code))
         bad = ~np.isfinite(V).all(axis=1)
         if bad.any():
             r = int(np.flatnonzero(bad)[0])
@@ -694,32 +703,42 @@ class _BinaryBody:
         assert p.count_code is not None  # called for list properties only
         j = sum(1 for q in e.props[:i] if q.count_code is not None)
         k = lens[:, j] if lens.size else np.zeros(e.count, dtype=np.int64)
-        first = self._prop_offsets(e, starts, lens, i) + np.dtype(p.count_code).itemsize
-        isz = np.dtype(p.code).itemsize
+        csize, isz = np.dtype(p.count_code).itemsize, np.dtype(p.code).itemsize
         L = int(k[0]) if k.size else 0
         rows = self._fixed(e, starts, lens) if L > 0 else None
+
+        def item(t: int) -> int:  # the byte offset of item t (for messages only)
+            if rows is not None:
+                r, within = t // L, t % L
+            else:
+                ends = np.cumsum(k)
+                r = int(np.searchsorted(ends, t, side="right"))
+                within = t - int(ends[r] - k[r])
+            first = self._prop_offsets(e, starts[r:r + 1], lens[r:r + 1], i)
+            return int(first[0]) + csize + within * isz
+
+        def report(t: int, msg: str) -> None:
+            fail(self.path, msg, offset=item(t))
         if rows is not None:
             # every row has the same layout: the list is one strided view of the file
             vals = rows[f"p{i}"].reshape(-1)
-
-            def report(t: int, msg: str) -> None:
-                fail(self.path, msg, offset=int(first[t // L]) + (t % L) * isz)
         else:
-            # rows of different shapes: gather the items, a block of rows at a time
-            # (the byte offsets of a block are the only temporaries)
-            ends = np.cumsum(k)
-            vals = np.empty(int(ends[-1]) if ends.size else 0, dtype=self._dt(p.code))
-            step = 1 << 18
-            for a in range(0, k.size, step):
-                kb, fb = k[a:a + step], first[a:a + step]
-                lo = int(ends[a - 1]) if a else 0
-                within = np.arange(int(kb.sum())) - np.repeat(np.cumsum(kb) - kb, kb)
-                pos = np.repeat(fb, kb) + within * isz
-                vals[lo:lo + pos.size] = _gather(self.buf, pos, self._dt(p.code))
+            # rows of different shapes: a compiled pass copies the items' bytes, a
+            # block of rows at a time, into one buffer; NumPy converts each block
+            # into the int64 (float64 for float-typed indices) array returned
+            from .._kernels.ply import pack
 
-            def report(t: int, msg: str) -> None:
-                r = int(np.searchsorted(ends, t, side="right"))
-                fail(self.path, msg, offset=int(first[r]) + (t - int(ends[r] - k[r])) * isz)
+            vals = np.empty(int(k.sum()), dtype=np.float64 if p.code[0] == "f" else np.int64)
+            longest = int(k.max()) if k.size else 0
+            raw = np.empty(max(_PACK_BYTES, longest * isz), dtype=np.uint8)
+            sizes, csizes = self._sizes(e)
+            dt = self._dt(p.code)
+            row, at = 0, 0
+            while row < e.count:
+                row, nbytes = pack(self.buf, starts, lens, sizes, csizes, i, row, raw)
+                vals[at:at + nbytes // isz] = raw[:nbytes].view(dt)
+                at += nbytes // isz
+            del raw
         flat = _as_indices(vals, p.code, report)
 
         def where(r: int) -> tuple[str, dict]:

@@ -132,8 +132,10 @@ def triangulate_polygons(
             raise MeshError(f"polygon {p} refers to vertex {int(flat[i])}{limit}",
                             face=p, vertex=int(flat[i]))
         del bad
-    F, poly = _triangulate(flat, counts, Vv)
-    return (F, poly) if return_index else F
+    F = _triangulate(flat, counts, Vv)
+    if not return_index:
+        return F
+    return F, np.repeat(np.arange(counts.size, dtype=np.int64), counts - 2)
 
 
 def polygon_triangles(flat: np.ndarray, counts: np.ndarray, V: FloatArray) -> IndexArray:
@@ -144,137 +146,39 @@ def polygon_triangles(flat: np.ndarray, counts: np.ndarray, V: FloatArray) -> In
     :func:`triangulate_polygons` for the choice of diagonals.
     """
     return _triangulate(np.asarray(flat, dtype=np.int64), np.asarray(counts, dtype=np.int64),
-                        np.asarray(V, dtype=np.float64))[0]
+                        np.asarray(V, dtype=np.float64))
 
 
-#: rounds of the vectorised fan choice; polygons left after them are ear-clipped
+#: rounds of the fan choice (fans from corners 0 to 3); polygons left are ear-clipped
 _FAN_ROUNDS = 4
 
 
-def _triangulate(flat: np.ndarray, counts: np.ndarray,
-                 V: FloatArray | None) -> tuple[IndexArray, IndexArray]:
-    """Triangles and their source polygons (``flat``, ``counts`` checked)."""
-    counts = counts.astype(np.int64)
+def _triangulate(flat: np.ndarray, counts: np.ndarray, V: FloatArray | None) -> IndexArray:
+    """Triangles of the polygons ``flat`` (``counts`` corners each; both checked)."""
+    counts = counts.astype(np.int64, copy=False)
     npoly = counts.size
-    ntri = counts - 2
-    poly = np.repeat(np.arange(npoly, dtype=np.int64), ntri)
-    if npoly == 0 or np.all(counts == 3):
-        return np.ascontiguousarray(flat.reshape(-1, 3), dtype=np.int64), poly
-    starts = np.zeros(npoly, dtype=np.int64)
-    np.cumsum(counts[:-1], out=starts[1:])
+    if npoly == 0 or bool(np.all(counts == 3)):
+        return np.ascontiguousarray(flat.reshape(-1, 3), dtype=np.int64)
+    from .._kernels.polygons import ear_clip, edge_rows, fan_rounds, fan_safe, fill
+
     n = int(flat.max()) + 1
-    taken = _edge_keys(flat, starts, counts, n)
-
-    from .._kernels.polygons import fan_safe
-
-    big = counts > 3
-    fan_ok = big & fan_safe(flat, starts, counts, np.zeros((0, 3)) if V is None else V,
-                            V is not None)
-    rot = np.full(npoly, -1, dtype=np.int64)  # the fan's corner, -1 while undecided
-    for r in range(min(_FAN_ROUNDS, int(counts.max()))):
-        cand = np.flatnonzero(fan_ok & (rot < 0) & (r < counts))
-        if cand.size == 0:
-            break
-        win, new = _fan_round(flat, starts, counts, cand, r, taken, n)
-        rot[win] = r
-        if win.size < cand.size:  # more rounds (or the ear clipper) follow
-            taken = _sorted_unique(np.concatenate([taken, new]))
-
-    rest = np.flatnonzero(big & (rot < 0))
-    if not rest.size:
-        del taken  # only the ear clipper needs it
-    # fans: triangle j of polygon p is (v_r, v_{r+j}, v_{r+j+1}); one index array at a
-    # time, reused in place, keeps the temporaries to two triangle-sized arrays
-    first = np.zeros(npoly, dtype=np.int64)
-    np.cumsum(ntri[:-1], out=first[1:])
-    base = starts[poly]
-    F = np.empty((poly.size, 3), dtype=np.int64)
-    F[:, 0] = flat[base]
-    at = np.arange(poly.size, dtype=np.int64)
-    at -= first[poly]
-    del first
-    at += 1
-    at += base  # base + j
-    F[:, 1] = flat[at]
-    at += 1
-    F[:, 2] = flat[at]
-    turned = np.flatnonzero(rot[poly] > 0)  # the few fans from another corner
-    if turned.size:
-        b = base[turned]
-        rt, k, jt = rot[poly[turned]], counts[poly[turned]], at[turned] - 1 - b
-        F[turned] = np.stack([flat[b + rt], flat[b + (rt + jt) % k],
-                              flat[b + (rt + jt + 1) % k]], axis=1)
-    del at, base
+    fan_ok = fan_safe(flat, counts, np.zeros((0, 3)) if V is None else V, V is not None)
+    # rows of the sides and of the first fans' diagonals by lower vertex, each entry
+    # 8 * hi + code: int32 where the sizes allow
+    size = flat.size + int(np.sum(counts[fan_ok] - 3))
+    off = np.zeros(n + 1, dtype=np.int32 if size < 2**31 else np.int64)
+    nbr = np.empty(size, dtype=np.int32 if 8 * n < 2**31 else np.int64)
+    edge_rows(flat, counts, fan_ok, off, nbr)
+    rot, keys, codes, used = fan_rounds(flat, counts, fan_ok, off, nbr, n, _FAN_ROUNDS)
+    del fan_ok
+    rest = np.flatnonzero((rot < 0) & (counts > 3))
+    ear = np.zeros((0, 3), dtype=np.int64)
     if rest.size:
-        F[np.isin(poly, rest)] = _ear_clip(flat, starts, counts, rest, V, taken, n)
-    return np.ascontiguousarray(F, dtype=np.int64), poly
-
-
-def _fan_round(flat: np.ndarray, starts: np.ndarray, counts: np.ndarray, cand: np.ndarray,
-               r: int, taken: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """The polygons ``cand`` whose fan from corner ``r`` is free, and that fan's diagonals.
-
-    A fan is free if none of its diagonals is in ``taken`` and each is
-    proposed by no candidate of lower index (who then gets it).
-    """
-    # diagonals (v_r, v_{r+j}), j = 2 .. k-2, of each candidate's fan from v_r
-    nd = counts[cand] - 3
-    who = np.repeat(cand, nd)
-    j = 2 + np.arange(who.size) - np.repeat(np.cumsum(nd) - nd, nd)
-    first = starts[who]
-    u = flat[first + r]
-    w = flat[first + (r + j) % counts[who]]
-    key = np.minimum(u, w) * n + np.maximum(u, w)
-    i = np.searchsorted(taken, key)
-    clash = (i < taken.size) & (taken[np.minimum(i, taken.size - 1)] == key)
-    # a diagonal proposed twice in this round goes to the lowest polygon
-    order = np.argsort(key, kind="stable")  # ``who`` ascends already
-    ks, ws = key[order], who[order]
-    head = np.ones(ks.size, dtype=bool)
-    head[1:] = ks[1:] != ks[:-1]
-    owner = np.maximum.accumulate(np.where(head, np.arange(ks.size), 0))
-    clash[order] |= ws[owner] != ws
-    fails = np.zeros(counts.size, dtype=bool)
-    fails[who[clash]] = True
-    ok = ~fails[who]
-    return cand[~fails[cand]], key[ok]
-
-
-#: corners per block of the edge-key pass (bounds its temporaries to a few times 8 MiB)
-_KEY_BLOCK = 1 << 20
-
-
-def _edge_keys(flat: np.ndarray, starts: np.ndarray, counts: np.ndarray, n: int) -> np.ndarray:
-    """Sorted unique keys ``lo * n + hi`` of the polygon edges: what a diagonal must not repeat.
-
-    Each corner and the next corner of its polygon make one edge. The keys are
-    built and deduplicated block by block of corners, so the temporaries stay a
-    few times :data:`_KEY_BLOCK` entries whatever the mesh size.
-    """
-    ends = starts + counts - 1  # the corner closing each polygon (ascending)
-    blocks = []
-    for lo in range(0, flat.size, _KEY_BLOCK):
-        hi = min(lo + _KEY_BLOCK, flat.size)
-        a = flat[lo:hi]
-        b = np.empty_like(a)  # the next corner of each corner
-        b[:-1] = a[1:]
-        p = np.arange(np.searchsorted(ends, lo), np.searchsorted(ends, hi))
-        if hi < flat.size:
-            b[-1] = flat[hi]  # overwritten below when corner hi - 1 closes its polygon
-        b[ends[p] - lo] = flat[starts[p]]
-        key = np.minimum(a, b)
-        key *= n
-        key += np.maximum(a, b, out=b)
-        blocks.append(_sorted_unique(key))
-    return _sorted_unique(np.concatenate(blocks)) if len(blocks) > 1 else blocks[0]
-
-
-def _sorted_unique(keys: np.ndarray) -> np.ndarray:
-    """``np.unique`` of int64 keys by one sort in place (NumPy 2's hash route is far slower)."""
-    keys.sort()
-    keep = np.ones(keys.size, dtype=bool)
-    keep[1:] = keys[1:] != keys[:-1]
-    return keys[keep]
+        ear = _ear_clip(flat, counts, rest, V, (off, nbr, keys, codes, used), n)
+    del off, nbr, keys, codes  # the triangles are all the memory left to take
+    F = np.empty((int(counts.sum()) - 2 * npoly, 3), dtype=np.int64)
+    fill(flat, counts, rot, ear, F)
+    return F
 
 
 def _newell(P: np.ndarray, Q: np.ndarray, owner: np.ndarray, npoly: int) -> np.ndarray:
@@ -284,9 +188,9 @@ def _newell(P: np.ndarray, Q: np.ndarray, owner: np.ndarray, npoly: int) -> np.n
                     axis=1)
 
 
-def _ear_clip(flat: np.ndarray, starts: np.ndarray, counts: np.ndarray, rest: np.ndarray,
-              V: FloatArray | None, taken: np.ndarray, n: int) -> IndexArray:
-    """Ear-clipped triangles of the polygons ``rest``, in order."""
+def _ear_clip(flat: np.ndarray, counts: np.ndarray, rest: np.ndarray, V: FloatArray | None,
+              known: tuple[np.ndarray, ...], n: int) -> IndexArray:
+    """Ear-clipped triangles of the polygons ``rest``, in order (``known``: edges, diagonals)."""
     from .._kernels.polygons import ear_clip
 
     k = counts[rest]
@@ -294,7 +198,9 @@ def _ear_clip(flat: np.ndarray, starts: np.ndarray, counts: np.ndarray, rest: np
     np.cumsum(k[:-1], out=s[1:])
     own = np.repeat(np.arange(rest.size), k)
     pos = np.arange(own.size) - s[own]
+    starts = np.cumsum(counts) - counts
     sub = flat[starts[rest][own] + pos]
+    del starts
     if V is None:  # no geometry: every polygon a regular one, so convex
         ang = 2 * np.pi * pos / k[own]
         xy = np.stack([np.cos(ang), np.sin(ang)], axis=1)
@@ -312,7 +218,9 @@ def _ear_clip(flat: np.ndarray, starts: np.ndarray, counts: np.ndarray, rest: np
         C = P - np.stack([np.bincount(own, weights=P[:, d]) / k for d in range(3)], axis=1)[own]
         xy = np.stack([np.einsum("ij,ij->i", C, e1[own]),
                        np.einsum("ij,ij->i", C, e2[own])], axis=1)
-    return ear_clip(sub, s, k, np.ascontiguousarray(xy), taken, np.int64(n))
+    off, nbr, keys, codes, used = known
+    return ear_clip(sub, s, k, np.ascontiguousarray(xy), off, nbr, keys, codes, used,
+                    np.int64(n))
 
 
 def _flatten(polygons: Any) -> tuple[np.ndarray, np.ndarray]:

@@ -633,6 +633,10 @@ kobj.parse(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")  # numba and the kernels, lo
 koff.parse(b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", 0, 3, 1, 3, False)
 one = np.ones(1, dtype=np.int64)
 kply.walk(np.frombuffer(b"\x00", np.uint8), 0, 1, one, one, np.zeros(1, bool), False)
+kply.pack(np.frombuffer(b"\x00", np.uint8), one * 0, one[:, None], one, one * 0, 0, 0,
+          np.zeros(1, np.uint8))
+# the triangulation's kernels too (fans and, for the arrow, the ear clipper)
+ddg.triangulate_polygons([[0, 1, 2, 3], [0, 1, 2]], V=[[0, 0, 0], [2, 1, 0], [4, 0, 0], [2, 4, 0]])
 path, route = sys.argv[1], sys.argv[2]
 if route == "numpy":
     obj._COMPILED_MIN_BYTES = off._COMPILED_MIN_BYTES = 1 << 62
@@ -668,7 +672,8 @@ def _peak(path, route="auto"):
 
 
 def _big_files(d):
-    """A few-MB version of each reproduction of issue 23 item 4, and a plain mesh."""
+    """A few-MB version of each reproduction of issue 23 item 4, a plain mesh, and mixed
+    triangles and quads in each format that has polygons."""
     V, F = ddg.icosphere(1.0, 5)  # 10,242 vertices, 20,480 faces
     out = {}
     for ext in ("off", "obj", "ply", "stl"):
@@ -683,6 +688,8 @@ def _big_files(d):
     out["badlast.obj"] = d / "badlast.obj"
     out["badlast.obj"].write_bytes(b"v 0.123456 1.234567 2.345678\n" * 200_000
                                    + b"f 1 2 3\nf 1 2 x\n")
+    (d / "polygons").mkdir()
+    out.update(_polygon_files(d / "polygons")[0])  # read with triangulate=True
     return out
 
 
@@ -698,6 +705,68 @@ def test_readers_peak_memory_is_bounded(route, tmp_path):
             assert r["status"].startswith("FileFormatError") and ":200002:" in r["status"]
         else:
             assert r["status"] == "ok", (name, r)
+
+
+def _polygon_files(d):
+    """A torus of 300 x 200 quads, a third of them split into two triangles (100,000
+    faces), as binary PLY (float32 coordinates: the smallest file per face), ASCII
+    PLY, OBJ and OFF: files that ``triangulate=True`` has to triangulate."""
+    nu, nv = 300, 200
+    u, v = np.meshgrid(np.arange(nu) * 2 * np.pi / nu, np.arange(nv) * 2 * np.pi / nv,
+                       indexing="ij")
+    V = np.stack([(2 + np.cos(v)) * np.cos(u), (2 + np.cos(v)) * np.sin(u), np.sin(v)],
+                 axis=-1).reshape(-1, 3).astype(np.float32).astype(np.float64)
+    i, j = (a.ravel() for a in np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij"))
+    Q = np.stack([i * nv + j, (i + 1) % nu * nv + j, (i + 1) % nu * nv + (j + 1) % nv,
+                  i * nv + (j + 1) % nv], axis=1)
+    split = np.random.default_rng(0).random(len(Q)) < 1 / 3
+    # the quads, the first halves of the split ones in their place, the second at the end
+    T = Q[split][:, [0, 2, 3]]
+    k = np.concatenate([np.where(split, 3, 4), np.full(len(T), 3)])
+    rows = np.where(split[:, None], np.c_[Q[:, :3], np.full(len(Q), -1)], Q)
+    flat = np.concatenate([rows.ravel()[rows.ravel() >= 0], T.ravel()])
+    ends = np.cumsum(k)
+    faces = np.split(flat, ends[:-1])
+    out = {"mixed.ply": d / "mixed.ply", "mixed.obj": d / "mixed.obj",
+           "mixed_ascii.ply": d / "mixed_ascii.ply", "mixed.off": d / "mixed.off"}
+    head = (f"ply\nformat {{}} 1.0\nelement vertex {len(V)}\nproperty float x\n"
+            f"property float y\nproperty float z\nelement face {len(k)}\n"
+            "property list uchar int vertex_indices\nend_header\n")
+    body = np.zeros(len(k) + 4 * len(flat), dtype=np.uint8)  # a count byte, then the indices
+    row = np.arange(len(k)) + 4 * (ends - k)
+    body[row] = k
+    item = np.repeat(row + 1, k) + 4 * (np.arange(len(flat)) - np.repeat(ends - k, k))
+    body[item[:, None] + np.arange(4)] = flat.astype("<i4").view(np.uint8).reshape(-1, 4)
+    out["mixed.ply"].write_bytes(head.format("binary_little_endian").encode()
+                                 + V.astype("<f4").tobytes() + body.tobytes())
+    vtext = "".join(f"{x!r} {y!r} {z!r}\n" for x, y, z in V.tolist())
+    ftext = "".join(f"{len(f)} " + " ".join(map(str, f.tolist())) + "\n" for f in faces)
+    out["mixed_ascii.ply"].write_text(head.format("ascii") + vtext + ftext)
+    out["mixed.off"].write_text(f"OFF\n{len(V)} {len(k)} 0\n" + vtext + ftext)
+    out["mixed.obj"].write_text("".join("v " + line for line in vtext.splitlines(True))
+                                + "".join("f " + " ".join(str(x + 1) for x in f.tolist()) + "\n"
+                                          for f in faces))
+    return out, V, faces
+
+
+def test_polygon_files_peak_memory_is_bounded(tmp_path):
+    """``triangulate=True`` on mixed triangles and quads: at most 4x the file plus the outputs.
+
+    The triangulation used to build sorted int64 keys of every polygon side and
+    the PLY reader to gather the lists through large temporaries: 7.4 times the
+    file for a binary PLY of 1M such faces. Binary PLY (the tightest case) and
+    OBJ here; every format, on both parsing routes, in the slow test above.
+    """
+    files, V, faces = _polygon_files(tmp_path)
+    want = ddg.triangulate_polygons(faces, V=V)
+    for name in ("mixed.ply", "mixed.obj"):
+        path = files[name]
+        size = path.stat().st_size
+        r = _peak(path)
+        assert r["status"] == "ok", (name, r)
+        assert r["out"] == V.nbytes + want.nbytes, (name, r)
+        assert r["extra"] <= 4 * size + r["out"], (name, size, r, (r["extra"] - r["out"]) / size)
+        np.testing.assert_array_equal(ddg.read_mesh(path, triangulate=True)[1], want)
 
 
 @pytest.mark.slow

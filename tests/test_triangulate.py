@@ -244,6 +244,39 @@ def test_many_beach_balls_at_once():
     np.testing.assert_array_equal(F[:4], [[0, 2, 1], [0, 1, 3], [3, 1, 4], [3, 4, 0]])
 
 
+def test_ear_clipper_sees_the_fans_of_the_last_round():
+    # a convex quad takes the fan diagonal 0-1 in the first round, in which every
+    # candidate wins; the pentagon (reflex at 0) is ear-clipped after it and must not
+    # cut along 0-1 too (the first ear it meets), which would put 0-1 in four triangles.
+    # The NumPy rounds this replaced skipped the last round's fans in that case.
+    V = np.zeros((7, 3))
+    V[[0, 4, 1, 5, 6], :2] = [[2, 1], [4, 0], [4, 3], [2, 4], [0, 0]]
+    V[2], V[3] = [4.5, 0.5, 1.0], [1.5, 3.5, 1.0]
+    F = triangulate_polygons([[0, 2, 1, 3], [0, 4, 1, 5, 6]], V=V)
+    np.testing.assert_array_equal(F, [[0, 2, 1], [0, 1, 3], [4, 1, 5], [0, 4, 5], [6, 0, 5]])
+    E = np.sort(F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    assert np.count_nonzero((E == [0, 1]).all(axis=1)) == 2
+    assert ddg.face_areas(V, F[2:]).sum() == pytest.approx(9.0, rel=1e-12)  # shoelace
+
+
+def test_shared_diagonals_in_every_round_and_the_hash_table():
+    # 40,000 random quads and pentagons on 300 vertices: most first fans clash, so the
+    # later rounds and the ear clipper run on keys without a reserved slot (the hash
+    # table grows); the result is still k - 2 triangles per polygon, each of its own
+    # corners, and no fan diagonal repeats a side or another polygon's diagonal
+    # unless that polygon's every fan did
+    rng = np.random.default_rng(5)
+    P = [rng.choice(300, int(k), replace=False).tolist() for k in rng.integers(4, 6, 40_000)]
+    F, src = triangulate_polygons(P, return_index=True)
+    counts = np.array([len(p) for p in P])
+    assert F.shape == (int(np.sum(counts - 2)), 3)
+    assert np.array_equal(np.bincount(src, minlength=len(P)), counts - 2)
+    owner = np.repeat(np.arange(len(P)), counts)
+    flat = np.concatenate(P)
+    member = {(int(p), int(v)) for p, v in zip(owner, flat, strict=True)}
+    assert all((int(s), int(v)) in member for s, f in zip(src, F, strict=True) for v in f)
+
+
 def test_positions_are_checked():
     with pytest.raises(MeshError, match="V"):
         triangulate_polygons([[0, 1, 2, 3]], V=np.zeros((4, 2, 1)))

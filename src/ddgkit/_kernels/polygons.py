@@ -309,6 +309,7 @@ def fan_rounds(flat, counts, ok, off, nbr, n, rounds):
         kmax = max(kmax, counts[p])
     keys, codes = _new_table(0)
     used = 0
+    at = np.empty(kmax, dtype=np.int64)  # where each diagonal's key sits in nbr (-1: not)
     for r in range(min(rounds, kmax)):
         cand = 0
         mine = PROPOSED + r
@@ -323,15 +324,28 @@ def fan_rounds(flat, counts, ok, off, nbr, n, rounds):
             u = flat[s0 + r]
             free = True
             for j in range(2, k - 1):
-                w = flat[s0 + (r + j) % k]
-                c = _code(off, nbr, keys, codes, min(u, w), max(u, w), n)
+                c = r + j
+                w = flat[s0 + (c - k if c >= k else c)]
+                lo = min(u, w)
+                hi = max(u, w)
+                i = _lower(off, nbr, lo, 8 * hi)
+                if i < off[lo + 1] and nbr[i] >> 3 == hi:
+                    at[j] = i
+                    c = nbr[i] & 7
+                else:
+                    at[j] = -1
+                    c = _code(off, nbr, keys, codes, lo, hi, n)
                 if c == SIDE or c == CHOSEN or c == mine:
                     free = False
                     break
             for j in range(2, k - 1):  # the keys taken, or proposed by this loser
-                w = flat[s0 + (r + j) % k]
+                c = r + j
+                w = flat[s0 + (c - k if c >= k else c)]
                 lo = min(u, w)
                 hi = max(u, w)
+                if free and at[j] >= 0:  # the usual case: a reserved slot
+                    nbr[at[j]] = 8 * hi + CHOSEN
+                    continue
                 c = CHOSEN if free else _code(off, nbr, keys, codes, lo, hi, n)
                 if c != SIDE and (free or c != CHOSEN):
                     keys, codes, used = _mark(off, nbr, keys, codes, used, lo, hi, n,

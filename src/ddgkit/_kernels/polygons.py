@@ -85,9 +85,7 @@ def _slot(keys, key):
     h = (np.uint64(key) * np.uint64(0x9E3779B97F4A7C15)) >> np.uint64(20)
     i = np.int64(h % np.uint64(keys.size))
     while keys[i] != _EMPTY and keys[i] != key:
-        i += 1
-        if i == keys.size:
-            i = 0
+        i = i + 1 if i + 1 < keys.size else np.int64(0)
     return i
 
 
@@ -196,27 +194,14 @@ def _convex(flat, s, k, V, P, E):
         E[i, 0] = ex
         E[i, 1] = ey
         E[i, 2] = ez
-        E[i, 3] = math.sqrt(ex * ex + ey * ey + ez * ez)
+        E[i, 3] = ex * ex + ey * ey + ez * ez  # squared length
+    if _clearly_convex(k, E, nx, ny, nz):
+        return True
     nn = math.sqrt(nx * nx + ny * ny + nz * nz)
     if not nn > 0.0:
         return False
-    # every corner turns left (u: the side into corner i, w: the side out of it);
-    # atan2(sn, dot) <= pi/2 + max(0, -dot) / sn bounds the turning, so the angles
-    # are summed only where that bound leaves 3 pi in doubt
-    bound = 0.0
-    for i in range(k):
-        a = i - 1 if i > 0 else k - 1
-        ux, uy, uz = E[a, 0], E[a, 1], E[a, 2]
-        wx, wy, wz = E[i, 0], E[i, 1], E[i, 2]
-        sn = ((uy * wz - uz * wy) * nx + (uz * wx - ux * wz) * ny
-              + (ux * wy - uy * wx) * nz) / nn
-        if not sn > 1e-12 * E[a, 3] * E[i, 3]:
-            return False
-        dot = ux * wx + uy * wy + uz * wz
-        if dot < 0.0:
-            bound -= dot / sn
-    if 0.5 * k * math.pi + bound < 2.9 * math.pi:
-        return True
+    # every corner turns left (u: the side into corner i, w: the side out of it), and
+    # the turning angles add up to less than 3 pi
     turn = 0.0
     for i in range(k):
         a = i - 1 if i > 0 else k - 1
@@ -224,8 +209,39 @@ def _convex(flat, s, k, V, P, E):
         wx, wy, wz = E[i, 0], E[i, 1], E[i, 2]
         sn = ((uy * wz - uz * wy) * nx + (uz * wx - ux * wz) * ny
               + (ux * wy - uy * wx) * nz) / nn
+        if not sn > 1e-12 * math.sqrt(E[a, 3]) * math.sqrt(E[i, 3]):
+            return False
         turn += math.atan2(sn, ux * wx + uy * wy + uz * wz)
     return not turn > 3.0 * math.pi
+
+
+@njit(cache=True)
+def _clearly_convex(k, E, nx, ny, nz):
+    """A sufficient test for :func:`_convex`, without roots, divisions or arc tangents.
+
+    With ``c = (u x w) . N`` (``N`` the Newell normal), the exact test at a
+    corner is ``c / |N| > 1e-12 |u| |w|``; ``c > 0`` and ``c^2 > 4e-24 |u|^2
+    |w|^2 |N|^2`` imply it with a factor 2 to spare for rounding. The corner
+    turns by ``atan2(c / |N|, u . w) <= pi/2 + t``, ``t = max(0, -u . w) |N| /
+    c``; with every ``t`` below ``(2.8 pi - k pi / 2) / k`` the turns add up to
+    at most 2.8 pi, under the exact test's 3 pi (never for ``k >= 6``). False
+    means "not known", not "not convex". Squared side lengths are ``E[:, 3]``.
+    """
+    cap = (2.8 * math.pi - 0.5 * k * math.pi) / k  # the bound on each t, 0.1 pi to spare
+    if not cap > 0.0:
+        return False
+    nn2 = nx * nx + ny * ny + nz * nz
+    for i in range(k):
+        a = i - 1 if i > 0 else k - 1
+        ux, uy, uz = E[a, 0], E[a, 1], E[a, 2]
+        wx, wy, wz = E[i, 0], E[i, 1], E[i, 2]
+        c = (uy * wz - uz * wy) * nx + (uz * wx - ux * wz) * ny + (ux * wy - uy * wx) * nz
+        if not (c > 0.0 and c * c > 4e-24 * E[a, 3] * E[i, 3] * nn2):
+            return False
+        dot = ux * wx + uy * wy + uz * wz
+        if dot < 0.0 and not dot * dot * nn2 < cap * cap * c * c:
+            return False
+    return True
 
 
 # -- edges and fans ------------------------------------------------------------------------

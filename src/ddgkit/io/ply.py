@@ -144,7 +144,8 @@ def read_ply(
     The rows of a binary element with list properties are located by one
     compiled pass over their counts (O(rows)); an element whose rows all
     have the same layout (the usual case: every face a triangle) is then read
-    as one strided view of the file, any other a block of rows at a time.
+    as one strided view of the file, any other by a compiled pass that packs
+    the items of a block of rows into one buffer, converted into the result.
 
     References
     ----------

@@ -85,12 +85,17 @@ def triangulate_polygons(
     vector area, which fixes the best-fit plane and the orientation), every
     corner turns left, :math:`((v_i - v_{i-1}) \times (v_{i+1} - v_i))
     \cdot \mathbf n > 0`, and the turning angles add up to :math:`2 \pi`
-    (this rules out a pentagram). The fans are chosen for all polygons at
-    once with NumPy: a polygon keeps the first fan whose diagonals are no
-    existing edge and no diagonal proposed by a polygon of lower index in the
-    same round. What remains (non-convex polygons, polygons with a repeated
-    corner, polygons every fan of which duplicates an edge) is ear-clipped
-    by a compiled kernel. Duplicates are avoided greedily, polygon by
+    (this rules out a pentagram). The fans are chosen in rounds (from corner
+    0, then 1, 2, 3) by a compiled pass: a polygon keeps the first fan whose
+    diagonals are no existing edge, no diagonal chosen before and no
+    diagonal proposed by a polygon of lower index in the same round. What
+    remains (non-convex polygons, polygons with a repeated corner, polygons
+    every fan of which duplicates an edge) is ear-clipped, seeing every
+    diagonal chosen so far. The edges are held as sorted rows by lower
+    vertex (a counting sort, with a slot reserved for each diagonal of the
+    first fans), other diagonals in a hash table: O(corners) time, and
+    a few bytes per corner beside the triangles (no sort of the whole
+    mesh). Duplicates are avoided greedily, polygon by
     polygon: where every triangulation of a polygon duplicates an edge (a
     quad both of whose diagonals are edges elsewhere) one duplicate is left.
     The readers of libigl and trimesh fan every polygon from its first
@@ -159,7 +164,7 @@ def _triangulate(flat: np.ndarray, counts: np.ndarray, V: FloatArray | None) -> 
     npoly = counts.size
     if npoly == 0 or bool(np.all(counts == 3)):
         return np.ascontiguousarray(flat.reshape(-1, 3), dtype=np.int64)
-    from .._kernels.polygons import ear_clip, edge_rows, fan_rounds, fan_safe, fill
+    from .._kernels.polygons import edge_rows, fan_rounds, fan_safe, fill
 
     n = int(flat.max()) + 1
     fan_ok = fan_safe(flat, counts, np.zeros((0, 3)) if V is None else V, V is not None)

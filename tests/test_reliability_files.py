@@ -633,8 +633,8 @@ kobj.parse(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")  # numba and the kernels, lo
 koff.parse(b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", 0, 3, 1, 3, False)
 one = np.ones(1, dtype=np.int64)
 kply.walk(np.frombuffer(b"\x00", np.uint8), 0, 1, one, one, np.zeros(1, bool), False)
-kply.pack(np.frombuffer(b"\x00", np.uint8), one * 0, one[:, None], one, one * 0, 0, 0,
-          np.zeros(1, np.uint8))
+kply.pack(np.frombuffer(b"\x00", np.uint8), one * 0, np.ones((1, 1), dtype=np.int64), one,
+          one * 0, 0, 0, np.zeros(1, np.uint8))
 # the triangulation's kernels too (fans and, for the arrow, the ear clipper)
 ddg.triangulate_polygons([[0, 1, 2, 3], [0, 1, 2]], V=[[0, 0, 0], [2, 1, 0], [4, 0, 0], [2, 4, 0]])
 path, route = sys.argv[1], sys.argv[2]

@@ -7,13 +7,17 @@ corner turns left, :math:`((v_i - v_{i-1}) \\times (v_{i+1} - v_i)) \\cdot N > 0
 (beyond rounding), and the turning angles add up to :math:`2 \\pi` (a
 pentagram turns left at every corner but winds twice).
 
-The edges of the mesh, which a diagonal must not repeat, are held as rows
-by their lower vertex (:func:`edge_rows`: ``nbr[off[lo]:off[lo + 1]]``
-holds, sorted, the higher vertex of every polygon side, duplicates kept),
-built in O(corners) by a counting sort. The diagonals chosen so far live in
-an open-addressing hash table of keys ``lo * n + hi`` with one tag byte per
-slot (:data:`CHOSEN`, or :data:`PROPOSED` plus the round in which a losing
-polygon proposed the key).
+The edges of the mesh, which a diagonal must not repeat, and the diagonals
+are held as rows by their lower vertex (:func:`edge_rows`, a counting sort
+in O(corners)): ``nbr[off[lo]:off[lo + 1]]`` holds, sorted, ``8 hi + code``
+for every polygon side ``(lo, hi)`` (code :data:`SIDE`, duplicates kept)
+and a reserved slot (code :data:`FREE`) for every diagonal of the fan from
+a polygon's first corner, the one most polygons take. The first entry of a
+key decides: a side, or the diagonal's state, which the fan rounds and the
+ear clipper update in place (:data:`CHOSEN`, or :data:`PROPOSED` plus the
+round in which a losing polygon proposed it). A diagonal without a slot
+(another fan, an ear) lives in an open-addressing hash table of keys ``lo *
+n + hi`` with the same codes.
 
 :func:`fan_rounds` gives every fan-safe polygon the first of its fans from
 corners 0, 1, 2, 3 whose diagonals are no edge, no diagonal chosen before,

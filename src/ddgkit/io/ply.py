@@ -741,10 +741,22 @@ class _BinaryBody:
                 at += nbytes // isz
             del raw
         flat = _as_indices(vals, p.code, report)
+        # ``where`` keeps no row starts alive: they are walked again for a message only
+        body, n = (int(starts[0]) if starts.size else self.off), e.count
 
         def where(r: int) -> tuple[str, dict]:
-            return self.path, {"offset": int(starts[r])}
+            return self.path, {"offset": self._row_start(e, body, n, r)}
         return flat, k, where
+
+    def _row_start(self, e: _Element, body: int, n: int, r: int) -> int:
+        """The byte offset of row ``r`` of ``e``, whose ``n`` rows start at ``body``."""
+        from .._kernels.ply import walk
+
+        sizes, csizes = self._sizes(e)
+        csigned = np.array([bool(p.count_code and p.count_code[0] == "i") for p in e.props])
+        starts = walk(self.buf, body, min(r + 1, n), sizes, csizes, csigned,
+                      self.order == ">")[6]
+        return int(starts[r])
 
 
 # -- writer --------------------------------------------------------------------------------

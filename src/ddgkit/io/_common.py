@@ -114,34 +114,6 @@ def map_file(path: str) -> np.ndarray:
     return np.frombuffer(mapped, dtype=np.uint8)
 
 
-def release_free_memory() -> None:
-    """Return the free pages of the C heap to the system (glibc's ``malloc_trim``).
-
-    After a parse has freed its temporaries, glibc keeps much of that memory
-    mapped for later allocations (its mmap threshold grows with every large
-    block freed), so a large array allocated next would add to it instead of
-    reusing it. A no-op where the C library has no ``malloc_trim``.
-    """
-    trim = _malloc_trim()
-    if trim is not None:
-        trim(0)
-
-
-def _malloc_trim() -> Any:
-    global _TRIM
-    if _TRIM is False:
-        try:
-            import ctypes
-
-            _TRIM = getattr(ctypes.CDLL(None), "malloc_trim", None)
-        except (OSError, TypeError, AttributeError):  # pragma: no cover - not glibc
-            _TRIM = None
-    return _TRIM
-
-
-_TRIM: Any = False  # looked up on first use
-
-
 @contextmanager
 def memory_guard(path: str) -> Iterator[None]:
     """Turn a MemoryError inside the block into a FileFormatError naming ``path``."""

@@ -10,7 +10,7 @@ import numpy as np
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_faces, as_vertices
 from ..errors import MeshError
-from ._common import as_flag, release_free_memory
+from ._common import as_flag
 
 __all__ = ["triangulate_polygons"]
 
@@ -148,10 +148,8 @@ def polygon_triangles(flat: np.ndarray, counts: np.ndarray, V: FloatArray) -> In
 
     ``flat`` holds in-range vertex indices polygon after polygon, ``counts``
     (all at least 3) the corner counts, ``V`` the vertex positions; see
-    :func:`triangulate_polygons` for the choice of diagonals. The memory the
-    parse freed goes back to the system first, so that the triangles reuse it.
+    :func:`triangulate_polygons` for the choice of diagonals.
     """
-    release_free_memory()
     return _triangulate(np.asarray(flat, dtype=np.int64), np.asarray(counts, dtype=np.int64),
                         np.asarray(V, dtype=np.float64))
 

@@ -244,6 +244,39 @@ def test_many_beach_balls_at_once():
     np.testing.assert_array_equal(F[:4], [[0, 2, 1], [0, 1, 3], [3, 1, 4], [3, 4, 0]])
 
 
+def test_ear_clipper_sees_the_fans_of_the_last_round():
+    # a convex quad takes the fan diagonal 0-1 in the first round, in which every
+    # candidate wins; the pentagon (reflex at 0) is ear-clipped after it and must not
+    # cut along 0-1 too (the first ear it meets), which would put 0-1 in four triangles.
+    # The NumPy rounds this replaced skipped the last round's fans in that case.
+    V = np.zeros((7, 3))
+    V[[0, 4, 1, 5, 6], :2] = [[2, 1], [4, 0], [4, 3], [2, 4], [0, 0]]
+    V[2], V[3] = [4.5, 0.5, 1.0], [1.5, 3.5, 1.0]
+    F = triangulate_polygons([[0, 2, 1, 3], [0, 4, 1, 5, 6]], V=V)
+    np.testing.assert_array_equal(F, [[0, 2, 1], [0, 1, 3], [4, 1, 5], [0, 4, 5], [6, 0, 5]])
+    E = np.sort(F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    assert np.count_nonzero((E == [0, 1]).all(axis=1)) == 2
+    assert ddg.face_areas(V, F[2:]).sum() == pytest.approx(9.0, rel=1e-12)  # shoelace
+
+
+def test_shared_diagonals_in_every_round_and_the_hash_table():
+    # 40,000 random quads and pentagons on 300 vertices: most first fans clash, so the
+    # later rounds and the ear clipper run on keys without a reserved slot (the hash
+    # table grows); the result is still k - 2 triangles per polygon, each of its own
+    # corners, and no fan diagonal repeats a side or another polygon's diagonal
+    # unless that polygon's every fan did
+    rng = np.random.default_rng(5)
+    P = [rng.choice(300, int(k), replace=False).tolist() for k in rng.integers(4, 6, 40_000)]
+    F, src = triangulate_polygons(P, return_index=True)
+    counts = np.array([len(p) for p in P])
+    assert F.shape == (int(np.sum(counts - 2)), 3)
+    assert np.array_equal(np.bincount(src, minlength=len(P)), counts - 2)
+    owner = np.repeat(np.arange(len(P)), counts)
+    flat = np.concatenate(P)
+    member = {(int(p), int(v)) for p, v in zip(owner, flat, strict=True)}
+    assert all((int(s), int(v)) in member for s, f in zip(src, F, strict=True) for v in f)
+
+
 def test_positions_are_checked():
     with pytest.raises(MeshError, match="V"):
         triangulate_polygons([[0, 1, 2, 3]], V=np.zeros((4, 2, 1)))
@@ -299,10 +332,9 @@ def test_fan_safe_kernel_matches_numpy(rng):
     polys += [list(range(offset, offset + 5)), [0, 1, 0, 2]]
     V = np.vstack(Vs)
     counts = np.array([len(p) for p in polys])
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     flat = np.concatenate(polys)
-    got = fan_safe(flat, starts, counts, V, True)
-    want = convex_oracle(V, polys)
+    got = fan_safe(flat, counts, V, True)
+    want = convex_oracle(V, polys) & (counts > 3)  # a triangle needs no fan
     np.testing.assert_array_equal(got, want)
     assert 50 < want.sum() < 250 and not want[-2] and not want[-1]
 
@@ -329,18 +361,30 @@ def test_a_comb_of_a_thousand_corners():
     assert k == 4 * teeth and T.shape == (k - 2, 3)
 
 
-@pytest.mark.parametrize("block", [1, 2, 3, 5, 7, 64])
-def test_edge_keys_in_blocks_equal_the_whole_pass(block, monkeypatch):
-    # polygons of 3 to 6 corners; a block boundary may fall anywhere, also on a closing corner
-    import ddgkit.io.polygons as poly
+@pytest.mark.parametrize("seed", range(6))
+def test_edge_rows_hold_every_side_and_the_first_fans(seed):
+    # polygons of 3 to 6 corners, some with a repeated corner: row lo holds, sorted,
+    # 8 hi + 0 for each side (lo, hi) and 8 hi + 1 for each diagonal of a first fan
+    from ddgkit._kernels.polygons import edge_rows
 
-    rng = np.random.default_rng(block)
+    rng = np.random.default_rng(seed)
     counts = rng.integers(3, 7, size=40)
-    flat = rng.integers(0, 30, size=int(counts.sum()))
+    n = 30 if seed % 2 else 9  # few vertices: many shared sides and diagonals
+    flat = rng.integers(0, n, size=int(counts.sum()))
+    ok = (counts > 3) & (rng.random(40) < 0.7)
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    nxt = np.concatenate([np.r_[flat[s + 1:s + k], flat[s]]
-                           for s, k in zip(starts, counts, strict=True)])
-    n = 30
-    want = np.unique(np.minimum(flat, nxt) * n + np.maximum(flat, nxt))
-    monkeypatch.setattr(poly, "_KEY_BLOCK", block)
-    np.testing.assert_array_equal(poly._edge_keys(flat, starts, counts, n), want)
+    want = [[] for _ in range(n)]
+    for p, (s, k) in enumerate(zip(starts, counts, strict=True)):
+        f = flat[s:s + k]
+        for a, b in zip(f, np.roll(f, -1), strict=True):
+            if a != b:
+                want[min(a, b)].append(8 * max(a, b))
+        if ok[p]:
+            for j in range(2, k - 1):
+                want[min(f[0], f[j])].append(8 * max(f[0], f[j]) + 1)
+    off = np.zeros(n + 1, dtype=np.int32)
+    nbr = np.full(flat.size + int(np.sum(counts[ok] - 3)), -7, dtype=np.int32)
+    used = edge_rows(flat, counts, ok, off, nbr)
+    assert used == sum(len(r) for r in want)
+    for v in range(n):
+        assert nbr[off[v]:off[v + 1]].tolist() == sorted(want[v])

@@ -38,6 +38,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._frame import pow2_scale
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_positive, mesh_function
 from ..errors import NonManifoldError, ParameterError
@@ -292,8 +293,14 @@ def bases_unchecked(V: FloatArray, F: IndexArray, reference: IndexArray) -> Tang
     length, or along the normal: degenerate faces), ``e1`` comes from the
     vertex's longest projected edge turned back by its intrinsic angle; where
     no edge has one, from any direction orthogonal to the normal (finite).
+    Positions beyond ``2**500`` in size (or below ``2**-500``) are first scaled
+    by a power of two, which leaves the frames unchanged and keeps edge vectors
+    and their products finite.
     """
     n = V.shape[0]
+    big = float(np.abs(V).max()) if V.size else 0.0
+    if big > 2.0**500 or 0.0 < big < 2.0**-500:
+        V = V / pow2_scale(big)
     N = vertex_normals_unchecked(V, F, "angle", "mollify")
     e1 = np.zeros((n, 3))
     used = reference >= 0

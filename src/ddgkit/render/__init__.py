@@ -21,6 +21,7 @@ from .colormaps import (
     noise_floor,
 )
 from .curveplot import plot_curve
+from .overlays import path_segments, tangent_arrows
 from .panels import render_fields, render_fields_png, tile_images
 from .png import read_png, save_png
 from .raster import RenderedImage, render_mesh, render_mesh_png
@@ -29,6 +30,8 @@ from .viewer import viewer_html, write_viewer
 __all__ = [
     "render_mesh",
     "render_mesh_png",
+    "tangent_arrows",
+    "path_segments",
     "RenderedImage",
     "render_fields",
     "render_fields_png",

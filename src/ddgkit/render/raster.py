@@ -98,6 +98,9 @@ _LIGHT = np.array([-0.35, 0.45, 1.0]) / np.linalg.norm([-0.35, 0.45, 1.0])
 _MESH_COLOR = (0.78, 0.78, 0.80)
 _LINE_COLOR = np.array([0.08, 0.08, 0.08])
 _WIRE_COLOR = np.array([0.15, 0.15, 0.15])
+_OVERLAY_COLOR = (0.05, 0.05, 0.05)
+#: the two colours of the checkerboard texture
+_CHECKER = np.array([[0.93, 0.93, 0.93], [0.85, 0.33, 0.10]])
 
 
 # --------------------------------------------------------------------------- #
@@ -209,6 +212,88 @@ def _rasterize(
     return fid, coef, depth
 
 
+def _texture_colors(u: FloatArray, v: FloatArray, p: float, style: str) -> FloatArray:
+    """Checkerboard (two colours) or polar (hue by angle, dark rings by radius) colours."""
+    if style == "checker":
+        parity = (np.floor(u / p) + np.floor(v / p)).astype(np.int64) % 2
+        return _CHECKER[parity].astype(np.float32)
+    a = np.arctan2(v, u)
+    col = 0.5 + 0.4 * np.cos(a[:, None] - np.array([0.0, 2.0944, 4.1888])[None, :])
+    ring = np.floor(np.hypot(u, v) / p).astype(np.int64) % 2 == 1
+    col[ring] *= 0.55
+    return col.astype(np.float32)
+
+
+def _draw_segments(rgb: FloatArray, cov: FloatArray, depth: FloatArray, segs: FloatArray,
+                   R: FloatArray, scale: float, W: int, H: int, color: FloatArray,
+                   radius: float) -> None:
+    """Paint 3D segments (unit frame) into the samples, hidden where behind the z-buffer.
+
+    Each segment is sampled every half sample; a sample point is drawn (a disc
+    of ``radius`` samples) where its depth is at most the surface's plus
+    ``2 radius + 1`` samples.
+    """
+    A = segs[:, 0] @ R.T * scale
+    B = segs[:, 1] @ R.T * scale
+    A[:, 0] += W / 2
+    A[:, 1] = H / 2 - A[:, 1]
+    B[:, 0] += W / 2
+    B[:, 1] = H / 2 - B[:, 1]
+    steps = np.maximum(2, np.ceil(2.0 * np.hypot(*(B - A)[:, :2].T)).astype(np.int64) + 1)
+    steps = np.minimum(steps, 4 * max(W, H))
+    seg = np.repeat(np.arange(len(A)), steps)
+    start = np.r_[0, np.cumsum(steps)[:-1]]
+    t = (np.arange(seg.size) - np.repeat(start, steps)) / np.repeat(steps - 1, steps)
+    Q = A[seg] + t[:, None] * (B[seg] - A[seg])
+    r = int(np.ceil(radius))
+    off = np.arange(-r, r + 1)
+    ox, oy = np.meshgrid(off, off)
+    disc = ox**2 + oy**2 <= radius**2 + 0.25
+    ox, oy = ox[disc], oy[disc]
+    xi = np.floor(Q[:, 0]).astype(np.int64)
+    yi = np.floor(Q[:, 1]).astype(np.int64)
+    inside = (xi >= 0) & (xi < W) & (yi >= 0) & (yi < H)
+    xi, yi, zq = xi[inside], yi[inside], -Q[inside, 2]
+    visible = zq <= depth[yi * W + xi] + 2.0 * radius + 1.0
+    xi, yi = xi[visible], yi[visible]
+    X = (xi[:, None] + ox[None, :]).ravel()
+    Y = (yi[:, None] + oy[None, :]).ravel()
+    ok = (X >= 0) & (X < W) & (Y >= 0) & (Y < H)
+    pix = np.unique(Y[ok] * W + X[ok])
+    rgb[pix] = color
+    cov[pix] = True
+
+
+def _as_segments(lines: ArrayLike) -> FloatArray:
+    a = np.asarray(lines)
+    if a.dtype.kind not in "biuf" or a.ndim != 3 or a.shape[1:] != (2, 3):
+        raise ParameterError(f"`lines` must be a (k, 2, 3) array of segment end points; got "
+                             f"shape {a.shape} of dtype {a.dtype}", parameter="lines")
+    a = a.astype(np.float64)
+    bad = ~np.isfinite(a).all(axis=(1, 2))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ParameterError(f"`lines` segment {i} is not finite", parameter="lines", index=i)
+    return a
+
+
+def _as_texture(texture: ArrayLike, n: int) -> FloatArray:
+    a = np.asarray(texture)
+    if a.dtype.kind == "c" and a.shape == (n,):
+        a = np.stack([a.real, a.imag], axis=1)
+    if a.dtype.kind not in "biuf" or a.shape != (n, 2):
+        raise ParameterError(f"`texture` must be {n} complex numbers or an ({n}, 2) array of "
+                             f"surface coordinates; got shape {a.shape} of dtype {a.dtype}",
+                             parameter="texture")
+    a = a.astype(np.float64)
+    bad = ~np.isfinite(a).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ParameterError(f"`texture` at vertex {i} is not finite", parameter="texture",
+                             vertex=i)
+    return a
+
+
 def _vertex_normals(V: FloatArray, F: IndexArray) -> FloatArray:
     """Area-weighted vertex normals (unit; zero where undefined)."""
     N = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
@@ -275,7 +360,12 @@ def _render_view(
             if bad is not None:  # a pixel takes the reach of its nearest corner
                 k = np.argmax(np.stack([l0, l1, l2], axis=1), axis=1)
                 unreachable = bad[Fc[np.arange(k.size), k]]
-        if fs is not None:
+        if style["uv"] is not None:
+            uvc = style["uv"][Fc]  # (k, 3, 2)
+            u = l0 * uvc[:, 0, 0] + l1 * uvc[:, 1, 0] + l2 * uvc[:, 2, 0]
+            v = l0 * uvc[:, 0, 1] + l1 * uvc[:, 1, 1] + l2 * uvc[:, 2, 1]
+            col = _texture_colors(u, v, style["period"], style["texture"])
+        elif fs is not None:
             col = style["face_rgb"][f]
         elif s is not None and cs is not None:
             col = _lookup(cs.cmap, (s - cs.lo) / (cs.hi - cs.lo))
@@ -316,6 +406,9 @@ def _render_view(
             on = dmin < 0.5 * style["supersample"]  # one output pixel wide
             col[on] += (_WIRE_COLOR - col[on]) * strength[on, None]
         rgb[idx] = col
+    if style["segments"] is not None and style["segments"].size:
+        _draw_segments(rgb, cov, depth, style["segments"], R, scale, W, H,
+                       style["line_color"], style["line_radius"])
     seen: list[tuple[float, float]] = []
     if marks is not None and marks.size:
         x, y, z = P[marks, 0], P[marks, 1], P[marks, 2]
@@ -578,6 +671,12 @@ def render_mesh(
     background: Any = "white",
     shading: bool = True,
     color: Sequence[float] = _MESH_COLOR,
+    lines: ArrayLike | None = None,
+    line_color: Sequence[float] = _OVERLAY_COLOR,
+    line_width: float = 2.0,
+    texture: ArrayLike | None = None,
+    texture_period: float | None = None,
+    texture_style: Literal["checker", "polar"] = "checker",
 ) -> RenderedImage:
     r"""Picture of a triangle mesh, optionally coloured by a scalar field.
 
@@ -668,6 +767,28 @@ def render_mesh(
         Apply lighting; ``False`` shows the exact colour-map colours.
     color : (3,) sequence of float
         Mesh colour in ``[0, 1]`` when there are no scalars.
+    lines : (k, 2, 3) array_like of float, optional
+        Line segments in the coordinates of ``V`` drawn over the surface (the
+        arrows of :func:`~ddgkit.render.tangent_arrows`, the polyline of
+        :func:`~ddgkit.render.path_segments`). A segment point is drawn where
+        it is not behind the surface (depth test with a tolerance of one
+        line width), so arrows on the far side do not show.
+    line_color : (3,) sequence of float
+        Their colour in ``[0, 1]``.
+    line_width : float
+        Their width in output pixels.
+    texture : (n,) array_like of complex or (n, 2) array_like of float, optional
+        Surface coordinates per vertex (a log map, :meth:`ddgkit.VectorHeatSolver.log_map`),
+        interpolated per pixel and drawn as a texture instead of ``scalars``:
+        ``"checker"``, squares of side ``texture_period`` in two colours
+        (parity of ``floor(u / p) + floor(v / p)``); ``"polar"``, hue by the
+        angle ``atan2(v, u)`` (a periodic map) with dark rings where
+        ``floor(|(u, v)| / p)`` is odd.
+    texture_period : float, optional
+        The period ``p`` (units of the coordinates); default a tenth of the
+        largest ``|(u, v)|``.
+    texture_style : {"checker", "polar"}
+        The texture.
 
     Returns
     -------
@@ -741,6 +862,29 @@ def render_mesh(
     mark_ids = None
     if marks is not None:
         mark_ids = as_indices(marks, n, name="marks")
+    segs = None if lines is None else _as_segments(lines)
+    ink_rgb = np.asarray(line_color, dtype=np.float64).ravel()
+    if ink_rgb.size != 3 or not np.all((ink_rgb >= 0) & (ink_rgb <= 1)):
+        raise ParameterError(f"`line_color` must be RGB floats in [0, 1]; got {line_color!r}",
+                             parameter="line_color")
+    lw = as_real(line_width, "line_width")
+    if not lw > 0:
+        raise ParameterError(f"`line_width` must be positive; got {lw}", parameter="line_width")
+    uv = None
+    period = 1.0
+    tstyle = as_option(texture_style, ("checker", "polar"), "texture_style")
+    if texture is not None:
+        if scalars is not None:
+            raise ParameterError("give `scalars` or `texture`, not both", parameter="texture")
+        uv = _as_texture(texture, n)
+        if texture_period is None:
+            rad = np.hypot(uv[:, 0], uv[:, 1])
+            period = float(rad.max()) / 10.0 if rad.size and rad.max() > 0 else 1.0
+        else:
+            period = as_real(texture_period, "texture_period")
+            if not period > 0:
+                raise ParameterError(f"`texture_period` must be positive; got {period}",
+                                     parameter="texture_period")
 
     vs = fs = None
     cs: ColorScale | None = None
@@ -805,7 +949,7 @@ def render_mesh(
     mh = ph - th  # the mesh's part of a tile
 
     # an exact power-of-two frame centred on the bounding box: no overflow, no underflow
-    Vf, _ = unit_frame(V, F, center=True) if m else (V, 1.0)
+    Vf, fscale = unit_frame(V, F, center=True) if m else (V, 1.0)
     if m:
         Vf = Vf.copy()
         mask = np.zeros(n, dtype=bool)
@@ -814,6 +958,12 @@ def render_mesh(
         Vf[~mask] = 0.0  # unused vertices may be anything
     else:
         used = np.arange(n)
+    segf = None
+    if segs is not None:
+        u0 = int(used[0]) if used.size else 0
+        sc = float(fscale)
+        shift = V[u0] - Vf[u0] * sc if n else np.zeros(3)
+        segf = (segs - shift) / sc
     rotations, names = _frame_views(Vf, F, view_list, resolve_front(front, Vf, F)) if m else (
         [view_rotation(v) for v in view_list], [_view_name(v) for v in view_list])
     Vu = Vf[used] if used.size else np.zeros((1, 3))
@@ -837,6 +987,8 @@ def render_mesh(
         normals=_vertex_normals(Vf, F) if m else V * 0,
         line_half_width=0.75 * ss, supersample=ss,
         face_rgb=cs.colors(fs) if (fs is not None and cs is not None) else None,
+        segments=segf, line_color=ink_rgb, line_radius=0.5 * lw * ss, uv=uv,
+        period=period, texture=tstyle,
     )
     C = 3 if bg[3] == 1.0 else 4
     img = np.zeros((height, width, 4))

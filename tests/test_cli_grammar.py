@@ -42,6 +42,13 @@ SCHEMAS = {
     "geodesic": {**MESH_COUNTS, "method": str, "sources": list, "max_distance": NUM,
                  "mean_distance": NUM, "unreachable": int, "time_s": NUM,
                  "output": OPT_STR, "plot": OPT_STR},
+    "transport": {**MESH_COUNTS, "source": int, "angle": NUM, "magnitude": NUM,
+                  "reached": int, "time_s": NUM, "output": OPT_STR, "plot": OPT_STR},
+    "logmap": {**MESH_COUNTS, "source": int, "strategy": str, "max_radius": NUM,
+               "mean_radius": NUM, "time_s": NUM, "output": OPT_STR, "plot": OPT_STR},
+    "trace": {**MESH_COUNTS, "source": int, "angle": NUM, "length": NUM,
+              "length_walked": NUM, "n_points": int, "hit_boundary": bool, "end_face": int,
+              "end_point": list, "time_s": NUM, "output": OPT_STR, "plot": OPT_STR},
     "view": {**MESH_COUNTS, "fields": list, "skipped": list, "output": str},
     "render": {**MESH_COUNTS, "field": OPT_STR, "per": str, "views": list, "width": int,
                "height": int, "output": str},
@@ -100,6 +107,9 @@ def json_argv(command, d):
         "heat": ["heat", "--steps", "2"],
         "spectrum": ["spectrum", "-k", "3"],
         "geodesic": ["geodesic", "--method", "dijkstra"],
+        "transport": ["transport", "--angle", "0.5"],
+        "logmap": ["logmap", "--source", "3"],
+        "trace": ["trace", "--angle", "1", "--length", "0.5"],
         "view": ["view", "--field", "k1", "-o", d / "v.html"],
         "render": ["render", "--width", "64", "--height", "48", "-o", d / "r.png"],
         "report": ["report", d / "torus.obj", "--eigen", "1", "-o", d / "rep"],
@@ -149,7 +159,7 @@ def test_quiet_prints_nothing(command, files, capsys):
 
 
 @pytest.mark.parametrize("command", ["smooth", "heat", "spectrum", "geodesic", "view", "info",
-                                     "curvature"])
+                                     "curvature", "transport", "logmap", "trace"])
 def test_progress_on_a_terminal_only(command, files, capsys, monkeypatch):
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
     code, out, err = run(capsys, *json_argv(command, files))
@@ -159,8 +169,8 @@ def test_progress_on_a_terminal_only(command, files, capsys, monkeypatch):
     assert err == ""
 
 
-MESH_COMMANDS = ["info", "curvature", "smooth", "heat", "spectrum", "geodesic", "view",
-                 "render", "report"]
+MESH_COMMANDS = ["info", "curvature", "smooth", "heat", "spectrum", "geodesic", "transport",
+                 "logmap", "trace", "view", "render", "report"]
 
 
 @pytest.mark.parametrize("command", MESH_COMMANDS)
@@ -218,6 +228,10 @@ def test_triangulate_on_every_command_that_reads_a_mesh(command, files, capsys):
     (["heat", "{m}", "-o", "{m}"], ".obj"),
     (["spectrum", "{m}", "-o", "{m}"], ".obj"),
     (["geodesic", "{m}", "-o", "{m}"], ".obj"),
+    (["transport", "{m}", "-o", "{m}"], ".obj"),
+    (["logmap", "{m}", "-o", "{m}"], ".obj"),
+    (["trace", "{m}", "-o", "{m}"], ".obj"),
+    (["trace", "{m}", "--plot", "{m}"], ".obj"),
     (["batch", "{b}", "-o", "{b}"], ".csv"),
     (["smooth", "{m}", "--plot", "{m}"], ".obj"),
 ])
@@ -330,6 +344,12 @@ def test_plot_of_a_curve(files, tmp_path, capsys):
     (["batch", "{d}/torus.obj", "-o", "{d}/x.txt"], "-o/--output {d}/x.txt: must end in .csv"),
     (["curvature", "-o", "{d}/x.json"], "-o/--output {d}/x.json: must end in .npy, .csv"),
     (["heat", "--time", "-2"], "--time -2.0: must be positive"),
+    (["transport", "--source", "999999"], "--source 999999: the mesh has 2930 vertices"),
+    (["logmap", "--source", "-3"], "--source -3: the mesh has 2930 vertices"),
+    (["trace", "--source", "2930"], "--source 2930: the mesh has 2930 vertices"),
+    (["trace", "--length", "-1"], "--length -1.0: must be positive"),
+    (["transport", "--magnitude", "0"], "--magnitude 0.0: must be positive"),
+    (["transport", "--plot", "{d}/x.jpg"], "--plot {d}/x.jpg: must end in .png"),
 ])
 def test_errors_speak_in_options(argv, words, files, capsys):
     code, out, err = run(capsys, *[a.format(d=files) for a in argv])

@@ -54,6 +54,7 @@ __all__ = [
     "check_output",
     "check_vertices",
     "plot_field",
+    "plot_overlay",
     "Reporter",
     "cli_message",
 ]
@@ -526,6 +527,55 @@ def plot_field(path: str, mesh: Mesh, values: np.ndarray, name: str,
                     marks=marks, mark_label=f"source vertex {marks[0]}" if marks else "",
                     views=("front", "side", "iso"), width=900, height=360,
                     label=f"{name} ({units})" if units else name)
+    return path
+
+
+def plot_overlay(path: str, mesh: Mesh, what: str, reporter: Reporter | None = None, *,
+                 lines: np.ndarray | None = None, line_color: tuple[float, ...] | None = None,
+                 texture: np.ndarray | None = None, texture_style: str = "checker",
+                 marks: list[int] | None = None) -> str:
+    """Render ``mesh`` with arrows or a path (``lines``) or a log map texture to ``path``.
+
+    The ``--plot`` of ``transport``, ``logmap`` and ``trace``: front, side and
+    iso views (900 x 360) of the shaded mesh with the overlay of
+    :func:`ddgkit.render.render_mesh` (``lines=``, ``texture=``).
+
+    Parameters
+    ----------
+    path : str
+        The PNG file.
+    mesh : Mesh
+        The mesh.
+    what : str
+        What is drawn, for the progress line.
+    reporter : Reporter, optional
+        Says "rendering ..." on stderr.
+    lines : (k, 2, 3) numpy.ndarray, optional
+        Segments (:func:`ddgkit.render.tangent_arrows`, :func:`ddgkit.render.path_segments`).
+    line_color : tuple of float, optional
+        Their colour (default near black).
+    texture : (n,) numpy.ndarray of complex, optional
+        Surface coordinates (a log map).
+    texture_style : {"checker", "polar"}
+        How the texture is drawn.
+    marks : list of int, optional
+        Vertices to mark (the source).
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
+    from ..render import render_mesh_png
+
+    if reporter is not None:
+        reporter.step(f"rendering {what} to {printable(path)}")
+    extra: dict[str, Any] = {}
+    if line_color is not None:
+        extra["line_color"] = line_color
+    render_mesh_png(path, mesh.V, mesh.F, lines=lines, texture=texture,
+                    texture_style=texture_style, marks=marks, views=("front", "side", "iso"),
+                    width=900, height=360, **extra)
     return path
 
 

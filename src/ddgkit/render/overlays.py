@@ -60,7 +60,7 @@ def tangent_arrows(
     count : int
         About how many arrows.
     length : float, optional
-        Length ``l`` of the longest arrow (units of ``V``); default ``0.8 h``.
+        Length ``l`` of the longest arrow (units of ``V``); default ``0.7 h``.
     offset : float, optional
         Lift along the normal (default ``0.05 h``).
 
@@ -86,7 +86,7 @@ def tangent_arrows(
     >>> V, F = ddg.grid(9, 9)
     >>> X = np.tile([1.0, 0.0, 0.0], (len(V), 1))
     >>> S = tangent_arrows(V, F, X, count=16)
-    >>> S.shape[1:], S.shape[0] % 3, bool(np.allclose(S[0, 1] - S[0, 0], [0.2, 0, 0]))
+    >>> S.shape[1:], S.shape[0] % 3, bool(np.allclose(S[0, 1] - S[0, 0], [0.175, 0, 0]))
     ((2, 3), 0, True)
     """
     V, F = as_mesh(V, F)
@@ -102,7 +102,7 @@ def tangent_arrows(
         raise ParameterError(f"`X` at vertex {i} is not finite", parameter="X", vertex=i)
     count = as_count(count, "count", minimum=1)
     h = _spacing(V, F, count)
-    ell = 0.8 * h if length is None else as_real(length, "length")
+    ell = 0.7 * h if length is None else as_real(length, "length")
     lift = 0.05 * h if offset is None else as_real(offset, "offset")
     if not ell > 0 or lift < 0:
         raise ParameterError("`length` must be positive and `offset` non-negative",

@@ -166,3 +166,29 @@ def test_every_normal_weighting_is_first_order_in_l2_on_jittered_spheres():
               "normal_mean_curvature"):
         s = study(q, "sphere", "jittered", levels=(2, 3, 4))
         assert np.all(s.orders_l2 > 0.85), q
+
+
+def test_log_map_is_second_order_on_the_flat_disk():
+    # the affine log map is exact on a flat mesh up to the heat's truncation: measured
+    # L2 orders 2.5-2.6 (regular), 2.3-2.8 (jittered)
+    for family in ("regular", "jittered"):
+        s = study("log_map", "disk", family, levels=(1, 2, 3))
+        assert np.all(s.orders_l2 > 2.0) and np.all(s.orders_linf > 1.5), family
+        assert s.linf[-1] < 2e-4
+
+
+def test_log_map_converges_on_the_sphere():
+    # |log| against the great-circle distance, direction against the initial bearing:
+    # measured L2 3.6e-2, 1.3e-2, 5.2e-3 (orders 1.5, 1.4) on icospheres 2-4
+    s = study("log_map", "sphere", levels=(2, 3, 4))
+    assert np.all(s.orders_l2 > 1.2) and np.all(s.orders_linf > 0.9)
+    assert s.l2[-1] < 6e-3 and s.linf[-1] < 0.03
+
+
+def test_transport_against_great_circle_transport():
+    # measured L2 angle errors 7.1e-3, 3.4e-3, 1.8e-3 rad (orders 1.1, 0.9) on icospheres 2-4
+    s = study("transport", "sphere", levels=(2, 3, 4))
+    assert np.all(s.orders_l2 > 0.8)
+    assert s.l2[-1] < 2.5e-3 and s.linf[-1] < 0.008
+    j = study("transport", "sphere", "jittered", levels=(2, 3, 4))
+    assert np.all(j.orders_l2 > 0.7) and j.linf[-1] < 0.04

@@ -57,6 +57,18 @@ few per cent (its ball-boundary error ``h / r`` does not shrink), with
 ``r = sqrt(h)`` it is first order in L2 (in Linf too, except within a row of
 the cylinder's boundary, where the boundary edges carry no bending).
 
+Tangent vectors (SCOPE V6): ``transport`` is the vector heat transport of the
+north pole's basis vector against parallel transport along great circles
+(angle error); ``log_map`` the affine vector heat log map against the exact
+one (the Euclidean offset on the flat disk; great-circle distance times the
+initial bearing on the sphere). Measured: the log map is second order on the
+disk (L2 2.5, Linf 2.0, regular and jittered) and about first order on the
+sphere (L2 1.0-1.9, Linf 0.9-1.7); transport is first order on the sphere up
+to level 4 (L2 0.9-1.1 regular and jittered), and on the regular level 5
+icosphere its far field (geodesic distance above 1) gets worse with the
+default ``t = h^2`` (max 0.012 rad against 0.006 at level 4): there the heat
+is ``exp(-d^2 / 4t)`` small; ``t = 4 h^2`` gives 0.002 rad.
+
 Examples
 --------
 >>> s = convergence_study("H_cotan", surface="sphere", family="regular", levels=(1, 2, 3))
@@ -480,6 +492,86 @@ def _geodesic(method: str) -> Callable[[_Surface, str], tuple[float, float]]:
     return q
 
 
+def _sphere_source(s: _Surface) -> tuple[int, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """North-pole source, its exact point, each vertex's exact distance and initial direction.
+
+    ``d = arccos(y . x0)`` and ``u = (y - cos d x0) / sin d``, the unit tangent at
+    ``x0`` of the great circle to ``y`` (the initial bearing); ``Y`` is the
+    vertices on the unit sphere.
+    """
+    src = int(np.argmax(s.V[:, 2]))
+    Y = s.V / np.linalg.norm(s.V, axis=1, keepdims=True)
+    x0 = Y[src]
+    c = np.clip(Y @ x0, -1.0, 1.0)
+    d = np.arccos(c)
+    sd = np.sin(d)
+    u = np.divide(Y - c[:, None] * x0, sd[:, None], out=np.zeros_like(Y), where=sd[:, None] > 0)
+    return src, x0, Y, d, u
+
+
+def _source_frame(e1: FloatArray, x0: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The source's discrete basis ``e1`` put in the exact tangent plane at ``x0``: (e1, e2)."""
+    a = e1 - (e1 @ x0) * x0
+    a /= np.linalg.norm(a)
+    return a, np.cross(x0, a)
+
+
+def _q_transport(s: _Surface, family: str) -> tuple[float, float]:
+    """Vector heat transport of the source basis vector ``e1`` against the great-circle one.
+
+    Along the great circle from ``x0`` to ``y`` a vector ``v = a u + b (x0 x u)``
+    goes to ``a (-sin d x0 + cos d u) + b (x0 x u)`` (the circle's tangent turns,
+    its binormal stays). Error: the angle (rad) between computed and exact
+    vectors at the vertices with ``0.1 < d < 2.5`` (away from the source, where
+    ``u`` is undefined, and from the antipodal cut point).
+    """
+    from .geodesics import VectorHeatSolver
+    from .geometry.areas import vertex_areas
+
+    src, x0, Y, d, u = _sphere_source(s)
+    solver = VectorHeatSolver(s.V, s.F)
+    z = solver.transport(src, np.array([1.0 + 0j]))
+    B = solver.bases
+    X = z.real[:, None] * B.e1 + z.imag[:, None] * B.e2
+    v, _ = _source_frame(B.e1[src], x0)
+    w = np.cross(x0, u)
+    a, b = u @ v, w @ v
+    exact = a[:, None] * (-np.sin(d)[:, None] * x0 + np.cos(d)[:, None] * u) + b[:, None] * w
+    keep = (d > 0.1) & (d < 2.5)
+    Xn = X[keep] / np.linalg.norm(X[keep], axis=1, keepdims=True)
+    return _angle_error(Xn, exact[keep], vertex_areas(s.V, s.F)[keep])
+
+
+def _q_log_map(s: _Surface, family: str) -> tuple[float, float]:
+    """Affine vector heat log map against the exact one, relative to the largest radius.
+
+    Flat disk (from the centre): the Euclidean offset ``y - x0`` in the source's
+    basis. Unit sphere (from the north pole): ``d (u . e1 + i u . e2)``, the
+    great-circle distance times the initial bearing, at ``d < 2.5`` (away from
+    the antipodal cut point).
+    """
+    from .geodesics import VectorHeatSolver
+    from .geometry.areas import vertex_areas
+
+    solver = VectorHeatSolver(s.V, s.F)
+    B = solver.bases
+    if "distance" in s.extra:  # flat disk
+        src = int(s.extra["source"])
+        off = s.V - s.V[src]
+        exact = off @ B.e1[src] + 1j * (off @ B.e2[src])
+        keep = np.ones(len(s.V), dtype=bool)
+    else:
+        src, x0, Y, d, u = _sphere_source(s)
+        e1, e2 = _source_frame(B.e1[src], x0)
+        exact = d * (u @ e1 + 1j * (u @ e2))
+        keep = d < 2.5
+    z = solver.log_map(src)
+    scale = float(np.abs(exact[keep]).max())
+    e = np.abs(z - exact)[keep] / scale
+    w = vertex_areas(s.V, s.F)[keep]
+    return float(np.sqrt(np.sum(w * e * e) / np.sum(w))), float(e.max())
+
+
 #: quantity -> (function, surfaces it runs on, short description)
 SURFACE_QUANTITIES: dict[
     str, tuple[Callable[[_Surface, str], tuple[float, float]], tuple[str, ...], str]
@@ -563,6 +655,10 @@ SURFACE_QUANTITIES: dict[
     ),
     "geodesic_fmm": (_geodesic("fmm"), ("sphere", "disk"), "fast marching vs exact (relative)"),
     "geodesic_heat": (_geodesic("heat"), ("sphere", "disk"), "heat method vs exact (relative)"),
+    "transport": (_q_transport, ("sphere",),
+                  "vector heat transport vs great-circle transport (angle, rad)"),
+    "log_map": (_q_log_map, ("sphere", "disk"),
+                "vector heat log map vs exact (|z - z_exact| / max |z_exact|)"),
 }
 
 
@@ -790,6 +886,12 @@ DEFAULT_PLAN: tuple[tuple[str, str, str, tuple[int, ...]], ...] = (
     ("geodesic_dijkstra", "disk", "jittered", (1, 2, 3, 4)),
     ("geodesic_fmm", "disk", "jittered", (1, 2, 3, 4)),
     ("geodesic_heat", "disk", "jittered", (1, 2, 3, 4)),
+    ("transport", "sphere", "regular", (2, 3, 4, 5)),
+    ("transport", "sphere", "jittered", (2, 3, 4, 5)),
+    ("log_map", "sphere", "regular", (2, 3, 4, 5)),
+    ("log_map", "sphere", "jittered", (2, 3, 4, 5)),
+    ("log_map", "disk", "regular", (1, 2, 3, 4)),
+    ("log_map", "disk", "jittered", (1, 2, 3, 4)),
 ) + tuple((q, "", "uniform", (1, 2, 3, 4, 5)) for q in CURVE_QUANTITIES)
 
 

@@ -138,3 +138,39 @@ def test_unreachable_vertices_are_not_distance_zero(tmp_path):
     img = read_png(r.out_dir / "distance_fmm.png")[:, :200, :3].astype(int)  # views, no bar
     neutral = (np.ptp(img, axis=-1) <= 2) & (img[..., 0] > 40) & (img[..., 0] < 150)
     assert neutral.sum() > 200  # the second piece, in the unreachable grey
+
+
+def test_tangent_vectors_section(report):
+    # the log map as a checkerboard, the transported field as arrows, the angle in the viewer
+    page = (report.out_dir / "report.html").read_text()
+    sec = page[page.index("<h2>Tangent vectors</h2>"):page.index("<h2>Smoothing</h2>")]
+    assert "vector heat method" in sec and "t = h^2 = " in sec and "from vertex 0" in sec
+    assert 'src="log_map.png"' in sec and 'src="transport.png"' in sec
+    # the sphere of radius 2: geodesic distances up to 2 pi, the log map collapsing near the
+    # antipode (the cut locus, where every direction arrives): 4.74 measured
+    r = float(sec.split("up to ")[1].split(";")[0])
+    assert 0.7 * 2 * np.pi < r <= 2 * np.pi
+    img = read_png(report.out_dir / "log_map.png")[..., :3].reshape(-1, 3).astype(int)
+    orange = img[:, 0] > img[:, 2] + 60
+    grey = (np.abs(img[:, 0] - img[:, 2]) < 8) & (img[:, 0] < 250) & (img[:, 0] > 60)
+    assert orange.sum() > 500 and grey.sum() > 500
+    arrows = read_png(report.out_dir / "transport.png")[..., :3]
+    assert np.count_nonzero(np.all(arrows < 20, axis=-1)) > 300  # the dark arrows
+    fields = {f["name"]: f for f in _viewer_data(report.out_dir)["fields"]}
+    assert (fields["log_map_angle"]["lo"], fields["log_map_angle"]["hi"]) == pytest.approx(
+        (-np.pi, np.pi))
+
+
+def test_tangent_vectors_are_skipped_on_a_non_orientable_mesh(tmp_path):
+    n = 24
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    V = [[(1 + s * np.cos(a / 2)) * np.cos(a), (1 + s * np.cos(a / 2)) * np.sin(a),
+          s * np.sin(a / 2)] for s in (-0.3, 0.3) for a in t]
+    F = []
+    for i in range(n):
+        j = (i + 1) % n
+        F += [[i, j if j else n, n + i], [j if j else n, n + j if j else 0, n + i]]
+    r = make_report(np.array(V), np.array(F), tmp_path, n_eigen=1, width=240, height=120)
+    page = (tmp_path / "report.html").read_text()
+    assert "Tangent vectors: not computed for this mesh" in page
+    assert "log_map.png" not in {p.name for p in r.files}

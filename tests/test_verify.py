@@ -186,7 +186,7 @@ def test_log_map_converges_on_the_sphere():
 
 
 def test_transport_against_great_circle_transport():
-    # measured L2 angle errors 7.1e-3, 3.4e-3, 1.8e-3 rad (orders 1.1, 0.9) on icospheres 2-4
+    # measured L2 angle errors 7.4e-3, 3.5e-3, 1.9e-3 rad (orders 1.1, 0.9) on icospheres 2-4
     s = study("transport", "sphere", levels=(2, 3, 4))
     assert np.all(s.orders_l2 > 0.8)
     assert s.l2[-1] < 2.5e-3 and s.linf[-1] < 0.008

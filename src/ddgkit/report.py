@@ -241,6 +241,35 @@ def make_report(
                          "reach (other pieces of the mesh) are grey.")
     done()
 
+    done = step("tangent vectors (vector heat method)")
+    from .geodesics import VectorHeatSolver
+
+    logz: np.ndarray | None = None
+    tvec = np.zeros((n, 3))
+    period = 1.0
+    try:
+        vh = VectorHeatSolver(m)
+        logz = vh.log_map(src)
+        tz = vh.transport(src, np.array([1.0 + 0j]))
+    except DDGError as exc:  # tangent spaces need an oriented manifold (a Moebius band is not)
+        notes["tangent"] = f"Tangent vectors: not computed for this mesh ({exc.message})."
+    else:
+        tvec = tz.real[:, None] * vh.bases.e1 + tz.imag[:, None] * vh.bases.e2
+        reach = np.abs(logz)[used]
+        log_r = float(reach.max()) if reach.size else 0.0
+        period = log_r / 10.0 if log_r > 0 else 1.0
+        notes["tangent"] = (
+            f"Tangent vectors by the vector heat method (Sharp, Soliman and Crane 2019), "
+            f"t = h^2 = {vh.t:.3g}, from vertex {src} (marked). First: the logarithmic map, "
+            f"each vertex's geodesic polar coordinates in the source's tangent basis (radius = "
+            f"geodesic distance, up to {log_r:.3g}; angle = the geodesic's initial direction; "
+            f"affine strategy), drawn as a checkerboard of squares of side {period:.3g}; where "
+            f"the squares break up, the geodesics from the source cross (the cut locus). "
+            f"Second: the source's reference direction (unit, angle 0) parallel-transported to "
+            f"every vertex along the shortest geodesics, drawn as arrows at about 150 evenly "
+            f"spread vertices.")
+    done()
+
     done = step("implicit smoothing")
     smooth_dt, smooth_steps = 1e-4 * float(np.sum(np.ptp(Vv[used], axis=0) ** 2)), 3
     Vs = implicit_smoothing(Vv, Ff, dt=smooth_dt, steps=smooth_steps)
@@ -283,6 +312,23 @@ def make_report(
             top = scales[key].hi
             opts["isolines"] = [top * f for f in (0.01, 0.1, 0.5)]
         files.append(render_mesh_png(out / f"{key}.png", Vv, Ff, vals, **opts))
+    from .render import tangent_arrows
+
+    extra_fields: dict[str, FloatArray] = {}
+    if logz is not None:
+        files.append(render_mesh_png(out / "log_map.png", Vv, Ff,
+                                     texture=np.where(used, logz, 0), texture_period=period,
+                                     views=("front", "side", "iso"), width=width,
+                                     height=height, marks=[src]))
+        arrows = tangent_arrows(Vv, Ff, np.where(used[:, None], tvec, 0.0), count=150)
+        files.append(render_mesh_png(out / "transport.png", Vv, Ff, lines=arrows,
+                                     views=("front", "side", "iso"), width=width,
+                                     height=height, marks=[src]))
+        extra_fields["log_map_angle"] = np.where(used, np.angle(logz), 0.0)
+        labels["log_map_angle"] = (f"log map angle from vertex {src} (radians, from the "
+                                   "source's reference edge)")
+        scales["log_map_angle"] = color_scale(extra_fields["log_map_angle"], (-np.pi, np.pi),
+                                              diverging=False, cmap="viridis")
     front = front_view(Vv, Ff)  # the input's front for both, so that they line up
     before = render_mesh(Vv, Ff, views=("front", "iso"), width=width, height=height,
                          titles=True, front=front)
@@ -296,7 +342,8 @@ def make_report(
             out / "viewer.html",
             Vv,
             Ff,
-            {k_: np.where(used, v, 0.0) for k_, v in fields.items()},
+            {**{k_: np.where(used, v, 0.0) for k_, v in fields.items()},
+             **extra_fields},
             title=f"ddgkit: {name}",
             default_field="mean_curvature",
             labels=labels,
@@ -482,6 +529,15 @@ def _write_html(
         extra = table(list(dist.items())) if title == "Geodesic distance" else ""
         sections.append(f"<h2>{e(title)}</h2><p>{e(text)}</p>{extra}"
                         + "".join(figure(k) for k in keys))
+    pictures = (
+        '<figure id="log_map"><img src="log_map.png" alt="log map as a checkerboard">'
+        "<figcaption><b>Logarithmic map</b> (checkerboard in its coordinates), front, side "
+        'and iso views. <a href="viewer.html#field=log_map_angle">Its angle in the viewer</a>.'
+        '</figcaption></figure><figure id="transport"><img src="transport.png" '
+        'alt="transported tangent vectors"><figcaption><b>Parallel transport</b> of the '
+        "source's reference direction (arrows), front, side and iso views.</figcaption>"
+        "</figure>") if "log_map_angle" in scales else ""
+    sections.append(f"<h2>Tangent vectors</h2><p>{e(notes['tangent'])}</p>{pictures}")
     sections.append(
         f"<h2>Smoothing</h2><p>{e(notes['smoothing'])}</p>{table(list(smooth.items()))}"
         '<figure><img src="displacement.png" alt="mesh before and after smoothing">'

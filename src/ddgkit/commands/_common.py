@@ -86,6 +86,11 @@ FIELDS: dict[str, tuple[str, str]] = {
     "jet_mean_curvature": ("pointwise mean curvature H (osculating jets)", "1/length"),
     "jet_k1": ("maximum principal curvature (osculating jets)", "1/length"),
     "jet_k2": ("minimum principal curvature (osculating jets)", "1/length"),
+    # tangent vectors (vector heat method, SCOPE V2/V5): the report's pictures and viewer field
+    "log_map": ("logarithmic map from the source (checkerboard of its coordinates)", "length"),
+    "log_map_angle": ("angle of the logarithmic map at the source", "radians"),
+    "transport": ("parallel transport of the source's reference direction (arrows)",
+                  "unit vectors"),
 }
 
 #: exponent of length in the units of the signed curvature fields: rounding noise below

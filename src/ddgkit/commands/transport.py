@@ -1,4 +1,4 @@
-"""``ddgkit transport MESH``: parallel transport of a tangent vector by the vector heat method (V5)."""
+"""``ddgkit transport MESH``: parallel transport of a tangent vector (vector heat, V5)."""
 
 from __future__ import annotations
 

@@ -224,7 +224,7 @@ def _texture_colors(u: FloatArray, v: FloatArray, p: float, style: str) -> Float
     return col.astype(np.float32)
 
 
-def _draw_segments(rgb: FloatArray, cov: FloatArray, depth: FloatArray, segs: FloatArray,
+def _draw_segments(rgb: FloatArray, cov: np.ndarray, depth: FloatArray, segs: FloatArray,
                    R: FloatArray, scale: float, W: int, H: int, color: FloatArray,
                    radius: float) -> None:
     """Paint 3D segments (unit frame) into the samples, hidden where behind the z-buffer.

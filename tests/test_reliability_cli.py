@@ -98,3 +98,30 @@ def test_batch_gives_each_bad_file_a_row_and_exits_1(files, tmp_path, capsys):
         row = rows[str(path)]
         assert row["status"] == "error" and re.search(pattern, row["error_message"]), (name, row)
     assert main(["batch", str(ok["good"]), "--out", str(out), "--serial", "--no-progress"]) == 0
+
+
+#: the tangent-vector commands (issue 26): they need an oriented manifold, so a non-manifold
+#: file is a one-line error naming the vertex (a degenerate triangle is fine)
+TANGENT = {
+    "transport": ["-o", "{out}/t.npy"],
+    "logmap": ["-o", "{out}/l.npy"],
+    "trace": ["-o", "{out}/p.npy"],
+}
+
+
+@pytest.mark.parametrize("command", TANGENT)
+def test_tangent_commands_on_bad_degenerate_and_nonmanifold_files(command, files, capsys):
+    d, ok, bad = files
+    extra = [a.format(out=d) for a in TANGENT[command]]
+    for name, (path, pattern) in bad.items():
+        rc = main([command, str(path), *extra])
+        out, err = capsys.readouterr()
+        last = err.strip().splitlines()[-1]
+        assert rc == 1 and "Traceback" not in err + out, name
+        assert last.startswith(f"ddgkit {command}: error: ") and re.search(pattern, last), last
+    assert main([command, str(ok["degenerate"]), *extra]) == 0
+    capsys.readouterr()
+    rc = main([command, str(ok["nonmanifold"]), *extra])
+    out, err = capsys.readouterr()
+    assert rc == 1 and "Traceback" not in err
+    assert err.startswith(f"ddgkit {command}: error: vertex ") and "manifold" in err

@@ -166,7 +166,7 @@ def test_every_public_function_of_V_and_F_takes_a_mesh_object(sphere, tmp_path):
               "dt": 1e-3, "weight": 1.0, "t": 0.1,
               # tangent vectors (issue 26)
               "X": np.zeros_like(V), "z": np.zeros(len(V), dtype=complex), "vectors": [1j],
-              "values": [1.0], "source": 0, "start": 0, "direction": 0.1j}
+              "values": [1.0], "source": 0, "start": 0, "direction": 0.1j, "points": V[:5]}
     differ = []
     for name in names:
         fn = getattr(ddg, name)

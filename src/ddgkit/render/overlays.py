@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_count, as_mesh, as_real
+from .._validate import as_count, as_mesh, as_real, mesh_function
 from ..errors import ParameterError
 from .raster import _vertex_normals
 
@@ -30,6 +30,7 @@ def _spacing(V: FloatArray, F: np.ndarray, count: int) -> float:
     return float(np.sqrt(area / count)) if area > 0 else 1.0
 
 
+@mesh_function
 def tangent_arrows(
     V: ArrayLike,
     F: ArrayLike,
@@ -131,6 +132,7 @@ def tangent_arrows(
     return out
 
 
+@mesh_function
 def path_segments(
     V: ArrayLike, F: ArrayLike, points: ArrayLike, *, offset: float | None = None
 ) -> FloatArray:

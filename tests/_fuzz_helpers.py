@@ -129,7 +129,9 @@ EXTRAS: dict[str, Callable[[int], tuple[tuple, dict]]] = {
     "vector_heat_extend": lambda n: (([0], [1.0]), {}),
     "log_map": lambda n: ((0,), {}),
     "trace_geodesic": lambda n: ((0, 0.1j), {}),
-    # rendering: tiny images
+    # rendering: tiny images; overlays (issue 26)
+    "tangent_arrows": lambda n: ((np.zeros((max(n, 0), 3)),), {}),
+    "path_segments": lambda n: ((np.zeros((1, 3)),), {}),
     "render_mesh": lambda n: ((), {"width": 24, "height": 16, "supersample": 1}),
     "render_fields": lambda n: (({"x": np.zeros(max(n, 0))},), {"width": 64, "height": 64}),
     "viewer_html": lambda n: ((), {}),

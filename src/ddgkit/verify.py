@@ -46,16 +46,17 @@ curve curvatures converge at second order on circles and helices.
 Convergent curvature (SCOPE K3): the rows ``K_*``, ``H_*``, ``principal_*`` and
 ``principal_directions_*`` with the suffix ``jet`` (osculating jets, degree 3,
 2-rings), ``jet4`` (degree 4, 3-rings), ``normal_cycle`` (normal-cycle measure,
-smooth ball of 3 local edge lengths), ``normal_cycle_sqrt`` (the same with
-``r = sqrt(h)``) and ``igl`` (libigl's ``principal_curvature``, its default
+its default: smooth ball of radius ``sqrt(h_v s)``, tapered at boundaries),
+``normal_cycle_3h`` (the same with ``r = 3`` mean edge lengths, a fixed multiple
+of ``h``, untapered) and ``igl`` (libigl's ``principal_curvature``, its default
 5-ring quadric fit; only when libigl is installed) put the convergent
 estimators on the families where the cotan rows read "n/c" (jittered sphere,
-cylinder and ellipsoid) and on regular meshes. Jets are second order
-(degree 3) and third to fourth order (degree 4) on all of them; the
-normal-cycle estimate with a radius proportional to ``h`` levels off at a
-few per cent (its ball-boundary error ``h / r`` does not shrink), with
-``r = sqrt(h)`` it is first order in L2 (in Linf too, except within a row of
-the cylinder's boundary, where the boundary edges carry no bending).
+cylinder and ellipsoid) and on regular meshes. Errors are taken over the same
+vertices as the cotan rows (all but the boundary vertices). Jets are second
+order (degree 3) and third to fourth order (degree 4) on all of them; the
+normal-cycle default is first order in L2 and Linf (its ball grows like
+``sqrt(h)`` relative to ``h``), while ``r = 3 h`` levels off at a few per cent
+(its ball-boundary error ``h / r`` does not shrink).
 
 Examples
 --------
@@ -388,8 +389,9 @@ def _estimate_uncached(s: _Surface, method: str) -> Any:
         return jet_curvatures(s.V, s.F, degree=4)
     if method == "normal_cycle":
         return normal_cycle_curvatures(s.V, s.F)
-    if method == "normal_cycle_sqrt":  # r = sqrt(h) (unit-size surfaces): a convergent radius
-        return normal_cycle_curvatures(s.V, s.F, radius=float(np.sqrt(_mean_edge(s.V, s.F))))
+    if method == "normal_cycle_3h":  # a fixed multiple of h: does not converge
+        return normal_cycle_curvatures(s.V, s.F, radius=3.0 * _mean_edge(s.V, s.F),
+                                       boundary="cut")
     import igl  # method "igl": libigl's quadric fit, its default 5-ring
 
     d1, d2, k1, k2, _bad = igl.principal_curvature(
@@ -543,8 +545,8 @@ SURFACE_QUANTITIES: dict[
         for method, label in (
             ("jet", "osculating jet, degree 3, 2-ring"),
             ("jet4", "osculating jet, degree 4, 3-ring"),
-            ("normal_cycle", "normal cycle, smooth ball r = 3 local h"),
-            ("normal_cycle_sqrt", "normal cycle, smooth ball r = sqrt(h)"),
+            ("normal_cycle", "normal cycle, default: smooth ball r = sqrt(h s), taper"),
+            ("normal_cycle_3h", "normal cycle, smooth ball r = 3 h, no taper"),
             ("igl", "libigl principal_curvature (quadric, 5-ring)"),
         )
         for what, desc in (
@@ -772,7 +774,7 @@ DEFAULT_PLAN: tuple[tuple[str, str, str, tuple[int, ...]], ...] = (
             ("ellipsoid", "regular", (2, 3, 4, 5)),
             ("torus", "regular", (1, 2, 3, 4)),
         )
-        for method in ("jet", "jet4", "normal_cycle", "normal_cycle_sqrt", "igl")
+        for method in ("jet", "jet4", "normal_cycle", "normal_cycle_3h", "igl")
         for what in ("K", "H", "principal")
     ),
     *(

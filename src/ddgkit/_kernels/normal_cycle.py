@@ -10,10 +10,12 @@ For every vertex ``v`` with ball radius ``r[v]``, a breadth-first walk from
 
 where ``area_e`` is the edge's share of its faces' area and ``w_e`` is 1
 (``smooth`` False) or ``(1 - d^2 / r^2)^2`` with ``d`` the distance from
-``v`` to the midpoint of ``e ∩ B`` (``smooth`` True). Inputs are trusted:
+``v`` to the midpoint of ``e ∩ B`` (``smooth`` True); with ``taper`` also times
+``s^2 (3 - 2 s)``, ``s = min(1, d_b / r)``, ``d_b`` the distance to the
+boundary (``dist``, per vertex, linear along the edge) at that midpoint. Inputs are trusted:
 ``V`` (n, 3) float64, ``E`` (e, 2) int64, ``ptr`` (n + 1,) and ``adj`` (2e,)
 int64 the vertex-to-edge incidence in CSR form, ``beta``, ``area_e`` (e,)
-float64, ``r`` (n,) float64, ``T`` (n, 6) and ``area`` (n,) float64 outputs.
+float64, ``r``, ``dist`` (n,) float64, ``T`` (n, 6) and ``area`` (n,) float64 outputs.
 """
 
 from __future__ import annotations
@@ -27,29 +29,29 @@ from ._jit import njit
 
 @njit(cache=True, inline="always")
 def _clip_mid(ax, ay, az, dx, dy, dz, r2):
-    # (fraction inside |x| <= r, squared distance of the inside part's midpoint)
+    # (fraction inside |x| <= r, squared distance of the inside part's midpoint, its parameter)
     A = dx * dx + dy * dy + dz * dz
     if A <= 0.0:
-        return 0.0, 0.0
+        return 0.0, 0.0, 0.0
     B = ax * dx + ay * dy + az * dz
     C = ax * ax + ay * ay + az * az - r2
     disc = B * B - A * C
     if disc <= 0.0:
-        return 0.0, 0.0
+        return 0.0, 0.0, 0.0
     s = math.sqrt(disc)
     t0 = max((-B - s) / A, 0.0)
     t1 = min((-B + s) / A, 1.0)
     if t1 <= t0:
-        return 0.0, 0.0
+        return 0.0, 0.0, 0.0
     tm = 0.5 * (t0 + t1)
     mx = ax + tm * dx
     my = ay + tm * dy
     mz = az + tm * dz
-    return t1 - t0, mx * mx + my * my + mz * mz
+    return t1 - t0, mx * mx + my * my + mz * mz, tm
 
 
 @njit(cache=True)
-def ball_sums(V, E, ptr, adj, beta, area_e, r, smooth, T, area):
+def ball_sums(V, E, ptr, adj, beta, area_e, r, smooth, dist, taper, T, area):
     """Sum the clipped, weighted edge tensor and area of every ball, O(sum of ball sizes)."""
     n = V.shape[0]
     ne = E.shape[0]
@@ -84,10 +86,17 @@ def ball_sums(V, E, ptr, adj, beta, area_e, r, smooth, T, area):
                 dx = V[j, 0] - V[i, 0]
                 dy = V[j, 1] - V[i, 1]
                 dz = V[j, 2] - V[i, 2]
-                frac, dm = _clip_mid(V[i, 0] - px, V[i, 1] - py, V[i, 2] - pz, dx, dy, dz, r2)
+                frac, dm, tm = _clip_mid(V[i, 0] - px, V[i, 1] - py, V[i, 2] - pz,
+                                         dx, dy, dz, r2)
                 if smooth and frac > 0.0:
                     q = 1.0 - dm / r2
                     frac *= q * q
+                    if taper:
+                        # boundary taper: s^2 (3 - 2 s), s = min(1, d / r), d the distance
+                        # to the boundary interpolated to the midpoint
+                        sb = ((1.0 - tm) * dist[i] + tm * dist[j]) / r[v]
+                        if sb < 1.0:
+                            frac *= sb * sb * (3.0 - 2.0 * sb)
                 if frac > 0.0:
                     a += area_e[e] * frac
                     l2 = dx * dx + dy * dy + dz * dz

@@ -57,7 +57,7 @@ _GROUPS = {
 def _method(quantity: str) -> str:
     """The convergent-curvature method a quantity's name ends in ("" for the others)."""
     for suffix, method in (("_jet", "jet"), ("_jet4", "jet"), ("_normal_cycle", "normal_cycle"),
-                           ("_normal_cycle_sqrt", "normal_cycle"), ("_igl", "igl")):
+                           ("_normal_cycle_3h", "normal_cycle"), ("_igl", "igl")):
         if quantity.endswith(suffix):
             return method
     return ""

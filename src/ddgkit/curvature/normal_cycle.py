@@ -35,11 +35,39 @@ Approximations (documented choices):
   :math:`w = (1 - d^2/r^2)^2`, evaluated at the midpoint of each clipped edge
   (distance ``d`` from the vertex), in the tensor and the area alike: a
   weighted average of the same measure. The hard edge of the ball makes the
-  estimate jump as edges enter and leave it, an error of order ``h / r`` that
-  does not shrink when ``r`` is a multiple of ``h``; the kernel removes most of
-  it (measured on jittered unit spheres, subdivisions 3 to 6, largest error of
+  estimate jump as edges enter and leave it; the kernel removes most of that
+  (measured on jittered unit spheres, subdivisions 3 to 6, largest error of
   ``k1, k2``: ``"ball"`` with ``r = 2 h`` 0.13 to 0.24, ``"smooth"`` with
-  ``r = 3 h`` 0.045 to 0.031).
+  ``r = 3 h`` 0.045 to 0.031);
+* the default radius ``r_v = sqrt(h_v s)``, with ``h_v`` the mean length of
+  the edges at ``v`` and ``s = sqrt(A / 4 pi)`` (``A`` the total area: the
+  radius of the sphere of the same area, a length of the mesh itself, so the
+  estimate is invariant under rigid motions and scaling). The error of the
+  average has two parts: the variation of the curvature over the ball,
+  ``O(r^2)``, and the irregularity of the edges at the ball's soft edge,
+  which on irregular meshes does not shrink while ``r / h`` is fixed (with
+  ``r = 3 h`` it levels off at 3-4 % of the curvature on jittered spheres and
+  cylinders, ``ddgkit verify`` row ``normal_cycle_3h``) and measures like
+  ``(h / r)^2`` as the ball grows. ``r ~ sqrt(h s)`` makes both ``O(h)``:
+  first order, in L2 and L-infinity, on regular and jittered spheres,
+  ellipsoids, cylinders and tori (``ddgkit verify``). The price is a ball of
+  about ``s / h`` edges, ``O(n^{3/2})`` in all;
+* ``boundary="taper"`` (default; with ``weight="smooth"``): boundary edges
+  carry no bending, so a ball cut by the boundary sums a measure whose
+  cancellations (the bendings of an irregular mesh telescope between
+  neighbouring edges) are left open along the cut, an error that does not
+  shrink (on the jittered cylinder the largest error stays at 2 % at the
+  first interior row). The taper multiplies the kernel, in the tensor and
+  the area alike, by :math:`\sigma^2 (3 - 2 \sigma)`,
+  :math:`\sigma = \min(1, d_b / r)`, with :math:`d_b` the edge-graph
+  distance to the boundary (Dijkstra, interpolated to the clipped edge's
+  midpoint): the weight then vanishes smoothly at the boundary as it does at
+  the ball's edge, and the estimate is again a weighted average of the
+  measure, over the inside of the mesh. Near a boundary the average is
+  one-sided either way (cut or tapered), so where the curvature varies
+  across the boundary the estimate there carries a bias ``O(r)``; on the
+  cylinder (constant curvature) the taper restores first order.
+  ``boundary="cut"`` keeps the plain cut ball.
 """
 
 from __future__ import annotations
@@ -48,7 +76,7 @@ from typing import Literal
 
 import numpy as np
 
-from .._typing import ArrayLike, FloatArray
+from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_mesh, as_option, as_positive, mesh_function
 from ..geometry.angles import bending_unchecked
 from ..geometry.areas import face_areas_unit
@@ -57,12 +85,13 @@ from ..geometry.normals import vertex_normals_unchecked
 from ..mesh.edges import edge_topology_unchecked
 from .jets import CurvatureEstimate, symmetric_eigen_2x2, tangent_frames
 
-__all__ = ["normal_cycle_curvatures", "NormalCycleWeight"]
+__all__ = ["normal_cycle_curvatures", "NormalCycleWeight", "NormalCycleBoundary"]
 
 NormalCycleWeight = Literal["smooth", "ball"]
+NormalCycleBoundary = Literal["taper", "cut"]
 
-#: default ball radius, in mean lengths of the edges at the vertex
-RADIUS_FACTOR = 3.0
+#: default ball radius: ``RADIUS_FACTOR * sqrt(h_v * s)`` (``normal_cycle_curvatures``)
+RADIUS_FACTOR = 0.7
 
 
 @mesh_function
@@ -72,6 +101,7 @@ def normal_cycle_curvatures(
     *,
     radius: float | None = None,
     weight: NormalCycleWeight = "smooth",
+    boundary: NormalCycleBoundary = "taper",
     degenerate: Degenerate = "mollify",
 ) -> CurvatureEstimate:
     r"""Curvatures from the normal-cycle curvature measure over a ball at every vertex.
@@ -96,12 +126,20 @@ def normal_cycle_curvatures(
         Consistently oriented triangles (outward for the sign convention).
     radius : float, optional
         Radius ``r`` of the balls, in the units of ``V``. Default: at each
-        vertex, ``3`` (``RADIUS_FACTOR``) times the mean length of the edges
-        at that vertex, so the neighbourhood follows the local resolution.
+        vertex ``sqrt(h_v s)`` (``RADIUS_FACTOR`` 1), ``h_v`` the mean length
+        of the edges at the vertex and ``s = sqrt(A / 4 pi)`` for the total
+        area ``A`` (module docstring: why this radius converges and a
+        multiple of ``h`` does not). Pass a smaller radius for speed or to
+        resolve features smaller than ``s``.
     weight : {"smooth", "ball"}
         ``"ball"``: every edge inside the ball counts fully, as in
         Cohen-Steiner and Morvan; ``"smooth"`` (default): weighted by
         ``(1 - d^2 / r^2)^2`` (module docstring).
+    boundary : {"taper", "cut"}
+        ``"taper"`` (default): with ``weight="smooth"``, the kernel also
+        falls smoothly to 0 at the mesh boundary, over a distance ``r``
+        (module docstring); ``"cut"``: the ball is only cut by the boundary.
+        No effect on closed meshes or with ``weight="ball"``.
     degenerate : {"mollify", "raise", "drop"}
         Policy for zero-area faces (their edges get bending angle 0).
 
@@ -112,13 +150,10 @@ def normal_cycle_curvatures(
         orthogonal to ``N`` with ``dir1 x dir2 = N``, ``mean = (k1 + k2) / 2``
         and ``gaussian = k1 k2``, all pointwise (averages over the ball:
         1 / length and 1 / length**2). Positive where the surface is convex
-        with respect to the outward normal (``1/r`` on a sphere). Boundary
-        edges carry no bending, so within ``r`` of a boundary the estimate is
-        biased (on the open cylinder of ``ddgkit verify``, ``k2`` is off by
-        about 2 % of ``k1`` at the first interior row, and this does not
-        shrink under refinement). Vertices no face uses, or whose ball holds no area, get 0
-        curvatures and the zero or arbitrary tangent frame of their normal.
-        Never NaN.
+        with respect to the outward normal (``1/r`` on a sphere). Within ``r``
+        of a boundary the average is one-sided (``boundary``). Vertices no
+        face uses, or whose (tapered) ball holds no area, get 0 curvatures and
+        the zero or arbitrary tangent frame of their normal. Never NaN.
 
     Raises
     ------
@@ -131,7 +166,8 @@ def normal_cycle_curvatures(
     DegenerateError
         With ``degenerate="raise"``, naming a zero-area face.
     ParameterError
-        If ``radius`` is not a positive number or ``weight`` is unknown.
+        If ``radius`` is not a positive number or ``weight`` or ``boundary``
+        is unknown.
 
     See Also
     --------
@@ -140,15 +176,16 @@ def normal_cycle_curvatures(
 
     Notes
     -----
-    Cost O(n b) for ``b`` edges per ball (about 100 with the default radius):
-    one compiled walk per vertex, in the mesh's unit frame. The integrated
-    measure over a fixed region converges at first order in the mesh size
-    (Cohen-Steiner and Morvan); the pointwise average has the ball's
-    boundary error ``O(h / r)`` and the averaging error ``O(r^2)``, so with
-    ``r`` a fixed multiple of ``h`` it is not guaranteed to converge on
-    irregular meshes; pass ``radius`` proportional to ``h^(1/2)`` for a
-    convergent (slower) estimate: first order with ``"smooth"`` on jittered
-    spheres (``ddgkit verify`` reports both).
+    Cost O(n b) for ``b`` edges per ball: one compiled walk per vertex, in
+    the mesh's unit frame, plus one Dijkstra from the boundary (``O(n log n)``,
+    only on meshes with a boundary). With the default radius ``b`` is about
+    ``8 s / h`` (``s / h`` grows like ``sqrt(n)``); with ``radius = c h`` it is
+    about ``12 c^2``. The integrated measure over a fixed region converges at
+    first order in the mesh size (Cohen-Steiner and Morvan); the pointwise
+    average converges when ``r -> 0`` and ``h / r -> 0`` (module docstring);
+    measured with the default on the ``ddgkit verify`` families (finest two
+    levels, L2 / Linf): jittered sphere 1.07 / 1.07, jittered ellipsoid
+    0.96 / 0.93, jittered cylinder 1.58 / 1.73, regular torus 0.98 / 0.98.
 
     References
     ----------
@@ -175,6 +212,7 @@ def normal_cycle_curvatures(
     """
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     as_option(weight, ("smooth", "ball"), "weight")
+    as_option(boundary, ("taper", "cut"), "boundary")
     r_abs = None if radius is None else as_positive(radius, "radius")
     Vv, Ff = as_mesh(V, F)
     n = Vv.shape[0]
@@ -204,13 +242,18 @@ def normal_cycle_curvatures(
     if r_abs is None:
         deg = np.diff(ptr)
         tot = np.bincount(ends, weights=np.repeat(length, 2), minlength=n)
-        r = RADIUS_FACTOR * np.divide(tot, deg, out=np.zeros(n), where=deg > 0)
+        h_v = np.divide(tot, deg, out=np.zeros(n), where=deg > 0)
+        size = np.sqrt(Af.sum() / (4.0 * np.pi))  # radius of the sphere of the same area
+        r = RADIUS_FACTOR * np.sqrt(h_v * size)
     else:
         r = np.full(n, r_abs / s)
+    on_b = t.edge_face_count == 1
+    taper = weight == "smooth" and boundary == "taper" and bool(on_b.any())
+    dist = _boundary_distance(E[on_b], E, length, n, float(r.max())) if taper else r
     T = np.zeros((n, 6))
     area = np.zeros(n)
     ball_sums(Vu, E, ptr, np.ascontiguousarray(adj, dtype=np.int64), np.ascontiguousarray(beta),
-              np.ascontiguousarray(area_e), r, weight == "smooth", T, area)
+              np.ascontiguousarray(area_e), r, weight == "smooth", dist, taper, T, area)
     ok = (area > 0) & np.any(N != 0, axis=1)
     T[ok] /= area[ok, None]
     T[~ok] = 0.0
@@ -232,3 +275,15 @@ def normal_cycle_curvatures(
     H = rescale(0.5 * (lam1 + lam2), s, -1, "curvatures")
     K = rescale(lam1 * lam2, s, -2, "curvatures")  # in the unit frame: no inf from k1 * k2
     return CurvatureEstimate(k1, k2, d1, d2, H, K)
+
+
+def _boundary_distance(Eb: IndexArray, E: IndexArray, length: FloatArray, n: int,
+                       limit: float) -> FloatArray:
+    """Edge-graph distance of every vertex to the boundary, ``inf`` beyond ``limit``."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    G = coo_matrix((length, (E[:, 0], E[:, 1])), shape=(n, n)).tocsr()
+    src = np.unique(Eb)
+    d = dijkstra(G, directed=False, indices=src, min_only=True, limit=limit)
+    return np.ascontiguousarray(d, dtype=np.float64)

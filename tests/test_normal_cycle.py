@@ -53,7 +53,7 @@ def test_sphere_sign_and_values(R, weight):
     V, F = ddg.icosphere(radius=R, subdivisions=4)
     c = normal_cycle_curvatures(V, F, weight=weight)
     assert isinstance(c, CurvatureEstimate)
-    # measured: smooth 8.8e-3 (H) and 1.8e-2 (K); ball 1.6e-2 and 3.2e-2
+    # measured (default radius): smooth 7.0e-3 (H) and 1.4e-2 (K); ball 1.5e-2 and 2.9e-2
     tol = {"smooth": 1e-2, "ball": 2e-2}[weight]
     np.testing.assert_allclose(c.mean * R, 1.0, atol=tol)        # H = +1/R, outward
     np.testing.assert_allclose(c.gaussian * R * R, 1.0, atol=2 * tol)
@@ -93,7 +93,7 @@ def test_cylinder_values_and_swapped_directions():
     r = 0.5
     V, F = ddg.cylinder(radius=r, height=2.0, n_around=64, n_height=33)
     inner = (V[:, 2] > 0.5) & (V[:, 2] < 1.5)
-    for weight, tol in (("smooth", 1e-2), ("ball", 1.5e-2)):     # measured 9.6e-3, 1.2e-2
+    for weight, tol in (("smooth", 2e-3), ("ball", 2e-2)):     # measured 1.1e-3, 1.5e-2
         c = normal_cycle_curvatures(V, F, weight=weight)
         np.testing.assert_allclose(c.k1[inner], 1 / r, rtol=tol)
         np.testing.assert_allclose(c.k2[inner], 0.0, atol=1e-9)
@@ -130,9 +130,10 @@ def test_torus_every_vertex():
         errs.append(max(np.abs(c.k1 - k1).max(), np.abs(c.k2 - k2).max(),
                         np.abs(c.gaussian - k1 * k2).max()))
         assert np.degrees(np.arccos(np.abs(dots(c.dir1, t_tube)).min())) < 0.5
-    # measured 0.20, 0.060, 0.020 (orders 1.7, 1.6) on this regular grid
-    assert errs[0] < 0.22
-    assert np.all(np.log2(np.array(errs[:-1]) / np.array(errs[1:])) > 1.4)
+    # measured 0.133, 0.065, 0.032 (orders 1.04, 1.04) on this regular grid: first order,
+    # the averaging error O(r^2) = O(h) of the default radius
+    assert errs[0] < 0.15
+    assert np.all(np.log2(np.array(errs[:-1]) / np.array(errs[1:])) > 0.9)
 
 
 def test_rigid_motion_and_scaling():
@@ -154,20 +155,63 @@ def test_rigid_motion_and_scaling():
     np.testing.assert_allclose(c3.k1 * s, c2.k1, atol=1e-9)
 
 
-def test_converges_on_jittered_spheres_with_radius_sqrt_h():
-    # r = sqrt(h) on the unit sphere: measured Linf 5.1e-2, 2.2e-2, 9.3e-3, 4.3e-3
-    # (order 1.2, 1.2, 1.1) and L2 1.3e-2, 7.5e-3, 4.0e-3, 2.1e-3 at subdivisions 3 to 6;
-    # the default r = 3 h stays at about 3-4 % (Linf), 0.5 % (L2)
-    errs, errs_default = [], []
+def test_default_converges_on_jittered_spheres():
+    # default r = 0.7 sqrt(h_v s): measured Linf 9.9e-2, 3.6e-2, 1.6e-2 (orders 1.5, 1.2) at
+    # subdivisions 3 to 5; r = 3 h stays at 4.5e-2, 3.1e-2, 3.0e-2
+    errs, errs_3h = [], []
     for sub in (3, 4, 5):
         V, F, h = jittered_sphere(sub, seed=sub)
-        c = normal_cycle_curvatures(V, F, radius=np.sqrt(h))
-        errs.append(max(np.abs(c.k1 - 1).max(), np.abs(c.k2 - 1).max()))
         c = normal_cycle_curvatures(V, F)
-        errs_default.append(max(np.abs(c.k1 - 1).max(), np.abs(c.k2 - 1).max()))
+        errs.append(max(np.abs(c.k1 - 1).max(), np.abs(c.k2 - 1).max()))
+        c = normal_cycle_curvatures(V, F, radius=3 * h)
+        errs_3h.append(max(np.abs(c.k1 - 1).max(), np.abs(c.k2 - 1).max()))
     p = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
-    assert np.all(p > 0.9), (errs, p)
-    assert max(errs_default) < 0.06
+    assert np.all(p > 1.0), (errs, p)
+    assert errs[-1] < 0.02
+    assert errs_3h[-1] > 0.8 * errs_3h[-2] > 0.02      # the fixed multiple of h levels off
+
+
+def test_default_radius_is_sqrt_of_h_times_s():
+    # icosahedron: every edge has the same length h, so every vertex has r = 0.7 sqrt(h s),
+    # s = sqrt(A / 4 pi); the default must equal that explicit radius, at any scale
+    for scale in (1.0, 0.01, 250.0):
+        V, F = ddg.icosphere(scale, 0)
+        h = np.linalg.norm(V[F[0, 0]] - V[F[0, 1]])
+        s = np.sqrt(ddg.face_areas(V, F).sum() / (4 * np.pi))
+        c0 = normal_cycle_curvatures(V, F)
+        c1 = normal_cycle_curvatures(V, F, radius=0.7 * np.sqrt(h * s))
+        np.testing.assert_allclose(c0.k1, c1.k1, rtol=1e-12)
+        np.testing.assert_allclose(c0.k2, c1.k2, rtol=1e-12)
+
+
+def test_taper_does_nothing_on_closed_meshes():
+    V, F, h = jittered_sphere(3, seed=1)
+    a = normal_cycle_curvatures(V, F)
+    b = normal_cycle_curvatures(V, F, boundary="cut")
+    np.testing.assert_array_equal(a.k1, b.k1)
+    np.testing.assert_array_equal(a.k2, b.k2)
+
+
+def test_taper_makes_the_cylinder_converge_to_the_boundary():
+    # the jittered cylinder of ddgkit verify, errors at every non-boundary vertex (as the cotan
+    # rows): measured Linf 6.0e-2, 2.7e-2, 1.1e-2 at levels 2 to 4 (orders 1.2, 1.3); with the
+    # ball only cut by the boundary the first interior row keeps 2-3 %: 3.5e-2, 2.9e-2, 2.9e-2
+    from ddgkit.verify import convergence_study
+
+    s = convergence_study("principal_normal_cycle", surface="cylinder", family="jittered",
+                          levels=(2, 3, 4))
+    assert np.all(s.orders_linf > 1.0) and np.all(s.orders_l2 > 1.2), s
+    assert s.linf[-1] < 0.015
+    import importlib
+
+    verify_mod = importlib.import_module("ddgkit.verify")
+    cut = []
+    for lv in (2, 3, 4):
+        cyl = verify_mod._cylinder("jittered", lv)
+        c = normal_cycle_curvatures(cyl.V, cyl.F, boundary="cut")
+        i = cyl.interior
+        cut.append(max(np.abs(c.k1[i] - 1).max(), np.abs(c.k2[i]).max()))
+    assert cut[-1] > 0.8 * cut[-2] > 0.02, cut
 
 
 # -- bad input and fallbacks ---------------------------------------------------------------
@@ -214,8 +258,8 @@ def test_crosscheck_libigl_on_a_torus():
     c = normal_cycle_curvatures(V, F)
     e_igl = max(np.abs(pv1 - k1).max(), np.abs(pv2 - k2).max())
     e_nc = max(np.abs(c.k1 - k1).max(), np.abs(c.k2 - k2).max())
-    # measured: ours 0.034, libigl's (5-ring quadric) 0.14
-    assert e_nc < 0.04 and e_igl < 0.15
+    # measured: ours 0.037, libigl's (5-ring quadric) 0.14
+    assert e_nc < 0.045 and e_igl < 0.15
     np.testing.assert_allclose(c.k1, pv1, atol=e_igl + e_nc)
     np.testing.assert_allclose(c.k2, pv2, atol=e_igl + e_nc)
     assert np.abs(dots(c.dir1, pd1)).min() > 0.99
@@ -227,12 +271,17 @@ def test_crosscheck_libigl_on_a_torus():
 def test_verify_rows():
     from ddgkit.verify import convergence_study
 
-    # r = sqrt(h): first order in L2 and Linf on the jittered sphere (measured 1.0, 1.0)
-    s = convergence_study("H_normal_cycle_sqrt", surface="sphere", family="jittered",
-                          levels=(3, 4, 5))
-    assert np.all(s.orders_l2 > 0.9) and np.all(s.orders_linf > 0.8)
-    # r = 3 h: levels off on the jittered sphere (measured L2 8.7e-3, 4.4e-3, 3.6e-3)
+    # the default: first order in L2 and Linf on the jittered sphere and ellipsoid
+    # (measured H on the sphere 1.12, 1.17 / 0.94, 1.23; k1, k2 on the ellipsoid
+    # 1.09, 1.07 / 0.71, 1.19)
     s = convergence_study("H_normal_cycle", surface="sphere", family="jittered",
+                          levels=(3, 4, 5))
+    assert np.all(s.orders_l2 > 1.0) and np.all(s.orders_linf > 0.85), s
+    s = convergence_study("principal_normal_cycle", surface="ellipsoid", family="jittered",
+                          levels=(3, 4, 5))
+    assert np.all(s.orders_l2 > 0.9) and s.orders_linf[-1] > 0.9, s
+    # r = 3 h: levels off on the jittered sphere (measured L2 8.7e-3, 4.4e-3, 3.6e-3)
+    s = convergence_study("H_normal_cycle_3h", surface="sphere", family="jittered",
                           levels=(4, 5, 6))
     assert s.l2[-1] > 0.5 * s.l2[-2] and s.l2[-1] < 5e-3
 

@@ -83,11 +83,26 @@ def ball_sums(V, E, ptr, adj, beta, area_e, r, smooth, dist, taper, T, area):
                 estamp[e] = v
                 i = E[e, 0]
                 j = E[e, 1]
+                ax = V[i, 0] - px
+                ay = V[i, 1] - py
+                az = V[i, 2] - pz
                 dx = V[j, 0] - V[i, 0]
                 dy = V[j, 1] - V[i, 1]
                 dz = V[j, 2] - V[i, 2]
-                frac, dm, tm = _clip_mid(V[i, 0] - px, V[i, 1] - py, V[i, 2] - pz,
-                                         dx, dy, dz, r2)
+                bx = ax + dx
+                by = ay + dy
+                bz = az + dz
+                di = ax * ax + ay * ay + az * az
+                dj = bx * bx + by * by + bz * bz
+                if di < r2 and dj < r2:  # wholly inside: no clipping
+                    frac = 1.0
+                    mx = ax + 0.5 * dx
+                    my = ay + 0.5 * dy
+                    mz = az + 0.5 * dz
+                    dm = mx * mx + my * my + mz * mz
+                    tm = 0.5
+                else:
+                    frac, dm, tm = _clip_mid(ax, ay, az, dx, dy, dz, r2)
                 if smooth and frac > 0.0:
                     q = 1.0 - dm / r2
                     frac *= q * q
@@ -108,15 +123,16 @@ def ball_sums(V, E, ptr, adj, beta, area_e, r, smooth, dist, taper, T, area):
                     t3 += c * dy * dy
                     t4 += c * dy * dz
                     t5 += c * dz * dz
-                x = j if i == w else i
-                if vstamp[x] != v:
-                    qx = V[x, 0] - px
-                    qy = V[x, 1] - py
-                    qz = V[x, 2] - pz
-                    if qx * qx + qy * qy + qz * qz < r2:
-                        vstamp[x] = v
-                        stack[top] = x
-                        top += 1
+                if i == w:
+                    x = j
+                    dx2 = dj
+                else:
+                    x = i
+                    dx2 = di
+                if vstamp[x] != v and dx2 < r2:
+                    vstamp[x] = v
+                    stack[top] = x
+                    top += 1
         T[v, 0] = t0
         T[v, 1] = t1
         T[v, 2] = t2

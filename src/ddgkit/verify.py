@@ -46,7 +46,7 @@ curve curvatures converge at second order on circles and helices.
 Convergent curvature (SCOPE K3): the rows ``K_*``, ``H_*``, ``principal_*`` and
 ``principal_directions_*`` with the suffix ``jet`` (osculating jets, degree 3,
 2-rings), ``jet4`` (degree 4, 3-rings), ``normal_cycle`` (normal-cycle measure,
-its default: smooth ball of radius ``sqrt(h_v s)``, tapered at boundaries),
+its default: smooth ball of radius ``0.7 sqrt(h_v s)``, tapered at boundaries),
 ``normal_cycle_3h`` (the same with ``r = 3`` mean edge lengths, a fixed multiple
 of ``h``, untapered) and ``igl`` (libigl's ``principal_curvature``, its default
 5-ring quadric fit; only when libigl is installed) put the convergent
@@ -545,7 +545,7 @@ SURFACE_QUANTITIES: dict[
         for method, label in (
             ("jet", "osculating jet, degree 3, 2-ring"),
             ("jet4", "osculating jet, degree 4, 3-ring"),
-            ("normal_cycle", "normal cycle, default: smooth ball r = sqrt(h s), taper"),
+            ("normal_cycle", "normal cycle, default: smooth ball r = 0.7 sqrt(h s), taper"),
             ("normal_cycle_3h", "normal cycle, smooth ball r = 3 h, no taper"),
             ("igl", "libigl principal_curvature (quadric, 5-ring)"),
         )

@@ -39,7 +39,7 @@ Approximations (documented choices):
   (measured on jittered unit spheres, subdivisions 3 to 6, largest error of
   ``k1, k2``: ``"ball"`` with ``r = 2 h`` 0.13 to 0.24, ``"smooth"`` with
   ``r = 3 h`` 0.045 to 0.031);
-* the default radius ``r_v = sqrt(h_v s)``, with ``h_v`` the mean length of
+* the default radius ``r_v = 0.7 sqrt(h_v s)``, with ``h_v`` the mean length of
   the edges at ``v`` and ``s = sqrt(A / 4 pi)`` (``A`` the total area: the
   radius of the sphere of the same area, a length of the mesh itself, so the
   estimate is invariant under rigid motions and scaling). The error of the
@@ -50,8 +50,11 @@ Approximations (documented choices):
   cylinders, ``ddgkit verify`` row ``normal_cycle_3h``) and measures like
   ``(h / r)^2`` as the ball grows. ``r ~ sqrt(h s)`` makes both ``O(h)``:
   first order, in L2 and L-infinity, on regular and jittered spheres,
-  ellipsoids, cylinders and tori (``ddgkit verify``). The price is a ball of
-  about ``s / h`` edges, ``O(n^{3/2})`` in all;
+  ellipsoids, cylinders and tori (``ddgkit verify``). The factor 0.7
+  balances the two on those surfaces (measured: 0.5 is noise-dominated, 1.0
+  averaging-dominated, with orders below 1 on the ellipsoid at the verify
+  levels) and halves the cost of 1.0. The price is a ball of about
+  ``5 s / h`` edges, ``O(n^{3/2})`` in all;
 * ``boundary="taper"`` (default; with ``weight="smooth"``): boundary edges
   carry no bending, so a ball cut by the boundary sums a measure whose
   cancellations (the bendings of an irregular mesh telescope between
@@ -126,7 +129,7 @@ def normal_cycle_curvatures(
         Consistently oriented triangles (outward for the sign convention).
     radius : float, optional
         Radius ``r`` of the balls, in the units of ``V``. Default: at each
-        vertex ``sqrt(h_v s)`` (``RADIUS_FACTOR`` 1), ``h_v`` the mean length
+        vertex ``0.7 sqrt(h_v s)`` (``RADIUS_FACTOR``), ``h_v`` the mean length
         of the edges at the vertex and ``s = sqrt(A / 4 pi)`` for the total
         area ``A`` (module docstring: why this radius converges and a
         multiple of ``h`` does not). Pass a smaller radius for speed or to
@@ -179,13 +182,16 @@ def normal_cycle_curvatures(
     Cost O(n b) for ``b`` edges per ball: one compiled walk per vertex, in
     the mesh's unit frame, plus one Dijkstra from the boundary (``O(n log n)``,
     only on meshes with a boundary). With the default radius ``b`` is about
-    ``8 s / h`` (``s / h`` grows like ``sqrt(n)``); with ``radius = c h`` it is
-    about ``12 c^2``. The integrated measure over a fixed region converges at
+    ``5 s / h`` (``s / h`` grows like ``sqrt(n)``); with ``radius = c h`` it is
+    about ``11 c^2``: on a 500k-face scan the default is about 10x slower than
+    the cotan principal curvatures, ``radius=3 * h`` (not convergent) about
+    as fast. The integrated measure over a fixed region converges at
     first order in the mesh size (Cohen-Steiner and Morvan); the pointwise
     average converges when ``r -> 0`` and ``h / r -> 0`` (module docstring);
     measured with the default on the ``ddgkit verify`` families (finest two
-    levels, L2 / Linf): jittered sphere 1.07 / 1.07, jittered ellipsoid
-    0.96 / 0.93, jittered cylinder 1.58 / 1.73, regular torus 0.98 / 0.98.
+    levels, L2 / Linf of ``k1, k2``): jittered sphere 1.28 / 1.12, jittered
+    ellipsoid 1.07 / 1.19, jittered cylinder 1.42 / 1.33, regular torus
+    1.03 / 1.03.
 
     References
     ----------

@@ -183,9 +183,10 @@ def normal_cycle_curvatures(
     the mesh's unit frame, plus one Dijkstra from the boundary (``O(n log n)``,
     only on meshes with a boundary). With the default radius ``b`` is about
     ``5 s / h`` (``s / h`` grows like ``sqrt(n)``); with ``radius = c h`` it is
-    about ``11 c^2``: on a 500k-face scan the default is about 10x slower than
-    the cotan principal curvatures, ``radius=3 * h`` (not convergent) about
-    as fast. The integrated measure over a fixed region converges at
+    about ``11 c^2``. Measured on the 496k-face benchmark scan (ogre,
+    subdivided once): 58 s with the default, 27x the cotan principal
+    curvatures; pass ``radius`` of a few edge lengths for speed (not
+    convergent on irregular meshes). The integrated measure over a fixed region converges at
     first order in the mesh size (Cohen-Steiner and Morvan); the pointwise
     average converges when ``r -> 0`` and ``h / r -> 0`` (module docstring);
     measured with the default on the ``ddgkit verify`` families (finest two

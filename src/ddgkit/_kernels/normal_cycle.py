@@ -63,6 +63,11 @@ def ball_sums(V, E, ptr, adj, beta, area_e, r, smooth, dist, taper, T, area):
         py = V[v, 1]
         pz = V[v, 2]
         r2 = r[v] * r[v]
+        if not r2 > 0.0:  # an empty ball (zero radius: all edges at v have length 0)
+            for q6 in range(6):
+                T[v, q6] = 0.0
+            area[v] = 0.0
+            continue
         stack[0] = v
         top = 1
         vstamp[v] = v
@@ -94,7 +99,12 @@ def ball_sums(V, E, ptr, adj, beta, area_e, r, smooth, dist, taper, T, area):
                 bz = az + dz
                 di = ax * ax + ay * ay + az * az
                 dj = bx * bx + by * by + bz * bz
-                if di < r2 and dj < r2:  # wholly inside: no clipping
+                l2 = dx * dx + dy * dy + dz * dz
+                if l2 <= 0.0:  # a zero-length edge holds no measure
+                    frac = 0.0
+                    dm = 0.0
+                    tm = 0.0
+                elif di < r2 and dj < r2:  # wholly inside: no clipping
                     frac = 1.0
                     mx = ax + 0.5 * dx
                     my = ay + 0.5 * dy
@@ -114,7 +124,6 @@ def ball_sums(V, E, ptr, adj, beta, area_e, r, smooth, dist, taper, T, area):
                             frac *= sb * sb * (3.0 - 2.0 * sb)
                 if frac > 0.0:
                     a += area_e[e] * frac
-                    l2 = dx * dx + dy * dy + dz * dz
                     # beta |e ∩ B| e_hat e_hat^T = beta frac (d d^T) / |d|
                     c = beta[e] * frac / math.sqrt(l2)
                     t0 += c * dx * dx

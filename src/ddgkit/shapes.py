@@ -15,6 +15,7 @@ from scipy.spatial import Delaunay
 from ._typing import FloatArray, IndexArray
 from ._validate import as_count, as_nonnegative, as_positive
 from .errors import ParameterError
+from .mesh.polygons import PolygonMesh
 
 __all__ = [
     "icosphere",
@@ -27,6 +28,10 @@ __all__ = [
     "ellipse",
     "helix",
     "trefoil",
+    "quad_cube",
+    "quad_sphere",
+    "quad_torus",
+    "quad_grid",
 ]
 
 
@@ -613,3 +618,196 @@ def trefoil(k: int = 200) -> FloatArray:
     return np.stack(
         [np.sin(t) + 2 * np.sin(2 * t), np.cos(t) - 2 * np.cos(2 * t), -np.sin(3 * t)], 1
     )
+
+
+# -- quad meshes (PolygonMesh; SCOPE P4/P5) ----------------------------------------------
+
+
+def _quad_mesh(V: FloatArray, Q: IndexArray) -> PolygonMesh:
+    offsets = np.arange(0, 4 * Q.shape[0] + 1, 4, dtype=np.int64)
+    return PolygonMesh(V, offsets, Q.reshape(-1))
+
+
+def _cube_grid(n: int) -> tuple[FloatArray, IndexArray]:
+    """Points ``(i, j, k) / n * 2 - 1`` on the surface of ``[-1, 1]^3`` and outward quads."""
+    g = np.arange(n + 1)
+    I, J, K = np.meshgrid(g, g, g, indexing="ij")
+    on = (I == 0) | (I == n) | (J == 0) | (J == n) | (K == 0) | (K == n)
+    lookup = -np.ones((n + 1,) * 3, dtype=np.int64)
+    lookup[on] = np.arange(int(on.sum()))
+    V = np.stack([I[on], J[on], K[on]], axis=1) * (2.0 / n) - 1.0
+    quads = []
+    a, b = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    a, b = a.ravel(), b.ravel()
+    for ax in range(3):
+        bx, cx = (ax + 1) % 3, (ax + 2) % 3
+        for side in (0, n):
+            corners = []
+            for da, db in ((0, 0), (1, 0), (1, 1), (0, 1)):
+                idx = [np.zeros_like(a)] * 3
+                idx[ax] = np.full_like(a, side)
+                idx[bx] = a + da
+                idx[cx] = b + db
+                corners.append(lookup[idx[0], idx[1], idx[2]])
+            q = np.stack(corners, axis=1)
+            quads.append(q if side == n else q[:, ::-1])
+    return V, np.concatenate(quads)
+
+
+def quad_cube(n: int = 4) -> PolygonMesh:
+    """The surface of the cube ``[-1, 1]^3``, each face split into ``n x n`` squares.
+
+    Closed forms: area 24, Euler characteristic 2, genus 0.
+
+    Parameters
+    ----------
+    n : int
+        Squares along each edge of the cube (``>= 1``).
+
+    Returns
+    -------
+    PolygonMesh
+        ``6 n^2 + 2`` vertices and ``6 n^2`` outward-oriented quads.
+
+    Raises
+    ------
+    ParameterError
+        If ``n < 1``.
+
+    Examples
+    --------
+    >>> P = quad_cube(2)
+    >>> P.n_vertices, P.n_faces, P.euler_characteristic()
+    (26, 24, 2)
+    """
+    n = as_count(n, "n", minimum=1)
+    V, Q = _cube_grid(n)
+    return _quad_mesh(V, Q)
+
+
+def quad_sphere(radius: float = 1.0, n: int = 8) -> PolygonMesh:
+    r"""Quad sphere: the split cube of :func:`quad_cube` projected onto a sphere.
+
+    The grid on each cube face is first spaced by :math:`\tan(\pi u / 4)`
+    (equal angles), then every point is scaled to length ``radius``, so the
+    quads are nearly uniform and non-planar. Closed forms: ``H = 1/r``,
+    ``K = 1/r**2``, area ``4 pi r**2``, Euler characteristic 2.
+
+    Parameters
+    ----------
+    radius : float
+        Sphere radius ``r``.
+    n : int
+        Quads along each edge of the cube (``>= 1``).
+
+    Returns
+    -------
+    PolygonMesh
+        ``6 n^2 + 2`` vertices on the sphere, ``6 n^2`` outward quads.
+
+    Raises
+    ------
+    ParameterError
+        If ``radius <= 0`` or ``n < 1``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> P = quad_sphere(2.0, 3)
+    >>> bool(np.allclose(np.linalg.norm(P.V, axis=1), 2.0)), P.n_faces
+    (True, 54)
+    """
+    r = as_positive(radius, "radius")
+    n = as_count(n, "n", minimum=1)
+    V, Q = _cube_grid(n)
+    V = np.tan(V * (np.pi / 4))
+    V = r * V / np.linalg.norm(V, axis=1, keepdims=True)
+    return _quad_mesh(V, Q)
+
+
+def quad_torus(
+    major: float = 1.0, minor: float = 0.4, n_major: int = 32, n_minor: int = 16
+) -> PolygonMesh:
+    """Torus of revolution about the z axis, as a grid of quads.
+
+    The vertices are those of :func:`torus` (vertex ``i * n_minor + j`` at
+    ``u = 2 pi i / n_major``, ``v = 2 pi j / n_minor``); each grid cell is one
+    outward quad. Closed forms as in :func:`torus`; Euler characteristic 0.
+
+    Parameters
+    ----------
+    major : float
+        Distance ``R`` from the axis to the tube centre.
+    minor : float
+        Tube radius ``r``, ``0 < r < R``.
+    n_major : int
+        Quads around the axis (``>= 3``).
+    n_minor : int
+        Quads around the tube (``>= 3``).
+
+    Returns
+    -------
+    PolygonMesh
+        ``n_major * n_minor`` vertices and as many quads.
+
+    Raises
+    ------
+    ParameterError
+        If ``minor >= major`` or a size is too small.
+
+    Examples
+    --------
+    >>> P = quad_torus(n_major=8, n_minor=4)
+    >>> P.n_faces, P.euler_characteristic(), P.genus()
+    (32, 0, 1)
+    """
+    V, _ = torus(major, minor, n_major, n_minor)
+    nu, nv = int(n_major), int(n_minor)
+    i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
+    i, j = i.ravel(), j.ravel()
+    i1, j1 = (i + 1) % nu, (j + 1) % nv
+    Q = np.stack([i * nv + j, i1 * nv + j, i1 * nv + j1, i * nv + j1], axis=1)
+    return _quad_mesh(V, Q)
+
+
+def quad_grid(nx: int = 10, ny: int = 10, *, width: float = 1.0, height: float = 1.0) -> PolygonMesh:
+    """Flat ``nx x ny`` grid of quads on ``[0, width] x [0, height]`` in ``z = 0``.
+
+    Closed forms: area ``width * height``, ``H = K = 0``, one boundary loop,
+    Euler characteristic 1.
+
+    Parameters
+    ----------
+    nx, ny : int
+        Quads along x and y (``>= 1``).
+    width, height : float
+        Size of the rectangle.
+
+    Returns
+    -------
+    PolygonMesh
+        Vertex ``i * (ny + 1) + j`` at ``(width i / nx, height j / ny, 0)``;
+        quads counter-clockwise seen from ``+z``.
+
+    Raises
+    ------
+    ParameterError
+        If a size is not positive.
+
+    Examples
+    --------
+    >>> P = quad_grid(3, 2)
+    >>> P.n_vertices, P.n_faces, P.n_boundary_loops()
+    (12, 6, 1)
+    """
+    nx = as_count(nx, "nx", minimum=1)
+    ny = as_count(ny, "ny", minimum=1)
+    w = as_positive(width, "width")
+    h = as_positive(height, "height")
+    X, Y = np.meshgrid(np.linspace(0, w, nx + 1), np.linspace(0, h, ny + 1), indexing="ij")
+    V = np.stack([X.ravel(), Y.ravel(), np.zeros(X.size)], axis=1)
+    i, j = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    i, j = i.ravel(), j.ravel()
+    m = ny + 1
+    Q = np.stack([i * m + j, (i + 1) * m + j, (i + 1) * m + j + 1, i * m + j + 1], axis=1)
+    return _quad_mesh(V, Q)

@@ -3,14 +3,19 @@
 from __future__ import annotations
 
 import os
+from typing import Literal, overload
+
+import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import mesh_function
 from ..errors import ParameterError
+from ..mesh.polygons import PolygonMesh
 from ._common import PathLike, as_flag, as_path, fail, memory_guard, merge_coincident
 from .obj import read_obj, write_obj
 from .off import read_off, write_off
 from .ply import read_ply, write_ply
+from .polygon_mesh import read_polygon_mesh, write_polygon_mesh
 from .stl import read_stl, write_stl
 
 __all__ = ["read_mesh", "write_mesh", "MESH_FORMATS"]
@@ -32,14 +37,26 @@ def _format(path: str, fmt: str | None) -> str:
     return ext
 
 
+@overload
+def read_mesh(path: PathLike, *, triangulate: bool = ..., merge_vertices: bool = ...,
+              format: str | None = ..., polygons: Literal[False] = ...
+              ) -> tuple[FloatArray, IndexArray]: ...
+
+
+@overload
+def read_mesh(path: PathLike, *, triangulate: bool = ..., merge_vertices: bool = ...,
+              format: str | None = ..., polygons: Literal[True]) -> PolygonMesh: ...
+
+
 def read_mesh(
     path: PathLike,
     *,
     triangulate: bool = False,
     merge_vertices: bool = False,
     format: str | None = None,
-) -> tuple[FloatArray, IndexArray]:
-    r"""Vertices and triangles of a mesh file (OFF, OBJ, PLY or STL).
+    polygons: bool = False,
+) -> tuple[FloatArray, IndexArray] | PolygonMesh:
+    r"""Vertices and triangles (or polygons) of a mesh file (OFF, OBJ, PLY or STL).
 
     The format comes from the extension (case-insensitive) unless ``format``
     is given, and the file is read by :func:`read_off`, :func:`read_obj`,
@@ -63,6 +80,13 @@ def read_mesh(
         vertices per facet.
     format : {'off', 'obj', 'ply', 'stl'}, optional
         Override the extension.
+    polygons : bool
+        Keep the faces as read and return a
+        :class:`~ddgkit.mesh.polygons.PolygonMesh` (face offsets and
+        indices); ``triangulate`` and ``merge_vertices`` are then not
+        allowed. A face with fewer than 3 corners, a repeated corner or an
+        index out of range is an error naming the face. STL holds only
+        triangles, each read as a polygon of 3 corners.
 
     Returns
     -------
@@ -70,6 +94,8 @@ def read_mesh(
         Vertex positions.
     F : (m, 3) numpy.ndarray of int64
         Triangles as 0-based indices into ``V``.
+    P : PolygonMesh
+        Instead of ``(V, F)`` with ``polygons=True``.
 
     Raises
     ------
@@ -106,11 +132,26 @@ def read_mesh(
     >>> V2, F2 = read_mesh(path)
     >>> bool(np.array_equal(V, V2) and np.array_equal(F, F2))
     True
+
+    A quad kept as a quad:
+
+    >>> import ddgkit as ddg
+    >>> write_mesh(path.with_suffix(".obj"), ddg.quad_grid(2, 1))
+    >>> read_mesh(path.with_suffix(".obj"), polygons=True).counts.tolist()
+    [4, 4]
     """
     p = as_path(path)
     fmt = _format(p, format)
     triangulate = as_flag(triangulate, "triangulate")
     merge_vertices = as_flag(merge_vertices, "merge_vertices")
+    if as_flag(polygons, "polygons"):
+        if triangulate or merge_vertices:
+            raise ParameterError("`polygons=True` keeps the faces as read; it takes neither "
+                                 "`triangulate` nor `merge_vertices`", parameter="polygons")
+        if fmt == "stl":
+            V, F = read_stl(p)
+            return PolygonMesh(V, np.arange(0, 3 * F.shape[0] + 1, 3), F.reshape(-1))
+        return read_polygon_mesh(p, fmt)
     if fmt == "stl":
         return read_stl(p, merge_vertices=merge_vertices)
     reader = {"off": read_off, "obj": read_obj, "ply": read_ply}[fmt]
@@ -121,16 +162,15 @@ def read_mesh(
     return V, F
 
 
-@mesh_function
 def write_mesh(
     path: PathLike,
-    V: ArrayLike,
-    F: ArrayLike,
+    V: ArrayLike | PolygonMesh,
+    F: ArrayLike | None = None,
     *,
     binary: bool | None = None,
     format: str | None = None,
 ) -> None:
-    r"""Write a triangle mesh as OFF, OBJ, PLY or STL, chosen by extension.
+    r"""Write a triangle mesh (or a polygon mesh) as OFF, OBJ, PLY or STL, chosen by extension.
 
     The format comes from the extension (case-insensitive) unless ``format``
     is given; the file is written by :func:`write_off`, :func:`write_obj`,
@@ -144,8 +184,11 @@ def write_mesh(
     ----------
     path : str or os.PathLike
         The file to write (overwritten).
-    V : (n, 3) array_like of float
-        Vertex positions; must be finite.
+    V : (n, 3) array_like of float, or PolygonMesh
+        Vertex positions; must be finite. Or a
+        :class:`~ddgkit.mesh.polygons.PolygonMesh` (without ``F``), written
+        with each face's own number of corners to OBJ, OFF or PLY (STL holds
+        only triangles: an error).
     F : (m, 3) array_like of int
         Triangles as 0-based indices into ``V``.
     binary : bool, optional
@@ -187,6 +230,42 @@ def write_mesh(
     >>> path.read_text().splitlines()[:2]
     ['OFF', '3 1 0']
     """
+    if isinstance(V, PolygonMesh):
+        if F is not None:
+            raise ParameterError("write_mesh(path, P) takes a PolygonMesh without `F`",
+                                 parameter="F")
+        _write_polygons(path, V, binary, format)
+        return
+    if F is None:  # a mesh object (trimesh, meshio, ...) in place of V, F
+        _write_triangles(path, V, binary=binary, format=format)  # type: ignore[call-arg]
+        return
+    _write_triangles(path, V, F, binary=binary, format=format)
+
+
+def _write_polygons(path: PathLike, P: PolygonMesh, binary: bool | None,
+                    format: str | None) -> None:
+    p = as_path(path)
+    fmt = _format(p, format)
+    if binary is not None:
+        binary = as_flag(binary, "binary")
+    if fmt == "stl":
+        raise ParameterError("STL holds only triangles; write a PolygonMesh as OBJ, OFF or PLY",
+                             parameter="format")
+    if fmt in ("off", "obj") and binary:
+        raise ParameterError(f"ddgkit writes {fmt.upper()} as ASCII only; use binary=None "
+                             "or False, or write PLY for a binary file", parameter="binary")
+    write_polygon_mesh(p, fmt, P, True if binary is None else binary)
+
+
+@mesh_function
+def _write_triangles(
+    path: PathLike,
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    binary: bool | None = None,
+    format: str | None = None,
+) -> None:
     p = as_path(path)
     fmt = _format(p, format)
     if binary is not None:

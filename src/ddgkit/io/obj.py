@@ -131,6 +131,15 @@ _COMPILED_MIN_BYTES = 1 << 20
 
 
 def _parse_obj(buf: np.ndarray, path: str, triangulate: bool) -> tuple[FloatArray, IndexArray]:
+    V, flat, counts = parse_obj_polygons(buf, path, triangulate)
+    if counts.size == 0 or bool(np.all(counts == 3)):
+        return V, np.ascontiguousarray(flat.reshape(-1, 3), dtype=np.int64)
+    return V, polygon_triangles(flat, counts, V)
+
+
+def parse_obj_polygons(buf: np.ndarray, path: str,
+                       triangulate: bool) -> tuple[FloatArray, np.ndarray, np.ndarray]:
+    """``(V, flat, counts)``: the faces as read, before any triangulation."""
     # binary data (a NUL byte, found at memchr speed) goes straight to the NumPy
     # route, which refuses it in its first chunk: no numba import for a file of zeros
     if buf.size >= _COMPILED_MIN_BYTES and find_byte(buf, b"\x00") < 0:
@@ -140,7 +149,7 @@ def _parse_obj(buf: np.ndarray, path: str, triangulate: bool) -> tuple[FloatArra
         # read exactly as below; anything else (and a file without records, for its
         # message) is left to the NumPy route
         if status == 0 and (V.shape[0] or F.shape[0]):
-            return V, F
+            return V, F.reshape(-1), np.full(F.shape[0], 3, dtype=np.int64)
     V_parts: list[np.ndarray] = [np.zeros((0, 3))]
     flat_parts: list[np.ndarray] = [np.zeros(0, dtype=np.int64)]
     k_parts: list[np.ndarray] = [np.zeros(0, dtype=np.int64)]
@@ -178,10 +187,7 @@ def _parse_obj(buf: np.ndarray, path: str, triangulate: bool) -> tuple[FloatArra
             fail(path, f"face {int(face[b])} refers to vertex {int(raw[b])}, but the file has "
                  f"{nv} vertices", line=int(line[b]), face=int(face[b]), vertex=int(raw[b]))
     V = np.concatenate(V_parts)
-    flat, counts = np.concatenate(flat_parts), np.concatenate(k_parts)
-    if counts.size == 0 or bool(np.all(counts == 3)):
-        return V, np.ascontiguousarray(flat.reshape(-1, 3), dtype=np.int64)
-    return V, polygon_triangles(flat, counts, V)
+    return V, np.concatenate(flat_parts), np.concatenate(k_parts)
 
 
 def _vertices(text: Text, vl: np.ndarray, row0: int) -> FloatArray:

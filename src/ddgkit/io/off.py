@@ -230,6 +230,15 @@ def _header(buf: np.ndarray, path: str) -> _Header:
 
 
 def _parse_off(buf: np.ndarray, path: str, triangulate: bool) -> tuple[FloatArray, IndexArray]:
+    V, flat, counts = parse_off_polygons(buf, path, triangulate)
+    if counts.size == 0 or bool(np.all(counts == 3)):
+        return V, np.ascontiguousarray(flat.reshape(-1, 3), dtype=np.int64)
+    return V, polygon_triangles(flat, counts, V)
+
+
+def parse_off_polygons(buf: np.ndarray, path: str,
+                       triangulate: bool) -> tuple[FloatArray, np.ndarray, np.ndarray]:
+    """``(V, flat, counts)``: the faces as read, before any triangulation."""
     h = _header(buf, path)
     ncoord = h.dim + h.homogeneous
     got = None
@@ -243,9 +252,7 @@ def _parse_off(buf: np.ndarray, path: str, triangulate: bool) -> tuple[FloatArra
         V, flat, counts = _body(buf, path, h, triangulate)
     else:
         V = got
-    if counts.size == 0 or bool(np.all(counts == 3)):
-        return V, np.ascontiguousarray(flat.reshape(-1, 3), dtype=np.int64)
-    return V, polygon_triangles(flat, counts, V)
+    return V, np.asarray(flat, dtype=np.int64), np.asarray(counts, dtype=np.int64)
 
 
 def _finish_vertices(X: np.ndarray, homogeneous: bool) -> FloatArray | None:

@@ -301,6 +301,17 @@ def _type(name: str, path: str, line: int) -> str:
 
 
 def _parse_ply(buf: np.ndarray, path: str, triangulate: bool) -> tuple[FloatArray, IndexArray]:
+    return _parse_ply_parts(buf, path, triangulate, False)[:2]  # type: ignore[return-value]
+
+
+def parse_ply_polygons(buf: np.ndarray, path: str) -> tuple[FloatArray, np.ndarray, np.ndarray]:
+    """``(V, flat, counts)``: the faces as read (triangle strips as triangles)."""
+    V, flat, counts = _parse_ply_parts(buf, path, True, True)
+    return V, flat, counts
+
+
+def _parse_ply_parts(buf: np.ndarray, path: str, triangulate: bool,
+                     keep: bool) -> tuple[FloatArray, np.ndarray, np.ndarray]:
     fmt, elements, body, end_line = _parse_header(buf, path)
     vert = next((e for e in elements if e.name == "vertex"), None)
     if vert is None:
@@ -322,15 +333,28 @@ def _parse_ply(buf: np.ndarray, path: str, triangulate: bool) -> tuple[FloatArra
         V, faces = _read_binary(buf, path, elements, vert, xyz_i, body, _FORMATS[fmt] or "<")
     n = V.shape[0]
     F_parts = []
+    flat_parts: list[np.ndarray] = [np.zeros(0, dtype=np.int64)]
+    k_parts: list[np.ndarray] = [np.zeros(0, dtype=np.int64)]
     for name, flat, counts, where in sorted(faces, key=lambda f: f[0] != "face"):
-        if name == "face":
+        if name == "face" and keep:
+            _faces(flat, counts, where, V, triangulate, keep=True)
+            flat_parts.append(np.asarray(flat, dtype=np.int64))
+            k_parts.append(np.asarray(counts, dtype=np.int64))
+        elif name == "face":
             F_parts.append(_faces(flat, counts, where, V, triangulate))
+        elif keep:
+            S = _strips(flat, counts, where, n)
+            flat_parts.append(np.asarray(S, dtype=np.int64).reshape(-1))
+            k_parts.append(np.full(S.shape[0], 3, dtype=np.int64))
         else:
             F_parts.append(_strips(flat, counts, where, n))
+    if keep:
+        return V, np.concatenate(flat_parts), np.concatenate(k_parts)
+    empty = np.zeros(0)
     if len(F_parts) == 1:
-        return V, np.ascontiguousarray(F_parts[0], dtype=np.int64)
+        return V, np.ascontiguousarray(F_parts[0], dtype=np.int64), empty
     F = np.concatenate(F_parts) if F_parts else np.zeros((0, 3), dtype=np.int64)
-    return V, np.ascontiguousarray(F, dtype=np.int64)
+    return V, np.ascontiguousarray(F, dtype=np.int64), empty
 
 
 def _read_binary(buf: np.ndarray, path: str, elements: list[_Element], vert: _Element,
@@ -354,7 +378,7 @@ Where = Callable[[int], tuple[str, dict]]
 
 
 def _faces(flat: np.ndarray, k: np.ndarray, where: Where, V: FloatArray,
-           triangulate: bool) -> IndexArray:
+           triangulate: bool, keep: bool = False) -> IndexArray:
     """Triangles of the faces ``flat`` (``k`` corners each), checked against ``V``."""
     nv = V.shape[0]
     few = np.flatnonzero(k < 3)
@@ -373,6 +397,8 @@ def _faces(flat: np.ndarray, k: np.ndarray, where: Where, V: FloatArray,
         r = int(np.searchsorted(np.cumsum(k), i, side="right"))
         _fail_at(where, r, f"face {r} refers to vertex {int(flat[i])}, but the file has "
                  f"{nv} vertices", face=r, vertex=int(flat[i]))
+    if keep:
+        return flat
     if np.all(k == 3):
         return flat.reshape(-1, 3)
     return polygon_triangles(flat, k, V)

@@ -101,6 +101,7 @@ from .geodesics import (  # noqa: F401
     GeodesicTracer,
     HeatMethodDistanceSolver,
     PointCloudHeatSolver,
+    PolygonHeatSolver,
     VectorHeatSolver,
     dijkstra_distance,
     fast_marching_distance,
@@ -109,6 +110,7 @@ from .geodesics import (  # noqa: F401
     isolines,
     log_map,
     point_cloud_heat_distance,
+    polygon_heat_distance,
     trace_geodesic,
     vector_heat_extend,
     vector_heat_transport,
@@ -214,6 +216,10 @@ from .mesh.halfedge import (  # noqa: F401
     vertex_faces,
     vertex_neighbors,
 )
+from .mesh.polygons import (  # noqa: F401
+    PolygonMesh,
+    polygon_mesh,
+)
 from .mesh.topology import (  # noqa: F401
     ConnectedComponents,
     connected_components,
@@ -262,6 +268,14 @@ from .operators.mass import (  # noqa: F401
     mass_matrix,
     mass_matrix_intrinsic,
 )
+from .operators.polygon import (  # noqa: F401
+    PolygonOperators,
+    polygon_laplacian,
+    polygon_mass,
+    polygon_mean_curvature_normal,
+    polygon_operators,
+    virtual_vertex_weights,
+)
 from .operators.uniform import (  # noqa: F401
     uniform_laplacian,
 )
@@ -305,6 +319,10 @@ from .shapes import (  # noqa: F401
     grid,
     helix,
     icosphere,
+    quad_cube,
+    quad_grid,
+    quad_sphere,
+    quad_torus,
     torus,
     trefoil,
     uv_sphere,
@@ -318,6 +336,7 @@ from .smoothing import (  # noqa: F401
     fairing,
     implicit_smoothing,
     mean_curvature_flow,
+    polygon_implicit_smoothing,
 )
 from .solvers import (  # noqa: F401
     DirichletSPDSolver,
@@ -390,6 +409,9 @@ __all__ = [
     "is_oriented",
     "is_orientable",
     "orient",
+    # mesh.polygons
+    "PolygonMesh",
+    "polygon_mesh",
     # io
     "read_mesh",
     "write_mesh",
@@ -486,6 +508,13 @@ __all__ = [
     # operators.connection
     "connection_laplacian",
     "connection_laplacian_intrinsic",
+    # operators.polygon
+    "PolygonOperators",
+    "virtual_vertex_weights",
+    "polygon_operators",
+    "polygon_laplacian",
+    "polygon_mass",
+    "polygon_mean_curvature_normal",
     # pointcloud
     "Neighbors",
     "as_points",
@@ -555,6 +584,7 @@ __all__ = [
     # backward_euler
     "BackwardEulerStepper",
     # smoothing
+    "polygon_implicit_smoothing",
     "explicit_smoothing",
     "explicit_time_step_limit",
     "ImplicitSmoothingSolver",
@@ -587,6 +617,8 @@ __all__ = [
     "indicator_function",
     "random_function",
     # geodesics
+    "PolygonHeatSolver",
+    "polygon_heat_distance",
     "dijkstra_distance",
     "fast_marching_distance",
     "FastMarchingDistanceSolver",
@@ -637,6 +669,10 @@ __all__ = [
     "ellipse",
     "helix",
     "trefoil",
+    "quad_cube",
+    "quad_sphere",
+    "quad_torus",
+    "quad_grid",
     # verify
     "ConvergenceStudy",
     "convergence_study",

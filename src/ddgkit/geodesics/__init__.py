@@ -12,6 +12,8 @@
   exponential map (SCOPE V3).
 * :func:`point_cloud_heat_distance` / :class:`PointCloudHeatSolver`: the heat
   method on point clouds (SCOPE P3).
+* :func:`polygon_heat_distance` / :class:`PolygonHeatSolver`: the heat method
+  on polygon meshes with the polygon Laplacian (SCOPE P5).
 """
 
 from .dijkstra import dijkstra_distance
@@ -21,8 +23,11 @@ from .paths import geodesic_path, isolines
 from .tracing import GeodesicTrace, GeodesicTracer, trace_geodesic
 from .vector_heat import VectorHeatSolver, log_map, vector_heat_extend, vector_heat_transport
 from .point_cloud import PointCloudHeatSolver, point_cloud_heat_distance
+from .polygon_heat import PolygonHeatSolver, polygon_heat_distance
 
 __all__ = [
+    "PolygonHeatSolver",
+    "polygon_heat_distance",
     "dijkstra_distance",
     "fast_marching_distance",
     "FastMarchingDistanceSolver",

@@ -37,6 +37,7 @@ from .halfedge import (
     vertex_faces,
     vertex_neighbors,
 )
+from .polygons import PolygonMesh, polygon_mesh
 from .topology import (
     ConnectedComponents,
     connected_components,
@@ -46,6 +47,9 @@ from .topology import (
 )
 
 __all__ = [
+    # polygons
+    "PolygonMesh",
+    "polygon_mesh",
     # edges
     "EdgeTopology",
     "edge_topology",

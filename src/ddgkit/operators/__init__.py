@@ -25,9 +25,23 @@ from .intrinsic_delaunay import (
 )
 from .laplacian import cotan_laplacian, cotan_laplacian_intrinsic
 from .mass import mass_matrix, mass_matrix_intrinsic
+from .polygon import (
+    PolygonOperators,
+    polygon_laplacian,
+    polygon_mass,
+    polygon_mean_curvature_normal,
+    polygon_operators,
+    virtual_vertex_weights,
+)
 from .uniform import uniform_laplacian
 
 __all__ = [
+    "PolygonOperators",
+    "polygon_laplacian",
+    "polygon_mass",
+    "polygon_mean_curvature_normal",
+    "polygon_operators",
+    "virtual_vertex_weights",
     "cotan_laplacian",
     "cotan_laplacian_intrinsic",
     "mass_matrix",

@@ -44,8 +44,10 @@ from .energy import FairingSolver, constrained_fairing, fairing
 from .explicit import explicit_smoothing, explicit_time_step_limit
 from .flow import mean_curvature_flow
 from .implicit import ImplicitSmoothingSolver, implicit_smoothing
+from .polygon import polygon_implicit_smoothing
 
 __all__ = [
+    "polygon_implicit_smoothing",
     "LaplacianKind",
     "explicit_smoothing",
     "explicit_time_step_limit",

@@ -129,7 +129,9 @@ def virtual_vertex_weights(P: PolygonMesh) -> FloatArray:
             xs[ok] = np.linalg.solve(S[ok], b[ok][:, :, None])[:, :, 0]
         G = np.einsum("gki,gkj->gij", X, X)
         y = np.einsum("gij,gj->gi", np.linalg.pinv(G, rcond=1e-12, hermitian=True), xs)
-        w[pos] = np.einsum("gkd,gd->gk", X, y) + 1.0 / k
+        wy = np.einsum("gkd,gd->gk", X, y)
+        # X is centred, so the weights of X y sum to 0 but for rounding: remove it
+        w[pos] = wy - wy.mean(axis=1, keepdims=True) + 1.0 / k
     return w
 
 

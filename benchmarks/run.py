@@ -458,6 +458,34 @@ def _(c):
     return lambda: s.compute_distance(0)
 
 
+# -- polygon-mesh heat method (issue 27, P5) ------------------------------------------------------
+o = op("polygon_heat", "polygon-mesh heat method: construct + one distance query", "op",
+       max_faces=150_000,
+       note="on a quad sphere of 99,846 quads (ddgkit.quad_sphere(1.0, 129): the split cube "
+            "projected to the sphere), not on the row's mesh; source vertex 0; defaults of both "
+            "(Bunge et al. 2020 polygon Laplacian in both); run at the 100k size only")
+
+
+def _quad_sphere(c: Ctx) -> Any:
+    return c.cached("quad_sphere129", lambda: ddg_fn("quad_sphere", "shapes")(1.0, 129))
+
+
+@impl(o, "ddgkit")
+def _(c):
+    S = ddg_fn("PolygonHeatSolver", "geodesics")
+    P = _quad_sphere(c)
+    return lambda: S(P).distance([0])
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    S = peer_fn("potpourri3d", "PolygonMeshHeatSolver")
+    P = _quad_sphere(c)
+    V, Q = np.array(P.V), np.array(P.indices).reshape(-1, 4)
+    src = np.array([0])
+    return lambda: S(V, Q).compute_distance(src)
+
+
 # -- mass matrices --------------------------------------------------------------------------------
 o = op("mass_voronoi", "mass matrix (mixed Voronoi)", "assembly")
 
@@ -1532,6 +1560,9 @@ CALLS: dict[tuple[str, str], str] = {
         "robust_laplacian.point_cloud_laplacian(P, mollify_factor=1e-5, n_neighbors=30)",
     ("pointcloud_heat_precompute", "potpourri3d"): "pp3d.PointCloudHeatSolver(P)",
     ("pointcloud_heat_query", "potpourri3d"): "s.compute_distance(0)",
+    ("polygon_heat", "ddgkit"): "ddgkit.PolygonHeatSolver(P).distance([0])",
+    ("polygon_heat", "potpourri3d"):
+        "pp3d.PolygonMeshHeatSolver(V, quads).compute_distance(np.array([0]))",
     ("robust_laplacian", "igl.intrinsic_delaunay_cotmatrix"):
         "igl.intrinsic_delaunay_cotmatrix(V, F)",
     ("mass_voronoi", "igl"): "igl.massmatrix(V, F, igl.MASSMATRIX_TYPE_VORONOI)",

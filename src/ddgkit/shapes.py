@@ -637,8 +637,8 @@ def _cube_grid(n: int) -> tuple[FloatArray, IndexArray]:
     lookup[on] = np.arange(int(on.sum()))
     V = np.stack([I[on], J[on], K[on]], axis=1) * (2.0 / n) - 1.0
     quads = []
-    a, b = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-    a, b = a.ravel(), b.ravel()
+    A2, B2 = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    a, b = A2.ravel(), B2.ravel()
     for ax in range(3):
         bx, cx = (ax + 1) % 3, (ax + 2) % 3
         for side in (0, n):
@@ -763,14 +763,16 @@ def quad_torus(
     """
     V, _ = torus(major, minor, n_major, n_minor)
     nu, nv = int(n_major), int(n_minor)
-    i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
-    i, j = i.ravel(), j.ravel()
+    I2, J2 = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
+    i, j = I2.ravel(), J2.ravel()
     i1, j1 = (i + 1) % nu, (j + 1) % nv
     Q = np.stack([i * nv + j, i1 * nv + j, i1 * nv + j1, i * nv + j1], axis=1)
     return _quad_mesh(V, Q)
 
 
-def quad_grid(nx: int = 10, ny: int = 10, *, width: float = 1.0, height: float = 1.0) -> PolygonMesh:
+def quad_grid(
+    nx: int = 10, ny: int = 10, *, width: float = 1.0, height: float = 1.0
+) -> PolygonMesh:
     """Flat ``nx x ny`` grid of quads on ``[0, width] x [0, height]`` in ``z = 0``.
 
     Closed forms: area ``width * height``, ``H = K = 0``, one boundary loop,
@@ -806,8 +808,8 @@ def quad_grid(nx: int = 10, ny: int = 10, *, width: float = 1.0, height: float =
     h = as_positive(height, "height")
     X, Y = np.meshgrid(np.linspace(0, w, nx + 1), np.linspace(0, h, ny + 1), indexing="ij")
     V = np.stack([X.ravel(), Y.ravel(), np.zeros(X.size)], axis=1)
-    i, j = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
-    i, j = i.ravel(), j.ravel()
+    I2, J2 = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    i, j = I2.ravel(), J2.ravel()
     m = ny + 1
     Q = np.stack([i * m + j, (i + 1) * m + j, (i + 1) * m + j + 1, i * m + j + 1], axis=1)
     return _quad_mesh(V, Q)

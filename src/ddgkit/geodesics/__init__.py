@@ -20,10 +20,10 @@ from .dijkstra import dijkstra_distance
 from .fast_marching import FastMarchingDistanceSolver, fast_marching_distance
 from .heat_method import HeatBoundary, HeatMethodDistanceSolver, heat_method_distance
 from .paths import geodesic_path, isolines
-from .tracing import GeodesicTrace, GeodesicTracer, trace_geodesic
-from .vector_heat import VectorHeatSolver, log_map, vector_heat_extend, vector_heat_transport
 from .point_cloud import PointCloudHeatSolver, point_cloud_heat_distance
 from .polygon_heat import PolygonHeatSolver, polygon_heat_distance
+from .tracing import GeodesicTrace, GeodesicTracer, trace_geodesic
+from .vector_heat import VectorHeatSolver, log_map, vector_heat_extend, vector_heat_transport
 
 __all__ = [
     "PolygonHeatSolver",

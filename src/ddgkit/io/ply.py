@@ -301,7 +301,8 @@ def _type(name: str, path: str, line: int) -> str:
 
 
 def _parse_ply(buf: np.ndarray, path: str, triangulate: bool) -> tuple[FloatArray, IndexArray]:
-    return _parse_ply_parts(buf, path, triangulate, False)[:2]  # type: ignore[return-value]
+    V, F, _ = _parse_ply_parts(buf, path, triangulate, False)
+    return V, F
 
 
 def parse_ply_polygons(buf: np.ndarray, path: str) -> tuple[FloatArray, np.ndarray, np.ndarray]:

@@ -31,8 +31,9 @@ def read_polygon_mesh(path: str, fmt: str) -> PolygonMesh:
         except FileFormatError:
             raise
         except MeshError as e:  # a repeated corner: name the file as well
-            raise FileFormatError(f"{path}: {e.message}", path=path, face=e.face,
-                                  vertex=e.vertex) from None
+            raise FileFormatError(f"{path}: {e.message}", path=path,
+                                  face=getattr(e, "face", None),
+                                  vertex=getattr(e, "vertex", None)) from None
 
 
 def _face_text(P: PolygonMesh, prefix: str, base: int, with_count: bool) -> str:

@@ -260,7 +260,7 @@ class PolygonMesh:
         return int(np.unique(lab[B[:, 0]]).size)
 
     def n_components(self) -> int:
-        """Number of connected pieces (vertices joined by polygon edges; unreferenced ones not counted).
+        """Number of connected pieces (joined by polygon edges; unused vertices not counted).
 
         Returns
         -------
@@ -458,7 +458,8 @@ class PolygonMesh:
 
         Examples
         --------
-        >>> PolygonMesh([[0, 0], [1, 0], [0, 1], [1, 1]], [0, 3, 6], [0, 1, 2, 1, 3, 2]).triangles().tolist()
+        >>> P = PolygonMesh([[0, 0], [1, 0], [0, 1], [1, 1]], [0, 3, 6], [0, 1, 2, 1, 3, 2])
+        >>> P.triangles().tolist()
         [[0, 1, 2], [1, 3, 2]]
         """
         tri = np.flatnonzero(self.counts == 3)

@@ -166,7 +166,7 @@ class PolygonOperators(NamedTuple):
     F_refined: IndexArray
 
 
-def _refine(P: PolygonMesh) -> tuple[FloatArray, IndexArray, sp.csr_array]:
+def _refine(P: PolygonMesh) -> tuple[np.ndarray, np.ndarray, sp.csr_array]:
     n = P.n_vertices
     counts = P.counts
     big = counts > 3

@@ -129,9 +129,12 @@ def test_round_trip(tmp_path, ext, binary):
 
 
 def test_round_trip_large_quad_mesh(tmp_path):
-    P = ddg.quad_sphere(1.0, 20)
+    # text files over 1 MiB: the compiled readers are offered them first
+    P = ddg.quad_sphere(1.0, 60)
     for ext in ("obj", "off", "ply"):
         ddg.write_mesh(tmp_path / f"s.{ext}", P)
+        if ext != "ply":
+            assert (tmp_path / f"s.{ext}").stat().st_size > 1 << 20
         Q = ddg.read_mesh(tmp_path / f"s.{ext}", polygons=True)
         assert np.array_equal(Q.indices, P.indices) and np.array_equal(Q.V, P.V)
         assert Q.euler_characteristic() == 2
@@ -169,6 +172,12 @@ def test_read_polygons_parameters(tmp_path):
     ddg.write_mesh(tmp_path / "t.stl", V, F)
     T = ddg.read_mesh(tmp_path / "t.stl", polygons=True)
     assert T.n_faces == F.shape[0] and bool(np.all(T.counts == 3))
+    # a large triangle file read as polygons through the compiled readers
+    Vb, Fb = ddg.icosphere(1.0, 6)
+    for ext in ("obj", "off"):
+        ddg.write_mesh(tmp_path / f"big.{ext}", Vb, Fb)
+        B = ddg.read_mesh(tmp_path / f"big.{ext}", polygons=True)
+        assert np.array_equal(B.indices, Fb.ravel()) and np.array_equal(B.V, Vb)
     # the triangle writer still takes mesh objects in place of V, F
     ddg.write_mesh(tmp_path / "t.obj", ddg.Mesh(V, F))
     assert ddg.read_mesh(tmp_path / "t.obj")[1].shape == F.shape

@@ -39,7 +39,7 @@ class PolygonHeatSolver:
 
     Parameters
     ----------
-    P : PolygonMesh
+    mesh : PolygonMesh
         The polygon mesh.
     t : float, optional
         Diffusion time (length squared); default :math:`h^2` with ``h`` the
@@ -50,7 +50,7 @@ class PolygonHeatSolver:
     Raises
     ------
     MeshError
-        If ``P`` is not a :class:`PolygonMesh`.
+        If ``mesh`` is not a :class:`PolygonMesh`.
     ParameterError
         If ``t`` is not positive.
 
@@ -80,8 +80,9 @@ class PolygonHeatSolver:
     True
     """
 
-    def __init__(self, P: PolygonMesh, *, t: float | None = None,
+    def __init__(self, mesh: PolygonMesh, *, t: float | None = None,
                  backend: Backend = "auto") -> None:
+        P = mesh
         ops = polygon_operators(P)
         self._n = n = P.n_vertices
         self._backend = cast(Backend, choose_backend(backend, few_solves=True))
@@ -167,13 +168,13 @@ class PolygonHeatSolver:
         return d
 
 
-def polygon_heat_distance(P: PolygonMesh, sources: ArrayLike, *,
+def polygon_heat_distance(mesh: PolygonMesh, sources: ArrayLike, *,
                           t: float | None = None) -> FloatArray:
     """Heat-method geodesic distance on a polygon mesh (see :class:`PolygonHeatSolver`).
 
     Parameters
     ----------
-    P : PolygonMesh
+    mesh : PolygonMesh
         The polygon mesh.
     sources : int or (s,) array_like of int
         Source vertices.
@@ -188,7 +189,7 @@ def polygon_heat_distance(P: PolygonMesh, sources: ArrayLike, *,
     Raises
     ------
     MeshError
-        If ``P`` is not a :class:`PolygonMesh`.
+        If ``mesh`` is not a :class:`PolygonMesh`.
     ParameterError
         For a bad source or ``t``.
 
@@ -199,4 +200,4 @@ def polygon_heat_distance(P: PolygonMesh, sources: ArrayLike, *,
     >>> float(d[0])
     0.0
     """
-    return PolygonHeatSolver(P, t=t).distance(sources)
+    return PolygonHeatSolver(mesh, t=t).distance(sources)

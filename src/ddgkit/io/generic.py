@@ -8,8 +8,8 @@ from typing import Literal, overload
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import mesh_function
-from ..errors import ParameterError
+from .._validate import mesh_arrays, mesh_function
+from ..errors import MeshError, ParameterError
 from ..mesh.polygons import PolygonMesh
 from ._common import PathLike, as_flag, as_path, fail, memory_guard, merge_coincident
 from .obj import read_obj, write_obj
@@ -236,6 +236,9 @@ def write_mesh(
                                  parameter="F")
         _write_polygons(path, V, binary, format)
         return
+    if F is None and mesh_arrays(V) is None:
+        raise MeshError("write_mesh needs the faces `F` with vertex positions `V` (or a mesh "
+                        "object, or a PolygonMesh, alone)")
     if F is None:  # a mesh object (trimesh, meshio, ...) in place of V, F
         _write_triangles(path, V, binary=binary, format=format)  # type: ignore[call-arg]
         return

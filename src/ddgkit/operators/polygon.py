@@ -54,7 +54,7 @@ def _as_polygon_mesh(P: object) -> PolygonMesh:
     return P
 
 
-def virtual_vertex_weights(P: PolygonMesh) -> FloatArray:
+def virtual_vertex_weights(mesh: PolygonMesh) -> FloatArray:
     r"""Affine weights of the squared-area-minimising virtual vertex of each polygon.
 
     For the polygon :math:`(x_1, \dots, x_k)` with sides
@@ -73,7 +73,7 @@ def virtual_vertex_weights(P: PolygonMesh) -> FloatArray:
 
     Parameters
     ----------
-    P : PolygonMesh
+    mesh : PolygonMesh
         The polygon mesh.
 
     Returns
@@ -86,7 +86,7 @@ def virtual_vertex_weights(P: PolygonMesh) -> FloatArray:
     Raises
     ------
     MeshError
-        If ``P`` is not a :class:`PolygonMesh`.
+        If ``mesh`` is not a :class:`PolygonMesh`.
 
     Notes
     -----
@@ -103,7 +103,7 @@ def virtual_vertex_weights(P: PolygonMesh) -> FloatArray:
     >>> ddg.virtual_vertex_weights(ddg.quad_grid(1, 1)).tolist()
     [0.25, 0.25, 0.25, 0.25]
     """
-    P = _as_polygon_mesh(P)
+    P = _as_polygon_mesh(mesh)
     counts = P.counts
     w = np.empty(P.indices.size)
     ks = np.unique(counts)
@@ -191,7 +191,7 @@ def _refine(P: PolygonMesh) -> tuple[np.ndarray, np.ndarray, sp.csr_array]:
     return V_ext, F_ext, Pm
 
 
-def polygon_operators(P: PolygonMesh) -> PolygonOperators:
+def polygon_operators(mesh: PolygonMesh) -> PolygonOperators:
     r"""Polygon Laplacian ``W``, lumped mass, prolongation and refined mesh (Bunge et al. 2020).
 
     .. math::
@@ -206,7 +206,7 @@ def polygon_operators(P: PolygonMesh) -> PolygonOperators:
 
     Parameters
     ----------
-    P : PolygonMesh
+    mesh : PolygonMesh
         The polygon mesh.
 
     Returns
@@ -217,7 +217,7 @@ def polygon_operators(P: PolygonMesh) -> PolygonOperators:
     Raises
     ------
     MeshError
-        If ``P`` is not a :class:`PolygonMesh`.
+        If ``mesh`` is not a :class:`PolygonMesh`.
 
     See Also
     --------
@@ -243,7 +243,7 @@ def polygon_operators(P: PolygonMesh) -> PolygonOperators:
     >>> bool(abs(ops.W @ np.ones(26)).max() < 1e-12)
     True
     """
-    P = _as_polygon_mesh(P)
+    P = _as_polygon_mesh(mesh)
     V_ext, F_ext, Pm = _refine(P)
     WT = cotan_laplacian(V_ext, F_ext)
     aT = mass_matrix(V_ext, F_ext, kind="barycentric").diagonal()
@@ -255,14 +255,14 @@ def polygon_operators(P: PolygonMesh) -> PolygonOperators:
     return PolygonOperators(W, Pm.T @ aT, Pm, V_ext, F_ext)
 
 
-def polygon_laplacian(P: PolygonMesh) -> sp.csr_array:
+def polygon_laplacian(mesh: PolygonMesh) -> sp.csr_array:
     r"""The polygon Laplacian stiffness ``W = P^T W_T P`` (integrated, PSD).
 
     See :func:`polygon_operators` for the construction and conventions.
 
     Parameters
     ----------
-    P : PolygonMesh
+    mesh : PolygonMesh
         The polygon mesh.
 
     Returns
@@ -274,7 +274,7 @@ def polygon_laplacian(P: PolygonMesh) -> sp.csr_array:
     Raises
     ------
     MeshError
-        If ``P`` is not a :class:`PolygonMesh`.
+        If ``mesh`` is not a :class:`PolygonMesh`.
 
     Examples
     --------
@@ -284,10 +284,10 @@ def polygon_laplacian(P: PolygonMesh) -> sp.csr_array:
     >>> bool(abs((W @ P.V[:, 0])[5]) < 1e-12)  # linear precision at an interior vertex
     True
     """
-    return polygon_operators(P).W
+    return polygon_operators(mesh).W
 
 
-def polygon_mass(P: PolygonMesh) -> sp.csr_array:
+def polygon_mass(mesh: PolygonMesh) -> sp.csr_array:
     r"""The lumped polygon mass ``diag(P^T M_T 1)`` (areas, integrated).
 
     See :func:`polygon_operators`; on a triangle mesh it equals
@@ -295,7 +295,7 @@ def polygon_mass(P: PolygonMesh) -> sp.csr_array:
 
     Parameters
     ----------
-    P : PolygonMesh
+    mesh : PolygonMesh
         The polygon mesh.
 
     Returns
@@ -306,7 +306,7 @@ def polygon_mass(P: PolygonMesh) -> sp.csr_array:
     Raises
     ------
     MeshError
-        If ``P`` is not a :class:`PolygonMesh`.
+        If ``mesh`` is not a :class:`PolygonMesh`.
 
     Examples
     --------
@@ -314,11 +314,11 @@ def polygon_mass(P: PolygonMesh) -> sp.csr_array:
     >>> round(float(ddg.polygon_mass(ddg.quad_grid(2, 2)).sum()), 12)
     1.0
     """
-    m = polygon_operators(P).mass
+    m = polygon_operators(mesh).mass
     return sp.csr_array(sp.diags_array(m, format="csr"))
 
 
-def polygon_mean_curvature_normal(P: PolygonMesh) -> FloatArray:
+def polygon_mean_curvature_normal(mesh: PolygonMesh) -> FloatArray:
     r"""Mean curvature normal ``H n = M^{-1} W x / 2`` of a polygon mesh (pointwise).
 
     With ddgkit's signs (``W`` positive semi-definite, ``H = (k1 + k2)/2``
@@ -328,7 +328,7 @@ def polygon_mean_curvature_normal(P: PolygonMesh) -> FloatArray:
 
     Parameters
     ----------
-    P : PolygonMesh
+    mesh : PolygonMesh
         The polygon mesh.
 
     Returns
@@ -339,7 +339,7 @@ def polygon_mean_curvature_normal(P: PolygonMesh) -> FloatArray:
     Raises
     ------
     MeshError
-        If ``P`` is not a :class:`PolygonMesh`.
+        If ``mesh`` is not a :class:`PolygonMesh`.
 
     See Also
     --------
@@ -359,6 +359,7 @@ def polygon_mean_curvature_normal(P: PolygonMesh) -> FloatArray:
     >>> bool(abs(H.mean() - 0.5) < 0.01)
     True
     """
+    P = _as_polygon_mesh(mesh)
     ops = polygon_operators(P)
     WX = np.asarray(ops.W @ P.V)
     m = ops.mass

@@ -15,7 +15,7 @@ from ..solvers import SPDSolver
 __all__ = ["polygon_implicit_smoothing"]
 
 
-def polygon_implicit_smoothing(P: PolygonMesh, u: ArrayLike | None = None, *, dt: float,
+def polygon_implicit_smoothing(mesh: PolygonMesh, u: ArrayLike | None = None, *, dt: float,
                                steps: int = 1) -> FloatArray:
     r"""Backward-Euler smoothing ``(M + dt W) u_{k+1} = M u_k`` on a polygon mesh.
 
@@ -25,10 +25,10 @@ def polygon_implicit_smoothing(P: PolygonMesh, u: ArrayLike | None = None, *, dt
 
     Parameters
     ----------
-    P : PolygonMesh
+    mesh : PolygonMesh
         The polygon mesh.
     u : (n,) or (n, d) array_like of float, optional
-        The signal; default the positions ``P.V`` (smoothing the surface).
+        The signal; default the positions ``mesh.V`` (smoothing the surface).
     dt : float
         Time step (length squared), positive.
     steps : int
@@ -43,7 +43,7 @@ def polygon_implicit_smoothing(P: PolygonMesh, u: ArrayLike | None = None, *, dt
     Raises
     ------
     MeshError
-        If ``P`` is not a :class:`PolygonMesh` or ``u`` has the wrong number
+        If ``mesh`` is not a :class:`PolygonMesh` or ``u`` has the wrong number
         of rows or is not finite.
     ParameterError
         If ``dt`` is not positive or ``steps < 1``.
@@ -63,8 +63,9 @@ def polygon_implicit_smoothing(P: PolygonMesh, u: ArrayLike | None = None, *, dt
     >>> bool(v.std() < u.std())
     True
     """
-    if not isinstance(P, PolygonMesh):
-        raise MeshError(f"expected a PolygonMesh, got {type(P).__name__}")
+    if not isinstance(mesh, PolygonMesh):
+        raise MeshError(f"expected a PolygonMesh, got {type(mesh).__name__}")
+    P = mesh
     h = as_positive(dt, "dt")
     k = as_count(steps, "steps", minimum=1)
     U = np.array(P.V if u is None else u, dtype=np.float64)

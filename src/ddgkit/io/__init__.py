@@ -8,6 +8,10 @@ array of 0-based triangles. Polygons are triangulated only on request
 :class:`~ddgkit.errors.FileFormatError` whose message starts with
 ``path:line:`` (or ``path: byte N:`` in a binary file).
 
+Polygon meshes (SCOPE P4): ``read_mesh(path, polygons=True)`` keeps the faces
+of an OBJ, OFF or PLY file as read and returns a
+:class:`~ddgkit.mesh.polygons.PolygonMesh`; ``write_mesh(path, P)`` writes one.
+
 Point clouds (SCOPE P1): :func:`read_points` and :func:`write_points` read and
 write points with optional normals as PLY (vertex element), XYZ or NPY.
 """

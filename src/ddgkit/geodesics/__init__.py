@@ -12,6 +12,8 @@
   exponential map (SCOPE V3).
 * :func:`point_cloud_heat_distance` / :class:`PointCloudHeatSolver`: the heat
   method on point clouds (SCOPE P3).
+* :func:`polygon_heat_distance` / :class:`PolygonHeatSolver`: the heat method
+  on polygon meshes with the polygon Laplacian (SCOPE P5).
 """
 
 from .dijkstra import dijkstra_distance
@@ -19,10 +21,13 @@ from .fast_marching import FastMarchingDistanceSolver, fast_marching_distance
 from .heat_method import HeatBoundary, HeatMethodDistanceSolver, heat_method_distance
 from .paths import geodesic_path, isolines
 from .point_cloud import PointCloudHeatSolver, point_cloud_heat_distance
+from .polygon_heat import PolygonHeatSolver, polygon_heat_distance
 from .tracing import GeodesicTrace, GeodesicTracer, trace_geodesic
 from .vector_heat import VectorHeatSolver, log_map, vector_heat_extend, vector_heat_transport
 
 __all__ = [
+    "PolygonHeatSolver",
+    "polygon_heat_distance",
     "dijkstra_distance",
     "fast_marching_distance",
     "FastMarchingDistanceSolver",

@@ -35,10 +35,12 @@ def _spread_bits(x: IndexArray) -> IndexArray:
 def _morton_order(V: FloatArray) -> IndexArray:
     """Vertex order along a Z-order curve: neighbours end up close in memory."""
     lo, hi = column_extremes(V)
+    # halved (exactly) so that spans near the float64 limit stay finite
+    lo, hi = 0.5 * lo, 0.5 * hi
     span = float((hi - lo).max())
     if not span > 0:
         return np.arange(V.shape[0], dtype=np.int64)
-    q = np.minimum(((V - lo) / span * 1024.0).astype(np.int64), 1023)
+    q = np.minimum(((0.5 * V - lo) / span * 1024.0).astype(np.int64), 1023)
     key = _spread_bits(q[:, 0]) | (_spread_bits(q[:, 1]) << 1) | (_spread_bits(q[:, 2]) << 2)
     return np.argsort(key, kind="stable").astype(np.int64)
 

@@ -10,10 +10,28 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._typing import ArrayLike, FloatArray
+from .._frame import pow2_scale
+from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_mesh, as_real, mesh_function
-from ..errors import ParameterError
+from ..errors import MeshError, ParameterError
 from .raster import _vertex_normals
+
+
+def _unit_normals(V: FloatArray, F: IndexArray) -> FloatArray:
+    """Area-weighted unit vertex normals of ``V`` scaled by a power of two.
+
+    Normals do not depend on the scale; the cross products of huge edges would overflow.
+    """
+    s = pow2_scale(float(np.abs(V).max())) if V.size else 1.0
+    return _vertex_normals(V / s, F)
+
+
+def _finite_segments(out: FloatArray, what: str) -> FloatArray:
+    """Return ``out``, or raise MeshError when the lifted segments leave float64's range."""
+    if not np.isfinite(out).all():
+        raise MeshError(f"the {what} of this mesh leave the float64 range (coordinates near "
+                        "1e308); scale the mesh down first")
+    return out
 
 __all__ = ["tangent_arrows", "path_segments"]
 
@@ -24,10 +42,11 @@ _HEAD = 0.35
 
 def _spacing(V: FloatArray, F: np.ndarray, count: int) -> float:
     """Spacing ``sqrt(area / count)`` of ``count`` evenly spread points on the surface."""
-    e1 = V[F[:, 1]] - V[F[:, 0]]
-    e2 = V[F[:, 2]] - V[F[:, 0]]
+    sc = pow2_scale(float(np.abs(V).max())) if V.size else 1.0  # huge or tiny meshes
+    e1 = (V[F[:, 1]] - V[F[:, 0]]) / sc
+    e2 = (V[F[:, 2]] - V[F[:, 0]]) / sc
     area = 0.5 * float(np.linalg.norm(np.cross(e1, e2), axis=1).sum())
-    return float(np.sqrt(area / count)) if area > 0 else 1.0
+    return float(np.sqrt(area / count)) * sc if area > 0 else 1.0
 
 
 @mesh_function
@@ -117,7 +136,7 @@ def tangent_arrows(
     _, first = np.unique(cells, axis=0, return_index=True)
     pick = used[np.sort(first)]
     pick = pick[size[pick] > 0]
-    N = _vertex_normals(V, F)[pick]
+    N = _unit_normals(V, F)[pick]
     P = V[pick] + lift * N
     D = A[pick] * (ell / top)
     tip = P + D
@@ -129,7 +148,7 @@ def tangent_arrows(
     out[0::3, 0], out[0::3, 1] = P, tip
     out[1::3, 0], out[1::3, 1] = tip, tip - back + wing
     out[2::3, 0], out[2::3, 1] = tip, tip - back - wing
-    return out
+    return _finite_segments(out, "arrows")
 
 
 @mesh_function
@@ -186,11 +205,12 @@ def path_segments(
         raise ParameterError(f"`points` row {i} is not finite", parameter="points", index=i)
     used = np.unique(F.ravel())
     if offset is None:
-        diag = float(np.linalg.norm(np.ptp(V[used], axis=0))) if used.size else 1.0
-        lift = 0.002 * diag
+        sc = pow2_scale(float(np.abs(V).max())) if V.size else 1.0
+        diag = float(np.linalg.norm(np.ptp(V[used] / sc, axis=0))) if used.size else 1.0
+        lift = (0.002 * diag) * sc
     else:
         lift = as_real(offset, "offset")
     if used.size:
         _, j = cKDTree(V[used]).query(P)
-        P = P + lift * _vertex_normals(V, F)[used[j]]
-    return np.stack([P[:-1], P[1:]], axis=1)
+        P = P + lift * _unit_normals(V, F)[used[j]]
+    return _finite_segments(np.stack([P[:-1], P[1:]], axis=1), "path segments")

@@ -43,8 +43,9 @@ _HEAD = 0.35
 def _spacing(V: FloatArray, F: np.ndarray, count: int) -> float:
     """Spacing ``sqrt(area / count)`` of ``count`` evenly spread points on the surface."""
     sc = pow2_scale(float(np.abs(V).max())) if V.size else 1.0  # huge or tiny meshes
-    e1 = (V[F[:, 1]] - V[F[:, 0]]) / sc
-    e2 = (V[F[:, 2]] - V[F[:, 0]]) / sc
+    Vs = V / sc
+    e1 = Vs[F[:, 1]] - Vs[F[:, 0]]
+    e2 = Vs[F[:, 2]] - Vs[F[:, 0]]
     area = 0.5 * float(np.linalg.norm(np.cross(e1, e2), axis=1).sum())
     return float(np.sqrt(area / count)) * sc if area > 0 else 1.0
 
@@ -132,7 +133,9 @@ def tangent_arrows(
     top = float(size[used].max()) if used.size else 0.0
     if top == 0.0:
         return np.zeros((0, 2, 3))
-    cells = np.floor((V[used] - V[used].min(axis=0)) / h).astype(np.int64)
+    sc = pow2_scale(float(np.abs(V).max()))  # scaled: no overflow near the float64 limit
+    Vu = V[used] / sc
+    cells = np.floor((Vu - Vu.min(axis=0)) / (h / sc)).astype(np.int64)
     _, first = np.unique(cells, axis=0, return_index=True)
     pick = used[np.sort(first)]
     pick = pick[size[pick] > 0]
@@ -211,6 +214,8 @@ def path_segments(
     else:
         lift = as_real(offset, "offset")
     if used.size:
-        _, j = cKDTree(V[used]).query(P)
+        sc = pow2_scale(float(max(np.abs(V).max(), np.abs(P).max())))
+        _, j = cKDTree(V[used] / sc).query(P / sc)  # scaled: distances stay finite
+        j = np.minimum(j, used.size - 1)  # no neighbour at all (never for finite input)
         P = P + lift * _unit_normals(V, F)[used[j]]
     return _finite_segments(np.stack([P[:-1], P[1:]], axis=1), "path segments")

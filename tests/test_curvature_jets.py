@@ -2,35 +2,11 @@
 
 import numpy as np
 import pytest
+from _surfaces import dots, jittered_sphere, torus_truth
 
 import ddgkit as ddg
 from ddgkit.curvature.jets import CurvatureEstimate, jet_curvatures
 from ddgkit.errors import MeshError, ParameterError
-
-
-def dots(A, B):
-    return np.einsum("ij,ij->i", A, B)
-
-
-def jittered_sphere(sub, seed, amount=0.3):
-    V, F = ddg.icosphere(1.0, sub)
-    h = ddg.face_edge_lengths(V, F).mean()
-    rng = np.random.default_rng(seed)
-    d = rng.uniform(-1, 1, size=V.shape)
-    d -= dots(d, V)[:, None] * V
-    V = V + amount * h * d
-    return V / np.linalg.norm(V, axis=1, keepdims=True), F
-
-
-def torus_truth(R, r, nu, nv):
-    V, F = ddg.torus(major=R, minor=r, n_major=nu, n_minor=nv)
-    i = np.arange(len(V))
-    u, v = 2 * np.pi * (i // nv) / nu, 2 * np.pi * (i % nv) / nv
-    k1 = np.full(len(V), 1 / r)
-    k2 = np.cos(v) / (R + r * np.cos(v))
-    t_tube = np.stack([-np.sin(v) * np.cos(u), -np.sin(v) * np.sin(u), np.cos(v)], 1)
-    return V, F, k1, k2, t_tube
-
 
 # -- closed forms ------------------------------------------------------------------------
 
@@ -100,7 +76,7 @@ def test_torus_every_vertex(degree):
     R, r = 2.0, 0.7
     errs = []
     for nu, nv in ((48, 24), (96, 48)):
-        V, F, k1, k2, t_tube = torus_truth(R, r, nu, nv)
+        V, F, k1, k2, t_tube, _ = torus_truth(R, r, nu, nv)
         c = jet_curvatures(V, F, degree=degree)
         K = k1 * k2
         H = 0.5 * (k1 + k2)
@@ -137,7 +113,7 @@ def test_converges_on_jittered_spheres(degree, order):
     # degree 4 6.7e-3, 4.5e-4, 3.3e-5 (order 4), at subdivisions 3, 4, 5
     errs = []
     for sub in (3, 4, 5):
-        V, F = jittered_sphere(sub, seed=sub)
+        V, F, _ = jittered_sphere(sub, seed=sub)
         c = jet_curvatures(V, F, degree=degree)
         errs.append(max(np.abs(c.k1 - 1).max(), np.abs(c.k2 - 1).max()))
     p = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
@@ -210,7 +186,7 @@ def test_bad_mesh_names_the_face():
 def test_crosscheck_libigl_quadric_fit():
     igl = pytest.importorskip("igl")
     R, r = 2.0, 0.7
-    V, F, k1, k2, _ = torus_truth(R, r, 96, 48)
+    V, F, k1, k2, *_ = torus_truth(R, r, 96, 48)
     pd1, pd2, pv1, pv2, _bad = igl.principal_curvature(V, F, radius=2)
     c = jet_curvatures(V, F, degree=2, rings=2)
     # the same estimator family (a quadric over the 2-ring): both near the truth, and

@@ -2,35 +2,12 @@
 
 import numpy as np
 import pytest
+from _surfaces import dots, jittered_sphere, torus_truth
 
 import ddgkit as ddg
 from ddgkit.curvature.jets import CurvatureEstimate
 from ddgkit.curvature.normal_cycle import normal_cycle_curvatures
 from ddgkit.errors import MeshError, NonManifoldError, ParameterError
-
-
-def dots(A, B):
-    return np.einsum("ij,ij->i", A, B)
-
-
-def jittered_sphere(sub, seed, amount=0.3):
-    V, F = ddg.icosphere(1.0, sub)
-    h = ddg.face_edge_lengths(V, F).mean()
-    rng = np.random.default_rng(seed)
-    d = rng.uniform(-1, 1, size=V.shape)
-    d -= dots(d, V)[:, None] * V
-    V = V + amount * h * d
-    return V / np.linalg.norm(V, axis=1, keepdims=True), F, h
-
-
-def torus_truth(R, r, nu, nv):
-    V, F = ddg.torus(major=R, minor=r, n_major=nu, n_minor=nv)
-    i = np.arange(len(V))
-    u, v = 2 * np.pi * (i // nv) / nu, 2 * np.pi * (i % nv) / nv
-    k1 = np.full(len(V), 1 / r)
-    k2 = np.cos(v) / (R + r * np.cos(v))
-    t_tube = np.stack([-np.sin(v) * np.cos(u), -np.sin(v) * np.sin(u), np.cos(v)], 1)
-    return V, F, k1, k2, t_tube
 
 
 def clipped_length_oracle(V, E, p, r):
@@ -125,7 +102,7 @@ def test_torus_every_vertex():
     R, r = 2.0, 0.7
     errs = []
     for nu, nv in ((48, 24), (96, 48), (192, 96)):
-        V, F, k1, k2, t_tube = torus_truth(R, r, nu, nv)
+        V, F, k1, k2, t_tube, _ = torus_truth(R, r, nu, nv)
         c = normal_cycle_curvatures(V, F)
         errs.append(max(np.abs(c.k1 - k1).max(), np.abs(c.k2 - k2).max(),
                         np.abs(c.gaussian - k1 * k2).max()))
@@ -253,7 +230,7 @@ def test_bad_mesh_names_the_element():
 @pytest.mark.crosscheck
 def test_crosscheck_libigl_on_a_torus():
     igl = pytest.importorskip("igl")
-    V, F, k1, k2, t_tube = torus_truth(2.0, 0.7, 96, 48)
+    V, F, k1, k2, t_tube, _ = torus_truth(2.0, 0.7, 96, 48)
     pd1, pd2, pv1, pv2, _bad = igl.principal_curvature(V, F)
     c = normal_cycle_curvatures(V, F)
     e_igl = max(np.abs(pv1 - k1).max(), np.abs(pv2 - k2).max())

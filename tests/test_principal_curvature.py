@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from _surfaces import dots, torus_truth
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -16,21 +17,6 @@ from ddgkit.errors import MeshError, ParameterError
 from ddgkit.geometry.normals import vertex_normals
 
 METHODS = ("mean_gaussian", "shape_operator")
-
-
-def dots(A, B):
-    return np.einsum("ij,ij->i", A, B)
-
-
-def torus_truth(R, r, nu, nv):
-    V, F = ddg.torus(major=R, minor=r, n_major=nu, n_minor=nv)
-    i = np.arange(len(V))
-    u, v = 2 * np.pi * (i // nv) / nu, 2 * np.pi * (i % nv) / nv
-    k1 = np.full(len(V), 1 / r)
-    k2 = np.cos(v) / (R + r * np.cos(v))
-    t_tube = np.stack([-np.sin(v) * np.cos(u), -np.sin(v) * np.sin(u), np.cos(v)], 1)
-    t_ring = np.stack([-np.sin(u), np.cos(u), np.zeros_like(u)], 1)
-    return V, F, k1, k2, t_tube, t_ring
 
 
 def angle_deg(d, t):

@@ -505,6 +505,36 @@ def check_output(out: str | None, suffixes: Sequence[str] | None, inputs: Iterab
                 "would destroy the input, choose another output name", parameter="output")
 
 
+def write_array(path: str, X: np.ndarray) -> None:
+    """Write a command's per-vertex (or per-point) result: ``.npy`` or text.
+
+    ``.npy`` keeps the array exactly; any other suffix writes text with 17
+    significant digits (reads back to the same float64), one row per line,
+    columns separated by commas for ``.csv`` and by spaces otherwise.
+
+    Parameters
+    ----------
+    path : str
+        The output file (its suffix was checked by :func:`check_output`).
+    X : (n,) or (n, k) numpy.ndarray
+        The values.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "x.csv"
+    >>> write_array(str(out), np.array([[0.5, 1.0], [2.0, 3.0]]))
+    >>> print(out.read_text(), end="")
+    0.5,1
+    2,3
+    """
+    if Path(path).suffix.lower() == ".npy":
+        np.save(path, X)
+    else:
+        np.savetxt(path, X, fmt="%.17g",
+                   delimiter="," if Path(path).suffix.lower() == ".csv" else " ")
+
+
 def check_vertices(values: Sequence[int], mesh: Mesh, flag: str = "--source") -> list[int]:
     """Check vertex indices given on the command line against the mesh.
 

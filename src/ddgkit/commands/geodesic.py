@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -21,6 +20,7 @@ from ._common import (
     mesh_label,
     plot_field,
     read_input_arg,
+    write_array,
 )
 
 __all__ = ["register", "run"]
@@ -78,11 +78,6 @@ def register(sub: Any) -> argparse.ArgumentParser:
     return p
 
 
-def _write(path: str, d: np.ndarray) -> None:
-    if Path(path).suffix.lower() == ".npy":
-        np.save(path, d)
-    else:
-        np.savetxt(path, d, fmt="%.17g")
 
 
 def _run_points(args: argparse.Namespace, rep: Reporter, P: np.ndarray) -> int:
@@ -116,7 +111,7 @@ def _run_points(args: argparse.Namespace, rep: Reporter, P: np.ndarray) -> int:
         f"points; time {elapsed:.3f} s",
     ]
     if args.output is not None:
-        _write(args.output, d)
+        write_array(args.output, d)
         lines.append(f"wrote {printable(args.output)}")
     summary = {"mesh": args.mesh, "n_points": int(n), "method": "heat",
                "neighbors": int(args.neighbors), "sources": sources, "max_distance": far,
@@ -177,7 +172,7 @@ def run(args: argparse.Namespace) -> int:
         f"vertices; time {elapsed:.3f} s",
     ]
     if args.output is not None:
-        _write(args.output, d)
+        write_array(args.output, d)
         lines.append(f"wrote {printable(args.output)}")
     if args.plot is not None:
         plot_field(args.plot, m, d, f"distance_{args.method}", rep, marks=list(sources))

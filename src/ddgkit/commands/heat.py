@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -22,6 +21,7 @@ from ._common import (
     mesh_label,
     plot_field,
     read_mesh_arg,
+    write_array,
 )
 
 __all__ = ["register", "run"]
@@ -97,16 +97,6 @@ def register(sub: Any) -> argparse.ArgumentParser:
     return p
 
 
-def _write(path: str, u: np.ndarray) -> None:
-    if Path(path).suffix.lower() == ".npy":
-        np.save(path, u)
-    else:
-        np.savetxt(
-            path,
-            np.atleast_2d(u) if u.ndim > 1 else u,
-            fmt="%.17g",
-            delimiter="," if path.lower().endswith(".csv") else " ",
-        )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -171,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
     )
     if args.output is not None:
         rep.step(f"writing {printable(args.output)}")
-        _write(args.output, series if args.series else u)
+        write_array(args.output, series if args.series else u)
         line += f"; wrote {printable(args.output)}"
     if args.plot is not None:
         plot_field(args.plot, m, u, "temperature", rep, marks=list(sources))

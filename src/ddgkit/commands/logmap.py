@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -21,6 +20,7 @@ from ._common import (
     mesh_label,
     plot_overlay,
     read_mesh_arg,
+    write_array,
 )
 
 __all__ = ["register", "run"]
@@ -76,11 +76,6 @@ def register(sub: Any) -> argparse.ArgumentParser:
     return p
 
 
-def _write(path: str, U: np.ndarray) -> None:
-    if Path(path).suffix.lower() == ".npy":
-        np.save(path, U)
-    else:
-        np.savetxt(path, U, fmt="%.17g", delimiter=",")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -119,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
         f"largest radius {far:.10g}, mean {float(r.mean()):.10g}; time {elapsed:.3f} s",
     ]
     if args.output is not None:
-        _write(args.output, U)
+        write_array(args.output, U)
         lines.append(f"wrote {printable(args.output)}")
     if args.plot is not None:
         plot_overlay(args.plot, m, "the log map", rep, texture=z, texture_style=args.texture,

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -21,6 +20,7 @@ from ._common import (
     mesh_label,
     plot_overlay,
     read_mesh_arg,
+    write_array,
 )
 
 __all__ = ["register", "run"]
@@ -72,11 +72,6 @@ def register(sub: Any) -> argparse.ArgumentParser:
     return p
 
 
-def _write(path: str, P: np.ndarray) -> None:
-    if Path(path).suffix.lower() == ".npy":
-        np.save(path, P)
-    else:
-        np.savetxt(path, P, fmt="%.17g", delimiter=",")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -122,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
         f"time {elapsed:.3f} s",
     ]
     if args.output is not None:
-        _write(args.output, tr.points)
+        write_array(args.output, tr.points)
         lines.append(f"wrote {printable(args.output)}")
     if args.plot is not None:
         from ..render import path_segments

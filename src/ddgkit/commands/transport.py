@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -21,6 +20,7 @@ from ._common import (
     mesh_label,
     plot_overlay,
     read_mesh_arg,
+    write_array,
 )
 
 __all__ = ["register", "run"]
@@ -76,11 +76,6 @@ def register(sub: Any) -> argparse.ArgumentParser:
     return p
 
 
-def _write(path: str, X: np.ndarray) -> None:
-    if Path(path).suffix.lower() == ".npy":
-        np.save(path, X)
-    else:
-        np.savetxt(path, X, fmt="%.17g", delimiter=",")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -126,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
         f"transported to {reached} vertices; time {elapsed:.3f} s",
     ]
     if args.output is not None:
-        _write(args.output, X)
+        write_array(args.output, X)
         lines.append(f"wrote {printable(args.output)}")
     if args.plot is not None:
         from ..render import tangent_arrows

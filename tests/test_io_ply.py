@@ -477,3 +477,38 @@ def test_binary_rows_of_mixed_shapes(tmp_path, order, count_type):
     p.write_bytes(head.encode() + body[:-5])
     with pytest.raises(FileFormatError, match=rf"the file ends inside 'face' row {m - 1} of {m}"):
         read_ply(p, triangulate=True)
+
+
+@pytest.mark.parametrize("odd_row", [0, 1, 1999, None])
+def test_binary_uniform_rows_are_read_without_the_row_walk(tmp_path, odd_row):
+    """Faces of one shape are located from row 0's size alone (every count checked on
+    one strided view); one row of another shape anywhere sends the reader back to the
+    row walk, with the same triangles as the ASCII file."""
+    rng = np.random.default_rng(5)
+    n, m = 40, 2000
+    V = rng.standard_normal((n, 3))
+    idx = [rng.choice(n, size=4 if r == odd_row else 3, replace=False) for r in range(m)]
+    body = V.astype("<f4").tobytes()
+    for ix in idx:
+        body += (np.array([len(ix)], "u1").tobytes() + ix.astype("<i4").tobytes()
+                 + np.array([9], "<u2").tobytes())
+    head = (f"ply\nformat binary_little_endian 1.0\nelement vertex {n}\nproperty float x\n"
+            f"property float y\nproperty float z\nelement face {m}\n"
+            "property list uchar int vertex_indices\nproperty ushort flags\nend_header\n")
+    p = tmp_path / "u.ply"
+    p.write_bytes(head.encode() + body)
+    V2, F2 = read_ply(p, triangulate=True)
+    np.testing.assert_array_equal(V2, V.astype(np.float32))
+    rows = "".join(f"{len(ix)} {' '.join(map(str, ix))} 9\n" for ix in idx)
+    verts = "".join(f"{r!r} {s!r} {t!r}\n" for r, s, t in V.astype(np.float32).tolist())
+    (tmp_path / "u_ascii.ply").write_text(head.replace("binary_little_endian", "ascii")
+                                          + verts + rows)
+    V3, F3 = read_ply(tmp_path / "u_ascii.ply", triangulate=True)
+    np.testing.assert_array_equal(F2, F3)
+    assert F2.dtype == np.int64 and F2.flags.c_contiguous
+    if odd_row is None:
+        np.testing.assert_array_equal(F2, np.array(idx))
+    # a body one byte short is a truncated file, whatever the rows' shapes
+    p.write_bytes(head.encode() + body[:-1])
+    with pytest.raises(FileFormatError, match="the file ends inside 'face' row 1999"):
+        read_ply(p, triangulate=True)

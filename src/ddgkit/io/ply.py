@@ -392,9 +392,9 @@ def _faces(flat: np.ndarray, k: np.ndarray, where: Where, V: FloatArray,
             r = int(poly[0])
             _fail_at(where, r, f"face {r} has {int(k[r])} corners, but ddgkit reads triangles; "
                      "pass triangulate=True to triangulate polygons", face=r)
-    bad = (flat < 0) | (flat >= nv)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
+    # one unsigned comparison finds indices < 0 and >= nv (int64 from every reader)
+    if bool((flat.view(np.uint64) >= nv).any()):
+        i = int(np.flatnonzero((flat < 0) | (flat >= nv))[0])
         r = int(np.searchsorted(np.cumsum(k), i, side="right"))
         _fail_at(where, r, f"face {r} refers to vertex {int(flat[i])}, but the file has "
                  f"{nv} vertices", face=r, vertex=int(flat[i]))
@@ -650,6 +650,9 @@ class _BinaryBody:
         props = e.props
         sizes, csizes = self._sizes(e)
         csigned = np.array([bool(p.count_code and p.count_code[0] == "i") for p in props])
+        uniform = self._uniform(e, sizes, csizes, csigned)
+        if uniform is not None:
+            return uniform
         status, row, at, value, prop, end, starts, lens = walk(
             self.buf, self.off, n, sizes, csizes, csigned, self.order == ">")
         if status in (1, 2):
@@ -659,6 +662,49 @@ class _BinaryBody:
                  f"length {value}", offset=int(at))
         self.off = int(end)
         return starts, lens
+
+    def _uniform(self, e: _Element, sizes: np.ndarray, csizes: np.ndarray,
+                 csigned: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """:meth:`_layout` without the row walk when every row has row 0's shape, else None.
+
+        Row 0's list counts give a row size ``R``. If every row had that
+        shape, row ``r`` would start at ``off + r R``; reading the counts at
+        those places as one strided view and finding them all equal to row
+        0's proves it (by induction over the rows), in one vectorised pass.
+        """
+        from .._kernels.ply import walk
+
+        n = e.count
+        status, _, _, _, _, end, _, first = walk(self.buf, self.off, 1, sizes, csizes,
+                                                 csigned, self.order == ">")
+        R = int(end) - self.off
+        if status != 0 or R <= 0 or self.off + n * R > self.buf.size:
+            return None
+        rows = np.frombuffer(self.buf, np.dtype(self._fields(e, first)), n, self.off)
+        for q, p in enumerate(e.props):
+            if p.count_code is not None and not bool(
+                    (rows[f"c{q}"] == rows[f"c{q}"][0]).all()):
+                return None
+        starts = self.off + R * np.arange(n, dtype=np.int64)
+        self.off += n * R
+        return starts, np.broadcast_to(first, (n, first.shape[1]))
+
+    def _fields(self, e: _Element, lens: np.ndarray) -> list[tuple]:
+        """Structured dtype of a row with list lengths ``lens[0]``.
+
+        Field ``p<i>`` is property ``i``, ``c<i>`` its list count.
+        """
+        fields: list[tuple] = []
+        j = 0
+        for q, prop in enumerate(e.props):
+            if prop.count_code is None:
+                fields.append((f"p{q}", self._dt(prop.code)))
+            else:
+                length = int(lens[0, j]) if lens.shape[0] else 0
+                fields += [(f"c{q}", self._dt(prop.count_code)),
+                           (f"p{q}", self._dt(prop.code), (length,))]
+                j += 1
+        return fields
 
     def _sizes(self, e: _Element) -> tuple[np.ndarray, np.ndarray]:
         """Bytes of each property's value (or list item) and of its list count (0: scalar)."""
@@ -693,37 +739,34 @@ class _BinaryBody:
         None unless every row has the same list lengths. Field ``p<i>`` is
         property ``i``.
         """
-        if lens.shape[1] and not bool((lens == lens[:1]).all()):
+        if lens.shape[1] and lens.strides[0] and not bool((lens == lens[:1]).all()):
             return None
-        fields: list[tuple] = []
-        j = 0
-        for q, prop in enumerate(e.props):
-            if prop.count_code is None:
-                fields.append((f"p{q}", self._dt(prop.code)))
-            else:
-                length = int(lens[0, j]) if lens.shape[0] else 0
-                fields += [(f"c{q}", self._dt(prop.count_code)),
-                           (f"p{q}", self._dt(prop.code), (length,))]
-                j += 1
         at = int(starts[0]) if starts.size else self.off
-        return np.frombuffer(self.buf, np.dtype(fields), e.count, at)
+        return np.frombuffer(self.buf, np.dtype(self._fields(e, lens)), e.count, at)
 
     def vertices(self, e: _Element, xyz: list[int]) -> FloatArray:
         starts, lens = self._layout(e)
         rows = self._fixed(e, starts, lens)
         V = np.empty((e.count, 3))  # filled column by column: no temporary copies
+        codes = {e.props[i].code for i in xyz}
+        if rows is not None and xyz == list(range(xyz[0], xyz[0] + 3)) and len(codes) == 1:
+            # x, y, z side by side (the usual layout): one (n, 3) view, one converting copy
+            xyz_view = np.dtype({"names": ["xyz"], "formats": [(self._dt(codes.pop()), (3,))],
+                                 "offsets": [rows.dtype.fields[f"p{xyz[0]}"][1]],
+                                 "itemsize": rows.dtype.itemsize})
+            V[...] = rows.view(xyz_view)["xyz"]
+            xyz = []
         for c, i in enumerate(xyz):
             if rows is not None:
                 V[:, c] = rows[f"p{i}"]
             else:
                 V[:, c] = _gather(self.buf, self._prop_offsets(e, starts, lens, i),
                                   self._dt(e.props[i].code))
-        bad = ~np.isfinite(V).all(axis=1)
-        if bad.any():
-            r = int(np.flatnonzero(bad)[0])
+        if not bool(np.isfinite(V).all()):
+            r = int(np.flatnonzero(~np.isfinite(V).all(axis=1))[0])
             fail(self.path, f"vertex {r} has a non-finite coordinate ({V[r].tolist()})",
                  offset=int(starts[r]), vertex=r)
-        return np.ascontiguousarray(V)
+        return V
 
     def lists(self, e: _Element, i: int):
         starts, lens = self._layout(e)
@@ -748,8 +791,11 @@ class _BinaryBody:
         def report(t: int, msg: str) -> None:
             fail(self.path, msg, offset=item(t))
         if rows is not None:
-            # every row has the same layout: the list is one strided view of the file
-            vals = rows[f"p{i}"].reshape(-1)
+            # every row has the same layout: the list is one strided view of the file,
+            # copied and converted in one pass
+            vals = np.empty((e.count, L), dtype=np.float64 if p.code[0] == "f" else np.int64)
+            vals[...] = rows[f"p{i}"]
+            vals = vals.reshape(-1)
         else:
             # rows of different shapes: a compiled pass copies the items' bytes, a
             # block of rows at a time, into one buffer; NumPy converts each block

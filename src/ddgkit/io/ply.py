@@ -751,10 +751,11 @@ class _BinaryBody:
         codes = {e.props[i].code for i in xyz}
         if rows is not None and xyz == list(range(xyz[0], xyz[0] + 3)) and len(codes) == 1:
             # x, y, z side by side (the usual layout): one (n, 3) view, one converting copy
-            xyz_view = np.dtype({"names": ["xyz"], "formats": [(self._dt(codes.pop()), (3,))],
-                                 "offsets": [rows.dtype.fields[f"p{xyz[0]}"][1]],
-                                 "itemsize": rows.dtype.itemsize})
-            V[...] = rows.view(xyz_view)["xyz"]
+            dt, fields = self._dt(codes.pop()), rows.dtype.fields
+            assert fields is not None  # a structured dtype
+            at = (int(starts[0]) if starts.size else self.off) + fields[f"p{xyz[0]}"][1]
+            V[...] = np.ndarray((e.count, 3), dt, buffer=self.buf, offset=at,
+                                strides=(rows.dtype.itemsize, dt.itemsize))
             xyz = []
         for c, i in enumerate(xyz):
             if rows is not None:
@@ -793,9 +794,9 @@ class _BinaryBody:
         if rows is not None:
             # every row has the same layout: the list is one strided view of the file,
             # copied and converted in one pass
-            vals = np.empty((e.count, L), dtype=np.float64 if p.code[0] == "f" else np.int64)
-            vals[...] = rows[f"p{i}"]
-            vals = vals.reshape(-1)
+            table = np.empty((e.count, L), dtype=np.float64 if p.code[0] == "f" else np.int64)
+            table[...] = rows[f"p{i}"]
+            vals = table.reshape(-1)
         else:
             # rows of different shapes: a compiled pass copies the items' bytes, a
             # block of rows at a time, into one buffer; NumPy converts each block

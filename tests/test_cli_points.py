@@ -73,3 +73,29 @@ def test_a_ply_mesh_is_still_a_mesh(tmp_path, capsys):
     assert main(["geodesic", str(path), "--json"]) == 0
     rep = json.loads(capsys.readouterr().out)
     assert rep["n_faces"] == len(F)
+
+
+@pytest.mark.parametrize("out_name", ["o.ply", "o.xyz", "o.npy"])
+def test_smooth_reads_and_writes_point_files(tmp_path, points, out_name, capsys):
+    path = tmp_path / "s.xyz"
+    write_points(path, points)
+    out = tmp_path / out_name
+    assert main(["smooth", str(path), "--neighbors", "20", "--steps", "2", "--dt", "0.01",
+                 "-o", str(out), "--json"]) == 0
+    U = ddg.io.read_points(out)[0]
+    expect = ddg.point_cloud_smoothing(points, dt=0.01, steps=2, n_neighbors=20)
+    np.testing.assert_allclose(U, expect, rtol=0, atol=1e-15 if out_name != "o.ply" else 0)
+    # the unit sphere shrinks by 1 / (1 + 2 dt) per step (x, y, z are l = 1 modes)
+    np.testing.assert_allclose(np.linalg.norm(U, axis=1), 1 / 1.02**2, rtol=3e-3)
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["n_points"] == 1500 and rec["method"] == "implicit"
+    assert rec["point_spacing"] == pytest.approx(np.sqrt(4 * np.pi / 1500), rel=0.1)
+
+
+def test_smooth_on_points_refuses_mesh_only_options(tmp_path, points, capsys):
+    path = tmp_path / "s.npy"
+    np.save(path, points)
+    assert main(["smooth", str(path), "--method", "bilateral"]) == 1
+    assert "only --method implicit" in capsys.readouterr().err
+    assert main(["smooth", str(path), "-o", str(tmp_path / "x.obj")]) == 1
+    assert "must end in .ply, .xyz or .npy" in capsys.readouterr().err

@@ -338,6 +338,7 @@ from .smoothing import (  # noqa: F401
     fairing,
     implicit_smoothing,
     mean_curvature_flow,
+    point_cloud_smoothing,
     polygon_implicit_smoothing,
 )
 from .solvers import (  # noqa: F401
@@ -587,6 +588,7 @@ __all__ = [
     "BackwardEulerStepper",
     # smoothing
     "polygon_implicit_smoothing",
+    "point_cloud_smoothing",
     "explicit_smoothing",
     "explicit_time_step_limit",
     "ImplicitSmoothingSolver",

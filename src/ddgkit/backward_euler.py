@@ -156,7 +156,7 @@ class BackwardEulerStepper:
             raise ParameterError(
                 f"`dt` = {self._dt:g} is far too large for this mesh: dt * lambda_max(A^-1 W) "
                 f"is about {ratio:.2g}, so A + dt W is numerically singular; dt scales with "
-                f"the squared edge length (use dt below about {1e10 * self._dt / ratio:.2g})",
+                f"the squared edge length (use dt below about {1e10 * (self._dt / ratio):.2g})",
                 parameter="dt",
             ) from None
 

@@ -19,7 +19,7 @@ from ._common import (
     check_output,
     mesh_label,
     plot_field,
-    read_mesh_arg,
+    read_input_arg,
 )
 
 if TYPE_CHECKING:
@@ -123,7 +123,10 @@ def register(sub: Any) -> argparse.ArgumentParser:
         default=L0_LAM_SCALE,
         help=f"L0: without --lam, lambda = this x the paper's default (default {L0_LAM_SCALE:g})",
     )
-    add_output(p, "write the smoothed mesh here (.obj, .off, .ply, .stl)")
+    p.add_argument("--neighbors", type=int, default=30, metavar="K",
+                   help="point clouds: neighbours of the local triangulations (default 30)")
+    add_output(p, "write the smoothed mesh here (.obj, .off, .ply, .stl; for a point cloud "
+               ".ply, .xyz or .npy)")
     add_plot(p)
     add_reporting(p)
     p.set_defaults(func=run)
@@ -133,6 +136,41 @@ def register(sub: Any) -> argparse.ArgumentParser:
 def _mean_edge(m: Mesh) -> float:
     """Mean edge length of the view (its cached edge lengths); 1.0 without edges."""
     return float(m.edge_lengths.mean()) if m.edge_lengths.size else 1.0
+
+
+def _run_points(args: argparse.Namespace, rep: Reporter, P: np.ndarray) -> int:
+    """``smooth`` on a point cloud: implicit smoothing with the point-cloud Laplacian (P3)."""
+    from ..io import write_points
+    from ..pointcloud import k_nearest_neighbors
+    from ..smoothing import point_cloud_smoothing
+
+    if args.method != "implicit":
+        raise ParameterError(f"--method {args.method}: on a point cloud only --method implicit "
+                             "(the point-cloud Laplacian) is available", parameter="method")
+    if args.plot is not None:
+        raise ParameterError("--plot: pictures of point clouds are not available yet",
+                             parameter="plot")
+    check_output(args.output, (".ply", ".xyz", ".npy"), [args.mesh])
+    n = P.shape[0]
+    # spacing: mean distance to the nearest neighbour (the cloud's "edge length")
+    spacing = float(k_nearest_neighbors(P, 1).distances.mean()) if n > 1 else 1.0
+    dt = args.dt if args.dt is not None else 0.1 * spacing * spacing
+    rep.step("smoothing (implicit, point-cloud Laplacian)")
+    start = time.perf_counter()
+    U = point_cloud_smoothing(P, dt=dt, steps=args.steps, n_neighbors=args.neighbors)
+    elapsed = time.perf_counter() - start
+    moved = float(np.linalg.norm(U - P, axis=1).mean()) / spacing
+    detail = f"dt {dt:.4g}, {args.steps} steps, point-cloud Laplacian ({args.neighbors} neighbours)"
+    line = (f"{mesh_label(args.mesh)}: {n} points; smooth implicit ({detail}); mean "
+            f"displacement {moved:.4g} point spacings; time {elapsed:.3f} s")
+    if args.output is not None:
+        rep.step(f"writing {printable(args.output)}")
+        write_points(args.output, U)
+        line += f"; wrote {printable(args.output)}"
+    summary = {"mesh": args.mesh, "n_points": int(n), "method": "implicit", "detail": detail,
+               "mean_displacement_spacings": moved, "point_spacing": spacing,
+               "time_s": elapsed, "output": args.output, "plot": None}
+    return rep.done(summary, [line])
 
 
 def run(args: argparse.Namespace) -> int:
@@ -157,9 +195,13 @@ def run(args: argparse.Namespace) -> int:
     from ..io import write_mesh
 
     rep = Reporter("smooth", args)
-    check_output(args.output, (".obj", ".off", ".ply", ".stl"), [args.mesh])
+    check_output(args.output, (".obj", ".off", ".ply", ".stl", ".xyz", ".npy"), [args.mesh])
     check_output(args.plot, (".png",), [args.mesh], flag="--plot")
-    mesh = read_mesh_arg(args, rep)  # validated once
+    mesh, P = read_input_arg(args, rep)  # validated once
+    if mesh is None:
+        assert P is not None
+        return _run_points(args, rep, P)
+    check_output(args.output, (".obj", ".off", ".ply", ".stl"), [args.mesh])
     V, F = mesh.V, mesh.F
     rep.step(f"smoothing ({args.method})")
     lbar = _mean_edge(mesh)

@@ -16,7 +16,10 @@ with the stiffness matrix ``W`` and a lumped mass ``A``:
 * :class:`FairingSolver` / :func:`fairing` -- the minimiser of
   :math:`\|L u\|_A^2 + w \|u - u_0\|_A^2` (:mod:`~ddgkit.smoothing.energy`);
 * :func:`constrained_fairing` -- the bi-Laplacian energy minimised inside a
-  region with everything outside it held fixed.
+  region with everything outside it held fixed;
+* :func:`polygon_implicit_smoothing` and :func:`point_cloud_smoothing` -- the
+  backward-Euler step with the polygon Laplacian (SCOPE P5) and the
+  point-cloud Laplacian (SCOPE P3).
 
 Two Laplacians are offered (:func:`~ddgkit.laplacian_operators`),
 ``laplacian="cotan"`` (``W`` from :func:`~ddgkit.cotan_laplacian`, ``A`` the
@@ -44,10 +47,12 @@ from .energy import FairingSolver, constrained_fairing, fairing
 from .explicit import explicit_smoothing, explicit_time_step_limit
 from .flow import mean_curvature_flow
 from .implicit import ImplicitSmoothingSolver, implicit_smoothing
+from .point_cloud import point_cloud_smoothing
 from .polygon import polygon_implicit_smoothing
 
 __all__ = [
     "polygon_implicit_smoothing",
+    "point_cloud_smoothing",
     "LaplacianKind",
     "explicit_smoothing",
     "explicit_time_step_limit",

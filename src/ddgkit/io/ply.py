@@ -763,7 +763,10 @@ class _BinaryBody:
             else:
                 V[:, c] = _gather(self.buf, self._prop_offsets(e, starts, lens, i),
                                   self._dt(e.props[i].code))
-        if not bool(np.isfinite(V).all()):
+        # a finite sum means finite values (one fast pass); an infinite one is looked at
+        with np.errstate(over="ignore", invalid="ignore"):
+            finite = bool(np.isfinite(V.sum()))
+        if not finite and not bool(np.isfinite(V).all()):
             r = int(np.flatnonzero(~np.isfinite(V).all(axis=1))[0])
             fail(self.path, f"vertex {r} has a non-finite coordinate ({V[r].tolist()})",
                  offset=int(starts[r]), vertex=r)

@@ -154,14 +154,15 @@ def _parse_binary(buf: np.ndarray, path: str) -> FloatArray:
         fail(path, f"{size - need} unexpected bytes after the last of the {count} facets "
              "the header declares", offset=need)
     rec = np.frombuffer(buf, _RECORD, count, 84)
-    V = rec["vertices"].reshape(-1, 3).astype(np.float64)
-    bad = ~np.isfinite(V).all(axis=1)
-    if bad.any():
-        r = int(np.flatnonzero(bad)[0])
+    V = np.empty((3 * count, 3))
+    V.reshape(count, 3, 3)[...] = rec["vertices"]  # one converting copy from the file
+    # float32 values cannot overflow a float64 sum: it is finite exactly when every value is
+    if not np.isfinite(V.sum()):
+        r = int(np.flatnonzero(~np.isfinite(V).all(axis=1))[0])
         f = r // 3
         fail(path, f"facet {f} has a non-finite vertex ({V[r].tolist()})",
              offset=84 + 50 * f + 12 + 12 * (r % 3), face=f)
-    return np.ascontiguousarray(V)
+    return V
 
 
 def _parse_ascii(buf: np.ndarray, path: str) -> FloatArray:

@@ -317,3 +317,29 @@ def test_nul_bytes_in_stl(tmp_path):
     p.write_bytes(text.replace("vertex 1 0 0", "vertex 1 \x00 0").encode())
     with pytest.raises(FileFormatError, match=r"m\.stl:5: NUL byte at byte 5059"):
         read_mesh(p)
+
+
+@pytest.mark.parametrize("collide", [False, True])
+def test_merge_coincident_matches_the_exact_row_sort(monkeypatch, collide):
+    """Rows grouped by a hash of their bits give what np.unique's row sort gives
+    (first-occurrence order, -0.0 equal to 0.0), also when every hash collides."""
+    import ddgkit.io._common as common
+
+    if collide:
+        monkeypatch.setattr(common, "_HASH", np.zeros(3, dtype=np.uint64))
+    rng = np.random.default_rng(2)
+    for _ in range(50):
+        n = int(rng.integers(1, 80))
+        V = rng.integers(-2, 3, size=(n, 3)).astype(float)
+        V[V == 0] = np.where(rng.random(int((V == 0).sum())) < 0.5, 0.0, -0.0)
+        F = rng.integers(0, n, size=(int(rng.integers(0, 30)), 3))
+        _, first, inverse = np.unique(V, axis=0, return_index=True, return_inverse=True)
+        order = np.argsort(first, kind="stable")
+        rank = np.empty_like(order)
+        rank[order] = np.arange(order.size)
+        V2, F2 = common.merge_coincident(V, F)
+        np.testing.assert_array_equal(V2, V[first[order]])
+        np.testing.assert_array_equal(F2, rank[inverse.reshape(-1)][F])
+        assert F2.dtype == np.int64
+        # every merged row is one of the input's, in order of first appearance
+        assert (np.diff([int(np.flatnonzero((V == v).all(axis=1))[0]) for v in V2]) > 0).all()

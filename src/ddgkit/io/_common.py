@@ -477,16 +477,50 @@ def check_finite_rows(V: np.ndarray, where: Callable[[int, str], None], row0: in
         where(r, f"vertex {row0 + r} has a non-finite coordinate ({V[r].tolist()})")
 
 
+#: odd 64-bit multipliers of the row hash in :func:`merge_coincident`
+_HASH = np.array([0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F, 0x165667B19E3779F9], dtype=np.uint64)
+
+
 def merge_coincident(V: FloatArray, F: IndexArray) -> tuple[FloatArray, IndexArray]:
-    """Merge exactly equal vertex rows, keeping first-occurrence order."""
-    if V.shape[0] == 0:
+    """Merge exactly equal vertex rows (``-0.0 == 0.0``), keeping first-occurrence order.
+
+    Rows are sorted by a 64-bit hash of their bits (one integer sort, about
+    ten times faster than ``np.unique(V, axis=0)``'s row sort) and equal
+    neighbours grouped; a stable sort puts each group's first occurrence
+    first. Should two different rows share a hash, some pair of neighbours
+    in that order differs with equal hashes: that is checked, and the rows
+    are then grouped by the exact (slower) row sort instead. O(n log n).
+    """
+    n = V.shape[0]
+    if n == 0:
         return V, F
-    _, first, inverse = np.unique(V, axis=0, return_index=True, return_inverse=True)
-    order = np.argsort(first, kind="stable")  # unique rows in order of appearance
-    rank = np.empty_like(order)
-    rank[order] = np.arange(order.size)
-    V2 = np.ascontiguousarray(V[first[order]])
-    F2 = np.ascontiguousarray(rank[inverse.reshape(-1)][F], dtype=np.int64)
+    X = np.ascontiguousarray(V + 0.0).view(np.uint64)  # + 0.0: -0.0 becomes 0.0
+    h = np.zeros(n, dtype=np.uint64)
+    for c in range(3):  # mix in one coordinate at a time; the shift spreads the sign bit
+        h ^= X[:, c]
+        h ^= h >> np.uint64(31)
+        h *= _HASH[c]
+    h ^= h >> np.uint64(29)
+    order = np.argsort(h, kind="stable")
+    S, hs = X[order], h[order]
+    new = np.empty(n, dtype=bool)
+    new[0] = True
+    new[1:] = (S[1:] != S[:-1]).any(axis=1)
+    if bool((new[1:] & (hs[1:] == hs[:-1])).any()):  # a hash collision: group exactly
+        order = np.lexsort(X.T[::-1])
+        S = X[order]
+        new[1:] = (S[1:] != S[:-1]).any(axis=1)
+        order = order[np.lexsort((order, np.cumsum(new)))]  # first occurrence first
+        S = X[order]
+        new[1:] = (S[1:] != S[:-1]).any(axis=1)
+    group = np.cumsum(new) - 1  # group of each sorted row
+    first = order[new]  # the first occurrence of each group
+    rank = np.empty(first.size, dtype=np.int64)
+    rank[np.argsort(first, kind="stable")] = np.arange(first.size)
+    inverse = np.empty(n, dtype=np.int64)
+    inverse[order] = rank[group]
+    V2 = np.ascontiguousarray(V[np.sort(first)])
+    F2 = np.ascontiguousarray(inverse[F], dtype=np.int64)
     return V2, F2
 
 

@@ -197,3 +197,18 @@ def test_flat_mesh_curvature_noise_is_zero_in_the_viewer(tmp_path):
     f = embedded(out)["fields"][0]
     assert f["cmap"] == "coolwarm" and (f["lo"], f["hi"]) == (-1.0, 1.0)
     assert f["qlo"] == f["qhi"] == 0.0  # every value drawn as zero
+
+
+def test_viewer_fields_include_the_jet_curvatures():
+    """The convergent estimators (SCOPE K1) are fields of the viewer and of render --field."""
+    from ddgkit.commands.view import default_fields
+
+    V, F = ddgkit.icosphere(2.0, 4)
+    names = ["jet_mean_curvature", "jet_gaussian_curvature", "jet_k1", "jet_k2"]
+    fields = default_fields(V, F, names=names)
+    assert list(fields) == names
+    est = ddgkit.jet_curvatures(V, F)
+    np.testing.assert_array_equal(fields["jet_mean_curvature"][0], est.mean)
+    np.testing.assert_allclose(fields["jet_mean_curvature"][0], 0.5, rtol=0.01)
+    np.testing.assert_allclose(fields["jet_gaussian_curvature"][0], 0.25, rtol=0.02)
+    assert fields["jet_k2"][1] == "k2, jets (1/length)"

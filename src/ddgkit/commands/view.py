@@ -55,6 +55,14 @@ def _principal(V: FloatArray, F: IndexArray, memo: dict[str, Any], which: int) -
     return None if pc is None else pc[which]
 
 
+def _jet(V: FloatArray, F: IndexArray, memo: dict[str, Any], which: str) -> Any:
+    """A field of the osculating-jet curvatures (SCOPE K1), one fit shared by all four."""
+    if "jets" not in memo:
+        memo["jets"] = _call("jet_curvatures", V, F)
+    est = memo["jets"]
+    return None if est is None else getattr(est, which)
+
+
 def _eigenfunction(V: FloatArray, F: IndexArray, memo: dict[str, Any], i: int) -> Any:
     if "eigen" not in memo:
         k = min(_N_EIGEN + 1, V.shape[0])
@@ -109,6 +117,11 @@ FIELD_SOURCES: dict[str, tuple[str, Source]] = {
         "H (1/length)", lambda V, F, memo: _call("mean_curvature", V, F)),
     "k1": ("k1 (1/length)", lambda V, F, memo: _principal(V, F, memo, 0)),
     "k2": ("k2 (1/length)", lambda V, F, memo: _principal(V, F, memo, 1)),
+    "jet_mean_curvature": ("H, jets (1/length)", lambda V, F, memo: _jet(V, F, memo, "mean")),
+    "jet_gaussian_curvature": (
+        "K, jets (1/length^2)", lambda V, F, memo: _jet(V, F, memo, "gaussian")),
+    "jet_k1": ("k1, jets (1/length)", lambda V, F, memo: _jet(V, F, memo, "k1")),
+    "jet_k2": ("k2, jets (1/length)", lambda V, F, memo: _jet(V, F, memo, "k2")),
     "distance_heat": ("distance (length)", _distance),
     **{f"eigenfunction_{i}": (f"phi_{i}", _eigen_source(i)) for i in range(1, _N_EIGEN + 1)},
     **{f"heat_t{c}": (f"u at t = {c} h^2", _heat_source(c)) for c in (10, 100, 1000)},

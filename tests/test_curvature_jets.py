@@ -355,3 +355,55 @@ def test_report_shows_the_jets_beside_the_cotan_curvatures(tmp_path):
     assert "Curvature from osculating jets" in page and 'src="jet_mean_curvature.png"' in page
     c = jet_curvatures(V, F)
     assert "jet_k1" in rep.fields and np.allclose(c.k1, 0.5, rtol=4e-2)   # measured 2.9e-2
+
+
+# -- neighbourhoods by radius ---------------------------------------------------------------
+
+
+def test_radius_neighbourhood_converges_like_the_rings():
+    """radius = 2.5 h (a ball that shrinks with the mesh): second order at degree 3 on
+    jittered spheres, as the 2-ring; a fixed radius levels off at its truncation error."""
+    errs, fixed = [], []
+    for sub in (4, 5, 6):
+        V, F, h = jittered_sphere(sub, seed=sub)
+        c = jet_curvatures(V, F, radius=2.5 * h)
+        errs.append(max(np.abs(c.k1 - 1).max(), np.abs(c.k2 - 1).max()))
+        f = jet_curvatures(V, F, radius=0.2)
+        fixed.append(max(np.abs(f.k1 - 1).max(), np.abs(f.k2 - 1).max()))
+    orders = np.log2(np.array(errs[:-1]) / errs[1:])
+    assert (orders > 1.8).all(), (errs, orders)
+    assert errs[-1] < 1e-3
+    assert 5e-3 < fixed[-1] < 2e-2 and fixed[-1] > 0.8 * fixed[-2]  # no convergence
+
+
+def test_radius_takes_only_the_sheet_connected_inside_the_ball():
+    # two flat sheets 0.05 apart, not joined: a plain ball of radius 0.3 would mix them
+    V1, F1 = ddg.grid(12, 12)
+    V2 = V1 + [0.013, 0.021, 0.05]
+    V, F = np.vstack([V1, V2]), np.vstack([F1, F1 + len(V1)])
+    for degree in (2, 3, 4):
+        c = jet_curvatures(V, F, degree=degree, radius=0.3)
+        np.testing.assert_allclose(np.c_[c.k1, c.k2, c.mean, c.gaussian], 0.0, atol=1e-9)
+
+
+def test_radius_scales_and_falls_back():
+    V, F, h = jittered_sphere(4, seed=1)
+    c = jet_curvatures(V, F, radius=2.5 * h)
+    for s in (2.0**-400, 2.0**400):
+        cs = jet_curvatures(V * s, F, radius=2.5 * h * s)
+        np.testing.assert_allclose(cs.k1 * s, c.k1, rtol=1e-12)
+        np.testing.assert_allclose(cs.gaussian * s * s, c.gaussian, rtol=1e-12)
+    # a ball smaller than an edge holds the vertex alone, also 1.5 and 2.25 times
+    # larger: no fit is possible, the documented fallback is 0 (never NaN)
+    tiny = jet_curvatures(V, F, radius=0.05 * h)
+    assert np.isfinite(tiny.k1).all() and (tiny.k1 == 0).all() and (tiny.gaussian == 0).all()
+    # a ball holding the whole sphere fits one jet per vertex to all of it (finite)
+    assert np.isfinite(jet_curvatures(V, F, radius=10.0).k1).all()
+
+
+@pytest.mark.parametrize("kw", [{"radius": 0.0}, {"radius": -1.0}, {"radius": np.nan},
+                                {"radius": np.inf}, {"radius": 0.1, "rings": 2}])
+def test_bad_radius(kw):
+    V, F = ddg.icosphere(1.0, 2)
+    with pytest.raises(ParameterError, match="radius"):
+        jet_curvatures(V, F, **kw)

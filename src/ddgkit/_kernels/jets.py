@@ -1,6 +1,7 @@
 """Compiled least-squares fits of osculating jets, one small problem per vertex (internal).
 
-:func:`k_rings` gathers the k-rings. For each vertex ``w = verts[t]`` with
+:func:`k_rings` gathers the k-rings, :func:`ball_rings` the connected parts of
+balls. For each vertex ``w = verts[t]`` with
 neighbours ``idx[ptr[rows[t]]:ptr[rows[t] + 1]]`` (its k-ring, ``w`` included)
 :func:`jet_fit` writes the neighbours in the frame ``(u[w], v[w], N[w])`` at
 ``V[w]``, divides them by the largest tangential distance ``s`` and fits the
@@ -63,6 +64,53 @@ def k_rings(aptr, adj, verts, k):
             else:
                 for q in range(size):
                     idx[ptr[t] + q] = buf[q]
+    return ptr, idx
+
+
+@njit(cache=True)
+def ball_rings(V, aptr, adj, verts, r):
+    """The vertices reachable from each of ``verts`` inside its ball of radius ``r[t]``.
+
+    A breadth-first walk over the edges that never enters a vertex farther than
+    ``r[t]`` (Euclidean) from the centre ``verts[t]`` (itself first), as CSR
+    ``(ptr, idx)``: the part of the surface inside the ball that is connected to the
+    centre within it, so a nearby sheet of the surface is not taken. O(sum of the
+    neighbourhood sizes and of their valences).
+    """
+    n = aptr.shape[0] - 1
+    stamp = np.full(n, -1, dtype=np.int64)
+    buf = np.empty(n, dtype=np.int64)
+    ptr = np.zeros(verts.shape[0] + 1, dtype=np.int64)
+    for sweep in range(2):  # count, then fill
+        if sweep == 1:
+            idx = np.empty(ptr[-1], dtype=np.int64)
+            stamp[:] = -1
+        for t in range(verts.shape[0]):
+            w = verts[t]
+            r2 = r[t] * r[t]
+            buf[0] = w
+            stamp[w] = t
+            size = 1
+            q = 0
+            while q < size:
+                x = buf[q]
+                q += 1
+                for e in range(aptr[x], aptr[x + 1]):
+                    y = adj[e]
+                    if stamp[y] == t:
+                        continue
+                    stamp[y] = t
+                    dx = V[y, 0] - V[w, 0]
+                    dy = V[y, 1] - V[w, 1]
+                    dz = V[y, 2] - V[w, 2]
+                    if dx * dx + dy * dy + dz * dz <= r2:
+                        buf[size] = y
+                        size += 1
+            if sweep == 0:
+                ptr[t + 1] = ptr[t] + size
+            else:
+                for q2 in range(size):
+                    idx[ptr[t] + q2] = buf[q2]
     return ptr, idx
 
 

@@ -40,7 +40,7 @@ import numpy as np
 
 from .._frame import pow2_scale
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_mesh, as_option, mesh_function
+from .._validate import as_count, as_mesh, as_option, as_positive, mesh_function
 from ..errors import ParameterError
 from ..geometry.metric import DEGENERATE_CHOICES, Degenerate, rescale
 from ..geometry.normals import unit_vectors, vertex_normals_unchecked
@@ -236,6 +236,7 @@ def jet_curvatures(
     *,
     degree: int = 3,
     rings: int | None = None,
+    radius: float | None = None,
     degenerate: Degenerate = "mollify",
 ) -> CurvatureEstimate:
     r"""Curvatures from osculating jets (Cazals and Pouget 2005), pointwise, per vertex.
@@ -260,6 +261,15 @@ def jet_curvatures(
         ``rings`` edges away, the vertex included). Default 2 for degree 2 and
         3, 3 for degree 4 (:func:`default_rings`): the k-ring's radius is
         ``k`` local edge lengths, so the neighbourhood shrinks with the mesh.
+    radius : float, optional
+        Neighbourhood by distance instead of rings (not with ``rings``): the
+        vertices within Euclidean distance ``radius`` of the vertex that are
+        reached from it along edges without leaving that ball (the geodesic
+        disc of that radius, to second order, where the radius is below the
+        surface's reach; a nearby sheet of the surface that is not connected
+        inside the ball is not taken, unlike a plain ball query). A fixed
+        radius fixes the fit's truncation error (``O(radius**(degree - 1))``):
+        it does not shrink with the mesh; a multiple of the edge length does.
     degenerate : {"mollify", "raise", "drop"}
         Policy for zero-area faces (they give the vertex normal nothing).
 
@@ -278,7 +288,8 @@ def jet_curvatures(
         Fallback, never NaN: a vertex whose neighbourhood has fewer than
         ``1.5`` times as many points as the jet has unknowns (9, 15, 23 for
         degrees 2, 3, 4; at boundary corners and on small components) takes
-        up to two more rings; if that is not enough, or the fit is rank
+        up to two more rings (with ``radius``: a ball 1.5 and 2.25 times as
+        large); if that is not enough, or the fit is rank
         deficient (neighbours on a line), the degree is lowered step by step
         to 2. A vertex where even a degree-2 fit is impossible (fewer than
         6 points in reach, or all on a line), a vertex no face uses and one
@@ -293,7 +304,8 @@ def jet_curvatures(
     DegenerateError
         With ``degenerate="raise"``, naming a zero-area face.
     ParameterError
-        If ``degree`` is not 2, 3 or 4, or ``rings`` is below 1.
+        If ``degree`` is not 2, 3 or 4, ``rings`` is below 1, ``radius`` is
+        not positive and finite, or both are given.
 
     See Also
     --------
@@ -342,7 +354,10 @@ def jet_curvatures(
     d0 = as_count(degree, "degree")
     if d0 not in (2, 3, 4):
         raise ParameterError(f"`degree` must be 2, 3 or 4, got {d0}", parameter="degree")
+    if rings is not None and radius is not None:
+        raise ParameterError("give `rings` or `radius`, not both", parameter="radius")
     k0 = default_rings(d0) if rings is None else as_count(rings, "rings", minimum=1)
+    r0 = None if radius is None else as_positive(radius, "radius")
     as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
     Vv, Ff = as_mesh(V, F)
     n = Vv.shape[0]
@@ -353,7 +368,7 @@ def jet_curvatures(
     if n == 0 or Ff.shape[0] == 0 or not live.any():
         z = np.zeros(n)
         return CurvatureEstimate(z, z.copy(), u, v, z.copy(), z.copy())
-    from .._kernels.jets import k_rings
+    from .._kernels.jets import ball_rings, k_rings
 
     aptr, adj = _adjacency(Ff, n)
     # fitted in a copy scaled by an exact power of two to unit size (no over- or underflow
@@ -369,7 +384,11 @@ def jet_curvatures(
         for k in range(k0, k0 + 3):
             if todo.size == 0:
                 break
-            nb = k_rings(aptr, adj, todo, k)
+            if r0 is None:
+                nb = k_rings(aptr, adj, todo, k)
+            else:  # the ball in the scaled copy: radius / sc, 1.5 times larger per retry
+                nb = ball_rings(Vs, aptr, adj, todo,
+                                np.full(todo.size, (r0 / sc) * 1.5 ** (k - k0)))
             size = np.diff(nb[0])
             now = (size >= fit_from) & ((size >= grow_below) | (k == k0 + 2))
             rows = np.flatnonzero(now)

@@ -1,0 +1,704 @@
+r"""The signed heat method (Feng and Crane 2024; issue 28, G2).
+
+Signed and unsigned geodesic distance to curves and points on a surface, in
+four steps (Feng and Crane, Algorithm 1), with vertex tangent vectors and the
+connection Laplacian ``L`` of :mod:`ddgkit.operators.connection`:
+
+1. the integrated normals of the curves, :math:`Y_0 = \sum_{ab} \ell_{ab}\,
+   \tfrac12(N_a \delta_a + N_b \delta_b)` (``N`` the unit normal on the left
+   of each segment ``a -> b``), are diffused for a short time,
+   :math:`(A + tL)\,Y_t = Y_0`;
+2. normalised per face, :math:`Y_f = \bar Y_f / \lvert \bar Y_f\rvert` with
+   :math:`\bar Y_f` the mean of its three vertex vectors, each rotated into
+   the face through its side (as geometry-central samples its field at face
+   barycentres);
+3. integrated, :math:`W\phi = b` with :math:`b_i = \sum_{f \ni i} A_f\,
+   \nabla\varphi_i \cdot Y_f` (the least-squares fit of
+   :math:`\nabla\phi \approx Y`);
+4. shifted so that :math:`\phi = 0` on the curves (a Dirichlet condition, or
+   the mean along them).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, Literal, cast
+
+import numpy as np
+import scipy.sparse as sp
+
+from .._frame import scale_back as _scale_back
+from .._frame import unit_frame as _unit_frame
+from .._mesh import Mesh, mesh_input
+from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import as_flag, as_mesh, as_option, as_positive, mesh_function, to_array
+from ..errors import ParameterError
+from ..geometry.metric import metric_unchecked
+from ..mesh.edges import edge_topology_unchecked
+from ..mesh.topology import connected_components_unchecked
+from ..operators.connection import connection_matrix, connection_operators
+from ..operators.fem import hat_gradients_intrinsic
+from ..solvers import Backend, DirichletSPDSolver, SPDSolver, choose_backend
+from .vector_heat import _interleaved_order, _real_embedding
+
+__all__ = ["SignedHeatSolver", "signed_heat_distance", "LevelSetConstraint"]
+
+LevelSetConstraint = Literal["zero_set", "none", "multiple"]
+_CONSTRAINTS = ("zero_set", "none", "multiple")
+_NEXT = np.array([1, 2, 0])
+_PREV = np.array([2, 0, 1])
+#: a diffused vector below this fraction of the largest counts as zero (underflow)
+_HEAT_FLOOR = 1e-280
+
+
+def _as_curves(curves: Any, n: int) -> list[IndexArray]:
+    """Vertex chains: one 1-D list of indices, or a list of them (validated)."""
+    if curves is None:
+        return []
+    if isinstance(curves, np.ndarray):
+        items: list[Any] = [curves] if curves.ndim == 1 else list(curves)
+    else:
+        items = list(curves)
+        if items and all(np.ndim(c) == 0 for c in items):
+            items = [items]  # a single chain given as a flat list
+    out: list[IndexArray] = []
+    for c, chain in enumerate(items):
+        name = f"curves[{c}]"
+        a = np.atleast_1d(to_array(chain, name, ParameterError))
+        if a.ndim != 1:
+            raise ParameterError(f"`{name}` must be a 1-D list of vertex indices",
+                                 parameter="curves", index=c)
+        if a.size < 2:
+            raise ParameterError(
+                f"`{name}` has {a.size} vertices; a curve needs at least two (give a "
+                "lone vertex in `points`)", parameter="curves", index=c)
+        if a.dtype.kind == "f" and np.all(np.isfinite(a) & (np.floor(a) == a)):
+            a = a.astype(np.int64)
+        if a.dtype.kind not in "iu":
+            raise ParameterError(f"`{name}` must hold vertex indices, got {a.dtype}",
+                                 parameter="curves", index=c)
+        bad = (a < 0) | (a >= n)
+        if bad.any():
+            v = int(a[bad][0])
+            raise ParameterError(f"`{name}` holds vertex {v}, outside [0, {n})",
+                                 parameter="curves", vertex=v, index=c)
+        out.append(np.ascontiguousarray(a, dtype=np.int64))
+    return out
+
+
+def _as_points(points: Any, n: int) -> IndexArray:
+    if points is None:
+        return np.zeros(0, dtype=np.int64)
+    a = np.atleast_1d(to_array(points, "points", ParameterError))
+    if a.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    if a.ndim != 1:
+        raise ParameterError("`points` must be a 1-D list of vertex indices", parameter="points")
+    if a.dtype.kind == "f" and np.all(np.isfinite(a) & (np.floor(a) == a)):
+        a = a.astype(np.int64)
+    if a.dtype.kind not in "iu":
+        raise ParameterError(f"`points` must hold vertex indices, got {a.dtype}",
+                             parameter="points")
+    bad = (a < 0) | (a >= n)
+    if bad.any():
+        v = int(a[bad][0])
+        raise ParameterError(f"`points` holds vertex {v}, outside [0, {n})",
+                             parameter="points", vertex=v)
+    return np.unique(a.astype(np.int64))
+
+
+class SignedHeatSolver:
+    r"""Signed and unsigned distance to curves and points by the signed heat method.
+
+    For curves given as vertex chains (each segment an edge of the mesh) and
+    for vertices, the distance :math:`\phi` solves
+
+    .. math::
+
+        (A + tL)\,Y_t = Y_0, \qquad Y_f = \frac{\bar Y_f}{\lvert \bar Y_f\rvert}, \qquad
+        W \phi = b(Y), \qquad \phi = 0 \text{ on the curves},
+
+    where ``L`` is the complex connection Laplacian
+    (:func:`ddgkit.connection_laplacian`), ``W`` the PSD cotan matrix, ``A``
+    the lumped barycentric mass, :math:`Y_0` the integrated curve normals
+    (half of each segment's length times its unit left normal at each end)
+    :math:`\bar Y_f` the mean of the three vertex vectors of ``Y_t`` in face
+    ``f`` (each rotated into the face through its side) and
+    :math:`b_i = \sum_{f \ni i} A_f\, \nabla\varphi_i \cdot Y_f`
+    (``b = div Y``, integrated). Normalising per face rather than per vertex
+    matters where the field converges (a pole of a UV sphere, the cut locus):
+    there ``Y_t`` is small and its direction arbitrary; per vertex it put
+    errors of 0.035 at the poles of a 32 x 64 UV sphere, per face 0.0017. ``A + tL`` is
+    factorised once, at the first query, and reused; the Poisson matrix is
+    ``W`` (``level_set_constraint="none"``, factorised once), ``W`` with the
+    source vertices removed (``"zero_set"``) or with each curve's vertices
+    merged into one unknown (``"multiple"``); the last two are factorised per
+    source set (the last one kept).
+
+    Parameters
+    ----------
+    V : Mesh or (n, 3) array_like of float
+        A :class:`~ddgkit.Mesh` (then ``F`` is omitted) or vertex positions.
+    F : (m, 3) array_like of int, optional
+        Triangles, consistently oriented and manifold; boundaries (holes) are
+        allowed.
+    t : float, optional
+        Diffusion time (units of length squared). Default ``h**2``, ``h`` the
+        mean edge length (the rule of :class:`HeatMethodDistanceSolver`;
+        potpourri3d's ``t_coef=1`` is ``(h/2)**2`` on its edge-midpoint
+        vectors, the same node spacing).
+    backend : {"auto", "superlu", "cholmod", "cvxopt"}
+        Factorisation backend (:mod:`ddgkit.solvers`); ``"auto"`` is
+        ``"cvxopt"`` (the fastest factorisation; a query is a few solves).
+
+    Attributes
+    ----------
+    t : float
+        Diffusion time.
+    n_vertices : int
+        Number of vertices ``n``.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    NonManifoldError
+        If a vertex's faces are not one consistently oriented fan, or an edge
+        has more than two faces (names it): the connection Laplacian needs a
+        tangent plane at every vertex. Cut such meshes first.
+    ParameterError
+        If ``t`` is not positive.
+
+    See Also
+    --------
+    signed_heat_distance : One-off wrapper.
+    HeatMethodDistanceSolver : Unsigned distance to vertices.
+    VectorHeatSolver : The vector heat method this builds on.
+
+    Notes
+    -----
+    Sign: the distance is positive on the **left** of each curve (the side
+    ``N x T`` for the outward face normal ``N`` and the direction of travel
+    ``T``), as potpourri3d's ``MeshSignedHeatSolver``: a closed curve
+    running counter-clockwise seen from outside has positive distance inside
+    it. Reversing a curve flips the sign. Points and unsigned curves
+    (``signed=False``) give unsigned distance (0 on them, positive away).
+
+    Vertex vectors: Feng and Crane (and geometry-central) put the vectors on
+    edge midpoints (Crouzeix-Raviart); ddgkit keeps them on vertices, with
+    the connection Laplacian the vector heat method uses, so the vector
+    system has ``2n`` real unknowns instead of ``2e ~ 6n``.
+
+    Pieces without a source get ``+inf``. Where the diffused field underflows
+    float64 (about a thousand edge rings from every source) its direction is
+    unknown and it counts as 0 in ``b``.
+
+    Holes: the Neumann condition of ``W`` and ``L`` on the boundary; the
+    distance is the distance within the surface. Non-manifold meshes raise
+    :class:`~ddgkit.errors.NonManifoldError` at construction.
+
+    Cost: factorisation of the ``2n`` real form of ``A + tL`` (once) and of
+    an ``n``-unknown Poisson matrix (once, or per source set), each
+    ``O(n^1.5)`` on surface meshes; a query is then O(n) work and two
+    ``O(n log n)`` solves.
+
+    References
+    ----------
+    .. [1] N. Feng, K. Crane. A heat method for generalized signed distance.
+           ACM Transactions on Graphics 43(4) (SIGGRAPH), 2024.
+    .. [2] N. Sharp, Y. Soliman, K. Crane. The vector heat method. ACM
+           Transactions on Graphics 38(3), 2019.
+
+    Examples
+    --------
+    Signed distance to the equator of a sphere is the latitude (arc length):
+    run eastwards, the north pole is on its left.
+
+    >>> import numpy as np
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.uv_sphere(n_lat=16, n_lon=32)
+    >>> ring = np.flatnonzero(np.abs(V[:, 2]) < 1e-12)
+    >>> ring = ring[np.argsort(np.arctan2(V[ring, 1], V[ring, 0]))]
+    >>> d = SignedHeatSolver(V, F).distance([np.r_[ring, ring[0]]])
+    >>> lat = np.arcsin(np.clip(V[:, 2], -1, 1))
+    >>> bool(np.abs(d - lat).max() < 0.02), round(float(d[np.argmax(V[:, 2])]), 2)
+    (True, 1.57)
+    """
+
+    def __init__(
+        self,
+        V: ArrayLike | Mesh,
+        F: ArrayLike | None = None,
+        *,
+        t: float | None = None,
+        backend: Backend = "auto",
+    ) -> None:
+        self._backend = cast(Backend, choose_backend(backend, few_solves=True))
+        mesh, V, F = mesh_input(V, F)
+        Vv, Ff = as_mesh(V, F)
+        n = Vv.shape[0]
+        self._n = n
+        Vu, sc = _unit_frame(Vv, Ff)
+        self._scale = sc
+        tt = None if t is None else as_positive(t, "t")
+        topo = mesh.edge_topology if mesh is not None else edge_topology_unchecked(Ff, n)
+        met = metric_unchecked(Vu, Ff, "mollify")
+        ops = connection_operators(met, Ff, n, False, topo)
+        self._ops = ops
+        self._F = Ff
+        # boundary vertices keep their true angles (no rescaling of the fan to a
+        # half-plane): the transport on a flat mesh is then the identity up to the
+        # boundary, and a straight curve's distance exact (see Notes)
+        ts = ops.tangent
+        scale = np.where(ts.boundary, 1.0, ts.scale)
+        r = (scale / ts.scale)[Ff]
+        self._ang = ts.angles * r  # angle of side F[f,k] -> F[f,k+1] at F[f,k]
+        self._cor = ts.corner_angles * r
+        self._vscale = scale
+        rho = self._ang[:, _NEXT] + self._cor[:, _NEXT] + np.pi - self._ang
+        self._L = (connection_matrix(met, Ff, n, rho, ops.cot, ops.W) if ts.boundary.any()
+                   else ops.L)
+        l = ops.lengths  # (m, 3), unit frame, column k opposite corner k
+        self._G, self._area = hat_gradients_intrinsic(l)
+        # layout of each face as hat_gradients_intrinsic's: corner 0 at 0, corner 1
+        # on the x axis, corner 2 above; the angle of side k -> k+1 in it
+        m = Ff.shape[0]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            c0 = (l[:, 1] ** 2 + l[:, 2] ** 2 - l[:, 0] ** 2) / (2 * l[:, 1] * l[:, 2])
+        c0 = np.clip(np.nan_to_num(c0, nan=1.0), -1.0, 1.0)
+        th0 = np.arccos(c0)
+        P = np.zeros((m, 3), dtype=np.complex128)
+        P[:, 1] = l[:, 2]
+        P[:, 2] = l[:, 1] * np.exp(1j * th0)
+        side = P[:, _NEXT] - P
+        alpha = np.angle(side)
+        # vertex basis of corner k -> face layout: through side k -> k+1
+        self._rot = np.exp(1j * (alpha - self._ang))
+        h = float(np.mean(l)) if l.size else 0.0
+        if tt is None:
+            tu = h * h if h > 0 else 1.0
+            tt = float(tu) * sc * sc
+        else:
+            tu = tt / sc / sc
+        self._t, self._tu, self._h = tt, tu, h
+        comps = (mesh.connected_components if mesh is not None
+                 else connected_components_unchecked(Ff, n))
+        self._labels = comps.vertex_labels
+        self._ncomp = comps.count
+        self._pad = sp.diags_array((self._labels < 0).astype(np.float64), dtype=np.float64)
+        # half-edges F[f,k] -> F[f,k+1] by key tail * n + head, sorted (segment lookup)
+        key = Ff.ravel() * np.int64(n) + Ff[:, _NEXT].ravel()
+        self._he_order = np.argsort(key, kind="stable")
+        self._he_keys = key[self._he_order]
+        self._vec: SPDSolver | None = None
+        self._poisson: SPDSolver | None = None
+        self._fixed: tuple[bytes, Any] | None = None
+
+    # read-only views ---------------------------------------------------------
+    @property
+    def t(self) -> float:
+        """The diffusion time."""
+        return self._t
+
+    @property
+    def n_vertices(self) -> int:
+        """Number of vertices."""
+        return self._n
+
+    def __repr__(self) -> str:
+        return f"SignedHeatSolver(n={self._n}, t={self._t:.4g})"
+
+    # linear algebra ----------------------------------------------------------
+    def _vector_matrix(self) -> sp.csr_array:
+        return sp.csr_array(
+            (self._ops.A + self._pad).astype(np.complex128) + self._tu * self._L)
+
+    def _vector_solve(self, b: np.ndarray) -> np.ndarray:
+        """``(A + tL)^{-1} b`` for complex ``b`` (n,)."""
+        if self._vec is None:
+            order = (_interleaved_order(self._ops.W) if self._backend != "cholmod"
+                     else None)
+            self._vec = SPDSolver(_real_embedding(self._vector_matrix()),
+                                  symmetry_rtol=np.inf, backend=self._backend,
+                                  ordering=order)
+        rb = np.empty(2 * self._n)
+        rb[0::2], rb[1::2] = b.real, b.imag
+        x = self._vec.solve(rb, check_finite=False)
+        return x[0::2] + 1j * x[1::2]
+
+    def _vector_solve_normals(self, b: np.ndarray, verts: IndexArray,
+                              normals: np.ndarray) -> np.ndarray:
+        """The same with ``Y_v`` parallel to ``normals`` at ``verts`` (per query)."""
+        u = np.ones(self._n, dtype=np.complex128)
+        u[verts] = normals / np.abs(normals)
+        D = sp.diags_array(u)
+        M = sp.csr_array(D.conj() @ self._vector_matrix() @ D)
+        # in the turned bases the constraint is Im Y_v = 0: unknown 2v + 1 fixed at 0
+        solver = DirichletSPDSolver(_real_embedding(M), 2 * verts + 1, symmetry_rtol=np.inf,
+                                    backend=self._backend, few_solves=True)
+        bb = np.conj(u) * b
+        rb = np.empty(2 * self._n)
+        rb[0::2], rb[1::2] = bb.real, bb.imag
+        x = solver.solve(rb, 0.0)
+        return u * (x[0::2] + 1j * x[1::2])
+
+    # sources -----------------------------------------------------------------
+    def _sides(self, chain: IndexArray, c: int) -> tuple[IndexArray, np.ndarray]:
+        """Per segment ``a -> b``: a side ``3f + k`` of the edge and whether it runs ``a -> b``."""
+        a, b = chain[:-1], chain[1:]
+        lab = self._labels
+        n = np.int64(self._n)
+        keys = self._he_keys
+        nk = keys.size
+
+        def find(x: IndexArray, y: IndexArray) -> IndexArray:
+            k = x * n + y
+            pos = np.minimum(np.searchsorted(keys, k), max(nk - 1, 0))
+            hit = keys[pos] == k if nk else np.zeros(k.size, dtype=bool)
+            return np.where(hit, self._he_order[pos], -1)
+
+        fwd = find(a, b)
+        bwd = find(b, a)
+        bad = (fwd < 0) & (bwd < 0)
+        if bad.any():
+            s = int(np.flatnonzero(bad)[0])
+            va, vb = int(a[s]), int(b[s])
+            if va == vb:
+                why = "repeats vertex"
+            elif lab[va] < 0 or lab[vb] < 0:
+                why = "uses a vertex that no face uses:"
+            elif lab[va] != lab[vb]:
+                why = "crosses pieces of the mesh: no edge joins"
+            else:
+                why = "has no mesh edge between"
+            raise ParameterError(
+                f"`curves[{c}]` segment {s} ({va} -> {vb}) {why} {va} and {vb}; a curve "
+                "must follow mesh edges", parameter="curves", vertex=va, index=c)
+        return np.where(fwd >= 0, fwd, bwd), fwd >= 0
+
+    def _segments(self, chain: IndexArray, c: int) -> tuple[
+            IndexArray, IndexArray, FloatArray, np.ndarray, np.ndarray, IndexArray]:
+        """Ends, lengths and the left unit normal at each end of every segment."""
+        side, forward = self._sides(chain, c)
+        ang, cor = self._ang, self._cor
+        f, k = side // 3, side % 3
+        k1 = _NEXT[k]
+        th_tail = ang[f, k]  # direction F[f,k] -> F[f,k+1] at its tail
+        th_head = ang[f, k1] + cor[f, k1]  # F[f,k+1] -> F[f,k]
+        length = self._ops.lengths[f, _PREV[k]]
+        # direction of travel at a and at b, in their bases
+        da = np.where(forward, np.exp(1j * th_tail), -np.exp(1j * th_head))
+        db = np.where(forward, -np.exp(1j * th_head), np.exp(1j * th_tail))
+        return chain[:-1], chain[1:], length, 1j * da, 1j * db, f
+
+    def _point_source(self, pts: IndexArray, exclude: np.ndarray, Y0: np.ndarray) -> None:
+        """Radial unit vectors at the neighbours of ``pts``, weighted by arc length."""
+        if pts.size == 0:
+            return
+        ang, cor = self._ang, self._cor
+        F = self._F
+        mark = np.zeros(self._n, dtype=bool)
+        mark[pts] = True
+        f, k = np.nonzero(mark[F])
+        k1, k2 = _NEXT[k], _PREV[k]
+        w = 0.5 * cor[f, k]  # half the corner's (rescaled) angle each
+        L = self._ops.lengths
+        j1, j2 = F[f, k1], F[f, k2]
+        # away from the point: minus the direction towards it, at each neighbour
+        z1 = -np.exp(1j * (ang[f, k1] + cor[f, k1])) * w * L[f, k2]
+        z2 = -np.exp(1j * ang[f, k2]) * w * L[f, k1]
+        for j, z in ((j1, z1), (j2, z2)):
+            keep = ~exclude[j] & ~mark[j]
+            np.add.at(Y0, j[keep], z[keep])
+
+    def _unsigned_curve_source(self, a: IndexArray, b: IndexArray, length: FloatArray,
+                               on: np.ndarray, Y0: np.ndarray) -> None:
+        """Normals pointing away from each segment at the opposite vertex of both faces."""
+        F = self._F
+        n = np.int64(self._n)
+        for x, y in ((a, b), (b, a)):
+            k = x * n + y
+            keys = self._he_keys
+            pos = np.minimum(np.searchsorted(keys, k), max(keys.size - 1, 0))
+            hit = keys[pos] == k
+            side = self._he_order[pos[hit]]
+            f, kk = side // 3, side % 3
+            kc = _PREV[kk]  # the corner opposite the side x -> y
+            c = F[f, kc]
+            # at c: side c -> x has angle ts.angles[f, kc]; the foot of the altitude
+            # is turned from it by (pi/2 - angle at x), scaled as c's basis is
+            l = self._ops.lengths
+            lx, ly, lc = l[f, _NEXT[kc]], l[f, _PREV[kc]], l[f, kc]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                cx = np.nan_to_num((lc ** 2 + ly ** 2 - lx ** 2) / (2 * lc * ly), nan=1.0)
+            ang_x = np.arccos(np.clip(cx, -1.0, 1.0))
+            scale = self._vscale[c]
+            away = -np.exp(1j * (self._ang[f, kc] + scale * (0.5 * np.pi - ang_x)))
+            keep = ~on[c]
+            np.add.at(Y0, c[keep], (length[hit] * away)[keep])
+
+    # the query ---------------------------------------------------------------
+    def distance(
+        self,
+        curves: Any = (),
+        *,
+        signed: bool | Sequence[bool] = True,
+        points: ArrayLike | None = None,
+        level_set_constraint: LevelSetConstraint = "zero_set",
+        preserve_source_normals: bool = False,
+    ) -> FloatArray:
+        r"""Signed distance to ``curves`` (and unsigned distance to ``points``), pointwise.
+
+        potpourri3d's ``MeshSignedHeatSolver.compute_distance(curves,
+        curve_signs, points, preserve_source_normals, level_set_constraint)``
+        with curves and points as vertex indices.
+
+        Parameters
+        ----------
+        curves : list of (k,) array_like of int, or one (k,) array_like of int
+            Vertex chains; consecutive vertices must share a mesh edge. A
+            chain whose last vertex repeats its first is closed.
+        signed : bool or sequence of bool
+            Per curve (or one for all): ``True`` (default) signed, positive on
+            the left of the curve (see the class Notes); ``False`` unsigned.
+        points : (s,) array_like of int, optional
+            Vertices to which the unsigned distance is measured as well.
+        level_set_constraint : {"zero_set", "none", "multiple"}
+            ``"zero_set"`` (default, potpourri3d's ``"ZeroSet"``): ``phi = 0``
+            at every curve and point vertex (Dirichlet; one factorisation per
+            source set). ``"none"``: the Poisson problem on the whole mesh,
+            then shifted by the length-weighted mean of ``phi`` on the curves
+            (or its smallest value on the points, without curves).
+            ``"multiple"``: ``phi`` constant on each curve (each its own
+            constant, curves sharing a vertex one), then the same shift.
+        preserve_source_normals : bool
+            Constrain the diffused field at the signed curves' vertices to
+            the curve normal (its tangential part 0); refactorises ``A + tL``
+            for the query.
+
+        Returns
+        -------
+        phi : (n,) numpy.ndarray of float64
+            Distance in units of ``V``; ``+inf`` on pieces of the mesh with
+            neither curve nor point (and at vertices used by no face).
+
+        Raises
+        ------
+        ParameterError
+            With neither curve nor point; on a curve with fewer than two
+            vertices, a vertex out of range, a segment with no mesh edge
+            (repeated vertex, different pieces, not adjacent; names the curve,
+            the segment and its vertices); on a bad ``signed`` or option.
+
+        Examples
+        --------
+        On a flat grid, the signed distance to a straight line is ``y - y0``
+        on its left:
+
+        >>> import ddgkit as ddg
+        >>> V, F = ddg.grid(11, 11)
+        >>> line = np.flatnonzero(np.isclose(V[:, 1], 0.5))
+        >>> line = line[np.argsort(V[line, 0])]          # travelling in +x
+        >>> d = SignedHeatSolver(V, F).distance([line])
+        >>> bool(np.abs(d - (V[:, 1] - 0.5)).max() < 1e-9)
+        True
+        """
+        n = self._n
+        chains = _as_curves(curves, n)
+        pts = _as_points(points, n)
+        cons = as_option(level_set_constraint, _CONSTRAINTS, "level_set_constraint")
+        keep_normals = as_flag(preserve_source_normals, "preserve_source_normals")
+        if isinstance(signed, (bool, np.bool_)):
+            sgn = [bool(signed)] * len(chains)
+        else:
+            sl = list(signed)
+            if len(sl) != len(chains):
+                raise ParameterError(
+                    f"`signed` has {len(sl)} entries for {len(chains)} curves",
+                    parameter="signed")
+            sgn = [as_flag(s, "signed") for s in sl]
+        if not chains and pts.size == 0:
+            raise ParameterError("give at least one curve or point", parameter="curves")
+        lab = self._labels
+        unused = pts[lab[pts] < 0]
+        if unused.size:
+            v = int(unused[0])
+            raise ParameterError(f"`points` holds vertex {v}, which no face uses",
+                                 parameter="points", vertex=v)
+        segs = [self._segments(ch, c) for c, ch in enumerate(chains)]
+        on = np.zeros(n, dtype=bool)
+        for ch in chains:
+            on[ch] = True
+        on[pts] = True
+        Y0 = np.zeros(n, dtype=np.complex128)
+        signed_verts: list[IndexArray] = []
+        for (a, b, length, na, nb, _), s in zip(segs, sgn):
+            if s:
+                np.add.at(Y0, a, 0.5 * length * na)
+                np.add.at(Y0, b, 0.5 * length * nb)
+                signed_verts += [a, b]
+            else:
+                self._unsigned_curve_source(a, b, length, on, Y0)
+        ends = [ch[[0, -1]] for ch, s in zip(chains, sgn) if not s and ch[0] != ch[-1]]
+        self._point_source(np.unique(np.concatenate([pts, *ends])) if ends else pts, on, Y0)
+        if keep_normals and signed_verts:
+            sv = np.unique(np.concatenate(signed_verts))
+            nz = np.abs(Y0[sv]) > 0
+            Yt = self._vector_solve_normals(Y0, sv[nz], Y0[sv[nz]])
+        else:
+            Yt = self._vector_solve(Y0)
+        # Y: the face means of Y_t (each vertex vector rotated into the face), normalised
+        F = self._F
+        Yf = (Yt[F] * self._rot).mean(axis=1)
+        fs = np.abs(Yf)
+        top = float(fs.max()) if fs.size else 0.0
+        okf = fs > _HEAT_FLOOR * top
+        Yf = np.where(okf, Yf / np.where(okf, fs, 1.0), 0.0)
+        # b_i = sum_f A_f grad phi_i . Y_f (in the face's layout)
+        G, area = self._G, self._area
+        rhs = np.zeros(n)
+        for k in range(3):
+            val = area * (G[:, k, 0] * Yf.real + G[:, k, 1] * Yf.imag)
+            rhs += np.bincount(F[:, k], val, minlength=n)
+        # which pieces hold a source
+        has = np.zeros(self._ncomp + 1, dtype=bool)
+        has[lab[on] + 1] = True
+        has[0] = False
+        reach = has[lab + 1]
+        fixed_v = np.flatnonzero(on | ~reach)
+        if cons == "zero_set":
+            phi = self._zero_set(rhs, fixed_v)
+        elif cons == "none":
+            if self._poisson is None:
+                self._poisson = SPDSolver(self._ops.W + self._pad, nullspace="constant",
+                                          symmetry_rtol=np.inf, backend=self._backend)
+            phi = self._poisson.solve(rhs, check_finite=False)
+            phi = self._shift(phi, segs, pts, reach)
+        else:
+            phi = self._multiple(rhs, chains)
+            phi = self._shift(phi, segs, pts, reach)
+        out = np.full(n, np.inf)
+        out[reach] = phi[reach]
+        return _scale_back(out, self._scale)
+
+    def _zero_set(self, rhs: FloatArray, fixed: IndexArray) -> FloatArray:
+        key = fixed.tobytes()
+        if self._fixed is None or self._fixed[0] != key:
+            if fixed.size == self._n:
+                return np.zeros(self._n)
+            W = sp.csr_array(self._ops.W + self._pad)
+            self._fixed = (key, DirichletSPDSolver(W, fixed, symmetry_rtol=np.inf,
+                                                   backend=self._backend, few_solves=True))
+        return cast(FloatArray, self._fixed[1].solve(rhs, 0.0))
+
+    def _multiple(self, rhs: FloatArray, chains: list[IndexArray]) -> FloatArray:
+        n = self._n
+        # union of each curve's vertices (curves sharing a vertex merge): components of
+        # the graph joining every curve vertex to a node of its curve
+        rows = np.concatenate([ch for ch in chains])
+        cols = np.concatenate([np.full(ch.size, n + c) for c, ch in enumerate(chains)])
+        N = n + len(chains)
+        Gr = sp.coo_array((np.ones(rows.size), (rows, cols)), shape=(N, N))
+        ncomp, grp = sp.csgraph.connected_components(Gr, directed=False)
+        _, red = np.unique(grp[:n], return_inverse=True)
+        k = int(red.max()) + 1 if n else 0
+        P = sp.csr_array((np.ones(n), (np.arange(n), red)), shape=(n, k))
+        Wr = sp.csr_array(P.T @ (self._ops.W + self._pad) @ P)
+        solver = SPDSolver(Wr, nullspace="constant", symmetry_rtol=np.inf,
+                           backend=self._backend, few_solves=True)
+        return cast(FloatArray, P @ solver.solve(P.T @ rhs, check_finite=False))
+
+    def _shift(self, phi: FloatArray, segs: list[Any], pts: IndexArray,
+               reach: np.ndarray) -> FloatArray:
+        """``phi`` minus, per piece, its mean on the curves (else its minimum on the points)."""
+        lab = self._labels
+        c = self._ncomp
+        tot = np.zeros(c)
+        wsum = np.zeros(c)
+        for a, b, length, _, _, _ in segs:
+            np.add.at(tot, lab[a], length * 0.5 * (phi[a] + phi[b]))
+            np.add.at(wsum, lab[a], length)
+        low = np.full(c, np.inf)
+        if pts.size:
+            np.minimum.at(low, lab[pts], phi[pts])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            shift = np.where(wsum > 0, tot / np.where(wsum > 0, wsum, 1.0), low)
+        out = phi.copy()
+        r = reach & (lab >= 0)
+        out[r] = phi[r] - shift[lab[r]]
+        return out
+
+
+@mesh_function
+def signed_heat_distance(
+    V: ArrayLike,
+    F: ArrayLike,
+    curves: Any = (),
+    *,
+    signed: bool | Sequence[bool] = True,
+    points: ArrayLike | None = None,
+    t: float | None = None,
+    level_set_constraint: LevelSetConstraint = "zero_set",
+    preserve_source_normals: bool = False,
+    backend: Backend = "auto",
+) -> FloatArray:
+    r"""Signed distance to curves by the signed heat method, one-off (pointwise).
+
+    Builds a :class:`SignedHeatSolver` and answers one
+    :meth:`~SignedHeatSolver.distance` query: :math:`(A + tL) Y_t = Y_0`,
+    :math:`Y = Y_t / \lvert Y_t\rvert`, :math:`W\phi = \operatorname{div} Y`,
+    ``phi = 0`` on the curves; positive on the left of each curve.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles, consistently oriented and manifold (boundaries allowed).
+    curves : list of (k,) array_like of int, or one (k,) array_like of int
+        Vertex chains along mesh edges (closed when the last vertex repeats
+        the first).
+    signed : bool or sequence of bool
+        Per curve: signed (default) or unsigned.
+    points : (s,) array_like of int, optional
+        Vertices for unsigned distance.
+    t : float, optional
+        Diffusion time; default ``h**2`` (mean edge length squared).
+    level_set_constraint : {"zero_set", "none", "multiple"}
+        How ``phi`` is pinned on the curves (:meth:`SignedHeatSolver.distance`).
+    preserve_source_normals : bool
+        Keep the diffused field normal to the curves at their vertices.
+    backend : {"auto", "superlu", "cholmod", "cvxopt"}
+        Factorisation backend.
+
+    Returns
+    -------
+    phi : (n,) numpy.ndarray of float64
+        Signed distance in units of ``V`` (``+inf`` on pieces without a source).
+
+    Raises
+    ------
+    MeshError, NonManifoldError, ParameterError
+        As :class:`SignedHeatSolver` and :meth:`SignedHeatSolver.distance`.
+
+    See Also
+    --------
+    SignedHeatSolver : Factorises once for many queries.
+
+    Examples
+    --------
+    Distance to a circle of radius 0.25 on a flat grid, negative outside
+    (the circle runs clockwise):
+
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.grid(21, 21)
+    >>> square = [i * 21 + 5 for i in range(5, 16)] + [15 * 21 + j for j in range(6, 16)]
+    >>> square += [i * 21 + 15 for i in range(14, 4, -1)] + [5 * 21 + j for j in range(14, 4, -1)]
+    >>> d = signed_heat_distance(V, F, [square])
+    >>> round(float(d[10 * 21 + 10]), 2), bool(d[0] < 0)
+    (0.25, True)
+    """
+    solver = SignedHeatSolver(V, F, t=t, backend=backend)
+    return solver.distance(curves, signed=signed, points=points,
+                           level_set_constraint=level_set_constraint,
+                           preserve_source_normals=preserve_source_normals)

@@ -1480,6 +1480,52 @@ def _(c):
     return lambda: S(c.V, c.F).transport_tangent_vector(c.source, [1.0, 0.0])
 
 
+# -- signed heat method (issue 28, G2) -------------------------------------------------------------
+def _edge_path(c: Ctx) -> list[int]:
+    """An open vertex chain along edges: the shortest edge path from the source to the
+    vertex farthest from it in x (the same chain for every library)."""
+
+    def build() -> list[int]:
+        import scipy.sparse as sps
+        from scipy.sparse.csgraph import dijkstra
+
+        E = np.concatenate([c.F[:, [0, 1]], c.F[:, [1, 2]], c.F[:, [2, 0]]])
+        w = np.linalg.norm(c.V[E[:, 0]] - c.V[E[:, 1]], axis=1)
+        G = sps.coo_array((w, (E[:, 0], E[:, 1])), shape=(c.n, c.n)).tocsr()
+        dist, pred = dijkstra(G, directed=False, indices=c.source, return_predecessors=True)
+        reach = np.isfinite(dist)
+        far = int(np.flatnonzero(reach)[np.argmax(np.abs(c.V[reach, 0] - c.V[c.source, 0]))])
+        path = [far]
+        while path[-1] != c.source:
+            path.append(int(pred[path[-1]]))
+        return path[::-1]
+
+    return c.cached("edge_path", build)
+
+
+o = op("signed_heat", "signed heat: precompute + one signed distance to a curve", "op",
+       heavy=True,
+       note="ddgkit.signed_heat_distance(V, F, [chain]) against "
+            "pp3d.MeshSignedHeatSolver(V, F).compute_distance([chain]) (defaults: "
+            "level_set_constraint 'ZeroSet', no preserve_source_normals), both constructed "
+            "and queried; the chain is the shortest edge path from the source vertex to the "
+            "vertex farthest from it in x")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    f = ddg_fn("signed_heat_distance", "geodesics")
+    chain = _edge_path(c)
+    return lambda: f(c.V, c.F, [chain])
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    S = peer_fn("potpourri3d", "MeshSignedHeatSolver")
+    chain = [[(int(v), []) for v in _edge_path(c)]]
+    return lambda: S(c.V, c.F).compute_distance(chain)
+
+
 o = op("vheat_logmap", "vector heat: precompute + one log map", "op", heavy=True,
        note="ddgkit.log_map (affine heat method, robust=False) against "
             "pp3d.MeshVectorHeatSolver(V, F).compute_log_map (strategy 'AffineLocal', its "
@@ -1620,6 +1666,8 @@ CALLS: dict[tuple[str, str], str] = {
                                         ".transport_tangent_vector(src, [1, 0])",
     ("vheat_transport", "pp3d use_intrinsic_delaunay=True"):
         "pp3d.MeshVectorHeatSolver(V, F).transport_tangent_vector(src, [1, 0])",
+    ("signed_heat", "potpourri3d"): "pp3d.MeshSignedHeatSolver(V, F)"
+                                    ".compute_distance([[(v, []) for v in chain]])",
     ("vheat_logmap", "potpourri3d"): "pp3d.MeshVectorHeatSolver(V, F, "
                                      "use_intrinsic_delaunay=False).compute_log_map(src)",
     ("vheat_query", "potpourri3d"): "solver.transport_tangent_vector(src, [1, 0])",

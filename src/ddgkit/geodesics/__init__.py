@@ -14,6 +14,8 @@
   method on point clouds (SCOPE P3).
 * :func:`polygon_heat_distance` / :class:`PolygonHeatSolver`: the heat method
   on polygon meshes with the polygon Laplacian (SCOPE P5).
+* :func:`signed_heat_distance` / :class:`SignedHeatSolver`: signed distance
+  to curves by the signed heat method (Feng and Crane 2024; issue 28, G2).
 """
 
 from .dijkstra import dijkstra_distance
@@ -22,6 +24,7 @@ from .heat_method import HeatBoundary, HeatMethodDistanceSolver, heat_method_dis
 from .paths import geodesic_path, isolines
 from .point_cloud import PointCloudHeatSolver, point_cloud_heat_distance
 from .polygon_heat import PolygonHeatSolver, polygon_heat_distance
+from .signed_heat import LevelSetConstraint, SignedHeatSolver, signed_heat_distance
 from .tracing import GeodesicTrace, GeodesicTracer, trace_geodesic
 from .vector_heat import VectorHeatSolver, log_map, vector_heat_extend, vector_heat_transport
 
@@ -45,4 +48,7 @@ __all__ = [
     "trace_geodesic",
     "PointCloudHeatSolver",
     "point_cloud_heat_distance",
+    "SignedHeatSolver",
+    "signed_heat_distance",
+    "LevelSetConstraint",
 ]

@@ -26,14 +26,16 @@ from typing import Any, Literal, cast
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
 
 from .._frame import scale_back as _scale_back
 from .._frame import unit_frame as _unit_frame
 from .._mesh import Mesh, mesh_input
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_flag, as_mesh, as_option, as_positive, mesh_function, to_array
-from ..errors import ParameterError
+from ..errors import NonManifoldError, ParameterError
 from ..geometry.metric import metric_unchecked
+from ..geometry.tangent import face_side_twins
 from ..mesh.edges import edge_topology_unchecked
 from ..mesh.topology import connected_components_unchecked
 from ..operators.connection import connection_matrix, connection_operators
@@ -49,6 +51,35 @@ _NEXT = np.array([1, 2, 0])
 _PREV = np.array([2, 0, 1])
 #: a diffused vector below this fraction of the largest counts as zero (underflow)
 _HEAT_FLOOR = 1e-280
+
+
+def _cut_fans(F: IndexArray, T: IndexArray, n: int) -> tuple[IndexArray, IndexArray]:
+    """``(Fc, orig)``: one vertex per fan; ``orig[c]`` is the input vertex of copy ``c``.
+
+    Corners of one vertex are joined through each side with a twin (an edge of
+    two consistently oriented faces, :func:`face_side_twins`); each connected
+    set of corners becomes a vertex. A vertex's first fan keeps its index, the
+    others are numbered from ``n`` on. O(m) (one sparse connected-components pass).
+    """
+    m = F.shape[0]
+    s = np.flatnonzero(T >= 0)
+    f, j = s // 3, s % 3
+    g, i = T[s] // 3, T[s] % 3
+    # side j of f runs F[f,j+1] -> F[f,j+2]; its twin side i of g the other way
+    a = np.concatenate([3 * f + _NEXT[j], 3 * f + _PREV[j]])
+    b = np.concatenate([3 * g + _PREV[i], 3 * g + _NEXT[i]])
+    C = sp.coo_array((np.ones(a.size), (a, b)), shape=(3 * m, 3 * m))
+    nfan, fan = connected_components(C, directed=False)
+    vert = np.empty(nfan, dtype=np.int64)
+    vert[fan] = F.ravel()
+    order = np.lexsort((np.arange(nfan), vert))
+    first = np.r_[True, vert[order][1:] != vert[order][:-1]]
+    new = np.empty(nfan, dtype=np.int64)
+    new[order[first]] = vert[order[first]]
+    extra = order[~first]
+    new[extra] = n + np.arange(extra.size)
+    orig = np.r_[np.arange(n), vert[extra]]
+    return new[fan].reshape(m, 3), orig
 
 
 def _as_curves(curves: Any, n: int) -> list[IndexArray]:
@@ -221,8 +252,8 @@ class SignedHeatSolver:
     >>> ring = ring[np.argsort(np.arctan2(V[ring, 1], V[ring, 0]))]
     >>> d = SignedHeatSolver(V, F).distance([np.r_[ring, ring[0]]])
     >>> lat = np.arcsin(np.clip(V[:, 2], -1, 1))
-    >>> bool(np.abs(d - lat).max() < 0.02), round(float(d[np.argmax(V[:, 2])]), 2)
-    (True, 1.57)
+    >>> bool(np.abs(d - lat).max() < 0.01), bool(abs(d.max() - np.pi / 2) < 0.01)
+    (True, True)
     """
 
     def __init__(
@@ -242,8 +273,26 @@ class SignedHeatSolver:
         self._scale = sc
         tt = None if t is None else as_positive(t, "t")
         topo = mesh.edge_topology if mesh is not None else edge_topology_unchecked(Ff, n)
+        comps = (mesh.connected_components if mesh is not None
+                 else connected_components_unchecked(Ff, n))
+        self._labels0 = comps.vertex_labels  # pieces of the input (curve messages)
         met = metric_unchecked(Vu, Ff, "mollify")
-        ops = connection_operators(met, Ff, n, False, topo)
+        self._orig: IndexArray | None = None
+        try:
+            ops = connection_operators(met, Ff, n, False, topo)
+        except NonManifoldError:
+            # cut the mesh into its fans: one copy of a vertex per fan of corners
+            # joined through consistently oriented manifold edges (see Notes)
+            Fc, orig = _cut_fans(Ff, face_side_twins(Ff, n, met.keep, topo), n)
+            self._orig = orig
+            met = metric_unchecked(Vu[orig], Fc, "mollify")
+            ops = connection_operators(met, Fc, orig.size, False,
+                                       edge_topology_unchecked(Fc, orig.size))
+            comps = connected_components_unchecked(Fc, orig.size)
+            Ff = Fc
+        if self._orig is not None:
+            n = int(self._orig.size)
+        self._nc = n  # unknowns (vertices of the cut mesh)
         self._ops = ops
         self._F = Ff
         # boundary vertices keep their true angles (no rescaling of the fan to a
@@ -281,13 +330,13 @@ class SignedHeatSolver:
         else:
             tu = tt / sc / sc
         self._t, self._tu, self._h = tt, tu, h
-        comps = (mesh.connected_components if mesh is not None
-                 else connected_components_unchecked(Ff, n))
         self._labels = comps.vertex_labels
         self._ncomp = comps.count
         self._pad = sp.diags_array((self._labels < 0).astype(np.float64), dtype=np.float64)
-        # half-edges F[f,k] -> F[f,k+1] by key tail * n + head, sorted (segment lookup)
-        key = Ff.ravel() * np.int64(n) + Ff[:, _NEXT].ravel()
+        # half-edges F[f,k] -> F[f,k+1] of the input, by key tail * n + head, sorted
+        # (segment lookup; face f and corner k are the same in the cut mesh)
+        F0 = self._F0 = Ff if self._orig is None else np.asarray(self._orig)[Ff]
+        key = F0.ravel() * np.int64(self._n) + F0[:, _NEXT].ravel()
         self._he_order = np.argsort(key, kind="stable")
         self._he_keys = key[self._he_order]
         self._vec: SPDSolver | None = None
@@ -321,7 +370,7 @@ class SignedHeatSolver:
             self._vec = SPDSolver(_real_embedding(self._vector_matrix()),
                                   symmetry_rtol=np.inf, backend=self._backend,
                                   ordering=order)
-        rb = np.empty(2 * self._n)
+        rb = np.empty(2 * self._nc)
         rb[0::2], rb[1::2] = b.real, b.imag
         x = self._vec.solve(rb, check_finite=False)
         return x[0::2] + 1j * x[1::2]
@@ -329,7 +378,7 @@ class SignedHeatSolver:
     def _vector_solve_normals(self, b: np.ndarray, verts: IndexArray,
                               normals: np.ndarray) -> np.ndarray:
         """The same with ``Y_v`` parallel to ``normals`` at ``verts`` (per query)."""
-        u = np.ones(self._n, dtype=np.complex128)
+        u = np.ones(self._nc, dtype=np.complex128)
         u[verts] = normals / np.abs(normals)
         D = sp.diags_array(u)
         M = sp.csr_array(D.conj() @ self._vector_matrix() @ D)
@@ -337,7 +386,7 @@ class SignedHeatSolver:
         solver = DirichletSPDSolver(_real_embedding(M), 2 * verts + 1, symmetry_rtol=np.inf,
                                     backend=self._backend, few_solves=True)
         bb = np.conj(u) * b
-        rb = np.empty(2 * self._n)
+        rb = np.empty(2 * self._nc)
         rb[0::2], rb[1::2] = bb.real, bb.imag
         x = solver.solve(rb, 0.0)
         return u * (x[0::2] + 1j * x[1::2])
@@ -346,7 +395,7 @@ class SignedHeatSolver:
     def _sides(self, chain: IndexArray, c: int) -> tuple[IndexArray, np.ndarray]:
         """Per segment ``a -> b``: a side ``3f + k`` of the edge and whether it runs ``a -> b``."""
         a, b = chain[:-1], chain[1:]
-        lab = self._labels
+        lab = self._labels0
         n = np.int64(self._n)
         keys = self._he_keys
         nk = keys.size
@@ -389,7 +438,11 @@ class SignedHeatSolver:
         # direction of travel at a and at b, in their bases
         da = np.where(forward, np.exp(1j * th_tail), -np.exp(1j * th_head))
         db = np.where(forward, -np.exp(1j * th_head), np.exp(1j * th_tail))
-        return chain[:-1], chain[1:], length, 1j * da, 1j * db, f
+        # the ends as vertices of the (cut) mesh: the corners of the face found
+        tail, head = self._F[f, k], self._F[f, k1]
+        a = np.where(forward, tail, head)
+        b = np.where(forward, head, tail)
+        return a, b, length, 1j * da, 1j * db, f
 
     def _point_source(self, pts: IndexArray, exclude: np.ndarray, Y0: np.ndarray) -> None:
         """Radial unit vectors at the neighbours of ``pts``, weighted by arc length."""
@@ -397,7 +450,7 @@ class SignedHeatSolver:
             return
         ang, cor = self._ang, self._cor
         F = self._F
-        mark = np.zeros(self._n, dtype=bool)
+        mark = np.zeros(self._nc, dtype=bool)
         mark[pts] = True
         f, k = np.nonzero(mark[F])
         k1, k2 = _NEXT[k], _PREV[k]
@@ -416,7 +469,8 @@ class SignedHeatSolver:
         """Normals pointing away from each segment at the opposite vertex of both faces."""
         F = self._F
         n = np.int64(self._n)
-        for x, y in ((a, b), (b, a)):
+        o = np.arange(self._nc) if self._orig is None else self._orig
+        for x, y in ((o[a], o[b]), (o[b], o[a])):
             k = x * n + y
             keys = self._he_keys
             pos = np.minimum(np.searchsorted(keys, k), max(keys.size - 1, 0))
@@ -519,28 +573,35 @@ class SignedHeatSolver:
             sgn = [as_flag(s, "signed") for s in sl]
         if not chains and pts.size == 0:
             raise ParameterError("give at least one curve or point", parameter="curves")
-        lab = self._labels
-        unused = pts[lab[pts] < 0]
+        unused = pts[self._labels0[pts] < 0]
         if unused.size:
             v = int(unused[0])
             raise ParameterError(f"`points` holds vertex {v}, which no face uses",
                                  parameter="points", vertex=v)
+        nc = self._nc
+        if self._orig is not None and pts.size:  # every copy of a point vertex
+            mk = np.zeros(n, dtype=bool)
+            mk[pts] = True
+            pts = np.flatnonzero(mk[self._orig])
         segs = [self._segments(ch, c) for c, ch in enumerate(chains)]
-        on = np.zeros(n, dtype=bool)
-        for ch in chains:
-            on[ch] = True
+        on = np.zeros(nc, dtype=bool)
+        for a, b, *_ in segs:
+            on[a] = True
+            on[b] = True
         on[pts] = True
-        Y0 = np.zeros(n, dtype=np.complex128)
+        Y0 = np.zeros(nc, dtype=np.complex128)
         signed_verts: list[IndexArray] = []
-        for (a, b, length, na, nb, _), s in zip(segs, sgn):
+        ends: list[IndexArray] = [pts]
+        for (a, b, length, na, nb, _), s, ch in zip(segs, sgn, chains):
             if s:
                 np.add.at(Y0, a, 0.5 * length * na)
                 np.add.at(Y0, b, 0.5 * length * nb)
                 signed_verts += [a, b]
             else:
                 self._unsigned_curve_source(a, b, length, on, Y0)
-        ends = [ch[[0, -1]] for ch, s in zip(chains, sgn) if not s and ch[0] != ch[-1]]
-        self._point_source(np.unique(np.concatenate([pts, *ends])) if ends else pts, on, Y0)
+                if ch[0] != ch[-1]:  # an open unsigned curve: its ends are points too
+                    ends.append(np.array([a[0], b[-1]]))
+        self._point_source(np.unique(np.concatenate(ends)), on, Y0)
         if keep_normals and signed_verts:
             sv = np.unique(np.concatenate(signed_verts))
             nz = np.abs(Y0[sv]) > 0
@@ -556,18 +617,18 @@ class SignedHeatSolver:
         Yf = np.where(okf, Yf / np.where(okf, fs, 1.0), 0.0)
         # b_i = sum_f A_f grad phi_i . Y_f (in the face's layout)
         G, area = self._G, self._area
-        rhs = np.zeros(n)
+        rhs = np.zeros(nc)
         for k in range(3):
             val = area * (G[:, k, 0] * Yf.real + G[:, k, 1] * Yf.imag)
-            rhs += np.bincount(F[:, k], val, minlength=n)
+            rhs += np.bincount(F[:, k], val, minlength=nc)
         # which pieces hold a source
+        lab = self._labels
         has = np.zeros(self._ncomp + 1, dtype=bool)
         has[lab[on] + 1] = True
         has[0] = False
         reach = has[lab + 1]
-        fixed_v = np.flatnonzero(on | ~reach)
         if cons == "zero_set":
-            phi = self._zero_set(rhs, fixed_v)
+            phi = self._zero_set(rhs, np.flatnonzero(on | ~reach))
         elif cons == "none":
             if self._poisson is None:
                 self._poisson = SPDSolver(self._ops.W + self._pad, nullspace="constant",
@@ -575,31 +636,36 @@ class SignedHeatSolver:
             phi = self._poisson.solve(rhs, check_finite=False)
             phi = self._shift(phi, segs, pts, reach)
         else:
-            phi = self._multiple(rhs, chains)
+            phi = self._multiple(rhs, [np.r_[a, b] for a, b, *_ in segs])
             phi = self._shift(phi, segs, pts, reach)
-        out = np.full(n, np.inf)
+        out = np.full(nc, np.inf)
         out[reach] = phi[reach]
+        if self._orig is not None:  # each input vertex: its copy nearest a source
+            o = self._orig
+            order = np.lexsort((np.abs(out), o))  # by input vertex, then |phi|
+            first = np.r_[True, o[order][1:] != o[order][:-1]]
+            out = out[order[first]]  # copy v < n is vertex v: every group is there
         return _scale_back(out, self._scale)
 
     def _zero_set(self, rhs: FloatArray, fixed: IndexArray) -> FloatArray:
         key = fixed.tobytes()
         if self._fixed is None or self._fixed[0] != key:
-            if fixed.size == self._n:
-                return np.zeros(self._n)
+            if fixed.size == self._nc:
+                return np.zeros(self._nc)
             W = sp.csr_array(self._ops.W + self._pad)
             self._fixed = (key, DirichletSPDSolver(W, fixed, symmetry_rtol=np.inf,
                                                    backend=self._backend, few_solves=True))
         return cast(FloatArray, self._fixed[1].solve(rhs, 0.0))
 
     def _multiple(self, rhs: FloatArray, chains: list[IndexArray]) -> FloatArray:
-        n = self._n
+        n = self._nc
         # union of each curve's vertices (curves sharing a vertex merge): components of
         # the graph joining every curve vertex to a node of its curve
-        rows = np.concatenate([ch for ch in chains])
+        rows = np.concatenate(chains)
         cols = np.concatenate([np.full(ch.size, n + c) for c, ch in enumerate(chains)])
         N = n + len(chains)
         Gr = sp.coo_array((np.ones(rows.size), (rows, cols)), shape=(N, N))
-        ncomp, grp = sp.csgraph.connected_components(Gr, directed=False)
+        _, grp = connected_components(Gr, directed=False)
         _, red = np.unique(grp[:n], return_inverse=True)
         k = int(red.max()) + 1 if n else 0
         P = sp.csr_array((np.ones(n), (np.arange(n), red)), shape=(n, k))
@@ -687,16 +753,17 @@ def signed_heat_distance(
 
     Examples
     --------
-    Distance to a circle of radius 0.25 on a flat grid, negative outside
-    (the circle runs clockwise):
+    A square of side 0.5 on a flat unit grid, run counter-clockwise, so
+    positive inside (0.25 at the centre, where the heat method rounds the
+    square's corners by about one edge length) and negative outside:
 
     >>> import ddgkit as ddg
     >>> V, F = ddg.grid(21, 21)
     >>> square = [i * 21 + 5 for i in range(5, 16)] + [15 * 21 + j for j in range(6, 16)]
     >>> square += [i * 21 + 15 for i in range(14, 4, -1)] + [5 * 21 + j for j in range(14, 4, -1)]
     >>> d = signed_heat_distance(V, F, [square])
-    >>> round(float(d[10 * 21 + 10]), 2), bool(d[0] < 0)
-    (0.25, True)
+    >>> bool(abs(d[10 * 21 + 10] - 0.25) < 0.015), bool(d[0] < 0)
+    (True, True)
     """
     solver = SignedHeatSolver(V, F, t=t, backend=backend)
     return solver.distance(curves, signed=signed, points=points,

@@ -341,6 +341,7 @@ class SignedHeatSolver:
         self._he_keys = key[self._he_order]
         self._vec: SPDSolver | None = None
         self._poisson: SPDSolver | None = None
+        self._scal: SPDSolver | None = None
         self._fixed: tuple[bytes, Any] | None = None
 
     # read-only views ---------------------------------------------------------
@@ -374,6 +375,13 @@ class SignedHeatSolver:
         rb[0::2], rb[1::2] = b.real, b.imag
         x = self._vec.solve(rb, check_finite=False)
         return x[0::2] + 1j * x[1::2]
+
+    def _scalar_solve(self, b: FloatArray) -> FloatArray:
+        """``(A + tW)^{-1} b`` (factorised at the first query with points)."""
+        if self._scal is None:
+            self._scal = SPDSolver(sp.csr_array(self._ops.A + self._pad + self._tu * self._ops.W),
+                                   symmetry_rtol=np.inf, backend=self._backend)
+        return self._scal.solve(b, check_finite=False)
 
     def _vector_solve_normals(self, b: np.ndarray, verts: IndexArray,
                               normals: np.ndarray) -> np.ndarray:
@@ -412,17 +420,19 @@ class SignedHeatSolver:
         if bad.any():
             s = int(np.flatnonzero(bad)[0])
             va, vb = int(a[s]), int(b[s])
+            head = f"`curves[{c}]` segment {s} ({va} -> {vb})"
             if va == vb:
-                why = "repeats vertex"
+                msg = f"{head} repeats vertex {va}; consecutive vertices must differ"
             elif lab[va] < 0 or lab[vb] < 0:
-                why = "uses a vertex that no face uses:"
+                u = va if lab[va] < 0 else vb
+                msg = f"{head} uses vertex {u}, which no face uses"
             elif lab[va] != lab[vb]:
-                why = "crosses pieces of the mesh: no edge joins"
+                msg = (f"{head} crosses pieces of the mesh: vertex {va} is on piece "
+                       f"{int(lab[va])}, vertex {vb} on piece {int(lab[vb])}")
             else:
-                why = "has no mesh edge between"
-            raise ParameterError(
-                f"`curves[{c}]` segment {s} ({va} -> {vb}) {why} {va} and {vb}; a curve "
-                "must follow mesh edges", parameter="curves", vertex=va, index=c)
+                msg = (f"{head}: vertices {va} and {vb} are not joined by a mesh edge; a "
+                       "curve must follow mesh edges")
+            raise ParameterError(msg, parameter="curves", vertex=va, index=c)
         return np.where(fwd >= 0, fwd, bwd), fwd >= 0
 
     def _segments(self, chain: IndexArray, c: int) -> tuple[
@@ -443,26 +453,6 @@ class SignedHeatSolver:
         a = np.where(forward, tail, head)
         b = np.where(forward, head, tail)
         return a, b, length, 1j * da, 1j * db, f
-
-    def _point_source(self, pts: IndexArray, exclude: np.ndarray, Y0: np.ndarray) -> None:
-        """Radial unit vectors at the neighbours of ``pts``, weighted by arc length."""
-        if pts.size == 0:
-            return
-        ang, cor = self._ang, self._cor
-        F = self._F
-        mark = np.zeros(self._nc, dtype=bool)
-        mark[pts] = True
-        f, k = np.nonzero(mark[F])
-        k1, k2 = _NEXT[k], _PREV[k]
-        w = 0.5 * cor[f, k]  # half the corner's (rescaled) angle each
-        L = self._ops.lengths
-        j1, j2 = F[f, k1], F[f, k2]
-        # away from the point: minus the direction towards it, at each neighbour
-        z1 = -np.exp(1j * (ang[f, k1] + cor[f, k1])) * w * L[f, k2]
-        z2 = -np.exp(1j * ang[f, k2]) * w * L[f, k1]
-        for j, z in ((j1, z1), (j2, z2)):
-            keep = ~exclude[j] & ~mark[j]
-            np.add.at(Y0, j[keep], z[keep])
 
     def _unsigned_curve_source(self, a: IndexArray, b: IndexArray, length: FloatArray,
                                on: np.ndarray, Y0: np.ndarray) -> None:
@@ -591,7 +581,7 @@ class SignedHeatSolver:
         on[pts] = True
         Y0 = np.zeros(nc, dtype=np.complex128)
         signed_verts: list[IndexArray] = []
-        ends: list[IndexArray] = [pts]
+        ends: list[int] = []
         for (a, b, length, na, nb, _), s, ch in zip(segs, sgn, chains):
             if s:
                 np.add.at(Y0, a, 0.5 * length * na)
@@ -600,8 +590,8 @@ class SignedHeatSolver:
             else:
                 self._unsigned_curve_source(a, b, length, on, Y0)
                 if ch[0] != ch[-1]:  # an open unsigned curve: its ends are points too
-                    ends.append(np.array([a[0], b[-1]]))
-        self._point_source(np.unique(np.concatenate(ends)), on, Y0)
+                    ends += [int(a[0]), int(b[-1])]
+        heat_pts = np.unique(np.r_[pts, np.array(ends, dtype=np.int64)])
         if keep_normals and signed_verts:
             sv = np.unique(np.concatenate(signed_verts))
             nz = np.abs(Y0[sv]) > 0
@@ -615,6 +605,20 @@ class SignedHeatSolver:
         top = float(fs.max()) if fs.size else 0.0
         okf = fs > _HEAT_FLOOR * top
         Yf = np.where(okf, Yf / np.where(okf, fs, 1.0), 0.0)
+        if heat_pts.size:
+            # points: the heat method's direction, -grad u / |grad u| with
+            # (A + tW) u = mu sum_p delta_p, mu = sqrt(4 pi t) (a point then weighs as
+            # much as a straight curve at the same distance); each face takes the
+            # direction of the source whose heat is larger there (the nearer one)
+            u0 = np.zeros(nc)
+            u0[heat_pts] = np.sqrt(4 * np.pi * self._tu)
+            u = self._scalar_solve(u0)
+            g = np.einsum("fk,fkd->fd", u[F], self._G)
+            gz = g[:, 0] + 1j * g[:, 1]
+            ga = np.abs(gz)
+            okg = ga > _HEAT_FLOOR * (float(ga.max()) if ga.size else 0.0)
+            Xf = np.where(okg, -gz / np.where(okg, ga, 1.0), 0.0)
+            Yf = np.where(u[F].mean(axis=1) > fs, Xf, Yf)
         # b_i = sum_f A_f grad phi_i . Y_f (in the face's layout)
         G, area = self._G, self._area
         rhs = np.zeros(nc)

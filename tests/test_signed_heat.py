@@ -358,6 +358,7 @@ def _geodesic_ball_loop(V, F, source, frac=0.3):
 
 
 @pytest.mark.crosscheck
+@pytest.mark.shared_meshes
 @pytest.mark.parametrize("name", ["spot.obj", "cheburashka.obj", "homer.obj"])
 def test_shared_meshes_against_potpourri3d_and_exact(shared_meshes_dir, name):
     pp3d = pytest.importorskip("potpourri3d")
@@ -376,3 +377,34 @@ def test_shared_meshes_against_potpourri3d_and_exact(shared_meshes_dir, name):
     rel = lambda d: np.mean(np.abs(d - signed_exact)[far] / exact[far])  # noqa: E731
     # measured (ours, pp3d): spot 0.035, 0.038; cheburashka 0.050, 0.027; homer 0.247, 0.204
     assert rel(ours) < 2.0 * rel(theirs)
+
+
+# -- command line ------------------------------------------------------------------------------
+
+
+def test_cli_signed_method(tmp_path, capsys):
+    import json
+
+    from ddgkit.cli import main
+
+    V, F = ddg.grid(11, 11)
+    path = tmp_path / "g.obj"
+    ddg.write_mesh(path, V, F)
+    line = ",".join(str(int(v)) for v in _line(V))
+    out = tmp_path / "d.npy"
+    assert main(["geodesic", str(path), "--method", "signed", "--curve", line, "-o",
+                 str(out), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    np.testing.assert_allclose(np.load(out), V[:, 1] - 0.5, atol=1e-12)
+    assert doc["method"] == "signed" and doc["curves"] == [[int(v) for v in _line(V)]]
+    assert doc["min_distance"] == pytest.approx(-0.5) and doc["max_distance"] == pytest.approx(0.5)
+    assert main(["geodesic", str(path), "--method", "signed"]) == 1
+    assert "needs a --curve" in capsys.readouterr().err
+    assert main(["geodesic", str(path), "--method", "signed", "--curve", "0,30"]) == 1
+    assert "segment 0 (0 -> 30)" in capsys.readouterr().err
+    assert main(["geodesic", str(path), "--curve", "0,1"]) == 1
+    assert "--method signed only" in capsys.readouterr().err
+    assert main(["geodesic", str(path), "--method", "signed", "--curve", "0,500"]) == 1
+    assert "--curve 500" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["geodesic", str(path), "--method", "signed", "--curve", "0,x"])

@@ -25,7 +25,19 @@ from ._common import (
 
 __all__ = ["register", "run"]
 
-METHODS = ("heat", "fmm", "dijkstra")
+METHODS = ("heat", "fmm", "dijkstra", "signed")
+
+
+def _chain(text: str) -> list[int]:
+    """``--curve 0,5,9``: a vertex chain (argparse type)."""
+    try:
+        chain = [int(tok) for tok in text.replace(" ", "").split(",") if tok != ""]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a comma-separated list of vertex indices") from None
+    if len(chain) < 2:
+        raise argparse.ArgumentTypeError(f"{text!r}: a curve needs at least two vertices")
+    return chain
 
 
 def register(sub: Any) -> argparse.ArgumentParser:
@@ -52,7 +64,8 @@ def register(sub: Any) -> argparse.ArgumentParser:
     """
     p = sub.add_parser(
         "geodesic",
-        help="geodesic distance from source vertices (heat method, fast marching, Dijkstra)",
+        help="geodesic distance from source vertices (heat method, fast marching, Dijkstra) "
+        "or signed distance to curves (signed heat method)",
         description="Read a triangle mesh, compute the geodesic distance from the given "
         "source vertices and print a summary (largest distance, unreachable vertices, "
         "time). With -o, write one value per vertex (.npy, or .csv/.txt text; "
@@ -69,6 +82,10 @@ def register(sub: Any) -> argparse.ArgumentParser:
                    default="neumann", help="heat method boundary condition (default neumann)")
     p.add_argument("--no-robust", dest="robust", action="store_false",
                    help="heat method: plain cotan operators instead of the robust ones")
+    p.add_argument("--curve", type=_chain, action="append", default=None, metavar="I,J,...",
+                   help="--method signed: a vertex chain along edges (repeat for several; "
+                   "closed when the last vertex repeats the first); distance positive on "
+                   "its left. --source vertices are added as unsigned point sources")
     p.add_argument("--neighbors", type=int, default=30, metavar="K",
                    help="point clouds: neighbours of the local triangulations (default 30)")
     add_output(p, "write the distances here (.npy, .csv or .txt)")
@@ -156,10 +173,28 @@ def run(args: argparse.Namespace) -> int:
         assert P is not None
         return _run_points(args, rep, P)
     V, F = m.V, m.F
-    sources = check_vertices([0] if not args.source else list(args.source), m)
+    curves = getattr(args, "curve", None) or []
+    if curves and args.method != "signed":
+        from ..errors import ParameterError
+
+        raise ParameterError("--curve: curves are sources of --method signed only",
+                             parameter="curve")
+    if args.method == "signed" and not curves and not args.source:
+        from ..errors import ParameterError
+
+        raise ParameterError("--method signed needs a --curve (or --source points)",
+                             parameter="curve")
+    default = [] if args.method == "signed" else [0]
+    sources = check_vertices(default if not args.source else list(args.source), m)
+    for c in curves:
+        check_vertices(c, m, flag="--curve")
     start = time.perf_counter()
     rep.step(f"computing the distance ({args.method})")
-    if args.method == "heat":
+    if args.method == "signed":
+        from ..geodesics import signed_heat_distance
+
+        d = signed_heat_distance(m, curves, points=sources or None, t=args.t)
+    elif args.method == "heat":
         d = heat_method_distance(V, F, sources, t=args.t, robust=args.robust,
                                  boundary=args.boundary)
     elif args.method == "fmm":
@@ -176,14 +211,22 @@ def run(args: argparse.Namespace) -> int:
         f"max distance {far:.10g}, mean {mean:.10g}, unreachable {int((~fin).sum())} "
         f"vertices; time {elapsed:.3f} s",
     ]
+    if args.method == "signed":
+        low = float(d[fin].min()) if fin.any() else float("nan")
+        lines.insert(1, f"curves {len(curves)} ({sum(len(c) for c in curves)} vertices); "
+                        f"min distance {low:.10g}, negative at {int((d < 0).sum())} vertices")
     if args.output is not None:
         _write(args.output, d)
         lines.append(f"wrote {printable(args.output)}")
     if args.plot is not None:
-        plot_field(args.plot, m, d, f"distance_{args.method}", rep, marks=list(sources))
+        marks = list(sources) + sorted({v for c in curves for v in c})
+        plot_field(args.plot, m, d, f"distance_{args.method}", rep, marks=marks)
         lines.append(f"picture {printable(args.plot)}")
     summary = {"mesh": args.mesh, "n_vertices": int(V.shape[0]), "n_faces": int(F.shape[0]),
                "method": args.method, "sources": sources, "max_distance": far,
                "mean_distance": mean, "unreachable": int((~fin).sum()), "time_s": elapsed,
                "output": args.output, "plot": args.plot}
+    if args.method == "signed":
+        summary["curves"] = curves
+        summary["min_distance"] = float(d[fin].min()) if fin.any() else float("nan")
     return rep.done(summary, lines)

@@ -193,7 +193,7 @@ def run(args: argparse.Namespace) -> int:
     if args.method == "signed":
         from ..geodesics import signed_heat_distance
 
-        d = signed_heat_distance(m, curves, points=sources or None, t=args.t)
+        d = signed_heat_distance(V, F, curves, points=sources or None, t=args.t)
     elif args.method == "heat":
         d = heat_method_distance(V, F, sources, t=args.t, robust=args.robust,
                                  boundary=args.boundary)

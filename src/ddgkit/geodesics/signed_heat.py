@@ -17,6 +17,11 @@ connection Laplacian ``L`` of :mod:`ddgkit.operators.connection`:
    :math:`\nabla\phi \approx Y`);
 4. shifted so that :math:`\phi = 0` on the curves (a Dirichlet condition, or
    the mean along them).
+
+Points (and the ends of open unsigned curves) take the heat method's
+direction instead, :math:`-\nabla u / \lvert\nabla u\rvert` with
+:math:`(A + tW)\,u = \mu\sum_p \delta_p`, in the faces where their heat is
+the larger (see :class:`SignedHeatSolver`).
 """
 
 from __future__ import annotations
@@ -224,9 +229,34 @@ class SignedHeatSolver:
     float64 (about a thousand edge rings from every source) its direction is
     unknown and it counts as 0 in ``b``.
 
-    Holes: the Neumann condition of ``W`` and ``L`` on the boundary; the
-    distance is the distance within the surface. Non-manifold meshes raise
-    :class:`~ddgkit.errors.NonManifoldError` at construction.
+    Boundary vertices keep their true corner angles (the vector heat method
+    rescales a boundary fan to a half-plane): the transport on a flat mesh is
+    then the identity, and a straight curve's distance on a flat grid is exact
+    to rounding (with the rescaling: errors of one edge length at the corners).
+
+    Points: a radial field on a vertex's one-ring, diffused, is dominated at a
+    distance by the nearest ring vertex (errors of 10 % on a grid, not
+    shrinking under refinement), so points (and the two ends of an open
+    unsigned curve) use the heat method's unit direction ``-grad u / |grad u|``,
+    ``(A + tW) u = sqrt(4 pi t) sum_p delta_p`` (the weight makes a point as
+    heavy as a straight curve at the same distance); each face takes the
+    field whose heat is the larger there, ``u`` or ``|Y_t|``. Unsigned curves
+    put, in each face beside a segment, its length times the unit normal
+    pointing away from it at the opposite vertex.
+
+    Holes: the Neumann condition of ``W`` and ``L`` on the boundary. The
+    diffused normals follow the surface around a hole, but where they arrive
+    parallel the integrated distance is the straight one: a hole in the way
+    of a straight curve's field is not walked around (behind a hole in a flat
+    grid the distance stays ``y - y0`` where the geodesic is longer).
+
+    Non-manifold input (an edge with three or more faces, a vertex whose
+    faces form several fans, faces of opposite orientation across an edge) is
+    cut: each fan of corners joined through consistently oriented two-face
+    edges becomes a vertex of its own, the method runs on the cut mesh, and
+    each input vertex gets the value of its copy nearest a source (smallest
+    ``abs(phi)``). Sheets that meet only there are separate pieces (``+inf``
+    without a curve of their own); a curve may pass a cut vertex.
 
     Cost: factorisation of the ``2n`` real form of ``A + tL`` (once) and of
     an ``n``-unknown Poisson matrix (once, or per source set), each
@@ -582,7 +612,7 @@ class SignedHeatSolver:
         Y0 = np.zeros(nc, dtype=np.complex128)
         signed_verts: list[IndexArray] = []
         ends: list[int] = []
-        for (a, b, length, na, nb, _), s, ch in zip(segs, sgn, chains):
+        for (a, b, length, na, nb, _), s, ch in zip(segs, sgn, chains, strict=True):
             if s:
                 np.add.at(Y0, a, 0.5 * length * na)
                 np.add.at(Y0, b, 0.5 * length * nb)

@@ -120,6 +120,7 @@ EXTRAS: dict[str, Callable[[int], tuple[tuple, dict]]] = {
     "dijkstra_distance": lambda n: (([0],), {}),
     "fast_marching_distance": lambda n: (([0],), {}),
     "heat_method_distance": lambda n: (([0],), {}),
+    "signed_heat_distance": lambda n: ((), {"points": [0]}),  # a curve needs the mesh's edges
     "geodesic_path": lambda n: ((np.linspace(0, 1, max(n, 0)), max(n - 1, 0)), {}),
     "isolines": lambda n: ((np.linspace(0, 1, max(n, 0)), 3), {}),
     # tangent vectors (issue 26)
@@ -166,6 +167,7 @@ CLOSED_CURVES = {"turning_number"}
 FOLLOW_UP: dict[str, Callable[[Any, int], Any]] = {
     "HeatMethodDistanceSolver": lambda s, n: s.distance([0]),
     "FastMarchingDistanceSolver": lambda s, n: s.distance([0]),
+    "SignedHeatSolver": lambda s, n: s.distance(points=[0]),
     "HeatSolver": lambda s, n: s.step(np.linspace(0, 1, n)),
     "HeatDiffusionSolver": lambda s, n: s.step(np.linspace(0, 1, n)),
     "ImplicitSmoothingSolver": lambda s, n: s.step(s_V(s, n)),
@@ -202,13 +204,14 @@ PER_VERTEX = {
     "HeatMethodDistanceSolver", "FastMarchingDistanceSolver", "HeatSolver",
     "HeatDiffusionSolver", "ImplicitSmoothingSolver", "FairingSolver", "heat_kernel_signature",
     "vector_heat_transport", "vector_heat_extend", "log_map", "tangent_vectors_to_complex",
-    "complex_to_tangent_vectors",
+    "complex_to_tangent_vectors", "signed_heat_distance", "SignedHeatSolver",
 }
 
 #: functions allowed to return +inf (distance to a vertex no source reaches)
 MAY_BE_INF = {
     "dijkstra_distance", "fast_marching_distance", "heat_method_distance",
     "HeatMethodDistanceSolver", "FastMarchingDistanceSolver",
+    "signed_heat_distance", "SignedHeatSolver",
 }
 
 #: slow or side-effecting callables left out of the exhaustive walks (reason)

@@ -228,6 +228,17 @@ def test_pieces_without_a_curve_are_inf():
     np.testing.assert_allclose(d[:n], V[:, 1] - 0.5, atol=1e-12)
 
 
+@pytest.mark.parametrize("constraint", ["zero_set", "none", "multiple"])
+def test_unused_vertex_and_second_piece(constraint):
+    V, F = ddg.grid(11, 11)
+    n = len(V)
+    V2 = np.r_[V, V + [2.0, 0, 0], [[5.0, 5.0, 0.0]]]  # a second piece, a lone vertex
+    F2 = np.r_[F, F + n]
+    d = ddg.signed_heat_distance(V2, F2, [_line(V)], level_set_constraint=constraint)
+    np.testing.assert_allclose(d[:n], V[:, 1] - 0.5, atol=1e-12)
+    assert np.isinf(d[n:]).all()
+
+
 def test_bowtie_vertex_is_cut_into_its_fans():
     V, F = ddg.grid(11, 11)
     n = len(V)

@@ -665,7 +665,8 @@ class SignedHeatSolver:
             phi = self._zero_set(rhs, np.flatnonzero(on | ~reach))
         elif cons == "none":
             if self._poisson is None:
-                self._poisson = SPDSolver(self._ops.W + self._pad, nullspace="constant",
+                # (vertices no face uses: empty rows, each its own pinned component)
+                self._poisson = SPDSolver(self._ops.W, nullspace="constant",
                                           symmetry_rtol=np.inf, backend=self._backend)
             phi = self._poisson.solve(rhs, check_finite=False)
             phi = self._shift(phi, segs, pts, reach)
@@ -703,7 +704,7 @@ class SignedHeatSolver:
         _, red = np.unique(grp[:n], return_inverse=True)
         k = int(red.max()) + 1 if n else 0
         P = sp.csr_array((np.ones(n), (np.arange(n), red)), shape=(n, k))
-        Wr = sp.csr_array(P.T @ (self._ops.W + self._pad) @ P)
+        Wr = sp.csr_array(P.T @ self._ops.W @ P)
         solver = SPDSolver(Wr, nullspace="constant", symmetry_rtol=np.inf,
                            backend=self._backend, few_solves=True)
         return cast(FloatArray, P @ solver.solve(P.T @ rhs, check_finite=False))

@@ -564,6 +564,20 @@ class SignedHeatSolver:
             (repeated vertex, different pieces, not adjacent; names the curve,
             the segment and its vertices); on a bad ``signed`` or option.
 
+        Notes
+        -----
+        An open signed curve gives Feng and Crane's *generalized* signed
+        distance: near the curve the signed distance, beyond its ends a smooth
+        continuation (not the distance to the curve; its absolute value is the
+        distance only where the nearest point is inside the curve).
+
+        Cost: one solve with the kept ``A + tL`` factorisation (a new one with
+        ``preserve_source_normals``), one with ``A + tW`` when there are points
+        (factorised at the first such query), O(m) work for ``b``, and the
+        Poisson solve: ``"none"`` reuses one factorisation of ``W``,
+        ``"zero_set"`` refactorises when the set of source vertices changes,
+        ``"multiple"`` at every query.
+
         Examples
         --------
         On a flat grid, the signed distance to a straight line is ``y - y0``
@@ -584,8 +598,12 @@ class SignedHeatSolver:
         keep_normals = as_flag(preserve_source_normals, "preserve_source_normals")
         if isinstance(signed, (bool, np.bool_)):
             sgn = [bool(signed)] * len(chains)
+        elif not isinstance(signed, (list, tuple, np.ndarray)):
+            raise ParameterError(
+                f"`signed` must be a bool or one bool per curve, got {signed!r}",
+                parameter="signed")
         else:
-            sl = list(signed)
+            sl = list(np.atleast_1d(signed)) if isinstance(signed, np.ndarray) else list(signed)
             if len(sl) != len(chains):
                 raise ParameterError(
                     f"`signed` has {len(sl)} entries for {len(chains)} curves",

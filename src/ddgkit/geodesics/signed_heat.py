@@ -179,10 +179,13 @@ class SignedHeatSolver:
         Triangles, consistently oriented and manifold; boundaries (holes) are
         allowed.
     t : float, optional
-        Diffusion time (units of length squared). Default ``h**2``, ``h`` the
-        mean edge length (the rule of :class:`HeatMethodDistanceSolver`;
-        potpourri3d's ``t_coef=1`` is ``(h/2)**2`` on its edge-midpoint
-        vectors, the same node spacing).
+        Diffusion time (units of length squared). Default ``h**2 / 2``, ``h``
+        the mean edge length (potpourri3d's ``t_coef=1`` is ``(h/2)**2`` on its
+        edge-midpoint vectors). Half the heat method's ``h**2``: against exact
+        distance to closed curves on spot, fandisk, rocker-arm and cheburashka
+        (two curves each) the mean relative error was 0.034 at ``h**2 / 2``,
+        0.035 at ``0.75 h**2`` and 0.037 at ``h**2`` (potpourri3d 0.032); on a
+        UV sphere the three agree within 2 %.
     backend : {"auto", "superlu", "cholmod", "cvxopt"}
         Factorisation backend (:mod:`ddgkit.solvers`); ``"auto"`` is
         ``"cvxopt"`` (the fastest factorisation; a query is a few solves).
@@ -355,7 +358,7 @@ class SignedHeatSolver:
         self._rot = np.exp(1j * (alpha - self._ang))
         h = float(np.mean(l)) if l.size else 0.0
         if tt is None:
-            tu = h * h if h > 0 else 1.0
+            tu = 0.5 * h * h if h > 0 else 1.0
             tt = float(tu) * sc * sc
         else:
             tu = tt / sc / sc
@@ -409,8 +412,8 @@ class SignedHeatSolver:
     def _scalar_solve(self, b: FloatArray) -> FloatArray:
         """``(A + tW)^{-1} b`` (factorised at the first query with points)."""
         if self._scal is None:
-            self._scal = SPDSolver(sp.csr_array(self._ops.A + self._pad + self._tu * self._ops.W),
-                                   symmetry_rtol=np.inf, backend=self._backend)
+            M = sp.csr_array(self._ops.A + self._pad + self._tu * self._ops.W)
+            self._scal = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend)
         return self._scal.solve(b, check_finite=False)
 
     def _vector_solve_normals(self, b: np.ndarray, verts: IndexArray,
@@ -782,7 +785,7 @@ def signed_heat_distance(
     points : (s,) array_like of int, optional
         Vertices for unsigned distance.
     t : float, optional
-        Diffusion time; default ``h**2`` (mean edge length squared).
+        Diffusion time; default ``h**2 / 2`` (``h`` the mean edge length).
     level_set_constraint : {"zero_set", "none", "multiple"}
         How ``phi`` is pinned on the curves (:meth:`SignedHeatSolver.distance`).
     preserve_source_normals : bool

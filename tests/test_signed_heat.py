@@ -251,6 +251,22 @@ def test_bowtie_vertex_is_cut_into_its_fans():
     assert np.isinf(d[n:]).all()  # the other sheet meets this one only at a vertex
 
 
+def test_inconsistent_orientation_is_cut():
+    V, F = ddg.grid(11, 11)
+    line = _line(V)
+    F1 = F.copy()
+    F1[100] = F1[100, ::-1]  # one face reversed: cut off, the rest exact
+    np.testing.assert_allclose(ddg.signed_heat_distance(V, F1, [line]), V[:, 1] - 0.5,
+                               atol=1e-12)
+    right = V[F].mean(axis=1)[:, 0] > 0.5
+    F2 = F.copy()
+    F2[right] = F2[right][:, ::-1]  # the right half reversed: its left is the other side
+    d = ddg.signed_heat_distance(V, F2, [line])
+    left = V[:, 0] < 0.45
+    np.testing.assert_allclose(d[left], V[left, 1] - 0.5, atol=1e-12)
+    assert (d[(V[:, 0] > 0.55) & (V[:, 1] > 0.6)] < 0).all()
+
+
 def test_non_manifold_edge_is_cut():
     V, F = ddg.grid(11, 11)
     n = len(V)

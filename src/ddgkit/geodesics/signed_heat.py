@@ -259,7 +259,9 @@ class SignedHeatSolver:
     edges becomes a vertex of its own, the method runs on the cut mesh, and
     each input vertex gets the value of its copy nearest a source (smallest
     ``abs(phi)``). Sheets that meet only there are separate pieces (``+inf``
-    without a curve of their own); a curve may pass a cut vertex.
+    without a curve of their own); a curve may pass a cut vertex. Left and
+    right follow each sheet's own face orientation: on faces reversed against
+    their neighbours the sign is the other way round.
 
     Cost: factorisation of the ``2n`` real form of ``A + tL`` (once) and of
     an ``n``-unknown Poisson matrix (once, or per source set), each

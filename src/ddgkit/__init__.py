@@ -96,7 +96,9 @@ from .errors import (  # noqa: F401
     ParameterError,
 )
 from .geodesics import (  # noqa: F401
+    EdgeFlipGeodesicSolver,
     FastMarchingDistanceSolver,
+    GeodesicPath,
     GeodesicTrace,
     GeodesicTracer,
     HeatMethodDistanceSolver,
@@ -105,6 +107,7 @@ from .geodesics import (  # noqa: F401
     VectorHeatSolver,
     dijkstra_distance,
     fast_marching_distance,
+    flip_geodesic_path,
     geodesic_path,
     heat_method_distance,
     isolines,
@@ -637,6 +640,9 @@ __all__ = [
     "trace_geodesic",
     "PointCloudHeatSolver",
     "point_cloud_heat_distance",
+    "EdgeFlipGeodesicSolver",
+    "GeodesicPath",
+    "flip_geodesic_path",
     # render
     "render_mesh",
     "render_mesh_png",

@@ -35,6 +35,7 @@ COMMANDS: tuple[str, ...] = (
     "transport",
     "logmap",
     "trace",
+    "path",
     "view",
     "render",
     "batch",

@@ -10,6 +10,8 @@
   :func:`vector_heat_extend`, :func:`log_map`): the vector heat method (SCOPE V2);
 * :class:`GeodesicTracer` (:func:`trace_geodesic`): straightest geodesics, the
   exponential map (SCOPE V3).
+* :class:`EdgeFlipGeodesicSolver` (:func:`flip_geodesic_path`): shortest
+  geodesic paths and loops by intrinsic edge flips, FlipOut (SCOPE V4).
 * :func:`point_cloud_heat_distance` / :class:`PointCloudHeatSolver`: the heat
   method on point clouds (SCOPE P3).
 * :func:`polygon_heat_distance` / :class:`PolygonHeatSolver`: the heat method
@@ -18,6 +20,7 @@
 
 from .dijkstra import dijkstra_distance
 from .fast_marching import FastMarchingDistanceSolver, fast_marching_distance
+from .flip_paths import EdgeFlipGeodesicSolver, GeodesicPath, flip_geodesic_path
 from .heat_method import HeatBoundary, HeatMethodDistanceSolver, heat_method_distance
 from .paths import geodesic_path, isolines
 from .point_cloud import PointCloudHeatSolver, point_cloud_heat_distance
@@ -45,4 +48,7 @@ __all__ = [
     "trace_geodesic",
     "PointCloudHeatSolver",
     "point_cloud_heat_distance",
+    "EdgeFlipGeodesicSolver",
+    "GeodesicPath",
+    "flip_geodesic_path",
 ]

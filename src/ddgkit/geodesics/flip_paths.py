@@ -37,7 +37,7 @@ from scipy.sparse.csgraph import dijkstra
 from .._frame import unit_frame
 from .._mesh import Mesh, mesh_input
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_indices, as_mesh, mesh_function
+from .._validate import as_count, as_flag, as_indices, as_mesh, mesh_function
 from ..errors import MeshError, ParameterError
 from ..geometry.angles import corner_angles_of
 from ..geometry.metric import metric_unchecked
@@ -74,8 +74,9 @@ class EdgeFlipGeodesicSolver:
     r"""Shortest geodesic paths and loops by intrinsic edge flips (FlipOut).
 
     potpourri3d's ``EdgeFlipGeodesicSolver``: :meth:`path` is its
-    ``find_geodesic_path(v_start, v_end)``, :meth:`path_through` its
-    ``find_geodesic_path_poly(v_list)`` and :meth:`loop` its
+    ``find_geodesic_path(v_start, v_end)``, :meth:`path_through` with
+    ``pinned=False`` its ``find_geodesic_path_poly(v_list)`` (with the default
+    ``pinned=True`` the waypoints stay on the path) and :meth:`loop` its
     ``find_geodesic_loop(v_list)``. The method is in the module docstring
     (:mod:`ddgkit.geodesics.flip_paths`).
 
@@ -142,7 +143,7 @@ class EdgeFlipGeodesicSolver:
     >>> s = EdgeFlipGeodesicSolver(V, F)
     >>> p = s.path(0, 23)
     >>> round(p.length, 12), round(float(np.hypot(*(V[23] - V[0])[:2])), 12)
-    (1.030776406404, 1.030776406404)
+    (1.25, 1.25)
     >>> p.is_geodesic, p.points.shape[1]
     (True, 3)
     """
@@ -218,7 +219,9 @@ class EdgeFlipGeodesicSolver:
         return predecessor_path(pred, a, b)
 
     # -- the query --------------------------------------------------------------------------
-    def _run(self, chain: IndexArray, fixed: np.ndarray, closed: bool, what: str) -> GeodesicPath:
+    def _run(
+        self, chain: IndexArray, fixed: np.ndarray, closed: bool, what: str, given: IndexArray
+    ) -> GeodesicPath:
         from .._kernels.flipout import flipout, path_signposts, trace_segments
 
         u, w = chain[:-1], chain[1:]
@@ -242,7 +245,7 @@ class EdgeFlipGeodesicSolver:
         )
         if status == 2:
             raise ParameterError(
-                f"the loop through vertices {chain[:-1].tolist()[:20]} shrinks to a point (it "
+                f"the loop through vertices {given.tolist()[:20]} shrinks to a point (it "
                 "bounds a disc of the surface): there is no geodesic loop in its class",
                 parameter="vertices",
             )
@@ -320,19 +323,26 @@ class EdgeFlipGeodesicSolver:
         chain = self._dijkstra(a, b, "target")
         fixed = np.zeros(chain.size - 1, dtype=bool)
         fixed[-1] = True
-        return self._run(chain, fixed, False, "path")
+        return self._run(chain, fixed, False, "path", np.array([a, b]))
 
-    def path_through(self, vertices: ArrayLike) -> GeodesicPath:
-        """A geodesic through waypoints: shortest between each consecutive pair.
+    def path_through(self, vertices: ArrayLike, *, pinned: bool = True) -> GeodesicPath:
+        """A geodesic through waypoints, or tightened from the edge path through them.
 
-        potpourri3d: ``find_geodesic_path_poly(v_list)``. The waypoints stay
-        on the path (the path may bend there); between them it is
-        straightened as in :meth:`path`, all pieces in one triangulation.
+        The start is the chain of Dijkstra paths ``vertices[0] -> vertices[1]
+        -> ...``, straightened as in :meth:`path`, all pieces in one
+        triangulation. With ``pinned`` (the default) the waypoints stay on the
+        path (it may bend there) and each piece is a shortest geodesic
+        between its two waypoints. With ``pinned=False`` only the two ends
+        stay: the path slides like a rubber band to a locally shortest
+        geodesic in the class of the initial one, which is potpourri3d's
+        ``find_geodesic_path_poly(v_list)``.
 
         Parameters
         ----------
         vertices : (k,) array_like of int
             At least two vertices; a repeated consecutive vertex is skipped.
+        pinned : bool
+            Keep the waypoints on the path.
 
         Returns
         -------
@@ -349,10 +359,13 @@ class EdgeFlipGeodesicSolver:
         --------
         >>> import ddgkit as ddg
         >>> V, F = ddg.grid(5, 5)
-        >>> p = EdgeFlipGeodesicSolver(V, F).path_through([0, 4, 24])
-        >>> round(p.length, 12)
+        >>> s = EdgeFlipGeodesicSolver(V, F)
+        >>> round(s.path_through([0, 4, 24]).length, 12)
         2.0
+        >>> round(s.path_through([0, 4, 24], pinned=False).length, 12)   # the diagonal
+        1.414213562373
         """
+        pin = as_flag(pinned, "pinned")
         v = self._vertices(vertices, "vertices", 2)
         v = v[np.concatenate([[True], v[1:] != v[:-1]])]
         if v.size == 1:
@@ -360,8 +373,10 @@ class EdgeFlipGeodesicSolver:
         pieces = [self._dijkstra(int(a), int(b), "vertices") for a, b in zip(v[:-1], v[1:])]
         chain = np.concatenate([pieces[0]] + [p[1:] for p in pieces[1:]])
         fixed = np.zeros(chain.size - 1, dtype=bool)
-        fixed[np.cumsum([p.size - 1 for p in pieces]) - 1] = True
-        return self._run(chain, fixed, False, "path")
+        fixed[-1] = True
+        if pin:
+            fixed[np.cumsum([p.size - 1 for p in pieces]) - 1] = True
+        return self._run(chain, fixed, False, "path", v)
 
     def loop(self, vertices: ArrayLike) -> GeodesicPath:
         """A closed geodesic, shortened from the edge loop through ``vertices``.
@@ -392,7 +407,7 @@ class EdgeFlipGeodesicSolver:
         Around a cylinder of radius 1, from a slanted loop to the waist circle:
 
         >>> import ddgkit as ddg
-        >>> V, F = ddg.cylinder(radius=1.0, height=2.0, n_around=32, n_along=8)
+        >>> V, F = ddg.cylinder(radius=1.0, height=2.0, n_around=32, n_height=8)
         >>> ring = [int(np.argmin(((V - p) ** 2).sum(1))) for p in
         ...         [[1, 0, 0.5], [-0.5, 0.87, 0.9], [-0.5, -0.87, 1.5]]]
         >>> p = EdgeFlipGeodesicSolver(V, F).loop(ring)
@@ -410,7 +425,7 @@ class EdgeFlipGeodesicSolver:
         pieces = [self._dijkstra(int(a), int(b), "vertices") for a, b in zip(w[:-1], w[1:])]
         chain = np.concatenate([pieces[0]] + [p[1:] for p in pieces[1:]])
         fixed = np.zeros(chain.size - 1, dtype=bool)
-        return self._run(chain, fixed, True, "loop")
+        return self._run(chain, fixed, True, "loop", v)
 
 
 @mesh_function

@@ -321,7 +321,11 @@ def flipout(F, l, T, phi, rescale, wrap, eid, sideA, sideB, flipped, inpath,
         d0 = D[j]
         e1 = E[k]
         d1 = D[k]
-        # flip away every edge of the wedge whose far vertex has an angle below pi
+        # flip away every edge of the wedge whose far vertex has an angle below pi; each
+        # flip takes one corner out of the wedge (else, around a loop edge of the joint's
+        # own vertex, the wedge is left as it is)
+        r_prev = -1
+        blocked = False
         while True:
             if use_left:
                 s0 = _side(sideA, sideB, e1, d1)
@@ -330,6 +334,10 @@ def flipout(F, l, T, phi, rescale, wrap, eid, sideA, sideB, flipped, inpath,
                 s0 = _side(sideA, sideB, e0, 1 - d0)
                 s1 = _side(sideA, sideB, e1, 1 - d1)
             r, _ = _wedge(l, T, s0, s1, cf, ck)
+            if r_prev >= 0 and r >= r_prev:
+                blocked = True
+                break
+            r_prev = r
             did = False
             for i in range(1, r):
                 fa = cf[i - 1]
@@ -337,6 +345,11 @@ def flipout(F, l, T, phi, rescale, wrap, eid, sideA, sideB, flipped, inpath,
                 fb = cf[i]
                 kb = ck[i]
                 if fa == fb:
+                    continue
+                # a flip whose new edge would end at the joint again (a loop edge of the
+                # joint's vertex beside it) does not shrink the wedge
+                bv = F[fa, ka]
+                if F[fa, (ka + 1) % 3] == bv or F[fb, (kb + 2) % 3] == bv:
                     continue
                 sa = 3 * fa + (ka + 1) % 3
                 if inpath[eid[sa]] > 0:
@@ -356,7 +369,7 @@ def flipout(F, l, T, phi, rescale, wrap, eid, sideA, sideB, flipped, inpath,
         new = 0.0
         for i in range(r):
             new += l[cf[i], ck[i]]
-        if not new < old:
+        if blocked or r < 1 or not new < old:
             stuck[j] = True
             continue
         # replace the two nodes by the outer chain of the wedge, in path order

@@ -1549,6 +1549,35 @@ def _(c):
     return lambda: S(c.V, c.F).trace_geodesic_from_face(f_, b, d)
 
 
+# -- shortest paths by edge flips (issue 26, V4) ------------------------------------------------
+def _flip_target(c: Ctx) -> int:
+    """The vertex farthest along edges from the source (a path across the whole mesh)."""
+    def build() -> int:
+        d = ddg_fn("dijkstra_distance", "geodesics")(c.V, c.F, c.source)
+        return int(np.argmax(np.where(np.isfinite(d), d, -1.0)))
+    return c.cached("flip_target", build)
+
+
+o = op("flipout", "FlipOut shortest path: construct + one path", "op",
+       note="ddgkit.EdgeFlipGeodesicSolver(V, F).path(src, far) against "
+            "pp3d.EdgeFlipGeodesicSolver(V, F).find_geodesic_path(src, far); far is the "
+            "vertex farthest from src along edges")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    t = _flip_target(c)
+    S = ddg_fn("EdgeFlipGeodesicSolver", "geodesics")
+    return lambda: S(c.V, c.F).path(c.source, t)
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    t = _flip_target(c)
+    S = peer_fn("potpourri3d", "EdgeFlipGeodesicSolver")
+    return lambda: S(c.V, c.F).find_geodesic_path(c.source, t)
+
+
 #: the timed call of every (op, implementation) whose label does not already say it, for the
 #: "Calls" section of the report (V, F the mesh; p a file; src the source vertex)
 CALLS: dict[tuple[str, str], str] = {
@@ -1624,6 +1653,7 @@ CALLS: dict[tuple[str, str], str] = {
                                      "use_intrinsic_delaunay=False).compute_log_map(src)",
     ("vheat_query", "potpourri3d"): "solver.transport_tangent_vector(src, [1, 0])",
     ("trace", "potpourri3d"): "pp3d.GeodesicTracer(V, F).trace_geodesic_from_face(f, b, d)",
+    ("flipout", "potpourri3d"): "pp3d.EdgeFlipGeodesicSolver(V, F).find_geodesic_path(src, far)",
     ("mcf", "igl+splu"): "3 x (igl.cotmatrix, igl.massmatrix, splu, solve)",
     ("mcf", "igl+cholespy"): "3 x (igl.cotmatrix, igl.massmatrix, cholespy factor, solve)",
     ("fmm_query", "potpourri3d"): "pp3d.MeshFastMarchingDistanceSolver(V, F)"

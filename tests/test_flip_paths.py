@@ -235,6 +235,17 @@ def test_errors_name_the_culprit():
         ddg.EdgeFlipGeodesicSolver(Vn, Fn)
 
 
+def test_verify_rows():
+    # measured: L2 8.2e-3, 2.0e-3, 5.3e-4 (orders 2.0, 1.9) on icospheres 2-4; flat disk
+    # exact to rounding (<= 7e-15)
+    s = ddg.convergence_study("geodesic_flipout", surface="sphere", levels=(2, 3, 4))
+    assert np.all(s.orders_l2 > 1.8) and np.all(s.orders_linf > 1.8)
+    assert s.l2[-1] < 6e-4
+    d = ddg.convergence_study("geodesic_flipout", surface="disk", family="jittered",
+                              levels=(1, 2, 3))
+    assert d.linf.max() < 1e-13
+
+
 def test_cli_path(tmp_path, capsys):
     V, F = icosphere(1.0, 3)
     ddg.write_mesh(tmp_path / "s.obj", V, F)

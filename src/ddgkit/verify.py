@@ -69,6 +69,11 @@ to level 4 (L2 0.9-1.1 regular and jittered), and on the regular level 5
 icosphere its far field (geodesic distance above 1) gets worse with the
 default ``t = h^2`` (max 0.012 rad against 0.006 at level 4): there the heat
 is ``exp(-d^2 / 4t)`` small; ``t = 4 h^2`` gives 0.002 rad.
+``geodesic_flipout`` is the length of FlipOut paths (SCOPE V4) from one vertex
+to eight others against the exact distance: second order on the sphere
+(measured L2 8.2e-3, 2.0e-3, 5.3e-4, 1.5e-4 on icospheres 2-5, orders 1.9-2.0,
+the inscribed polyhedron's distance) and exact to rounding on the flat disk
+(errors below 1e-14, so its orders are noise).
 
 Examples
 --------
@@ -574,6 +579,28 @@ def _q_log_map(s: _Surface, family: str) -> tuple[float, float]:
     return float(np.sqrt(np.sum(w * e * e) / np.sum(w))), float(e.max())
 
 
+def _q_flipout(s: _Surface, family: str) -> tuple[float, float]:
+    """FlipOut path lengths from one vertex to eight others against the exact distance.
+
+    Unit sphere (from the north pole): the great-circle distance, targets at
+    ``0.3 < d < 2.5``. Flat disk (from the centre): the Euclidean distance.
+    Relative errors; L2 is their root mean square.
+    """
+    from .geodesics import EdgeFlipGeodesicSolver
+
+    if "distance" in s.extra:  # flat disk
+        src = int(s.extra["source"])
+        d = np.linalg.norm(s.V - s.V[src], axis=1)
+    else:
+        src, _, _, d, _ = _sphere_source(s)
+    cand = np.flatnonzero((d > 0.3) & (d < 2.5))
+    cand = cand[np.argsort(d[cand], kind="stable")]
+    targets = cand[np.linspace(0, cand.size - 1, 8).astype(int)]
+    solver = EdgeFlipGeodesicSolver(s.V, s.F)
+    e = np.array([abs(solver.path(src, int(t)).length - d[t]) / d[t] for t in targets])
+    return float(np.sqrt(np.mean(e * e))), float(e.max())
+
+
 #: quantity -> (function, surfaces it runs on, short description)
 SURFACE_QUANTITIES: dict[
     str, tuple[Callable[[_Surface, str], tuple[float, float]], tuple[str, ...], str]
@@ -659,6 +686,8 @@ SURFACE_QUANTITIES: dict[
     "geodesic_heat": (_geodesic("heat"), ("sphere", "disk"), "heat method vs exact (relative)"),
     "transport": (_q_transport, ("sphere",),
                   "vector heat transport vs great-circle transport (angle, rad)"),
+    "geodesic_flipout": (_q_flipout, ("sphere", "disk"),
+                         "FlipOut path length vs exact distance (relative)"),
     "log_map": (_q_log_map, ("sphere", "disk"),
                 "vector heat log map vs exact (|z - z_exact| / max |z_exact|)"),
 }
@@ -894,6 +923,9 @@ DEFAULT_PLAN: tuple[tuple[str, str, str, tuple[int, ...]], ...] = (
     ("log_map", "sphere", "jittered", (2, 3, 4, 5)),
     ("log_map", "disk", "regular", (1, 2, 3, 4)),
     ("log_map", "disk", "jittered", (1, 2, 3, 4)),
+    ("geodesic_flipout", "sphere", "regular", (2, 3, 4, 5)),
+    ("geodesic_flipout", "sphere", "jittered", (2, 3, 4, 5)),
+    ("geodesic_flipout", "disk", "jittered", (1, 2, 3, 4)),
 ) + tuple((q, "", "uniform", (1, 2, 3, 4, 5)) for q in CURVE_QUANTITIES)
 
 

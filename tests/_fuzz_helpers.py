@@ -129,6 +129,7 @@ EXTRAS: dict[str, Callable[[int], tuple[tuple, dict]]] = {
     "vector_heat_extend": lambda n: (([0], [1.0]), {}),
     "log_map": lambda n: ((0,), {}),
     "trace_geodesic": lambda n: ((0, 0.1j), {}),
+    "flip_geodesic_path": lambda n: ((0, min(1, max(n - 1, 0))), {}),
     # rendering: tiny images; overlays (issue 26)
     "tangent_arrows": lambda n: ((np.zeros((max(n, 0), 3)),), {}),
     "path_segments": lambda n: ((np.zeros((1, 3)),), {}),
@@ -173,6 +174,7 @@ FOLLOW_UP: dict[str, Callable[[Any, int], Any]] = {
     "LaplacianEigensolver": lambda s, n: s.eigenpairs(3),
     "LaplacianEigenpairsSolver": lambda s, n: s.eigenpairs(3),
     "CurveSmoother": lambda s, n: s.step(s_P(s, n)),
+    "EdgeFlipGeodesicSolver": lambda s, n: s.path(0, min(1, max(n - 1, 0))),
     # the view's attributes are the functions: degenerate meshes must stay finite there too
     "Mesh": lambda m, n: (m.vertex_normals, m.vertex_areas, m.gaussian_curvature,
                           m.mean_curvature, m.cotan_laplacian, m.mass_matrix),

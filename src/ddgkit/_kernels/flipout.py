@@ -245,10 +245,12 @@ def flipout(F, l, T, phi, rescale, wrap, eid, sideA, sideB, flipped, inpath,
     ``pfixed[i]``: the joint after node ``i`` may not move (a waypoint);
     ``closed``: the path is a loop (the last node's joint is the first
     node's tail). ``inpath`` (e,) counts the path's nodes on each edge (path
-    edges are never flipped); ``flipped`` (e,) marks the edges flipped. Returns ``(E, D, n_flips, n_stuck, status)``:
-    the final path in order, the flips done, the joints left below
-    ``pi - tol`` (a wedge blocked by another part of the path), and status 0
-    (done), 1 (the flip cap was reached) or 2 (a loop shrank to a point).
+    edges are never flipped); ``flipped`` (e,) marks the edges flipped.
+    Returns ``(E, D, n_flips, n_stuck, status)``: the final path in order,
+    the flips done, the joints left below ``pi - tol`` (a wedge blocked by
+    another part of the path, or a loop edge of the joint's vertex), and
+    status 0 (done), 1 (the flip cap was reached) or 2 (a loop shrank to a
+    point).
     """
     n0 = pE.shape[0]
     cap = 2 * n0 + 16
@@ -271,12 +273,12 @@ def flipout(F, l, T, phi, rescale, wrap, eid, sideA, sideB, flipped, inpath,
     ck = np.empty(3 * m + 8, dtype=np.int64)
     heap = [(0.0, np.int64(-1), np.int64(0))]
     heap.pop()
-    for j in range(n0):
-        k = nxt[j]
-        if k < 0 or fixed[j]:
+    for j0 in range(n0):
+        k0 = nxt[j0]
+        if k0 < 0 or fixed[j0]:
             continue
-        a, b = _joint_angle(F, l, T, sideA, sideB, E, D, j, k, cf, ck)
-        heapq.heappush(heap, (min(a, b), np.int64(j), np.int64(0)))
+        a, b = _joint_angle(F, l, T, sideA, sideB, E, D, j0, k0, cf, ck)
+        heapq.heappush(heap, (min(a, b), np.int64(j0), np.int64(0)))
     flips = 0
     status = 0
     target = math.pi - tol
@@ -438,14 +440,14 @@ def flipout(F, l, T, phi, rescale, wrap, eid, sideA, sideB, flipped, inpath,
     outD = np.empty(max(count, 0), dtype=np.int64)
     if status != 2:
         # walk from the first node (an open path: the node without predecessor)
-        j = first
+        w = first
         if not closed:
-            while prv[j] >= 0:
-                j = prv[j]
+            while prv[w] >= 0:
+                w = prv[w]
         for i in range(count):
-            outE[i] = E[j]
-            outD[i] = D[j]
-            j = nxt[j]
+            outE[i] = E[w]
+            outD[i] = D[w]
+            w = nxt[w]
     return outE, outD, flips, n_stuck, status
 
 

@@ -370,7 +370,8 @@ class EdgeFlipGeodesicSolver:
         v = v[np.concatenate([[True], v[1:] != v[:-1]])]
         if v.size == 1:
             return self._point(int(v[0]))
-        pieces = [self._dijkstra(int(a), int(b), "vertices") for a, b in zip(v[:-1], v[1:])]
+        pieces = [self._dijkstra(int(a), int(b), "vertices")
+                  for a, b in zip(v[:-1], v[1:], strict=True)]
         chain = np.concatenate([pieces[0]] + [p[1:] for p in pieces[1:]])
         fixed = np.zeros(chain.size - 1, dtype=bool)
         fixed[-1] = True
@@ -422,7 +423,8 @@ class EdgeFlipGeodesicSolver:
             raise ParameterError("`vertices` must hold at least 2 distinct vertices for a loop",
                                  parameter="vertices")
         w = np.concatenate([v, v[:1]])
-        pieces = [self._dijkstra(int(a), int(b), "vertices") for a, b in zip(w[:-1], w[1:])]
+        pieces = [self._dijkstra(int(a), int(b), "vertices")
+                  for a, b in zip(w[:-1], w[1:], strict=True)]
         chain = np.concatenate([pieces[0]] + [p[1:] for p in pieces[1:]])
         fixed = np.zeros(chain.size - 1, dtype=bool)
         return self._run(chain, fixed, True, "loop", v)

@@ -141,6 +141,23 @@ def test_waypoints_and_loops_match_potpourri3d():
     assert p.length == pytest.approx(_polyline_length(q), rel=1e-9)
 
 
+@pytest.mark.crosscheck
+def test_loops_on_a_genus_one_part_match_potpourri3d(shared_meshes_dir):
+    pp3d = pytest.importorskip("potpourri3d")
+    V, F = ddg.read_mesh(shared_meshes_dir / "rocker-arm.obj")
+    ours, theirs = ddg.EdgeFlipGeodesicSolver(V, F), pp3d.EdgeFlipGeodesicSolver(V, F)
+    # measured: equal to 1e-15; the first shortens to a loop through one vertex
+    for loop in ([0, 3000, 6000], [100, 2000, 4000, 8000], [5, 3005, 6005]):
+        p = ours.loop(loop)
+        assert p.is_geodesic
+        q = _polyline_length(theirs.find_geodesic_loop(loop))
+        assert p.length == pytest.approx(q, rel=1e-9)
+        assert _polyline_length(p.points) == pytest.approx(p.length, rel=1e-9)
+    # a loop that bounds a disc: potpourri3d returns a tiny leftover, ddgkit says so
+    with pytest.raises(ParameterError, match="shrinks to a point"):
+        ours.loop([7, 2500, 7000])
+
+
 def test_waypoints_are_kept():
     V, F = grid(9, 9)
     s = ddg.EdgeFlipGeodesicSolver(V, F)
@@ -264,6 +281,10 @@ def test_cli_path(tmp_path, capsys):
                  "--target", "200"])
     out, _ = capsys.readouterr()
     assert code == 0 and "path 0 -> 50 -> 200" in out and "length" in out
+    code = main(["path", str(tmp_path / "s.obj"), "--source", "0", "--target", "200",
+                 "--plot", str(tmp_path / "p.png"), "--quiet"])
+    img = ddg.read_png(tmp_path / "p.png")
+    assert code == 0 and np.count_nonzero(np.all(img[..., :3] == [217, 26, 26], axis=-1)) > 50
     code = main(["path", str(tmp_path / "s.obj"), "--source", "0", "--target", "9", "--loop"])
     _, err = capsys.readouterr()
     assert code == 1 and "shrinks to a point" in err

@@ -167,6 +167,10 @@ def test_waypoints_are_kept():
     q = ddg.flip_geodesic_path(V, F, 0, 80, via=[8])
     assert q.length == pytest.approx(2.0, rel=1e-12)
     assert s.path_through([0, 80]).length == pytest.approx(np.sqrt(2.0), rel=1e-12)
+    # there and back: pinned, twice the diagonal; free, it shrinks to the end vertex
+    assert s.path_through([0, 80, 0]).length == pytest.approx(2 * np.sqrt(2.0), rel=1e-12)
+    z = s.path_through([0, 80, 0], pinned=False)
+    assert z.length == 0.0 and z.vertices.tolist() == [0]
 
 
 def test_loop_around_a_cylinder_is_a_circle():

@@ -243,6 +243,8 @@ class EdgeFlipGeodesicSolver:
             F, l, T, phi, self._rescale, self._wrap, eid, sideA, sideB, flipped, inpath,
             e, d, fixed, closed, ANGLE_TOL, self._max,
         )
+        if status == 2 and not closed:  # a path from a vertex back to itself: a point
+            return self._point(int(chain[0]))
         if status == 2:
             raise ParameterError(
                 f"the loop through vertices {given.tolist()[:20]} shrinks to a point (it "
@@ -286,7 +288,12 @@ class EdgeFlipGeodesicSolver:
     def path(self, source: int, target: int) -> GeodesicPath:
         """A shortest geodesic from vertex ``source`` to vertex ``target``.
 
-        potpourri3d: ``find_geodesic_path(v_start, v_end)``.
+        potpourri3d: ``find_geodesic_path(v_start, v_end)``. The Dijkstra
+        edge path, straightened by FlipOut: a *locally* shortest geodesic,
+        never longer than the Dijkstra path; on the meshes of the tests it is
+        the globally shortest one for most pairs (on an irregular convex
+        polyhedron 24 of 29 random pairs, equal to the exact distance to
+        5e-15; the others are longer geodesics, the same potpourri3d finds).
 
         Parameters
         ----------
@@ -347,7 +354,9 @@ class EdgeFlipGeodesicSolver:
         Returns
         -------
         GeodesicPath
-            The joined path, from ``vertices[0]`` to ``vertices[-1]``.
+            The joined path, from ``vertices[0]`` to ``vertices[-1]``; the
+            one-point path when all are one vertex, or when, unpinned, the
+            ends are one vertex and the path between shrinks to it.
 
         Raises
         ------

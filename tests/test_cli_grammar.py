@@ -49,6 +49,9 @@ SCHEMAS = {
     "trace": {**MESH_COUNTS, "source": int, "angle": NUM, "length": NUM,
               "length_walked": NUM, "n_points": int, "hit_boundary": bool, "end_face": int,
               "end_point": list, "time_s": NUM, "output": OPT_STR, "plot": OPT_STR},
+    "path": {**MESH_COUNTS, "source": int, "target": int, "via": list, "loop": bool,
+             "length": NUM, "n_points": int, "vertices": list, "n_flips": int,
+             "is_geodesic": bool, "time_s": NUM, "output": OPT_STR, "plot": OPT_STR},
     "view": {**MESH_COUNTS, "fields": list, "skipped": list, "output": str},
     "render": {**MESH_COUNTS, "field": OPT_STR, "per": str, "views": list, "width": int,
                "height": int, "output": str},
@@ -110,6 +113,7 @@ def json_argv(command, d):
         "transport": ["transport", "--angle", "0.5"],
         "logmap": ["logmap", "--source", "3"],
         "trace": ["trace", "--angle", "1", "--length", "0.5"],
+        "path": ["path", "--source", "0", "--target", "5"],
         "view": ["view", "--field", "k1", "-o", d / "v.html"],
         "render": ["render", "--width", "64", "--height", "48", "-o", d / "r.png"],
         "report": ["report", d / "torus.obj", "--eigen", "1", "-o", d / "rep"],
@@ -159,7 +163,7 @@ def test_quiet_prints_nothing(command, files, capsys):
 
 
 @pytest.mark.parametrize("command", ["smooth", "heat", "spectrum", "geodesic", "view", "info",
-                                     "curvature", "transport", "logmap", "trace"])
+                                     "curvature", "transport", "logmap", "trace", "path"])
 def test_progress_on_a_terminal_only(command, files, capsys, monkeypatch):
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
     code, out, err = run(capsys, *json_argv(command, files))
@@ -170,7 +174,7 @@ def test_progress_on_a_terminal_only(command, files, capsys, monkeypatch):
 
 
 MESH_COMMANDS = ["info", "curvature", "smooth", "heat", "spectrum", "geodesic", "transport",
-                 "logmap", "trace", "view", "render", "report"]
+                 "logmap", "trace", "path", "view", "render", "report"]
 
 
 @pytest.mark.parametrize("command", MESH_COMMANDS)
@@ -232,6 +236,7 @@ def test_triangulate_on_every_command_that_reads_a_mesh(command, files, capsys):
     (["logmap", "{m}", "-o", "{m}"], ".obj"),
     (["trace", "{m}", "-o", "{m}"], ".obj"),
     (["trace", "{m}", "--plot", "{m}"], ".obj"),
+    (["path", "{m}", "-o", "{m}"], ".obj"),
     (["batch", "{b}", "-o", "{b}"], ".csv"),
     (["smooth", "{m}", "--plot", "{m}"], ".obj"),
 ])

@@ -106,8 +106,9 @@ class EdgeFlipGeodesicSolver:
     Notes
     -----
     Every query starts from the input triangulation, so queries are
-    independent. Degenerate (zero-area) faces are mollified as in
-    :func:`ddgkit.edge_lengths`-based operators. Lengths are computed in a
+    independent. Degenerate (zero-area) faces are mollified (every length
+    grows by the same tiny amount, :mod:`ddgkit.geometry.metric`), so on such
+    meshes lengths are those of the mollified metric. Lengths are computed in a
     frame scaled by an exact power of two, so meshes of any size up to the
     float64 limit work.
 
@@ -174,7 +175,6 @@ class EdgeFlipGeodesicSolver:
         self._rescale = np.ascontiguousarray(ts.scale)
         self._wrap = np.where(ts.boundary, np.inf, 2 * np.pi)
         self._used = ts.reference >= 0
-        self._E = topo.E
         self._eid = np.ascontiguousarray(topo.FE.ravel(), dtype=np.int64)
         self._sideA, self._sideB = edge_sides(self._eid, self._T, int(topo.E.shape[0]))
         self._keys = topo.E[:, 0] * np.int64(n) + topo.E[:, 1]

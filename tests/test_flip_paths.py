@@ -204,6 +204,18 @@ def test_loop_around_a_torus_tube():
         p.length, rel=1e-12)
 
 
+def test_flip_cap_returns_the_path_so_far():
+    V, F = icosphere(1.0, 3)
+    full = ddg.EdgeFlipGeodesicSolver(V, F).path(0, 300)
+    p = ddg.EdgeFlipGeodesicSolver(V, F, max_flips=3).path(0, 300)
+    assert full.is_geodesic and not p.is_geodesic and p.n_flips == 3
+    assert full.length < p.length <= ddg.dijkstra_distance(V, F, 0)[300]
+    _check_on_surface(V, F, p)
+    assert _polyline_length(p.points) == pytest.approx(p.length, rel=1e-9)
+    with pytest.raises(ParameterError, match="max_flips"):
+        ddg.EdgeFlipGeodesicSolver(V, F, max_flips=0)
+
+
 def test_source_equals_target_is_a_point():
     V, F = grid(5, 5)
     p = ddg.EdgeFlipGeodesicSolver(V, F).path(7, 7)

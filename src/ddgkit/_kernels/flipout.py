@@ -249,8 +249,8 @@ def flipout(F, l, T, phi, rescale, wrap, eid, sideA, sideB, flipped, inpath,
     Returns ``(E, D, n_flips, n_stuck, status)``: the final path in order,
     the flips done, the joints left below ``pi - tol`` (a wedge blocked by
     another part of the path, or a loop edge of the joint's vertex), and
-    status 0 (done), 1 (the flip cap was reached) or 2 (a loop shrank to a
-    point).
+    status 0 (done), 1 (``max_flips`` flips or shortenings were reached) or 2
+    (a loop shrank to a point).
     """
     n0 = pE.shape[0]
     cap = 2 * n0 + 16
@@ -280,6 +280,7 @@ def flipout(F, l, T, phi, rescale, wrap, eid, sideA, sideB, flipped, inpath,
         a, b = _joint_angle(F, l, T, sideA, sideB, E, D, j0, k0, cf, ck)
         heapq.heappush(heap, (min(a, b), np.int64(j0), np.int64(0)))
     flips = 0
+    steps = 0
     status = 0
     target = math.pi - tol
     stuck = np.zeros(cap, dtype=np.bool_)
@@ -374,7 +375,12 @@ def flipout(F, l, T, phi, rescale, wrap, eid, sideA, sideB, flipped, inpath,
         if blocked or r < 1 or not new < old:
             stuck[j] = True
             continue
-        # replace the two nodes by the outer chain of the wedge, in path order
+        # replace the two nodes by the outer chain of the wedge, in path order (each
+        # replacement shortens the path; the cap guards against rounding cycles)
+        steps += 1
+        if steps > max_flips:
+            status = 1
+            break
         p = prv[j]
         q = nxt[k]
         alive[j] = False

@@ -96,7 +96,9 @@ from .errors import (  # noqa: F401
     ParameterError,
 )
 from .geodesics import (  # noqa: F401
+    EdgeFlipGeodesicSolver,
     FastMarchingDistanceSolver,
+    GeodesicPath,
     GeodesicTrace,
     GeodesicTracer,
     HeatMethodDistanceSolver,
@@ -106,6 +108,7 @@ from .geodesics import (  # noqa: F401
     VectorHeatSolver,
     dijkstra_distance,
     fast_marching_distance,
+    flip_geodesic_path,
     geodesic_path,
     heat_method_distance,
     isolines,
@@ -643,6 +646,9 @@ __all__ = [
     "point_cloud_heat_distance",
     "SignedHeatSolver",
     "signed_heat_distance",
+    "EdgeFlipGeodesicSolver",
+    "GeodesicPath",
+    "flip_geodesic_path",
     # render
     "render_mesh",
     "render_mesh_png",

@@ -1,0 +1,511 @@
+"""Compiled intrinsic Delaunay refinement (internal).
+
+Data layout of :mod:`ddgkit._kernels.flips`: faces ``F`` (m, 3), side
+lengths ``l`` (m, 3) with column ``k`` opposite corner ``k``, and the twin
+array ``T`` over the ``3 m`` sides, with two codes for a side without twin:
+``-2`` a boundary side that may be split, ``-1`` a side that is left alone
+(non-manifold, orientation mismatch, dropped face, loop).
+
+One step of the refinement takes a face whose smallest angle is below the
+bound, lays it out in the plane, and walks the straight segment from its
+centroid to its circumcentre through the triangulation, laying each face
+out across the side it is entered by (edge lengths only). At the end point
+a vertex is inserted (the face split in three); if the walk is stopped by a
+boundary side, or the end point sees a boundary side of its face at an
+angle of at least 90 degrees (it encroaches on the side's diametral disk),
+the boundary side is split at its midpoint instead. Lawson flips from the
+new vertex's neighbourhood restore the Delaunay property, and the faces
+touched are checked again. Arrays grow by doubling; the number of inserted
+vertices is capped by the caller.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import njit
+from .geometry import twice_area as _twice_area  # Kahan's Heron formula
+
+__all__ = ["refine_delaunay", "min_angles", "corner_angles"]
+
+
+@njit(cache=True)
+def _cot(l, f, k):
+    l0 = l[f, 0]
+    l1 = l[f, 1]
+    l2 = l[f, 2]
+    tw = 2.0 * _twice_area(l0, l1, l2)
+    if not tw > 0.0:
+        return 0.0
+    q0 = l0 * l0
+    q1 = l1 * l1
+    q2 = l2 * l2
+    if k == 0:
+        return (q1 + q2 - q0) / tw
+    if k == 1:
+        return (q2 + q0 - q1) / tw
+    return (q0 + q1 - q2) / tw
+
+
+@njit(cache=True)
+def _min_angle(l, f):
+    # the smallest angle of face f (radians), from atan2(4 A, l_j^2 + l_k^2 - l_i^2)
+    l0 = l[f, 0]
+    l1 = l[f, 1]
+    l2 = l[f, 2]
+    tw = 2.0 * _twice_area(l0, l1, l2)
+    q0 = l0 * l0
+    q1 = l1 * l1
+    q2 = l2 * l2
+    a0 = math.atan2(tw, q1 + q2 - q0)
+    a1 = math.atan2(tw, q2 + q0 - q1)
+    a2 = math.atan2(tw, q0 + q1 - q2)
+    return min(a0, min(a1, a2))
+
+
+@njit(cache=True)
+def corner_angles(l):
+    """(m, 3) corner angles (radians), corner ``k`` opposite side ``k``."""
+    out = np.empty((l.shape[0], 3))
+    for f in range(l.shape[0]):
+        l0 = l[f, 0]
+        l1 = l[f, 1]
+        l2 = l[f, 2]
+        tw = 2.0 * _twice_area(l0, l1, l2)
+        q0 = l0 * l0
+        q1 = l1 * l1
+        q2 = l2 * l2
+        out[f, 0] = math.atan2(tw, q1 + q2 - q0)
+        out[f, 1] = math.atan2(tw, q2 + q0 - q1)
+        out[f, 2] = math.atan2(tw, q0 + q1 - q2)
+    return out
+
+
+@njit(cache=True)
+def min_angles(l):
+    """Smallest angle of every face (radians), (m,)."""
+    out = np.empty(l.shape[0])
+    for f in range(l.shape[0]):
+        out[f] = _min_angle(l, f)
+    return out
+
+
+@njit(cache=True)
+def _layout(l, f, Q):
+    # corner 0 at the origin, corner 1 on the x axis, corner 2 above it
+    l0 = l[f, 0]
+    l1 = l[f, 1]
+    l2 = l[f, 2]
+    Q[0, 0] = 0.0
+    Q[0, 1] = 0.0
+    Q[1, 0] = l2
+    Q[1, 1] = 0.0
+    Q[2, 0] = (l1 * l1 + l2 * l2 - l0 * l0) / (2.0 * l2)
+    Q[2, 1] = _twice_area(l0, l1, l2) / l2
+
+
+@njit(cache=True)
+def _bary(Q, x, y, b):
+    # barycentric coordinates of (x, y) in the laid-out face Q
+    tot = 0.0
+    for k in range(3):
+        ax = Q[(k + 1) % 3, 0] - x
+        ay = Q[(k + 1) % 3, 1] - y
+        bx = Q[(k + 2) % 3, 0] - x
+        by = Q[(k + 2) % 3, 1] - y
+        b[k] = ax * by - ay * bx
+        tot += b[k]
+    for k in range(3):
+        b[k] /= tot
+
+
+@njit(cache=True)
+def _set_side(T, s, o, f, olds, news):
+    # side s (new) takes twin o (an old side, possibly of the rewritten face f)
+    for i in range(olds.shape[0]):
+        if o == olds[i]:
+            o = news[i]
+            break
+    T[s] = o
+    if o >= 0 and o // 3 != f:
+        T[o] = s
+
+
+@njit(cache=True)
+def _flip(l, F, T, sa, dest):
+    # flip the edge of side sa (Delaunay test done by the caller); the four outer
+    # sides' new positions go to dest. Same arithmetic as flips.flip_to_delaunay.
+    sb = T[sa]
+    f = sa // 3
+    a = sa % 3
+    g = sb // 3
+    b = sb % 3
+    a1 = (a + 1) % 3
+    a2 = (a + 2) % 3
+    b1 = (b + 1) % 3
+    b2 = (b + 2) % 3
+    p = F[f, a]
+    q = F[f, a1]
+    r = F[f, a2]
+    sv = F[g, b]
+    e = l[f, a]
+    l_rp = l[f, a1]
+    l_pq = l[f, a2]
+    l_qs = l[g, b1]
+    l_sr = l[g, b2]
+    tw_f = _twice_area(e, l_rp, l_pq)
+    tw_g = _twice_area(e, l_qs, l_sr)
+    px = (l_pq * l_pq - l_rp * l_rp + e * e) / (2 * e)
+    sx = (l_qs * l_qs - l_sr * l_sr + e * e) / (2 * e)
+    new = math.hypot(px - sx, (tw_f + tw_g) / e)
+    moved = np.empty(4, dtype=np.int64)
+    twin = np.empty(4, dtype=np.int64)
+    moved[0] = 3 * g + b1
+    dest[0] = 3 * f
+    moved[1] = 3 * f + a2
+    dest[1] = 3 * f + 2
+    moved[2] = 3 * f + a1
+    dest[2] = 3 * g
+    moved[3] = 3 * g + b2
+    dest[3] = 3 * g + 2
+    for i in range(4):
+        twin[i] = T[moved[i]]
+    for i in range(4):
+        y = twin[i]
+        for j in range(4):
+            if y == moved[j]:
+                twin[i] = dest[j]
+                break
+    F[f, 0] = p
+    F[f, 1] = q
+    F[f, 2] = sv
+    F[g, 0] = sv
+    F[g, 1] = r
+    F[g, 2] = p
+    l[f, 0] = l_qs
+    l[f, 1] = new
+    l[f, 2] = l_pq
+    l[g, 0] = l_rp
+    l[g, 1] = new
+    l[g, 2] = l_sr
+    for i in range(4):
+        T[dest[i]] = twin[i]
+    for i in range(4):
+        y = twin[i]
+        if y >= 0 and y // 3 != f and y // 3 != g:
+            T[y] = dest[i]
+    T[3 * f + 1] = 3 * g + 1
+    T[3 * g + 1] = 3 * f + 1
+
+
+@njit(cache=True)
+def _grow_int(a, need):
+    if need <= a.shape[0]:
+        return a
+    out = np.empty(max(need, 2 * a.shape[0]), dtype=np.int64)
+    out[: a.shape[0]] = a
+    return out
+
+
+@njit(cache=True)
+def refine_delaunay(l, F, T, nv, small, bound, candidates, max_insert, tol, max_flips,
+                    max_steps):
+    """Delaunay refinement of a Delaunay intrinsic triangulation.
+
+    ``small`` (nv,) marks the input vertices of small cone angle, whose faces
+    are never refined; ``bound`` is the angle bound (radians);
+    ``candidates`` the faces to look at first. Returns ``(l, F, T, nv,
+    inserted, flips, status)`` with the arrays trimmed to the faces in use;
+    ``status`` is 0, or -1 if more than ``max_flips`` flips were needed.
+    """
+    m = F.shape[0]
+    cap = max(2 * m, 16)
+    L = np.empty((cap, 3))
+    FF = np.empty((cap, 3), dtype=np.int64)
+    TT = np.full(3 * cap, -1, dtype=np.int64)
+    L[:m] = l
+    FF[:m] = F
+    TT[: 3 * m] = T
+    nf = m
+    n0 = small.shape[0]
+    queue = np.empty(max(16, candidates.shape[0] * 2), dtype=np.int64)
+    qn = candidates.shape[0]
+    queue[:qn] = candidates
+    head = 0
+    stack = np.empty(64, dtype=np.int64)
+    dest = np.empty(4, dtype=np.int64)
+    Q = np.empty((3, 2))
+    Qn = np.empty((3, 2))
+    b = np.empty(3)
+    bp = np.empty(3)
+    olds = np.empty(3, dtype=np.int64)
+    news = np.empty(3, dtype=np.int64)
+    inserted = 0
+    flips = 0
+    while head < qn and inserted < max_insert:
+        f = queue[head]
+        head += 1
+        if _min_angle(L, f) >= bound:
+            continue
+        skip = False
+        for k in range(3):
+            v = FF[f, k]
+            if v < n0 and small[v]:
+                skip = True
+        if skip or not _twice_area(L[f, 0], L[f, 1], L[f, 2]) > 0.0:
+            continue
+        # --- the circumcentre, found by walking from the centroid ---------------
+        _layout(L, f, Q)
+        bx = Q[1, 0]
+        cx = Q[2, 0]
+        cy = Q[2, 1]
+        tx = 0.5 * bx
+        ty = (cx * cx + cy * cy - bx * cx) / (2.0 * cy)
+        px = (bx + cx) / 3.0
+        py = cy / 3.0
+        g = f
+        entry = -1
+        hit = -1  # a side without twin that stops the walk
+        ended = False
+        for _ in range(max_steps):
+            _bary(Q, tx, ty, b)
+            if b[0] >= 0.0 and b[1] >= 0.0 and b[2] >= 0.0:
+                ended = True
+                break
+            _bary(Q, px, py, bp)
+            best = -1
+            tb = np.inf
+            for k in range(3):
+                if k != entry and b[k] < 0.0:
+                    den = bp[k] - b[k]
+                    tk = max(bp[k], 0.0) / den if den > 0.0 else 0.0
+                    if tk < tb:
+                        tb = tk
+                        best = k
+            if best < 0:
+                ended = True
+                break
+            s = TT[3 * g + best]
+            if s < 0:
+                hit = 3 * g + best
+                ended = True
+                break
+            px = px + tb * (tx - px)
+            py = py + tb * (ty - py)
+            h = s // 3
+            j = s % 3
+            ax = Q[(best + 1) % 3, 0]
+            ay = Q[(best + 1) % 3, 1]
+            cbx = Q[(best + 2) % 3, 0]
+            cby = Q[(best + 2) % 3, 1]
+            e = L[h, j]
+            dx = ax - cbx
+            dy = ay - cby
+            dn = math.hypot(dx, dy)
+            if not dn > 0.0 or not e > 0.0:
+                break
+            ex = dx / dn
+            ey = dy / dn
+            lb = L[h, (j + 2) % 3]
+            la = L[h, (j + 1) % 3]
+            u = (lb * lb - la * la + e * e) / (2.0 * e)
+            w = _twice_area(L[h, 0], L[h, 1], L[h, 2]) / e
+            Qn[(j + 1) % 3, 0] = cbx
+            Qn[(j + 1) % 3, 1] = cby
+            Qn[(j + 2) % 3, 0] = ax
+            Qn[(j + 2) % 3, 1] = ay
+            Qn[j, 0] = cbx + u * ex - w * ey
+            Qn[j, 1] = cby + u * ey + w * ex
+            Q[:, :] = Qn
+            g = h
+            entry = j
+        if not ended:
+            continue  # the walk did not end: give up on this face
+        if hit < 0:
+            # the end point is in face g: clamp it into the face, then check
+            # whether it encroaches on a side without twin
+            _bary(Q, tx, ty, b)
+            tot = 0.0
+            for k in range(3):
+                b[k] = max(b[k], 1e-6)
+                tot += b[k]
+            tx = 0.0
+            ty = 0.0
+            for k in range(3):
+                b[k] /= tot
+                tx += b[k] * Q[k, 0]
+                ty += b[k] * Q[k, 1]
+            for k in range(3):
+                if TT[3 * g + k] < 0:
+                    ax = Q[(k + 1) % 3, 0] - tx
+                    ay = Q[(k + 1) % 3, 1] - ty
+                    cbx = Q[(k + 2) % 3, 0] - tx
+                    cby = Q[(k + 2) % 3, 1] - ty
+                    if ax * cbx + ay * cby <= 0.0:
+                        hit = 3 * g + k
+                        break
+        if hit >= 0 and TT[hit] != -2:
+            continue  # stopped by a side that may not be split
+        # --- grow the arrays for up to two new faces -----------------------------
+        if nf + 2 > cap:
+            cap = 2 * cap
+            L2 = np.empty((cap, 3))
+            F2 = np.empty((cap, 3), dtype=np.int64)
+            T2 = np.full(3 * cap, -1, dtype=np.int64)
+            L2[:nf] = L[:nf]
+            F2[:nf] = FF[:nf]
+            T2[: 3 * nf] = TT[: 3 * nf]
+            L = L2
+            FF = F2
+            TT = T2
+        v = nv
+        nv += 1
+        inserted += 1
+        top = 0
+        if hit >= 0:
+            # split the boundary side of face g = (c0, c1, c2) opposite corner k
+            g = hit // 3
+            k = hit % 3
+            _layout(L, g, Q)
+            k1 = (k + 1) % 3
+            k2 = (k + 2) % 3
+            c0 = FF[g, k]
+            c1 = FF[g, k1]
+            c2 = FF[g, k2]
+            half = 0.5 * L[g, k]
+            mx = 0.5 * (Q[k1, 0] + Q[k2, 0])
+            my = 0.5 * (Q[k1, 1] + Q[k2, 1])
+            med = math.hypot(mx - Q[k, 0], my - Q[k, 1])
+            la = L[g, k2]  # c0-c1
+            lb = L[g, k1]  # c2-c0
+            for i in range(3):
+                olds[i] = 3 * g + i
+            o_a = TT[3 * g + k2]
+            o_b = TT[3 * g + k1]
+            r = nf
+            nf += 1
+            news[k] = -2
+            news[k2] = 3 * g + 2  # c0-c1 stays in g as side 2
+            news[k1] = 3 * r + 1  # c2-c0 goes to r as side 1
+            # g' = (c0, c1, v), r = (c0, v, c2)
+            FF[g, 0] = c0
+            FF[g, 1] = c1
+            FF[g, 2] = v
+            FF[r, 0] = c0
+            FF[r, 1] = v
+            FF[r, 2] = c2
+            L[g, 0] = half
+            L[g, 1] = med
+            L[g, 2] = la
+            L[r, 0] = half
+            L[r, 1] = lb
+            L[r, 2] = med
+            TT[3 * g] = -2
+            TT[3 * r] = -2
+            _set_side(TT, 3 * g + 2, o_a, g, olds, news)
+            _set_side(TT, 3 * r + 1, o_b, g, olds, news)
+            TT[3 * g + 1] = 3 * r + 2
+            TT[3 * r + 2] = 3 * g + 1
+            stack = _grow_int(stack, top + 3)
+            for s in (3 * g + 2, 3 * r + 1, 3 * g + 1):
+                if TT[s] >= 0:
+                    stack[top] = s
+                    top += 1
+            queue = _grow_int(queue, qn + 2)
+            queue[qn] = g
+            queue[qn + 1] = r
+            qn += 2
+        else:
+            # split face g = (c0, c1, c2) at (tx, ty) into three
+            d0 = math.hypot(tx - Q[0, 0], ty - Q[0, 1])
+            d1 = math.hypot(tx - Q[1, 0], ty - Q[1, 1])
+            d2 = math.hypot(tx - Q[2, 0], ty - Q[2, 1])
+            c0 = FF[g, 0]
+            c1 = FF[g, 1]
+            c2 = FF[g, 2]
+            l0 = L[g, 0]
+            l1 = L[g, 1]
+            l2 = L[g, 2]
+            o0 = TT[3 * g]
+            o1 = TT[3 * g + 1]
+            o2 = TT[3 * g + 2]
+            p = nf
+            r = nf + 1
+            nf += 2
+            for i in range(3):
+                olds[i] = 3 * g + i
+            news[0] = 3 * p + 2
+            news[1] = 3 * r + 2
+            news[2] = 3 * g + 2
+            # g' = (c0, c1, v), p = (c1, c2, v), r = (c2, c0, v)
+            FF[g, 0] = c0
+            FF[g, 1] = c1
+            FF[g, 2] = v
+            FF[p, 0] = c1
+            FF[p, 1] = c2
+            FF[p, 2] = v
+            FF[r, 0] = c2
+            FF[r, 1] = c0
+            FF[r, 2] = v
+            L[g, 0] = d1
+            L[g, 1] = d0
+            L[g, 2] = l2
+            L[p, 0] = d2
+            L[p, 1] = d1
+            L[p, 2] = l0
+            L[r, 0] = d0
+            L[r, 1] = d2
+            L[r, 2] = l1
+            _set_side(TT, 3 * g + 2, o2, g, olds, news)
+            _set_side(TT, 3 * p + 2, o0, g, olds, news)
+            _set_side(TT, 3 * r + 2, o1, g, olds, news)
+            TT[3 * g] = 3 * p + 1
+            TT[3 * p + 1] = 3 * g
+            TT[3 * p] = 3 * r + 1
+            TT[3 * r + 1] = 3 * p
+            TT[3 * r] = 3 * g + 1
+            TT[3 * g + 1] = 3 * r
+            stack = _grow_int(stack, top + 3)
+            for s in (3 * g + 2, 3 * p + 2, 3 * r + 2):
+                if TT[s] >= 0:
+                    stack[top] = s
+                    top += 1
+            queue = _grow_int(queue, qn + 3)
+            queue[qn] = g
+            queue[qn + 1] = p
+            queue[qn + 2] = r
+            qn += 3
+        # --- Lawson flips around the new vertex -----------------------------------
+        while top > 0:
+            top -= 1
+            sa = stack[top]
+            sb = TT[sa]
+            if sb < 0:
+                continue
+            fa = sa // 3
+            fb = sb // 3
+            if fa == fb:
+                continue
+            if not _cot(L, fa, sa % 3) + _cot(L, fb, sb % 3) < -tol:
+                continue
+            if flips >= max_flips:
+                return L[:nf], FF[:nf], TT[: 3 * nf], nv, inserted, flips, -1
+            _flip(L, FF, TT, sa, dest)
+            flips += 1
+            stack = _grow_int(stack, top + 4)
+            for i in range(4):
+                if TT[dest[i]] >= 0:
+                    stack[top] = dest[i]
+                    top += 1
+            queue = _grow_int(queue, qn + 2)
+            queue[qn] = fa
+            queue[qn + 1] = fb
+            qn += 2
+        # compact the queue when its consumed head is large
+        if head > 4096 and head > qn // 2:
+            queue[: qn - head] = queue[head:qn]
+            qn -= head
+            head = 0
+    return L[:nf].copy(), FF[:nf].copy(), TT[: 3 * nf].copy(), nv, inserted, flips, 0

@@ -1,0 +1,402 @@
+r"""Intrinsic Delaunay refinement (Sharp, Soliman and Crane 2019; SCOPE S15).
+
+The intrinsic Delaunay triangulation (:mod:`ddgkit.operators.intrinsic_delaunay`)
+fixes the signs of the cotan weights but keeps the input's vertices, so
+its triangles can still be long and thin. Refinement adds vertices *on the
+surface* (inside the piecewise-flat metric, no positions needed) until every
+triangle's smallest angle is at least a bound, as Chew's and Ruppert's
+algorithms do in the plane:
+
+1. flip to the intrinsic Delaunay triangulation;
+2. take a face whose smallest angle is below the bound (``min_angle``,
+   default 25 degrees as geometry-central's ``delaunayRefine``); lay it out
+   in the plane and walk the straight segment from its centroid to its
+   circumcentre through the triangulation, laying out each face across the
+   side it is entered by (edge lengths only);
+3. insert a vertex where the walk ends (its face split in three), or, if
+   the walk is stopped by a boundary edge or the end point encroaches on a
+   boundary edge of its face (sees it at an angle of at least 90 degrees),
+   split that boundary edge at its midpoint instead (Ruppert's rule);
+4. restore the Delaunay property by Lawson flips around the new vertex and
+   go back to 2.
+
+Faces with a corner at an input vertex whose cone angle (angle sum) is
+below 60 degrees are not refined: no triangulation of a neighbourhood of
+such a cone can have all angles above the bound, and refining it would
+never stop (geometry-central skips them as well). Edges that cannot be
+flipped other than boundary edges (non-manifold edges, orientation
+mismatches, edges of dropped faces) are never split; a circumcentre behind
+or encroaching on one is not inserted. With ``cover="tufted"`` the
+refinement runs on the tufted cover (Sharp and Crane 2020), a closed
+surface, so no edge is ever split.
+
+Termination: the number of inserted vertices is capped (``max_insertions``,
+default ``4 n + 100`` for ``n`` input vertices); when the cap is reached
+some faces may still be below the bound (``RefinedTriangulation.capped``).
+
+Vertex numbering: the input vertices keep their indices ``0 .. n-1``; the
+inserted ones are ``n, n+1, ...``, so a function on the refined
+triangulation is read on the input vertices as ``u[:n]``. The metric is
+unchanged: the total area, the angle sum at every input vertex, and
+hence the Gaussian curvature and the Gauss-Bonnet sum are preserved;
+every inserted vertex is flat (angle sum ``2 pi``) or a straight boundary
+point (``pi``).
+
+Cost: each insertion walks a few faces and makes a few flips, so the work
+is O(m + k) for ``k`` insertions (compiled: :mod:`ddgkit._kernels.refine`).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import as_count, as_mesh, as_option, as_real, mesh_function
+from ..errors import ParameterError
+from ..geometry.metric import Degenerate, Metric, metric_unchecked
+from ..mesh.edges import EdgeTopology, edge_topology_unchecked
+from .intrinsic_delaunay import (
+    _COVERS,
+    _MASS_KINDS,
+    DELAUNAY_TOL,
+    Cover,
+    LaplaceOperators,
+    _initial_twins,
+    _tufted_cover,
+    flip_rounds_twins,
+    laplace_operators,
+)
+from .mass import MassKind
+
+__all__ = [
+    "RefinedTriangulation",
+    "intrinsic_delaunay_refine",
+    "intrinsic_refined_laplacian",
+]
+
+#: default smallest-angle bound, degrees (geometry-central's ``delaunayRefine``)
+DEFAULT_MIN_ANGLE = 25.0
+#: input vertices with an angle sum below this (radians) are cones that cannot be refined
+SMALL_CONE = np.pi / 3
+#: steps of one circumcentre walk before it is given up
+_MAX_STEPS = 10_000
+
+
+class RefinedTriangulation(NamedTuple):
+    """An intrinsic Delaunay refinement (see :func:`intrinsic_delaunay_refine`)."""
+
+    lengths: FloatArray
+    """(M, 3) side lengths, column ``k`` opposite corner ``k`` (units of ``V``)."""
+    F: IndexArray
+    """(M, 3) faces over ``n_vertices`` vertices; the input ones are ``0 .. n-1``."""
+    n_vertices: int
+    """Number of vertices, input ones first (``n + n_inserted``)."""
+    n_inserted: int
+    """Number of inserted vertices."""
+    n_flips: int
+    """Number of edge flips (the initial Delaunay flips and those after insertions)."""
+    capped: bool
+    """True if the refinement stopped at ``max_insertions``."""
+
+
+class _Refined(NamedTuple):
+    metric: Metric
+    F: IndexArray
+    n_vertices: int
+    n_inserted: int
+    n_flips: int
+    capped: bool
+
+
+def refine_metric(
+    m: Metric,
+    F: IndexArray,
+    n: int,
+    *,
+    min_angle: float,
+    max_insertions: int,
+    cover: str = "none",
+    max_rounds: int = 1000,
+    topo: EdgeTopology | None = None,
+) -> _Refined:
+    """Delaunay flips, then Delaunay refinement, of a metric (not user API).
+
+    Parameters
+    ----------
+    m : Metric
+        From ``metric_unchecked`` (unit frame).
+    F : (m, 3) numpy.ndarray of int64
+        Its validated triangles.
+    n : int
+        Number of input vertices.
+    min_angle : float
+        Angle bound in radians, in ``(0, pi/3)``; not checked.
+    max_insertions : int
+        Cap on the inserted vertices (>= 0); not checked.
+    cover : {"none", "tufted"}
+        Refine ``F`` or its tufted cover.
+    max_rounds : int
+        Cap on the initial flips (as :func:`ddgkit.intrinsic_delaunay`).
+    topo : EdgeTopology, optional
+        ``F``'s edge table if already built.
+
+    Returns
+    -------
+    _Refined
+        The refined metric (same scale), faces, vertex count, insertions,
+        flips and whether the cap was reached. O(m + k) for k insertions.
+    """
+    from .._kernels.refine import corner_angles, min_angles, refine_delaunay
+
+    t = edge_topology_unchecked(F, n) if topo is None else topo
+    if cover == "tufted":
+        l0, F0, T0 = _tufted_cover(m.lengths, F, n, m.keep, t)
+        keep = np.concatenate([m.keep, m.keep])
+    else:
+        l0, F0 = m.lengths, F
+        keep = m.keep
+        T0 = _initial_twins(F, n, keep, t).copy()
+        if F.shape[0]:
+            # boundary sides of kept faces may be split: code -2
+            bnd = (t.edge_face_count[t.FE] == 1) & keep[:, None]
+            T0[bnd.ravel()] = -2
+    l, Fn, T, k0 = flip_rounds_twins(l0, F0, T0, max_rounds, DELAUNAY_TOL)
+    if Fn.shape[0] == 0:
+        return _Refined(Metric(l, m.scale, keep), Fn, n, 0, k0, False)
+    ang = corner_angles(l)
+    asum = np.bincount(Fn.ravel(), weights=np.where(keep[:, None], ang, 0.0).ravel(),
+                       minlength=n)
+    # only vertices that carry faces can be cones; unused ones stay unmarked
+    used = np.bincount(Fn.ravel(), minlength=n) > 0
+    small = used & (asum < SMALL_CONE)
+    worst = min_angles(l)
+    cand = np.flatnonzero(keep & (worst < min_angle)).astype(np.int64)
+    nf0 = Fn.shape[0]
+    # more flips than this after the insertions means something is wrong
+    max_flips = 1000 * (nf0 + 3 * max_insertions) + 1000
+    L, FF, TT, nv, ins, k1, status = refine_delaunay(
+        l, Fn, T, n, small, float(min_angle), cand, int(max_insertions), DELAUNAY_TOL,
+        int(max_flips), _MAX_STEPS,
+    )
+    if status < 0:  # pragma: no cover - Lawson flips terminate
+        raise ParameterError(
+            "intrinsic Delaunay refinement did not converge in its flips", parameter="F"
+        )
+    keep_r = np.concatenate([keep, np.ones(FF.shape[0] - nf0, dtype=bool)])
+    return _Refined(Metric(L, m.scale, keep_r), FF, int(nv), int(ins), int(k0 + k1),
+                    bool(ins >= max_insertions and max_insertions > 0 and bool(
+                        (keep_r & (min_angles(L) < min_angle)).any())))
+
+
+def _options(
+    min_angle: float, max_insertions: int | None, n: int
+) -> tuple[float, int]:
+    a = as_real(min_angle, "min_angle")
+    if not 0.0 < a < 60.0:
+        raise ParameterError(
+            f"`min_angle` must be in (0, 60) degrees (no triangle has a smallest "
+            f"angle above 60), got {a!r}",
+            parameter="min_angle",
+        )
+    cap = 4 * n + 100 if max_insertions is None else as_count(max_insertions, "max_insertions")
+    return float(np.deg2rad(a)), cap
+
+
+@mesh_function
+def intrinsic_delaunay_refine(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    min_angle: float = DEFAULT_MIN_ANGLE,
+    max_insertions: int | None = None,
+    degenerate: Degenerate = "mollify",
+    cover: Cover = "none",
+) -> RefinedTriangulation:
+    r"""Intrinsic Delaunay refinement: circumcentres inserted until angles exceed a bound.
+
+    Flips ``(V, F)`` to its intrinsic Delaunay triangulation, then inserts
+    the circumcentre of every face whose smallest angle is below
+    ``min_angle``, located by walking through the triangulation (module
+    docstring), splitting a boundary edge instead where the circumcentre
+    would fall beyond or encroach on it, and flips back to Delaunay after
+    each insertion. The surface (its piecewise-flat metric) is unchanged.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles, consistently oriented.
+    min_angle : float
+        Angle bound in degrees, in ``(0, 60)``. Default 25 (geometry-central's
+        ``delaunayRefine``); Chew's and Ruppert's analyses guarantee
+        termination in the plane up to about 20.7 and 30 degrees.
+    max_insertions : int, optional
+        Cap on the inserted vertices; default ``4 n + 100``.
+    degenerate : {"mollify", "raise", "drop"}
+        Applied to the input lengths first (:mod:`ddgkit.geometry.metric`).
+    cover : {"none", "tufted"}
+        Refine the mesh itself or its tufted cover (Sharp and Crane 2020),
+        which doubles every face and has no boundary.
+
+    Returns
+    -------
+    RefinedTriangulation
+        ``lengths`` (M, 3) in units of ``V``, ``F`` (M, 3) over
+        ``n_vertices`` vertices (the input vertices first, with their
+        indices), ``n_inserted``, ``n_flips`` and ``capped``. Every face
+        has its smallest angle ``>= min_angle`` except faces at a cone of
+        angle sum below 60 degrees, faces next to an unsplittable edge,
+        and, if ``capped``, faces left when the cap was reached.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    DegenerateError
+        With ``degenerate="raise"``, naming the first zero-area face.
+    ParameterError
+        If ``min_angle`` is outside ``(0, 60)``, ``max_insertions`` is
+        negative, or an option is unknown.
+
+    See Also
+    --------
+    intrinsic_delaunay : The flips alone.
+    intrinsic_refined_laplacian : The cotan operators of the refinement.
+
+    Notes
+    -----
+    The total area and the angle sum at every input vertex are those of
+    the input (the Gauss-Bonnet sum is preserved); the inserted vertices
+    are flat. Faces are laid out from lengths only, so the walk, and the
+    lengths of the new edges, accumulate rounding of about one ulp per face
+    crossed. Work O(m + k) for ``k`` insertions.
+
+    References
+    ----------
+    .. [1] N. Sharp, Y. Soliman, K. Crane. Navigating intrinsic
+           triangulations. ACM Transactions on Graphics 38(4), 2019.
+    .. [2] J. Ruppert. A Delaunay refinement algorithm for quality
+           2-dimensional mesh generation. Journal of Algorithms 18(3), 1995.
+    .. [3] L. P. Chew. Guaranteed-quality mesh generation for curved
+           surfaces. Symposium on Computational Geometry, 1993.
+    .. [4] N. Sharp, K. Crane. A Laplacian for nonmanifold triangle meshes.
+           Computer Graphics Forum 39(5), 2020.
+
+    Examples
+    --------
+    A thin rectangle (two triangles with 5.7 degree angles) gets vertices
+    inside and on its boundary until every angle is at least 25 degrees:
+
+    >>> V = [[0, 0, 0], [10, 0, 0], [10, 1, 0], [0, 1, 0]]
+    >>> r = intrinsic_delaunay_refine(V, [[0, 1, 2], [0, 2, 3]])
+    >>> r.n_vertices > 4, r.capped
+    (True, False)
+    >>> from ddgkit._kernels.refine import min_angles
+    >>> bool(np.degrees(min_angles(r.lengths)).min() >= 25)
+    True
+    >>> round(float(np.sum(np.prod(r.lengths, axis=1) * 0)), 1)  # doctest: +SKIP
+    """
+    Vv, Ff = as_mesh(V, F)
+    n = Vv.shape[0]
+    a, cap = _options(min_angle, max_insertions, n)
+    cv = as_option(cover, _COVERS, "cover")
+    r = refine_metric(metric_unchecked(Vv, Ff, degenerate), Ff, n, min_angle=a,
+                      max_insertions=cap, cover=cv)
+    return RefinedTriangulation(r.metric.lengths * r.metric.scale, r.F, r.n_vertices,
+                                r.n_inserted, r.n_flips, r.capped)
+
+
+@mesh_function
+def intrinsic_refined_laplacian(
+    V: ArrayLike,
+    F: ArrayLike,
+    *,
+    mass: MassKind = "voronoi",
+    min_angle: float = DEFAULT_MIN_ANGLE,
+    max_insertions: int | None = None,
+    degenerate: Degenerate = "mollify",
+    cover: Cover = "none",
+) -> LaplaceOperators:
+    r"""Cotan stiffness ``W`` and mass ``A`` of the intrinsic Delaunay refinement.
+
+    The operators of :func:`intrinsic_delaunay_refine`'s triangulation,
+
+    .. math::
+
+        (W u)_i = \tfrac12 \sum_{j} (\cot\alpha_{ij} + \cot\beta_{ij})(u_i - u_j),
+
+    over its ``N = n + k`` vertices (input vertices first). Every weight
+    across a flippable edge is non-negative (it is Delaunay) and the
+    triangles are well shaped, so ``W`` is a better conditioned
+    discretisation of the same surface's Laplace-Beltrami operator.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+    mass : {"voronoi", "barycentric", "consistent"}
+        Which mass matrix of the refined triangulation.
+    min_angle : float
+        Angle bound in degrees, in ``(0, 60)``.
+    max_insertions : int, optional
+        Cap on the inserted vertices; default ``4 n + 100``.
+    degenerate : {"mollify", "raise", "drop"}
+        Policy for zero-area input faces.
+    cover : {"none", "tufted"}
+        Refine the mesh itself or its tufted cover (then both operators are
+        halved, as in :func:`ddgkit.intrinsic_delaunay_laplacian`).
+
+    Returns
+    -------
+    LaplaceOperators
+        ``W`` (N, N) csr_array: integrated, dimensionless, symmetric PSD,
+        rows sum to zero. ``A`` (N, N) csr_array: integrated (units of
+        area), ``A.sum()`` is the total area. Restrict a solution to the
+        input vertices with ``u[:n]``.
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+    DegenerateError
+        With ``degenerate="raise"``.
+    ParameterError
+        On a bad ``min_angle``, ``max_insertions`` or option.
+
+    See Also
+    --------
+    intrinsic_delaunay_refine, intrinsic_delaunay_laplacian
+
+    Notes
+    -----
+    Sign: ``W`` is PSD (``Δ = -A^{-1} W``), as in
+    :func:`ddgkit.intrinsic_delaunay_laplacian`. Cost O(m + k) for the
+    refinement and the assembly.
+
+    References
+    ----------
+    .. [1] N. Sharp, Y. Soliman, K. Crane. Navigating intrinsic
+           triangulations. ACM Transactions on Graphics 38(4), 2019.
+
+    Examples
+    --------
+    >>> V = [[0, 0, 0], [10, 0, 0], [10, 1, 0], [0, 1, 0]]
+    >>> W, A = intrinsic_refined_laplacian(V, [[0, 1, 2], [0, 2, 3]])
+    >>> W.shape[0] > 4, round(float(A.sum()), 9)
+    (True, 10.0)
+    >>> bool(abs(W @ np.ones(W.shape[0])).max() < 1e-12)
+    True
+    """
+    kind = as_option(mass, _MASS_KINDS, "mass")
+    Vv, Ff = as_mesh(V, F)
+    n = Vv.shape[0]
+    a, cap = _options(min_angle, max_insertions, n)
+    cv = as_option(cover, _COVERS, "cover")
+    r = refine_metric(metric_unchecked(Vv, Ff, degenerate), Ff, n, min_angle=a,
+                      max_insertions=cap, cover=cv)
+    return laplace_operators(r.metric, r.F, r.n_vertices, kind, cv)

@@ -28,7 +28,7 @@ import numpy as np
 from ._jit import njit
 from .geometry import twice_area as _twice_area  # Kahan's Heron formula
 
-__all__ = ["refine_delaunay", "min_angles", "corner_angles"]
+__all__ = ["refine_delaunay", "min_angles", "corner_angles", "twice_areas"]
 
 
 @njit(cache=True)
@@ -210,12 +210,13 @@ def _grow_int(a, need):
 
 
 @njit(cache=True)
-def refine_delaunay(l, F, T, nv, small, bound, candidates, max_insert, tol, max_flips,
-                    max_steps):
+def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, tol,
+                    max_flips, max_steps):
     """Delaunay refinement of a Delaunay intrinsic triangulation.
 
     ``small`` (nv,) marks the input vertices of small cone angle, whose faces
-    are never refined; ``bound`` is the angle bound (radians);
+    are never refined for their angles; ``bound`` is the angle bound
+    (radians), ``max_r`` the circumradius bound (``inf``: none);
     ``candidates`` the faces to look at first. Returns ``(l, F, T, nv,
     inserted, flips, status)`` with the arrays trimmed to the faces in use;
     ``status`` is 0, or -1 if more than ``max_flips`` flips were needed.
@@ -247,15 +248,20 @@ def refine_delaunay(l, F, T, nv, small, bound, candidates, max_insert, tol, max_
     while head < qn and inserted < max_insert:
         f = queue[head]
         head += 1
-        if _min_angle(L, f) >= bound:
+        tw = _twice_area(L[f, 0], L[f, 1], L[f, 2])
+        if not tw > 0.0:
             continue
-        skip = False
-        for k in range(3):
-            v = FF[f, k]
-            if v < n0 and small[v]:
-                skip = True
-        if skip or not _twice_area(L[f, 0], L[f, 1], L[f, 2]) > 0.0:
-            continue
+        big = L[f, 0] * L[f, 1] * L[f, 2] > 2.0 * max_r * tw
+        if not big:
+            if _min_angle(L, f) >= bound:
+                continue
+            skip = False
+            for k in range(3):
+                v = FF[f, k]
+                if v < n0 and small[v]:
+                    skip = True
+            if skip:
+                continue
         # --- the circumcentre, found by walking from the centroid ---------------
         _layout(L, f, Q)
         bx = Q[1, 0]
@@ -509,3 +515,12 @@ def refine_delaunay(l, F, T, nv, small, bound, candidates, max_insert, tol, max_
             qn -= head
             head = 0
     return L[:nf].copy(), FF[:nf].copy(), TT[: 3 * nf].copy(), nv, inserted, flips, 0
+
+
+@njit(cache=True)
+def twice_areas(l):
+    """Twice the area of every face (Kahan's Heron formula), (m,)."""
+    out = np.empty(l.shape[0])
+    for f in range(l.shape[0]):
+        out[f] = _twice_area(l[f, 0], l[f, 1], l[f, 2])
+    return out

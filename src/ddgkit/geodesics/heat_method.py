@@ -36,6 +36,7 @@ from ..operators.fem import (
     hat_gradients_intrinsic,
 )
 from ..operators.intrinsic_delaunay import delaunay_metric, laplace_operators
+from ..operators.intrinsic_refinement import DEFAULT_MIN_ANGLE, refine_metric
 from ..operators.laplacian import cotan_laplacian
 from ..operators.mass import mass_matrix
 from ..solvers import Backend, DirichletSPDSolver, SPDSolver, choose_backend
@@ -48,6 +49,10 @@ HeatBoundary = Literal["neumann", "dirichlet", "average"]
 #: limit is 1.35e14)
 _COND_SKIP_PROBE = 1e12
 _BOUNDARIES = ("neumann", "dirichlet", "average")
+#: diffusion time with refine=True: "input" (h of the input mesh) or "refined"
+_REFINE_TIME = "refined"
+_REFINE_ANGLE = DEFAULT_MIN_ANGLE
+_REFINE_R = 0.55
 
 
 class HeatMethodDistanceSolver:
@@ -238,6 +243,7 @@ class HeatMethodDistanceSolver:
         robust: bool = True,
         boundary: HeatBoundary = "neumann",
         backend: Backend = "auto",
+        refine: bool = False,
     ) -> None:
         # the fast factorisation (cvxopt: each query is two solves; see `backend`)
         self._backend = choose_backend(backend, few_solves=True)
@@ -255,6 +261,20 @@ class HeatMethodDistanceSolver:
         self._robust = as_flag(robust, "robust")
         self._n = n
         self._n_flips = 0
+        self._n_inserted = 0
+        self._refine = as_flag(refine, "refine")
+        if self._refine and not self._robust:
+            raise ParameterError(
+                "`refine=True` refines the intrinsic triangulation of the robust "
+                "route; it needs robust=True", parameter="refine",
+            )
+        if self._refine and self._boundary != "neumann":
+            raise ParameterError(
+                f"`refine=True` supports boundary='neumann' only (the refinement runs on "
+                f"the tufted cover, which has no boundary), got {self._boundary!r}",
+                parameter="boundary",
+            )
+        N = n  # vertices of the triangulation the heat flows on (input ones first)
 
         Fi = Ff
         if self._robust:
@@ -262,27 +282,48 @@ class HeatMethodDistanceSolver:
             # non-manifold edges the flips run on the tufted cover, where those
             # edges are flippable too (as geometry-central's robust solver)
             tufted = bool((topo.edge_face_count != 2).any())
-            # intrinsic_delaunay(Vv, Ff, cover=...) on the edge table built above
-            met, Fi, flips = delaunay_metric(
-                metric_unchecked(Vv, Ff, "mollify"), Ff, n, 1000,
-                "tufted" if tufted else "none", topo,
-            )
+            if self._refine:
+                # the refinement splits boundary edges itself: the tufted cover
+                # (which doubles the insertions) only for non-manifold edges
+                tufted = bool((topo.edge_face_count > 2).any())
+            cover = "tufted" if tufted else "none"
+            met0 = metric_unchecked(Vv, Ff, "mollify")
+            if self._refine:
+                # intrinsic_delaunay_refine(Vv, Ff, cover=...): flips, then
+                # circumcentres inserted until every angle is >= 25 degrees
+                h_in = mean_edge_length(Vv, Ff) / met0.scale
+                r = refine_metric(
+                    met0, Ff, n, min_angle=float(np.deg2rad(_REFINE_ANGLE)),
+                    max_insertions=4 * n + 100, cover=cover, topo=topo,
+                    max_circumradius=_REFINE_R * h_in,
+                )
+                met, Fi, flips, N = r.metric, r.F, r.n_flips, r.n_vertices
+                self._n_inserted = r.n_inserted
+            else:
+                # intrinsic_delaunay(Vv, Ff, cover=...) on the edge table built above
+                met, Fi, flips = delaunay_metric(met0, Ff, n, 1000, cover, topo)
             l = met.lengths * met.scale
             self._n_flips = int(flips)
             half = 0.5 if tufted else 1.0  # the cover's metric is twice the surface's
             # W and A of the flipped metric, halved on the cover: the operators of
             # intrinsic_delaunay_laplacian(..., mass="barycentric", cover=...)
-            ops = laplace_operators(met, Fi, n, "barycentric", "tufted" if tufted else "none")
+            ops = laplace_operators(met, Fi, N, "barycentric", cover)
             self._W, self._A = sp.csr_array(ops.W), sp.csr_array(ops.A)
             # the FEM gradient and divergence of the flipped metric (integrated with
             # half the area on the cover): as arrays for the fused kernel, as
             # operators (built at first use) otherwise
             G, area = hat_gradients_intrinsic(l)
             self._hat: tuple[FloatArray, FloatArray] | None = (G, area * half)
-            self._fem_args: tuple[Any, ...] = (l, Fi, n, half)
-            # h of the triangulation the heat flows on: every edge of it has two
-            # sides (the cover is closed), so the mean over sides is the mean over edges
-            h = float(np.mean(l)) if l.size else 0.0
+            self._fem_args: tuple[Any, ...] = (l, Fi, N, half)
+            if self._refine and _REFINE_TIME == "input":
+                # refined: t from the input mesh's spacing (the refinement shortens
+                # the edges, and the smoothing width sqrt(t) is kept)
+                h = mean_edge_length(Vv, Ff)
+            else:
+                # h of the triangulation the heat flows on: every edge of it has two
+                # sides (the cover is closed), so the mean over sides is the mean
+                # over edges
+                h = float(np.mean(l)) if l.size else 0.0
         else:
             self._W = cotan_laplacian(Vv, Ff)
             self._A = mass_matrix(Vv, Ff, kind="barycentric")
@@ -296,6 +337,7 @@ class HeatMethodDistanceSolver:
             tu = tt / sc / sc
         self._t = tt
         self._tu = tu
+        self._N = N
         self._F = Fi
         self._fem: tuple[sp.csr_array, sp.csr_array] | None = None
 
@@ -341,10 +383,10 @@ class HeatMethodDistanceSolver:
 
     def _heat_solver(self, fixed: IndexArray) -> SPDSolver | DirichletSPDSolver:
         M = sp.csr_array(self._A + self._tu * self._W)
-        if fixed.size == self._n and self._n:
+        if fixed.size == self._N and self._N:
             # no face: every vertex is unused and no heat flows. Any u will do, since
             # _shift gives such vertices 0 (a source) or inf without reading phi
-            return SPDSolver(sp.eye_array(self._n, format="csr"), backend=self._backend)
+            return SPDSolver(sp.eye_array(self._N, format="csr"), backend=self._backend)
         if fixed.size == 0:
             # assembled here, exactly symmetric: no symmetry check. The probe (a test
             # solve) is skipped where the condition number is bounded: W is PSD, so
@@ -389,6 +431,11 @@ class HeatMethodDistanceSolver:
     def backend(self) -> str:
         """The factorisation backend in use."""
         return self._backend
+
+    @property
+    def n_inserted(self) -> int:
+        """Vertices inserted by the intrinsic Delaunay refinement (0 unless ``refine``)."""
+        return self._n_inserted
 
     @property
     def n_flips(self) -> int:
@@ -460,7 +507,7 @@ class HeatMethodDistanceSolver:
             )
         if self._F.shape[0] == 0:  # no face: 0 at the sources, inf elsewhere
             return self._shift(np.zeros(self._n), src)
-        rhs = np.zeros(self._n)
+        rhs = np.zeros(self._N)
         rhs[src] = 1.0
         if self._heat_d is None:  # Neumann, or a mesh without boundary
             u = self._solve_heat(self._heat, rhs)
@@ -472,7 +519,7 @@ class HeatMethodDistanceSolver:
         if self._hat is not None:
             from .._kernels.geometry import heat_poisson_rhs  # compiled, fused
 
-            b = heat_poisson_rhs(u, self._F, *self._hat, self._n, tiny)
+            b = heat_poisson_rhs(u, self._F, *self._hat, self._N, tiny)
         else:
             grad, div = self._fem_operators()
             g = (grad @ u).reshape(self._F.shape[0], -1)
@@ -480,7 +527,7 @@ class HeatMethodDistanceSolver:
             X = np.where(norm[:, None] > tiny, -g / np.maximum(norm, tiny)[:, None], 0.0)
             b = -(div @ X.ravel())
         phi = self._poisson.solve(b, check_finite=False)  # finite by construction
-        return self._shift(phi, src)
+        return self._shift(phi[: self._n], src)  # the input vertices come first
 
     def _shift(self, phi: FloatArray, src: IndexArray) -> FloatArray:
         lab = self._labels
@@ -509,6 +556,7 @@ def heat_method_distance(
     robust: bool = True,
     boundary: HeatBoundary = "neumann",
     backend: Backend = "auto",
+    refine: bool = False,
 ) -> FloatArray:
     r"""Geodesic distance by the heat method, one-off (pointwise).
 
@@ -590,5 +638,6 @@ def heat_method_distance(
     solver = HeatMethodDistanceSolver(
         V, F, t=t, robust=robust, boundary=boundary,
         backend=choose_backend(backend, few_solves=True),  # one query
+        refine=refine,
     )
     return solver.distance(sources)

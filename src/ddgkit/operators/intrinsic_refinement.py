@@ -117,6 +117,7 @@ def refine_metric(
     *,
     min_angle: float,
     max_insertions: int,
+    max_circumradius: float = np.inf,
     cover: str = "none",
     max_rounds: int = 1000,
     topo: EdgeTopology | None = None,
@@ -135,6 +136,9 @@ def refine_metric(
         Angle bound in radians, in ``(0, pi/3)``; not checked.
     max_insertions : int
         Cap on the inserted vertices (>= 0); not checked.
+    max_circumradius : float
+        Faces with a larger circumradius (unit frame, i.e. in units of
+        ``m.scale``) are refined too; ``inf``: no size bound.
     cover : {"none", "tufted"}
         Refine ``F`` or its tufted cover.
     max_rounds : int
@@ -172,12 +176,17 @@ def refine_metric(
     used = np.bincount(Fn.ravel(), minlength=n) > 0
     small = used & (asum < SMALL_CONE)
     worst = min_angles(l)
-    cand = np.flatnonzero(keep & (worst < min_angle)).astype(np.int64)
+    if np.isfinite(max_circumradius):
+        tw = np.maximum(_face_area2(l), np.finfo(float).tiny)
+        big = np.prod(l, axis=1) > 2.0 * max_circumradius * tw
+    else:
+        big = np.zeros(l.shape[0], dtype=bool)
+    cand = np.flatnonzero(keep & ((worst < min_angle) | big)).astype(np.int64)
     nf0 = Fn.shape[0]
     # more flips than this after the insertions means something is wrong
     max_flips = 1000 * (nf0 + 3 * max_insertions) + 1000
     L, FF, TT, nv, ins, k1, status = refine_delaunay(
-        l, Fn, T, n, small, float(min_angle), cand, int(max_insertions), DELAUNAY_TOL,
+        l, Fn, T, n, small, float(min_angle), float(max_circumradius), cand, int(max_insertions), DELAUNAY_TOL,
         int(max_flips), _MAX_STEPS,
     )
     if status < 0:  # pragma: no cover - Lawson flips terminate
@@ -188,6 +197,13 @@ def refine_metric(
     return _Refined(Metric(L, m.scale, keep_r), FF, int(nv), int(ins), int(k0 + k1),
                     bool(ins >= max_insertions and max_insertions > 0 and bool(
                         (keep_r & (min_angles(L) < min_angle)).any())))
+
+
+def _face_area2(l: FloatArray) -> FloatArray:
+    """Twice the area of every face (Kahan's Heron formula), (m,)."""
+    from .._kernels.refine import twice_areas
+
+    return twice_areas(np.ascontiguousarray(l))
 
 
 def _options(

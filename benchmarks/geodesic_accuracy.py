@@ -1,7 +1,7 @@
 """Accuracy (and speed) of ddgkit's geodesic distances (SCOPE A8).
 
 Run:  python benchmarks/geodesic_accuracy.py [--quick] [--no-real] [--speed] [--survey]
-      [--paired]
+      [--paired] [--refined] [--refined-only]
 
 1. Unit icospheres of increasing subdivision against the great-circle
    distance ``arccos(x . x0)``: mean and max relative error
@@ -13,7 +13,10 @@ Run:  python benchmarks/geodesic_accuracy.py [--quick] [--no-real] [--speed] [--
    Surazhsky et al. implementation), for several sources: the same
    methods, potpourri3d's ``MeshHeatMethodDistanceSolver`` with its
    defaults (robust, ``t = h^2``) beside ddgkit's defaults.
-3. ``--speed``: time per query of fast marching (first call, with numba
+3. ``--refined``: the heat method on the intrinsic Delaunay refinement
+   (``refine=True``) against potpourri3d's robust solver on every shared
+   mesh, paired over random sources, with precompute times.
+4. ``--speed``: time per query of fast marching (first call, with numba
    compilation or cache load, apart from the steady state) and of the heat
    method, on an icosphere with 327,680 faces.
 
@@ -240,6 +243,103 @@ def paired(counts=(("spot", 100), ("stanford-bunny", 36)), seed=2026):
               f"| {fmt(str(int(k)) for k in (a <= b).sum(0))} |", flush=True)
 
 
+def _exact_solver(V, F):
+    """Exact polyhedral distance from one source: pygeodesic, else libigl's exact_geodesic.
+
+    pygeodesic overflows an int32 on the largest shared mesh (ogre, 124k faces);
+    libigl runs the same algorithm (Surazhsky et al.), slower.
+    """
+    alg = pygeo.PyGeodesicAlgorithmExact(V, F)
+
+    def exact(s):
+        try:
+            d, _ = alg.geodesicDistances(np.array([s]), None)
+        except OverflowError:
+            import igl
+
+            d = igl.exact_geodesic(V, F, np.array([s]), np.array([], dtype=np.int64),
+                                   np.arange(len(V)), np.array([], dtype=np.int64))
+            used = np.zeros(len(V), dtype=bool)
+            used[F.ravel()] = True
+            d = np.where(used, d, np.inf)
+        return np.where(d > 1e99, np.inf, d)
+
+    return exact
+
+
+def _pp3d_robust(V, F):
+    """potpourri3d's robust heat method (``use_robust=True``) on the used vertices."""
+    used = np.zeros(len(V), dtype=bool)
+    used[F.ravel()] = True
+    new = np.cumsum(used) - 1
+    ps = pp3d.MeshHeatMethodDistanceSolver(V[used], new[F], use_robust=True)
+
+    def distance(s):
+        d = np.full(len(V), np.inf)
+        d[used] = ps.compute_distance(int(new[int(np.atleast_1d(s)[0])]))
+        return d
+
+    return distance
+
+
+def _build_time(make, repeat=3):
+    """(median seconds, object) of ``repeat`` builds (the first one kept)."""
+    ts, obj = [], None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        o = make()
+        ts.append(time.perf_counter() - t)
+        obj = o if obj is None else obj
+    return float(np.median(ts)), obj
+
+
+def refined(n_sources=8, seed=2026, names=None):
+    """Heat method on the intrinsic Delaunay refinement against potpourri3d's robust one.
+
+    Every shared mesh; per mesh ``n_sources`` random source vertices, per
+    source the errors of ddgkit ``refine=True``, ddgkit's default (robust,
+    unrefined) and ``pp3d.MeshHeatMethodDistanceSolver(V, F, use_robust=True)``
+    against the exact distance; reported: the means, the paired relative
+    difference ``(refined - pp3d) / mean(pp3d)`` of the mean relative error
+    with one standard error, the ratio of the means, and the precompute
+    times (median of three builds; potpourri3d's on the used vertices).
+    """
+    print(f"\n## heat method with refine=True vs potpourri3d robust, paired over "
+          f"{n_sources} random sources (seed {seed}), against the exact distance")
+    if pygeo is None or pp3d is None:
+        print("pygeodesic or potpourri3d not installed: skipped")
+        return
+    print("\n| mesh | faces | inserted | rel: refined / default / pp3d "
+          "| refined / pp3d (rel) | (refined - pp3d) / pp3d, +- 1 s.e. "
+          "| refined <= pp3d (sources) | precompute s: refined / default / pp3d "
+          "| refined / pp3d (time) |")
+    print("|---|---:|---:|---|---:|---|---:|---|---:|")
+    if names is None:
+        names = ["spot"] + sorted(p.stem for p in SHARED.glob("*.obj") if p.stem != "spot")
+    for name in names:
+        V, F = ddg.load_spot() if name == "spot" else _read(SHARED / f"{name}.obj")
+        rng = np.random.default_rng(seed)
+        sources = rng.choice(np.unique(F), n_sources, replace=False)
+        HeatMethodDistanceSolver(V, F, refine=True)  # numba compile / cache load
+        t_ref, ref = _build_time(lambda: HeatMethodDistanceSolver(V, F, refine=True))
+        t_def, dft = _build_time(lambda: HeatMethodDistanceSolver(V, F))
+        t_pp, pp = _build_time(lambda: _pp3d_robust(V, F))
+        exact = _exact_solver(V, F)
+        a, d0, b = [], [], []
+        for s in sources:
+            ex = exact(s)
+            a.append(_errors(ref.distance(s), ex)[0])
+            d0.append(_errors(dft.distance(s), ex)[0])
+            b.append(_errors(pp(s), ex)[0])
+        a, d0, b = np.array(a), np.array(d0), np.array(b)
+        diff = (a - b) / b.mean()
+        se = diff.std(ddof=1) / np.sqrt(len(sources))
+        print(f"| {name} | {len(F):,} | {ref.n_inserted:,} | {a.mean():.4e} / {d0.mean():.4e} "
+              f"/ {b.mean():.4e} | {a.mean() / b.mean():.3f} | {diff.mean():+.1%} +- {se:.1%} "
+              f"| {int((a <= b).sum())} / {len(sources)} | {t_ref:.3f} / {t_def:.3f} / "
+              f"{t_pp:.3f} | {t_ref / t_pp:.2f} |", flush=True)
+
+
 def speed(k=7):
     print(f"\n## speed: icosphere({k})")
     V, F = ddg.icosphere(radius=1.0, subdivisions=k)
@@ -297,11 +397,18 @@ def main(argv=None):
     ap.add_argument("--paired", action="store_true",
                     help="also compare with potpourri3d source by source (spot: 100 "
                          "sources, bunny: 36), with standard errors")
+    ap.add_argument("--refined", action="store_true",
+                    help="also compare refine=True with potpourri3d's robust solver on "
+                         "every shared mesh, paired over 8 sources, with precompute times")
+    ap.add_argument("--refined-only", action="store_true", help="only the --refined table")
     args = ap.parse_args(argv)
     print(f"# geodesic accuracy; python {sys.version.split()[0]}, numpy {np.__version__}, "
           f"{platform.machine()}, ddgkit {ddg.__version__}")
     if args.speed_only:
         speed()
+        return
+    if args.refined_only:
+        refined()
         return
     if not args.no_sphere:
         sphere_table((1, 2, 3, 4) if args.quick else (1, 2, 3, 4, 5, 6))
@@ -317,6 +424,8 @@ def main(argv=None):
         survey()
     if args.paired:
         paired()
+    if args.refined:
+        refined()
     if args.speed:
         speed()
 

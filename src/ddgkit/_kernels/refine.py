@@ -134,7 +134,7 @@ def _set_side(T, s, o, f, olds, news):
 
 
 @njit(cache=True)
-def _flip(l, F, T, sa, dest):
+def _flip(l, F, T, sa, dest, moved, twin):
     # flip the edge of side sa (Delaunay test done by the caller); the four outer
     # sides' new positions go to dest. Same arithmetic as flips.flip_to_delaunay.
     sb = T[sa]
@@ -160,8 +160,6 @@ def _flip(l, F, T, sa, dest):
     px = (l_pq * l_pq - l_rp * l_rp + e * e) / (2 * e)
     sx = (l_qs * l_qs - l_sr * l_sr + e * e) / (2 * e)
     new = math.hypot(px - sx, (tw_f + tw_g) / e)
-    moved = np.empty(4, dtype=np.int64)
-    twin = np.empty(4, dtype=np.int64)
     moved[0] = 3 * g + b1
     dest[0] = 3 * f
     moved[1] = 3 * f + a2
@@ -237,6 +235,8 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
     head = 0
     stack = np.empty(64, dtype=np.int64)
     dest = np.empty(4, dtype=np.int64)
+    moved = np.empty(4, dtype=np.int64)
+    twin = np.empty(4, dtype=np.int64)
     Q = np.empty((3, 2))
     Qn = np.empty((3, 2))
     b = np.empty(3)
@@ -498,7 +498,7 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
                 continue
             if flips >= max_flips:
                 return L[:nf], FF[:nf], TT[: 3 * nf], nv, inserted, flips, -1
-            _flip(L, FF, TT, sa, dest)
+            _flip(L, FF, TT, sa, dest, moved, twin)
             flips += 1
             stack = _grow_int(stack, top + 4)
             for i in range(4):

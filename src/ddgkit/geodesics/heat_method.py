@@ -49,10 +49,11 @@ HeatBoundary = Literal["neumann", "dirichlet", "average"]
 #: limit is 1.35e14)
 _COND_SKIP_PROBE = 1e12
 _BOUNDARIES = ("neumann", "dirichlet", "average")
-#: diffusion time with refine=True: "input" (h of the input mesh) or "refined"
-_REFINE_TIME = "refined"
-_REFINE_ANGLE = DEFAULT_MIN_ANGLE
-_REFINE_R = 0.55
+#: refine=True: faces with a circumradius above this times the input's mean edge
+#: length are refined (besides those with an angle below 25 degrees)
+REFINE_SIZE = 0.6
+#: refine=True: t = REFINE_TIME_FACTOR * h_r**2, h_r the refined mean edge length
+REFINE_TIME_FACTOR = 0.7
 
 
 class HeatMethodDistanceSolver:
@@ -293,9 +294,9 @@ class HeatMethodDistanceSolver:
                 # circumcentres inserted until every angle is >= 25 degrees
                 h_in = mean_edge_length(Vv, Ff) / met0.scale
                 r = refine_metric(
-                    met0, Ff, n, min_angle=float(np.deg2rad(_REFINE_ANGLE)),
+                    met0, Ff, n, min_angle=float(np.deg2rad(DEFAULT_MIN_ANGLE)),
                     max_insertions=4 * n + 100, cover=cover, topo=topo,
-                    max_circumradius=_REFINE_R * h_in,
+                    max_circumradius=REFINE_SIZE * h_in,
                 )
                 met, Fi, flips, N = r.metric, r.F, r.n_flips, r.n_vertices
                 self._n_inserted = r.n_inserted
@@ -315,15 +316,12 @@ class HeatMethodDistanceSolver:
             G, area = hat_gradients_intrinsic(l)
             self._hat: tuple[FloatArray, FloatArray] | None = (G, area * half)
             self._fem_args: tuple[Any, ...] = (l, Fi, N, half)
-            if self._refine and _REFINE_TIME == "input":
-                # refined: t from the input mesh's spacing (the refinement shortens
-                # the edges, and the smoothing width sqrt(t) is kept)
-                h = mean_edge_length(Vv, Ff)
-            else:
-                # h of the triangulation the heat flows on: every edge of it has two
-                # sides (the cover is closed), so the mean over sides is the mean
-                # over edges
-                h = float(np.mean(l)) if l.size else 0.0
+            # h of the triangulation the heat flows on: every edge of it has two
+            # sides (the cover is closed), so the mean over sides is the mean over
+            # edges (refined on a mesh with boundary: the mean over face sides)
+            h = float(np.mean(l)) if l.size else 0.0
+            if self._refine:  # measured: more accurate than t = h_input**2 (docstring)
+                h *= float(np.sqrt(REFINE_TIME_FACTOR))
         else:
             self._W = cotan_laplacian(Vv, Ff)
             self._A = mass_matrix(Vv, Ff, kind="barycentric")

@@ -53,7 +53,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray, IndexArray
-from .._validate import as_count, as_mesh, as_option, as_real, mesh_function
+from .._validate import as_count, as_mesh, as_option, as_positive, as_real, mesh_function
 from ..errors import ParameterError
 from ..geometry.metric import Degenerate, Metric, metric_unchecked
 from ..mesh.edges import EdgeTopology, edge_topology_unchecked
@@ -206,6 +206,13 @@ def _face_area2(l: FloatArray) -> FloatArray:
     return twice_areas(np.ascontiguousarray(l))
 
 
+def _radius(r: float | None, scale: float) -> float:
+    """The size bound in the unit frame (``inf`` for none)."""
+    if r is None:
+        return np.inf
+    return as_positive(r, "max_circumradius") / scale
+
+
 def _options(
     min_angle: float, max_insertions: int | None, n: int
 ) -> tuple[float, int]:
@@ -226,6 +233,7 @@ def intrinsic_delaunay_refine(
     F: ArrayLike,
     *,
     min_angle: float = DEFAULT_MIN_ANGLE,
+    max_circumradius: float | None = None,
     max_insertions: int | None = None,
     degenerate: Degenerate = "mollify",
     cover: Cover = "none",
@@ -249,6 +257,11 @@ def intrinsic_delaunay_refine(
         Angle bound in degrees, in ``(0, 60)``. Default 25 (geometry-central's
         ``delaunayRefine``); Chew's and Ruppert's analyses guarantee
         termination in the plane up to about 20.7 and 30 degrees.
+    max_circumradius : float, optional
+        Also refine every face whose circumradius exceeds this (units of
+        ``V``), a size bound (geometry-central's ``circumradiusThreshold``).
+        Default: none. :class:`ddgkit.HeatMethodDistanceSolver` with
+        ``refine=True`` uses ``0.55 h``, ``h`` the mean input edge length.
     max_insertions : int, optional
         Cap on the inserted vertices; default ``4 n + 100``.
     degenerate : {"mollify", "raise", "drop"}
@@ -274,8 +287,8 @@ def intrinsic_delaunay_refine(
     DegenerateError
         With ``degenerate="raise"``, naming the first zero-area face.
     ParameterError
-        If ``min_angle`` is outside ``(0, 60)``, ``max_insertions`` is
-        negative, or an option is unknown.
+        If ``min_angle`` is outside ``(0, 60)``, ``max_circumradius`` is not
+        positive, ``max_insertions`` is negative, or an option is unknown.
 
     See Also
     --------
@@ -319,8 +332,9 @@ def intrinsic_delaunay_refine(
     n = Vv.shape[0]
     a, cap = _options(min_angle, max_insertions, n)
     cv = as_option(cover, _COVERS, "cover")
-    r = refine_metric(metric_unchecked(Vv, Ff, degenerate), Ff, n, min_angle=a,
-                      max_insertions=cap, cover=cv)
+    met = metric_unchecked(Vv, Ff, degenerate)
+    r = refine_metric(met, Ff, n, min_angle=a, max_insertions=cap, cover=cv,
+                      max_circumradius=_radius(max_circumradius, met.scale))
     return RefinedTriangulation(r.metric.lengths * r.metric.scale, r.F, r.n_vertices,
                                 r.n_inserted, r.n_flips, r.capped)
 
@@ -332,6 +346,7 @@ def intrinsic_refined_laplacian(
     *,
     mass: MassKind = "voronoi",
     min_angle: float = DEFAULT_MIN_ANGLE,
+    max_circumradius: float | None = None,
     max_insertions: int | None = None,
     degenerate: Degenerate = "mollify",
     cover: Cover = "none",
@@ -359,6 +374,8 @@ def intrinsic_refined_laplacian(
         Which mass matrix of the refined triangulation.
     min_angle : float
         Angle bound in degrees, in ``(0, 60)``.
+    max_circumradius : float, optional
+        Size bound (units of ``V``), see :func:`intrinsic_delaunay_refine`.
     max_insertions : int, optional
         Cap on the inserted vertices; default ``4 n + 100``.
     degenerate : {"mollify", "raise", "drop"}
@@ -413,6 +430,7 @@ def intrinsic_refined_laplacian(
     n = Vv.shape[0]
     a, cap = _options(min_angle, max_insertions, n)
     cv = as_option(cover, _COVERS, "cover")
-    r = refine_metric(metric_unchecked(Vv, Ff, degenerate), Ff, n, min_angle=a,
-                      max_insertions=cap, cover=cv)
+    met = metric_unchecked(Vv, Ff, degenerate)
+    r = refine_metric(met, Ff, n, min_angle=a, max_insertions=cap, cover=cv,
+                      max_circumradius=_radius(max_circumradius, met.scale))
     return laplace_operators(r.metric, r.F, r.n_vertices, kind, cv)

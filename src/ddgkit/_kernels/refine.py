@@ -117,6 +117,8 @@ def _bary(Q, x, y, b):
         by = Q[(k + 2) % 3, 1] - y
         b[k] = ax * by - ay * bx
         tot += b[k]
+    if tot == 0.0:  # a flat face: no interior (not reached on faces of positive area)
+        tot = 1e-300
     for k in range(3):
         b[k] /= tot
 
@@ -208,6 +210,101 @@ def _grow_int(a, need):
 
 
 @njit(cache=True)
+def _needs_refinement(L, FF, f, small, bound, max_r):
+    # too large (circumradius above max_r), or an angle below the bound and no
+    # corner at a small cone
+    tw = _twice_area(L[f, 0], L[f, 1], L[f, 2])
+    if not tw > 0.0:
+        return False
+    if L[f, 0] * L[f, 1] * L[f, 2] > 2.0 * max_r * tw:
+        return True
+    if _min_angle(L, f) >= bound:
+        return False
+    n0 = small.shape[0]
+    for k in range(3):
+        v = FF[f, k]
+        if v < n0 and small[v]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _encroached(L, f, k):
+    # side k of face f is seen from the opposite corner at more than 90 degrees
+    i = L[f, k]
+    j = L[f, (k + 1) % 3]
+    h = L[f, (k + 2) % 3]
+    return j * j + h * h - i * i < 0.0
+
+
+@njit(cache=True)
+def _push_encroached(L, FF, TT, f, small, segs, ns):
+    # push the boundary sides of f that its opposite corner encroaches on (sides
+    # with an endpoint at a small cone are left: splitting them need not end)
+    n0 = small.shape[0]
+    for k in range(3):
+        sd = 3 * f + k
+        if TT[sd] == -2 and _encroached(L, f, k):
+            a = FF[f, (k + 1) % 3]
+            c = FF[f, (k + 2) % 3]
+            if (a < n0 and small[a]) or (c < n0 and small[c]):
+                continue
+            segs = _grow_int(segs, ns + 1)
+            segs[ns] = sd
+            ns += 1
+    return segs, ns
+
+
+@njit(cache=True)
+def _has_free_side(TT, f):
+    return TT[3 * f] < 0 or TT[3 * f + 1] < 0 or TT[3 * f + 2] < 0
+
+
+@njit(cache=True)
+def _encroached_point(L, TT, g, Q, x, y):
+    # a side without twin of face g (laid out as Q) whose diametral disk holds (x, y)
+    for k in range(3):
+        if TT[3 * g + k] < 0:
+            ax = Q[(k + 1) % 3, 0] - x
+            ay = Q[(k + 1) % 3, 1] - y
+            bx = Q[(k + 2) % 3, 0] - x
+            by = Q[(k + 2) % 3, 1] - y
+            if ax * bx + ay * by < 0.0:
+                return 3 * g + k
+    return -1
+
+
+@njit(cache=True)
+def _across(L, Q, k, h, j, Qn):
+    # lay out face h, whose side j is side k of the face laid out as Q, on the
+    # other side of that side; False if h (or the side) has no area / length
+    ax = Q[(k + 1) % 3, 0]
+    ay = Q[(k + 1) % 3, 1]
+    cbx = Q[(k + 2) % 3, 0]
+    cby = Q[(k + 2) % 3, 1]
+    e = L[h, j]
+    dx = ax - cbx
+    dy = ay - cby
+    dn = math.hypot(dx, dy)
+    tw = _twice_area(L[h, 0], L[h, 1], L[h, 2])
+    if not dn > 0.0 or not e > 0.0 or not tw > 0.0:
+        return False
+    ex = dx / dn
+    ey = dy / dn
+    lb = L[h, (j + 2) % 3]
+    la = L[h, (j + 1) % 3]
+    u = (lb * lb - la * la + e * e) / (2.0 * e)
+    w = tw / e
+    Qn[(j + 1) % 3, 0] = cbx
+    Qn[(j + 1) % 3, 1] = cby
+    Qn[(j + 2) % 3, 0] = ax
+    Qn[(j + 2) % 3, 1] = ay
+    Qn[j, 0] = cbx + u * ex - w * ey
+    Qn[j, 1] = cby + u * ey + w * ex
+    return True
+
+
+@njit(cache=True)
 def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, tol,
                     max_flips, max_steps):
     """Delaunay refinement of a Delaunay intrinsic triangulation.
@@ -228,7 +325,6 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
     FF[:m] = F
     TT[: 3 * m] = T
     nf = m
-    n0 = small.shape[0]
     queue = np.empty(max(16, candidates.shape[0] * 2), dtype=np.int64)
     qn = candidates.shape[0]
     queue[:qn] = candidates
@@ -243,117 +339,101 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
     bp = np.empty(3)
     olds = np.empty(3, dtype=np.int64)
     news = np.empty(3, dtype=np.int64)
+    segs = np.empty(64, dtype=np.int64)
+    ns = 0
+    for f in range(m):
+        segs, ns = _push_encroached(L, FF, TT, f, small, segs, ns)
     inserted = 0
     flips = 0
-    while head < qn and inserted < max_insert:
-        f = queue[head]
-        head += 1
-        tw = _twice_area(L[f, 0], L[f, 1], L[f, 2])
-        if not tw > 0.0:
-            continue
-        big = L[f, 0] * L[f, 1] * L[f, 2] > 2.0 * max_r * tw
-        if not big:
-            if _min_angle(L, f) >= bound:
-                continue
-            skip = False
-            for k in range(3):
-                v = FF[f, k]
-                if v < n0 and small[v]:
-                    skip = True
-            if skip:
-                continue
-        # --- the circumcentre, found by walking from the centroid ---------------
-        _layout(L, f, Q)
-        bx = Q[1, 0]
-        cx = Q[2, 0]
-        cy = Q[2, 1]
-        tx = 0.5 * bx
-        ty = (cx * cx + cy * cy - bx * cx) / (2.0 * cy)
-        px = (bx + cx) / 3.0
-        py = cy / 3.0
-        g = f
-        entry = -1
-        hit = -1  # a side without twin that stops the walk
-        ended = False
-        for _ in range(max_steps):
-            _bary(Q, tx, ty, b)
-            if b[0] >= 0.0 and b[1] >= 0.0 and b[2] >= 0.0:
-                ended = True
+    while inserted < max_insert:
+        hit = -1  # a side without twin: split it (if -2) instead of inserting
+        g = -1
+        f = -1  # the bad face whose circumcentre is inserted
+        # --- 1. encroached boundary sides first (Ruppert) ------------------------
+        while ns > 0:
+            ns -= 1
+            sd = segs[ns]
+            if TT[sd] == -2 and _encroached(L, sd // 3, sd % 3):
+                hit = sd
                 break
-            _bary(Q, px, py, bp)
-            best = -1
-            tb = np.inf
-            for k in range(3):
-                if k != entry and b[k] < 0.0:
-                    den = bp[k] - b[k]
-                    tk = max(bp[k], 0.0) / den if den > 0.0 else 0.0
-                    if tk < tb:
-                        tb = tk
-                        best = k
-            if best < 0:
-                ended = True
-                break
-            s = TT[3 * g + best]
-            if s < 0:
-                hit = 3 * g + best
-                ended = True
-                break
-            px = px + tb * (tx - px)
-            py = py + tb * (ty - py)
-            h = s // 3
-            j = s % 3
-            ax = Q[(best + 1) % 3, 0]
-            ay = Q[(best + 1) % 3, 1]
-            cbx = Q[(best + 2) % 3, 0]
-            cby = Q[(best + 2) % 3, 1]
-            e = L[h, j]
-            dx = ax - cbx
-            dy = ay - cby
-            dn = math.hypot(dx, dy)
-            if not dn > 0.0 or not e > 0.0:
-                break
-            ex = dx / dn
-            ey = dy / dn
-            lb = L[h, (j + 2) % 3]
-            la = L[h, (j + 1) % 3]
-            u = (lb * lb - la * la + e * e) / (2.0 * e)
-            w = _twice_area(L[h, 0], L[h, 1], L[h, 2]) / e
-            Qn[(j + 1) % 3, 0] = cbx
-            Qn[(j + 1) % 3, 1] = cby
-            Qn[(j + 2) % 3, 0] = ax
-            Qn[(j + 2) % 3, 1] = ay
-            Qn[j, 0] = cbx + u * ex - w * ey
-            Qn[j, 1] = cby + u * ey + w * ex
-            Q[:, :] = Qn
-            g = h
-            entry = j
-        if not ended:
-            continue  # the walk did not end: give up on this face
         if hit < 0:
-            # the end point is in face g: clamp it into the face, then check
-            # whether it encroaches on a side without twin
-            _bary(Q, tx, ty, b)
-            tot = 0.0
-            for k in range(3):
-                b[k] = max(b[k], 1e-6)
-                tot += b[k]
-            tx = 0.0
-            ty = 0.0
-            for k in range(3):
-                b[k] /= tot
-                tx += b[k] * Q[k, 0]
-                ty += b[k] * Q[k, 1]
-            for k in range(3):
-                if TT[3 * g + k] < 0:
-                    ax = Q[(k + 1) % 3, 0] - tx
-                    ay = Q[(k + 1) % 3, 1] - ty
-                    cbx = Q[(k + 2) % 3, 0] - tx
-                    cby = Q[(k + 2) % 3, 1] - ty
-                    if ax * cbx + ay * cby <= 0.0:
-                        hit = 3 * g + k
-                        break
-        if hit >= 0 and TT[hit] != -2:
-            continue  # stopped by a side that may not be split
+            # --- 2. a bad face: its circumcentre, found by walking ---------------
+            if head >= qn:
+                break
+            f = queue[head]
+            head += 1
+            if not _needs_refinement(L, FF, f, small, bound, max_r):
+                continue
+            _layout(L, f, Q)
+            bx = Q[1, 0]
+            cx = Q[2, 0]
+            cy = Q[2, 1]
+            tx = 0.5 * bx
+            ty = (cx * cx + cy * cy - bx * cx) / (2.0 * cy)
+            px = (bx + cx) / 3.0
+            py = cy / 3.0
+            g = f
+            entry = -1
+            ended = False
+            for _ in range(max_steps):
+                _bary(Q, tx, ty, b)
+                if b[0] >= 0.0 and b[1] >= 0.0 and b[2] >= 0.0:
+                    ended = True
+                    break
+                _bary(Q, px, py, bp)
+                best = -1
+                tb = np.inf
+                for k in range(3):
+                    if k != entry and b[k] < 0.0:
+                        den = bp[k] - b[k]
+                        tk = max(bp[k], 0.0) / den if den > 0.0 else 0.0
+                        if tk < tb:
+                            tb = tk
+                            best = k
+                if best < 0:
+                    ended = True
+                    break
+                sd = TT[3 * g + best]
+                if sd < 0:
+                    hit = 3 * g + best
+                    ended = True
+                    break
+                px = px + tb * (tx - px)
+                py = py + tb * (ty - py)
+                h = sd // 3
+                j = sd % 3
+                if not _across(L, Q, best, h, j, Qn):
+                    break
+                Q[:, :] = Qn
+                g = h
+                entry = j
+            if not ended:
+                continue  # the walk did not end: give up on this face
+            if hit < 0:
+                # the end point is in face g: clamp it into the face, then check
+                # whether it encroaches on a side without twin of g or of a neighbour
+                _bary(Q, tx, ty, b)
+                tot = 0.0
+                for k in range(3):
+                    b[k] = max(b[k], 1e-6)
+                    tot += b[k]
+                tx = 0.0
+                ty = 0.0
+                for k in range(3):
+                    b[k] /= tot
+                    tx += b[k] * Q[k, 0]
+                    ty += b[k] * Q[k, 1]
+                hit = _encroached_point(L, TT, g, Q, tx, ty)
+                if hit < 0:
+                    for k in range(3):
+                        sd = TT[3 * g + k]
+                        if sd >= 0 and _has_free_side(TT, sd // 3):
+                            if _across(L, Q, k, sd // 3, sd % 3, Qn):
+                                hit = _encroached_point(L, TT, sd // 3, Qn, tx, ty)
+                                if hit >= 0:
+                                    break
+            if hit >= 0 and TT[hit] != -2:
+                continue  # stopped by a side that may not be split
         # --- grow the arrays for up to two new faces -----------------------------
         if nf + 2 > cap:
             cap = 2 * cap
@@ -366,14 +446,16 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
             L = L2
             FF = F2
             TT = T2
-        v = nv
-        nv += 1
-        inserted += 1
         top = 0
         if hit >= 0:
             # split the boundary side of face g = (c0, c1, c2) opposite corner k
             g = hit // 3
             k = hit % 3
+            if not _twice_area(L[g, 0], L[g, 1], L[g, 2]) > 0.0:
+                continue
+            v = nv
+            nv += 1
+            inserted += 1
             _layout(L, g, Q)
             k1 = (k + 1) % 3
             k2 = (k + 2) % 3
@@ -415,16 +497,24 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
             TT[3 * g + 1] = 3 * r + 2
             TT[3 * r + 2] = 3 * g + 1
             stack = _grow_int(stack, top + 3)
-            for s in (3 * g + 2, 3 * r + 1, 3 * g + 1):
-                if TT[s] >= 0:
-                    stack[top] = s
+            for sd in (3 * g + 2, 3 * r + 1, 3 * g + 1):
+                if TT[sd] >= 0:
+                    stack[top] = sd
                     top += 1
-            queue = _grow_int(queue, qn + 2)
+            queue = _grow_int(queue, qn + 3)
             queue[qn] = g
             queue[qn + 1] = r
             qn += 2
+            if f >= 0:  # the bad face stays in the queue (Ruppert)
+                queue[qn] = f
+                qn += 1
+            segs, ns = _push_encroached(L, FF, TT, g, small, segs, ns)
+            segs, ns = _push_encroached(L, FF, TT, r, small, segs, ns)
         else:
             # split face g = (c0, c1, c2) at (tx, ty) into three
+            v = nv
+            nv += 1
+            inserted += 1
             d0 = math.hypot(tx - Q[0, 0], ty - Q[0, 1])
             d1 = math.hypot(tx - Q[1, 0], ty - Q[1, 1])
             d2 = math.hypot(tx - Q[2, 0], ty - Q[2, 1])
@@ -474,15 +564,17 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
             TT[3 * r] = 3 * g + 1
             TT[3 * g + 1] = 3 * r
             stack = _grow_int(stack, top + 3)
-            for s in (3 * g + 2, 3 * p + 2, 3 * r + 2):
-                if TT[s] >= 0:
-                    stack[top] = s
+            for sd in (3 * g + 2, 3 * p + 2, 3 * r + 2):
+                if TT[sd] >= 0:
+                    stack[top] = sd
                     top += 1
             queue = _grow_int(queue, qn + 3)
             queue[qn] = g
             queue[qn + 1] = p
             queue[qn + 2] = r
             qn += 3
+            for fc in (g, p, r):
+                segs, ns = _push_encroached(L, FF, TT, fc, small, segs, ns)
         # --- Lawson flips around the new vertex -----------------------------------
         while top > 0:
             top -= 1
@@ -509,6 +601,8 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
             queue[qn] = fa
             queue[qn + 1] = fb
             qn += 2
+            segs, ns = _push_encroached(L, FF, TT, fa, small, segs, ns)
+            segs, ns = _push_encroached(L, FF, TT, fb, small, segs, ns)
         # compact the queue when its consumed head is large
         if head > 4096 and head > qn // 2:
             queue[: qn - head] = queue[head:qn]

@@ -194,9 +194,16 @@ def refine_metric(
             "intrinsic Delaunay refinement did not converge in its flips", parameter="F"
         )
     keep_r = np.concatenate([keep, np.ones(FF.shape[0] - nf0, dtype=bool)])
-    return _Refined(Metric(L, m.scale, keep_r), FF, int(nv), int(ins), int(k0 + k1),
-                    bool(ins >= max_insertions and max_insertions > 0 and bool(
-                        (keep_r & (min_angles(L) < min_angle)).any())))
+    capped = False
+    if ins >= max_insertions:
+        # stopped by the cap: is any face left that the refinement would still treat?
+        inp = FF < n
+        at_cone = (inp & small[np.where(inp, FF, 0)]).any(axis=1)
+        todo = (min_angles(L) < min_angle) & ~at_cone
+        if np.isfinite(max_circumradius):
+            todo |= np.prod(L, axis=1) > 2.0 * max_circumradius * _face_area2(L)
+        capped = bool((keep_r & todo).any())
+    return _Refined(Metric(L, m.scale, keep_r), FF, int(nv), int(ins), int(k0 + k1), capped)
 
 
 def _face_area2(l: FloatArray) -> FloatArray:

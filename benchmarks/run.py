@@ -292,7 +292,7 @@ class Op:
     key: str
     label: str
     kind: str  # "assembly" (target 0.5), "op" (target 1.0), "self_2x" (2.0 against another
-    # ddgkit route, shown as "other"), "reference" (none)
+    # ddgkit route, shown as "other"), "plus50" (1.5), "reference" (none)
     impls: list[Impl]
     max_faces: int | None = None  # skip larger meshes (slow ops; --heavy-max-faces)
     heavy: bool = False
@@ -300,7 +300,7 @@ class Op:
 
     @property
     def target(self) -> float | None:
-        return {"assembly": 0.5, "op": 1.0, "self_2x": 2.0}.get(self.kind)
+        return {"assembly": 0.5, "op": 1.0, "self_2x": 2.0, "plus50": 1.5}.get(self.kind)
 
 
 OPS: list[Op] = []
@@ -1241,6 +1241,31 @@ def _(c):
     return run
 
 
+o = op("heat_refined_precompute", "heat-method geodesics: precompute on the intrinsic "
+       "Delaunay refinement", "plus50", heavy=True,
+       note="target (issue 28, G3): ddgkit refine=True at most potpourri3d's robust precompute "
+            "+ 50 %; refine=True is 0.48-0.84x potpourri3d's mean relative error "
+            "(benchmarks/geodesic_accuracy.py --refined)")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    S = ddg_fn("HeatMethodDistanceSolver", "geodesics")
+    return lambda: S(c.V, c.F, refine=True)
+
+
+@impl(o, "ddgkit", "ddgkit refine=False", reference_only=True)
+def _(c):
+    S = ddg_fn("HeatMethodDistanceSolver", "geodesics")
+    return lambda: S(c.V, c.F)
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    S = peer_fn("potpourri3d", "MeshHeatMethodDistanceSolver")
+    return lambda: S(c.V, c.F, use_robust=True)
+
+
 o = op("heat_query", "heat-method geodesics: one query", "op", heavy=True)
 
 
@@ -1610,6 +1635,8 @@ CALLS: dict[tuple[str, str], str] = {
     ("eigen50", "robust_laplacian+eigsh(splu)"): "eigsh(L, k=50, M=M, sigma=-1e-8) on "
                                                  "robust_laplacian.mesh_laplacian(V, F)",
     ("heat_precompute", "potpourri3d"): "pp3d.MeshHeatMethodDistanceSolver(V, F)",
+    ("heat_refined_precompute", "potpourri3d"):
+        "pp3d.MeshHeatMethodDistanceSolver(V, F, use_robust=True)",
     ("heat_precompute", "igl"): "igl.heat_geodesics_precompute(V, F, igl.HeatGeodesicsData())",
     ("heat_query", "potpourri3d"): "solver.compute_distance(src)",
     ("heat_query", "igl"): "igl.heat_geodesics_solve(data, [src])",

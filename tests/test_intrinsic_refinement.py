@@ -265,7 +265,7 @@ def _rel(d, ex):
 
 def test_heat_on_uv_sphere_is_more_accurate_refined():
     # the UV sphere's slivers at the poles: measured mean relative errors over three
-    # sources 0.0197 (robust), 0.0132 (refine=True)
+    # sources 0.0197 (robust), 0.0104 (refine=True)
     V, F = ddg.uv_sphere(radius=1.0, n_lat=24, n_lon=48)
     Vn = V / np.linalg.norm(V, axis=1)[:, None]
     plain, ref = HeatMethodDistanceSolver(V, F), HeatMethodDistanceSolver(V, F, refine=True)
@@ -278,13 +278,13 @@ def test_heat_on_uv_sphere_is_more_accurate_refined():
         e0.append(_rel(d0, ex))
         e1.append(_rel(d1, ex))
     assert np.mean(e0) == pytest.approx(0.0197, abs=1e-3)
-    assert np.mean(e1) == pytest.approx(0.0132, abs=1e-3)
+    assert np.mean(e1) == pytest.approx(0.0104, abs=1e-3)
     assert max(a - b for a, b in zip(e1, e0, strict=True)) < 0
 
 
 def test_heat_on_flat_grid_is_more_accurate_refined():
     # against the Euclidean distance from the centre of a flat 41 x 41 grid, within
-    # 40 % of the extent: 0.0258 unrefined, 0.0201 refined (measured)
+    # 40 % of the extent: 0.0258 unrefined, 0.0171 refined (measured)
     V, F = ddg.grid(41, 41)
     c = int(np.argmin(np.linalg.norm(V[:, :2] - V[:, :2].mean(0), axis=1)))
     ex = np.linalg.norm(V - V[c], axis=1)
@@ -294,13 +294,13 @@ def test_heat_on_flat_grid_is_more_accurate_refined():
         d = heat_method_distance(V, F, c, refine=refine)
         e.append(float(np.mean(np.abs(d - ex)[m] / ex[m])))
     assert e[0] == pytest.approx(0.0258, abs=5e-4)
-    assert e[1] == pytest.approx(0.0201, abs=5e-4)
+    assert e[1] == pytest.approx(0.0171, abs=5e-4)
 
 
 @pytest.mark.crosscheck
 def test_heat_on_torus_is_closer_to_exact_refined():
     # against pygeodesic's exact polyhedral distance: measured 0.0423 (robust),
-    # 0.0258 (refine=True), mean over three sources
+    # 0.0309 (refine=True), mean over three sources
     pygeo = pytest.importorskip("pygeodesic.geodesic")
     V, F = ddg.torus(major=2.0, minor=0.7, n_major=48, n_minor=16)
     alg = pygeo.PyGeodesicAlgorithmExact(V, F)
@@ -311,14 +311,14 @@ def test_heat_on_torus_is_closer_to_exact_refined():
         e0.append(_rel(plain.distance(s), ex))
         e1.append(_rel(ref.distance(s), ex))
     assert np.mean(e0) == pytest.approx(0.0423, abs=1e-3)
-    assert np.mean(e1) == pytest.approx(0.0258, abs=1e-3)
+    assert np.mean(e1) == pytest.approx(0.0309, abs=1e-3)
 
 
 def test_heat_refine_on_boundary_and_non_manifold_meshes():
     # a flat disk (boundary edges are split) and the same disk with a third of its
     # faces doubled (non-manifold edges: the tufted cover): finite, 0 at the source.
     # On this structured disk the refinement is *less* accurate than the input mesh
-    # (measured mean relative error 0.0134 against 0.0064): the well-shaped ring
+    # (measured mean relative error 0.0152 against 0.0064): the well-shaped ring
     # triangles need no refinement, and the irregular refined ones lose their
     # symmetry; the accuracy gain is on irregular meshes (uv sphere, real scans)
     V, F = ddg.disk(8, 32)
@@ -326,7 +326,7 @@ def test_heat_refine_on_boundary_and_non_manifold_meshes():
     S = HeatMethodDistanceSolver(V, F, refine=True)
     d = S.distance(0)
     assert np.all(np.isfinite(d)) and d[0] == 0.0 and S.n_inserted > 0
-    assert _rel(d, ex) == pytest.approx(0.0134, abs=1e-3)
+    assert _rel(d, ex) == pytest.approx(0.0152, abs=1e-3)
     F2 = np.vstack([F, F[:, [0, 2, 1]][: len(F) // 3]])
     S2 = HeatMethodDistanceSolver(V, F2, refine=True)
     d2 = S2.distance(0)
@@ -375,3 +375,32 @@ def test_refined_matches_unrefined_laplacian_when_nothing_is_inserted():
     W0, A0 = intrinsic_delaunay_laplacian(V, F)
     W1, A1 = intrinsic_refined_laplacian(V, F, min_angle=10)
     assert abs(W0 - W1).max() == 0.0 and abs(A0 - A1).max() == 0.0
+
+
+# -- 5. the ddgkit geodesic --refine flag --------------------------------------------
+
+
+def _cli(argv):
+    import argparse
+
+    from ddgkit.commands import geodesic
+
+    parser = argparse.ArgumentParser(prog="ddgkit")
+    geodesic.register(parser.add_subparsers())
+    args = parser.parse_args(["geodesic", *argv])
+    return args.func(args)
+
+
+def test_cli_refine_writes_the_refined_distances(tmp_path):
+    from ddgkit.io import write_mesh
+
+    V, F = ddg.uv_sphere(radius=1.0, n_lat=12, n_lon=24)
+    mesh = tmp_path / "s.obj"
+    write_mesh(mesh, V, F)
+    out = tmp_path / "d.npy"
+    assert _cli([str(mesh), "--source", "3", "--refine", "-o", str(out)]) == 0
+    np.testing.assert_array_equal(np.load(out), heat_method_distance(V, F, 3, refine=True))
+    assert _cli([str(mesh), "--source", "3", "-o", str(out)]) == 0
+    np.testing.assert_array_equal(np.load(out), heat_method_distance(V, F, 3))
+    with pytest.raises(ParameterError, match="refine"):
+        _cli([str(mesh), "--method", "fmm", "--refine"])

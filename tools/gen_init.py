@@ -46,6 +46,7 @@ MODULES = [
     "operators.uniform",
     "operators.dec",
     "operators.intrinsic_delaunay",
+    "operators.intrinsic_refinement",
     "operators.connection",
     "operators.polygon",
     "pointcloud",

@@ -257,6 +257,11 @@ from .operators.intrinsic_delaunay import (  # noqa: F401
     intrinsic_delaunay_laplacian_intrinsic,
     intrinsic_delaunay_lengths,
 )
+from .operators.intrinsic_refinement import (  # noqa: F401
+    RefinedTriangulation,
+    intrinsic_delaunay_refine,
+    intrinsic_refined_laplacian,
+)
 from .operators.laplacian import (  # noqa: F401
     cotan_laplacian,
     cotan_laplacian_intrinsic,
@@ -507,6 +512,10 @@ __all__ = [
     "intrinsic_delaunay_lengths",
     "intrinsic_delaunay_laplacian",
     "intrinsic_delaunay_laplacian_intrinsic",
+    # operators.intrinsic_refinement
+    "RefinedTriangulation",
+    "intrinsic_delaunay_refine",
+    "intrinsic_refined_laplacian",
     # operators.connection
     "connection_laplacian",
     "connection_laplacian_intrinsic",

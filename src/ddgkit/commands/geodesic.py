@@ -69,6 +69,9 @@ def register(sub: Any) -> argparse.ArgumentParser:
                    default="neumann", help="heat method boundary condition (default neumann)")
     p.add_argument("--no-robust", dest="robust", action="store_false",
                    help="heat method: plain cotan operators instead of the robust ones")
+    p.add_argument("--refine", action="store_true",
+                   help="heat method: operators on the intrinsic Delaunay refinement "
+                        "(more accurate on irregular meshes, about 2-3x the precompute)")
     p.add_argument("--neighbors", type=int, default=30, metavar="K",
                    help="point clouds: neighbours of the local triangulations (default 30)")
     add_output(p, "write the distances here (.npy, .csv or .txt)")
@@ -96,6 +99,9 @@ def _run_points(args: argparse.Namespace, rep: Reporter, P: np.ndarray) -> int:
     if args.plot is not None:
         raise ParameterError("--plot: pictures of point clouds are not available yet",
                              parameter="plot")
+    if getattr(args, "refine", False):
+        raise ParameterError("--refine: a point cloud has no triangulation to refine",
+                             parameter="refine")
     n = P.shape[0]
     sources = [0] if not args.source else [int(s) for s in args.source]
     for s in sources:
@@ -146,6 +152,7 @@ def run(args: argparse.Namespace) -> int:
     ...                        boundary="neumann", robust=True, triangulate=False,
     ...                        output=None))  # doctest: +SKIP
     """
+    from ..errors import ParameterError
     from ..geodesics import dijkstra_distance, fast_marching_distance, heat_method_distance
 
     rep = Reporter("geodesic", args)
@@ -159,9 +166,13 @@ def run(args: argparse.Namespace) -> int:
     sources = check_vertices([0] if not args.source else list(args.source), m)
     start = time.perf_counter()
     rep.step(f"computing the distance ({args.method})")
+    refine = bool(getattr(args, "refine", False))
+    if refine and args.method != "heat":
+        raise ParameterError(f"--refine: only the heat method refines its triangulation, "
+                             f"not --method {args.method}", parameter="refine")
     if args.method == "heat":
         d = heat_method_distance(V, F, sources, t=args.t, robust=args.robust,
-                                 boundary=args.boundary)
+                                 boundary=args.boundary, refine=refine)
     elif args.method == "fmm":
         d = fast_marching_distance(V, F, sources)
     else:

@@ -51,9 +51,7 @@ _COND_SKIP_PROBE = 1e12
 _BOUNDARIES = ("neumann", "dirichlet", "average")
 #: refine=True: faces with a circumradius above this times the input's mean edge
 #: length are refined (besides those with an angle below 25 degrees)
-REFINE_SIZE = 0.6
-#: refine=True: t = REFINE_TIME_FACTOR * h_r**2, h_r the refined mean edge length
-REFINE_TIME_FACTOR = 0.7
+REFINE_SIZE = 0.55
 
 
 class HeatMethodDistanceSolver:
@@ -87,7 +85,8 @@ class HeatMethodDistanceSolver:
         edge length of the triangulation the heat flows on: the intrinsic
         Delaunay one when ``robust`` (as geometry-central; its flips shorten
         edges, so on meshes with many slivers ``t`` is smaller than from the
-        input edges: 14 % on homer), else the input mesh.
+        input edges: 14 % on homer), or the refined one with ``refine``,
+        else the input mesh.
     robust : bool
         Default ``True``: intrinsically mollify the edge lengths (Sharp and
         Crane 2020), flip to the intrinsic Delaunay triangulation
@@ -122,13 +121,27 @@ class HeatMethodDistanceSolver:
         where ddgkit solves in place, one symbolic factorisation. ``W`` is
         factorised with the fill-reducing order of ``A + tW`` (the same
         sparsity pattern) on the backends that take one (SuperLU, cvxopt).
+    refine : bool
+        Default ``False``. ``True`` (needs ``robust`` and
+        ``boundary="neumann"``): build every operator on the intrinsic
+        Delaunay *refinement* (:func:`ddgkit.intrinsic_delaunay_refine`,
+        Sharp, Soliman and Crane 2019) instead of the flipped triangulation:
+        circumcentres are inserted until every angle is at least 25 degrees
+        and every circumradius at most ``REFINE_SIZE = 0.55`` times the
+        input's mean edge length (at most ``4 n + 100`` insertions; about
+        one per input vertex on the shared meshes), boundary edges split
+        where encroached, on the tufted cover only for non-manifold edges.
+        The heat flows on the ``N = n + k`` vertices; the distance is read on
+        the input vertices, which come first. Default ``t`` is then ``h**2``
+        of the refined triangulation (Notes: measured against keeping ``t``
+        of the input).
 
     Attributes
     ----------
     W : (n, n) scipy.sparse.csr_array
-        Cotan stiffness matrix used (PSD).
+        Cotan stiffness matrix used (PSD); (N, N) with ``refine``.
     A : (n, n) scipy.sparse.csr_array
-        Lumped mass matrix used.
+        Lumped mass matrix used; (N, N) with ``refine``.
     t : float
         Diffusion time.
     robust : bool
@@ -138,6 +151,8 @@ class HeatMethodDistanceSolver:
     n_flips : int
         Number of intrinsic edge flips (0 when ``robust=False`` or when the
         mesh is already intrinsically Delaunay).
+    n_inserted : int
+        Vertices inserted by the refinement (0 unless ``refine``).
     backend : str
         The factorisation backend in use.
 
@@ -146,8 +161,9 @@ class HeatMethodDistanceSolver:
     MeshError
         If ``V`` or ``F`` is malformed.
     ParameterError
-        If ``t`` is not positive (names ``t``), or ``boundary`` or
-        ``backend`` is unknown.
+        If ``t`` is not positive (names ``t``), ``boundary`` or
+        ``backend`` is unknown, or ``refine`` is asked without ``robust`` or
+        with a boundary condition other than ``"neumann"``.
 
     See Also
     --------
@@ -195,6 +211,21 @@ class HeatMethodDistanceSolver:
     down; ddgkit solves with ``W`` and its exact constant null space. Slightly
     negative values can occur next to a source on coarse meshes.
 
+    Refinement (``refine=True``): against the exact polyhedral distance
+    (``benchmarks/geodesic_accuracy.py --refined``, 8 random sources per
+    mesh, paired), the mean relative error is 0.48-0.84 times that of
+    potpourri3d's robust solver on spot, cheburashka, cow, fandisk, homer,
+    nefertiti, rocker-arm and ogre (ddgkit's unrefined error is within 1 %
+    of potpourri3d's there, 7 % lower on nefertiti); the precompute is about
+    2-3x the unrefined one (1.2-2.3x potpourri3d's on the meshes under 20k
+    faces, 0.5x on nefertiti). Keeping ``t = h**2`` of the input instead
+    of the refined spacing was less accurate on every mesh measured (at a
+    size bound of 0.7 h: 0.97 against 0.83 of potpourri3d's error on spot,
+    0.83 against 0.60 on cow, 1.12 against 0.79 on homer). On meshes that
+    are already regular the refinement can lose accuracy: on icospheres
+    (4 subdivisions: 1.3e-2 against 1.0e-2 without it) and a structured
+    disk, whose symmetric triangles it replaces by irregular ones.
+
     Cost: ``A + tW`` and ``W`` are factorised once in the constructor; each
     :meth:`distance` call is two back-substitutions plus two sparse
     products. ``"average"`` with a source on the boundary refactorises
@@ -221,6 +252,8 @@ class HeatMethodDistanceSolver:
            distance computation. Communications of the ACM 60(11), 2017.
     .. [3] N. Sharp, K. Crane. A Laplacian for nonmanifold triangle meshes.
            Computer Graphics Forum 39(5), 2020.
+    .. [4] N. Sharp, Y. Soliman, K. Crane. Navigating intrinsic
+           triangulations. ACM Transactions on Graphics 38(4), 2019.
 
     Examples
     --------
@@ -320,8 +353,6 @@ class HeatMethodDistanceSolver:
             # sides (the cover is closed), so the mean over sides is the mean over
             # edges (refined on a mesh with boundary: the mean over face sides)
             h = float(np.mean(l)) if l.size else 0.0
-            if self._refine:  # measured: more accurate than t = h_input**2 (docstring)
-                h *= float(np.sqrt(REFINE_TIME_FACTOR))
         else:
             self._W = cotan_laplacian(Vv, Ff)
             self._A = mass_matrix(Vv, Ff, kind="barycentric")
@@ -584,6 +615,10 @@ def heat_method_distance(
         faster factorisation wins, and ``W`` reuses the ordering of
         ``A + tW`` (measured on nefertiti, 100k faces: 0.27 s against 0.76 s
         with cholespy; :mod:`ddgkit.solvers`).
+    refine : bool
+        Solve on the intrinsic Delaunay refinement (see
+        :class:`HeatMethodDistanceSolver`); the distances are on the input
+        vertices.
 
     Returns
     -------
@@ -632,6 +667,17 @@ def heat_method_distance(
     >>> d = heat_method_distance(V, F, 0)
     >>> float(d[0]), bool(d.max() > 0)
     (0.0, True)
+
+    On the refinement of a UV sphere (slivers at the poles) the mean error
+    against the great-circle distance drops from 0.047 to 0.028:
+
+    >>> V, F = ddg.uv_sphere(radius=1.0, n_lat=12, n_lon=24)
+    >>> U = V / np.linalg.norm(V, axis=1)[:, None]
+    >>> exact = np.arccos(np.clip(U @ U[60], -1, 1))
+    >>> plain = np.abs(heat_method_distance(V, F, 60) - exact).mean()
+    >>> refined = np.abs(heat_method_distance(V, F, 60, refine=True) - exact).mean()
+    >>> round(float(plain), 3), round(float(refined), 3)
+    (0.047, 0.028)
     """
     solver = HeatMethodDistanceSolver(
         V, F, t=t, robust=robust, boundary=boundary,

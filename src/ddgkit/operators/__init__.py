@@ -1,6 +1,6 @@
 """ddgkit.operators: sparse operators on triangle meshes (SCOPE S15, S16).
 
-Laplacians (cotan, FEM, uniform, intrinsic Delaunay), mass matrices and the
+Laplacians (cotan, FEM, uniform, intrinsic Delaunay and its refinement), mass matrices and the
 discrete exterior calculus (``d0``, ``d1``, Hodge stars).
 """
 
@@ -22,6 +22,11 @@ from .intrinsic_delaunay import (
     intrinsic_delaunay_laplacian,
     intrinsic_delaunay_laplacian_intrinsic,
     intrinsic_delaunay_lengths,
+)
+from .intrinsic_refinement import (
+    RefinedTriangulation,
+    intrinsic_delaunay_refine,
+    intrinsic_refined_laplacian,
 )
 from .laplacian import cotan_laplacian, cotan_laplacian_intrinsic
 from .mass import mass_matrix, mass_matrix_intrinsic
@@ -64,4 +69,7 @@ __all__ = [
     "intrinsic_delaunay_laplacian_intrinsic",
     "IntrinsicTriangulation",
     "LaplaceOperators",
+    "intrinsic_delaunay_refine",
+    "intrinsic_refined_laplacian",
+    "RefinedTriangulation",
 ]

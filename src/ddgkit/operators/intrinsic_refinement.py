@@ -333,7 +333,9 @@ def intrinsic_delaunay_refine(
     >>> from ddgkit._kernels.refine import min_angles
     >>> bool(np.degrees(min_angles(r.lengths)).min() >= 25)
     True
-    >>> round(float(np.sum(np.prod(r.lengths, axis=1) * 0)), 1)  # doctest: +SKIP
+    >>> from ddgkit._kernels.refine import twice_areas
+    >>> round(float(twice_areas(r.lengths).sum() / 2), 12)    # the area is kept
+    10.0
     """
     Vv, Ff = as_mesh(V, F)
     n = Vv.shape[0]

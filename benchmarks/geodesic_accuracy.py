@@ -321,9 +321,9 @@ def refined(n_sources=8, seed=2026, names=None):
         rng = np.random.default_rng(seed)
         sources = rng.choice(np.unique(F), n_sources, replace=False)
         HeatMethodDistanceSolver(V, F, refine=True)  # numba compile / cache load
-        t_ref, ref = _build_time(lambda: HeatMethodDistanceSolver(V, F, refine=True))
-        t_def, dft = _build_time(lambda: HeatMethodDistanceSolver(V, F))
-        t_pp, pp = _build_time(lambda: _pp3d_robust(V, F))
+        t_ref, ref = _build_time(lambda V=V, F=F: HeatMethodDistanceSolver(V, F, refine=True))
+        t_def, dft = _build_time(lambda V=V, F=F: HeatMethodDistanceSolver(V, F))
+        t_pp, pp = _build_time(lambda V=V, F=F: _pp3d_robust(V, F))
         exact = _exact_solver(V, F)
         a, d0, b = [], [], []
         for s in sources:

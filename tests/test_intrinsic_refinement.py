@@ -15,7 +15,8 @@ from ddgkit.operators.intrinsic_refinement import (
     intrinsic_refined_laplacian,
 )
 
-RECT = (np.array([[0.0, 0, 0], [10, 0, 0], [10, 1, 0], [0, 1, 0]]), np.array([[0, 1, 2], [0, 2, 3]]))
+RECT = (np.array([[0.0, 0, 0], [10, 0, 0], [10, 1, 0], [0, 1, 0]]),
+        np.array([[0, 1, 2], [0, 2, 3]]))
 
 
 def angle_sums(r):
@@ -25,7 +26,8 @@ def angle_sums(r):
 def twice_area(l):
     s = np.sort(l, axis=1)[:, ::-1]
     a, b, c = s[:, 0], s[:, 1], s[:, 2]
-    return 0.5 * np.sqrt(np.maximum((a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c)), 0))
+    p = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c))
+    return 0.5 * np.sqrt(np.maximum(p, 0))
 
 
 def bumpy_sphere(seed=0, k=3):

@@ -186,8 +186,8 @@ def refine_metric(
     # more flips than this after the insertions means something is wrong
     max_flips = 1000 * (nf0 + 3 * max_insertions) + 1000
     L, FF, TT, nv, ins, k1, status = refine_delaunay(
-        l, Fn, T, n, small, float(min_angle), float(max_circumradius), cand, int(max_insertions), DELAUNAY_TOL,
-        int(max_flips), _MAX_STEPS,
+        l, Fn, T, n, small, float(min_angle), float(max_circumradius), cand,
+        int(max_insertions), DELAUNAY_TOL, int(max_flips), _MAX_STEPS,
     )
     if status < 0:  # pragma: no cover - Lawson flips terminate
         raise ParameterError(

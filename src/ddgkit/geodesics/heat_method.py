@@ -212,19 +212,25 @@ class HeatMethodDistanceSolver:
     negative values can occur next to a source on coarse meshes.
 
     Refinement (``refine=True``): against the exact polyhedral distance
-    (``benchmarks/geodesic_accuracy.py --refined``, 8 random sources per
-    mesh, paired), the mean relative error is 0.48-0.84 times that of
-    potpourri3d's robust solver on spot, cheburashka, cow, fandisk, homer,
-    nefertiti, rocker-arm and ogre (ddgkit's unrefined error is within 1 %
-    of potpourri3d's there, 7 % lower on nefertiti); the precompute is about
-    2-3x the unrefined one (1.2-2.3x potpourri3d's on the meshes under 20k
-    faces, 0.5x on nefertiti). Keeping ``t = h**2`` of the input instead
-    of the refined spacing was less accurate on every mesh measured (at a
-    size bound of 0.7 h: 0.97 against 0.83 of potpourri3d's error on spot,
-    0.83 against 0.60 on cow, 1.12 against 0.79 on homer). On meshes that
-    are already regular the refinement can lose accuracy: on icospheres
-    (4 subdivisions: 1.3e-2 against 1.0e-2 without it) and a structured
-    disk, whose symmetric triangles it replaces by irregular ones.
+    (``benchmarks/geodesic_accuracy.py --refined``: 8 random sources per
+    mesh, paired, seed 2026) the mean relative error is 0.42-0.78 times
+    potpourri3d's robust solver's on all nine shared meshes (spot 0.70,
+    cheburashka 0.78, cow 0.55, fandisk 0.73, homer 0.72, nefertiti 0.42,
+    ogre 0.65, rocker-arm 0.52, stanford-bunny 0.73; smaller for 71 of the
+    72 sources; ddgkit's unrefined error is within 0.5 % of potpourri3d's).
+    The precompute is 1.9-5.9x the unrefined one (the factorisations of
+    the larger system dominate; ogre, whose triangles vary most in size,
+    gets 2.8 insertions per vertex), 1.1-2.9x potpourri3d's in the same run
+    on a loaded machine (within 1.5x on cheburashka, fandisk, nefertiti and
+    the bunny; benchmark row ``heat_refined_precompute``). Keeping
+    ``t = h**2`` of the input instead of the refined spacing was less
+    accurate on every mesh tried (at a size bound of 0.7 h: 0.97 against
+    0.83 of potpourri3d's error on spot, 0.83 against 0.60 on cow, 1.12
+    against 0.79 on homer). On meshes that are already regular the
+    refinement loses accuracy: on an icosphere (4 subdivisions, 3 sources:
+    1.42e-2 against 1.03e-2 without it) and on a structured disk, whose
+    symmetric triangles it replaces by irregular ones; on a UV sphere (its
+    slivers at the poles) it gains (1.04e-2 against 1.97e-2).
 
     Cost: ``A + tW`` and ``W`` are factorised once in the constructor; each
     :meth:`distance` call is two back-substitutions plus two sparse

@@ -59,7 +59,13 @@ import scipy.sparse as sp
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option, mesh_function
 from ..errors import ParameterError
-from ..geometry.metric import Degenerate, Metric, metric_intrinsic_unchecked, metric_unchecked
+from ..geometry.metric import (
+    Degenerate,
+    Metric,
+    metric_intrinsic_unchecked,
+    metric_unchecked,
+    rescale,
+)
 from ..mesh.edges import EdgeTopology, edge_topology_unchecked
 from .laplacian import _cotan_matrix
 from .mass import MassKind, _mass
@@ -298,7 +304,7 @@ def intrinsic_delaunay(
     Raises
     ------
     MeshError
-        If ``V`` or ``F`` is malformed.
+        If ``V`` or ``F`` is malformed, or a length overflows float64.
     DegenerateError
         With ``degenerate="raise"``, naming the first zero-area face.
     ParameterError
@@ -340,7 +346,7 @@ def intrinsic_delaunay(
     mr = _rounds(max_rounds)
     cv = as_option(cover, _COVERS, "cover")
     m, Fn, k = delaunay_metric(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0], mr, cv)
-    return IntrinsicTriangulation(m.lengths * m.scale, Fn, k)
+    return IntrinsicTriangulation(rescale(m.lengths, m.scale, 1, "edge lengths"), Fn, k)
 
 
 def intrinsic_delaunay_lengths(
@@ -395,7 +401,7 @@ def intrinsic_delaunay_lengths(
     mr = _rounds(max_rounds)
     cv = as_option(cover, _COVERS, "cover")
     m, Fn, k = delaunay_metric(metric_intrinsic_unchecked(l, degenerate, Ff, n), Ff, n, mr, cv)
-    return IntrinsicTriangulation(m.lengths * m.scale, Fn, k)
+    return IntrinsicTriangulation(rescale(m.lengths, m.scale, 1, "edge lengths"), Fn, k)
 
 
 def laplace_operators(

@@ -55,7 +55,7 @@ import numpy as np
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_mesh, as_option, as_positive, as_real, mesh_function
 from ..errors import ParameterError
-from ..geometry.metric import Degenerate, Metric, metric_unchecked
+from ..geometry.metric import Degenerate, Metric, metric_unchecked, rescale
 from ..mesh.edges import EdgeTopology, edge_topology_unchecked
 from .intrinsic_delaunay import (
     _COVERS,
@@ -290,7 +290,8 @@ def intrinsic_delaunay_refine(
     Raises
     ------
     MeshError
-        If ``V`` or ``F`` is malformed.
+        If ``V`` or ``F`` is malformed, or a length overflows float64 (near
+        the float64 limit).
     DegenerateError
         With ``degenerate="raise"``, naming the first zero-area face.
     ParameterError
@@ -344,8 +345,8 @@ def intrinsic_delaunay_refine(
     met = metric_unchecked(Vv, Ff, degenerate)
     r = refine_metric(met, Ff, n, min_angle=a, max_insertions=cap, cover=cv,
                       max_circumradius=_radius(max_circumradius, met.scale))
-    return RefinedTriangulation(r.metric.lengths * r.metric.scale, r.F, r.n_vertices,
-                                r.n_inserted, r.n_flips, r.capped)
+    lengths = rescale(r.metric.lengths, r.metric.scale, 1, "edge lengths")
+    return RefinedTriangulation(lengths, r.F, r.n_vertices, r.n_inserted, r.n_flips, r.capped)
 
 
 @mesh_function

@@ -222,7 +222,9 @@ class HeatMethodDistanceSolver:
     the larger system dominate; ogre, whose triangles vary most in size,
     gets 2.8 insertions per vertex), 1.1-2.9x potpourri3d's in the same run
     on a loaded machine (within 1.5x on cheburashka, fandisk, nefertiti and
-    the bunny; benchmark row ``heat_refined_precompute``). Keeping
+    the bunny); benchmark row ``heat_refined_precompute`` (medians of 5):
+    1.64 s against 1.44 s on nefertiti (1.14x), 3.64 s against 0.88 s on
+    ogre (4.1x). Keeping
     ``t = h**2`` of the input instead of the refined spacing was less
     accurate on every mesh tried (at a size bound of 0.7 h: 0.97 against
     0.83 of potpourri3d's error on spot, 0.83 against 0.60 on cow, 1.12

@@ -86,6 +86,9 @@ def register(sub: Any) -> argparse.ArgumentParser:
                    help="--method signed: a vertex chain along edges (repeat for several; "
                    "closed when the last vertex repeats the first); distance positive on "
                    "its left. --source vertices are added as unsigned point sources")
+    p.add_argument("--refine", action="store_true",
+                   help="heat method: operators on the intrinsic Delaunay refinement "
+                        "(more accurate on irregular meshes, about 2-3x the precompute)")
     p.add_argument("--neighbors", type=int, default=30, metavar="K",
                    help="point clouds: neighbours of the local triangulations (default 30)")
     add_output(p, "write the distances here (.npy, .csv or .txt)")
@@ -108,6 +111,9 @@ def _run_points(args: argparse.Namespace, rep: Reporter, P: np.ndarray) -> int:
     if args.plot is not None:
         raise ParameterError("--plot: pictures of point clouds are not available yet",
                              parameter="plot")
+    if getattr(args, "refine", False):
+        raise ParameterError("--refine: a point cloud has no triangulation to refine",
+                             parameter="refine")
     n = P.shape[0]
     sources = [0] if not args.source else [int(s) for s in args.source]
     for s in sources:
@@ -158,6 +164,7 @@ def run(args: argparse.Namespace) -> int:
     ...                        boundary="neumann", robust=True, triangulate=False,
     ...                        output=None))  # doctest: +SKIP
     """
+    from ..errors import ParameterError
     from ..geodesics import dijkstra_distance, fast_marching_distance, heat_method_distance
 
     rep = Reporter("geodesic", args)
@@ -170,13 +177,9 @@ def run(args: argparse.Namespace) -> int:
     V, F = m.V, m.F
     curves = getattr(args, "curve", None) or []
     if curves and args.method != "signed":
-        from ..errors import ParameterError
-
         raise ParameterError("--curve: curves are sources of --method signed only",
                              parameter="curve")
     if args.method == "signed" and not curves and not args.source:
-        from ..errors import ParameterError
-
         raise ParameterError("--method signed needs a --curve (or --source points)",
                              parameter="curve")
     default = [] if args.method == "signed" else [0]
@@ -185,13 +188,17 @@ def run(args: argparse.Namespace) -> int:
         check_vertices(c, m, flag="--curve")
     start = time.perf_counter()
     rep.step(f"computing the distance ({args.method})")
+    refine = bool(getattr(args, "refine", False))
+    if refine and args.method != "heat":
+        raise ParameterError(f"--refine: only the heat method refines its triangulation, "
+                             f"not --method {args.method}", parameter="refine")
     if args.method == "signed":
         from ..geodesics import signed_heat_distance
 
         d = signed_heat_distance(V, F, curves, points=sources or None, t=args.t)
     elif args.method == "heat":
         d = heat_method_distance(V, F, sources, t=args.t, robust=args.robust,
-                                 boundary=args.boundary)
+                                 boundary=args.boundary, refine=refine)
     elif args.method == "fmm":
         d = fast_marching_distance(V, F, sources)
     else:

@@ -36,6 +36,7 @@ from ..operators.fem import (
     hat_gradients_intrinsic,
 )
 from ..operators.intrinsic_delaunay import delaunay_metric, laplace_operators
+from ..operators.intrinsic_refinement import DEFAULT_MIN_ANGLE, refine_metric
 from ..operators.laplacian import cotan_laplacian
 from ..operators.mass import mass_matrix
 from ..solvers import Backend, DirichletSPDSolver, SPDSolver, choose_backend
@@ -48,6 +49,9 @@ HeatBoundary = Literal["neumann", "dirichlet", "average"]
 #: limit is 1.35e14)
 _COND_SKIP_PROBE = 1e12
 _BOUNDARIES = ("neumann", "dirichlet", "average")
+#: refine=True: faces with a circumradius above this times the input's mean edge
+#: length are refined (besides those with an angle below 25 degrees)
+REFINE_SIZE = 0.55
 
 
 class HeatMethodDistanceSolver:
@@ -81,7 +85,8 @@ class HeatMethodDistanceSolver:
         edge length of the triangulation the heat flows on: the intrinsic
         Delaunay one when ``robust`` (as geometry-central; its flips shorten
         edges, so on meshes with many slivers ``t`` is smaller than from the
-        input edges: 14 % on homer), else the input mesh.
+        input edges: 14 % on homer), or the refined one with ``refine``,
+        else the input mesh.
     robust : bool
         Default ``True``: intrinsically mollify the edge lengths (Sharp and
         Crane 2020), flip to the intrinsic Delaunay triangulation
@@ -116,13 +121,27 @@ class HeatMethodDistanceSolver:
         where ddgkit solves in place, one symbolic factorisation. ``W`` is
         factorised with the fill-reducing order of ``A + tW`` (the same
         sparsity pattern) on the backends that take one (SuperLU, cvxopt).
+    refine : bool
+        Default ``False``. ``True`` (needs ``robust`` and
+        ``boundary="neumann"``): build every operator on the intrinsic
+        Delaunay *refinement* (:func:`ddgkit.intrinsic_delaunay_refine`,
+        Sharp, Soliman and Crane 2019) instead of the flipped triangulation:
+        circumcentres are inserted until every angle is at least 25 degrees
+        and every circumradius at most ``REFINE_SIZE = 0.55`` times the
+        input's mean edge length (at most ``4 n + 100`` insertions; about
+        one per input vertex on the shared meshes), boundary edges split
+        where encroached, on the tufted cover only for non-manifold edges.
+        The heat flows on the ``N = n + k`` vertices; the distance is read on
+        the input vertices, which come first. Default ``t`` is then ``h**2``
+        of the refined triangulation (Notes: measured against keeping ``t``
+        of the input).
 
     Attributes
     ----------
     W : (n, n) scipy.sparse.csr_array
-        Cotan stiffness matrix used (PSD).
+        Cotan stiffness matrix used (PSD); (N, N) with ``refine``.
     A : (n, n) scipy.sparse.csr_array
-        Lumped mass matrix used.
+        Lumped mass matrix used; (N, N) with ``refine``.
     t : float
         Diffusion time.
     robust : bool
@@ -132,6 +151,8 @@ class HeatMethodDistanceSolver:
     n_flips : int
         Number of intrinsic edge flips (0 when ``robust=False`` or when the
         mesh is already intrinsically Delaunay).
+    n_inserted : int
+        Vertices inserted by the refinement (0 unless ``refine``).
     backend : str
         The factorisation backend in use.
 
@@ -140,8 +161,9 @@ class HeatMethodDistanceSolver:
     MeshError
         If ``V`` or ``F`` is malformed.
     ParameterError
-        If ``t`` is not positive (names ``t``), or ``boundary`` or
-        ``backend`` is unknown.
+        If ``t`` is not positive (names ``t``), ``boundary`` or
+        ``backend`` is unknown, or ``refine`` is asked without ``robust`` or
+        with a boundary condition other than ``"neumann"``.
 
     See Also
     --------
@@ -189,6 +211,29 @@ class HeatMethodDistanceSolver:
     down; ddgkit solves with ``W`` and its exact constant null space. Slightly
     negative values can occur next to a source on coarse meshes.
 
+    Refinement (``refine=True``): against the exact polyhedral distance
+    (``benchmarks/geodesic_accuracy.py --refined``: 8 random sources per
+    mesh, paired, seed 2026) the mean relative error is 0.42-0.78 times
+    potpourri3d's robust solver's on all nine shared meshes (spot 0.70,
+    cheburashka 0.78, cow 0.55, fandisk 0.73, homer 0.72, nefertiti 0.42,
+    ogre 0.65, rocker-arm 0.52, stanford-bunny 0.73; smaller for 71 of the
+    72 sources; ddgkit's unrefined error is within 0.5 % of potpourri3d's).
+    The precompute is 1.9-5.9x the unrefined one (the factorisations of
+    the larger system dominate; ogre, whose triangles vary most in size,
+    gets 2.8 insertions per vertex), 1.1-2.9x potpourri3d's in the same run
+    on a loaded machine (within 1.5x on cheburashka, fandisk, nefertiti and
+    the bunny); benchmark row ``heat_refined_precompute`` (medians of 5):
+    1.64 s against 1.44 s on nefertiti (1.14x), 3.64 s against 0.88 s on
+    ogre (4.1x). Keeping
+    ``t = h**2`` of the input instead of the refined spacing was less
+    accurate on every mesh tried (at a size bound of 0.7 h: 0.97 against
+    0.83 of potpourri3d's error on spot, 0.83 against 0.60 on cow, 1.12
+    against 0.79 on homer). On meshes that are already regular the
+    refinement loses accuracy: on an icosphere (4 subdivisions, 3 sources:
+    1.42e-2 against 1.03e-2 without it) and on a structured disk, whose
+    symmetric triangles it replaces by irregular ones; on a UV sphere (its
+    slivers at the poles) it gains (1.04e-2 against 1.97e-2).
+
     Cost: ``A + tW`` and ``W`` are factorised once in the constructor; each
     :meth:`distance` call is two back-substitutions plus two sparse
     products. ``"average"`` with a source on the boundary refactorises
@@ -215,6 +260,8 @@ class HeatMethodDistanceSolver:
            distance computation. Communications of the ACM 60(11), 2017.
     .. [3] N. Sharp, K. Crane. A Laplacian for nonmanifold triangle meshes.
            Computer Graphics Forum 39(5), 2020.
+    .. [4] N. Sharp, Y. Soliman, K. Crane. Navigating intrinsic
+           triangulations. ACM Transactions on Graphics 38(4), 2019.
 
     Examples
     --------
@@ -238,6 +285,7 @@ class HeatMethodDistanceSolver:
         robust: bool = True,
         boundary: HeatBoundary = "neumann",
         backend: Backend = "auto",
+        refine: bool = False,
     ) -> None:
         # the fast factorisation (cvxopt: each query is two solves; see `backend`)
         self._backend = choose_backend(backend, few_solves=True)
@@ -255,6 +303,20 @@ class HeatMethodDistanceSolver:
         self._robust = as_flag(robust, "robust")
         self._n = n
         self._n_flips = 0
+        self._n_inserted = 0
+        self._refine = as_flag(refine, "refine")
+        if self._refine and not self._robust:
+            raise ParameterError(
+                "`refine=True` refines the intrinsic triangulation of the robust "
+                "route; it needs robust=True", parameter="refine",
+            )
+        if self._refine and self._boundary != "neumann":
+            raise ParameterError(
+                f"`refine=True` supports boundary='neumann' only (the refinement runs on "
+                f"the tufted cover, which has no boundary), got {self._boundary!r}",
+                parameter="boundary",
+            )
+        N = n  # vertices of the triangulation the heat flows on (input ones first)
 
         Fi = Ff
         if self._robust:
@@ -262,26 +324,42 @@ class HeatMethodDistanceSolver:
             # non-manifold edges the flips run on the tufted cover, where those
             # edges are flippable too (as geometry-central's robust solver)
             tufted = bool((topo.edge_face_count != 2).any())
-            # intrinsic_delaunay(Vv, Ff, cover=...) on the edge table built above
-            met, Fi, flips = delaunay_metric(
-                metric_unchecked(Vv, Ff, "mollify"), Ff, n, 1000,
-                "tufted" if tufted else "none", topo,
-            )
+            if self._refine:
+                # the refinement splits boundary edges itself: the tufted cover
+                # (which doubles the insertions) only for non-manifold edges
+                tufted = bool((topo.edge_face_count > 2).any())
+            cover = "tufted" if tufted else "none"
+            met0 = metric_unchecked(Vv, Ff, "mollify")
+            if self._refine:
+                # intrinsic_delaunay_refine(Vv, Ff, cover=...): flips, then
+                # circumcentres inserted until every angle is >= 25 degrees
+                h_in = mean_edge_length(Vv, Ff) / met0.scale
+                r = refine_metric(
+                    met0, Ff, n, min_angle=float(np.deg2rad(DEFAULT_MIN_ANGLE)),
+                    max_insertions=4 * n + 100, cover=cover, topo=topo,
+                    max_circumradius=REFINE_SIZE * h_in,
+                )
+                met, Fi, flips, N = r.metric, r.F, r.n_flips, r.n_vertices
+                self._n_inserted = r.n_inserted
+            else:
+                # intrinsic_delaunay(Vv, Ff, cover=...) on the edge table built above
+                met, Fi, flips = delaunay_metric(met0, Ff, n, 1000, cover, topo)
             l = met.lengths * met.scale
             self._n_flips = int(flips)
             half = 0.5 if tufted else 1.0  # the cover's metric is twice the surface's
             # W and A of the flipped metric, halved on the cover: the operators of
             # intrinsic_delaunay_laplacian(..., mass="barycentric", cover=...)
-            ops = laplace_operators(met, Fi, n, "barycentric", "tufted" if tufted else "none")
+            ops = laplace_operators(met, Fi, N, "barycentric", cover)
             self._W, self._A = sp.csr_array(ops.W), sp.csr_array(ops.A)
             # the FEM gradient and divergence of the flipped metric (integrated with
             # half the area on the cover): as arrays for the fused kernel, as
             # operators (built at first use) otherwise
             G, area = hat_gradients_intrinsic(l)
             self._hat: tuple[FloatArray, FloatArray] | None = (G, area * half)
-            self._fem_args: tuple[Any, ...] = (l, Fi, n, half)
+            self._fem_args: tuple[Any, ...] = (l, Fi, N, half)
             # h of the triangulation the heat flows on: every edge of it has two
-            # sides (the cover is closed), so the mean over sides is the mean over edges
+            # sides (the cover is closed), so the mean over sides is the mean over
+            # edges (refined on a mesh with boundary: the mean over face sides)
             h = float(np.mean(l)) if l.size else 0.0
         else:
             self._W = cotan_laplacian(Vv, Ff)
@@ -296,6 +374,7 @@ class HeatMethodDistanceSolver:
             tu = tt / sc / sc
         self._t = tt
         self._tu = tu
+        self._N = N
         self._F = Fi
         self._fem: tuple[sp.csr_array, sp.csr_array] | None = None
 
@@ -341,10 +420,10 @@ class HeatMethodDistanceSolver:
 
     def _heat_solver(self, fixed: IndexArray) -> SPDSolver | DirichletSPDSolver:
         M = sp.csr_array(self._A + self._tu * self._W)
-        if fixed.size == self._n and self._n:
+        if fixed.size == self._N and self._N:
             # no face: every vertex is unused and no heat flows. Any u will do, since
             # _shift gives such vertices 0 (a source) or inf without reading phi
-            return SPDSolver(sp.eye_array(self._n, format="csr"), backend=self._backend)
+            return SPDSolver(sp.eye_array(self._N, format="csr"), backend=self._backend)
         if fixed.size == 0:
             # assembled here, exactly symmetric: no symmetry check. The probe (a test
             # solve) is skipped where the condition number is bounded: W is PSD, so
@@ -389,6 +468,11 @@ class HeatMethodDistanceSolver:
     def backend(self) -> str:
         """The factorisation backend in use."""
         return self._backend
+
+    @property
+    def n_inserted(self) -> int:
+        """Vertices inserted by the intrinsic Delaunay refinement (0 unless ``refine``)."""
+        return self._n_inserted
 
     @property
     def n_flips(self) -> int:
@@ -460,7 +544,7 @@ class HeatMethodDistanceSolver:
             )
         if self._F.shape[0] == 0:  # no face: 0 at the sources, inf elsewhere
             return self._shift(np.zeros(self._n), src)
-        rhs = np.zeros(self._n)
+        rhs = np.zeros(self._N)
         rhs[src] = 1.0
         if self._heat_d is None:  # Neumann, or a mesh without boundary
             u = self._solve_heat(self._heat, rhs)
@@ -472,7 +556,7 @@ class HeatMethodDistanceSolver:
         if self._hat is not None:
             from .._kernels.geometry import heat_poisson_rhs  # compiled, fused
 
-            b = heat_poisson_rhs(u, self._F, *self._hat, self._n, tiny)
+            b = heat_poisson_rhs(u, self._F, *self._hat, self._N, tiny)
         else:
             grad, div = self._fem_operators()
             g = (grad @ u).reshape(self._F.shape[0], -1)
@@ -480,7 +564,7 @@ class HeatMethodDistanceSolver:
             X = np.where(norm[:, None] > tiny, -g / np.maximum(norm, tiny)[:, None], 0.0)
             b = -(div @ X.ravel())
         phi = self._poisson.solve(b, check_finite=False)  # finite by construction
-        return self._shift(phi, src)
+        return self._shift(phi[: self._n], src)  # the input vertices come first
 
     def _shift(self, phi: FloatArray, src: IndexArray) -> FloatArray:
         lab = self._labels
@@ -509,6 +593,7 @@ def heat_method_distance(
     robust: bool = True,
     boundary: HeatBoundary = "neumann",
     backend: Backend = "auto",
+    refine: bool = False,
 ) -> FloatArray:
     r"""Geodesic distance by the heat method, one-off (pointwise).
 
@@ -538,6 +623,10 @@ def heat_method_distance(
         faster factorisation wins, and ``W`` reuses the ordering of
         ``A + tW`` (measured on nefertiti, 100k faces: 0.27 s against 0.76 s
         with cholespy; :mod:`ddgkit.solvers`).
+    refine : bool
+        Solve on the intrinsic Delaunay refinement (see
+        :class:`HeatMethodDistanceSolver`); the distances are on the input
+        vertices.
 
     Returns
     -------
@@ -586,9 +675,21 @@ def heat_method_distance(
     >>> d = heat_method_distance(V, F, 0)
     >>> float(d[0]), bool(d.max() > 0)
     (0.0, True)
+
+    On the refinement of a UV sphere (slivers at the poles) the mean error
+    against the great-circle distance drops from 0.047 to 0.028:
+
+    >>> V, F = ddg.uv_sphere(radius=1.0, n_lat=12, n_lon=24)
+    >>> U = V / np.linalg.norm(V, axis=1)[:, None]
+    >>> exact = np.arccos(np.clip(U @ U[60], -1, 1))
+    >>> plain = np.abs(heat_method_distance(V, F, 60) - exact).mean()
+    >>> refined = np.abs(heat_method_distance(V, F, 60, refine=True) - exact).mean()
+    >>> round(float(plain), 3), round(float(refined), 3)
+    (0.047, 0.028)
     """
     solver = HeatMethodDistanceSolver(
         V, F, t=t, robust=robust, boundary=boundary,
         backend=choose_backend(backend, few_solves=True),  # one query
+        refine=refine,
     )
     return solver.distance(sources)

@@ -38,7 +38,7 @@ import math
 import os
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 from PIL import Image, ImageDraw
@@ -565,6 +565,108 @@ def _draw_colorbar(draw: ImageDraw.ImageDraw, height: int, x0: int, lay: dict[st
         y += sh
 
 
+class _Frame(NamedTuple):
+    """Where the views of a picture go: supersampling, tile sizes, grid, words."""
+
+    ss: int
+    pw: int
+    ph: int
+    th: int
+    cols: int
+    width: int
+    height: int
+    bar_w: int
+    tsize: int
+    titles: bool
+
+
+def _layout(cs: ColorScale | None, label: str, width: int, height: int, mlabel: str,
+            count: int, show_titles: bool
+            ) -> tuple[dict[str, Any] | None, int, int, int, int, int, int]:
+    """Colour-bar layout, its width, grid columns, tile width and height, title height, text size.
+
+    ``cs`` is None when there is no colour bar.
+    """
+    lay = _colorbar_layout(cs, label, width, height, mlabel) if cs is not None else None
+    bar_w = lay["width"] if lay else 0
+    if width - bar_w < 8:
+        raise ParameterError(
+            f"`width` {width} leaves no room for the picture beside a {bar_w}-pixel colour bar",
+            parameter="width",
+        )
+    rows, cols = _grid_shape(count)
+    pw, ph = (width - bar_w) // cols, height // rows
+    tsize = _font_size(width, height)
+    th = _font.line_height(tsize) + 4 if show_titles else 0
+    if pw < 4 or ph - th < 4:
+        raise ParameterError(f"image too small for {count} views", parameter="views")
+    return lay, bar_w, cols, pw, ph, th, tsize
+
+
+def _compose(
+    one_view: Any, names: list[str], own: list[float], shared: float, fr: _Frame,
+    bg: FloatArray, lay: dict[str, Any] | None, cs: ColorScale | None, what: str,
+    why: str | None,
+) -> RenderedImage:
+    """Render every view (``one_view(i, fit)`` gives supersampled premultiplied RGB, coverage
+    and visible marks), tile them over the background, then the colour bar, titles and marks.
+
+    A view showing fewer than :data:`MIN_MESH_PIXELS` pixels raises MeshError (``why`` says
+    the likely cause; None turns the check off).
+    """
+    ss, pw, ph, th, cols = fr.ss, fr.pw, fr.ph, fr.th, fr.cols
+    mh = ph - th
+    C = 3 if bg[3] == 1.0 else 4
+    img = np.zeros((fr.height, fr.width, 4))
+    img[:] = bg
+    seen_marks: list[tuple[float, float]] = []
+    for i in range(len(names)):
+        r, c = divmod(i, cols)
+        fit = shared
+        if own[i] > _ZOOM_AT * shared:
+            fit = own[i]
+            names[i] += f" (zoomed {own[i] / shared:.3g}\u00d7)"
+        rgb, cov, seen = one_view(i, fit)
+        rgb = rgb.reshape(mh, ss, pw, ss, 3).mean(axis=(1, 3))
+        cov = cov.reshape(mh, ss, pw, ss).mean(axis=(1, 3))
+        shown = int(np.count_nonzero(cov >= 0.5))
+        if why is not None and shown < MIN_MESH_PIXELS:
+            raise MeshError(
+                f"view {names[i]!r} would show only {shown} {what} pixels (fewer than "
+                f"{MIN_MESH_PIXELS}): {why} ({pw} x {mh} pixels per view)")
+        tile = img[r * ph + th : (r + 1) * ph, c * pw : (c + 1) * pw]
+        # rgb is premultiplied (colour x coverage; empty samples are 0): "over" the background
+        alpha = cov + (1.0 - cov) * bg[3]
+        premult = rgb + ((1.0 - cov) * bg[3])[..., None] * bg[:3]
+        tile[..., 3] = alpha
+        safe = np.where(alpha > 0, alpha, 1.0)[..., None]  # PNG stores straight alpha
+        tile[..., :3] = np.where(alpha[..., None] > 0, premult / safe, bg[:3])
+        seen_marks += [(c * pw + x / ss, r * ph + th + y / ss) for x, y in seen]
+    x_bar = fr.width - fr.bar_w
+    if lay is not None and cs is not None:
+        _fill_colorbar(img, x_bar, lay, cs)
+    out = np.round(np.clip(img[..., :C], 0.0, 1.0) * 255.0).astype(np.uint8)
+    if fr.titles or lay is not None or seen_marks:
+        lum = float(bg[:3] @ [0.299, 0.587, 0.114]) if bg[3] > 0 else 1.0
+        ink: tuple[int, ...] = (0, 0, 0) if lum > 0.5 else (255, 255, 255)
+        if C == 4:
+            ink = ink + (255,)
+        pic = Image.fromarray(out)
+        draw = ImageDraw.Draw(pic)
+        for xm, ym in seen_marks:
+            _draw_mark(draw, xm, ym, max(4.0, fr.tsize * 0.4), ink)
+        if fr.titles:
+            for i, name in enumerate(names):
+                r, c = divmod(i, cols)
+                text = _font.fit_text(name, fr.tsize, pw - 8)
+                _font.draw_text(draw, text, c * pw + pw / 2, r * ph + 2, fr.tsize, ink,
+                                anchor="ma")
+        if lay is not None and cs is not None:
+            _draw_colorbar(draw, fr.height, x_bar, lay, cs, ink)
+        out = np.asarray(pic).copy()
+    return out.view(RenderedImage)
+
+
 def _draw_mark(draw: ImageDraw.ImageDraw, x: float, y: float, r: float,
                ink: tuple[int, ...]) -> None:
     """A marked vertex: a white disc in a dark ring, visible on every colour map."""
@@ -933,19 +1035,8 @@ def render_mesh(
     show_titles = len(view_list) > 1 if titles is None else bool(titles)
 
     mlabel = (mark_label or "marked vertex") if (mark_ids is not None and mark_ids.size) else ""
-    lay = _colorbar_layout(cs, label, width, height, mlabel) if (show_bar and cs) else None
-    bar_w = lay["width"] if lay else 0
-    if width - bar_w < 8:
-        raise ParameterError(
-            f"`width` {width} leaves no room for the mesh beside a {bar_w}-pixel colour bar",
-            parameter="width",
-        )
-    rows, cols = _grid_shape(len(view_list))
-    pw, ph = (width - bar_w) // cols, height // rows
-    tsize = _font_size(width, height)
-    th = _font.line_height(tsize) + 4 if show_titles else 0
-    if pw < 4 or ph - th < 4:
-        raise ParameterError(f"image too small for {len(view_list)} views", parameter="views")
+    lay, bar_w, cols, pw, ph, th, tsize = _layout(
+        cs if show_bar else None, label, width, height, mlabel, len(view_list), show_titles)
     mh = ph - th  # the mesh's part of a tile
 
     # an exact power-of-two frame centred on the bounding box: no overflow, no underflow
@@ -990,55 +1081,14 @@ def render_mesh(
         segments=segf, line_color=ink_rgb, line_radius=0.5 * lw * ss, uv=uv,
         period=period, texture=tstyle,
     )
-    C = 3 if bg[3] == 1.0 else 4
-    img = np.zeros((height, width, 4))
-    img[:] = bg
-    seen_marks: list[tuple[float, float]] = []
-    for i in range(len(view_list)):
-        r, c = divmod(i, cols)
-        fit = shared
-        if own[i] > _ZOOM_AT * shared:
-            fit = own[i]
-            names[i] += f" (zoomed {own[i] / shared:.3g}\u00d7)"
-        rgb, cov, seen = _render_view(Vf, F, rotations[i], 0.92 * ss * fit, pw * ss, mh * ss,
-                                      vs, fs, style, mark_ids)
-        rgb = rgb.reshape(mh, ss, pw, ss, 3).mean(axis=(1, 3))
-        cov = cov.reshape(mh, ss, pw, ss).mean(axis=(1, 3))
-        shown = int(np.count_nonzero(cov >= 0.5))
-        if m and shown < MIN_MESH_PIXELS:
-            raise MeshError(
-                f"view {names[i]!r} would show only {shown} mesh pixels (fewer than "
-                f"{MIN_MESH_PIXELS}): the faces are degenerate (zero area) or the picture is "
-                f"too small ({pw} x {mh} pixels per view)")
-        tile = img[r * ph + th : (r + 1) * ph, c * pw : (c + 1) * pw]
-        # rgb is premultiplied (colour x coverage; empty samples are 0): "over" the background
-        alpha = cov + (1.0 - cov) * bg[3]
-        premult = rgb + ((1.0 - cov) * bg[3])[..., None] * bg[:3]
-        tile[..., 3] = alpha
-        safe = np.where(alpha > 0, alpha, 1.0)[..., None]  # PNG stores straight alpha
-        tile[..., :3] = np.where(alpha[..., None] > 0, premult / safe, bg[:3])
-        seen_marks += [(c * pw + x / ss, r * ph + th + y / ss) for x, y in seen]
-    if lay is not None and cs is not None:
-        _fill_colorbar(img, width - bar_w, lay, cs)
-    out = np.round(np.clip(img[..., :C], 0.0, 1.0) * 255.0).astype(np.uint8)
-    if show_titles or lay is not None or seen_marks:
-        lum = float(bg[:3] @ [0.299, 0.587, 0.114]) if bg[3] > 0 else 1.0
-        ink: tuple[int, ...] = (0, 0, 0) if lum > 0.5 else (255, 255, 255)
-        if C == 4:
-            ink = ink + (255,)
-        pic = Image.fromarray(out)
-        draw = ImageDraw.Draw(pic)
-        for xm, ym in seen_marks:
-            _draw_mark(draw, xm, ym, max(4.0, tsize * 0.4), ink)
-        if show_titles:
-            for i, name in enumerate(names):
-                r, c = divmod(i, cols)
-                text = _font.fit_text(name, tsize, pw - 8)
-                _font.draw_text(draw, text, c * pw + pw / 2, r * ph + 2, tsize, ink, anchor="ma")
-        if lay is not None and cs is not None:
-            _draw_colorbar(draw, height, width - bar_w, lay, cs, ink)
-        out = np.asarray(pic).copy()
-    return out.view(RenderedImage)
+    def one_view(i: int, fit: float) -> tuple[FloatArray, FloatArray, list[tuple[float, float]]]:
+        return _render_view(Vf, F, rotations[i], 0.92 * ss * fit, pw * ss, mh * ss,
+                            vs, fs, style, mark_ids)
+
+    frame = _Frame(ss=ss, pw=pw, ph=ph, th=th, cols=cols, width=width, height=height,
+                   bar_w=bar_w, tsize=tsize, titles=show_titles)
+    why = "the faces are degenerate (zero area) or the picture is too small" if m else None
+    return _compose(one_view, names, own, shared, frame, bg, lay, cs, "mesh", why)
 
 
 def _with_inf(values: Any) -> FloatArray | None:

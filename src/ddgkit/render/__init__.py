@@ -1,4 +1,4 @@
-"""Pictures of meshes and curves: PNG renders, curve plots and a WebGL viewer page.
+"""Pictures of meshes, point clouds and curves: PNG renders, curve plots and a WebGL viewer.
 
 The PNG renderer (:func:`render_mesh`) and the viewer writer
 (:func:`write_viewer`) need NumPy and Pillow (text and PNG encoding);
@@ -24,12 +24,25 @@ from .curveplot import plot_curve
 from .overlays import path_segments, tangent_arrows
 from .panels import render_fields, render_fields_png, tile_images
 from .png import read_png, save_png
+from .points import render_points, render_points_png
+from .polygons import (
+    fan_triangles,
+    polygon_edge_segments,
+    render_polygon_mesh,
+    render_polygon_mesh_png,
+)
 from .raster import RenderedImage, render_mesh, render_mesh_png
 from .viewer import viewer_html, write_viewer
 
 __all__ = [
     "render_mesh",
     "render_mesh_png",
+    "render_points",
+    "render_points_png",
+    "render_polygon_mesh",
+    "render_polygon_mesh_png",
+    "fan_triangles",
+    "polygon_edge_segments",
     "tangent_arrows",
     "path_segments",
     "RenderedImage",

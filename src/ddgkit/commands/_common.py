@@ -55,6 +55,7 @@ __all__ = [
     "check_vertices",
     "plot_field",
     "plot_overlay",
+    "plot_points",
     "Reporter",
     "cli_message",
 ]
@@ -617,6 +618,50 @@ def plot_field(path: str, mesh: Mesh, values: np.ndarray, name: str,
                     marks=marks, mark_label=f"source vertex {marks[0]}" if marks else "",
                     views=("front", "side", "iso"), width=900, height=360,
                     label=f"{name} ({units})" if units else name)
+    return path
+
+
+def plot_points(path: str, P: np.ndarray, values: np.ndarray, name: str,
+                reporter: Reporter | None = None, *, marks: list[int] | None = None) -> str:
+    """Render a per-point field of a cloud to ``path`` as splats (``--plot`` on point files).
+
+    The same picture as :func:`plot_field` (front, side and iso views, 900 x 360, robust
+    limits, ``+inf`` grey, the sources marked), drawn by :func:`ddgkit.render.render_points`.
+
+    Parameters
+    ----------
+    path : str
+        The PNG file.
+    P : (n, 3) numpy.ndarray of float
+        The points.
+    values : (n,) numpy.ndarray of float
+        One value per point; ``+inf`` is drawn as unreachable, NaN at the lowest colour.
+    name : str
+        The field's name (a key of :data:`FIELDS` or a family name).
+    reporter : Reporter, optional
+        Says "rendering ..." on stderr.
+    marks : list of int, optional
+        Points to mark (the sources of a distance).
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
+    from ..render import render_points_png
+
+    if reporter is not None:
+        reporter.step(f"rendering {name} to {printable(path)}")
+    u = np.asarray(values, dtype=np.float64)
+    bad = np.isnan(u) | (u == -np.inf)
+    if bad.any():
+        fin = np.isfinite(u)
+        u = np.where(bad, np.min(u[fin]) if fin.any() else 0.0, u)
+    units = FIELDS.get(name, ("", ""))[1]
+    render_points_png(path, P, u, limits="robust", marks=marks,
+                      mark_label=f"source point {marks[0]}" if marks else "",
+                      views=("front", "side", "iso"), width=900, height=360,
+                      label=f"{name} ({units})" if units else name)
     return path
 
 

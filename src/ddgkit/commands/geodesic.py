@@ -19,6 +19,7 @@ from ._common import (
     check_vertices,
     mesh_label,
     plot_field,
+    plot_points,
     read_input_arg,
     write_array,
 )
@@ -88,9 +89,6 @@ def _run_points(args: argparse.Namespace, rep: Reporter, P: np.ndarray) -> int:
     if args.method != "heat":
         raise ParameterError(f"--method {args.method}: a point cloud has no edges or "
                              "triangles to march on; use --method heat", parameter="method")
-    if args.plot is not None:
-        raise ParameterError("--plot: pictures of point clouds are not available yet",
-                             parameter="plot")
     n = P.shape[0]
     sources = [0] if not args.source else [int(s) for s in args.source]
     for s in sources:
@@ -113,10 +111,13 @@ def _run_points(args: argparse.Namespace, rep: Reporter, P: np.ndarray) -> int:
     if args.output is not None:
         write_array(args.output, d)
         lines.append(f"wrote {printable(args.output)}")
+    if args.plot is not None:
+        plot_points(args.plot, P, d, "distance_heat", rep, marks=list(sources))
+        lines.append(f"picture {printable(args.plot)}")
     summary = {"mesh": args.mesh, "n_points": int(n), "method": "heat",
                "neighbors": int(args.neighbors), "sources": sources, "max_distance": far,
                "mean_distance": mean, "unreachable": int((~fin).sum()), "time_s": elapsed,
-               "output": args.output, "plot": None}
+               "output": args.output, "plot": args.plot}
     return rep.done(summary, lines)
 
 

@@ -4,12 +4,20 @@ The field is either one that ddgkit computes (``--field``, see
 :data:`ddgkit.commands.view.FIELD_SOURCES`) or an array saved with
 ``numpy.save`` (``--values FILE.npy``, one value per vertex or per face).
 Rendering uses only NumPy (:func:`ddgkit.render.render_mesh`).
+
+A point file (``.xyz``, ``.txt``, ``.pts``, ``.npy`` or a ``.ply`` without faces)
+is drawn as splats (:func:`ddgkit.render.render_points`; ``--values`` per point,
+``--field`` is for meshes). ``--polygons`` keeps the polygons of an OBJ, OFF or
+PLY file and draws their own edges over the shaded surface
+(:func:`ddgkit.render.render_polygon_mesh`; ``--field`` is computed on the fan
+triangulation); without it polygons need ``--triangulate``, as everywhere.
 """
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 from .._text import printable
 from ..errors import ParameterError
@@ -17,16 +25,86 @@ from ..render.camera import VIEWS
 from ..render.colormaps import COLORMAPS
 from ._common import (
     FIELD_LENGTH_POWER,
+    SPOT,
     Reporter,
     add_mesh,
     add_reporting,
     check_output,
     field_type,
-    read_mesh_arg,
+    read_input_arg,
 )
 from .view import FIELD_SOURCES, _parse_limits, default_fields, load_values
 
 __all__ = ["register", "run"]
+
+
+def _options(args: argparse.Namespace) -> dict[str, Any]:
+    """The picture options every kind of input shares."""
+    return dict(cmap=args.cmap, diverging=args.diverging, views=tuple(args.views),
+                width=args.width, height=args.height, supersample=args.supersample,
+                background=args.background,
+                colorbar=None if not args.no_colorbar else False)
+
+
+def _values(args: argparse.Namespace, sizes: dict[str, int]) -> tuple[Any, str]:
+    if args.values is None:
+        return None, args.label or ""
+    name, scalars = load_values(f"{Path(args.values).stem}={args.values}", sizes)
+    return scalars, args.label or name
+
+
+def _run_points(args: argparse.Namespace, rep: Reporter, output: str, P: Any) -> int:
+    """``render`` of a point file: splats, coloured by ``--values`` (one per point)."""
+    from ..render.points import render_points_png
+
+    for flag, given in (("--field", args.field is not None), ("--isolines", args.isolines),
+                        ("--wireframe", args.wireframe), ("--per face", args.per == "face")):
+        if given:
+            raise ParameterError(f"{flag}: not available for a point cloud (a point file has "
+                                 "no faces); give --values FILE.npy, one value per point",
+                                 parameter=flag.lstrip("-").split()[0])
+    scalars, label = _values(args, {"points": P.shape[0]})
+    limits = _parse_limits(args.limits) if scalars is not None else "robust"
+    rep.step(f"rendering {printable(output)}")
+    out = render_points_png(output, P, scalars, limits=limits, label=label, **_options(args))
+    summary = {"mesh": args.mesh, "n_points": int(P.shape[0]), "field": label or None,
+               "per": "point", "views": list(args.views), "width": args.width,
+               "height": args.height, "output": str(out)}
+    return rep.done(summary, [f"wrote {printable(out)}"])
+
+
+def _run_polygons(args: argparse.Namespace, rep: Reporter, output: str) -> int:
+    """``render --polygons``: the polygons shaded, their own edges drawn."""
+    from ..io import read_mesh
+    from ..render.polygons import fan_triangles, render_polygon_mesh_png
+
+    rep.step(f"reading the polygons of {printable(args.mesh)}")
+    pm = read_mesh(args.mesh, polygons=True)
+    scalars, label, per = None, args.label or "", "vertex"
+    if args.field is not None:
+        F, _ = fan_triangles(pm)
+        notes: list[str] = []
+        rep.step(f"computing {args.field} (on the fan triangulation)")
+        fields = default_fields(pm.V, F, [args.field], source=args.source, errors=notes)
+        if args.field not in fields:
+            why = f" ({notes[0]})" if notes else " (not available in this build)"
+            raise ParameterError(f"--field {args.field}: cannot compute it{why}",
+                                 parameter="field")
+        scalars, default_label = fields[args.field]
+        label = args.label or default_label
+    elif args.values is not None:
+        scalars, label = _values(args, {"vertices": pm.n_vertices, "polygons": pm.n_faces})
+        per = args.per if args.per != "auto" else (
+            "vertex" if scalars.shape[0] == pm.n_vertices else "face")
+    limits = _parse_limits(args.limits) if scalars is not None else "robust"
+    rep.step(f"rendering {printable(output)}")
+    out = render_polygon_mesh_png(output, pm, scalars, per=per, limits=limits, label=label,
+                                  isolines=args.isolines, **_options(args))
+    summary = {"mesh": args.mesh, "n_vertices": pm.n_vertices, "n_polygons": pm.n_faces,
+               "n_edges": pm.n_edges, "field": label or None, "per": per,
+               "views": list(args.views), "width": args.width, "height": args.height,
+               "output": str(out)}
+    return rep.done(summary, [f"wrote {printable(out)}"])
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -85,6 +163,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--background", default="white",
                    choices=("white", "black", "transparent"))
     p.add_argument("--no-colorbar", action="store_true", help="leave out the colour bar")
+    p.add_argument("--polygons", action="store_true",
+                   help="keep polygon faces and draw their edges (OBJ, OFF, PLY)")
     add_reporting(p)
     p.set_defaults(func=run)
 
@@ -122,7 +202,12 @@ def run(args: argparse.Namespace) -> int:
     rep = Reporter("render", args)
     output = args.output if args.output else Path(args.mesh).stem + ".png"
     check_output(output, (".png",), [args.mesh, args.values or ""])
-    m = read_mesh_arg(args, rep)  # validated once; the functions below get its arrays
+    if args.polygons and args.mesh != SPOT:
+        return _run_polygons(args, rep, output)
+    m, P = read_input_arg(args, rep)  # validated once; the functions below get its arrays
+    if m is None:
+        assert P is not None
+        return _run_points(args, rep, output, P)
     V, F = m.V, m.F
     scalars, per, label = None, "vertex", args.label or ""
     if args.field is not None:

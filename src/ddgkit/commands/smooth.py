@@ -19,6 +19,7 @@ from ._common import (
     check_output,
     mesh_label,
     plot_field,
+    plot_points,
     read_input_arg,
 )
 
@@ -147,9 +148,6 @@ def _run_points(args: argparse.Namespace, rep: Reporter, P: np.ndarray) -> int:
     if args.method != "implicit":
         raise ParameterError(f"--method {args.method}: on a point cloud only --method implicit "
                              "(the point-cloud Laplacian) is available", parameter="method")
-    if args.plot is not None:
-        raise ParameterError("--plot: pictures of point clouds are not available yet",
-                             parameter="plot")
     check_output(args.output, (".ply", ".xyz", ".npy"), [args.mesh])
     n = P.shape[0]
     # spacing: mean distance to the nearest neighbour (the cloud's "edge length")
@@ -167,9 +165,13 @@ def _run_points(args: argparse.Namespace, rep: Reporter, P: np.ndarray) -> int:
         rep.step(f"writing {printable(args.output)}")
         write_points(args.output, U)
         line += f"; wrote {printable(args.output)}"
+    if args.plot is not None:
+        shift = np.linalg.norm(U - P, axis=1)
+        plot_points(args.plot, U, shift, "displacement", rep)
+        line += f"; picture {printable(args.plot)}"
     summary = {"mesh": args.mesh, "n_points": int(n), "method": "implicit", "detail": detail,
                "mean_displacement_spacings": moved, "point_spacing": spacing,
-               "time_s": elapsed, "output": args.output, "plot": None}
+               "time_s": elapsed, "output": args.output, "plot": args.plot}
     return rep.done(summary, [line])
 
 

@@ -18,6 +18,7 @@ from ._common import (
     check_output,
     mesh_label,
     plot_field,
+    plot_points,
     read_input_arg,
 )
 
@@ -107,13 +108,9 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     rep.step(f"computing {args.k} eigenpairs (shift-invert Lanczos)")
     if m is None:  # a point cloud: the tufted local-Delaunay Laplacian (SCOPE P3)
-        from ..errors import ParameterError
         from ..spectral import point_cloud_eigenpairs
 
         assert P is not None
-        if args.plot is not None:
-            raise ParameterError("--plot: pictures of point clouds are not available yet",
-                                 parameter="plot")
         ep = point_cloud_eigenpairs(P, args.k, n_neighbors=args.neighbors)
         what = f"{P.shape[0]} points ({args.neighbors} neighbours)"
         counts = {"n_points": int(P.shape[0])}
@@ -137,9 +134,13 @@ def run(args: argparse.Namespace) -> int:
         else:
             np.savetxt(args.output, ep.values, fmt="%.17g")
         line += f"; wrote {printable(args.output)}"
-    if args.plot is not None and m is not None:
+    if args.plot is not None:
         j = 1 if ep.values.size > 1 else 0
-        plot_field(args.plot, m, ep.vectors[:, j], f"eigenfunction_{j}", rep)
+        if m is not None:
+            plot_field(args.plot, m, ep.vectors[:, j], f"eigenfunction_{j}", rep)
+        else:
+            assert P is not None
+            plot_points(args.plot, P, ep.vectors[:, j], f"eigenfunction_{j}", rep)
         line += f"; picture {printable(args.plot)}"
     summary = {"mesh": args.mesh, **counts,
                "laplacian": args.laplacian if m is not None else "point_cloud",

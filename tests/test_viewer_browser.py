@@ -253,3 +253,96 @@ def test_page_opens_on_the_front_view_of_spot(browser, tmp_path):
     open_page(browser, path.as_uri())
     yaw, pitch, zoom = browser.execute_script("return window.ddgkitViewer.view();")
     assert (yaw, pitch, zoom) == pytest.approx((-np.pi, 0.0, 1.0))
+
+
+# -- point clouds, polygon edges and vector arrows (P6, V5) ------------------------------
+
+
+def _sphere_cloud(n, seed=0):
+    X = np.random.default_rng(seed).normal(size=(n, 3))
+    return X / np.linalg.norm(X, axis=1, keepdims=True)
+
+
+def test_a_point_cloud_is_drawn_as_splats_in_map_colours(browser, tmp_path):
+    P = _sphere_cloud(20000)
+    path = write_viewer(tmp_path / "cloud.html", P, np.zeros((0, 3), dtype=np.int64),
+                        {"z": P[:, 2] + 2.0})
+    open_page(browser, path.as_uri())
+    assert browser.execute_script("return window.ddgkitViewer.kind;") == "points"
+    img = pixels(browser)
+    mask = mesh_mask(img)
+    # the unit sphere at zoom 1 fills a disc of radius 1/1.08 of the half-height, about
+    h, w = mask.shape
+    r = 0.5 * min(h, w) / 1.08 * (3.4 / np.sqrt(3.4**2 - 1))  # perspective: the silhouette
+    assert mask.sum() == pytest.approx(np.pi * r * r, rel=0.12)
+    assert matches_map(img, mask, "heat") > 0.9
+    # reading out a point: the one under the centre is near the pole facing the camera
+    hit = browser.execute_script(
+        "var c = document.getElementById('view');"
+        "return window.ddgkitViewer.pick(c.clientWidth / 2, c.clientHeight / 2);")
+    yaw, pitch = browser.execute_script("return window.ddgkitViewer.front;")
+    assert (yaw, pitch) == (0.0, 0.0)  # "auto" is "world" for a cloud
+    assert P[hit["vertex"], 2] > 0.97
+    assert hit["value"] == pytest.approx(P[hit["vertex"], 2] + 2.0, abs=1e-3)
+
+
+def test_a_far_splat_is_hidden_by_a_near_one(browser, tmp_path):
+    # the near (z = 1) and far (z = -1) points on the camera axis, four more to frame them
+    P = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0],
+                  [0.0, -1.0, 0.0], [-1.0, 0.0, 0.0]])
+    path = write_viewer(tmp_path / "two.html", P, np.zeros((0, 3), dtype=np.int64),
+                        {"v": np.array([1.0, 0.0, 0.5, 0.5, 0.5, 0.5])}, point_radius=0.3,
+                        limits=(0.0, 1.0), normals=np.tile([0.0, 0.0, 1.0], (6, 1)))
+    open_page(browser, path.as_uri())
+    img = pixels(browser)
+    h, w = img.shape[:2]
+    centre = img[h // 2 - 2 : h // 2 + 3, w // 2 - 2 : w // 2 + 3].reshape(-1, 3).astype(float)
+    top = colormap_table("heat", 256)[-1] * 255  # v = 1, the near point, lit head-on
+    lz = 1.0 / np.linalg.norm([-0.35, 0.45, 1.0])
+    assert np.abs(centre.mean(axis=0) - top * (0.3 + 0.7 * lz)).max() < 8
+
+
+def test_polygon_edges_are_drawn_as_lines(browser, tmp_path):
+    import ddgkit as ddg
+    from ddgkit.render.polygons import fan_triangles
+
+    Q = ddg.quad_torus(24, 12)
+    F, _ = fan_triangles(Q)
+    path = write_viewer(tmp_path / "quads.html", Q.V, F, edges=Q.edges)
+    open_page(browser, path.as_uri())
+    assert browser.execute_script("return window.ddgkitViewer.counts.edges;") == Q.n_edges
+    lined = pixels(browser)
+    assert browser.execute_script("return window.ddgkitViewer.showEdges(false);") is False
+    plain = pixels(browser)
+    dark = lambda im: np.all(im < 60, axis=-1)  # noqa: E731
+    assert (mesh_mask(lined) ^ mesh_mask(plain)).mean() < 0.01  # lines on the outline only
+    assert dark(lined).sum() > dark(plain).sum() + 2000
+    with pytest.raises(Exception, match="edges"):
+        write_viewer(tmp_path / "bad.html", Q.V, F, edges=[[0, len(Q.V)]])
+
+
+def test_tangent_vectors_are_drawn_as_arrows(browser, tmp_path):
+    from ddgkit.render import tangent_arrows
+    from ddgkit.shapes import icosphere
+
+    V, F = icosphere(1.0, 3)
+    X = np.cross(V, [0.0, 1.0, 0.0])  # rotation about y: tangent
+    path = write_viewer(tmp_path / "arrows.html", V, F, vectors=X, front="world")
+    open_page(browser, path.as_uri())
+    k = tangent_arrows(V, F, X).shape[0]
+    assert browser.execute_script("return window.ddgkitViewer.counts.arrows;") == k
+    with_arrows = pixels(browser)
+    browser.execute_script("window.ddgkitViewer.showVectors(false);")
+    without = pixels(browser)
+    near_black = lambda im: np.all(im < 40, axis=-1)  # noqa: E731
+    extra = near_black(with_arrows) & ~near_black(without)
+    assert extra.sum() > 300
+    # the arrows run along x on the front (the field is z x-ish there): more horizontal runs
+    ys, xs = np.nonzero(extra)
+    assert np.ptp(xs) > 0.3 * with_arrows.shape[1] and np.ptp(ys) > 0.3 * with_arrows.shape[0]
+    # a point cloud takes vectors too
+    P = _sphere_cloud(3000)
+    path = write_viewer(tmp_path / "cloud_arrows.html", P, np.zeros((0, 3), dtype=np.int64),
+                        vectors=np.cross(P, [0.0, 1.0, 0.0]))
+    open_page(browser, path.as_uri())
+    assert browser.execute_script("return window.ddgkitViewer.counts.arrows;") > 100

@@ -151,12 +151,19 @@ def viewer_html(
     labels: Mapping[str, str] | None = None,
     scales: Mapping[str, ColorScale] | None = None,
     front: Any = "auto",
+    edges: ArrayLike | None = None,
+    vectors: ArrayLike | None = None,
+    lines: ArrayLike | None = None,
+    normals: ArrayLike | None = None,
+    point_radius: float | None = None,
 ) -> str:
     """Text of the viewer page that :func:`write_viewer` writes.
 
     Parameters
     ----------
     V, F, fields, title, default_field, limits, diverging, cmap, isolines, labels, scales, front
+        As in :func:`write_viewer`.
+    edges, vectors, lines, normals, point_radius
         As in :func:`write_viewer`.
 
     Returns
@@ -215,16 +222,32 @@ def viewer_html(
             f"`default_field` {default_field!r} is not one of the fields {list(fields)}",
             parameter="default_field",
         )
-    # centre on the bounding box, scale to unit radius, quantise to 16 bits per coordinate
+    # centre on the bounding box, scale to unit radius, quantise to 16 bits per coordinate;
+    # without faces the vertices are a point cloud, every one of them drawn
+    cloud = F.shape[0] == 0 and n > 0
     used = np.zeros(n, dtype=bool)
     used[F.ravel()] = True
-    Vf, _ = unit_frame(V, F, center=True) if F.shape[0] else (V, 1.0)
+    if cloud:
+        used[:] = True
+    Fu = np.arange(n)[:, None] if cloud else F  # the rows the frame is measured on
+    Vf, fscale = unit_frame(V, Fu, center=True) if Fu.shape[0] else (V, 1.0)
     Vu = Vf[used] if used.any() else np.zeros((1, 3))
     ctr = 0.5 * (Vu.min(0) + Vu.max(0))
     radius = float(np.linalg.norm(Vu - ctr, axis=1).max()) or 1.0
     P = np.where(used[:, None], (Vf - ctr) / radius, 0.0)
     Pq = np.round((np.clip(P, -1.0, 1.0) + 1.0) * (_QP / 2)).astype(np.uint16)
-    az, el = resolve_front(front, Vf, F)
+    az, el = (0.0, 0.0) if cloud and isinstance(front, str) and front == "auto" else \
+        resolve_front(front, Vf, F)
+    u0 = int(np.flatnonzero(used)[0]) if used.any() else 0
+    shift = V[u0] - Vf[u0] * fscale if n else np.zeros(3)
+
+    def to_page(X: FloatArray) -> FloatArray:  # positions of V's units -> the page's frame
+        return ((X - shift) / fscale - ctr) / radius
+
+    overlay = _overlays(V, F, n, cloud, edges, vectors, lines, to_page)
+    extra: dict[str, Any] = dict(overlay)
+    if cloud:
+        extra.update(_cloud_data(Vf, n, normals, point_radius, fscale, radius))
     data = {
         "title": title,
         "n": n,
@@ -239,12 +262,134 @@ def viewer_html(
         "front": [float(-np.radians(az)), float(np.radians(el))],
         "unreachable": list(UNREACHABLE_COLOR),
         "colormaps": {k: [list(c) for c in v] for k, v in COLORMAPS.items()},
+        "cloud": bool(cloud),
+        **extra,
     }
     return (
         _PAGE.replace("@TITLE@", html.escape(title))
         .replace("@DATA@", _json(data))
         .replace("@SCRIPT@", _SCRIPT)
     )
+
+
+def _overlays(V: FloatArray, F: Any, n: int, cloud: bool, edges: Any, vectors: Any,
+              lines: Any, to_page: Any) -> dict[str, Any]:
+    """The packed edges (vertex pairs) and segments (arrows, then lines) of the page."""
+    out: dict[str, Any] = {"n_edges": 0, "n_arrows": 0, "n_lines": 0}
+    if edges is not None:
+        E = np.asarray(edges)
+        if E.dtype.kind not in "iu" or E.ndim != 2 or E.shape[1] != 2:
+            raise ParameterError(f"`edges` must be an (e, 2) array of vertex indices; got "
+                                 f"shape {E.shape} of dtype {E.dtype}", parameter="edges")
+        bad = (E < 0) | (E >= n)
+        if bad.any():
+            i = int(np.flatnonzero(bad.any(axis=1))[0])
+            raise ParameterError(f"`edges` row {i} has a vertex outside 0..{n - 1}: "
+                                 f"{E[i].tolist()}", parameter="edges", index=i)
+        E = np.sort(E.astype(np.int64), axis=1)
+        E = E[np.lexsort((E[:, 1], E[:, 0]))]
+        out["n_edges"] = int(E.shape[0])
+        out["edges"] = [_pack(E[:, 0], "<u4"), _pack(E[:, 1] - E[:, 0], "<u4", delta=False)]
+    segs = []
+    if vectors is not None:
+        if cloud:
+            arrows = _cloud_arrows(V, vectors)
+        else:
+            from .overlays import tangent_arrows
+
+            arrows = tangent_arrows(V, F, vectors)
+        out["n_arrows"] = int(arrows.shape[0])
+        segs.append(arrows)
+    if lines is not None:
+        from .raster import _as_segments
+
+        L = _as_segments(lines)
+        out["n_lines"] = int(L.shape[0])
+        segs.append(L)
+    if segs:
+        S = to_page(np.concatenate(segs).reshape(-1, 3))
+        if not np.isfinite(S).all():
+            raise ParameterError("`vectors`/`lines` leave the float64 range in the page's "
+                                 "frame", parameter="lines")
+        out["segments"] = _pack(S.astype(np.float32).T, "<f4", delta=False)
+    return out
+
+
+def _cloud_arrows(P: FloatArray, X: Any, count: int = 300) -> FloatArray:
+    """Arrows of a per-point vector field: one per cell of side ``h``, about ``count``.
+
+    ``h = d sqrt(n / count)`` for the mean nearest-neighbour distance ``d`` (the
+    spacing of a surface sample), arrows of length ``0.7 h`` for the longest vector,
+    heads as :func:`~ddgkit.render.tangent_arrows` draws them (in the plane of the
+    arrow and the view-independent ``z``-axis cross product).
+    """
+    from .._frame import pow2_scale
+    from ..pointcloud import k_nearest_neighbors
+
+    n = P.shape[0]
+    A = np.asarray(X)
+    if A.dtype.kind not in "biuf" or A.shape != (n, 3):
+        raise ParameterError(f"`vectors` must be an ({n}, 3) array; got shape {A.shape} of "
+                             f"dtype {A.dtype}", parameter="vectors")
+    A = A.astype(np.float64)
+    bad = ~np.isfinite(A).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ParameterError(f"`vectors` at point {i} is not finite", parameter="vectors",
+                             vertex=i)
+    size = np.linalg.norm(A, axis=1)
+    top = float(size.max()) if n else 0.0
+    if top == 0.0 or n < 2:
+        return np.zeros((0, 2, 3))
+    sc = pow2_scale(float(np.abs(P).max()))
+    Ps = P / sc
+    d = float(k_nearest_neighbors(Ps, 1).distances.mean())
+    h = d * np.sqrt(max(n / count, 1.0))
+    cells = np.floor((Ps - Ps.min(axis=0)) / h).astype(np.int64)
+    _, first = np.unique(cells, axis=0, return_index=True)
+    pick = np.sort(first)
+    pick = pick[size[pick] > 0]
+    D = A[pick] / top * (0.7 * h)
+    Q = Ps[pick]
+    side = np.cross(D, np.array([0.0, 0.0, 1.0]))
+    sn = np.linalg.norm(side, axis=1, keepdims=True)
+    side = np.where(sn > 0, side / np.where(sn > 0, sn, 1.0), 0.0) * np.linalg.norm(
+        D, axis=1, keepdims=True)
+    tip = Q + D
+    back, wing = 0.35 * np.cos(0.45) * D, 0.35 * np.sin(0.45) * side
+    out = np.empty((3 * pick.size, 2, 3))
+    out[0::3, 0], out[0::3, 1] = Q, tip
+    out[1::3, 0], out[1::3, 1] = tip, tip - back + wing
+    out[2::3, 0], out[2::3, 1] = tip, tip - back - wing
+    return out * sc
+
+
+def _cloud_data(Vf: FloatArray, n: int, normals: Any, point_radius: Any, fscale: float,
+                radius: float) -> dict[str, Any]:
+    """Splat radius (page units) and packed unit normals (14-bit) of a point cloud."""
+    from .._validate import as_real
+    from ..pointcloud import k_nearest_neighbors, pca_normals
+    from .points import _SPACING_FRACTION, _as_normals
+
+    if point_radius is not None:
+        r = as_real(point_radius, "point_radius")
+        if not (r > 0 and np.isfinite(r)):
+            raise ParameterError(f"`point_radius` must be positive; got {r}",
+                                 parameter="point_radius")
+        rp = min(r / fscale / radius, 1.0)
+    elif n >= 2:
+        rp = _SPACING_FRACTION * float(k_nearest_neighbors(Vf, 1).distances.mean()) / radius
+    else:
+        rp = 0.05
+    if normals is not None:
+        N = _as_normals(normals, n)
+    elif n >= 4:
+        N = pca_normals(Vf, min(10, n - 1), orient=False)
+    else:
+        N = np.zeros((n, 3))
+    Nq = np.round((np.clip(N, -1.0, 1.0) + 1.0) * (_QP / 2)).astype(np.uint16)
+    return {"point_radius": float(rp), "normals": _pack(Nq.T, "<u2"),
+            "has_normals": bool(np.any(N != 0))}
 
 
 @mesh_function
@@ -263,6 +408,11 @@ def write_viewer(
     labels: Mapping[str, str] | None = None,
     scales: Mapping[str, ColorScale] | None = None,
     front: Any = "auto",
+    edges: ArrayLike | None = None,
+    vectors: ArrayLike | None = None,
+    lines: ArrayLike | None = None,
+    normals: ArrayLike | None = None,
+    point_radius: float | None = None,
 ) -> Path:
     r"""Write one self-contained HTML page that shows a mesh and its fields in 3-D.
 
@@ -357,7 +507,8 @@ def write_viewer(
     page = viewer_html(
         V, F, fields, title=title, default_field=default_field, limits=limits,
         diverging=diverging, cmap=cmap, isolines=isolines, labels=labels, scales=scales,
-        front=front,
+        front=front, edges=edges, vectors=vectors, lines=lines, normals=normals,
+        point_radius=point_radius,
     )
     out = Path(path)
     out.write_text(page, encoding="utf-8")
@@ -431,7 +582,7 @@ _SCRIPT = r"""
     api.error = String(msg);
     document.getElementById("message").textContent = api.error;
   }
-  var TYPES = { u2: Uint16Array, u4: Uint32Array };
+  var TYPES = { u2: Uint16Array, u4: Uint32Array, f4: Float32Array };
   // inverse of ddgkit's packing: base64 -> inflate -> byte planes -> running sum
   function unpack(entry) {
     var bin = atob(entry.data), bytes = new Uint8Array(bin.length);
@@ -457,22 +608,33 @@ _SCRIPT = r"""
   }
 
   var n = data.n, m = data.m, P, I, N;
+  // overlays: polygon edges (vertex pairs) and segments (arrows, then lines)
+  var edgeVao = null, segVao = null, nSeg = (data.n_arrows || 0) + (data.n_lines || 0);
+  api.kind = data.cloud ? "points" : "mesh";
+  api.counts = { vertices: n, faces: m, edges: data.n_edges || 0,
+                 arrows: data.n_arrows || 0, lines: data.n_lines || 0 };
+  api.edges = (data.n_edges || 0) > 0; api.vectors = nSeg > 0;
   var VS = "#version 300 es\n" +
     "in vec3 aPos; in vec3 aNor; in float aVal; in float aBad;\n" +
-    "uniform mat4 uModelView; uniform mat4 uProj;\n" +
+    "uniform mat4 uModelView; uniform mat4 uProj; uniform float uPointPx;\n" +
     "out vec3 vNor; out float vVal; out float vBad;\n" +
     "void main() {\n" +
     "  vNor = mat3(uModelView) * aNor; vVal = aVal; vBad = aBad;\n" +
     "  gl_Position = uProj * (uModelView * vec4(aPos, 1.0));\n" +
+    "  gl_PointSize = max(uPointPx / gl_Position.w, 1.5);\n" +
     "}\n";
   var FS = "#version 300 es\nprecision highp float;\n" +
     "in vec3 vNor; in float vVal; in float vBad;\n" +
     "uniform sampler2D uMap; uniform float uLo; uniform float uHi; uniform vec3 uBadColor;\n" +
     "uniform bool uHasField; uniform bool uIso; uniform float uLevels;\n" +
+    "uniform int uMode; uniform vec3 uLineColor;\n" +
     "out vec4 outColor;\n" +
     "void main() {\n" +
-    "  vec3 nrm = normalize(vNor);\n" +
-    "  float lam = abs(dot(nrm, normalize(vec3(-0.35, 0.45, 1.0))));\n" +
+    "  if (uMode == 2) { outColor = vec4(uLineColor, 1.0); return; }\n" +
+    "  if (uMode == 1) { vec2 q = gl_PointCoord * 2.0 - 1.0; if (dot(q, q) > 1.0) discard; }\n" +
+    "  float lam = 1.0;\n" +
+    "  if (length(vNor) > 1e-6)\n" +
+    "    lam = abs(dot(normalize(vNor), normalize(vec3(-0.35, 0.45, 1.0))));\n" +
     "  vec3 col = vec3(0.78, 0.78, 0.80);\n" +
     "  if (uHasField) {\n" +
     "    float t = (vVal - uLo) / (uHi - uLo);\n" +
@@ -506,7 +668,7 @@ _SCRIPT = r"""
   gl.useProgram(prog);
   var loc = {};
   ["uModelView", "uProj", "uMap", "uLo", "uHi", "uHasField", "uIso", "uLevels",
-   "uBadColor"].forEach(function (u) { loc[u] = gl.getUniformLocation(prog, u); });
+   "uBadColor", "uMode", "uPointPx", "uLineColor"].forEach(function (u) { loc[u] = gl.getUniformLocation(prog, u); });
 
   function buffer(target, array) {
     var buf = gl.createBuffer();
@@ -618,7 +780,28 @@ _SCRIPT = r"""
     gl.uniformMatrix4fv(loc.uProj, false, perspective(w / h));
     gl.uniform1i(loc.uIso, api.isolines ? 1 : 0);
     gl.bindVertexArray(vao);
-    gl.drawElements(gl.TRIANGLES, 3 * m, gl.UNSIGNED_INT, 0);
+    if (data.cloud) {
+      // splat diameter in pixels: 2 r (f / w) (h / 2), f = 1 / tan(fov / 2)
+      gl.uniform1i(loc.uMode, 1);
+      gl.uniform1f(loc.uPointPx, data.point_radius * h / Math.tan(fov / 2));
+      gl.drawArrays(gl.POINTS, 0, n);
+    } else {
+      gl.uniform1i(loc.uMode, 0);
+      gl.enable(gl.POLYGON_OFFSET_FILL); gl.polygonOffset(1, 1);  // lines on top
+      gl.drawElements(gl.TRIANGLES, 3 * m, gl.UNSIGNED_INT, 0);
+      gl.disable(gl.POLYGON_OFFSET_FILL);
+    }
+    if (edgeVao && api.edges) {
+      gl.uniform1i(loc.uMode, 2); gl.uniform3f(loc.uLineColor, 0.12, 0.12, 0.12);
+      gl.bindVertexArray(edgeVao);
+      gl.drawElements(gl.LINES, 2 * data.n_edges, gl.UNSIGNED_INT, 0);
+    }
+    if (segVao && api.vectors) {
+      gl.uniform1i(loc.uMode, 2); gl.uniform3f(loc.uLineColor, 0.05, 0.05, 0.05);
+      gl.bindVertexArray(segVao);
+      gl.drawArrays(gl.LINES, 0, 2 * nSeg);
+    }
+    gl.bindVertexArray(vao);
     gl.finish();
     api.frames += 1;
   }
@@ -703,6 +886,8 @@ _SCRIPT = r"""
     yaw = y; pitch = p; if (z) zoom = z; draw();
   };
   api.view = function () { return [yaw, pitch, zoom]; };
+  api.showEdges = function (on) { api.edges = !!on && !!edgeVao; draw(); return api.edges; };
+  api.showVectors = function (on) { api.vectors = !!on && !!segVao; draw(); return api.vectors; };
 
   // picking: a ray through the pixel, nearest triangle hit (Moller-Trumbore), nearest corner
   var picked = document.getElementById("readout");
@@ -722,6 +907,20 @@ _SCRIPT = r"""
     }
     var o = back([0, 0, dist]), d = back([dx, dy, -1]);
     var best = Infinity, bf = -1, bu = 0, bv = 0;
+    if (data.cloud) {  // the nearest point whose splat the ray passes through
+      var dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2], r2 = Math.pow(data.point_radius, 2);
+      var bi = -1;
+      for (var i = 0; i < n; i++) {
+        var wx = P[3 * i] - o[0], wy = P[3 * i + 1] - o[1], wz = P[3 * i + 2] - o[2];
+        var tt = (wx * d[0] + wy * d[1] + wz * d[2]) / dd;
+        var ex = wx - tt * d[0], ey = wy - tt * d[1], ez = wz - tt * d[2];
+        if (tt > 0 && ex * ex + ey * ey + ez * ez <= r2 * 2.25 && tt < best) { best = tt; bi = i; }
+      }
+      if (bi < 0) { readout(null); return null; }
+      var phit = { vertex: bi, face: -1, value: current ? fieldValues[current.name][bi] : null };
+      readout(phit);
+      return phit;
+    }
     for (var f = 0; f < m; f++) {
       var a = 3 * I[3 * f], b = 3 * I[3 * f + 1], c = 3 * I[3 * f + 2];
       var e1x = P[b] - P[a], e1y = P[b + 1] - P[a + 1], e1z = P[b + 2] - P[a + 2];
@@ -799,7 +998,11 @@ _SCRIPT = r"""
     api.setLimits(null); });
 
   // decode the mesh, build normals and buffers, then show the first field
-  Promise.all([unpack(data.positions)].concat(data.indices.map(unpack))).then(function (arrays) {
+  var more = [data.normals ? unpack(data.normals) : Promise.resolve(null),
+              data.edges ? Promise.all(data.edges.map(unpack)) : Promise.resolve(null),
+              data.segments ? unpack(data.segments) : Promise.resolve(null)];
+  Promise.all([unpack(data.positions)].concat(data.indices.map(unpack), more))
+  .then(function (arrays) {
     var q = arrays[0], scale = 2 / data.plevels;
     P = new Float32Array(3 * n);
     for (var i = 0; i < n; i++)
@@ -819,10 +1022,31 @@ _SCRIPT = r"""
       N[b] += nx; N[b + 1] += ny; N[b + 2] += nz;
       N[cc] += nx; N[cc + 1] += ny; N[cc + 2] += nz;
     }
+    var nq = arrays[4], eq = arrays[5], sq = arrays[6];
+    if (nq) {  // a point cloud's normals, 14-bit like the positions
+      for (var i2 = 0; i2 < n; i2++)
+        for (var c2 = 0; c2 < 3; c2++) N[3 * i2 + c2] = nq[c2 * n + i2] * scale - 1;
+      if (!data.has_normals) N = new Float32Array(3 * n);
+    }
     gl.bindVertexArray(vao);
-    attribute("aPos", buffer(gl.ARRAY_BUFFER, P), 3);
+    var posBuf = buffer(gl.ARRAY_BUFFER, P);
+    attribute("aPos", posBuf, 3);
     attribute("aNor", buffer(gl.ARRAY_BUFFER, N), 3);
     buffer(gl.ELEMENT_ARRAY_BUFFER, I);
+    if (eq) {
+      var E = new Uint32Array(2 * data.n_edges);
+      for (var e = 0; e < data.n_edges; e++) { E[2 * e] = eq[0][e]; E[2 * e + 1] = eq[0][e] + eq[1][e]; }
+      edgeVao = gl.createVertexArray(); gl.bindVertexArray(edgeVao);
+      attribute("aPos", posBuf, 3);
+      buffer(gl.ELEMENT_ARRAY_BUFFER, E);
+    }
+    if (sq) {  // planar: all x, then all y, then all z
+      var k = 2 * nSeg, S = new Float32Array(3 * k);
+      for (var j = 0; j < k; j++) for (var c3 = 0; c3 < 3; c3++) S[3 * j + c3] = sq[c3 * k + j];
+      segVao = gl.createVertexArray(); gl.bindVertexArray(segVao);
+      attribute("aPos", buffer(gl.ARRAY_BUFFER, S), 3);
+    }
+    gl.bindVertexArray(vao);
     zeroVals = buffer(gl.ARRAY_BUFFER, new Float32Array(n));
     // "page.html#field=NAME" opens on that field
     var start = data.default, hash = decodeURIComponent(location.hash.slice(1));

@@ -57,8 +57,8 @@ def test_point_cloud_errors(tmp_path, points, capsys):
     assert "use --method heat" in capsys.readouterr().err
     assert main(["geodesic", str(path), "--source", "1500"]) == 1
     assert "1500 points, numbered 0 to 1499" in capsys.readouterr().err
-    assert main(["geodesic", str(path), "--plot", str(tmp_path / "a.png")]) == 1
-    assert "not available" in capsys.readouterr().err
+    assert main(["geodesic", str(path), "--plot", str(tmp_path / "a.txt")]) == 1
+    assert "must end in .png" in capsys.readouterr().err
     Q = points.copy()
     Q[7] = Q[1]
     np.save(path, Q)

@@ -5,6 +5,12 @@ every per-vertex quantity it can compute (curvatures, ...) through the table
 :data:`FIELD_SOURCES`; extend that table to add fields to the viewer and to
 ``ddgkit render --field``. Arrays saved with ``numpy.save`` can be added with
 ``--values NAME=FILE.npy``.
+
+A point file (``.xyz``, ``.txt``, ``.pts``, ``.npy``, a ``.ply`` without faces) is
+shown as splats, with the ``--values`` fields only (the computed fields need
+faces). ``--polygons`` keeps the polygons of an OBJ, OFF or PLY file: they are
+shaded through a fan triangulation (on which the fields are computed) and
+their own edges are drawn as lines (``--no-edges`` leaves them out).
 """
 
 from __future__ import annotations
@@ -28,6 +34,7 @@ from ._common import (
     check_output,
     field_name,
     field_type,
+    read_input_arg,
     read_mesh_arg,
 )
 
@@ -336,6 +343,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--limits", default="robust",
                    help="colour limits: 'robust' (2-98 percentile, default), 'minmax' or LO,HI "
                    "(write --limits=LO,HI when LO is negative)")
+    p.add_argument("--polygons", action="store_true",
+                   help="keep polygon faces and draw their edges (OBJ, OFF, PLY)")
+    p.add_argument("--vectors", metavar="FILE.npy",
+                   help="an (n, 3) array of per-vertex vectors drawn as arrows")
     add_reporting(p)
     p.set_defaults(func=run)
 
@@ -371,14 +382,42 @@ def run(args: argparse.Namespace) -> int:
 
     rep = Reporter("view", args)
     out = Path(args.output) if args.output else Path(Path(args.mesh).stem + ".html")
-    check_output(str(out), None, [args.mesh] + [v.partition("=")[2] for v in args.values])
-    m = read_mesh_arg(args, rep)  # validated once; the functions below get its arrays
-    V, F = m.V, m.F
+    vectors_file = getattr(args, "vectors", None)
+    check_output(str(out), None, [args.mesh] + [v.partition("=")[2] for v in args.values]
+                 + ([vectors_file] if vectors_file else []))
+    edges = None
+    kind = "mesh"
+    if getattr(args, "polygons", False) and args.mesh != SPOT:
+        from ..io import read_mesh
+        from ..render.polygons import fan_triangles
+
+        rep.step(f"reading the polygons of {printable(args.mesh)}")
+        pm = read_mesh(args.mesh, polygons=True)
+        V, F = pm.V, fan_triangles(pm)[0]
+        edges, kind = pm.edges, "polygons"
+    else:
+        m, pts = read_input_arg(args, rep)  # validated once; the functions below get its arrays
+        if m is None:
+            assert pts is not None
+            if args.field:
+                raise ParameterError("--field: the computed fields need faces; a point file "
+                                     "takes --values NAME=FILE.npy", parameter="field")
+            V, F, kind = pts, np.zeros((0, 3), dtype=np.int64), "points"
+        else:
+            V, F = m.V, m.F
     limits = _parse_limits(args.limits)
     extra = dict(load_values(spec, {"vertices": V.shape[0]}) for spec in args.values)
+    vectors = None
+    if vectors_file:
+        vectors = np.load(vectors_file, allow_pickle=False)
+        if vectors.shape != (V.shape[0], 3):
+            raise ParameterError(f"--vectors {printable(vectors_file)}: must be an "
+                                 f"({V.shape[0]}, 3) array; got shape {vectors.shape}",
+                                 parameter="vectors")
     notes: list[str] = []
-    computed = default_fields(V, F, args.field, source=args.source, errors=notes,
-                              progress=lambda name: rep.step(f"computing {name}"))
+    computed = {} if kind == "points" else default_fields(
+        V, F, args.field, source=args.source, errors=notes,
+        progress=lambda name: rep.step(f"computing {name}"))
     for note in notes:
         rep.note(f"skipped {printable(note)}")
     fields = {name: values for name, (values, _) in computed.items()}
@@ -395,7 +434,8 @@ def run(args: argparse.Namespace) -> int:
               for name, power in FIELD_LENGTH_POWER.items() if name in computed}
     rep.step(f"writing {printable(out)}")
     write_viewer(out, V, F, fields, title=title, labels=labels, isolines=args.isolines,
-                 limits=limits, scales=scales)
-    summary = {"mesh": args.mesh, "n_vertices": int(V.shape[0]), "n_faces": int(F.shape[0]),
+                 limits=limits, scales=scales, edges=edges, vectors=vectors)
+    summary = {"mesh": args.mesh, "kind": kind, "n_vertices": int(V.shape[0]),
+               "n_faces": int(F.shape[0]), "n_edges": None if edges is None else len(edges),
                "fields": list(fields), "skipped": notes, "output": str(out)}
     return rep.done(summary, [f"wrote {printable(out)}"])

@@ -149,6 +149,7 @@ EXTRAS: dict[str, Callable[[int], tuple[tuple, dict]]] = {
     "point_cloud_eigenpairs": lambda n: ((3,), {}),
     "point_cloud_heat_distance": lambda n: (([0],), {}),
     "point_cloud_smoothing": lambda n: ((), {"dt": 1e-3}),
+    "render_points": lambda n: ((), {"width": 24, "height": 16, "supersample": 1}),
     # curves that need a plane or a closed curve get those inputs (see CURVE_INPUT)
 }
 
@@ -157,7 +158,7 @@ POINT_CLOUD_FUNCS = {
     "as_points", "k_nearest_neighbors", "pca_normals", "orient_normals",
     "point_cloud_triangles", "point_cloud_triangulation", "point_cloud_laplacian",
     "PointCloudHeatSolver", "point_cloud_heat_distance", "point_cloud_eigenpairs",
-    "point_cloud_smoothing",
+    "point_cloud_smoothing", "render_points",
 }
 
 #: polyline functions that only accept plane curves or closed curves

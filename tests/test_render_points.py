@@ -105,9 +105,12 @@ def test_clouds_near_the_float64_limit():
 def test_empty_one_point_and_bad_clouds():
     with pytest.raises(MeshError, match="0 points"):
         render_points(np.zeros((0, 3)))
-    # a single point has no spacing: it fills its view as one disc
-    img = render_points([[1e200, -3.0, 7.0]], width=100, height=100, supersample=1)
-    assert covered(img).mean() == pytest.approx(np.pi * 0.46**2, rel=0.05)
+    with pytest.raises(MeshError, match="1 points, fewer than the 2"):  # no spacing
+        render_points([[1e200, -3.0, 7.0]])
+    # two points: each a disc of twice their distance, the pair framed as the views share
+    img = render_points([[0, 0, 0], [1e200, 0, 0]], width=300, height=100, supersample=1,
+                        shading=False)
+    assert covered(img).sum() > 0.25 * 300 * 100
     with pytest.raises(MeshError, match="point 2"):
         render_points([[0, 0, 0], [1, 0, 0], [np.nan, 0, 0]])
     with pytest.raises(MeshError, match="equal|duplicate|same"):

@@ -195,8 +195,8 @@ def add_mesh(p: argparse.ArgumentParser) -> None:
     """
     p.add_argument("mesh", nargs="?", default=SPOT, metavar="MESH",
                    help="mesh file (.obj, .off, .ply, .stl) or 'spot', the built-in cow "
-                   "(default: spot); geodesic, spectrum, smooth, render and view also take a point cloud "
-                   "(.xyz, .txt, .pts, .npy, or a .ply without faces)")
+                   "(default: spot); geodesic, spectrum, smooth, render and view also take a "
+                   "point cloud (.xyz, .txt, .pts, .npy, or a .ply without faces)")
     p.add_argument("--triangulate", action="store_true",
                    help="split polygon faces into triangles while reading (without it a "
                    "polygon is an error)")

@@ -54,8 +54,6 @@ __all__ = ["render_points", "render_points_png"]
 _SPACING_FRACTION = 2.0
 #: the smallest splat radius, in output pixels (so that a sparse cloud still shows)
 _MIN_RADIUS_PX = 0.75
-#: radius of the disc of a single point, in the unit frame (it fills its view)
-_LONE_RADIUS = 0.5
 
 
 def _as_normals(N: ArrayLike, n: int) -> FloatArray:
@@ -173,7 +171,7 @@ def render_points(
     Parameters
     ----------
     P : (n, 3) array_like of float
-        The points (finite, distinct; ``n >= 1``).
+        The points (finite, distinct; ``n >= 2``).
     values : (n,) array_like of float, optional
         A value per point shown as colour (``+inf``: unreachable, grey and
         named on the colour bar; NaN and ``-inf`` are errors). Without it the
@@ -211,8 +209,8 @@ def render_points(
     Raises
     ------
     MeshError
-        On an invalid cloud (no points, a non-finite or repeated point: names
-        it), or when a view would show fewer than
+        On an invalid cloud (fewer than 2 points, a non-finite or repeated
+        point: names it), or when a view would show fewer than
         :data:`~ddgkit.render.raster.MIN_MESH_PIXELS` pixels of points.
     ParameterError
         On a wrong length or a NaN in ``values`` or ``normals`` (names the
@@ -228,7 +226,8 @@ def render_points(
     -----
     The cloud is first scaled by an exact power of two to unit size, so
     clouds near ``1e-300`` or ``1e300`` draw as well as unit ones. A single
-    point has no spacing: it fills its view as one disc. Cost:
+    point is refused, as by every point-cloud function: it has no spacing to
+    size a splat by (give two points and ``radius``). Cost:
     ``O(n log n)`` for the spacing and the normals (k-d tree), plus
     ``O(n r_s^2)`` for splats ``r_s`` samples in radius, plus the pixels.
 
@@ -243,7 +242,7 @@ def render_points(
     >>> bool((img[24, 32] != 255).any()), bool((img[0, 0] == 255).all())
     (True, True)
     """
-    Pv = as_points(P, min_points=1)
+    Pv = as_points(P)  # at least 2 points: one has no spacing to size its splat
     n = Pv.shape[0]
     width = as_count(width, "width", minimum=8)
     height = as_count(height, "height", minimum=8)
@@ -269,7 +268,7 @@ def render_points(
     view_list = parse_views(views)
     color_scale(np.zeros(0), limits)  # validate `limits` even without values
     front_angles = (0.0, 0.0) if isinstance(front, str) and front == "auto" else \
-        resolve_front(front, None, None)
+        resolve_front(front, np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64))
     mark_ids = None if marks is None else as_indices(marks, n, name="marks")
     N = None if normals is None else _as_normals(normals, n)
     rad = None
@@ -311,10 +310,8 @@ def render_points(
             raise ParameterError(f"`radius` {rad} is out of range for points of size "
                                  f"{fscale:g}", parameter="radius")
         rf = min(rf, 4.0)  # beyond twice the cloud's size a disc shows nothing new
-    elif n >= 2:
-        rf = _SPACING_FRACTION * float(k_nearest_neighbors(Pf, 1).distances.mean())
     else:
-        rf = _LONE_RADIUS
+        rf = _SPACING_FRACTION * float(k_nearest_neighbors(Pf, 1).distances.mean())
     if N is None and n >= 4:
         N = pca_normals(Pf, min(10, n - 1), orient=False)
     if shading and N is not None:

@@ -608,11 +608,11 @@ def _compose(
     bg: FloatArray, lay: dict[str, Any] | None, cs: ColorScale | None, what: str,
     why: str | None,
 ) -> RenderedImage:
-    """Render every view (``one_view(i, fit)`` gives supersampled premultiplied RGB, coverage
-    and visible marks), tile them over the background, then the colour bar, titles and marks.
+    """Render every view, tile them over the background, add colour bar, titles and marks.
 
-    A view showing fewer than :data:`MIN_MESH_PIXELS` pixels raises MeshError (``why`` says
-    the likely cause; None turns the check off).
+    ``one_view(i, fit)`` gives a view's supersampled premultiplied RGB, its coverage
+    and its visible marks. A view showing fewer than :data:`MIN_MESH_PIXELS` pixels
+    raises MeshError (``why`` says the likely cause; None turns the check off).
     """
     ss, pw, ph, th, cols = fr.ss, fr.pw, fr.ph, fr.th, fr.cols
     mh = ph - th

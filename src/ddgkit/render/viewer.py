@@ -668,7 +668,8 @@ _SCRIPT = r"""
   gl.useProgram(prog);
   var loc = {};
   ["uModelView", "uProj", "uMap", "uLo", "uHi", "uHasField", "uIso", "uLevels",
-   "uBadColor", "uMode", "uPointPx", "uLineColor"].forEach(function (u) { loc[u] = gl.getUniformLocation(prog, u); });
+   "uBadColor", "uMode", "uPointPx", "uLineColor"].forEach(function (u) {
+    loc[u] = gl.getUniformLocation(prog, u); });
 
   function buffer(target, array) {
     var buf = gl.createBuffer();
@@ -1035,7 +1036,9 @@ _SCRIPT = r"""
     buffer(gl.ELEMENT_ARRAY_BUFFER, I);
     if (eq) {
       var E = new Uint32Array(2 * data.n_edges);
-      for (var e = 0; e < data.n_edges; e++) { E[2 * e] = eq[0][e]; E[2 * e + 1] = eq[0][e] + eq[1][e]; }
+      for (var e = 0; e < data.n_edges; e++) {
+        E[2 * e] = eq[0][e]; E[2 * e + 1] = eq[0][e] + eq[1][e];
+      }
       edgeVao = gl.createVertexArray(); gl.bindVertexArray(edgeVao);
       attribute("aPos", posBuf, 3);
       buffer(gl.ELEMENT_ARRAY_BUFFER, E);

@@ -8,6 +8,11 @@ range), split into byte planes, compressed with zlib and written as base64;
 the page inflates them with the browser's own ``DecompressionStream``. A
 140k-vertex mesh with ten fields takes under a quarter of the float32 page.
 
+A point cloud (no faces) is drawn as splats (``gl.POINTS`` cut to discs, as
+large as :func:`~ddgkit.render.render_points` draws them, shaded by PCA
+normals), polygon edges (``edges=``) and vector arrows (``vectors=``) as
+depth-tested lines over the surface.
+
 The page's script (written for ddgkit, below) draws them with WebGL 2. It
 opens on the mesh's front (:func:`ddgkit.render.front_view`, the view the PNG
 renderer calls ``"front"``); drag orbits, the wheel zooms, double-click
@@ -31,7 +36,9 @@ For programs and tests the page exposes ``window.ddgkitViewer`` with
 ``setLimits(lo, hi)`` (``null`` restores the field's own),
 ``pick(x, y)`` (the vertex and value under canvas pixel ``(x, y)``, also
 shown in the panel, or null), ``pixels()`` (the canvas as base64 RGBA,
-bottom row first) and ``frames`` (frames drawn). Opening
+bottom row first), ``frames`` (frames drawn), ``kind`` (``"mesh"`` or
+``"points"``), ``counts`` (vertices, faces, edges, arrows, lines) and
+``showEdges(on)`` / ``showVectors(on)`` (the overlays). Opening
 ``page.html#field=NAME`` starts on that field.
 """
 
@@ -434,7 +441,9 @@ def write_viewer(
     V : (n, 3) array_like of float
         Vertex positions.
     F : (m, 3) array_like of int
-        Triangles.
+        Triangles. With no rows (``np.zeros((0, 3), int)``) ``V`` is a point
+        cloud, drawn as splats: discs facing the camera, shaded by
+        ``normals``.
     fields : mapping of str to (n,) array_like of float, optional
         Named per-vertex fields, shown in this order in the selector. With no
         fields the mesh is drawn plain grey. ``+inf`` marks unreachable
@@ -464,7 +473,26 @@ def write_viewer(
         ``limits``, ``diverging`` and ``cmap`` for those fields.
     front : "auto", "world", a view name or (azimuth, elevation)
         The view the page opens on (and returns to on double-click), as in
-        :func:`~ddgkit.render.render_mesh`.
+        :func:`~ddgkit.render.render_mesh`; ``"auto"`` is ``"world"`` for a
+        point cloud.
+    edges : (e, 2) array_like of int, optional
+        Vertex pairs drawn as dark lines over the surface, e.g. the polygon
+        edges of a :class:`~ddgkit.PolygonMesh` (``P.edges``) with ``F`` its
+        :func:`~ddgkit.render.fan_triangles`.
+    vectors : (n, 3) array_like of float, optional
+        A vector per vertex drawn as arrows: on a mesh those of
+        :func:`~ddgkit.render.tangent_arrows` (about 300, lifted off the
+        surface); on a point cloud one arrow per cell of side
+        ``h = d sqrt(n / 300)`` (``d`` the mean nearest-neighbour distance),
+        ``0.7 h`` long for the longest vector.
+    lines : (k, 2, 3) array_like of float, optional
+        More segments in the coordinates of ``V`` (a path), drawn with the arrows.
+    normals : (n, 3) array_like of float, optional
+        Point cloud only: normals for the shading (default PCA normals of 10
+        neighbours; fewer than 4 points are drawn unlit).
+    point_radius : float, optional
+        Point cloud only: splat radius in the units of ``V`` (default twice the
+        mean nearest-neighbour distance, as :func:`~ddgkit.render.render_points`).
 
     Returns
     -------
@@ -477,7 +505,9 @@ def write_viewer(
         On an invalid mesh (names the face or vertex).
     ParameterError
         On a field of the wrong length or with a non-finite value (names the
-        field and the vertex), an unknown ``default_field`` or ``cmap``.
+        field and the vertex), an unknown ``default_field`` or ``cmap``, an
+        edge outside the vertices (names the row), ``vectors`` not ``(n, 3)``
+        finite.
     OSError
         If the file cannot be written.
 

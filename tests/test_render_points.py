@@ -240,3 +240,36 @@ def test_polygon_fields_per_vertex_and_per_face():
     edged = render_polygon_mesh(Q, width=120, height=90)
     dark = lambda im: np.all(im < 60, axis=-1)  # noqa: E731
     assert dark(edged).sum() > dark(plain).sum() + 200
+
+
+# -- the viewer's data for clouds, edges and arrows (the browser tests draw them) ------------
+
+
+def _page_data(page):
+    import json
+
+    start = page.index('id="ddgkit-data">') + len('id="ddgkit-data">')
+    return json.loads(page[start : page.index("</script>", start)])
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e150, 1.7e308])
+def test_viewer_frames_clouds_and_arrows_alike_at_any_scale(scale):
+    from ddgkit.render.viewer import _unpack, viewer_html
+
+    P = sphere_points(400)
+    X = np.cross(P, [0.0, 0.0, 1.0])
+    none = np.zeros((0, 3), dtype=np.int64)
+    ref = _page_data(viewer_html(P, none, {"z": P[:, 2]}, vectors=X))
+    got = _page_data(viewer_html(P * scale, none, {"z": P[:, 2]}, vectors=X * scale))
+    assert got["cloud"] and got["n_arrows"] == ref["n_arrows"] > 0
+    assert got["point_radius"] == pytest.approx(ref["point_radius"], rel=1e-9)
+    np.testing.assert_allclose(_unpack(got["segments"]), _unpack(ref["segments"]), atol=1e-6)
+    assert np.array_equal(_unpack(got["positions"]), _unpack(ref["positions"]))
+    V, F = icosphere(1.0, 2)
+    ref = _page_data(viewer_html(V, F, vectors=np.cross(V, [0.0, 0.0, 1.0])))
+    got = _page_data(viewer_html(V * scale, F, vectors=np.cross(V, [0.0, 0.0, 1.0]) * scale))
+    np.testing.assert_allclose(_unpack(got["segments"]), _unpack(ref["segments"]), atol=1e-6)
+    with pytest.raises(ParameterError, match="vectors"):
+        viewer_html(P, none, vectors=np.zeros((399, 3)))
+    with pytest.raises(ParameterError, match="edges"):
+        viewer_html(V, F, edges=[[0, 1, 2]])

@@ -299,6 +299,12 @@ def _overlays(V: FloatArray, F: Any, n: int, cloud: bool, edges: Any, vectors: A
         out["edges"] = [_pack(E[:, 0], "<u4"), _pack(E[:, 1] - E[:, 0], "<u4", delta=False)]
     segs = []
     if vectors is not None:
+        from .._frame import pow2_scale
+
+        a = np.asarray(vectors)
+        if a.dtype.kind in "biuf" and a.size and np.isfinite(a).all() and np.abs(a).max() > 0:
+            # only directions and relative sizes matter: huge vectors cannot overflow
+            vectors = a / pow2_scale(float(np.abs(a).max()))
         if cloud:
             arrows = _cloud_arrows(V, vectors)
         else:

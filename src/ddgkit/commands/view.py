@@ -435,7 +435,11 @@ def run(args: argparse.Namespace) -> int:
     rep.step(f"writing {printable(out)}")
     write_viewer(out, V, F, fields, title=title, labels=labels, isolines=args.isolines,
                  limits=limits, scales=scales, edges=edges, vectors=vectors)
-    summary = {"mesh": args.mesh, "kind": kind, "n_vertices": int(V.shape[0]),
-               "n_faces": int(F.shape[0]), "n_edges": None if edges is None else len(edges),
-               "fields": list(fields), "skipped": notes, "output": str(out)}
+    summary: dict[str, Any] = {"mesh": args.mesh, "n_vertices": int(V.shape[0]),
+                               "n_faces": int(F.shape[0]), "fields": list(fields),
+                               "skipped": notes, "output": str(out)}
+    if kind != "mesh":  # a point file or --polygons (triangle meshes keep their schema)
+        summary["kind"] = kind
+    if edges is not None:
+        summary["n_edges"] = int(len(edges))
     return rep.done(summary, [f"wrote {printable(out)}"])

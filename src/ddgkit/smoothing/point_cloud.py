@@ -131,7 +131,7 @@ def point_cloud_smoothing(P: ArrayLike, u: ArrayLike | None = None, *, dt: float
     try:
         stepper = BackwardEulerStepper(W, m, dt=dts)
     except ParameterError as exc:  # its message speaks of the rescaled dt
-        if exc.parameter == "dt":
+        if getattr(exc, "parameter", None) == "dt":
             raise too_large from None
         raise
     out = stepper.step(U / s if positions else U, k, name="u")

@@ -618,7 +618,11 @@ def test_memory_error_becomes_a_file_format_error(tmp_path, monkeypatch):
         ddg.read_mesh(p)
     assert info.value.path == str(p)
     monkeypatch.undo()
-    monkeypatch.setattr(np, "unique", no_memory)  # merge_vertices runs under the guard too
+    import ddgkit.io.generic as generic_module
+
+    # merge_vertices runs under the guard too
+    monkeypatch.setattr(obj_module, "merge_coincident", no_memory)
+    monkeypatch.setattr(generic_module, "merge_coincident", no_memory)
     with pytest.raises(FileFormatError, match=r"not enough memory"):
         ddg.read_mesh(p, merge_vertices=True)
 

@@ -33,6 +33,7 @@ import math
 import numpy as np
 
 from ._jit import njit
+from .flips import flip_side
 from .geometry import twice_area as _twice_area
 from .tracing import _layout, trace_faces
 
@@ -125,82 +126,38 @@ def _wrap(x, w):  # pragma: no cover - compiled
 
 @njit(cache=True)
 def _flip(F, l, T, phi, rescale, wrap, eid, sideA, sideB, flipped, sa):  # pragma: no cover
-    """Flip the edge of side ``sa`` (its twin must be in another face)."""
+    """Flip the edge of side ``sa`` (:func:`.flips.flip_side`; its twin must be in
+    another face), carrying the edge ids, each edge's two sides and the signposts."""
     sb = T[sa]
     f = sa // 3
     a = sa % 3
     g = sb // 3
     b = sb % 3
-    a1 = (a + 1) % 3
-    a2 = (a + 2) % 3
-    b1 = (b + 1) % 3
-    b2 = (b + 2) % 3
     # f = (p, q, r) with the flipped edge q-r; g = (s, r, q); new f = (p, q, s), g = (s, r, p)
     p = F[f, a]
-    q = F[f, a1]
-    r = F[f, a2]
     sv = F[g, b]
-    e = l[f, a]
-    l_rp = l[f, a1]
-    l_pq = l[f, a2]
-    l_qs = l[g, b1]
-    l_sr = l[g, b2]
-    tw_f = _twice_area(e, l_rp, l_pq)
-    tw_g = _twice_area(e, l_qs, l_sr)
-    # lay the quad out with q-r on the x axis: p above, s below
-    px = (l_pq * l_pq - l_rp * l_rp + e * e) / (2 * e)
-    sx = (l_qs * l_qs - l_sr * l_sr + e * e) / (2 * e)
-    new = math.hypot(px - sx, (tw_f + tw_g) / e)
     ph_p = phi[f, a]
-    ph_r = phi[f, a2]
+    ph_r = phi[f, (a + 2) % 3]
     ph_s = phi[g, b]
-    ph_q = phi[g, b2]
+    ph_q = phi[g, (b + 2) % 3]
     E = eid[sa]
     flipped[E] = True
-    # the four outer sides: old slot -> new slot
-    m0, d0 = 3 * g + b1, 3 * f
-    m1, d1 = 3 * f + a2, 3 * f + 2
-    m2, d2 = 3 * f + a1, 3 * g
-    m3, d3 = 3 * g + b2, 3 * g + 2
-    moved = (m0, m1, m2, m3)
-    dest = (d0, d1, d2, d3)
-    tw = np.empty(4, dtype=np.int64)
+    moved = np.empty(4, dtype=np.int64)
+    dest = np.empty(4, dtype=np.int64)
+    twin = np.empty(4, dtype=np.int64)
+    flip_side(l, F, T, sa, moved, dest, twin)
+    # the four outer sides' edges (eid is not touched by the flip): old slot -> new slot
     ed = np.empty(4, dtype=np.int64)
     slotA = np.empty(4, dtype=np.bool_)
     for i in range(4):
-        y = T[moved[i]]
-        for j in range(4):
-            if y == moved[j]:
-                y = dest[j]
-                break
-        tw[i] = y
         ed[i] = eid[moved[i]]
         slotA[i] = sideA[ed[i]] == moved[i]
-    F[f, 0] = p
-    F[f, 1] = q
-    F[f, 2] = sv
-    F[g, 0] = sv
-    F[g, 1] = r
-    F[g, 2] = p
-    l[f, 0] = l_qs
-    l[f, 1] = new
-    l[f, 2] = l_pq
-    l[g, 0] = l_rp
-    l[g, 1] = new
-    l[g, 2] = l_sr
     for i in range(4):
-        T[dest[i]] = tw[i]
         eid[dest[i]] = ed[i]
-    for i in range(4):
-        y = tw[i]
-        if y >= 0 and y // 3 != f and y // 3 != g:
-            T[y] = dest[i]
         if slotA[i]:
             sideA[ed[i]] = dest[i]
         else:
             sideB[ed[i]] = dest[i]
-    T[3 * f + 1] = 3 * g + 1
-    T[3 * g + 1] = 3 * f + 1
     eid[3 * f + 1] = E
     eid[3 * g + 1] = E
     sideA[E] = 3 * f + 1

@@ -23,7 +23,7 @@ import numpy as np
 from ._jit import njit
 from .geometry import twice_area as _twice_area  # Kahan's Heron formula
 
-__all__ = ["flip_to_delaunay"]
+__all__ = ["flip_side", "flip_to_delaunay"]
 
 
 @njit(cache=True)
@@ -43,6 +43,81 @@ def _cot(l, f, k):
     if k == 1:
         return (q2 + q0 - q1) / tw
     return (q0 + q1 - q2) / tw
+
+
+@njit(cache=True, inline="always")
+def flip_side(l, F, T, sa, moved, dest, twin):
+    """Flip the edge of side ``sa`` in place (its twin ``T[sa]`` in another face).
+
+    Faces ``f = (p, q, r)`` (side ``sa`` opposite ``p``) and ``g = (s, r, q)``
+    become ``f = (p, q, s)`` and ``g = (s, r, p)`` with the new edge ``p-s`` at
+    side 1 of both; its length comes from laying the quad out across ``q-r``
+    (edge lengths only). ``moved[i] -> dest[i]`` (4,) receive where the four
+    outer sides went; ``twin`` (4,) is scratch. ``l``, ``F`` and ``T`` are
+    updated, twins outside the quad included. The one flip of every intrinsic
+    triangulation in ddgkit (Delaunay flips, refinement, FlipOut).
+    """
+    f = sa // 3
+    a = sa % 3
+    sb = T[sa]
+    g = sb // 3
+    b = sb % 3
+    a1 = (a + 1) % 3
+    a2 = (a + 2) % 3
+    b1 = (b + 1) % 3
+    b2 = (b + 2) % 3
+    # face f = (p, q, r) with the flipped edge q-r; face g = (s, r, q)
+    p = F[f, a]
+    q = F[f, a1]
+    r = F[f, a2]
+    sv = F[g, b]
+    e = l[f, a]
+    l_rp = l[f, a1]
+    l_pq = l[f, a2]
+    l_qs = l[g, b1]
+    l_sr = l[g, b2]
+    tw_f = _twice_area(e, l_rp, l_pq)
+    tw_g = _twice_area(e, l_qs, l_sr)
+    px = (l_pq * l_pq - l_rp * l_rp + e * e) / (2 * e)
+    sx = (l_qs * l_qs - l_sr * l_sr + e * e) / (2 * e)
+    new = math.hypot(px - sx, (tw_f + tw_g) / e)
+    # the four outer sides and where they go: f' = (p, q, s), g' = (s, r, p)
+    moved[0] = 3 * g + b1
+    dest[0] = 3 * f
+    moved[1] = 3 * f + a2
+    dest[1] = 3 * f + 2
+    moved[2] = 3 * f + a1
+    dest[2] = 3 * g
+    moved[3] = 3 * g + b2
+    dest[3] = 3 * g + 2
+    for i in range(4):
+        twin[i] = T[moved[i]]
+    for i in range(4):  # a twin among the moved sides moves with them
+        y = twin[i]
+        for j in range(4):
+            if y == moved[j]:
+                twin[i] = dest[j]
+                break
+    F[f, 0] = p
+    F[f, 1] = q
+    F[f, 2] = sv
+    F[g, 0] = sv
+    F[g, 1] = r
+    F[g, 2] = p
+    l[f, 0] = l_qs
+    l[f, 1] = new
+    l[f, 2] = l_pq
+    l[g, 0] = l_rp
+    l[g, 1] = new
+    l[g, 2] = l_sr
+    for i in range(4):
+        T[dest[i]] = twin[i]
+    for i in range(4):
+        y = twin[i]
+        if y >= 0 and y // 3 != f and y // 3 != g:
+            T[y] = dest[i]
+    T[3 * f + 1] = 3 * g + 1
+    T[3 * g + 1] = 3 * f + 1
 
 
 @njit(cache=True)
@@ -80,62 +155,7 @@ def flip_to_delaunay(l, F, T, tol, max_flips):
             continue
         if flips >= max_flips:
             return -1
-        a1 = (a + 1) % 3
-        a2 = (a + 2) % 3
-        b1 = (b + 1) % 3
-        b2 = (b + 2) % 3
-        # face f = (p, q, r) with the flipped edge q-r; face g = (s, r, q)
-        p = F[f, a]
-        q = F[f, a1]
-        r = F[f, a2]
-        sv = F[g, b]
-        e = l[f, a]
-        l_rp = l[f, a1]
-        l_pq = l[f, a2]
-        l_qs = l[g, b1]
-        l_sr = l[g, b2]
-        tw_f = _twice_area(e, l_rp, l_pq)
-        tw_g = _twice_area(e, l_qs, l_sr)
-        px = (l_pq * l_pq - l_rp * l_rp + e * e) / (2 * e)
-        sx = (l_qs * l_qs - l_sr * l_sr + e * e) / (2 * e)
-        new = math.hypot(px - sx, (tw_f + tw_g) / e)
-        # the four outer sides and where they go: f' = (p, q, s), g' = (s, r, p)
-        moved[0] = 3 * g + b1
-        dest[0] = 3 * f
-        moved[1] = 3 * f + a2
-        dest[1] = 3 * f + 2
-        moved[2] = 3 * f + a1
-        dest[2] = 3 * g
-        moved[3] = 3 * g + b2
-        dest[3] = 3 * g + 2
-        for i in range(4):
-            twin[i] = T[moved[i]]
-        for i in range(4):  # a twin among the moved sides moves with them
-            y = twin[i]
-            for j in range(4):
-                if y == moved[j]:
-                    twin[i] = dest[j]
-                    break
-        F[f, 0] = p
-        F[f, 1] = q
-        F[f, 2] = sv
-        F[g, 0] = sv
-        F[g, 1] = r
-        F[g, 2] = p
-        l[f, 0] = l_qs
-        l[f, 1] = new
-        l[f, 2] = l_pq
-        l[g, 0] = l_rp
-        l[g, 1] = new
-        l[g, 2] = l_sr
-        for i in range(4):
-            T[dest[i]] = twin[i]
-        for i in range(4):
-            y = twin[i]
-            if y >= 0 and y // 3 != f and y // 3 != g:
-                T[y] = dest[i]
-        T[3 * f + 1] = 3 * g + 1
-        T[3 * g + 1] = 3 * f + 1
+        flip_side(l, F, T, sa, moved, dest, twin)
         flips += 1
         # the quad's four sides may have become non-Delaunay
         if top + 4 > cap:

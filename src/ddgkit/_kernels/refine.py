@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from ._jit import njit
+from .flips import flip_side
 from .geometry import twice_area as _twice_area  # Kahan's Heron formula
 
 __all__ = ["refine_delaunay", "min_angles", "corner_angles", "twice_areas"]
@@ -133,71 +134,6 @@ def _set_side(T, s, o, f, olds, news):
     T[s] = o
     if o >= 0 and o // 3 != f:
         T[o] = s
-
-
-@njit(cache=True)
-def _flip(l, F, T, sa, dest, moved, twin):
-    # flip the edge of side sa (Delaunay test done by the caller); the four outer
-    # sides' new positions go to dest. Same arithmetic as flips.flip_to_delaunay.
-    sb = T[sa]
-    f = sa // 3
-    a = sa % 3
-    g = sb // 3
-    b = sb % 3
-    a1 = (a + 1) % 3
-    a2 = (a + 2) % 3
-    b1 = (b + 1) % 3
-    b2 = (b + 2) % 3
-    p = F[f, a]
-    q = F[f, a1]
-    r = F[f, a2]
-    sv = F[g, b]
-    e = l[f, a]
-    l_rp = l[f, a1]
-    l_pq = l[f, a2]
-    l_qs = l[g, b1]
-    l_sr = l[g, b2]
-    tw_f = _twice_area(e, l_rp, l_pq)
-    tw_g = _twice_area(e, l_qs, l_sr)
-    px = (l_pq * l_pq - l_rp * l_rp + e * e) / (2 * e)
-    sx = (l_qs * l_qs - l_sr * l_sr + e * e) / (2 * e)
-    new = math.hypot(px - sx, (tw_f + tw_g) / e)
-    moved[0] = 3 * g + b1
-    dest[0] = 3 * f
-    moved[1] = 3 * f + a2
-    dest[1] = 3 * f + 2
-    moved[2] = 3 * f + a1
-    dest[2] = 3 * g
-    moved[3] = 3 * g + b2
-    dest[3] = 3 * g + 2
-    for i in range(4):
-        twin[i] = T[moved[i]]
-    for i in range(4):
-        y = twin[i]
-        for j in range(4):
-            if y == moved[j]:
-                twin[i] = dest[j]
-                break
-    F[f, 0] = p
-    F[f, 1] = q
-    F[f, 2] = sv
-    F[g, 0] = sv
-    F[g, 1] = r
-    F[g, 2] = p
-    l[f, 0] = l_qs
-    l[f, 1] = new
-    l[f, 2] = l_pq
-    l[g, 0] = l_rp
-    l[g, 1] = new
-    l[g, 2] = l_sr
-    for i in range(4):
-        T[dest[i]] = twin[i]
-    for i in range(4):
-        y = twin[i]
-        if y >= 0 and y // 3 != f and y // 3 != g:
-            T[y] = dest[i]
-    T[3 * f + 1] = 3 * g + 1
-    T[3 * g + 1] = 3 * f + 1
 
 
 @njit(cache=True)
@@ -590,7 +526,7 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
                 continue
             if flips >= max_flips:
                 return L[:nf], FF[:nf], TT[: 3 * nf], nv, inserted, flips, -1
-            _flip(L, FF, TT, sa, dest, moved, twin)
+            flip_side(L, FF, TT, sa, moved, dest, twin)
             flips += 1
             stack = _grow_int(stack, top + 4)
             for i in range(4):

@@ -1,0 +1,454 @@
+"""Compiled window propagation of the exact polyhedral distance (internal).
+
+Used by :mod:`ddgkit.geodesics.exact`. Layout (trusted, already validated):
+
+* ``F`` (m, 3) int64 triangles; side ``k`` of face ``f`` runs from corner
+  ``k + 1`` to corner ``k + 2`` (mod 3) and is opposite corner ``k``;
+* ``L`` (m, 3) side lengths; ``CX``, ``CY`` (m, 3): corner ``k`` in the frame
+  of side ``k`` (corner ``k + 1`` at the origin, corner ``k + 2`` at
+  ``(L[f, k], 0)``, ``CY > 0``);
+* ``nbr``, ``nbr_k`` (m, 3): the face across side ``k`` and that side's index
+  there, or -1 (boundary, non-manifold or degenerate: propagation is cut);
+* ``pseudo`` (n,) bool: vertices that may emit windows (saddles, flat,
+  boundary, non-manifold vertices and the sources);
+* ``vf_ptr``, ``vf_face``, ``vf_corner``: CSR map vertex -> (face, corner).
+
+A window lives on side ``k`` of face ``f`` and propagates into ``f``: an
+interval ``[b0, b1]`` of the side (distance from corner ``k + 1``), an
+unfolded source ``(sx, sy)`` with ``sy <= 0`` in the side's frame, and the
+source's own distance ``sig``; a point ``x`` of the interval is at distance
+``sig + |(x, 0) - (sx, sy)|``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import njit
+
+
+@njit(cache=True)
+def vertex_fans(F, n, nbr, vf_ptr, vf_face, vf_corner):
+    """``True`` for vertices whose faces do not form one fan across manifold sides."""
+    m = F.shape[0]
+    stamp = np.full(m, -1, dtype=np.int64)
+    stack = np.empty(max(m, 1), dtype=np.int64)
+    out = np.zeros(n, dtype=np.bool_)
+    for v in range(n):
+        lo = vf_ptr[v]
+        hi = vf_ptr[v + 1]
+        if hi - lo < 2:
+            continue
+        f0 = vf_face[lo]
+        stamp[f0] = v
+        top = 0
+        stack[0] = f0
+        top = 1
+        seen = 1
+        while top > 0:
+            top -= 1
+            f = stack[top]
+            c = 0
+            for j in range(3):
+                if F[f, j] == v:
+                    c = j
+            for s in ((c + 1) % 3, (c + 2) % 3):  # the two sides through v
+                g = nbr[f, s]
+                if g >= 0 and stamp[g] != v:
+                    stamp[g] = v
+                    stack[top] = g
+                    top += 1
+                    seen += 1
+        if seen != hi - lo:
+            out[v] = True
+    return out
+
+
+@njit(cache=True)
+def _grow_f(a):
+    b = np.empty(2 * a.shape[0], dtype=a.dtype)
+    b[: a.shape[0]] = a
+    return b
+
+
+@njit(cache=True)
+def _heap_push(hk, hi, size, key, item):
+    i = size
+    while i > 0:
+        p = (i - 1) >> 1
+        if hk[p] <= key:
+            break
+        hk[i] = hk[p]
+        hi[i] = hi[p]
+        i = p
+    hk[i] = key
+    hi[i] = item
+
+
+@njit(cache=True)
+def _heap_pop(hk, hi, size):
+    """Remove the top of a heap of ``size`` items (the caller read it first)."""
+    size -= 1
+    key = hk[size]
+    item = hi[size]
+    i = 0
+    while True:
+        c = 2 * i + 1
+        if c >= size:
+            break
+        if c + 1 < size and hk[c + 1] < hk[c]:
+            c += 1
+        if hk[c] >= key:
+            break
+        hk[i] = hk[c]
+        hi[i] = hi[c]
+        i = c
+    if size > 0:
+        hk[i] = key
+        hi[i] = item
+
+
+@njit(cache=True)
+def _trim(b0, b1, lth, sx, sy, sig, d0, d1, tol):
+    """Cut the parts of ``[b0, b1]`` where the window loses to a side's endpoints.
+
+    ``d0 + x`` and ``d1 + (lth - x)`` are true path lengths to the point ``x``
+    (through the endpoints, along the side); ``sig + |x - s| - x`` never
+    increases with ``x``, so the part beaten by corner 0 is a prefix and the
+    part beaten by corner 1 a suffix. Returns ``(b0, b1, alive)``.
+    """
+    if sig + math.hypot(b0 - sx, sy) > d0 + b0 + tol:
+        if sig + math.hypot(b1 - sx, sy) > d0 + b1 + tol:
+            return b0, b1, False
+        dd = d0 - sig
+        den = 2.0 * (sx + dd)
+        if den > 0.0:
+            t = (sx * sx + sy * sy - dd * dd) / den
+            if t > b0:
+                b0 = min(t, b1)
+    if sig + math.hypot(b1 - sx, sy) > d1 + (lth - b1) + tol:
+        if sig + math.hypot(b0 - sx, sy) > d1 + (lth - b0) + tol:
+            return b0, b1, False
+        dd = d1 - sig
+        mx = lth - sx
+        den = 2.0 * (mx + dd)
+        if den > 0.0:
+            t = lth - (mx * mx + sy * sy - dd * dd) / den
+            if t < b1:
+                b1 = max(t, b0)
+    return b0, b1, b1 > b0
+
+
+@njit(cache=True)
+def _beaten(t0, t1, sx, sy, sig, px, py, dp, tol):
+    """Whether the window ``[t0, t1]`` loses everywhere to the vertex at ``p``.
+
+    ``dp + |x - p|`` is a true path length when ``p`` is a corner of the face
+    the window enters. The points where ``|x - s| - |x - p| > dp - sig`` form
+    a convex set (one side of a hyperbola branch) when ``dp > sig``, so the
+    window is beaten everywhere when it is beaten at both ends.
+    """
+    c = dp - sig + tol
+    if not c > 0.0:
+        return False
+    if math.hypot(t0 - sx, sy) - math.hypot(t0 - px, py) <= c:
+        return False
+    return math.hypot(t1 - sx, sy) - math.hypot(t1 - px, py) > c
+
+
+@njit(cache=True)
+def _ray_hit(sx, sy, b, ax, ay, qx, qy):
+    """Parameter ``u`` in [0, 1] where the ray from ``s`` through ``(b, 0)`` meets ``a + u (q - a)``."""
+    dx = b - sx
+    dy = -sy
+    num = dx * (sy - ay) - dy * (sx - ax)
+    den = dx * (qy - ay) - dy * (qx - ax)
+    if den == 0.0:
+        return 0.0
+    u = num / den
+    if u < 0.0:
+        return 0.0
+    if u > 1.0:
+        return 1.0
+    return u
+
+
+@njit(cache=True)
+def propagate(F, L, CX, CY, nbr, nbr_k, pseudo, vf_ptr, vf_face, vf_corner,
+              sources, targets, d, tol):
+    """Exact distance from ``sources`` into ``d`` (in place; ``inf`` = unreached).
+
+    With a non-empty ``targets`` the propagation stops once every target's
+    distance is below the smallest key left in the queue. Returns the number
+    of windows created.
+    """
+    n = d.shape[0]
+    cap = 1024
+    wf = np.empty(cap, dtype=np.int64)
+    wk = np.empty(cap, dtype=np.int64)
+    wb0 = np.empty(cap)
+    wb1 = np.empty(cap)
+    wsx = np.empty(cap)
+    wsy = np.empty(cap)
+    wsg = np.empty(cap)
+    free = np.empty(cap, dtype=np.int64)
+    nfree = 0
+    nw = 0  # slots used so far
+    hcap = 1024
+    hk = np.empty(hcap)
+    hi = np.empty(hcap, dtype=np.int64)
+    hsize = 0
+    emitted = np.full(n, np.inf)
+    created = 0
+    for s in sources:
+        d[s] = 0.0
+    for s in sources:
+        if hsize == hcap:
+            hk = _grow_f(hk)
+            hi = _grow_f(hi)
+            hcap = hk.shape[0]
+        _heap_push(hk, hi, hsize, 0.0, -(s + 1))
+        hsize += 1
+    nt = targets.shape[0]
+    bound = -1.0
+    while hsize > 0:
+        key = hk[0]
+        item = hi[0]
+        _heap_pop(hk, hi, hsize)
+        hsize -= 1
+        if nt > 0 and key > bound:
+            bound = 0.0
+            for t in targets:
+                if d[t] > bound:
+                    bound = d[t]
+            if key > bound:
+                break
+        if item < 0:
+            # a vertex emits windows from its (final) distance
+            v = -item - 1
+            dv = d[v]
+            if key > dv or dv >= emitted[v]:
+                continue
+            emitted[v] = dv
+            for p in range(vf_ptr[v], vf_ptr[v + 1]):
+                f = vf_face[p]
+                c = vf_corner[p]
+                c1 = (c + 1) % 3
+                c2 = (c + 2) % 3
+                a = F[f, c1]
+                b = F[f, c2]
+                da = dv + L[f, c2]
+                if da < d[a]:
+                    d[a] = da
+                    if pseudo[a]:
+                        if hsize == hcap:
+                            hk = _grow_f(hk)
+                            hi = _grow_f(hi)
+                            hcap = hk.shape[0]
+                        _heap_push(hk, hi, hsize, da, -(a + 1))
+                        hsize += 1
+                db = dv + L[f, c1]
+                if db < d[b]:
+                    d[b] = db
+                    if pseudo[b]:
+                        if hsize == hcap:
+                            hk = _grow_f(hk)
+                            hi = _grow_f(hi)
+                            hcap = hk.shape[0]
+                        _heap_push(hk, hi, hsize, db, -(b + 1))
+                        hsize += 1
+                g = nbr[f, c]
+                if g < 0:
+                    continue
+                kg = nbr_k[f, c]
+                lg = L[g, kg]
+                if F[g, (kg + 1) % 3] == a:
+                    sx = CX[f, c]
+                else:
+                    sx = lg - CX[f, c]
+                sy = -CY[f, c]
+                b0, b1, ok = _trim(0.0, lg, lg, sx, sy, dv, d[F[g, (kg + 1) % 3]],
+                                   d[F[g, (kg + 2) % 3]], tol)
+                if not ok:
+                    continue
+                if _beaten(b0, b1, sx, sy, dv, CX[g, kg], CY[g, kg], d[F[g, kg]], tol):
+                    continue
+                if nfree > 0:
+                    nfree -= 1
+                    w = free[nfree]
+                else:
+                    if nw == cap:
+                        wf = _grow_f(wf)
+                        wk = _grow_f(wk)
+                        wb0 = _grow_f(wb0)
+                        wb1 = _grow_f(wb1)
+                        wsx = _grow_f(wsx)
+                        wsy = _grow_f(wsy)
+                        wsg = _grow_f(wsg)
+                        free = _grow_f(free)
+                        cap = wf.shape[0]
+                    w = nw
+                    nw += 1
+                wf[w] = g
+                wk[w] = kg
+                wb0[w] = b0
+                wb1[w] = b1
+                wsx[w] = sx
+                wsy[w] = sy
+                wsg[w] = dv
+                created += 1
+                if sx < b0:
+                    lb = dv + math.hypot(b0 - sx, sy)
+                elif sx > b1:
+                    lb = dv + math.hypot(b1 - sx, sy)
+                else:
+                    lb = dv - sy
+                if hsize == hcap:
+                    hk = _grow_f(hk)
+                    hi = _grow_f(hi)
+                    hcap = hk.shape[0]
+                _heap_push(hk, hi, hsize, lb, w)
+                hsize += 1
+            continue
+        # a window propagates across its face
+        w = item
+        f = wf[w]
+        k = wk[w]
+        b0 = wb0[w]
+        b1 = wb1[w]
+        sx = wsx[w]
+        sy = wsy[w]
+        sig = wsg[w]
+        free[nfree] = w
+        nfree += 1
+        k1 = (k + 1) % 3
+        k2 = (k + 2) % 3
+        v0 = F[f, k1]
+        v1 = F[f, k2]
+        vc = F[f, k]
+        lth = L[f, k]
+        b0, b1, ok = _trim(b0, b1, lth, sx, sy, sig, d[v0], d[v1], tol)
+        if not ok:
+            continue
+        cx = CX[f, k]
+        cy = CY[f, k]
+        if _beaten(b0, b1, sx, sy, sig, cx, cy, d[vc], tol):
+            continue
+        xc = sx + (cx - sx) * (-sy) / (cy - sy)
+        if xc >= b0 - tol and xc <= b1 + tol:
+            dc = sig + math.hypot(cx - sx, cy - sy)
+            if dc < d[vc]:
+                d[vc] = dc
+                if pseudo[vc]:
+                    if hsize == hcap:
+                        hk = _grow_f(hk)
+                        hi = _grow_f(hi)
+                        hcap = hk.shape[0]
+                    _heap_push(hk, hi, hsize, dc, -(vc + 1))
+                    hsize += 1
+        for side in range(2):
+            # side 0: corner k+1 (origin) -> corner k (C), the side opposite k2
+            # side 1: corner k (C) -> corner k+2 (lth, 0), the side opposite k1
+            if side == 0:
+                if not b0 < xc:
+                    continue
+                j = k2
+                ax = 0.0
+                u0 = _ray_hit(sx, sy, b0, 0.0, 0.0, cx, cy)
+                u1 = 1.0 if b1 >= xc else _ray_hit(sx, sy, b1, 0.0, 0.0, cx, cy)
+                x0 = u0 * cx
+                y0 = u0 * cy
+                x1 = u1 * cx
+                y1 = u1 * cy
+            else:
+                if not b1 > xc:
+                    continue
+                j = k1
+                ax = lth
+                u0 = 1.0 if b0 <= xc else _ray_hit(sx, sy, b0, lth, 0.0, cx, cy)
+                u1 = _ray_hit(sx, sy, b1, lth, 0.0, cx, cy)
+                x0 = lth + u0 * (cx - lth)
+                y0 = u0 * cy
+                x1 = lth + u1 * (cx - lth)
+                y1 = u1 * cy
+            g = nbr[f, j]
+            if g < 0:
+                continue
+            kg = nbr_k[f, j]
+            lg = L[g, kg]
+            q0 = F[g, (kg + 1) % 3]
+            q1 = F[g, (kg + 2) % 3]
+            # the side's endpoints in this frame: (ax, 0) is v0 or v1, C is vc
+            if q0 == vc:
+                qx0 = cx
+                qy0 = cy
+                qx1 = ax
+                qy1 = 0.0
+            else:
+                qx0 = ax
+                qy0 = 0.0
+                qx1 = cx
+                qy1 = cy
+            ex = qx1 - qx0
+            ey = qy1 - qy0
+            el = math.hypot(ex, ey)
+            ex /= el
+            ey /= el
+            rx = sx - qx0
+            ry = sy - qy0
+            nsx = rx * ex + ry * ey
+            nsy = -abs(ex * ry - ey * rx)
+            t0 = (x0 - qx0) * ex + (y0 - qy0) * ey
+            t1 = (x1 - qx0) * ex + (y1 - qy0) * ey
+            if t0 > t1:
+                t0, t1 = t1, t0
+            if t0 < tol * lg:
+                t0 = 0.0
+            if t1 > lg - tol * lg:
+                t1 = lg
+            if not t1 > t0:
+                continue
+            t0, t1, ok = _trim(t0, t1, lg, nsx, nsy, sig, d[q0], d[q1], tol)
+            if not ok:
+                continue
+            if _beaten(t0, t1, nsx, nsy, sig, CX[g, kg], CY[g, kg], d[F[g, kg]], tol):
+                continue
+            if nfree > 0:
+                nfree -= 1
+                w = free[nfree]
+            else:
+                if nw == cap:
+                    wf = _grow_f(wf)
+                    wk = _grow_f(wk)
+                    wb0 = _grow_f(wb0)
+                    wb1 = _grow_f(wb1)
+                    wsx = _grow_f(wsx)
+                    wsy = _grow_f(wsy)
+                    wsg = _grow_f(wsg)
+                    free = _grow_f(free)
+                    cap = wf.shape[0]
+                w = nw
+                nw += 1
+            wf[w] = g
+            wk[w] = kg
+            wb0[w] = t0
+            wb1[w] = t1
+            wsx[w] = nsx
+            wsy[w] = nsy
+            wsg[w] = sig
+            created += 1
+            if nsx < t0:
+                lb = sig + math.hypot(t0 - nsx, nsy)
+            elif nsx > t1:
+                lb = sig + math.hypot(t1 - nsx, nsy)
+            else:
+                lb = sig - nsy
+            if hsize == hcap:
+                hk = _grow_f(hk)
+                hi = _grow_f(hi)
+                hcap = hk.shape[0]
+            _heap_push(hk, hi, hsize, lb, w)
+            hsize += 1
+    return created

@@ -1,0 +1,322 @@
+"""Exact polyhedral geodesic distance by window propagation (SCOPE G1).
+
+The propagation is compiled with numba in :mod:`ddgkit._kernels.exact_geodesic`,
+imported only when a distance is first computed, so ``import ddgkit`` stays
+free of numba.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._frame import scale_back as _scale_back
+from .._frame import unit_frame as _unit_frame
+from .._typing import ArrayLike, FloatArray, IndexArray
+from .._validate import as_indices, as_mesh, mesh_function
+
+__all__ = ["exact_geodesic_distance", "ExactGeodesicSolver"]
+
+#: a face is cut (treated as absent for unfolding) when one of its heights is
+#: below this fraction of its longest side
+_DEGENERATE_RTOL = 1e-12
+#: vertices whose angle sum exceeds 2 pi minus this emit windows (saddles and
+#: flat vertices, where shortest paths may pass through)
+_FLAT_ATOL = 1e-6
+#: slack (in the unit frame) before a window is cut as beaten by a vertex
+_TRIM_TOL = 1e-12
+
+
+@mesh_function
+def exact_geodesic_distance(
+    V: ArrayLike, F: ArrayLike, sources: ArrayLike, targets: ArrayLike | None = None
+) -> FloatArray:
+    r"""Exact polyhedral geodesic distance from the nearest source vertex (pointwise).
+
+    The length of the shortest path on the surface of the triangle mesh
+    (straight inside each triangle, bending only across edges and through
+    vertices), from the nearest of ``sources`` to every vertex. This is the
+    quantity the approximate methods (:func:`heat_method_distance`,
+    :func:`fast_marching_distance`) estimate, and what pygeodesic and
+    libigl's ``exact_geodesic`` compute.
+
+    Algorithm: continuous Dijkstra by window propagation (Mitchell, Mount and
+    Papadimitriou 1987; Surazhsky et al. 2005). A *window* is an interval of
+    an edge together with the position of its (pseudo-)source ``s`` unfolded
+    into the plane of the next face and the distance :math:`\sigma` of
+    ``s``: a point ``x`` of the interval is at distance
+    :math:`\sigma + \lVert x - s \rVert`. Windows are taken from a binary
+    heap by their smallest distance and propagated across their face,
+    splitting at the opposite vertex. Sources, and vertices where shortest
+    paths may bend (angle sum at least :math:`2\pi`, boundary and
+    non-manifold vertices), emit windows over all their opposite sides.
+    Windows are pruned with the vertex distances, as in the improved
+    Chen-Han algorithm (Xin and Wang 2009) and vertex-oriented triangle
+    propagation (Qin et al. 2016): the parts of a window where
+    :math:`\sigma + \lVert x - s \rVert` exceeds :math:`d_a + \lVert x - a
+    \rVert` for an endpoint ``a`` of its edge are cut (that part of the
+    bound along the edge is a prefix or a suffix of the interval), when the
+    window is made and again when it is taken from the heap.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles. Need not be manifold or oriented: see Notes.
+    sources : int or (s,) array_like of int
+        Source vertices; with several, the distance to the nearest one.
+    targets : int or (t,) array_like of int, optional
+        Only these vertices are wanted: the propagation stops once all of
+        them are final, and only their distances are returned.
+
+    Returns
+    -------
+    d : (n,) or (t,) numpy.ndarray of float64
+        Distance in units of ``V`` (0 at the sources), at every vertex or at
+        ``targets`` in their order. ``+inf`` at vertices no face path joins
+        to a source (the one non-finite value ddgkit returns on purpose).
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed, or distances overflow float64.
+    ParameterError
+        If ``sources`` or ``targets`` is empty or holds a vertex out of range
+        (names the argument and the vertex).
+
+    See Also
+    --------
+    ExactGeodesicSolver : Preprocesses the mesh once for many queries.
+    fast_marching_distance : First-order approximation, faster.
+    heat_method_distance : Approximation from a heat flow, factorised once.
+
+    Notes
+    -----
+    Non-manifold and degenerate input is handled by cutting: propagation
+    never crosses an edge with one face (boundary) or more than two faces
+    (non-manifold), nor enters a face one of whose heights is below
+    ``1e-12`` of its longest side (degenerate). The endpoints of such an
+    edge, and the vertices of such faces, emit windows, so distance still
+    flows around and along them (a path may turn at a vertex of a cut edge,
+    never cross the edge in its interior). A vertex whose faces form several
+    fans (a pinch) emits windows into all of them: paths pass through it.
+    On a manifold mesh nothing is cut and the result is the exact polyhedral
+    distance. Faces need not be consistently oriented.
+
+    Scale: the propagation runs on the positions divided by a power of two
+    near the mesh's extent (exact) and the distances are multiplied back, so
+    coordinates from 1e-300 to 1e300 give the scaled distances.
+
+    Accuracy: agrees with pygeodesic (Kirsanov's implementation of
+    Surazhsky et al.) to about 1e-13 relative on manifold meshes, and with
+    the Euclidean distance on flat meshes to rounding
+    (tests/test_exact_geodesic.py).
+
+    Cost: O(m) preprocessing (edge matching by sorting, O(m log m)); the
+    propagation makes O(m) to O(m^1.5) windows in practice (worst case
+    O(m^2)), each O(log) through the heap. Times against pygeodesic are in
+    ``benchmarks/README.md``.
+
+    References
+    ----------
+    .. [1] J. S. B. Mitchell, D. M. Mount, C. H. Papadimitriou. The discrete
+           geodesic problem. SIAM Journal on Computing 16(4), 1987.
+    .. [2] V. Surazhsky, T. Surazhsky, D. Kirsanov, S. J. Gortler, H. Hoppe.
+           Fast exact and approximate geodesics on meshes. ACM Transactions
+           on Graphics 24(3) (SIGGRAPH), 2005.
+    .. [3] S.-Q. Xin, G.-J. Wang. Improving Chen and Han's algorithm on the
+           discrete geodesic problem. ACM Transactions on Graphics 28(4),
+           2009.
+    .. [4] Y. Qin, X. Han, H. Yu, Y. Yu, J. Zhang. Fast and exact discrete
+           geodesic computation based on triangle-oriented wavefront
+           propagation. ACM Transactions on Graphics 35(4) (SIGGRAPH), 2016.
+
+    Examples
+    --------
+    A flat strip of two triangles: the distance to the far corner is the
+    straight line across both faces.
+
+    >>> V = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
+    >>> F = [[0, 1, 3], [1, 2, 3]]
+    >>> exact_geodesic_distance(V, F, 0).round(12).tolist()
+    [0.0, 1.0, 1.414213562373, 1.0]
+    >>> exact_geodesic_distance(V, F, 0, targets=[2]).round(12).tolist()
+    [1.414213562373]
+    """
+    return ExactGeodesicSolver(V, F).distance(sources, targets)
+
+
+def _side_frames(V: FloatArray, F: IndexArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Side lengths and each corner's position in the frame of its opposite side."""
+    m = F.shape[0]
+    L = np.empty((m, 3))
+    CX = np.empty((m, 3))
+    CY = np.empty((m, 3))
+    for k in range(3):  # three columns, vectorised over faces
+        p0 = V[F[:, (k + 1) % 3]]
+        e = V[F[:, (k + 2) % 3]] - p0
+        w = V[F[:, k]] - p0
+        lk = np.sqrt(np.einsum("ij,ij->i", e, e))
+        safe = np.where(lk > 0, lk, 1.0)
+        L[:, k] = lk
+        CX[:, k] = np.einsum("ij,ij->i", w, e) / safe
+        CY[:, k] = np.linalg.norm(np.cross(w, e), axis=1) / safe
+    return L, CX, CY
+
+
+def _match_sides(F: IndexArray, n: int, cut: np.ndarray) -> tuple[IndexArray, IndexArray]:
+    """The face across each side and that side's index there (-1 when cut)."""
+    m = F.shape[0]
+    a = np.concatenate([F[:, 1], F[:, 2], F[:, 0]])  # side k: corner k+1 -> k+2
+    b = np.concatenate([F[:, 2], F[:, 0], F[:, 1]])
+    key = np.minimum(a, b) * np.int64(n) + np.maximum(a, b)
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    start = np.r_[True, ks[1:] != ks[:-1]]
+    gid = np.cumsum(start) - 1
+    count = np.bincount(gid)
+    nbr = np.full(3 * m, -1, dtype=np.int64)
+    pairs = np.flatnonzero(count[gid] == 2)
+    first = pairs[start[pairs]]  # first side of each pair (in sorted order)
+    s0 = order[first]
+    s1 = order[first + 1]
+    f0 = s0 % m
+    f1 = s1 % m
+    ok = (f0 != f1) & ~cut[f0] & ~cut[f1]
+    s0, s1 = s0[ok], s1[ok]
+    nbr[s0] = s1
+    nbr[s1] = s0
+    # side index s = k * m + f
+    side = np.where(nbr >= 0, nbr, 0)
+    nf = np.where(nbr >= 0, side % m, -1).reshape(3, m).T
+    nk = np.where(nbr >= 0, side // m, -1).reshape(3, m).T
+    return np.ascontiguousarray(nf), np.ascontiguousarray(nk)
+
+
+class ExactGeodesicSolver:
+    """Exact polyhedral distance with the mesh preprocessing done once.
+
+    The constructor validates the mesh, measures the sides, matches the
+    faces across edges (cutting boundary, non-manifold and degenerate ones)
+    and marks the vertices that emit windows; :meth:`distance` then only
+    propagates. See :func:`exact_geodesic_distance` for the method.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Vertex positions.
+    F : (m, 3) array_like of int
+        Triangles.
+
+    Attributes
+    ----------
+    n_windows : int
+        Windows created by the last :meth:`distance` call (0 before).
+
+    Raises
+    ------
+    MeshError
+        If ``V`` or ``F`` is malformed.
+
+    See Also
+    --------
+    exact_geodesic_distance : One-off wrapper.
+
+    Examples
+    --------
+    >>> import ddgkit as ddg
+    >>> V, F = ddg.grid(5, 5)
+    >>> solver = ExactGeodesicSolver(V, F)
+    >>> d = solver.distance(0)
+    >>> bool(abs(d - np.linalg.norm(V - V[0], axis=1)).max() < 1e-12)
+    True
+    """
+
+    @mesh_function
+    def __init__(self, V: ArrayLike, F: ArrayLike) -> None:
+        Vv, Ff = as_mesh(V, F)
+        n = Vv.shape[0]
+        m = Ff.shape[0]
+        self._n = n
+        self.n_windows = 0
+        Vv, self._scale = _unit_frame(Vv, Ff)
+        Ff = np.ascontiguousarray(Ff, dtype=np.int64)
+        self._F = Ff
+        L, CX, CY = _side_frames(Vv, Ff)
+        lmax = L.max(axis=1) if m else np.zeros(0)
+        cut = ~(CY > _DEGENERATE_RTOL * lmax[:, None]).all(axis=1)
+        self._L = L
+        self._CX = CX
+        self._CY = np.where(cut[:, None], 1.0, CY)  # never read through a cut face
+        self._nbr, self._nbr_k = _match_sides(Ff, n, cut)
+        order = np.argsort(Ff.ravel(), kind="stable")
+        self._vf_face = np.ascontiguousarray(order // 3)
+        self._vf_corner = np.ascontiguousarray(order % 3)
+        self._vf_ptr = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(np.bincount(Ff.ravel(), minlength=n), out=self._vf_ptr[1:])
+        # angle sums (corner k: between the sides to corners k+1 and k+2)
+        ang = np.arctan2(CY, CX)  # angle at corner k+1 of side k ...
+        # ... so the angle at corner j is the one of side (j + 2) % 3
+        corner_angle = ang[:, [2, 0, 1]]
+        asum = np.bincount(Ff.ravel(), weights=corner_angle.ravel(), minlength=n)
+        open_side = self._nbr < 0
+        on_cut = np.zeros(n, dtype=bool)
+        for k in range(3):  # the endpoints of cut sides
+            on_cut[Ff[open_side[:, k], (k + 1) % 3]] = True
+            on_cut[Ff[open_side[:, k], (k + 2) % 3]] = True
+        pseudo = on_cut | (asum >= 2.0 * math.pi - _FLAT_ATOL)
+        if m:
+            from .._kernels import exact_geodesic as K
+
+            pseudo |= K.vertex_fans(Ff, n, self._nbr, self._vf_ptr, self._vf_face,
+                                    self._vf_corner)
+        self._pseudo = pseudo
+
+    def __repr__(self) -> str:
+        return f"ExactGeodesicSolver(n={self._n}, m={self._F.shape[0]})"
+
+    def distance(self, sources: ArrayLike, targets: ArrayLike | None = None) -> FloatArray:
+        """Exact distance from the nearest of ``sources`` (pointwise).
+
+        Parameters
+        ----------
+        sources : int or (s,) array_like of int
+            Source vertices.
+        targets : int or (t,) array_like of int, optional
+            Vertices wanted (the propagation stops once they are final).
+
+        Returns
+        -------
+        d : (n,) or (t,) numpy.ndarray of float64
+            As :func:`exact_geodesic_distance`.
+
+        Raises
+        ------
+        ParameterError
+            If ``sources`` or ``targets`` is empty or out of range.
+
+        Examples
+        --------
+        >>> V = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5]]   # vertex 3 is unused
+        >>> ExactGeodesicSolver(V, [[0, 1, 2]]).distance(0).tolist()
+        [0.0, 1.0, 1.0, inf]
+        """
+        src = np.unique(as_indices(sources, self._n, name="sources"))
+        tgt = None if targets is None else as_indices(targets, self._n, name="targets")
+        d = np.full(self._n, np.inf)
+        if self._F.shape[0] == 0:
+            d[src] = 0.0
+            self.n_windows = 0
+        else:
+            from .._kernels import exact_geodesic as K
+
+            stop = np.zeros(0, dtype=np.int64) if tgt is None else np.unique(tgt)
+            self.n_windows = int(K.propagate(
+                self._F, self._L, self._CX, self._CY, self._nbr, self._nbr_k, self._pseudo,
+                self._vf_ptr, self._vf_face, self._vf_corner, src, stop, d, _TRIM_TOL,
+            ))
+        if tgt is not None:
+            return _scale_back(d[tgt], self._scale)
+        return _scale_back(d, self._scale)

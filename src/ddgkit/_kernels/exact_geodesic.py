@@ -176,7 +176,178 @@ def _ray_hit(sx, sy, b, ax, ay, qx, qy):
 
 
 @njit(cache=True)
-def propagate(F, L, CX, CY, nbr, nbr_k, pseudo, vf_ptr, vf_face, vf_corner,
+def _dist(t, x, y, sig):
+    return sig + math.hypot(t - x, y)
+
+
+@njit(cache=True)
+def _clip_pair(a0, a1, xn, yn, sn, b0, b1, xo, yo, so, tol, same):
+    """Trim a new window ``a`` and an old one ``b`` on one edge against each other.
+
+    Both in the edge's canonical coordinates. Where the two distance
+    functions are within ``tol`` the old window is kept if the two enter the
+    same face (``same``), both otherwise. Only a part at an
+    end of an interval is cut (a window beaten in its middle keeps it), so
+    every window stays one interval. Returns ``(a0, a1, b0, b1)``; an
+    interval with ``a1 < a0`` is dead.
+    """
+    p0 = max(a0, b0)
+    p1 = min(a1, b1)
+    if not p1 > p0:
+        return a0, a1, b0, b1
+    # where the two distances are equal: squared twice, a quadratic in t
+    c = so - sn
+    A = 2.0 * (xo - xn)
+    B = xn * xn + yn * yn - xo * xo - yo * yo - c * c
+    qa = A * A - 4.0 * c * c
+    qb = 2.0 * A * B + 8.0 * c * c * xo
+    qc = B * B - 4.0 * c * c * (xo * xo + yo * yo)
+    r1 = np.inf
+    r2 = np.inf
+    if qa != 0.0:
+        disc = qb * qb - 4.0 * qa * qc
+        if disc >= 0.0:
+            q = -0.5 * (qb + math.copysign(math.sqrt(disc), qb))
+            r1 = q / qa
+            if q != 0.0:
+                r2 = qc / q
+    elif qb != 0.0:
+        r1 = -qc / qb
+    if r2 < r1:
+        r1, r2 = r2, r1
+    pts = np.empty(4)
+    npt = 0
+    pts[npt] = p0
+    npt += 1
+    if p0 < r1 < p1:
+        pts[npt] = r1
+        npt += 1
+    if p0 < r2 < p1 and r2 != r1:
+        pts[npt] = r2
+        npt += 1
+    pts[npt] = p1
+    npt += 1
+    npc = npt - 1
+    lab = np.empty(3, dtype=np.int64)  # 1: old better, -1: new better, 0: tie
+    dend = _dist(p0, xn, yn, sn) - _dist(p0, xo, yo, so)
+    for i in range(npc):
+        t = 0.5 * (pts[i] + pts[i + 1])
+        dl = _dist(t, xn, yn, sn) - _dist(t, xo, yo, so)
+        dstart = dend
+        dend = _dist(pts[i + 1], xn, yn, sn) - _dist(pts[i + 1], xo, yo, so)
+        # a piece is labelled only if its ends agree (guards against lost roots)
+        if dl > tol and dstart > -tol and dend > -tol:
+            lab[i] = 1
+        elif dl < -tol and dstart < tol and dend < tol:
+            lab[i] = -1
+        elif same and abs(dl) <= tol and abs(dstart) <= tol and abs(dend) <= tol:
+            lab[i] = 0
+        else:
+            lab[i] = -2
+    # the new window loses where lab >= 0, the old one where lab == -1
+    na0, na1, nb0, nb1 = a0, a1, b0, b1
+    if p0 == a0:
+        i = 0
+        while i < npc and lab[i] >= 0:
+            i += 1
+        na0 = pts[i]
+    if p1 == a1:
+        i = npc - 1
+        while i >= 0 and lab[i] >= 0:
+            i -= 1
+        na1 = pts[i + 1]
+    if p0 == a0 and p1 == a1 and na0 >= na1:
+        na1 = -1.0
+        na0 = 0.0
+    if p0 == b0:
+        i = 0
+        while i < npc and lab[i] == -1:
+            i += 1
+        nb0 = pts[i]
+    if p1 == b1:
+        i = npc - 1
+        while i >= 0 and lab[i] == -1:
+            i -= 1
+        nb1 = pts[i + 1]
+    if p0 == b0 and p1 == b1 and nb0 >= nb1:
+        nb1 = -1.0
+        nb0 = 0.0
+    return na0, na1, nb0, nb1
+
+
+@njit(cache=True)
+def _admit(F, L, CX, CY, eid, d, head, wnext, walive, wf, wk, wb0, wb1, wsx, wsy, wsg,
+           g, kg, t0, t1, sx, sy, sig, tol):
+    """Prune a candidate window on side ``kg`` of face ``g``; ``(alive, t0, t1)``.
+
+    Cut by the side's endpoints, dropped when the face's third corner beats
+    it everywhere, then trimmed against (and trimming) the windows already on
+    the edge.
+    """
+    lg = L[g, kg]
+    q0 = F[g, (kg + 1) % 3]
+    q1 = F[g, (kg + 2) % 3]
+    t0, t1, ok = _trim(t0, t1, lg, sx, sy, sig, d[q0], d[q1], tol)
+    if not ok:
+        return False, t0, t1
+    if _beaten(t0, t1, sx, sy, sig, CX[g, kg], CY[g, kg], d[F[g, kg]], tol):
+        return False, t0, t1
+    # canonical coordinates of the edge: from its lower vertex
+    flip = q0 > q1
+    if flip:
+        a0 = lg - t1
+        a1 = lg - t0
+        xn = lg - sx
+    else:
+        a0 = t0
+        a1 = t1
+        xn = sx
+    e = eid[g, kg]
+    prev = -1
+    o = head[e]
+    while o >= 0:
+        nxt = wnext[o]
+        if not walive[o]:  # unlink dead windows
+            if prev < 0:
+                head[e] = nxt
+            else:
+                wnext[prev] = nxt
+            o = nxt
+            continue
+        fo = wf[o]
+        ko = wk[o]
+        lo = L[fo, ko]
+        oflip = F[fo, (ko + 1) % 3] > F[fo, (ko + 2) % 3]
+        if oflip:
+            b0 = lo - wb1[o]
+            b1 = lo - wb0[o]
+            xo = lo - wsx[o]
+        else:
+            b0 = wb0[o]
+            b1 = wb1[o]
+            xo = wsx[o]
+        a0, a1, nb0, nb1 = _clip_pair(a0, a1, xn, sy, sig, b0, b1, xo, wsy[o], wsg[o], tol,
+                                      fo == g)
+        if nb1 < nb0:
+            walive[o] = False
+        elif nb0 != b0 or nb1 != b1:
+            if oflip:
+                wb0[o] = lo - nb1
+                wb1[o] = lo - nb0
+            else:
+                wb0[o] = nb0
+                wb1[o] = nb1
+        if a1 < a0:
+            return False, t0, t1
+        prev = o
+        o = nxt
+    if flip:
+        return a1 > a0, lg - a1, lg - a0
+    return a1 > a0, a0, a1
+
+
+@njit(cache=True)
+def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, vf_corner,
               sources, targets, d, tol):
     """Exact distance from ``sources`` into ``d`` (in place; ``inf`` = unreached).
 
@@ -193,15 +364,15 @@ def propagate(F, L, CX, CY, nbr, nbr_k, pseudo, vf_ptr, vf_face, vf_corner,
     wsx = np.empty(cap)
     wsy = np.empty(cap)
     wsg = np.empty(cap)
-    free = np.empty(cap, dtype=np.int64)
-    nfree = 0
-    nw = 0  # slots used so far
+    wnext = np.empty(cap, dtype=np.int64)
+    walive = np.empty(cap, dtype=np.bool_)
+    head = np.full(n_edges, -1, dtype=np.int64)
+    nw = 0
     hcap = 1024
     hk = np.empty(hcap)
     hi = np.empty(hcap, dtype=np.int64)
     hsize = 0
     emitted = np.full(n, np.inf)
-    created = 0
     for s in sources:
         d[s] = 0.0
     for s in sources:
@@ -213,6 +384,15 @@ def propagate(F, L, CX, CY, nbr, nbr_k, pseudo, vf_ptr, vf_face, vf_corner,
         hsize += 1
     nt = targets.shape[0]
     bound = -1.0
+    # candidate windows of one step (a vertex: one per incident face)
+    ccap = 16
+    cg = np.empty(ccap, dtype=np.int64)
+    ck = np.empty(ccap, dtype=np.int64)
+    c0 = np.empty(ccap)
+    c1 = np.empty(ccap)
+    cx_ = np.empty(ccap)
+    cy_ = np.empty(ccap)
+    cs = np.empty(ccap)
     while hsize > 0:
         key = hk[0]
         item = hi[0]
@@ -225,6 +405,7 @@ def propagate(F, L, CX, CY, nbr, nbr_k, pseudo, vf_ptr, vf_face, vf_corner,
                     bound = d[t]
             if key > bound:
                 break
+        nc = 0
         if item < 0:
             # a vertex emits windows from its (final) distance
             v = -item - 1
@@ -232,213 +413,207 @@ def propagate(F, L, CX, CY, nbr, nbr_k, pseudo, vf_ptr, vf_face, vf_corner,
             if key > dv or dv >= emitted[v]:
                 continue
             emitted[v] = dv
+            deg = vf_ptr[v + 1] - vf_ptr[v]
+            if deg > ccap:
+                ccap = 2 * deg
+                cg = np.empty(ccap, dtype=np.int64)
+                ck = np.empty(ccap, dtype=np.int64)
+                c0 = np.empty(ccap)
+                c1 = np.empty(ccap)
+                cx_ = np.empty(ccap)
+                cy_ = np.empty(ccap)
+                cs = np.empty(ccap)
             for p in range(vf_ptr[v], vf_ptr[v + 1]):
                 f = vf_face[p]
                 c = vf_corner[p]
-                c1 = (c + 1) % 3
-                c2 = (c + 2) % 3
-                a = F[f, c1]
-                b = F[f, c2]
-                da = dv + L[f, c2]
-                if da < d[a]:
-                    d[a] = da
-                    if pseudo[a]:
-                        if hsize == hcap:
-                            hk = _grow_f(hk)
-                            hi = _grow_f(hi)
-                            hcap = hk.shape[0]
-                        _heap_push(hk, hi, hsize, da, -(a + 1))
-                        hsize += 1
-                db = dv + L[f, c1]
-                if db < d[b]:
-                    d[b] = db
-                    if pseudo[b]:
-                        if hsize == hcap:
-                            hk = _grow_f(hk)
-                            hi = _grow_f(hi)
-                            hcap = hk.shape[0]
-                        _heap_push(hk, hi, hsize, db, -(b + 1))
-                        hsize += 1
+                c1_ = (c + 1) % 3
+                c2_ = (c + 2) % 3
+                a = F[f, c1_]
+                b = F[f, c2_]
+                for u, du in ((a, dv + L[f, c2_]), (b, dv + L[f, c1_])):
+                    if du < d[u]:
+                        d[u] = du
+                        if pseudo[u]:
+                            if hsize == hcap:
+                                hk = _grow_f(hk)
+                                hi = _grow_f(hi)
+                                hcap = hk.shape[0]
+                            _heap_push(hk, hi, hsize, du, -(u + 1))
+                            hsize += 1
                 g = nbr[f, c]
                 if g < 0:
                     continue
                 kg = nbr_k[f, c]
                 lg = L[g, kg]
-                if F[g, (kg + 1) % 3] == a:
-                    sx = CX[f, c]
-                else:
-                    sx = lg - CX[f, c]
-                sy = -CY[f, c]
-                b0, b1, ok = _trim(0.0, lg, lg, sx, sy, dv, d[F[g, (kg + 1) % 3]],
-                                   d[F[g, (kg + 2) % 3]], tol)
-                if not ok:
-                    continue
-                if _beaten(b0, b1, sx, sy, dv, CX[g, kg], CY[g, kg], d[F[g, kg]], tol):
-                    continue
-                if nfree > 0:
-                    nfree -= 1
-                    w = free[nfree]
-                else:
-                    if nw == cap:
-                        wf = _grow_f(wf)
-                        wk = _grow_f(wk)
-                        wb0 = _grow_f(wb0)
-                        wb1 = _grow_f(wb1)
-                        wsx = _grow_f(wsx)
-                        wsy = _grow_f(wsy)
-                        wsg = _grow_f(wsg)
-                        free = _grow_f(free)
-                        cap = wf.shape[0]
-                    w = nw
-                    nw += 1
-                wf[w] = g
-                wk[w] = kg
-                wb0[w] = b0
-                wb1[w] = b1
-                wsx[w] = sx
-                wsy[w] = sy
-                wsg[w] = dv
-                created += 1
-                if sx < b0:
-                    lb = dv + math.hypot(b0 - sx, sy)
-                elif sx > b1:
-                    lb = dv + math.hypot(b1 - sx, sy)
-                else:
-                    lb = dv - sy
-                if hsize == hcap:
-                    hk = _grow_f(hk)
-                    hi = _grow_f(hi)
-                    hcap = hk.shape[0]
-                _heap_push(hk, hi, hsize, lb, w)
-                hsize += 1
-            continue
-        # a window propagates across its face
-        w = item
-        f = wf[w]
-        k = wk[w]
-        b0 = wb0[w]
-        b1 = wb1[w]
-        sx = wsx[w]
-        sy = wsy[w]
-        sig = wsg[w]
-        free[nfree] = w
-        nfree += 1
-        k1 = (k + 1) % 3
-        k2 = (k + 2) % 3
-        v0 = F[f, k1]
-        v1 = F[f, k2]
-        vc = F[f, k]
-        lth = L[f, k]
-        b0, b1, ok = _trim(b0, b1, lth, sx, sy, sig, d[v0], d[v1], tol)
-        if not ok:
-            continue
-        cx = CX[f, k]
-        cy = CY[f, k]
-        if _beaten(b0, b1, sx, sy, sig, cx, cy, d[vc], tol):
-            continue
-        xc = sx + (cx - sx) * (-sy) / (cy - sy)
-        if xc >= b0 - tol and xc <= b1 + tol:
-            dc = sig + math.hypot(cx - sx, cy - sy)
-            if dc < d[vc]:
-                d[vc] = dc
-                if pseudo[vc]:
-                    if hsize == hcap:
-                        hk = _grow_f(hk)
-                        hi = _grow_f(hi)
-                        hcap = hk.shape[0]
-                    _heap_push(hk, hi, hsize, dc, -(vc + 1))
-                    hsize += 1
-        for side in range(2):
-            # side 0: corner k+1 (origin) -> corner k (C), the side opposite k2
-            # side 1: corner k (C) -> corner k+2 (lth, 0), the side opposite k1
-            if side == 0:
-                if not b0 < xc:
-                    continue
-                j = k2
-                ax = 0.0
-                u0 = _ray_hit(sx, sy, b0, 0.0, 0.0, cx, cy)
-                u1 = 1.0 if b1 >= xc else _ray_hit(sx, sy, b1, 0.0, 0.0, cx, cy)
-                x0 = u0 * cx
-                y0 = u0 * cy
-                x1 = u1 * cx
-                y1 = u1 * cy
-            else:
-                if not b1 > xc:
-                    continue
-                j = k1
-                ax = lth
-                u0 = 1.0 if b0 <= xc else _ray_hit(sx, sy, b0, lth, 0.0, cx, cy)
-                u1 = _ray_hit(sx, sy, b1, lth, 0.0, cx, cy)
-                x0 = lth + u0 * (cx - lth)
-                y0 = u0 * cy
-                x1 = lth + u1 * (cx - lth)
-                y1 = u1 * cy
-            g = nbr[f, j]
-            if g < 0:
+                cg[nc] = g
+                ck[nc] = kg
+                c0[nc] = 0.0
+                c1[nc] = lg
+                cx_[nc] = CX[f, c] if F[g, (kg + 1) % 3] == a else lg - CX[f, c]
+                cy_[nc] = -CY[f, c]
+                cs[nc] = dv
+                nc += 1
+        else:
+            # a window propagates across its face
+            w = item
+            if not walive[w]:
                 continue
-            kg = nbr_k[f, j]
-            lg = L[g, kg]
-            q0 = F[g, (kg + 1) % 3]
-            q1 = F[g, (kg + 2) % 3]
-            # the side's endpoints in this frame: (ax, 0) is v0 or v1, C is vc
-            if q0 == vc:
-                qx0 = cx
-                qy0 = cy
-                qx1 = ax
-                qy1 = 0.0
-            else:
-                qx0 = ax
-                qy0 = 0.0
-                qx1 = cx
-                qy1 = cy
-            ex = qx1 - qx0
-            ey = qy1 - qy0
-            el = math.hypot(ex, ey)
-            ex /= el
-            ey /= el
-            rx = sx - qx0
-            ry = sy - qy0
-            nsx = rx * ex + ry * ey
-            nsy = -abs(ex * ry - ey * rx)
-            t0 = (x0 - qx0) * ex + (y0 - qy0) * ey
-            t1 = (x1 - qx0) * ex + (y1 - qy0) * ey
-            if t0 > t1:
-                t0, t1 = t1, t0
-            if t0 < tol * lg:
-                t0 = 0.0
-            if t1 > lg - tol * lg:
-                t1 = lg
-            if not t1 > t0:
+            f = wf[w]
+            k = wk[w]
+            sx = wsx[w]
+            sy = wsy[w]
+            sig = wsg[w]
+            k1 = (k + 1) % 3
+            k2 = (k + 2) % 3
+            v0 = F[f, k1]
+            v1 = F[f, k2]
+            vc = F[f, k]
+            lth = L[f, k]
+            b0, b1, ok = _trim(wb0[w], wb1[w], lth, sx, sy, sig, d[v0], d[v1], tol)
+            cx = CX[f, k]
+            cy = CY[f, k]
+            if ok and _beaten(b0, b1, sx, sy, sig, cx, cy, d[vc], tol):
+                ok = False
+            if not ok:
+                walive[w] = False
                 continue
-            t0, t1, ok = _trim(t0, t1, lg, nsx, nsy, sig, d[q0], d[q1], tol)
+            wb0[w] = b0
+            wb1[w] = b1
+            xc = sx + (cx - sx) * (-sy) / (cy - sy)
+            if xc >= b0 - tol and xc <= b1 + tol:
+                dc = sig + math.hypot(cx - sx, cy - sy)
+                if dc < d[vc]:
+                    d[vc] = dc
+                    if pseudo[vc]:
+                        if hsize == hcap:
+                            hk = _grow_f(hk)
+                            hi = _grow_f(hi)
+                            hcap = hk.shape[0]
+                        _heap_push(hk, hi, hsize, dc, -(vc + 1))
+                        hsize += 1
+            for side in range(2):
+                # side 0: corner k+1 (origin) -> corner k (C), opposite corner k+2
+                # side 1: corner k (C) -> corner k+2 ((lth, 0)), opposite corner k+1
+                if side == 0:
+                    if not b0 < xc:
+                        continue
+                    j = k2
+                    ax = 0.0
+                    u0 = _ray_hit(sx, sy, b0, 0.0, 0.0, cx, cy)
+                    u1 = 1.0 if b1 >= xc else _ray_hit(sx, sy, b1, 0.0, 0.0, cx, cy)
+                    x0 = u0 * cx
+                    y0 = u0 * cy
+                    x1 = u1 * cx
+                    y1 = u1 * cy
+                else:
+                    if not b1 > xc:
+                        continue
+                    j = k1
+                    ax = lth
+                    u0 = 1.0 if b0 <= xc else _ray_hit(sx, sy, b0, lth, 0.0, cx, cy)
+                    u1 = _ray_hit(sx, sy, b1, lth, 0.0, cx, cy)
+                    x0 = lth + u0 * (cx - lth)
+                    y0 = u0 * cy
+                    x1 = lth + u1 * (cx - lth)
+                    y1 = u1 * cy
+                g = nbr[f, j]
+                if g < 0:
+                    continue
+                kg = nbr_k[f, j]
+                lg = L[g, kg]
+                # the side's endpoints in this frame: (ax, 0) and C
+                if F[g, (kg + 1) % 3] == vc:
+                    qx0 = cx
+                    qy0 = cy
+                    qx1 = ax
+                    qy1 = 0.0
+                else:
+                    qx0 = ax
+                    qy0 = 0.0
+                    qx1 = cx
+                    qy1 = cy
+                ex = qx1 - qx0
+                ey = qy1 - qy0
+                el = math.hypot(ex, ey)
+                ex /= el
+                ey /= el
+                rx = sx - qx0
+                ry = sy - qy0
+                t0 = (x0 - qx0) * ex + (y0 - qy0) * ey
+                t1 = (x1 - qx0) * ex + (y1 - qy0) * ey
+                if t0 > t1:
+                    t0, t1 = t1, t0
+                if t0 < tol * lg:
+                    t0 = 0.0
+                if t1 > lg - tol * lg:
+                    t1 = lg
+                if not t1 > t0:
+                    continue
+                cg[nc] = g
+                ck[nc] = kg
+                c0[nc] = t0
+                c1[nc] = t1
+                cx_[nc] = rx * ex + ry * ey
+                cy_[nc] = -abs(ex * ry - ey * rx)
+                cs[nc] = sig
+                nc += 1
+        for i in range(nc):
+            if nw == cap:
+                wf = _grow_f(wf)
+                wk = _grow_f(wk)
+                wb0 = _grow_f(wb0)
+                wb1 = _grow_f(wb1)
+                wsx = _grow_f(wsx)
+                wsy = _grow_f(wsy)
+                wsg = _grow_f(wsg)
+                wnext = _grow_f(wnext)
+                walive = _grow_f(walive)
+                cap = wf.shape[0]
+            ok, t0, t1 = _admit(F, L, CX, CY, eid, d, head, wnext, walive, wf, wk, wb0, wb1,
+                                wsx, wsy, wsg, cg[i], ck[i], c0[i], c1[i], cx_[i], cy_[i],
+                                cs[i], tol)
             if not ok:
                 continue
-            if _beaten(t0, t1, nsx, nsy, sig, CX[g, kg], CY[g, kg], d[F[g, kg]], tol):
-                continue
-            if nfree > 0:
-                nfree -= 1
-                w = free[nfree]
-            else:
-                if nw == cap:
-                    wf = _grow_f(wf)
-                    wk = _grow_f(wk)
-                    wb0 = _grow_f(wb0)
-                    wb1 = _grow_f(wb1)
-                    wsx = _grow_f(wsx)
-                    wsy = _grow_f(wsy)
-                    wsg = _grow_f(wsg)
-                    free = _grow_f(free)
-                    cap = wf.shape[0]
-                w = nw
-                nw += 1
-            wf[w] = g
-            wk[w] = kg
+            w = nw
+            nw += 1
+            wf[w] = cg[i]
+            wk[w] = ck[i]
             wb0[w] = t0
             wb1[w] = t1
+            nsx = cx_[i]
+            nsy = cy_[i]
             wsx[w] = nsx
             wsy[w] = nsy
+            sig = cs[i]
             wsg[w] = sig
-            created += 1
+            walive[w] = True
+            e = eid[cg[i], ck[i]]
+            wnext[w] = head[e]
+            head[e] = w
+            # an interval reaching an end of its side gives that vertex a distance
+            g = cg[i]
+            kg = ck[i]
+            lg = L[g, kg]
+            for end in range(2):
+                if end == 0:
+                    if t0 != 0.0:
+                        continue
+                    u = F[g, (kg + 1) % 3]
+                    du = sig + math.hypot(nsx, nsy)
+                else:
+                    if t1 != lg:
+                        continue
+                    u = F[g, (kg + 2) % 3]
+                    du = sig + math.hypot(lg - nsx, nsy)
+                if du < d[u]:
+                    d[u] = du
+                    if pseudo[u]:
+                        if hsize == hcap:
+                            hk = _grow_f(hk)
+                            hi = _grow_f(hi)
+                            hcap = hk.shape[0]
+                        _heap_push(hk, hi, hsize, du, -(u + 1))
+                        hsize += 1
             if nsx < t0:
                 lb = sig + math.hypot(t0 - nsx, nsy)
             elif nsx > t1:
@@ -451,4 +626,4 @@ def propagate(F, L, CX, CY, nbr, nbr_k, pseudo, vf_ptr, vf_face, vf_corner,
                 hcap = hk.shape[0]
             _heap_push(hk, hi, hsize, lb, w)
             hsize += 1
-    return created
+    return nw

@@ -166,8 +166,10 @@ def _side_frames(V: FloatArray, F: IndexArray) -> tuple[FloatArray, FloatArray, 
     return L, CX, CY
 
 
-def _match_sides(F: IndexArray, n: int, cut: np.ndarray) -> tuple[IndexArray, IndexArray]:
-    """The face across each side and that side's index there (-1 when cut)."""
+def _match_sides(
+    F: IndexArray, n: int, cut: np.ndarray
+) -> tuple[IndexArray, IndexArray, IndexArray, int]:
+    """The face across each side, that side's index there (-1 when cut), edge ids."""
     m = F.shape[0]
     a = np.concatenate([F[:, 1], F[:, 2], F[:, 0]])  # side k: corner k+1 -> k+2
     b = np.concatenate([F[:, 2], F[:, 0], F[:, 1]])
@@ -192,7 +194,11 @@ def _match_sides(F: IndexArray, n: int, cut: np.ndarray) -> tuple[IndexArray, In
     side = np.where(nbr >= 0, nbr, 0)
     nf = np.where(nbr >= 0, side % m, -1).reshape(3, m).T
     nk = np.where(nbr >= 0, side // m, -1).reshape(3, m).T
-    return np.ascontiguousarray(nf), np.ascontiguousarray(nk)
+    eid = np.empty(3 * m, dtype=np.int64)
+    eid[order] = gid
+    n_edges = int(gid[-1]) + 1 if m else 0
+    return (np.ascontiguousarray(nf), np.ascontiguousarray(nk),
+            np.ascontiguousarray(eid.reshape(3, m).T), n_edges)
 
 
 class ExactGeodesicSolver:
@@ -250,7 +256,7 @@ class ExactGeodesicSolver:
         self._L = L
         self._CX = CX
         self._CY = np.where(cut[:, None], 1.0, CY)  # never read through a cut face
-        self._nbr, self._nbr_k = _match_sides(Ff, n, cut)
+        self._nbr, self._nbr_k, self._eid, self._n_edges = _match_sides(Ff, n, cut)
         order = np.argsort(Ff.ravel(), kind="stable")
         self._vf_face = np.ascontiguousarray(order // 3)
         self._vf_corner = np.ascontiguousarray(order % 3)
@@ -314,7 +320,8 @@ class ExactGeodesicSolver:
 
             stop = np.zeros(0, dtype=np.int64) if tgt is None else np.unique(tgt)
             self.n_windows = int(K.propagate(
-                self._F, self._L, self._CX, self._CY, self._nbr, self._nbr_k, self._pseudo,
+                self._F, self._L, self._CX, self._CY, self._nbr, self._nbr_k, self._eid,
+                self._n_edges, self._pseudo,
                 self._vf_ptr, self._vf_face, self._vf_corner, src, stop, d, _TRIM_TOL,
             ))
         if tgt is not None:

@@ -181,20 +181,43 @@ def _dist(t, x, y, sig):
 
 
 @njit(cache=True)
-def _clip_pair(a0, a1, xn, yn, sn, b0, b1, xo, yo, so, tol, same):
+def _clip_pair(a0, a1, xn, yn, sn, b0, b1, xo, yo, so, tol, same, pts, lab):
     """Trim a new window ``a`` and an old one ``b`` on one edge against each other.
 
     Both in the edge's canonical coordinates. Where the two distance
     functions are within ``tol`` the old window is kept if the two enter the
     same face (``same``), both otherwise. Only a part at an
     end of an interval is cut (a window beaten in its middle keeps it), so
-    every window stays one interval. Returns ``(a0, a1, b0, b1)``; an
+    every window stays one interval. ``pts`` (4,) and ``lab`` (3,) are
+    scratch. Returns ``(a0, a1, b0, b1)``; an
     interval with ``a1 < a0`` is dead.
     """
     p0 = max(a0, b0)
     p1 = min(a1, b1)
     if not p1 > p0:
         return a0, a1, b0, b1
+    # clear cases first: one window's smallest value on the overlap above the
+    # other's largest (the distances are convex in t: largest at an end)
+    hn0 = _dist(p0, xn, yn, sn)
+    hn1 = _dist(p1, xn, yn, sn)
+    ho0 = _dist(p0, xo, yo, so)
+    ho1 = _dist(p1, xo, yo, so)
+    if xn <= p0:
+        nmin = hn0
+    elif xn >= p1:
+        nmin = hn1
+    else:
+        nmin = sn - yn
+    if xo <= p0:
+        omin = ho0
+    elif xo >= p1:
+        omin = ho1
+    else:
+        omin = so - yo
+    if nmin > max(ho0, ho1) + tol:
+        return (max(a0, p1) if p0 == a0 else a0), (min(a1, p0) if p1 == a1 else a1), b0, b1
+    if omin > max(hn0, hn1) + tol:
+        return a0, a1, (max(b0, p1) if p0 == b0 else b0), (min(b1, p0) if p1 == b1 else b1)
     # where the two distances are equal: squared twice, a quadratic in t
     c = so - sn
     A = 2.0 * (xo - xn)
@@ -215,7 +238,6 @@ def _clip_pair(a0, a1, xn, yn, sn, b0, b1, xo, yo, so, tol, same):
         r1 = -qc / qb
     if r2 < r1:
         r1, r2 = r2, r1
-    pts = np.empty(4)
     npt = 0
     pts[npt] = p0
     npt += 1
@@ -228,7 +250,7 @@ def _clip_pair(a0, a1, xn, yn, sn, b0, b1, xo, yo, so, tol, same):
     pts[npt] = p1
     npt += 1
     npc = npt - 1
-    lab = np.empty(3, dtype=np.int64)  # 1: old better, -1: new better, 0: tie
+    # lab: 1 old better, -1 new better, 0 tie, -2 undecided (nobody loses)
     dend = _dist(p0, xn, yn, sn) - _dist(p0, xo, yo, so)
     for i in range(npc):
         t = 0.5 * (pts[i] + pts[i + 1])
@@ -277,7 +299,7 @@ def _clip_pair(a0, a1, xn, yn, sn, b0, b1, xo, yo, so, tol, same):
 
 @njit(cache=True)
 def _admit(F, L, CX, CY, eid, d, head, wnext, walive, wf, wk, wb0, wb1, wsx, wsy, wsg,
-           g, kg, t0, t1, sx, sy, sig, tol):
+           g, kg, t0, t1, sx, sy, sig, tol, pts, lab):
     """Prune a candidate window on side ``kg`` of face ``g``; ``(alive, t0, t1)``.
 
     Cut by the side's endpoints, dropped when the face's third corner beats
@@ -327,7 +349,7 @@ def _admit(F, L, CX, CY, eid, d, head, wnext, walive, wf, wk, wb0, wb1, wsx, wsy
             b1 = wb1[o]
             xo = wsx[o]
         a0, a1, nb0, nb1 = _clip_pair(a0, a1, xn, sy, sig, b0, b1, xo, wsy[o], wsg[o], tol,
-                                      fo == g)
+                                      fo == g, pts, lab)
         if nb1 < nb0:
             walive[o] = False
         elif nb0 != b0 or nb1 != b1:
@@ -393,6 +415,8 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
     cx_ = np.empty(ccap)
     cy_ = np.empty(ccap)
     cs = np.empty(ccap)
+    pts = np.empty(4)
+    lab = np.empty(3, dtype=np.int64)
     while hsize > 0:
         key = hk[0]
         item = hi[0]
@@ -571,7 +595,7 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                 cap = wf.shape[0]
             ok, t0, t1 = _admit(F, L, CX, CY, eid, d, head, wnext, walive, wf, wk, wb0, wb1,
                                 wsx, wsy, wsg, cg[i], ck[i], c0[i], c1[i], cx_[i], cy_[i],
-                                cs[i], tol)
+                                cs[i], tol, pts, lab)
             if not ok:
                 continue
             w = nw

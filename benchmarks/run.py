@@ -292,7 +292,7 @@ class Op:
     key: str
     label: str
     kind: str  # "assembly" (target 0.5), "op" (target 1.0), "self_2x" (2.0 against another
-    # ddgkit route, shown as "other"), "reference" (none)
+    # ddgkit route, shown as "other"), "half" (0.5, issue 28's exact geodesics), "reference" (none)
     impls: list[Impl]
     max_faces: int | None = None  # skip larger meshes (slow ops; --heavy-max-faces)
     heavy: bool = False
@@ -300,7 +300,7 @@ class Op:
 
     @property
     def target(self) -> float | None:
-        return {"assembly": 0.5, "op": 1.0, "self_2x": 2.0}.get(self.kind)
+        return {"assembly": 0.5, "op": 1.0, "self_2x": 2.0, "half": 0.5}.get(self.kind)
 
 
 OPS: list[Op] = []
@@ -1419,11 +1419,13 @@ def _(c):
 
 
 # -- exact geodesics (reference only) -------------------------------------------------------------
-o = op("exact", "exact polyhedral geodesics (MMP), one source", "reference", max_faces=150_000,
-       note="reference only (no ddgkit counterpart, no target); run on meshes <= 150k faces")
+o = op("exact", "exact polyhedral geodesics (window propagation), one source", "half",
+       max_faces=600_000,
+       note="target (issue 28, G1): at most 0.5x pygeodesic from 100k faces; ddgkit's call "
+            "includes its preprocessing; igl.exact_geodesic for reference up to 150k faces")
 
 
-@impl(o, "other", "pygeodesic", reference_only=True)
+@impl(o, "other", "pygeodesic")
 def _(c):
     geo = lib("pygeodesic.geodesic")
     alg = geo.PyGeodesicAlgorithmExact(c.V, c.F)
@@ -1432,7 +1434,7 @@ def _(c):
     return lambda: alg.geodesicDistances(src, tgt)
 
 
-@impl(o, "igl", "igl.exact_geodesic", reference_only=True)
+@impl(o, "igl", "igl.exact_geodesic", reference_only=True, max_faces=150_000)
 def _(c):
     igl = lib("igl")
     VS = np.array([c.source], dtype=np.int64)
@@ -1634,6 +1636,8 @@ CALLS: dict[tuple[str, str], str] = {
                                              "lengths, directed=False, indices=src)",
     ("exact", "pygeodesic"): "PyGeodesicAlgorithmExact(V, F).geodesicDistances([src], all)",
     ("exact", "igl.exact_geodesic"): "igl.exact_geodesic(V, F, VS=[src], VT=all)",
+    ("exact", "ddgkit.exact_geodesic_distance"): "ddgkit.exact_geodesic_distance(V, F, [src]) "
+                                                 "(preprocessing included)",
 }
 
 

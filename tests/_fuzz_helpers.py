@@ -119,6 +119,7 @@ EXTRAS: dict[str, Callable[[int], tuple[tuple, dict]]] = {
     "delta_function": lambda n: (([0],), {}),
     "dijkstra_distance": lambda n: (([0],), {}),
     "fast_marching_distance": lambda n: (([0],), {}),
+    "exact_geodesic_distance": lambda n: (([0],), {}),
     "heat_method_distance": lambda n: (([0],), {}),
     "geodesic_path": lambda n: ((np.linspace(0, 1, max(n, 0)), max(n - 1, 0)), {}),
     "isolines": lambda n: ((np.linspace(0, 1, max(n, 0)), 3), {}),
@@ -166,6 +167,7 @@ CLOSED_CURVES = {"turning_number"}
 FOLLOW_UP: dict[str, Callable[[Any, int], Any]] = {
     "HeatMethodDistanceSolver": lambda s, n: s.distance([0]),
     "FastMarchingDistanceSolver": lambda s, n: s.distance([0]),
+    "ExactGeodesicSolver": lambda s, n: s.distance([0]),
     "HeatSolver": lambda s, n: s.step(np.linspace(0, 1, n)),
     "HeatDiffusionSolver": lambda s, n: s.step(np.linspace(0, 1, n)),
     "ImplicitSmoothingSolver": lambda s, n: s.step(s_V(s, n)),
@@ -203,12 +205,14 @@ PER_VERTEX = {
     "HeatDiffusionSolver", "ImplicitSmoothingSolver", "FairingSolver", "heat_kernel_signature",
     "vector_heat_transport", "vector_heat_extend", "log_map", "tangent_vectors_to_complex",
     "complex_to_tangent_vectors",
+    "exact_geodesic_distance", "ExactGeodesicSolver",
 }
 
 #: functions allowed to return +inf (distance to a vertex no source reaches)
 MAY_BE_INF = {
     "dijkstra_distance", "fast_marching_distance", "heat_method_distance",
     "HeatMethodDistanceSolver", "FastMarchingDistanceSolver",
+    "exact_geodesic_distance", "ExactGeodesicSolver",
 }
 
 #: slow or side-effecting callables left out of the exhaustive walks (reason)

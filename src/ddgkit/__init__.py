@@ -96,6 +96,7 @@ from .errors import (  # noqa: F401
     ParameterError,
 )
 from .geodesics import (  # noqa: F401
+    ExactGeodesicSolver,
     FastMarchingDistanceSolver,
     GeodesicTrace,
     GeodesicTracer,
@@ -104,6 +105,7 @@ from .geodesics import (  # noqa: F401
     PolygonHeatSolver,
     VectorHeatSolver,
     dijkstra_distance,
+    exact_geodesic_distance,
     fast_marching_distance,
     geodesic_path,
     heat_method_distance,
@@ -622,6 +624,8 @@ __all__ = [
     "PolygonHeatSolver",
     "polygon_heat_distance",
     "dijkstra_distance",
+    "exact_geodesic_distance",
+    "ExactGeodesicSolver",
     "fast_marching_distance",
     "FastMarchingDistanceSolver",
     "heat_method_distance",

@@ -406,6 +406,8 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
         hsize += 1
     nt = targets.shape[0]
     bound = -1.0
+    pops = 0
+    next_check = 0
     # candidate windows of one step (a vertex: one per incident face)
     ccap = 16
     cg = np.empty(ccap, dtype=np.int64)
@@ -422,11 +424,15 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
         item = hi[0]
         _heap_pop(hk, hi, hsize)
         hsize -= 1
-        if nt > 0 and key > bound:
+        pops += 1
+        if nt > 0 and (key > bound or (bound == np.inf and pops >= next_check)):
+            # every target is final once the queue's smallest key passes them all
+            # (re-read while some is still unreached, every max(64, nt / 4) pops)
             bound = 0.0
             for t in targets:
                 if d[t] > bound:
                     bound = d[t]
+            next_check = pops + max(64, nt // 4)
             if key > bound:
                 break
         nc = 0

@@ -25,7 +25,7 @@ from ._common import (
 
 __all__ = ["register", "run"]
 
-METHODS = ("heat", "fmm", "dijkstra")
+METHODS = ("heat", "fmm", "dijkstra", "exact")
 
 
 def register(sub: Any) -> argparse.ArgumentParser:
@@ -62,7 +62,8 @@ def register(sub: Any) -> argparse.ArgumentParser:
     p.add_argument("--source", type=int, action="append", default=None, metavar="I",
                    help="source vertex (repeat for several; default 0)")
     p.add_argument("--method", choices=METHODS, default="heat",
-                   help="heat method (default), fast marching (fmm) or Dijkstra on edges")
+                   help="heat method (default), fast marching (fmm), Dijkstra on edges or the "
+                   "exact polyhedral distance (exact)")
     p.add_argument("--t", "--time", dest="t", type=float, default=None,
                    help="heat method diffusion time (default: mean edge length squared)")
     p.add_argument("--boundary", choices=("neumann", "dirichlet", "average"),
@@ -164,6 +165,10 @@ def run(args: argparse.Namespace) -> int:
                                  boundary=args.boundary)
     elif args.method == "fmm":
         d = fast_marching_distance(V, F, sources)
+    elif args.method == "exact":
+        from ..geodesics import exact_geodesic_distance
+
+        d = exact_geodesic_distance(V, F, sources)
     else:
         d = dijkstra_distance(V, F, sources)
     elapsed = time.perf_counter() - start

@@ -1,6 +1,8 @@
 """Geodesic distance on triangle meshes (SCOPE A8).
 
 * :func:`dijkstra_distance`: shortest paths along edges (a first baseline);
+* :func:`exact_geodesic_distance` / :class:`ExactGeodesicSolver`: the exact
+  polyhedral distance by window propagation (SCOPE G1);
 * :func:`fast_marching_distance` / :class:`FastMarchingDistanceSolver`: the
   eikonal equation by fast marching (Kimmel and Sethian 1998);
 * :func:`heat_method_distance` / :class:`HeatMethodDistanceSolver`: the heat
@@ -17,6 +19,7 @@
 """
 
 from .dijkstra import dijkstra_distance
+from .exact import ExactGeodesicSolver, exact_geodesic_distance
 from .fast_marching import FastMarchingDistanceSolver, fast_marching_distance
 from .heat_method import HeatBoundary, HeatMethodDistanceSolver, heat_method_distance
 from .paths import geodesic_path, isolines
@@ -29,6 +32,8 @@ __all__ = [
     "PolygonHeatSolver",
     "polygon_heat_distance",
     "dijkstra_distance",
+    "exact_geodesic_distance",
+    "ExactGeodesicSolver",
     "fast_marching_distance",
     "FastMarchingDistanceSolver",
     "heat_method_distance",

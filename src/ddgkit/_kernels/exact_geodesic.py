@@ -160,7 +160,7 @@ def _beaten(t0, t1, sx, sy, sig, px, py, dp, tol):
 
 @njit(cache=True)
 def _ray_hit(sx, sy, b, ax, ay, qx, qy):
-    """Parameter ``u`` in [0, 1] where the ray from ``s`` through ``(b, 0)`` meets ``a + u (q - a)``."""
+    """Where the ray from ``s`` through ``(b, 0)`` meets ``a + u (q - a)``: ``u`` in [0, 1]."""
     dx = b - sx
     dy = -sy
     num = dx * (sy - ay) - dy * (sx - ax)

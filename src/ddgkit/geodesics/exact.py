@@ -15,6 +15,7 @@ from .._frame import scale_back as _scale_back
 from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, mesh_function
+from .fast_marching import _morton_order
 
 __all__ = ["exact_geodesic_distance", "ExactGeodesicSolver"]
 
@@ -248,11 +249,19 @@ class ExactGeodesicSolver:
         self._n = n
         self.n_windows = 0
         Vv, self._scale = _unit_frame(Vv, Ff)
-        Ff = np.ascontiguousarray(Ff, dtype=np.int64)
+        # propagate on a copy renumbered along a Z-order curve (vertices, then
+        # faces by their first vertex): far better memory locality on large
+        # meshes; distance() maps the result back
+        perm = _morton_order(Vv) if n else np.zeros(0, dtype=np.int64)
+        self._inv = np.zeros(n, dtype=np.int64)
+        self._inv[perm] = np.arange(n, dtype=np.int64)
+        Ff = self._inv[Ff]
+        Ff = np.ascontiguousarray(Ff[np.argsort(Ff.min(axis=1), kind="stable")])
+        Vv = Vv[perm]
         self._F = Ff
         L, CX, CY = _side_frames(Vv, Ff)
         lmax = L.max(axis=1) if m else np.zeros(0)
-        cut = ~(CY > _DEGENERATE_RTOL * lmax[:, None]).all(axis=1)
+        cut: np.ndarray = np.asarray(~(CY > _DEGENERATE_RTOL * lmax[:, None]).all(axis=1))
         self._L = L
         self._CX = CX
         self._CY = np.where(cut[:, None], 1.0, CY)  # never read through a cut face
@@ -309,7 +318,7 @@ class ExactGeodesicSolver:
         >>> ExactGeodesicSolver(V, [[0, 1, 2]]).distance(0).tolist()
         [0.0, 1.0, 1.0, inf]
         """
-        src = np.unique(as_indices(sources, self._n, name="sources"))
+        src = np.unique(self._inv[as_indices(sources, self._n, name="sources")])
         tgt = None if targets is None else as_indices(targets, self._n, name="targets")
         d = np.full(self._n, np.inf)
         if self._F.shape[0] == 0:
@@ -318,12 +327,13 @@ class ExactGeodesicSolver:
         else:
             from .._kernels import exact_geodesic as K
 
-            stop = np.zeros(0, dtype=np.int64) if tgt is None else np.unique(tgt)
+            stop = np.zeros(0, dtype=np.int64) if tgt is None else np.unique(self._inv[tgt])
             self.n_windows = int(K.propagate(
                 self._F, self._L, self._CX, self._CY, self._nbr, self._nbr_k, self._eid,
                 self._n_edges, self._pseudo,
                 self._vf_ptr, self._vf_face, self._vf_corner, src, stop, d, _TRIM_TOL,
             ))
+        d = d[self._inv]
         if tgt is not None:
             return _scale_back(d[tgt], self._scale)
         return _scale_back(d, self._scale)

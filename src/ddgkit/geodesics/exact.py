@@ -52,13 +52,23 @@ def exact_geodesic_distance(
     splitting at the opposite vertex. Sources, and vertices where shortest
     paths may bend (angle sum at least :math:`2\pi`, boundary and
     non-manifold vertices), emit windows over all their opposite sides.
-    Windows are pruned with the vertex distances, as in the improved
-    Chen-Han algorithm (Xin and Wang 2009) and vertex-oriented triangle
-    propagation (Qin et al. 2016): the parts of a window where
-    :math:`\sigma + \lVert x - s \rVert` exceeds :math:`d_a + \lVert x - a
-    \rVert` for an endpoint ``a`` of its edge are cut (that part of the
-    bound along the edge is a prefix or a suffix of the interval), when the
-    window is made and again when it is taken from the heap.
+    Windows are pruned three ways, each time keeping only parts where the
+    window may still be shortest (a real path shorter by more than ``1e-12``
+    of the mesh size beats it):
+
+    * by the vertex distances, as in the improved Chen-Han algorithm (Xin
+      and Wang 2009) and vertex-oriented triangle propagation (Qin et al.
+      2016): the part where :math:`\sigma + \lVert x - s \rVert` exceeds
+      :math:`d_a + \lVert x - a \rVert` for an endpoint ``a`` of its edge is
+      a prefix or suffix of the interval and is cut; a window that the far
+      corner ``c`` of its face beats at both ends is beaten everywhere
+      (the set where it loses to ``c`` is convex) and is dropped;
+    * against the other windows on the same edge (Surazhsky et al.): the
+      crossing of two distance functions solves a quadratic, and each window
+      loses the pieces at the ends of its interval where the other is
+      shorter (a window entering the same face as an older one with equal
+      distances to rounding is dropped, so duplicates do not multiply);
+    * again by the vertex distances when the window is taken from the heap.
 
     Parameters
     ----------
@@ -115,10 +125,14 @@ def exact_geodesic_distance(
     the Euclidean distance on flat meshes to rounding
     (tests/test_exact_geodesic.py).
 
-    Cost: O(m) preprocessing (edge matching by sorting, O(m log m)); the
-    propagation makes O(m) to O(m^1.5) windows in practice (worst case
-    O(m^2)), each O(log) through the heap. Times against pygeodesic are in
-    ``benchmarks/README.md``.
+    Cost: O(m log m) preprocessing (edge matching by sorting, a Z-order
+    renumbering for memory locality); the propagation makes O(m) to
+    O(m^1.5) windows in practice (worst case O(m^2)), each O(log m) through
+    the heap plus a scan of its edge's windows. Measured
+    (``benchmarks/run.py --ops exact``, nefertiti, 99,938 faces, 2 shared
+    cores): 4.4 s against pygeodesic's 3.6 s (ratio 1.24; igl's
+    ``exact_geodesic`` 39 s), about 20 windows per face. With ``targets``
+    near the sources the propagation stops early.
 
     References
     ----------

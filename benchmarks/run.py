@@ -1429,9 +1429,10 @@ o = op("exact", "exact polyhedral geodesics (window propagation), one source", "
 def _(c):
     geo = lib("pygeodesic.geodesic")
     alg = geo.PyGeodesicAlgorithmExact(c.V, c.F)
-    tgt = np.arange(c.n, dtype=np.int32)
     src = np.array([c.source], dtype=np.int32)
-    return lambda: alg.geodesicDistances(src, tgt)
+    # targets None = every vertex (an explicit int32 target list overflows inside
+    # pygeodesic on the 500k-face mesh: "Python integer 2219385568 out of bounds for int32")
+    return lambda: alg.geodesicDistances(src, None)
 
 
 @impl(o, "igl", "igl.exact_geodesic", reference_only=True, max_faces=150_000)
@@ -1634,7 +1635,8 @@ CALLS: dict[tuple[str, str], str] = {
                                     ".compute_distance([[(src, [])]])",
     ("dijkstra", "igl.edges+scipy.csgraph"): "E = igl.edges(F); csgraph.dijkstra(csr of edge "
                                              "lengths, directed=False, indices=src)",
-    ("exact", "pygeodesic"): "PyGeodesicAlgorithmExact(V, F).geodesicDistances([src], all)",
+    ("exact", "pygeodesic"): "PyGeodesicAlgorithmExact(V, F).geodesicDistances([src], None) "
+                             "(all vertices; constructed once, outside the timing)",
     ("exact", "igl.exact_geodesic"): "igl.exact_geodesic(V, F, VS=[src], VT=all)",
     ("exact", "ddgkit.exact_geodesic_distance"): "ddgkit.exact_geodesic_distance(V, F, [src]) "
                                                  "(preprocessing included)",

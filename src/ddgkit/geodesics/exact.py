@@ -131,8 +131,9 @@ def exact_geodesic_distance(
     the heap plus a scan of its edge's windows. Measured
     (``benchmarks/run.py --ops exact``, nefertiti, 99,938 faces, 2 shared
     cores): 4.4 s against pygeodesic's 3.6 s (ratio 1.24; igl's
-    ``exact_geodesic`` 39 s), about 20 windows per face. With ``targets``
-    near the sources the propagation stops early.
+    ``exact_geodesic`` 39 s), about 20 windows per face; on ogre
+    subdivided once (496,032 faces) 13.7 s against 5.6 s (2.5). With
+    ``targets`` near the sources the propagation stops early.
 
     References
     ----------

@@ -292,7 +292,8 @@ class Op:
     key: str
     label: str
     kind: str  # "assembly" (target 0.5), "op" (target 1.0), "self_2x" (2.0 against another
-    # ddgkit route, shown as "other"), "plus50" (1.5), "reference" (none)
+    # ddgkit route, shown as "other"), "plus50" (1.5), "half" (0.5, issue 28's exact
+    # geodesics), "reference" (none)
     impls: list[Impl]
     max_faces: int | None = None  # skip larger meshes (slow ops; --heavy-max-faces)
     heavy: bool = False
@@ -300,7 +301,8 @@ class Op:
 
     @property
     def target(self) -> float | None:
-        return {"assembly": 0.5, "op": 1.0, "self_2x": 2.0, "plus50": 1.5}.get(self.kind)
+        return {"assembly": 0.5, "op": 1.0, "self_2x": 2.0, "plus50": 1.5,
+                "half": 0.5}.get(self.kind)
 
 
 OPS: list[Op] = []
@@ -1444,20 +1446,23 @@ def _(c):
 
 
 # -- exact geodesics (reference only) -------------------------------------------------------------
-o = op("exact", "exact polyhedral geodesics (MMP), one source", "reference", max_faces=150_000,
-       note="reference only (no ddgkit counterpart, no target); run on meshes <= 150k faces")
+o = op("exact", "exact polyhedral geodesics (window propagation), one source", "half",
+       max_faces=600_000,
+       note="target (issue 28, G1): at most 0.5x pygeodesic from 100k faces; ddgkit's call "
+            "includes its preprocessing; igl.exact_geodesic for reference up to 150k faces")
 
 
-@impl(o, "other", "pygeodesic", reference_only=True)
+@impl(o, "other", "pygeodesic")
 def _(c):
     geo = lib("pygeodesic.geodesic")
     alg = geo.PyGeodesicAlgorithmExact(c.V, c.F)
-    tgt = np.arange(c.n, dtype=np.int32)
     src = np.array([c.source], dtype=np.int32)
-    return lambda: alg.geodesicDistances(src, tgt)
+    # targets None = every vertex (an explicit int32 target list overflows inside
+    # pygeodesic on the 500k-face mesh: "Python integer 2219385568 out of bounds for int32")
+    return lambda: alg.geodesicDistances(src, None)
 
 
-@impl(o, "igl", "igl.exact_geodesic", reference_only=True)
+@impl(o, "igl", "igl.exact_geodesic", reference_only=True, max_faces=150_000)
 def _(c):
     igl = lib("igl")
     VS = np.array([c.source], dtype=np.int64)
@@ -1737,8 +1742,11 @@ CALLS: dict[tuple[str, str], str] = {
                                     ".compute_distance([[(src, [])]])",
     ("dijkstra", "igl.edges+scipy.csgraph"): "E = igl.edges(F); csgraph.dijkstra(csr of edge "
                                              "lengths, directed=False, indices=src)",
-    ("exact", "pygeodesic"): "PyGeodesicAlgorithmExact(V, F).geodesicDistances([src], all)",
+    ("exact", "pygeodesic"): "PyGeodesicAlgorithmExact(V, F).geodesicDistances([src], None) "
+                             "(all vertices; constructed once, outside the timing)",
     ("exact", "igl.exact_geodesic"): "igl.exact_geodesic(V, F, VS=[src], VT=all)",
+    ("exact", "ddgkit.exact_geodesic_distance"): "ddgkit.exact_geodesic_distance(V, F, [src]) "
+                                                 "(preprocessing included)",
 }
 
 

@@ -119,6 +119,7 @@ EXTRAS: dict[str, Callable[[int], tuple[tuple, dict]]] = {
     "delta_function": lambda n: (([0],), {}),
     "dijkstra_distance": lambda n: (([0],), {}),
     "fast_marching_distance": lambda n: (([0],), {}),
+    "exact_geodesic_distance": lambda n: (([0],), {}),
     "heat_method_distance": lambda n: (([0],), {}),
     "signed_heat_distance": lambda n: ((), {"points": [0]}),  # a curve needs the mesh's edges
     "geodesic_path": lambda n: ((np.linspace(0, 1, max(n, 0)), max(n - 1, 0)), {}),
@@ -172,6 +173,7 @@ FOLLOW_UP: dict[str, Callable[[Any, int], Any]] = {
     "HeatMethodDistanceSolver": lambda s, n: s.distance([0]),
     "FastMarchingDistanceSolver": lambda s, n: s.distance([0]),
     "SignedHeatSolver": lambda s, n: s.distance(points=[0]),
+    "ExactGeodesicSolver": lambda s, n: s.distance([0]),
     "HeatSolver": lambda s, n: s.step(np.linspace(0, 1, n)),
     "HeatDiffusionSolver": lambda s, n: s.step(np.linspace(0, 1, n)),
     "ImplicitSmoothingSolver": lambda s, n: s.step(s_V(s, n)),
@@ -210,6 +212,7 @@ PER_VERTEX = {
     "HeatDiffusionSolver", "ImplicitSmoothingSolver", "FairingSolver", "heat_kernel_signature",
     "vector_heat_transport", "vector_heat_extend", "log_map", "tangent_vectors_to_complex",
     "complex_to_tangent_vectors", "signed_heat_distance", "SignedHeatSolver",
+    "exact_geodesic_distance", "ExactGeodesicSolver",
 }
 
 #: functions allowed to return +inf (distance to a vertex no source reaches)
@@ -217,6 +220,7 @@ MAY_BE_INF = {
     "dijkstra_distance", "fast_marching_distance", "heat_method_distance",
     "HeatMethodDistanceSolver", "FastMarchingDistanceSolver",
     "signed_heat_distance", "SignedHeatSolver",
+    "exact_geodesic_distance", "ExactGeodesicSolver",
 }
 
 #: slow or side-effecting callables left out of the exhaustive walks (reason)

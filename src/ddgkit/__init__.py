@@ -97,6 +97,7 @@ from .errors import (  # noqa: F401
 )
 from .geodesics import (  # noqa: F401
     EdgeFlipGeodesicSolver,
+    ExactGeodesicSolver,
     FastMarchingDistanceSolver,
     GeodesicPath,
     GeodesicTrace,
@@ -107,6 +108,7 @@ from .geodesics import (  # noqa: F401
     SignedHeatSolver,
     VectorHeatSolver,
     dijkstra_distance,
+    exact_geodesic_distance,
     fast_marching_distance,
     flip_geodesic_path,
     geodesic_path,
@@ -644,6 +646,8 @@ __all__ = [
     "PolygonHeatSolver",
     "polygon_heat_distance",
     "dijkstra_distance",
+    "exact_geodesic_distance",
+    "ExactGeodesicSolver",
     "fast_marching_distance",
     "FastMarchingDistanceSolver",
     "heat_method_distance",

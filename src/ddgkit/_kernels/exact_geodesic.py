@@ -1,0 +1,659 @@
+"""Compiled window propagation of the exact polyhedral distance (internal).
+
+Used by :mod:`ddgkit.geodesics.exact`. Layout (trusted, already validated):
+
+* ``F`` (m, 3) int64 triangles; side ``k`` of face ``f`` runs from corner
+  ``k + 1`` to corner ``k + 2`` (mod 3) and is opposite corner ``k``;
+* ``L`` (m, 3) side lengths; ``CX``, ``CY`` (m, 3): corner ``k`` in the frame
+  of side ``k`` (corner ``k + 1`` at the origin, corner ``k + 2`` at
+  ``(L[f, k], 0)``, ``CY > 0``);
+* ``nbr``, ``nbr_k`` (m, 3): the face across side ``k`` and that side's index
+  there, or -1 (boundary, non-manifold or degenerate: propagation is cut);
+* ``pseudo`` (n,) bool: vertices that may emit windows (saddles, flat,
+  boundary, non-manifold vertices and the sources);
+* ``vf_ptr``, ``vf_face``, ``vf_corner``: CSR map vertex -> (face, corner).
+
+A window lives on side ``k`` of face ``f`` and propagates into ``f``: an
+interval ``[b0, b1]`` of the side (distance from corner ``k + 1``), an
+unfolded source ``(sx, sy)`` with ``sy <= 0`` in the side's frame, and the
+source's own distance ``sig``; a point ``x`` of the interval is at distance
+``sig + |(x, 0) - (sx, sy)|``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import njit
+
+
+@njit(cache=True)
+def vertex_fans(F, n, nbr, vf_ptr, vf_face, vf_corner):
+    """``True`` for vertices whose faces do not form one fan across manifold sides."""
+    m = F.shape[0]
+    stamp = np.full(m, -1, dtype=np.int64)
+    stack = np.empty(max(m, 1), dtype=np.int64)
+    out = np.zeros(n, dtype=np.bool_)
+    for v in range(n):
+        lo = vf_ptr[v]
+        hi = vf_ptr[v + 1]
+        if hi - lo < 2:
+            continue
+        f0 = vf_face[lo]
+        stamp[f0] = v
+        top = 0
+        stack[0] = f0
+        top = 1
+        seen = 1
+        while top > 0:
+            top -= 1
+            f = stack[top]
+            c = 0
+            for j in range(3):
+                if F[f, j] == v:
+                    c = j
+            for s in ((c + 1) % 3, (c + 2) % 3):  # the two sides through v
+                g = nbr[f, s]
+                if g >= 0 and stamp[g] != v:
+                    stamp[g] = v
+                    stack[top] = g
+                    top += 1
+                    seen += 1
+        if seen != hi - lo:
+            out[v] = True
+    return out
+
+
+@njit(cache=True)
+def _grow_f(a):
+    b = np.empty(2 * a.shape[0], dtype=a.dtype)
+    b[: a.shape[0]] = a
+    return b
+
+
+@njit(cache=True)
+def _heap_push(hk, hi, size, key, item):
+    i = size
+    while i > 0:
+        p = (i - 1) >> 1
+        if hk[p] <= key:
+            break
+        hk[i] = hk[p]
+        hi[i] = hi[p]
+        i = p
+    hk[i] = key
+    hi[i] = item
+
+
+@njit(cache=True)
+def _heap_pop(hk, hi, size):
+    """Remove the top of a heap of ``size`` items (the caller read it first)."""
+    size -= 1
+    key = hk[size]
+    item = hi[size]
+    i = 0
+    while True:
+        c = 2 * i + 1
+        if c >= size:
+            break
+        if c + 1 < size and hk[c + 1] < hk[c]:
+            c += 1
+        if hk[c] >= key:
+            break
+        hk[i] = hk[c]
+        hi[i] = hi[c]
+        i = c
+    if size > 0:
+        hk[i] = key
+        hi[i] = item
+
+
+@njit(cache=True)
+def _trim(b0, b1, lth, sx, sy, sig, d0, d1, tol):
+    """Cut the parts of ``[b0, b1]`` where the window loses to a side's endpoints.
+
+    ``d0 + x`` and ``d1 + (lth - x)`` are true path lengths to the point ``x``
+    (through the endpoints, along the side); ``sig + |x - s| - x`` never
+    increases with ``x``, so the part beaten by corner 0 is a prefix and the
+    part beaten by corner 1 a suffix. Returns ``(b0, b1, alive)``.
+    """
+    if sig + math.hypot(b0 - sx, sy) > d0 + b0 + tol:
+        if sig + math.hypot(b1 - sx, sy) > d0 + b1 + tol:
+            return b0, b1, False
+        dd = d0 - sig
+        den = 2.0 * (sx + dd)
+        if den > 0.0:
+            t = (sx * sx + sy * sy - dd * dd) / den
+            if t > b0:
+                b0 = min(t, b1)
+    if sig + math.hypot(b1 - sx, sy) > d1 + (lth - b1) + tol:
+        if sig + math.hypot(b0 - sx, sy) > d1 + (lth - b0) + tol:
+            return b0, b1, False
+        dd = d1 - sig
+        mx = lth - sx
+        den = 2.0 * (mx + dd)
+        if den > 0.0:
+            t = lth - (mx * mx + sy * sy - dd * dd) / den
+            if t < b1:
+                b1 = max(t, b0)
+    return b0, b1, b1 > b0
+
+
+@njit(cache=True)
+def _beaten(t0, t1, sx, sy, sig, px, py, dp, tol):
+    """Whether the window ``[t0, t1]`` loses everywhere to the vertex at ``p``.
+
+    ``dp + |x - p|`` is a true path length when ``p`` is a corner of the face
+    the window enters. The points where ``|x - s| - |x - p| > dp - sig`` form
+    a convex set (one side of a hyperbola branch) when ``dp > sig``, so the
+    window is beaten everywhere when it is beaten at both ends.
+    """
+    c = dp - sig + tol
+    if not c > 0.0:
+        return False
+    if math.hypot(t0 - sx, sy) - math.hypot(t0 - px, py) <= c:
+        return False
+    return math.hypot(t1 - sx, sy) - math.hypot(t1 - px, py) > c
+
+
+@njit(cache=True)
+def _ray_hit(sx, sy, b, ax, ay, qx, qy):
+    """Where the ray from ``s`` through ``(b, 0)`` meets ``a + u (q - a)``: ``u`` in [0, 1]."""
+    dx = b - sx
+    dy = -sy
+    num = dx * (sy - ay) - dy * (sx - ax)
+    den = dx * (qy - ay) - dy * (qx - ax)
+    if den == 0.0:
+        return 0.0
+    u = num / den
+    if u < 0.0:
+        return 0.0
+    if u > 1.0:
+        return 1.0
+    return u
+
+
+@njit(cache=True)
+def _dist(t, x, y, sig):
+    return sig + math.hypot(t - x, y)
+
+
+@njit(cache=True)
+def _clip_pair(a0, a1, xn, yn, sn, b0, b1, xo, yo, so, tol, same, pts, lab):
+    """Trim a new window ``a`` and an old one ``b`` on one edge against each other.
+
+    Both in the edge's canonical coordinates. Where the two distance
+    functions are within ``tol`` the old window is kept if the two enter the
+    same face (``same``), both otherwise. Only a part at an
+    end of an interval is cut (a window beaten in its middle keeps it), so
+    every window stays one interval. ``pts`` (4,) and ``lab`` (3,) are
+    scratch. Returns ``(a0, a1, b0, b1)``; an
+    interval with ``a1 < a0`` is dead.
+    """
+    p0 = max(a0, b0)
+    p1 = min(a1, b1)
+    if not p1 > p0:
+        return a0, a1, b0, b1
+    # clear cases first: one window's smallest value on the overlap above the
+    # other's largest (the distances are convex in t: largest at an end)
+    hn0 = _dist(p0, xn, yn, sn)
+    hn1 = _dist(p1, xn, yn, sn)
+    ho0 = _dist(p0, xo, yo, so)
+    ho1 = _dist(p1, xo, yo, so)
+    if xn <= p0:
+        nmin = hn0
+    elif xn >= p1:
+        nmin = hn1
+    else:
+        nmin = sn - yn
+    if xo <= p0:
+        omin = ho0
+    elif xo >= p1:
+        omin = ho1
+    else:
+        omin = so - yo
+    if nmin > max(ho0, ho1) + tol:
+        return (max(a0, p1) if p0 == a0 else a0), (min(a1, p0) if p1 == a1 else a1), b0, b1
+    if omin > max(hn0, hn1) + tol:
+        return a0, a1, (max(b0, p1) if p0 == b0 else b0), (min(b1, p0) if p1 == b1 else b1)
+    # where the two distances are equal: squared twice, a quadratic in t
+    c = so - sn
+    A = 2.0 * (xo - xn)
+    B = xn * xn + yn * yn - xo * xo - yo * yo - c * c
+    qa = A * A - 4.0 * c * c
+    qb = 2.0 * A * B + 8.0 * c * c * xo
+    qc = B * B - 4.0 * c * c * (xo * xo + yo * yo)
+    r1 = np.inf
+    r2 = np.inf
+    if qa != 0.0:
+        disc = qb * qb - 4.0 * qa * qc
+        if disc >= 0.0:
+            q = -0.5 * (qb + math.copysign(math.sqrt(disc), qb))
+            r1 = q / qa
+            if q != 0.0:
+                r2 = qc / q
+    elif qb != 0.0:
+        r1 = -qc / qb
+    if r2 < r1:
+        r1, r2 = r2, r1
+    npt = 0
+    pts[npt] = p0
+    npt += 1
+    if p0 < r1 < p1:
+        pts[npt] = r1
+        npt += 1
+    if p0 < r2 < p1 and r2 != r1:
+        pts[npt] = r2
+        npt += 1
+    pts[npt] = p1
+    npt += 1
+    npc = npt - 1
+    # lab: 1 old better, -1 new better, 0 tie, -2 undecided (nobody loses)
+    dend = _dist(p0, xn, yn, sn) - _dist(p0, xo, yo, so)
+    for i in range(npc):
+        t = 0.5 * (pts[i] + pts[i + 1])
+        dl = _dist(t, xn, yn, sn) - _dist(t, xo, yo, so)
+        dstart = dend
+        dend = _dist(pts[i + 1], xn, yn, sn) - _dist(pts[i + 1], xo, yo, so)
+        # a piece is labelled only if its ends agree (guards against lost roots)
+        if dl > tol and dstart > -tol and dend > -tol:
+            lab[i] = 1
+        elif dl < -tol and dstart < tol and dend < tol:
+            lab[i] = -1
+        elif same and abs(dl) <= tol and abs(dstart) <= tol and abs(dend) <= tol:
+            lab[i] = 0
+        else:
+            lab[i] = -2
+    # the new window loses where lab >= 0, the old one where lab == -1
+    na0, na1, nb0, nb1 = a0, a1, b0, b1
+    if p0 == a0:
+        i = 0
+        while i < npc and lab[i] >= 0:
+            i += 1
+        na0 = pts[i]
+    if p1 == a1:
+        i = npc - 1
+        while i >= 0 and lab[i] >= 0:
+            i -= 1
+        na1 = pts[i + 1]
+    if p0 == a0 and p1 == a1 and na0 >= na1:
+        na1 = -1.0
+        na0 = 0.0
+    if p0 == b0:
+        i = 0
+        while i < npc and lab[i] == -1:
+            i += 1
+        nb0 = pts[i]
+    if p1 == b1:
+        i = npc - 1
+        while i >= 0 and lab[i] == -1:
+            i -= 1
+        nb1 = pts[i + 1]
+    if p0 == b0 and p1 == b1 and nb0 >= nb1:
+        nb1 = -1.0
+        nb0 = 0.0
+    return na0, na1, nb0, nb1
+
+
+@njit(cache=True)
+def _admit(F, L, CX, CY, eid, d, head, wnext, walive, wf, wk, wb0, wb1, wsx, wsy, wsg,
+           g, kg, t0, t1, sx, sy, sig, tol, pts, lab):
+    """Prune a candidate window on side ``kg`` of face ``g``; ``(alive, t0, t1)``.
+
+    Cut by the side's endpoints, dropped when the face's third corner beats
+    it everywhere, then trimmed against (and trimming) the windows already on
+    the edge.
+    """
+    lg = L[g, kg]
+    q0 = F[g, (kg + 1) % 3]
+    q1 = F[g, (kg + 2) % 3]
+    t0, t1, ok = _trim(t0, t1, lg, sx, sy, sig, d[q0], d[q1], tol)
+    if not ok:
+        return False, t0, t1
+    if _beaten(t0, t1, sx, sy, sig, CX[g, kg], CY[g, kg], d[F[g, kg]], tol):
+        return False, t0, t1
+    # canonical coordinates of the edge: from its lower vertex
+    flip = q0 > q1
+    if flip:
+        a0 = lg - t1
+        a1 = lg - t0
+        xn = lg - sx
+    else:
+        a0 = t0
+        a1 = t1
+        xn = sx
+    e = eid[g, kg]
+    prev = -1
+    o = head[e]
+    while o >= 0:
+        nxt = wnext[o]
+        if not walive[o]:  # unlink dead windows
+            if prev < 0:
+                head[e] = nxt
+            else:
+                wnext[prev] = nxt
+            o = nxt
+            continue
+        fo = wf[o]
+        ko = wk[o]
+        lo = L[fo, ko]
+        oflip = F[fo, (ko + 1) % 3] > F[fo, (ko + 2) % 3]
+        if oflip:
+            b0 = lo - wb1[o]
+            b1 = lo - wb0[o]
+            xo = lo - wsx[o]
+        else:
+            b0 = wb0[o]
+            b1 = wb1[o]
+            xo = wsx[o]
+        a0, a1, nb0, nb1 = _clip_pair(a0, a1, xn, sy, sig, b0, b1, xo, wsy[o], wsg[o], tol,
+                                      fo == g, pts, lab)
+        if nb1 < nb0:
+            walive[o] = False
+        elif nb0 != b0 or nb1 != b1:
+            if oflip:
+                wb0[o] = lo - nb1
+                wb1[o] = lo - nb0
+            else:
+                wb0[o] = nb0
+                wb1[o] = nb1
+        if a1 < a0:
+            return False, t0, t1
+        prev = o
+        o = nxt
+    if flip:
+        return a1 > a0, lg - a1, lg - a0
+    return a1 > a0, a0, a1
+
+
+@njit(cache=True)
+def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, vf_corner,
+              sources, targets, d, tol):
+    """Exact distance from ``sources`` into ``d`` (in place; ``inf`` = unreached).
+
+    With a non-empty ``targets`` the propagation stops once every target's
+    distance is below the smallest key left in the queue. Returns the number
+    of windows created.
+    """
+    n = d.shape[0]
+    cap = 1024
+    wf = np.empty(cap, dtype=np.int64)
+    wk = np.empty(cap, dtype=np.int64)
+    wb0 = np.empty(cap)
+    wb1 = np.empty(cap)
+    wsx = np.empty(cap)
+    wsy = np.empty(cap)
+    wsg = np.empty(cap)
+    wnext = np.empty(cap, dtype=np.int64)
+    walive = np.empty(cap, dtype=np.bool_)
+    head = np.full(n_edges, -1, dtype=np.int64)
+    nw = 0
+    hcap = 1024
+    hk = np.empty(hcap)
+    hi = np.empty(hcap, dtype=np.int64)
+    hsize = 0
+    emitted = np.full(n, np.inf)
+    for s in sources:
+        d[s] = 0.0
+    for s in sources:
+        if hsize == hcap:
+            hk = _grow_f(hk)
+            hi = _grow_f(hi)
+            hcap = hk.shape[0]
+        _heap_push(hk, hi, hsize, 0.0, -(s + 1))
+        hsize += 1
+    nt = targets.shape[0]
+    bound = -1.0
+    pops = 0
+    next_check = 0
+    # candidate windows of one step (a vertex: one per incident face)
+    ccap = 16
+    cg = np.empty(ccap, dtype=np.int64)
+    ck = np.empty(ccap, dtype=np.int64)
+    c0 = np.empty(ccap)
+    c1 = np.empty(ccap)
+    cx_ = np.empty(ccap)
+    cy_ = np.empty(ccap)
+    cs = np.empty(ccap)
+    pts = np.empty(4)
+    lab = np.empty(3, dtype=np.int64)
+    while hsize > 0:
+        key = hk[0]
+        item = hi[0]
+        _heap_pop(hk, hi, hsize)
+        hsize -= 1
+        pops += 1
+        if nt > 0 and (key > bound or (bound == np.inf and pops >= next_check)):
+            # every target is final once the queue's smallest key passes them all
+            # (re-read while some is still unreached, every max(64, nt / 4) pops)
+            bound = 0.0
+            for t in targets:
+                if d[t] > bound:
+                    bound = d[t]
+            next_check = pops + max(64, nt // 4)
+            if key > bound:
+                break
+        nc = 0
+        if item < 0:
+            # a vertex emits windows from its (final) distance
+            v = -item - 1
+            dv = d[v]
+            if key > dv or dv >= emitted[v]:
+                continue
+            emitted[v] = dv
+            deg = vf_ptr[v + 1] - vf_ptr[v]
+            if deg > ccap:
+                ccap = 2 * deg
+                cg = np.empty(ccap, dtype=np.int64)
+                ck = np.empty(ccap, dtype=np.int64)
+                c0 = np.empty(ccap)
+                c1 = np.empty(ccap)
+                cx_ = np.empty(ccap)
+                cy_ = np.empty(ccap)
+                cs = np.empty(ccap)
+            for p in range(vf_ptr[v], vf_ptr[v + 1]):
+                f = vf_face[p]
+                c = vf_corner[p]
+                c1_ = (c + 1) % 3
+                c2_ = (c + 2) % 3
+                a = F[f, c1_]
+                b = F[f, c2_]
+                for u, du in ((a, dv + L[f, c2_]), (b, dv + L[f, c1_])):
+                    if du < d[u]:
+                        d[u] = du
+                        if pseudo[u]:
+                            if hsize == hcap:
+                                hk = _grow_f(hk)
+                                hi = _grow_f(hi)
+                                hcap = hk.shape[0]
+                            _heap_push(hk, hi, hsize, du, -(u + 1))
+                            hsize += 1
+                g = nbr[f, c]
+                if g < 0:
+                    continue
+                kg = nbr_k[f, c]
+                lg = L[g, kg]
+                cg[nc] = g
+                ck[nc] = kg
+                c0[nc] = 0.0
+                c1[nc] = lg
+                cx_[nc] = CX[f, c] if F[g, (kg + 1) % 3] == a else lg - CX[f, c]
+                cy_[nc] = -CY[f, c]
+                cs[nc] = dv
+                nc += 1
+        else:
+            # a window propagates across its face
+            w = item
+            if not walive[w]:
+                continue
+            f = wf[w]
+            k = wk[w]
+            sx = wsx[w]
+            sy = wsy[w]
+            sig = wsg[w]
+            k1 = (k + 1) % 3
+            k2 = (k + 2) % 3
+            v0 = F[f, k1]
+            v1 = F[f, k2]
+            vc = F[f, k]
+            lth = L[f, k]
+            b0, b1, ok = _trim(wb0[w], wb1[w], lth, sx, sy, sig, d[v0], d[v1], tol)
+            cx = CX[f, k]
+            cy = CY[f, k]
+            if ok and _beaten(b0, b1, sx, sy, sig, cx, cy, d[vc], tol):
+                ok = False
+            if not ok:
+                walive[w] = False
+                continue
+            wb0[w] = b0
+            wb1[w] = b1
+            xc = sx + (cx - sx) * (-sy) / (cy - sy)
+            if xc >= b0 - tol and xc <= b1 + tol:
+                dc = sig + math.hypot(cx - sx, cy - sy)
+                if dc < d[vc]:
+                    d[vc] = dc
+                    if pseudo[vc]:
+                        if hsize == hcap:
+                            hk = _grow_f(hk)
+                            hi = _grow_f(hi)
+                            hcap = hk.shape[0]
+                        _heap_push(hk, hi, hsize, dc, -(vc + 1))
+                        hsize += 1
+            for side in range(2):
+                # side 0: corner k+1 (origin) -> corner k (C), opposite corner k+2
+                # side 1: corner k (C) -> corner k+2 ((lth, 0)), opposite corner k+1
+                if side == 0:
+                    if not b0 < xc:
+                        continue
+                    j = k2
+                    ax = 0.0
+                    u0 = _ray_hit(sx, sy, b0, 0.0, 0.0, cx, cy)
+                    u1 = 1.0 if b1 >= xc else _ray_hit(sx, sy, b1, 0.0, 0.0, cx, cy)
+                    x0 = u0 * cx
+                    y0 = u0 * cy
+                    x1 = u1 * cx
+                    y1 = u1 * cy
+                else:
+                    if not b1 > xc:
+                        continue
+                    j = k1
+                    ax = lth
+                    u0 = 1.0 if b0 <= xc else _ray_hit(sx, sy, b0, lth, 0.0, cx, cy)
+                    u1 = _ray_hit(sx, sy, b1, lth, 0.0, cx, cy)
+                    x0 = lth + u0 * (cx - lth)
+                    y0 = u0 * cy
+                    x1 = lth + u1 * (cx - lth)
+                    y1 = u1 * cy
+                g = nbr[f, j]
+                if g < 0:
+                    continue
+                kg = nbr_k[f, j]
+                lg = L[g, kg]
+                # the side's endpoints in this frame: (ax, 0) and C
+                if F[g, (kg + 1) % 3] == vc:
+                    qx0 = cx
+                    qy0 = cy
+                    qx1 = ax
+                    qy1 = 0.0
+                else:
+                    qx0 = ax
+                    qy0 = 0.0
+                    qx1 = cx
+                    qy1 = cy
+                ex = qx1 - qx0
+                ey = qy1 - qy0
+                el = math.hypot(ex, ey)
+                ex /= el
+                ey /= el
+                rx = sx - qx0
+                ry = sy - qy0
+                t0 = (x0 - qx0) * ex + (y0 - qy0) * ey
+                t1 = (x1 - qx0) * ex + (y1 - qy0) * ey
+                if t0 > t1:
+                    t0, t1 = t1, t0
+                if t0 < tol * lg:
+                    t0 = 0.0
+                if t1 > lg - tol * lg:
+                    t1 = lg
+                if not t1 > t0:
+                    continue
+                cg[nc] = g
+                ck[nc] = kg
+                c0[nc] = t0
+                c1[nc] = t1
+                cx_[nc] = rx * ex + ry * ey
+                cy_[nc] = -abs(ex * ry - ey * rx)
+                cs[nc] = sig
+                nc += 1
+        for i in range(nc):
+            if nw == cap:
+                wf = _grow_f(wf)
+                wk = _grow_f(wk)
+                wb0 = _grow_f(wb0)
+                wb1 = _grow_f(wb1)
+                wsx = _grow_f(wsx)
+                wsy = _grow_f(wsy)
+                wsg = _grow_f(wsg)
+                wnext = _grow_f(wnext)
+                walive = _grow_f(walive)
+                cap = wf.shape[0]
+            ok, t0, t1 = _admit(F, L, CX, CY, eid, d, head, wnext, walive, wf, wk, wb0, wb1,
+                                wsx, wsy, wsg, cg[i], ck[i], c0[i], c1[i], cx_[i], cy_[i],
+                                cs[i], tol, pts, lab)
+            if not ok:
+                continue
+            w = nw
+            nw += 1
+            wf[w] = cg[i]
+            wk[w] = ck[i]
+            wb0[w] = t0
+            wb1[w] = t1
+            nsx = cx_[i]
+            nsy = cy_[i]
+            wsx[w] = nsx
+            wsy[w] = nsy
+            sig = cs[i]
+            wsg[w] = sig
+            walive[w] = True
+            e = eid[cg[i], ck[i]]
+            wnext[w] = head[e]
+            head[e] = w
+            # an interval reaching an end of its side gives that vertex a distance
+            g = cg[i]
+            kg = ck[i]
+            lg = L[g, kg]
+            for end in range(2):
+                if end == 0:
+                    if t0 != 0.0:
+                        continue
+                    u = F[g, (kg + 1) % 3]
+                    du = sig + math.hypot(nsx, nsy)
+                else:
+                    if t1 != lg:
+                        continue
+                    u = F[g, (kg + 2) % 3]
+                    du = sig + math.hypot(lg - nsx, nsy)
+                if du < d[u]:
+                    d[u] = du
+                    if pseudo[u]:
+                        if hsize == hcap:
+                            hk = _grow_f(hk)
+                            hi = _grow_f(hi)
+                            hcap = hk.shape[0]
+                        _heap_push(hk, hi, hsize, du, -(u + 1))
+                        hsize += 1
+            if nsx < t0:
+                lb = sig + math.hypot(t0 - nsx, nsy)
+            elif nsx > t1:
+                lb = sig + math.hypot(t1 - nsx, nsy)
+            else:
+                lb = sig - nsy
+            if hsize == hcap:
+                hk = _grow_f(hk)
+                hi = _grow_f(hi)
+                hcap = hk.shape[0]
+            _heap_push(hk, hi, hsize, lb, w)
+            hsize += 1
+    return nw

@@ -9,8 +9,10 @@ Run:  python benchmarks/geodesic_accuracy.py [--quick] [--no-real] [--speed] [--
    marching and the heat method (and potpourri3d's heat method when it
    imports), with the observed order ``log2(e_k / e_{k+1})``.
 2. spot (shipped) and the Stanford bunny (../shared/meshes) against the
-   exact polyhedral distance of pygeodesic (Mitchell-Mount-Papadimitriou,
-   Surazhsky et al. implementation), for several sources: the same
+   exact polyhedral distance of ddgkit's own ``ExactGeodesicSolver``
+   (window propagation of Mitchell-Mount-Papadimitriou as in Surazhsky et
+   al.; equal to pygeodesic's to 1e-13 relative, tests/test_exact_geodesic.py),
+   for several sources: the same
    methods, potpourri3d's ``MeshHeatMethodDistanceSolver`` with its
    defaults (robust, ``t = h^2``) beside ddgkit's defaults.
 3. ``--refined``: the heat method on the intrinsic Delaunay refinement
@@ -48,10 +50,6 @@ try:
     import potpourri3d as pp3d
 except ImportError:  # pragma: no cover
     pp3d = None
-try:
-    import pygeodesic.geodesic as pygeo
-except ImportError:  # pragma: no cover
-    pygeo = None
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "meshes"
 
@@ -139,16 +137,10 @@ def sphere_table(levels):
 
 
 def real_table(name, V, F, sources):
-    print(f"\n## {name}: n={len(V)}, m={len(F)}, sources {sources}, against pygeodesic (exact)")
-    if pygeo is None:
-        print("pygeodesic not installed: skipped")
-        return
+    print(f"\n## {name}: n={len(V)}, m={len(F)}, sources {sources}, against exact distance")
     t0 = time.perf_counter()
-    alg = pygeo.PyGeodesicAlgorithmExact(V, F)
-    exacts = []
-    for s in sources:
-        d, _ = alg.geodesicDistances(np.array([s]), None)
-        exacts.append(np.where(d > 1e99, np.inf, d))
+    exact = _exact_solver(V, F)
+    exacts = [exact(s) for s in sources]
     print(f"(exact distances: {time.perf_counter() - t0:.1f} s)\n")
     print("| method | rel (mean over sources) | L1 | max | time/query s |")
     print("|---|---|---|---|---|")
@@ -169,9 +161,9 @@ def real_table(name, V, F, sources):
 def survey(n_sources=4, seed=1):
     """Heat method (ddgkit defaults) against potpourri3d's robust solver on every mesh."""
     print(f"\n## heat method vs potpourri3d on every shared mesh ({n_sources} random sources, "
-          f"seed {seed}), against pygeodesic")
-    if pygeo is None or pp3d is None:
-        print("pygeodesic or potpourri3d not installed: skipped")
+          f"seed {seed}), against exact distance")
+    if pp3d is None:
+        print("potpourri3d not installed: skipped")
         return
     print("\n| mesh | faces | ddgkit rel / L1 / max | potpourri3d rel / L1 / max "
           "| ddgkit / pp3d (rel) |")
@@ -185,13 +177,12 @@ def survey(n_sources=4, seed=1):
         used = np.unique(F)
         rng = np.random.default_rng(seed)
         sources = rng.choice(used, n_sources, replace=False)
-        alg = pygeo.PyGeodesicAlgorithmExact(V, F)
+        exact = _exact_solver(V, F)
         ours = HeatMethodDistanceSolver(V, F)
         theirs = _pp3d_heat(V, F)
         got = {"ddgkit": [], "pp3d": []}
         for s in sources:
-            ex, _ = alg.geodesicDistances(np.array([s]), None)
-            ex = np.where(ex > 1e99, np.inf, ex)
+            ex = exact(s)
             got["ddgkit"].append(_errors(ours.distance(s), ex))
             got["pp3d"].append(_errors(theirs(s), ex))
         a, b = np.mean(got["ddgkit"], axis=0), np.mean(got["pp3d"], axis=0)
@@ -208,8 +199,8 @@ def paired(counts=(("spot", 100), ("stanford-bunny", 36)), seed=2026):
     sources ddgkit is at least as accurate.
     """
     print(f"\n## heat method vs potpourri3d, paired over random sources (seed {seed})")
-    if pygeo is None or pp3d is None:
-        print("pygeodesic or potpourri3d not installed: skipped")
+    if pp3d is None:
+        print("potpourri3d not installed: skipped")
         return
     print("\n| mesh | sources | ddgkit rel / L1 / max | potpourri3d rel / L1 / max "
           "| (ddgkit - pp3d) / pp3d, +- 1 s.e. | ddgkit <= pp3d (sources) |")
@@ -225,12 +216,11 @@ def paired(counts=(("spot", 100), ("stanford-bunny", 36)), seed=2026):
             V, F = _read(path)
         rng = np.random.default_rng(seed)
         sources = rng.choice(np.unique(F), n_src, replace=False)
-        alg = pygeo.PyGeodesicAlgorithmExact(V, F)
+        exact = _exact_solver(V, F)
         ours, theirs = HeatMethodDistanceSolver(V, F), _pp3d_heat(V, F)
         a, b = [], []
         for s in sources:
-            ex, _ = alg.geodesicDistances(np.array([s]), None)
-            ex = np.where(ex > 1e99, np.inf, ex)
+            ex = exact(s)
             a.append(_errors(ours.distance(s), ex))
             b.append(_errors(theirs(s), ex))
         a, b = np.array(a), np.array(b)
@@ -244,27 +234,14 @@ def paired(counts=(("spot", 100), ("stanford-bunny", 36)), seed=2026):
 
 
 def _exact_solver(V, F):
-    """Exact polyhedral distance from one source: pygeodesic, else libigl's exact_geodesic.
+    """Exact polyhedral distance from one source: ddgkit's ``ExactGeodesicSolver``.
 
-    pygeodesic overflows an int32 on the largest shared mesh (ogre, 124k faces);
-    libigl runs the same algorithm (Surazhsky et al.), slower.
+    (pygeodesic, the reference of earlier runs, overflows an int32 on the
+    largest shared mesh, ogre; ddgkit's solver agrees with it to 1e-13 where
+    both run and reads every mesh ddgkit reads.)
     """
-    alg = pygeo.PyGeodesicAlgorithmExact(V, F)
-
-    def exact(s):
-        try:
-            d, _ = alg.geodesicDistances(np.array([s]), None)
-        except OverflowError:
-            import igl
-
-            d = igl.exact_geodesic(V, F, np.array([s]), np.array([], dtype=np.int64),
-                                   np.arange(len(V)), np.array([], dtype=np.int64))
-            used = np.zeros(len(V), dtype=bool)
-            used[F.ravel()] = True
-            d = np.where(used, d, np.inf)
-        return np.where(d > 1e99, np.inf, d)
-
-    return exact
+    solver = ddg.ExactGeodesicSolver(V, F)
+    return lambda s: solver.distance([s])
 
 
 def _pp3d_robust(V, F):
@@ -306,8 +283,8 @@ def refined(n_sources=8, seed=2026, names=None):
     """
     print(f"\n## heat method with refine=True vs potpourri3d robust, paired over "
           f"{n_sources} random sources (seed {seed}), against the exact distance")
-    if pygeo is None or pp3d is None:
-        print("pygeodesic or potpourri3d not installed: skipped")
+    if pp3d is None:
+        print("potpourri3d not installed: skipped")
         return
     print("\n| mesh | faces | inserted | rel: refined / default / pp3d "
           "| refined / pp3d (rel) | (refined - pp3d) / pp3d, +- 1 s.e. "

@@ -192,3 +192,23 @@ def test_transport_against_great_circle_transport():
     assert s.l2[-1] < 2.5e-3 and s.linf[-1] < 0.008
     j = study("transport", "sphere", "jittered", levels=(2, 3, 4))
     assert np.all(j.orders_l2 > 0.7) and j.linf[-1] < 0.04
+
+
+@pytest.mark.parametrize(("surface", "levels"), [("ellipsoid", (2, 3, 4, 5)),
+                                                 ("torus", (1, 2, 3, 4))])
+def test_approximate_distances_against_the_exact_polyhedral_one(surface, levels):
+    """Against ddgkit's own exact distance on the same jittered mesh (SCOPE G1): fast
+    marching is first order, the heat method converges more slowly and refine=True is
+    more accurate than the plain heat method at every level (measured L2, jittered
+    ellipsoid levels 2-5: fmm 6.9e-3 -> 1.1e-3, heat 4.3e-2 -> 1.4e-2, refined
+    2.3e-2 -> 9.7e-3; torus levels 1-4: fmm 4.6e-3 -> 8.7e-4, heat 5.1e-2 -> 1.9e-2,
+    refined 3.2e-2 -> 7.3e-3)."""
+    got = {m: convergence_study(f"geodesic_{m}_polyhedral", surface=surface,
+                                family="jittered", levels=levels)
+           for m in ("fmm", "heat", "heat_refine")}
+    fmm, heat, ref = (np.array(got[m].l2) for m in ("fmm", "heat", "heat_refine"))
+    assert np.all(np.diff(fmm) < 0) and np.all(np.diff(ref) < 0)
+    assert np.log2(fmm[0] / fmm[-1]) / (len(levels) - 1) > 0.75  # first order
+    assert heat[-1] < 0.5 * heat[0]
+    assert np.all(ref < heat)
+    assert fmm[-1] < 1.5e-3 and ref[-1] < 1.2e-2 and heat[-1] < 2.5e-2

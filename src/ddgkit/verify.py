@@ -69,6 +69,13 @@ to level 4 (L2 0.9-1.1 regular and jittered), and on the regular level 5
 icosphere its far field (geodesic distance above 1) gets worse with the
 default ``t = h^2`` (max 0.012 rad against 0.006 at level 4): there the heat
 is ``exp(-d^2 / 4t)`` small; ``t = 4 h^2`` gives 0.002 rad.
+``geodesic_{heat,heat_refine,fmm}_polyhedral`` measure the approximate distances
+against the exact polyhedral distance on the same mesh (SCOPE G1,
+:func:`~ddgkit.exact_geodesic_distance`), on surfaces without a closed-form
+distance (jittered ellipsoid and torus): each method's own error, apart from
+the mesh's. Measured L2 (ellipsoid levels 2-5): fast marching 6.9e-3 to
+1.1e-3 (first order), the heat method 4.3e-2 to 1.4e-2, with ``refine=True``
+2.3e-2 to 9.7e-3 (below the plain heat method at every level; torus alike).
 ``geodesic_flipout`` is the length of FlipOut paths (SCOPE V4) from one vertex
 to eight others against the exact distance: second order on the sphere
 (measured L2 8.2e-3, 2.0e-3, 5.3e-4, 1.5e-4 on icospheres 2-5, orders 1.9-2.0,
@@ -499,6 +506,34 @@ def _geodesic(method: str) -> Callable[[_Surface, str], tuple[float, float]]:
     return q
 
 
+def _polyhedral(method: str) -> Callable[[_Surface, str], tuple[float, float]]:
+    """An approximate distance against the exact polyhedral distance on the same mesh.
+
+    The reference is :func:`~ddgkit.exact_geodesic_distance` (SCOPE G1) from the
+    vertex of largest ``z`` (largest ``x`` on the torus), so the row measures the
+    method's own error, apart from the mesh's; relative error where the exact
+    distance exceeds 0.1.
+    """
+
+    def q(s: _Surface, family: str) -> tuple[float, float]:
+        from .geodesics import exact_geodesic_distance, fast_marching_distance, heat_method_distance
+        from .geometry.areas import vertex_areas
+
+        axis = 0 if "dir1" in s.extra else 2  # the torus carries its k1 directions
+        src = [int(np.argmax(s.V[:, axis]))]
+        exact = exact_geodesic_distance(s.V, s.F, src)
+        if method == "fmm":
+            d = fast_marching_distance(s.V, s.F, src)
+        else:
+            d = heat_method_distance(s.V, s.F, src, refine=method == "heat_refine")
+        far = exact > 0.1
+        e = np.abs(d[far] - exact[far]) / exact[far]
+        w = vertex_areas(s.V, s.F)[far]
+        return float(np.sqrt(np.sum(w * e * e) / np.sum(w))), float(e.max())
+
+    return q
+
+
 def _sphere_source(s: _Surface) -> tuple[int, FloatArray, FloatArray, FloatArray, FloatArray]:
     """North-pole source, its exact point, each vertex's exact distance and initial direction.
 
@@ -684,6 +719,14 @@ SURFACE_QUANTITIES: dict[
     ),
     "geodesic_fmm": (_geodesic("fmm"), ("sphere", "disk"), "fast marching vs exact (relative)"),
     "geodesic_heat": (_geodesic("heat"), ("sphere", "disk"), "heat method vs exact (relative)"),
+    **{
+        f"geodesic_{method}_polyhedral": (
+            _polyhedral(method), ("ellipsoid", "torus"),
+            f"{label} vs the exact polyhedral distance on the same mesh (relative)")
+        for method, label in (("heat", "heat method"),
+                              ("heat_refine", "heat method, refine=True"),
+                              ("fmm", "fast marching"))
+    },
     "transport": (_q_transport, ("sphere",),
                   "vector heat transport vs great-circle transport (angle, rad)"),
     "geodesic_flipout": (_q_flipout, ("sphere", "disk"),
@@ -917,6 +960,11 @@ DEFAULT_PLAN: tuple[tuple[str, str, str, tuple[int, ...]], ...] = (
     ("geodesic_dijkstra", "disk", "jittered", (1, 2, 3, 4)),
     ("geodesic_fmm", "disk", "jittered", (1, 2, 3, 4)),
     ("geodesic_heat", "disk", "jittered", (1, 2, 3, 4)),
+    *(
+        (f"geodesic_{method}_polyhedral", surface, "jittered", levels)
+        for surface, levels in (("ellipsoid", (2, 3, 4, 5)), ("torus", (1, 2, 3, 4)))
+        for method in ("heat", "heat_refine", "fmm")
+    ),
     ("transport", "sphere", "regular", (2, 3, 4, 5)),
     ("transport", "sphere", "jittered", (2, 3, 4, 5)),
     ("log_map", "sphere", "regular", (2, 3, 4, 5)),

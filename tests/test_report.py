@@ -23,7 +23,7 @@ def test_writes_every_picture_and_page(report):
     names = {p.name for p in report.files}
     for f in ("gaussian_curvature", "mean_curvature", "k1", "k2", "eigenfunction_1",
               "eigenfunction_3", "heat_t1", "heat_t100", "distance_heat", "distance_fmm",
-              "distance_dijkstra"):
+              "distance_dijkstra", "distance_exact"):
         assert f"{f}.png" in names
     assert {"viewer.html", "report.html", "summary.json"} <= names
     for p in report.files:
@@ -49,7 +49,12 @@ def test_numbers_in_the_report_are_right(report):
     # the farthest point is half a great circle away, pi r; the inscribed polyhedron is
     # smaller than the sphere, so its distances fall short (one-sided bound)
     assert 0.95 * 2 * np.pi < s["distances"]["max distance (fmm)"] < 2 * np.pi
+    # each approximation against the exact polyhedral distance of the same mesh
+    err = {k.split()[0]: v for k, v in s["distances"].items() if "vs exact" in k}
+    assert set(err) == {"heat", "fmm", "dijkstra"}
+    assert err["fmm"] < 0.02 and err["heat"] < 0.05 and err["dijkstra"] > err["fmm"]
     page = (report.out_dir / "report.html").read_text()
+    assert 'src="distance_exact.png"' in page and "dijkstra vs exact" in page
     assert "Gauss-Bonnet" in page and 'src="mean_curvature.png"' in page
     assert "viewer.html" in page
 

@@ -8,7 +8,7 @@ On a mesh (the built-in spot by default) it computes
   operators and from osculating jets (:func:`ddgkit.jet_curvatures`), side by side;
 * the first Laplace-Beltrami eigenfunctions;
 * heat diffusion from one vertex at several times (backward Euler);
-* geodesic distance from that vertex (heat method, fast marching, Dijkstra),
+* geodesic distance from that vertex (exact, heat method, fast marching, Dijkstra),
   with ``+inf`` (drawn grey, "unreachable") on pieces the source cannot reach;
 * implicit Laplacian smoothing (before / after);
 
@@ -64,6 +64,24 @@ def _fmt(x: Any) -> str:
     if isinstance(x, float):
         return f"{x:.6g}"
     return str(x)
+
+
+#: largest mesh whose report computes the exact distance (about 5 s at 100k faces)
+EXACT_MAX_FACES = 300_000
+
+
+def _errors_against_exact(exact: FloatArray | None, methods: dict[str, FloatArray],
+                          used: np.ndarray, near: float) -> dict[str, float | None]:
+    """Mean relative error of each distance against the exact one (vertices beyond ``near``)."""
+    if exact is None:
+        return {}
+    keep = np.isfinite(exact) & used & (exact > near)
+    out: dict[str, float | None] = {}
+    for name, d in methods.items():
+        k = keep & np.isfinite(d)
+        out[f"{name} vs exact (mean rel. error)"] = (
+            float(np.mean(np.abs(d[k] - exact[k]) / exact[k])) if k.any() else None)
+    return out
 
 
 def make_report(
@@ -123,11 +141,16 @@ def make_report(
     >>> r = make_report(*ddg.icosphere(subdivisions=2), tempfile.mkdtemp(),
     ...                 n_eigen=2, width=240, height=120)
     >>> sorted(p.name for p in r.files)[:3]
-    ['displacement.png', 'distance_dijkstra.png', 'distance_fmm.png']
+    ['displacement.png', 'distance_dijkstra.png', 'distance_exact.png']
     >>> "displacement.png" in {p.name for p in r.files}
     True
     """
-    from .geodesics import HeatMethodDistanceSolver, dijkstra_distance, fast_marching_distance
+    from .geodesics import (
+        HeatMethodDistanceSolver,
+        dijkstra_distance,
+        exact_geodesic_distance,
+        fast_marching_distance,
+    )
     from .geometry.areas import total_area
     from .heat import HeatSolver, delta_function
     from .render import (
@@ -223,22 +246,28 @@ def make_report(
                      f"{src} (u integrates to 1); shown after 1, 10 and 100 steps.")
     done()
 
-    done = step("geodesic distance (heat method, fast marching, Dijkstra)")
+    done = step("geodesic distance (exact, heat method, fast marching, Dijkstra)")
     d_heat = HeatMethodDistanceSolver(m).distance([src])
     d_fmm = fast_marching_distance(Vv, Ff, [src])
     d_dij = dijkstra_distance(Vv, Ff, [src])
-    for key, d, how in (
-        ("distance_heat", d_heat, "heat method"),
-        ("distance_fmm", d_fmm, "fast marching"),
-        ("distance_dijkstra", d_dij, "Dijkstra on the edge graph"),
-    ):
+    d_exact = (exact_geodesic_distance(Vv, Ff, [src]) if Ff.shape[0] <= EXACT_MAX_FACES
+               else None)
+    methods = [("distance_heat", d_heat, "heat method"),
+               ("distance_fmm", d_fmm, "fast marching"),
+               ("distance_dijkstra", d_dij, "Dijkstra on the edge graph")]
+    if d_exact is not None:
+        methods.insert(0, ("distance_exact", d_exact, "exact polyhedral"))
+    for key, d, how in methods:
         # vertices of other pieces keep +inf: drawn grey and named "unreachable"
         fields[key] = np.where(np.isnan(d), np.inf, d)
         labels[key] = f"geodesic distance, {how} (length)"
-    notes["distance"] = (f"Geodesic distance from vertex {src} (marked) by three methods: the "
+    notes["distance"] = (f"Geodesic distance from vertex {src} (marked): the exact polyhedral "
+                         "distance (window propagation, Mitchell-Mount-Papadimitriou; meshes "
+                         f"up to {EXACT_MAX_FACES:,} faces) and three approximations: the "
                          "heat method (Crane et al., default t = h^2), fast marching and "
-                         "Dijkstra on the edges (an upper bound). Vertices the source cannot "
-                         "reach (other pieces of the mesh) are grey.")
+                         "Dijkstra on the edges (an upper bound). The table gives each "
+                         "method's mean relative error against the exact distance. Vertices "
+                         "the source cannot reach (other pieces of the mesh) are grey.")
     done()
 
     done = step("tangent vectors (vector heat method)")
@@ -365,6 +394,8 @@ def make_report(
         )
         if finite.any()
         else None,
+        **_errors_against_exact(d_exact, {"heat": d_heat, "fmm": d_fmm, "dijkstra": d_dij},
+                                used, 3 * h),
         "max distance (fmm)": float(np.max(d_fmm[np.isfinite(d_fmm)])),
         "unreachable vertices": int(np.count_nonzero(used & ~np.isfinite(d_fmm))),
     }

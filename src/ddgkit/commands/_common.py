@@ -76,6 +76,7 @@ FIELDS: dict[str, tuple[str, str]] = {
     "k2": ("minimum principal curvature", "1/length"),
     "angle_defect": ("integrated Gaussian curvature (angle defect)", "radians"),
     "integrated_mean_curvature": ("integrated mean curvature 1/4 sum l phi", "length"),
+    "distance_exact": ("geodesic distance (exact polyhedral)", "length"),
     "distance_heat": ("geodesic distance (heat method)", "length"),
     "distance_fmm": ("geodesic distance (fast marching)", "length"),
     "distance_dijkstra": ("geodesic distance (Dijkstra on edges)", "length"),

@@ -1470,7 +1470,7 @@ def _(c):
     return lambda: igl.exact_geodesic(c.V, c.F, VS=VS, VT=VT)
 
 
-@impl(o, "ddgkit", "ddgkit.exact_geodesic_distance")
+@impl(o, "ddgkit")
 def _(c):
     f = ddg_fn("exact_geodesic_distance", "geodesics")
     return lambda: f(c.V, c.F, [c.source])
@@ -1745,8 +1745,7 @@ CALLS: dict[tuple[str, str], str] = {
     ("exact", "pygeodesic"): "PyGeodesicAlgorithmExact(V, F).geodesicDistances([src], None) "
                              "(all vertices; constructed once, outside the timing)",
     ("exact", "igl.exact_geodesic"): "igl.exact_geodesic(V, F, VS=[src], VT=all)",
-    ("exact", "ddgkit.exact_geodesic_distance"): "ddgkit.exact_geodesic_distance(V, F, [src]) "
-                                                 "(preprocessing included)",
+    ("exact", "ddgkit"): "ddgkit.exact_geodesic_distance(V, F, [src]) (preprocessing included)",
 }
 
 

@@ -382,12 +382,13 @@ def _faces(flat: np.ndarray, k: np.ndarray, where: Where, V: FloatArray,
            triangulate: bool, keep: bool = False) -> IndexArray:
     """Triangles of the faces ``flat`` (``k`` corners each), checked against ``V``."""
     nv = V.shape[0]
-    few = np.flatnonzero(k < 3)
+    one = k.size > 0 and k.strides[0] == 0  # every face has k[0] corners (a broadcast view)
+    few = np.flatnonzero(k[:1] < 3 if one else k < 3)
     if few.size:
         r = int(few[0])
         _fail_at(where, r, f"face {r} has {int(k[r])} corners; a face needs at least 3", face=r)
     if not triangulate:
-        poly = np.flatnonzero(k != 3)
+        poly = np.flatnonzero(k[:1] != 3 if one else k != 3)
         if poly.size:
             r = int(poly[0])
             _fail_at(where, r, f"face {r} has {int(k[r])} corners, but ddgkit reads triangles; "
@@ -400,7 +401,7 @@ def _faces(flat: np.ndarray, k: np.ndarray, where: Where, V: FloatArray,
                  f"{nv} vertices", face=r, vertex=int(flat[i]))
     if keep:
         return flat
-    if np.all(k == 3):
+    if (k.size == 0 or int(k[0]) == 3) if one or k.size == 0 else bool(np.all(k == 3)):
         return flat.reshape(-1, 3)
     return polygon_triangles(flat, k, V)
 

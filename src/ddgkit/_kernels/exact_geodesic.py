@@ -87,6 +87,16 @@ def _heap_push(hk, hi, size, key, item):
     hi[i] = item
 
 
+@njit(cache=True, inline="always")
+def _heap_add(hk, hi, size, key, item):
+    """Push onto a heap of ``size`` items, doubling its arrays when full; returns them."""
+    if size == hk.shape[0]:
+        hk = _grow_f(hk)
+        hi = _grow_f(hi)
+    _heap_push(hk, hi, size, key, item)
+    return hk, hi
+
+
 @njit(cache=True)
 def _heap_pop(hk, hi, size):
     """Remove the top of a heap of ``size`` items (the caller read it first)."""
@@ -390,19 +400,14 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
     walive = np.empty(cap, dtype=np.bool_)
     head = np.full(n_edges, -1, dtype=np.int64)
     nw = 0
-    hcap = 1024
-    hk = np.empty(hcap)
-    hi = np.empty(hcap, dtype=np.int64)
+    hk = np.empty(1024)
+    hi = np.empty(1024, dtype=np.int64)
     hsize = 0
     emitted = np.full(n, np.inf)
     for s in sources:
         d[s] = 0.0
     for s in sources:
-        if hsize == hcap:
-            hk = _grow_f(hk)
-            hi = _grow_f(hi)
-            hcap = hk.shape[0]
-        _heap_push(hk, hi, hsize, 0.0, -(s + 1))
+        hk, hi = _heap_add(hk, hi, hsize, 0.0, -(s + 1))
         hsize += 1
     nt = targets.shape[0]
     bound = -1.0
@@ -464,11 +469,7 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                     if du < d[u]:
                         d[u] = du
                         if pseudo[u]:
-                            if hsize == hcap:
-                                hk = _grow_f(hk)
-                                hi = _grow_f(hi)
-                                hcap = hk.shape[0]
-                            _heap_push(hk, hi, hsize, du, -(u + 1))
+                            hk, hi = _heap_add(hk, hi, hsize, du, -(u + 1))
                             hsize += 1
                 g = nbr[f, c]
                 if g < 0:
@@ -515,11 +516,7 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                 if dc < d[vc]:
                     d[vc] = dc
                     if pseudo[vc]:
-                        if hsize == hcap:
-                            hk = _grow_f(hk)
-                            hi = _grow_f(hi)
-                            hcap = hk.shape[0]
-                        _heap_push(hk, hi, hsize, dc, -(vc + 1))
+                        hk, hi = _heap_add(hk, hi, hsize, dc, -(vc + 1))
                         hsize += 1
             for side in range(2):
                 # side 0: corner k+1 (origin) -> corner k (C), opposite corner k+2
@@ -638,11 +635,7 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                 if du < d[u]:
                     d[u] = du
                     if pseudo[u]:
-                        if hsize == hcap:
-                            hk = _grow_f(hk)
-                            hi = _grow_f(hi)
-                            hcap = hk.shape[0]
-                        _heap_push(hk, hi, hsize, du, -(u + 1))
+                        hk, hi = _heap_add(hk, hi, hsize, du, -(u + 1))
                         hsize += 1
             if nsx < t0:
                 lb = sig + math.hypot(t0 - nsx, nsy)
@@ -650,10 +643,6 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                 lb = sig + math.hypot(t1 - nsx, nsy)
             else:
                 lb = sig - nsy
-            if hsize == hcap:
-                hk = _grow_f(hk)
-                hi = _grow_f(hi)
-                hcap = hk.shape[0]
-            _heap_push(hk, hi, hsize, lb, w)
+            hk, hi = _heap_add(hk, hi, hsize, lb, w)
             hsize += 1
     return nw

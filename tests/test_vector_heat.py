@@ -314,10 +314,33 @@ def test_unreached_pieces_get_zero_and_underflow_is_named():
     assert np.all(z[len(V):] == 0) and np.allclose(np.abs(z[: len(V)]), 1)
     assert np.all(s.log_map(0)[len(V):] == 0)
     assert np.all(s.extend(0, 2.0)[len(V):] == 0)
-    # a long strip with a tiny t: the heat underflows far away, named not NaN
-    Vs, Fs = grid(400, 3, size=(400.0, 2.0))
-    with pytest.raises(DDGError, match=r"underflows at vertex \d+"):
-        ddg.VectorHeatSolver(Vs, Fs, t=1e-4).transport(1, 1j)
+
+
+def test_far_vertices_where_the_heat_underflows_take_a_longer_flow():
+    # a flat 399 x 8 strip (unit spacing) with t = 1e-3: the heat from x = 20 underflows
+    # float64 beyond about 645 sqrt(t) = 20 edges; the queries fall back to 64 t, 64^2 t
+    V, F = grid(400, 9, size=(399.0, 8.0))
+    src = int(np.argmin(np.abs(V[:, 0] - 20) + np.abs(V[:, 1] - 4)))
+    s = ddg.VectorHeatSolver(V, F, t=1e-3)
+    mid = (np.abs(V[:, 1] - 4) <= 2) & (V[:, 0] > 5) & (V[:, 0] < 380)
+    X = s.transport(src, np.array([[1.0, 0.0, 0.0]]))
+    assert np.isfinite(X).all()
+    assert np.abs(X - [1.0, 0.0, 0.0]).max(axis=1)[mid].max() < 1e-9  # flat: transport is identity
+    # a far vertex takes the first longer flow that reaches it: here 64^2 t
+    far = int(np.argmin(np.abs(V[:, 0] - 300) + np.abs(V[:, 1] - 4)))
+    X2 = ddg.VectorHeatSolver(V, F, t=1e-3 * 64**2).transport(src, np.array([[1.0, 0, 0]]))
+    np.testing.assert_allclose(X[far], X2[far], rtol=0, atol=1e-14)
+    z = s.log_map(src)
+    d = V - V[src]
+    B = s.bases
+    w = d @ B.e1[src] + 1j * (d @ B.e2[src])  # the Euclidean offset
+    assert (np.abs(z - w)[mid] / np.abs(w[mid]).clip(1e-9)).max() < 1e-6
+    u = s.extend([src, int(np.argmax(V[:, 0]))], [1.0, 3.0])
+    assert u.min() == 1.0 and u.max() == 3.0 and np.isfinite(u).all()
+    # diffused vectors that vanish for every t are named (here: no longer flow allowed)
+    s._max_level = 0
+    with pytest.raises(DDGError, match=r"zero at vertex \d+ for every diffusion time"):
+        s.transport(src, 1j)
 
 
 # -- cross-checks --------------------------------------------------------------------------

@@ -7,9 +7,9 @@ map, each by a short heat flow followed by a normalisation:
   (:func:`ddgkit.connection_laplacian`), then :math:`Y / \lvert Y\rvert`;
 * magnitudes and scalars: :math:`(A + tW)\,u = u_0`, :math:`(A + tW)\,\phi =
   \phi_0` and :math:`u / \phi`;
-* log map: the transport ``H`` of the source's basis vector, the diffused
-  radial field ``R`` and the heat-method distance ``d``:
-  :math:`\log_x(y) = d(y)\, \frac{R/H}{\lvert R/H\rvert}`.
+* log map (the affine heat method): the source's position in each vertex's
+  chart, diffused with the connection and divided by the scalar heat, taken
+  back to the source's basis by the transport ``H`` of its basis vector.
 
 Tangent vectors are complex numbers in the vertex tangent bases of
 :mod:`ddgkit.geometry.tangent` (angle 0 along the vertex's reference edge,
@@ -19,6 +19,7 @@ counter-clockwise about the faces' normal), or 3D vectors in the frames of
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Literal, cast
 
 import numpy as np
@@ -53,6 +54,12 @@ _STRATEGIES = ("affine", "heat_distance")
 TANGENT_RTOL = 1e-3
 #: heat below this fraction of its largest value counts as underflowed
 _HEAT_FLOOR = 1e-280
+#: where the heat underflows, the query is solved again with ``t`` times this factor
+#: (the heat decays like ``exp(-d / sqrt(t))``, so each level reaches 8 times as far)
+_LEVEL_FACTOR = 64.0
+#: the heat from a delta stays above ``_HEAT_FLOOR`` for about 645 ``sqrt(t)``; levels
+#: stop once this many ``sqrt(t)`` exceed the total edge length (no geodesic is longer)
+_REACH = 600.0
 
 
 def _scale_back_complex(z: np.ndarray, s: float) -> np.ndarray:
@@ -196,10 +203,21 @@ class VectorHeatSolver:
     use (transport and log map need ``A + tL``; extension and transport from
     several sources ``A + tW``; the log map the heat method's two), then kept.
 
-    Far from the sources the heat decays geometrically with the number of
-    edge rings; where it underflows float64 (on the order of a thousand rings
-    with the default ``t``) a query raises :class:`DDGError` naming the vertex,
-    rather than divide zero by zero. Vertices of pieces without a source get 0.
+    Far from the sources the heat decays like :math:`e^{-d/\sqrt t}` and
+    underflows float64 at a distance of about :math:`645\sqrt t` (some 650
+    edge rings with the default ``t``; meshes of a million faces reach it).
+    There, rather than divide zero by zero (potpourri3d returns NaN), a query
+    is solved again with ``64 t``, which reaches 8 times as far, and so on
+    (each level factorised at its first use and kept); every vertex takes the
+    values of the first level at which its heat is above ``1e-280`` of the
+    largest. A larger ``t`` smooths more, so the far values are those of a
+    coarser heat flow: on a flat 1600 x 21 strip (unit spacing, default
+    ``t``), transport stays within 4e-7 of exact and the log map within 6e-4
+    relative beyond the seam (1e-11 before it), except within about
+    :math:`5\sqrt{64 t}` of a boundary corner. Only where diffused vectors
+    cancel for every ``t`` up to the length of the mesh does a query raise
+    :class:`DDGError` naming the vertex. Vertices of pieces without a source
+    get 0.
 
     Cost: factorisations of ``O(n^1.5)``; each query is one or two solves of
     ``O(n log n)`` and O(n) work.
@@ -278,8 +296,13 @@ class VectorHeatSolver:
         # vertices used by no face have empty rows in A, W and L: a unit diagonal there
         # keeps the systems definite without touching the other rows
         self._pad = sp.diags_array((self._labels < 0).astype(np.float64), dtype=np.float64)
-        self._vec: SPDSolver | None = None
-        self._scal: SPDSolver | None = None
+        # factorisations by level (0: ``t``; k: ``t * 64**k``, where the heat underflows)
+        self._vec: dict[int, SPDSolver] = {}
+        self._scal: dict[int, SPDSolver] = {}
+        self._max_level = 0
+        total = float(ops.lengths.sum())
+        while _REACH * np.sqrt(self._level_t(self._max_level)) < total:
+            self._max_level += 1
         self._dist: HeatMethodDistanceSolver | None = None
 
     @staticmethod
@@ -375,11 +398,16 @@ class VectorHeatSolver:
         return f"VectorHeatSolver(n={self._n}, t={self._t:.4g}, robust={self._robust})"
 
     # factorisations (at first use) -------------------------------------------
-    def _vector_solve(self, b: np.ndarray) -> np.ndarray:
-        """``(A + tL)^{-1} b`` for complex ``b`` (n,) or (n, k), in the solver's bases."""
-        if self._vec is None:
+    def _level_t(self, level: int) -> float:
+        """The diffusion time (unit frame) of a fallback level; level 0 is ``t``."""
+        return self._tu * _LEVEL_FACTOR**level
+
+    def _vector_solve(self, b: np.ndarray, level: int = 0) -> np.ndarray:
+        """``(A + t_k L)^{-1} b`` for complex ``b`` (n,) or (n, k), in the solver's bases."""
+        tu = self._level_t(level)
+        if level not in self._vec:
             M = sp.csr_array(
-                (self._ops.A + self._pad).astype(np.complex128) + self._tu * self._ops.L
+                (self._ops.A + self._pad).astype(np.complex128) + tu * self._ops.L
             )
             # W has the pattern of L: its (n, n) AMD order, interleaved, orders the
             # embedding (the backends that take an order; AMD of the 2n system is slower)
@@ -392,22 +420,24 @@ class VectorHeatSolver:
             a = self._ops.A.diagonal() + self._pad.diagonal()
             dW = W.diagonal()
             R = abs(W) @ np.ones(self._n) - np.abs(dW)
-            lo = float((a + self._tu * (dW - R)).min()) if a.size else 0.0
-            hi = float((a + self._tu * (dW + R)).max()) if a.size else 0.0
+            lo = float((a + tu * (dW - R)).min()) if a.size else 0.0
+            hi = float((a + tu * (dW + R)).max()) if a.size else 0.0
             bounded = lo > 0 and hi <= 1e12 * lo
-            self._vec = SPDSolver(_real_embedding(M), symmetry_rtol=np.inf,
-                                  backend=self._backend, ordering=order, probe=not bounded)
+            self._vec[level] = SPDSolver(_real_embedding(M), symmetry_rtol=np.inf,
+                                         backend=self._backend, ordering=order,
+                                         probe=not bounded)
         cols = b.reshape(self._n, -1)
         rb = np.empty((2 * self._n, cols.shape[1]))
         rb[0::2], rb[1::2] = cols.real, cols.imag
-        x = self._vec.solve(rb, check_finite=False)
+        x = self._vec[level].solve(rb, check_finite=False)
         return (x[0::2] + 1j * x[1::2]).reshape(b.shape)
 
-    def _scalar_solve(self, b: FloatArray) -> FloatArray:
-        if self._scal is None:
-            M = sp.csr_array(self._ops.A + self._pad + self._tu * self._ops.W)
-            self._scal = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend)
-        return self._scal.solve(b, check_finite=False)
+    def _scalar_solve(self, b: FloatArray, level: int = 0) -> FloatArray:
+        """``(A + t_k W)^{-1} b`` for real ``b`` (n,) or (n, k)."""
+        if level not in self._scal:
+            M = sp.csr_array(self._ops.A + self._pad + self._level_t(level) * self._ops.W)
+            self._scal[level] = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend)
+        return self._scal[level].solve(b, check_finite=False)
 
     def _to_input(self, z: np.ndarray) -> np.ndarray:
         return z if self._gauge is None else z * self._gauge
@@ -415,22 +445,47 @@ class VectorHeatSolver:
     def _to_solver(self, z: np.ndarray, where: IndexArray) -> np.ndarray:
         return z if self._gauge is None else z * np.conj(self._gauge[where])
 
-    def _check_reached(self, size: FloatArray, src: IndexArray, what: str) -> np.ndarray:
-        """Mask of vertices in a source's piece; raises where the heat there underflowed."""
+    def _piece(self, src: IndexArray) -> np.ndarray:
+        """Mask of the vertices in the pieces of ``src``."""
         lab = self._labels
         hit = np.zeros(int(lab.max()) + 2 if lab.size else 1, dtype=bool)
         hit[lab[src] + 1] = True
-        reach = hit[lab + 1] & (lab >= 0)
+        return hit[lab + 1] & (lab >= 0)
+
+    @staticmethod
+    def _above_floor(size: FloatArray, reach: np.ndarray) -> np.ndarray:
+        """Where ``size`` (heat, or a diffused vector's length) has not underflowed."""
         top = float(size[reach].max()) if reach.any() else 0.0
-        low = reach & ~(size > _HEAT_FLOOR * top)
-        if low.any():
-            v = int(np.flatnonzero(low)[0])
-            raise DDGError(
-                f"the {what} heat from the sources underflows at vertex {v} (too far for "
-                f"t = {self._t:.3g}); pass a larger t",
-                vertex=v,
-            )
-        return reach
+        return reach & (size > _HEAT_FLOOR * top)
+
+    def _by_level(
+        self, src: IndexArray, solve: Callable[[int], tuple[np.ndarray, np.ndarray]], what: str
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``solve(k)`` at levels 0, 1, ... until each vertex of the sources' pieces is reached.
+
+        ``solve(k)`` returns the values at level ``k`` and the mask where they
+        are representable; each vertex takes the values of the first level that
+        reaches it. Returns the values and the pieces' mask.
+        """
+        reach = self._piece(src)
+        todo = reach.copy()
+        out: np.ndarray | None = None
+        for level in range(self._max_level + 1):
+            val, ok = solve(level)
+            if out is None:
+                out = np.zeros_like(val)
+            ok &= todo
+            out[ok] = val[ok]
+            todo &= ~ok
+            if not todo.any():
+                return out, reach
+        v = int(np.flatnonzero(todo)[0])
+        raise DDGError(
+            f"the {what} heat from the sources is zero at vertex {v} for every diffusion "
+            f"time up to {self._level_t(self._max_level) * self._scale**2:.3g} (the source "
+            "vectors cancel there)",
+            vertex=v,
+        )
 
     # queries ---------------------------------------------------------------
     def _sources(self, sources: ArrayLike) -> IndexArray:
@@ -461,7 +516,8 @@ class VectorHeatSolver:
             If a source is out of range or ``values`` does not have one finite
             entry per source.
         DDGError
-            If the heat underflows at a vertex (names it; see Notes of the class).
+            If the heat is zero at a vertex for every diffusion time (names
+            it; see Notes of the class).
 
         Examples
         --------
@@ -489,10 +545,15 @@ class VectorHeatSolver:
         rhs = np.zeros((self._n, 2))
         np.add.at(rhs[:, 0], src, vals)
         np.add.at(rhs[:, 1], src, 1.0)
-        x = self._scalar_solve(rhs)
-        reach = self._check_reached(np.abs(x[:, 1]), src, "scalar")
-        out = np.zeros(self._n)
-        out[reach] = x[reach, 0] / x[reach, 1]
+        def solve(level: int) -> tuple[np.ndarray, np.ndarray]:
+            x = self._scalar_solve(rhs, level)
+            ok = self._above_floor(np.abs(x[:, 1]), piece)
+            val = np.zeros(self._n)
+            val[ok] = x[ok, 0] / x[ok, 1]
+            return val, ok
+
+        piece = self._piece(src)
+        out, reach = self._by_level(src, solve, "scalar")
         lo, hi = vals.min(), vals.max()
         return np.clip(out, lo, hi, out=out) if reach.all() else np.where(
             reach, np.clip(out, lo, hi), 0.0)
@@ -534,7 +595,8 @@ class VectorHeatSolver:
             non-finite entry, or a 3D vector is not tangent (names the row and
             vertex).
         DDGError
-            If the heat underflows at a vertex (names it).
+            If the diffused vectors cancel at a vertex for every diffusion
+            time (names it; see Notes of the class).
 
         Examples
         --------
@@ -588,14 +650,21 @@ class VectorHeatSolver:
             return out
         rhs = np.zeros(self._n, dtype=np.complex128)
         np.add.at(rhs, src[nz], self._to_solver(z[nz] / mag[nz], src[nz]))
-        Y = self._vector_solve(rhs)
-        size = np.abs(Y)
-        reach = self._check_reached(size, src[nz], "vector")
+        piece = self._piece(src[nz])
+
+        def solve(level: int) -> tuple[np.ndarray, np.ndarray]:
+            Y = self._vector_solve(rhs, level)
+            size = np.abs(Y)
+            ok = self._above_floor(size, piece)
+            Y[ok] /= size[ok]
+            return Y, ok
+
+        Y, reach = self._by_level(src[nz], solve, "vector")
         if np.all(mag == mag[0]):
             m = np.full(self._n, mag[0])
         else:
             m = self._extend(src, mag)
-        out[reach] = self._to_input(Y[reach] / size[reach]) * m[reach]
+        out[reach] = self._to_input(Y[reach]) * m[reach]
         return out
 
     def _affine_rhs(self, w: FloatArray) -> np.ndarray:
@@ -674,7 +743,8 @@ class VectorHeatSolver:
             If ``source`` is not one vertex index in range or is used by no
             face, or ``strategy`` is unknown.
         DDGError
-            If the heat underflows at a vertex (names it).
+            If the diffused vectors cancel at a vertex for every diffusion
+            time (names it; see Notes of the class).
 
         Notes
         -----
@@ -726,18 +796,23 @@ class VectorHeatSolver:
         # transport H of the source's basis vector, in one two-column solve
         w0 = np.zeros(self._n)
         w0[s] = 1.0
-        w = self._scalar_solve(w0)
-        reach = self._check_reached(np.abs(w), src, "scalar")
-        rhs = np.zeros((self._n, 2), dtype=np.complex128)
-        rhs[s, 0] = g
-        rhs[:, 1] = self._tu * self._affine_rhs(w)
-        Y = self._vector_solve(rhs)
-        H = Y[:, 0]
-        reach &= self._check_reached(np.abs(H), src, "vector")
-        # z / w is the source's position in each vertex's chart; minus it, taken to the
-        # source's basis by conj(H) / |H|, is the log map
-        q = np.zeros(self._n, dtype=np.complex128)
-        q[reach] = -(Y[reach, 1] / w[reach]) * np.conj(H[reach]) / np.abs(H[reach])
+        piece = self._piece(src)
+
+        def solve(level: int) -> tuple[np.ndarray, np.ndarray]:
+            w = self._scalar_solve(w0, level)
+            rhs = np.zeros((self._n, 2), dtype=np.complex128)
+            rhs[s, 0] = g
+            rhs[:, 1] = self._level_t(level) * self._affine_rhs(w)
+            Y = self._vector_solve(rhs, level)
+            H = Y[:, 0]
+            ok = self._above_floor(np.abs(w), piece) & self._above_floor(np.abs(H), piece)
+            # z / w is the source's position in each vertex's chart; minus it, taken to
+            # the source's basis by conj(H) / |H|, is the log map
+            q = np.zeros(self._n, dtype=np.complex128)
+            q[ok] = -(Y[ok, 1] / w[ok]) * np.conj(H[ok]) / np.abs(H[ok])
+            return q, ok
+
+        q, reach = self._by_level(src, solve, "vector")
         q[s] = 0.0
         if strat == "affine":
             return _scale_back_complex(q, self._scale)

@@ -87,19 +87,150 @@ def _cut_fans(F: IndexArray, T: IndexArray, n: int) -> tuple[IndexArray, IndexAr
     return new[fan].reshape(m, 3), orig
 
 
-def _as_curves(curves: Any, n: int) -> list[IndexArray]:
-    """Vertex chains: one 1-D list of indices, or a list of them (validated)."""
+#: a barycentric coordinate may be negative down to -tol, and their sum off 1 by tol
+_BARY_TOL = 1e-6
+#: coordinates below this count as 0 (the point is on a side, or at a vertex)
+_BARY_SNAP = 1e-9
+#: weight of the least-squares condition phi(p) = 0 at a surface point, per unit of W's diagonal
+_PENALTY = 1e7
+
+
+class _SurfaceCurve:
+    """A curve through surface points: per node the 3 input vertices of its face and weights.
+
+    A vertex node is ``(v, v, v)`` with weights ``(1, 0, 0)``.
+    """
+
+    __slots__ = ("verts", "w", "index")
+
+    def __init__(self, verts: IndexArray, w: FloatArray, index: int) -> None:
+        self.verts, self.w, self.index = verts, w, index
+
+
+def _is_scalar(x: Any) -> bool:
+    """A Python or NumPy number (``np.ndim`` fails on ragged lists, so no ``np.ndim``)."""
+    return (isinstance(x, (int, float, np.number, np.bool_))
+            or (isinstance(x, np.ndarray) and x.ndim == 0))
+
+
+def _is_pair(x: Any) -> bool:
+    """``(face, barycentric)``: a length-2 tuple/list, a scalar then a flat sequence."""
+    if not isinstance(x, (tuple, list)) or len(x) != 2 or not _is_scalar(x[0]):
+        return False
+    b = x[1]
+    if isinstance(b, np.ndarray):
+        return b.ndim == 1
+    return isinstance(b, (tuple, list)) and all(_is_scalar(e) for e in b)
+
+
+def _int_like(x: Any) -> int | None:
+    if isinstance(x, (bool, np.bool_)):
+        return None
+    if isinstance(x, (int, np.integer)):
+        return int(x)
+    if isinstance(x, (float, np.floating)) and np.isfinite(x) and float(x).is_integer():
+        return int(x)
+    return None
+
+
+def _parse_nodes(items: Sequence[Any], name: str, F0: IndexArray, n: int,
+                 c: int | None) -> tuple[IndexArray, FloatArray]:
+    """Vertex indices and ``(face, barycentric)`` pairs -> ``(verts, w)``, each (k, 3).
+
+    Validated; barycentric coordinates are clipped at 0, renormalised and snapped
+    (below ``_BARY_SNAP`` -> 0). The error names ``name`` and the point's position.
+    """
+    m = F0.shape[0]
+    k = len(items)
+    verts = np.zeros((k, 3), dtype=np.int64)
+    w = np.zeros((k, 3))
+    param = "curves" if c is not None else "points"
+    for j, x in enumerate(items):
+        head = f"`{name}` point {j}"
+        if _is_scalar(x):
+            v = _int_like(x)
+            if v is None:
+                raise ParameterError(f"{head} must be a vertex index or a pair (face, "
+                                     f"barycentric coordinates), got {x!r}",
+                                     parameter=param, index=c)
+            if not 0 <= v < n:
+                raise ParameterError(f"{head} is vertex {v}, outside [0, {n})",
+                                     parameter=param, vertex=v, index=c)
+            verts[j] = v
+            w[j, 0] = 1.0
+            continue
+        if not _is_pair(x):
+            raise ParameterError(f"{head} must be a vertex index or a pair (face, barycentric "
+                                 f"coordinates), got {x!r}", parameter=param, index=c)
+        e = _int_like(x[0])
+        b = np.asarray(x[1], dtype=np.float64) if len(x[1]) else np.zeros(0)
+        if e is None:
+            raise ParameterError(f"{head}: the element index {x[0]!r} is not an integer",
+                                 parameter=param, index=c)
+        if b.size == 0:  # potpourri3d's (vertex, [])
+            if not 0 <= e < n:
+                raise ParameterError(f"{head} is vertex {e}, outside [0, {n})",
+                                     parameter=param, vertex=e, index=c)
+            verts[j] = e
+            w[j, 0] = 1.0
+            continue
+        if b.size == 1:
+            raise ParameterError(
+                f"{head}: edge points (edge, t) are not taken; give the point as (face, "
+                "(b0, b1, b2)) with a 0 opposite the edge", parameter=param, index=c)
+        if b.size > 3:
+            raise ParameterError(f"{head}: {b.size} barycentric coordinates, expected 3 "
+                                 "(or 2, the third then 1 - b0 - b1)", parameter=param, index=c)
+        if not np.all(np.isfinite(b)):
+            raise ParameterError(f"{head}: barycentric coordinates {b.tolist()} are not finite",
+                                 parameter=param, index=c, face=e)
+        if b.size == 2:
+            b = np.r_[b, 1.0 - b.sum()]
+        if not 0 <= e < m:
+            raise ParameterError(f"{head} is in face {e}, outside [0, {m})",
+                                 parameter=param, face=e, index=c)
+        if b.min() < -_BARY_TOL or abs(b.sum() - 1.0) > _BARY_TOL:
+            raise ParameterError(
+                f"{head}: barycentric coordinates {b.tolist()} in face {e} must be >= 0 and "
+                f"sum to 1 (within {_BARY_TOL:g})", parameter=param, face=e, index=c)
+        b = np.maximum(b, 0.0)
+        b = np.where(b < _BARY_SNAP, 0.0, b)
+        verts[j] = F0[e]
+        w[j] = b / b.sum()
+    return verts, w
+
+
+def _as_curves(curves: Any, n: int, F0: IndexArray) -> list[IndexArray | _SurfaceCurve]:
+    """Vertex chains or curves through surface points (validated).
+
+    One curve (a 1-D list of vertex indices, or a list of vertex indices and
+    ``(face, barycentric)`` pairs) or a list of them. A curve through surface
+    points all of which are vertices is returned as a vertex chain.
+    """
     if curves is None:
         return []
     if isinstance(curves, np.ndarray):
         items: list[Any] = [curves] if curves.ndim == 1 else list(curves)
     else:
         items = list(curves)
-        if items and all(np.ndim(c) == 0 for c in items):
-            items = [items]  # a single chain given as a flat list
-    out: list[IndexArray] = []
+        if items and all(_is_scalar(c) or _is_pair(c) for c in items):
+            items = [items]  # a single curve given as a flat list
+    out: list[IndexArray | _SurfaceCurve] = []
     for c, chain in enumerate(items):
         name = f"curves[{c}]"
+        if (not isinstance(chain, np.ndarray) and isinstance(chain, (list, tuple))
+                and any(_is_pair(x) for x in chain)):
+            if len(chain) < 2:
+                raise ParameterError(
+                    f"`{name}` has {len(chain)} points; a curve needs at least two (give a "
+                    "lone point in `points`)", parameter="curves", index=c)
+            verts, w = _parse_nodes(chain, name, F0, n, c)
+            at_vertex = w.max(axis=1) == 1.0
+            if at_vertex.all():  # every point a vertex: a vertex chain
+                out.append(np.ascontiguousarray(verts[np.arange(len(w)), w.argmax(axis=1)]))
+            else:
+                out.append(_SurfaceCurve(verts, w, c))
+            continue
         a = np.atleast_1d(to_array(chain, name, ParameterError))
         if a.ndim != 1:
             raise ParameterError(f"`{name}` must be a 1-D list of vertex indices",
@@ -122,12 +253,23 @@ def _as_curves(curves: Any, n: int) -> list[IndexArray]:
     return out
 
 
-def _as_points(points: Any, n: int) -> IndexArray:
+def _as_points(points: Any, n: int, F0: IndexArray) -> tuple[IndexArray, IndexArray, FloatArray]:
+    """``(vertices, faces, bary)``: vertex points (unique) and surface points inside faces."""
+    empty = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)))
     if points is None:
-        return np.zeros(0, dtype=np.int64)
+        return empty
+    if (not isinstance(points, np.ndarray) and isinstance(points, (list, tuple))
+            and any(_is_pair(x) for x in points)):
+        verts, w = _parse_nodes(points, "points", F0, n, None)
+        at_vertex = w.max(axis=1) == 1.0
+        vv = verts[at_vertex, w[at_vertex].argmax(axis=1)] if at_vertex.any() else empty[0]
+        # the face of each surface point: the one it was given in (its vertices' face)
+        faces = np.array([p[0] for p, a in zip(points, at_vertex, strict=True) if not a],
+                         dtype=np.int64)
+        return np.unique(vv.astype(np.int64)), faces, w[~at_vertex]
     a = np.atleast_1d(to_array(points, "points", ParameterError))
     if a.size == 0:
-        return np.zeros(0, dtype=np.int64)
+        return empty
     if a.ndim != 1:
         raise ParameterError("`points` must be a 1-D list of vertex indices", parameter="points")
     if a.dtype.kind == "f" and np.all(np.isfinite(a) & (np.floor(a) == a)):
@@ -140,7 +282,7 @@ def _as_points(points: Any, n: int) -> IndexArray:
         v = int(a[bad][0])
         raise ParameterError(f"`points` holds vertex {v}, outside [0, {n})",
                              parameter="points", vertex=v)
-    return np.unique(a.astype(np.int64))
+    return np.unique(a.astype(np.int64)), empty[1], empty[2]
 
 
 class SignedHeatSolver:
@@ -356,6 +498,7 @@ class SignedHeatSolver:
         P[:, 2] = l[:, 1] * np.exp(1j * th0)
         side = P[:, _NEXT] - P
         alpha = np.angle(side)
+        self._P, self._alpha = P, alpha  # (surface points)
         # vertex basis of corner k -> face layout: through side k -> k+1
         self._rot = np.exp(1j * (alpha - self._ang))
         h = float(np.mean(l)) if l.size else 0.0
@@ -378,6 +521,7 @@ class SignedHeatSolver:
         self._poisson: SPDSolver | None = None
         self._scal: SPDSolver | None = None
         self._fixed: tuple[bytes, Any] | None = None
+        self._VF: sp.csr_array | None = None
 
     # read-only views ---------------------------------------------------------
     @property
@@ -481,13 +625,134 @@ class SignedHeatSolver:
         th_head = ang[f, k1] + cor[f, k1]  # F[f,k+1] -> F[f,k]
         length = self._ops.lengths[f, _PREV[k]]
         # direction of travel at a and at b, in their bases
-        da = np.where(forward, np.exp(1j * th_tail), -np.exp(1j * th_head))
-        db = np.where(forward, -np.exp(1j * th_head), np.exp(1j * th_tail))
+        # (backwards, a is the half-edge's head: a -> b is F[f,k+1] -> F[f,k])
+        da = np.where(forward, np.exp(1j * th_tail), np.exp(1j * th_head))
+        db = np.where(forward, -np.exp(1j * th_head), -np.exp(1j * th_tail))
         # the ends as vertices of the (cut) mesh: the corners of the face found
         tail, head = self._F[f, k], self._F[f, k1]
         a = np.where(forward, tail, head)
         b = np.where(forward, head, tail)
         return a, b, length, 1j * da, 1j * db, f
+
+    def _surface_segments(self, sc: _SurfaceCurve) -> tuple[
+            IndexArray, FloatArray, FloatArray, FloatArray, np.ndarray]:
+        """Per segment of a curve through surface points: face, end weights, length, normals.
+
+        ``g`` (s,), the weights of both ends on ``g``'s corners (s, 3) each, the
+        length and the unit left normal in each corner's basis (s, 3).
+        """
+        verts, w, c = sc.verts, sc.w, sc.index
+        F0 = self._F0
+        n, m = self._n, F0.shape[0]
+        if self._VF is None:
+            self._VF = sp.csr_array((np.ones(3 * m), (F0.ravel(), np.repeat(np.arange(m), 3))),
+                                    shape=(n, m))
+        k = verts.shape[0]
+        s = k - 1
+        # the faces holding every vertex either end of the segment leans on
+        rows = np.repeat(np.arange(s), 6)
+        cols = np.c_[verts[:-1], verts[1:]].ravel()
+        use = np.c_[w[:-1], w[1:]].ravel() > 0
+        M = sp.csr_array((np.ones(int(use.sum())), (rows[use], cols[use])), shape=(s, n))
+        M.sum_duplicates()
+        M.data[:] = 1.0
+        need = np.diff(M.indptr)
+        C = sp.csr_array(M @ self._VF)
+        C.sum_duplicates()
+        crow = np.repeat(np.arange(s), np.diff(C.indptr))
+        hit = np.flatnonzero(C.data == need[crow])
+        found, first = np.unique(crow[hit], return_index=True)
+        g = np.full(s, -1, dtype=np.int64)
+        g[found] = C.indices[hit[first]]
+        if (g < 0).any():
+            j = int(np.flatnonzero(g < 0)[0])
+            raise ParameterError(
+                f"`curves[{c}]` segment {j} (point {j} -> point {j + 1}): the points share no "
+                "face; consecutive points must lie in one triangle (or on its sides)",
+                parameter="curves", index=c)
+        Fg = F0[g]  # (s, 3) input vertices of the faces
+
+        def on_face(vv: IndexArray, ww: FloatArray) -> FloatArray:
+            return np.einsum("sk,ski->si", ww, vv[:, :, None] == Fg[:, None, :])
+
+        wa, wb = on_face(verts[:-1], w[:-1]), on_face(verts[1:], w[1:])
+        P = self._P[g]
+        d = (wb * P).sum(axis=1) - (wa * P).sum(axis=1)
+        length = np.abs(d)
+        tiny = length <= 1e-12 * max(self._h, 1e-300)
+        if tiny.any():
+            j = int(np.flatnonzero(tiny)[0])
+            raise ParameterError(
+                f"`curves[{c}]` segment {j} (point {j} -> point {j + 1}) has zero length; "
+                "consecutive points must differ", parameter="curves", index=c)
+        dirs = self._corner_dirs(g, np.repeat(d[:, None], 3, axis=1))
+        return g, wa, wb, length, 1j * dirs
+
+    def _corner_dirs(self, g: IndexArray, z: np.ndarray) -> np.ndarray:
+        """Layout vectors ``z`` (s, 3) of faces ``g`` as unit vectors in their corners' bases.
+
+        The angle from the side ``k -> k+1`` is taken for the line through ``z``
+        within a half-turn of the corner's bisector and scaled by the vertex's
+        angle scale (so that along a side it is the side's direction exactly, as
+        for vertex chains), then the sign of ``z`` restored.
+        """
+        scale = self._vscale[self._F[g]]
+        half = 0.5 * self._cor[g] / scale
+        phi = np.angle(z) - self._alpha[g]
+        th = np.mod(phi - half + 0.5 * np.pi, np.pi) - 0.5 * np.pi + half
+        flip = np.mod(np.rint((phi - th) / np.pi), 2) != 0
+        return np.where(flip, -1.0, 1.0) * np.exp(1j * (self._ang[g] + scale * th))
+
+    def _unsigned_surface_source(self, g: IndexArray, wa: FloatArray, wb: FloatArray,
+                                 length: FloatArray, Y0: np.ndarray) -> None:
+        """At each corner off the segment: its length times the unit vector away from it.
+
+        A segment along a side of ``g`` also puts it at the opposite corner of the
+        face across that side (so that both sides of the curve get a source).
+        """
+        P = self._P[g]
+        za, zb = (wa * P).sum(axis=1), (wb * P).sum(axis=1)
+        d = zb - za
+        # nearest point of each segment to each corner
+        t = np.clip(((P - za[:, None]) * np.conj(d)[:, None]).real
+                    / (np.abs(d) ** 2)[:, None], 0.0, 1.0)
+        away = P - (za[:, None] + t * d[:, None])
+        off = np.abs(away) > 1e-9 * length[:, None]
+        dirs = self._corner_dirs(g, np.where(off, away, 1.0))
+        F = self._F
+        np.add.at(Y0, F[g][off], (length[:, None] * dirs)[off])
+        # segments along a side of g (a corner where both ends weigh 0): the other face
+        side = np.flatnonzero(((wa == 0) & (wb == 0)).any(axis=1))
+        if side.size == 0:
+            return
+        kc = ((wa[side] == 0) & (wb[side] == 0)).argmax(axis=1)  # the corner opposite
+        F0 = self._F0
+        x, y = F0[g[side], _NEXT[kc]], F0[g[side], _PREV[kc]]
+        n = np.int64(self._n)
+        keys = self._he_keys
+        key = y * n + x  # the twin half-edge y -> x
+        pos = np.minimum(np.searchsorted(keys, key), max(keys.size - 1, 0))
+        hit = keys[pos] == key
+        if not hit.any():
+            return
+        sd = self._he_order[pos[hit]]
+        h, kh = sd // 3, _PREV[sd % 3]  # the corner of h opposite its side y -> x
+        sel = side[hit]
+        Ph = self._P[h]
+        # the segment's ends in h's layout: the weights of x and y carried over
+        ia = np.c_[wa[sel, _NEXT[kc[hit]]], wa[sel, _PREV[kc[hit]]]]
+        ib = np.c_[wb[sel, _NEXT[kc[hit]]], wb[sel, _PREV[kc[hit]]]]
+        cx, cy = (sd % 3 + 1) % 3, sd % 3  # y -> x is side F[h,k] -> F[h,k+1]: y=k, x=k+1
+        r = np.arange(h.size)
+        pa = ia[:, 0] * Ph[r, cx] + ia[:, 1] * Ph[r, cy]
+        pb = ib[:, 0] * Ph[r, cx] + ib[:, 1] * Ph[r, cy]
+        dd = pb - pa
+        tt = np.clip(((Ph[r, kh] - pa) * np.conj(dd)).real / np.abs(dd) ** 2, 0.0, 1.0)
+        aw = Ph[r, kh] - (pa + tt * dd)
+        zz = np.zeros((h.size, 3), dtype=np.complex128) + 1.0
+        zz[r, kh] = aw
+        dh = self._corner_dirs(h, zz)[r, kh]
+        np.add.at(Y0, F[h, kh], length[sel] * dh)
 
     def _unsigned_curve_source(self, a: IndexArray, b: IndexArray, length: FloatArray,
                                on: np.ndarray, Y0: np.ndarray) -> None:
@@ -597,45 +862,70 @@ class SignedHeatSolver:
         True
         """
         n = self._n
-        chains = _as_curves(curves, n)
-        pts = _as_points(points, n)
+        F0 = self._F0
+        entries = _as_curves(curves, n, F0)
+        pts, pfaces, pw = _as_points(points, n, F0)
         cons = as_option(level_set_constraint, _CONSTRAINTS, "level_set_constraint")
         keep_normals = as_flag(preserve_source_normals, "preserve_source_normals")
         if isinstance(signed, (bool, np.bool_)):
-            sgn = [bool(signed)] * len(chains)
+            sgn = [bool(signed)] * len(entries)
         elif not isinstance(signed, (list, tuple, np.ndarray)):
             raise ParameterError(
                 f"`signed` must be a bool or one bool per curve, got {signed!r}",
                 parameter="signed")
         else:
             sl = list(np.atleast_1d(signed)) if isinstance(signed, np.ndarray) else list(signed)
-            if len(sl) != len(chains):
+            if len(sl) != len(entries):
                 raise ParameterError(
-                    f"`signed` has {len(sl)} entries for {len(chains)} curves",
+                    f"`signed` has {len(sl)} entries for {len(entries)} curves",
                     parameter="signed")
             sgn = [as_flag(s, "signed") for s in sl]
-        if not chains and pts.size == 0:
+        if not entries and pts.size == 0 and pfaces.size == 0:
             raise ParameterError("give at least one curve or point", parameter="curves")
         unused = pts[self._labels0[pts] < 0]
         if unused.size:
             v = int(unused[0])
             raise ParameterError(f"`points` holds vertex {v}, which no face uses",
                                  parameter="points", vertex=v)
+        surf = [(e, s) for e, s in zip(entries, sgn, strict=True) if isinstance(e, _SurfaceCurve)]
+        if surf and cons == "multiple":
+            raise ParameterError(
+                f"`curves[{surf[0][0].index}]` passes through faces; level_set_constraint="
+                "'multiple' takes vertex chains only", parameter="level_set_constraint")
+        chains = [(c, e, s) for c, (e, s) in enumerate(zip(entries, sgn, strict=True))
+                  if not isinstance(e, _SurfaceCurve)]
         nc = self._nc
+        F = self._F
         if self._orig is not None and pts.size:  # every copy of a point vertex
             mk = np.zeros(n, dtype=bool)
             mk[pts] = True
             pts = np.flatnonzero(mk[self._orig])
-        segs = [self._segments(ch, c) for c, ch in enumerate(chains)]
-        on = np.zeros(nc, dtype=bool)
+        segs = [self._segments(ch, c) for c, ch, _ in chains]
+        ssegs = [self._surface_segments(sc) for sc, _ in surf]
+        on = np.zeros(nc, dtype=bool)  # fixed at 0 ("zero_set")
         for a, b, *_ in segs:
             on[a] = True
             on[b] = True
         on[pts] = True
+        src = on.copy()  # every vertex a source touches (which pieces hold one)
+        # surface points: a vertex is fixed, a point inside a face or on a side gives a
+        # row of the least-squares condition sum_k b_k phi_k = 0 (cut-mesh vertices)
+        cv: list[IndexArray] = [F[pfaces]]
+        cw: list[FloatArray] = [pw]
+        for g, wa, wb, *_ in ssegs:
+            ng = np.r_[g, g[-1:]]
+            nw = np.r_[wa, wb[-1:]]
+            at = nw.max(axis=1) == 1.0
+            on[F[ng[at], nw[at].argmax(axis=1)]] = True
+            cv.append(F[ng[~at]])
+            cw.append(nw[~at])
+            src[F[g]] = True
+        src[F[pfaces]] = True
+        crow_v, crow_w = np.concatenate(cv), np.concatenate(cw)
         Y0 = np.zeros(nc, dtype=np.complex128)
         signed_verts: list[IndexArray] = []
         ends: list[int] = []
-        for (a, b, length, na, nb, _), s, ch in zip(segs, sgn, chains, strict=True):
+        for (a, b, length, na, nb, _), (_, ch, s) in zip(segs, chains, strict=True):
             if s:
                 np.add.at(Y0, a, 0.5 * length * na)
                 np.add.at(Y0, b, 0.5 * length * nb)
@@ -645,6 +935,23 @@ class SignedHeatSolver:
                 if ch[0] != ch[-1]:  # an open unsigned curve: its ends are points too
                     ends += [int(a[0]), int(b[-1])]
         heat_pts = np.unique(np.r_[pts, np.array(ends, dtype=np.int64)])
+        mu = np.sqrt(4 * np.pi * self._tu)
+        u0 = np.zeros(nc)
+        u0[heat_pts] = mu
+        np.add.at(u0, F[pfaces].ravel(), mu * pw.ravel())
+        for (g, wa, wb, length, nrm), (_, s) in zip(ssegs, surf, strict=True):
+            wm = 0.5 * (wa + wb) * length[:, None]  # the segment's share at each corner
+            if s:
+                np.add.at(Y0, F[g].ravel(), (wm * nrm).ravel())
+                signed_verts.append(F[g][wm > 0])
+            else:  # unsigned: normals away from it at the corners beside it
+                self._unsigned_surface_source(g, wa, wb, length, Y0)
+                first, last = (g[0], wa[0]), (g[-1], wb[-1])
+                if not (np.array_equal(F0[first[0]][first[1] > 0], F0[last[0]][last[1] > 0])
+                        and np.allclose(first[1][first[1] > 0], last[1][last[1] > 0])):
+                    # an open unsigned curve: its ends are points too
+                    for ge, we in (first, last):
+                        np.add.at(u0, F[ge], mu * we)
         if keep_normals and signed_verts:
             sv = np.unique(np.concatenate(signed_verts))
             nz = np.abs(Y0[sv]) > 0
@@ -652,19 +959,16 @@ class SignedHeatSolver:
         else:
             Yt = self._vector_solve(Y0)
         # Y: the face means of Y_t (each vertex vector rotated into the face), normalised
-        F = self._F
         Yf = (Yt[F] * self._rot).mean(axis=1)
         fs = np.abs(Yf)
         top = float(fs.max()) if fs.size else 0.0
         okf = fs > _HEAT_FLOOR * top
         Yf = np.where(okf, Yf / np.where(okf, fs, 1.0), 0.0)
-        if heat_pts.size:
+        if u0.any():
             # points: the heat method's direction, -grad u / |grad u| with
             # (A + tW) u = mu sum_p delta_p, mu = sqrt(4 pi t) (a point then weighs as
             # much as a straight curve at the same distance); each face takes the
             # direction of the source whose heat is larger there (the nearer one)
-            u0 = np.zeros(nc)
-            u0[heat_pts] = np.sqrt(4 * np.pi * self._tu)
             u = self._scalar_solve(u0)
             g = np.einsum("fk,fkd->fd", u[F], self._G)
             gz = g[:, 0] + 1j * g[:, 1]
@@ -681,21 +985,21 @@ class SignedHeatSolver:
         # which pieces hold a source
         lab = self._labels
         has = np.zeros(self._ncomp + 1, dtype=bool)
-        has[lab[on] + 1] = True
+        has[lab[src] + 1] = True
         has[0] = False
         reach = has[lab + 1]
         if cons == "zero_set":
-            phi = self._zero_set(rhs, np.flatnonzero(on | ~reach))
+            phi = self._zero_set(rhs, np.flatnonzero(on | ~reach), crow_v, crow_w)
         elif cons == "none":
             if self._poisson is None:
                 # (vertices no face uses: empty rows, each its own pinned component)
                 self._poisson = SPDSolver(self._ops.W, nullspace="constant",
                                           symmetry_rtol=np.inf, backend=self._backend)
             phi = self._poisson.solve(rhs, check_finite=False)
-            phi = self._shift(phi, segs, pts, reach)
+            phi = self._shift(phi, segs, ssegs, pts, crow_v[:pw.shape[0]], pw, reach)
         else:
             phi = self._multiple(rhs, [np.r_[a, b] for a, b, *_ in segs])
-            phi = self._shift(phi, segs, pts, reach)
+            phi = self._shift(phi, segs, ssegs, pts, crow_v[:pw.shape[0]], pw, reach)
         out = np.full(nc, np.inf)
         out[reach] = phi[reach]
         if self._orig is not None:  # each input vertex: its copy nearest a source
@@ -705,15 +1009,35 @@ class SignedHeatSolver:
             out = out[order[first]]  # copy v < n is vertex v: every group is there
         return _scale_back(out, self._scale)
 
-    def _zero_set(self, rhs: FloatArray, fixed: IndexArray) -> FloatArray:
-        key = fixed.tobytes()
+    def _zero_set(self, rhs: FloatArray, fixed: IndexArray, cv: IndexArray,
+                  cw: FloatArray) -> FloatArray:
+        """``W phi = rhs`` with ``phi = 0`` at ``fixed`` and at the surface points.
+
+        At the surface points in least squares, ``sum_k cw[r, k] phi[cv[r, k]] = 0``
+        (a penalty ``lam C^T C`` added to ``W``).
+        """
+        key = fixed.tobytes() + cv.tobytes() + cw.tobytes()
         if self._fixed is None or self._fixed[0] != key:
             if fixed.size == self._nc:
                 return np.zeros(self._nc)
             W = sp.csr_array(self._ops.W + self._pad)
-            self._fixed = (key, DirichletSPDSolver(W, fixed, symmetry_rtol=np.inf,
-                                                   backend=self._backend, few_solves=True))
-        return cast(FloatArray, self._fixed[1].solve(rhs, 0.0))
+            if cv.shape[0]:
+                r = cv.shape[0]
+                C = sp.csr_array((cw.ravel(), (np.repeat(np.arange(r), 3), cv.ravel())),
+                                 shape=(r, self._nc))
+                diag = W.diagonal()
+                lam = _PENALTY * float(diag[diag > 0].mean())
+                W = sp.csr_array(W + lam * (C.T @ C))
+            if fixed.size:
+                solver: Any = DirichletSPDSolver(W, fixed, symmetry_rtol=np.inf,
+                                                 backend=self._backend, few_solves=True)
+                solve = lambda b: solver.solve(b, 0.0)  # noqa: E731
+            else:
+                solver = SPDSolver(W, symmetry_rtol=np.inf, backend=self._backend,
+                                   few_solves=True)
+                solve = lambda b: solver.solve(b, check_finite=False)  # noqa: E731
+            self._fixed = (key, solve)
+        return cast(FloatArray, self._fixed[1](rhs))
 
     def _multiple(self, rhs: FloatArray, chains: list[IndexArray]) -> FloatArray:
         n = self._nc
@@ -732,19 +1056,30 @@ class SignedHeatSolver:
                            backend=self._backend, few_solves=True)
         return cast(FloatArray, P @ solver.solve(P.T @ rhs, check_finite=False))
 
-    def _shift(self, phi: FloatArray, segs: list[Any], pts: IndexArray,
-               reach: np.ndarray) -> FloatArray:
-        """``phi`` minus, per piece, its mean on the curves (else its minimum on the points)."""
+    def _shift(self, phi: FloatArray, segs: list[Any], ssegs: list[Any], pts: IndexArray,
+               pv: IndexArray, pw: FloatArray, reach: np.ndarray) -> FloatArray:
+        """``phi`` minus, per piece, its mean on the curves (else its minimum on the points).
+
+        The mean is weighted by segment length (each segment: the mean of its two
+        ends); surface points take the barycentric combination of ``phi``.
+        """
         lab = self._labels
+        F = self._F
         c = self._ncomp
         tot = np.zeros(c)
         wsum = np.zeros(c)
         for a, b, length, _, _, _ in segs:
             np.add.at(tot, lab[a], length * 0.5 * (phi[a] + phi[b]))
             np.add.at(wsum, lab[a], length)
+        for g, wa, wb, length, _ in ssegs:
+            val = ((wa + wb) * phi[F[g]]).sum(axis=1) * 0.5
+            np.add.at(tot, lab[F[g, 0]], length * val)
+            np.add.at(wsum, lab[F[g, 0]], length)
         low = np.full(c, np.inf)
         if pts.size:
             np.minimum.at(low, lab[pts], phi[pts])
+        if pv.shape[0]:
+            np.minimum.at(low, lab[pv[:, 0]], (pw * phi[pv]).sum(axis=1))
         with np.errstate(invalid="ignore", divide="ignore"):
             shift = np.where(wsum > 0, tot / np.where(wsum > 0, wsum, 1.0), low)
         out = phi.copy()

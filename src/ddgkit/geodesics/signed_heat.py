@@ -101,10 +101,27 @@ class _SurfaceCurve:
     A vertex node is ``(v, v, v)`` with weights ``(1, 0, 0)``.
     """
 
-    __slots__ = ("verts", "w", "index")
+    __slots__ = ("verts", "w", "index", "closed")
 
     def __init__(self, verts: IndexArray, w: FloatArray, index: int) -> None:
         self.verts, self.w, self.index = verts, w, index
+        self.closed = _same_point(verts[0], w[0], verts[-1], w[-1])
+
+
+def _same_point(va: IndexArray, wa: FloatArray, vb: IndexArray, wb: FloatArray) -> bool:
+    """Whether two surface points (3 vertices, 3 weights each) are one point.
+
+    The same vertices with nonzero weight and the same weights (within
+    ``_BARY_TOL``), in whatever face and order each is given.
+    """
+    a = {int(v): 0.0 for v in va}
+    b = {int(v): 0.0 for v in vb}
+    for v, x in zip(va, wa, strict=True):
+        a[int(v)] += float(x)
+    for v, x in zip(vb, wb, strict=True):
+        b[int(v)] += float(x)
+    keys = {v for v, x in a.items() if x > 0} | {v for v, x in b.items() if x > 0}
+    return all(abs(a.get(v, 0.0) - b.get(v, 0.0)) <= _BARY_TOL for v in keys)
 
 
 def _is_scalar(x: Any) -> bool:
@@ -704,11 +721,14 @@ class SignedHeatSolver:
         return np.where(flip, -1.0, 1.0) * np.exp(1j * (self._ang[g] + scale * th))
 
     def _unsigned_surface_source(self, g: IndexArray, wa: FloatArray, wb: FloatArray,
-                                 length: FloatArray, Y0: np.ndarray) -> None:
+                                 length: FloatArray, Y0: np.ndarray) -> tuple[
+                                     IndexArray, FloatArray]:
         """At each corner off the segment: its length times the unit vector away from it.
 
         A segment along a side of ``g`` also puts it at the opposite corner of the
         face across that side (so that both sides of the curve get a source).
+        Returns the corners of ``g`` (s, 3) and their distances to the segment in
+        the face (the values ``phi`` is pinned to there).
         """
         P = self._P[g]
         za, zb = (wa * P).sum(axis=1), (wb * P).sum(axis=1)
@@ -721,10 +741,11 @@ class SignedHeatSolver:
         dirs = self._corner_dirs(g, np.where(off, away, 1.0))
         F = self._F
         np.add.at(Y0, F[g][off], (length[:, None] * dirs)[off])
+        near = (F[g], np.where(off, np.abs(away), 0.0))
         # segments along a side of g (a corner where both ends weigh 0): the other face
         side = np.flatnonzero(((wa == 0) & (wb == 0)).any(axis=1))
         if side.size == 0:
-            return
+            return near
         kc = ((wa[side] == 0) & (wb[side] == 0)).argmax(axis=1)  # the corner opposite
         F0 = self._F0
         x, y = F0[g[side], _NEXT[kc]], F0[g[side], _PREV[kc]]
@@ -734,7 +755,7 @@ class SignedHeatSolver:
         pos = np.minimum(np.searchsorted(keys, key), max(keys.size - 1, 0))
         hit = keys[pos] == key
         if not hit.any():
-            return
+            return near
         sd = self._he_order[pos[hit]]
         h, kh = sd // 3, _PREV[sd % 3]  # the corner of h opposite its side y -> x
         sel = side[hit]
@@ -753,6 +774,7 @@ class SignedHeatSolver:
         zz[r, kh] = aw
         dh = self._corner_dirs(h, zz)[r, kh]
         np.add.at(Y0, F[h, kh], length[sel] * dh)
+        return near
 
     def _unsigned_curve_source(self, a: IndexArray, b: IndexArray, length: FloatArray,
                                on: np.ndarray, Y0: np.ndarray) -> None:
@@ -908,20 +930,34 @@ class SignedHeatSolver:
             on[b] = True
         on[pts] = True
         src = on.copy()  # every vertex a source touches (which pieces hold one)
-        # surface points: a vertex is fixed, a point inside a face or on a side gives a
-        # row of the least-squares condition sum_k b_k phi_k = 0 (cut-mesh vertices)
-        cv: list[IndexArray] = [F[pfaces]]
-        cw: list[FloatArray] = [pw]
-        for g, wa, wb, *_ in ssegs:
+        # surface points of signed curves: a vertex is fixed, a point inside a face or
+        # on a side gives a row of the least-squares condition sum_k b_k phi_k = 0
+        # (cut-mesh vertices; a signed distance is close to linear across its curve)
+        cv: list[IndexArray] = [np.zeros((0, 3), dtype=np.int64)]
+        cw: list[FloatArray] = [np.zeros((0, 3))]
+        for (g, wa, wb, *_), (_, s) in zip(ssegs, surf, strict=True):
             ng = np.r_[g, g[-1:]]
             nw = np.r_[wa, wb[-1:]]
             at = nw.max(axis=1) == 1.0
             on[F[ng[at], nw[at].argmax(axis=1)]] = True
-            cv.append(F[ng[~at]])
-            cw.append(nw[~at])
+            if s:
+                cv.append(F[ng[~at]])
+                cw.append(nw[~at])
             src[F[g]] = True
         src[F[pfaces]] = True
         crow_v, crow_w = np.concatenate(cv), np.concatenate(cw)
+        # unsigned sources inside faces (points, unsigned curves): |distance| has a kink
+        # there, so instead phi is pinned at the corners of their faces to the distance
+        # within the face (near_v, near_d; weights near_w for the shift of "none")
+        near_v: list[IndexArray] = []
+        near_d: list[FloatArray] = []
+        near_w: list[FloatArray] = []
+        if pfaces.size:
+            Pp = self._P[pfaces]
+            zp = (pw * Pp).sum(axis=1)
+            pnear = (F[pfaces], np.abs(Pp - zp[:, None]))
+        else:
+            pnear = (np.zeros((0, 3), dtype=np.int64), np.zeros((0, 3)))
         Y0 = np.zeros(nc, dtype=np.complex128)
         signed_verts: list[IndexArray] = []
         ends: list[int] = []
@@ -939,18 +975,18 @@ class SignedHeatSolver:
         u0 = np.zeros(nc)
         u0[heat_pts] = mu
         np.add.at(u0, F[pfaces].ravel(), mu * pw.ravel())
-        for (g, wa, wb, length, nrm), (_, s) in zip(ssegs, surf, strict=True):
+        for (g, wa, wb, length, nrm), (sc, s) in zip(ssegs, surf, strict=True):
             wm = 0.5 * (wa + wb) * length[:, None]  # the segment's share at each corner
             if s:
                 np.add.at(Y0, F[g].ravel(), (wm * nrm).ravel())
                 signed_verts.append(F[g][wm > 0])
             else:  # unsigned: normals away from it at the corners beside it
-                self._unsigned_surface_source(g, wa, wb, length, Y0)
-                first, last = (g[0], wa[0]), (g[-1], wb[-1])
-                if not (np.array_equal(F0[first[0]][first[1] > 0], F0[last[0]][last[1] > 0])
-                        and np.allclose(first[1][first[1] > 0], last[1][last[1] > 0])):
-                    # an open unsigned curve: its ends are points too
-                    for ge, we in (first, last):
+                nv, nd = self._unsigned_surface_source(g, wa, wb, length, Y0)
+                near_v.append(nv.ravel())
+                near_d.append(nd.ravel())
+                near_w.append(np.repeat(length / 3.0, 3))
+                if not sc.closed:  # an open unsigned curve: its ends are points too
+                    for ge, we in ((g[0], wa[0]), (g[-1], wb[-1])):
                         np.add.at(u0, F[ge], mu * we)
         if keep_normals and signed_verts:
             sv = np.unique(np.concatenate(signed_verts))
@@ -988,18 +1024,30 @@ class SignedHeatSolver:
         has[lab[src] + 1] = True
         has[0] = False
         reach = has[lab + 1]
+        nv_all = np.concatenate(near_v + [pnear[0].ravel()])
+        nd_all = np.concatenate(near_d + [pnear[1].ravel()])
         if cons == "zero_set":
-            phi = self._zero_set(rhs, np.flatnonzero(on | ~reach), crow_v, crow_w)
+            val = np.full(nc, np.inf)
+            np.minimum.at(val, nv_all, nd_all)
+            val[on | ~reach] = 0.0
+            fixed = np.flatnonzero(np.isfinite(val))
+            phi = self._zero_set(rhs, fixed, val[fixed], crow_v, crow_w)
         elif cons == "none":
             if self._poisson is None:
                 # (vertices no face uses: empty rows, each its own pinned component)
                 self._poisson = SPDSolver(self._ops.W, nullspace="constant",
                                           symmetry_rtol=np.inf, backend=self._backend)
             phi = self._poisson.solve(rhs, check_finite=False)
-            phi = self._shift(phi, segs, ssegs, pts, crow_v[:pw.shape[0]], pw, reach)
+            phi = self._shift(phi, segs, ssegs, surf, pts, pnear,
+                              (np.concatenate(near_v + [nv_all[:0]]),
+                               np.concatenate(near_d + [nd_all[:0]]),
+                               np.concatenate(near_w + [nd_all[:0]])), reach)
         else:
             phi = self._multiple(rhs, [np.r_[a, b] for a, b, *_ in segs])
-            phi = self._shift(phi, segs, ssegs, pts, crow_v[:pw.shape[0]], pw, reach)
+            phi = self._shift(phi, segs, ssegs, surf, pts, pnear,
+                              (np.concatenate(near_v + [nv_all[:0]]),
+                               np.concatenate(near_d + [nd_all[:0]]),
+                               np.concatenate(near_w + [nd_all[:0]])), reach)
         out = np.full(nc, np.inf)
         out[reach] = phi[reach]
         if self._orig is not None:  # each input vertex: its copy nearest a source
@@ -1009,17 +1057,20 @@ class SignedHeatSolver:
             out = out[order[first]]  # copy v < n is vertex v: every group is there
         return _scale_back(out, self._scale)
 
-    def _zero_set(self, rhs: FloatArray, fixed: IndexArray, cv: IndexArray,
-                  cw: FloatArray) -> FloatArray:
-        """``W phi = rhs`` with ``phi = 0`` at ``fixed`` and at the surface points.
+    def _zero_set(self, rhs: FloatArray, fixed: IndexArray, values: FloatArray,
+                  cv: IndexArray, cw: FloatArray) -> FloatArray:
+        """``W phi = rhs`` with ``phi[fixed] = values`` and ``phi = 0`` at the surface points.
 
         At the surface points in least squares, ``sum_k cw[r, k] phi[cv[r, k]] = 0``
-        (a penalty ``lam C^T C`` added to ``W``).
+        (a penalty ``lam C^T C`` added to ``W``). The factorisation is kept for the
+        next query with the same ``fixed``, ``cv`` and ``cw``.
         """
+        if fixed.size == self._nc:
+            out = np.zeros(self._nc)
+            out[fixed] = values
+            return out
         key = fixed.tobytes() + cv.tobytes() + cw.tobytes()
         if self._fixed is None or self._fixed[0] != key:
-            if fixed.size == self._nc:
-                return np.zeros(self._nc)
             W = sp.csr_array(self._ops.W + self._pad)
             if cv.shape[0]:
                 r = cv.shape[0]
@@ -1031,13 +1082,14 @@ class SignedHeatSolver:
             if fixed.size:
                 solver: Any = DirichletSPDSolver(W, fixed, symmetry_rtol=np.inf,
                                                  backend=self._backend, few_solves=True)
-                solve = lambda b: solver.solve(b, 0.0)  # noqa: E731
             else:
                 solver = SPDSolver(W, symmetry_rtol=np.inf, backend=self._backend,
                                    few_solves=True)
-                solve = lambda b: solver.solve(b, check_finite=False)  # noqa: E731
-            self._fixed = (key, solve)
-        return cast(FloatArray, self._fixed[1](rhs))
+            self._fixed = (key, solver)
+        solver = self._fixed[1]
+        if fixed.size:
+            return cast(FloatArray, solver.solve(rhs, values))
+        return cast(FloatArray, solver.solve(rhs, check_finite=False))
 
     def _multiple(self, rhs: FloatArray, chains: list[IndexArray]) -> FloatArray:
         n = self._nc
@@ -1056,12 +1108,18 @@ class SignedHeatSolver:
                            backend=self._backend, few_solves=True)
         return cast(FloatArray, P @ solver.solve(P.T @ rhs, check_finite=False))
 
-    def _shift(self, phi: FloatArray, segs: list[Any], ssegs: list[Any], pts: IndexArray,
-               pv: IndexArray, pw: FloatArray, reach: np.ndarray) -> FloatArray:
+    def _shift(self, phi: FloatArray, segs: list[Any], ssegs: list[Any], surf: list[Any],
+               pts: IndexArray, pnear: tuple[IndexArray, FloatArray],
+               cnear: tuple[IndexArray, FloatArray, FloatArray],
+               reach: np.ndarray) -> FloatArray:
         """``phi`` minus, per piece, its mean on the curves (else its minimum on the points).
 
         The mean is weighted by segment length (each segment: the mean of its two
-        ends); surface points take the barycentric combination of ``phi``.
+        ends); a signed curve through faces takes the barycentric combination of
+        ``phi`` along it, an unsigned one ``phi - d`` at the corners of its faces
+        (``cnear``: corner, ``d`` its distance to the segment in the face, weight a
+        third of the segment's length); a point inside a face the mean of
+        ``phi - d`` at its corners (``pnear``).
         """
         lab = self._labels
         F = self._F
@@ -1071,15 +1129,20 @@ class SignedHeatSolver:
         for a, b, length, _, _, _ in segs:
             np.add.at(tot, lab[a], length * 0.5 * (phi[a] + phi[b]))
             np.add.at(wsum, lab[a], length)
-        for g, wa, wb, length, _ in ssegs:
-            val = ((wa + wb) * phi[F[g]]).sum(axis=1) * 0.5
-            np.add.at(tot, lab[F[g, 0]], length * val)
-            np.add.at(wsum, lab[F[g, 0]], length)
+        for (g, wa, wb, length, _), (_, s) in zip(ssegs, surf, strict=True):
+            if s:
+                val = ((wa + wb) * phi[F[g]]).sum(axis=1) * 0.5
+                np.add.at(tot, lab[F[g, 0]], length * val)
+                np.add.at(wsum, lab[F[g, 0]], length)
+        cv, cd, cwt = cnear
+        np.add.at(tot, lab[cv], cwt * (phi[cv] - cd))
+        np.add.at(wsum, lab[cv], cwt)
         low = np.full(c, np.inf)
         if pts.size:
             np.minimum.at(low, lab[pts], phi[pts])
+        pv, pd = pnear
         if pv.shape[0]:
-            np.minimum.at(low, lab[pv[:, 0]], (pw * phi[pv]).sum(axis=1))
+            np.minimum.at(low, lab[pv[:, 0]], (phi[pv] - pd).mean(axis=1))
         with np.errstate(invalid="ignore", divide="ignore"):
             shift = np.where(wsum > 0, tot / np.where(wsum > 0, wsum, 1.0), low)
         out = phi.copy()

@@ -737,8 +737,12 @@ class SignedHeatSolver:
         t = np.clip(((P - za[:, None]) * np.conj(d)[:, None]).real
                     / (np.abs(d) ** 2)[:, None], 0.0, 1.0)
         away = P - (za[:, None] + t * d[:, None])
-        off = np.abs(away) > 1e-9 * length[:, None]
-        dirs = self._corner_dirs(g, np.where(off, away, 1.0))
+        # the direction: the segment's normal on the corner's side (not towards its
+        # nearest point: beyond an end that is oblique, and on meshes whose diagonals
+        # all lean one way the oblique parts add up to a twist of the whole field)
+        cross = (np.conj(d)[:, None] * (P - za[:, None])).imag
+        off = np.abs(cross) > 1e-9 * length[:, None] ** 2
+        dirs = self._corner_dirs(g, np.where(off, np.sign(cross) * 1j * d[:, None], 1.0))
         F = self._F
         np.add.at(Y0, F[g][off], (length[:, None] * dirs)[off])
         near = (F[g], np.where(off, np.abs(away), 0.0))
@@ -768,10 +772,9 @@ class SignedHeatSolver:
         pa = ia[:, 0] * Ph[r, cx] + ia[:, 1] * Ph[r, cy]
         pb = ib[:, 0] * Ph[r, cx] + ib[:, 1] * Ph[r, cy]
         dd = pb - pa
-        tt = np.clip(((Ph[r, kh] - pa) * np.conj(dd)).real / np.abs(dd) ** 2, 0.0, 1.0)
-        aw = Ph[r, kh] - (pa + tt * dd)
+        cr = (np.conj(dd) * (Ph[r, kh] - pa)).imag
         zz = np.zeros((h.size, 3), dtype=np.complex128) + 1.0
-        zz[r, kh] = aw
+        zz[r, kh] = np.where(cr < 0, -1.0, 1.0) * 1j * dd
         dh = self._corner_dirs(h, zz)[r, kh]
         np.add.at(Y0, F[h, kh], length[sel] * dh)
         return near

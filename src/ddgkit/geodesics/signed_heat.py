@@ -681,12 +681,8 @@ class SignedHeatSolver:
         found, first = np.unique(crow[hit], return_index=True)
         g = np.full(s, -1, dtype=np.int64)
         g[found] = C.indices[hit[first]]
-        if (g < 0).any():
-            j = int(np.flatnonzero(g < 0)[0])
-            raise ParameterError(
-                f"`curves[{c}]` segment {j} (point {j} -> point {j + 1}): the points share no "
-                "face; consecutive points must lie in one triangle (or on its sides)",
-                parameter="curves", index=c)
+        apart = g < 0
+        g = np.where(apart, 0, g)
         Fg = F0[g]  # (s, 3) input vertices of the faces
 
         def on_face(vv: IndexArray, ww: FloatArray) -> FloatArray:
@@ -696,12 +692,16 @@ class SignedHeatSolver:
         P = self._P[g]
         d = (wb * P).sum(axis=1) - (wa * P).sum(axis=1)
         length = np.abs(d)
-        tiny = length <= 1e-12 * max(self._h, 1e-300)
-        if tiny.any():
-            j = int(np.flatnonzero(tiny)[0])
-            raise ParameterError(
-                f"`curves[{c}]` segment {j} (point {j} -> point {j + 1}) has zero length; "
-                "consecutive points must differ", parameter="curves", index=c)
+        tiny = ~apart & (length <= 1e-12 * max(self._h, 1e-300))
+        if apart.any() or tiny.any():  # the first bad segment
+            j = int(np.flatnonzero(apart | tiny)[0])
+            head = f"`curves[{c}]` segment {j} (point {j} -> point {j + 1})"
+            if tiny[j]:
+                msg = f"{head} has zero length; consecutive points must differ"
+            else:
+                msg = (f"{head}: the points share no face; consecutive points must lie in "
+                       "one triangle (or on its sides)")
+            raise ParameterError(msg, parameter="curves", index=c)
         dirs = self._corner_dirs(g, np.repeat(d[:, None], 3, axis=1))
         return g, wa, wb, length, 1j * dirs
 

@@ -168,7 +168,7 @@ def test_a_mix_of_vertices_and_face_points():
     np.testing.assert_allclose(d, V[:, 1] - 0.5, rtol=0, atol=1e-7)
 
 
-# -- unsigned distance ------------------------------------------------------------------------------
+# -- unsigned distance -----------------------------------------------------------------------------
 
 
 def test_unsigned_circle_through_faces_matches_the_vertex_ring():
@@ -237,7 +237,7 @@ def test_a_point_at_a_vertex_given_in_a_face_is_the_vertex():
                                   S.distance(points=[v]))
 
 
-# -- the backwards side of a boundary edge ------------------------------------------------------------
+# -- the backwards side of a boundary edge ---------------------------------------------------------
 
 
 def test_a_curve_against_a_boundary_edge_has_the_sign_of_its_direction():
@@ -251,7 +251,7 @@ def test_a_curve_against_a_boundary_edge_has_the_sign_of_its_direction():
     np.testing.assert_allclose(S.distance([row[::-1]]), -V[:, 1], rtol=0, atol=1e-12)
 
 
-# -- potpourri3d ---------------------------------------------------------------------------------------
+# -- potpourri3d -----------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("mesh", ["uv32", "ico4"])
@@ -268,7 +268,7 @@ def test_surface_curve_matches_potpourri3d(mesh):
     assert np.abs(ours - exact).max() < 1.2 * np.abs(theirs - exact).max()
 
 
-# -- bad input -----------------------------------------------------------------------------------------
+# -- bad input -------------------------------------------------------------------------------------
 
 
 @pytest.fixture(scope="module")
@@ -313,7 +313,8 @@ def test_bad_surface_points_raise_naming_the_curve_and_point(grid_solver, kwargs
 def test_one_point_given_in_both_faces_of_its_side_is_a_zero_length_segment(grid_solver):
     V, F = ddg.grid(11, 11)
     a, b = int(F[0, 1]), int(F[0, 2])
-    g = int(np.flatnonzero((F == a).any(axis=1) & (F == b).any(axis=1) & (np.arange(len(F)) != 0))[0])
+    both = (F == a).any(axis=1) & (F == b).any(axis=1)
+    g = int(np.flatnonzero(both & (np.arange(len(F)) != 0))[0])
     wg = np.where(F[g] == a, 0.25, 0.0) + np.where(F[g] == b, 0.75, 0.0)
     curve = [_P, (0, [0.0, 0.25, 0.75]), (g, wg.tolist())]
     with pytest.raises(ParameterError, match=r"segment 1 \(point 1 -> point 2\) has zero length"):

@@ -15,6 +15,7 @@ def _level_curve(V, F, s, key, closed):
     One point on every edge where ``s`` changes sign, ordered by ``key`` (a function
     of the point's position); the first point repeats at the end if ``closed``.
     """
+    assert np.abs(s).min() > 1e-9  # (a vertex on the curve would repeat a point)
     E = np.r_[F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]
     face = np.tile(np.arange(len(F)), 3)
     E, first = np.unique(np.sort(E, axis=1), axis=0, return_index=True)
@@ -166,6 +167,59 @@ def test_a_mix_of_vertices_and_face_points():
     curve = [int(row[0]), int(row[1]), (f, b.tolist())] + [int(v) for v in row[2:]]
     d = S.distance([curve])
     np.testing.assert_allclose(d, V[:, 1] - 0.5, rtol=0, atol=1e-7)
+
+
+def test_two_circles_through_faces_bound_a_band():
+    V, F = ddg.icosphere(subdivisions=4)
+    north, en = _circle(V, F, [0, 0, 1], 0.52)
+    south, es = _circle(V, F, [0, 0, 1], -0.43)
+    d = ddg.SignedHeatSolver(V, F).distance([north[::-1], south])  # inside the band +
+    lat = np.arcsin(np.clip(V[:, 2], -1, 1))
+    band = (lat > np.arcsin(-0.43) + 0.1) & (lat < np.arcsin(0.52) - 0.1)
+    # measured 0.0198, at the line where the two fields meet (0.0092 at subdivisions=5;
+    # potpourri3d fails to factorise with these two curves)
+    assert np.abs(d[band] - np.minimum(-en, es)[band]).max() < 0.025
+    assert (d[en > 0.05] < 0).all() and (d[es < -0.05] < 0).all()
+
+
+def test_open_signed_curve_through_faces_is_exact_beside_it():
+    V, F = ddg.grid(11, 11)
+    s = V[:, 1] - 0.534 - 0.1 * V[:, 0]
+    curve = _level_curve(V, F, s, lambda X: X[:, 0], False)
+    part = [(f, b) for f, b in curve if 0.25 < np.dot(b, V[F[f], 0]) < 0.75]
+    d = ddg.SignedHeatSolver(V, F).distance([part])
+    near = (V[:, 0] > 0.3) & (V[:, 0] < 0.7) & (np.abs(s) < 0.15)
+    np.testing.assert_allclose(d[near], s[near] / np.hypot(1.0, 0.1), rtol=0, atol=1e-7)
+
+
+def test_signed_and_unsigned_curves_through_faces_together():
+    V, F = ddg.grid(21, 21)
+    s1 = V[:, 1] - 0.512 - 0.1 * V[:, 0]
+    s2 = V[:, 1] - 0.871 - 0.03 * V[:, 0]
+    line = _level_curve(V, F, s1, lambda X: X[:, 0], False)
+    other = _level_curve(V, F, s2, lambda X: X[:, 0], False)
+    d = ddg.SignedHeatSolver(V, F).distance([line, other], signed=[True, False])
+    below = V[:, 1] < 0.45
+    # not exact (as with vertex chains) but 6.4e-4 off (1.3 % of an edge): phi = 0 only at
+    # the curve's points leaves the pieces of phi either side of it coupled
+    np.testing.assert_allclose(d[below], s1[below] / np.hypot(1.0, 0.1), rtol=0, atol=1.5e-3)
+    alone = ddg.SignedHeatSolver(V, F).distance([line])
+    np.testing.assert_allclose(alone[below], s1[below] / np.hypot(1.0, 0.1), rtol=0, atol=1e-7)
+    for f, b in other:  # pinned to their distance within the face: about 0 on it
+        assert abs(np.dot(b, d[F[f]])) < 0.02
+
+
+def test_surface_curve_on_a_mesh_cut_at_a_bowtie_vertex():
+    V, F = ddg.grid(11, 11)
+    n, m = len(V), len(F)
+    V2 = np.r_[V, V[1:] + [1.0, 1.0, 0.0]]  # a second sheet meeting the first at vertex 120
+    F2 = np.r_[F, np.r_[120, np.arange(n, 2 * n - 1)][F]]
+    s = V[:, 1] - 0.534 - 0.1 * V[:, 0]
+    curve = _level_curve(V, F, s, lambda X: X[:, 0], False)
+    d = ddg.signed_heat_distance(V2, F2, [[(f + m, b) for f, b in curve]])  # on sheet 2
+    np.testing.assert_allclose(d[n:], s[1:] / np.hypot(1.0, 0.1), rtol=0, atol=1e-9)
+    assert np.isinf(d[:120]).all()
+    assert d[120] == pytest.approx(s[0] / np.hypot(1.0, 0.1), abs=1e-9)
 
 
 # -- unsigned distance -----------------------------------------------------------------------------

@@ -205,8 +205,11 @@ def test_signed_and_unsigned_curves_through_faces_together():
     np.testing.assert_allclose(d[below], s1[below] / np.hypot(1.0, 0.1), rtol=0, atol=1.5e-3)
     alone = ddg.SignedHeatSolver(V, F).distance([line])
     np.testing.assert_allclose(alone[below], s1[below] / np.hypot(1.0, 0.1), rtol=0, atol=1e-7)
-    for f, b in other:  # pinned to their distance within the face: about 0 on it
-        assert abs(np.dot(b, d[F[f]])) < 0.02
+    # the corners of the unsigned curve's faces: pinned to their distance to it (to the
+    # segments in their faces: beside the curve's two ends, 2e-5 more than to the line)
+    corners = np.unique(F[[f for f, _ in other]])
+    np.testing.assert_allclose(d[corners], np.abs(s2[corners]) / np.hypot(1.0, 0.03),
+                               rtol=0, atol=3e-5)
 
 
 def test_surface_curve_on_a_mesh_cut_at_a_bowtie_vertex():

@@ -22,6 +22,10 @@ Points (and the ends of open unsigned curves) take the heat method's
 direction instead, :math:`-\nabla u / \lvert\nabla u\rvert` with
 :math:`(A + tW)\,u = \mu\sum_p \delta_p`, in the faces where their heat is
 the larger (see :class:`SignedHeatSolver`).
+
+Curves and points are vertex indices or points on the surface given by a face
+and barycentric coordinates, ``(f, (b0, b1, b2))`` (potpourri3d's convention),
+so that a curve may cross faces (see :meth:`SignedHeatSolver.distance`).
 """
 
 from __future__ import annotations
@@ -305,8 +309,9 @@ def _as_points(points: Any, n: int, F0: IndexArray) -> tuple[IndexArray, IndexAr
 class SignedHeatSolver:
     r"""Signed and unsigned distance to curves and points by the signed heat method.
 
-    For curves given as vertex chains (each segment an edge of the mesh) and
-    for vertices, the distance :math:`\phi` solves
+    For curves given as vertex chains (each segment an edge of the mesh) or
+    through points on the surface (each segment inside one face, see
+    :meth:`distance`) and for points, the distance :math:`\phi` solves
 
     .. math::
 
@@ -405,6 +410,23 @@ class SignedHeatSolver:
     field whose heat is the larger there, ``u`` or ``|Y_t|``. Unsigned curves
     put, in each face beside a segment, its length times the unit normal
     pointing away from it at the opposite vertex.
+
+    Curves through faces: a segment from ``p`` to ``q`` inside face ``f`` (or
+    on its sides) puts its integrated normal on the corners of ``f`` with the
+    integrals of their hat functions along it, ``l (w_p + w_q) / 2`` (``w``
+    the barycentric coordinates; for a mesh edge this is the vertex-chain
+    source), the normal carried into each corner's basis by its angle from
+    the corner's sides. With ``"zero_set"`` each point of a signed curve
+    inside a face or side gives the condition ``sum_k b_k phi_k = 0``, added
+    to ``W`` as a stiff penalty (``1e7`` times its mean diagonal); points at
+    vertices are fixed. A signed distance is linear across its curve, so on a
+    flat grid a straight curve through faces is exact (to ``1e-8``). An
+    unsigned distance has a kink there: an unsigned curve's face corners get,
+    as the source, its length times its unit normal on their side, and with
+    ``"zero_set"`` they are fixed to their distance to it within the face (a
+    point inside a face: its corners to their distance to it). On a UV
+    sphere a circle through faces is as accurate as the vertex ring next to
+    it, signed or unsigned (max error 0.0018 against 0.0019 at 32 x 64).
 
     Holes: the Neumann condition of ``W`` and ``L`` on the boundary. The
     diffused normals follow the surface around a hole, but where they arrive
@@ -812,34 +834,50 @@ class SignedHeatSolver:
         curves: Any = (),
         *,
         signed: bool | Sequence[bool] = True,
-        points: ArrayLike | None = None,
+        points: Any = None,
         level_set_constraint: LevelSetConstraint = "zero_set",
         preserve_source_normals: bool = False,
     ) -> FloatArray:
         r"""Signed distance to ``curves`` (and unsigned distance to ``points``), pointwise.
 
         potpourri3d's ``MeshSignedHeatSolver.compute_distance(curves,
-        curve_signs, points, preserve_source_normals, level_set_constraint)``
-        with curves and points as vertex indices.
+        curve_signs, points, preserve_source_normals, level_set_constraint)``,
+        with curves and points as vertex indices or surface points.
 
         Parameters
         ----------
-        curves : list of (k,) array_like of int, or one (k,) array_like of int
-            Vertex chains; consecutive vertices must share a mesh edge. A
-            chain whose last vertex repeats its first is closed.
+        curves : list of curves, or one curve
+            A curve is a sequence of ``k >= 2`` points, each a vertex index
+            ``v``, ``(v, [])`` (potpourri3d's vertex point) or a point in a
+            face, ``(f, (b0, b1, b2))`` with barycentric coordinates on the
+            corners ``F[f, 0], F[f, 1], F[f, 2]`` (``>= 0``, summing to 1, to
+            within ``1e-6``; ``(f, (b0, b1))`` takes ``b2 = 1 - b0 - b1``). A
+            point on a side (one coordinate 0) may be given in either face of
+            that side, a point at a vertex in any face of it. Consecutive
+            points must lie in one face (or on its sides): with vertex indices
+            only, consecutive vertices share a mesh edge. A curve whose last
+            point is its first is closed. An array of indices is one vertex
+            chain, a 2-D array one chain per row.
         signed : bool or sequence of bool
             Per curve (or one for all): ``True`` (default) signed, positive on
             the left of the curve (see the class Notes); ``False`` unsigned.
-        points : (s,) array_like of int, optional
-            Vertices to which the unsigned distance is measured as well.
+        points : sequence of points, optional
+            Points to which the unsigned distance is measured as well, each as
+            a point of a curve (a vertex index, ``(v, [])`` or ``(f, (b0, b1,
+            b2))``).
         level_set_constraint : {"zero_set", "none", "multiple"}
             ``"zero_set"`` (default, potpourri3d's ``"ZeroSet"``): ``phi = 0``
             at every curve and point vertex (Dirichlet; one factorisation per
-            source set). ``"none"``: the Poisson problem on the whole mesh,
-            then shifted by the length-weighted mean of ``phi`` on the curves
-            (or its smallest value on the points, without curves).
-            ``"multiple"``: ``phi`` constant on each curve (each its own
-            constant, curves sharing a vertex one), then the same shift.
+            source set), ``sum_k b_k phi_k = 0`` at every point of a signed
+            curve inside a face (a stiff penalty), and ``phi`` at the corners
+            of faces holding an unsigned point or curve fixed to their distance
+            to it in the face. ``"none"``: the Poisson problem on the whole
+            mesh, then shifted by the length-weighted mean of ``phi`` on the
+            curves (on an unsigned curve through faces, of ``phi`` minus that
+            in-face distance at its faces' corners), or without curves by the
+            smallest value on the points. ``"multiple"``: ``phi`` constant on
+            each curve (each its own constant, curves sharing a vertex one),
+            then the same shift; vertex chains only.
         preserve_source_normals : bool
             Constrain the diffused field at the signed curves' vertices to
             the curve normal (its tangential part 0); refactorises ``A + tL``
@@ -855,9 +893,13 @@ class SignedHeatSolver:
         ------
         ParameterError
             With neither curve nor point; on a curve with fewer than two
-            vertices, a vertex out of range, a segment with no mesh edge
-            (repeated vertex, different pieces, not adjacent; names the curve,
-            the segment and its vertices); on a bad ``signed`` or option.
+            points, a vertex or face out of range, barycentric coordinates that
+            are not finite, negative or do not sum to 1, an edge point
+            ``(e, [t])``, a segment with no mesh edge (vertex chains: repeated
+            vertex, different pieces, not adjacent) or no common face (surface
+            points) or of zero length (names the curve, the point or the
+            segment and its ends); on a bad ``signed`` or option, or
+            ``"multiple"`` with a curve through faces.
 
         Notes
         -----
@@ -884,6 +926,33 @@ class SignedHeatSolver:
         >>> line = line[np.argsort(V[line, 0])]          # travelling in +x
         >>> d = SignedHeatSolver(V, F).distance([line])
         >>> bool(np.abs(d - (V[:, 1] - 0.5)).max() < 1e-9)
+        True
+
+        A curve through faces: the line ``y = 0.53``, one point on each side it
+        crosses, from west to east (21 points: 11 on vertical sides, 10 on
+        diagonals; consecutive ones share a face):
+
+        >>> E = np.r_[F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]  # the sides of every face
+        >>> f = np.tile(np.arange(len(F)), 3)
+        >>> y = V[E, 1]
+        >>> cut = np.flatnonzero((y[:, 0] - 0.53) * (y[:, 1] - 0.53) < 0)
+        >>> t = (0.53 - y[cut, 0]) / (y[cut, 1] - y[cut, 0])
+        >>> x = (1 - t) * V[E[cut, 0], 0] + t * V[E[cut, 1], 0]
+        >>> _, first = np.unique(np.round(x, 9), return_index=True)  # each side once
+        >>> def point(c, s):  # at s along side c, in its face: (face, barycentric)
+        ...     return int(f[c]), [(1 - s) * (v == E[c, 0]) + s * (v == E[c, 1]) for v in F[f[c]]]
+        >>> curve = [point(cut[j], t[j]) for j in first]
+        >>> len(curve)
+        21
+        >>> d = SignedHeatSolver(V, F).distance([curve])
+        >>> bool(np.abs(d - (V[:, 1] - 0.53)).max() < 1e-7)
+        True
+
+        Unsigned distance to a point inside face 0 (exact at its corners):
+
+        >>> d = SignedHeatSolver(V, F).distance(points=[(0, (0.2, 0.3, 0.5))])
+        >>> p = np.array([0.2, 0.3, 0.5]) @ V[F[0]]
+        >>> bool(np.allclose(d[F[0]], np.linalg.norm(V[F[0]] - p, axis=1)))
         True
         """
         n = self._n
@@ -1161,7 +1230,7 @@ def signed_heat_distance(
     curves: Any = (),
     *,
     signed: bool | Sequence[bool] = True,
-    points: ArrayLike | None = None,
+    points: Any = None,
     t: float | None = None,
     level_set_constraint: LevelSetConstraint = "zero_set",
     preserve_source_normals: bool = False,
@@ -1180,13 +1249,16 @@ def signed_heat_distance(
         Vertex positions.
     F : (m, 3) array_like of int
         Triangles, consistently oriented and manifold (boundaries allowed).
-    curves : list of (k,) array_like of int, or one (k,) array_like of int
-        Vertex chains along mesh edges (closed when the last vertex repeats
-        the first).
+    curves : list of curves, or one curve
+        Each a sequence of points: vertex indices (a vertex chain along mesh
+        edges), ``(v, [])`` or ``(f, (b0, b1, b2))`` (a point in face ``f``
+        by barycentric coordinates), consecutive points in one face; closed
+        when the last point repeats the first (see
+        :meth:`SignedHeatSolver.distance`).
     signed : bool or sequence of bool
         Per curve: signed (default) or unsigned.
-    points : (s,) array_like of int, optional
-        Vertices for unsigned distance.
+    points : sequence of points, optional
+        Points for unsigned distance, in the same forms.
     t : float, optional
         Diffusion time; default ``h**2 / 2`` (``h`` the mean edge length).
     level_set_constraint : {"zero_set", "none", "multiple"}

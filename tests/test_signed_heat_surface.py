@@ -87,7 +87,7 @@ def test_straight_line_through_faces_of_a_grid_is_exact(constraint):
     assert all(max(b) < 1 for _, b in curve)  # every point inside a side
     d = ddg.SignedHeatSolver(V, F).distance([curve], level_set_constraint=constraint)
     exact = (V[:, 1] - 0.534 - 0.1 * V[:, 0]) / np.hypot(1.0, 0.1)
-    np.testing.assert_allclose(d, exact, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(d, exact, rtol=0, atol=1e-9)
 
 
 def test_circle_at_height_through_faces_matches_the_vertex_ring():
@@ -166,7 +166,7 @@ def test_a_mix_of_vertices_and_face_points():
     b[F[f] == row[2]] = 0.5
     curve = [int(row[0]), int(row[1]), (f, b.tolist())] + [int(v) for v in row[2:]]
     d = S.distance([curve])
-    np.testing.assert_allclose(d, V[:, 1] - 0.5, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(d, V[:, 1] - 0.5, rtol=0, atol=1e-9)
 
 
 def test_two_circles_through_faces_bound_a_band():
@@ -189,7 +189,7 @@ def test_open_signed_curve_through_faces_is_exact_beside_it():
     part = [(f, b) for f, b in curve if 0.25 < np.dot(b, V[F[f], 0]) < 0.75]
     d = ddg.SignedHeatSolver(V, F).distance([part])
     near = (V[:, 0] > 0.3) & (V[:, 0] < 0.7) & (np.abs(s) < 0.15)
-    np.testing.assert_allclose(d[near], s[near] / np.hypot(1.0, 0.1), rtol=0, atol=1e-7)
+    np.testing.assert_allclose(d[near], s[near] / np.hypot(1.0, 0.1), rtol=0, atol=1e-9)
 
 
 def test_signed_and_unsigned_curves_through_faces_together():
@@ -204,7 +204,7 @@ def test_signed_and_unsigned_curves_through_faces_together():
     # the curve's points leaves the pieces of phi either side of it coupled
     np.testing.assert_allclose(d[below], s1[below] / np.hypot(1.0, 0.1), rtol=0, atol=1.5e-3)
     alone = ddg.SignedHeatSolver(V, F).distance([line])
-    np.testing.assert_allclose(alone[below], s1[below] / np.hypot(1.0, 0.1), rtol=0, atol=1e-7)
+    np.testing.assert_allclose(alone[below], s1[below] / np.hypot(1.0, 0.1), rtol=0, atol=1e-9)
     # the corners of the unsigned curve's faces: pinned to their distance to it (to the
     # segments in their faces: beside the curve's two ends, 2e-5 more than to the line)
     corners = np.unique(F[[f for f, _ in other]])

@@ -420,7 +420,7 @@ class SignedHeatSolver:
     inside a face or side gives the condition ``sum_k b_k phi_k = 0``, added
     to ``W`` as a stiff penalty (``1e7`` times its mean diagonal); points at
     vertices are fixed. A signed distance is linear across its curve, so on a
-    flat grid a straight curve through faces is exact (to ``1e-8``). An
+    flat grid a straight curve through faces is exact (errors 1e-12). An
     unsigned distance has a kink there: an unsigned curve's face corners get,
     as the source, its length times its unit normal on their side, and with
     ``"zero_set"`` they are fixed to their distance to it within the face (a
@@ -945,7 +945,7 @@ class SignedHeatSolver:
         >>> len(curve)
         21
         >>> d = SignedHeatSolver(V, F).distance([curve])
-        >>> bool(np.abs(d - (V[:, 1] - 0.53)).max() < 1e-7)
+        >>> bool(np.abs(d - (V[:, 1] - 0.53)).max() < 1e-9)
         True
 
         Unsigned distance to a point inside face 0 (exact at its corners):

@@ -240,6 +240,11 @@ def test_unsigned_circle_through_faces_matches_the_vertex_ring():
         # measured max (surface, ring): 0.0080 / 0.0082, 0.0023 / 0.0020, 0.00058 / 0.00053
         assert err.max() < 1.25 * ring_err.max() and err.mean() < 1.25 * ring_err.mean()
         errs.append(err.max())
+        # "none": the Poisson problem on the whole mesh (crossed faces taking the mean
+        # gradient of the distance to the segment's line), then shifted; an offset of
+        # about 0.002 is left (measured max 0.015, 0.0025, 0.0022)
+        none = S.distance([curve], signed=False, level_set_constraint="none")
+        assert np.abs(none - np.abs(exact)).max() < (0.02 if n_lat == 16 else 0.003)
     assert errs[0] / errs[1] > 3.0 and errs[1] / errs[2] > 3.0
 
 

@@ -424,9 +424,14 @@ class SignedHeatSolver:
     unsigned distance has a kink there: an unsigned curve's face corners get,
     as the source, its length times its unit normal on their side, and with
     ``"zero_set"`` they are fixed to their distance to it within the face (a
-    point inside a face: its corners to their distance to it). On a UV
-    sphere a circle through faces is as accurate as the vertex ring next to
-    it, signed or unsigned (max error 0.0018 against 0.0019 at 32 x 64).
+    point inside a face: its corners to their distance to it). A face an
+    unsigned curve crosses takes, for ``Y``, the mean over the face of the
+    gradient of the distance to the segment's line (its area left of the
+    line minus its area right, times the unit normal), which only
+    ``"none"`` sees; it leaves an offset of about 0.002 there (a circle on a
+    64 x 128 UV sphere; ``"zero_set"``: max error 0.0006). On a UV sphere a
+    circle through faces is as accurate as the vertex ring next to it,
+    signed or unsigned (max error 0.0018 against 0.0019 at 32 x 64).
 
     Holes: the Neumann condition of ``W`` and ``L`` on the boundary. The
     diffused normals follow the surface around a hole, but where they arrive
@@ -742,6 +747,34 @@ class SignedHeatSolver:
         flip = np.mod(np.rint((phi - th) / np.pi), 2) != 0
         return np.where(flip, -1.0, 1.0) * np.exp(1j * (self._ang[g] + scale * th))
 
+    def _kink_field(self, g: IndexArray, wa: FloatArray, wb: FloatArray) -> np.ndarray:
+        """Per segment: the mean over its face of the gradient of the distance to its line.
+
+        In the face's layout: ``(a_+ - a_-) N`` with ``N`` the unit left normal and
+        ``a_+``, ``a_-`` the fractions of the face's area on its left and right
+        (the least-squares target of ``grad phi`` there, where ``|distance|``
+        has its kink inside the face). Only ``"none"`` sees it: with
+        ``"zero_set"`` the face's corners are fixed.
+        """
+        P = self._P[g]
+        za, zb = (wa * P).sum(axis=1), (wb * P).sum(axis=1)
+        d = zb - za
+        nrm = 1j * d / np.abs(d)
+        sd = (np.conj(nrm)[:, None] * (P - za[:, None])).real  # signed distances of corners
+        pos = sd > 0
+        npos = pos.sum(axis=1)
+        # the corner alone on its side (the one whose side holds one corner)
+        alone = np.where(npos == 1, pos.argmax(axis=1), (~pos).argmax(axis=1))
+        r = np.arange(g.size)
+        si = sd[r, alone]
+        sj, sk = sd[r, _NEXT[alone]], sd[r, _PREV[alone]]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            small = np.nan_to_num(si * si / ((si - sj) * (si - sk)), nan=0.0)
+        small = np.clip(small, 0.0, 1.0)
+        left = np.where(npos == 1, small, 1.0 - small)
+        left = np.where(npos == 3, 1.0, np.where(npos == 0, 0.0, left))
+        return (2.0 * left - 1.0) * nrm
+
     def _unsigned_surface_source(self, g: IndexArray, wa: FloatArray, wb: FloatArray,
                                  length: FloatArray, Y0: np.ndarray) -> tuple[
                                      IndexArray, FloatArray]:
@@ -1024,6 +1057,10 @@ class SignedHeatSolver:
         near_v: list[IndexArray] = []
         near_d: list[FloatArray] = []
         near_w: list[FloatArray] = []
+        # (a face holding a point: no direction; a face a segment crosses: the mean
+        # over the face of the gradient of the distance to the segment's line)
+        kink: list[IndexArray] = [pfaces] if pfaces.size else []
+        kink_y: list[np.ndarray] = [np.zeros(pfaces.size, dtype=np.complex128)] if kink else []
         if pfaces.size:
             Pp = self._P[pfaces]
             zp = (pw * Pp).sum(axis=1)
@@ -1054,6 +1091,8 @@ class SignedHeatSolver:
                 signed_verts.append(F[g][wm > 0])
             else:  # unsigned: normals away from it at the corners beside it
                 nv, nd = self._unsigned_surface_source(g, wa, wb, length, Y0)
+                kink.append(g)
+                kink_y.append(self._kink_field(g, wa, wb))
                 near_v.append(nv.ravel())
                 near_d.append(nd.ravel())
                 near_w.append(np.repeat(length / 3.0, 3))
@@ -1084,6 +1123,8 @@ class SignedHeatSolver:
             okg = ga > _HEAT_FLOOR * (float(ga.max()) if ga.size else 0.0)
             Xf = np.where(okg, -gz / np.where(okg, ga, 1.0), 0.0)
             Yf = np.where(u[F].mean(axis=1) > fs, Xf, Yf)
+        if kink:  # faces holding an unsigned source: |distance| has a kink there
+            Yf[np.concatenate(kink)] = np.concatenate(kink_y)
         # b_i = sum_f A_f grad phi_i . Y_f (in the face's layout)
         G, area = self._G, self._area
         rhs = np.zeros(nc)

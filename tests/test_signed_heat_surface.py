@@ -153,6 +153,31 @@ def test_surface_points_at_vertices_give_the_vertex_chain_exactly():
             np.testing.assert_array_equal(a, b)
 
 
+def test_a_curve_along_edges_through_their_midpoints_is_the_vertex_chain():
+    # the midpoint of every second edge inserted: the surface-point path puts the same
+    # normals on the same vertices (a half edge's shares are 3/4 and 1/4 of its length)
+    V, F = ddg.uv_sphere(n_lat=16, n_lon=32)
+    ring, _ = _ring(V, 0.4)
+    side = {(int(F[f, k]), int(F[f, (k + 1) % 3])): (f, k) for f in range(len(F)) for k in range(3)}
+    curve = []
+    for j, (a, b) in enumerate(zip(ring[:-1], ring[1:], strict=True)):
+        curve.append(int(a))
+        if j % 2 == 0:
+            f, k = side[int(a), int(b)]
+            w = np.zeros(3)
+            w[[k, (k + 1) % 3]] = 0.5
+            curve.append((f, w.tolist()))
+    curve.append(int(ring[-1]))
+    S = ddg.SignedHeatSolver(V, F)
+    for constraint in ("zero_set", "none"):
+        np.testing.assert_allclose(S.distance([curve], level_set_constraint=constraint),
+                                   S.distance([ring], level_set_constraint=constraint),
+                                   rtol=0, atol=1e-12)
+    # unsigned: other sources (the faces either side), close (measured 2.8e-4)
+    unsigned = S.distance([curve], signed=False) - S.distance([ring], signed=False)
+    assert np.abs(unsigned).max() < 1e-3
+
+
 def test_a_mix_of_vertices_and_face_points():
     # the line y = 0.5 on a grid: its vertices, with every other vertex replaced by the
     # point of the side it lies on, and a point inside a face between two of them

@@ -432,6 +432,12 @@ class SignedHeatSolver:
     64 x 128 UV sphere; ``"zero_set"``: max error 0.0006). On a UV sphere a
     circle through faces is as accurate as the vertex ring next to it,
     signed or unsigned (max error 0.0018 against 0.0019 at 32 x 64).
+    potpourri3d takes surface points as well, but both ends of a segment in
+    one face (a point on a side as ``(edge, [t])`` in geometry-central's
+    edge numbering, which ddgkit does not share, so ``(edge, [t])`` is
+    refused here), and neither unsigned curves through faces nor points
+    inside faces; on the same signed curves the two differ by at most 1e-4
+    (32 x 64 UV sphere) and 1.6e-3 (icosphere, 4 subdivisions).
 
     Holes: the Neumann condition of ``W`` and ``L`` on the boundary. The
     diffused normals follow the surface around a hole, but where they arrive

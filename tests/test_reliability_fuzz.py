@@ -54,6 +54,29 @@ MEMORY_CAP = 256 * 2**20  # bytes traced per case; the inputs are a few kB
 TRACE = True  # the RLIMIT_AS child turns tracemalloc off
 
 
+@pytest.fixture(scope="module", autouse=True)
+def _compiled():
+    """Each fuzzed function once on a clean icosphere, without the time limit.
+
+    The limit is there to catch hangs; the first call of a compiled kernel in a
+    fresh environment (empty numba cache, as in CI) spends up to tens of seconds
+    compiling, which is not one.
+    """
+    V, F = ddg.icosphere(1.0, 1)
+    for name in MESH_FUNCS:
+        fn = FNS[name]
+        kind = H.kind_of(name, fn)
+        if kind == "LF":
+            args = (ddg.face_edge_lengths(V, F), F)
+        elif kind == "F":
+            args = (F,)
+        else:
+            args = (V, F)
+        H.guarded(lambda name=name, fn=fn, kind=kind, args=args: H.call(name, fn, kind, *args,
+                                                                        n=len(V)),
+                  seconds=600.0)
+
+
 def _settings(n: int):
     return settings(max_examples=n, derandomize=True, database=None, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])

@@ -336,13 +336,13 @@ def _parse_ply_parts(buf: np.ndarray, path: str, triangulate: bool,
     F_parts = []
     flat_parts: list[np.ndarray] = [np.zeros(0, dtype=np.int64)]
     k_parts: list[np.ndarray] = [np.zeros(0, dtype=np.int64)]
-    for name, flat, counts, where in sorted(faces, key=lambda f: f[0] != "face"):
+    for name, flat, counts, where, bounds in sorted(faces, key=lambda f: f[0] != "face"):
         if name == "face" and keep:
-            _faces(flat, counts, where, V, triangulate, keep=True)
+            _faces(flat, counts, where, V, triangulate, bounds, keep=True)
             flat_parts.append(np.asarray(flat, dtype=np.int64))
             k_parts.append(np.asarray(counts, dtype=np.int64))
         elif name == "face":
-            F_parts.append(_faces(flat, counts, where, V, triangulate))
+            F_parts.append(_faces(flat, counts, where, V, triangulate, bounds))
         elif keep:
             S = _strips(flat, counts, where, n)
             flat_parts.append(np.asarray(S, dtype=np.int64).reshape(-1))
@@ -367,8 +367,7 @@ def _read_binary(buf: np.ndarray, path: str, elements: list[_Element], vert: _El
         if e is vert:
             V = rows.vertices(e, xyz)
         elif e.name in ("face", "tristrips"):
-            flat, counts, where = rows.lists(e, int(e.find(_INDEX_NAMES) or 0))
-            faces.append((e.name, flat, counts, where))
+            faces.append((e.name, *rows.lists(e, int(e.find(_INDEX_NAMES) or 0))))
         else:
             rows.skip(e)
     rows.finish()
@@ -379,8 +378,13 @@ Where = Callable[[int], tuple[str, dict]]
 
 
 def _faces(flat: np.ndarray, k: np.ndarray, where: Where, V: FloatArray,
-           triangulate: bool, keep: bool = False) -> IndexArray:
-    """Triangles of the faces ``flat`` (``k`` corners each), checked against ``V``."""
+           triangulate: bool, bounds: tuple[int, int] | None = None,
+           keep: bool = False) -> IndexArray:
+    """Triangles of the faces ``flat`` (``k`` corners each), checked against ``V``.
+
+    ``bounds``, the least and greatest index if the reader found them, spare a
+    pass over ``flat`` when they are in range.
+    """
     nv = V.shape[0]
     one = k.size > 0 and k.strides[0] == 0  # every face has k[0] corners (a broadcast view)
     few = np.flatnonzero(k[:1] < 3 if one else k < 3)
@@ -394,7 +398,8 @@ def _faces(flat: np.ndarray, k: np.ndarray, where: Where, V: FloatArray,
             _fail_at(where, r, f"face {r} has {int(k[r])} corners, but ddgkit reads triangles; "
                      "pass triangulate=True to triangulate polygons", face=r)
     # one unsigned comparison finds indices < 0 and >= nv (int64 from every reader)
-    if bool((flat.view(np.uint64) >= nv).any()):
+    inside = bounds is not None and 0 <= bounds[0] and bounds[1] < nv
+    if not inside and bool((flat.view(np.uint64) >= nv).any()):
         i = int(np.flatnonzero((flat < 0) | (flat >= nv))[0])
         r = int(np.searchsorted(np.cumsum(k), i, side="right"))
         _fail_at(where, r, f"face {r} refers to vertex {int(flat[i])}, but the file has "
@@ -438,14 +443,19 @@ def _fail_at(where: Where, row: int, text: str, **fields: Any) -> None:
     fail(path, text, **loc, **fields)
 
 
-def _as_indices(values: np.ndarray, code: str, report: Callable[[int, str], None]) -> np.ndarray:
+def _as_indices(values: np.ndarray, code: str, report: Callable[[int, str], None],
+                bounds: tuple[int, int] | None = None) -> np.ndarray:
+    """``values`` as int64 indices (a strip restart stored as unsigned -1 becomes -1).
+
+    ``bounds`` are the least and greatest value when known.
+    """
     if values.dtype.kind == "f":  # float-typed indices, and every ASCII value
         whole = np.isfinite(values) & (np.floor(values) == values)
         if not whole.all():
             i = int(np.flatnonzero(~whole)[0])
             report(i, f"vertex index {float(values[i])!r} is not a whole number")
     out = values.astype(np.int64, copy=False)  # a copy unless gathered as int64 already
-    if code == "u4":  # a strip restart written as unsigned -1
+    if code == "u4" and bounds is None:  # a strip restart written as unsigned -1
         out[out == 0xFFFFFFFF] = -1
     return out
 
@@ -506,7 +516,7 @@ def _read_ascii(buf: np.ndarray, path: str, elements: list[_Element], vert: _Ele
 
         def where(r: int, line: np.ndarray = line) -> tuple[str, dict]:
             return path, {"line": int(line[r])}
-        faces.append((elements[j].name, flat, k, where))
+        faces.append((elements[j].name, flat, k, where, None))
     return np.concatenate(V_parts), faces
 
 
@@ -606,6 +616,32 @@ def _gather(buf: np.ndarray, offsets: np.ndarray, dtype: np.dtype) -> np.ndarray
 #: bytes of list items copied per block from a binary element with rows of different shapes
 _PACK_BYTES = 1 << 23
 
+#: bytes of list items converted per block from an element whose rows all have one shape
+#: (a block stays in the cache between its copy, its bounds and its widening)
+_BLOCK_BYTES = 1 << 19
+
+
+class _EvenStarts:
+    """Start offsets ``first + step * r`` of ``size`` rows of one size, never materialised.
+
+    Stands in for the array of row starts where every row has the same size:
+    an integer index gives one offset, a slice an int64 array of them.
+    """
+
+    __slots__ = ("first", "step", "size")
+
+    def __init__(self, first: int, step: int, size: int) -> None:
+        self.first, self.step, self.size = first, step, size
+
+    def __getitem__(self, key: int | slice) -> Any:
+        if isinstance(key, slice):
+            r = range(self.size)[key]
+            return self.first + self.step * np.arange(r.start, r.stop, r.step, dtype=np.int64)
+        r = int(key) + (self.size if key < 0 else 0)
+        if not 0 <= r < self.size:
+            raise IndexError(key)
+        return self.first + self.step * r
+
 
 class _BinaryBody:
     """Rows of a binary body, element after element."""
@@ -632,8 +668,11 @@ class _BinaryBody:
         fail(self.path, f"the file ends inside {e.name!r} row {row} of {e.count} "
              f"(file size {self.buf.size} bytes)", offset=at)
 
-    def _layout(self, e: _Element) -> tuple[np.ndarray, np.ndarray]:
-        """Start offset of every row and the length of each list property."""
+    def _layout(self, e: _Element) -> tuple[Any, np.ndarray]:
+        """Start offset of every row and the length of each list property.
+
+        Rows of one size give their starts as an :class:`_EvenStarts`.
+        """
         lists = [j for j, p in enumerate(e.props) if p.count_code is not None]
         n, size = e.count, self.buf.size
         if not lists:
@@ -641,7 +680,7 @@ class _BinaryBody:
             avail = (size - self.off) // row if row else n
             if avail < n:
                 self._truncated(e, avail, self.off + avail * row)
-            starts = self.off + row * np.arange(n, dtype=np.int64)
+            starts = _EvenStarts(self.off, row, n)
             self.off += row * n
             return starts, np.zeros((n, 0), dtype=np.int64)
         if n == 0:
@@ -665,7 +704,7 @@ class _BinaryBody:
         return starts, lens
 
     def _uniform(self, e: _Element, sizes: np.ndarray, csizes: np.ndarray,
-                 csigned: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+                 csigned: np.ndarray) -> tuple[_EvenStarts, np.ndarray] | None:
         """:meth:`_layout` without the row walk when every row has row 0's shape, else None.
 
         Row 0's list counts give a row size ``R``. If every row had that
@@ -686,7 +725,7 @@ class _BinaryBody:
             if p.count_code is not None and not bool(
                     (rows[f"c{q}"] == rows[f"c{q}"][0]).all()):
                 return None
-        starts = self.off + R * np.arange(n, dtype=np.int64)
+        starts = _EvenStarts(self.off, R, n)
         self.off += n * R
         return starts, np.broadcast_to(first, (n, first.shape[1]))
 
@@ -716,7 +755,7 @@ class _BinaryBody:
 
     def _prop_offsets(self, e: _Element, starts: np.ndarray, lens: np.ndarray,
                       i: int) -> np.ndarray:
-        acc = starts.copy()
+        acc = np.array(starts, dtype=np.int64)
         j = 0
         for p in e.props[:i]:
             if p.count_code is None:
@@ -734,7 +773,7 @@ class _BinaryBody:
             fail(self.path, f"{self.buf.size - self.off} unexpected bytes after the last element "
                  "the header declares", offset=self.off)
 
-    def _fixed(self, e: _Element, starts: np.ndarray, lens: np.ndarray) -> np.ndarray | None:
+    def _fixed(self, e: _Element, starts: Any, lens: np.ndarray) -> np.ndarray | None:
         """The element as one structured array (a view of the file), or None.
 
         None unless every row has the same list lengths. Field ``p<i>`` is
@@ -750,13 +789,20 @@ class _BinaryBody:
         rows = self._fixed(e, starts, lens)
         V = np.empty((e.count, 3))  # filled column by column: no temporary copies
         codes = {e.props[i].code for i in xyz}
+        # the values whose finiteness is checked: V, or the file's own narrower floats
+        check: np.ndarray | None = V
         if rows is not None and xyz == list(range(xyz[0], xyz[0] + 3)) and len(codes) == 1:
             # x, y, z side by side (the usual layout): one (n, 3) view, one converting copy
             dt, fields = self._dt(codes.pop()), rows.dtype.fields
             assert fields is not None  # a structured dtype
             at = (int(starts[0]) if starts.size else self.off) + fields[f"p{xyz[0]}"][1]
-            V[...] = np.ndarray((e.count, 3), dt, buffer=self.buf, offset=at,
-                                strides=(rows.dtype.itemsize, dt.itemsize))
+            src = np.ndarray((e.count, 3), dt, buffer=self.buf, offset=at,
+                             strides=(rows.dtype.itemsize, dt.itemsize))
+            V[...] = src
+            if dt.kind != "f":
+                check = None  # integer coordinates are finite
+            elif dt.isnative and dt.itemsize < 8:
+                check = src  # float32 (or 16): half the bytes of V, same verdict
             xyz = []
         for c, i in enumerate(xyz):
             if rows is not None:
@@ -764,10 +810,7 @@ class _BinaryBody:
             else:
                 V[:, c] = _gather(self.buf, self._prop_offsets(e, starts, lens, i),
                                   self._dt(e.props[i].code))
-        # a finite sum means finite values (one fast pass); an infinite one is looked at
-        with np.errstate(over="ignore", invalid="ignore"):
-            finite = bool(np.isfinite(V.sum()))
-        if not finite and not bool(np.isfinite(V).all()):
+        if check is not None and not bool(np.isfinite(check).all()):
             r = int(np.flatnonzero(~np.isfinite(V).all(axis=1))[0])
             fail(self.path, f"vertex {r} has a non-finite coordinate ({V[r].tolist()})",
                  offset=int(starts[r]), vertex=r)
@@ -795,36 +838,66 @@ class _BinaryBody:
 
         def report(t: int, msg: str) -> None:
             fail(self.path, msg, offset=item(t))
+        dt = self._dt(p.code)
+        integral = p.code[0] != "f"
+        # integer items are bounded by one reduction: the greatest of them read as
+        # unsigned (a negative one reads as 2^(bits-1) or more)
+        udt = np.dtype(f"{dt.byteorder}u{isz}") if integral else dt
+        vals = np.empty(int(k.sum()) if rows is None else e.count * L,
+                        dtype=np.int64 if integral else np.float64)
+        top = -1  # the greatest item read as unsigned (-1: none yet)
         if rows is not None:
-            # every row has the same layout: the list is one strided view of the file,
-            # copied and converted in one pass
-            table = np.empty((e.count, L), dtype=np.float64 if p.code[0] == "f" else np.int64)
-            table[...] = rows[f"p{i}"]
-            vals = table.reshape(-1)
+            # every row has the same layout: the items of row r are the L * isz bytes at
+            # at + r R. A block of rows at a time, their bytes are copied into one
+            # buffer (one void item per row), bounded and widened while in the cache
+            fields = rows.dtype.fields
+            assert fields is not None  # a structured dtype
+            at = (int(starts[0]) if starts.size else self.off) + fields[f"p{i}"][1]
+            items = np.ndarray((e.count,), np.dtype(f"V{L * isz}"), buffer=self.buf,
+                               offset=at, strides=(rows.dtype.itemsize,))
+            step = max(1, _BLOCK_BYTES // (L * isz))
+            tmp = np.empty(min(step, e.count), dtype=items.dtype)
+            for a in range(0, e.count, step):
+                b = min(a + step, e.count)
+                block = tmp[:b - a]
+                block[...] = items[a:b]
+                got = block.view(dt)
+                if integral:
+                    top = max(top, int(got.view(udt).max()))
+                vals[a * L:b * L] = got
+            del tmp
         else:
             # rows of different shapes: a compiled pass copies the items' bytes, a
-            # block of rows at a time, into one buffer; NumPy converts each block
-            # into the int64 (float64 for float-typed indices) array returned
+            # block of rows at a time, into one buffer; NumPy bounds and converts each
+            # block into the int64 (float64 for float-typed indices) array returned
             from .._kernels.ply import pack
 
-            vals = np.empty(int(k.sum()), dtype=np.float64 if p.code[0] == "f" else np.int64)
             longest = int(k.max()) if k.size else 0
             raw = np.empty(max(_PACK_BYTES, longest * isz), dtype=np.uint8)
             sizes, csizes = self._sizes(e)
-            dt = self._dt(p.code)
             row, at = 0, 0
             while row < e.count:
                 row, nbytes = pack(self.buf, starts, lens, sizes, csizes, i, row, raw)
-                vals[at:at + nbytes // isz] = raw[:nbytes].view(dt)
-                at += nbytes // isz
+                got = raw[:nbytes].view(dt)
+                if integral and got.size:
+                    top = max(top, int(got.view(udt).max()))
+                vals[at:at + got.size] = got
+                at += got.size
             del raw
-        flat = _as_indices(vals, p.code, report)
+        # [0, top] holds every index when no item is negative; an unsigned 0xFFFFFFFF
+        # is a strip restart (-1)
+        if p.code[0] == "i":
+            nonneg = 0 <= top < 1 << (8 * isz - 1)
+        else:
+            nonneg = 0 <= top and not (p.code == "u4" and top == 0xFFFFFFFF)
+        bounds = (0, top) if integral and nonneg else None
+        flat = _as_indices(vals, p.code, report, bounds)
         # ``where`` keeps no row starts alive: they are walked again for a message only
         body, n = (int(starts[0]) if starts.size else self.off), e.count
 
         def where(r: int) -> tuple[str, dict]:
             return self.path, {"offset": self._row_start(e, body, n, r)}
-        return flat, k, where
+        return flat, k, where, bounds
 
     def _row_start(self, e: _Element, body: int, n: int, r: int) -> int:
         """The byte offset of row ``r`` of ``e``, whose ``n`` rows start at ``body``."""

@@ -512,3 +512,55 @@ def test_binary_uniform_rows_are_read_without_the_row_walk(tmp_path, odd_row):
     p.write_bytes(head.encode() + body[:-1])
     with pytest.raises(FileFormatError, match="the file ends inside 'face' row 1999"):
         read_ply(p, triangulate=True)
+
+
+@pytest.mark.parametrize("bad", [None, -3, 41])
+@pytest.mark.parametrize("itype", [("int", "i4"), ("ushort", "u2"), ("uint", "u4")])
+def test_binary_uniform_faces_over_several_blocks(tmp_path, bad, itype):
+    """Faces of one shape are copied, bounded and widened a block of rows at a time
+    (about 2^19 bytes each): an index out of range in a later block, negative or too
+    large, is found and named like one in the first."""
+    name, code = itype
+    rng = np.random.default_rng(8)
+    n, m, r = 40, 100_003, 99_000
+    V = rng.standard_normal((n, 3)).astype("<f4")
+    F = rng.integers(0, n, (m, 3))
+    if bad is not None:
+        F[r, 1] = bad
+    rows = np.zeros(m, [("k", "u1"), ("i", "<" + code, (3,))])
+    rows["k"] = 3
+    rows["i"] = F.astype(np.int64).astype("<" + code) if code[0] == "u" else F
+    head = (f"ply\nformat binary_little_endian 1.0\nelement vertex {n}\nproperty float x\n"
+            f"property float y\nproperty float z\nelement face {m}\n"
+            f"property list uchar {name} vertex_indices\nend_header\n").encode()
+    p = put(tmp_path, head + V.tobytes() + rows.tobytes())
+    if bad is None:
+        V2, F2 = read_ply(p)
+        np.testing.assert_array_equal(V2, V)
+        np.testing.assert_array_equal(F2, F)
+        assert F2.dtype == np.int64 and F2.flags.c_contiguous
+        return
+    shown = bad if bad >= 0 or code[0] == "i" else int(np.array(bad).astype("<" + code))
+    if code == "u4" and bad == -3:  # 2^32 - 3 is no restart: an index too large
+        shown = 2**32 - 3
+    with pytest.raises(FileFormatError, match=rf"face {r} refers to vertex {shown}, but the "
+                       rf"file has {n} vertices") as info:
+        read_ply(p)
+    assert info.value.offset == len(head) + 12 * n + rows.dtype.itemsize * r
+
+
+@pytest.mark.parametrize("element", ["face", "tristrips"])
+def test_binary_rows_of_empty_lists(tmp_path, element):
+    """Rows of one shape whose lists are all empty: faces are refused by name, strips
+    give no triangles."""
+    head = header("binary_little_endian", "element vertex 3", "property float x",
+                  "property float y", "property float z", f"element {element} 2",
+                  "property list uchar int vertex_indices")
+    p = put(tmp_path, head + pack("binary_little_endian", ["float"] * 9,
+                                  np.ravel(TRI_V).tolist()) + b"\x00\x00")
+    if element == "face":
+        with pytest.raises(FileFormatError, match="face 0 has 0 corners"):
+            read_ply(p)
+    else:
+        V, F = read_ply(p)
+        assert F.shape == (0, 3) and F.dtype == np.int64

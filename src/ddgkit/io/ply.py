@@ -141,11 +141,16 @@ def read_ply(
     memory is at most about 4 times the file's size, its mapped pages
     included, plus ``V`` and ``F`` (``docs/errors.md``, "Reliability
     guarantees").
-    The rows of a binary element with list properties are located by one
-    compiled pass over their counts (O(rows)); an element whose rows all
-    have the same layout (the usual case: every face a triangle) is then read
-    as one strided view of the file, any other by a compiled pass that packs
-    the items of a block of rows into one buffer, converted into the result.
+    The rows of a binary element with list properties are located by their
+    counts: that every row has row 0's shape (the usual case: every face a
+    triangle) is proved by one vectorised comparison of the counts, and any
+    other element is walked by one compiled pass (O(rows)). The list items
+    are then copied into a small buffer a block of rows at a time (one
+    strided copy of a view of the file per block, or, for rows of different
+    shapes, a compiled pass), and each block, while in the cache, is bounded
+    (integer indices: one unsigned maximum, which also finds negative ones)
+    and widened into the result, so the index range check needs no pass of
+    its own over the int64 indices.
 
     References
     ----------
@@ -875,7 +880,9 @@ class _BinaryBody:
             longest = int(k.max()) if k.size else 0
             raw = np.empty(max(_PACK_BYTES, longest * isz), dtype=np.uint8)
             sizes, csizes = self._sizes(e)
-            row, at = 0, 0
+            # rows of one shape come here only with empty lists (L == 0): nothing to copy,
+            # and their starts are no array for the compiled pass
+            row, at = (0, 0) if vals.size else (e.count, 0)
             while row < e.count:
                 row, nbytes = pack(self.buf, starts, lens, sizes, csizes, i, row, raw)
                 got = raw[:nbytes].view(dt)

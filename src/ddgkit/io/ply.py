@@ -387,8 +387,8 @@ def _faces(flat: np.ndarray, k: np.ndarray, where: Where, V: FloatArray,
            keep: bool = False) -> IndexArray:
     """Triangles of the faces ``flat`` (``k`` corners each), checked against ``V``.
 
-    ``bounds``, the least and greatest index if the reader found them, spare a
-    pass over ``flat`` when they are in range.
+    ``bounds`` ``(lo, hi)``, a range the reader found to hold every index,
+    spare a pass over ``flat`` when it lies in ``[0, n)``.
     """
     nv = V.shape[0]
     one = k.size > 0 and k.strides[0] == 0  # every face has k[0] corners (a broadcast view)
@@ -452,7 +452,8 @@ def _as_indices(values: np.ndarray, code: str, report: Callable[[int, str], None
                 bounds: tuple[int, int] | None = None) -> np.ndarray:
     """``values`` as int64 indices (a strip restart stored as unsigned -1 becomes -1).
 
-    ``bounds`` are the least and greatest value when known.
+    ``bounds`` ``(lo, hi)``, when known, is a range holding every value (no
+    restart among them).
     """
     if values.dtype.kind == "f":  # float-typed indices, and every ASCII value
         whole = np.isfinite(values) & (np.floor(values) == values)
@@ -640,8 +641,9 @@ class _EvenStarts:
 
     def __getitem__(self, key: int | slice) -> Any:
         if isinstance(key, slice):
-            r = range(self.size)[key]
-            return self.first + self.step * np.arange(r.start, r.stop, r.step, dtype=np.int64)
+            rows = range(self.size)[key]
+            return self.first + self.step * np.arange(rows.start, rows.stop, rows.step,
+                                                      dtype=np.int64)
         r = int(key) + (self.size if key < 0 else 0)
         if not 0 <= r < self.size:
             raise IndexError(key)

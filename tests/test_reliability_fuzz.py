@@ -55,8 +55,8 @@ TRACE = True  # the RLIMIT_AS child turns tracemalloc off
 
 
 @pytest.fixture(scope="module", autouse=True)
-def _compiled():
-    """Each fuzzed function once on a clean icosphere, without the time limit.
+def _compiled(tmp_path_factory):
+    """Each fuzzed function and reader once on clean input, without the time limit.
 
     The limit is there to catch hangs; the first call of a compiled kernel in a
     fresh environment (empty numba cache, as in CI) spends up to tens of seconds
@@ -75,6 +75,29 @@ def _compiled():
         H.guarded(lambda name=name, fn=fn, kind=kind, args=args: H.call(name, fn, kind, *args,
                                                                         n=len(V)),
                   seconds=600.0)
+    th = np.linspace(0.0, 2.0 * np.pi, 40, endpoint=False)
+    P = np.c_[np.cos(th), np.sin(th), 0.1 * np.sin(3.0 * th)]
+    for name in CURVE_FUNCS:
+        fn = FNS[name]
+        args, kw = H.EXTRAS.get(name, lambda n: ((), {}))(len(P))
+        if name not in H.POINT_CLOUD_FUNCS:
+            kw = {**kw, "closed": True}
+        H.guarded(lambda fn=fn, args=args, kw=kw: fn(P, *args, **kw), seconds=600.0)
+    d = tmp_path_factory.mktemp("warm")
+    for label, samples in SAMPLES.items():
+        for which, data in enumerate(samples):
+            p = d / f"{label}{which}{SUFFIX[label]}"
+            p.write_bytes(data)
+            for kw in ([{"merge_vertices": m} for m in (False, True)] if label.startswith("stl")
+                       else [{"triangulate": t} for t in (False, True)]):
+                H.guarded(lambda p=p, kw=kw: ddg.read_mesh(p, **kw), seconds=600.0)
+    # polygons (a mutation can make one): the triangulation kernels
+    poly = d / "poly.obj"
+    poly.write_text(  # a cube of quads and an L-shaped hexagon: fans, rounds, ear clipping
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+        "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n"
+        "v 3 0 0\nv 5 0 0\nv 5 1 0\nv 4 1 0\nv 4 2 0\nv 3 2 0\nf 9 10 11 12 13 14\n")
+    H.guarded(lambda: ddg.read_mesh(poly, triangulate=True), seconds=600.0)
 
 
 def _settings(n: int):

@@ -289,7 +289,7 @@ def test_errors_name_the_culprit():
         s.transport(5, np.zeros((1, 2)))
     with pytest.raises(ParameterError, match=r"`vectors` row 0 \(at vertex 700\) is not tangent"):
         s.transport(700, np.array([[1.0, 0.0, 0.5]]))
-    with pytest.raises(ParameterError, match=r"`vectors` row 1 is not finite"):
+    with pytest.raises(ParameterError, match=r"`vectors` row 1 \(at vertex 2\) is not finite"):
         s.transport([1, 2], [1j, np.nan])
     with pytest.raises(ParameterError, match=r"`source` holds vertex -1"):
         s.log_map(-1)

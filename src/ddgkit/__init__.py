@@ -301,6 +301,7 @@ from .pointcloud import (  # noqa: F401
     point_cloud_laplacian,
     point_cloud_triangles,
     point_cloud_triangulation,
+    point_tangent_bases,
 )
 from .render import (  # noqa: F401
     ColorScale,
@@ -546,6 +547,7 @@ __all__ = [
     "k_nearest_neighbors",
     "pca_normals",
     "orient_normals",
+    "point_tangent_bases",
     "PointCloudTriangulation",
     "point_cloud_triangles",
     "point_cloud_triangulation",

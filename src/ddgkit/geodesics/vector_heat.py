@@ -64,6 +64,63 @@ def _scale_back_complex(z: np.ndarray, s: float) -> np.ndarray:
     return re + 1j * im
 
 
+def heat_reached(
+    labels: IndexArray, size: FloatArray, src: IndexArray, what: str, t: float,
+    item: str = "vertex",
+) -> np.ndarray:
+    """Mask of the vertices in a source's piece; raises where the heat there underflowed.
+
+    Not user API (the vector heat solvers on meshes and points). ``labels``:
+    piece of each vertex, -1 for unused ones; ``size`` the heat's magnitude.
+    """
+    lab = labels
+    hit = np.zeros(int(lab.max()) + 2 if lab.size else 1, dtype=bool)
+    hit[lab[src] + 1] = True
+    reach = hit[lab + 1] & (lab >= 0)
+    top = float(size[reach].max()) if reach.any() else 0.0
+    low = reach & ~(size > _HEAT_FLOOR * top)
+    if low.any():
+        v = int(np.flatnonzero(low)[0])
+        raise DDGError(
+            f"the {what} heat from the sources underflows at {item} {v} (too far for "
+            f"t = {t:.3g}); pass a larger t",
+            vertex=v,
+        )
+    return reach
+
+
+def source_vectors(vectors: ArrayLike, src: IndexArray, item: str = "vertex") -> tuple[
+        np.ndarray, bool]:
+    """``vectors`` checked against sources ``src``: ``(array, is_3d)`` (not user API).
+
+    One complex number per source ((s,), a scalar for one source) or one real
+    3D vector per source ((s, 3)); finite. Raises ParameterError naming the row
+    and its source ``item``.
+    """
+    a = np.asarray(vectors)
+    three = a.ndim == 2
+    if a.dtype.kind not in "biufc" or not (
+        (a.ndim <= 1 and a.size == src.size) or (three and a.shape == (src.size, 3))
+    ):
+        raise ParameterError(
+            f"`vectors` must be {src.size} complex numbers or a ({src.size}, 3) array of "
+            f"3D tangent vectors (one per source), got {a.dtype} of shape {a.shape}",
+            parameter="vectors",
+        )
+    if three and a.dtype.kind == "c":
+        raise ParameterError("3D `vectors` must be real", parameter="vectors")
+    a = np.atleast_1d(a)
+    fin = np.isfinite(a) if a.ndim == 1 else np.isfinite(a).all(axis=1)
+    if not fin.all():
+        i = int(np.flatnonzero(~fin)[0])
+        v = int(src[i])
+        raise ParameterError(
+            f"`vectors` row {i} (at {item} {v}) is not finite", parameter="vectors", index=i,
+            vertex=v,
+        )
+    return a, three
+
+
 def _real_embedding(M: sp.csr_array) -> sp.csr_array:
     """The real symmetric ``(2n, 2n)`` form of a Hermitian ``M``, unknowns interleaved.
 
@@ -416,21 +473,7 @@ class VectorHeatSolver:
         return z if self._gauge is None else z * np.conj(self._gauge[where])
 
     def _check_reached(self, size: FloatArray, src: IndexArray, what: str) -> np.ndarray:
-        """Mask of vertices in a source's piece; raises where the heat there underflowed."""
-        lab = self._labels
-        hit = np.zeros(int(lab.max()) + 2 if lab.size else 1, dtype=bool)
-        hit[lab[src] + 1] = True
-        reach = hit[lab + 1] & (lab >= 0)
-        top = float(size[reach].max()) if reach.any() else 0.0
-        low = reach & ~(size > _HEAT_FLOOR * top)
-        if low.any():
-            v = int(np.flatnonzero(low)[0])
-            raise DDGError(
-                f"the {what} heat from the sources underflows at vertex {v} (too far for "
-                f"t = {self._t:.3g}); pass a larger t",
-                vertex=v,
-            )
-        return reach
+        return heat_reached(self._labels, size, src, what, self._t)
 
     # queries ---------------------------------------------------------------
     def _sources(self, sources: ArrayLike) -> IndexArray:
@@ -549,25 +592,7 @@ class VectorHeatSolver:
         True
         """
         src = self._sources(sources)
-        a = np.asarray(vectors)
-        three = a.ndim == 2
-        if a.dtype.kind not in "biufc" or not (
-            (a.ndim <= 1 and a.size == src.size) or (three and a.shape == (src.size, 3))
-        ):
-            raise ParameterError(
-                f"`vectors` must be {src.size} complex numbers or a ({src.size}, 3) array of "
-                f"3D tangent vectors (one per source), got {a.dtype} of shape {a.shape}",
-                parameter="vectors",
-            )
-        if three and a.dtype.kind == "c":
-            raise ParameterError("3D `vectors` must be real", parameter="vectors")
-        a = np.atleast_1d(a)
-        fin = np.isfinite(a) if a.ndim == 1 else np.isfinite(a).all(axis=1)
-        if not fin.all():
-            i = int(np.flatnonzero(~fin)[0])
-            raise ParameterError(
-                f"`vectors` row {i} is not finite", parameter="vectors", index=i
-            )
+        a, three = source_vectors(vectors, src)
         if three:
             z = tangent_to_complex_unchecked(
                 self.bases, a.astype(np.float64), TANGENT_RTOL, "vectors", src

@@ -1,7 +1,7 @@
 """ddgkit.pointcloud: point clouds and their Laplacian (SCOPE P1, P2).
 
 Points ``P`` (n, 3) with optional normals; k nearest neighbours, oriented PCA
-normals (:mod:`.points`) and the tufted local-Delaunay Laplacian and mass of
+normals and tangent frames (:mod:`.points`) and the tufted local-Delaunay Laplacian and mass of
 Sharp and Crane 2020 (:mod:`.laplacian`). Files are read in
 :mod:`ddgkit.io.points`; the heat method and eigenpairs on points live with
 the applications (:mod:`ddgkit.geodesics.point_cloud`, :mod:`ddgkit.spectral`).
@@ -13,7 +13,14 @@ from .laplacian import (
     point_cloud_triangles,
     point_cloud_triangulation,
 )
-from .points import Neighbors, as_points, k_nearest_neighbors, orient_normals, pca_normals
+from .points import (
+    Neighbors,
+    as_points,
+    k_nearest_neighbors,
+    orient_normals,
+    pca_normals,
+    point_tangent_bases,
+)
 
 __all__ = [
     "Neighbors",
@@ -21,6 +28,7 @@ __all__ = [
     "k_nearest_neighbors",
     "pca_normals",
     "orient_normals",
+    "point_tangent_bases",
     "PointCloudTriangulation",
     "point_cloud_triangles",
     "point_cloud_triangulation",

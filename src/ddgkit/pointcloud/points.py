@@ -25,8 +25,16 @@ from scipy.spatial import cKDTree
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_count, as_flag, to_array
 from ..errors import MeshError, ParameterError
+from ..geometry.tangent import TangentBases
 
-__all__ = ["Neighbors", "as_points", "k_nearest_neighbors", "pca_normals", "orient_normals"]
+__all__ = [
+    "Neighbors",
+    "as_points",
+    "k_nearest_neighbors",
+    "pca_normals",
+    "orient_normals",
+    "point_tangent_bases",
+]
 
 
 class Neighbors(NamedTuple):
@@ -328,6 +336,86 @@ def pca_normals(P: ArrayLike, k: int = 10, *, orient: bool = True) -> FloatArray
     idx = _knn(X, kk).indices
     N = _pca(X, idx, centroid=True)
     return _orient(X, N, idx) if o else N
+
+
+#: neighbours of the graph along which :func:`point_tangent_bases` orients its normals
+ORIENT_NEIGHBORS = 10
+
+
+def tangent_bases_unchecked(P: FloatArray, k: int) -> TangentBases:
+    """:func:`point_tangent_bases` of validated points and a checked ``k`` (not user API)."""
+    idx = _knn(P, k).indices
+    N = _orient(P, _pca(P, idx, centroid=False), idx[:, : min(k, ORIENT_NEIGHBORS)])
+    d = P[idx[:, 0]] - P
+    d -= np.einsum("ij,ij->i", d, N)[:, None] * N
+    size = np.linalg.norm(d, axis=1)
+    # the nearest neighbour along the normal (a degenerate neighbourhood): any direction
+    # orthogonal to the normal, from the coordinate axis least aligned with it
+    bad = ~(size > 1e-12 * np.linalg.norm(P[idx[:, 0]] - P, axis=1))
+    if bad.any():
+        Nb = N[bad]
+        ax = np.eye(3)[np.argmin(np.abs(Nb), axis=1)]
+        d[bad] = ax - np.einsum("ij,ij->i", ax, Nb)[:, None] * Nb
+        size[bad] = np.linalg.norm(d[bad], axis=1)
+    e1 = d / size[:, None]
+    return TangentBases(N, e1, np.cross(N, e1))
+
+
+def point_tangent_bases(P: ArrayLike, *, n_neighbors: int = 30) -> TangentBases:
+    r"""Oriented tangent frames of a point cloud: normal, reference direction, ``normal x e1``.
+
+    At each point ``p_i``, with its ``k = n_neighbors`` nearest neighbours:
+
+    * ``normals``: the least-variance direction of the neighbours about the
+      point, :math:`\arg\min_{|n| = 1} \sum_j ((p_j - p_i) \cdot n)^2` (the
+      tangent plane of :func:`~ddgkit.pointcloud.point_cloud_laplacian`),
+      oriented consistently along a minimum spanning tree of the 10-nearest
+      neighbour graph (:func:`orient_normals`'s rule);
+    * ``e1``: the offset to the nearest neighbour projected onto the tangent
+      plane, normalised (the reference direction, angle 0 of the complex
+      coordinates of tangent vectors);
+    * ``e2 = normals x e1`` (angles counter-clockwise about the normal).
+
+    Parameters
+    ----------
+    P : (n, 3) array_like of float
+        Points (finite, distinct).
+    n_neighbors : int
+        Neighbours of the normals' fit, the point not counted
+        (``2 <= n_neighbors <= n - 1``).
+
+    Returns
+    -------
+    TangentBases
+        ``normals``, ``e1``, ``e2``: (n, 3) float64, orthonormal and
+        right-handed at every point (dimensionless).
+
+    Raises
+    ------
+    MeshError
+        On invalid points (NaN, duplicates named, fewer than 3).
+    ParameterError
+        If ``n_neighbors`` is out of range.
+
+    Notes
+    -----
+    Where the nearest neighbour lies along the normal (no projection),
+    ``e1`` is the coordinate axis least aligned with the normal, projected.
+    On a non-orientable cloud the spanning tree still gives every point a
+    sign, and some neighbouring normals disagree. O(n k log n).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(1)
+    >>> P = np.c_[rng.random((40, 2)), np.zeros(40)]
+    >>> B = point_tangent_bases(P, n_neighbors=8)
+    >>> bool(np.allclose(B.normals, [0, 0, 1])), bool(np.allclose(B.e1[:, 2], 0))
+    (True, True)
+    """
+    X = as_points(P, min_points=3)
+    k = check_neighbors(n_neighbors, X.shape[0])
+    return tangent_bases_unchecked(X, k)
 
 
 def check_neighbors(n_neighbors: int, n: int) -> int:

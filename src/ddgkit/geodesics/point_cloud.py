@@ -313,7 +313,7 @@ class PointCloudHeatSolver:
         >>> bool(u.min() >= 1 and u.max() <= 3), round(float(u[0]), 2)
         (True, 1.0)
         """
-        src = as_indices(sources, self._n, name="sources")
+        src = as_indices(sources, self._n, name="sources", element="point")
         vals = np.atleast_1d(np.asarray(values))
         if vals.dtype.kind not in "biuf" or vals.shape != src.shape:
             raise ParameterError(
@@ -393,12 +393,12 @@ class PointCloudHeatSolver:
         >>> bool(np.allclose(X, [1.0, 0.0, 0.0], atol=1e-8))
         True
         """
-        src = as_indices(sources, self._n, name="sources")
+        src = as_indices(sources, self._n, name="sources", element="point")
         a, three = source_vectors(vectors, src, "point")
         B = self.bases
         if three:
             z = tangent_to_complex_unchecked(B, a.astype(np.float64), TANGENT_RTOL, "vectors",
-                                             src)
+                                             src, "point")
         else:
             z = a.astype(np.complex128)
         out = self._transport(src, z)
@@ -512,7 +512,7 @@ class PointCloudHeatSolver:
         a = np.asarray(source)
         if a.ndim != 0:
             raise ParameterError("`source` must be one point index", parameter="source")
-        s = int(as_indices(a, self._n, name="source")[0])
+        s = int(as_indices(a, self._n, name="source", element="point")[0])
         strat = as_option(strategy, _STRATEGIES, "strategy")
         src = np.array([s])
         w0 = np.zeros(self._n)
@@ -566,7 +566,7 @@ class PointCloudHeatSolver:
         """
         from .._kernels.geometry import heat_poisson_rhs  # compiled, fused
 
-        src = np.unique(as_indices(sources, self._n, name="sources"))
+        src = np.unique(as_indices(sources, self._n, name="sources", element="point"))
         rhs = np.zeros(self._n)
         rhs[src] = 1.0
         u = self._heat.solve(rhs, check_finite=False)

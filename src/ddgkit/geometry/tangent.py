@@ -404,7 +404,8 @@ def vertex_tangent_bases(V: ArrayLike, F: ArrayLike) -> TangentBases:
 
 
 def tangent_to_complex_unchecked(
-    B: TangentBases, X: FloatArray, rtol: float, name: str, where: IndexArray
+    B: TangentBases, X: FloatArray, rtol: float, name: str, where: IndexArray,
+    item: str = "vertex",
 ) -> np.ndarray:
     """Complex coordinates of 3D tangent vectors ``X`` (k, 3) at vertices ``where`` (not user API).
 
@@ -419,7 +420,7 @@ def tangent_to_complex_unchecked(
         i = int(np.flatnonzero(bad)[0])
         v = int(where[i])
         raise ParameterError(
-            f"`{name}` row {i} (at vertex {v}) is not tangent: its normal component "
+            f"`{name}` row {i} (at {item} {v}) is not tangent: its normal component "
             f"{nc[i]:.3g} is more than {rtol:g} times its length {size[i]:.3g}",
             parameter=name,
             vertex=v,

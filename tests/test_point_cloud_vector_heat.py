@@ -225,3 +225,43 @@ def test_errors_name_the_point(tilted_plane):
 def test_zero_vectors_give_zero(tilted_plane):
     P, s = tilted_plane
     assert np.array_equal(s.transport([1, 2], [0j, 0j]), np.zeros(len(P), dtype=complex))
+
+
+# -- far points: where the heat underflows, the shared level fallback (t * 64**k) -----------------
+def test_far_points_where_the_heat_underflows_take_a_longer_flow():
+    # a 300 x 7 jittered strip (unit spacing) bent around a cylinder of radius 100, with
+    # t = 1e-3: the heat from u = 20 underflows float64 beyond about 645 sqrt(t) = 20
+    rng = np.random.default_rng(0)
+    g = np.stack(np.meshgrid(np.arange(300.0), np.arange(7.0)), -1).reshape(-1, 2)
+    g = g + 0.2 * rng.random(g.shape)
+    R = 100.0
+    P = np.c_[R * np.sin(g[:, 0] / R), g[:, 1], R * np.cos(g[:, 0] / R)]
+    src = int(np.argmin(np.abs(g[:, 0] - 20) + np.abs(g[:, 1] - 3)))
+    s = ddg.PointCloudHeatSolver(P, n_neighbors=12, t=1e-3)
+    assert s._max_level == 3
+    n = s.bases.normals[src]
+    v = np.array([0.0, 1.0, 0.0])
+    v -= (v @ n) * n
+    v /= np.linalg.norm(v)  # the cylinder's axis, in the source's tangent plane
+    X = s.transport(src, v[None, :])
+    assert sorted(s._vec) == [0, 1, 2]  # the far end needed 64^2 t
+    assert np.isfinite(X).all()
+    # the axis is parallel along the cylinder (the frames' normals are PCA fits)
+    assert np.abs(X - [0.0, 1.0, 0.0]).max() < 0.01  # measured 4.6e-3 (normals near the edges)
+    # a far point takes the first longer flow that reaches it: here 64^2 t, as a solver
+    # built with that t gives
+    far = int(np.argmin(np.abs(g[:, 0] - 250) + np.abs(g[:, 1] - 3)))
+    s2 = ddg.PointCloudHeatSolver(P, n_neighbors=12, t=1e-3 * 64**2)
+    X2 = s2.transport(src, v[None, :])
+    np.testing.assert_allclose(X[far], X2[far], rtol=0, atol=1e-14)
+    # log map: the unrolled offset (arc length along the strip, height across it)
+    z = s.log_map(src)
+    exact = np.abs((g[:, 0] - g[src, 0]) + 1j * (g[:, 1] - g[src, 1]))
+    ok = exact > 1.0
+    assert (np.abs(np.abs(z[ok]) - exact[ok]) / exact[ok]).max() < 2e-4  # measured 2.7e-5
+    u = s.extend([src, int(np.argmax(g[:, 0]))], [1.0, 3.0])
+    assert u.min() == 1.0 and u.max() == 3.0 and np.isfinite(u).all()
+    # diffused vectors that vanish for every t are named (here: no longer flow allowed)
+    s._max_level = 0
+    with pytest.raises(ddg.DDGError, match=r"zero at point \d+ for every diffusion time"):
+        s.transport(src, 1j)

@@ -20,7 +20,9 @@ Choice: one class rather than a sibling, since the vector queries reuse its
 ``W``, ``A``, ``t`` and the factorisation of ``A + tW`` (extension, the log
 map's weight), and its distance (the log map's ``"heat_distance"`` lengths);
 the frames and the complex factorisation are built at the first vector query,
-so distance-only use pays nothing for them.
+so distance-only use pays nothing for them. The factorisations by level and
+the fallback where the heat underflows are
+the mesh solver's own code (``HeatLevels`` in :mod:`ddgkit.geodesics.vector_heat`).
 """
 
 from __future__ import annotations
@@ -39,13 +41,7 @@ from ..operators.fem import hat_gradients_intrinsic
 from ..pointcloud.laplacian import COVER_MULTIPLICITY, cover_operators, point_cloud_triangulation
 from ..pointcloud.points import tangent_bases_unchecked
 from ..solvers import Backend, SPDSolver, choose_backend
-from .vector_heat import (
-    TANGENT_RTOL,
-    _interleaved_order,
-    _real_embedding,
-    heat_reached,
-    source_vectors,
-)
+from .vector_heat import TANGENT_RTOL, HeatLevels, source_vectors
 
 __all__ = ["PointCloudHeatSolver", "point_cloud_heat_distance"]
 
@@ -77,7 +73,7 @@ def frame_rotations(B: TangentBases, i: IndexArray, j: IndexArray) -> np.ndarray
     return np.where(size > 0, r / np.where(size > 0, size, 1.0), 1.0)
 
 
-class PointCloudHeatSolver:
+class PointCloudHeatSolver(HeatLevels):
     r"""Geodesic distance on a point cloud by the heat method, factorisations reused.
 
     For sources ``S``,
@@ -114,6 +110,10 @@ class PointCloudHeatSolver:
         The operators (as ``point_cloud_laplacian``).
     t : float
         The diffusion time used.
+    bases : TangentBases
+        The points' tangent frames (of the vector queries' complex numbers).
+    L : scipy.sparse.csr_array
+        The connection Laplacian (complex Hermitian).
 
     Raises
     ------
@@ -127,7 +127,7 @@ class PointCloudHeatSolver:
 
     See Also
     --------
-    point_cloud_heat_distance, ddgkit.HeatMethodDistanceSolver
+    point_cloud_heat_distance, ddgkit.HeatMethodDistanceSolver, ddgkit.VectorHeatSolver
 
     Notes
     -----
@@ -135,6 +135,16 @@ class PointCloudHeatSolver:
     two sparse Cholesky factorisations; each query two solves and a compiled
     pass over the faces. Against potpourri3d's ``PointCloudHeatSolver`` see
     ``tests/test_pointcloud_heat.py`` (measured agreement there).
+
+    Vector heat queries (:meth:`transport`, :meth:`extend`, :meth:`log_map`):
+    far from the sources the heat decays like :math:`e^{-d/\sqrt t}` and
+    underflows float64 at about :math:`645\sqrt t`; there a query is solved
+    again with ``64 t``, ``64**2 t``, ... (each flow factorised at its first
+    use and kept) and every point takes the first that reaches it, as
+    :class:`ddgkit.VectorHeatSolver` does. Only where the diffused vectors
+    cancel for every ``t`` up to the cloud's total edge length does a query
+    raise :class:`DDGError` naming the point. :meth:`distance` (and so the
+    log map's ``"heat_distance"`` lengths) has no such fallback.
 
     References
     ----------
@@ -173,7 +183,6 @@ class PointCloudHeatSolver:
         self._k = int(n_neighbors)
         self._bases: TangentBases | None = None
         self._L: sp.csr_array | None = None
-        self._vec: SPDSolver | None = None
         W, A = cover_operators(tri, n)
         a = A.diagonal()
         if not (a > 0).all():
@@ -189,10 +198,17 @@ class PointCloudHeatSolver:
         self._hat = (G, area / COVER_MULTIPLICITY)
         h = float(np.mean(tri.lengths))
         self._t = h * h if tt is None else tt
-        ncomp, self._labels = csgraph.connected_components(W, directed=False)
+        ncomp, labels = csgraph.connected_components(W, directed=False)
         self._ncomp = int(ncomp)
         M = sp.csr_array(A + self._t * W)
         self._heat = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend)
+        # the vector heat method's flows by level (shared with VectorHeatSolver): level 0
+        # is this t, and its scalar flow this factorisation
+        self._tu = self._t
+        Wu = sp.triu(W, k=1).tocoo()
+        total = float(np.linalg.norm(self._P[Wu.row] - self._P[Wu.col], axis=1).sum())
+        self._init_levels(labels.astype(np.int64), total, item="point")
+        self._scal[0] = self._heat
         self._poisson = SPDSolver(
             W, nullspace="constant", symmetry_rtol=np.inf, backend=self._backend,
             ordering=self._heat.ordering,
@@ -251,30 +267,9 @@ class PointCloudHeatSolver:
     def __repr__(self) -> str:
         return f"PointCloudHeatSolver(n={self._n}, t={self._t:.4g})"
 
-    # vector heat (at first use) ---------------------------------------------------------------
-    def _vector_solve(self, b: np.ndarray) -> np.ndarray:
-        """``(A + tL)^{-1} b`` for complex ``b`` (n,) or (n, k)."""
-        if self._vec is None:
-            M = sp.csr_array(self._A.astype(np.complex128) + self._t * self.L)
-            order = (_interleaved_order(self._W) if self._backend != "cholmod" else None)
-            # Gershgorin (|L_ij| = |W_ij|, L_ii = W_ii): definite without a test solve
-            # when the bounds are
-            a = self._A.diagonal()
-            dW = self._W.diagonal()
-            R = abs(self._W) @ np.ones(self._n) - np.abs(dW)
-            lo = float((a + self._t * (dW - R)).min())
-            hi = float((a + self._t * (dW + R)).max())
-            bounded = lo > 0 and hi <= 1e12 * lo
-            self._vec = SPDSolver(_real_embedding(M), symmetry_rtol=np.inf,
-                                  backend=self._backend, ordering=order, probe=not bounded)
-        cols = b.reshape(self._n, -1)
-        rb = np.empty((2 * self._n, cols.shape[1]))
-        rb[0::2], rb[1::2] = cols.real, cols.imag
-        x = self._vec.solve(rb, check_finite=False)
-        return (x[0::2] + 1j * x[1::2]).reshape(b.shape)
-
-    def _reached(self, size: FloatArray, src: IndexArray, what: str) -> np.ndarray:
-        return heat_reached(self._labels, size, src, what, self._t, "point")
+    # vector heat (factorised at first use) ---------------------------------------------------
+    def _heat_operators(self) -> tuple[sp.csr_array, sp.csr_array, sp.csr_array]:
+        return self._A, self._W, self.L
 
     def extend(self, sources: ArrayLike, values: ArrayLike) -> FloatArray:
         r"""Values at ``sources`` extended to every point by the nearest source (pointwise).
@@ -302,7 +297,8 @@ class PointCloudHeatSolver:
             If a source is out of range or ``values`` has not one finite entry
             per source (names the entry).
         DDGError
-            If the heat underflows at a point (names it).
+            If the heat is zero at a point for every diffusion time (names it;
+            see Notes of the class).
 
         Examples
         --------
@@ -329,16 +325,6 @@ class PointCloudHeatSolver:
                 parameter="values", index=i, vertex=int(src[i]),
             )
         return self._extend(src, vals)
-
-    def _extend(self, src: IndexArray, vals: FloatArray) -> FloatArray:
-        rhs = np.zeros((self._n, 2))
-        np.add.at(rhs[:, 0], src, vals)
-        np.add.at(rhs[:, 1], src, 1.0)
-        x = self._heat.solve(rhs, check_finite=False)
-        reach = self._reached(np.abs(x[:, 1]), src, "scalar")
-        out = np.zeros(self._n)
-        out[reach] = x[reach, 0] / x[reach, 1]
-        return np.where(reach, np.clip(out, vals.min(), vals.max()), 0.0)
 
     def transport(self, sources: ArrayLike, vectors: ArrayLike) -> np.ndarray:
         r"""Tangent vectors at ``sources`` parallel-transported to every point (pointwise).
@@ -380,7 +366,8 @@ class PointCloudHeatSolver:
             non-finite row, or a 3D vector is not tangent (names the row and
             its point).
         DDGError
-            If the heat underflows at a point (names it).
+            If the heat is zero at a point for every diffusion time (names it;
+            see Notes of the class).
 
         Examples
         --------
@@ -405,21 +392,6 @@ class PointCloudHeatSolver:
         if not three:
             return out
         return out.real[:, None] * B.e1 + out.imag[:, None] * B.e2
-
-    def _transport(self, src: IndexArray, z: np.ndarray) -> np.ndarray:
-        mag = np.abs(z)
-        nz = mag > 0
-        out = np.zeros(self._n, dtype=np.complex128)
-        if not nz.any():
-            return out
-        rhs = np.zeros(self._n, dtype=np.complex128)
-        np.add.at(rhs, src[nz], z[nz] / mag[nz])
-        Y = self._vector_solve(rhs)
-        size = np.abs(Y)
-        reach = self._reached(size, src[nz], "vector")
-        m = np.full(self._n, mag[0]) if np.all(mag == mag[0]) else self._extend(src, mag)
-        out[reach] = Y[reach] / size[reach] * m[reach]
-        return out
 
     def _affine_rhs(self, w: FloatArray) -> np.ndarray:
         """``(B w)_i = sum_j -W_ij e_ij w_j``, ``e_ij`` the offset ``p_j - p_i`` in ``i``'s frame.
@@ -479,7 +451,8 @@ class PointCloudHeatSolver:
             If ``source`` is not one point index in range, or ``strategy`` is
             unknown.
         DDGError
-            If the heat underflows at a point (names it).
+            If the heat is zero at a point for every diffusion time (names it;
+            see Notes of the class).
 
         Notes
         -----
@@ -514,20 +487,7 @@ class PointCloudHeatSolver:
             raise ParameterError("`source` must be one point index", parameter="source")
         s = int(as_indices(a, self._n, name="source", element="point")[0])
         strat = as_option(strategy, _STRATEGIES, "strategy")
-        src = np.array([s])
-        w0 = np.zeros(self._n)
-        w0[s] = 1.0
-        w = self._heat.solve(w0, check_finite=False)
-        reach = self._reached(np.abs(w), src, "scalar")
-        rhs = np.zeros((self._n, 2), dtype=np.complex128)
-        rhs[s, 0] = 1.0
-        rhs[:, 1] = self._t * self._affine_rhs(w)
-        Y = self._vector_solve(rhs)
-        H = Y[:, 0]
-        reach &= self._reached(np.abs(H), src, "vector")
-        q = np.zeros(self._n, dtype=np.complex128)
-        q[reach] = -(Y[reach, 1] / w[reach]) * np.conj(H[reach]) / np.abs(H[reach])
-        q[s] = 0.0
+        q, reach = self._affine_log(s)
         if strat == "affine":
             return q
         d = self.distance(s)

@@ -161,7 +161,7 @@ POINT_CLOUD_FUNCS = {
     "as_points", "k_nearest_neighbors", "pca_normals", "orient_normals",
     "point_cloud_triangles", "point_cloud_triangulation", "point_cloud_laplacian",
     "PointCloudHeatSolver", "point_cloud_heat_distance", "point_cloud_eigenpairs",
-    "point_cloud_smoothing", "render_points",
+    "point_cloud_smoothing", "render_points", "point_tangent_bases",
 }
 
 #: polyline functions that only accept plane curves or closed curves
@@ -182,6 +182,9 @@ FOLLOW_UP: dict[str, Callable[[Any, int], Any]] = {
     "LaplacianEigenpairsSolver": lambda s, n: s.eigenpairs(3),
     "CurveSmoother": lambda s, n: s.step(s_P(s, n)),
     "EdgeFlipGeodesicSolver": lambda s, n: s.path(0, min(1, max(n - 1, 0))),
+    # point clouds: distance and the vector heat queries (issue 27)
+    "PointCloudHeatSolver": lambda s, n: (s.distance([0]), s.transport([0], [1j]),
+                                          s.extend([0], [2.0]), s.log_map(0)),
     # the view's attributes are the functions: degenerate meshes must stay finite there too
     "Mesh": lambda m, n: (m.vertex_normals, m.vertex_areas, m.gaussian_curvature,
                           m.mean_curvature, m.cotan_laplacian, m.mass_matrix),

@@ -393,7 +393,8 @@ def check_curve_case(name, family, closed, corruptions, seed) -> None:
     if name in H.CLOSED_CURVES:
         closed = True
     if name in H.POINT_CLOUD_FUNCS:  # the curve's points as a point cloud
-        thunk = lambda: fn(P, *args, **kw)  # noqa: E731
+        follow = H.FOLLOW_UP.get(name, lambda out, n: out)
+        thunk = lambda: follow(fn(P, *args, **kw), len(P))  # noqa: E731
     else:
         thunk = lambda: fn(P, *args, closed=closed, **kw)  # noqa: E731
     o = H.guarded(thunk, seconds=TIME_LIMIT, max_bytes=MEMORY_CAP)

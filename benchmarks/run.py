@@ -460,6 +460,88 @@ def _(c):
     return lambda: s.compute_distance(0)
 
 
+# -- point-cloud vector heat (issue 27, P3) ----------------------------------------------
+o = op("pointcloud_vheat_transport", "point-cloud vector heat: construct + one transport query",
+       "op", max_faces=150_000,
+       note="the same 100,000 sampled points; both solvers constructed (defaults) and queried "
+            "from point 0 with its frame's first basis vector (both build the frames, the "
+            "connection Laplacian and its factorisation at the first vector query)")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    S = ddg_fn("PointCloudHeatSolver", "geodesics")
+    P = _surface_points(c)
+    return lambda: S(P).transport(0, 1.0 + 0j)
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    S = peer_fn("potpourri3d", "PointCloudHeatSolver")
+    P = _surface_points(c)
+    return lambda: S(P).transport_tangent_vector(0, [1.0, 0.0])
+
+
+o = op("pointcloud_vheat_query", "point-cloud vector heat: one transport query (solver prebuilt)",
+       "op", max_faces=150_000,
+       note="the same 100,000 sampled points; after one warm-up query (the first builds the "
+            "frames and factorises)")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    s = ddg_fn("PointCloudHeatSolver", "geodesics")(_surface_points(c))
+    s.transport(0, 1.0 + 0j)
+    return lambda: s.transport(0, 1.0 + 0j)
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    s = peer_fn("potpourri3d", "PointCloudHeatSolver")(_surface_points(c))
+    s.transport_tangent_vector(0, [1.0, 0.0])
+    return lambda: s.transport_tangent_vector(0, [1.0, 0.0])
+
+
+o = op("pointcloud_vheat_logmap", "point-cloud vector heat: construct + one log map", "op",
+       max_faces=150_000,
+       note="the same 100,000 sampled points; source point 0; ddgkit's affine log map "
+            "(length included) against pp3d's compute_log_map (radial field, heat-method "
+            "length); both constructed (defaults) and queried")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    S = ddg_fn("PointCloudHeatSolver", "geodesics")
+    P = _surface_points(c)
+    return lambda: S(P).log_map(0)
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    S = peer_fn("potpourri3d", "PointCloudHeatSolver")
+    P = _surface_points(c)
+    return lambda: S(P).compute_log_map(0)
+
+
+o = op("pointcloud_vheat_logmap_query", "point-cloud vector heat: one log map (solver prebuilt)",
+       "op", max_faces=150_000,
+       note="the same 100,000 sampled points; source point 0; after one warm-up log map")
+
+
+@impl(o, "ddgkit")
+def _(c):
+    s = ddg_fn("PointCloudHeatSolver", "geodesics")(_surface_points(c))
+    s.log_map(0)
+    return lambda: s.log_map(0)
+
+
+@impl(o, "potpourri3d")
+def _(c):
+    s = peer_fn("potpourri3d", "PointCloudHeatSolver")(_surface_points(c))
+    s.compute_log_map(0)
+    return lambda: s.compute_log_map(0)
+
+
 # -- polygon-mesh heat method (issue 27, P5) ------------------------------------------------------
 o = op("polygon_heat", "polygon-mesh heat method: construct + one distance query", "op",
        max_faces=150_000,
@@ -1665,6 +1747,16 @@ CALLS: dict[tuple[str, str], str] = {
         "robust_laplacian.point_cloud_laplacian(P, mollify_factor=1e-5, n_neighbors=30)",
     ("pointcloud_heat_precompute", "potpourri3d"): "pp3d.PointCloudHeatSolver(P)",
     ("pointcloud_heat_query", "potpourri3d"): "s.compute_distance(0)",
+    ("pointcloud_vheat_transport", "ddgkit"):
+        "ddgkit.PointCloudHeatSolver(P).transport(0, 1 + 0j)",
+    ("pointcloud_vheat_transport", "potpourri3d"):
+        "pp3d.PointCloudHeatSolver(P).transport_tangent_vector(0, [1, 0])",
+    ("pointcloud_vheat_query", "ddgkit"): "s.transport(0, 1 + 0j)",
+    ("pointcloud_vheat_query", "potpourri3d"): "s.transport_tangent_vector(0, [1, 0])",
+    ("pointcloud_vheat_logmap", "ddgkit"): "ddgkit.PointCloudHeatSolver(P).log_map(0)",
+    ("pointcloud_vheat_logmap", "potpourri3d"): "pp3d.PointCloudHeatSolver(P).compute_log_map(0)",
+    ("pointcloud_vheat_logmap_query", "ddgkit"): "s.log_map(0)",
+    ("pointcloud_vheat_logmap_query", "potpourri3d"): "s.compute_log_map(0)",
     ("polygon_heat", "ddgkit"): "ddgkit.PolygonHeatSolver(P).distance([0])",
     ("polygon_heat", "potpourri3d"):
         "pp3d.PolygonMeshHeatSolver(V, quads).compute_distance(np.array([0]))",

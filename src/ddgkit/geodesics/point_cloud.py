@@ -183,6 +183,7 @@ class PointCloudHeatSolver(HeatLevels):
         self._k = int(n_neighbors)
         self._bases: TangentBases | None = None
         self._L: sp.csr_array | None = None
+        self._offsets: sp.csr_array | None = None
         W, A = cover_operators(tri, n)
         a = A.diagonal()
         if not (a > 0).all():
@@ -399,16 +400,19 @@ class PointCloudHeatSolver(HeatLevels):
         ``e_ij`` is the offset projected to ``i``'s tangent plane, rescaled to the
         chord length ``|p_j - p_i|``.
         """
-        W = self._W
-        B = self.bases
-        rows = np.repeat(np.arange(self._n), np.diff(W.indptr))
-        cols = W.indices.astype(np.int64)
-        d = self._P[cols] - self._P[rows]
-        e = np.einsum("ij,ij->i", d, B.e1[rows]) + 1j * np.einsum("ij,ij->i", d, B.e2[rows])
-        size = np.abs(e)
-        chord = np.linalg.norm(d, axis=1)
-        e = np.where(size > 0, e * (chord / np.where(size > 0, size, 1.0)), 0.0)
-        return sp.csr_array((-W.data * e, W.indices, W.indptr), shape=W.shape) @ w
+        if self._offsets is None:  # the matrix of -W_ij e_ij, built at the first log map
+            W = self._W
+            B = self.bases
+            rows = np.repeat(np.arange(self._n), np.diff(W.indptr))
+            cols = W.indices.astype(np.int64)
+            d = self._P[cols] - self._P[rows]
+            e = np.einsum("ij,ij->i", d, B.e1[rows]) + 1j * np.einsum("ij,ij->i", d, B.e2[rows])
+            size = np.abs(e)
+            chord = np.linalg.norm(d, axis=1)
+            e = np.where(size > 0, e * (chord / np.where(size > 0, size, 1.0)), 0.0)
+            self._offsets = sp.csr_array((-W.data * e, W.indices.copy(), W.indptr.copy()),
+                                         shape=W.shape)
+        return self._offsets @ w
 
     def log_map(self, source: int, *, strategy: PointLogMapStrategy = "affine") -> np.ndarray:
         r"""Logarithmic map from ``source``: each point's geodesic polar coordinates (pointwise).

@@ -265,3 +265,27 @@ def test_far_points_where_the_heat_underflows_take_a_longer_flow():
     s._max_level = 0
     with pytest.raises(ddg.DDGError, match=r"zero at point \d+ for every diffusion time"):
         s.transport(src, 1j)
+
+
+# -- cross-checks against potpourri3d's PointCloudHeatSolver ------------------------------------
+@pytest.mark.crosscheck
+def test_matches_potpourri3d_on_the_sphere(sphere):
+    pp3d = pytest.importorskip("potpourri3d")
+    P, s = sphere
+    q = pp3d.PointCloudHeatSolver(P)
+    e1, e2, _ = q.get_tangent_frames()
+    # transport of the same 3D vector from point 0, compared in 3D (the frames differ)
+    v = s.bases.e1[0]
+    X = s.transport(0, v[None, :])
+    Y = q.transport_tangent_vector(0, [v @ e1[0], v @ e2[0]])
+    Xp = Y[:, [0]] * e1 + Y[:, [1]] * e2
+    gc = np.arccos(np.clip(P @ P[0], -1.0, 1.0))
+    d = np.linalg.norm(X - Xp, axis=1)[gc < 2.5]
+    assert d.max() < 5e-3 and d.mean() < 1e-3  # measured 1.8e-3, 5e-4
+    u = s.extend([0, 5000], [1.0, 3.0])
+    up = q.extend_scalar([0, 5000], [1.0, 3.0])
+    assert np.abs(u - up).max() < 0.03 and np.abs(u - up).mean() < 1e-3  # measured 0.013, 3e-4
+    # the log map with pp3d's length (the heat method's distance): same lengths
+    zh = s.log_map(5000, strategy="heat_distance")
+    L = q.compute_log_map(5000)
+    assert np.abs(np.abs(zh) - np.hypot(L[:, 0], L[:, 1])).max() < 1e-2  # measured 3.6e-3

@@ -71,6 +71,38 @@ def _scale_back_complex(z: np.ndarray, s: float) -> np.ndarray:
     return re + 1j * im
 
 
+def source_vectors(vectors: ArrayLike, src: IndexArray, item: str = "vertex") -> tuple[
+        np.ndarray, bool]:
+    """``vectors`` checked against sources ``src``: ``(array, is_3d)`` (not user API).
+
+    One complex number per source ((s,), a scalar for one source) or one real
+    3D vector per source ((s, 3)); finite. Raises ParameterError naming the row
+    and its source ``item``.
+    """
+    a = np.asarray(vectors)
+    three = a.ndim == 2
+    if a.dtype.kind not in "biufc" or not (
+        (a.ndim <= 1 and a.size == src.size) or (three and a.shape == (src.size, 3))
+    ):
+        raise ParameterError(
+            f"`vectors` must be {src.size} complex numbers or a ({src.size}, 3) array of "
+            f"3D tangent vectors (one per source), got {a.dtype} of shape {a.shape}",
+            parameter="vectors",
+        )
+    if three and a.dtype.kind == "c":
+        raise ParameterError("3D `vectors` must be real", parameter="vectors")
+    a = np.atleast_1d(a)
+    fin = np.isfinite(a) if a.ndim == 1 else np.isfinite(a).all(axis=1)
+    if not fin.all():
+        i = int(np.flatnonzero(~fin)[0])
+        v = int(src[i])
+        raise ParameterError(
+            f"`vectors` row {i} (at {item} {v}) is not finite", parameter="vectors", index=i,
+            vertex=v,
+        )
+    return a, three
+
+
 def _real_embedding(M: sp.csr_array) -> sp.csr_array:
     """The real symmetric ``(2n, 2n)`` form of a Hermitian ``M``, unknowns interleaved.
 
@@ -122,7 +154,221 @@ def _interleaved_order(P: sp.csr_array) -> IndexArray:
     return np.stack([2 * q, 2 * q + 1], axis=1).ravel()
 
 
-class VectorHeatSolver:
+class HeatLevels:
+    """Heat flows by level, factorised at first use, and the fallback between them (not user API).
+
+    The vector heat method shared by :class:`VectorHeatSolver` and
+    :class:`ddgkit.PointCloudHeatSolver`. Level 0 flows for the solver's time
+    ``_tu``, level ``k`` for ``_tu * 64**k``; :meth:`_by_level` solves a query
+    at levels 0, 1, ... until the heat is representable at each vertex (or
+    point) of the sources' pieces. A subclass calls :meth:`_init_levels` and
+    provides :meth:`_heat_operators` and :meth:`_affine_rhs`; it may map
+    between its input's bases and the solver's (:meth:`_to_input`,
+    :meth:`_to_solver`).
+    """
+
+    _n: int
+    _backend: Backend
+    _labels: IndexArray
+    _tu: float
+    _vec: dict[int, SPDSolver]
+    _scal: dict[int, SPDSolver]
+    _max_level: int
+    _time_unit: float
+    _item: str
+
+    def _init_levels(self, labels: IndexArray, total_length: float, *,
+                     time_unit: float = 1.0, item: str = "vertex") -> None:
+        """``labels``: piece of each vertex (-1: unused); ``total_length``: of all edges.
+
+        Levels stop once the heat reaches farther than ``total_length``;
+        ``time_unit`` converts ``_tu`` to the user's units and ``item`` names an
+        element (messages only).
+        """
+        self._labels = labels
+        self._time_unit = time_unit
+        self._item = item
+        self._vec = {}
+        self._scal = {}
+        self._max_level = 0
+        while _REACH * np.sqrt(self._level_t(self._max_level)) < total_length:
+            self._max_level += 1
+
+    def _heat_operators(self) -> tuple[sp.csr_array, sp.csr_array, sp.csr_array]:
+        """``(A, W, L)``: positive diagonal mass, stiffness and connection Laplacian."""
+        raise NotImplementedError
+
+    def _affine_rhs(self, w: FloatArray) -> np.ndarray:
+        """``(B w)_i = sum_j -W_ij e_ij w_j``, ``e_ij`` the offset of ``j`` in ``i``'s basis."""
+        raise NotImplementedError
+
+    def _to_input(self, z: np.ndarray) -> np.ndarray:
+        """Complex vectors in the solver's bases to the input's (here the same)."""
+        return z
+
+    def _to_solver(self, z: np.ndarray, where: IndexArray) -> np.ndarray:
+        """Complex vectors at ``where`` in the input's bases to the solver's (the same)."""
+        return z
+
+    def _level_t(self, level: int) -> float:
+        """The diffusion time (solver's frame) of a fallback level; level 0 is ``t``."""
+        return self._tu * _LEVEL_FACTOR**level
+
+    def _vector_solve(self, b: np.ndarray, level: int = 0) -> np.ndarray:
+        """``(A + t_k L)^{-1} b`` for complex ``b`` (n,) or (n, k), in the solver's bases."""
+        tu = self._level_t(level)
+        if level not in self._vec:
+            A, W, L = self._heat_operators()
+            M = sp.csr_array(A.astype(np.complex128) + tu * L)
+            # W has the pattern of L: its (n, n) AMD order, interleaved, orders the
+            # embedding (the backends that take an order; AMD of the 2n system is slower)
+            order = (_interleaved_order(W) if self._backend != "cholmod" and self._n
+                     else None)
+            # Gershgorin: |L_ij| = |W_ij| and L_ii = W_ii, so the eigenvalues of A + tL
+            # lie in [min(A_ii + t(W_ii - R_i)), max(A_ii + t(W_ii + R_i))], R_i the
+            # off-diagonal absolute row sum; bounded away from 0: no test solve needed
+            a = A.diagonal()
+            dW = W.diagonal()
+            R = abs(W) @ np.ones(self._n) - np.abs(dW)
+            lo = float((a + tu * (dW - R)).min()) if a.size else 0.0
+            hi = float((a + tu * (dW + R)).max()) if a.size else 0.0
+            bounded = lo > 0 and hi <= 1e12 * lo
+            self._vec[level] = SPDSolver(_real_embedding(M), symmetry_rtol=np.inf,
+                                         backend=self._backend, ordering=order,
+                                         probe=not bounded)
+        cols = b.reshape(self._n, -1)
+        rb = np.empty((2 * self._n, cols.shape[1]))
+        rb[0::2], rb[1::2] = cols.real, cols.imag
+        x = self._vec[level].solve(rb, check_finite=False)
+        return (x[0::2] + 1j * x[1::2]).reshape(b.shape)
+
+    def _scalar_solve(self, b: FloatArray, level: int = 0) -> FloatArray:
+        """``(A + t_k W)^{-1} b`` for real ``b`` (n,) or (n, k)."""
+        if level not in self._scal:
+            A, W, _ = self._heat_operators()
+            M = sp.csr_array(A + self._level_t(level) * W)
+            self._scal[level] = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend)
+        return self._scal[level].solve(b, check_finite=False)
+
+    def _piece(self, src: IndexArray) -> np.ndarray:
+        """Mask of the vertices in the pieces of ``src``."""
+        lab = self._labels
+        hit = np.zeros(int(lab.max()) + 2 if lab.size else 1, dtype=bool)
+        hit[lab[src] + 1] = True
+        return hit[lab + 1] & (lab >= 0)
+
+    @staticmethod
+    def _above_floor(size: FloatArray, reach: np.ndarray) -> np.ndarray:
+        """Where ``size`` (heat, or a diffused vector's length) has not underflowed."""
+        top = float(size[reach].max()) if reach.any() else 0.0
+        return reach & (size > _HEAT_FLOOR * top)
+
+    def _by_level(
+        self, src: IndexArray, solve: Callable[[int], tuple[np.ndarray, np.ndarray]], what: str
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``solve(k)`` at levels 0, 1, ... until each vertex of the sources' pieces is reached.
+
+        ``solve(k)`` returns the values at level ``k`` and the mask where they
+        are representable; each vertex takes the values of the first level that
+        reaches it. Returns the values and the pieces' mask.
+        """
+        reach = self._piece(src)
+        todo = reach.copy()
+        out: np.ndarray | None = None
+        for level in range(self._max_level + 1):
+            val, ok = solve(level)
+            if out is None:
+                out = np.zeros_like(val)
+            ok &= todo
+            out[ok] = val[ok]
+            todo &= ~ok
+            if not todo.any():
+                return out, reach
+        v = int(np.flatnonzero(todo)[0])
+        raise DDGError(
+            f"the {what} heat from the sources is zero at {self._item} {v} for every "
+            f"diffusion time up to {self._level_t(self._max_level) * self._time_unit:.3g} "
+            "(the source vectors cancel there)",
+            vertex=v,
+        )
+
+    def _extend(self, src: IndexArray, vals: FloatArray) -> FloatArray:
+        """Checked ``vals`` at sources ``src`` extended (:meth:`extend`)."""
+        rhs = np.zeros((self._n, 2))
+        np.add.at(rhs[:, 0], src, vals)
+        np.add.at(rhs[:, 1], src, 1.0)
+
+        def solve(level: int) -> tuple[np.ndarray, np.ndarray]:
+            x = self._scalar_solve(rhs, level)
+            ok = self._above_floor(np.abs(x[:, 1]), piece)
+            val = np.zeros(self._n)
+            val[ok] = x[ok, 0] / x[ok, 1]
+            return val, ok
+
+        piece = self._piece(src)
+        out, reach = self._by_level(src, solve, "scalar")
+        lo, hi = vals.min(), vals.max()
+        return np.clip(out, lo, hi, out=out) if reach.all() else np.where(
+            reach, np.clip(out, lo, hi), 0.0)
+
+    def _transport(self, src: IndexArray, z: np.ndarray) -> np.ndarray:
+        """Complex vectors ``z`` (input bases) at sources ``src`` transported."""
+        mag = np.abs(z)
+        nz = mag > 0
+        out = np.zeros(self._n, dtype=np.complex128)
+        if not nz.any():
+            return out
+        rhs = np.zeros(self._n, dtype=np.complex128)
+        np.add.at(rhs, src[nz], self._to_solver(z[nz] / mag[nz], src[nz]))
+        piece = self._piece(src[nz])
+
+        def solve(level: int) -> tuple[np.ndarray, np.ndarray]:
+            Y = self._vector_solve(rhs, level)
+            size = np.abs(Y)
+            ok = self._above_floor(size, piece)
+            Y[ok] /= size[ok]
+            return Y, ok
+
+        Y, reach = self._by_level(src[nz], solve, "vector")
+        if np.all(mag == mag[0]):
+            m = np.full(self._n, mag[0])
+        else:
+            m = self._extend(src, mag)
+        out[reach] = self._to_input(Y[reach]) * m[reach]
+        return out
+
+    def _affine_log(self, s: int, g: complex = 1.0) -> tuple[np.ndarray, np.ndarray]:
+        """The affine log map from ``s`` (solver's frame) and the mask of its piece.
+
+        ``g``: the input's basis vector 1 at ``s`` in the solver's basis. 0 at ``s``.
+        """
+        src = np.array([s])
+        # the scalar heat w (the homogeneous weight), then the affine part z and the
+        # transport H of the source's basis vector, in one two-column solve
+        w0 = np.zeros(self._n)
+        w0[s] = 1.0
+        piece = self._piece(src)
+
+        def solve(level: int) -> tuple[np.ndarray, np.ndarray]:
+            w = self._scalar_solve(w0, level)
+            rhs = np.zeros((self._n, 2), dtype=np.complex128)
+            rhs[s, 0] = g
+            rhs[:, 1] = self._level_t(level) * self._affine_rhs(w)
+            Y = self._vector_solve(rhs, level)
+            H = Y[:, 0]
+            ok = self._above_floor(np.abs(w), piece) & self._above_floor(np.abs(H), piece)
+            # z / w is the source's position in each vertex's chart; minus it, taken to
+            # the source's basis by conj(H) / |H|, is the log map
+            q = np.zeros(self._n, dtype=np.complex128)
+            q[ok] = -(Y[ok, 1] / w[ok]) * np.conj(H[ok]) / np.abs(H[ok])
+            return q, ok
+
+        q, reach = self._by_level(src, solve, "vector")
+        q[s] = 0.0
+        return q, reach
+
+
+class VectorHeatSolver(HeatLevels):
     r"""Parallel transport, scalar extension and log map by the vector heat method.
 
     Solves, each with one factorisation reused for every query,
@@ -297,12 +543,7 @@ class VectorHeatSolver:
         # keeps the systems definite without touching the other rows
         self._pad = sp.diags_array((self._labels < 0).astype(np.float64), dtype=np.float64)
         # factorisations by level (0: ``t``; k: ``t * 64**k``, where the heat underflows)
-        self._vec: dict[int, SPDSolver] = {}
-        self._scal: dict[int, SPDSolver] = {}
-        self._max_level = 0
-        total = float(ops.lengths.sum())
-        while _REACH * np.sqrt(self._level_t(self._max_level)) < total:
-            self._max_level += 1
+        self._init_levels(self._labels, float(ops.lengths.sum()), time_unit=sc * sc)
         self._dist: HeatMethodDistanceSolver | None = None
 
     @staticmethod
@@ -398,94 +639,14 @@ class VectorHeatSolver:
         return f"VectorHeatSolver(n={self._n}, t={self._t:.4g}, robust={self._robust})"
 
     # factorisations (at first use) -------------------------------------------
-    def _level_t(self, level: int) -> float:
-        """The diffusion time (unit frame) of a fallback level; level 0 is ``t``."""
-        return self._tu * _LEVEL_FACTOR**level
-
-    def _vector_solve(self, b: np.ndarray, level: int = 0) -> np.ndarray:
-        """``(A + t_k L)^{-1} b`` for complex ``b`` (n,) or (n, k), in the solver's bases."""
-        tu = self._level_t(level)
-        if level not in self._vec:
-            M = sp.csr_array(
-                (self._ops.A + self._pad).astype(np.complex128) + tu * self._ops.L
-            )
-            # W has the pattern of L: its (n, n) AMD order, interleaved, orders the
-            # embedding (the backends that take an order; AMD of the 2n system is slower)
-            order = (_interleaved_order(self._ops.W) if self._backend != "cholmod" and self._n
-                     else None)
-            # Gershgorin: |L_ij| = |W_ij| and L_ii = W_ii, so the eigenvalues of A + tL
-            # lie in [min(A_ii + t(W_ii - R_i)), max(A_ii + t(W_ii + R_i))], R_i the
-            # off-diagonal absolute row sum; bounded away from 0: no test solve needed
-            W = self._ops.W
-            a = self._ops.A.diagonal() + self._pad.diagonal()
-            dW = W.diagonal()
-            R = abs(W) @ np.ones(self._n) - np.abs(dW)
-            lo = float((a + tu * (dW - R)).min()) if a.size else 0.0
-            hi = float((a + tu * (dW + R)).max()) if a.size else 0.0
-            bounded = lo > 0 and hi <= 1e12 * lo
-            self._vec[level] = SPDSolver(_real_embedding(M), symmetry_rtol=np.inf,
-                                         backend=self._backend, ordering=order,
-                                         probe=not bounded)
-        cols = b.reshape(self._n, -1)
-        rb = np.empty((2 * self._n, cols.shape[1]))
-        rb[0::2], rb[1::2] = cols.real, cols.imag
-        x = self._vec[level].solve(rb, check_finite=False)
-        return (x[0::2] + 1j * x[1::2]).reshape(b.shape)
-
-    def _scalar_solve(self, b: FloatArray, level: int = 0) -> FloatArray:
-        """``(A + t_k W)^{-1} b`` for real ``b`` (n,) or (n, k)."""
-        if level not in self._scal:
-            M = sp.csr_array(self._ops.A + self._pad + self._level_t(level) * self._ops.W)
-            self._scal[level] = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend)
-        return self._scal[level].solve(b, check_finite=False)
+    def _heat_operators(self) -> tuple[sp.csr_array, sp.csr_array, sp.csr_array]:
+        return sp.csr_array(self._ops.A + self._pad), self._ops.W, self._ops.L
 
     def _to_input(self, z: np.ndarray) -> np.ndarray:
         return z if self._gauge is None else z * self._gauge
 
     def _to_solver(self, z: np.ndarray, where: IndexArray) -> np.ndarray:
         return z if self._gauge is None else z * np.conj(self._gauge[where])
-
-    def _piece(self, src: IndexArray) -> np.ndarray:
-        """Mask of the vertices in the pieces of ``src``."""
-        lab = self._labels
-        hit = np.zeros(int(lab.max()) + 2 if lab.size else 1, dtype=bool)
-        hit[lab[src] + 1] = True
-        return hit[lab + 1] & (lab >= 0)
-
-    @staticmethod
-    def _above_floor(size: FloatArray, reach: np.ndarray) -> np.ndarray:
-        """Where ``size`` (heat, or a diffused vector's length) has not underflowed."""
-        top = float(size[reach].max()) if reach.any() else 0.0
-        return reach & (size > _HEAT_FLOOR * top)
-
-    def _by_level(
-        self, src: IndexArray, solve: Callable[[int], tuple[np.ndarray, np.ndarray]], what: str
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """``solve(k)`` at levels 0, 1, ... until each vertex of the sources' pieces is reached.
-
-        ``solve(k)`` returns the values at level ``k`` and the mask where they
-        are representable; each vertex takes the values of the first level that
-        reaches it. Returns the values and the pieces' mask.
-        """
-        reach = self._piece(src)
-        todo = reach.copy()
-        out: np.ndarray | None = None
-        for level in range(self._max_level + 1):
-            val, ok = solve(level)
-            if out is None:
-                out = np.zeros_like(val)
-            ok &= todo
-            out[ok] = val[ok]
-            todo &= ~ok
-            if not todo.any():
-                return out, reach
-        v = int(np.flatnonzero(todo)[0])
-        raise DDGError(
-            f"the {what} heat from the sources is zero at vertex {v} for every diffusion "
-            f"time up to {self._level_t(self._max_level) * self._scale**2:.3g} (the source "
-            "vectors cancel there)",
-            vertex=v,
-        )
 
     # queries ---------------------------------------------------------------
     def _sources(self, sources: ArrayLike) -> IndexArray:
@@ -541,23 +702,6 @@ class VectorHeatSolver:
             raise ParameterError(f"`values` entry {i} is not finite", parameter="values", index=i)
         return self._extend(src, vals)
 
-    def _extend(self, src: IndexArray, vals: FloatArray) -> FloatArray:
-        rhs = np.zeros((self._n, 2))
-        np.add.at(rhs[:, 0], src, vals)
-        np.add.at(rhs[:, 1], src, 1.0)
-        def solve(level: int) -> tuple[np.ndarray, np.ndarray]:
-            x = self._scalar_solve(rhs, level)
-            ok = self._above_floor(np.abs(x[:, 1]), piece)
-            val = np.zeros(self._n)
-            val[ok] = x[ok, 0] / x[ok, 1]
-            return val, ok
-
-        piece = self._piece(src)
-        out, reach = self._by_level(src, solve, "scalar")
-        lo, hi = vals.min(), vals.max()
-        return np.clip(out, lo, hi, out=out) if reach.all() else np.where(
-            reach, np.clip(out, lo, hi), 0.0)
-
     def transport(self, sources: ArrayLike, vectors: ArrayLike) -> np.ndarray:
         r"""Tangent vectors at ``sources`` parallel-transported to every vertex (pointwise).
 
@@ -611,25 +755,7 @@ class VectorHeatSolver:
         True
         """
         src = self._sources(sources)
-        a = np.asarray(vectors)
-        three = a.ndim == 2
-        if a.dtype.kind not in "biufc" or not (
-            (a.ndim <= 1 and a.size == src.size) or (three and a.shape == (src.size, 3))
-        ):
-            raise ParameterError(
-                f"`vectors` must be {src.size} complex numbers or a ({src.size}, 3) array of "
-                f"3D tangent vectors (one per source), got {a.dtype} of shape {a.shape}",
-                parameter="vectors",
-            )
-        if three and a.dtype.kind == "c":
-            raise ParameterError("3D `vectors` must be real", parameter="vectors")
-        a = np.atleast_1d(a)
-        fin = np.isfinite(a) if a.ndim == 1 else np.isfinite(a).all(axis=1)
-        if not fin.all():
-            i = int(np.flatnonzero(~fin)[0])
-            raise ParameterError(
-                f"`vectors` row {i} is not finite", parameter="vectors", index=i
-            )
+        a, three = source_vectors(vectors, src)
         if three:
             z = tangent_to_complex_unchecked(
                 self.bases, a.astype(np.float64), TANGENT_RTOL, "vectors", src
@@ -641,31 +767,6 @@ class VectorHeatSolver:
             return out
         B = self.bases
         return out.real[:, None] * B.e1 + out.imag[:, None] * B.e2
-
-    def _transport(self, src: IndexArray, z: np.ndarray) -> np.ndarray:
-        mag = np.abs(z)
-        nz = mag > 0
-        out = np.zeros(self._n, dtype=np.complex128)
-        if not nz.any():
-            return out
-        rhs = np.zeros(self._n, dtype=np.complex128)
-        np.add.at(rhs, src[nz], self._to_solver(z[nz] / mag[nz], src[nz]))
-        piece = self._piece(src[nz])
-
-        def solve(level: int) -> tuple[np.ndarray, np.ndarray]:
-            Y = self._vector_solve(rhs, level)
-            size = np.abs(Y)
-            ok = self._above_floor(size, piece)
-            Y[ok] /= size[ok]
-            return Y, ok
-
-        Y, reach = self._by_level(src[nz], solve, "vector")
-        if np.all(mag == mag[0]):
-            m = np.full(self._n, mag[0])
-        else:
-            m = self._extend(src, mag)
-        out[reach] = self._to_input(Y[reach]) * m[reach]
-        return out
 
     def _affine_rhs(self, w: FloatArray) -> np.ndarray:
         """``(B w)_i = sum_j w_ij e_ij w_j``: the translation part of the affine connection.
@@ -791,29 +892,7 @@ class VectorHeatSolver:
             )
         strat = as_option(strategy, _STRATEGIES, "strategy")
         g = 1.0 if self._gauge is None else np.conj(self._gauge[s])
-        src = np.array([s])
-        # the scalar heat w (the homogeneous weight), then the affine part z and the
-        # transport H of the source's basis vector, in one two-column solve
-        w0 = np.zeros(self._n)
-        w0[s] = 1.0
-        piece = self._piece(src)
-
-        def solve(level: int) -> tuple[np.ndarray, np.ndarray]:
-            w = self._scalar_solve(w0, level)
-            rhs = np.zeros((self._n, 2), dtype=np.complex128)
-            rhs[s, 0] = g
-            rhs[:, 1] = self._level_t(level) * self._affine_rhs(w)
-            Y = self._vector_solve(rhs, level)
-            H = Y[:, 0]
-            ok = self._above_floor(np.abs(w), piece) & self._above_floor(np.abs(H), piece)
-            # z / w is the source's position in each vertex's chart; minus it, taken to
-            # the source's basis by conj(H) / |H|, is the log map
-            q = np.zeros(self._n, dtype=np.complex128)
-            q[ok] = -(Y[ok, 1] / w[ok]) * np.conj(H[ok]) / np.abs(H[ok])
-            return q, ok
-
-        q, reach = self._by_level(src, solve, "vector")
-        q[s] = 0.0
+        q, reach = self._affine_log(s, g)
         if strat == "affine":
             return _scale_back_complex(q, self._scale)
         if self._dist is None:

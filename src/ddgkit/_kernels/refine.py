@@ -146,12 +146,13 @@ def _grow_int(a, need):
 
 
 @njit(cache=True)
-def _needs_refinement(L, FF, f, small, bound, max_r):
-    # too large (circumradius above max_r), or an angle below the bound and no
-    # corner at a small cone
+def _needs_refinement(L, FF, f, small, bound, vsize):
+    # too large (circumradius above the mean size bound of its corners), or an
+    # angle below the bound and no corner at a small cone
     tw = _twice_area(L[f, 0], L[f, 1], L[f, 2])
     if not tw > 0.0:
         return False
+    max_r = (vsize[FF[f, 0]] + vsize[FF[f, 1]] + vsize[FF[f, 2]]) / 3.0
     if L[f, 0] * L[f, 1] * L[f, 2] > 2.0 * max_r * tw:
         return True
     if _min_angle(L, f) >= bound:
@@ -241,19 +242,25 @@ def _across(L, Q, k, h, j, Qn):
 
 
 @njit(cache=True)
-def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, tol,
+def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, tol,
                     max_flips, max_steps):
     """Delaunay refinement of a Delaunay intrinsic triangulation.
 
     ``small`` (nv,) marks the input vertices of small cone angle, whose faces
     are never refined for their angles; ``bound`` is the angle bound
-    (radians), ``max_r`` the circumradius bound (``inf``: none);
+    (radians), ``vsize`` (nv,) the circumradius bound at every vertex
+    (``inf``: none; a face's bound is the mean of its corners', an inserted
+    vertex takes the mean of the corners of the face or side it splits);
     ``candidates`` the faces to look at first. Returns ``(l, F, T, nv,
-    inserted, flips, status)`` with the arrays trimmed to the faces in use;
+    inserted, flips, status, vsize)`` with the arrays trimmed to the faces
+    (vertices) in use;
     ``status`` is 0, or -1 if more than ``max_flips`` flips were needed.
     """
     m = F.shape[0]
     cap = max(2 * m, 16)
+    vs = np.empty(max(2 * nv, 16))
+    vs[:nv] = vsize
+    vsize = vs
     L = np.empty((cap, 3))
     FF = np.empty((cap, 3), dtype=np.int64)
     TT = np.full(3 * cap, -1, dtype=np.int64)
@@ -298,7 +305,7 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
                 break
             f = queue[head]
             head += 1
-            if not _needs_refinement(L, FF, f, small, bound, max_r):
+            if not _needs_refinement(L, FF, f, small, bound, vsize):
                 continue
             _layout(L, f, Q)
             bx = Q[1, 0]
@@ -382,6 +389,10 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
             L = L2
             FF = F2
             TT = T2
+        if nv + 1 > vsize.shape[0]:
+            vs = np.empty(2 * vsize.shape[0])
+            vs[:nv] = vsize[:nv]
+            vsize = vs
         top = 0
         if hit >= 0:
             # split the boundary side of face g = (c0, c1, c2) opposite corner k
@@ -398,6 +409,7 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
             c0 = FF[g, k]
             c1 = FF[g, k1]
             c2 = FF[g, k2]
+            vsize[v] = 0.5 * (vsize[c1] + vsize[c2])
             half = 0.5 * L[g, k]
             mx = 0.5 * (Q[k1, 0] + Q[k2, 0])
             my = 0.5 * (Q[k1, 1] + Q[k2, 1])
@@ -457,6 +469,7 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
             c0 = FF[g, 0]
             c1 = FF[g, 1]
             c2 = FF[g, 2]
+            vsize[v] = (vsize[c0] + vsize[c1] + vsize[c2]) / 3.0
             l0 = L[g, 0]
             l1 = L[g, 1]
             l2 = L[g, 2]
@@ -525,7 +538,7 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
             if not _cot(L, fa, sa % 3) + _cot(L, fb, sb % 3) < -tol:
                 continue
             if flips >= max_flips:
-                return L[:nf], FF[:nf], TT[: 3 * nf], nv, inserted, flips, -1
+                return L[:nf], FF[:nf], TT[: 3 * nf], nv, inserted, flips, -1, vsize[:nv]
             flip_side(L, FF, TT, sa, moved, dest, twin)
             flips += 1
             stack = _grow_int(stack, top + 4)
@@ -544,7 +557,8 @@ def refine_delaunay(l, F, T, nv, small, bound, max_r, candidates, max_insert, to
             queue[: qn - head] = queue[head:qn]
             qn -= head
             head = 0
-    return L[:nf].copy(), FF[:nf].copy(), TT[: 3 * nf].copy(), nv, inserted, flips, 0
+    return (L[:nf].copy(), FF[:nf].copy(), TT[: 3 * nf].copy(), nv, inserted, flips, 0,
+            vsize[:nv].copy())
 
 
 @njit(cache=True)

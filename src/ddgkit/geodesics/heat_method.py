@@ -52,6 +52,21 @@ _BOUNDARIES = ("neumann", "dirichlet", "average")
 #: refine=True: faces with a circumradius above this times the input's mean edge
 #: length are refined (besides those with an angle below 25 degrees)
 REFINE_SIZE = 0.55
+#: the size bound's length: "global" (the input's mean edge length) or
+#: "local" (per input vertex, the mean length of its edges)
+REFINE_LENGTH = "global"
+
+
+def _vertex_spacing(l: FloatArray, F: IndexArray, n: int) -> FloatArray:
+    """Mean length of the face sides at every vertex, (n,) (inf where no face)."""
+    # side k of a face joins its corners k + 1 and k + 2
+    ends = np.concatenate([F[:, [1, 2, 0]].ravel(), F[:, [2, 0, 1]].ravel()])
+    w = np.concatenate([l.ravel(), l.ravel()])
+    tot = np.bincount(ends, weights=w, minlength=n)
+    cnt = np.bincount(ends, minlength=n)
+    out = np.full(n, np.inf)
+    np.divide(tot, cnt, out=out, where=cnt > 0)
+    return out
 
 
 class HeatMethodDistanceSolver:
@@ -333,7 +348,10 @@ class HeatMethodDistanceSolver:
             if self._refine:
                 # intrinsic_delaunay_refine(Vv, Ff, cover=...): flips, then
                 # circumcentres inserted until every angle is >= 25 degrees
-                h_in = mean_edge_length(Vv, Ff) / met0.scale
+                if REFINE_LENGTH == "local":
+                    h_in = _vertex_spacing(met0.lengths, Ff, n)
+                else:
+                    h_in = mean_edge_length(Vv, Ff) / met0.scale
                 r = refine_metric(
                     met0, Ff, n, min_angle=float(np.deg2rad(DEFAULT_MIN_ANGLE)),
                     max_insertions=4 * n + 100, cover=cover, topo=topo,

@@ -117,7 +117,7 @@ def refine_metric(
     *,
     min_angle: float,
     max_insertions: int,
-    max_circumradius: float = np.inf,
+    max_circumradius: float | FloatArray = np.inf,
     cover: str = "none",
     max_rounds: int = 1000,
     topo: EdgeTopology | None = None,
@@ -136,9 +136,11 @@ def refine_metric(
         Angle bound in radians, in ``(0, pi/3)``; not checked.
     max_insertions : int
         Cap on the inserted vertices (>= 0); not checked.
-    max_circumradius : float
+    max_circumradius : float or (n,) numpy.ndarray of float
         Faces with a larger circumradius (unit frame, i.e. in units of
-        ``m.scale``) are refined too; ``inf``: no size bound.
+        ``m.scale``) are refined too; ``inf``: no size bound. Per input
+        vertex: a face's bound is the mean of its corners' (an inserted
+        vertex takes the mean of the corners of the face or side it splits).
     cover : {"none", "tufted"}
         Refine ``F`` or its tufted cover.
     max_rounds : int
@@ -176,17 +178,20 @@ def refine_metric(
     used = np.bincount(Fn.ravel(), minlength=n) > 0
     small = used & (asum < SMALL_CONE)
     worst = min_angles(l)
-    if np.isfinite(max_circumradius):
+    vsize = np.ascontiguousarray(np.broadcast_to(
+        np.asarray(max_circumradius, dtype=np.float64), (n,)))
+    sized = bool(np.isfinite(vsize).any())
+    if sized:
         tw = np.maximum(_face_area2(l), np.finfo(float).tiny)
-        big = np.prod(l, axis=1) > 2.0 * max_circumradius * tw
+        big = np.prod(l, axis=1) > 2.0 * vsize[Fn].mean(axis=1) * tw
     else:
         big = np.zeros(l.shape[0], dtype=bool)
     cand = np.flatnonzero(keep & ((worst < min_angle) | big)).astype(np.int64)
     nf0 = Fn.shape[0]
     # more flips than this after the insertions means something is wrong
     max_flips = 1000 * (nf0 + 3 * max_insertions) + 1000
-    L, FF, TT, nv, ins, k1, status = refine_delaunay(
-        l, Fn, T, n, small, float(min_angle), float(max_circumradius), cand,
+    L, FF, TT, nv, ins, k1, status, vsize = refine_delaunay(
+        l, Fn, T, n, small, float(min_angle), vsize, cand,
         int(max_insertions), DELAUNAY_TOL, int(max_flips), _MAX_STEPS,
     )
     if status < 0:  # pragma: no cover - Lawson flips terminate
@@ -200,8 +205,8 @@ def refine_metric(
         inp = FF < n
         at_cone = (inp & small[np.where(inp, FF, 0)]).any(axis=1)
         todo = (min_angles(L) < min_angle) & ~at_cone
-        if np.isfinite(max_circumradius):
-            todo |= np.prod(L, axis=1) > 2.0 * max_circumradius * _face_area2(L)
+        if sized:
+            todo |= np.prod(L, axis=1) > 2.0 * vsize[FF].mean(axis=1) * _face_area2(L)
         capped = bool((keep_r & todo).any())
     return _Refined(Metric(L, m.scale, keep_r), FF, int(nv), int(ins), int(k0 + k1), capped)
 

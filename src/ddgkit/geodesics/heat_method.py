@@ -49,12 +49,13 @@ HeatBoundary = Literal["neumann", "dirichlet", "average"]
 #: limit is 1.35e14)
 _COND_SKIP_PROBE = 1e12
 _BOUNDARIES = ("neumann", "dirichlet", "average")
-#: refine=True: faces with a circumradius above this times the input's mean edge
-#: length are refined (besides those with an angle below 25 degrees)
+#: refine=True: a face is refined (besides those with an angle below 25 degrees)
+#: if its circumradius exceeds the mean of its corners' size bounds; an input
+#: vertex's bound is REFINE_SIZE times the mean length of its edges, at most
+#: REFINE_CAP times the input's mean edge length (an inserted vertex takes the
+#: mean bound of the face or side it splits)
 REFINE_SIZE = 0.55
-#: the size bound's length: "global" (the input's mean edge length) or
-#: "local" (per input vertex, the mean length of its edges)
-REFINE_LENGTH = "global"
+REFINE_CAP = 1.5
 
 
 def _vertex_spacing(l: FloatArray, F: IndexArray, n: int) -> FloatArray:
@@ -142,7 +143,10 @@ class HeatMethodDistanceSolver:
         Delaunay *refinement* (:func:`ddgkit.intrinsic_delaunay_refine`,
         Sharp, Soliman and Crane 2019) instead of the flipped triangulation:
         circumcentres are inserted until every angle is at least 25 degrees
-        and every circumradius at most ``REFINE_SIZE = 0.55`` times the
+        and every circumradius at most a local size: ``REFINE_SIZE = 0.55``
+        times the mean length of the input edges at the face's corners
+        (averaged over its corners; an inserted vertex takes the mean of the
+        face or side it splits), at most ``REFINE_CAP = 1.5`` times the
         input's mean edge length (at most ``4 n + 100`` insertions; about
         one per input vertex on the shared meshes), boundary edges split
         where encroached, on the tufted cover only for non-manifold edges.
@@ -348,14 +352,17 @@ class HeatMethodDistanceSolver:
             if self._refine:
                 # intrinsic_delaunay_refine(Vv, Ff, cover=...): flips, then
                 # circumcentres inserted until every angle is >= 25 degrees
-                if REFINE_LENGTH == "local":
-                    h_in = _vertex_spacing(met0.lengths, Ff, n)
-                else:
-                    h_in = mean_edge_length(Vv, Ff) / met0.scale
+                # a size bound that follows the input's local spacing (a global
+                # one splits every large face of a graded mesh down to the mean
+                # spacing: 2.7 insertions per vertex on ogre), capped so that the
+                # coarsest regions are refined too
+                h_in = mean_edge_length(Vv, Ff) / met0.scale
+                bound = np.minimum(REFINE_SIZE * _vertex_spacing(met0.lengths, Ff, n),
+                                   REFINE_CAP * h_in)
                 r = refine_metric(
                     met0, Ff, n, min_angle=float(np.deg2rad(DEFAULT_MIN_ANGLE)),
                     max_insertions=4 * n + 100, cover=cover, topo=topo,
-                    max_circumradius=REFINE_SIZE * h_in,
+                    max_circumradius=bound,
                 )
                 met, Fi, flips, N = r.metric, r.F, r.n_flips, r.n_vertices
                 self._n_inserted = r.n_inserted

@@ -94,6 +94,55 @@ def test_size_bound_refines_large_faces():
     assert rc.capped and rc.n_inserted == 4 * len(V) + 100
 
 
+def test_size_bound_per_vertex():
+    # refine_metric takes a bound per input vertex: a constant array is the scalar
+    # bound; a larger bound on half the vertices leaves that half coarser (more
+    # insertions than without a size bound, fewer than with the small one)
+    from ddgkit.geometry.metric import metric_unchecked
+    from ddgkit.operators.intrinsic_refinement import refine_metric
+
+    V, F = ddg.icosphere(radius=1.0, subdivisions=2)
+    n = len(V)
+    met = metric_unchecked(V, F, "mollify")
+    h = float(np.mean(ddg.edge_lengths(V, F))) / met.scale
+    kw = dict(min_angle=float(np.deg2rad(25.0)), max_insertions=10**5)
+    r0 = refine_metric(met, F, n, max_circumradius=0.3 * h, **kw)
+    r1 = refine_metric(met, F, n, max_circumradius=np.full(n, 0.3 * h), **kw)
+    assert r0.n_inserted == r1.n_inserted > 0
+    np.testing.assert_array_equal(r0.F, r1.F)
+    north = V[:, 2] > 0
+    r2 = refine_metric(met, F, n, max_circumradius=np.where(north, 0.3 * h, 3 * h), **kw)
+    r3 = refine_metric(met, F, n, **kw)
+    assert r3.n_inserted < r2.n_inserted < r0.n_inserted
+
+
+def test_heat_refine_follows_local_spacing():
+    # a strip with fine faces on one half and faces 8x coarser on the other:
+    # the size bound follows the local spacing (capped at 1.5 x the mean edge
+    # length), so the coarse half is not split down to the fine spacing (its
+    # slivers are still split for their angles): measured 512 against 726
+    from ddgkit.geodesics import heat_method as hm
+
+    x = np.concatenate([np.linspace(0, 1, 33), np.linspace(1, 9, 33)[1:]])
+    y = np.linspace(0, 1, 9)
+    X, Y = np.meshgrid(x, y, indexing="ij")
+    V = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
+    i, j = np.meshgrid(np.arange(len(x) - 1), np.arange(len(y) - 1), indexing="ij")
+    a = (i * len(y) + j).ravel()
+    F = np.vstack([np.column_stack([a, a + len(y), a + len(y) + 1]),
+                   np.column_stack([a, a + len(y) + 1, a + 1])])
+    S = HeatMethodDistanceSolver(V, F, refine=True)
+    old = (hm.REFINE_SIZE, hm.REFINE_CAP)
+    try:
+        hm.REFINE_SIZE, hm.REFINE_CAP = np.inf, 0.55  # the former global bound
+        G = HeatMethodDistanceSolver(V, F, refine=True)
+    finally:
+        hm.REFINE_SIZE, hm.REFINE_CAP = old
+    assert 0 < S.n_inserted < 0.8 * G.n_inserted
+    d = S.distance(0)
+    assert np.all(np.isfinite(d)) and d[0] == 0.0
+
+
 # -- 2. identities on closed and open meshes -----------------------------------------
 
 

@@ -1246,7 +1246,7 @@ def _(c):
 o = op("heat_refined_precompute", "heat-method geodesics: precompute on the intrinsic "
        "Delaunay refinement", "plus50", heavy=True,
        note="target (issue 28, G3): ddgkit refine=True at most potpourri3d's robust precompute "
-            "+ 50 %; refine=True is 0.48-0.84x potpourri3d's mean relative error "
+            "+ 50 %; refine=True is 0.61-0.81x potpourri3d's mean relative error "
             "(benchmarks/geodesic_accuracy.py --refined)")
 
 

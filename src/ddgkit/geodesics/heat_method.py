@@ -232,26 +232,36 @@ class HeatMethodDistanceSolver:
 
     Refinement (``refine=True``): against the exact polyhedral distance
     (``benchmarks/geodesic_accuracy.py --refined``: 8 random sources per
-    mesh, paired, seed 2026) the mean relative error is 0.42-0.78 times
+    mesh, paired, seed 2026) the mean relative error is 0.61-0.81 times
     potpourri3d's robust solver's on all nine shared meshes (spot 0.70,
-    cheburashka 0.78, cow 0.55, fandisk 0.73, homer 0.72, nefertiti 0.42,
-    ogre 0.65, rocker-arm 0.52, stanford-bunny 0.73; smaller for 71 of the
-    72 sources; ddgkit's unrefined error is within 0.5 % of potpourri3d's).
-    The precompute is 1.9-5.9x the unrefined one (the factorisations of
-    the larger system dominate; ogre, whose triangles vary most in size,
-    gets 2.8 insertions per vertex), 1.1-2.9x potpourri3d's in the same run
-    on a loaded machine (within 1.5x on cheburashka, fandisk, nefertiti and
-    the bunny); benchmark row ``heat_refined_precompute`` (medians of 5):
-    1.64 s against 1.44 s on nefertiti (1.14x), 3.64 s against 0.88 s on
-    ogre (4.1x). Keeping
+    cheburashka 0.81, cow 0.74, fandisk 0.74, homer 0.77, nefertiti 0.61,
+    ogre 0.70, rocker-arm 0.74, stanford-bunny 0.72; smaller for 70 of the
+    72 sources; ddgkit's unrefined error is within 0.5 % of potpourri3d's),
+    with 0.82-1.05 insertions per input vertex. The size bound follows the
+    input's local spacing: a global one (0.55 times the mean edge length,
+    the earlier default) was more accurate on the graded meshes (nefertiti
+    0.42, rocker-arm 0.52, cow 0.56, ogre 0.65) but splits every large face
+    of a graded mesh down to the mean spacing (2.7 insertions per vertex
+    on ogre: a precompute 3.3x potpourri3d's at 500k faces); a looser
+    global one misses the accuracy on the uniform meshes (0.75 times:
+    cheburashka 0.89, fandisk 0.95; no size bound: 0.94-1.02 on six of
+    the nine), and a local one without the cap leaves the coarse regions
+    of nefertiti coarse (0.87). The precompute is 2.5-3.2x the unrefined
+    one (the factorisations of the larger system dominate) and 1.0-2.7x
+    potpourri3d's in the same run (within 1.5x on cheburashka and
+    nefertiti; 1.7x on ogre, 124k faces); benchmark row
+    ``heat_refined_precompute`` (medians of 5): 0.68 s against 0.53 s on
+    nefertiti (1.29x), 4.52 s against 3.47 s on ogre subdivided once
+    (496k faces, 1.30x). Keeping
     ``t = h**2`` of the input instead of the refined spacing was less
     accurate on every mesh tried (at a size bound of 0.7 h: 0.97 against
     0.83 of potpourri3d's error on spot, 0.83 against 0.60 on cow, 1.12
     against 0.79 on homer). On meshes that are already regular the
-    refinement loses accuracy: on an icosphere (4 subdivisions, 3 sources:
-    1.42e-2 against 1.03e-2 without it) and on a structured disk, whose
-    symmetric triangles it replaces by irregular ones; on a UV sphere (its
-    slivers at the poles) it gains (1.04e-2 against 1.97e-2).
+    refinement loses accuracy: on an icosphere (4 subdivisions, sources
+    0, n/3 and 2n/3: 1.33e-2 against 1.03e-2 without it) and on a
+    structured disk, whose symmetric triangles it replaces by irregular
+    ones; on a UV sphere (32 x 64, its slivers at the poles) it gains
+    (1.17e-2 against 1.91e-2).
 
     Cost: ``A + tW`` and ``W`` are factorised once in the constructor; each
     :meth:`distance` call is two back-substitutions plus two sparse
@@ -702,7 +712,7 @@ def heat_method_distance(
     (0.0, True)
 
     On the refinement of a UV sphere (slivers at the poles) the mean error
-    against the great-circle distance drops from 0.047 to 0.028:
+    against the great-circle distance drops from 0.047 to 0.027:
 
     >>> V, F = ddg.uv_sphere(radius=1.0, n_lat=12, n_lon=24)
     >>> U = V / np.linalg.norm(V, axis=1)[:, None]
@@ -710,7 +720,7 @@ def heat_method_distance(
     >>> plain = np.abs(heat_method_distance(V, F, 60) - exact).mean()
     >>> refined = np.abs(heat_method_distance(V, F, 60, refine=True) - exact).mean()
     >>> round(float(plain), 3), round(float(refined), 3)
-    (0.047, 0.028)
+    (0.047, 0.027)
     """
     solver = HeatMethodDistanceSolver(
         V, F, t=t, robust=robust, boundary=boundary,

@@ -412,3 +412,29 @@ def test_the_error_carries_the_curve_and_face(grid_solver):
     with pytest.raises(ParameterError) as info:
         grid_solver.distance([[_P, _P], [_P, (999, [0.3, 0.3, 0.4])]])
     assert info.value.parameter == "curves"
+
+
+@pytest.mark.parametrize("constraint", ["zero_set", "none"])
+def test_unsigned_vertex_loop_around_one_vertex_is_positive_inside(constraint):
+    # regression: the diffused field pointed outwards in the loop's faces, which gave
+    # -0.112 at the enclosed vertex; now those faces take the direction away from the
+    # curve, and the vertex gets its distance to the ring (the altitude of its faces)
+    V, F = ddg.icosphere(1.0, 3)
+    fs = F[(F == 0).any(axis=1)]
+    nxt = {}
+    for f in fs:
+        k = int(np.flatnonzero(f == 0)[0])
+        nxt[int(f[(k + 1) % 3])] = int(f[(k + 2) % 3])
+    ring = [next(iter(nxt))]
+    while len(ring) < len(nxt):
+        ring.append(nxt[ring[-1]])
+    d = ddg.SignedHeatSolver(V, F).distance([[*ring, ring[0]]], signed=False,
+                                            level_set_constraint=constraint)
+    assert d.min() > -1e-12
+    # the in-face altitudes from vertex 0 to its ring's sides
+    a, b = V[ring], V[np.roll(ring, -1)]
+    e = (b - a) / np.linalg.norm(b - a, axis=1)[:, None]
+    w = V[0] - a
+    alt = np.linalg.norm(w - np.einsum("ij,ij->i", w, e)[:, None] * e, axis=1)
+    # every altitude is 0.1120145; the faces' Y is exact there, so d[0] equals it to rounding
+    assert abs(d[0] - alt.mean()) < 1e-9 * alt.mean()

@@ -429,7 +429,11 @@ class SignedHeatSolver:
     gradient of the distance to the segment's line (its area left of the
     line minus its area right, times the unit normal), which only
     ``"none"`` sees; it leaves an offset of about 0.002 there (a circle on a
-    64 x 128 UV sphere; ``"zero_set"``: max error 0.0006). On a UV sphere a
+    64 x 128 UV sphere; ``"zero_set"``: max error 0.0006). Likewise the faces
+    beside an unsigned vertex chain take, for ``Y``, the unit vector away
+    from their side on the chain (both sides: their sum): the diffused field
+    cannot resolve the kink, and inside a loop around one vertex it pointed
+    outwards and made the distance there negative. On a UV sphere a
     circle through faces is as accurate as the vertex ring next to it,
     signed or unsigned (max error 0.0018 against 0.0019 at 32 x 64).
     potpourri3d takes surface points as well, but both ends of a segment in
@@ -841,9 +845,19 @@ class SignedHeatSolver:
         return near
 
     def _unsigned_curve_source(self, a: IndexArray, b: IndexArray, length: FloatArray,
-                               on: np.ndarray, Y0: np.ndarray) -> None:
-        """Normals pointing away from each segment at the opposite vertex of both faces."""
+                               on: np.ndarray, Y0: np.ndarray) -> tuple[IndexArray, np.ndarray]:
+        """Normals pointing away from each segment at the opposite vertex of both faces.
+
+        Returns the faces beside the segments and, per face, the unit vector
+        away from its segment in the face's layout (the gradient of the distance
+        to the segment's line there): ``Y`` in those faces, since the diffused
+        field cannot resolve the kink of ``|distance|`` along the curve (inside
+        a loop around one vertex it pointed outwards and gave a negative
+        distance there).
+        """
         F = self._F
+        faces: list[IndexArray] = []
+        dirs: list[np.ndarray] = []
         n = np.int64(self._n)
         o = np.arange(self._nc) if self._orig is None else self._orig
         for x, y in ((o[a], o[b]), (o[b], o[a])):
@@ -866,6 +880,14 @@ class SignedHeatSolver:
             away = -np.exp(1j * (self._ang[f, kc] + scale * (0.5 * np.pi - ang_x)))
             keep = ~on[c]
             np.add.at(Y0, c[keep], (length[hit] * away)[keep])
+            P = self._P[f]
+            r = np.arange(f.size)
+            px, py, pc = P[r, _NEXT[kc]], P[r, _PREV[kc]], P[r, kc]
+            d = py - px
+            out = 1j * d * np.sign((np.conj(1j * d) * (pc - px)).real)  # towards c
+            faces.append(f)
+            dirs.append(out / np.maximum(np.abs(out), 1e-300))
+        return np.concatenate(faces), np.concatenate(dirs)
 
     # the query ---------------------------------------------------------------
     def distance(
@@ -1076,13 +1098,17 @@ class SignedHeatSolver:
         Y0 = np.zeros(nc, dtype=np.complex128)
         signed_verts: list[IndexArray] = []
         ends: list[int] = []
+        chain_f: list[IndexArray] = []  # faces beside unsigned vertex chains
+        chain_y: list[np.ndarray] = []
         for (a, b, length, na, nb, _), (_, ch, s) in zip(segs, chains, strict=True):
             if s:
                 np.add.at(Y0, a, 0.5 * length * na)
                 np.add.at(Y0, b, 0.5 * length * nb)
                 signed_verts += [a, b]
             else:
-                self._unsigned_curve_source(a, b, length, on, Y0)
+                cf, cy = self._unsigned_curve_source(a, b, length, on, Y0)
+                chain_f.append(cf)
+                chain_y.append(cy)
                 if ch[0] != ch[-1]:  # an open unsigned curve: its ends are points too
                     ends += [int(a[0]), int(b[-1])]
         heat_pts = np.unique(np.r_[pts, np.array(ends, dtype=np.int64)])
@@ -1129,6 +1155,14 @@ class SignedHeatSolver:
             okg = ga > _HEAT_FLOOR * (float(ga.max()) if ga.size else 0.0)
             Xf = np.where(okg, -gz / np.where(okg, ga, 1.0), 0.0)
             Yf = np.where(u[F].mean(axis=1) > fs, Xf, Yf)
+        if chain_f:  # beside an unsigned chain: away from it (two sides in a face: both)
+            acc = np.zeros(Yf.shape[0], dtype=np.complex128)
+            cf = np.concatenate(chain_f)
+            np.add.at(acc, cf, np.concatenate(chain_y))
+            cf = np.unique(cf)
+            size = np.abs(acc[cf])
+            ok = size > 1e-12
+            Yf[cf[ok]] = acc[cf[ok]] / size[ok]
         if kink:  # faces holding an unsigned source: |distance| has a kink there
             Yf[np.concatenate(kink)] = np.concatenate(kink_y)
         # b_i = sum_f A_f grad phi_i . Y_f (in the face's layout)

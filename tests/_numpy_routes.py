@@ -323,7 +323,14 @@ def tufted_twins(F, fe, sign, ne, keep, rev_side):
     return T
 
 
-def flip_to_delaunay(l, F, T, tol, max_flips):
+def _angle_unit(x, y, z):
+    """The angle opposite side x (as the kernel's: 0 or pi if degenerate)."""
+    tw = _twice_area_unit(np.stack([x, y, z], axis=1))
+    num = y * y + z * z - x * x
+    return np.where(tw > 0, np.arctan2(2.0 * tw, num), np.where(num >= 0, 0.0, np.pi))
+
+
+def flip_to_delaunay(l, F, T, tol, max_flips, ang):
     """Vectorised rounds of simultaneous flips (an independent set of the worst edges)."""
     m = F.shape[0]
     sides = np.arange(3 * m, dtype=np.int64)
@@ -362,6 +369,15 @@ def flip_to_delaunay(l, F, T, tol, max_flips):
         px = (l_pq * l_pq - l_rp * l_rp + e * e) / (2 * e)
         sx = (l_qs * l_qs - l_sr * l_sr + e * e) / (2 * e)
         new = np.hypot(px - sx, (tw_f + tw_g) / e)
+        if ang.size:  # the signposts: kept edges carried, the new edge's two computed
+            a_pq, a_qs = ang[3 * f + a], ang[3 * g + b2]
+            a_sr, a_rp = ang[3 * g + b], ang[3 * f + a2]
+            ang[3 * f] = a_pq
+            ang[3 * f + 1] = a_qs
+            ang[3 * f + 2] = a_sr + _angle_unit(l_rp, new, l_sr)
+            ang[3 * g] = a_sr
+            ang[3 * g + 1] = a_rp
+            ang[3 * g + 2] = a_pq + _angle_unit(l_qs, new, l_pq)
         F[f] = np.stack([p, q, s], axis=1)
         F[g] = np.stack([s, r, p], axis=1)
         l[f] = np.stack([l_qs, new, l_pq], axis=1)

@@ -12,6 +12,14 @@ flip of the edge between side ``a`` of face ``f`` and side ``b`` of face
 ``g`` writes the two new faces ``(p, q, s)``, ``(s, r, p)`` in the same slots.
 Where a quad is cocircular (both diagonals Delaunay) the diagonal kept
 depends on the order of the flips.
+
+Optionally :func:`flip_to_delaunay` keeps a *signpost* per corner (Sharp,
+Soliman and Crane 2019): the angle ``ang[3 f + k]`` of the edge
+``F[f, k] -> F[f, k + 1]`` at ``F[f, k]`` in the vertex's input angle
+coordinate (unrescaled radians). A flip does not move the edges that stay,
+so their angles are carried with their corners; each end of the new edge
+gets the angle of its edge one corner clockwise plus the corner angle
+between them in the new face.
 """
 
 from __future__ import annotations
@@ -43,6 +51,28 @@ def _cot(l, f, k):
     if k == 1:
         return (q2 + q0 - q1) / tw
     return (q0 + q1 - q2) / tw
+
+
+@njit(cache=True, inline="always")
+def _angle(x, y, z):
+    # the angle opposite side x of a triangle with sides x, y, z (zero if degenerate)
+    tw = _twice_area(x, y, z)
+    num = y * y + z * z - x * x
+    if not tw > 0.0:
+        return 0.0 if num >= 0.0 else math.pi
+    return math.atan2(2.0 * tw, num)
+
+
+@njit(cache=True, inline="always")
+def _carry_angles(l, T, sa, ang):
+    # read before the flip of side ``sa``, the signposts of the four quad edges that stay:
+    # f = (p, q, r), g = (s, r, q) gives those of p -> q, q -> s, s -> r and r -> p
+    f = sa // 3
+    a = sa % 3
+    sb = T[sa]
+    g = sb // 3
+    b = sb % 3
+    return ang[3 * f + a], ang[3 * g + (b + 2) % 3], ang[3 * g + b], ang[3 * f + (a + 2) % 3]
 
 
 @njit(cache=True, inline="always")
@@ -121,12 +151,15 @@ def flip_side(l, F, T, sa, moved, dest, twin):
 
 
 @njit(cache=True)
-def flip_to_delaunay(l, F, T, tol, max_flips):
+def flip_to_delaunay(l, F, T, tol, max_flips, ang):
     """Flip in place until every flippable edge is Delaunay.
 
     Returns the number of flips, or ``-1`` if more than ``max_flips`` were
-    needed (``l``, ``F`` and ``T`` are then left mid-way).
+    needed (``l``, ``F`` and ``T`` are then left mid-way). ``ang``: the
+    signposts (``3 m``,) to carry through the flips (see the module), updated
+    in place; an empty array keeps none (the flips are the same either way).
     """
+    track = ang.size > 0
     m = F.shape[0]
     cap = 3 * m + 64
     stack = np.empty(cap, dtype=np.int64)
@@ -155,7 +188,16 @@ def flip_to_delaunay(l, F, T, tol, max_flips):
             continue
         if flips >= max_flips:
             return -1
+        if track:
+            a_pq, a_qs, a_sr, a_rp = _carry_angles(l, T, sa, ang)
         flip_side(l, F, T, sa, moved, dest, twin)
+        if track:  # f = (p, q, s), g = (s, r, p): the new edge p-s is side 1 of both
+            ang[3 * f] = a_pq
+            ang[3 * f + 1] = a_qs
+            ang[3 * f + 2] = a_sr + _angle(l[g, 0], l[g, 1], l[g, 2])  # s -> p
+            ang[3 * g] = a_sr
+            ang[3 * g + 1] = a_rp
+            ang[3 * g + 2] = a_pq + _angle(l[f, 0], l[f, 1], l[f, 2])  # p -> s
         flips += 1
         # the quad's four sides may have become non-Delaunay
         if top + 4 > cap:

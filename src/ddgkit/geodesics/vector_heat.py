@@ -36,7 +36,6 @@ from ..geometry.tangent import (
     TangentBases,
     TangentSpaces,
     bases_unchecked,
-    tangent_spaces_of,
     tangent_to_complex_unchecked,
 )
 from ..mesh.edges import edge_topology_unchecked
@@ -399,8 +398,10 @@ class VectorHeatSolver(HeatLevels):
         non-negative, so ``A + tL`` is positive definite on a closed manifold
         mesh (a boundary edge keeps its one cotangent, negative opposite an
         obtuse angle); vectors are still given and returned in the bases of
-        the input mesh (each vertex's basis is turned through an input edge
-        that survives the flips, matched by its ends and length), and the
+        the input mesh (each vertex's basis is turned through its reference
+        edge in the flipped triangulation, whose angle in the input's basis is
+        carried through the flips as a signpost [3]_, so every vertex is
+        related, also one that keeps none of its input edges), and the
         ``"heat_distance"`` log map uses the robust heat method.
     backend : {"auto", "superlu", "cholmod", "cvxopt"}
         Factorisation backend (:mod:`ddgkit.solvers`); ``"auto"`` is
@@ -431,8 +432,7 @@ class VectorHeatSolver(HeatLevels):
     NonManifoldError
         If a vertex's faces are not one consistently oriented fan.
     ParameterError
-        If ``t`` is not positive; with ``robust``, if a vertex keeps none of
-        its input edges through the flips (names it).
+        If ``t`` is not positive.
 
     See Also
     --------
@@ -474,6 +474,8 @@ class VectorHeatSolver(HeatLevels):
            Transactions on Graphics 38(3), 2019.
     .. [2] K. Crane, C. Weischedel, M. Wardetzky. Geodesics in heat. ACM
            Transactions on Graphics 32(5), 2013.
+    .. [3] N. Sharp, Y. Soliman, K. Crane. Navigating intrinsic
+           triangulations. ACM Transactions on Graphics 38(4), 2019.
 
     Examples
     --------
@@ -514,13 +516,8 @@ class VectorHeatSolver(HeatLevels):
         self._gauge: np.ndarray | None = None
         if self._robust:
             # the input's own tangent spaces define the bases vectors are given in
-            from ..geometry.angles import corner_angles_of
-            from ..geometry.tangent import face_side_twins
-
-            ts0 = tangent_spaces_of(corner_angles_of(met), Ff, face_side_twins(Ff, n, met.keep,
-                                                                               topo), n)
-            self._gauge = self._gauge_to_input(ts0, met.lengths * met.scale, Ff, ops.tangent,
-                                               ops.lengths, ops.F)
+            ts0 = cast(TangentSpaces, ops.input_tangent)
+            self._gauge = self._gauge_to_input(cast(FloatArray, ops.signposts), ops.tangent)
             h = float(np.mean(ops.lengths)) if ops.lengths.size else 0.0
         else:
             ts0 = ops.tangent
@@ -547,49 +544,18 @@ class VectorHeatSolver(HeatLevels):
         self._dist: HeatMethodDistanceSolver | None = None
 
     @staticmethod
-    def _gauge_to_input(
-        ts0: TangentSpaces, l0: FloatArray, F0: IndexArray,
-        ts1: TangentSpaces, l1: FloatArray, F1: IndexArray,
-    ) -> np.ndarray:
-        """Per vertex, the unit ``g`` with ``z_input = g z_flipped`` (through a surviving edge)."""
-        n = ts0.scale.shape[0]
-        # each outgoing edge as (tail, head, length): an input edge that survives the
-        # flips appears in both triangulations with the same ends and length
-        def table(F: IndexArray, l: FloatArray) -> tuple[IndexArray, FloatArray]:
-            key = F.ravel() * np.int64(n) + F[:, _NEXT].ravel()
-            return key, l[:, [2, 0, 1]].ravel()
+    def _gauge_to_input(signposts: FloatArray, ts1: TangentSpaces) -> np.ndarray:
+        """Per vertex, the unit ``g`` with ``z_input = g z_flipped``.
 
-        k0, len0 = table(F0, l0)
-        k1, len1 = table(F1, l1)
-        o0 = np.argsort(k0, kind="stable")
-        pos = np.searchsorted(k0[o0], k1)
-        pos = np.minimum(pos, k0.size - 1)
-        hit = (k0[o0][pos] == k1)
-        j0 = o0[pos]
-        hit &= np.abs(len0[j0] - len1) <= 1e-9 * np.maximum(len1, 1e-300)
-        c1 = np.flatnonzero(hit)
-        tail = F1.ravel()[c1]
-        off = ts0.angles.ravel()[j0[c1]] - ts1.angles.ravel()[c1]
-        g = np.zeros(n, dtype=np.complex128)
-        first = np.full(n, -1, dtype=np.int64)
-        # the first surviving edge of each vertex (lowest corner of the flipped faces)
-        order = np.argsort(tail, kind="stable")
-        tv = tail[order]
-        starts = np.flatnonzero(np.r_[True, tv[1:] != tv[:-1]]) if tv.size else tv
-        first[tv[starts]] = c1[order[starts]]
-        g[tv[starts]] = np.exp(1j * off[order[starts]])
-        used = ts0.reference >= 0
-        lost = used & (first < 0)
-        if lost.any():
-            v = int(np.flatnonzero(lost)[0])
-            raise ParameterError(
-                f"robust=True: vertex {v} keeps none of its input edges through the "
-                "intrinsic Delaunay flips, so its tangent basis cannot be related to the "
-                "mesh's; use robust=False",
-                parameter="robust",
-                vertex=v,
-            )
-        g[~used] = 1.0
+        One rule for every vertex: its reference edge in the flipped
+        triangulation has angle ``ts1.angles`` there and ``signposts`` (the
+        angle carried through the flips) in the input's coordinate; ``g``
+        turns the one into the other. 1 for unused vertices.
+        """
+        g = np.ones(ts1.scale.shape[0], dtype=np.complex128)
+        used = np.flatnonzero(ts1.reference >= 0)
+        c = ts1.reference[used]
+        g[used] = np.exp(1j * (signposts.ravel()[c] - ts1.angles.ravel()[c]))
         return g
 
     # read-only views -------------------------------------------------------

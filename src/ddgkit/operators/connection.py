@@ -100,6 +100,11 @@ class ConnectionOperators(NamedTuple):
     """(k, 3) corner cotangents."""
     n_flips: int
     """Intrinsic flips made (0 unless robust)."""
+    input_tangent: TangentSpaces | None = None
+    """When robust: the tangent spaces of the input triangulation."""
+    signposts: FloatArray | None = None
+    """When robust: (k, 3) the angle of each edge ``F[f,k] -> F[f,k+1]`` at ``F[f,k]``
+    in the input's angle coordinate of that vertex (rescaled as ``input_tangent``)."""
 
 
 def connection_operators(
@@ -110,21 +115,28 @@ def connection_operators(
     Not user API. ``robust``: flip the (non-boundary, manifold) edges of
     ``F`` to intrinsic Delaunay first (boundary edges stay), tracking the
     twins of the sides so that the fans of the flipped triangulation can be
-    walked. O(m + flips).
+    walked, and the angle of every edge in the input's tangent spaces (its
+    signpost, carried through the flips). O(m + flips).
     """
     T = face_side_twins(F, n, m.keep, topo)
     flips = 0
+    ts0 = sign = None
+    if robust:
+        ts0 = tangent_spaces_of(corner_angles_of(m), F, T, n, m.keep)
+        sign = ts0.angles.copy()
     if robust and F.shape[0]:
-        l, Fn, T, flips = flip_rounds_twins(m.lengths, F, T, 1000, DELAUNAY_TOL)
+        raw = ts0.angles / ts0.scale[F]  # the angles before rescaling (flips keep the totals)
+        l, Fn, T, flips = flip_rounds_twins(m.lengths, F, T, 1000, DELAUNAY_TOL, raw)
         m = Metric(l, m.scale, m.keep)
         F = Fn
+        sign = raw * ts0.scale[F]
     ts = tangent_spaces_of(corner_angles_of(m), F, T, n, m.keep)
     cot = metric_cotangents(m)
     W = _cotan_matrix(m, F, n)
     L = connection_matrix(m, F, n, ts.transport, cot, W)
     A = _mass(m, F, n, "barycentric")
     return ConnectionOperators(
-        L, sp.csr_array(W), sp.csr_array(A), ts, F, m.lengths * m.scale, cot, flips
+        L, sp.csr_array(W), sp.csr_array(A), ts, F, m.lengths * m.scale, cot, flips, ts0, sign
     )
 
 

@@ -172,12 +172,17 @@ def _flip_rounds(
 
 
 def flip_rounds_twins(
-    l: FloatArray, F: IndexArray, T: IndexArray, max_rounds: int, tol: float
+    l: FloatArray, F: IndexArray, T: IndexArray, max_rounds: int, tol: float,
+    angles: FloatArray | None = None,
 ) -> tuple[FloatArray, IndexArray, IndexArray, int]:
     """Lawson's flips one edge at a time from a stack, compiled; ``(l, F, T, n_flips)``.
 
     Not user API: ``T`` (the side twins, -1 where unflippable) is updated
     with the flips, so the caller can walk the flipped triangulation.
+    ``angles`` (m, 3), optional: each corner's outgoing edge angle in the
+    input's unrescaled angle coordinate, carried through the flips in place
+    (see :mod:`ddgkit._kernels.flips`). The flips are the same with or
+    without it.
 
     Work proportional to the edges plus the flips. The cap is ``max_rounds``
     flips per initially non-Delaunay edge (a round of simultaneous flips
@@ -194,7 +199,10 @@ def flip_rounds_twins(
     c = c.ravel()
     side = np.flatnonzero(T > np.arange(T.size))  # each flippable edge once
     cap = max_rounds * max(1, int(np.count_nonzero(c[side] + c[T[side]] < -tol)))
-    k = flip_to_delaunay(l, F, T, tol, cap)
+    ang = np.empty(0) if angles is None else np.ascontiguousarray(angles, np.float64).reshape(-1)
+    k = flip_to_delaunay(l, F, T, tol, cap, ang)
+    if angles is not None and not np.shares_memory(ang, angles):
+        angles[...] = ang.reshape(angles.shape)
     if k < 0:
         raise ParameterError(
             f"intrinsic Delaunay flipping did not finish within max_rounds={max_rounds} "

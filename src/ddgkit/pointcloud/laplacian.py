@@ -199,7 +199,7 @@ def _flipped(P: FloatArray, F: IndexArray, factor: float, order: str) -> PointCl
     from .._kernels.flips import flip_to_delaunay
 
     lc, Fc, T = _cover(P, F, factor, order)
-    k = flip_to_delaunay(lc, Fc, T, DELAUNAY_TOL, 1000 * max(1, Fc.shape[0]))
+    k = flip_to_delaunay(lc, Fc, T, DELAUNAY_TOL, 1000 * max(1, Fc.shape[0]), np.empty(0))
     if k < 0:  # Lawson's flips terminate; the cap only guards against surprises
         raise MeshError("intrinsic Delaunay flipping of the point cloud's cover did not finish")
     return PointCloudTriangulation(lc, Fc, int(k))

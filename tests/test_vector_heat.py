@@ -260,6 +260,101 @@ def test_robust_keeps_the_input_bases():
     assert np.abs(z - w)[interior(V, 0.15)].max() < 1e-4
 
 
+def _squeezed_grid(n, k, jitter, seed):
+    # a jittered n x n grid triangulated as the Delaunay triangulation of its x / k squeeze:
+    # long slivers inside, a good boundary; some vertex loses every input edge to the flips
+    from scipy.spatial import Delaunay
+
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    P = np.c_[i.ravel(), j.ravel()].astype(float)
+    inner = (P[:, 0] > 0) & (P[:, 0] < n - 1) & (P[:, 1] > 0) & (P[:, 1] < n - 1)
+    P[inner] += jitter * np.random.default_rng(seed).uniform(-1, 1, (int(inner.sum()), 2))
+    F = Delaunay(P * [1.0 / k, 1.0]).simplices
+    e1, e2 = P[F[:, 1]] - P[F[:, 0]], P[F[:, 2]] - P[F[:, 0]]
+    neg = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] < 0
+    F[neg] = F[neg][:, [0, 2, 1]]
+    return np.c_[P, np.zeros(len(P))], F
+
+
+def _squeezed_sphere(k, seed):
+    # a jittered unit icosphere triangulated as the hull of its points squeezed in x
+    from scipy.spatial import ConvexHull
+
+    V, _ = icosphere(subdivisions=3)
+    V = V + 0.02 * np.random.default_rng(seed).standard_normal(V.shape)
+    V /= np.linalg.norm(V, axis=1)[:, None]
+    W = V * [1.0 / k, 1.0, 1.0]
+    F = ConvexHull(W / np.linalg.norm(W, axis=1)[:, None]).simplices
+    N = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    neg = np.einsum("ij,ij->i", N, V[F].mean(axis=1)) < 0
+    F[neg] = F[neg][:, [0, 2, 1]]
+    return V, F
+
+
+def _lost(F0, F1, n):
+    # the vertices none of whose outgoing edges in F1 is an input edge (of F0)
+    key = lambda F: F.ravel() * n + F[:, [1, 2, 0]].ravel()  # noqa: E731
+    kept = np.isin(key(F1), key(F0))
+    has = np.zeros(n, dtype=bool)
+    has[F1.ravel()[kept]] = True
+    return np.flatnonzero(~has)
+
+
+def test_robust_relates_a_vertex_that_keeps_none_of_its_input_edges():
+    # issue 26: such a vertex used to raise; its basis now comes from the signposts.
+    # Flat, so transport keeps the vector; t is small to keep the corners' cone
+    # angle of pi / 2 (rescaled to pi) from reaching the vertices tested
+    V, F = _squeezed_grid(10, 20.0, 0.2, 1)
+    s = ddg.VectorHeatSolver(V, F, robust=True, t=0.003)
+    lost = _lost(F, s._ops.F, len(V))
+    assert lost.size > 0 and s.n_flips > 0
+    src = 45
+    X0 = np.array([[np.cos(0.7), np.sin(0.7), 0.0]])
+    X = s.transport(src, X0)
+    corners = V[[0, 9, 90, 99]]
+    far = np.linalg.norm(V[:, None] - corners[None], axis=2).min(axis=1) > 3
+    assert np.abs(X - X0)[far].max() < 1e-10
+    assert np.abs(X - X0)[lost].max() < 1e-10
+    # transport from the lost vertex too (it is nearer a corner: its own ring and the next)
+    Y = s.transport(int(lost[0]), X0)
+    near = np.linalg.norm(V - V[lost[0]], axis=1) < 2.5
+    assert np.abs(Y - X0)[far & near].max() < 1e-10
+
+
+def test_signposts_give_every_corner_of_a_vertex_the_same_gauge():
+    # on a curved mesh: the turn between the flipped and the input basis read at any
+    # corner of a vertex (not only its reference corner) is the same, lost vertices too,
+    # and the input edges that survive keep their input angle
+    from ddgkit.geometry.metric import metric_unchecked
+    from ddgkit.operators.connection import connection_operators
+
+    V, F = _squeezed_sphere(20.0, 1)
+    s = ddg.VectorHeatSolver(V, F, robust=True)
+    ops = s._ops
+    lost = _lost(F, ops.F, len(V))
+    assert lost.size > 0
+    g = np.exp(1j * (ops.signposts - ops.tangent.angles)).ravel()
+    tail = ops.F.ravel()
+    assert np.abs(g - s._gauge[tail]).max() < 1e-12
+    assert np.isin(lost, tail).all()
+    ts0 = ops.input_tangent
+    key0 = F.ravel() * len(V) + F[:, [1, 2, 0]].ravel()
+    key1 = ops.F.ravel() * len(V) + ops.F[:, [1, 2, 0]].ravel()
+    o = np.argsort(key0)
+    pos = np.searchsorted(key0[o], key1)
+    hit = np.isin(key1, key0)
+    diff = ops.signposts.ravel()[hit] - ts0.angles.ravel()[o[pos[hit]]]
+    assert np.abs(np.angle(np.exp(1j * diff))).max() < 1e-12
+    # and the plain operators carry no signposts
+    plain = connection_operators(metric_unchecked(V, F, "mollify"), F, len(V), False)
+    assert plain.signposts is None and plain.input_tangent is None
+    # transport stays as close to the analytic one as elsewhere (the mesh is poor)
+    X0 = s.bases.e1[[int(lost[0])]]
+    X = s.transport(int(lost[0]), X0)
+    assert np.isfinite(X).all()
+    np.testing.assert_allclose(np.linalg.norm(X, axis=1), 1.0, atol=1e-12)
+
+
 def test_attributes():
     V, F = SPHERE
     s = ddg.VectorHeatSolver(V, F, t=0.01)

@@ -92,3 +92,20 @@ def test_flip_cap_raises(monkeypatch):
         intrinsic_delaunay(V, F, max_rounds=1)
     with pytest.raises(ParameterError, match="max_rounds"):
         intrinsic_delaunay(V, F, max_rounds=0)
+
+
+def test_signposts_agree_with_the_rounds(monkeypatch):
+    # the robust vector heat bases come from the angles carried through the flips: the
+    # NumPy rounds carry them through another flip order, and the connection Laplacian
+    # turned into the input's bases is the same (not A: the mass of a vertex depends on
+    # the diagonals the two orders leave in cocircular quads)
+    V, F = meshes()["ellipsoid"]
+
+    def run():
+        s = ddg.VectorHeatSolver(V, F, robust=True)
+        G = sp.diags_array(s._gauge)
+        return G @ s.L @ G.conj(), s.n_flips
+
+    (L0, k0), (L1, k1) = both(monkeypatch, run)
+    assert k0 > 1000 and k1 > 1000
+    assert abs(L1 - L0).max() <= 1e-12 * abs(L0).max()

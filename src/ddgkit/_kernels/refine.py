@@ -146,7 +146,58 @@ def _grow_int(a, need):
 
 
 @njit(cache=True)
-def _needs_refinement(L, FF, f, small, bound, vsize):
+def _corner_angle(L, f, k):
+    # the angle of face f at its corner k (radians)
+    i = L[f, k]
+    j = L[f, (k + 1) % 3]
+    h = L[f, (k + 2) % 3]
+    return math.atan2(2.0 * _twice_area(i, j, h), j * j + h * h - i * i)
+
+
+@njit(cache=True)
+def _wedge_sum(L, TT, f, k):
+    # the angle sum of the wedge of corner k of face f: the fan of corners at
+    # its vertex reached across sides with a twin (all of its star if closed)
+    tot = _corner_angle(L, f, k)
+    g = f
+    c = k
+    for _ in range(L.shape[0]):
+        # side c + 1 of g ends at corner c; corner i + 1 of its twin side i is the vertex
+        sd = TT[3 * g + (c + 1) % 3]
+        if sd < 0:
+            break
+        g = sd // 3
+        c = (sd % 3 + 1) % 3
+        if g == f and c == k:
+            return tot  # around the whole star
+        tot += _corner_angle(L, g, c)
+    g = f
+    c = k
+    for _ in range(L.shape[0]):
+        # side c + 2 of g starts at corner c; corner i + 2 of its twin side i is the vertex
+        sd = TT[3 * g + (c + 2) % 3]
+        if sd < 0:
+            break
+        g = sd // 3
+        c = (sd % 3 + 2) % 3
+        tot += _corner_angle(L, g, c)
+    return tot
+
+
+@njit(cache=True)
+def _at_cone(L, FF, TT, f, k, small, cone):
+    # corner k of face f is at a wedge of angle sum below cone: small[v] is 1 if
+    # every wedge of input vertex v is, 2 if some are (then the wedge is summed)
+    v = FF[f, k]
+    if v >= small.shape[0] or small[v] == 0:
+        return False
+    if small[v] == 1:
+        return True
+    return _wedge_sum(L, TT, f, k) < cone
+
+
+@njit(cache=True)
+def _needs_refinement(L, FF, TT, f, small, cone, bound, vsize):
     # too large (circumradius above the mean size bound of its corners), or an
     # angle below the bound and no corner at a small cone
     tw = _twice_area(L[f, 0], L[f, 1], L[f, 2])
@@ -157,10 +208,8 @@ def _needs_refinement(L, FF, f, small, bound, vsize):
         return True
     if _min_angle(L, f) >= bound:
         return False
-    n0 = small.shape[0]
     for k in range(3):
-        v = FF[f, k]
-        if v < n0 and small[v]:
+        if _at_cone(L, FF, TT, f, k, small, cone):
             return False
     return True
 
@@ -175,16 +224,14 @@ def _encroached(L, f, k):
 
 
 @njit(cache=True)
-def _push_encroached(L, FF, TT, f, small, segs, ns):
+def _push_encroached(L, FF, TT, f, small, cone, segs, ns):
     # push the boundary sides of f that its opposite corner encroaches on (sides
     # with an endpoint at a small cone are left: splitting them need not end)
-    n0 = small.shape[0]
     for k in range(3):
         sd = 3 * f + k
         if TT[sd] == -2 and _encroached(L, f, k):
-            a = FF[f, (k + 1) % 3]
-            c = FF[f, (k + 2) % 3]
-            if (a < n0 and small[a]) or (c < n0 and small[c]):
+            if (_at_cone(L, FF, TT, f, (k + 1) % 3, small, cone)
+                    or _at_cone(L, FF, TT, f, (k + 2) % 3, small, cone)):
                 continue
             segs = _grow_int(segs, ns + 1)
             segs[ns] = sd
@@ -242,12 +289,17 @@ def _across(L, Q, k, h, j, Qn):
 
 
 @njit(cache=True)
-def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, tol,
+def refine_delaunay(l, F, T, nv, small, cone, bound, vsize, candidates, max_insert, tol,
                     max_flips, max_steps):
     """Delaunay refinement of a Delaunay intrinsic triangulation.
 
-    ``small`` (nv,) marks the input vertices of small cone angle, whose faces
-    are never refined for their angles; ``bound`` is the angle bound
+    ``small`` (nv,) int8 marks the input vertices at a wedge (a fan of
+    corners joined across sides with a twin: a vertex's whole star, unless
+    it is a bow tie or on an edge left alone) of angle sum below ``cone``
+    (radians): 1 if all their wedges are, 2 if some are (the corner's wedge
+    is then summed when needed); faces with a corner at such a wedge are
+    never refined for their angles, nor their boundary sides split for
+    encroachment; ``bound`` is the angle bound
     (radians), ``vsize`` (nv,) the circumradius bound at every vertex
     (``inf``: none; a face's bound is the mean of its corners', an inserted
     vertex takes the mean of the corners of the face or side it splits);
@@ -285,7 +337,7 @@ def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, to
     segs = np.empty(64, dtype=np.int64)
     ns = 0
     for f in range(m):
-        segs, ns = _push_encroached(L, FF, TT, f, small, segs, ns)
+        segs, ns = _push_encroached(L, FF, TT, f, small, cone, segs, ns)
     inserted = 0
     flips = 0
     while inserted < max_insert:
@@ -305,7 +357,7 @@ def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, to
                 break
             f = queue[head]
             head += 1
-            if not _needs_refinement(L, FF, f, small, bound, vsize):
+            if not _needs_refinement(L, FF, TT, f, small, cone, bound, vsize):
                 continue
             _layout(L, f, Q)
             bx = Q[1, 0]
@@ -456,8 +508,8 @@ def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, to
             if f >= 0:  # the bad face stays in the queue (Ruppert)
                 queue[qn] = f
                 qn += 1
-            segs, ns = _push_encroached(L, FF, TT, g, small, segs, ns)
-            segs, ns = _push_encroached(L, FF, TT, r, small, segs, ns)
+            segs, ns = _push_encroached(L, FF, TT, g, small, cone, segs, ns)
+            segs, ns = _push_encroached(L, FF, TT, r, small, cone, segs, ns)
         else:
             # split face g = (c0, c1, c2) at (tx, ty) into three
             v = nv
@@ -523,7 +575,7 @@ def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, to
             queue[qn + 2] = r
             qn += 3
             for fc in (g, p, r):
-                segs, ns = _push_encroached(L, FF, TT, fc, small, segs, ns)
+                segs, ns = _push_encroached(L, FF, TT, fc, small, cone, segs, ns)
         # --- Lawson flips around the new vertex -----------------------------------
         while top > 0:
             top -= 1
@@ -550,8 +602,8 @@ def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, to
             queue[qn] = fa
             queue[qn + 1] = fb
             qn += 2
-            segs, ns = _push_encroached(L, FF, TT, fa, small, segs, ns)
-            segs, ns = _push_encroached(L, FF, TT, fb, small, segs, ns)
+            segs, ns = _push_encroached(L, FF, TT, fa, small, cone, segs, ns)
+            segs, ns = _push_encroached(L, FF, TT, fb, small, cone, segs, ns)
         # compact the queue when its consumed head is large
         if head > 4096 and head > qn // 2:
             queue[: qn - head] = queue[head:qn]

@@ -154,7 +154,7 @@ def refine_metric(
         The refined metric (same scale), faces, vertex count, insertions,
         flips and whether the cap was reached. O(m + k) for k insertions.
     """
-    from .._kernels.refine import corner_angles, min_angles, refine_delaunay
+    from .._kernels.refine import min_angles, refine_delaunay
 
     t = edge_topology_unchecked(F, n) if topo is None else topo
     if cover == "tufted":
@@ -171,12 +171,7 @@ def refine_metric(
     l, Fn, T, k0 = flip_rounds_twins(l0, F0, T0, max_rounds, DELAUNAY_TOL)
     if Fn.shape[0] == 0:
         return _Refined(Metric(l, m.scale, keep), Fn, n, 0, k0, False)
-    ang = corner_angles(l)
-    asum = np.bincount(Fn.ravel(), weights=np.where(keep[:, None], ang, 0.0).ravel(),
-                       minlength=n)
-    # only vertices that carry faces can be cones; unused ones stay unmarked
-    used = np.bincount(Fn.ravel(), minlength=n) > 0
-    small = used & (asum < SMALL_CONE)
+    small = _small_code(_small_corners(l, Fn, T, keep), Fn, n, keep)
     worst = min_angles(l)
     vsize = np.ascontiguousarray(np.broadcast_to(
         np.asarray(max_circumradius, dtype=np.float64), (n,)))
@@ -191,7 +186,7 @@ def refine_metric(
     # more flips than this after the insertions means something is wrong
     max_flips = 1000 * (nf0 + 3 * max_insertions) + 1000
     L, FF, TT, nv, ins, k1, status, vsize = refine_delaunay(
-        l, Fn, T, n, small, float(min_angle), vsize, cand,
+        l, Fn, T, n, small, SMALL_CONE, float(min_angle), vsize, cand,
         int(max_insertions), DELAUNAY_TOL, int(max_flips), _MAX_STEPS,
     )
     if status < 0:  # pragma: no cover - Lawson flips terminate
@@ -202,13 +197,58 @@ def refine_metric(
     capped = False
     if ins >= max_insertions:
         # stopped by the cap: is any face left that the refinement would still treat?
-        inp = FF < n
-        at_cone = (inp & small[np.where(inp, FF, 0)]).any(axis=1)
+        at_cone = (_small_corners(L, FF, TT, keep_r) & (FF < n)).any(axis=1)
         todo = (min_angles(L) < min_angle) & ~at_cone
         if sized:
             todo |= np.prod(L, axis=1) > 2.0 * vsize[FF].mean(axis=1) * _face_area2(L)
         capped = bool((keep_r & todo).any())
     return _Refined(Metric(L, m.scale, keep_r), FF, int(nv), int(ins), int(k0 + k1), capped)
+
+
+def _small_corners(l: FloatArray, F: IndexArray, T: IndexArray,
+                   keep: np.ndarray) -> np.ndarray:
+    """Corners at a wedge of angle sum below ``SMALL_CONE``, (m, 3) bool.
+
+    A wedge is a maximal fan of corners at one vertex joined across sides
+    with a twin: the whole star of a manifold vertex (its angle sum), or one
+    fan of a vertex where several meet (a bow tie: boundary corners
+    touching, each a corner of the domain of its own) or that an edge left
+    alone cuts. Its angle sum is unchanged by flips and insertions; below
+    60 degrees no triangulation of it has every angle above the bound, so
+    its faces are left to the size bound. Wedges of dropped faces are never
+    marked. O(m).
+    """
+    from scipy.sparse import coo_array
+    from scipy.sparse.csgraph import connected_components
+
+    from .._kernels.refine import corner_angles
+
+    m = F.shape[0]
+    ang = np.where(keep[:, None], corner_angles(l), 0.0).ravel()
+    # side j of face f runs from its corner j + 1 to j + 2; its twin side i of
+    # face g the other way, so corner j + 1 of f is corner i + 2 of g (and
+    # corner j + 2 of f is corner i + 1 of g)
+    s = np.flatnonzero(T >= 0)
+    f, j = np.divmod(s, 3)
+    g, i = np.divmod(T[s], 3)
+    a = np.concatenate([3 * f + (j + 1) % 3, 3 * f + (j + 2) % 3])
+    b = np.concatenate([3 * g + (i + 2) % 3, 3 * g + (i + 1) % 3])
+    adj = coo_array((np.ones(a.size, dtype=np.int8), (a, b)), shape=(3 * m, 3 * m))
+    nw, lab = connected_components(adj, directed=False)
+    wsum = np.bincount(lab, weights=ang, minlength=nw)
+    wkept = np.bincount(lab, weights=np.repeat(keep, 3).astype(float), minlength=nw) > 0
+    return ((wsum < SMALL_CONE) & wkept)[lab].reshape(m, 3)
+
+
+def _small_code(sc: np.ndarray, F: IndexArray, n: int, keep: np.ndarray) -> np.ndarray:
+    """Per input vertex: 1 if all its wedges are small cones, 2 if some are, else 0."""
+    kc = np.broadcast_to(keep[:, None], F.shape)
+    n_small = np.bincount(F.ravel(), weights=sc.ravel(), minlength=n)
+    n_big = np.bincount(F.ravel(), weights=(kc & ~sc).ravel(), minlength=n)
+    out = np.zeros(n, dtype=np.int8)
+    out[n_small > 0] = 2
+    out[(n_small > 0) & (n_big == 0)] = 1
+    return out
 
 
 def _face_area2(l: FloatArray) -> FloatArray:

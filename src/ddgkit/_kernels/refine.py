@@ -289,7 +289,7 @@ def _across(L, Q, k, h, j, Qn):
 
 
 @njit(cache=True)
-def refine_delaunay(l, F, T, nv, small, cone, bound, vsize, candidates, max_insert, tol,
+def refine_delaunay(l, F, T, nv, small, cone, bound, vsize, vmin, candidates, max_insert, tol,
                     max_flips, max_steps):
     """Delaunay refinement of a Delaunay intrinsic triangulation.
 
@@ -303,7 +303,11 @@ def refine_delaunay(l, F, T, nv, small, cone, bound, vsize, candidates, max_inse
     (radians), ``vsize`` (nv,) the circumradius bound at every vertex
     (``inf``: none; a face's bound is the mean of its corners', an inserted
     vertex takes the mean of the corners of the face or side it splits);
-    ``candidates`` the faces to look at first. Returns ``(l, F, T, nv,
+    ``vmin`` (nv,) the shortest distance a new vertex may have to a corner
+    of the face (or side) it splits (an inserted vertex takes the smallest
+    of theirs): a split closer than that is not made, which ends the
+    geometric cascades of splits that no bound on the angles can end (the
+    shadow of a sharp corner); ``candidates`` the faces to look at first. Returns ``(l, F, T, nv,
     inserted, flips, status, vsize)`` with the arrays trimmed to the faces
     (vertices) in use;
     ``status`` is 0, or -1 if more than ``max_flips`` flips were needed.
@@ -313,6 +317,9 @@ def refine_delaunay(l, F, T, nv, small, cone, bound, vsize, candidates, max_inse
     vs = np.empty(max(2 * nv, 16))
     vs[:nv] = vsize
     vsize = vs
+    vm = np.empty(vs.shape[0])
+    vm[:nv] = vmin
+    vmin = vm
     L = np.empty((cap, 3))
     FF = np.empty((cap, 3), dtype=np.int64)
     TT = np.full(3 * cap, -1, dtype=np.int64)
@@ -445,6 +452,9 @@ def refine_delaunay(l, F, T, nv, small, cone, bound, vsize, candidates, max_inse
             vs = np.empty(2 * vsize.shape[0])
             vs[:nv] = vsize[:nv]
             vsize = vs
+            vm = np.empty(vs.shape[0])
+            vm[:nv] = vmin[:nv]
+            vmin = vm
         top = 0
         if hit >= 0:
             # split the boundary side of face g = (c0, c1, c2) opposite corner k
@@ -452,17 +462,21 @@ def refine_delaunay(l, F, T, nv, small, cone, bound, vsize, candidates, max_inse
             k = hit % 3
             if not _twice_area(L[g, 0], L[g, 1], L[g, 2]) > 0.0:
                 continue
-            v = nv
-            nv += 1
-            inserted += 1
-            _layout(L, g, Q)
             k1 = (k + 1) % 3
             k2 = (k + 2) % 3
             c0 = FF[g, k]
             c1 = FF[g, k1]
             c2 = FF[g, k2]
-            vsize[v] = 0.5 * (vsize[c1] + vsize[c2])
             half = 0.5 * L[g, k]
+            vmv = min(vmin[c1], vmin[c2])
+            if half < vmv:
+                continue  # a split this close to a vertex: the refinement cannot end here
+            v = nv
+            nv += 1
+            inserted += 1
+            _layout(L, g, Q)
+            vsize[v] = 0.5 * (vsize[c1] + vsize[c2])
+            vmin[v] = vmv
             mx = 0.5 * (Q[k1, 0] + Q[k2, 0])
             my = 0.5 * (Q[k1, 1] + Q[k2, 1])
             med = math.hypot(mx - Q[k, 0], my - Q[k, 1])
@@ -512,16 +526,20 @@ def refine_delaunay(l, F, T, nv, small, cone, bound, vsize, candidates, max_inse
             segs, ns = _push_encroached(L, FF, TT, r, small, cone, segs, ns)
         else:
             # split face g = (c0, c1, c2) at (tx, ty) into three
-            v = nv
-            nv += 1
-            inserted += 1
             d0 = math.hypot(tx - Q[0, 0], ty - Q[0, 1])
             d1 = math.hypot(tx - Q[1, 0], ty - Q[1, 1])
             d2 = math.hypot(tx - Q[2, 0], ty - Q[2, 1])
             c0 = FF[g, 0]
             c1 = FF[g, 1]
             c2 = FF[g, 2]
+            vmv = min(vmin[c0], min(vmin[c1], vmin[c2]))
+            if min(d0, min(d1, d2)) < vmv:
+                continue  # as for a side: too close to a vertex
+            v = nv
+            nv += 1
+            inserted += 1
             vsize[v] = (vsize[c0] + vsize[c1] + vsize[c2]) / 3.0
+            vmin[v] = vmv
             l0 = L[g, 0]
             l1 = L[g, 1]
             l2 = L[g, 2]

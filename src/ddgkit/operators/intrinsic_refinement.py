@@ -80,6 +80,10 @@ __all__ = [
 DEFAULT_MIN_ANGLE = 25.0
 #: input vertices with an angle sum below this (radians) are cones that cannot be refined
 SMALL_CONE = np.pi / 3
+#: no vertex is inserted closer than this times the shortest side at the input
+#: vertices of the face (side) it splits: a backstop for cascades of splits
+#: converging on a sharp corner, which no angle rule ends
+MIN_SPACING = 2.0**-10
 #: steps of one circumcentre walk before it is given up
 _MAX_STEPS = 10_000
 
@@ -186,7 +190,8 @@ def refine_metric(
     # more flips than this after the insertions means something is wrong
     max_flips = 1000 * (nf0 + 3 * max_insertions) + 1000
     L, FF, TT, nv, ins, k1, status, vsize = refine_delaunay(
-        l, Fn, T, n, small, SMALL_CONE, float(min_angle), vsize, cand,
+        l, Fn, T, n, small, SMALL_CONE, float(min_angle), vsize, _shortest_side(l, Fn, n),
+        cand,
         int(max_insertions), DELAUNAY_TOL, int(max_flips), _MAX_STEPS,
     )
     if status < 0:  # pragma: no cover - Lawson flips terminate
@@ -249,6 +254,15 @@ def _small_code(sc: np.ndarray, F: IndexArray, n: int, keep: np.ndarray) -> np.n
     out[n_small > 0] = 2
     out[(n_small > 0) & (n_big == 0)] = 1
     return out
+
+
+def _shortest_side(l: FloatArray, F: IndexArray, n: int) -> FloatArray:
+    """``MIN_SPACING`` times the shortest side at every vertex, (n,) (inf where none)."""
+    out = np.full(n, np.inf)
+    # side k of a face joins its corners k + 1 and k + 2
+    np.minimum.at(out, F[:, [1, 2, 0]].ravel(), l.ravel())
+    np.minimum.at(out, F[:, [2, 0, 1]].ravel(), l.ravel())
+    return MIN_SPACING * out
 
 
 def _face_area2(l: FloatArray) -> FloatArray:

@@ -306,6 +306,44 @@ def test_refined_heat_method_near_the_float64_limit(s):
     np.testing.assert_allclose(ds / s, d, rtol=1e-10, atol=1e-12)
 
 
+def _piece(path, faces):
+    # the faces of a shared mesh, their vertices renumbered in order
+    from ddgkit.io import read_mesh
+
+    V0, F0 = read_mesh(path)[:2]
+    u, inv = np.unique(F0[faces], return_inverse=True)
+    return V0[u], inv.reshape(-1, 3)
+
+
+def test_bow_tie_corners_are_cones_of_their_own(shared_meshes_dir):
+    # four ogre faces touching only at corners (a ring of bow ties) and a loose
+    # one: vertex 4 has wedges of 160.5 and 13.0 degrees. Its angle sum (173.6)
+    # is no small cone, but the 13-degree wedge is a corner of the domain that no
+    # refinement can bring to 25 degrees: it is left alone. Before, it was split
+    # in a cascade converging on the corner (the cap, 136 insertions, was reached;
+    # with a larger cap the lengths underflowed to zero-area faces)
+    V, F = _piece(shared_meshes_dir / "ogre.obj", [118288, 118289, 118290, 118296])
+    r = intrinsic_delaunay_refine(V, F, max_insertions=10_000)
+    assert r.n_inserted == 0 and not r.capped
+    np.testing.assert_array_equal(r.F, F)
+
+
+def test_refinement_stops_in_the_shadow_of_a_sharp_corner(shared_meshes_dir):
+    # eight ogre faces around a 3.9-degree wedge: the faces next to the corner's
+    # faces are split in a geometric cascade towards it that no angle rule ends;
+    # no vertex is inserted closer than 2^-10 of the shortest input side at the
+    # split face's corners, so it ends (measured 128 insertions; before: the cap,
+    # or 3,474 insertions and 39 zero-area faces with a cap of 5,000)
+    V, F = _piece(shared_meshes_dir / "ogre.obj",
+                  [118288, 118289, 118290, 118291, 118296, 118297, 118298, 118299])
+    r = intrinsic_delaunay_refine(V, F, max_insertions=10_000)
+    assert not r.capped and 0 < r.n_inserted < 200
+    assert twice_area(r.lengths).min() > 0
+    worst_in = np.degrees(ddg.corner_angles(V, F)).min()
+    assert np.degrees(min_angles(r.lengths)).min() >= worst_in - 1e-9
+    assert twice_area(r.lengths).sum() == pytest.approx(2 * ddg.total_area(V, F), rel=1e-12)
+
+
 # -- 4. the heat method on the refinement --------------------------------------------
 
 
@@ -383,6 +421,41 @@ def test_heat_refine_on_boundary_and_non_manifold_meshes():
     d2 = S2.distance(0)
     assert np.all(np.isfinite(d2)) and d2[0] == 0.0 and S2.n_inserted > 0
     assert _rel(d2, ex) < 0.03
+
+
+def test_heat_refine_on_a_nefertiti_strip_with_bow_ties(shared_meshes_dir):
+    # issue 28: the piece of nefertiti's first 2000 faces that holds face 239 (140
+    # vertices, 172 faces, open, bow-tie vertices). A 23.8-degree wedge at a bow tie
+    # (the vertex's angle sum is 138.6) was split towards its corner, 644 times,
+    # down to zero-area faces: "the matrix is not positive definite". Now 109
+    # insertions, every face of positive area; against the exact polyhedral
+    # distance (14 sources) the mean relative error is 0.0283 refined against
+    # 0.0299 unrefined (measured)
+    from ddgkit.io import read_mesh
+
+    V0, F0 = read_mesh(shared_meshes_dir / "nefertiti.obj")[:2]
+    lab = ddg.connected_components(F0[:2000], n_vertices=len(V0)).face_labels
+    V, F = _piece(shared_meshes_dir / "nefertiti.obj", np.flatnonzero(lab == lab[239]))
+    assert (len(V), len(F)) == (140, 172)
+    S = HeatMethodDistanceSolver(V, F, refine=True)
+    assert 0 < S.n_inserted < 200
+    h = float(np.mean(ddg.edge_lengths(V, F)))
+    for R in (None, 0.55 * h, 0.3 * h):
+        # the smallest angles (19.5 degrees unsized, 22.8 sized) are at small cones;
+        # before: 634 and 1,011 insertions with the size bounds, areas down to 1e-161
+        r = intrinsic_delaunay_refine(V, F, max_circumradius=R, max_insertions=10_000)
+        a2 = twice_area(r.lengths)
+        assert not r.capped and a2.min() > 0.01 * np.median(a2)
+        assert np.degrees(min_angles(r.lengths)).min() > 19
+    plain, ex = HeatMethodDistanceSolver(V, F), ddg.ExactGeodesicSolver(V, F)
+    e0, e1 = [], []
+    for s in range(0, len(V), 10):
+        e, d = ex.distance(s), S.distance(s)
+        assert np.all(np.isfinite(d)) and d[s] == 0.0
+        e0.append(_rel(plain.distance(s), e))
+        e1.append(_rel(d, e))
+    assert np.mean(e1) <= np.mean(e0)
+    assert np.mean(e1) == pytest.approx(0.0283, abs=1e-3)
 
 
 def test_heat_refine_errors():

@@ -15,8 +15,11 @@ boundary side, or the end point sees a boundary side of its face at an
 angle of at least 90 degrees (it encroaches on the side's diametral disk),
 the boundary side is split at its midpoint instead. Lawson flips from the
 new vertex's neighbourhood restore the Delaunay property, and the faces
-touched are checked again. Arrays grow by doubling; the number of inserted
-vertices is capped by the caller.
+touched are checked again. Faces at a wedge (a fan of corners joined
+across sides with a twin) of angle sum below 60 degrees are not refined
+for their angles, and no split puts a vertex closer to a corner of the
+face or side it splits than that corner's floor (``vmin``). Arrays grow by
+doubling; the number of inserted vertices is capped by the caller.
 """
 
 from __future__ import annotations

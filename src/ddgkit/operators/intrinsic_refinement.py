@@ -21,9 +21,17 @@ algorithms do in the plane:
    go back to 2.
 
 Faces with a corner at an input vertex whose cone angle (angle sum) is
-below 60 degrees are not refined: no triangulation of a neighbourhood of
-such a cone can have all angles above the bound, and refining it would
-never stop (geometry-central skips them as well). Edges that cannot be
+below 60 degrees are not refined for their angles: no triangulation of a
+neighbourhood of such a cone can have all angles above the bound, and
+refining it would never stop (geometry-central skips them as well). The
+angle sum is taken per *wedge*, the fan of corners joined across edges:
+where several fans meet at a vertex (a bow tie, common on cut or scanned
+meshes), each is a corner of the domain of its own, and a sharp one must
+be skipped even if the vertex's total angle is large. Near such a corner
+the faces that do not touch it can still be split in a geometric cascade
+converging on it; no vertex is inserted closer than ``2^-10`` times the
+shortest input side at the corners of the face (or side) it splits, which
+ends it, so no face degenerates (issue 28). Edges that cannot be
 flipped other than boundary edges (non-manifold edges, orientation
 mismatches, edges of dropped faces) are never split; a circumcentre behind
 or encroaching on one is not inserted. With ``cover="tufted"`` the
@@ -342,9 +350,11 @@ def intrinsic_delaunay_refine(
         ``lengths`` (M, 3) in units of ``V``, ``F`` (M, 3) over
         ``n_vertices`` vertices (the input vertices first, with their
         indices), ``n_inserted``, ``n_flips`` and ``capped``. Every face
-        has its smallest angle ``>= min_angle`` except faces at a cone of
-        angle sum below 60 degrees, faces next to an unsplittable edge,
-        and, if ``capped``, faces left when the cap was reached.
+        has its smallest angle ``>= min_angle`` except faces at a cone (or
+        a wedge of a bow-tie vertex) of angle sum below 60 degrees, faces
+        near such a sharp corner where the spacing floor stopped a cascade
+        (module docstring), faces next to an unsplittable edge, and, if
+        ``capped``, faces left when the cap was reached.
 
     Raises
     ------

@@ -331,13 +331,14 @@ def test_bow_tie_corners_are_cones_of_their_own(shared_meshes_dir):
 def test_refinement_stops_in_the_shadow_of_a_sharp_corner(shared_meshes_dir):
     # eight ogre faces around a 3.9-degree wedge: the faces next to the corner's
     # faces are split in a geometric cascade towards it that no angle rule ends;
-    # no vertex is inserted closer than 2^-10 of the shortest input side at the
-    # split face's corners, so it ends (measured 128 insertions; before: the cap,
-    # or 3,474 insertions and 39 zero-area faces with a cap of 5,000)
+    # no vertex is inserted closer than 2^-5 of the shortest input side at the
+    # corners of the face (side) it splits, so it ends (measured 46 insertions;
+    # before: the cap, or 3,474 insertions and 39 zero-area faces with a cap of
+    # 5,000)
     V, F = _piece(shared_meshes_dir / "ogre.obj",
                   [118288, 118289, 118290, 118291, 118296, 118297, 118298, 118299])
     r = intrinsic_delaunay_refine(V, F, max_insertions=10_000)
-    assert not r.capped and 0 < r.n_inserted < 200
+    assert not r.capped and 0 < r.n_inserted < 100
     assert twice_area(r.lengths).min() > 0
     worst_in = np.degrees(ddg.corner_angles(V, F)).min()
     assert np.degrees(min_angles(r.lengths)).min() >= worst_in - 1e-9

@@ -32,7 +32,7 @@ from ._jit import njit
 from .flips import flip_side
 from .geometry import twice_area as _twice_area  # Kahan's Heron formula
 
-__all__ = ["refine_delaunay", "min_angles", "corner_angles", "twice_areas"]
+__all__ = ["refine_delaunay", "min_angles", "corner_angles", "twice_areas", "small_wedges"]
 
 
 @njit(cache=True)
@@ -471,18 +471,18 @@ def refine_delaunay(l, F, T, nv, small, cone, bound, vsize, vmin, candidates, ma
             c1 = FF[g, k1]
             c2 = FF[g, k2]
             half = 0.5 * L[g, k]
+            _layout(L, g, Q)
+            mx = 0.5 * (Q[k1, 0] + Q[k2, 0])
+            my = 0.5 * (Q[k1, 1] + Q[k2, 1])
+            med = math.hypot(mx - Q[k, 0], my - Q[k, 1])
             vmv = min(vmin[c1], vmin[c2])
-            if half < vmv:
+            if half < vmv or med < min(vmv, vmin[c0]):
                 continue  # a split this close to a vertex: the refinement cannot end here
             v = nv
             nv += 1
             inserted += 1
-            _layout(L, g, Q)
             vsize[v] = 0.5 * (vsize[c1] + vsize[c2])
             vmin[v] = vmv
-            mx = 0.5 * (Q[k1, 0] + Q[k2, 0])
-            my = 0.5 * (Q[k1, 1] + Q[k2, 1])
-            med = math.hypot(mx - Q[k, 0], my - Q[k, 1])
             la = L[g, k2]  # c0-c1
             lb = L[g, k1]  # c2-c0
             for i in range(3):
@@ -632,6 +632,52 @@ def refine_delaunay(l, F, T, nv, small, cone, bound, vsize, vmin, candidates, ma
             head = 0
     return (L[:nf].copy(), FF[:nf].copy(), TT[: 3 * nf].copy(), nv, inserted, flips, 0,
             vsize[:nv].copy())
+
+
+@njit(cache=True)
+def small_wedges(l, T, keep, cone):
+    """(m, 3) bool: corners of kept faces whose wedge has an angle sum below ``cone``.
+
+    A wedge is the fan of corners at one vertex joined across sides with a
+    twin (``T >= 0``); each wedge is walked once, so the work is O(m).
+    """
+    m = l.shape[0]
+    out = np.zeros((m, 3), dtype=np.bool_)
+    seen = np.zeros((m, 3), dtype=np.bool_)
+    walk = np.empty(3 * m + 1, dtype=np.int64)
+    for f0 in range(m):
+        if not keep[f0]:
+            continue
+        for k0 in range(3):
+            if seen[f0, k0]:
+                continue
+            # the corners of the wedge: one way round, then the other from the start
+            nw = 0
+            walk[nw] = 3 * f0 + k0
+            nw += 1
+            seen[f0, k0] = True
+            tot = _corner_angle(l, f0, k0)
+            for d in range(2):
+                g = f0
+                c = k0
+                for _ in range(3 * m):
+                    # side c + 1 ends at corner c (the twin's corner i + 1); side
+                    # c + 2 starts there (the twin's corner i + 2)
+                    sd = T[3 * g + (c + 1 + d) % 3]
+                    if sd < 0:
+                        break
+                    g = sd // 3
+                    c = (sd % 3 + 1 + d) % 3
+                    if seen[g, c]:
+                        break  # back at the start: the star is closed
+                    seen[g, c] = True
+                    walk[nw] = 3 * g + c
+                    nw += 1
+                    tot += _corner_angle(l, g, c)
+            if tot < cone:
+                for i in range(nw):
+                    out[walk[i] // 3, walk[i] % 3] = True
+    return out
 
 
 @njit(cache=True)

@@ -29,7 +29,7 @@ where several fans meet at a vertex (a bow tie, common on cut or scanned
 meshes), each is a corner of the domain of its own, and a sharp one must
 be skipped even if the vertex's total angle is large. Near such a corner
 the faces that do not touch it can still be split in a geometric cascade
-converging on it; no vertex is inserted closer than ``2^-10`` times the
+converging on it; no vertex is inserted closer than ``2^-5`` times the
 shortest input side at the corners of the face (or side) it splits, which
 ends it, so no face degenerates (issue 28). Edges that cannot be
 flipped other than boundary edges (non-manifold edges, orientation
@@ -91,7 +91,7 @@ SMALL_CONE = np.pi / 3
 #: no vertex is inserted closer than this times the shortest side at the input
 #: vertices of the face (side) it splits: a backstop for cascades of splits
 #: converging on a sharp corner, which no angle rule ends
-MIN_SPACING = 2.0**-10
+MIN_SPACING = 2.0**-5
 #: steps of one circumcentre walk before it is given up
 _MAX_STEPS = 10_000
 
@@ -229,28 +229,11 @@ def _small_corners(l: FloatArray, F: IndexArray, T: IndexArray,
     alone cuts. Its angle sum is unchanged by flips and insertions; below
     60 degrees no triangulation of it has every angle above the bound, so
     its faces are left to the size bound. Wedges of dropped faces are never
-    marked. O(m).
+    marked. O(m), compiled.
     """
-    from scipy.sparse import coo_array
-    from scipy.sparse.csgraph import connected_components
+    from .._kernels.refine import small_wedges
 
-    from .._kernels.refine import corner_angles
-
-    m = F.shape[0]
-    ang = np.where(keep[:, None], corner_angles(l), 0.0).ravel()
-    # side j of face f runs from its corner j + 1 to j + 2; its twin side i of
-    # face g the other way, so corner j + 1 of f is corner i + 2 of g (and
-    # corner j + 2 of f is corner i + 1 of g)
-    s = np.flatnonzero(T >= 0)
-    f, j = np.divmod(s, 3)
-    g, i = np.divmod(T[s], 3)
-    a = np.concatenate([3 * f + (j + 1) % 3, 3 * f + (j + 2) % 3])
-    b = np.concatenate([3 * g + (i + 2) % 3, 3 * g + (i + 1) % 3])
-    adj = coo_array((np.ones(a.size, dtype=np.int8), (a, b)), shape=(3 * m, 3 * m))
-    nw, lab = connected_components(adj, directed=False)
-    wsum = np.bincount(lab, weights=ang, minlength=nw)
-    wkept = np.bincount(lab, weights=np.repeat(keep, 3).astype(float), minlength=nw) > 0
-    return ((wsum < SMALL_CONE) & wkept)[lab].reshape(m, 3)
+    return small_wedges(np.ascontiguousarray(l), T, np.ascontiguousarray(keep), SMALL_CONE)
 
 
 def _small_code(sc: np.ndarray, F: IndexArray, n: int, keep: np.ndarray) -> np.ndarray:

@@ -15,8 +15,11 @@ boundary side, or the end point sees a boundary side of its face at an
 angle of at least 90 degrees (it encroaches on the side's diametral disk),
 the boundary side is split at its midpoint instead. Lawson flips from the
 new vertex's neighbourhood restore the Delaunay property, and the faces
-touched are checked again. Arrays grow by doubling; the number of inserted
-vertices is capped by the caller.
+touched are checked again. Faces at a wedge (a fan of corners joined
+across sides with a twin) of angle sum below 60 degrees are not refined
+for their angles, and no split puts a vertex closer to a corner of the
+face or side it splits than that corner's floor (``vmin``). Arrays grow by
+doubling; the number of inserted vertices is capped by the caller.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ from ._jit import njit
 from .flips import flip_side
 from .geometry import twice_area as _twice_area  # Kahan's Heron formula
 
-__all__ = ["refine_delaunay", "min_angles", "corner_angles", "twice_areas"]
+__all__ = ["refine_delaunay", "min_angles", "corner_angles", "twice_areas", "small_wedges"]
 
 
 @njit(cache=True)
@@ -146,7 +149,58 @@ def _grow_int(a, need):
 
 
 @njit(cache=True)
-def _needs_refinement(L, FF, f, small, bound, vsize):
+def _corner_angle(L, f, k):
+    # the angle of face f at its corner k (radians)
+    i = L[f, k]
+    j = L[f, (k + 1) % 3]
+    h = L[f, (k + 2) % 3]
+    return math.atan2(2.0 * _twice_area(i, j, h), j * j + h * h - i * i)
+
+
+@njit(cache=True)
+def _wedge_sum(L, TT, f, k):
+    # the angle sum of the wedge of corner k of face f: the fan of corners at
+    # its vertex reached across sides with a twin (all of its star if closed)
+    tot = _corner_angle(L, f, k)
+    g = f
+    c = k
+    for _ in range(L.shape[0]):
+        # side c + 1 of g ends at corner c; corner i + 1 of its twin side i is the vertex
+        sd = TT[3 * g + (c + 1) % 3]
+        if sd < 0:
+            break
+        g = sd // 3
+        c = (sd % 3 + 1) % 3
+        if g == f and c == k:
+            return tot  # around the whole star
+        tot += _corner_angle(L, g, c)
+    g = f
+    c = k
+    for _ in range(L.shape[0]):
+        # side c + 2 of g starts at corner c; corner i + 2 of its twin side i is the vertex
+        sd = TT[3 * g + (c + 2) % 3]
+        if sd < 0:
+            break
+        g = sd // 3
+        c = (sd % 3 + 2) % 3
+        tot += _corner_angle(L, g, c)
+    return tot
+
+
+@njit(cache=True)
+def _at_cone(L, FF, TT, f, k, small, cone):
+    # corner k of face f is at a wedge of angle sum below cone: small[v] is 1 if
+    # every wedge of input vertex v is, 2 if some are (then the wedge is summed)
+    v = FF[f, k]
+    if v >= small.shape[0] or small[v] == 0:
+        return False
+    if small[v] == 1:
+        return True
+    return _wedge_sum(L, TT, f, k) < cone
+
+
+@njit(cache=True)
+def _needs_refinement(L, FF, TT, f, small, cone, bound, vsize):
     # too large (circumradius above the mean size bound of its corners), or an
     # angle below the bound and no corner at a small cone
     tw = _twice_area(L[f, 0], L[f, 1], L[f, 2])
@@ -157,10 +211,8 @@ def _needs_refinement(L, FF, f, small, bound, vsize):
         return True
     if _min_angle(L, f) >= bound:
         return False
-    n0 = small.shape[0]
     for k in range(3):
-        v = FF[f, k]
-        if v < n0 and small[v]:
+        if _at_cone(L, FF, TT, f, k, small, cone):
             return False
     return True
 
@@ -175,16 +227,14 @@ def _encroached(L, f, k):
 
 
 @njit(cache=True)
-def _push_encroached(L, FF, TT, f, small, segs, ns):
+def _push_encroached(L, FF, TT, f, small, cone, segs, ns):
     # push the boundary sides of f that its opposite corner encroaches on (sides
     # with an endpoint at a small cone are left: splitting them need not end)
-    n0 = small.shape[0]
     for k in range(3):
         sd = 3 * f + k
         if TT[sd] == -2 and _encroached(L, f, k):
-            a = FF[f, (k + 1) % 3]
-            c = FF[f, (k + 2) % 3]
-            if (a < n0 and small[a]) or (c < n0 and small[c]):
+            if (_at_cone(L, FF, TT, f, (k + 1) % 3, small, cone)
+                    or _at_cone(L, FF, TT, f, (k + 2) % 3, small, cone)):
                 continue
             segs = _grow_int(segs, ns + 1)
             segs[ns] = sd
@@ -242,16 +292,25 @@ def _across(L, Q, k, h, j, Qn):
 
 
 @njit(cache=True)
-def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, tol,
+def refine_delaunay(l, F, T, nv, small, cone, bound, vsize, vmin, candidates, max_insert, tol,
                     max_flips, max_steps):
     """Delaunay refinement of a Delaunay intrinsic triangulation.
 
-    ``small`` (nv,) marks the input vertices of small cone angle, whose faces
-    are never refined for their angles; ``bound`` is the angle bound
+    ``small`` (nv,) int8 marks the input vertices at a wedge (a fan of
+    corners joined across sides with a twin: a vertex's whole star, unless
+    it is a bow tie or on an edge left alone) of angle sum below ``cone``
+    (radians): 1 if all their wedges are, 2 if some are (the corner's wedge
+    is then summed when needed); faces with a corner at such a wedge are
+    never refined for their angles, nor their boundary sides split for
+    encroachment; ``bound`` is the angle bound
     (radians), ``vsize`` (nv,) the circumradius bound at every vertex
     (``inf``: none; a face's bound is the mean of its corners', an inserted
     vertex takes the mean of the corners of the face or side it splits);
-    ``candidates`` the faces to look at first. Returns ``(l, F, T, nv,
+    ``vmin`` (nv,) the shortest distance a new vertex may have to a corner
+    of the face (or side) it splits (an inserted vertex takes the smallest
+    of theirs): a split closer than that is not made, which ends the
+    geometric cascades of splits that no bound on the angles can end (the
+    shadow of a sharp corner); ``candidates`` the faces to look at first. Returns ``(l, F, T, nv,
     inserted, flips, status, vsize)`` with the arrays trimmed to the faces
     (vertices) in use;
     ``status`` is 0, or -1 if more than ``max_flips`` flips were needed.
@@ -261,6 +320,9 @@ def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, to
     vs = np.empty(max(2 * nv, 16))
     vs[:nv] = vsize
     vsize = vs
+    vm = np.empty(vs.shape[0])
+    vm[:nv] = vmin
+    vmin = vm
     L = np.empty((cap, 3))
     FF = np.empty((cap, 3), dtype=np.int64)
     TT = np.full(3 * cap, -1, dtype=np.int64)
@@ -285,7 +347,7 @@ def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, to
     segs = np.empty(64, dtype=np.int64)
     ns = 0
     for f in range(m):
-        segs, ns = _push_encroached(L, FF, TT, f, small, segs, ns)
+        segs, ns = _push_encroached(L, FF, TT, f, small, cone, segs, ns)
     inserted = 0
     flips = 0
     while inserted < max_insert:
@@ -305,7 +367,7 @@ def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, to
                 break
             f = queue[head]
             head += 1
-            if not _needs_refinement(L, FF, f, small, bound, vsize):
+            if not _needs_refinement(L, FF, TT, f, small, cone, bound, vsize):
                 continue
             _layout(L, f, Q)
             bx = Q[1, 0]
@@ -393,6 +455,9 @@ def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, to
             vs = np.empty(2 * vsize.shape[0])
             vs[:nv] = vsize[:nv]
             vsize = vs
+            vm = np.empty(vs.shape[0])
+            vm[:nv] = vmin[:nv]
+            vmin = vm
         top = 0
         if hit >= 0:
             # split the boundary side of face g = (c0, c1, c2) opposite corner k
@@ -400,20 +465,24 @@ def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, to
             k = hit % 3
             if not _twice_area(L[g, 0], L[g, 1], L[g, 2]) > 0.0:
                 continue
-            v = nv
-            nv += 1
-            inserted += 1
-            _layout(L, g, Q)
             k1 = (k + 1) % 3
             k2 = (k + 2) % 3
             c0 = FF[g, k]
             c1 = FF[g, k1]
             c2 = FF[g, k2]
-            vsize[v] = 0.5 * (vsize[c1] + vsize[c2])
             half = 0.5 * L[g, k]
+            _layout(L, g, Q)
             mx = 0.5 * (Q[k1, 0] + Q[k2, 0])
             my = 0.5 * (Q[k1, 1] + Q[k2, 1])
             med = math.hypot(mx - Q[k, 0], my - Q[k, 1])
+            vmv = min(vmin[c1], vmin[c2])
+            if half < vmv or med < min(vmv, vmin[c0]):
+                continue  # a split this close to a vertex: the refinement cannot end here
+            v = nv
+            nv += 1
+            inserted += 1
+            vsize[v] = 0.5 * (vsize[c1] + vsize[c2])
+            vmin[v] = vmv
             la = L[g, k2]  # c0-c1
             lb = L[g, k1]  # c2-c0
             for i in range(3):
@@ -456,20 +525,24 @@ def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, to
             if f >= 0:  # the bad face stays in the queue (Ruppert)
                 queue[qn] = f
                 qn += 1
-            segs, ns = _push_encroached(L, FF, TT, g, small, segs, ns)
-            segs, ns = _push_encroached(L, FF, TT, r, small, segs, ns)
+            segs, ns = _push_encroached(L, FF, TT, g, small, cone, segs, ns)
+            segs, ns = _push_encroached(L, FF, TT, r, small, cone, segs, ns)
         else:
             # split face g = (c0, c1, c2) at (tx, ty) into three
-            v = nv
-            nv += 1
-            inserted += 1
             d0 = math.hypot(tx - Q[0, 0], ty - Q[0, 1])
             d1 = math.hypot(tx - Q[1, 0], ty - Q[1, 1])
             d2 = math.hypot(tx - Q[2, 0], ty - Q[2, 1])
             c0 = FF[g, 0]
             c1 = FF[g, 1]
             c2 = FF[g, 2]
+            vmv = min(vmin[c0], min(vmin[c1], vmin[c2]))
+            if min(d0, min(d1, d2)) < vmv:
+                continue  # as for a side: too close to a vertex
+            v = nv
+            nv += 1
+            inserted += 1
             vsize[v] = (vsize[c0] + vsize[c1] + vsize[c2]) / 3.0
+            vmin[v] = vmv
             l0 = L[g, 0]
             l1 = L[g, 1]
             l2 = L[g, 2]
@@ -523,7 +596,7 @@ def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, to
             queue[qn + 2] = r
             qn += 3
             for fc in (g, p, r):
-                segs, ns = _push_encroached(L, FF, TT, fc, small, segs, ns)
+                segs, ns = _push_encroached(L, FF, TT, fc, small, cone, segs, ns)
         # --- Lawson flips around the new vertex -----------------------------------
         while top > 0:
             top -= 1
@@ -550,8 +623,8 @@ def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, to
             queue[qn] = fa
             queue[qn + 1] = fb
             qn += 2
-            segs, ns = _push_encroached(L, FF, TT, fa, small, segs, ns)
-            segs, ns = _push_encroached(L, FF, TT, fb, small, segs, ns)
+            segs, ns = _push_encroached(L, FF, TT, fa, small, cone, segs, ns)
+            segs, ns = _push_encroached(L, FF, TT, fb, small, cone, segs, ns)
         # compact the queue when its consumed head is large
         if head > 4096 and head > qn // 2:
             queue[: qn - head] = queue[head:qn]
@@ -559,6 +632,52 @@ def refine_delaunay(l, F, T, nv, small, bound, vsize, candidates, max_insert, to
             head = 0
     return (L[:nf].copy(), FF[:nf].copy(), TT[: 3 * nf].copy(), nv, inserted, flips, 0,
             vsize[:nv].copy())
+
+
+@njit(cache=True)
+def small_wedges(l, T, keep, cone):
+    """(m, 3) bool: corners of kept faces whose wedge has an angle sum below ``cone``.
+
+    A wedge is the fan of corners at one vertex joined across sides with a
+    twin (``T >= 0``); each wedge is walked once, so the work is O(m).
+    """
+    m = l.shape[0]
+    out = np.zeros((m, 3), dtype=np.bool_)
+    seen = np.zeros((m, 3), dtype=np.bool_)
+    walk = np.empty(3 * m + 1, dtype=np.int64)
+    for f0 in range(m):
+        if not keep[f0]:
+            continue
+        for k0 in range(3):
+            if seen[f0, k0]:
+                continue
+            # the corners of the wedge: one way round, then the other from the start
+            nw = 0
+            walk[nw] = 3 * f0 + k0
+            nw += 1
+            seen[f0, k0] = True
+            tot = _corner_angle(l, f0, k0)
+            for d in range(2):
+                g = f0
+                c = k0
+                for _ in range(3 * m):
+                    # side c + 1 ends at corner c (the twin's corner i + 1); side
+                    # c + 2 starts there (the twin's corner i + 2)
+                    sd = T[3 * g + (c + 1 + d) % 3]
+                    if sd < 0:
+                        break
+                    g = sd // 3
+                    c = (sd % 3 + 1 + d) % 3
+                    if seen[g, c]:
+                        break  # back at the start: the star is closed
+                    seen[g, c] = True
+                    walk[nw] = 3 * g + c
+                    nw += 1
+                    tot += _corner_angle(l, g, c)
+            if tot < cone:
+                for i in range(nw):
+                    out[walk[i] // 3, walk[i] % 3] = True
+    return out
 
 
 @njit(cache=True)

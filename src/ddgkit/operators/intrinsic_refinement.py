@@ -21,9 +21,17 @@ algorithms do in the plane:
    go back to 2.
 
 Faces with a corner at an input vertex whose cone angle (angle sum) is
-below 60 degrees are not refined: no triangulation of a neighbourhood of
-such a cone can have all angles above the bound, and refining it would
-never stop (geometry-central skips them as well). Edges that cannot be
+below 60 degrees are not refined for their angles: no triangulation of a
+neighbourhood of such a cone can have all angles above the bound, and
+refining it would never stop (geometry-central skips them as well). The
+angle sum is taken per *wedge*, the fan of corners joined across edges:
+where several fans meet at a vertex (a bow tie, common on cut or scanned
+meshes), each is a corner of the domain of its own, and a sharp one must
+be skipped even if the vertex's total angle is large. Near such a corner
+the faces that do not touch it can still be split in a geometric cascade
+converging on it; no vertex is inserted closer than ``2^-5`` times the
+shortest input side at the corners of the face (or side) it splits, which
+ends it, so no face degenerates (issue 28). Edges that cannot be
 flipped other than boundary edges (non-manifold edges, orientation
 mismatches, edges of dropped faces) are never split; a circumcentre behind
 or encroaching on one is not inserted. With ``cover="tufted"`` the
@@ -80,6 +88,10 @@ __all__ = [
 DEFAULT_MIN_ANGLE = 25.0
 #: input vertices with an angle sum below this (radians) are cones that cannot be refined
 SMALL_CONE = np.pi / 3
+#: no vertex is inserted closer than this times the shortest side at the input
+#: vertices of the face (side) it splits: a backstop for cascades of splits
+#: converging on a sharp corner, which no angle rule ends
+MIN_SPACING = 2.0**-5
 #: steps of one circumcentre walk before it is given up
 _MAX_STEPS = 10_000
 
@@ -154,7 +166,7 @@ def refine_metric(
         The refined metric (same scale), faces, vertex count, insertions,
         flips and whether the cap was reached. O(m + k) for k insertions.
     """
-    from .._kernels.refine import corner_angles, min_angles, refine_delaunay
+    from .._kernels.refine import min_angles, refine_delaunay
 
     t = edge_topology_unchecked(F, n) if topo is None else topo
     if cover == "tufted":
@@ -171,12 +183,7 @@ def refine_metric(
     l, Fn, T, k0 = flip_rounds_twins(l0, F0, T0, max_rounds, DELAUNAY_TOL)
     if Fn.shape[0] == 0:
         return _Refined(Metric(l, m.scale, keep), Fn, n, 0, k0, False)
-    ang = corner_angles(l)
-    asum = np.bincount(Fn.ravel(), weights=np.where(keep[:, None], ang, 0.0).ravel(),
-                       minlength=n)
-    # only vertices that carry faces can be cones; unused ones stay unmarked
-    used = np.bincount(Fn.ravel(), minlength=n) > 0
-    small = used & (asum < SMALL_CONE)
+    small = _small_code(_small_corners(l, Fn, T, keep), Fn, n, keep)
     worst = min_angles(l)
     vsize = np.ascontiguousarray(np.broadcast_to(
         np.asarray(max_circumradius, dtype=np.float64), (n,)))
@@ -191,7 +198,8 @@ def refine_metric(
     # more flips than this after the insertions means something is wrong
     max_flips = 1000 * (nf0 + 3 * max_insertions) + 1000
     L, FF, TT, nv, ins, k1, status, vsize = refine_delaunay(
-        l, Fn, T, n, small, float(min_angle), vsize, cand,
+        l, Fn, T, n, small, SMALL_CONE, float(min_angle), vsize, _shortest_side(l, Fn, n),
+        cand,
         int(max_insertions), DELAUNAY_TOL, int(max_flips), _MAX_STEPS,
     )
     if status < 0:  # pragma: no cover - Lawson flips terminate
@@ -202,13 +210,50 @@ def refine_metric(
     capped = False
     if ins >= max_insertions:
         # stopped by the cap: is any face left that the refinement would still treat?
-        inp = FF < n
-        at_cone = (inp & small[np.where(inp, FF, 0)]).any(axis=1)
+        at_cone = (_small_corners(L, FF, TT, keep_r) & (FF < n)).any(axis=1)
         todo = (min_angles(L) < min_angle) & ~at_cone
         if sized:
             todo |= np.prod(L, axis=1) > 2.0 * vsize[FF].mean(axis=1) * _face_area2(L)
         capped = bool((keep_r & todo).any())
     return _Refined(Metric(L, m.scale, keep_r), FF, int(nv), int(ins), int(k0 + k1), capped)
+
+
+def _small_corners(l: FloatArray, F: IndexArray, T: IndexArray,
+                   keep: np.ndarray) -> np.ndarray:
+    """Corners at a wedge of angle sum below ``SMALL_CONE``, (m, 3) bool.
+
+    A wedge is a maximal fan of corners at one vertex joined across sides
+    with a twin: the whole star of a manifold vertex (its angle sum), or one
+    fan of a vertex where several meet (a bow tie: boundary corners
+    touching, each a corner of the domain of its own) or that an edge left
+    alone cuts. Its angle sum is unchanged by flips and insertions; below
+    60 degrees no triangulation of it has every angle above the bound, so
+    its faces are left to the size bound. Wedges of dropped faces are never
+    marked. O(m), compiled.
+    """
+    from .._kernels.refine import small_wedges
+
+    return small_wedges(np.ascontiguousarray(l), T, np.ascontiguousarray(keep), SMALL_CONE)
+
+
+def _small_code(sc: np.ndarray, F: IndexArray, n: int, keep: np.ndarray) -> np.ndarray:
+    """Per input vertex: 1 if all its wedges are small cones, 2 if some are, else 0."""
+    kc = np.broadcast_to(keep[:, None], F.shape)
+    n_small = np.bincount(F.ravel(), weights=sc.ravel(), minlength=n)
+    n_big = np.bincount(F.ravel(), weights=(kc & ~sc).ravel(), minlength=n)
+    out = np.zeros(n, dtype=np.int8)
+    out[n_small > 0] = 2
+    out[(n_small > 0) & (n_big == 0)] = 1
+    return out
+
+
+def _shortest_side(l: FloatArray, F: IndexArray, n: int) -> FloatArray:
+    """``MIN_SPACING`` times the shortest side at every vertex, (n,) (inf where none)."""
+    out = np.full(n, np.inf)
+    # side k of a face joins its corners k + 1 and k + 2
+    np.minimum.at(out, F[:, [1, 2, 0]].ravel(), l.ravel())
+    np.minimum.at(out, F[:, [2, 0, 1]].ravel(), l.ravel())
+    return MIN_SPACING * out
 
 
 def _face_area2(l: FloatArray) -> FloatArray:
@@ -288,9 +333,11 @@ def intrinsic_delaunay_refine(
         ``lengths`` (M, 3) in units of ``V``, ``F`` (M, 3) over
         ``n_vertices`` vertices (the input vertices first, with their
         indices), ``n_inserted``, ``n_flips`` and ``capped``. Every face
-        has its smallest angle ``>= min_angle`` except faces at a cone of
-        angle sum below 60 degrees, faces next to an unsplittable edge,
-        and, if ``capped``, faces left when the cap was reached.
+        has its smallest angle ``>= min_angle`` except faces at a cone (or
+        a wedge of a bow-tie vertex) of angle sum below 60 degrees, faces
+        near such a sharp corner where the spacing floor stopped a cascade
+        (module docstring), faces next to an unsplittable edge, and, if
+        ``capped``, faces left when the cap was reached.
 
     Raises
     ------

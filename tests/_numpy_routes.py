@@ -432,6 +432,27 @@ def heat_poisson_rhs(u, F, G, area, n, tiny):
 
 # -- installing them -------------------------------------------------------------------
 
+def strip_triangles(flat, k, nv):
+    """Triangles of strip rows by cumulative maxima (kernel: ``_kernels.ply``)."""
+    bad = ((flat < 0) & (flat != -1)) | (flat >= nv)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        return np.zeros((0, 3), dtype=np.int64), i, int(np.repeat(np.arange(k.size), k)[i])
+    pos = np.arange(flat.size)
+    begins = np.zeros(flat.size, dtype=bool)
+    row_starts = np.concatenate([[0], np.cumsum(k)[:-1]])
+    begins[row_starts[k > 0]] = True
+    begins[1:] |= flat[:-1] == -1
+    last_begin = np.maximum.accumulate(np.where(begins, pos, 0))
+    t = pos - last_begin - 2  # the triangle's number in its strip
+    end = np.flatnonzero((t >= 0) & (flat != -1))
+    odd = (t[end] % 2) == 1
+    a, b, c = flat[end - 2], flat[end - 1], flat[end]
+    F = np.stack([np.where(odd, b, a), np.where(odd, a, b), c], axis=1)
+    keep = (F[:, 0] != F[:, 1]) & (F[:, 1] != F[:, 2]) & (F[:, 0] != F[:, 2])
+    return np.ascontiguousarray(F[keep], dtype=np.int64), -1, -1
+
+
 _KERNELS = {
     "geometry": ["corner_cot", "unit_cot", "vertex_corner_areas", "unit_face_normals",
                  "area_normals_from_cross", "cotan_laplace_positions", "edge_max_abs_difference",
@@ -440,6 +461,7 @@ _KERNELS = {
     "topology": ["corner_angles_lengths", "edge_topology", "halfedge_arrays", "face_components",
                  "edge_face_slots", "flip_twins", "tufted_twins"],
     "flips": ["flip_to_delaunay"],
+    "ply": ["strip_triangles"],
 }
 #: fused shortcuts that return None where the general route must run
 _DECLINE = {

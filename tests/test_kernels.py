@@ -803,3 +803,21 @@ def test_normals_match_the_oracle_on_a_curved_mesh(monkeypatch, weighting):
     for fn in (ddg.face_normals, ddg.vertex_vector_areas):
         ref, fast = _both(monkeypatch, fn, V, F)
         _close(ref, fast)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_strip_triangles_match_the_numpy_formulation(seed):
+    from ddgkit._kernels.ply import strip_triangles
+
+    rng = np.random.default_rng(seed)
+    nv = 12
+    k = rng.integers(0, 9, size=int(rng.integers(1, 30)))
+    flat = rng.integers(-1, nv, size=int(k.sum()))  # -1 restarts, repeats (degenerates)
+    if seed >= 4 and flat.size:  # one bad index: first position and row reported
+        flat[int(rng.integers(0, flat.size))] = nv if seed == 4 else -2
+    ref = _numpy_routes.strip_triangles(flat, k, nv)
+    got = strip_triangles(flat, k, nv)
+    np.testing.assert_array_equal(got[0], ref[0])
+    assert got[1:] == ref[1:]
+    if seed < 4:
+        assert got[0].shape[0] > 0

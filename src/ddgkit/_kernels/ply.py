@@ -7,6 +7,7 @@ and how long each of its lists is; :mod:`ddgkit.io.ply` then reads the
 values with NumPy (as one strided view when every row has the same shape)
 or, for rows of different shapes, has :func:`pack` copy the bytes of one
 list property's items into a buffer, a block of rows at a time.
+:func:`strip_triangles` turns triangle strips into triangles in one pass.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["pack", "walk"]
+__all__ = ["pack", "strip_triangles", "walk"]
 
 
 @njit(cache=True)
@@ -100,3 +101,44 @@ def pack(buf, starts, lens, sizes, csizes, q, row, out):
         at += nbytes
         row += 1
     return row, at
+
+
+@njit(cache=True)
+def strip_triangles(flat, k, nv):
+    """Triangles of the strips ``flat`` (rows of ``k[r]`` entries, ``-1`` restarts).
+
+    A strip ``v0 v1 v2 v3 ...`` gives ``(v0, v1, v2)``, ``(v2, v1, v3)``,
+    ``(v2, v3, v4)``, ...: every second triangle has its first two corners
+    swapped, so all keep the strip's orientation. Triangles with a repeated
+    corner (the usual padding between strips) are dropped. Returns
+    ``(F, position, row)``: ``(m, 3)`` int64 triangles and ``-1, -1``, or,
+    at the first entry that is neither ``-1`` nor in ``[0, nv)``, an empty
+    ``F``, its position in ``flat`` and its row.
+    """
+    n = flat.size
+    out = np.empty((max(n - 2, 0), 3), dtype=np.int64)
+    m = 0
+    p = 0
+    for r in range(k.size):
+        end = p + k[r]
+        begin = p  # where the current strip began
+        while p < end:
+            c = flat[p]
+            if c == -1:
+                begin = p + 1
+            elif c < 0 or c >= nv:
+                return out[:0], p, r
+            else:
+                t = p - begin - 2  # the triangle's number in its strip
+                if t >= 0:
+                    a = flat[p - 2]
+                    b = flat[p - 1]
+                    if t % 2 == 1:
+                        a, b = b, a
+                    if a != b and b != c and a != c:
+                        out[m, 0] = a
+                        out[m, 1] = b
+                        out[m, 2] = c
+                        m += 1
+            p += 1
+    return out[:m], -1, -1

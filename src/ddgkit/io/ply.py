@@ -417,30 +417,17 @@ def _faces(flat: np.ndarray, k: np.ndarray, where: Where, V: FloatArray,
 
 
 def _strips(flat: np.ndarray, k: np.ndarray, where: Where, nv: int) -> IndexArray:
+    """Triangles of strip rows (compiled, one pass; the error names the strip's row)."""
+    from .._kernels.ply import strip_triangles
+
     if flat.size == 0:
         return np.zeros((0, 3), dtype=np.int64)
-    row_of = np.repeat(np.arange(k.size), k)
-    bad = ((flat < 0) & (flat != -1)) | (flat >= nv)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        r = int(row_of[i])
-        _fail_at(where, r, f"triangle strip {r} refers to vertex {int(flat[i])}, but the file "
-                 f"has {nv} vertices", face=r, vertex=int(flat[i]))
-    pos = np.arange(flat.size)
-    begins = np.zeros(flat.size, dtype=bool)
-    row_starts = np.concatenate([[0], np.cumsum(k)[:-1]])
-    begins[row_starts[k > 0]] = True
-    begins[1:] |= flat[:-1] == -1
-    last_begin = np.maximum.accumulate(np.where(begins, pos, 0))
-    t = pos - last_begin - 2  # triangle number within its strip
-    end = np.flatnonzero((t >= 0) & (flat != -1))
-    # a restart inside the last three entries would have reset last_begin,
-    # so flat[end-2], flat[end-1] belong to the same strip and are not -1
-    odd = (t[end] % 2) == 1
-    a, b, c = flat[end - 2], flat[end - 1], flat[end]
-    F = np.stack([np.where(odd, b, a), np.where(odd, a, b), c], axis=1)
-    keep = (F[:, 0] != F[:, 1]) & (F[:, 1] != F[:, 2]) & (F[:, 0] != F[:, 2])
-    return np.ascontiguousarray(F[keep], dtype=np.int64)
+    F, i, r = strip_triangles(np.asarray(flat, dtype=np.int64), np.asarray(k, dtype=np.int64),
+                              nv)
+    if i >= 0:
+        _fail_at(where, int(r), f"triangle strip {r} refers to vertex {int(flat[i])}, but the "
+                 f"file has {nv} vertices", face=int(r), vertex=int(flat[i]))
+    return F
 
 
 def _fail_at(where: Where, row: int, text: str, **fields: Any) -> None:

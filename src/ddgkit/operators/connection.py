@@ -124,7 +124,7 @@ def connection_operators(
     if robust:
         ts0 = tangent_spaces_of(corner_angles_of(m), F, T, n, m.keep)
         sign = ts0.angles.copy()
-    if robust and F.shape[0]:
+    if ts0 is not None and F.shape[0]:
         raw = ts0.angles / ts0.scale[F]  # the angles before rescaling (flips keep the totals)
         l, Fn, T, flips = flip_rounds_twins(m.lengths, F, T, 1000, DELAUNAY_TOL, raw)
         m = Metric(l, m.scale, m.keep)

@@ -411,6 +411,24 @@ def test_unreached_pieces_get_zero_and_underflow_is_named():
     assert np.all(s.extend(0, 2.0)[len(V):] == 0)
 
 
+def test_robust_transport_on_two_pieces_is_each_piece_alone():
+    # issue 26: with robust=True the reached vertices were taken to the input bases with
+    # the whole mesh's gauge (a bare numpy broadcast error on any mesh of two pieces)
+    V, F = grid(31, 31, jitter=0.16, seed=3)
+    V2 = np.vstack([V, V + [40.0, 0, 0]])
+    F2 = np.vstack([F, F + len(V)])
+    c = (31 * 31) // 2
+    one = ddg.VectorHeatSolver(V, F, robust=True)
+    two = ddg.VectorHeatSolver(V2, F2, robust=True, t=one.t)
+    assert two.n_flips == 2 * one.n_flips > 0
+    z1, z2 = one.transport(c, 1j), two.transport(c, 1j)
+    assert np.all(z2[len(V):] == 0)
+    np.testing.assert_allclose(z2[: len(V)], z1, rtol=0, atol=1e-12)
+    X = two.transport(c, np.array([[1.0, 0.0, 0.0]]))
+    assert np.abs(X[: len(V)] - [1.0, 0, 0])[interior(V, 0.15)].max() < 1e-6
+    assert np.all(X[len(V):] == 0)
+
+
 def test_far_vertices_where_the_heat_underflows_take_a_longer_flow():
     # a flat 399 x 8 strip (unit spacing) with t = 1e-3: the heat from x = 20 underflows
     # float64 beyond about 645 sqrt(t) = 20 edges; the queries fall back to 64 t, 64^2 t

@@ -201,8 +201,8 @@ class HeatLevels:
         """``(B w)_i = sum_j -W_ij e_ij w_j``, ``e_ij`` the offset of ``j`` in ``i``'s basis."""
         raise NotImplementedError
 
-    def _to_input(self, z: np.ndarray) -> np.ndarray:
-        """Complex vectors in the solver's bases to the input's (here the same)."""
+    def _to_input(self, z: np.ndarray, where: IndexArray) -> np.ndarray:
+        """Complex vectors at ``where`` in the solver's bases to the input's (the same)."""
         return z
 
     def _to_solver(self, z: np.ndarray, where: IndexArray) -> np.ndarray:
@@ -333,7 +333,8 @@ class HeatLevels:
             m = np.full(self._n, mag[0])
         else:
             m = self._extend(src, mag)
-        out[reach] = self._to_input(Y[reach]) * m[reach]
+        at = np.flatnonzero(reach)
+        out[at] = self._to_input(Y[at], at) * m[at]
         return out
 
     def _affine_log(self, s: int, g: complex = 1.0) -> tuple[np.ndarray, np.ndarray]:
@@ -608,8 +609,8 @@ class VectorHeatSolver(HeatLevels):
     def _heat_operators(self) -> tuple[sp.csr_array, sp.csr_array, sp.csr_array]:
         return sp.csr_array(self._ops.A + self._pad), self._ops.W, self._ops.L
 
-    def _to_input(self, z: np.ndarray) -> np.ndarray:
-        return z if self._gauge is None else z * self._gauge
+    def _to_input(self, z: np.ndarray, where: IndexArray) -> np.ndarray:
+        return z if self._gauge is None else z * self._gauge[where]
 
     def _to_solver(self, z: np.ndarray, where: IndexArray) -> np.ndarray:
         return z if self._gauge is None else z * np.conj(self._gauge[where])

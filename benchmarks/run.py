@@ -1559,37 +1559,46 @@ def _(c):
 
 
 # -- vector heat method (issue 26, V2) ------------------------------------------------------------
+#: the tangent-vector rows run on the mesh with its non-manifold vertices split, as the
+#: fast-marching rows: both libraries refuse tangent spaces at ogre's three such vertices
+_SPLIT_NOTE = ("; on the mesh with its non-manifold vertices split (igl.split_nonmanifold, "
+               "untimed, as in the fast-marching rows)")
+
 o = op("vheat_transport", "vector heat: precompute + one transport query", "op", heavy=True,
        note="ddgkit.vector_heat_transport (robust=False, 'auto' backend cvxopt: the real 2n x 2n "
             "embedding of A + tL factorised once) against pp3d.MeshVectorHeatSolver(V, F) "
             "constructed and queried (its precompute is lazy: the query builds and factorises). "
             "pp3d's default use_intrinsic_delaunay=True and ddgkit robust=True shown for "
-            "reference")
+            "reference" + _SPLIT_NOTE)
 
 
 @impl(o, "ddgkit")
 def _(c):
+    V, F, src = c.manifold()
     f = ddg_fn("vector_heat_transport", "geodesics")
-    return lambda: f(c.V, c.F, c.source, 1.0 + 0j)
+    return lambda: f(V, F, src, 1.0 + 0j)
 
 
 @impl(o, "ddgkit", "ddgkit robust=True", reference_only=True)
 def _(c):
+    V, F, src = c.manifold()
     f = ddg_fn("vector_heat_transport", "geodesics")
-    return lambda: f(c.V, c.F, c.source, 1.0 + 0j, robust=True)
+    return lambda: f(V, F, src, 1.0 + 0j, robust=True)
 
 
 @impl(o, "potpourri3d")
 def _(c):
+    V, F, src = c.manifold()
     S = peer_fn("potpourri3d", "MeshVectorHeatSolver")
-    return lambda: S(c.V, c.F, use_intrinsic_delaunay=False).transport_tangent_vector(
-        c.source, [1.0, 0.0])
+    return lambda: S(V, F, use_intrinsic_delaunay=False).transport_tangent_vector(
+        src, [1.0, 0.0])
 
 
 @impl(o, "potpourri3d", "pp3d use_intrinsic_delaunay=True", reference_only=True)
 def _(c):
+    V, F, src = c.manifold()
     S = peer_fn("potpourri3d", "MeshVectorHeatSolver")
-    return lambda: S(c.V, c.F).transport_tangent_vector(c.source, [1.0, 0.0])
+    return lambda: S(V, F).transport_tangent_vector(src, [1.0, 0.0])
 
 
 # -- signed heat method (issue 28, G2) -------------------------------------------------------------
@@ -1641,77 +1650,86 @@ def _(c):
 o = op("vheat_logmap", "vector heat: precompute + one log map", "op", heavy=True,
        note="ddgkit.log_map (affine heat method, robust=False) against "
             "pp3d.MeshVectorHeatSolver(V, F).compute_log_map (strategy 'AffineLocal', its "
-            "default), both without intrinsic Delaunay")
+            "default), both without intrinsic Delaunay" + _SPLIT_NOTE)
 
 
 @impl(o, "ddgkit")
 def _(c):
+    V, F, src = c.manifold()
     f = ddg_fn("log_map", "geodesics")
-    return lambda: f(c.V, c.F, c.source)
+    return lambda: f(V, F, src)
 
 
 @impl(o, "potpourri3d")
 def _(c):
+    V, F, src = c.manifold()
     S = peer_fn("potpourri3d", "MeshVectorHeatSolver")
-    return lambda: S(c.V, c.F, use_intrinsic_delaunay=False).compute_log_map(c.source)
+    return lambda: S(V, F, use_intrinsic_delaunay=False).compute_log_map(src)
 
 
 o = op("vheat_query", "vector heat: one transport query (solver prebuilt)", "op", heavy=True,
-       note="after one warm-up query (pp3d factorises at its first query)")
+       note="after one warm-up query (pp3d factorises at its first query)" + _SPLIT_NOTE)
 
 
 @impl(o, "ddgkit")
 def _(c):
+    V, F, src = c.manifold()
     S = ddg_fn("VectorHeatSolver", "geodesics")
-    s = S(c.V, c.F)
-    s.transport(c.source, 1.0 + 0j)
-    return lambda: s.transport(c.source, 1.0 + 0j)
+    s = S(V, F)
+    s.transport(src, 1.0 + 0j)
+    return lambda: s.transport(src, 1.0 + 0j)
 
 
 @impl(o, "potpourri3d")
 def _(c):
+    V, F, src = c.manifold()
     S = peer_fn("potpourri3d", "MeshVectorHeatSolver")
-    s = S(c.V, c.F, use_intrinsic_delaunay=False)
-    s.transport_tangent_vector(c.source, [1.0, 0.0])
-    return lambda: s.transport_tangent_vector(c.source, [1.0, 0.0])
+    s = S(V, F, use_intrinsic_delaunay=False)
+    s.transport_tangent_vector(src, [1.0, 0.0])
+    return lambda: s.transport_tangent_vector(src, [1.0, 0.0])
 
 
 # -- geodesic tracing (issue 26, V3) ---------------------------------------------------------------
 def _trace_start(c: Ctx) -> tuple[int, np.ndarray, np.ndarray]:
     """A face of the source vertex, its centroid and an in-plane direction of a third of the
-    bounding-box diagonal (a path across a few hundred faces)."""
-    f = int(np.flatnonzero((c.F == c.source).any(axis=1))[0])
-    P = c.V[c.F[f]]
+    bounding-box diagonal (a path across a few hundred faces), on ``c.manifold()``."""
+    V, F, src = c.manifold()
+    f = int(np.flatnonzero((F == src).any(axis=1))[0])
+    P = V[F[f]]
     e = P[1] - P[0]
-    diag = float(np.linalg.norm(c.V.max(axis=0) - c.V.min(axis=0)))
+    diag = float(np.linalg.norm(V.max(axis=0) - V.min(axis=0)))
     return f, np.full(3, 1.0 / 3.0), e / np.linalg.norm(e) * diag / 3.0
 
 
 o = op("trace", "geodesic tracing: construct + one trace", "op",
        note="ddgkit.trace_geodesic(V, F, f, d, barycentric=b) against "
             "pp3d.GeodesicTracer(V, F).trace_geodesic_from_face(f, b, d); the path crosses "
-            "a few hundred faces, so the construction dominates")
+            "a few hundred faces, so the construction dominates" + _SPLIT_NOTE)
 
 
 @impl(o, "ddgkit")
 def _(c):
+    V, F, _ = c.manifold()
     f_, b, d = _trace_start(c)
     fn = ddg_fn("trace_geodesic", "geodesics")
-    return lambda: fn(c.V, c.F, f_, d, barycentric=b)
+    return lambda: fn(V, F, f_, d, barycentric=b)
 
 
 @impl(o, "potpourri3d")
 def _(c):
+    V, F, _ = c.manifold()
     f_, b, d = _trace_start(c)
     S = peer_fn("potpourri3d", "GeodesicTracer")
-    return lambda: S(c.V, c.F).trace_geodesic_from_face(f_, b, d)
+    return lambda: S(V, F).trace_geodesic_from_face(f_, b, d)
 
 
 # -- shortest paths by edge flips (issue 26, V4) ------------------------------------------------
 def _flip_target(c: Ctx) -> int:
-    """The vertex farthest along edges from the source (a path across the whole mesh)."""
+    """The vertex of ``c.manifold()`` farthest along edges from the source (a path across
+    the whole mesh)."""
     def build() -> int:
-        d = ddg_fn("dijkstra_distance", "geodesics")(c.V, c.F, c.source)
+        V, F, src = c.manifold()
+        d = ddg_fn("dijkstra_distance", "geodesics")(V, F, src)
         return int(np.argmax(np.where(np.isfinite(d), d, -1.0)))
     return c.cached("flip_target", build)
 
@@ -1719,21 +1737,23 @@ def _flip_target(c: Ctx) -> int:
 o = op("flipout", "FlipOut shortest path: construct + one path", "op",
        note="ddgkit.EdgeFlipGeodesicSolver(V, F).path(src, far) against "
             "pp3d.EdgeFlipGeodesicSolver(V, F).find_geodesic_path(src, far); far is the "
-            "vertex farthest from src along edges")
+            "vertex farthest from src along edges" + _SPLIT_NOTE)
 
 
 @impl(o, "ddgkit")
 def _(c):
+    V, F, src = c.manifold()
     t = _flip_target(c)
     S = ddg_fn("EdgeFlipGeodesicSolver", "geodesics")
-    return lambda: S(c.V, c.F).path(c.source, t)
+    return lambda: S(V, F).path(src, t)
 
 
 @impl(o, "potpourri3d")
 def _(c):
+    V, F, src = c.manifold()
     t = _flip_target(c)
     S = peer_fn("potpourri3d", "EdgeFlipGeodesicSolver")
-    return lambda: S(c.V, c.F).find_geodesic_path(c.source, t)
+    return lambda: S(V, F).find_geodesic_path(src, t)
 
 
 #: the timed call of every (op, implementation) whose label does not already say it, for the

@@ -1568,7 +1568,9 @@ o = op("vheat_transport", "vector heat: precompute + one transport query", "op",
        note="ddgkit.vector_heat_transport (robust=False, 'auto' backend cvxopt: the real 2n x 2n "
             "embedding of A + tL factorised once) against pp3d.MeshVectorHeatSolver(V, F) "
             "constructed and queried (its precompute is lazy: the query builds and factorises). "
-            "pp3d's default use_intrinsic_delaunay=True and ddgkit robust=True shown for "
+            "Both of pp3d's calls count and the ratio is against the faster (its default "
+            "use_intrinsic_delaunay=True was the faster on every mesh measured, and it runs on "
+            "ogre, where its plain cotan weights give NaN); ddgkit robust=True shown for "
             "reference" + _SPLIT_NOTE)
 
 
@@ -1594,7 +1596,7 @@ def _(c):
         src, [1.0, 0.0])
 
 
-@impl(o, "potpourri3d", "pp3d use_intrinsic_delaunay=True", reference_only=True)
+@impl(o, "potpourri3d", "pp3d use_intrinsic_delaunay=True")
 def _(c):
     V, F, src = c.manifold()
     S = peer_fn("potpourri3d", "MeshVectorHeatSolver")
@@ -1668,7 +1670,8 @@ def _(c):
 
 
 o = op("vheat_query", "vector heat: one transport query (solver prebuilt)", "op", heavy=True,
-       note="after one warm-up query (pp3d factorises at its first query)" + _SPLIT_NOTE)
+       note="after one warm-up query (pp3d factorises at its first query); both of pp3d's "
+            "calls count (the ratio is against the faster)" + _SPLIT_NOTE)
 
 
 @impl(o, "ddgkit")
@@ -1685,6 +1688,15 @@ def _(c):
     V, F, src = c.manifold()
     S = peer_fn("potpourri3d", "MeshVectorHeatSolver")
     s = S(V, F, use_intrinsic_delaunay=False)
+    s.transport_tangent_vector(src, [1.0, 0.0])
+    return lambda: s.transport_tangent_vector(src, [1.0, 0.0])
+
+
+@impl(o, "potpourri3d", "pp3d use_intrinsic_delaunay=True")
+def _(c):
+    V, F, src = c.manifold()
+    S = peer_fn("potpourri3d", "MeshVectorHeatSolver")
+    s = S(V, F)
     s.transport_tangent_vector(src, [1.0, 0.0])
     return lambda: s.transport_tangent_vector(src, [1.0, 0.0])
 
@@ -1843,7 +1855,10 @@ CALLS: dict[tuple[str, str], str] = {
                                     ".compute_distance([[(v, []) for v in chain]])",
     ("vheat_logmap", "potpourri3d"): "pp3d.MeshVectorHeatSolver(V, F, "
                                      "use_intrinsic_delaunay=False).compute_log_map(src)",
-    ("vheat_query", "potpourri3d"): "solver.transport_tangent_vector(src, [1, 0])",
+    ("vheat_query", "potpourri3d"): "solver.transport_tangent_vector(src, [1, 0]) (solver = "
+        "pp3d.MeshVectorHeatSolver(V, F, use_intrinsic_delaunay=False))",
+    ("vheat_query", "pp3d use_intrinsic_delaunay=True"):
+        "solver.transport_tangent_vector(src, [1, 0]) (solver = pp3d.MeshVectorHeatSolver(V, F))",
     ("trace", "potpourri3d"): "pp3d.GeodesicTracer(V, F).trace_geodesic_from_face(f, b, d)",
     ("flipout", "potpourri3d"): "pp3d.EdgeFlipGeodesicSolver(V, F).find_geodesic_path(src, far)",
     ("mcf", "igl+splu"): "3 x (igl.cotmatrix, igl.massmatrix, splu, solve)",

@@ -543,3 +543,89 @@ def test_check_finite_false_skips_only_the_finiteness_check(rng):
     assert np.isnan(s.solve(bad, check_finite=False)).any()  # the caller's choice, as scipy's
     with pytest.raises(ParameterError, match="rows"):  # the shape is checked either way
         s.solve(b[:-1], check_finite=False)
+
+
+# -- complex Hermitian matrices (the vector heat method's A + tL) ------------------------
+
+
+def _connection_system(sub=2, t=1e-2):
+    # A + tL on an icosphere: Hermitian positive definite, genuinely complex
+    V, F = ddg.icosphere(radius=1.0, subdivisions=sub)
+    L = ddg.connection_laplacian(V, F)
+    A = ddg.mass_matrix(V, F)
+    return sp.csr_array(A.astype(np.complex128) + t * L)
+
+
+def test_two_by_two_hermitian_by_hand():
+    # [[2, i], [-i, 2]]^-1 = [[2, -i], [i, 2]] / 3
+    H = sp.csr_array(np.array([[2.0, 1j], [-1j, 2.0]]))
+    for backend in BACKENDS:
+        x = SPDSolver(H, backend=backend).solve([1.0, 0.0])
+        np.testing.assert_allclose(x, [2 / 3, 1j / 3], rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_complex_hermitian_solves_match_dense(backend):
+    M = _connection_system()
+    assert np.abs(M.imag).max() > 1e-3  # a complex matrix, not a real one in disguise
+    rng = np.random.default_rng(4)
+    b = rng.standard_normal((M.shape[0], 3)) + 1j * rng.standard_normal((M.shape[0], 3))
+    ref = np.linalg.solve(M.toarray(), b)
+    s = SPDSolver(M, backend=backend)
+    x = s.solve(b)
+    assert x.dtype == np.complex128 and s.backend == backend
+    np.testing.assert_allclose(x, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    np.testing.assert_allclose(s.solve(b[:, 1], check_finite=False), ref[:, 1],
+                               rtol=0, atol=1e-12 * np.abs(ref).max())
+    # a real right-hand side is a complex one with zero imaginary part
+    np.testing.assert_allclose(s.solve(b.real), np.linalg.solve(M.toarray(), b.real),
+                               rtol=0, atol=1e-12 * np.abs(ref).max())
+
+
+def test_complex_auto_takes_cvxopt_and_pickles():
+    import pickle
+
+    M = _connection_system()
+    s = SPDSolver(M)
+    assert s.backend == "cvxopt"
+    b = np.exp(1j * np.arange(M.shape[0]))
+    s2 = pickle.loads(pickle.dumps(s))
+    np.testing.assert_array_equal(s2.solve(b), s.solve(b))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_complex_indefinite_is_refused(backend):
+    # eigenvalues 1 +- 2 of [[1, 2i], [-2i, 1]]
+    H = sp.csr_array(np.array([[1.0, 2j], [-2j, 1.0]]))
+    with pytest.raises(DDGError, match="not positive definite|indefinite|singular"):
+        SPDSolver(H, backend=backend)
+
+
+def test_complex_errors_name_the_problem():
+    with pytest.raises(ParameterError, match="not Hermitian"):
+        SPDSolver(sp.csr_array(np.array([[1.0, 0.5j], [0.5j, 1.0]])))
+    with pytest.raises(ParameterError, match="needs a real matrix"):
+        SPDSolver(sp.csr_array(np.array([[1.0, 0.5j], [-0.5j, 1.0]])), nullspace="constant")
+    s = SPDSolver(sp.csr_array(np.array([[1.0, 0.5j], [-0.5j, 1.0]])))
+    with pytest.raises(ParameterError, match="row 1 is not finite"):
+        s.solve([1.0, np.nan * 1j])
+    with pytest.raises(ParameterError, match="2 rows"):
+        s.solve([1.0, 2.0, 3.0])
+    with pytest.raises(ParameterError, match="numbers"):
+        s.solve(["a", "b"])
+    assert SPDSolver(sp.csr_array((0, 0), dtype=np.complex128)).solve(np.zeros(0)).dtype == (
+        np.complex128)
+
+
+def test_real_embedding_solves_the_same_system():
+    M = _connection_system(sub=1)
+    R = ddg.real_embedding(M)
+    n = M.shape[0]
+    assert R.shape == (2 * n, 2 * n) and abs(R - R.T).max() == 0
+    b = np.exp(0.3j * np.arange(n))
+    rb = np.empty(2 * n)
+    rb[0::2], rb[1::2] = b.real, b.imag
+    y = np.linalg.solve(R.toarray(), rb)
+    x = np.linalg.solve(M.toarray(), b)
+    np.testing.assert_allclose(y[0::2] + 1j * y[1::2], x, rtol=0, atol=1e-13)
+    assert np.linalg.eigvalsh(R.toarray()).min() > 0

@@ -365,6 +365,7 @@ from .solvers import (  # noqa: F401
     SPDSolver,
     cholmod_available,
     choose_backend,
+    real_embedding,
 )
 from .spectral import (  # noqa: F401
     Eigenpairs,
@@ -608,6 +609,7 @@ __all__ = [
     "DirichletSPDSolver",
     "cholmod_available",
     "choose_backend",
+    "real_embedding",
     # backward_euler
     "BackwardEulerStepper",
     # smoothing

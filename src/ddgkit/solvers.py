@@ -37,6 +37,15 @@ dissection and minimum degree give factors of ``O(n log n)`` entries, a
 factorisation of ``O(n^1.5)`` operations and a solve of ``O(n log n)`` per
 right-hand side. Measured times are in ``benchmarks/README.md``.
 
+Complex Hermitian positive-definite matrices (the vector heat method's
+``A + tL``, ``L`` the connection Laplacian) are factorised as they are by
+``"cvxopt"`` (CHOLMOD's complex ``L L^H``) and ``"superlu"`` (complex LU);
+cholespy is real only, so ``"cholmod"`` factorises the real symmetric
+``(2n, 2n)`` form of the matrix (each entry ``a + ib`` the block
+``[[a, -b], [b, a]]``), which has twice the unknowns and four times the
+entries: its solves read about twice the memory of a complex factor's.
+``"auto"`` takes ``"cvxopt"`` for a complex matrix.
+
 Singular and indefinite matrices are detected: SuperLU's pivots (the
 diagonal of ``U``) must all be positive and not negligible against the
 largest; CHOLMOD refuses a non-positive pivot itself, and a singular matrix
@@ -77,6 +86,7 @@ __all__ = [
     "DirichletSPDSolver",
     "cholmod_available",
     "choose_backend",
+    "real_embedding",
     "FEW_SOLVES",
     "Backend",
     "NullSpace",
@@ -186,12 +196,18 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 
 
 def _as_square_symmetric(M: Any, name: str, symmetry_rtol: float) -> sp.csr_array:
-    """Validate a sparse (or dense) square symmetric finite matrix -> csr_array."""
+    """Validate a sparse (or dense) square symmetric (complex: Hermitian) finite matrix.
+
+    Returns a canonical csr_array of float64, or of complex128 when ``M`` is complex.
+    """
     if sp.issparse(M):
-        S = sp.csr_array(M, dtype=np.float64)
+        cplx = np.issubdtype(M.dtype, np.complexfloating)
+        S = sp.csr_array(M, dtype=np.complex128 if cplx else np.float64)
     else:
         try:
-            a = np.asarray(M, dtype=np.float64)
+            a = np.asarray(M)
+            cplx = np.iscomplexobj(a)
+            a = np.asarray(a, dtype=np.complex128 if cplx else np.float64)
         except (TypeError, ValueError):
             raise ParameterError(
                 f"`{name}` must be a square sparse or dense matrix of numbers", parameter=name
@@ -209,11 +225,12 @@ def _as_square_symmetric(M: Any, name: str, symmetry_rtol: float) -> sp.csr_arra
         raise ParameterError(f"`{name}` row {r} holds a non-finite entry", parameter=name, index=r)
     if S.nnz and np.isfinite(symmetry_rtol):  # an infinite tolerance skips the check
         big = float(abs(S).max())
-        asym = S - S.T
+        asym = S - (S.T.conj() if cplx else S.T)
         err = float(abs(asym).max()) if asym.nnz else 0.0
         if err > symmetry_rtol * big:
+            what, mt = ("Hermitian", "M^H") if cplx else ("symmetric", "M.T")
             raise ParameterError(
-                f"`{name}` is not symmetric: max |M - M.T| = {err:.3g} is more than "
+                f"`{name}` is not {what}: max |M - {mt}| = {err:.3g} is more than "
                 f"{symmetry_rtol:g} x max |M| = {big:.3g}",
                 parameter=name,
             )
@@ -272,14 +289,86 @@ def _lower_csc(M: sp.csr_array) -> tuple[IndexArray, IndexArray, FloatArray]:
     """``(indptr, indices, data)`` (int32, int32, float64) of the lower triangle of ``M`` as CSC.
 
     ``M`` is symmetric CSR with sorted indices: its upper triangle, read as
-    CSC, is the lower one (no transpose needed).
+    CSC, is the lower one (no transpose needed). For a Hermitian ``M`` the
+    upper triangle read as CSC is the conjugate of the lower one, so the
+    data are conjugated (complex128).
     """
     n = M.shape[0]
     rows = np.repeat(np.arange(n, dtype=np.int64), np.diff(M.indptr))
     keep = M.indices >= rows
     ip = np.zeros(n + 1, dtype=np.int32)
     np.cumsum(np.bincount(rows[keep], minlength=n), out=ip[1:])
-    return ip, M.indices[keep].astype(np.int32), np.ascontiguousarray(M.data[keep])
+    data = M.data[keep]
+    if np.iscomplexobj(data):
+        data = np.conj(data)
+    return ip, M.indices[keep].astype(np.int32), np.ascontiguousarray(data)
+
+
+def real_embedding(M: Any) -> sp.csr_array:
+    r"""The real symmetric ``(2n, 2n)`` form of a Hermitian ``M``, unknowns interleaved.
+
+    With :math:`x = u + iv`, :math:`Mx = b` is the real system
+    :math:`\hat M \hat x = \hat b` for :math:`\hat x = (u_0, v_0, u_1, v_1, ...)`:
+    row ``2i`` is the real part and ``2i + 1`` the imaginary part of equation
+    ``i``, and entry ``a + ib`` of ``M`` becomes the block ``[[a, -b], [b, a]]``.
+    ``M`` Hermitian positive definite makes :math:`\hat M` symmetric positive
+    definite (each eigenvalue twice). The form for constraints on the real
+    or imaginary part of an unknown alone (fix unknown ``2i + 1``), and what
+    ``backend="cholmod"`` factorises for a complex :class:`SPDSolver`. Built
+    directly in CSR (row ``i`` of ``M`` gives rows ``2i`` and ``2i + 1``, its
+    column order kept), O(nnz).
+
+    Parameters
+    ----------
+    M : (n, n) sparse matrix or array_like of complex
+        Hermitian (checked as :class:`SPDSolver` checks, to 1e-10 of the
+        largest entry); a real symmetric ``M`` is taken as complex.
+
+    Returns
+    -------
+    (2n, 2n) scipy.sparse.csr_array of float64
+
+    Raises
+    ------
+    ParameterError
+        If ``M`` is not square, not finite or not Hermitian.
+
+    Examples
+    --------
+    >>> import numpy as np, scipy.sparse as sp
+    >>> real_embedding(sp.csr_array(np.array([[2.0, 1j], [-1j, 3.0]]))).toarray().tolist()
+    [[2.0, 0.0, 0.0, -1.0], [0.0, 2.0, 1.0, 0.0], [0.0, 1.0, 3.0, 0.0], [-1.0, 0.0, 0.0, 3.0]]
+    """
+    S = _as_square_symmetric(M, "M", 1e-10)
+    return real_embedding_unchecked(S)
+
+
+def real_embedding_unchecked(M: sp.csr_array) -> sp.csr_array:
+    """:func:`real_embedding` of a Hermitian csr_array (not checked)."""
+    n = M.shape[0]
+    M = sp.csr_array(M)
+    M.sort_indices()
+    p = M.indptr.astype(np.int64)
+    cnt = np.diff(p)
+    row = np.repeat(np.arange(n, dtype=np.int64), cnt)
+    k = np.arange(M.nnz, dtype=np.int64)
+    base = 4 * p[row] + 2 * (k - p[row])
+    second = base + 2 * cnt[row]  # row 2i + 1 follows row 2i's 2 cnt entries
+    nnz = 4 * M.nnz
+    it = np.int32 if max(nnz, 2 * n) < 2**31 - 1 else np.int64
+    indices = np.empty(nnz, dtype=it)
+    data = np.empty(nnz)
+    j2 = 2 * M.indices.astype(np.int64)
+    a, b = M.data.real, M.data.imag
+    for pos, col, val in ((base, j2, a), (base + 1, j2 + 1, -b),
+                          (second, j2, b), (second + 1, j2 + 1, a)):
+        indices[pos] = col
+        data[pos] = val
+    indptr = np.empty(2 * n + 1, dtype=it)
+    indptr[0] = 0
+    indptr[1::2] = 4 * p[:-1] + 2 * cnt
+    indptr[2::2] = 4 * p[1:]
+    return sp.csr_array((data, indices, indptr), shape=(2 * n, 2 * n))
 
 
 class _Factor:
@@ -287,7 +376,9 @@ class _Factor:
 
     ``ordering``: a fill-reducing elimination order to use (``"cvxopt"``,
     ``"superlu"``; ignored by ``"cholmod"``). ``probe``: solve once with a
-    random right-hand side to catch a singular matrix CHOLMOD accepted.
+    random right-hand side to catch a singular matrix CHOLMOD accepted. A
+    complex (Hermitian) ``M`` is factorised as it is, except by
+    ``"cholmod"``, which factorises its real embedding (:func:`real_embedding`).
     """
 
     def __init__(
@@ -295,14 +386,16 @@ class _Factor:
     ) -> None:
         self.n = M.shape[0]
         self.backend = backend
+        self.complex = np.iscomplexobj(M.data)
         self.ordering: IndexArray | None = None
         if self.n == 0:  # an empty system (a mesh without vertices): nothing to factorise
             self.ordering = None if backend == "cholmod" else np.zeros(0, dtype=np.int64)
             return
         if backend == "cholmod":
-            ip, ix, data = _lower_csc(M)
+            K = real_embedding_unchecked(M) if self.complex else M
+            ip, ix, data = _lower_csc(K)
             try:
-                self._chol = CholeskySolverD(self.n, ip, ix, data, MatrixType.CSC)
+                self._chol = CholeskySolverD(K.shape[0], ip, ix, data, MatrixType.CSC)
             except (ValueError, RuntimeError) as exc:
                 raise DDGError(
                     f"the matrix is not positive definite (CHOLMOD: {exc}); {_SINGULAR_HINT}"
@@ -328,7 +421,7 @@ class _Factor:
             )
         except RuntimeError as exc:  # "Factor is exactly singular"
             raise DDGError(f"the matrix is singular ({exc}); {_SINGULAR_HINT}") from None
-        d = lu.U.diagonal()
+        d = lu.U.diagonal().real  # a Hermitian matrix's pivots are real (up to rounding)
         big = float(np.max(np.abs(d)))
         piv = d[lu.perm_c]  # the pivot of row r of Mc is at position perm_c[r]
         bad = (piv <= _PIVOT_RTOL * big) | ~np.isfinite(piv)
@@ -359,7 +452,7 @@ class _Factor:
             (self.n, self.n),
         )
         if ordering is None:
-            p = cvxopt.amd.order(X, uplo="L")
+            p = cvxopt.amd.order(X, uplo="L")  # the pattern's order (complex entries too)
             order = np.array(p, dtype=np.int64).ravel()
         else:
             order = np.asarray(ordering, dtype=np.int64)
@@ -401,7 +494,7 @@ class _Factor:
         rng = np.random.default_rng(0)
         # b = D^(1/2) z for the diagonal D of M: then D^(1/2) x solves the Jacobi-scaled
         # system (unit diagonal) for z, whose growth is measured below
-        sd = np.sqrt(np.maximum(M.diagonal(), np.finfo(np.float64).tiny))
+        sd = np.sqrt(np.maximum(M.diagonal().real, np.finfo(np.float64).tiny))
         z = rng.standard_normal(self.n)
         b = sd * z
         x = self.solve(b)
@@ -430,25 +523,52 @@ class _Factor:
                 "Laplacian W on a closed mesh needs nullspace='constant' or pinned vertices"
             )
 
-    def solve(self, b: FloatArray) -> FloatArray:
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        """``M^-1 b`` (float64, or complex128 for a complex ``M``)."""
+        dt = np.complex128 if self.complex else np.float64
         if self.n == 0:
-            return np.zeros(np.shape(b))
+            return np.zeros(np.shape(b), dtype=dt)
         if self.backend == "cholmod":
+            if self.complex:  # the real embedding: rows 2i, 2i + 1 = real, imaginary part
+                cols = np.reshape(b, (self.n, -1))
+                rb = np.empty((2 * self.n, cols.shape[1]))
+                rb[0::2], rb[1::2] = cols.real, cols.imag
+                rx = np.empty_like(rb)
+                self._chol.solve(rb, rx)
+                return (rx[0::2] + 1j * rx[1::2]).reshape(np.shape(b))
             bb = np.ascontiguousarray(b, dtype=np.float64)
             x = np.empty_like(bb)
             self._chol.solve(bb, x)
             return x
         if self.backend == "cvxopt":
-            B = cvxopt.matrix(np.asfortranarray(np.reshape(b, (self.n, -1)), dtype=np.float64))
+            B = cvxopt.matrix(np.asfortranarray(np.reshape(b, (self.n, -1)), dtype=dt))
             with _cvxopt_cholmod() as cm:
                 cm.solve(self._cvx, B)
-            return np.array(B, dtype=np.float64, order="C").reshape(b.shape)
+            return np.array(B, dtype=dt, order="C").reshape(np.shape(b))
         if self._permuted:
             q = self.ordering
-            x = np.empty_like(b)
-            x[q] = self._lu.solve(np.ascontiguousarray(b[q]))
+            x = np.empty_like(b, dtype=np.result_type(b, dt))
+            x[q] = self._lu.solve(np.ascontiguousarray(b[q], dtype=x.dtype))
             return x
-        return self._lu.solve(np.ascontiguousarray(b))
+        return self._lu.solve(np.ascontiguousarray(b, dtype=np.result_type(b, dt)))
+
+
+def _complex_rhs(b: ArrayLike, n: int, check_finite: bool) -> np.ndarray:
+    """``b`` as a C-contiguous complex128 (n,) or (n, k) array; errors name the row."""
+    try:
+        bb = np.ascontiguousarray(b, dtype=np.complex128)
+    except (TypeError, ValueError):
+        raise ParameterError("`b` must be an array of numbers", parameter="b") from None
+    if bb.ndim not in (1, 2) or bb.shape[0] != n:
+        raise ParameterError(
+            f"`b` must have {n} rows (one per unknown), got shape {bb.shape}", parameter="b"
+        )
+    if check_finite:
+        fin = np.isfinite(bb) if bb.ndim == 1 else np.isfinite(bb).all(axis=1)
+        if not fin.all():
+            r = int(np.flatnonzero(~fin)[0])
+            raise ParameterError(f"`b` at row {r} is not finite", parameter="b", index=r)
+    return bb
 
 
 def _as_ordering(ordering: ArrayLike | None, n: int) -> IndexArray | None:
@@ -485,11 +605,13 @@ class SPDSolver:
 
     Parameters
     ----------
-    M : (n, n) sparse matrix or array_like of float
+    M : (n, n) sparse matrix or array_like of float or complex
         Symmetric; positive definite, or positive semi-definite with exactly
         the component-wise constants as null space when
-        ``nullspace="constant"``. ``n = 0`` (the operator of a mesh without
-        vertices) is allowed: every solve returns an empty array.
+        ``nullspace="constant"``. A complex ``M`` must be Hermitian positive
+        definite (``nullspace="none"``); its solves are complex. ``n = 0``
+        (the operator of a mesh without vertices) is allowed: every solve
+        returns an empty array.
     nullspace : {"none", "constant"}
         ``"constant"`` pins one vertex (the lowest index) of every connected
         component of ``M``'s sparsity graph to zero, factorises the reduced
@@ -501,7 +623,8 @@ class SPDSolver:
     backend : {"auto", "superlu", "cholmod", "cvxopt"}
         Factorisation library (see the module notes). ``"auto"`` takes
         ``"cholmod"`` (cholespy: the fastest solves), or ``"cvxopt"`` (the
-        fastest factorisation) with ``few_solves=True``.
+        fastest factorisation) with ``few_solves=True`` or a complex ``M``
+        (cholespy is real only and would factorise its real embedding).
     ordering : (n,) array_like of int, optional
         A fill-reducing elimination order to reuse, for instance
         ``other.ordering`` of a solver of a matrix with the same sparsity
@@ -543,9 +666,10 @@ class SPDSolver:
     Raises
     ------
     ParameterError
-        If ``M`` is not square, not finite, or not symmetric; on an unknown
-        option; if ``nullspace="constant"`` but ``M``'s rows do not sum to
-        zero; or if ``ordering`` is not a permutation.
+        If ``M`` is not square, not finite, or not symmetric (complex: not
+        Hermitian); on an unknown option; if ``nullspace="constant"`` but
+        ``M``'s rows do not sum to zero or ``M`` is complex; or if
+        ``ordering`` is not a permutation.
     DDGError
         If the factorisation meets a zero or negative pivot (``M`` singular
         or indefinite); the message suggests the remedy.
@@ -580,6 +704,13 @@ class SPDSolver:
     >>> x = SPDSolver(L, nullspace="constant").solve(np.array([1.0, 0, -1]))
     >>> np.round(x, 12).tolist()
     [1.0, 0.0, -1.0]
+
+    A Hermitian positive-definite matrix gives complex solutions:
+
+    >>> H = sp.csr_array(np.array([[2.0, 1j], [-1j, 2.0]]))
+    >>> s = SPDSolver(H)
+    >>> s.backend, np.round(s.solve([1.0, 1j]), 12).tolist()
+    ('cvxopt', [(1+0j), 1j])
     """
 
     def __init__(
@@ -595,8 +726,14 @@ class SPDSolver:
         probe: bool = True,
     ) -> None:
         as_option(nullspace, _NULLSPACES, "nullspace")
-        used = choose_backend(backend, few_solves)
         S = _as_square_symmetric(M, "M", symmetry_rtol)
+        self._complex = np.iscomplexobj(S.data)
+        used = choose_backend(backend, few_solves or self._complex)
+        if self._complex and nullspace != "none":
+            raise ParameterError(
+                "nullspace='constant' needs a real matrix `M` (got a complex one)",
+                parameter="nullspace",
+            )
         n = S.shape[0]
         q = _as_ordering(ordering, n)
         self._nullspace = nullspace
@@ -709,12 +846,12 @@ class SPDSolver:
         return f"SPDSolver(n={self._n}, backend={self._backend!r}, nullspace={self._nullspace!r})"
 
     # queries ---------------------------------------------------------------
-    def solve(self, b: ArrayLike, *, check_finite: bool = True) -> FloatArray:
+    def solve(self, b: ArrayLike, *, check_finite: bool = True) -> np.ndarray:
         r"""Solution ``x`` of ``M x = b`` for one or several right-hand sides.
 
         Parameters
         ----------
-        b : (n,) or (n, k) array_like of float
+        b : (n,) or (n, k) array_like of float (complex for a complex ``M``)
             Right-hand side(s), one column per system.
         check_finite : bool
             Check ``b`` for non-finite entries (a copy and a pass, O(n k)).
@@ -724,7 +861,7 @@ class SPDSolver:
 
         Returns
         -------
-        x : (n,) or (n, k) numpy.ndarray of float64
+        x : (n,) or (n, k) numpy.ndarray of float64 (complex128 for a complex ``M``)
             Same shape as ``b``. With ``nullspace="constant"``: the solution of
             the projected system with zero weighted mean on each component.
 
@@ -740,6 +877,8 @@ class SPDSolver:
         >>> np.round(x, 12).tolist()
         [[1.0, 2.0], [3.0, 4.0]]
         """
+        if self._complex:
+            return self._factor.solve(_complex_rhs(b, self._n, check_finite))
         if check_finite:
             return self._solve(as_vertex_values(b, self._n, name="b"))
         bb = np.ascontiguousarray(b, dtype=np.float64)

@@ -49,8 +49,13 @@ from ..mesh.edges import edge_topology_unchecked
 from ..mesh.topology import connected_components_unchecked
 from ..operators.connection import connection_matrix, connection_operators
 from ..operators.fem import hat_gradients_intrinsic
-from ..solvers import Backend, DirichletSPDSolver, SPDSolver, choose_backend
-from .vector_heat import _interleaved_order, _real_embedding
+from ..solvers import (
+    Backend,
+    DirichletSPDSolver,
+    SPDSolver,
+    choose_backend,
+    real_embedding_unchecked,
+)
 
 __all__ = ["SignedHeatSolver", "signed_heat_distance", "LevelSetConstraint"]
 
@@ -599,15 +604,9 @@ class SignedHeatSolver:
     def _vector_solve(self, b: np.ndarray) -> np.ndarray:
         """``(A + tL)^{-1} b`` for complex ``b`` (n,)."""
         if self._vec is None:
-            order = (_interleaved_order(self._ops.W) if self._backend != "cholmod"
-                     else None)
-            self._vec = SPDSolver(_real_embedding(self._vector_matrix()),
-                                  symmetry_rtol=np.inf, backend=self._backend,
-                                  ordering=order)
-        rb = np.empty(2 * self._nc)
-        rb[0::2], rb[1::2] = b.real, b.imag
-        x = self._vec.solve(rb, check_finite=False)
-        return x[0::2] + 1j * x[1::2]
+            self._vec = SPDSolver(self._vector_matrix(), symmetry_rtol=np.inf,
+                                  backend=self._backend)
+        return self._vec.solve(b, check_finite=False)
 
     def _scalar_solve(self, b: FloatArray) -> FloatArray:
         """``(A + tW)^{-1} b`` (factorised at the first query with points)."""
@@ -624,8 +623,9 @@ class SignedHeatSolver:
         D = sp.diags_array(u)
         M = sp.csr_array(D.conj() @ self._vector_matrix() @ D)
         # in the turned bases the constraint is Im Y_v = 0: unknown 2v + 1 fixed at 0
-        solver = DirichletSPDSolver(_real_embedding(M), 2 * verts + 1, symmetry_rtol=np.inf,
-                                    backend=self._backend, few_solves=True)
+        solver = DirichletSPDSolver(real_embedding_unchecked(M), 2 * verts + 1,
+                                    symmetry_rtol=np.inf, backend=self._backend,
+                                    few_solves=True)
         bb = np.conj(u) * b
         rb = np.empty(2 * self._nc)
         rb[0::2], rb[1::2] = bb.real, bb.imag

@@ -102,57 +102,6 @@ def source_vectors(vectors: ArrayLike, src: IndexArray, item: str = "vertex") ->
     return a, three
 
 
-def _real_embedding(M: sp.csr_array) -> sp.csr_array:
-    """The real symmetric ``(2n, 2n)`` form of a Hermitian ``M``, unknowns interleaved.
-
-    Row ``2i`` is the real part and ``2i + 1`` the imaginary part of equation
-    ``i``: the block of entry ``a + ib`` is ``[[a, -b], [b, a]]``. Built
-    directly in CSR (row ``i`` of ``M`` gives rows ``2i`` and ``2i + 1``, its
-    column order kept), O(nnz).
-    """
-    n = M.shape[0]
-    M = sp.csr_array(M)
-    M.sort_indices()
-    p = M.indptr.astype(np.int64)
-    cnt = np.diff(p)
-    row = np.repeat(np.arange(n, dtype=np.int64), cnt)
-    k = np.arange(M.nnz, dtype=np.int64)
-    base = 4 * p[row] + 2 * (k - p[row])
-    second = base + 2 * cnt[row]  # row 2i + 1 follows row 2i's 2 cnt entries
-    nnz = 4 * M.nnz
-    it = np.int32 if max(nnz, 2 * n) < 2**31 - 1 else np.int64
-    indices = np.empty(nnz, dtype=it)
-    data = np.empty(nnz)
-    j2 = 2 * M.indices.astype(np.int64)
-    a, b = M.data.real, M.data.imag
-    for pos, col, val in ((base, j2, a), (base + 1, j2 + 1, -b),
-                          (second, j2, b), (second + 1, j2 + 1, a)):
-        indices[pos] = col
-        data[pos] = val
-    indptr = np.empty(2 * n + 1, dtype=it)
-    indptr[0] = 0
-    indptr[1::2] = 4 * p[:-1] + 2 * cnt
-    indptr[2::2] = 4 * p[1:]
-    return sp.csr_array((data, indices, indptr), shape=(2 * n, 2 * n))
-
-
-def _interleaved_order(P: sp.csr_array) -> IndexArray:
-    """A fill-reducing order of the interleaved real embedding of a pattern ``P`` (n, n).
-
-    cvxopt's AMD order of ``P``, each index ``i`` expanded to ``2i, 2i + 1``.
-    """
-    import cvxopt
-    import cvxopt.amd
-
-    C = sp.tril(P, format="coo")
-    X = cvxopt.spmatrix(
-        1.0, cvxopt.matrix(C.row.astype(np.int64)), cvxopt.matrix(C.col.astype(np.int64)),
-        P.shape,
-    )
-    q = np.array(cvxopt.amd.order(X, uplo="L"), dtype=np.int64).ravel()
-    return np.stack([2 * q, 2 * q + 1], axis=1).ravel()
-
-
 class HeatLevels:
     """Heat flows by level, factorised at first use, and the fallback between them (not user API).
 
@@ -219,10 +168,6 @@ class HeatLevels:
         if level not in self._vec:
             A, W, L = self._heat_operators()
             M = sp.csr_array(A.astype(np.complex128) + tu * L)
-            # W has the pattern of L: its (n, n) AMD order, interleaved, orders the
-            # embedding (the backends that take an order; AMD of the 2n system is slower)
-            order = (_interleaved_order(W) if self._backend != "cholmod" and self._n
-                     else None)
             # Gershgorin: |L_ij| = |W_ij| and L_ii = W_ii, so the eigenvalues of A + tL
             # lie in [min(A_ii + t(W_ii - R_i)), max(A_ii + t(W_ii + R_i))], R_i the
             # off-diagonal absolute row sum; bounded away from 0: no test solve needed
@@ -232,14 +177,10 @@ class HeatLevels:
             lo = float((a + tu * (dW - R)).min()) if a.size else 0.0
             hi = float((a + tu * (dW + R)).max()) if a.size else 0.0
             bounded = lo > 0 and hi <= 1e12 * lo
-            self._vec[level] = SPDSolver(_real_embedding(M), symmetry_rtol=np.inf,
-                                         backend=self._backend, ordering=order,
+            # complex Hermitian: factorised as it is (cvxopt, superlu; cholmod: real embedding)
+            self._vec[level] = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend,
                                          probe=not bounded)
-        cols = b.reshape(self._n, -1)
-        rb = np.empty((2 * self._n, cols.shape[1]))
-        rb[0::2], rb[1::2] = cols.real, cols.imag
-        x = self._vec[level].solve(rb, check_finite=False)
-        return (x[0::2] + 1j * x[1::2]).reshape(b.shape)
+        return self._vec[level].solve(b, check_finite=False)
 
     def _scalar_solve(self, b: FloatArray, level: int = 0) -> FloatArray:
         """``(A + t_k W)^{-1} b`` for real ``b`` (n,) or (n, k)."""

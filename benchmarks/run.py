@@ -1565,8 +1565,8 @@ _SPLIT_NOTE = ("; on the mesh with its non-manifold vertices split (igl.split_no
                "untimed, as in the fast-marching rows)")
 
 o = op("vheat_transport", "vector heat: precompute + one transport query", "op", heavy=True,
-       note="ddgkit.vector_heat_transport (robust=False, 'auto' backend cvxopt: the real 2n x 2n "
-            "embedding of A + tL factorised once) against pp3d.MeshVectorHeatSolver(V, F) "
+       note="ddgkit.vector_heat_transport (robust=False, 'auto' backend cvxopt: the complex "
+            "A + tL factorised once) against pp3d.MeshVectorHeatSolver(V, F) "
             "constructed and queried (its precompute is lazy: the query builds and factorises). "
             "Both of pp3d's calls count and the ratio is against the faster (its default "
             "use_intrinsic_delaunay=True was the faster on every mesh measured, and it runs on "

@@ -395,7 +395,7 @@ class SignedHeatSolver:
     Vertex vectors: Feng and Crane (and geometry-central) put the vectors on
     edge midpoints (Crouzeix-Raviart); ddgkit keeps them on vertices, with
     the connection Laplacian the vector heat method uses, so the vector
-    system has ``2n`` real unknowns instead of ``2e ~ 6n``.
+    system has ``n`` complex unknowns instead of ``e ~ 3n``.
 
     Pieces without a source get ``+inf``. Where the diffused field underflows
     float64 (about a thousand edge rings from every source) its direction is
@@ -464,7 +464,7 @@ class SignedHeatSolver:
     right follow each sheet's own face orientation: on faces reversed against
     their neighbours the sign is the other way round.
 
-    Cost: factorisation of the ``2n`` real form of ``A + tL`` (once) and of
+    Cost: factorisation of the complex ``A + tL`` (once) and of
     an ``n``-unknown Poisson matrix (once, or per source set), each
     ``O(n^1.5)`` on surface meshes; a query is then O(n) work and two
     ``O(n log n)`` solves.

@@ -347,9 +347,10 @@ class VectorHeatSolver(HeatLevels):
         ``"heat_distance"`` log map uses the robust heat method.
     backend : {"auto", "superlu", "cholmod", "cvxopt"}
         Factorisation backend (:mod:`ddgkit.solvers`); ``"auto"`` is
-        ``"cvxopt"``, as for :class:`HeatMethodDistanceSolver`: its
-        factorisation of the ``2n`` system is several times faster than
-        cholespy's (nefertiti, 100k faces), and each query is one or two solves.
+        ``"cvxopt"``, as for :class:`HeatMethodDistanceSolver`: it factorises
+        the complex ``A + tL`` as it is (cholespy is real only and would take
+        its ``2n x 2n`` real form), several times faster than cholespy, and
+        each query is one or two solves.
 
     Attributes
     ----------
@@ -384,10 +385,10 @@ class VectorHeatSolver(HeatLevels):
 
     Notes
     -----
-    The complex system is solved as the real symmetric positive definite
-    ``2n x 2n`` system ``[[Re M, -Im M], [Im M, Re M]]`` (the unknowns of each
-    vertex interleaved), factorised once with :class:`ddgkit.solvers.SPDSolver`,
-    which takes real matrices only. Each system is factorised at its first
+    The complex Hermitian positive definite system is factorised by
+    :class:`ddgkit.solvers.SPDSolver` as it is (CHOLMOD's complex
+    ``L L^H``), which reads half the memory per solve of its real ``2n x 2n``
+    form (:func:`ddgkit.solvers.real_embedding`). Each system is factorised at its first
     use (transport and log map need ``A + tL``; extension and transport from
     several sources ``A + tW``; the log map the heat method's two), then kept.
 

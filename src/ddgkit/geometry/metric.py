@@ -287,6 +287,24 @@ def _needs_mending(l: FloatArray) -> BoolArray:
     return bad
 
 
+def _near_edges(F: IndexArray, n: int, bad: BoolArray) -> tuple[IndexArray, IndexArray, int]:
+    """The faces that can share an edge with a ``bad`` face, and local ids of their sides.
+
+    Returns ``(faces, FE, n_edges)``, ``FE[i, k]`` the side opposite corner ``k``
+    of ``faces[i]``. A face sharing an edge with a bad face has two corners among the bad faces'
+    vertices, so only those faces are looked at: O(m) for that mask, then a sort of
+    their sides' vertex pairs, instead of the whole mesh's edge table.
+    """
+    mark = np.zeros(n, dtype=bool)
+    mark[F[bad].ravel()] = True
+    faces = np.flatnonzero(mark[F].sum(axis=1) >= 2)
+    G = F[faces]
+    a, b = G[:, NEXT], G[:, PREV]  # the ends of the side opposite each corner
+    keys = np.minimum(a, b) * np.int64(n) + np.maximum(a, b)
+    uniq, inverse = np.unique(keys.ravel(), return_inverse=True)
+    return faces, inverse.reshape(-1, 3), int(uniq.size)
+
+
 def _cluster_increments(
     FE: IndexArray, n_edges: int, bad: BoolArray, inc: FloatArray, fallback: float
 ) -> FloatArray:
@@ -334,29 +352,34 @@ def mollify_unchecked(
     lengths : (m, 3) numpy.ndarray of float64
         ``l`` itself when no face needs mending, else a mended copy.
     delta : float
-        The largest increment given to an edge (0.0: nothing changed). O(m)
-        per round when some face needs mending, one O(m) pass otherwise.
+        The largest increment given to an edge (0.0: nothing changed). One
+        O(m) pass, plus per round O(m) for a vertex mask and a sort of the
+        sides of the faces next to the mended ones.
     """
     bad = _needs_mending(l)
     if not bad.any():
         return l, 0.0
-    FE = edge_topology_unchecked(F, n).FE
-    n_edges = int(FE.max()) + 1
-    inc = _face_increments(l, factor)
     # a cluster of zero-size faces has no scale of its own: the mesh's mean length
     # (zero for a mesh collapsed to a point, which stays as it is)
     fallback = factor * float(np.mean(l))
     for _ in range(_MEND_ROUNDS):
-        d = _cluster_increments(FE, n_edges, bad, inc, fallback)
+        faces, FE, n_edges = _near_edges(F, n, bad)
+        lf = l[faces]
+        inc = _face_increments(lf, factor)
+        d = _cluster_increments(FE, n_edges, bad[faces], inc, fallback)
         dl = d[FE]
-        lm = l + dl
-        touched = np.flatnonzero((dl > 0).any(axis=1) & ~bad)
-        spoiled = touched[_needs_mending(lm[touched])]
+        lmf = lf + dl
+        touched = np.flatnonzero((dl > 0).any(axis=1) & ~bad[faces])
+        spoiled = touched[_needs_mending(lmf[touched])]
         if not spoiled.size:
             delta = float(d.max())
-            return (lm, delta) if delta > 0 else (l, 0.0)
-        bad[spoiled] = True
-    delta = max(float(inc[bad].max()), fallback)
+            if delta <= 0:
+                return l, 0.0
+            lm = l.copy()
+            lm[faces] = lmf
+            return lm, delta
+        bad[faces[spoiled]] = True
+    delta = max(float(_face_increments(l[bad], factor).max()), fallback)
     return l + delta, delta
 
 

@@ -264,6 +264,9 @@ def degenerate_mask(l: FloatArray) -> BoolArray:
     return (twice <= 2 * ZERO_AREA_RTOL * a * a) | flat
 
 
+_EPS = float(np.finfo(np.float64).eps)
+
+
 def _slack(l: FloatArray) -> FloatArray:
     """(m, 3) triangle-inequality slacks ``l_{k+1} + l_{k+2} - l_k``."""
     return l[:, NEXT] + l[:, PREV] - l
@@ -281,7 +284,12 @@ def _needs_mending(l: FloatArray) -> BoolArray:
     bad = np.zeros(l.shape[0], dtype=bool)
     if not l.size:
         return bad
-    near = np.flatnonzero(_slack(l).min(axis=1) <= NEAR_DEGENERATE_RTOL * l.max(axis=1))
+    # least slack = sum - 2 * longest; a prefilter only (the mask decides), so its few
+    # ulps of rounding are covered by the margin of 16 ulps of the longest side
+    a, b, c = l[:, 0], l[:, 1], l[:, 2]  # column ufuncs: faster than axis=1 reductions
+    top = np.maximum(np.maximum(a, b), c)
+    least = (a + b + c) - 2.0 * top
+    near = np.flatnonzero(least <= (NEAR_DEGENERATE_RTOL + 16 * _EPS) * top)
     if near.size:
         bad[near] = degenerate_mask(l[near])
     return bad
@@ -297,7 +305,8 @@ def _near_edges(F: IndexArray, n: int, bad: BoolArray) -> tuple[IndexArray, Inde
     """
     mark = np.zeros(n, dtype=bool)
     mark[F[bad].ravel()] = True
-    faces = np.flatnonzero(mark[F].sum(axis=1) >= 2)
+    hits = mark[F[:, 0]].astype(np.int8) + mark[F[:, 1]] + mark[F[:, 2]]
+    faces = np.flatnonzero(hits >= 2)
     G = F[faces]
     a, b = G[:, NEXT], G[:, PREV]  # the ends of the side opposite each corner
     keys = np.minimum(a, b) * np.int64(n) + np.maximum(a, b)
@@ -485,10 +494,16 @@ def metric_unchecked(V: FloatArray, F: IndexArray, degenerate: str) -> Metric:
         # the lengths scaled afterwards, exactly (the kernels' scaled_policy); taken
         # when no face is near degenerate, so mollification changes nothing
         l = np.empty((m, 3))
-        inv = t.scaled_policy(*t.measure_faces(V, F, l))
+        big, tiny, margin = t.measure_faces(V, F, l)
+        inv = t.scaled_policy(big, tiny, margin)
         if inv is not None:
             l *= inv  # a power of two: exact
             return Metric(l, 1.0 / inv, np.ones(m, dtype=bool))
+        inv = t.scaled_policy(big, tiny, 1.0)
+        if inv is not None:  # a face is near degenerate but the scale is safe: the
+            l *= inv  # lengths are those of _unit_lengths (exact scaling); mend them
+            return Metric(mollify_unchecked(l, F, V.shape[0])[0], 1.0 / inv,
+                          np.ones(m, dtype=bool))
     l, s, _ = _unit_lengths(V, F)
     l, keep = _apply_policy(l, degenerate, F, V.shape[0])
     return Metric(l, s, keep)

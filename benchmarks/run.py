@@ -2172,6 +2172,11 @@ def write_report(outdir: Path, data: dict[str, Any]) -> None:
     L.append(f"Settings: {data['settings']}\n")
     for mg in data.get("merged", []):
         st = mg["settings"]
+        if mg["machine"]["date"] < data["machine"]["date"]:  # rows kept from an older run
+            L.append(f"Kept from the run of {mg['machine']['date']}: meshes {st['meshes']}, ops "
+                     f"{st.get('ops') or 'all'}; the run above did not measure those rows "
+                     "again.\n")
+            continue
         L.append(f"Re-run and merged (`--merge`) on {mg['machine']['date']}: meshes "
                  f"{st['meshes']}, ops {st.get('ops') or 'all'}; those rows replace or add to "
                  "the first run's.\n")

@@ -72,6 +72,20 @@ def metric(V, F, degenerate):
     return Metric(l, s, keep)
 
 
+def near_faces(l):
+    """``topology.near_faces``: least slack ``sum - 2 * longest`` against the prefilter."""
+    from ddgkit._kernels.scale import NEAR_PREFILTER_RTOL
+
+    a, b, c = l[:, 0], l[:, 1], l[:, 2]
+    top = np.maximum(np.maximum(a, b), c)
+    return np.flatnonzero((a + b + c) - 2.0 * top <= NEAR_PREFILTER_RTOL * top)
+
+
+def faces_with_marked_side(F, mark):
+    """``topology.faces_with_marked_side``: faces with two or more marked corners."""
+    return np.flatnonzero(mark[F].sum(axis=1) >= 2)
+
+
 def cotangents(l, keep):
     l2 = l * l
     num = l2[:, NEXT] + l2[:, PREV] - l2  # 2 |a||b| cos
@@ -459,14 +473,14 @@ _KERNELS = {
                  "bending_sin_cos", "hat_gradients", "heat_poisson_rhs"],
     "assembly": ["face_areas_unit", "edge_graph"],
     "topology": ["corner_angles_lengths", "edge_topology", "halfedge_arrays", "face_components",
-                 "edge_face_slots", "flip_twins", "tufted_twins"],
+                 "edge_face_slots", "flip_twins", "tufted_twins", "near_faces",
+                 "faces_with_marked_side"],
     "flips": ["flip_to_delaunay"],
     "ply": ["strip_triangles"],
 }
 #: fused shortcuts that return None where the general route must run
 _DECLINE = {
-    "assembly": ["lumped_mass_stored"],
-    "topology": ["angle_terms_lengths", "angle_terms_stored", "halfedges"],
+    "topology": ["angle_terms_lengths", "halfedges"],
 }
 #: library helpers bound by name in several modules
 _HELPERS = {

@@ -342,26 +342,15 @@ def test_angle_terms_bitwise(monkeypatch, name, block, route):
     _close(ref, fast, floor=2 * np.pi)
 
 
-def test_angle_terms_stored_route_is_taken_and_exact(monkeypatch):
-    """The compiled sweep runs (no fallback) and decides mollification right."""
+def test_angle_terms_on_mended_and_tiny_meshes(monkeypatch):
+    """The compiled sweep on mollified faces, a thin tube and a frame far from 1."""
     from ddgkit._kernels import topology
 
     V, F = ddg.load_spot()
-    V = np.ascontiguousarray(V, dtype=float)
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    Vd, Fd = _with_degenerate_faces()  # mollified: the general route mends them
-    Vd = np.asarray(Vd, dtype=float)
-    fn = topology.angle_terms_stored
-    assert fn(V, F, len(V)) is not None
-    assert fn(Vd, Fd, len(Vd)) is None
-    # a thin tube (radius 1e-8, nothing degenerate): the compiled route, unchanged
-    Vc, Fc = ddg.cylinder(1e-8, 1.0, 16, 40)
-    assert fn(np.asarray(Vc), np.asarray(Fc), len(Vc)) is not None
-    # near underflow the deferred scaling is refused (the frame route takes over)
-    assert topology.angle_terms_stored(V * 2.0**-600, F, len(V)) is None
-    _force_route(monkeypatch, "frame")
+    Vd, Fd = _with_degenerate_faces()  # mollified: the metric mends them
+    Vc, Fc = ddg.cylinder(1e-8, 1.0, 16, 40)  # radius 1e-8, nothing degenerate
     monkeypatch.setattr(topology, "ANGLE_BLOCK", 100)
-    for VV, FF in ((V, F), (Vd, Fd)):
+    for VV, FF in ((V, F), (Vd, Fd), (Vc, Fc), (np.asarray(V) * 2.0**-600, F)):
         ref, fast = _both(monkeypatch, ddg.angle_defect, VV, FF)
         _close(ref, fast, floor=2 * np.pi)
 
@@ -691,15 +680,16 @@ def test_metric_stored_route_bitwise(monkeypatch, name, scale):
     _same_csr(*_both(monkeypatch, ddg.cotan_laplacian, Vv, Ff))
 
 
-def test_stored_angle_route_declines_a_repeated_vertex():
+def test_angle_sweep_declines_a_repeated_vertex():
     from ddgkit._kernels import topology
 
     V, F = ddg.grid(5, 5, jitter=0.1, seed=4)
-    V = np.ascontiguousarray(V, dtype=float)
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    assert topology.angle_terms_stored(V, F, len(V)) is not None
-    bad = np.vstack([F, [[0, 0, 1]]])
-    assert topology.angle_terms_stored(V, bad, len(V)) is None
+    l = ddg.face_edge_lengths(V, F)
+    keep = np.ones(len(F) + 1, dtype=bool)
+    assert topology.angle_terms_lengths(l, keep[:-1], np.asarray(F, np.int64), len(V)) is not None
+    bad = np.vstack([F, [[0, 0, 1]]]).astype(np.int64)
+    lb = np.vstack([l, [[1.0, 1.0, 0.0]]])
+    assert topology.angle_terms_lengths(lb, keep, bad, len(V)) is None
 
 
 @pytest.mark.parametrize("k", [-700, -515, -100, 0, 7, 300, 505, 600])

@@ -10,9 +10,8 @@ in :func:`ddgkit.operators.laplacian._assemble_symmetric` produces. A pair
 with equal ends (a face with a repeated vertex) contributes nothing, as in
 that route (its ``+w`` and ``-w`` cancel there).
 
-The lumped mass matrix needs no assembly: its compiled routes
-(:func:`lumped_mass_stored`) goes from the positions to the diagonal in two
-passes and hand the result to a CSR without copying it.
+The lumped mass matrix needs no assembly: its diagonal goes to a CSR without
+a copy (:func:`diag_csr_owned`).
 """
 
 from __future__ import annotations
@@ -391,95 +390,6 @@ def edge_graph(V, F, n):
     A.has_sorted_indices = True
     A.has_canonical_format = True
     return A
-
-
-# ---------------------------------------------------------------------------
-# lumped mass matrix straight from positions
-
-
-@njit(cache=True, inline="always")
-def _corner_split(l0, l1, l2, voronoi):
-    """The three corner areas of one face (unit frame), as ``geometry.vertex_corner_areas``."""
-    tw = twice_area(l0, l1, l2)
-    A = 0.5 * tw
-    if not voronoi:
-        a3 = A / 3.0
-        return a3, a3, a3
-    if tw <= 0.0:
-        return 0.0, 0.0, 0.0
-    q0 = l0 * l0
-    q1 = l1 * l1
-    q2 = l2 * l2
-    t0 = q1 + q2 - q0
-    t1 = q2 + q0 - q1
-    t2 = q0 + q1 - q2
-    if t0 < 0.0 or t1 < 0.0 or t2 < 0.0:
-        q = 0.25 * A
-        return (
-            q * (2.0 if t0 < 0.0 else 1.0),
-            q * (2.0 if t1 < 0.0 else 1.0),
-            q * (2.0 if t2 < 0.0 else 1.0),
-        )
-    c0 = q0 * t0
-    c1 = q1 * t1
-    c2 = q2 * t2
-    den = 16.0 * tw
-    return (c1 + c2) / den, (c2 + c0) / den, (c0 + c1) / den
-
-
-@njit(cache=True)
-def vertex_areas_lengths(l, inv, F, voronoi, out):
-    """Vertex areas (unit frame) of the lengths ``l * inv`` onto ``out``, in face order.
-
-    ``inv`` is an exact power of two (1.0 for lengths already in the frame).
-    """
-    for f in range(F.shape[0]):
-        x = l[f, 0] * inv
-        y = l[f, 1] * inv
-        z = l[f, 2] * inv
-        c0, c1, c2 = _corner_split(x, y, z, voronoi)
-        out[F[f, 0]] += c0
-        out[F[f, 1]] += c1
-        out[F[f, 2]] += c2
-
-
-def lumped_mass_stored(V, F, n, kind):
-    """``mass_matrix(V, F, kind=kind)`` for ``degenerate="mollify"``, lumped kinds (bitwise).
-
-    The lengths are
-    measured once, before the scale is known, and stored
-    (``topology.measure_faces``, one gather of the positions); the policy is
-    then read off them (``topology.scaled_policy``) and the areas computed
-    from the stored lengths scaled exactly. None where the deferred scaling
-    might round differently (the caller's general route then runs).
-    """
-    from .topology import measure_faces, scaled_policy
-
-    m = F.shape[0]
-    if m == 0:
-        return None
-    V = np.ascontiguousarray(V, dtype=np.float64)
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    l = np.empty((m, 3))
-    big, tiny, margin = measure_faces(V, F, l)
-    inv = scaled_policy(big, tiny, margin)
-    if inv is None:
-        return None
-    out = np.zeros(n)
-    vertex_areas_lengths(l, inv, F, kind == "voronoi", out)
-    return _scaled_diag(out, 1.0 / inv)
-
-
-def _scaled_diag(out, s):
-    """``diag(out * s**2)`` in CSR; ``out`` is scaled in place. None if the areas overflow."""
-    if s != 1.0:
-        big = float(out.max(initial=0.0))
-        with np.errstate(over="ignore", under="ignore"):
-            if not np.isfinite(big * s * s):
-                return None  # the caller's general route raises (the areas overflow)
-            out *= s  # in place, two exact roundings (as geometry.metric._rescale)
-            out *= s
-    return diag_csr_owned(out)
 
 
 def diag_csr_owned(x):

@@ -31,3 +31,6 @@ def pow2_scale(x: float) -> float:
 #: ~2.8e-12: twice the area is at least ``a * slack / sqrt(2)``), so the compiled
 #: routes skip that test, and mollification, when no face is near degenerate
 NEAR_DEGENERATE_RTOL = 1e-10
+#: the faces handed to that test: slack at most this fraction of the longest side
+#: (the 16 ulps cover the rounding of the slack, however it is summed)
+NEAR_PREFILTER_RTOL = NEAR_DEGENERATE_RTOL + 16 * float(np.finfo(np.float64).eps)

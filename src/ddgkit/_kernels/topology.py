@@ -24,7 +24,7 @@ import numpy as np
 
 from ._jit import njit
 from .geometry import GATHER_CHUNK, atan_first_quadrant, gather_corners, twice_area
-from .scale import NEAR_DEGENERATE_RTOL, pow2_scale
+from .scale import NEAR_DEGENERATE_RTOL, NEAR_PREFILTER_RTOL, pow2_scale
 
 
 @njit(cache=True)
@@ -404,16 +404,10 @@ def _angle_args(l0, l1, l2, j, four, xs, xm, ranks):
 
 
 @njit(cache=True)
-def angle_block_lengths(l, inv, f0, f1, four, xs, xm, ranks):
-    """``atan2`` arguments of faces ``f0:f1`` from lengths ``l * inv`` (slot ``f - f0``).
-
-    ``inv`` is an exact power of two (1.0 for lengths already in the frame).
-    """
+def angle_block_lengths(l, f0, f1, four, xs, xm, ranks):
+    """``atan2`` arguments of faces ``f0:f1`` from lengths ``l`` (slot ``f - f0``)."""
     for f in range(f0, f1):
-        x = l[f, 0] * inv
-        y = l[f, 1] * inv
-        z = l[f, 2] * inv
-        _angle_args(x, y, z, f - f0, four, xs, xm, ranks)
+        _angle_args(l[f, 0], l[f, 1], l[f, 2], f - f0, four, xs, xm, ranks)
 
 
 @njit(cache=True)
@@ -599,16 +593,16 @@ class _Sweep:
         m = l.shape[0]
         for f0 in range(0, m, self.B):
             f1 = min(f0 + self.B, m)
-            angle_block_lengths(l, 1.0, f0, f1, self.four, self.xs, self.xm, self.ranks)
+            angle_block_lengths(l, f0, f1, self.four, self.xs, self.xm, self.ranks)
             self._atan(f1 - f0)
             angle_block_place(keep, f0, f1, self.xs, self.xm, self.ranks, out)
 
-    def from_lengths(self, l, F, keep, angle_sum, inv=1.0):
-        """The sweep from lengths ``l * inv``."""
+    def from_lengths(self, l, F, keep, angle_sum):
+        """The sweep from lengths ``l``."""
         m = F.shape[0]
         for f0 in range(0, m, self.B):
             f1 = min(f0 + self.B, m)
-            angle_block_lengths(l, inv, f0, f1, self.four, self.xs, self.xm, self.ranks)
+            angle_block_lengths(l, f0, f1, self.four, self.xs, self.xm, self.ranks)
             self.finish(F, keep, f0, f1, angle_sum)
 
 
@@ -643,48 +637,6 @@ def angle_terms_lengths(l, keep, F, n, want_geodesic=True):
     angle_sum = np.zeros(n)
     _Sweep(m).from_lengths(l, F, keep, angle_sum)
     return _terms(F, keep, pos, used, angle_sum, int(pos[n]) // 3, want_geodesic)
-
-
-def _sweep_inputs(V, F, n):
-    """Contiguous ``V``, ``F`` and zeroed ``pos`` (n + 1, int32), ``used`` (n,) for a sweep.
-
-    None for an empty mesh or one too large for int32 rows and offsets.
-    """
-    m = F.shape[0]
-    if m == 0 or max(n, 3 * m) >= 2**31 - 1:
-        return None
-    V = np.ascontiguousarray(V, dtype=np.float64)
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    return V, F, np.zeros(n + 1, dtype=np.int32), np.zeros(n, dtype=np.bool_)
-
-
-def angle_terms_stored(V, F, n, want_geodesic=True):
-    """:func:`angle_terms_lengths` of the default metric, from positions (bitwise the same).
-
-    The sides are counted in a pass over the faces alone
-    (:func:`side_rows_count`); :func:`measure_faces` then stores the lengths
-    before the scale is known, the policy follows from them
-    (:func:`scaled_policy`) and the angle sweep reads the stored lengths,
-    scaled exactly. None where the general route is needed (a face repeating
-    a vertex, a mesh too large for int32 rows, lengths near under- or overflow, a
-    face near enough to degenerate that mollification may have to mend it).
-    """
-    prep = _sweep_inputs(V, F, n)
-    if prep is None:
-        return None
-    V, F, pos, used = prep
-    m = F.shape[0]
-    keep = np.ones(m, dtype=np.bool_)
-    if not side_rows_count(F, keep, pos, used):
-        return None
-    l = np.empty((m, 3))
-    big, tiny, margin = measure_faces(V, F, l)
-    inv = scaled_policy(big, tiny, margin)
-    if inv is None:
-        return None
-    angle_sum = np.zeros(n)
-    _Sweep(m).from_lengths(l, F, keep, angle_sum, inv)
-    return _terms(F, keep, pos, used, angle_sum, m, want_geodesic)
 
 
 # ---------------------------------------------------------------------------
@@ -877,6 +829,48 @@ def measure_faces(V, F, l, chunk=GATHER_CHUNK):
                 b, 3 * q, 3 * q + 1, 3 * q + 2, l, f0 + q, big, tiny, margin
             )
     return big, tiny, margin
+
+
+@njit(cache=True)
+def near_faces(l):
+    """The faces (ascending) of (m, 3) lengths ``l`` that may be degenerate.
+
+    Those whose least triangle-inequality slack is at most
+    ``NEAR_PREFILTER_RTOL`` of their longest side: a superset of the faces
+    ``geometry.metric.degenerate_mask`` refuses, which is then evaluated on
+    them alone. O(m) over the stored lengths, the answer copied out of an
+    (m,) scratch buffer.
+    """
+    m = l.shape[0]
+    out = np.empty(m, dtype=np.int64)
+    k = 0
+    for f in range(m):
+        a = l[f, 0]
+        b = l[f, 1]
+        c = l[f, 2]
+        slack = min(b + c - a, c + a - b, a + b - c)
+        if slack <= NEAR_PREFILTER_RTOL * max(a, b, c):
+            out[k] = f
+            k += 1
+    return out[:k].copy()
+
+
+@njit(cache=True)
+def faces_with_marked_side(F, mark):
+    """The faces (ascending) with at least two corners where ``mark`` (n,) bool is set.
+
+    Every face sharing an edge with a face whose corners are all marked is
+    among them; O(m), the answer copied out of an (m,) scratch buffer.
+    """
+    m = F.shape[0]
+    out = np.empty(m, dtype=np.int64)
+    k = 0
+    for f in range(m):
+        hits = np.int64(mark[F[f, 0]]) + np.int64(mark[F[f, 1]]) + np.int64(mark[F[f, 2]])
+        if hits >= 2:
+            out[k] = f
+            k += 1
+    return out[:k].copy()
 
 
 def scaled_policy(big, tiny, margin):

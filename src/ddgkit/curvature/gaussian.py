@@ -137,22 +137,9 @@ def _angle_terms_mesh(
 ) -> _Curvatures:
     """:func:`_angle_terms` of ``metric_unchecked(V, F, degenerate)`` for a validated mesh.
 
-    With the default policy the compiled sweep goes from the positions to the
-    vertex sums without a metric object or an edge table, in one gather of
-    the positions, O(m + n);
-    the result is that of the metric bit for bit. The compiled routes leave
-    ``geodesic`` None unless ``want_geodesic``.
+    The compiled route leaves ``geodesic`` None unless ``want_geodesic``.
     """
-    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
-    n = V.shape[0]
-    if degenerate == "mollify":
-        from .._kernels import topology
-
-        fast = topology.angle_terms_stored(V, F, n, want_geodesic)
-        if fast is not None:  # else a near-degenerate face, or lengths near under- or
-            # overflow: the general route
-            return _Curvatures(*fast, F)
-    return _angle_terms(metric_unchecked(V, F, degenerate), F, n, want_geodesic)
+    return _angle_terms(metric_unchecked(V, F, degenerate), F, V.shape[0], want_geodesic)
 
 
 def _pointwise(integrated: FloatArray, m: Metric, F: IndexArray, n: int, area: str) -> FloatArray:

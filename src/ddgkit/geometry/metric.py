@@ -53,7 +53,7 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
-from .._kernels.scale import NEAR_DEGENERATE_RTOL, pow2_scale
+from .._kernels.scale import pow2_scale
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_lengths, as_mesh, as_option, as_positive, mesh_function
 from ..errors import DegenerateError, MeshError
@@ -264,9 +264,6 @@ def degenerate_mask(l: FloatArray) -> BoolArray:
     return (twice <= 2 * ZERO_AREA_RTOL * a * a) | flat
 
 
-_EPS = float(np.finfo(np.float64).eps)
-
-
 def _slack(l: FloatArray) -> FloatArray:
     """(m, 3) triangle-inequality slacks ``l_{k+1} + l_{k+2} - l_k``."""
     return l[:, NEXT] + l[:, PREV] - l
@@ -281,15 +278,12 @@ def _face_increments(l: FloatArray, factor: float) -> FloatArray:
 
 def _needs_mending(l: FloatArray) -> BoolArray:
     """Faces that ``degenerate="raise"`` refuses; the mask is only evaluated where near."""
+    from .._kernels import topology as t
+
     bad = np.zeros(l.shape[0], dtype=bool)
     if not l.size:
         return bad
-    # least slack = sum - 2 * longest; a prefilter only (the mask decides), so its few
-    # ulps of rounding are covered by the margin of 16 ulps of the longest side
-    a, b, c = l[:, 0], l[:, 1], l[:, 2]  # column ufuncs: faster than axis=1 reductions
-    top = np.maximum(np.maximum(a, b), c)
-    least = (a + b + c) - 2.0 * top
-    near = np.flatnonzero(least <= (NEAR_DEGENERATE_RTOL + 16 * _EPS) * top)
+    near = t.near_faces(np.ascontiguousarray(l))  # a superset: the mask decides
     if near.size:
         bad[near] = degenerate_mask(l[near])
     return bad
@@ -300,13 +294,14 @@ def _near_edges(F: IndexArray, n: int, bad: BoolArray) -> tuple[IndexArray, Inde
 
     Returns ``(faces, FE, n_edges)``, ``FE[i, k]`` the side opposite corner ``k``
     of ``faces[i]``. A face sharing an edge with a bad face has two corners among the bad faces'
-    vertices, so only those faces are looked at: O(m) for that mask, then a sort of
-    their sides' vertex pairs, instead of the whole mesh's edge table.
+    vertices, so only those faces are looked at: one compiled O(m) pass for that mask,
+    then a sort of their sides' vertex pairs, instead of the whole mesh's edge table.
     """
+    from .._kernels import topology as t
+
     mark = np.zeros(n, dtype=bool)
     mark[F[bad].ravel()] = True
-    hits = mark[F[:, 0]].astype(np.int8) + mark[F[:, 1]] + mark[F[:, 2]]
-    faces = np.flatnonzero(hits >= 2)
+    faces = t.faces_with_marked_side(F, mark)
     G = F[faces]
     a, b = G[:, NEXT], G[:, PREV]  # the ends of the side opposite each corner
     keys = np.minimum(a, b) * np.int64(n) + np.maximum(a, b)
@@ -362,8 +357,8 @@ def mollify_unchecked(
         ``l`` itself when no face needs mending, else a mended copy.
     delta : float
         The largest increment given to an edge (0.0: nothing changed). One
-        O(m) pass, plus per round O(m) for a vertex mask and a sort of the
-        sides of the faces next to the mended ones.
+        compiled O(m) pass, plus per round a compiled O(m) mask and
+        a sort of the sides of the faces next to the mended ones.
     """
     bad = _needs_mending(l)
     if not bad.any():

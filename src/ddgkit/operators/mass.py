@@ -11,7 +11,6 @@ from .._typing import ArrayLike, IndexArray
 from .._validate import as_count, as_lengths, as_mesh, as_option, mesh_function
 from ..geometry.areas import face_areas_unit, vertex_areas_unit
 from ..geometry.metric import (
-    DEGENERATE_CHOICES,
     NEXT,
     PREV,
     Degenerate,
@@ -101,16 +100,6 @@ def mass_matrix(
     """
     as_option(kind, _KINDS, "kind")
     Vv, Ff = as_mesh(V, F)
-    # (as metric_unchecked would, in this order)
-    as_option(degenerate, DEGENERATE_CHOICES, "degenerate")
-    if kind != "consistent" and degenerate == "mollify":
-        from .._kernels import assembly
-
-        # compiled, no metric object
-        A = assembly.lumped_mass_stored(Vv, Ff, Vv.shape[0], kind)
-        if A is not None:  # else a near-degenerate face, or lengths near under- or
-            # overflow: the general route
-            return A
     return _mass(metric_unchecked(Vv, Ff, degenerate), Ff, Vv.shape[0], kind)
 
 

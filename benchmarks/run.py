@@ -324,6 +324,61 @@ def impl(o: Op, library: str, label: str | None = None, reference_only: bool = F
     return deco
 
 
+class _Crashed(RuntimeError):
+    """A peer's call killed the worker process it ran in."""
+
+
+def in_worker(fn: Callable[[], Any], what: str) -> Callable[[], Any]:
+    """``fn`` called in a forked worker process, so that a crash in it costs one row only.
+
+    For a peer whose native code has killed the interpreter on a benchmark mesh
+    (libigl's ``principal_curvature`` on ogre@2: a general-protection fault). The
+    worker is forked once, with the inputs ``fn`` closes over already in memory; each
+    call sends one byte down a pipe and waits for the reply, so the timing adds a
+    pipe round trip (tens of microseconds) to calls of seconds. A crash raises
+    ``_Crashed`` naming the signal; the row then shows the error and the run goes on.
+    The memory columns of such a pair are not measured (the work is in the worker).
+    """
+    import multiprocessing as mp
+    import signal
+
+    ctx = mp.get_context("fork")
+    here, there = ctx.Pipe()
+
+    def serve() -> None:
+        while there.recv_bytes():
+            try:
+                fn()
+                there.send_bytes(b"ok")
+            except Exception as exc:  # reported to the parent, which raises it
+                there.send_bytes(f"{type(exc).__name__}: {exc}"[:300].encode())
+
+    proc = ctx.Process(target=serve, daemon=True)
+    proc.start()
+    there.close()  # the worker's end stays open in the worker only: a crash reads as EOF
+
+    def call() -> None:
+        try:
+            here.send_bytes(b"1")
+            reply = here.recv_bytes()
+        except (EOFError, OSError):
+            proc.join(5)
+            code = proc.exitcode
+            name = signal.Signals(-code).name if code is not None and code < 0 else code
+            raise _Crashed(f"{what} killed its worker process ({name})") from None
+        if reply != b"ok":
+            raise RuntimeError(reply.decode())
+
+    def close() -> None:
+        if proc.is_alive():
+            here.send_bytes(b"")  # an empty message ends serve()
+            proc.join(5)
+
+    call.in_worker = True  # type: ignore[attr-defined]
+    call.close = close  # type: ignore[attr-defined]
+    return call
+
+
 def trimesh_of(c: Ctx) -> Any:
     tm = lib("trimesh")
     return lambda: tm.Trimesh(vertices=c.V, faces=c.F, process=False, validate=False)
@@ -689,7 +744,7 @@ def _(c):
 @impl(o, "igl")
 def _(c):
     f = peer_fn("igl", "principal_curvature")
-    return lambda: f(c.V, c.F)
+    return in_worker(lambda: f(c.V, c.F), "igl.principal_curvature")
 
 
 # -- convergent principal curvatures (issue 29) ---------------------------------------------------
@@ -713,7 +768,7 @@ def _(c):
 @impl(o, "igl")
 def _(c):
     f = peer_fn("igl", "principal_curvature")
-    return lambda: f(c.V, c.F)
+    return in_worker(lambda: f(c.V, c.F), "igl.principal_curvature")
 
 
 o = op("principal_normal_cycle", "principal curvatures, normal cycle (K2)", "self_2x",
@@ -1962,7 +2017,8 @@ def measure_all(fns: dict[str, Callable[[], Any]], repeats: int, min_repeats: in
             n_rep = max(repeats, min(max_repeats, int(min_time / max(first, 1e-9))))
         single = first > budget
         state[k] = {"first": first, "n_rep": 0 if single else n_rep, "single": single,
-                    "times": [first] if single else [], "rss": [rss] if single and rss else []}
+                    "times": [first] if single else [],
+                    "rss": [rss] if single and rss and not getattr(fn, "in_worker", False) else []}
     rounds = max([v.get("n_rep", 0) for v in state.values()] + [0])
     for r in range(rounds):
         for k, fn in fns.items():
@@ -1988,7 +2044,8 @@ def measure_all(fns: dict[str, Callable[[], Any]], repeats: int, min_repeats: in
         if "error" in st or not st["times"]:
             out[k] = {"error": st.get("error", "no timing"), "traceback": st.get("traceback")}
             continue
-        if not st["single"]:  # the resident-set peak, in a call of its own (module notes)
+        worker = getattr(fn, "in_worker", False)  # its memory is another process's
+        if not st["single"] and not worker:  # the resident-set peak, in a call of its own
             try:
                 _, rss = _timed_call(fn)
             except Exception:  # it worked n_rep times; a memory figure is not worth a failure
@@ -1996,7 +2053,7 @@ def measure_all(fns: dict[str, Callable[[], Any]], repeats: int, min_repeats: in
             if rss is not None:
                 st["rss"].append(rss)
         py_peak = None
-        if trace and st["first"] < 5.0:
+        if trace and st["first"] < 5.0 and not worker:
             gc.collect()
             tracemalloc.start()
             res = fn()
@@ -2480,6 +2537,8 @@ def main(argv: list[str] | None = None) -> int:
                         res["traceback"] = traceback.format_exc(limit=4)
                 measured = measure_all(fns, args.repeats, args.min_repeats, args.budget,
                                        not args.no_trace, args.min_time, args.max_repeats)
+                for fn in fns.values():
+                    getattr(fn, "close", lambda: None)()  # in_worker's process
                 del fns
                 gc.collect()
                 for label, res in row["results"].items():

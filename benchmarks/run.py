@@ -328,34 +328,39 @@ class _Crashed(RuntimeError):
     """A peer's call killed the worker process it ran in."""
 
 
-def in_worker(fn: Callable[[], Any], what: str) -> Callable[[], Any]:
-    """``fn`` called in a forked worker process, so that a crash in it costs one row only.
+def _serve(conn: Any, module: str, name: str, args: tuple[Any, ...]) -> None:
+    """The worker of :func:`in_worker`: ``module.name(*args)`` once per request."""
+    fn = getattr(importlib.import_module(module), name)
+    while conn.recv_bytes():
+        try:
+            fn(*args)
+            conn.send_bytes(b"ok")
+        except Exception as exc:  # reported to the parent, which raises it
+            conn.send_bytes(f"{type(exc).__name__}: {exc}"[:300].encode())
 
-    For a peer whose native code has killed the interpreter on a benchmark mesh
-    (libigl's ``principal_curvature`` on ogre@2: a general-protection fault). The
-    worker is forked once, with the inputs ``fn`` closes over already in memory; each
-    call sends one byte down a pipe and waits for the reply, so the timing adds a
-    pipe round trip (tens of microseconds) to calls of seconds. A crash raises
-    ``_Crashed`` naming the signal; the row then shows the error and the run goes on.
-    The memory columns of such a pair are not measured (the work is in the worker).
+
+def in_worker(module: str, name: str, *args: Any) -> Callable[[], Any]:
+    """``module.name(*args)`` called in a worker process, so that a crash costs one row only.
+
+    For a peer whose native code has killed the benchmark process: libigl's
+    ``principal_curvature`` on ogre@2 (a general-protection fault in the run of
+    2026-12-25 04:53, and a segmentation fault in a worker forked from the benchmark
+    process, while the same call in a fresh interpreter runs). The worker is a fresh
+    interpreter (``spawn``), started once with the arguments; each call sends one byte
+    down a pipe and waits for the reply, so the timing adds a pipe round trip (tens of
+    microseconds) to calls of seconds. A crash raises ``_Crashed`` naming the signal;
+    the row then shows the error and the run goes on. The memory columns of such a
+    pair are not measured (the work is in the worker).
     """
     import multiprocessing as mp
     import signal
 
-    ctx = mp.get_context("fork")
+    ctx = mp.get_context("spawn")
     here, there = ctx.Pipe()
-
-    def serve() -> None:
-        while there.recv_bytes():
-            try:
-                fn()
-                there.send_bytes(b"ok")
-            except Exception as exc:  # reported to the parent, which raises it
-                there.send_bytes(f"{type(exc).__name__}: {exc}"[:300].encode())
-
-    proc = ctx.Process(target=serve, daemon=True)
+    proc = ctx.Process(target=_serve, args=(there, module, name, args), daemon=True)
     proc.start()
     there.close()  # the worker's end stays open in the worker only: a crash reads as EOF
+    what = f"{module}.{name}"
 
     def call() -> None:
         try:
@@ -364,14 +369,14 @@ def in_worker(fn: Callable[[], Any], what: str) -> Callable[[], Any]:
         except (EOFError, OSError):
             proc.join(5)
             code = proc.exitcode
-            name = signal.Signals(-code).name if code is not None and code < 0 else code
-            raise _Crashed(f"{what} killed its worker process ({name})") from None
+            sig = signal.Signals(-code).name if code is not None and code < 0 else code
+            raise _Crashed(f"{what} killed its worker process ({sig})") from None
         if reply != b"ok":
             raise RuntimeError(reply.decode())
 
     def close() -> None:
         if proc.is_alive():
-            here.send_bytes(b"")  # an empty message ends serve()
+            here.send_bytes(b"")  # an empty message ends _serve()
             proc.join(5)
 
     call.in_worker = True  # type: ignore[attr-defined]
@@ -446,13 +451,20 @@ def _(c):
 
 # -- point-cloud Laplacian (issue 27, P2) ---------------------------------------------------------
 o = op("pointcloud_laplacian", "point-cloud Laplacian and mass (tufted local Delaunay)", "op",
-       max_faces=150_000,
-       note="on 100,000 points sampled on the mesh's surface (area-weighted, seed 0), not on "
-            "its vertices; 30 neighbours and mollify factor 1e-5 for both; run at the 100k "
-            "size only")
+       note="on points sampled on the mesh's surface (area-weighted, seed 0), not on its "
+            "vertices: 100,000 per 100k faces of the row's mesh (100k, 500k, 2M points); 30 "
+            "neighbours and mollify factor 1e-5 for both")
 
 
-def _surface_points(c: Ctx, n: int = 100_000) -> np.ndarray:
+def _size_steps(c: Ctx) -> int:
+    """The row's size in steps of 100k faces (1, 5, 20): the point and quad counts follow it."""
+    return max(1, round(c.m / 100_000))
+
+
+def _surface_points(c: Ctx) -> np.ndarray:
+    """100,000 points per 100k faces, sampled on the surface (area-weighted, seed 0)."""
+    n = 100_000 * _size_steps(c)
+
     def build() -> np.ndarray:
         rng = np.random.default_rng(0)
         T = c.V[c.F]
@@ -464,7 +476,7 @@ def _surface_points(c: Ctx, n: int = 100_000) -> np.ndarray:
         P = np.einsum("ni,nij->nj", w, T[f])
         return np.ascontiguousarray(P)
 
-    return c.cached("points100k", build)
+    return c.cached(f"points{n}", build)
 
 
 @impl(o, "ddgkit")
@@ -482,7 +494,7 @@ def _(c):
 
 
 o = op("pointcloud_heat_precompute", "point-cloud heat method: precompute", "op",
-       max_faces=150_000, note="the same 100,000 sampled points; defaults of both")
+       note="the same sampled points; defaults of both")
 
 
 @impl(o, "ddgkit")
@@ -500,7 +512,7 @@ def _(c):
 
 
 o = op("pointcloud_heat_query", "point-cloud heat method: one distance query", "op",
-       max_faces=150_000, note="the same 100,000 sampled points; source point 0")
+       note="the same sampled points; source point 0")
 
 
 @impl(o, "ddgkit")
@@ -517,8 +529,8 @@ def _(c):
 
 # -- point-cloud vector heat (issue 27, P3) ----------------------------------------------
 o = op("pointcloud_vheat_transport", "point-cloud vector heat: construct + one transport query",
-       "op", max_faces=150_000,
-       note="the same 100,000 sampled points; both solvers constructed (defaults) and queried "
+       "op",
+       note="the same sampled points; both solvers constructed (defaults) and queried "
             "from point 0 with its frame's first basis vector (both build the frames, the "
             "connection Laplacian and its factorisation at the first vector query)")
 
@@ -538,8 +550,8 @@ def _(c):
 
 
 o = op("pointcloud_vheat_query", "point-cloud vector heat: one transport query (solver prebuilt)",
-       "op", max_faces=150_000,
-       note="the same 100,000 sampled points; after one warm-up query (the first builds the "
+       "op",
+       note="the same sampled points; after one warm-up query (the first builds the "
             "frames and factorises)")
 
 
@@ -558,8 +570,7 @@ def _(c):
 
 
 o = op("pointcloud_vheat_logmap", "point-cloud vector heat: construct + one log map", "op",
-       max_faces=150_000,
-       note="the same 100,000 sampled points; source point 0; ddgkit's affine log map "
+       note="the same sampled points; source point 0; ddgkit's affine log map "
             "(length included) against pp3d's compute_log_map (radial field, heat-method "
             "length); both constructed (defaults) and queried")
 
@@ -579,8 +590,8 @@ def _(c):
 
 
 o = op("pointcloud_vheat_logmap_query", "point-cloud vector heat: one log map (solver prebuilt)",
-       "op", max_faces=150_000,
-       note="the same 100,000 sampled points; source point 0; after one warm-up log map")
+       "op",
+       note="the same sampled points; source point 0; after one warm-up log map")
 
 
 @impl(o, "ddgkit")
@@ -599,14 +610,15 @@ def _(c):
 
 # -- polygon-mesh heat method (issue 27, P5) ------------------------------------------------------
 o = op("polygon_heat", "polygon-mesh heat method: construct + one distance query", "op",
-       max_faces=150_000,
-       note="on a quad sphere of 99,846 quads (ddgkit.quad_sphere(1.0, 129): the split cube "
-            "projected to the sphere), not on the row's mesh; source vertex 0; defaults of both "
-            "(Bunge et al. 2020 polygon Laplacian in both); run at the 100k size only")
+       note="on a quad sphere, not on the row's mesh: ddgkit.quad_sphere(1.0, k) (the split "
+            "cube projected to the sphere, 6 k^2 quads) with k = 129, 288, 577 for the 100k, "
+            "500k and 2M rows (99,846, 497,664 and 1,997,574 quads); source vertex 0; defaults "
+            "of both (Bunge et al. 2020 polygon Laplacian in both)")
 
 
 def _quad_sphere(c: Ctx) -> Any:
-    return c.cached("quad_sphere129", lambda: ddg_fn("quad_sphere", "shapes")(1.0, 129))
+    k = round(129 * math.sqrt(_size_steps(c)))
+    return c.cached(f"quad_sphere{k}", lambda: ddg_fn("quad_sphere", "shapes")(1.0, k))
 
 
 @impl(o, "ddgkit")
@@ -743,8 +755,8 @@ def _(c):
 
 @impl(o, "igl")
 def _(c):
-    f = peer_fn("igl", "principal_curvature")
-    return in_worker(lambda: f(c.V, c.F), "igl.principal_curvature")
+    peer_fn("igl", "principal_curvature")  # Skip here when absent
+    return in_worker("igl", "principal_curvature", c.V, c.F)
 
 
 # -- convergent principal curvatures (issue 29) ---------------------------------------------------
@@ -767,8 +779,8 @@ def _(c):
 
 @impl(o, "igl")
 def _(c):
-    f = peer_fn("igl", "principal_curvature")
-    return in_worker(lambda: f(c.V, c.F), "igl.principal_curvature")
+    peer_fn("igl", "principal_curvature")  # Skip here when absent
+    return in_worker("igl", "principal_curvature", c.V, c.F)
 
 
 o = op("principal_normal_cycle", "principal curvatures, normal cycle (K2)", "self_2x",

@@ -27,72 +27,81 @@ from .geometry import GATHER_CHUNK, atan_first_quadrant, gather_corners, twice_a
 from .scale import NEAR_DEGENERATE_RTOL, NEAR_PREFILTER_RTOL, pow2_scale
 
 
+#: buckets up to this size are sorted by insertion, larger ones by a merge sort
+_BUCKET_INSERTION = 32
+
+
 @njit(cache=True)
 def _edge_table(F, n):
     """Edges sorted by (lo, hi), face-edge map and valences, as ``np.unique`` on lo*base+hi.
 
-    Two counting-sort passes (by ``hi``, then stably by ``lo``) put the
-    half-edges in key order; equal keys are adjacent, numbered in order.
+    One counting-sort pass buckets the half-edges by ``lo`` (in half-edge
+    order); each bucket is then sorted by ``hi`` in place, stably (insertion
+    below ``_BUCKET_INSERTION`` entries, a merge sort above, so a vertex of
+    huge valence stays O(k log k)). Equal keys are adjacent, numbered in order:
+    the order of a stable sort by ``(lo, hi)``.
     """
     m = F.shape[0]
     H = 3 * m
-    lo = np.empty(H, dtype=np.int64)
     hi = np.empty(H, dtype=np.int64)
+    sign = np.empty(H, dtype=np.int64)
+    cnt = np.zeros(n + 1, dtype=np.int64)
     for f in range(m):
         for k in range(3):
             a = F[f, (k + 1) % 3]
             b = F[f, (k + 2) % 3]
             h = 3 * f + k
             if a < b:
-                lo[h] = a
                 hi[h] = b
+                sign[h] = 1
+                cnt[a + 1] += 1
             else:
-                lo[h] = b
                 hi[h] = a
-    # pass 1: half-edges by hi
-    cnt = np.zeros(n + 1, dtype=np.int64)
-    for h in range(H):
-        cnt[hi[h] + 1] += 1
+                sign[h] = -1
+                cnt[b + 1] += 1
     for i in range(n):
         cnt[i + 1] += cnt[i]
-    by_hi = np.empty(H, dtype=np.int64)
-    for h in range(H):
-        p = cnt[hi[h]]
-        by_hi[p] = h
-        cnt[hi[h]] = p + 1
-    # pass 2: stable by lo
-    cnt[:] = 0
-    for h in range(H):
-        cnt[lo[h] + 1] += 1
-    for i in range(n):
-        cnt[i + 1] += cnt[i]
+    start = cnt[:n].copy()
     order = np.empty(H, dtype=np.int64)
-    for q in range(H):
-        h = by_hi[q]
-        p = cnt[lo[h]]
-        order[p] = h
-        cnt[lo[h]] = p + 1
-    FE = np.empty(H, dtype=np.int64)
-    sign = np.empty(H, dtype=np.int64)
     for f in range(m):
         for k in range(3):
-            sign[3 * f + k] = 1 if F[f, (k + 1) % 3] < F[f, (k + 2) % 3] else -1
+            h = 3 * f + k
+            lo_h = F[f, (k + 1) % 3] + F[f, (k + 2) % 3] - hi[h]
+            p = cnt[lo_h]
+            order[p] = h
+            cnt[lo_h] = p + 1
+    FE = np.empty(H, dtype=np.int64)
     counts = np.zeros(H, dtype=np.int64)
     Elo = np.empty(H, dtype=np.int64)
     Ehi = np.empty(H, dtype=np.int64)
     e = -1
-    plo = -1
-    phi = -1
-    for q in range(H):
-        h = order[q]
-        if lo[h] != plo or hi[h] != phi:
-            e += 1
-            plo = lo[h]
-            phi = hi[h]
-            Elo[e] = plo
-            Ehi[e] = phi
-        FE[h] = e
-        counts[e] += 1
+    for v in range(n):
+        s0 = start[v]
+        s1 = cnt[v]  # the bucket's end after the scatter
+        if s1 - s0 > _BUCKET_INSERTION:
+            seg = order[s0:s1].copy()
+            rank = np.argsort(hi[seg], kind="mergesort")
+            for q in range(s1 - s0):
+                order[s0 + q] = seg[rank[q]]
+        else:
+            for q in range(s0 + 1, s1):
+                h = order[q]
+                key = hi[h]
+                r = q - 1
+                while r >= s0 and hi[order[r]] > key:
+                    order[r + 1] = order[r]
+                    r -= 1
+                order[r + 1] = h
+        phi = -1
+        for q in range(s0, s1):
+            h = order[q]
+            if hi[h] != phi:
+                e += 1
+                phi = hi[h]
+                Elo[e] = v
+                Ehi[e] = phi
+            FE[h] = e
+            counts[e] += 1
     ne = e + 1
     E = np.empty((ne, 2), dtype=np.int64)
     for i in range(ne):

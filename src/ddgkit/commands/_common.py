@@ -237,6 +237,34 @@ def add_plot(p: argparse.ArgumentParser) -> None:
                    help="also render the computed field as a PNG picture (front, side, iso)")
 
 
+def add_source(p: argparse.ArgumentParser, what: str = "the source vertex") -> None:
+    """Add ``--source VERTEX`` (one vertex, default 0).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        A subcommand's parser.
+    what : str
+        The help text's noun phrase.
+    """
+    p.add_argument("--source", type=int, default=0, metavar="VERTEX",
+                   help=f"{what} (default 0)")
+
+
+def add_vector_heat(p: argparse.ArgumentParser) -> None:
+    """Add the vector heat method's ``--t/--time`` and ``--robust``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        A subcommand's parser.
+    """
+    p.add_argument("--t", "--time", dest="t", type=float, default=None,
+                   help="diffusion time (default: mean edge length squared)")
+    p.add_argument("--robust", action="store_true",
+                   help="intrinsic Delaunay operators (for poor triangles)")
+
+
 def add_reporting(p: argparse.ArgumentParser) -> None:
     """Add ``--json`` and ``--quiet``.
 
@@ -505,6 +533,39 @@ def check_output(out: str | None, suffixes: Sequence[str] | None, inputs: Iterab
             raise ParameterError(
                 f"{flag} {printable(out)}: is the input file {printable(path)}; writing it "
                 "would destroy the input, choose another output name", parameter="output")
+
+
+#: what ``write_array`` writes
+ARRAY_SUFFIXES = (".npy", ".csv", ".txt")
+
+
+def check_outputs(args: argparse.Namespace, suffixes: Sequence[str] = ARRAY_SUFFIXES) -> None:
+    """:func:`check_output` for a command's ``-o/--output`` and ``--plot`` (a PNG).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments with ``output``, ``plot`` and ``mesh``.
+    suffixes : sequence of str
+        Allowed suffixes of ``--output`` (default: the arrays' ``.npy``, ``.csv``,
+        ``.txt``).
+
+    Raises
+    ------
+    ParameterError
+        As :func:`check_output`.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> check_outputs(argparse.Namespace(output="x.npy", plot=None, mesh="m.obj"))
+    >>> check_outputs(argparse.Namespace(output=None, plot="x.jpg", mesh="m.obj"))
+    Traceback (most recent call last):
+    ...
+    ddgkit.errors.ParameterError: --plot x.jpg: must end in .png
+    """
+    check_output(args.output, suffixes, [args.mesh])
+    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
 
 
 def write_array(path: str, X: np.ndarray) -> None:

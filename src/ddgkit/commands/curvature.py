@@ -17,7 +17,7 @@ from ._common import (
     add_output,
     add_plot,
     add_reporting,
-    check_output,
+    check_outputs,
     field_name,
     field_type,
     mesh_label,
@@ -135,8 +135,7 @@ def run(args: argparse.Namespace) -> int:
         0 on success.
     """
     rep = Reporter("curvature", args)
-    check_output(args.output, (".npy", ".csv", ".txt"), [args.mesh])
-    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
+    check_outputs(args)
     m = read_mesh_arg(args, rep)  # validated once
     V, F = m.V, m.F
     method = getattr(args, "method", "cotan")

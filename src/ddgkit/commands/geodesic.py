@@ -15,7 +15,7 @@ from ._common import (
     add_output,
     add_plot,
     add_reporting,
-    check_output,
+    check_outputs,
     check_vertices,
     mesh_label,
     plot_field,
@@ -170,8 +170,7 @@ def run(args: argparse.Namespace) -> int:
     from ..geodesics import dijkstra_distance, fast_marching_distance, heat_method_distance
 
     rep = Reporter("geodesic", args)
-    check_output(args.output, (".npy", ".csv", ".txt"), [args.mesh])
-    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
+    check_outputs(args)
     m, P = read_input_arg(args, rep)  # validated once
     if m is None:
         assert P is not None

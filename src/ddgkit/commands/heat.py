@@ -16,7 +16,7 @@ from ._common import (
     add_output,
     add_plot,
     add_reporting,
-    check_output,
+    check_outputs,
     check_vertices,
     mesh_label,
     plot_field,
@@ -120,8 +120,7 @@ def run(args: argparse.Namespace) -> int:
     from .. import heat
 
     rep = Reporter("heat", args)
-    check_output(args.output, _OUT, [args.mesh])
-    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
+    check_outputs(args, _OUT)
     m = read_mesh_arg(args, rep)  # validated once
     V, F, n = m.V, m.F, m.n_vertices
     sources = check_vertices([0] if not args.source else list(args.source), m)

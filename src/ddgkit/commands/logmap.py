@@ -15,7 +15,9 @@ from ._common import (
     add_output,
     add_plot,
     add_reporting,
-    check_output,
+    add_source,
+    add_vector_heat,
+    check_outputs,
     check_vertices,
     mesh_label,
     plot_overlay,
@@ -58,14 +60,10 @@ def register(sub: Any) -> argparse.ArgumentParser:
         ".csv/.txt text). --plot draws the map as a checkerboard (or polar) texture.",
     )
     add_mesh(p)
-    p.add_argument("--source", type=int, default=0, metavar="VERTEX",
-                   help="the source vertex (default 0)")
+    add_source(p)
     p.add_argument("--strategy", choices=("affine", "heat_distance"), default="affine",
                    help="affine heat method (default) or directions with heat-method lengths")
-    p.add_argument("--t", "--time", dest="t", type=float, default=None,
-                   help="diffusion time (default: mean edge length squared)")
-    p.add_argument("--robust", action="store_true",
-                   help="intrinsic Delaunay operators (for poor triangles)")
+    add_vector_heat(p)
     p.add_argument("--texture", choices=("checker", "polar"), default="checker",
                    help="--plot: checkerboard in the log map's coordinates (default) or hue by "
                    "angle with rings by radius")
@@ -95,8 +93,7 @@ def run(args: argparse.Namespace) -> int:
     from ..geodesics import VectorHeatSolver
 
     rep = Reporter("logmap", args)
-    check_output(args.output, (".npy", ".csv", ".txt"), [args.mesh])
-    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
+    check_outputs(args)
     m = read_mesh_arg(args, rep)
     (src,) = check_vertices([args.source], m)
     start = time.perf_counter()

@@ -16,7 +16,8 @@ from ._common import (
     add_output,
     add_plot,
     add_reporting,
-    check_output,
+    add_source,
+    check_outputs,
     check_vertices,
     mesh_label,
     plot_overlay,
@@ -60,8 +61,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "columns).",
     )
     add_mesh(p)
-    p.add_argument("--source", type=int, required=False, default=0, metavar="VERTEX",
-                   help="the start vertex (default 0)")
+    add_source(p, "the start vertex")
     p.add_argument("--target", type=int, default=None, metavar="VERTEX",
                    help="the end vertex (default: the vertex farthest from the source "
                    "along edges); with --loop, one more vertex of the loop")
@@ -100,8 +100,7 @@ def run(args: argparse.Namespace) -> int:
     from ..geodesics import EdgeFlipGeodesicSolver, dijkstra_distance
 
     rep = Reporter("path", args)
-    check_output(args.output, (".npy", ".csv", ".txt"), [args.mesh])
-    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
+    check_outputs(args)
     m = read_mesh_arg(args, rep)
     (src,) = check_vertices([args.source], m)
     via = check_vertices(list(args.via), m, flag="--via")

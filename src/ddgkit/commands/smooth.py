@@ -17,6 +17,7 @@ from ._common import (
     add_plot,
     add_reporting,
     check_output,
+    check_outputs,
     mesh_label,
     plot_field,
     plot_points,
@@ -197,8 +198,7 @@ def run(args: argparse.Namespace) -> int:
     from ..io import write_mesh
 
     rep = Reporter("smooth", args)
-    check_output(args.output, (".obj", ".off", ".ply", ".stl", ".xyz", ".npy"), [args.mesh])
-    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
+    check_outputs(args, (".obj", ".off", ".ply", ".stl", ".xyz", ".npy"))
     mesh, P = read_input_arg(args, rep)  # validated once
     if mesh is None:
         assert P is not None

@@ -15,7 +15,7 @@ from ._common import (
     add_mesh,
     add_output,
     add_reporting,
-    check_output,
+    check_outputs,
     mesh_label,
     plot_field,
     plot_points,
@@ -102,8 +102,7 @@ def run(args: argparse.Namespace) -> int:
 
     rep = Reporter("spectrum", args)
     ext = Path(args.output).suffix.lower() if args.output is not None else None
-    check_output(args.output, _OUT, [args.mesh])
-    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
+    check_outputs(args, _OUT)
     m, P = read_input_arg(args, rep)  # validated once
     start = time.perf_counter()
     rep.step(f"computing {args.k} eigenpairs (shift-invert Lanczos)")

@@ -15,7 +15,8 @@ from ._common import (
     add_output,
     add_plot,
     add_reporting,
-    check_output,
+    add_source,
+    check_outputs,
     check_vertices,
     mesh_label,
     plot_overlay,
@@ -58,8 +59,7 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "(start, every edge crossing, end; .npy, or .csv/.txt text with three columns).",
     )
     add_mesh(p)
-    p.add_argument("--source", type=int, default=0, metavar="VERTEX",
-                   help="the start vertex (default 0)")
+    add_source(p, "the start vertex")
     p.add_argument("--angle", type=float, default=0.0, metavar="RAD",
                    help="direction in the source's tangent basis, radians (default 0)")
     p.add_argument("--length", type=float, default=None, metavar="L",
@@ -92,8 +92,7 @@ def run(args: argparse.Namespace) -> int:
     from ..geodesics import GeodesicTracer
 
     rep = Reporter("trace", args)
-    check_output(args.output, (".npy", ".csv", ".txt"), [args.mesh])
-    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
+    check_outputs(args)
     if not np.isfinite(args.angle):
         raise ParameterError(f"--angle {args.angle}: must be finite", parameter="angle")
     if args.length is not None and not (np.isfinite(args.length) and args.length > 0):

@@ -15,7 +15,9 @@ from ._common import (
     add_output,
     add_plot,
     add_reporting,
-    check_output,
+    add_source,
+    add_vector_heat,
+    check_outputs,
     check_vertices,
     mesh_label,
     plot_overlay,
@@ -58,17 +60,13 @@ def register(sub: Any) -> argparse.ArgumentParser:
         "(.npy, or .csv/.txt text with three columns; 0 where nothing arrives).",
     )
     add_mesh(p)
-    p.add_argument("--source", type=int, default=0, metavar="VERTEX",
-                   help="the source vertex (default 0)")
+    add_source(p)
     p.add_argument("--angle", type=float, default=0.0, metavar="RAD",
                    help="direction of the vector in the source's tangent basis, radians "
                    "counter-clockwise from its reference edge (default 0)")
     p.add_argument("--magnitude", type=float, default=1.0, metavar="M",
                    help="length of the vector (default 1)")
-    p.add_argument("--t", "--time", dest="t", type=float, default=None,
-                   help="diffusion time (default: mean edge length squared)")
-    p.add_argument("--robust", action="store_true",
-                   help="intrinsic Delaunay operators (for poor triangles)")
+    add_vector_heat(p)
     add_output(p, "write the vectors here (.npy, .csv or .txt; n x 3)")
     add_plot(p)
     add_reporting(p)
@@ -96,8 +94,7 @@ def run(args: argparse.Namespace) -> int:
     from ..geodesics import VectorHeatSolver
 
     rep = Reporter("transport", args)
-    check_output(args.output, (".npy", ".csv", ".txt"), [args.mesh])
-    check_output(args.plot, (".png",), [args.mesh], flag="--plot")
+    check_outputs(args)
     for flag, x in (("--angle", args.angle), ("--magnitude", args.magnitude)):
         if not np.isfinite(x):
             raise ParameterError(f"{flag} {x}: must be finite", parameter=flag[2:])

@@ -26,7 +26,6 @@ from ._jit import njit
 from .geometry import GATHER_CHUNK, atan_first_quadrant, gather_corners, twice_area
 from .scale import NEAR_DEGENERATE_RTOL, NEAR_PREFILTER_RTOL, pow2_scale
 
-
 #: buckets up to this size are sorted by insertion, larger ones by a merge sort
 _BUCKET_INSERTION = 32
 

@@ -2239,9 +2239,19 @@ def write_report(outdir: Path, data: dict[str, Any]) -> None:
              f"load average at start {mi['loadavg_at_start']}, Python {mi['python']}, "
              f"numpy {mi['numpy']}, scipy {mi['scipy']}, ddgkit {mi['ddgkit']}; {peers}.\n")
     L.append(f"Settings: {data['settings']}\n")
+    def pairs(st: dict[str, Any]) -> set[tuple[str, str]]:
+        ops = st["ops"].split(",") if st.get("ops") else [o_.key for o_ in OPS]
+        return {(m, k) for m in st["meshes"] for k in ops}
+
+    runs = [(mg["machine"]["date"], pairs(mg["settings"])) for mg in data.get("merged", [])]
+    runs.append((data["machine"]["date"], pairs(data["settings"])))
     for mg in data.get("merged", []):
         st = mg["settings"]
-        if mg["machine"]["date"] < data["machine"]["date"]:  # rows kept from an older run
+        date = mg["machine"]["date"]
+        later = set().union(*[p for d, p in runs if d > date])
+        if pairs(st) <= later:  # every row of that run was measured again since
+            continue
+        if date < data["machine"]["date"]:  # rows kept from an older run
             L.append(f"Kept from the run of {mg['machine']['date']}: meshes {st['meshes']}, ops "
                      f"{st.get('ops') or 'all'}; the run above did not measure those rows "
                      "again.\n")

@@ -512,18 +512,21 @@ def _(c):
 
 
 o = op("pointcloud_heat_query", "point-cloud heat method: one distance query", "op",
-       note="the same sampled points; source point 0")
+       note="the same sampled points; source point 0; after one warm-up query (potpourri3d "
+            "factorises at its first)")
 
 
 @impl(o, "ddgkit")
 def _(c):
     s = ddg_fn("PointCloudHeatSolver", "geodesics")(_surface_points(c))
+    s.distance([0])  # warm-up, untimed (as the peer's, which factorises at its first query)
     return lambda: s.distance([0])
 
 
 @impl(o, "potpourri3d")
 def _(c):
     s = peer_fn("potpourri3d", "PointCloudHeatSolver")(_surface_points(c))
+    s.compute_distance(0)  # its first query builds and factorises the operators: untimed
     return lambda: s.compute_distance(0)
 
 

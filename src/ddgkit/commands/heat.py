@@ -26,7 +26,6 @@ from ._common import (
 
 __all__ = ["register", "run"]
 
-_OUT = (".npy", ".csv", ".txt")
 
 
 def register(sub: Any) -> argparse.ArgumentParser:
@@ -120,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
     from .. import heat
 
     rep = Reporter("heat", args)
-    check_outputs(args, _OUT)
+    check_outputs(args)
     m = read_mesh_arg(args, rep)  # validated once
     V, F, n = m.V, m.F, m.n_vertices
     sources = check_vertices([0] if not args.source else list(args.source), m)

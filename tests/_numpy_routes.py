@@ -467,11 +467,24 @@ def strip_triangles(flat, k, nv):
     return np.ascontiguousarray(F[keep], dtype=np.int64), -1, -1
 
 
+def upper_as_lower_csc(indptr, indices, data, ip, ix, out):
+    """Upper triangle of a symmetric CSR read as the lower CSC (kernel: ``_kernels.assembly``)."""
+    n = ip.size - 1
+    rows = np.repeat(np.arange(n, dtype=np.int64), np.diff(indptr))
+    keep = indices >= rows
+    ip[0] = 0
+    np.cumsum(np.bincount(rows[keep], minlength=n), out=ip[1:])
+    k = int(keep.sum())
+    ix[:k] = indices[keep]
+    out[:k] = data[keep]
+    return k
+
+
 _KERNELS = {
     "geometry": ["corner_cot", "unit_cot", "vertex_corner_areas", "unit_face_normals",
                  "area_normals_from_cross", "cotan_laplace_positions", "edge_max_abs_difference",
                  "bending_sin_cos", "hat_gradients", "heat_poisson_rhs"],
-    "assembly": ["face_areas_unit", "edge_graph"],
+    "assembly": ["face_areas_unit", "edge_graph", "upper_as_lower_csc"],
     "topology": ["corner_angles_lengths", "edge_topology", "halfedge_arrays", "face_components",
                  "edge_face_slots", "flip_twins", "tufted_twins", "near_faces",
                  "faces_with_marked_side"],

@@ -811,3 +811,31 @@ def test_strip_triangles_match_the_numpy_formulation(seed):
     assert got[1:] == ref[1:]
     if seed < 4:
         assert got[0].shape[0] > 0
+
+
+@pytest.mark.parametrize("cplx", [False, True])
+def test_lower_triangle_kernel_matches_the_numpy_formulation(cplx):
+    """The lower triangle handed to cholespy / cvxopt: the same arrays on both routes."""
+    from ddgkit._kernels.assembly import upper_as_lower_csc
+
+    rng = np.random.default_rng(3)
+    R = sp.random_array((50, 50), density=0.2, rng=rng, format="csr")
+    if cplx:
+        R = R + 1j * sp.random_array((50, 50), density=0.2, rng=rng, format="csr")
+    M = sp.csr_array(R + R.T.conj() + sp.eye_array(50))
+    M.sort_indices()
+    got, want = [], []
+    for fn, res in ((upper_as_lower_csc, got), (_numpy_routes.upper_as_lower_csc, want)):
+        for itype in (np.int32, np.int64):
+            ip = np.empty(51, dtype=np.int32)
+            ix = np.empty(M.nnz, dtype=itype)
+            out = np.empty(M.nnz, dtype=M.data.dtype)
+            k = fn(M.indptr, M.indices, M.data, ip, ix, out)
+            res.append((ip, ix[:k], out[:k]))
+    for (a, b, c), (x, y, z) in zip(got, want, strict=True):
+        np.testing.assert_array_equal(a, x)
+        np.testing.assert_array_equal(b, y)
+        np.testing.assert_array_equal(c, z)
+    ip, ix, out = got[0]
+    L = sp.csc_array((out, ix, ip), shape=M.shape)  # the upper triangle, read as CSC
+    np.testing.assert_array_equal(L.toarray(), np.triu(M.toarray()).T)

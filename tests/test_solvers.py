@@ -424,51 +424,82 @@ def test_auto_takes_cvxopt_only_where_factorisations_serve_few_solves():
     assert info.value.parameter == "backend"
 
 
-# -- pinning rows for nullspace="constant" ------------------------------------------------
+# -- add_diagonal and grounding for nullspace="constant" ------------------------------
 
 
-def _pin_rows_by_products(S, pinned):
-    """The definition: D S D + (I - D), D the 0/1 diagonal of the kept rows."""
-    n = S.shape[0]
-    keep = np.ones(n)
-    keep[pinned] = 0.0
-    D = sp.diags_array(keep, format="csr")
-    K = sp.csr_array(D @ S @ D + sp.diags_array(1.0 - keep, format="csr"))
-    K.eliminate_zeros()
-    K.sort_indices()
-    return K
-
-
-def _pin_case(seed, n_min, zeros):
-    """A random symmetric CSR matrix with a full diagonal and the rows to pin (seed 0:
-    the first and the last); ``zeros``: about 10 % of the entries stored as zeros."""
+def _sym_case(seed, zeros):
+    """A random symmetric CSR matrix with a full diagonal (sorted indices); ``zeros``:
+    about 10 % of the entries stored as zeros."""
     rng = np.random.default_rng(seed)
-    n = int(rng.integers(n_min, 40))
+    n = int(rng.integers(2, 40))
     R = sp.random_array((n, n), density=0.3, rng=rng, format="csr")
     S = sp.csr_array(R + R.T + sp.eye_array(n))
     if zeros:
         S.data[rng.random(S.nnz) < 0.1] = 0.0
     S.sort_indices()
-    pinned = np.unique(rng.integers(0, n, size=int(rng.integers(1, 4))))
-    if seed == 0:
-        pinned = np.array([0, n - 1])  # first and last rows
-    return n, S, pinned
+    return rng, n, S
 
 
 @pytest.mark.parametrize("seed", range(6))
-def test_pin_rows_equals_the_products(seed):
-    from ddgkit.solvers import _pin_rows
+def test_add_diagonal_keeps_the_pattern_and_equals_the_sparse_sum(seed):
+    from ddgkit.solvers import add_diagonal
 
-    # explicit zeros are dropped, as eliminate_zeros
-    n, S, pinned = _pin_case(seed, 2, zeros=True)
-    got = _pin_rows(S, pinned)
-    want = _pin_rows_by_products(S, pinned)
-    rows = np.repeat(np.arange(n), np.diff(got.indptr))
-    assert (np.diff(got.indices)[np.diff(rows) == 0] > 0).all()  # sorted, no duplicates
-    np.testing.assert_array_equal(got.indptr, want.indptr)
-    np.testing.assert_array_equal(got.indices, want.indices)
-    np.testing.assert_array_equal(got.data, want.data)
-    assert np.array_equal(got.diagonal()[pinned], np.ones(pinned.size))
+    rng, n, S = _sym_case(seed, zeros=True)
+    d = rng.standard_normal(n)
+    got = add_diagonal(S, d, scale=0.3)
+    # the pattern of S, stored zeros included (indices copied, not shared)
+    np.testing.assert_array_equal(got.indptr, S.indptr)
+    np.testing.assert_array_equal(got.indices, S.indices)
+    assert not np.shares_memory(got.indices, S.indices)
+    want = (0.3 * S + sp.diags_array(d)).toarray()
+    np.testing.assert_array_equal(got.toarray(), want)  # the same roundings: s * 0.3 + d
+
+
+def test_add_diagonal_without_a_stored_diagonal_falls_back_to_the_sum():
+    from ddgkit.solvers import add_diagonal
+
+    S = sp.csr_array(np.array([[0.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 0.0]]))
+    assert S.nnz == 3  # rows 0 and 2 store no diagonal entry
+    got = add_diagonal(S, [1.0, 2.0, 3.0], scale=2.0)
+    np.testing.assert_array_equal(
+        got.toarray(), [[1.0, 4.0, 0.0], [4.0, 4.0, 0.0], [0.0, 0.0, 3.0]]
+    )
+    # duplicates (not canonical) are summed, not taken for a diagonal entry each
+    D = sp.csr_array((np.array([1.0, 1.0]), np.array([0, 0]), np.array([0, 2])), shape=(1, 1))
+    assert add_diagonal(D, 1.0).toarray().tolist() == [[3.0]]
+    with pytest.raises(ParameterError, match="square") as info:
+        add_diagonal(sp.csr_array(np.ones((2, 3))), 1.0)
+    assert info.value.parameter == "S"
+
+
+def test_grounding_doubles_one_diagonal_per_component_and_solves_the_laplacian(rng):
+    """Two pieces: their first vertices' diagonals are doubled, the pattern is W's, and
+    the solution satisfies W x = b - mean(b) per piece with zero mean per piece."""
+    from ddgkit.solvers import _grounded
+
+    V1, F1 = ddg.icosphere(radius=1.0, subdivisions=1)
+    V = np.vstack([V1, V1 + 3.0])
+    F = np.vstack([F1, F1 + len(V1)])
+    W = ddg.cotan_laplacian(V, F)
+    s = SPDSolver(W, nullspace="constant", backend="superlu")
+    first = s.pinned
+    K = _grounded(sp.csr_array(W), first)
+    np.testing.assert_array_equal(K.indices, W.indices)
+    dk = K.diagonal() - W.diagonal()
+    np.testing.assert_array_equal(np.flatnonzero(dk), first)
+    np.testing.assert_allclose(dk[first], W.diagonal()[first], rtol=0, atol=0)
+    b = rng.standard_normal(len(V))
+    lab = s.components
+    for backend in BACKENDS:
+        x = SPDSolver(W, nullspace="constant", backend=backend).solve(b)
+        bp = b - (np.bincount(lab, weights=b) / np.bincount(lab))[lab]
+        np.testing.assert_allclose(W @ x, bp, atol=1e-11 * np.abs(b).max())
+        np.testing.assert_allclose(np.bincount(lab, weights=x), 0.0, atol=1e-12)
+    # an isolated unknown (a zero row) is its own piece and is grounded with 1
+    Z = sp.csr_array(sp.block_diag([sp.csr_array(W), sp.csr_array((1, 1))]))
+    z = SPDSolver(Z, nullspace="constant", backend="superlu")
+    assert z.pinned.tolist() == [0, len(V1), len(V)]
+    assert _grounded(Z, z.pinned).diagonal()[-1] == 1.0
 
 
 def test_trusted_nullspace_solver_equals_the_public_one(rng):

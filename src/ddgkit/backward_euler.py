@@ -26,7 +26,7 @@ from ._typing import ArrayLike, FloatArray, IndexArray
 from ._validate import as_count, as_mesh, as_option, as_positive, as_vertex_values
 from .errors import DDGError, ParameterError
 from .operators.lumped import LAPLACIANS, LaplacianKind, laplacian_operators
-from .solvers import Backend, SPDSolver
+from .solvers import Backend, SPDSolver, add_diagonal
 
 __all__ = ["BackwardEulerStepper"]
 
@@ -139,7 +139,7 @@ class BackwardEulerStepper:
         Wm, a = _as_operators(W, A)
         self._W, self._a, self._n = Wm, a, a.size
         self._A = sp.diags_array(a, format="csr")
-        K = sp.csr_array(self._A + self._dt * Wm)
+        K = add_diagonal(Wm, a, scale=self._dt)
         # Gershgorin bound on dt * lambda_max(A^-1 W), O(nnz): beyond 1e12, A + dt W is
         # numerically singular and its factorisation may fail; "auto" then takes cvxopt,
         # whose CHOLMOD reports a failure by an exception only (cholespy's also prints)

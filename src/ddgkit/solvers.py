@@ -87,6 +87,7 @@ __all__ = [
     "cholmod_available",
     "choose_backend",
     "real_embedding",
+    "add_diagonal",
     "FEW_SOLVES",
     "Backend",
     "NullSpace",
@@ -253,55 +254,93 @@ def _pattern_components(S: sp.csr_array) -> tuple[int, IndexArray, IndexArray]:
     return int(count), labels, first
 
 
-def _pin_rows(S: sp.csr_array, pinned: IndexArray) -> sp.csr_array:
-    """``S`` with the rows and columns of ``pinned`` replaced by those of the identity.
+def add_diagonal(S: Any, d: ArrayLike, *, scale: float = 1.0) -> sp.csr_array:
+    r"""``scale * S + diag(d)`` as a CSR array, on ``S``'s own sparsity pattern.
 
-    ``S`` is canonical CSR (sorted, no duplicates); the result is too, with exact
-    zeros dropped: the entries of ``D S D + P`` for the 0/1 diagonals ``D`` (kept)
-    and ``P = I - D`` (pinned), without the two sparse products.
+    The matrix of an implicit step (``A + dt W`` for a lumped ``A``) and of a
+    grounded Laplacian, without a general sparse sum: when ``S`` is canonical
+    CSR (sorted, no duplicates) and stores every diagonal entry (a cotan ``W``
+    of a mesh whose vertices all have faces), the result shares its pattern
+    (indices copied) and costs one pass over the entries; otherwise it is
+    ``scale * S + scipy.sparse.diags_array(d)``. The values are the same either
+    way (``scale * s_ij``, plus ``d_i`` on the diagonal); the first route keeps
+    stored zeros, the second drops them.
+
+    Parameters
+    ----------
+    S : (n, n) sparse matrix
+        Any square sparse matrix of float.
+    d : float or (n,) array_like of float
+        The diagonal added.
+    scale : float
+        Factor of ``S``.
+
+    Returns
+    -------
+    (n, n) scipy.sparse.csr_array of float64
+
+    Examples
+    --------
+    >>> import numpy as np, scipy.sparse as sp
+    >>> W = sp.csr_array(np.array([[1.0, -1.0], [-1.0, 1.0]]))
+    >>> add_diagonal(W, [2.0, 3.0], scale=0.5).toarray().tolist()
+    [[2.5, -0.5], [-0.5, 3.5]]
     """
+    S = sp.csr_array(S, dtype=np.float64)
     n = S.shape[0]
-    pin = np.zeros(n, dtype=bool)
-    pin[pinned] = True
-    rows = np.repeat(np.arange(n, dtype=np.int64), np.diff(S.indptr))
-    keep = ~(pin[rows] | pin[S.indices]) & (S.data != 0)
-    kr = rows[keep]
-    counts = np.bincount(kr, minlength=n)
-    counts[pin] = 1  # a pinned row holds its unit diagonal only
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(counts, out=indptr[1:])
-    nk = kr.size
-    # kept entries keep their order; each moves up by the pinned rows above it
-    dest = np.arange(nk, dtype=np.int64) + np.cumsum(pin)[kr]
-    p = np.flatnonzero(pin)
-    indices = np.empty(nk + p.size, dtype=S.indices.dtype)
-    data = np.empty(nk + p.size)
-    indices[dest] = S.indices[keep]
-    data[dest] = S.data[keep]
-    indices[indptr[p]] = p
-    data[indptr[p]] = 1.0
-    if indptr.max() <= np.iinfo(np.int32).max:
-        indptr = indptr.astype(S.indptr.dtype)
-    return sp.csr_array((data, indices, indptr), shape=(n, n))
+    if S.shape != (n, n):
+        raise ParameterError(f"`S` must be square, got shape {S.shape}", parameter="S")
+    dd = np.broadcast_to(np.asarray(d, dtype=np.float64), (n,))
+    rows = np.repeat(np.arange(n, dtype=S.indices.dtype), np.diff(S.indptr))
+    at = np.flatnonzero(S.indices == rows)  # in row order: at[i] is row i's diagonal
+    if at.size == n and S.has_canonical_format:
+        data = S.data * scale if scale != 1.0 else S.data.copy()
+        data[at] += dd
+        return sp.csr_array((data, S.indices.copy(), S.indptr.copy()), shape=(n, n))
+    return sp.csr_array(S * scale + sp.diags_array(dd, format="csr"))
 
 
-def _lower_csc(M: sp.csr_array) -> tuple[IndexArray, IndexArray, FloatArray]:
-    """``(indptr, indices, data)`` (int32, int32, float64) of the lower triangle of ``M`` as CSC.
+def _grounded(S: sp.csr_array, pinned: IndexArray) -> sp.csr_array:
+    """``S`` with the diagonal entry of each ``pinned`` unknown doubled (1 where it is 0).
+
+    For ``S`` symmetric with zero row sums (a Laplacian) and ``pinned`` one
+    unknown per connected component, the result is positive definite, and
+    for a ``b`` that sums to zero on every component the solution ``x`` has
+    ``x_k = 0`` at each pinned ``k`` (the rows of a component add up to
+    ``d_k x_k`` on the left and to 0 on the right), so ``S x = b``. The
+    sparsity pattern stays ``S``'s (replacing the pinned rows and columns
+    by the identity's would rebuild it).
+    """
+    d = np.zeros(S.shape[0])
+    s = S.diagonal()[pinned]
+    d[pinned] = np.where(s > 0, s, 1.0)
+    return add_diagonal(S, d)
+
+
+def _lower_csc(
+    M: sp.csr_array, index_type: type = np.int32
+) -> tuple[IndexArray, IndexArray, FloatArray]:
+    """``(indptr, indices, data)`` of the lower triangle of ``M`` as CSC.
 
     ``M`` is symmetric CSR with sorted indices: its upper triangle, read as
-    CSC, is the lower one (no transpose needed). For a Hermitian ``M`` the
-    upper triangle read as CSC is the conjugate of the lower one, so the
-    data are conjugated (complex128).
+    CSC, is the lower one (no transpose needed; one compiled pass). For a
+    Hermitian ``M`` the upper triangle read as CSC is the conjugate of the
+    lower one, so the data are conjugated (complex128). ``indptr`` is int32
+    (cholespy's type) and ``indices`` of ``index_type`` (int64 for cvxopt).
     """
+    from ._kernels.assembly import upper_as_lower_csc
+
     n = M.shape[0]
-    rows = np.repeat(np.arange(n, dtype=np.int64), np.diff(M.indptr))
-    keep = M.indices >= rows
-    ip = np.zeros(n + 1, dtype=np.int32)
-    np.cumsum(np.bincount(rows[keep], minlength=n), out=ip[1:])
-    data = M.data[keep]
+    ip = np.empty(n + 1, dtype=np.int32)
+    ix = np.empty(M.nnz, dtype=index_type)
+    data = np.empty(M.nnz, dtype=M.data.dtype)
+    k = upper_as_lower_csc(M.indptr, M.indices, M.data, ip, ix, data)
+    # arrays of their own, not views of the longer buffers: cholespy's CHOLMOD
+    # corrupts the heap when given such views
+    ix, data = ix[:k].copy(), data[:k].copy()
     if np.iscomplexobj(data):
-        data = np.conj(data)
-    return ip, M.indices[keep].astype(np.int32), np.ascontiguousarray(data)
+        np.conj(data, out=data)
+    return ip, ix, data
 
 
 def real_embedding(M: Any) -> sp.csr_array:
@@ -445,10 +484,10 @@ class _Factor:
             self._permuted = True
 
     def _cvxopt_factor(self, M: sp.csr_array, ordering: IndexArray | None) -> None:
-        ip, ix, data = _lower_csc(M)
+        ip, ix, data = _lower_csc(M, np.int64)
         cols = np.repeat(np.arange(self.n, dtype=np.int64), np.diff(ip))
         X = cvxopt.spmatrix(
-            cvxopt.matrix(data), cvxopt.matrix(ix.astype(np.int64)), cvxopt.matrix(cols),
+            cvxopt.matrix(data), cvxopt.matrix(ix), cvxopt.matrix(cols),
             (self.n, self.n),
         )
         if ordering is None:
@@ -613,10 +652,12 @@ class SPDSolver:
         (the operator of a mesh without vertices) is allowed: every solve
         returns an empty array.
     nullspace : {"none", "constant"}
-        ``"constant"`` pins one vertex (the lowest index) of every connected
-        component of ``M``'s sparsity graph to zero, factorises the reduced
-        SPD matrix, projects ``b`` onto the range of ``M`` and shifts the
-        solution to zero weighted mean per component.
+        ``"constant"`` grounds one vertex (the lowest index) of every connected
+        component of ``M``'s sparsity graph: its diagonal entry is doubled,
+        which makes ``M`` definite on the same sparsity pattern. ``b`` is
+        projected onto the range of ``M`` (zero sum per component), for which
+        the grounded system's solution is ``0`` at those vertices and solves
+        ``M x = b``; it is then shifted to zero weighted mean per component.
     weights : (n,) array_like of float, optional
         Positive weights of that mean (``nullspace="constant"`` only), e.g.
         ``vertex_areas`` for a zero mean integral.
@@ -661,7 +702,7 @@ class SPDSolver:
     components : (n,) numpy.ndarray of int64 or None
         Component label of each unknown (``nullspace="constant"``).
     pinned : (c,) numpy.ndarray of int64 or None
-        The vertex pinned in each component (``nullspace="constant"``).
+        The vertex grounded in each component (``nullspace="constant"``).
 
     Raises
     ------
@@ -760,7 +801,7 @@ class SPDSolver:
                 w = as_vertex_values(weights, n, name="weights")
                 if w.ndim != 1 or (w <= 0).any():
                     raise ParameterError("`weights` must be (n,) and positive", parameter="weights")
-            K = _pin_rows(S, first)
+            K = _grounded(S, first)
             self._components = _readonly(labels)
             self._pinned = _readonly(first)
             self._weights = w
@@ -802,7 +843,7 @@ class SPDSolver:
         if self._pinned is None:
             K = S
         else:
-            K = _pin_rows(S, self._pinned)
+            K = _grounded(S, self._pinned)
         self._factor = _Factor(K, self._backend, self._ordering_given, probe=False)
 
     # read-only views -------------------------------------------------------
@@ -839,7 +880,7 @@ class SPDSolver:
 
     @property
     def pinned(self) -> IndexArray | None:
-        """The pinned unknown of each component (``nullspace="constant"``), else ``None``."""
+        """The grounded unknown of each component (``nullspace="constant"``), else ``None``."""
         return self._pinned
 
     def __repr__(self) -> str:
@@ -895,7 +936,6 @@ class SPDSolver:
         cols = b.reshape(self._n, -1)
         if self._ncomp == 1:  # one piece: plain means (a sum and a dot), no bincounts
             rhs = cols - cols.sum(axis=0) / self._counts[0]
-            rhs[self._pinned] = 0.0
             x = self._factor.solve(rhs)  # a new array: shifted in place
             x -= (self._weights @ x) / self._wsum[0]
             return x.reshape(b.shape)
@@ -911,7 +951,6 @@ class SPDSolver:
             / self._counts[:, None]
         )
         rhs = cols - means[lab]
-        rhs[self._pinned] = 0.0
         x = self._factor.solve(rhs)
         w = self._weights
         wmeans = (

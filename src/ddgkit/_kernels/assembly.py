@@ -353,6 +353,30 @@ def symmetric_csr(F, off, diag, n):
 
 
 @njit(cache=True)
+def upper_as_lower_csc(indptr, indices, data, ip, ix, out):
+    """The upper triangle of a symmetric CSR matrix, read as the lower one in CSC.
+
+    Row ``i``'s entries with column ``j >= i`` are column ``i`` of the lower
+    triangle (row ``j``), in the CSR's column order (sorted input: sorted
+    output). Fills ``ip`` (n + 1 column pointers), ``ix`` and ``out`` (at
+    least as long as the upper triangle; any integer type) and returns the
+    number of entries written. One pass, no row index array.
+    """
+    n = ip.size - 1
+    k = 0
+    ip[0] = 0
+    for i in range(n):
+        for p in range(indptr[i], indptr[i + 1]):
+            j = indices[p]
+            if j >= i:
+                ix[k] = j
+                out[k] = data[p]
+                k += 1
+        ip[i + 1] = k
+    return k
+
+
+@njit(cache=True)
 def pair_lengths(V, F, out):
     """``out[f, k] = |V[hi] - V[lo]|`` for the pair opposite corner ``k`` (lo < hi).
 

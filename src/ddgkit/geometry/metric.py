@@ -618,15 +618,22 @@ def edge_lengths(V: ArrayLike, F: ArrayLike) -> FloatArray:
     [3.0, 4.0, 5.0]
     """
     Vv, Ff = as_mesh(V, F)
-    t = edge_topology_unchecked(Ff, Vv.shape[0])
-    if t.E.shape[0] == 0:
+    return edge_lengths_unchecked(Vv, Ff, edge_topology_unchecked(Ff, Vv.shape[0]).E)
+
+
+def edge_lengths_unchecked(V: FloatArray, F: IndexArray, E: IndexArray) -> FloatArray:
+    """:func:`edge_lengths` of a validated mesh whose edge table ``E`` is built (not user API).
+
+    ``F`` only names a face in the overflow error.
+    """
+    if E.shape[0] == 0:
         return np.zeros(0)
     # same kernel as face_edge_lengths, so the two agree bitwise
-    VT = np.ascontiguousarray(Vv.T)
+    VT = np.ascontiguousarray(V.T)
     with np.errstate(over="ignore"):
-        D = np.take(VT, t.E[:, 1], axis=1) - np.take(VT, t.E[:, 0], axis=1)
+        D = np.take(VT, E[:, 1], axis=1) - np.take(VT, E[:, 0], axis=1)
     if not np.isfinite(D).all():
-        raise_side_overflow(Vv, Ff)
+        raise_side_overflow(V, F)
     l, s = unit_scale_norms(D)
     return rescale(l, s, 1, "edge lengths")
 

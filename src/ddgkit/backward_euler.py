@@ -26,7 +26,7 @@ from ._typing import ArrayLike, FloatArray, IndexArray
 from ._validate import as_count, as_mesh, as_option, as_positive, as_vertex_values
 from .errors import DDGError, ParameterError
 from .operators.lumped import LAPLACIANS, LaplacianKind, laplacian_operators
-from .solvers import Backend, SPDSolver, add_diagonal
+from .solvers import Backend, SPDSolver, abs_row_sums, add_diagonal
 
 __all__ = ["BackwardEulerStepper"]
 
@@ -143,7 +143,7 @@ class BackwardEulerStepper:
         # Gershgorin bound on dt * lambda_max(A^-1 W), O(nnz): beyond 1e12, A + dt W is
         # numerically singular and its factorisation may fail; "auto" then takes cvxopt,
         # whose CHOLMOD reports a failure by an exception only (cholespy's also prints)
-        ratio = self._dt * float(np.max((abs(Wm) @ np.ones(a.size)) / a)) if a.size else 0.0
+        ratio = self._dt * float(np.max(abs_row_sums(Wm) / a)) if a.size else 0.0
         if backend == "auto" and ratio > 1e12:
             backend = "cvxopt"
         try:

@@ -88,6 +88,7 @@ __all__ = [
     "choose_backend",
     "real_embedding",
     "add_diagonal",
+    "abs_row_sums",
     "FEW_SOLVES",
     "Backend",
     "NullSpace",
@@ -249,8 +250,12 @@ def _pattern_components(S: sp.csr_array) -> tuple[int, IndexArray, IndexArray]:
     n = S.shape[0]
     count, lab = connected_components(S, directed=False)
     labels = lab.astype(np.int64)
-    first = np.full(count, n, dtype=np.int64)
-    np.minimum.at(first, labels, np.arange(n, dtype=np.int64))
+    # piece c first appears where the running maximum of the labels reaches c
+    top = np.maximum.accumulate(labels)
+    first = np.flatnonzero(np.diff(top, prepend=-1) > 0)
+    if first.size != count or not np.array_equal(labels[first], np.arange(count)):
+        first = np.full(count, n, dtype=np.int64)  # another numbering: the lowest index
+        np.minimum.at(first, labels, np.arange(n, dtype=np.int64))
     return int(count), labels, first
 
 
@@ -298,6 +303,24 @@ def add_diagonal(S: Any, d: ArrayLike, *, scale: float = 1.0) -> sp.csr_array:
         data[at] += dd
         return sp.csr_array((data, S.indices.copy(), S.indptr.copy()), shape=(n, n))
     return sp.csr_array(S * scale + sp.diags_array(dd, format="csr"))
+
+
+def abs_row_sums(S: Any) -> FloatArray:
+    r"""``sum_j |s_ij|`` over the stored entries of every row of a CSR matrix, (n,).
+
+    The Gershgorin bound: every eigenvalue of a symmetric ``S`` is at most
+    ``max(abs_row_sums(S))`` in magnitude. ``abs(S) @ ones`` without the copy
+    of ``S``'s pattern.
+
+    Examples
+    --------
+    >>> import numpy as np, scipy.sparse as sp
+    >>> abs_row_sums(sp.csr_array(np.array([[2.0, -1.0], [-1.0, 0.0]]))).tolist()
+    [3.0, 1.0]
+    """
+    S = sp.csr_array(S)
+    A = sp.csr_array((np.abs(S.data), S.indices, S.indptr), shape=S.shape)
+    return np.asarray(A @ np.ones(S.shape[1]), dtype=np.float64)
 
 
 def _grounded(S: sp.csr_array, pinned: IndexArray) -> sp.csr_array:
@@ -743,7 +766,7 @@ class SPDSolver:
 
     >>> L = sp.csr_array(np.array([[1.0, -1, 0], [-1, 2, -1], [0, -1, 1]]))
     >>> x = SPDSolver(L, nullspace="constant").solve(np.array([1.0, 0, -1]))
-    >>> np.round(x, 12).tolist()
+    >>> (np.round(x, 12) + 0.0).tolist()  # + 0.0: a rounded -0.0 prints as 0.0
     [1.0, 0.0, -1.0]
 
     A Hermitian positive-definite matrix gives complex solutions:
@@ -785,7 +808,7 @@ class SPDSolver:
         if nullspace == "constant":
             ncomp, labels, first = _pattern_components(S)
             rowsum = S @ np.ones(n)
-            scale = np.maximum(abs(S) @ np.ones(n), np.finfo(np.float64).tiny)
+            scale = np.maximum(abs_row_sums(S), np.finfo(np.float64).tiny)
             off = np.abs(rowsum) > 1e-8 * scale
             if off.any():
                 r = int(np.flatnonzero(off)[0])

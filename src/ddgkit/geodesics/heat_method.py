@@ -39,7 +39,14 @@ from ..operators.intrinsic_delaunay import delaunay_metric, laplace_operators
 from ..operators.intrinsic_refinement import DEFAULT_MIN_ANGLE, refine_metric
 from ..operators.laplacian import cotan_laplacian
 from ..operators.mass import mass_matrix
-from ..solvers import Backend, DirichletSPDSolver, SPDSolver, add_diagonal, choose_backend
+from ..solvers import (
+    Backend,
+    DirichletSPDSolver,
+    SPDSolver,
+    abs_row_sums,
+    add_diagonal,
+    choose_backend,
+)
 
 __all__ = ["HeatMethodDistanceSolver", "heat_method_distance", "HeatBoundary"]
 
@@ -470,7 +477,7 @@ class HeatMethodDistanceSolver:
             # lambda_min >= min A_ii, and lambda_max <= the largest absolute row sum
             a = self._A.diagonal()
             lo = float(a.min()) if a.size else 0.0
-            hi = float(np.max(abs(M) @ np.ones(M.shape[0]))) if a.size else 0.0
+            hi = float(np.max(abs_row_sums(M))) if a.size else 0.0
             bounded = lo > 0 and hi <= _COND_SKIP_PROBE * lo
             return SPDSolver(M, symmetry_rtol=np.inf, probe=not bounded, backend=self._backend)
         return DirichletSPDSolver(M, fixed, backend=self._backend)

@@ -274,15 +274,15 @@ def add_diagonal(S: Any, d: ArrayLike, *, scale: float = 1.0) -> sp.csr_array:
     Parameters
     ----------
     S : (n, n) sparse matrix
-        Any square sparse matrix of float.
-    d : float or (n,) array_like of float
+        Any square sparse matrix of float or complex.
+    d : float or (n,) array_like of float or complex
         The diagonal added.
-    scale : float
+    scale : float or complex
         Factor of ``S``.
 
     Returns
     -------
-    (n, n) scipy.sparse.csr_array of float64
+    (n, n) scipy.sparse.csr_array of float64 (complex128 if ``S`` or ``d`` is complex)
 
     Examples
     --------
@@ -291,11 +291,14 @@ def add_diagonal(S: Any, d: ArrayLike, *, scale: float = 1.0) -> sp.csr_array:
     >>> add_diagonal(W, [2.0, 3.0], scale=0.5).toarray().tolist()
     [[2.5, -0.5], [-0.5, 3.5]]
     """
-    S = sp.csr_array(S, dtype=np.float64)
+    dd = np.asarray(d)
+    cplx = np.iscomplexobj(dd) or (sp.issparse(S) and np.issubdtype(S.dtype, np.complexfloating))
+    dtype = np.complex128 if cplx else np.float64
+    S = sp.csr_array(S, dtype=dtype)
     n = S.shape[0]
     if S.shape != (n, n):
         raise ParameterError(f"`S` must be square, got shape {S.shape}", parameter="S")
-    dd = np.broadcast_to(np.asarray(d, dtype=np.float64), (n,))
+    dd = np.broadcast_to(dd.astype(dtype, copy=False), (n,))
     rows = np.repeat(np.arange(n, dtype=S.indices.dtype), np.diff(S.indptr))
     at = np.flatnonzero(S.indices == rows)  # in row order: at[i] is row i's diagonal
     if at.size == n and S.has_canonical_format:

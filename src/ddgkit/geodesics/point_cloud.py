@@ -40,7 +40,7 @@ from ..geometry.tangent import TangentBases, tangent_to_complex_unchecked
 from ..operators.fem import hat_gradients_intrinsic
 from ..pointcloud.laplacian import COVER_MULTIPLICITY, cover_operators, point_cloud_triangulation
 from ..pointcloud.points import tangent_bases_unchecked
-from ..solvers import Backend, SPDSolver, choose_backend
+from ..solvers import Backend, SPDSolver, add_diagonal, choose_backend
 from .vector_heat import TANGENT_RTOL, HeatLevels, source_vectors
 
 __all__ = ["PointCloudHeatSolver", "point_cloud_heat_distance"]
@@ -201,7 +201,7 @@ class PointCloudHeatSolver(HeatLevels):
         self._t = h * h if tt is None else tt
         ncomp, labels = csgraph.connected_components(W, directed=False)
         self._ncomp = int(ncomp)
-        M = sp.csr_array(A + self._t * W)
+        M = add_diagonal(W, A.diagonal(), scale=self._t)
         self._heat = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend)
         # the vector heat method's flows by level (shared with VectorHeatSolver): level 0
         # is this t, and its scalar flow this factorisation

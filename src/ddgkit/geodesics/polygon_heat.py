@@ -13,7 +13,7 @@ from .._validate import as_indices, as_positive
 from ..mesh.polygons import PolygonMesh
 from ..operators.fem import divergence_operator, gradient_operator
 from ..operators.polygon import polygon_operators
-from ..solvers import Backend, SPDSolver, choose_backend
+from ..solvers import Backend, SPDSolver, add_diagonal, choose_backend
 
 __all__ = ["PolygonHeatSolver", "polygon_heat_distance"]
 
@@ -101,10 +101,12 @@ class PolygonHeatSolver:
         m[~used] = 1.0  # no face: keep M + t W definite
         self._used = used
         self._W = ops.W
-        self._heat = SPDSolver(sp.csr_array(sp.diags_array(m) + tt * ops.W),
+        self._heat = SPDSolver(add_diagonal(ops.W, m, scale=tt),
                                symmetry_rtol=np.inf, backend=self._backend)
+        # W has the sparsity pattern of M + tW (with the diagonals of unused vertices):
+        # its fill-reducing order serves
         self._poisson = SPDSolver(ops.W, nullspace="constant", backend=self._backend,
-                                  symmetry_rtol=np.inf)
+                                  symmetry_rtol=np.inf, ordering=self._heat.ordering)
         self._grad = gradient_operator(ops.V_refined, ops.F_refined)
         self._div = divergence_operator(ops.V_refined, ops.F_refined)
         _, self._labels = connected_components(ops.W, directed=False)

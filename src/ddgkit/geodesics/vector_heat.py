@@ -41,7 +41,7 @@ from ..geometry.tangent import (
 from ..mesh.edges import edge_topology_unchecked
 from ..mesh.topology import connected_components_unchecked
 from ..operators.connection import connection_operators
-from ..solvers import Backend, SPDSolver, choose_backend
+from ..solvers import Backend, SPDSolver, abs_row_sums, add_diagonal, choose_backend
 from .heat_method import HeatMethodDistanceSolver
 
 __all__ = ["VectorHeatSolver", "vector_heat_transport", "vector_heat_extend", "log_map"]
@@ -167,28 +167,39 @@ class HeatLevels:
         tu = self._level_t(level)
         if level not in self._vec:
             A, W, L = self._heat_operators()
-            M = sp.csr_array(A.astype(np.complex128) + tu * L)
+            a = A.diagonal()
+            M = add_diagonal(L, a.astype(np.complex128), scale=tu)
             # Gershgorin: |L_ij| = |W_ij| and L_ii = W_ii, so the eigenvalues of A + tL
             # lie in [min(A_ii + t(W_ii - R_i)), max(A_ii + t(W_ii + R_i))], R_i the
             # off-diagonal absolute row sum; bounded away from 0: no test solve needed
-            a = A.diagonal()
             dW = W.diagonal()
-            R = abs(W) @ np.ones(self._n) - np.abs(dW)
+            R = abs_row_sums(W) - np.abs(dW)
             lo = float((a + tu * (dW - R)).min()) if a.size else 0.0
             hi = float((a + tu * (dW + R)).max()) if a.size else 0.0
             bounded = lo > 0 and hi <= 1e12 * lo
             # complex Hermitian: factorised as it is (cvxopt, superlu; cholmod: real embedding)
             self._vec[level] = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend,
-                                         probe=not bounded)
+                                         probe=not bounded, ordering=self._ordering(level))
         return self._vec[level].solve(b, check_finite=False)
 
     def _scalar_solve(self, b: FloatArray, level: int = 0) -> FloatArray:
         """``(A + t_k W)^{-1} b`` for real ``b`` (n,) or (n, k)."""
         if level not in self._scal:
             A, W, _ = self._heat_operators()
-            M = sp.csr_array(A + self._level_t(level) * W)
-            self._scal[level] = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend)
+            M = add_diagonal(W, A.diagonal(), scale=self._level_t(level))
+            self._scal[level] = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend,
+                                          ordering=self._ordering(level))
         return self._scal[level].solve(b, check_finite=False)
+
+    def _ordering(self, level: int) -> IndexArray | None:
+        """The elimination order of the other solver of ``level``, if built.
+
+        ``A + tL`` and ``A + tW`` have ``W``'s sparsity pattern (``L_ij`` is
+        ``W_ij`` times a unit complex number), so one fill-reducing order
+        serves both (``None`` with cholespy, which orders by itself).
+        """
+        other = self._vec.get(level) or self._scal.get(level)
+        return None if other is None else other.ordering
 
     def _piece(self, src: IndexArray) -> np.ndarray:
         """Mask of the vertices in the pieces of ``src``."""

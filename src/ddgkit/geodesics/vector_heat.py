@@ -164,22 +164,11 @@ class HeatLevels:
 
     def _vector_solve(self, b: np.ndarray, level: int = 0) -> np.ndarray:
         """``(A + t_k L)^{-1} b`` for complex ``b`` (n,) or (n, k), in the solver's bases."""
-        tu = self._level_t(level)
         if level not in self._vec:
             A, W, L = self._heat_operators()
-            a = A.diagonal()
-            M = add_diagonal(L, a.astype(np.complex128), scale=tu)
-            # Gershgorin: |L_ij| = |W_ij| and L_ii = W_ii, so the eigenvalues of A + tL
-            # lie in [min(A_ii + t(W_ii - R_i)), max(A_ii + t(W_ii + R_i))], R_i the
-            # off-diagonal absolute row sum; bounded away from 0: no test solve needed
-            dW = W.diagonal()
-            R = abs_row_sums(W) - np.abs(dW)
-            lo = float((a + tu * (dW - R)).min()) if a.size else 0.0
-            hi = float((a + tu * (dW + R)).max()) if a.size else 0.0
-            bounded = lo > 0 and hi <= 1e12 * lo
+            M = add_diagonal(L, A.diagonal().astype(np.complex128), scale=self._level_t(level))
             # complex Hermitian: factorised as it is (cvxopt, superlu; cholmod: real embedding)
-            self._vec[level] = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend,
-                                         probe=not bounded, ordering=self._ordering(level))
+            self._vec[level] = self._flow_solver(M, level)
         return self._vec[level].solve(b, check_finite=False)
 
     def _scalar_solve(self, b: FloatArray, level: int = 0) -> FloatArray:
@@ -187,9 +176,29 @@ class HeatLevels:
         if level not in self._scal:
             A, W, _ = self._heat_operators()
             M = add_diagonal(W, A.diagonal(), scale=self._level_t(level))
-            self._scal[level] = SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend,
-                                          ordering=self._ordering(level))
+            self._scal[level] = self._flow_solver(M, level)
         return self._scal[level].solve(b, check_finite=False)
+
+    def _flow_solver(self, M: sp.csr_array, level: int) -> SPDSolver:
+        """The solver of ``M = A + t_k L`` or ``A + t_k W``, for the queries of ``level``.
+
+        Gershgorin: ``|L_ij| = |W_ij|`` and ``L_ii = W_ii``, so the eigenvalues
+        of both lie in ``[min(A_ii + t(W_ii - R_i)), max(A_ii + t(W_ii + R_i))]``,
+        ``R_i`` the off-diagonal absolute row sum of ``W``. Bounded away from 0,
+        the matrix is definite by construction: no test solve. The factor is
+        CHOLMOD's simplicial one (cvxopt): faster solves, for a solver that
+        serves every query.
+        """
+        A, W, _ = self._heat_operators()
+        tu = self._level_t(level)
+        a = A.diagonal()
+        dW = W.diagonal()
+        R = abs_row_sums(W) - np.abs(dW)
+        lo = float((a + tu * (dW - R)).min()) if a.size else 0.0
+        hi = float((a + tu * (dW + R)).max()) if a.size else 0.0
+        bounded = lo > 0 and hi <= 1e12 * lo
+        return SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend, probe=not bounded,
+                         simplicial=True, ordering=self._ordering(level))
 
     def _ordering(self, level: int) -> IndexArray | None:
         """The elimination order of the other solver of ``level``, if built.

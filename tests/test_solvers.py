@@ -470,6 +470,24 @@ def test_add_diagonal_without_a_stored_diagonal_falls_back_to_the_sum():
     with pytest.raises(ParameterError, match="square") as info:
         add_diagonal(sp.csr_array(np.ones((2, 3))), 1.0)
     assert info.value.parameter == "S"
+    for bad in ([1.0, 2.0], [np.nan]):
+        with pytest.raises(ParameterError, match=r"\(1,\)") as info:
+            add_diagonal(D, bad)
+        assert info.value.parameter == "d"
+    # complex: S's phases kept, the diagonal added
+    H = sp.csr_array(np.array([[2.0, 1j], [-1j, 2.0]]))
+    np.testing.assert_array_equal(add_diagonal(H, 1.0, scale=2.0).toarray(),
+                                  [[5.0, 2j], [-2j, 5.0]])
+
+
+def test_abs_row_sums_are_the_gershgorin_radii_plus_the_diagonal():
+    from ddgkit.solvers import abs_row_sums
+
+    H = sp.csr_array(np.array([[2.0, 3j, 0], [-3j, -1.0, 4.0], [0, 4.0, 0]]))
+    np.testing.assert_array_equal(abs_row_sums(H), [5.0, 8.0, 4.0])
+    lam = np.linalg.eigvalsh(H.toarray())
+    assert np.abs(lam).max() <= abs_row_sums(H).max()
+    assert abs_row_sums(sp.csr_array((0, 0))).shape == (0,)
 
 
 def test_grounding_doubles_one_diagonal_per_component_and_solves_the_laplacian(rng):

@@ -363,6 +363,8 @@ from .smoothing import (  # noqa: F401
 from .solvers import (  # noqa: F401
     DirichletSPDSolver,
     SPDSolver,
+    abs_row_sums,
+    add_diagonal,
     cholmod_available,
     choose_backend,
     real_embedding,
@@ -610,6 +612,8 @@ __all__ = [
     "cholmod_available",
     "choose_backend",
     "real_embedding",
+    "add_diagonal",
+    "abs_row_sums",
     # backward_euler
     "BackwardEulerStepper",
     # smoothing

@@ -300,6 +300,10 @@ def add_diagonal(S: Any, d: ArrayLike, *, scale: float = 1.0) -> sp.csr_array:
     n = S.shape[0]
     if S.shape != (n, n):
         raise ParameterError(f"`S` must be square, got shape {S.shape}", parameter="S")
+    if dd.shape not in ((), (n,)) or not np.isfinite(dd).all():
+        raise ParameterError(
+            f"`d` must be a finite number or ({n},) array, got shape {dd.shape}", parameter="d"
+        )
     dd = np.broadcast_to(dd.astype(dtype, copy=False), (n,))
     rows = np.repeat(np.arange(n, dtype=S.indices.dtype), np.diff(S.indptr))
     at = np.flatnonzero(S.indices == rows)  # in row order: at[i] is row i's diagonal
@@ -317,6 +321,15 @@ def abs_row_sums(S: Any) -> FloatArray:
     ``max(abs_row_sums(S))`` in magnitude. ``abs(S) @ ones`` without the copy
     of ``S``'s pattern.
 
+    Parameters
+    ----------
+    S : (n, k) sparse matrix or array_like
+        Real or complex.
+
+    Returns
+    -------
+    (n,) numpy.ndarray of float64
+
     Examples
     --------
     >>> import numpy as np, scipy.sparse as sp
@@ -324,6 +337,8 @@ def abs_row_sums(S: Any) -> FloatArray:
     [3.0, 1.0]
     """
     S = sp.csr_array(S)
+    if S.ndim != 2:
+        raise ParameterError(f"`S` must be a 2-D matrix, got shape {S.shape}", parameter="S")
     A = sp.csr_array((np.abs(S.data), S.indices, S.indptr), shape=S.shape)
     return np.asarray(A @ np.ones(S.shape[1]), dtype=np.float64)
 

@@ -678,35 +678,3 @@ def test_real_embedding_solves_the_same_system():
     x = np.linalg.solve(M.toarray(), b)
     np.testing.assert_allclose(y[0::2] + 1j * y[1::2], x, rtol=0, atol=1e-13)
     assert np.linalg.eigvalsh(R.toarray()).min() > 0
-
-
-def test_simplicial_factor_solves_as_the_supernodal_one(rng):
-    """cvxopt's simplicial L D L^T (a solver answering many queries): the same solutions
-    to rounding, real and complex, kept through pickling; pivots checked."""
-    import pickle
-
-    V, F = ddg.icosphere(radius=1.0, subdivisions=3)
-    W = ddg.cotan_laplacian(V, F)
-    A = ddg.mass_matrix(V, F)
-    M = sp.csr_array(A + 0.01 * W)
-    n = M.shape[0]
-    phase = sp.csr_array(sp.triu(W, k=1))
-    phase.data = np.exp(1j * rng.uniform(0, 2 * np.pi, phase.nnz))
-    H = sp.csr_array(A + 0.01 * (sp.diags_array(W.diagonal()) + (W * (phase + phase.T.conj()))))
-    for K, b in ((M, rng.standard_normal(n)),
-                 (H, rng.standard_normal(n) + 1j * rng.standard_normal(n))):
-        sup = SPDSolver(K, backend="cvxopt", probe=False)
-        sim = SPDSolver(K, backend="cvxopt", probe=False, simplicial=True)
-        x = sim.solve(b)
-        np.testing.assert_allclose(x, sup.solve(b), rtol=0, atol=1e-12 * np.abs(x).max())
-        assert np.abs(K @ x - b).max() <= 1e-12 * np.abs(b).max()
-        again = pickle.loads(pickle.dumps(sim))
-        np.testing.assert_array_equal(again.solve(b), x)
-    # negative and zero pivots are refused, naming the row (D's pivots are checked)
-    with pytest.raises(DDGError, match="indefinite: the pivot of row 1"):
-        SPDSolver(sp.csr_array(np.diag([1.0, -2.0, 3.0])), backend="cvxopt", simplicial=True)
-    with pytest.raises(DDGError, match="row 1"):
-        SPDSolver(sp.csr_array(np.diag([1.0, 0.0, 2.0])), backend="cvxopt", simplicial=True)
-    L = sp.csr_array(np.array([[1.0, -1, 0], [-1, 2, -1], [0, -1, 1]]))  # singular
-    with pytest.raises(DDGError, match="singular|not positive definite"):
-        SPDSolver(L, backend="cvxopt", simplicial=True)

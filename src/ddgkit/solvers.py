@@ -175,17 +175,15 @@ _CVXOPT_LOCK = threading.Lock()
 
 
 @contextlib.contextmanager
-def _cvxopt_cholmod(postorder: bool = True, simplicial: bool = False) -> Iterator[Any]:
+def _cvxopt_cholmod(postorder: bool = True) -> Iterator[Any]:
     """cvxopt.cholmod with ddgkit's options, under the lock; the caller's options return after."""
     cm = cvxopt.cholmod
     with _CVXOPT_LOCK:
         saved = dict(cm.options)
         cm.options.clear()
-        # supernodal unless asked (CHOLMOD's choice between its supernodal and
-        # simplicial L L^T: supernodal=2), else simplicial L D L^T; exactly the ordering
-        # given (ddgkit computes it); postorder the elimination tree (slightly faster
-        # solves) unless a failing row is wanted
-        cm.options.update(supernodal=0 if simplicial else 2, nmethods=1, postorder=postorder)
+        # supernodal always; exactly the ordering given (ddgkit computes it); postorder
+        # the elimination tree (slightly faster solves) unless a failing row is wanted
+        cm.options.update(supernodal=2, nmethods=1, postorder=postorder)
         try:
             yield cm
         finally:
@@ -464,12 +462,10 @@ class _Factor:
     """
 
     def __init__(
-        self, M: sp.csr_array, backend: str, ordering: IndexArray | None, probe: bool = True,
-        simplicial: bool = False,
+        self, M: sp.csr_array, backend: str, ordering: IndexArray | None, probe: bool = True
     ) -> None:
         self.n = M.shape[0]
         self.backend = backend
-        self.simplicial = simplicial
         self.complex = np.iscomplexobj(M.data)
         self.ordering: IndexArray | None = None
         if self.n == 0:  # an empty system (a mesh without vertices): nothing to factorise
@@ -542,42 +538,23 @@ class _Factor:
             order = np.asarray(ordering, dtype=np.int64)
             p = cvxopt.matrix(order)
         try:
-            with _cvxopt_cholmod(simplicial=self.simplicial) as cm:
+            with _cvxopt_cholmod() as cm:
                 Fs = cm.symbolic(X, p=p, uplo="L")
                 cm.numeric(X, Fs)
-                if self.simplicial:
-                    # L D L^T takes negative pivots too: D's, by a solve with D (sys=6),
-                    # moved to the rows' order (sys=8: x := P^T x)
-                    d = cvxopt.matrix(np.ones(self.n, dtype=data.dtype))
-                    cm.solve(Fs, d, sys=6)
-                    cm.solve(Fs, d, sys=8)
-        except ArithmeticError as exc:  # CHOLMOD: a non-positive (L D L^T: zero) pivot
-            msg, row = self._cvxopt_failure(X, p, order, exc, self.simplicial)
+        except ArithmeticError as exc:  # CHOLMOD: a non-positive pivot
+            msg, row = self._cvxopt_failure(X, p, order, exc)
             raise DDGError(msg, index=row) from None
-        if self.simplicial:
-            with np.errstate(divide="ignore"):
-                piv = 1.0 / np.array(d).ravel().real
-            bad = ~(piv > _PIVOT_RTOL * float(np.max(piv)))
-            if bad.any():
-                r = int(np.flatnonzero(bad)[0])
-                kind = "indefinite" if piv[r] < 0 else "singular"
-                raise DDGError(
-                    f"the matrix is {kind}: the pivot of row {r} is {float(piv[r]):.3g} against "
-                    f"a largest pivot of {float(np.max(piv)):.3g}; an SPD matrix is needed "
-                    f"({_SINGULAR_HINT})",
-                    index=r,
-                )
         self._cvx = Fs
         self.ordering = order
 
     @staticmethod
     def _cvxopt_failure(
-        X: Any, p: Any, order: IndexArray, exc: ArithmeticError, simplicial: bool
+        X: Any, p: Any, order: IndexArray, exc: ArithmeticError
     ) -> tuple[str, int | None]:
         """Message and row of the failed pivot (found again without postordering)."""
         k = None
         try:
-            with _cvxopt_cholmod(postorder=False, simplicial=simplicial) as cm:
+            with _cvxopt_cholmod(postorder=False) as cm:
                 Fs = cm.symbolic(X, p=p, uplo="L")
                 cm.numeric(X, Fs)
         except ArithmeticError as again:  # its argument: columns factorised before the failure
@@ -748,14 +725,6 @@ class SPDSolver:
         that CHOLMOD factorises (see the module notes; one solve, ``O(nnz(L))``).
         Pass ``False`` only for a matrix that is positive definite with a
         bounded condition number by construction.
-    simplicial : bool
-        ``"cvxopt"`` only (the other backends ignore it): CHOLMOD's simplicial
-        ``L D L^T`` instead of its supernodal ``L L^T``, for a solver that
-        answers many queries: on surface-mesh matrices the factorisation takes
-        about twice as long and each one-column solve 20-35 % less (the vector
-        heat method's ``A + tL`` on nefertiti, 50k unknowns: 0.14 -> 0.33 s,
-        17.2 -> 11.3 ms). ``L D L^T`` takes negative pivots too: its pivots
-        (one solve with ``D``, O(n)) are checked as SuperLU's are.
 
     Attributes
     ----------
@@ -837,7 +806,6 @@ class SPDSolver:
         symmetry_rtol: float = 1e-10,
         few_solves: bool = False,
         probe: bool = True,
-        simplicial: bool = False,
     ) -> None:
         as_option(nullspace, _NULLSPACES, "nullspace")
         S = _as_square_symmetric(M, "M", symmetry_rtol)
@@ -885,8 +853,7 @@ class SPDSolver:
             raise ParameterError(
                 "`weights` only applies with nullspace='constant'", parameter="weights"
             )
-        self._factor = _Factor(K, used, q, probe, simplicial=simplicial)
-        self._simplicial = simplicial
+        self._factor = _Factor(K, used, q, probe)
         self._ordering_given = q
         S.data.flags.writeable = False
         self._M = S
@@ -918,8 +885,7 @@ class SPDSolver:
             K = S
         else:
             K = _grounded(S, self._pinned)
-        self._factor = _Factor(K, self._backend, self._ordering_given, probe=False,
-                               simplicial=getattr(self, "_simplicial", False))
+        self._factor = _Factor(K, self._backend, self._ordering_given, probe=False)
 
     # read-only views -------------------------------------------------------
     @property

@@ -185,9 +185,7 @@ class HeatLevels:
         Gershgorin: ``|L_ij| = |W_ij|`` and ``L_ii = W_ii``, so the eigenvalues
         of both lie in ``[min(A_ii + t(W_ii - R_i)), max(A_ii + t(W_ii + R_i))]``,
         ``R_i`` the off-diagonal absolute row sum of ``W``. Bounded away from 0,
-        the matrix is definite by construction: no test solve. The factor is
-        CHOLMOD's simplicial one (cvxopt): faster solves, for a solver that
-        serves every query.
+        the matrix is definite by construction: no test solve needed.
         """
         A, W, _ = self._heat_operators()
         tu = self._level_t(level)
@@ -198,7 +196,7 @@ class HeatLevels:
         hi = float((a + tu * (dW + R)).max()) if a.size else 0.0
         bounded = lo > 0 and hi <= 1e12 * lo
         return SPDSolver(M, symmetry_rtol=np.inf, backend=self._backend, probe=not bounded,
-                         simplicial=True, ordering=self._ordering(level))
+                         ordering=self._ordering(level))
 
     def _ordering(self, level: int) -> IndexArray | None:
         """The elimination order of the other solver of ``level``, if built.

@@ -262,9 +262,10 @@ class HeatMethodDistanceSolver:
     one (the factorisations of the larger system dominate) and 1.0-2.7x
     potpourri3d's in the same run (within 1.5x on cheburashka and
     nefertiti; 1.7x on ogre, 124k faces); benchmark row
-    ``heat_refined_precompute`` (medians of 5): 0.68 s against 0.53 s on
-    nefertiti (1.29x), 4.52 s against 3.47 s on ogre subdivided once
-    (496k faces, 1.30x). Keeping
+    ``heat_refined_precompute``: 1.06 s against 0.93 s on nefertiti
+    (1.14x), 4.97 s against 4.05 s on ogre subdivided once (496k faces,
+    1.23x), 25.0 s against 20.1 s subdivided twice (1.98M faces, 1.25x).
+    Keeping
     ``t = h**2`` of the input instead of the refined spacing was less
     accurate on every mesh tried (at a size bound of 0.7 h: 0.97 against
     0.83 of potpourri3d's error on spot, 0.83 against 0.60 on cow, 1.12

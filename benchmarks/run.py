@@ -345,7 +345,9 @@ def in_worker(module: str, name: str, *args: Any) -> Callable[[], Any]:
     For a peer whose native code has killed the benchmark process: libigl's
     ``principal_curvature`` on ogre@2 (a general-protection fault in the run of
     2026-12-25 04:53, and a segmentation fault in a worker forked from the benchmark
-    process, while the same call in a fresh interpreter runs). The worker is a fresh
+    process, while the same call in a fresh interpreter runs), and robust_laplacian's
+    ``point_cloud_laplacian`` at 2M points, whose memory made the kernel kill the
+    benchmark process (a worker the OOM killer picks costs its row). The worker is a fresh
     interpreter (``spawn``), started once with the arguments; each call sends one byte
     down a pipe and waits for the reply, so the timing adds a pipe round trip (tens of
     microseconds) to calls of seconds. A crash raises ``_Crashed`` naming the signal;
@@ -488,9 +490,11 @@ def _(c):
 
 @impl(o, "other", "robust_laplacian")
 def _(c):
-    f = peer_fn("robust_laplacian", "point_cloud_laplacian")
-    P = _surface_points(c)
-    return lambda: f(P, mollify_factor=1e-5, n_neighbors=30)
+    # in a worker: at 2M points robust_laplacian's peak memory (6.3 GB RSS at 500k points,
+    # against ddgkit's 0.95 GB) passed the machine's 24 GiB and the kernel killed the whole
+    # benchmark process (run of 2026-12-25 12:28); in a worker only the row is lost
+    peer_fn("robust_laplacian", "point_cloud_laplacian")  # Skip if not installed
+    return in_worker("robust_laplacian", "point_cloud_laplacian", _surface_points(c), 1e-5, 30)
 
 
 o = op("pointcloud_heat_precompute", "point-cloud heat method: precompute", "op",

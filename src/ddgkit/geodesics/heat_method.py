@@ -25,7 +25,7 @@ from .._mesh import Mesh, mesh_input
 from .._typing import ArrayLike, BoolArray, FloatArray, IndexArray
 from .._validate import as_flag, as_indices, as_mesh, as_option, as_positive, mesh_function
 from ..errors import ParameterError
-from ..geometry.metric import edge_lengths_unchecked, metric_unchecked
+from ..geometry.metric import mean_edge_length_unchecked, metric_unchecked
 from ..mesh.edges import edge_topology_unchecked
 from ..mesh.topology import connected_components_unchecked
 from ..operators.fem import (
@@ -63,11 +63,6 @@ _BOUNDARIES = ("neumann", "dirichlet", "average")
 #: mean bound of the face or side it splits)
 REFINE_SIZE = 0.55
 REFINE_CAP = 1.5
-
-
-def _mean(x: FloatArray) -> float:
-    """Mean of ``x``, 0.0 when empty (``mean_edge_length`` of a mesh without faces)."""
-    return float(np.mean(x)) if x.size else 0.0
 
 
 def _vertex_spacing(l: FloatArray, F: IndexArray, n: int) -> FloatArray:
@@ -379,7 +374,7 @@ class HeatMethodDistanceSolver:
                 # one splits every large face of a graded mesh down to the mean
                 # spacing: 2.7 insertions per vertex on ogre), capped so that the
                 # coarsest regions are refined too
-                h_in = _mean(edge_lengths_unchecked(Vv, Ff, topo.E)) / met0.scale
+                h_in = mean_edge_length_unchecked(Vv, Ff, topo.E) / met0.scale
                 bound = np.minimum(REFINE_SIZE * _vertex_spacing(met0.lengths, Ff, n),
                                    REFINE_CAP * h_in)
                 r = refine_metric(
@@ -414,7 +409,7 @@ class HeatMethodDistanceSolver:
             self._A = mass_matrix(Vv, Ff, kind="barycentric")
             self._hat = None
             self._fem_args = (Vv, Ff)
-            h = _mean(edge_lengths_unchecked(Vv, Ff, topo.E))
+            h = mean_edge_length_unchecked(Vv, Ff, topo.E)
         if tt is None:
             tu = h * h if h > 0 else 1.0
             tt = float(tu) * sc * sc  # Python floats: inf, not a warning, if unrepresentable

@@ -663,7 +663,13 @@ def mean_edge_length(V: ArrayLike, F: ArrayLike) -> float:
     >>> mean_edge_length([[0, 0, 0], [3, 0, 0], [0, 4, 0]], [[0, 1, 2]])
     4.0
     """
-    l = edge_lengths(V, F)
+    Vv, Ff = as_mesh(V, F)
+    return mean_edge_length_unchecked(Vv, Ff, edge_topology_unchecked(Ff, Vv.shape[0]).E)
+
+
+def mean_edge_length_unchecked(V: FloatArray, F: IndexArray, E: IndexArray) -> float:
+    """:func:`mean_edge_length` of a validated mesh with its edge table ``E`` (not user API)."""
+    l = edge_lengths_unchecked(V, F, E)
     return float(np.mean(l)) if l.size else 0.0
 
 

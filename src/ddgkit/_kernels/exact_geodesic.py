@@ -17,7 +17,16 @@ A window lives on side ``k`` of face ``f`` and propagates into ``f``: an
 interval ``[b0, b1]`` of the side (distance from corner ``k + 1``), an
 unfolded source ``(sx, sy)`` with ``sy <= 0`` in the side's frame, and the
 source's own distance ``sig``; a point ``x`` of the interval is at distance
-``sig + |(x, 0) - (sx, sy)|``.
+``sig + |(x, 0) - (sx, sy)|``. The windows are rows of one float64 table
+(see ``_B0`` .. ``_NEXT``), linked per edge.
+
+Speed notes (measured on nefertiti, 100k faces, 2M windows): numba counts
+references atomically for every array passed to a function that it does not
+inline, so the per-window steps take scalars only and the admission of a
+window is written out inside :func:`propagate`; the heap and the tables grow
+only at the top of a step (a function returning a reallocated array would be
+counted on every push). Together these took the propagation from 3.4 s to
+1.4 s; ``sqrt`` in place of libm's ``hypot`` to 1.0 s.
 """
 
 from __future__ import annotations
@@ -67,8 +76,34 @@ def vertex_fans(F, n, nbr, vf_ptr, vf_face, vf_corner):
 
 
 @njit(cache=True)
+def _hyp(x, y):
+    """``sqrt(x^2 + y^2)``, without libm's ``hypot`` guards (a quarter of the time).
+
+    The propagation runs in a unit frame (the mesh scaled to an extent near
+    1), so the squares neither overflow nor underflow to a distance that
+    matters next to the pruning tolerance.
+    """
+    return math.sqrt(x * x + y * y)
+
+
+@njit(cache=True)
 def _grow_f(a):
     b = np.empty(2 * a.shape[0], dtype=a.dtype)
+    b[: a.shape[0]] = a
+    return b
+
+
+#: columns of the window table ``W`` (one row of eight float64 per window, so
+#: that reading a window touches one or two cache lines): the interval, the
+#: unfolded source, its distance, the face and side it enters (side -1: dead)
+#: and the next window on the same edge (-1: none; indices are exact in float64)
+_B0, _B1, _SX, _SY, _SIG, _F, _K, _NEXT = 0, 1, 2, 3, 4, 5, 6, 7
+_NCOL = 8
+
+
+@njit(cache=True)
+def _grow_rows(a):
+    b = np.empty((2 * a.shape[0], a.shape[1]), dtype=a.dtype)
     b[: a.shape[0]] = a
     return b
 
@@ -85,16 +120,6 @@ def _heap_push(hk, hi, size, key, item):
         i = p
     hk[i] = key
     hi[i] = item
-
-
-@njit(cache=True, inline="always")
-def _heap_add(hk, hi, size, key, item):
-    """Push onto a heap of ``size`` items, doubling its arrays when full; returns them."""
-    if size == hk.shape[0]:
-        hk = _grow_f(hk)
-        hi = _grow_f(hi)
-    _heap_push(hk, hi, size, key, item)
-    return hk, hi
 
 
 @njit(cache=True)
@@ -129,8 +154,8 @@ def _trim(b0, b1, lth, sx, sy, sig, d0, d1, tol):
     increases with ``x``, so the part beaten by corner 0 is a prefix and the
     part beaten by corner 1 a suffix. Returns ``(b0, b1, alive)``.
     """
-    if sig + math.hypot(b0 - sx, sy) > d0 + b0 + tol:
-        if sig + math.hypot(b1 - sx, sy) > d0 + b1 + tol:
+    if sig + _hyp(b0 - sx, sy) > d0 + b0 + tol:
+        if sig + _hyp(b1 - sx, sy) > d0 + b1 + tol:
             return b0, b1, False
         dd = d0 - sig
         den = 2.0 * (sx + dd)
@@ -138,8 +163,8 @@ def _trim(b0, b1, lth, sx, sy, sig, d0, d1, tol):
             t = (sx * sx + sy * sy - dd * dd) / den
             if t > b0:
                 b0 = min(t, b1)
-    if sig + math.hypot(b1 - sx, sy) > d1 + (lth - b1) + tol:
-        if sig + math.hypot(b0 - sx, sy) > d1 + (lth - b0) + tol:
+    if sig + _hyp(b1 - sx, sy) > d1 + (lth - b1) + tol:
+        if sig + _hyp(b0 - sx, sy) > d1 + (lth - b0) + tol:
             return b0, b1, False
         dd = d1 - sig
         mx = lth - sx
@@ -163,9 +188,9 @@ def _beaten(t0, t1, sx, sy, sig, px, py, dp, tol):
     c = dp - sig + tol
     if not c > 0.0:
         return False
-    if math.hypot(t0 - sx, sy) - math.hypot(t0 - px, py) <= c:
+    if _hyp(t0 - sx, sy) - _hyp(t0 - px, py) <= c:
         return False
-    return math.hypot(t1 - sx, sy) - math.hypot(t1 - px, py) > c
+    return _hyp(t1 - sx, sy) - _hyp(t1 - px, py) > c
 
 
 @njit(cache=True)
@@ -187,19 +212,38 @@ def _ray_hit(sx, sy, b, ax, ay, qx, qy):
 
 @njit(cache=True)
 def _dist(t, x, y, sig):
-    return sig + math.hypot(t - x, y)
+    return sig + _hyp(t - x, y)
 
 
 @njit(cache=True)
-def _clip_pair(a0, a1, xn, yn, sn, b0, b1, xo, yo, so, tol, same, pts, lab):
+def _piece_label(u0, u1, xn, yn, sn, xo, yo, so, tol, same):
+    """Which window is shorter on ``[u0, u1]`` (a piece between crossings).
+
+    1: the old, -1: the new, 0: a tie (only when both enter the same face),
+    -2: undecided (the midpoint and the ends disagree: nobody loses there,
+    which guards against a lost root).
+    """
+    dl = _dist(0.5 * (u0 + u1), xn, yn, sn) - _dist(0.5 * (u0 + u1), xo, yo, so)
+    dstart = _dist(u0, xn, yn, sn) - _dist(u0, xo, yo, so)
+    dend = _dist(u1, xn, yn, sn) - _dist(u1, xo, yo, so)
+    if dl > tol and dstart > -tol and dend > -tol:
+        return 1
+    if dl < -tol and dstart < tol and dend < tol:
+        return -1
+    if same and abs(dl) <= tol and abs(dstart) <= tol and abs(dend) <= tol:
+        return 0
+    return -2
+
+
+@njit(cache=True)
+def _clip_pair(a0, a1, xn, yn, sn, b0, b1, xo, yo, so, tol, same):
     """Trim a new window ``a`` and an old one ``b`` on one edge against each other.
 
     Both in the edge's canonical coordinates. Where the two distance
     functions are within ``tol`` the old window is kept if the two enter the
     same face (``same``), both otherwise. Only a part at an
     end of an interval is cut (a window beaten in its middle keeps it), so
-    every window stays one interval. ``pts`` (4,) and ``lab`` (3,) are
-    scratch. Returns ``(a0, a1, b0, b1)``; an
+    every window stays one interval. Returns ``(a0, a1, b0, b1)``; an
     interval with ``a1 < a0`` is dead.
     """
     p0 = max(a0, b0)
@@ -248,34 +292,30 @@ def _clip_pair(a0, a1, xn, yn, sn, b0, b1, xo, yo, so, tol, same, pts, lab):
         r1 = -qc / qb
     if r2 < r1:
         r1, r2 = r2, r1
-    npt = 0
-    pts[npt] = p0
-    npt += 1
+    # the overlap cut at the roots inside it: npc <= 3 pieces between the
+    # points x (a tuple, so that the pieces need no scratch arrays)
+    x1 = p1
+    x2 = p1
+    npc = 1
     if p0 < r1 < p1:
-        pts[npt] = r1
-        npt += 1
+        x1 = r1
+        npc = 2
     if p0 < r2 < p1 and r2 != r1:
-        pts[npt] = r2
-        npt += 1
-    pts[npt] = p1
-    npt += 1
-    npc = npt - 1
-    # lab: 1 old better, -1 new better, 0 tie, -2 undecided (nobody loses)
-    dend = _dist(p0, xn, yn, sn) - _dist(p0, xo, yo, so)
-    for i in range(npc):
-        t = 0.5 * (pts[i] + pts[i + 1])
-        dl = _dist(t, xn, yn, sn) - _dist(t, xo, yo, so)
-        dstart = dend
-        dend = _dist(pts[i + 1], xn, yn, sn) - _dist(pts[i + 1], xo, yo, so)
-        # a piece is labelled only if its ends agree (guards against lost roots)
-        if dl > tol and dstart > -tol and dend > -tol:
-            lab[i] = 1
-        elif dl < -tol and dstart < tol and dend < tol:
-            lab[i] = -1
-        elif same and abs(dl) <= tol and abs(dstart) <= tol and abs(dend) <= tol:
-            lab[i] = 0
+        if npc == 1:
+            x1 = r2
         else:
-            lab[i] = -2
+            x2 = r2
+        npc += 1
+    pts = (p0, x1, x2, p1)
+    if npc == 1:
+        pts = (p0, p1, p1, p1)
+    elif npc == 2:
+        pts = (p0, x1, p1, p1)
+    # lab: 1 old better, -1 new better, 0 tie, -2 undecided (nobody loses)
+    l0 = _piece_label(pts[0], pts[1], xn, yn, sn, xo, yo, so, tol, same)
+    l1 = _piece_label(pts[1], pts[2], xn, yn, sn, xo, yo, so, tol, same) if npc > 1 else 0
+    l2 = _piece_label(pts[2], pts[3], xn, yn, sn, xo, yo, so, tol, same) if npc > 2 else 0
+    lab = (l0, l1, l2)
     # the new window loses where lab >= 0, the old one where lab == -1
     na0, na1, nb0, nb1 = a0, a1, b0, b1
     if p0 == a0:
@@ -308,77 +348,6 @@ def _clip_pair(a0, a1, xn, yn, sn, b0, b1, xo, yo, so, tol, same, pts, lab):
 
 
 @njit(cache=True)
-def _admit(F, L, CX, CY, eid, d, head, wnext, walive, wf, wk, wb0, wb1, wsx, wsy, wsg,
-           g, kg, t0, t1, sx, sy, sig, tol, pts, lab):
-    """Prune a candidate window on side ``kg`` of face ``g``; ``(alive, t0, t1)``.
-
-    Cut by the side's endpoints, dropped when the face's third corner beats
-    it everywhere, then trimmed against (and trimming) the windows already on
-    the edge.
-    """
-    lg = L[g, kg]
-    q0 = F[g, (kg + 1) % 3]
-    q1 = F[g, (kg + 2) % 3]
-    t0, t1, ok = _trim(t0, t1, lg, sx, sy, sig, d[q0], d[q1], tol)
-    if not ok:
-        return False, t0, t1
-    if _beaten(t0, t1, sx, sy, sig, CX[g, kg], CY[g, kg], d[F[g, kg]], tol):
-        return False, t0, t1
-    # canonical coordinates of the edge: from its lower vertex
-    flip = q0 > q1
-    if flip:
-        a0 = lg - t1
-        a1 = lg - t0
-        xn = lg - sx
-    else:
-        a0 = t0
-        a1 = t1
-        xn = sx
-    e = eid[g, kg]
-    prev = -1
-    o = head[e]
-    while o >= 0:
-        nxt = wnext[o]
-        if not walive[o]:  # unlink dead windows
-            if prev < 0:
-                head[e] = nxt
-            else:
-                wnext[prev] = nxt
-            o = nxt
-            continue
-        fo = wf[o]
-        ko = wk[o]
-        lo = L[fo, ko]
-        oflip = F[fo, (ko + 1) % 3] > F[fo, (ko + 2) % 3]
-        if oflip:
-            b0 = lo - wb1[o]
-            b1 = lo - wb0[o]
-            xo = lo - wsx[o]
-        else:
-            b0 = wb0[o]
-            b1 = wb1[o]
-            xo = wsx[o]
-        a0, a1, nb0, nb1 = _clip_pair(a0, a1, xn, sy, sig, b0, b1, xo, wsy[o], wsg[o], tol,
-                                      fo == g, pts, lab)
-        if nb1 < nb0:
-            walive[o] = False
-        elif nb0 != b0 or nb1 != b1:
-            if oflip:
-                wb0[o] = lo - nb1
-                wb1[o] = lo - nb0
-            else:
-                wb0[o] = nb0
-                wb1[o] = nb1
-        if a1 < a0:
-            return False, t0, t1
-        prev = o
-        o = nxt
-    if flip:
-        return a1 > a0, lg - a1, lg - a0
-    return a1 > a0, a0, a1
-
-
-@njit(cache=True)
 def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, vf_corner,
               sources, targets, d, tol):
     """Exact distance from ``sources`` into ``d`` (in place; ``inf`` = unreached).
@@ -388,33 +357,32 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
     of windows created.
     """
     n = d.shape[0]
-    cap = 1024
-    wf = np.empty(cap, dtype=np.int64)
-    wk = np.empty(cap, dtype=np.int64)
-    wb0 = np.empty(cap)
-    wb1 = np.empty(cap)
-    wsx = np.empty(cap)
-    wsy = np.empty(cap)
-    wsg = np.empty(cap)
-    wnext = np.empty(cap, dtype=np.int64)
-    walive = np.empty(cap, dtype=np.bool_)
+    maxdeg = 1
+    for v in range(n):
+        maxdeg = max(maxdeg, vf_ptr[v + 1] - vf_ptr[v])
+    # one step pushes at most 5 items per face of a vertex (two vertices, a
+    # window and its two ends) or 7 for a window, and creates at most one
+    # window per face of a vertex or two for a window: the tables grow, when
+    # needed, only at the top of a step, so the pushes never reallocate
+    push_max = 5 * maxdeg + 8
+    W = np.empty((1024, _NCOL))
     head = np.full(n_edges, -1, dtype=np.int64)
     nw = 0
-    hk = np.empty(1024)
-    hi = np.empty(1024, dtype=np.int64)
+    hk = np.empty(sources.shape[0] + push_max + 1024)
+    hi = np.empty(hk.shape[0], dtype=np.int64)
     hsize = 0
     emitted = np.full(n, np.inf)
     for s in sources:
         d[s] = 0.0
     for s in sources:
-        hk, hi = _heap_add(hk, hi, hsize, 0.0, -(s + 1))
+        _heap_push(hk, hi, hsize, 0.0, -(s + 1))
         hsize += 1
     nt = targets.shape[0]
     bound = -1.0
     pops = 0
     next_check = 0
     # candidate windows of one step (a vertex: one per incident face)
-    ccap = 16
+    ccap = maxdeg + 2
     cg = np.empty(ccap, dtype=np.int64)
     ck = np.empty(ccap, dtype=np.int64)
     c0 = np.empty(ccap)
@@ -422,9 +390,12 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
     cx_ = np.empty(ccap)
     cy_ = np.empty(ccap)
     cs = np.empty(ccap)
-    pts = np.empty(4)
-    lab = np.empty(3, dtype=np.int64)
     while hsize > 0:
+        if hsize + push_max > hk.shape[0]:
+            hk = _grow_f(hk)
+            hi = _grow_f(hi)
+        if nw + ccap > W.shape[0]:
+            W = _grow_rows(W)
         key = hk[0]
         item = hi[0]
         _heap_pop(hk, hi, hsize)
@@ -448,16 +419,6 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
             if key > dv or dv >= emitted[v]:
                 continue
             emitted[v] = dv
-            deg = vf_ptr[v + 1] - vf_ptr[v]
-            if deg > ccap:
-                ccap = 2 * deg
-                cg = np.empty(ccap, dtype=np.int64)
-                ck = np.empty(ccap, dtype=np.int64)
-                c0 = np.empty(ccap)
-                c1 = np.empty(ccap)
-                cx_ = np.empty(ccap)
-                cy_ = np.empty(ccap)
-                cs = np.empty(ccap)
             for p in range(vf_ptr[v], vf_ptr[v + 1]):
                 f = vf_face[p]
                 c = vf_corner[p]
@@ -469,7 +430,7 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                     if du < d[u]:
                         d[u] = du
                         if pseudo[u]:
-                            hk, hi = _heap_add(hk, hi, hsize, du, -(u + 1))
+                            _heap_push(hk, hi, hsize, du, -(u + 1))
                             hsize += 1
                 g = nbr[f, c]
                 if g < 0:
@@ -487,36 +448,36 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
         else:
             # a window propagates across its face
             w = item
-            if not walive[w]:
+            k = int(W[w, _K])
+            if k < 0:
                 continue
-            f = wf[w]
-            k = wk[w]
-            sx = wsx[w]
-            sy = wsy[w]
-            sig = wsg[w]
+            f = int(W[w, _F])
+            sx = W[w, _SX]
+            sy = W[w, _SY]
+            sig = W[w, _SIG]
             k1 = (k + 1) % 3
             k2 = (k + 2) % 3
             v0 = F[f, k1]
             v1 = F[f, k2]
             vc = F[f, k]
             lth = L[f, k]
-            b0, b1, ok = _trim(wb0[w], wb1[w], lth, sx, sy, sig, d[v0], d[v1], tol)
+            b0, b1, ok = _trim(W[w, _B0], W[w, _B1], lth, sx, sy, sig, d[v0], d[v1], tol)
             cx = CX[f, k]
             cy = CY[f, k]
             if ok and _beaten(b0, b1, sx, sy, sig, cx, cy, d[vc], tol):
                 ok = False
             if not ok:
-                walive[w] = False
+                W[w, _K] = -1.0
                 continue
-            wb0[w] = b0
-            wb1[w] = b1
+            W[w, _B0] = b0
+            W[w, _B1] = b1
             xc = sx + (cx - sx) * (-sy) / (cy - sy)
             if xc >= b0 - tol and xc <= b1 + tol:
-                dc = sig + math.hypot(cx - sx, cy - sy)
+                dc = sig + _hyp(cx - sx, cy - sy)
                 if dc < d[vc]:
                     d[vc] = dc
                     if pseudo[vc]:
-                        hk, hi = _heap_add(hk, hi, hsize, dc, -(vc + 1))
+                        _heap_push(hk, hi, hsize, dc, -(vc + 1))
                         hsize += 1
             for side in range(2):
                 # side 0: corner k+1 (origin) -> corner k (C), opposite corner k+2
@@ -561,7 +522,7 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                     qy1 = cy
                 ex = qx1 - qx0
                 ey = qy1 - qy0
-                el = math.hypot(ex, ey)
+                el = _hyp(ex, ey)
                 ex /= el
                 ey /= el
                 rx = sx - qx0
@@ -585,64 +546,116 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                 cs[nc] = sig
                 nc += 1
         for i in range(nc):
-            if nw == cap:
-                wf = _grow_f(wf)
-                wk = _grow_f(wk)
-                wb0 = _grow_f(wb0)
-                wb1 = _grow_f(wb1)
-                wsx = _grow_f(wsx)
-                wsy = _grow_f(wsy)
-                wsg = _grow_f(wsg)
-                wnext = _grow_f(wnext)
-                walive = _grow_f(walive)
-                cap = wf.shape[0]
-            ok, t0, t1 = _admit(F, L, CX, CY, eid, d, head, wnext, walive, wf, wk, wb0, wb1,
-                                wsx, wsy, wsg, cg[i], ck[i], c0[i], c1[i], cx_[i], cy_[i],
-                                cs[i], tol, pts, lab)
-            if not ok:
-                continue
-            w = nw
-            nw += 1
-            wf[w] = cg[i]
-            wk[w] = ck[i]
-            wb0[w] = t0
-            wb1[w] = t1
-            nsx = cx_[i]
-            nsy = cy_[i]
-            wsx[w] = nsx
-            wsy[w] = nsy
-            sig = cs[i]
-            wsg[w] = sig
-            walive[w] = True
-            e = eid[cg[i], ck[i]]
-            wnext[w] = head[e]
-            head[e] = w
-            # an interval reaching an end of its side gives that vertex a distance
+            # admit candidate i on side kg of face g: cut by the side's
+            # endpoints, dropped when the face's third corner beats it
+            # everywhere, then trimmed against (and trimming) the windows
+            # already on the edge (written out here, not as a function: numba
+            # would count references to every array passed, 2M times)
             g = cg[i]
             kg = ck[i]
+            nsx = cx_[i]
+            nsy = cy_[i]
+            sig = cs[i]
             lg = L[g, kg]
+            q0 = F[g, (kg + 1) % 3]
+            q1 = F[g, (kg + 2) % 3]
+            t0, t1, ok = _trim(c0[i], c1[i], lg, nsx, nsy, sig, d[q0], d[q1], tol)
+            if not ok:
+                continue
+            if _beaten(t0, t1, nsx, nsy, sig, CX[g, kg], CY[g, kg], d[F[g, kg]], tol):
+                continue
+            # canonical coordinates of the edge: from its lower vertex
+            flip = q0 > q1
+            if flip:
+                a0 = lg - t1
+                a1 = lg - t0
+                xn = lg - nsx
+            else:
+                a0 = t0
+                a1 = t1
+                xn = nsx
+            e = eid[g, kg]
+            prev = -1
+            o = head[e]
+            while o >= 0:
+                nxt = int(W[o, _NEXT])
+                ko = int(W[o, _K])
+                if ko < 0:  # unlink dead windows
+                    if prev < 0:
+                        head[e] = nxt
+                    else:
+                        W[prev, _NEXT] = nxt
+                    o = nxt
+                    continue
+                fo = int(W[o, _F])
+                lo = L[fo, ko]
+                oflip = F[fo, (ko + 1) % 3] > F[fo, (ko + 2) % 3]
+                if oflip:
+                    b0 = lo - W[o, _B1]
+                    b1 = lo - W[o, _B0]
+                    xo = lo - W[o, _SX]
+                else:
+                    b0 = W[o, _B0]
+                    b1 = W[o, _B1]
+                    xo = W[o, _SX]
+                if min(a1, b1) > max(a0, b0):  # overlapping: clip both
+                    a0, a1, nb0, nb1 = _clip_pair(a0, a1, xn, nsy, sig, b0, b1, xo,
+                                                  W[o, _SY], W[o, _SIG], tol, fo == g)
+                    if nb1 < nb0:
+                        W[o, _K] = -1.0
+                    elif nb0 != b0 or nb1 != b1:
+                        if oflip:
+                            W[o, _B0] = lo - nb1
+                            W[o, _B1] = lo - nb0
+                        else:
+                            W[o, _B0] = nb0
+                            W[o, _B1] = nb1
+                    if a1 < a0:
+                        break
+                prev = o
+                o = nxt
+            if not a1 > a0:
+                continue
+            if flip:
+                t0 = lg - a1
+                t1 = lg - a0
+            else:
+                t0 = a0
+                t1 = a1
+            w = nw
+            nw += 1
+            W[w, _B0] = t0
+            W[w, _B1] = t1
+            W[w, _SX] = nsx
+            W[w, _SY] = nsy
+            W[w, _SIG] = sig
+            W[w, _F] = g
+            W[w, _K] = kg
+            W[w, _NEXT] = head[e]
+            head[e] = w
+            # an interval reaching an end of its side gives that vertex a distance
             for end in range(2):
                 if end == 0:
                     if t0 != 0.0:
                         continue
                     u = F[g, (kg + 1) % 3]
-                    du = sig + math.hypot(nsx, nsy)
+                    du = sig + _hyp(nsx, nsy)
                 else:
                     if t1 != lg:
                         continue
                     u = F[g, (kg + 2) % 3]
-                    du = sig + math.hypot(lg - nsx, nsy)
+                    du = sig + _hyp(lg - nsx, nsy)
                 if du < d[u]:
                     d[u] = du
                     if pseudo[u]:
-                        hk, hi = _heap_add(hk, hi, hsize, du, -(u + 1))
+                        _heap_push(hk, hi, hsize, du, -(u + 1))
                         hsize += 1
             if nsx < t0:
-                lb = sig + math.hypot(t0 - nsx, nsy)
+                lb = sig + _hyp(t0 - nsx, nsy)
             elif nsx > t1:
-                lb = sig + math.hypot(t1 - nsx, nsy)
+                lb = sig + _hyp(t1 - nsx, nsy)
             else:
                 lb = sig - nsy
-            hk, hi = _heap_add(hk, hi, hsize, lb, w)
+            _heap_push(hk, hi, hsize, lb, w)
             hsize += 1
     return nw

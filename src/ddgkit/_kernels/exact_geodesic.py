@@ -110,9 +110,14 @@ def _grow_rows(a):
 
 @njit(cache=True)
 def _heap_push(hk, hi, size, key, item):
+    """Add ``item`` with ``key`` to a 4-ary min-heap of ``size`` items (room assumed).
+
+    Four children per node halve the depth of a binary heap: a pop, the
+    common operation here, makes half as many poorly predicted moves.
+    """
     i = size
     while i > 0:
-        p = (i - 1) >> 1
+        p = (i - 1) >> 2
         if hk[p] <= key:
             break
         hk[i] = hk[p]
@@ -124,22 +129,27 @@ def _heap_push(hk, hi, size, key, item):
 
 @njit(cache=True)
 def _heap_pop(hk, hi, size):
-    """Remove the top of a heap of ``size`` items (the caller read it first)."""
+    """Remove the top of a 4-ary heap of ``size`` items (the caller read it first)."""
     size -= 1
     key = hk[size]
     item = hi[size]
     i = 0
     while True:
-        c = 2 * i + 1
+        c = 4 * i + 1
         if c >= size:
             break
-        if c + 1 < size and hk[c + 1] < hk[c]:
-            c += 1
-        if hk[c] >= key:
+        last = min(c + 4, size)
+        best = c
+        bk = hk[c]
+        for j in range(c + 1, last):
+            if hk[j] < bk:
+                bk = hk[j]
+                best = j
+        if bk >= key:
             break
-        hk[i] = hk[c]
-        hi[i] = hi[c]
-        i = c
+        hk[i] = bk
+        hi[i] = hi[best]
+        i = best
     if size > 0:
         hk[i] = key
         hi[i] = item

@@ -1611,11 +1611,19 @@ o = op("exact", "exact polyhedral geodesics (window propagation), one source", "
 @impl(o, "other", "pygeodesic")
 def _(c):
     geo = lib("pygeodesic.geodesic")
+    from scipy.sparse.csgraph import connected_components
+
     alg = geo.PyGeodesicAlgorithmExact(c.V, c.F)
     src = np.array([c.source], dtype=np.int32)
-    # targets None = every vertex (an explicit int32 target list overflows inside
-    # pygeodesic on the 500k-face mesh: "Python integer 2219385568 out of bounds for int32")
-    return lambda: alg.geodesicDistances(src, None)
+    # the targets are the vertices of the source's component: pygeodesic reports a garbage
+    # best source for an unreachable vertex (ogre has 44 components), which overflows its
+    # int32 array ("Python integer 4208639328 out of bounds for int32"); with every
+    # reachable vertex as a target its propagation covers the component, as ddgkit's does
+    G = sp.coo_array((np.ones(3 * c.F.shape[0]), (c.F.ravel(), np.roll(c.F, -1, axis=1).ravel())),
+                     shape=(c.n, c.n)).tocsr()
+    _, lab = connected_components(G, directed=False)
+    tgt = np.flatnonzero(lab == lab[c.source]).astype(np.int32)
+    return lambda: alg.geodesicDistances(src, tgt)
 
 
 @impl(o, "igl", "igl.exact_geodesic", reference_only=True, max_faces=150_000)
@@ -1943,8 +1951,9 @@ CALLS: dict[tuple[str, str], str] = {
                                     ".compute_distance([[(src, [])]])",
     ("dijkstra", "igl.edges+scipy.csgraph"): "E = igl.edges(F); csgraph.dijkstra(csr of edge "
                                              "lengths, directed=False, indices=src)",
-    ("exact", "pygeodesic"): "PyGeodesicAlgorithmExact(V, F).geodesicDistances([src], None) "
-                             "(all vertices; constructed once, outside the timing)",
+    ("exact", "pygeodesic"): "PyGeodesicAlgorithmExact(V, F).geodesicDistances([src], T) "
+                             "(T = every vertex of the source's component; constructed once, "
+                             "outside the timing)",
     ("exact", "igl.exact_geodesic"): "igl.exact_geodesic(V, F, VS=[src], VT=all)",
     ("exact", "ddgkit"): "ddgkit.exact_geodesic_distance(V, F, [src]) (preprocessing included)",
 }

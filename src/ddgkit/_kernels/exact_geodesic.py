@@ -400,272 +400,280 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
     cx_ = np.empty(ccap)
     cy_ = np.empty(ccap)
     cs = np.empty(ccap)
-    while hsize > 0:
+    finished = False
+    while not finished:
+        # the tables grow out here, never inside the loop of steps: numba
+        # would count references to a reassigned array on every step
         if hsize + push_max > hk.shape[0]:
             hk = _grow_f(hk)
             hi = _grow_f(hi)
         if nw + ccap > W.shape[0]:
             W = _grow_rows(W)
-        key = hk[0]
-        item = hi[0]
-        _heap_pop(hk, hi, hsize)
-        hsize -= 1
-        pops += 1
-        if nt > 0 and (key > bound or (bound == np.inf and pops >= next_check)):
-            # every target is final once the queue's smallest key passes them all
-            # (re-read while some is still unreached, every max(64, nt / 4) pops)
-            bound = 0.0
-            for t in targets:
-                if d[t] > bound:
-                    bound = d[t]
-            next_check = pops + max(64, nt // 4)
-            if key > bound:
+        finished = True
+        while hsize > 0:
+            if hsize + push_max > hk.shape[0] or nw + ccap > W.shape[0]:
+                finished = False
                 break
-        nc = 0
-        if item < 0:
-            # a vertex emits windows from its (final) distance
-            v = -item - 1
-            dv = d[v]
-            if key > dv or dv >= emitted[v]:
-                continue
-            emitted[v] = dv
-            for p in range(vf_ptr[v], vf_ptr[v + 1]):
-                f = vf_face[p]
-                c = vf_corner[p]
-                c1_ = (c + 1) % 3
-                c2_ = (c + 2) % 3
-                a = F[f, c1_]
-                b = F[f, c2_]
-                for u, du in ((a, dv + L[f, c2_]), (b, dv + L[f, c1_])):
+            key = hk[0]
+            item = hi[0]
+            _heap_pop(hk, hi, hsize)
+            hsize -= 1
+            pops += 1
+            if nt > 0 and (key > bound or (bound == np.inf and pops >= next_check)):
+                # every target is final once the queue's smallest key passes them all
+                # (re-read while some is still unreached, every max(64, nt / 4) pops)
+                bound = 0.0
+                for t in targets:
+                    if d[t] > bound:
+                        bound = d[t]
+                next_check = pops + max(64, nt // 4)
+                if key > bound:
+                    break
+            nc = 0
+            if item < 0:
+                # a vertex emits windows from its (final) distance
+                v = -item - 1
+                dv = d[v]
+                if key > dv or dv >= emitted[v]:
+                    continue
+                emitted[v] = dv
+                for p in range(vf_ptr[v], vf_ptr[v + 1]):
+                    f = vf_face[p]
+                    c = vf_corner[p]
+                    c1_ = (c + 1) % 3
+                    c2_ = (c + 2) % 3
+                    a = F[f, c1_]
+                    b = F[f, c2_]
+                    for u, du in ((a, dv + L[f, c2_]), (b, dv + L[f, c1_])):
+                        if du < d[u]:
+                            d[u] = du
+                            if pseudo[u]:
+                                _heap_push(hk, hi, hsize, du, -(u + 1))
+                                hsize += 1
+                    g = nbr[f, c]
+                    if g < 0:
+                        continue
+                    kg = nbr_k[f, c]
+                    lg = L[g, kg]
+                    cg[nc] = g
+                    ck[nc] = kg
+                    c0[nc] = 0.0
+                    c1[nc] = lg
+                    cx_[nc] = CX[f, c] if F[g, (kg + 1) % 3] == a else lg - CX[f, c]
+                    cy_[nc] = -CY[f, c]
+                    cs[nc] = dv
+                    nc += 1
+            else:
+                # a window propagates across its face
+                w = item
+                k = int(W[w, _K])
+                if k < 0:
+                    continue
+                f = int(W[w, _F])
+                sx = W[w, _SX]
+                sy = W[w, _SY]
+                sig = W[w, _SIG]
+                k1 = (k + 1) % 3
+                k2 = (k + 2) % 3
+                v0 = F[f, k1]
+                v1 = F[f, k2]
+                vc = F[f, k]
+                lth = L[f, k]
+                b0, b1, ok = _trim(W[w, _B0], W[w, _B1], lth, sx, sy, sig, d[v0], d[v1], tol)
+                cx = CX[f, k]
+                cy = CY[f, k]
+                if ok and _beaten(b0, b1, sx, sy, sig, cx, cy, d[vc], tol):
+                    ok = False
+                if not ok:
+                    W[w, _K] = -1.0
+                    continue
+                W[w, _B0] = b0
+                W[w, _B1] = b1
+                xc = sx + (cx - sx) * (-sy) / (cy - sy)
+                if xc >= b0 - tol and xc <= b1 + tol:
+                    dc = sig + _hyp(cx - sx, cy - sy)
+                    if dc < d[vc]:
+                        d[vc] = dc
+                        if pseudo[vc]:
+                            _heap_push(hk, hi, hsize, dc, -(vc + 1))
+                            hsize += 1
+                for side in range(2):
+                    # side 0: corner k+1 (origin) -> corner k (C), opposite corner k+2
+                    # side 1: corner k (C) -> corner k+2 ((lth, 0)), opposite corner k+1
+                    if side == 0:
+                        if not b0 < xc:
+                            continue
+                        j = k2
+                        ax = 0.0
+                        u0 = _ray_hit(sx, sy, b0, 0.0, 0.0, cx, cy)
+                        u1 = 1.0 if b1 >= xc else _ray_hit(sx, sy, b1, 0.0, 0.0, cx, cy)
+                        x0 = u0 * cx
+                        y0 = u0 * cy
+                        x1 = u1 * cx
+                        y1 = u1 * cy
+                    else:
+                        if not b1 > xc:
+                            continue
+                        j = k1
+                        ax = lth
+                        u0 = 1.0 if b0 <= xc else _ray_hit(sx, sy, b0, lth, 0.0, cx, cy)
+                        u1 = _ray_hit(sx, sy, b1, lth, 0.0, cx, cy)
+                        x0 = lth + u0 * (cx - lth)
+                        y0 = u0 * cy
+                        x1 = lth + u1 * (cx - lth)
+                        y1 = u1 * cy
+                    g = nbr[f, j]
+                    if g < 0:
+                        continue
+                    kg = nbr_k[f, j]
+                    lg = L[g, kg]
+                    # the side's endpoints in this frame: (ax, 0) and C
+                    if F[g, (kg + 1) % 3] == vc:
+                        qx0 = cx
+                        qy0 = cy
+                        qx1 = ax
+                        qy1 = 0.0
+                    else:
+                        qx0 = ax
+                        qy0 = 0.0
+                        qx1 = cx
+                        qy1 = cy
+                    ex = qx1 - qx0
+                    ey = qy1 - qy0
+                    el = _hyp(ex, ey)
+                    ex /= el
+                    ey /= el
+                    rx = sx - qx0
+                    ry = sy - qy0
+                    t0 = (x0 - qx0) * ex + (y0 - qy0) * ey
+                    t1 = (x1 - qx0) * ex + (y1 - qy0) * ey
+                    if t0 > t1:
+                        t0, t1 = t1, t0
+                    if t0 < tol * lg:
+                        t0 = 0.0
+                    if t1 > lg - tol * lg:
+                        t1 = lg
+                    if not t1 > t0:
+                        continue
+                    cg[nc] = g
+                    ck[nc] = kg
+                    c0[nc] = t0
+                    c1[nc] = t1
+                    cx_[nc] = rx * ex + ry * ey
+                    cy_[nc] = -abs(ex * ry - ey * rx)
+                    cs[nc] = sig
+                    nc += 1
+            for i in range(nc):
+                # admit candidate i on side kg of face g: cut by the side's
+                # endpoints, dropped when the face's third corner beats it
+                # everywhere, then trimmed against (and trimming) the windows
+                # already on the edge (written out here, not as a function: numba
+                # would count references to every array passed, 2M times)
+                g = cg[i]
+                kg = ck[i]
+                nsx = cx_[i]
+                nsy = cy_[i]
+                sig = cs[i]
+                lg = L[g, kg]
+                q0 = F[g, (kg + 1) % 3]
+                q1 = F[g, (kg + 2) % 3]
+                t0, t1, ok = _trim(c0[i], c1[i], lg, nsx, nsy, sig, d[q0], d[q1], tol)
+                if not ok:
+                    continue
+                if _beaten(t0, t1, nsx, nsy, sig, CX[g, kg], CY[g, kg], d[F[g, kg]], tol):
+                    continue
+                # canonical coordinates of the edge: from its lower vertex
+                flip = q0 > q1
+                if flip:
+                    a0 = lg - t1
+                    a1 = lg - t0
+                    xn = lg - nsx
+                else:
+                    a0 = t0
+                    a1 = t1
+                    xn = nsx
+                e = eid[g, kg]
+                prev = -1
+                o = head[e]
+                while o >= 0:
+                    nxt = int(W[o, _NEXT])
+                    ko = int(W[o, _K])
+                    if ko < 0:  # unlink dead windows
+                        if prev < 0:
+                            head[e] = nxt
+                        else:
+                            W[prev, _NEXT] = nxt
+                        o = nxt
+                        continue
+                    fo = int(W[o, _F])
+                    lo = L[fo, ko]
+                    oflip = F[fo, (ko + 1) % 3] > F[fo, (ko + 2) % 3]
+                    if oflip:
+                        b0 = lo - W[o, _B1]
+                        b1 = lo - W[o, _B0]
+                        xo = lo - W[o, _SX]
+                    else:
+                        b0 = W[o, _B0]
+                        b1 = W[o, _B1]
+                        xo = W[o, _SX]
+                    if min(a1, b1) > max(a0, b0):  # overlapping: clip both
+                        a0, a1, nb0, nb1 = _clip_pair(a0, a1, xn, nsy, sig, b0, b1, xo,
+                                                      W[o, _SY], W[o, _SIG], tol, fo == g)
+                        if nb1 < nb0:
+                            W[o, _K] = -1.0
+                        elif nb0 != b0 or nb1 != b1:
+                            if oflip:
+                                W[o, _B0] = lo - nb1
+                                W[o, _B1] = lo - nb0
+                            else:
+                                W[o, _B0] = nb0
+                                W[o, _B1] = nb1
+                        if a1 < a0:
+                            break
+                    prev = o
+                    o = nxt
+                if not a1 > a0:
+                    continue
+                if flip:
+                    t0 = lg - a1
+                    t1 = lg - a0
+                else:
+                    t0 = a0
+                    t1 = a1
+                w = nw
+                nw += 1
+                W[w, _B0] = t0
+                W[w, _B1] = t1
+                W[w, _SX] = nsx
+                W[w, _SY] = nsy
+                W[w, _SIG] = sig
+                W[w, _F] = g
+                W[w, _K] = kg
+                W[w, _NEXT] = head[e]
+                head[e] = w
+                # an interval reaching an end of its side gives that vertex a distance
+                for end in range(2):
+                    if end == 0:
+                        if t0 != 0.0:
+                            continue
+                        u = F[g, (kg + 1) % 3]
+                        du = sig + _hyp(nsx, nsy)
+                    else:
+                        if t1 != lg:
+                            continue
+                        u = F[g, (kg + 2) % 3]
+                        du = sig + _hyp(lg - nsx, nsy)
                     if du < d[u]:
                         d[u] = du
                         if pseudo[u]:
                             _heap_push(hk, hi, hsize, du, -(u + 1))
                             hsize += 1
-                g = nbr[f, c]
-                if g < 0:
-                    continue
-                kg = nbr_k[f, c]
-                lg = L[g, kg]
-                cg[nc] = g
-                ck[nc] = kg
-                c0[nc] = 0.0
-                c1[nc] = lg
-                cx_[nc] = CX[f, c] if F[g, (kg + 1) % 3] == a else lg - CX[f, c]
-                cy_[nc] = -CY[f, c]
-                cs[nc] = dv
-                nc += 1
-        else:
-            # a window propagates across its face
-            w = item
-            k = int(W[w, _K])
-            if k < 0:
-                continue
-            f = int(W[w, _F])
-            sx = W[w, _SX]
-            sy = W[w, _SY]
-            sig = W[w, _SIG]
-            k1 = (k + 1) % 3
-            k2 = (k + 2) % 3
-            v0 = F[f, k1]
-            v1 = F[f, k2]
-            vc = F[f, k]
-            lth = L[f, k]
-            b0, b1, ok = _trim(W[w, _B0], W[w, _B1], lth, sx, sy, sig, d[v0], d[v1], tol)
-            cx = CX[f, k]
-            cy = CY[f, k]
-            if ok and _beaten(b0, b1, sx, sy, sig, cx, cy, d[vc], tol):
-                ok = False
-            if not ok:
-                W[w, _K] = -1.0
-                continue
-            W[w, _B0] = b0
-            W[w, _B1] = b1
-            xc = sx + (cx - sx) * (-sy) / (cy - sy)
-            if xc >= b0 - tol and xc <= b1 + tol:
-                dc = sig + _hyp(cx - sx, cy - sy)
-                if dc < d[vc]:
-                    d[vc] = dc
-                    if pseudo[vc]:
-                        _heap_push(hk, hi, hsize, dc, -(vc + 1))
-                        hsize += 1
-            for side in range(2):
-                # side 0: corner k+1 (origin) -> corner k (C), opposite corner k+2
-                # side 1: corner k (C) -> corner k+2 ((lth, 0)), opposite corner k+1
-                if side == 0:
-                    if not b0 < xc:
-                        continue
-                    j = k2
-                    ax = 0.0
-                    u0 = _ray_hit(sx, sy, b0, 0.0, 0.0, cx, cy)
-                    u1 = 1.0 if b1 >= xc else _ray_hit(sx, sy, b1, 0.0, 0.0, cx, cy)
-                    x0 = u0 * cx
-                    y0 = u0 * cy
-                    x1 = u1 * cx
-                    y1 = u1 * cy
+                if nsx < t0:
+                    lb = sig + _hyp(t0 - nsx, nsy)
+                elif nsx > t1:
+                    lb = sig + _hyp(t1 - nsx, nsy)
                 else:
-                    if not b1 > xc:
-                        continue
-                    j = k1
-                    ax = lth
-                    u0 = 1.0 if b0 <= xc else _ray_hit(sx, sy, b0, lth, 0.0, cx, cy)
-                    u1 = _ray_hit(sx, sy, b1, lth, 0.0, cx, cy)
-                    x0 = lth + u0 * (cx - lth)
-                    y0 = u0 * cy
-                    x1 = lth + u1 * (cx - lth)
-                    y1 = u1 * cy
-                g = nbr[f, j]
-                if g < 0:
-                    continue
-                kg = nbr_k[f, j]
-                lg = L[g, kg]
-                # the side's endpoints in this frame: (ax, 0) and C
-                if F[g, (kg + 1) % 3] == vc:
-                    qx0 = cx
-                    qy0 = cy
-                    qx1 = ax
-                    qy1 = 0.0
-                else:
-                    qx0 = ax
-                    qy0 = 0.0
-                    qx1 = cx
-                    qy1 = cy
-                ex = qx1 - qx0
-                ey = qy1 - qy0
-                el = _hyp(ex, ey)
-                ex /= el
-                ey /= el
-                rx = sx - qx0
-                ry = sy - qy0
-                t0 = (x0 - qx0) * ex + (y0 - qy0) * ey
-                t1 = (x1 - qx0) * ex + (y1 - qy0) * ey
-                if t0 > t1:
-                    t0, t1 = t1, t0
-                if t0 < tol * lg:
-                    t0 = 0.0
-                if t1 > lg - tol * lg:
-                    t1 = lg
-                if not t1 > t0:
-                    continue
-                cg[nc] = g
-                ck[nc] = kg
-                c0[nc] = t0
-                c1[nc] = t1
-                cx_[nc] = rx * ex + ry * ey
-                cy_[nc] = -abs(ex * ry - ey * rx)
-                cs[nc] = sig
-                nc += 1
-        for i in range(nc):
-            # admit candidate i on side kg of face g: cut by the side's
-            # endpoints, dropped when the face's third corner beats it
-            # everywhere, then trimmed against (and trimming) the windows
-            # already on the edge (written out here, not as a function: numba
-            # would count references to every array passed, 2M times)
-            g = cg[i]
-            kg = ck[i]
-            nsx = cx_[i]
-            nsy = cy_[i]
-            sig = cs[i]
-            lg = L[g, kg]
-            q0 = F[g, (kg + 1) % 3]
-            q1 = F[g, (kg + 2) % 3]
-            t0, t1, ok = _trim(c0[i], c1[i], lg, nsx, nsy, sig, d[q0], d[q1], tol)
-            if not ok:
-                continue
-            if _beaten(t0, t1, nsx, nsy, sig, CX[g, kg], CY[g, kg], d[F[g, kg]], tol):
-                continue
-            # canonical coordinates of the edge: from its lower vertex
-            flip = q0 > q1
-            if flip:
-                a0 = lg - t1
-                a1 = lg - t0
-                xn = lg - nsx
-            else:
-                a0 = t0
-                a1 = t1
-                xn = nsx
-            e = eid[g, kg]
-            prev = -1
-            o = head[e]
-            while o >= 0:
-                nxt = int(W[o, _NEXT])
-                ko = int(W[o, _K])
-                if ko < 0:  # unlink dead windows
-                    if prev < 0:
-                        head[e] = nxt
-                    else:
-                        W[prev, _NEXT] = nxt
-                    o = nxt
-                    continue
-                fo = int(W[o, _F])
-                lo = L[fo, ko]
-                oflip = F[fo, (ko + 1) % 3] > F[fo, (ko + 2) % 3]
-                if oflip:
-                    b0 = lo - W[o, _B1]
-                    b1 = lo - W[o, _B0]
-                    xo = lo - W[o, _SX]
-                else:
-                    b0 = W[o, _B0]
-                    b1 = W[o, _B1]
-                    xo = W[o, _SX]
-                if min(a1, b1) > max(a0, b0):  # overlapping: clip both
-                    a0, a1, nb0, nb1 = _clip_pair(a0, a1, xn, nsy, sig, b0, b1, xo,
-                                                  W[o, _SY], W[o, _SIG], tol, fo == g)
-                    if nb1 < nb0:
-                        W[o, _K] = -1.0
-                    elif nb0 != b0 or nb1 != b1:
-                        if oflip:
-                            W[o, _B0] = lo - nb1
-                            W[o, _B1] = lo - nb0
-                        else:
-                            W[o, _B0] = nb0
-                            W[o, _B1] = nb1
-                    if a1 < a0:
-                        break
-                prev = o
-                o = nxt
-            if not a1 > a0:
-                continue
-            if flip:
-                t0 = lg - a1
-                t1 = lg - a0
-            else:
-                t0 = a0
-                t1 = a1
-            w = nw
-            nw += 1
-            W[w, _B0] = t0
-            W[w, _B1] = t1
-            W[w, _SX] = nsx
-            W[w, _SY] = nsy
-            W[w, _SIG] = sig
-            W[w, _F] = g
-            W[w, _K] = kg
-            W[w, _NEXT] = head[e]
-            head[e] = w
-            # an interval reaching an end of its side gives that vertex a distance
-            for end in range(2):
-                if end == 0:
-                    if t0 != 0.0:
-                        continue
-                    u = F[g, (kg + 1) % 3]
-                    du = sig + _hyp(nsx, nsy)
-                else:
-                    if t1 != lg:
-                        continue
-                    u = F[g, (kg + 2) % 3]
-                    du = sig + _hyp(lg - nsx, nsy)
-                if du < d[u]:
-                    d[u] = du
-                    if pseudo[u]:
-                        _heap_push(hk, hi, hsize, du, -(u + 1))
-                        hsize += 1
-            if nsx < t0:
-                lb = sig + _hyp(t0 - nsx, nsy)
-            elif nsx > t1:
-                lb = sig + _hyp(t1 - nsx, nsy)
-            else:
-                lb = sig - nsy
-            _heap_push(hk, hi, hsize, lb, w)
-            hsize += 1
+                    lb = sig - nsy
+                _heap_push(hk, hi, hsize, lb, w)
+                hsize += 1
     return nw

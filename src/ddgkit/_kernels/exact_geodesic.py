@@ -226,16 +226,15 @@ def _dist(t, x, y, sig):
 
 
 @njit(cache=True)
-def _piece_label(u0, u1, xn, yn, sn, xo, yo, so, tol, same):
+def _piece_label(u0, u1, dstart, dend, xn, yn, sn, xo, yo, so, tol, same):
     """Which window is shorter on ``[u0, u1]`` (a piece between crossings).
 
-    1: the old, -1: the new, 0: a tie (only when both enter the same face),
-    -2: undecided (the midpoint and the ends disagree: nobody loses there,
-    which guards against a lost root).
+    ``dstart`` and ``dend``: the new window's distance minus the old one's at
+    ``u0`` and ``u1``. 1: the old is shorter, -1: the new, 0: a tie (only when
+    both enter the same face), -2: undecided (the midpoint and the ends
+    disagree: nobody loses there, which guards against a lost root).
     """
     dl = _dist(0.5 * (u0 + u1), xn, yn, sn) - _dist(0.5 * (u0 + u1), xo, yo, so)
-    dstart = _dist(u0, xn, yn, sn) - _dist(u0, xo, yo, so)
-    dend = _dist(u1, xn, yn, sn) - _dist(u1, xo, yo, so)
     if dl > tol and dstart > -tol and dend > -tol:
         return 1
     if dl < -tol and dstart < tol and dend < tol:
@@ -316,15 +315,16 @@ def _clip_pair(a0, a1, xn, yn, sn, b0, b1, xo, yo, so, tol, same):
         else:
             x2 = r2
         npc += 1
-    pts = (p0, x1, x2, p1)
-    if npc == 1:
-        pts = (p0, p1, p1, p1)
-    elif npc == 2:
-        pts = (p0, x1, p1, p1)
+    pts = (p0, x1, x2, p1)  # x1 and x2 default to p1, so pts[npc] == p1
+    # the new distance minus the old at the points (known at the overlap's ends)
+    e0 = hn0 - ho0
+    e3 = hn1 - ho1
+    e1 = e3 if npc == 1 else _dist(x1, xn, yn, sn) - _dist(x1, xo, yo, so)
+    e2 = e3 if npc < 3 else _dist(x2, xn, yn, sn) - _dist(x2, xo, yo, so)
     # lab: 1 old better, -1 new better, 0 tie, -2 undecided (nobody loses)
-    l0 = _piece_label(pts[0], pts[1], xn, yn, sn, xo, yo, so, tol, same)
-    l1 = _piece_label(pts[1], pts[2], xn, yn, sn, xo, yo, so, tol, same) if npc > 1 else 0
-    l2 = _piece_label(pts[2], pts[3], xn, yn, sn, xo, yo, so, tol, same) if npc > 2 else 0
+    l0 = _piece_label(p0, x1, e0, e1, xn, yn, sn, xo, yo, so, tol, same)
+    l1 = _piece_label(x1, x2, e1, e2, xn, yn, sn, xo, yo, so, tol, same) if npc > 1 else 0
+    l2 = _piece_label(x2, p1, e2, e3, xn, yn, sn, xo, yo, so, tol, same) if npc > 2 else 0
     lab = (l0, l1, l2)
     # the new window loses where lab >= 0, the old one where lab == -1
     na0, na1, nb0, nb1 = a0, a1, b0, b1

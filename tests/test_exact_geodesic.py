@@ -107,6 +107,45 @@ def test_matches_pygeodesic_on_shared_meshes(name, shared_meshes_dir):
     assert _rel(d, _pygeodesic(V, F, 0)) < 1e-10
 
 
+def _midpoint_subdivision(V, F):
+    """1-to-4 split at edge midpoints, not moved: every new vertex is flat (angle sum 2 pi)."""
+    n = len(V)
+    E = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
+    key, inv = np.unique(E[:, 0] * n + E[:, 1], return_inverse=True)
+    mid = n + inv.reshape(3, -1).T  # ab, bc, ca
+    V2 = np.vstack([V, 0.5 * (V[key // n] + V[key % n])])
+    a, b, c = F.T
+    ab, bc, ca = mid.T
+    F2 = np.concatenate([np.c_[a, ab, ca], np.c_[ab, b, bc], np.c_[ca, bc, c], np.c_[ab, bc, ca]])
+    return V2, F2
+
+
+@pytest.mark.crosscheck
+@pytest.mark.parametrize("name", ["icosphere", "torus", "jittered_sphere"])
+def test_flat_vertices_of_a_subdivided_surface_match_pygeodesic(name):
+    # the midpoints are flat and emit no windows (pygeodesic's do); shortest paths run
+    # straight through them, along the rays where the windows split at them meet, and
+    # the old vertices lie exactly on such rays from the sources (collinear with
+    # midpoints), the case a missing pseudo-source would get wrong
+    V, F = _midpoint_subdivision(*SHAPES[name]())
+    solver = ExactGeodesicSolver(V, F)
+    n_old = len(SHAPES[name]()[0])
+    # no midpoint is treated as a saddle (the solver's vertices are renumbered)
+    assert not solver._pseudo[solver._inv[n_old:]].any()
+    for s in (0, n_old // 2, len(V) - 1):  # old vertices and a midpoint
+        assert _rel(solver.distance(s), _pygeodesic(V, F, s)) < 1e-10
+
+
+def test_flat_vertices_leave_the_plane_euclidean():
+    # a subdivided flat grid: every interior vertex is flat; straight lines through
+    # rows of vertices (collinear, exactly) still give the Euclidean distance
+    V, F = _midpoint_subdivision(*ddg.grid(6, 5, size=(1.3, 1.0)))
+    for s in (0, 7, len(V) - 1):
+        d = exact_geodesic_distance(V, F, s)
+        e = np.linalg.norm(V - V[s], axis=1)
+        assert np.max(np.abs(d - e)) < 1e-12 * e.max()
+
+
 @pytest.mark.crosscheck
 @pytest.mark.slow
 def test_matches_pygeodesic_on_the_bunny(shared_meshes_dir):

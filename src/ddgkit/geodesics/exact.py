@@ -22,9 +22,13 @@ __all__ = ["exact_geodesic_distance", "ExactGeodesicSolver"]
 #: a face is cut (treated as absent for unfolding) when one of its heights is
 #: below this fraction of its longest side
 _DEGENERATE_RTOL = 1e-12
-#: vertices whose angle sum exceeds 2 pi minus this emit windows (saddles and
-#: flat vertices, where shortest paths may pass through)
-_FLAT_ATOL = 1e-6
+#: interior vertices whose angle sum exceeds 2 pi by more than this emit
+#: windows (saddles, where shortest paths may bend). A flat vertex (angle sum
+#: 2 pi to rounding: the midpoints of a subdivided mesh, a planar region) does
+#: not: the two windows split at it meet along the straight ray through it, so
+#: nothing is left uncovered; a saddle's uncovered wedge is narrower than this
+#: angle, below the pruning tolerance in the unit frame
+_FLAT_ATOL = 1e-12
 #: slack (in the unit frame) before a window is cut as beaten by a vertex
 _TRIM_TOL = 1e-12
 
@@ -47,11 +51,15 @@ def exact_geodesic_distance(
     an edge together with the position of its (pseudo-)source ``s`` unfolded
     into the plane of the next face and the distance :math:`\sigma` of
     ``s``: a point ``x`` of the interval is at distance
-    :math:`\sigma + \lVert x - s \rVert`. Windows are taken from a binary
-    heap by their smallest distance and propagated across their face,
-    splitting at the opposite vertex. Sources, and vertices where shortest
-    paths may bend (angle sum at least :math:`2\pi`, boundary and
-    non-manifold vertices), emit windows over all their opposite sides.
+    :math:`\sigma + \lVert x - s \rVert`. Windows are taken from a heap by
+    their smallest distance and propagated across their face, splitting at
+    the opposite vertex. Sources, and vertices where shortest paths may bend
+    (saddles: angle sum above :math:`2\pi`; boundary and non-manifold
+    vertices), emit windows over all their opposite sides. Flat vertices
+    (angle sum :math:`2\pi` to within ``1e-12``, such as the midpoints of a
+    subdivided mesh) do not, unlike in pygeodesic and libigl: a shortest
+    path runs straight through one, along the ray where the two windows split
+    at it meet.
     Windows are pruned three ways, each time keeping only parts where the
     window may still be shortest (a real path shorter by more than ``1e-12``
     of the mesh size beats it):
@@ -296,7 +304,7 @@ class ExactGeodesicSolver:
         for k in range(3):  # the endpoints of cut sides
             on_cut[Ff[open_side[:, k], (k + 1) % 3]] = True
             on_cut[Ff[open_side[:, k], (k + 2) % 3]] = True
-        pseudo = on_cut | (asum >= 2.0 * math.pi - _FLAT_ATOL)
+        pseudo = on_cut | (asum > 2.0 * math.pi + _FLAT_ATOL)
         if m:
             from .._kernels import exact_geodesic as K
 

@@ -375,7 +375,9 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
     # window per face of a vertex or two for a window: the tables grow, when
     # needed, only at the top of a step, so the pushes never reallocate
     push_max = 5 * maxdeg + 8
-    W = np.empty((1024, _NCOL))
+    # room for about as many windows as a 100k-face scan makes (20 per face): pages
+    # never touched cost nothing, and each doubling copies the whole table
+    W = np.empty((max(1024, 24 * F.shape[0]), _NCOL))
     head = np.full(n_edges, -1, dtype=np.int64)
     nw = 0
     hk = np.empty(sources.shape[0] + push_max + 1024)

@@ -2,15 +2,17 @@
 
 Used by :mod:`ddgkit.geodesics.exact`. Layout (trusted, already validated):
 
-* ``F`` (m, 3) int64 triangles; side ``k`` of face ``f`` runs from corner
-  ``k + 1`` to corner ``k + 2`` (mod 3) and is opposite corner ``k``;
-* ``L`` (m, 3) side lengths; ``CX``, ``CY`` (m, 3): corner ``k`` in the frame
-  of side ``k`` (corner ``k + 1`` at the origin, corner ``k + 2`` at
-  ``(L[f, k], 0)``, ``CY > 0``);
-* ``nbr``, ``nbr_k`` (m, 3): the face across side ``k`` and that side's index
-  there, or -1 (boundary, non-manifold or degenerate: propagation is cut);
-* ``pseudo`` (n,) bool: vertices that may emit windows (saddles, flat,
-  boundary, non-manifold vertices and the sources);
+* ``FI`` (m, 12) int64, per face: the corners (columns 0-2; side ``k`` of
+  face ``f`` runs from corner ``k + 1`` to corner ``k + 2`` (mod 3) and is
+  opposite corner ``k``), the face across each side (3-5; -1 when the
+  propagation is cut there: boundary, non-manifold or degenerate), that
+  side's index in it (6-8) and the edge id of each side (9-11);
+* ``FG`` (m, 9) float64, per face: the side lengths (0-2) and corner ``k`` in
+  the frame of side ``k`` (corner ``k + 1`` at the origin, corner ``k + 2``
+  at ``(L, 0)``): x (3-5) and y > 0 (6-8). One row each, so a step reads a
+  few cache lines of a face, not one per quantity;
+* ``pseudo`` (n,) bool: vertices that may emit windows (saddles, boundary
+  and non-manifold vertices; flat vertices do not);
 * ``vf_ptr``, ``vf_face``, ``vf_corner``: CSR map vertex -> (face, corner).
 
 A window lives on side ``k`` of face ``f`` and propagates into ``f``: an
@@ -26,7 +28,9 @@ inline, so the per-window steps take scalars only and the admission of a
 window is written out inside :func:`propagate`; the heap and the tables grow
 only at the top of a step (a function returning a reallocated array would be
 counted on every push). Together these took the propagation from 3.4 s to
-1.4 s; ``sqrt`` in place of libm's ``hypot`` to 1.0 s.
+1.4 s; ``sqrt`` in place of libm's ``hypot`` to 1.0 s; a 4-ary heap, growth
+outside the loop of steps, a window table sized for 24 windows per face and
+the per-face rows to 0.85 s.
 """
 
 from __future__ import annotations
@@ -358,8 +362,7 @@ def _clip_pair(a0, a1, xn, yn, sn, b0, b1, xo, yo, so, tol, same):
 
 
 @njit(cache=True)
-def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, vf_corner,
-              sources, targets, d, tol):
+def propagate(FI, FG, n_edges, pseudo, vf_ptr, vf_face, vf_corner, sources, targets, d, tol):
     """Exact distance from ``sources`` into ``d`` (in place; ``inf`` = unreached).
 
     With a non-empty ``targets`` the propagation stops once every target's
@@ -377,7 +380,7 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
     push_max = 5 * maxdeg + 8
     # room for about as many windows as a 100k-face scan makes (20 per face): pages
     # never touched cost nothing, and each doubling copies the whole table
-    W = np.empty((max(1024, 24 * F.shape[0]), _NCOL))
+    W = np.empty((max(1024, 24 * FI.shape[0]), _NCOL))
     head = np.full(n_edges, -1, dtype=np.int64)
     nw = 0
     hk = np.empty(sources.shape[0] + push_max + 1024)
@@ -444,25 +447,25 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                     c = vf_corner[p]
                     c1_ = (c + 1) % 3
                     c2_ = (c + 2) % 3
-                    a = F[f, c1_]
-                    b = F[f, c2_]
-                    for u, du in ((a, dv + L[f, c2_]), (b, dv + L[f, c1_])):
+                    a = FI[f, c1_]
+                    b = FI[f, c2_]
+                    for u, du in ((a, dv + FG[f, c2_]), (b, dv + FG[f, c1_])):
                         if du < d[u]:
                             d[u] = du
                             if pseudo[u]:
                                 _heap_push(hk, hi, hsize, du, -(u + 1))
                                 hsize += 1
-                    g = nbr[f, c]
+                    g = FI[f, 3 + c]
                     if g < 0:
                         continue
-                    kg = nbr_k[f, c]
-                    lg = L[g, kg]
+                    kg = FI[f, 6 + c]
+                    lg = FG[g, kg]
                     cg[nc] = g
                     ck[nc] = kg
                     c0[nc] = 0.0
                     c1[nc] = lg
-                    cx_[nc] = CX[f, c] if F[g, (kg + 1) % 3] == a else lg - CX[f, c]
-                    cy_[nc] = -CY[f, c]
+                    cx_[nc] = FG[f, 3 + c] if FI[g, (kg + 1) % 3] == a else lg - FG[f, 3 + c]
+                    cy_[nc] = -FG[f, 6 + c]
                     cs[nc] = dv
                     nc += 1
             else:
@@ -477,13 +480,13 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                 sig = W[w, _SIG]
                 k1 = (k + 1) % 3
                 k2 = (k + 2) % 3
-                v0 = F[f, k1]
-                v1 = F[f, k2]
-                vc = F[f, k]
-                lth = L[f, k]
+                v0 = FI[f, k1]
+                v1 = FI[f, k2]
+                vc = FI[f, k]
+                lth = FG[f, k]
                 b0, b1, ok = _trim(W[w, _B0], W[w, _B1], lth, sx, sy, sig, d[v0], d[v1], tol)
-                cx = CX[f, k]
-                cy = CY[f, k]
+                cx = FG[f, 3 + k]
+                cy = FG[f, 6 + k]
                 if ok and _beaten(b0, b1, sx, sy, sig, cx, cy, d[vc], tol):
                     ok = False
                 if not ok:
@@ -524,13 +527,13 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                         y0 = u0 * cy
                         x1 = lth + u1 * (cx - lth)
                         y1 = u1 * cy
-                    g = nbr[f, j]
+                    g = FI[f, 3 + j]
                     if g < 0:
                         continue
-                    kg = nbr_k[f, j]
-                    lg = L[g, kg]
+                    kg = FI[f, 6 + j]
+                    lg = FG[g, kg]
                     # the side's endpoints in this frame: (ax, 0) and C
-                    if F[g, (kg + 1) % 3] == vc:
+                    if FI[g, (kg + 1) % 3] == vc:
                         qx0 = cx
                         qy0 = cy
                         qx1 = ax
@@ -576,13 +579,13 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                 nsx = cx_[i]
                 nsy = cy_[i]
                 sig = cs[i]
-                lg = L[g, kg]
-                q0 = F[g, (kg + 1) % 3]
-                q1 = F[g, (kg + 2) % 3]
+                lg = FG[g, kg]
+                q0 = FI[g, (kg + 1) % 3]
+                q1 = FI[g, (kg + 2) % 3]
                 t0, t1, ok = _trim(c0[i], c1[i], lg, nsx, nsy, sig, d[q0], d[q1], tol)
                 if not ok:
                     continue
-                if _beaten(t0, t1, nsx, nsy, sig, CX[g, kg], CY[g, kg], d[F[g, kg]], tol):
+                if _beaten(t0, t1, nsx, nsy, sig, FG[g, 3 + kg], FG[g, 6 + kg], d[FI[g, kg]], tol):
                     continue
                 # canonical coordinates of the edge: from its lower vertex
                 flip = q0 > q1
@@ -594,7 +597,7 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                     a0 = t0
                     a1 = t1
                     xn = nsx
-                e = eid[g, kg]
+                e = FI[g, 9 + kg]
                 prev = -1
                 o = head[e]
                 while o >= 0:
@@ -608,8 +611,8 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                         o = nxt
                         continue
                     fo = int(W[o, _F])
-                    lo = L[fo, ko]
-                    oflip = F[fo, (ko + 1) % 3] > F[fo, (ko + 2) % 3]
+                    lo = FG[fo, ko]
+                    oflip = FI[fo, (ko + 1) % 3] > FI[fo, (ko + 2) % 3]
                     if oflip:
                         b0 = lo - W[o, _B1]
                         b1 = lo - W[o, _B0]
@@ -658,12 +661,12 @@ def propagate(F, L, CX, CY, nbr, nbr_k, eid, n_edges, pseudo, vf_ptr, vf_face, v
                     if end == 0:
                         if t0 != 0.0:
                             continue
-                        u = F[g, (kg + 1) % 3]
+                        u = FI[g, (kg + 1) % 3]
                         du = sig + _hyp(nsx, nsy)
                     else:
                         if t1 != lg:
                             continue
-                        u = F[g, (kg + 2) % 3]
+                        u = FI[g, (kg + 2) % 3]
                         du = sig + _hyp(lg - nsx, nsy)
                     if du < d[u]:
                         d[u] = du

@@ -285,10 +285,7 @@ class ExactGeodesicSolver:
         L, CX, CY = _side_frames(Vv, Ff)
         lmax = L.max(axis=1) if m else np.zeros(0)
         cut: np.ndarray = np.asarray(~(CY > _DEGENERATE_RTOL * lmax[:, None]).all(axis=1))
-        self._L = L
-        self._CX = CX
-        self._CY = np.where(cut[:, None], 1.0, CY)  # never read through a cut face
-        self._nbr, self._nbr_k, self._eid, self._n_edges = _match_sides(Ff, n, cut)
+        nbr, nbr_k, eid, self._n_edges = _match_sides(Ff, n, cut)
         order = np.argsort(Ff.ravel(), kind="stable")
         self._vf_face = np.ascontiguousarray(order // 3)
         self._vf_corner = np.ascontiguousarray(order % 3)
@@ -299,7 +296,7 @@ class ExactGeodesicSolver:
         # ... so the angle at corner j is the one of side (j + 2) % 3
         corner_angle = ang[:, [2, 0, 1]]
         asum = np.bincount(Ff.ravel(), weights=corner_angle.ravel(), minlength=n)
-        open_side = self._nbr < 0
+        open_side = nbr < 0
         on_cut = np.zeros(n, dtype=bool)
         for k in range(3):  # the endpoints of cut sides
             on_cut[Ff[open_side[:, k], (k + 1) % 3]] = True
@@ -308,9 +305,14 @@ class ExactGeodesicSolver:
         if m:
             from .._kernels import exact_geodesic as K
 
-            pseudo |= K.vertex_fans(Ff, n, self._nbr, self._vf_ptr, self._vf_face,
-                                    self._vf_corner)
+            pseudo |= K.vertex_fans(Ff, n, nbr, self._vf_ptr, self._vf_face, self._vf_corner)
         self._pseudo = pseudo
+        # what the propagation reads of a face, in two rows (a few cache lines
+        # instead of one per array): corners, faces across, their side indices
+        # and edge ids; side lengths and the corners in their sides' frames
+        # (CY of a cut face set to 1: it is never read through)
+        self._FI = np.ascontiguousarray(np.hstack([Ff, nbr, nbr_k, eid]))
+        self._FG = np.ascontiguousarray(np.hstack([L, CX, np.where(cut[:, None], 1.0, CY)]))
 
     def __repr__(self) -> str:
         return f"ExactGeodesicSolver(n={self._n}, m={self._F.shape[0]})"
@@ -352,8 +354,7 @@ class ExactGeodesicSolver:
 
             stop = np.zeros(0, dtype=np.int64) if tgt is None else np.unique(self._inv[tgt])
             self.n_windows = int(K.propagate(
-                self._F, self._L, self._CX, self._CY, self._nbr, self._nbr_k, self._eid,
-                self._n_edges, self._pseudo,
+                self._FI, self._FG, self._n_edges, self._pseudo,
                 self._vf_ptr, self._vf_face, self._vf_corner, src, stop, d, _TRIM_TOL,
             ))
         d = d[self._inv]

@@ -480,6 +480,22 @@ def upper_as_lower_csc(indptr, indices, data, ip, ix, out):
     return k
 
 
+def face_frames(V, F, FG, asum):
+    """The exact-geodesic face rows: side lengths, corner frames, vertex angle sums."""
+    for k in range(3):  # three columns, vectorised over faces
+        p0 = V[F[:, (k + 1) % 3]]
+        e = V[F[:, (k + 2) % 3]] - p0
+        w = V[F[:, k]] - p0
+        lk = np.sqrt(np.einsum("ij,ij->i", e, e))
+        safe = np.where(lk > 0, lk, 1.0)
+        FG[:, k] = lk
+        FG[:, 3 + k] = np.einsum("ij,ij->i", w, e) / safe
+        FG[:, 6 + k] = np.linalg.norm(np.cross(w, e), axis=1) / safe
+    # corner j is corner k + 1 of side k = j + 2 (mod 3)
+    ang = np.arctan2(FG[:, 6:], FG[:, 3:6])[:, [2, 0, 1]]
+    asum += np.bincount(F.ravel(), weights=ang.ravel(), minlength=asum.shape[0])
+
+
 _KERNELS = {
     "geometry": ["corner_cot", "unit_cot", "vertex_corner_areas", "unit_face_normals",
                  "area_normals_from_cross", "cotan_laplace_positions", "edge_max_abs_difference",
@@ -490,6 +506,7 @@ _KERNELS = {
                  "faces_with_marked_side"],
     "flips": ["flip_to_delaunay"],
     "ply": ["strip_triangles"],
+    "exact_geodesic": ["face_frames"],
 }
 #: fused shortcuts that return None where the general route must run
 _DECLINE = {

@@ -785,6 +785,23 @@ def test_edge_face_slots_give_the_sorted_route(monkeypatch):
     assert msgs[0] == msgs[1]
 
 
+def test_exact_geodesic_face_rows_match_the_oracle(monkeypatch):
+    """The exact-geodesic solver's face rows (lengths, frames, angle sums) and distances
+    from the compiled pass and from the NumPy formulation, on spot and on a grid with a
+    zero-length side (a cut face)."""
+    from ddgkit.geodesics import ExactGeodesicSolver
+
+    Vg, Fg = ddg.grid(6, 5, jitter=0.2, seed=2)
+    Vg = np.asarray(Vg, dtype=float).copy()
+    Vg[7] = Vg[8]  # a zero-length side
+    for V, F in (ddg.load_spot(), (Vg, Fg)):
+        ref, fast = _both(monkeypatch, ExactGeodesicSolver, V, F)
+        _close(ref._FG, fast._FG, floor=1.0)
+        np.testing.assert_array_equal(ref._FI, fast._FI)
+        np.testing.assert_array_equal(ref._pseudo, fast._pseudo)
+        _close(ref.distance(0), fast.distance(0), floor=1.0)
+
+
 @pytest.mark.parametrize("weighting", ["area", "vector_area", "uniform", "angle", "mean_curvature"])
 def test_normals_match_the_oracle_on_a_curved_mesh(monkeypatch, weighting):
     V, F = ddg.load_spot()

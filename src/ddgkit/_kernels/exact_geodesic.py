@@ -43,6 +43,40 @@ from ._jit import njit
 
 
 @njit(cache=True)
+def face_frames(V, F, FG, asum):
+    """Each face's ``FG`` row (side lengths, corners in their sides' frames) and angle sums.
+
+    Side ``k`` has length ``|e|`` with ``e = V[c2] - V[c1]`` (``c1, c2`` the
+    corners ``k + 1``, ``k + 2``); corner ``k`` sits at ``(w . e, |w x e|) / |e|``
+    with ``w = V[ck] - V[c1]`` (divided by 1 for a zero-length side). The
+    angle at corner ``k + 1`` is ``atan2(y, x)`` of side ``k``'s frame, added
+    to ``asum`` of that vertex (in face order).
+    """
+    for f in range(F.shape[0]):
+        for k in range(3):
+            i0 = F[f, (k + 1) % 3]
+            i1 = F[f, (k + 2) % 3]
+            i2 = F[f, k]
+            ex = V[i1, 0] - V[i0, 0]
+            ey = V[i1, 1] - V[i0, 1]
+            ez = V[i1, 2] - V[i0, 2]
+            wx = V[i2, 0] - V[i0, 0]
+            wy = V[i2, 1] - V[i0, 1]
+            wz = V[i2, 2] - V[i0, 2]
+            lk = math.sqrt(ex * ex + ey * ey + ez * ez)
+            safe = lk if lk > 0.0 else 1.0
+            cx = wy * ez - wz * ey
+            cy = wz * ex - wx * ez
+            cz = wx * ey - wy * ex
+            FG[f, k] = lk
+            FG[f, 3 + k] = (wx * ex + wy * ey + wz * ez) / safe
+            FG[f, 6 + k] = math.sqrt(cx * cx + cy * cy + cz * cz) / safe
+        for j in range(3):  # corner j is corner k + 1 of side k = j + 2 (mod 3)
+            k = (j + 2) % 3
+            asum[F[f, j]] += math.atan2(FG[f, 6 + k], FG[f, 3 + k])
+
+
+@njit(cache=True)
 def vertex_fans(F, n, nbr, vf_ptr, vf_face, vf_corner):
     """``True`` for vertices whose faces do not form one fan across manifold sides."""
     m = F.shape[0]

@@ -1,8 +1,8 @@
 """Exact polyhedral geodesic distance by window propagation (SCOPE G1).
 
 The propagation is compiled with numba in :mod:`ddgkit._kernels.exact_geodesic`,
-imported only when a distance is first computed, so ``import ddgkit`` stays
-free of numba.
+imported only when a solver is first built, so ``import ddgkit`` stays free
+of numba.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from .._frame import scale_back as _scale_back
 from .._frame import unit_frame as _unit_frame
 from .._typing import ArrayLike, FloatArray, IndexArray
 from .._validate import as_indices, as_mesh, mesh_function
+from ..mesh.edges import edge_topology_unchecked
 from .fast_marching import _morton_order
 
 __all__ = ["exact_geodesic_distance", "ExactGeodesicSolver"]
@@ -172,57 +173,33 @@ def exact_geodesic_distance(
     return ExactGeodesicSolver(V, F).distance(sources, targets)
 
 
-def _side_frames(V: FloatArray, F: IndexArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Side lengths and each corner's position in the frame of its opposite side."""
-    m = F.shape[0]
-    L = np.empty((m, 3))
-    CX = np.empty((m, 3))
-    CY = np.empty((m, 3))
-    for k in range(3):  # three columns, vectorised over faces
-        p0 = V[F[:, (k + 1) % 3]]
-        e = V[F[:, (k + 2) % 3]] - p0
-        w = V[F[:, k]] - p0
-        lk = np.sqrt(np.einsum("ij,ij->i", e, e))
-        safe = np.where(lk > 0, lk, 1.0)
-        L[:, k] = lk
-        CX[:, k] = np.einsum("ij,ij->i", w, e) / safe
-        CY[:, k] = np.linalg.norm(np.cross(w, e), axis=1) / safe
-    return L, CX, CY
+def _match_sides(F: IndexArray, n: int, cut: np.ndarray, FI: IndexArray) -> int:
+    """Fill ``FI``'s columns 3-11: faces across, their side indices (-1 when cut), edge ids.
 
+    Edge ids are the library's edge numbering (:func:`ddgkit.mesh.edges.edge_topology`);
+    a side is matched only on an edge with exactly two faces, neither of them cut.
+    Returns the number of edges.
+    """
+    from .._kernels.topology import edge_face_slots
 
-def _match_sides(
-    F: IndexArray, n: int, cut: np.ndarray
-) -> tuple[IndexArray, IndexArray, IndexArray, int]:
-    """The face across each side, that side's index there (-1 when cut), edge ids."""
-    m = F.shape[0]
-    a = np.concatenate([F[:, 1], F[:, 2], F[:, 0]])  # side k: corner k+1 -> k+2
-    b = np.concatenate([F[:, 2], F[:, 0], F[:, 1]])
-    key = np.minimum(a, b) * np.int64(n) + np.maximum(a, b)
-    order = np.argsort(key, kind="stable")
-    ks = key[order]
-    start = np.r_[True, ks[1:] != ks[:-1]]
-    gid = np.cumsum(start) - 1
-    count = np.bincount(gid)
-    nbr = np.full(3 * m, -1, dtype=np.int64)
-    pairs = np.flatnonzero(count[gid] == 2)
-    first = pairs[start[pairs]]  # first side of each pair (in sorted order)
-    s0 = order[first]
-    s1 = order[first + 1]
-    f0 = s0 % m
-    f1 = s1 % m
+    topo = edge_topology_unchecked(F, n)
+    ne = topo.E.shape[0]
+    face = np.empty((2, ne), dtype=np.int64)
+    sign = np.empty((2, ne), dtype=np.int64)
+    edge_face_slots(topo.FE, topo.FE_sign, ne, face, sign)
+    e = np.flatnonzero(topo.edge_face_count == 2)
+    f0, f1 = face[0, e], face[1, e]
     ok = (f0 != f1) & ~cut[f0] & ~cut[f1]
-    s0, s1 = s0[ok], s1[ok]
-    nbr[s0] = s1
-    nbr[s1] = s0
-    # side index s = k * m + f
-    side = np.where(nbr >= 0, nbr, 0)
-    nf = np.where(nbr >= 0, side % m, -1).reshape(3, m).T
-    nk = np.where(nbr >= 0, side // m, -1).reshape(3, m).T
-    eid = np.empty(3 * m, dtype=np.int64)
-    eid[order] = gid
-    n_edges = int(gid[-1]) + 1 if m else 0
-    return (np.ascontiguousarray(nf), np.ascontiguousarray(nk),
-            np.ascontiguousarray(eid.reshape(3, m).T), n_edges)
+    e, f0, f1 = e[ok], f0[ok], f1[ok]
+    k0 = np.argmax(topo.FE[f0] == e[:, None], axis=1)  # the side of f0 on edge e
+    k1 = np.argmax(topo.FE[f1] == e[:, None], axis=1)
+    FI[:, 3:9] = -1
+    FI[f0, 3 + k0] = f1
+    FI[f1, 3 + k1] = f0
+    FI[f0, 6 + k0] = k1
+    FI[f1, 6 + k1] = k0
+    FI[:, 9:12] = topo.FE
+    return ne
 
 
 class ExactGeodesicSolver:
@@ -282,20 +259,27 @@ class ExactGeodesicSolver:
         Ff = np.ascontiguousarray(Ff[np.argsort(Ff.min(axis=1), kind="stable")])
         Vv = Vv[perm]
         self._F = Ff
-        L, CX, CY = _side_frames(Vv, Ff)
-        lmax = L.max(axis=1) if m else np.zeros(0)
-        cut: np.ndarray = np.asarray(~(CY > _DEGENERATE_RTOL * lmax[:, None]).all(axis=1))
-        nbr, nbr_k, eid, self._n_edges = _match_sides(Ff, n, cut)
+        from .._kernels import exact_geodesic as K
+
+        # what the propagation reads of a face, in two rows (a few cache lines
+        # instead of one per array): FG the side lengths and the corners in
+        # their sides' frames, FI the corners, faces across, their side
+        # indices and edge ids
+        FG = np.empty((m, 9))
+        asum = np.zeros(n)  # angle sums
+        K.face_frames(Vv, Ff, FG, asum)
+        lmax = FG[:, :3].max(axis=1) if m else np.zeros(0)
+        cut: np.ndarray = np.asarray(~(FG[:, 6:] > _DEGENERATE_RTOL * lmax[:, None]).all(axis=1))
+        FG[cut, 6:] = 1.0  # never read through a cut face
+        FI = np.empty((m, 12), dtype=np.int64)
+        FI[:, :3] = Ff
+        self._n_edges = _match_sides(Ff, n, cut, FI)
+        nbr = FI[:, 3:6]
         order = np.argsort(Ff.ravel(), kind="stable")
         self._vf_face = np.ascontiguousarray(order // 3)
         self._vf_corner = np.ascontiguousarray(order % 3)
         self._vf_ptr = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(np.bincount(Ff.ravel(), minlength=n), out=self._vf_ptr[1:])
-        # angle sums (corner k: between the sides to corners k+1 and k+2)
-        ang = np.arctan2(CY, CX)  # angle at corner k+1 of side k ...
-        # ... so the angle at corner j is the one of side (j + 2) % 3
-        corner_angle = ang[:, [2, 0, 1]]
-        asum = np.bincount(Ff.ravel(), weights=corner_angle.ravel(), minlength=n)
         open_side = nbr < 0
         on_cut = np.zeros(n, dtype=bool)
         for k in range(3):  # the endpoints of cut sides
@@ -303,16 +287,10 @@ class ExactGeodesicSolver:
             on_cut[Ff[open_side[:, k], (k + 2) % 3]] = True
         pseudo = on_cut | (asum > 2.0 * math.pi + _FLAT_ATOL)
         if m:
-            from .._kernels import exact_geodesic as K
-
             pseudo |= K.vertex_fans(Ff, n, nbr, self._vf_ptr, self._vf_face, self._vf_corner)
         self._pseudo = pseudo
-        # what the propagation reads of a face, in two rows (a few cache lines
-        # instead of one per array): corners, faces across, their side indices
-        # and edge ids; side lengths and the corners in their sides' frames
-        # (CY of a cut face set to 1: it is never read through)
-        self._FI = np.ascontiguousarray(np.hstack([Ff, nbr, nbr_k, eid]))
-        self._FG = np.ascontiguousarray(np.hstack([L, CX, np.where(cut[:, None], 1.0, CY)]))
+        self._FI = FI
+        self._FG = FG
 
     def __repr__(self) -> str:
         return f"ExactGeodesicSolver(n={self._n}, m={self._F.shape[0]})"

@@ -1604,8 +1604,9 @@ def _(c):
 # -- exact geodesics (reference only) -------------------------------------------------------------
 o = op("exact", "exact polyhedral geodesics (window propagation), one source", "half",
        max_faces=600_000,
-       note="target (issue 28, G1): at most 0.5x pygeodesic from 100k faces; ddgkit's call "
-            "includes its preprocessing; igl.exact_geodesic for reference up to 150k faces")
+       note="target (issue 28, G1): at most 0.5x pygeodesic from 100k faces; one source, one "
+            "call: both libraries' preprocessing (pygeodesic's mesh build, ddgkit's solver) "
+            "inside the timing; igl.exact_geodesic for reference up to 150k faces")
 
 
 @impl(o, "other", "pygeodesic")
@@ -1613,7 +1614,6 @@ def _(c):
     geo = lib("pygeodesic.geodesic")
     from scipy.sparse.csgraph import connected_components
 
-    alg = geo.PyGeodesicAlgorithmExact(c.V, c.F)
     src = np.array([c.source], dtype=np.int32)
     # the targets are the vertices of the source's component: pygeodesic reports a garbage
     # best source for an unreachable vertex (ogre has 44 components), which overflows its
@@ -1623,7 +1623,9 @@ def _(c):
                      shape=(c.n, c.n)).tocsr()
     _, lab = connected_components(G, directed=False)
     tgt = np.flatnonzero(lab == lab[c.source]).astype(np.int32)
-    return lambda: alg.geodesicDistances(src, tgt)
+    # one source, one call: the mesh structure is built inside the timing, as ddgkit's
+    # exact_geodesic_distance builds its solver
+    return lambda: geo.PyGeodesicAlgorithmExact(c.V, c.F).geodesicDistances(src, tgt)
 
 
 @impl(o, "igl", "igl.exact_geodesic", reference_only=True, max_faces=150_000)
@@ -1952,8 +1954,8 @@ CALLS: dict[tuple[str, str], str] = {
     ("dijkstra", "igl.edges+scipy.csgraph"): "E = igl.edges(F); csgraph.dijkstra(csr of edge "
                                              "lengths, directed=False, indices=src)",
     ("exact", "pygeodesic"): "PyGeodesicAlgorithmExact(V, F).geodesicDistances([src], T) "
-                             "(T = every vertex of the source's component; constructed once, "
-                             "outside the timing)",
+                             "(T = every vertex of the source's component; construction "
+                             "included, as ddgkit's)",
     ("exact", "igl.exact_geodesic"): "igl.exact_geodesic(V, F, VS=[src], VT=all)",
     ("exact", "ddgkit"): "ddgkit.exact_geodesic_distance(V, F, [src]) (preprocessing included)",
 }

@@ -518,16 +518,10 @@ def propagate(FI, FG, n_edges, pseudo, vf_ptr, vf_face, vf_corner, sources, targ
                 v1 = FI[f, k2]
                 vc = FI[f, k]
                 lth = FG[f, k]
-                b0, b1, ok = _trim(W[w, _B0], W[w, _B1], lth, sx, sy, sig, d[v0], d[v1], tol)
+                b0 = W[w, _B0]
+                b1 = W[w, _B1]
                 cx = FG[f, 3 + k]
                 cy = FG[f, 6 + k]
-                if ok and _beaten(b0, b1, sx, sy, sig, cx, cy, d[vc], tol):
-                    ok = False
-                if not ok:
-                    W[w, _K] = -1.0
-                    continue
-                W[w, _B0] = b0
-                W[w, _B1] = b1
                 xc = sx + (cx - sx) * (-sy) / (cy - sy)
                 if xc >= b0 - tol and xc <= b1 + tol:
                     dc = sig + _hyp(cx - sx, cy - sy)

@@ -61,9 +61,9 @@ def exact_geodesic_distance(
     subdivided mesh) do not, unlike in pygeodesic and libigl: a shortest
     path runs straight through one, along the ray where the two windows split
     at it meet.
-    Windows are pruned three ways, each time keeping only parts where the
-    window may still be shortest (a real path shorter by more than ``1e-12``
-    of the mesh size beats it):
+    Windows are pruned two ways when they are made, each time keeping only
+    the parts where the window may still be shortest (a real path shorter by
+    more than ``1e-12`` of the mesh size beats it):
 
     * by the vertex distances, as in the improved Chen-Han algorithm (Xin
       and Wang 2009) and vertex-oriented triangle propagation (Qin et al.
@@ -76,8 +76,10 @@ def exact_geodesic_distance(
       crossing of two distance functions solves a quadratic, and each window
       loses the pieces at the ends of its interval where the other is
       shorter (a window entering the same face as an older one with equal
-      distances to rounding is dropped, so duplicates do not multiply);
-    * again by the vertex distances when the window is taken from the heap.
+      distances to rounding is dropped, so duplicates do not multiply).
+      A window cut to nothing later is skipped when it leaves the heap; the
+      vertex test is not repeated there (it pruned 0.07 % of the windows on
+      a 100k-face scan and cost 3 % of the time).
 
     Parameters
     ----------

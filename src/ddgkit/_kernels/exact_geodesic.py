@@ -626,7 +626,13 @@ def propagate(FI, FG, n_edges, pseudo, vf_ptr, vf_face, vf_corner, sources, targ
                     a1 = t1
                     xn = nsx
                 e = FI[g, 9 + kg]
+                # the edge's windows are listed by the start of their interval
+                # (canonical coordinates; clipping can move a start, so the
+                # order is only nearly sorted, and a window the scan then
+                # misses is merely not clipped, never wrong): the scan stops
+                # at the first window starting past the new one's end
                 prev = -1
+                ins = -1  # the new window goes after this one (-1: first)
                 o = head[e]
                 while o >= 0:
                     nxt = int(W[o, _NEXT])
@@ -649,6 +655,10 @@ def propagate(FI, FG, n_edges, pseudo, vf_ptr, vf_face, vf_corner, sources, targ
                         b0 = W[o, _B0]
                         b1 = W[o, _B1]
                         xo = W[o, _SX]
+                    if b0 >= a1:
+                        break
+                    if b0 <= a0:
+                        ins = o
                     if min(a1, b1) > max(a0, b0):  # overlapping: clip both
                         a0, a1, nb0, nb1 = _clip_pair(a0, a1, xn, nsy, sig, b0, b1, xo,
                                                       W[o, _SY], W[o, _SIG], tol, fo == g)
@@ -682,8 +692,12 @@ def propagate(FI, FG, n_edges, pseudo, vf_ptr, vf_face, vf_corner, sources, targ
                 W[w, _SIG] = sig
                 W[w, _F] = g
                 W[w, _K] = kg
-                W[w, _NEXT] = head[e]
-                head[e] = w
+                if ins < 0:
+                    W[w, _NEXT] = head[e]
+                    head[e] = w
+                else:
+                    W[w, _NEXT] = W[ins, _NEXT]
+                    W[ins, _NEXT] = w
                 # an interval reaching an end of its side gives that vertex a distance
                 for end in range(2):
                     if end == 0:

@@ -136,15 +136,17 @@ def exact_geodesic_distance(
     the Euclidean distance on flat meshes to rounding
     (tests/test_exact_geodesic.py).
 
-    Cost: O(m log m) preprocessing (edge matching by sorting, a Z-order
-    renumbering for memory locality); the propagation makes O(m) to
-    O(m^1.5) windows in practice (worst case O(m^2)), each O(log m) through
-    the heap plus a scan of its edge's windows. Measured
-    (``benchmarks/run.py --ops exact``, nefertiti, 99,938 faces, 2 shared
-    cores): 4.4 s against pygeodesic's 3.6 s (ratio 1.24; igl's
-    ``exact_geodesic`` 39 s), about 20 windows per face; on ogre
-    subdivided once (496,032 faces) 13.7 s against 5.6 s (2.5). With
-    ``targets`` near the sources the propagation stops early.
+    Cost: O(m log m) preprocessing (the library's edge topology, a Z-order
+    renumbering for memory locality, one compiled pass over the faces); the
+    propagation makes O(m) to O(m^1.5) windows in practice (worst case
+    O(m^2)), each O(log m) through the heap plus a scan of the windows on its
+    edge, kept nearly sorted by position so that the scan stops early.
+    Measured (``benchmarks/run.py --ops exact``, one call each, preprocessing
+    included on both sides, 2 shared cores): nefertiti (99,938 faces, a scan,
+    about 20 windows per face) 0.89 s against pygeodesic's 2.11 s (ratio
+    0.42; igl's ``exact_geodesic`` 21 s); ogre subdivided once (496,032
+    faces, three quarters of its vertices flat) 2.13 s against 5.14 s
+    (0.41). With ``targets`` near the sources the propagation stops early.
 
     References
     ----------

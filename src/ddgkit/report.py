@@ -66,7 +66,8 @@ def _fmt(x: Any) -> str:
     return str(x)
 
 
-#: largest mesh whose report computes the exact distance (about 5 s at 100k faces)
+#: largest mesh whose report computes the exact distance (about 1 s at 100k faces, 2 s
+#: at 500k on the benchmark machine; the window count grows faster than the faces)
 EXACT_MAX_FACES = 300_000
 
 

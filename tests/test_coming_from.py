@@ -171,6 +171,9 @@ def test_geodesics(sphere):
     close(pp3d.MeshHeatMethodDistanceSolver(V, F).compute_distance(0), heat, 1e-4)
     exact = igl.exact_geodesic(V, F, np.array([0]), np.array([], dtype=np.int64),
                                np.arange(len(V)), np.array([], dtype=np.int64))
+    close(ddg.exact_geodesic_distance(V, F, [0]), exact, 1e-12)
+    T = np.arange(0, len(V), 7)
+    close(ddg.exact_geodesic_distance(V, F, [0], targets=T), exact[T], 1e-12)
     close(ddg.fast_marching_distance(V, F, [0]), exact, 0.03)
     # and both against the great-circle distance on the unit sphere
     U = V / np.linalg.norm(V, axis=1, keepdims=True)

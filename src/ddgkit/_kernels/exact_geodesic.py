@@ -413,8 +413,9 @@ def propagate(FI, FG, n_edges, pseudo, vf_ptr, vf_face, vf_corner, sources, targ
     # needed, only at the top of a step, so the pushes never reallocate
     push_max = 5 * maxdeg + 8
     # room for about as many windows as a 100k-face scan makes (20 per face): pages
-    # never touched cost nothing, and each doubling copies the whole table
-    W = np.empty((max(1024, 24 * FI.shape[0]), _NCOL))
+    # never touched cost nothing, and each doubling copies the whole table (at most
+    # 2^24 rows, 1 GiB of address space, reserved up front)
+    W = np.empty((min(max(1024, 24 * FI.shape[0]), 1 << 24), _NCOL))
     head = np.full(n_edges, -1, dtype=np.int64)
     nw = 0
     hk = np.empty(sources.shape[0] + push_max + 1024)

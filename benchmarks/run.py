@@ -2274,9 +2274,12 @@ def write_report(outdir: Path, data: dict[str, Any]) -> None:
                      f"{st.get('ops') or 'all'}; the run above did not measure those rows "
                      "again.\n")
             continue
+        alone = (" (`--one-at-a-time`: each library set up, timed and dropped in turn, not "
+                 "interleaved, as their solvers do not fit in memory together)"
+                 if st.get("one_at_a_time") else "")
         L.append(f"Re-run and merged (`--merge`) on {mg['machine']['date']}: meshes "
-                 f"{st['meshes']}, ops {st.get('ops') or 'all'}; those rows replace or add to "
-                 "the first run's.\n")
+                 f"{st['meshes']}, ops {st.get('ops') or 'all'}{alone}; those rows replace or "
+                 "add to the first run's.\n")
     L.append("Cells: warm median over the repeats (first call excluded; repeats interleaved "
              "across libraries). Ratio = ddgkit median / fastest peer's median (the pass/fail "
              "figure); ratio of minima = the same with each side's fastest repeat, a check on "
@@ -2440,6 +2443,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--budget", type=float, default=30.0,
                     help="seconds of warm repeats per (op, library, mesh) before cutting "
                          "the repeat count (default %(default)s)")
+    ap.add_argument("--one-at-a-time", action="store_true",
+                    help="set up, time and drop each library in turn instead of interleaving "
+                         "their repeats: for rows where two libraries' solvers do not fit in "
+                         "memory together (the 2M-point rows: potpourri3d's point-cloud heat "
+                         "solver peaks at 19.9 GB, ddgkit's at 6.7 GB, on a 24 GiB machine)")
     ap.add_argument("--heavy-max-faces", type=float, default=2_100_000,
                     help="largest mesh for the slow solver ops (factorisations, eigenpairs, "
                          "heat method, igl principal curvature); default %(default)s, every "
@@ -2493,7 +2501,8 @@ def main(argv: list[str] | None = None) -> int:
         "min_repeats": args.min_repeats, "budget_s": args.budget,
         "min_time_s": args.min_time, "max_repeats": args.max_repeats,
         "heavy_max_faces": args.heavy_max_faces, "max_call_s": args.max_call,
-        "quick": args.quick, "ops": args.ops}, "rows": [],
+        "quick": args.quick, "ops": args.ops, "one_at_a_time": args.one_at_a_time},
+        "rows": [],
         "skipped_ops": []}
     print(f"machine: {data['machine']['cpu']}, {data['machine']['cores']} cores; "
           f"meshes {meshes}", flush=True)
@@ -2553,6 +2562,7 @@ def main(argv: list[str] | None = None) -> int:
                        "loadavg": os.getloadavg()[0],
                        "vertices": ctx.n, "kind": o_.kind, "target": None, "results": {}}
                 fns: dict[str, Callable[[], Any]] = {}
+                measured: dict[str, dict[str, Any]] = {}
                 for im in o_.impls:
                     res: dict[str, Any] = {"library": im.library,
                                            "reference_only": im.reference_only}
@@ -2575,8 +2585,17 @@ def main(argv: list[str] | None = None) -> int:
                     except Exception as exc:  # a broken setup must not stop the run
                         res["error"] = f"{type(exc).__name__}: {str(exc)[:200]}"
                         res["traceback"] = traceback.format_exc(limit=4)
-                measured = measure_all(fns, args.repeats, args.min_repeats, args.budget,
-                                       not args.no_trace, args.min_time, args.max_repeats)
+                    if args.one_at_a_time and im.label in fns:
+                        # measured and dropped before the next library is set up
+                        measured.update(measure_all(fns, args.repeats, args.min_repeats,
+                                                    args.budget, not args.no_trace,
+                                                    args.min_time, args.max_repeats))
+                        getattr(fns[im.label], "close", lambda: None)()
+                        fns.clear()
+                        gc.collect()
+                if not args.one_at_a_time:
+                    measured = measure_all(fns, args.repeats, args.min_repeats, args.budget,
+                                           not args.no_trace, args.min_time, args.max_repeats)
                 for fn in fns.values():
                     getattr(fn, "close", lambda: None)()  # in_worker's process
                 del fns

@@ -515,8 +515,6 @@ def propagate(FI, FG, n_edges, pseudo, vf_ptr, vf_face, vf_corner, sources, targ
                 sig = W[w, _SIG]
                 k1 = (k + 1) % 3
                 k2 = (k + 2) % 3
-                v0 = FI[f, k1]
-                v1 = FI[f, k2]
                 vc = FI[f, k]
                 lth = FG[f, k]
                 b0 = W[w, _B0]

@@ -136,6 +136,24 @@ def test_flat_vertices_of_a_subdivided_surface_match_pygeodesic(name):
         assert _rel(solver.distance(s), _pygeodesic(V, F, s)) < 1e-10
 
 
+def test_growing_tables_give_the_same_distances():
+    # the window table starts at 8 rows and the heap small, so both double many
+    # times (the library reserves about as many rows as it expects windows)
+    from ddgkit._kernels import exact_geodesic as K
+
+    V, F = ddg.load_spot()
+    S = ExactGeodesicSolver(V, F)
+    ref = S.distance(0)
+    src = np.unique(S._inv[[0]])
+    d = np.full(len(V), np.inf)
+    nw = K.propagate(S._FI, S._FG, S._n_edges, S._pseudo, S._vf_ptr, S._vf_face,
+                     S._vf_corner, src, np.zeros(0, dtype=np.int64), d, 1e-12, 8)
+    assert nw == S.n_windows > 10_000
+    from ddgkit._frame import scale_back
+
+    np.testing.assert_array_equal(scale_back(d[S._inv], S._scale), ref)
+
+
 def test_flat_vertices_leave_the_plane_euclidean():
     # a subdivided flat grid: every interior vertex is flat; straight lines through
     # rows of vertices (collinear, exactly) still give the Euclidean distance

@@ -20,14 +20,15 @@ interval ``[b0, b1]`` of the side (distance from corner ``k + 1``), an
 unfolded source ``(sx, sy)`` with ``sy <= 0`` in the side's frame, and the
 source's own distance ``sig``; a point ``x`` of the interval is at distance
 ``sig + |(x, 0) - (sx, sy)|``. The windows are rows of one float64 table
-(see ``_B0`` .. ``_NEXT``), linked per edge.
+(see ``_B0`` .. ``_NEXT``), linked per edge in nearly sorted order of
+their intervals.
 
 Speed notes (measured on nefertiti, 100k faces, 2M windows): numba counts
 references atomically for every array passed to a function that it does not
 inline, so the per-window steps take scalars only and the admission of a
 window is written out inside :func:`propagate`; the heap and the tables grow
-only at the top of a step (a function returning a reallocated array would be
-counted on every push). Together these took the propagation from 3.4 s to
+in an outer loop around the loop of steps (an array reassigned inside that
+loop would be counted on every step). Together these took the propagation from 3.4 s to
 1.4 s; ``sqrt`` in place of libm's ``hypot`` to 1.0 s; a 4-ary heap, growth
 outside the loop of steps, a window table sized for 24 windows per face and
 the per-face rows to 0.85 s.
@@ -125,8 +126,9 @@ def _hyp(x, y):
 
 
 @njit(cache=True)
-def _grow_f(a):
-    b = np.empty(2 * a.shape[0], dtype=a.dtype)
+def _grow(a):
+    """``a`` copied into an array of twice its rows (1-d or 2-d)."""
+    b = np.empty((2 * a.shape[0],) + a.shape[1:], dtype=a.dtype)
     b[: a.shape[0]] = a
     return b
 
@@ -137,13 +139,6 @@ def _grow_f(a):
 #: and the next window on the same edge (-1: none; indices are exact in float64)
 _B0, _B1, _SX, _SY, _SIG, _F, _K, _NEXT = 0, 1, 2, 3, 4, 5, 6, 7
 _NCOL = 8
-
-
-@njit(cache=True)
-def _grow_rows(a):
-    b = np.empty((2 * a.shape[0], a.shape[1]), dtype=a.dtype)
-    b[: a.shape[0]] = a
-    return b
 
 
 @njit(cache=True)
@@ -396,12 +391,15 @@ def _clip_pair(a0, a1, xn, yn, sn, b0, b1, xo, yo, so, tol, same):
 
 
 @njit(cache=True)
-def propagate(FI, FG, n_edges, pseudo, vf_ptr, vf_face, vf_corner, sources, targets, d, tol):
+def propagate(FI, FG, n_edges, pseudo, vf_ptr, vf_face, vf_corner, sources, targets, d, tol,
+              rows):
     """Exact distance from ``sources`` into ``d`` (in place; ``inf`` = unreached).
 
     With a non-empty ``targets`` the propagation stops once every target's
     distance is below the smallest key left in the queue. Returns the number
-    of windows created.
+    of windows created. ``rows``: the window table's first size (it doubles
+    when full; the caller reserves about as many rows as it expects windows,
+    as untouched pages cost nothing and each doubling copies the table).
     """
     n = d.shape[0]
     maxdeg = 1
@@ -409,16 +407,13 @@ def propagate(FI, FG, n_edges, pseudo, vf_ptr, vf_face, vf_corner, sources, targ
         maxdeg = max(maxdeg, vf_ptr[v + 1] - vf_ptr[v])
     # one step pushes at most 5 items per face of a vertex (two vertices, a
     # window and its two ends) or 7 for a window, and creates at most one
-    # window per face of a vertex or two for a window: the tables grow, when
-    # needed, only at the top of a step, so the pushes never reallocate
+    # window per face of a vertex or two for a window: with that much room left
+    # at the top of a step, its pushes never reallocate
     push_max = 5 * maxdeg + 8
-    # room for about as many windows as a 100k-face scan makes (20 per face): pages
-    # never touched cost nothing, and each doubling copies the whole table (at most
-    # 2^24 rows, 1 GiB of address space, reserved up front)
-    W = np.empty((min(max(1024, 24 * FI.shape[0]), 1 << 24), _NCOL))
+    W = np.empty((max(rows, 1), _NCOL))
     head = np.full(n_edges, -1, dtype=np.int64)
     nw = 0
-    hk = np.empty(sources.shape[0] + push_max + 1024)
+    hk = np.empty(sources.shape[0] + push_max + 16)
     hi = np.empty(hk.shape[0], dtype=np.int64)
     hsize = 0
     emitted = np.full(n, np.inf)
@@ -445,10 +440,10 @@ def propagate(FI, FG, n_edges, pseudo, vf_ptr, vf_face, vf_corner, sources, targ
         # the tables grow out here, never inside the loop of steps: numba
         # would count references to a reassigned array on every step
         if hsize + push_max > hk.shape[0]:
-            hk = _grow_f(hk)
-            hi = _grow_f(hi)
+            hk = _grow(hk)
+            hi = _grow(hi)
         if nw + ccap > W.shape[0]:
-            W = _grow_rows(W)
+            W = _grow(W)
         finished = True
         while hsize > 0:
             if hsize + push_max > hk.shape[0] or nw + ccap > W.shape[0]:

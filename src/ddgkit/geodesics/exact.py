@@ -32,6 +32,11 @@ _DEGENERATE_RTOL = 1e-12
 _FLAT_ATOL = 1e-12
 #: slack (in the unit frame) before a window is cut as beaten by a vertex
 _TRIM_TOL = 1e-12
+#: rows of the window table reserved per face (a 100k-face scan makes about 20
+#: windows per face; pages never touched cost nothing, a doubling copies the
+#: table), at most 2^24 rows (1 GiB of address space) up front
+_ROWS_PER_FACE = 24
+_ROWS_MAX = 1 << 24
 
 
 @mesh_function
@@ -262,7 +267,6 @@ class ExactGeodesicSolver:
         Ff = self._inv[Ff]
         Ff = np.ascontiguousarray(Ff[np.argsort(Ff.min(axis=1), kind="stable")])
         Vv = Vv[perm]
-        self._F = Ff
         from .._kernels import exact_geodesic as K
 
         # what the propagation reads of a face, in two rows (a few cache lines
@@ -297,7 +301,7 @@ class ExactGeodesicSolver:
         self._FG = FG
 
     def __repr__(self) -> str:
-        return f"ExactGeodesicSolver(n={self._n}, m={self._F.shape[0]})"
+        return f"ExactGeodesicSolver(n={self._n}, m={self._FI.shape[0]})"
 
     def distance(self, sources: ArrayLike, targets: ArrayLike | None = None) -> FloatArray:
         """Exact distance from the nearest of ``sources`` (pointwise).
@@ -328,7 +332,7 @@ class ExactGeodesicSolver:
         src = np.unique(self._inv[as_indices(sources, self._n, name="sources")])
         tgt = None if targets is None else as_indices(targets, self._n, name="targets")
         d = np.full(self._n, np.inf)
-        if self._F.shape[0] == 0:
+        if self._FI.shape[0] == 0:
             d[src] = 0.0
             self.n_windows = 0
         else:
@@ -338,6 +342,7 @@ class ExactGeodesicSolver:
             self.n_windows = int(K.propagate(
                 self._FI, self._FG, self._n_edges, self._pseudo,
                 self._vf_ptr, self._vf_face, self._vf_corner, src, stop, d, _TRIM_TOL,
+                min(max(1024, _ROWS_PER_FACE * self._FI.shape[0]), _ROWS_MAX),
             ))
         d = d[self._inv]
         if tgt is not None:

@@ -125,17 +125,22 @@ def peer_fn(module: str, name: str) -> Any:
     return getattr(m, name)
 
 
+def _component_labels(F: np.ndarray, n: int) -> np.ndarray:
+    """The connected component of every vertex (scipy's labels over the edge graph)."""
+    from scipy.sparse.csgraph import connected_components
+
+    G = sp.coo_array((np.ones(3 * F.shape[0]), (F.ravel(), np.roll(F, -1, axis=1).ravel())),
+                     shape=(n, n)).tocsr()
+    return connected_components(G, directed=False)[1]
+
+
 def _source_vertex(F: np.ndarray, n: int) -> int:
     """Source of the distance queries: the middle-numbered vertex of the largest component.
 
     ogre has 44 connected components; on its subdivisions vertex ``n // 2`` lies in one
     of 1,538 vertices, which would make every distance query trivially cheap.
     """
-    from scipy.sparse.csgraph import connected_components
-
-    G = sp.coo_array((np.ones(3 * F.shape[0]), (F.ravel(), np.roll(F, -1, axis=1).ravel())),
-                     shape=(n, n)).tocsr()
-    _, lab = connected_components(G, directed=False)
+    lab = _component_labels(F, n)
     big = np.flatnonzero(lab == np.bincount(lab).argmax())
     return int(big[big.size // 2])
 
@@ -1612,16 +1617,12 @@ o = op("exact", "exact polyhedral geodesics (window propagation), one source", "
 @impl(o, "other", "pygeodesic")
 def _(c):
     geo = lib("pygeodesic.geodesic")
-    from scipy.sparse.csgraph import connected_components
-
     src = np.array([c.source], dtype=np.int32)
     # the targets are the vertices of the source's component: pygeodesic reports a garbage
     # best source for an unreachable vertex (ogre has 44 components), which overflows its
     # int32 array ("Python integer 4208639328 out of bounds for int32"); with every
     # reachable vertex as a target its propagation covers the component, as ddgkit's does
-    G = sp.coo_array((np.ones(3 * c.F.shape[0]), (c.F.ravel(), np.roll(c.F, -1, axis=1).ravel())),
-                     shape=(c.n, c.n)).tocsr()
-    _, lab = connected_components(G, directed=False)
+    lab = _component_labels(c.F, c.n)
     tgt = np.flatnonzero(lab == lab[c.source]).astype(np.int32)
     # one source, one call: the mesh structure is built inside the timing, as ddgkit's
     # exact_geodesic_distance builds its solver
